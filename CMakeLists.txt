@@ -1,0 +1,50 @@
+# hevsize: optimal sizing and energy management of a heavy parallel hybrid truck.
+cmake_minimum_required(VERSION 3.25)
+project(hevsize VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+option(HEVSIZE_BUILD_TESTS "Build the unit and integration tests" ON)
+option(HEVSIZE_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(HEVSIZE_TSAN "Build with ThreadSanitizer" OFF)
+
+if(HEVSIZE_TSAN)
+  add_compile_options(-fsanitize=thread -g)
+  add_link_options(-fsanitize=thread)
+endif()
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(Threads REQUIRED)
+
+include_directories(${PROJECT_SOURCE_DIR})
+
+# The directory holding the project-external data (paper, cycles, maps). Tests
+# read it when it exists and skip with a message when it does not.
+set(HEVSIZE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "shared/ data directory")
+
+add_subdirectory(engine)
+add_subdirectory(proto)
+
+if(HEVSIZE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(HEVSIZE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/bench)
+endif()

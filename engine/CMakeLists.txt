@@ -1,0 +1,23 @@
+# The engine: pure C++ (Eigen, NLopt). It includes no gRPC, protobuf or SQLite
+# header; tests/CMakeLists.txt checks that.
+file(GLOB HEVSIZE_ENGINE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/cycle/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/powertrain/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/dp/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/design/*.cc)
+add_library(hevsize_engine STATIC ${HEVSIZE_ENGINE_SOURCES})
+target_link_libraries(hevsize_engine PUBLIC Eigen3::Eigen Threads::Threads)
+if(TARGET NLopt::nlopt_cxx)
+  target_link_libraries(hevsize_engine PUBLIC NLopt::nlopt_cxx)
+elseif(TARGET NLopt::nlopt)
+  target_link_libraries(hevsize_engine PUBLIC NLopt::nlopt)
+endif()
+
+# The offline command-line tool: its commands as a library (tested), and main.
+file(GLOB HEVSIZE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
+list(REMOVE_ITEM HEVSIZE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
+add_library(hevsize_cli STATIC ${HEVSIZE_CLI_SOURCES})
+target_link_libraries(hevsize_cli PUBLIC hevsize_engine)
+add_executable(hevsize-engine ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
+target_link_libraries(hevsize-engine PRIVATE hevsize_cli)

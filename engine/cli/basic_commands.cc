@@ -1,0 +1,182 @@
+// Copyright 2026 The hevsize Authors.
+//
+// hevsize-engine performance | cycle-stats | fit-engine.
+#include <iostream>
+
+#include "engine/cli/commands.h"
+#include "engine/cli/flags.h"
+#include "engine/cli/reports.h"
+#include "engine/common/format.h"
+#include "engine/cycle/builtin_cycle.h"
+#include "engine/powertrain/performance.h"
+#include "engine/powertrain/powertrain.h"
+#include "engine/powertrain/willans_fit.h"
+
+namespace hevsize::cli {
+
+using engine::DesignVariables;
+
+namespace {
+int Fail(const Status& s) {
+  std::cerr << "hevsize-engine: " << s.message() << "\n";
+  return kExitBadInput;
+}
+}  // namespace
+
+StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::ModelParameters& params) {
+  engine::DriveCycle cycle;
+  if (spec.empty() || spec == "builtin" || spec == engine::kBuiltinCycleName) {
+    cycle = engine::BuiltinUrbanDeliveryCycle();
+  } else {
+    HEVSIZE_ASSIGN_OR_RETURN(cycle, engine::ReadCycleCsv(spec));
+  }
+  if (std::abs(cycle.time_step_s - params.time_step_s) > 1e-9 * params.time_step_s) {
+    return InvalidArgumentError(cycle.source + ": time step " + ShortestDouble(cycle.time_step_s) +
+                                " s differs from the model's Ts = " + ShortestDouble(params.time_step_s) +
+                                " s; resample the cycle to " + ShortestDouble(params.time_step_s) + " s");
+  }
+  return cycle;
+}
+
+StatusOr<DesignVariables> ParseDesignArgument(const std::string& text) {
+  if (text == "baseline") return engine::BaselineDesign();
+  if (text == "paper-optimum") return engine::PaperOptimumDesign();
+  return engine::ParseDesignOverrides(text);
+}
+
+int RunPerformance(const std::vector<std::string>& args) {
+  auto flags = ParseFlags(args, {{"design", true, true}, {"cycle"}, {"json", false}});
+  if (!flags.ok()) return Fail(flags.status());
+  if (!flags->positional().empty()) {
+    return Fail(InvalidArgumentError("performance: unexpected argument '" + flags->positional()[0] + "'"));
+  }
+  const engine::ModelParameters params = engine::PaperModel();
+  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
+  if (!cycle.ok()) return Fail(cycle.status());
+
+  std::vector<std::string> texts = flags->All("design");
+  if (texts.empty()) texts.push_back("baseline");
+  std::vector<std::string> labels;
+  std::vector<DesignVariables> designs;
+  std::vector<engine::PerformanceReport> reports;
+  for (const std::string& t : texts) {
+    auto design = ParseDesignArgument(t);
+    if (!design.ok()) return Fail(design.status());
+    auto pt = engine::Powertrain::Create(params, *design);
+    if (!pt.ok()) return Fail(pt.status());
+    labels.push_back(t == "baseline" || t == "paper-optimum" ? t : "design " + std::to_string(labels.size() + 1));
+    designs.push_back(*design);
+    reports.push_back(engine::EvaluatePerformance(*pt, &*cycle));
+  }
+  if (flags->Has("json")) {
+    if (reports.size() == 1) {
+      Json j = PerformanceToJson(designs[0], reports[0]);
+      j.Set("cycle", cycle->name);
+      std::cout << j.Pretty() << "\n";
+    } else {
+      Json all = Json::Array();
+      for (size_t i = 0; i < reports.size(); ++i) {
+        Json j = PerformanceToJson(designs[i], reports[i]);
+        j.Set("label", labels[i]);
+        j.Set("cycle", cycle->name);
+        all.push_back(std::move(j));
+      }
+      Json out = Json::Object();
+      out.Set("reports", std::move(all));
+      std::cout << out.Pretty() << "\n";
+    }
+    return kExitOk;
+  }
+  std::cout << "Performance and feasibility on cycle " << cycle->name << " (model " << params.profile << ")\n"
+            << PerformanceTable(labels, designs, reports);
+  return kExitOk;
+}
+
+int RunCycleStats(const std::vector<std::string>& args) {
+  auto flags = ParseFlags(args, {{"json", false}});
+  if (!flags.ok()) return Fail(flags.status());
+  if (flags->positional().size() != 1) {
+    return Fail(InvalidArgumentError("cycle-stats: expected one FILE (or 'builtin')"));
+  }
+  auto cycle = LoadCycle(flags->positional()[0], engine::PaperModel());
+  if (!cycle.ok()) return Fail(cycle.status());
+  const engine::CycleStats stats = engine::ComputeCycleStats(*cycle);
+  if (flags->Has("json")) {
+    std::cout << CycleStatsToJson(*cycle, stats).Pretty() << "\n";
+  } else {
+    std::cout << CycleStatsTable(*cycle, stats);
+  }
+  return kExitOk;
+}
+
+int RunFitEngine(const std::vector<std::string>& args) {
+  auto flags = ParseFlags(args, {{"displacement-l"}, {"stroke-m"}, {"lhv-mj-kg"}, {"json", false}});
+  if (!flags.ok()) return Fail(flags.status());
+  if (flags->positional().size() != 1) return Fail(InvalidArgumentError("fit-engine: expected one MAP.csv"));
+  if (!flags->Has("displacement-l")) {
+    return Fail(InvalidArgumentError("fit-engine: --displacement-l is required (the map engine's displacement, "
+                                     "e.g. 6.871 for the VECTO generic 175 kW map)"));
+  }
+  engine::WillansFitOptions options;
+  auto vd = flags->GetDouble("displacement-l", 0);
+  auto s = flags->GetDouble("stroke-m", options.stroke_m);
+  auto h = flags->GetDouble("lhv-mj-kg", options.lower_heating_value_j_kg / 1e6);
+  for (const Status& st : {vd.status(), s.status(), h.status()}) {
+    if (!st.ok()) return Fail(st);
+  }
+  options.displacement_m3 = *vd / 1000;
+  options.stroke_m = *s;
+  options.lower_heating_value_j_kg = *h * 1e6;
+  auto map = engine::ReadFuelMapCsv(flags->positional()[0]);
+  if (!map.ok()) return Fail(map.status());
+  auto fit = engine::FitWillans(*map, options);
+  if (!fit.ok()) return Fail(fit.status());
+  const engine::EngineParameters& e = fit->coefficients;
+  if (flags->Has("json")) {
+    Json j = Json::Object();
+    Json c = Json::Object();
+    c.Set("e00", e.e00);
+    c.Set("e01_s_per_m", e.e01);
+    c.Set("e02_s2_per_m2", e.e02);
+    c.Set("e10_per_pa", e.e10);
+    c.Set("e11_s_per_m_pa", e.e11);
+    c.Set("pmloss0_pa", e.pmloss0_pa);
+    c.Set("pmloss2_pa_s2_per_m2", e.pmloss2_pa_s2_m2);
+    j.Set("coefficients", std::move(c));
+    j.Set("map", map->source);
+    j.Set("displacement_l", *vd);
+    j.Set("stroke_m", *s);
+    j.Set("lhv_mj_kg", *h);
+    j.Set("points_used", fit->points_used);
+    j.Set("points_skipped", fit->points_skipped);
+    j.Set("pme_rms_error_bar", fit->pme_rms_error_bar);
+    j.Set("pme_max_error_bar", fit->pme_max_error_bar);
+    j.Set("fuel_rms_error_g_h", fit->fuel_rms_error_g_h);
+    j.Set("fuel_max_error_g_h", fit->fuel_max_error_g_h);
+    j.Set("fuel_rms_error_percent", fit->fuel_rms_error_percent);
+    j.Set("fuel_max_error_percent", fit->fuel_max_error_percent);
+    j.Set("fuel_error_points", fit->fuel_error_points);
+    std::cout << j.Pretty() << "\n";
+    return kExitOk;
+  }
+  std::cout << "Willans fit of " << map->source << " (V_d = " << ShortestDouble(*vd) << " L, S = "
+            << ShortestDouble(*s) << " m, H_LHV = " << ShortestDouble(*h) << " MJ/kg)\n"
+            << "  points used " << fit->points_used << ", skipped (T < 0) " << fit->points_skipped << "\n"
+            << "  e00      = " << e.e00 << "\n"
+            << "  e01      = " << e.e01 << " s/m\n"
+            << "  e02      = " << e.e02 << " s^2/m^2\n"
+            << "  e10      = " << e.e10 << " 1/Pa\n"
+            << "  e11      = " << e.e11 << " s/(m*Pa)\n"
+            << "  pmloss0  = " << e.pmloss0_pa << " Pa\n"
+            << "  pmloss2  = " << e.pmloss2_pa_s2_m2 << " Pa*s^2/m^2\n"
+            << "  p_me error: RMS " << FixedDouble(fit->pme_rms_error_bar, 3) << " bar, max "
+            << FixedDouble(fit->pme_max_error_bar, 3) << " bar\n"
+            << "  fuel-rate error (" << fit->fuel_error_points << " points above "
+            << FixedDouble(100 * options.fuel_error_min_load, 0) << " % load): RMS "
+            << FixedDouble(fit->fuel_rms_error_g_h, 1) << " g/h (" << FixedDouble(fit->fuel_rms_error_percent, 2)
+            << " %), max " << FixedDouble(fit->fuel_max_error_g_h, 1) << " g/h ("
+            << FixedDouble(fit->fuel_max_error_percent, 2) << " %)\n";
+  return kExitOk;
+}
+
+}  // namespace hevsize::cli

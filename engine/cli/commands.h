@@ -1,0 +1,39 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The subcommands of hevsize-engine. Each takes the arguments after the
+// subcommand name, prints to stdout (results) and stderr (errors, progress),
+// and returns the process exit code:
+//   0  success (for `performance`: the report was produced, feasible or not)
+//   1  the command ran but the result is negative where a script asks for it
+//      (reserved; not used by the commands below)
+//   2  bad input: a flag, a file, a value; a one-line message on stderr
+#ifndef HEVSIZE_ENGINE_CLI_COMMANDS_H_
+#define HEVSIZE_ENGINE_CLI_COMMANDS_H_
+
+#include <string>
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+
+namespace hevsize::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitBadInput = 2;
+
+// "builtin" (or empty) gives the built-in cycle; anything else is a CSV path.
+// The cycle's step must equal the model's Ts.
+StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::ModelParameters& params);
+
+// "baseline", "paper-optimum", or "k=v,..." on top of the baseline.
+StatusOr<engine::DesignVariables> ParseDesignArgument(const std::string& text);
+
+int RunPerformance(const std::vector<std::string>& args);
+int RunCycleStats(const std::vector<std::string>& args);
+int RunFitEngine(const std::vector<std::string>& args);
+
+}  // namespace hevsize::cli
+
+#endif  // HEVSIZE_ENGINE_CLI_COMMANDS_H_

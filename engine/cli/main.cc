@@ -1,0 +1,41 @@
+// Copyright 2026 The hevsize Authors.
+//
+// hevsize-engine: the offline tool for people and scripts without a server.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "engine/cli/commands.h"
+
+namespace {
+
+constexpr char kUsage[] =
+    "usage: hevsize-engine COMMAND [flags]\n"
+    "\n"
+    "commands:\n"
+    "  performance [--design SPEC]... [--cycle FILE|builtin] [--json]\n"
+    "      performance constraints and feasibility of one or more designs; SPEC is\n"
+    "      'baseline', 'paper-optimum' or k=v,... over the baseline with the keys\n"
+    "      mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0\n"
+    "  cycle-stats FILE|builtin [--json]\n"
+    "      statistics of a drive cycle (CSV time_s,speed_mps[,grade])\n"
+    "  fit-engine MAP.csv --displacement-l L [--stroke-m S] [--lhv-mj-kg H] [--json]\n"
+    "      least-squares Willans coefficients of a fuel map (speed rpm, torque N*m, fuel g/h)\n"
+    "\n"
+    "exit codes: 0 success, 2 bad input (a one-line message on stderr)\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "help") {
+    std::cout << kUsage;
+    return argc < 2 ? hevsize::cli::kExitBadInput : 0;
+  }
+  const std::string command = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  if (command == "performance") return hevsize::cli::RunPerformance(args);
+  if (command == "cycle-stats") return hevsize::cli::RunCycleStats(args);
+  if (command == "fit-engine") return hevsize::cli::RunFitEngine(args);
+  std::cerr << "hevsize-engine: unknown command '" << command << "' (see hevsize-engine --help)\n";
+  return hevsize::cli::kExitBadInput;
+}

@@ -1,0 +1,176 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/cli/reports.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "engine/common/format.h"
+
+namespace hevsize::cli {
+
+using engine::ConstraintCheck;
+
+Json DesignToJson(const engine::DesignVariables& d) {
+  Json j = Json::Object();
+  const auto values = d.ToArray();
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    j.Set(engine::DesignVariableInfos()[i].name, values[i]);
+  }
+  return j;
+}
+
+Json CycleStatsToJson(const engine::DriveCycle& c, const engine::CycleStats& s) {
+  Json j = Json::Object();
+  j.Set("name", c.name);
+  j.Set("source", c.source);
+  j.Set("samples", s.num_samples);
+  j.Set("time_step_s", c.time_step_s);
+  j.Set("duration_s", s.duration_s);
+  j.Set("distance_km", s.distance_m / 1000);
+  j.Set("mean_speed_kmh", s.mean_speed_mps * 3.6);
+  j.Set("max_speed_kmh", s.max_speed_mps * 3.6);
+  j.Set("idle_percent", 100 * s.idle_fraction);
+  j.Set("max_accel_mps2", s.max_accel_mps2);
+  j.Set("max_decel_mps2", s.max_decel_mps2);
+  return j;
+}
+
+Json FiguresToJson(const engine::ComponentFigures& f) {
+  Json j = Json::Object();
+  j.Set("engine_displacement_l", f.engine_displacement_l);
+  j.Set("engine_stroke_m", f.engine_stroke_m);
+  j.Set("engine_max_power_kw", f.engine_max_power_kw);
+  j.Set("motor_max_torque_nm", f.motor_max_torque_nm);
+  j.Set("motor_max_speed_rpm", f.motor_max_speed_rpm);
+  j.Set("motor_max_power_kw", f.motor_max_power_kw);
+  j.Set("motor_peak_power_kw", f.motor_peak_power_kw);
+  j.Set("total_power_kw", f.total_power_kw);
+  j.Set("doh", f.doh);
+  j.Set("battery_modules", f.battery_modules);
+  j.Set("pack_nominal_voltage_v", f.pack_nominal_voltage_v);
+  j.Set("pack_ocv_at_soc0_v", f.pack_ocv_at_soc0_v);
+  j.Set("pack_capacity_ah", f.pack_capacity_ah);
+  j.Set("pack_energy_kwh", f.pack_energy_kwh);
+  j.Set("final_drive_ratio", f.final_drive_ratio);
+  return j;
+}
+
+namespace {
+// JSON has no infinity: an unreachable acceleration target is reported as null.
+Json FiniteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(); }
+}  // namespace
+
+Json PerformanceToJson(const engine::DesignVariables& d, const engine::PerformanceReport& r) {
+  Json j = Json::Object();
+  j.Set("design", DesignToJson(d));
+  j.Set("figures", FiguresToJson(r.figures));
+  Json constraints = Json::Object();
+  for (const ConstraintCheck& c : r.checks) {
+    Json cj = Json::Object();
+    cj.Set("value", FiniteOrNull(c.value));
+    cj.Set("bound", c.bound);
+    cj.Set("sense", c.sense == ConstraintCheck::Sense::kUpper ? "<=" : ">=");
+    cj.Set("unit", c.unit);
+    cj.Set("ok", c.ok);
+    cj.Set("margin", FiniteOrNull(c.margin()));
+    constraints.Set(c.name, std::move(cj));
+  }
+  j.Set("constraints", std::move(constraints));
+  if (r.cycle_checked) {
+    Json cc = Json::Object();
+    cc.Set("ok", r.cycle.ok);
+    cc.Set("max_force_deficit_kn", r.cycle.max_force_deficit_n / 1000);
+    cc.Set("max_power_deficit_kw", r.cycle.max_power_deficit_w / 1000);
+    cc.Set("failing_stages", r.cycle.failing_stages);
+    if (!r.cycle.ok) {
+      cc.Set("first_failing_stage", r.cycle.first_failing_stage);
+      cc.Set("time_s", r.cycle.time_s);
+      cc.Set("speed_kmh", r.cycle.speed_mps * 3.6);
+      cc.Set("power_asked_kw", r.cycle.power_asked_w / 1000);
+      cc.Set("power_available_kw", r.cycle.power_available_w / 1000);
+      cc.Set("reason", r.cycle.reason);
+    }
+    j.Set("cycle_check", std::move(cc));
+  }
+  j.Set("feasible", r.feasible);
+  Json v = Json::Array();
+  for (const std::string& s : r.violations) v.push_back(s);
+  j.Set("violations", std::move(v));
+  return j;
+}
+
+namespace {
+
+std::string Pad(const std::string& s, size_t width) {
+  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
+}
+
+std::string Cell(double v, int decimals) {
+  return std::isfinite(v) ? FixedDouble(v, decimals) : std::string(v > 0 ? "inf" : "-inf");
+}
+
+}  // namespace
+
+std::string PerformanceTable(const std::vector<std::string>& labels,
+                             const std::vector<engine::DesignVariables>& designs,
+                             const std::vector<engine::PerformanceReport>& reports) {
+  constexpr size_t kName = 30, kCol = 18;
+  std::ostringstream o;
+  auto row = [&](const std::string& name, const std::vector<std::string>& cells) {
+    o << "  " << Pad(name, kName);
+    for (const auto& c : cells) o << Pad(c, kCol);
+    o << "\n";
+  };
+  auto each = [&](auto fn) {
+    std::vector<std::string> cells;
+    for (size_t i = 0; i < reports.size(); ++i) cells.push_back(fn(i));
+    return cells;
+  };
+  o << "Design variables\n";
+  row("", labels);
+  for (int v = 0; v < engine::kNumDesignVariables; ++v) {
+    row(engine::DesignVariableInfos()[v].name,
+        each([&](size_t i) { return ShortestDouble(designs[i].ToArray()[v]); }));
+  }
+  o << "Components\n";
+  row("engine displacement [L]", each([&](size_t i) { return Cell(reports[i].figures.engine_displacement_l, 2); }));
+  row("engine max power [kW]", each([&](size_t i) { return Cell(reports[i].figures.engine_max_power_kw, 1); }));
+  row("motor max torque [N*m]", each([&](size_t i) { return Cell(reports[i].figures.motor_max_torque_nm, 0); }));
+  row("motor max speed [rpm]", each([&](size_t i) { return Cell(reports[i].figures.motor_max_speed_rpm, 0); }));
+  row("motor max power [kW]", each([&](size_t i) { return Cell(reports[i].figures.motor_max_power_kw, 1); }));
+  row("pack voltage, nominal [V]", each([&](size_t i) { return Cell(reports[i].figures.pack_nominal_voltage_v, 1); }));
+  row("pack capacity [Ah]", each([&](size_t i) { return Cell(reports[i].figures.pack_capacity_ah, 1); }));
+  row("pack energy [kWh]", each([&](size_t i) { return Cell(reports[i].figures.pack_energy_kwh, 2); }));
+  o << "Constraints (value / bound)\n";
+  for (size_t c = 0; c < reports.front().checks.size(); ++c) {
+    const ConstraintCheck& first = reports.front().checks[c];
+    const std::string name = first.name + " [" + first.unit + "] " +
+                             (first.sense == ConstraintCheck::Sense::kUpper ? "<= " : ">= ") +
+                             ShortestDouble(first.bound);
+    row(name, each([&](size_t i) {
+          const ConstraintCheck& k = reports[i].checks[c];
+          return Cell(k.value, k.name == "doh" ? 4 : 2) + (k.ok ? "  ok" : "  FAIL");
+        }));
+  }
+  row("feasible", each([&](size_t i) { return std::string(reports[i].feasible ? "yes" : "NO"); }));
+  for (size_t i = 0; i < reports.size(); ++i) {
+    for (const std::string& v : reports[i].violations) o << "  " << labels[i] << ": " << v << "\n";
+  }
+  return o.str();
+}
+
+std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStats& s) {
+  std::ostringstream o;
+  o << "cycle        " << c.name << " (" << c.source << ")\n"
+    << "samples      " << s.num_samples << " at " << ShortestDouble(c.time_step_s) << " s\n"
+    << "duration     " << FixedDouble(s.duration_s, 0) << " s\n"
+    << "distance     " << FixedDouble(s.distance_m / 1000, 3) << " km\n"
+    << "mean speed   " << FixedDouble(s.mean_speed_mps * 3.6, 2) << " km/h (stops included)\n"
+    << "max speed    " << FixedDouble(s.max_speed_mps * 3.6, 2) << " km/h\n"
+    << "idle         " << FixedDouble(100 * s.idle_fraction, 1) << " % of samples\n"
+    << "max accel    " << FixedDouble(s.max_accel_mps2, 3) << " m/s^2\n"
+    << "max decel    " << FixedDouble(s.max_decel_mps2, 3) << " m/s^2\n";
+  return o.str();
+}
+
+}  // namespace hevsize::cli

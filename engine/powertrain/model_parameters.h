@@ -1,0 +1,160 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The fixed parameters of the truck model: everything that is not one of the 8
+// design variables. The default profile `paper-2012` is the reference model of
+// docs/model-spec.md (../shared/docs/model-spec.md), sections 2 to 6, which
+// follows Zou, Li, Hu (2012), sections 2 and 3. Every value below carries its
+// source in the comment.
+//
+// Units: SI (m, s, kg, N, N*m, rad/s, W, J, Pa, A, V, C) unless a name carries
+// a suffix (_rpm, _kw, _ah, _l, ...).
+//
+// This is plain data. A profile is identified by `profile` and `version`; the
+// store (server issue) fingerprints the whole struct, so any change to a value
+// must bump `version`.
+#ifndef HEVSIZE_ENGINE_POWERTRAIN_MODEL_PARAMETERS_H_
+#define HEVSIZE_ENGINE_POWERTRAIN_MODEL_PARAMETERS_H_
+
+#include <string>
+#include <vector>
+
+#include "engine/common/status.h"
+
+namespace hevsize::engine {
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kRpmToRadPerS = kPi / 30.0;
+inline constexpr double kMphToMps = 0.44704;  // exact
+
+// Piecewise-linear table y(x), x strictly increasing. Outside [x.front(),
+// x.back()] the end values are held (no extrapolation).
+struct LinearTable {
+  std::vector<double> x;
+  std::vector<double> y;
+
+  double operator()(double at) const;
+};
+
+// Vehicle, eq. 2.9. Model spec section 2.
+struct VehicleParameters {
+  double curb_mass_kg = 16000.0;        // M, paper Table 1.
+  double payload_kg = 0.0;              // Added to M.
+  double wheel_inertia_kg_m2 = 30.0;    // J_r, estimate inside 20-40 (ADVISOR WH_HEAVY: 20.5).
+  double wheel_radius_m = 0.5;          // r_w, ADVISOR WH_HEAVY (295/75R22.5).
+  double drag_coefficient = 0.70;       // C_d, IEA Annex VII HD reference.
+  double frontal_area_m2 = 8.0;         // A, same source.
+  double rolling_resistance = 0.008;    // c_r, ADVISOR VEH_KENT800 (Bosch 1993).
+  double air_density_kg_m3 = 1.2;       // rho.
+  double gravity_m_s2 = 9.81;           // g.
+
+  double mass_kg() const { return curb_mass_kg + payload_kg; }
+  // M_r = M + J_r / r_w^2.
+  double effective_mass_kg() const {
+    return mass_kg() + wheel_inertia_kg_m2 / (wheel_radius_m * wheel_radius_m);
+  }
+};
+
+// Driveline, eq. 2.7; gear dynamics eq. 2.8. Model spec section 3.
+struct DrivelineParameters {
+  // 9-speed AMT, paper Table 1. Gear g (1-based) has ratio gear_ratios[g-1].
+  std::vector<double> gear_ratios = {12.11, 8.08, 5.93, 4.42, 3.36, 2.41, 1.76, 1.32, 1.00};
+  double gear_efficiency = 0.97;         // eta_gear, estimate.
+  double final_drive_efficiency = 0.97;  // eta_FD, estimate.
+  double viscous_loss_nms = 0.05;        // eta_t [N*m*s/rad], estimate.
+
+  int num_gears() const { return static_cast<int>(gear_ratios.size()); }
+};
+
+// Willans-line engine, eqs. 2.1-2.4, scaled by eq. 3.1. Model spec section 5.
+// Coefficients: least-squares fit to the VECTO generic 6.87 L / 175 kW map with
+// S = 0.125 m, H = 43.1 MJ/kg (`hevsize-engine fit-engine` reproduces them).
+struct EngineParameters {
+  double displacement_m3 = 7.0e-3;  // V_d,bas (7.0 L), paper Table 1.
+  double stroke_m = 0.125;          // S_bas, estimate for a 108 x 125 mm six.
+  double e00 = 0.2052;              // [-]
+  double e01 = 0.07450;             // [s/m]
+  double e02 = -0.004538;           // [s^2/m^2]
+  double e10 = -2.508e-9;           // [1/Pa]
+  double e11 = 2.128e-9;            // [s/(m*Pa)]
+  double pmloss0_pa = 48490.0;      // [Pa]
+  double pmloss2_pa_s2_m2 = 774.6;  // [Pa*s^2/m^2]
+  double lower_heating_value_j_kg = 43.1e6;  // H_LHV, diesel.
+  double fuel_density_kg_l = 0.832;          // For litres and mpg.
+  double idle_speed_rad_s = 600.0 * kRpmToRadPerS;
+  double max_speed_rad_s = 2600.0 * kRpmToRadPerS;
+  // Rated power of the baseline engine; P_e,max = rated_power_w * Vdscale
+  // (model spec section 5, paper Table 2). The full-load table peaks at 155 kW
+  // at its breakpoints (1800 and 2000 rpm); its linear interpolation reaches
+  // 155.46 kW near 1900 rpm, which the spec's rated value ignores.
+  double rated_power_w = 155.0e3;
+  // Full-load torque of the baseline engine vs speed (900 N*m plateau, 155 kW
+  // cap), linear in between; scaled by Vdscale.
+  LinearTable full_load_torque_nm = {
+      {600 * kRpmToRadPerS, 800 * kRpmToRadPerS, 1000 * kRpmToRadPerS, 1200 * kRpmToRadPerS,
+       1400 * kRpmToRadPerS, 1600 * kRpmToRadPerS, 1800 * kRpmToRadPerS, 2000 * kRpmToRadPerS,
+       2200 * kRpmToRadPerS, 2400 * kRpmToRadPerS, 2500 * kRpmToRadPerS, 2600 * kRpmToRadPerS},
+      {450, 627, 802.1, 900, 900, 900, 822.3, 740.1, 672.8, 611, 532.8, 0}};
+};
+
+// Motor, eq. 2.5. Model spec section 6.
+struct MotorParameters {
+  double max_torque_nm = 600.0;                     // Mt_bas, paper Table 1.
+  double max_speed_rad_s = 2400.0 * kRpmToRadPerS;  // Ms_bas, paper Table 1.
+  double max_power_w = 94.0e3;  // Mp_bas: 94 kW makes the paper's Tables 2 and 3 add up.
+  double efficiency = 0.90;     // eta_m, constant.
+};
+
+// Battery pack, eq. 2.6. Model spec section 6. Per-module tables: ADVISOR
+// ESS_LI7 cell at 25 C scaled to a 12.5 V / 60 Ah module.
+struct BatteryParameters {
+  double modules = 25.0;               // N_bas, modules in series.
+  double module_capacity_ah = 60.0;    // C_b,bas.
+  double terminal_resistance_ohm = 0.0002;  // R_t per module.
+  LinearTable module_voc_v = {{0, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0},
+                              {10.847, 11.628, 11.920, 12.215, 12.556, 13.028, 13.535}};
+  LinearTable module_r_discharge_ohm = {
+      {0, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0},
+      {0.02931, 0.00617, 0.00342, 0.00201, 0.00206, 0.00225, 0.00233}};
+  LinearTable module_r_charge_ohm = {
+      {0, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0},
+      {0.00505, 0.00277, 0.00221, 0.00180, 0.00188, 0.00237, 0.00237}};
+  double max_discharge_c_rate = 10.0;  // I <= 10 * C_rate (estimate).
+  double max_charge_c_rate = 6.0;      // I >= -6 * C_rate (estimate).
+  double soc_min = 0.4;                // Paper section 4.
+  double soc_max = 0.8;
+  double soc_initial = 0.6;            // SOC_0; charge sustaining: SOC_N >= SOC_0.
+  double module_nominal_voltage_v = 12.5;  // For the nominal pack voltage.
+};
+
+// Bounds of the performance constraints, eq. 3.4. Model spec section 7.
+struct PerformanceBounds {
+  double doh_max = 0.4;                      // 0 < x_h <= 0.4.
+  double top_speed_min_m_s = 50 * kMphToMps;  // >= 50 mph on a flat road.
+  double accel_time_max_s = 45.0;            // 0 to accel_target in <= 45 s.
+  double accel_target_m_s = 50 * kMphToMps;
+  double grade_speed_m_s = 6 * kMphToMps;    // Gradeability is evaluated at 6 mph.
+  double grade_min = 0.20;                   // tan(alpha) >= 20 %.
+};
+
+struct ModelParameters {
+  std::string profile = "paper-2012";
+  int version = 1;
+  double time_step_s = 1.0;  // Ts; must equal the drive cycle's step.
+  VehicleParameters vehicle;
+  DrivelineParameters driveline;
+  EngineParameters engine;
+  MotorParameters motor;
+  BatteryParameters battery;
+  PerformanceBounds bounds;
+};
+
+// The reference profile of the model spec (the defaults above).
+inline ModelParameters PaperModel() { return ModelParameters{}; }
+
+// Checks every value for finiteness, sign and monotone tables. The message
+// names the field: "engine.idle_speed_rad_s = -1 must be > 0".
+Status ValidateModelParameters(const ModelParameters& p);
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_POWERTRAIN_MODEL_PARAMETERS_H_

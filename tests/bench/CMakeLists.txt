@@ -1,0 +1,8 @@
+# Google Benchmark targets (tests/bench/*_benchmark.cc). Not part of CTest: run them by hand (README, "Figures").
+file(GLOB HEVSIZE_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cc)
+foreach(src ${HEVSIZE_BENCHMARKS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE hevsize_engine benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE HEVSIZE_SHARED_DIR="${HEVSIZE_SHARED_DIR}")
+endforeach()
