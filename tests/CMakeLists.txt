@@ -18,7 +18,7 @@ foreach(test_src ${HEVSIZE_ENGINE_TESTS})
   add_executable(${target} ${test_src})
   target_link_libraries(${target} PRIVATE hevsize_test_support GTest::gtest_main GTest::gmock)
   add_dependencies(${target} hevsize-engine)
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
 # The engine must include no gRPC, protobuf or SQLite header, and only one file

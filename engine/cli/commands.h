@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "engine/common/json.h"
 #include "engine/common/status.h"
+#include "engine/dp/dp_solver.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
@@ -33,6 +35,15 @@ StatusOr<engine::DesignVariables> ParseDesignArgument(const std::string& text);
 int RunPerformance(const std::vector<std::string>& args);
 int RunCycleStats(const std::vector<std::string>& args);
 int RunFitEngine(const std::vector<std::string>& args);
+int RunEvaluate(const std::vector<std::string>& args);
+int RunConvergence(const std::vector<std::string>& args);
+
+// The DP result as JSON: termination, message, feasible, fuel_g, shifts,
+// objective_g, final_soc, l_per_100km, mpg, distance_km, grid{...},
+// evaluations, threads, wall_s, memory_mb.
+Json DpResultToJson(const engine::DpResult& r);
+// Writes the per-stage trajectory as CSV (one row per stage).
+Status WriteTrajectoryCsv(const std::string& path, const engine::DpTrajectory& t);
 
 }  // namespace hevsize::cli
 

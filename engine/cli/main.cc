@@ -21,6 +21,12 @@ constexpr char kUsage[] =
     "      statistics of a drive cycle (CSV time_s,speed_mps[,grade])\n"
     "  fit-engine MAP.csv --displacement-l L [--stroke-m S] [--lhv-mj-kg H] [--json]\n"
     "      least-squares Willans coefficients of a fuel map (speed rpm, torque N*m, fuel g/h)\n"
+    "  evaluate [--design SPEC] [--cycle FILE|builtin] [--soc-step S] [--controls N]\n"
+    "           [--beta G] [--threads N] [--boundary level-set|naive] [--trajectory out.csv] [--json]\n"
+    "      performance check, then the DP: fuel (g, L/100 km, mpg), shifts, final SOC, wall time\n"
+    "  convergence [--design SPEC] [--cycle ...] [--soc-steps a,b,...] [--control-counts n,m,...]\n"
+    "           [--boundary ...] [--json]\n"
+    "      DP fuel for a sequence of refined grids\n"
     "\n"
     "exit codes: 0 success, 2 bad input (a one-line message on stderr)\n";
 
@@ -36,6 +42,8 @@ int main(int argc, char** argv) {
   if (command == "performance") return hevsize::cli::RunPerformance(args);
   if (command == "cycle-stats") return hevsize::cli::RunCycleStats(args);
   if (command == "fit-engine") return hevsize::cli::RunFitEngine(args);
+  if (command == "evaluate") return hevsize::cli::RunEvaluate(args);
+  if (command == "convergence") return hevsize::cli::RunConvergence(args);
   std::cerr << "hevsize-engine: unknown command '" << command << "' (see hevsize-engine --help)\n";
   return hevsize::cli::kExitBadInput;
 }

@@ -26,8 +26,9 @@ constexpr std::string_view kColumnNames[] = {"time_s", "speed_mps", "grade"};
 constexpr std::string_view kExpectedHeaders = "'time_s,speed_mps' or 'time_s,speed_mps,grade'";
 constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 
-// A derived quantity (a step, an acceleration) for a message: 6 significant
-// digits, so that 0.1 + 0.2 prints as "0.3".
+// A quantity computed from the data (a step, an acceleration) for a message,
+// to 6 significant digits: the step 0.3 - 0.2 prints as "0.1", not as
+// "0.09999999999999998".
 std::string Derived(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.6g", v);
@@ -46,9 +47,9 @@ std::optional<std::string> SampleProblem(const std::vector<double>& t, const std
   }
   if (!std::isfinite(g[k])) return "grade = " + ShortestDouble(g[k]) + " is not finite (NaN/Inf)";
   if (v[k] < 0.0) return "negative speed " + ShortestDouble(v[k]) + " m/s";
-  if (std::abs(g[k]) > kMaxAbsGrade) {
+  if (std::abs(g[k]) > kCycleMaxAbsGrade) {
     return "absurd grade " + ShortestDouble(g[k]) + " (|grade| must be <= " +
-           ShortestDouble(kMaxAbsGrade) + ")";
+           ShortestDouble(kCycleMaxAbsGrade) + ")";
   }
   if (k == 0) return std::nullopt;
 
@@ -58,14 +59,14 @@ std::optional<std::string> SampleProblem(const std::vector<double>& t, const std
            ShortestDouble(t[k - 1]) + " s (time must be strictly increasing)";
   }
   const double step = t[1] - t[0];
-  if (std::abs(dt - step) > kTimeStepRelativeTolerance * step) {
+  if (std::abs(dt - step) > kCycleTimeStepTolerance * step) {
     return "time step " + Derived(dt) + " s differs from the cycle's uniform step " +
            Derived(step) + " s (set by the first two samples)";
   }
   const double accel = (v[k] - v[k - 1]) / dt;
-  if (std::abs(accel) > kMaxAbsAcceleration) {
+  if (std::abs(accel) > kCycleMaxAbsAcceleration) {
     return "absurd acceleration " + Derived(accel) + " m/s^2 (|dv/dt| must be <= " +
-           ShortestDouble(kMaxAbsAcceleration) + ")";
+           ShortestDouble(kCycleMaxAbsAcceleration) + ")";
   }
   return std::nullopt;
 }
@@ -116,14 +117,14 @@ std::vector<std::string_view> SplitLines(std::string_view text) {
 // them later with a clearer message.
 std::optional<std::string> ParseNumber(std::string_view token, std::string_view column,
                                        double* value) {
+  const std::string quoted = std::string(column) + " value '" + std::string(token) + "'";
+  if (token.empty()) return quoted + " is not a number";
   const char* end = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(token.data(), end, *value, std::chars_format::general);
-  if (ec == std::errc::result_out_of_range && ptr == end) {
-    return std::string(column) + " value '" + std::string(token) + "' is out of the double range";
+  if (ptr != end || (ec != std::errc() && ec != std::errc::result_out_of_range)) {
+    return quoted + " is not a number";
   }
-  if (token.empty() || ec != std::errc() || ptr != end) {
-    return std::string(column) + " value '" + std::string(token) + "' is not a number";
-  }
+  if (ec == std::errc::result_out_of_range) return quoted + " is out of the double range";
   return std::nullopt;
 }
 
@@ -229,7 +230,7 @@ Status ValidateCycle(const DriveCycle& cycle) {
     }
   }
   const double step = cycle.time_s[1] - cycle.time_s[0];
-  if (!(std::abs(cycle.time_step_s - step) <= kTimeStepRelativeTolerance * step)) {
+  if (!(std::abs(cycle.time_step_s - step) <= kCycleTimeStepTolerance * step)) {
     return InvalidArgumentError(prefix + "time_step_s = " + ShortestDouble(cycle.time_step_s) +
                                 " differs from the step t_1 - t_0 = " + Derived(step) + " s");
   }
@@ -248,7 +249,7 @@ CycleStats ComputeCycleStats(const DriveCycle& cycle) {
   int idle = 0;
   for (size_t k = 0; k < v.size(); ++k) {
     stats.max_speed_mps = std::max(stats.max_speed_mps, v[k]);
-    if (v[k] < kIdleSpeed) ++idle;
+    if (v[k] < kCycleIdleSpeed) ++idle;
     if (k + 1 == v.size()) break;
     const double dt = t[k + 1] - t[k];
     stats.distance_m += 0.5 * (v[k] + v[k + 1]) * dt;

@@ -28,13 +28,14 @@
 // Validity rules (ParseCycleCsv and ValidateCycle apply the same ones)
 //   * at least 2 samples;
 //   * every value finite (no NaN, no infinity);
-//   * speed >= 0 m/s; |grade| <= kMaxAbsGrade (steeper is absurd for a road);
+//   * speed >= 0 m/s; |grade| <= kCycleMaxAbsGrade (steeper is absurd for a
+//     road);
 //   * time strictly increasing with a uniform step: the step is t_1 - t_0, and
-//     every later t_k - t_k-1 must equal it within kTimeStepRelativeTolerance
+//     every later t_k - t_k-1 must equal it within kCycleTimeStepTolerance
 //     (relative);
-//   * |v_k - v_k-1| / (t_k - t_k-1) <= kMaxAbsAcceleration; a larger value is
-//     a unit or data error, not a vehicle (the steepest published heavy-duty
-//     schedule, the HHDDT transient mode, has -2.43 m/s^2).
+//   * |v_k - v_k-1| / (t_k - t_k-1) <= kCycleMaxAbsAcceleration; a larger value
+//     is a unit or data error, not a vehicle (the steepest cycle in
+//     ../shared/cycles, the HHDDT transient mode, has -2.43 m/s^2).
 //   The first violated rule is reported, scanning the samples in order.
 //
 // Errors
@@ -58,11 +59,11 @@
 namespace hevsize::engine {
 
 // Bounds of the validity rules above.
-inline constexpr double kMaxAbsAcceleration = 5.0;      // [m/s^2]
-inline constexpr double kMaxAbsGrade = 0.3;             // [-] rise/run
-inline constexpr double kTimeStepRelativeTolerance = 1e-6;
+inline constexpr double kCycleMaxAbsAcceleration = 5.0;  // [m/s^2]
+inline constexpr double kCycleMaxAbsGrade = 0.3;         // [-] rise/run
+inline constexpr double kCycleTimeStepTolerance = 1e-6;  // [-] relative to the step
 // Speeds below this count as standstill in CycleStats::idle_fraction.
-inline constexpr double kIdleSpeed = 0.01;              // [m/s]
+inline constexpr double kCycleIdleSpeed = 0.01;  // [m/s]
 
 struct DriveCycle {
   // "cwtvc" (the file stem) or "builtin-urban-delivery".
@@ -89,7 +90,7 @@ struct CycleStats {
   double distance_m = 0.0;      // Trapezoidal: sum of (v_k + v_k+1)/2 * (t_k+1 - t_k).
   double mean_speed_mps = 0.0;  // distance / duration, stops included.
   double max_speed_mps = 0.0;   // max v_k.
-  double idle_fraction = 0.0;   // Share of samples with v_k < kIdleSpeed, in [0, 1].
+  double idle_fraction = 0.0;   // Share of samples with v_k < kCycleIdleSpeed, in [0, 1].
   // Largest forward difference (v_k+1 - v_k) / (t_k+1 - t_k), or 0 when the
   // speed never rises [m/s^2, >= 0].
   double max_accel_mps2 = 0.0;

@@ -15,6 +15,9 @@ namespace hevsize::engine {
 namespace {
 
 constexpr double kKmh = 1.0 / 3.6;  // [m/s] per km/h
+// Speeds are rounded to 1e-5 m/s = 3.6e-5 km/h: 30 km/h is stored as 8.33333
+// m/s = 29.999988 km/h.
+constexpr double kRoundingKmh = 1e-4;
 
 TEST(BuiltinCycleTest, IsDeterministic) {
   const DriveCycle a = BuiltinUrbanDeliveryCycle();
@@ -44,7 +47,7 @@ TEST(BuiltinCycleTest, IsAValidOneSecondCycleWithZeroGrade) {
   const CycleStats stats = ComputeCycleStats(cycle);
   EXPECT_GE(stats.duration_s, 1200.0);
   EXPECT_LE(stats.duration_s, 2400.0);
-  EXPECT_LE(stats.max_speed_mps, 80.0 * kKmh + 1e-9);
+  EXPECT_LE(stats.max_speed_mps / kKmh, 80.0 + kRoundingKmh);
 }
 
 TEST(BuiltinCycleTest, StartsAndEndsWithAFewSecondsOfIdle) {
@@ -70,11 +73,11 @@ TEST(BuiltinCycleTest, HasDeliveryLegsWithCruisesAndDwells) {
     const size_t run = end - k;
     const double kmh = v[k] / kKmh;
     if (v[k] > 0.0 && run >= 10) {
-      EXPECT_GE(kmh, 30.0 - 1e-9) << "cruise at t = " << k;
-      EXPECT_LE(kmh, 80.0 + 1e-9) << "cruise at t = " << k;
-      urban += kmh <= 50.0 + 1e-9;
-      arterial += kmh >= 55.0 - 1e-9 && kmh <= 65.0 + 1e-9;
-      fast += kmh >= 70.0 - 1e-9;
+      EXPECT_GE(kmh, 30.0 - kRoundingKmh) << "cruise at t = " << k;
+      EXPECT_LE(kmh, 80.0 + kRoundingKmh) << "cruise at t = " << k;
+      urban += kmh <= 50.0 + kRoundingKmh;
+      arterial += kmh >= 55.0 - kRoundingKmh && kmh <= 65.0 + kRoundingKmh;
+      fast += kmh >= 70.0 - kRoundingKmh;
     }
     if (v[k] == 0.0 && k > 0 && end < v.size()) {  // A stop between two legs.
       ++stops;

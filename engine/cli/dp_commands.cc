@@ -1,0 +1,230 @@
+// Copyright 2026 The hevsize Authors.
+//
+// hevsize-engine evaluate | convergence: the DP of one design.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+
+#include "engine/cli/commands.h"
+#include "engine/cli/flags.h"
+#include "engine/cli/reports.h"
+#include "engine/common/format.h"
+#include "engine/dp/dp_solver.h"
+#include "engine/powertrain/performance.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::cli {
+namespace {
+
+int Fail(const Status& s) {
+  std::cerr << "hevsize-engine: " << s.message() << "\n";
+  return kExitBadInput;
+}
+
+// --soc-step, --controls, --beta, --threads, --boundary into DpOptions.
+Status ReadDpFlags(const ParsedFlags& f, engine::DpOptions* o) {
+  HEVSIZE_ASSIGN_OR_RETURN(o->soc_step, f.GetDouble("soc-step", o->soc_step));
+  HEVSIZE_ASSIGN_OR_RETURN(o->torque_controls, f.GetInt("controls", o->torque_controls, 2, 1001));
+  HEVSIZE_ASSIGN_OR_RETURN(o->shift_penalty_g, f.GetDouble("beta", o->shift_penalty_g));
+  HEVSIZE_ASSIGN_OR_RETURN(o->threads, f.GetInt("threads", o->threads, 1, 256));
+  const std::string b = f.Get("boundary", "level-set");
+  if (b == "level-set") {
+    o->boundary = engine::DpBoundaryMethod::kLevelSet;
+  } else if (b == "naive") {
+    o->boundary = engine::DpBoundaryMethod::kNaive;
+  } else {
+    return InvalidArgumentError("--boundary: '" + b + "' is not one of level-set, naive");
+  }
+  return engine::ValidateDpOptions(*o);
+}
+
+const std::vector<FlagSpec> kDpFlags = {{"soc-step"}, {"controls"}, {"beta"}, {"threads"}, {"boundary"}};
+
+}  // namespace
+
+Status WriteTrajectoryCsv(const std::string& path, const engine::DpTrajectory& t) {
+  std::ofstream out(path);
+  if (!out) return InvalidArgumentError("--trajectory: cannot write '" + path + "'");
+  out << "stage,time_s,speed_mps,gear,shift,soc,input_speed_rad_s,input_torque_nm,engine_speed_rad_s,"
+         "engine_torque_nm,motor_torque_nm,brake_torque_nm,battery_power_w,battery_current_a,fuel_rate_g_s\n";
+  for (int k = 0; k < t.size(); ++k) {
+    out << k << ',' << ShortestDouble(t.time_s[k]) << ',' << ShortestDouble(t.speed_mps[k]) << ',' << t.gear[k]
+        << ',' << t.shift[k] << ',' << ShortestDouble(t.soc[k]) << ',' << ShortestDouble(t.input_speed_rad_s[k])
+        << ',' << ShortestDouble(t.input_torque_nm[k]) << ',' << ShortestDouble(t.engine_speed_rad_s[k]) << ','
+        << ShortestDouble(t.engine_torque_nm[k]) << ',' << ShortestDouble(t.motor_torque_nm[k]) << ','
+        << ShortestDouble(t.brake_torque_nm[k]) << ',' << ShortestDouble(t.battery_power_w[k]) << ','
+        << ShortestDouble(t.battery_current_a[k]) << ',' << ShortestDouble(t.fuel_rate_g_s[k]) << '\n';
+  }
+  if (!out) return InvalidArgumentError("--trajectory: write to '" + path + "' failed");
+  return OkStatus();
+}
+
+Json DpResultToJson(const engine::DpResult& r) {
+  Json j = Json::Object();
+  j.Set("termination", engine::DpTerminationName(r.termination));
+  j.Set("message", r.message);
+  j.Set("feasible", r.termination == engine::DpTermination::kOptimal);
+  if (r.termination == engine::DpTermination::kOptimal) {
+    j.Set("fuel_g", r.fuel_g);
+    j.Set("shifts", r.shifts);
+    j.Set("objective_g", r.objective_g);
+    j.Set("final_soc", r.final_soc);
+    j.Set("l_per_100km", r.l_per_100km);
+    j.Set("mpg", r.mpg);
+  } else if (r.infeasible_stage >= 0) {
+    j.Set("infeasible_stage", r.infeasible_stage);
+  }
+  j.Set("distance_km", r.distance_km);
+  Json grid = Json::Object();
+  grid.Set("stages", r.stages);
+  grid.Set("gears", r.gears);
+  grid.Set("soc_nodes", r.soc_nodes);
+  grid.Set("soc_step", r.soc_step);
+  grid.Set("torque_controls", r.torque_controls);
+  j.Set("grid", std::move(grid));
+  j.Set("evaluations", static_cast<double>(r.evaluations));
+  j.Set("threads", r.threads);
+  j.Set("wall_s", r.wall_s);
+  j.Set("memory_mb", r.memory_bytes / 1048576.0);
+  return j;
+}
+
+int RunEvaluate(const std::vector<std::string>& args) {
+  std::vector<FlagSpec> specs = kDpFlags;
+  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"trajectory"}, {"json", false}});
+  auto flags = ParseFlags(args, specs);
+  if (!flags.ok()) return Fail(flags.status());
+  if (!flags->positional().empty()) {
+    return Fail(InvalidArgumentError("evaluate: unexpected argument '" + flags->positional()[0] + "'"));
+  }
+  engine::DpOptions options;
+  if (Status s = ReadDpFlags(*flags, &options); !s.ok()) return Fail(s);
+  const engine::ModelParameters params = engine::PaperModel();
+  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
+  if (!cycle.ok()) return Fail(cycle.status());
+  auto design = ParseDesignArgument(flags->Get("design", "baseline"));
+  if (!design.ok()) return Fail(design.status());
+  auto pt = engine::Powertrain::Create(params, *design);
+  if (!pt.ok()) return Fail(pt.status());
+
+  const engine::PerformanceReport perf = engine::EvaluatePerformance(*pt, &*cycle);
+  engine::DpResult dp;
+  const bool run_dp = perf.feasible;
+  if (run_dp) {
+    engine::DpSolver solver(options);
+    dp = solver.Solve(*pt, *cycle);
+    if (flags->Has("trajectory") && dp.termination == engine::DpTermination::kOptimal) {
+      if (Status s = WriteTrajectoryCsv(flags->Get("trajectory"), dp.trajectory); !s.ok()) return Fail(s);
+    }
+  }
+  if (flags->Has("json")) {
+    Json j = PerformanceToJson(*design, perf);
+    j.Set("cycle", cycle->name);
+    if (run_dp) {
+      for (const auto& [k, v] : DpResultToJson(dp).items()) j.Set(k, v);
+    } else {
+      j.Set("termination", "INFEASIBLE");
+      j.Set("message", "performance constraints violated; DP not run");
+    }
+    j.Set("feasible", run_dp && dp.termination == engine::DpTermination::kOptimal);
+    std::cout << j.Pretty() << "\n";
+    return kExitOk;
+  }
+  std::cout << PerformanceTable({"design"}, {*design}, {perf});
+  if (!run_dp) {
+    std::cout << "DP not run: the design violates its performance constraints\n";
+    return kExitOk;
+  }
+  std::cout << "DP on " << cycle->name << " (" << dp.stages << " stages, " << dp.soc_nodes << " SOC nodes, "
+            << dp.torque_controls << " torque controls, " << dp.threads << " thread(s))\n"
+            << "  termination   " << engine::DpTerminationName(dp.termination) << ": " << dp.message << "\n";
+  if (dp.termination == engine::DpTermination::kOptimal) {
+    std::cout << "  fuel          " << FixedDouble(dp.fuel_g, 1) << " g, " << FixedDouble(dp.l_per_100km, 2)
+              << " L/100 km, " << FixedDouble(dp.mpg, 2) << " mpg\n"
+              << "  shifts        " << dp.shifts << " (objective " << FixedDouble(dp.objective_g, 1) << " g)\n"
+              << "  final SOC     " << FixedDouble(dp.final_soc, 4) << "\n";
+  }
+  std::cout << "  wall time     " << FixedDouble(dp.wall_s, 3) << " s (" << FixedDouble(dp.evaluations / 1e6, 1)
+            << " M state-control evaluations, " << FixedDouble(dp.memory_bytes / 1048576.0, 1) << " MB)\n";
+  return kExitOk;
+}
+
+int RunConvergence(const std::vector<std::string>& args) {
+  std::vector<FlagSpec> specs = kDpFlags;
+  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"json", false}, {"soc-steps"}, {"control-counts"}});
+  auto flags = ParseFlags(args, specs);
+  if (!flags.ok()) return Fail(flags.status());
+  engine::DpOptions base;
+  if (Status s = ReadDpFlags(*flags, &base); !s.ok()) return Fail(s);
+  const engine::ModelParameters params = engine::PaperModel();
+  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
+  if (!cycle.ok()) return Fail(cycle.status());
+  auto design = ParseDesignArgument(flags->Get("design", "baseline"));
+  if (!design.ok()) return Fail(design.status());
+  auto pt = engine::Powertrain::Create(params, *design);
+  if (!pt.ok()) return Fail(pt.status());
+
+  auto parse_list = [](const std::string& text, const char* flag) -> StatusOr<std::vector<double>> {
+    std::vector<double> out;
+    size_t start = 0;
+    while (start <= text.size()) {
+      const size_t comma = std::min(text.find(',', start), text.size());
+      const std::string tok = text.substr(start, comma - start);
+      char* end = nullptr;
+      const double v = std::strtod(tok.c_str(), &end);
+      if (tok.empty() || *end != '\0' || !std::isfinite(v)) {
+        return InvalidArgumentError(std::string("--") + flag + ": '" + tok + "' is not a number");
+      }
+      out.push_back(v);
+      start = comma + 1;
+    }
+    return out;
+  };
+  auto steps = parse_list(flags->Get("soc-steps", "0.02,0.01,0.005,0.0025,0.00125"), "soc-steps");
+  if (!steps.ok()) return Fail(steps.status());
+  auto counts = parse_list(flags->Get("control-counts", std::to_string(base.torque_controls)), "control-counts");
+  if (!counts.ok()) return Fail(counts.status());
+
+  Json rows = Json::Array();
+  if (!flags->Has("json")) {
+    std::cout << "DP grid convergence on " << cycle->name << ", design " << engine::FormatDesign(*design) << ", "
+              << engine::DpBoundaryMethodName(base.boundary) << " boundary\n"
+              << "  soc_step   nodes  controls   fuel_g      L/100km   final_soc  shifts  wall_s\n";
+  }
+  for (double c : *counts) {
+    for (double step : *steps) {
+      engine::DpOptions o = base;
+      o.soc_step = step;
+      o.torque_controls = static_cast<int>(c);
+      if (Status s = engine::ValidateDpOptions(o); !s.ok()) return Fail(s);
+      engine::DpSolver solver(o);
+      const engine::DpResult r = solver.Solve(*pt, *cycle);
+      Json row = DpResultToJson(r);
+      rows.push_back(row);
+      if (!flags->Has("json")) {
+        char line[200];
+        if (r.termination == engine::DpTermination::kOptimal) {
+          std::snprintf(line, sizeof(line), "  %-9.5g %6d %9d %11.2f %10.4f %10.4f %7d %7.3f\n", r.soc_step,
+                        r.soc_nodes, r.torque_controls, r.fuel_g, r.l_per_100km, r.final_soc, r.shifts, r.wall_s);
+        } else {
+          std::snprintf(line, sizeof(line), "  %-9.5g %6d %9d %s\n", r.soc_step, r.soc_nodes, r.torque_controls,
+                        engine::DpTerminationName(r.termination));
+        }
+        std::cout << line << std::flush;
+      }
+    }
+  }
+  if (flags->Has("json")) {
+    Json out = Json::Object();
+    out.Set("design", DesignToJson(*design));
+    out.Set("cycle", cycle->name);
+    out.Set("boundary", engine::DpBoundaryMethodName(base.boundary));
+    out.Set("runs", std::move(rows));
+    std::cout << out.Pretty() << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace hevsize::cli

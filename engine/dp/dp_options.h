@@ -1,0 +1,61 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Options of the dynamic-programming solver (engine/dp/dp_solver.h). Plain
+// data with documented defaults; ValidateDpOptions() is the one check. The
+// defaults are the grid at which the fuel on C-WTVC is within 0.5 % of the
+// grid-converged value for the baseline and the paper's optimum (README,
+// "DP convergence"; `hevsize-engine convergence` reproduces the table).
+#ifndef HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
+#define HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
+
+#include "engine/common/status.h"
+
+namespace hevsize::engine {
+
+// How the cost-to-go is treated next to the infeasible region of SOC.
+enum class DpBoundaryMethod {
+  // Level-set method (Miretti et al., DynaProg, SoftwareX 2021): besides the
+  // cost-to-go J, each node stores L = the smallest reachable violation of the
+  // terminal constraint (SOC_0 - SOC_N, in SOC units; <= 0 is feasible). L is
+  // continuous in SOC and is interpolated like J; a candidate is feasible when
+  // its interpolated L <= 0. Nodes just outside the feasible set keep the
+  // finite cost of their least-infeasible continuation, so interpolation near
+  // the boundary stays accurate and the feasible set does not shrink.
+  kLevelSet,
+  // Infinite cost at infeasible nodes, interpolated as is: the classic
+  // treatment that loses about one grid cell of feasible SOC per stage near
+  // the boundary. Kept to measure that bias (README, "DP boundary").
+  kNaive,
+};
+
+struct DpOptions {
+  // SOC grid spacing over [soc_min, soc_max] = [0.4, 0.8]. The grid has
+  // round((soc_max - soc_min)/soc_step) + 1 nodes, equally spaced (the
+  // actual step is the window divided by the number of intervals).
+  // Range (0, 0.1]. Default 0.005 (81 nodes).
+  double soc_step = 0.005;
+
+  // Motor-torque grid points per stage and gear between the feasible bounds
+  // (max regeneration/charging ... max assist or pure electric), plus the
+  // engine-only point T_m = 0 when it lies inside. Range [2, 1001].
+  int torque_controls = 21;
+
+  // Shift penalty beta [g of fuel per gear change], eq. 4.1. Range [0, 1000].
+  double shift_penalty_g = 0.5;
+
+  // Threads that share each stage's work (SOC blocks). The result is
+  // bit-identical for any value. Range [1, 256].
+  int threads = 1;
+
+  DpBoundaryMethod boundary = DpBoundaryMethod::kLevelSet;
+};
+
+// OK, or INVALID_ARGUMENT naming the field and its constraint, e.g.
+// "DpOptions::soc_step = 0 violates 0 < soc_step <= 0.1".
+Status ValidateDpOptions(const DpOptions& options);
+
+const char* DpBoundaryMethodName(DpBoundaryMethod m);  // "level-set", "naive"
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_DP_DP_OPTIONS_H_

@@ -1,0 +1,150 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Dynamic programming for the energy management of one design on one drive
+// cycle (paper section 4, eqs. 4.1-4.2; model spec section 8): the
+// fuel-optimal gear-shift sequence and engine/motor torque split.
+//
+//   states    x_k = (SOC_k on a grid, gear_k in 1..9)
+//   controls  u_k = (shift_k in {-1, 0, +1}, motor torque T_m on the stage's grid)
+//   cost      J = sum_k [ mdot_f,k*Ts + beta*|shift_k| ],  SOC_N >= SOC_0,
+//             0.4 <= SOC_k <= 0.8, every limit of sections 3-6
+//
+// Backward pass with split evaluation: everything that does not depend on SOC
+// (engine speed, torque bounds, fuel, battery power of every gear and control)
+// is computed once per stage (StageControls); over the SOC grid only the
+// battery step (eq. 2.6) and the interpolation of the cost-to-go run. The
+// shift is a 3-way minimum over neighbouring gears after the split minimum.
+// The infeasible region is handled by the level-set method (DpOptions). The
+// forward pass starts at (SOC_0, gear 1), re-optimizes at the actual SOC with
+// the interpolated cost-to-go (no snapping to nodes) and records the
+// trajectory; the reported fuel is that trajectory's fuel.
+//
+// Usage:
+//   DpSolver solver(DpOptions{});               // options must be valid
+//   DpResult r = solver.Solve(powertrain, cycle);
+//   if (r.termination == DpTermination::kOptimal) use(r.fuel_g, r.trajectory);
+//   else log(r.message);                         // infeasible / cancelled: a value
+//
+// Memory: the working memory (value and level-set tables, (N+1) x gears x
+// SOC nodes doubles each, plus the stage control tables) is sized once from
+// the dimensions and reused by later Solve() calls with dimensions that fit;
+// nothing is allocated inside the stage loops.
+//
+// Thread safety: a DpSolver is not thread-safe (it owns its workspace); use
+// one per thread. Solve() itself runs options.threads threads, and its result
+// is bit-identical for any thread count.
+#ifndef HEVSIZE_ENGINE_DP_DP_SOLVER_H_
+#define HEVSIZE_ENGINE_DP_DP_SOLVER_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/common/cancellation.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_options.h"
+#include "engine/dp/stage_controls.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+
+enum class DpTermination {
+  kOptimal,     // A feasible optimal trajectory was found.
+  kInfeasible,  // No control sequence satisfies the constraints; see message.
+  kCancelled,   // The cancellation token fired.
+};
+const char* DpTerminationName(DpTermination t);  // "OPTIMAL", "INFEASIBLE", "CANCELLED"
+
+// Per-stage trajectory of the forward pass, k = 0 .. N-1 (soc has N+1 entries).
+struct DpTrajectory {
+  std::vector<double> time_s;             // t_k
+  std::vector<double> speed_mps;          // mean speed of the stage
+  std::vector<int> gear;                  // gear driven in stage k (= gear_k+1), 1-based
+  std::vector<int> shift;                 // shift_k in {-1, 0, +1}
+  std::vector<double> soc;                // SOC_k, k = 0..N
+  std::vector<double> input_speed_rad_s;  // omega_in = omega_m
+  std::vector<double> input_torque_nm;    // T_in
+  std::vector<double> engine_speed_rad_s; // omega_e (0 when off)
+  std::vector<double> engine_torque_nm;   // T_e
+  std::vector<double> motor_torque_nm;    // T_m
+  std::vector<double> brake_torque_nm;    // T_brake <= 0 at the input shaft
+  std::vector<double> battery_power_w;    // P_b
+  std::vector<double> battery_current_a;  // I
+  std::vector<double> fuel_rate_g_s;      // mdot_f [g/s]
+
+  int size() const { return static_cast<int>(time_s.size()); }
+};
+
+struct DpResult {
+  DpTermination termination = DpTermination::kInfeasible;
+  std::string message;
+
+  // Forward trajectory figures (meaningful when kOptimal).
+  double fuel_g = 0;        // sum of mdot_f*Ts
+  int shifts = 0;           // sum of |shift_k|
+  double objective_g = 0;   // fuel_g + beta*shifts (the DP's cost)
+  double final_soc = 0;
+  double distance_km = 0;   // of the cycle (trapezoidal)
+  double l_per_100km = 0;
+  double mpg = 0;           // US miles per US gallon
+  DpTrajectory trajectory;
+
+  // Diagnostics of kInfeasible: the stage at which no SOC leads on to a
+  // feasible end (-1 when every stage has some), and the feasible SOC band
+  // that had to be reached right after it (NaN when empty).
+  int infeasible_stage = -1;
+  double feasible_soc_low = 0;
+  double feasible_soc_high = 0;
+
+  // Grid and work.
+  int stages = 0;
+  int gears = 0;
+  int soc_nodes = 0;
+  double soc_step = 0;      // actual grid spacing
+  int torque_controls = 0;
+  int threads = 1;
+  std::int64_t evaluations = 0;  // state-control evaluations of the backward pass
+  double setup_s = 0;       // stage tables
+  double backward_s = 0;
+  double forward_s = 0;
+  double wall_s = 0;
+  std::size_t memory_bytes = 0;  // working memory of the solve
+};
+
+class DpSolver {
+ public:
+  // `options` must satisfy ValidateDpOptions (a bug otherwise).
+  explicit DpSolver(const DpOptions& options);
+  ~DpSolver();
+  DpSolver(const DpSolver&) = delete;
+  DpSolver& operator=(const DpSolver&) = delete;
+
+  const DpOptions& options() const { return options_; }
+
+  // Solves for `pt` on `cycle` (whose step must equal pt.params().time_step_s;
+  // a bug otherwise). `cancel` may be null; it is polled once per stage.
+  DpResult Solve(const Powertrain& pt, const DriveCycle& cycle, const CancellationToken* cancel = nullptr);
+
+  // Sizes the workspace for a cycle of `stages` stages (optional: Solve()
+  // does it too). Later solves of up to that size allocate nothing but the
+  // result's trajectory.
+  void Reserve(int stages, int gears);
+
+ private:
+  struct Workspace;
+  DpOptions options_;
+  Workspace* ws_;
+};
+
+// Validates options and cycle step, then solves. INVALID_ARGUMENT for bad
+// options or a cycle whose step differs from the model's Ts.
+StatusOr<DpResult> SolveDp(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
+                           const CancellationToken* cancel = nullptr);
+
+// Fuel figures from grams and kilometres (density from the engine parameters).
+double LitresPer100Km(double fuel_g, double distance_km, double fuel_density_kg_l);
+double MilesPerGallon(double fuel_g, double distance_km, double fuel_density_kg_l);
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_DP_DP_SOLVER_H_

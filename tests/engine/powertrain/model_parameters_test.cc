@@ -1,0 +1,310 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/powertrain/model_parameters.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace hevsize::engine {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---------------------------------------------------------------- LinearTable
+
+TEST(LinearTableTest, InterpolatesLinearlyBetweenBreakpoints) {
+  const LinearTable t{{0, 1, 3}, {10, 20, 0}};
+  constexpr double kTol = 1e-12;
+  // At the breakpoints the values themselves.
+  EXPECT_NEAR(t(0), 10, kTol);
+  EXPECT_NEAR(t(1), 20, kTol);
+  EXPECT_NEAR(t(3), 0, kTol);
+  // y(0.25) = 10 + 0.25/1*(20-10) = 12.5
+  EXPECT_NEAR(t(0.25), 12.5, kTol);
+  // y(2.5) = 20 + (2.5-1)/(3-1)*(0-20) = 20 - 15 = 5
+  EXPECT_NEAR(t(2.5), 5, kTol);
+}
+
+TEST(LinearTableTest, ClampsToTheEndValuesOutsideTheRange) {
+  const LinearTable t{{0, 1, 3}, {10, 20, 0}};
+  EXPECT_EQ(t(-1), 10);    // below x.front(): y.front()
+  EXPECT_EQ(t(-1e300), 10);
+  EXPECT_EQ(t(3.5), 0);    // above x.back(): y.back()
+  EXPECT_EQ(t(1e300), 0);
+  EXPECT_EQ(t(-kInf), 10);
+  EXPECT_EQ(t(kInf), 0);
+}
+
+TEST(LinearTableTest, PaperBatteryTableAtHandPoints) {
+  const BatteryParameters b;
+  constexpr double kTol = 1e-12;
+  // V_oc,module(0.5) = (12.215 + 12.556)/2 = 12.3855 V
+  EXPECT_NEAR(b.module_voc_v(0.5), 12.3855, kTol);
+  // V_oc,module(0.05) = 10.847 + 0.5*(11.628 - 10.847) = 11.2375 V
+  EXPECT_NEAR(b.module_voc_v(0.05), 11.2375, kTol);
+  // R_dis,module(0.7) = (0.00206 + 0.00225)/2 = 0.002155 Ohm
+  EXPECT_NEAR(b.module_r_discharge_ohm(0.7), 0.002155, kTol);
+  // R_chg,module(0.9) = (0.00237 + 0.00237)/2 = 0.00237 Ohm
+  EXPECT_NEAR(b.module_r_charge_ohm(0.9), 0.00237, kTol);
+  // Clamped: SOC 1.2 -> 13.535 V, SOC -0.1 -> 10.847 V.
+  EXPECT_EQ(b.module_voc_v(1.2), 13.535);
+  EXPECT_EQ(b.module_voc_v(-0.1), 10.847);
+}
+
+TEST(LinearTableTest, PaperFullLoadTableAtHandPoints) {
+  const EngineParameters e;
+  constexpr double kTol = 1e-9;
+  // 1900 rpm: (822.3 + 740.1)/2 = 781.2 N*m
+  EXPECT_NEAR(e.full_load_torque_nm(1900 * kRpmToRadPerS), 781.2, kTol);
+  // 700 rpm: (450 + 627)/2 = 538.5 N*m
+  EXPECT_NEAR(e.full_load_torque_nm(700 * kRpmToRadPerS), 538.5, kTol);
+  // 2550 rpm: (532.8 + 0)/2 = 266.4 N*m
+  EXPECT_NEAR(e.full_load_torque_nm(2550 * kRpmToRadPerS), 266.4, kTol);
+  // Plateau 1200-1600 rpm: 900 N*m.
+  EXPECT_NEAR(e.full_load_torque_nm(1500 * kRpmToRadPerS), 900, kTol);
+  // Outside: held end values (450 below idle, 0 above 2600 rpm).
+  EXPECT_EQ(e.full_load_torque_nm(100 * kRpmToRadPerS), 450);
+  EXPECT_EQ(e.full_load_torque_nm(3000 * kRpmToRadPerS), 0);
+}
+
+// ------------------------------------------------------------- the defaults
+
+TEST(ModelParametersTest, PaperModelHasTheSpecValues) {
+  const ModelParameters p = PaperModel();
+  EXPECT_EQ(p.profile, "paper-2012");
+  EXPECT_EQ(p.time_step_s, 1.0);
+  // Section 2.
+  EXPECT_EQ(p.vehicle.curb_mass_kg, 16000.0);
+  EXPECT_EQ(p.vehicle.wheel_inertia_kg_m2, 30.0);
+  EXPECT_EQ(p.vehicle.wheel_radius_m, 0.5);
+  EXPECT_EQ(p.vehicle.drag_coefficient, 0.70);
+  EXPECT_EQ(p.vehicle.frontal_area_m2, 8.0);
+  EXPECT_EQ(p.vehicle.rolling_resistance, 0.008);
+  EXPECT_EQ(p.vehicle.air_density_kg_m3, 1.2);
+  EXPECT_EQ(p.vehicle.gravity_m_s2, 9.81);
+  // M_r = 16000 + 30/0.5^2 = 16120 kg
+  EXPECT_NEAR(p.vehicle.effective_mass_kg(), 16120.0, 1e-9);
+  // Section 3.
+  EXPECT_EQ(p.driveline.gear_ratios,
+            (std::vector<double>{12.11, 8.08, 5.93, 4.42, 3.36, 2.41, 1.76, 1.32, 1.00}));
+  EXPECT_EQ(p.driveline.num_gears(), 9);
+  EXPECT_EQ(p.driveline.gear_efficiency, 0.97);
+  EXPECT_EQ(p.driveline.final_drive_efficiency, 0.97);
+  EXPECT_EQ(p.driveline.viscous_loss_nms, 0.05);
+  // Section 5.
+  EXPECT_EQ(p.engine.displacement_m3, 7.0e-3);
+  EXPECT_EQ(p.engine.stroke_m, 0.125);
+  EXPECT_EQ(p.engine.e00, 0.2052);
+  EXPECT_EQ(p.engine.e01, 0.07450);
+  EXPECT_EQ(p.engine.e02, -0.004538);
+  EXPECT_EQ(p.engine.e10, -2.508e-9);
+  EXPECT_EQ(p.engine.e11, 2.128e-9);
+  EXPECT_EQ(p.engine.pmloss0_pa, 48490.0);
+  EXPECT_EQ(p.engine.pmloss2_pa_s2_m2, 774.6);
+  EXPECT_EQ(p.engine.lower_heating_value_j_kg, 43.1e6);
+  // 600 rpm = 600*pi/30 = 62.83185 rad/s; 2600 rpm = 272.2714 rad/s
+  EXPECT_NEAR(p.engine.idle_speed_rad_s, 62.831853071795865, 1e-12);
+  EXPECT_NEAR(p.engine.max_speed_rad_s, 272.27136331111541, 1e-12);
+  EXPECT_EQ(p.engine.full_load_torque_nm.y,
+            (std::vector<double>{450, 627, 802.1, 900, 900, 900, 822.3, 740.1, 672.8, 611, 532.8, 0}));
+  // Section 6.
+  EXPECT_EQ(p.motor.max_torque_nm, 600.0);
+  // 2400 rpm = 80*pi = 251.3274 rad/s
+  EXPECT_NEAR(p.motor.max_speed_rad_s, 251.32741228718345, 1e-12);
+  EXPECT_EQ(p.motor.max_power_w, 94000.0);
+  EXPECT_EQ(p.motor.efficiency, 0.90);
+  EXPECT_EQ(p.battery.modules, 25.0);
+  EXPECT_EQ(p.battery.module_capacity_ah, 60.0);
+  EXPECT_EQ(p.battery.terminal_resistance_ohm, 0.0002);
+  EXPECT_EQ(p.battery.soc_min, 0.4);
+  EXPECT_EQ(p.battery.soc_max, 0.8);
+  EXPECT_EQ(p.battery.soc_initial, 0.6);
+  EXPECT_EQ(p.battery.max_discharge_c_rate, 10.0);
+  EXPECT_EQ(p.battery.max_charge_c_rate, 6.0);
+  // Section 7: 50 mph = 50*0.44704 = 22.352 m/s; 6 mph = 2.68224 m/s.
+  EXPECT_NEAR(p.bounds.top_speed_min_m_s, 22.352, 1e-12);
+  EXPECT_NEAR(p.bounds.grade_speed_m_s, 2.68224, 1e-12);
+  EXPECT_EQ(p.bounds.doh_max, 0.4);
+  EXPECT_EQ(p.bounds.accel_time_max_s, 45.0);
+  EXPECT_EQ(p.bounds.grade_min, 0.20);
+}
+
+// ----------------------------------------------------------------- validation
+
+TEST(ValidateModelParametersTest, AcceptsThePaperModel) {
+  const Status s = ValidateModelParameters(PaperModel());
+  EXPECT_TRUE(s.ok()) << s.ToString();
+}
+
+// Expects INVALID_ARGUMENT whose message contains `field`.
+void ExpectRejected(const ModelParameters& p, const std::string& field) {
+  const Status s = ValidateModelParameters(p);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << "field " << field << ": " << s.ToString();
+  EXPECT_THAT(s.message(), HasSubstr(field));
+}
+
+TEST(ValidateModelParametersTest, RejectsNegativeMassNamingTheField) {
+  ModelParameters p = PaperModel();
+  p.vehicle.curb_mass_kg = -1;
+  ExpectRejected(p, "vehicle.curb_mass_kg");
+  EXPECT_THAT(ValidateModelParameters(p).message(), HasSubstr("-1"));
+  p = PaperModel();
+  p.vehicle.curb_mass_kg = 0;  // must be > 0
+  ExpectRejected(p, "vehicle.curb_mass_kg");
+  p = PaperModel();
+  p.vehicle.payload_kg = -100;  // payload may be 0 but not negative
+  ExpectRejected(p, "vehicle.payload_kg");
+}
+
+TEST(ValidateModelParametersTest, RejectsNaNAndInfinityNamingTheField) {
+  ModelParameters p = PaperModel();
+  p.engine.e00 = kNaN;
+  ExpectRejected(p, "engine.e00");
+  p = PaperModel();
+  p.engine.e11 = kInf;
+  ExpectRejected(p, "engine.e11");
+  p = PaperModel();
+  p.vehicle.wheel_radius_m = kNaN;
+  ExpectRejected(p, "vehicle.wheel_radius_m");
+  p = PaperModel();
+  p.vehicle.drag_coefficient = kNaN;  // NaN fails ">= 0" checks too
+  ExpectRejected(p, "vehicle.drag_coefficient");
+  p = PaperModel();
+  p.motor.max_power_w = kInf;
+  ExpectRejected(p, "motor.max_power_w");
+  p = PaperModel();
+  p.time_step_s = kNaN;
+  ExpectRejected(p, "time_step_s");
+}
+
+TEST(ValidateModelParametersTest, RejectsNaNInsideATable) {
+  ModelParameters p = PaperModel();
+  p.battery.module_r_charge_ohm.y[3] = kNaN;
+  ExpectRejected(p, "battery.module_r_charge_ohm[3]");
+  p = PaperModel();
+  p.engine.full_load_torque_nm.x[0] = kNaN;
+  ExpectRejected(p, "engine.full_load_torque_nm[0]");
+}
+
+TEST(ValidateModelParametersTest, RejectsNonIncreasingTables) {
+  ModelParameters p = PaperModel();
+  p.battery.module_voc_v.x[2] = p.battery.module_voc_v.x[1];  // 0.1, 0.1: not strictly increasing
+  ExpectRejected(p, "battery.module_voc_v");
+  EXPECT_THAT(ValidateModelParameters(p).message(), HasSubstr("index 2"));
+  p = PaperModel();
+  std::swap(p.engine.full_load_torque_nm.x[4], p.engine.full_load_torque_nm.x[5]);  // decreasing
+  ExpectRejected(p, "engine.full_load_torque_nm");
+  p = PaperModel();
+  p.battery.module_r_discharge_ohm.y.pop_back();  // size mismatch
+  ExpectRejected(p, "battery.module_r_discharge_ohm");
+  p = PaperModel();
+  p.battery.module_voc_v = LinearTable{{0.5}, {12}};  // fewer than 2 breakpoints
+  ExpectRejected(p, "battery.module_voc_v");
+}
+
+TEST(ValidateModelParametersTest, RejectsNonPositiveBatteryTableValues) {
+  ModelParameters p = PaperModel();
+  p.battery.module_r_discharge_ohm.y[0] = 0;
+  ExpectRejected(p, "battery.module_r_discharge_ohm[0]");
+  p = PaperModel();
+  p.battery.module_voc_v.y[6] = -13;
+  ExpectRejected(p, "battery.module_voc_v[6]");
+}
+
+TEST(ValidateModelParametersTest, RejectsGearRatiosThatDoNotDecrease) {
+  ModelParameters p = PaperModel();
+  p.driveline.gear_ratios[3] = 6.0;  // 5.93 -> 6.0 rises
+  ExpectRejected(p, "driveline.gear_ratios");
+  p = PaperModel();
+  p.driveline.gear_ratios[8] = -1;
+  ExpectRejected(p, "driveline.gear_ratios[8]");
+  p = PaperModel();
+  p.driveline.gear_ratios.clear();
+  ExpectRejected(p, "driveline.gear_ratios");
+}
+
+TEST(ValidateModelParametersTest, RejectsEfficienciesOutsideZeroOne) {
+  ModelParameters p = PaperModel();
+  p.driveline.gear_efficiency = 1.01;
+  ExpectRejected(p, "driveline.gear_efficiency");
+  p = PaperModel();
+  p.driveline.final_drive_efficiency = 0;
+  ExpectRejected(p, "driveline.final_drive_efficiency");
+  p = PaperModel();
+  p.motor.efficiency = -0.9;
+  ExpectRejected(p, "motor.efficiency");
+  // 1 itself is allowed (lossless).
+  p = PaperModel();
+  p.motor.efficiency = 1.0;
+  EXPECT_TRUE(ValidateModelParameters(p).ok());
+}
+
+TEST(ValidateModelParametersTest, RejectsSocWindowProblems) {
+  ModelParameters p = PaperModel();
+  p.battery.soc_min = 0.8;  // soc_min >= soc_max
+  ExpectRejected(p, "soc_min");
+  p = PaperModel();
+  p.battery.soc_min = 0.9;
+  p.battery.soc_max = 0.5;
+  ExpectRejected(p, "soc_max");
+  p = PaperModel();
+  p.battery.soc_max = 1.1;
+  ExpectRejected(p, "soc_max");
+  p = PaperModel();
+  p.battery.soc_initial = 0.3;  // outside [0.4, 0.8]
+  ExpectRejected(p, "battery.soc_initial");
+  p = PaperModel();
+  p.battery.soc_initial = kNaN;
+  ExpectRejected(p, "battery.soc_initial");
+}
+
+TEST(ValidateModelParametersTest, RejectsIdleAtOrAboveMaxSpeed) {
+  ModelParameters p = PaperModel();
+  p.engine.idle_speed_rad_s = p.engine.max_speed_rad_s;
+  ExpectRejected(p, "engine.max_speed_rad_s");
+  p = PaperModel();
+  p.engine.idle_speed_rad_s = -1;
+  ExpectRejected(p, "engine.idle_speed_rad_s");
+  EXPECT_THAT(ValidateModelParameters(p).message(), HasSubstr("-1"));
+}
+
+TEST(ValidateModelParametersTest, RejectsBadBounds) {
+  ModelParameters p = PaperModel();
+  p.bounds.doh_max = 1.5;
+  ExpectRejected(p, "bounds.doh_max");
+  p = PaperModel();
+  p.bounds.accel_time_max_s = 0;
+  ExpectRejected(p, "bounds.accel_time_max_s");
+  p = PaperModel();
+  p.bounds.grade_min = kNaN;
+  ExpectRejected(p, "bounds.grade_min");
+}
+
+TEST(ValidateModelParametersTest, RejectsBadMotorAndBatteryScalars) {
+  ModelParameters p = PaperModel();
+  p.motor.max_torque_nm = 0;
+  ExpectRejected(p, "motor.max_torque_nm");
+  p = PaperModel();
+  p.battery.module_capacity_ah = -60;
+  ExpectRejected(p, "battery.module_capacity_ah");
+  p = PaperModel();
+  p.battery.terminal_resistance_ohm = -1e-4;
+  ExpectRejected(p, "battery.terminal_resistance_ohm");
+  p = PaperModel();
+  p.battery.max_charge_c_rate = 0;
+  ExpectRejected(p, "battery.max_charge_c_rate");
+  p = PaperModel();
+  p.engine.lower_heating_value_j_kg = 0;
+  ExpectRejected(p, "engine.lower_heating_value_j_kg");
+}
+
+}  // namespace
+}  // namespace hevsize::engine
