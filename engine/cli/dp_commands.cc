@@ -87,6 +87,9 @@ Json DpResultToJson(const engine::DpResult& r) {
   j.Set("evaluations", static_cast<double>(r.evaluations));
   j.Set("threads", r.threads);
   j.Set("wall_s", r.wall_s);
+  j.Set("setup_s", r.setup_s);
+  j.Set("backward_s", r.backward_s);
+  j.Set("forward_s", r.forward_s);
   j.Set("memory_mb", r.memory_bytes / 1048576.0);
   return j;
 }
@@ -123,7 +126,8 @@ int RunEvaluate(const std::vector<std::string>& args) {
     Json j = PerformanceToJson(*design, perf);
     j.Set("cycle", cycle->name);
     if (run_dp) {
-      for (const auto& [k, v] : DpResultToJson(dp).items()) j.Set(k, v);
+      const Json dp_json = DpResultToJson(dp);
+      for (const auto& [k, v] : dp_json.items()) j.Set(k, v);
     } else {
       j.Set("termination", "INFEASIBLE");
       j.Set("message", "performance constraints violated; DP not run");

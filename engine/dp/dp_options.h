@@ -32,13 +32,13 @@ struct DpOptions {
   // SOC grid spacing over [soc_min, soc_max] = [0.4, 0.8]. The grid has
   // round((soc_max - soc_min)/soc_step) + 1 nodes, equally spaced (the
   // actual step is the window divided by the number of intervals).
-  // Range (0, 0.1]. Default 0.005 (81 nodes).
-  double soc_step = 0.005;
+  // Range (0, 0.1]. Default 0.0025 (161 nodes).
+  double soc_step = 0.0025;
 
   // Motor-torque grid points per stage and gear between the feasible bounds
   // (max regeneration/charging ... max assist or pure electric), plus the
   // engine-only point T_m = 0 when it lies inside. Range [2, 1001].
-  int torque_controls = 21;
+  int torque_controls = 11;
 
   // Shift penalty beta [g of fuel per gear change], eq. 4.1. Range [0, 1000].
   double shift_penalty_g = 0.5;

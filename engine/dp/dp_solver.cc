@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <thread>
 
 #include "engine/common/format.h"
@@ -15,6 +16,11 @@ namespace hevsize::engine {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Cost of an unreachable node. Finite, so that linear interpolation next to it
+// stays exact at the feasible node (w = 0 gives J_j + 0*(big - J_j) = J_j) and
+// never produces NaN; any cost above kFeasibleCostLimit is unreachable.
+constexpr double kUnreachableCost = 1e30;
+constexpr double kFeasibleCostLimit = 1e20;
 // Level-set value of a node from which no control is feasible at all (a SOC
 // deficit larger than any real one; finite so that it interpolates).
 constexpr double kHardInfeasibleLevel = 1.0;
@@ -63,15 +69,12 @@ struct Candidate {
 };
 
 // Interpolates a node table at `soc` (inside the grid up to kSocTolerance).
+// Branch-free; exact at nodes.
 inline double Interpolate(const double* table, const Grid& g, double soc) {
-  double x = (soc - g.soc_min) * g.inv_step;
-  if (x < 0) x = 0;
-  int j = static_cast<int>(x);
-  if (j > g.nodes - 2) j = g.nodes - 2;
-  const double w = x - j;
-  if (w <= 0) return table[j];
-  if (w >= 1) return table[j + 1];
-  return (1 - w) * table[j] + w * table[j + 1];
+  const double x = std::max((soc - g.soc_min) * g.inv_step, 0.0);
+  const int j = std::min(static_cast<int>(x), g.nodes - 2);
+  const double w = std::min(x - j, 1.0);
+  return table[j] + w * (table[j + 1] - table[j]);
 }
 
 // The best control of one gear at one SOC: evaluates every control of the
@@ -86,7 +89,7 @@ inline Candidate BestControl(const double* fuel, const double* power, int num_co
   const double v2 = voc * voc;
   const double r4d = 4 * r_dis, r4c = 4 * r_chg;
   const double lo = g.soc_min - kSocTolerance, hi = g.soc_max + kSocTolerance;
-  double best_feasible = kInf, fallback_cost = kInf, min_level = kInf;
+  double best_feasible = kUnreachableCost, fallback_cost = kUnreachableCost, min_level = kInf;
   int best_index = -1, fallback_index = -1;
   double best_current = 0, fallback_current = 0;
   for (int c = 0; c < num_controls; ++c) {
@@ -131,11 +134,13 @@ inline Candidate BestControl(const double* fuel, const double* power, int num_co
       *chosen = fallback_index;
       *chosen_current = fallback_current;
     } else {
-      out = {kInf, kHardInfeasibleLevel};
+      out = {kUnreachableCost, kHardInfeasibleLevel};
       *chosen = -1;
     }
   } else {
-    out = {best_feasible, best_feasible < kInf ? -1.0 : 1.0};
+    const bool ok = best_index >= 0 && best_feasible < kFeasibleCostLimit;
+    out = {ok ? best_feasible : kUnreachableCost, ok ? -1.0 : 1.0};
+    if (!ok) best_index = -1;
     *chosen = best_index;
     *chosen_current = best_current;
   }
@@ -151,12 +156,31 @@ inline bool Better(double cost, double level, double best_cost, double best_leve
   return level < best_level || (level == best_level && cost < best_cost);
 }
 
+// A buffer that grows but is never zero-filled: the solver writes every cell
+// it reads.
+class Buffer {
+ public:
+  void Resize(size_t n) {
+    if (n > capacity_) {
+      data_.reset(new double[n]);
+      capacity_ = n;
+    }
+  }
+  double* data() { return data_.get(); }
+  double& operator[](size_t i) { return data_[i]; }
+  size_t capacity() const { return capacity_; }
+
+ private:
+  std::unique_ptr<double[]> data_;
+  size_t capacity_ = 0;
+};
+
 }  // namespace
 
 struct DpSolver::Workspace {
   StageControls controls;
-  std::vector<double> value;    // J: (N+1) x gears x nodes
-  std::vector<double> level;    // L: same
+  Buffer value;                 // J: (N+1) x gears x nodes
+  Buffer level;                 // L: same
   std::vector<double> soc, voc, r_dis, r_chg;  // per node
   std::vector<std::vector<double>> q, lq;      // per thread: gears x nodes
 };
@@ -178,8 +202,8 @@ void DpSolver::Reserve(int stages, int gears) {
   const BatteryParameters b;
   const int nodes = NodeCount(options_, b.soc_min, b.soc_max);
   const size_t cells = static_cast<size_t>(stages + 1) * gears * nodes;
-  ws_->value.reserve(cells);
-  ws_->level.reserve(cells);
+  ws_->value.Resize(cells);
+  ws_->level.Resize(cells);
 }
 
 const char* DpTerminationName(DpTermination t) {
@@ -231,9 +255,9 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
 
   const int n_stages = r.stages, n_gears = r.gears, n_nodes = grid.nodes;
   const size_t layer = static_cast<size_t>(n_gears) * n_nodes;
-  ws.controls.Build(pt, cycle, o.torque_controls);
-  ws.value.resize((n_stages + 1) * layer);
-  ws.level.resize((n_stages + 1) * layer);
+  ws.controls.Resize(pt, cycle, o.torque_controls);
+  ws.value.Resize((n_stages + 1) * layer);
+  ws.level.Resize((n_stages + 1) * layer);
   ws.soc.resize(n_nodes);
   ws.voc.resize(n_nodes);
   ws.r_dis.resize(n_nodes);
@@ -256,26 +280,8 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
                    (ws.value.capacity() + ws.level.capacity() + 4 * static_cast<size_t>(n_nodes)) * sizeof(double) +
                    2 * static_cast<size_t>(n_threads) * layer * sizeof(double);
 
-  // Terminal layer: J_N = 0; L_N = SOC_0 - SOC (level set) or +-1 (naive).
   const double soc0 = bp.soc_initial;
-  {
-    double* jn = &ws.value[n_stages * layer];
-    double* ln = &ws.level[n_stages * layer];
-    for (int g = 0; g < n_gears; ++g) {
-      for (int i = 0; i < n_nodes; ++i) {
-        const bool ok = ws.soc[i] >= soc0 - kSocTolerance;
-        jn[g * n_nodes + i] = level_set || ok ? 0.0 : kInf;
-        ln[g * n_nodes + i] = level_set ? soc0 - ws.soc[i] : (ok ? -1.0 : 1.0);
-      }
-    }
-  }
-  std::int64_t evaluations = 0;
-  for (int k = 0; k < n_stages; ++k) {
-    for (int g = 0; g < n_gears; ++g) evaluations += ws.controls.gear(k, g).num_controls;
-  }
-  r.evaluations = evaluations * n_nodes;
   const auto t1 = std::chrono::steady_clock::now();
-  r.setup_s = Seconds(t0, t1);
 
   // ---- Backward pass ----
   const double beta = o.shift_penalty_g;
@@ -286,6 +292,22 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
     const int i1 = static_cast<int>(static_cast<std::int64_t>(n_nodes) * (t + 1) / n_threads);
     double* q = ws.q[t].data();
     double* lq = ws.lq[t].data();
+    // Stage tables for this thread's share of the stages.
+    ws.controls.BuildStages(pt, cycle, static_cast<int>(static_cast<std::int64_t>(n_stages) * t / n_threads),
+                            static_cast<int>(static_cast<std::int64_t>(n_stages) * (t + 1) / n_threads));
+    // Terminal layer: J_N = 0; L_N = SOC_0 - SOC (level set) or +-1 (naive).
+    {
+      double* jn = &ws.value[n_stages * layer];
+      double* ln = &ws.level[n_stages * layer];
+      for (int g = 0; g < n_gears; ++g) {
+        for (int i = i0; i < i1; ++i) {
+          const bool ok = ws.soc[i] >= soc0 - kSocTolerance;
+          jn[g * n_nodes + i] = level_set || ok ? 0.0 : kUnreachableCost;
+          ln[g * n_nodes + i] = level_set ? soc0 - ws.soc[i] : (ok ? -1.0 : 1.0);
+        }
+      }
+    }
+    barrier.Wait();
     for (int k = n_stages - 1; k >= 0; --k) {
       const double* j_next = &ws.value[(k + 1) * layer];
       const double* l_next = &ws.level[(k + 1) * layer];
@@ -295,7 +317,7 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
         double* lg = lq + g * n_nodes;
         if (sg.num_controls == 0) {
           for (int i = i0; i < i1; ++i) {
-            qg[i] = kInf;
+            qg[i] = kUnreachableCost;
             lg[i] = level_set ? kHardInfeasibleLevel : 1.0;
           }
           continue;
@@ -351,6 +373,11 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
   }
   const auto t2 = std::chrono::steady_clock::now();
   r.backward_s = Seconds(t1, t2);
+  std::int64_t evaluations = 0;
+  for (int k = 0; k < n_stages; ++k) {
+    for (int g = 0; g < n_gears; ++g) evaluations += ws.controls.gear(k, g).num_controls;
+  }
+  r.evaluations = evaluations * n_nodes;
   const CycleStats stats = ComputeCycleStats(cycle);
   r.distance_km = stats.distance_m / 1000.0;
   if (cancelled.load()) {
@@ -362,7 +389,8 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
 
   // ---- Feasibility of the start (SOC_0, gear 1) ----
   const double start_level = Interpolate(&ws.level[0], grid, soc0);
-  const bool start_ok = level_set ? start_level <= 0 : Interpolate(&ws.value[0], grid, soc0) < kInf;
+  const bool start_ok =
+      level_set ? start_level <= 0 : Interpolate(&ws.value[0], grid, soc0) < kFeasibleCostLimit;
   if (!start_ok) {
     r.termination = DpTermination::kInfeasible;
     // The last stage from which no SOC node leads on to a feasible end.
@@ -372,7 +400,7 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
       for (int g = 0; g < n_gears; ++g) {
         for (int i = 0; i < n_nodes; ++i) {
           const size_t at = k * layer + g * n_nodes + i;
-          const bool ok = level_set ? ws.level[at] <= 0 : ws.value[at] < kInf;
+          const bool ok = level_set ? ws.level[at] <= 0 : ws.value[at] < kFeasibleCostLimit;
           if (ok) {
             *low = std::min(*low, ws.soc[i]);
             *high = std::max(*high, ws.soc[i]);

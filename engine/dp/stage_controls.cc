@@ -17,7 +17,13 @@ size_t StageControls::memory_bytes() const {
 }
 
 void StageControls::Build(const Powertrain& pt, const DriveCycle& cycle, int torque_controls) {
+  Resize(pt, cycle, torque_controls);
+  BuildStages(pt, cycle, 0, num_stages_);
+}
+
+void StageControls::Resize(const Powertrain& pt, const DriveCycle& cycle, int torque_controls) {
   HEVSIZE_CHECK(torque_controls >= 2);
+  torque_controls_ = torque_controls;
   num_stages_ = cycle.num_stages();
   num_gears_ = pt.num_gears();
   slots_ = SlotsPerGear(torque_controls);
@@ -29,12 +35,16 @@ void StageControls::Build(const Powertrain& pt, const DriveCycle& cycle, int tor
   wheel_torque_.assign(num_stages_, 0.0);
   wheel_speed_.assign(num_stages_, 0.0);
   mean_speed_.assign(num_stages_, 0.0);
+}
 
+void StageControls::BuildStages(const Powertrain& pt, const DriveCycle& cycle, int first, int last) {
+  HEVSIZE_CHECK(first >= 0 && last <= num_stages_ && cycle.num_stages() == num_stages_);
+  const int torque_controls = torque_controls_;
   const ModelParameters& p = pt.params();
   const WillansEngine& engine = pt.engine();
   const Motor& motor = pt.motor();
   const double ts = p.time_step_s;
-  for (int k = 0; k < num_stages_; ++k) {
+  for (int k = first; k < last; ++k) {
     const double v = 0.5 * (cycle.speed_mps[k] + cycle.speed_mps[k + 1]);
     const double a = (cycle.speed_mps[k + 1] - cycle.speed_mps[k]) / ts;
     const WheelDemand d = ComputeWheelDemand(p.vehicle, v, a, cycle.grade[k]);
@@ -43,6 +53,7 @@ void StageControls::Build(const Powertrain& pt, const DriveCycle& cycle, int tor
     mean_speed_[k] = v;
     for (int g = 0; g < num_gears_; ++g) {
       StageGear& sg = gears_[Index(k, g)];
+      sg = StageGear{};
       double* tm = &motor_torque_[Index(k, g) * slots_];
       double* fuel = &fuel_g_[Index(k, g) * slots_];
       double* power = &power_w_[Index(k, g) * slots_];

@@ -53,6 +53,11 @@ class StageControls {
   // called again with dimensions that fit (no reallocation).
   void Build(const Powertrain& pt, const DriveCycle& cycle, int torque_controls);
 
+  // Build() in two steps, so that threads can share the work: Resize() once,
+  // then BuildStages() on disjoint stage ranges [first, last) concurrently.
+  void Resize(const Powertrain& pt, const DriveCycle& cycle, int torque_controls);
+  void BuildStages(const Powertrain& pt, const DriveCycle& cycle, int first, int last);
+
   int num_stages() const { return num_stages_; }
   int num_gears() const { return num_gears_; }
   int slots() const { return slots_; }
@@ -76,6 +81,7 @@ class StageControls {
   int num_stages_ = 0;
   int num_gears_ = 0;
   int slots_ = 0;
+  int torque_controls_ = 0;
   std::vector<StageGear> gears_;
   std::vector<double> motor_torque_;
   std::vector<double> fuel_g_;
