@@ -147,6 +147,80 @@ inline Candidate BestControl(const double* fuel, const double* power, int num_co
   return out;
 }
 
+// Per-node arrays of the grid (battery at each node), precomputed once.
+struct NodeArrays {
+  const double* soc;
+  const double* voc;
+  const double* voc2;      // V_oc^2
+  const double* r4_dis;    // 4*R_dis
+  const double* r4_chg;    // 4*R_chg
+};
+
+// The backward pass's kernel: BestControl for every node i in [i0, i1) of
+// one gear at once, with the controls in the outer loop and the nodes in the
+// inner one. The inner loop has no data-dependent branch (selects only), so
+// it pipelines well; it applies exactly BestControl's rule and visits the
+// controls in the same order, so both give identical node values.
+// Scratch: best/fallback arrays of the block (indexed by i).
+template <bool kLevelSet>
+void BestControlBlock(const double* fuel, const double* power, int num_controls, const double* j_next,
+                      const double* l_next, const Grid& g, const NodeArrays& na, int i0, int i1, double* q_out,
+                      double* l_out, double* best, double* fb_cost, double* fb_level, double* min_level) {
+  for (int i = i0; i < i1; ++i) {
+    best[i] = kUnreachableCost;
+    fb_cost[i] = kUnreachableCost;
+    fb_level[i] = kInf;
+    min_level[i] = kInf;
+  }
+  const double lo = g.soc_min - kSocTolerance, hi = g.soc_max + kSocTolerance;
+  const int last = g.nodes - 2;
+  for (int c = 0; c < num_controls; ++c) {
+    const double p = power[c], f = fuel[c];
+    const double* r4 = p > 0 ? na.r4_dis : na.r4_chg;
+    for (int i = i0; i < i1; ++i) {
+      const double disc = na.voc2[i] - r4[i] * p;
+      const double current = 2 * p / (na.voc[i] + std::sqrt(disc >= 0 ? disc : 0.0));
+      const double next = na.soc[i] - current * g.soc_per_amp;
+      // Bitwise & on purpose: no short-circuit branches in the hot loop.
+      const bool valid = (disc >= 0) & (current <= g.current_max) & (current >= g.current_min) & (next >= lo) &
+                         (next <= hi);
+      const double at = valid ? next : na.soc[i];
+      double x = (at - g.soc_min) * g.inv_step;
+      x = x > 0 ? x : 0.0;
+      int j = static_cast<int>(x);
+      j = j < last ? j : last;
+      double w = x - j;
+      w = w < 1 ? w : 1.0;
+      const double cost = f + (j_next[j] + w * (j_next[j + 1] - j_next[j]));
+      double level;
+      if constexpr (kLevelSet) {
+        level = valid ? l_next[j] + w * (l_next[j + 1] - l_next[j]) : kInf;
+      } else {
+        level = valid & (cost < kFeasibleCostLimit) ? -1.0 : kInf;
+      }
+      const bool feasible = level <= 0;
+      best[i] = feasible & (cost < best[i]) ? cost : best[i];
+      const bool fallback = valid & !feasible &
+                            ((level < fb_level[i]) | ((level == fb_level[i]) & (cost < fb_cost[i])));
+      fb_cost[i] = fallback ? cost : fb_cost[i];
+      fb_level[i] = fallback ? level : fb_level[i];
+      min_level[i] = level < min_level[i] ? level : min_level[i];
+    }
+  }
+  for (int i = i0; i < i1; ++i) {
+    if (min_level[i] <= 0) {
+      q_out[i] = best[i];
+      l_out[i] = kLevelSet ? min_level[i] : -1.0;
+    } else if (fb_level[i] < kInf && kLevelSet) {
+      q_out[i] = fb_cost[i];
+      l_out[i] = min_level[i];
+    } else {
+      q_out[i] = kUnreachableCost;
+      l_out[i] = kLevelSet ? kHardInfeasibleLevel : 1.0;
+    }
+  }
+}
+
 // The level-set preference between two options: feasible beats infeasible,
 // then lower cost among feasible, lower level among infeasible.
 inline bool Better(double cost, double level, double best_cost, double best_level) {
@@ -182,7 +256,9 @@ struct DpSolver::Workspace {
   Buffer value;                 // J: (N+1) x gears x nodes
   Buffer level;                 // L: same
   std::vector<double> soc, voc, r_dis, r_chg;  // per node
+  std::vector<double> voc2, r4_dis, r4_chg;    // per node, for the kernel
   std::vector<std::vector<double>> q, lq;      // per thread: gears x nodes
+  std::vector<std::vector<double>> scratch;    // per thread: 4 x nodes
 };
 
 DpSolver::DpSolver(const DpOptions& options) : options_(options), ws_(new Workspace) {
@@ -262,19 +338,28 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
   ws.voc.resize(n_nodes);
   ws.r_dis.resize(n_nodes);
   ws.r_chg.resize(n_nodes);
+  ws.voc2.resize(n_nodes);
+  ws.r4_dis.resize(n_nodes);
+  ws.r4_chg.resize(n_nodes);
   for (int i = 0; i < n_nodes; ++i) {
     const double s = i + 1 == n_nodes ? grid.soc_max : grid.soc_min + i * grid.step;
     ws.soc[i] = s;
     ws.voc[i] = battery.OpenCircuitVoltage(s);
     ws.r_dis[i] = battery.Resistance(s, 1.0);
     ws.r_chg[i] = battery.Resistance(s, -1.0);
+    ws.voc2[i] = ws.voc[i] * ws.voc[i];
+    ws.r4_dis[i] = 4 * ws.r_dis[i];
+    ws.r4_chg[i] = 4 * ws.r_chg[i];
   }
+  const NodeArrays nodes{ws.soc.data(), ws.voc.data(), ws.voc2.data(), ws.r4_dis.data(), ws.r4_chg.data()};
   const int n_threads = std::min(o.threads, n_nodes);
   ws.q.resize(n_threads);
   ws.lq.resize(n_threads);
+  ws.scratch.resize(n_threads);
   for (int t = 0; t < n_threads; ++t) {
     ws.q[t].resize(layer);
     ws.lq[t].resize(layer);
+    ws.scratch[t].resize(4 * static_cast<size_t>(n_nodes));
   }
   r.memory_bytes = ws.controls.memory_bytes() +
                    (ws.value.capacity() + ws.level.capacity() + 4 * static_cast<size_t>(n_nodes)) * sizeof(double) +
@@ -326,16 +411,13 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
         const double* power = ws.controls.battery_power_w(k, g);
         const double* jg = j_next + g * n_nodes;
         const double* lgn = l_next + g * n_nodes;
-        int chosen;
-        double current;
-        for (int i = i0; i < i1; ++i) {
-          const Candidate c =
-              level_set ? BestControl<true>(fuel, power, sg.num_controls, jg, lgn, grid, ws.soc[i], ws.voc[i],
-                                            ws.r_dis[i], ws.r_chg[i], &chosen, &current)
-                        : BestControl<false>(fuel, power, sg.num_controls, jg, lgn, grid, ws.soc[i], ws.voc[i],
-                                             ws.r_dis[i], ws.r_chg[i], &chosen, &current);
-          qg[i] = c.cost;
-          lg[i] = c.level;
+        double* sc = ws.scratch[t].data();
+        if (level_set) {
+          BestControlBlock<true>(fuel, power, sg.num_controls, jg, lgn, grid, nodes, i0, i1, qg, lg, sc,
+                                 sc + n_nodes, sc + 2 * n_nodes, sc + 3 * n_nodes);
+        } else {
+          BestControlBlock<false>(fuel, power, sg.num_controls, jg, lgn, grid, nodes, i0, i1, qg, lg, sc,
+                                  sc + n_nodes, sc + 2 * n_nodes, sc + 3 * n_nodes);
         }
       }
       // Shift: 3-way minimum over neighbouring gears.
