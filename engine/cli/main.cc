@@ -33,9 +33,13 @@ constexpr char kUsage[] =
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "help") {
+  if (argc < 2) {
+    std::cerr << "hevsize-engine: missing COMMAND (see hevsize-engine --help)\n";
+    return hevsize::cli::kExitBadInput;
+  }
+  if (std::string(argv[1]) == "--help" || std::string(argv[1]) == "help") {
     std::cout << kUsage;
-    return argc < 2 ? hevsize::cli::kExitBadInput : 0;
+    return 0;
   }
   const std::string command = argv[1];
   const std::vector<std::string> args(argv + 2, argv + argc);

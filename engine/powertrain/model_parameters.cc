@@ -10,6 +10,7 @@ namespace hevsize::engine {
 
 double LinearTable::operator()(double at) const {
   HEVSIZE_CHECK(!x.empty() && x.size() == y.size()) << "malformed LinearTable";
+  if (std::isnan(at)) return at;
   if (at <= x.front()) return y.front();
   if (at >= x.back()) return y.back();
   // First breakpoint strictly greater than `at`.
@@ -119,6 +120,12 @@ Status ValidateModelParameters(const ModelParameters& p) {
   }
   HEVSIZE_RETURN_IF_ERROR(Positive("engine.rated_power_w", e.rated_power_w));
   HEVSIZE_RETURN_IF_ERROR(ValidTable("engine.full_load_torque_nm", e.full_load_torque_nm, false));
+  for (size_t i = 0; i < e.full_load_torque_nm.y.size(); ++i) {
+    if (e.full_load_torque_nm.y[i] < 0) {
+      return InvalidArgumentError("engine.full_load_torque_nm[" + std::to_string(i) + "] = " +
+                                  Num(e.full_load_torque_nm.y[i]) + " must be >= 0");
+    }
+  }
 
   const MotorParameters& m = p.motor;
   HEVSIZE_RETURN_IF_ERROR(Positive("motor.max_torque_nm", m.max_torque_nm));

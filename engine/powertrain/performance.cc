@@ -77,7 +77,8 @@ double AccelerationTime(const Powertrain& pt, double target_speed_m_s) {
 
 double Gradeability(const Powertrain& pt, double speed_m_s) {
   const VehicleParameters& v = pt.params().vehicle;
-  const double aero = SteadyResistanceForce(v, speed_m_s, 0.0) - v.mass_kg() * v.gravity_m_s2 * v.rolling_resistance;
+  // No [v > 0] factor here: the climb is judged at `speed_m_s`, rolling included.
+  const double aero = 0.5 * v.air_density_kg_m3 * v.drag_coefficient * v.frontal_area_m2 * speed_m_s * speed_m_s;
   const double q = (MaxTractiveForce(pt, speed_m_s, Soc0(pt)) - aero) / (v.mass_kg() * v.gravity_m_s2);
   // c_r*cos(a) + sin(a) = sqrt(1 + c_r^2) * sin(a + phi), phi = atan(c_r).
   const double amplitude = std::sqrt(1 + v.rolling_resistance * v.rolling_resistance);

@@ -36,7 +36,7 @@ namespace hevsize::engine {
 struct ConstraintCheck {
   enum class Sense { kUpper, kLower };
   std::string name;  // "doh", "top_speed_mph", "accel_0_50mph_s", "grade_6mph_percent", "cycle"
-  std::string unit;  // "-", "mph", "s", "%", "kW"
+  std::string unit;  // "-", "mph", "s", "%", "kN"
   double value = 0;
   double bound = 0;
   Sense sense = Sense::kUpper;
@@ -53,8 +53,9 @@ struct CycleFollowability {
   double speed_mps = 0;              // its mean speed
   double power_asked_w = 0;          // wheel power it asks
   double power_available_w = 0;      // best gear's wheel power there
-  // max over traction stages of (F_asked - F_available) [N] at the wheel;
-  // <= 0 when ok, 0 when the cycle has no traction stage. This is the cycle
+  // max over traction stages of (F_asked - F_available) [N] at the wheel
+  // (and over braking stages in which every gear over-speeds the motor, with
+  // |F_asked| and nothing available); <= 0 when ok, 0 when no stage counts. This is the cycle
   // constraint's value: unlike the power deficit it does not vanish at
   // launch speeds, so it is a usable smooth inequality for SQP.
   double max_force_deficit_n = 0;

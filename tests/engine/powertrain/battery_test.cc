@@ -98,10 +98,12 @@ TEST(BatteryTest, CurrentByTheQuadraticFormulaAndSocStep) {
 }
 
 TEST(BatteryTest, CurrentAtSmallPowerDoesNotCancel) {
-  // P = 1 W: I ~ P/V + R*P^2/V^3 = 1/313.9 + 0.0565/313.9^3 = 0.0031857279 + 1.8e-9 = 0.0031857298 A
-  const double i = BatteryCurrent(313.9, 0.0565, 1.0);
-  const double series = 1.0 / 313.9 + 0.0565 / (313.9 * 313.9 * 313.9);
-  EXPECT_NEAR(i, series, 1e-15);
+  // P = 1 W: I = P/V + R*P^2/V^3 + 2*R^2*P^3/V^5 + ...
+  //          = 1/313.9 + 0.0565/313.9^3 + 2*0.0565^2/313.9^5 = 0.0031857279 + 1.83e-9 + 2.1e-15 A
+  const double v = 313.9, r = 0.0565;
+  const double i = BatteryCurrent(v, r, 1.0);
+  const double series = 1.0 / v + r / (v * v * v) + 2 * r * r / (v * v * v * v * v);
+  EXPECT_NEAR(i, series, 1e-17);
   // P = 1e-9 W: I = 1e-9/313.9 to full relative precision.
   EXPECT_NEAR(BatteryCurrent(313.9, 0.0565, 1e-9) / (1e-9 / 313.9), 1.0, 1e-14);
 }

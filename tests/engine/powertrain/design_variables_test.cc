@@ -272,7 +272,7 @@ TEST(FormatDesignTest, RoundTripsBitExactly) {
   }
   // Values that need 17 significant digits.
   DesignVariables d;
-  d.i0 = 0.1 + 0.2 + 3.0;                      // 3.3000000000000003
+  d.i0 = std::nextafter(3.3, 4.0);             // 3.3000000000000003
   d.bat_ah = std::nextafter(1.0, 2.0);         // 1.0000000000000002
   const StatusOr<DesignVariables> back = ParseDesignOverrides(FormatDesign(d));
   ASSERT_TRUE(back.ok());

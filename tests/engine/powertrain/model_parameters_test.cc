@@ -75,6 +75,15 @@ TEST(LinearTableTest, PaperFullLoadTableAtHandPoints) {
   EXPECT_EQ(e.full_load_torque_nm(3000 * kRpmToRadPerS), 0);
 }
 
+// Regression: LinearTable::operator()(NaN) once fell through both end
+// comparisons (false for NaN); std::upper_bound then returned x.end() and
+// x[hi], y[hi] were read one past the end (AddressSanitizer:
+// heap-buffer-overflow). Now NaN in, NaN out, with no out-of-bounds read.
+TEST(LinearTableTest, NaNGivesNaNWithoutReadingOutOfBounds) {
+  const LinearTable t{{0, 1, 3}, {10, 20, 0}};
+  EXPECT_TRUE(std::isnan(t(kNaN)));
+}
+
 // ------------------------------------------------------------- the defaults
 
 TEST(ModelParametersTest, PaperModelHasTheSpecValues) {

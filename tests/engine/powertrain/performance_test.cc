@@ -89,10 +89,10 @@ TEST(TopSpeedTest, BaselineIsLimitedByMotorOverSpeedInNinthGear) {
   EXPECT_NEAR(TopSpeed(pt), v_os, 1e-6);
   EXPECT_NEAR(TopSpeed(pt) / kMph, 58.9435, 1e-4);
   // Just below it the truck still has plenty of surplus in gear 9:
-  // omega_in = 251.327 (2400 rpm): T_e = 611, T_m = min(600, 94000/251.327 = 374.01) -> 985.01 N*m
-  // T_w = 0.9409*4.769*985.01 - 0.05*251.327 = 4419.98 - 12.57 = 4407.41 N*m -> F = 8814.8 N
+  // omega_in = 251.327 (2400 rpm): T_e = 611, T_m = min(600, 94000/251.327 = 374.0141) -> 985.0141 N*m
+  // T_w = 4.4871521*985.0141 - 0.05*251.3274 = 4419.9087 - 12.5664 = 4407.3423 N*m -> F = 8814.684 N
   // F_road = 1255.68 + 3.36*26.3501^2 = 1255.68 + 2332.92 = 3588.6 N
-  EXPECT_NEAR(MaxTractiveForce(pt, v_os * (1 - 1e-9), 0.6), 8814.8, 0.1);
+  EXPECT_NEAR(MaxTractiveForce(pt, v_os * (1 - 1e-9), 0.6), 8814.684, 1e-3);
   EXPECT_NEAR(SteadyResistanceForce(pt.params().vehicle, v_os, 0.0), 3588.6, 0.1);
   // Just above it every gear over-speeds the motor: no tractive force at all.
   EXPECT_EQ(MaxTractiveForce(pt, v_os * (1 + 1e-9), 0.6), 0.0);
@@ -165,6 +165,23 @@ TEST(GradeabilityTest, OtherDesigns) {
     const Powertrain pt = Make(d);
     EXPECT_NEAR(Gradeability(pt, kSixMph), GradeFromForce(MaxTractiveForce(pt, kSixMph, 0.6), kSixMph), 1e-9);
   }
+}
+
+// Regression: Gradeability() once formed the aero term as
+//   SteadyResistanceForce(v, 0) - M*g*c_r,
+// which is only the aero drag for v > 0: at v = 0 SteadyResistanceForce drops
+// rolling resistance ([v > 0] = 0) and the subtraction left -M*g*c_r, so the
+// rolling resistance was credited to the truck instead of charged. The spec's
+// grade formula (section 7) has no [v > 0] factor:
+//   F = M*g*(c_r*cos(a) + sin(a)) + 0.5*rho*Cd*A*v^2.
+// Baseline at v = 0: F = 0.9409*57.75259*(450 + 600)/0.5 = 114112.765 N (gear 1, engine at idle)
+//   spec: Q = 114112.765/156960 = 0.7270181, alpha = asin(0.7270181/1.000032) - 0.0079998 = 0.8059354,
+//         tan = 1.041942
+//   the old code: Q = (114112.765 + 1255.68)/156960 = 0.7350181 -> tan = 1.066696
+TEST(GradeabilityTest, AtStandstillChargesRollingResistance) {
+  const Powertrain pt = Make(BaselineDesign());
+  EXPECT_NEAR(MaxTractiveForce(pt, 0.0, 0.6), 114112.765, 1e-3);
+  EXPECT_NEAR(Gradeability(pt, 0.0), 1.041942, 1e-6);
 }
 
 TEST(GradeabilityTest, ZeroGradeAtTopSpeed) {
@@ -298,6 +315,17 @@ TEST(CheckCycleTest, CountsEveryFailingStageButReportsTheFirst) {
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.first_failing_stage, 0);
   EXPECT_EQ(r.failing_stages, 2);
+}
+
+TEST(CheckCycleTest, SmallMotorAndSmallEngineFollowTheBuiltinCycle) {
+  // The built-in cycle tops out at 78 km/h = 21.67 m/s < 26.35 m/s (over-speed at i0 = 4.769)
+  // and asks at most 0.55 m/s^2; both weak designs can follow it.
+  const DriveCycle cycle = BuiltinUrbanDeliveryCycle();
+  for (const DesignVariables& d : {SmallMotor(), SmallEngine()}) {
+    const CycleFollowability r = CheckCycle(Make(d), cycle);
+    EXPECT_TRUE(r.ok) << FormatDesign(d) << ": " << r.reason;
+    EXPECT_LT(r.max_force_deficit_n, 0.0);
+  }
 }
 
 TEST(CheckCycleTest, HighFinalDriveFailsCwtvcWithOverSpeed) {

@@ -169,7 +169,7 @@ TEST(PowertrainCapabilityTest, AboveEngineMaxSpeedOnlyElectric) {
   const double w2600 = 2600 * kPi / 30;
   const GearCapability at = pt.Capability(9, w2600 * (1 - 1e-12) / 4.769, 0.6);
   EXPECT_TRUE(at.engine_available);
-  EXPECT_NEAR(at.max_engine_torque_nm, 0.0, 1e-9);
+  EXPECT_NEAR(at.max_engine_torque_nm, 0.0, 1e-6);  // 532.8 N*m per 100 rpm * 2.6e-9 rpm
 }
 
 TEST(PowertrainCapabilityTest, BelowIdleTheEngineRunsAtIdleWithItsIdleTorque) {

@@ -1,0 +1,97 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/design/evaluator.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "engine/dp/dp_solver.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+
+const char* DpOutcomeStatusName(DpOutcome::Status s) {
+  switch (s) {
+    case DpOutcome::Status::kOptimal: return "OPTIMAL";
+    case DpOutcome::Status::kInfeasible: return "INFEASIBLE";
+    case DpOutcome::Status::kFailed: return "FAILED";
+  }
+  return "FAILED";
+}
+
+namespace {
+
+DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycle>& cycles, DpSolver& solver,
+                   const DesignVariables& design) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DpOutcome out;
+  auto pt = Powertrain::Create(params, design);
+  if (!pt.ok()) {
+    out.status = DpOutcome::Status::kFailed;
+    out.message = pt.status().message();
+    return out;
+  }
+  double weight_sum = 0;
+  for (const WeightedCycle& c : cycles) weight_sum += c.weight;
+  out.status = DpOutcome::Status::kOptimal;
+  for (const WeightedCycle& c : cycles) {
+    const DpResult r = solver.Solve(*pt, c.cycle);
+    if (r.termination != DpTermination::kOptimal) {
+      out.status = r.termination == DpTermination::kInfeasible ? DpOutcome::Status::kInfeasible
+                                                               : DpOutcome::Status::kFailed;
+      out.message = c.cycle.name + ": " + r.message;
+      out.cycles.clear();
+      break;
+    }
+    out.cycles.push_back({c.cycle.name, r.fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc});
+    out.objective += c.weight / weight_sum * r.l_per_100km;
+    out.fuel_g += c.weight / weight_sum * r.fuel_g;
+  }
+  if (out.status != DpOutcome::Status::kOptimal) {
+    out.objective = 0;
+    out.fuel_g = 0;
+  }
+  out.compute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace
+
+DpOutcome EvaluateDesignDp(const ModelParameters& params, const std::vector<WeightedCycle>& cycles,
+                           const DpOptions& dp_options, const DesignVariables& design) {
+  DpSolver solver(dp_options);
+  return Evaluate(params, cycles, solver, design);
+}
+
+BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<WeightedCycle> cycles,
+                                  const DpOptions& dp_options, int threads) {
+  struct State {
+    ModelParameters params;
+    std::vector<WeightedCycle> cycles;
+    DpOptions options;
+    int threads;
+  };
+  auto state = std::make_shared<State>(State{params, std::move(cycles), dp_options, std::max(1, threads)});
+  return [state](const std::vector<DesignVariables>& designs) {
+    std::vector<DpOutcome> out(designs.size());
+    if (designs.empty()) return out;
+    const int workers = std::min<int>(state->threads, static_cast<int>(designs.size()));
+    DpOptions options = state->options;
+    options.threads = std::max(1, state->threads / workers);
+    std::atomic<size_t> next{0};
+    auto work = [&] {
+      DpSolver solver(options);
+      for (size_t i = next.fetch_add(1); i < designs.size(); i = next.fetch_add(1)) {
+        out[i] = Evaluate(state->params, state->cycles, solver, designs[i]);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < workers; ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    return out;
+  };
+}
+
+}  // namespace hevsize::engine

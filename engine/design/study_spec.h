@@ -1,0 +1,115 @@
+// Copyright 2026 The hevsize Authors.
+//
+// StudySpec: what a user asks of a sizing study (model spec section 9; the
+// paper's section 4 and Figure 3). Plain data with documented defaults, one
+// validation function whose messages name the field and the bound, and an
+// exact JSON round trip (the document a user writes and the server stores).
+//
+// JSON form (every key optional; unknown keys are errors):
+//   {
+//     "name": "my-study",
+//     "cycles": [{"cycle": "builtin", "weight": 1}],
+//     "variables": {"bat_ah": {"free": true, "lower": 0.5, "upper": 3, "value": 1},
+//                   "sscale": {"free": false, "value": 1}, ...},
+//     "constraints": {"doh_max": 0.4, "top_speed_min_mph": 50,
+//                     "accel_0_50mph_max_s": 45, "grade_6mph_min_percent": 20},
+//     "doe": {"size": 0, "seed": 1, "lhs_iterations": 2000, "phi_p": 50},
+//     "optimizer": {"method": "slsqp", "max_iterations": 30, "max_evaluations": 400,
+//                   "xtol": 0.001, "ftol": 1e-05, "fd_step": 0.02,
+//                   "differences": "central", "penalty": 10},
+//     "dp": {"soc_step": 0.0025, "torque_controls": 11, "shift_penalty_g": 0.5,
+//            "threads": 1, "boundary": "level-set"}
+//   }
+#ifndef HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_
+#define HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/common/json.h"
+#include "engine/common/status.h"
+#include "engine/design/latin_hypercube.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+
+namespace hevsize::engine {
+
+enum class StudyOptimizer {
+  kSlsqp,   // NLopt LD_SLSQP with finite-difference gradients (default)
+  kCobyla,  // NLopt LN_COBYLA, derivative-free, constraints handled
+  kBobyqa,  // NLopt LN_BOBYQA, derivative-free, constraints as a penalty
+  kNone,    // DOE only
+};
+const char* StudyOptimizerName(StudyOptimizer o);  // "slsqp", "cobyla", "bobyqa", "none"
+
+struct StudyCycleSpec {
+  // "builtin" (the built-in urban-delivery cycle) or a cycle reference the
+  // caller resolves: a CSV path offline, a stored cycle name on the server.
+  std::string cycle = "builtin";
+  double weight = 1.0;  // > 0, finite; the objective is the weighted mean L/100 km
+  friend bool operator==(const StudyCycleSpec&, const StudyCycleSpec&) = default;
+};
+
+struct StudyVariable {
+  bool free = true;
+  double lower = 0;  // free: search bounds, inside the model bounds, lower < upper
+  double upper = 0;
+  double value = 0;  // fixed: the value, inside the model bounds
+  friend bool operator==(const StudyVariable&, const StudyVariable&) = default;
+};
+
+struct StudySpec {
+  std::string name = "study";
+  std::vector<StudyCycleSpec> cycles = {StudyCycleSpec{}};
+  // In the canonical order of DesignVariableInfos(); default: all free over
+  // the model bounds, value = baseline.
+  std::array<StudyVariable, kNumDesignVariables> variables = DefaultVariables();
+
+  // Constraint bounds, paper eq. 3.4.
+  double doh_max = 0.4;               // (0, 1]
+  double top_speed_min_mph = 50;      // [0, 200]
+  double accel_time_max_s = 45;       // (0, 1000]; 0-50 mph
+  double grade_min_percent = 20;      // [-100, 1000]; at 6 mph
+
+  int doe_size = 0;                   // 0: 5 x free variables; else [2, 100000]
+  std::uint64_t seed = 1;             // [0, 2^53] (exact in JSON)
+  LhsOptions lhs;
+
+  StudyOptimizer optimizer = StudyOptimizer::kSlsqp;
+  int max_iterations = 30;            // optimizer iterations, [1, 10000]
+  int max_evaluations = 600;          // DP-evaluated designs in total incl. DOE, [1, 1000000]
+  double xtol = 1e-3;                 // on the normalized variables, (0, 1]
+  double ftol = 1e-5;                 // relative, [0, 1]
+  // Finite-difference step on the normalized variables, (0, 0.25]. Chosen
+  // from the measured DP grid noise (README, "Finite-difference step").
+  double fd_step = 0.02;
+  bool central_differences = true;    // else forward differences
+  double penalty = 10;                // [0, 1e6] L/100 km per unit normalized violation
+
+  DpOptions dp;
+
+  static std::array<StudyVariable, kNumDesignVariables> DefaultVariables();
+  int num_free() const;
+  int effective_doe_size() const { return doe_size > 0 ? doe_size : 5 * num_free(); }
+  // The model's PerformanceBounds with this spec's constraint bounds.
+  PerformanceBounds performance_bounds() const;
+};
+
+bool operator==(const StudySpec& a, const StudySpec& b);
+
+// OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
+// "StudySpec.variables.bat_ah.lower = 0.2 is below the model bound 0.5".
+Status ValidateStudySpec(const StudySpec& spec);
+
+Json StudySpecToJson(const StudySpec& spec);
+// Missing keys keep their defaults; unknown keys, wrong types and invalid
+// values are INVALID_ARGUMENT naming the path. The result is validated.
+StatusOr<StudySpec> StudySpecFromJson(const Json& json);
+StatusOr<StudySpec> ParseStudySpec(std::string_view text, std::string_view source);
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_

@@ -1,0 +1,275 @@
+// Copyright 2026 The hevsize Authors.
+//
+// End-to-end tests of the hevsize-engine binary: run it, parse its output.
+#include <algorithm>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/common/json.h"
+#include "tests/test_support.h"
+
+namespace hevsize {
+namespace {
+
+using ::hevsize::testing::EngineBinary;
+using ::hevsize::testing::MakeTempDir;
+using ::hevsize::testing::RunCommand;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+// Runs `hevsize-engine <args>` and parses stdout as JSON.
+Json RunJson(const std::string& args, int expected_exit = 0) {
+  std::string out;
+  const int rc = RunCommand(EngineBinary() + " " + args, &out);
+  EXPECT_EQ(rc, expected_exit) << args << "\n" << out;
+  StatusOr<Json> j = ParseJson(out, "stdout");
+  EXPECT_TRUE(j.ok()) << args << ": " << j.status().ToString() << "\n" << out;
+  return j.ok() ? *j : Json();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    lines.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return lines;
+}
+
+// Runs with stdout discarded and stderr captured; expects exit 2 and exactly
+// one line on stderr containing `problem`.
+void ExpectBadInput(const std::string& args, const std::string& problem) {
+  std::string err;
+  // RunCommand appends "2>&1"; the subshell keeps stdout at /dev/null and sends stderr to us.
+  const int rc = RunCommand("(" + EngineBinary() + " " + args + " >/dev/null)", &err, /*merge_stderr=*/true);
+  EXPECT_EQ(rc, 2) << args << "\n" << err;
+  const std::vector<std::string> lines = Lines(err);
+  ASSERT_EQ(lines.size(), 1u) << args << "\n" << err;
+  EXPECT_THAT(err, StartsWith("hevsize-engine: ")) << args;
+  EXPECT_THAT(lines[0], HasSubstr(problem)) << args;
+  EXPECT_EQ(err.back(), '\n');
+}
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string path = MakeTempDir() + "/" + name;
+  std::ofstream out(path);
+  out << text;
+  return path;
+}
+
+// ------------------------------------------------------------ performance
+
+TEST(HevsizeEngineTest, PerformanceJsonForTheBaseline) {
+  const Json j = RunJson("performance --json");
+  ASSERT_TRUE(j.is_object());
+  for (const char* key : {"design", "figures", "constraints", "cycle_check", "feasible", "violations", "cycle"}) {
+    EXPECT_TRUE(j.Contains(key)) << key;
+  }
+  if (!j.Contains("constraints") || !j.Contains("design")) return;
+  EXPECT_EQ(j["cycle"].string(), "builtin-urban-delivery");
+  const Json& d = j["design"];
+  for (const char* key : {"mot_tor", "mot_spd", "motorp", "vdscale", "sscale", "bat_num", "bat_ah"}) {
+    EXPECT_EQ(d[key].number(), 1.0) << key;
+  }
+  EXPECT_EQ(d["i0"].number(), 4.769);
+  const Json& c = j["constraints"];
+  // DOH = 94/(155 + 94) = 0.377510
+  EXPECT_NEAR(c["doh"]["value"].number(), 0.37751004, 1e-8);
+  // Top speed = motor over-speed in 9th: 251.327*0.5/4.769 = 26.3501 m/s = 58.9435 mph
+  EXPECT_NEAR(c["top_speed_mph"]["value"].number(), 58.9435, 1e-4);
+  // 0-50 mph ~ 20.36 s (Euler cross-check in performance_test.cc)
+  EXPECT_NEAR(c["accel_0_50mph_s"]["value"].number(), 20.36, 0.01);
+  // Grade at 6 mph in gear 2: tan(alpha) = 0.6585
+  EXPECT_NEAR(c["grade_6mph_percent"]["value"].number(), 65.84997, 1e-4);
+  for (const char* name : {"doh", "top_speed_mph", "accel_0_50mph_s", "grade_6mph_percent", "cycle"}) {
+    ASSERT_TRUE(c.Contains(name)) << name;
+    EXPECT_TRUE(c[name]["ok"].boolean()) << name;
+    EXPECT_TRUE(c[name].Contains("bound")) << name;
+  }
+  EXPECT_TRUE(j["feasible"].boolean());
+  const Json& f = j["figures"];
+  EXPECT_EQ(f["pack_nominal_voltage_v"].number(), 312.5);
+  EXPECT_NEAR(f["pack_ocv_at_soc0_v"].number(), 313.9, 1e-9);
+  EXPECT_EQ(f["pack_capacity_ah"].number(), 60.0);
+  EXPECT_NEAR(f["pack_energy_kwh"].number(), 18.75, 1e-12);
+}
+
+TEST(HevsizeEngineTest, PaperOptimumIsFeasible) {
+  const Json j = RunJson("performance --design paper-optimum --json");
+  ASSERT_TRUE(j.is_object());
+  ASSERT_TRUE(j.Contains("feasible"));
+  EXPECT_TRUE(j["feasible"].boolean());
+  // DOH = 83.002/(162.75 + 83.002) = 0.337747; pack 31.5*12.5 = 393.75 V, 30 Ah
+  EXPECT_NEAR(j["constraints"]["doh"]["value"].number(), 0.33774700, 1e-8);
+  EXPECT_NEAR(j["figures"]["pack_nominal_voltage_v"].number(), 393.75, 1e-9);
+  EXPECT_NEAR(j["figures"]["pack_capacity_ah"].number(), 30.0, 1e-12);
+  EXPECT_EQ(j["design"]["i0"].number(), 3.3);
+}
+
+TEST(HevsizeEngineTest, PaperOptimumIsFeasibleOnCwtvc) {
+  HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/cwtvc.csv");
+  const Json j = RunJson("performance --design paper-optimum --cycle " + path + " --json");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["cycle"].string(), "cwtvc");
+  EXPECT_TRUE(j["feasible"].boolean());
+}
+
+TEST(HevsizeEngineTest, OverridesAndSeveralDesigns) {
+  const Json j = RunJson("performance --design baseline --design 'i0=8' --design paper-optimum --json");
+  ASSERT_TRUE(j.is_object());
+  ASSERT_TRUE(j.Contains("reports"));
+  const Json& r = j["reports"];
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0]["label"].string(), "baseline");
+  EXPECT_EQ(r[1]["label"].string(), "design 2");
+  EXPECT_EQ(r[2]["label"].string(), "paper-optimum");
+  EXPECT_TRUE(r[0]["feasible"].boolean());
+  EXPECT_FALSE(r[1]["feasible"].boolean());
+  EXPECT_TRUE(r[2]["feasible"].boolean());
+  // i0 = 8: over-speed at 251.327*0.5/8 = 15.708 m/s = 35.1377 mph; 0-50 mph is null (never)
+  EXPECT_NEAR(r[1]["constraints"]["top_speed_mph"]["value"].number(), 35.1377, 1e-4);
+  EXPECT_TRUE(r[1]["constraints"]["accel_0_50mph_s"]["value"].is_null());
+  EXPECT_EQ(r[1]["design"]["i0"].number(), 8.0);
+}
+
+TEST(HevsizeEngineTest, PerformanceTableText) {
+  std::string out;
+  ASSERT_EQ(RunCommand(EngineBinary() + " performance --design paper-optimum", &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("builtin-urban-delivery"));
+  EXPECT_THAT(out, HasSubstr("paper-optimum"));
+  EXPECT_THAT(out, HasSubstr("393.8"));  // pack voltage 393.75 at 1 decimal
+  EXPECT_THAT(out, HasSubstr("yes"));
+}
+
+// ------------------------------------------------------------- bad inputs
+
+TEST(HevsizeEngineTest, UnknownDesignKey) {
+  ExpectBadInput("performance --design foo=1", "unknown variable 'foo'");
+}
+
+TEST(HevsizeEngineTest, OutOfBoundsDesignValue) {
+  ExpectBadInput("performance --design bat_ah=4", "bat_ah = 4 is outside its bounds [0.5, 3]");
+  ExpectBadInput("performance --design i0=nan", "i0");
+}
+
+TEST(HevsizeEngineTest, MalformedCycleFile) {
+  const std::string path = WriteFile("bad_cycle.csv", "time_s,speed_mps\n0,0\n1,-1\n");
+  // Line 3 has the negative speed.
+  ExpectBadInput("performance --cycle " + path, path + ":3:");
+  const std::string text = WriteFile("text_cycle.csv", "time_s,speed_mps\n0,0\n1,fast\n");
+  ExpectBadInput("performance --cycle " + text, text + ":3:");
+}
+
+TEST(HevsizeEngineTest, CycleWithTheWrongTimeStep) {
+  const std::string path = WriteFile("two_s.csv", "time_s,speed_mps\n0,0\n2,1\n4,2\n");
+  ExpectBadInput("performance --cycle " + path, "time step 2 s differs from the model's Ts = 1 s");
+}
+
+TEST(HevsizeEngineTest, MissingCycleFile) {
+  const std::string path = MakeTempDir() + "/absent.csv";
+  ExpectBadInput("performance --cycle " + path, path);
+  ExpectBadInput("cycle-stats " + path, path);
+}
+
+TEST(HevsizeEngineTest, UnknownFlag) {
+  ExpectBadInput("performance --bogus", "unknown flag --bogus");
+  ExpectBadInput("cycle-stats builtin --design baseline", "unknown flag --design");
+}
+
+TEST(HevsizeEngineTest, UnknownCommand) {
+  ExpectBadInput("frobnicate", "unknown command 'frobnicate'");
+}
+
+TEST(HevsizeEngineTest, UnexpectedPositionalArgument) {
+  ExpectBadInput("performance extra", "unexpected argument 'extra'");
+  ExpectBadInput("cycle-stats", "expected one FILE");
+}
+
+TEST(HevsizeEngineTest, NoCommandIsBadInput) {
+  std::string out;
+  // Exit 2 and one line on stderr, like every bad input.
+  EXPECT_EQ(RunCommand("(" + EngineBinary() + " >/dev/null)", &out, /*merge_stderr=*/true), 2);
+  EXPECT_EQ(out, "hevsize-engine: missing COMMAND (see hevsize-engine --help)\n");
+  EXPECT_EQ(RunCommand(EngineBinary() + " --help", &out), 0);
+  EXPECT_THAT(out, HasSubstr("fit-engine"));
+}
+
+// ------------------------------------------------------------ cycle-stats
+
+TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {
+  const Json j = RunJson("cycle-stats builtin --json");
+  ASSERT_TRUE(j.is_object());
+  for (const char* key : {"name", "source", "samples", "time_step_s", "duration_s", "distance_km", "mean_speed_kmh",
+                          "max_speed_kmh", "idle_percent", "max_accel_mps2", "max_decel_mps2"}) {
+    EXPECT_TRUE(j.Contains(key)) << key;
+  }
+  if (!j.Contains("samples")) return;
+  // builtin_cycle.h: 1827 samples at 1 s, 1826 s, 14.84299763 km, 29.263 km/h, +0.55/-0.75 m/s^2
+  EXPECT_EQ(j["name"].string(), "builtin-urban-delivery");
+  EXPECT_EQ(j["source"].string(), "builtin");
+  EXPECT_EQ(j["samples"].number(), 1827);
+  EXPECT_EQ(j["time_step_s"].number(), 1);
+  EXPECT_EQ(j["duration_s"].number(), 1826);
+  EXPECT_NEAR(j["distance_km"].number(), 14.84299763, 1e-8);
+  // mean = 14842.99763/1826 = 8.1286953 m/s = 29.26330 km/h
+  EXPECT_NEAR(j["mean_speed_kmh"].number(), 29.26330, 1e-4);
+  EXPECT_NEAR(j["max_accel_mps2"].number(), 0.55, 1e-9);
+  EXPECT_NEAR(j["max_decel_mps2"].number(), -0.75, 1e-9);
+}
+
+TEST(HevsizeEngineTest, CycleStatsOfAFile) {
+  // Speeds 0, 2, 4, 0 m/s: distance = 1 + 3 + 2 = 6 m over 3 s
+  const std::string path = WriteFile("small.csv", "time_s,speed_mps\n0,0\n1,2\n2,4\n3,0\n");
+  const Json j = RunJson("cycle-stats " + path + " --json");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["name"].string(), "small");
+  EXPECT_EQ(j["samples"].number(), 4);
+  EXPECT_NEAR(j["distance_km"].number(), 0.006, 1e-15);
+  EXPECT_NEAR(j["max_decel_mps2"].number(), -4.0, 1e-12);
+}
+
+// -------------------------------------------------------------- fit-engine
+
+TEST(HevsizeEngineTest, FitEngineNeedsDisplacement) {
+  const std::string path = WriteFile("map.csv", "h\n600,0,500\n");
+  ExpectBadInput("fit-engine " + path, "--displacement-l is required");
+  ExpectBadInput("fit-engine " + path + " --displacement-l abc", "--displacement-l: 'abc' is not a finite number");
+  ExpectBadInput("fit-engine", "expected one MAP.csv");
+}
+
+TEST(HevsizeEngineTest, FitEngineBadMapNamesFileAndLine) {
+  const std::string path = WriteFile("bad_map.csv", "h\n600,0,500\n600,100,-1\n");
+  ExpectBadInput("fit-engine " + path + " --displacement-l 7", path + ":3: fuel rate -1 g/h must be >= 0");
+  const std::string absent = MakeTempDir() + "/nomap.csv";
+  ExpectBadInput("fit-engine " + absent + " --displacement-l 7", absent);
+}
+
+TEST(HevsizeEngineTest, FitEngineVectoMapJson) {
+  HEVSIZE_REQUIRE_SHARED_FILE(path, "engine/vecto_generic_6.9L_175kW_fuelmap.csv");
+  const Json j = RunJson("fit-engine " + path + " --displacement-l 6.871 --json");
+  ASSERT_TRUE(j.is_object());
+  ASSERT_TRUE(j.Contains("coefficients"));
+  const Json& c = j["coefficients"];
+  // Spec section 5 values, to 3 significant digits (relative 1e-3).
+  EXPECT_NEAR(c["e00"].number(), 0.2052, 0.2052e-3);
+  EXPECT_NEAR(c["e01_s_per_m"].number(), 0.07450, 0.07450e-3);
+  EXPECT_NEAR(c["e02_s2_per_m2"].number(), -0.004538, 0.004538e-3);
+  EXPECT_NEAR(c["e10_per_pa"].number(), -2.508e-9, 2.508e-12);
+  EXPECT_NEAR(c["e11_s_per_m_pa"].number(), 2.128e-9, 2.128e-12);
+  EXPECT_NEAR(c["pmloss0_pa"].number(), 48490, 48.49);
+  EXPECT_NEAR(c["pmloss2_pa_s2_per_m2"].number(), 774.6, 0.7746);
+  EXPECT_NEAR(j["pme_rms_error_bar"].number(), 0.23, 0.005);
+  EXPECT_NEAR(j["fuel_rms_error_percent"].number(), 2.9, 0.05);
+  EXPECT_EQ(j["points_skipped"].number(), 12);
+  EXPECT_EQ(j["displacement_l"].number(), 6.871);
+}
+
+}  // namespace
+}  // namespace hevsize

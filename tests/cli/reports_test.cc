@@ -1,0 +1,191 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/cli/reports.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/common/json.h"
+#include "engine/cycle/builtin_cycle.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/performance.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::cli {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::ElementsAreArray;
+using ::testing::HasSubstr;
+
+engine::Powertrain Make(const engine::DesignVariables& d) {
+  StatusOr<engine::Powertrain> pt = engine::Powertrain::Create(engine::PaperModel(), d);
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return *std::move(pt);
+}
+
+std::vector<std::string> Keys(const Json& j) {
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  return keys;
+}
+
+const std::vector<std::string> kDesignKeys = {"mot_tor", "mot_spd", "motorp", "vdscale",
+                                              "sscale",  "bat_num", "bat_ah", "i0"};
+
+TEST(DesignToJsonTest, HasTheEightNamesInOrder) {
+  const Json j = DesignToJson(engine::PaperOptimumDesign());
+  ASSERT_TRUE(j.is_object());
+  EXPECT_THAT(Keys(j), ElementsAreArray(kDesignKeys));
+  EXPECT_EQ(j["mot_tor"].number(), 1.63);
+  EXPECT_EQ(j["motorp"].number(), 0.883);
+  EXPECT_EQ(j["vdscale"].number(), 1.05);
+  EXPECT_EQ(j["bat_num"].number(), 1.26);
+  EXPECT_EQ(j["bat_ah"].number(), 0.5);
+  EXPECT_EQ(j["i0"].number(), 3.3);
+  EXPECT_EQ(j["mot_spd"].number(), 1.0);
+  EXPECT_EQ(j["sscale"].number(), 1.0);
+}
+
+TEST(PerformanceToJsonTest, HasTheDocumentedKeys) {
+  const engine::DriveCycle cycle = engine::BuiltinUrbanDeliveryCycle();
+  const engine::DesignVariables d = engine::BaselineDesign();
+  const engine::PerformanceReport r = engine::EvaluatePerformance(Make(d), &cycle);
+  const Json j = PerformanceToJson(d, r);
+  ASSERT_TRUE(j.is_object());
+  for (const char* key : {"design", "figures", "constraints", "cycle_check", "feasible", "violations"}) {
+    EXPECT_TRUE(j.Contains(key)) << key;
+  }
+  EXPECT_THAT(Keys(j["design"]), ElementsAreArray(kDesignKeys));
+  EXPECT_EQ(j["design"]["i0"].number(), 4.769);
+
+  const Json& c = j["constraints"];
+  EXPECT_THAT(Keys(c), ElementsAre("doh", "top_speed_mph", "accel_0_50mph_s", "grade_6mph_percent", "cycle"));
+  for (const auto& [name, check] : c.items()) {
+    SCOPED_TRACE(name);
+    for (const char* key : {"value", "bound", "ok", "sense", "unit", "margin"}) {
+      EXPECT_TRUE(check.Contains(key)) << key;
+    }
+    EXPECT_TRUE(check["value"].is_number());
+    EXPECT_TRUE(check["bound"].is_number());
+    EXPECT_TRUE(check["ok"].is_bool());
+    EXPECT_TRUE(check["ok"].boolean());
+  }
+  // Baseline values (see tests/engine/powertrain/performance_test.cc for the hand computations):
+  // DOH = 94/249 = 0.377510, top speed 58.9435 mph, grade 65.850 %.
+  EXPECT_NEAR(c["doh"]["value"].number(), 0.37751004, 1e-8);
+  EXPECT_EQ(c["doh"]["bound"].number(), 0.4);
+  EXPECT_EQ(c["doh"]["sense"].string(), "<=");
+  EXPECT_EQ(c["doh"]["unit"].string(), "-");
+  EXPECT_NEAR(c["doh"]["margin"].number(), 0.4 - 0.37751004, 1e-8);
+  EXPECT_NEAR(c["top_speed_mph"]["value"].number(), 58.9435, 1e-4);
+  EXPECT_EQ(c["top_speed_mph"]["sense"].string(), ">=");
+  EXPECT_NEAR(c["top_speed_mph"]["bound"].number(), 50.0, 1e-12);
+  EXPECT_NEAR(c["accel_0_50mph_s"]["value"].number(), 20.36, 0.01);
+  EXPECT_EQ(c["accel_0_50mph_s"]["bound"].number(), 45.0);
+  EXPECT_NEAR(c["grade_6mph_percent"]["value"].number(), 65.84997, 1e-4);
+  EXPECT_NEAR(c["grade_6mph_percent"]["bound"].number(), 20.0, 1e-12);
+  EXPECT_EQ(c["cycle"]["bound"].number(), 0.0);
+  EXPECT_EQ(c["cycle"]["unit"].string(), "kN");
+  EXPECT_LT(c["cycle"]["value"].number(), 0.0);
+
+  EXPECT_TRUE(j["feasible"].is_bool());
+  EXPECT_TRUE(j["feasible"].boolean());
+  EXPECT_TRUE(j["violations"].is_array());
+  EXPECT_EQ(j["violations"].size(), 0u);
+  // cycle_check of a followable cycle: no failing-stage keys.
+  const Json& cc = j["cycle_check"];
+  EXPECT_TRUE(cc["ok"].boolean());
+  EXPECT_EQ(cc["failing_stages"].number(), 0);
+  EXPECT_TRUE(cc.Contains("max_force_deficit_kn"));
+  EXPECT_TRUE(cc.Contains("max_power_deficit_kw"));
+  EXPECT_FALSE(cc.Contains("first_failing_stage"));
+  EXPECT_FALSE(cc.Contains("reason"));
+  // Figures.
+  const Json& f = j["figures"];
+  EXPECT_EQ(f["engine_max_power_kw"].number(), 155.0);
+  EXPECT_EQ(f["pack_nominal_voltage_v"].number(), 312.5);
+  EXPECT_NEAR(f["pack_energy_kwh"].number(), 18.75, 1e-12);
+  EXPECT_NEAR(f["doh"].number(), 0.37751004, 1e-8);
+  // The document round-trips through the parser.
+  const StatusOr<Json> back = ParseJson(j.Dump(), "dump");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(*back, j);
+}
+
+TEST(PerformanceToJsonTest, InfeasibleDesignCarriesViolationsAndNulls) {
+  const engine::DriveCycle cycle = engine::BuiltinUrbanDeliveryCycle();
+  engine::DesignVariables d;
+  d.i0 = 8;  // top speed 35.1 mph, 0-50 mph never, motor over-speeds on the cycle
+  const engine::PerformanceReport r = engine::EvaluatePerformance(Make(d), &cycle);
+  const Json j = PerformanceToJson(d, r);
+  EXPECT_FALSE(j["feasible"].boolean());
+  // JSON has no infinity: the unreachable 0-50 mph time is null, and so is its margin.
+  EXPECT_TRUE(j["constraints"]["accel_0_50mph_s"]["value"].is_null());
+  EXPECT_TRUE(j["constraints"]["accel_0_50mph_s"]["margin"].is_null());
+  EXPECT_FALSE(j["constraints"]["accel_0_50mph_s"]["ok"].boolean());
+  EXPECT_FALSE(j["constraints"]["top_speed_mph"]["ok"].boolean());
+  EXPECT_FALSE(j["constraints"]["cycle"]["ok"].boolean());
+  EXPECT_TRUE(j["constraints"]["doh"]["ok"].boolean());
+  ASSERT_EQ(j["violations"].size(), 3u);
+  EXPECT_THAT(j["violations"][1].string(), HasSubstr("accel_0_50mph_s = inf"));
+  const Json& cc = j["cycle_check"];
+  EXPECT_FALSE(cc["ok"].boolean());
+  for (const char* key : {"first_failing_stage", "time_s", "speed_kmh", "power_asked_kw", "power_available_kw",
+                          "reason"}) {
+    EXPECT_TRUE(cc.Contains(key)) << key;
+  }
+  EXPECT_EQ(cc["first_failing_stage"].number(), r.cycle.first_failing_stage);
+  EXPECT_THAT(cc["reason"].string(), HasSubstr("over-speeds"));
+  // Still valid JSON (no inf, no NaN).
+  EXPECT_TRUE(ParseJson(j.Dump()).ok());
+}
+
+TEST(PerformanceToJsonTest, NoCycleCheckWithoutACycle) {
+  const engine::DesignVariables d = engine::BaselineDesign();
+  const Json j = PerformanceToJson(d, engine::EvaluatePerformance(Make(d), nullptr));
+  EXPECT_FALSE(j.Contains("cycle_check"));
+  EXPECT_FALSE(j["constraints"].Contains("cycle"));
+  EXPECT_EQ(j["constraints"].size(), 4u);
+}
+
+TEST(CycleStatsToJsonTest, Keys) {
+  const engine::DriveCycle c = engine::BuiltinUrbanDeliveryCycle();
+  const Json j = CycleStatsToJson(c, engine::ComputeCycleStats(c));
+  EXPECT_THAT(Keys(j), ElementsAre("name", "source", "samples", "time_step_s", "duration_s", "distance_km",
+                                   "mean_speed_kmh", "max_speed_kmh", "idle_percent", "max_accel_mps2",
+                                   "max_decel_mps2"));
+  // builtin_cycle.h: 1827 samples, 1826 s, 14842.99763 m, max 21.66667 m/s = 78.000 km/h.
+  EXPECT_EQ(j["name"].string(), "builtin-urban-delivery");
+  EXPECT_EQ(j["samples"].number(), 1827);
+  EXPECT_EQ(j["duration_s"].number(), 1826);
+  EXPECT_NEAR(j["distance_km"].number(), 14.84299763, 1e-8);
+  EXPECT_NEAR(j["max_speed_kmh"].number(), 78.0, 1e-4);
+  // idle 414/1827 = 22.66 %
+  EXPECT_NEAR(j["idle_percent"].number(), 100.0 * 414 / 1827, 1e-9);
+}
+
+TEST(PerformanceTableTest, ShowsEachDesignSideBySide) {
+  const engine::DriveCycle cycle = engine::BuiltinUrbanDeliveryCycle();
+  engine::DesignVariables bad;
+  bad.vdscale = 0.7;  // DOH 0.4642 > 0.4
+  const std::vector<engine::DesignVariables> designs = {engine::BaselineDesign(), bad};
+  const std::vector<engine::PerformanceReport> reports = {engine::EvaluatePerformance(Make(designs[0]), &cycle),
+                                                          engine::EvaluatePerformance(Make(designs[1]), &cycle)};
+  const std::string table = PerformanceTable({"baseline", "small engine"}, designs, reports);
+  EXPECT_THAT(table, HasSubstr("baseline"));
+  EXPECT_THAT(table, HasSubstr("small engine"));
+  EXPECT_THAT(table, HasSubstr("0.3775  ok"));
+  EXPECT_THAT(table, HasSubstr("0.4642  FAIL"));
+  EXPECT_THAT(table, HasSubstr("58.94  ok"));
+  EXPECT_THAT(table, HasSubstr("small engine: doh = 0.4641975308641975 violates <= 0.4"));
+  EXPECT_THAT(table, HasSubstr("312.5"));  // pack voltage
+}
+
+}  // namespace
+}  // namespace hevsize::cli

@@ -1,0 +1,1016 @@
+// Copyright 2026 The hevsize Authors.
+//
+// DpSolver (engine/dp/dp_solver.h): optimality against exhaustive enumeration
+// and against forward-simulated policies, replay of the trajectory through the
+// model equations (model spec sections 2-6), thread determinism, no
+// allocation in the stage loop, grid convergence on C-WTVC, the level-set
+// boundary against the naive one, monotonicity in the bounds, infeasibility
+// and cancellation outcomes, and SolveDp's argument checks.
+//
+// Every candidate control below comes from the same StageControls tables that
+// the solver builds, and every SOC step is the exact Battery::Step of the
+// forward pass (no SOC grid), so a policy simulated here is one of the control
+// sequences the DP chooses from.
+#include "engine/dp/dp_solver.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <new>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/common/cancellation.h"
+#include "engine/cycle/builtin_cycle.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_options.h"
+#include "engine/dp/stage_controls.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/driveline.h"
+#include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
+#include "engine/powertrain/vehicle.h"
+#include "tests/test_support.h"
+
+// ---------------------------------------------------------------------------
+// Counting global allocator (for DpSolverAllocationTest). Every form of
+// operator new counts once and forwards to malloc / aligned_alloc.
+namespace {
+std::atomic<long> g_allocations{0};
+
+void* CountedAlloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* CountedAlignedAlloc(std::size_t n, std::align_val_t al) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = std::max(static_cast<std::size_t>(al), sizeof(void*));
+  const std::size_t size = (std::max<std::size_t>(n, 1) + a - 1) / a * a;
+  return std::aligned_alloc(a, size);
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (void* p = CountedAlloc(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  if (void* p = CountedAlloc(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return CountedAlloc(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return CountedAlloc(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (void* p = CountedAlignedAlloc(n, a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  if (void* p = CountedAlignedAlloc(n, a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return CountedAlignedAlloc(n, a);
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return CountedAlignedAlloc(n, a);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+
+namespace hevsize::engine {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The DP's SOC-window tolerance (kSocTolerance in dp_solver.cc); the
+// enumeration and the policies use the same one.
+constexpr double kWindowTol = 1e-12;
+
+Powertrain Make(const DesignVariables& d, const ModelParameters& p = PaperModel()) {
+  StatusOr<Powertrain> pt = Powertrain::Create(p, d);
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return *std::move(pt);
+}
+
+DriveCycle MakeCycle(std::vector<double> speed, std::vector<double> grade = {}, double ts = 1.0) {
+  DriveCycle c;
+  c.name = "test";
+  c.source = "test";
+  c.time_step_s = ts;
+  for (size_t k = 0; k < speed.size(); ++k) c.time_s.push_back(ts * static_cast<double>(k));
+  if (grade.empty()) grade.assign(speed.size(), 0.0);
+  c.speed_mps = std::move(speed);
+  c.grade = std::move(grade);
+  const Status s = ValidateCycle(c);
+  HEVSIZE_CHECK(s.ok()) << s.ToString();
+  return c;
+}
+
+// Samples [0, last] of `c`, where `last` is the first sample at or after
+// `min_last` at standstill (so the slice ends stopped).
+DriveCycle SliceEndingStopped(const DriveCycle& c, int min_last) {
+  int last = min_last;
+  while (last < static_cast<int>(c.speed_mps.size()) - 1 && c.speed_mps[last] != 0.0) ++last;
+  HEVSIZE_CHECK(c.speed_mps[last] == 0.0);
+  DriveCycle s;
+  s.name = c.name + "-slice";
+  s.source = c.source;
+  s.time_step_s = c.time_step_s;
+  s.time_s.assign(c.time_s.begin(), c.time_s.begin() + last + 1);
+  s.speed_mps.assign(c.speed_mps.begin(), c.speed_mps.begin() + last + 1);
+  s.grade.assign(c.grade.begin(), c.grade.begin() + last + 1);
+  HEVSIZE_CHECK(ValidateCycle(s).ok());
+  return s;
+}
+
+DpResult Solve(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& o = DpOptions{}) {
+  DpSolver solver(o);
+  return solver.Solve(pt, cycle);
+}
+
+bool Near(double a, double b, double rel = 1e-9) { return std::abs(a - b) <= rel * std::max(1.0, std::abs(b)); }
+
+// |a - b| <= 1e-9 * max(1, |b|): relative, absolute near zero.
+::testing::AssertionResult RelNear(const char* ea, const char* eb, const char*, double a, double b,
+                                   const char* what) {
+  if (Near(a, b)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << what << ": " << ea << " = " << a << " vs " << eb << " = " << b
+                                       << " (diff " << a - b << ")";
+}
+#define EXPECT_REL(a, b, what) EXPECT_PRED_FORMAT3(RelNear, a, b, what)
+
+// ----------------------------------------------------------------- policies
+
+// The exact battery step of the DP's forward pass: eq. 2.6 at the actual SOC,
+// current limits, and the SOC window [soc_min, soc_max] (+-kWindowTol).
+struct Transition {
+  bool feasible = false;
+  double current_a = 0;
+  double soc_next = 0;
+};
+
+Transition StepBattery(const Powertrain& pt, double soc, double power_w) {
+  const BatteryStep s = pt.battery().Step(soc, power_w, pt.params().time_step_s);
+  const BatteryParameters& b = pt.params().battery;
+  Transition t;
+  t.current_a = s.current_a;
+  t.soc_next = s.soc_next;
+  t.feasible = s.feasible && s.soc_next >= b.soc_min - kWindowTol && s.soc_next <= b.soc_max + kWindowTol;
+  return t;
+}
+
+// One admissible move at one stage: shift to `gear` (0-based) and control `control`.
+struct Move {
+  int gear = 0;
+  int control = 0;
+  int shift = 0;
+  double fuel_g = 0;
+  double motor_torque_nm = 0;
+  double input_torque_nm = 0;
+  double soc_next = 0;
+};
+
+// viable[k][g]: gear g can be driven at stage k and some gear sequence
+// (|shift| <= 1) continues from it to the end (ignores the battery).
+std::vector<std::vector<char>> ViableGears(const StageControls& sc) {
+  const int n = sc.num_stages(), ng = sc.num_gears();
+  std::vector<std::vector<char>> viable(n, std::vector<char>(ng, 0));
+  for (int k = n - 1; k >= 0; --k) {
+    for (int g = 0; g < ng; ++g) {
+      if (sc.gear(k, g).num_controls == 0) continue;
+      bool next = k == n - 1;
+      for (int h = std::max(0, g - 1); !next && h <= std::min(ng - 1, g + 1); ++h) next = viable[k + 1][h];
+      viable[k][g] = next;
+    }
+  }
+  return viable;
+}
+
+struct PolicyOutcome {
+  bool feasible = false;  // followed the cycle and ended with SOC_N >= SOC_0
+  int failed_stage = -1;
+  double fuel_g = 0;
+  int shifts = 0;
+  double objective_g = 0;
+  double final_soc = 0;
+};
+
+// Chooses one of `moves` (non-empty) at stage k and SOC `soc`.
+using Chooser = std::function<int(int k, double soc, const std::vector<Move>& moves)>;
+
+// Forward simulation from (SOC_0, gear 1) with the stage tables and the exact
+// battery step; `only_viable` keeps to gears from which the cycle can go on.
+PolicyOutcome Simulate(const Powertrain& pt, const StageControls& sc, double beta, const Chooser& choose,
+                       bool only_viable = true) {
+  const auto viable = ViableGears(sc);
+  PolicyOutcome out;
+  double soc = pt.params().battery.soc_initial;
+  int gear = 0;
+  std::vector<Move> moves;
+  for (int k = 0; k < sc.num_stages(); ++k) {
+    moves.clear();
+    for (int s = -1; s <= 1; ++s) {
+      const int h = gear + s;
+      if (h < 0 || h >= sc.num_gears()) continue;
+      if (only_viable && !viable[k][h]) continue;
+      const StageGear& sg = sc.gear(k, h);
+      for (int c = 0; c < sg.num_controls; ++c) {
+        const Transition t = StepBattery(pt, soc, sc.battery_power_w(k, h)[c]);
+        if (!t.feasible) continue;
+        moves.push_back(
+            {h, c, s, sc.fuel_g(k, h)[c], sc.motor_torque(k, h)[c], sg.input_torque_nm, t.soc_next});
+      }
+    }
+    if (moves.empty()) {
+      out.failed_stage = k;
+      return out;
+    }
+    const int i = choose(k, soc, moves);
+    if (i < 0) {
+      out.failed_stage = k;
+      return out;
+    }
+    const Move& m = moves[i];
+    out.fuel_g += m.fuel_g;
+    out.shifts += std::abs(m.shift);
+    soc = m.soc_next;
+    gear = m.gear;
+  }
+  out.final_soc = soc;
+  out.objective_g = out.fuel_g + beta * out.shifts;
+  out.feasible = soc >= pt.params().battery.soc_initial;
+  return out;
+}
+
+// Replays a DP trajectory as a policy: at each stage the move with the
+// trajectory's gear and motor torque (exactly).
+PolicyOutcome ReplayThroughTables(const Powertrain& pt, const StageControls& sc, double beta,
+                                  const DpTrajectory& tr) {
+  return Simulate(
+      pt, sc, beta,
+      [&](int k, double, const std::vector<Move>& moves) {
+        for (int i = 0; i < static_cast<int>(moves.size()); ++i) {
+          if (moves[i].gear + 1 == tr.gear[k] && moves[i].motor_torque_nm == tr.motor_torque_nm[k]) return i;
+        }
+        return -1;
+      },
+      /*only_viable=*/false);
+}
+
+// ------------------------------------------------------------- enumeration
+
+struct Enumeration {
+  const Powertrain* pt = nullptr;
+  const StageControls* sc = nullptr;
+  double beta = 0;
+  double best = kInf;
+  long leaves = 0;
+  long feasible = 0;
+
+  // Every (shift, control) sequence from stage k, gear g (0-based), SOC soc.
+  void Run(int k, int g, double soc, double cost) {
+    if (k == sc->num_stages()) {
+      ++leaves;
+      if (soc >= pt->params().battery.soc_initial - kWindowTol) {
+        ++feasible;
+        best = std::min(best, cost);
+      }
+      return;
+    }
+    for (int s = -1; s <= 1; ++s) {
+      const int h = g + s;
+      if (h < 0 || h >= sc->num_gears()) continue;
+      const StageGear& sg = sc->gear(k, h);
+      for (int c = 0; c < sg.num_controls; ++c) {
+        const Transition t = StepBattery(*pt, soc, sc->battery_power_w(k, h)[c]);
+        if (!t.feasible) continue;
+        Run(k + 1, h, t.soc_next, cost + sc->fuel_g(k, h)[c] + beta * std::abs(s));
+      }
+    }
+  }
+};
+
+// A 3-gear driveline keeps the enumeration small: 3 shifts x (controls + 1).
+ModelParameters ThreeGearModel() {
+  ModelParameters p = PaperModel();
+  p.driveline.gear_ratios = {5.93, 3.36, 1.76};
+  return p;
+}
+
+// A random small cycle: start at rest, steps in [-0.8, +1.0] m/s per second,
+// speed in [0, 7] m/s, grade in [-4 %, +6 %].
+DriveCycle RandomSmallCycle(std::mt19937& rng, int stages) {
+  std::uniform_real_distribution<double> dv(-0.8, 1.0), gr(-0.04, 0.06);
+  std::vector<double> v(stages + 1), grade(stages + 1);
+  v[0] = 0;
+  for (int k = 1; k <= stages; ++k) v[k] = std::clamp(v[k - 1] + dv(rng), 0.0, 7.0);
+  for (int k = 0; k <= stages; ++k) grade[k] = gr(rng);
+  // Round so that the cycle is printable and reproducible by hand.
+  for (double& x : v) x = std::round(x * 1000) / 1000;
+  for (double& x : grade) x = std::round(x * 1000) / 1000;
+  return MakeCycle(v, grade);
+}
+
+std::string Describe(const DriveCycle& c) {
+  std::string s = "v =";
+  for (double x : c.speed_mps) s += " " + std::to_string(x);
+  s += ", grade =";
+  for (double x : c.grade) s += " " + std::to_string(x);
+  return s;
+}
+
+// Measured on the 12 cases below (3 cycles x 2 designs x 2 grids): the DP
+// found the enumeration's optimum in every case to within this tolerance.
+constexpr double kEnumRelTol = 1e-6;
+
+TEST(DpSolverOptimalityTest, MatchesExhaustiveEnumerationOnSmallProblems) {
+  const ModelParameters model = ThreeGearModel();
+  // Two designs; the big battery of the first keeps SOC moves small
+  // (C_b = 180 Ah), the second is smaller and moves more.
+  DesignVariables a = BaselineDesign();
+  a.bat_ah = 3.0;
+  DesignVariables b;
+  b.mot_tor = 1.5;
+  b.motorp = 1.2;
+  b.vdscale = 0.8;
+  b.bat_num = 2.0;
+  b.bat_ah = 2.5;
+  b.i0 = 5.5;
+  std::mt19937 rng(20260613);
+  std::vector<DriveCycle> cycles;
+  for (int i = 0; i < 3; ++i) cycles.push_back(RandomSmallCycle(rng, 5));
+  struct Grid {
+    double soc_step;
+    int controls;
+  };
+  int compared = 0;
+  for (const DesignVariables& d : {a, b}) {
+    const Powertrain pt = Make(d, model);
+    for (const DriveCycle& cycle : cycles) {
+      for (const Grid grid : {Grid{0.1, 2}, Grid{0.05, 3}}) {
+        SCOPED_TRACE(FormatDesign(d) + " | " + Describe(cycle) + " | soc_step " + std::to_string(grid.soc_step) +
+                     " controls " + std::to_string(grid.controls));
+        DpOptions o;
+        o.soc_step = grid.soc_step;
+        o.torque_controls = grid.controls;
+        const DpResult r = Solve(pt, cycle, o);
+        StageControls sc;
+        sc.Build(pt, cycle, grid.controls);
+        Enumeration e;
+        e.pt = &pt;
+        e.sc = &sc;
+        e.beta = o.shift_penalty_g;
+        e.Run(0, 0, pt.params().battery.soc_initial, 0.0);
+        std::printf("[enum] %s | %s | grid %.2f/%d: sequences %ld, feasible %ld, optimum %.12g g, DP %s %.12g g\n",
+                    FormatDesign(d).c_str(), Describe(cycle).c_str(), grid.soc_step, grid.controls, e.leaves,
+                    e.feasible, e.best, DpTerminationName(r.termination), r.objective_g);
+        if (e.feasible == 0) {
+          EXPECT_EQ(r.termination, DpTermination::kInfeasible);
+          continue;
+        }
+        ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+        // The DP's trajectory is one of the enumerated sequences.
+        const PolicyOutcome replay = ReplayThroughTables(pt, sc, o.shift_penalty_g, r.trajectory);
+        ASSERT_EQ(replay.failed_stage, -1);
+        EXPECT_GE(replay.final_soc, pt.params().battery.soc_initial - kWindowTol);
+        EXPECT_NEAR(replay.objective_g, r.objective_g, 1e-9 * std::max(1.0, r.objective_g));
+        // So it cannot beat the optimum over the same control set ...
+        EXPECT_GE(r.objective_g, e.best - 1e-9);
+        // ... and it should find it.
+        EXPECT_LE(r.objective_g, e.best * (1 + kEnumRelTol) + 1e-12);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GE(compared, 6);  // at least half the cases are feasible and compared
+}
+
+// ----------------------------------------------------- policies vs the DP
+
+// The DP's grid tolerance: a policy over the same tables may come this close
+// to (but not below) the DP's objective because the DP's cost-to-go is
+// interpolated on the SOC grid (the default grid is within 0.5 % of the
+// converged fuel, model spec section 8).
+constexpr double kPolicyGridTol = 0.005;
+
+TEST(DpSolverOptimalityTest, NoPolicyBeatsTheDp) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = SliceEndingStopped(BuiltinUrbanDeliveryCycle(), 300);
+  const DpOptions o;
+  const DpResult r = Solve(pt, cycle, o);
+  ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+  StageControls sc;
+  sc.Build(pt, cycle, o.torque_controls);
+  const double beta = o.shift_penalty_g;
+  const double soc0 = pt.params().battery.soc_initial;
+  const double floor = r.objective_g * (1 - kPolicyGridTol);
+  std::printf("[policy] %d stages: DP objective %.6f g (fuel %.6f g, %d shifts, SOC_N %.6f)\n", cycle.num_stages(),
+              r.objective_g, r.fuel_g, r.shifts, r.final_soc);
+
+  // The DP's own trajectory replayed through the tables is a policy too.
+  const PolicyOutcome replay = ReplayThroughTables(pt, sc, beta, r.trajectory);
+  ASSERT_EQ(replay.failed_stage, -1);
+  EXPECT_NEAR(replay.objective_g, r.objective_g, 1e-9 * r.objective_g);
+
+  int feasible = 0;
+  auto check = [&](const std::string& name, const PolicyOutcome& p) {
+    std::printf("[policy] %-28s %s objective %.6f g (fuel %.6f, shifts %d, SOC_N %.6f)\n", name.c_str(),
+                p.feasible ? "feasible  " : (p.failed_stage >= 0 ? "dead end  " : "SOC_N low "), p.objective_g,
+                p.fuel_g, p.shifts, p.final_soc);
+    if (!p.feasible) return;
+    ++feasible;
+    EXPECT_GE(p.objective_g, floor) << name << " beats the DP (" << r.objective_g << " g)";
+  };
+
+  // (a) Rule-based: per gear, regenerate as much as possible when braking;
+  // when driving, engine only (T_m = 0), or the least assist when the engine
+  // alone cannot, pure electric when SOC > SOC_0 + 0.02, and the most charging
+  // when SOC < SOC_0. Gear: the least stage fuel + beta*|shift| (ties: higher SOC).
+  auto rule = [&](int, double soc, const std::vector<Move>& moves) {
+    int best = -1;
+    double best_cost = kInf, best_soc = -kInf;
+    for (int h = 0; h < sc.num_gears(); ++h) {
+      int pick = -1;
+      for (int i = 0; i < static_cast<int>(moves.size()); ++i) {
+        const Move& m = moves[i];
+        if (m.gear != h) continue;
+        if (pick < 0) {
+          pick = i;
+          continue;
+        }
+        const Move& p = moves[pick];
+        bool better;
+        if (m.input_torque_nm <= 0) {
+          better = m.soc_next > p.soc_next;  // most regeneration
+        } else if (soc > soc0 + 0.02) {
+          better = m.fuel_g < p.fuel_g;  // pure electric if possible
+        } else if (soc < soc0) {
+          better = m.soc_next > p.soc_next;  // charge
+        } else {
+          // engine only, else the smallest assist
+          better = std::abs(m.motor_torque_nm) < std::abs(p.motor_torque_nm);
+        }
+        if (better) pick = i;
+      }
+      if (pick < 0) continue;
+      const Move& p = moves[pick];
+      const double cost = p.fuel_g + beta * std::abs(p.shift);
+      if (cost < best_cost - 1e-12 || (std::abs(cost - best_cost) <= 1e-12 && p.soc_next > best_soc)) {
+        best = pick;
+        best_cost = cost;
+        best_soc = p.soc_next;
+      }
+    }
+    return best;
+  };
+  check("rule-based", Simulate(pt, sc, beta, rule));
+
+  // (a') ECMS-like policies: minimize fuel + beta*|shift| + lambda*(SOC_k - SOC_k+1)
+  // with a SOC feedback on lambda [g per unit SOC], several lambdas.
+  for (double lambda : {2000.0, 3000.0, 4000.0, 5000.0, 6500.0, 8000.0}) {
+    auto ecms = [&](int, double soc, const std::vector<Move>& moves) {
+      const double l = lambda * (1 + 20 * (soc0 - soc));
+      int best = -1;
+      double best_cost = kInf;
+      for (int i = 0; i < static_cast<int>(moves.size()); ++i) {
+        const Move& m = moves[i];
+        const double cost = m.fuel_g + beta * std::abs(m.shift) + l * (soc - m.soc_next);
+        if (cost < best_cost) {
+          best_cost = cost;
+          best = i;
+        }
+      }
+      return best;
+    };
+    check("ecms lambda=" + std::to_string(static_cast<int>(lambda)), Simulate(pt, sc, beta, ecms));
+  }
+
+  // (b) 20 random policies (seeded): a uniform pick among the admissible moves,
+  // restricted to the non-discharging ones while SOC < SOC_0 + 0.01.
+  std::mt19937 rng(4242);
+  for (int i = 0; i < 20; ++i) {
+    auto random = [&](int, double soc, const std::vector<Move>& moves) {
+      std::vector<int> pool;
+      if (soc < soc0 + 0.01) {
+        for (int j = 0; j < static_cast<int>(moves.size()); ++j) {
+          if (moves[j].soc_next >= soc) pool.push_back(j);
+        }
+      }
+      if (pool.empty()) {
+        for (int j = 0; j < static_cast<int>(moves.size()); ++j) pool.push_back(j);
+      }
+      std::uniform_int_distribution<int> pick(0, static_cast<int>(pool.size()) - 1);
+      return pool[pick(rng)];
+    };
+    check("random #" + std::to_string(i), Simulate(pt, sc, beta, random));
+  }
+  std::printf("[policy] %d feasible policies checked\n", feasible);
+  EXPECT_GE(feasible, 10);
+}
+
+// ----------------------------------------------------------------- replay
+
+// Replays `r` through the model equations of sections 2-6 and checks every
+// per-stage quantity to 1e-9 relative (absolute near zero).
+void ExpectReplays(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& o, const DpResult& r) {
+  ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+  const DpTrajectory& tr = r.trajectory;
+  const int n = cycle.num_stages();
+  ASSERT_EQ(tr.size(), n);
+  for (const size_t size : {tr.speed_mps.size(), tr.gear.size(), tr.shift.size(), tr.input_speed_rad_s.size(),
+                            tr.input_torque_nm.size(), tr.engine_speed_rad_s.size(), tr.engine_torque_nm.size(),
+                            tr.motor_torque_nm.size(), tr.brake_torque_nm.size(), tr.battery_power_w.size(),
+                            tr.battery_current_a.size(), tr.fuel_rate_g_s.size()}) {
+    ASSERT_EQ(size, static_cast<size_t>(n));
+  }
+  ASSERT_EQ(tr.soc.size(), static_cast<size_t>(n + 1));
+  const ModelParameters& p = pt.params();
+  const double ts = p.time_step_s;
+  const double idle = pt.engine().idle_speed_rad_s();
+  EXPECT_EQ(tr.soc[0], p.battery.soc_initial);
+  double fuel = 0;
+  int shifts = 0;
+  int gear = 1;  // gear_0 = 1
+  for (int k = 0; k < n; ++k) {
+    SCOPED_TRACE("stage " + std::to_string(k));
+    EXPECT_EQ(tr.time_s[k], cycle.time_s[k]);
+    // Eq. 2.8 from gear 1.
+    ASSERT_LE(std::abs(tr.shift[k]), 1);
+    const int next = NextGear(gear, tr.shift[k], pt.num_gears());
+    ASSERT_EQ(tr.gear[k], next);
+    ASSERT_EQ(tr.gear[k], gear + tr.shift[k]);  // no clamping needed: DP never shifts past 1 or 9
+    shifts += std::abs(tr.shift[k]);
+    gear = tr.gear[k];
+    // Eq. 2.9 with the stage's mean speed, acceleration and grade.
+    const double v = 0.5 * (cycle.speed_mps[k] + cycle.speed_mps[k + 1]);
+    const double a = (cycle.speed_mps[k + 1] - cycle.speed_mps[k]) / ts;
+    EXPECT_REL(tr.speed_mps[k], v, "mean speed");
+    const WheelDemand d = ComputeWheelDemand(p.vehicle, v, a, cycle.grade[k]);
+    const double tm = tr.motor_torque_nm[k];
+    double t_in = 0, w = 0, te = 0, we = 0, fuel_rate = 0, brake = 0, power = 0;
+    if (v > 0) {
+      // Eq. 2.7.
+      const double ratio = pt.Ratio(gear);
+      w = ratio * d.speed_rad_s;
+      t_in = InputTorqueForWheelTorque(p.driveline, d.torque_nm, w, ratio);
+      EXPECT_FALSE(pt.motor().OverSpeed(w));
+      EXPECT_LE(std::abs(tm), pt.motor().MaxTorque(w) * (1 + 1e-12));
+      if (t_in > 0) {
+        te = t_in - tm;
+        EXPECT_GE(te, -1e-9);
+        EXPECT_LE(tm, t_in + 1e-9);
+        te = std::max(te, 0.0);
+        if (te > 0) {
+          we = std::max(w, idle);
+          EXPECT_LE(w, pt.engine().max_speed_rad_s()) << "engine torque above its max speed";
+          EXPECT_LE(te, pt.engine().MaxTorque(we) * (1 + 1e-12));
+          fuel_rate = pt.engine().FuelRate(te, we) * 1000.0;  // g/s
+        }
+      } else {
+        EXPECT_LE(tm, 1e-12);
+        EXPECT_GE(tm, t_in - 1e-9);
+        brake = t_in - tm;
+      }
+      power = pt.motor().ElectricalPower(tm, w);
+    } else {
+      EXPECT_EQ(tm, 0.0);
+    }
+    EXPECT_REL(tr.input_speed_rad_s[k], w, "input speed");
+    EXPECT_REL(tr.input_torque_nm[k], t_in, "input torque");
+    EXPECT_REL(tr.engine_torque_nm[k], te, "engine torque");
+    EXPECT_REL(tr.engine_speed_rad_s[k], we, "engine speed");
+    EXPECT_REL(tr.fuel_rate_g_s[k], fuel_rate, "fuel rate");
+    EXPECT_REL(tr.brake_torque_nm[k], brake, "brake torque");
+    EXPECT_LE(tr.brake_torque_nm[k], 0.0);
+    EXPECT_REL(tr.battery_power_w[k], power, "battery power");
+    // Torque balance T_in = T_e + T_m + T_brake.
+    EXPECT_REL(tr.engine_torque_nm[k] + tr.motor_torque_nm[k] + tr.brake_torque_nm[k], t_in, "torque balance");
+    // Eq. 2.6 at the actual SOC.
+    const BatteryStep step = pt.battery().Step(tr.soc[k], power, ts);
+    EXPECT_TRUE(step.feasible);
+    EXPECT_REL(tr.battery_current_a[k], step.current_a, "current");
+    EXPECT_REL(tr.soc[k + 1], step.soc_next, "SOC_k+1");
+    EXPECT_GE(tr.soc[k + 1], p.battery.soc_min - 1e-9);
+    EXPECT_LE(tr.soc[k + 1], p.battery.soc_max + 1e-9);
+    fuel += fuel_rate * ts;
+  }
+  EXPECT_REL(r.fuel_g, fuel, "total fuel");
+  EXPECT_EQ(r.shifts, shifts);
+  EXPECT_EQ(r.final_soc, tr.soc[n]);
+  EXPECT_GE(r.final_soc, p.battery.soc_initial - 1e-9);
+  EXPECT_REL(r.objective_g, r.fuel_g + o.shift_penalty_g * r.shifts, "objective");
+  // Distance (trapezoidal) and the derived figures.
+  const double km = ComputeCycleStats(cycle).distance_m / 1000.0;
+  EXPECT_REL(r.distance_km, km, "distance");
+  const double litres = r.fuel_g / 1000.0 / p.engine.fuel_density_kg_l;
+  EXPECT_REL(r.l_per_100km, litres / km * 100.0, "L/100 km");
+  EXPECT_REL(r.mpg, (km / 1.609344) / (litres / 3.785411784), "mpg");
+  EXPECT_EQ(r.stages, n);
+  EXPECT_EQ(r.gears, pt.num_gears());
+}
+
+TEST(DpSolverReplayTest, BuiltinCycleBaselineReplaysThroughTheModel) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = BuiltinUrbanDeliveryCycle();
+  const DpOptions o;
+  const DpResult r = Solve(pt, cycle, o);
+  std::printf("[replay] builtin baseline: fuel %.6f g, %d shifts, objective %.6f g, SOC_N %.9f, %.2f L/100km\n",
+              r.fuel_g, r.shifts, r.objective_g, r.final_soc, r.l_per_100km);
+  ExpectReplays(pt, cycle, o, r);
+  EXPECT_EQ(r.soc_nodes, 161);
+  EXPECT_NEAR(r.soc_step, 0.0025, 1e-15);
+  EXPECT_EQ(r.torque_controls, 11);
+  EXPECT_GT(r.evaluations, 0);
+  EXPECT_GT(r.memory_bytes, 0u);
+  EXPECT_EQ(r.message, "optimal on the grid");
+}
+
+TEST(DpSolverReplayTest, GradedSliceOtherDesignAndGridReplays) {
+  // The first ~300 s of the built-in cycle with a +-4 % grade wave (period 120 s).
+  DriveCycle cycle = SliceEndingStopped(BuiltinUrbanDeliveryCycle(), 300);
+  for (size_t k = 0; k < cycle.grade.size(); ++k) cycle.grade[k] = 0.04 * std::sin(2 * kPi * k / 120.0);
+  ASSERT_TRUE(ValidateCycle(cycle).ok());
+  const Powertrain pt = Make(PaperOptimumDesign());
+  DpOptions o;
+  o.soc_step = 0.005;
+  o.torque_controls = 7;
+  o.shift_penalty_g = 1.5;
+  const DpResult r = Solve(pt, cycle, o);
+  std::printf("[replay] graded slice, paper optimum: fuel %.6f g, %d shifts, SOC_N %.9f\n", r.fuel_g, r.shifts,
+              r.final_soc);
+  ExpectReplays(pt, cycle, o, r);
+  // Braking downhill uses the friction brake somewhere.
+  double min_brake = 0;
+  for (double b : r.trajectory.brake_torque_nm) min_brake = std::min(min_brake, b);
+  EXPECT_LT(min_brake, 0.0);
+}
+
+// ------------------------------------------------------- thread determinism
+
+TEST(DpSolverThreadsTest, ResultIsBitIdenticalForAnyThreadCount) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = BuiltinUrbanDeliveryCycle();
+  DpOptions o;
+  o.threads = 1;
+  const DpResult r1 = Solve(pt, cycle, o);
+  ASSERT_EQ(r1.termination, DpTermination::kOptimal);
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    o.threads = threads;
+    const DpResult r = Solve(pt, cycle, o);
+    ASSERT_EQ(r.termination, DpTermination::kOptimal);
+    EXPECT_EQ(r.threads, threads);
+    EXPECT_EQ(r.fuel_g, r1.fuel_g);
+    EXPECT_EQ(r.objective_g, r1.objective_g);
+    EXPECT_EQ(r.final_soc, r1.final_soc);
+    EXPECT_EQ(r.shifts, r1.shifts);
+    EXPECT_EQ(r.evaluations, r1.evaluations);
+    const DpTrajectory &a = r.trajectory, &b = r1.trajectory;
+    EXPECT_EQ(a.gear, b.gear);
+    EXPECT_EQ(a.shift, b.shift);
+    EXPECT_EQ(a.soc, b.soc);
+    EXPECT_EQ(a.input_speed_rad_s, b.input_speed_rad_s);
+    EXPECT_EQ(a.input_torque_nm, b.input_torque_nm);
+    EXPECT_EQ(a.engine_speed_rad_s, b.engine_speed_rad_s);
+    EXPECT_EQ(a.engine_torque_nm, b.engine_torque_nm);
+    EXPECT_EQ(a.motor_torque_nm, b.motor_torque_nm);
+    EXPECT_EQ(a.brake_torque_nm, b.brake_torque_nm);
+    EXPECT_EQ(a.battery_power_w, b.battery_power_w);
+    EXPECT_EQ(a.battery_current_a, b.battery_current_a);
+    EXPECT_EQ(a.fuel_rate_g_s, b.fuel_rate_g_s);
+  }
+}
+
+// --------------------------------------------------------------- allocation
+
+TEST(DpSolverAllocationTest, StageLoopAllocatesNothing) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle full = BuiltinUrbanDeliveryCycle();
+  const DriveCycle half = SliceEndingStopped(full, full.num_stages() / 2);
+  ASSERT_GT(half.num_stages(), full.num_stages() * 2 / 5);
+  ASSERT_LT(half.num_stages(), full.num_stages() * 3 / 5);
+  const DpOptions o;  // threads = 1: no thread objects
+  DpSolver solver(o);
+  solver.Reserve(full.num_stages(), pt.num_gears());
+
+  long before = g_allocations.load();
+  const DpResult cold = solver.Solve(pt, full);
+  const long cold_count = g_allocations.load() - before;
+  ASSERT_EQ(cold.termination, DpTermination::kOptimal);
+
+  before = g_allocations.load();
+  const DpResult warm = solver.Solve(pt, full);
+  const long warm_count = g_allocations.load() - before;
+  ASSERT_EQ(warm.termination, DpTermination::kOptimal);
+
+  before = g_allocations.load();
+  const DpResult short_run = solver.Solve(pt, half);
+  const long half_count = g_allocations.load() - before;
+  ASSERT_EQ(short_run.termination, DpTermination::kOptimal);
+
+  std::printf("[alloc] solve of %d stages: first %ld allocations, second %ld; solve of %d stages: %ld\n",
+              full.num_stages(), cold_count, warm_count, half.num_stages(), half_count);
+  // Nothing scales with the number of stages ...
+  EXPECT_EQ(warm_count, half_count);
+  // ... and what is left is the result (trajectory vectors, message).
+  EXPECT_LT(warm_count, 200);
+  EXPECT_LT(cold_count, 400);
+  // The warm solve reproduces the cold one.
+  EXPECT_EQ(warm.objective_g, cold.objective_g);
+  EXPECT_EQ(warm.trajectory.soc, cold.trajectory.soc);
+}
+
+// -------------------------------------------------------------- convergence
+
+// Measured on C-WTVC (soc_step 0.0025 / 0.00125 / 0.000625, 11 controls):
+//   baseline       3242.0441  3239.6824  3238.9140 g   default vs /4: +0.097 %, /2 vs /4: +0.024 %
+//   paper optimum  3237.5781  3237.0458  3235.6982 g   default vs /4: +0.058 %, /2 vs /4: +0.042 %
+TEST(DpSolverConvergenceTest, DefaultGridIsWithinHalfAPercentOnCwtvc) {
+  HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/cwtvc.csv");
+  const StatusOr<DriveCycle> cycle = ReadCycleCsv(path);
+  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  for (const DesignVariables& d : {BaselineDesign(), PaperOptimumDesign()}) {
+    SCOPED_TRACE(FormatDesign(d));
+    const Powertrain pt = Make(d);
+    double fuel[3];
+    const double base_step = DpOptions{}.soc_step;
+    for (int i = 0; i < 3; ++i) {
+      DpOptions o;
+      o.soc_step = base_step / (1 << i);
+      o.threads = 2;
+      const DpResult r = Solve(pt, *cycle, o);
+      ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+      fuel[i] = r.fuel_g;
+    }
+    const double d_default = (fuel[0] - fuel[2]) / fuel[2], d_half = (fuel[1] - fuel[2]) / fuel[2];
+    std::printf("[convergence] %s: fuel %.4f / %.4f / %.4f g; default vs /4 %+.4f %%, /2 vs /4 %+.4f %%\n",
+                FormatDesign(d).c_str(), fuel[0], fuel[1], fuel[2], 100 * d_default, 100 * d_half);
+    EXPECT_LT(std::abs(d_default), 0.005);
+    EXPECT_LT(std::abs(d_half), 0.003);
+  }
+}
+
+// ------------------------------------------------------- level set vs naive
+
+void ExpectLevelSetBeatsNaive(const Powertrain& pt, const DriveCycle& cycle, const char* label) {
+  DpOptions o;
+  o.threads = 2;
+  const DpResult level = Solve(pt, cycle, o);
+  o.boundary = DpBoundaryMethod::kNaive;
+  const DpResult naive = Solve(pt, cycle, o);
+  std::printf("[boundary] %s: level-set %s %.4f g; naive %s %.4f g (%s)\n", label,
+              DpTerminationName(level.termination), level.objective_g, DpTerminationName(naive.termination),
+              naive.objective_g, naive.message.c_str());
+  ASSERT_EQ(level.termination, DpTermination::kOptimal) << level.message;
+  if (naive.termination == DpTermination::kOptimal) {
+    EXPECT_GT(naive.objective_g, level.objective_g);
+  } else {
+    EXPECT_EQ(naive.termination, DpTermination::kInfeasible);
+    EXPECT_FALSE(naive.message.empty());
+  }
+}
+
+TEST(DpSolverBoundaryTest, LevelSetBeatsNaiveOnCwtvc) {
+  HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/cwtvc.csv");
+  const StatusOr<DriveCycle> cycle = ReadCycleCsv(path);
+  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  ExpectLevelSetBeatsNaive(Make(BaselineDesign()), *cycle, "C-WTVC baseline");
+}
+
+TEST(DpSolverBoundaryTest, LevelSetBeatsNaiveOnBuiltinCycle) {
+  ExpectLevelSetBeatsNaive(Make(BaselineDesign()), BuiltinUrbanDeliveryCycle(), "builtin baseline");
+}
+
+// BUG: the naive boundary declares a trivially feasible start infeasible.
+// With every stage at standstill, SOC never moves, the fuel is 0 and
+// SOC_N = SOC_0 = 0.6: the node SOC = 0.6 is feasible in every layer, and the
+// start sits exactly on it. But (0.6 - 0.4)/step is 79.99999999999999 in
+// floating point, so Interpolate() gives the infinite node 0.5975 a weight of
+// ~1e-14, and 1e-14 * inf = inf: the start's cost is infinite.
+TEST(DpSolverBoundaryTest, NaiveAcceptsAStartOnAFeasibleNode) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = MakeCycle(std::vector<double>(11, 0.0));
+  DpOptions o;
+  o.boundary = DpBoundaryMethod::kLevelSet;
+  const DpResult level = Solve(pt, cycle, o);
+  ASSERT_EQ(level.termination, DpTermination::kOptimal) << level.message;
+  EXPECT_EQ(level.fuel_g, 0.0);
+  EXPECT_EQ(level.final_soc, 0.6);
+  o.boundary = DpBoundaryMethod::kNaive;
+  const DpResult naive = Solve(pt, cycle, o);
+  EXPECT_EQ(naive.termination, DpTermination::kOptimal) << naive.message;
+  EXPECT_EQ(naive.fuel_g, 0.0);
+}
+
+// ------------------------------------------------------------- monotonicity
+
+// A looser bound never raises the optimum, up to the grid's interpolation
+// noise. Measured on the built-in cycle at the default grid (objective_g):
+// see the printed numbers; the tolerance is 0.1 % of the baseline's objective.
+constexpr double kMonotoneTol = 0.001;
+
+TEST(DpSolverMonotonicityTest, LooserBoundsNeverRaiseTheOptimum) {
+  const DriveCycle cycle = BuiltinUrbanDeliveryCycle();
+  DpOptions o;
+  o.threads = 2;
+  const DpResult base = Solve(Make(BaselineDesign()), cycle, o);
+  ASSERT_EQ(base.termination, DpTermination::kOptimal);
+
+  DesignVariables bigger = BaselineDesign();
+  bigger.mot_tor = 1.3;
+  bigger.motorp = 1.3;
+  const DpResult motor = Solve(Make(bigger), cycle, o);
+  ASSERT_EQ(motor.termination, DpTermination::kOptimal);
+
+  ModelParameters wide = PaperModel();
+  wide.battery.soc_min = 0.35;
+  wide.battery.soc_max = 0.85;
+  const DpResult window = Solve(Make(BaselineDesign(), wide), cycle, o);
+  ASSERT_EQ(window.termination, DpTermination::kOptimal);
+  EXPECT_EQ(window.soc_nodes, 201);  // 0.5/0.0025 + 1, same spacing
+
+  std::printf("[monotone] builtin: baseline %.4f g, motor x1.3 %.4f g (%+.4f %%), SOC window [0.35, 0.85] %.4f g "
+              "(%+.4f %%)\n",
+              base.objective_g, motor.objective_g, 100 * (motor.objective_g / base.objective_g - 1),
+              window.objective_g, 100 * (window.objective_g / base.objective_g - 1));
+  EXPECT_LE(motor.objective_g, base.objective_g * (1 + kMonotoneTol));
+  EXPECT_LE(window.objective_g, base.objective_g * (1 + kMonotoneTol));
+}
+
+// -------------------------------------------------------------- infeasible
+
+// mot_spd 2 (Ms = 4800 rpm = 502.7 rad/s) and i0 8: at 18 m/s gear 9 turns at
+// 8*18/0.5 = 288 rad/s and gear 8 at 380 rad/s, above the engine's 272.3 rad/s,
+// gear 7 at 507 rad/s is over the motor's speed: only electric drive, about
+// (1256 + 1089 N)*18 m/s = 42 kW at the wheel, ~150 A from the pack, SOC
+// -0.0007 per second. Cycle: 0 -> 16 m/s at 0.4 m/s^2 (40 s), -> 18 m/s at
+// 0.1 m/s^2 (20 s), hold `hold_s`, brake at 0.5 m/s^2 (36 s), 5 s idle.
+DriveCycle ElectricOnlyCruise(int hold_s) {
+  std::vector<double> v;
+  for (int k = 0; k <= 40; ++k) v.push_back(0.4 * k);
+  for (int k = 1; k <= 20; ++k) v.push_back(16.0 + 0.1 * k);
+  for (int k = 0; k < hold_s; ++k) v.push_back(18.0);
+  for (int k = 1; k <= 36; ++k) v.push_back(std::max(0.0, 18.0 - 0.5 * k));
+  for (int k = 0; k < 5; ++k) v.push_back(0.0);
+  return MakeCycle(v);
+}
+
+DesignVariables FastMotorDesign() {
+  DesignVariables d = BaselineDesign();
+  d.mot_spd = 2.0;
+  d.i0 = 8.0;
+  return d;
+}
+
+TEST(DpSolverInfeasibleTest, ShortElectricCruiseIsFeasible) {
+  // 60 s at 18 m/s drains ~0.04 of SOC, which the engine can put back before.
+  const Powertrain pt = Make(FastMotorDesign());
+  const DriveCycle cycle = ElectricOnlyCruise(60);
+  const DpOptions o;
+  const DpResult r = Solve(pt, cycle, o);
+  ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+  ExpectReplays(pt, cycle, o, r);
+  // During the cruise the engine is off.
+  for (int k = 70; k < 110; ++k) EXPECT_EQ(r.trajectory.fuel_rate_g_s[k], 0.0) << k;
+}
+
+TEST(DpSolverInfeasibleTest, LongElectricCruiseDrainsTheBatteryAndIsReported) {
+  // 900 s at 18 m/s needs ~0.6 of SOC; the window holds 0.4.
+  const Powertrain pt = Make(FastMotorDesign());
+  const DriveCycle cycle = ElectricOnlyCruise(900);
+  const DpResult r = Solve(pt, cycle);
+  std::printf("[infeasible] %s; stage %d, band [%g, %g]\n", r.message.c_str(), r.infeasible_stage,
+              r.feasible_soc_low, r.feasible_soc_high);
+  EXPECT_EQ(r.termination, DpTermination::kInfeasible);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_EQ(r.trajectory.size(), 0);
+  EXPECT_TRUE(r.trajectory.soc.empty());
+  // The first stage from the end that no SOC can pass lies in the cruise
+  // (samples 60 .. 960), and the band after it is a real SOC interval.
+  ASSERT_GE(r.infeasible_stage, 60);
+  EXPECT_LT(r.infeasible_stage, 60 + 900);
+  EXPECT_THAT(r.message, HasSubstr("stage " + std::to_string(r.infeasible_stage)));
+  EXPECT_THAT(r.message, HasSubstr("SOC"));
+  EXPECT_GE(r.feasible_soc_low, 0.4);
+  EXPECT_LE(r.feasible_soc_low, r.feasible_soc_high);
+  EXPECT_LE(r.feasible_soc_high, 0.8);
+  // Through SolveDp it is a value, not an error.
+  const StatusOr<DpResult> s = SolveDp(pt, cycle, DpOptions{});
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->termination, DpTermination::kInfeasible);
+}
+
+TEST(DpSolverInfeasibleTest, DemandNoGearCanMeetIsInfeasible) {
+  // 0 -> 4.5 m/s in one second (4.5 m/s^2, 16120*4.5 = 72.5 kN) from gear 1:
+  // gear 1 at 2.25 m/s is 260 rad/s > Ms, gear 2 cannot deliver it.
+  const Powertrain pt = Make(BaselineDesign());
+  const DpResult r = Solve(pt, MakeCycle({0.0, 4.5, 4.5, 0.0}));
+  EXPECT_EQ(r.termination, DpTermination::kInfeasible);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_EQ(r.trajectory.size(), 0);
+}
+
+// ------------------------------------------------------------ cancellation
+
+TEST(DpSolverCancellationTest, CancelledTokenStopsTheSolve) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = SliceEndingStopped(BuiltinUrbanDeliveryCycle(), 300);
+  CancellationToken token;
+  token.Cancel();
+  for (int threads : {1, 2}) {
+    DpOptions o;
+    o.threads = threads;
+    DpSolver solver(o);
+    const DpResult r = solver.Solve(pt, cycle, &token);
+    EXPECT_EQ(r.termination, DpTermination::kCancelled) << threads;
+    EXPECT_FALSE(r.message.empty());
+    EXPECT_EQ(r.trajectory.size(), 0);
+    // The same solver still solves afterwards.
+    CancellationToken live;
+    EXPECT_EQ(solver.Solve(pt, cycle, &live).termination, DpTermination::kOptimal);
+  }
+  const StatusOr<DpResult> s = SolveDp(pt, cycle, DpOptions{}, &token);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->termination, DpTermination::kCancelled);
+}
+
+// ------------------------------------------------------------------ SolveDp
+
+TEST(SolveDpTest, RejectsBadOptions) {
+  const Powertrain pt = Make(BaselineDesign());
+  DpOptions o;
+  o.soc_step = 0;
+  const StatusOr<DpResult> r = SolveDp(pt, MakeCycle({0.0, 1.0, 0.0}), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(r.status().message(), HasSubstr("DpOptions::soc_step"));
+  o = DpOptions{};
+  o.threads = 0;
+  EXPECT_THAT(SolveDp(pt, MakeCycle({0.0, 1.0, 0.0}), o).status().message(), HasSubstr("DpOptions::threads"));
+}
+
+TEST(SolveDpTest, RejectsACycleWhoseStepIsNotTs) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = MakeCycle({0.0, 1.0, 2.0, 1.0, 0.0}, {}, /*ts=*/2.0);
+  const StatusOr<DpResult> r = SolveDp(pt, cycle, DpOptions{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(r.status().message(), HasSubstr("time step"));
+}
+
+TEST(SolveDpTest, RejectsAnInvalidCycle) {
+  const Powertrain pt = Make(BaselineDesign());
+  DriveCycle cycle = MakeCycle({0.0, 1.0, 0.0});
+  cycle.speed_mps[1] = std::numeric_limits<double>::quiet_NaN();
+  const StatusOr<DpResult> r = SolveDp(pt, cycle, DpOptions{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(SolveDpTest, SolvesLikeTheSolver) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = SliceEndingStopped(BuiltinUrbanDeliveryCycle(), 200);
+  const StatusOr<DpResult> r = SolveDp(pt, cycle, DpOptions{});
+  ASSERT_TRUE(r.ok());
+  const DpResult direct = Solve(pt, cycle);
+  EXPECT_EQ(r->termination, DpTermination::kOptimal);
+  EXPECT_EQ(r->objective_g, direct.objective_g);
+  EXPECT_EQ(r->trajectory.motor_torque_nm, direct.trajectory.motor_torque_nm);
+}
+
+TEST(DpSolverTest, TerminationNames) {
+  EXPECT_STREQ(DpTerminationName(DpTermination::kOptimal), "OPTIMAL");
+  EXPECT_STREQ(DpTerminationName(DpTermination::kInfeasible), "INFEASIBLE");
+  EXPECT_STREQ(DpTerminationName(DpTermination::kCancelled), "CANCELLED");
+}
+
+TEST(DpSolverTest, FuelFigures) {
+  // 832 g = 1 L of diesel over 10 km: 10 L/100 km; 1 L = 0.264172 gal,
+  // 10 km = 6.213712 mi: 23.5215 mpg.
+  EXPECT_NEAR(LitresPer100Km(832.0, 10.0, 0.832), 10.0, 1e-12);
+  EXPECT_NEAR(MilesPerGallon(832.0, 10.0, 0.832), 23.521458, 1e-6);
+  EXPECT_EQ(LitresPer100Km(100.0, 0.0, 0.832), 0.0);
+  EXPECT_EQ(MilesPerGallon(0.0, 10.0, 0.832), 0.0);
+}
+
+}  // namespace
+}  // namespace hevsize::engine
