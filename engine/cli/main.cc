@@ -27,6 +27,10 @@ constexpr char kUsage[] =
     "  convergence [--design SPEC] [--cycle ...] [--soc-steps a,b,...] [--control-counts n,m,...]\n"
     "           [--boundary ...] [--json]\n"
     "      DP fuel for a sequence of refined grids\n"
+    "  study [--spec spec.json] [--cycle FILE|builtin] [--doe N] [--seed S]\n"
+    "        [--optimizer slsqp|cobyla|bobyqa|none] [--max-iterations N] [--threads N]\n"
+    "        [--out DIR] [--json] [--quiet]\n"
+    "      a sizing study: optimal Latin hypercube, then SQP; Table 3 and the effect Pareto\n"
     "\n"
     "exit codes: 0 success, 2 bad input (a one-line message on stderr)\n";
 
@@ -48,6 +52,7 @@ int main(int argc, char** argv) {
   if (command == "fit-engine") return hevsize::cli::RunFitEngine(args);
   if (command == "evaluate") return hevsize::cli::RunEvaluate(args);
   if (command == "convergence") return hevsize::cli::RunConvergence(args);
+  if (command == "study") return hevsize::cli::RunStudyCommand(args);
   std::cerr << "hevsize-engine: unknown command '" << command << "' (see hevsize-engine --help)\n";
   return hevsize::cli::kExitBadInput;
 }

@@ -15,7 +15,7 @@
 //                     "accel_0_50mph_max_s": 45, "grade_6mph_min_percent": 20},
 //     "doe": {"size": 0, "seed": 1, "lhs_iterations": 2000, "phi_p": 50},
 //     "optimizer": {"method": "slsqp", "max_iterations": 30, "max_evaluations": 400,
-//                   "xtol": 0.001, "ftol": 1e-05, "fd_step": 0.02,
+//                   "xtol": 0.001, "ftol": 1e-05, "fd_step": 0.05,
 //                   "differences": "central", "penalty": 10},
 //     "dp": {"soc_step": 0.0025, "torque_controls": 11, "shift_penalty_g": 0.5,
 //            "threads": 1, "boundary": "level-set"}
@@ -85,7 +85,7 @@ struct StudySpec {
   double ftol = 1e-5;                 // relative, [0, 1]
   // Finite-difference step on the normalized variables, (0, 0.25]. Chosen
   // from the measured DP grid noise (README, "Finite-difference step").
-  double fd_step = 0.02;
+  double fd_step = 0.05;
   bool central_differences = true;    // else forward differences
   double penalty = 10;                // [0, 1e6] L/100 km per unit normalized violation
 

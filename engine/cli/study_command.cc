@@ -1,0 +1,309 @@
+// Copyright 2026 The hevsize Authors.
+//
+// hevsize-engine study: a sizing study offline.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "engine/cli/commands.h"
+#include "engine/cli/flags.h"
+#include "engine/cli/reports.h"
+#include "engine/common/format.h"
+#include "engine/design/evaluator.h"
+#include "engine/design/study.h"
+
+namespace hevsize::cli {
+namespace {
+
+int Fail(const Status& s) {
+  std::cerr << "hevsize-engine: " << s.message() << "\n";
+  return kExitBadInput;
+}
+
+StatusOr<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A one-line progress bar on stderr, redrawn in place.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
+  void Update(const engine::StudyEvent& e) {
+    if (!enabled_) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const int done = e.evaluations_done, planned = std::max(e.evaluations_planned, done);
+    const double frac = planned > 0 ? static_cast<double>(done) / planned : 0.0;
+    const int width = 24, filled = static_cast<int>(frac * width);
+    std::string bar(filled, '#');
+    bar.resize(width, '.');
+    const double eta = done > 0 ? elapsed * (planned - done) / done : 0.0;
+    char line[256];
+    std::snprintf(line, sizeof(line), "\r[%s] %-11s it %2d  %4d/%-4d evals  best %s L/100km  %5.0f s  ETA %4.0f s ",
+                  bar.c_str(), engine::StudyPhaseName(e.phase), e.iteration, done, planned,
+                  e.has_best ? FixedDouble(e.best_objective, 4).c_str() : "   -   ", elapsed, eta);
+    std::cerr << line << std::flush;
+    if (e.type == engine::StudyEvent::Type::kFinished) std::cerr << "\n";
+  }
+
+ private:
+  bool enabled_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+Json SummaryToJson(const engine::DesignSummary& s) {
+  Json j = Json::Object();
+  j.Set("available", s.available);
+  if (!s.available) return j;
+  j.Set("design", DesignToJson(s.design));
+  j.Set("feasible", s.feasible);
+  if (s.feasible) {
+    j.Set("fuel_g", s.fuel_g);
+    j.Set("l_per_100km", s.objective);
+    Json cycles = Json::Array();
+    for (const engine::CycleFuel& c : s.dp.cycles) {
+      Json cj = Json::Object();
+      cj.Set("cycle", c.cycle);
+      cj.Set("fuel_g", c.fuel_g);
+      cj.Set("l_per_100km", c.l_per_100km);
+      cj.Set("shifts", c.shifts);
+      cj.Set("final_soc", c.final_soc);
+      cycles.push_back(std::move(cj));
+    }
+    j.Set("cycles", std::move(cycles));
+  } else {
+    j.Set("violations", s.violations);
+  }
+  Json constraints = Json::Object();
+  for (const engine::ConstraintCheck& c : s.checks) {
+    Json cj = Json::Object();
+    cj.Set("value", std::isfinite(c.value) ? Json(c.value) : Json());
+    cj.Set("bound", c.bound);
+    cj.Set("ok", c.ok);
+    cj.Set("margin", std::isfinite(c.margin()) ? Json(c.margin()) : Json());
+    constraints.Set(c.name, std::move(cj));
+  }
+  j.Set("constraints", std::move(constraints));
+  return j;
+}
+
+Json StudyResultToJson(const engine::StudySpec& spec, const engine::StudyResult& r) {
+  Json j = Json::Object();
+  j.Set("termination", engine::StudyTerminationName(r.termination));
+  j.Set("message", r.message);
+  j.Set("baseline", SummaryToJson(r.baseline));
+  j.Set("best_doe", SummaryToJson(r.best_doe));
+  j.Set("optimum", SummaryToJson(r.optimum));
+  j.Set("improvement_percent", r.improvement_percent);
+  j.Set("evaluations", r.counts.evaluated);
+  j.Set("dp_runs", r.counts.dp_runs);
+  j.Set("dp_runs_saved", r.counts.dp_runs_saved);
+  j.Set("performance_infeasible", r.counts.performance_infeasible);
+  j.Set("dp_infeasible", r.counts.dp_infeasible);
+  j.Set("failed", r.counts.failed);
+  j.Set("cache_hits", r.counts.cache_hits);
+  j.Set("optimizer_steps", static_cast<int>(r.iterations.size()));
+  j.Set("wall_s", r.wall_s);
+  Json it = Json::Array();
+  for (const engine::IterationRecord& i : r.iterations) {
+    Json ij = Json::Object();
+    ij.Set("iteration", i.iteration);
+    ij.Set("objective", i.objective);
+    ij.Set("best_objective", i.best_objective);
+    ij.Set("max_violation", i.max_violation);
+    ij.Set("evaluations", i.evaluations);
+    it.push_back(std::move(ij));
+  }
+  j.Set("iterations", std::move(it));
+  if (r.surface) {
+    Json s = Json::Object();
+    s.Set("r_squared", r.surface->r_squared);
+    s.Set("adjusted_r_squared", r.surface->adjusted_r_squared);
+    s.Set("points", r.surface->points);
+    Json pareto = Json::Array();
+    for (const engine::ResponseTerm& t : r.surface->Pareto()) {
+      Json tj = Json::Object();
+      tj.Set("term", t.name);
+      tj.Set("coefficient", t.coefficient);
+      tj.Set("effect_percent", t.effect_percent);
+      pareto.push_back(std::move(tj));
+    }
+    s.Set("pareto", std::move(pareto));
+    j.Set("response_surface", std::move(s));
+  } else {
+    j.Set("response_surface_message", r.surface_message);
+  }
+  j.Set("spec", engine::StudySpecToJson(spec));
+  return j;
+}
+
+std::string Table3(const engine::StudyResult& r) {
+  std::ostringstream o;
+  char line[256];
+  o << "Baseline vs optimum (the paper's Table 3)\n";
+  std::snprintf(line, sizeof(line), "  %-28s %14s %14s\n", "", "baseline", "optimum");
+  o << line;
+  const auto b = r.baseline.design.ToArray(), p = r.optimum.design.ToArray();
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", engine::DesignVariableInfos()[i].name, b[i],
+                  r.optimum.available ? p[i] : NAN);
+    o << line;
+  }
+  auto fuel = [](const engine::DesignSummary& s) { return s.feasible ? s.fuel_g : NAN; };
+  auto lpk = [](const engine::DesignSummary& s) { return s.feasible ? s.objective : NAN; };
+  std::snprintf(line, sizeof(line), "  %-28s %14.1f %14.1f\n", "fuel [g]", fuel(r.baseline), fuel(r.optimum));
+  o << line;
+  std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", "fuel [L/100 km]", lpk(r.baseline), lpk(r.optimum));
+  o << line;
+  for (size_t c = 0; c < r.baseline.checks.size(); ++c) {
+    const engine::ConstraintCheck& cb = r.baseline.checks[c];
+    const std::string name = cb.name + " (margin)";
+    const double po = r.optimum.available && c < r.optimum.checks.size() ? r.optimum.checks[c].margin() : NAN;
+    std::snprintf(line, sizeof(line), "  %-28s %14.3f %14.3f\n", name.c_str(), cb.margin(), po);
+    o << line;
+  }
+  std::snprintf(line, sizeof(line), "  improvement: %.2f %% less fuel than the baseline\n", r.improvement_percent);
+  o << line;
+  return o.str();
+}
+
+std::string ParetoTable(const engine::StudyResult& r, int rows) {
+  std::ostringstream o;
+  if (!r.surface) return "Response surface: " + r.surface_message + "\n";
+  char line[256];
+  std::snprintf(line, sizeof(line), "Pareto of standardized effects (R^2 = %.4f, adjusted %.4f, %d points)\n",
+                r.surface->r_squared, r.surface->adjusted_r_squared, r.surface->points);
+  o << line;
+  int k = 0;
+  for (const engine::ResponseTerm& t : r.surface->Pareto()) {
+    if (k++ >= rows) break;
+    const int bar = static_cast<int>(t.effect_percent / 2);
+    std::snprintf(line, sizeof(line), "  %-22s %7.2f %%  %+.5f  %s\n", t.name.c_str(), t.effect_percent,
+                  t.coefficient, std::string(bar, '#').c_str());
+    o << line;
+  }
+  return o.str();
+}
+
+Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const engine::StudyResult& r) {
+  ::mkdir(dir.c_str(), 0755);
+  struct stat st;
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+    return InvalidArgumentError("--out: '" + dir + "' is not a directory and cannot be created");
+  }
+  std::ofstream csv(dir + "/evaluations.csv");
+  if (!csv) return InvalidArgumentError("--out: cannot write " + dir + "/evaluations.csv");
+  csv << "index,phase,iteration,line_search,gradient_point";
+  for (const auto& info : engine::DesignVariableInfos()) csv << ',' << info.name;
+  csv << ",performance_ok,dp_run,feasible,cache_hit,l_per_100km,fuel_g,c_doh,c_top_speed,c_accel,c_grade,c_cycle,"
+         "violations\n";
+  for (const engine::EvaluationRecord& e : r.evaluations) {
+    csv << e.index << ',' << engine::StudyPhaseName(e.phase) << ',' << e.iteration << ',' << e.line_search << ','
+        << e.gradient_point;
+    for (double v : e.design.ToArray()) csv << ',' << ShortestDouble(v);
+    csv << ',' << e.performance_ok << ',' << e.dp_run << ',' << e.feasible << ',' << e.dp.cache_hit << ','
+        << (e.feasible ? ShortestDouble(e.objective) : "") << ',' << (e.feasible ? ShortestDouble(e.dp.fuel_g) : "");
+    for (double c : e.constraints) csv << ',' << ShortestDouble(c);
+    std::string v = e.violations;
+    for (char& ch : v) {
+      if (ch == '"') ch = '\'';
+    }
+    csv << ",\"" << v << "\"\n";
+  }
+  std::ofstream js(dir + "/result.json");
+  js << StudyResultToJson(spec, r).Pretty() << "\n";
+  if (!csv || !js) return InvalidArgumentError("--out: write to " + dir + " failed");
+  return OkStatus();
+}
+
+}  // namespace
+
+int RunStudyCommand(const std::vector<std::string>& args) {
+  auto flags = ParseFlags(args, {{"spec"}, {"cycle"}, {"doe"}, {"seed"}, {"optimizer"}, {"threads"}, {"out"},
+                                 {"max-iterations"}, {"json", false}, {"quiet", false}});
+  if (!flags.ok()) return Fail(flags.status());
+  if (!flags->positional().empty()) {
+    return Fail(InvalidArgumentError("study: unexpected argument '" + flags->positional()[0] + "'"));
+  }
+  engine::StudySpec spec;
+  if (flags->Has("spec")) {
+    auto text = ReadFile(flags->Get("spec"));
+    if (!text.ok()) return Fail(text.status());
+    auto parsed = engine::ParseStudySpec(*text, flags->Get("spec"));
+    if (!parsed.ok()) return Fail(parsed.status());
+    spec = *parsed;
+  }
+  if (flags->Has("cycle")) spec.cycles = {engine::StudyCycleSpec{flags->Get("cycle"), 1.0}};
+  auto doe = flags->GetInt("doe", spec.doe_size, 0, 100000);
+  if (!doe.ok()) return Fail(doe.status());
+  spec.doe_size = *doe;
+  auto seed = flags->GetDouble("seed", static_cast<double>(spec.seed));
+  if (!seed.ok()) return Fail(seed.status());
+  if (*seed < 0 || *seed != std::floor(*seed) || *seed > 9007199254740992.0) {
+    return Fail(InvalidArgumentError("--seed must be an integer in [0, 2^53]"));
+  }
+  spec.seed = static_cast<std::uint64_t>(*seed);
+  auto iters = flags->GetInt("max-iterations", spec.max_iterations, 1, 10000);
+  if (!iters.ok()) return Fail(iters.status());
+  spec.max_iterations = *iters;
+  if (flags->Has("optimizer")) {
+    const std::string o = flags->Get("optimizer");
+    if (o == "slsqp") {
+      spec.optimizer = engine::StudyOptimizer::kSlsqp;
+    } else if (o == "cobyla") {
+      spec.optimizer = engine::StudyOptimizer::kCobyla;
+    } else if (o == "bobyqa") {
+      spec.optimizer = engine::StudyOptimizer::kBobyqa;
+    } else if (o == "none") {
+      spec.optimizer = engine::StudyOptimizer::kNone;
+    } else {
+      return Fail(InvalidArgumentError("--optimizer: '" + o + "' is not one of slsqp, cobyla, bobyqa, none"));
+    }
+  }
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  auto threads = flags->GetInt("threads", static_cast<int>(hw), 1, 256);
+  if (!threads.ok()) return Fail(threads.status());
+  if (Status s = engine::ValidateStudySpec(spec); !s.ok()) return Fail(s);
+
+  const engine::ModelParameters params = engine::PaperModel();
+  std::vector<engine::DriveCycle> cycles;
+  std::vector<engine::WeightedCycle> weighted;
+  for (const engine::StudyCycleSpec& c : spec.cycles) {
+    auto cycle = LoadCycle(c.cycle, params);
+    if (!cycle.ok()) return Fail(cycle.status());
+    cycles.push_back(*cycle);
+    weighted.push_back({*cycle, c.weight});
+  }
+  const engine::BatchEvaluator evaluator = engine::MakeLocalEvaluator(params, weighted, spec.dp, *threads);
+  ProgressBar bar(!flags->Has("quiet") && ::isatty(2));
+  const engine::StudyResult r =
+      engine::RunStudy(spec, params, cycles, evaluator, [&](const engine::StudyEvent& e) { bar.Update(e); });
+  if (flags->Has("out")) {
+    if (Status s = WriteOutDir(flags->Get("out"), spec, r); !s.ok()) return Fail(s);
+  }
+  if (flags->Has("json")) {
+    std::cout << StudyResultToJson(spec, r).Pretty() << "\n";
+    return kExitOk;
+  }
+  std::cout << "Study '" << spec.name << "': " << engine::StudyTerminationName(r.termination) << " (" << r.message
+            << ")\n"
+            << "  evaluations " << r.counts.evaluated << ", DP runs " << r.counts.dp_runs << ", DP runs saved by "
+            << "feasibility first " << r.counts.dp_runs_saved << ", DP-infeasible " << r.counts.dp_infeasible
+            << ", optimizer steps " << r.iterations.size() << ", wall " << FixedDouble(r.wall_s, 1) << " s\n\n"
+            << Table3(r) << "\n"
+            << ParetoTable(r, 15);
+  return kExitOk;
+}
+
+}  // namespace hevsize::cli

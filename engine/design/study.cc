@@ -1,0 +1,515 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/design/study.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+
+#include "engine/common/format.h"
+#include "engine/design/latin_hypercube.h"
+#include "engine/design/nlopt_driver.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+
+const char* StudyPhaseName(StudyPhase p) {
+  switch (p) {
+    case StudyPhase::kBaseline: return "baseline";
+    case StudyPhase::kDoe: return "doe";
+    case StudyPhase::kOptimizer: return "optimizer";
+    case StudyPhase::kFinalCheck: return "final-check";
+  }
+  return "unknown";
+}
+
+const char* StudyTerminationName(StudyTermination t) {
+  switch (t) {
+    case StudyTermination::kConverged: return "CONVERGED";
+    case StudyTermination::kStalled: return "STALLED";
+    case StudyTermination::kIterationLimit: return "ITERATION_LIMIT";
+    case StudyTermination::kEvaluationLimit: return "EVALUATION_LIMIT";
+    case StudyTermination::kDoeOnly: return "DOE_ONLY";
+    case StudyTermination::kNoFeasiblePoint: return "NO_FEASIBLE_POINT";
+    case StudyTermination::kCancelled: return "CANCELLED";
+    case StudyTermination::kOptimizerFailed: return "OPTIMIZER_FAILED";
+  }
+  return "UNKNOWN";
+}
+
+namespace {
+
+constexpr double kConstraintJacobianStep = 1e-4;  // normalized; the checks are smooth and cheap
+constexpr double kCycleDeficitScaleN = 10000.0;
+
+using DesignKey = std::array<std::uint64_t, kNumDesignVariables>;
+
+DesignKey KeyOf(const DesignVariables& d) {
+  DesignKey k;
+  const auto v = d.ToArray();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    const double x = v[i] == 0 ? 0.0 : v[i];  // -0 -> 0
+    std::memcpy(&k[i], &x, sizeof(double));
+  }
+  return k;
+}
+
+// The cheap half of an evaluation: performance constraints on every cycle.
+struct PerformanceEval {
+  bool ok = false;
+  std::array<double, kNumStudyConstraints> scaled{};
+  std::vector<ConstraintCheck> checks;
+  std::string violations;
+};
+
+class StudyRunner {
+ public:
+  StudyRunner(const StudySpec& spec, const ModelParameters& params, const std::vector<DriveCycle>& cycles,
+              const BatchEvaluator& evaluator, const StudyProgress& progress, const CancellationToken* cancel)
+      : spec_(spec), params_(params), cycles_(cycles), evaluator_(evaluator), progress_(progress), cancel_(cancel) {
+    params_.bounds = spec.performance_bounds();
+    const auto& infos = DesignVariableInfos();
+    for (int i = 0; i < kNumDesignVariables; ++i) {
+      if (spec.variables[i].free) {
+        free_.push_back(i);
+        result_.free_variables.push_back(infos[i].name);
+      }
+    }
+  }
+
+  StudyResult Run();
+
+ private:
+  DesignVariables DesignAt(const std::vector<double>& u) const {
+    std::array<double, kNumDesignVariables> x;
+    for (int i = 0; i < kNumDesignVariables; ++i) x[i] = spec_.variables[i].value;
+    for (size_t f = 0; f < free_.size(); ++f) {
+      const StudyVariable& v = spec_.variables[free_[f]];
+      const double uu = std::clamp(u[f], 0.0, 1.0);
+      x[free_[f]] = uu >= 1 ? v.upper : v.lower + uu * (v.upper - v.lower);
+    }
+    return DesignVariables::FromArray(x);
+  }
+
+  PerformanceEval CheckPerformance(const DesignVariables& d) const;
+  std::array<double, kNumStudyConstraints> ScaledConstraints(const DesignVariables& d) const {
+    return CheckPerformance(d).scaled;
+  }
+
+  struct Request {
+    DesignVariables design;
+    StudyPhase phase;
+    int iteration;
+    bool line_search;
+    bool gradient_point;
+  };
+  // Evaluates a batch (performance first, then one evaluator call for the
+  // feasible new ones); returns the record index of each request.
+  std::vector<int> EvaluateBatch(const std::vector<Request>& requests);
+
+  double PenalizedObjective(const EvaluationRecord& r) const {
+    if (r.feasible) return r.objective;
+    double violation = 0;
+    for (double c : r.constraints) violation += std::max(c, 0.0);
+    if (r.performance_ok) violation = std::max(violation, 1.0);  // DP infeasible
+    return reference_objective_ + spec_.penalty * violation;
+  }
+
+  void Emit(StudyEvent::Type type, const EvaluationRecord* rec = nullptr, std::string message = "") {
+    if (!progress_) return;
+    StudyEvent e;
+    e.type = type;
+    e.phase = phase_;
+    e.iteration = iteration_;
+    e.evaluations_done = static_cast<int>(result_.evaluations.size());
+    e.evaluations_planned = planned_;
+    e.has_best = best_index_ >= 0;
+    e.best_objective = best_index_ >= 0 ? result_.evaluations[best_index_].objective : 0.0;
+    e.evaluation = rec;
+    e.message = std::move(message);
+    progress_(e);
+  }
+
+  DesignSummary Summarize(int index) const {
+    DesignSummary s;
+    if (index < 0) return s;
+    const EvaluationRecord& r = result_.evaluations[index];
+    s.available = true;
+    s.design = r.design;
+    s.feasible = r.feasible;
+    s.objective = r.objective;
+    s.fuel_g = r.dp.fuel_g;
+    s.checks = r.checks;
+    s.dp = r.dp;
+    s.violations = r.violations;
+    return s;
+  }
+
+  bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
+  void RunOptimizer();
+  void FitSurface();
+
+  const StudySpec& spec_;
+  ModelParameters params_;
+  const std::vector<DriveCycle>& cycles_;
+  const BatchEvaluator& evaluator_;
+  const StudyProgress& progress_;
+  const CancellationToken* cancel_;
+  std::vector<int> free_;
+  StudyResult result_;
+  std::map<DesignKey, int> memo_;
+  StudyPhase phase_ = StudyPhase::kBaseline;
+  int iteration_ = 0;
+  int planned_ = 0;
+  int best_index_ = -1;
+  double reference_objective_ = 0;
+  bool stop_budget_ = false;
+};
+
+PerformanceEval StudyRunner::CheckPerformance(const DesignVariables& d) const {
+  PerformanceEval e;
+  auto pt = Powertrain::Create(params_, d);
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();  // the spec keeps designs inside the model bounds
+  const PerformanceBounds& b = params_.bounds;
+  std::vector<PerformanceReport> reports;
+  reports.reserve(cycles_.size());
+  for (const DriveCycle& c : cycles_) reports.push_back(EvaluatePerformance(*pt, &c));
+  // The worst cycle's followability stands for all.
+  size_t worst = 0;
+  for (size_t i = 1; i < reports.size(); ++i) {
+    if (reports[i].cycle.max_force_deficit_n > reports[worst].cycle.max_force_deficit_n) worst = i;
+  }
+  const PerformanceReport& r = reports[worst];
+  e.checks = r.checks;
+  e.ok = true;
+  for (const PerformanceReport& rep : reports) e.ok = e.ok && rep.feasible;
+  std::vector<std::string> v;
+  for (const PerformanceReport& rep : reports) {
+    for (const std::string& s : rep.violations) {
+      if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+    }
+  }
+  for (size_t i = 0; i < v.size(); ++i) e.violations += (i ? "; " : "") + v[i];
+  const double accel = std::isfinite(r.accel_time_s) ? r.accel_time_s : 3 * b.accel_time_max_s;
+  e.scaled[0] = (r.doh - b.doh_max) / b.doh_max;
+  e.scaled[1] = (b.top_speed_min_m_s - r.top_speed_m_s) / std::max(b.top_speed_min_m_s, 1.0);
+  e.scaled[2] = (std::min(accel, 3 * b.accel_time_max_s) - b.accel_time_max_s) / b.accel_time_max_s;
+  e.scaled[3] = (b.grade_min - r.grade) / std::max(std::abs(b.grade_min), 0.01);
+  e.scaled[4] = r.cycle.max_force_deficit_n / kCycleDeficitScaleN;
+  return e;
+}
+
+std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests) {
+  std::vector<int> indices(requests.size(), -1);
+  std::vector<DesignVariables> to_run;
+  std::vector<int> run_records;
+  std::map<DesignKey, int> in_batch;
+  for (size_t q = 0; q < requests.size(); ++q) {
+    const Request& req = requests[q];
+    const DesignKey key = KeyOf(req.design);
+    if (auto it = memo_.find(key); it != memo_.end()) {
+      indices[q] = it->second;
+      ++result_.counts.repeated;
+      continue;
+    }
+    if (auto it = in_batch.find(key); it != in_batch.end()) {
+      indices[q] = it->second;
+      ++result_.counts.repeated;
+      continue;
+    }
+    EvaluationRecord rec;
+    rec.index = static_cast<int>(result_.evaluations.size());
+    rec.phase = req.phase;
+    rec.iteration = req.iteration;
+    rec.line_search = req.line_search;
+    rec.gradient_point = req.gradient_point;
+    rec.design = req.design;
+    PerformanceEval pe = CheckPerformance(req.design);
+    rec.performance_ok = pe.ok;
+    rec.constraints = pe.scaled;
+    rec.checks = std::move(pe.checks);
+    rec.violations = std::move(pe.violations);
+    if (rec.performance_ok) {
+      rec.dp_run = true;
+      to_run.push_back(req.design);
+      run_records.push_back(rec.index);
+    } else {
+      ++result_.counts.performance_infeasible;
+      ++result_.counts.dp_runs_saved;
+    }
+    indices[q] = rec.index;
+    in_batch[key] = rec.index;
+    result_.evaluations.push_back(std::move(rec));
+  }
+  if (!to_run.empty()) {
+    std::vector<DpOutcome> outcomes = evaluator_(to_run);
+    HEVSIZE_CHECK(outcomes.size() == to_run.size()) << "evaluator returned " << outcomes.size() << " for "
+                                                    << to_run.size();
+    result_.counts.dp_runs += static_cast<int>(to_run.size());
+    for (size_t i = 0; i < outcomes.size(); ++i) {
+      EvaluationRecord& rec = result_.evaluations[run_records[i]];
+      rec.dp = std::move(outcomes[i]);
+      if (rec.dp.cache_hit) ++result_.counts.cache_hits;
+      if (rec.dp.status == DpOutcome::Status::kOptimal) {
+        rec.feasible = true;
+        rec.objective = rec.dp.objective;
+      } else if (rec.dp.status == DpOutcome::Status::kInfeasible) {
+        ++result_.counts.dp_infeasible;
+        rec.violations = "DP: " + rec.dp.message;
+      } else {
+        ++result_.counts.failed;
+        rec.violations = "evaluation failed: " + rec.dp.message;
+      }
+    }
+  }
+  // Commit in order: memo, best, events.
+  for (int idx : indices) {
+    EvaluationRecord& rec = result_.evaluations[idx];
+    if (memo_.count(KeyOf(rec.design))) continue;
+    memo_[KeyOf(rec.design)] = idx;
+    ++result_.counts.evaluated;
+    if (rec.feasible && rec.phase != StudyPhase::kBaseline &&
+        (best_index_ < 0 || rec.objective < result_.evaluations[best_index_].objective)) {
+      best_index_ = idx;
+    }
+    Emit(StudyEvent::Type::kEvaluation, &rec);
+  }
+  return indices;
+}
+
+void StudyRunner::RunOptimizer() {
+  const int d = static_cast<int>(free_.size());
+  phase_ = StudyPhase::kOptimizer;
+  const int grad_batch = spec_.central_differences ? 2 * d + 1 : d + 1;
+  const bool gradient_based = spec_.optimizer == StudyOptimizer::kSlsqp;
+  planned_ = static_cast<int>(result_.evaluations.size()) +
+             spec_.max_iterations * (gradient_based ? grad_batch : 1) + 1;
+  Emit(StudyEvent::Type::kPhase, nullptr, std::string("optimizer ") + StudyOptimizerName(spec_.optimizer));
+
+  // Start: the best feasible DOE point, in normalized coordinates.
+  const DesignVariables start = result_.evaluations[best_index_].design;
+  std::vector<double> x0(d);
+  for (int f = 0; f < d; ++f) {
+    const StudyVariable& v = spec_.variables[free_[f]];
+    x0[f] = (start.ToArray()[free_[f]] - v.lower) / (v.upper - v.lower);
+  }
+  reference_objective_ = result_.evaluations[best_index_].objective;
+
+  auto objective = [&](const std::vector<double>& u, std::vector<double>* grad) -> double {
+    const bool line_search = grad == nullptr;
+    if (!line_search) ++iteration_;
+    const int dp_left = spec_.max_evaluations - result_.counts.dp_runs;
+    if (dp_left < (line_search ? 1 : grad_batch)) {
+      stop_budget_ = true;
+      return reference_objective_;  // the stop predicate ends the run next
+    }
+    std::vector<Request> reqs;
+    reqs.push_back({DesignAt(u), phase_, iteration_, line_search, false});
+    std::vector<double> up(d), down(d);
+    if (!line_search) {
+      for (int f = 0; f < d; ++f) {
+        std::vector<double> p = u, m = u;
+        const double h = spec_.fd_step;
+        p[f] = std::min(u[f] + h, 1.0);
+        m[f] = spec_.central_differences ? std::max(u[f] - h, 0.0) : u[f];
+        up[f] = p[f];
+        down[f] = m[f];
+        reqs.push_back({DesignAt(p), phase_, iteration_, false, true});
+        if (spec_.central_differences) reqs.push_back({DesignAt(m), phase_, iteration_, false, true});
+      }
+    }
+    const std::vector<int> idx = EvaluateBatch(reqs);
+    const EvaluationRecord& center = result_.evaluations[idx[0]];
+    const double f0 = PenalizedObjective(center);
+    if (!line_search) {
+      for (int f = 0; f < d; ++f) {
+        const EvaluationRecord& rp = result_.evaluations[idx[1 + f * (spec_.central_differences ? 2 : 1)]];
+        const EvaluationRecord& rm =
+            spec_.central_differences ? result_.evaluations[idx[2 + f * 2]] : center;
+        const double fp = PenalizedObjective(rp), fm = PenalizedObjective(rm);
+        const double hp = up[f] - u[f], hm = u[f] - down[f];
+        double g;
+        if (rp.feasible == rm.feasible || (hp <= 0 || hm <= 0)) {
+          g = (hp + hm) > 0 ? (fp - fm) / (hp + hm) : 0.0;
+        } else if (rp.feasible) {  // one side infeasible: one-sided from the feasible side
+          g = hp > 0 ? (fp - f0) / hp : 0.0;
+        } else {
+          g = hm > 0 ? (f0 - fm) / hm : 0.0;
+        }
+        (*grad)[f] = g;
+      }
+      IterationRecord it;
+      it.iteration = iteration_;
+      it.objective = f0;
+      it.best_objective = result_.evaluations[best_index_].objective;
+      it.max_violation = 0;
+      for (double c : center.constraints) it.max_violation = std::max(it.max_violation, c);
+      it.design = center.design;
+      it.evaluations = static_cast<int>(result_.evaluations.size());
+      result_.iterations.push_back(it);
+      Emit(StudyEvent::Type::kIteration);
+    }
+    if (result_.evaluations[best_index_].objective < reference_objective_) {
+      reference_objective_ = result_.evaluations[best_index_].objective;
+    }
+    return f0;
+  };
+  auto constraints = [&](const std::vector<double>& u, std::vector<double>* values, std::vector<double>* jac) {
+    const auto c0 = ScaledConstraints(DesignAt(u));
+    std::copy(c0.begin(), c0.end(), values->begin());
+    if (jac == nullptr) return;
+    for (int f = 0; f < d; ++f) {
+      std::vector<double> p = u, m = u;
+      p[f] = std::min(u[f] + kConstraintJacobianStep, 1.0);
+      m[f] = std::max(u[f] - kConstraintJacobianStep, 0.0);
+      const auto cp = ScaledConstraints(DesignAt(p)), cm = ScaledConstraints(DesignAt(m));
+      for (int c = 0; c < kNumStudyConstraints; ++c) (*jac)[c * d + f] = (cp[c] - cm[c]) / (p[f] - m[f]);
+    }
+  };
+  auto bobyqa_objective = [&](const std::vector<double>& u, std::vector<double>* grad) -> double {
+    return objective(u, grad);  // PenalizedObjective folds the constraints in
+  };
+
+  NloptSettings s;
+  s.algorithm = spec_.optimizer == StudyOptimizer::kSlsqp    ? NloptAlgorithm::kSlsqp
+                : spec_.optimizer == StudyOptimizer::kCobyla ? NloptAlgorithm::kCobyla
+                                                             : NloptAlgorithm::kBobyqa;
+  s.lower.assign(d, 0.0);
+  s.upper.assign(d, 1.0);
+  s.x0 = x0;
+  s.xtol_abs = spec_.xtol;
+  s.ftol_rel = spec_.ftol;
+  s.max_evaluations = spec_.max_iterations;
+  s.initial_step = std::max(spec_.fd_step, 0.05);
+  const int m = s.algorithm == NloptAlgorithm::kBobyqa ? 0 : kNumStudyConstraints;
+  const NloptRunResult run =
+      RunNlopt(s, m, s.algorithm == NloptAlgorithm::kBobyqa ? NloptObjective(bobyqa_objective) : NloptObjective(objective),
+               constraints, [&] { return Cancelled() || stop_budget_; });
+
+  switch (run.outcome) {
+    case NloptOutcome::kSuccess:
+    case NloptOutcome::kFtolReached:
+    case NloptOutcome::kXtolReached:
+    case NloptOutcome::kStopValReached:
+      result_.termination = StudyTermination::kConverged;
+      break;
+    case NloptOutcome::kRoundoffLimited:
+      result_.termination = StudyTermination::kStalled;
+      break;
+    case NloptOutcome::kMaxEvalReached:
+    case NloptOutcome::kMaxTimeReached:
+      result_.termination = StudyTermination::kIterationLimit;
+      break;
+    case NloptOutcome::kForcedStop:
+      result_.termination = Cancelled() ? StudyTermination::kCancelled : StudyTermination::kEvaluationLimit;
+      break;
+    default:
+      result_.termination = StudyTermination::kOptimizerFailed;
+      break;
+  }
+  result_.message = run.message;
+  if (result_.termination == StudyTermination::kCancelled) return;
+
+  // Re-check NLopt's final point against every constraint before claiming it.
+  phase_ = StudyPhase::kFinalCheck;
+  Emit(StudyEvent::Type::kPhase, nullptr, "final check");
+  const int fi = EvaluateBatch({{DesignAt(run.x), phase_, iteration_, false, false}})[0];
+  const EvaluationRecord& fr = result_.evaluations[fi];
+  result_.message += fr.feasible ? "; the optimizer's final point satisfies every constraint"
+                                 : "; the optimizer's final point violates: " + fr.violations +
+                                       " (the best feasible design evaluated is reported)";
+}
+
+void StudyRunner::FitSurface() {
+  std::vector<int> rows;
+  for (const EvaluationRecord& r : result_.evaluations) {
+    if (r.feasible && r.phase != StudyPhase::kBaseline) rows.push_back(r.index);
+  }
+  const int d = static_cast<int>(free_.size());
+  Eigen::MatrixXd z(rows.size(), d);
+  Eigen::VectorXd y(rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const EvaluationRecord& r = result_.evaluations[rows[k]];
+    const auto x = r.design.ToArray();
+    for (int f = 0; f < d; ++f) {
+      const StudyVariable& v = spec_.variables[free_[f]];
+      z(k, f) = 2 * (x[free_[f]] - v.lower) / (v.upper - v.lower) - 1;
+    }
+    y(k) = r.objective;
+  }
+  auto fit = FitResponseSurface(z, y, result_.free_variables);
+  if (fit.ok()) {
+    result_.surface = std::move(fit).value();
+  } else {
+    result_.surface_message = fit.status().message();
+  }
+}
+
+StudyResult StudyRunner::Run() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int d = static_cast<int>(free_.size());
+  const int n = spec_.effective_doe_size();
+  planned_ = 1 + n;
+
+  // Baseline.
+  phase_ = StudyPhase::kBaseline;
+  Emit(StudyEvent::Type::kPhase, nullptr, "baseline");
+  const int base = EvaluateBatch({{BaselineDesign(), phase_, 0, false, false}})[0];
+  result_.baseline = Summarize(base);
+
+  // DOE.
+  if (!Cancelled()) {
+    phase_ = StudyPhase::kDoe;
+    Emit(StudyEvent::Type::kPhase, nullptr, "optimal Latin hypercube, " + std::to_string(n) + " points");
+    const Eigen::MatrixXd lhs = OptimalLatinHypercube(n, d, spec_.seed, spec_.lhs);
+    std::vector<Request> reqs;
+    for (int i = 0; i < n; ++i) {
+      std::vector<double> u(d);
+      for (int f = 0; f < d; ++f) u[f] = lhs(i, f);
+      reqs.push_back({DesignAt(u), phase_, 0, false, false});
+    }
+    EvaluateBatch(reqs);
+  }
+  result_.best_doe = Summarize(best_index_);
+
+  if (Cancelled()) {
+    result_.termination = StudyTermination::kCancelled;
+    result_.message = "cancelled";
+  } else if (best_index_ < 0) {
+    result_.termination = StudyTermination::kNoFeasiblePoint;
+    result_.message = "none of the " + std::to_string(n) +
+                      " DOE points satisfies the constraints; widen the variable bounds or relax a constraint";
+  } else if (spec_.optimizer == StudyOptimizer::kNone) {
+    result_.termination = StudyTermination::kDoeOnly;
+    result_.message = "DOE only (optimizer none)";
+  } else {
+    RunOptimizer();
+  }
+  if (result_.termination == StudyTermination::kCancelled && result_.message.empty()) result_.message = "cancelled";
+  if (result_.termination == StudyTermination::kCancelled) result_.message = "cancelled; the best design so far is reported";
+
+  result_.optimum = Summarize(best_index_);
+  if (result_.optimum.available && result_.baseline.feasible && result_.baseline.objective > 0) {
+    result_.improvement_percent =
+        100 * (result_.baseline.objective - result_.optimum.objective) / result_.baseline.objective;
+  }
+  FitSurface();
+  result_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Emit(StudyEvent::Type::kFinished, nullptr, StudyTerminationName(result_.termination));
+  return std::move(result_);
+}
+
+}  // namespace
+
+StudyResult RunStudy(const StudySpec& spec, const ModelParameters& params, const std::vector<DriveCycle>& cycles,
+                     const BatchEvaluator& evaluator, const StudyProgress& progress, const CancellationToken* cancel) {
+  const Status s = ValidateStudySpec(spec);
+  HEVSIZE_CHECK(s.ok()) << s.ToString();
+  HEVSIZE_CHECK(cycles.size() == spec.cycles.size()) << cycles.size() << " cycles for " << spec.cycles.size();
+  StudyRunner runner(spec, params, cycles, evaluator, progress, cancel);
+  return runner.Run();
+}
+
+}  // namespace hevsize::engine
