@@ -38,6 +38,7 @@ int RunFitEngine(const std::vector<std::string>& args);
 int RunEvaluate(const std::vector<std::string>& args);
 int RunConvergence(const std::vector<std::string>& args);
 int RunStudyCommand(const std::vector<std::string>& args);
+int RunLineScan(const std::vector<std::string>& args);
 
 // The DP result as JSON: termination, message, feasible, fuel_g, shifts,
 // objective_g, final_soc, l_per_100km, mpg, distance_km, grid{...},

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <iostream>
 
+#include <Eigen/Dense>
+
 #include "engine/cli/commands.h"
 #include "engine/cli/flags.h"
 #include "engine/cli/reports.h"
@@ -228,6 +230,91 @@ int RunConvergence(const std::vector<std::string>& args) {
     out.Set("runs", std::move(rows));
     std::cout << out.Pretty() << "\n";
   }
+  return kExitOk;
+}
+
+}  // namespace hevsize::cli
+
+namespace hevsize::cli {
+
+// Fuel along a line in one normalized variable: the DP's grid noise, from
+// which the study's finite-difference step is chosen (README).
+int RunLineScan(const std::vector<std::string>& args) {
+  std::vector<FlagSpec> specs = kDpFlags;
+  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"variable"}, {"points"}, {"step"}, {"json", false}});
+  auto flags = ParseFlags(args, specs);
+  if (!flags.ok()) return Fail(flags.status());
+  engine::DpOptions options;
+  if (Status s = ReadDpFlags(*flags, &options); !s.ok()) return Fail(s);
+  const engine::ModelParameters params = engine::PaperModel();
+  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
+  if (!cycle.ok()) return Fail(cycle.status());
+  auto design = ParseDesignArgument(flags->Get("design", "baseline"));
+  if (!design.ok()) return Fail(design.status());
+  const std::string var = flags->Get("variable", "motorp");
+  const int index = engine::DesignVariableIndex(var);
+  if (index < 0) return Fail(InvalidArgumentError("--variable: unknown variable '" + var + "'"));
+  auto points = flags->GetInt("points", 41, 5, 100001);
+  if (!points.ok()) return Fail(points.status());
+  auto step = flags->GetDouble("step", 0.0005);
+  if (!step.ok()) return Fail(step.status());
+  if (!(*step > 0) || *step > 0.1) return Fail(InvalidArgumentError("--step must be in (0, 0.1] (normalized)"));
+  const engine::DesignVariableInfo& info = engine::DesignVariableInfos()[index];
+  const double range = info.upper - info.lower;
+  engine::DpSolver solver(options);
+  std::vector<double> u, f;
+  Json rows = Json::Array();
+  for (int k = 0; k < *points; ++k) {
+    const double du = (k - (*points - 1) / 2) * *step;
+    auto values = design->ToArray();
+    values[index] += du * range;
+    const engine::DesignVariables d = engine::DesignVariables::FromArray(values);
+    auto pt = engine::Powertrain::Create(params, d);
+    if (!pt.ok()) return Fail(pt.status());
+    const engine::DpResult r = solver.Solve(*pt, *cycle);
+    if (r.termination != engine::DpTermination::kOptimal) continue;
+    u.push_back(du);
+    f.push_back(r.l_per_100km);
+    Json row = Json::Object();
+    row.Set("du", du);
+    row.Set(var, values[index]);
+    row.Set("l_per_100km", r.l_per_100km);
+    rows.push_back(std::move(row));
+  }
+  if (u.size() < 4) return Fail(InvalidArgumentError("line-scan: fewer than 4 feasible points"));
+  // Least-squares quadratic; the residual is the grid noise.
+  Eigen::MatrixXd a(u.size(), 3);
+  Eigen::VectorXd b(u.size());
+  for (size_t i = 0; i < u.size(); ++i) {
+    a.row(i) << 1.0, u[i], u[i] * u[i];
+    b(i) = f[i];
+  }
+  const Eigen::VectorXd c = a.colPivHouseholderQr().solve(b);
+  const Eigen::VectorXd res = a * c - b;
+  const double rms = std::sqrt(res.squaredNorm() / u.size());
+  const double curvature = 2 * c(2);
+  // Forward-difference optimum h = 2*sqrt(eps/|f''|); central differences
+  // tolerate about twice that with a third-order truncation error.
+  const double h_forward = std::abs(curvature) > 0 ? 2 * std::sqrt(rms / std::abs(curvature)) : 0.0;
+  if (flags->Has("json")) {
+    Json j = Json::Object();
+    j.Set("variable", var);
+    j.Set("points", rows);
+    j.Set("slope", c(1));
+    j.Set("curvature", curvature);
+    j.Set("noise_rms", rms);
+    j.Set("noise_max", res.cwiseAbs().maxCoeff());
+    j.Set("forward_step", h_forward);
+    std::cout << j.Pretty() << "\n";
+    return kExitOk;
+  }
+  for (size_t i = 0; i < u.size(); ++i) {
+    std::printf("  du %+8.5f  %s %9.5f  %10.5f L/100km  residual %+9.6f\n", u[i], var.c_str(),
+                design->ToArray()[index] + u[i] * range, f[i], -res(i));
+  }
+  std::printf("%s: slope %.4f, curvature %.3f L/100km per normalized unit; noise RMS %.5f, max %.5f L/100km; "
+              "forward-difference step 2*sqrt(noise/|f''|) = %.4f\n",
+              var.c_str(), c(1), curvature, rms, res.cwiseAbs().maxCoeff(), h_forward);
   return kExitOk;
 }
 

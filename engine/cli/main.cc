@@ -27,6 +27,8 @@ constexpr char kUsage[] =
     "  convergence [--design SPEC] [--cycle ...] [--soc-steps a,b,...] [--control-counts n,m,...]\n"
     "           [--boundary ...] [--json]\n"
     "      DP fuel for a sequence of refined grids\n"
+    "  line-scan [--design SPEC] [--cycle ...] [--variable NAME] [--points N] [--step DU]\n"
+    "      DP fuel along a line in one normalized variable: the grid noise behind fd_step\n"
     "  study [--spec spec.json] [--cycle FILE|builtin] [--doe N] [--seed S]\n"
     "        [--optimizer slsqp|cobyla|bobyqa|none] [--max-iterations N] [--threads N]\n"
     "        [--out DIR] [--json] [--quiet]\n"
@@ -53,6 +55,7 @@ int main(int argc, char** argv) {
   if (command == "evaluate") return hevsize::cli::RunEvaluate(args);
   if (command == "convergence") return hevsize::cli::RunConvergence(args);
   if (command == "study") return hevsize::cli::RunStudyCommand(args);
+  if (command == "line-scan") return hevsize::cli::RunLineScan(args);
   std::cerr << "hevsize-engine: unknown command '" << command << "' (see hevsize-engine --help)\n";
   return hevsize::cli::kExitBadInput;
 }

@@ -54,7 +54,10 @@
 // by exponentiation by squaring (plus one sqrt for odd p): only IEEE-exact-
 // rounded operations (*, /, sqrt), summed in a fixed order, and no FMA
 // contraction. Hence the same (n, d, seed, options) give bit-identical
-// designs on every machine, compiler and standard library. (Dividing by D_ref
+// designs on every machine, compiler and standard library (checked: GCC 12
+// and clang at -O0 to -O3 -march=native -ffp-contract=fast, and an
+// independent Python re-implementation, give the same golden design; do not
+// build with -ffast-math, which may reorder the sums). (Dividing by D_ref
 // rescales phi_p by a constant and keeps w in range for p up to 200.)
 //
 // Cost: O(n^2 d) to start, O(n) per iteration, 8 n^2 bytes of memory for the

@@ -94,7 +94,8 @@ StatusOr<ResponseSurface> FitResponseSurface(const Eigen::MatrixXd& z, const Eig
   }
   std::vector<std::string> names = variable_names;
   if (names.empty()) {
-    for (int i = 0; i < d; ++i) names.push_back("x" + std::to_string(i));
+    // (Appending rather than "x" + to_string avoids GCC 12's false -Wrestrict.)
+    for (int i = 0; i < d; ++i) names.push_back(std::string(1, 'x').append(std::to_string(i)));
   } else if (static_cast<int>(names.size()) != d) {
     return InvalidArgumentError("FitResponseSurface: " + std::to_string(names.size()) +
                                 " variable names given for " + std::to_string(d) + " variables (columns of z)");
@@ -168,7 +169,12 @@ StatusOr<ResponseSurface> FitResponseSurface(const Eigen::MatrixXd& z, const Eig
   const Eigen::VectorXd residual = y - a * c;
   const double sse = residual.squaredNorm();
   const double sst = (y.array() - y.mean()).matrix().squaredNorm();
-  rs.r_squared = sst > 0 ? 1 - sse / sst : (sse == 0 ? 1.0 : 0.0);
+  // "Zero" sums of squares to rounding: a constant y may leave SST and SSE at
+  // ~1e-32 instead of 0 (the mean and the fit are rounded), which must not
+  // turn into a meaningless ratio.
+  const double y_scale = 1e-12 * y.cwiseAbs().maxCoeff();
+  const double negligible = n * y_scale * y_scale;
+  rs.r_squared = sst > negligible ? 1 - sse / sst : (sse <= negligible ? 1.0 : 0.0);
   rs.adjusted_r_squared = n > p ? 1 - (1 - rs.r_squared) * (n - 1) / static_cast<double>(n - p) : rs.r_squared;
   rs.rms_residual = std::sqrt(sse / n);
   return rs;

@@ -64,7 +64,9 @@ struct ResponseSurface {
   std::vector<ResponseTerm> terms;
 
   // R^2 = 1 - SSE/SST, SST = sum (y - mean y)^2; when SST = 0 (constant
-  // responses), R^2 = 1 if SSE = 0 else 0.
+  // responses), R^2 = 1 if SSE = 0 else 0. "= 0" means at most
+  // n (1e-12 max|y|)^2, so that rounding of a constant response does not make
+  // a ratio of two ~1e-32 numbers.
   double r_squared = 0;
   // 1 - (1 - R^2)(n - 1)/(n - p) for n points and p terms. When n = p (an
   // interpolating fit, no residual degrees of freedom) it is undefined and

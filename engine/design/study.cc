@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <memory>
 
 #include "engine/common/format.h"
 #include "engine/design/latin_hypercube.h"
@@ -56,20 +57,45 @@ DesignKey KeyOf(const DesignVariables& d) {
   return k;
 }
 
-// The cheap half of an evaluation: performance constraints on every cycle.
-struct PerformanceEval {
-  bool ok = false;
-  std::array<double, kNumStudyConstraints> scaled{};
-  std::vector<ConstraintCheck> checks;
-  std::string violations;
-};
+ConstraintEvaluation CheckTruck(const ModelParameters& params, const std::vector<DriveCycle>& cycles,
+                                const DesignVariables& d) {
+  ConstraintEvaluation e;
+  auto pt = Powertrain::Create(params, d);
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();  // the spec keeps designs inside the model bounds
+  const PerformanceBounds& b = params.bounds;
+  std::vector<PerformanceReport> reports;
+  reports.reserve(cycles.size());
+  for (const DriveCycle& c : cycles) reports.push_back(EvaluatePerformance(*pt, &c));
+  // The worst cycle's followability stands for all.
+  size_t worst = 0;
+  for (size_t i = 1; i < reports.size(); ++i) {
+    if (reports[i].cycle.max_force_deficit_n > reports[worst].cycle.max_force_deficit_n) worst = i;
+  }
+  const PerformanceReport& r = reports[worst];
+  e.checks = r.checks;
+  e.ok = true;
+  for (const PerformanceReport& rep : reports) e.ok = e.ok && rep.feasible;
+  std::vector<std::string> v;
+  for (const PerformanceReport& rep : reports) {
+    for (const std::string& s : rep.violations) {
+      if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
+    }
+  }
+  for (size_t i = 0; i < v.size(); ++i) e.violations += (i ? "; " : "") + v[i];
+  const double accel = std::isfinite(r.accel_time_s) ? r.accel_time_s : 3 * b.accel_time_max_s;
+  e.scaled[0] = (r.doh - b.doh_max) / b.doh_max;
+  e.scaled[1] = (b.top_speed_min_m_s - r.top_speed_m_s) / std::max(b.top_speed_min_m_s, 1.0);
+  e.scaled[2] = (std::min(accel, 3 * b.accel_time_max_s) - b.accel_time_max_s) / b.accel_time_max_s;
+  e.scaled[3] = (b.grade_min - r.grade) / std::max(std::abs(b.grade_min), 0.01);
+  e.scaled[4] = r.cycle.max_force_deficit_n / kCycleDeficitScaleN;
+  return e;
+}
 
 class StudyRunner {
  public:
-  StudyRunner(const StudySpec& spec, const ModelParameters& params, const std::vector<DriveCycle>& cycles,
-              const BatchEvaluator& evaluator, const StudyProgress& progress, const CancellationToken* cancel)
-      : spec_(spec), params_(params), cycles_(cycles), evaluator_(evaluator), progress_(progress), cancel_(cancel) {
-    params_.bounds = spec.performance_bounds();
+  StudyRunner(const StudySpec& spec, const ConstraintEvaluator& constraints, const BatchEvaluator& evaluator,
+              const StudyProgress& progress, const CancellationToken* cancel)
+      : spec_(spec), constraints_(constraints), evaluator_(evaluator), progress_(progress), cancel_(cancel) {
     const auto& infos = DesignVariableInfos();
     for (int i = 0; i < kNumDesignVariables; ++i) {
       if (spec.variables[i].free) {
@@ -93,9 +119,9 @@ class StudyRunner {
     return DesignVariables::FromArray(x);
   }
 
-  PerformanceEval CheckPerformance(const DesignVariables& d) const;
+  ConstraintEvaluation CheckPerformance(const DesignVariables& d) const { return constraints_(d); }
   std::array<double, kNumStudyConstraints> ScaledConstraints(const DesignVariables& d) const {
-    return CheckPerformance(d).scaled;
+    return constraints_(d).scaled;
   }
 
   struct Request {
@@ -152,8 +178,7 @@ class StudyRunner {
   void FitSurface();
 
   const StudySpec& spec_;
-  ModelParameters params_;
-  const std::vector<DriveCycle>& cycles_;
+  const ConstraintEvaluator& constraints_;
   const BatchEvaluator& evaluator_;
   const StudyProgress& progress_;
   const CancellationToken* cancel_;
@@ -167,39 +192,6 @@ class StudyRunner {
   double reference_objective_ = 0;
   bool stop_budget_ = false;
 };
-
-PerformanceEval StudyRunner::CheckPerformance(const DesignVariables& d) const {
-  PerformanceEval e;
-  auto pt = Powertrain::Create(params_, d);
-  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();  // the spec keeps designs inside the model bounds
-  const PerformanceBounds& b = params_.bounds;
-  std::vector<PerformanceReport> reports;
-  reports.reserve(cycles_.size());
-  for (const DriveCycle& c : cycles_) reports.push_back(EvaluatePerformance(*pt, &c));
-  // The worst cycle's followability stands for all.
-  size_t worst = 0;
-  for (size_t i = 1; i < reports.size(); ++i) {
-    if (reports[i].cycle.max_force_deficit_n > reports[worst].cycle.max_force_deficit_n) worst = i;
-  }
-  const PerformanceReport& r = reports[worst];
-  e.checks = r.checks;
-  e.ok = true;
-  for (const PerformanceReport& rep : reports) e.ok = e.ok && rep.feasible;
-  std::vector<std::string> v;
-  for (const PerformanceReport& rep : reports) {
-    for (const std::string& s : rep.violations) {
-      if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
-    }
-  }
-  for (size_t i = 0; i < v.size(); ++i) e.violations += (i ? "; " : "") + v[i];
-  const double accel = std::isfinite(r.accel_time_s) ? r.accel_time_s : 3 * b.accel_time_max_s;
-  e.scaled[0] = (r.doh - b.doh_max) / b.doh_max;
-  e.scaled[1] = (b.top_speed_min_m_s - r.top_speed_m_s) / std::max(b.top_speed_min_m_s, 1.0);
-  e.scaled[2] = (std::min(accel, 3 * b.accel_time_max_s) - b.accel_time_max_s) / b.accel_time_max_s;
-  e.scaled[3] = (b.grade_min - r.grade) / std::max(std::abs(b.grade_min), 0.01);
-  e.scaled[4] = r.cycle.max_force_deficit_n / kCycleDeficitScaleN;
-  return e;
-}
 
 std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests) {
   std::vector<int> indices(requests.size(), -1);
@@ -226,7 +218,7 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
     rec.line_search = req.line_search;
     rec.gradient_point = req.gradient_point;
     rec.design = req.design;
-    PerformanceEval pe = CheckPerformance(req.design);
+    ConstraintEvaluation pe = CheckPerformance(req.design);
     rec.performance_ok = pe.ok;
     rec.constraints = pe.scaled;
     rec.checks = std::move(pe.checks);
@@ -503,12 +495,25 @@ StudyResult StudyRunner::Run() {
 
 }  // namespace
 
+ConstraintEvaluator MakePerformanceConstraints(const ModelParameters& params, std::vector<DriveCycle> cycles) {
+  auto shared = std::make_shared<const std::pair<ModelParameters, std::vector<DriveCycle>>>(params, std::move(cycles));
+  return [shared](const DesignVariables& d) { return CheckTruck(shared->first, shared->second, d); };
+}
+
 StudyResult RunStudy(const StudySpec& spec, const ModelParameters& params, const std::vector<DriveCycle>& cycles,
                      const BatchEvaluator& evaluator, const StudyProgress& progress, const CancellationToken* cancel) {
+  HEVSIZE_CHECK(cycles.size() == spec.cycles.size()) << cycles.size() << " cycles for " << spec.cycles.size();
+  ModelParameters p = params;
+  p.bounds = spec.performance_bounds();
+  return RunStudyWith(spec, MakePerformanceConstraints(p, cycles), evaluator, progress, cancel);
+}
+
+StudyResult RunStudyWith(const StudySpec& spec, const ConstraintEvaluator& constraints,
+                         const BatchEvaluator& evaluator, const StudyProgress& progress,
+                         const CancellationToken* cancel) {
   const Status s = ValidateStudySpec(spec);
   HEVSIZE_CHECK(s.ok()) << s.ToString();
-  HEVSIZE_CHECK(cycles.size() == spec.cycles.size()) << cycles.size() << " cycles for " << spec.cycles.size();
-  StudyRunner runner(spec, params, cycles, evaluator, progress, cancel);
+  StudyRunner runner(spec, constraints, evaluator, progress, cancel);
   return runner.Run();
 }
 

@@ -78,6 +78,21 @@ const char* StudyTerminationName(StudyTermination t);  // "CONVERGED", ...
 // doh, top_speed_mph, accel_0_50mph_s, grade_6mph_percent, cycle.
 inline constexpr int kNumStudyConstraints = 5;
 
+// The cheap half of an evaluation: the constraints of one design.
+struct ConstraintEvaluation {
+  bool ok = false;                                      // every constraint holds
+  std::array<double, kNumStudyConstraints> scaled{};    // <= 0 holds (see above)
+  std::vector<ConstraintCheck> checks;                  // unscaled, for reports
+  std::string violations;                               // "; "-joined, empty when ok
+};
+// Must be a pure, cheap function of the design (called many times for the
+// constraint Jacobian). Tests inject analytic ones.
+using ConstraintEvaluator = std::function<ConstraintEvaluation(const DesignVariables&)>;
+
+// The truck's performance constraints (model spec section 7) with `params`'
+// bounds, on every cycle (followability of the worst cycle).
+ConstraintEvaluator MakePerformanceConstraints(const ModelParameters& params, std::vector<DriveCycle> cycles);
+
 struct EvaluationRecord {
   int index = 0;                 // position in StudyResult::evaluations
   StudyPhase phase = StudyPhase::kDoe;
@@ -157,10 +172,16 @@ struct StudyResult {
 };
 
 // `cycles` are the resolved cycles of spec.cycles, in order (same size).
-// The spec must be valid (ValidateStudySpec; a bug otherwise).
+// The spec must be valid (ValidateStudySpec; a bug otherwise). Uses
+// MakePerformanceConstraints(params with spec's bounds, cycles).
 StudyResult RunStudy(const StudySpec& spec, const ModelParameters& params, const std::vector<DriveCycle>& cycles,
                      const BatchEvaluator& evaluator, const StudyProgress& progress = nullptr,
                      const CancellationToken* cancel = nullptr);
+
+// The same driver with any constraint evaluator (analytic test problems).
+StudyResult RunStudyWith(const StudySpec& spec, const ConstraintEvaluator& constraints,
+                         const BatchEvaluator& evaluator, const StudyProgress& progress = nullptr,
+                         const CancellationToken* cancel = nullptr);
 
 }  // namespace hevsize::engine
 

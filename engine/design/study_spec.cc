@@ -1,8 +1,10 @@
 // Copyright 2026 The hevsize Authors.
 #include "engine/design/study_spec.h"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -86,10 +88,12 @@ Status ValidateVariable(const DesignVariableInfo& info, const StudyVariable& v) 
   if (!std::isfinite(v.upper)) return NonFinite(upper, v.upper);
   if (!std::isfinite(v.value)) return NonFinite(value, v.value);
   auto below = [&](const std::string& field, double x) {
-    return Invalid(field, ShortestDouble(x), "is below the model bound " + ShortestDouble(info.lower));
+    return Invalid(field, ShortestDouble(x),
+                   "is below the model bound " + ShortestDouble(info.lower));
   };
   auto above = [&](const std::string& field, double x) {
-    return Invalid(field, ShortestDouble(x), "is above the model bound " + ShortestDouble(info.upper));
+    return Invalid(field, ShortestDouble(x),
+                   "is above the model bound " + ShortestDouble(info.upper));
   };
   if (v.free) {
     if (v.lower < info.lower) return below(lower, v.lower);
@@ -140,8 +144,7 @@ Status ReadInt(const Json& obj, std::string_view key, std::string_view path, T* 
   if (v < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
       v > static_cast<int64_t>(std::numeric_limits<T>::max())) {
     return InvalidArgumentError(JsonFieldPath(path, key) + ": " + std::to_string(v) +
-                                " is outside the range of " +
-                                (sizeof(T) == 4 ? "a 32-bit integer" : "an integer"));
+                                " is outside the range of an int");
   }
   *out = static_cast<T>(v);
   return OkStatus();
@@ -162,7 +165,7 @@ Status ReadSeed(const Json& obj, std::string_view key, std::string_view path, st
   return OkStatus();
 }
 
-// A string member that must be one of `names` (index = enum value).
+// A string member that must be one of the names in `names`; *out = its value.
 template <typename E, size_t N>
 Status ReadEnum(const Json& obj, std::string_view key, std::string_view path,
                 const std::array<std::pair<const char*, E>, N>& names, E* out) {
@@ -282,7 +285,8 @@ Status ValidateStudySpec(const StudySpec& s) {
   }
 
   // Constraint bounds.
-  HEVSIZE_RETURN_IF_ERROR(CheckRange("constraints.doh_max", s.doh_max, 0, true, 1, false, "(0, 1]"));
+  HEVSIZE_RETURN_IF_ERROR(
+      CheckRange("constraints.doh_max", s.doh_max, 0, true, 1, false, "(0, 1]"));
   HEVSIZE_RETURN_IF_ERROR(
       CheckRange("constraints.top_speed_min_mph", s.top_speed_min_mph, 0, false, 200, false,
                  "[0, 200]"));
@@ -317,8 +321,10 @@ Status ValidateStudySpec(const StudySpec& s) {
       CheckIntRange("optimizer.max_evaluations", s.max_evaluations, 1, 1000000));
   HEVSIZE_RETURN_IF_ERROR(CheckRange("optimizer.xtol", s.xtol, 0, true, 1, false, "(0, 1]"));
   HEVSIZE_RETURN_IF_ERROR(CheckRange("optimizer.ftol", s.ftol, 0, false, 1, false, "[0, 1]"));
-  HEVSIZE_RETURN_IF_ERROR(CheckRange("optimizer.fd_step", s.fd_step, 0, true, 0.25, false, "(0, 0.25]"));
-  HEVSIZE_RETURN_IF_ERROR(CheckRange("optimizer.penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]"));
+  HEVSIZE_RETURN_IF_ERROR(
+      CheckRange("optimizer.fd_step", s.fd_step, 0, true, 0.25, false, "(0, 0.25]"));
+  HEVSIZE_RETURN_IF_ERROR(
+      CheckRange("optimizer.penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]"));
 
   // DP.
   {

@@ -290,13 +290,27 @@ TEST(ResponseSurfaceTest, ShapeErrors) {
 }
 
 TEST(ResponseSurfaceTest, ConstantResponse) {
-  // SST = 0 and SSE = 0 (to rounding: the fit reproduces the constant): R^2 = 1.
+  // SST = 0 and SSE = 0 to rounding (the mean of 14 x 0.1 and the fit are
+  // rounded, leaving sums of squares of order 1e-32): R^2 = 1, not a ratio of
+  // two rounding errors. Every non-constant coefficient is ~0.
   const Eigen::MatrixXd z = Design3();
-  const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Eigen::VectorXd::Constant(14, 2.5), {});
-  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
-  EXPECT_NEAR(rs->terms[0].coefficient, 2.5, 1e-12);
-  EXPECT_GE(rs->r_squared, 0.0);
-  EXPECT_LE(rs->r_squared, 1.0);
+  for (double c : {2.5, 0.1, -7.3, 0.0}) {
+    const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Eigen::VectorXd::Constant(14, c), {});
+    ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+    EXPECT_NEAR(rs->terms[0].coefficient, c, 1e-12) << c;
+    EXPECT_EQ(rs->r_squared, 1.0) << c;
+    EXPECT_EQ(rs->adjusted_r_squared, 1.0) << c;
+    for (size_t t = 1; t < rs->terms.size(); ++t) EXPECT_NEAR(rs->terms[t].coefficient, 0, 1e-12) << c;
+  }
+  // A response that is constant except for one point is not "constant": R^2 < 1
+  // from a genuine SSE/SST. (With 14 points and 10 terms the fit cannot match
+  // a single outlier exactly.)
+  Eigen::VectorXd y = Eigen::VectorXd::Constant(14, 0.1);
+  y(5) = 1.1;
+  const StatusOr<ResponseSurface> rs = FitResponseSurface(z, y, {});
+  ASSERT_TRUE(rs.ok());
+  EXPECT_LT(rs->r_squared, 1.0);
+  EXPECT_GT(rs->r_squared, 0.0);
 }
 
 TEST(ResponseGridTest, CornersAndCentreEqualPredict) {
