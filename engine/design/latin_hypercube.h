@@ -39,11 +39,13 @@
 // optimal design of computer experiments", J. Statist. Plann. Inference 134
 // (2005) 268-287) accept some worsening swaps to escape local optima. For the
 // budgets used here (thousands of candidates) they were measured worse than
-// greedy acceptance: n = 40, d = 8, mean over seeds 1..10 of the minimum
-// distance, random LHS 0.434:
-//                  2000 candidates   20000 candidates   200000 candidates
-//   greedy              0.788              0.872              0.911
-//   ESE (J = 50)        0.710              0.857              0.906
+// greedy acceptance (a prototype with the same move and candidate count;
+// n = 40, d = 8, mean over seeds 1..10 of the minimum distance, random LHS
+// 0.434):
+//                               2000 candidates  20000  200000
+//   greedy (this file)               0.788       0.872   0.911
+//   ESE (J = 50, M = 100)            0.710       0.857   0.906
+//   linearly cooled threshold        0.75-0.78   0.83-0.85
 // (ESE does not even finish its first temperature-update cycle of
 // M * J = 5000 candidates within the default budget.)
 //
@@ -51,14 +53,17 @@
 // in units of (1/n)^2, where they are exact integers D_ij = sum_k
 // (perm_k(i) - perm_k(j))^2 >= d. The criterion is evaluated on
 // w(D) = (D / D_ref)^(-p/2), D_ref = the smallest D of the starting design,
-// by exponentiation by squaring (plus one sqrt for odd p): only IEEE-exact-
-// rounded operations (*, /, sqrt), summed in a fixed order, and no FMA
+// by exponentiation by squaring (plus one sqrt for odd p): only correctly
+// rounded IEEE operations (*, /, sqrt), summed in a fixed order, and no FMA
 // contraction. Hence the same (n, d, seed, options) give bit-identical
 // designs on every machine, compiler and standard library (checked: GCC 12
 // and clang at -O0 to -O3 -march=native -ffp-contract=fast, and an
 // independent Python re-implementation, give the same golden design; do not
-// build with -ffast-math, which may reorder the sums). (Dividing by D_ref
-// rescales phi_p by a constant and keeps w in range for p up to 200.)
+// build with -ffast-math, which may reorder the sums). Dividing by D_ref
+// rescales phi_p by a constant and keeps w <= 1 in the starting design; as
+// the sum only decreases, accepted states stay finite for p up to 200, and a
+// candidate whose w overflows to +inf is simply rejected. For n <= 2 every
+// swap is neutral and the random design is returned.
 //
 // Cost: O(n^2 d) to start, O(n) per iteration, 8 n^2 bytes of memory for the
 // distance matrix (n = 1000: 8 MB). n = 40, d = 8, 2000 iterations: under

@@ -25,6 +25,10 @@ constexpr double kFeasibleCostLimit = 1e20;
 // deficit larger than any real one; finite so that it interpolates).
 constexpr double kHardInfeasibleLevel = 1.0;
 constexpr double kSocTolerance = 1e-12;
+// Slack of the forward pass on the interpolated level set (SOC units).
+constexpr double kForwardLevelSlack = 1e-6;
+// SOC_N >= SOC_0 - this counts as meeting the terminal constraint.
+constexpr double kTerminalSocTolerance = 1e-9;
 
 double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -370,6 +374,11 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
 
   // ---- Backward pass ----
   const double beta = o.shift_penalty_g;
+  // Stage k's stop decision lives in slot k % 2: thread 0 writes it before
+  // the stage's barrier, everyone reads it after. A slow thread still reading
+  // stage k's slot cannot see thread 0's write for stage k-1 (the other
+  // slot), and thread 0 cannot get further ahead without the slow thread.
+  std::atomic<bool> stop_slot[2] = {false, false};
   std::atomic<bool> cancelled{false};
   SpinBarrier barrier(n_threads);
   auto work = [&](int t) {
@@ -441,9 +450,13 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
           lk[g * n_nodes + i] = level_set ? min_level : best_level;
         }
       }
-      if (t == 0 && cancel != nullptr && cancel->cancelled()) cancelled.store(true, std::memory_order_relaxed);
+      if (t == 0) {
+        const bool stop = cancel != nullptr && cancel->cancelled();
+        stop_slot[k % 2].store(stop, std::memory_order_relaxed);
+        if (stop) cancelled.store(true, std::memory_order_relaxed);
+      }
       barrier.Wait();
-      if (cancelled.load(std::memory_order_relaxed)) return;
+      if (stop_slot[k % 2].load(std::memory_order_relaxed)) return;
     }
   };
   {
@@ -571,7 +584,11 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
         best_current = current;
       }
     }
-    if (best_gear < 0 || best_level > 0) {
+    // The interpolated level set can be optimistic by ~1e-8 next to the
+    // boundary (linear interpolation of a convex-ish L); a step whose best
+    // level is within kForwardLevelSlack is taken, and the terminal
+    // constraint is checked exactly at the end.
+    if (best_gear < 0 || best_level > kForwardLevelSlack) {
       r.termination = DpTermination::kInfeasible;
       r.infeasible_stage = k;
       r.message = "forward pass: no feasible control at stage " + std::to_string(k) + " (t = " +
@@ -604,6 +621,15 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
     gear = best_gear;
   }
   r.final_soc = soc;
+  if (soc < soc0 - kTerminalSocTolerance) {
+    r.termination = DpTermination::kInfeasible;
+    r.infeasible_stage = n_stages - 1;
+    r.message = "forward pass ends at SOC " + FixedDouble(soc, 6) + " < SOC_0 = " + ShortestDouble(soc0) +
+                " (grid too coarse near the boundary; refine soc_step)";
+    r.trajectory = DpTrajectory{};
+    r.wall_s = Seconds(t0, std::chrono::steady_clock::now());
+    return r;
+  }
   r.objective_g = r.fuel_g + beta * r.shifts;
   const double density = pt.params().engine.fuel_density_kg_l;
   r.l_per_100km = LitresPer100Km(r.fuel_g, r.distance_km, density);

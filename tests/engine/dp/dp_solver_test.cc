@@ -15,14 +15,18 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <new>
 #include <random>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -39,6 +43,12 @@
 #include "engine/powertrain/powertrain.h"
 #include "engine/powertrain/vehicle.h"
 #include "tests/test_support.h"
+
+// GCC flags free() in the replacement operator delete as mismatched with the
+// replacement operator new once both are inlined; they do match (malloc/free).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 
 // ---------------------------------------------------------------------------
 // Counting global allocator (for DpSolverAllocationTest). Every form of
@@ -316,15 +326,22 @@ ModelParameters ThreeGearModel() {
   return p;
 }
 
+// Uniform in [lo, hi) from the raw mt19937 output (standardized, unlike
+// std::uniform_real_distribution), so the cycles are the same everywhere.
+double Uniform(std::mt19937& rng, double lo, double hi) { return lo + (hi - lo) * (rng() / 4294967296.0); }
+
 // A random small cycle: start at rest, steps in [-0.8, +1.0] m/s per second,
-// speed in [0, 7] m/s, grade in [-4 %, +6 %].
+// speed in [0, 7] m/s, grade in [-4 %, +6 %], rounded to 1e-3. Speeds below
+// 0.5 m/s become standstill (v_1 becomes 0.5): a crawl at a few mm/s moves
+// SOC by ~1e-7 per stage, less than any SOC grid cell (see below).
 DriveCycle RandomSmallCycle(std::mt19937& rng, int stages) {
-  std::uniform_real_distribution<double> dv(-0.8, 1.0), gr(-0.04, 0.06);
   std::vector<double> v(stages + 1), grade(stages + 1);
   v[0] = 0;
-  for (int k = 1; k <= stages; ++k) v[k] = std::clamp(v[k - 1] + dv(rng), 0.0, 7.0);
-  for (int k = 0; k <= stages; ++k) grade[k] = gr(rng);
-  // Round so that the cycle is printable and reproducible by hand.
+  for (int k = 1; k <= stages; ++k) {
+    v[k] = std::clamp(v[k - 1] + Uniform(rng, -0.8, 1.0), 0.0, 7.0);
+    if (v[k] < 0.5) v[k] = k == 1 ? 0.5 : 0.0;
+  }
+  for (int k = 0; k <= stages; ++k) grade[k] = Uniform(rng, -0.04, 0.06);
   for (double& x : v) x = std::round(x * 1000) / 1000;
   for (double& x : grade) x = std::round(x * 1000) / 1000;
   return MakeCycle(v, grade);
@@ -332,76 +349,141 @@ DriveCycle RandomSmallCycle(std::mt19937& rng, int stages) {
 
 std::string Describe(const DriveCycle& c) {
   std::string s = "v =";
-  for (double x : c.speed_mps) s += " " + std::to_string(x);
-  s += ", grade =";
-  for (double x : c.grade) s += " " + std::to_string(x);
+  char buf[32];
+  for (double x : c.speed_mps) {
+    std::snprintf(buf, sizeof buf, " %.3f", x);
+    s.append(buf);
+  }
+  s.append(", grade =");
+  for (double x : c.grade) {
+    std::snprintf(buf, sizeof buf, " %.3f", x);
+    s.append(buf);
+  }
   return s;
 }
 
-// Measured on the 12 cases below (3 cycles x 2 designs x 2 grids): the DP
-// found the enumeration's optimum in every case to within this tolerance.
+// Why the SOC grid is fine here. The enumeration steps the battery exactly;
+// the DP interpolates J_k+1 and L_k+1 between SOC nodes. J is a staircase in
+// SOC: it jumps wherever some cheaper continuation becomes feasible
+// (SOC_N = SOC_0), and the optimum is by nature a continuation that only just
+// is (its margin SOC_N - SOC_0 is ~1e-5 .. 5e-4 here). Interpolation is exact
+// unless a jump lies inside the cell that the candidate falls in, so the cell
+// must be small against those margins and the per-stage SOC moves (~1e-5 ..
+// 1e-3 with these 30 Ah packs), not against the SOC window. Measured over 120
+// cases (the first 30 cycles of this generator x 2 designs x 2 control
+// grids): soc_step 1e-4: 25 cases off (gaps 0.3 % .. 18 %); 1e-5: 1 case off
+// (6.7 %, optimum's margin 1.9e-6 < the cell); 5e-6: none; 2e-6: none. On
+// the coarse grid soc_step 0.05 (second test below) 9 of the 16 cases here
+// are off by 2.1 % .. 83 %; a 180 Ah pack (bat_ah 3, SOC moves ~1e-4 per
+// stage) with soc_step 0.1 or 0.05 was off by 11 .. 32 %: a big pack makes
+// the moves smaller against the cell, so it hurts instead of helping.
+// 80001 nodes x 6 layers x 3 gears x 2 tables = 23 MB, ~0.1 s per solve.
+constexpr double kFineSocStep = 5e-6;
+// On every case at kFineSocStep the DP's trajectory is the enumeration's
+// optimal sequence (gap 0 to the last digit printed).
 constexpr double kEnumRelTol = 1e-6;
 
-TEST(DpSolverOptimalityTest, MatchesExhaustiveEnumerationOnSmallProblems) {
-  const ModelParameters model = ThreeGearModel();
-  // Two designs; the big battery of the first keeps SOC moves small
-  // (C_b = 180 Ah), the second is smaller and moves more.
+// Two designs with 30 Ah packs (SOC moves well above the fine grid's cell),
+// driving the 3-gear model.
+std::vector<DesignVariables> EnumerationDesigns() {
   DesignVariables a = BaselineDesign();
-  a.bat_ah = 3.0;
+  a.bat_num = 0.5;  // 12.5 modules, 157 V; 10C = 300 A caps pure electric at ~45 kW
+  a.bat_ah = 0.5;
   DesignVariables b;
   b.mot_tor = 1.5;
   b.motorp = 1.2;
   b.vdscale = 0.8;
-  b.bat_num = 2.0;
-  b.bat_ah = 2.5;
+  b.bat_num = 1.0;
+  b.bat_ah = 0.5;
   b.i0 = 5.5;
+  return {a, b};
+}
+
+struct EnumCase {
+  DesignVariables design;
+  DriveCycle cycle;
+  int controls = 2;
+};
+
+std::vector<EnumCase> EnumerationCases() {
   std::mt19937 rng(20260613);
   std::vector<DriveCycle> cycles;
-  for (int i = 0; i < 3; ++i) cycles.push_back(RandomSmallCycle(rng, 5));
-  struct Grid {
-    double soc_step;
-    int controls;
-  };
-  int compared = 0;
-  for (const DesignVariables& d : {a, b}) {
-    const Powertrain pt = Make(d, model);
-    for (const DriveCycle& cycle : cycles) {
-      for (const Grid grid : {Grid{0.1, 2}, Grid{0.05, 3}}) {
-        SCOPED_TRACE(FormatDesign(d) + " | " + Describe(cycle) + " | soc_step " + std::to_string(grid.soc_step) +
-                     " controls " + std::to_string(grid.controls));
-        DpOptions o;
-        o.soc_step = grid.soc_step;
-        o.torque_controls = grid.controls;
-        const DpResult r = Solve(pt, cycle, o);
-        StageControls sc;
-        sc.Build(pt, cycle, grid.controls);
-        Enumeration e;
-        e.pt = &pt;
-        e.sc = &sc;
-        e.beta = o.shift_penalty_g;
-        e.Run(0, 0, pt.params().battery.soc_initial, 0.0);
-        std::printf("[enum] %s | %s | grid %.2f/%d: sequences %ld, feasible %ld, optimum %.12g g, DP %s %.12g g\n",
-                    FormatDesign(d).c_str(), Describe(cycle).c_str(), grid.soc_step, grid.controls, e.leaves,
-                    e.feasible, e.best, DpTerminationName(r.termination), r.objective_g);
-        if (e.feasible == 0) {
-          EXPECT_EQ(r.termination, DpTermination::kInfeasible);
-          continue;
-        }
-        ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
-        // The DP's trajectory is one of the enumerated sequences.
-        const PolicyOutcome replay = ReplayThroughTables(pt, sc, o.shift_penalty_g, r.trajectory);
-        ASSERT_EQ(replay.failed_stage, -1);
-        EXPECT_GE(replay.final_soc, pt.params().battery.soc_initial - kWindowTol);
-        EXPECT_NEAR(replay.objective_g, r.objective_g, 1e-9 * std::max(1.0, r.objective_g));
-        // So it cannot beat the optimum over the same control set ...
-        EXPECT_GE(r.objective_g, e.best - 1e-9);
-        // ... and it should find it.
-        EXPECT_LE(r.objective_g, e.best * (1 + kEnumRelTol) + 1e-12);
-        ++compared;
-      }
+  for (int i = 0; i < 4; ++i) cycles.push_back(RandomSmallCycle(rng, 5));
+  std::vector<EnumCase> cases;
+  for (const DesignVariables& d : EnumerationDesigns()) {
+    for (const DriveCycle& c : cycles) {
+      for (int controls : {2, 3}) cases.push_back({d, c, controls});
     }
   }
-  EXPECT_GE(compared, 6);  // at least half the cases are feasible and compared
+  return cases;
+}
+
+struct EnumOutcome {
+  DpResult dp;
+  Enumeration e;
+};
+
+// Solves one case with the DP and by enumeration, and checks what holds at
+// any grid: the DP's trajectory is one of the enumerated sequences (so its
+// objective is >= the optimum) and replays to its objective.
+void SolveCase(const EnumCase& ec, double soc_step, EnumOutcome* out) {
+  const Powertrain pt = Make(ec.design, ThreeGearModel());
+  DpOptions o;
+  o.soc_step = soc_step;
+  o.torque_controls = ec.controls;
+  out->dp = Solve(pt, ec.cycle, o);
+  StageControls sc;
+  sc.Build(pt, ec.cycle, ec.controls);
+  Enumeration& e = out->e;
+  e = Enumeration{};
+  e.pt = &pt;
+  e.sc = &sc;
+  e.beta = o.shift_penalty_g;
+  e.Run(0, 0, pt.params().battery.soc_initial, 0.0);
+  e.pt = nullptr;
+  e.sc = nullptr;
+  const DpResult& r = out->dp;
+  std::printf("[enum] %s | %s | soc_step %g, %d controls: %ld sequences, %ld feasible, optimum %.9f g; DP %s %.9f g"
+              " (%+.3g %%)\n",
+              FormatDesign(ec.design).c_str(), Describe(ec.cycle).c_str(), soc_step, ec.controls, e.leaves,
+              e.feasible, e.best, DpTerminationName(r.termination), r.objective_g,
+              100 * (r.objective_g / e.best - 1));
+  if (r.termination != DpTermination::kOptimal) return;
+  const PolicyOutcome replay = ReplayThroughTables(pt, sc, o.shift_penalty_g, r.trajectory);
+  ASSERT_EQ(replay.failed_stage, -1) << "the DP's trajectory is not a sequence of table controls";
+  EXPECT_GE(replay.final_soc, pt.params().battery.soc_initial - kWindowTol);
+  EXPECT_NEAR(replay.objective_g, r.objective_g, 1e-9 * std::max(1.0, r.objective_g));
+  ASSERT_GT(e.feasible, 0) << "the DP found a sequence the enumeration rejects";
+  // It cannot beat the optimum over the same control set.
+  EXPECT_GE(r.objective_g, e.best - 1e-9);
+}
+
+TEST(DpSolverOptimalityTest, MatchesExhaustiveEnumerationOnSmallProblems) {
+  int compared = 0;
+  for (const EnumCase& ec : EnumerationCases()) {
+    SCOPED_TRACE(FormatDesign(ec.design) + " | " + Describe(ec.cycle) + " | controls " + std::to_string(ec.controls));
+    EnumOutcome out;
+    SolveCase(ec, kFineSocStep, &out);
+    if (out.e.feasible == 0) {
+      EXPECT_EQ(out.dp.termination, DpTermination::kInfeasible);
+      continue;
+    }
+    ASSERT_EQ(out.dp.termination, DpTermination::kOptimal) << out.dp.message;
+    // ... and on this grid it finds it.
+    EXPECT_LE(out.dp.objective_g, out.e.best * (1 + kEnumRelTol));
+    ++compared;
+  }
+  EXPECT_GE(compared, 12);  // of 16; all were feasible when measured
+}
+
+// The same problems on a coarse SOC grid: only the bounds that hold on any
+// grid (one-sided: the DP is never below the optimum, its trajectory replays).
+TEST(DpSolverOptimalityTest, CoarseGridIsNeverBelowTheEnumeration) {
+  for (const EnumCase& ec : EnumerationCases()) {
+    SCOPED_TRACE(FormatDesign(ec.design) + " | " + Describe(ec.cycle) + " | controls " + std::to_string(ec.controls));
+    EnumOutcome out;
+    SolveCase(ec, 0.05, &out);
+  }
 }
 
 // ----------------------------------------------------- policies vs the DP
@@ -800,12 +882,14 @@ TEST(DpSolverBoundaryTest, LevelSetBeatsNaiveOnBuiltinCycle) {
   ExpectLevelSetBeatsNaive(Make(BaselineDesign()), BuiltinUrbanDeliveryCycle(), "builtin baseline");
 }
 
-// BUG: the naive boundary declares a trivially feasible start infeasible.
+// Regression: a start exactly on a feasible node next to an unreachable one.
 // With every stage at standstill, SOC never moves, the fuel is 0 and
-// SOC_N = SOC_0 = 0.6: the node SOC = 0.6 is feasible in every layer, and the
-// start sits exactly on it. But (0.6 - 0.4)/step is 79.99999999999999 in
-// floating point, so Interpolate() gives the infinite node 0.5975 a weight of
-// ~1e-14, and 1e-14 * inf = inf: the start's cost is infinite.
+// SOC_N = SOC_0 = 0.6. In floating point (0.6 - 0.4)/0.0025 is
+// 79.99999999999999, so the start interpolates between node 80 (SOC 0.6,
+// feasible) and node 79 (0.5975, unreachable under the naive terminal cost)
+// with a weight of ~1.4e-14 on the latter. With an infinite unreachable cost
+// (the solver as first read for these tests) that gave inf, and the naive
+// method reported INFEASIBLE; with the finite 1e30 it is 1.4e16 < 1e20, feasible.
 TEST(DpSolverBoundaryTest, NaiveAcceptsAStartOnAFeasibleNode) {
   const Powertrain pt = Make(BaselineDesign());
   const DriveCycle cycle = MakeCycle(std::vector<double>(11, 0.0));
@@ -824,11 +908,58 @@ TEST(DpSolverBoundaryTest, NaiveAcceptsAStartOnAFeasibleNode) {
 // ------------------------------------------------------------- monotonicity
 
 // A looser bound never raises the optimum, up to the grid's interpolation
-// noise. Measured on the built-in cycle at the default grid (objective_g):
-// see the printed numbers; the tolerance is 0.1 % of the baseline's objective.
+// noise: a looser problem's DP is not a superset search on the same grid
+// (another window moves the nodes; another motor changes the control grid),
+// so strict monotonicity can fail by the DP's grid error. The tolerance is
+// 0.1 % of the baseline's objective (the default grid is within 0.1 % of the
+// converged fuel on C-WTVC, see the convergence test). Measured (objective_g):
+//   builtin, baseline                  2179.7955 g
+//   builtin, mot_tor = motorp = 1.3    2132.2429 g  (-2.18 %)
+//   builtin, SOC window [0.35, 0.85]   2179.7955 g  (the window never binds)
+//   descent + long flat, baseline       876.2152 g  (SOC reaches 0.8000)
+//   descent + long flat, wide window    736.8365 g  (-15.9 %, SOC to 0.837)
+//   long flat + descent, baseline       733.7210 g  (SOC down to 0.4001)
+//   long flat + descent, wide window    553.2269 g  (-24.6 %, SOC to 0.3500)
 constexpr double kMonotoneTol = 0.001;
 
-TEST(DpSolverMonotonicityTest, LooserBoundsNeverRaiseTheOptimum) {
+// 0 -> 12 m/s at 0.5 m/s^2, then phases (duration [s], grade) at 12 m/s,
+// then 12 -> 0 at 0.5 m/s^2 and 3 s of standstill.
+DriveCycle HillyCycle(const std::vector<std::pair<int, double>>& phases) {
+  std::vector<double> v, grade;
+  for (int k = 0; k <= 24; ++k) {
+    v.push_back(0.5 * k);
+    grade.push_back(0.0);
+  }
+  for (const auto& [duration, g] : phases) {
+    for (int k = 0; k < duration; ++k) {
+      v.push_back(12.0);
+      grade.push_back(g);
+    }
+  }
+  for (int k = 1; k <= 24; ++k) {
+    v.push_back(12.0 - 0.5 * k);
+    grade.push_back(0.0);
+  }
+  for (int k = 0; k < 3; ++k) {
+    v.push_back(0.0);
+    grade.push_back(0.0);
+  }
+  return MakeCycle(v, grade);
+}
+
+ModelParameters WideWindowModel() {
+  ModelParameters wide = PaperModel();
+  wide.battery.soc_min = 0.35;
+  wide.battery.soc_max = 0.85;
+  return wide;
+}
+
+std::pair<double, double> SocRange(const DpResult& r) {
+  const auto [lo, hi] = std::minmax_element(r.trajectory.soc.begin(), r.trajectory.soc.end());
+  return {*lo, *hi};
+}
+
+TEST(DpSolverMonotonicityTest, LargerMotorAndWiderWindowOnBuiltinCycle) {
   const DriveCycle cycle = BuiltinUrbanDeliveryCycle();
   DpOptions o;
   o.threads = 2;
@@ -841,19 +972,50 @@ TEST(DpSolverMonotonicityTest, LooserBoundsNeverRaiseTheOptimum) {
   const DpResult motor = Solve(Make(bigger), cycle, o);
   ASSERT_EQ(motor.termination, DpTermination::kOptimal);
 
-  ModelParameters wide = PaperModel();
-  wide.battery.soc_min = 0.35;
-  wide.battery.soc_max = 0.85;
-  const DpResult window = Solve(Make(BaselineDesign(), wide), cycle, o);
+  const DpResult window = Solve(Make(BaselineDesign(), WideWindowModel()), cycle, o);
   ASSERT_EQ(window.termination, DpTermination::kOptimal);
   EXPECT_EQ(window.soc_nodes, 201);  // 0.5/0.0025 + 1, same spacing
 
-  std::printf("[monotone] builtin: baseline %.4f g, motor x1.3 %.4f g (%+.4f %%), SOC window [0.35, 0.85] %.4f g "
-              "(%+.4f %%)\n",
+  std::printf("[monotone] builtin: baseline %.10f g, motor x1.3 %.10f g (%+.4f %%), SOC window [0.35, 0.85] "
+              "%.10f g (%+.3g %%)\n",
               base.objective_g, motor.objective_g, 100 * (motor.objective_g / base.objective_g - 1),
               window.objective_g, 100 * (window.objective_g / base.objective_g - 1));
   EXPECT_LE(motor.objective_g, base.objective_g * (1 + kMonotoneTol));
   EXPECT_LE(window.objective_g, base.objective_g * (1 + kMonotoneTol));
+}
+
+TEST(DpSolverMonotonicityTest, WiderWindowWhereTheWindowBinds) {
+  DpOptions o;
+  o.threads = 2;
+  const Powertrain narrow = Make(BaselineDesign());
+  const Powertrain wide = Make(BaselineDesign(), WideWindowModel());
+  struct Case {
+    const char* name;
+    std::vector<std::pair<int, double>> phases;
+  };
+  // A 5 % descent fills the pack, a long flat then uses it (upper bound
+  // binds); a long flat drains the pack first, the descent refills it
+  // (lower bound binds).
+  for (const Case& c : {Case{"descent + flat", {{300, -0.05}, {1200, 0.0}}},
+                        Case{"flat + descent", {{1000, 0.0}, {300, -0.05}}}}) {
+    SCOPED_TRACE(c.name);
+    const DriveCycle cycle = HillyCycle(c.phases);
+    const DpResult a = Solve(narrow, cycle, o);
+    const DpResult b = Solve(wide, cycle, o);
+    ASSERT_EQ(a.termination, DpTermination::kOptimal) << a.message;
+    ASSERT_EQ(b.termination, DpTermination::kOptimal) << b.message;
+    const auto [alo, ahi] = SocRange(a);
+    const auto [blo, bhi] = SocRange(b);
+    std::printf("[monotone] %s (%d stages): [0.4, 0.8] %.4f g (SOC %.4f..%.4f), [0.35, 0.85] %.4f g "
+                "(SOC %.4f..%.4f), %+.2f %%\n",
+                c.name, cycle.num_stages(), a.objective_g, alo, ahi, b.objective_g, blo, bhi,
+                100 * (b.objective_g / a.objective_g - 1));
+    // The narrow window binds (the test is not vacuous) ...
+    EXPECT_TRUE(ahi > 0.8 - 1e-3 || alo < 0.4 + 1e-3);
+    // ... and the wide one does better.
+    EXPECT_LE(b.objective_g, a.objective_g * (1 + kMonotoneTol));
+    EXPECT_LT(b.objective_g, a.objective_g);
+  }
 }
 
 // -------------------------------------------------------------- infeasible
@@ -882,15 +1044,47 @@ DesignVariables FastMotorDesign() {
 }
 
 TEST(DpSolverInfeasibleTest, ShortElectricCruiseIsFeasible) {
-  // 60 s at 18 m/s drains ~0.04 of SOC, which the engine can put back before.
+  // 20 s at 18 m/s drains ~0.014 of SOC, which the engine puts back before
+  // (measured: OPTIMAL at every soc_step from 0.01 to 0.0003125).
   const Powertrain pt = Make(FastMotorDesign());
-  const DriveCycle cycle = ElectricOnlyCruise(60);
+  const DriveCycle cycle = ElectricOnlyCruise(20);
   const DpOptions o;
   const DpResult r = Solve(pt, cycle, o);
   ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
   ExpectReplays(pt, cycle, o, r);
   // During the cruise the engine is off.
-  for (int k = 70; k < 110; ++k) EXPECT_EQ(r.trajectory.fuel_rate_g_s[k], 0.0) << k;
+  for (int k = 62; k < 80; ++k) EXPECT_EQ(r.trajectory.fuel_rate_g_s[k], 0.0) << k;
+}
+
+// Regression (fixed): a feasible problem was reported INFEASIBLE at the default grid.
+// Design FastMotorDesign(), cycle ElectricOnlyCruise(60) (158 stages), default
+// DpOptions (161 stages). Measured with the same cycle: soc_step 0.01 and 0.005 give
+// OPTIMAL (366.7 / 362.9 g, SOC_N 0.6049), 0.00125 / 0.000625 / 0.0003125
+// give OPTIMAL (339.2 / 338.1 / 338.1 g, SOC_N 0.6000), and their
+// trajectories replay through the model (ExpectReplays), so the problem is
+// feasible. At soc_step 0.0025 the backward pass accepts the start
+// (L_0(0.6) = -0.0049) but the forward pass stops with "forward pass: no
+// feasible control at stage 41 (t = 41 s) from SOC 0.6314 in gear 9": at
+// stage 40 it chose a control with interpolated L_41 = -5.8e-9, and at stage
+// 41 the best control's interpolated L_42 is +8.1e-9 (a straightforward
+// reference DP on the same tables gives the same numbers, so this is the
+// method, not the vectorized kernel): the interpolated level set is
+// optimistic by ~1e-8 where it is concave, and the forward pass treats any
+// L > 0 as a dead end. Fix: the forward pass accepts a best level within
+// kForwardLevelSlack = 1e-6 and judges the end exactly by SOC_N >= SOC_0.
+TEST(DpSolverInfeasibleTest, NearBoundaryFeasibleCruiseIsFeasibleAtTheDefaultGrid) {
+  const Powertrain pt = Make(FastMotorDesign());
+  const DriveCycle cycle = ElectricOnlyCruise(60);
+  const DpOptions o;
+  const DpResult r = Solve(pt, cycle, o);
+  EXPECT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+  if (r.termination == DpTermination::kOptimal) ExpectReplays(pt, cycle, o, r);
+  // A finer grid shows the problem is feasible.
+  DpOptions fine;
+  fine.soc_step = 0.00125;
+  const DpResult rf = Solve(pt, cycle, fine);
+  ASSERT_EQ(rf.termination, DpTermination::kOptimal) << rf.message;
+  ExpectReplays(pt, cycle, fine, rf);
 }
 
 TEST(DpSolverInfeasibleTest, LongElectricCruiseDrainsTheBatteryAndIsReported) {
@@ -1010,6 +1204,100 @@ TEST(DpSolverTest, FuelFigures) {
   EXPECT_NEAR(MilesPerGallon(832.0, 10.0, 0.832), 23.521458, 1e-6);
   EXPECT_EQ(LitresPer100Km(100.0, 0.0, 0.832), 0.0);
   EXPECT_EQ(MilesPerGallon(0.0, 10.0, 0.832), 0.0);
+}
+
+// ------------------------------------------- cancellation from another thread
+
+// Regression (fixed): cancelling a multi-threaded solve from another thread
+// could deadlock it; the stop decision now lives in a per-stage slot.
+// In the backward pass, thread 0 polls the token and stores `cancelled`
+// before each stage's barrier; every thread loads `cancelled` right after the
+// barrier and returns if set. A thread that is descheduled between leaving
+// barrier k and that load can miss nothing at stage k but then read the flag
+// that thread 0 has already set during stage k-1; it returns, and thread 0
+// (and any other) spins in barrier k-1 forever. Reproduced with threads = 2
+// and 3 on 2 cores: 200 stages of the built-in cycle, soc_step 0.01, a second
+// thread calling Cancel() after 0-300 us; Solve() never returned after 68
+// (threads = 2) and 84 (threads = 3) solves. Expected: every Solve() returns
+// (CANCELLED, or OPTIMAL when the token fired after the backward pass), e.g.
+// by deciding the stop once per stage at the barrier (the last thread to
+// arrive reads the token) so that all threads see the same decision.
+//
+// Defined last (and in its own suite) so that, when it fails, the abandoned
+// spinning threads do not slow the other tests of this executable.
+// The solves run on a worker thread; a watchdog declares a deadlock when no
+// solve has finished for 20 s (a solve takes a few ms), then abandons the
+// worker (its closure holds a shared_ptr to the data it uses, so the spinning
+// threads never touch freed memory) and fails. This bounds the failing run to ~20 s.
+TEST(DpSolverCancellationRaceTest, CancelFromAnotherThreadMidSolveNeverDeadlocks) {
+  struct Shared {
+    Powertrain pt = Make(BaselineDesign());
+    DriveCycle cycle;
+    std::atomic<int> done{0};
+    std::atomic<bool> finished{false};
+    std::atomic<int> cancelled{0}, optimal{0}, other{0};
+  };
+  auto shared = std::make_shared<Shared>();
+  {
+    const DriveCycle full = BuiltinUrbanDeliveryCycle();
+    DriveCycle& c = shared->cycle;
+    c = full;
+    c.time_s.resize(201);
+    c.speed_mps.resize(201);
+    c.grade.resize(201);
+  }
+  constexpr int kSolves = 600;
+  std::thread worker([shared] {
+    std::mt19937 rng(777);
+    for (int i = 0; i < kSolves; ++i) {
+      DpOptions o;
+      o.threads = 2 + i % 2;
+      o.soc_step = 0.01;
+      DpSolver solver(o);
+      CancellationToken token;
+      const int delay_us = static_cast<int>(rng() % 300);
+      std::thread canceller([&token, delay_us] {
+        std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+        token.Cancel();
+      });
+      const DpResult r = solver.Solve(shared->pt, shared->cycle, &token);
+      canceller.join();
+      if (r.termination == DpTermination::kCancelled) {
+        ++shared->cancelled;
+      } else if (r.termination == DpTermination::kOptimal) {
+        ++shared->optimal;
+      } else {
+        ++shared->other;
+      }
+      ++shared->done;
+    }
+    shared->finished = true;
+  });
+  int last = -1;
+  auto last_progress = std::chrono::steady_clock::now();
+  bool deadlocked = false;
+  while (!shared->finished.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const int done = shared->done.load();
+    if (done != last) {
+      last = done;
+      last_progress = std::chrono::steady_clock::now();
+    } else if (std::chrono::steady_clock::now() - last_progress > std::chrono::seconds(20)) {
+      deadlocked = true;
+      break;
+    }
+  }
+  if (deadlocked) {
+    worker.detach();
+    ADD_FAILURE() << "Solve() deadlocked after " << shared->done.load() << " of " << kSolves
+                  << " solves cancelled from another thread";
+    return;
+  }
+  worker.join();
+  std::printf("[cancel] %d solves: %d cancelled, %d optimal, %d other\n", kSolves, shared->cancelled.load(),
+              shared->optimal.load(), shared->other.load());
+  EXPECT_EQ(shared->other.load(), 0);
+  EXPECT_GT(shared->cancelled.load(), 0);
 }
 
 }  // namespace

@@ -1,0 +1,1149 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The sizing-study driver (engine/design/study.h) through its real seams:
+// RunStudyWith with analytic constraint evaluators and fake BatchEvaluators
+// built from lambdas, plus one short RunStudy on the real truck model.
+//
+// Every analytic problem is posed on the normalized free variables
+// u in [0, 1]^d, u_f = (x_f - lower_f) / (upper_f - lower_f) over the spec's
+// bounds (the driver's own normalization). The fake evaluator recovers u from
+// the design it is handed, so the objective it returns is an exact function
+// of u; the constraint evaluator puts the problem's constraint into the first
+// scaled slot (the others are held at -1, always satisfied).
+//
+// Known optima:
+//   * quadratic  30 + 10 |u - (0.8, 0.7)|^2, u0 + u1 <= 1: (0.55, 0.45), 31.25
+//     (the projection of (0.8, 0.7) on u0 + u1 = 1);
+//   * |u - (0.9, 0.9)|^2, u0 + u1 <= 1: (0.5, 0.5), 0.32;
+//   * disk-constrained Rosenbrock (the fmincon documentation example)
+//     100 (z1 - z0^2)^2 + (1 - z0)^2, z0^2 + z1^2 <= 1, z = 2u - 1:
+//     z* = (0.7864, 0.6177), f* = 0.04568 in the literature; the test computes
+//     it to 1e-12 by golden-section search along the circle;
+//   * 8-D Rosenbrock sum_i 100 (z_i+1 - z_i^2)^2 + (1 - z_i)^2 with
+//     |z|^2 <= 4, z = 2u - 1 in [-1, 1]^8 (the unconstrained optimum z = 1,
+//     |z|^2 = 8, is cut off): the reference is computed here by RunNlopt
+//     SLSQP with the analytic gradient and verified by its KKT conditions.
+#include "engine/design/study.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/common/cancellation.h"
+#include "engine/cycle/builtin_cycle.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/design/evaluator.h"
+#include "engine/design/nlopt_driver.h"
+#include "engine/design/study_spec.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+
+namespace hevsize::engine {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::IsEmpty;
+
+constexpr int kMotorp = 2;  // [0.5, 1.5]
+constexpr int kI0 = 7;      // [2, 8]
+
+using U = std::vector<double>;
+
+// ---------------------------------------------------------------------------
+// Problem plumbing
+
+// A spec with `free` variables free over their model bounds and every other
+// variable fixed at its baseline; small, tight optimizer settings suited to
+// smooth analytic objectives.
+StudySpec SpecWithFree(const std::vector<int>& free) {
+  StudySpec s;
+  const auto& infos = DesignVariableInfos();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    s.variables[i].free = false;
+    s.variables[i].lower = infos[i].lower;
+    s.variables[i].upper = infos[i].upper;
+    s.variables[i].value = infos[i].baseline;
+  }
+  for (int i : free) s.variables[i].free = true;
+  s.doe_size = 12;
+  s.seed = 3;
+  s.optimizer = StudyOptimizer::kSlsqp;
+  s.max_iterations = 200;
+  s.max_evaluations = 1000000;
+  s.xtol = 1e-9;
+  s.ftol = 1e-12;
+  s.fd_step = 1e-6;
+  return s;
+}
+
+std::vector<int> FreeOf(const StudySpec& s) {
+  std::vector<int> f;
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    if (s.variables[i].free) f.push_back(i);
+  }
+  return f;
+}
+
+U UOf(const StudySpec& spec, const DesignVariables& d) {
+  const auto x = d.ToArray();
+  U u;
+  for (int i : FreeOf(spec)) {
+    const StudyVariable& v = spec.variables[i];
+    u.push_back((x[i] - v.lower) / (v.upper - v.lower));
+  }
+  return u;
+}
+
+bool BitwiseEqual(const DesignVariables& a, const DesignVariables& b) {
+  const auto x = a.ToArray(), y = b.ToArray();
+  return std::memcmp(x.data(), y.data(), sizeof(double) * x.size()) == 0;
+}
+
+bool BitwiseEqual(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
+
+std::string Str(const U& u) {
+  std::string s = "(";
+  char buf[32];
+  for (size_t i = 0; i < u.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%s%.7f", i ? ", " : "", u[i]);
+    s += buf;
+  }
+  return s + ")";
+}
+
+struct Problem {
+  StudySpec spec;
+  std::function<double(const U&)> f;
+  std::function<double(const U&)> c;  // scaled, <= 0 holds
+};
+
+ConstraintEvaluator MakeConstraints(const Problem& p) {
+  return [spec = p.spec, c = p.c](const DesignVariables& d) {
+    ConstraintEvaluation e;
+    const double v = c(UOf(spec, d));
+    e.scaled = {v, -1.0, -1.0, -1.0, -1.0};
+    e.ok = v <= 0;
+    ConstraintCheck check;
+    check.name = "g";
+    check.unit = "-";
+    check.value = v;
+    check.bound = 0;
+    check.ok = e.ok;
+    e.checks.push_back(check);
+    if (!e.ok) e.violations = "g = " + std::to_string(v) + " violates <= 0";
+    return e;
+  };
+}
+
+// A fake BatchEvaluator: records every batch, returns f(u) as the objective.
+// Optional hooks mark regions DP-infeasible or failed, flag cache hits and
+// run code when a batch arrives (before it is answered).
+struct Fake {
+  explicit Fake(Problem p) : problem(std::move(p)) {}
+  Problem problem;
+  std::vector<std::vector<DesignVariables>> batches;
+  std::function<DpOutcome::Status(const U&)> status;  // default: optimal
+  std::function<bool(const U&)> cache_hit;
+  std::function<void(int batch_index)> on_batch;
+
+  std::vector<DpOutcome> Evaluate(const std::vector<DesignVariables>& designs) {
+    batches.push_back(designs);
+    if (on_batch) on_batch(static_cast<int>(batches.size()) - 1);
+    std::vector<DpOutcome> out;
+    for (const DesignVariables& d : designs) {
+      const U u = UOf(problem.spec, d);
+      DpOutcome o;
+      o.status = status ? status(u) : DpOutcome::Status::kOptimal;
+      if (o.status == DpOutcome::Status::kOptimal) {
+        o.objective = problem.f(u);
+        o.fuel_g = 100 * o.objective;
+        o.cycles.push_back({"fake", o.fuel_g, o.objective, 1.0, 0, 0.6});
+      } else {
+        o.message = o.status == DpOutcome::Status::kInfeasible ? "fake: SOC window" : "fake: crashed";
+      }
+      o.cache_hit = cache_hit && cache_hit(u);
+      out.push_back(std::move(o));
+    }
+    return out;
+  }
+  BatchEvaluator AsEvaluator() {
+    return [this](const std::vector<DesignVariables>& d) { return Evaluate(d); };
+  }
+  int designs_seen() const {
+    int n = 0;
+    for (const auto& b : batches) n += static_cast<int>(b.size());
+    return n;
+  }
+};
+
+StudyResult RunFake(Fake& fake, const StudyProgress& progress = nullptr, const CancellationToken* cancel = nullptr) {
+  const BatchEvaluator ev = fake.AsEvaluator();
+  return RunStudyWith(fake.problem.spec, MakeConstraints(fake.problem), ev, progress, cancel);
+}
+
+// 30 + 10 |u - (0.8, 0.7)|^2 with u0 + u1 <= 1 over (motorp, i0).
+Problem ConstrainedQuadratic() {
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.f = [](const U& u) { return 30 + 10 * ((u[0] - 0.8) * (u[0] - 0.8) + (u[1] - 0.7) * (u[1] - 0.7)); };
+  p.c = [](const U& u) { return u[0] + u[1] - 1.0; };
+  return p;
+}
+const U kQuadraticOptimum = {0.55, 0.45};
+constexpr double kQuadraticMin = 31.25;
+
+double Rosenbrock(const std::vector<double>& z, std::vector<double>* grad = nullptr) {
+  double f = 0;
+  if (grad != nullptr) grad->assign(z.size(), 0.0);
+  for (size_t i = 0; i + 1 < z.size(); ++i) {
+    const double a = z[i + 1] - z[i] * z[i], b = 1 - z[i];
+    f += 100 * a * a + b * b;
+    if (grad != nullptr) {
+      (*grad)[i] += -400 * a * z[i] - 2 * b;
+      (*grad)[i + 1] += 200 * a;
+    }
+  }
+  return f;
+}
+
+std::vector<double> ZOf(const U& u) {
+  std::vector<double> z(u.size());
+  for (size_t i = 0; i < u.size(); ++i) z[i] = 2 * u[i] - 1;
+  return z;
+}
+
+double SumSquares(const std::vector<double>& z) {
+  double s = 0;
+  for (double v : z) s += v * v;
+  return s;
+}
+
+// The disk-constrained Rosenbrock optimum by golden-section search of
+// f(cos t, sin t) on the circle (the unconstrained minimum (1, 1) lies outside
+// the disk, so the constraint is active; f on the circle is unimodal on
+// [0.3, 1.2] rad, which a coarse scan confirms first).
+std::array<double, 3> DiskRosenbrockReference() {
+  auto g = [](double t) { return Rosenbrock({std::cos(t), std::sin(t)}); };
+  double best_t = 0, best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 100000; ++k) {  // brute force over the whole circle
+    const double t = 2 * M_PI * k / 100000.0;
+    if (g(t) < best) best = g(t), best_t = t;
+  }
+  double a = best_t - 1e-4, b = best_t + 1e-4;
+  const double r = (std::sqrt(5.0) - 1) / 2;
+  for (int i = 0; i < 200 && b - a > 1e-15; ++i) {
+    const double c = b - r * (b - a), d = a + r * (b - a);
+    if (g(c) < g(d)) b = d; else a = c;
+  }
+  const double t = (a + b) / 2;
+  return {std::cos(t), std::sin(t), g(t)};
+}
+
+// ---------------------------------------------------------------------------
+// Shared checks
+
+// The optimizer's reported optimum: the best feasible non-baseline record.
+void ExpectOptimumIsBestFeasibleRecord(const StudyResult& r) {
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_TRUE(r.optimum.feasible);
+  int best = -1;
+  for (const EvaluationRecord& e : r.evaluations) {
+    if (!e.feasible || e.phase == StudyPhase::kBaseline) continue;
+    if (best < 0 || e.objective < r.evaluations[best].objective) best = e.index;
+  }
+  ASSERT_GE(best, 0);
+  EXPECT_TRUE(BitwiseEqual(r.optimum.design, r.evaluations[best].design));
+  EXPECT_EQ(r.optimum.objective, r.evaluations[best].objective);
+  ASSERT_TRUE(r.best_doe.available);
+  EXPECT_LE(r.optimum.objective, r.best_doe.objective);
+}
+
+int FinalCheckRecords(const StudyResult& r) {
+  int n = 0;
+  for (const EvaluationRecord& e : r.evaluations) n += e.phase == StudyPhase::kFinalCheck;
+  return n;
+}
+
+void PrintSummary(const char* what, const StudyResult& r, const U& u) {
+  std::printf("[%s] %s: u = %s, objective %.10g (best DOE %.10g), %zu records, %zu gradient steps, "
+              "%d DP runs, %d saved, %d repeated; %s\n",
+              what, StudyTerminationName(r.termination), Str(u).c_str(), r.optimum.objective, r.best_doe.objective,
+              r.evaluations.size(), r.iterations.size(), r.counts.dp_runs, r.counts.dp_runs_saved, r.counts.repeated,
+              r.message.c_str());
+}
+
+// ---------------------------------------------------------------------------
+// Optimum of analytic problems
+
+TEST(StudyOptimumTest, SlsqpFindsTheConstrainedQuadraticOptimum) {
+  Fake fake{ConstrainedQuadratic()};
+  const StudyResult r = RunFake(fake);
+  const U u = UOf(fake.problem.spec, r.optimum.design);
+  PrintSummary("quadratic slsqp", r, u);
+  if (std::getenv("STUDY_TRACE")) {
+    for (const EvaluationRecord& e : r.evaluations) {
+      const U ue = UOf(fake.problem.spec, e.design);
+      std::printf("  #%d %s it %d ls %d gp %d u=(%.17g, %.17g) c=%.3e feas %d f=%.12g\n", e.index, StudyPhaseName(e.phase),
+                  e.iteration, e.line_search, e.gradient_point, ue[0], ue[1], e.constraints[0], e.feasible,
+                  e.feasible ? e.objective : -1.0);
+    }
+  }
+  EXPECT_THAT(r.termination, ::testing::AnyOf(StudyTermination::kConverged, StudyTermination::kStalled))
+      << StudyTerminationName(r.termination) << ": " << r.message;
+  EXPECT_EQ(r.free_variables, (std::vector<std::string>{"motorp", "i0"}));
+  ExpectOptimumIsBestFeasibleRecord(r);
+  // Within 1e-3 in u of the analytic optimum, feasible, and no better than the
+  // constrained minimum (it is feasible).
+  EXPECT_NEAR(u[0], kQuadraticOptimum[0], 1e-3);
+  EXPECT_NEAR(u[1], kQuadraticOptimum[1], 1e-3);
+  EXPECT_LE(u[0] + u[1], 1.0);
+  EXPECT_GE(r.optimum.objective, kQuadraticMin - 1e-9);
+  EXPECT_LE(r.optimum.objective, kQuadraticMin + 1e-4);
+  EXPECT_LT(r.optimum.objective, r.best_doe.objective);
+  EXPECT_GE(r.iterations.size(), 1u);
+  // The fixed variables kept their values.
+  const auto x = r.optimum.design.ToArray();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    if (i != kMotorp && i != kI0) {
+      EXPECT_EQ(x[i], DesignVariableInfos()[i].baseline) << i;
+    }
+  }
+  // The summary carries the record's data.
+  EXPECT_EQ(r.optimum.fuel_g, r.optimum.dp.fuel_g);
+  EXPECT_EQ(r.optimum.dp.status, DpOutcome::Status::kOptimal);
+  ASSERT_EQ(r.optimum.checks.size(), 1u);
+  EXPECT_TRUE(r.optimum.checks[0].ok);
+  EXPECT_TRUE(r.optimum.violations.empty());
+}
+
+TEST(StudyOptimumTest, UnconstrainedOptimumInfeasibleEndsOnTheBoundary) {
+  // min |u - (0.9, 0.9)|^2 s.t. u0 + u1 <= 1: (0.5, 0.5), f = 0.32.
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.f = [](const U& u) { return (u[0] - 0.9) * (u[0] - 0.9) + (u[1] - 0.9) * (u[1] - 0.9); };
+  p.c = [](const U& u) { return u[0] + u[1] - 1.0; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  const U u = UOf(p.spec, r.optimum.design);
+  PrintSummary("boundary", r, u);
+  ExpectOptimumIsBestFeasibleRecord(r);
+  EXPECT_NEAR(u[0], 0.5, 1e-3);
+  EXPECT_NEAR(u[1], 0.5, 1e-3);
+  // On the boundary (within 1e-5) and feasible.
+  EXPECT_LE(u[0] + u[1], 1.0);
+  EXPECT_GE(u[0] + u[1], 1.0 - 1e-5);
+  EXPECT_GE(r.optimum.objective, 0.32 - 1e-12);
+  EXPECT_LE(r.optimum.objective, 0.32 + 1e-5);
+  // The final check ran and found the optimizer's final point feasible.
+  EXPECT_THAT(r.message, HasSubstr("satisfies every constraint")) << r.message;
+  for (const EvaluationRecord& e : r.evaluations) {
+    if (e.phase == StudyPhase::kFinalCheck) {
+      EXPECT_TRUE(e.feasible) << e.violations;
+      EXPECT_TRUE(e.performance_ok);
+    }
+  }
+}
+
+TEST(StudyOptimumTest, DiskConstrainedRosenbrock2D) {
+  const auto ref = DiskRosenbrockReference();
+  std::printf("[rosenbrock 2d] reference z* = (%.10f, %.10f), f* = %.12f\n", ref[0], ref[1], ref[2]);
+  // The literature value (MATLAB fmincon example): (0.7864, 0.6177), 0.0457.
+  ASSERT_NEAR(ref[0], 0.7864, 1e-4);
+  ASSERT_NEAR(ref[1], 0.6177, 1e-4);
+  ASSERT_NEAR(ref[2], 0.04567, 1e-5);
+
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.spec.doe_size = 16;
+  p.f = [](const U& u) { return Rosenbrock(ZOf(u)); };
+  p.c = [](const U& u) { return SumSquares(ZOf(u)) - 1.0; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  const U u = UOf(p.spec, r.optimum.design);
+  const std::vector<double> z = ZOf(u);
+  PrintSummary("rosenbrock 2d", r, u);
+  if (std::getenv("STUDY_TRACE")) {
+    for (const EvaluationRecord& e : r.evaluations) {
+      const U ue = UOf(p.spec, e.design);
+      std::printf("  #%d %s it %d ls %d gp %d u=%s c=%.3e feas %d f=%.12g\n", e.index, StudyPhaseName(e.phase),
+                  e.iteration, e.line_search, e.gradient_point, Str(ue).c_str(), e.constraints[0], e.feasible,
+                  e.feasible ? e.objective : -1.0);
+    }
+  }
+  std::printf("[rosenbrock 2d] z = (%.10f, %.10f), |z|^2 - 1 = %.3g, f - f* = %.3g\n", z[0], z[1],
+              SumSquares(z) - 1, r.optimum.objective - ref[2]);
+  ExpectOptimumIsBestFeasibleRecord(r);
+  // Tolerance: the reported design is the best strictly feasible point
+  // evaluated. With central differences of step 1e-6 (one-sided on the
+  // boundary, error ~ h f'' / 2 ~ 1e-6 * 2e3 in u) SLSQP's KKT point is within
+  // ~1e-6 of z*; 1e-4 in z leaves margin for the last line-search step, and
+  // f - f* <= 1e-6 follows from f being quadratic around z* along the circle.
+  EXPECT_NEAR(z[0], ref[0], 1e-4);
+  EXPECT_NEAR(z[1], ref[1], 1e-4);
+  EXPECT_LE(SumSquares(z), 1.0);
+  EXPECT_GE(r.optimum.objective, ref[2] - 1e-9);  // feasible: not below the minimum
+  EXPECT_LE(r.optimum.objective, ref[2] + 1e-6);
+}
+
+// The 8-D reference: SLSQP with the analytic gradient in z, from z = 0 and
+// from several other starts; the best is checked against its KKT conditions.
+std::vector<double> Rosenbrock8Reference() {
+  std::vector<double> best;
+  double best_f = std::numeric_limits<double>::infinity();
+  for (double start : {0.0, 0.3, -0.5, 0.6}) {
+    NloptSettings s;
+    s.algorithm = NloptAlgorithm::kSlsqp;
+    s.lower.assign(8, -1.0);
+    s.upper.assign(8, 1.0);
+    s.x0.assign(8, start);
+    s.xtol_abs = 1e-14;
+    s.ftol_rel = 1e-16;
+    s.max_evaluations = 5000;
+    s.constraint_tolerance = 1e-14;
+    const NloptRunResult run = RunNlopt(
+        s, 1, [](const std::vector<double>& z, std::vector<double>* g) { return Rosenbrock(z, g); },
+        [](const std::vector<double>& z, std::vector<double>* v, std::vector<double>* j) {
+          (*v)[0] = SumSquares(z) - 4.0;
+          if (j != nullptr) {
+            for (int i = 0; i < 8; ++i) (*j)[i] = 2 * z[i];
+          }
+        },
+        [] { return false; });
+    if (SumSquares(run.x) <= 4.0 + 1e-12 && run.f < best_f) best_f = run.f, best = run.x;
+  }
+  return best;
+}
+
+TEST(StudyOptimumTest, BallConstrainedRosenbrock8D) {
+  const std::vector<double> zr = Rosenbrock8Reference();
+  ASSERT_EQ(zr.size(), 8u);
+  const double fr = Rosenbrock(zr);
+  // KKT: grad f + lambda * 2 z = 0 with lambda > 0 and |z|^2 = 4 (no bound active).
+  std::vector<double> g;
+  Rosenbrock(zr, &g);
+  double lambda_num = 0, lambda_den = 0;
+  for (int i = 0; i < 8; ++i) lambda_num -= g[i] * 2 * zr[i], lambda_den += 4 * zr[i] * zr[i];
+  const double lambda = lambda_num / lambda_den;
+  double residual = 0, gnorm = 0;
+  for (int i = 0; i < 8; ++i) {
+    residual = std::max(residual, std::abs(g[i] + lambda * 2 * zr[i]));
+    gnorm = std::max(gnorm, std::abs(g[i]));
+    EXPECT_LT(std::abs(zr[i]), 1.0 - 1e-6) << i;  // interior of the box
+  }
+  std::printf("[rosenbrock 8d] reference f* = %.12f, lambda = %.6f, KKT residual %.2e (|grad| %.2e), z* = %s\n",
+              fr, lambda, residual, gnorm, Str(zr).c_str());
+  ASSERT_GT(lambda, 0);
+  ASSERT_LT(residual, 1e-6 * std::max(1.0, gnorm));
+  ASSERT_NEAR(SumSquares(zr), 4.0, 1e-9);
+
+  std::vector<int> all(kNumDesignVariables);
+  for (int i = 0; i < kNumDesignVariables; ++i) all[i] = i;
+  Problem p;
+  p.spec = SpecWithFree(all);
+  p.spec.doe_size = 40;
+  p.spec.max_iterations = 400;
+  p.f = [](const U& u) { return Rosenbrock(ZOf(u)); };
+  p.c = [](const U& u) { return (SumSquares(ZOf(u)) - 4.0) / 4.0; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  const U u = UOf(p.spec, r.optimum.design);
+  const std::vector<double> z = ZOf(u);
+  PrintSummary("rosenbrock 8d", r, u);
+  double dz = 0;
+  for (int i = 0; i < 8; ++i) dz = std::max(dz, std::abs(z[i] - zr[i]));
+  std::printf("[rosenbrock 8d] z = %s, max |z - z*| = %.3g, f - f* = %.3g, |z|^2 - 4 = %.3g\n", Str(z).c_str(),
+              dz, r.optimum.objective - fr, SumSquares(z) - 4);
+  ExpectOptimumIsBestFeasibleRecord(r);
+  // Tolerance: as in 2-D, plus the ill-conditioning of the 8-D valley
+  // (condition number of the reduced Hessian ~1e3): f within 1e-6 relative,
+  // z within 2e-3.
+  EXPECT_LE(SumSquares(z), 4.0);
+  EXPECT_GE(r.optimum.objective, fr - 1e-9);
+  EXPECT_LE(r.optimum.objective, fr * (1 + 1e-6) + 1e-9);
+  EXPECT_LE(dz, 2e-3);
+}
+
+TEST(StudyOptimumTest, CobylaAndBobyqaReachTheConstrainedQuadraticOptimum) {
+  for (StudyOptimizer o : {StudyOptimizer::kCobyla, StudyOptimizer::kBobyqa}) {
+    SCOPED_TRACE(StudyOptimizerName(o));
+    Problem p = ConstrainedQuadratic();
+    p.spec.optimizer = o;
+    p.spec.max_iterations = 300;
+    p.spec.fd_step = 0.05;  // the derivative-free methods' initial trust radius is max(fd_step, 0.05)
+    p.spec.xtol = 1e-7;
+    Fake fake{p};
+    const StudyResult r = RunFake(fake);
+    const U u = UOf(p.spec, r.optimum.design);
+    PrintSummary(StudyOptimizerName(o), r, u);
+    ExpectOptimumIsBestFeasibleRecord(r);
+    // Derivative-free: COBYLA's linear models and BOBYQA's penalty (the
+    // constraint folded into the objective with a kink at the boundary)
+    // converge more loosely: 1e-2 in u, 1e-3 in the objective (the objective
+    // rises by 10 * 2 * 0.25 * 1e-2 * sqrt(2) ~ 0.07 per 1e-2 along the
+    // boundary normal but only quadratically along it).
+    EXPECT_NEAR(u[0], kQuadraticOptimum[0], 1e-2);
+    EXPECT_NEAR(u[1], kQuadraticOptimum[1], 1e-2);
+    EXPECT_LE(u[0] + u[1], 1.0);
+    EXPECT_LE(r.optimum.objective, kQuadraticMin + 1e-2);
+    // No gradient steps: every optimizer call is objective-only.
+    EXPECT_TRUE(r.iterations.empty());
+    for (const EvaluationRecord& e : r.evaluations) EXPECT_FALSE(e.gradient_point);
+  }
+}
+
+TEST(StudyOptimumTest, OptimizerNoneIsDoeOnly) {
+  Problem p = ConstrainedQuadratic();
+  p.spec.optimizer = StudyOptimizer::kNone;
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  EXPECT_EQ(r.termination, StudyTermination::kDoeOnly);
+  EXPECT_THAT(r.message, Not(IsEmpty()));
+  EXPECT_EQ(r.evaluations.size(), 1u + 12u);
+  for (const EvaluationRecord& e : r.evaluations) {
+    EXPECT_NE(e.phase, StudyPhase::kOptimizer);
+    EXPECT_NE(e.phase, StudyPhase::kFinalCheck);
+  }
+  EXPECT_TRUE(r.iterations.empty());
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_TRUE(BitwiseEqual(r.optimum.design, r.best_doe.design));
+  EXPECT_EQ(r.optimum.objective, r.best_doe.objective);
+  ExpectOptimumIsBestFeasibleRecord(r);
+  // Baseline + one DOE batch.
+  EXPECT_EQ(fake.batches.size(), 2u);
+}
+
+TEST(StudyOptimumTest, NoFeasibleDoePoint) {
+  Problem p = ConstrainedQuadratic();
+  p.c = [](const U& u) { return 0.5 + u[0] * u[1]; };  // > 0 everywhere
+  Fake fake{p};
+  std::vector<StudyEvent::Type> events;
+  const StudyResult r = RunFake(fake, [&](const StudyEvent& e) { events.push_back(e.type); });
+  EXPECT_EQ(r.termination, StudyTermination::kNoFeasiblePoint);
+  EXPECT_STREQ(StudyTerminationName(r.termination), "NO_FEASIBLE_POINT");
+  EXPECT_THAT(r.message, Not(IsEmpty()));
+  EXPECT_FALSE(r.optimum.available);
+  EXPECT_FALSE(r.best_doe.available);
+  EXPECT_TRUE(r.iterations.empty());
+  EXPECT_EQ(r.improvement_percent, 0);
+  // Nothing reached the evaluator (the baseline is infeasible too).
+  EXPECT_TRUE(fake.batches.empty());
+  EXPECT_EQ(r.counts.dp_runs, 0);
+  EXPECT_EQ(r.counts.dp_runs_saved, 13);
+  EXPECT_EQ(r.counts.performance_infeasible, 13);
+  EXPECT_EQ(r.evaluations.size(), 13u);
+  EXPECT_FALSE(r.surface.has_value());
+  EXPECT_THAT(r.surface_message, Not(IsEmpty()));
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back(), StudyEvent::Type::kFinished);
+  // The baseline summary exists (it was looked at) and is infeasible.
+  EXPECT_TRUE(r.baseline.available);
+  EXPECT_FALSE(r.baseline.feasible);
+  EXPECT_THAT(r.baseline.violations, HasSubstr("violates"));
+}
+
+TEST(StudyOptimumTest, DpInfeasibleEverywhereIsNoFeasiblePoint) {
+  // Every design passes the cheap checks, but the DP finds none feasible.
+  Problem p = ConstrainedQuadratic();
+  p.c = [](const U&) { return -1.0; };
+  Fake fake{p};
+  fake.status = [](const U&) { return DpOutcome::Status::kInfeasible; };
+  const StudyResult r = RunFake(fake);
+  EXPECT_EQ(r.termination, StudyTermination::kNoFeasiblePoint);
+  EXPECT_FALSE(r.optimum.available);
+  EXPECT_EQ(r.counts.dp_infeasible, 13);
+  EXPECT_EQ(r.counts.dp_runs, 13);
+  for (const EvaluationRecord& e : r.evaluations) {
+    EXPECT_FALSE(e.feasible);
+    EXPECT_THAT(e.violations, HasSubstr("DP: fake: SOC window"));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Feasibility first, counts, budgets
+
+TEST(StudyCountsTest, PerformanceInfeasibleDesignsNeverReachTheEvaluator) {
+  Problem p = ConstrainedQuadratic();
+  p.spec.doe_size = 20;
+  Fake fake{p};
+  // Some DP-infeasible and failed designs and some cache hits among the feasible ones.
+  fake.status = [](const U& u) {
+    if (u[1] < 0.1) return DpOutcome::Status::kInfeasible;
+    if (u[0] < 0.1) return DpOutcome::Status::kFailed;
+    return DpOutcome::Status::kOptimal;
+  };
+  fake.cache_hit = [](const U& u) { return u[0] > 0.5; };
+  const auto check = MakeConstraints(p);
+  int infeasible_seen = 0;
+  fake.on_batch = [&](int b) {
+    for (const DesignVariables& d : fake.batches[b]) infeasible_seen += check(d).ok ? 0 : 1;
+  };
+  const StudyResult r = RunFake(fake);
+  EXPECT_EQ(infeasible_seen, 0);
+
+  int infeasible_records = 0, dp_records = 0, dp_infeasible = 0, failed = 0, cache = 0;
+  for (const EvaluationRecord& e : r.evaluations) {
+    EXPECT_EQ(e.dp_run, e.performance_ok) << e.index;
+    EXPECT_EQ(e.performance_ok, check(e.design).ok) << e.index;
+    if (!e.performance_ok) {
+      ++infeasible_records;
+      EXPECT_FALSE(e.feasible);
+      EXPECT_THAT(e.violations, HasSubstr("violates"));
+    }
+    if (e.dp_run) {
+      ++dp_records;
+      if (e.dp.status == DpOutcome::Status::kInfeasible) {
+        ++dp_infeasible;
+        EXPECT_THAT(e.violations, HasSubstr("DP: "));
+      }
+      if (e.dp.status == DpOutcome::Status::kFailed) {
+        ++failed;
+        EXPECT_THAT(e.violations, HasSubstr("evaluation failed: "));
+      }
+      if (e.dp.cache_hit) ++cache;
+      EXPECT_EQ(e.feasible, e.dp.status == DpOutcome::Status::kOptimal);
+    }
+  }
+  std::printf("[counts] %zu records: %d performance-infeasible, %d DP runs (%d infeasible, %d failed, %d cached), "
+              "%d repeated\n",
+              r.evaluations.size(), infeasible_records, dp_records, dp_infeasible, failed, cache, r.counts.repeated);
+  EXPECT_GT(infeasible_records, 0);  // the test exercises the rule
+  EXPECT_GT(dp_infeasible + failed, 0);
+  EXPECT_EQ(r.counts.dp_runs_saved, infeasible_records);
+  EXPECT_EQ(r.counts.performance_infeasible, infeasible_records);
+  EXPECT_EQ(r.counts.dp_runs, fake.designs_seen());
+  EXPECT_EQ(r.counts.dp_runs, dp_records);
+  EXPECT_EQ(r.counts.dp_infeasible, dp_infeasible);
+  EXPECT_EQ(r.counts.failed, failed);
+  EXPECT_EQ(r.counts.cache_hits, cache);
+  EXPECT_EQ(r.counts.evaluated, static_cast<int>(r.evaluations.size()));
+  // The designs the fake saw are the dp_run records, in record order.
+  std::vector<DesignVariables> seen, expected;
+  for (const auto& b : fake.batches) seen.insert(seen.end(), b.begin(), b.end());
+  for (const EvaluationRecord& e : r.evaluations) {
+    if (e.dp_run) expected.push_back(e.design);
+  }
+  ASSERT_EQ(seen.size(), expected.size());
+  for (size_t i = 0; i < seen.size(); ++i) EXPECT_TRUE(BitwiseEqual(seen[i], expected[i])) << i;
+  // No design is evaluated twice.
+  std::set<std::array<double, kNumDesignVariables>> distinct;
+  for (const EvaluationRecord& e : r.evaluations) distinct.insert(e.design.ToArray());
+  EXPECT_EQ(distinct.size(), r.evaluations.size());
+  ExpectOptimumIsBestFeasibleRecord(r);
+}
+
+TEST(StudyCountsTest, IterationLimit) {
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.f = [](const U& u) { return Rosenbrock(ZOf(u)); };
+  p.c = [](const U& u) { return SumSquares(ZOf(u)) - 1.0; };
+  p.spec.max_iterations = 3;
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  EXPECT_EQ(r.termination, StudyTermination::kIterationLimit) << StudyTerminationName(r.termination);
+  EXPECT_LE(r.iterations.size(), 3u);
+  EXPECT_GE(r.iterations.size(), 1u);
+  // Optimizer objective calls (gradient steps + line-search points) <= 3.
+  int line_search = 0;
+  for (const EvaluationRecord& e : r.evaluations) line_search += e.line_search;
+  EXPECT_LE(static_cast<int>(r.iterations.size()) + line_search, 3);
+  ExpectOptimumIsBestFeasibleRecord(r);
+}
+
+// BUG: the DP budget is not enforced once the optimizer runs out of it (see
+// the report): with max_evaluations = baseline + DOE + 2 gradient batches the
+// study must end as EVALUATION_LIMIT with at most max_evaluations DP runs.
+TEST(StudyCountsTest, EvaluationLimitCapsDpRuns) {
+  Problem p = ConstrainedQuadratic();
+  p.c = [](const U&) { return -1.0; };  // no constraint: every point is DP-evaluated
+  Fake probe{p};
+  const StudyResult free_run = RunFake(probe);
+  ASSERT_GT(free_run.counts.dp_runs, 1 + 12 + 2 * 5) << "the unlimited run must need more than the budget";
+  p.spec.max_evaluations = 1 + 12 + 2 * 5;
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  std::printf("[budget] max_evaluations %d: %s, %d DP runs, %zu gradient steps; %s\n", p.spec.max_evaluations,
+              StudyTerminationName(r.termination), r.counts.dp_runs, r.iterations.size(), r.message.c_str());
+  EXPECT_EQ(r.termination, StudyTermination::kEvaluationLimit) << StudyTerminationName(r.termination);
+  EXPECT_LE(r.counts.dp_runs, p.spec.max_evaluations);
+  EXPECT_LE(fake.designs_seen(), p.spec.max_evaluations);
+  ExpectOptimumIsBestFeasibleRecord(r);
+}
+
+// ---------------------------------------------------------------------------
+// Batching
+
+TEST(StudyBatchingTest, DoeIsOneBatchAndEachGradientIsOneBatch) {
+  for (bool central : {true, false}) {
+    SCOPED_TRACE(central ? "central" : "forward");
+    // Interior optimum (0.3, 0.4); the constraint u0 + u1 <= 1.5 removes some
+    // DOE points but is far from the optimizer's path.
+    Problem p;
+    p.spec = SpecWithFree({kMotorp, kI0});
+    p.spec.central_differences = central;
+    p.spec.fd_step = 1e-4;
+    p.f = [](const U& u) {
+      const double a = u[0] - 0.3, b = u[1] - 0.4;
+      return 20 + 2 * a * a + b * b + 0.5 * a * b;
+    };
+    p.c = [](const U& u) { return u[0] + u[1] - 1.5; };
+    const int d = 2;
+    const int grad_batch = central ? 2 * d + 1 : d + 1;
+    Fake fake{p};
+    struct Step {
+      size_t batches_before;  // fake batches when the gradient step was announced
+    };
+    std::vector<Step> steps;
+    const StudyResult r = RunFake(fake, [&](const StudyEvent& e) {
+      if (e.type == StudyEvent::Type::kIteration) {
+        steps.push_back({fake.batches.size()});
+      }
+    });
+    ASSERT_GE(fake.batches.size(), 2u);
+    // Baseline alone, then all performance-feasible DOE points in one batch.
+    EXPECT_EQ(fake.batches[0].size(), 1u);
+    EXPECT_TRUE(BitwiseEqual(fake.batches[0][0], BaselineDesign()));
+    int doe_feasible = 0, doe_total = 0;
+    for (const EvaluationRecord& e : r.evaluations) {
+      if (e.phase != StudyPhase::kDoe) continue;
+      ++doe_total;
+      doe_feasible += e.performance_ok;
+    }
+    EXPECT_EQ(doe_total, 12);
+    EXPECT_LT(doe_feasible, 12);  // the constraint removed some
+    EXPECT_EQ(static_cast<int>(fake.batches[1].size()), doe_feasible);
+
+    ASSERT_EQ(steps.size(), r.iterations.size());
+    ASSERT_GE(steps.size(), 2u);
+    std::vector<int> sizes;
+    for (size_t k = 0; k < steps.size(); ++k) {
+      const IterationRecord& it = r.iterations[k];
+      // Was the step's center evaluated before (by a line-search call)?
+      bool center_known = false;
+      for (const EvaluationRecord& e : r.evaluations) {
+        if (BitwiseEqual(e.design, it.design)) {
+          center_known = !(e.phase == StudyPhase::kOptimizer && e.iteration == it.iteration && !e.line_search);
+        }
+      }
+      // The step's batch is the last one before its event.
+      ASSERT_GE(steps[k].batches_before, 1u);
+      const auto& batch = fake.batches[steps[k].batches_before - 1];
+      sizes.push_back(static_cast<int>(batch.size()));
+      const U uc = UOf(p.spec, it.design);
+      const bool interior = std::all_of(uc.begin(), uc.end(), [&](double v) { return v > 1e-3 && v < 1 - 1e-3; });
+      if (!interior) continue;
+      EXPECT_EQ(static_cast<int>(batch.size()), grad_batch - (center_known ? 1 : 0)) << "step " << k;
+      if (!center_known) {
+        EXPECT_TRUE(BitwiseEqual(batch[0], it.design)) << "step " << k;
+      }
+      // Every design of the batch is within fd_step of the center in one coordinate.
+      for (size_t q = center_known ? 0 : 1; q < batch.size(); ++q) {
+        const U uq = UOf(p.spec, batch[q]);
+        int moved = 0;
+        for (int f = 0; f < d; ++f) {
+          if (std::abs(uq[f] - uc[f]) > 1e-12) {
+            ++moved;
+            EXPECT_NEAR(std::abs(uq[f] - uc[f]), p.spec.fd_step, 1e-10);
+          }
+        }
+        EXPECT_EQ(moved, 1) << "step " << k << " point " << q;
+      }
+    }
+    std::printf("[batching %s] DOE batch %zu of 12; gradient batches:", central ? "central" : "forward",
+                fake.batches[1].size());
+    for (int s : sizes) std::printf(" %d", s);
+    std::printf("; %zu batches in all\n", fake.batches.size());
+    // Every batch but those of gradient steps is a single design (line
+    // search, final check).
+    std::set<size_t> step_batches;
+    for (const Step& s : steps) step_batches.insert(s.batches_before - 1);
+    for (size_t b = 2; b < fake.batches.size(); ++b) {
+      if (!step_batches.count(b)) {
+        EXPECT_EQ(fake.batches[b].size(), 1u) << "batch " << b;
+      }
+    }
+    // Requests answered from the study's memo: the total count adds up.
+    int requests = 1 + 12 + static_cast<int>(steps.size()) * grad_batch;
+    int line_search_calls = 0;
+    for (const EvaluationRecord& e : r.evaluations) line_search_calls += e.line_search;
+    requests += line_search_calls + FinalCheckRecords(r);
+    EXPECT_LE(static_cast<int>(r.evaluations.size()), requests);
+    EXPECT_GE(r.counts.repeated, requests - static_cast<int>(r.evaluations.size()));
+    const U uo = UOf(p.spec, r.optimum.design);
+    EXPECT_NEAR(uo[0], 0.3, 1e-3);
+    EXPECT_NEAR(uo[1], 0.4, 1e-3);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Determinism
+
+void ExpectSameSequence(const StudyResult& a, const StudyResult& b) {
+  ASSERT_EQ(a.evaluations.size(), b.evaluations.size());
+  for (size_t i = 0; i < a.evaluations.size(); ++i) {
+    const EvaluationRecord &x = a.evaluations[i], &y = b.evaluations[i];
+    EXPECT_TRUE(BitwiseEqual(x.design, y.design)) << i;
+    EXPECT_EQ(x.phase, y.phase) << i;
+    EXPECT_EQ(x.iteration, y.iteration) << i;
+    EXPECT_EQ(x.line_search, y.line_search) << i;
+    EXPECT_EQ(x.gradient_point, y.gradient_point) << i;
+    EXPECT_EQ(x.feasible, y.feasible) << i;
+    EXPECT_TRUE(BitwiseEqual(x.objective, y.objective)) << i;
+    for (int c = 0; c < kNumStudyConstraints; ++c) EXPECT_TRUE(BitwiseEqual(x.constraints[c], y.constraints[c]));
+  }
+  ASSERT_EQ(a.iterations.size(), b.iterations.size());
+  for (size_t k = 0; k < a.iterations.size(); ++k) {
+    EXPECT_TRUE(BitwiseEqual(a.iterations[k].design, b.iterations[k].design)) << k;
+    EXPECT_TRUE(BitwiseEqual(a.iterations[k].objective, b.iterations[k].objective)) << k;
+  }
+  EXPECT_EQ(a.termination, b.termination);
+  EXPECT_EQ(a.optimum.available, b.optimum.available);
+  EXPECT_TRUE(BitwiseEqual(a.optimum.design, b.optimum.design));
+  EXPECT_TRUE(BitwiseEqual(a.optimum.objective, b.optimum.objective));
+  EXPECT_EQ(a.counts.dp_runs, b.counts.dp_runs);
+  EXPECT_EQ(a.counts.repeated, b.counts.repeated);
+}
+
+TEST(StudyDeterminismTest, SameSpecSameSequence) {
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.f = [](const U& u) { return Rosenbrock(ZOf(u)); };
+  p.c = [](const U& u) { return SumSquares(ZOf(u)) - 1.0; };
+  Fake a(p), b(p);
+  const StudyResult ra = RunFake(a), rb = RunFake(b);
+  ExpectSameSequence(ra, rb);
+  ASSERT_EQ(a.batches.size(), b.batches.size());
+  for (size_t i = 0; i < a.batches.size(); ++i) ASSERT_EQ(a.batches[i].size(), b.batches[i].size());
+  // A different seed gives a different DOE.
+  p.spec.seed = 4;
+  Fake c{p};
+  const StudyResult rc = RunFake(c);
+  bool differs = false;
+  for (size_t i = 1; i < std::min(ra.evaluations.size(), rc.evaluations.size()) && i < 13; ++i) {
+    differs = differs || !BitwiseEqual(ra.evaluations[i].design, rc.evaluations[i].design);
+  }
+  EXPECT_TRUE(differs);
+}
+
+// The first ~300 s of the built-in cycle, ending at standstill.
+DriveCycle ShortBuiltinCycle() {
+  const DriveCycle full = BuiltinUrbanDeliveryCycle();
+  size_t last = 0;
+  while (last + 1 < full.time_s.size() && (full.time_s[last] < 300 || full.speed_mps[last] != 0.0)) ++last;
+  DriveCycle c = full;
+  c.name = "builtin-300";
+  c.time_s.resize(last + 1);
+  c.speed_mps.resize(last + 1);
+  c.grade.resize(last + 1);
+  EXPECT_TRUE(ValidateCycle(c).ok());
+  return c;
+}
+
+TEST(StudyDeterminismTest, RealTruckStudyIsIndependentOfEvaluatorThreads) {
+  const DriveCycle cycle = ShortBuiltinCycle();
+  StudySpec spec = SpecWithFree({kMotorp, kI0});
+  spec.doe_size = 6;
+  spec.max_iterations = 3;
+  spec.fd_step = 0.05;
+  spec.xtol = 1e-3;
+  spec.ftol = 1e-5;
+  const ModelParameters params = PaperModel();
+  std::vector<StudyResult> results;
+  for (int threads : {1, 2}) {
+    const BatchEvaluator ev = MakeLocalEvaluator(params, {WeightedCycle{cycle, 1.0}}, spec.dp, threads);
+    results.push_back(RunStudy(spec, params, {cycle}, ev));
+    const StudyResult& r = results.back();
+    std::printf("[truck, %d threads] %s, %zu records, %d DP runs (%d saved), %zu steps, optimum %s at %.6f L/100km "
+                "(baseline %.6f), %.2f s\n",
+                threads, StudyTerminationName(r.termination), r.evaluations.size(), r.counts.dp_runs,
+                r.counts.dp_runs_saved, r.iterations.size(), FormatDesign(r.optimum.design).c_str(),
+                r.optimum.objective, r.baseline.objective, r.wall_s);
+  }
+  ExpectSameSequence(results[0], results[1]);
+  for (size_t i = 0; i < results[0].evaluations.size(); ++i) {
+    const EvaluationRecord &x = results[0].evaluations[i], &y = results[1].evaluations[i];
+    EXPECT_TRUE(BitwiseEqual(x.dp.fuel_g, y.dp.fuel_g)) << i;
+    EXPECT_EQ(x.violations, y.violations) << i;
+  }
+  const StudyResult& r = results[0];
+  EXPECT_TRUE(r.baseline.available);
+  EXPECT_EQ(r.evaluations[0].phase, StudyPhase::kBaseline);
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_TRUE(r.optimum.feasible);
+  EXPECT_GT(r.optimum.objective, 0);
+  EXPECT_LE(r.iterations.size(), 3u);
+  if (r.baseline.feasible) {
+    EXPECT_NEAR(r.improvement_percent,
+                100 * (r.baseline.objective - r.optimum.objective) / r.baseline.objective, 1e-12);
+  }
+  // Each record's constraints are the real truck's checks.
+  for (const EvaluationRecord& e : r.evaluations) {
+    EXPECT_EQ(e.checks.size(), 5u) << e.index;
+    EXPECT_EQ(e.dp_run, e.performance_ok) << e.index;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Cancellation
+
+TEST(StudyCancellationTest, CancelAfterTheFirstDoeEvaluation) {
+  Fake fake{ConstrainedQuadratic()};
+  CancellationToken token;
+  size_t batches_at_cancel = 0;
+  std::vector<StudyEvent::Type> types;
+  const StudyResult r = RunFake(
+      fake,
+      [&](const StudyEvent& e) {
+        types.push_back(e.type);
+        if (e.type == StudyEvent::Type::kEvaluation && e.phase == StudyPhase::kDoe && !token.cancelled()) {
+          token.Cancel();
+          batches_at_cancel = fake.batches.size();
+        }
+      },
+      &token);
+  EXPECT_EQ(r.termination, StudyTermination::kCancelled);
+  EXPECT_THAT(r.message, HasSubstr("cancelled"));
+  ASSERT_TRUE(token.cancelled());
+  EXPECT_LE(fake.batches.size() - batches_at_cancel, 1u);
+  // The DOE batch had been answered: its best point is reported.
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_TRUE(r.optimum.feasible);
+  ExpectOptimumIsBestFeasibleRecord(r);
+  for (const EvaluationRecord& e : r.evaluations) EXPECT_NE(e.phase, StudyPhase::kOptimizer);
+  ASSERT_FALSE(types.empty());
+  EXPECT_EQ(types.back(), StudyEvent::Type::kFinished);
+  EXPECT_EQ(std::count(types.begin(), types.end(), StudyEvent::Type::kFinished), 1);
+}
+
+TEST(StudyCancellationTest, CancelFromTheEvaluatorDuringTheOptimizer) {
+  for (int cancel_batch : {1, 3, 5}) {
+    SCOPED_TRACE(cancel_batch);
+    Fake fake{ConstrainedQuadratic()};
+    CancellationToken token;
+    fake.on_batch = [&](int b) {
+      if (b == cancel_batch) token.Cancel();
+    };
+    std::vector<StudyPhase> phases;
+    const StudyResult r = RunFake(
+        fake,
+        [&](const StudyEvent& e) {
+          if (e.type == StudyEvent::Type::kPhase) phases.push_back(e.phase);
+        },
+        &token);
+    EXPECT_EQ(r.termination, StudyTermination::kCancelled) << StudyTerminationName(r.termination);
+    EXPECT_THAT(r.message, HasSubstr("cancelled"));
+    // The batch during which the token fired is the last one.
+    EXPECT_EQ(fake.batches.size(), static_cast<size_t>(cancel_batch) + 1);
+    ASSERT_TRUE(r.optimum.available);
+    ExpectOptimumIsBestFeasibleRecord(r);
+    EXPECT_EQ(std::count(phases.begin(), phases.end(), StudyPhase::kFinalCheck), 0);
+    EXPECT_EQ(FinalCheckRecords(r), 0);
+  }
+}
+
+TEST(StudyCancellationTest, CancelledBeforeTheStart) {
+  Fake fake{ConstrainedQuadratic()};
+  CancellationToken token;
+  token.Cancel();
+  const StudyResult r = RunFake(fake, nullptr, &token);
+  EXPECT_EQ(r.termination, StudyTermination::kCancelled);
+  EXPECT_LE(fake.batches.size(), 1u);  // at most the baseline
+  EXPECT_FALSE(r.optimum.available);  // nothing but the baseline, which never counts
+}
+
+// ---------------------------------------------------------------------------
+// Events
+
+TEST(StudyEventsTest, PhasesEvaluationsIterationsAndOneFinishedLast) {
+  Fake fake{ConstrainedQuadratic()};
+  struct Seen {
+    StudyEvent::Type type;
+    StudyPhase phase;
+    int iteration;
+    int done, planned;
+    bool has_best;
+    double best;
+    int index = -1;
+    StudyPhase record_phase = StudyPhase::kBaseline;
+    std::string message;
+  };
+  std::vector<Seen> seen;
+  const StudyResult r = RunFake(fake, [&](const StudyEvent& e) {
+    Seen s{e.type, e.phase, e.iteration, e.evaluations_done, e.evaluations_planned, e.has_best, e.best_objective,
+           -1, StudyPhase::kBaseline, e.message};
+    if (e.type == StudyEvent::Type::kEvaluation) {
+      EXPECT_NE(e.evaluation, nullptr);
+      if (e.evaluation != nullptr) {
+        s.index = e.evaluation->index;
+        s.record_phase = e.evaluation->phase;
+      }
+    } else {
+      EXPECT_EQ(e.evaluation, nullptr);
+    }
+    seen.push_back(s);
+  });
+  ASSERT_FALSE(seen.empty());
+  // Phases in order: baseline, doe, optimizer, final-check.
+  std::vector<StudyPhase> phases;
+  for (const Seen& s : seen) {
+    if (s.type == StudyEvent::Type::kPhase) phases.push_back(s.phase);
+  }
+  EXPECT_EQ(phases, (std::vector<StudyPhase>{StudyPhase::kBaseline, StudyPhase::kDoe, StudyPhase::kOptimizer,
+                                             StudyPhase::kFinalCheck}));
+  EXPECT_EQ(seen.front().type, StudyEvent::Type::kPhase);
+  EXPECT_EQ(seen.front().phase, StudyPhase::kBaseline);
+  // One kEvaluation per record, in order, during the record's phase.
+  int next = 0;
+  for (const Seen& s : seen) {
+    if (s.type != StudyEvent::Type::kEvaluation) continue;
+    EXPECT_EQ(s.index, next) << "evaluation events must follow the records";
+    EXPECT_EQ(s.record_phase, r.evaluations[s.index].phase);
+    EXPECT_EQ(s.phase, s.record_phase);
+    EXPECT_GT(s.done, s.index);
+    ++next;
+  }
+  EXPECT_EQ(next, static_cast<int>(r.evaluations.size()));
+  // One kIteration per gradient step, in order.
+  std::vector<int> its;
+  for (const Seen& s : seen) {
+    if (s.type == StudyEvent::Type::kIteration) {
+      its.push_back(s.iteration);
+      EXPECT_EQ(s.phase, StudyPhase::kOptimizer);
+    }
+  }
+  ASSERT_EQ(its.size(), r.iterations.size());
+  for (size_t k = 0; k < its.size(); ++k) {
+    EXPECT_EQ(its[k], r.iterations[k].iteration);
+    EXPECT_EQ(r.iterations[k].iteration, static_cast<int>(k) + 1);
+  }
+  EXPECT_GE(its.size(), 1u);
+  // Exactly one kFinished, last, with the final counts.
+  EXPECT_EQ(std::count_if(seen.begin(), seen.end(),
+                          [](const Seen& s) { return s.type == StudyEvent::Type::kFinished; }),
+            1);
+  EXPECT_EQ(seen.back().type, StudyEvent::Type::kFinished);
+  EXPECT_EQ(seen.back().done, static_cast<int>(r.evaluations.size()));
+  EXPECT_EQ(seen.back().message, StudyTerminationName(r.termination));
+  EXPECT_TRUE(seen.back().has_best);
+  EXPECT_EQ(seen.back().best, r.optimum.objective);
+  // The best objective never rises; done never exceeds planned.
+  double best = std::numeric_limits<double>::infinity();
+  for (const Seen& s : seen) {
+    if (s.has_best) {
+      EXPECT_LE(s.best, best);
+      best = s.best;
+    }
+    if (s.type != StudyEvent::Type::kFinished) {
+      EXPECT_LE(s.done, s.planned) << StudyPhaseName(s.phase);
+    }
+  }
+}
+
+TEST(StudyEventsTest, Names) {
+  EXPECT_STREQ(StudyPhaseName(StudyPhase::kBaseline), "baseline");
+  EXPECT_STREQ(StudyPhaseName(StudyPhase::kDoe), "doe");
+  EXPECT_STREQ(StudyPhaseName(StudyPhase::kOptimizer), "optimizer");
+  EXPECT_STREQ(StudyPhaseName(StudyPhase::kFinalCheck), "final-check");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kConverged), "CONVERGED");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kStalled), "STALLED");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kIterationLimit), "ITERATION_LIMIT");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kEvaluationLimit), "EVALUATION_LIMIT");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kDoeOnly), "DOE_ONLY");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kNoFeasiblePoint), "NO_FEASIBLE_POINT");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kCancelled), "CANCELLED");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kOptimizerFailed), "OPTIMIZER_FAILED");
+}
+
+// ---------------------------------------------------------------------------
+// Analyses: response surface, baseline
+
+TEST(StudyAnalysisTest, ResponseSurfaceOfAQuadraticIsExact) {
+  // f = 30 + 10 ((u0 - 0.8)^2 + (u1 - 0.7)^2) with u = (z + 1)/2 is
+  // 31.3 - 3 z0 - 2 z1 + 2.5 z0^2 + 2.5 z1^2 + 0 z0 z1.
+  Problem p = ConstrainedQuadratic();
+  p.spec.optimizer = StudyOptimizer::kNone;
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  ASSERT_TRUE(r.surface.has_value()) << r.surface_message;
+  const ResponseSurface& s = *r.surface;
+  int feasible_doe = 0;
+  for (const EvaluationRecord& e : r.evaluations) feasible_doe += e.feasible && e.phase == StudyPhase::kDoe;
+  EXPECT_EQ(s.points, feasible_doe);
+  EXPECT_EQ(s.dimension, 2);
+  EXPECT_EQ(s.variable_names, (std::vector<std::string>{"motorp", "i0"}));
+  EXPECT_EQ(s.model, ResponseSurface::Model::kFullQuadratic);
+  EXPECT_NEAR(s.r_squared, 1.0, 1e-12);
+  std::map<std::string, double> b;
+  for (const ResponseTerm& t : s.terms) b[t.name] = t.coefficient;
+  EXPECT_NEAR(b["1"], 31.3, 1e-9);
+  EXPECT_NEAR(b["motorp"], -3.0, 1e-9);
+  EXPECT_NEAR(b["i0"], -2.0, 1e-9);
+  EXPECT_NEAR(b["motorp^2"], 2.5, 1e-9);
+  EXPECT_NEAR(b["i0^2"], 2.5, 1e-9);
+  EXPECT_NEAR(b["motorp*i0"], 0.0, 1e-9);
+}
+
+TEST(StudyAnalysisTest, SurfaceNeedsEnoughFeasiblePoints) {
+  // Only u0 + u1 <= 0.25 is allowed: of 12 DOE points at most a couple pass,
+  // fewer than the 3 a linear model in 2 variables needs.
+  Problem p = ConstrainedQuadratic();
+  p.spec.optimizer = StudyOptimizer::kNone;
+  p.c = [](const U& u) { return u[0] + u[1] - 0.25; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  int feasible = 0;
+  for (const EvaluationRecord& e : r.evaluations) feasible += e.feasible && e.phase != StudyPhase::kBaseline;
+  ASSERT_LT(feasible, 3);
+  EXPECT_FALSE(r.surface.has_value());
+  EXPECT_THAT(r.surface_message, Not(IsEmpty()));
+}
+
+TEST(StudyAnalysisTest, BaselineIsRecordedButNeverTheOptimum) {
+  // The baseline is the best design of all (objective 1), yet the optimum is
+  // the best non-baseline design.
+  Problem p = ConstrainedQuadratic();
+  const U ub = UOf(p.spec, BaselineDesign());
+  const auto f = p.f;
+  p.f = [f, ub](const U& u) { return u == ub ? 1.0 : f(u); };
+  p.c = [](const U& u) { return u[0] + u[1] - 1.2; };  // the baseline (0.5, 0.4615) is feasible
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  ASSERT_FALSE(r.evaluations.empty());
+  const EvaluationRecord& b = r.evaluations[0];
+  EXPECT_EQ(b.phase, StudyPhase::kBaseline);
+  EXPECT_TRUE(BitwiseEqual(b.design, BaselineDesign()));
+  EXPECT_TRUE(b.feasible);
+  EXPECT_EQ(b.objective, 1.0);
+  for (size_t i = 1; i < r.evaluations.size(); ++i) EXPECT_NE(r.evaluations[i].phase, StudyPhase::kBaseline);
+  ASSERT_TRUE(r.baseline.available);
+  EXPECT_TRUE(BitwiseEqual(r.baseline.design, BaselineDesign()));
+  EXPECT_EQ(r.baseline.objective, 1.0);
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_FALSE(BitwiseEqual(r.optimum.design, BaselineDesign()));
+  EXPECT_GT(r.optimum.objective, 1.0);
+  EXPECT_FALSE(BitwiseEqual(r.best_doe.design, BaselineDesign()));
+  ExpectOptimumIsBestFeasibleRecord(r);
+  EXPECT_NEAR(r.improvement_percent, 100 * (1.0 - r.optimum.objective) / 1.0, 1e-12);
+  EXPECT_LT(r.improvement_percent, 0);
+  // The surface excludes the baseline.
+  ASSERT_TRUE(r.surface.has_value());
+  int feasible = 0;
+  for (const EvaluationRecord& e : r.evaluations) feasible += e.feasible && e.phase != StudyPhase::kBaseline;
+  EXPECT_EQ(r.surface->points, feasible);
+}
+
+}  // namespace
+}  // namespace hevsize::engine
