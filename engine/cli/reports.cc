@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/common/format.h"
+#include <cmath>
 
 namespace hevsize::cli {
 
@@ -170,6 +171,140 @@ std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStat
     << "idle         " << FixedDouble(100 * s.idle_fraction, 1) << " % of samples\n"
     << "max accel    " << FixedDouble(s.max_accel_mps2, 3) << " m/s^2\n"
     << "max decel    " << FixedDouble(s.max_decel_mps2, 3) << " m/s^2\n";
+  return o.str();
+}
+
+Json SummaryToJson(const engine::DesignSummary& s) {
+  Json j = Json::Object();
+  j.Set("available", s.available);
+  if (!s.available) return j;
+  j.Set("design", DesignToJson(s.design));
+  j.Set("feasible", s.feasible);
+  if (s.feasible) {
+    j.Set("fuel_g", s.fuel_g);
+    j.Set("l_per_100km", s.objective);
+    Json cycles = Json::Array();
+    for (const engine::CycleFuel& c : s.dp.cycles) {
+      Json cj = Json::Object();
+      cj.Set("cycle", c.cycle);
+      cj.Set("fuel_g", c.fuel_g);
+      cj.Set("l_per_100km", c.l_per_100km);
+      cj.Set("shifts", c.shifts);
+      cj.Set("final_soc", c.final_soc);
+      cycles.push_back(std::move(cj));
+    }
+    j.Set("cycles", std::move(cycles));
+  } else {
+    j.Set("violations", s.violations);
+  }
+  Json constraints = Json::Object();
+  for (const engine::ConstraintCheck& c : s.checks) {
+    Json cj = Json::Object();
+    cj.Set("value", std::isfinite(c.value) ? Json(c.value) : Json());
+    cj.Set("bound", c.bound);
+    cj.Set("ok", c.ok);
+    cj.Set("margin", std::isfinite(c.margin()) ? Json(c.margin()) : Json());
+    constraints.Set(c.name, std::move(cj));
+  }
+  j.Set("constraints", std::move(constraints));
+  return j;
+}
+
+Json StudyResultToJson(const engine::StudySpec& spec, const engine::StudyResult& r) {
+  Json j = Json::Object();
+  j.Set("termination", engine::StudyTerminationName(r.termination));
+  j.Set("message", r.message);
+  j.Set("baseline", SummaryToJson(r.baseline));
+  j.Set("best_doe", SummaryToJson(r.best_doe));
+  j.Set("optimum", SummaryToJson(r.optimum));
+  j.Set("improvement_percent", r.improvement_percent);
+  j.Set("evaluations", r.counts.evaluated);
+  j.Set("dp_runs", r.counts.dp_runs);
+  j.Set("dp_runs_saved", r.counts.dp_runs_saved);
+  j.Set("performance_infeasible", r.counts.performance_infeasible);
+  j.Set("dp_infeasible", r.counts.dp_infeasible);
+  j.Set("failed", r.counts.failed);
+  j.Set("cache_hits", r.counts.cache_hits);
+  j.Set("optimizer_steps", static_cast<int>(r.iterations.size()));
+  j.Set("wall_s", r.wall_s);
+  Json it = Json::Array();
+  for (const engine::IterationRecord& i : r.iterations) {
+    Json ij = Json::Object();
+    ij.Set("iteration", i.iteration);
+    ij.Set("objective", i.objective);
+    ij.Set("best_objective", i.best_objective);
+    ij.Set("max_violation", i.max_violation);
+    ij.Set("evaluations", i.evaluations);
+    it.push_back(std::move(ij));
+  }
+  j.Set("iterations", std::move(it));
+  if (r.surface) {
+    Json s = Json::Object();
+    s.Set("r_squared", r.surface->r_squared);
+    s.Set("adjusted_r_squared", r.surface->adjusted_r_squared);
+    s.Set("points", r.surface->points);
+    Json pareto = Json::Array();
+    for (const engine::ResponseTerm& t : r.surface->Pareto()) {
+      Json tj = Json::Object();
+      tj.Set("term", t.name);
+      tj.Set("coefficient", t.coefficient);
+      tj.Set("effect_percent", t.effect_percent);
+      pareto.push_back(std::move(tj));
+    }
+    s.Set("pareto", std::move(pareto));
+    j.Set("response_surface", std::move(s));
+  } else {
+    j.Set("response_surface_message", r.surface_message);
+  }
+  j.Set("spec", engine::StudySpecToJson(spec));
+  return j;
+}
+
+std::string Table3(const engine::StudyResult& r) {
+  std::ostringstream o;
+  char line[256];
+  o << "Baseline vs optimum (the paper's Table 3)\n";
+  std::snprintf(line, sizeof(line), "  %-28s %14s %14s\n", "", "baseline", "optimum");
+  o << line;
+  const auto b = r.baseline.design.ToArray(), p = r.optimum.design.ToArray();
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", engine::DesignVariableInfos()[i].name, b[i],
+                  r.optimum.available ? p[i] : NAN);
+    o << line;
+  }
+  auto fuel = [](const engine::DesignSummary& s) { return s.feasible ? s.fuel_g : NAN; };
+  auto lpk = [](const engine::DesignSummary& s) { return s.feasible ? s.objective : NAN; };
+  std::snprintf(line, sizeof(line), "  %-28s %14.1f %14.1f\n", "fuel [g]", fuel(r.baseline), fuel(r.optimum));
+  o << line;
+  std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", "fuel [L/100 km]", lpk(r.baseline), lpk(r.optimum));
+  o << line;
+  for (size_t c = 0; c < r.baseline.checks.size(); ++c) {
+    const engine::ConstraintCheck& cb = r.baseline.checks[c];
+    const std::string name = cb.name + " (margin)";
+    const double po = r.optimum.available && c < r.optimum.checks.size() ? r.optimum.checks[c].margin() : NAN;
+    std::snprintf(line, sizeof(line), "  %-28s %14.3f %14.3f\n", name.c_str(), cb.margin(), po);
+    o << line;
+  }
+  std::snprintf(line, sizeof(line), "  improvement: %.2f %% less fuel than the baseline\n", r.improvement_percent);
+  o << line;
+  return o.str();
+}
+
+std::string ParetoTable(const engine::StudyResult& r, int rows) {
+  std::ostringstream o;
+  if (!r.surface) return "Response surface: " + r.surface_message + "\n";
+  char line[256];
+  std::snprintf(line, sizeof(line), "Pareto of standardized effects (R^2 = %.4f, adjusted %.4f, %d points)\n",
+                r.surface->r_squared, r.surface->adjusted_r_squared, r.surface->points);
+  o << line;
+  int k = 0;
+  for (const engine::ResponseTerm& t : r.surface->Pareto()) {
+    if (k++ >= rows) break;
+    const int bar = static_cast<int>(t.effect_percent / 2);
+    std::snprintf(line, sizeof(line), "  %-22s %7.2f %%  %+.5f  %s\n", t.name.c_str(), t.effect_percent,
+                  t.coefficient, std::string(bar, '#').c_str());
+    o << line;
+  }
   return o.str();
 }
 
