@@ -3,6 +3,8 @@
 // The only file of hevsize that includes nlopt.hpp.
 #include "engine/design/nlopt_driver.h"
 
+#include <cmath>
+#include <limits>
 #include <new>
 #include <stdexcept>
 
@@ -49,13 +51,16 @@ NloptOutcome FromResult(nlopt::result r) {
 }
 
 struct CallbackData {
-  const NloptObjective* objective;
-  const NloptConstraints* constraints;
-  const std::function<bool()>* should_stop;
+  const NloptObjective* objective = nullptr;
+  const NloptConstraints* constraints = nullptr;
+  const std::function<bool()>* should_stop = nullptr;
   int n = 0;
   int m = 0;
   int evaluations = 0;
   std::vector<double> x, grad, values, jacobian;
+  // The best finite objective value seen, for runs that end in an exception.
+  std::vector<double> best_x;
+  double best_f = std::numeric_limits<double>::quiet_NaN();
 };
 
 double ObjectiveThunk(unsigned n, const double* x, double* grad, void* data) {
@@ -63,10 +68,23 @@ double ObjectiveThunk(unsigned n, const double* x, double* grad, void* data) {
   if ((*d->should_stop)()) throw nlopt::forced_stop();
   d->x.assign(x, x + n);
   ++d->evaluations;
-  if (grad == nullptr) return (*d->objective)(d->x, nullptr);
-  d->grad.assign(n, 0.0);
-  const double f = (*d->objective)(d->x, &d->grad);
-  std::copy(d->grad.begin(), d->grad.end(), grad);
+  double f;
+  if (grad == nullptr) {
+    f = (*d->objective)(d->x, nullptr);
+  } else {
+    d->grad.assign(n, 0.0);
+    f = (*d->objective)(d->x, &d->grad);
+    for (double g : d->grad) {
+      if (!std::isfinite(g)) throw std::runtime_error("the objective's gradient is not finite");
+    }
+    std::copy(d->grad.begin(), d->grad.end(), grad);
+  }
+  // NLopt would carry on (and even report XTOL_REACHED) with NaN values.
+  if (!std::isfinite(f)) throw std::runtime_error("the objective returned a non-finite value");
+  if (!(f >= d->best_f)) {  // also when best_f is NaN (none yet)
+    d->best_f = f;
+    d->best_x = d->x;
+  }
   return f;
 }
 
@@ -95,7 +113,13 @@ NloptRunResult RunNlopt(const NloptSettings& s, int num_constraints, const Nlopt
       << "BOBYQA takes no nonlinear constraints";
   NloptRunResult out;
   out.x = s.x0;
-  CallbackData data{&objective, &constraints, &should_stop, n, num_constraints};
+  CallbackData data;
+  data.objective = &objective;
+  data.constraints = &constraints;
+  data.should_stop = &should_stop;
+  data.n = n;
+  data.m = num_constraints;
+  bool ended_by_exception = true;
   try {
     const nlopt::algorithm alg = s.algorithm == NloptAlgorithm::kSlsqp    ? nlopt::LD_SLSQP
                                  : s.algorithm == NloptAlgorithm::kCobyla ? nlopt::LN_COBYLA
@@ -119,6 +143,7 @@ NloptRunResult RunNlopt(const NloptSettings& s, int num_constraints, const Nlopt
     out.x = x;
     out.f = f;
     out.message = std::string("NLopt ") + NloptOutcomeName(out.outcome);
+    ended_by_exception = false;
   } catch (const nlopt::forced_stop&) {
     out.outcome = NloptOutcome::kForcedStop;
     out.message = "stopped on request";
@@ -134,6 +159,11 @@ NloptRunResult RunNlopt(const NloptSettings& s, int num_constraints, const Nlopt
   } catch (const std::exception& e) {
     out.outcome = NloptOutcome::kFailure;
     out.message = std::string("NLopt failure: ") + e.what();
+  }
+  if (ended_by_exception) {
+    // Ended by an exception: report the best point seen (x0 and NaN if none).
+    if (!data.best_x.empty()) out.x = data.best_x;
+    out.f = data.best_f;
   }
   out.evaluations = data.evaluations;
   return out;

@@ -191,6 +191,11 @@ class StudyRunner {
   int best_index_ = -1;
   double reference_objective_ = 0;
   bool stop_budget_ = false;
+  bool stop_iterations_ = false;
+  bool doe_truncated_ = false;
+  // Records asked for by the search (DOE, optimizer, final check): a DOE
+  // point equal to the baseline design counts for the DOE too.
+  std::vector<bool> searched_;
 };
 
 std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests) {
@@ -257,15 +262,19 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
     }
   }
   // Commit in order: memo, best, events.
-  for (int idx : indices) {
+  searched_.resize(result_.evaluations.size(), false);
+  for (size_t q = 0; q < requests.size(); ++q) {
+    const int idx = indices[q];
     EvaluationRecord& rec = result_.evaluations[idx];
+    if (requests[q].phase != StudyPhase::kBaseline && !searched_[idx]) {
+      searched_[idx] = true;
+      if (rec.feasible && (best_index_ < 0 || rec.objective < result_.evaluations[best_index_].objective)) {
+        best_index_ = idx;
+      }
+    }
     if (memo_.count(KeyOf(rec.design))) continue;
     memo_[KeyOf(rec.design)] = idx;
     ++result_.counts.evaluated;
-    if (rec.feasible && rec.phase != StudyPhase::kBaseline &&
-        (best_index_ < 0 || rec.objective < result_.evaluations[best_index_].objective)) {
-      best_index_ = idx;
-    }
     Emit(StudyEvent::Type::kEvaluation, &rec);
   }
   return indices;
@@ -290,17 +299,25 @@ void StudyRunner::RunOptimizer() {
   reference_objective_ = result_.evaluations[best_index_].objective;
 
   auto objective = [&](const std::vector<double>& u, std::vector<double>* grad) -> double {
-    const bool line_search = grad == nullptr;
-    if (!line_search) ++iteration_;
+    // SLSQP asks for the gradient at each new iterate and only the value in
+    // its line search; a derivative-free method's every call is a step.
+    const bool line_search = gradient_based && grad == nullptr;
+    if (!line_search) {
+      if (iteration_ >= spec_.max_iterations) {
+        stop_iterations_ = true;
+        return reference_objective_;  // the stop predicate ends the run next
+      }
+      ++iteration_;
+    }
     const int dp_left = spec_.max_evaluations - result_.counts.dp_runs;
-    if (dp_left < (line_search ? 1 : grad_batch)) {
+    if (dp_left < (grad == nullptr ? 1 : grad_batch)) {
       stop_budget_ = true;
       return reference_objective_;  // the stop predicate ends the run next
     }
     std::vector<Request> reqs;
     reqs.push_back({DesignAt(u), phase_, iteration_, line_search, false});
     std::vector<double> up(d), down(d);
-    if (!line_search) {
+    if (grad != nullptr) {
       for (int f = 0; f < d; ++f) {
         std::vector<double> p = u, m = u;
         const double h = spec_.fd_step;
@@ -315,23 +332,27 @@ void StudyRunner::RunOptimizer() {
     const std::vector<int> idx = EvaluateBatch(reqs);
     const EvaluationRecord& center = result_.evaluations[idx[0]];
     const double f0 = PenalizedObjective(center);
-    if (!line_search) {
+    if (grad != nullptr) {
       for (int f = 0; f < d; ++f) {
         const EvaluationRecord& rp = result_.evaluations[idx[1 + f * (spec_.central_differences ? 2 : 1)]];
         const EvaluationRecord& rm =
             spec_.central_differences ? result_.evaluations[idx[2 + f * 2]] : center;
         const double fp = PenalizedObjective(rp), fm = PenalizedObjective(rm);
         const double hp = up[f] - u[f], hm = u[f] - down[f];
+        // A feasible centre with one infeasible side: the one-sided
+        // difference from the feasible side (the penalty would mislead).
+        // Otherwise (both sides alike, or an infeasible centre): the central
+        // difference of the penalized values, consistent at all points.
         double g;
-        if (rp.feasible == rm.feasible || (hp <= 0 || hm <= 0)) {
-          g = (hp + hm) > 0 ? (fp - fm) / (hp + hm) : 0.0;
-        } else if (rp.feasible) {  // one side infeasible: one-sided from the feasible side
-          g = hp > 0 ? (fp - f0) / hp : 0.0;
+        if (center.feasible && rp.feasible != rm.feasible && hp > 0 && hm > 0) {
+          g = rp.feasible ? (fp - f0) / hp : (f0 - fm) / hm;
         } else {
-          g = hm > 0 ? (f0 - fm) / hm : 0.0;
+          g = (hp + hm) > 0 ? (fp - fm) / (hp + hm) : 0.0;
         }
         (*grad)[f] = g;
       }
+    }
+    if (!line_search) {
       IterationRecord it;
       it.iteration = iteration_;
       it.objective = f0;
@@ -373,12 +394,14 @@ void StudyRunner::RunOptimizer() {
   s.x0 = x0;
   s.xtol_abs = spec_.xtol;
   s.ftol_rel = spec_.ftol;
-  s.max_evaluations = spec_.max_iterations;
+  // Iterations are counted (and stopped) by the objective; NLopt's own
+  // evaluation cap only guards against a runaway line search.
+  s.max_evaluations = 20 * spec_.max_iterations + 100;
   s.initial_step = std::max(spec_.fd_step, 0.05);
   const int m = s.algorithm == NloptAlgorithm::kBobyqa ? 0 : kNumStudyConstraints;
   const NloptRunResult run =
       RunNlopt(s, m, s.algorithm == NloptAlgorithm::kBobyqa ? NloptObjective(bobyqa_objective) : NloptObjective(objective),
-               constraints, [&] { return Cancelled() || stop_budget_; });
+               constraints, [&] { return Cancelled() || stop_budget_ || stop_iterations_; });
 
   switch (run.outcome) {
     case NloptOutcome::kSuccess:
@@ -395,7 +418,9 @@ void StudyRunner::RunOptimizer() {
       result_.termination = StudyTermination::kIterationLimit;
       break;
     case NloptOutcome::kForcedStop:
-      result_.termination = Cancelled() ? StudyTermination::kCancelled : StudyTermination::kEvaluationLimit;
+      result_.termination = Cancelled()          ? StudyTermination::kCancelled
+                            : stop_iterations_ ? StudyTermination::kIterationLimit
+                                               : StudyTermination::kEvaluationLimit;
       break;
     default:
       result_.termination = StudyTermination::kOptimizerFailed;
@@ -407,7 +432,13 @@ void StudyRunner::RunOptimizer() {
   // Re-check NLopt's final point against every constraint before claiming it.
   phase_ = StudyPhase::kFinalCheck;
   Emit(StudyEvent::Type::kPhase, nullptr, "final check");
-  const int fi = EvaluateBatch({{DesignAt(run.x), phase_, iteration_, false, false}})[0];
+  const DesignVariables final_design = DesignAt(run.x);
+  if (!memo_.count(KeyOf(final_design)) && result_.counts.dp_runs >= spec_.max_evaluations) {
+    result_.message += "; the optimizer's final point was not re-checked (evaluation budget spent); "
+                       "the best feasible design evaluated is reported";
+    return;
+  }
+  const int fi = EvaluateBatch({{final_design, phase_, iteration_, false, false}})[0];
   const EvaluationRecord& fr = result_.evaluations[fi];
   result_.message += fr.feasible ? "; the optimizer's final point satisfies every constraint"
                                  : "; the optimizer's final point violates: " + fr.violations +
@@ -417,7 +448,7 @@ void StudyRunner::RunOptimizer() {
 void StudyRunner::FitSurface() {
   std::vector<int> rows;
   for (const EvaluationRecord& r : result_.evaluations) {
-    if (r.feasible && r.phase != StudyPhase::kBaseline) rows.push_back(r.index);
+    if (r.feasible && searched_[r.index]) rows.push_back(r.index);
   }
   const int d = static_cast<int>(free_.size());
   Eigen::MatrixXd z(rows.size(), d);
@@ -456,8 +487,11 @@ StudyResult StudyRunner::Run() {
     phase_ = StudyPhase::kDoe;
     Emit(StudyEvent::Type::kPhase, nullptr, "optimal Latin hypercube, " + std::to_string(n) + " points");
     const Eigen::MatrixXd lhs = OptimalLatinHypercube(n, d, spec_.seed, spec_.lhs);
+    // The evaluation budget covers the DOE too: the first points only.
+    doe_truncated_ = 1 + n > spec_.max_evaluations;
+    const int n_run = doe_truncated_ ? std::max(0, spec_.max_evaluations - 1) : n;
     std::vector<Request> reqs;
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < n_run; ++i) {
       std::vector<double> u(d);
       for (int f = 0; f < d; ++f) u[f] = lhs(i, f);
       reqs.push_back({DesignAt(u), phase_, 0, false, false});
@@ -473,6 +507,10 @@ StudyResult StudyRunner::Run() {
     result_.termination = StudyTermination::kNoFeasiblePoint;
     result_.message = "none of the " + std::to_string(n) +
                       " DOE points satisfies the constraints; widen the variable bounds or relax a constraint";
+  } else if (doe_truncated_) {
+    result_.termination = StudyTermination::kEvaluationLimit;
+    result_.message = "max_evaluations = " + std::to_string(spec_.max_evaluations) +
+                      " does not cover the baseline and the " + std::to_string(n) + " DOE points";
   } else if (spec_.optimizer == StudyOptimizer::kNone) {
     result_.termination = StudyTermination::kDoeOnly;
     result_.message = "DOE only (optimizer none)";

@@ -253,37 +253,55 @@ TEST(NloptDriverTest, EvaluationBudgetEndsAsMaxEvalReached) {
   }
 }
 
-TEST(NloptDriverTest, NanObjectiveIsAnOutcomeNotACrash) {
-  // The objective is NaN everywhere after the first call; and in a second run
-  // NaN from the very first call. Whatever NLopt makes of it, RunNlopt returns
-  // a value (no exception), and it never claims convergence to a finite
-  // minimum it did not see.
+// Regression (fixed): an objective that is NaN everywhere ends as XTOL_REACHED (COBYLA,
+// BOBYQA) or MAXEVAL_REACHED (SLSQP) with f = NaN; RunNlopt passes NLopt's
+// result through unchanged. Expected: a failure outcome (FAILURE or
+// ROUNDOFF_LIMITED), never a claim of convergence with a NaN objective.
+TEST(NloptDriverTest, NanObjectiveIsAFailureOutcomeNotACrash) {
   for (NloptAlgorithm a : {NloptAlgorithm::kSlsqp, NloptAlgorithm::kCobyla, NloptAlgorithm::kBobyqa}) {
-    for (int good_calls : {0, 1}) {
-      SCOPED_TRACE(std::to_string(static_cast<int>(a)) + " good_calls " + std::to_string(good_calls));
-      NloptSettings s = UnitBox(a, {0.1, 0.2});
-      s.max_evaluations = 50;
-      int calls = 0;
-      const NloptObjective f = [&](const std::vector<double>& x, std::vector<double>* g) {
-        const double v = Quadratic(x, g);
-        if (calls++ < good_calls) return v;
-        if (g != nullptr) (*g)[0] = (*g)[1] = std::numeric_limits<double>::quiet_NaN();
-        return std::numeric_limits<double>::quiet_NaN();
-      };
-      const int m = a == NloptAlgorithm::kBobyqa ? 0 : 1;
-      NloptRunResult r;
-      EXPECT_NO_THROW(r = RunNlopt(s, m, f, SumConstraint, kNeverStop));
-      std::printf("[nan] algorithm %d, %d good calls: %s (%s), %d evaluations, f = %g\n", static_cast<int>(a),
-                  good_calls, NloptOutcomeName(r.outcome), r.message.c_str(), r.evaluations, r.f);
-      EXPECT_LE(r.evaluations, 50);
-      EXPECT_EQ(r.x.size(), 2u);
-      EXPECT_THAT(r.message, Not(IsEmpty()));
-      // A "converged" outcome would be acceptable only with a finite f no
-      // better than what was seen; NLopt must not invent a minimum.
-      if (Converged(r.outcome)) {
-        EXPECT_FALSE(std::isfinite(r.f) && r.f < kQf) << r.f;
-      }
-    }
+    SCOPED_TRACE(static_cast<int>(a));
+    NloptSettings s = UnitBox(a, {0.1, 0.2});
+    s.max_evaluations = 50;
+    const NloptObjective f = [](const std::vector<double>&, std::vector<double>* g) {
+      if (g != nullptr) (*g)[0] = (*g)[1] = std::numeric_limits<double>::quiet_NaN();
+      return std::numeric_limits<double>::quiet_NaN();
+    };
+    const int m = a == NloptAlgorithm::kBobyqa ? 0 : 1;
+    NloptRunResult r;
+    EXPECT_NO_THROW(r = RunNlopt(s, m, f, SumConstraint, kNeverStop));
+    std::printf("[nan] algorithm %d: %s (%s), %d evaluations, f = %g\n", static_cast<int>(a),
+                NloptOutcomeName(r.outcome), r.message.c_str(), r.evaluations, r.f);
+    EXPECT_THAT(r.outcome, ::testing::AnyOf(NloptOutcome::kFailure, NloptOutcome::kRoundoffLimited))
+        << NloptOutcomeName(r.outcome) << " with f = " << r.f;
+    EXPECT_LE(r.evaluations, 50);
+    EXPECT_EQ(r.x.size(), 2u);
+    EXPECT_THAT(r.message, Not(IsEmpty()));
+  }
+}
+
+TEST(NloptDriverTest, NanAfterAGoodPointIsNotACrash) {
+  // One finite value, then NaN everywhere: whatever NLopt makes of it,
+  // RunNlopt returns a value within the budget and never reports a minimum
+  // below the one finite value it saw.
+  for (NloptAlgorithm a : {NloptAlgorithm::kSlsqp, NloptAlgorithm::kCobyla, NloptAlgorithm::kBobyqa}) {
+    SCOPED_TRACE(static_cast<int>(a));
+    NloptSettings s = UnitBox(a, {0.1, 0.2});
+    s.max_evaluations = 50;
+    int calls = 0;
+    const NloptObjective f = [&](const std::vector<double>& x, std::vector<double>* g) {
+      const double v = Quadratic(x, g);
+      if (calls++ < 1) return v;
+      if (g != nullptr) (*g)[0] = (*g)[1] = std::numeric_limits<double>::quiet_NaN();
+      return std::numeric_limits<double>::quiet_NaN();
+    };
+    const int m = a == NloptAlgorithm::kBobyqa ? 0 : 1;
+    NloptRunResult r;
+    EXPECT_NO_THROW(r = RunNlopt(s, m, f, SumConstraint, kNeverStop));
+    std::printf("[nan after one] algorithm %d: %s, %d evaluations, f = %g\n", static_cast<int>(a),
+                NloptOutcomeName(r.outcome), r.evaluations, r.f);
+    EXPECT_LE(r.evaluations, 50);
+    EXPECT_EQ(r.x.size(), 2u);
+    EXPECT_FALSE(std::isfinite(r.f) && r.f < Quadratic({0.1, 0.2}, nullptr)) << r.f;
   }
 }
 

@@ -19,17 +19,20 @@
 //     100 (z1 - z0^2)^2 + (1 - z0)^2, z0^2 + z1^2 <= 1, z = 2u - 1:
 //     z* = (0.7864, 0.6177), f* = 0.04568 in the literature; the test computes
 //     it to 1e-12 by golden-section search along the circle;
-//   * 8-D Rosenbrock sum_i 100 (z_i+1 - z_i^2)^2 + (1 - z_i)^2 with
-//     |z|^2 <= 4, z = 2u - 1 in [-1, 1]^8 (the unconstrained optimum z = 1,
-//     |z|^2 = 8, is cut off): the reference is computed here by RunNlopt
-//     SLSQP with the analytic gradient and verified by its KKT conditions.
+//   * 8-D Rosenbrock sum_i 100 (u_i+1 - u_i^2)^2 + (1 - u_i)^2 with
+//     |u|^2 <= 4 on [0, 1]^8 (the unconstrained optimum u = 1, |u|^2 = 8, is
+//     cut off; the box excludes the second local minimum of the 8-D
+//     Rosenbrock function near (-1, 1, ..., 1), which a local method started
+//     from the best DOE point may legitimately find on [-1, 1]^8): the
+//     reference is computed here by RunNlopt SLSQP with the analytic gradient
+//     from several starts and verified by its KKT conditions.
 #include "engine/design/study.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -232,10 +235,10 @@ double SumSquares(const std::vector<double>& z) {
   return s;
 }
 
-// The disk-constrained Rosenbrock optimum by golden-section search of
-// f(cos t, sin t) on the circle (the unconstrained minimum (1, 1) lies outside
-// the disk, so the constraint is active; f on the circle is unimodal on
-// [0.3, 1.2] rad, which a coarse scan confirms first).
+// The disk-constrained Rosenbrock optimum: the unconstrained minimum (1, 1)
+// lies outside the disk and f has no other stationary point, so the minimum is
+// on the circle; a brute-force scan of f(cos t, sin t) at 100001 angles, then
+// golden-section search in the bracket of +-1e-4 rad around the best angle.
 std::array<double, 3> DiskRosenbrockReference() {
   auto g = [](double t) { return Rosenbrock({std::cos(t), std::sin(t)}); };
   double best_t = 0, best = std::numeric_limits<double>::infinity();
@@ -294,14 +297,6 @@ TEST(StudyOptimumTest, SlsqpFindsTheConstrainedQuadraticOptimum) {
   const StudyResult r = RunFake(fake);
   const U u = UOf(fake.problem.spec, r.optimum.design);
   PrintSummary("quadratic slsqp", r, u);
-  if (std::getenv("STUDY_TRACE")) {
-    for (const EvaluationRecord& e : r.evaluations) {
-      const U ue = UOf(fake.problem.spec, e.design);
-      std::printf("  #%d %s it %d ls %d gp %d u=(%.17g, %.17g) c=%.3e feas %d f=%.12g\n", e.index, StudyPhaseName(e.phase),
-                  e.iteration, e.line_search, e.gradient_point, ue[0], ue[1], e.constraints[0], e.feasible,
-                  e.feasible ? e.objective : -1.0);
-    }
-  }
   EXPECT_THAT(r.termination, ::testing::AnyOf(StudyTermination::kConverged, StudyTermination::kStalled))
       << StudyTerminationName(r.termination) << ": " << r.message;
   EXPECT_EQ(r.free_variables, (std::vector<std::string>{"motorp", "i0"}));
@@ -314,7 +309,11 @@ TEST(StudyOptimumTest, SlsqpFindsTheConstrainedQuadraticOptimum) {
   EXPECT_GE(r.optimum.objective, kQuadraticMin - 1e-9);
   EXPECT_LE(r.optimum.objective, kQuadraticMin + 1e-4);
   EXPECT_LT(r.optimum.objective, r.best_doe.objective);
-  EXPECT_GE(r.iterations.size(), 1u);
+  ASSERT_GE(r.iterations.size(), 1u);
+  // SQP starts from the best DOE point (its normalized coordinates map back
+  // to the same design, so the first center is answered from the memo).
+  EXPECT_TRUE(BitwiseEqual(r.iterations[0].design, r.best_doe.design));
+  EXPECT_EQ(r.iterations[0].objective, r.best_doe.objective);
   // The fixed variables kept their values.
   const auto x = r.optimum.design.ToArray();
   for (int i = 0; i < kNumDesignVariables; ++i) {
@@ -376,14 +375,6 @@ TEST(StudyOptimumTest, DiskConstrainedRosenbrock2D) {
   const U u = UOf(p.spec, r.optimum.design);
   const std::vector<double> z = ZOf(u);
   PrintSummary("rosenbrock 2d", r, u);
-  if (std::getenv("STUDY_TRACE")) {
-    for (const EvaluationRecord& e : r.evaluations) {
-      const U ue = UOf(p.spec, e.design);
-      std::printf("  #%d %s it %d ls %d gp %d u=%s c=%.3e feas %d f=%.12g\n", e.index, StudyPhaseName(e.phase),
-                  e.iteration, e.line_search, e.gradient_point, Str(ue).c_str(), e.constraints[0], e.feasible,
-                  e.feasible ? e.objective : -1.0);
-    }
-  }
   std::printf("[rosenbrock 2d] z = (%.10f, %.10f), |z|^2 - 1 = %.3g, f - f* = %.3g\n", z[0], z[1],
               SumSquares(z) - 1, r.optimum.objective - ref[2]);
   ExpectOptimumIsBestFeasibleRecord(r);
@@ -399,21 +390,85 @@ TEST(StudyOptimumTest, DiskConstrainedRosenbrock2D) {
   EXPECT_LE(r.optimum.objective, ref[2] + 1e-6);
 }
 
-// The 8-D reference: SLSQP with the analytic gradient in z, from z = 0 and
-// from several other starts; the best is checked against its KKT conditions.
+// Regression (fixed): SLSQP through the study does not converge on the disk-constrained
+// Rosenbrock problem within 200 objective calls (76 gradient steps, NLopt
+// MAXEVAL_REACHED), where plain SLSQP with the same central differences from
+// the same start converges in 14 calls (10 gradients). Cause (see the
+// report): at a gradient center that violates the constraint (often by
+// rounding only, c ~ 1e-13 on the boundary) study.cc takes the one-sided
+// difference between the center's penalized value f_ref + penalty * c and a
+// DP value, (f0 - fm) / h, which is unrelated to either function (observed
+// 3.3e5 where df/du is -5). Expected: the study converges (CONVERGED).
+TEST(StudyOptimumTest, SlsqpThroughTheStudyConvergesLikePlainSlsqp) {
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.spec.doe_size = 16;
+  p.f = [](const U& u) { return Rosenbrock(ZOf(u)); };
+  p.c = [](const U& u) { return SumSquares(ZOf(u)) - 1.0; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  ASSERT_GE(r.iterations.size(), 1u);
+  const U start = UOf(p.spec, r.iterations[0].design);
+
+  // Plain SLSQP from the same start with the same central differences
+  // (step 1e-6) of the same objective, and the constraint's exact Jacobian.
+  NloptSettings s;
+  s.algorithm = NloptAlgorithm::kSlsqp;
+  s.lower = {0, 0};
+  s.upper = {1, 1};
+  s.x0 = start;
+  s.xtol_abs = p.spec.xtol;
+  s.ftol_rel = p.spec.ftol;
+  s.max_evaluations = p.spec.max_iterations;
+  int plain_gradients = 0;
+  const NloptRunResult plain = RunNlopt(
+      s, 1,
+      [&](const std::vector<double>& u, std::vector<double>* g) {
+        if (g != nullptr) {
+          ++plain_gradients;
+          for (int f = 0; f < 2; ++f) {
+            U up = u, um = u;
+            up[f] += p.spec.fd_step;
+            um[f] -= p.spec.fd_step;
+            (*g)[f] = (p.f(up) - p.f(um)) / (2 * p.spec.fd_step);
+          }
+        }
+        return p.f(u);
+      },
+      [](const std::vector<double>& u, std::vector<double>* v, std::vector<double>* j) {
+        const std::vector<double> z = ZOf(u);
+        (*v)[0] = SumSquares(z) - 1.0;
+        if (j != nullptr) {
+          (*j)[0] = 4 * z[0];
+          (*j)[1] = 4 * z[1];
+        }
+      },
+      [] { return false; });
+  const std::vector<double> zp = ZOf(plain.x);
+  std::printf("[slsqp plain vs study] plain: %s, %d evaluations, %d gradients, z = (%.9f, %.9f); study: %s, "
+              "%zu gradient steps, %zu records\n",
+              NloptOutcomeName(plain.outcome), plain.evaluations, plain_gradients, zp[0], zp[1],
+              StudyTerminationName(r.termination), r.iterations.size(), r.evaluations.size());
+  ASSERT_TRUE(plain.outcome == NloptOutcome::kXtolReached || plain.outcome == NloptOutcome::kFtolReached ||
+              plain.outcome == NloptOutcome::kSuccess);
+  EXPECT_EQ(r.termination, StudyTermination::kConverged) << StudyTerminationName(r.termination);
+}
+
+// The 8-D reference: SLSQP with the analytic gradient on [0, 1]^8 from
+// several starts; the best is checked against its KKT conditions.
 std::vector<double> Rosenbrock8Reference() {
   std::vector<double> best;
   double best_f = std::numeric_limits<double>::infinity();
-  for (double start : {0.0, 0.3, -0.5, 0.6}) {
+  for (double start : {0.0, 0.3, 0.5, 0.7}) {
     NloptSettings s;
     s.algorithm = NloptAlgorithm::kSlsqp;
-    s.lower.assign(8, -1.0);
+    s.lower.assign(8, 0.0);
     s.upper.assign(8, 1.0);
     s.x0.assign(8, start);
     s.xtol_abs = 1e-14;
     s.ftol_rel = 1e-16;
     s.max_evaluations = 5000;
-    s.constraint_tolerance = 1e-14;
+    s.constraint_tolerance = 1e-12;
     const NloptRunResult run = RunNlopt(
         s, 1, [](const std::vector<double>& z, std::vector<double>* g) { return Rosenbrock(z, g); },
         [](const std::vector<double>& z, std::vector<double>* v, std::vector<double>* j) {
@@ -423,7 +478,14 @@ std::vector<double> Rosenbrock8Reference() {
           }
         },
         [] { return false; });
-    if (SumSquares(run.x) <= 4.0 + 1e-12 && run.f < best_f) best_f = run.f, best = run.x;
+    std::printf("[rosenbrock 8d] reference SLSQP from %.1f: %s, %d evaluations, f = %.12f\n", start,
+                NloptOutcomeName(run.outcome), run.evaluations, run.f);
+    const bool converged = run.outcome == NloptOutcome::kFtolReached || run.outcome == NloptOutcome::kXtolReached ||
+                           run.outcome == NloptOutcome::kSuccess;
+    if (converged && SumSquares(run.x) <= 4.0 + 1e-12 && run.f < best_f) {
+      best_f = run.f;
+      best = run.x;
+    }
   }
   return best;
 }
@@ -432,7 +494,7 @@ TEST(StudyOptimumTest, BallConstrainedRosenbrock8D) {
   const std::vector<double> zr = Rosenbrock8Reference();
   ASSERT_EQ(zr.size(), 8u);
   const double fr = Rosenbrock(zr);
-  // KKT: grad f + lambda * 2 z = 0 with lambda > 0 and |z|^2 = 4 (no bound active).
+  // KKT: grad f + lambda * 2 u = 0 with lambda > 0 and |u|^2 = 4 (no bound active).
   std::vector<double> g;
   Rosenbrock(zr, &g);
   double lambda_num = 0, lambda_den = 0;
@@ -442,13 +504,30 @@ TEST(StudyOptimumTest, BallConstrainedRosenbrock8D) {
   for (int i = 0; i < 8; ++i) {
     residual = std::max(residual, std::abs(g[i] + lambda * 2 * zr[i]));
     gnorm = std::max(gnorm, std::abs(g[i]));
-    EXPECT_LT(std::abs(zr[i]), 1.0 - 1e-6) << i;  // interior of the box
+    EXPECT_GT(zr[i], 1e-6) << i;  // interior of the box
+    EXPECT_LT(zr[i], 1.0 - 1e-6) << i;
   }
-  std::printf("[rosenbrock 8d] reference f* = %.12f, lambda = %.6f, KKT residual %.2e (|grad| %.2e), z* = %s\n",
+  std::printf("[rosenbrock 8d] reference f* = %.12f, lambda = %.6f, KKT residual %.2e (|grad| %.2e), u* = %s\n",
               fr, lambda, residual, gnorm, Str(zr).c_str());
   ASSERT_GT(lambda, 0);
   ASSERT_LT(residual, 1e-6 * std::max(1.0, gnorm));
   ASSERT_NEAR(SumSquares(zr), 4.0, 1e-9);
+  // A brute-force sanity check: no feasible point of a 20000-point random
+  // sample is better.
+  {
+    std::uint64_t state = 12345;
+    auto next = [&] {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return static_cast<double>(state >> 11) / 9007199254740992.0;
+    };
+    for (int k = 0; k < 20000; ++k) {
+      std::vector<double> z(8);
+      for (double& v : z) v = next();
+      if (SumSquares(z) <= 4.0) {
+        EXPECT_GE(Rosenbrock(z), fr) << Str(z);
+      }
+    }
+  }
 
   std::vector<int> all(kNumDesignVariables);
   for (int i = 0; i < kNumDesignVariables; ++i) all[i] = i;
@@ -456,25 +535,27 @@ TEST(StudyOptimumTest, BallConstrainedRosenbrock8D) {
   p.spec = SpecWithFree(all);
   p.spec.doe_size = 40;
   p.spec.max_iterations = 400;
-  p.f = [](const U& u) { return Rosenbrock(ZOf(u)); };
-  p.c = [](const U& u) { return (SumSquares(ZOf(u)) - 4.0) / 4.0; };
+  p.f = [](const U& u) { return Rosenbrock(u); };
+  p.c = [](const U& u) { return (SumSquares(u) - 4.0) / 4.0; };
   Fake fake{p};
   const StudyResult r = RunFake(fake);
   const U u = UOf(p.spec, r.optimum.design);
-  const std::vector<double> z = ZOf(u);
   PrintSummary("rosenbrock 8d", r, u);
   double dz = 0;
-  for (int i = 0; i < 8; ++i) dz = std::max(dz, std::abs(z[i] - zr[i]));
-  std::printf("[rosenbrock 8d] z = %s, max |z - z*| = %.3g, f - f* = %.3g, |z|^2 - 4 = %.3g\n", Str(z).c_str(),
-              dz, r.optimum.objective - fr, SumSquares(z) - 4);
+  for (int i = 0; i < 8; ++i) dz = std::max(dz, std::abs(u[i] - zr[i]));
+  std::printf("[rosenbrock 8d] max |u - u*| = %.3g, f - f* = %.3g, |u|^2 - 4 = %.3g\n", dz, r.optimum.objective - fr,
+              SumSquares(u) - 4);
   ExpectOptimumIsBestFeasibleRecord(r);
-  // Tolerance: as in 2-D, plus the ill-conditioning of the 8-D valley
-  // (condition number of the reduced Hessian ~1e3): f within 1e-6 relative,
-  // z within 2e-3.
-  EXPECT_LE(SumSquares(z), 4.0);
+  // Tolerance: f within 2e-6 relative of f* and u within 2e-4 (measured:
+  // 3.4e-7 and 1.0e-5). The reported design is the best strictly feasible
+  // point evaluated, and the gradients near the boundary are one-sided
+  // differences of step 1e-6 (error ~ h f''/2 ~ 1e-6 * 1e3); the valley of the
+  // 8-D function is ill-conditioned, so a given error in f allows a larger
+  // one in u along its flattest direction.
+  EXPECT_LE(SumSquares(u), 4.0);
   EXPECT_GE(r.optimum.objective, fr - 1e-9);
-  EXPECT_LE(r.optimum.objective, fr * (1 + 1e-6) + 1e-9);
-  EXPECT_LE(dz, 2e-3);
+  EXPECT_LE(r.optimum.objective, fr * (1 + 2e-6));
+  EXPECT_LE(dz, 2e-4);
 }
 
 TEST(StudyOptimumTest, CobylaAndBobyqaReachTheConstrainedQuadraticOptimum) {
@@ -499,9 +580,13 @@ TEST(StudyOptimumTest, CobylaAndBobyqaReachTheConstrainedQuadraticOptimum) {
     EXPECT_NEAR(u[1], kQuadraticOptimum[1], 1e-2);
     EXPECT_LE(u[0] + u[1], 1.0);
     EXPECT_LE(r.optimum.objective, kQuadraticMin + 1e-2);
-    // No gradient steps: every optimizer call is objective-only.
-    EXPECT_TRUE(r.iterations.empty());
-    for (const EvaluationRecord& e : r.evaluations) EXPECT_FALSE(e.gradient_point);
+    // No gradients: every derivative-free call is one optimizer step (an
+    // iteration record), never a line search or a finite-difference point.
+    EXPECT_FALSE(r.iterations.empty());
+    for (const EvaluationRecord& e : r.evaluations) {
+      EXPECT_FALSE(e.gradient_point);
+      EXPECT_FALSE(e.line_search);
+    }
   }
 }
 
@@ -656,16 +741,14 @@ TEST(StudyCountsTest, IterationLimit) {
   EXPECT_EQ(r.termination, StudyTermination::kIterationLimit) << StudyTerminationName(r.termination);
   EXPECT_LE(r.iterations.size(), 3u);
   EXPECT_GE(r.iterations.size(), 1u);
-  // Optimizer objective calls (gradient steps + line-search points) <= 3.
-  int line_search = 0;
-  for (const EvaluationRecord& e : r.evaluations) line_search += e.line_search;
-  EXPECT_LE(static_cast<int>(r.iterations.size()) + line_search, 3);
+  // max_iterations counts optimizer steps (gradient evaluations); line-search
+  // points between them are not steps.
+  for (const EvaluationRecord& e : r.evaluations) EXPECT_LE(e.iteration, 3);
   ExpectOptimumIsBestFeasibleRecord(r);
 }
 
-// BUG: the DP budget is not enforced once the optimizer runs out of it (see
-// the report): with max_evaluations = baseline + DOE + 2 gradient batches the
-// study must end as EVALUATION_LIMIT with at most max_evaluations DP runs.
+// With max_evaluations = baseline + DOE + 2 gradient batches the study ends
+// as EVALUATION_LIMIT with at most max_evaluations DP runs.
 TEST(StudyCountsTest, EvaluationLimitCapsDpRuns) {
   Problem p = ConstrainedQuadratic();
   p.c = [](const U&) { return -1.0; };  // no constraint: every point is DP-evaluated
@@ -681,6 +764,27 @@ TEST(StudyCountsTest, EvaluationLimitCapsDpRuns) {
   EXPECT_LE(r.counts.dp_runs, p.spec.max_evaluations);
   EXPECT_LE(fake.designs_seen(), p.spec.max_evaluations);
   ExpectOptimumIsBestFeasibleRecord(r);
+}
+
+TEST(StudyCountsTest, EvaluationBudgetSweep) {
+  // Every budget from the DOE's size up: never more DP runs than the budget,
+  // and a run that stopped short of the unlimited run's count ends as
+  // EVALUATION_LIMIT.
+  Problem p = ConstrainedQuadratic();
+  p.c = [](const U&) { return -1.0; };
+  Fake probe{p};
+  const int unlimited = RunFake(probe).counts.dp_runs;
+  for (int budget = 13; budget <= unlimited + 2; ++budget) {
+    SCOPED_TRACE(budget);
+    p.spec.max_evaluations = budget;
+    Fake fake{p};
+    const StudyResult r = RunFake(fake);
+    EXPECT_LE(r.counts.dp_runs, budget);
+    if (r.counts.dp_runs < unlimited) {
+      EXPECT_EQ(r.termination, StudyTermination::kEvaluationLimit) << StudyTerminationName(r.termination);
+    }
+    ASSERT_TRUE(r.optimum.available);
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -1143,6 +1247,35 @@ TEST(StudyAnalysisTest, BaselineIsRecordedButNeverTheOptimum) {
   int feasible = 0;
   for (const EvaluationRecord& e : r.evaluations) feasible += e.feasible && e.phase != StudyPhase::kBaseline;
   EXPECT_EQ(r.surface->points, feasible);
+}
+
+// Regression (fixed): a DOE point that is the baseline design is answered from the memo by
+// the baseline record (phase kBaseline), and so never counts for the DOE: it
+// is left out of best_doe, the optimum and the response surface. Here one
+// free variable, motorp over [0.5, 1.5], and 5 DOE points at the stratum
+// centres u = 0.1, 0.3, 0.5, 0.7, 0.9: u = 0.5 is motorp = 1, the baseline,
+// and the objective 30 + 10 (u - 0.5)^2 is smallest there. Expected: the best
+// DOE point (and the optimum) is that design with objective 30, and the
+// surface is fitted to all 5 DOE points.
+TEST(StudyAnalysisTest, DoePointEqualToTheBaselineCountsForTheDoe) {
+  Problem p;
+  p.spec = SpecWithFree({kMotorp});
+  p.spec.doe_size = 5;
+  p.spec.optimizer = StudyOptimizer::kNone;
+  p.f = [](const U& u) { return 30 + 10 * (u[0] - 0.5) * (u[0] - 0.5); };
+  p.c = [](const U&) { return -1.0; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  std::printf("[baseline in DOE] %zu records, %d repeated; best DOE motorp = %.17g, objective %.17g\n",
+              r.evaluations.size(), r.counts.repeated, r.best_doe.design.motorp, r.best_doe.objective);
+  ASSERT_TRUE(r.best_doe.available);
+  EXPECT_EQ(r.best_doe.design.motorp, 1.0);
+  EXPECT_EQ(r.best_doe.objective, 30.0);
+  EXPECT_EQ(r.optimum.objective, 30.0);
+  ASSERT_TRUE(r.surface.has_value()) << r.surface_message;
+  EXPECT_EQ(r.surface->points, 5);
+  // The baseline itself is still the one record of phase kBaseline.
+  EXPECT_EQ(r.evaluations[0].phase, StudyPhase::kBaseline);
 }
 
 }  // namespace
