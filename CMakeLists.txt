@@ -29,6 +29,9 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 include_directories(${PROJECT_SOURCE_DIR})
 
@@ -38,6 +41,8 @@ set(HEVSIZE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "shared/ dat
 
 add_subdirectory(engine)
 add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
 
 if(HEVSIZE_BUILD_TESTS)
   enable_testing()

@@ -26,3 +26,37 @@ endforeach()
 add_test(NAME engine_include_boundaries
   COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_include_boundaries.cmake)
+
+# ---- server: integration tests over the real hevsize-server ----
+set(HEVSIZE_TEST_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/proto)
+file(MAKE_DIRECTORY ${HEVSIZE_TEST_PROTO_OUT})
+set(health_proto ${CMAKE_CURRENT_SOURCE_DIR}/proto/grpc/health/v1/health.proto)
+add_custom_command(
+  OUTPUT ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.pb.cc ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.grpc.pb.cc
+  COMMAND protobuf::protoc --cpp_out=${HEVSIZE_TEST_PROTO_OUT} --grpc_out=${HEVSIZE_TEST_PROTO_OUT}
+          --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
+          -I ${CMAKE_CURRENT_SOURCE_DIR}/proto ${health_proto}
+  DEPENDS ${health_proto}
+  COMMENT "protoc health.proto (test client)")
+add_library(hevsize_server_test_support STATIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/server/server_process.cc
+  ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.pb.cc
+  ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.grpc.pb.cc)
+target_include_directories(hevsize_server_test_support PUBLIC ${HEVSIZE_TEST_PROTO_OUT})
+target_link_libraries(hevsize_server_test_support PUBLIC hevsize_proto hevsize_test_support gRPC::grpc++)
+target_compile_definitions(hevsize_server_test_support PUBLIC HEVSIZE_SERVER_BIN="$<TARGET_FILE:hevsize-server>")
+
+file(GLOB HEVSIZE_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+foreach(test_src ${HEVSIZE_SERVER_TESTS})
+  get_filename_component(name ${test_src} NAME_WE)
+  set(target server_${name})
+  add_executable(${target} ${test_src})
+  target_link_libraries(${target} PRIVATE hevsize_server_test_support hevsize_server_lib GTest::gtest_main GTest::gmock)
+  add_dependencies(${target} hevsize-server)
+  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+
+# ---- client: unit tests of the command helpers (no network) ----
+add_executable(client_client_commands_test ${CMAKE_CURRENT_SOURCE_DIR}/client/client_commands_test.cc)
+target_link_libraries(client_client_commands_test PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)
+gtest_discover_tests(client_client_commands_test TEST_PREFIX "client_client_commands_test." DISCOVERY_TIMEOUT 60)

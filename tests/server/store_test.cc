@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <grp.h>
 #include <stdlib.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +19,7 @@
 #include <atomic>
 #include <bit>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -1264,6 +1266,62 @@ TEST_F(StoreTest, CrashImageKeepsCommittedWritesAndTornWalRecovers) {
     std::cout << "[ measure  ] WAL cut to " << fraction << ": " << count << " of " << kWrites
               << " evaluations recovered\n";
   }
+}
+
+// Fault injection without an Env seam: RLIMIT_FSIZE makes every write past
+// the limit fail with EFBIG (SIGXFSZ ignored), which SQLite reports as an I/O
+// error. The failing writes return UNAVAILABLE naming the operation, a write
+// batched with them is not stored either and says so, nothing crashes, and
+// once space is back the store works on with every earlier write intact.
+TEST_F(StoreTest, WriteFailureIsUnavailableAndTheStoreRecovers) {
+  auto store = OpenWithModel();
+  ASSERT_NE(store, nullptr);
+  for (int i = 0; i < 10; ++i) HEVSIZE_ASSERT_OK(store->PutEvaluation(MakeEvaluation(i)));
+
+  struct rlimit saved {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  const auto previous_handler = std::signal(SIGXFSZ, SIG_IGN);
+  const std::uintmax_t used = std::max(fs::file_size(path_), fs::file_size(path_ + "-wal"));
+  struct rlimit limited = saved;
+  limited.rlim_cur = used + 256 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &limited), 0);
+
+  constexpr int kWriters = 6;
+  std::vector<Status> results(kWriters);
+  {
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kWriters; ++t) {
+      threads.emplace_back([&, t] {
+        StoredEvaluation e = MakeEvaluation(100 + t);
+        e.detail = std::string(t % 2 == 0 ? 4 << 20 : 10, 'x');  // the even ones exceed the limit alone
+        results[t] = store->PutEvaluation(e);
+      });
+    }
+    for (auto& th : threads) th.join();
+  }
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &saved), 0);
+  std::signal(SIGXFSZ, previous_handler);
+
+  for (int t = 0; t < kWriters; ++t) {
+    if (t % 2 == 0) {
+      EXPECT_EQ(results[t].code(), StatusCode::kUnavailable) << t << ": " << results[t].ToString();
+      EXPECT_TRUE(Contains(results[t].message(), "PutEvaluation")) << results[t].ToString();
+    } else if (!results[t].ok()) {
+      // Batched with a failing write whose error ended the transaction.
+      EXPECT_EQ(results[t].code(), StatusCode::kUnavailable) << results[t].ToString();
+    }
+    const bool stored = ValueOrDie(store->GetEvaluation(MakeEvaluation(100 + t).key)).has_value();
+    EXPECT_EQ(stored, results[t].ok()) << t << ": a write reports OK exactly when it is stored";
+  }
+  HEVSIZE_EXPECT_OK(store->PutEvaluation(MakeEvaluation(200)));
+  EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
+  for (int i = 0; i < 10; ++i) EXPECT_TRUE(ValueOrDie(store->GetEvaluation(MakeEvaluation(i).key)).has_value());
+
+  store.reset();
+  store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
+  EXPECT_TRUE(ValueOrDie(store->GetEvaluation(MakeEvaluation(200).key)).has_value());
 }
 
 }  // namespace

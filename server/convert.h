@@ -1,0 +1,57 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The one seam between the wire types (hevsize.v1 protos) and the engine's
+// structs. Everything that comes in is validated here: a request that fails
+// gets INVALID_ARGUMENT whose message names the field path and the bound
+// ("spec.variables[2].lower = 0.2 is below the model bound 0.5",
+// "design.bat_ah = nan is not a finite number"), so that NaN, Inf,
+// out-of-bounds and unknown values never reach the engine.
+//
+// Pure functions; thread-safe.
+#ifndef HEVSIZE_SERVER_CONVERT_H_
+#define HEVSIZE_SERVER_CONVERT_H_
+
+#include <string>
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/design/evaluator.h"
+#include "engine/design/study.h"
+#include "engine/design/study_spec.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "hevsize/v1/sizing_service.pb.h"
+
+namespace hevsize::server {
+
+// Design variables: every value finite and inside the model bounds. `field`
+// prefixes the messages ("design", "designs[3]").
+StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVariables& p, const std::string& field);
+hevsize::v1::DesignVariables DesignToProto(const engine::DesignVariables& d);
+
+// DP settings over the engine defaults (zero = default).
+StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p, const std::string& field);
+
+// Cycle references: names only ([a-z0-9_-]{1,64} or "builtin"), weights
+// finite and >= 0 (0 = 1); an empty list is the built-in cycle.
+StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
+    const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& p, const std::string& field);
+
+// The whole spec, validated by engine::ValidateStudySpec too (its message is
+// prefixed with "spec: ").
+StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p);
+hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s);
+
+hevsize::v1::StudyPhase PhaseToProto(engine::StudyPhase p);
+hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o);
+
+// Constraint checks (engine) to wire values.
+void ChecksToProto(const std::vector<engine::ConstraintCheck>& checks,
+                   google::protobuf::RepeatedPtrField<hevsize::v1::ConstraintValue>* out);
+
+// Cycle names are [a-z0-9_-]{1,64}; "builtin" is reserved for the built-in cycle.
+Status ValidateCycleName(const std::string& name, const std::string& field);
+
+}  // namespace hevsize::server
+
+#endif  // HEVSIZE_SERVER_CONVERT_H_

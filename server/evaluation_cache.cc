@@ -1,0 +1,219 @@
+// Copyright 2026 The hevsize Authors.
+#include "server/evaluation_cache.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include "engine/common/json.h"
+#include "server/fingerprint.h"
+
+namespace hevsize::server {
+
+namespace {
+constexpr int kStatusOptimal = 1, kStatusDpInfeasible = 3, kStatusFailed = 4;
+
+std::int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+EvaluationContext MakeEvaluationContext(const engine::ModelParameters& params,
+                                        std::vector<engine::WeightedCycle> cycles, const engine::DpOptions& dp) {
+  EvaluationContext c{params, std::move(cycles), dp, ""};
+  c.dp.threads = 1;
+  c.fingerprint = ModelFingerprint(c.params, c.cycles, c.dp);
+  return c;
+}
+
+StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fingerprint,
+                                 const engine::DesignVariables& design, const engine::DpOutcome& o) {
+  StoredEvaluation s;
+  s.key = key;
+  s.fingerprint = fingerprint;
+  s.design = design;
+  s.status = o.status == engine::DpOutcome::Status::kOptimal      ? kStatusOptimal
+             : o.status == engine::DpOutcome::Status::kInfeasible ? kStatusDpInfeasible
+                                                                   : kStatusFailed;
+  s.message = o.message;
+  s.objective = o.objective;
+  s.fuel_g = o.fuel_g;
+  Json cycles = Json::Array();
+  for (const engine::CycleFuel& c : o.cycles) {
+    Json j = Json::Object();
+    j.Set("cycle", c.cycle);
+    j.Set("fuel_g", c.fuel_g);
+    j.Set("l_per_100km", c.l_per_100km);
+    j.Set("distance_km", c.distance_km);
+    j.Set("shifts", c.shifts);
+    j.Set("final_soc", c.final_soc);
+    cycles.push_back(std::move(j));
+  }
+  Json detail = Json::Object();
+  detail.Set("cycles", std::move(cycles));
+  s.detail = detail.Dump();
+  s.compute_s = o.compute_s;
+  s.created_ms = NowMs();
+  return s;
+}
+
+engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
+  engine::DpOutcome o;
+  o.status = s.status == kStatusOptimal        ? engine::DpOutcome::Status::kOptimal
+             : s.status == kStatusDpInfeasible ? engine::DpOutcome::Status::kInfeasible
+                                               : engine::DpOutcome::Status::kFailed;
+  o.message = s.message;
+  o.objective = s.objective;
+  o.fuel_g = s.fuel_g;
+  o.compute_s = s.compute_s;
+  auto detail = ParseJson(s.detail, "detail");
+  if (detail.ok()) {
+    if (const Json* cycles = detail->Find("cycles"); cycles != nullptr && cycles->is_array()) {
+      for (const Json& c : cycles->array()) {
+        engine::CycleFuel f;
+        if (const Json* v = c.Find("cycle")) f.cycle = v->is_string() ? v->string() : "";
+        if (const Json* v = c.Find("fuel_g")) f.fuel_g = v->is_number() ? v->number() : 0;
+        if (const Json* v = c.Find("l_per_100km")) f.l_per_100km = v->is_number() ? v->number() : 0;
+        if (const Json* v = c.Find("distance_km")) f.distance_km = v->is_number() ? v->number() : 0;
+        if (const Json* v = c.Find("shifts")) f.shifts = v->is_number() ? static_cast<int>(v->number()) : 0;
+        if (const Json* v = c.Find("final_soc")) f.final_soc = v->is_number() ? v->number() : 0;
+        o.cycles.push_back(f);
+      }
+    }
+  }
+  return o;
+}
+
+void EvaluationCache::LogComputation(const std::string& key) {
+  if (compute_log_ == nullptr) return;
+  std::lock_guard<std::mutex> lock(log_mu_);
+  std::fprintf(compute_log_, "%s\n", key.c_str());
+  std::fflush(compute_log_);
+  ::fsync(fileno(compute_log_));
+}
+
+EvaluationCache::EvaluationCache(Store* store, int worker_threads) : store_(store) {
+  if (const char* path = std::getenv("HEVSIZE_COMPUTE_LOG"); path != nullptr && *path) {
+    compute_log_ = std::fopen(path, "a");
+  }
+  for (int i = 0; i < std::max(1, worker_threads); ++i) workers_.emplace_back([this] { WorkerLoop(); });
+}
+
+EvaluationCache::~EvaluationCache() {
+  {
+    std::lock_guard<std::mutex> lock(queue_mu_);
+    stopping_ = true;
+  }
+  queue_cv_.notify_all();
+  for (std::thread& t : workers_) t.join();
+  if (compute_log_ != nullptr) std::fclose(compute_log_);
+}
+
+void EvaluationCache::Submit(std::function<void()> task) {
+  {
+    std::lock_guard<std::mutex> lock(queue_mu_);
+    queue_.push_back(std::move(task));
+  }
+  queue_cv_.notify_one();
+}
+
+void EvaluationCache::WorkerLoop() {
+  while (true) {
+    std::function<void()> task;
+    {
+      std::unique_lock<std::mutex> lock(queue_mu_);
+      queue_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping and drained
+      task = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    task();
+  }
+}
+
+Status EvaluationCache::EnsureModel(const EvaluationContext& context) {
+  std::lock_guard<std::mutex> lock(models_mu_);
+  if (models_.count(context.fingerprint)) return OkStatus();
+  HEVSIZE_RETURN_IF_ERROR(
+      store_->PutModel(context.fingerprint, ModelFingerprintText(context.params, context.cycles, context.dp)));
+  models_.insert(context.fingerprint);
+  return OkStatus();
+}
+
+std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext& context,
+                                                         const std::vector<engine::DesignVariables>& designs,
+                                                         std::vector<std::string>* keys_out) {
+  if (const Status s = EnsureModel(context); !s.ok()) {
+    std::cerr << "hevsize-server: storing the model fingerprint failed: " << s.ToString() << "\n";
+  }
+  const size_t n = designs.size();
+  std::vector<std::string> keys(n);
+  for (size_t i = 0; i < n; ++i) keys[i] = EvaluationKey(context.fingerprint, designs[i]);
+  std::vector<engine::DpOutcome> out(n);
+  std::vector<bool> done(n, false);
+  auto stored = store_->GetEvaluations(keys);
+  if (stored.ok()) {
+    for (size_t i = 0; i < n; ++i) {
+      if ((*stored)[i].has_value()) {
+        out[i] = StoredToOutcome(*(*stored)[i]);
+        out[i].cache_hit = true;
+        done[i] = true;
+        ++hits_;
+      }
+    }
+  } else {
+    std::cerr << "hevsize-server: cache read failed (computing instead): " << stored.status().ToString() << "\n";
+  }
+  // Single flight: join a computation in progress, or start one.
+  std::vector<std::shared_future<engine::DpOutcome>> futures(n);
+  std::vector<bool> joined(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    if (done[i]) continue;
+    std::lock_guard<std::mutex> lock(flight_mu_);
+    if (auto it = in_flight_.find(keys[i]); it != in_flight_.end()) {
+      futures[i] = it->second;
+      joined[i] = true;
+      ++joined_;
+      continue;
+    }
+    auto promise = std::make_shared<std::promise<engine::DpOutcome>>();
+    futures[i] = promise->get_future().share();
+    in_flight_[keys[i]] = futures[i];
+    const std::string key = keys[i];
+    const engine::DesignVariables design = designs[i];
+    Submit([this, &context, promise, key, design] {
+      engine::DpOutcome o = engine::EvaluateDesignDp(context.params, context.cycles, context.dp, design);
+      ++computed_;
+      LogComputation(key);
+      const Status s = store_->PutEvaluation(OutcomeToStored(key, context.fingerprint, design, o));
+      if (!s.ok()) std::cerr << "hevsize-server: storing evaluation " << key << " failed: " << s.ToString() << "\n";
+      {
+        std::lock_guard<std::mutex> lock(flight_mu_);
+        in_flight_.erase(key);
+      }
+      promise->set_value(std::move(o));
+    });
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (done[i]) continue;
+    out[i] = futures[i].get();
+    // A joined computation was paid for by someone else: a cache hit here.
+    out[i].cache_hit = joined[i];
+  }
+  if (keys_out != nullptr) *keys_out = std::move(keys);
+  return out;
+}
+
+StatusOr<std::vector<std::optional<StoredEvaluation>>> EvaluationCache::Lookup(
+    const EvaluationContext& context, const std::vector<engine::DesignVariables>& designs) {
+  std::vector<std::string> keys;
+  keys.reserve(designs.size());
+  for (const engine::DesignVariables& d : designs) keys.push_back(EvaluationKey(context.fingerprint, d));
+  return store_->GetEvaluations(keys);
+}
+
+}  // namespace hevsize::server

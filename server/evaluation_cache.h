@@ -1,0 +1,97 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The server's evaluator: answers from the store first, computes the rest on
+// a shared pool of worker threads, and stores what it computed. Single
+// flight: concurrent requests (two studies, a study and an EvaluateDesign)
+// that need the same key at the same time compute it once; the others wait
+// for that computation.
+//
+// Test seam: when $HEVSIZE_COMPUTE_LOG names a file, the key of every DP
+// computation is appended to it (and fsync'd) as it finishes, so crash tests
+// can prove that no finished evaluation is computed twice.
+//
+// Thread-safe.
+#ifndef HEVSIZE_SERVER_EVALUATION_CACHE_H_
+#define HEVSIZE_SERVER_EVALUATION_CACHE_H_
+
+#include <atomic>
+#include <cstdio>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/design/evaluator.h"
+#include "server/store.h"
+
+namespace hevsize::server {
+
+// What a set of evaluations is computed under.
+struct EvaluationContext {
+  engine::ModelParameters params;
+  std::vector<engine::WeightedCycle> cycles;
+  engine::DpOptions dp;
+  std::string fingerprint;  // ModelFingerprint(params, cycles, dp)
+};
+EvaluationContext MakeEvaluationContext(const engine::ModelParameters& params,
+                                        std::vector<engine::WeightedCycle> cycles, const engine::DpOptions& dp);
+
+// Engine outcome <-> stored row (status numbers of hevsize.v1.EvaluationStatus).
+StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fingerprint,
+                                 const engine::DesignVariables& design, const engine::DpOutcome& outcome);
+engine::DpOutcome StoredToOutcome(const StoredEvaluation& stored);
+
+class EvaluationCache {
+ public:
+  EvaluationCache(Store* store, int worker_threads);
+  ~EvaluationCache();  // finishes queued work, joins the workers
+
+  // Outcomes in order; cache hits are marked cache_hit. Blocks until every
+  // design is answered. `keys` (optional) receives the evaluation keys.
+  std::vector<engine::DpOutcome> Evaluate(const EvaluationContext& context,
+                                          const std::vector<engine::DesignVariables>& designs,
+                                          std::vector<std::string>* keys = nullptr);
+
+  // Stores the context's model fingerprint (once per process and
+  // fingerprint); evaluation rows reference it.
+  Status EnsureModel(const EvaluationContext& context);
+
+  // Look-up only: nullopt where the store has no row.
+  StatusOr<std::vector<std::optional<StoredEvaluation>>> Lookup(const EvaluationContext& context,
+                                                                const std::vector<engine::DesignVariables>& designs);
+
+  std::int64_t computed() const { return computed_.load(); }
+  std::int64_t hits() const { return hits_.load(); }
+  std::int64_t joined() const { return joined_.load(); }  // single-flight waits
+
+ private:
+  void Submit(std::function<void()> task);
+  void WorkerLoop();
+  void LogComputation(const std::string& key);
+
+  Store* store_;
+  std::atomic<std::int64_t> computed_{0}, hits_{0}, joined_{0};
+  std::mutex models_mu_;
+  std::set<std::string> models_;  // GUARDED_BY(models_mu_)
+  std::mutex log_mu_;
+  std::FILE* compute_log_ = nullptr;
+
+  std::mutex flight_mu_;
+  std::map<std::string, std::shared_future<engine::DpOutcome>> in_flight_;  // GUARDED_BY(flight_mu_)
+
+  std::mutex queue_mu_;
+  std::condition_variable queue_cv_;
+  std::deque<std::function<void()>> queue_;  // GUARDED_BY(queue_mu_)
+  bool stopping_ = false;                    // GUARDED_BY(queue_mu_)
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace hevsize::server
+
+#endif  // HEVSIZE_SERVER_EVALUATION_CACHE_H_

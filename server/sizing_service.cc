@@ -1,0 +1,321 @@
+// Copyright 2026 The hevsize Authors.
+#include "server/sizing_service.h"
+
+#include <chrono>
+
+#include "engine/common/json.h"
+#include "engine/dp/dp_solver.h"
+#include "engine/powertrain/performance.h"
+#include "engine/powertrain/powertrain.h"
+#include "server/convert.h"
+#include "server/fingerprint.h"
+
+namespace hevsize::server {
+
+grpc::Status ToGrpc(const Status& s) {
+  if (s.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(static_cast<int>(s.code())), s.message());
+}
+
+namespace {
+
+#define HEVSIZE_GRPC_RETURN_IF_ERROR(expr)         \
+  do {                                             \
+    const ::hevsize::Status hevsize_s_ = (expr);   \
+    if (!hevsize_s_.ok()) return ToGrpc(hevsize_s_); \
+  } while (false)
+
+grpc::Status Invalid(const std::string& m) { return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, m); }
+
+void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
+  p->set_phase(static_cast<hevsize::v1::StudyPhase>(s.phase));
+  p->set_iteration(s.iteration);
+  p->set_planned(s.planned);
+  p->set_done(s.done);
+  p->set_cache_hits(s.cache_hits);
+  p->set_computed(s.computed);
+  p->set_infeasible(s.infeasible);
+  p->set_failed(s.failed);
+  p->set_has_best(s.has_best);
+  p->set_best_l_per_100km(s.best_objective);
+  p->set_elapsed_s(s.elapsed_s);
+  p->set_remaining_s(s.done > 0 && s.planned > s.done ? s.elapsed_s * (s.planned - s.done) / s.done : 0.0);
+  p->set_last_sequence(s.last_sequence);
+}
+
+void SummaryFromJson(const Json& j, hevsize::v1::DesignEvaluation* out) {
+  if (const Json* d = j.Find("design"); d != nullptr && d->is_object()) {
+    std::array<double, engine::kNumDesignVariables> v{};
+    for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+      const Json* x = d->Find(engine::DesignVariableInfos()[i].name);
+      v[i] = x != nullptr && x->is_number() ? x->number() : 0.0;
+    }
+    *out->mutable_design() = DesignToProto(engine::DesignVariables::FromArray(v));
+  }
+  const Json* feasible = j.Find("feasible");
+  const bool ok = feasible != nullptr && feasible->is_bool() && feasible->boolean();
+  out->set_status(ok ? hevsize::v1::EVALUATION_STATUS_OPTIMAL : hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  if (const Json* x = j.Find("l_per_100km"); x && x->is_number()) out->set_l_per_100km(x->number());
+  if (const Json* x = j.Find("fuel_g"); x && x->is_number()) out->set_fuel_g(x->number());
+  if (const Json* x = j.Find("violations"); x && x->is_string()) out->set_message(x->string());
+  if (const Json* c = j.Find("constraints"); c && c->is_object()) {
+    for (const auto& [name, cv] : c->items()) {
+      hevsize::v1::ConstraintValue* v = out->add_constraints();
+      v->set_name(name);
+      if (const Json* x = cv.Find("value"); x && x->is_number()) v->set_value(x->number());
+      if (const Json* x = cv.Find("bound"); x && x->is_number()) v->set_bound(x->number());
+      if (const Json* x = cv.Find("ok"); x && x->is_bool()) v->set_ok(x->boolean());
+    }
+  }
+}
+
+Status StudyToProto(const StoredStudy& s, bool with_result, hevsize::v1::Study* p) {
+  p->set_id(s.id);
+  p->set_request_id(s.request_id);
+  auto spec = engine::ParseStudySpec(s.spec, "stored spec");
+  if (!spec.ok()) return InternalError("study " + s.id + ": stored spec does not parse: " + spec.status().message());
+  *p->mutable_spec() = StudySpecToProto(*spec);
+  p->set_state(static_cast<hevsize::v1::StudyState>(s.state));
+  FillProgress(s, p->mutable_progress());
+  p->set_termination(s.termination);
+  p->set_message(s.message);
+  p->set_created_unix_s(s.created_ms / 1000.0);
+  p->set_finished_unix_s(s.finished_ms / 1000.0);
+  if (!s.result.empty()) {
+    auto r = ParseJson(s.result, "stored result");
+    if (r.ok()) {
+      if (const Json* b = r->Find("baseline")) SummaryFromJson(*b, p->mutable_baseline());
+      if (const Json* o = r->Find("optimum"); o && o->Find("design")) SummaryFromJson(*o, p->mutable_optimum());
+      if (const Json* x = r->Find("improvement_percent"); x && x->is_number()) p->set_improvement_percent(x->number());
+    }
+    if (with_result) p->set_result_json(s.result);
+  }
+  return OkStatus();
+}
+
+void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation* p) {
+  p->set_key(e.key);
+  *p->mutable_design() = DesignToProto(e.design);
+  p->set_status(static_cast<hevsize::v1::EvaluationStatus>(e.status));
+  p->set_message(e.message);
+  p->set_l_per_100km(e.objective);
+  p->set_fuel_g(e.fuel_g);
+  p->set_compute_s(e.compute_s);
+}
+
+}  // namespace
+
+grpc::Status SizingServiceImpl::SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest* req,
+                                            hevsize::v1::Study* resp) {
+  if (req->request_id().size() > 128) return Invalid("request_id is longer than 128 characters");
+  auto spec = StudySpecFromProto(req->spec());
+  if (!spec.ok()) return ToGrpc(spec.status());
+  auto study = manager_->Submit(req->request_id(), *spec);
+  if (!study.ok()) return ToGrpc(study.status());
+  return ToGrpc(StudyToProto(*study, false, resp));
+}
+
+grpc::Status SizingServiceImpl::GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest* req,
+                                         hevsize::v1::Study* resp) {
+  if (req->id().empty()) return Invalid("id is empty");
+  auto row = store_->GetStudy(req->id());
+  if (!row.ok()) return ToGrpc(row.status());
+  if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->id() + "' does not exist");
+  return ToGrpc(StudyToProto(**row, true, resp));
+}
+
+grpc::Status SizingServiceImpl::ListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest* req,
+                                            hevsize::v1::ListStudiesResponse* resp) {
+  if (req->page_size() < 0 || req->page_size() > 1000) {
+    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, 1000]");
+  }
+  if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
+  auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token());
+  if (!page.ok()) return ToGrpc(page.status());
+  for (const StoredStudy& s : page->first) HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(s, false, resp->add_studies()));
+  resp->set_next_page_token(page->second);
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::CancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest* req,
+                                            hevsize::v1::Study* resp) {
+  if (req->id().empty()) return Invalid("id is empty");
+  auto s = manager_->Cancel(req->id());
+  if (!s.ok()) return ToGrpc(s.status());
+  return ToGrpc(StudyToProto(*s, false, resp));
+}
+
+grpc::Status SizingServiceImpl::WatchStudy(grpc::ServerContext* ctx, const hevsize::v1::WatchStudyRequest* req,
+                                           grpc::ServerWriter<hevsize::v1::StudyEvent>* writer) {
+  if (req->id().empty()) return Invalid("id is empty");
+  if (req->after_sequence() < 0) return Invalid("after_sequence = " + std::to_string(req->after_sequence()) + " must be >= 0");
+  std::int64_t after = req->after_sequence();
+  while (!ctx->IsCancelled()) {
+    auto row = store_->GetStudy(req->id());
+    if (!row.ok()) return ToGrpc(row.status());
+    if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->id() + "' does not exist");
+    const bool finished = (*row)->state == kStateSucceeded || (*row)->state == kStateFailed ||
+                          (*row)->state == kStateCancelled;
+    auto events = store_->ListEvents(req->id(), after, 500);
+    if (!events.ok()) return ToGrpc(events.status());
+    for (const StoredEvent& e : *events) {
+      hevsize::v1::StudyEvent event;
+      if (!event.ParseFromString(e.payload)) {
+        return grpc::Status(grpc::StatusCode::DATA_LOSS, "event " + std::to_string(e.sequence) + " is damaged");
+      }
+      if (!writer->Write(event)) return grpc::Status::OK;  // the client went away
+      after = e.sequence;
+    }
+    if (events->empty()) {
+      if (finished && after >= (*row)->last_sequence) return grpc::Status::OK;
+      if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
+      manager_->WaitForEvents(req->id(), after, 500);
+    }
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch");
+}
+
+grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest* req,
+                                               hevsize::v1::DesignEvaluation* resp) {
+  auto design = DesignFromProto(req->design(), "design");
+  if (!design.ok()) return ToGrpc(design.status());
+  auto cycles = CyclesFromProto(req->cycles(), "cycles");
+  if (!cycles.ok()) return ToGrpc(cycles.status());
+  auto dp = DpOptionsFromProto(req->dp(), "dp");
+  if (!dp.ok()) return ToGrpc(dp.status());
+  auto ctx = manager_->ContextFor(*cycles, *dp);
+  if (!ctx.ok()) return ToGrpc(ctx.status());
+  if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
+
+  // Feasibility first, on every cycle.
+  auto pt = engine::Powertrain::Create(params_, *design);
+  if (!pt.ok()) return ToGrpc(pt.status());
+  std::vector<engine::ConstraintCheck> checks;
+  std::string violations;
+  bool performance_ok = true;
+  for (const engine::WeightedCycle& c : ctx->cycles) {
+    const engine::PerformanceReport r = engine::EvaluatePerformance(*pt, &c.cycle);
+    if (checks.empty()) checks = r.checks;
+    performance_ok = performance_ok && r.feasible;
+    for (const std::string& v : r.violations) violations += (violations.empty() ? "" : "; ") + v;
+  }
+  ChecksToProto(checks, resp->mutable_constraints());
+  *resp->mutable_design() = DesignToProto(*design);
+  if (!performance_ok) {
+    resp->set_status(hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+    resp->set_message(violations);
+    return grpc::Status::OK;
+  }
+  std::vector<std::string> keys;
+  const engine::DpOutcome o = cache_->Evaluate(*ctx, {*design}, &keys)[0];
+  const StoredEvaluation row = OutcomeToStored(keys[0], ctx->fingerprint, *design, o);
+  resp->set_key(row.key);
+  resp->set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));
+  resp->set_message(o.message);
+  resp->set_l_per_100km(o.objective);
+  resp->set_fuel_g(o.fuel_g);
+  resp->set_cache_hit(o.cache_hit);
+  resp->set_compute_s(o.compute_s);
+  if (req->include_trajectory() && o.status == engine::DpOutcome::Status::kOptimal) {
+    engine::DpSolver solver(ctx->dp);
+    const engine::DpResult r = solver.Solve(*pt, ctx->cycles[0].cycle);
+    const engine::DpTrajectory& t = r.trajectory;
+    for (int k = 0; k < t.size(); ++k) {
+      hevsize::v1::TrajectoryPoint* p = resp->add_trajectory();
+      p->set_time_s(t.time_s[k]);
+      p->set_speed_mps(t.speed_mps[k]);
+      p->set_gear(t.gear[k]);
+      p->set_soc(t.soc[k]);
+      p->set_engine_speed_rad_s(t.engine_speed_rad_s[k]);
+      p->set_engine_torque_nm(t.engine_torque_nm[k]);
+      p->set_motor_torque_nm(t.motor_torque_nm[k]);
+      p->set_brake_torque_nm(t.brake_torque_nm[k]);
+      p->set_battery_power_w(t.battery_power_w[k]);
+      p->set_battery_current_a(t.battery_current_a[k]);
+      p->set_fuel_rate_g_s(t.fuel_rate_g_s[k]);
+    }
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::ListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest* req,
+                                                hevsize::v1::ListEvaluationsResponse* resp) {
+  if (req->page_size() < 0 || req->page_size() > 1000) {
+    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, 1000]");
+  }
+  if (!req->study_id().empty()) {
+    auto row = store_->GetStudy(req->study_id());
+    if (!row.ok()) return ToGrpc(row.status());
+    if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->study_id() + "' does not exist");
+  }
+  auto page = store_->ListEvaluations(req->study_id(), req->feasible_only(), req->order_by_fuel(),
+                                      req->page_size() == 0 ? 100 : req->page_size(), req->page_token());
+  if (!page.ok()) return ToGrpc(page.status());
+  for (const StoredEvaluation& e : page->first) EvaluationToProto(e, resp->add_evaluations());
+  resp->set_next_page_token(page->second);
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::LookupDesigns(grpc::ServerContext*, const hevsize::v1::LookupDesignsRequest* req,
+                                              hevsize::v1::LookupDesignsResponse* resp) {
+  if (req->designs_size() > 10000) return Invalid("designs has " + std::to_string(req->designs_size()) + " entries; at most 10000");
+  std::vector<engine::DesignVariables> designs;
+  for (int i = 0; i < req->designs_size(); ++i) {
+    auto d = DesignFromProto(req->designs(i), "designs[" + std::to_string(i) + "]");
+    if (!d.ok()) return ToGrpc(d.status());
+    designs.push_back(*d);
+  }
+  auto cycles = CyclesFromProto(req->cycles(), "cycles");
+  if (!cycles.ok()) return ToGrpc(cycles.status());
+  auto dp = DpOptionsFromProto(req->dp(), "dp");
+  if (!dp.ok()) return ToGrpc(dp.status());
+  auto ctx = manager_->ContextFor(*cycles, *dp);
+  if (!ctx.ok()) return ToGrpc(ctx.status());
+  auto found = cache_->Lookup(*ctx, designs);
+  if (!found.ok()) return ToGrpc(found.status());
+  for (size_t i = 0; i < designs.size(); ++i) {
+    hevsize::v1::DesignEvaluation* e = resp->add_evaluations();
+    if ((*found)[i]) {
+      EvaluationToProto(*(*found)[i], e);
+      e->set_cache_hit(true);
+    } else {
+      e->set_key(EvaluationKey(ctx->fingerprint, designs[i]));
+      *e->mutable_design() = DesignToProto(designs[i]);
+    }
+    resp->add_found((*found)[i].has_value());
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::ListCycles(grpc::ServerContext*, const hevsize::v1::ListCyclesRequest*,
+                                           hevsize::v1::ListCyclesResponse* resp) {
+  for (const CycleInfo& c : cycles_->List()) {
+    hevsize::v1::Cycle* p = resp->add_cycles();
+    p->set_name(c.name);
+    p->set_source(c.source);
+    p->set_samples(c.stats.num_samples);
+    p->set_duration_s(c.stats.duration_s);
+    p->set_distance_km(c.stats.distance_m / 1000);
+    p->set_max_speed_kmh(c.stats.max_speed_mps * 3.6);
+    p->set_mean_speed_kmh(c.stats.mean_speed_mps * 3.6);
+    p->set_content_hash(c.content_hash);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::PutCycle(grpc::ServerContext*, const hevsize::v1::PutCycleRequest* req,
+                                         hevsize::v1::Cycle* resp) {
+  auto info = cycles_->Put(req->name(), req->csv());
+  if (!info.ok()) return ToGrpc(info.status());
+  resp->set_name(info->name);
+  resp->set_source(info->source);
+  resp->set_samples(info->stats.num_samples);
+  resp->set_duration_s(info->stats.duration_s);
+  resp->set_distance_km(info->stats.distance_m / 1000);
+  resp->set_max_speed_kmh(info->stats.max_speed_mps * 3.6);
+  resp->set_mean_speed_kmh(info->stats.mean_speed_mps * 3.6);
+  resp->set_content_hash(info->content_hash);
+  return grpc::Status::OK;
+}
+
+}  // namespace hevsize::server

@@ -1,0 +1,176 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The durable store of the sizing server: SQLite in WAL mode with
+// synchronous=FULL and foreign keys, the schema version in PRAGMA
+// user_version with forward-only migrations. This is the only file (with
+// store.cc) that includes sqlite3.h.
+//
+// Concurrency: one writer thread owns the only read-write connection and
+// commits queued writes in batches (BEGIN IMMEDIATE ... COMMIT); a write call
+// blocks until its batch is durable and returns that batch's status. Reads
+// use a small pool of read-only connections and never wait for the writer
+// (WAL). No "database is locked" reaches a caller: busy_timeout covers the
+// rare checkpoint contention.
+//
+// Tables
+//   models(fingerprint PK, description, created_ms)
+//   evaluations(key PK, fingerprint FK, 8 variables, status, message,
+//               objective, fuel_g, detail, compute_s, created_ms)
+//   studies(id PK, request_id UNIQUE, spec, state, phase, iteration,
+//           planned, done, cache_hits, computed, infeasible, failed,
+//           has_best, best_key, best_objective, elapsed_s, last_sequence,
+//           termination, message, result, created_ms, finished_ms)
+//   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
+//   events(study_id FK, sequence, payload, PK(study_id, sequence))
+//   cycles(name PK, source, csv, content_hash, created_ms)
+// A study's progress columns are updated in the same transaction as each of
+// its evaluations and events, so reading a study is O(1) at any size;
+// deleting a study never deletes shared evaluation rows.
+//
+// Thread safety: every method is safe for concurrent use without external
+// synchronization.
+#ifndef HEVSIZE_SERVER_STORE_H_
+#define HEVSIZE_SERVER_STORE_H_
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/powertrain/design_variables.h"
+
+namespace hevsize::server {
+
+inline constexpr int kStoreSchemaVersion = 1;
+
+struct StoredEvaluation {
+  std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)
+  std::string fingerprint;  // 64 hex chars
+  engine::DesignVariables design;
+  int status = 0;           // hevsize.v1.EvaluationStatus number
+  std::string message;
+  double objective = 0;     // weighted L/100 km
+  double fuel_g = 0;
+  std::string detail;       // JSON: per-cycle figures and constraint values
+  double compute_s = 0;
+  std::int64_t created_ms = 0;
+};
+
+// The study row. Progress fields mirror hevsize.v1.StudyProgress.
+struct StoredStudy {
+  std::string id;
+  std::string request_id;   // may be empty
+  std::string spec;         // StudySpec JSON (engine form)
+  int state = 0;            // hevsize.v1.StudyState number
+  int phase = 0;            // hevsize.v1.StudyPhase number
+  int iteration = 0;
+  int planned = 0;
+  int done = 0;
+  int cache_hits = 0;
+  int computed = 0;
+  int infeasible = 0;
+  int failed = 0;
+  bool has_best = false;
+  std::string best_key;
+  double best_objective = 0;
+  double elapsed_s = 0;
+  std::int64_t last_sequence = 0;
+  std::string termination;
+  std::string message;
+  std::string result;       // engine result JSON when finished
+  std::int64_t created_ms = 0;
+  std::int64_t finished_ms = 0;
+};
+
+struct StoredEvent {
+  std::int64_t sequence = 0;
+  std::string payload;      // serialized hevsize.v1.StudyEvent
+};
+
+struct StoredCycle {
+  std::string name;
+  std::string source;       // "uploaded"
+  std::string csv;
+  std::string content_hash;
+  std::int64_t created_ms = 0;
+};
+
+struct StoreOptions {
+  int read_connections = 4;      // [1, 64]
+  int max_batch = 256;           // writes per transaction, [1, 100000]
+  int busy_timeout_ms = 5000;
+};
+
+class Store {
+ public:
+  // Opens (creating the file and schema if absent) and migrates forward.
+  // Errors, the file left untouched: a newer schema version than
+  // kStoreSchemaVersion (FAILED_PRECONDITION naming both versions), a file
+  // that is not an SQLite database (DATA_LOSS naming the path), a read-only
+  // file or directory (FAILED_PRECONDITION "... is read-only"), a failed
+  // integrity check on open (DATA_LOSS). ":memory:" is not supported (readers
+  // need the file); use a temporary file.
+  static StatusOr<std::unique_ptr<Store>> Open(const std::string& path, const StoreOptions& options = {});
+  ~Store();  // drains pending writes, stops the writer, closes every connection
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  const std::string& path() const;
+
+  // ---- reads ----
+  StatusOr<std::optional<StoredEvaluation>> GetEvaluation(const std::string& key);
+  // One entry per key, same order; nullopt where absent.
+  StatusOr<std::vector<std::optional<StoredEvaluation>>> GetEvaluations(const std::vector<std::string>& keys);
+  StatusOr<std::optional<StoredStudy>> GetStudy(const std::string& id);
+  StatusOr<std::optional<StoredStudy>> FindStudyByRequestId(const std::string& request_id);
+  // Newest first (created_ms desc, id desc); state 0 = all. The token is
+  // opaque; empty at the end.
+  StatusOr<std::pair<std::vector<StoredStudy>, std::string>> ListStudies(int state, int page_size,
+                                                                         const std::string& page_token);
+  // A study's evaluations in ordinal order (or by objective), or all stored
+  // evaluations (study_id empty) by creation order (or by objective).
+  StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> ListEvaluations(
+      const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
+      const std::string& page_token);
+  // Events with sequence > after, ascending, at most `limit`.
+  StatusOr<std::vector<StoredEvent>> ListEvents(const std::string& study_id, std::int64_t after, int limit);
+  // Studies in state QUEUED or RUNNING, oldest first (for restart replay).
+  StatusOr<std::vector<StoredStudy>> ListUnfinishedStudies();
+  StatusOr<std::optional<StoredCycle>> GetCycle(const std::string& name);
+  StatusOr<std::vector<StoredCycle>> ListCycles();
+  StatusOr<std::int64_t> CountEvaluations();
+  // PRAGMA integrity_check == "ok".
+  StatusOr<bool> IntegrityCheck();
+
+  // ---- writes (batched by the writer thread) ----
+  Status PutModel(const std::string& fingerprint, const std::string& description);
+  // Inserts the study; ALREADY_EXISTS when its request_id is taken.
+  Status InsertStudy(const StoredStudy& study);
+  // Stores the evaluation unless its key exists (the stored row wins: a
+  // finished evaluation is never overwritten), links it to the study at
+  // `ordinal` (ignored if that link exists), updates the study's progress
+  // columns from `progress` (every field except id, request_id, spec,
+  // created_ms) and appends `event` at progress.last_sequence (ignored if that
+  // sequence exists): all in one transaction.
+  Status RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordinal, bool cache_hit,
+                               const StoredStudy& progress, const StoredEvent& event);
+  // Updates the progress/state columns (as above) and appends `event` when
+  // its sequence > 0.
+  Status UpdateStudy(const StoredStudy& progress, const StoredEvent& event);
+  // Stores an evaluation outside any study (unless the key exists).
+  Status PutEvaluation(const StoredEvaluation& evaluation);
+  // ALREADY_EXISTS when the name holds a different content hash; OK when
+  // identical.
+  Status PutCycle(const StoredCycle& cycle);
+
+ private:
+  struct Impl;
+  explicit Store(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hevsize::server
+
+#endif  // HEVSIZE_SERVER_STORE_H_

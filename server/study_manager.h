@@ -1,0 +1,106 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Runs sizing studies for the server: a bounded queue (RESOURCE_EXHAUSTED
+// when full), `max_concurrent` studies at once, all sharing one
+// EvaluationCache (cache first, one worker pool, single flight).
+//
+// Every event of a study (evaluation done, phase, optimizer step, finished)
+// is persisted with its sequence number in the same transaction as the
+// study's progress summary (and, for an evaluation, the evaluation row and
+// the study link), so GetStudy is O(1) and a watcher can resume from any
+// sequence number.
+//
+// Restart replay: Start() re-queues the studies that were QUEUED or RUNNING.
+// A study is always driven from the start; the cache answers every finished
+// point, and since the study is deterministic, its first `last_sequence`
+// events are the ones already stored: they are not written again, so no
+// event is duplicated and no finished evaluation is computed twice.
+//
+// Shutdown(): stops accepting, cancels the running studies' tokens without
+// marking them cancelled (they stay RUNNING in the store and are replayed by
+// the next start), and joins the runners.
+//
+// Thread-safe.
+#ifndef HEVSIZE_SERVER_STUDY_MANAGER_H_
+#define HEVSIZE_SERVER_STUDY_MANAGER_H_
+
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/common/cancellation.h"
+#include "engine/design/study_spec.h"
+#include "server/cycle_registry.h"
+#include "server/evaluation_cache.h"
+#include "server/store.h"
+
+namespace hevsize::server {
+
+struct StudyManagerOptions {
+  int max_concurrent = 1;   // studies running at once, [1, 64]
+  int queue_capacity = 64;  // queued studies, [1, 100000]
+};
+
+class StudyManager {
+ public:
+  StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles, const engine::ModelParameters& params,
+               const StudyManagerOptions& options);
+  ~StudyManager();  // Shutdown()
+
+  // Re-queues unfinished studies and starts the runners.
+  Status Start();
+  void Shutdown();
+
+  // Queues a validated spec. With a non-empty request_id already stored,
+  // returns that study (idempotent). RESOURCE_EXHAUSTED when the queue is
+  // full, UNAVAILABLE when shutting down, INVALID_ARGUMENT for unknown cycles.
+  StatusOr<StoredStudy> Submit(const std::string& request_id, const engine::StudySpec& spec);
+  // NOT_FOUND, or the study after cancellation (a queued study is cancelled
+  // at once, a running one within one evaluation batch; a finished one is
+  // returned unchanged).
+  StatusOr<StoredStudy> Cancel(const std::string& id);
+
+  // Blocks until the study has an event with sequence > `after`, the study
+  // is finished, `timeout_ms` passes, or the manager shuts down.
+  void WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms);
+  bool shutting_down() const;
+
+  // The evaluation context of a spec (cycles resolved), for EvaluateDesign.
+  StatusOr<EvaluationContext> ContextFor(const std::vector<engine::StudyCycleSpec>& cycles,
+                                         const engine::DpOptions& dp) const;
+
+ private:
+  void RunnerLoop();
+  void RunOne(const std::string& id);
+
+  Store* store_;
+  EvaluationCache* cache_;
+  const CycleRegistry* cycles_;
+  const engine::ModelParameters params_;
+  const StudyManagerOptions options_;
+
+  mutable std::mutex mu_;
+  std::condition_variable queue_cv_;   // runners wait for work
+  std::condition_variable events_cv_;  // watchers wait for events
+  std::deque<std::string> queue_;                                            // GUARDED_BY(mu_)
+  std::map<std::string, std::shared_ptr<CancellationToken>> running_;        // GUARDED_BY(mu_)
+  std::set<std::string> cancel_requested_;                                   // GUARDED_BY(mu_)
+  std::map<std::string, std::int64_t> last_sequence_;                        // GUARDED_BY(mu_)
+  bool started_ = false;                                                     // GUARDED_BY(mu_)
+  bool stopping_ = false;                                                    // GUARDED_BY(mu_)
+  std::vector<std::thread> runners_;
+};
+
+// hevsize.v1.StudyState numbers (the store keeps them as integers).
+inline constexpr int kStateQueued = 1, kStateRunning = 2, kStateSucceeded = 3, kStateFailed = 4,
+                     kStateCancelled = 5;
+
+}  // namespace hevsize::server
+
+#endif  // HEVSIZE_SERVER_STUDY_MANAGER_H_

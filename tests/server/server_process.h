@@ -1,0 +1,63 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Integration-test harness: starts the real hevsize-server binary on a free
+// loopback port (--listen 127.0.0.1:0 --port-file), with its own database,
+// and gives a channel and a stub. Network traffic goes only to 127.0.0.1.
+#ifndef HEVSIZE_TESTS_SERVER_SERVER_PROCESS_H_
+#define HEVSIZE_TESTS_SERVER_SERVER_PROCESS_H_
+
+#include <sys/types.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "hevsize/v1/sizing_service.grpc.pb.h"
+
+namespace hevsize::testing {
+
+class ServerProcess {
+ public:
+  // `dir` holds the database (db.sqlite), the port file and the log.
+  explicit ServerProcess(std::string dir, std::vector<std::string> extra_args = {});
+  ~ServerProcess();  // SIGTERM and wait, if still running
+
+  // Starts and waits (up to 20 s) until the port file appears and the
+  // server answers. False if it exited (see exit_code() and log()).
+  bool Start();
+  // Sends SIGTERM and waits; returns the exit code.
+  int Stop();
+  // Sends SIGKILL and reaps.
+  void Kill();
+  // Waits for an exit that the server does on its own (bad start-up).
+  int WaitExit(int timeout_ms);
+
+  bool running() const { return pid_ > 0; }
+  int port() const { return port_; }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::string db_path() const { return dir_ + "/db.sqlite"; }
+  std::string log() const;
+  std::shared_ptr<grpc::Channel> channel() const { return channel_; }
+  hevsize::v1::SizingService::Stub* stub() const { return stub_.get(); }
+  std::unique_ptr<hevsize::v1::SizingService::Stub> NewStub() const;
+
+  static std::string Binary();
+
+ private:
+  std::string dir_;
+  std::vector<std::string> extra_args_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+  int exit_code_ = -1;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<hevsize::v1::SizingService::Stub> stub_;
+};
+
+// A context with a deadline of `seconds`.
+std::unique_ptr<grpc::ClientContext> Deadline(double seconds = 30);
+
+}  // namespace hevsize::testing
+
+#endif  // HEVSIZE_TESTS_SERVER_SERVER_PROCESS_H_

@@ -1,0 +1,424 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Integration tests of hevsize-server over gRPC: the real binary on a free
+// loopback port, with its own database in a fresh temporary directory.
+#include <sys/stat.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "tests/server/server_process.h"
+#include "tests/test_support.h"
+
+namespace hevsize::testing {
+namespace {
+
+using ::testing::HasSubstr;
+namespace v1 = hevsize::v1;
+
+// A 101 s cycle: launch to 40 km/h, cruise, stop (DP runs take ~10 ms).
+std::string ShortCycleCsv() {
+  std::ostringstream o;
+  o << "time_s,speed_mps\n";
+  for (int t = 0; t <= 100; ++t) {
+    double v = 0;
+    if (t >= 5 && t < 30) v = 0.45 * (t - 5);
+    if (t >= 30 && t < 75) v = 11.25;
+    if (t >= 75 && t < 95) v = 11.25 - 0.5625 * (t - 75);
+    o << t << "," << v << "\n";
+  }
+  return o.str();
+}
+
+v1::DesignVariables Baseline() {
+  v1::DesignVariables d;
+  d.set_mot_tor(1);
+  d.set_mot_spd(1);
+  d.set_motorp(1);
+  d.set_vdscale(1);
+  d.set_sscale(1);
+  d.set_bat_num(1);
+  d.set_bat_ah(1);
+  d.set_i0(4.769);
+  return d;
+}
+
+// Two free variables on the short cycle: a study of ~30 DP runs.
+v1::StudySpec SmallSpec() {
+  v1::StudySpec s;
+  s.set_name("small");
+  s.add_cycles()->set_name("short");
+  const char* names[] = {"mot_tor", "mot_spd", "vdscale", "sscale", "bat_num", "bat_ah"};
+  for (const char* n : names) {
+    v1::VariableSpec* v = s.add_variables();
+    v->set_name(n);
+    v->set_fixed(true);
+  }
+  v1::VariableSpec* m = s.add_variables();
+  m->set_name("motorp");
+  m->set_lower(0.8);
+  m->set_upper(1.2);
+  v1::VariableSpec* i = s.add_variables();
+  i->set_name("i0");
+  i->set_lower(3.5);
+  i->set_upper(5.5);
+  s.set_doe_size(6);
+  s.set_max_iterations(3);
+  return s;
+}
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir();
+    server_ = std::make_unique<ServerProcess>(dir_, std::vector<std::string>{"--workers", "2"});
+    ASSERT_TRUE(server_->Start()) << server_->log();
+    v1::PutCycleRequest req;
+    req.set_name("short");
+    req.set_csv(ShortCycleCsv());
+    v1::Cycle resp;
+    ASSERT_TRUE(server_->stub()->PutCycle(Deadline().get(), req, &resp).ok());
+  }
+  void TearDown() override {
+    if (server_) server_->Stop();
+  }
+
+  v1::Study Submit(const v1::StudySpec& spec, const std::string& request_id = "") {
+    v1::SubmitStudyRequest req;
+    *req.mutable_spec() = spec;
+    req.set_request_id(request_id);
+    v1::Study study;
+    const grpc::Status s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return study;
+  }
+
+  // Polls GetStudy until the study is finished (<= 120 s).
+  v1::Study WaitFinished(const std::string& id) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    v1::Study study;
+    while (std::chrono::steady_clock::now() < deadline) {
+      v1::GetStudyRequest req;
+      req.set_id(id);
+      study.Clear();
+      if (server_->stub()->GetStudy(Deadline().get(), req, &study).ok() &&
+          study.state() >= v1::STUDY_STATE_SUCCEEDED) {
+        return study;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ADD_FAILURE() << "study " << id << " did not finish";
+    return study;
+  }
+
+  v1::DesignEvaluation Evaluate(const v1::DesignVariables& d, grpc::Status* status = nullptr) {
+    v1::EvaluateDesignRequest req;
+    *req.mutable_design() = d;
+    req.add_cycles()->set_name("short");
+    v1::DesignEvaluation resp;
+    const grpc::Status s = server_->stub()->EvaluateDesign(Deadline(60).get(), req, &resp);
+    if (status != nullptr) *status = s;
+    return resp;
+  }
+
+  std::string dir_;
+  std::unique_ptr<ServerProcess> server_;
+};
+
+TEST_F(ServerTest, HealthIsServing) {
+  auto health = grpc::health::v1::Health::NewStub(server_->channel());
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  ASSERT_TRUE(health->Check(Deadline().get(), req, &resp).ok());
+  EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+TEST_F(ServerTest, LogsTheBoundLoopbackAddress) {
+  EXPECT_THAT(server_->log(), HasSubstr("msg=\"listening\" address=127.0.0.1:" + std::to_string(server_->port())));
+}
+
+TEST_F(ServerTest, ListCyclesHasBuiltinAndUploaded) {
+  v1::ListCyclesResponse resp;
+  ASSERT_TRUE(server_->stub()->ListCycles(Deadline().get(), v1::ListCyclesRequest(), &resp).ok());
+  std::set<std::string> names;
+  for (const v1::Cycle& c : resp.cycles()) names.insert(c.name() + "/" + c.source());
+  EXPECT_TRUE(names.count("builtin/builtin"));
+  EXPECT_TRUE(names.count("short/uploaded"));
+  for (const v1::Cycle& c : resp.cycles()) {
+    if (c.name() == "short") {
+      EXPECT_EQ(c.samples(), 101);
+      EXPECT_DOUBLE_EQ(c.duration_s(), 100);
+    }
+  }
+}
+
+TEST_F(ServerTest, PutCycleErrors) {
+  v1::Cycle resp;
+  v1::PutCycleRequest req;
+  req.set_name("short");
+  req.set_csv(ShortCycleCsv());
+  EXPECT_TRUE(server_->stub()->PutCycle(Deadline().get(), req, &resp).ok()) << "same contents: idempotent";
+  req.set_csv("time_s,speed_mps\n0,0\n1,1\n");
+  grpc::Status s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::ALREADY_EXISTS);
+  req.set_name("builtin");
+  s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::ALREADY_EXISTS);
+  req.set_name("bad");
+  req.set_csv("time_s,speed_mps\n0,0\n1,-1\n");
+  s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr(":3:"));  // the line of the negative speed
+  req.set_name("Bad Name");
+  s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("name"));
+}
+
+TEST_F(ServerTest, EvaluateDesignComputesOnceThenAnswersFromTheCache) {
+  grpc::Status s;
+  const v1::DesignEvaluation first = Evaluate(Baseline(), &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(first.status(), v1::EVALUATION_STATUS_OPTIMAL) << first.message();
+  EXPECT_FALSE(first.cache_hit());
+  EXPECT_GT(first.l_per_100km(), 5);
+  EXPECT_EQ(first.constraints_size(), 5);
+  const v1::DesignEvaluation second = Evaluate(Baseline(), &s);
+  ASSERT_TRUE(s.ok());
+  EXPECT_TRUE(second.cache_hit());
+  EXPECT_EQ(second.l_per_100km(), first.l_per_100km());  // the same bits
+  EXPECT_EQ(second.fuel_g(), first.fuel_g());
+  EXPECT_EQ(second.key(), first.key());
+}
+
+TEST_F(ServerTest, EvaluateDesignTrajectory) {
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = Baseline();
+  req.add_cycles()->set_name("short");
+  req.set_include_trajectory(true);
+  v1::DesignEvaluation resp;
+  ASSERT_TRUE(server_->stub()->EvaluateDesign(Deadline(60).get(), req, &resp).ok());
+  ASSERT_EQ(resp.trajectory_size(), 100);  // one point per stage
+  double fuel = 0;
+  for (const v1::TrajectoryPoint& p : resp.trajectory()) fuel += p.fuel_rate_g_s();  // Ts = 1 s
+  EXPECT_NEAR(fuel, resp.fuel_g(), 1e-9 * resp.fuel_g());
+}
+
+TEST_F(ServerTest, BadDesignsNeverReachTheEngine) {
+  struct Case {
+    double v;
+    const char* field;
+  } cases[] = {{std::numeric_limits<double>::quiet_NaN(), "design.bat_ah"},
+               {std::numeric_limits<double>::infinity(), "design.bat_ah"},
+               {4.0, "design.bat_ah"},
+               {0.1, "design.bat_ah"}};
+  for (const Case& c : cases) {
+    v1::DesignVariables d = Baseline();
+    d.set_bat_ah(c.v);
+    grpc::Status s;
+    Evaluate(d, &s);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.v;
+    EXPECT_THAT(s.error_message(), HasSubstr(c.field)) << c.v;
+  }
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = Baseline();
+  req.add_cycles()->set_name("nope");
+  v1::DesignEvaluation resp;
+  const grpc::Status s = server_->stub()->EvaluateDesign(Deadline().get(), req, &resp);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("nope"));
+}
+
+TEST_F(ServerTest, PerformanceInfeasibleDesignIsAResultNotAnError) {
+  v1::DesignVariables d = Baseline();
+  d.set_vdscale(0.7);  // DOH 0.464 > 0.4
+  grpc::Status s;
+  const v1::DesignEvaluation e = Evaluate(d, &s);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(e.status(), v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  EXPECT_THAT(e.message(), HasSubstr("doh"));
+}
+
+TEST_F(ServerTest, LookupDesignsNeverComputes) {
+  v1::LookupDesignsRequest req;
+  *req.add_designs() = Baseline();
+  v1::DesignVariables other = Baseline();
+  other.set_i0(4.0);
+  *req.add_designs() = other;
+  req.add_cycles()->set_name("short");
+  v1::LookupDesignsResponse resp;
+  ASSERT_TRUE(server_->stub()->LookupDesigns(Deadline().get(), req, &resp).ok());
+  ASSERT_EQ(resp.found_size(), 2);
+  EXPECT_FALSE(resp.found(0));
+  EXPECT_FALSE(resp.found(1));
+  Evaluate(Baseline());
+  resp.Clear();
+  ASSERT_TRUE(server_->stub()->LookupDesigns(Deadline().get(), req, &resp).ok());
+  EXPECT_TRUE(resp.found(0));
+  EXPECT_FALSE(resp.found(1));
+  EXPECT_EQ(resp.evaluations(0).status(), v1::EVALUATION_STATUS_OPTIMAL);
+}
+
+TEST_F(ServerTest, StudyRunsToTheEndAndTheSecondIdenticalStudyComputesNothing) {
+  const v1::Study a = Submit(SmallSpec(), "req-a");
+  EXPECT_EQ(a.state(), v1::STUDY_STATE_QUEUED);
+  const v1::Study fa = WaitFinished(a.id());
+  ASSERT_EQ(fa.state(), v1::STUDY_STATE_SUCCEEDED) << fa.message();
+  EXPECT_GT(fa.progress().computed(), 0);
+  EXPECT_TRUE(fa.optimum().has_design());
+  EXPECT_FALSE(fa.result_json().empty());
+
+  const v1::Study b = Submit(SmallSpec(), "req-b");
+  const v1::Study fb = WaitFinished(b.id());
+  ASSERT_EQ(fb.state(), v1::STUDY_STATE_SUCCEEDED);
+  EXPECT_EQ(fb.progress().computed(), 0) << "every design of the repeat comes from the cache";
+  EXPECT_GT(fb.progress().cache_hits(), 0);
+  EXPECT_EQ(fb.optimum().l_per_100km(), fa.optimum().l_per_100km());
+  EXPECT_EQ(fb.optimum().design().i0(), fa.optimum().design().i0());
+
+  // A study design evaluated by EvaluateDesign comes straight from the cache.
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = fa.optimum().design();
+  req.add_cycles()->set_name("short");
+  v1::DesignEvaluation e;
+  ASSERT_TRUE(server_->stub()->EvaluateDesign(Deadline().get(), req, &e).ok());
+  EXPECT_TRUE(e.cache_hit());
+  EXPECT_EQ(e.l_per_100km(), fa.optimum().l_per_100km());
+}
+
+TEST_F(ServerTest, SubmitIsIdempotentByRequestId) {
+  const v1::Study a = Submit(SmallSpec(), "same-id");
+  const v1::Study b = Submit(SmallSpec(), "same-id");
+  EXPECT_EQ(a.id(), b.id());
+  WaitFinished(a.id());
+}
+
+TEST_F(ServerTest, SubmitRejectsBadSpecsNamingTheField) {
+  v1::StudySpec spec = SmallSpec();
+  spec.mutable_variables(6)->set_lower(0.2);  // motorp lower below 0.5
+  v1::SubmitStudyRequest req;
+  *req.mutable_spec() = spec;
+  v1::Study study;
+  grpc::Status s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("spec.variables[6].lower = 0.2 is below the model bound 0.5"));
+  spec = SmallSpec();
+  spec.mutable_variables(0)->set_name("turbo");
+  *req.mutable_spec() = spec;
+  s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("turbo"));
+  spec = SmallSpec();
+  spec.set_doh_max(std::numeric_limits<double>::quiet_NaN());
+  *req.mutable_spec() = spec;
+  s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("doh_max"));
+}
+
+TEST_F(ServerTest, NotFoundAndCancelIdempotence) {
+  v1::GetStudyRequest get;
+  get.set_id("st-0000000000000000");
+  v1::Study study;
+  EXPECT_EQ(server_->stub()->GetStudy(Deadline().get(), get, &study).error_code(), grpc::StatusCode::NOT_FOUND);
+  v1::CancelStudyRequest cancel;
+  cancel.set_id("st-0000000000000000");
+  EXPECT_EQ(server_->stub()->CancelStudy(Deadline().get(), cancel, &study).error_code(), grpc::StatusCode::NOT_FOUND);
+  const v1::Study a = Submit(SmallSpec());
+  cancel.set_id(a.id());
+  ASSERT_TRUE(server_->stub()->CancelStudy(Deadline().get(), cancel, &study).ok());
+  const v1::Study f = WaitFinished(a.id());
+  EXPECT_EQ(f.state(), v1::STUDY_STATE_CANCELLED);
+  study.Clear();
+  ASSERT_TRUE(server_->stub()->CancelStudy(Deadline().get(), cancel, &study).ok());  // idempotent
+  EXPECT_EQ(study.state(), v1::STUDY_STATE_CANCELLED);
+}
+
+TEST_F(ServerTest, ListStudiesAndEvaluationsArePaged) {
+  const v1::Study a = Submit(SmallSpec());
+  WaitFinished(a.id());
+  v1::ListStudiesRequest lreq;
+  lreq.set_page_size(1);
+  v1::ListStudiesResponse lresp;
+  ASSERT_TRUE(server_->stub()->ListStudies(Deadline().get(), lreq, &lresp).ok());
+  ASSERT_EQ(lresp.studies_size(), 1);
+  EXPECT_EQ(lresp.studies(0).id(), a.id());
+  lreq.set_page_size(5000);
+  EXPECT_EQ(server_->stub()->ListStudies(Deadline().get(), lreq, &lresp).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+
+  v1::ListEvaluationsRequest ereq;
+  ereq.set_study_id(a.id());
+  ereq.set_page_size(4);
+  std::set<std::string> keys;
+  int pages = 0;
+  while (true) {
+    v1::ListEvaluationsResponse eresp;
+    ASSERT_TRUE(server_->stub()->ListEvaluations(Deadline().get(), ereq, &eresp).ok());
+    for (const v1::DesignEvaluation& e : eresp.evaluations()) keys.insert(e.key());
+    ++pages;
+    if (eresp.next_page_token().empty()) break;
+    ereq.set_page_token(eresp.next_page_token());
+  }
+  v1::Study f;
+  v1::GetStudyRequest g;
+  g.set_id(a.id());
+  ASSERT_TRUE(server_->stub()->GetStudy(Deadline().get(), g, &f).ok());
+  EXPECT_EQ(static_cast<int>(keys.size()), f.progress().done());
+  EXPECT_GT(pages, 1);
+  ereq.set_page_token("garbage!");
+  v1::ListEvaluationsResponse eresp;
+  EXPECT_EQ(server_->stub()->ListEvaluations(Deadline().get(), ereq, &eresp).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(ServerTest, WatchResumesWithoutGapsOrDuplicates) {
+  const v1::Study a = Submit(SmallSpec());
+  // First watcher: read 5 events, then drop the stream.
+  std::vector<std::int64_t> seen;
+  {
+    grpc::ClientContext ctx;
+    v1::WatchStudyRequest req;
+    req.set_id(a.id());
+    auto reader = server_->stub()->WatchStudy(&ctx, req);
+    v1::StudyEvent e;
+    while (seen.size() < 5 && reader->Read(&e)) seen.push_back(e.sequence());
+    ctx.TryCancel();
+    while (reader->Read(&e)) {
+    }
+    reader->Finish();
+  }
+  ASSERT_EQ(seen.size(), 5u);
+  // Resume from the last sequence seen until the study finishes.
+  grpc::ClientContext ctx;
+  v1::WatchStudyRequest req;
+  req.set_id(a.id());
+  req.set_after_sequence(seen.back());
+  auto reader = server_->stub()->WatchStudy(&ctx, req);
+  v1::StudyEvent e;
+  bool finished = false;
+  while (reader->Read(&e)) {
+    seen.push_back(e.sequence());
+    if (e.type() == v1::StudyEvent::TYPE_FINISHED) finished = true;
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_TRUE(finished);
+  for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], static_cast<std::int64_t>(i + 1)) << i;
+}
+
+TEST_F(ServerTest, SigtermShutsDownCleanly) {
+  EXPECT_EQ(server_->Stop(), 0) << server_->log();
+  EXPECT_THAT(server_->log(), HasSubstr("msg=\"stopped\""));
+  server_.reset();
+}
+
+}  // namespace
+}  // namespace hevsize::testing
