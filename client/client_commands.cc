@@ -849,7 +849,8 @@ double MonotonicSeconds() {
 }
 
 // The progress display of `watch` on stderr: one line redrawn with '\r' on a
-// terminal (a phase change keeps the previous line), plain lines otherwise.
+// terminal (a phase change keeps the previous line), plain lines otherwise
+// (phases, optimizer steps, the end, every 25th evaluation).
 class ProgressPrinter {
  public:
   ProgressPrinter(std::ostream& err, bool tty) : err_(err), tty_(tty) {}
@@ -859,6 +860,9 @@ class ProgressPrinter {
         ev.type() == v1::StudyEvent::TYPE_FINISHED ? ev.state() : v1::STUDY_STATE_RUNNING;
     const std::string line = FormatProgressLine(ev.progress(), state);
     if (!tty_) {
+      // A log, not an animation: phases, optimizer steps, the end, and every
+      // 25th evaluation.
+      if (ev.type() == v1::StudyEvent::TYPE_EVALUATION && ev.progress().done() % 25 != 0) return;
       err_ << line;
       if (ev.type() != v1::StudyEvent::TYPE_EVALUATION && !ev.message().empty()) err_ << "  " << OneLine(ev.message());
       err_ << "\n" << std::flush;

@@ -69,7 +69,7 @@ void SummaryFromJson(const Json& j, hevsize::v1::DesignEvaluation* out) {
   }
 }
 
-Status StudyToProto(const StoredStudy& s, bool with_result, hevsize::v1::Study* p) {
+Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsize::v1::Study* p) {
   p->set_id(s.id);
   p->set_request_id(s.request_id);
   auto spec = engine::ParseStudySpec(s.spec, "stored spec");
@@ -77,6 +77,10 @@ Status StudyToProto(const StoredStudy& s, bool with_result, hevsize::v1::Study* 
   *p->mutable_spec() = StudySpecToProto(*spec);
   p->set_state(static_cast<hevsize::v1::StudyState>(s.state));
   FillProgress(s, p->mutable_progress());
+  if (s.has_best && !s.best_key.empty()) {  // one indexed read: GetStudy stays O(1)
+    auto best = store->GetEvaluation(s.best_key);
+    if (best.ok() && *best) *p->mutable_progress()->mutable_best_design() = DesignToProto((*best)->design);
+  }
   p->set_termination(s.termination);
   p->set_message(s.message);
   p->set_created_unix_s(s.created_ms / 1000.0);
@@ -112,7 +116,7 @@ grpc::Status SizingServiceImpl::SubmitStudy(grpc::ServerContext*, const hevsize:
   if (!spec.ok()) return ToGrpc(spec.status());
   auto study = manager_->Submit(req->request_id(), *spec);
   if (!study.ok()) return ToGrpc(study.status());
-  return ToGrpc(StudyToProto(*study, false, resp));
+  return ToGrpc(StudyToProto(store_, *study, false, resp));
 }
 
 grpc::Status SizingServiceImpl::GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest* req,
@@ -121,7 +125,7 @@ grpc::Status SizingServiceImpl::GetStudy(grpc::ServerContext*, const hevsize::v1
   auto row = store_->GetStudy(req->id());
   if (!row.ok()) return ToGrpc(row.status());
   if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->id() + "' does not exist");
-  return ToGrpc(StudyToProto(**row, true, resp));
+  return ToGrpc(StudyToProto(store_, **row, true, resp));
 }
 
 grpc::Status SizingServiceImpl::ListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest* req,
@@ -132,7 +136,7 @@ grpc::Status SizingServiceImpl::ListStudies(grpc::ServerContext*, const hevsize:
   if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
   auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token());
   if (!page.ok()) return ToGrpc(page.status());
-  for (const StoredStudy& s : page->first) HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(s, false, resp->add_studies()));
+  for (const StoredStudy& s : page->first) HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, false, resp->add_studies()));
   resp->set_next_page_token(page->second);
   return grpc::Status::OK;
 }
@@ -142,7 +146,7 @@ grpc::Status SizingServiceImpl::CancelStudy(grpc::ServerContext*, const hevsize:
   if (req->id().empty()) return Invalid("id is empty");
   auto s = manager_->Cancel(req->id());
   if (!s.ok()) return ToGrpc(s.status());
-  return ToGrpc(StudyToProto(*s, false, resp));
+  return ToGrpc(StudyToProto(store_, *s, false, resp));
 }
 
 grpc::Status SizingServiceImpl::WatchStudy(grpc::ServerContext* ctx, const hevsize::v1::WatchStudyRequest* req,

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <optional>
 #include <random>
 
 #include "engine/cli/reports.h"
@@ -274,6 +275,7 @@ void StudyManager::RunOne(const std::string& id) {
   const auto t0 = std::chrono::steady_clock::now();
   std::int64_t sequence = 0;
   Status persist_error;
+  std::optional<engine::DesignVariables> best_design;
   auto elapsed = [&] {
     return std::max(prior_elapsed, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   };
@@ -284,6 +286,7 @@ void StudyManager::RunOne(const std::string& id) {
     st.elapsed_s = elapsed();
     event.set_sequence(sequence);
     FillProgress(st, event.mutable_progress());
+    if (best_design) *event.mutable_progress()->mutable_best_design() = DesignToProto(*best_design);
     const StoredEvent stored{sequence, event.SerializeAsString()};
     Status s = rec != nullptr
                    ? store_->RecordStudyEvaluation(RecordRow(*rec, *ctx, bounds), rec->index, rec->dp.cache_hit, st, stored)
@@ -310,9 +313,12 @@ void StudyManager::RunOne(const std::string& id) {
       const engine::EvaluationRecord& r = *e.evaluation;
       if (r.dp.cache_hit) ++st.cache_hits;
       if (r.dp_run && !r.dp.cache_hit) ++st.computed;
-      if (!r.feasible && r.dp.status != engine::DpOutcome::Status::kFailed) ++st.infeasible;
+      if (!r.performance_ok || (r.dp_run && r.dp.status == engine::DpOutcome::Status::kInfeasible)) ++st.infeasible;
       if (r.dp_run && r.dp.status == engine::DpOutcome::Status::kFailed) ++st.failed;
-      if (r.feasible && e.has_best && r.objective == e.best_objective) st.best_key = EvaluationKey(ctx->fingerprint, r.design);
+      if (r.feasible && e.has_best && r.objective == e.best_objective) {
+        st.best_key = EvaluationKey(ctx->fingerprint, r.design);
+        best_design = r.design;
+      }
       event.set_type(hevsize::v1::StudyEvent::TYPE_EVALUATION);
       hevsize::v1::DesignEvaluation* de = event.mutable_evaluation();
       const StoredEvaluation row = RecordRow(r, *ctx, bounds);

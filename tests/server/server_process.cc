@@ -15,8 +15,8 @@ namespace hevsize::testing {
 
 std::string ServerProcess::Binary() { return HEVSIZE_SERVER_BIN; }
 
-ServerProcess::ServerProcess(std::string dir, std::vector<std::string> extra_args)
-    : dir_(std::move(dir)), extra_args_(std::move(extra_args)) {}
+ServerProcess::ServerProcess(std::string dir, std::vector<std::string> extra_args, std::vector<std::string> env)
+    : dir_(std::move(dir)), extra_args_(std::move(extra_args)), env_(std::move(env)) {}
 
 ServerProcess::~ServerProcess() {
   if (pid_ > 0) Stop();
@@ -34,15 +34,36 @@ bool ServerProcess::Start() {
   ::unlink(port_file.c_str());
   std::vector<std::string> args = {Binary(), "--listen", "127.0.0.1:0", "--db", db_path(), "--port-file", port_file};
   args.insert(args.end(), extra_args_.begin(), extra_args_.end());
+  // The child's environment, built before fork (the child only calls
+  // async-signal-safe functions): the test's own, with env_ added/overriding.
+  std::vector<std::string> env_strings;
+  if (!env_.empty()) {
+    for (char** e = environ; e != nullptr && *e != nullptr; ++e) {
+      const std::string entry = *e;
+      const std::string name = entry.substr(0, entry.find('='));
+      bool overridden = false;
+      for (const std::string& x : env_) overridden = overridden || x.substr(0, x.find('=')) == name;
+      if (!overridden) env_strings.push_back(entry);
+    }
+    env_strings.insert(env_strings.end(), env_.begin(), env_.end());
+  }
+  std::vector<char*> envp;
+  for (std::string& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string log_path = dir_ + "/server.log";
   pid_ = ::fork();
   if (pid_ == 0) {
-    const int fd = ::open((dir_ + "/server.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     ::dup2(fd, 2);
     ::dup2(fd, 1);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
+    if (env_.empty()) {
+      ::execv(argv[0], argv.data());
+    } else {
+      ::execve(argv[0], argv.data(), envp.data());
+    }
     ::_exit(127);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);

@@ -21,7 +21,10 @@ namespace hevsize::testing {
 class ServerProcess {
  public:
   // `dir` holds the database (db.sqlite), the port file and the log.
-  explicit ServerProcess(std::string dir, std::vector<std::string> extra_args = {});
+  // `env`: extra "NAME=value" entries for the child's environment (added to,
+  // or overriding, the test's own), e.g. HEVSIZE_COMPUTE_LOG=<file>.
+  explicit ServerProcess(std::string dir, std::vector<std::string> extra_args = {},
+                         std::vector<std::string> env = {});
   ~ServerProcess();  // SIGTERM and wait, if still running
 
   // Starts and waits (up to 20 s) until the port file appears and the
@@ -48,6 +51,7 @@ class ServerProcess {
  private:
   std::string dir_;
   std::vector<std::string> extra_args_;
+  std::vector<std::string> env_;
   pid_t pid_ = -1;
   int port_ = 0;
   int exit_code_ = -1;
