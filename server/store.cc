@@ -23,6 +23,18 @@
 //
 // created_ms. A created_ms of 0 in a write means "now": it is stored as the
 // current wall-clock time in milliseconds (the cycle registry passes 0).
+//
+// Writes. A write validates its arguments in the caller's thread, queues a
+// closure and blocks on a future. The writer thread takes up to max_batch
+// queued closures and runs them in one BEGIN IMMEDIATE ... COMMIT, each in
+// its own SAVEPOINT, so one write failing (ALREADY_EXISTS, NOT_FOUND) undoes
+// only itself; one fsync'd commit then serves the whole batch. Foreign keys
+// are enforced: an evaluation needs its model row (PutModel) first.
+//
+// Reads. Each read borrows one of `read_connections` read-only connections
+// (waiting when all are busy) and wraps multi-statement reads in BEGIN ...
+// COMMIT for one snapshot. Page sizes: 0 means 50 (ListStudies) or 100
+// (ListEvaluations), else [1, 1000]; ListEvents takes limit in [1, 10000].
 #include "server/store.h"
 
 #include <sqlite3.h>

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "engine/cli/reports.h"
+#include "engine/common/format.h"
 #include "engine/design/study.h"
 #include "server/convert.h"
 #include "server/fingerprint.h"
@@ -113,13 +114,26 @@ void StudyManager::Shutdown() {
 
 StatusOr<EvaluationContext> StudyManager::ContextFor(const std::vector<engine::StudyCycleSpec>& cycles,
                                                      const engine::DpOptions& dp) const {
+  // A cycle name never changes contents (uploads cannot replace one), so the
+  // context (and its fingerprint, a hash over every sample) is memoized.
+  std::string memo_key = ShortestDouble(dp.soc_step) + "/" + std::to_string(dp.torque_controls) + "/" +
+                         ShortestDouble(dp.shift_penalty_g) + "/" + engine::DpBoundaryMethodName(dp.boundary);
+  for (const engine::StudyCycleSpec& c : cycles) memo_key += "|" + c.cycle + "*" + ShortestDouble(c.weight);
+  {
+    std::lock_guard<std::mutex> lock(contexts_mu_);
+    if (auto it = contexts_.find(memo_key); it != contexts_.end()) return *it->second;
+  }
   std::vector<engine::WeightedCycle> weighted;
   for (const engine::StudyCycleSpec& c : cycles) {
     auto cycle = cycles_->Get(c.cycle);
     if (!cycle.ok()) return InvalidArgumentError(cycle.status().message());
     weighted.push_back({std::move(*cycle), c.weight});
   }
-  return MakeEvaluationContext(params_, std::move(weighted), dp);
+  auto context = std::make_shared<const EvaluationContext>(MakeEvaluationContext(params_, std::move(weighted), dp));
+  std::lock_guard<std::mutex> lock(contexts_mu_);
+  if (contexts_.size() > 256) contexts_.clear();  // bounded
+  contexts_[memo_key] = context;
+  return *context;
 }
 
 StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const engine::StudySpec& spec) {

@@ -95,6 +95,9 @@ class StudyManager {
   bool started_ = false;                                                     // GUARDED_BY(mu_)
   bool stopping_ = false;                                                    // GUARDED_BY(mu_)
   std::vector<std::thread> runners_;
+
+  mutable std::mutex contexts_mu_;
+  mutable std::map<std::string, std::shared_ptr<const EvaluationContext>> contexts_;  // GUARDED_BY(contexts_mu_)
 };
 
 // hevsize.v1.StudyState numbers (the store keeps them as integers).

@@ -60,3 +60,10 @@ endforeach()
 add_executable(client_client_commands_test ${CMAKE_CURRENT_SOURCE_DIR}/client/client_commands_test.cc)
 target_link_libraries(client_client_commands_test PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)
 gtest_discover_tests(client_client_commands_test TEST_PREFIX "client_client_commands_test." DISCOVERY_TIMEOUT 60)
+
+# ---- server latency benchmark (a command that prints its figures; not in CTest) ----
+if(HEVSIZE_BUILD_BENCHMARKS)
+  add_executable(server_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/server_benchmark.cc)
+  target_link_libraries(server_benchmark PRIVATE hevsize_server_test_support hevsize_server_lib)
+  add_dependencies(server_benchmark hevsize-server)
+endif()

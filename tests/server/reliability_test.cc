@@ -1,0 +1,1009 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Reliability tests of hevsize-server (service-design.md, "Reliability tests
+// worth copying"), each over the real binary on 127.0.0.1 with its own
+// database in a fresh temporary directory:
+//
+//   1. crash replay: SIGKILL at random points of a study (fixed seeds),
+//      restart on the same database; the result is bit-identical to an
+//      uninterrupted run, no event is lost or repeated, no finished
+//      evaluation is computed twice, and the file passes integrity_check;
+//   2. damaged storage: garbage, a newer schema, read-only files and
+//      directories, an impossible path: a clear error, a non-zero exit, and
+//      the file left untouched;
+//   3. concurrency: 16 clients sharing design points; every shared point is
+//      computed once, no "database is locked";
+//   4. a full queue answers RESOURCE_EXHAUSTED;
+//   5. SIGTERM during a study: exit 0, and the study resumes on restart;
+//   6. a watch stream resumed across a server crash: every event once, in order.
+//
+// Every loop is bounded in count and time; all traffic goes to 127.0.0.1.
+// Measured numbers are printed as "[measure] ..." lines.
+#include <dirent.h>
+#include <fcntl.h>
+#include <grp.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <latch>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "server/store.h"
+#include "tests/server/server_process.h"
+#include "tests/test_support.h"
+
+namespace hevsize::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+namespace v1 = hevsize::v1;
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// ---------------------------------------------------------------------------
+// Inputs (copied from sizing_service_test.cc)
+// ---------------------------------------------------------------------------
+
+// A 101 s cycle: launch to 40 km/h, cruise, stop (DP runs take ~10 ms).
+std::string ShortCycleCsv() {
+  std::ostringstream o;
+  o << "time_s,speed_mps\n";
+  for (int t = 0; t <= 100; ++t) {
+    double v = 0;
+    if (t >= 5 && t < 30) v = 0.45 * (t - 5);
+    if (t >= 30 && t < 75) v = 11.25;
+    if (t >= 75 && t < 95) v = 11.25 - 0.5625 * (t - 75);
+    o << t << "," << v << "\n";
+  }
+  return o.str();
+}
+
+// Two free variables on the short cycle: a study of ~30 DP runs.
+v1::StudySpec SmallSpec() {
+  v1::StudySpec s;
+  s.set_name("small");
+  s.add_cycles()->set_name("short");
+  const char* names[] = {"mot_tor", "mot_spd", "vdscale", "sscale", "bat_num", "bat_ah"};
+  for (const char* n : names) {
+    v1::VariableSpec* v = s.add_variables();
+    v->set_name(n);
+    v->set_fixed(true);
+  }
+  v1::VariableSpec* m = s.add_variables();
+  m->set_name("motorp");
+  m->set_lower(0.8);
+  m->set_upper(1.2);
+  v1::VariableSpec* i = s.add_variables();
+  i->set_name("i0");
+  i->set_lower(3.5);
+  i->set_upper(5.5);
+  s.set_doe_size(6);
+  s.set_max_iterations(3);
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// Files and processes
+// ---------------------------------------------------------------------------
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteFile(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+bool Exists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+// Modification time in nanoseconds (0 if absent).
+std::int64_t MtimeNs(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return 0;
+  return static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::vector<std::string> lines;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  return lines;
+}
+
+// Keys that occur more than once, with their counts.
+std::map<std::string, int> Duplicates(const std::vector<std::string>& keys) {
+  std::map<std::string, int> count, dup;
+  for (const std::string& k : keys) ++count[k];
+  for (const auto& [k, n] : count) {
+    if (n > 1) dup[k] = n;
+  }
+  return dup;
+}
+
+std::string Describe(const std::map<std::string, int>& dup) {
+  std::string s;
+  for (const auto& [k, n] : dup) s += "\n  " + k + " x" + std::to_string(n);
+  return s;
+}
+
+// The pid of the hevsize-server child of this process whose --db is `db`
+// (ServerProcess does not expose its pid; only our own children are looked
+// at). -1 if none.
+pid_t FindServerPid(const std::string& db) {
+  const pid_t self = ::getpid();
+  pid_t found = -1;
+  DIR* proc = ::opendir("/proc");
+  if (proc == nullptr) return -1;
+  while (dirent* e = ::readdir(proc)) {
+    const pid_t pid = static_cast<pid_t>(std::atoi(e->d_name));
+    if (pid <= 0) continue;
+    const std::string stat = ReadFile("/proc/" + std::to_string(pid) + "/stat");
+    const size_t paren = stat.rfind(')');
+    if (paren == std::string::npos) continue;
+    std::istringstream rest(stat.substr(paren + 1));
+    std::string state;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid != self) continue;
+    std::string cmdline = ReadFile("/proc/" + std::to_string(pid) + "/cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(ServerProcess::Binary()) != std::string::npos &&
+        cmdline.find(" " + db + " ") != std::string::npos) {
+      found = pid;
+      break;
+    }
+  }
+  ::closedir(proc);
+  return found;
+}
+
+// Runs hevsize-server with `args` (after the binary), stdout and stderr to
+// `log`, optionally as `uid` (a test running as root drops to an
+// unprivileged user to see permissions enforced). Waits at most
+// `timeout_ms`; on timeout kills it and returns -2. Else the exit code
+// (128 + signal when killed by one).
+int RunServerOnce(const std::vector<std::string>& args, const std::string& log, int timeout_ms, int uid = -1) {
+  std::vector<std::string> all = {ServerProcess::Binary()};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) return -3;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    if (uid >= 0) {
+      if (::setgroups(0, nullptr) != 0 || ::setgid(uid) != 0 || ::setuid(uid) != 0) ::_exit(126);
+    }
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(fd);
+  if (pid < 0) return -3;
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (Clock::now() < deadline) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return -2;
+}
+
+// ---------------------------------------------------------------------------
+// RPC helpers (each bounded by a deadline)
+// ---------------------------------------------------------------------------
+
+using Stub = v1::SizingService::Stub;
+
+grpc::Status PutShortCycle(Stub* stub) {
+  v1::PutCycleRequest req;
+  req.set_name("short");
+  req.set_csv(ShortCycleCsv());
+  v1::Cycle resp;
+  return stub->PutCycle(Deadline().get(), req, &resp);
+}
+
+grpc::Status SubmitStudy(Stub* stub, const v1::StudySpec& spec, const std::string& request_id, v1::Study* study) {
+  v1::SubmitStudyRequest req;
+  *req.mutable_spec() = spec;
+  req.set_request_id(request_id);
+  return stub->SubmitStudy(Deadline().get(), req, study);
+}
+
+std::optional<v1::Study> GetStudy(Stub* stub, const std::string& id, grpc::Status* status = nullptr) {
+  v1::GetStudyRequest req;
+  req.set_id(id);
+  v1::Study study;
+  const grpc::Status s = stub->GetStudy(Deadline(10).get(), req, &study);
+  if (status != nullptr) *status = s;
+  if (!s.ok()) return std::nullopt;
+  return study;
+}
+
+bool IsFinished(const v1::Study& s) { return s.state() >= v1::STUDY_STATE_SUCCEEDED; }
+
+// Polls GetStudy until the study is finished (<= timeout_s).
+v1::Study WaitFinished(Stub* stub, const std::string& id, double timeout_s = 120) {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+  v1::Study last;
+  while (Clock::now() < deadline) {
+    if (auto s = GetStudy(stub, id)) {
+      last = *s;
+      if (IsFinished(last)) return last;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ADD_FAILURE() << "study " << id << " did not finish within " << timeout_s << " s; last state " << last.state()
+                << " done " << last.progress().done();
+  return last;
+}
+
+// Every stored evaluation of a study, in ordinal order (all pages).
+std::vector<v1::DesignEvaluation> ListStudyEvaluations(Stub* stub, const std::string& id) {
+  std::vector<v1::DesignEvaluation> out;
+  v1::ListEvaluationsRequest req;
+  req.set_study_id(id);
+  req.set_page_size(7);  // several pages
+  for (int page = 0; page < 1000; ++page) {
+    v1::ListEvaluationsResponse resp;
+    const grpc::Status s = stub->ListEvaluations(Deadline().get(), req, &resp);
+    if (!s.ok()) {
+      ADD_FAILURE() << "ListEvaluations: " << s.error_message();
+      break;
+    }
+    for (const v1::DesignEvaluation& e : resp.evaluations()) out.push_back(e);
+    if (resp.next_page_token().empty()) break;
+    req.set_page_token(resp.next_page_token());
+  }
+  return out;
+}
+
+// The events of a study with sequence > after, until the stream ends
+// (the study finished) or `stop` says so. `status` receives the stream's end.
+std::vector<v1::StudyEvent> Watch(Stub* stub, const std::string& id, std::int64_t after, grpc::Status* status,
+                                  double timeout_s = 120) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1000)));
+  v1::WatchStudyRequest req;
+  req.set_id(id);
+  req.set_after_sequence(after);
+  auto reader = stub->WatchStudy(&ctx, req);
+  std::vector<v1::StudyEvent> out;
+  v1::StudyEvent e;
+  while (out.size() < 100000 && reader->Read(&e)) out.push_back(e);
+  *status = reader->Finish();
+  return out;
+}
+
+// What must be identical between an uninterrupted and a replayed run: the
+// sequence, type and message of an event, its evaluation's key and value,
+// and the engine's progress figures (not the cache/compute counters nor the
+// timings, which depend on what the cache held).
+std::string EventSignature(const v1::StudyEvent& e) {
+  std::ostringstream o;
+  o.precision(17);
+  o << e.sequence() << " type=" << e.type() << " state=" << e.state() << " msg=\"" << e.message() << "\""
+    << " phase=" << e.progress().phase() << " it=" << e.progress().iteration() << " done=" << e.progress().done()
+    << " planned=" << e.progress().planned() << " has_best=" << e.progress().has_best()
+    << " best=" << e.progress().best_l_per_100km();
+  if (e.type() == v1::StudyEvent::TYPE_EVALUATION) {
+    o << " key=" << e.evaluation().key() << " status=" << e.evaluation().status()
+      << " l=" << e.evaluation().l_per_100km() << " fuel=" << e.evaluation().fuel_g();
+  }
+  return o.str();
+}
+
+void ExpectSameDesign(const v1::DesignVariables& a, const v1::DesignVariables& b, const std::string& what) {
+  EXPECT_EQ(a.mot_tor(), b.mot_tor()) << what;
+  EXPECT_EQ(a.mot_spd(), b.mot_spd()) << what;
+  EXPECT_EQ(a.motorp(), b.motorp()) << what;
+  EXPECT_EQ(a.vdscale(), b.vdscale()) << what;
+  EXPECT_EQ(a.sscale(), b.sscale()) << what;
+  EXPECT_EQ(a.bat_num(), b.bat_num()) << what;
+  EXPECT_EQ(a.bat_ah(), b.bat_ah()) << what;
+  EXPECT_EQ(a.i0(), b.i0()) << what;
+}
+
+void ExpectIntegrityOk(const std::string& db) {
+  auto store = hevsize::server::Store::Open(db);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  auto ok = (*store)->IntegrityCheck();
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_TRUE(*ok) << db << ": PRAGMA integrity_check is not ok";
+}
+
+// ---------------------------------------------------------------------------
+// The reference: SmallSpec() run once, uninterrupted, on a fresh server
+// ---------------------------------------------------------------------------
+
+struct Reference {
+  bool ok = false;
+  v1::DesignVariables optimum;
+  double optimum_l = 0;
+  std::vector<std::string> keys;                 // ListEvaluations, ordinal order
+  std::vector<v1::DesignEvaluation> evaluations;  // same
+  std::vector<std::string> events;               // EventSignature, sequence order
+  std::set<std::string> computed;                // the compute log
+  int done = 0;
+  double runtime_s = 0;
+};
+
+const Reference& Ref() {
+  static const Reference ref = [] {
+    Reference r;
+    const std::string dir = MakeTempDir();
+    ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + dir + "/computed.log"});
+    if (!server.Start()) {
+      ADD_FAILURE() << "reference server did not start: " << server.log();
+      return r;
+    }
+    if (!PutShortCycle(server.stub()).ok()) return r;
+    v1::Study study;
+    const auto t0 = Clock::now();
+    const grpc::Status s = SubmitStudy(server.stub(), SmallSpec(), "reference", &study);
+    if (!s.ok()) {
+      ADD_FAILURE() << s.error_message();
+      return r;
+    }
+    const v1::Study f = WaitFinished(server.stub(), study.id());
+    r.runtime_s = SecondsSince(t0);
+    if (f.state() != v1::STUDY_STATE_SUCCEEDED) {
+      ADD_FAILURE() << "reference study: " << f.state() << " " << f.message();
+      return r;
+    }
+    r.optimum = f.optimum().design();
+    r.optimum_l = f.optimum().l_per_100km();
+    r.done = f.progress().done();
+    r.evaluations = ListStudyEvaluations(server.stub(), study.id());
+    for (const v1::DesignEvaluation& e : r.evaluations) r.keys.push_back(e.key());
+    grpc::Status ws;
+    for (const v1::StudyEvent& e : Watch(server.stub(), study.id(), 0, &ws)) r.events.push_back(EventSignature(e));
+    EXPECT_TRUE(ws.ok()) << ws.error_message();
+    EXPECT_EQ(server.Stop(), 0);
+    const std::vector<std::string> log = ReadLines(dir + "/computed.log");
+    r.computed.insert(log.begin(), log.end());
+    EXPECT_EQ(log.size(), r.computed.size()) << "the uninterrupted reference computed a key twice";
+    r.ok = f.optimum().has_design() && !r.keys.empty() && !r.events.empty() && r.done >= 4;
+    std::cout << "[measure] reference: done=" << r.done << " evaluations=" << r.keys.size()
+              << " events=" << r.events.size() << " computed=" << log.size() << " study_s=" << r.runtime_s
+              << " optimum_l_per_100km=" << r.optimum_l << "\n";
+    return r;
+  }();
+  return ref;
+}
+
+// Asserts everything a finished replayed study shares with the reference.
+void ExpectMatchesReference(Stub* stub, const v1::Study& f, const std::string& what) {
+  const Reference& ref = Ref();
+  ASSERT_EQ(f.state(), v1::STUDY_STATE_SUCCEEDED) << what << ": " << f.message();
+  ExpectSameDesign(f.optimum().design(), ref.optimum, what + ": optimum design");
+  EXPECT_EQ(f.optimum().l_per_100km(), ref.optimum_l) << what;
+  EXPECT_EQ(f.progress().done(), ref.done) << what;
+
+  std::vector<std::string> keys;
+  for (const v1::DesignEvaluation& e : ListStudyEvaluations(stub, f.id())) keys.push_back(e.key());
+  EXPECT_EQ(keys, ref.keys) << what << ": ListEvaluations keys differ from the reference";
+
+  grpc::Status ws;
+  const std::vector<v1::StudyEvent> events = Watch(stub, f.id(), 0, &ws);
+  EXPECT_TRUE(ws.ok()) << what << ": " << ws.error_message();
+  ASSERT_EQ(events.size(), ref.events.size()) << what << ": event count";
+  for (size_t i = 0; i < events.size(); ++i) {
+    EXPECT_EQ(events[i].sequence(), static_cast<std::int64_t>(i + 1)) << what << ": event " << i;
+    EXPECT_EQ(EventSignature(events[i]), ref.events[i]) << what << ": event " << i;
+  }
+  EXPECT_EQ(f.progress().last_sequence(), static_cast<std::int64_t>(ref.events.size())) << what;
+}
+
+// ---------------------------------------------------------------------------
+// 1. Crash replay
+// ---------------------------------------------------------------------------
+
+struct KillPoint {
+  std::string how;  // "done>=T" or "after D ms"
+  int done_seen = -1;
+  int state_seen = 0;
+};
+
+TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
+  const Reference& ref = Ref();
+  ASSERT_TRUE(ref.ok);
+  const unsigned seeds[] = {11, 23, 37, 41, 59, 73};
+  const auto t_all = Clock::now();
+  for (const unsigned seed : seeds) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const auto t0 = Clock::now();
+    std::mt19937 rng(seed);
+    const std::string dir = MakeTempDir();
+    const std::string compute_log = dir + "/computed.log";
+    ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
+    ASSERT_TRUE(server.Start()) << server.log();
+    ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+    v1::Study study;
+    const grpc::Status submitted = SubmitStudy(server.stub(), SmallSpec(), "crash-" + std::to_string(seed), &study);
+    ASSERT_TRUE(submitted.ok()) << submitted.error_message();
+    const std::string id = study.id();
+
+    const int kills = 1 + static_cast<int>(rng() % 2);  // some seeds kill twice
+    std::vector<KillPoint> points;
+    int floor_done = 0;
+    for (int k = 0; k < kills; ++k) {
+      KillPoint p;
+      const bool by_progress = rng() % 3 != 0;  // two thirds by progress, one third by time
+      const int lo = std::min(floor_done + 1, ref.done - 2);
+      const int target = std::uniform_int_distribution<int>(std::max(1, lo), ref.done - 2)(rng);
+      const int delay_ms = std::uniform_int_distribution<int>(50, 800)(rng);
+      if (by_progress) {
+        p.how = "done>=" + std::to_string(target);
+        const auto deadline = Clock::now() + std::chrono::seconds(60);
+        while (Clock::now() < deadline) {  // tight poll: a DP run takes ~10 ms
+          if (auto s = GetStudy(server.stub(), id)) {
+            p.done_seen = s->progress().done();
+            p.state_seen = s->state();
+            if (p.done_seen >= target || IsFinished(*s)) break;
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+      } else {
+        p.how = "after " + std::to_string(delay_ms) + " ms";
+        std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+        if (auto s = GetStudy(server.stub(), id)) {
+          p.done_seen = s->progress().done();
+          p.state_seen = s->state();
+        }
+      }
+      server.Kill();
+      floor_done = std::max(floor_done, p.done_seen);
+      points.push_back(p);
+      ASSERT_TRUE(server.Start()) << "restart " << k + 1 << ": " << server.log();
+    }
+    const v1::Study f = WaitFinished(server.stub(), id);
+    ExpectMatchesReference(server.stub(), f, "seed " + std::to_string(seed));
+
+    const std::vector<std::string> log = ReadLines(compute_log);
+    const auto dup = Duplicates(log);
+    EXPECT_TRUE(dup.empty()) << "finished evaluations computed twice:" << Describe(dup);
+    const std::set<std::string> computed(log.begin(), log.end());
+    EXPECT_EQ(computed, ref.computed) << "the keys computed across the restarts differ from the reference's";
+    const std::string server_log = server.log();
+    EXPECT_EQ(server.Stop(), 0) << server_log;
+    ExpectIntegrityOk(server.db_path());
+
+    std::ostringstream m;
+    m << "[measure] crash seed=" << seed << " kills=" << points.size();
+    for (const KillPoint& p : points) m << " [" << p.how << ": done_seen=" << p.done_seen << " state=" << p.state_seen << "]";
+    m << " compute_log=" << log.size() << " distinct=" << computed.size() << " (reference " << ref.computed.size()
+      << ") final_progress_computed=" << f.progress().computed() << " cache_hits=" << f.progress().cache_hits()
+      << " replays_logged=" << [&] {
+           int n = 0;
+           for (size_t pos = server_log.find("replaying"); pos != std::string::npos;
+                pos = server_log.find("replaying", pos + 1)) {
+             ++n;
+           }
+           return n;
+         }()
+      << " seconds=" << SecondsSince(t0);
+    std::cout << m.str() << "\n";
+    if (::testing::Test::HasFailure()) std::cout << server_log << "\n";
+  }
+  std::cout << "[measure] crash replay total seconds=" << SecondsSince(t_all) << "\n";
+}
+
+// ---------------------------------------------------------------------------
+// 2. Damaged storage
+// ---------------------------------------------------------------------------
+
+// A db made by a real server run (schema, the short cycle and one evaluation).
+std::string MakeValidDb(const std::string& dir) {
+  ServerProcess server(dir, {"--workers", "1"});
+  if (!server.Start()) {
+    ADD_FAILURE() << server.log();
+    return "";
+  }
+  EXPECT_TRUE(PutShortCycle(server.stub()).ok());
+  EXPECT_EQ(server.Stop(), 0);
+  return server.db_path();
+}
+
+struct Snapshot {
+  std::string bytes;
+  std::int64_t mtime_ns = 0;
+};
+Snapshot Snap(const std::string& path) { return {ReadFile(path), MtimeNs(path)}; }
+void ExpectUntouched(const Snapshot& before, const std::string& path) {
+  const Snapshot after = Snap(path);
+  EXPECT_TRUE(after.bytes == before.bytes) << path << " was modified (" << before.bytes.size() << " -> "
+                                           << after.bytes.size() << " bytes)";
+  EXPECT_EQ(after.mtime_ns, before.mtime_ns) << path << ": mtime changed";
+  EXPECT_FALSE(Exists(path + "-journal")) << path << "-journal was created";
+}
+
+// Starts a ServerProcess that must fail: returns its exit code, checks the
+// time it took.
+int ExpectStartFails(ServerProcess& server, double max_s = 10) {
+  const auto t0 = Clock::now();
+  EXPECT_FALSE(server.Start()) << "the server started on a damaged database";
+  const int code = server.WaitExit(static_cast<int>(max_s * 1000));
+  const double took = SecondsSince(t0);
+  EXPECT_LT(took, max_s) << "the server took too long to give up";
+  std::cout << "[measure] refused start-up: exit=" << code << " seconds=" << took << "\n";
+  return code;
+}
+
+TEST(DamagedStorage, GarbageFileIsNotAnSqliteDatabase) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1"});
+  std::mt19937 rng(20260101);
+  std::string garbage(8192, '\0');
+  for (char& c : garbage) c = static_cast<char>(rng() & 0xff);
+  WriteFile(server.db_path(), garbage);
+  const Snapshot before = Snap(server.db_path());
+  const int code = ExpectStartFails(server);
+  EXPECT_NE(code, 0);
+  EXPECT_THAT(server.log(), HasSubstr("not an SQLite database")) << server.log();
+  EXPECT_THAT(server.log(), HasSubstr(server.db_path()));
+  ExpectUntouched(before, server.db_path());
+  EXPECT_FALSE(Exists(server.db_path() + "-wal"));
+  EXPECT_FALSE(Exists(server.db_path() + "-shm"));
+}
+
+TEST(DamagedStorage, NewerSchemaVersionIsRefused) {
+  const std::string dir = MakeTempDir();
+  const std::string db = MakeValidDb(dir);
+  ASSERT_FALSE(db.empty());
+  ASSERT_FALSE(Exists(db + "-wal")) << "a clean stop leaves no WAL";
+  std::string bytes = ReadFile(db);
+  ASSERT_GE(bytes.size(), 100u);
+  ASSERT_EQ(bytes.substr(0, 16), std::string("SQLite format 3\0", 16));
+  ASSERT_EQ(bytes.substr(60, 4), std::string("\0\0\0\1", 4)) << "user_version 1 (kStoreSchemaVersion)";
+  bytes[60] = 0;
+  bytes[61] = 0;
+  bytes[62] = 0;
+  bytes[63] = 7;  // user_version, big-endian
+  WriteFile(db, bytes);
+  std::remove((dir + "/server.log").c_str());
+  const Snapshot before = Snap(db);
+  ServerProcess server(dir, {"--workers", "1"});
+  const int code = ExpectStartFails(server);
+  EXPECT_NE(code, 0);
+  const std::string log = server.log();
+  EXPECT_THAT(log, HasSubstr("version 7")) << log;
+  EXPECT_THAT(log, HasSubstr("newer")) << log;
+  ExpectUntouched(before, db);
+}
+
+// The three read-only layouts: file, directory, both.
+struct ReadOnlyCase {
+  const char* name;
+  mode_t file_mode;
+  mode_t dir_mode;
+};
+constexpr ReadOnlyCase kReadOnlyCases[] = {
+    {"file 0444 in a writable dir", 0444, 0755},
+    {"file 0644 in a 0555 dir", 0644, 0555},
+    {"file 0444 in a 0555 dir", 0444, 0555},
+};
+
+// Root bypasses permission bits (access(W_OK) succeeds on a 0444 file), so
+// as root the server would open a read-only-looking store read-write: the
+// ServerProcess form of the test is skipped; ReadOnlyAsUnprivilegedUser
+// below covers it by dropping to uid 65534.
+TEST(DamagedStorage, ReadOnlyFileOrDirectoryIsRefused) {
+  if (::geteuid() == 0) {
+    GTEST_SKIP() << "running as root: root bypasses file permissions (access(W_OK) succeeds on a 0444 file in a "
+                    "0555 directory), so the server would legitimately open the store read-write; run as a "
+                    "non-root user to exercise this (ReadOnlyAsUnprivilegedUser covers it under root)";
+  }
+  for (const ReadOnlyCase& c : kReadOnlyCases) {
+    SCOPED_TRACE(c.name);
+    const std::string dir = MakeTempDir();
+    const std::string db = MakeValidDb(dir);
+    ASSERT_FALSE(db.empty());
+    WriteFile(dir + "/server.log", "");  // exists: the server can append in a read-only dir
+    ::chmod(db.c_str(), c.file_mode);
+    ::chmod(dir.c_str(), c.dir_mode);
+    const Snapshot before = Snap(db);
+    ServerProcess server(dir, {"--workers", "1"});
+    const int code = ExpectStartFails(server);
+    ::chmod(dir.c_str(), 0755);
+    ::chmod(db.c_str(), 0644);
+    EXPECT_NE(code, 0);
+    EXPECT_THAT(server.log(), HasSubstr("read-only")) << server.log();
+    ExpectUntouched(before, db);
+  }
+}
+
+TEST(DamagedStorage, ReadOnlyAsUnprivilegedUser) {
+  if (::geteuid() != 0) GTEST_SKIP() << "covered by ReadOnlyFileOrDirectoryIsRefused when not root";
+  constexpr int kNobody = 65534;
+  for (const ReadOnlyCase& c : kReadOnlyCases) {
+    SCOPED_TRACE(c.name);
+    const std::string dir = MakeTempDir();
+    const std::string db = MakeValidDb(dir);
+    ASSERT_FALSE(db.empty());
+    ::chmod(db.c_str(), c.file_mode);
+    ::chmod(dir.c_str(), c.dir_mode);  // mkdtemp's 0700 would hide the file from uid 65534 altogether
+    const Snapshot before = Snap(db);
+    const std::string log = MakeTempDir() + "/server.log";
+    const auto t0 = Clock::now();
+    const int code = RunServerOnce({"--listen", "127.0.0.1:0", "--db", db, "--workers", "1"}, log, 10000, kNobody);
+    const double took = SecondsSince(t0);
+    ::chmod(dir.c_str(), 0755);
+    ::chmod(db.c_str(), 0644);
+    const std::string out = ReadFile(log);
+    ASSERT_NE(code, 126) << "cannot drop to uid " << kNobody;
+    EXPECT_NE(code, 0) << out;
+    EXPECT_NE(code, -2) << "still running after 10 s: " << out;
+    EXPECT_THAT(out, HasSubstr("read-only")) << out;
+    EXPECT_THAT(out, HasSubstr(db)) << out;
+    ExpectUntouched(before, db);
+    std::cout << "[measure] read-only as uid 65534 (" << c.name << "): exit=" << code << " seconds=" << took << "\n";
+  }
+}
+
+TEST(DamagedStorage, UncreatableLocationIsAClearError) {
+  const std::string dir = MakeTempDir();
+  const std::string file = dir + "/regular-file";
+  WriteFile(file, "not a directory\n");
+  const Snapshot before = Snap(file);
+  const std::string db = file + "/sub/db.sqlite";
+  const auto t0 = Clock::now();
+  const int code = RunServerOnce({"--listen", "127.0.0.1:0", "--db", db, "--workers", "1"}, dir + "/server.log", 10000);
+  const double took = SecondsSince(t0);
+  const std::string out = ReadFile(dir + "/server.log");
+  EXPECT_NE(code, 0) << out;
+  EXPECT_NE(code, -2) << "still running after 10 s: " << out;
+  EXPECT_LT(code, 128) << "died of a signal: " << out;
+  EXPECT_THAT(out, HasSubstr("level=error")) << out;
+  EXPECT_THAT(out, HasSubstr(db)) << out;
+  EXPECT_THAT(out, HasSubstr("database")) << out;
+  ExpectUntouched(before, file);
+  std::cout << "[measure] uncreatable db path: exit=" << code << " seconds=" << took << " log: " << out;
+}
+
+// ---------------------------------------------------------------------------
+// 3. Concurrency
+// ---------------------------------------------------------------------------
+
+std::unique_ptr<Stub> OwnStub(const std::string& address, int index) {
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);  // a connection of its own
+  args.SetInt("hevsize.test.client", index);
+  return v1::SizingService::NewStub(grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+}
+
+TEST(Concurrency, SixteenClientsSharingDesignsComputeEachOnce) {
+  const Reference& ref = Ref();
+  ASSERT_TRUE(ref.ok);
+  // The shared designs: the reference study's first 10 distinct ones
+  // (baseline, DOE points, optimizer points): the studies ask for them too.
+  std::vector<v1::DesignVariables> designs;
+  {
+    std::set<std::string> seen;
+    for (const v1::DesignEvaluation& e : ref.evaluations) {
+      if (designs.size() < 10 && seen.insert(e.key()).second) designs.push_back(e.design());
+    }
+  }
+  ASSERT_EQ(designs.size(), 10u);
+
+  const std::string dir = MakeTempDir();
+  const std::string compute_log = dir + "/computed.log";
+  ServerProcess server(dir, {"--workers", "2", "--concurrent-studies", "4", "--queue-size", "64"},
+                       {"HEVSIZE_COMPUTE_LOG=" + compute_log});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+
+  std::mutex mu;
+  int rpcs = 0;
+  std::vector<std::string> errors;
+  auto record = [&](const char* what, const grpc::Status& s) {
+    std::lock_guard<std::mutex> lock(mu);
+    ++rpcs;
+    if (!s.ok()) errors.push_back(std::string(what) + ": " + std::to_string(s.error_code()) + " " + s.error_message());
+  };
+  std::map<std::string, std::set<double>> values;  // key -> l_per_100km seen by EvaluateDesign
+  std::vector<v1::Study> finished(8);
+
+  const auto t0 = Clock::now();
+  std::latch go(16);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      auto stub = OwnStub(server.address(), t);
+      v1::StudySpec spec = SmallSpec();
+      spec.set_name("concurrent-" + std::to_string(t));
+      if (t >= 6) spec.set_seed(t - 4);  // 2, 3: other DOE points, the same baseline
+      go.arrive_and_wait();
+      v1::Study study;
+      const grpc::Status s = SubmitStudy(stub.get(), spec, "concurrent-req-" + std::to_string(t), &study);
+      record("SubmitStudy", s);
+      if (!s.ok()) return;
+      const auto deadline = Clock::now() + std::chrono::minutes(3);
+      while (Clock::now() < deadline) {
+        grpc::Status gs;
+        auto got = GetStudy(stub.get(), study.id(), &gs);
+        record("GetStudy", gs);
+        if (got && IsFinished(*got)) {
+          finished[t] = *got;
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      }
+    });
+  }
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      auto stub = OwnStub(server.address(), 8 + t);
+      std::vector<int> order(designs.size());
+      for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+      std::mt19937 rng(1000 + t);
+      std::shuffle(order.begin(), order.end(), rng);
+      go.arrive_and_wait();
+      for (int i : order) {
+        v1::EvaluateDesignRequest req;
+        *req.mutable_design() = designs[i];
+        req.add_cycles()->set_name("short");
+        v1::DesignEvaluation resp;
+        const grpc::Status s = stub->EvaluateDesign(Deadline(120).get(), req, &resp);
+        record("EvaluateDesign", s);
+        if (s.ok() && !resp.key().empty()) {
+          std::lock_guard<std::mutex> lock(mu);
+          values[resp.key()].insert(resp.l_per_100km());
+        }
+      }
+    });
+  }
+  for (std::thread& th : threads) th.join();
+  const double took = SecondsSince(t0);
+
+  for (const std::string& e : errors) ADD_FAILURE() << e;
+  for (const std::string& e : errors) EXPECT_THAT(e, Not(HasSubstr("locked")));
+  for (int t = 0; t < 8; ++t) {
+    EXPECT_EQ(finished[t].state(), v1::STUDY_STATE_SUCCEEDED) << "study " << t << ": " << finished[t].message();
+  }
+  // The six SmallSpec() copies all reach the reference optimum.
+  for (int t = 0; t < 6; ++t) {
+    ExpectSameDesign(finished[t].optimum().design(), ref.optimum, "concurrent study " + std::to_string(t));
+    EXPECT_EQ(finished[t].optimum().l_per_100km(), ref.optimum_l) << t;
+  }
+  for (const auto& [key, seen] : values) EXPECT_EQ(seen.size(), 1u) << key << ": different values for one key";
+
+  const std::vector<std::string> log = ReadLines(compute_log);
+  const auto dup = Duplicates(log);
+  EXPECT_TRUE(dup.empty()) << "shared designs computed more than once (single flight + cache):" << Describe(dup);
+  const std::string server_log = server.log();
+  EXPECT_EQ(server.Stop(), 0);
+  EXPECT_THAT(server_log, Not(HasSubstr("locked")));
+  int computed_sum = 0, hits_sum = 0;
+  for (const v1::Study& s : finished) {
+    computed_sum += s.progress().computed();
+    hits_sum += s.progress().cache_hits();
+  }
+  std::cout << "[measure] concurrency: rpcs=" << rpcs << " errors=" << errors.size() << " compute_log=" << log.size()
+            << " distinct=" << std::set<std::string>(log.begin(), log.end()).size()
+            << " studies_computed_sum=" << computed_sum << " studies_cache_hits_sum=" << hits_sum
+            << " seconds=" << took << "\n";
+  if (::testing::Test::HasFailure()) std::cout << server_log << "\n";
+}
+
+// ---------------------------------------------------------------------------
+// 4. Queue full
+// ---------------------------------------------------------------------------
+
+TEST(QueueFull, ThirdStudyIsResourceExhausted) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "2", "--queue-size", "1", "--concurrent-studies", "1"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  std::vector<std::string> accepted;
+  int exhausted = 0;
+  for (int i = 0; i < 3; ++i) {
+    v1::StudySpec spec = SmallSpec();
+    spec.set_name("queue-" + std::to_string(i));
+    v1::Study study;
+    const grpc::Status s = SubmitStudy(server.stub(), spec, "queue-req-" + std::to_string(i), &study);
+    if (s.ok()) {
+      accepted.push_back(study.id());
+    } else {
+      EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+      EXPECT_THAT(s.error_message(), HasSubstr("queue")) << s.error_message();
+      ++exhausted;
+    }
+  }
+  EXPECT_GE(exhausted, 1);
+  for (const std::string& id : accepted) {
+    v1::CancelStudyRequest req;
+    req.set_id(id);
+    v1::Study study;
+    EXPECT_TRUE(server.stub()->CancelStudy(Deadline().get(), req, &study).ok());
+  }
+  for (const std::string& id : accepted) {
+    const v1::Study f = WaitFinished(server.stub(), id, 60);
+    EXPECT_TRUE(f.state() == v1::STUDY_STATE_CANCELLED || f.state() == v1::STUDY_STATE_SUCCEEDED) << f.state();
+  }
+  std::cout << "[measure] queue full: accepted=" << accepted.size() << " exhausted=" << exhausted << "\n";
+  EXPECT_EQ(server.Stop(), 0);
+}
+
+// ---------------------------------------------------------------------------
+// 5. Graceful shutdown during a study
+// ---------------------------------------------------------------------------
+
+TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
+  const Reference& ref = Ref();
+  ASSERT_TRUE(ref.ok);
+  const std::string dir = MakeTempDir();
+  const std::string compute_log = dir + "/computed.log";
+  ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  v1::Study study;
+  ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "graceful", &study).ok());
+  int done_at_term = -1;
+  {
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    while (Clock::now() < deadline) {
+      if (auto s = GetStudy(server.stub(), study.id())) {
+        done_at_term = s->progress().done();
+        ASSERT_FALSE(IsFinished(*s)) << "the study finished before it could be interrupted";
+        if (s->state() == v1::STUDY_STATE_RUNNING && done_at_term > 2) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  ASSERT_GT(done_at_term, 2);
+  const pid_t pid = FindServerPid(server.db_path());
+  ASSERT_GT(pid, 0) << "cannot find the server's pid";
+  const auto t0 = Clock::now();
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  const int code = server.WaitExit(30000);
+  const double took = SecondsSince(t0);
+  if (server.running()) server.Kill();
+  EXPECT_EQ(code, 0) << server.log();
+  EXPECT_LT(took, 30);
+  EXPECT_THAT(server.log(), HasSubstr("msg=\"stopped\""));
+
+  // Stopped, not cancelled: the row stays RUNNING for the next start.
+  int stored_state = 0, stored_done = 0;
+  {
+    auto store = hevsize::server::Store::Open(server.db_path());
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    auto row = (*store)->GetStudy(study.id());
+    ASSERT_TRUE(row.ok() && row->has_value());
+    stored_state = (*row)->state;
+    stored_done = (*row)->done;
+  }
+  EXPECT_EQ(stored_state, v1::STUDY_STATE_RUNNING) << "SIGTERM must leave the study RUNNING for replay";
+
+  ASSERT_TRUE(server.Start()) << server.log();
+  std::vector<int> states;
+  v1::Study f;
+  {
+    const auto deadline = Clock::now() + std::chrono::seconds(120);
+    while (Clock::now() < deadline) {
+      if (auto s = GetStudy(server.stub(), study.id())) {
+        if (states.empty() || states.back() != s->state()) states.push_back(s->state());
+        if (IsFinished(*s)) {
+          f = *s;
+          break;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  ASSERT_FALSE(states.empty());
+  EXPECT_EQ(states.back(), v1::STUDY_STATE_SUCCEEDED);
+  for (int s : states) {
+    EXPECT_TRUE(s == v1::STUDY_STATE_RUNNING || s == v1::STUDY_STATE_QUEUED || s == v1::STUDY_STATE_SUCCEEDED) << s;
+  }
+  EXPECT_THAT(server.log(), HasSubstr("replaying 1 unfinished study"));
+  ExpectMatchesReference(server.stub(), f, "after SIGTERM");
+  const std::vector<std::string> log = ReadLines(compute_log);
+  const auto dup = Duplicates(log);
+  EXPECT_TRUE(dup.empty()) << "computed twice across a graceful restart:" << Describe(dup);
+  EXPECT_EQ(server.Stop(), 0);
+  ExpectIntegrityOk(server.db_path());
+  std::string seq;
+  for (int s : states) seq += std::to_string(s) + " ";
+  std::cout << "[measure] graceful: done_at_sigterm=" << done_at_term << " stored_done=" << stored_done
+            << " exit=" << code << " stop_seconds=" << took << " states_after_restart=" << seq
+            << " compute_log=" << log.size() << "\n";
+}
+
+// ---------------------------------------------------------------------------
+// 6. Watch across a restart
+// ---------------------------------------------------------------------------
+
+TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
+  const Reference& ref = Ref();
+  ASSERT_TRUE(ref.ok);
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "2"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  v1::Study study;
+  ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "watch", &study).ok());
+
+  std::vector<v1::StudyEvent> seen;
+  grpc::Status first_end;
+  int done_at_kill = -1;
+  bool finished_at_kill = false;
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    v1::WatchStudyRequest req;
+    req.set_id(study.id());
+    auto reader = server.stub()->WatchStudy(&ctx, req);
+    v1::StudyEvent e;
+    constexpr size_t kKillAfter = 5;  // events read before the crash
+    while (seen.size() < kKillAfter && reader->Read(&e)) seen.push_back(e);
+    if (auto s = GetStudy(server.stub(), study.id())) {
+      done_at_kill = s->progress().done();
+      finished_at_kill = IsFinished(*s);
+    }
+    server.Kill();  // the stream breaks mid-study
+    for (int i = 0; i < 100000 && reader->Read(&e); ++i) seen.push_back(e);  // whatever was in flight
+    first_end = reader->Finish();
+  }
+  EXPECT_FALSE(first_end.ok()) << "the stream should break when the server dies";
+  EXPECT_FALSE(finished_at_kill) << "the study finished before the crash: the test did not cut it mid-study";
+  ASSERT_FALSE(seen.empty());
+  const std::int64_t last = seen.back().sequence();
+  const size_t before_restart = seen.size();
+
+  ASSERT_TRUE(server.Start()) << server.log();
+  grpc::Status end;
+  for (const v1::StudyEvent& e : Watch(server.stub(), study.id(), last, &end)) seen.push_back(e);
+  EXPECT_TRUE(end.ok()) << end.error_message();
+  ASSERT_EQ(seen.size(), ref.events.size());
+  for (size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].sequence(), static_cast<std::int64_t>(i + 1)) << i;
+    EXPECT_EQ(EventSignature(seen[i]), ref.events[i]) << i;
+  }
+  EXPECT_EQ(seen.back().type(), v1::StudyEvent::TYPE_FINISHED);
+  EXPECT_EQ(seen.back().state(), v1::STUDY_STATE_SUCCEEDED);
+  std::cout << "[measure] watch: events_before_crash=" << before_restart << " last_sequence=" << last
+            << " done_at_kill=" << done_at_kill << " first_stream_end=" << first_end.error_code()
+            << " total=" << seen.size() << "\n";
+  EXPECT_EQ(server.Stop(), 0);
+}
+
+}  // namespace
+}  // namespace hevsize::testing
