@@ -99,13 +99,7 @@ std::string ModelFingerprintText(const engine::ModelParameters& p, const std::ve
       const std::string row = Bits(c.cycle.time_s[i]) + Bits(c.cycle.speed_mps[i]) + Bits(c.cycle.grade[i]);
       h.Update(row);
     }
-    const auto digest = h.Finish();
-    for (std::uint8_t byte : digest) {
-      char buf[3];
-      std::snprintf(buf, sizeof buf, "%02x", byte);
-      o << buf;
-    }
-    o << '\n';
+    o << DigestHex(h.Finish()) << '\n';
   }
   return o.str();
 }

@@ -30,21 +30,6 @@ std::string NewStudyId() {
 
 bool Finished(int state) { return state == kStateSucceeded || state == kStateFailed || state == kStateCancelled; }
 
-void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
-  p->set_phase(static_cast<hevsize::v1::StudyPhase>(s.phase));
-  p->set_iteration(s.iteration);
-  p->set_planned(s.planned);
-  p->set_done(s.done);
-  p->set_cache_hits(s.cache_hits);
-  p->set_computed(s.computed);
-  p->set_infeasible(s.infeasible);
-  p->set_failed(s.failed);
-  p->set_has_best(s.has_best);
-  p->set_best_l_per_100km(s.best_objective);
-  p->set_elapsed_s(s.elapsed_s);
-  p->set_remaining_s(s.done > 0 && s.planned > s.done ? s.elapsed_s * (s.planned - s.done) / s.done : 0.0);
-  p->set_last_sequence(s.last_sequence);
-}
 
 // The stored row of one study record: the DP row for designs that reached
 // the evaluator (INSERT OR IGNORE keeps the cache's row), a performance
@@ -66,6 +51,22 @@ StoredEvaluation RecordRow(const engine::EvaluationRecord& rec, const Evaluation
 }
 
 }  // namespace
+
+void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
+  p->set_phase(static_cast<hevsize::v1::StudyPhase>(s.phase));
+  p->set_iteration(s.iteration);
+  p->set_planned(s.planned);
+  p->set_done(s.done);
+  p->set_cache_hits(s.cache_hits);
+  p->set_computed(s.computed);
+  p->set_infeasible(s.infeasible);
+  p->set_failed(s.failed);
+  p->set_has_best(s.has_best);
+  p->set_best_l_per_100km(s.best_objective);
+  p->set_elapsed_s(s.elapsed_s);
+  p->set_remaining_s(s.done > 0 && s.planned > s.done ? s.elapsed_s * (s.planned - s.done) / s.done : 0.0);
+  p->set_last_sequence(s.last_sequence);
+}
 
 StudyManager::StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles,
                            const engine::ModelParameters& params, const StudyManagerOptions& options)

@@ -38,6 +38,7 @@
 #include "engine/design/study_spec.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
+#include "hevsize/v1/sizing_service.pb.h"
 #include "server/store.h"
 
 namespace hevsize::server {
@@ -99,6 +100,9 @@ class StudyManager {
   mutable std::mutex contexts_mu_;
   mutable std::map<std::string, std::shared_ptr<const EvaluationContext>> contexts_;  // GUARDED_BY(contexts_mu_)
 };
+
+// The wire progress summary of a stored study row (O(1): no other read).
+void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p);
 
 // hevsize.v1.StudyState numbers (the store keeps them as integers).
 inline constexpr int kStateQueued = 1, kStateRunning = 2, kStateSucceeded = 3, kStateFailed = 4,

@@ -17,11 +17,12 @@ namespace hevsize::cli {
 using engine::DesignVariables;
 
 namespace {
+}  // namespace
+
 int Fail(const Status& s) {
   std::cerr << "hevsize-engine: " << s.message() << "\n";
   return kExitBadInput;
 }
-}  // namespace
 
 StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::ModelParameters& params) {
   engine::DriveCycle cycle;

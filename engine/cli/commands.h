@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/cli/flags.h"
 #include "engine/common/json.h"
 #include "engine/common/status.h"
 #include "engine/dp/dp_solver.h"
@@ -24,6 +25,17 @@ namespace hevsize::cli {
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 2;
+
+// Prints "hevsize-engine: <message>" on stderr and returns kExitBadInput.
+int Fail(const Status& s);
+
+// What most DP commands start from: --design, --cycle and the DP flags.
+struct DpSetup {
+  engine::DpOptions options;
+  engine::DriveCycle cycle;
+  engine::DesignVariables design;
+};
+StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags);
 
 // "builtin" (or empty) gives the built-in cycle; anything else is a CSV path.
 // The cycle's step must equal the model's Ts.

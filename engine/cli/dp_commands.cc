@@ -20,10 +20,6 @@
 namespace hevsize::cli {
 namespace {
 
-int Fail(const Status& s) {
-  std::cerr << "hevsize-engine: " << s.message() << "\n";
-  return kExitBadInput;
-}
 
 // --soc-step, --controls, --beta, --threads, --boundary into DpOptions.
 Status ReadDpFlags(const ParsedFlags& f, engine::DpOptions* o) {
@@ -45,6 +41,14 @@ Status ReadDpFlags(const ParsedFlags& f, engine::DpOptions* o) {
 const std::vector<FlagSpec> kDpFlags = {{"soc-step"}, {"controls"}, {"beta"}, {"threads"}, {"boundary"}};
 
 }  // namespace
+
+StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags) {
+  DpSetup s;
+  HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(flags, &s.options));
+  HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(flags.Get("cycle", "builtin"), engine::PaperModel()));
+  HEVSIZE_ASSIGN_OR_RETURN(s.design, ParseDesignArgument(flags.Get("design", "baseline")));
+  return s;
+}
 
 Status WriteTrajectoryCsv(const std::string& path, const engine::DpTrajectory& t) {
   std::ofstream out(path);
@@ -104,13 +108,12 @@ int RunEvaluate(const std::vector<std::string>& args) {
   if (!flags->positional().empty()) {
     return Fail(InvalidArgumentError("evaluate: unexpected argument '" + flags->positional()[0] + "'"));
   }
-  engine::DpOptions options;
-  if (Status s = ReadDpFlags(*flags, &options); !s.ok()) return Fail(s);
+  auto setup = ReadDpSetup(*flags);
+  if (!setup.ok()) return Fail(setup.status());
+  const engine::DpOptions& options = setup->options;
+  const engine::DriveCycle* cycle = &setup->cycle;
+  const engine::DesignVariables* design = &setup->design;
   const engine::ModelParameters params = engine::PaperModel();
-  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
-  if (!cycle.ok()) return Fail(cycle.status());
-  auto design = ParseDesignArgument(flags->Get("design", "baseline"));
-  if (!design.ok()) return Fail(design.status());
   auto pt = engine::Powertrain::Create(params, *design);
   if (!pt.ok()) return Fail(pt.status());
 
@@ -162,13 +165,12 @@ int RunConvergence(const std::vector<std::string>& args) {
   specs.insert(specs.end(), {{"design"}, {"cycle"}, {"json", false}, {"soc-steps"}, {"control-counts"}});
   auto flags = ParseFlags(args, specs);
   if (!flags.ok()) return Fail(flags.status());
-  engine::DpOptions base;
-  if (Status s = ReadDpFlags(*flags, &base); !s.ok()) return Fail(s);
+  auto setup = ReadDpSetup(*flags);
+  if (!setup.ok()) return Fail(setup.status());
+  const engine::DpOptions& base = setup->options;
+  const engine::DriveCycle* cycle = &setup->cycle;
+  const engine::DesignVariables* design = &setup->design;
   const engine::ModelParameters params = engine::PaperModel();
-  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
-  if (!cycle.ok()) return Fail(cycle.status());
-  auto design = ParseDesignArgument(flags->Get("design", "baseline"));
-  if (!design.ok()) return Fail(design.status());
   auto pt = engine::Powertrain::Create(params, *design);
   if (!pt.ok()) return Fail(pt.status());
 
@@ -244,13 +246,12 @@ int RunLineScan(const std::vector<std::string>& args) {
   specs.insert(specs.end(), {{"design"}, {"cycle"}, {"variable"}, {"points"}, {"step"}, {"json", false}});
   auto flags = ParseFlags(args, specs);
   if (!flags.ok()) return Fail(flags.status());
-  engine::DpOptions options;
-  if (Status s = ReadDpFlags(*flags, &options); !s.ok()) return Fail(s);
+  auto setup = ReadDpSetup(*flags);
+  if (!setup.ok()) return Fail(setup.status());
+  const engine::DpOptions& options = setup->options;
+  const engine::DriveCycle* cycle = &setup->cycle;
+  const engine::DesignVariables* design = &setup->design;
   const engine::ModelParameters params = engine::PaperModel();
-  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
-  if (!cycle.ok()) return Fail(cycle.status());
-  auto design = ParseDesignArgument(flags->Get("design", "baseline"));
-  if (!design.ok()) return Fail(design.status());
   const std::string var = flags->Get("variable", "motorp");
   const int index = engine::DesignVariableIndex(var);
   if (index < 0) return Fail(InvalidArgumentError("--variable: unknown variable '" + var + "'"));

@@ -23,10 +23,6 @@
 namespace hevsize::cli {
 namespace {
 
-int Fail(const Status& s) {
-  std::cerr << "hevsize-engine: " << s.message() << "\n";
-  return kExitBadInput;
-}
 
 StatusOr<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

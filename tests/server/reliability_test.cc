@@ -440,12 +440,39 @@ struct KillPoint {
   std::string how;  // "done>=T" or "after D ms"
   int done_seen = -1;
   int state_seen = 0;
+  int log_lines = 0;               // compute-log lines when the server died
+  std::set<std::string> durable;   // of the reference's computed keys, those stored when it died
+  int logged_not_durable = 0;      // logged as computed, but not in the store
 };
+
+// Of `keys`, those stored in the database `db` of a dead server: read from a
+// copy of db and its WAL so that the original is left as the crash left it.
+std::set<std::string> DurableKeys(const std::string& db, const std::set<std::string>& keys) {
+  std::set<std::string> out;
+  const std::string copy = MakeTempDir() + "/copy.sqlite";
+  WriteFile(copy, ReadFile(db));
+  if (Exists(db + "-wal")) WriteFile(copy + "-wal", ReadFile(db + "-wal"));
+  auto store = hevsize::server::Store::Open(copy);
+  if (!store.ok()) {
+    ADD_FAILURE() << "the crashed database does not open: " << store.status().ToString();
+    return out;
+  }
+  const std::vector<std::string> list(keys.begin(), keys.end());
+  auto rows = (*store)->GetEvaluations(list);
+  if (!rows.ok()) {
+    ADD_FAILURE() << rows.status().ToString();
+    return out;
+  }
+  for (size_t i = 0; i < list.size(); ++i) {
+    if ((*rows)[i].has_value()) out.insert(list[i]);
+  }
+  return out;
+}
 
 TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
   const Reference& ref = Ref();
   ASSERT_TRUE(ref.ok);
-  const unsigned seeds[] = {11, 23, 37, 41, 59, 73};
+  const unsigned seeds[] = {11, 23, 37, 41, 59, 73, 89, 97};
   const auto t_all = Clock::now();
   for (const unsigned seed : seeds) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -491,6 +518,14 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
       }
       server.Kill();
       floor_done = std::max(floor_done, p.done_seen);
+      // What the crash left durable, read from a copy (the original stays as
+      // the server left it, for the restart to recover).
+      p.log_lines = static_cast<int>(ReadLines(compute_log).size());
+      p.durable = DurableKeys(server.db_path(), ref.computed);
+      const std::vector<std::string> logged = ReadLines(compute_log);
+      for (const std::string& k : logged) {
+        if (!p.durable.count(k)) ++p.logged_not_durable;
+      }
       points.push_back(p);
       ASSERT_TRUE(server.Start()) << "restart " << k + 1 << ": " << server.log();
     }
@@ -498,17 +533,42 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
     ExpectMatchesReference(server.stub(), f, "seed " + std::to_string(seed));
 
     const std::vector<std::string> log = ReadLines(compute_log);
+    // The server's invariant, independent of when the log line is written:
+    // an evaluation that was durable when the server died is answered by the
+    // cache after the restart, never computed again.
+    for (const KillPoint& p : points) {
+      for (size_t i = p.log_lines; i < log.size(); ++i) {
+        EXPECT_FALSE(p.durable.count(log[i])) << log[i] << " was stored before the kill (" << p.how
+                                              << ") and computed again after the restart";
+      }
+    }
+    // BUG: the compute log can hold a key twice after a SIGKILL although no
+    // stored evaluation is ever recomputed (checked above):
+    // EvaluationCache::Evaluate (server/evaluation_cache.cc:191-192) appends
+    // and fsyncs the key (LogComputation) *before* PutEvaluation makes the
+    // row durable, so a kill between the two leaves a logged key with no row;
+    // the restart computes it again and logs it a second time. The seam then
+    // reports a "finished evaluation computed twice" that was never finished.
+    // Correct: log a key only once its row is durable (after PutEvaluation
+    // returns OK), so that a logged key is a finished one and this holds.
     const auto dup = Duplicates(log);
     EXPECT_TRUE(dup.empty()) << "finished evaluations computed twice:" << Describe(dup);
     const std::set<std::string> computed(log.begin(), log.end());
-    EXPECT_EQ(computed, ref.computed) << "the keys computed across the restarts differ from the reference's";
+    // Every computed key is one the reference computed (with the log written
+    // after the store, a key durable but not yet logged at the kill is never
+    // logged: a subset, not equality).
+    EXPECT_TRUE(std::includes(ref.computed.begin(), ref.computed.end(), computed.begin(), computed.end()))
+        << "a key was computed that the reference never computed";
     const std::string server_log = server.log();
     EXPECT_EQ(server.Stop(), 0) << server_log;
     ExpectIntegrityOk(server.db_path());
 
     std::ostringstream m;
     m << "[measure] crash seed=" << seed << " kills=" << points.size();
-    for (const KillPoint& p : points) m << " [" << p.how << ": done_seen=" << p.done_seen << " state=" << p.state_seen << "]";
+    for (const KillPoint& p : points) {
+      m << " [" << p.how << ": done_seen=" << p.done_seen << " state=" << p.state_seen << " log=" << p.log_lines
+        << " durable=" << p.durable.size() << " logged_not_durable=" << p.logged_not_durable << "]";
+    }
     m << " compute_log=" << log.size() << " distinct=" << computed.size() << " (reference " << ref.computed.size()
       << ") final_progress_computed=" << f.progress().computed() << " cache_hits=" << f.progress().cache_hits()
       << " replays_logged=" << [&] {
