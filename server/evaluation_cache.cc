@@ -180,6 +180,17 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
       ++joined_;
       continue;
     }
+    // A computation stores its row before it leaves in_flight_, so under
+    // this lock a second look at the store is definitive: a key that
+    // finished between the batch read above and here is a hit, not a
+    // second computation.
+    if (auto again = store_->GetEvaluation(keys[i]); again.ok() && again->has_value()) {
+      out[i] = StoredToOutcome(**again);
+      out[i].cache_hit = true;
+      done[i] = true;
+      ++hits_;
+      continue;
+    }
     auto promise = std::make_shared<std::promise<engine::DpOutcome>>();
     futures[i] = promise->get_future().share();
     in_flight_[keys[i]] = futures[i];
@@ -188,9 +199,12 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
     Submit([this, &context, promise, key, design] {
       engine::DpOutcome o = engine::EvaluateDesignDp(context.params, context.cycles, context.dp, design);
       ++computed_;
-      LogComputation(key);
       const Status s = store_->PutEvaluation(OutcomeToStored(key, context.fingerprint, design, o));
-      if (!s.ok()) std::cerr << "hevsize-server: storing evaluation " << key << " failed: " << s.ToString() << "\n";
+      if (s.ok()) {
+        LogComputation(key);  // only finished, stored evaluations
+      } else {
+        std::cerr << "hevsize-server: storing evaluation " << key << " failed: " << s.ToString() << "\n";
+      }
       {
         std::lock_guard<std::mutex> lock(flight_mu_);
         in_flight_.erase(key);

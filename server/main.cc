@@ -16,7 +16,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -108,7 +110,7 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   if (!MakeParentDirs(db)) {
-    Log("error", "cannot create the database directory", "db=\"" + db + "\"");
+    Log("error", std::string("cannot create the database directory: ") + std::strerror(errno), "db=\"" + db + "\"");
     return 1;
   }
   auto store = server::Store::Open(db);
@@ -160,7 +162,7 @@ int main(int argc, char** argv) {
   Log("info", "shutting down", std::string("signal=") + (sig == SIGTERM ? "SIGTERM" : "SIGINT"));
   grpc_server->GetHealthCheckService()->SetServingStatus(false);
   manager.Shutdown();  // running batches finish; their studies stay RUNNING for replay
-  grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
   grpc_server->Wait();
   Log("info", "stopped", "computed=" + std::to_string(cache.computed()) + " cache_hits=" + std::to_string(cache.hits()));
   return 0;

@@ -177,41 +177,44 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> row, store_->GetStudy(id));
   if (!row) return NotFoundError("study '" + id + "' does not exist");
   if (Finished(row->state)) return *row;
-  bool was_queued = false;
   {
+    // Exactly one side writes the final state: a running study's runner, or
+    // this call for a study no runner has taken (RunOne checks
+    // cancel_requested_ under the same lock before it starts).
     std::lock_guard<std::mutex> lock(mu_);
     cancel_requested_.insert(id);
     if (auto it = running_.find(id); it != running_.end()) {
-      it->second->Cancel();
-    } else {
-      for (auto q = queue_.begin(); q != queue_.end(); ++q) {
-        if (*q == id) {
-          queue_.erase(q);
-          was_queued = true;
-          break;
-        }
+      it->second->Cancel();  // the runner records CANCELLED within one batch
+      return *row;
+    }
+    for (auto q = queue_.begin(); q != queue_.end(); ++q) {
+      if (*q == id) {
+        queue_.erase(q);
+        break;
       }
     }
   }
-  if (was_queued || row->state == kStateQueued) {
-    StoredStudy s = *row;
-    s.state = kStateCancelled;
-    s.termination = "CANCELLED";
-    s.message = "cancelled before it started";
-    s.finished_ms = NowMs();
-    s.last_sequence += 1;
-    hevsize::v1::StudyEvent event;
-    event.set_sequence(s.last_sequence);
-    event.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);
-    event.set_state(hevsize::v1::STUDY_STATE_CANCELLED);
-    event.set_message(s.message);
-    FillProgress(s, event.mutable_progress());
-    HEVSIZE_RETURN_IF_ERROR(store_->UpdateStudy(s, StoredEvent{s.last_sequence, event.SerializeAsString()}));
-    events_cv_.notify_all();
-    return s;
+  HEVSIZE_ASSIGN_OR_RETURN(row, store_->GetStudy(id));  // a runner may have finished it meanwhile
+  if (Finished(row->state)) return *row;
+  StoredStudy s = *row;
+  s.state = kStateCancelled;
+  s.termination = "CANCELLED";
+  s.message = "cancelled before it started";
+  s.finished_ms = NowMs();
+  s.last_sequence += 1;
+  hevsize::v1::StudyEvent event;
+  event.set_sequence(s.last_sequence);
+  event.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);
+  event.set_state(hevsize::v1::STUDY_STATE_CANCELLED);
+  event.set_message(s.message);
+  FillProgress(s, event.mutable_progress());
+  HEVSIZE_RETURN_IF_ERROR(store_->UpdateStudy(s, StoredEvent{s.last_sequence, event.SerializeAsString()}));
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    last_sequence_[id] = s.last_sequence;
   }
-  // Running: the runner records CANCELLED within one evaluation batch.
-  return *row;
+  events_cv_.notify_all();
+  return s;
 }
 
 void StudyManager::WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms) {
@@ -276,8 +279,8 @@ void StudyManager::RunOne(const std::string& id) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_) return;
+    if (cancel_requested_.count(id)) return;  // Cancel() records it
     running_[id] = token;
-    if (cancel_requested_.count(id)) token->Cancel();
     last_sequence_[id] = st.last_sequence;
   }
   const std::int64_t stored_sequence = st.last_sequence;

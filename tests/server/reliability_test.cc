@@ -8,6 +8,8 @@
 //      restart on the same database; the result is bit-identical to an
 //      uninterrupted run, no event is lost or repeated, no finished
 //      evaluation is computed twice, and the file passes integrity_check;
+//      plus a kill aimed at the window between the compute log and the
+//      commit of an evaluation (see the regression notes there);
 //   2. damaged storage: garbage, a newer schema, read-only files and
 //      directories, an impossible path: a clear error, a non-zero exit, and
 //      the file left untouched;
@@ -474,6 +476,7 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
   ASSERT_TRUE(ref.ok);
   const unsigned seeds[] = {11, 23, 37, 41, 59, 73, 89, 97};
   const auto t_all = Clock::now();
+  int seeds_killed_mid_study = 0;
   for (const unsigned seed : seeds) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const auto t0 = Clock::now();
@@ -493,7 +496,10 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
     int floor_done = 0;
     for (int k = 0; k < kills; ++k) {
       KillPoint p;
-      const bool by_progress = rng() % 3 != 0;  // two thirds by progress, one third by time
+      // The first kill by progress (a DP run takes ~10 ms and the study
+      // ~0.3-0.6 s, so a 50-800 ms delay often lands after the end); a
+      // second kill by progress or by time.
+      const bool by_progress = k == 0 || rng() % 2 == 0;
       const int lo = std::min(floor_done + 1, ref.done - 2);
       const int target = std::uniform_int_distribution<int>(std::max(1, lo), ref.done - 2)(rng);
       const int delay_ms = std::uniform_int_distribution<int>(50, 800)(rng);
@@ -531,6 +537,9 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
     }
     const v1::Study f = WaitFinished(server.stub(), id);
     ExpectMatchesReference(server.stub(), f, "seed " + std::to_string(seed));
+    bool mid_study = false;
+    for (const KillPoint& p : points) mid_study = mid_study || (p.state_seen == v1::STUDY_STATE_RUNNING && p.done_seen < ref.done);
+    seeds_killed_mid_study += mid_study;
 
     const std::vector<std::string> log = ReadLines(compute_log);
     // The server's invariant, independent of when the log line is written:
@@ -542,15 +551,11 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
                                               << ") and computed again after the restart";
       }
     }
-    // BUG: the compute log can hold a key twice after a SIGKILL although no
-    // stored evaluation is ever recomputed (checked above):
-    // EvaluationCache::Evaluate (server/evaluation_cache.cc:191-192) appends
-    // and fsyncs the key (LogComputation) *before* PutEvaluation makes the
-    // row durable, so a kill between the two leaves a logged key with no row;
-    // the restart computes it again and logs it a second time. The seam then
-    // reports a "finished evaluation computed twice" that was never finished.
-    // Correct: log a key only once its row is durable (after PutEvaluation
-    // returns OK), so that a logged key is a finished one and this holds.
+    // Regression (fixed): the compute log once held a key twice after a
+    // SIGKILL: EvaluationCache logged the key *before* PutEvaluation made the
+    // row durable, so a kill between the two left a logged key with no row,
+    // computed and logged again after the restart. Now a key is logged only
+    // once its row is durable, so a logged key is a finished one.
     const auto dup = Duplicates(log);
     EXPECT_TRUE(dup.empty()) << "finished evaluations computed twice:" << Describe(dup);
     const std::set<std::string> computed(log.begin(), log.end());
@@ -583,7 +588,71 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
     std::cout << m.str() << "\n";
     if (::testing::Test::HasFailure()) std::cout << server_log << "\n";
   }
-  std::cout << "[measure] crash replay total seconds=" << SecondsSince(t_all) << "\n";
+  std::cout << "[measure] crash replay total seconds=" << SecondsSince(t_all)
+            << " seeds_killed_mid_study=" << seeds_killed_mid_study << "\n";
+  EXPECT_GE(seeds_killed_mid_study, 5) << "too few kills landed inside a running study";
+}
+
+// The window of the (fixed) bug above, hit on purpose: the server is killed as soon
+// as a new key appears in the compute log, i.e. between LogComputation and
+// the commit of PutEvaluation. Expected (correct) behaviour: a key in the log
+// is a finished, durable evaluation, so the restart never computes a logged
+// key again.
+TEST(CrashReplay, KillRightAfterAComputeLogLine) {
+  const Reference& ref = Ref();
+  ASSERT_TRUE(ref.ok);
+  int window_hits = 0, duplicated_runs = 0;
+  constexpr int kAttempts = 3;
+  const int after_lines[kAttempts] = {3, 9, 14};  // during the DOE batch and the optimizer
+  for (int attempt = 0; attempt < kAttempts; ++attempt) {
+    SCOPED_TRACE("attempt " + std::to_string(attempt));
+    const std::string dir = MakeTempDir();
+    const std::string compute_log = dir + "/computed.log";
+    ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
+    ASSERT_TRUE(server.Start()) << server.log();
+    ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+    v1::Study study;
+    ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "window", &study).ok());
+    // Count newlines: the log line is written with one fprintf+fflush.
+    bool grew = false;
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    for (long polls = 0; polls < 100000000 && Clock::now() < deadline; ++polls) {
+      const std::string text = ReadFile(compute_log);
+      if (std::count(text.begin(), text.end(), '\n') > after_lines[attempt]) {
+        grew = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+    server.Kill();
+    ASSERT_TRUE(grew) << "the compute log never reached " << after_lines[attempt] + 1 << " lines";
+    const std::vector<std::string> at_kill = ReadLines(compute_log);
+    const std::set<std::string> durable = DurableKeys(server.db_path(), ref.computed);
+    int not_durable = 0;
+    for (const std::string& k : at_kill) not_durable += durable.count(k) == 0;
+    window_hits += not_durable > 0;
+
+    ASSERT_TRUE(server.Start()) << server.log();
+    const v1::Study f = WaitFinished(server.stub(), study.id());
+    ExpectMatchesReference(server.stub(), f, "window attempt " + std::to_string(attempt));
+    const std::vector<std::string> log = ReadLines(compute_log);
+    for (size_t i = at_kill.size(); i < log.size(); ++i) {
+      EXPECT_FALSE(durable.count(log[i])) << log[i] << " was stored before the kill and computed again";
+    }
+    const auto dup = Duplicates(log);
+    duplicated_runs += !dup.empty();
+    // BUG: see SigkillAtRandomPointsReplaysToTheIdenticalResult: a key logged
+    // but not yet stored when the server died is computed and logged again.
+    EXPECT_TRUE(dup.empty()) << not_durable << " logged key(s) were not durable at the kill; computed twice:"
+                             << Describe(dup);
+    EXPECT_EQ(server.Stop(), 0);
+    ExpectIntegrityOk(server.db_path());
+    std::cout << "[measure] window attempt=" << attempt << " log_at_kill=" << at_kill.size()
+              << " durable_at_kill=" << durable.size() << " logged_not_durable=" << not_durable
+              << " compute_log_final=" << log.size() << " duplicates=" << dup.size() << "\n";
+  }
+  std::cout << "[measure] window: hits=" << window_hits << "/" << kAttempts << " runs_with_duplicates=" << duplicated_runs
+            << "\n";
 }
 
 // ---------------------------------------------------------------------------
@@ -697,6 +766,9 @@ TEST(DamagedStorage, ReadOnlyFileOrDirectoryIsRefused) {
     const std::string db = MakeValidDb(dir);
     ASSERT_FALSE(db.empty());
     WriteFile(dir + "/server.log", "");  // exists: the server can append in a read-only dir
+    // The harness cannot unlink a stale port file in a read-only dir, and
+    // would wait for a server on the old port.
+    std::remove((dir + "/port").c_str());
     ::chmod(db.c_str(), c.file_mode);
     ::chmod(dir.c_str(), c.dir_mode);
     const Snapshot before = Snap(db);
@@ -1067,3 +1139,4 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
 
 }  // namespace
 }  // namespace hevsize::testing
+
