@@ -30,18 +30,23 @@ add_test(NAME engine_include_boundaries
 # ---- server: integration tests over the real hevsize-server ----
 set(HEVSIZE_TEST_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/proto)
 file(MAKE_DIRECTORY ${HEVSIZE_TEST_PROTO_OUT})
-set(health_proto ${CMAKE_CURRENT_SOURCE_DIR}/proto/grpc/health/v1/health.proto)
-add_custom_command(
-  OUTPUT ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.pb.cc ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.grpc.pb.cc
-  COMMAND protobuf::protoc --cpp_out=${HEVSIZE_TEST_PROTO_OUT} --grpc_out=${HEVSIZE_TEST_PROTO_OUT}
-          --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
-          -I ${CMAKE_CURRENT_SOURCE_DIR}/proto ${health_proto}
-  DEPENDS ${health_proto}
-  COMMENT "protoc health.proto (test client)")
+# Client stubs of the standard health and reflection protocols (Debian ships
+# only their server side).
+set(HEVSIZE_TEST_PROTO_SRCS)
+foreach(stem grpc/health/v1/health grpc/reflection/v1alpha/reflection)
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/proto/${stem}.proto)
+  add_custom_command(
+    OUTPUT ${HEVSIZE_TEST_PROTO_OUT}/${stem}.pb.cc ${HEVSIZE_TEST_PROTO_OUT}/${stem}.grpc.pb.cc
+           ${HEVSIZE_TEST_PROTO_OUT}/${stem}.pb.h ${HEVSIZE_TEST_PROTO_OUT}/${stem}.grpc.pb.h
+    COMMAND protobuf::protoc --cpp_out=${HEVSIZE_TEST_PROTO_OUT} --grpc_out=${HEVSIZE_TEST_PROTO_OUT}
+            --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
+            -I ${CMAKE_CURRENT_SOURCE_DIR}/proto ${src}
+    DEPENDS ${src}
+    COMMENT "protoc ${stem}.proto (test client)")
+  list(APPEND HEVSIZE_TEST_PROTO_SRCS ${HEVSIZE_TEST_PROTO_OUT}/${stem}.pb.cc ${HEVSIZE_TEST_PROTO_OUT}/${stem}.grpc.pb.cc)
+endforeach()
 add_library(hevsize_server_test_support STATIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/server/server_process.cc
-  ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.pb.cc
-  ${HEVSIZE_TEST_PROTO_OUT}/grpc/health/v1/health.grpc.pb.cc)
+  ${CMAKE_CURRENT_SOURCE_DIR}/server/server_process.cc ${HEVSIZE_TEST_PROTO_SRCS})
 target_include_directories(hevsize_server_test_support PUBLIC ${HEVSIZE_TEST_PROTO_OUT})
 target_link_libraries(hevsize_server_test_support PUBLIC hevsize_proto hevsize_test_support gRPC::grpc++)
 target_compile_definitions(hevsize_server_test_support PUBLIC HEVSIZE_SERVER_BIN="$<TARGET_FILE:hevsize-server>")

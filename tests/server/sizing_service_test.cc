@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
 
@@ -139,6 +140,32 @@ TEST_F(ServerTest, HealthIsServing) {
   grpc::health::v1::HealthCheckResponse resp;
   ASSERT_TRUE(health->Check(Deadline().get(), req, &resp).ok());
   EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+// What grpcurl does with no proto files: list the services by reflection,
+// then fetch the descriptor of the sizing service.
+TEST_F(ServerTest, ReflectionListsTheServicesAndServesTheirDescriptors) {
+  namespace refl = grpc::reflection::v1alpha;
+  auto stub = refl::ServerReflection::NewStub(server_->channel());
+  auto ctx = Deadline();
+  auto stream = stub->ServerReflectionInfo(ctx.get());
+  refl::ServerReflectionRequest list;
+  list.set_list_services("");
+  ASSERT_TRUE(stream->Write(list));
+  refl::ServerReflectionResponse resp;
+  ASSERT_TRUE(stream->Read(&resp));
+  std::set<std::string> services;
+  for (const refl::ServiceResponse& s : resp.list_services_response().service()) services.insert(s.name());
+  EXPECT_TRUE(services.count("hevsize.v1.SizingService"));
+  EXPECT_TRUE(services.count("grpc.health.v1.Health"));
+  refl::ServerReflectionRequest symbol;
+  symbol.set_file_containing_symbol("hevsize.v1.SizingService");
+  ASSERT_TRUE(stream->Write(symbol));
+  ASSERT_TRUE(stream->Read(&resp));
+  ASSERT_GT(resp.file_descriptor_response().file_descriptor_proto_size(), 0);
+  EXPECT_THAT(resp.file_descriptor_response().file_descriptor_proto(0), HasSubstr("SubmitStudy"));
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
 }
 
 TEST_F(ServerTest, LogsTheBoundLoopbackAddress) {
