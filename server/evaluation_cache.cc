@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "engine/cli/reports.h"
 #include "engine/common/json.h"
 #include "server/fingerprint.h"
 
@@ -43,16 +44,7 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
   s.objective = o.objective;
   s.fuel_g = o.fuel_g;
   Json cycles = Json::Array();
-  for (const engine::CycleFuel& c : o.cycles) {
-    Json j = Json::Object();
-    j.Set("cycle", c.cycle);
-    j.Set("fuel_g", c.fuel_g);
-    j.Set("l_per_100km", c.l_per_100km);
-    j.Set("distance_km", c.distance_km);
-    j.Set("shifts", c.shifts);
-    j.Set("final_soc", c.final_soc);
-    cycles.push_back(std::move(j));
-  }
+  for (const engine::CycleFuel& c : o.cycles) cycles.push_back(cli::CycleFuelToJson(c));
   Json detail = Json::Object();
   detail.Set("cycles", std::move(cycles));
   s.detail = detail.Dump();

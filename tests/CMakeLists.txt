@@ -21,10 +21,10 @@ foreach(test_src ${HEVSIZE_ENGINE_TESTS})
   gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
-# The engine must include no gRPC, protobuf or SQLite header, and only one file
-# may include nlopt.hpp.
-add_test(NAME engine_include_boundaries
-  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/engine
+# Include boundaries: no gRPC/protobuf/SQLite in the engine; nlopt.hpp only in
+# the NLopt seam; sqlite3.h only in the store.
+add_test(NAME include_boundaries
+  COMMAND ${CMAKE_COMMAND} -DROOT_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_include_boundaries.cmake)
 
 # ---- server: integration tests over the real hevsize-server ----

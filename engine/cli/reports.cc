@@ -174,6 +174,17 @@ std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStat
   return o.str();
 }
 
+Json CycleFuelToJson(const engine::CycleFuel& c) {
+  Json j = Json::Object();
+  j.Set("cycle", c.cycle);
+  j.Set("fuel_g", c.fuel_g);
+  j.Set("l_per_100km", c.l_per_100km);
+  j.Set("distance_km", c.distance_km);
+  j.Set("shifts", c.shifts);
+  j.Set("final_soc", c.final_soc);
+  return j;
+}
+
 Json SummaryToJson(const engine::DesignSummary& s) {
   Json j = Json::Object();
   j.Set("available", s.available);
@@ -184,15 +195,7 @@ Json SummaryToJson(const engine::DesignSummary& s) {
     j.Set("fuel_g", s.fuel_g);
     j.Set("l_per_100km", s.objective);
     Json cycles = Json::Array();
-    for (const engine::CycleFuel& c : s.dp.cycles) {
-      Json cj = Json::Object();
-      cj.Set("cycle", c.cycle);
-      cj.Set("fuel_g", c.fuel_g);
-      cj.Set("l_per_100km", c.l_per_100km);
-      cj.Set("shifts", c.shifts);
-      cj.Set("final_soc", c.final_soc);
-      cycles.push_back(std::move(cj));
-    }
+    for (const engine::CycleFuel& c : s.dp.cycles) cycles.push_back(CycleFuelToJson(c));
     j.Set("cycles", std::move(cycles));
   } else {
     j.Set("violations", s.violations);

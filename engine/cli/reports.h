@@ -33,6 +33,10 @@ std::string PerformanceTable(const std::vector<std::string>& labels,
                              const std::vector<engine::PerformanceReport>& reports);
 std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStats& s);
 
+// One cycle's DP figures: {"cycle", "fuel_g", "l_per_100km", "distance_km",
+// "shifts", "final_soc"} (also the server's stored evaluation detail).
+Json CycleFuelToJson(const engine::CycleFuel& c);
+
 // A study's baseline/optimum summary: {"available", "design", "feasible",
 // "fuel_g", "l_per_100km", "cycles", "constraints"}.
 Json SummaryToJson(const engine::DesignSummary& s);
