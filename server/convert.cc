@@ -145,7 +145,7 @@ StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) 
     HEVSIZE_RETURN_IF_ERROR(Finite(value, name));
   }
   s.doe_size = p.doe_size();
-  s.seed = p.seed() == 0 ? 1 : p.seed();
+  if (p.has_seed()) s.seed = p.seed();
   switch (p.optimizer()) {
     case hevsize::v1::OPTIMIZER_UNSPECIFIED:
     case hevsize::v1::OPTIMIZER_SLSQP: s.optimizer = engine::StudyOptimizer::kSlsqp; break;

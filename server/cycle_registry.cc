@@ -37,7 +37,13 @@ StatusOr<CycleInfo> CycleRegistry::Add(const std::string& name, const std::strin
   cycle.name = name;
   CycleInfo info{name, source, engine::ComputeCycleStats(cycle), hash};
   std::lock_guard<std::mutex> lock(mu_);
-  cycles_[name] = {info, std::move(cycle)};
+  // First come, first kept: built-in, then shipped, then uploaded; a later
+  // source never replaces a name (an upload cannot shadow a shipped cycle).
+  if (const auto it = cycles_.find(name); it != cycles_.end()) {
+    return Status(StatusCode::kAlreadyExists,
+                  "cycle '" + name + "' is already a " + it->second.first.source + " cycle");
+  }
+  cycles_.emplace(name, std::make_pair(info, std::move(cycle)));
   return info;
 }
 
@@ -76,7 +82,13 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
   for (const StoredCycle& c : uploaded) {
     auto cycle = engine::ParseCycleCsv(c.csv, c.name);
     if (!cycle.ok()) return DataLossError("stored cycle '" + c.name + "' no longer parses: " + cycle.status().message());
-    HEVSIZE_RETURN_IF_ERROR(r->Add(c.name, "uploaded", std::move(*cycle), c.content_hash).status());
+    auto added = r->Add(c.name, "uploaded", std::move(*cycle), c.content_hash);
+    if (added.status().code() == StatusCode::kAlreadyExists) {
+      std::cerr << "hevsize-server: ignoring the uploaded cycle '" << c.name << "': " << added.status().message()
+                << "\n";
+      continue;
+    }
+    HEVSIZE_RETURN_IF_ERROR(added.status());
   }
   return r;
 }

@@ -1,0 +1,779 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Unit tests of the proto <-> engine seam (server/convert.h): every value that
+// comes in is validated with a message naming the field path and the bound,
+// and what goes out round-trips. Pure functions, no network, no files.
+#include "server/convert.h"
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/design/study.h"
+#include "engine/design/study_spec.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/performance.h"
+#include "hevsize/v1/sizing_service.pb.h"
+
+namespace hevsize::server {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::uint64_t Bits(double v) { return std::bit_cast<std::uint64_t>(v); }
+
+// Expects `s` to be INVALID_ARGUMENT with exactly `message`.
+template <typename T>
+void ExpectInvalid(const StatusOr<T>& s, const std::string& message) {
+  ASSERT_FALSE(s.ok()) << "expected INVALID_ARGUMENT: " << message;
+  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << s.status().ToString();
+  EXPECT_EQ(s.status().message(), message);
+}
+void ExpectInvalid(const Status& s, const std::string& message) {
+  ASSERT_FALSE(s.ok()) << "expected INVALID_ARGUMENT: " << message;
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_EQ(s.message(), message);
+}
+
+// ---------------------------------------------------------------------------
+// Design variables
+// ---------------------------------------------------------------------------
+
+hevsize::v1::DesignVariables BaselineProto() {
+  hevsize::v1::DesignVariables p;
+  p.set_mot_tor(1);
+  p.set_mot_spd(1);
+  p.set_motorp(1);
+  p.set_vdscale(1);
+  p.set_sscale(1);
+  p.set_bat_num(1);
+  p.set_bat_ah(1);
+  p.set_i0(4.769);
+  return p;
+}
+
+void SetVariable(hevsize::v1::DesignVariables* p, int i, double v) {
+  switch (i) {
+    case 0: p->set_mot_tor(v); break;
+    case 1: p->set_mot_spd(v); break;
+    case 2: p->set_motorp(v); break;
+    case 3: p->set_vdscale(v); break;
+    case 4: p->set_sscale(v); break;
+    case 5: p->set_bat_num(v); break;
+    case 6: p->set_bat_ah(v); break;
+    case 7: p->set_i0(v); break;
+    default: FAIL() << "no variable " << i;
+  }
+}
+
+// The model bounds as design.proto and design_variables.h document them,
+// stated by hand, with one value just outside each end.
+struct VariableCase {
+  const char* name;
+  double lower, upper;
+  double below, above;
+  const char* below_text;  // "<below>" as the message prints it
+  const char* above_text;
+  const char* bounds_text;  // "[lower, upper]"
+};
+const VariableCase kVariables[] = {
+    {"mot_tor", 0.3, 2.0, 0.29, 2.01, "0.29", "2.01", "[0.3, 2]"},
+    {"mot_spd", 0.9, 2.0, 0.89, 2.5, "0.89", "2.5", "[0.9, 2]"},
+    {"motorp", 0.5, 1.5, 0.49, 1.51, "0.49", "1.51", "[0.5, 1.5]"},
+    {"vdscale", 0.7, 1.5, 0.6, 1.6, "0.6", "1.6", "[0.7, 1.5]"},
+    {"sscale", 0.9, 1.2, 0.8, 1.25, "0.8", "1.25", "[0.9, 1.2]"},
+    {"bat_num", 0.5, 3.0, 0.2, 3.5, "0.2", "3.5", "[0.5, 3]"},
+    {"bat_ah", 0.5, 3.0, 0.4, 4, "0.4", "4", "[0.5, 3]"},
+    {"i0", 2.0, 8.0, 1.5, 8.5, "1.5", "8.5", "[2, 8]"},
+};
+
+TEST(DesignFromProtoTest, AcceptsTheBaseline) {
+  const auto d = DesignFromProto(BaselineProto(), "design");
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ(*d, engine::BaselineDesign());
+  EXPECT_EQ(d->i0, 4.769);
+}
+
+TEST(DesignFromProtoTest, TheHandStatedBoundsMatchTheModel) {
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    EXPECT_STREQ(engine::DesignVariableInfos()[i].name, kVariables[i].name);
+    EXPECT_EQ(engine::DesignVariableInfos()[i].lower, kVariables[i].lower) << kVariables[i].name;
+    EXPECT_EQ(engine::DesignVariableInfos()[i].upper, kVariables[i].upper) << kVariables[i].name;
+  }
+}
+
+TEST(DesignFromProtoTest, AcceptsBothBoundsInclusive) {
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    for (double v : {kVariables[i].lower, kVariables[i].upper}) {
+      hevsize::v1::DesignVariables p = BaselineProto();
+      SetVariable(&p, i, v);
+      const auto d = DesignFromProto(p, "design");
+      ASSERT_TRUE(d.ok()) << kVariables[i].name << " = " << v << ": " << d.status().ToString();
+      EXPECT_EQ(d->ToArray()[i], v);
+    }
+  }
+}
+
+TEST(DesignFromProtoTest, RejectsNonFiniteValuesNamingTheField) {
+  const std::pair<double, const char*> bad[] = {{kNaN, "nan"}, {kInf, "inf"}, {-kInf, "-inf"}};
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    for (const auto& [value, text] : bad) {
+      SCOPED_TRACE(std::string(kVariables[i].name) + " = " + text);
+      hevsize::v1::DesignVariables p = BaselineProto();
+      SetVariable(&p, i, value);
+      ExpectInvalid(DesignFromProto(p, "design"),
+                    std::string("design.") + kVariables[i].name + " = " + text + " is not a finite number");
+    }
+  }
+}
+
+TEST(DesignFromProtoTest, RejectsValuesOutsideTheBoundsNamingFieldAndBounds) {
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    const VariableCase& c = kVariables[i];
+    SCOPED_TRACE(c.name);
+    for (const auto& [value, text] : {std::pair{c.below, c.below_text}, std::pair{c.above, c.above_text}}) {
+      hevsize::v1::DesignVariables p = BaselineProto();
+      SetVariable(&p, i, value);
+      ExpectInvalid(DesignFromProto(p, "designs[3]"), std::string("designs[3].") + c.name + " = " + text +
+                                                          " is outside its bounds " + c.bounds_text);
+    }
+    // One ulp outside is outside too.
+    hevsize::v1::DesignVariables p = BaselineProto();
+    SetVariable(&p, i, std::nextafter(c.lower, -kInf));
+    const auto s = DesignFromProto(p, "design");
+    ASSERT_FALSE(s.ok());
+    EXPECT_THAT(s.status().message(), HasSubstr(std::string("design.") + c.name + " = "));
+    EXPECT_THAT(s.status().message(), HasSubstr(std::string("is outside its bounds ") + c.bounds_text));
+  }
+}
+
+TEST(DesignFromProtoTest, AllZeroProtoIsRejectedAtTheFirstVariable) {
+  ExpectInvalid(DesignFromProto(hevsize::v1::DesignVariables{}, "design"),
+                "design.mot_tor = 0 is outside its bounds [0.3, 2]");
+}
+
+TEST(DesignToProtoTest, RoundTripIsBitExact) {
+  engine::DesignVariables d;
+  d.mot_tor = std::nextafter(1.0, 2.0);
+  d.mot_spd = 0.1 + 0.2 + 1.0;  // 1.3000000000000000444
+  d.motorp = 1.0 / 3.0 + 0.5;
+  d.vdscale = std::nextafter(1.5, 0.0);
+  d.sscale = 0.9;
+  d.bat_num = 1.26;
+  d.bat_ah = std::nextafter(0.5, 1.0);
+  d.i0 = 4.769;
+  const hevsize::v1::DesignVariables p = DesignToProto(d);
+  const auto in = d.ToArray();
+  const std::array<double, 8> out = {p.mot_tor(), p.mot_spd(), p.motorp(), p.vdscale(),
+                                     p.sscale(),  p.bat_num(), p.bat_ah(), p.i0()};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(Bits(out[i]), Bits(in[i])) << kVariables[i].name;
+
+  // Through the wire bytes and back into the engine.
+  std::string bytes;
+  ASSERT_TRUE(p.SerializeToString(&bytes));
+  hevsize::v1::DesignVariables q;
+  ASSERT_TRUE(q.ParseFromString(bytes));
+  const auto back = DesignFromProto(q, "design");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  const auto again = back->ToArray();
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(Bits(again[i]), Bits(in[i])) << kVariables[i].name;
+}
+
+TEST(DesignToProtoTest, CopiesWithoutValidatingAndKeepsTheSignOfZero) {
+  engine::DesignVariables d;
+  d.bat_ah = -0.0;
+  d.i0 = 100;
+  const hevsize::v1::DesignVariables p = DesignToProto(d);
+  EXPECT_EQ(Bits(p.bat_ah()), Bits(-0.0));
+  EXPECT_EQ(p.i0(), 100);
+}
+
+// ---------------------------------------------------------------------------
+// DP settings
+// ---------------------------------------------------------------------------
+
+TEST(DpOptionsFromProtoTest, ZeroFieldsAreTheDefaults) {
+  const auto o = DpOptionsFromProto(hevsize::v1::DpSettings{}, "dp");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->soc_step, 0.0025);
+  EXPECT_EQ(o->torque_controls, 11);
+  EXPECT_EQ(o->shift_penalty_g, 0.5);
+  EXPECT_EQ(o->threads, 1);
+  EXPECT_EQ(o->boundary, engine::DpBoundaryMethod::kLevelSet);
+}
+
+TEST(DpOptionsFromProtoTest, SetValuesAreTaken) {
+  hevsize::v1::DpSettings p;
+  p.set_soc_step(0.01);
+  p.set_torque_controls(21);
+  p.set_shift_penalty_g(2.25);
+  const auto o = DpOptionsFromProto(p, "dp");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->soc_step, 0.01);
+  EXPECT_EQ(o->torque_controls, 21);
+  EXPECT_EQ(o->shift_penalty_g, 2.25);
+}
+
+TEST(DpOptionsFromProtoTest, AnExplicitZeroShiftPenaltyIsZeroNotTheDefault) {
+  hevsize::v1::DpSettings p;
+  p.set_shift_penalty_g(0);
+  const auto o = DpOptionsFromProto(p, "dp");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->shift_penalty_g, 0.0);
+}
+
+TEST(DpOptionsFromProtoTest, InvalidValuesAreNamedUnderTheField) {
+  {
+    hevsize::v1::DpSettings p;
+    p.set_soc_step(0.5);
+    ExpectInvalid(DpOptionsFromProto(p, "dp"), "dp: DpOptions::soc_step = 0.5 violates 0 < soc_step <= 0.1");
+  }
+  {
+    hevsize::v1::DpSettings p;
+    p.set_soc_step(-0.01);
+    ExpectInvalid(DpOptionsFromProto(p, "dp"), "dp: DpOptions::soc_step = -0.01 violates 0 < soc_step <= 0.1");
+  }
+  {
+    hevsize::v1::DpSettings p;
+    p.set_torque_controls(1);
+    ExpectInvalid(DpOptionsFromProto(p, "dp"),
+                  "dp: DpOptions::torque_controls = 1 violates 2 <= torque_controls <= 1001");
+  }
+  {
+    hevsize::v1::DpSettings p;
+    p.set_torque_controls(1002);
+    ExpectInvalid(DpOptionsFromProto(p, "spec.dp"),
+                  "spec.dp: DpOptions::torque_controls = 1002 violates 2 <= torque_controls <= 1001");
+  }
+  {
+    hevsize::v1::DpSettings p;
+    p.set_shift_penalty_g(-1);
+    ExpectInvalid(DpOptionsFromProto(p, "dp"),
+                  "dp: DpOptions::shift_penalty_g = -1 violates 0 <= shift_penalty_g <= 1000");
+  }
+  {
+    hevsize::v1::DpSettings p;
+    p.set_soc_step(kNaN);
+    ExpectInvalid(DpOptionsFromProto(p, "dp"), "dp.soc_step = nan is not a finite number");
+  }
+  {
+    hevsize::v1::DpSettings p;
+    p.set_shift_penalty_g(kInf);
+    ExpectInvalid(DpOptionsFromProto(p, "dp"), "dp.shift_penalty_g = inf is not a finite number");
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Cycle references
+// ---------------------------------------------------------------------------
+
+google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef> Refs(
+    const std::vector<std::pair<std::string, double>>& refs) {
+  google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef> out;
+  for (const auto& [name, weight] : refs) {
+    hevsize::v1::CycleRef* r = out.Add();
+    r->set_name(name);
+    r->set_weight(weight);
+  }
+  return out;
+}
+
+TEST(CyclesFromProtoTest, EmptyIsTheBuiltinCycle) {
+  const auto c = CyclesFromProto(Refs({}), "cycles");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  ASSERT_EQ(c->size(), 1u);
+  EXPECT_EQ((*c)[0].cycle, "builtin");
+  EXPECT_EQ((*c)[0].weight, 1.0);
+}
+
+TEST(CyclesFromProtoTest, NamesAndWeightsAreKeptInOrderAndZeroWeightMeansOne) {
+  const auto c = CyclesFromProto(Refs({{"cwtvc", 2.5}, {"builtin", 0}, {"hhddt_2-b", 0.125}}), "cycles");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  ASSERT_EQ(c->size(), 3u);
+  EXPECT_EQ((*c)[0], (engine::StudyCycleSpec{"cwtvc", 2.5}));
+  EXPECT_EQ((*c)[1], (engine::StudyCycleSpec{"builtin", 1.0}));
+  EXPECT_EQ((*c)[2], (engine::StudyCycleSpec{"hhddt_2-b", 0.125}));
+}
+
+TEST(CyclesFromProtoTest, BadNamesAreRejectedNamingTheElement) {
+  ExpectInvalid(CyclesFromProto(Refs({{"cwtvc", 1}, {"CWTVC", 1}}), "cycles"),
+                "cycles[1].name = 'CWTVC' may only contain a-z, 0-9, '_' and '-'");
+  ExpectInvalid(CyclesFromProto(Refs({{"my cycle", 1}}), "cycles"),
+                "cycles[0].name = 'my cycle' may only contain a-z, 0-9, '_' and '-'");
+  ExpectInvalid(CyclesFromProto(Refs({{"../etc", 1}}), "cycles"),
+                "cycles[0].name = '../etc' may only contain a-z, 0-9, '_' and '-'");
+  const std::string long_name(65, 'a');
+  ExpectInvalid(CyclesFromProto(Refs({{long_name, 1}}), "cycles"),
+                "cycles[0].name = '" + long_name + "' must have 1 to 64 characters");
+  ExpectInvalid(CyclesFromProto(Refs({{"", 1}}), "cycles"), "cycles[0].name = '' must have 1 to 64 characters");
+  // 64 characters is fine.
+  EXPECT_TRUE(CyclesFromProto(Refs({{std::string(64, 'z'), 1}}), "cycles").ok());
+}
+
+TEST(CyclesFromProtoTest, BadWeightsAreRejectedNamingTheElement) {
+  ExpectInvalid(CyclesFromProto(Refs({{"a", 1}, {"b", -1}}), "cycles"), "cycles[1].weight = -1 must be >= 0");
+  ExpectInvalid(CyclesFromProto(Refs({{"a", -0.5}}), "spec.cycles"), "spec.cycles[0].weight = -0.5 must be >= 0");
+  ExpectInvalid(CyclesFromProto(Refs({{"a", kNaN}}), "cycles"), "cycles[0].weight = nan is not a finite number");
+  ExpectInvalid(CyclesFromProto(Refs({{"a", kInf}}), "cycles"), "cycles[0].weight = inf is not a finite number");
+}
+
+TEST(CyclesFromProtoTest, AtMostSixteenCycles) {
+  std::vector<std::pair<std::string, double>> refs;
+  for (int i = 0; i < 16; ++i) {
+    std::string name = "c";
+    name += std::to_string(i);
+    refs.push_back({name, 1});
+  }
+  const auto ok = CyclesFromProto(Refs(refs), "cycles");
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->size(), 16u);
+  refs.push_back({"c16", 1});
+  ExpectInvalid(CyclesFromProto(Refs(refs), "cycles"), "cycles has 17 cycles; at most 16");
+}
+
+// ---------------------------------------------------------------------------
+// Study spec
+// ---------------------------------------------------------------------------
+
+hevsize::v1::VariableSpec* AddVariable(hevsize::v1::StudySpec* p, const std::string& name) {
+  hevsize::v1::VariableSpec* v = p->add_variables();
+  v->set_name(name);
+  return v;
+}
+
+TEST(StudySpecFromProtoTest, AnEmptySpecIsTheEngineDefault) {
+  const auto s = StudySpecFromProto(hevsize::v1::StudySpec{});
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(*s == engine::StudySpec{});
+  EXPECT_EQ(s->name, "study");
+  ASSERT_EQ(s->cycles.size(), 1u);
+  EXPECT_EQ(s->cycles[0].cycle, "builtin");
+  EXPECT_EQ(s->doh_max, 0.4);
+  EXPECT_EQ(s->top_speed_min_mph, 50);
+  EXPECT_EQ(s->accel_time_max_s, 45);
+  EXPECT_EQ(s->grade_min_percent, 20);
+  EXPECT_EQ(s->doe_size, 0);
+  EXPECT_EQ(s->seed, 1u);  // unset: the engine default 1
+  EXPECT_EQ(s->optimizer, engine::StudyOptimizer::kSlsqp);
+  EXPECT_EQ(s->max_iterations, 30);
+  EXPECT_EQ(s->max_evaluations, 600);
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    EXPECT_TRUE(s->variables[i].free) << kVariables[i].name;
+    EXPECT_EQ(s->variables[i].lower, kVariables[i].lower) << kVariables[i].name;
+    EXPECT_EQ(s->variables[i].upper, kVariables[i].upper) << kVariables[i].name;
+  }
+}
+
+TEST(StudySpecFromProtoTest, SetScalarsAreTaken) {
+  hevsize::v1::StudySpec p;
+  p.set_name("fleet-a");
+  p.set_doh_max(0.3);
+  p.set_top_speed_min_mph(55);
+  p.set_accel_time_max_s(40);
+  p.set_grade_min_percent(0);  // optional: an explicit 0 is 0
+  p.set_doe_size(12);
+  p.set_seed(77);
+  p.set_optimizer(hevsize::v1::OPTIMIZER_BOBYQA);
+  p.set_max_iterations(5);
+  p.set_max_evaluations(50);
+  p.mutable_dp()->set_torque_controls(5);
+  const auto s = StudySpecFromProto(p);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->name, "fleet-a");
+  EXPECT_EQ(s->doh_max, 0.3);
+  EXPECT_EQ(s->top_speed_min_mph, 55);
+  EXPECT_EQ(s->accel_time_max_s, 40);
+  EXPECT_EQ(s->grade_min_percent, 0);
+  EXPECT_EQ(s->doe_size, 12);
+  EXPECT_EQ(s->seed, 77u);
+  EXPECT_EQ(s->optimizer, engine::StudyOptimizer::kBobyqa);
+  EXPECT_EQ(s->max_iterations, 5);
+  EXPECT_EQ(s->max_evaluations, 50);
+  EXPECT_EQ(s->dp.torque_controls, 5);
+}
+
+TEST(StudySpecFromProtoTest, EveryOptimizerEnumValueMaps) {
+  const std::pair<hevsize::v1::Optimizer, engine::StudyOptimizer> cases[] = {
+      {hevsize::v1::OPTIMIZER_UNSPECIFIED, engine::StudyOptimizer::kSlsqp},
+      {hevsize::v1::OPTIMIZER_SLSQP, engine::StudyOptimizer::kSlsqp},
+      {hevsize::v1::OPTIMIZER_COBYLA, engine::StudyOptimizer::kCobyla},
+      {hevsize::v1::OPTIMIZER_BOBYQA, engine::StudyOptimizer::kBobyqa},
+      {hevsize::v1::OPTIMIZER_NONE, engine::StudyOptimizer::kNone},
+  };
+  for (const auto& [wire, engine_value] : cases) {
+    hevsize::v1::StudySpec p;
+    p.set_optimizer(wire);
+    const auto s = StudySpecFromProto(p);
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    EXPECT_EQ(s->optimizer, engine_value) << hevsize::v1::Optimizer_Name(wire);
+  }
+}
+
+TEST(StudySpecFromProtoTest, AFixedVariableWithValueZeroIsTheBaseline) {
+  hevsize::v1::StudySpec p;
+  AddVariable(&p, "i0")->set_fixed(true);
+  AddVariable(&p, "sscale")->set_fixed(true);
+  hevsize::v1::VariableSpec* v = AddVariable(&p, "bat_ah");
+  v->set_fixed(true);
+  v->set_value(2.5);
+  const auto s = StudySpecFromProto(p);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_FALSE(s->variables[7].free);
+  EXPECT_EQ(s->variables[7].value, 4.769);
+  EXPECT_FALSE(s->variables[4].free);
+  EXPECT_EQ(s->variables[4].value, 1.0);
+  EXPECT_FALSE(s->variables[6].free);
+  EXPECT_EQ(s->variables[6].value, 2.5);
+  EXPECT_EQ(s->num_free(), 5);
+}
+
+TEST(StudySpecFromProtoTest, AFreeVariableWithZeroBoundsTakesTheModelBounds) {
+  hevsize::v1::StudySpec p;
+  AddVariable(&p, "bat_ah");  // lower = upper = 0
+  hevsize::v1::VariableSpec* half = AddVariable(&p, "i0");
+  half->set_lower(3);  // upper = 0: the model's 8
+  hevsize::v1::VariableSpec* other = AddVariable(&p, "mot_tor");
+  other->set_upper(1.5);  // lower = 0: the model's 0.3
+  const auto s = StudySpecFromProto(p);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->variables[6].free);
+  EXPECT_EQ(s->variables[6].lower, 0.5);
+  EXPECT_EQ(s->variables[6].upper, 3.0);
+  EXPECT_EQ(s->variables[7].lower, 3.0);
+  EXPECT_EQ(s->variables[7].upper, 8.0);
+  EXPECT_EQ(s->variables[0].lower, 0.3);
+  EXPECT_EQ(s->variables[0].upper, 1.5);
+}
+
+TEST(StudySpecFromProtoTest, BoundsOutsideTheModelAreNamedWithTheBound) {
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "i0")->set_fixed(true);
+    AddVariable(&p, "bat_ah")->set_lower(0.2);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[1].lower = 0.2 is below the model bound 0.5");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "bat_ah")->set_lower(-1);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].lower = -1 is below the model bound 0.5");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "bat_num")->set_upper(3.5);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].upper = 3.5 is above the model bound 3");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    hevsize::v1::VariableSpec* v = AddVariable(&p, "bat_ah");
+    v->set_fixed(true);
+    v->set_value(5);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].value = 5 is outside the model bounds [0.5, 3]");
+  }
+}
+
+TEST(StudySpecFromProtoTest, LowerMustBeBelowUpper) {
+  {
+    hevsize::v1::StudySpec p;
+    hevsize::v1::VariableSpec* v = AddVariable(&p, "bat_ah");
+    v->set_lower(2);
+    v->set_upper(1);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0]: lower = 2 must be below upper = 1");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    hevsize::v1::VariableSpec* v = AddVariable(&p, "i0");
+    v->set_lower(4);
+    v->set_upper(4);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0]: lower = 4 must be below upper = 4");
+  }
+}
+
+TEST(StudySpecFromProtoTest, UnknownAndRepeatedVariableNames) {
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "battery");
+    ExpectInvalid(StudySpecFromProto(p),
+                  "spec.variables[0].name = 'battery' is not a design variable (mot_tor, mot_spd, motorp, vdscale, "
+                  "sscale, bat_num, bat_ah, i0)");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "bat_ah");
+    AddVariable(&p, "bat_ah");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[1].name = 'bat_ah' is given twice");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "BAT_AH");  // names are case-sensitive
+    const auto s = StudySpecFromProto(p);
+    ASSERT_FALSE(s.ok());
+    EXPECT_THAT(s.status().message(), HasSubstr("spec.variables[0].name = 'BAT_AH' is not a design variable"));
+  }
+}
+
+TEST(StudySpecFromProtoTest, NonFiniteVariableNumbersAreNamed) {
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "bat_ah")->set_lower(kNaN);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].lower = nan is not a finite number");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "bat_ah")->set_upper(kInf);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].upper = inf is not a finite number");
+  }
+  {
+    // Checked even when unused (a free variable's value).
+    hevsize::v1::StudySpec p;
+    AddVariable(&p, "mot_tor");
+    AddVariable(&p, "bat_ah")->set_value(-kInf);
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables[1].value = -inf is not a finite number");
+  }
+}
+
+TEST(StudySpecFromProtoTest, AnOptimizerNumberOutsideTheEnumIsRejected) {
+  // Field 10 (optimizer), varint 99: what a newer client could send.
+  hevsize::v1::StudySpec p;
+  ASSERT_TRUE(p.ParseFromString(std::string("\x50\x63", 2)));
+  ASSERT_EQ(static_cast<int>(p.optimizer()), 99);
+  ExpectInvalid(StudySpecFromProto(p), "spec.optimizer = 99 is not an Optimizer value");
+}
+
+TEST(StudySpecFromProtoTest, NonFiniteConstraintBoundsAreNamed) {
+  {
+    hevsize::v1::StudySpec p;
+    p.set_doh_max(kNaN);
+    ExpectInvalid(StudySpecFromProto(p), "spec.doh_max = nan is not a finite number");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_top_speed_min_mph(kInf);
+    ExpectInvalid(StudySpecFromProto(p), "spec.top_speed_min_mph = inf is not a finite number");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_accel_time_max_s(-kInf);
+    ExpectInvalid(StudySpecFromProto(p), "spec.accel_time_max_s = -inf is not a finite number");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_grade_min_percent(kNaN);
+    ExpectInvalid(StudySpecFromProto(p), "spec.grade_min_percent = nan is not a finite number");
+  }
+}
+
+TEST(StudySpecFromProtoTest, EngineValidationIsPrefixedWithSpec) {
+  {
+    // Every variable fixed: each one valid, the combination is not.
+    hevsize::v1::StudySpec p;
+    for (const VariableCase& c : kVariables) AddVariable(&p, c.name)->set_fixed(true);
+    ExpectInvalid(StudySpecFromProto(p),
+                  "spec: StudySpec.variables has no free variable (at least one must be free)");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_doh_max(1.5);
+    ExpectInvalid(StudySpecFromProto(p), "spec: StudySpec.constraints.doh_max = 1.5 must be in (0, 1]");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_doe_size(1);
+    ExpectInvalid(StudySpecFromProto(p),
+                  "spec: StudySpec.doe.size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_seed((std::uint64_t{1} << 53) + 1);
+    const auto s = StudySpecFromProto(p);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(s.status().message(), ::testing::StartsWith("spec: StudySpec.doe.seed = 9007199254740993"));
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_max_iterations(-3);
+    ExpectInvalid(StudySpecFromProto(p), "spec: StudySpec.optimizer.max_iterations = -3 must be in [1, 10000]");
+  }
+}
+
+TEST(StudySpecFromProtoTest, NestedErrorsCarryTheirPath) {
+  {
+    hevsize::v1::StudySpec p;
+    hevsize::v1::CycleRef* r = p.add_cycles();
+    r->set_name("Bad");
+    ExpectInvalid(StudySpecFromProto(p), "spec.cycles[0].name = 'Bad' may only contain a-z, 0-9, '_' and '-'");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.mutable_dp()->set_soc_step(0.5);
+    ExpectInvalid(StudySpecFromProto(p), "spec.dp: DpOptions::soc_step = 0.5 violates 0 < soc_step <= 0.1");
+  }
+  {
+    hevsize::v1::StudySpec p;
+    p.set_name(std::string(201, 'n'));
+    ExpectInvalid(StudySpecFromProto(p), "spec.name is longer than 200 characters");
+    p.set_name(std::string(200, 'n'));
+    EXPECT_TRUE(StudySpecFromProto(p).ok());
+  }
+}
+
+engine::StudySpec CustomSpec(engine::StudyOptimizer optimizer) {
+  engine::StudySpec s;
+  s.name = "fleet-b sizing";
+  s.cycles = {{"cwtvc", 2.0}, {"builtin", 0.5}, {"uploaded_1", 1.25}};
+  s.variables[0].lower = 0.5;  // mot_tor free over [0.5, 1.8]
+  s.variables[0].upper = 1.8;
+  s.variables[4].free = false;  // sscale fixed at 1.1
+  s.variables[4].value = 1.1;
+  s.variables[6].lower = 0.6;  // bat_ah free over [0.6, 2.5]
+  s.variables[6].upper = 2.5;
+  s.variables[7].free = false;  // i0 fixed at 3.3
+  s.variables[7].value = 3.3;
+  s.doh_max = 0.55;
+  s.top_speed_min_mph = 45;
+  s.accel_time_max_s = 52.5;
+  s.grade_min_percent = -5;
+  s.doe_size = 24;
+  s.seed = 9007199254740992u;  // 2^53, the largest allowed
+  s.optimizer = optimizer;
+  s.max_iterations = 7;
+  s.max_evaluations = 123;
+  s.dp.soc_step = 0.005;
+  s.dp.torque_controls = 21;
+  s.dp.shift_penalty_g = 0;  // an explicit zero must survive
+  return s;
+}
+
+TEST(StudySpecToProtoTest, RoundTripEqualsTheEngineSpec) {
+  for (engine::StudyOptimizer o : {engine::StudyOptimizer::kSlsqp, engine::StudyOptimizer::kCobyla,
+                                   engine::StudyOptimizer::kBobyqa, engine::StudyOptimizer::kNone}) {
+    SCOPED_TRACE(engine::StudyOptimizerName(o));
+    const engine::StudySpec spec = CustomSpec(o);
+    ASSERT_TRUE(engine::ValidateStudySpec(spec).ok()) << engine::ValidateStudySpec(spec).ToString();
+    const hevsize::v1::StudySpec p = StudySpecToProto(spec);
+    // Through the wire bytes.
+    std::string bytes;
+    ASSERT_TRUE(p.SerializeToString(&bytes));
+    hevsize::v1::StudySpec q;
+    ASSERT_TRUE(q.ParseFromString(bytes));
+    const auto back = StudySpecFromProto(q);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_TRUE(*back == spec);
+    EXPECT_EQ(back->name, spec.name);
+    EXPECT_EQ(back->cycles, spec.cycles);
+    EXPECT_EQ(back->variables, spec.variables);
+    EXPECT_EQ(back->seed, spec.seed);
+    EXPECT_EQ(back->dp.shift_penalty_g, 0.0);
+  }
+}
+
+TEST(StudySpecToProtoTest, WritesEveryVariableInCanonicalOrder) {
+  const hevsize::v1::StudySpec p = StudySpecToProto(CustomSpec(engine::StudyOptimizer::kCobyla));
+  ASSERT_EQ(p.variables_size(), 8);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(p.variables(i).name(), kVariables[i].name);
+  EXPECT_FALSE(p.variables(0).fixed());
+  EXPECT_EQ(p.variables(0).lower(), 0.5);
+  EXPECT_EQ(p.variables(0).upper(), 1.8);
+  EXPECT_TRUE(p.variables(7).fixed());
+  EXPECT_EQ(p.variables(7).value(), 3.3);
+  EXPECT_EQ(p.optimizer(), hevsize::v1::OPTIMIZER_COBYLA);
+  EXPECT_EQ(p.cycles_size(), 3);
+  EXPECT_EQ(p.cycles(1).name(), "builtin");
+  EXPECT_EQ(p.cycles(1).weight(), 0.5);
+  EXPECT_TRUE(p.has_doh_max());
+  EXPECT_EQ(p.doh_max(), 0.55);
+  EXPECT_TRUE(p.dp().has_shift_penalty_g());
+  EXPECT_EQ(p.dp().torque_controls(), 21);
+}
+
+TEST(EnumToProtoTest, PhaseToProtoForEveryValue) {
+  EXPECT_EQ(PhaseToProto(engine::StudyPhase::kBaseline), hevsize::v1::STUDY_PHASE_BASELINE);
+  EXPECT_EQ(PhaseToProto(engine::StudyPhase::kDoe), hevsize::v1::STUDY_PHASE_DOE);
+  EXPECT_EQ(PhaseToProto(engine::StudyPhase::kOptimizer), hevsize::v1::STUDY_PHASE_OPTIMIZER);
+  EXPECT_EQ(PhaseToProto(engine::StudyPhase::kFinalCheck), hevsize::v1::STUDY_PHASE_FINAL_CHECK);
+  EXPECT_EQ(PhaseToProto(static_cast<engine::StudyPhase>(42)), hevsize::v1::STUDY_PHASE_UNSPECIFIED);
+}
+
+TEST(EnumToProtoTest, OptimizerToProtoForEveryValue) {
+  EXPECT_EQ(OptimizerToProto(engine::StudyOptimizer::kSlsqp), hevsize::v1::OPTIMIZER_SLSQP);
+  EXPECT_EQ(OptimizerToProto(engine::StudyOptimizer::kCobyla), hevsize::v1::OPTIMIZER_COBYLA);
+  EXPECT_EQ(OptimizerToProto(engine::StudyOptimizer::kBobyqa), hevsize::v1::OPTIMIZER_BOBYQA);
+  EXPECT_EQ(OptimizerToProto(engine::StudyOptimizer::kNone), hevsize::v1::OPTIMIZER_NONE);
+  EXPECT_EQ(OptimizerToProto(static_cast<engine::StudyOptimizer>(42)), hevsize::v1::OPTIMIZER_UNSPECIFIED);
+}
+
+TEST(ChecksToProtoTest, CopiesEveryFieldAndMapsInfinityTo1e300) {
+  engine::ConstraintCheck doh;
+  doh.name = "doh";
+  doh.unit = "-";
+  doh.value = 0.3125;
+  doh.bound = 0.4;
+  doh.ok = true;
+  engine::ConstraintCheck accel;
+  accel.name = "accel_0_50mph_s";
+  accel.unit = "s";
+  accel.value = kInf;  // never reaches 50 mph
+  accel.bound = 45;
+  accel.ok = false;
+  google::protobuf::RepeatedPtrField<hevsize::v1::ConstraintValue> out;
+  out.Add()->set_name("already-there");
+  ChecksToProto({doh, accel}, &out);
+  ASSERT_EQ(out.size(), 3);  // appends
+  EXPECT_EQ(out[0].name(), "already-there");
+  EXPECT_EQ(out[1].name(), "doh");
+  EXPECT_EQ(out[1].unit(), "-");
+  EXPECT_EQ(out[1].value(), 0.3125);
+  EXPECT_EQ(out[1].bound(), 0.4);
+  EXPECT_TRUE(out[1].ok());
+  EXPECT_EQ(out[2].name(), "accel_0_50mph_s");
+  EXPECT_EQ(out[2].unit(), "s");
+  EXPECT_EQ(out[2].value(), 1e300);
+  EXPECT_EQ(out[2].bound(), 45);
+  EXPECT_FALSE(out[2].ok());
+}
+
+TEST(ValidateCycleNameTest, AcceptsTheAlphabetAndLengthsOneTo64) {
+  for (const std::string& name : {std::string("a"), std::string("builtin"), std::string("cwtvc"),
+                                  std::string("hhddt_2-b"), std::string("0123456789"),
+                                  std::string("abcdefghijklmnopqrstuvwxyz_-"), std::string(64, 'x')}) {
+    const Status s = ValidateCycleName(name, "name");
+    EXPECT_TRUE(s.ok()) << name << ": " << s.ToString();
+  }
+}
+
+TEST(ValidateCycleNameTest, RejectsOtherCharactersAndLengths) {
+  ExpectInvalid(ValidateCycleName("", "name"), "name = '' must have 1 to 64 characters");
+  ExpectInvalid(ValidateCycleName(std::string(65, 'x'), "cycle.name"),
+                "cycle.name = '" + std::string(65, 'x') + "' must have 1 to 64 characters");
+  for (const std::string& bad : {std::string("Cwtvc"), std::string("a b"), std::string("a.csv"),
+                                 std::string("a/b"), std::string("tab\t"), std::string("caf\xc3\xa9"),
+                                 std::string("a\0b", 3)}) {
+    const Status s = ValidateCycleName(bad, "name");
+    EXPECT_FALSE(s.ok()) << bad;
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(s.message(), HasSubstr("may only contain a-z, 0-9, '_' and '-'"));
+  }
+}
+
+}  // namespace
+
+// Seed 0 is a valid seed (engine range [0, 2^53]); the proto field is
+// optional, so 0 is carried as 0 and only an unset seed means 1.
+TEST(StudySpecFromProtoTest, SeedZeroSurvivesTheRoundTrip) {
+  engine::StudySpec spec;
+  spec.seed = 0;
+  auto back = StudySpecFromProto(StudySpecToProto(spec));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->seed, 0u);
+}
+}  // namespace hevsize::server
