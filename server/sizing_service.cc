@@ -82,6 +82,15 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
   return OkStatus();
 }
 
+// The evaluation context of a request's `cycles` and `dp` fields.
+StatusOr<EvaluationContext> RequestContext(const StudyManager& manager,
+                                           const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& cycles,
+                                           const hevsize::v1::DpSettings& dp) {
+  HEVSIZE_ASSIGN_OR_RETURN(std::vector<engine::StudyCycleSpec> c, CyclesFromProto(cycles, "cycles"));
+  HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions d, DpOptionsFromProto(dp, "dp"));
+  return manager.ContextFor(c, d);
+}
+
 void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation* p) {
   p->set_key(e.key);
   *p->mutable_design() = DesignToProto(e.design);
@@ -168,11 +177,7 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
                                                hevsize::v1::DesignEvaluation* resp) {
   auto design = DesignFromProto(req->design(), "design");
   if (!design.ok()) return ToGrpc(design.status());
-  auto cycles = CyclesFromProto(req->cycles(), "cycles");
-  if (!cycles.ok()) return ToGrpc(cycles.status());
-  auto dp = DpOptionsFromProto(req->dp(), "dp");
-  if (!dp.ok()) return ToGrpc(dp.status());
-  auto ctx = manager_->ContextFor(*cycles, *dp);
+  auto ctx = RequestContext(*manager_, req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
   if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
 
@@ -254,11 +259,7 @@ grpc::Status SizingServiceImpl::LookupDesigns(grpc::ServerContext*, const hevsiz
     if (!d.ok()) return ToGrpc(d.status());
     designs.push_back(*d);
   }
-  auto cycles = CyclesFromProto(req->cycles(), "cycles");
-  if (!cycles.ok()) return ToGrpc(cycles.status());
-  auto dp = DpOptionsFromProto(req->dp(), "dp");
-  if (!dp.ok()) return ToGrpc(dp.status());
-  auto ctx = manager_->ContextFor(*cycles, *dp);
+  auto ctx = RequestContext(*manager_, req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
   auto found = cache_->Lookup(*ctx, designs);
   if (!found.ok()) return ToGrpc(found.status());
