@@ -111,7 +111,7 @@ std::string ModelFingerprint(const engine::ModelParameters& params, const std::v
 
 std::string EvaluationKey(const std::string& fingerprint, const engine::DesignVariables& design) {
   std::string text = "eval " + fingerprint;
-  for (double v : design.ToArray()) text += " " + Bits(v);
+  for (double v : design.ToArray()) text.append(" ").append(Bits(v));
   return Sha256Hex(text);
 }
 
@@ -120,9 +120,9 @@ std::string PerformanceRecordKey(const std::string& fingerprint, const engine::P
   std::string text = "perf " + fingerprint;
   for (double v : {b.doh_max, b.top_speed_min_m_s, b.accel_time_max_s, b.accel_target_m_s, b.grade_speed_m_s,
                    b.grade_min}) {
-    text += " " + Bits(v);
+    text.append(" ").append(Bits(v));
   }
-  for (double v : design.ToArray()) text += " " + Bits(v);
+  for (double v : design.ToArray()) text.append(" ").append(Bits(v));
   return Sha256Hex(text);
 }
 
