@@ -12,7 +12,10 @@ target_link_libraries(hevsize_store PUBLIC hevsize_engine SQLite::SQLite3 Thread
 add_library(hevsize_server_lib STATIC
   fingerprint.cc cycle_registry.cc evaluation_cache.cc study_manager.cc sizing_service.cc)
 target_link_libraries(hevsize_server_lib PUBLIC
-  hevsize_store hevsize_server_convert hevsize_cli hevsize_proto gRPC::grpc++ gRPC::grpc++_reflection)
+  hevsize_store hevsize_server_convert hevsize_cli hevsize_proto gRPC::grpc++)
 
 add_executable(hevsize-server main.cc)
-target_link_libraries(hevsize-server PRIVATE hevsize_server_lib)
+# Reflection only in the server binary: the tests compile their own client
+# stubs of grpc.reflection.v1alpha, whose descriptors would clash with the
+# plugin library's in one process.
+target_link_libraries(hevsize-server PRIVATE hevsize_server_lib gRPC::grpc++_reflection)
