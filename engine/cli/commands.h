@@ -10,6 +10,7 @@
 #ifndef HEVSIZE_ENGINE_CLI_COMMANDS_H_
 #define HEVSIZE_ENGINE_CLI_COMMANDS_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "engine/cycle/drive_cycle.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
 
 namespace hevsize::cli {
 
@@ -29,11 +31,13 @@ inline constexpr int kExitBadInput = 2;
 // Prints "hevsize-engine: <message>" on stderr and returns kExitBadInput.
 int Fail(const Status& s);
 
-// What most DP commands start from: --design, --cycle and the DP flags.
+// What most DP commands start from: --design, --cycle and the DP flags, and
+// the design's powertrain under the paper model.
 struct DpSetup {
   engine::DpOptions options;
   engine::DriveCycle cycle;
   engine::DesignVariables design;
+  std::optional<engine::Powertrain> powertrain;  // always set by ReadDpSetup
 };
 StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags);
 

@@ -47,6 +47,7 @@ StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags) {
   HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(flags, &s.options));
   HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(flags.Get("cycle", "builtin"), engine::PaperModel()));
   HEVSIZE_ASSIGN_OR_RETURN(s.design, ParseDesignArgument(flags.Get("design", "baseline")));
+  HEVSIZE_ASSIGN_OR_RETURN(s.powertrain, engine::Powertrain::Create(engine::PaperModel(), s.design));
   return s;
 }
 
@@ -113,9 +114,7 @@ int RunEvaluate(const std::vector<std::string>& args) {
   const engine::DpOptions& options = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
   const engine::DesignVariables* design = &setup->design;
-  const engine::ModelParameters params = engine::PaperModel();
-  auto pt = engine::Powertrain::Create(params, *design);
-  if (!pt.ok()) return Fail(pt.status());
+  const std::optional<engine::Powertrain>& pt = setup->powertrain;
 
   const engine::PerformanceReport perf = engine::EvaluatePerformance(*pt, &*cycle);
   engine::DpResult dp;
@@ -170,9 +169,7 @@ int RunConvergence(const std::vector<std::string>& args) {
   const engine::DpOptions& base = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
   const engine::DesignVariables* design = &setup->design;
-  const engine::ModelParameters params = engine::PaperModel();
-  auto pt = engine::Powertrain::Create(params, *design);
-  if (!pt.ok()) return Fail(pt.status());
+  const std::optional<engine::Powertrain>& pt = setup->powertrain;
 
   auto parse_list = [](const std::string& text, const char* flag) -> StatusOr<std::vector<double>> {
     std::vector<double> out;

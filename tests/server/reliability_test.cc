@@ -63,48 +63,6 @@ using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // ---------------------------------------------------------------------------
-// Inputs (copied from sizing_service_test.cc)
-// ---------------------------------------------------------------------------
-
-// A 101 s cycle: launch to 40 km/h, cruise, stop (DP runs take ~10 ms).
-std::string ShortCycleCsv() {
-  std::ostringstream o;
-  o << "time_s,speed_mps\n";
-  for (int t = 0; t <= 100; ++t) {
-    double v = 0;
-    if (t >= 5 && t < 30) v = 0.45 * (t - 5);
-    if (t >= 30 && t < 75) v = 11.25;
-    if (t >= 75 && t < 95) v = 11.25 - 0.5625 * (t - 75);
-    o << t << "," << v << "\n";
-  }
-  return o.str();
-}
-
-// Two free variables on the short cycle: a study of ~30 DP runs.
-v1::StudySpec SmallSpec() {
-  v1::StudySpec s;
-  s.set_name("small");
-  s.add_cycles()->set_name("short");
-  const char* names[] = {"mot_tor", "mot_spd", "vdscale", "sscale", "bat_num", "bat_ah"};
-  for (const char* n : names) {
-    v1::VariableSpec* v = s.add_variables();
-    v->set_name(n);
-    v->set_fixed(true);
-  }
-  v1::VariableSpec* m = s.add_variables();
-  m->set_name("motorp");
-  m->set_lower(0.8);
-  m->set_upper(1.2);
-  v1::VariableSpec* i = s.add_variables();
-  i->set_name("i0");
-  i->set_lower(3.5);
-  i->set_upper(5.5);
-  s.set_doe_size(6);
-  s.set_max_iterations(3);
-  return s;
-}
-
-// ---------------------------------------------------------------------------
 // Files and processes
 // ---------------------------------------------------------------------------
 

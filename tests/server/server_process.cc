@@ -130,6 +130,55 @@ std::unique_ptr<hevsize::v1::SizingService::Stub> ServerProcess::NewStub() const
       grpc::CreateChannel(address(), grpc::InsecureChannelCredentials()));
 }
 
+std::string ShortCycleCsv() {
+  std::ostringstream o;
+  o << "time_s,speed_mps\n";
+  for (int t = 0; t <= 100; ++t) {
+    double v = 0;
+    if (t >= 5 && t < 30) v = 0.45 * (t - 5);
+    if (t >= 30 && t < 75) v = 11.25;
+    if (t >= 75 && t < 95) v = 11.25 - 0.5625 * (t - 75);
+    o << t << "," << v << "\n";
+  }
+  return o.str();
+}
+
+hevsize::v1::DesignVariables BaselineDesignProto() {
+  hevsize::v1::DesignVariables d;
+  d.set_mot_tor(1);
+  d.set_mot_spd(1);
+  d.set_motorp(1);
+  d.set_vdscale(1);
+  d.set_sscale(1);
+  d.set_bat_num(1);
+  d.set_bat_ah(1);
+  d.set_i0(4.769);
+  return d;
+}
+
+hevsize::v1::StudySpec SmallSpec() {
+  hevsize::v1::StudySpec s;
+  s.set_name("small");
+  s.add_cycles()->set_name("short");
+  const char* names[] = {"mot_tor", "mot_spd", "vdscale", "sscale", "bat_num", "bat_ah"};
+  for (const char* n : names) {
+    hevsize::v1::VariableSpec* v = s.add_variables();
+    v->set_name(n);
+    v->set_fixed(true);
+  }
+  hevsize::v1::VariableSpec* m = s.add_variables();
+  m->set_name("motorp");
+  m->set_lower(0.8);
+  m->set_upper(1.2);
+  hevsize::v1::VariableSpec* i = s.add_variables();
+  i->set_name("i0");
+  i->set_lower(3.5);
+  i->set_upper(5.5);
+  s.set_doe_size(6);
+  s.set_max_iterations(3);
+  return s;
+}
+
 std::unique_ptr<grpc::ClientContext> Deadline(double seconds) {
   auto ctx = std::make_unique<grpc::ClientContext>();
   ctx->set_deadline(std::chrono::system_clock::now() +

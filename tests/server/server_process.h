@@ -59,6 +59,16 @@ class ServerProcess {
   std::unique_ptr<hevsize::v1::SizingService::Stub> stub_;
 };
 
+// Shared inputs of the server tests and benchmark.
+// A 101 s cycle: launch to 40 km/h, cruise, stop (a DP run takes ~10 ms);
+// the tests upload it as "short".
+std::string ShortCycleCsv();
+// The baseline design (all scales 1, i0 = 4.769).
+hevsize::v1::DesignVariables BaselineDesignProto();
+// Two free variables (motorp, i0) on the "short" cycle, DOE 6, 3 optimizer
+// steps: a study of ~30 DP runs.
+hevsize::v1::StudySpec SmallSpec();
+
 // A context with a deadline of `seconds`.
 std::unique_ptr<grpc::ClientContext> Deadline(double seconds = 30);
 

@@ -25,57 +25,6 @@ namespace {
 using ::testing::HasSubstr;
 namespace v1 = hevsize::v1;
 
-// A 101 s cycle: launch to 40 km/h, cruise, stop (DP runs take ~10 ms).
-std::string ShortCycleCsv() {
-  std::ostringstream o;
-  o << "time_s,speed_mps\n";
-  for (int t = 0; t <= 100; ++t) {
-    double v = 0;
-    if (t >= 5 && t < 30) v = 0.45 * (t - 5);
-    if (t >= 30 && t < 75) v = 11.25;
-    if (t >= 75 && t < 95) v = 11.25 - 0.5625 * (t - 75);
-    o << t << "," << v << "\n";
-  }
-  return o.str();
-}
-
-v1::DesignVariables Baseline() {
-  v1::DesignVariables d;
-  d.set_mot_tor(1);
-  d.set_mot_spd(1);
-  d.set_motorp(1);
-  d.set_vdscale(1);
-  d.set_sscale(1);
-  d.set_bat_num(1);
-  d.set_bat_ah(1);
-  d.set_i0(4.769);
-  return d;
-}
-
-// Two free variables on the short cycle: a study of ~30 DP runs.
-v1::StudySpec SmallSpec() {
-  v1::StudySpec s;
-  s.set_name("small");
-  s.add_cycles()->set_name("short");
-  const char* names[] = {"mot_tor", "mot_spd", "vdscale", "sscale", "bat_num", "bat_ah"};
-  for (const char* n : names) {
-    v1::VariableSpec* v = s.add_variables();
-    v->set_name(n);
-    v->set_fixed(true);
-  }
-  v1::VariableSpec* m = s.add_variables();
-  m->set_name("motorp");
-  m->set_lower(0.8);
-  m->set_upper(1.2);
-  v1::VariableSpec* i = s.add_variables();
-  i->set_name("i0");
-  i->set_lower(3.5);
-  i->set_upper(5.5);
-  s.set_doe_size(6);
-  s.set_max_iterations(3);
-  return s;
-}
-
 class ServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -212,13 +161,13 @@ TEST_F(ServerTest, PutCycleErrors) {
 
 TEST_F(ServerTest, EvaluateDesignComputesOnceThenAnswersFromTheCache) {
   grpc::Status s;
-  const v1::DesignEvaluation first = Evaluate(Baseline(), &s);
+  const v1::DesignEvaluation first = Evaluate(BaselineDesignProto(), &s);
   ASSERT_TRUE(s.ok()) << s.error_message();
   EXPECT_EQ(first.status(), v1::EVALUATION_STATUS_OPTIMAL) << first.message();
   EXPECT_FALSE(first.cache_hit());
   EXPECT_GT(first.l_per_100km(), 5);
   EXPECT_EQ(first.constraints_size(), 5);
-  const v1::DesignEvaluation second = Evaluate(Baseline(), &s);
+  const v1::DesignEvaluation second = Evaluate(BaselineDesignProto(), &s);
   ASSERT_TRUE(s.ok());
   EXPECT_TRUE(second.cache_hit());
   EXPECT_EQ(second.l_per_100km(), first.l_per_100km());  // the same bits
@@ -228,7 +177,7 @@ TEST_F(ServerTest, EvaluateDesignComputesOnceThenAnswersFromTheCache) {
 
 TEST_F(ServerTest, EvaluateDesignTrajectory) {
   v1::EvaluateDesignRequest req;
-  *req.mutable_design() = Baseline();
+  *req.mutable_design() = BaselineDesignProto();
   req.add_cycles()->set_name("short");
   req.set_include_trajectory(true);
   v1::DesignEvaluation resp;
@@ -248,7 +197,7 @@ TEST_F(ServerTest, BadDesignsNeverReachTheEngine) {
                {4.0, "design.bat_ah"},
                {0.1, "design.bat_ah"}};
   for (const Case& c : cases) {
-    v1::DesignVariables d = Baseline();
+    v1::DesignVariables d = BaselineDesignProto();
     d.set_bat_ah(c.v);
     grpc::Status s;
     Evaluate(d, &s);
@@ -256,7 +205,7 @@ TEST_F(ServerTest, BadDesignsNeverReachTheEngine) {
     EXPECT_THAT(s.error_message(), HasSubstr(c.field)) << c.v;
   }
   v1::EvaluateDesignRequest req;
-  *req.mutable_design() = Baseline();
+  *req.mutable_design() = BaselineDesignProto();
   req.add_cycles()->set_name("nope");
   v1::DesignEvaluation resp;
   const grpc::Status s = server_->stub()->EvaluateDesign(Deadline().get(), req, &resp);
@@ -265,7 +214,7 @@ TEST_F(ServerTest, BadDesignsNeverReachTheEngine) {
 }
 
 TEST_F(ServerTest, PerformanceInfeasibleDesignIsAResultNotAnError) {
-  v1::DesignVariables d = Baseline();
+  v1::DesignVariables d = BaselineDesignProto();
   d.set_vdscale(0.7);  // DOH 0.464 > 0.4
   grpc::Status s;
   const v1::DesignEvaluation e = Evaluate(d, &s);
@@ -276,8 +225,8 @@ TEST_F(ServerTest, PerformanceInfeasibleDesignIsAResultNotAnError) {
 
 TEST_F(ServerTest, LookupDesignsNeverComputes) {
   v1::LookupDesignsRequest req;
-  *req.add_designs() = Baseline();
-  v1::DesignVariables other = Baseline();
+  *req.add_designs() = BaselineDesignProto();
+  v1::DesignVariables other = BaselineDesignProto();
   other.set_i0(4.0);
   *req.add_designs() = other;
   req.add_cycles()->set_name("short");
@@ -286,7 +235,7 @@ TEST_F(ServerTest, LookupDesignsNeverComputes) {
   ASSERT_EQ(resp.found_size(), 2);
   EXPECT_FALSE(resp.found(0));
   EXPECT_FALSE(resp.found(1));
-  Evaluate(Baseline());
+  Evaluate(BaselineDesignProto());
   resp.Clear();
   ASSERT_TRUE(server_->stub()->LookupDesigns(Deadline().get(), req, &resp).ok());
   EXPECT_TRUE(resp.found(0));
