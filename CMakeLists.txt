@@ -25,6 +25,7 @@ if(HEVSIZE_TSAN)
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_definitions(HEVSIZE_VERSION="${PROJECT_VERSION}")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
