@@ -25,7 +25,12 @@ if(HEVSIZE_TSAN)
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
-add_compile_definitions(HEVSIZE_VERSION="${PROJECT_VERSION}")
+# engine/common/version.h holds the version string that --version and
+# GetServerInfo print; it must agree with project(VERSION).
+file(STRINGS "${PROJECT_SOURCE_DIR}/engine/common/version.h" _hevsize_version_line REGEX "kVersion\\[\\] = ")
+if(NOT _hevsize_version_line MATCHES "\"${PROJECT_VERSION}\"")
+  message(FATAL_ERROR "engine/common/version.h (${_hevsize_version_line}) disagrees with project(VERSION ${PROJECT_VERSION})")
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)

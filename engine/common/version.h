@@ -1,18 +1,16 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The hevsize release version, printed by `--version` of every binary and
-// returned by GetServerInfo. HEVSIZE_VERSION comes from project(VERSION) in
-// the top-level CMakeLists.txt; the fallback keeps non-CMake builds honest.
+// returned by GetServerInfo. The top-level CMakeLists.txt refuses to configure
+// when this string disagrees with project(VERSION) (a constant rather than a
+// compile definition, so that a version bump recompiles one header's users
+// only and ccache stays warm).
 #ifndef HEVSIZE_ENGINE_COMMON_VERSION_H_
 #define HEVSIZE_ENGINE_COMMON_VERSION_H_
 
 namespace hevsize {
 
-#ifdef HEVSIZE_VERSION
-inline constexpr const char kVersion[] = HEVSIZE_VERSION;
-#else
-inline constexpr const char kVersion[] = "unknown";
-#endif
+inline constexpr const char kVersion[] = "0.1.0";
 
 }  // namespace hevsize
 
