@@ -47,6 +47,7 @@ set(HEVSIZE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "shared/ dat
 
 add_subdirectory(engine)
 add_subdirectory(proto)
+add_subdirectory(api)
 add_subdirectory(server)
 add_subdirectory(client)
 

@@ -26,7 +26,7 @@
 #include "engine/cli/commands.h"
 #include "engine/common/format.h"
 #include "engine/powertrain/design_variables.h"
-#include "server/convert.h"
+#include "api/convert.h"
 
 namespace hevsize::client {
 
@@ -399,7 +399,7 @@ StatusOr<Invocation> ParseInvocation(const std::vector<std::string>& args, const
 
 StatusOr<v1::DesignVariables> ParseDesign(std::string_view text) {
   HEVSIZE_ASSIGN_OR_RETURN(const engine::DesignVariables d, cli::ParseDesignArgument(std::string(text)));
-  return server::DesignToProto(d);
+  return api::DesignToProto(d);
 }
 
 StatusOr<std::vector<v1::DesignVariables>> ParseDesignList(const std::vector<std::string>& design_flags,
@@ -443,7 +443,7 @@ StatusOr<std::vector<v1::CycleRef>> ParseCycleFlags(const std::vector<std::strin
         return InvalidArgumentError("--cycle '" + v + "': the weight '" + w + "' is not a positive number");
       }
     }
-    const Status s = server::ValidateCycleName(name, "--cycle");
+    const Status s = api::ValidateCycleName(name, "--cycle");
     if (!s.ok()) return s;
     v1::CycleRef ref;
     ref.set_name(name);
@@ -503,7 +503,7 @@ Status CheckSpecForService(const engine::StudySpec& spec, std::string_view sourc
   const std::string src(source);
   for (size_t i = 0; i < spec.cycles.size(); ++i) {
     const std::string& c = spec.cycles[i].cycle;
-    if (!server::ValidateCycleName(c, "cycle").ok()) {
+    if (!api::ValidateCycleName(c, "cycle").ok()) {
       return InvalidArgumentError(src + ": cycles[" + std::to_string(i) + "].cycle = '" + c +
                                   "' is not a stored cycle name ([a-z0-9_-]{1,64}); upload the file first "
                                   "(hevsize upload-cycle " +
@@ -653,7 +653,9 @@ std::string StudyStatusText(const v1::Study& study) {
   }
   out += line("created", FormatUnixTime(study.created_unix_s()));
   if (study.finished_unix_s() > 0) out += line("finished", FormatUnixTime(study.finished_unix_s()));
-  if (!study.termination().empty()) out += line("termination", study.termination());
+  if (study.termination() != v1::STUDY_TERMINATION_UNSPECIFIED) {
+    out += line("termination", v1::StudyTermination_Name(study.termination()).substr(sizeof("STUDY_TERMINATION_") - 1));
+  }
   if (!study.message().empty()) out += line("message", OneLine(study.message()));
   if (IsFinished(study.state()) && study.has_baseline() && study.has_optimum()) {
     out += "\n" + ComparisonTable(study);
@@ -996,7 +998,7 @@ class Session {
       return BadInput(InvalidArgumentError("--request-id must have 1 to " + std::to_string(kMaxRequestIdChars) +
                                            " characters"));
     }
-    *request.mutable_spec() = server::StudySpecToProto(*spec);
+    *request.mutable_spec() = api::StudySpecToProto(*spec);
     v1::Study study;
     if (grpc::Status s = Call(&v1::SizingService::StubInterface::SubmitStudy, request, &study); !s.ok()) {
       return Fail(s);
@@ -1297,7 +1299,7 @@ class Session {
     if (!csv.ok()) return BadInput(csv.status());
     v1::PutCycleRequest request;
     request.set_name(inv_.flags.Has("name") ? inv_.flags.Get("name") : DeriveCycleName(path));
-    if (Status s = server::ValidateCycleName(request.name(), "--name"); !s.ok()) return BadInput(s);
+    if (Status s = api::ValidateCycleName(request.name(), "--name"); !s.ok()) return BadInput(s);
     request.set_csv(std::move(*csv));
     v1::Cycle cycle;
     if (grpc::Status s = Call(&v1::SizingService::StubInterface::PutCycle, request, &cycle); !s.ok()) return Fail(s);

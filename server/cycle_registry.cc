@@ -11,7 +11,7 @@
 
 #include "engine/common/format.h"
 #include "engine/cycle/builtin_cycle.h"
-#include "server/convert.h"
+#include "api/convert.h"
 #include "server/sha256.h"
 
 namespace hevsize::server {
@@ -65,7 +65,7 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
       for (const std::string& f : files) {
         const std::string name = f.substr(0, f.size() - 4);
         auto cycle = engine::ReadCycleCsv(shipped_dir + "/" + f);
-        if (!cycle.ok() || !ValidateCycleName(name, "name").ok()) {
+        if (!cycle.ok() || !api::ValidateCycleName(name, "name").ok()) {
           std::cerr << "hevsize-server: skipping shipped cycle " << f << ": "
                     << (cycle.ok() ? "bad name" : cycle.status().message()) << "\n";
           continue;
@@ -108,7 +108,7 @@ std::vector<CycleInfo> CycleRegistry::List() const {
 }
 
 StatusOr<CycleInfo> CycleRegistry::Put(const std::string& name, const std::string& csv) {
-  HEVSIZE_RETURN_IF_ERROR(ValidateCycleName(name, "name"));
+  HEVSIZE_RETURN_IF_ERROR(api::ValidateCycleName(name, "name"));
   if (csv.size() > 4 * 1024 * 1024) return InvalidArgumentError("csv is larger than 4 MiB");
   HEVSIZE_ASSIGN_OR_RETURN(engine::DriveCycle cycle, engine::ParseCycleCsv(csv, name));
   const std::string hash = CycleHash(cycle);

@@ -8,14 +8,14 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "engine/cli/reports.h"
+#include "api/convert.h"
 #include "engine/common/json.h"
+#include "hevsize/v1/sizing_service.pb.h"
 #include "server/fingerprint.h"
 
 namespace hevsize::server {
 
 namespace {
-constexpr int kStatusOptimal = 1, kStatusDpInfeasible = 3, kStatusFailed = 4;
 
 std::int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -37,17 +37,13 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
   s.key = key;
   s.fingerprint = fingerprint;
   s.design = design;
-  s.status = o.status == engine::DpOutcome::Status::kOptimal      ? kStatusOptimal
-             : o.status == engine::DpOutcome::Status::kInfeasible ? kStatusDpInfeasible
-                                                                   : kStatusFailed;
+  s.status = api::EvaluationStatusToProto(/*performance_ok=*/true, o);
   s.message = o.message;
   s.objective = o.objective;
   s.fuel_g = o.fuel_g;
-  Json cycles = Json::Array();
-  for (const engine::CycleFuel& c : o.cycles) cycles.push_back(cli::CycleFuelToJson(c));
-  Json detail = Json::Object();
-  detail.Set("cycles", std::move(cycles));
-  s.detail = detail.Dump();
+  hevsize::v1::EvaluationDetail detail;
+  for (const engine::CycleFuel& c : o.cycles) *detail.add_cycles() = api::CycleFuelToProto(c);
+  s.detail = detail.SerializeAsString();
   s.compute_s = o.compute_s;
   s.created_ms = NowMs();
   return s;
@@ -55,14 +51,22 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
 
 engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
   engine::DpOutcome o;
-  o.status = s.status == kStatusOptimal        ? engine::DpOutcome::Status::kOptimal
-             : s.status == kStatusDpInfeasible ? engine::DpOutcome::Status::kInfeasible
-                                               : engine::DpOutcome::Status::kFailed;
+  o.status = s.status == hevsize::v1::EVALUATION_STATUS_OPTIMAL        ? engine::DpOutcome::Status::kOptimal
+             : s.status == hevsize::v1::EVALUATION_STATUS_DP_INFEASIBLE ? engine::DpOutcome::Status::kInfeasible
+                                                                        : engine::DpOutcome::Status::kFailed;
   o.message = s.message;
   o.objective = s.objective;
   o.fuel_g = s.fuel_g;
   o.compute_s = s.compute_s;
-  auto detail = ParseJson(s.detail, "detail");
+  if (!s.detail.empty()) {
+    hevsize::v1::EvaluationDetail detail;
+    if (detail.ParseFromString(s.detail)) {
+      for (const hevsize::v1::CycleResult& c : detail.cycles()) o.cycles.push_back(api::CycleFuelFromProto(c));
+    }
+    return o;
+  }
+  // A row stored by schema v1 holds its detail as JSON.
+  auto detail = ParseJson(s.legacy_detail_json, "detail");
   if (detail.ok()) {
     if (const Json* cycles = detail->Find("cycles"); cycles != nullptr && cycles->is_array()) {
       for (const Json& c : cycles->array()) {

@@ -1,13 +1,16 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/sizing_service.h"
 
+#include <grpcpp/grpcpp.h>
+
 #include <chrono>
 
-#include "engine/common/json.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
-#include "server/convert.h"
+#include "api/convert.h"
+#include "engine/common/version.h"
+#include "server/study_record.h"
 #include "server/fingerprint.h"
 
 namespace hevsize::server {
@@ -28,56 +31,33 @@ namespace {
 grpc::Status Invalid(const std::string& m) { return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, m); }
 
 
-void SummaryFromJson(const Json& j, hevsize::v1::DesignEvaluation* out) {
-  if (const Json* d = j.Find("design"); d != nullptr && d->is_object()) {
-    std::array<double, engine::kNumDesignVariables> v{};
-    for (int i = 0; i < engine::kNumDesignVariables; ++i) {
-      const Json* x = d->Find(engine::DesignVariableInfos()[i].name);
-      v[i] = x != nullptr && x->is_number() ? x->number() : 0.0;
-    }
-    *out->mutable_design() = DesignToProto(engine::DesignVariables::FromArray(v));
-  }
-  const Json* feasible = j.Find("feasible");
-  const bool ok = feasible != nullptr && feasible->is_bool() && feasible->boolean();
-  out->set_status(ok ? hevsize::v1::EVALUATION_STATUS_OPTIMAL : hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
-  if (const Json* x = j.Find("l_per_100km"); x && x->is_number()) out->set_l_per_100km(x->number());
-  if (const Json* x = j.Find("fuel_g"); x && x->is_number()) out->set_fuel_g(x->number());
-  if (const Json* x = j.Find("violations"); x && x->is_string()) out->set_message(x->string());
-  if (const Json* c = j.Find("constraints"); c && c->is_object()) {
-    for (const auto& [name, cv] : c->items()) {
-      hevsize::v1::ConstraintValue* v = out->add_constraints();
-      v->set_name(name);
-      if (const Json* x = cv.Find("value"); x && x->is_number()) v->set_value(x->number());
-      if (const Json* x = cv.Find("bound"); x && x->is_number()) v->set_bound(x->number());
-      if (const Json* x = cv.Find("ok"); x && x->is_bool()) v->set_ok(x->boolean());
-    }
-  }
-}
-
 Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsize::v1::Study* p) {
   p->set_id(s.id);
   p->set_request_id(s.request_id);
-  auto spec = engine::ParseStudySpec(s.spec, "stored spec");
-  if (!spec.ok()) return InternalError("study " + s.id + ": stored spec does not parse: " + spec.status().message());
-  *p->mutable_spec() = StudySpecToProto(*spec);
+  HEVSIZE_ASSIGN_OR_RETURN(const engine::StudySpec spec, StoredSpec(s));
+  *p->mutable_spec() = api::StudySpecToProto(spec);
   p->set_state(static_cast<hevsize::v1::StudyState>(s.state));
   FillProgress(s, p->mutable_progress());
   if (s.has_best && !s.best_key.empty()) {  // one indexed read: GetStudy stays O(1)
     auto best = store->GetEvaluation(s.best_key);
-    if (best.ok() && *best) *p->mutable_progress()->mutable_best_design() = DesignToProto((*best)->design);
+    if (best.ok() && *best) *p->mutable_progress()->mutable_best_design() = api::DesignToProto((*best)->design);
   }
-  p->set_termination(s.termination);
+  p->set_termination(StoredTermination(s.termination));
   p->set_message(s.message);
   p->set_created_unix_s(s.created_ms / 1000.0);
   p->set_finished_unix_s(s.finished_ms / 1000.0);
   if (!s.result.empty()) {
-    auto r = ParseJson(s.result, "stored result");
-    if (r.ok()) {
-      if (const Json* b = r->Find("baseline")) SummaryFromJson(*b, p->mutable_baseline());
-      if (const Json* o = r->Find("optimum"); o && o->Find("design")) SummaryFromJson(*o, p->mutable_optimum());
-      if (const Json* x = r->Find("improvement_percent"); x && x->is_number()) p->set_improvement_percent(x->number());
-    }
-    if (with_result) p->set_result_json(s.result);
+    hevsize::v1::StudyResult result;
+    if (!result.ParseFromString(s.result)) return InternalError("study " + s.id + ": the stored result does not parse");
+    if (result.has_baseline()) *p->mutable_baseline() = result.baseline();
+    if (result.has_optimum()) *p->mutable_optimum() = result.optimum();
+    p->set_improvement_percent(result.improvement_percent());
+    if (with_result) *p->mutable_result() = std::move(result);
+  } else if (!s.legacy_result_json.empty()) {
+    // Finished under schema v1, whose result was engine JSON: it stays in the
+    // database untouched but is not served as a typed result.
+    p->set_message(s.message + " (finished under store schema v1: the typed result is not available; "
+                               "resubmitting the same spec rebuilds it from the cache without a DP run)");
   }
   return OkStatus();
 }
@@ -86,19 +66,21 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
 StatusOr<EvaluationContext> RequestContext(const StudyManager& manager,
                                            const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& cycles,
                                            const hevsize::v1::DpSettings& dp) {
-  HEVSIZE_ASSIGN_OR_RETURN(std::vector<engine::StudyCycleSpec> c, CyclesFromProto(cycles, "cycles"));
-  HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions d, DpOptionsFromProto(dp, "dp"));
+  HEVSIZE_ASSIGN_OR_RETURN(std::vector<engine::StudyCycleSpec> c, api::CyclesFromProto(cycles, "cycles"));
+  HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions d, api::DpOptionsFromProto(dp, "dp"));
   return manager.ContextFor(c, d);
 }
 
 void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation* p) {
   p->set_key(e.key);
-  *p->mutable_design() = DesignToProto(e.design);
+  *p->mutable_design() = api::DesignToProto(e.design);
   p->set_status(static_cast<hevsize::v1::EvaluationStatus>(e.status));
   p->set_message(e.message);
   p->set_l_per_100km(e.objective);
   p->set_fuel_g(e.fuel_g);
   p->set_compute_s(e.compute_s);
+  if (e.status == hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE) p->set_violations(e.message);
+  for (const engine::CycleFuel& c : StoredToOutcome(e).cycles) *p->add_cycles() = api::CycleFuelToProto(c);
 }
 
 }  // namespace
@@ -106,7 +88,7 @@ void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation*
 grpc::Status SizingServiceImpl::SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest* req,
                                             hevsize::v1::Study* resp) {
   if (req->request_id().size() > 128) return Invalid("request_id is longer than 128 characters");
-  auto spec = StudySpecFromProto(req->spec());
+  auto spec = api::StudySpecFromProto(req->spec());
   if (!spec.ok()) return ToGrpc(spec.status());
   auto study = manager_->Submit(req->request_id(), *spec);
   if (!study.ok()) return ToGrpc(study.status());
@@ -124,8 +106,9 @@ grpc::Status SizingServiceImpl::GetStudy(grpc::ServerContext*, const hevsize::v1
 
 grpc::Status SizingServiceImpl::ListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest* req,
                                             hevsize::v1::ListStudiesResponse* resp) {
-  if (req->page_size() < 0 || req->page_size() > 1000) {
-    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, 1000]");
+  if (req->page_size() < 0 || req->page_size() > kMaxPageSize) {
+    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, " +
+                   std::to_string(kMaxPageSize) + "]");
   }
   if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
   auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token());
@@ -152,8 +135,7 @@ grpc::Status SizingServiceImpl::WatchStudy(grpc::ServerContext* ctx, const hevsi
     auto row = store_->GetStudy(req->id());
     if (!row.ok()) return ToGrpc(row.status());
     if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->id() + "' does not exist");
-    const bool finished = (*row)->state == kStateSucceeded || (*row)->state == kStateFailed ||
-                          (*row)->state == kStateCancelled;
+    const bool finished = IsFinished((*row)->state);
     auto events = store_->ListEvents(req->id(), after, 500);
     if (!events.ok()) return ToGrpc(events.status());
     for (const StoredEvent& e : *events) {
@@ -175,7 +157,7 @@ grpc::Status SizingServiceImpl::WatchStudy(grpc::ServerContext* ctx, const hevsi
 
 grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest* req,
                                                hevsize::v1::DesignEvaluation* resp) {
-  auto design = DesignFromProto(req->design(), "design");
+  auto design = api::DesignFromProto(req->design(), "design");
   if (!design.ok()) return ToGrpc(design.status());
   auto ctx = RequestContext(*manager_, req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
@@ -193,11 +175,12 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
     performance_ok = performance_ok && r.feasible;
     for (const std::string& v : r.violations) violations += (violations.empty() ? "" : "; ") + v;
   }
-  ChecksToProto(checks, resp->mutable_constraints());
-  *resp->mutable_design() = DesignToProto(*design);
+  api::ChecksToProto(checks, resp->mutable_constraints());
+  *resp->mutable_design() = api::DesignToProto(*design);
   if (!performance_ok) {
     resp->set_status(hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
     resp->set_message(violations);
+    resp->set_violations(violations);
     return grpc::Status::OK;
   }
   std::vector<std::string> keys;
@@ -210,6 +193,7 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
   resp->set_fuel_g(o.fuel_g);
   resp->set_cache_hit(o.cache_hit);
   resp->set_compute_s(o.compute_s);
+  for (const engine::CycleFuel& c : o.cycles) *resp->add_cycles() = api::CycleFuelToProto(c);
   if (req->include_trajectory() && o.status == engine::DpOutcome::Status::kOptimal) {
     engine::DpSolver solver(ctx->dp);
     const engine::DpResult r = solver.Solve(*pt, ctx->cycles[0].cycle);
@@ -234,8 +218,9 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
 
 grpc::Status SizingServiceImpl::ListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest* req,
                                                 hevsize::v1::ListEvaluationsResponse* resp) {
-  if (req->page_size() < 0 || req->page_size() > 1000) {
-    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, 1000]");
+  if (req->page_size() < 0 || req->page_size() > kMaxPageSize) {
+    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, " +
+                   std::to_string(kMaxPageSize) + "]");
   }
   if (!req->study_id().empty()) {
     auto row = store_->GetStudy(req->study_id());
@@ -252,10 +237,13 @@ grpc::Status SizingServiceImpl::ListEvaluations(grpc::ServerContext*, const hevs
 
 grpc::Status SizingServiceImpl::LookupDesigns(grpc::ServerContext*, const hevsize::v1::LookupDesignsRequest* req,
                                               hevsize::v1::LookupDesignsResponse* resp) {
-  if (req->designs_size() > 10000) return Invalid("designs has " + std::to_string(req->designs_size()) + " entries; at most 10000");
+  if (req->designs_size() > kMaxDesignsPerLookup) {
+    return Invalid("designs has " + std::to_string(req->designs_size()) + " entries; at most " +
+                   std::to_string(kMaxDesignsPerLookup));
+  }
   std::vector<engine::DesignVariables> designs;
   for (int i = 0; i < req->designs_size(); ++i) {
-    auto d = DesignFromProto(req->designs(i), "designs[" + std::to_string(i) + "]");
+    auto d = api::DesignFromProto(req->designs(i), "designs[" + std::to_string(i) + "]");
     if (!d.ok()) return ToGrpc(d.status());
     designs.push_back(*d);
   }
@@ -270,7 +258,7 @@ grpc::Status SizingServiceImpl::LookupDesigns(grpc::ServerContext*, const hevsiz
       e->set_cache_hit(true);
     } else {
       e->set_key(EvaluationKey(ctx->fingerprint, designs[i]));
-      *e->mutable_design() = DesignToProto(designs[i]);
+      *e->mutable_design() = api::DesignToProto(designs[i]);
     }
     resp->add_found((*found)[i].has_value());
   }
@@ -306,6 +294,35 @@ grpc::Status SizingServiceImpl::PutCycle(grpc::ServerContext*, const hevsize::v1
   resp->set_mean_speed_kmh(info->stats.mean_speed_mps * 3.6);
   resp->set_content_hash(info->content_hash);
   return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::GetServerInfo(grpc::ServerContext*, const hevsize::v1::GetServerInfoRequest*,
+                                              hevsize::v1::ServerInfo* resp) {
+  *resp = info_;
+  return grpc::Status::OK;
+}
+
+hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint) {
+  hevsize::v1::ServerInfo info;
+  info.set_version(kVersion);
+  info.set_model_profile(params.profile);
+  info.set_model_version(std::to_string(params.version));
+  info.set_model_fingerprint(fingerprint);
+#ifdef HEVSIZE_BUILD_TYPE
+  info.set_build_type(HEVSIZE_BUILD_TYPE);
+#endif
+#if defined(__clang__)
+  info.set_compiler("clang " __clang_version__);
+#elif defined(__GNUC__)
+  info.set_compiler("gcc " __VERSION__);
+#endif
+  info.set_grpc_version(grpc::Version());
+  info.set_protobuf_version(google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION));
+  info.set_max_cycles_per_request(api::kMaxCyclesPerRequest);
+  info.set_max_designs_per_lookup(kMaxDesignsPerLookup);
+  info.set_max_page_size(kMaxPageSize);
+  info.set_max_cycle_csv_bytes(kMaxCycleCsvBytes);
+  return info;
 }
 
 }  // namespace hevsize::server

@@ -19,9 +19,11 @@ namespace hevsize::server {
 
 class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
  public:
+  // `info` is what GetServerInfo returns (BaseServerInfo plus the server's
+  // flags).
   SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles, StudyManager* manager,
-                    const engine::ModelParameters& params)
-      : store_(store), cache_(cache), cycles_(cycles), manager_(manager), params_(params) {}
+                    const engine::ModelParameters& params, hevsize::v1::ServerInfo info = {})
+      : store_(store), cache_(cache), cycles_(cycles), manager_(manager), params_(params), info_(std::move(info)) {}
 
   grpc::Status SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest*, hevsize::v1::Study*) override;
   grpc::Status GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest*, hevsize::v1::Study*) override;
@@ -39,6 +41,8 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   grpc::Status ListCycles(grpc::ServerContext*, const hevsize::v1::ListCyclesRequest*,
                           hevsize::v1::ListCyclesResponse*) override;
   grpc::Status PutCycle(grpc::ServerContext*, const hevsize::v1::PutCycleRequest*, hevsize::v1::Cycle*) override;
+  grpc::Status GetServerInfo(grpc::ServerContext*, const hevsize::v1::GetServerInfoRequest*,
+                             hevsize::v1::ServerInfo*) override;
 
  private:
   Store* store_;
@@ -46,7 +50,18 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   CycleRegistry* cycles_;
   StudyManager* manager_;
   const engine::ModelParameters params_;
+  const hevsize::v1::ServerInfo info_;
 };
+
+// Request limits the service enforces (also reported by GetServerInfo).
+inline constexpr int kMaxDesignsPerLookup = 10000;
+inline constexpr int kMaxPageSize = 1000;
+inline constexpr long long kMaxCycleCsvBytes = 4LL * 1024 * 1024;
+
+// The fixed part of GetServerInfo: version, model profile, version and
+// `fingerprint` (of the default model, built-in cycle and DP settings),
+// build type, compiler, gRPC and protobuf versions, the limits above.
+hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint);
 
 // hevsize::Status -> grpc::Status (same code numbers).
 grpc::Status ToGrpc(const Status& s);

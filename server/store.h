@@ -53,7 +53,8 @@ struct StoredEvaluation {
   std::string message;
   double objective = 0;     // weighted L/100 km
   double fuel_g = 0;
-  std::string detail;       // JSON: per-cycle figures and constraint values
+  std::string detail;       // serialized hevsize.v1.EvaluationDetail (schema v2); empty for v1 rows
+  std::string legacy_detail_json;  // v1 rows only: the JSON detail
   double compute_s = 0;
   std::int64_t created_ms = 0;
 };
@@ -62,7 +63,8 @@ struct StoredEvaluation {
 struct StoredStudy {
   std::string id;
   std::string request_id;   // may be empty
-  std::string spec;         // StudySpec JSON (engine form)
+  std::string spec;         // serialized hevsize.v1.StudySpec (schema v2); empty for v1 rows
+  std::string legacy_spec_json;    // v1 rows only: the engine-form StudySpec JSON
   int state = 0;            // hevsize.v1.StudyState number
   int phase = 0;            // hevsize.v1.StudyPhase number
   int iteration = 0;
@@ -77,9 +79,10 @@ struct StoredStudy {
   double best_objective = 0;
   double elapsed_s = 0;
   std::int64_t last_sequence = 0;
-  std::string termination;
+  std::string termination;  // a hevsize.v1.StudyTermination name ("CONVERGED" in v1 rows)
   std::string message;
-  std::string result;       // engine result JSON when finished
+  std::string result;       // serialized hevsize.v1.StudyResult when finished (schema v2)
+  std::string legacy_result_json;  // v1 rows only: the engine result JSON
   std::int64_t created_ms = 0;
   std::int64_t finished_ms = 0;
 };

@@ -6,10 +6,10 @@
 #include <optional>
 #include <random>
 
-#include "engine/cli/reports.h"
 #include "engine/common/format.h"
 #include "engine/design/study.h"
-#include "server/convert.h"
+#include "api/convert.h"
+#include "server/study_record.h"
 #include "server/fingerprint.h"
 
 namespace hevsize::server {
@@ -28,45 +28,7 @@ std::string NewStudyId() {
   return buf;
 }
 
-bool Finished(int state) { return state == kStateSucceeded || state == kStateFailed || state == kStateCancelled; }
-
-
-// The stored row of one study record: the DP row for designs that reached
-// the evaluator (INSERT OR IGNORE keeps the cache's row), a performance
-// record otherwise.
-StoredEvaluation RecordRow(const engine::EvaluationRecord& rec, const EvaluationContext& ctx,
-                           const engine::PerformanceBounds& bounds) {
-  if (rec.dp_run) {
-    return OutcomeToStored(EvaluationKey(ctx.fingerprint, rec.design), ctx.fingerprint, rec.design, rec.dp);
-  }
-  StoredEvaluation s;
-  s.key = PerformanceRecordKey(ctx.fingerprint, bounds, rec.design);
-  s.fingerprint = ctx.fingerprint;
-  s.design = rec.design;
-  s.status = 2;  // EVALUATION_STATUS_PERFORMANCE_INFEASIBLE
-  s.message = rec.violations;
-  s.detail = "{}";
-  s.created_ms = NowMs();
-  return s;
-}
-
 }  // namespace
-
-void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
-  p->set_phase(static_cast<hevsize::v1::StudyPhase>(s.phase));
-  p->set_iteration(s.iteration);
-  p->set_planned(s.planned);
-  p->set_done(s.done);
-  p->set_cache_hits(s.cache_hits);
-  p->set_computed(s.computed);
-  p->set_infeasible(s.infeasible);
-  p->set_failed(s.failed);
-  p->set_has_best(s.has_best);
-  p->set_best_l_per_100km(s.best_objective);
-  p->set_elapsed_s(s.elapsed_s);
-  p->set_remaining_s(s.done > 0 && s.planned > s.done ? s.elapsed_s * (s.planned - s.done) / s.done : 0.0);
-  p->set_last_sequence(s.last_sequence);
-}
 
 StudyManager::StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles,
                            const engine::ModelParameters& params, const StudyManagerOptions& options)
@@ -88,7 +50,7 @@ Status StudyManager::Start() {
     // Running ones first (they were ahead), then the queued, each oldest first.
     for (int pass = 0; pass < 2; ++pass) {
       for (const StoredStudy& s : unfinished) {
-        if ((pass == 0) == (s.state == kStateRunning)) queue_.push_back(s.id);
+        if ((pass == 0) == (s.state == hevsize::v1::STUDY_STATE_RUNNING)) queue_.push_back(s.id);
       }
     }
   }
@@ -155,8 +117,8 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   StoredStudy s;
   s.id = NewStudyId();
   s.request_id = request_id;
-  s.spec = engine::StudySpecToJson(spec).Dump();
-  s.state = kStateQueued;
+  s.spec = SerializeSpec(spec);
+  s.state = hevsize::v1::STUDY_STATE_QUEUED;
   s.planned = 1 + spec.effective_doe_size();
   s.created_ms = NowMs();
   const Status inserted = store_->InsertStudy(s);
@@ -176,7 +138,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
 StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> row, store_->GetStudy(id));
   if (!row) return NotFoundError("study '" + id + "' does not exist");
-  if (Finished(row->state)) return *row;
+  if (IsFinished(row->state)) return *row;
   {
     // Exactly one side writes the final state: a running study's runner, or
     // this call for a study no runner has taken (RunOne checks
@@ -195,19 +157,14 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     }
   }
   HEVSIZE_ASSIGN_OR_RETURN(row, store_->GetStudy(id));  // a runner may have finished it meanwhile
-  if (Finished(row->state)) return *row;
+  if (IsFinished(row->state)) return *row;
   StoredStudy s = *row;
-  s.state = kStateCancelled;
-  s.termination = "CANCELLED";
+  s.state = hevsize::v1::STUDY_STATE_CANCELLED;
+  s.termination = TerminationName(hevsize::v1::STUDY_TERMINATION_CANCELLED);
   s.message = "cancelled before it started";
   s.finished_ms = NowMs();
   s.last_sequence += 1;
-  hevsize::v1::StudyEvent event;
-  event.set_sequence(s.last_sequence);
-  event.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);
-  event.set_state(hevsize::v1::STUDY_STATE_CANCELLED);
-  event.set_message(s.message);
-  FillProgress(s, event.mutable_progress());
+  const hevsize::v1::StudyEvent event = FinishedEvent(s, s.message);
   HEVSIZE_RETURN_IF_ERROR(store_->UpdateStudy(s, StoredEvent{s.last_sequence, event.SerializeAsString()}));
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -240,40 +197,42 @@ void StudyManager::RunnerLoop() {
   }
 }
 
+void StudyManager::MarkFailed(StoredStudy st, const std::string& message) {
+  st.state = hevsize::v1::STUDY_STATE_FAILED;
+  st.termination.clear();  // it never reached the optimizer
+  st.message = message;
+  st.finished_ms = NowMs();
+  st.last_sequence += 1;
+  const hevsize::v1::StudyEvent event = FinishedEvent(st, message);
+  const Status s = store_->UpdateStudy(st, StoredEvent{st.last_sequence, event.SerializeAsString()});
+  if (!s.ok()) std::cerr << "hevsize-server: study " << st.id << ": " << s.ToString() << "\n";
+  NotifySequence(st.id, st.last_sequence);
+}
+
+void StudyManager::NotifySequence(const std::string& id, std::int64_t sequence) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    last_sequence_[id] = sequence;
+  }
+  events_cv_.notify_all();
+}
+
 void StudyManager::RunOne(const std::string& id) {
   auto row = store_->GetStudy(id);
   if (!row.ok() || !row->has_value()) {
     std::cerr << "hevsize-server: study " << id << " cannot be read: " << row.status().ToString() << "\n";
     return;
   }
-  StoredStudy st = **row;
-  if (Finished(st.state)) return;
-  auto fail = [&](const std::string& message) {
-    st.state = kStateFailed;
-    st.termination = "FAILED";
-    st.message = message;
-    st.finished_ms = NowMs();
-    st.last_sequence += 1;
-    hevsize::v1::StudyEvent event;
-    event.set_sequence(st.last_sequence);
-    event.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);
-    event.set_state(hevsize::v1::STUDY_STATE_FAILED);
-    event.set_message(message);
-    FillProgress(st, event.mutable_progress());
-    const Status s = store_->UpdateStudy(st, StoredEvent{st.last_sequence, event.SerializeAsString()});
-    if (!s.ok()) std::cerr << "hevsize-server: study " << id << ": " << s.ToString() << "\n";
-    std::lock_guard<std::mutex> lock(mu_);
-    last_sequence_[id] = st.last_sequence;
-    events_cv_.notify_all();
-  };
-  auto spec = engine::ParseStudySpec(st.spec, "study " + id);
-  if (!spec.ok()) return fail("stored spec is invalid: " + spec.status().message());
+  if (IsFinished((*row)->state)) return;
+  auto spec = StoredSpec(**row);
+  if (!spec.ok()) return MarkFailed(**row, spec.status().message());
   auto ctx = ContextFor(spec->cycles, spec->dp);
-  if (!ctx.ok()) return fail(ctx.status().message());
-  if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) return fail("cannot store the model: " + s.message());
+  if (!ctx.ok()) return MarkFailed(**row, ctx.status().message());
+  if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) {
+    return MarkFailed(**row, "cannot store the model: " + s.message());
+  }
   std::vector<engine::DriveCycle> cycles;
   for (const engine::WeightedCycle& c : ctx->cycles) cycles.push_back(c.cycle);
-  const engine::PerformanceBounds bounds = spec->performance_bounds();
 
   auto token = std::make_shared<CancellationToken>();
   {
@@ -281,111 +240,30 @@ void StudyManager::RunOne(const std::string& id) {
     if (stopping_) return;
     if (cancel_requested_.count(id)) return;  // Cancel() records it
     running_[id] = token;
-    last_sequence_[id] = st.last_sequence;
+    last_sequence_[id] = (*row)->last_sequence;
   }
-  const std::int64_t stored_sequence = st.last_sequence;
-  const double prior_elapsed = st.elapsed_s;
-  st.state = kStateRunning;
-  st.cache_hits = st.computed = st.infeasible = st.failed = 0;
-  if (const Status s = store_->UpdateStudy(st, StoredEvent{0, ""}); !s.ok()) {
-    std::cerr << "hevsize-server: study " << id << ": " << s.ToString() << "\n";
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  std::int64_t sequence = 0;
-  Status persist_error;
-  std::optional<engine::DesignVariables> best_design;
-  auto elapsed = [&] {
-    return std::max(prior_elapsed, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  };
-  auto persist = [&](hevsize::v1::StudyEvent& event, const engine::EvaluationRecord* rec) {
-    ++sequence;
-    if (sequence <= stored_sequence) return;  // already stored before a restart
-    st.last_sequence = sequence;
-    st.elapsed_s = elapsed();
-    event.set_sequence(sequence);
-    FillProgress(st, event.mutable_progress());
-    if (best_design) *event.mutable_progress()->mutable_best_design() = DesignToProto(*best_design);
-    const StoredEvent stored{sequence, event.SerializeAsString()};
-    Status s = rec != nullptr
-                   ? store_->RecordStudyEvaluation(RecordRow(*rec, *ctx, bounds), rec->index, rec->dp.cache_hit, st, stored)
-                   : store_->UpdateStudy(st, stored);
-    if (!s.ok() && persist_error.ok()) persist_error = s;
-    std::lock_guard<std::mutex> lock(mu_);
-    last_sequence_[id] = sequence;
-    events_cv_.notify_all();
-  };
+  StudyRecorder recorder(store_, **row, &*ctx, spec->performance_bounds(),
+                         [this, &id](std::int64_t sequence) { NotifySequence(id, sequence); });
+  recorder.Start();
   const engine::BatchEvaluator evaluator = [&](const std::vector<engine::DesignVariables>& designs) {
     return cache_->Evaluate(*ctx, designs);
   };
-  const engine::StudyProgress progress = [&](const engine::StudyEvent& e) {
-    st.phase = PhaseToProto(e.phase);
-    st.iteration = e.iteration;
-    st.planned = e.evaluations_planned;
-    st.done = e.evaluations_done;
-    st.has_best = e.has_best;
-    st.best_objective = e.best_objective;
-    if (e.type == engine::StudyEvent::Type::kFinished) return;  // written with the final state below
-    hevsize::v1::StudyEvent event;
-    event.set_message(e.message);
-    if (e.type == engine::StudyEvent::Type::kEvaluation) {
-      const engine::EvaluationRecord& r = *e.evaluation;
-      if (r.dp.cache_hit) ++st.cache_hits;
-      if (r.dp_run && !r.dp.cache_hit) ++st.computed;
-      if (!r.performance_ok || (r.dp_run && r.dp.status == engine::DpOutcome::Status::kInfeasible)) ++st.infeasible;
-      if (r.dp_run && r.dp.status == engine::DpOutcome::Status::kFailed) ++st.failed;
-      if (r.feasible && e.has_best && r.objective == e.best_objective) {
-        st.best_key = EvaluationKey(ctx->fingerprint, r.design);
-        best_design = r.design;
-      }
-      event.set_type(hevsize::v1::StudyEvent::TYPE_EVALUATION);
-      hevsize::v1::DesignEvaluation* de = event.mutable_evaluation();
-      const StoredEvaluation row = RecordRow(r, *ctx, bounds);
-      de->set_key(row.key);
-      *de->mutable_design() = DesignToProto(r.design);
-      de->set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));
-      de->set_message(r.feasible ? "" : r.violations);
-      de->set_l_per_100km(r.objective);
-      de->set_fuel_g(r.dp.fuel_g);
-      de->set_cache_hit(r.dp.cache_hit);
-      de->set_compute_s(r.dp.compute_s);
-      ChecksToProto(r.checks, de->mutable_constraints());
-      persist(event, &r);
-    } else {
-      event.set_type(e.type == engine::StudyEvent::Type::kPhase ? hevsize::v1::StudyEvent::TYPE_PHASE
-                                                                 : hevsize::v1::StudyEvent::TYPE_ITERATION);
-      persist(event, nullptr);
-    }
-  };
+  const engine::StudyProgress progress = [&](const engine::StudyEvent& e) { recorder.OnEngineEvent(e); };
   const engine::StudyResult result = engine::RunStudy(*spec, params_, cycles, evaluator, progress, token.get());
 
-  bool user_cancelled;
   {
     std::lock_guard<std::mutex> lock(mu_);
     running_.erase(id);
-    user_cancelled = cancel_requested_.count(id) > 0;
+    const bool user_cancelled = cancel_requested_.count(id) > 0;
     if (stopping_ && !user_cancelled) return;  // leave RUNNING: replayed at the next start
   }
-  st.state = result.termination == engine::StudyTermination::kCancelled ? kStateCancelled
-             : result.termination == engine::StudyTermination::kOptimizerFailed ||
-                     result.termination == engine::StudyTermination::kNoFeasiblePoint
-                 ? kStateFailed
-                 : kStateSucceeded;
-  st.termination = engine::StudyTerminationName(result.termination);
-  st.message = persist_error.ok() ? result.message : result.message + "; storing progress failed: " + persist_error.message();
-  st.result = cli::StudyResultToJson(*spec, result).Dump();
-  st.finished_ms = NowMs();
-  hevsize::v1::StudyEvent finished;
-  finished.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);
-  finished.set_state(static_cast<hevsize::v1::StudyState>(st.state));
-  finished.set_message(st.termination + ": " + st.message);
-  persist(finished, nullptr);
-  if (sequence <= stored_sequence) {  // every event was already stored: write the final state
-    st.last_sequence = stored_sequence;
-    const Status s = store_->UpdateStudy(st, StoredEvent{0, ""});
-    if (!s.ok()) std::cerr << "hevsize-server: study " << id << ": " << s.ToString() << "\n";
+  recorder.Finish(*spec, result);
+  if (!recorder.persist_error().ok()) {
+    std::cerr << "hevsize-server: study " << id << ": " << recorder.persist_error().ToString() << "\n";
   }
-  std::cerr << "hevsize-server: study " << id << " " << st.termination << " after " << st.done << " evaluations ("
-            << st.computed << " computed, " << st.cache_hits << " cache hits)\n";
+  const StoredStudy& st = recorder.row();
+  std::cerr << "hevsize-server: study " << id << " " << engine::StudyTerminationName(result.termination) << " after "
+            << st.done << " evaluations (" << st.computed << " computed, " << st.cache_hits << " cache hits)\n";
 }
 
 }  // namespace hevsize::server

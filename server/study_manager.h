@@ -40,6 +40,7 @@
 #include "server/evaluation_cache.h"
 #include "hevsize/v1/sizing_service.pb.h"
 #include "server/store.h"
+#include "server/study_record.h"
 
 namespace hevsize::server {
 
@@ -79,6 +80,10 @@ class StudyManager {
  private:
   void RunnerLoop();
   void RunOne(const std::string& id);
+  // Records a study that cannot run (its spec or cycles are unusable) as FAILED.
+  void MarkFailed(StoredStudy st, const std::string& message);
+  // Publishes a study's newest stored event sequence and wakes watchers.
+  void NotifySequence(const std::string& id, std::int64_t sequence);
 
   Store* store_;
   EvaluationCache* cache_;
@@ -100,13 +105,6 @@ class StudyManager {
   mutable std::mutex contexts_mu_;
   mutable std::map<std::string, std::shared_ptr<const EvaluationContext>> contexts_;  // GUARDED_BY(contexts_mu_)
 };
-
-// The wire progress summary of a stored study row (O(1): no other read).
-void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p);
-
-// hevsize.v1.StudyState numbers (the store keeps them as integers).
-inline constexpr int kStateQueued = 1, kStateRunning = 2, kStateSucceeded = 3, kStateFailed = 4,
-                     kStateCancelled = 5;
 
 }  // namespace hevsize::server
 

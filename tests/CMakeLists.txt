@@ -61,6 +61,16 @@ foreach(test_src ${HEVSIZE_SERVER_TESTS})
   gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+# ---- api: the proto <-> engine seam and proto3 JSON (no server) ----
+file(GLOB HEVSIZE_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*_test.cc)
+foreach(test_src ${HEVSIZE_API_TESTS})
+  get_filename_component(name ${test_src} NAME_WE)
+  set(target api_${name})
+  add_executable(${target} ${test_src})
+  target_link_libraries(${target} PRIVATE hevsize_api hevsize_test_support GTest::gtest_main GTest::gmock)
+  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
+endforeach()
+
 # ---- client: unit tests of the command helpers (no network) ----
 add_executable(client_client_commands_test ${CMAKE_CURRENT_SOURCE_DIR}/client/client_commands_test.cc)
 target_link_libraries(client_client_commands_test PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)

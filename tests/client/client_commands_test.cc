@@ -456,7 +456,7 @@ TEST(StudyStatusText, RunningAndFinishedWithTable3) {
   EXPECT_THAT(text, ::testing::Not(HasSubstr("Table 3")));
 
   s.set_state(v1::STUDY_STATE_SUCCEEDED);
-  s.set_termination("CONVERGED");
+  s.set_termination(v1::STUDY_TERMINATION_CONVERGED);
   v1::DesignEvaluation* b = s.mutable_baseline();
   b->set_status(v1::EVALUATION_STATUS_OPTIMAL);
   b->mutable_design()->set_i0(4.769);

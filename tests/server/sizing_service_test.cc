@@ -250,7 +250,24 @@ TEST_F(ServerTest, StudyRunsToTheEndAndTheSecondIdenticalStudyComputesNothing) {
   ASSERT_EQ(fa.state(), v1::STUDY_STATE_SUCCEEDED) << fa.message();
   EXPECT_GT(fa.progress().computed(), 0);
   EXPECT_TRUE(fa.optimum().has_design());
-  EXPECT_FALSE(fa.result_json().empty());
+  // The typed result: its termination agrees with the study's, its optimum
+  // with the summary, and every DOE point and optimizer step is there.
+  ASSERT_TRUE(fa.has_result());
+  EXPECT_EQ(fa.result().termination(), fa.termination());
+  EXPECT_NE(fa.termination(), v1::STUDY_TERMINATION_UNSPECIFIED);
+  EXPECT_EQ(fa.result().optimum().l_per_100km(), fa.optimum().l_per_100km());
+  EXPECT_EQ(fa.result().evaluations_size(), fa.progress().done());
+  EXPECT_EQ(fa.result().counts().evaluated(), fa.progress().done());
+  EXPECT_EQ(fa.result().table3_size(), 8 + 2 + 5) << "8 variables, 2 fuel rows, 5 constraint margins";
+  EXPECT_EQ(fa.result().table3(0).name(), "mot_tor");
+  EXPECT_EQ(fa.result().table3(8).name(), "fuel_g");
+  EXPECT_EQ(fa.result().table3(8).baseline(), fa.baseline().fuel_g());
+  // ListStudies leaves the result out.
+  v1::ListStudiesRequest list_req;
+  v1::ListStudiesResponse list;
+  ASSERT_TRUE(server_->stub()->ListStudies(Deadline().get(), list_req, &list).ok());
+  ASSERT_GE(list.studies_size(), 1);
+  EXPECT_FALSE(list.studies(0).has_result());
 
   const v1::Study b = Submit(SmallSpec(), "req-b");
   const v1::Study fb = WaitFinished(b.id());
@@ -259,6 +276,7 @@ TEST_F(ServerTest, StudyRunsToTheEndAndTheSecondIdenticalStudyComputesNothing) {
   EXPECT_GT(fb.progress().cache_hits(), 0);
   EXPECT_EQ(fb.optimum().l_per_100km(), fa.optimum().l_per_100km());
   EXPECT_EQ(fb.optimum().design().i0(), fa.optimum().design().i0());
+  EXPECT_EQ(fb.result().evaluations_size(), fa.result().evaluations_size());
 
   // A study design evaluated by EvaluateDesign comes straight from the cache.
   v1::EvaluateDesignRequest req;

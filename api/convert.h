@@ -1,28 +1,33 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The one seam between the wire types (hevsize.v1 protos) and the engine's
-// structs. Everything that comes in is validated here: a request that fails
+// structs, shared by the server, the client and hevsize-engine (library
+// hevsize_api; it links no server code). Everything that comes in is validated here: a request that fails
 // gets INVALID_ARGUMENT whose message names the field path and the bound
 // ("spec.variables[2].lower = 0.2 is below the model bound 0.5",
 // "design.bat_ah = nan is not a finite number"), so that NaN, Inf,
 // out-of-bounds and unknown values never reach the engine.
 //
 // Pure functions; thread-safe.
-#ifndef HEVSIZE_SERVER_CONVERT_H_
-#define HEVSIZE_SERVER_CONVERT_H_
+#ifndef HEVSIZE_API_CONVERT_H_
+#define HEVSIZE_API_CONVERT_H_
 
 #include <string>
 #include <vector>
 
 #include "engine/common/status.h"
 #include "engine/design/evaluator.h"
+#include "engine/design/response_surface.h"
 #include "engine/design/study.h"
 #include "engine/design/study_spec.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
 #include "hevsize/v1/sizing_service.pb.h"
 
-namespace hevsize::server {
+namespace hevsize::api {
+
+// Cycles of one request or study at most.
+inline constexpr int kMaxCyclesPerRequest = 16;
 
 // Design variables: every value finite and inside the model bounds. `field`
 // prefixes the messages ("design", "designs[3]").
@@ -45,6 +50,30 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s);
 hevsize::v1::StudyPhase PhaseToProto(engine::StudyPhase p);
 hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o);
 
+hevsize::v1::StudyTermination TerminationToProto(engine::StudyTermination t);
+
+// One cycle's DP figures, both ways.
+hevsize::v1::CycleResult CycleFuelToProto(const engine::CycleFuel& c);
+engine::CycleFuel CycleFuelFromProto(const hevsize::v1::CycleResult& c);
+
+// The wire status of a study record: PERFORMANCE_INFEASIBLE when a
+// performance constraint fails (no DP), else the DP's status.
+hevsize::v1::EvaluationStatus EvaluationStatusToProto(bool performance_ok, const engine::DpOutcome& dp);
+
+// A study's baseline / best DOE point / optimum as a DesignEvaluation (no key:
+// the study result does not depend on the cache).
+hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& s);
+
+hevsize::v1::ResponseSurface ResponseSurfaceToProto(const engine::ResponseSurface& rs);
+
+// The paper's Table 3 rows: the 8 variables, fuel [g] and [L/100 km], and
+// each constraint's margin, baseline beside optimum.
+std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudyResult& r);
+
+// The whole typed result of a study (Study.result; `hevsize-engine study
+// --json`). Deterministic: the same result gives the same bytes.
+hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const engine::StudyResult& r);
+
 // Constraint checks (engine) to wire values.
 void ChecksToProto(const std::vector<engine::ConstraintCheck>& checks,
                    google::protobuf::RepeatedPtrField<hevsize::v1::ConstraintValue>* out);
@@ -52,6 +81,6 @@ void ChecksToProto(const std::vector<engine::ConstraintCheck>& checks,
 // Cycle names are [a-z0-9_-]{1,64}; "builtin" is reserved for the built-in cycle.
 Status ValidateCycleName(const std::string& name, const std::string& field);
 
-}  // namespace hevsize::server
+}  // namespace hevsize::api
 
-#endif  // HEVSIZE_SERVER_CONVERT_H_
+#endif  // HEVSIZE_API_CONVERT_H_

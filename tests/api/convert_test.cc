@@ -1,9 +1,9 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Unit tests of the proto <-> engine seam (server/convert.h): every value that
+// Unit tests of the proto <-> engine seam (api/convert.h): every value that
 // comes in is validated with a message naming the field path and the bound,
 // and what goes out round-trips. Pure functions, no network, no files.
-#include "server/convert.h"
+#include "api/convert.h"
 
 #include <bit>
 #include <cmath>
@@ -22,7 +22,7 @@
 #include "engine/powertrain/performance.h"
 #include "hevsize/v1/sizing_service.pb.h"
 
-namespace hevsize::server {
+namespace hevsize::api {
 namespace {
 
 using ::testing::HasSubstr;
@@ -776,4 +776,4 @@ TEST(StudySpecFromProtoTest, SeedZeroSurvivesTheRoundTrip) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->seed, 0u);
 }
-}  // namespace hevsize::server
+}  // namespace hevsize::api

@@ -1,0 +1,465 @@
+// Copyright 2026 The hevsize Authors.
+#include "api/convert.h"
+
+#include <cmath>
+#include <tuple>
+
+#include "engine/common/format.h"
+
+namespace hevsize::api {
+
+using engine::DesignVariableInfos;
+using engine::kNumDesignVariables;
+
+namespace {
+
+std::string Num(double v) { return ShortestDouble(v); }
+
+Status Finite(double v, const std::string& field) {
+  if (!std::isfinite(v)) return InvalidArgumentError(field + " = " + Num(v) + " is not a finite number");
+  return OkStatus();
+}
+
+}  // namespace
+
+StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVariables& p, const std::string& field) {
+  const std::array<double, kNumDesignVariables> v = {p.mot_tor(), p.mot_spd(), p.motorp(), p.vdscale(),
+                                                     p.sscale(),  p.bat_num(), p.bat_ah(), p.i0()};
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    const std::string f = field + "." + DesignVariableInfos()[i].name;
+    HEVSIZE_RETURN_IF_ERROR(Finite(v[i], f));
+    if (v[i] < DesignVariableInfos()[i].lower || v[i] > DesignVariableInfos()[i].upper) {
+      return InvalidArgumentError(f + " = " + Num(v[i]) + " is outside its bounds [" +
+                                  Num(DesignVariableInfos()[i].lower) + ", " + Num(DesignVariableInfos()[i].upper) +
+                                  "]");
+    }
+  }
+  return engine::DesignVariables::FromArray(v);
+}
+
+hevsize::v1::DesignVariables DesignToProto(const engine::DesignVariables& d) {
+  hevsize::v1::DesignVariables p;
+  p.set_mot_tor(d.mot_tor);
+  p.set_mot_spd(d.mot_spd);
+  p.set_motorp(d.motorp);
+  p.set_vdscale(d.vdscale);
+  p.set_sscale(d.sscale);
+  p.set_bat_num(d.bat_num);
+  p.set_bat_ah(d.bat_ah);
+  p.set_i0(d.i0);
+  return p;
+}
+
+StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p, const std::string& field) {
+  engine::DpOptions o;
+  if (p.soc_step() != 0) {
+    HEVSIZE_RETURN_IF_ERROR(Finite(p.soc_step(), field + ".soc_step"));
+    o.soc_step = p.soc_step();
+  }
+  if (p.torque_controls() != 0) o.torque_controls = p.torque_controls();
+  if (p.has_shift_penalty_g()) {
+    HEVSIZE_RETURN_IF_ERROR(Finite(p.shift_penalty_g(), field + ".shift_penalty_g"));
+    o.shift_penalty_g = p.shift_penalty_g();
+  }
+  switch (p.boundary()) {
+    case hevsize::v1::DP_BOUNDARY_UNSPECIFIED:
+    case hevsize::v1::DP_BOUNDARY_LEVEL_SET: o.boundary = engine::DpBoundaryMethod::kLevelSet; break;
+    case hevsize::v1::DP_BOUNDARY_NAIVE: o.boundary = engine::DpBoundaryMethod::kNaive; break;
+    default:
+      return InvalidArgumentError(field + ".boundary = " + std::to_string(p.boundary()) +
+                                  " is not a DpBoundary value");
+  }
+  const Status s = engine::ValidateDpOptions(o);
+  if (!s.ok()) return InvalidArgumentError(field + ": " + s.message());
+  return o;
+}
+
+Status ValidateCycleName(const std::string& name, const std::string& field) {
+  if (name.empty() || name.size() > 64) {
+    return InvalidArgumentError(field + " = '" + name + "' must have 1 to 64 characters");
+  }
+  for (char c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-')) {
+      return InvalidArgumentError(field + " = '" + name + "' may only contain a-z, 0-9, '_' and '-'");
+    }
+  }
+  return OkStatus();
+}
+
+StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
+    const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& p, const std::string& field) {
+  std::vector<engine::StudyCycleSpec> out;
+  if (p.empty()) return std::vector<engine::StudyCycleSpec>{engine::StudyCycleSpec{}};
+  if (p.size() > kMaxCyclesPerRequest) {
+    return InvalidArgumentError(field + " has " + std::to_string(p.size()) + " cycles; at most " +
+                                std::to_string(kMaxCyclesPerRequest));
+  }
+  for (int i = 0; i < p.size(); ++i) {
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    HEVSIZE_RETURN_IF_ERROR(ValidateCycleName(p[i].name(), f + ".name"));
+    HEVSIZE_RETURN_IF_ERROR(Finite(p[i].weight(), f + ".weight"));
+    if (p[i].weight() < 0) return InvalidArgumentError(f + ".weight = " + Num(p[i].weight()) + " must be >= 0");
+    out.push_back({p[i].name(), p[i].weight() == 0 ? 1.0 : p[i].weight()});
+  }
+  return out;
+}
+
+StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) {
+  engine::StudySpec s;
+  s.name = p.name().empty() ? "study" : p.name();
+  if (s.name.size() > 200) return InvalidArgumentError("spec.name is longer than 200 characters");
+  HEVSIZE_ASSIGN_OR_RETURN(s.cycles, CyclesFromProto(p.cycles(), "spec.cycles"));
+  std::array<bool, kNumDesignVariables> seen{};
+  for (int i = 0; i < p.variables_size(); ++i) {
+    const hevsize::v1::VariableSpec& v = p.variables(i);
+    const std::string f = "spec.variables[" + std::to_string(i) + "]";
+    const int index = engine::DesignVariableIndex(v.name());
+    if (index < 0) {
+      return InvalidArgumentError(f + ".name = '" + v.name() +
+                                  "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, "
+                                  "bat_ah, i0)");
+    }
+    if (seen[index]) return InvalidArgumentError(f + ".name = '" + v.name() + "' is given twice");
+    seen[index] = true;
+    const engine::DesignVariableInfo& info = DesignVariableInfos()[index];
+    engine::StudyVariable& sv = s.variables[index];
+    for (const auto& [value, name] : {std::pair{v.lower(), "lower"}, {v.upper(), "upper"}, {v.value(), "value"}}) {
+      HEVSIZE_RETURN_IF_ERROR(Finite(value, f + "." + name));
+    }
+    sv.free = !v.fixed();
+    if (sv.free) {
+      sv.lower = v.lower() != 0 ? v.lower() : info.lower;
+      sv.upper = v.upper() != 0 ? v.upper() : info.upper;
+      if (sv.lower < info.lower) {
+        return InvalidArgumentError(f + ".lower = " + Num(sv.lower) + " is below the model bound " + Num(info.lower));
+      }
+      if (sv.upper > info.upper) {
+        return InvalidArgumentError(f + ".upper = " + Num(sv.upper) + " is above the model bound " + Num(info.upper));
+      }
+      if (!(sv.lower < sv.upper)) {
+        return InvalidArgumentError(f + ": lower = " + Num(sv.lower) + " must be below upper = " + Num(sv.upper));
+      }
+    } else {
+      sv.value = v.value() != 0 ? v.value() : info.baseline;
+      if (sv.value < info.lower || sv.value > info.upper) {
+        return InvalidArgumentError(f + ".value = " + Num(sv.value) + " is outside the model bounds [" +
+                                    Num(info.lower) + ", " + Num(info.upper) + "]");
+      }
+    }
+  }
+  if (p.has_doh_max()) s.doh_max = p.doh_max();
+  if (p.has_top_speed_min_mph()) s.top_speed_min_mph = p.top_speed_min_mph();
+  if (p.has_accel_time_max_s()) s.accel_time_max_s = p.accel_time_max_s();
+  if (p.has_grade_min_percent()) s.grade_min_percent = p.grade_min_percent();
+  for (const auto& [value, name] : {std::pair{s.doh_max, "spec.doh_max"}, {s.top_speed_min_mph, "spec.top_speed_min_mph"},
+                                    {s.accel_time_max_s, "spec.accel_time_max_s"},
+                                    {s.grade_min_percent, "spec.grade_min_percent"}}) {
+    HEVSIZE_RETURN_IF_ERROR(Finite(value, name));
+  }
+  s.doe_size = p.doe_size();
+  if (p.has_seed()) s.seed = p.seed();
+  switch (p.optimizer()) {
+    case hevsize::v1::OPTIMIZER_UNSPECIFIED:
+    case hevsize::v1::OPTIMIZER_SLSQP: s.optimizer = engine::StudyOptimizer::kSlsqp; break;
+    case hevsize::v1::OPTIMIZER_COBYLA: s.optimizer = engine::StudyOptimizer::kCobyla; break;
+    case hevsize::v1::OPTIMIZER_BOBYQA: s.optimizer = engine::StudyOptimizer::kBobyqa; break;
+    case hevsize::v1::OPTIMIZER_NONE: s.optimizer = engine::StudyOptimizer::kNone; break;
+    default:
+      return InvalidArgumentError("spec.optimizer = " + std::to_string(p.optimizer()) + " is not an Optimizer value");
+  }
+  if (p.max_iterations() != 0) s.max_iterations = p.max_iterations();
+  if (p.max_evaluations() != 0) s.max_evaluations = p.max_evaluations();
+  for (const auto& [has, value, name, target] :
+       {std::tuple{p.has_xtol(), p.xtol(), "spec.xtol", &s.xtol}, {p.has_ftol(), p.ftol(), "spec.ftol", &s.ftol},
+        {p.has_fd_step(), p.fd_step(), "spec.fd_step", &s.fd_step},
+        {p.has_penalty(), p.penalty(), "spec.penalty", &s.penalty}}) {
+    if (!has) continue;
+    HEVSIZE_RETURN_IF_ERROR(Finite(value, name));
+    *target = value;
+  }
+  switch (p.differences()) {
+    case hevsize::v1::FINITE_DIFFERENCES_UNSPECIFIED:
+    case hevsize::v1::FINITE_DIFFERENCES_CENTRAL: s.central_differences = true; break;
+    case hevsize::v1::FINITE_DIFFERENCES_FORWARD: s.central_differences = false; break;
+    default:
+      return InvalidArgumentError("spec.differences = " + std::to_string(p.differences()) +
+                                  " is not a FiniteDifferences value");
+  }
+  if (p.lhs().has_iterations()) s.lhs.iterations = p.lhs().iterations();
+  if (p.lhs().has_phi_p()) s.lhs.phi_p = p.lhs().phi_p();
+  HEVSIZE_ASSIGN_OR_RETURN(s.dp, DpOptionsFromProto(p.dp(), "spec.dp"));
+  const Status v = engine::ValidateStudySpec(s);
+  if (!v.ok()) return InvalidArgumentError("spec: " + v.message());
+  return s;
+}
+
+hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s) {
+  hevsize::v1::StudySpec p;
+  p.set_name(s.name);
+  for (const engine::StudyCycleSpec& c : s.cycles) {
+    hevsize::v1::CycleRef* r = p.add_cycles();
+    r->set_name(c.cycle);
+    r->set_weight(c.weight);
+  }
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    const engine::StudyVariable& v = s.variables[i];
+    hevsize::v1::VariableSpec* vp = p.add_variables();
+    vp->set_name(DesignVariableInfos()[i].name);
+    vp->set_fixed(!v.free);
+    vp->set_lower(v.lower);
+    vp->set_upper(v.upper);
+    vp->set_value(v.value);
+  }
+  p.set_doh_max(s.doh_max);
+  p.set_top_speed_min_mph(s.top_speed_min_mph);
+  p.set_accel_time_max_s(s.accel_time_max_s);
+  p.set_grade_min_percent(s.grade_min_percent);
+  p.set_doe_size(s.doe_size);
+  p.set_seed(s.seed);
+  p.set_optimizer(OptimizerToProto(s.optimizer));
+  p.set_max_iterations(s.max_iterations);
+  p.set_max_evaluations(s.max_evaluations);
+  p.mutable_dp()->set_soc_step(s.dp.soc_step);
+  p.mutable_dp()->set_torque_controls(s.dp.torque_controls);
+  p.mutable_dp()->set_shift_penalty_g(s.dp.shift_penalty_g);
+  p.mutable_dp()->set_boundary(s.dp.boundary == engine::DpBoundaryMethod::kNaive ? hevsize::v1::DP_BOUNDARY_NAIVE
+                                                                                 : hevsize::v1::DP_BOUNDARY_LEVEL_SET);
+  p.set_xtol(s.xtol);
+  p.set_ftol(s.ftol);
+  p.set_fd_step(s.fd_step);
+  p.set_differences(s.central_differences ? hevsize::v1::FINITE_DIFFERENCES_CENTRAL
+                                          : hevsize::v1::FINITE_DIFFERENCES_FORWARD);
+  p.set_penalty(s.penalty);
+  p.mutable_lhs()->set_iterations(s.lhs.iterations);
+  p.mutable_lhs()->set_phi_p(s.lhs.phi_p);
+  return p;
+}
+
+hevsize::v1::StudyPhase PhaseToProto(engine::StudyPhase p) {
+  switch (p) {
+    case engine::StudyPhase::kBaseline: return hevsize::v1::STUDY_PHASE_BASELINE;
+    case engine::StudyPhase::kDoe: return hevsize::v1::STUDY_PHASE_DOE;
+    case engine::StudyPhase::kOptimizer: return hevsize::v1::STUDY_PHASE_OPTIMIZER;
+    case engine::StudyPhase::kFinalCheck: return hevsize::v1::STUDY_PHASE_FINAL_CHECK;
+  }
+  return hevsize::v1::STUDY_PHASE_UNSPECIFIED;
+}
+
+hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o) {
+  switch (o) {
+    case engine::StudyOptimizer::kSlsqp: return hevsize::v1::OPTIMIZER_SLSQP;
+    case engine::StudyOptimizer::kCobyla: return hevsize::v1::OPTIMIZER_COBYLA;
+    case engine::StudyOptimizer::kBobyqa: return hevsize::v1::OPTIMIZER_BOBYQA;
+    case engine::StudyOptimizer::kNone: return hevsize::v1::OPTIMIZER_NONE;
+  }
+  return hevsize::v1::OPTIMIZER_UNSPECIFIED;
+}
+
+hevsize::v1::StudyTermination TerminationToProto(engine::StudyTermination t) {
+  using engine::StudyTermination;
+  switch (t) {
+    case StudyTermination::kConverged: return hevsize::v1::STUDY_TERMINATION_CONVERGED;
+    case StudyTermination::kStalled: return hevsize::v1::STUDY_TERMINATION_STALLED;
+    case StudyTermination::kIterationLimit: return hevsize::v1::STUDY_TERMINATION_ITERATION_LIMIT;
+    case StudyTermination::kEvaluationLimit: return hevsize::v1::STUDY_TERMINATION_EVALUATION_LIMIT;
+    case StudyTermination::kDoeOnly: return hevsize::v1::STUDY_TERMINATION_DOE_ONLY;
+    case StudyTermination::kNoFeasiblePoint: return hevsize::v1::STUDY_TERMINATION_NO_FEASIBLE_POINT;
+    case StudyTermination::kCancelled: return hevsize::v1::STUDY_TERMINATION_CANCELLED;
+    case StudyTermination::kOptimizerFailed: return hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED;
+  }
+  return hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
+}
+
+hevsize::v1::CycleResult CycleFuelToProto(const engine::CycleFuel& c) {
+  hevsize::v1::CycleResult p;
+  p.set_cycle(c.cycle);
+  p.set_fuel_g(c.fuel_g);
+  p.set_l_per_100km(c.l_per_100km);
+  p.set_distance_km(c.distance_km);
+  p.set_shifts(c.shifts);
+  p.set_final_soc(c.final_soc);
+  return p;
+}
+
+engine::CycleFuel CycleFuelFromProto(const hevsize::v1::CycleResult& p) {
+  engine::CycleFuel c;
+  c.cycle = p.cycle();
+  c.fuel_g = p.fuel_g();
+  c.l_per_100km = p.l_per_100km();
+  c.distance_km = p.distance_km();
+  c.shifts = p.shifts();
+  c.final_soc = p.final_soc();
+  return c;
+}
+
+hevsize::v1::EvaluationStatus EvaluationStatusToProto(bool performance_ok, const engine::DpOutcome& dp) {
+  if (!performance_ok) return hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE;
+  switch (dp.status) {
+    case engine::DpOutcome::Status::kOptimal: return hevsize::v1::EVALUATION_STATUS_OPTIMAL;
+    case engine::DpOutcome::Status::kInfeasible: return hevsize::v1::EVALUATION_STATUS_DP_INFEASIBLE;
+    case engine::DpOutcome::Status::kFailed: return hevsize::v1::EVALUATION_STATUS_FAILED;
+  }
+  return hevsize::v1::EVALUATION_STATUS_FAILED;
+}
+
+hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& s) {
+  hevsize::v1::DesignEvaluation p;
+  *p.mutable_design() = DesignToProto(s.design);
+  // A summary whose constraints fail never reached the DP.
+  const bool performance_ok = s.violations.empty();
+  p.set_status(EvaluationStatusToProto(performance_ok, s.dp));
+  p.set_message(performance_ok ? s.dp.message : s.violations);
+  p.set_violations(s.violations);
+  if (s.feasible) {
+    p.set_l_per_100km(s.objective);
+    p.set_fuel_g(s.fuel_g);
+  }
+  ChecksToProto(s.checks, p.mutable_constraints());
+  for (const engine::CycleFuel& c : s.dp.cycles) *p.add_cycles() = CycleFuelToProto(c);
+  p.set_cache_hit(s.dp.cache_hit);
+  p.set_compute_s(s.dp.compute_s);
+  return p;
+}
+
+namespace {
+
+hevsize::v1::ResponseTerm TermToProto(const engine::ResponseTerm& t) {
+  hevsize::v1::ResponseTerm p;
+  p.set_name(t.name);
+  p.set_i(t.i);
+  p.set_j(t.j);
+  p.set_coefficient(t.coefficient);
+  p.set_effect_percent(t.effect_percent);
+  return p;
+}
+
+hevsize::v1::ResponseSurface::Model ModelToProto(engine::ResponseSurface::Model m) {
+  switch (m) {
+    case engine::ResponseSurface::Model::kFullQuadratic: return hevsize::v1::ResponseSurface::MODEL_FULL_QUADRATIC;
+    case engine::ResponseSurface::Model::kMainAndSquares: return hevsize::v1::ResponseSurface::MODEL_MAIN_AND_SQUARES;
+    case engine::ResponseSurface::Model::kLinear: return hevsize::v1::ResponseSurface::MODEL_LINEAR;
+  }
+  return hevsize::v1::ResponseSurface::MODEL_UNSPECIFIED;
+}
+
+hevsize::v1::StudyPoint StudyPointToProto(const engine::EvaluationRecord& e) {
+  hevsize::v1::StudyPoint p;
+  p.set_index(e.index);
+  p.set_phase(PhaseToProto(e.phase));
+  p.set_iteration(e.iteration);
+  p.set_line_search(e.line_search);
+  p.set_gradient_point(e.gradient_point);
+  *p.mutable_design() = DesignToProto(e.design);
+  p.set_performance_ok(e.performance_ok);
+  for (double c : e.constraints) p.add_scaled_constraints(std::isfinite(c) ? c : 1e300);
+  p.set_violations(e.violations);
+  p.set_dp_run(e.dp_run);
+  p.set_status(EvaluationStatusToProto(e.performance_ok, e.dp));
+  p.set_feasible(e.feasible);
+  if (e.feasible) {
+    p.set_l_per_100km(e.objective);
+    p.set_fuel_g(e.dp.fuel_g);
+  }
+  p.set_cache_hit(e.dp.cache_hit);
+  return p;
+}
+
+hevsize::v1::OptimizerIteration IterationToProto(const engine::IterationRecord& it) {
+  hevsize::v1::OptimizerIteration p;
+  p.set_iteration(it.iteration);
+  p.set_objective(std::isfinite(it.objective) ? it.objective : 1e300);
+  p.set_best_objective(it.best_objective);
+  p.set_max_violation(std::isfinite(it.max_violation) ? it.max_violation : 1e300);
+  *p.mutable_design() = DesignToProto(it.design);
+  p.set_evaluations(it.evaluations);
+  return p;
+}
+
+hevsize::v1::Table3Row Row(std::string name, std::string unit, double baseline, bool has_optimum, double optimum) {
+  hevsize::v1::Table3Row r;
+  r.set_name(std::move(name));
+  r.set_unit(std::move(unit));
+  r.set_baseline(std::isfinite(baseline) ? baseline : 0);
+  r.set_has_optimum(has_optimum && std::isfinite(optimum));
+  if (r.has_optimum()) r.set_optimum(optimum);
+  return r;
+}
+
+}  // namespace
+
+hevsize::v1::ResponseSurface ResponseSurfaceToProto(const engine::ResponseSurface& rs) {
+  hevsize::v1::ResponseSurface p;
+  p.set_model(ModelToProto(rs.model));
+  for (const std::string& n : rs.variable_names) p.add_variable_names(n);
+  for (const engine::ResponseTerm& t : rs.terms) *p.add_terms() = TermToProto(t);
+  for (const engine::ResponseTerm& t : rs.Pareto()) *p.add_pareto() = TermToProto(t);
+  p.set_r_squared(rs.r_squared);
+  p.set_adjusted_r_squared(rs.adjusted_r_squared);
+  p.set_rms_residual(rs.rms_residual);
+  p.set_points(rs.points);
+  return p;
+}
+
+std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudyResult& r) {
+  std::vector<hevsize::v1::Table3Row> rows;
+  const bool has_opt = r.optimum.available;
+  const auto b = r.baseline.design.ToArray(), o = r.optimum.design.ToArray();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    rows.push_back(Row(DesignVariableInfos()[i].name, "-", b[i], has_opt, o[i]));
+  }
+  // Fuel rows only for feasible designs (an infeasible baseline has no fuel).
+  const bool base_fuel = r.baseline.feasible, opt_fuel = has_opt && r.optimum.feasible;
+  hevsize::v1::Table3Row fuel = Row("fuel_g", "g", base_fuel ? r.baseline.fuel_g : 0, opt_fuel, r.optimum.fuel_g);
+  hevsize::v1::Table3Row lpk =
+      Row("l_per_100km", "L/100 km", base_fuel ? r.baseline.objective : 0, opt_fuel, r.optimum.objective);
+  rows.push_back(fuel);
+  rows.push_back(lpk);
+  for (size_t c = 0; c < r.baseline.checks.size(); ++c) {
+    const engine::ConstraintCheck& cb = r.baseline.checks[c];
+    const bool has = has_opt && c < r.optimum.checks.size();
+    rows.push_back(Row(cb.name + " (margin)", cb.unit, cb.margin(), has, has ? r.optimum.checks[c].margin() : 0));
+  }
+  return rows;
+}
+
+hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const engine::StudyResult& r) {
+  (void)spec;  // the spec travels in Study.spec; kept for symmetry with the engine's renderers
+  hevsize::v1::StudyResult p;
+  p.set_termination(TerminationToProto(r.termination));
+  p.set_message(r.message);
+  for (const std::string& v : r.free_variables) p.add_free_variables(v);
+  *p.mutable_baseline() = DesignSummaryToProto(r.baseline);
+  if (r.best_doe.available) *p.mutable_best_doe() = DesignSummaryToProto(r.best_doe);
+  if (r.optimum.available) *p.mutable_optimum() = DesignSummaryToProto(r.optimum);
+  p.set_improvement_percent(r.improvement_percent);
+  for (hevsize::v1::Table3Row& row : Table3Rows(r)) *p.add_table3() = std::move(row);
+  for (const engine::EvaluationRecord& e : r.evaluations) *p.add_evaluations() = StudyPointToProto(e);
+  for (const engine::IterationRecord& it : r.iterations) *p.add_iterations() = IterationToProto(it);
+  if (r.surface) *p.mutable_response_surface() = ResponseSurfaceToProto(*r.surface);
+  p.set_response_surface_message(r.surface_message);
+  hevsize::v1::StudyCounts* c = p.mutable_counts();
+  c->set_evaluated(r.counts.evaluated);
+  c->set_performance_infeasible(r.counts.performance_infeasible);
+  c->set_dp_infeasible(r.counts.dp_infeasible);
+  c->set_failed(r.counts.failed);
+  c->set_cache_hits(r.counts.cache_hits);
+  c->set_dp_runs(r.counts.dp_runs);
+  c->set_dp_runs_saved(r.counts.dp_runs_saved);
+  c->set_repeated(r.counts.repeated);
+  p.set_wall_s(r.wall_s);
+  return p;
+}
+
+void ChecksToProto(const std::vector<engine::ConstraintCheck>& checks,
+                   google::protobuf::RepeatedPtrField<hevsize::v1::ConstraintValue>* out) {
+  for (const engine::ConstraintCheck& c : checks) {
+    hevsize::v1::ConstraintValue* v = out->Add();
+    v->set_name(c.name);
+    v->set_value(std::isfinite(c.value) ? c.value : 1e300);
+    v->set_bound(c.bound);
+    v->set_ok(c.ok);
+    v->set_unit(c.unit);
+  }
+}
+
+}  // namespace hevsize::api
