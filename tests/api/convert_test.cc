@@ -651,6 +651,16 @@ engine::StudySpec CustomSpec(engine::StudyOptimizer optimizer) {
   s.dp.soc_step = 0.005;
   s.dp.torque_controls = 21;
   s.dp.shift_penalty_g = 0;  // an explicit zero must survive
+  s.dp.boundary = engine::DpBoundaryMethod::kNaive;
+  // Every optimizer option away from its default (issue 8: none may be
+  // silently dropped on the wire).
+  s.xtol = 2.5e-3;
+  s.ftol = 0;  // an explicit zero must survive
+  s.fd_step = 0.03;
+  s.central_differences = false;
+  s.penalty = 0;
+  s.lhs.iterations = 0;  // the random LHS unchanged
+  s.lhs.phi_p = 7;
   return s;
 }
 
@@ -674,7 +684,181 @@ TEST(StudySpecToProtoTest, RoundTripEqualsTheEngineSpec) {
     EXPECT_EQ(back->variables, spec.variables);
     EXPECT_EQ(back->seed, spec.seed);
     EXPECT_EQ(back->dp.shift_penalty_g, 0.0);
+    EXPECT_EQ(back->dp.boundary, engine::DpBoundaryMethod::kNaive);
+    EXPECT_EQ(back->xtol, 2.5e-3);
+    EXPECT_EQ(back->ftol, 0.0);
+    EXPECT_EQ(back->fd_step, 0.03);
+    EXPECT_FALSE(back->central_differences);
+    EXPECT_EQ(back->penalty, 0.0);
+    EXPECT_EQ(back->lhs.iterations, 0);
+    EXPECT_EQ(back->lhs.phi_p, 7);
   }
+}
+
+TEST(StudySpecFromProtoTest, UnsetOptimizerOptionsAreTheEngineDefaults) {
+  const auto s = StudySpecFromProto(hevsize::v1::StudySpec());
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const engine::StudySpec d;
+  EXPECT_EQ(s->xtol, d.xtol);
+  EXPECT_EQ(s->ftol, d.ftol);
+  EXPECT_EQ(s->fd_step, d.fd_step);
+  EXPECT_EQ(s->central_differences, d.central_differences);
+  EXPECT_EQ(s->penalty, d.penalty);
+  EXPECT_EQ(s->lhs.iterations, d.lhs.iterations);
+  EXPECT_EQ(s->lhs.phi_p, d.lhs.phi_p);
+  EXPECT_EQ(s->dp.boundary, engine::DpBoundaryMethod::kLevelSet);
+}
+
+TEST(StudySpecFromProtoTest, OptimizerOptionsOutOfRangeAreNamed) {
+  hevsize::v1::StudySpec p;
+  p.set_fd_step(kNaN);
+  ExpectInvalid(StudySpecFromProto(p), "spec.fd_step = nan is not a finite number");
+  p.Clear();
+  p.set_xtol(0);
+  const auto x = StudySpecFromProto(p);
+  ASSERT_FALSE(x.ok());
+  EXPECT_THAT(x.status().message(), HasSubstr("xtol"));
+  p.Clear();
+  p.mutable_lhs()->set_phi_p(0);
+  const auto l = StudySpecFromProto(p);
+  ASSERT_FALSE(l.ok());
+  EXPECT_THAT(l.status().message(), HasSubstr("phi_p"));
+  p.Clear();
+  p.set_differences(static_cast<hevsize::v1::FiniteDifferences>(9));
+  ExpectInvalid(StudySpecFromProto(p), "spec.differences = 9 is not a FiniteDifferences value");
+  p.Clear();
+  p.mutable_dp()->set_boundary(static_cast<hevsize::v1::DpBoundary>(7));
+  ExpectInvalid(StudySpecFromProto(p), "spec.dp.boundary = 7 is not a DpBoundary value");
+}
+
+// A small hand-built study result: the baseline (feasible, 20 L/100 km), an
+// optimum (18 L/100 km) and two records, one performance-infeasible.
+engine::StudyResult HandResult() {
+  engine::StudyResult r;
+  r.termination = engine::StudyTermination::kConverged;
+  r.message = "xtol reached";
+  r.free_variables = {"motorp", "i0"};
+  auto summary = [](double lpk, double fuel) {
+    engine::DesignSummary s;
+    s.available = true;
+    s.feasible = true;
+    s.objective = lpk;
+    s.fuel_g = fuel;
+    s.dp.status = engine::DpOutcome::Status::kOptimal;
+    s.dp.objective = lpk;
+    s.dp.fuel_g = fuel;
+    s.dp.cycles = {{"builtin", fuel, lpk, 14.8, 42, 0.6}};
+    engine::ConstraintCheck c;
+    c.name = "doh";
+    c.unit = "-";
+    c.value = 0.3;
+    c.bound = 0.4;
+    c.ok = true;
+    s.checks = {c};
+    return s;
+  };
+  r.baseline = summary(20, 2500);
+  r.optimum = summary(18, 2250);
+  r.optimum.design.i0 = 4.0;
+  r.improvement_percent = 10;
+  engine::EvaluationRecord a;
+  a.index = 0;
+  a.phase = engine::StudyPhase::kBaseline;
+  a.performance_ok = true;
+  a.dp_run = true;
+  a.dp = r.baseline.dp;
+  a.feasible = true;
+  a.objective = 20;
+  engine::EvaluationRecord b;
+  b.index = 1;
+  b.phase = engine::StudyPhase::kDoe;
+  b.performance_ok = false;
+  b.constraints = {0.1, -1, -1, -1, std::numeric_limits<double>::infinity()};
+  b.violations = "doh = 0.44 > 0.4";
+  r.evaluations = {a, b};
+  r.iterations = {{1, 18.5, 18.5, 0, r.optimum.design, 2}};
+  r.counts.evaluated = 2;
+  r.counts.performance_infeasible = 1;
+  r.counts.dp_runs = 1;
+  r.surface_message = "too few points";
+  return r;
+}
+
+TEST(StudyResultToProtoTest, CarriesEveryPartOfTheResult) {
+  const engine::StudyResult r = HandResult();
+  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec(), r);
+  EXPECT_EQ(p.termination(), hevsize::v1::STUDY_TERMINATION_CONVERGED);
+  EXPECT_EQ(p.message(), "xtol reached");
+  ASSERT_EQ(p.free_variables_size(), 2);
+  EXPECT_EQ(p.baseline().l_per_100km(), 20);
+  EXPECT_EQ(p.baseline().status(), hevsize::v1::EVALUATION_STATUS_OPTIMAL);
+  ASSERT_EQ(p.baseline().cycles_size(), 1);
+  EXPECT_EQ(p.baseline().cycles(0).shifts(), 42);
+  EXPECT_TRUE(p.has_optimum());
+  EXPECT_FALSE(p.has_best_doe()) << "best_doe.available is false";
+  EXPECT_EQ(p.optimum().design().i0(), 4.0);
+  EXPECT_EQ(p.improvement_percent(), 10);
+  ASSERT_EQ(p.evaluations_size(), 2);
+  EXPECT_EQ(p.evaluations(0).phase(), hevsize::v1::STUDY_PHASE_BASELINE);
+  EXPECT_EQ(p.evaluations(0).l_per_100km(), 20);
+  EXPECT_EQ(p.evaluations(1).status(), hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  EXPECT_EQ(p.evaluations(1).violations(), "doh = 0.44 > 0.4");
+  ASSERT_EQ(p.evaluations(1).scaled_constraints_size(), 5);
+  EXPECT_EQ(p.evaluations(1).scaled_constraints(4), 1e300) << "infinity is sent as 1e300 (JSON has no inf)";
+  ASSERT_EQ(p.iterations_size(), 1);
+  EXPECT_EQ(p.iterations(0).evaluations(), 2);
+  EXPECT_FALSE(p.has_response_surface());
+  EXPECT_EQ(p.response_surface_message(), "too few points");
+  EXPECT_EQ(p.counts().performance_infeasible(), 1);
+  // Table 3: 8 variables, fuel [g], L/100 km, one constraint margin.
+  ASSERT_EQ(p.table3_size(), 8 + 2 + 1);
+  EXPECT_EQ(p.table3(7).name(), "i0");
+  EXPECT_EQ(p.table3(7).optimum(), 4.0);
+  EXPECT_EQ(p.table3(8).name(), "fuel_g");
+  EXPECT_EQ(p.table3(8).baseline(), 2500);
+  EXPECT_EQ(p.table3(8).optimum(), 2250);
+  EXPECT_EQ(p.table3(10).name(), "doh (margin)");
+  EXPECT_NEAR(p.table3(10).baseline(), 0.1, 1e-15);  // 0.4 - 0.3
+}
+
+TEST(StudyResultToProtoTest, NoOptimumLeavesItUnsetAndTable3WithoutOptimumColumn) {
+  engine::StudyResult r = HandResult();
+  r.termination = engine::StudyTermination::kNoFeasiblePoint;
+  r.optimum = engine::DesignSummary();
+  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec(), r);
+  EXPECT_EQ(p.termination(), hevsize::v1::STUDY_TERMINATION_NO_FEASIBLE_POINT);
+  EXPECT_FALSE(p.has_optimum());
+  for (const hevsize::v1::Table3Row& row : p.table3()) EXPECT_FALSE(row.has_optimum()) << row.name();
+}
+
+TEST(EnumToProtoTest, TerminationToProtoForEveryValue) {
+  using engine::StudyTermination;
+  const std::vector<std::pair<StudyTermination, hevsize::v1::StudyTermination>> cases = {
+      {StudyTermination::kConverged, hevsize::v1::STUDY_TERMINATION_CONVERGED},
+      {StudyTermination::kStalled, hevsize::v1::STUDY_TERMINATION_STALLED},
+      {StudyTermination::kIterationLimit, hevsize::v1::STUDY_TERMINATION_ITERATION_LIMIT},
+      {StudyTermination::kEvaluationLimit, hevsize::v1::STUDY_TERMINATION_EVALUATION_LIMIT},
+      {StudyTermination::kDoeOnly, hevsize::v1::STUDY_TERMINATION_DOE_ONLY},
+      {StudyTermination::kNoFeasiblePoint, hevsize::v1::STUDY_TERMINATION_NO_FEASIBLE_POINT},
+      {StudyTermination::kCancelled, hevsize::v1::STUDY_TERMINATION_CANCELLED},
+      {StudyTermination::kOptimizerFailed, hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED}};
+  for (const auto& [engine_value, wire] : cases) {
+    EXPECT_EQ(TerminationToProto(engine_value), wire) << engine::StudyTerminationName(engine_value);
+    // The engine's short name is the proto name without its prefix.
+    EXPECT_EQ("STUDY_TERMINATION_" + std::string(engine::StudyTerminationName(engine_value)),
+              hevsize::v1::StudyTermination_Name(wire));
+  }
+}
+
+TEST(CycleFuelToProtoTest, RoundTripIsExact) {
+  const engine::CycleFuel c{"cwtvc", 1234.5678901234567, 17.25, 20.5, 37, 0.6000000000000001};
+  const engine::CycleFuel back = CycleFuelFromProto(CycleFuelToProto(c));
+  EXPECT_EQ(back.cycle, c.cycle);
+  EXPECT_EQ(Bits(back.fuel_g), Bits(c.fuel_g));
+  EXPECT_EQ(Bits(back.l_per_100km), Bits(c.l_per_100km));
+  EXPECT_EQ(Bits(back.distance_km), Bits(c.distance_km));
+  EXPECT_EQ(back.shifts, c.shifts);
+  EXPECT_EQ(Bits(back.final_soc), Bits(c.final_soc));
 }
 
 TEST(StudySpecToProtoTest, WritesEveryVariableInCanonicalOrder) {

@@ -14,6 +14,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "engine/common/version.h"
+
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "tests/server/server_process.h"
@@ -119,6 +121,24 @@ TEST_F(ServerTest, ReflectionListsTheServicesAndServesTheirDescriptors) {
 
 TEST_F(ServerTest, LogsTheBoundLoopbackAddress) {
   EXPECT_THAT(server_->log(), HasSubstr("msg=\"listening\" address=127.0.0.1:" + std::to_string(server_->port())));
+}
+
+TEST_F(ServerTest, GetServerInfoReportsVersionModelAndLimits) {
+  v1::ServerInfo info;
+  ASSERT_TRUE(server_->stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info).ok());
+  EXPECT_EQ(info.version(), hevsize::kVersion);
+  EXPECT_EQ(info.model_profile(), "paper-2012");
+  EXPECT_EQ(info.model_fingerprint().size(), 64u) << "SHA-256 hex";
+  EXPECT_FALSE(info.grpc_version().empty());
+  EXPECT_FALSE(info.protobuf_version().empty());
+  EXPECT_FALSE(info.build_type().empty());
+  EXPECT_EQ(info.workers(), 2) << "--workers 2";
+  EXPECT_EQ(info.concurrent_studies(), 1);
+  EXPECT_EQ(info.queue_size(), 64);
+  EXPECT_EQ(info.max_cycles_per_request(), 16);
+  EXPECT_EQ(info.max_designs_per_lookup(), 10000);
+  EXPECT_EQ(info.max_page_size(), 1000);
+  EXPECT_EQ(info.max_cycle_csv_bytes(), 4 * 1024 * 1024);
 }
 
 TEST_F(ServerTest, ListCyclesHasBuiltinAndUploaded) {
