@@ -26,6 +26,26 @@ endforeach()
 add_test(NAME include_boundaries
   COMMAND ${CMAKE_COMMAND} -DROOT_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_include_boundaries.cmake)
+# The check catches deliberate wrong includes (tests/include_boundaries/*):
+# each bad tree must fail naming the file and the rule; the clean one passes.
+foreach(case_and_pattern
+    "engine_includes_grpc|engine/dp/bad_solver.h.*the engine must not include gRPC"
+    "client_includes_server|client/bad_command.cc.*client/ and tools/ must not include server code"
+    "client_links_server|client/CMakeLists.txt.*the client must not link server libraries"
+    "second_sqlite_user|server/study_manager.cc.*may include sqlite3.h"
+    "clean|include boundaries hold \\(1 files\\)")
+  string(REPLACE "|" ";" parts "${case_and_pattern}")
+  list(GET parts 0 case)
+  list(GET parts 1 pattern)
+  set(name include_boundaries_rejects_${case})
+  if(case STREQUAL "clean")
+    set(name include_boundaries_accepts_clean_tree)
+  endif()
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} -DROOT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/include_boundaries/${case}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_include_boundaries.cmake)
+  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${pattern}")
+endforeach()
 
 # ---- server: integration tests over the real hevsize-server ----
 set(HEVSIZE_TEST_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/proto)

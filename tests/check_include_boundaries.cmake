@@ -1,37 +1,86 @@
-# Include boundaries of the design card:
-#  * the engine includes no gRPC, protobuf or SQLite header;
-#  * exactly one file of the project includes nlopt.hpp (engine/design/nlopt_driver.cc);
-#  * exactly one file includes sqlite3.h (server/store.cc).
-file(GLOB_RECURSE engine_files ${ROOT_DIR}/engine/*.h ${ROOT_DIR}/engine/*.cc)
-foreach(f ${engine_files})
-  file(STRINGS ${f} lines REGEX "^[ \t]*#[ \t]*include")
-  foreach(line ${lines})
-    if(line MATCHES "grpc|protobuf|\\.pb\\.h|sqlite3")
-      message(FATAL_ERROR "${f}: the engine must not include '${line}'")
-    endif()
-  endforeach()
-endforeach()
-file(GLOB_RECURSE all_files ${ROOT_DIR}/engine/*.h ${ROOT_DIR}/engine/*.cc ${ROOT_DIR}/server/*.h
-     ${ROOT_DIR}/server/*.cc ${ROOT_DIR}/client/*.h ${ROOT_DIR}/client/*.cc)
+# The library graph of hevsize, enforced on the sources (ROOT_DIR).
+#
+#   engine/ (hevsize_engine, engine/report)   pure C++: Eigen, NLopt
+#     ^
+#   api/ (hevsize_api)                        + protobuf (hevsize_proto)
+#     ^                 ^
+#   server/             client/, tools/       + gRPC; server + SQLite
+#
+# Rules (a violation fails with the file, the include and the rule):
+#  1. engine/ includes no gRPC, protobuf, generated .pb.h or SQLite header,
+#     and nothing from api/, server/, client/ or tools/;
+#  2. api/ includes nothing from server/, client/ or tools/, and no SQLite or
+#     gRPC header (it is the schema seam, not a transport);
+#  3. server/ and client/ include nothing from engine/cli/ (the offline tool);
+#  4. client/ and tools/ include nothing from server/, and client/ links no
+#     server library (hevsize_server*, hevsize_store) in client/CMakeLists.txt;
+#  5. exactly one file includes nlopt.hpp (engine/design/nlopt_driver.cc);
+#  6. only the store's SQL layer includes sqlite3.h (SQLITE_ALLOWED below).
+# tests/ is exempt: tests may reach into any layer.
+if(NOT ROOT_DIR)
+  message(FATAL_ERROR "check_include_boundaries: pass -DROOT_DIR=<source tree>")
+endif()
+
+set(NLOPT_ALLOWED "engine/design/nlopt_driver.cc")
+set(SQLITE_ALLOWED_REGEX "^server/(store\\.cc|sql/[a-z_]+\\.(h|cc))$")
+
+set(violations "")
+macro(violate file line rule)
+  list(APPEND violations "${file}: '${line}' breaks rule: ${rule}")
+endmacro()
+
+file(GLOB_RECURSE sources RELATIVE ${ROOT_DIR}
+     ${ROOT_DIR}/engine/*.h ${ROOT_DIR}/engine/*.cc ${ROOT_DIR}/api/*.h ${ROOT_DIR}/api/*.cc
+     ${ROOT_DIR}/server/*.h ${ROOT_DIR}/server/*.cc ${ROOT_DIR}/client/*.h ${ROOT_DIR}/client/*.cc
+     ${ROOT_DIR}/tools/*.h ${ROOT_DIR}/tools/*.cc)
 set(nlopt_users "")
-set(sqlite_users "")
-foreach(f ${all_files})
-  file(STRINGS ${f} lines REGEX "^[ \t]*#[ \t]*include")
+foreach(f ${sources})
+  file(STRINGS ${ROOT_DIR}/${f} lines REGEX "^[ \t]*#[ \t]*include")
   foreach(line ${lines})
-    if(line MATCHES "[<\"/]nlopt\\.hpp?[>\"]")
-      list(APPEND nlopt_users ${f})
+    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*" "" inc "${line}")
+    if(f MATCHES "^engine/")
+      if(inc MATCHES "grpc|protobuf|\\.pb\\.h|sqlite3")
+        violate(${f} ${inc} "the engine must not include gRPC, protobuf or SQLite headers")
+      endif()
+      if(inc MATCHES "^[<\"](api|server|client|tools)/")
+        violate(${f} ${inc} "the engine must not include api/, server/, client/ or tools/")
+      endif()
     endif()
-    if(line MATCHES "[<\"/]sqlite3\\.h[>\"]")
-      list(APPEND sqlite_users ${f})
+    if(f MATCHES "^api/")
+      if(inc MATCHES "^[<\"](server|client|tools)/|sqlite3|grpcpp|grpc\\.pb\\.h")
+        violate(${f} ${inc} "api/ (the schema seam) must not include server/, client/, tools/, SQLite or gRPC")
+      endif()
+    endif()
+    if(f MATCHES "^(server|client)/" AND inc MATCHES "^[<\"]engine/cli/")
+      violate(${f} ${inc} "server/ and client/ must not include engine/cli/ (the offline tool)")
+    endif()
+    if(f MATCHES "^(client|tools)/" AND inc MATCHES "^[<\"]server/")
+      violate(${f} ${inc} "client/ and tools/ must not include server code")
+    endif()
+    if(inc MATCHES "[<\"/]nlopt\\.hpp?[>\"]")
+      list(APPEND nlopt_users ${f})
+      if(NOT f STREQUAL NLOPT_ALLOWED)
+        violate(${f} ${inc} "only ${NLOPT_ALLOWED} may include NLopt")
+      endif()
+    endif()
+    if(inc MATCHES "[<\"/]sqlite3\\.h[>\"]" AND NOT f MATCHES "${SQLITE_ALLOWED_REGEX}")
+      violate(${f} ${inc} "only the store's SQL layer (${SQLITE_ALLOWED_REGEX}) may include sqlite3.h")
     endif()
   endforeach()
 endforeach()
-list(REMOVE_DUPLICATES nlopt_users)
-list(REMOVE_DUPLICATES sqlite_users)
-if(NOT nlopt_users STREQUAL "${ROOT_DIR}/engine/design/nlopt_driver.cc")
-  message(FATAL_ERROR "only engine/design/nlopt_driver.cc may include NLopt; found: ${nlopt_users}")
+
+if(EXISTS ${ROOT_DIR}/client/CMakeLists.txt)
+  file(STRINGS ${ROOT_DIR}/client/CMakeLists.txt client_cmake REGEX "target_link_libraries")
+  foreach(line ${client_cmake})
+    if(line MATCHES "hevsize_server|hevsize_store")
+      violate("client/CMakeLists.txt" "${line}" "the client must not link server libraries")
+    endif()
+  endforeach()
 endif()
-if(NOT sqlite_users STREQUAL "${ROOT_DIR}/server/store.cc")
-  message(FATAL_ERROR "only server/store.cc may include sqlite3.h; found: ${sqlite_users}")
+
+if(violations)
+  list(JOIN violations "\n  " text)
+  message(FATAL_ERROR "include boundaries broken:\n  ${text}")
 endif()
-message(STATUS "include boundaries hold")
+list(LENGTH sources n)
+message(STATUS "include boundaries hold (${n} files)")

@@ -1,0 +1,3 @@
+// Pure C++ only.
+#include <vector>
+#include "engine/common/status.h"

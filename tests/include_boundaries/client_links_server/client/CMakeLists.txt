@@ -1,0 +1,2 @@
+add_library(hevsize_client_lib STATIC commands.cc)
+target_link_libraries(hevsize_client_lib PUBLIC hevsize_api hevsize_store)
