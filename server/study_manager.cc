@@ -37,14 +37,14 @@ StudyManager::StudyManager(Store* store, EvaluationCache* cache, const CycleRegi
 StudyManager::~StudyManager() { Shutdown(); }
 
 bool StudyManager::shutting_down() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   return stopping_;
 }
 
 Status StudyManager::Start() {
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredStudy> unfinished, store_->ListUnfinishedStudies());
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (started_) return FailedPreconditionError("StudyManager already started");
     started_ = true;
     // Running ones first (they were ahead), then the queued, each oldest first.
@@ -64,13 +64,11 @@ Status StudyManager::Start() {
 
 void StudyManager::Shutdown() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (stopping_) return;
     stopping_ = true;
     for (auto& [id, token] : running_) token->Cancel();
   }
-  queue_cv_.notify_all();
-  events_cv_.notify_all();
   for (std::thread& t : runners_) t.join();
   runners_.clear();
 }
@@ -83,7 +81,7 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const std::vector<engine::S
                          ShortestDouble(dp.shift_penalty_g) + "/" + engine::DpBoundaryMethodName(dp.boundary);
   for (const engine::StudyCycleSpec& c : cycles) memo_key += "|" + c.cycle + "*" + ShortestDouble(c.weight);
   {
-    std::lock_guard<std::mutex> lock(contexts_mu_);
+    absl::MutexLock lock(&contexts_mu_);
     if (auto it = contexts_.find(memo_key); it != contexts_.end()) return *it->second;
   }
   std::vector<engine::WeightedCycle> weighted;
@@ -93,7 +91,7 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const std::vector<engine::S
     weighted.push_back({std::move(*cycle), c.weight});
   }
   auto context = std::make_shared<const EvaluationContext>(MakeEvaluationContext(params_, std::move(weighted), dp));
-  std::lock_guard<std::mutex> lock(contexts_mu_);
+  absl::MutexLock lock(&contexts_mu_);
   if (contexts_.size() > 256) contexts_.clear();  // bounded
   contexts_[memo_key] = context;
   return *context;
@@ -107,7 +105,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   }
   HEVSIZE_RETURN_IF_ERROR(ContextFor(spec.cycles, spec.dp).status());  // unknown cycles fail now
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (static_cast<int>(queue_.size()) >= options_.queue_capacity) {
       return Status(StatusCode::kResourceExhausted, "the study queue is full (" +
                                                         std::to_string(options_.queue_capacity) +
@@ -128,10 +126,9 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   }
   HEVSIZE_RETURN_IF_ERROR(inserted);
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     queue_.push_back(s.id);
   }
-  queue_cv_.notify_one();
   return s;
 }
 
@@ -143,7 +140,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     // Exactly one side writes the final state: a running study's runner, or
     // this call for a study no runner has taken (RunOne checks
     // cancel_requested_ under the same lock before it starts).
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     cancel_requested_.insert(id);
     if (auto it = running_.find(id); it != running_.end()) {
       it->second->Cancel();  // the runner records CANCELLED within one batch
@@ -167,28 +164,31 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   const hevsize::v1::StudyEvent event = FinishedEvent(s, s.message);
   HEVSIZE_RETURN_IF_ERROR(store_->UpdateStudy(s, StoredEvent{s.last_sequence, event.SerializeAsString()}));
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     last_sequence_[id] = s.last_sequence;
   }
-  events_cv_.notify_all();
   return s;
 }
 
 void StudyManager::WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms) {
-  std::unique_lock<std::mutex> lock(mu_);
-  events_cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] {
+  // absl::Mutex re-evaluates the condition whenever the lock is released,
+  // so writers need no explicit notification.
+  auto ready = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     if (stopping_) return true;
     const auto it = last_sequence_.find(id);
     return it != last_sequence_.end() && it->second > after;
-  });
+  };
+  absl::MutexLock lock(&mu_);
+  mu_.AwaitWithTimeout(absl::Condition(&ready), absl::Milliseconds(timeout_ms));
 }
 
 void StudyManager::RunnerLoop() {
   while (true) {
     std::string id;
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      queue_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      absl::MutexLock lock(&mu_);
+      auto has_work = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopping_ || !queue_.empty(); };
+      mu_.Await(absl::Condition(&has_work));
       if (stopping_) return;
       id = queue_.front();
       queue_.pop_front();
@@ -211,10 +211,9 @@ void StudyManager::MarkFailed(StoredStudy st, const std::string& message) {
 
 void StudyManager::NotifySequence(const std::string& id, std::int64_t sequence) {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     last_sequence_[id] = sequence;
   }
-  events_cv_.notify_all();
 }
 
 void StudyManager::RunOne(const std::string& id) {
@@ -236,7 +235,7 @@ void StudyManager::RunOne(const std::string& id) {
 
   auto token = std::make_shared<CancellationToken>();
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (stopping_) return;
     if (cancel_requested_.count(id)) return;  // Cancel() records it
     running_[id] = token;
@@ -252,7 +251,7 @@ void StudyManager::RunOne(const std::string& id) {
   const engine::StudyResult result = engine::RunStudy(*spec, params_, cycles, evaluator, progress, token.get());
 
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     running_.erase(id);
     const bool user_cancelled = cancel_requested_.count(id) > 0;
     if (stopping_ && !user_cancelled) return;  // leave RUNNING: replayed at the next start

@@ -24,16 +24,16 @@
 #ifndef HEVSIZE_SERVER_STUDY_MANAGER_H_
 #define HEVSIZE_SERVER_STUDY_MANAGER_H_
 
-#include <condition_variable>
 #include <deque>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "engine/common/cancellation.h"
 #include "engine/design/study_spec.h"
 #include "server/cycle_registry.h"
@@ -79,7 +79,7 @@ class StudyManager {
 
  private:
   void RunnerLoop();
-  void RunOne(const std::string& id);
+  void RunOne(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
   // Records a study that cannot run (its spec or cycles are unusable) as FAILED.
   void MarkFailed(StoredStudy st, const std::string& message);
   // Publishes a study's newest stored event sequence and wakes watchers.
@@ -91,19 +91,19 @@ class StudyManager {
   const engine::ModelParameters params_;
   const StudyManagerOptions options_;
 
-  mutable std::mutex mu_;
-  std::condition_variable queue_cv_;   // runners wait for work
-  std::condition_variable events_cv_;  // watchers wait for events
-  std::deque<std::string> queue_;                                            // GUARDED_BY(mu_)
-  std::map<std::string, std::shared_ptr<CancellationToken>> running_;        // GUARDED_BY(mu_)
-  std::set<std::string> cancel_requested_;                                   // GUARDED_BY(mu_)
-  std::map<std::string, std::int64_t> last_sequence_;                        // GUARDED_BY(mu_)
-  bool started_ = false;                                                     // GUARDED_BY(mu_)
-  bool stopping_ = false;                                                    // GUARDED_BY(mu_)
-  std::vector<std::thread> runners_;
+  // Runners wait on mu_ for queue_ or stopping_; watchers for
+  // last_sequence_ (absl::Mutex conditions: no condition variables).
+  mutable absl::Mutex mu_;
+  std::deque<std::string> queue_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, std::shared_ptr<CancellationToken>> running_ ABSL_GUARDED_BY(mu_);
+  std::set<std::string> cancel_requested_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, std::int64_t> last_sequence_ ABSL_GUARDED_BY(mu_);
+  bool started_ ABSL_GUARDED_BY(mu_) = false;
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  std::vector<std::thread> runners_;  // Start() and Shutdown() only (one caller)
 
-  mutable std::mutex contexts_mu_;
-  mutable std::map<std::string, std::shared_ptr<const EvaluationContext>> contexts_;  // GUARDED_BY(contexts_mu_)
+  mutable absl::Mutex contexts_mu_;
+  mutable std::map<std::string, std::shared_ptr<const EvaluationContext>> contexts_ ABSL_GUARDED_BY(contexts_mu_);
 };
 
 }  // namespace hevsize::server
