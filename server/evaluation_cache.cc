@@ -11,17 +11,10 @@
 #include "api/convert.h"
 #include "engine/common/json.h"
 #include "hevsize/v1/sizing_service.pb.h"
+#include "server/clock.h"
 #include "server/fingerprint.h"
 
 namespace hevsize::server {
-
-namespace {
-
-std::int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
 
 EvaluationContext MakeEvaluationContext(const engine::ModelParameters& params,
                                         std::vector<engine::WeightedCycle> cycles, const engine::DpOptions& dp) {
@@ -45,7 +38,7 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
   for (const engine::CycleFuel& c : o.cycles) *detail.add_cycles() = api::CycleFuelToProto(c);
   s.detail = detail.SerializeAsString();
   s.compute_s = o.compute_s;
-  s.created_ms = NowMs();
+  s.created_ms = NowUnixMs();
   return s;
 }
 

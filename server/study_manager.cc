@@ -10,15 +10,11 @@
 #include "engine/design/study.h"
 #include "api/convert.h"
 #include "server/study_record.h"
+#include "server/clock.h"
 #include "server/fingerprint.h"
 
 namespace hevsize::server {
 namespace {
-
-std::int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 std::string NewStudyId() {
   std::random_device rd;
@@ -118,7 +114,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   s.spec = SerializeSpec(spec);
   s.state = hevsize::v1::STUDY_STATE_QUEUED;
   s.planned = 1 + spec.effective_doe_size();
-  s.created_ms = NowMs();
+  s.created_ms = NowUnixMs();
   const Status inserted = store_->InsertStudy(s);
   if (inserted.code() == StatusCode::kAlreadyExists && !request_id.empty()) {
     HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(request_id));
@@ -159,7 +155,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   s.state = hevsize::v1::STUDY_STATE_CANCELLED;
   s.termination = TerminationName(hevsize::v1::STUDY_TERMINATION_CANCELLED);
   s.message = "cancelled before it started";
-  s.finished_ms = NowMs();
+  s.finished_ms = NowUnixMs();
   s.last_sequence += 1;
   const hevsize::v1::StudyEvent event = FinishedEvent(s, s.message);
   HEVSIZE_RETURN_IF_ERROR(store_->UpdateStudy(s, StoredEvent{s.last_sequence, event.SerializeAsString()}));
@@ -201,7 +197,7 @@ void StudyManager::MarkFailed(StoredStudy st, const std::string& message) {
   st.state = hevsize::v1::STUDY_STATE_FAILED;
   st.termination.clear();  // it never reached the optimizer
   st.message = message;
-  st.finished_ms = NowMs();
+  st.finished_ms = NowUnixMs();
   st.last_sequence += 1;
   const hevsize::v1::StudyEvent event = FinishedEvent(st, message);
   const Status s = store_->UpdateStudy(st, StoredEvent{st.last_sequence, event.SerializeAsString()});

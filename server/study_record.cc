@@ -6,21 +6,13 @@
 #include <iostream>
 
 #include "api/convert.h"
+#include "server/clock.h"
 #include "server/fingerprint.h"
 
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 namespace hevsize::server {
-namespace {
-
-std::int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-}  // namespace
-
 StatusOr<engine::StudySpec> StoredSpec(const StoredStudy& s) {
   if (!s.spec.empty()) {
     hevsize::v1::StudySpec p;
@@ -110,7 +102,7 @@ StoredEvaluation RecordRow(const engine::EvaluationRecord& rec, const Evaluation
   s.status = hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE;
   s.message = rec.violations;
   s.detail = hevsize::v1::EvaluationDetail().SerializeAsString();
-  s.created_ms = NowMs();
+  s.created_ms = NowUnixMs();
   return s;
 }
 
@@ -210,7 +202,7 @@ void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::StudyRes
   st_.message = persist_error_.ok() ? result.message
                                     : result.message + "; storing progress failed: " + persist_error_.message();
   st_.result = api::StudyResultToProto(spec, result).SerializeAsString();
-  st_.finished_ms = NowMs();
+  st_.finished_ms = NowUnixMs();
   hevsize::v1::StudyEvent finished = FinishedEvent(st_, engine::StudyTerminationName(result.termination) +
                                                             std::string(": ") + st_.message);
   Persist(finished, nullptr);
