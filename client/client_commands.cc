@@ -23,7 +23,7 @@
 #include <sstream>
 #include <thread>
 
-#include "engine/cli/commands.h"
+#include "engine/cli/flags.h"
 #include "engine/common/format.h"
 #include "engine/powertrain/design_variables.h"
 #include "server/convert.h"
@@ -398,7 +398,7 @@ StatusOr<Invocation> ParseInvocation(const std::vector<std::string>& args, const
 // Inputs
 
 StatusOr<v1::DesignVariables> ParseDesign(std::string_view text) {
-  HEVSIZE_ASSIGN_OR_RETURN(const engine::DesignVariables d, cli::ParseDesignArgument(std::string(text)));
+  HEVSIZE_ASSIGN_OR_RETURN(const engine::DesignVariables d, engine::ParseDesignArgument(std::string(text)));
   return server::DesignToProto(d);
 }
 

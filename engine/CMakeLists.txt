@@ -14,10 +14,21 @@ elseif(TARGET NLopt::nlopt)
   target_link_libraries(hevsize_engine PUBLIC NLopt::nlopt)
 endif()
 
+# Renderings of engine results (tables, CSV, JSON): pure C++ over the engine,
+# used by hevsize-engine (tools/), the client and the server.
+file(GLOB HEVSIZE_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cc)
+add_library(hevsize_report STATIC ${HEVSIZE_REPORT_SOURCES})
+target_link_libraries(hevsize_report PUBLIC hevsize_engine)
+
+# The old hand-written flag parser, kept only for hevsize-server's main.cc
+# until the server moves to CLI11; then delete cli/ and this library.
+add_library(hevsize_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/flags.cc)
+target_link_libraries(hevsize_cli PUBLIC hevsize_engine)
+
 # The offline command-line tool: its commands as a library (tested), and main.
 file(GLOB HEVSIZE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
-list(REMOVE_ITEM HEVSIZE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
-add_library(hevsize_cli STATIC ${HEVSIZE_CLI_SOURCES})
-target_link_libraries(hevsize_cli PUBLIC hevsize_engine)
+list(REMOVE_ITEM HEVSIZE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc ${CMAKE_CURRENT_SOURCE_DIR}/cli/flags.cc)
+add_library(hevsize_cli_commands STATIC ${HEVSIZE_CLI_SOURCES})
+target_link_libraries(hevsize_cli_commands PUBLIC hevsize_cli hevsize_report)
 add_executable(hevsize-engine ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
-target_link_libraries(hevsize-engine PRIVATE hevsize_cli)
+target_link_libraries(hevsize-engine PRIVATE hevsize_cli_commands)

@@ -12,7 +12,7 @@ target_link_libraries(hevsize_store PUBLIC hevsize_engine SQLite::SQLite3 Thread
 add_library(hevsize_server_lib STATIC
   fingerprint.cc cycle_registry.cc evaluation_cache.cc study_manager.cc sizing_service.cc)
 target_link_libraries(hevsize_server_lib PUBLIC
-  hevsize_store hevsize_server_convert hevsize_cli hevsize_proto gRPC::grpc++)
+  hevsize_store hevsize_server_convert hevsize_report hevsize_cli hevsize_proto gRPC::grpc++)
 
 add_executable(hevsize-server main.cc)
 # Reflection only in the server binary: the tests compile their own client

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "engine/cli/reports.h"
+#include "engine/report/reports.h"
 #include "engine/common/json.h"
 #include "server/fingerprint.h"
 
@@ -44,7 +44,7 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
   s.objective = o.objective;
   s.fuel_g = o.fuel_g;
   Json cycles = Json::Array();
-  for (const engine::CycleFuel& c : o.cycles) cycles.push_back(cli::CycleFuelToJson(c));
+  for (const engine::CycleFuel& c : o.cycles) cycles.push_back(report::CycleFuelToJson(c));
   Json detail = Json::Object();
   detail.Set("cycles", std::move(cycles));
   s.detail = detail.Dump();

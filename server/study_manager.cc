@@ -6,7 +6,7 @@
 #include <optional>
 #include <random>
 
-#include "engine/cli/reports.h"
+#include "engine/report/reports.h"
 #include "engine/common/format.h"
 #include "engine/design/study.h"
 #include "server/convert.h"
@@ -372,7 +372,7 @@ void StudyManager::RunOne(const std::string& id) {
                  : kStateSucceeded;
   st.termination = engine::StudyTerminationName(result.termination);
   st.message = persist_error.ok() ? result.message : result.message + "; storing progress failed: " + persist_error.message();
-  st.result = cli::StudyResultToJson(*spec, result).Dump();
+  st.result = report::StudyResultToJson(*spec, result).Dump();
   st.finished_ms = NowMs();
   hevsize::v1::StudyEvent finished;
   finished.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);

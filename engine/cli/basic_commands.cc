@@ -5,7 +5,7 @@
 
 #include "engine/cli/commands.h"
 #include "engine/cli/flags.h"
-#include "engine/cli/reports.h"
+#include "engine/report/reports.h"
 #include "engine/common/format.h"
 #include "engine/cycle/builtin_cycle.h"
 #include "engine/powertrain/performance.h"
@@ -15,6 +15,8 @@
 namespace hevsize::cli {
 
 using engine::DesignVariables;
+using engine::ParseDesignArgument;
+using namespace report;
 
 namespace {
 }  // namespace
@@ -37,12 +39,6 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
                                 " s; resample the cycle to " + ShortestDouble(params.time_step_s) + " s");
   }
   return cycle;
-}
-
-StatusOr<DesignVariables> ParseDesignArgument(const std::string& text) {
-  if (text == "baseline") return engine::BaselineDesign();
-  if (text == "paper-optimum") return engine::PaperOptimumDesign();
-  return engine::ParseDesignOverrides(text);
 }
 
 int RunPerformance(const std::vector<std::string>& args) {

@@ -45,9 +45,6 @@ StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags);
 // The cycle's step must equal the model's Ts.
 StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::ModelParameters& params);
 
-// "baseline", "paper-optimum", or "k=v,..." on top of the baseline.
-StatusOr<engine::DesignVariables> ParseDesignArgument(const std::string& text);
-
 int RunPerformance(const std::vector<std::string>& args);
 int RunCycleStats(const std::vector<std::string>& args);
 int RunFitEngine(const std::vector<std::string>& args);
@@ -55,13 +52,6 @@ int RunEvaluate(const std::vector<std::string>& args);
 int RunConvergence(const std::vector<std::string>& args);
 int RunStudyCommand(const std::vector<std::string>& args);
 int RunLineScan(const std::vector<std::string>& args);
-
-// The DP result as JSON: termination, message, feasible, fuel_g, shifts,
-// objective_g, final_soc, l_per_100km, mpg, distance_km, grid{...},
-// evaluations, threads, wall_s, memory_mb.
-Json DpResultToJson(const engine::DpResult& r);
-// Writes the per-stage trajectory as CSV (one row per stage).
-Status WriteTrajectoryCsv(const std::string& path, const engine::DpTrajectory& t);
 
 }  // namespace hevsize::cli
 

@@ -11,13 +11,14 @@
 
 #include "engine/cli/commands.h"
 #include "engine/cli/flags.h"
-#include "engine/cli/reports.h"
+#include "engine/report/reports.h"
 #include "engine/common/format.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
 
 namespace hevsize::cli {
+using namespace report;
 namespace {
 
 
@@ -46,59 +47,9 @@ StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags) {
   DpSetup s;
   HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(flags, &s.options));
   HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(flags.Get("cycle", "builtin"), engine::PaperModel()));
-  HEVSIZE_ASSIGN_OR_RETURN(s.design, ParseDesignArgument(flags.Get("design", "baseline")));
+  HEVSIZE_ASSIGN_OR_RETURN(s.design, engine::ParseDesignArgument(flags.Get("design", "baseline")));
   HEVSIZE_ASSIGN_OR_RETURN(s.powertrain, engine::Powertrain::Create(engine::PaperModel(), s.design));
   return s;
-}
-
-Status WriteTrajectoryCsv(const std::string& path, const engine::DpTrajectory& t) {
-  std::ofstream out(path);
-  if (!out) return InvalidArgumentError("--trajectory: cannot write '" + path + "'");
-  out << "stage,time_s,speed_mps,gear,shift,soc,input_speed_rad_s,input_torque_nm,engine_speed_rad_s,"
-         "engine_torque_nm,motor_torque_nm,brake_torque_nm,battery_power_w,battery_current_a,fuel_rate_g_s\n";
-  for (int k = 0; k < t.size(); ++k) {
-    out << k << ',' << ShortestDouble(t.time_s[k]) << ',' << ShortestDouble(t.speed_mps[k]) << ',' << t.gear[k]
-        << ',' << t.shift[k] << ',' << ShortestDouble(t.soc[k]) << ',' << ShortestDouble(t.input_speed_rad_s[k])
-        << ',' << ShortestDouble(t.input_torque_nm[k]) << ',' << ShortestDouble(t.engine_speed_rad_s[k]) << ','
-        << ShortestDouble(t.engine_torque_nm[k]) << ',' << ShortestDouble(t.motor_torque_nm[k]) << ','
-        << ShortestDouble(t.brake_torque_nm[k]) << ',' << ShortestDouble(t.battery_power_w[k]) << ','
-        << ShortestDouble(t.battery_current_a[k]) << ',' << ShortestDouble(t.fuel_rate_g_s[k]) << '\n';
-  }
-  if (!out) return InvalidArgumentError("--trajectory: write to '" + path + "' failed");
-  return OkStatus();
-}
-
-Json DpResultToJson(const engine::DpResult& r) {
-  Json j = Json::Object();
-  j.Set("termination", engine::DpTerminationName(r.termination));
-  j.Set("message", r.message);
-  j.Set("feasible", r.termination == engine::DpTermination::kOptimal);
-  if (r.termination == engine::DpTermination::kOptimal) {
-    j.Set("fuel_g", r.fuel_g);
-    j.Set("shifts", r.shifts);
-    j.Set("objective_g", r.objective_g);
-    j.Set("final_soc", r.final_soc);
-    j.Set("l_per_100km", r.l_per_100km);
-    j.Set("mpg", r.mpg);
-  } else if (r.infeasible_stage >= 0) {
-    j.Set("infeasible_stage", r.infeasible_stage);
-  }
-  j.Set("distance_km", r.distance_km);
-  Json grid = Json::Object();
-  grid.Set("stages", r.stages);
-  grid.Set("gears", r.gears);
-  grid.Set("soc_nodes", r.soc_nodes);
-  grid.Set("soc_step", r.soc_step);
-  grid.Set("torque_controls", r.torque_controls);
-  j.Set("grid", std::move(grid));
-  j.Set("evaluations", static_cast<double>(r.evaluations));
-  j.Set("threads", r.threads);
-  j.Set("wall_s", r.wall_s);
-  j.Set("setup_s", r.setup_s);
-  j.Set("backward_s", r.backward_s);
-  j.Set("forward_s", r.forward_s);
-  j.Set("memory_mb", r.memory_bytes / 1048576.0);
-  return j;
 }
 
 int RunEvaluate(const std::vector<std::string>& args) {
@@ -123,7 +74,11 @@ int RunEvaluate(const std::vector<std::string>& args) {
     engine::DpSolver solver(options);
     dp = solver.Solve(*pt, *cycle);
     if (flags->Has("trajectory") && dp.termination == engine::DpTermination::kOptimal) {
-      if (Status s = WriteTrajectoryCsv(flags->Get("trajectory"), dp.trajectory); !s.ok()) return Fail(s);
+      const std::string path = flags->Get("trajectory");
+      std::ofstream out(path);
+      if (!out) return Fail(InvalidArgumentError("--trajectory: cannot write '" + path + "'"));
+      out << TrajectoryCsv(dp.trajectory);
+      if (!out) return Fail(InvalidArgumentError("--trajectory: write to '" + path + "' failed"));
     }
   }
   if (flags->Has("json")) {

@@ -15,12 +15,13 @@
 
 #include "engine/cli/commands.h"
 #include "engine/cli/flags.h"
-#include "engine/cli/reports.h"
+#include "engine/report/reports.h"
 #include "engine/common/format.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/study.h"
 
 namespace hevsize::cli {
+using namespace report;
 namespace {
 
 
@@ -66,23 +67,7 @@ Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const 
   }
   std::ofstream csv(dir + "/evaluations.csv");
   if (!csv) return InvalidArgumentError("--out: cannot write " + dir + "/evaluations.csv");
-  csv << "index,phase,iteration,line_search,gradient_point";
-  for (const auto& info : engine::DesignVariableInfos()) csv << ',' << info.name;
-  csv << ",performance_ok,dp_run,feasible,cache_hit,l_per_100km,fuel_g,c_doh,c_top_speed,c_accel,c_grade,c_cycle,"
-         "violations\n";
-  for (const engine::EvaluationRecord& e : r.evaluations) {
-    csv << e.index << ',' << engine::StudyPhaseName(e.phase) << ',' << e.iteration << ',' << e.line_search << ','
-        << e.gradient_point;
-    for (double v : e.design.ToArray()) csv << ',' << ShortestDouble(v);
-    csv << ',' << e.performance_ok << ',' << e.dp_run << ',' << e.feasible << ',' << e.dp.cache_hit << ','
-        << (e.feasible ? ShortestDouble(e.objective) : "") << ',' << (e.feasible ? ShortestDouble(e.dp.fuel_g) : "");
-    for (double c : e.constraints) csv << ',' << ShortestDouble(c);
-    std::string v = e.violations;
-    for (char& ch : v) {
-      if (ch == '"') ch = '\'';
-    }
-    csv << ",\"" << v << "\"\n";
-  }
+  csv << StudyEvaluationsCsv(r);
   std::ofstream js(dir + "/result.json");
   js << StudyResultToJson(spec, r).Pretty() << "\n";
   if (!csv || !js) return InvalidArgumentError("--out: write to " + dir + " failed");

@@ -76,6 +76,12 @@ std::string_view Trim(std::string_view s) {
 }
 }  // namespace
 
+StatusOr<DesignVariables> ParseDesignArgument(std::string_view text) {
+  if (text == "baseline") return BaselineDesign();
+  if (text == "paper-optimum") return PaperOptimumDesign();
+  return ParseDesignOverrides(text);
+}
+
 StatusOr<DesignVariables> ParseDesignOverrides(std::string_view text, const DesignVariables& base) {
   auto values = base.ToArray();
   std::array<bool, kNumDesignVariables> seen{};

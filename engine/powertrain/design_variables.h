@@ -76,6 +76,11 @@ Status ValidateDesign(const DesignVariables& d);
 StatusOr<DesignVariables> ParseDesignOverrides(std::string_view text,
                                                const DesignVariables& base = BaselineDesign());
 
+// A design as the command-line tools take it: "baseline" (BaselineDesign),
+// "paper-optimum" (PaperOptimumDesign), or "k=v,..." over the baseline
+// (ParseDesignOverrides; errors name the token or the bound).
+StatusOr<DesignVariables> ParseDesignArgument(std::string_view text);
+
 // "mot_tor=1,mot_spd=1,..." with shortest round-trip numbers.
 std::string FormatDesign(const DesignVariables& d);
 

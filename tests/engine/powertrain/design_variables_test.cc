@@ -239,6 +239,25 @@ TEST(ParseDesignOverridesTest, AcceptsExponentNotation) {
   EXPECT_EQ(d->bat_num, 2.5);
 }
 
+// ------------------------------------------------------- ParseDesignArgument
+
+TEST(ParseDesignArgumentTest, NamesAndOverrides) {
+  StatusOr<DesignVariables> d = ParseDesignArgument("baseline");
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->ToArray(), BaselineDesign().ToArray());
+  d = ParseDesignArgument("paper-optimum");
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->ToArray(), PaperOptimumDesign().ToArray());
+  // Overrides go over the baseline: i0 = 3.3, mot_tor = 1.2, the rest 1.
+  d = ParseDesignArgument("mot_tor=1.2,i0=3.3");
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ(d->mot_tor, 1.2);
+  EXPECT_EQ(d->i0, 3.3);
+  EXPECT_EQ(d->bat_ah, 1.0);
+  EXPECT_EQ(ParseDesignArgument("bat_ah=4").status().message(), "design: bat_ah = 4 is outside its bounds [0.5, 3]");
+  EXPECT_FALSE(ParseDesignArgument("Baseline").ok());  // names are exact
+}
+
 // -------------------------------------------------------------- FormatDesign
 
 TEST(FormatDesignTest, BaselineText) {
