@@ -49,6 +49,7 @@ add_subdirectory(engine)
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(tools/hevsize_engine)
 
 if(HEVSIZE_BUILD_TESTS)
   enable_testing()

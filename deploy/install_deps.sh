@@ -9,6 +9,7 @@ PACKAGES=(
   libsqlite3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev
 )
 
 missing=()

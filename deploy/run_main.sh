@@ -15,7 +15,7 @@ CYCLES_ARGS=()
 if [ -d "$ROOT/../shared/cycles" ]; then CYCLES_ARGS=(--cycles-dir "$ROOT/../shared/cycles"); fi
 
 echo "== Performance and feasibility of the baseline and of the paper's Table 3 optimum"
-"$BUILD_DIR/engine/hevsize-engine" performance --design baseline --design paper-optimum --cycle builtin
+"$BUILD_DIR/tools/hevsize_engine/hevsize-engine" performance --design baseline --design paper-optimum --cycle builtin
 echo
 echo "== hevsize-server (database $DATA/hevsize.db, log $DATA/server.log)"
 "$SERVER" --listen 127.0.0.1:0 --db "$DATA/hevsize.db" --port-file "$DATA/port" "${CYCLES_ARGS[@]}" \

@@ -25,10 +25,3 @@ target_link_libraries(hevsize_report PUBLIC hevsize_engine)
 add_library(hevsize_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/flags.cc)
 target_link_libraries(hevsize_cli PUBLIC hevsize_engine)
 
-# The offline command-line tool: its commands as a library (tested), and main.
-file(GLOB HEVSIZE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
-list(REMOVE_ITEM HEVSIZE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc ${CMAKE_CURRENT_SOURCE_DIR}/cli/flags.cc)
-add_library(hevsize_cli_commands STATIC ${HEVSIZE_CLI_SOURCES})
-target_link_libraries(hevsize_cli_commands PUBLIC hevsize_cli hevsize_report)
-add_executable(hevsize-engine ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
-target_link_libraries(hevsize-engine PRIVATE hevsize_cli_commands)

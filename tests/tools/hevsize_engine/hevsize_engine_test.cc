@@ -201,6 +201,22 @@ TEST(HevsizeEngineTest, NoCommandIsBadInput) {
   EXPECT_THAT(out, HasSubstr("fit-engine"));
 }
 
+TEST(HevsizeEngineTest, VersionAndPerCommandHelp) {
+  std::string out;
+  EXPECT_EQ(RunCommand(EngineBinary() + " --version", &out), 0);
+  EXPECT_EQ(out, "hevsize-engine 0.1.0\n");
+  for (const char* command : {"performance", "cycle-stats", "fit-engine", "evaluate", "convergence", "line-scan",
+                              "study"}) {
+    EXPECT_EQ(RunCommand(EngineBinary() + " " + command + " --help", &out), 0) << command;
+    EXPECT_THAT(out, HasSubstr(std::string("Usage: hevsize-engine ") + command)) << command;
+  }
+}
+
+TEST(HevsizeEngineTest, OutOfRangeFlag) {
+  ExpectBadInput("line-scan --points 3", "--points: 3 is outside [5, 100001]");
+  ExpectBadInput("evaluate --design baseline --design paper-optimum", "--design");
+}
+
 // ------------------------------------------------------------ cycle-stats
 
 TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {

@@ -13,17 +13,17 @@
 #include <iostream>
 #include <sstream>
 
-#include "engine/cli/commands.h"
-#include "engine/cli/flags.h"
-#include "engine/report/reports.h"
 #include "engine/common/format.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/study.h"
+#include "engine/report/reports.h"
+#include "tools/hevsize_engine/commands.h"
 
-namespace hevsize::cli {
+namespace hevsize::tool {
+
 using namespace report;
-namespace {
 
+namespace {
 
 StatusOr<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -76,36 +76,21 @@ Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const 
 
 }  // namespace
 
-int RunStudyCommand(const std::vector<std::string>& args) {
-  auto flags = ParseFlags(args, {{"spec"}, {"cycle"}, {"doe"}, {"seed"}, {"optimizer"}, {"threads"}, {"out"},
-                                 {"max-iterations"}, {"json", false}, {"quiet", false}});
-  if (!flags.ok()) return Fail(flags.status());
-  if (!flags->positional().empty()) {
-    return Fail(InvalidArgumentError("study: unexpected argument '" + flags->positional()[0] + "'"));
-  }
+int RunStudyCommand(const StudyArgs& a) {
   engine::StudySpec spec;
-  if (flags->Has("spec")) {
-    auto text = ReadFile(flags->Get("spec"));
+  if (!a.spec.empty()) {
+    auto text = ReadFile(a.spec);
     if (!text.ok()) return Fail(text.status());
-    auto parsed = engine::ParseStudySpec(*text, flags->Get("spec"));
+    auto parsed = engine::ParseStudySpec(*text, a.spec);
     if (!parsed.ok()) return Fail(parsed.status());
     spec = *parsed;
   }
-  if (flags->Has("cycle")) spec.cycles = {engine::StudyCycleSpec{flags->Get("cycle"), 1.0}};
-  auto doe = flags->GetInt("doe", spec.doe_size, 0, 100000);
-  if (!doe.ok()) return Fail(doe.status());
-  spec.doe_size = *doe;
-  auto seed = flags->GetDouble("seed", static_cast<double>(spec.seed));
-  if (!seed.ok()) return Fail(seed.status());
-  if (*seed < 0 || *seed != std::floor(*seed) || *seed > 9007199254740992.0) {
-    return Fail(InvalidArgumentError("--seed must be an integer in [0, 2^53]"));
-  }
-  spec.seed = static_cast<std::uint64_t>(*seed);
-  auto iters = flags->GetInt("max-iterations", spec.max_iterations, 1, 10000);
-  if (!iters.ok()) return Fail(iters.status());
-  spec.max_iterations = *iters;
-  if (flags->Has("optimizer")) {
-    const std::string o = flags->Get("optimizer");
+  if (!a.cycle.empty()) spec.cycles = {engine::StudyCycleSpec{a.cycle, 1.0}};
+  if (a.doe) spec.doe_size = *a.doe;
+  if (a.seed) spec.seed = *a.seed;
+  if (a.max_iterations) spec.max_iterations = *a.max_iterations;
+  if (a.optimizer) {
+    const std::string& o = *a.optimizer;
     if (o == "slsqp") {
       spec.optimizer = engine::StudyOptimizer::kSlsqp;
     } else if (o == "cobyla") {
@@ -118,9 +103,7 @@ int RunStudyCommand(const std::vector<std::string>& args) {
       return Fail(InvalidArgumentError("--optimizer: '" + o + "' is not one of slsqp, cobyla, bobyqa, none"));
     }
   }
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  auto threads = flags->GetInt("threads", static_cast<int>(hw), 1, 256);
-  if (!threads.ok()) return Fail(threads.status());
+  const int* threads = &a.threads;
   if (Status s = engine::ValidateStudySpec(spec); !s.ok()) return Fail(s);
 
   const engine::ModelParameters params = engine::PaperModel();
@@ -133,13 +116,13 @@ int RunStudyCommand(const std::vector<std::string>& args) {
     weighted.push_back({*cycle, c.weight});
   }
   const engine::BatchEvaluator evaluator = engine::MakeLocalEvaluator(params, weighted, spec.dp, *threads);
-  ProgressBar bar(!flags->Has("quiet") && ::isatty(2));
+  ProgressBar bar(!a.quiet && ::isatty(2));
   const engine::StudyResult r =
       engine::RunStudy(spec, params, cycles, evaluator, [&](const engine::StudyEvent& e) { bar.Update(e); });
-  if (flags->Has("out")) {
-    if (Status s = WriteOutDir(flags->Get("out"), spec, r); !s.ok()) return Fail(s);
+  if (!a.out.empty()) {
+    if (Status s = WriteOutDir(a.out, spec, r); !s.ok()) return Fail(s);
   }
-  if (flags->Has("json")) {
+  if (a.json) {
     std::cout << StudyResultToJson(spec, r).Pretty() << "\n";
     return kExitOk;
   }
@@ -153,4 +136,4 @@ int RunStudyCommand(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-}  // namespace hevsize::cli
+}  // namespace hevsize::tool

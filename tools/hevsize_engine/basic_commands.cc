@@ -3,23 +3,21 @@
 // hevsize-engine performance | cycle-stats | fit-engine.
 #include <iostream>
 
-#include "engine/cli/commands.h"
-#include "engine/cli/flags.h"
-#include "engine/report/reports.h"
+#include "tools/hevsize_engine/commands.h"
+
+#include <cmath>
 #include "engine/common/format.h"
 #include "engine/cycle/builtin_cycle.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
 #include "engine/powertrain/willans_fit.h"
+#include "engine/report/reports.h"
 
-namespace hevsize::cli {
+namespace hevsize::tool {
 
 using engine::DesignVariables;
 using engine::ParseDesignArgument;
 using namespace report;
-
-namespace {
-}  // namespace
 
 int Fail(const Status& s) {
   std::cerr << "hevsize-engine: " << s.message() << "\n";
@@ -41,17 +39,12 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
   return cycle;
 }
 
-int RunPerformance(const std::vector<std::string>& args) {
-  auto flags = ParseFlags(args, {{"design", true, true}, {"cycle"}, {"json", false}});
-  if (!flags.ok()) return Fail(flags.status());
-  if (!flags->positional().empty()) {
-    return Fail(InvalidArgumentError("performance: unexpected argument '" + flags->positional()[0] + "'"));
-  }
+int RunPerformance(const PerformanceArgs& a) {
   const engine::ModelParameters params = engine::PaperModel();
-  auto cycle = LoadCycle(flags->Get("cycle", "builtin"), params);
+  auto cycle = LoadCycle(a.cycle, params);
   if (!cycle.ok()) return Fail(cycle.status());
 
-  std::vector<std::string> texts = flags->All("design");
+  std::vector<std::string> texts = a.designs;
   if (texts.empty()) texts.push_back("baseline");
   std::vector<std::string> labels;
   std::vector<DesignVariables> designs;
@@ -65,7 +58,7 @@ int RunPerformance(const std::vector<std::string>& args) {
     designs.push_back(*design);
     reports.push_back(engine::EvaluatePerformance(*pt, &*cycle));
   }
-  if (flags->Has("json")) {
+  if (a.json) {
     if (reports.size() == 1) {
       Json j = PerformanceToJson(designs[0], reports[0]);
       j.Set("cycle", cycle->name);
@@ -89,16 +82,15 @@ int RunPerformance(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-int RunCycleStats(const std::vector<std::string>& args) {
-  auto flags = ParseFlags(args, {{"json", false}});
-  if (!flags.ok()) return Fail(flags.status());
-  if (flags->positional().size() != 1) {
-    return Fail(InvalidArgumentError("cycle-stats: expected one FILE (or 'builtin')"));
+int RunCycleStats(const CycleStatsArgs& a) {
+  if (a.files.size() != 1) {
+    return Fail(InvalidArgumentError(a.files.empty() ? "cycle-stats: expected one FILE (or 'builtin')"
+                                                     : "cycle-stats: unexpected argument '" + a.files[1] + "'"));
   }
-  auto cycle = LoadCycle(flags->positional()[0], engine::PaperModel());
+  auto cycle = LoadCycle(a.files[0], engine::PaperModel());
   if (!cycle.ok()) return Fail(cycle.status());
   const engine::CycleStats stats = engine::ComputeCycleStats(*cycle);
-  if (flags->Has("json")) {
+  if (a.json) {
     std::cout << CycleStatsToJson(*cycle, stats).Pretty() << "\n";
   } else {
     std::cout << CycleStatsTable(*cycle, stats);
@@ -106,30 +98,26 @@ int RunCycleStats(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-int RunFitEngine(const std::vector<std::string>& args) {
-  auto flags = ParseFlags(args, {{"displacement-l"}, {"stroke-m"}, {"lhv-mj-kg"}, {"json", false}});
-  if (!flags.ok()) return Fail(flags.status());
-  if (flags->positional().size() != 1) return Fail(InvalidArgumentError("fit-engine: expected one MAP.csv"));
-  if (!flags->Has("displacement-l")) {
+int RunFitEngine(const FitEngineArgs& a) {
+  if (a.files.size() > 1) return Fail(InvalidArgumentError("fit-engine: unexpected argument '" + a.files[1] + "'"));
+  if (a.files.size() != 1) return Fail(InvalidArgumentError("fit-engine: expected one MAP.csv"));
+  if (!a.displacement_l) {
     return Fail(InvalidArgumentError("fit-engine: --displacement-l is required (the map engine's displacement, "
                                      "e.g. 6.871 for the VECTO generic 175 kW map)"));
   }
   engine::WillansFitOptions options;
-  auto vd = flags->GetDouble("displacement-l", 0);
-  auto s = flags->GetDouble("stroke-m", options.stroke_m);
-  auto h = flags->GetDouble("lhv-mj-kg", options.lower_heating_value_j_kg / 1e6);
-  for (const Status& st : {vd.status(), s.status(), h.status()}) {
-    if (!st.ok()) return Fail(st);
-  }
+  const double* vd = &*a.displacement_l;
+  const double* s = &a.stroke_m;
+  const double* h = &a.lhv_mj_kg;
   options.displacement_m3 = *vd / 1000;
   options.stroke_m = *s;
   options.lower_heating_value_j_kg = *h * 1e6;
-  auto map = engine::ReadFuelMapCsv(flags->positional()[0]);
+  auto map = engine::ReadFuelMapCsv(a.files[0]);
   if (!map.ok()) return Fail(map.status());
   auto fit = engine::FitWillans(*map, options);
   if (!fit.ok()) return Fail(fit.status());
   const engine::EngineParameters& e = fit->coefficients;
-  if (flags->Has("json")) {
+  if (a.json) {
     Json j = Json::Object();
     Json c = Json::Object();
     c.Set("e00", e.e00);
@@ -176,4 +164,4 @@ int RunFitEngine(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-}  // namespace hevsize::cli
+}  // namespace hevsize::tool

@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// hevsize-engine evaluate | convergence: the DP of one design.
+// hevsize-engine evaluate | convergence | line-scan: the DP of one design.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,26 +9,23 @@
 
 #include <Eigen/Dense>
 
-#include "engine/cli/commands.h"
-#include "engine/cli/flags.h"
-#include "engine/report/reports.h"
 #include "engine/common/format.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
+#include "engine/report/reports.h"
+#include "tools/hevsize_engine/commands.h"
 
-namespace hevsize::cli {
+namespace hevsize::tool {
+
 using namespace report;
+
 namespace {
 
-
-// --soc-step, --controls, --beta, --threads, --boundary into DpOptions.
-Status ReadDpFlags(const ParsedFlags& f, engine::DpOptions* o) {
-  HEVSIZE_ASSIGN_OR_RETURN(o->soc_step, f.GetDouble("soc-step", o->soc_step));
-  HEVSIZE_ASSIGN_OR_RETURN(o->torque_controls, f.GetInt("controls", o->torque_controls, 2, 1001));
-  HEVSIZE_ASSIGN_OR_RETURN(o->shift_penalty_g, f.GetDouble("beta", o->shift_penalty_g));
-  HEVSIZE_ASSIGN_OR_RETURN(o->threads, f.GetInt("threads", o->threads, 1, 256));
-  const std::string b = f.Get("boundary", "level-set");
+// --boundary into DpOptions, then the engine's check.
+Status ReadDpFlags(const DpArgs& f, engine::DpOptions* o) {
+  *o = f.options;
+  const std::string& b = f.boundary;
   if (b == "level-set") {
     o->boundary = engine::DpBoundaryMethod::kLevelSet;
   } else if (b == "naive") {
@@ -39,28 +36,19 @@ Status ReadDpFlags(const ParsedFlags& f, engine::DpOptions* o) {
   return engine::ValidateDpOptions(*o);
 }
 
-const std::vector<FlagSpec> kDpFlags = {{"soc-step"}, {"controls"}, {"beta"}, {"threads"}, {"boundary"}};
-
 }  // namespace
 
-StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags) {
+StatusOr<DpSetup> ReadDpSetup(const DpArgs& dp, const std::string& design, const std::string& cycle) {
   DpSetup s;
-  HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(flags, &s.options));
-  HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(flags.Get("cycle", "builtin"), engine::PaperModel()));
-  HEVSIZE_ASSIGN_OR_RETURN(s.design, engine::ParseDesignArgument(flags.Get("design", "baseline")));
+  HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(dp, &s.options));
+  HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(cycle, engine::PaperModel()));
+  HEVSIZE_ASSIGN_OR_RETURN(s.design, engine::ParseDesignArgument(design));
   HEVSIZE_ASSIGN_OR_RETURN(s.powertrain, engine::Powertrain::Create(engine::PaperModel(), s.design));
   return s;
 }
 
-int RunEvaluate(const std::vector<std::string>& args) {
-  std::vector<FlagSpec> specs = kDpFlags;
-  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"trajectory"}, {"json", false}});
-  auto flags = ParseFlags(args, specs);
-  if (!flags.ok()) return Fail(flags.status());
-  if (!flags->positional().empty()) {
-    return Fail(InvalidArgumentError("evaluate: unexpected argument '" + flags->positional()[0] + "'"));
-  }
-  auto setup = ReadDpSetup(*flags);
+int RunEvaluate(const EvaluateArgs& a) {
+  auto setup = ReadDpSetup(a.dp, a.design, a.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& options = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
@@ -73,15 +61,15 @@ int RunEvaluate(const std::vector<std::string>& args) {
   if (run_dp) {
     engine::DpSolver solver(options);
     dp = solver.Solve(*pt, *cycle);
-    if (flags->Has("trajectory") && dp.termination == engine::DpTermination::kOptimal) {
-      const std::string path = flags->Get("trajectory");
+    if (!a.trajectory.empty() && dp.termination == engine::DpTermination::kOptimal) {
+      const std::string& path = a.trajectory;
       std::ofstream out(path);
       if (!out) return Fail(InvalidArgumentError("--trajectory: cannot write '" + path + "'"));
       out << TrajectoryCsv(dp.trajectory);
       if (!out) return Fail(InvalidArgumentError("--trajectory: write to '" + path + "' failed"));
     }
   }
-  if (flags->Has("json")) {
+  if (a.json) {
     Json j = PerformanceToJson(*design, perf);
     j.Set("cycle", cycle->name);
     if (run_dp) {
@@ -114,12 +102,8 @@ int RunEvaluate(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-int RunConvergence(const std::vector<std::string>& args) {
-  std::vector<FlagSpec> specs = kDpFlags;
-  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"json", false}, {"soc-steps"}, {"control-counts"}});
-  auto flags = ParseFlags(args, specs);
-  if (!flags.ok()) return Fail(flags.status());
-  auto setup = ReadDpSetup(*flags);
+int RunConvergence(const ConvergenceArgs& a) {
+  auto setup = ReadDpSetup(a.dp, a.design, a.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& base = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
@@ -142,13 +126,14 @@ int RunConvergence(const std::vector<std::string>& args) {
     }
     return out;
   };
-  auto steps = parse_list(flags->Get("soc-steps", "0.02,0.01,0.005,0.0025,0.00125"), "soc-steps");
+  auto steps = parse_list(a.soc_steps, "soc-steps");
   if (!steps.ok()) return Fail(steps.status());
-  auto counts = parse_list(flags->Get("control-counts", std::to_string(base.torque_controls)), "control-counts");
+  auto counts = parse_list(a.control_counts.empty() ? std::to_string(base.torque_controls) : a.control_counts,
+                           "control-counts");
   if (!counts.ok()) return Fail(counts.status());
 
   Json rows = Json::Array();
-  if (!flags->Has("json")) {
+  if (!a.json) {
     std::cout << "DP grid convergence on " << cycle->name << ", design " << engine::FormatDesign(*design) << ", "
               << engine::DpBoundaryMethodName(base.boundary) << " boundary\n"
               << "  soc_step   nodes  controls   fuel_g      L/100km   final_soc  shifts  wall_s\n";
@@ -163,7 +148,7 @@ int RunConvergence(const std::vector<std::string>& args) {
       const engine::DpResult r = solver.Solve(*pt, *cycle);
       Json row = DpResultToJson(r);
       rows.push_back(row);
-      if (!flags->Has("json")) {
+      if (!a.json) {
         char line[200];
         if (r.termination == engine::DpTermination::kOptimal) {
           std::snprintf(line, sizeof(line), "  %-9.5g %6d %9d %11.2f %10.4f %10.4f %7d %7.3f\n", r.soc_step,
@@ -176,7 +161,7 @@ int RunConvergence(const std::vector<std::string>& args) {
       }
     }
   }
-  if (flags->Has("json")) {
+  if (a.json) {
     Json out = Json::Object();
     out.Set("design", DesignToJson(*design));
     out.Set("cycle", cycle->name);
@@ -187,30 +172,20 @@ int RunConvergence(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-}  // namespace hevsize::cli
-
-namespace hevsize::cli {
-
 // Fuel along a line in one normalized variable: the DP's grid noise, from
 // which the study's finite-difference step is chosen (README).
-int RunLineScan(const std::vector<std::string>& args) {
-  std::vector<FlagSpec> specs = kDpFlags;
-  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"variable"}, {"points"}, {"step"}, {"json", false}});
-  auto flags = ParseFlags(args, specs);
-  if (!flags.ok()) return Fail(flags.status());
-  auto setup = ReadDpSetup(*flags);
+int RunLineScan(const LineScanArgs& scan) {
+  auto setup = ReadDpSetup(scan.dp, scan.design, scan.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& options = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
   const engine::DesignVariables* design = &setup->design;
   const engine::ModelParameters params = engine::PaperModel();
-  const std::string var = flags->Get("variable", "motorp");
+  const std::string& var = scan.variable;
   const int index = engine::DesignVariableIndex(var);
   if (index < 0) return Fail(InvalidArgumentError("--variable: unknown variable '" + var + "'"));
-  auto points = flags->GetInt("points", 41, 5, 100001);
-  if (!points.ok()) return Fail(points.status());
-  auto step = flags->GetDouble("step", 0.0005);
-  if (!step.ok()) return Fail(step.status());
+  const int* points = &scan.points;
+  const double* step = &scan.step;
   if (!(*step > 0) || *step > 0.1) return Fail(InvalidArgumentError("--step must be in (0, 0.1] (normalized)"));
   const engine::DesignVariableInfo& info = engine::DesignVariableInfos()[index];
   const double range = info.upper - info.lower;
@@ -249,7 +224,7 @@ int RunLineScan(const std::vector<std::string>& args) {
   // Forward-difference optimum h = 2*sqrt(eps/|f''|); central differences
   // tolerate about twice that with a third-order truncation error.
   const double h_forward = std::abs(curvature) > 0 ? 2 * std::sqrt(rms / std::abs(curvature)) : 0.0;
-  if (flags->Has("json")) {
+  if (scan.json) {
     Json j = Json::Object();
     j.Set("variable", var);
     j.Set("points", rows);
@@ -271,4 +246,4 @@ int RunLineScan(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-}  // namespace hevsize::cli
+}  // namespace hevsize::tool

@@ -1,0 +1,307 @@
+// Copyright 2026 The hevsize Authors.
+#include "tools/hevsize_engine/command_line.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <thread>
+
+#include "engine/common/format.h"
+#include "engine/common/version.h"
+#include "engine/powertrain/design_variables.h"
+#include "tools/hevsize_engine/commands.h"
+
+namespace hevsize::tool {
+
+CLI::Validator FiniteRange(double lo, double hi, bool open_low) {
+  const std::string desc = std::string(open_low ? "(" : "[") + ShortestDouble(lo) + ", " +
+                           (std::isfinite(hi) ? ShortestDouble(hi) + "]" : std::string("inf)"));
+  return CLI::Validator(
+      [lo, hi, open_low, desc](std::string& s) -> std::string {
+        double v = 0;
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
+          return "'" + s + "' is not a finite number";
+        }
+        if ((open_low ? !(v > lo) : !(v >= lo)) || v > hi) return s + " is outside " + desc;
+        return "";
+      },
+      desc);
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// An integer range with the old parser's wording.
+CLI::Validator IntRange(long long lo, long long hi) {
+  const std::string desc = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, desc](std::string& s) -> std::string {
+        long long v = 0;
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) return "'" + s + "' is not an integer";
+        if (v < lo || v > hi) return s + " is outside " + desc;
+        return "";
+      },
+      desc);
+}
+
+// One of `names`: "'x' is not one of a, b, c".
+CLI::Validator OneOf(std::vector<std::string> names) {
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  return CLI::Validator(
+      [names, list](std::string& s) -> std::string {
+        if (std::find(names.begin(), names.end(), s) != names.end()) return "";
+        return "'" + s + "' is not one of " + list;
+      },
+      "{" + list + "}");
+}
+
+// The DP flags shared by evaluate, convergence and line-scan.
+void AddDpFlags(CLI::App* sub, DpArgs* dp) {
+  sub->add_option("--soc-step", dp->options.soc_step, "SOC grid spacing, range (0, 0.1]")
+      ->check(FiniteRange(0, 0.1, /*open_low=*/true))
+      ->capture_default_str();
+  sub->add_option("--controls", dp->options.torque_controls, "motor-torque grid points, range [2, 1001]")
+      ->check(IntRange(2, 1001))
+      ->capture_default_str();
+  sub->add_option("--beta", dp->options.shift_penalty_g, "shift penalty [g per gear change], range [0, 1000]")
+      ->check(FiniteRange(0, 1000))
+      ->capture_default_str();
+  sub->add_option("--threads", dp->options.threads, "threads of the DP (result identical), range [1, 256]")
+      ->check(IntRange(1, 256))
+      ->capture_default_str();
+  sub->add_option("--boundary", dp->boundary, "feasible-SOC boundary method: level-set or naive")
+      ->check(OneOf({"level-set", "naive"}))
+      ->capture_default_str();
+}
+
+void AddDesignAndCycle(CLI::App* sub, std::string* design, std::string* cycle) {
+  sub->add_option("--design", *design,
+                  "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys mot_tor, mot_spd, motorp, "
+                  "vdscale, sscale, bat_num, bat_ah, i0; each within its bounds)")
+      ->capture_default_str();
+  sub->add_option("--cycle", *cycle, "drive cycle: builtin or a CSV file time_s,speed_mps[,grade] at Ts = 1 s")
+      ->capture_default_str();
+}
+
+struct Parsed {
+  std::unique_ptr<CLI::App> app;
+  PerformanceArgs performance;
+  CycleStatsArgs cycle_stats;
+  FitEngineArgs fit_engine;
+  double displacement_l = 0;
+  CLI::Option* displacement_opt = nullptr;
+  EvaluateArgs evaluate;
+  ConvergenceArgs convergence;
+  LineScanArgs line_scan;
+  StudyArgs study;
+  int doe = 0;
+  std::uint64_t seed = 0;
+  std::string optimizer;
+  int max_iterations = 0;
+  CLI::Option *doe_opt = nullptr, *seed_opt = nullptr, *optimizer_opt = nullptr, *iterations_opt = nullptr;
+  std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
+};
+
+std::unique_ptr<Parsed> MakeApp() {
+  auto p = std::make_unique<Parsed>();
+  p->app = std::make_unique<CLI::App>("hevsize-engine: the offline tool of hevsize (no server). Sizing of a heavy "
+                                      "parallel hybrid truck: performance checks, the DP of one design, a sizing "
+                                      "study.\nExit codes: 0 success, 2 bad input (a one-line message on stderr).",
+                                      "hevsize-engine");
+  CLI::App& app = *p->app;
+  app.set_version_flag("--version", std::string("hevsize-engine ") + kVersion);
+  app.require_subcommand(0, 1);
+  app.allow_extras();
+
+  // performance
+  CLI::App* perf = app.add_subcommand("performance", "performance constraints and feasibility of one or more designs");
+  perf->add_option("--design", p->performance.designs,
+                   "SPEC (repeatable, side by side): baseline, paper-optimum or k=v,... over the baseline (keys "
+                   "mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0); default baseline");
+  perf->add_option("--cycle", p->performance.cycle, "drive cycle: builtin or a CSV file time_s,speed_mps[,grade]")
+      ->capture_default_str();
+  perf->add_flag("--json", p->performance.json, "one JSON document on stdout");
+  p->commands.push_back({perf, [q = p.get()] { return RunPerformance(q->performance); }});
+
+  // cycle-stats
+  CLI::App* stats = app.add_subcommand("cycle-stats", "statistics of a drive cycle (CSV time_s,speed_mps[,grade])");
+  stats->add_option("FILE", p->cycle_stats.files, "the cycle CSV, or builtin");
+  stats->add_flag("--json", p->cycle_stats.json, "one JSON document on stdout");
+  p->commands.push_back({stats, [q = p.get()] { return RunCycleStats(q->cycle_stats); }});
+
+  // fit-engine
+  CLI::App* fit = app.add_subcommand(
+      "fit-engine", "least-squares Willans coefficients of a fuel map (speed rpm, torque N*m, fuel g/h)");
+  fit->add_option("MAP", p->fit_engine.files, "the fuel map CSV");
+  p->displacement_opt =
+      fit->add_option("--displacement-l", p->displacement_l,
+                      "required: the map engine's displacement [L], range (0, inf) (e.g. 6.871 for the VECTO "
+                      "generic 175 kW map)")
+          ->check(FiniteRange(0, kInf, /*open_low=*/true));
+  fit->add_option("--stroke-m", p->fit_engine.stroke_m, "its stroke [m], range (0, inf)")
+      ->check(FiniteRange(0, kInf, /*open_low=*/true))
+      ->capture_default_str();
+  fit->add_option("--lhv-mj-kg", p->fit_engine.lhv_mj_kg, "fuel lower heating value [MJ/kg], range (0, inf)")
+      ->check(FiniteRange(0, kInf, /*open_low=*/true))
+      ->capture_default_str();
+  fit->add_flag("--json", p->fit_engine.json, "one JSON document on stdout");
+  p->commands.push_back({fit, [q = p.get()] {
+                           if (q->displacement_opt->count() > 0) q->fit_engine.displacement_l = q->displacement_l;
+                           return RunFitEngine(q->fit_engine);
+                         }});
+
+  // evaluate
+  CLI::App* eval = app.add_subcommand(
+      "evaluate", "performance check, then the DP: fuel (g, L/100 km, mpg), shifts, final SOC, wall time");
+  AddDesignAndCycle(eval, &p->evaluate.design, &p->evaluate.cycle);
+  AddDpFlags(eval, &p->evaluate.dp);
+  eval->add_option("--trajectory", p->evaluate.trajectory, "write the DP trajectory as CSV to this file");
+  eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
+  p->commands.push_back({eval, [q = p.get()] { return RunEvaluate(q->evaluate); }});
+
+  // convergence
+  CLI::App* conv = app.add_subcommand("convergence", "DP fuel for a sequence of refined grids");
+  AddDesignAndCycle(conv, &p->convergence.design, &p->convergence.cycle);
+  AddDpFlags(conv, &p->convergence.dp);
+  conv->add_option("--soc-steps", p->convergence.soc_steps, "comma-separated SOC steps, each in (0, 0.1]")
+      ->capture_default_str();
+  conv->add_option("--control-counts", p->convergence.control_counts,
+                   "comma-separated torque-control counts, each in [2, 1001]; default: --controls");
+  conv->add_flag("--json", p->convergence.json, "one JSON document on stdout");
+  p->commands.push_back({conv, [q = p.get()] { return RunConvergence(q->convergence); }});
+
+  // line-scan
+  CLI::App* scan = app.add_subcommand(
+      "line-scan", "DP fuel along a line in one normalized variable: the grid noise behind fd_step");
+  AddDesignAndCycle(scan, &p->line_scan.design, &p->line_scan.cycle);
+  AddDpFlags(scan, &p->line_scan.dp);
+  std::vector<std::string> names;
+  for (const engine::DesignVariableInfo& info : engine::DesignVariableInfos()) names.push_back(info.name);
+  scan->add_option("--variable", p->line_scan.variable, "the design variable scanned")
+      ->check(OneOf(names))
+      ->capture_default_str();
+  scan->add_option("--points", p->line_scan.points, "points of the scan, range [5, 100001]")
+      ->check(IntRange(5, 100001))
+      ->capture_default_str();
+  scan->add_option("--step", p->line_scan.step, "spacing in normalized units, range (0, 0.1]")
+      ->check(FiniteRange(0, 0.1, /*open_low=*/true))
+      ->capture_default_str();
+  scan->add_flag("--json", p->line_scan.json, "one JSON document on stdout");
+  p->commands.push_back({scan, [q = p.get()] { return RunLineScan(q->line_scan); }});
+
+  // study
+  CLI::App* study = app.add_subcommand(
+      "study", "a sizing study: optimal Latin hypercube, then SQP; Table 3 and the effect Pareto");
+  study->add_option("--spec", p->study.spec, "a StudySpec JSON file; default: the built-in defaults");
+  study->add_option("--cycle", p->study.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
+  p->doe_opt = study->add_option("--doe", p->doe, "DOE size, range [0, 100000] (0: 5 x free variables); "
+                                                  "default: the spec's (0)")
+                   ->check(IntRange(0, 100000));
+  p->seed_opt = study->add_option("--seed", p->seed, "LHS seed, range [0, 2^53]; default: the spec's (1)")
+                    ->check(IntRange(0, 9007199254740992LL));
+  p->optimizer_opt = study->add_option("--optimizer", p->optimizer, "slsqp, cobyla, bobyqa or none; default: "
+                                                                    "the spec's (slsqp)")
+                         ->check(OneOf({"slsqp", "cobyla", "bobyqa", "none"}));
+  p->iterations_opt = study->add_option("--max-iterations", p->max_iterations,
+                                        "optimizer iterations, range [1, 10000]; default: the spec's (30)")
+                          ->check(IntRange(1, 10000));
+  p->study.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
+      ->check(IntRange(1, 256))
+      ->capture_default_str();
+  study->add_option("--out", p->study.out, "write evaluations.csv and result.json into this directory");
+  study->add_flag("--json", p->study.json, "the result as one JSON document on stdout");
+  study->add_flag("--quiet", p->study.quiet, "no progress bar on stderr");
+  p->commands.push_back({study, [q = p.get()] {
+                           if (q->doe_opt->count() > 0) q->study.doe = q->doe;
+                           if (q->seed_opt->count() > 0) q->study.seed = q->seed;
+                           if (q->optimizer_opt->count() > 0) q->study.optimizer = q->optimizer;
+                           if (q->iterations_opt->count() > 0) q->study.max_iterations = q->max_iterations;
+                           return RunStudyCommand(q->study);
+                         }});
+
+  for (auto& [sub, run] : p->commands) sub->allow_extras();
+  return p;
+}
+
+// The first flag-like token in `extras` becomes "unknown flag --x", else
+// "unexpected argument 'x'".
+std::string ExtrasMessage(const std::string& command, const std::vector<std::string>& extras) {
+  for (const std::string& e : extras) {
+    if (e.size() > 1 && e[0] == '-') {
+      const std::string name = e.substr(0, e.find('='));
+      return (command.empty() ? "" : command + ": ") + "unknown flag " + name;
+    }
+  }
+  return (command.empty() ? "" : command + ": ") + "unexpected argument '" + extras.front() + "'";
+}
+
+}  // namespace
+
+std::string HelpText(const std::string& command) {
+  const std::unique_ptr<Parsed> p = MakeApp();
+  if (command.empty()) return p->app->help();
+  return p->app->get_subcommand(command)->help("hevsize-engine");
+}
+
+int RunCommandLine(const std::vector<std::string>& args) {
+  const std::unique_ptr<Parsed> p = MakeApp();
+  CLI::App& app = *p->app;
+  if (args.empty()) {
+    std::cerr << "hevsize-engine: missing COMMAND (see hevsize-engine --help)\n";
+    return kExitBadInput;
+  }
+  if (args[0] == "help") {
+    std::cout << app.help();
+    return kExitOk;
+  }
+  if (!args[0].empty() && args[0][0] != '-') {
+    bool known = false;
+    for (const auto& [sub, run] : p->commands) known = known || sub->get_name() == args[0];
+    if (!known) {
+      std::cerr << "hevsize-engine: unknown command '" << args[0] << "' (see hevsize-engine --help)\n";
+      return kExitBadInput;
+    }
+  }
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes the arguments in reverse
+  try {
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    for (char& c : what) {
+      if (c == '\n') c = ' ';
+    }
+    std::cerr << "hevsize-engine: " << what << "\n";
+    return kExitBadInput;
+  }
+  if (!app.remaining().empty()) {
+    std::cerr << "hevsize-engine: " << ExtrasMessage("", app.remaining()) << "\n";
+    return kExitBadInput;
+  }
+  for (const auto& [sub, run] : p->commands) {
+    if (!sub->parsed()) continue;
+    if (!sub->remaining().empty()) {
+      std::cerr << "hevsize-engine: " << ExtrasMessage(sub->get_name(), sub->remaining()) << "\n";
+      return kExitBadInput;
+    }
+    return run();
+  }
+  std::cerr << "hevsize-engine: missing COMMAND (see hevsize-engine --help)\n";
+  return kExitBadInput;
+}
+
+}  // namespace hevsize::tool

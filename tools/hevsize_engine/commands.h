@@ -1,0 +1,129 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The subcommands of hevsize-engine, the offline tool. command_line.h parses
+// the command line (CLI11) into the argument structs below; each Run* takes
+// its struct, prints to stdout (results) and stderr (errors, progress), and
+// returns the process exit code:
+//   0  success (for `performance`: the report was produced, feasible or not)
+//   2  bad input: a flag, a file, a value; a one-line message on stderr
+//
+// The defaults of the structs are the defaults of the flags (the help text
+// prints them); ranges are checked by the command line (CLI11 validators)
+// and again by the engine where it owns the rule (ValidateDpOptions,
+// ValidateStudySpec, ValidateDesign).
+//
+// Thread safety: each Run* is for one thread (it writes std::cout/std::cerr).
+#ifndef HEVSIZE_TOOLS_HEVSIZE_ENGINE_COMMANDS_H_
+#define HEVSIZE_TOOLS_HEVSIZE_ENGINE_COMMANDS_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::tool {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitBadInput = 2;
+
+// Prints "hevsize-engine: <message>" on stderr and returns kExitBadInput.
+int Fail(const Status& s);
+
+// "builtin" (or empty) gives the built-in cycle; anything else is a CSV path.
+// The cycle's step must equal the model's Ts.
+StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::ModelParameters& params);
+
+// --soc-step, --controls, --beta, --threads, --boundary (DpOptions' fields,
+// defaults and ranges).
+struct DpArgs {
+  engine::DpOptions options;           // soc_step, torque_controls, shift_penalty_g, threads
+  std::string boundary = "level-set";  // "level-set" | "naive"
+};
+
+// What the DP commands start from: the design, the cycle, the DP options and
+// the design's powertrain under the paper model.
+struct DpSetup {
+  engine::DpOptions options;
+  engine::DriveCycle cycle;
+  engine::DesignVariables design;
+  std::optional<engine::Powertrain> powertrain;  // always set by ReadDpSetup
+};
+StatusOr<DpSetup> ReadDpSetup(const DpArgs& dp, const std::string& design, const std::string& cycle);
+
+struct PerformanceArgs {
+  std::vector<std::string> designs;  // --design, repeatable; none: "baseline"
+  std::string cycle = "builtin";
+  bool json = false;
+};
+int RunPerformance(const PerformanceArgs& a);
+
+struct CycleStatsArgs {
+  std::vector<std::string> files;  // exactly one FILE or "builtin"
+  bool json = false;
+};
+int RunCycleStats(const CycleStatsArgs& a);
+
+struct FitEngineArgs {
+  std::vector<std::string> files;        // exactly one MAP.csv
+  std::optional<double> displacement_l;  // required, (0, 100] L
+  double stroke_m = 0.125;               // (0, 10] m
+  double lhv_mj_kg = 43.1;               // (0, 1000] MJ/kg
+  bool json = false;
+};
+int RunFitEngine(const FitEngineArgs& a);
+
+struct EvaluateArgs {
+  DpArgs dp;
+  std::string design = "baseline";
+  std::string cycle = "builtin";
+  std::string trajectory;  // empty: none
+  bool json = false;
+};
+int RunEvaluate(const EvaluateArgs& a);
+
+struct ConvergenceArgs {
+  DpArgs dp;
+  std::string design = "baseline";
+  std::string cycle = "builtin";
+  std::string soc_steps = "0.02,0.01,0.005,0.0025,0.00125";
+  std::string control_counts;  // empty: --controls
+  bool json = false;
+};
+int RunConvergence(const ConvergenceArgs& a);
+
+struct LineScanArgs {
+  DpArgs dp;
+  std::string design = "baseline";
+  std::string cycle = "builtin";
+  std::string variable = "motorp";
+  int points = 41;       // [5, 100001]
+  double step = 0.0005;  // (0, 0.1] normalized
+  bool json = false;
+};
+int RunLineScan(const LineScanArgs& a);
+
+struct StudyArgs {
+  std::string spec;    // a StudySpec file; empty: the defaults
+  std::string cycle;   // empty: the spec's cycles
+  // Unset: the spec's value.
+  std::optional<int> doe;                // [0, 100000]
+  std::optional<std::uint64_t> seed;     // [0, 2^53]
+  std::optional<std::string> optimizer;  // slsqp | cobyla | bobyqa | none
+  std::optional<int> max_iterations;     // [1, 10000]
+  int threads = 1;                       // [1, 256]; the command line defaults it to the cores
+  std::string out;                       // empty: no directory
+  bool json = false;
+  bool quiet = false;
+};
+int RunStudyCommand(const StudyArgs& a);
+
+}  // namespace hevsize::tool
+
+#endif  // HEVSIZE_TOOLS_HEVSIZE_ENGINE_COMMANDS_H_
