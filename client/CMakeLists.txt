@@ -1,10 +1,16 @@
-# The command-line client `hevsize`: its commands as a library (unit-tested in
-# tests/client), and main. ParseFlags and ParseDesignArgument come from
-# hevsize_cli; the spec and design conversion from hevsize_server_convert.
+# The command-line client `hevsize`: invocation (channel, deadlines, retries),
+# render (replies as text, CSV, JSON), watch (the reconnecting stream) and
+# commands (CLI11 command line, inputs, the commands) as a library unit-tested
+# in tests/client, and main. It links no server code except the proto<->engine
+# conversion seam (server/convert.h until api/ exists).
 find_package(gRPC CONFIG REQUIRED)
 
-add_library(hevsize_client_lib STATIC ${CMAKE_CURRENT_SOURCE_DIR}/client_commands.cc)
-target_link_libraries(hevsize_client_lib PUBLIC hevsize_proto hevsize_server_convert hevsize_cli gRPC::grpc++)
+add_library(hevsize_client_lib STATIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/invocation.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/render.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/watch.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands.cc)
+target_link_libraries(hevsize_client_lib PUBLIC hevsize_proto hevsize_server_convert hevsize_report gRPC::grpc++)
 
 add_executable(hevsize ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
 target_link_libraries(hevsize PRIVATE hevsize_client_lib)

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
-// hevsize: the command-line client of the sizing service (client_commands.h;
+// hevsize: the command-line client of the sizing service (commands.h;
 // `hevsize --help` prints the usage and the exit codes).
-#include "client/client_commands.h"
+#include "client/commands.h"
 
 int main(int argc, char** argv) { return hevsize::client::Main(argc, argv); }

@@ -63,9 +63,14 @@ foreach(test_src ${HEVSIZE_SERVER_TESTS})
 endforeach()
 
 # ---- client: unit tests of the command helpers (no network) ----
-add_executable(client_client_commands_test ${CMAKE_CURRENT_SOURCE_DIR}/client/client_commands_test.cc)
-target_link_libraries(client_client_commands_test PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)
-gtest_discover_tests(client_client_commands_test TEST_PREFIX "client_client_commands_test." DISCOVERY_TIMEOUT 60)
+file(GLOB HEVSIZE_CLIENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/client/*_test.cc)
+foreach(test_src ${HEVSIZE_CLIENT_TESTS})
+  get_filename_component(name ${test_src} NAME_WE)
+  set(target client_${name})
+  add_executable(${target} ${test_src})
+  target_link_libraries(${target} PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)
+  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
+endforeach()
 
 # ---- server latency benchmark (a command that prints its figures; not in CTest) ----
 if(HEVSIZE_BUILD_BENCHMARKS)

@@ -1,0 +1,358 @@
+// Copyright 2026 The hevsize Authors.
+#include "client/render.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <ctime>
+
+#include "engine/common/format.h"
+#include "engine/common/status.h"
+#include "engine/powertrain/design_variables.h"
+
+namespace hevsize::client {
+
+namespace v1 = hevsize::v1;
+
+namespace {
+
+std::string Printf(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string Printf(const char* format, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, format);
+  std::vsnprintf(buf, sizeof(buf), format, ap);
+  va_end(ap);
+  return buf;
+}
+
+
+
+std::string Sig4(double v) { return Printf("%.4g", v); }
+
+// The enum name without its prefix ("STUDY_STATE_RUNNING" -> "RUNNING"), or
+// the number for a value this build does not know.
+std::string StripPrefix(const std::string& name, std::string_view prefix, int value) {
+  if (name.empty()) return std::to_string(value);
+  if (name.compare(0, prefix.size(), prefix) == 0) return name.substr(prefix.size());
+  return name;
+}
+
+std::array<double, engine::kNumDesignVariables> DesignArray(const v1::DesignVariables& d) {
+  return {d.mot_tor(), d.mot_spd(), d.motorp(), d.vdscale(), d.sscale(), d.bat_num(), d.bat_ah(), d.i0()};
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
+std::string FormatUnixTime(double unix_s) {
+  if (!(unix_s > 0) || !std::isfinite(unix_s)) return "-";
+  const std::time_t t = static_cast<std::time_t>(unix_s);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%MZ", &tm);
+  return buf;
+}
+
+// A constraint value: 4 significant digits; the converter sends 1e300 for an
+// unreachable one (e.g. a 0-50 mph time when 50 mph is never reached).
+std::string ConstraintNumber(double v) { return std::abs(v) >= 1e299 ? "unreachable" : Sig4(v); }
+
+}  // namespace
+
+// Left- / right-aligned in `width` columns (never cut).
+std::string PadRight(std::string s, size_t width) {
+  if (s.size() < width) s.append(width - s.size(), ' ');
+  return s;
+}
+std::string PadLeft(std::string s, size_t width) {
+  if (s.size() < width) s.insert(0, width - s.size(), ' ');
+  return s;
+}
+
+std::string OneLine(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return s;
+}
+
+std::string FormatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--";
+  const long long t = std::llround(seconds);
+  if (t < 60) return std::to_string(t) + "s";
+  if (t < 3600) return Printf("%lldm%02llds", t / 60, t % 60);
+  return Printf("%lldh%02lldm", t / 3600, (t % 3600) / 60);
+}
+
+std::string StateName(v1::StudyState s) { return StripPrefix(v1::StudyState_Name(s), "STUDY_STATE_", s); }
+std::string PhaseName(v1::StudyPhase p) { return StripPrefix(v1::StudyPhase_Name(p), "STUDY_PHASE_", p); }
+std::string EvaluationStatusName(v1::EvaluationStatus s) {
+  return StripPrefix(v1::EvaluationStatus_Name(s), "EVALUATION_STATUS_", s);
+}
+
+
+namespace {
+
+// "baseline", "DOE", "optimizer 3", "final check", or "" when unknown.
+std::string PhaseLabel(const v1::StudyProgress& p) {
+  switch (p.phase()) {
+    case v1::STUDY_PHASE_BASELINE: return "baseline";
+    case v1::STUDY_PHASE_DOE: return "DOE";
+    case v1::STUDY_PHASE_OPTIMIZER: return "optimizer " + std::to_string(p.iteration());
+    case v1::STUDY_PHASE_FINAL_CHECK: return "final check";
+    default: return "starting";
+  }
+}
+
+}  // namespace
+
+bool IsFinished(v1::StudyState s) {
+  return s == v1::STUDY_STATE_SUCCEEDED || s == v1::STUDY_STATE_FAILED || s == v1::STUDY_STATE_CANCELLED;
+}
+
+std::string FormatProgressLine(const v1::StudyProgress& p, v1::StudyState state) {
+  constexpr int kBarWidth = 16;
+  if (state == v1::STUDY_STATE_QUEUED) return "queued";
+  const std::string label = IsFinished(state) ? StateName(state) : PhaseLabel(p);
+  const int done = std::max(0, p.done());
+  const int planned = std::max(0, p.planned());
+  int filled = 0;
+  if (planned > 0) {
+    filled = static_cast<int>(std::lround(static_cast<double>(kBarWidth) * std::min(done, planned) / planned));
+  } else if (IsFinished(state)) {
+    filled = kBarWidth;
+  }
+  std::string line = PadRight(label, 12) + "[" + std::string(static_cast<size_t>(filled), '#') +
+                     std::string(static_cast<size_t>(kBarWidth - filled), '-') + "] " +
+                     PadLeft(std::to_string(done), 4) + "/" + PadRight(std::to_string(planned), 4);
+  line += p.has_best() ? "  best " + FixedDouble(p.best_l_per_100km(), 3) + " L/100km" : "  best --";
+  if (IsFinished(state)) {
+    line += "  in " + FormatDuration(p.elapsed_s());
+  } else {
+    line += "  ETA " + (done > 0 ? FormatDuration(p.remaining_s()) : std::string("--"));
+  }
+  return line;
+}
+
+std::string CompactDesign(const v1::DesignVariables& d) {
+  const auto v = DesignArray(d);
+  std::string out;
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    if (i > 0) out += ',';
+    out += std::string(engine::DesignVariableInfos()[static_cast<size_t>(i)].name) + "=" + Sig4(v[static_cast<size_t>(i)]);
+  }
+  return out;
+}
+
+std::string ComparisonTable(const v1::Study& study) {
+  const v1::DesignEvaluation& b = study.baseline();
+  const v1::DesignEvaluation& o = study.optimum();
+  auto row = [](const std::string& label, const std::string& x, const std::string& y) {
+    return "  " + PadRight(label, 18) + PadLeft(x, 12) + PadLeft(y, 12) + "\n";
+  };
+  auto fuel = [](const v1::DesignEvaluation& e, bool litres) {
+    if (e.status() != v1::EVALUATION_STATUS_OPTIMAL) return EvaluationStatusName(e.status());
+    return litres ? FixedDouble(e.l_per_100km(), 3) : FixedDouble(e.fuel_g(), 1);
+  };
+  std::string out = "Table 3 (baseline vs optimum)\n";
+  out += row("", "baseline", "optimum");
+  const auto bv = DesignArray(b.design());
+  const auto ov = DesignArray(o.design());
+  for (size_t i = 0; i < bv.size(); ++i) {
+    out += row(engine::DesignVariableInfos()[i].name, FixedDouble(bv[i], 3), FixedDouble(ov[i], 3));
+  }
+  out += row("fuel [g]", fuel(b, false), fuel(o, false));
+  out += row("fuel [L/100 km]", fuel(b, true), fuel(o, true));
+  const bool both = b.status() == v1::EVALUATION_STATUS_OPTIMAL && o.status() == v1::EVALUATION_STATUS_OPTIMAL;
+  out += row("improvement [%]", "", both ? FixedDouble(study.improvement_percent(), 2) : "--");
+  return out;
+}
+
+std::string StudyStatusText(const v1::Study& study) {
+  const v1::StudyProgress& p = study.progress();
+  auto line = [](const std::string& label, const std::string& value) { return PadRight(label, 13) + value + "\n"; };
+  std::string out;
+  out += line("study", study.id() + (study.spec().name().empty() ? "" : "  (" + study.spec().name() + ")"));
+  out += line("state", StateName(study.state()));
+  if (study.state() != v1::STUDY_STATE_QUEUED) {
+    std::string phase = PhaseName(p.phase());
+    if (p.phase() == v1::STUDY_PHASE_OPTIMIZER || p.iteration() > 0) {
+      phase += ", iteration " + std::to_string(p.iteration());
+    }
+    out += line("phase", phase);
+  }
+  out += line("evaluations", std::to_string(p.done()) + " done of " + std::to_string(p.planned()) + " planned (" +
+                                 std::to_string(p.cache_hits()) + " cache hits, " + std::to_string(p.computed()) +
+                                 " computed, " + std::to_string(p.infeasible()) + " infeasible, " +
+                                 std::to_string(p.failed()) + " failed)");
+  if (p.has_best()) {
+    out += line("best", FixedDouble(p.best_l_per_100km(), 3) + " L/100 km  " + CompactDesign(p.best_design()));
+  } else {
+    out += line("best", "-- (no feasible design yet)");
+  }
+  out += line("elapsed", FormatDuration(p.elapsed_s()));
+  if (!IsFinished(study.state())) {
+    out += line("ETA", p.done() > 0 ? FormatDuration(p.remaining_s()) : "--");
+  }
+  out += line("created", FormatUnixTime(study.created_unix_s()));
+  if (study.finished_unix_s() > 0) out += line("finished", FormatUnixTime(study.finished_unix_s()));
+  if (!study.termination().empty()) out += line("termination", study.termination());
+  if (!study.message().empty()) out += line("message", OneLine(study.message()));
+  if (IsFinished(study.state()) && study.has_baseline() && study.has_optimum()) {
+    out += "\n" + ComparisonTable(study);
+  }
+  return out;
+}
+
+std::string EvaluationText(const v1::DesignEvaluation& e) {
+  auto line = [](const std::string& label, const std::string& value) { return PadRight(label, 13) + value + "\n"; };
+  std::string out;
+  out += line("design", CompactDesign(e.design()));
+  out += line("status", EvaluationStatusName(e.status()));
+  if (e.status() == v1::EVALUATION_STATUS_OPTIMAL) {
+    out += line("fuel", FixedDouble(e.l_per_100km(), 3) + " L/100 km, " + FixedDouble(e.fuel_g(), 1) + " g");
+  }
+  if (!e.message().empty()) out += line("message", OneLine(e.message()));
+  if (e.constraints_size() > 0) {
+    out += "constraints  (value / bound)\n";
+    for (const v1::ConstraintValue& c : e.constraints()) {
+      const std::string name = c.name() + " [" + (c.unit().empty() ? "-" : c.unit()) + "]";
+      out += "  " + PadRight(name, 26) + PadRight(ConstraintNumber(c.value()) + " / " + Sig4(c.bound()), 22) +
+             (c.ok() ? "ok" : "VIOLATED") + "\n";
+    }
+  }
+  out += line("cache hit", e.cache_hit() ? "yes" : "no");
+  out += line("compute", FixedDouble(e.compute_s(), 3) + " s");
+  if (!e.key().empty()) out += line("key", e.key());
+  return out;
+}
+
+std::string EvaluationsCsvHeader() {
+  std::string h = "key,status";
+  for (const engine::DesignVariableInfo& info : engine::DesignVariableInfos()) h += std::string(",") + info.name;
+  h += ",l_per_100km,fuel_g,cache_hit,compute_s,message\n";
+  return h;
+}
+
+std::string EvaluationCsvRow(const v1::DesignEvaluation& e) {
+  // Appends only: GCC 12 warns falsely (-Wrestrict) on "," + std::string&&.
+  std::string row = CsvField(e.key());
+  auto field = [&row](const std::string& f) {
+    row += ',';
+    row += f;
+  };
+  field(EvaluationStatusName(e.status()));
+  for (double v : DesignArray(e.design())) field(ShortestDouble(v));
+  const bool optimal = e.status() == v1::EVALUATION_STATUS_OPTIMAL;
+  field(optimal ? ShortestDouble(e.l_per_100km()) : "");
+  field(optimal ? ShortestDouble(e.fuel_g()) : "");
+  field(e.cache_hit() ? "true" : "false");
+  field(ShortestDouble(e.compute_s()));
+  field(CsvField(e.message()));
+  row += '\n';
+  return row;
+}
+
+std::string EvaluationsToCsv(const google::protobuf::RepeatedPtrField<v1::DesignEvaluation>& evaluations) {
+  std::string out = EvaluationsCsvHeader();
+  for (const v1::DesignEvaluation& e : evaluations) out += EvaluationCsvRow(e);
+  return out;
+}
+
+std::string TrajectoryCsv(const v1::DesignEvaluation& e) {
+  std::string out =
+      "time_s,speed_mps,gear,soc,engine_speed_rad_s,engine_torque_nm,motor_torque_nm,brake_torque_nm,"
+      "battery_power_w,battery_current_a,fuel_rate_g_s\n";
+  for (const v1::TrajectoryPoint& t : e.trajectory()) {
+    out += ShortestDouble(t.time_s()) + "," + ShortestDouble(t.speed_mps()) + "," + std::to_string(t.gear()) + "," +
+           ShortestDouble(t.soc()) + "," + ShortestDouble(t.engine_speed_rad_s()) + "," +
+           ShortestDouble(t.engine_torque_nm()) + "," + ShortestDouble(t.motor_torque_nm()) + "," +
+           ShortestDouble(t.brake_torque_nm()) + "," + ShortestDouble(t.battery_power_w()) + "," +
+           ShortestDouble(t.battery_current_a()) + "," + ShortestDouble(t.fuel_rate_g_s()) + "\n";
+  }
+  return out;
+}
+
+std::string CyclesTable(const v1::ListCyclesResponse& r) {
+  size_t name_width = 4;
+  for (const v1::Cycle& c : r.cycles()) name_width = std::max(name_width, c.name().size());
+  std::string out = PadRight("NAME", name_width) + "  " + PadRight("SOURCE", 9) + PadLeft("SAMPLES", 8) +
+                    PadLeft("DURATION", 10) + PadLeft("DIST km", 9) + PadLeft("MAX km/h", 10) +
+                    PadLeft("MEAN km/h", 11) + "\n";
+  for (const v1::Cycle& c : r.cycles()) {
+    out += PadRight(c.name(), name_width) + "  " + PadRight(c.source(), 9) + PadLeft(std::to_string(c.samples()), 8) +
+           PadLeft(FormatDuration(c.duration_s()), 10) + PadLeft(FixedDouble(c.distance_km(), 3), 9) +
+           PadLeft(FixedDouble(c.max_speed_kmh(), 1), 10) + PadLeft(FixedDouble(c.mean_speed_kmh(), 2), 11) + "\n";
+  }
+  return out;
+}
+
+std::string StudiesTable(const std::vector<v1::Study>& studies) {
+  size_t id_width = 2;
+  for (const v1::Study& s : studies) id_width = std::max(id_width, s.id().size());
+  std::string out = PadRight("ID", id_width) + "  " + PadRight("STATE", 10) + PadRight("PHASE", 12) +
+                    PadLeft("DONE/PLANNED", 12) + PadLeft("BEST L/100km", 14) + "  " + PadRight("CREATED", 18) +
+                    "NAME\n";
+  for (const v1::Study& s : studies) {
+    const v1::StudyProgress& p = s.progress();
+    const std::string phase = s.state() == v1::STUDY_STATE_QUEUED ? "-" : PhaseName(p.phase());
+    out += PadRight(s.id(), id_width) + "  " + PadRight(StateName(s.state()), 10) + PadRight(phase, 12) +
+           PadLeft(std::to_string(p.done()) + "/" + std::to_string(p.planned()), 12) +
+           PadLeft(p.has_best() ? FixedDouble(p.best_l_per_100km(), 3) : "--", 14) + "  " +
+           PadRight(FormatUnixTime(s.created_unix_s()), 18) + s.spec().name() + "\n";
+  }
+  return out;
+}
+
+std::string ToJson(const google::protobuf::Message& m, bool pretty) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = pretty;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string out;
+  const auto status = google::protobuf::util::MessageToJsonString(m, &out, options);
+  HEVSIZE_CHECK(status.ok()) << "MessageToJsonString: " << status.ToString();
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
+}
+
+
+std::string LookupText(const std::vector<v1::DesignVariables>& designs, const v1::LookupDesignsResponse& r) {
+  std::string out;
+  int found = 0;
+  for (int i = 0; i < r.found_size(); ++i) {
+    const v1::DesignEvaluation& e = r.evaluations(i);
+    std::string line = PadLeft(std::to_string(i + 1), 4) + "  " + CompactDesign(designs[static_cast<size_t>(i)]);
+    if (!r.found(i)) {
+      line += "  not found";
+    } else {
+      ++found;
+      line += "  found  " + EvaluationStatusName(e.status());
+      if (e.status() == v1::EVALUATION_STATUS_OPTIMAL) {
+        line += "  " + FixedDouble(e.l_per_100km(), 3) + " L/100 km  " + FixedDouble(e.fuel_g(), 1) + " g";
+      } else if (!e.message().empty()) {
+        line += "  " + OneLine(e.message());
+      }
+      if (!e.key().empty()) line += "  key " + e.key();
+    }
+    out += line + "\n";
+  }
+  out += "found " + std::to_string(found) + " of " + std::to_string(r.found_size()) + "\n";
+  return out;
+}
+
+}  // namespace hevsize::client

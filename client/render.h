@@ -1,0 +1,99 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The client's renderings of service replies: text tables and lines for
+// people, CSV for spreadsheets, proto3 JSON for scripts. Pure functions of
+// the messages (no I/O); reentrant.
+#ifndef HEVSIZE_CLIENT_RENDER_H_
+#define HEVSIZE_CLIENT_RENDER_H_
+
+#include <google/protobuf/message.h>
+#include <google/protobuf/repeated_ptr_field.h>
+
+#include <string>
+#include <vector>
+
+#include "hevsize/v1/sizing_service.pb.h"
+
+namespace hevsize::client {
+
+// Text helpers shared with the commands: `s` left- / right-aligned in `width`
+// columns (never cut); `s` with every line break replaced by a space.
+std::string PadRight(std::string s, size_t width);
+std::string PadLeft(std::string s, size_t width);
+std::string OneLine(std::string s);
+
+// SUCCEEDED, FAILED or CANCELLED.
+bool IsFinished(hevsize::v1::StudyState s);
+
+
+// "42s", "3m12s", "1h05m"; "--" for a negative or non-finite value.
+std::string FormatDuration(double seconds);
+
+// "STUDY_STATE_RUNNING" -> "RUNNING", "EVALUATION_STATUS_OPTIMAL" -> "OPTIMAL",
+// "STUDY_PHASE_FINAL_CHECK" -> "FINAL_CHECK".
+std::string StateName(hevsize::v1::StudyState s);
+std::string PhaseName(hevsize::v1::StudyPhase p);
+std::string EvaluationStatusName(hevsize::v1::EvaluationStatus s);
+
+// The one-line progress of a study, at most 80 columns, e.g.
+//   "DOE         [########--------]  20/40  best 31.52 L/100km  ETA 3m12s"
+//   "optimizer 3 [############----] 130/600  best 28.93 L/100km  ETA 12m05s"
+// A queued study shows "queued"; a finished one its state and elapsed time.
+std::string FormatProgressLine(const hevsize::v1::StudyProgress& p, hevsize::v1::StudyState state);
+
+// "mot_tor=1.63,mot_spd=1,..." with 4 significant digits (for reading, not
+// for parsing back: FormatDesign in the engine is exact).
+std::string CompactDesign(const hevsize::v1::DesignVariables& d);
+
+// Multi-line text of `status` (and the end of `watch`): id, name, state,
+// phase, iteration, done/planned, cache hits, best, elapsed, ETA,
+// termination and message; when the study has both a baseline and an
+// optimum, the Table 3 comparison (ComparisonTable). Ends with '\n'.
+std::string StudyStatusText(const hevsize::v1::Study& study);
+
+// The Table 3 comparison: the 8 variables, fuel [g], fuel [L/100 km] of the
+// baseline and the optimum, and the improvement in percent. Ends with '\n'.
+std::string ComparisonTable(const hevsize::v1::Study& study);
+
+// Multi-line text of one evaluation (evaluate, lookup): status, L/100 km and
+// fuel g (when OPTIMAL), message, constraints (value / bound, ok), cache hit,
+// compute time, key. Ends with '\n'.
+std::string EvaluationText(const hevsize::v1::DesignEvaluation& e);
+
+// The CSV of `export`: the header
+//   key,status,mot_tor,mot_spd,motorp,vdscale,sscale,bat_num,bat_ah,i0,
+//   l_per_100km,fuel_g,cache_hit,compute_s,message
+// and one row per evaluation. Numbers are exact (shortest round-trip form);
+// l_per_100km and fuel_g are empty unless the status is OPTIMAL (the proto
+// leaves them 0); cache_hit is true/false; fields are quoted per RFC 4180
+// when they hold a comma, a quote or a line break. Lines end with '\n'.
+std::string EvaluationsCsvHeader();
+std::string EvaluationCsvRow(const hevsize::v1::DesignEvaluation& e);
+std::string EvaluationsToCsv(const google::protobuf::RepeatedPtrField<hevsize::v1::DesignEvaluation>& evaluations);
+
+// The trajectory CSV of `evaluate --trajectory`: the header
+//   time_s,speed_mps,gear,soc,engine_speed_rad_s,engine_torque_nm,
+//   motor_torque_nm,brake_torque_nm,battery_power_w,battery_current_a,fuel_rate_g_s
+// and one row per point, exact numbers.
+std::string TrajectoryCsv(const hevsize::v1::DesignEvaluation& e);
+
+// The table of `cycles`: name, source, samples, duration, distance,
+// max/mean speed.
+std::string CyclesTable(const hevsize::v1::ListCyclesResponse& r);
+
+// The table of `list`: id, state, phase, done/planned, best, created, name.
+std::string StudiesTable(const std::vector<hevsize::v1::Study>& studies);
+
+// proto3 JSON (preserve field names, print every primitive field), with
+// whitespace when `pretty`.
+std::string ToJson(const google::protobuf::Message& m, bool pretty = true);
+
+// The lines of `lookup`: one per design ("   1  mot_tor=...  found  OPTIMAL
+// 28.930 L/100 km  2000.0 g  key K" or "... not found"), then
+// "found F of N". `designs` are the designs asked for, in order.
+std::string LookupText(const std::vector<hevsize::v1::DesignVariables>& designs,
+                       const hevsize::v1::LookupDesignsResponse& r);
+
+}  // namespace hevsize::client
+
+#endif  // HEVSIZE_CLIENT_RENDER_H_

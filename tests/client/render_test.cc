@@ -1,0 +1,253 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Unit tests of client/render.h: progress line, CSV, text and JSON of replies.
+#include "client/render.h"
+
+#include "client/commands.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <set>
+#include <sstream>
+
+namespace hevsize::client {
+namespace {
+
+namespace v1 = hevsize::v1;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+// ---------------------------------------------------------------------------
+// Progress line
+
+v1::StudyProgress Progress(v1::StudyPhase phase, int iteration, int done, int planned) {
+  v1::StudyProgress p;
+  p.set_phase(phase);
+  p.set_iteration(iteration);
+  p.set_done(done);
+  p.set_planned(planned);
+  p.set_elapsed_s(62);
+  p.set_remaining_s(192);
+  return p;
+}
+
+TEST(FormatDuration, Units) {
+  EXPECT_EQ(FormatDuration(0), "0s");
+  EXPECT_EQ(FormatDuration(42.4), "42s");
+  EXPECT_EQ(FormatDuration(59.6), "1m00s");
+  EXPECT_EQ(FormatDuration(192), "3m12s");
+  EXPECT_EQ(FormatDuration(3725), "1h02m");
+  EXPECT_EQ(FormatDuration(-1), "--");
+  EXPECT_EQ(FormatDuration(std::nan("")), "--");
+}
+
+TEST(FormatProgressLine, DoeWithBest) {
+  v1::StudyProgress p = Progress(v1::STUDY_PHASE_DOE, 0, 20, 40);
+  p.set_has_best(true);
+  p.set_best_l_per_100km(31.5234);
+  EXPECT_EQ(FormatProgressLine(p, v1::STUDY_STATE_RUNNING),
+            "DOE         [########--------]   20/40    best 31.523 L/100km  ETA 3m12s");
+}
+
+TEST(FormatProgressLine, OptimizerWithoutBestAndNothingDone) {
+  EXPECT_EQ(FormatProgressLine(Progress(v1::STUDY_PHASE_OPTIMIZER, 3, 130, 600), v1::STUDY_STATE_RUNNING),
+            "optimizer 3 [###-------------]  130/600   best --  ETA 3m12s");
+  EXPECT_EQ(FormatProgressLine(Progress(v1::STUDY_PHASE_BASELINE, 0, 0, 0), v1::STUDY_STATE_RUNNING),
+            "baseline    [----------------]    0/0     best --  ETA --");
+}
+
+TEST(FormatProgressLine, QueuedFinishedAndOverfull) {
+  EXPECT_EQ(FormatProgressLine(Progress(v1::STUDY_PHASE_UNSPECIFIED, 0, 0, 0), v1::STUDY_STATE_QUEUED), "queued");
+  v1::StudyProgress p = Progress(v1::STUDY_PHASE_FINAL_CHECK, 7, 130, 130);
+  p.set_has_best(true);
+  p.set_best_l_per_100km(28.9);
+  EXPECT_EQ(FormatProgressLine(p, v1::STUDY_STATE_SUCCEEDED),
+            "SUCCEEDED   [################]  130/130   best 28.900 L/100km  in 1m02s");
+  // The optimizer's plan is an upper bound; more done than planned fills the bar.
+  const std::string over = FormatProgressLine(Progress(v1::STUDY_PHASE_OPTIMIZER, 12, 700, 600), v1::STUDY_STATE_RUNNING);
+  EXPECT_THAT(over, HasSubstr("[################]  700/600"));
+}
+
+TEST(FormatProgressLine, FitsEightyColumns) {
+  v1::StudyProgress p = Progress(v1::STUDY_PHASE_OPTIMIZER, 999, 99999, 99999);
+  p.set_has_best(true);
+  p.set_best_l_per_100km(123.456);
+  p.set_remaining_s(100 * 3600);
+  EXPECT_LE(FormatProgressLine(p, v1::STUDY_STATE_RUNNING).size(), 80u);
+}
+
+// ---------------------------------------------------------------------------
+// CSV export
+
+v1::ListEvaluationsResponse HandMadeResponse() {
+  v1::ListEvaluationsResponse r;
+  v1::DesignEvaluation* a = r.add_evaluations();
+  a->set_key("ab12");
+  a->set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  v1::DesignVariables* d = a->mutable_design();
+  d->set_mot_tor(1.63);
+  d->set_mot_spd(1);
+  d->set_motorp(0.883);
+  d->set_vdscale(1.05);
+  d->set_sscale(1);
+  d->set_bat_num(1.26);
+  d->set_bat_ah(0.5);
+  d->set_i0(3.3);
+  a->set_l_per_100km(28.934);
+  a->set_fuel_g(3571.25);
+  a->set_cache_hit(true);
+  a->set_compute_s(0.1);
+
+  v1::DesignEvaluation* b = r.add_evaluations();
+  b->set_key("cd34");
+  b->set_status(v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  v1::DesignVariables* e = b->mutable_design();
+  e->set_mot_tor(0.3);
+  e->set_mot_spd(0.9);
+  e->set_motorp(0.5);
+  e->set_vdscale(0.7);
+  e->set_sscale(0.9);
+  e->set_bat_num(0.5);
+  e->set_bat_ah(0.5);
+  e->set_i0(2);
+  b->set_message("top_speed_mph = 41.2 < 50, \"slow\"");
+  b->set_compute_s(0.002);
+  r.set_next_page_token("");
+  return r;
+}
+
+TEST(EvaluationsToCsv, HeaderAndRows) {
+  const std::string csv = EvaluationsToCsv(HandMadeResponse().evaluations());
+  EXPECT_EQ(csv,
+            "key,status,mot_tor,mot_spd,motorp,vdscale,sscale,bat_num,bat_ah,i0,l_per_100km,fuel_g,cache_hit,"
+            "compute_s,message\n"
+            "ab12,OPTIMAL,1.63,1,0.883,1.05,1,1.26,0.5,3.3,28.934,3571.25,true,0.1,\n"
+            "cd34,PERFORMANCE_INFEASIBLE,0.3,0.9,0.5,0.7,0.9,0.5,0.5,2,,,false,0.002,"
+            "\"top_speed_mph = 41.2 < 50, \"\"slow\"\"\"\n");
+}
+
+TEST(EvaluationsToCsv, EmptyIsTheHeaderOnly) {
+  EXPECT_EQ(EvaluationsToCsv({}), EvaluationsCsvHeader());
+  const std::string header = EvaluationsCsvHeader();
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 14);
+}
+
+TEST(EvaluationsToCsv, NumbersAreExact) {
+  v1::DesignEvaluation e;
+  e.set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  e.mutable_design()->set_mot_tor(0.1 + 0.2);  // 0.30000000000000004
+  e.set_l_per_100km(1.0 / 3.0);
+  const std::string row = EvaluationCsvRow(e);
+  EXPECT_THAT(row, HasSubstr(",0.30000000000000004,"));
+  EXPECT_THAT(row, HasSubstr(",0.3333333333333333,"));
+}
+
+TEST(TrajectoryCsv, HeaderAndOneRow) {
+  v1::DesignEvaluation e;
+  v1::TrajectoryPoint* t = e.add_trajectory();
+  t->set_time_s(1);
+  t->set_speed_mps(2.5);
+  t->set_gear(3);
+  t->set_soc(0.6);
+  t->set_engine_speed_rad_s(100);
+  t->set_engine_torque_nm(200);
+  t->set_motor_torque_nm(-50);
+  t->set_brake_torque_nm(0);
+  t->set_battery_power_w(-1000);
+  t->set_battery_current_a(-3.5);
+  t->set_fuel_rate_g_s(1.25);
+  EXPECT_EQ(TrajectoryCsv(e),
+            "time_s,speed_mps,gear,soc,engine_speed_rad_s,engine_torque_nm,motor_torque_nm,brake_torque_nm,"
+            "battery_power_w,battery_current_a,fuel_rate_g_s\n"
+            "1,2.5,3,0.6,100,200,-50,0,-1000,-3.5,1.25\n");
+}
+
+// ---------------------------------------------------------------------------
+// Text and JSON
+
+TEST(StudyStatusText, RunningAndFinishedWithTable3) {
+  v1::Study s;
+  s.set_id("st-1");
+  s.mutable_spec()->set_name("demo");
+  s.set_state(v1::STUDY_STATE_RUNNING);
+  *s.mutable_progress() = Progress(v1::STUDY_PHASE_OPTIMIZER, 3, 50, 600);
+  s.mutable_progress()->set_cache_hits(7);
+  std::string text = StudyStatusText(s);
+  EXPECT_THAT(text, HasSubstr("study        st-1  (demo)\n"));
+  EXPECT_THAT(text, HasSubstr("state        RUNNING\n"));
+  EXPECT_THAT(text, HasSubstr("phase        OPTIMIZER, iteration 3\n"));
+  EXPECT_THAT(text, HasSubstr("50 done of 600 planned (7 cache hits"));
+  EXPECT_THAT(text, HasSubstr("ETA          3m12s\n"));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("Table 3")));
+
+  s.set_state(v1::STUDY_STATE_SUCCEEDED);
+  s.set_termination("CONVERGED");
+  v1::DesignEvaluation* b = s.mutable_baseline();
+  b->set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  b->mutable_design()->set_i0(4.769);
+  b->set_fuel_g(4000);
+  b->set_l_per_100km(32.5);
+  v1::DesignEvaluation* o = s.mutable_optimum();
+  o->set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  o->mutable_design()->set_i0(3.3);
+  o->set_fuel_g(3600);
+  o->set_l_per_100km(29.25);
+  s.set_improvement_percent(10);
+  text = StudyStatusText(s);
+  EXPECT_THAT(text, HasSubstr("termination  CONVERGED\n"));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("ETA")));
+  EXPECT_THAT(text, HasSubstr("Table 3"));
+  EXPECT_THAT(text, HasSubstr("  i0                       4.769       3.300\n"));
+  EXPECT_THAT(text, HasSubstr("  fuel [g]                4000.0      3600.0\n"));
+  EXPECT_THAT(text, HasSubstr("  fuel [L/100 km]         32.500      29.250\n"));
+  EXPECT_THAT(text, HasSubstr("  improvement [%]                      10.00\n"));
+}
+
+TEST(EvaluationText, ConstraintsAndUnreachable) {
+  v1::DesignEvaluation e = HandMadeResponse().evaluations(0);
+  v1::ConstraintValue* c = e.add_constraints();
+  c->set_name("accel_0_50mph_s");
+  c->set_unit("s");
+  c->set_value(1e300);
+  c->set_bound(45);
+  c->set_ok(false);
+  const std::string text = EvaluationText(e);
+  EXPECT_THAT(text, HasSubstr("status       OPTIMAL\n"));
+  EXPECT_THAT(text, HasSubstr("fuel         28.934 L/100 km, 3571.2 g\n"));
+  EXPECT_THAT(text, HasSubstr("accel_0_50mph_s [s]"));
+  EXPECT_THAT(text, HasSubstr("unreachable / 45"));
+  EXPECT_THAT(text, HasSubstr("VIOLATED"));
+  EXPECT_THAT(text, HasSubstr("cache hit    yes\n"));
+}
+
+TEST(ToJson, ProtoFieldNamesAndDefaults) {
+  v1::Study s;
+  s.set_id("st-1");
+  s.set_state(v1::STUDY_STATE_QUEUED);
+  s.mutable_progress()->set_last_sequence(5);
+  const std::string j = ToJson(s, /*pretty=*/false);
+  EXPECT_THAT(j, HasSubstr("\"id\":\"st-1\""));
+  EXPECT_THAT(j, HasSubstr("\"state\":\"STUDY_STATE_QUEUED\""));
+  EXPECT_THAT(j, HasSubstr("\"last_sequence\":\"5\""));       // proto name, int64 as a string
+  EXPECT_THAT(j, HasSubstr("\"improvement_percent\":0"));    // primitives always printed
+  EXPECT_THAT(j, HasSubstr("\"request_id\":\"\""));
+}
+
+TEST(StateNames, StripPrefixes) {
+  EXPECT_EQ(StateName(v1::STUDY_STATE_CANCELLED), "CANCELLED");
+  EXPECT_EQ(PhaseName(v1::STUDY_PHASE_FINAL_CHECK), "FINAL_CHECK");
+  EXPECT_EQ(EvaluationStatusName(v1::EVALUATION_STATUS_DP_INFEASIBLE), "DP_INFEASIBLE");
+  EXPECT_EQ(StateName(static_cast<v1::StudyState>(77)), "77");
+}
+
+TEST(CompactDesign, FourSignificantDigits) {
+  auto d = ParseDesign("paper-optimum");
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(CompactDesign(*d), "mot_tor=1.63,mot_spd=1,motorp=0.883,vdscale=1.05,sscale=1,bat_num=1.26,bat_ah=0.5,i0=3.3");
+}
+
+}  // namespace
+}  // namespace hevsize::client
