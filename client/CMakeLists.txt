@@ -2,7 +2,7 @@
 # render (replies as text, CSV, JSON), watch (the reconnecting stream) and
 # commands (CLI11 command line, inputs, the commands) as a library unit-tested
 # in tests/client, and main. It links no server code except the proto<->engine
-# conversion seam (server/convert.h until api/ exists).
+# conversion seam (api/, hevsize_api).
 find_package(gRPC CONFIG REQUIRED)
 
 add_library(hevsize_client_lib STATIC
@@ -10,7 +10,7 @@ add_library(hevsize_client_lib STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/render.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/watch.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/commands.cc)
-target_link_libraries(hevsize_client_lib PUBLIC hevsize_proto hevsize_server_convert hevsize_report gRPC::grpc++)
+target_link_libraries(hevsize_client_lib PUBLIC hevsize_proto hevsize_api hevsize_report gRPC::grpc++)
 
 add_executable(hevsize ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
 target_link_libraries(hevsize PRIVATE hevsize_client_lib)

@@ -24,7 +24,7 @@
 #include "engine/common/format.h"
 #include "engine/common/version.h"
 #include "engine/powertrain/design_variables.h"
-#include "server/convert.h"
+#include "api/convert.h"
 
 namespace hevsize::client {
 
@@ -331,7 +331,7 @@ std::string HelpText(const std::string& command) {
 
 StatusOr<v1::DesignVariables> ParseDesign(std::string_view text) {
   HEVSIZE_ASSIGN_OR_RETURN(const engine::DesignVariables d, engine::ParseDesignArgument(text));
-  return server::DesignToProto(d);
+  return api::DesignToProto(d);
 }
 
 StatusOr<std::vector<v1::DesignVariables>> ParseDesignList(const std::vector<std::string>& design_flags,
@@ -375,7 +375,7 @@ StatusOr<std::vector<v1::CycleRef>> ParseCycleFlags(const std::vector<std::strin
         return InvalidArgumentError("--cycle '" + v + "': the weight '" + w + "' is not a positive number");
       }
     }
-    const Status s = server::ValidateCycleName(name, "--cycle");
+    const Status s = api::ValidateCycleName(name, "--cycle");
     if (!s.ok()) return s;
     v1::CycleRef ref;
     ref.set_name(name);
@@ -435,7 +435,7 @@ Status CheckSpecForService(const engine::StudySpec& spec, std::string_view sourc
   const std::string src(source);
   for (size_t i = 0; i < spec.cycles.size(); ++i) {
     const std::string& c = spec.cycles[i].cycle;
-    if (!server::ValidateCycleName(c, "cycle").ok()) {
+    if (!api::ValidateCycleName(c, "cycle").ok()) {
       return InvalidArgumentError(src + ": cycles[" + std::to_string(i) + "].cycle = '" + c +
                                   "' is not a stored cycle name ([a-z0-9_-]{1,64}); upload the file first "
                                   "(hevsize upload-cycle " +
@@ -548,7 +548,7 @@ class Session {
       return BadInput(InvalidArgumentError("--request-id must have 1 to " + std::to_string(kMaxRequestIdChars) +
                                            " characters"));
     }
-    *request.mutable_spec() = server::StudySpecToProto(*spec);
+    *request.mutable_spec() = api::StudySpecToProto(*spec);
     v1::Study study;
     if (grpc::Status s = Call(&v1::SizingService::StubInterface::SubmitStudy, request, &study); !s.ok()) {
       return Fail(s);
@@ -811,7 +811,7 @@ class Session {
     if (!csv.ok()) return BadInput(csv.status());
     v1::PutCycleRequest request;
     request.set_name(inv_.name ? *inv_.name : DeriveCycleName(path));
-    if (Status s = server::ValidateCycleName(request.name(), "--name"); !s.ok()) return BadInput(s);
+    if (Status s = api::ValidateCycleName(request.name(), "--name"); !s.ok()) return BadInput(s);
     request.set_csv(std::move(*csv));
     v1::Cycle cycle;
     if (grpc::Status s = Call(&v1::SizingService::StubInterface::PutCycle, request, &cycle); !s.ok()) return Fail(s);

@@ -210,7 +210,9 @@ std::string StudyStatusText(const v1::Study& study) {
   }
   out += line("created", FormatUnixTime(study.created_unix_s()));
   if (study.finished_unix_s() > 0) out += line("finished", FormatUnixTime(study.finished_unix_s()));
-  if (!study.termination().empty()) out += line("termination", study.termination());
+  if (study.termination() != v1::STUDY_TERMINATION_UNSPECIFIED) {
+    out += line("termination", v1::StudyTermination_Name(study.termination()).substr(sizeof("STUDY_TERMINATION_") - 1));
+  }
   if (!study.message().empty()) out += line("message", OneLine(study.message()));
   if (IsFinished(study.state()) && study.has_baseline() && study.has_optimum()) {
     out += "\n" + ComparisonTable(study);
