@@ -25,6 +25,7 @@
 #include "engine/common/version.h"
 #include "engine/powertrain/design_variables.h"
 #include "api/convert.h"
+#include "api/proto_json.h"
 
 namespace hevsize::client {
 
@@ -150,8 +151,8 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
                                  "HOST:PORT of the server; default $HEVSIZE_SERVER, else 127.0.0.1:50051; "
                                  "plaintext (insecure) channel");
   app.add_flag("--json", cl->json,
-               "one JSON document on stdout (proto3 JSON: proto field names, every field printed, 64-bit integers "
-               "as strings)");
+               "one JSON document on stdout: the reply message in proto3 JSON (lowerCamelCase names, fields at "
+               "their defaults left out, enums by name, 64-bit integers as strings)");
   app.add_option("--timeout", cl->timeout_s,
                  "deadline of each unary call [s], range (0, 86400]; unary calls are tried 3 times on UNAVAILABLE "
                  "and DEADLINE_EXCEEDED")
@@ -167,8 +168,9 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
     return sub;
   };
   CLI::App* submit = add("submit",
-                         "queue a study from a StudySpec file (cycles by stored name, see upload-cycle) and print its "
-                         "id; --watch: then continue as `watch`",
+                         "queue a study from a hevsize.v1.StudySpec in proto3 JSON (as `status --json` prints its "
+                         "\"spec\" and grpcurl takes it; an unknown field is an error; cycles by stored name, see "
+                         "upload-cycle) and print its id; --watch: then continue as `watch`",
                          {1, 1, "SPEC.json"});
   submit->add_option("--request-id", a->request_id,
                      "1 to 128 characters; default: a new random UUID per invocation, reused by its retries. "
@@ -209,8 +211,9 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
   lookup->add_option("--designs-file", a->designs_file, "one SPEC a line, '#' comments");
   AddEvaluationFlags(*a, lookup);
   CLI::App* exp = add("export",
-                      "every evaluation of a study, in evaluation order, as CSV (fuel empty unless OPTIMAL) or as a "
-                      "JSON array (--json); to stdout or FILE (written once every page has arrived)",
+                      "every evaluation of a study, in evaluation order, as CSV (fuel empty unless OPTIMAL) or with "
+                      "--json as one ListEvaluationsResponse in proto3 JSON (every page in one); to stdout or FILE "
+                      "(written once every page has arrived)",
                       {1, 1, "ID"});
   exp->add_flag("--csv", cl->csv, "CSV: key,status,mot_tor,...,i0,l_per_100km,fuel_g,cache_hit,compute_s,message");
   exp->add_option("--out", cl->out, "the output file; - is stdout")->capture_default_str();
@@ -431,38 +434,31 @@ std::string GenerateRequestId() {
   return out;
 }
 
-Status CheckSpecForService(const engine::StudySpec& spec, std::string_view source, std::vector<std::string>* warnings) {
+Status CheckSpecForService(const v1::StudySpec& spec, std::string_view source) {
   const std::string src(source);
-  for (size_t i = 0; i < spec.cycles.size(); ++i) {
-    const std::string& c = spec.cycles[i].cycle;
+  for (int i = 0; i < spec.cycles_size(); ++i) {
+    const std::string& c = spec.cycles(i).name();
     if (!api::ValidateCycleName(c, "cycle").ok()) {
-      return InvalidArgumentError(src + ": cycles[" + std::to_string(i) + "].cycle = '" + c +
+      return InvalidArgumentError(src + ": cycles[" + std::to_string(i) + "].name = '" + c +
                                   "' is not a stored cycle name ([a-z0-9_-]{1,64}); upload the file first "
                                   "(hevsize upload-cycle " +
                                   c + ") and refer to it as \"" + DeriveCycleName(c) + "\"");
     }
   }
-  const engine::StudySpec d;
-  auto warn = [&](bool differs, const std::string& key, const std::string& value, const std::string& fallback) {
-    if (differs && warnings != nullptr) {
-      warnings->push_back(src + ": " + key + " = " + value +
-                          " is not carried by the service API; the server uses its default " + fallback);
-    }
-  };
-  warn(spec.lhs.iterations != d.lhs.iterations, "doe.lhs_iterations", std::to_string(spec.lhs.iterations),
-       std::to_string(d.lhs.iterations));
-  warn(spec.lhs.phi_p != d.lhs.phi_p, "doe.phi_p", std::to_string(spec.lhs.phi_p), std::to_string(d.lhs.phi_p));
-  warn(spec.xtol != d.xtol, "optimizer.xtol", ShortestDouble(spec.xtol), ShortestDouble(d.xtol));
-  warn(spec.ftol != d.ftol, "optimizer.ftol", ShortestDouble(spec.ftol), ShortestDouble(d.ftol));
-  warn(spec.fd_step != d.fd_step, "optimizer.fd_step", ShortestDouble(spec.fd_step), ShortestDouble(d.fd_step));
-  warn(spec.central_differences != d.central_differences, "optimizer.differences",
-       spec.central_differences ? "central" : "forward", d.central_differences ? "central" : "forward");
-  warn(spec.penalty != d.penalty, "optimizer.penalty", ShortestDouble(spec.penalty), ShortestDouble(d.penalty));
-  warn(spec.dp.boundary != d.dp.boundary, "dp.boundary", engine::DpBoundaryMethodName(spec.dp.boundary),
-       engine::DpBoundaryMethodName(d.dp.boundary));
   return OkStatus();
 }
 
+StatusOr<v1::StudySpec> ReadSpecForService(std::string_view text, std::string_view source) {
+  HEVSIZE_ASSIGN_OR_RETURN(v1::StudySpec spec, api::StudySpecFromJsonText(text, source));
+  HEVSIZE_RETURN_IF_ERROR(CheckSpecForService(spec, source));
+  const StatusOr<engine::StudySpec> checked = api::StudySpecFromProto(spec);
+  if (!checked.ok()) {
+    const std::string& m = checked.status().message();
+    const std::string src(source);
+    return InvalidArgumentError(m.rfind(src, 0) == 0 ? m : src + ": " + m);
+  }
+  return spec;
+}
 
 // ---------------------------------------------------------------------------
 // Running
@@ -519,7 +515,7 @@ class Session {
     return caller_.Call(method, request, response);
   }
 
-  void PrintJson(const google::protobuf::Message& m) { out_ << ToJson(m) << "\n"; }
+  void PrintJson(const google::protobuf::Message& m) { out_ << api::MessageToJsonText(m); }
 
   v1::DpSettings DpFlags() const {
     v1::DpSettings dp;
@@ -533,14 +529,8 @@ class Session {
     const std::string& path = Arg(0);
     auto text = ReadFile(path, kMaxDesignsFileBytes, "submit");
     if (!text.ok()) return BadInput(text.status());
-    auto spec = engine::ParseStudySpec(*text, path);
-    if (!spec.ok()) {
-      const std::string& m = spec.status().message();
-      return BadInput(InvalidArgumentError(m.rfind(path, 0) == 0 ? m : path + ": " + m));
-    }
-    std::vector<std::string> warnings;
-    if (Status s = CheckSpecForService(*spec, path, &warnings); !s.ok()) return BadInput(s);
-    for (const std::string& w : warnings) err_ << "hevsize: warning: " << w << "\n";
+    auto spec = ReadSpecForService(*text, path);
+    if (!spec.ok()) return BadInput(spec.status());
 
     v1::SubmitStudyRequest request;
     request.set_request_id(inv_.request_id ? *inv_.request_id : GenerateRequestId());
@@ -548,7 +538,7 @@ class Session {
       return BadInput(InvalidArgumentError("--request-id must have 1 to " + std::to_string(kMaxRequestIdChars) +
                                            " characters"));
     }
-    *request.mutable_spec() = api::StudySpecToProto(*spec);
+    *request.mutable_spec() = std::move(*spec);
     v1::Study study;
     if (grpc::Status s = Call(&v1::SizingService::StubInterface::SubmitStudy, request, &study); !s.ok()) {
       return Fail(s);
@@ -755,7 +745,8 @@ class Session {
     v1::ListEvaluationsRequest request;
     request.set_study_id(Arg(0));
     request.set_page_size(kListPageSize);
-    google::protobuf::RepeatedPtrField<v1::DesignEvaluation> all;
+    v1::ListEvaluationsResponse combined;  // every page; no next_page_token
+    google::protobuf::RepeatedPtrField<v1::DesignEvaluation>& all = *combined.mutable_evaluations();
     while (true) {
       v1::ListEvaluationsResponse page;
       if (grpc::Status s = Call(&v1::SizingService::StubInterface::ListEvaluations, request, &page); !s.ok()) {
@@ -772,10 +763,7 @@ class Session {
     if (csv) {
       text = EvaluationsToCsv(all);
     } else {
-      // One compact object a line: valid JSON that also greps and streams well.
-      text = "[";
-      for (int i = 0; i < all.size(); ++i) text += (i == 0 ? "\n" : ",\n") + ToJson(all[i], /*pretty=*/false);
-      text += all.empty() ? "]\n" : "\n]\n";
+      text = api::MessageToJsonText(combined);
     }
     const std::string& path = inv_.out;
     if (path == "-") {

@@ -16,9 +16,10 @@
 // Conventions
 //   * Results go to stdout, errors and progress to stderr.
 //   * --json prints exactly one JSON document per command on stdout: the
-//     response message in proto3 JSON form (proto field names, every primitive
-//     field printed, enums by name, 64-bit integers as strings) or, for
-//     `export`, an array of DesignEvaluation objects.
+//     reply message in proto3 JSON (api::MessageToJsonText: lowerCamelCase
+//     names, fields at their defaults left out, enums by name, 64-bit
+//     integers as strings); `export` prints one ListEvaluationsResponse
+//     holding every page. The spec file of `submit` is the same schema.
 //
 // Thread safety: the functions are reentrant; Main() is for one thread.
 #ifndef HEVSIZE_CLIENT_COMMANDS_H_
@@ -32,7 +33,6 @@
 
 #include "client/invocation.h"
 #include "engine/common/status.h"
-#include "engine/design/study_spec.h"
 #include "hevsize/v1/sizing_service.grpc.pb.h"
 #include "hevsize/v1/sizing_service.pb.h"
 
@@ -116,14 +116,17 @@ std::string DeriveCycleName(std::string_view path);
 // std::random_device when /dev/urandom cannot be read.
 std::string GenerateRequestId();
 
-// Local checks of a spec read from a file before it is sent:
-//   * a cycle that is not a stored-cycle name (a CSV path, as the offline
-//     tool accepts) is an error with the hint to upload it first;
-// and `warnings` receives one line per setting the service API does not
-// carry (doe.lhs_iterations, doe.phi_p, optimizer.xtol/ftol/fd_step/
-// differences/penalty, dp.boundary differing from the defaults): the server
-// uses its defaults for those. dp.threads is a local choice and ignored.
-Status CheckSpecForService(const engine::StudySpec& spec, std::string_view source, std::vector<std::string>* warnings);
+// The cycles of a spec to be sent: a cycle that is not a stored-cycle name
+// (a CSV path, as the offline tool accepts) is an error naming
+// `source`: cycles[i].name and hinting to upload the file first.
+Status CheckSpecForService(const hevsize::v1::StudySpec& spec, std::string_view source);
+
+// The spec file of `submit`: a hevsize.v1.StudySpec in proto3 JSON
+// (api::StudySpecFromJsonText: an unknown field is an error naming it and
+// `source`), its cycles checked by CheckSpecForService, its values by
+// api::StudySpecFromProto (errors start with `source`). Returns the spec as
+// written: the server fills in the defaults.
+StatusOr<hevsize::v1::StudySpec> ReadSpecForService(std::string_view text, std::string_view source);
 
 // ---------------------------------------------------------------------------
 // Running

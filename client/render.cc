@@ -1,8 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 #include "client/render.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -319,19 +317,6 @@ std::string StudiesTable(const std::vector<v1::Study>& studies) {
   }
   return out;
 }
-
-std::string ToJson(const google::protobuf::Message& m, bool pretty) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = pretty;
-  options.always_print_primitive_fields = true;
-  options.preserve_proto_field_names = true;
-  std::string out;
-  const auto status = google::protobuf::util::MessageToJsonString(m, &out, options);
-  HEVSIZE_CHECK(status.ok()) << "MessageToJsonString: " << status.ToString();
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
-
 
 std::string LookupText(const std::vector<v1::DesignVariables>& designs, const v1::LookupDesignsResponse& r) {
   std::string out;

@@ -1,12 +1,11 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The client's renderings of service replies: text tables and lines for
-// people, CSV for spreadsheets, proto3 JSON for scripts. Pure functions of
+// people and CSV for spreadsheets (JSON: api::MessageToJsonText). Pure functions of
 // the messages (no I/O); reentrant.
 #ifndef HEVSIZE_CLIENT_RENDER_H_
 #define HEVSIZE_CLIENT_RENDER_H_
 
-#include <google/protobuf/message.h>
 #include <google/protobuf/repeated_ptr_field.h>
 
 #include <string>
@@ -83,10 +82,6 @@ std::string CyclesTable(const hevsize::v1::ListCyclesResponse& r);
 
 // The table of `list`: id, state, phase, done/planned, best, created, name.
 std::string StudiesTable(const std::vector<hevsize::v1::Study>& studies);
-
-// proto3 JSON (preserve field names, print every primitive field), with
-// whitespace when `pretty`.
-std::string ToJson(const google::protobuf::Message& m, bool pretty = true);
 
 // The lines of `lookup`: one per design ("   1  mot_tor=...  found  OPTIMAL
 // 28.930 L/100 km  2000.0 g  key K" or "... not found"), then

@@ -3,6 +3,10 @@
 // Unit tests of client/commands.h: the command line and the local inputs (no network).
 #include "client/commands.h"
 
+#include "api/convert.h"
+#include "api/proto_json.h"
+#include "engine/common/json.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -268,26 +272,73 @@ TEST(GenerateRequestId, UuidV4ShapeAndDistinct) {
   EXPECT_EQ(seen.size(), 100u);
 }
 
-TEST(CheckSpecForService, RejectsCyclePathsAndWarnsAboutDroppedSettings) {
-  engine::StudySpec spec;
-  std::vector<std::string> warnings;
-  EXPECT_TRUE(CheckSpecForService(spec, "spec.json", &warnings).ok());
-  EXPECT_TRUE(warnings.empty());
-
-  spec.cycles = {{"builtin", 1}, {"../shared/cycles/cwtvc.csv", 1}};
-  const Status s = CheckSpecForService(spec, "spec.json", &warnings);
+TEST(CheckSpecForService, RejectsCyclePathsWithTheUploadHint) {
+  v1::StudySpec spec;
+  EXPECT_TRUE(CheckSpecForService(spec, "spec.json").ok());
+  spec.add_cycles()->set_name("builtin");
+  spec.add_cycles()->set_name("../shared/cycles/cwtvc.csv");
+  const Status s = CheckSpecForService(spec, "spec.json");
   ASSERT_FALSE(s.ok());
-  EXPECT_THAT(s.message(), StartsWith("spec.json: cycles[1].cycle = '../shared/cycles/cwtvc.csv'"));
+  EXPECT_THAT(s.message(), StartsWith("spec.json: cycles[1].name = '../shared/cycles/cwtvc.csv'"));
   EXPECT_THAT(s.message(), HasSubstr("upload-cycle"));
   EXPECT_THAT(s.message(), HasSubstr("\"cwtvc\""));
+  spec.mutable_cycles(1)->set_name("cwtvc");
+  EXPECT_TRUE(CheckSpecForService(spec, "spec.json").ok());
+}
 
-  spec.cycles = {{"cwtvc", 1}};
-  spec.xtol = 1e-4;
-  spec.dp.threads = 8;  // a local choice: no warning
-  warnings.clear();
-  EXPECT_TRUE(CheckSpecForService(spec, "spec.json", &warnings).ok());
-  ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_THAT(warnings[0], HasSubstr("optimizer.xtol = 1e-04 is not carried"));
+TEST(ReadSpecForService, GrpcurlStyleProto3Json) {
+  auto spec = ReadSpecForService(R"({"cycles":[{"name":"builtin"}],"doeSize":8})", "spec.json");
+  ASSERT_TRUE(spec.ok()) << spec.status().ToString();
+  ASSERT_EQ(spec->cycles_size(), 1);
+  EXPECT_EQ(spec->cycles(0).name(), "builtin");
+  EXPECT_EQ(spec->doe_size(), 8);
+  // The proto field names are accepted too.
+  auto snake = ReadSpecForService(R"({"name":"s","doe_size":10,"max_iterations":5})", "spec.json");
+  ASSERT_TRUE(snake.ok()) << snake.status().ToString();
+  EXPECT_EQ(snake->doe_size(), 10);
+  EXPECT_EQ(snake->max_iterations(), 5);
+}
+
+TEST(ReadSpecForService, ErrorsNameTheFieldAndTheFile) {
+  // An unknown field (the old engine-JSON "doe" object) is a named error, never ignored.
+  auto unknown = ReadSpecForService(R"({"doe":{"size":8}})", "spec.json");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(unknown.status().message(), HasSubstr("spec.json"));
+  EXPECT_THAT(unknown.status().message(), HasSubstr("doe"));
+  // Bad JSON, a bad value, a cycle path.
+  EXPECT_FALSE(ReadSpecForService("{", "spec.json").ok());
+  auto bad = ReadSpecForService(R"({"doeSize":1})", "spec.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(), StartsWith("spec.json: "));
+  auto path = ReadSpecForService(R"({"cycles":[{"name":"/tmp/x.csv"}]})", "spec.json");
+  ASSERT_FALSE(path.ok());
+  EXPECT_THAT(path.status().message(), HasSubstr("upload-cycle"));
+}
+
+// The "spec" object that `hevsize status ID --json` prints is accepted by
+// `hevsize submit` and gives the same spec back.
+TEST(ReadSpecForService, RoundTripOfTheStatusJsonSpec) {
+  engine::StudySpec e;
+  e.name = "round-trip";
+  e.doe_size = 12;
+  e.seed = 9007199254740992ull;  // 2^53: a 64-bit integer, a string in proto3 JSON
+  e.xtol = 1e-4;
+  e.cycles = {{"builtin", 1}, {"cwtvc", 2.5}};
+  v1::Study study;
+  study.set_id("st-1");
+  study.set_state(v1::STUDY_STATE_SUCCEEDED);
+  *study.mutable_spec() = api::StudySpecToProto(e);
+  const std::string status_json = api::MessageToJsonText(study);
+  StatusOr<Json> j = ParseJson(status_json, "status --json");
+  ASSERT_TRUE(j.ok()) << j.status().ToString();
+  ASSERT_TRUE(j->Contains("spec"));
+  const std::string spec_text = (*j)["spec"].Pretty();
+  auto back = ReadSpecForService(spec_text, "spec.json");
+  ASSERT_TRUE(back.ok()) << back.status().ToString() << "\n" << spec_text;
+  EXPECT_EQ(back->SerializeAsString(), study.spec().SerializeAsString()) << spec_text;
+  EXPECT_EQ(back->seed(), 9007199254740992ull);
+  EXPECT_THAT(spec_text, HasSubstr("\"9007199254740992\""));
 }
 
 }  // namespace

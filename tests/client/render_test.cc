@@ -223,19 +223,6 @@ TEST(EvaluationText, ConstraintsAndUnreachable) {
   EXPECT_THAT(text, HasSubstr("cache hit    yes\n"));
 }
 
-TEST(ToJson, ProtoFieldNamesAndDefaults) {
-  v1::Study s;
-  s.set_id("st-1");
-  s.set_state(v1::STUDY_STATE_QUEUED);
-  s.mutable_progress()->set_last_sequence(5);
-  const std::string j = ToJson(s, /*pretty=*/false);
-  EXPECT_THAT(j, HasSubstr("\"id\":\"st-1\""));
-  EXPECT_THAT(j, HasSubstr("\"state\":\"STUDY_STATE_QUEUED\""));
-  EXPECT_THAT(j, HasSubstr("\"last_sequence\":\"5\""));       // proto name, int64 as a string
-  EXPECT_THAT(j, HasSubstr("\"improvement_percent\":0"));    // primitives always printed
-  EXPECT_THAT(j, HasSubstr("\"request_id\":\"\""));
-}
-
 TEST(StateNames, StripPrefixes) {
   EXPECT_EQ(StateName(v1::STUDY_STATE_CANCELLED), "CANCELLED");
   EXPECT_EQ(PhaseName(v1::STUDY_PHASE_FINAL_CHECK), "FINAL_CHECK");

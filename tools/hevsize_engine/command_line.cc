@@ -200,7 +200,7 @@ std::unique_ptr<Parsed> MakeApp() {
   // study
   CLI::App* study = app.add_subcommand(
       "study", "a sizing study: optimal Latin hypercube, then SQP; Table 3 and the effect Pareto");
-  study->add_option("--spec", p->study.spec, "a StudySpec JSON file; default: the built-in defaults");
+  study->add_option("--spec", p->study.spec, "a hevsize.v1.StudySpec in proto3 JSON (as for hevsize submit; cycles[].name may be a CSV path); default: the built-in defaults");
   study->add_option("--cycle", p->study.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
   p->doe_opt = study->add_option("--doe", p->doe, "DOE size, range [0, 100000] (0: 5 x free variables); "
                                                   "default: the spec's (0)")
@@ -217,8 +217,8 @@ std::unique_ptr<Parsed> MakeApp() {
   study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
       ->check(IntRange(1, 256))
       ->capture_default_str();
-  study->add_option("--out", p->study.out, "write evaluations.csv and result.json into this directory");
-  study->add_flag("--json", p->study.json, "the result as one JSON document on stdout");
+  study->add_option("--out", p->study.out, "write evaluations.csv and result.json (the StudyResult in proto3 JSON) into this directory");
+  study->add_flag("--json", p->study.json, "the result as one JSON document on stdout: a hevsize.v1.StudyResult in proto3 JSON");
   study->add_flag("--quiet", p->study.quiet, "no progress bar on stderr");
   p->commands.push_back({study, [q = p.get()] {
                            if (q->doe_opt->count() > 0) q->study.doe = q->doe;

@@ -1,6 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
-// The subcommands of hevsize-engine, the offline tool. command_line.h parses
+// The subcommands of hevsize-engine, the offline tool (links the engine, the
+// renderings of engine/report and, for the proto3 JSON of `study`, api/). command_line.h parses
 // the command line (CLI11) into the argument structs below; each Run* takes
 // its struct, prints to stdout (results) and stderr (errors, progress), and
 // returns the process exit code:
@@ -19,10 +20,12 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
+#include "engine/design/study_spec.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
@@ -109,8 +112,15 @@ struct LineScanArgs {
 };
 int RunLineScan(const LineScanArgs& a);
 
+// A `study --spec` file: a hevsize.v1.StudySpec in proto3 JSON (the schema of
+// `hevsize submit`; api::StudySpecFromJsonText, an unknown field is an error
+// naming it), values checked by api::StudySpecFromProto; errors start with
+// `source`. Unlike the service, cycles[i].name may be a CSV path ("builtin"
+// or a file, as --cycle); weight 0 means 1. No cycles: the built-in one.
+StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source);
+
 struct StudyArgs {
-  std::string spec;    // a StudySpec file; empty: the defaults
+  std::string spec;    // a StudySpec file (proto3 JSON); empty: the defaults
   std::string cycle;   // empty: the spec's cycles
   // Unset: the spec's value.
   std::optional<int> doe;                // [0, 100000]

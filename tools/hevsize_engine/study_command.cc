@@ -13,6 +13,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "api/convert.h"
+#include "api/proto_json.h"
 #include "engine/common/format.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/study.h"
@@ -69,19 +71,41 @@ Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const 
   if (!csv) return InvalidArgumentError("--out: cannot write " + dir + "/evaluations.csv");
   csv << StudyEvaluationsCsv(r);
   std::ofstream js(dir + "/result.json");
-  js << StudyResultToJson(spec, r).Pretty() << "\n";
+  js << api::MessageToJsonText(api::StudyResultToProto(spec, r));
   if (!csv || !js) return InvalidArgumentError("--out: write to " + dir + " failed");
   return OkStatus();
 }
 
 }  // namespace
 
+StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source) {
+  HEVSIZE_ASSIGN_OR_RETURN(hevsize::v1::StudySpec p, api::StudySpecFromJsonText(text, source));
+  const std::string src(source);
+  // The offline tool's cycles are files: CycleRef.name is "builtin" or a CSV
+  // path (LoadCycle), which the service's name rule would refuse.
+  std::vector<engine::StudyCycleSpec> cycles;
+  for (int i = 0; i < p.cycles_size(); ++i) {
+    const hevsize::v1::CycleRef& c = p.cycles(i);
+    const std::string f = src + ": cycles[" + std::to_string(i) + "]";
+    if (c.name().empty()) return InvalidArgumentError(f + ".name is empty (builtin or a CSV file)");
+    if (!std::isfinite(c.weight()) || c.weight() < 0) {
+      return InvalidArgumentError(f + ".weight = " + ShortestDouble(c.weight()) + " must be >= 0 (0 means 1)");
+    }
+    cycles.push_back({c.name(), c.weight() == 0 ? 1.0 : c.weight()});
+  }
+  p.clear_cycles();
+  StatusOr<engine::StudySpec> spec = api::StudySpecFromProto(p);
+  if (!spec.ok()) return InvalidArgumentError(src + ": " + spec.status().message());
+  if (!cycles.empty()) spec->cycles = std::move(cycles);
+  return spec;
+}
+
 int RunStudyCommand(const StudyArgs& a) {
   engine::StudySpec spec;
   if (!a.spec.empty()) {
     auto text = ReadFile(a.spec);
     if (!text.ok()) return Fail(text.status());
-    auto parsed = engine::ParseStudySpec(*text, a.spec);
+    auto parsed = ReadStudySpecFile(*text, a.spec);
     if (!parsed.ok()) return Fail(parsed.status());
     spec = *parsed;
   }
@@ -123,7 +147,7 @@ int RunStudyCommand(const StudyArgs& a) {
     if (Status s = WriteOutDir(a.out, spec, r); !s.ok()) return Fail(s);
   }
   if (a.json) {
-    std::cout << StudyResultToJson(spec, r).Pretty() << "\n";
+    std::cout << api::MessageToJsonText(api::StudyResultToProto(spec, r));
     return kExitOk;
   }
   std::cout << "Study '" << spec.name << "': " << engine::StudyTerminationName(r.termination) << " (" << r.message

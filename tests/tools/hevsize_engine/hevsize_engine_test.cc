@@ -287,5 +287,27 @@ TEST(HevsizeEngineTest, FitEngineVectoMapJson) {
   EXPECT_EQ(j["displacement_l"].number(), 6.871);
 }
 
+// ------------------------------------------------------------------ study
+
+TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
+  const std::string spec =
+      WriteFile("spec.json", R"({"name":"small","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12})");
+  const Json j = RunJson("study --spec " + spec + " --json --quiet --threads 1");
+  ASSERT_TRUE(j.is_object());
+  // A hevsize.v1.StudyResult: lowerCamelCase names, enums by name.
+  EXPECT_THAT(j["termination"].string(), StartsWith("STUDY_TERMINATION_"));
+  ASSERT_TRUE(j.Contains("baseline"));
+  EXPECT_EQ(j["baseline"]["status"].string(), "EVALUATION_STATUS_OPTIMAL");
+  // The baseline's DP fuel on the built-in cycle (README, Table 3): bit-identical.
+  EXPECT_EQ(j["baseline"]["fuelG"].number(), 2155.7954643570824);
+  EXPECT_EQ(j["baseline"]["lPer100km"].number(), 17.456718530358444);
+}
+
+TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
+  const std::string spec = WriteFile("old.json", R"({"doe":{"size":8}})");
+  ExpectBadInput("study --spec " + spec + " --quiet", "doe");
+  ExpectBadInput("study --spec " + spec + " --quiet", spec);
+}
+
 }  // namespace
 }  // namespace hevsize
