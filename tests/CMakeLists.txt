@@ -74,6 +74,7 @@ endforeach()
 
 # ---- client: unit tests of the command helpers (no network) ----
 file(GLOB HEVSIZE_CLIENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/client/*_test.cc)
+list(REMOVE_ITEM HEVSIZE_CLIENT_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/client/hevsize_test.cc)
 foreach(test_src ${HEVSIZE_CLIENT_TESTS})
   get_filename_component(name ${test_src} NAME_WE)
   set(target client_${name})
@@ -81,6 +82,13 @@ foreach(test_src ${HEVSIZE_CLIENT_TESTS})
   target_link_libraries(${target} PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)
   gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The hevsize binary end to end against a real hevsize-server.
+add_executable(client_hevsize_test ${CMAKE_CURRENT_SOURCE_DIR}/client/hevsize_test.cc)
+target_link_libraries(client_hevsize_test PRIVATE hevsize_server_test_support GTest::gtest_main GTest::gmock)
+target_compile_definitions(client_hevsize_test PRIVATE HEVSIZE_CLIENT_BIN="$<TARGET_FILE:hevsize>")
+add_dependencies(client_hevsize_test hevsize hevsize-server)
+gtest_discover_tests(client_hevsize_test TEST_PREFIX "client_hevsize_test." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # ---- server latency benchmark (a command that prints its figures; not in CTest) ----
 if(HEVSIZE_BUILD_BENCHMARKS)

@@ -1,0 +1,101 @@
+// Copyright 2026 The hevsize Authors.
+//
+// End-to-end tests of the hevsize binary against a real hevsize-server: the
+// proto3 JSON round trip of a study spec (status --json -> submit).
+#include <fstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/common/json.h"
+#include "tests/server/server_process.h"
+#include "tests/test_support.h"
+
+namespace hevsize {
+namespace {
+
+using ::hevsize::testing::MakeTempDir;
+using ::hevsize::testing::RunCommand;
+using ::hevsize::testing::ServerProcess;
+using ::testing::HasSubstr;
+
+std::string WriteFile(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream out(path);
+  out << text;
+  return path;
+}
+
+class HevsizeClientTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir();
+    server_ = std::make_unique<ServerProcess>(dir_);
+    ASSERT_TRUE(server_->Start()) << server_->log();
+  }
+
+  // Runs `hevsize --server ADDR <args>`; stdout in *out (stderr too when `merge`).
+  int Client(const std::string& args, std::string* out, bool merge = false) {
+    return RunCommand(std::string(HEVSIZE_CLIENT_BIN) + " --server " + server_->address() + " " + args, out, merge);
+  }
+
+  std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+  std::string dir_;
+  std::unique_ptr<ServerProcess> server_;
+};
+
+TEST_F(HevsizeClientTest, StatusJsonSpecIsAcceptedBySubmit) {
+  // grpcurl-style proto3 JSON (lowerCamelCase), a small study on the built-in cycle.
+  const std::string spec =
+      WriteFile(dir_, "spec.json", R"({"name":"rt","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12})");
+  std::string out;
+  ASSERT_EQ(Client("submit " + spec + " --watch", &out), 0) << out;
+  const std::string id = FirstLine(out);
+  ASSERT_FALSE(id.empty());
+
+  ASSERT_EQ(Client("status " + id + " --json", &out), 0) << out;
+  StatusOr<Json> status = ParseJson(out, "status --json");
+  ASSERT_TRUE(status.ok()) << status.status().ToString() << "\n" << out;
+  ASSERT_TRUE(status->Contains("spec"));
+  EXPECT_EQ((*status)["state"].string(), "STUDY_STATE_SUCCEEDED");
+  const Json& printed = (*status)["spec"];
+  EXPECT_EQ(printed["doeSize"].number(), 8);
+
+  // The printed spec (every default filled in) goes back in unchanged.
+  const std::string again = WriteFile(dir_, "again.json", printed.Pretty());
+  ASSERT_EQ(Client("submit " + again + " --watch", &out), 0) << out;
+  const std::string id2 = FirstLine(out);
+  ASSERT_NE(id2, id);
+  ASSERT_EQ(Client("--json status " + id2, &out), 0) << out;
+  StatusOr<Json> status2 = ParseJson(out, "status --json");
+  ASSERT_TRUE(status2.ok()) << out;
+  EXPECT_EQ((*status2)["spec"].Dump(), printed.Dump());
+  // Same spec: the same optimum, bit for bit (now from the cache).
+  const Json& o1 = (*status)["optimum"];
+  const Json& o2 = (*status2)["optimum"];
+  EXPECT_EQ(o2["design"].Dump(), o1["design"].Dump());
+  EXPECT_EQ(o2["fuelG"].number(), o1["fuelG"].number());
+  EXPECT_EQ(o2["lPer100km"].number(), o1["lPer100km"].number());
+  EXPECT_TRUE(o2["cacheHit"].boolean());
+}
+
+TEST_F(HevsizeClientTest, OldSpecFormatIsANamedError) {
+  const std::string old = WriteFile(dir_, "old.json", R"({"name":"x","doe":{"size":8}})");
+  std::string err;
+  EXPECT_EQ(Client("submit " + old + " 2>&1 >/dev/null", &err), 2) << err;
+  EXPECT_THAT(err, HasSubstr(old));
+  EXPECT_THAT(err, HasSubstr("doe"));
+}
+
+TEST_F(HevsizeClientTest, VersionAndHelpNeedNoServer) {
+  std::string out;
+  EXPECT_EQ(RunCommand(std::string(HEVSIZE_CLIENT_BIN) + " --version", &out), 0);
+  EXPECT_EQ(out, "hevsize 0.1.0\n");
+  EXPECT_EQ(RunCommand(std::string(HEVSIZE_CLIENT_BIN) + " submit --help", &out), 0);
+  EXPECT_THAT(out, HasSubstr("Usage: hevsize submit"));
+}
+
+}  // namespace
+}  // namespace hevsize
