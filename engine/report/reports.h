@@ -16,7 +16,6 @@
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/study.h"
 #include "engine/dp/dp_solver.h"
-#include "engine/design/study_spec.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/performance.h"
 
@@ -38,17 +37,6 @@ std::string PerformanceTable(const std::vector<std::string>& labels,
                              const std::vector<engine::PerformanceReport>& reports);
 std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStats& s);
 
-// One cycle's DP figures: {"cycle", "fuel_g", "l_per_100km", "distance_km",
-// "shifts", "final_soc"} (also the server's stored evaluation detail).
-Json CycleFuelToJson(const engine::CycleFuel& c);
-
-// A study's baseline/optimum summary: {"available", "design", "feasible",
-// "fuel_g", "l_per_100km", "cycles", "constraints"}.
-Json SummaryToJson(const engine::DesignSummary& s);
-// The whole study result (the `study --json` document): termination, message,
-// baseline, best_doe, optimum, improvement_percent, evaluations, dp_runs,
-// dp_runs_saved, ..., iterations, response_surface, wall_s, spec.
-Json StudyResultToJson(const engine::StudySpec& spec, const engine::StudyResult& r);
 // The paper's Table 3 analogue and the Pareto of effects, as text.
 std::string Table3(const engine::StudyResult& r);
 std::string ParetoTable(const engine::StudyResult& r, int rows);
