@@ -7,7 +7,7 @@ file(GLOB_RECURSE HEVSIZE_ENGINE_TESTS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/tools/*_test.cc)
 
 add_library(hevsize_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc)
-target_link_libraries(hevsize_test_support PUBLIC hevsize_engine_tool hevsize_report hevsize_cli hevsize_engine GTest::gtest)
+target_link_libraries(hevsize_test_support PUBLIC hevsize_report hevsize_cli hevsize_engine GTest::gtest)
 target_compile_definitions(hevsize_test_support PUBLIC
   HEVSIZE_SHARED_DIR="${HEVSIZE_SHARED_DIR}"
   HEVSIZE_ENGINE_BIN="$<TARGET_FILE:hevsize-engine>")
@@ -18,6 +18,9 @@ foreach(test_src ${HEVSIZE_ENGINE_TESTS})
   string(REPLACE "/" "_" target ${stem})
   add_executable(${target} ${test_src})
   target_link_libraries(${target} PRIVATE hevsize_test_support GTest::gtest_main GTest::gmock)
+  if(rel MATCHES "^tools/hevsize_engine/")
+    target_link_libraries(${target} PRIVATE hevsize_engine_tool)
+  endif()
   add_dependencies(${target} hevsize-engine)
   gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
