@@ -50,6 +50,7 @@ add_subdirectory(proto)
 add_subdirectory(api)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(tools/hevsize_engine)
 
 if(HEVSIZE_BUILD_TESTS)
   enable_testing()

@@ -3,10 +3,11 @@ include(GoogleTest)
 
 file(GLOB_RECURSE HEVSIZE_ENGINE_TESTS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
+  ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/tools/*_test.cc)
 
 add_library(hevsize_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc)
-target_link_libraries(hevsize_test_support PUBLIC hevsize_cli hevsize_engine GTest::gtest)
+target_link_libraries(hevsize_test_support PUBLIC hevsize_report hevsize_cli hevsize_engine GTest::gtest)
 target_compile_definitions(hevsize_test_support PUBLIC
   HEVSIZE_SHARED_DIR="${HEVSIZE_SHARED_DIR}"
   HEVSIZE_ENGINE_BIN="$<TARGET_FILE:hevsize-engine>")
@@ -17,6 +18,9 @@ foreach(test_src ${HEVSIZE_ENGINE_TESTS})
   string(REPLACE "/" "_" target ${stem})
   add_executable(${target} ${test_src})
   target_link_libraries(${target} PRIVATE hevsize_test_support GTest::gtest_main GTest::gmock)
+  if(rel MATCHES "^tools/hevsize_engine/")
+    target_link_libraries(${target} PRIVATE hevsize_engine_tool)
+  endif()
   add_dependencies(${target} hevsize-engine)
   gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
@@ -92,9 +96,22 @@ foreach(test_src ${HEVSIZE_API_TESTS})
 endforeach()
 
 # ---- client: unit tests of the command helpers (no network) ----
-add_executable(client_client_commands_test ${CMAKE_CURRENT_SOURCE_DIR}/client/client_commands_test.cc)
-target_link_libraries(client_client_commands_test PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)
-gtest_discover_tests(client_client_commands_test TEST_PREFIX "client_client_commands_test." DISCOVERY_TIMEOUT 60)
+file(GLOB HEVSIZE_CLIENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/client/*_test.cc)
+list(REMOVE_ITEM HEVSIZE_CLIENT_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/client/hevsize_test.cc)
+foreach(test_src ${HEVSIZE_CLIENT_TESTS})
+  get_filename_component(name ${test_src} NAME_WE)
+  set(target client_${name})
+  add_executable(${target} ${test_src})
+  target_link_libraries(${target} PRIVATE hevsize_client_lib GTest::gtest_main GTest::gmock)
+  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# The hevsize binary end to end against a real hevsize-server.
+add_executable(client_hevsize_test ${CMAKE_CURRENT_SOURCE_DIR}/client/hevsize_test.cc)
+target_link_libraries(client_hevsize_test PRIVATE hevsize_server_test_support GTest::gtest_main GTest::gmock)
+target_compile_definitions(client_hevsize_test PRIVATE HEVSIZE_CLIENT_BIN="$<TARGET_FILE:hevsize>")
+add_dependencies(client_hevsize_test hevsize hevsize-server)
+gtest_discover_tests(client_hevsize_test TEST_PREFIX "client_hevsize_test." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # ---- server latency benchmark (a command that prints its figures; not in CTest) ----
 if(HEVSIZE_BUILD_BENCHMARKS)

@@ -13,16 +13,19 @@
 #include <iostream>
 #include <sstream>
 
-#include "engine/cli/commands.h"
-#include "engine/cli/flags.h"
-#include "engine/cli/reports.h"
+#include "api/convert.h"
+#include "api/proto_json.h"
 #include "engine/common/format.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/study.h"
+#include "engine/report/reports.h"
+#include "tools/hevsize_engine/commands.h"
 
-namespace hevsize::cli {
+namespace hevsize::tool {
+
+using namespace report;
+
 namespace {
-
 
 StatusOr<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -66,61 +69,52 @@ Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const 
   }
   std::ofstream csv(dir + "/evaluations.csv");
   if (!csv) return InvalidArgumentError("--out: cannot write " + dir + "/evaluations.csv");
-  csv << "index,phase,iteration,line_search,gradient_point";
-  for (const auto& info : engine::DesignVariableInfos()) csv << ',' << info.name;
-  csv << ",performance_ok,dp_run,feasible,cache_hit,l_per_100km,fuel_g,c_doh,c_top_speed,c_accel,c_grade,c_cycle,"
-         "violations\n";
-  for (const engine::EvaluationRecord& e : r.evaluations) {
-    csv << e.index << ',' << engine::StudyPhaseName(e.phase) << ',' << e.iteration << ',' << e.line_search << ','
-        << e.gradient_point;
-    for (double v : e.design.ToArray()) csv << ',' << ShortestDouble(v);
-    csv << ',' << e.performance_ok << ',' << e.dp_run << ',' << e.feasible << ',' << e.dp.cache_hit << ','
-        << (e.feasible ? ShortestDouble(e.objective) : "") << ',' << (e.feasible ? ShortestDouble(e.dp.fuel_g) : "");
-    for (double c : e.constraints) csv << ',' << ShortestDouble(c);
-    std::string v = e.violations;
-    for (char& ch : v) {
-      if (ch == '"') ch = '\'';
-    }
-    csv << ",\"" << v << "\"\n";
-  }
+  csv << StudyEvaluationsCsv(r);
   std::ofstream js(dir + "/result.json");
-  js << StudyResultToJson(spec, r).Pretty() << "\n";
+  js << api::MessageToJsonText(api::StudyResultToProto(spec, r));
   if (!csv || !js) return InvalidArgumentError("--out: write to " + dir + " failed");
   return OkStatus();
 }
 
 }  // namespace
 
-int RunStudyCommand(const std::vector<std::string>& args) {
-  auto flags = ParseFlags(args, {{"spec"}, {"cycle"}, {"doe"}, {"seed"}, {"optimizer"}, {"threads"}, {"out"},
-                                 {"max-iterations"}, {"json", false}, {"quiet", false}});
-  if (!flags.ok()) return Fail(flags.status());
-  if (!flags->positional().empty()) {
-    return Fail(InvalidArgumentError("study: unexpected argument '" + flags->positional()[0] + "'"));
+StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source) {
+  HEVSIZE_ASSIGN_OR_RETURN(hevsize::v1::StudySpec p, api::StudySpecFromJsonText(text, source));
+  const std::string src(source);
+  // The offline tool's cycles are files: CycleRef.name is "builtin" or a CSV
+  // path (LoadCycle), which the service's name rule would refuse.
+  std::vector<engine::StudyCycleSpec> cycles;
+  for (int i = 0; i < p.cycles_size(); ++i) {
+    const hevsize::v1::CycleRef& c = p.cycles(i);
+    const std::string f = src + ": cycles[" + std::to_string(i) + "]";
+    if (c.name().empty()) return InvalidArgumentError(f + ".name is empty (builtin or a CSV file)");
+    if (!std::isfinite(c.weight()) || c.weight() < 0) {
+      return InvalidArgumentError(f + ".weight = " + ShortestDouble(c.weight()) + " must be >= 0 (0 means 1)");
+    }
+    cycles.push_back({c.name(), c.weight() == 0 ? 1.0 : c.weight()});
   }
+  p.clear_cycles();
+  StatusOr<engine::StudySpec> spec = api::StudySpecFromProto(p);
+  if (!spec.ok()) return InvalidArgumentError(src + ": " + spec.status().message());
+  if (!cycles.empty()) spec->cycles = std::move(cycles);
+  return spec;
+}
+
+int RunStudyCommand(const StudyArgs& a) {
   engine::StudySpec spec;
-  if (flags->Has("spec")) {
-    auto text = ReadFile(flags->Get("spec"));
+  if (!a.spec.empty()) {
+    auto text = ReadFile(a.spec);
     if (!text.ok()) return Fail(text.status());
-    auto parsed = engine::ParseStudySpec(*text, flags->Get("spec"));
+    auto parsed = ReadStudySpecFile(*text, a.spec);
     if (!parsed.ok()) return Fail(parsed.status());
     spec = *parsed;
   }
-  if (flags->Has("cycle")) spec.cycles = {engine::StudyCycleSpec{flags->Get("cycle"), 1.0}};
-  auto doe = flags->GetInt("doe", spec.doe_size, 0, 100000);
-  if (!doe.ok()) return Fail(doe.status());
-  spec.doe_size = *doe;
-  auto seed = flags->GetDouble("seed", static_cast<double>(spec.seed));
-  if (!seed.ok()) return Fail(seed.status());
-  if (*seed < 0 || *seed != std::floor(*seed) || *seed > 9007199254740992.0) {
-    return Fail(InvalidArgumentError("--seed must be an integer in [0, 2^53]"));
-  }
-  spec.seed = static_cast<std::uint64_t>(*seed);
-  auto iters = flags->GetInt("max-iterations", spec.max_iterations, 1, 10000);
-  if (!iters.ok()) return Fail(iters.status());
-  spec.max_iterations = *iters;
-  if (flags->Has("optimizer")) {
-    const std::string o = flags->Get("optimizer");
+  if (!a.cycle.empty()) spec.cycles = {engine::StudyCycleSpec{a.cycle, 1.0}};
+  if (a.doe) spec.doe_size = *a.doe;
+  if (a.seed) spec.seed = *a.seed;
+  if (a.max_iterations) spec.max_iterations = *a.max_iterations;
+  if (a.optimizer) {
+    const std::string& o = *a.optimizer;
     if (o == "slsqp") {
       spec.optimizer = engine::StudyOptimizer::kSlsqp;
     } else if (o == "cobyla") {
@@ -133,9 +127,7 @@ int RunStudyCommand(const std::vector<std::string>& args) {
       return Fail(InvalidArgumentError("--optimizer: '" + o + "' is not one of slsqp, cobyla, bobyqa, none"));
     }
   }
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  auto threads = flags->GetInt("threads", static_cast<int>(hw), 1, 256);
-  if (!threads.ok()) return Fail(threads.status());
+  const int* threads = &a.threads;
   if (Status s = engine::ValidateStudySpec(spec); !s.ok()) return Fail(s);
 
   const engine::ModelParameters params = engine::PaperModel();
@@ -148,14 +140,14 @@ int RunStudyCommand(const std::vector<std::string>& args) {
     weighted.push_back({*cycle, c.weight});
   }
   const engine::BatchEvaluator evaluator = engine::MakeLocalEvaluator(params, weighted, spec.dp, *threads);
-  ProgressBar bar(!flags->Has("quiet") && ::isatty(2));
+  ProgressBar bar(!a.quiet && ::isatty(2));
   const engine::StudyResult r =
       engine::RunStudy(spec, params, cycles, evaluator, [&](const engine::StudyEvent& e) { bar.Update(e); });
-  if (flags->Has("out")) {
-    if (Status s = WriteOutDir(flags->Get("out"), spec, r); !s.ok()) return Fail(s);
+  if (!a.out.empty()) {
+    if (Status s = WriteOutDir(a.out, spec, r); !s.ok()) return Fail(s);
   }
-  if (flags->Has("json")) {
-    std::cout << StudyResultToJson(spec, r).Pretty() << "\n";
+  if (a.json) {
+    std::cout << api::MessageToJsonText(api::StudyResultToProto(spec, r));
     return kExitOk;
   }
   std::cout << "Study '" << spec.name << "': " << engine::StudyTerminationName(r.termination) << " (" << r.message
@@ -168,4 +160,4 @@ int RunStudyCommand(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-}  // namespace hevsize::cli
+}  // namespace hevsize::tool

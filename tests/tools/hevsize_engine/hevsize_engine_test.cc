@@ -201,6 +201,22 @@ TEST(HevsizeEngineTest, NoCommandIsBadInput) {
   EXPECT_THAT(out, HasSubstr("fit-engine"));
 }
 
+TEST(HevsizeEngineTest, VersionAndPerCommandHelp) {
+  std::string out;
+  EXPECT_EQ(RunCommand(EngineBinary() + " --version", &out), 0);
+  EXPECT_EQ(out, "hevsize-engine 0.1.0\n");
+  for (const char* command : {"performance", "cycle-stats", "fit-engine", "evaluate", "convergence", "line-scan",
+                              "study"}) {
+    EXPECT_EQ(RunCommand(EngineBinary() + " " + command + " --help", &out), 0) << command;
+    EXPECT_THAT(out, HasSubstr(std::string("Usage: hevsize-engine ") + command)) << command;
+  }
+}
+
+TEST(HevsizeEngineTest, OutOfRangeFlag) {
+  ExpectBadInput("line-scan --points 3", "--points: 3 is outside [5, 100001]");
+  ExpectBadInput("evaluate --design baseline --design paper-optimum", "--design");
+}
+
 // ------------------------------------------------------------ cycle-stats
 
 TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {
@@ -269,6 +285,28 @@ TEST(HevsizeEngineTest, FitEngineVectoMapJson) {
   EXPECT_NEAR(j["fuel_rms_error_percent"].number(), 2.9, 0.05);
   EXPECT_EQ(j["points_skipped"].number(), 12);
   EXPECT_EQ(j["displacement_l"].number(), 6.871);
+}
+
+// ------------------------------------------------------------------ study
+
+TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
+  const std::string spec =
+      WriteFile("spec.json", R"({"name":"small","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12})");
+  const Json j = RunJson("study --spec " + spec + " --json --quiet --threads 1");
+  ASSERT_TRUE(j.is_object());
+  // A hevsize.v1.StudyResult: lowerCamelCase names, enums by name.
+  EXPECT_THAT(j["termination"].string(), StartsWith("STUDY_TERMINATION_"));
+  ASSERT_TRUE(j.Contains("baseline"));
+  EXPECT_EQ(j["baseline"]["status"].string(), "EVALUATION_STATUS_OPTIMAL");
+  // The baseline's DP fuel on the built-in cycle (README, Table 3): bit-identical.
+  EXPECT_EQ(j["baseline"]["fuelG"].number(), 2155.7954643570824);
+  EXPECT_EQ(j["baseline"]["lPer100km"].number(), 17.456718530358444);
+}
+
+TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
+  const std::string spec = WriteFile("old.json", R"({"doe":{"size":8}})");
+  ExpectBadInput("study --spec " + spec + " --quiet", "doe");
+  ExpectBadInput("study --spec " + spec + " --quiet", spec);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// hevsize-engine evaluate | convergence: the DP of one design.
+// hevsize-engine evaluate | convergence | line-scan: the DP of one design.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,25 +9,23 @@
 
 #include <Eigen/Dense>
 
-#include "engine/cli/commands.h"
-#include "engine/cli/flags.h"
-#include "engine/cli/reports.h"
 #include "engine/common/format.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
+#include "engine/report/reports.h"
+#include "tools/hevsize_engine/commands.h"
 
-namespace hevsize::cli {
+namespace hevsize::tool {
+
+using namespace report;
+
 namespace {
 
-
-// --soc-step, --controls, --beta, --threads, --boundary into DpOptions.
-Status ReadDpFlags(const ParsedFlags& f, engine::DpOptions* o) {
-  HEVSIZE_ASSIGN_OR_RETURN(o->soc_step, f.GetDouble("soc-step", o->soc_step));
-  HEVSIZE_ASSIGN_OR_RETURN(o->torque_controls, f.GetInt("controls", o->torque_controls, 2, 1001));
-  HEVSIZE_ASSIGN_OR_RETURN(o->shift_penalty_g, f.GetDouble("beta", o->shift_penalty_g));
-  HEVSIZE_ASSIGN_OR_RETURN(o->threads, f.GetInt("threads", o->threads, 1, 256));
-  const std::string b = f.Get("boundary", "level-set");
+// --boundary into DpOptions, then the engine's check.
+Status ReadDpFlags(const DpArgs& f, engine::DpOptions* o) {
+  *o = f.options;
+  const std::string& b = f.boundary;
   if (b == "level-set") {
     o->boundary = engine::DpBoundaryMethod::kLevelSet;
   } else if (b == "naive") {
@@ -38,78 +36,19 @@ Status ReadDpFlags(const ParsedFlags& f, engine::DpOptions* o) {
   return engine::ValidateDpOptions(*o);
 }
 
-const std::vector<FlagSpec> kDpFlags = {{"soc-step"}, {"controls"}, {"beta"}, {"threads"}, {"boundary"}};
-
 }  // namespace
 
-StatusOr<DpSetup> ReadDpSetup(const ParsedFlags& flags) {
+StatusOr<DpSetup> ReadDpSetup(const DpArgs& dp, const std::string& design, const std::string& cycle) {
   DpSetup s;
-  HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(flags, &s.options));
-  HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(flags.Get("cycle", "builtin"), engine::PaperModel()));
-  HEVSIZE_ASSIGN_OR_RETURN(s.design, ParseDesignArgument(flags.Get("design", "baseline")));
+  HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(dp, &s.options));
+  HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(cycle, engine::PaperModel()));
+  HEVSIZE_ASSIGN_OR_RETURN(s.design, engine::ParseDesignArgument(design));
   HEVSIZE_ASSIGN_OR_RETURN(s.powertrain, engine::Powertrain::Create(engine::PaperModel(), s.design));
   return s;
 }
 
-Status WriteTrajectoryCsv(const std::string& path, const engine::DpTrajectory& t) {
-  std::ofstream out(path);
-  if (!out) return InvalidArgumentError("--trajectory: cannot write '" + path + "'");
-  out << "stage,time_s,speed_mps,gear,shift,soc,input_speed_rad_s,input_torque_nm,engine_speed_rad_s,"
-         "engine_torque_nm,motor_torque_nm,brake_torque_nm,battery_power_w,battery_current_a,fuel_rate_g_s\n";
-  for (int k = 0; k < t.size(); ++k) {
-    out << k << ',' << ShortestDouble(t.time_s[k]) << ',' << ShortestDouble(t.speed_mps[k]) << ',' << t.gear[k]
-        << ',' << t.shift[k] << ',' << ShortestDouble(t.soc[k]) << ',' << ShortestDouble(t.input_speed_rad_s[k])
-        << ',' << ShortestDouble(t.input_torque_nm[k]) << ',' << ShortestDouble(t.engine_speed_rad_s[k]) << ','
-        << ShortestDouble(t.engine_torque_nm[k]) << ',' << ShortestDouble(t.motor_torque_nm[k]) << ','
-        << ShortestDouble(t.brake_torque_nm[k]) << ',' << ShortestDouble(t.battery_power_w[k]) << ','
-        << ShortestDouble(t.battery_current_a[k]) << ',' << ShortestDouble(t.fuel_rate_g_s[k]) << '\n';
-  }
-  if (!out) return InvalidArgumentError("--trajectory: write to '" + path + "' failed");
-  return OkStatus();
-}
-
-Json DpResultToJson(const engine::DpResult& r) {
-  Json j = Json::Object();
-  j.Set("termination", engine::DpTerminationName(r.termination));
-  j.Set("message", r.message);
-  j.Set("feasible", r.termination == engine::DpTermination::kOptimal);
-  if (r.termination == engine::DpTermination::kOptimal) {
-    j.Set("fuel_g", r.fuel_g);
-    j.Set("shifts", r.shifts);
-    j.Set("objective_g", r.objective_g);
-    j.Set("final_soc", r.final_soc);
-    j.Set("l_per_100km", r.l_per_100km);
-    j.Set("mpg", r.mpg);
-  } else if (r.infeasible_stage >= 0) {
-    j.Set("infeasible_stage", r.infeasible_stage);
-  }
-  j.Set("distance_km", r.distance_km);
-  Json grid = Json::Object();
-  grid.Set("stages", r.stages);
-  grid.Set("gears", r.gears);
-  grid.Set("soc_nodes", r.soc_nodes);
-  grid.Set("soc_step", r.soc_step);
-  grid.Set("torque_controls", r.torque_controls);
-  j.Set("grid", std::move(grid));
-  j.Set("evaluations", static_cast<double>(r.evaluations));
-  j.Set("threads", r.threads);
-  j.Set("wall_s", r.wall_s);
-  j.Set("setup_s", r.setup_s);
-  j.Set("backward_s", r.backward_s);
-  j.Set("forward_s", r.forward_s);
-  j.Set("memory_mb", r.memory_bytes / 1048576.0);
-  return j;
-}
-
-int RunEvaluate(const std::vector<std::string>& args) {
-  std::vector<FlagSpec> specs = kDpFlags;
-  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"trajectory"}, {"json", false}});
-  auto flags = ParseFlags(args, specs);
-  if (!flags.ok()) return Fail(flags.status());
-  if (!flags->positional().empty()) {
-    return Fail(InvalidArgumentError("evaluate: unexpected argument '" + flags->positional()[0] + "'"));
-  }
-  auto setup = ReadDpSetup(*flags);
+int RunEvaluate(const EvaluateArgs& a) {
+  auto setup = ReadDpSetup(a.dp, a.design, a.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& options = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
@@ -122,11 +61,15 @@ int RunEvaluate(const std::vector<std::string>& args) {
   if (run_dp) {
     engine::DpSolver solver(options);
     dp = solver.Solve(*pt, *cycle);
-    if (flags->Has("trajectory") && dp.termination == engine::DpTermination::kOptimal) {
-      if (Status s = WriteTrajectoryCsv(flags->Get("trajectory"), dp.trajectory); !s.ok()) return Fail(s);
+    if (!a.trajectory.empty() && dp.termination == engine::DpTermination::kOptimal) {
+      const std::string& path = a.trajectory;
+      std::ofstream out(path);
+      if (!out) return Fail(InvalidArgumentError("--trajectory: cannot write '" + path + "'"));
+      out << TrajectoryCsv(dp.trajectory);
+      if (!out) return Fail(InvalidArgumentError("--trajectory: write to '" + path + "' failed"));
     }
   }
-  if (flags->Has("json")) {
+  if (a.json) {
     Json j = PerformanceToJson(*design, perf);
     j.Set("cycle", cycle->name);
     if (run_dp) {
@@ -159,12 +102,8 @@ int RunEvaluate(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-int RunConvergence(const std::vector<std::string>& args) {
-  std::vector<FlagSpec> specs = kDpFlags;
-  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"json", false}, {"soc-steps"}, {"control-counts"}});
-  auto flags = ParseFlags(args, specs);
-  if (!flags.ok()) return Fail(flags.status());
-  auto setup = ReadDpSetup(*flags);
+int RunConvergence(const ConvergenceArgs& a) {
+  auto setup = ReadDpSetup(a.dp, a.design, a.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& base = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
@@ -187,13 +126,14 @@ int RunConvergence(const std::vector<std::string>& args) {
     }
     return out;
   };
-  auto steps = parse_list(flags->Get("soc-steps", "0.02,0.01,0.005,0.0025,0.00125"), "soc-steps");
+  auto steps = parse_list(a.soc_steps, "soc-steps");
   if (!steps.ok()) return Fail(steps.status());
-  auto counts = parse_list(flags->Get("control-counts", std::to_string(base.torque_controls)), "control-counts");
+  auto counts = parse_list(a.control_counts.empty() ? std::to_string(base.torque_controls) : a.control_counts,
+                           "control-counts");
   if (!counts.ok()) return Fail(counts.status());
 
   Json rows = Json::Array();
-  if (!flags->Has("json")) {
+  if (!a.json) {
     std::cout << "DP grid convergence on " << cycle->name << ", design " << engine::FormatDesign(*design) << ", "
               << engine::DpBoundaryMethodName(base.boundary) << " boundary\n"
               << "  soc_step   nodes  controls   fuel_g      L/100km   final_soc  shifts  wall_s\n";
@@ -208,7 +148,7 @@ int RunConvergence(const std::vector<std::string>& args) {
       const engine::DpResult r = solver.Solve(*pt, *cycle);
       Json row = DpResultToJson(r);
       rows.push_back(row);
-      if (!flags->Has("json")) {
+      if (!a.json) {
         char line[200];
         if (r.termination == engine::DpTermination::kOptimal) {
           std::snprintf(line, sizeof(line), "  %-9.5g %6d %9d %11.2f %10.4f %10.4f %7d %7.3f\n", r.soc_step,
@@ -221,7 +161,7 @@ int RunConvergence(const std::vector<std::string>& args) {
       }
     }
   }
-  if (flags->Has("json")) {
+  if (a.json) {
     Json out = Json::Object();
     out.Set("design", DesignToJson(*design));
     out.Set("cycle", cycle->name);
@@ -232,30 +172,20 @@ int RunConvergence(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-}  // namespace hevsize::cli
-
-namespace hevsize::cli {
-
 // Fuel along a line in one normalized variable: the DP's grid noise, from
 // which the study's finite-difference step is chosen (README).
-int RunLineScan(const std::vector<std::string>& args) {
-  std::vector<FlagSpec> specs = kDpFlags;
-  specs.insert(specs.end(), {{"design"}, {"cycle"}, {"variable"}, {"points"}, {"step"}, {"json", false}});
-  auto flags = ParseFlags(args, specs);
-  if (!flags.ok()) return Fail(flags.status());
-  auto setup = ReadDpSetup(*flags);
+int RunLineScan(const LineScanArgs& scan) {
+  auto setup = ReadDpSetup(scan.dp, scan.design, scan.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& options = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
   const engine::DesignVariables* design = &setup->design;
   const engine::ModelParameters params = engine::PaperModel();
-  const std::string var = flags->Get("variable", "motorp");
+  const std::string& var = scan.variable;
   const int index = engine::DesignVariableIndex(var);
   if (index < 0) return Fail(InvalidArgumentError("--variable: unknown variable '" + var + "'"));
-  auto points = flags->GetInt("points", 41, 5, 100001);
-  if (!points.ok()) return Fail(points.status());
-  auto step = flags->GetDouble("step", 0.0005);
-  if (!step.ok()) return Fail(step.status());
+  const int* points = &scan.points;
+  const double* step = &scan.step;
   if (!(*step > 0) || *step > 0.1) return Fail(InvalidArgumentError("--step must be in (0, 0.1] (normalized)"));
   const engine::DesignVariableInfo& info = engine::DesignVariableInfos()[index];
   const double range = info.upper - info.lower;
@@ -294,7 +224,7 @@ int RunLineScan(const std::vector<std::string>& args) {
   // Forward-difference optimum h = 2*sqrt(eps/|f''|); central differences
   // tolerate about twice that with a third-order truncation error.
   const double h_forward = std::abs(curvature) > 0 ? 2 * std::sqrt(rms / std::abs(curvature)) : 0.0;
-  if (flags->Has("json")) {
+  if (scan.json) {
     Json j = Json::Object();
     j.Set("variable", var);
     j.Set("points", rows);
@@ -316,4 +246,4 @@ int RunLineScan(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-}  // namespace hevsize::cli
+}  // namespace hevsize::tool
