@@ -453,7 +453,16 @@ CREATE TABLE cycles(
 ) STRICT;
 )sql";
 
-constexpr const char* kMigrations[] = {kSchemaV1};
+// Version 2: specs, results and evaluation details become serialized protos.
+// The v1 TEXT columns stay (STRICT tables cannot change a column's type) and
+// keep the JSON of v1 rows; new rows store '' there and the bytes here.
+constexpr const char kSchemaV2[] = R"sql(
+ALTER TABLE studies ADD COLUMN spec_proto BLOB;
+ALTER TABLE studies ADD COLUMN result_proto BLOB;
+ALTER TABLE evaluations ADD COLUMN detail_proto BLOB;
+)sql";
+
+constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2};
 static_assert(std::size(kMigrations) == kStoreSchemaVersion, "one migration step per schema version");
 
 // ---------------------------------------------------------------------------
@@ -462,14 +471,15 @@ static_assert(std::size(kMigrations) == kStoreSchemaVersion, "one migration step
 
 constexpr const char* kEvaluationColumnNames[] = {
     "key",    "fingerprint", "mot_tor",   "mot_spd", "motorp",    "vdscale",   "sscale",  "bat_num", "bat_ah",
-    "i0",     "status",      "message",   "objective", "fuel_g",  "detail",    "compute_s", "created_ms"};
+    "i0",     "status",      "message",   "objective", "fuel_g",  "detail",    "compute_s", "created_ms",
+    "detail_proto"};
 constexpr int kEvaluationColumnCount = static_cast<int>(std::size(kEvaluationColumnNames));
 
 constexpr const char* kStudyColumnNames[] = {
     "id",        "request_id", "spec",     "state",          "phase",     "iteration",     "planned",
     "done",      "cache_hits", "computed", "infeasible",     "failed",    "has_best",      "best_key",
     "best_objective", "elapsed_s", "last_sequence", "termination", "message", "result", "created_ms",
-    "finished_ms"};
+    "finished_ms", "spec_proto", "result_proto"};
 constexpr int kStudyColumnCount = static_cast<int>(std::size(kStudyColumnNames));
 
 // "a.x, a.y, ..." for a table alias ("" for none).
@@ -500,7 +510,8 @@ const std::string& StudyColumns() {
   return columns;
 }
 
-// Binds an evaluation to ?1..?17 in kEvaluationColumnNames order.
+// Binds an evaluation to ?1..?18 in kEvaluationColumnNames order (the legacy
+// detail column gets '').
 void BindEvaluation(Statement& s, const StoredEvaluation& e) {
   s.BindText(1, e.key);
   s.BindText(2, e.fingerprint);
@@ -516,9 +527,10 @@ void BindEvaluation(Statement& s, const StoredEvaluation& e) {
   s.BindText(12, e.message);
   s.BindDouble(13, e.objective);
   s.BindDouble(14, e.fuel_g);
-  s.BindText(15, e.detail);
+  s.BindText(15, "");
   s.BindDouble(16, e.compute_s);
   s.BindInt64(17, e.created_ms != 0 ? e.created_ms : NowMs());
+  s.BindBlob(18, e.detail);
 }
 
 // Reads the columns kEvaluationColumnNames starting at `first`.
@@ -538,15 +550,16 @@ StoredEvaluation ReadEvaluation(const Statement& s, int first = 0) {
   e.message = s.ColumnText(first + 11);
   e.objective = s.ColumnDouble(first + 12);
   e.fuel_g = s.ColumnDouble(first + 13);
-  e.detail = s.ColumnText(first + 14);
+  e.legacy_detail_json = s.ColumnText(first + 14);
   e.compute_s = s.ColumnDouble(first + 15);
   e.created_ms = s.ColumnInt64(first + 16);
+  e.detail = s.ColumnBlob(first + 17);  // NULL (a v1 row) reads as ""
   return e;
 }
 
-// Binds a study to ?1..?22 in kStudyColumnNames order. An empty request_id
-// is stored as NULL, so that UNIQUE(request_id) admits any number of studies
-// without one.
+// Binds a study to ?1..?24 in kStudyColumnNames order (the legacy spec and
+// result columns get ''). An empty request_id is stored as NULL, so that
+// UNIQUE(request_id) admits any number of studies without one.
 void BindStudy(Statement& s, const StoredStudy& st) {
   s.BindText(1, st.id);
   if (st.request_id.empty()) {
@@ -554,7 +567,7 @@ void BindStudy(Statement& s, const StoredStudy& st) {
   } else {
     s.BindText(2, st.request_id);
   }
-  s.BindText(3, st.spec);
+  s.BindText(3, "");
   s.BindInt(4, st.state);
   s.BindInt(5, st.phase);
   s.BindInt(6, st.iteration);
@@ -571,16 +584,18 @@ void BindStudy(Statement& s, const StoredStudy& st) {
   s.BindInt64(17, st.last_sequence);
   s.BindText(18, st.termination);
   s.BindText(19, st.message);
-  s.BindText(20, st.result);
+  s.BindText(20, "");
   s.BindInt64(21, st.created_ms != 0 ? st.created_ms : NowMs());
   s.BindInt64(22, st.finished_ms);
+  s.BindBlob(23, st.spec);
+  s.BindBlob(24, st.result);
 }
 
 StoredStudy ReadStudy(const Statement& s, int first = 0) {
   StoredStudy st;
   st.id = s.ColumnText(first + 0);
   st.request_id = s.ColumnText(first + 1);  // NULL reads as ""
-  st.spec = s.ColumnText(first + 2);
+  st.legacy_spec_json = s.ColumnText(first + 2);
   st.state = s.ColumnInt(first + 3);
   st.phase = s.ColumnInt(first + 4);
   st.iteration = s.ColumnInt(first + 5);
@@ -597,9 +612,11 @@ StoredStudy ReadStudy(const Statement& s, int first = 0) {
   st.last_sequence = s.ColumnInt64(first + 16);
   st.termination = s.ColumnText(first + 17);
   st.message = s.ColumnText(first + 18);
-  st.result = s.ColumnText(first + 19);
+  st.legacy_result_json = s.ColumnText(first + 19);
   st.created_ms = s.ColumnInt64(first + 20);
   st.finished_ms = s.ColumnInt64(first + 21);
+  st.spec = s.ColumnBlob(first + 22);  // NULL (a v1 row) reads as ""
+  st.result = s.ColumnBlob(first + 23);
   return st;
 }
 
@@ -736,14 +753,15 @@ Status InsertEvaluationIfAbsent(Connection& c, const StoredEvaluation& e) {
   return s;
 }
 
-// Writes the progress columns (every column except id, request_id, spec,
-// created_ms); NOT_FOUND when the study does not exist.
+// Writes the progress columns (every column except id, request_id, the spec
+// columns, created_ms and the legacy result text); NOT_FOUND when the study
+// does not exist.
 Status UpdateProgress(Connection& c, const StoredStudy& p) {
   Statement update(c,
                    "UPDATE studies SET state = ?2, phase = ?3, iteration = ?4, planned = ?5, done = ?6, "
                    "cache_hits = ?7, computed = ?8, infeasible = ?9, failed = ?10, has_best = ?11, best_key = ?12, "
                    "best_objective = ?13, elapsed_s = ?14, last_sequence = ?15, termination = ?16, message = ?17, "
-                   "result = ?18, finished_ms = ?19 WHERE id = ?1");
+                   "result_proto = ?18, finished_ms = ?19 WHERE id = ?1");
   update.BindText(1, p.id);
   update.BindInt(2, p.state);
   update.BindInt(3, p.phase);
@@ -761,7 +779,7 @@ Status UpdateProgress(Connection& c, const StoredStudy& p) {
   update.BindInt64(15, p.last_sequence);
   update.BindText(16, p.termination);
   update.BindText(17, p.message);
-  update.BindText(18, p.result);
+  update.BindBlob(18, p.result);
   update.BindInt64(19, p.finished_ms);
   HEVSIZE_RETURN_IF_ERROR(update.Run());
   if (update.changes() == 0) return NotFoundError(std::string(c.operation()) + ": study '" + p.id + "' not found");

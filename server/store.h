@@ -15,17 +15,28 @@
 // Tables
 //   models(fingerprint PK, description, created_ms)
 //   evaluations(key PK, fingerprint FK, 8 variables, status, message,
-//               objective, fuel_g, detail, compute_s, created_ms)
+//               objective, fuel_g, detail, compute_s, created_ms,
+//               detail_proto)
 //   studies(id PK, request_id UNIQUE, spec, state, phase, iteration,
 //           planned, done, cache_hits, computed, infeasible, failed,
 //           has_best, best_key, best_objective, elapsed_s, last_sequence,
-//           termination, message, result, created_ms, finished_ms)
+//           termination, message, result, created_ms, finished_ms,
+//           spec_proto, result_proto)
 //   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
 //   events(study_id FK, sequence, payload, PK(study_id, sequence))
 //   cycles(name PK, source, csv, content_hash, created_ms)
 // A study's progress columns are updated in the same transaction as each of
 // its evaluations and events, so reading a study is O(1) at any size;
 // deleting a study never deletes shared evaluation rows.
+//
+// Schema versions. 1: specs, results and evaluation details as JSON text
+// (columns spec, result, detail). 2: they are serialized protobuf messages in
+// the nullable BLOB columns spec_proto, result_proto and detail_proto, added
+// by ALTER TABLE, so a v1 file migrates in place and keeps every row. The
+// store never parses these bytes (it includes no protobuf header). A row
+// written by version 1 has NULL there (read as empty bytes) and keeps its
+// JSON text, exposed read-only as legacy_*_json; rows written since store ''
+// in the text columns.
 //
 // Thread safety: every method is safe for concurrent use without external
 // synchronization.
@@ -43,7 +54,7 @@
 
 namespace hevsize::server {
 
-inline constexpr int kStoreSchemaVersion = 1;
+inline constexpr int kStoreSchemaVersion = 2;
 
 struct StoredEvaluation {
   std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)
@@ -53,7 +64,12 @@ struct StoredEvaluation {
   std::string message;
   double objective = 0;     // weighted L/100 km
   double fuel_g = 0;
-  std::string detail;       // JSON: per-cycle figures and constraint values
+  // Serialized proto bytes (detail_proto; may contain NUL): per-cycle
+  // figures and constraint values. Empty for rows written by schema v1.
+  std::string detail;
+  // Rows written by schema v1 only: the old `detail` TEXT column (JSON).
+  // Read-only: writes ignore it and store ''.
+  std::string legacy_detail_json;
   double compute_s = 0;
   std::int64_t created_ms = 0;
 };
@@ -62,7 +78,12 @@ struct StoredEvaluation {
 struct StoredStudy {
   std::string id;
   std::string request_id;   // may be empty
-  std::string spec;         // StudySpec JSON (engine form)
+  // Serialized hevsize.v1.StudySpec (spec_proto; may contain NUL). Empty for
+  // rows written by schema v1.
+  std::string spec;
+  // Rows written by schema v1 only: the old `spec` TEXT column (engine JSON).
+  // Read-only: writes ignore it and store ''.
+  std::string legacy_spec_json;
   int state = 0;            // hevsize.v1.StudyState number
   int phase = 0;            // hevsize.v1.StudyPhase number
   int iteration = 0;
@@ -79,7 +100,12 @@ struct StoredStudy {
   std::int64_t last_sequence = 0;
   std::string termination;
   std::string message;
-  std::string result;       // engine result JSON when finished
+  // Serialized hevsize.v1.StudyResult (result_proto; may contain NUL). Empty
+  // until the study finishes, and for rows written by schema v1.
+  std::string result;
+  // Rows written by schema v1 only: the old `result` TEXT column (JSON).
+  // Read-only: writes ignore it (and store '' for new rows).
+  std::string legacy_result_json;
   std::int64_t created_ms = 0;
   std::int64_t finished_ms = 0;
 };
@@ -152,8 +178,9 @@ class Store {
   // finished evaluation is never overwritten), links it to the study at
   // `ordinal` (ignored if that link exists), updates the study's progress
   // columns from `progress` (every field except id, request_id, spec,
-  // created_ms) and appends `event` at progress.last_sequence (ignored if that
-  // sequence exists): all in one transaction.
+  // created_ms and the legacy_* fields; `result` included) and appends
+  // `event` at progress.last_sequence (ignored if that sequence exists): all
+  // in one transaction.
   Status RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordinal, bool cache_hit,
                                const StoredStudy& progress, const StoredEvent& event);
   // Updates the progress/state columns (as above) and appends `event` when

@@ -3,8 +3,10 @@
 // The storage suite: real files in a fresh temporary directory, real closes
 // and reopens, concurrent writers and readers, and damaged storage (random
 // bytes, a newer schema, read-only files and directories, a truncated file, a
-// torn WAL). The test never includes sqlite3.h: it inspects the database
-// header bytes directly (https://sqlite.org/fileformat2.html#the_database_header).
+// torn WAL), and the migration of a file that version 1 wrote. The store is
+// inspected through its API and the database header bytes
+// (https://sqlite.org/fileformat2.html#the_database_header); SQL runs
+// directly only to write the version-1 fixture.
 #include "server/store.h"
 
 #include <fcntl.h>
@@ -37,6 +39,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include "server/sha256.h"
 
@@ -99,6 +102,18 @@ std::uint32_t HeaderU32(const std::string& bytes, std::size_t offset) {
          std::uint32_t{static_cast<unsigned char>(bytes[offset + 3])};
 }
 
+// Runs an SQL script on the database file `path` (created if absent), the
+// way an older version of the store would have written it.
+Status ExecuteSqlScript(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  if (rc == SQLITE_OK) rc = sqlite3_exec(db, ("PRAGMA journal_mode = WAL;" + sql).c_str(), nullptr, nullptr, nullptr);
+  const std::string message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  sqlite3_close_v2(db);
+  if (rc != SQLITE_OK) return InternalError(path + ": " + message);
+  return OkStatus();
+}
+
 void PatchUserVersion(const std::string& path, std::uint32_t version) {
   std::string bytes = ReadBytes(path);
   ASSERT_GE(bytes.size(), 100u);
@@ -128,7 +143,8 @@ StoredEvaluation MakeEvaluation(int i, const std::string& tag = "eval") {
   e.message = e.status == 1 ? "" : "no feasible control";
   e.objective = e.status == 1 ? 30.0 + 0.5 * (i % 97) : 0.0;  // ties on purpose
   e.fuel_g = 1234.5 + i;
-  e.detail = "{\"cycles\":[{\"name\":\"cwtvc\",\"i\":" + std::to_string(i) + "}]}";
+  // Proto bytes: binary, with NUL bytes inside.
+  e.detail = std::string("\x0a\x05" "cwtvc" "\x10\x00\xff", 10) + std::to_string(i);
   e.compute_s = 0.25;
   e.created_ms = 1700000000000 + (i % 250);  // ties on purpose
   return e;
@@ -137,7 +153,7 @@ StoredEvaluation MakeEvaluation(int i, const std::string& tag = "eval") {
 StoredStudy MakeStudy(const std::string& id, std::int64_t created_ms, int state = 1) {
   StoredStudy s;
   s.id = id;
-  s.spec = "{\"seed\":1}";
+  s.spec = std::string("\x08\x01\x00\x12\x00spec\xfe", 10);  // proto bytes with NULs
   s.state = state;
   s.created_ms = created_ms;
   return s;
@@ -159,6 +175,7 @@ void ExpectSameEvaluation(const StoredEvaluation& a, const StoredEvaluation& b) 
   EXPECT_EQ(Bits(a.objective), Bits(b.objective));
   EXPECT_EQ(Bits(a.fuel_g), Bits(b.fuel_g));
   EXPECT_EQ(a.detail, b.detail);
+  EXPECT_EQ(a.legacy_detail_json, b.legacy_detail_json);
   EXPECT_EQ(Bits(a.compute_s), Bits(b.compute_s));
   EXPECT_EQ(a.created_ms, b.created_ms);
 }
@@ -167,6 +184,7 @@ void ExpectSameStudy(const StoredStudy& a, const StoredStudy& b) {
   EXPECT_EQ(a.id, b.id);
   EXPECT_EQ(a.request_id, b.request_id);
   EXPECT_EQ(a.spec, b.spec);
+  EXPECT_EQ(a.legacy_spec_json, b.legacy_spec_json);
   EXPECT_EQ(a.state, b.state);
   EXPECT_EQ(a.phase, b.phase);
   EXPECT_EQ(a.iteration, b.iteration);
@@ -184,6 +202,7 @@ void ExpectSameStudy(const StoredStudy& a, const StoredStudy& b) {
   EXPECT_EQ(a.termination, b.termination);
   EXPECT_EQ(a.message, b.message);
   EXPECT_EQ(a.result, b.result);
+  EXPECT_EQ(a.legacy_result_json, b.legacy_result_json);
   EXPECT_EQ(a.created_ms, b.created_ms);
   EXPECT_EQ(a.finished_ms, b.finished_ms);
 }
@@ -227,7 +246,7 @@ class StoreTest : public ::testing::Test {
 // Open, close, reopen
 // ---------------------------------------------------------------------------
 
-TEST_F(StoreTest, CreatesWalDatabaseAtSchemaVersionOneAndKeepsDataAcrossReopen) {
+TEST_F(StoreTest, CreatesWalDatabaseAtSchemaVersionTwoAndKeepsDataAcrossReopen) {
   const StoredEvaluation evaluation = MakeEvaluation(1);
   StoredStudy study = MakeStudy("study-1", 1700000000123);
   study.request_id = "req-1";
@@ -247,7 +266,7 @@ TEST_F(StoreTest, CreatesWalDatabaseAtSchemaVersionOneAndKeepsDataAcrossReopen) 
   EXPECT_EQ(header.substr(0, 16), std::string("SQLite format 3\0", 16));
   EXPECT_EQ(header[18], 2) << "file format write version 2 = WAL";
   EXPECT_EQ(header[19], 2) << "file format read version 2 = WAL";
-  EXPECT_EQ(HeaderU32(header, 60), 1u) << "user_version";
+  EXPECT_EQ(HeaderU32(header, 60), 2u) << "user_version";
   EXPECT_EQ(HeaderU32(header, 60), static_cast<std::uint32_t>(kStoreSchemaVersion));
 
   auto store = OpenOrDie();
@@ -274,7 +293,7 @@ TEST_F(StoreTest, ReopeningManyTimesKeepsEveryWrite) {
   }
   auto store = OpenOrDie();
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 5);
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 1u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u);
 }
 
 TEST_F(StoreTest, RejectsBadOptionsAndPaths) {
@@ -321,7 +340,7 @@ TEST_F(StoreTest, EvaluationRoundTripsEveryFieldBitExactly) {
   e.compute_s = -0.0;
   e.status = 4;
   e.message = kAwkwardText;
-  e.detail = "{\"note\":\"" + kAwkwardText + "\",\"big\":\"" + std::string(100000, 'x') + "\"}";
+  e.detail = std::string(1, '\0') + kAwkwardText + std::string(100000, 'x') + std::string(3, '\0');
   e.created_ms = std::numeric_limits<std::int64_t>::max();
   HEVSIZE_ASSERT_OK(store->PutEvaluation(e));
 
@@ -420,7 +439,10 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   study.result = "";
   study.created_ms = 1700000000001;
   study.finished_ms = -5;
-  HEVSIZE_ASSERT_OK(store->InsertStudy(study));
+  StoredStudy with_legacy = study;  // writes ignore the read-only legacy fields
+  with_legacy.legacy_spec_json = "{\"ignored\":1}";
+  with_legacy.legacy_result_json = "{\"ignored\":2}";
+  HEVSIZE_ASSERT_OK(store->InsertStudy(with_legacy));
 
   auto got = ValueOrDie(store->GetStudy(study.id));
   ASSERT_TRUE(got.has_value());
@@ -453,12 +475,15 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   progress.last_sequence = 9000000001;
   progress.termination = "converged";
   progress.message = "done";
-  progress.result = "{\"best\":31.25}";
+  progress.result = std::string("\x09\x00\x00\x00\x00\x00@?@\x00", 10);  // serialized bytes with NULs
   progress.finished_ms = 1700000009999;
+  progress.legacy_result_json = "ignored";
   HEVSIZE_ASSERT_OK(store->UpdateStudy(progress, StoredEvent{0, "not stored"}));
   got = ValueOrDie(store->GetStudy(study.id));
   ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->result.size(), 10u);
   StoredStudy expected = progress;
+  expected.legacy_result_json = "";
   expected.request_id = study.request_id;
   expected.spec = study.spec;
   expected.created_ms = study.created_ms;
@@ -592,6 +617,8 @@ StoredStudy Progress(const std::string& id, int done, std::int64_t sequence) {
   p.done = done;
   p.computed = done;
   p.last_sequence = sequence;
+  p.spec = "not a progress column";
+  p.result = std::string("result\0", 7) + std::to_string(done);
   return p;
 }
 
@@ -618,7 +645,8 @@ TEST_F(StoreTest, RecordStudyEvaluationIsAtomicAndIdempotent) {
   ASSERT_TRUE(study.has_value());
   EXPECT_EQ(study->done, 1);
   EXPECT_EQ(study->state, 2);
-  EXPECT_EQ(study->spec, "{\"seed\":1}") << "spec is not a progress column";
+  EXPECT_EQ(study->spec, MakeStudy("s", 10).spec) << "spec is not a progress column";
+  EXPECT_EQ(study->result, Progress("s", 1, 1).result) << "result is a progress column";
   EXPECT_EQ(study->created_ms, 10);
 
   // A second ordinal with the same design links the shared row again.
@@ -627,6 +655,7 @@ TEST_F(StoreTest, RecordStudyEvaluationIsAtomicAndIdempotent) {
   EXPECT_EQ(page.first.size(), 2u);
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 1);
   EXPECT_EQ(ValueOrDie(store->GetStudy("s"))->done, 2);
+  EXPECT_EQ(ValueOrDie(store->GetStudy("s"))->result, Progress("s", 2, 2).result);
 }
 
 TEST_F(StoreTest, RecordStudyEvaluationWritesNothingWhenAnyPartFails) {
@@ -1057,6 +1086,223 @@ TEST_F(StoreTest, MoreReadersThanConnections) {
 }
 
 // ---------------------------------------------------------------------------
+// Schema migrations
+// ---------------------------------------------------------------------------
+
+// The exact schema that version 1 of the store created (frozen here: a
+// released schema is never edited, so this is what files in the field hold).
+constexpr char kSchemaV1Sql[] = R"sql(
+CREATE TABLE models(
+  fingerprint TEXT PRIMARY KEY NOT NULL,
+  description TEXT NOT NULL,
+  created_ms INTEGER NOT NULL
+) STRICT;
+
+CREATE TABLE evaluations(
+  key TEXT PRIMARY KEY NOT NULL,
+  fingerprint TEXT NOT NULL REFERENCES models(fingerprint),
+  mot_tor ANY NOT NULL,
+  mot_spd ANY NOT NULL,
+  motorp ANY NOT NULL,
+  vdscale ANY NOT NULL,
+  sscale ANY NOT NULL,
+  bat_num ANY NOT NULL,
+  bat_ah ANY NOT NULL,
+  i0 ANY NOT NULL,
+  status INTEGER NOT NULL,
+  message TEXT NOT NULL,
+  objective ANY NOT NULL,
+  fuel_g ANY NOT NULL,
+  detail TEXT NOT NULL,
+  compute_s ANY NOT NULL,
+  created_ms INTEGER NOT NULL
+) STRICT;
+CREATE INDEX evaluations_by_objective ON evaluations(objective, key);
+CREATE INDEX evaluations_by_created ON evaluations(created_ms, key);
+
+CREATE TABLE studies(
+  id TEXT PRIMARY KEY NOT NULL,
+  request_id TEXT UNIQUE,
+  spec TEXT NOT NULL,
+  state INTEGER NOT NULL,
+  phase INTEGER NOT NULL,
+  iteration INTEGER NOT NULL,
+  planned INTEGER NOT NULL,
+  done INTEGER NOT NULL,
+  cache_hits INTEGER NOT NULL,
+  computed INTEGER NOT NULL,
+  infeasible INTEGER NOT NULL,
+  failed INTEGER NOT NULL,
+  has_best INTEGER NOT NULL,
+  best_key TEXT NOT NULL,
+  best_objective ANY NOT NULL,
+  elapsed_s ANY NOT NULL,
+  last_sequence INTEGER NOT NULL,
+  termination TEXT NOT NULL,
+  message TEXT NOT NULL,
+  result TEXT NOT NULL,
+  created_ms INTEGER NOT NULL,
+  finished_ms INTEGER NOT NULL
+) STRICT;
+CREATE INDEX studies_by_created ON studies(created_ms, id);
+CREATE INDEX studies_by_state ON studies(state, created_ms, id);
+
+CREATE TABLE study_evaluations(
+  study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+  ordinal INTEGER NOT NULL,
+  key TEXT NOT NULL REFERENCES evaluations(key),
+  cache_hit INTEGER NOT NULL,
+  PRIMARY KEY(study_id, ordinal)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE events(
+  study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+  sequence INTEGER NOT NULL,
+  payload BLOB NOT NULL,
+  PRIMARY KEY(study_id, sequence)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE cycles(
+  name TEXT PRIMARY KEY NOT NULL,
+  source TEXT NOT NULL,
+  csv TEXT NOT NULL,
+  content_hash TEXT NOT NULL,
+  created_ms INTEGER NOT NULL
+) STRICT;
+)sql";
+
+// Rows as version 1 wrote them: JSON text in spec, result and detail (a
+// finished study with its result JSON), doubles that are exact in binary,
+// NULL-free TEXT, event payloads as blobs.
+constexpr char kV1Rows[] = R"sql(
+PRAGMA user_version = 1;
+INSERT INTO models VALUES('f00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeed', 'truck v1', 1700000000000);
+INSERT INTO evaluations VALUES(
+  'b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78',
+  'f00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeed',
+  0.375, 1.125, 0.75, 1.0625, 1.0, 1.25, 0.5, 3.25,
+  1, '', 31.5, 1234.5, '{"cycles":[{"name":"cwtvc","fuel_g":1234.5}]}', 0.25, 1700000000100);
+INSERT INTO studies VALUES(
+  'study-v1', 'req-v1', '{"cycles":[{"cycle":"builtin"}],"doe":{"size":40}}',
+  3, 4, 12, 40, 40, 3, 37, 2, 0, 1,
+  'b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78', 31.5, 12.75, 2,
+  'converged', '', '{"optimum":{"objective":31.5}}', 1700000000050, 1700000000900);
+INSERT INTO study_evaluations VALUES('study-v1', 0,
+  'b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78', 0);
+INSERT INTO events VALUES('study-v1', 1, x'0801'), ('study-v1', 2, x'080200ff');
+INSERT INTO cycles VALUES('hill', 'uploaded', 't,v
+0,0
+', 'abc', 1700000000007);
+)sql";
+
+TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
+  HEVSIZE_ASSERT_OK(ExecuteSqlScript(path_, std::string(kSchemaV1Sql) + kV1Rows));
+  ASSERT_EQ(HeaderU32(ReadBytes(path_), 60), 1u) << "the fixture is a version 1 file";
+  const std::string key = "b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78";
+  {
+    auto store = OpenOrDie();
+    ASSERT_NE(store, nullptr);
+
+    // Every v1 row is there, its JSON in the legacy fields, no proto bytes.
+    auto study = ValueOrDie(store->GetStudy("study-v1"));
+    ASSERT_TRUE(study.has_value());
+    EXPECT_EQ(study->request_id, "req-v1");
+    EXPECT_EQ(study->spec, "");
+    EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
+    EXPECT_EQ(study->result, "");
+    EXPECT_EQ(study->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
+    EXPECT_EQ(study->state, 3);
+    EXPECT_EQ(study->phase, 4);
+    EXPECT_EQ(study->iteration, 12);
+    EXPECT_EQ(study->planned, 40);
+    EXPECT_EQ(study->done, 40);
+    EXPECT_EQ(study->cache_hits, 3);
+    EXPECT_EQ(study->computed, 37);
+    EXPECT_EQ(study->infeasible, 2);
+    EXPECT_EQ(study->failed, 0);
+    EXPECT_TRUE(study->has_best);
+    EXPECT_EQ(study->best_key, key);
+    EXPECT_EQ(Bits(study->best_objective), Bits(31.5));
+    EXPECT_EQ(Bits(study->elapsed_s), Bits(12.75));
+    EXPECT_EQ(study->last_sequence, 2);
+    EXPECT_EQ(study->termination, "converged");
+    EXPECT_EQ(study->created_ms, 1700000000050);
+    EXPECT_EQ(study->finished_ms, 1700000000900);
+    ASSERT_TRUE(ValueOrDie(store->FindStudyByRequestId("req-v1")).has_value());
+
+    auto evaluation = ValueOrDie(store->GetEvaluation(key));
+    ASSERT_TRUE(evaluation.has_value());
+    EXPECT_EQ(evaluation->detail, "");
+    EXPECT_EQ(evaluation->legacy_detail_json, "{\"cycles\":[{\"name\":\"cwtvc\",\"fuel_g\":1234.5}]}");
+    EXPECT_EQ(Bits(evaluation->design.mot_tor), Bits(0.375));
+    EXPECT_EQ(Bits(evaluation->design.i0), Bits(3.25));
+    EXPECT_EQ(evaluation->status, 1);
+    EXPECT_EQ(Bits(evaluation->objective), Bits(31.5));
+    EXPECT_EQ(Bits(evaluation->fuel_g), Bits(1234.5));
+    EXPECT_EQ(evaluation->created_ms, 1700000000100);
+
+    auto linked = ValueOrDie(store->ListEvaluations("study-v1", false, false, 10, ""));
+    ASSERT_EQ(linked.first.size(), 1u);
+    EXPECT_EQ(linked.first[0].key, key);
+    auto events = ValueOrDie(store->ListEvents("study-v1", 0, 10));
+    ASSERT_EQ(events.size(), 2u);
+    EXPECT_EQ(events[1].payload, std::string("\x08\x02\x00\xff", 4));
+    auto cycle = ValueOrDie(store->GetCycle("hill"));
+    ASSERT_TRUE(cycle.has_value());
+    EXPECT_EQ(cycle->csv, "t,v\n0,0\n");
+    EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 1);
+    EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
+
+    // New rows are accepted beside the old ones: proto bytes, '' legacy text.
+    HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("study-v2", 1700000001000)));
+    const StoredEvaluation fresh = MakeEvaluation(5);
+    HEVSIZE_ASSERT_OK(store->RecordStudyEvaluation(fresh, 0, false, Progress("study-v2", 1, 1),
+                                                   StoredEvent{1, std::string("\0\1", 2)}));
+    auto v2 = ValueOrDie(store->GetStudy("study-v2"));
+    ASSERT_TRUE(v2.has_value());
+    EXPECT_EQ(v2->spec, MakeStudy("study-v2", 0).spec);
+    EXPECT_EQ(v2->result, Progress("study-v2", 1, 1).result);
+    EXPECT_EQ(v2->legacy_spec_json, "");
+    EXPECT_EQ(v2->legacy_result_json, "");
+    auto stored_fresh = ValueOrDie(store->GetEvaluation(fresh.key));
+    ASSERT_TRUE(stored_fresh.has_value());
+    ExpectSameEvaluation(*stored_fresh, fresh);
+
+    // An old study can take progress: result_proto is written, its legacy
+    // JSON is left as it was.
+    StoredStudy progress = *study;
+    progress.result = std::string("\x0a\x00", 2);
+    HEVSIZE_ASSERT_OK(store->UpdateStudy(progress, StoredEvent{3, "again"}));
+    study = ValueOrDie(store->GetStudy("study-v1"));
+    ASSERT_TRUE(study.has_value());
+    EXPECT_EQ(study->result, std::string("\x0a\x00", 2));
+    EXPECT_EQ(study->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
+    EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
+  }
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u) << "user_version after the migration";
+
+  // Reopening a migrated file runs no migration again and keeps everything.
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 2);
+  auto listed = ValueOrDie(store->ListStudies(0, 10, ""));
+  EXPECT_EQ(listed.first.size(), 2u);
+  EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u);
+}
+
+TEST_F(StoreTest, VersionThreeFileIsRefusedNamingBothVersions) {
+  { auto store = OpenWithModel(); }
+  PatchUserVersion(path_, 3);
+  const std::string before = ReadBytes(path_);
+  auto s = Store::Open(path_);
+  EXPECT_EQ(s.status().code(), StatusCode::kFailedPrecondition) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "schema version 3")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 2")) << s.status().ToString();
+  EXPECT_EQ(ReadBytes(path_), before) << "the file is left untouched";
+}
+
+// ---------------------------------------------------------------------------
 // Damaged storage
 // ---------------------------------------------------------------------------
 
@@ -1104,7 +1350,7 @@ TEST_F(StoreTest, NewerSchemaIsFailedPreconditionAndTheFileIsUntouched) {
   auto s = Store::Open(path_);
   EXPECT_EQ(s.status().code(), StatusCode::kFailedPrecondition) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "schema version 7")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 1")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 2")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), path_)) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before);
   EXPECT_TRUE(SameTime(MTime(path_), mtime));
