@@ -7,6 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/cycle/builtin_cycle.h"
+#include "engine/design/evaluator.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "server/evaluation_cache.h"
+#include "server/fingerprint.h"
+
 namespace hevsize::server {
 namespace {
 
@@ -82,6 +90,21 @@ TEST(Sha256Test, HexIsLowercaseAnd64Long) {
   const std::string hex = Sha256Hex("hevsize");
   ASSERT_EQ(hex.size(), 64u);
   for (char c : hex) EXPECT_TRUE((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f')) << hex;
+}
+
+// Cache keys in stored databases stay valid: the model fingerprint and the
+// evaluation key of the paper's baseline design on the built-in cycle under
+// the default DP options, computed the way the server does (CycleRegistry
+// names the built-in cycle "builtin"; MakeEvaluationContext), pinned to the
+// values that the hand-written SHA-256 of schema-v1 servers produced.
+TEST(Sha256Test, StoredCacheKeysStayValid) {
+  engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
+  builtin.name = "builtin";
+  const EvaluationContext context =
+      MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
+  const std::string key = EvaluationKey(context.fingerprint, engine::BaselineDesign());
+  EXPECT_EQ(context.fingerprint, "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627");
+  EXPECT_EQ(key, "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898");
 }
 
 }  // namespace
