@@ -5,9 +5,12 @@
 add_library(hevsize_server_convert STATIC convert.cc)
 target_link_libraries(hevsize_server_convert PUBLIC hevsize_engine hevsize_proto)
 
-# The only code that includes sqlite3.h.
+# The only code that includes sqlite3.h. SHA-256 is OpenSSL's EVP digest;
+# hex and string helpers are Abseil's (found through gRPC's package config).
+find_package(OpenSSL REQUIRED)
 add_library(hevsize_store STATIC store.cc sha256.cc)
-target_link_libraries(hevsize_store PUBLIC hevsize_engine SQLite::SQLite3 Threads::Threads)
+target_link_libraries(hevsize_store PUBLIC hevsize_engine SQLite::SQLite3 Threads::Threads
+  PRIVATE OpenSSL::Crypto absl::strings)
 
 add_library(hevsize_server_lib STATIC
   fingerprint.cc cycle_registry.cc evaluation_cache.cc study_manager.cc sizing_service.cc)

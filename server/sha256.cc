@@ -1,144 +1,58 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/sha256.h"
 
-#include <algorithm>
-#include <cstring>
+#include <openssl/evp.h>
+
+#include "absl/strings/escaping.h"
+#include "engine/common/check.h"
 
 namespace hevsize::server {
-namespace {
 
-// FIPS 180-4 section 4.2.2: the first 32 bits of the fractional parts of the
-// cube roots of the first 64 primes.
-constexpr std::uint32_t kRoundConstants[64] = {
-    0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
-    0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
-    0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
-    0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
-    0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
-    0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
-    0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-    0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
+void Sha256::CtxDeleter::operator()(evp_md_ctx_st* ctx) const { EVP_MD_CTX_free(ctx); }
 
-// Section 5.3.3: the initial hash value.
-constexpr std::array<std::uint32_t, 8> kInitialState = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                                        0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-
-inline std::uint32_t RotateRight(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
-
-}  // namespace
-
-Sha256::Sha256() { Reset(); }
-
-void Sha256::Reset() {
-  state_ = kInitialState;
-  buffer_.fill(0);
-  buffered_ = 0;
-  total_bytes_ = 0;
+Sha256::Sha256() : ctx_(EVP_MD_CTX_new()) {
+  HEVSIZE_CHECK(ctx_ != nullptr) << "EVP_MD_CTX_new failed";
+  Reset();
 }
 
-// Section 6.2.2, one 512-bit block (big-endian words).
-void Sha256::ProcessBlock(const std::uint8_t* block) {
-  std::uint32_t w[64];
-  for (int t = 0; t < 16; ++t) {
-    w[t] = (std::uint32_t{block[4 * t]} << 24) | (std::uint32_t{block[4 * t + 1]} << 16) |
-           (std::uint32_t{block[4 * t + 2]} << 8) | std::uint32_t{block[4 * t + 3]};
-  }
-  for (int t = 16; t < 64; ++t) {
-    const std::uint32_t s0 = RotateRight(w[t - 15], 7) ^ RotateRight(w[t - 15], 18) ^ (w[t - 15] >> 3);
-    const std::uint32_t s1 = RotateRight(w[t - 2], 17) ^ RotateRight(w[t - 2], 19) ^ (w[t - 2] >> 10);
-    w[t] = w[t - 16] + s0 + w[t - 7] + s1;
-  }
-  std::uint32_t a = state_[0], b = state_[1], c = state_[2], d = state_[3];
-  std::uint32_t e = state_[4], f = state_[5], g = state_[6], h = state_[7];
-  for (int t = 0; t < 64; ++t) {
-    const std::uint32_t big_sigma1 = RotateRight(e, 6) ^ RotateRight(e, 11) ^ RotateRight(e, 25);
-    const std::uint32_t choose = (e & f) ^ (~e & g);
-    const std::uint32_t t1 = h + big_sigma1 + choose + kRoundConstants[t] + w[t];
-    const std::uint32_t big_sigma0 = RotateRight(a, 2) ^ RotateRight(a, 13) ^ RotateRight(a, 22);
-    const std::uint32_t majority = (a & b) ^ (a & c) ^ (b & c);
-    const std::uint32_t t2 = big_sigma0 + majority;
-    h = g;
-    g = f;
-    f = e;
-    e = d + t1;
-    d = c;
-    c = b;
-    b = a;
-    a = t1 + t2;
-  }
-  state_[0] += a;
-  state_[1] += b;
-  state_[2] += c;
-  state_[3] += d;
-  state_[4] += e;
-  state_[5] += f;
-  state_[6] += g;
-  state_[7] += h;
+Sha256::~Sha256() = default;
+Sha256::Sha256(Sha256&&) noexcept = default;
+Sha256& Sha256::operator=(Sha256&&) noexcept = default;
+
+void Sha256::Reset() {
+  HEVSIZE_CHECK(EVP_DigestInit_ex(ctx_.get(), EVP_sha256(), nullptr) == 1) << "EVP_DigestInit_ex(sha256) failed";
 }
 
 void Sha256::Update(std::string_view data) { Update(data.data(), data.size()); }
 
 void Sha256::Update(const void* data, std::size_t size) {
+  HEVSIZE_CHECK(ctx_ != nullptr) << "Sha256 used after being moved from";
   if (size == 0) return;
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
-  total_bytes_ += size;
-  if (buffered_ > 0) {
-    const std::size_t take = std::min(size, buffer_.size() - buffered_);
-    std::memcpy(buffer_.data() + buffered_, bytes, take);
-    buffered_ += take;
-    bytes += take;
-    size -= take;
-    if (buffered_ < buffer_.size()) return;
-    ProcessBlock(buffer_.data());
-    buffered_ = 0;
-  }
-  while (size >= buffer_.size()) {
-    ProcessBlock(bytes);
-    bytes += buffer_.size();
-    size -= buffer_.size();
-  }
-  std::memcpy(buffer_.data(), bytes, size);
-  buffered_ = size;
+  HEVSIZE_CHECK(EVP_DigestUpdate(ctx_.get(), data, size) == 1) << "EVP_DigestUpdate failed";
 }
 
-// Section 5.1.1: append 0x80, zeros to 56 mod 64, then the bit length as a
-// 64-bit big-endian number.
 std::array<std::uint8_t, Sha256::kDigestBytes> Sha256::Finish() {
-  const std::uint64_t total_bits = total_bytes_ * 8;
-  buffer_[buffered_++] = 0x80;
-  if (buffered_ > 56) {
-    std::memset(buffer_.data() + buffered_, 0, buffer_.size() - buffered_);
-    ProcessBlock(buffer_.data());
-    buffered_ = 0;
-  }
-  std::memset(buffer_.data() + buffered_, 0, 56 - buffered_);
-  for (int i = 0; i < 8; ++i) buffer_[56 + i] = static_cast<std::uint8_t>(total_bits >> (56 - 8 * i));
-  ProcessBlock(buffer_.data());
+  HEVSIZE_CHECK(ctx_ != nullptr) << "Sha256 used after being moved from";
   std::array<std::uint8_t, kDigestBytes> digest;
-  for (int i = 0; i < 8; ++i) {
-    digest[4 * i] = static_cast<std::uint8_t>(state_[i] >> 24);
-    digest[4 * i + 1] = static_cast<std::uint8_t>(state_[i] >> 16);
-    digest[4 * i + 2] = static_cast<std::uint8_t>(state_[i] >> 8);
-    digest[4 * i + 3] = static_cast<std::uint8_t>(state_[i]);
-  }
+  unsigned int size = 0;
+  HEVSIZE_CHECK(EVP_DigestFinal_ex(ctx_.get(), digest.data(), &size) == 1 && size == kDigestBytes)
+      << "EVP_DigestFinal_ex failed";
   Reset();
   return digest;
 }
 
 std::string DigestHex(const std::array<std::uint8_t, Sha256::kDigestBytes>& digest) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out(2 * digest.size(), '0');
-  for (std::size_t i = 0; i < digest.size(); ++i) {
-    out[2 * i] = kHex[digest[i] >> 4];
-    out[2 * i + 1] = kHex[digest[i] & 0xf];
-  }
-  return out;
+  return absl::BytesToHexString(
+      absl::string_view(reinterpret_cast<const char*>(digest.data()), digest.size()));  // lowercase
 }
 
 std::string Sha256Hex(std::string_view data) {
-  Sha256 h;
-  h.Update(data);
-  return DigestHex(h.Finish());
+  std::array<std::uint8_t, Sha256::kDigestBytes> digest;
+  unsigned int size = 0;
+  HEVSIZE_CHECK(EVP_Digest(data.data(), data.size(), digest.data(), &size, EVP_sha256(), nullptr) == 1 &&
+                size == Sha256::kDigestBytes)
+      << "EVP_Digest(sha256) failed";
+  return DigestHex(digest);
 }
 
 }  // namespace hevsize::server

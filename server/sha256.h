@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
-// SHA-256 (FIPS 180-4, section 6.2), for cache keys and content hashes. Not
-// for secrets: it makes no attempt at constant time or at wiping its state.
+// SHA-256 (FIPS 180-4), for cache keys and content hashes: OpenSSL's EVP
+// digest (EVP_sha256) behind the project's names. Not for secrets.
 //
 //   std::string key = Sha256Hex("eval " + fingerprint);   // 64 lowercase hex
 //
@@ -9,16 +9,23 @@
 //   h.Update(part1); h.Update(part2.data(), part2.size());
 //   std::array<std::uint8_t, 32> digest = h.Finish();
 //
-// Thread safety: Sha256Hex is reentrant; a Sha256 object is a value that one
-// thread uses at a time.
+// The digests are the keys of stored databases: they must never change
+// (tests/server/sha256_test.cc pins the NIST vectors and a stored cache key).
+// An OpenSSL failure (memory exhaustion) is a HEVSIZE_CHECK failure.
+//
+// Thread safety: Sha256Hex and DigestHex are reentrant; a Sha256 object is
+// movable, not copyable, and used by one thread at a time.
 #ifndef HEVSIZE_SERVER_SHA256_H_
 #define HEVSIZE_SERVER_SHA256_H_
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
+
+struct evp_md_ctx_st;  // OpenSSL's EVP_MD_CTX; the header stays OpenSSL-free
 
 namespace hevsize::server {
 
@@ -27,6 +34,11 @@ class Sha256 {
   static constexpr std::size_t kDigestBytes = 32;
 
   Sha256();  // Ready for the first Update.
+  ~Sha256();
+  Sha256(Sha256&&) noexcept;
+  Sha256& operator=(Sha256&&) noexcept;
+  Sha256(const Sha256&) = delete;
+  Sha256& operator=(const Sha256&) = delete;
 
   // Appends bytes to the message. Any split of a message into Update calls
   // gives the same digest.
@@ -38,13 +50,12 @@ class Sha256 {
   std::array<std::uint8_t, kDigestBytes> Finish();
 
  private:
+  struct CtxDeleter {
+    void operator()(evp_md_ctx_st* ctx) const;
+  };
   void Reset();
-  void ProcessBlock(const std::uint8_t* block);
 
-  std::array<std::uint32_t, 8> state_;
-  std::array<std::uint8_t, 64> buffer_;
-  std::size_t buffered_ = 0;       // bytes in buffer_, < 64
-  std::uint64_t total_bytes_ = 0;  // message length so far
+  std::unique_ptr<evp_md_ctx_st, CtxDeleter> ctx_;
 };
 
 // SHA-256 of `data` as 64 lowercase hex digits.

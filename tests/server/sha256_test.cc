@@ -1,7 +1,9 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/sha256.h"
 
+#include <array>
 #include <cstdint>
+#include <utility>
 #include <random>
 #include <string>
 
@@ -18,6 +20,7 @@
 namespace hevsize::server {
 namespace {
 
+// The digests are computed by OpenSSL's EVP (server/sha256.cc).
 // FIPS 180-4 examples (NIST CSRC "SHA256.pdf", "SHA2_Additional.pdf").
 TEST(Sha256Test, NistVectors) {
   EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
@@ -84,6 +87,26 @@ TEST(Sha256Test, FinishResetsForTheNextMessage) {
   h.Update("ab");
   h.Update(std::string_view("c"));
   EXPECT_EQ(DigestHex(h.Finish()), Sha256Hex("abc"));
+}
+
+TEST(Sha256Test, MovedObjectKeepsItsState) {
+  Sha256 a;
+  a.Update("ab");
+  Sha256 b = std::move(a);
+  b.Update("c");
+  EXPECT_EQ(DigestHex(b.Finish()), Sha256Hex("abc"));
+  Sha256 c;
+  c = std::move(b);
+  c.Update("abc");
+  EXPECT_EQ(DigestHex(c.Finish()), Sha256Hex("abc"));
+}
+
+TEST(Sha256Test, DigestHexOfKnownBytes) {
+  std::array<std::uint8_t, Sha256::kDigestBytes> digest{};
+  digest[0] = 0x01;
+  digest[1] = 0xab;
+  digest[31] = 0xf0;
+  EXPECT_EQ(DigestHex(digest), "01ab" + std::string(58, '0') + "f0");
 }
 
 TEST(Sha256Test, HexIsLowercaseAnd64Long) {
