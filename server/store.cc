@@ -1,17 +1,10 @@
 // Copyright 2026 The hevsize Authors.
 //
-// The SQLite store (contract in store.h). The only file that includes
-// sqlite3.h; every SQLite result code becomes a Status here.
-//
-// Layout of this file:
-//   1. Errors: SQLite result codes -> StatusCode, messages naming the operation.
-//   2. Connection and Statement: a connection with a cache of prepared
-//      statements, and a non-throwing RAII statement with typed binds (the
-//      shape of Chromium's sql::Statement).
-//   3. The schema and its forward-only migrations.
-//   4. Row codecs and page tokens.
-//   5. Store::Impl: the writer thread with its queue, the reader pool, Open.
-//   6. The public methods.
+// The SQLite store (contract in store.h): the row codecs, the queries and
+// the reader pool. The seams live beside it: the SQL layer (server/sql/, the
+// only code that sees sqlite3.h), the schema and its migrations
+// (store_schema.h), page tokens (page_token.h) and the writer thread with its
+// batches (write_queue.h).
 //
 // Doubles. The columns holding doubles are declared ANY in STRICT tables. A
 // REAL column would not do: SQLite stores an integral REAL value as an integer
@@ -21,15 +14,16 @@
 // store NaN (sqlite3_bind_double turns it into NULL), so a NaN is rejected up
 // front with INVALID_ARGUMENT naming the field.
 //
+// Bytes. Specs, results and evaluation details are bound as blobs with their
+// explicit length and read back with their byte count, so NUL bytes survive.
+//
 // created_ms. A created_ms of 0 in a write means "now": it is stored as the
 // current wall-clock time in milliseconds (the cycle registry passes 0).
 //
-// Writes. A write validates its arguments in the caller's thread, queues a
-// closure and blocks on a future. The writer thread takes up to max_batch
-// queued closures and runs them in one BEGIN IMMEDIATE ... COMMIT, each in
-// its own SAVEPOINT, so one write failing (ALREADY_EXISTS, NOT_FOUND) undoes
-// only itself; one fsync'd commit then serves the whole batch. Foreign keys
-// are enforced: an evaluation needs its model row (PutModel) first.
+// Writes. A write validates its arguments in the caller's thread and hands
+// its body to the WriteQueue, which runs it in a batch transaction on the
+// writer thread. Foreign keys are enforced: an evaluation needs its model row
+// (PutModel) first.
 //
 // Reads. Each read borrows one of `read_connections` read-only connections
 // (waiting when all are busy) and wraps multi-statement reads in BEGIN ...
@@ -37,94 +31,43 @@
 // (ListEvaluations), else [1, 1000]; ListEvents takes limit in [1, 10000].
 #include "server/store.h"
 
-#include <sqlite3.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <algorithm>
-#include <bit>
-#include <cctype>
 #include <cerrno>
-#include <charconv>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstring>
-#include <deque>
 #include <filesystem>
-#include <functional>
-#include <future>
 #include <iostream>
-#include <limits>
-#include <mutex>
+#include <iterator>
 #include <string_view>
-#include <thread>
-#include <unordered_map>
 #include <utility>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/synchronization/mutex.h"
 #include "engine/common/check.h"
+#include "server/page_token.h"
+#include "server/sql/connection.h"
+#include "server/sql/statement.h"
+#include "server/store_schema.h"
+#include "server/write_queue.h"
 
 namespace hevsize::server {
 namespace {
 
-// ---------------------------------------------------------------------------
-// 1. Errors
-// ---------------------------------------------------------------------------
+using sql::Connection;
+using sql::ScopedOperation;
+using sql::Statement;
 
 Status AlreadyExistsError(std::string m) { return Status(StatusCode::kAlreadyExists, std::move(m)); }
-Status UnavailableError(std::string m) { return Status(StatusCode::kUnavailable, std::move(m)); }
-
-// One meaning per code (status.h): damaged data is DATA_LOSS; a full disk, an
-// I/O error, lock contention or memory exhaustion is UNAVAILABLE (retry once
-// the condition clears); a file we may not write is FAILED_PRECONDITION;
-// anything else is a bug in this file (INTERNAL).
-StatusCode CodeForSqlite(int rc) {
-  switch (rc) {
-    case SQLITE_IOERR_CORRUPTFS: return StatusCode::kDataLoss;
-    case SQLITE_CONSTRAINT_UNIQUE:
-    case SQLITE_CONSTRAINT_PRIMARYKEY: return StatusCode::kAlreadyExists;
-    case SQLITE_CONSTRAINT_FOREIGNKEY: return StatusCode::kNotFound;
-    default: break;
-  }
-  switch (rc & 0xff) {
-    case SQLITE_CORRUPT:
-    case SQLITE_NOTADB: return StatusCode::kDataLoss;
-    case SQLITE_FULL:
-    case SQLITE_IOERR:
-    case SQLITE_BUSY:
-    case SQLITE_LOCKED:
-    case SQLITE_NOMEM:
-    case SQLITE_PROTOCOL: return StatusCode::kUnavailable;
-    case SQLITE_INTERRUPT: return StatusCode::kCancelled;
-    case SQLITE_READONLY:
-    case SQLITE_CANTOPEN:
-    case SQLITE_PERM:
-    case SQLITE_AUTH: return StatusCode::kFailedPrecondition;
-    case SQLITE_TOOBIG: return StatusCode::kInvalidArgument;
-    default: return StatusCode::kInternal;
-  }
-}
-
-std::string Abbreviate(std::string_view sql, std::size_t max_chars = 72) {
-  std::string out;
-  bool space = false;
-  for (char ch : sql) {  // collapse whitespace so that messages stay on one line
-    if (ch == ' ' || ch == '\n' || ch == '\t') {
-      space = !out.empty();
-      continue;
-    }
-    if (space) out += ' ';
-    space = false;
-    out += ch;
-    if (out.size() >= max_chars) return out + "...";
-  }
-  return out;
-}
 
 // Prefixes a Status's message with "<path>: " (every error of Open names the file).
 Status AtPath(const std::string& path, const Status& s) {
   if (s.ok()) return s;
-  return Status(s.code(), path + ": " + s.message());
+  return Status(s.code(), absl::StrCat(path, ": ", s.message()));
 }
 
 std::int64_t NowMs() {
@@ -133,340 +76,7 @@ std::int64_t NowMs() {
 }
 
 // ---------------------------------------------------------------------------
-// 2. Connection and Statement
-// ---------------------------------------------------------------------------
-
-// One sqlite3 handle and its prepared statements. Not thread-safe: a connection
-// is used by one thread at a time (the writer thread, or the reader that took
-// it from the pool), so it is opened with SQLITE_OPEN_NOMUTEX.
-class Connection {
- public:
-  // `filename` is a path, or a file: URI when `flags` has SQLITE_OPEN_URI.
-  static StatusOr<std::unique_ptr<Connection>> Open(const std::string& filename, int flags, int busy_timeout_ms) {
-    sqlite3* db = nullptr;
-    const int rc = sqlite3_open_v2(filename.c_str(), &db, flags | SQLITE_OPEN_NOMUTEX, nullptr);
-    if (rc != SQLITE_OK) {
-      const std::string message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-      const int code = db != nullptr ? sqlite3_extended_errcode(db) : rc;
-      sqlite3_close_v2(db);  // a handle is returned even on failure (or nullptr: a no-op)
-      return Status(CodeForSqlite(code), "cannot open: " + message + " [sqlite code " + std::to_string(code) + "]");
-    }
-    sqlite3_extended_result_codes(db, 1);
-    sqlite3_busy_timeout(db, busy_timeout_ms);
-    return std::unique_ptr<Connection>(new Connection(db));
-  }
-
-  ~Connection() {
-    for (auto& [sql, cached] : statements_) sqlite3_finalize(cached.stmt);
-    const int rc = sqlite3_close_v2(db_);
-    if (rc != SQLITE_OK) std::cerr << "hevsize store: closing a connection failed: " << sqlite3_errstr(rc) << "\n";
-  }
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
-
-  sqlite3* db() const { return db_; }
-  // False inside an explicit transaction. SQLite ends a transaction by itself
-  // after some errors (SQLITE_FULL, SQLITE_IOERR, SQLITE_NOMEM): this tells.
-  bool autocommit() const { return sqlite3_get_autocommit(db_) != 0; }
-
-  // The name that error messages start with ("Store::PutCycle").
-  const char* operation() const { return operation_; }
-  void set_operation(const char* operation) { operation_ = operation; }
-
-  // The Status for result code `rc` of `sql` on this connection.
-  Status Error(int rc, std::string_view sql) const {
-    const char* specific = sqlite3_errmsg(db_);
-    const char* generic = sqlite3_errstr(rc);
-    std::string message = std::string(operation_) + ": " + specific;
-    if (std::strcmp(specific, generic) != 0) message += std::string(" (") + generic + ")";
-    message += " [sqlite code " + std::to_string(rc) + "]";
-    if (!sql.empty()) message += " in `" + Abbreviate(sql) + "`";
-    return Status(CodeForSqlite(rc), std::move(message));
-  }
-
-  // Runs one statement without parameters, skipping any rows it returns.
-  Status Execute(std::string_view sql);
-
-  // Runs a script of several statements (migrations), not cached.
-  Status ExecuteScript(const char* sql) {
-    char* error = nullptr;
-    const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &error);
-    if (rc == SQLITE_OK) return OkStatus();
-    Status s = Error(sqlite3_extended_errcode(db_), "");
-    sqlite3_free(error);
-    return s;
-  }
-
- private:
-  friend class Statement;
-  struct CachedStatement {
-    sqlite3_stmt* stmt = nullptr;
-    bool in_use = false;
-  };
-
-  explicit Connection(sqlite3* db) : db_(db) {}
-
-  // Borrows the cached entry for `sql`, preparing it on first use. The entry
-  // (and its key, which names the SQL in messages) lives as long as the
-  // connection. Returns nullptr with *status and *error_code set when `sql`
-  // cannot be prepared.
-  std::pair<const std::string, CachedStatement>* Borrow(std::string_view sql, Status* status, int* error_code) {
-    auto it = statements_.find(std::string(sql));
-    if (it == statements_.end()) {
-      sqlite3_stmt* stmt = nullptr;
-      const char* tail = nullptr;
-      const int rc = sqlite3_prepare_v3(db_, sql.data(), static_cast<int>(sql.size()), SQLITE_PREPARE_PERSISTENT,
-                                        &stmt, &tail);
-      if (rc != SQLITE_OK) {
-        *error_code = sqlite3_extended_errcode(db_);
-        *status = Error(*error_code, sql);
-        return nullptr;
-      }
-      HEVSIZE_CHECK(stmt != nullptr) << "empty SQL statement: " << sql;
-      HEVSIZE_CHECK(std::string_view(tail).find_first_not_of(" \n\t;") == std::string_view::npos)
-          << "one Statement runs one SQL statement: " << sql;
-      it = statements_.emplace(std::string(sql), CachedStatement{stmt, false}).first;
-    }
-    // Two live Statements sharing one sqlite3_stmt would corrupt each other.
-    HEVSIZE_CHECK(!it->second.in_use) << "statement already in use: " << sql;
-    it->second.in_use = true;
-    return &*it;
-  }
-
-  sqlite3* const db_;
-  const char* operation_ = "Store";
-  std::unordered_map<std::string, CachedStatement> statements_;
-};
-
-// A prepared statement borrowed from a connection's cache for one use: bind,
-// step, read columns; reset when it goes out of scope. Never throws: the first
-// failure (prepare, bind or step) is kept in status() and later calls are
-// no-ops, so a sequence of binds needs one check at the end (via Step/Run).
-class Statement {
- public:
-  Statement(Connection& connection, std::string_view sql) : connection_(connection) {
-    entry_ = connection_.Borrow(sql, &status_, &error_code_);
-    if (entry_ != nullptr) stmt_ = entry_->second.stmt;
-  }
-  ~Statement() {
-    if (entry_ == nullptr) return;
-    sqlite3_reset(stmt_);
-    sqlite3_clear_bindings(stmt_);
-    entry_->second.in_use = false;
-  }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  // Parameters are numbered from 1 (?1, ?2, ...).
-  void BindInt64(int index, std::int64_t value) {
-    if (usable()) Check(sqlite3_bind_int64(stmt_, index, value));
-  }
-  void BindInt(int index, int value) { BindInt64(index, value); }
-  void BindBool(int index, bool value) { BindInt64(index, value ? 1 : 0); }
-  // NaN never gets here (the writes reject it): SQLite would store NULL.
-  void BindDouble(int index, double value) {
-    if (usable()) Check(sqlite3_bind_double(stmt_, index, value));
-  }
-  void BindText(int index, std::string_view value) {
-    if (!usable()) return;
-    // A null pointer would bind NULL; an empty string must stay ''.
-    Check(sqlite3_bind_text64(stmt_, index, value.empty() ? "" : value.data(), value.size(), SQLITE_TRANSIENT,
-                              SQLITE_UTF8));
-  }
-  void BindBlob(int index, std::string_view value) {
-    if (!usable()) return;
-    Check(value.empty() ? sqlite3_bind_zeroblob(stmt_, index, 0)
-                        : sqlite3_bind_blob64(stmt_, index, value.data(), value.size(), SQLITE_TRANSIENT));
-  }
-  void BindNull(int index) {
-    if (usable()) Check(sqlite3_bind_null(stmt_, index));
-  }
-
-  // True when a row is available; false when done or failed (see status()).
-  bool Step() {
-    if (!usable()) return false;
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    done_ = true;
-    if (rc != SQLITE_DONE) Fail(rc);
-    return false;
-  }
-  // Steps to the end, skipping rows.
-  Status Run() {
-    while (Step()) {
-    }
-    return status_;
-  }
-
-  std::int64_t ColumnInt64(int column) const { return sqlite3_column_int64(stmt_, column); }
-  int ColumnInt(int column) const { return sqlite3_column_int(stmt_, column); }
-  bool ColumnBool(int column) const { return sqlite3_column_int64(stmt_, column) != 0; }
-  double ColumnDouble(int column) const { return sqlite3_column_double(stmt_, column); }
-  bool ColumnIsNull(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
-  std::string ColumnText(int column) const {
-    const unsigned char* text = sqlite3_column_text(stmt_, column);  // before _bytes, as documented
-    const int size = sqlite3_column_bytes(stmt_, column);
-    return text == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(text), size);
-  }
-  std::string ColumnBlob(int column) const {
-    const void* data = sqlite3_column_blob(stmt_, column);
-    const int size = sqlite3_column_bytes(stmt_, column);
-    return data == nullptr ? std::string() : std::string(static_cast<const char*>(data), size);
-  }
-
-  bool ok() const { return status_.ok(); }
-  const Status& status() const { return status_; }
-  // The extended result code of the failure, SQLITE_OK when none.
-  int error_code() const { return error_code_; }
-  // Rows changed by the last INSERT/UPDATE/DELETE run on this connection.
-  int changes() const { return sqlite3_changes(connection_.db()); }
-
- private:
-  bool usable() const { return stmt_ != nullptr && status_.ok() && !done_; }
-  void Check(int rc) {
-    if (rc != SQLITE_OK) Fail(rc);
-  }
-  void Fail(int rc) {
-    if (!status_.ok()) return;
-    error_code_ = sqlite3_extended_errcode(connection_.db());
-    if ((error_code_ & 0xff) != (rc & 0xff)) error_code_ = rc;
-    status_ = connection_.Error(error_code_, entry_->first);
-  }
-
-  Connection& connection_;
-  std::pair<const std::string, Connection::CachedStatement>* entry_ = nullptr;  // the SQL and its statement
-  sqlite3_stmt* stmt_ = nullptr;
-  Status status_;
-  int error_code_ = SQLITE_OK;
-  bool done_ = false;
-};
-
-Status Connection::Execute(std::string_view sql) {
-  Statement statement(*this, sql);
-  return statement.Run();
-}
-
-// Names the operation in this connection's error messages for a scope.
-class ScopedOperation {
- public:
-  ScopedOperation(Connection& connection, const char* operation)
-      : connection_(connection), previous_(connection.operation()) {
-    connection_.set_operation(operation);
-  }
-  ~ScopedOperation() { connection_.set_operation(previous_); }
-
- private:
-  Connection& connection_;
-  const char* previous_;
-};
-
-// ---------------------------------------------------------------------------
-// 3. Schema and migrations
-// ---------------------------------------------------------------------------
-
-// kMigrations[v] takes a database from user_version v to v + 1. Forward only:
-// a released step is never edited; a schema change appends a step and bumps
-// kStoreSchemaVersion.
-//
-// Indexes: every list is a keyset scan of one index (evaluations by objective
-// or by creation; studies by creation, optionally within a state); a study's
-// evaluations and events are prefixes of their primary keys. There is no
-// index on study_evaluations(key): evaluation rows are never deleted, so the
-// foreign key never has to find the links of an evaluation.
-constexpr const char kSchemaV1[] = R"sql(
-CREATE TABLE models(
-  fingerprint TEXT PRIMARY KEY NOT NULL,
-  description TEXT NOT NULL,
-  created_ms INTEGER NOT NULL
-) STRICT;
-
-CREATE TABLE evaluations(
-  key TEXT PRIMARY KEY NOT NULL,
-  fingerprint TEXT NOT NULL REFERENCES models(fingerprint),
-  mot_tor ANY NOT NULL,
-  mot_spd ANY NOT NULL,
-  motorp ANY NOT NULL,
-  vdscale ANY NOT NULL,
-  sscale ANY NOT NULL,
-  bat_num ANY NOT NULL,
-  bat_ah ANY NOT NULL,
-  i0 ANY NOT NULL,
-  status INTEGER NOT NULL,
-  message TEXT NOT NULL,
-  objective ANY NOT NULL,
-  fuel_g ANY NOT NULL,
-  detail TEXT NOT NULL,
-  compute_s ANY NOT NULL,
-  created_ms INTEGER NOT NULL
-) STRICT;
-CREATE INDEX evaluations_by_objective ON evaluations(objective, key);
-CREATE INDEX evaluations_by_created ON evaluations(created_ms, key);
-
-CREATE TABLE studies(
-  id TEXT PRIMARY KEY NOT NULL,
-  request_id TEXT UNIQUE,
-  spec TEXT NOT NULL,
-  state INTEGER NOT NULL,
-  phase INTEGER NOT NULL,
-  iteration INTEGER NOT NULL,
-  planned INTEGER NOT NULL,
-  done INTEGER NOT NULL,
-  cache_hits INTEGER NOT NULL,
-  computed INTEGER NOT NULL,
-  infeasible INTEGER NOT NULL,
-  failed INTEGER NOT NULL,
-  has_best INTEGER NOT NULL,
-  best_key TEXT NOT NULL,
-  best_objective ANY NOT NULL,
-  elapsed_s ANY NOT NULL,
-  last_sequence INTEGER NOT NULL,
-  termination TEXT NOT NULL,
-  message TEXT NOT NULL,
-  result TEXT NOT NULL,
-  created_ms INTEGER NOT NULL,
-  finished_ms INTEGER NOT NULL
-) STRICT;
-CREATE INDEX studies_by_created ON studies(created_ms, id);
-CREATE INDEX studies_by_state ON studies(state, created_ms, id);
-
-CREATE TABLE study_evaluations(
-  study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
-  ordinal INTEGER NOT NULL,
-  key TEXT NOT NULL REFERENCES evaluations(key),
-  cache_hit INTEGER NOT NULL,
-  PRIMARY KEY(study_id, ordinal)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE events(
-  study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
-  sequence INTEGER NOT NULL,
-  payload BLOB NOT NULL,
-  PRIMARY KEY(study_id, sequence)
-) STRICT, WITHOUT ROWID;
-
-CREATE TABLE cycles(
-  name TEXT PRIMARY KEY NOT NULL,
-  source TEXT NOT NULL,
-  csv TEXT NOT NULL,
-  content_hash TEXT NOT NULL,
-  created_ms INTEGER NOT NULL
-) STRICT;
-)sql";
-
-// Version 2: specs, results and evaluation details become serialized protos.
-// The v1 TEXT columns stay (STRICT tables cannot change a column's type) and
-// keep the JSON of v1 rows; new rows store '' there and the bytes here.
-constexpr const char kSchemaV2[] = R"sql(
-ALTER TABLE studies ADD COLUMN spec_proto BLOB;
-ALTER TABLE studies ADD COLUMN result_proto BLOB;
-ALTER TABLE evaluations ADD COLUMN detail_proto BLOB;
-)sql";
-
-constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2};
-static_assert(std::size(kMigrations) == kStoreSchemaVersion, "one migration step per schema version");
-
-// ---------------------------------------------------------------------------
-// 4. Row codecs and page tokens
+// Row codecs
 // ---------------------------------------------------------------------------
 
 constexpr const char* kEvaluationColumnNames[] = {
@@ -485,20 +95,16 @@ constexpr int kStudyColumnCount = static_cast<int>(std::size(kStudyColumnNames))
 // "a.x, a.y, ..." for a table alias ("" for none).
 template <std::size_t N>
 std::string ColumnList(const char* const (&names)[N], std::string_view alias) {
-  std::string out;
-  for (std::size_t i = 0; i < N; ++i) {
-    if (i > 0) out += ", ";
-    if (!alias.empty()) out.append(alias).append(".");
-    out += names[i];
-  }
-  return out;
+  const std::string prefix = alias.empty() ? "" : absl::StrCat(absl::string_view(alias.data(), alias.size()), ".");
+  return absl::StrJoin(std::begin(names), std::end(names), ", ",
+                       [&](std::string* out, const char* name) { absl::StrAppend(out, prefix, name); });
 }
 
 // "?1, ?2, ..., ?n".
 std::string Placeholders(int n) {
-  std::string out;
-  for (int i = 1; i <= n; ++i) out += (i > 1 ? ", ?" : "?") + std::to_string(i);
-  return out;
+  std::vector<std::string> out;
+  for (int i = 1; i <= n; ++i) out.push_back(absl::StrCat("?", i));
+  return absl::StrJoin(out, ", ");
 }
 
 const std::string& EvaluationColumns() {
@@ -632,81 +238,6 @@ StoredCycle ReadCycle(const Statement& s) {
   return c;
 }
 
-// A page token is the keyset position after the last row of a page:
-// hex("<kind>:<a>:<b>:<text>"), where the kind names the listing (so that a
-// token of one listing is rejected by another) and a, b, text are that
-// listing's sort key. Objectives travel as their 64 IEEE bits, so resuming is
-// exact.
-struct PageToken {
-  char kind = 0;
-  std::int64_t a = 0;
-  std::int64_t b = 0;
-  std::string text;
-};
-constexpr char kStudiesToken = 'S';              // a = created_ms, text = id
-constexpr char kStudyByOrdinalToken = 'O';       // a = ordinal
-constexpr char kStudyByObjectiveToken = 'Q';     // a = objective bits, b = ordinal, text = key
-constexpr char kAllByCreationToken = 'C';        // a = created_ms, text = key
-constexpr char kAllByObjectiveToken = 'V';       // a = objective bits, text = key
-
-std::string EncodePageToken(const PageToken& t) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  const std::string raw = std::string(1, t.kind) + ":" + std::to_string(t.a) + ":" + std::to_string(t.b) + ":" + t.text;
-  std::string out;
-  out.reserve(2 * raw.size());
-  for (unsigned char ch : raw) {
-    out += kHex[ch >> 4];
-    out += kHex[ch & 0xf];
-  }
-  return out;
-}
-
-Status MalformedTokenError() { return InvalidArgumentError("page_token is malformed"); }
-
-StatusOr<PageToken> DecodePageToken(std::string_view token, char expected_kind) {
-  if (token.size() % 2 != 0 || token.size() < 12) return MalformedTokenError();
-  auto nibble = [](char ch) -> int {
-    if (ch >= '0' && ch <= '9') return ch - '0';
-    if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
-    return -1;
-  };
-  std::string raw;
-  raw.reserve(token.size() / 2);
-  for (std::size_t i = 0; i < token.size(); i += 2) {
-    const int hi = nibble(token[i]);
-    const int lo = nibble(token[i + 1]);
-    if (hi < 0 || lo < 0) return MalformedTokenError();
-    raw += static_cast<char>(hi * 16 + lo);
-  }
-  if (raw.size() < 6 || raw[0] != expected_kind || raw[1] != ':') return MalformedTokenError();
-  PageToken t;
-  t.kind = raw[0];
-  const char* p = raw.data() + 2;
-  const char* end = raw.data() + raw.size();
-  for (std::int64_t* field : {&t.a, &t.b}) {
-    const auto [next, ec] = std::from_chars(p, end, *field);
-    if (ec != std::errc() || next == end || *next != ':') return MalformedTokenError();
-    p = next + 1;
-  }
-  t.text.assign(p, end);
-  return t;
-}
-
-std::int64_t DoubleBits(double v) { return std::bit_cast<std::int64_t>(v); }
-double BitsDouble(std::int64_t bits) { return std::bit_cast<double>(bits); }
-
-// page_size 0 means `default_size`; otherwise it must lie in [1, 1000].
-StatusOr<int> ResolvePageSize(int page_size, int default_size) {
-  constexpr int kMaxPageSize = 1000;
-  if (page_size == 0) return default_size;
-  if (page_size < 0 || page_size > kMaxPageSize) {
-    return InvalidArgumentError("page_size = " + std::to_string(page_size) + " is outside [0, " +
-                                std::to_string(kMaxPageSize) + "] (0 means the default, " +
-                                std::to_string(default_size) + ")");
-  }
-  return page_size;
-}
-
 // ---- validation of writes (in the caller's thread, before queueing) ----
 
 Status CheckNotNaN(double v, const std::string& field) {
@@ -746,9 +277,9 @@ Status InsertEvaluationIfAbsent(Connection& c, const StoredEvaluation& e) {
   Statement insert(c, sql);
   BindEvaluation(insert, e);
   Status s = insert.Run();
-  if (insert.error_code() == SQLITE_CONSTRAINT_FOREIGNKEY) {
-    return NotFoundError(std::string(c.operation()) + ": model fingerprint '" + e.fingerprint +
-                         "' of evaluation " + e.key + " is not stored (call PutModel first)");
+  if (insert.error_kind() == sql::ErrorKind::kForeignKey) {
+    return NotFoundError(absl::StrCat(c.operation(), ": model fingerprint '", e.fingerprint, "' of evaluation ", e.key,
+                                      " is not stored (call PutModel first)"));
   }
   return s;
 }
@@ -797,70 +328,6 @@ Status InsertEventIfAbsent(Connection& c, const std::string& study_id, std::int6
 
 // ---- files ----
 
-bool FileExists(const std::string& path) {
-  struct stat st;
-  return ::stat(path.c_str(), &st) == 0;
-}
-
-// A file: URI for `path` (percent-encoding everything but unreserved
-// characters and '/'), for the query parameters of the inspection open.
-std::string FileUri(const std::string& path) {
-  static constexpr char kHex[] = "0123456789ABCDEF";
-  std::string out = path.starts_with("/") ? "file://" : "file:";
-  for (unsigned char ch : path) {
-    if (std::isalnum(ch) || ch == '-' || ch == '.' || ch == '_' || ch == '~' || ch == '/') {
-      out += static_cast<char>(ch);
-    } else {
-      out += '%';
-      out += kHex[ch >> 4];
-      out += kHex[ch & 0xf];
-    }
-  }
-  return out;
-}
-
-// Reads the schema version of an existing file without changing anything on
-// disk: no -wal, -shm or journal is created and nothing is written. With no
-// -wal file beside it the database is opened immutable=1 (no locks, no shared
-// memory); with one, a previous process may have committed transactions that
-// live only in the WAL, so it is opened read-only the normal way (SQLite may
-// then create the missing -shm, which a read-write open does anyway).
-StatusOr<int> InspectExistingFile(const std::string& path, int busy_timeout_ms) {
-  const bool has_wal = FileExists(path + "-wal");
-  const std::string uri = FileUri(path) + (has_wal ? "" : "?immutable=1");
-  auto opened = Connection::Open(uri, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, busy_timeout_ms);
-  if (!opened.ok()) {
-    if (opened.status().code() == StatusCode::kDataLoss) {
-      return DataLossError(path + " is not an SQLite database (" + opened.status().message() + ")");
-    }
-    return FailedPreconditionError(path + " cannot be opened for reading: " + opened.status().message());
-  }
-  Connection& c = **opened;
-  ScopedOperation op(c, "inspect");
-  // A file that is not a database fails at the first statement (prepare
-  // reads the header); a damaged one at the latest when the schema is parsed.
-  auto damaged = [&](const Statement& s) -> Status {
-    if ((s.error_code() & 0xff) == SQLITE_NOTADB) {
-      return DataLossError(path + " is not an SQLite database (" + sqlite3_errstr(SQLITE_NOTADB) + ")");
-    }
-    if ((s.error_code() & 0xff) == SQLITE_CORRUPT) {
-      return DataLossError(path + " is damaged: " + s.status().message());
-    }
-    return AtPath(path, s.status());
-  };
-  int version = 0;
-  {
-    Statement pragma(c, "PRAGMA user_version");
-    if (pragma.Step()) version = pragma.ColumnInt(0);
-    if (!pragma.ok()) return damaged(pragma);
-  }
-  {
-    Statement schema(c, "SELECT count(*) FROM sqlite_schema");
-    if (!schema.Run().ok()) return damaged(schema);
-  }
-  return version;
-}
-
 // FAILED_PRECONDITION "<path> is read-only ..." unless this process may write
 // the file (when it exists) and its directory (WAL mode creates <path>-wal and
 // <path>-shm beside it).
@@ -883,29 +350,18 @@ Status CheckWritable(const std::string& path, bool exists) {
 }  // namespace
 
 // ---------------------------------------------------------------------------
-// 5. Store::Impl
+// Store::Impl: the writer connection and its queue, the reader pool
 // ---------------------------------------------------------------------------
 
 struct Store::Impl {
-  // One queued write: its body runs on the writer thread inside the batch's
-  // transaction, in its own savepoint. The caller blocks on `done`.
-  struct PendingWrite {
-    const char* operation;
-    std::function<Status(Connection&)> body;  // refers to the caller's arguments; the caller waits
-    std::promise<Status> done;
-  };
-
   Impl(std::string p, const StoreOptions& o) : path(std::move(p)), options(o) {}
 
-  // Queues `body`, waits until its batch has committed (or failed), and
-  // returns its status.
-  Status Write(const char* operation, std::function<Status(Connection&)> body);
+  // Queues `body` on the writer thread and waits for its batch.
+  Status Write(const char* operation, WriteQueue::Body body) { return writes->Write(operation, std::move(body)); }
   // Runs `body` on a pooled read-only connection.
   template <typename F>
   auto Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>()));
 
-  void WriterLoop();
-  void RunBatch(std::vector<std::unique_ptr<PendingWrite>>& batch);
   // Opens the read-write connection, configures it, checks and migrates.
   Status OpenWriter(bool existed);
   void Close();
@@ -913,42 +369,23 @@ struct Store::Impl {
   const std::string path;
   const StoreOptions options;
 
-  // Used only by the writer thread while it runs (and by Open before it
-  // starts, by Close after it is joined).
+  // The writer connection: used by Open before `writes` starts, by the
+  // writer thread while it runs, and by Close after it stops.
   std::unique_ptr<Connection> writer_connection;
-  std::thread writer_thread;
-
-  std::mutex queue_mu;
-  std::condition_variable queue_cv;                  // signalled on push and on stop
-  std::deque<std::unique_ptr<PendingWrite>> queue;   // GUARDED_BY(queue_mu)
-  bool stopping = false;                             // GUARDED_BY(queue_mu)
+  std::unique_ptr<WriteQueue> writes;
 
   std::vector<std::unique_ptr<Connection>> readers;  // owns the pool; fixed after Open
-  std::mutex pool_mu;
-  std::condition_variable pool_cv;                   // signalled when a reader is returned
-  std::vector<Connection*> free_readers;             // GUARDED_BY(pool_mu): readers not in use
+  absl::Mutex pool_mu;
+  absl::CondVar pool_cv;  // signalled when a reader is returned
+  std::vector<Connection*> free_readers ABSL_GUARDED_BY(pool_mu);  // readers not in use
 };
-
-Status Store::Impl::Write(const char* operation, std::function<Status(Connection&)> body) {
-  auto write = std::make_unique<PendingWrite>();
-  write->operation = operation;
-  write->body = std::move(body);
-  std::future<Status> done = write->done.get_future();
-  {
-    std::lock_guard<std::mutex> lock(queue_mu);
-    if (stopping) return UnavailableError(std::string(operation) + ": the store is closing");
-    queue.push_back(std::move(write));
-  }
-  queue_cv.notify_one();
-  return done.get();
-}
 
 template <typename F>
 auto Store::Impl::Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>())) {
   Connection* c = nullptr;
   {
-    std::unique_lock<std::mutex> lock(pool_mu);
-    pool_cv.wait(lock, [this] { return !free_readers.empty(); });
+    absl::MutexLock lock(&pool_mu);
+    while (free_readers.empty()) pool_cv.Wait(&pool_mu);
     c = free_readers.back();
     free_readers.pop_back();
   }
@@ -961,100 +398,16 @@ auto Store::Impl::Read(const char* operation, F&& body) -> decltype(body(std::de
   // (which would also keep checkpoints from finishing).
   if (!c->autocommit()) (void)c->Execute("ROLLBACK");
   {
-    std::lock_guard<std::mutex> lock(pool_mu);
+    absl::MutexLock lock(&pool_mu);
     free_readers.push_back(c);
   }
-  pool_cv.notify_one();
+  pool_cv.Signal();
   return result;
-}
-
-void Store::Impl::WriterLoop() {
-  std::vector<std::unique_ptr<PendingWrite>> batch;
-  for (;;) {
-    {
-      std::unique_lock<std::mutex> lock(queue_mu);
-      queue_cv.wait(lock, [this] { return stopping || !queue.empty(); });
-      if (queue.empty()) return;  // stopping, and every queued write is done
-      const std::size_t n = std::min(queue.size(), static_cast<std::size_t>(options.max_batch));
-      for (std::size_t i = 0; i < n; ++i) {
-        batch.push_back(std::move(queue.front()));
-        queue.pop_front();
-      }
-    }
-    RunBatch(batch);
-    batch.clear();
-  }
-}
-
-// BEGIN IMMEDIATE; each write in SAVEPOINT w ... RELEASE w (ROLLBACK TO w when
-// it fails, so that it alone is undone and returns its own status); COMMIT;
-// then every caller gets its status. When the transaction itself fails (BEGIN
-// or COMMIT fails, or SQLite ends it after SQLITE_FULL / SQLITE_IOERR /
-// SQLITE_NOMEM), nothing of the batch is stored and every caller gets the
-// failure: a write that "succeeded" or "already existed" relative to an
-// uncommitted state must not report that.
-void Store::Impl::RunBatch(std::vector<std::unique_ptr<PendingWrite>>& batch) {
-  Connection& c = *writer_connection;
-  std::vector<Status> results(batch.size());
-  Status batch_status;
-  std::size_t culprit = batch.size();  // the write whose failure ended the transaction
-  {
-    ScopedOperation op(c, "write batch");
-    batch_status = c.Execute("BEGIN IMMEDIATE");
-  }
-  for (std::size_t i = 0; i < batch.size() && batch_status.ok(); ++i) {
-    ScopedOperation op(c, batch[i]->operation);
-    Status s = c.Execute("SAVEPOINT w");
-    if (s.ok()) {
-      s = batch[i]->body(c);
-      if (s.ok()) s = c.Execute("RELEASE w");
-      if (!s.ok() && !c.autocommit()) {
-        Status undo = c.Execute("ROLLBACK TO w");
-        if (undo.ok()) undo = c.Execute("RELEASE w");
-        if (!undo.ok()) {
-          batch_status = undo;
-          culprit = i;
-        }
-      }
-    }
-    results[i] = s;
-    if (batch_status.ok() && c.autocommit()) {
-      batch_status = s.ok() ? InternalError(std::string(batch[i]->operation) + ": the write batch's transaction ended")
-                            : s;
-      culprit = i;
-    }
-  }
-  if (batch_status.ok()) {
-    ScopedOperation op(c, "write batch");
-    batch_status = c.Execute("COMMIT");
-  }
-  if (!batch_status.ok()) {
-    if (!c.autocommit()) {
-      ScopedOperation op(c, "write batch");
-      const Status rollback = c.Execute("ROLLBACK");
-      if (!rollback.ok()) std::cerr << "hevsize store: " << rollback.ToString() << "\n";
-    }
-    for (std::size_t i = 0; i < batch.size(); ++i) {
-      if (i == culprit) {
-        results[i] = batch_status;
-      } else {
-        results[i] = Status(batch_status.code(), std::string(batch[i]->operation) +
-                                                     ": not stored, its write batch was rolled back: " +
-                                                     batch_status.message());
-      }
-    }
-  }
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    // The promise moves out first, so that the PendingWrite is never touched
-    // after its caller may have returned.
-    std::promise<Status> done = std::move(batch[i]->done);
-    done.set_value(std::move(results[i]));
-  }
 }
 
 Status Store::Impl::OpenWriter(bool existed) {
   HEVSIZE_ASSIGN_OR_RETURN(writer_connection,
-                           Connection::Open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, options.busy_timeout_ms));
+                           Connection::Open(path, {sql::OpenMode::kReadWriteCreate, false, options.busy_timeout_ms}));
   Connection& c = *writer_connection;
   ScopedOperation op(c, "Open");
   {
@@ -1072,69 +425,22 @@ Status Store::Impl::OpenWriter(bool existed) {
   HEVSIZE_RETURN_IF_ERROR(c.Execute("PRAGMA journal_size_limit = 67108864"));  // 64 MiB kept after a checkpoint
   if (existed) {
     Statement check(c, "PRAGMA quick_check(5)");
-    std::string problems;
+    std::vector<std::string> problems;
     while (check.Step()) {
-      const std::string row = check.ColumnText(0);
-      if (row == "ok") continue;
-      problems += (problems.empty() ? "" : "; ") + row;
+      std::string row = check.ColumnText(0);
+      if (row != "ok") problems.push_back(std::move(row));
     }
     if (!check.ok()) return Status(StatusCode::kDataLoss, "quick_check failed: " + check.status().message());
-    if (!problems.empty()) return DataLossError("quick_check failed: " + problems);
+    if (!problems.empty()) return DataLossError("quick_check failed: " + absl::StrJoin(problems, "; "));
   }
-
-  // Forward-only migrations, all in one transaction.
-  HEVSIZE_RETURN_IF_ERROR(c.Execute("BEGIN IMMEDIATE"));
-  int version = 0;
-  {
-    Statement pragma(c, "PRAGMA user_version");
-    if (pragma.Step()) version = pragma.ColumnInt(0);
-    HEVSIZE_RETURN_IF_ERROR(pragma.status());
-  }
-  // Checked again under the write lock: the inspection may have seen a stale
-  // header (transactions still in the WAL) or another process may have
-  // migrated since.
-  if (version > kStoreSchemaVersion) {
-    (void)c.Execute("ROLLBACK");
-    return FailedPreconditionError("schema version " + std::to_string(version) + ", newer than this server's " +
-                                   std::to_string(kStoreSchemaVersion) + "; upgrade the server");
-  }
-  if (version == 0) {
-    Statement tables(c, "SELECT count(*) FROM sqlite_schema");
-    int count = 0;
-    if (tables.Step()) count = tables.ColumnInt(0);
-    HEVSIZE_RETURN_IF_ERROR(tables.status());
-    if (count > 0) {
-      (void)c.Execute("ROLLBACK");
-      return FailedPreconditionError("holds " + std::to_string(count) +
-                                     " schema objects but user_version 0: not a hevsize store");
-    }
-  }
-  for (int v = version; v < kStoreSchemaVersion; ++v) {
-    const Status s = c.ExecuteScript(kMigrations[v]);
-    if (!s.ok()) {
-      (void)c.Execute("ROLLBACK");
-      return Status(s.code(), "migration from schema version " + std::to_string(v) + " failed: " + s.message());
-    }
-  }
-  if (version != kStoreSchemaVersion) {
-    HEVSIZE_RETURN_IF_ERROR(c.Execute("PRAGMA user_version = " + std::to_string(kStoreSchemaVersion)));
-  }
-  const Status commit = c.Execute("COMMIT");
-  if (!commit.ok() && !c.autocommit()) (void)c.Execute("ROLLBACK");
-  return commit;
+  return MigrateSchema(c);  // forward-only, in one transaction
 }
 
 void Store::Impl::Close() {
-  if (writer_thread.joinable()) {
-    {
-      std::lock_guard<std::mutex> lock(queue_mu);
-      stopping = true;
-    }
-    queue_cv.notify_all();
-    writer_thread.join();  // drains the queue first
-  }
+  if (writes != nullptr) writes->Stop();  // drains the queue first
+  writes.reset();
   {
-    std::lock_guard<std::mutex> lock(pool_mu);
+    absl::MutexLock lock(&pool_mu);
     free_readers.clear();
   }
   readers.clear();
@@ -1151,7 +457,7 @@ void Store::Impl::Close() {
 }
 
 // ---------------------------------------------------------------------------
-// 6. Store
+// Store
 // ---------------------------------------------------------------------------
 
 Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -1162,16 +468,16 @@ const std::string& Store::path() const { return impl_->path; }
 
 StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const StoreOptions& options) {
   if (options.read_connections < 1 || options.read_connections > 64) {
-    return InvalidArgumentError("StoreOptions::read_connections = " + std::to_string(options.read_connections) +
-                                " is outside [1, 64]");
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::read_connections = ", options.read_connections, " is outside [1, 64]"));
   }
   if (options.max_batch < 1 || options.max_batch > 100000) {
-    return InvalidArgumentError("StoreOptions::max_batch = " + std::to_string(options.max_batch) +
-                                " is outside [1, 100000]");
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::max_batch = ", options.max_batch, " is outside [1, 100000]"));
   }
   if (options.busy_timeout_ms < 0) {
-    return InvalidArgumentError("StoreOptions::busy_timeout_ms = " + std::to_string(options.busy_timeout_ms) +
-                                " is negative");
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::busy_timeout_ms = ", options.busy_timeout_ms, " is negative"));
   }
   if (path.empty() || path == ":memory:" || path.starts_with("file:")) {
     return InvalidArgumentError("store path '" + path +
@@ -1183,11 +489,11 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Stor
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (exists) {
     if (!S_ISREG(st.st_mode)) return FailedPreconditionError(path + " is not a regular file");
-    HEVSIZE_ASSIGN_OR_RETURN(const int version, InspectExistingFile(path, options.busy_timeout_ms));
+    HEVSIZE_ASSIGN_OR_RETURN(const int version, InspectSchemaVersion(path, options.busy_timeout_ms));
     if (version > kStoreSchemaVersion) {
-      return FailedPreconditionError(path + " has schema version " + std::to_string(version) +
-                                     ", newer than this server's " + std::to_string(kStoreSchemaVersion) +
-                                     "; upgrade the server");
+      return FailedPreconditionError(absl::StrCat(path, " has schema version ", version,
+                                                  ", newer than this server's ", kStoreSchemaVersion,
+                                                  "; upgrade the server"));
     }
   } else if (errno != ENOENT) {
     return FailedPreconditionError(path + " cannot be examined (" + std::strerror(errno) + ")");
@@ -1197,13 +503,15 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Stor
   auto impl = std::make_unique<Impl>(path, options);
   HEVSIZE_RETURN_IF_ERROR(AtPath(path, impl->OpenWriter(exists)));
   for (int i = 0; i < options.read_connections; ++i) {
-    auto reader = Connection::Open(path, SQLITE_OPEN_READONLY, options.busy_timeout_ms);
+    auto reader = Connection::Open(path, {sql::OpenMode::kReadOnly, false, options.busy_timeout_ms});
     if (!reader.ok()) return AtPath(path, reader.status());
-    impl->free_readers.push_back(reader->get());
     impl->readers.push_back(std::move(reader).value());
   }
-  Impl* raw = impl.get();
-  impl->writer_thread = std::thread([raw] { raw->WriterLoop(); });
+  {
+    absl::MutexLock lock(&impl->pool_mu);
+    for (const auto& reader : impl->readers) impl->free_readers.push_back(reader.get());
+  }
+  impl->writes = std::make_unique<WriteQueue>(impl->writer_connection.get(), options.max_batch);
   return std::unique_ptr<Store>(new Store(std::move(impl)));
 }
 
@@ -1314,7 +622,7 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
   if (of_study) {
     sql = "SELECT " + kAliased +
           ", l.ordinal FROM study_evaluations AS l JOIN evaluations AS e ON e.key = l.key WHERE l.study_id = ?1";
-    if (feasible_only) sql += " AND e.status = " + std::to_string(kOptimal);
+    if (feasible_only) sql += absl::StrCat(" AND e.status = ", kOptimal);
     if (order_by_objective) {
       if (after) sql += " AND (e.objective, e.key, l.ordinal) > (?2, ?3, ?4)";
       // A study may reach the same design at two ordinals: the ordinal breaks the tie.
@@ -1325,7 +633,7 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
     }
   } else {
     sql = "SELECT " + EvaluationColumns() + ", 0 FROM evaluations WHERE 1";
-    if (feasible_only) sql += " AND status = " + std::to_string(kOptimal);
+    if (feasible_only) sql += absl::StrCat(" AND status = ", kOptimal);
     if (order_by_objective) {
       if (after) sql += " AND (objective, key) > (?2, ?3)";
       sql += " ORDER BY objective, key";
@@ -1397,8 +705,7 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
 StatusOr<std::vector<StoredEvent>> Store::ListEvents(const std::string& study_id, std::int64_t after, int limit) {
   constexpr int kMaxEvents = 10000;
   if (limit < 1 || limit > kMaxEvents) {
-    return InvalidArgumentError("limit = " + std::to_string(limit) + " is outside [1, " + std::to_string(kMaxEvents) +
-                                "]");
+    return InvalidArgumentError(absl::StrCat("limit = ", limit, " is outside [1, ", kMaxEvents, "]"));
   }
   return impl_->Read("Store::ListEvents", [&](Connection& c) -> StatusOr<std::vector<StoredEvent>> {
     Statement query(c,
@@ -1513,12 +820,12 @@ Status Store::RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordi
   HEVSIZE_RETURN_IF_ERROR(ValidateEvaluation(evaluation));
   HEVSIZE_RETURN_IF_ERROR(ValidateStudy(progress, "progress"));
   if (progress.last_sequence < 1) {
-    return InvalidArgumentError("progress.last_sequence = " + std::to_string(progress.last_sequence) +
-                                " must be >= 1 (it is the sequence of the event)");
+    return InvalidArgumentError(absl::StrCat("progress.last_sequence = ", progress.last_sequence,
+                                             " must be >= 1 (it is the sequence of the event)"));
   }
   if (event.sequence != 0 && event.sequence != progress.last_sequence) {
-    return InvalidArgumentError("event.sequence = " + std::to_string(event.sequence) +
-                                " differs from progress.last_sequence = " + std::to_string(progress.last_sequence));
+    return InvalidArgumentError(absl::StrCat("event.sequence = ", event.sequence,
+                                             " differs from progress.last_sequence = ", progress.last_sequence));
   }
   return impl_->Write("Store::RecordStudyEvaluation", [&](Connection& c) -> Status {
     HEVSIZE_RETURN_IF_ERROR(UpdateProgress(c, progress));  // NOT_FOUND first, before anything is written

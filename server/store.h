@@ -2,8 +2,8 @@
 //
 // The durable store of the sizing server: SQLite in WAL mode with
 // synchronous=FULL and foreign keys, the schema version in PRAGMA
-// user_version with forward-only migrations. This is the only file (with
-// store.cc) that includes sqlite3.h.
+// user_version with forward-only migrations (store_schema.h). It includes
+// no SQLite header: only the SQL layer (server/sql/) does.
 //
 // Concurrency: one writer thread owns the only read-write connection and
 // commits queued writes in batches (BEGIN IMMEDIATE ... COMMIT); a write call

@@ -22,7 +22,7 @@ foreach(test_src ${HEVSIZE_ENGINE_TESTS})
 endforeach()
 
 # Include boundaries: no gRPC/protobuf/SQLite in the engine; nlopt.hpp only in
-# the NLopt seam; sqlite3.h only in the store.
+# the NLopt seam; sqlite3.h only in the store's SQL layer (server/sql/).
 add_test(NAME include_boundaries
   COMMAND ${CMAKE_COMMAND} -DROOT_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_include_boundaries.cmake)
@@ -59,6 +59,16 @@ foreach(test_src ${HEVSIZE_SERVER_TESTS})
   target_link_libraries(${target} PRIVATE hevsize_server_test_support hevsize_server_lib GTest::gtest_main GTest::gmock)
   add_dependencies(${target} hevsize-server)
   gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+
+# ---- server/sql: unit tests of the store's SQL layer (no server needed) ----
+file(GLOB HEVSIZE_SQL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/sql/*_test.cc)
+foreach(test_src ${HEVSIZE_SQL_TESTS})
+  get_filename_component(name ${test_src} NAME_WE)
+  set(target server_sql_${name})
+  add_executable(${target} ${test_src})
+  target_link_libraries(${target} PRIVATE hevsize_store GTest::gtest_main)
+  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
 endforeach()
 
 # ---- client: unit tests of the command helpers (no network) ----

@@ -1,7 +1,8 @@
 # Include boundaries of the design card:
 #  * the engine includes no gRPC, protobuf or SQLite header;
 #  * exactly one file of the project includes nlopt.hpp (engine/design/nlopt_driver.cc);
-#  * exactly one file includes sqlite3.h (server/store.cc).
+#  * only the store's SQL layer (server/sql/connection.cc, server/sql/statement.cc)
+#    includes sqlite3.h.
 file(GLOB_RECURSE engine_files ${ROOT_DIR}/engine/*.h ${ROOT_DIR}/engine/*.cc)
 foreach(f ${engine_files})
   file(STRINGS ${f} lines REGEX "^[ \t]*#[ \t]*include")
@@ -31,7 +32,10 @@ list(REMOVE_DUPLICATES sqlite_users)
 if(NOT nlopt_users STREQUAL "${ROOT_DIR}/engine/design/nlopt_driver.cc")
   message(FATAL_ERROR "only engine/design/nlopt_driver.cc may include NLopt; found: ${nlopt_users}")
 endif()
-if(NOT sqlite_users STREQUAL "${ROOT_DIR}/server/store.cc")
-  message(FATAL_ERROR "only server/store.cc may include sqlite3.h; found: ${sqlite_users}")
+list(SORT sqlite_users)
+set(sqlite_layer "${ROOT_DIR}/server/sql/connection.cc;${ROOT_DIR}/server/sql/statement.cc")
+if(NOT sqlite_users STREQUAL sqlite_layer)
+  message(FATAL_ERROR "only server/sql/connection.cc and server/sql/statement.cc may include sqlite3.h; "
+                      "found: ${sqlite_users}")
 endif()
 message(STATUS "include boundaries hold")

@@ -6,7 +6,8 @@
 // torn WAL), and the migration of a file that version 1 wrote. The store is
 // inspected through its API and the database header bytes
 // (https://sqlite.org/fileformat2.html#the_database_header); SQL runs
-// directly only to write the version-1 fixture.
+// directly (through server/sql, never sqlite3.h) only to write the version-1
+// fixture.
 #include "server/store.h"
 
 #include <fcntl.h>
@@ -39,9 +40,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include "server/sha256.h"
+#include "server/sql/connection.h"
 
 namespace hevsize::server {
 namespace {
@@ -105,13 +106,9 @@ std::uint32_t HeaderU32(const std::string& bytes, std::size_t offset) {
 // Runs an SQL script on the database file `path` (created if absent), the
 // way an older version of the store would have written it.
 Status ExecuteSqlScript(const std::string& path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
-  if (rc == SQLITE_OK) rc = sqlite3_exec(db, ("PRAGMA journal_mode = WAL;" + sql).c_str(), nullptr, nullptr, nullptr);
-  const std::string message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-  sqlite3_close_v2(db);
-  if (rc != SQLITE_OK) return InternalError(path + ": " + message);
-  return OkStatus();
+  HEVSIZE_ASSIGN_OR_RETURN(std::unique_ptr<sql::Connection> c,
+                           sql::Connection::Open(path, {sql::OpenMode::kReadWriteCreate}));
+  return c->ExecuteScript("PRAGMA journal_mode = WAL;" + sql);
 }
 
 void PatchUserVersion(const std::string& path, std::uint32_t version) {

@@ -1,0 +1,42 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The store's schema and its forward-only migrations (tables: store.h). The
+// schema version lives in PRAGMA user_version; kStoreSchemaVersion (store.h)
+// is the version this build writes. A released migration step is never
+// edited: a schema change appends a step and bumps kStoreSchemaVersion.
+//
+// Thread safety: functions of one connection, used by one thread at a time.
+#ifndef HEVSIZE_SERVER_STORE_SCHEMA_H_
+#define HEVSIZE_SERVER_STORE_SCHEMA_H_
+
+#include <string>
+#include <string_view>
+
+#include "engine/common/status.h"
+#include "server/sql/connection.h"
+
+namespace hevsize::server {
+
+// The SQL script that takes a database from user_version `from_version` to
+// from_version + 1, for from_version in [0, kStoreSchemaVersion).
+std::string_view MigrationSql(int from_version);
+
+// Reads the schema version of the existing database file `path` without
+// changing anything on disk: no -wal, -shm or journal is created and nothing
+// is written (with a -wal file beside it SQLite may create the missing -shm,
+// as any open does). Errors: DATA_LOSS "<path> is not an SQLite database
+// (...)" or "<path> is damaged: ...", FAILED_PRECONDITION when it cannot be
+// opened for reading.
+StatusOr<int> InspectSchemaVersion(const std::string& path, int busy_timeout_ms);
+
+// On a read-write connection outside any transaction: in one BEGIN
+// IMMEDIATE ... COMMIT, reads user_version and applies every missing step up
+// to kStoreSchemaVersion. FAILED_PRECONDITION (nothing changed) for a newer
+// version ("schema version N, newer than this server's M; upgrade the
+// server") or for a database with tables but user_version 0 ("not a hevsize
+// store"); a failing step names its version and rolls everything back.
+Status MigrateSchema(sql::Connection& connection);
+
+}  // namespace hevsize::server
+
+#endif  // HEVSIZE_SERVER_STORE_SCHEMA_H_

@@ -1,0 +1,117 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Unit tests of the store's writer (server/write_queue.h) on a real file:
+// every write lands exactly once, a failing write undoes only itself, a write
+// that ends the batch's transaction fails the batch without stopping the
+// writer, and a stopped queue refuses writes.
+#include "server/write_queue.h"
+
+#include <stdlib.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "server/sql/connection.h"
+#include "server/sql/statement.h"
+
+namespace hevsize::server {
+namespace {
+
+class WriteQueueTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/hevsize-write-queue-test-XXXXXX";
+    ASSERT_NE(::mkdtemp(pattern), nullptr);
+    dir_ = pattern;
+    auto c = sql::Connection::Open(dir_ + "/db.sqlite", {sql::OpenMode::kReadWriteCreate});
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    c_ = std::move(c).value();
+    ASSERT_TRUE(c_->ExecuteScript("PRAGMA journal_mode = WAL; CREATE TABLE t(k INTEGER PRIMARY KEY) STRICT;").ok());
+  }
+  void TearDown() override {
+    c_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  static WriteQueue::Body Insert(int k) {
+    return [k](sql::Connection& c) {
+      sql::Statement insert(c, "INSERT INTO t(k) VALUES(?1)");
+      insert.BindInt(1, k);
+      return insert.Run();
+    };
+  }
+
+  int Count() {  // only after Stop: the connection is the writer's until then
+    sql::Statement count(*c_, "SELECT count(*) FROM t");
+    return count.Step() ? count.ColumnInt(0) : -1;
+  }
+
+  std::string dir_;
+  std::unique_ptr<sql::Connection> c_;
+};
+
+TEST_F(WriteQueueTest, ConcurrentWritesAllLandOnce) {
+  WriteQueue queue(c_.get(), 16);
+  std::vector<std::thread> threads;
+  std::atomic<int> failures{0};
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 50; ++i) {
+        if (!queue.Write("test insert", Insert(t * 1000 + i)).ok()) ++failures;
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  queue.Stop();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_EQ(Count(), 400);
+}
+
+TEST_F(WriteQueueTest, AFailingWriteUndoesOnlyItselfAndReturnsItsStatus) {
+  WriteQueue queue(c_.get(), 100);
+  ASSERT_TRUE(queue.Write("first", Insert(1)).ok());
+  const Status s = queue.Write("half done", [](sql::Connection& c) -> Status {
+    sql::Statement insert(c, "INSERT INTO t(k) VALUES(2)");
+    HEVSIZE_RETURN_IF_ERROR(insert.Run());
+    return NotFoundError("changed my mind");  // the insert above is undone
+  });
+  EXPECT_EQ(s.code(), StatusCode::kNotFound);
+  EXPECT_EQ(s.message(), "changed my mind");
+  const Status duplicate = queue.Write("duplicate", Insert(1));
+  EXPECT_EQ(duplicate.code(), StatusCode::kAlreadyExists) << duplicate.ToString();
+  EXPECT_EQ(duplicate.message().rfind("duplicate: ", 0), 0u) << "the operation names the error: " << duplicate.ToString();
+  ASSERT_TRUE(queue.Write("third", Insert(3)).ok());
+  queue.Stop();
+  EXPECT_EQ(Count(), 2);
+}
+
+TEST_F(WriteQueueTest, AWriteThatEndsTheTransactionFailsAndTheWriterGoesOn) {
+  WriteQueue queue(c_.get(), 100);
+  const Status s = queue.Write("rogue", [](sql::Connection& c) { return c.Execute("COMMIT"); });
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("rogue"), std::string::npos) << s.ToString();
+  ASSERT_TRUE(queue.Write("after", Insert(7)).ok());
+  queue.Stop();
+  EXPECT_EQ(Count(), 1);
+  EXPECT_TRUE(c_->autocommit());
+}
+
+TEST_F(WriteQueueTest, AStoppedQueueRefusesWrites) {
+  WriteQueue queue(c_.get(), 1);
+  ASSERT_TRUE(queue.Write("before", Insert(1)).ok());
+  queue.Stop();
+  queue.Stop();  // idempotent
+  const Status s = queue.Write("Store::PutModel", Insert(2));
+  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+  EXPECT_EQ(s.message(), "Store::PutModel: the store is closing");
+  EXPECT_EQ(Count(), 1);
+}
+
+}  // namespace
+}  // namespace hevsize::server
