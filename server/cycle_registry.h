@@ -10,10 +10,11 @@
 #define HEVSIZE_SERVER_CYCLE_REGISTRY_H_
 
 #include <map>
-#include <mutex>
 #include <string>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
 #include "server/store.h"
@@ -36,22 +37,22 @@ class CycleRegistry {
                                                          double model_time_step_s);
 
   // NOT_FOUND naming the cycle.
-  StatusOr<engine::DriveCycle> Get(const std::string& name) const;
-  std::vector<CycleInfo> List() const;
+  StatusOr<engine::DriveCycle> Get(const std::string& name) const ABSL_LOCKS_EXCLUDED(mu_);
+  std::vector<CycleInfo> List() const ABSL_LOCKS_EXCLUDED(mu_);
   // Validates (file rules of the foundation issue, and the model's Ts),
   // persists, registers. ALREADY_EXISTS for a built-in/shipped name or a
   // different upload under the same name.
-  StatusOr<CycleInfo> Put(const std::string& name, const std::string& csv);
+  StatusOr<CycleInfo> Put(const std::string& name, const std::string& csv) ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   CycleRegistry(Store* store, double ts) : store_(store), time_step_s_(ts) {}
   StatusOr<CycleInfo> Add(const std::string& name, const std::string& source, engine::DriveCycle cycle,
-                          const std::string& hash);
+                          const std::string& hash) ABSL_LOCKS_EXCLUDED(mu_);
 
   Store* store_;
   const double time_step_s_;
-  mutable std::mutex mu_;
-  std::map<std::string, std::pair<CycleInfo, engine::DriveCycle>> cycles_;  // GUARDED_BY(mu_)
+  mutable absl::Mutex mu_;
+  std::map<std::string, std::pair<CycleInfo, engine::DriveCycle>> cycles_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace hevsize::server

@@ -16,17 +16,17 @@
 
 #include <atomic>
 #include <cstdio>
-#include <condition_variable>
 #include <deque>
 #include <functional>
 #include <future>
 #include <map>
-#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "engine/design/evaluator.h"
 #include "server/store.h"
 
@@ -60,7 +60,7 @@ class EvaluationCache {
 
   // Stores the context's model fingerprint (once per process and
   // fingerprint); evaluation rows reference it.
-  Status EnsureModel(const EvaluationContext& context);
+  Status EnsureModel(const EvaluationContext& context) ABSL_LOCKS_EXCLUDED(models_mu_);
 
   // Look-up only: nullopt where the store has no row.
   StatusOr<std::vector<std::optional<StoredEvaluation>>> Lookup(const EvaluationContext& context,
@@ -71,25 +71,27 @@ class EvaluationCache {
   std::int64_t joined() const { return joined_.load(); }  // single-flight waits
 
  private:
-  void Submit(std::function<void()> task);
-  void WorkerLoop();
-  void LogComputation(const std::string& key);
+  void Submit(std::function<void()> task) ABSL_LOCKS_EXCLUDED(queue_mu_);
+  void WorkerLoop() ABSL_LOCKS_EXCLUDED(queue_mu_);
+  void LogComputation(const std::string& key) ABSL_LOCKS_EXCLUDED(log_mu_);
 
   Store* store_;
   std::atomic<std::int64_t> computed_{0}, hits_{0}, joined_{0};
-  std::mutex models_mu_;
-  std::set<std::string> models_;  // GUARDED_BY(models_mu_)
-  std::mutex log_mu_;
-  std::FILE* compute_log_ = nullptr;
+  absl::Mutex models_mu_;
+  std::set<std::string> models_ ABSL_GUARDED_BY(models_mu_);
+  absl::Mutex log_mu_;
+  // Set by the constructor, closed by the destructor; the file it points to
+  // is written under log_mu_.
+  std::FILE* compute_log_ ABSL_PT_GUARDED_BY(log_mu_) = nullptr;
 
-  std::mutex flight_mu_;
-  std::map<std::string, std::shared_future<engine::DpOutcome>> in_flight_;  // GUARDED_BY(flight_mu_)
+  absl::Mutex flight_mu_;
+  std::map<std::string, std::shared_future<engine::DpOutcome>> in_flight_ ABSL_GUARDED_BY(flight_mu_);
 
-  std::mutex queue_mu_;
-  std::condition_variable queue_cv_;
-  std::deque<std::function<void()>> queue_;  // GUARDED_BY(queue_mu_)
-  bool stopping_ = false;                    // GUARDED_BY(queue_mu_)
-  std::vector<std::thread> workers_;
+  absl::Mutex queue_mu_;
+  absl::CondVar queue_cv_;  // signalled on push and on stop
+  std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(queue_mu_);
+  bool stopping_ ABSL_GUARDED_BY(queue_mu_) = false;
+  std::vector<std::thread> workers_;  // fixed after the constructor
 };
 
 }  // namespace hevsize::server
