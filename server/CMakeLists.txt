@@ -6,13 +6,14 @@ add_library(hevsize_server_convert STATIC convert.cc)
 target_link_libraries(hevsize_server_convert PUBLIC hevsize_engine hevsize_proto)
 
 # The store. Only its SQL layer (sql/connection.cc, sql/statement.cc)
-# includes sqlite3.h. SHA-256 is OpenSSL's EVP digest; hex, string and mutex
-# helpers are Abseil's (found through gRPC's package config).
+# includes sqlite3.h. SHA-256 is OpenSSL's EVP digest; hex and string helpers
+# and the thread-safety annotations (server/mutex.h) are Abseil's (found
+# through gRPC's package config).
 find_package(OpenSSL REQUIRED)
 add_library(hevsize_store STATIC
   sql/connection.cc sql/statement.cc store_schema.cc page_token.cc write_queue.cc store.cc sha256.cc)
 target_link_libraries(hevsize_store
-  PUBLIC hevsize_engine SQLite::SQLite3 Threads::Threads absl::synchronization absl::base
+  PUBLIC hevsize_engine SQLite::SQLite3 Threads::Threads absl::core_headers
   PRIVATE OpenSSL::Crypto absl::strings)
 
 add_library(hevsize_server_lib STATIC

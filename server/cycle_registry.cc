@@ -36,7 +36,7 @@ StatusOr<CycleInfo> CycleRegistry::Add(const std::string& name, const std::strin
   }
   cycle.name = name;
   CycleInfo info{name, source, engine::ComputeCycleStats(cycle), hash};
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   // First come, first kept: built-in, then shipped, then uploaded; a later
   // source never replaces a name (an upload cannot shadow a shipped cycle).
   if (const auto it = cycles_.find(name); it != cycles_.end()) {
@@ -94,14 +94,14 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
 }
 
 StatusOr<engine::DriveCycle> CycleRegistry::Get(const std::string& name) const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   const auto it = cycles_.find(name);
   if (it == cycles_.end()) return NotFoundError("cycle '" + name + "' is not known (see ListCycles)");
   return it->second.second;
 }
 
 std::vector<CycleInfo> CycleRegistry::List() const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   std::vector<CycleInfo> out;
   for (const auto& [name, entry] : cycles_) out.push_back(entry.first);
   return out;
@@ -113,7 +113,7 @@ StatusOr<CycleInfo> CycleRegistry::Put(const std::string& name, const std::strin
   HEVSIZE_ASSIGN_OR_RETURN(engine::DriveCycle cycle, engine::ParseCycleCsv(csv, name));
   const std::string hash = CycleHash(cycle);
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     const auto it = cycles_.find(name);
     if (it != cycles_.end()) {
       if (it->second.first.source != "uploaded") {

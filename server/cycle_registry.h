@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
+#include "server/mutex.h"
 #include "server/store.h"
 
 namespace hevsize::server {
@@ -51,7 +51,7 @@ class CycleRegistry {
 
   Store* store_;
   const double time_step_s_;
-  mutable absl::Mutex mu_;
+  mutable Mutex mu_;
   std::map<std::string, std::pair<CycleInfo, engine::DriveCycle>> cycles_ ABSL_GUARDED_BY(mu_);
 };
 

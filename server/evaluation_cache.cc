@@ -82,7 +82,7 @@ engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
 
 void EvaluationCache::LogComputation(const std::string& key) {
   if (compute_log_ == nullptr) return;
-  absl::MutexLock lock(&log_mu_);
+  MutexLock lock(&log_mu_);
   std::fprintf(compute_log_, "%s\n", key.c_str());
   std::fflush(compute_log_);
   ::fsync(fileno(compute_log_));
@@ -97,7 +97,7 @@ EvaluationCache::EvaluationCache(Store* store, int worker_threads) : store_(stor
 
 EvaluationCache::~EvaluationCache() {
   {
-    absl::MutexLock lock(&queue_mu_);
+    MutexLock lock(&queue_mu_);
     stopping_ = true;
   }
   queue_cv_.SignalAll();
@@ -107,7 +107,7 @@ EvaluationCache::~EvaluationCache() {
 
 void EvaluationCache::Submit(std::function<void()> task) {
   {
-    absl::MutexLock lock(&queue_mu_);
+    MutexLock lock(&queue_mu_);
     queue_.push_back(std::move(task));
   }
   queue_cv_.Signal();
@@ -117,7 +117,7 @@ void EvaluationCache::WorkerLoop() {
   while (true) {
     std::function<void()> task;
     {
-      absl::MutexLock lock(&queue_mu_);
+      MutexLock lock(&queue_mu_);
       while (!stopping_ && queue_.empty()) queue_cv_.Wait(&queue_mu_);
       if (queue_.empty()) return;  // stopping and drained
       task = std::move(queue_.front());
@@ -128,7 +128,7 @@ void EvaluationCache::WorkerLoop() {
 }
 
 Status EvaluationCache::EnsureModel(const EvaluationContext& context) {
-  absl::MutexLock lock(&models_mu_);
+  MutexLock lock(&models_mu_);
   if (models_.count(context.fingerprint)) return OkStatus();
   HEVSIZE_RETURN_IF_ERROR(
       store_->PutModel(context.fingerprint, ModelFingerprintText(context.params, context.cycles, context.dp)));
@@ -165,7 +165,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
   std::vector<bool> joined(n, false);
   for (size_t i = 0; i < n; ++i) {
     if (done[i]) continue;
-    absl::MutexLock lock(&flight_mu_);
+    MutexLock lock(&flight_mu_);
     if (auto it = in_flight_.find(keys[i]); it != in_flight_.end()) {
       futures[i] = it->second;
       joined[i] = true;
@@ -198,7 +198,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
         std::cerr << "hevsize-server: storing evaluation " << key << " failed: " << s.ToString() << "\n";
       }
       {
-        absl::MutexLock lock(&flight_mu_);
+        MutexLock lock(&flight_mu_);
         in_flight_.erase(key);
       }
       promise->set_value(std::move(o));

@@ -26,8 +26,8 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
 #include "engine/design/evaluator.h"
+#include "server/mutex.h"
 #include "server/store.h"
 
 namespace hevsize::server {
@@ -77,18 +77,18 @@ class EvaluationCache {
 
   Store* store_;
   std::atomic<std::int64_t> computed_{0}, hits_{0}, joined_{0};
-  absl::Mutex models_mu_;
+  Mutex models_mu_;
   std::set<std::string> models_ ABSL_GUARDED_BY(models_mu_);
-  absl::Mutex log_mu_;
+  Mutex log_mu_;
   // Set by the constructor, closed by the destructor; the file it points to
   // is written under log_mu_.
   std::FILE* compute_log_ ABSL_PT_GUARDED_BY(log_mu_) = nullptr;
 
-  absl::Mutex flight_mu_;
+  Mutex flight_mu_;
   std::map<std::string, std::shared_future<engine::DpOutcome>> in_flight_ ABSL_GUARDED_BY(flight_mu_);
 
-  absl::Mutex queue_mu_;
-  absl::CondVar queue_cv_;  // signalled on push and on stop
+  Mutex queue_mu_;
+  CondVar queue_cv_;  // signalled on push and on stop
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(queue_mu_);
   bool stopping_ ABSL_GUARDED_BY(queue_mu_) = false;
   std::vector<std::thread> workers_;  // fixed after the constructor

@@ -47,8 +47,8 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "absl/synchronization/mutex.h"
 #include "engine/common/check.h"
+#include "server/mutex.h"
 #include "server/page_token.h"
 #include "server/sql/connection.h"
 #include "server/sql/statement.h"
@@ -375,8 +375,8 @@ struct Store::Impl {
   std::unique_ptr<WriteQueue> writes;
 
   std::vector<std::unique_ptr<Connection>> readers;  // owns the pool; fixed after Open
-  absl::Mutex pool_mu;
-  absl::CondVar pool_cv;  // signalled when a reader is returned
+  Mutex pool_mu;
+  CondVar pool_cv;  // signalled when a reader is returned
   std::vector<Connection*> free_readers ABSL_GUARDED_BY(pool_mu);  // readers not in use
 };
 
@@ -384,7 +384,7 @@ template <typename F>
 auto Store::Impl::Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>())) {
   Connection* c = nullptr;
   {
-    absl::MutexLock lock(&pool_mu);
+    MutexLock lock(&pool_mu);
     while (free_readers.empty()) pool_cv.Wait(&pool_mu);
     c = free_readers.back();
     free_readers.pop_back();
@@ -398,7 +398,7 @@ auto Store::Impl::Read(const char* operation, F&& body) -> decltype(body(std::de
   // (which would also keep checkpoints from finishing).
   if (!c->autocommit()) (void)c->Execute("ROLLBACK");
   {
-    absl::MutexLock lock(&pool_mu);
+    MutexLock lock(&pool_mu);
     free_readers.push_back(c);
   }
   pool_cv.Signal();
@@ -440,7 +440,7 @@ void Store::Impl::Close() {
   if (writes != nullptr) writes->Stop();  // drains the queue first
   writes.reset();
   {
-    absl::MutexLock lock(&pool_mu);
+    MutexLock lock(&pool_mu);
     free_readers.clear();
   }
   readers.clear();
@@ -508,7 +508,7 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Stor
     impl->readers.push_back(std::move(reader).value());
   }
   {
-    absl::MutexLock lock(&impl->pool_mu);
+    MutexLock lock(&impl->pool_mu);
     for (const auto& reader : impl->readers) impl->free_readers.push_back(reader.get());
   }
   impl->writes = std::make_unique<WriteQueue>(impl->writer_connection.get(), options.max_batch);

@@ -26,7 +26,7 @@ Status WriteQueue::Write(const char* operation, Body body) {
   write->body = std::move(body);
   std::future<Status> done = write->done.get_future();
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     if (stopping_) return Status(StatusCode::kUnavailable, absl::StrCat(operation, ": the store is closing"));
     queue_.push_back(std::move(write));
   }
@@ -37,7 +37,7 @@ Status WriteQueue::Write(const char* operation, Body body) {
 void WriteQueue::Stop() {
   if (!thread_.joinable()) return;
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     stopping_ = true;
   }
   cv_.SignalAll();
@@ -48,7 +48,7 @@ void WriteQueue::Loop() {
   std::vector<std::unique_ptr<PendingWrite>> batch;
   for (;;) {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       while (!stopping_ && queue_.empty()) cv_.Wait(&mu_);
       if (queue_.empty()) return;  // stopping, and every queued write is done
       const std::size_t n = std::min(queue_.size(), max_batch_);

@@ -27,8 +27,8 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
 #include "engine/common/status.h"
+#include "server/mutex.h"
 #include "server/sql/connection.h"
 
 namespace hevsize::server {
@@ -69,8 +69,8 @@ class WriteQueue {
   sql::Connection* const connection_;  // used only by the writer thread
   const std::size_t max_batch_;
 
-  absl::Mutex mu_;
-  absl::CondVar cv_;  // signalled on push and on stop
+  Mutex mu_;
+  CondVar cv_;  // signalled on push and on stop
   std::deque<std::unique_ptr<PendingWrite>> queue_ ABSL_GUARDED_BY(mu_);
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::thread thread_;  // joined by Stop (called by one thread)
