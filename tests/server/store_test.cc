@@ -41,6 +41,12 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
+#include "engine/cycle/builtin_cycle.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "server/evaluation_cache.h"
 #include "server/sha256.h"
 #include "server/sql/connection.h"
 
@@ -1286,6 +1292,35 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   EXPECT_EQ(listed.first.size(), 2u);
   EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u);
+}
+
+// The cache keys of a file written by a version-1 server still answer: the
+// row of the paper's baseline design on the built-in cycle, stored under the
+// key that the hand-written SHA-256 computed (pinned in sha256_test.cc), is
+// found by today's key computation through the server's evaluation cache.
+TEST_F(StoreTest, CacheKeysOfAVersionOneFileStayValid) {
+  constexpr char kFingerprintV1[] = "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627";
+  constexpr char kKeyV1[] = "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898";
+  const std::string rows = absl::StrCat(
+      "PRAGMA user_version = 1;",
+      "INSERT INTO models VALUES('", kFingerprintV1, "', 'paper model', 1700000000000);",
+      "INSERT INTO evaluations VALUES('", kKeyV1, "', '", kFingerprintV1,
+      "', 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 4.769, 1, '', 30.25, 2000.5, '{}', 1.5, 1700000000001);");
+  HEVSIZE_ASSERT_OK(ExecuteSqlScript(path_, std::string(kSchemaV1Sql) + rows));
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+
+  engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
+  builtin.name = "builtin";  // as CycleRegistry names it
+  const EvaluationContext context = MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
+  EXPECT_EQ(context.fingerprint, kFingerprintV1);
+  EvaluationCache cache(store.get(), 1);
+  auto found = ValueOrDie(cache.Lookup(context, {engine::BaselineDesign()}));
+  ASSERT_EQ(found.size(), 1u);
+  ASSERT_TRUE(found[0].has_value()) << "the v1 row is not found under today's key";
+  EXPECT_EQ(found[0]->key, kKeyV1);
+  EXPECT_EQ(Bits(found[0]->objective), Bits(30.25));
+  EXPECT_EQ(cache.computed(), 0);
 }
 
 TEST_F(StoreTest, VersionThreeFileIsRefusedNamingBothVersions) {
