@@ -22,7 +22,8 @@ if(NOT ROOT_DIR)
 endif()
 
 set(NLOPT_ALLOWED "engine/design/nlopt_driver.cc")
-set(SQLITE_ALLOWED_REGEX "^server/(store\\.cc|sql/[a-z_]+\\.(h|cc))$")
+# The SQL layer's two .cc files; their headers only forward-declare the handles.
+set(SQLITE_ALLOWED_REGEX "^server/sql/(connection|statement)\\.cc$")
 
 set(violations "")
 macro(violate file line rule)

@@ -1,15 +1,26 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/sha256.h"
 
+#include <array>
 #include <cstdint>
+#include <utility>
 #include <random>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "engine/cycle/builtin_cycle.h"
+#include "engine/design/evaluator.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "server/evaluation_cache.h"
+#include "server/fingerprint.h"
+
 namespace hevsize::server {
 namespace {
 
+// The digests are computed by OpenSSL's EVP (server/sha256.cc).
 // FIPS 180-4 examples (NIST CSRC "SHA256.pdf", "SHA2_Additional.pdf").
 TEST(Sha256Test, NistVectors) {
   EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
@@ -78,10 +89,45 @@ TEST(Sha256Test, FinishResetsForTheNextMessage) {
   EXPECT_EQ(DigestHex(h.Finish()), Sha256Hex("abc"));
 }
 
+TEST(Sha256Test, MovedObjectKeepsItsState) {
+  Sha256 a;
+  a.Update("ab");
+  Sha256 b = std::move(a);
+  b.Update("c");
+  EXPECT_EQ(DigestHex(b.Finish()), Sha256Hex("abc"));
+  Sha256 c;
+  c = std::move(b);
+  c.Update("abc");
+  EXPECT_EQ(DigestHex(c.Finish()), Sha256Hex("abc"));
+}
+
+TEST(Sha256Test, DigestHexOfKnownBytes) {
+  std::array<std::uint8_t, Sha256::kDigestBytes> digest{};
+  digest[0] = 0x01;
+  digest[1] = 0xab;
+  digest[31] = 0xf0;
+  EXPECT_EQ(DigestHex(digest), "01ab" + std::string(58, '0') + "f0");
+}
+
 TEST(Sha256Test, HexIsLowercaseAnd64Long) {
   const std::string hex = Sha256Hex("hevsize");
   ASSERT_EQ(hex.size(), 64u);
   for (char c : hex) EXPECT_TRUE((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f')) << hex;
+}
+
+// Cache keys in stored databases stay valid: the model fingerprint and the
+// evaluation key of the paper's baseline design on the built-in cycle under
+// the default DP options, computed the way the server does (CycleRegistry
+// names the built-in cycle "builtin"; MakeEvaluationContext), pinned to the
+// values that the hand-written SHA-256 of schema-v1 servers produced.
+TEST(Sha256Test, StoredCacheKeysStayValid) {
+  engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
+  builtin.name = "builtin";
+  const EvaluationContext context =
+      MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
+  const std::string key = EvaluationKey(context.fingerprint, engine::BaselineDesign());
+  EXPECT_EQ(context.fingerprint, "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627");
+  EXPECT_EQ(key, "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898");
 }
 
 }  // namespace
