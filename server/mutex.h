@@ -26,6 +26,7 @@
 #ifndef HEVSIZE_SERVER_MUTEX_H_
 #define HEVSIZE_SERVER_MUTEX_H_
 
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 
@@ -71,6 +72,14 @@ class CondVar {
     std::unique_lock<std::mutex> lock(mu->mu_, std::adopt_lock);
     cv_.wait(lock);
     lock.release();  // still held: the caller's scope unlocks it
+  }
+  // Like Wait, but returns after `timeout` at the latest; true when it timed
+  // out.
+  bool WaitWithTimeout(Mutex* mu, std::chrono::milliseconds timeout) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
+    std::unique_lock<std::mutex> lock(mu->mu_, std::adopt_lock);
+    const bool timed_out = cv_.wait_for(lock, timeout) == std::cv_status::timeout;
+    lock.release();
+    return timed_out;
   }
   void Signal() { cv_.notify_one(); }     // wakes one waiter
   void SignalAll() { cv_.notify_all(); }  // wakes every waiter

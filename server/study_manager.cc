@@ -33,14 +33,14 @@ StudyManager::StudyManager(Store* store, EvaluationCache* cache, const CycleRegi
 StudyManager::~StudyManager() { Shutdown(); }
 
 bool StudyManager::shutting_down() const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   return stopping_;
 }
 
 Status StudyManager::Start() {
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredStudy> unfinished, store_->ListUnfinishedStudies());
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     if (started_) return FailedPreconditionError("StudyManager already started");
     started_ = true;
     // Running ones first (they were ahead), then the queued, each oldest first.
@@ -60,11 +60,13 @@ Status StudyManager::Start() {
 
 void StudyManager::Shutdown() {
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     if (stopping_) return;
     stopping_ = true;
     for (auto& [id, token] : running_) token->Cancel();
   }
+  queue_cv_.SignalAll();
+  events_cv_.SignalAll();
   for (std::thread& t : runners_) t.join();
   runners_.clear();
 }
@@ -77,7 +79,7 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const std::vector<engine::S
                          ShortestDouble(dp.shift_penalty_g) + "/" + engine::DpBoundaryMethodName(dp.boundary);
   for (const engine::StudyCycleSpec& c : cycles) memo_key += "|" + c.cycle + "*" + ShortestDouble(c.weight);
   {
-    absl::MutexLock lock(&contexts_mu_);
+    MutexLock lock(&contexts_mu_);
     if (auto it = contexts_.find(memo_key); it != contexts_.end()) return *it->second;
   }
   std::vector<engine::WeightedCycle> weighted;
@@ -87,7 +89,7 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const std::vector<engine::S
     weighted.push_back({std::move(*cycle), c.weight});
   }
   auto context = std::make_shared<const EvaluationContext>(MakeEvaluationContext(params_, std::move(weighted), dp));
-  absl::MutexLock lock(&contexts_mu_);
+  MutexLock lock(&contexts_mu_);
   if (contexts_.size() > 256) contexts_.clear();  // bounded
   contexts_[memo_key] = context;
   return *context;
@@ -101,7 +103,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   }
   HEVSIZE_RETURN_IF_ERROR(ContextFor(spec.cycles, spec.dp).status());  // unknown cycles fail now
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     if (static_cast<int>(queue_.size()) >= options_.queue_capacity) {
       return Status(StatusCode::kResourceExhausted, "the study queue is full (" +
                                                         std::to_string(options_.queue_capacity) +
@@ -122,9 +124,10 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   }
   HEVSIZE_RETURN_IF_ERROR(inserted);
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     queue_.push_back(s.id);
   }
+  queue_cv_.Signal();
   return s;
 }
 
@@ -136,7 +139,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     // Exactly one side writes the final state: a running study's runner, or
     // this call for a study no runner has taken (RunOne checks
     // cancel_requested_ under the same lock before it starts).
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     cancel_requested_.insert(id);
     if (auto it = running_.find(id); it != running_.end()) {
       it->second->Cancel();  // the runner records CANCELLED within one batch
@@ -160,31 +163,31 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   const hevsize::v1::StudyEvent event = FinishedEvent(s, s.message);
   HEVSIZE_RETURN_IF_ERROR(store_->UpdateStudy(s, StoredEvent{s.last_sequence, event.SerializeAsString()}));
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     last_sequence_[id] = s.last_sequence;
   }
+  events_cv_.SignalAll();
   return s;
 }
 
 void StudyManager::WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms) {
-  // absl::Mutex re-evaluates the condition whenever the lock is released,
-  // so writers need no explicit notification.
-  auto ready = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    if (stopping_) return true;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  MutexLock lock(&mu_);
+  while (true) {
+    if (stopping_) return;
     const auto it = last_sequence_.find(id);
-    return it != last_sequence_.end() && it->second > after;
-  };
-  absl::MutexLock lock(&mu_);
-  mu_.AwaitWithTimeout(absl::Condition(&ready), absl::Milliseconds(timeout_ms));
+    if (it != last_sequence_.end() && it->second > after) return;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0 || events_cv_.WaitWithTimeout(&mu_, left)) return;
+  }
 }
 
 void StudyManager::RunnerLoop() {
   while (true) {
     std::string id;
     {
-      absl::MutexLock lock(&mu_);
-      auto has_work = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopping_ || !queue_.empty(); };
-      mu_.Await(absl::Condition(&has_work));
+      MutexLock lock(&mu_);
+      while (!stopping_ && queue_.empty()) queue_cv_.Wait(&mu_);
       if (stopping_) return;
       id = queue_.front();
       queue_.pop_front();
@@ -207,9 +210,10 @@ void StudyManager::MarkFailed(StoredStudy st, const std::string& message) {
 
 void StudyManager::NotifySequence(const std::string& id, std::int64_t sequence) {
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     last_sequence_[id] = sequence;
   }
+  events_cv_.SignalAll();
 }
 
 void StudyManager::RunOne(const std::string& id) {
@@ -231,7 +235,7 @@ void StudyManager::RunOne(const std::string& id) {
 
   auto token = std::make_shared<CancellationToken>();
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     if (stopping_) return;
     if (cancel_requested_.count(id)) return;  // Cancel() records it
     running_[id] = token;
@@ -247,7 +251,7 @@ void StudyManager::RunOne(const std::string& id) {
   const engine::StudyResult result = engine::RunStudy(*spec, params_, cycles, evaluator, progress, token.get());
 
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     running_.erase(id);
     const bool user_cancelled = cancel_requested_.count(id) > 0;
     if (stopping_ && !user_cancelled) return;  // leave RUNNING: replayed at the next start

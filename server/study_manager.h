@@ -33,11 +33,11 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
 #include "engine/common/cancellation.h"
 #include "engine/design/study_spec.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
+#include "server/mutex.h"
 #include "hevsize/v1/sizing_service.pb.h"
 #include "server/store.h"
 #include "server/study_record.h"
@@ -91,9 +91,9 @@ class StudyManager {
   const engine::ModelParameters params_;
   const StudyManagerOptions options_;
 
-  // Runners wait on mu_ for queue_ or stopping_; watchers for
-  // last_sequence_ (absl::Mutex conditions: no condition variables).
-  mutable absl::Mutex mu_;
+  mutable Mutex mu_;
+  CondVar queue_cv_;   // runners wait for queue_ or stopping_
+  CondVar events_cv_;  // watchers wait for last_sequence_ or stopping_
   std::deque<std::string> queue_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<CancellationToken>> running_ ABSL_GUARDED_BY(mu_);
   std::set<std::string> cancel_requested_ ABSL_GUARDED_BY(mu_);
@@ -102,7 +102,7 @@ class StudyManager {
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> runners_;  // Start() and Shutdown() only (one caller)
 
-  mutable absl::Mutex contexts_mu_;
+  mutable Mutex contexts_mu_;
   mutable std::map<std::string, std::shared_ptr<const EvaluationContext>> contexts_ ABSL_GUARDED_BY(contexts_mu_);
 };
 
