@@ -30,6 +30,10 @@
 // the dimensions and reused by later Solve() calls with dimensions that fit;
 // nothing is allocated inside the stage loops.
 //
+// Units: Solve() is a short orchestration of engine/dp/dp_workspace.h (the
+// working memory and SOC grid), dp_backward_pass.h, dp_diagnosis.h (the
+// infeasible start) and dp_forward_pass.h, which share dp_grid.h.
+//
 // Thread safety: a DpSolver is not thread-safe (it owns its workspace); use
 // one per thread. Solve() itself runs options.threads threads, and its result
 // is bit-identical for any thread count.
@@ -37,6 +41,7 @@
 #define HEVSIZE_ENGINE_DP_DP_SOLVER_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -47,6 +52,8 @@
 #include "engine/powertrain/powertrain.h"
 
 namespace hevsize::engine {
+
+class DpWorkspace;  // engine/dp/dp_workspace.h
 
 enum class DpTermination {
   kOptimal,     // A feasible optimal trajectory was found.
@@ -131,9 +138,8 @@ class DpSolver {
   void Reserve(int stages, int gears);
 
  private:
-  struct Workspace;
   DpOptions options_;
-  Workspace* ws_;
+  std::unique_ptr<DpWorkspace> ws_;  // never null
 };
 
 // Validates options and cycle step, then solves. INVALID_ARGUMENT for bad

@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <ios>
 #include <limits>
 #include <memory>
 #include <new>
@@ -1298,6 +1299,50 @@ TEST(DpSolverCancellationRaceTest, CancelFromAnotherThreadMidSolveNeverDeadlocks
               shared->optimal.load(), shared->other.load());
   EXPECT_EQ(shared->other.load(), 0);
   EXPECT_GT(shared->cancelled.load(), 0);
+}
+
+// ------------------------------------------------------------------ goldens
+
+// Bit-exact fuel of the default grid (DpOptions{}), recorded before the split
+// of DpSolver::Solve into the workspace, backward-pass, diagnosis and
+// forward-pass units (issue 8) from the unsplit solver at commit ba1bf56:
+//   build/engine/hevsize-engine evaluate --design baseline|paper-optimum
+//       --cycle builtin|../shared/cycles/cwtvc.csv --json     ("fuel_g", %.17g and %a)
+// Any change to these numbers is a change of the DP's result, not a refactor.
+struct FuelGolden {
+  const char* label;
+  DesignVariables design;
+  bool cwtvc;
+  double fuel_g;
+};
+
+const FuelGolden kFuelGoldens[] = {
+    {"baseline, builtin", BaselineDesign(), false, 0x1.0d797471aad9bp+11},           // 2155.7954643570824
+    {"paper optimum, builtin", PaperOptimumDesign(), false, 0x1.1426b9bfdea16p+11},  // 2209.2101744983911
+    {"baseline, C-WTVC", BaselineDesign(), true, 0x1.954168f87cbb5p+11},             // 3242.0440638004461
+    {"paper optimum, C-WTVC", PaperOptimumDesign(), true, 0x1.94b27f9474f9cp+11},    // 3237.5780737194709
+};
+
+TEST(DpSolverGoldenTest, FuelIsBitIdenticalToTheRecordedGoldens) {
+  const std::string cwtvc_path = ::hevsize::testing::SharedFile("cycles/cwtvc.csv");
+  for (const FuelGolden& g : kFuelGoldens) {
+    SCOPED_TRACE(g.label);
+    DriveCycle cycle;
+    if (g.cwtvc) {
+      if (cwtvc_path.empty()) {
+        std::printf("[golden] %s skipped: shared/cycles/cwtvc.csv not found\n", g.label);
+        continue;
+      }
+      StatusOr<DriveCycle> c = ReadCycleCsv(cwtvc_path);
+      ASSERT_TRUE(c.ok()) << c.status().ToString();
+      cycle = *std::move(c);
+    } else {
+      cycle = BuiltinUrbanDeliveryCycle();
+    }
+    const DpResult r = Solve(Make(g.design), cycle);
+    ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+    EXPECT_EQ(r.fuel_g, g.fuel_g) << std::hexfloat << r.fuel_g << " vs " << g.fuel_g;
+  }
 }
 
 }  // namespace

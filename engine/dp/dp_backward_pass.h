@@ -1,0 +1,62 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The DP's backward pass (engine/dp/dp_solver.h; paper eq. 4.2, model spec
+// section 8): from the terminal layer
+//   J_N = 0,  L_N = SOC_0 - SOC      (level set; naive: J_N = 0 or unreachable, L_N = -1 or +1)
+// down to stage 0, each layer k of the workspace's value J and level L tables
+// gets, for every gear g and SOC node i,
+//   q(g, i) = min over the stage's controls of  fuel + J_k+1(g, SOC')   (level-set rule)
+//   J_k(g, i) = min over h in {g-1, g, g+1} of  q(h, i) + beta*|h - g|
+// with SOC' the battery step of eq. 2.6 and J_k+1, L_k+1 interpolated at
+// SOC'. The level-set rule (DpBoundaryMethod): a candidate with interpolated
+// L <= 0 of least cost, else the one of least L; the node's L is the least L
+// of all its candidates.
+//
+// Threads: options.threads (at most one per node) share each stage by SOC
+// blocks and build the stage tables (StageControls) for their share of the
+// stages first; a spin barrier separates the stages. Every node value is
+// computed by one thread in a fixed order, so the tables are bit-identical for
+// any thread count. The cancellation token is polled once per stage.
+//
+// Thread safety: uses the workspace exclusively; runs its own threads.
+#ifndef HEVSIZE_ENGINE_DP_DP_BACKWARD_PASS_H_
+#define HEVSIZE_ENGINE_DP_DP_BACKWARD_PASS_H_
+
+#include <cstdint>
+
+#include "engine/common/cancellation.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_grid.h"
+#include "engine/dp/dp_options.h"
+#include "engine/dp/dp_workspace.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+
+struct DpBackwardPassResult {
+  bool cancelled = false;        // the token fired; layers below the stop are not filled
+  std::int64_t evaluations = 0;  // state-control evaluations: sum of controls over stages and gears, x nodes
+};
+
+// Fills the stage tables and layers N .. 0 of `ws`, which Prepare() sized for
+// `pt`, `cycle` and `options`. `cancel` may be null.
+DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
+                                       DpWorkspace& ws, const CancellationToken* cancel);
+
+// The backward kernel: the best control of one gear for every node i in
+// [i0, i1) at once (controls in the outer loop, nodes in the inner one,
+// branch-free), by exactly the rule and in the order of DpBestControl
+// (dp_forward_pass.h), so that both give identical node values.
+//   fuel, power    the gear's num_controls >= 1 controls (g per stage, W)
+//   j_next, l_next the gear's layer k+1 of J and L (grid.nodes values each)
+//   q_out, l_out   node value and level, written at [i0, i1)
+//   scratch        4 x grid.nodes doubles of working memory
+// Unreachable nodes get kDpUnreachableCost and kDpHardInfeasibleLevel (level
+// set) or 1 (naive).
+void DpBestControlBlock(bool level_set, const double* fuel, const double* power, int num_controls,
+                        const double* j_next, const double* l_next, const DpGrid& grid, const DpNodeArrays& nodes,
+                        int i0, int i1, double* q_out, double* l_out, double* scratch);
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_DP_DP_BACKWARD_PASS_H_

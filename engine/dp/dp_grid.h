@@ -1,0 +1,72 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The SOC grid of the DP and the numerics that its passes share
+// (engine/dp/dp_solver.h; model spec section 8): the node count and spacing,
+// the battery limits in grid units, linear interpolation of a node table, the
+// sentinel values of unreachable nodes and the level-set preference between
+// two candidates. Internal to the DP's units (workspace, backward pass,
+// diagnosis, forward pass); header-only so that the hot loops inline it.
+//
+// Thread safety: plain values and pure functions.
+#ifndef HEVSIZE_ENGINE_DP_DP_GRID_H_
+#define HEVSIZE_ENGINE_DP_DP_GRID_H_
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hevsize::engine {
+
+inline constexpr double kDpInf = std::numeric_limits<double>::infinity();
+// Cost of an unreachable node. Finite, so that linear interpolation next to it
+// stays exact at the feasible node (w = 0 gives J_j + 0*(big - J_j) = J_j) and
+// never produces NaN; any cost above kDpFeasibleCostLimit is unreachable.
+inline constexpr double kDpUnreachableCost = 1e30;
+inline constexpr double kDpFeasibleCostLimit = 1e20;
+// Level-set value of a node from which no control is feasible at all (a SOC
+// deficit larger than any real one; finite so that it interpolates).
+inline constexpr double kDpHardInfeasibleLevel = 1.0;
+// A SOC this far outside [soc_min, soc_max] still counts as inside.
+inline constexpr double kDpSocTolerance = 1e-12;
+
+// The fixed data of the SOC grid and battery for one solve.
+struct DpGrid {
+  int nodes = 0;                           // >= 2
+  double soc_min = 0, soc_max = 0;         // the window [-]
+  double step = 0, inv_step = 0;           // actual spacing (soc_max - soc_min)/(nodes - 1) and its inverse
+  double current_max = 0, current_min = 0; // A (min < 0: charging)
+  double soc_per_amp = 0;                  // Ts / C_b [1/A]
+};
+
+// Nodes of a grid of spacing about `soc_step` over [soc_min, soc_max]:
+// round((soc_max - soc_min)/soc_step) + 1, at least 2.
+inline int DpNodeCount(double soc_step, double soc_min, double soc_max) {
+  return std::max(2, static_cast<int>(std::lround((soc_max - soc_min) / soc_step)) + 1);
+}
+
+// SOC of node i: soc_min + i*step, and exactly soc_max at the last node.
+inline double DpNodeSoc(const DpGrid& g, int i) { return i + 1 == g.nodes ? g.soc_max : g.soc_min + i * g.step; }
+
+// Interpolates a node table (g.nodes values) at `soc`, linearly between the
+// two neighbouring nodes; below soc_min the first value, above soc_max the
+// last (inside up to kDpSocTolerance in use). Branch-free; exact at nodes.
+inline double DpInterpolate(const double* table, const DpGrid& g, double soc) {
+  const double x = std::max((soc - g.soc_min) * g.inv_step, 0.0);
+  const int j = std::min(static_cast<int>(x), g.nodes - 2);
+  const double w = std::min(x - j, 1.0);
+  return table[j] + w * (table[j + 1] - table[j]);
+}
+
+// The level-set preference between two options (cost, level): feasible
+// (level <= 0) beats infeasible, then lower cost among feasible, lower level
+// (then lower cost) among infeasible. True when the first is strictly better.
+inline bool DpBetter(double cost, double level, double best_cost, double best_level) {
+  const bool f = level <= 0, bf = best_level <= 0;
+  if (f != bf) return f;
+  if (f) return cost < best_cost;
+  return level < best_level || (level == best_level && cost < best_cost);
+}
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_DP_DP_GRID_H_

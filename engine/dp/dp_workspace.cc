@@ -1,0 +1,72 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/dp/dp_workspace.h"
+
+#include <algorithm>
+
+namespace hevsize::engine {
+
+DpGrid DpWorkspace::MakeGrid(const Powertrain& pt, const DpOptions& options) {
+  const BatteryParameters& bp = pt.params().battery;
+  const Battery& battery = pt.battery();
+  DpGrid grid;
+  grid.nodes = DpNodeCount(options.soc_step, bp.soc_min, bp.soc_max);
+  grid.soc_min = bp.soc_min;
+  grid.soc_max = bp.soc_max;
+  grid.step = (bp.soc_max - bp.soc_min) / (grid.nodes - 1);
+  grid.inv_step = 1.0 / grid.step;
+  grid.current_max = battery.max_discharge_current_a();
+  grid.current_min = -battery.max_charge_current_a();
+  grid.soc_per_amp = pt.params().time_step_s / battery.capacity_c();
+  return grid;
+}
+
+void DpWorkspace::Prepare(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options) {
+  const Battery& battery = pt.battery();
+  grid_ = MakeGrid(pt, options);
+  stages_ = cycle.num_stages();
+  gears_ = pt.num_gears();
+  const int n_nodes = grid_.nodes;
+  controls_.Resize(pt, cycle, options.torque_controls);
+  value_.Resize((stages_ + 1) * layer());
+  level_.Resize((stages_ + 1) * layer());
+  soc_.resize(n_nodes);
+  voc_.resize(n_nodes);
+  r_dis_.resize(n_nodes);
+  r_chg_.resize(n_nodes);
+  voc2_.resize(n_nodes);
+  r4_dis_.resize(n_nodes);
+  r4_chg_.resize(n_nodes);
+  for (int i = 0; i < n_nodes; ++i) {
+    const double s = DpNodeSoc(grid_, i);
+    soc_[i] = s;
+    voc_[i] = battery.OpenCircuitVoltage(s);
+    r_dis_[i] = battery.Resistance(s, 1.0);
+    r_chg_[i] = battery.Resistance(s, -1.0);
+    voc2_[i] = voc_[i] * voc_[i];
+    r4_dis_[i] = 4 * r_dis_[i];
+    r4_chg_[i] = 4 * r_chg_[i];
+  }
+  threads_ = std::min(options.threads, n_nodes);
+  q_.resize(threads_);
+  lq_.resize(threads_);
+  scratch_.resize(threads_);
+  for (int t = 0; t < threads_; ++t) {
+    q_[t].resize(layer());
+    lq_[t].resize(layer());
+    scratch_[t].resize(4 * static_cast<size_t>(n_nodes));
+  }
+}
+
+void DpWorkspace::Reserve(int stages, int gears, int nodes) {
+  const size_t cells = static_cast<size_t>(stages + 1) * gears * nodes;
+  value_.Resize(cells);
+  level_.Resize(cells);
+}
+
+size_t DpWorkspace::memory_bytes() const {
+  const size_t n_nodes = static_cast<size_t>(grid_.nodes);
+  return controls_.memory_bytes() + (value_.capacity() + level_.capacity() + 4 * n_nodes) * sizeof(double) +
+         2 * static_cast<size_t>(threads_) * layer() * sizeof(double);
+}
+
+}  // namespace hevsize::engine

@@ -1,0 +1,197 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The DP's backward pass (engine/dp/dp_backward_pass.h): the terminal layer,
+// a standstill stage by hand, the block kernel against the scalar one of the
+// forward pass at every node, bit-identical tables for any thread count, the
+// evaluation count and cancellation.
+#include "engine/dp/dp_backward_pass.h"
+
+#include <algorithm>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/common/cancellation.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_forward_pass.h"
+#include "engine/dp/dp_options.h"
+#include "engine/dp/dp_workspace.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+namespace {
+
+Powertrain Baseline() {
+  StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), BaselineDesign());
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return *std::move(pt);
+}
+
+DriveCycle MakeCycle(const std::vector<double>& speed) {
+  DriveCycle c;
+  c.name = "backward";
+  c.source = "test";
+  c.time_step_s = 1.0;
+  for (size_t k = 0; k < speed.size(); ++k) {
+    c.time_s.push_back(static_cast<double>(k));
+    c.speed_mps.push_back(speed[k]);
+    c.grade.push_back(0.0);
+  }
+  HEVSIZE_CHECK(ValidateCycle(c).ok());
+  return c;
+}
+
+// Launch, cruise at 8 m/s, stop: 30 samples.
+DriveCycle Trip() {
+  std::vector<double> v;
+  for (int k = 0; k < 30; ++k) v.push_back(k == 0 || k == 29 ? 0.0 : std::min(8.0, 1.0 * k) - (k > 24 ? 1.6 * (k - 24) : 0));
+  return MakeCycle(v);
+}
+
+DpOptions Coarse(DpBoundaryMethod boundary = DpBoundaryMethod::kLevelSet, int threads = 1) {
+  DpOptions o;
+  o.soc_step = 0.01;  // 41 nodes
+  o.torque_controls = 5;
+  o.boundary = boundary;
+  o.threads = threads;
+  return o;
+}
+
+TEST(DpBackwardPassTest, TerminalLayer) {
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = Trip();
+  const double soc0 = PaperModel().battery.soc_initial;  // 0.6
+  for (DpBoundaryMethod m : {DpBoundaryMethod::kLevelSet, DpBoundaryMethod::kNaive}) {
+    SCOPED_TRACE(DpBoundaryMethodName(m));
+    DpWorkspace ws;
+    ws.Prepare(pt, cycle, Coarse(m));
+    ASSERT_FALSE(RunDpBackwardPass(pt, cycle, Coarse(m), ws, nullptr).cancelled);
+    const double* j = ws.value(ws.stages());
+    const double* l = ws.level(ws.stages());
+    for (int g = 0; g < ws.gears(); ++g) {
+      for (int i = 0; i < ws.nodes(); ++i) {
+        const double soc = ws.node_soc()[i];
+        const bool ok = soc >= soc0 - kDpSocTolerance;
+        const size_t at = static_cast<size_t>(g) * ws.nodes() + i;
+        if (m == DpBoundaryMethod::kLevelSet) {
+          EXPECT_EQ(j[at], 0.0);
+          EXPECT_EQ(l[at], soc0 - soc);  // L_N = SOC_0 - SOC
+        } else {
+          EXPECT_EQ(j[at], ok ? 0.0 : kDpUnreachableCost);
+          EXPECT_EQ(l[at], ok ? -1.0 : 1.0);
+        }
+      }
+    }
+  }
+}
+
+TEST(DpBackwardPassTest, StandstillStageCarriesTheTerminalLayerOver) {
+  // One stage at v = 0: one control (no fuel, no battery power), so
+  // J_0 = J_1 = 0 and L_0 = L_1 = SOC_0 - SOC in every gear (staying in gear
+  // costs nothing, shifting costs beta).
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = MakeCycle({0.0, 0.0});
+  DpWorkspace ws;
+  ws.Prepare(pt, cycle, Coarse());
+  const DpBackwardPassResult r = RunDpBackwardPass(pt, cycle, Coarse(), ws, nullptr);
+  ASSERT_FALSE(r.cancelled);
+  for (int g = 0; g < ws.gears(); ++g) {
+    ASSERT_EQ(ws.controls().gear(0, g).num_controls, 1);
+    ASSERT_EQ(ws.controls().fuel_g(0, g)[0], 0.0);
+    ASSERT_EQ(ws.controls().battery_power_w(0, g)[0], 0.0);
+  }
+  EXPECT_EQ(r.evaluations, 9 * 41);  // 9 gears x 1 control x 41 nodes
+  for (size_t at = 0; at < ws.layer(); ++at) {
+    EXPECT_EQ(ws.value(0)[at], 0.0);
+    EXPECT_NEAR(ws.level(0)[at], ws.level(1)[at], 1e-15);  // L_1 interpolated at the node
+  }
+}
+
+TEST(DpBackwardPassTest, BlockKernelMatchesTheScalarKernelAtEveryNode) {
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = Trip();
+  for (DpBoundaryMethod m : {DpBoundaryMethod::kLevelSet, DpBoundaryMethod::kNaive}) {
+    SCOPED_TRACE(DpBoundaryMethodName(m));
+    const bool level_set = m == DpBoundaryMethod::kLevelSet;
+    DpWorkspace ws;
+    ws.Prepare(pt, cycle, Coarse(m));
+    RunDpBackwardPass(pt, cycle, Coarse(m), ws, nullptr);
+    const DpNodeArrays na = ws.node_arrays();
+    const int n = ws.nodes();
+    std::vector<double> q(n), lq(n), scratch(4 * n);
+    int compared = 0;
+    for (int k = 0; k < ws.stages(); ++k) {
+      for (int g = 0; g < ws.gears(); ++g) {
+        const StageGear& sg = ws.controls().gear(k, g);
+        if (sg.num_controls == 0) continue;
+        const double* fuel = ws.controls().fuel_g(k, g);
+        const double* power = ws.controls().battery_power_w(k, g);
+        const double* jn = ws.value(k + 1) + g * n;
+        const double* ln = ws.level(k + 1) + g * n;
+        DpBestControlBlock(level_set, fuel, power, sg.num_controls, jn, ln, ws.grid(), na, 0, n, q.data(),
+                           lq.data(), scratch.data());
+        for (int i = 0; i < n; ++i) {
+          int chosen;
+          double current;
+          const DpCandidate c = DpBestControl(level_set, fuel, power, sg.num_controls, jn, ln, ws.grid(), na.soc[i],
+                                              na.voc[i], na.r4_dis[i] / 4, na.r4_chg[i] / 4, &chosen, &current);
+          ASSERT_EQ(q[i], c.cost) << "stage " << k << " gear " << g << " node " << i;
+          ASSERT_EQ(lq[i], c.level) << "stage " << k << " gear " << g << " node " << i;
+          ++compared;
+        }
+      }
+    }
+    EXPECT_GT(compared, 1000);
+  }
+}
+
+TEST(DpBackwardPassTest, TablesAreBitIdenticalForAnyThreadCount) {
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = Trip();
+  DpWorkspace one;
+  one.Prepare(pt, cycle, Coarse());
+  const DpBackwardPassResult r1 = RunDpBackwardPass(pt, cycle, Coarse(), one, nullptr);
+  const size_t cells = (one.stages() + 1) * one.layer();
+  for (int threads : {2, 3, 7}) {
+    SCOPED_TRACE(threads);
+    DpWorkspace ws;
+    ws.Prepare(pt, cycle, Coarse(DpBoundaryMethod::kLevelSet, threads));
+    ASSERT_EQ(ws.threads(), threads);
+    const DpBackwardPassResult r = RunDpBackwardPass(pt, cycle, Coarse(DpBoundaryMethod::kLevelSet, threads), ws, nullptr);
+    EXPECT_EQ(r.evaluations, r1.evaluations);
+    EXPECT_TRUE(std::equal(ws.value(0), ws.value(0) + cells, one.value(0)));
+    EXPECT_TRUE(std::equal(ws.level(0), ws.level(0) + cells, one.level(0)));
+  }
+}
+
+TEST(DpBackwardPassTest, EvaluationsCountControlsTimesNodes) {
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = Trip();
+  DpWorkspace ws;
+  ws.Prepare(pt, cycle, Coarse());
+  const DpBackwardPassResult r = RunDpBackwardPass(pt, cycle, Coarse(), ws, nullptr);
+  std::int64_t controls = 0;
+  for (int k = 0; k < ws.stages(); ++k) {
+    for (int g = 0; g < ws.gears(); ++g) controls += ws.controls().gear(k, g).num_controls;
+  }
+  EXPECT_GT(controls, ws.stages());
+  EXPECT_EQ(r.evaluations, controls * 41);
+}
+
+TEST(DpBackwardPassTest, ACancelledTokenIsReported) {
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = Trip();
+  CancellationToken token;
+  token.Cancel();
+  for (int threads : {1, 2}) {
+    DpWorkspace ws;
+    ws.Prepare(pt, cycle, Coarse(DpBoundaryMethod::kLevelSet, threads));
+    EXPECT_TRUE(RunDpBackwardPass(pt, cycle, Coarse(DpBoundaryMethod::kLevelSet, threads), ws, &token).cancelled);
+  }
+}
+
+}  // namespace
+}  // namespace hevsize::engine

@@ -1,0 +1,143 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Start feasibility and the infeasibility diagnosis of the DP
+// (engine/dp/dp_diagnosis.h) on hand-written value and level tables: the
+// feasible band of a layer, the last stage without a feasible node and its
+// message, an empty band after it, and the terminal-constraint case.
+#include "engine/dp/dp_diagnosis.h"
+
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+namespace {
+
+Powertrain Baseline() {
+  StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), BaselineDesign());
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return *std::move(pt);
+}
+
+// 5 samples at 0, 2, 4, 2, 0 m/s, Ts = 1 s: 4 stages at t = 0, 1, 2, 3 s.
+DriveCycle FourStages() {
+  DriveCycle c;
+  c.name = "diag";
+  c.source = "test";
+  c.time_step_s = 1.0;
+  c.time_s = {0, 1, 2, 3, 4};
+  c.speed_mps = {0, 2, 4, 2, 0};
+  c.grade = {0, 0, 0, 0, 0};
+  HEVSIZE_CHECK(ValidateCycle(c).ok());
+  return c;
+}
+
+// A workspace with 5 SOC nodes (0.4 .. 0.8) whose tables the tests write:
+// every node feasible (J = 0, L = -1) until a test says otherwise.
+class DpDiagnosisTest : public ::testing::Test {
+ protected:
+  DpDiagnosisTest() : pt_(Baseline()), cycle_(FourStages()) {
+    DpOptions o;
+    o.soc_step = 0.1;
+    ws_.Prepare(pt_, cycle_, o);
+    ws_.controls().BuildStages(pt_, cycle_, 0, ws_.stages());  // for the stage speeds
+    for (int k = 0; k <= ws_.stages(); ++k) SetLayer(k, 0.0, -1.0);
+  }
+  void SetLayer(int k, double j, double l) {
+    std::fill(ws_.value(k), ws_.value(k) + ws_.layer(), j);
+    std::fill(ws_.level(k), ws_.level(k) + ws_.layer(), l);
+  }
+  // Node i of gear g (0-based) in layer k.
+  void SetNode(int k, int g, int i, double j, double l) {
+    ws_.value(k)[g * ws_.nodes() + i] = j;
+    ws_.level(k)[g * ws_.nodes() + i] = l;
+  }
+
+  Powertrain pt_;
+  DriveCycle cycle_;
+  DpWorkspace ws_;
+};
+
+TEST_F(DpDiagnosisTest, StartFeasibility) {
+  EXPECT_TRUE(DpStartIsFeasible(ws_, true, 0.6));
+  EXPECT_TRUE(DpStartIsFeasible(ws_, false, 0.6));
+  SetLayer(0, kDpUnreachableCost, 0.5);
+  EXPECT_FALSE(DpStartIsFeasible(ws_, true, 0.6));
+  EXPECT_FALSE(DpStartIsFeasible(ws_, false, 0.6));
+  // Only gear 1 counts: a feasible gear 2 does not help.
+  for (int i = 0; i < 5; ++i) SetNode(0, 1, i, 0.0, -1.0);
+  EXPECT_FALSE(DpStartIsFeasible(ws_, true, 0.6));
+  // Level set: L interpolated at SOC_0; naive: J below the feasible limit.
+  SetNode(0, 0, 2, 0.0, -1e-3);  // node 2 is SOC 0.6
+  EXPECT_TRUE(DpStartIsFeasible(ws_, true, 0.6));
+  EXPECT_TRUE(DpStartIsFeasible(ws_, false, 0.6));
+}
+
+TEST_F(DpDiagnosisTest, FeasibleBandSpansEveryGear) {
+  SetLayer(2, kDpUnreachableCost, 1.0);
+  double low, high;
+  EXPECT_FALSE(DpFeasibleSocBand(ws_, true, 2, &low, &high));
+  EXPECT_FALSE(DpFeasibleSocBand(ws_, false, 2, &low, &high));
+  EXPECT_EQ(low, kDpInf);
+  EXPECT_EQ(high, -kDpInf);
+  SetNode(2, 3, 1, 5.0, 0.0);   // gear 4 at SOC 0.5 (L = 0 is feasible)
+  SetNode(2, 7, 3, 5.0, -0.2);  // gear 8 at SOC 0.7
+  ASSERT_TRUE(DpFeasibleSocBand(ws_, true, 2, &low, &high));
+  EXPECT_EQ(low, ws_.node_soc()[1]);
+  EXPECT_EQ(high, ws_.node_soc()[3]);
+  ASSERT_TRUE(DpFeasibleSocBand(ws_, false, 2, &low, &high));
+  EXPECT_EQ(low, ws_.node_soc()[1]);
+  EXPECT_EQ(high, ws_.node_soc()[3]);
+}
+
+TEST_F(DpDiagnosisTest, NamesTheLastStageWithoutAFeasibleNode) {
+  SetLayer(1, kDpUnreachableCost, 1.0);  // stage 1 (t = 1 s): nothing feasible
+  SetLayer(0, kDpUnreachableCost, 1.0);
+  SetLayer(2, kDpUnreachableCost, 1.0);  // layer 2: feasible in [0.5, 0.7] only
+  for (int i = 1; i <= 3; ++i) SetNode(2, 0, i, 1.0, -0.1);
+  const DpInfeasibility d = DiagnoseDpInfeasibility(ws_, true, 0.6, cycle_);
+  EXPECT_EQ(d.stage, 1);
+  EXPECT_NEAR(d.soc_low, 0.5, 1e-15);
+  EXPECT_NEAR(d.soc_high, 0.7, 1e-15);
+  // Stage 1's mean speed is (2 + 4)/2 = 3 m/s = 10.8 km/h.
+  EXPECT_EQ(d.message,
+            "no control is feasible at stage 1 (t = 1 s, v = 10.8 km/h) from any SOC in [0.4, 0.8]; "
+            "the feasible SOC band after it is [0.500, 0.700]");
+}
+
+TEST_F(DpDiagnosisTest, AnEmptyBandAfterTheStageIsNaN) {
+  SetLayer(4, kDpUnreachableCost, 1.0);  // the terminal layer
+  SetLayer(3, kDpUnreachableCost, 1.0);
+  const DpInfeasibility d = DiagnoseDpInfeasibility(ws_, false, 0.6, cycle_);
+  EXPECT_EQ(d.stage, 3);
+  EXPECT_TRUE(std::isnan(d.soc_low));
+  EXPECT_TRUE(std::isnan(d.soc_high));
+  // Stage 3: (2 + 0)/2 = 1 m/s = 3.6 km/h; no band clause.
+  EXPECT_EQ(d.message, "no control is feasible at stage 3 (t = 3 s, v = 3.6 km/h) from any SOC in [0.4, 0.8]");
+}
+
+TEST_F(DpDiagnosisTest, EveryStageFeasibleSomewhereNamesTheTerminalConstraint) {
+  // Layer 0 feasible only at SOC 0.7 and 0.8: the start at 0.6 is not.
+  SetLayer(0, kDpUnreachableCost, 1.0);
+  SetNode(0, 2, 3, 0.0, -0.1);
+  SetNode(0, 2, 4, 0.0, -0.2);
+  ASSERT_FALSE(DpStartIsFeasible(ws_, true, 0.6));
+  const DpInfeasibility d = DiagnoseDpInfeasibility(ws_, true, 0.6, cycle_);
+  EXPECT_EQ(d.stage, -1);
+  EXPECT_NEAR(d.soc_low, 0.7, 1e-15);
+  EXPECT_EQ(d.soc_high, 0.8);
+  EXPECT_EQ(d.message,
+            "the terminal constraint SOC_N >= 0.6 cannot be met from SOC_0 = 0.6 in gear 1; "
+            "feasible initial SOC band [0.700, 0.800]");
+}
+
+}  // namespace
+}  // namespace hevsize::engine

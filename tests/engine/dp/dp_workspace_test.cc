@@ -1,0 +1,146 @@
+// Copyright 2026 The hevsize Authors.
+//
+// DpWorkspace (engine/dp/dp_workspace.h): the grid of the paper battery, the
+// sizes and node arrays after Prepare(), the working-memory figure, and reuse
+// without reallocation when the dimensions fit.
+#include "engine/dp/dp_workspace.h"
+
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_options.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+namespace {
+
+Powertrain Baseline() {
+  StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), BaselineDesign());
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return *std::move(pt);
+}
+
+// A launch to 5 m/s and a stop, `n` samples at Ts = 1 s.
+DriveCycle Cycle(int n) {
+  DriveCycle c;
+  c.name = "ws";
+  c.source = "test";
+  c.time_step_s = 1.0;
+  for (int k = 0; k < n; ++k) {
+    c.time_s.push_back(k);
+    c.speed_mps.push_back(k == 0 || k == n - 1 ? 0.0 : 5.0 * (k < n / 2 ? static_cast<double>(k) / (n / 2) : 1.0));
+    c.grade.push_back(0.0);
+  }
+  HEVSIZE_CHECK(ValidateCycle(c).ok());
+  return c;
+}
+
+TEST(DpWorkspaceTest, GridOfThePaperBattery) {
+  const Powertrain pt = Baseline();
+  const DpGrid g = DpWorkspace::MakeGrid(pt, DpOptions{});
+  EXPECT_EQ(g.nodes, 161);  // 0.4/0.0025 + 1
+  EXPECT_EQ(g.soc_min, 0.4);
+  EXPECT_EQ(g.soc_max, 0.8);
+  EXPECT_NEAR(g.step, 0.0025, 1e-15);
+  EXPECT_NEAR(g.inv_step, 400, 1e-9);
+  // 60 Ah: 10C = 600 A discharge, 6C = 360 A charge; Ts/C_b = 1/(60*3600) per A.
+  EXPECT_NEAR(g.current_max, 600, 1e-9);
+  EXPECT_NEAR(g.current_min, -360, 1e-9);
+  EXPECT_NEAR(g.soc_per_amp, 1.0 / 216000.0, 1e-18);
+  DpOptions coarse;
+  coarse.soc_step = 0.1;
+  EXPECT_EQ(DpWorkspace::MakeGrid(pt, coarse).nodes, 5);
+}
+
+TEST(DpWorkspaceTest, PrepareSizesAndFillsTheNodeArrays) {
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = Cycle(20);
+  DpOptions o;
+  o.soc_step = 0.1;  // 5 nodes
+  o.threads = 8;     // more than nodes: capped
+  DpWorkspace ws;
+  ws.Prepare(pt, cycle, o);
+  EXPECT_EQ(ws.stages(), 19);
+  EXPECT_EQ(ws.gears(), 9);
+  EXPECT_EQ(ws.nodes(), 5);
+  EXPECT_EQ(ws.threads(), 5);
+  EXPECT_EQ(ws.layer(), 45u);
+  EXPECT_EQ(ws.controls().num_stages(), 19);
+  EXPECT_EQ(ws.controls().slots(), o.torque_controls + 1);
+  // Layers are `layer` doubles apart.
+  EXPECT_EQ(ws.value(1) - ws.value(0), 45);
+  EXPECT_EQ(ws.level(19) - ws.level(0), 19 * 45);
+
+  const DpNodeArrays na = ws.node_arrays();
+  const Battery& b = pt.battery();
+  const std::vector<double> expected_soc = {0.4, 0.5, 0.6, 0.7, 0.8};
+  ASSERT_EQ(ws.node_soc().size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_NEAR(na.soc[i], expected_soc[i], 1e-15);
+    EXPECT_EQ(na.voc[i], b.OpenCircuitVoltage(na.soc[i]));
+    EXPECT_EQ(na.voc2[i], na.voc[i] * na.voc[i]);
+    EXPECT_EQ(na.r4_dis[i], 4 * b.Resistance(na.soc[i], 1.0));
+    EXPECT_EQ(na.r4_chg[i], 4 * b.Resistance(na.soc[i], -1.0));
+  }
+  EXPECT_EQ(na.soc[4], 0.8);  // the last node exactly
+  // 25 modules at SOC 0.6: V_oc = 25 * 12.556 V.
+  EXPECT_NEAR(na.voc[2], 25 * 12.556, 1e-9);
+}
+
+TEST(DpWorkspaceTest, MemoryBytesCountsTablesNodesAndThreadArrays) {
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = Cycle(20);
+  DpOptions o;
+  o.soc_step = 0.1;
+  o.threads = 2;
+  DpWorkspace ws;
+  ws.Prepare(pt, cycle, o);
+  // J and L: 2 x 20 layers x 45; nodes: 4 x 5; q and lq: 2 x 2 threads x 45.
+  const size_t doubles = 2 * 20 * 45 + 4 * 5 + 2 * 2 * 45;
+  EXPECT_EQ(ws.memory_bytes(), ws.controls().memory_bytes() + doubles * sizeof(double));
+}
+
+TEST(DpWorkspaceTest, ReusesItsTablesWhenTheDimensionsFit) {
+  const Powertrain pt = Baseline();
+  DpOptions o;
+  o.soc_step = 0.1;
+  DpWorkspace ws;
+  ws.Reserve(40, 9, 5);
+  const double* value = ws.value(0);
+  const double* level = ws.level(0);
+  ws.Prepare(pt, Cycle(41), o);  // 40 stages: fits the reservation
+  EXPECT_EQ(ws.value(0), value);
+  EXPECT_EQ(ws.level(0), level);
+  const size_t bytes = ws.memory_bytes();
+  ws.Prepare(pt, Cycle(21), o);  // smaller: same tables, same capacity
+  EXPECT_EQ(ws.value(0), value);
+  EXPECT_EQ(ws.stages(), 20);
+  EXPECT_EQ(ws.memory_bytes(), bytes);
+  ws.Prepare(pt, Cycle(81), o);  // larger: grows
+  EXPECT_EQ(ws.stages(), 80);
+  EXPECT_GT(ws.memory_bytes(), bytes);
+}
+
+TEST(DpBufferTest, GrowsButNeverShrinks) {
+  DpBuffer b;
+  EXPECT_EQ(b.capacity(), 0u);
+  b.Resize(10);
+  double* p = b.data();
+  EXPECT_EQ(b.capacity(), 10u);
+  b[9] = 3.5;
+  b.Resize(4);
+  EXPECT_EQ(b.capacity(), 10u);
+  EXPECT_EQ(b.data(), p);
+  EXPECT_EQ(b[9], 3.5);  // contents kept when nothing grows
+  b.Resize(11);
+  EXPECT_EQ(b.capacity(), 11u);
+}
+
+}  // namespace
+}  // namespace hevsize::engine
