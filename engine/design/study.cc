@@ -12,6 +12,8 @@
 #include "engine/common/format.h"
 #include "engine/design/latin_hypercube.h"
 #include "engine/design/nlopt_driver.h"
+#include "engine/design/study_gradient.h"
+#include "engine/design/study_termination.h"
 #include "engine/powertrain/powertrain.h"
 
 namespace hevsize::engine {
@@ -24,20 +26,6 @@ const char* StudyPhaseName(StudyPhase p) {
     case StudyPhase::kFinalCheck: return "final-check";
   }
   return "unknown";
-}
-
-const char* StudyTerminationName(StudyTermination t) {
-  switch (t) {
-    case StudyTermination::kConverged: return "CONVERGED";
-    case StudyTermination::kStalled: return "STALLED";
-    case StudyTermination::kIterationLimit: return "ITERATION_LIMIT";
-    case StudyTermination::kEvaluationLimit: return "EVALUATION_LIMIT";
-    case StudyTermination::kDoeOnly: return "DOE_ONLY";
-    case StudyTermination::kNoFeasiblePoint: return "NO_FEASIBLE_POINT";
-    case StudyTermination::kCancelled: return "CANCELLED";
-    case StudyTermination::kOptimizerFailed: return "OPTIMIZER_FAILED";
-  }
-  return "UNKNOWN";
 }
 
 namespace {
@@ -174,6 +162,10 @@ class StudyRunner {
   }
 
   bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
+  // The optimizer's callbacks (NloptObjective, NloptConstraints).
+  double OptimizerObjective(const std::vector<double>& u, std::vector<double>* grad);
+  void OptimizerConstraints(const std::vector<double>& u, std::vector<double>* values,
+                            std::vector<double>* jacobian) const;
   void RunOptimizer();
   void FitSurface();
 
@@ -190,6 +182,8 @@ class StudyRunner {
   int planned_ = 0;
   int best_index_ = -1;
   double reference_objective_ = 0;
+  int gradient_batch_ = 0;        // evaluations of one gradient: centre and stencil
+  bool gradient_based_ = false;   // SLSQP
   bool stop_budget_ = false;
   bool stop_iterations_ = false;
   bool doe_truncated_ = false;
@@ -280,13 +274,98 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
   return indices;
 }
 
+NloptSettings OptimizerSettings(const StudySpec& spec, std::vector<double> x0) {
+  const int d = static_cast<int>(x0.size());
+  NloptSettings s;
+  s.algorithm = spec.optimizer == StudyOptimizer::kSlsqp    ? NloptAlgorithm::kSlsqp
+                : spec.optimizer == StudyOptimizer::kCobyla ? NloptAlgorithm::kCobyla
+                                                            : NloptAlgorithm::kBobyqa;
+  s.lower.assign(d, 0.0);
+  s.upper.assign(d, 1.0);
+  s.x0 = std::move(x0);
+  s.xtol_abs = spec.xtol;
+  s.ftol_rel = spec.ftol;
+  // Iterations are counted (and stopped) by the objective; NLopt's own
+  // evaluation cap only guards against a runaway line search.
+  s.max_evaluations = 20 * spec.max_iterations + 100;
+  s.initial_step = std::max(spec.fd_step, 0.05);
+  return s;
+}
+
+double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector<double>* grad) {
+  // SLSQP asks for the gradient at each new iterate and only the value in
+  // its line search; a derivative-free method's every call is a step.
+  const bool line_search = gradient_based_ && grad == nullptr;
+  if (!line_search) {
+    if (iteration_ >= spec_.max_iterations) {
+      stop_iterations_ = true;
+      return reference_objective_;  // the stop predicate ends the run next
+    }
+    ++iteration_;
+  }
+  const int dp_left = spec_.max_evaluations - result_.counts.dp_runs;
+  if (dp_left < (grad == nullptr ? 1 : gradient_batch_)) {
+    stop_budget_ = true;
+    return reference_objective_;  // the stop predicate ends the run next
+  }
+  std::vector<Request> reqs;
+  reqs.push_back({DesignAt(u), phase_, iteration_, line_search, false});
+  FiniteDifferenceStencil stencil;
+  if (grad != nullptr) {
+    stencil = MakeFiniteDifferenceStencil(u, spec_.fd_step, spec_.central_differences);
+    for (const std::vector<double>& p : stencil.points) reqs.push_back({DesignAt(p), phase_, iteration_, false, true});
+  }
+  const std::vector<int> idx = EvaluateBatch(reqs);
+  const EvaluationRecord& center = result_.evaluations[idx[0]];
+  const double f0 = PenalizedObjective(center);
+  if (grad != nullptr) {
+    std::vector<FiniteDifferenceSample> sides;
+    sides.reserve(stencil.points.size());
+    for (size_t i = 1; i < idx.size(); ++i) {
+      const EvaluationRecord& r = result_.evaluations[idx[i]];
+      sides.push_back({PenalizedObjective(r), r.feasible});
+    }
+    const std::vector<double> g = FiniteDifferenceGradient(stencil, u, {f0, center.feasible}, sides);
+    std::copy(g.begin(), g.end(), grad->begin());
+  }
+  if (!line_search) {
+    IterationRecord it;
+    it.iteration = iteration_;
+    it.objective = f0;
+    it.best_objective = result_.evaluations[best_index_].objective;
+    it.max_violation = 0;
+    for (double c : center.constraints) it.max_violation = std::max(it.max_violation, c);
+    it.design = center.design;
+    it.evaluations = static_cast<int>(result_.evaluations.size());
+    result_.iterations.push_back(it);
+    Emit(StudyEvent::Type::kIteration);
+  }
+  if (result_.evaluations[best_index_].objective < reference_objective_) {
+    reference_objective_ = result_.evaluations[best_index_].objective;
+  }
+  return f0;
+}
+
+void StudyRunner::OptimizerConstraints(const std::vector<double>& u, std::vector<double>* values,
+                                       std::vector<double>* jacobian) const {
+  const auto c0 = ScaledConstraints(DesignAt(u));
+  std::copy(c0.begin(), c0.end(), values->begin());
+  if (jacobian == nullptr) return;
+  ConstraintJacobian(u, kConstraintJacobianStep, kNumStudyConstraints,
+                     [this](const std::vector<double>& at, double* out) {
+                       const auto c = ScaledConstraints(DesignAt(at));
+                       std::copy(c.begin(), c.end(), out);
+                     },
+                     jacobian);
+}
+
 void StudyRunner::RunOptimizer() {
   const int d = static_cast<int>(free_.size());
   phase_ = StudyPhase::kOptimizer;
-  const int grad_batch = spec_.central_differences ? 2 * d + 1 : d + 1;
-  const bool gradient_based = spec_.optimizer == StudyOptimizer::kSlsqp;
+  gradient_batch_ = spec_.central_differences ? 2 * d + 1 : d + 1;
+  gradient_based_ = spec_.optimizer == StudyOptimizer::kSlsqp;
   planned_ = static_cast<int>(result_.evaluations.size()) +
-             spec_.max_iterations * (gradient_based ? grad_batch : 1) + 1;
+             spec_.max_iterations * (gradient_based_ ? gradient_batch_ : 1) + 1;
   Emit(StudyEvent::Type::kPhase, nullptr, std::string("optimizer ") + StudyOptimizerName(spec_.optimizer));
 
   // Start: the best feasible DOE point, in normalized coordinates.
@@ -298,134 +377,16 @@ void StudyRunner::RunOptimizer() {
   }
   reference_objective_ = result_.evaluations[best_index_].objective;
 
-  auto objective = [&](const std::vector<double>& u, std::vector<double>* grad) -> double {
-    // SLSQP asks for the gradient at each new iterate and only the value in
-    // its line search; a derivative-free method's every call is a step.
-    const bool line_search = gradient_based && grad == nullptr;
-    if (!line_search) {
-      if (iteration_ >= spec_.max_iterations) {
-        stop_iterations_ = true;
-        return reference_objective_;  // the stop predicate ends the run next
-      }
-      ++iteration_;
-    }
-    const int dp_left = spec_.max_evaluations - result_.counts.dp_runs;
-    if (dp_left < (grad == nullptr ? 1 : grad_batch)) {
-      stop_budget_ = true;
-      return reference_objective_;  // the stop predicate ends the run next
-    }
-    std::vector<Request> reqs;
-    reqs.push_back({DesignAt(u), phase_, iteration_, line_search, false});
-    std::vector<double> up(d), down(d);
-    if (grad != nullptr) {
-      for (int f = 0; f < d; ++f) {
-        std::vector<double> p = u, m = u;
-        const double h = spec_.fd_step;
-        p[f] = std::min(u[f] + h, 1.0);
-        m[f] = spec_.central_differences ? std::max(u[f] - h, 0.0) : u[f];
-        up[f] = p[f];
-        down[f] = m[f];
-        reqs.push_back({DesignAt(p), phase_, iteration_, false, true});
-        if (spec_.central_differences) reqs.push_back({DesignAt(m), phase_, iteration_, false, true});
-      }
-    }
-    const std::vector<int> idx = EvaluateBatch(reqs);
-    const EvaluationRecord& center = result_.evaluations[idx[0]];
-    const double f0 = PenalizedObjective(center);
-    if (grad != nullptr) {
-      for (int f = 0; f < d; ++f) {
-        const EvaluationRecord& rp = result_.evaluations[idx[1 + f * (spec_.central_differences ? 2 : 1)]];
-        const EvaluationRecord& rm =
-            spec_.central_differences ? result_.evaluations[idx[2 + f * 2]] : center;
-        const double fp = PenalizedObjective(rp), fm = PenalizedObjective(rm);
-        const double hp = up[f] - u[f], hm = u[f] - down[f];
-        // A feasible centre with one infeasible side: the one-sided
-        // difference from the feasible side (the penalty would mislead).
-        // Otherwise (both sides alike, or an infeasible centre): the central
-        // difference of the penalized values, consistent at all points.
-        double g;
-        if (center.feasible && rp.feasible != rm.feasible && hp > 0 && hm > 0) {
-          g = rp.feasible ? (fp - f0) / hp : (f0 - fm) / hm;
-        } else {
-          g = (hp + hm) > 0 ? (fp - fm) / (hp + hm) : 0.0;
-        }
-        (*grad)[f] = g;
-      }
-    }
-    if (!line_search) {
-      IterationRecord it;
-      it.iteration = iteration_;
-      it.objective = f0;
-      it.best_objective = result_.evaluations[best_index_].objective;
-      it.max_violation = 0;
-      for (double c : center.constraints) it.max_violation = std::max(it.max_violation, c);
-      it.design = center.design;
-      it.evaluations = static_cast<int>(result_.evaluations.size());
-      result_.iterations.push_back(it);
-      Emit(StudyEvent::Type::kIteration);
-    }
-    if (result_.evaluations[best_index_].objective < reference_objective_) {
-      reference_objective_ = result_.evaluations[best_index_].objective;
-    }
-    return f0;
-  };
-  auto constraints = [&](const std::vector<double>& u, std::vector<double>* values, std::vector<double>* jac) {
-    const auto c0 = ScaledConstraints(DesignAt(u));
-    std::copy(c0.begin(), c0.end(), values->begin());
-    if (jac == nullptr) return;
-    for (int f = 0; f < d; ++f) {
-      std::vector<double> p = u, m = u;
-      p[f] = std::min(u[f] + kConstraintJacobianStep, 1.0);
-      m[f] = std::max(u[f] - kConstraintJacobianStep, 0.0);
-      const auto cp = ScaledConstraints(DesignAt(p)), cm = ScaledConstraints(DesignAt(m));
-      for (int c = 0; c < kNumStudyConstraints; ++c) (*jac)[c * d + f] = (cp[c] - cm[c]) / (p[f] - m[f]);
-    }
-  };
-  auto bobyqa_objective = [&](const std::vector<double>& u, std::vector<double>* grad) -> double {
-    return objective(u, grad);  // PenalizedObjective folds the constraints in
-  };
-
-  NloptSettings s;
-  s.algorithm = spec_.optimizer == StudyOptimizer::kSlsqp    ? NloptAlgorithm::kSlsqp
-                : spec_.optimizer == StudyOptimizer::kCobyla ? NloptAlgorithm::kCobyla
-                                                             : NloptAlgorithm::kBobyqa;
-  s.lower.assign(d, 0.0);
-  s.upper.assign(d, 1.0);
-  s.x0 = x0;
-  s.xtol_abs = spec_.xtol;
-  s.ftol_rel = spec_.ftol;
-  // Iterations are counted (and stopped) by the objective; NLopt's own
-  // evaluation cap only guards against a runaway line search.
-  s.max_evaluations = 20 * spec_.max_iterations + 100;
-  s.initial_step = std::max(spec_.fd_step, 0.05);
+  // BOBYQA gets no constraints: PenalizedObjective folds them in.
+  const NloptSettings s = OptimizerSettings(spec_, std::move(x0));
   const int m = s.algorithm == NloptAlgorithm::kBobyqa ? 0 : kNumStudyConstraints;
-  const NloptRunResult run =
-      RunNlopt(s, m, s.algorithm == NloptAlgorithm::kBobyqa ? NloptObjective(bobyqa_objective) : NloptObjective(objective),
-               constraints, [&] { return Cancelled() || stop_budget_ || stop_iterations_; });
-
-  switch (run.outcome) {
-    case NloptOutcome::kSuccess:
-    case NloptOutcome::kFtolReached:
-    case NloptOutcome::kXtolReached:
-    case NloptOutcome::kStopValReached:
-      result_.termination = StudyTermination::kConverged;
-      break;
-    case NloptOutcome::kRoundoffLimited:
-      result_.termination = StudyTermination::kStalled;
-      break;
-    case NloptOutcome::kMaxEvalReached:
-    case NloptOutcome::kMaxTimeReached:
-      result_.termination = StudyTermination::kIterationLimit;
-      break;
-    case NloptOutcome::kForcedStop:
-      result_.termination = Cancelled()          ? StudyTermination::kCancelled
-                            : stop_iterations_ ? StudyTermination::kIterationLimit
-                                               : StudyTermination::kEvaluationLimit;
-      break;
-    default:
-      result_.termination = StudyTermination::kOptimizerFailed;
-      break;
-  }
+  const NloptRunResult run = RunNlopt(
+      s, m, [this](const std::vector<double>& u, std::vector<double>* grad) { return OptimizerObjective(u, grad); },
+      [this](const std::vector<double>& u, std::vector<double>* values, std::vector<double>* jacobian) {
+        OptimizerConstraints(u, values, jacobian);
+      },
+      [this] { return Cancelled() || stop_budget_ || stop_iterations_; });
+  result_.termination = StudyTerminationFromNlopt(run.outcome, Cancelled(), stop_iterations_);
   result_.message = run.message;
   if (result_.termination == StudyTermination::kCancelled) return;
 

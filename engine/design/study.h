@@ -21,11 +21,13 @@
 //      (doh - doh_max)/doh_max, (v_min - v_top)/v_min, (t_accel - t_max)/t_max
 //      (an unreachable speed counts as 3*t_max), (g_min - grade)/max(|g_min|, 1 %),
 //      and the cycles' largest wheel-force deficit / 10 kN;
-//    their Jacobian by central differences of these cheap functions (step 1e-4);
+//    their Jacobian by central differences of these cheap functions (step 1e-4;
+//    engine/design/study_gradient.h);
 //  * the objective's gradient by central differences of the DP fuel with step
 //    spec.fd_step, all 2d points of one gradient in one evaluator batch; where
 //    the point on one side violates a performance constraint (and so gets no
-//    DP), the one-sided difference from the other side is used;
+//    DP), the one-sided difference from the other side is used
+//    (study_gradient.h);
 //  * an objective asked at a point that violates a constraint (SLSQP's line
 //    search may step there) is f_ref + penalty * (sum of positive scaled
 //    violations), f_ref = the best feasible objective so far;
@@ -55,6 +57,7 @@
 #include "engine/design/evaluator.h"
 #include "engine/design/response_surface.h"
 #include "engine/design/study_spec.h"
+#include "engine/design/study_termination.h"
 #include "engine/powertrain/performance.h"
 
 namespace hevsize::engine {
@@ -62,17 +65,7 @@ namespace hevsize::engine {
 enum class StudyPhase { kBaseline, kDoe, kOptimizer, kFinalCheck };
 const char* StudyPhaseName(StudyPhase p);  // "baseline", "doe", "optimizer", "final-check"
 
-enum class StudyTermination {
-  kConverged,        // the optimizer met its x or f tolerance
-  kStalled,          // the optimizer could make no more progress (round-off / grid noise)
-  kIterationLimit,   // spec.max_iterations optimizer steps
-  kEvaluationLimit,  // spec.max_evaluations DP runs
-  kDoeOnly,          // spec.optimizer = none
-  kNoFeasiblePoint,  // no DOE point satisfies the constraints; nothing to start from
-  kCancelled,        // the token fired; the best design so far is reported
-  kOptimizerFailed,  // NLopt failed (message says why); the best design so far is reported
-};
-const char* StudyTerminationName(StudyTermination t);  // "CONVERGED", ...
+// StudyTermination and StudyTerminationName: engine/design/study_termination.h.
 
 // The five scaled constraint values of a design (<= 0 holds), in the order
 // doh, top_speed_mph, accel_0_50mph_s, grade_6mph_percent, cycle.
