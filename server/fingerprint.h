@@ -18,7 +18,13 @@
 
 namespace hevsize::server {
 
-// The canonical text that is hashed (exposed for tests and the models table).
+// The canonical text that is hashed (exposed for tests and the models table):
+// a header line, then one "name=value" line per field that VisitFields
+// (engine/powertrain/model_parameters.h, engine/dp/dp_options.h) yields with
+// FieldCheck::dp_input / DpOptionRange::affects_result, in its order (DP
+// options as "dp.<field>"), then one line per cycle. A new field therefore
+// enters the fingerprint by being visited; the text of the existing fields
+// is unchanged byte for byte (tests/server/fingerprint_test.cc goldens).
 std::string ModelFingerprintText(const engine::ModelParameters& params,
                                  const std::vector<engine::WeightedCycle>& cycles, const engine::DpOptions& dp);
 // SHA-256 hex of ModelFingerprintText. DpOptions::threads is not part of it

@@ -2,29 +2,50 @@
 #include "engine/dp/dp_options.h"
 
 #include <cmath>
+#include <string>
+#include <string_view>
 
 #include "engine/common/format.h"
 
 namespace hevsize::engine {
 
+namespace {
+
+// The visitor of ValidateDpOptions: the first violation wins. Messages:
+// "DpOptions::<field> = <value> violates <lo> <(=) <field> <= <hi>".
+struct Validator {
+  Status status;
+
+  static Status Bad(std::string_view field, const std::string& value, const std::string& constraint) {
+    return InvalidArgumentError("DpOptions::" + std::string(field) + " = " + value + " violates " + constraint);
+  }
+  static std::string Constraint(std::string_view field, const DpOptionRange& r) {
+    return ShortestDouble(r.lo) + (r.lo_open ? " < " : " <= ") + std::string(field) + " <= " + ShortestDouble(r.hi);
+  }
+  void operator()(std::string_view field, double v, const DpOptionRange& r) {
+    if (!status.ok()) return;
+    if (!std::isfinite(v) || (r.lo_open ? !(v > r.lo) : v < r.lo) || v > r.hi) {
+      status = Bad(field, ShortestDouble(v), Constraint(field, r));
+    }
+  }
+  void operator()(std::string_view field, int v, const DpOptionRange& r) {
+    if (!status.ok()) return;
+    if ((r.lo_open ? !(v > r.lo) : v < r.lo) || v > r.hi) status = Bad(field, std::to_string(v), Constraint(field, r));
+  }
+  void operator()(std::string_view field, DpBoundaryMethod m, const DpOptionRange&) {
+    if (!status.ok()) return;
+    if (m != DpBoundaryMethod::kLevelSet && m != DpBoundaryMethod::kNaive) {
+      status = Bad(field, std::to_string(static_cast<int>(m)), "a DpBoundaryMethod value");
+    }
+  }
+};
+
+}  // namespace
+
 Status ValidateDpOptions(const DpOptions& o) {
-  auto bad = [](const char* field, const std::string& value, const char* constraint) {
-    return InvalidArgumentError(std::string("DpOptions::") + field + " = " + value + " violates " + constraint);
-  };
-  if (!std::isfinite(o.soc_step) || !(o.soc_step > 0) || o.soc_step > 0.1) {
-    return bad("soc_step", ShortestDouble(o.soc_step), "0 < soc_step <= 0.1");
-  }
-  if (o.torque_controls < 2 || o.torque_controls > 1001) {
-    return bad("torque_controls", std::to_string(o.torque_controls), "2 <= torque_controls <= 1001");
-  }
-  if (!std::isfinite(o.shift_penalty_g) || o.shift_penalty_g < 0 || o.shift_penalty_g > 1000) {
-    return bad("shift_penalty_g", ShortestDouble(o.shift_penalty_g), "0 <= shift_penalty_g <= 1000");
-  }
-  if (o.threads < 1 || o.threads > 256) return bad("threads", std::to_string(o.threads), "1 <= threads <= 256");
-  if (o.boundary != DpBoundaryMethod::kLevelSet && o.boundary != DpBoundaryMethod::kNaive) {
-    return bad("boundary", std::to_string(static_cast<int>(o.boundary)), "a DpBoundaryMethod value");
-  }
-  return OkStatus();
+  Validator validator;
+  VisitFields(o, validator);
+  return validator.status;
 }
 
 const char* DpBoundaryMethodName(DpBoundaryMethod m) {

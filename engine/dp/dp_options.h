@@ -1,12 +1,15 @@
 // Copyright 2026 The hevsize Authors.
 //
 // Options of the dynamic-programming solver (engine/dp/dp_solver.h). Plain
-// data with documented defaults; ValidateDpOptions() is the one check. The
+// data with documented defaults; ValidateDpOptions() is the one check; the
+// fields are enumerated once, by VisitFields(). The
 // defaults are the grid at which the fuel on C-WTVC is within 0.5 % of the
 // grid-converged value for the baseline and the paper's optimum (README,
 // "DP convergence"; `hevsize-engine convergence` reproduces the table).
 #ifndef HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
 #define HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
+
+#include <type_traits>
 
 #include "engine/common/status.h"
 
@@ -49,6 +52,31 @@ struct DpOptions {
 
   DpBoundaryMethod boundary = DpBoundaryMethod::kLevelSet;
 };
+
+// The valid range of one DpOptions field, lo (<, or <=) value <= hi, as
+// ValidateDpOptions checks it.
+struct DpOptionRange {
+  double lo = 0;
+  double hi = 0;
+  bool lo_open = false;        // lo < value; else lo <= value
+  bool affects_result = true;  // false: results are bit-identical for any value (threads)
+};
+
+// Calls v(name, field, range) for every field of `o` in declaration order:
+// name converts to std::string_view ("soc_step", ...), field is a reference
+// (double, int or DpBoundaryMethod; const when `o` is). The boundary's range
+// is "one of the enumerators" (lo/hi unused). ValidateDpOptions and the
+// server's model fingerprint run over it; tests/engine/dp/dp_options_test.cc
+// guards the field count.
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, DpOptions>
+void VisitFields(Self& o, V&& v) {
+  v("soc_step", o.soc_step, DpOptionRange{.lo = 0, .hi = 0.1, .lo_open = true});
+  v("torque_controls", o.torque_controls, DpOptionRange{.lo = 2, .hi = 1001});
+  v("shift_penalty_g", o.shift_penalty_g, DpOptionRange{.lo = 0, .hi = 1000});
+  v("threads", o.threads, DpOptionRange{.lo = 1, .hi = 256, .affects_result = false});
+  v("boundary", o.boundary, DpOptionRange{});
+}
 
 // OK, or INVALID_ARGUMENT naming the field and its constraint, e.g.
 // "DpOptions::soc_step = 0 violates 0 < soc_step <= 0.1".

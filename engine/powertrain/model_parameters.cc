@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <string_view>
 
 #include "engine/common/format.h"
 
@@ -51,113 +53,127 @@ Status Fraction(const char* field, double v) {
   return OkStatus();
 }
 
-Status ValidTable(const char* field, const LinearTable& t, bool values_positive) {
+Status ValidTable(std::string_view field, const LinearTable& t, bool values_positive) {
+  const std::string f(field);
   if (t.x.size() < 2 || t.x.size() != t.y.size()) {
-    return InvalidArgumentError(std::string(field) + " must have >= 2 breakpoints and as many values");
+    return InvalidArgumentError(f + " must have >= 2 breakpoints and as many values");
   }
   for (size_t i = 0; i < t.x.size(); ++i) {
     if (!std::isfinite(t.x[i]) || !std::isfinite(t.y[i])) {
-      return InvalidArgumentError(std::string(field) + "[" + std::to_string(i) + "] is not finite");
+      return InvalidArgumentError(f + "[" + std::to_string(i) + "] is not finite");
     }
     if (i > 0 && !(t.x[i] > t.x[i - 1])) {
-      return InvalidArgumentError(std::string(field) + " breakpoints must increase strictly (index " +
-                                  std::to_string(i) + ")");
+      return InvalidArgumentError(f + " breakpoints must increase strictly (index " + std::to_string(i) + ")");
     }
     if (values_positive && !(t.y[i] > 0)) {
-      return InvalidArgumentError(std::string(field) + "[" + std::to_string(i) + "] = " + Num(t.y[i]) +
-                                  " must be > 0");
+      return InvalidArgumentError(f + "[" + std::to_string(i) + "] = " + Num(t.y[i]) + " must be > 0");
     }
   }
   return OkStatus();
 }
 
+// "battery." of "battery.soc_max" (empty for a top-level field).
+std::string_view Section(std::string_view field) {
+  const size_t dot = field.rfind('.');
+  return dot == std::string_view::npos ? std::string_view() : field.substr(0, dot + 1);
+}
+
+Status CheckScalar(std::string_view name, double v, const FieldCheck& c) {
+  const std::string field(name);
+  switch (c.range) {
+    case FieldRange::kAny:
+      return OkStatus();
+    case FieldRange::kPositive:
+      return Positive(field.c_str(), v);
+    case FieldRange::kNonNegative:
+      return NonNegative(field.c_str(), v);
+    case FieldRange::kFinite:
+      return Finite(field.c_str(), v);
+    case FieldRange::kFraction:
+      return Fraction(field.c_str(), v);
+    case FieldRange::kPositiveAbove:
+      HEVSIZE_RETURN_IF_ERROR(Positive(field.c_str(), v));
+      if (!(v > *c.other)) {
+        return InvalidArgumentError(field + " must exceed " + std::string(Section(name)) + c.other_name);
+      }
+      return OkStatus();
+    case FieldRange::kUnitWindowUpper: {
+      const std::string_view short_name = name.substr(Section(name).size());
+      if (!(*c.other >= 0 && *c.other < v && v <= 1)) {
+        return InvalidArgumentError(std::string(Section(name)) + c.other_name + "/" + std::string(short_name) +
+                                    " must satisfy 0 <= " + c.other_name + " < " + std::string(short_name) +
+                                    " <= 1");
+      }
+      return OkStatus();
+    }
+    case FieldRange::kWithin:
+      if (!(v >= *c.other && v <= *c.other_high)) {
+        return InvalidArgumentError(field + " = " + Num(v) + " must be in [" + c.other_name + ", " +
+                                    c.other_high_name + "]");
+      }
+      return OkStatus();
+    default:
+      break;
+  }
+  HEVSIZE_CHECK(false) << field << ": range " << static_cast<int>(c.range) << " is not one of a number";
+  return OkStatus();
+}
+
+// The visitor of ValidateModelParameters: the first violation wins.
+struct Validator {
+  Status status;
+
+  void operator()(std::string_view name, double v, const FieldCheck& c) {
+    if (status.ok()) status = CheckScalar(name, v, c);
+  }
+  void operator()(std::string_view name, int, const FieldCheck& c) {
+    HEVSIZE_CHECK(c.range == FieldRange::kAny) << name << ": integer fields carry no range";
+  }
+  void operator()(std::string_view name, const std::string&, const FieldCheck& c) {
+    HEVSIZE_CHECK(c.range == FieldRange::kAny) << name << ": string fields carry no range";
+  }
+  void operator()(std::string_view name, const LinearTable& t, const FieldCheck& c) {
+    if (!status.ok()) return;
+    HEVSIZE_CHECK(c.range == FieldRange::kTable || c.range == FieldRange::kTableNonNegative ||
+                  c.range == FieldRange::kTablePositive)
+        << name << ": not a table range";
+    status = ValidTable(name, t, c.range == FieldRange::kTablePositive);
+    if (!status.ok() || c.range != FieldRange::kTableNonNegative) return;
+    for (size_t i = 0; i < t.y.size(); ++i) {
+      if (t.y[i] < 0) {
+        status = InvalidArgumentError(std::string(name) + "[" + std::to_string(i) + "] = " + Num(t.y[i]) +
+                                      " must be >= 0");
+        return;
+      }
+    }
+  }
+  void operator()(std::string_view name, const std::vector<double>& r, const FieldCheck& c) {
+    if (!status.ok()) return;
+    HEVSIZE_CHECK(c.range == FieldRange::kDecreasingPositive) << name << ": not a vector range";
+    const std::string field(name);
+    if (r.empty()) {
+      status = InvalidArgumentError(field + " must not be empty");
+      return;
+    }
+    for (size_t i = 0; i < r.size(); ++i) {
+      if (!std::isfinite(r[i]) || !(r[i] > 0)) {
+        status = InvalidArgumentError(field + "[" + std::to_string(i) + "] must be > 0");
+        return;
+      }
+      if (i > 0 && !(r[i] < r[i - 1])) {
+        status = InvalidArgumentError(field + " must decrease strictly (index " + std::to_string(i) + ")");
+        return;
+      }
+    }
+  }
+};
+
 }  // namespace
 
 Status ValidateModelParameters(const ModelParameters& p) {
-  HEVSIZE_RETURN_IF_ERROR(Positive("time_step_s", p.time_step_s));
-  const VehicleParameters& v = p.vehicle;
-  HEVSIZE_RETURN_IF_ERROR(Positive("vehicle.curb_mass_kg", v.curb_mass_kg));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("vehicle.payload_kg", v.payload_kg));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("vehicle.wheel_inertia_kg_m2", v.wheel_inertia_kg_m2));
-  HEVSIZE_RETURN_IF_ERROR(Positive("vehicle.wheel_radius_m", v.wheel_radius_m));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("vehicle.drag_coefficient", v.drag_coefficient));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("vehicle.frontal_area_m2", v.frontal_area_m2));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("vehicle.rolling_resistance", v.rolling_resistance));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("vehicle.air_density_kg_m3", v.air_density_kg_m3));
-  HEVSIZE_RETURN_IF_ERROR(Positive("vehicle.gravity_m_s2", v.gravity_m_s2));
-
-  const DrivelineParameters& d = p.driveline;
-  if (d.gear_ratios.empty()) return InvalidArgumentError("driveline.gear_ratios must not be empty");
-  for (size_t i = 0; i < d.gear_ratios.size(); ++i) {
-    if (!std::isfinite(d.gear_ratios[i]) || !(d.gear_ratios[i] > 0)) {
-      return InvalidArgumentError("driveline.gear_ratios[" + std::to_string(i) + "] must be > 0");
-    }
-    if (i > 0 && !(d.gear_ratios[i] < d.gear_ratios[i - 1])) {
-      return InvalidArgumentError("driveline.gear_ratios must decrease strictly (index " +
-                                  std::to_string(i) + ")");
-    }
-  }
-  HEVSIZE_RETURN_IF_ERROR(Fraction("driveline.gear_efficiency", d.gear_efficiency));
-  HEVSIZE_RETURN_IF_ERROR(Fraction("driveline.final_drive_efficiency", d.final_drive_efficiency));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("driveline.viscous_loss_nms", d.viscous_loss_nms));
-
-  const EngineParameters& e = p.engine;
-  HEVSIZE_RETURN_IF_ERROR(Positive("engine.displacement_m3", e.displacement_m3));
-  HEVSIZE_RETURN_IF_ERROR(Positive("engine.stroke_m", e.stroke_m));
-  HEVSIZE_RETURN_IF_ERROR(Finite("engine.e00", e.e00));
-  HEVSIZE_RETURN_IF_ERROR(Finite("engine.e01", e.e01));
-  HEVSIZE_RETURN_IF_ERROR(Finite("engine.e02", e.e02));
-  HEVSIZE_RETURN_IF_ERROR(Finite("engine.e10", e.e10));
-  HEVSIZE_RETURN_IF_ERROR(Finite("engine.e11", e.e11));
-  HEVSIZE_RETURN_IF_ERROR(Finite("engine.pmloss0_pa", e.pmloss0_pa));
-  HEVSIZE_RETURN_IF_ERROR(Finite("engine.pmloss2_pa_s2_m2", e.pmloss2_pa_s2_m2));
-  HEVSIZE_RETURN_IF_ERROR(Positive("engine.lower_heating_value_j_kg", e.lower_heating_value_j_kg));
-  HEVSIZE_RETURN_IF_ERROR(Positive("engine.fuel_density_kg_l", e.fuel_density_kg_l));
-  HEVSIZE_RETURN_IF_ERROR(Positive("engine.idle_speed_rad_s", e.idle_speed_rad_s));
-  HEVSIZE_RETURN_IF_ERROR(Positive("engine.max_speed_rad_s", e.max_speed_rad_s));
-  if (!(e.max_speed_rad_s > e.idle_speed_rad_s)) {
-    return InvalidArgumentError("engine.max_speed_rad_s must exceed engine.idle_speed_rad_s");
-  }
-  HEVSIZE_RETURN_IF_ERROR(Positive("engine.rated_power_w", e.rated_power_w));
-  HEVSIZE_RETURN_IF_ERROR(ValidTable("engine.full_load_torque_nm", e.full_load_torque_nm, false));
-  for (size_t i = 0; i < e.full_load_torque_nm.y.size(); ++i) {
-    if (e.full_load_torque_nm.y[i] < 0) {
-      return InvalidArgumentError("engine.full_load_torque_nm[" + std::to_string(i) + "] = " +
-                                  Num(e.full_load_torque_nm.y[i]) + " must be >= 0");
-    }
-  }
-
-  const MotorParameters& m = p.motor;
-  HEVSIZE_RETURN_IF_ERROR(Positive("motor.max_torque_nm", m.max_torque_nm));
-  HEVSIZE_RETURN_IF_ERROR(Positive("motor.max_speed_rad_s", m.max_speed_rad_s));
-  HEVSIZE_RETURN_IF_ERROR(Positive("motor.max_power_w", m.max_power_w));
-  HEVSIZE_RETURN_IF_ERROR(Fraction("motor.efficiency", m.efficiency));
-
-  const BatteryParameters& b = p.battery;
-  HEVSIZE_RETURN_IF_ERROR(Positive("battery.modules", b.modules));
-  HEVSIZE_RETURN_IF_ERROR(Positive("battery.module_capacity_ah", b.module_capacity_ah));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("battery.terminal_resistance_ohm", b.terminal_resistance_ohm));
-  HEVSIZE_RETURN_IF_ERROR(ValidTable("battery.module_voc_v", b.module_voc_v, true));
-  HEVSIZE_RETURN_IF_ERROR(ValidTable("battery.module_r_discharge_ohm", b.module_r_discharge_ohm, true));
-  HEVSIZE_RETURN_IF_ERROR(ValidTable("battery.module_r_charge_ohm", b.module_r_charge_ohm, true));
-  HEVSIZE_RETURN_IF_ERROR(Positive("battery.max_discharge_c_rate", b.max_discharge_c_rate));
-  HEVSIZE_RETURN_IF_ERROR(Positive("battery.max_charge_c_rate", b.max_charge_c_rate));
-  if (!(b.soc_min >= 0 && b.soc_min < b.soc_max && b.soc_max <= 1)) {
-    return InvalidArgumentError("battery.soc_min/soc_max must satisfy 0 <= soc_min < soc_max <= 1");
-  }
-  if (!(b.soc_initial >= b.soc_min && b.soc_initial <= b.soc_max)) {
-    return InvalidArgumentError("battery.soc_initial = " + Num(b.soc_initial) + " must be in [soc_min, soc_max]");
-  }
-  HEVSIZE_RETURN_IF_ERROR(Positive("battery.module_nominal_voltage_v", b.module_nominal_voltage_v));
-
-  const PerformanceBounds& pb = p.bounds;
-  HEVSIZE_RETURN_IF_ERROR(Fraction("bounds.doh_max", pb.doh_max));
-  HEVSIZE_RETURN_IF_ERROR(NonNegative("bounds.top_speed_min_m_s", pb.top_speed_min_m_s));
-  HEVSIZE_RETURN_IF_ERROR(Positive("bounds.accel_time_max_s", pb.accel_time_max_s));
-  HEVSIZE_RETURN_IF_ERROR(Positive("bounds.accel_target_m_s", pb.accel_target_m_s));
-  HEVSIZE_RETURN_IF_ERROR(Positive("bounds.grade_speed_m_s", pb.grade_speed_m_s));
-  HEVSIZE_RETURN_IF_ERROR(Finite("bounds.grade_min", pb.grade_min));
-  return OkStatus();
+  Validator validator;
+  VisitFields(p, validator);
+  return validator.status;
 }
 
 }  // namespace hevsize::engine

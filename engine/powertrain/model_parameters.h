@@ -12,10 +12,17 @@
 // This is plain data. A profile is identified by `profile` and `version`; the
 // store (server issue) fingerprints the whole struct, so any change to a value
 // must bump `version`.
+//
+// Fields are enumerated once, by VisitFields() below: the validation, the
+// server's model fingerprint and the field-count guard of the tests all run
+// over it, so a new field is added to its struct and to its struct's
+// VisitFields, nowhere else.
 #ifndef HEVSIZE_ENGINE_POWERTRAIN_MODEL_PARAMETERS_H_
 #define HEVSIZE_ENGINE_POWERTRAIN_MODEL_PARAMETERS_H_
 
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "engine/common/status.h"
@@ -148,11 +155,173 @@ struct ModelParameters {
   PerformanceBounds bounds;
 };
 
+// ------------------------------------------------------------ field visitor
+
+// The constraint on one field, as ValidateModelParameters checks it (the
+// messages name the field: "<section>.<field> = <value> must be ...").
+enum class FieldRange {
+  kAny,                 // unconstrained (profile, version)
+  kPositive,            // finite and > 0
+  kNonNegative,         // finite and >= 0
+  kFinite,
+  kFraction,            // in (0, 1]
+  kTable,               // LinearTable: >= 2 breakpoints, as many values, all finite, x strictly increasing
+  kTableNonNegative,    // kTable, and every y >= 0
+  kTablePositive,       // kTable, and every y > 0
+  kDecreasingPositive,  // vector: not empty, every value finite and > 0, strictly decreasing
+  kPositiveAbove,       // kPositive, and > `other`
+  kUnitWindowUpper,     // the upper end of a window: 0 <= other < value <= 1
+  kWithin,              // in [other, other_high]
+};
+
+struct FieldCheck {
+  FieldRange range = FieldRange::kAny;
+  // The related fields of the cross-field ranges, in the same struct, with
+  // their names there: kPositiveAbove, kUnitWindowUpper (lower end),
+  // kWithin (both ends).
+  const double* other = nullptr;
+  const char* other_name = nullptr;
+  const double* other_high = nullptr;
+  const char* other_high_name = nullptr;
+  // The DP's result depends on the field (the model fingerprint covers it);
+  // false for the performance bounds.
+  bool dp_input = true;
+};
+
+// VisitFields(p, v) calls v(name, field, check) for every field of `p` in
+// declaration order: name converts to std::string_view (the field's name;
+// dotted "section.field" from the ModelParameters overload), field a reference of
+// the field's type (double, int, std::string, std::vector<double>,
+// LinearTable; const when `p` is), check its FieldCheck. Self is the struct,
+// const or not. The field counts are guarded by
+// tests/engine/powertrain/model_parameters_test.cc.
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, VehicleParameters>
+void VisitFields(Self& p, V&& v) {
+  v("curb_mass_kg", p.curb_mass_kg, FieldCheck{FieldRange::kPositive});
+  v("payload_kg", p.payload_kg, FieldCheck{FieldRange::kNonNegative});
+  v("wheel_inertia_kg_m2", p.wheel_inertia_kg_m2, FieldCheck{FieldRange::kNonNegative});
+  v("wheel_radius_m", p.wheel_radius_m, FieldCheck{FieldRange::kPositive});
+  v("drag_coefficient", p.drag_coefficient, FieldCheck{FieldRange::kNonNegative});
+  v("frontal_area_m2", p.frontal_area_m2, FieldCheck{FieldRange::kNonNegative});
+  v("rolling_resistance", p.rolling_resistance, FieldCheck{FieldRange::kNonNegative});
+  v("air_density_kg_m3", p.air_density_kg_m3, FieldCheck{FieldRange::kNonNegative});
+  v("gravity_m_s2", p.gravity_m_s2, FieldCheck{FieldRange::kPositive});
+}
+
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, DrivelineParameters>
+void VisitFields(Self& p, V&& v) {
+  v("gear_ratios", p.gear_ratios, FieldCheck{FieldRange::kDecreasingPositive});
+  v("gear_efficiency", p.gear_efficiency, FieldCheck{FieldRange::kFraction});
+  v("final_drive_efficiency", p.final_drive_efficiency, FieldCheck{FieldRange::kFraction});
+  v("viscous_loss_nms", p.viscous_loss_nms, FieldCheck{FieldRange::kNonNegative});
+}
+
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, EngineParameters>
+void VisitFields(Self& p, V&& v) {
+  v("displacement_m3", p.displacement_m3, FieldCheck{FieldRange::kPositive});
+  v("stroke_m", p.stroke_m, FieldCheck{FieldRange::kPositive});
+  v("e00", p.e00, FieldCheck{FieldRange::kFinite});
+  v("e01", p.e01, FieldCheck{FieldRange::kFinite});
+  v("e02", p.e02, FieldCheck{FieldRange::kFinite});
+  v("e10", p.e10, FieldCheck{FieldRange::kFinite});
+  v("e11", p.e11, FieldCheck{FieldRange::kFinite});
+  v("pmloss0_pa", p.pmloss0_pa, FieldCheck{FieldRange::kFinite});
+  v("pmloss2_pa_s2_m2", p.pmloss2_pa_s2_m2, FieldCheck{FieldRange::kFinite});
+  v("lower_heating_value_j_kg", p.lower_heating_value_j_kg, FieldCheck{FieldRange::kPositive});
+  v("fuel_density_kg_l", p.fuel_density_kg_l, FieldCheck{FieldRange::kPositive});
+  v("idle_speed_rad_s", p.idle_speed_rad_s, FieldCheck{FieldRange::kPositive});
+  v("max_speed_rad_s", p.max_speed_rad_s,
+    FieldCheck{.range = FieldRange::kPositiveAbove, .other = &p.idle_speed_rad_s, .other_name = "idle_speed_rad_s"});
+  v("rated_power_w", p.rated_power_w, FieldCheck{FieldRange::kPositive});
+  v("full_load_torque_nm", p.full_load_torque_nm, FieldCheck{FieldRange::kTableNonNegative});
+}
+
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, MotorParameters>
+void VisitFields(Self& p, V&& v) {
+  v("max_torque_nm", p.max_torque_nm, FieldCheck{FieldRange::kPositive});
+  v("max_speed_rad_s", p.max_speed_rad_s, FieldCheck{FieldRange::kPositive});
+  v("max_power_w", p.max_power_w, FieldCheck{FieldRange::kPositive});
+  v("efficiency", p.efficiency, FieldCheck{FieldRange::kFraction});
+}
+
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, BatteryParameters>
+void VisitFields(Self& p, V&& v) {
+  v("modules", p.modules, FieldCheck{FieldRange::kPositive});
+  v("module_capacity_ah", p.module_capacity_ah, FieldCheck{FieldRange::kPositive});
+  v("terminal_resistance_ohm", p.terminal_resistance_ohm, FieldCheck{FieldRange::kNonNegative});
+  v("module_voc_v", p.module_voc_v, FieldCheck{FieldRange::kTablePositive});
+  v("module_r_discharge_ohm", p.module_r_discharge_ohm, FieldCheck{FieldRange::kTablePositive});
+  v("module_r_charge_ohm", p.module_r_charge_ohm, FieldCheck{FieldRange::kTablePositive});
+  v("max_discharge_c_rate", p.max_discharge_c_rate, FieldCheck{FieldRange::kPositive});
+  v("max_charge_c_rate", p.max_charge_c_rate, FieldCheck{FieldRange::kPositive});
+  v("soc_min", p.soc_min, FieldCheck{FieldRange::kAny});  // checked with soc_max
+  v("soc_max", p.soc_max,
+    FieldCheck{.range = FieldRange::kUnitWindowUpper, .other = &p.soc_min, .other_name = "soc_min"});
+  v("soc_initial", p.soc_initial,
+    FieldCheck{.range = FieldRange::kWithin,
+               .other = &p.soc_min,
+               .other_name = "soc_min",
+               .other_high = &p.soc_max,
+               .other_high_name = "soc_max"});
+  v("module_nominal_voltage_v", p.module_nominal_voltage_v, FieldCheck{FieldRange::kPositive});
+}
+
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, PerformanceBounds>
+void VisitFields(Self& p, V&& v) {
+  v("doh_max", p.doh_max, FieldCheck{.range = FieldRange::kFraction, .dp_input = false});
+  v("top_speed_min_m_s", p.top_speed_min_m_s, FieldCheck{.range = FieldRange::kNonNegative, .dp_input = false});
+  v("accel_time_max_s", p.accel_time_max_s, FieldCheck{.range = FieldRange::kPositive, .dp_input = false});
+  v("accel_target_m_s", p.accel_target_m_s, FieldCheck{.range = FieldRange::kPositive, .dp_input = false});
+  v("grade_speed_m_s", p.grade_speed_m_s, FieldCheck{.range = FieldRange::kPositive, .dp_input = false});
+  v("grade_min", p.grade_min, FieldCheck{.range = FieldRange::kFinite, .dp_input = false});
+}
+
+namespace model_parameters_internal {
+// Forwards v(name, ...) as v(prefix + name, ...).
+template <class V>
+struct Prefixed {
+  std::string_view prefix;
+  V& v;
+  template <class T>
+  void operator()(std::string_view name, T& field, const FieldCheck& check) const {
+    std::string full;
+    full.reserve(prefix.size() + name.size());
+    full.append(prefix).append(name);
+    v(std::string_view(full), field, check);
+  }
+};
+}  // namespace model_parameters_internal
+
+// Every field of the model, sections' fields as "section.field", in
+// declaration order: profile, version, time_step_s, vehicle.*, driveline.*,
+// engine.*, motor.*, battery.*, bounds.*.
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, ModelParameters>
+void VisitFields(Self& p, V&& v) {
+  using model_parameters_internal::Prefixed;
+  v(std::string_view("profile"), p.profile, FieldCheck{FieldRange::kAny});
+  v(std::string_view("version"), p.version, FieldCheck{FieldRange::kAny});
+  v(std::string_view("time_step_s"), p.time_step_s, FieldCheck{FieldRange::kPositive});
+  VisitFields(p.vehicle, Prefixed<V>{"vehicle.", v});
+  VisitFields(p.driveline, Prefixed<V>{"driveline.", v});
+  VisitFields(p.engine, Prefixed<V>{"engine.", v});
+  VisitFields(p.motor, Prefixed<V>{"motor.", v});
+  VisitFields(p.battery, Prefixed<V>{"battery.", v});
+  VisitFields(p.bounds, Prefixed<V>{"bounds.", v});
+}
+
 // The reference profile of the model spec (the defaults above).
 inline ModelParameters PaperModel() { return ModelParameters{}; }
 
-// Checks every value for finiteness, sign and monotone tables. The message
-// names the field: "engine.idle_speed_rad_s = -1 must be > 0".
+// Checks every field's FieldCheck in VisitFields order and returns the first
+// violation; the message names the field, e.g.
+// "engine.idle_speed_rad_s = -1 must be finite and > 0".
 Status ValidateModelParameters(const ModelParameters& p);
 
 }  // namespace hevsize::engine

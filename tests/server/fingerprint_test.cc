@@ -10,15 +10,19 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "engine/cycle/builtin_cycle.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
+#include "tests/test_support.h"
 
 namespace hevsize::server {
 namespace {
@@ -338,6 +342,184 @@ TEST(PerformanceRecordKeyTest, DiffersFromTheEvaluationKeyAndChangesWithBounds) 
   engine::DesignVariables d2 = d;
   d2.i0 = std::nextafter(d2.i0, 10.0);
   EXPECT_NE(PerformanceRecordKey(BaseFp(), bounds, d2), perf);
+}
+
+// ------------------------------------------------------------------ goldens
+
+// The fingerprints and keys of the default model (PaperModel()), the default
+// DP options (DpOptions{}) and one cycle of weight 1, recorded before the
+// fingerprint text was driven by VisitFields (issue 8), from the hand-listed
+// ModelFingerprintText at commit ba1bf56 (a throw-away test printed
+// ModelFingerprint, EvaluationKey and PerformanceRecordKey). Stored cache
+// rows are keyed by these: a change here orphans every stored evaluation.
+constexpr char kBuiltinFingerprint[] = "cb73a1de6f2be0086cbd4bcf53a952ff07a31cf497125dbfb7e8e8ba05644807";
+constexpr char kCwtvcFingerprint[] = "70297a4071ec7c20802deae531e72e65c38d02756f17cc1d861a767210ba53f4";
+constexpr char kBuiltinBaselineEvaluationKey[] = "7833ea346f6c90cbd83537eda6b2453661877c6ffcd5f0bcc8ec62d6f364a8de";
+constexpr char kBuiltinBaselinePerformanceKey[] = "65a6904ff2a91f3c46a430c7f2601352109959a03ab2e8704159eddee2fd5393";
+
+// The text behind kBuiltinFingerprint, recorded the same way.
+constexpr char kBuiltinFingerprintText[] = R"(hevsize-model-fingerprint 1
+profile=paper-2012
+version=1
+time_step_s=1
+vehicle.curb_mass_kg=16000
+vehicle.payload_kg=0
+vehicle.wheel_inertia_kg_m2=30
+vehicle.wheel_radius_m=0.5
+vehicle.drag_coefficient=0.7
+vehicle.frontal_area_m2=8
+vehicle.rolling_resistance=0.008
+vehicle.air_density_kg_m3=1.2
+vehicle.gravity_m_s2=9.81
+driveline.gear_ratios=12.11;8.08;5.93;4.42;3.36;2.41;1.76;1.32;1;
+driveline.gear_efficiency=0.97
+driveline.final_drive_efficiency=0.97
+driveline.viscous_loss_nms=0.05
+engine.displacement_m3=0.007
+engine.stroke_m=0.125
+engine.e00=0.2052
+engine.e01=0.0745
+engine.e02=-0.004538
+engine.e10=-2.508e-09
+engine.e11=2.128e-09
+engine.pmloss0_pa=48490
+engine.pmloss2_pa_s2_m2=774.6
+engine.lower_heating_value_j_kg=43100000
+engine.fuel_density_kg_l=0.832
+engine.idle_speed_rad_s=62.83185307179586
+engine.max_speed_rad_s=272.2713633111154
+engine.rated_power_w=155000
+engine.full_load_torque_nm=62.83185307179586:450;83.7758040957278:627;104.71975511965977:802.1;125.66370614359172:900;146.60765716752368:900;167.5516081914556:900;188.49555921538757:822.3;209.43951023931953:740.1;230.3834612632515:672.8;251.32741228718345:611;261.79938779914943:532.8;272.2713633111154:0;
+motor.max_torque_nm=600
+motor.max_speed_rad_s=251.32741228718345
+motor.max_power_w=94000
+motor.efficiency=0.9
+battery.modules=25
+battery.module_capacity_ah=60
+battery.terminal_resistance_ohm=2e-04
+battery.module_voc_v=0:10.847;0.1:11.628;0.2:11.92;0.4:12.215;0.6:12.556;0.8:13.028;1:13.535;
+battery.module_r_discharge_ohm=0:0.02931;0.1:0.00617;0.2:0.00342;0.4:0.00201;0.6:0.00206;0.8:0.00225;1:0.00233;
+battery.module_r_charge_ohm=0:0.00505;0.1:0.00277;0.2:0.00221;0.4:0.0018;0.6:0.00188;0.8:0.00237;1:0.00237;
+battery.max_discharge_c_rate=10
+battery.max_charge_c_rate=6
+battery.soc_min=0.4
+battery.soc_max=0.8
+battery.soc_initial=0.6
+battery.module_nominal_voltage_v=12.5
+dp.soc_step=0.0025
+dp.torque_controls=11
+dp.shift_penalty_g=0.5
+dp.boundary=level-set
+cycle=builtin-urban-delivery weight=1 step=1 samples=1827 content=390141a9c938d58e11278a87c1d0c786dceb0f058d9666ca33a34620cd518166
+)";
+
+TEST(ModelFingerprintGoldenTest, DefaultModelOnTheBuiltinCycle) {
+  const std::vector<engine::WeightedCycle> cycles = {{engine::BuiltinUrbanDeliveryCycle(), 1.0}};
+  const std::string fp = ModelFingerprint(engine::PaperModel(), cycles, engine::DpOptions{});
+  EXPECT_EQ(fp, kBuiltinFingerprint);
+  EXPECT_EQ(EvaluationKey(fp, engine::BaselineDesign()), kBuiltinBaselineEvaluationKey);
+  EXPECT_EQ(PerformanceRecordKey(fp, engine::PerformanceBounds{}, engine::BaselineDesign()),
+            kBuiltinBaselinePerformanceKey);
+  // The text, byte for byte.
+  EXPECT_EQ(ModelFingerprintText(engine::PaperModel(), cycles, engine::DpOptions{}), kBuiltinFingerprintText);
+}
+
+TEST(ModelFingerprintGoldenTest, DefaultModelOnCwtvc) {
+  HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/cwtvc.csv");
+  StatusOr<engine::DriveCycle> cycle = engine::ReadCycleCsv(path);
+  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  EXPECT_EQ(ModelFingerprint(engine::PaperModel(), {{*cycle, 1.0}}, engine::DpOptions{}), kCwtvcFingerprint);
+}
+
+// -------------------------------------------- every field moves the key
+
+// Changes one field by the smallest step its type has.
+void Perturb(double& v) { v = std::nextafter(v, std::numeric_limits<double>::infinity()); }
+void Perturb(int& v) { ++v; }
+void Perturb(std::string& v) { v += "x"; }
+void Perturb(std::vector<double>& v) { Perturb(v.back()); }
+void Perturb(engine::LinearTable& t) { Perturb(t.y.front()); }
+void Perturb(engine::DpBoundaryMethod& m) {
+  m = m == engine::DpBoundaryMethod::kLevelSet ? engine::DpBoundaryMethod::kNaive : engine::DpBoundaryMethod::kLevelSet;
+}
+
+// Perturbs field number `index` (VisitFields order) of `s`; returns its name.
+template <class S>
+std::string PerturbField(S& s, int index) {
+  int i = 0;
+  std::string name;
+  engine::VisitFields(s, [&](std::string_view field_name, auto& field, const auto&) {
+    if (i++ == index) {
+      Perturb(field);
+      name = std::string(field_name);
+    }
+  });
+  return name;
+}
+
+template <class S>
+int CountFields(const S& s) {
+  int n = 0;
+  engine::VisitFields(s, [&](std::string_view, const auto&, const auto&) { ++n; });
+  return n;
+}
+
+TEST(ModelFingerprintTest, EveryModelFieldMovesTheFingerprintOrThePerformanceKey) {
+  const engine::ModelParameters base = engine::PaperModel();
+  const engine::DesignVariables d = engine::BaselineDesign();
+  const std::string perf = PerformanceRecordKey(BaseFp(), base.bounds, d);
+  const int n = CountFields(base);
+  // 3 top-level fields + vehicle 9, driveline 4, engine 15, motor 4, battery
+  // 12, bounds 6 (model_parameters_test guards these against the structs).
+  ASSERT_EQ(n, 53);
+  std::set<std::string> seen = {BaseFp()};
+  int dp_inputs = 0;
+  for (int i = 0; i < n; ++i) {
+    engine::ModelParameters p = base;
+    const std::string name = PerturbField(p, i);
+    SCOPED_TRACE(name);
+    bool dp_input = true;
+    int j = 0;
+    engine::VisitFields(p, [&](std::string_view, const auto&, const engine::FieldCheck& c) {
+      if (j++ == i) dp_input = c.dp_input;
+    });
+    const std::string fp = Fp(p, Cycles(), engine::DpOptions{});
+    if (dp_input) {
+      ++dp_inputs;
+      EXPECT_NE(fp, BaseFp());
+      EXPECT_TRUE(seen.insert(fp).second) << "collides with an earlier field";
+    } else {
+      // A performance bound: not in the fingerprint, in the performance key.
+      EXPECT_EQ(name.rfind("bounds.", 0), 0u);
+      EXPECT_EQ(fp, BaseFp());
+      EXPECT_NE(PerformanceRecordKey(BaseFp(), p.bounds, d), perf);
+    }
+  }
+  EXPECT_EQ(dp_inputs, 47);
+}
+
+TEST(ModelFingerprintTest, EveryDpOptionThatChangesResultsMovesTheFingerprint) {
+  const int n = CountFields(engine::DpOptions{});
+  ASSERT_EQ(n, 5);  // dp_options_test guards this against the struct
+  std::set<std::string> seen = {BaseFp()};
+  for (int i = 0; i < n; ++i) {
+    engine::DpOptions dp;
+    const std::string name = PerturbField(dp, i);
+    SCOPED_TRACE(name);
+    bool affects = true;
+    int j = 0;
+    engine::VisitFields(dp, [&](std::string_view, const auto&, const engine::DpOptionRange& r) {
+      if (j++ == i) affects = r.affects_result;
+    });
+    const std::string fp = Fp(engine::PaperModel(), Cycles(), dp);
+    if (affects) {
+      EXPECT_NE(fp, BaseFp());
+      EXPECT_TRUE(seen.insert(fp).second);
+    } else {
+      EXPECT_EQ(name, "threads");
+      EXPECT_EQ(fp, BaseFp());
+    }
+  }
 }
 
 }  // namespace

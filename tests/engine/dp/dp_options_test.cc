@@ -5,8 +5,12 @@
 // message names "DpOptions::<field>".
 #include "engine/dp/dp_options.h"
 
+#include <cmath>
 #include <limits>
 #include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -109,6 +113,92 @@ TEST(DpOptionsTest, FirstBadFieldIsReported) {
 TEST(DpOptionsTest, BoundaryNames) {
   EXPECT_STREQ(DpBoundaryMethodName(DpBoundaryMethod::kLevelSet), "level-set");
   EXPECT_STREQ(DpBoundaryMethodName(DpBoundaryMethod::kNaive), "naive");
+}
+
+// ------------------------------------------------------------ field visitor
+
+// The number of fields of an aggregate: the largest N for which T{a_1..a_N}
+// compiles (as in model_parameters_test.cc). A field added to DpOptions
+// changes it, and the guard fails until VisitFields lists the field too.
+struct AnyField {
+  template <class T>
+  operator T() const;  // declared only: used in unevaluated contexts
+};
+template <class T, class... A>
+constexpr int AggregateFieldCount() {
+  if constexpr (requires { T{A{}..., AnyField{}}; }) {
+    return AggregateFieldCount<T, A..., AnyField>();
+  } else {
+    return static_cast<int>(sizeof...(A));
+  }
+}
+
+TEST(DpOptionsVisitFieldsTest, FieldCountGuardAndOrder) {
+  static_assert(AggregateFieldCount<DpOptions>() == 5);  // hand-counted
+  const DpOptions o;
+  std::vector<std::string> names;
+  VisitFields(o, [&](std::string_view name, const auto&, const DpOptionRange&) { names.emplace_back(name); });
+  EXPECT_EQ(static_cast<int>(names.size()), AggregateFieldCount<DpOptions>());
+  EXPECT_EQ(names, (std::vector<std::string>{"soc_step", "torque_controls", "shift_penalty_g", "threads", "boundary"}));
+}
+
+TEST(DpOptionsVisitFieldsTest, OnlyThreadsLeavesResultsAlone) {
+  const DpOptions o;
+  VisitFields(o, [](std::string_view name, const auto&, const DpOptionRange& r) {
+    EXPECT_EQ(r.affects_result, name != "threads") << name;
+  });
+}
+
+TEST(DpOptionsVisitFieldsTest, EveryNumericRangeIsEnforcedAtAndBeyondItsEnds) {
+  int checked = 0;
+  for (int index = 0; index < 4; ++index) {
+    for (int end = 0; end < 2; ++end) {
+      for (bool beyond : {false, true}) {
+        DpOptions o;
+        std::string name;
+        bool expect_ok = true;
+        int i = 0;
+        VisitFields(o, [&](std::string_view field_name, auto& field, const DpOptionRange& r) {
+          if (i++ != index) return;
+          name = std::string(field_name);
+          using T = std::remove_reference_t<decltype(field)>;
+          if constexpr (std::is_same_v<T, double>) {
+            const double at = end == 0 ? r.lo : r.hi;
+            field = beyond ? std::nextafter(at, end == 0 ? -kInf : kInf) : at;
+            expect_ok = !beyond && !(end == 0 && r.lo_open);
+          } else if constexpr (std::is_same_v<T, int>) {
+            const int at = static_cast<int>(end == 0 ? r.lo : r.hi);
+            field = beyond ? at + (end == 0 ? -1 : 1) : at;
+            expect_ok = !beyond && !(end == 0 && r.lo_open);
+          }
+        });
+        SCOPED_TRACE(name + (end == 0 ? " lo" : " hi") + (beyond ? " beyond" : ""));
+        if (expect_ok) {
+          EXPECT_TRUE(ValidateDpOptions(o).ok()) << ValidateDpOptions(o).ToString();
+        } else {
+          ExpectInvalid(o, name);
+        }
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 16);
+}
+
+TEST(DpOptionsVisitFieldsTest, MessagesNameTheRange) {
+  DpOptions o;
+  o.torque_controls = 1;
+  EXPECT_EQ(ValidateDpOptions(o).message(), "DpOptions::torque_controls = 1 violates 2 <= torque_controls <= 1001");
+  o = DpOptions{};
+  o.shift_penalty_g = 1000.5;
+  EXPECT_EQ(ValidateDpOptions(o).message(),
+            "DpOptions::shift_penalty_g = 1000.5 violates 0 <= shift_penalty_g <= 1000");
+  o = DpOptions{};
+  o.threads = 257;
+  EXPECT_EQ(ValidateDpOptions(o).message(), "DpOptions::threads = 257 violates 1 <= threads <= 256");
+  o = DpOptions{};
+  o.boundary = static_cast<DpBoundaryMethod>(2);
+  EXPECT_EQ(ValidateDpOptions(o).message(), "DpOptions::boundary = 2 violates a DpBoundaryMethod value");
 }
 
 }  // namespace

@@ -3,7 +3,10 @@
 
 #include <cmath>
 #include <limits>
+#include <set>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -313,6 +316,169 @@ TEST(ValidateModelParametersTest, RejectsBadMotorAndBatteryScalars) {
   p = PaperModel();
   p.engine.lower_heating_value_j_kg = 0;
   ExpectRejected(p, "engine.lower_heating_value_j_kg");
+}
+
+TEST(ValidateModelParametersTest, MessagesOfEveryRangeKind) {
+  auto message = [](auto&& edit) {
+    ModelParameters p = PaperModel();
+    edit(p);
+    return std::string(ValidateModelParameters(p).message());
+  };
+  EXPECT_EQ(message([](ModelParameters& p) { p.vehicle.curb_mass_kg = -1; }),
+            "vehicle.curb_mass_kg = -1 must be finite and > 0");
+  EXPECT_EQ(message([](ModelParameters& p) { p.vehicle.payload_kg = -100; }),
+            "vehicle.payload_kg = -100 must be finite and >= 0");
+  EXPECT_EQ(message([](ModelParameters& p) { p.driveline.gear_efficiency = 1.01; }),
+            "driveline.gear_efficiency = 1.01 must be in (0, 1]");
+  EXPECT_EQ(message([](ModelParameters& p) { p.bounds.doh_max = 1.5; }), "bounds.doh_max = 1.5 must be in (0, 1]");
+  EXPECT_EQ(message([](ModelParameters& p) { p.engine.idle_speed_rad_s = p.engine.max_speed_rad_s; }),
+            "engine.max_speed_rad_s must exceed engine.idle_speed_rad_s");
+  EXPECT_EQ(message([](ModelParameters& p) { p.battery.soc_max = 1.1; }),
+            "battery.soc_min/soc_max must satisfy 0 <= soc_min < soc_max <= 1");
+  EXPECT_EQ(message([](ModelParameters& p) { p.battery.soc_initial = 0.3; }),
+            "battery.soc_initial = 0.3 must be in [soc_min, soc_max]");
+  EXPECT_EQ(message([](ModelParameters& p) { p.driveline.gear_ratios[3] = 6.0; }),
+            "driveline.gear_ratios must decrease strictly (index 3)");
+  EXPECT_EQ(message([](ModelParameters& p) { p.driveline.gear_ratios[8] = -1; }),
+            "driveline.gear_ratios[8] must be > 0");
+  EXPECT_EQ(message([](ModelParameters& p) { p.driveline.gear_ratios.clear(); }),
+            "driveline.gear_ratios must not be empty");
+  EXPECT_EQ(message([](ModelParameters& p) { p.battery.module_voc_v.x[2] = p.battery.module_voc_v.x[1]; }),
+            "battery.module_voc_v breakpoints must increase strictly (index 2)");
+  EXPECT_EQ(message([](ModelParameters& p) { p.battery.module_r_discharge_ohm.y[0] = 0; }),
+            "battery.module_r_discharge_ohm[0] = 0 must be > 0");
+  EXPECT_EQ(message([](ModelParameters& p) { p.engine.full_load_torque_nm.y[11] = -1; }),
+            "engine.full_load_torque_nm[11] = -1 must be >= 0");
+  EXPECT_EQ(message([](ModelParameters& p) { p.battery.module_voc_v = LinearTable{{0.5}, {12}}; }),
+            "battery.module_voc_v must have >= 2 breakpoints and as many values");
+}
+
+TEST(ValidateModelParametersTest, TheFirstViolationInDeclarationOrderIsReported) {
+  ModelParameters p = PaperModel();
+  p.engine.idle_speed_rad_s = -1;  // declared after e00
+  p.engine.e00 = kNaN;
+  p.bounds.grade_min = kNaN;
+  ExpectRejected(p, "engine.e00");
+  p.engine.e00 = 0.2;
+  ExpectRejected(p, "engine.idle_speed_rad_s");
+}
+
+// ------------------------------------------------------------ field visitor
+
+// The number of fields of an aggregate: the largest N for which T{a_1..a_N}
+// compiles, each a_i converting to any field type. A field added to a struct
+// changes this count, and FieldCountGuard then fails until the struct's
+// VisitFields lists the field too.
+struct AnyField {
+  template <class T>
+  operator T() const;  // declared only: used in unevaluated contexts
+};
+template <class T, class... A>
+constexpr int AggregateFieldCount() {
+  if constexpr (requires { T{A{}..., AnyField{}}; }) {
+    return AggregateFieldCount<T, A..., AnyField>();
+  } else {
+    return static_cast<int>(sizeof...(A));
+  }
+}
+
+template <class S>
+int VisitedFieldCount() {
+  const S s{};
+  int n = 0;
+  VisitFields(s, [&](std::string_view, const auto&, const FieldCheck&) { ++n; });
+  return n;
+}
+
+TEST(VisitFieldsTest, FieldCountGuard) {
+  // Hand-counted from the struct definitions.
+  static_assert(AggregateFieldCount<LinearTable>() == 2);
+  static_assert(AggregateFieldCount<VehicleParameters>() == 9);
+  static_assert(AggregateFieldCount<DrivelineParameters>() == 4);
+  static_assert(AggregateFieldCount<EngineParameters>() == 15);
+  static_assert(AggregateFieldCount<MotorParameters>() == 4);
+  static_assert(AggregateFieldCount<BatteryParameters>() == 12);
+  static_assert(AggregateFieldCount<PerformanceBounds>() == 6);
+  // profile, version, time_step_s and the six sections.
+  static_assert(AggregateFieldCount<ModelParameters>() == 9);
+  // The visitor yields every field of every section.
+  EXPECT_EQ(VisitedFieldCount<VehicleParameters>(), AggregateFieldCount<VehicleParameters>());
+  EXPECT_EQ(VisitedFieldCount<DrivelineParameters>(), AggregateFieldCount<DrivelineParameters>());
+  EXPECT_EQ(VisitedFieldCount<EngineParameters>(), AggregateFieldCount<EngineParameters>());
+  EXPECT_EQ(VisitedFieldCount<MotorParameters>(), AggregateFieldCount<MotorParameters>());
+  EXPECT_EQ(VisitedFieldCount<BatteryParameters>(), AggregateFieldCount<BatteryParameters>());
+  EXPECT_EQ(VisitedFieldCount<PerformanceBounds>(), AggregateFieldCount<PerformanceBounds>());
+  EXPECT_EQ(VisitedFieldCount<ModelParameters>(),
+            3 + VisitedFieldCount<VehicleParameters>() + VisitedFieldCount<DrivelineParameters>() +
+                VisitedFieldCount<EngineParameters>() + VisitedFieldCount<MotorParameters>() +
+                VisitedFieldCount<BatteryParameters>() + VisitedFieldCount<PerformanceBounds>());
+}
+
+TEST(VisitFieldsTest, NamesAreDottedUniqueAndInDeclarationOrder) {
+  std::vector<std::string> names;
+  const ModelParameters p = PaperModel();
+  VisitFields(p, [&](std::string_view name, const auto&, const FieldCheck&) { names.emplace_back(name); });
+  ASSERT_EQ(names.size(), 53u);
+  EXPECT_EQ(names[0], "profile");
+  EXPECT_EQ(names[1], "version");
+  EXPECT_EQ(names[2], "time_step_s");
+  EXPECT_EQ(names[3], "vehicle.curb_mass_kg");
+  EXPECT_EQ(names[12], "driveline.gear_ratios");
+  EXPECT_EQ(names[16], "engine.displacement_m3");
+  EXPECT_EQ(names[30], "engine.full_load_torque_nm");
+  EXPECT_EQ(names[31], "motor.max_torque_nm");
+  EXPECT_EQ(names[35], "battery.modules");
+  EXPECT_EQ(names[46], "battery.module_nominal_voltage_v");
+  EXPECT_EQ(names[47], "bounds.doh_max");
+  EXPECT_EQ(names[52], "bounds.grade_min");
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
+}
+
+TEST(VisitFieldsTest, YieldsReferencesToTheFields) {
+  ModelParameters p = PaperModel();
+  VisitFields(p, [](std::string_view name, auto& field, const FieldCheck&) {
+    if constexpr (std::is_same_v<std::remove_reference_t<decltype(field)>, double>) {
+      if (name == "motor.efficiency") field = 0.5;
+    }
+  });
+  EXPECT_EQ(p.motor.efficiency, 0.5);
+  // Only the performance bounds are not inputs of the DP.
+  VisitFields(p, [](std::string_view name, const auto&, const FieldCheck& c) {
+    EXPECT_EQ(c.dp_input, name.rfind("bounds.", 0) != 0) << name;
+  });
+}
+
+TEST(VisitFieldsTest, EveryRangedNumberRejectsNaNNamingTheField) {
+  int checked = 0;
+  for (int index = 0; index < 53; ++index) {
+    ModelParameters p = PaperModel();
+    std::string name;
+    FieldRange range = FieldRange::kAny;
+    int i = 0;
+    VisitFields(p, [&](std::string_view field_name, auto& field, const FieldCheck& c) {
+      if (i++ != index) return;
+      using T = std::remove_reference_t<decltype(field)>;
+      if constexpr (std::is_same_v<T, double>) {
+        field = kNaN;
+        name = std::string(field_name);
+        range = c.range;
+      } else if constexpr (std::is_same_v<T, LinearTable> || std::is_same_v<T, std::vector<double>>) {
+        if constexpr (std::is_same_v<T, LinearTable>) {
+          field.y.back() = kNaN;
+        } else {
+          field.back() = kNaN;
+        }
+        name = std::string(field_name);
+        range = c.range;
+      }
+    });
+    if (range == FieldRange::kAny) continue;  // soc_min is checked with soc_max; strings and ints have no range
+    SCOPED_TRACE(name);
+    ++checked;
+    // The window's message names both ends ("battery.soc_min/soc_max ...").
+    ExpectRejected(p, range == FieldRange::kUnitWindowUpper ? "soc_max" : name);
+  }
+  EXPECT_EQ(checked, 50);  // 53 fields less profile, version and battery.soc_min
 }
 
 }  // namespace
