@@ -34,6 +34,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <latch>
@@ -152,8 +153,13 @@ pid_t FindServerPid(const std::string& db) {
 // unprivileged user to see permissions enforced). Waits at most
 // `timeout_ms`; on timeout kills it and returns -2. Else the exit code
 // (128 + signal when killed by one).
-int RunServerOnce(const std::vector<std::string>& args, const std::string& log, int timeout_ms, int uid = -1) {
-  std::vector<std::string> all = {ServerProcess::Binary()};
+// Runs `binary` (default: the built server) once with `args`, stdout and
+// stderr to `log`, as `uid` when >= 0; returns its exit code, -2 when it was
+// still running after `timeout_ms` (then killed), -3 when it could not start,
+// 126 when it could not drop to `uid`.
+int RunServerOnce(const std::vector<std::string>& args, const std::string& log, int timeout_ms, int uid = -1,
+                  const std::string& binary = "") {
+  std::vector<std::string> all = {binary.empty() ? ServerProcess::Binary() : binary};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : all) argv.push_back(a.data());
@@ -740,9 +746,50 @@ TEST(DamagedStorage, ReadOnlyFileOrDirectoryIsRefused) {
   }
 }
 
+// Whether `uid` may access(`path`, `mode`) (checked in a child that drops to
+// it, so that every directory on the way is searched with its rights).
+bool AccessibleBy(int uid, const std::string& path, int mode) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::setgroups(0, nullptr) != 0 || ::setgid(uid) != 0 || ::setuid(uid) != 0) ::_exit(2);
+    ::_exit(::access(path.c_str(), mode) == 0 ? 0 : 1);
+  }
+  if (pid < 0) return false;
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// The server binary copied into a fresh 0755 directory (and 0755 itself):
+// the build tree lies inside the checkout, which may be in a private (0700)
+// directory that another uid cannot search, so exec'ing the built binary
+// as that uid would fail (exit 127). Empty on failure.
+std::string ServerCopyInOpenDir() {
+  const std::string dir = MakeTempDir();
+  if (dir.empty() || ::chmod(dir.c_str(), 0755) != 0) return "";
+  const std::string copy = dir + "/hevsize-server";
+  std::error_code ec;
+  std::filesystem::copy_file(ServerProcess::Binary(), copy, ec);
+  if (ec || ::chmod(copy.c_str(), 0755) != 0) return "";
+  return copy;
+}
+
 TEST(DamagedStorage, ReadOnlyAsUnprivilegedUser) {
   if (::geteuid() != 0) GTEST_SKIP() << "covered by ReadOnlyFileOrDirectoryIsRefused when not root";
   constexpr int kNobody = 65534;
+  const std::string binary = ServerCopyInOpenDir();
+  ASSERT_FALSE(binary.empty()) << "cannot copy " << ServerProcess::Binary() << " into a 0755 temporary directory";
+  struct RemoveCopy {
+    std::string dir;
+    ~RemoveCopy() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } remove_copy{binary.substr(0, binary.rfind('/'))};
+  if (!AccessibleBy(kNobody, binary, X_OK)) {
+    GTEST_SKIP() << "uid " << kNobody << " cannot execute " << binary
+                 << " (a directory above it is not searchable by others, or the file system is mounted noexec)";
+  }
   for (const ReadOnlyCase& c : kReadOnlyCases) {
     SCOPED_TRACE(c.name);
     const std::string dir = MakeTempDir();
@@ -750,15 +797,23 @@ TEST(DamagedStorage, ReadOnlyAsUnprivilegedUser) {
     ASSERT_FALSE(db.empty());
     ::chmod(db.c_str(), c.file_mode);
     ::chmod(dir.c_str(), c.dir_mode);  // mkdtemp's 0700 would hide the file from uid 65534 altogether
+    if (!AccessibleBy(kNobody, db, R_OK)) {
+      ::chmod(dir.c_str(), 0755);
+      ::chmod(db.c_str(), 0644);
+      GTEST_SKIP() << "uid " << kNobody << " cannot read " << db << " (mode " << std::oct << c.file_mode
+                   << " in a " << c.dir_mode << std::dec << " directory): a directory above it is not searchable";
+    }
     const Snapshot before = Snap(db);
     const std::string log = MakeTempDir() + "/server.log";
     const auto t0 = Clock::now();
-    const int code = RunServerOnce({"--listen", "127.0.0.1:0", "--db", db, "--workers", "1"}, log, 10000, kNobody);
+    const int code =
+        RunServerOnce({"--listen", "127.0.0.1:0", "--db", db, "--workers", "1"}, log, 10000, kNobody, binary);
     const double took = SecondsSince(t0);
     ::chmod(dir.c_str(), 0755);
     ::chmod(db.c_str(), 0644);
     const std::string out = ReadFile(log);
     ASSERT_NE(code, 126) << "cannot drop to uid " << kNobody;
+    ASSERT_NE(code, 127) << "uid " << kNobody << " cannot exec " << binary << ": " << out;
     EXPECT_NE(code, 0) << out;
     EXPECT_NE(code, -2) << "still running after 10 s: " << out;
     EXPECT_THAT(out, HasSubstr("read-only")) << out;
