@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <iostream>
 #include <sstream>
 
 #include "engine/common/format.h"
+#include "engine/common/log.h"
 #include "engine/cycle/builtin_cycle.h"
 #include "server/convert.h"
 #include "server/sha256.h"
@@ -66,16 +66,16 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
         const std::string name = f.substr(0, f.size() - 4);
         auto cycle = engine::ReadCycleCsv(shipped_dir + "/" + f);
         if (!cycle.ok() || !ValidateCycleName(name, "name").ok()) {
-          std::cerr << "hevsize-server: skipping shipped cycle " << f << ": "
-                    << (cycle.ok() ? "bad name" : cycle.status().message()) << "\n";
+          log::Logger("cycles").Warning("skipping a shipped cycle",
+                                        {{"file", f}, {"error", cycle.ok() ? "bad name" : cycle.status().message()}});
           continue;
         }
         const std::string hash = CycleHash(*cycle);
         auto added = r->Add(name, "shipped", std::move(*cycle), hash);
-        if (!added.ok()) std::cerr << "hevsize-server: skipping shipped cycle " << f << ": " << added.status().message() << "\n";
+        if (!added.ok()) log::Logger("cycles").Warning("skipping a shipped cycle", {{"file", f}, {"error", added.status().message()}});
       }
     } else {
-      std::cerr << "hevsize-server: cycles directory " << shipped_dir << " not found; only built-in and uploaded cycles\n";
+      log::Logger("cycles").Warning("cycles directory not found; only built-in and uploaded cycles", {{"dir", shipped_dir}});
     }
   }
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredCycle> uploaded, store->ListCycles());
@@ -84,8 +84,7 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
     if (!cycle.ok()) return DataLossError("stored cycle '" + c.name + "' no longer parses: " + cycle.status().message());
     auto added = r->Add(c.name, "uploaded", std::move(*cycle), c.content_hash);
     if (added.status().code() == StatusCode::kAlreadyExists) {
-      std::cerr << "hevsize-server: ignoring the uploaded cycle '" << c.name << "': " << added.status().message()
-                << "\n";
+      log::Logger("cycles").Warning("ignoring an uploaded cycle", {{"cycle", c.name}, {"error", added.status().message()}});
       continue;
     }
     HEVSIZE_RETURN_IF_ERROR(added.status());

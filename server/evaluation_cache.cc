@@ -6,10 +6,10 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <iostream>
 
 #include "engine/cli/reports.h"
 #include "engine/common/json.h"
+#include "engine/common/log.h"
 #include "server/fingerprint.h"
 
 namespace hevsize::server {
@@ -140,7 +140,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
                                                          const std::vector<engine::DesignVariables>& designs,
                                                          std::vector<std::string>* keys_out) {
   if (const Status s = EnsureModel(context); !s.ok()) {
-    std::cerr << "hevsize-server: storing the model fingerprint failed: " << s.ToString() << "\n";
+    log::Logger("cache").Error("storing the model fingerprint failed", {{"error", s.ToString()}});
   }
   const size_t n = designs.size();
   std::vector<std::string> keys(n);
@@ -158,7 +158,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
       }
     }
   } else {
-    std::cerr << "hevsize-server: cache read failed (computing instead): " << stored.status().ToString() << "\n";
+    log::Logger("cache").Warning("cache read failed (computing instead)", {{"error", stored.status().ToString()}});
   }
   // Single flight: join a computation in progress, or start one.
   std::vector<std::shared_future<engine::DpOutcome>> futures(n);
@@ -195,7 +195,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
       if (s.ok()) {
         LogComputation(key);  // only finished, stored evaluations
       } else {
-        std::cerr << "hevsize-server: storing evaluation " << key << " failed: " << s.ToString() << "\n";
+        log::Logger("cache").Error("storing an evaluation failed", {{"key", key}, {"error", s.ToString()}});
       }
       {
         std::lock_guard<std::mutex> lock(flight_mu_);

@@ -31,6 +31,7 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include "engine/cli/flags.h"
+#include "engine/common/log.h"
 #include "engine/powertrain/model_parameters.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
@@ -40,16 +41,7 @@
 
 namespace {
 
-void Log(const char* level, const std::string& msg, const std::string& fields = "") {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  const int ms = static_cast<int>(
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
-  char ts[32];
-  std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%S", std::gmtime(&t));
-  std::fprintf(stderr, "ts=%s.%03dZ level=%s msg=\"%s\"%s%s\n", ts, ms, level, msg.c_str(), fields.empty() ? "" : " ",
-               fields.c_str());
-}
+constexpr hevsize::log::Logger kLog("server");
 
 std::string DefaultDbPath() {
   std::string base;
@@ -110,18 +102,18 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   if (!MakeParentDirs(db)) {
-    Log("error", std::string("cannot create the database directory: ") + std::strerror(errno), "db=\"" + db + "\"");
+    kLog.Error(std::string("cannot create the database directory: ") + std::strerror(errno), {{"db", db}});
     return 1;
   }
   auto store = server::Store::Open(db);
   if (!store.ok()) {
-    Log("error", "cannot open the database: " + store.status().ToString(), "db=\"" + db + "\"");
+    kLog.Error("cannot open the database: " + store.status().ToString(), {{"db", db}});
     return 1;
   }
   const engine::ModelParameters params = engine::PaperModel();
   auto cycles = server::CycleRegistry::Create(store->get(), flags->Get("cycles-dir", ""), params.time_step_s);
   if (!cycles.ok()) {
-    Log("error", "cannot load cycles: " + cycles.status().ToString());
+    kLog.Error("cannot load cycles: " + cycles.status().ToString());
     return 1;
   }
   server::EvaluationCache cache(store->get(), *workers);
@@ -138,20 +130,22 @@ int main(int argc, char** argv) {
   builder.SetMaxReceiveMessageSize(16 * 1024 * 1024);
   std::unique_ptr<grpc::Server> grpc_server = builder.BuildAndStart();
   if (!grpc_server || port == 0) {
-    Log("error", "cannot listen", "address=\"" + listen + "\"");
+    kLog.Error("cannot listen", {{"address", listen}});
     return 1;
   }
   const std::string host = listen.substr(0, listen.rfind(':'));
-  Log("info", "listening", "address=" + host + ":" + std::to_string(port) + " db=\"" + db +
-                               "\" workers=" + std::to_string(*workers) + " concurrent_studies=" +
-                               std::to_string(*concurrent) + " queue_size=" + std::to_string(*queue_size));
+  kLog.Info("listening", {{"address", host + ":" + std::to_string(port)},
+                          {"db", db},
+                          {"workers", *workers},
+                          {"concurrent_studies", *concurrent},
+                          {"queue_size", *queue_size}});
   if (flags->Has("port-file")) {
     const std::string tmp = flags->Get("port-file") + ".tmp";
     std::ofstream(tmp) << port << "\n";
     std::rename(tmp.c_str(), flags->Get("port-file").c_str());
   }
   if (Status s = manager.Start(); !s.ok()) {
-    Log("error", "cannot start the study manager: " + s.ToString());
+    kLog.Error("cannot start the study manager: " + s.ToString());
     grpc_server->Shutdown();
     return 1;
   }
@@ -159,11 +153,11 @@ int main(int argc, char** argv) {
 
   int sig = 0;
   sigwait(&signals, &sig);
-  Log("info", "shutting down", std::string("signal=") + (sig == SIGTERM ? "SIGTERM" : "SIGINT"));
+  kLog.Info("shutting down", {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}});
   grpc_server->GetHealthCheckService()->SetServingStatus(false);
   manager.Shutdown();  // running batches finish; their studies stay RUNNING for replay
   grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
   grpc_server->Wait();
-  Log("info", "stopped", "computed=" + std::to_string(cache.computed()) + " cache_hits=" + std::to_string(cache.hits()));
+  kLog.Info("stopped", {{"computed", cache.computed()}, {"cache_hits", cache.hits()}});
   return 0;
 }

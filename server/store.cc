@@ -54,7 +54,6 @@
 #include <filesystem>
 #include <functional>
 #include <future>
-#include <iostream>
 #include <limits>
 #include <mutex>
 #include <string_view>
@@ -63,6 +62,7 @@
 #include <utility>
 
 #include "engine/common/check.h"
+#include "engine/common/log.h"
 
 namespace hevsize::server {
 namespace {
@@ -159,7 +159,7 @@ class Connection {
   ~Connection() {
     for (auto& [sql, cached] : statements_) sqlite3_finalize(cached.stmt);
     const int rc = sqlite3_close_v2(db_);
-    if (rc != SQLITE_OK) std::cerr << "hevsize store: closing a connection failed: " << sqlite3_errstr(rc) << "\n";
+    if (rc != SQLITE_OK) log::Logger("store").Warning("closing a connection failed", {{"error", sqlite3_errstr(rc)}});
   }
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
@@ -1014,7 +1014,7 @@ void Store::Impl::RunBatch(std::vector<std::unique_ptr<PendingWrite>>& batch) {
     if (!c.autocommit()) {
       ScopedOperation op(c, "write batch");
       const Status rollback = c.Execute("ROLLBACK");
-      if (!rollback.ok()) std::cerr << "hevsize store: " << rollback.ToString() << "\n";
+      if (!rollback.ok()) log::Logger("store").Error("rollback of a write batch failed", {{"error", rollback.ToString()}});
     }
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (i == culprit) {
@@ -1126,7 +1126,7 @@ void Store::Impl::Close() {
       // Readers are closed: the checkpoint copies the whole WAL back and
       // truncates it, and the last close removes -wal and -shm.
       const Status s = writer_connection->Execute("PRAGMA wal_checkpoint(TRUNCATE)");
-      if (!s.ok()) std::cerr << "hevsize store: " << path << ": " << s.ToString() << "\n";
+      if (!s.ok()) log::Logger("store").Warning("checkpoint at close failed", {{"db", path}, {"error", s.ToString()}});
     }  // before the connection goes
     writer_connection.reset();
   }

@@ -2,12 +2,13 @@
 #include "server/study_manager.h"
 
 #include <chrono>
-#include <iostream>
+#include <limits>
 #include <optional>
 #include <random>
 
 #include "engine/cli/reports.h"
 #include "engine/common/format.h"
+#include "engine/common/log.h"
 #include "engine/design/study.h"
 #include "server/convert.h"
 #include "server/fingerprint.h"
@@ -93,8 +94,7 @@ Status StudyManager::Start() {
     }
   }
   if (!unfinished.empty()) {
-    std::cerr << "hevsize-server: replaying " << unfinished.size() << " unfinished stud"
-              << (unfinished.size() == 1 ? "y" : "ies") << "\n";
+    log::Logger("studies").Info("replaying unfinished studies", {{"count", unfinished.size()}});
   }
   for (int i = 0; i < options_.max_concurrent; ++i) runners_.emplace_back([this] { RunnerLoop(); });
   return OkStatus();
@@ -243,7 +243,7 @@ void StudyManager::RunnerLoop() {
 void StudyManager::RunOne(const std::string& id) {
   auto row = store_->GetStudy(id);
   if (!row.ok() || !row->has_value()) {
-    std::cerr << "hevsize-server: study " << id << " cannot be read: " << row.status().ToString() << "\n";
+    log::Logger("studies").Error("study cannot be read", {{"study", id}, {"error", row.status().ToString()}});
     return;
   }
   StoredStudy st = **row;
@@ -261,7 +261,7 @@ void StudyManager::RunOne(const std::string& id) {
     event.set_message(message);
     FillProgress(st, event.mutable_progress());
     const Status s = store_->UpdateStudy(st, StoredEvent{st.last_sequence, event.SerializeAsString()});
-    if (!s.ok()) std::cerr << "hevsize-server: study " << id << ": " << s.ToString() << "\n";
+    if (!s.ok()) log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", s.ToString()}});
     std::lock_guard<std::mutex> lock(mu_);
     last_sequence_[id] = st.last_sequence;
     events_cv_.notify_all();
@@ -288,7 +288,7 @@ void StudyManager::RunOne(const std::string& id) {
   st.state = kStateRunning;
   st.cache_hits = st.computed = st.infeasible = st.failed = 0;
   if (const Status s = store_->UpdateStudy(st, StoredEvent{0, ""}); !s.ok()) {
-    std::cerr << "hevsize-server: study " << id << ": " << s.ToString() << "\n";
+    log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", s.ToString()}});
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::int64_t sequence = 0;
@@ -382,10 +382,9 @@ void StudyManager::RunOne(const std::string& id) {
   if (sequence <= stored_sequence) {  // every event was already stored: write the final state
     st.last_sequence = stored_sequence;
     const Status s = store_->UpdateStudy(st, StoredEvent{0, ""});
-    if (!s.ok()) std::cerr << "hevsize-server: study " << id << ": " << s.ToString() << "\n";
+    if (!s.ok()) log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", s.ToString()}});
   }
-  std::cerr << "hevsize-server: study " << id << " " << st.termination << " after " << st.done << " evaluations ("
-            << st.computed << " computed, " << st.cache_hits << " cache hits)\n";
+  log::Logger("studies").Info("study finished", {{"study", id}, {"state", hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(st.state))}, {"termination", st.termination}, {"best_l_per_100km", st.has_best ? st.best_objective : std::numeric_limits<double>::quiet_NaN()}, {"evaluations", st.done}, {"computed", st.computed}, {"cache_hits", st.cache_hits}});
 }
 
 }  // namespace hevsize::server

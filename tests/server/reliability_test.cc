@@ -1078,7 +1078,7 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   for (int s : states) {
     EXPECT_TRUE(s == v1::STUDY_STATE_RUNNING || s == v1::STUDY_STATE_QUEUED || s == v1::STUDY_STATE_SUCCEEDED) << s;
   }
-  EXPECT_THAT(server.log(), HasSubstr("replaying 1 unfinished study"));
+  EXPECT_THAT(server.log(), HasSubstr("msg=\"replaying unfinished studies\" count=1"));
   ExpectMatchesReference(server.stub(), f, "after SIGTERM");
   const std::vector<std::string> log = ReadLines(compute_log);
   const auto dup = Duplicates(log);
