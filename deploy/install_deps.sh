@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev libnlopt-cxx-dev
   libsqlite3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -14,8 +14,10 @@ add_library(hevsize_server_lib STATIC
 target_link_libraries(hevsize_server_lib PUBLIC
   hevsize_store hevsize_server_convert hevsize_cli hevsize_proto gRPC::grpc++)
 
+# Flags: CLI11 (header only; Debian libcli11-dev).
+find_package(CLI11 2.1 CONFIG REQUIRED)
 add_executable(hevsize-server main.cc)
 # Reflection only in the server binary: the tests compile their own client
 # stubs of grpc.reflection.v1alpha, whose descriptors would clash with the
 # plugin library's in one process.
-target_link_libraries(hevsize-server PRIVATE hevsize_server_lib gRPC::grpc++_reflection)
+target_link_libraries(hevsize-server PRIVATE hevsize_server_lib CLI11::CLI11 gRPC::grpc++_reflection)

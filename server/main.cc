@@ -4,12 +4,17 @@
 //
 //   hevsize-server [--listen 127.0.0.1:50051] [--db PATH] [--workers N]
 //                  [--concurrent-studies N] [--queue-size N] [--cycles-dir DIR]
-//                  [--port-file FILE]
+//                  [--port-file FILE] [--log-format logfmt|json]
+//                  [--log-level debug|info|warning|error]
+//   hevsize-server -h|--help      every flag with its default and range; exit 0
+//   hevsize-server --version      "hevsize-server <version>"; exit 0
 //
-// Logs are structured lines on stderr ("ts=... level=... msg=..."). SIGTERM or
-// SIGINT shuts down gracefully: stop accepting studies, let the running
-// evaluation batches finish (their studies stay RUNNING and are replayed at
-// the next start), stop the gRPC server, close the database cleanly.
+// A bad flag or value exits 2 with a message naming the flag. Logs are
+// structured lines on stderr (engine/common/log.h: logfmt "ts=... level=...
+// component=... msg=..." or one JSON object per line). SIGTERM or SIGINT
+// shuts down gracefully: stop accepting studies, let the running evaluation
+// batches finish (their studies stay RUNNING and are replayed at the next
+// start), stop the gRPC server, close the database cleanly.
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -26,12 +31,13 @@
 #include <string>
 #include <thread>
 
+#include <CLI/CLI.hpp>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 
-#include "engine/cli/flags.h"
 #include "engine/common/log.h"
+#include "engine/common/version.h"
 #include "engine/powertrain/model_parameters.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
@@ -64,35 +70,57 @@ bool MakeParentDirs(const std::string& path) {
   return true;
 }
 
-int Usage(const std::string& error) {
-  std::cerr << "hevsize-server: " << error << "\n"
-            << "usage: hevsize-server [--listen HOST:PORT] [--db PATH] [--workers N] [--concurrent-studies N]\n"
-            << "                      [--queue-size N] [--cycles-dir DIR] [--port-file FILE]\n";
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace hevsize;
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  auto flags = cli::ParseFlags(args, {{"listen"}, {"db"}, {"workers"}, {"concurrent-studies"}, {"queue-size"},
-                                      {"cycles-dir"}, {"port-file"}, {"help", false}});
-  if (!flags.ok()) return Usage(flags.status().message());
-  if (flags->Has("help")) {
-    Usage("help");
-    return 0;
-  }
-  if (!flags->positional().empty()) return Usage("unexpected argument '" + flags->positional()[0] + "'");
-  const std::string listen = flags->Get("listen", "127.0.0.1:50051");
-  const std::string db = flags->Get("db", DefaultDbPath());
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  auto workers = flags->GetInt("workers", hw, 1, 256);
-  auto concurrent = flags->GetInt("concurrent-studies", 1, 1, 64);
-  auto queue_size = flags->GetInt("queue-size", 64, 1, 100000);
-  for (const Status& s : {workers.status(), concurrent.status(), queue_size.status()}) {
-    if (!s.ok()) return Usage(s.message());
+  std::string listen = "127.0.0.1:50051";
+  std::string db = DefaultDbPath();
+  int workers = hw;
+  int concurrent = 1;
+  int queue_size = 64;
+  std::string cycles_dir;
+  std::string port_file;
+  std::string log_format = "logfmt";
+  std::string log_level = "info";
+
+  CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
+               "hevsize-server");
+  app.set_version_flag("--version", std::string("hevsize-server ") + kVersion, "Print the version and exit");
+  app.add_option("--listen", listen, "HOST:PORT to listen on (port 0: any free port; see --port-file)")
+      ->capture_default_str();
+  app.add_option("--db", db, "SQLite database file; its directories are created")->capture_default_str();
+  app.add_option("--workers", workers, "DP evaluations computed at once (default: the number of cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  app.add_option("--concurrent-studies", concurrent, "Studies run at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--queue-size", queue_size, "Studies that may wait in the queue; more are RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--cycles-dir", cycles_dir, "Directory whose *.csv cycles are shipped under their file names")
+      ->capture_default_str();
+  app.add_option("--port-file", port_file, "Write the bound port to this file (atomically) once listening")
+      ->capture_default_str();
+  app.add_option("--log-format", log_format, "Log line format on stderr")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"logfmt", "json"}));
+  app.add_option("--log-level", log_level, "Least severe level logged")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"debug", "info", "warning", "error"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version print to stdout and exit 0; every parse error
+    // (its message names the flag) exits 2.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "hevsize-server: " << e.what() << "\nRun 'hevsize-server --help' for the flags.\n";
+    return 2;
   }
+  log::SetFormat(*log::ParseFormat(log_format));
+  log::SetMinLevel(*log::ParseLevel(log_level));
 
   // Block the shutdown signals in every thread; one thread waits for them.
   sigset_t signals;
@@ -111,14 +139,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   const engine::ModelParameters params = engine::PaperModel();
-  auto cycles = server::CycleRegistry::Create(store->get(), flags->Get("cycles-dir", ""), params.time_step_s);
+  auto cycles = server::CycleRegistry::Create(store->get(), cycles_dir, params.time_step_s);
   if (!cycles.ok()) {
     kLog.Error("cannot load cycles: " + cycles.status().ToString());
     return 1;
   }
-  server::EvaluationCache cache(store->get(), *workers);
+  server::EvaluationCache cache(store->get(), workers);
   server::StudyManager manager(store->get(), &cache, cycles->get(), params,
-                               server::StudyManagerOptions{*concurrent, *queue_size});
+                               server::StudyManagerOptions{concurrent, queue_size});
   server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, params);
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -136,13 +164,13 @@ int main(int argc, char** argv) {
   const std::string host = listen.substr(0, listen.rfind(':'));
   kLog.Info("listening", {{"address", host + ":" + std::to_string(port)},
                           {"db", db},
-                          {"workers", *workers},
-                          {"concurrent_studies", *concurrent},
-                          {"queue_size", *queue_size}});
-  if (flags->Has("port-file")) {
-    const std::string tmp = flags->Get("port-file") + ".tmp";
+                          {"workers", workers},
+                          {"concurrent_studies", concurrent},
+                          {"queue_size", queue_size}});
+  if (!port_file.empty()) {
+    const std::string tmp = port_file + ".tmp";
     std::ofstream(tmp) << port << "\n";
-    std::rename(tmp.c_str(), flags->Get("port-file").c_str());
+    std::rename(tmp.c_str(), port_file.c_str());
   }
   if (Status s = manager.Start(); !s.ok()) {
     kLog.Error("cannot start the study manager: " + s.ToString());

@@ -1,0 +1,76 @@
+// Copyright 2026 The hevsize Authors.
+//
+// hevsize-server's command line (server/main.cc): --help, --version and the
+// exit code and message of bad flags, over the real binary (none of these
+// listens on a port).
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/common/version.h"
+#include "tests/server/server_process.h"
+#include "tests/test_support.h"
+
+namespace hevsize::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+int RunServer(const std::string& args, std::string* out) {
+  std::string command = "'";  // built by appends: GCC 12 warns (-Wrestrict, a false positive) on "'" + string
+  command.append(ServerProcess::Binary()).append("' ").append(args).append(" </dev/null");
+  return RunCommand(command, out, /*merge_stderr=*/true);
+}
+
+TEST(ServerFlags, HelpListsEveryFlagWithItsDefaultAndRange) {
+  for (const char* help : {"--help", "-h"}) {
+    SCOPED_TRACE(help);
+    std::string out;
+    EXPECT_EQ(RunServer(help, &out), 0) << out;
+    for (const char* flag : {"--listen", "--db", "--workers", "--concurrent-studies", "--queue-size", "--cycles-dir",
+                             "--port-file", "--log-format", "--log-level", "--version", "--help"}) {
+      EXPECT_THAT(out, HasSubstr(flag)) << out;
+    }
+    EXPECT_THAT(out, HasSubstr("--listen TEXT=127.0.0.1:50051")) << out;
+    EXPECT_THAT(out, HasSubstr("[1 - 256]=")) << out;  // --workers, default: the number of cores
+    EXPECT_THAT(out, HasSubstr("--concurrent-studies INT:INT in [1 - 64]=1")) << out;
+    EXPECT_THAT(out, HasSubstr("--queue-size INT:INT in [1 - 100000]=64")) << out;
+    EXPECT_THAT(out, HasSubstr("--log-format TEXT:{logfmt,json}=logfmt")) << out;
+    EXPECT_THAT(out, HasSubstr("--log-level TEXT:{debug,info,warning,error}=info")) << out;
+    EXPECT_THAT(out, HasSubstr("hevsize.db")) << out;  // the --db default
+  }
+}
+
+TEST(ServerFlags, VersionPrintsTheReleaseVersion) {
+  std::string out;
+  EXPECT_EQ(RunServer("--version", &out), 0) << out;
+  EXPECT_EQ(out, std::string("hevsize-server ") + kVersion + "\n");
+}
+
+TEST(ServerFlags, BadFlagsExitTwoNamingTheFlag) {
+  struct Case {
+    const char* args;
+    const char* named;
+  };
+  const std::vector<Case> cases = {
+      {"--workers 0", "--workers"},           {"--workers 257", "--workers"},
+      {"--workers abc", "--workers"},         {"--concurrent-studies 65", "--concurrent-studies"},
+      {"--queue-size 0", "--queue-size"},     {"--queue-size", "--queue-size"},
+      {"--log-format xml", "--log-format"},   {"--log-format=text", "--log-format"},
+      {"--log-level loud", "--log-level"},    {"--no-such-flag", "--no-such-flag"},
+      {"stray-positional", "stray-positional"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    std::string out;
+    EXPECT_EQ(RunServer(c.args, &out), 2) << out;
+    EXPECT_THAT(out, HasSubstr(c.named)) << out;
+    EXPECT_THAT(out, HasSubstr("hevsize-server: ")) << out;
+    EXPECT_THAT(out, ::testing::Not(HasSubstr("listening"))) << out;
+  }
+}
+
+}  // namespace
+}  // namespace hevsize::testing
