@@ -16,7 +16,7 @@ target_link_libraries(hevsize_server_lib PUBLIC
 
 # Flags: CLI11 (header only; Debian libcli11-dev).
 find_package(CLI11 2.1 CONFIG REQUIRED)
-add_executable(hevsize-server main.cc)
+add_executable(hevsize-server main.cc rpc_logging.cc)
 # Reflection only in the server binary: the tests compile their own client
 # stubs of grpc.reflection.v1alpha, whose descriptors would clash with the
 # plugin library's in one process.

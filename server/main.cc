@@ -30,6 +30,8 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -41,6 +43,7 @@
 #include "engine/powertrain/model_parameters.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
+#include "server/rpc_logging.h"
 #include "server/sizing_service.h"
 #include "server/store.h"
 #include "server/study_manager.h"
@@ -156,6 +159,9 @@ int main(int argc, char** argv) {
   builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(16 * 1024 * 1024);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(server::MakeRpcLoggingInterceptorFactory());  // one log line per RPC
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> grpc_server = builder.BuildAndStart();
   if (!grpc_server || port == 0) {
     kLog.Error("cannot listen", {{"address", listen}});

@@ -95,6 +95,7 @@ Status StudyManager::Start() {
   }
   if (!unfinished.empty()) {
     log::Logger("studies").Info("replaying unfinished studies", {{"count", unfinished.size()}});
+    for (const StoredStudy& s : unfinished) log::Logger("studies").Info("study replayed after restart", {{"study", s.id}, {"state", hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(s.state))}, {"evaluations", s.done}});
   }
   for (int i = 0; i < options_.max_concurrent; ++i) runners_.emplace_back([this] { RunnerLoop(); });
   return OkStatus();
@@ -170,6 +171,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
     queue_.push_back(s.id);
   }
   queue_cv_.notify_one();
+  log::Logger("studies").Info("study submitted", {{"study", s.id}, {"name", spec.name}, {"request_id", request_id}, {"planned", s.planned}});
   return s;
 }
 
@@ -185,6 +187,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     cancel_requested_.insert(id);
     if (auto it = running_.find(id); it != running_.end()) {
       it->second->Cancel();  // the runner records CANCELLED within one batch
+      log::Logger("studies").Info("study cancelled", {{"study", id}, {"was", "running"}});
       return *row;
     }
     for (auto q = queue_.begin(); q != queue_.end(); ++q) {
@@ -214,6 +217,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     last_sequence_[id] = s.last_sequence;
   }
   events_cv_.notify_all();
+  log::Logger("studies").Info("study cancelled", {{"study", id}, {"was", "queued"}});
   return s;
 }
 
@@ -290,6 +294,7 @@ void StudyManager::RunOne(const std::string& id) {
   if (const Status s = store_->UpdateStudy(st, StoredEvent{0, ""}); !s.ok()) {
     log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", s.ToString()}});
   }
+  log::Logger("studies").Info("study started", {{"study", id}, {"resumed", stored_sequence > 0}, {"evaluations", st.done}, {"planned", st.planned}});
   const auto t0 = std::chrono::steady_clock::now();
   std::int64_t sequence = 0;
   Status persist_error;

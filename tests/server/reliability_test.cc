@@ -1079,6 +1079,7 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
     EXPECT_TRUE(s == v1::STUDY_STATE_RUNNING || s == v1::STUDY_STATE_QUEUED || s == v1::STUDY_STATE_SUCCEEDED) << s;
   }
   EXPECT_THAT(server.log(), HasSubstr("msg=\"replaying unfinished studies\" count=1"));
+  EXPECT_THAT(server.log(), HasSubstr("msg=\"study replayed after restart\" study=" + study.id()));
   ExpectMatchesReference(server.stub(), f, "after SIGTERM");
   const std::vector<std::string> log = ReadLines(compute_log);
   const auto dup = Duplicates(log);
