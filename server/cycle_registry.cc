@@ -72,10 +72,13 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
         }
         const std::string hash = CycleHash(*cycle);
         auto added = r->Add(name, "shipped", std::move(*cycle), hash);
-        if (!added.ok()) log::Logger("cycles").Warning("skipping a shipped cycle", {{"file", f}, {"error", added.status().message()}});
+        if (!added.ok()) {
+          log::Logger("cycles").Warning("skipping a shipped cycle", {{"file", f}, {"error", added.status().message()}});
+        }
       }
     } else {
-      log::Logger("cycles").Warning("cycles directory not found; only built-in and uploaded cycles", {{"dir", shipped_dir}});
+      log::Logger("cycles").Warning("cycles directory not found; only built-in and uploaded cycles",
+                                    {{"dir", shipped_dir}});
     }
   }
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredCycle> uploaded, store->ListCycles());
@@ -84,7 +87,8 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
     if (!cycle.ok()) return DataLossError("stored cycle '" + c.name + "' no longer parses: " + cycle.status().message());
     auto added = r->Add(c.name, "uploaded", std::move(*cycle), c.content_hash);
     if (added.status().code() == StatusCode::kAlreadyExists) {
-      log::Logger("cycles").Warning("ignoring an uploaded cycle", {{"cycle", c.name}, {"error", added.status().message()}});
+      log::Logger("cycles").Warning("ignoring an uploaded cycle",
+                                    {{"cycle", c.name}, {"error", added.status().message()}});
       continue;
     }
     HEVSIZE_RETURN_IF_ERROR(added.status());

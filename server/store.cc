@@ -1014,7 +1014,9 @@ void Store::Impl::RunBatch(std::vector<std::unique_ptr<PendingWrite>>& batch) {
     if (!c.autocommit()) {
       ScopedOperation op(c, "write batch");
       const Status rollback = c.Execute("ROLLBACK");
-      if (!rollback.ok()) log::Logger("store").Error("rollback of a write batch failed", {{"error", rollback.ToString()}});
+      if (!rollback.ok()) {
+        log::Logger("store").Error("rollback of a write batch failed", {{"error", rollback.ToString()}});
+      }
     }
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (i == culprit) {
