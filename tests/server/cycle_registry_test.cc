@@ -27,6 +27,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::hevsize::testing::IsOk;
+using ::hevsize::testing::StatusIs;
 
 void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -71,12 +73,12 @@ class CycleRegistryTest : public ::testing::Test {
   }
   void OpenStore() {
     auto store = Store::Open(dir_ + "/store.db");
-    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    ASSERT_THAT(store, IsOk());
     store_ = std::move(store).value();
   }
   std::unique_ptr<CycleRegistry> Create(const std::string& shipped) {
     auto r = CycleRegistry::Create(store_.get(), shipped, 1.0);
-    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_THAT(r, IsOk());
     if (!r.ok()) return nullptr;
     return std::move(r).value();
   }
@@ -99,7 +101,7 @@ TEST_F(CycleRegistryTest, AnEmptyShippedDirHasOnlyTheBuiltinCycle) {
   EXPECT_NEAR(list[0].stats.distance_m, 14842.99763, 1e-6 * 14842.99763);
 
   auto c = r->Get("builtin");
-  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  ASSERT_THAT(c, IsOk());
   EXPECT_EQ(c->name, "builtin");
   EXPECT_EQ(c->speed_mps, engine::BuiltinUrbanDeliveryCycle().speed_mps);
 }
@@ -135,13 +137,13 @@ TEST_F(CycleRegistryTest, ShippedCsvsAreRegisteredAndABadOneIsSkipped) {
   EXPECT_NE(m.at("alpha").content_hash, m.at("beta_2").content_hash);
 
   auto beta = r->Get("beta_2");
-  ASSERT_TRUE(beta.ok()) << beta.status().ToString();
+  ASSERT_THAT(beta, IsOk());
   EXPECT_EQ(beta->name, "beta_2");
   EXPECT_EQ(beta->speed_mps, (std::vector<double>{0, 0.5, 1, 1.5, 1, 0}));
   EXPECT_EQ(beta->grade, std::vector<double>(6, 0.01));
 
   auto broken = r->Get("broken");
-  EXPECT_EQ(broken.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(broken, StatusIs(StatusCode::kNotFound));
 }
 
 TEST_F(CycleRegistryTest, ShippedFilesWithABadNameOrTheWrongStepAreSkipped) {
@@ -160,20 +162,17 @@ TEST_F(CycleRegistryTest, PutValidatesTheCsvNamingTheLine) {
   auto r = Create(shipped_);
   ASSERT_NE(r, nullptr);
   const auto s = r->Put("neg", "time_s,speed_mps\n0,0\n1,2\n2,-0.5\n3,0\n");
-  ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+  ASSERT_THAT(s, StatusIs(StatusCode::kInvalidArgument));
   // Line 4 counts the header: "<name>:<line>: <problem>".
   EXPECT_THAT(s.status().message(), HasSubstr("neg:4:"));
   EXPECT_THAT(s.status().message(), HasSubstr("-0.5"));
-  EXPECT_EQ(r->Get("neg").status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(r->Get("neg"), StatusIs(StatusCode::kNotFound));
   auto stored = store_->ListCycles();
-  ASSERT_TRUE(stored.ok());
+  ASSERT_THAT(stored, IsOk());
   EXPECT_TRUE(stored->empty());
 
   const auto header = r->Put("hdr", "t,v\n0,0\n1,1\n");
-  ASSERT_FALSE(header.ok());
-  EXPECT_EQ(header.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(header.status().message(), HasSubstr("hdr:1:"));
+  ASSERT_THAT(header, StatusIs(StatusCode::kInvalidArgument, HasSubstr("hdr:1:")));
 }
 
 TEST_F(CycleRegistryTest, PutValidatesTheName) {
@@ -182,9 +181,7 @@ TEST_F(CycleRegistryTest, PutValidatesTheName) {
   for (const std::string& bad : {std::string("Mixed"), std::string("with space"), std::string(""),
                                  std::string(65, 'a')}) {
     const auto s = r->Put(bad, Csv({0, 1, 0}));
-    ASSERT_FALSE(s.ok()) << bad;
-    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << bad;
-    EXPECT_THAT(s.status().message(), HasSubstr("name = '" + bad + "'"));
+    ASSERT_THAT(s, StatusIs(StatusCode::kInvalidArgument, HasSubstr("name = '" + bad + "'"))) << bad;
   }
 }
 
@@ -193,17 +190,13 @@ TEST_F(CycleRegistryTest, PutRejectsBuiltinAndShippedNames) {
   auto r = Create(shipped_);
   ASSERT_NE(r, nullptr);
   const auto b = r->Put("builtin", Csv({0, 1, 0}));
-  ASSERT_FALSE(b.ok());
-  EXPECT_EQ(b.status().code(), StatusCode::kAlreadyExists);
-  EXPECT_THAT(b.status().message(), HasSubstr("'builtin'"));
+  ASSERT_THAT(b, StatusIs(StatusCode::kAlreadyExists, HasSubstr("'builtin'")));
   // Even with the shipped file's exact contents.
   const auto a = r->Put("alpha", Csv({0, 1, 2, 1, 0}));
-  ASSERT_FALSE(a.ok());
-  EXPECT_EQ(a.status().code(), StatusCode::kAlreadyExists);
-  EXPECT_THAT(a.status().message(), HasSubstr("'alpha'"));
+  ASSERT_THAT(a, StatusIs(StatusCode::kAlreadyExists, HasSubstr("'alpha'")));
   EXPECT_EQ(ByName(r->List()).at("alpha").source, "shipped");
   auto stored = store_->ListCycles();
-  ASSERT_TRUE(stored.ok());
+  ASSERT_THAT(stored, IsOk());
   EXPECT_TRUE(stored->empty());
 }
 
@@ -212,14 +205,14 @@ TEST_F(CycleRegistryTest, PutSameContentsTwiceIsOkDifferentContentsAlreadyExists
   ASSERT_NE(r, nullptr);
   const std::string csv = Csv({0, 1, 2, 3, 3, 2, 1, 0});
   const auto first = r->Put("mine", csv);
-  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_THAT(first, IsOk());
   EXPECT_EQ(first->name, "mine");
   EXPECT_EQ(first->source, "uploaded");
   EXPECT_EQ(first->stats.num_samples, 8);
   EXPECT_EQ(first->content_hash.size(), 64u);
 
   const auto again = r->Put("mine", csv);
-  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  ASSERT_THAT(again, IsOk());
   EXPECT_EQ(again->content_hash, first->content_hash);
   // Same samples, different bytes (CRLF): the same cycle.
   std::string crlf;
@@ -227,18 +220,16 @@ TEST_F(CycleRegistryTest, PutSameContentsTwiceIsOkDifferentContentsAlreadyExists
     if (c == '\n') crlf += '\r';
     crlf += c;
   }
-  EXPECT_TRUE(r->Put("mine", crlf).ok());
+  EXPECT_THAT(r->Put("mine", crlf), IsOk());
 
   const auto other = r->Put("mine", Csv({0, 1, 2, 3, 4, 2, 1, 0}));
-  ASSERT_FALSE(other.ok());
-  EXPECT_EQ(other.status().code(), StatusCode::kAlreadyExists);
-  EXPECT_THAT(other.status().message(), HasSubstr("'mine'"));
+  ASSERT_THAT(other, StatusIs(StatusCode::kAlreadyExists, HasSubstr("'mine'")));
   // The first upload is kept.
   auto c = r->Get("mine");
-  ASSERT_TRUE(c.ok());
+  ASSERT_THAT(c, IsOk());
   EXPECT_EQ(c->speed_mps, (std::vector<double>{0, 1, 2, 3, 3, 2, 1, 0}));
   auto stored = store_->ListCycles();
-  ASSERT_TRUE(stored.ok());
+  ASSERT_THAT(stored, IsOk());
   ASSERT_EQ(stored->size(), 1u);
   EXPECT_EQ((*stored)[0].csv, csv);
 }
@@ -247,13 +238,11 @@ TEST_F(CycleRegistryTest, PutRejectsACycleWhoseStepIsNotTheModelsTs) {
   auto r = Create(shipped_);
   ASSERT_NE(r, nullptr);
   const auto s = r->Put("slow", Csv({0, 1, 2, 1, 0}, 2.0));
-  ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(s.status().message(), HasSubstr("time step 2 s"));
+  ASSERT_THAT(s, StatusIs(StatusCode::kInvalidArgument, HasSubstr("time step 2 s")));
   EXPECT_THAT(s.status().message(), HasSubstr("model's Ts = 1 s"));
-  EXPECT_EQ(r->Get("slow").status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(r->Get("slow"), StatusIs(StatusCode::kNotFound));
   auto stored = store_->ListCycles();
-  ASSERT_TRUE(stored.ok());
+  ASSERT_THAT(stored, IsOk());
   EXPECT_TRUE(stored->empty());
 }
 
@@ -264,7 +253,7 @@ TEST_F(CycleRegistryTest, UploadsPersistAcrossARegistryOnTheReopenedStore) {
     auto r = Create(shipped_);
     ASSERT_NE(r, nullptr);
     const auto info = r->Put("persisted", csv);
-    ASSERT_TRUE(info.ok()) << info.status().ToString();
+    ASSERT_THAT(info, IsOk());
     hash = info->content_hash;
   }
   store_.reset();
@@ -278,13 +267,13 @@ TEST_F(CycleRegistryTest, UploadsPersistAcrossARegistryOnTheReopenedStore) {
   EXPECT_EQ(m.at("persisted").content_hash, hash);
   EXPECT_EQ(m.at("persisted").stats.num_samples, 6);
   auto c = r->Get("persisted");
-  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  ASSERT_THAT(c, IsOk());
   EXPECT_EQ(c->name, "persisted");
   EXPECT_EQ(c->speed_mps, (std::vector<double>{0, 2, 4, 4, 2, 0}));
   EXPECT_EQ(c->grade, std::vector<double>(6, 0.01));
   // Same contents again: still fine; different: still refused.
-  EXPECT_TRUE(r->Put("persisted", csv).ok());
-  EXPECT_EQ(r->Put("persisted", Csv({0, 1, 0})).status().code(), StatusCode::kAlreadyExists);
+  EXPECT_THAT(r->Put("persisted", csv), IsOk());
+  EXPECT_THAT(r->Put("persisted", Csv({0, 1, 0})), StatusIs(StatusCode::kAlreadyExists));
 }
 
 // Regression (fixed): CycleRegistry::Create registers every shipped *.csv with
@@ -302,7 +291,7 @@ TEST_F(CycleRegistryTest, AShippedBuiltinCsvDoesNotReplaceTheBuiltinCycle) {
   EXPECT_EQ(m.at("builtin").source, "builtin");
   EXPECT_EQ(m.at("builtin").stats.num_samples, 1827);
   auto c = r->Get("builtin");
-  ASSERT_TRUE(c.ok());
+  ASSERT_THAT(c, IsOk());
   EXPECT_EQ(c->speed_mps, engine::BuiltinUrbanDeliveryCycle().speed_mps);
 }
 
@@ -317,16 +306,16 @@ TEST_F(CycleRegistryTest, AnUploadDoesNotReplaceAShippedCycleOfTheSameNameAfterA
   {
     auto r = Create(shipped_);
     ASSERT_NE(r, nullptr);
-    ASSERT_TRUE(r->Put("gamma", Csv({0, 3, 0})).ok());
+    ASSERT_THAT(r->Put("gamma", Csv({0, 3, 0})), IsOk());
   }
   WriteFile(shipped_ + "/gamma.csv", Csv({0, 1, 2, 1, 0}));
   auto r = CycleRegistry::Create(store_.get(), shipped_, 1.0);
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_THAT(r, IsOk());
   const auto m = ByName((*r)->List());
   ASSERT_TRUE(m.count("gamma"));
   EXPECT_EQ(m.at("gamma").source, "shipped");
   auto c = (*r)->Get("gamma");
-  ASSERT_TRUE(c.ok());
+  ASSERT_THAT(c, IsOk());
   EXPECT_EQ(c->speed_mps, (std::vector<double>{0, 1, 2, 1, 0}));
 }
 
@@ -336,18 +325,14 @@ TEST_F(CycleRegistryTest, PutRejectsACsvLargerThan4MiB) {
   std::string csv = Csv({0, 1, 0});
   csv.append(4 * 1024 * 1024, '\n');  // trailing blank lines would parse
   const auto s = r->Put("big", csv);
-  ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(s.status().message(), "csv is larger than 4 MiB");
+  ASSERT_THAT(s, StatusIs(StatusCode::kInvalidArgument, "csv is larger than 4 MiB"));
 }
 
 TEST_F(CycleRegistryTest, GetUnknownIsNotFoundNamingTheCycle) {
   auto r = Create(shipped_);
   ASSERT_NE(r, nullptr);
   const auto c = r->Get("nope");
-  ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.status().code(), StatusCode::kNotFound);
-  EXPECT_THAT(c.status().message(), HasSubstr("'nope'"));
+  ASSERT_THAT(c, StatusIs(StatusCode::kNotFound, HasSubstr("'nope'")));
 }
 
 }  // namespace

@@ -309,9 +309,9 @@ void ExpectSameDesign(const v1::DesignVariables& a, const v1::DesignVariables& b
 
 void ExpectIntegrityOk(const std::string& db) {
   auto store = hevsize::server::Store::Open(db);
-  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  ASSERT_THAT(store, IsOk());
   auto ok = (*store)->IntegrityCheck();
-  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  ASSERT_THAT(ok, IsOk());
   EXPECT_TRUE(*ok) << db << ": PRAGMA integrity_check is not ok";
 }
 
@@ -361,7 +361,7 @@ const Reference& Ref() {
     for (const v1::DesignEvaluation& e : r.evaluations) r.keys.push_back(e.key());
     grpc::Status ws;
     for (const v1::StudyEvent& e : Watch(server.stub(), study.id(), 0, &ws)) r.events.push_back(EventSignature(e));
-    EXPECT_TRUE(ws.ok()) << ws.error_message();
+    EXPECT_THAT(ws, IsOk());
     EXPECT_EQ(server.Stop(), 0);
     const std::vector<std::string> log = ReadLines(dir + "/computed.log");
     r.computed.insert(log.begin(), log.end());
@@ -389,7 +389,7 @@ void ExpectMatchesReference(Stub* stub, const v1::Study& f, const std::string& w
 
   grpc::Status ws;
   const std::vector<v1::StudyEvent> events = Watch(stub, f.id(), 0, &ws);
-  EXPECT_TRUE(ws.ok()) << what << ": " << ws.error_message();
+  EXPECT_THAT(ws, IsOk()) << what;
   ASSERT_EQ(events.size(), ref.events.size()) << what << ": event count";
   for (size_t i = 0; i < events.size(); ++i) {
     EXPECT_EQ(events[i].sequence(), static_cast<std::int64_t>(i + 1)) << what << ": event " << i;
@@ -449,10 +449,10 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
     const std::string compute_log = dir + "/computed.log";
     ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
     ASSERT_TRUE(server.Start()) << server.log();
-    ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
     v1::Study study;
     const grpc::Status submitted = SubmitStudy(server.stub(), SmallSpec(), "crash-" + std::to_string(seed), &study);
-    ASSERT_TRUE(submitted.ok()) << submitted.error_message();
+    ASSERT_THAT(submitted, IsOk());
     const std::string id = study.id();
 
     const int kills = 1 + static_cast<int>(rng() % 2);  // some seeds kill twice
@@ -574,9 +574,9 @@ TEST(CrashReplay, KillRightAfterAComputeLogLine) {
     const std::string compute_log = dir + "/computed.log";
     ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
     ASSERT_TRUE(server.Start()) << server.log();
-    ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
     v1::Study study;
-    ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "window", &study).ok());
+    ASSERT_THAT(SubmitStudy(server.stub(), SmallSpec(), "window", &study), IsOk());
     // Count newlines: the log line is written with one fprintf+fflush.
     bool grew = false;
     const auto deadline = Clock::now() + std::chrono::seconds(60);
@@ -630,7 +630,7 @@ std::string MakeValidDb(const std::string& dir) {
     ADD_FAILURE() << server.log();
     return "";
   }
-  EXPECT_TRUE(PutShortCycle(server.stub()).ok());
+  EXPECT_THAT(PutShortCycle(server.stub()), IsOk());
   EXPECT_EQ(server.Stop(), 0);
   return server.db_path();
 }
@@ -873,7 +873,7 @@ TEST(Concurrency, SixteenClientsSharingDesignsComputeEachOnce) {
   ServerProcess server(dir, {"--workers", "2", "--concurrent-studies", "4", "--queue-size", "64"},
                        {"HEVSIZE_COMPUTE_LOG=" + compute_log});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
 
   std::mutex mu;
   int rpcs = 0;
@@ -976,7 +976,7 @@ TEST(QueueFull, ThirdStudyIsResourceExhausted) {
   const std::string dir = MakeTempDir();
   ServerProcess server(dir, {"--workers", "2", "--queue-size", "1", "--concurrent-studies", "1"});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
   std::vector<std::string> accepted;
   int exhausted = 0;
   for (int i = 0; i < 3; ++i) {
@@ -987,8 +987,7 @@ TEST(QueueFull, ThirdStudyIsResourceExhausted) {
     if (s.ok()) {
       accepted.push_back(study.id());
     } else {
-      EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
-      EXPECT_THAT(s.error_message(), HasSubstr("queue")) << s.error_message();
+      EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED, HasSubstr("queue")));
       ++exhausted;
     }
   }
@@ -997,7 +996,7 @@ TEST(QueueFull, ThirdStudyIsResourceExhausted) {
     v1::CancelStudyRequest req;
     req.set_id(id);
     v1::Study study;
-    EXPECT_TRUE(server.stub()->CancelStudy(Deadline().get(), req, &study).ok());
+    EXPECT_THAT(server.stub()->CancelStudy(Deadline().get(), req, &study), IsOk());
   }
   for (const std::string& id : accepted) {
     const v1::Study f = WaitFinished(server.stub(), id, 60);
@@ -1018,9 +1017,9 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   const std::string compute_log = dir + "/computed.log";
   ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
   v1::Study study;
-  ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "graceful", &study).ok());
+  ASSERT_THAT(SubmitStudy(server.stub(), SmallSpec(), "graceful", &study), IsOk());
   int done_at_term = -1;
   {
     const auto deadline = Clock::now() + std::chrono::seconds(60);
@@ -1049,7 +1048,7 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   int stored_state = 0, stored_done = 0;
   {
     auto store = hevsize::server::Store::Open(server.db_path());
-    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    ASSERT_THAT(store, IsOk());
     auto row = (*store)->GetStudy(study.id());
     ASSERT_TRUE(row.ok() && row->has_value());
     stored_state = (*row)->state;
@@ -1103,9 +1102,9 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
   const std::string dir = MakeTempDir();
   ServerProcess server(dir, {"--workers", "2"});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
   v1::Study study;
-  ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "watch", &study).ok());
+  ASSERT_THAT(SubmitStudy(server.stub(), SmallSpec(), "watch", &study), IsOk());
 
   std::vector<v1::StudyEvent> seen;
   grpc::Status first_end;
@@ -1128,7 +1127,7 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
     for (int i = 0; i < 100000 && reader->Read(&e); ++i) seen.push_back(e);  // whatever was in flight
     first_end = reader->Finish();
   }
-  EXPECT_FALSE(first_end.ok()) << "the stream should break when the server dies";
+  EXPECT_THAT(first_end, Not(IsOk())) << "the stream should break when the server dies";
   EXPECT_FALSE(finished_at_kill) << "the study finished before the crash: the test did not cut it mid-study";
   ASSERT_FALSE(seen.empty());
   const std::int64_t last = seen.back().sequence();
@@ -1137,7 +1136,7 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
   ASSERT_TRUE(server.Start()) << server.log();
   grpc::Status end;
   for (const v1::StudyEvent& e : Watch(server.stub(), study.id(), last, &end)) seen.push_back(e);
-  EXPECT_TRUE(end.ok()) << end.error_message();
+  EXPECT_THAT(end, IsOk());
   ASSERT_EQ(seen.size(), ref.events.size());
   for (size_t i = 0; i < seen.size(); ++i) {
     EXPECT_EQ(seen[i].sequence(), static_cast<std::int64_t>(i + 1)) << i;

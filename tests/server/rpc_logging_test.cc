@@ -84,7 +84,7 @@ TEST(RpcLogging, AFailedRpcIsOneWarningLineWithItsMethodCodeAndEscapedError) {
   req.set_id("no-such\"study");
   v1::Study study;
   const grpc::Status s = server.stub()->GetStudy(ctx.get(), req, &study);
-  ASSERT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+  ASSERT_THAT(s, StatusIs(grpc::StatusCode::NOT_FOUND));
   EXPECT_EQ(EchoedRequestId(*ctx), "req 7 \"quoted\"");
   const std::string log = server.log();  // written before the status was sent
   const std::vector<std::string> lines = LinesWith(log, {std::string("method=") + kGetStudy});
@@ -104,7 +104,7 @@ TEST(RpcLogging, ASucceededRpcIsAnInfoLineWithAGeneratedRequestId) {
   auto ctx = Deadline();
   v1::ListCyclesRequest req;
   v1::ListCyclesResponse resp;
-  ASSERT_TRUE(server.stub()->ListCycles(ctx.get(), req, &resp).ok());
+  ASSERT_THAT(server.stub()->ListCycles(ctx.get(), req, &resp), IsOk());
   const std::string id = EchoedRequestId(*ctx);
   EXPECT_THAT(id, MatchesRegex("r-[0-9a-f]{16}"));
   const std::vector<std::string> lines = LinesWith(server.log(), {"method=/hevsize.v1.SizingService/ListCycles"});
@@ -123,7 +123,7 @@ TEST(RpcLogging, AnOverlongClientRequestIdIsCut) {
   ctx->AddMetadata("x-request-id", std::string(300, 'a'));
   v1::ListCyclesRequest req;
   v1::ListCyclesResponse resp;
-  ASSERT_TRUE(server.stub()->ListCycles(ctx.get(), req, &resp).ok());
+  ASSERT_THAT(server.stub()->ListCycles(ctx.get(), req, &resp), IsOk());
   EXPECT_EQ(EchoedRequestId(*ctx), std::string(128, 'a'));
   EXPECT_EQ(LinesWith(server.log(), {" request_id=" + std::string(128, 'a') + " "}).size(), 1u) << server.log();
   EXPECT_EQ(server.Stop(), 0);
@@ -135,23 +135,23 @@ TEST(RpcLogging, AnOverlongClientRequestIdIsCut) {
 TEST(RpcLogging, JsonFormatLinesParseAndCarryTheStudyLifecycle) {
   ServerProcess server(MakeTempDir(), {"--workers", "2", "--concurrent-studies", "1", "--log-format=json"});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server).ok());
+  ASSERT_THAT(PutShortCycle(server), IsOk());
   {
     v1::GetStudyRequest req;
     req.set_id("absent\nid");
     v1::Study study;
-    ASSERT_EQ(server.stub()->GetStudy(Deadline().get(), req, &study).error_code(), grpc::StatusCode::NOT_FOUND);
+    ASSERT_THAT(server.stub()->GetStudy(Deadline().get(), req, &study), StatusIs(grpc::StatusCode::NOT_FOUND));
   }
   v1::SubmitStudyRequest submit;
   *submit.mutable_spec() = SmallSpec();
   v1::Study a, b;
-  ASSERT_TRUE(server.stub()->SubmitStudy(Deadline().get(), submit, &a).ok());
-  ASSERT_TRUE(server.stub()->SubmitStudy(Deadline().get(), submit, &b).ok());
+  ASSERT_THAT(server.stub()->SubmitStudy(Deadline().get(), submit, &a), IsOk());
+  ASSERT_THAT(server.stub()->SubmitStudy(Deadline().get(), submit, &b), IsOk());
   {
     v1::CancelStudyRequest req;
     req.set_id(b.id());
     v1::Study cancelled;
-    ASSERT_TRUE(server.stub()->CancelStudy(Deadline().get(), req, &cancelled).ok());
+    ASSERT_THAT(server.stub()->CancelStudy(Deadline().get(), req, &cancelled), IsOk());
   }
   const v1::Study fa = WaitFinished(server, a.id());
   ASSERT_EQ(fa.state(), v1::STUDY_STATE_SUCCEEDED) << fa.message();
@@ -165,7 +165,7 @@ TEST(RpcLogging, JsonFormatLinesParseAndCarryTheStudyLifecycle) {
   for (const std::string& line : lines) {
     SCOPED_TRACE(line);
     StatusOr<Json> j = ParseJson(line);
-    ASSERT_TRUE(j.ok()) << j.status().ToString();
+    ASSERT_THAT(j, IsOk());
     ASSERT_TRUE(j->is_object());
     for (const char* key : {"ts", "level", "component", "msg"}) {
       ASSERT_TRUE(j->Contains(key)) << key;

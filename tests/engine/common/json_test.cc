@@ -13,6 +13,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
+
 namespace hevsize {
 
 // Prints a Json in gtest failure messages.
@@ -21,21 +23,21 @@ void PrintTo(const Json& j, std::ostream* os) { *os << j.Dump(); }
 namespace {
 
 using ::testing::HasSubstr;
+using ::hevsize::testing::IsOk;
+using ::hevsize::testing::StatusIs;
 
 // Parses `text`, expecting success.
 Json MustParse(std::string_view text) {
   StatusOr<Json> j = ParseJson(text);
-  EXPECT_TRUE(j.ok()) << "text: " << text << "\nstatus: " << j.status().ToString();
+  EXPECT_THAT(j, IsOk()) << "text: " << text;
   return j.ok() ? *j : Json();
 }
 
 // The error message of parsing `text` (source "t.json"), expecting failure.
 std::string ParseError(std::string_view text) {
   StatusOr<Json> j = ParseJson(text, "t.json");
-  EXPECT_FALSE(j.ok()) << "unexpectedly parsed: " << text;
-  if (j.ok()) return "";
-  EXPECT_EQ(j.status().code(), StatusCode::kInvalidArgument);
-  return j.status().message();
+  EXPECT_THAT(j, StatusIs(StatusCode::kInvalidArgument)) << "text: " << text;
+  return j.ok() ? "" : j.status().message();
 }
 
 uint64_t Bits(double x) {
@@ -323,8 +325,7 @@ TEST(JsonParseTest, ByteOrderMarkIsIgnored) {
 
 TEST(JsonParseTest, SourceNameDefaultsToJson) {
   StatusOr<Json> j = ParseJson("[1,");
-  ASSERT_FALSE(j.ok());
-  EXPECT_EQ(j.status().message(), "json:1:4: expected a JSON value, got end of input");
+  EXPECT_THAT(j, StatusIs(StatusCode::kInvalidArgument, "json:1:4: expected a JSON value, got end of input"));
 }
 
 TEST(JsonParseTest, ErrorMessagesHaveLineAndColumn) {
@@ -371,12 +372,12 @@ TEST(JsonParseTest, RejectsDuplicateKeys) {
   // Also in large objects (hash set path) and nested objects.
   std::string big = "{";
   for (int i = 0; i < 40; ++i) big += "\"k" + std::to_string(i) + "\":" + std::to_string(i) + ",";
-  EXPECT_TRUE(ParseJson(big + "\"last\":0}").ok());
+  EXPECT_THAT(ParseJson(big + "\"last\":0}"), IsOk());
   EXPECT_THAT(ParseError(big + "\"k3\":0}"), HasSubstr("duplicate object key \"k3\""));
   EXPECT_THAT(ParseError(big + "\"k39\":0}"), HasSubstr("duplicate object key \"k39\""));
   EXPECT_EQ(ParseError("{\"o\":{\"x\":1,\"x\":2}}"), "t.json:1:13: duplicate object key \"x\"");
   // The same key in different objects is fine.
-  EXPECT_TRUE(ParseJson(R"({"x":{"x":1},"y":{"x":2}})").ok());
+  EXPECT_THAT(ParseJson(R"({"x":{"x":1},"y":{"x":2}})"), IsOk());
 }
 
 TEST(JsonParseTest, RejectsNonFiniteLiterals) {
@@ -465,7 +466,7 @@ TEST(JsonParseTest, RejectsLoneSurrogates) {
 
 TEST(JsonParseTest, NestingLimit) {
   const std::string ok = std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']');
-  EXPECT_TRUE(ParseJson(ok).ok());
+  EXPECT_THAT(ParseJson(ok), IsOk());
   const std::string deep =
       std::string(kMaxJsonDepth + 1, '[') + std::string(kMaxJsonDepth + 1, ']');
   EXPECT_EQ(ParseError(deep), "t.json:1:201: nesting deeper than 200 arrays/objects");
@@ -484,7 +485,7 @@ TEST(JsonParseTest, NestingLimit) {
 void ExpectRoundTrip(double x) {
   const std::string text = Json(x).Dump();
   StatusOr<Json> back = ParseJson(text);
-  ASSERT_TRUE(back.ok()) << text << ": " << back.status().ToString();
+  ASSERT_THAT(back, IsOk()) << text;
   ASSERT_TRUE(back->is_number()) << text;
   EXPECT_EQ(Bits(back->number()), Bits(x)) << "text " << text;
 }
@@ -577,7 +578,7 @@ TEST_F(JsonReaderTest, WrongTypeNamesThePath) {
   EXPECT_EQ(GetArray(doc_, "obj", "x").status().message(), "x.obj: expected an array, got object");
   EXPECT_EQ(GetObject(doc_, "arr", "x").status().message(), "x.arr: expected an object, got array");
   EXPECT_EQ(GetString(doc_, "n", "").status().message(), "n: expected a string, got number");
-  EXPECT_EQ(GetString(doc_, "n", "").status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(GetString(doc_, "n", ""), StatusIs(StatusCode::kInvalidArgument));
 }
 
 TEST_F(JsonReaderTest, MissingFieldAndNonObject) {
@@ -609,15 +610,14 @@ TEST(JsonPathTest, Paths) {
 
 TEST(CheckKnownKeysTest, AcceptsKnownKeys) {
   const Json j = MustParse(R"({"size": 1, "method": "lhs"})");
-  EXPECT_TRUE(CheckKnownKeys(j, {"size", "method", "seed"}, "study.doe").ok());
-  EXPECT_TRUE(CheckKnownKeys(Json::Object(), {}, "x").ok());
+  EXPECT_THAT(CheckKnownKeys(j, {"size", "method", "seed"}, "study.doe"), IsOk());
+  EXPECT_THAT(CheckKnownKeys(Json::Object(), {}, "x"), IsOk());
 }
 
 TEST(CheckKnownKeysTest, NamesTheUnknownKeyAndPath) {
   const Json j = MustParse(R"({"size": 1, "sise": 2, "other": 3})");
   const Status s = CheckKnownKeys(j, {"size", "method"}, "study.doe");
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(s.message(), "study.doe.sise: unknown key (allowed: size, method)");
+  EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument, "study.doe.sise: unknown key (allowed: size, method)"));
   EXPECT_EQ(CheckKnownKeys(j, {"size"}, "").message(), "sise: unknown key (allowed: size)");
   EXPECT_EQ(CheckKnownKeys(j, {}, "x").message(), "x.size: unknown key (allowed: none)");
   EXPECT_EQ(CheckKnownKeys(Json::Array(), {"a"}, "study").message(),

@@ -12,12 +12,14 @@
 #include <gtest/gtest.h>
 
 #include "engine/common/json.h"
+#include "tests/test_support.h"
 
 namespace hevsize::log {
 namespace {
 
 using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
+using ::hevsize::testing::IsOk;
 
 constexpr char kTs[] = "2026-12-15T17:00:22.123Z";
 
@@ -154,7 +156,7 @@ TEST(JsonEscaping, HostileRecordParses) {
   ASSERT_EQ(line.back(), '\n');
   EXPECT_EQ(line.find('\n'), line.size() - 1);
   StatusOr<Json> j = ParseJson(std::string_view(line).substr(0, line.size() - 1));
-  ASSERT_TRUE(j.ok()) << j.status().ToString() << "\n" << line;
+  ASSERT_THAT(j, IsOk()) << line;
   EXPECT_EQ((*j)["level"].string(), "error");
   EXPECT_EQ((*j)["component"].string(), "comp\"");
   EXPECT_EQ((*j)["msg"].string(),
@@ -193,7 +195,7 @@ TEST(Logger, JsonFormatIsProcessWide) {
   const std::vector<std::string> lines = capture.lines();
   ASSERT_EQ(lines.size(), 1u);
   StatusOr<Json> j = ParseJson(std::string_view(lines[0]).substr(0, lines[0].size() - 1));
-  ASSERT_TRUE(j.ok()) << lines[0];
+  ASSERT_THAT(j, IsOk()) << lines[0];
   EXPECT_EQ((*j)["component"].string(), "store");
   EXPECT_EQ((*j)["path"].string(), "/x");
 }

@@ -10,9 +10,12 @@
 #include <gtest/gtest.h>
 
 #include "engine/cycle/drive_cycle.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
+
+using ::hevsize::testing::IsOk;
 
 constexpr double kKmh = 1.0 / 3.6;  // [m/s] per km/h
 // Speeds are rounded to 1e-5 m/s = 3.6e-5 km/h: 30 km/h is stored as 8.33333
@@ -35,7 +38,7 @@ TEST(BuiltinCycleTest, IsAValidOneSecondCycleWithZeroGrade) {
   EXPECT_EQ(cycle.name, "builtin-urban-delivery");
   EXPECT_EQ(cycle.name, kBuiltinCycleName);
   EXPECT_EQ(cycle.source, "builtin");
-  EXPECT_TRUE(ValidateCycle(cycle).ok()) << ValidateCycle(cycle).ToString();
+  EXPECT_THAT(ValidateCycle(cycle), IsOk());
   EXPECT_EQ(cycle.time_step_s, 1.0);
   for (size_t k = 0; k < cycle.time_s.size(); ++k) {
     ASSERT_EQ(cycle.time_s[k], static_cast<double>(k));  // Integer times from 0.

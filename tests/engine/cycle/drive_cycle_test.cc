@@ -21,6 +21,8 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::hevsize::testing::IsOk;
+using ::hevsize::testing::StatusIs;
 using ::testing::StartsWith;
 
 constexpr double kKmh = 1.0 / 3.6;  // [m/s] per km/h
@@ -43,7 +45,7 @@ constexpr char kSmallCycle[] =
 //   accel     forward differences +2, +2, 0, -3, -1: max +2, most negative -3 m/s^2
 TEST(ParseCycleCsvTest, SmallCycleHasHandComputedStats) {
   const StatusOr<DriveCycle> cycle = ParseCycleCsv(kSmallCycle, "dir/small.csv");
-  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  ASSERT_THAT(cycle, IsOk());
   EXPECT_EQ(cycle->name, "small");
   EXPECT_EQ(cycle->source, "dir/small.csv");
   EXPECT_EQ(cycle->time_step_s, 1.0);
@@ -51,7 +53,7 @@ TEST(ParseCycleCsvTest, SmallCycleHasHandComputedStats) {
   EXPECT_EQ(cycle->time_s, (std::vector<double>{0, 1, 2, 3, 4, 5}));
   EXPECT_EQ(cycle->speed_mps, (std::vector<double>{0, 2, 4, 4, 1, 0}));
   EXPECT_EQ(cycle->grade, (std::vector<double>(6, 0.0)));
-  EXPECT_TRUE(ValidateCycle(*cycle).ok());
+  EXPECT_THAT(ValidateCycle(*cycle), IsOk());
 
   const CycleStats stats = ComputeCycleStats(*cycle);
   constexpr double kTol = 1e-12;
@@ -71,7 +73,7 @@ TEST(ParseCycleCsvTest, SmallCycleHasHandComputedStats) {
 TEST(ParseCycleCsvTest, ThreeColumnsReadTheGradeAndKeepTheFileStep) {
   const StatusOr<DriveCycle> cycle = ParseCycleCsv(
       "time_s,speed_mps,grade\n0,10,0.01\n2,10,-0.02\n4,12,0\n", "hill.csv");
-  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  ASSERT_THAT(cycle, IsOk());
   EXPECT_EQ(cycle->time_step_s, 2.0);  // Not resampled to 1 s.
   EXPECT_EQ(cycle->grade, (std::vector<double>{0.01, -0.02, 0.0}));
   const CycleStats stats = ComputeCycleStats(*cycle);
@@ -95,7 +97,7 @@ TEST(ParseCycleCsvTest, AcceptsCrlfTrailingBlankLinesBomAndNoFinalNewline) {
   for (const std::string& text : texts) {
     SCOPED_TRACE(text);
     const StatusOr<DriveCycle> cycle = ParseCycleCsv(text, "ok.csv");
-    ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+    ASSERT_THAT(cycle, IsOk());
     EXPECT_EQ(cycle->speed_mps, (std::vector<double>{0, 2, 4}));
   }
 }
@@ -104,7 +106,7 @@ TEST(ParseCycleCsvTest, AcceptsStepJitterWithinTheRelativeTolerance) {
   // Steps 0.1, 0.1 + 2.8e-17 (0.3 - 0.2 in binary), 0.1 * (1 + 5e-7).
   const StatusOr<DriveCycle> cycle =
       ParseCycleCsv("time_s,speed_mps\n0.1,0\n0.2,0\n0.3,0\n0.40000005,0\n", "fine.csv");
-  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  ASSERT_THAT(cycle, IsOk());
   EXPECT_NEAR(cycle->time_step_s, 0.1, 1e-15);
 }
 
@@ -157,8 +159,7 @@ TEST(ParseCycleCsvTest, BadInputIsInvalidArgumentNamingSourceLineAndProblem) {
   for (const BadInput& c : cases) {
     SCOPED_TRACE("input: \"" + c.text + "\"");
     const StatusOr<DriveCycle> cycle = ParseCycleCsv(c.text, "bad/input.csv");
-    ASSERT_FALSE(cycle.ok());
-    EXPECT_EQ(cycle.status().code(), StatusCode::kInvalidArgument);
+    ASSERT_THAT(cycle, StatusIs(StatusCode::kInvalidArgument));
     EXPECT_THAT(cycle.status().message(),
                 AllOf(StartsWith("bad/input.csv:" + std::to_string(c.line) + ": "),
                       HasSubstr(c.problem), HasSubstr(c.detail)));
@@ -167,8 +168,8 @@ TEST(ParseCycleCsvTest, BadInputIsInvalidArgumentNamingSourceLineAndProblem) {
 
 TEST(ParseCycleCsvTest, AccelerationAtTheLimitIsAccepted) {
   // |dv/dt| = 5 m/s^2 exactly is allowed; 5.5 above is not (previous test).
-  EXPECT_TRUE(ParseCycleCsv("time_s,speed_mps\n0,0\n1,5\n2,0\n", "limit.csv").ok());
-  EXPECT_TRUE(ParseCycleCsv("time_s,speed_mps,grade\n0,0,0.3\n1,0,-0.3\n", "limit.csv").ok());
+  EXPECT_THAT(ParseCycleCsv("time_s,speed_mps\n0,0\n1,5\n2,0\n", "limit.csv"), IsOk());
+  EXPECT_THAT(ParseCycleCsv("time_s,speed_mps,grade\n0,0,0.3\n1,0,-0.3\n", "limit.csv"), IsOk());
 }
 
 DriveCycle ThreeSampleCycle() {
@@ -182,7 +183,7 @@ DriveCycle ThreeSampleCycle() {
   return cycle;
 }
 
-TEST(ValidateCycleTest, AcceptsAValidCycle) { EXPECT_TRUE(ValidateCycle(ThreeSampleCycle()).ok()); }
+TEST(ValidateCycleTest, AcceptsAValidCycle) { EXPECT_THAT(ValidateCycle(ThreeSampleCycle()), IsOk()); }
 
 TEST(ValidateCycleTest, NamesTheSampleIndexAndTheProblem) {
   struct Case {
@@ -215,8 +216,7 @@ TEST(ValidateCycleTest, NamesTheSampleIndexAndTheProblem) {
     DriveCycle cycle = ThreeSampleCycle();
     c.mutate(&cycle);
     const Status status = ValidateCycle(cycle);
-    EXPECT_EQ(status.code(), StatusCode::kInvalidArgument) << c.message;
-    EXPECT_EQ(status.message(), c.message);
+    EXPECT_THAT(status, StatusIs(StatusCode::kInvalidArgument, c.message)) << c.message;
   }
 }
 
@@ -248,16 +248,14 @@ TEST(ComputeCycleStatsDeathTest, AnInvalidCycleIsABug) {
 TEST(ReadCycleCsvTest, MissingFileIsNotFoundNamingThePath) {
   const std::string path = "/nonexistent/dir/cycle.csv";
   const StatusOr<DriveCycle> cycle = ReadCycleCsv(path);
-  EXPECT_EQ(cycle.status().code(), StatusCode::kNotFound);
-  EXPECT_THAT(cycle.status().message(), HasSubstr(path));
+  EXPECT_THAT(cycle, StatusIs(StatusCode::kNotFound, HasSubstr(path)));
 }
 
 TEST(ReadCycleCsvTest, DirectoryIsNotFound) {
   const std::string dir = ::hevsize::testing::MakeTempDir();
   ASSERT_FALSE(dir.empty());
   const StatusOr<DriveCycle> cycle = ReadCycleCsv(dir);
-  EXPECT_EQ(cycle.status().code(), StatusCode::kNotFound);
-  EXPECT_THAT(cycle.status().message(), HasSubstr("directory"));
+  EXPECT_THAT(cycle, StatusIs(StatusCode::kNotFound, HasSubstr("directory")));
   std::filesystem::remove_all(dir);
 }
 
@@ -267,7 +265,7 @@ TEST(ReadCycleCsvTest, ReadsAFileAndNamesItByItsStem) {
   const std::string path = dir + "/my.cycle.csv";
   std::ofstream(path) << kSmallCycle;
   const StatusOr<DriveCycle> cycle = ReadCycleCsv(path);
-  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  ASSERT_THAT(cycle, IsOk());
   EXPECT_EQ(cycle->name, "my.cycle");
   EXPECT_EQ(cycle->source, path);
   EXPECT_EQ(cycle->speed_mps, (std::vector<double>{0, 2, 4, 4, 1, 0}));
@@ -325,11 +323,11 @@ TEST(RealCyclesTest, EveryFileMatchesThePublishedTable) {
     const PublishedStats& want = it->second;
 
     const StatusOr<DriveCycle> cycle = ReadCycleCsv(entry.path().string());
-    ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+    ASSERT_THAT(cycle, IsOk());
     EXPECT_EQ(cycle->name, entry.path().stem().string());
     EXPECT_EQ(cycle->time_step_s, 1.0);
     EXPECT_EQ(cycle->time_s.front(), 0.0);
-    EXPECT_TRUE(ValidateCycle(*cycle).ok());
+    EXPECT_THAT(ValidateCycle(*cycle), IsOk());
 
     const CycleStats got = ComputeCycleStats(*cycle);
     EXPECT_EQ(got.num_samples, want.points);
@@ -360,7 +358,7 @@ TEST(RealCyclesTest, GradeFilesHaveThePublishedGradeRange) {
   for (const auto& f : files) {
     SCOPED_TRACE(f.path);
     const StatusOr<DriveCycle> cycle = ReadCycleCsv(f.path);
-    ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+    ASSERT_THAT(cycle, IsOk());
     double lo = 0.0, hi = 0.0;
     for (double g : cycle->grade) {
       lo = std::min(lo, g);

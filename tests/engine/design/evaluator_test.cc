@@ -29,6 +29,7 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/powertrain.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
@@ -36,6 +37,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 using ::testing::Not;
+using ::hevsize::testing::IsOk;
 
 bool Same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -177,7 +179,7 @@ TEST_F(EvaluatorTest, ObjectiveIsTheWeightedMeanOfTheCycles) {
     const DpOutcome& o = (*serial_)[i];
     ASSERT_EQ(o.cycles.size(), 2u);
     StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), (*designs_)[i]);
-    ASSERT_TRUE(pt.ok());
+    ASSERT_THAT(pt, IsOk());
     for (int c = 0; c < 2; ++c) {
       DpSolver solver(DpOptions{});
       const DpResult r = solver.Solve(*pt, (*cycles_)[c].cycle);

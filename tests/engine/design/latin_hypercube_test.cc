@@ -20,10 +20,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
+
 namespace hevsize::engine {
 namespace {
 
 using ::testing::HasSubstr;
+using ::hevsize::testing::IsOk;
+using ::hevsize::testing::StatusIs;
 
 // Each column of x, times n, minus 0.5, is a permutation of 0..n-1 (exactly:
 // (k + 0.5) / n * n - 0.5 rounds back to k for the n used here).
@@ -178,33 +182,32 @@ TEST(LhsOptionsTest, DefaultsAreDocumentedAndValid) {
   const LhsOptions o;
   EXPECT_EQ(o.iterations, 2000);
   EXPECT_EQ(o.phi_p, 50);
-  EXPECT_TRUE(ValidateLhsOptions(o).ok());
+  EXPECT_THAT(ValidateLhsOptions(o), IsOk());
 }
 
 TEST(LhsOptionsTest, BoundsAreValid) {
   LhsOptions o;
   o.iterations = 0;
   o.phi_p = 1;
-  EXPECT_TRUE(ValidateLhsOptions(o).ok());
+  EXPECT_THAT(ValidateLhsOptions(o), IsOk());
   o.iterations = 10000000;
   o.phi_p = 200;
-  EXPECT_TRUE(ValidateLhsOptions(o).ok());
+  EXPECT_THAT(ValidateLhsOptions(o), IsOk());
 }
 
 TEST(LhsOptionsTest, Messages) {
   LhsOptions o;
   o.iterations = -1;
   Status s = ValidateLhsOptions(o);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(s.message(), "LhsOptions::iterations = -1 violates 0 <= iterations <= 10000000");
+  EXPECT_THAT(s,
+              StatusIs(StatusCode::kInvalidArgument, "LhsOptions::iterations = -1 violates 0 <= iterations <= 10000000"));
   o.iterations = 10000001;
   EXPECT_THAT(ValidateLhsOptions(o).message(), HasSubstr("LhsOptions::iterations = 10000001"));
 
   o = LhsOptions();
   o.phi_p = 0;
   s = ValidateLhsOptions(o);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(s.message(), "LhsOptions::phi_p = 0 violates 1 <= phi_p <= 200");
+  EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument, "LhsOptions::phi_p = 0 violates 1 <= phi_p <= 200"));
   o.phi_p = 201;
   EXPECT_THAT(ValidateLhsOptions(o).message(), HasSubstr("LhsOptions::phi_p = 201"));
 }

@@ -16,11 +16,14 @@
 
 #include "engine/design/latin_hypercube.h"
 #include "engine/design/random.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
 
 using ::testing::HasSubstr;
+using ::hevsize::testing::IsOk;
+using ::hevsize::testing::StatusIs;
 using Model = ResponseSurface::Model;
 
 // Points of an optimal LHS mapped to z = 2x - 1 in [-1, 1]^d.
@@ -59,7 +62,7 @@ Eigen::VectorXd Evaluate(const Eigen::MatrixXd& z, double (*f)(const Eigen::Vect
 TEST(ResponseSurfaceTest, RecoversAKnownFullQuadraticExactly) {
   const Eigen::MatrixXd z = Design3();
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, Quadratic3), {"a", "b", "c"});
-  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+  ASSERT_THAT(rs, IsOk());
   EXPECT_EQ(rs->model, Model::kFullQuadratic);
   EXPECT_EQ(rs->dimension, 3);
   EXPECT_EQ(rs->points, 14);
@@ -96,7 +99,7 @@ TEST(ResponseSurfaceTest, OneVariableByHand) {
   Eigen::VectorXd y(3);
   y << 1, 0, 3;
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, y, {});
-  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+  ASSERT_THAT(rs, IsOk());
   EXPECT_EQ(rs->model, Model::kFullQuadratic);
   ASSERT_EQ(rs->terms.size(), 3u);
   EXPECT_EQ(rs->terms[1].name, "x0");
@@ -120,7 +123,7 @@ TEST(ResponseSurfaceTest, NoiseLowersRSquared) {
   SplitMix64 rng(77);
   for (Eigen::Index r = 0; r < y.size(); ++r) y(r) += 0.6 * (rng.Uniform01() - 0.5);
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, y, {});
-  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+  ASSERT_THAT(rs, IsOk());
   EXPECT_LT(rs->r_squared, 1.0);
   EXPECT_GT(rs->r_squared, 0.5);
   EXPECT_LT(rs->adjusted_r_squared, rs->r_squared);
@@ -152,7 +155,7 @@ TEST(ResponseSurfaceTest, ParetoOrdersByEffect) {
   // and the other 6 terms are 0 (to rounding).
   const Eigen::MatrixXd z = LhsZ(15, 3, 4);
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, ParetoFunction), {});
-  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+  ASSERT_THAT(rs, IsOk());
   const std::vector<ResponseTerm> pareto = rs->Pareto();
   ASSERT_EQ(pareto.size(), 9u);  // all but the intercept
   EXPECT_EQ(pareto[0].name, "x0*x1");
@@ -204,7 +207,7 @@ TEST(ResponseSurfaceTest, FallsBackToMainAndSquaresThenLinear) {
   {
     const Eigen::MatrixXd z = LhsZ(8, 3, 2);  // 7 <= 8 < 10
     const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, MainAndSquares3), {});
-    ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+    ASSERT_THAT(rs, IsOk());
     EXPECT_EQ(rs->model, Model::kMainAndSquares);
     ASSERT_EQ(rs->terms.size(), 7u);
     EXPECT_EQ(rs->terms[6].name, "x2^2");
@@ -215,7 +218,7 @@ TEST(ResponseSurfaceTest, FallsBackToMainAndSquaresThenLinear) {
   {
     const Eigen::MatrixXd z = LhsZ(5, 3, 2);  // 4 <= 5 < 7
     const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, Linear3), {});
-    ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+    ASSERT_THAT(rs, IsOk());
     EXPECT_EQ(rs->model, Model::kLinear);
     ASSERT_EQ(rs->terms.size(), 4u);
     const std::vector<double> expected = {4, -1, 0.5, 2.5};
@@ -236,9 +239,7 @@ TEST(ResponseSurfaceTest, FallsBackToMainAndSquaresThenLinear) {
 TEST(ResponseSurfaceTest, TooFewPoints) {
   const Eigen::MatrixXd z = LhsZ(3, 3, 2);
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, Linear3), {});
-  ASSERT_FALSE(rs.ok());
-  EXPECT_EQ(rs.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(rs.status().message(), HasSubstr("3 points given"));
+  ASSERT_THAT(rs, StatusIs(StatusCode::kInvalidArgument, HasSubstr("3 points given")));
   EXPECT_THAT(rs.status().message(), HasSubstr("at least 4 for a linear model"));
   EXPECT_THAT(rs.status().message(), HasSubstr("10 for the full quadratic"));
 }
@@ -250,22 +251,18 @@ TEST(ResponseSurfaceTest, NonFiniteInputNamesTheRow) {
   Eigen::VectorXd y = Evaluate(z, Quadratic3);
   z(2, 1) = nan;
   StatusOr<ResponseSurface> rs = FitResponseSurface(z, y, {});
-  EXPECT_EQ(rs.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(rs.status().message(), HasSubstr("row 2 of z"));
+  EXPECT_THAT(rs, StatusIs(StatusCode::kInvalidArgument, HasSubstr("row 2 of z")));
   z = Design3();
   y(4) = inf;
   rs = FitResponseSurface(z, y, {});
-  EXPECT_EQ(rs.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(rs.status().message(), HasSubstr("y(4)"));
+  EXPECT_THAT(rs, StatusIs(StatusCode::kInvalidArgument, HasSubstr("y(4)")));
 }
 
 TEST(ResponseSurfaceTest, RankDeficientDesigns) {
   // 12 identical points: every column of the design matrix is constant, rank 1.
   const Eigen::MatrixXd same = Eigen::MatrixXd::Constant(12, 3, 0.25);
   StatusOr<ResponseSurface> rs = FitResponseSurface(same, Eigen::VectorXd::Ones(12), {});
-  ASSERT_FALSE(rs.ok());
-  EXPECT_EQ(rs.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_THAT(rs.status().message(), HasSubstr("rank 1"));
+  ASSERT_THAT(rs, StatusIs(StatusCode::kInvalidArgument, HasSubstr("rank 1")));
   EXPECT_THAT(rs.status().message(), HasSubstr("12 points given"));
   EXPECT_THAT(rs.status().message(), HasSubstr("10 terms"));
   // A two-level factorial (all 8 corners of [-1,1]^3, replicated to 16
@@ -276,8 +273,7 @@ TEST(ResponseSurfaceTest, RankDeficientDesigns) {
     for (int i = 0; i < 3; ++i) corners(r, i) = ((r >> i) & 1) ? 1.0 : -1.0;
   }
   rs = FitResponseSurface(corners, Evaluate(corners, Quadratic3), {});
-  ASSERT_FALSE(rs.ok());
-  EXPECT_THAT(rs.status().message(), HasSubstr("rank 7"));
+  EXPECT_THAT(rs, StatusIs(StatusCode::kInvalidArgument, HasSubstr("rank 7")));
 }
 
 TEST(ResponseSurfaceTest, ShapeErrors) {
@@ -285,8 +281,8 @@ TEST(ResponseSurfaceTest, ShapeErrors) {
   const Eigen::VectorXd y = Evaluate(z, Quadratic3);
   EXPECT_THAT(FitResponseSurface(z, y.head(13), {}).status().message(), HasSubstr("y has 13 entries"));
   EXPECT_THAT(FitResponseSurface(z, y, {"a", "b"}).status().message(), HasSubstr("2 variable names given for 3"));
-  EXPECT_EQ(FitResponseSurface(Eigen::MatrixXd(5, 0), Eigen::VectorXd::Zero(5), {}).status().code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_THAT(FitResponseSurface(Eigen::MatrixXd(5, 0), Eigen::VectorXd::Zero(5), {}),
+              StatusIs(StatusCode::kInvalidArgument));
 }
 
 TEST(ResponseSurfaceTest, ConstantResponse) {
@@ -296,7 +292,7 @@ TEST(ResponseSurfaceTest, ConstantResponse) {
   const Eigen::MatrixXd z = Design3();
   for (double c : {2.5, 0.1, -7.3, 0.0}) {
     const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Eigen::VectorXd::Constant(14, c), {});
-    ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+    ASSERT_THAT(rs, IsOk());
     EXPECT_NEAR(rs->terms[0].coefficient, c, 1e-12) << c;
     EXPECT_EQ(rs->r_squared, 1.0) << c;
     EXPECT_EQ(rs->adjusted_r_squared, 1.0) << c;
@@ -308,7 +304,7 @@ TEST(ResponseSurfaceTest, ConstantResponse) {
   Eigen::VectorXd y = Eigen::VectorXd::Constant(14, 0.1);
   y(5) = 1.1;
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, y, {});
-  ASSERT_TRUE(rs.ok());
+  ASSERT_THAT(rs, IsOk());
   EXPECT_LT(rs->r_squared, 1.0);
   EXPECT_GT(rs->r_squared, 0.0);
 }
@@ -316,7 +312,7 @@ TEST(ResponseSurfaceTest, ConstantResponse) {
 TEST(ResponseGridTest, CornersAndCentreEqualPredict) {
   const Eigen::MatrixXd z = Design3();
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, Quadratic3), {});
-  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+  ASSERT_THAT(rs, IsOk());
   Eigen::VectorXd at(3);
   at << 0.3, -0.2, 0.9;
   // Variables a = 0 and b = 2 on a 5 x 7 grid: a levels -1, -0.5, 0, 0.5, 1;
@@ -366,7 +362,7 @@ TEST(ResponseSurfaceTest, EightVariablesWith45PointsFitTheFullModel) {
   const std::vector<std::string> names = {"mot_tor", "mot_spd", "motorp", "vdscale",
                                           "sscale",  "bat_num", "bat_ah", "i0"};
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, Quadratic8), names);
-  ASSERT_TRUE(rs.ok()) << rs.status().ToString();
+  ASSERT_THAT(rs, IsOk());
   EXPECT_EQ(rs->model, Model::kFullQuadratic);
   ASSERT_EQ(rs->terms.size(), 45u);
   EXPECT_EQ(rs->terms[17].name, "mot_tor*mot_spd");
@@ -384,7 +380,7 @@ TEST(ResponseSurfaceTest, EightVariablesWith45PointsFitTheFullModel) {
 TEST(ResponseSurfaceDeathTest, BadArgumentsAreBugs) {
   const Eigen::MatrixXd z = Design3();
   const StatusOr<ResponseSurface> rs = FitResponseSurface(z, Evaluate(z, Quadratic3), {});
-  ASSERT_TRUE(rs.ok());
+  ASSERT_THAT(rs, IsOk());
   EXPECT_DEATH(rs->Predict(Eigen::VectorXd::Zero(2)), "Predict");
   EXPECT_DEATH(ResponseGrid(*rs, 0, 0, 3, 3, Eigen::VectorXd::Zero(3)), "ResponseGrid");
   EXPECT_DEATH(ResponseGrid(*rs, 0, 1, 0, 3, Eigen::VectorXd::Zero(3)), "ResponseGrid");

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "engine/common/format.h"
+#include "tests/test_support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -24,6 +25,8 @@ namespace hevsize::engine {
 namespace {
 
 using ::testing::HasSubstr;
+using ::hevsize::testing::IsOk;
+using ::hevsize::testing::StatusIs;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -38,7 +41,7 @@ int Var(const char* name) {
 
 std::string InvalidMessage(const StudySpec& s) {
   const Status st = ValidateStudySpec(s);
-  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << st.ToString();
+  EXPECT_THAT(st, StatusIs(StatusCode::kInvalidArgument)) << st.ToString();
   return st.message();
 }
 
@@ -50,21 +53,20 @@ void ExpectInvalid(const StudySpec& s, const std::vector<std::string>& parts) {
 
 void ExpectValid(const StudySpec& s) {
   const Status st = ValidateStudySpec(s);
-  EXPECT_TRUE(st.ok()) << st.ToString();
+  EXPECT_THAT(st, IsOk());
 }
 
 // FromJson of `text` fails and the message contains every one of `parts`.
 void ExpectJsonError(const std::string& text, const std::vector<std::string>& parts) {
   SCOPED_TRACE(text);
   const StatusOr<StudySpec> r = ParseStudySpec(text, "spec.json");
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  ASSERT_THAT(r, StatusIs(StatusCode::kInvalidArgument));
   for (const std::string& p : parts) EXPECT_THAT(r.status().message(), HasSubstr(p));
 }
 
 StudySpec ParseOk(const std::string& text) {
   const StatusOr<StudySpec> r = ParseStudySpec(text, "spec.json");
-  EXPECT_TRUE(r.ok()) << text << ": " << r.status().ToString();
+  EXPECT_THAT(r, IsOk()) << text;
   return r.ok() ? *r : StudySpec{};
 }
 
@@ -94,10 +96,10 @@ void ExpectBitIdentical(const StudySpec& a, const StudySpec& b) {
 StudySpec RoundTrip(const StudySpec& s) {
   const std::string text = StudySpecToJson(s).Dump();
   const StatusOr<Json> json = ParseJson(text, "roundtrip");
-  EXPECT_TRUE(json.ok()) << json.status().ToString();
+  EXPECT_THAT(json, IsOk());
   if (!json.ok()) return {};
   const StatusOr<StudySpec> back = StudySpecFromJson(*json);
-  EXPECT_TRUE(back.ok()) << text << "\n" << back.status().ToString();
+  EXPECT_THAT(back, IsOk()) << text;
   return back.ok() ? *back : StudySpec{};
 }
 
