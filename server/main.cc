@@ -88,6 +88,8 @@ int main(int argc, char** argv) {
   std::string log_format = "logfmt";
   std::string log_level = "info";
 
+  // "--workers abc" is then "Failed parsing abc as a INT", not "not in range".
+  const CLI::TypeValidator<int> kInteger("");
   CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
                "hevsize-server");
   app.set_version_flag("--version", std::string("hevsize-server ") + kVersion, "Print the version and exit");
@@ -96,12 +98,15 @@ int main(int argc, char** argv) {
   app.add_option("--db", db, "SQLite database file; its directories are created")->capture_default_str();
   app.add_option("--workers", workers, "DP evaluations computed at once (default: the number of cores)")
       ->capture_default_str()
+      ->check(kInteger)
       ->check(CLI::Range(1, 256));
   app.add_option("--concurrent-studies", concurrent, "Studies run at once")
       ->capture_default_str()
+      ->check(kInteger)
       ->check(CLI::Range(1, 64));
   app.add_option("--queue-size", queue_size, "Studies that may wait in the queue; more are RESOURCE_EXHAUSTED")
       ->capture_default_str()
+      ->check(kInteger)
       ->check(CLI::Range(1, 100000));
   app.add_option("--cycles-dir", cycles_dir, "Directory whose *.csv cycles are shipped under their file names")
       ->capture_default_str();

@@ -60,7 +60,8 @@ TEST(ServerFlags, BadFlagsExitTwoNamingTheFlag) {
       {"--queue-size 0", "--queue-size"},     {"--queue-size", "--queue-size"},
       {"--log-format xml", "--log-format"},   {"--log-format=text", "--log-format"},
       {"--log-level loud", "--log-level"},    {"--no-such-flag", "--no-such-flag"},
-      {"stray-positional", "stray-positional"},
+      {"stray-positional", "stray-positional"},  {"--workers 1 --workers 2", "--workers"},
+      {"--listen", "--listen"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
@@ -70,6 +71,9 @@ TEST(ServerFlags, BadFlagsExitTwoNamingTheFlag) {
     EXPECT_THAT(out, HasSubstr("hevsize-server: ")) << out;
     EXPECT_THAT(out, ::testing::Not(HasSubstr("listening"))) << out;
   }
+  std::string out;
+  EXPECT_EQ(RunServer("--workers abc", &out), 2);
+  EXPECT_THAT(out, HasSubstr("--workers: Failed parsing abc")) << out;
 }
 
 }  // namespace
