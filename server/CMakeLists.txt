@@ -18,8 +18,10 @@ target_compile_definitions(hevsize_server_lib PRIVATE HEVSIZE_BUILD_TYPE="${CMAK
 target_link_libraries(hevsize_server_lib PUBLIC
   hevsize_store hevsize_api hevsize_proto gRPC::grpc++)
 
-add_executable(hevsize-server main.cc)
+# Flags: CLI11 (header only; Debian libcli11-dev).
+find_package(CLI11 2.1 CONFIG REQUIRED)
+add_executable(hevsize-server main.cc rpc_logging.cc)
 # Reflection only in the server binary: the tests compile their own client
 # stubs of grpc.reflection.v1alpha, whose descriptors would clash with the
 # plugin library's in one process.
-target_link_libraries(hevsize-server PRIVATE hevsize_server_lib hevsize_cli gRPC::grpc++_reflection)
+target_link_libraries(hevsize-server PRIVATE hevsize_server_lib CLI11::CLI11 gRPC::grpc++_reflection)

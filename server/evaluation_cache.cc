@@ -6,10 +6,10 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <iostream>
 
 #include "api/convert.h"
 #include "engine/common/json.h"
+#include "engine/common/log.h"
 #include "hevsize/v1/sizing_service.pb.h"
 #include "server/clock.h"
 #include "server/fingerprint.h"
@@ -137,7 +137,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
                                                          const std::vector<engine::DesignVariables>& designs,
                                                          std::vector<std::string>* keys_out) {
   if (const Status s = EnsureModel(context); !s.ok()) {
-    std::cerr << "hevsize-server: storing the model fingerprint failed: " << s.ToString() << "\n";
+    log::Logger("cache").Error("storing the model fingerprint failed", {{"error", s.ToString()}});
   }
   const size_t n = designs.size();
   std::vector<std::string> keys(n);
@@ -155,7 +155,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
       }
     }
   } else {
-    std::cerr << "hevsize-server: cache read failed (computing instead): " << stored.status().ToString() << "\n";
+    log::Logger("cache").Warning("cache read failed (computing instead)", {{"error", stored.status().ToString()}});
   }
   // Single flight: join a computation in progress, or start one.
   std::vector<std::shared_future<engine::DpOutcome>> futures(n);
@@ -192,7 +192,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
       if (s.ok()) {
         LogComputation(key);  // only finished, stored evaluations
       } else {
-        std::cerr << "hevsize-server: storing evaluation " << key << " failed: " << s.ToString() << "\n";
+        log::Logger("cache").Error("storing an evaluation failed", {{"key", key}, {"error", s.ToString()}});
       }
       {
         MutexLock lock(&flight_mu_);

@@ -4,12 +4,17 @@
 //
 //   hevsize-server [--listen 127.0.0.1:50051] [--db PATH] [--workers N]
 //                  [--concurrent-studies N] [--queue-size N] [--cycles-dir DIR]
-//                  [--port-file FILE]
+//                  [--port-file FILE] [--log-format logfmt|json]
+//                  [--log-level debug|info|warning|error]
+//   hevsize-server -h|--help      every flag with its default and range; exit 0
+//   hevsize-server --version      "hevsize-server <version>"; exit 0
 //
-// Logs are structured lines on stderr ("ts=... level=... msg=..."). SIGTERM or
-// SIGINT shuts down gracefully: stop accepting studies, let the running
-// evaluation batches finish (their studies stay RUNNING and are replayed at
-// the next start), stop the gRPC server, close the database cleanly.
+// A bad flag or value exits 2 with a message naming the flag. Logs are
+// structured lines on stderr (engine/common/log.h: logfmt "ts=... level=...
+// component=... msg=..." or one JSON object per line). SIGTERM or SIGINT
+// shuts down gracefully: stop accepting studies, let the running evaluation
+// batches finish (their studies stay RUNNING and are replayed at the next
+// start), stop the gRPC server, close the database cleanly.
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -25,31 +30,27 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
+#include <CLI/CLI.hpp>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 
-#include "engine/cli/flags.h"
+#include "engine/common/log.h"
+#include "engine/common/version.h"
 #include "engine/powertrain/model_parameters.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
+#include "server/rpc_logging.h"
 #include "server/sizing_service.h"
 #include "server/store.h"
 #include "server/study_manager.h"
 
 namespace {
 
-void Log(const char* level, const std::string& msg, const std::string& fields = "") {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  const int ms = static_cast<int>(
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
-  char ts[32];
-  std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%S", std::gmtime(&t));
-  std::fprintf(stderr, "ts=%s.%03dZ level=%s msg=\"%s\"%s%s\n", ts, ms, level, msg.c_str(), fields.empty() ? "" : " ",
-               fields.c_str());
-}
+constexpr hevsize::log::Logger kLog("server");
 
 std::string DefaultDbPath() {
   std::string base;
@@ -72,35 +73,62 @@ bool MakeParentDirs(const std::string& path) {
   return true;
 }
 
-int Usage(const std::string& error) {
-  std::cerr << "hevsize-server: " << error << "\n"
-            << "usage: hevsize-server [--listen HOST:PORT] [--db PATH] [--workers N] [--concurrent-studies N]\n"
-            << "                      [--queue-size N] [--cycles-dir DIR] [--port-file FILE]\n";
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace hevsize;
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  auto flags = cli::ParseFlags(args, {{"listen"}, {"db"}, {"workers"}, {"concurrent-studies"}, {"queue-size"},
-                                      {"cycles-dir"}, {"port-file"}, {"help", false}});
-  if (!flags.ok()) return Usage(flags.status().message());
-  if (flags->Has("help")) {
-    Usage("help");
-    return 0;
-  }
-  if (!flags->positional().empty()) return Usage("unexpected argument '" + flags->positional()[0] + "'");
-  const std::string listen = flags->Get("listen", "127.0.0.1:50051");
-  const std::string db = flags->Get("db", DefaultDbPath());
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  auto workers = flags->GetInt("workers", hw, 1, 256);
-  auto concurrent = flags->GetInt("concurrent-studies", 1, 1, 64);
-  auto queue_size = flags->GetInt("queue-size", 64, 1, 100000);
-  for (const Status& s : {workers.status(), concurrent.status(), queue_size.status()}) {
-    if (!s.ok()) return Usage(s.message());
+  std::string listen = "127.0.0.1:50051";
+  std::string db = DefaultDbPath();
+  int workers = hw;
+  int concurrent = 1;
+  int queue_size = 64;
+  std::string cycles_dir;
+  std::string port_file;
+  std::string log_format = "logfmt";
+  std::string log_level = "info";
+
+  // "--workers abc" is then "Failed parsing abc as a INT", not "not in range".
+  const CLI::TypeValidator<int> kInteger("");
+  CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
+               "hevsize-server");
+  app.set_version_flag("--version", std::string("hevsize-server ") + kVersion, "Print the version and exit");
+  app.add_option("--listen", listen, "HOST:PORT to listen on (port 0: any free port; see --port-file)")
+      ->capture_default_str();
+  app.add_option("--db", db, "SQLite database file; its directories are created")->capture_default_str();
+  app.add_option("--workers", workers, "DP evaluations computed at once (default: the number of cores)")
+      ->capture_default_str()
+      ->check(kInteger)
+      ->check(CLI::Range(1, 256));
+  app.add_option("--concurrent-studies", concurrent, "Studies run at once")
+      ->capture_default_str()
+      ->check(kInteger)
+      ->check(CLI::Range(1, 64));
+  app.add_option("--queue-size", queue_size, "Studies that may wait in the queue; more are RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(kInteger)
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--cycles-dir", cycles_dir, "Directory whose *.csv cycles are shipped under their file names")
+      ->capture_default_str();
+  app.add_option("--port-file", port_file, "Write the bound port to this file (atomically) once listening")
+      ->capture_default_str();
+  app.add_option("--log-format", log_format, "Log line format on stderr")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"logfmt", "json"}));
+  app.add_option("--log-level", log_level, "Least severe level logged")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"debug", "info", "warning", "error"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version print to stdout and exit 0; every parse error
+    // (its message names the flag) exits 2.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "hevsize-server: " << e.what() << "\nRun 'hevsize-server --help' for the flags.\n";
+    return 2;
   }
+  log::SetFormat(*log::ParseFormat(log_format));
+  log::SetMinLevel(*log::ParseLevel(log_level));
 
   // Block the shutdown signals in every thread; one thread waits for them.
   sigset_t signals;
@@ -110,28 +138,28 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   if (!MakeParentDirs(db)) {
-    Log("error", std::string("cannot create the database directory: ") + std::strerror(errno), "db=\"" + db + "\"");
+    kLog.Error(std::string("cannot create the database directory: ") + std::strerror(errno), {{"db", db}});
     return 1;
   }
   auto store = server::Store::Open(db);
   if (!store.ok()) {
-    Log("error", "cannot open the database: " + store.status().ToString(), "db=\"" + db + "\"");
+    kLog.Error("cannot open the database: " + store.status().ToString(), {{"db", db}});
     return 1;
   }
   const engine::ModelParameters params = engine::PaperModel();
-  auto cycles = server::CycleRegistry::Create(store->get(), flags->Get("cycles-dir", ""), params.time_step_s);
+  auto cycles = server::CycleRegistry::Create(store->get(), cycles_dir, params.time_step_s);
   if (!cycles.ok()) {
-    Log("error", "cannot load cycles: " + cycles.status().ToString());
+    kLog.Error("cannot load cycles: " + cycles.status().ToString());
     return 1;
   }
-  server::EvaluationCache cache(store->get(), *workers);
+  server::EvaluationCache cache(store->get(), workers);
   server::StudyManager manager(store->get(), &cache, cycles->get(), params,
-                               server::StudyManagerOptions{*concurrent, *queue_size});
+                               server::StudyManagerOptions{concurrent, queue_size});
   hevsize::v1::ServerInfo info = server::BaseServerInfo(
       params, manager.ContextFor({engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint);
-  info.set_workers(*workers);
-  info.set_concurrent_studies(*concurrent);
-  info.set_queue_size(*queue_size);
+  info.set_workers(workers);
+  info.set_concurrent_studies(concurrent);
+  info.set_queue_size(queue_size);
   info.set_max_message_bytes(16 * 1024 * 1024);
   server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, params, std::move(info));
 
@@ -142,22 +170,27 @@ int main(int argc, char** argv) {
   builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(16 * 1024 * 1024);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(server::MakeRpcLoggingInterceptorFactory());  // one log line per RPC
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> grpc_server = builder.BuildAndStart();
   if (!grpc_server || port == 0) {
-    Log("error", "cannot listen", "address=\"" + listen + "\"");
+    kLog.Error("cannot listen", {{"address", listen}});
     return 1;
   }
   const std::string host = listen.substr(0, listen.rfind(':'));
-  Log("info", "listening", "address=" + host + ":" + std::to_string(port) + " db=\"" + db +
-                               "\" workers=" + std::to_string(*workers) + " concurrent_studies=" +
-                               std::to_string(*concurrent) + " queue_size=" + std::to_string(*queue_size));
-  if (flags->Has("port-file")) {
-    const std::string tmp = flags->Get("port-file") + ".tmp";
+  kLog.Info("listening", {{"address", host + ":" + std::to_string(port)},
+                          {"db", db},
+                          {"workers", workers},
+                          {"concurrent_studies", concurrent},
+                          {"queue_size", queue_size}});
+  if (!port_file.empty()) {
+    const std::string tmp = port_file + ".tmp";
     std::ofstream(tmp) << port << "\n";
-    std::rename(tmp.c_str(), flags->Get("port-file").c_str());
+    std::rename(tmp.c_str(), port_file.c_str());
   }
   if (Status s = manager.Start(); !s.ok()) {
-    Log("error", "cannot start the study manager: " + s.ToString());
+    kLog.Error("cannot start the study manager: " + s.ToString());
     grpc_server->Shutdown();
     return 1;
   }
@@ -165,11 +198,11 @@ int main(int argc, char** argv) {
 
   int sig = 0;
   sigwait(&signals, &sig);
-  Log("info", "shutting down", std::string("signal=") + (sig == SIGTERM ? "SIGTERM" : "SIGINT"));
+  kLog.Info("shutting down", {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}});
   grpc_server->GetHealthCheckService()->SetServingStatus(false);
   manager.Shutdown();  // running batches finish; their studies stay RUNNING for replay
   grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
   grpc_server->Wait();
-  Log("info", "stopped", "computed=" + std::to_string(cache.computed()) + " cache_hits=" + std::to_string(cache.hits()));
+  kLog.Info("stopped", {{"computed", cache.computed()}, {"cache_hits", cache.hits()}});
   return 0;
 }

@@ -54,6 +54,7 @@
 #include "server/sql/statement.h"
 #include "server/store_schema.h"
 #include "server/write_queue.h"
+#include "engine/common/log.h"
 
 namespace hevsize::server {
 namespace {
@@ -450,7 +451,7 @@ void Store::Impl::Close() {
       // Readers are closed: the checkpoint copies the whole WAL back and
       // truncates it, and the last close removes -wal and -shm.
       const Status s = writer_connection->Execute("PRAGMA wal_checkpoint(TRUNCATE)");
-      if (!s.ok()) std::cerr << "hevsize store: " << path << ": " << s.ToString() << "\n";
+      if (!s.ok()) log::Logger("store").Warning("checkpoint at close failed", {{"db", path}, {"error", s.ToString()}});
     }  // before the connection goes
     writer_connection.reset();
   }

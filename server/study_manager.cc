@@ -2,11 +2,12 @@
 #include "server/study_manager.h"
 
 #include <chrono>
-#include <iostream>
+#include <limits>
 #include <optional>
 #include <random>
 
 #include "engine/common/format.h"
+#include "engine/common/log.h"
 #include "engine/design/study.h"
 #include "api/convert.h"
 #include "server/study_record.h"
@@ -51,8 +52,8 @@ Status StudyManager::Start() {
     }
   }
   if (!unfinished.empty()) {
-    std::cerr << "hevsize-server: replaying " << unfinished.size() << " unfinished stud"
-              << (unfinished.size() == 1 ? "y" : "ies") << "\n";
+    log::Logger("studies").Info("replaying unfinished studies", {{"count", unfinished.size()}});
+    for (const StoredStudy& s : unfinished) log::Logger("studies").Info("study replayed after restart", {{"study", s.id}, {"state", hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(s.state))}, {"evaluations", s.done}});
   }
   for (int i = 0; i < options_.max_concurrent; ++i) runners_.emplace_back([this] { RunnerLoop(); });
   return OkStatus();
@@ -128,6 +129,8 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
     queue_.push_back(s.id);
   }
   queue_cv_.Signal();
+  log::Logger("studies").Info("study submitted", {{"study", s.id}, {"name", spec.name}, {"request_id", request_id},
+                                                 {"planned", s.planned}});
   return s;
 }
 
@@ -143,6 +146,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     cancel_requested_.insert(id);
     if (auto it = running_.find(id); it != running_.end()) {
       it->second->Cancel();  // the runner records CANCELLED within one batch
+      log::Logger("studies").Info("study cancelled", {{"study", id}, {"was", "running"}});
       return *row;
     }
     for (auto q = queue_.begin(); q != queue_.end(); ++q) {
@@ -167,6 +171,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     last_sequence_[id] = s.last_sequence;
   }
   events_cv_.SignalAll();
+  log::Logger("studies").Info("study cancelled", {{"study", id}, {"was", "queued"}});
   return s;
 }
 
@@ -204,7 +209,7 @@ void StudyManager::MarkFailed(StoredStudy st, const std::string& message) {
   st.last_sequence += 1;
   const hevsize::v1::StudyEvent event = FinishedEvent(st, message);
   const Status s = store_->UpdateStudy(st, StoredEvent{st.last_sequence, event.SerializeAsString()});
-  if (!s.ok()) std::cerr << "hevsize-server: study " << st.id << ": " << s.ToString() << "\n";
+  if (!s.ok()) log::Logger("studies").Error("storing the study failed", {{"study", st.id}, {"error", s.ToString()}});
   NotifySequence(st.id, st.last_sequence);
 }
 
@@ -219,7 +224,7 @@ void StudyManager::NotifySequence(const std::string& id, std::int64_t sequence) 
 void StudyManager::RunOne(const std::string& id) {
   auto row = store_->GetStudy(id);
   if (!row.ok() || !row->has_value()) {
-    std::cerr << "hevsize-server: study " << id << " cannot be read: " << row.status().ToString() << "\n";
+    log::Logger("studies").Error("study cannot be read", {{"study", id}, {"error", row.status().ToString()}});
     return;
   }
   if (IsFinished((*row)->state)) return;
@@ -244,6 +249,10 @@ void StudyManager::RunOne(const std::string& id) {
   StudyRecorder recorder(store_, **row, &*ctx, spec->performance_bounds(),
                          [this, &id](std::int64_t sequence) { NotifySequence(id, sequence); });
   recorder.Start();
+  log::Logger("studies").Info("study started", {{"study", id},
+                                               {"resumed", (*row)->last_sequence > 0},
+                                               {"evaluations", (*row)->done},
+                                               {"planned", (*row)->planned}});
   const engine::BatchEvaluator evaluator = [&](const std::vector<engine::DesignVariables>& designs) {
     return cache_->Evaluate(*ctx, designs);
   };
@@ -257,12 +266,19 @@ void StudyManager::RunOne(const std::string& id) {
     if (stopping_ && !user_cancelled) return;  // leave RUNNING: replayed at the next start
   }
   recorder.Finish(*spec, result);
-  if (!recorder.persist_error().ok()) {
-    std::cerr << "hevsize-server: study " << id << ": " << recorder.persist_error().ToString() << "\n";
-  }
   const StoredStudy& st = recorder.row();
-  std::cerr << "hevsize-server: study " << id << " " << engine::StudyTerminationName(result.termination) << " after "
-            << st.done << " evaluations (" << st.computed << " computed, " << st.cache_hits << " cache hits)\n";
+  if (!recorder.persist_error().ok()) {
+    log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", recorder.persist_error().ToString()}});
+  }
+  log::Logger("studies").Info(
+      "study finished",
+      {{"study", id},
+       {"state", hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(st.state))},
+       {"termination", engine::StudyTerminationName(result.termination)},
+       {"best_l_per_100km", st.has_best ? st.best_objective : std::numeric_limits<double>::quiet_NaN()},
+       {"evaluations", st.done},
+       {"computed", st.computed},
+       {"cache_hits", st.cache_hits}});
 }
 
 }  // namespace hevsize::server

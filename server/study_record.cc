@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <iostream>
 
 #include "api/convert.h"
 #include "server/clock.h"

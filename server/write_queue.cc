@@ -2,12 +2,12 @@
 #include "server/write_queue.h"
 
 #include <algorithm>
-#include <iostream>
 #include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "engine/common/check.h"
+#include "engine/common/log.h"
 
 namespace hevsize::server {
 
@@ -104,7 +104,9 @@ void WriteQueue::RunBatch(std::vector<std::unique_ptr<PendingWrite>>& batch) {
     if (!c.autocommit()) {
       sql::ScopedOperation op(c, "write batch");
       const Status rollback = c.Execute("ROLLBACK");
-      if (!rollback.ok()) std::cerr << "hevsize store: " << rollback.ToString() << "\n";
+      if (!rollback.ok()) {
+        log::Logger("store").Error("rollback of a write batch failed", {{"error", rollback.ToString()}});
+      }
     }
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (i == culprit) {

@@ -4,12 +4,12 @@
 #include <sqlite3.h>
 
 #include <cstring>
-#include <iostream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "engine/common/check.h"
+#include "engine/common/log.h"
 #include "server/sql/statement.h"
 
 namespace hevsize::server::sql {
@@ -73,7 +73,7 @@ StatusOr<std::unique_ptr<Connection>> Connection::Open(const std::string& filena
 Connection::~Connection() {
   for (auto& [sql, cached] : statements_) sqlite3_finalize(cached.stmt);
   const int rc = sqlite3_close_v2(db_);
-  if (rc != SQLITE_OK) std::cerr << "hevsize store: closing a connection failed: " << sqlite3_errstr(rc) << "\n";
+  if (rc != SQLITE_OK) log::Logger("store").Warning("closing a connection failed", {{"error", sqlite3_errstr(rc)}});
 }
 
 bool Connection::autocommit() const { return sqlite3_get_autocommit(db_) != 0; }

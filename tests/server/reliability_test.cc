@@ -34,6 +34,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <latch>
@@ -152,8 +153,13 @@ pid_t FindServerPid(const std::string& db) {
 // unprivileged user to see permissions enforced). Waits at most
 // `timeout_ms`; on timeout kills it and returns -2. Else the exit code
 // (128 + signal when killed by one).
-int RunServerOnce(const std::vector<std::string>& args, const std::string& log, int timeout_ms, int uid = -1) {
-  std::vector<std::string> all = {ServerProcess::Binary()};
+// Runs `binary` (default: the built server) once with `args`, stdout and
+// stderr to `log`, as `uid` when >= 0; returns its exit code, -2 when it was
+// still running after `timeout_ms` (then killed), -3 when it could not start,
+// 126 when it could not drop to `uid`.
+int RunServerOnce(const std::vector<std::string>& args, const std::string& log, int timeout_ms, int uid = -1,
+                  const std::string& binary = "") {
+  std::vector<std::string> all = {binary.empty() ? ServerProcess::Binary() : binary};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : all) argv.push_back(a.data());
@@ -303,9 +309,9 @@ void ExpectSameDesign(const v1::DesignVariables& a, const v1::DesignVariables& b
 
 void ExpectIntegrityOk(const std::string& db) {
   auto store = hevsize::server::Store::Open(db);
-  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  ASSERT_THAT(store, IsOk());
   auto ok = (*store)->IntegrityCheck();
-  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  ASSERT_THAT(ok, IsOk());
   EXPECT_TRUE(*ok) << db << ": PRAGMA integrity_check is not ok";
 }
 
@@ -355,7 +361,7 @@ const Reference& Ref() {
     for (const v1::DesignEvaluation& e : r.evaluations) r.keys.push_back(e.key());
     grpc::Status ws;
     for (const v1::StudyEvent& e : Watch(server.stub(), study.id(), 0, &ws)) r.events.push_back(EventSignature(e));
-    EXPECT_TRUE(ws.ok()) << ws.error_message();
+    EXPECT_THAT(ws, IsOk());
     EXPECT_EQ(server.Stop(), 0);
     const std::vector<std::string> log = ReadLines(dir + "/computed.log");
     r.computed.insert(log.begin(), log.end());
@@ -383,7 +389,7 @@ void ExpectMatchesReference(Stub* stub, const v1::Study& f, const std::string& w
 
   grpc::Status ws;
   const std::vector<v1::StudyEvent> events = Watch(stub, f.id(), 0, &ws);
-  EXPECT_TRUE(ws.ok()) << what << ": " << ws.error_message();
+  EXPECT_THAT(ws, IsOk()) << what;
   ASSERT_EQ(events.size(), ref.events.size()) << what << ": event count";
   for (size_t i = 0; i < events.size(); ++i) {
     EXPECT_EQ(events[i].sequence(), static_cast<std::int64_t>(i + 1)) << what << ": event " << i;
@@ -443,10 +449,10 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
     const std::string compute_log = dir + "/computed.log";
     ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
     ASSERT_TRUE(server.Start()) << server.log();
-    ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
     v1::Study study;
     const grpc::Status submitted = SubmitStudy(server.stub(), SmallSpec(), "crash-" + std::to_string(seed), &study);
-    ASSERT_TRUE(submitted.ok()) << submitted.error_message();
+    ASSERT_THAT(submitted, IsOk());
     const std::string id = study.id();
 
     const int kills = 1 + static_cast<int>(rng() % 2);  // some seeds kill twice
@@ -568,9 +574,9 @@ TEST(CrashReplay, KillRightAfterAComputeLogLine) {
     const std::string compute_log = dir + "/computed.log";
     ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
     ASSERT_TRUE(server.Start()) << server.log();
-    ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
     v1::Study study;
-    ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "window", &study).ok());
+    ASSERT_THAT(SubmitStudy(server.stub(), SmallSpec(), "window", &study), IsOk());
     // Count newlines: the log line is written with one fprintf+fflush.
     bool grew = false;
     const auto deadline = Clock::now() + std::chrono::seconds(60);
@@ -624,7 +630,7 @@ std::string MakeValidDb(const std::string& dir) {
     ADD_FAILURE() << server.log();
     return "";
   }
-  EXPECT_TRUE(PutShortCycle(server.stub()).ok());
+  EXPECT_THAT(PutShortCycle(server.stub()), IsOk());
   EXPECT_EQ(server.Stop(), 0);
   return server.db_path();
 }
@@ -740,9 +746,50 @@ TEST(DamagedStorage, ReadOnlyFileOrDirectoryIsRefused) {
   }
 }
 
+// Whether `uid` may access(`path`, `mode`) (checked in a child that drops to
+// it, so that every directory on the way is searched with its rights).
+bool AccessibleBy(int uid, const std::string& path, int mode) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::setgroups(0, nullptr) != 0 || ::setgid(uid) != 0 || ::setuid(uid) != 0) ::_exit(2);
+    ::_exit(::access(path.c_str(), mode) == 0 ? 0 : 1);
+  }
+  if (pid < 0) return false;
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// The server binary copied into a fresh 0755 directory (and 0755 itself):
+// the build tree lies inside the checkout, which may be in a private (0700)
+// directory that another uid cannot search, so exec'ing the built binary
+// as that uid would fail (exit 127). Empty on failure.
+std::string ServerCopyInOpenDir() {
+  const std::string dir = MakeTempDir();
+  if (dir.empty() || ::chmod(dir.c_str(), 0755) != 0) return "";
+  const std::string copy = dir + "/hevsize-server";
+  std::error_code ec;
+  std::filesystem::copy_file(ServerProcess::Binary(), copy, ec);
+  if (ec || ::chmod(copy.c_str(), 0755) != 0) return "";
+  return copy;
+}
+
 TEST(DamagedStorage, ReadOnlyAsUnprivilegedUser) {
   if (::geteuid() != 0) GTEST_SKIP() << "covered by ReadOnlyFileOrDirectoryIsRefused when not root";
   constexpr int kNobody = 65534;
+  const std::string binary = ServerCopyInOpenDir();
+  ASSERT_FALSE(binary.empty()) << "cannot copy " << ServerProcess::Binary() << " into a 0755 temporary directory";
+  struct RemoveCopy {
+    std::string dir;
+    ~RemoveCopy() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } remove_copy{binary.substr(0, binary.rfind('/'))};
+  if (!AccessibleBy(kNobody, binary, X_OK)) {
+    GTEST_SKIP() << "uid " << kNobody << " cannot execute " << binary
+                 << " (a directory above it is not searchable by others, or the file system is mounted noexec)";
+  }
   for (const ReadOnlyCase& c : kReadOnlyCases) {
     SCOPED_TRACE(c.name);
     const std::string dir = MakeTempDir();
@@ -750,15 +797,23 @@ TEST(DamagedStorage, ReadOnlyAsUnprivilegedUser) {
     ASSERT_FALSE(db.empty());
     ::chmod(db.c_str(), c.file_mode);
     ::chmod(dir.c_str(), c.dir_mode);  // mkdtemp's 0700 would hide the file from uid 65534 altogether
+    if (!AccessibleBy(kNobody, db, R_OK)) {
+      ::chmod(dir.c_str(), 0755);
+      ::chmod(db.c_str(), 0644);
+      GTEST_SKIP() << "uid " << kNobody << " cannot read " << db << " (mode " << std::oct << c.file_mode
+                   << " in a " << c.dir_mode << std::dec << " directory): a directory above it is not searchable";
+    }
     const Snapshot before = Snap(db);
     const std::string log = MakeTempDir() + "/server.log";
     const auto t0 = Clock::now();
-    const int code = RunServerOnce({"--listen", "127.0.0.1:0", "--db", db, "--workers", "1"}, log, 10000, kNobody);
+    const int code =
+        RunServerOnce({"--listen", "127.0.0.1:0", "--db", db, "--workers", "1"}, log, 10000, kNobody, binary);
     const double took = SecondsSince(t0);
     ::chmod(dir.c_str(), 0755);
     ::chmod(db.c_str(), 0644);
     const std::string out = ReadFile(log);
     ASSERT_NE(code, 126) << "cannot drop to uid " << kNobody;
+    ASSERT_NE(code, 127) << "uid " << kNobody << " cannot exec " << binary << ": " << out;
     EXPECT_NE(code, 0) << out;
     EXPECT_NE(code, -2) << "still running after 10 s: " << out;
     EXPECT_THAT(out, HasSubstr("read-only")) << out;
@@ -818,7 +873,7 @@ TEST(Concurrency, SixteenClientsSharingDesignsComputeEachOnce) {
   ServerProcess server(dir, {"--workers", "2", "--concurrent-studies", "4", "--queue-size", "64"},
                        {"HEVSIZE_COMPUTE_LOG=" + compute_log});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
 
   std::mutex mu;
   int rpcs = 0;
@@ -921,7 +976,7 @@ TEST(QueueFull, ThirdStudyIsResourceExhausted) {
   const std::string dir = MakeTempDir();
   ServerProcess server(dir, {"--workers", "2", "--queue-size", "1", "--concurrent-studies", "1"});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
   std::vector<std::string> accepted;
   int exhausted = 0;
   for (int i = 0; i < 3; ++i) {
@@ -932,8 +987,7 @@ TEST(QueueFull, ThirdStudyIsResourceExhausted) {
     if (s.ok()) {
       accepted.push_back(study.id());
     } else {
-      EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
-      EXPECT_THAT(s.error_message(), HasSubstr("queue")) << s.error_message();
+      EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED, HasSubstr("queue")));
       ++exhausted;
     }
   }
@@ -942,7 +996,7 @@ TEST(QueueFull, ThirdStudyIsResourceExhausted) {
     v1::CancelStudyRequest req;
     req.set_id(id);
     v1::Study study;
-    EXPECT_TRUE(server.stub()->CancelStudy(Deadline().get(), req, &study).ok());
+    EXPECT_THAT(server.stub()->CancelStudy(Deadline().get(), req, &study), IsOk());
   }
   for (const std::string& id : accepted) {
     const v1::Study f = WaitFinished(server.stub(), id, 60);
@@ -963,9 +1017,9 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   const std::string compute_log = dir + "/computed.log";
   ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
   v1::Study study;
-  ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "graceful", &study).ok());
+  ASSERT_THAT(SubmitStudy(server.stub(), SmallSpec(), "graceful", &study), IsOk());
   int done_at_term = -1;
   {
     const auto deadline = Clock::now() + std::chrono::seconds(60);
@@ -994,7 +1048,7 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   int stored_state = 0, stored_done = 0;
   {
     auto store = hevsize::server::Store::Open(server.db_path());
-    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    ASSERT_THAT(store, IsOk());
     auto row = (*store)->GetStudy(study.id());
     ASSERT_TRUE(row.ok() && row->has_value());
     stored_state = (*row)->state;
@@ -1023,7 +1077,8 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   for (int s : states) {
     EXPECT_TRUE(s == v1::STUDY_STATE_RUNNING || s == v1::STUDY_STATE_QUEUED || s == v1::STUDY_STATE_SUCCEEDED) << s;
   }
-  EXPECT_THAT(server.log(), HasSubstr("replaying 1 unfinished study"));
+  EXPECT_THAT(server.log(), HasSubstr("msg=\"replaying unfinished studies\" count=1"));
+  EXPECT_THAT(server.log(), HasSubstr("msg=\"study replayed after restart\" study=" + study.id()));
   ExpectMatchesReference(server.stub(), f, "after SIGTERM");
   const std::vector<std::string> log = ReadLines(compute_log);
   const auto dup = Duplicates(log);
@@ -1047,9 +1102,9 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
   const std::string dir = MakeTempDir();
   ServerProcess server(dir, {"--workers", "2"});
   ASSERT_TRUE(server.Start()) << server.log();
-  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
   v1::Study study;
-  ASSERT_TRUE(SubmitStudy(server.stub(), SmallSpec(), "watch", &study).ok());
+  ASSERT_THAT(SubmitStudy(server.stub(), SmallSpec(), "watch", &study), IsOk());
 
   std::vector<v1::StudyEvent> seen;
   grpc::Status first_end;
@@ -1072,7 +1127,7 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
     for (int i = 0; i < 100000 && reader->Read(&e); ++i) seen.push_back(e);  // whatever was in flight
     first_end = reader->Finish();
   }
-  EXPECT_FALSE(first_end.ok()) << "the stream should break when the server dies";
+  EXPECT_THAT(first_end, Not(IsOk())) << "the stream should break when the server dies";
   EXPECT_FALSE(finished_at_kill) << "the study finished before the crash: the test did not cut it mid-study";
   ASSERT_FALSE(seen.empty());
   const std::int64_t last = seen.back().sequence();
@@ -1081,7 +1136,7 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
   ASSERT_TRUE(server.Start()) << server.log();
   grpc::Status end;
   for (const v1::StudyEvent& e : Watch(server.stub(), study.id(), last, &end)) seen.push_back(e);
-  EXPECT_TRUE(end.ok()) << end.error_message();
+  EXPECT_THAT(end, IsOk());
   ASSERT_EQ(seen.size(), ref.events.size());
   for (size_t i = 0; i < seen.size(); ++i) {
     EXPECT_EQ(seen[i].sequence(), static_cast<std::int64_t>(i + 1)) << i;
