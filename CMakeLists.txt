@@ -38,6 +38,8 @@ find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
+# Command lines of the three binaries (header only; Debian libcli11-dev).
+find_package(CLI11 2.1 CONFIG REQUIRED)
 
 include_directories(${PROJECT_SOURCE_DIR})
 

@@ -1,16 +1,15 @@
 # The command-line client `hevsize`: invocation (channel, deadlines, retries),
 # render (replies as text, CSV, JSON), watch (the reconnecting stream) and
 # commands (CLI11 command line, inputs, the commands) as a library unit-tested
-# in tests/client, and main. It links no server code except the proto<->engine
-# conversion seam (api/, hevsize_api).
-find_package(gRPC CONFIG REQUIRED)
+# in tests/client, and main. It links no server code: the proto<->engine seam
+# (api/, hevsize_api) is shared with the server.
 
 add_library(hevsize_client_lib STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/invocation.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/render.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/watch.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/commands.cc)
-target_link_libraries(hevsize_client_lib PUBLIC hevsize_proto hevsize_api hevsize_report gRPC::grpc++)
+target_link_libraries(hevsize_client_lib PUBLIC hevsize_proto hevsize_api hevsize_report gRPC::grpc++ CLI11::CLI11)
 
 add_executable(hevsize ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
 target_link_libraries(hevsize PRIVATE hevsize_client_lib)

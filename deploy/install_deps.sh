@@ -7,10 +7,10 @@ PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libnlopt-cxx-dev
   libsqlite3-dev
-  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev libabsl-dev
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev
+  clang ccache
 )
 
 missing=()

@@ -20,8 +20,3 @@ file(GLOB HEVSIZE_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/r
 add_library(hevsize_report STATIC ${HEVSIZE_REPORT_SOURCES})
 target_link_libraries(hevsize_report PUBLIC hevsize_engine)
 
-# The old hand-written flag parser, kept only for hevsize-server's main.cc
-# until the server moves to CLI11; then delete cli/ and this library.
-add_library(hevsize_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/flags.cc)
-target_link_libraries(hevsize_cli PUBLIC hevsize_engine)
-

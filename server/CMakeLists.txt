@@ -18,8 +18,6 @@ target_compile_definitions(hevsize_server_lib PRIVATE HEVSIZE_BUILD_TYPE="${CMAK
 target_link_libraries(hevsize_server_lib PUBLIC
   hevsize_store hevsize_api hevsize_proto gRPC::grpc++)
 
-# Flags: CLI11 (header only; Debian libcli11-dev).
-find_package(CLI11 2.1 CONFIG REQUIRED)
 add_executable(hevsize-server main.cc rpc_logging.cc)
 # Reflection only in the server binary: the tests compile their own client
 # stubs of grpc.reflection.v1alpha, whose descriptors would clash with the

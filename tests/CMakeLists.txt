@@ -3,11 +3,10 @@ include(GoogleTest)
 
 file(GLOB_RECURSE HEVSIZE_ENGINE_TESTS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/tools/*_test.cc)
 
 add_library(hevsize_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc)
-target_link_libraries(hevsize_test_support PUBLIC hevsize_report hevsize_cli hevsize_engine GTest::gtest)
+target_link_libraries(hevsize_test_support PUBLIC hevsize_report hevsize_engine GTest::gtest GTest::gmock)
 target_compile_definitions(hevsize_test_support PUBLIC
   HEVSIZE_SHARED_DIR="${HEVSIZE_SHARED_DIR}"
   HEVSIZE_ENGINE_BIN="$<TARGET_FILE:hevsize-engine>")

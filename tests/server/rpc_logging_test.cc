@@ -198,7 +198,7 @@ TEST(RpcLogging, JsonFormatLinesParseAndCarryTheStudyLifecycle) {
     if (msg == "study finished" && study != nullptr && study->string() == a.id()) {
       ++finished_a;
       EXPECT_EQ((*j)["state"].string(), "STUDY_STATE_SUCCEEDED");
-      EXPECT_EQ((*j)["termination"].string(), fa.termination());
+      EXPECT_EQ("STUDY_TERMINATION_" + (*j)["termination"].string(), v1::StudyTermination_Name(fa.termination()));
       EXPECT_EQ((*j)["best_l_per_100km"].number(), fa.progress().best_l_per_100km());  // shortest round trip
       EXPECT_EQ((*j)["evaluations"].number(), fa.progress().done());
     }
