@@ -22,6 +22,7 @@
 #include "client/render.h"
 #include "client/watch.h"
 #include "engine/common/format.h"
+#include "engine/common/json.h"
 #include "engine/common/version.h"
 #include "engine/powertrain/design_variables.h"
 #include "api/convert.h"
@@ -460,6 +461,24 @@ StatusOr<v1::StudySpec> ReadSpecForService(std::string_view text, std::string_vi
   return spec;
 }
 
+StatusOr<SubmitDocument> ReadSubmitDocument(std::string_view text, std::string_view source) {
+  SubmitDocument doc;
+  // A document with a top-level "spec" is a Study (or a SubmitStudyRequest,
+  // whose fields are a subset of the Study's); anything else is a spec.
+  const StatusOr<Json> json = ParseJson(text, source);
+  const bool wrapped = json.ok() && json->is_object() && json->Find("spec") != nullptr;
+  if (!wrapped) {
+    HEVSIZE_ASSIGN_OR_RETURN(doc.spec, ReadSpecForService(text, source));
+    return doc;
+  }
+  v1::Study study;
+  HEVSIZE_RETURN_IF_ERROR(api::MessageFromJsonText(text, source, &study));
+  const std::string spec_source = std::string(source) + ": spec";
+  HEVSIZE_ASSIGN_OR_RETURN(doc.spec, ReadSpecForService(api::MessageToJsonText(study.spec()), spec_source));
+  doc.request_id = study.request_id();
+  return doc;
+}
+
 // ---------------------------------------------------------------------------
 // Running
 
@@ -529,16 +548,18 @@ class Session {
     const std::string& path = Arg(0);
     auto text = ReadFile(path, kMaxDesignsFileBytes, "submit");
     if (!text.ok()) return BadInput(text.status());
-    auto spec = ReadSpecForService(*text, path);
-    if (!spec.ok()) return BadInput(spec.status());
+    auto doc = ReadSubmitDocument(*text, path);
+    if (!doc.ok()) return BadInput(doc.status());
 
     v1::SubmitStudyRequest request;
-    request.set_request_id(inv_.request_id ? *inv_.request_id : GenerateRequestId());
+    request.set_request_id(inv_.request_id             ? *inv_.request_id
+                           : !doc->request_id.empty() ? doc->request_id
+                                                      : GenerateRequestId());
     if (request.request_id().empty() || request.request_id().size() > kMaxRequestIdChars) {
       return BadInput(InvalidArgumentError("--request-id must have 1 to " + std::to_string(kMaxRequestIdChars) +
                                            " characters"));
     }
-    *request.mutable_spec() = std::move(*spec);
+    *request.mutable_spec() = std::move(doc->spec);
     v1::Study study;
     if (grpc::Status s = Call(&v1::SizingService::StubInterface::SubmitStudy, request, &study); !s.ok()) {
       return Fail(s);

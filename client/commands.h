@@ -128,6 +128,17 @@ Status CheckSpecForService(const hevsize::v1::StudySpec& spec, std::string_view 
 // written: the server fills in the defaults.
 StatusOr<hevsize::v1::StudySpec> ReadSpecForService(std::string_view text, std::string_view source);
 
+// What `submit FILE` accepts: a StudySpec, or a document with a top-level
+// "spec" — a hevsize.v1.Study as `status --json` prints it, or a
+// SubmitStudyRequest ({"requestId": ..., "spec": {...}}) — whose spec is
+// read as above and whose requestId (empty when absent) makes the submit
+// idempotent: `status ID --json > f; submit f` returns study ID again.
+struct SubmitDocument {
+  hevsize::v1::StudySpec spec;
+  std::string request_id;  // from the document; empty for a bare spec
+};
+StatusOr<SubmitDocument> ReadSubmitDocument(std::string_view text, std::string_view source);
+
 // ---------------------------------------------------------------------------
 // Running
 

@@ -299,6 +299,50 @@ TEST(ReadSpecForService, GrpcurlStyleProto3Json) {
   EXPECT_EQ(snake->max_iterations(), 5);
 }
 
+TEST(ReadSubmitDocument, ABareSpecHasNoRequestId) {
+  auto doc = ReadSubmitDocument(R"({"doeSize": 8})", "spec.json");
+  ASSERT_TRUE(doc.ok()) << doc.status().ToString();
+  EXPECT_EQ(doc->spec.doe_size(), 8);
+  EXPECT_EQ(doc->request_id, "");
+}
+
+TEST(ReadSubmitDocument, AStudyAsStatusJsonPrintsItIsAcceptedUnedited) {
+  // What `hevsize status ID --json` prints: the whole Study, result included.
+  v1::Study study;
+  study.set_id("st-0123456789abcdef");
+  study.set_request_id("req-7");
+  study.set_state(v1::STUDY_STATE_SUCCEEDED);
+  study.set_termination(v1::STUDY_TERMINATION_CONVERGED);
+  study.mutable_spec()->set_name("printed");
+  study.mutable_spec()->set_doe_size(12);
+  study.mutable_spec()->add_cycles()->set_name("cwtvc");
+  study.mutable_result()->set_wall_s(3.5);
+  study.mutable_progress()->set_done(40);
+  const std::string text = api::MessageToJsonText(study);
+  auto doc = ReadSubmitDocument(text, "status.json");
+  ASSERT_TRUE(doc.ok()) << doc.status().ToString();
+  EXPECT_EQ(doc->request_id, "req-7") << "the request id makes the resubmit return the same study";
+  EXPECT_EQ(doc->spec.name(), "printed");
+  EXPECT_EQ(doc->spec.doe_size(), 12);
+  // A SubmitStudyRequest document works the same way.
+  auto request = ReadSubmitDocument(R"({"requestId": "r1", "spec": {"doeSize": 6}})", "req.json");
+  ASSERT_TRUE(request.ok()) << request.status().ToString();
+  EXPECT_EQ(request->request_id, "r1");
+  EXPECT_EQ(request->spec.doe_size(), 6);
+}
+
+TEST(ReadSubmitDocument, UnknownFieldsOfTheWrapperAndOfItsSpecAreNamed) {
+  auto outer = ReadSubmitDocument(R"({"spec": {}, "colour": "red"})", "s.json");
+  ASSERT_FALSE(outer.ok());
+  EXPECT_THAT(outer.status().message(), HasSubstr("colour"));
+  auto inner = ReadSubmitDocument(R"({"spec": {"doe": {"size": 8}}})", "s.json");
+  ASSERT_FALSE(inner.ok());
+  EXPECT_THAT(inner.status().message(), HasSubstr("doe"));
+  auto bad_cycle = ReadSubmitDocument(R"({"spec": {"cycles": [{"name": "/tmp/x.csv"}]}})", "s.json");
+  ASSERT_FALSE(bad_cycle.ok());
+  EXPECT_THAT(bad_cycle.status().message(), HasSubstr("s.json: spec"));
+}
+
 TEST(ReadSpecForService, ErrorsNameTheFieldAndTheFile) {
   // An unknown field (the old engine-JSON "doe" object) is a named error, never ignored.
   auto unknown = ReadSpecForService(R"({"doe":{"size":8}})", "spec.json");

@@ -79,6 +79,15 @@ TEST_F(HevsizeClientTest, StatusJsonSpecIsAcceptedBySubmit) {
   EXPECT_EQ(o2["fuelG"].number(), o1["fuelG"].number());
   EXPECT_EQ(o2["lPer100km"].number(), o1["lPer100km"].number());
   EXPECT_TRUE(o2["cacheHit"].boolean());
+
+  // The whole `status --json` document, edited in nothing, is accepted too:
+  // its requestId makes the submit idempotent, so it is the same study.
+  ASSERT_EQ(Client("status " + id + " --json", &out), 0) << out;
+  const std::string whole = WriteFile(dir_, "status.json", out);
+  ASSERT_EQ(Client("submit " + whole + " --json", &out), 0) << out;
+  StatusOr<Json> same = ParseJson(out, "submit --json");
+  ASSERT_TRUE(same.ok()) << out;
+  EXPECT_EQ((*same)["id"].string(), id);
 }
 
 TEST_F(HevsizeClientTest, OldSpecFormatIsANamedError) {
