@@ -200,8 +200,12 @@ std::unique_ptr<Parsed> MakeApp() {
   // study
   CLI::App* study = app.add_subcommand(
       "study", "a sizing study: optimal Latin hypercube, then SQP; Table 3 and the effect Pareto");
-  study->add_option("--spec", p->study.spec, "a hevsize.v1.StudySpec in proto3 JSON (as for hevsize submit; cycles[].name may be a CSV path); default: the built-in defaults");
+  study->add_option("--spec", p->study.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for hevsize submit (cycles[].name: builtin, a name under "
+                    "--cycles-dir, or a CSV path); default: the built-in defaults");
   study->add_option("--cycle", p->study.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
+  study->add_option("--cycles-dir", p->study.cycles_dir,
+                    "resolve the spec's cycle names (other than builtin) as DIR/NAME.csv, as hevsize-server "
+                    "--cycles-dir does; default: none (names are file paths)");
   p->doe_opt = study->add_option("--doe", p->doe, "DOE size, range [0, 100000] (0: 5 x free variables); "
                                                   "default: the spec's (0)")
                    ->check(IntRange(0, 100000));

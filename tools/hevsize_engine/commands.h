@@ -122,6 +122,10 @@ StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string
 struct StudyArgs {
   std::string spec;    // a StudySpec file (proto3 JSON); empty: the defaults
   std::string cycle;   // empty: the spec's cycles
+  // Where a spec's cycle names resolve, as the server's --cycles-dir: a name
+  // ([a-z0-9_-]{1,64}) other than builtin is DIR/NAME.csv. Empty: names are
+  // file paths.
+  std::string cycles_dir;
   // Unset: the spec's value.
   std::optional<int> doe;                // [0, 100000]
   std::optional<std::uint64_t> seed;     // [0, 2^53]
@@ -133,6 +137,11 @@ struct StudyArgs {
   bool quiet = false;
 };
 int RunStudyCommand(const StudyArgs& a);
+
+// The file a spec's cycle name stands for: "builtin" stays; with a non-empty
+// `cycles_dir`, a stored-cycle name ([a-z0-9_-]{1,64}) is cycles_dir/NAME.csv
+// (so one spec file runs on the server and offline); anything else is a path.
+std::string ResolveCycleName(const std::string& name, const std::string& cycles_dir);
 
 }  // namespace hevsize::tool
 

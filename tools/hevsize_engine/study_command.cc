@@ -100,6 +100,11 @@ StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string
   return spec;
 }
 
+std::string ResolveCycleName(const std::string& name, const std::string& cycles_dir) {
+  if (name == "builtin" || cycles_dir.empty() || !api::ValidateCycleName(name, "name").ok()) return name;
+  return cycles_dir + "/" + name + ".csv";
+}
+
 int RunStudyCommand(const StudyArgs& a) {
   engine::StudySpec spec;
   if (!a.spec.empty()) {
@@ -134,8 +139,14 @@ int RunStudyCommand(const StudyArgs& a) {
   std::vector<engine::DriveCycle> cycles;
   std::vector<engine::WeightedCycle> weighted;
   for (const engine::StudyCycleSpec& c : spec.cycles) {
-    auto cycle = LoadCycle(c.cycle, params);
-    if (!cycle.ok()) return Fail(cycle.status());
+    auto cycle = LoadCycle(ResolveCycleName(c.cycle, a.cycles_dir), params);
+    if (!cycle.ok()) {
+      if (a.cycles_dir.empty() && api::ValidateCycleName(c.cycle, "name").ok() && c.cycle != "builtin") {
+        return Fail(InvalidArgumentError(cycle.status().message() + " (to read stored-cycle names as NAME.csv " +
+                                         "from a directory, pass --cycles-dir DIR, as for hevsize-server)"));
+      }
+      return Fail(cycle.status());
+    }
     cycles.push_back(*cycle);
     weighted.push_back({*cycle, c.weight});
   }

@@ -40,6 +40,14 @@ TEST(ReadStudySpecFileTest, CyclesMayBeFiles) {
   EXPECT_EQ(s->cycles[1].weight, 1.0);  // 0 means 1
 }
 
+TEST(ResolveCycleNameTest, NamesResolveUnderTheCyclesDirLikeTheServer) {
+  EXPECT_EQ(ResolveCycleName("cwtvc", "/data/cycles"), "/data/cycles/cwtvc.csv");
+  EXPECT_EQ(ResolveCycleName("hhddt_cruise", "d"), "d/hhddt_cruise.csv");
+  EXPECT_EQ(ResolveCycleName("builtin", "d"), "builtin") << "the built-in cycle is never a file";
+  EXPECT_EQ(ResolveCycleName("../x/cwtvc.csv", "d"), "../x/cwtvc.csv") << "a path is not a name";
+  EXPECT_EQ(ResolveCycleName("cwtvc", ""), "cwtvc") << "without a directory a name is a path";
+}
+
 TEST(ReadStudySpecFileTest, ErrorsNameTheFileAndTheField) {
   auto unknown = ReadStudySpecFile(R"({"doe":{"size":8}})", "spec.json");
   ASSERT_FALSE(unknown.ok());
