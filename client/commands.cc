@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "client/render.h"
+#include "tools/cli/validators.h"
 #include "client/watch.h"
 #include "engine/common/format.h"
 #include "engine/common/json.h"
@@ -71,35 +72,8 @@ StatusOr<std::string> ReadFile(const std::string& path, size_t max_bytes, const 
 // ---------------------------------------------------------------------------
 // The command line (CLI11).
 
-// A finite number in [lo, hi] (or (lo, hi] when `open_low`), for the help
-// "[lo, hi]"; messages "'abc' is not a finite number", "0 is outside (0, 0.1]".
-CLI::Validator FiniteRange(double lo, double hi, bool open_low = false) {
-  const std::string desc = std::string(open_low ? "(" : "[") + ShortestDouble(lo) + ", " + ShortestDouble(hi) + "]";
-  return CLI::Validator(
-      [lo, hi, open_low, desc](std::string& s) -> std::string {
-        double v = 0;
-        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-        if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v)) {
-          return "'" + s + "' is not a finite number";
-        }
-        if ((open_low ? !(v > lo) : !(v >= lo)) || v > hi) return s + " is outside " + desc;
-        return "";
-      },
-      desc);
-}
-
-CLI::Validator IntRange(int lo, int hi) {
-  const std::string desc = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  return CLI::Validator(
-      [lo, hi, desc](std::string& s) -> std::string {
-        int v = 0;
-        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-        if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) return "'" + s + "' is not an integer";
-        if (v < lo || v > hi) return s + " is outside " + desc;
-        return "";
-      },
-      desc);
-}
+using cli::FiniteRange;
+using cli::IntRange;
 
 struct Positional {
   int min = 0;

@@ -11,7 +11,8 @@
 #     and nothing from api/, server/, client/ or tools/;
 #  2. api/ includes nothing from server/, client/ or tools/, and no SQLite or
 #     gRPC header (it is the schema seam, not a transport);
-#  3. server/ and client/ include nothing from tools/ (the offline tool);
+#  3. server/ and client/ include nothing from tools/hevsize_engine/ (the offline tool);
+#     tools/cli/ (shared CLI11 validators) is open to the command lines;
 #  4. client/ and tools/ include nothing from server/, and client/ links no
 #     server library (hevsize_server*, hevsize_store) in client/CMakeLists.txt;
 #  5. exactly one file includes nlopt.hpp (engine/design/nlopt_driver.cc);
@@ -52,8 +53,8 @@ foreach(f ${sources})
         violate(${f} ${inc} "api/ (the schema seam) must not include server/, client/, tools/, SQLite or gRPC")
       endif()
     endif()
-    if(f MATCHES "^(server|client)/" AND inc MATCHES "^[<\"]tools/")
-      violate(${f} ${inc} "server/ and client/ must not include tools/ (the offline tool)")
+    if(f MATCHES "^(server|client)/" AND inc MATCHES "^[<\"]tools/hevsize_engine/")
+      violate(${f} ${inc} "server/ and client/ must not include tools/hevsize_engine/ (the offline tool)")
     endif()
     if(f MATCHES "^(client|tools)/" AND inc MATCHES "^[<\"]server/")
       violate(${f} ${inc} "client/ and tools/ must not include server code")

@@ -22,11 +22,6 @@
 
 namespace hevsize::tool {
 
-// A validator of a finite number in [lo, hi] (or (lo, hi] when `open_low`):
-// "'abc' is not a finite number", "3 is outside [5, 100001]". Its
-// description ("[5, 100001]") is printed in the help.
-CLI::Validator FiniteRange(double lo, double hi, bool open_low = false);
-
 // Parses args (argv[1..]) and runs the command; returns the exit code.
 int RunCommandLine(const std::vector<std::string>& args);
 

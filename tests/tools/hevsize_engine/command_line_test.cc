@@ -12,30 +12,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// Runs the validator on `text`: "" when accepted, else its message.
-std::string Check(const CLI::Validator& v, std::string text) { return v(text); }
-
-TEST(FiniteRangeTest, ClosedAndOpenBounds) {
-  const CLI::Validator closed = FiniteRange(0, 1000);
-  EXPECT_EQ(Check(closed, "0"), "");
-  EXPECT_EQ(Check(closed, "1000"), "");
-  EXPECT_EQ(Check(closed, "1000.5"), "1000.5 is outside [0, 1000]");
-  EXPECT_EQ(Check(closed, "-1"), "-1 is outside [0, 1000]");
-  EXPECT_EQ(closed.get_description(), "[0, 1000]");
-  const CLI::Validator open = FiniteRange(0, 0.1, /*open_low=*/true);
-  EXPECT_EQ(Check(open, "0"), "0 is outside (0, 0.1]");
-  EXPECT_EQ(Check(open, "0.1"), "");
-  EXPECT_EQ(Check(open, "1e-3"), "");
-  EXPECT_EQ(open.get_description(), "(0, 0.1]");
-}
-
-TEST(FiniteRangeTest, RejectsNonNumbersAndNonFinite) {
-  const CLI::Validator v = FiniteRange(-1e300, 1e300);
-  for (const char* bad : {"abc", "", "1x", "nan", "inf", "-inf", "1,5"}) {
-    EXPECT_EQ(Check(v, bad), std::string("'") + bad + "' is not a finite number") << bad;
-  }
-}
-
 TEST(HelpTextTest, TopLevelListsEveryCommandAndVersion) {
   const std::string h = HelpText("");
   for (const char* c : {"performance", "cycle-stats", "fit-engine", "evaluate", "convergence", "line-scan", "study",
