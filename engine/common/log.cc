@@ -146,97 +146,41 @@ Field::Field(std::string_view key, double value) : key_(key), kind_(Kind::kDoubl
   }
 }
 
-void AppendLogfmtValue(std::string* out, std::string_view s, bool always_quote) {
-  if (!always_quote && !LogfmtNeedsQuotes(s)) {
-    out->append(s);
-    return;
-  }
-  out->push_back('"');
-  for (size_t i = 0; i < s.size();) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    switch (c) {
-      case '"':
-        out->append("\\\"");
-        ++i;
-        continue;
-      case '\\':
-        out->append("\\\\");
-        ++i;
-        continue;
-      case '\n':
-        out->append("\\n");
-        ++i;
-        continue;
-      case '\r':
-        out->append("\\r");
-        ++i;
-        continue;
-      case '\t':
-        out->append("\\t");
-        ++i;
-        continue;
-      default:
-        break;
-    }
-    const size_t n = Utf8SequenceLength(s, i);
-    if (c < 0x20 || c == 0x7f || n == 0) {
-      out->append("\\x");
-      out->push_back(kHex[c >> 4]);
-      out->push_back(kHex[c & 0xf]);
-      ++i;
-    } else {
-      out->append(s.substr(i, n));
-      i += n;
-    }
-  }
-  out->push_back('"');
-}
+namespace {
 
-void AppendJsonString(std::string* out, std::string_view s) {
+// The one escaping loop of both formats: a quoted string with \" \\ \n \r \t
+// (and, for JSON, \b \f); other control bytes as \xNN (logfmt) or \u00NN
+// (JSON); a byte that starts no valid UTF-8 sequence as \xNN (logfmt) or
+// U+FFFD (JSON, which must stay valid UTF-8).
+void AppendQuoted(std::string* out, std::string_view s, Format format) {
+  const bool json = format == Format::kJson;
   out->push_back('"');
   for (size_t i = 0; i < s.size();) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
+    const char* escape = nullptr;
     switch (c) {
-      case '"':
-        out->append("\\\"");
-        ++i;
-        continue;
-      case '\\':
-        out->append("\\\\");
-        ++i;
-        continue;
-      case '\n':
-        out->append("\\n");
-        ++i;
-        continue;
-      case '\r':
-        out->append("\\r");
-        ++i;
-        continue;
-      case '\t':
-        out->append("\\t");
-        ++i;
-        continue;
-      case '\b':
-        out->append("\\b");
-        ++i;
-        continue;
-      case '\f':
-        out->append("\\f");
-        ++i;
-        continue;
-      default:
-        break;
+      case '"': escape = "\\\""; break;
+      case '\\': escape = "\\\\"; break;
+      case '\n': escape = "\\n"; break;
+      case '\r': escape = "\\r"; break;
+      case '\t': escape = "\\t"; break;
+      case '\b': escape = json ? "\\b" : nullptr; break;
+      case '\f': escape = json ? "\\f" : nullptr; break;
+      default: break;
     }
-    if (c < 0x20) {
-      out->append("\\u00");
-      out->push_back(kHex[c >> 4]);
-      out->push_back(kHex[c & 0xf]);
+    if (escape != nullptr) {
+      out->append(escape);
       ++i;
       continue;
     }
     const size_t n = Utf8SequenceLength(s, i);
-    if (n == 0) {
+    const bool control = c < 0x20 || (!json && c == 0x7f);
+    if (control || (n == 0 && !json)) {
+      out->append(json ? "\\u00" : "\\x");
+      out->push_back(kHex[c >> 4]);
+      out->push_back(kHex[c & 0xf]);
+      ++i;
+    } else if (n == 0) {
       out->append("\xef\xbf\xbd");  // U+FFFD REPLACEMENT CHARACTER
       ++i;
     } else {
@@ -246,6 +190,18 @@ void AppendJsonString(std::string* out, std::string_view s) {
   }
   out->push_back('"');
 }
+
+}  // namespace
+
+void AppendLogfmtValue(std::string* out, std::string_view s, bool always_quote) {
+  if (!always_quote && !LogfmtNeedsQuotes(s)) {
+    out->append(s);
+    return;
+  }
+  AppendQuoted(out, s, Format::kLogfmt);
+}
+
+void AppendJsonString(std::string* out, std::string_view s) { AppendQuoted(out, s, Format::kJson); }
 
 std::string FormatRecord(Format format, std::string_view ts, Level level, std::string_view component,
                          std::string_view msg, Fields fields) {
