@@ -21,9 +21,12 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/performance.h"
 #include "hevsize/v1/sizing_service.pb.h"
+#include "tests/test_support.h"
 
 namespace hevsize::api {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 using ::testing::HasSubstr;
 
@@ -36,12 +39,12 @@ std::uint64_t Bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 template <typename T>
 void ExpectInvalid(const StatusOr<T>& s, const std::string& message) {
   ASSERT_FALSE(s.ok()) << "expected INVALID_ARGUMENT: " << message;
-  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument)) << s.status().ToString();
   EXPECT_EQ(s.status().message(), message);
 }
 void ExpectInvalid(const Status& s, const std::string& message) {
   ASSERT_FALSE(s.ok()) << "expected INVALID_ARGUMENT: " << message;
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument)) << s.ToString();
   EXPECT_EQ(s.message(), message);
 }
 
@@ -596,7 +599,7 @@ TEST(StudySpecFromProtoTest, EngineValidationIsPrefixedWithSpec) {
     p.set_seed((std::uint64_t{1} << 53) + 1);
     const auto s = StudySpecFromProto(p);
     ASSERT_FALSE(s.ok());
-    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument));
     EXPECT_THAT(s.status().message(), ::testing::StartsWith("spec: StudySpec.doe.seed = 9007199254740993"));
   }
   {
@@ -944,7 +947,7 @@ TEST(ValidateCycleNameTest, RejectsOtherCharactersAndLengths) {
                                  std::string("a\0b", 3)}) {
     const Status s = ValidateCycleName(bad, "name");
     EXPECT_FALSE(s.ok()) << bad;
-    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument));
     EXPECT_THAT(s.message(), HasSubstr("may only contain a-z, 0-9, '_' and '-'"));
   }
 }

@@ -12,9 +12,12 @@
 
 #include "api/convert.h"
 #include "engine/design/study_spec.h"
+#include "tests/test_support.h"
 
 namespace hevsize::api {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 using ::testing::HasSubstr;
 
@@ -51,7 +54,7 @@ TEST(StudySpecFromJsonTextTest, UnknownFieldsAreANamedErrorNotIgnored) {
   // The old engine form ({"doe": {"size": 40}}) is not the schema any more.
   const auto p = StudySpecFromJsonText(R"({"doe": {"size": 40}})", "old.json");
   ASSERT_FALSE(p.ok());
-  EXPECT_EQ(p.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(p.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(p.status().message(), HasSubstr("old.json"));
   EXPECT_THAT(p.status().message(), HasSubstr("doe"));
   const auto q = StudySpecFromJsonText(R"({"cycles": [{"cycle": "builtin"}]})", "old.json");
@@ -64,7 +67,7 @@ TEST(StudySpecFromJsonTextTest, SyntaxAndTypeErrorsAreNamed) {
     SCOPED_TRACE(text);
     const auto p = StudySpecFromJsonText(text, "bad.json");
     ASSERT_FALSE(p.ok());
-    EXPECT_EQ(p.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(p.status(), StatusIs(StatusCode::kInvalidArgument));
     EXPECT_THAT(p.status().message(), HasSubstr("bad.json: not a valid hevsize.v1.StudySpec in proto3 JSON"));
   }
 }

@@ -15,8 +15,12 @@
 #include <set>
 #include <sstream>
 
+#include "tests/test_support.h"
+
 namespace hevsize::client {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 namespace v1 = hevsize::v1;
 using ::testing::HasSubstr;
@@ -139,7 +143,7 @@ TEST(ParseCommandLine, ErrorsNameTheProblem) {
   auto expect_error = [](const std::vector<std::string>& args, const std::string& part) {
     auto r = ParseCommandLine(args, nullptr);
     ASSERT_FALSE(r.ok()) << "accepted: " << ::testing::PrintToString(args);
-    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(r.status(), StatusIs(StatusCode::kInvalidArgument));
     EXPECT_THAT(r.status().message(), HasSubstr(part)) << ::testing::PrintToString(args);
   };
   expect_error({}, "missing COMMAND");
@@ -347,7 +351,7 @@ TEST(ReadSpecForService, ErrorsNameTheFieldAndTheFile) {
   // An unknown field (the old engine-JSON "doe" object) is a named error, never ignored.
   auto unknown = ReadSpecForService(R"({"doe":{"size":8}})", "spec.json");
   ASSERT_FALSE(unknown.ok());
-  EXPECT_EQ(unknown.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(unknown.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(unknown.status().message(), HasSubstr("spec.json"));
   EXPECT_THAT(unknown.status().message(), HasSubstr("doe"));
   // Bad JSON, a bad value, a cycle path.

@@ -11,8 +11,12 @@
 #include <set>
 #include <sstream>
 
+#include "tests/test_support.h"
+
 namespace hevsize::client {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 namespace v1 = hevsize::v1;
 using ::testing::HasSubstr;
@@ -99,7 +103,7 @@ TEST(RunWatchLoop, BackoffDoublesToFiveSecondsAndGivesUpAfterSixty) {
   const WatchOutcome o = RunWatchLoop(attempt, WatchPolicy{}, [](const v1::StudyEvent&) {}, clock.now(), clock.sleep());
   EXPECT_FALSE(o.finished);
   EXPECT_TRUE(o.gave_up);
-  EXPECT_EQ(o.error.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_THAT(o.error, StatusIs(grpc::StatusCode::UNAVAILABLE));
   ASSERT_GE(clock.sleeps.size(), 7u);
   const std::vector<double> head(clock.sleeps.begin(), clock.sleeps.begin() + 7);
   EXPECT_EQ(head, (std::vector<double>{0.2, 0.4, 0.8, 1.6, 3.2, 5, 5}));
@@ -139,7 +143,7 @@ TEST(RunWatchLoop, StopsAtOnceOnAnAnswer) {
   EXPECT_FALSE(o.finished);
   EXPECT_FALSE(o.gave_up);
   EXPECT_EQ(o.attempts, 1);
-  EXPECT_EQ(o.error.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_THAT(o.error, StatusIs(grpc::StatusCode::NOT_FOUND));
   EXPECT_TRUE(clock.sleeps.empty());
 }
 

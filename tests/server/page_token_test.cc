@@ -11,8 +11,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
+
 namespace hevsize::server {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 TEST(PageTokenTest, EncodingIsHexOfKindAndFields) {
   // "S:123:0:id" = 53 3a 31 32 33 3a 30 3a 69 64.
@@ -51,7 +55,7 @@ TEST(PageTokenTest, MalformedTokensAreInvalidArgument) {
   };
   for (const std::string& token : bad) {
     auto decoded = DecodePageToken(token, kStudiesToken);
-    EXPECT_EQ(decoded.status().code(), StatusCode::kInvalidArgument) << token;
+    EXPECT_THAT(decoded.status(), StatusIs(StatusCode::kInvalidArgument)) << token;
     EXPECT_EQ(decoded.status().message(), "page_token is malformed") << token;
   }
 }
@@ -68,9 +72,9 @@ TEST(PageTokenTest, PageSizeZeroIsTheDefaultAndTheBoundsAreOneToAThousand) {
   EXPECT_EQ(*ResolvePageSize(1, 50), 1);
   EXPECT_EQ(*ResolvePageSize(1000, 50), 1000);
   auto big = ResolvePageSize(1001, 100);
-  EXPECT_EQ(big.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(big.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_EQ(big.status().message(), "page_size = 1001 is outside [0, 1000] (0 means the default, 100)");
-  EXPECT_EQ(ResolvePageSize(-1, 100).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(ResolvePageSize(-1, 100).status(), StatusIs(StatusCode::kInvalidArgument));
 }
 
 }  // namespace

@@ -24,6 +24,8 @@
 namespace hevsize::testing {
 namespace {
 
+using ::hevsize::testing::StatusIs;
+
 using ::testing::HasSubstr;
 namespace v1 = hevsize::v1;
 
@@ -164,18 +166,18 @@ TEST_F(ServerTest, PutCycleErrors) {
   EXPECT_TRUE(server_->stub()->PutCycle(Deadline().get(), req, &resp).ok()) << "same contents: idempotent";
   req.set_csv("time_s,speed_mps\n0,0\n1,1\n");
   grpc::Status s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::ALREADY_EXISTS);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::ALREADY_EXISTS));
   req.set_name("builtin");
   s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::ALREADY_EXISTS);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::ALREADY_EXISTS));
   req.set_name("bad");
   req.set_csv("time_s,speed_mps\n0,0\n1,-1\n");
   s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
   EXPECT_THAT(s.error_message(), HasSubstr(":3:"));  // the line of the negative speed
   req.set_name("Bad Name");
   s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
   EXPECT_THAT(s.error_message(), HasSubstr("name"));
 }
 
@@ -221,7 +223,7 @@ TEST_F(ServerTest, BadDesignsNeverReachTheEngine) {
     d.set_bat_ah(c.v);
     grpc::Status s;
     Evaluate(d, &s);
-    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.v;
+    EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT)) << c.v;
     EXPECT_THAT(s.error_message(), HasSubstr(c.field)) << c.v;
   }
   v1::EvaluateDesignRequest req;
@@ -229,7 +231,7 @@ TEST_F(ServerTest, BadDesignsNeverReachTheEngine) {
   req.add_cycles()->set_name("nope");
   v1::DesignEvaluation resp;
   const grpc::Status s = server_->stub()->EvaluateDesign(Deadline().get(), req, &resp);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
   EXPECT_THAT(s.error_message(), HasSubstr("nope"));
 }
 
@@ -322,19 +324,19 @@ TEST_F(ServerTest, SubmitRejectsBadSpecsNamingTheField) {
   *req.mutable_spec() = spec;
   v1::Study study;
   grpc::Status s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
   EXPECT_THAT(s.error_message(), HasSubstr("spec.variables[6].lower = 0.2 is below the model bound 0.5"));
   spec = SmallSpec();
   spec.mutable_variables(0)->set_name("turbo");
   *req.mutable_spec() = spec;
   s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
   EXPECT_THAT(s.error_message(), HasSubstr("turbo"));
   spec = SmallSpec();
   spec.set_doh_max(std::numeric_limits<double>::quiet_NaN());
   *req.mutable_spec() = spec;
   s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
   EXPECT_THAT(s.error_message(), HasSubstr("doh_max"));
 }
 
@@ -342,10 +344,10 @@ TEST_F(ServerTest, NotFoundAndCancelIdempotence) {
   v1::GetStudyRequest get;
   get.set_id("st-0000000000000000");
   v1::Study study;
-  EXPECT_EQ(server_->stub()->GetStudy(Deadline().get(), get, &study).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_THAT(server_->stub()->GetStudy(Deadline().get(), get, &study), StatusIs(grpc::StatusCode::NOT_FOUND));
   v1::CancelStudyRequest cancel;
   cancel.set_id("st-0000000000000000");
-  EXPECT_EQ(server_->stub()->CancelStudy(Deadline().get(), cancel, &study).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_THAT(server_->stub()->CancelStudy(Deadline().get(), cancel, &study), StatusIs(grpc::StatusCode::NOT_FOUND));
   const v1::Study a = Submit(SmallSpec());
   cancel.set_id(a.id());
   ASSERT_TRUE(server_->stub()->CancelStudy(Deadline().get(), cancel, &study).ok());

@@ -19,9 +19,12 @@
 #include "server/sql/connection.h"
 #include "server/sql/statement.h"
 #include "server/store.h"
+#include "tests/test_support.h"
 
 namespace hevsize::server {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 bool Contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
@@ -85,7 +88,7 @@ TEST_F(StoreSchemaTest, ANewerVersionIsRefusedUnchanged) {
   auto c = Open();
   ASSERT_TRUE(c->Execute("PRAGMA user_version = 3").ok());
   const Status s = MigrateSchema(*c);
-  EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
   EXPECT_EQ(s.message(), "schema version 3, newer than this server's 2; upgrade the server");
   EXPECT_EQ(UserVersion(*c), 3);
   EXPECT_TRUE(c->autocommit());
@@ -95,7 +98,7 @@ TEST_F(StoreSchemaTest, TablesWithoutAVersionAreNotAStore) {
   auto c = Open();
   ASSERT_TRUE(c->Execute("CREATE TABLE foreign_table(x)").ok());
   const Status s = MigrateSchema(*c);
-  EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
   EXPECT_EQ(s.message(), "holds 1 schema objects but user_version 0: not a hevsize store");
 }
 
@@ -136,7 +139,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
 TEST_F(StoreSchemaTest, InspectionOfAForeignFileIsDataLoss) {
   std::ofstream(path_) << std::string(4096, 'x');
   auto version = InspectSchemaVersion(path_, 1000);
-  EXPECT_EQ(version.status().code(), StatusCode::kDataLoss);
+  EXPECT_THAT(version.status(), StatusIs(StatusCode::kDataLoss));
   EXPECT_EQ(version.status().message(), path_ + " is not an SQLite database (file is not a database)");
 }
 

@@ -49,9 +49,12 @@
 #include "server/evaluation_cache.h"
 #include "server/sha256.h"
 #include "server/sql/connection.h"
+#include "tests/test_support.h"
 
 namespace hevsize::server {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 namespace fs = std::filesystem;
 
@@ -303,22 +306,22 @@ TEST_F(StoreTest, RejectsBadOptionsAndPaths) {
   StoreOptions options;
   options.read_connections = 0;
   auto s = Store::Open(path_, options);
-  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_TRUE(Contains(s.status().message(), "read_connections")) << s.status().ToString();
   options = {};
   options.max_batch = 0;
-  EXPECT_EQ(Store::Open(path_, options).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(Store::Open(path_, options).status(), StatusIs(StatusCode::kInvalidArgument));
   options = {};
   options.read_connections = 65;
-  EXPECT_EQ(Store::Open(path_, options).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(Store::Open(path_, options).status(), StatusIs(StatusCode::kInvalidArgument));
 
-  EXPECT_EQ(Store::Open(":memory:").status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(Store::Open("").status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(Store::Open(":memory:").status(), StatusIs(StatusCode::kInvalidArgument));
+  EXPECT_THAT(Store::Open("").status(), StatusIs(StatusCode::kInvalidArgument));
 
   auto missing = Store::Open(dir_ + "/no/such/dir/store.db");
-  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound) << missing.status().ToString();
+  EXPECT_THAT(missing.status(), StatusIs(StatusCode::kNotFound)) << missing.status().ToString();
   auto directory = Store::Open(dir_);
-  EXPECT_EQ(directory.status().code(), StatusCode::kFailedPrecondition) << directory.status().ToString();
+  EXPECT_THAT(directory.status(), StatusIs(StatusCode::kFailedPrecondition)) << directory.status().ToString();
   EXPECT_FALSE(fs::exists(path_)) << "nothing was created";
 }
 
@@ -380,27 +383,27 @@ TEST_F(StoreTest, NaNIsRejectedNamingTheField) {
   StoredEvaluation e = MakeEvaluation(1);
   e.objective = std::nan("");
   const Status s = store->PutEvaluation(e);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument));
   EXPECT_TRUE(Contains(s.message(), "objective")) << s.ToString();
   e = MakeEvaluation(1);
   e.design.bat_ah = std::nan("");
   EXPECT_TRUE(Contains(store->PutEvaluation(e).message(), "bat_ah"));
   StoredStudy study = MakeStudy("s", 1);
   study.best_objective = std::nan("");
-  EXPECT_EQ(store->InsertStudy(study).code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(store->InsertStudy(study), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 0);
 }
 
 TEST_F(StoreTest, EvaluationNeedsItsModel) {
   auto store = OpenOrDie();
   const Status s = store->PutEvaluation(MakeEvaluation(1));
-  EXPECT_EQ(s.code(), StatusCode::kNotFound) << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kNotFound)) << s.ToString();
   EXPECT_TRUE(Contains(s.message(), kFingerprint)) << s.ToString();
   EXPECT_TRUE(Contains(s.message(), "PutModel")) << s.ToString();
   HEVSIZE_EXPECT_OK(store->PutModel(kFingerprint, "truck"));
   HEVSIZE_EXPECT_OK(store->PutModel(kFingerprint, "truck again"));  // idempotent
   HEVSIZE_EXPECT_OK(store->PutEvaluation(MakeEvaluation(1)));
-  EXPECT_EQ(store->PutModel("", "x").code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(store->PutModel("", "x"), StatusIs(StatusCode::kInvalidArgument));
 }
 
 TEST_F(StoreTest, StoredEvaluationIsNeverOverwritten) {
@@ -500,8 +503,8 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   EXPECT_EQ(events[0].payload, "finished");
 
   StoredStudy unknown = MakeStudy("nope", 1);
-  EXPECT_EQ(store->UpdateStudy(unknown, StoredEvent{}).code(), StatusCode::kNotFound);
-  EXPECT_EQ(store->UpdateStudy(MakeStudy("", 1), StoredEvent{}).code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(store->UpdateStudy(unknown, StoredEvent{}), StatusIs(StatusCode::kNotFound));
+  EXPECT_THAT(store->UpdateStudy(MakeStudy("", 1), StoredEvent{}), StatusIs(StatusCode::kInvalidArgument));
 }
 
 TEST_F(StoreTest, EventPayloadsAreBinarySafe) {
@@ -527,13 +530,13 @@ TEST_F(StoreTest, RequestIdIsUniqueAndStudyIdIsUnique) {
   StoredStudy b = MakeStudy("b", 2);
   b.request_id = "r1";
   Status s = store->InsertStudy(b);
-  EXPECT_EQ(s.code(), StatusCode::kAlreadyExists) << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kAlreadyExists)) << s.ToString();
   EXPECT_TRUE(Contains(s.message(), "r1") && Contains(s.message(), "'a'")) << s.ToString();
   EXPECT_FALSE(ValueOrDie(store->GetStudy("b")).has_value());
 
   StoredStudy a2 = MakeStudy("a", 3);
   s = store->InsertStudy(a2);
-  EXPECT_EQ(s.code(), StatusCode::kAlreadyExists) << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kAlreadyExists)) << s.ToString();
 
   // Studies without a request id do not collide.
   HEVSIZE_EXPECT_OK(store->InsertStudy(MakeStudy("c", 4)));
@@ -570,7 +573,7 @@ TEST_F(StoreTest, OneFailingWriteInABatchRollsBackOnlyItself) {
     } else if (results[t].ok()) {
       ++shared_ok;
     } else {
-      EXPECT_EQ(results[t].code(), StatusCode::kAlreadyExists) << results[t].ToString();
+      EXPECT_THAT(results[t], StatusIs(StatusCode::kAlreadyExists)) << results[t].ToString();
     }
   }
   EXPECT_EQ(shared_ok, 1);
@@ -587,7 +590,7 @@ TEST_F(StoreTest, PutCycleIsIdempotentForSameContentsAndRefusesOthers) {
   changed.csv = "t,v\n0,1\n";
   changed.content_hash = Sha256Hex("hill-2");
   const Status s = store->PutCycle(changed);
-  EXPECT_EQ(s.code(), StatusCode::kAlreadyExists);
+  EXPECT_THAT(s, StatusIs(StatusCode::kAlreadyExists));
   EXPECT_EQ(s.message(), "cycle 'hill' exists with different contents");
   auto got = ValueOrDie(store->GetCycle("hill"));
   ASSERT_TRUE(got.has_value());
@@ -667,7 +670,7 @@ TEST_F(StoreTest, RecordStudyEvaluationWritesNothingWhenAnyPartFails) {
 
   // Unknown study: NOT_FOUND, and the evaluation is not stored either.
   Status s = store->RecordStudyEvaluation(MakeEvaluation(1), 0, false, Progress("missing", 1, 1), StoredEvent{});
-  EXPECT_EQ(s.code(), StatusCode::kNotFound) << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kNotFound)) << s.ToString();
   EXPECT_TRUE(Contains(s.message(), "missing")) << s.ToString();
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 0);
 
@@ -675,7 +678,7 @@ TEST_F(StoreTest, RecordStudyEvaluationWritesNothingWhenAnyPartFails) {
   StoredEvaluation orphan = MakeEvaluation(2);
   orphan.fingerprint = "unknown-model";
   s = store->RecordStudyEvaluation(orphan, 0, false, Progress("s", 1, 1), StoredEvent{1, "x"});
-  EXPECT_EQ(s.code(), StatusCode::kNotFound) << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kNotFound)) << s.ToString();
   auto study = ValueOrDie(store->GetStudy("s"));
   EXPECT_EQ(study->done, 0);
   EXPECT_EQ(study->state, 1);
@@ -813,7 +816,7 @@ TEST_F(StorePagingTest, StudyEvaluationsByOrdinalAndByObjective) {
 
   EXPECT_TRUE(Collect("empty", false, false, 10).empty());
   auto missing = store_->ListEvaluations("missing", false, false, 10, "");
-  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(missing.status(), StatusIs(StatusCode::kNotFound));
 
   // The study's progress was updated in the same transactions.
   auto big = ValueOrDie(store_->GetStudy("big"));
@@ -830,9 +833,9 @@ TEST_F(StorePagingTest, PageSizeBoundsAndDefaults) {
   EXPECT_FALSE(page.second.empty());
   for (int bad : {-1, 1001, 1 << 30}) {
     auto s = store_->ListEvaluations("", false, false, bad, "");
-    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument));
     EXPECT_TRUE(Contains(s.status().message(), "page_size")) << s.status().ToString();
-    EXPECT_EQ(store_->ListStudies(0, bad, "").status().code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(store_->ListStudies(0, bad, "").status(), StatusIs(StatusCode::kInvalidArgument));
   }
   EXPECT_EQ(ValueOrDie(store_->ListEvaluations("", false, false, 1, "")).first.size(), 1u);
   EXPECT_EQ(ValueOrDie(store_->ListEvaluations("", false, false, 1000, "")).first.size(), 1000u);
@@ -855,7 +858,7 @@ TEST_F(StorePagingTest, MalformedTokensAreInvalidArgument) {
   };
   for (const std::string& token : bad) {
     auto s = store_->ListEvaluations("", false, false, 10, token);
-    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << "token " << token;
+    EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument)) << "token " << token;
     EXPECT_EQ(s.status().message(), "page_token is malformed");
   }
   // A token of one listing is refused by another.
@@ -863,7 +866,7 @@ TEST_F(StorePagingTest, MalformedTokensAreInvalidArgument) {
             StatusCode::kInvalidArgument);
   EXPECT_EQ(store_->ListEvaluations("big", false, false, 10, objective_token).status().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(store_->ListStudies(0, 10, evaluations_token).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(store_->ListStudies(0, 10, evaluations_token).status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_EQ(store_->ListStudies(0, 10, "nothex").status().message(), "page_token is malformed");
 }
 
@@ -941,8 +944,8 @@ TEST_F(StoreTest, ListEventsAfterSequenceWithLimit) {
   EXPECT_EQ(ValueOrDie(store->ListEvents("s", 28, 100)).size(), 2u);
   EXPECT_TRUE(ValueOrDie(store->ListEvents("s", 30, 100)).empty());
   EXPECT_TRUE(ValueOrDie(store->ListEvents("unknown", 0, 100)).empty());
-  EXPECT_EQ(store->ListEvents("s", 0, 0).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(store->ListEvents("s", 0, 10001).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(store->ListEvents("s", 0, 0).status(), StatusIs(StatusCode::kInvalidArgument));
+  EXPECT_THAT(store->ListEvents("s", 0, 10001).status(), StatusIs(StatusCode::kInvalidArgument));
 }
 
 // ---------------------------------------------------------------------------
@@ -1328,7 +1331,7 @@ TEST_F(StoreTest, VersionThreeFileIsRefusedNamingBothVersions) {
   PatchUserVersion(path_, 3);
   const std::string before = ReadBytes(path_);
   auto s = Store::Open(path_);
-  EXPECT_EQ(s.status().code(), StatusCode::kFailedPrecondition) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "schema version 3")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 2")) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before) << "the file is left untouched";
@@ -1351,7 +1354,7 @@ TEST_F(StoreTest, RandomBytesAreDataLossAndTheFileIsUntouched) {
   WriteBytes(path_, garbage);
   const auto mtime = MTime(path_);
   auto s = Store::Open(path_);
-  EXPECT_EQ(s.status().code(), StatusCode::kDataLoss) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kDataLoss)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), path_)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "is not an SQLite database")) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), garbage);
@@ -1362,14 +1365,14 @@ TEST_F(StoreTest, RandomBytesAreDataLossAndTheFileIsUntouched) {
   garbage.replace(0, 16, std::string("SQLite format 3\0", 16));
   WriteBytes(path_, garbage);
   s = Store::Open(path_);
-  EXPECT_EQ(s.status().code(), StatusCode::kDataLoss) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kDataLoss)) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), garbage);
   ExpectNoSideFiles(path_);
 
   // A short text file.
   WriteBytes(path_, "hello\n");
   s = Store::Open(path_);
-  EXPECT_EQ(s.status().code(), StatusCode::kDataLoss) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kDataLoss)) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), "hello\n");
 }
 
@@ -1380,7 +1383,7 @@ TEST_F(StoreTest, NewerSchemaIsFailedPreconditionAndTheFileIsUntouched) {
   const auto mtime = MTime(path_);
   sleep(0);  // mtime has nanoseconds; any write would change it
   auto s = Store::Open(path_);
-  EXPECT_EQ(s.status().code(), StatusCode::kFailedPrecondition) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "schema version 7")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 2")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), path_)) << s.status().ToString();
@@ -1393,7 +1396,7 @@ TEST_F(StoreTest, ForeignDatabaseWithoutVersionIsRefused) {
   { auto store = OpenWithModel(); }
   PatchUserVersion(path_, 0);  // tables present, but no hevsize version
   auto s = Store::Open(path_);
-  EXPECT_EQ(s.status().code(), StatusCode::kFailedPrecondition) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "not a hevsize store")) << s.status().ToString();
 }
 
@@ -1490,7 +1493,7 @@ TEST_F(StoreTest, TruncatedFileIsDataLoss) {
   fs::resize_file(path_, size / 2);
   auto opened = Store::Open(path_);
   if (!opened.ok()) {
-    EXPECT_EQ(opened.status().code(), StatusCode::kDataLoss) << opened.status().ToString();
+    EXPECT_THAT(opened.status(), StatusIs(StatusCode::kDataLoss)) << opened.status().ToString();
     EXPECT_TRUE(Contains(opened.status().message(), path_)) << opened.status().ToString();
     return;
   }
@@ -1582,11 +1585,11 @@ TEST_F(StoreTest, WriteFailureIsUnavailableAndTheStoreRecovers) {
 
   for (int t = 0; t < kWriters; ++t) {
     if (t % 2 == 0) {
-      EXPECT_EQ(results[t].code(), StatusCode::kUnavailable) << t << ": " << results[t].ToString();
+      EXPECT_THAT(results[t], StatusIs(StatusCode::kUnavailable)) << t << ": " << results[t].ToString();
       EXPECT_TRUE(Contains(results[t].message(), "PutEvaluation")) << results[t].ToString();
     } else if (!results[t].ok()) {
       // Batched with a failing write whose error ended the transaction.
-      EXPECT_EQ(results[t].code(), StatusCode::kUnavailable) << results[t].ToString();
+      EXPECT_THAT(results[t], StatusIs(StatusCode::kUnavailable)) << results[t].ToString();
     }
     const bool stored = ValueOrDie(store->GetEvaluation(MakeEvaluation(100 + t).key)).has_value();
     EXPECT_EQ(stored, results[t].ok()) << t << ": a write reports OK exactly when it is stored";

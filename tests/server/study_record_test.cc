@@ -13,9 +13,12 @@
 
 #include "api/convert.h"
 #include "engine/design/study_spec.h"
+#include "tests/test_support.h"
 
 namespace hevsize::server {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 using ::testing::HasSubstr;
 
@@ -48,11 +51,11 @@ TEST(StoredSpecTest, ADamagedRowIsInternalNamingTheStudy) {
   row.spec = std::string("\xff\xff\xff", 3);
   const auto a = StoredSpec(row);
   ASSERT_FALSE(a.ok());
-  EXPECT_EQ(a.status().code(), StatusCode::kInternal);
+  EXPECT_THAT(a.status(), StatusIs(StatusCode::kInternal));
   EXPECT_THAT(a.status().message(), HasSubstr("st-bad"));
   row.spec.clear();
   row.legacy_spec_json = "{";
-  EXPECT_EQ(StoredSpec(row).status().code(), StatusCode::kInternal);
+  EXPECT_THAT(StoredSpec(row).status(), StatusIs(StatusCode::kInternal));
 }
 
 TEST(SerializeSpecTest, IsDeterministic) {

@@ -19,9 +19,12 @@
 
 #include "server/sql/connection.h"
 #include "server/sql/statement.h"
+#include "tests/test_support.h"
 
 namespace hevsize::server {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 class WriteQueueTest : public ::testing::Test {
  protected:
@@ -81,10 +84,10 @@ TEST_F(WriteQueueTest, AFailingWriteUndoesOnlyItselfAndReturnsItsStatus) {
     HEVSIZE_RETURN_IF_ERROR(insert.Run());
     return NotFoundError("changed my mind");  // the insert above is undone
   });
-  EXPECT_EQ(s.code(), StatusCode::kNotFound);
+  EXPECT_THAT(s, StatusIs(StatusCode::kNotFound));
   EXPECT_EQ(s.message(), "changed my mind");
   const Status duplicate = queue.Write("duplicate", Insert(1));
-  EXPECT_EQ(duplicate.code(), StatusCode::kAlreadyExists) << duplicate.ToString();
+  EXPECT_THAT(duplicate, StatusIs(StatusCode::kAlreadyExists)) << duplicate.ToString();
   EXPECT_EQ(duplicate.message().rfind("duplicate: ", 0), 0u) << "the operation names the error: " << duplicate.ToString();
   ASSERT_TRUE(queue.Write("third", Insert(3)).ok());
   queue.Stop();
@@ -108,7 +111,7 @@ TEST_F(WriteQueueTest, AStoppedQueueRefusesWrites) {
   queue.Stop();
   queue.Stop();  // idempotent
   const Status s = queue.Write("Store::PutModel", Insert(2));
-  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+  EXPECT_THAT(s, StatusIs(StatusCode::kUnavailable));
   EXPECT_EQ(s.message(), "Store::PutModel: the store is closing");
   EXPECT_EQ(Count(), 1);
 }

@@ -15,8 +15,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
+
 namespace hevsize::engine {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 using ::testing::HasSubstr;
 
@@ -25,7 +29,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void ExpectInvalid(const DpOptions& o, const std::string& field) {
   const Status s = ValidateDpOptions(o);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << field << ": " << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument)) << field << ": " << s.ToString();
   EXPECT_THAT(s.message(), HasSubstr("DpOptions::" + field)) << s.ToString();
 }
 

@@ -55,6 +55,8 @@
 // Counting global allocator (for DpSolverAllocationTest). Every form of
 // operator new counts once and forwards to malloc / aligned_alloc.
 namespace {
+
+using ::hevsize::testing::StatusIs;
 std::atomic<long> g_allocations{0};
 
 void* CountedAlloc(std::size_t n) {
@@ -1156,7 +1158,7 @@ TEST(SolveDpTest, RejectsBadOptions) {
   o.soc_step = 0;
   const StatusOr<DpResult> r = SolveDp(pt, MakeCycle({0.0, 1.0, 0.0}), o);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(r.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(r.status().message(), HasSubstr("DpOptions::soc_step"));
   o = DpOptions{};
   o.threads = 0;
@@ -1168,7 +1170,7 @@ TEST(SolveDpTest, RejectsACycleWhoseStepIsNotTs) {
   const DriveCycle cycle = MakeCycle({0.0, 1.0, 2.0, 1.0, 0.0}, {}, /*ts=*/2.0);
   const StatusOr<DpResult> r = SolveDp(pt, cycle, DpOptions{});
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(r.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(r.status().message(), HasSubstr("time step"));
 }
 
@@ -1178,7 +1180,7 @@ TEST(SolveDpTest, RejectsAnInvalidCycle) {
   cycle.speed_mps[1] = std::numeric_limits<double>::quiet_NaN();
   const StatusOr<DpResult> r = SolveDp(pt, cycle, DpOptions{});
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(r.status(), StatusIs(StatusCode::kInvalidArgument));
 }
 
 TEST(SolveDpTest, SolvesLikeTheSolver) {

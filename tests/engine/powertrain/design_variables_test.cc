@@ -12,8 +12,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
+
 namespace hevsize::engine {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
@@ -93,7 +97,7 @@ TEST(ValidateDesignTest, MessageNamesTheVariableAndItsBounds) {
   DesignVariables d;
   d.bat_ah = 4;
   Status s = ValidateDesign(d);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument));
   EXPECT_EQ(s.message(), "bat_ah = 4 is outside its bounds [0.5, 3]");
 
   d = BaselineDesign();
@@ -189,7 +193,7 @@ TEST(ParseDesignOverridesTest, EmptyStringGivesTheBase) {
 TEST(ParseDesignOverridesTest, UnknownKeyIsNamed) {
   const StatusOr<DesignVariables> d = ParseDesignOverrides("mot_tor=1,motor_power=1.2");
   ASSERT_FALSE(d.ok());
-  EXPECT_EQ(d.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(d.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(d.status().message(), AllOf(HasSubstr("unknown variable 'motor_power'"), HasSubstr("motorp")));
 }
 
@@ -204,7 +208,7 @@ TEST(ParseDesignOverridesTest, MalformedNumbersAreNamed) {
     SCOPED_TRACE(text);
     const StatusOr<DesignVariables> d = ParseDesignOverrides(text);
     ASSERT_FALSE(d.ok());
-    EXPECT_EQ(d.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_THAT(d.status(), StatusIs(StatusCode::kInvalidArgument));
   }
   EXPECT_THAT(ParseDesignOverrides("i0=3.3x").status().message(), HasSubstr("'3.3x' of 'i0' is not a number"));
   EXPECT_THAT(ParseDesignOverrides("i0=").status().message(), HasSubstr("'' of 'i0' is not a number"));

@@ -13,8 +13,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
+
 namespace hevsize::engine {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 using ::testing::HasSubstr;
 
@@ -159,7 +163,7 @@ TEST(ValidateModelParametersTest, AcceptsThePaperModel) {
 // Expects INVALID_ARGUMENT whose message contains `field`.
 void ExpectRejected(const ModelParameters& p, const std::string& field) {
   const Status s = ValidateModelParameters(p);
-  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << "field " << field << ": " << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kInvalidArgument)) << "field " << field << ": " << s.ToString();
   EXPECT_THAT(s.message(), HasSubstr(field));
 }
 

@@ -11,9 +11,12 @@
 
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 using ::testing::HasSubstr;
 
@@ -30,7 +33,7 @@ TEST(PowertrainCreateTest, RejectsAnOutOfBoundsDesignNamingIt) {
   d.vdscale = 1.6;
   const StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), d);
   ASSERT_FALSE(pt.ok());
-  EXPECT_EQ(pt.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(pt.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_EQ(pt.status().message(), "vdscale = 1.6 is outside its bounds [0.7, 1.5]");
   d = BaselineDesign();
   d.i0 = std::numeric_limits<double>::quiet_NaN();
@@ -42,7 +45,7 @@ TEST(PowertrainCreateTest, RejectsBadModelParametersNamingTheField) {
   p.vehicle.wheel_radius_m = 0;
   const StatusOr<Powertrain> pt = Powertrain::Create(p, BaselineDesign());
   ASSERT_FALSE(pt.ok());
-  EXPECT_EQ(pt.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(pt.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(pt.status().message(), HasSubstr("vehicle.wheel_radius_m"));
 }
 

@@ -14,6 +14,8 @@
 namespace hevsize::engine {
 namespace {
 
+using ::hevsize::testing::StatusIs;
+
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
@@ -157,7 +159,7 @@ TEST(FitWillansTest, RejectsADegenerateMap) {
   o.displacement_m3 = 7e-3;
   const StatusOr<WillansFitResult> fit = FitWillans(map, o);
   ASSERT_FALSE(fit.ok());
-  EXPECT_EQ(fit.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(fit.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(fit.status().message(), HasSubstr("one-speed.csv"));
 }
 
@@ -190,7 +192,7 @@ TEST(ParseFuelMapCsvTest, ParsesValidText) {
 void ExpectLineError(const std::string& bad_line, const std::string& problem) {
   const StatusOr<FuelMap> map = ParseFuelMapCsv(std::string(kGood) + bad_line + "\n", "dir/map.csv");
   ASSERT_FALSE(map.ok()) << bad_line;
-  EXPECT_EQ(map.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(map.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(map.status().message(), StartsWith("dir/map.csv:9: ")) << bad_line;
   EXPECT_THAT(map.status().message(), HasSubstr(problem)) << bad_line;
 }
@@ -213,7 +215,7 @@ TEST(ParseFuelMapCsvTest, TooFewPoints) {
       "h\n600,0,508\n600,100,1800\n1000,0,900\n1000,300,5000\n1400,0,1400\n1400,900,25000\n1400,-30,0\n";
   const StatusOr<FuelMap> map = ParseFuelMapCsv(text, "few.csv");
   ASSERT_FALSE(map.ok());
-  EXPECT_EQ(map.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(map.status(), StatusIs(StatusCode::kInvalidArgument));
   EXPECT_THAT(map.status().message(), StartsWith("few.csv: 6 points"));
   EXPECT_THAT(map.status().message(), HasSubstr("at least 7"));
 }
@@ -222,7 +224,7 @@ TEST(ReadFuelMapCsvTest, MissingFileIsNotFoundNamingThePath) {
   const std::string path = ::hevsize::testing::MakeTempDir() + "/absent.csv";
   const StatusOr<FuelMap> map = ReadFuelMapCsv(path);
   ASSERT_FALSE(map.ok());
-  EXPECT_EQ(map.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(map.status(), StatusIs(StatusCode::kNotFound));
   EXPECT_THAT(map.status().message(), HasSubstr(path));
 }
 

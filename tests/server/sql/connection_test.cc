@@ -16,9 +16,12 @@
 #include <gtest/gtest.h>
 
 #include "server/sql/statement.h"
+#include "tests/test_support.h"
 
 namespace hevsize::server::sql {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 bool Contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
@@ -84,7 +87,7 @@ TEST_F(ConnectionTest, CreatesAFileAndRunsStatementsAndScripts) {
 TEST_F(ConnectionTest, ReadOnlyOpenOfAMissingFileIsFailedPrecondition) {
   auto c = Connection::Open(path_, {OpenMode::kReadOnly});
   ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.status().code(), StatusCode::kFailedPrecondition) << c.status().ToString();
+  EXPECT_THAT(c.status(), StatusIs(StatusCode::kFailedPrecondition)) << c.status().ToString();
   EXPECT_TRUE(Contains(c.status().message(), "cannot open")) << c.status().ToString();
   EXPECT_TRUE(Contains(c.status().message(), "[sqlite code 14]")) << c.status().ToString();
   EXPECT_FALSE(std::filesystem::exists(path_));
@@ -95,7 +98,7 @@ TEST_F(ConnectionTest, WritingThroughAReadOnlyConnectionIsFailedPrecondition) {
   auto c = OpenOrDie(OpenMode::kReadOnly);
   ASSERT_NE(c, nullptr);
   const Status s = c->Execute("INSERT INTO t VALUES(1)");
-  EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition) << s.ToString();
+  EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition)) << s.ToString();
   EXPECT_TRUE(Contains(s.message(), "readonly")) << s.ToString();
 }
 
@@ -105,7 +108,7 @@ TEST_F(ConnectionTest, AFileThatIsNotADatabaseIsDataLoss) {
   ASSERT_NE(c, nullptr);
   Statement s(*c, "SELECT count(*) FROM sqlite_schema");
   EXPECT_FALSE(s.Step());
-  EXPECT_EQ(s.status().code(), StatusCode::kDataLoss) << s.status().ToString();
+  EXPECT_THAT(s.status(), StatusIs(StatusCode::kDataLoss)) << s.status().ToString();
   EXPECT_EQ(s.error_kind(), ErrorKind::kNotADatabase);
 }
 
@@ -117,7 +120,7 @@ TEST_F(ConnectionTest, MessagesNameTheOperationTheCodeAndTheSql) {
     ScopedOperation op(*c, "Test::Op");
     EXPECT_STREQ(c->operation(), "Test::Op");
     const Status s = c->Execute("SELECT\n\n   nope   FROM\tnowhere");
-    EXPECT_EQ(s.code(), StatusCode::kInternal) << s.ToString();
+    EXPECT_THAT(s, StatusIs(StatusCode::kInternal)) << s.ToString();
     EXPECT_EQ(s.message().rfind("Test::Op: no such table: nowhere", 0), 0u) << s.ToString();
     EXPECT_TRUE(Contains(s.message(), "[sqlite code 1] in `SELECT nope FROM nowhere`")) << s.ToString();
   }
@@ -133,7 +136,7 @@ TEST_F(ConnectionTest, AFailingScriptStopsAndNamesTheError) {
   auto c = OpenOrDie();
   ASSERT_NE(c, nullptr);
   const Status s = c->ExecuteScript("CREATE TABLE a(x); CREATE TABLE a(x); CREATE TABLE b(x);");
-  EXPECT_EQ(s.code(), StatusCode::kInternal);
+  EXPECT_THAT(s, StatusIs(StatusCode::kInternal));
   EXPECT_TRUE(Contains(s.message(), "table a already exists")) << s.ToString();
   Statement tables(*c, "SELECT count(*) FROM sqlite_schema WHERE name = 'b'");
   ASSERT_TRUE(tables.Step());

@@ -19,9 +19,12 @@
 #include <gtest/gtest.h>
 
 #include "server/sql/connection.h"
+#include "tests/test_support.h"
 
 namespace hevsize::server::sql {
 namespace {
+
+using ::hevsize::testing::StatusIs;
 
 std::uint64_t Bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 
@@ -130,7 +133,7 @@ TEST_F(StatementTest, TheFirstFailureSticksAndLaterCallsAreNoOps) {
 TEST_F(StatementTest, APrepareErrorIsKeptInStatus) {
   Statement bad(*c_, "SELECT * FROM nowhere");
   EXPECT_FALSE(bad.ok());
-  EXPECT_EQ(bad.status().code(), StatusCode::kInternal);
+  EXPECT_THAT(bad.status(), StatusIs(StatusCode::kInternal));
   EXPECT_FALSE(bad.Step());
   EXPECT_EQ(bad.error_kind(), ErrorKind::kOther);
 }
@@ -159,11 +162,11 @@ TEST_F(StatementTest, ConstraintFailuresAreClassified) {
   ASSERT_TRUE(c_->Execute("INSERT INTO parent VALUES('a')").ok());
   Statement duplicate(*c_, "INSERT INTO parent VALUES('a')");
   EXPECT_FALSE(duplicate.Run().ok());
-  EXPECT_EQ(duplicate.status().code(), StatusCode::kAlreadyExists);
+  EXPECT_THAT(duplicate.status(), StatusIs(StatusCode::kAlreadyExists));
   EXPECT_EQ(duplicate.error_kind(), ErrorKind::kConstraint);
   Statement orphan(*c_, "INSERT INTO child VALUES('b')");
   EXPECT_FALSE(orphan.Run().ok());
-  EXPECT_EQ(orphan.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(orphan.status(), StatusIs(StatusCode::kNotFound));
   EXPECT_EQ(orphan.error_kind(), ErrorKind::kForeignKey);
   Statement fine(*c_, "INSERT INTO child VALUES('a')");
   EXPECT_TRUE(fine.Run().ok());
