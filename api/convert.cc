@@ -1,9 +1,11 @@
 // Copyright 2026 The hevsize Authors.
 #include "api/convert.h"
 
+#include <array>
 #include <cmath>
 #include <tuple>
 
+#include "engine/common/check.h"
 #include "engine/common/format.h"
 
 namespace hevsize::api {
@@ -22,10 +24,31 @@ Status Finite(double v, const std::string& field) {
 
 }  // namespace
 
+namespace {
+
+// The proto field of design variable i: DesignVariables' fields carry the
+// engine's names (mot_tor, ..., i0), so the 8 values are enumerated once, by
+// DesignVariableInfos(), and read and written through reflection.
+const google::protobuf::FieldDescriptor* DesignField(int i) {
+  static const std::array<const google::protobuf::FieldDescriptor*, kNumDesignVariables> fields = [] {
+    std::array<const google::protobuf::FieldDescriptor*, kNumDesignVariables> f{};
+    for (int k = 0; k < kNumDesignVariables; ++k) {
+      f[k] = hevsize::v1::DesignVariables::descriptor()->FindFieldByName(DesignVariableInfos()[k].name);
+      HEVSIZE_CHECK(f[k] != nullptr && f[k]->type() == google::protobuf::FieldDescriptor::TYPE_DOUBLE)
+          << "hevsize.v1.DesignVariables has no double field " << DesignVariableInfos()[k].name;
+    }
+    return f;
+  }();
+  return fields[i];
+}
+
+}  // namespace
+
 StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVariables& p, const std::string& field) {
-  const std::array<double, kNumDesignVariables> v = {p.mot_tor(), p.mot_spd(), p.motorp(), p.vdscale(),
-                                                     p.sscale(),  p.bat_num(), p.bat_ah(), p.i0()};
+  const google::protobuf::Reflection* r = p.GetReflection();
+  std::array<double, kNumDesignVariables> v{};
   for (int i = 0; i < kNumDesignVariables; ++i) {
+    v[i] = r->GetDouble(p, DesignField(i));
     const std::string f = field + "." + DesignVariableInfos()[i].name;
     HEVSIZE_RETURN_IF_ERROR(Finite(v[i], f));
     if (v[i] < DesignVariableInfos()[i].lower || v[i] > DesignVariableInfos()[i].upper) {
@@ -39,14 +62,9 @@ StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVaria
 
 hevsize::v1::DesignVariables DesignToProto(const engine::DesignVariables& d) {
   hevsize::v1::DesignVariables p;
-  p.set_mot_tor(d.mot_tor);
-  p.set_mot_spd(d.mot_spd);
-  p.set_motorp(d.motorp);
-  p.set_vdscale(d.vdscale);
-  p.set_sscale(d.sscale);
-  p.set_bat_num(d.bat_num);
-  p.set_bat_ah(d.bat_ah);
-  p.set_i0(d.i0);
+  const google::protobuf::Reflection* r = p.GetReflection();
+  const auto v = d.ToArray();
+  for (int i = 0; i < kNumDesignVariables; ++i) r->SetDouble(&p, DesignField(i), v[i]);
   return p;
 }
 

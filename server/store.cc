@@ -34,6 +34,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -85,6 +86,14 @@ constexpr const char* kEvaluationColumnNames[] = {
     "i0",     "status",      "message",   "objective", "fuel_g",  "detail",    "compute_s", "created_ms",
     "detail_proto"};
 constexpr int kEvaluationColumnCount = static_cast<int>(std::size(kEvaluationColumnNames));
+// Columns 2..9 are the design variables, named and ordered as the engine's
+// canonical list (checked once, at the first use of the columns).
+bool DesignColumnsMatchTheEngine() {
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    if (std::string_view(kEvaluationColumnNames[2 + i]) != engine::DesignVariableInfos()[i].name) return false;
+  }
+  return true;
+}
 
 constexpr const char* kStudyColumnNames[] = {
     "id",        "request_id", "spec",     "state",          "phase",     "iteration",     "planned",
@@ -109,6 +118,8 @@ std::string Placeholders(int n) {
 }
 
 const std::string& EvaluationColumns() {
+  static const bool design_columns_ok = DesignColumnsMatchTheEngine();
+  HEVSIZE_CHECK(design_columns_ok) << "evaluations' design columns differ from DesignVariableInfos()";
   static const std::string columns = ColumnList(kEvaluationColumnNames, "");
   return columns;
 }
@@ -122,14 +133,8 @@ const std::string& StudyColumns() {
 void BindEvaluation(Statement& s, const StoredEvaluation& e) {
   s.BindText(1, e.key);
   s.BindText(2, e.fingerprint);
-  s.BindDouble(3, e.design.mot_tor);
-  s.BindDouble(4, e.design.mot_spd);
-  s.BindDouble(5, e.design.motorp);
-  s.BindDouble(6, e.design.vdscale);
-  s.BindDouble(7, e.design.sscale);
-  s.BindDouble(8, e.design.bat_num);
-  s.BindDouble(9, e.design.bat_ah);
-  s.BindDouble(10, e.design.i0);
+  const auto design = e.design.ToArray();  // ?3..?10, canonical order
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) s.BindDouble(3 + i, design[i]);
   s.BindInt(11, e.status);
   s.BindText(12, e.message);
   s.BindDouble(13, e.objective);
@@ -145,14 +150,9 @@ StoredEvaluation ReadEvaluation(const Statement& s, int first = 0) {
   StoredEvaluation e;
   e.key = s.ColumnText(first + 0);
   e.fingerprint = s.ColumnText(first + 1);
-  e.design.mot_tor = s.ColumnDouble(first + 2);
-  e.design.mot_spd = s.ColumnDouble(first + 3);
-  e.design.motorp = s.ColumnDouble(first + 4);
-  e.design.vdscale = s.ColumnDouble(first + 5);
-  e.design.sscale = s.ColumnDouble(first + 6);
-  e.design.bat_num = s.ColumnDouble(first + 7);
-  e.design.bat_ah = s.ColumnDouble(first + 8);
-  e.design.i0 = s.ColumnDouble(first + 9);
+  std::array<double, engine::kNumDesignVariables> design{};
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) design[i] = s.ColumnDouble(first + 2 + i);
+  e.design = engine::DesignVariables::FromArray(design);
   e.status = s.ColumnInt(first + 10);
   e.message = s.ColumnText(first + 11);
   e.objective = s.ColumnDouble(first + 12);
@@ -249,13 +249,13 @@ Status CheckNotNaN(double v, const std::string& field) {
 Status ValidateEvaluation(const StoredEvaluation& e) {
   if (e.key.empty()) return InvalidArgumentError("evaluation.key is empty");
   if (e.fingerprint.empty()) return InvalidArgumentError("evaluation.fingerprint is empty");
+  const auto design = e.design.ToArray();
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(
+        design[i], absl::StrCat("evaluation ", e.key, ": design.", engine::DesignVariableInfos()[i].name)));
+  }
   const std::pair<const char*, double> fields[] = {
-      {"design.mot_tor", e.design.mot_tor}, {"design.mot_spd", e.design.mot_spd},
-      {"design.motorp", e.design.motorp},   {"design.vdscale", e.design.vdscale},
-      {"design.sscale", e.design.sscale},   {"design.bat_num", e.design.bat_num},
-      {"design.bat_ah", e.design.bat_ah},   {"design.i0", e.design.i0},
-      {"objective", e.objective},           {"fuel_g", e.fuel_g},
-      {"compute_s", e.compute_s}};
+      {"objective", e.objective}, {"fuel_g", e.fuel_g}, {"compute_s", e.compute_s}};
   for (const auto& [name, value] : fields) {
     HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(value, "evaluation " + e.key + ": " + name));
   }
