@@ -193,6 +193,8 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
   exp->add_flag("--csv", cl->csv, "CSV: key,status,mot_tor,...,i0,l_per_100km,fuel_g,cache_hit,compute_s,message");
   exp->add_option("--out", cl->out, "the output file; - is stdout")->capture_default_str();
   add("cycles", "the built-in, shipped and uploaded drive cycles", {0, 0, ""});
+  add("info", "what the server is: version, model profile and fingerprint, build, worker and request limits",
+      {0, 0, ""});
   CLI::App* upload = add("upload-cycle", "upload a CSV cycle (time_s,speed_mps[,grade]; at most 4 MiB)",
                          {1, 1, "FILE"});
   upload->add_option("--name", a->name,
@@ -475,6 +477,7 @@ class Session {
     if (c == "lookup") return Lookup();
     if (c == "export") return Export();
     if (c == "cycles") return Cycles();
+    if (c == "info") return Info();
     if (c == "upload-cycle") return UploadCycle();
     return BadInput(InvalidArgumentError("unknown command '" + c + "'"));
   }
@@ -784,6 +787,20 @@ class Session {
       PrintJson(response);
     } else {
       out_ << CyclesTable(response);
+    }
+    return kExitOk;
+  }
+
+  int Info() {
+    v1::ServerInfo info;
+    if (grpc::Status s = Call(&v1::SizingService::StubInterface::GetServerInfo, v1::GetServerInfoRequest(), &info);
+        !s.ok()) {
+      return Fail(s);
+    }
+    if (inv_.json) {
+      PrintJson(info);
+    } else {
+      out_ << ServerInfoText(info);
     }
     return kExitOk;
   }

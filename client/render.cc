@@ -287,6 +287,25 @@ std::string TrajectoryCsv(const v1::DesignEvaluation& e) {
   return out;
 }
 
+std::string ServerInfoText(const v1::ServerInfo& i) {
+  auto line = [](const std::string& label, const std::string& value) { return PadRight(label, 22) + value + "\n"; };
+  std::string out;
+  out += line("version", i.version());
+  out += line("model", i.model_profile() + " v" + i.model_version());
+  out += line("fingerprint", i.model_fingerprint());
+  out += line("build", i.build_type() + ", " + i.compiler());
+  out += line("grpc / protobuf", i.grpc_version() + " / " + i.protobuf_version());
+  out += line("workers", std::to_string(i.workers()));
+  out += line("concurrent studies", std::to_string(i.concurrent_studies()));
+  out += line("queue size", std::to_string(i.queue_size()));
+  out += line("cycles per request", std::to_string(i.max_cycles_per_request()));
+  out += line("designs per lookup", std::to_string(i.max_designs_per_lookup()));
+  out += line("page size", std::to_string(i.max_page_size()));
+  out += line("cycle CSV bytes", std::to_string(i.max_cycle_csv_bytes()));
+  out += line("message bytes", std::to_string(i.max_message_bytes()));
+  return out;
+}
+
 std::string CyclesTable(const v1::ListCyclesResponse& r) {
   size_t name_width = 4;
   for (const v1::Cycle& c : r.cycles()) name_width = std::max(name_width, c.name().size());

@@ -79,6 +79,8 @@ std::string TrajectoryCsv(const hevsize::v1::DesignEvaluation& e);
 // The table of `cycles`: name, source, samples, duration, distance,
 // max/mean speed.
 std::string CyclesTable(const hevsize::v1::ListCyclesResponse& r);
+// GetServerInfo as "label  value" lines (`hevsize info`).
+std::string ServerInfoText(const hevsize::v1::ServerInfo& info);
 
 // The table of `list`: id, state, phase, done/planned, best, created, name.
 std::string StudiesTable(const std::vector<hevsize::v1::Study>& studies);

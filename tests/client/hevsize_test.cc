@@ -98,6 +98,17 @@ TEST_F(HevsizeClientTest, OldSpecFormatIsANamedError) {
   EXPECT_THAT(err, HasSubstr("doe"));
 }
 
+TEST_F(HevsizeClientTest, InfoShowsTheServersVersionAndModel) {
+  std::string out;
+  ASSERT_EQ(Client("info", &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("version               0.1.0"));
+  EXPECT_THAT(out, HasSubstr("paper-2012"));
+  ASSERT_EQ(Client("info --json", &out), 0) << out;
+  StatusOr<Json> info = ParseJson(out, "info --json");
+  ASSERT_TRUE(info.ok()) << out;
+  EXPECT_EQ((*info)["modelFingerprint"].string().size(), 64u);
+}
+
 TEST_F(HevsizeClientTest, VersionAndHelpNeedNoServer) {
   std::string out;
   EXPECT_EQ(RunCommand(std::string(HEVSIZE_CLIENT_BIN) + " --version", &out), 0);

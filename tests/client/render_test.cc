@@ -236,5 +236,20 @@ TEST(CompactDesign, FourSignificantDigits) {
   EXPECT_EQ(CompactDesign(*d), "mot_tor=1.63,mot_spd=1,motorp=0.883,vdscale=1.05,sscale=1,bat_num=1.26,bat_ah=0.5,i0=3.3");
 }
 
+TEST(ServerInfoText, OneLabelledLineEach) {
+  v1::ServerInfo info;
+  info.set_version("0.1.0");
+  info.set_model_profile("paper-2012");
+  info.set_model_version("1");
+  info.set_workers(2);
+  info.set_max_page_size(1000);
+  const std::string text = ServerInfoText(info);
+  EXPECT_THAT(text, HasSubstr("version               0.1.0\n"));
+  EXPECT_THAT(text, HasSubstr("model                 paper-2012 v1\n"));
+  EXPECT_THAT(text, HasSubstr("workers               2\n"));
+  EXPECT_THAT(text, HasSubstr("page size             1000\n"));
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 13);
+}
+
 }  // namespace
 }  // namespace hevsize::client
