@@ -42,6 +42,37 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
   return s;
 }
 
+namespace {
+
+// The per-cycle figures of a schema-1 detail ({"cycles": [{"cycle", "fuel_g",
+// ...}]}); INVALID_ARGUMENT when it is not that JSON.
+StatusOr<std::vector<engine::CycleFuel>> LegacyDetailCycles(const std::string& json) {
+  HEVSIZE_ASSIGN_OR_RETURN(const Json detail, ParseJson(json, "detail"));
+  std::vector<engine::CycleFuel> out;
+  const Json* cycles = detail.is_object() ? detail.Find("cycles") : nullptr;
+  if (cycles == nullptr || !cycles->is_array()) return out;  // "{}": a performance record
+  for (const Json& c : cycles->array()) {
+    engine::CycleFuel f;
+    if (const Json* v = c.Find("cycle")) f.cycle = v->is_string() ? v->string() : "";
+    if (const Json* v = c.Find("fuel_g")) f.fuel_g = v->is_number() ? v->number() : 0;
+    if (const Json* v = c.Find("l_per_100km")) f.l_per_100km = v->is_number() ? v->number() : 0;
+    if (const Json* v = c.Find("distance_km")) f.distance_km = v->is_number() ? v->number() : 0;
+    if (const Json* v = c.Find("shifts")) f.shifts = v->is_number() ? static_cast<int>(v->number()) : 0;
+    if (const Json* v = c.Find("final_soc")) f.final_soc = v->is_number() ? v->number() : 0;
+    out.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace
+
+StatusOr<std::string> UpgradeLegacyDetailJson(const std::string& json) {
+  HEVSIZE_ASSIGN_OR_RETURN(const std::vector<engine::CycleFuel> cycles, LegacyDetailCycles(json));
+  hevsize::v1::EvaluationDetail detail;
+  for (const engine::CycleFuel& c : cycles) *detail.add_cycles() = api::CycleFuelToProto(c);
+  return detail.SerializeAsString();
+}
+
 engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
   engine::DpOutcome o;
   o.status = s.status == hevsize::v1::EVALUATION_STATUS_OPTIMAL        ? engine::DpOutcome::Status::kOptimal
@@ -58,22 +89,8 @@ engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
     }
     return o;
   }
-  // A row stored by schema v1 holds its detail as JSON.
-  auto detail = ParseJson(s.legacy_detail_json, "detail");
-  if (detail.ok()) {
-    if (const Json* cycles = detail->Find("cycles"); cycles != nullptr && cycles->is_array()) {
-      for (const Json& c : cycles->array()) {
-        engine::CycleFuel f;
-        if (const Json* v = c.Find("cycle")) f.cycle = v->is_string() ? v->string() : "";
-        if (const Json* v = c.Find("fuel_g")) f.fuel_g = v->is_number() ? v->number() : 0;
-        if (const Json* v = c.Find("l_per_100km")) f.l_per_100km = v->is_number() ? v->number() : 0;
-        if (const Json* v = c.Find("distance_km")) f.distance_km = v->is_number() ? v->number() : 0;
-        if (const Json* v = c.Find("shifts")) f.shifts = v->is_number() ? static_cast<int>(v->number()) : 0;
-        if (const Json* v = c.Find("final_soc")) f.final_soc = v->is_number() ? v->number() : 0;
-        o.cycles.push_back(f);
-      }
-    }
-  }
+  // A schema-1 row the migration could not convert holds its detail as JSON.
+  if (auto cycles = LegacyDetailCycles(s.legacy_detail_json); cycles.ok()) o.cycles = std::move(*cycles);
   return o;
 }
 

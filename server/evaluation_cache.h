@@ -47,6 +47,10 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
                                  const engine::DesignVariables& design, const engine::DpOutcome& outcome);
 engine::DpOutcome StoredToOutcome(const StoredEvaluation& stored);
 
+// A schema-1 evaluation detail (JSON) as a serialized hevsize.v1.EvaluationDetail
+// (LegacyRowUpgrade::detail); INVALID_ARGUMENT when it does not parse.
+StatusOr<std::string> UpgradeLegacyDetailJson(const std::string& json);
+
 class EvaluationCache {
  public:
   EvaluationCache(Store* store, int worker_threads);

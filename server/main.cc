@@ -141,7 +141,11 @@ int main(int argc, char** argv) {
     kLog.Error(std::string("cannot create the database directory: ") + std::strerror(errno), {{"db", db}});
     return 1;
   }
-  auto store = server::Store::Open(db);
+  // A schema-1 database is migrated with its specs and evaluation details
+  // converted to protos (their JSON is kept), so that reads parse no JSON.
+  server::StoreOptions store_options;
+  store_options.legacy_upgrade = {server::UpgradeLegacySpecJson, server::UpgradeLegacyDetailJson};
+  auto store = server::Store::Open(db, store_options);
   if (!store.ok()) {
     kLog.Error("cannot open the database: " + store.status().ToString(), {{"db", db}});
     return 1;

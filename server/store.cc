@@ -434,7 +434,7 @@ Status Store::Impl::OpenWriter(bool existed) {
     if (!check.ok()) return Status(StatusCode::kDataLoss, "quick_check failed: " + check.status().message());
     if (!problems.empty()) return DataLossError("quick_check failed: " + absl::StrJoin(problems, "; "));
   }
-  return MigrateSchema(c);  // forward-only, in one transaction
+  return MigrateSchema(c, options.legacy_upgrade);  // forward-only, in one transaction
 }
 
 void Store::Impl::Close() {

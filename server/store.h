@@ -44,6 +44,7 @@
 #define HEVSIZE_SERVER_STORE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -123,10 +124,24 @@ struct StoredCycle {
   std::int64_t created_ms = 0;
 };
 
+// Converters of the JSON that schema-1 rows hold into the bytes schema 2
+// stores, supplied by the server (the store knows no protobuf). The migration
+// from schema 1 to 2 applies them once, inside its transaction, to every row
+// whose proto column is still NULL; a row whose converter fails (or with no
+// converter) is read from its legacy JSON (legacy_*_json) as before. The JSON
+// itself is never changed or deleted.
+struct LegacyRowUpgrade {
+  // studies.spec (engine-form StudySpec JSON) -> serialized hevsize.v1.StudySpec
+  std::function<StatusOr<std::string>(const std::string& spec_json)> spec;
+  // evaluations.detail (JSON) -> serialized hevsize.v1.EvaluationDetail
+  std::function<StatusOr<std::string>(const std::string& detail_json)> detail;
+};
+
 struct StoreOptions {
   int read_connections = 4;      // [1, 64]
   int max_batch = 256;           // writes per transaction, [1, 100000]
   int busy_timeout_ms = 5000;
+  LegacyRowUpgrade legacy_upgrade;  // default: none (legacy rows stay JSON)
 };
 
 class Store {

@@ -183,7 +183,38 @@ StatusOr<int> InspectSchemaVersion(const std::string& path, int busy_timeout_ms)
   return version;
 }
 
-Status MigrateSchema(sql::Connection& c) {
+namespace {
+
+// Rewrites the rows of `table` whose `proto_column` is NULL from their legacy
+// `json_column` with `convert`, keyed by `key_column`. Rows are read first,
+// then updated (no update under an open SELECT). The JSON stays, untouched;
+// a failed conversion leaves the row as it is.
+Status UpgradeLegacyRows(sql::Connection& c, const char* table, const char* key_column, const char* json_column,
+                         const char* proto_column,
+                         const std::function<StatusOr<std::string>(const std::string&)>& convert) {
+  if (!convert) return OkStatus();
+  std::vector<std::pair<std::string, std::string>> rows;
+  {
+    sql::Statement select(c, absl::StrCat("SELECT ", key_column, ", ", json_column, " FROM ", table, " WHERE ",
+                                          proto_column, " IS NULL"));
+    while (select.Step()) rows.emplace_back(select.ColumnText(0), select.ColumnText(1));
+    HEVSIZE_RETURN_IF_ERROR(select.status());
+  }
+  for (const auto& [key, json] : rows) {
+    const StatusOr<std::string> bytes = convert(json);
+    if (!bytes.ok()) continue;  // stays legacy; readers fall back to the JSON
+    sql::Statement update(
+        c, absl::StrCat("UPDATE ", table, " SET ", proto_column, " = ?1 WHERE ", key_column, " = ?2"));
+    update.BindBlob(1, *bytes);
+    update.BindText(2, key);
+    HEVSIZE_RETURN_IF_ERROR(update.Run());
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+Status MigrateSchema(sql::Connection& c, const LegacyRowUpgrade& upgrade) {
   HEVSIZE_RETURN_IF_ERROR(c.Execute("BEGIN IMMEDIATE"));
   int version = 0;
   {
@@ -215,6 +246,14 @@ Status MigrateSchema(sql::Connection& c) {
     if (!s.ok()) {
       (void)c.Execute("ROLLBACK");
       return Status(s.code(), absl::StrCat("migration from schema version ", v, " failed: ", s.message()));
+    }
+    if (v == 1) {  // schema 1 -> 2: the JSON of existing rows becomes proto bytes where it converts
+      Status u = UpgradeLegacyRows(c, "studies", "id", "spec", "spec_proto", upgrade.spec);
+      if (u.ok()) u = UpgradeLegacyRows(c, "evaluations", "key", "detail", "detail_proto", upgrade.detail);
+      if (!u.ok()) {
+        (void)c.Execute("ROLLBACK");
+        return Status(u.code(), absl::StrCat("upgrading the rows of schema version 1 failed: ", u.message()));
+      }
     }
   }
   if (version != kStoreSchemaVersion) {

@@ -14,6 +14,7 @@
 
 #include "engine/common/status.h"
 #include "server/sql/connection.h"
+#include "server/store.h"
 
 namespace hevsize::server {
 
@@ -35,7 +36,9 @@ StatusOr<int> InspectSchemaVersion(const std::string& path, int busy_timeout_ms)
 // version ("schema version N, newer than this server's M; upgrade the
 // server") or for a database with tables but user_version 0 ("not a hevsize
 // store"); a failing step names its version and rolls everything back.
-Status MigrateSchema(sql::Connection& connection);
+// Migrating from schema 1 also applies `upgrade` to the schema-1 rows (see
+// LegacyRowUpgrade in store.h), in the same transaction.
+Status MigrateSchema(sql::Connection& connection, const LegacyRowUpgrade& upgrade = {});
 
 }  // namespace hevsize::server
 

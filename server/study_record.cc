@@ -37,6 +37,11 @@ std::string SerializeSpec(const engine::StudySpec& spec) {
   return out;
 }
 
+StatusOr<std::string> UpgradeLegacySpecJson(const std::string& json) {
+  HEVSIZE_ASSIGN_OR_RETURN(const engine::StudySpec spec, engine::ParseStudySpec(json, "stored spec"));
+  return SerializeSpec(spec);
+}
+
 hevsize::v1::StudyTermination StoredTermination(const std::string& name) {
   hevsize::v1::StudyTermination t = hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
   if (name.empty()) return t;

@@ -36,6 +36,9 @@ namespace hevsize::server {
 StatusOr<engine::StudySpec> StoredSpec(const StoredStudy& s);
 // The serialized spec proto for a new row (every default filled in).
 std::string SerializeSpec(const engine::StudySpec& spec);
+// A schema-1 spec (engine-form JSON) as SerializeSpec bytes
+// (LegacyRowUpgrade::spec); the JSON's error when it does not parse.
+StatusOr<std::string> UpgradeLegacySpecJson(const std::string& json);
 
 // The stored termination name as the enum: proto names
 // ("STUDY_TERMINATION_CONVERGED") and the v1 short names ("CONVERGED"); an

@@ -355,6 +355,32 @@ TEST(OutcomeConversionTest, UnknownStoredStatusIsFailedAndBadDetailHasNoCycles) 
   EXPECT_EQ(o.objective, 3);
 }
 
+TEST(OutcomeConversionTest, ASchemaOneDetailReadsTheSameAsItsUpgradedBytes) {
+  const std::string json =
+      R"({"cycles":[{"cycle":"cwtvc","fuel_g":3242.5,"l_per_100km":19,"distance_km":20.5,"shifts":37,)"
+      R"("final_soc":0.6}]})";
+  StoredEvaluation legacy;
+  legacy.status = 1;
+  legacy.legacy_detail_json = json;
+  const auto bytes = UpgradeLegacyDetailJson(json);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  StoredEvaluation upgraded;
+  upgraded.status = 1;
+  upgraded.detail = *bytes;
+  const engine::DpOutcome a = StoredToOutcome(legacy), b = StoredToOutcome(upgraded);
+  ASSERT_EQ(a.cycles.size(), 1u);
+  ASSERT_EQ(b.cycles.size(), 1u);
+  EXPECT_EQ(b.cycles[0].cycle, "cwtvc");
+  EXPECT_EQ(b.cycles[0].fuel_g, 3242.5);
+  EXPECT_EQ(b.cycles[0].shifts, 37);
+  EXPECT_EQ(a.cycles[0].fuel_g, b.cycles[0].fuel_g);
+  EXPECT_EQ(a.cycles[0].final_soc, b.cycles[0].final_soc);
+  EXPECT_FALSE(UpgradeLegacyDetailJson("not json").ok());
+  const auto empty = UpgradeLegacyDetailJson("{}");  // a performance record
+  ASSERT_TRUE(empty.ok());
+  EXPECT_EQ(*empty, "");
+}
+
 TEST_F(EvaluationCacheTest, StoredRowRoundTripsThroughTheStore) {
   const EvaluationContext ctx = ShortContext();
   EvaluationCache cache(store_.get(), 1);

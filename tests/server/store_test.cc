@@ -1201,6 +1201,44 @@ INSERT INTO cycles VALUES('hill', 'uploaded', 't,v
 ', 'abc', 1700000000007);
 )sql";
 
+TEST_F(StoreTest, MigrationToTwoAppliesTheLegacyConvertersOnceAndKeepsTheJson) {
+  HEVSIZE_ASSERT_OK(ExecuteSqlScript(path_, std::string(kSchemaV1Sql) + kV1Rows));
+  const std::string key = "b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78";
+  int spec_calls = 0, detail_calls = 0;
+  StoreOptions options;
+  // Stand-ins for the server's converters: tag the JSON so the test sees
+  // which bytes came from where. The detail converter refuses, so that row
+  // stays legacy.
+  options.legacy_upgrade.spec = [&](const std::string& json) -> StatusOr<std::string> {
+    ++spec_calls;
+    return "spec-bytes:" + json;
+  };
+  options.legacy_upgrade.detail = [&](const std::string&) -> StatusOr<std::string> {
+    ++detail_calls;
+    return InvalidArgumentError("not convertible");
+  };
+  {
+    auto store = OpenOrDie(options);
+    ASSERT_NE(store, nullptr);
+    auto study = ValueOrDie(store->GetStudy("study-v1"));
+    ASSERT_TRUE(study.has_value());
+    EXPECT_EQ(study->spec, "spec-bytes:{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
+    EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}")
+        << "the JSON is kept";
+    auto evaluation = ValueOrDie(store->GetEvaluation(key));
+    ASSERT_TRUE(evaluation.has_value());
+    EXPECT_EQ(evaluation->detail, "") << "a refused conversion leaves the row legacy";
+    EXPECT_EQ(evaluation->legacy_detail_json, "{\"cycles\":[{\"name\":\"cwtvc\",\"fuel_g\":1234.5}]}");
+  }
+  EXPECT_EQ(spec_calls, 1);
+  EXPECT_EQ(detail_calls, 1);
+  // Reopening a schema-2 file converts nothing again.
+  auto again = OpenOrDie(options);
+  ASSERT_NE(again, nullptr);
+  EXPECT_EQ(spec_calls, 1);
+  EXPECT_EQ(detail_calls, 1);
+}
+
 TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   HEVSIZE_ASSERT_OK(ExecuteSqlScript(path_, std::string(kSchemaV1Sql) + kV1Rows));
   ASSERT_EQ(HeaderU32(ReadBytes(path_), 60), 1u) << "the fixture is a version 1 file";

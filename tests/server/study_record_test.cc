@@ -58,6 +58,19 @@ TEST(StoredSpecTest, ADamagedRowIsInternalNamingTheStudy) {
   EXPECT_THAT(StoredSpec(row).status(), StatusIs(StatusCode::kInternal));
 }
 
+TEST(UpgradeLegacySpecJsonTest, ASchemaOneSpecBecomesTheSameSpecAsProtoBytes) {
+  const auto bytes = UpgradeLegacySpecJson(R"({"name": "v1", "doe": {"size": 12}})");
+  ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
+  StoredStudy row;
+  row.spec = *bytes;
+  const auto spec = StoredSpec(row);
+  ASSERT_TRUE(spec.ok()) << spec.status().ToString();
+  EXPECT_EQ(spec->name, "v1");
+  EXPECT_EQ(spec->doe_size, 12);
+  EXPECT_FALSE(UpgradeLegacySpecJson("{").ok());
+  EXPECT_FALSE(UpgradeLegacySpecJson(R"({"doe": {"size": -3}})").ok()) << "an invalid value stays legacy";
+}
+
 TEST(SerializeSpecTest, IsDeterministic) {
   engine::StudySpec spec;
   spec.cycles = {{"cwtvc", 2}, {"builtin", 1}};
