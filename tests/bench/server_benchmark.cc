@@ -19,9 +19,10 @@
 #include <vector>
 
 #include "engine/cycle/builtin_cycle.h"
-#include "server/convert.h"
+#include "api/convert.h"
 #include "server/fingerprint.h"
 #include "server/store.h"
+#include "server/study_record.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
 
@@ -57,8 +58,8 @@ bool Fill(const std::string& db, int n, const std::string& fingerprint) {
   if (!(*store)->PutModel(fingerprint, "benchmark").ok()) return false;
   server::StoredStudy study;
   study.id = "st-bench";
-  study.spec = "{}";
-  study.state = 3;
+  study.spec = server::SerializeSpec(engine::StudySpec{});
+  study.state = hevsize::v1::STUDY_STATE_SUCCEEDED;
   study.created_ms = 1;
   if (!(*store)->InsertStudy(study).ok()) return false;
   std::atomic<int> next{0};
@@ -141,7 +142,7 @@ int main(int argc, char** argv) {
 
     // LookupDesigns of 1000 keys (present when n >= 1000).
     v1::LookupDesignsRequest look;
-    for (int i = 0; i < 1000; ++i) *look.add_designs() = server::DesignToProto(DesignNumber(i % std::max(n, 1)));
+    for (int i = 0; i < 1000; ++i) *look.add_designs() = api::DesignToProto(DesignNumber(i % std::max(n, 1)));
     lat.clear();
     int found = 0;
     for (int i = 0; i < 50; ++i) {
@@ -158,7 +159,7 @@ int main(int argc, char** argv) {
 
     // Cache-hit EvaluateDesign (the design is computed once first).
     v1::EvaluateDesignRequest eval;
-    *eval.mutable_design() = server::DesignToProto(engine::BaselineDesign());
+    *eval.mutable_design() = api::DesignToProto(engine::BaselineDesign());
     {
       v1::DesignEvaluation resp;
       grpc::ClientContext ctx;
