@@ -22,4 +22,4 @@ add_executable(hevsize-server main.cc rpc_logging.cc)
 # Reflection only in the server binary: the tests compile their own client
 # stubs of grpc.reflection.v1alpha, whose descriptors would clash with the
 # plugin library's in one process.
-target_link_libraries(hevsize-server PRIVATE hevsize_server_lib CLI11::CLI11 gRPC::grpc++_reflection)
+target_link_libraries(hevsize-server PRIVATE hevsize_server_lib hevsize_cli_validators gRPC::grpc++_reflection)

@@ -42,6 +42,7 @@
 #include "engine/common/version.h"
 #include "engine/powertrain/model_parameters.h"
 #include "server/cycle_registry.h"
+#include "tools/cli/validators.h"
 #include "server/evaluation_cache.h"
 #include "server/rpc_logging.h"
 #include "server/sizing_service.h"
@@ -88,8 +89,6 @@ int main(int argc, char** argv) {
   std::string log_format = "logfmt";
   std::string log_level = "info";
 
-  // "--workers abc" is then "Failed parsing abc as a INT", not "not in range".
-  const CLI::TypeValidator<int> kInteger("");
   CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
                "hevsize-server");
   app.set_version_flag("--version", std::string("hevsize-server ") + kVersion, "Print the version and exit");
@@ -98,26 +97,23 @@ int main(int argc, char** argv) {
   app.add_option("--db", db, "SQLite database file; its directories are created")->capture_default_str();
   app.add_option("--workers", workers, "DP evaluations computed at once (default: the number of cores)")
       ->capture_default_str()
-      ->check(kInteger)
-      ->check(CLI::Range(1, 256));
+      ->check(cli::IntRange(1, 256));
   app.add_option("--concurrent-studies", concurrent, "Studies run at once")
       ->capture_default_str()
-      ->check(kInteger)
-      ->check(CLI::Range(1, 64));
+      ->check(cli::IntRange(1, 64));
   app.add_option("--queue-size", queue_size, "Studies that may wait in the queue; more are RESOURCE_EXHAUSTED")
       ->capture_default_str()
-      ->check(kInteger)
-      ->check(CLI::Range(1, 100000));
+      ->check(cli::IntRange(1, 100000));
   app.add_option("--cycles-dir", cycles_dir, "Directory whose *.csv cycles are shipped under their file names")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "Write the bound port to this file (atomically) once listening")
       ->capture_default_str();
   app.add_option("--log-format", log_format, "Log line format on stderr")
       ->capture_default_str()
-      ->check(CLI::IsMember({"logfmt", "json"}));
+      ->check(cli::OneOf({"logfmt", "json"}));
   app.add_option("--log-level", log_level, "Least severe level logged")
       ->capture_default_str()
-      ->check(CLI::IsMember({"debug", "info", "warning", "error"}));
+      ->check(cli::OneOf({"debug", "info", "warning", "error"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

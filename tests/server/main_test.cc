@@ -34,11 +34,11 @@ TEST(ServerFlags, HelpListsEveryFlagWithItsDefaultAndRange) {
       EXPECT_THAT(out, HasSubstr(flag)) << out;
     }
     EXPECT_THAT(out, HasSubstr("--listen TEXT=127.0.0.1:50051")) << out;
-    EXPECT_THAT(out, HasSubstr("[1 - 256]=")) << out;  // --workers, default: the number of cores
-    EXPECT_THAT(out, HasSubstr("--concurrent-studies INT:INT in [1 - 64]=1")) << out;
-    EXPECT_THAT(out, HasSubstr("--queue-size INT:INT in [1 - 100000]=64")) << out;
-    EXPECT_THAT(out, HasSubstr("--log-format TEXT:{logfmt,json}=logfmt")) << out;
-    EXPECT_THAT(out, HasSubstr("--log-level TEXT:{debug,info,warning,error}=info")) << out;
+    EXPECT_THAT(out, HasSubstr("[1, 256]=")) << out;  // --workers, default: the number of cores
+    EXPECT_THAT(out, HasSubstr("--concurrent-studies INT:[1, 64]=1")) << out;
+    EXPECT_THAT(out, HasSubstr("--queue-size INT:[1, 100000]=64")) << out;
+    EXPECT_THAT(out, HasSubstr("--log-format TEXT:{logfmt, json}=logfmt")) << out;
+    EXPECT_THAT(out, HasSubstr("--log-level TEXT:{debug, info, warning, error}=info")) << out;
     EXPECT_THAT(out, HasSubstr("hevsize.db")) << out;  // the --db default
   }
 }
@@ -73,7 +73,7 @@ TEST(ServerFlags, BadFlagsExitTwoNamingTheFlag) {
   }
   std::string out;
   EXPECT_EQ(RunServer("--workers abc", &out), 2);
-  EXPECT_THAT(out, HasSubstr("--workers: Failed parsing abc")) << out;
+  EXPECT_THAT(out, HasSubstr("--workers: 'abc' is not an integer")) << out;
 }
 
 }  // namespace
