@@ -777,32 +777,29 @@ class Session {
     return kExitOk;
   }
 
-  int Cycles() {
-    v1::ListCyclesResponse response;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::ListCycles, v1::ListCyclesRequest(), &response);
-        !s.ok()) {
-      return Fail(s);
-    }
+  // A unary call whose reply is printed as proto3 JSON (--json) or by
+  // `render` as text.
+  template <typename Request, typename Response>
+  int CallAndPrint(grpc::Status (v1::SizingService::StubInterface::*method)(grpc::ClientContext*, const Request&,
+                                                                           Response*),
+                   const Request& request, std::string (*render)(const Response&)) {
+    Response response;
+    if (grpc::Status s = Call(method, request, &response); !s.ok()) return Fail(s);
     if (inv_.json) {
       PrintJson(response);
     } else {
-      out_ << CyclesTable(response);
+      out_ << render(response);
     }
     return kExitOk;
   }
 
+  int Cycles() {
+    return CallAndPrint(&v1::SizingService::StubInterface::ListCycles, v1::ListCyclesRequest(), &CyclesTable);
+  }
+
   int Info() {
-    v1::ServerInfo info;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::GetServerInfo, v1::GetServerInfoRequest(), &info);
-        !s.ok()) {
-      return Fail(s);
-    }
-    if (inv_.json) {
-      PrintJson(info);
-    } else {
-      out_ << ServerInfoText(info);
-    }
-    return kExitOk;
+    return CallAndPrint(&v1::SizingService::StubInterface::GetServerInfo, v1::GetServerInfoRequest(),
+                        &ServerInfoText);
   }
 
   int UploadCycle() {

@@ -1,6 +1,10 @@
 // Copyright 2026 The hevsize Authors.
 #include "tests/test_support.h"
 
+#include "engine/common/check.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -47,6 +51,26 @@ std::string MakeTempDir() {
   char tmpl[] = "/tmp/hevsize_test_XXXXXX";
   const char* dir = mkdtemp(tmpl);
   return dir != nullptr ? dir : std::string();
+}
+
+engine::Powertrain BaselinePowertrain() {
+  StatusOr<engine::Powertrain> pt = engine::Powertrain::Create(engine::PaperModel(), engine::BaselineDesign());
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return *std::move(pt);
+}
+
+engine::DriveCycle FlatCycle(const std::vector<double>& speed_mps, const std::string& name) {
+  engine::DriveCycle c;
+  c.name = name;
+  c.source = "test";
+  c.time_step_s = 1.0;
+  for (size_t k = 0; k < speed_mps.size(); ++k) {
+    c.time_s.push_back(static_cast<double>(k));
+    c.speed_mps.push_back(speed_mps[k]);
+    c.grade.push_back(0.0);
+  }
+  HEVSIZE_CHECK(engine::ValidateCycle(c).ok()) << engine::ValidateCycle(c).ToString();
+  return c;
 }
 
 }  // namespace hevsize::testing

@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include "engine/common/status.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/powertrain/powertrain.h"
 
 namespace hevsize::testing {
 
@@ -33,6 +35,13 @@ int RunCommand(const std::string& command, std::string* output, bool merge_stder
 
 // A fresh temporary directory, removed by the caller if it wishes.
 std::string MakeTempDir();
+
+// The baseline truck of the paper's model (CHECKs that it builds).
+engine::Powertrain BaselinePowertrain();
+
+// A flat cycle of `speed_mps` samples at Ts = 1 s, named `name` (CHECKs that
+// it is valid).
+engine::DriveCycle FlatCycle(const std::vector<double>& speed_mps, const std::string& name = "test");
 
 // ---------------------------------------------------------------------------
 // Status matchers (Abseil 20220623 ships no status_matchers.h):

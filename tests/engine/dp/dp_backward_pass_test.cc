@@ -20,29 +20,14 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/powertrain.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
 
-Powertrain Baseline() {
-  StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), BaselineDesign());
-  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
-  return *std::move(pt);
-}
+Powertrain Baseline() { return testing::BaselinePowertrain(); }
 
-DriveCycle MakeCycle(const std::vector<double>& speed) {
-  DriveCycle c;
-  c.name = "backward";
-  c.source = "test";
-  c.time_step_s = 1.0;
-  for (size_t k = 0; k < speed.size(); ++k) {
-    c.time_s.push_back(static_cast<double>(k));
-    c.speed_mps.push_back(speed[k]);
-    c.grade.push_back(0.0);
-  }
-  HEVSIZE_CHECK(ValidateCycle(c).ok());
-  return c;
-}
+DriveCycle MakeCycle(const std::vector<double>& speed) { return testing::FlatCycle(speed, "backward"); }
 
 // Launch, cruise at 8 m/s, stop: 30 samples.
 DriveCycle Trip() {

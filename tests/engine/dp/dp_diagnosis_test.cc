@@ -17,28 +17,15 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/powertrain.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
 
-Powertrain Baseline() {
-  StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), BaselineDesign());
-  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
-  return *std::move(pt);
-}
+Powertrain Baseline() { return testing::BaselinePowertrain(); }
 
 // 5 samples at 0, 2, 4, 2, 0 m/s, Ts = 1 s: 4 stages at t = 0, 1, 2, 3 s.
-DriveCycle FourStages() {
-  DriveCycle c;
-  c.name = "diag";
-  c.source = "test";
-  c.time_step_s = 1.0;
-  c.time_s = {0, 1, 2, 3, 4};
-  c.speed_mps = {0, 2, 4, 2, 0};
-  c.grade = {0, 0, 0, 0, 0};
-  HEVSIZE_CHECK(ValidateCycle(c).ok());
-  return c;
-}
+DriveCycle FourStages() { return testing::FlatCycle({0, 2, 4, 2, 0}, "diag"); }
 
 // A workspace with 5 SOC nodes (0.4 .. 0.8) whose tables the tests write:
 // every node feasible (J = 0, L = -1) until a test says otherwise.

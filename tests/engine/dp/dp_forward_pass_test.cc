@@ -23,29 +23,18 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/powertrain.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
 
-Powertrain Baseline() {
-  StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), BaselineDesign());
-  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
-  return *std::move(pt);
-}
+Powertrain Baseline() { return testing::BaselinePowertrain(); }
 
 // Launch at 1 m/s^2 to 8 m/s, cruise, stop: 30 samples at Ts = 1 s.
 DriveCycle Trip() {
-  DriveCycle c;
-  c.name = "forward";
-  c.source = "test";
-  c.time_step_s = 1.0;
-  for (int k = 0; k < 30; ++k) {
-    c.time_s.push_back(k);
-    c.speed_mps.push_back(k == 0 || k == 29 ? 0.0 : std::min(8.0, 1.0 * k) - (k > 24 ? 1.6 * (k - 24) : 0));
-    c.grade.push_back(0.0);
-  }
-  HEVSIZE_CHECK(ValidateCycle(c).ok());
-  return c;
+  std::vector<double> v;
+  for (int k = 0; k < 30; ++k) v.push_back(k == 0 || k == 29 ? 0.0 : std::min(8.0, 1.0 * k) - (k > 24 ? 1.6 * (k - 24) : 0));
+  return testing::FlatCycle(v, "forward");
 }
 
 DpOptions Coarse() {

@@ -15,29 +15,20 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/powertrain.h"
+#include "tests/test_support.h"
 
 namespace hevsize::engine {
 namespace {
 
-Powertrain Baseline() {
-  StatusOr<Powertrain> pt = Powertrain::Create(PaperModel(), BaselineDesign());
-  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
-  return *std::move(pt);
-}
+Powertrain Baseline() { return testing::BaselinePowertrain(); }
 
 // A launch to 5 m/s and a stop, `n` samples at Ts = 1 s.
 DriveCycle Cycle(int n) {
-  DriveCycle c;
-  c.name = "ws";
-  c.source = "test";
-  c.time_step_s = 1.0;
+  std::vector<double> v;
   for (int k = 0; k < n; ++k) {
-    c.time_s.push_back(k);
-    c.speed_mps.push_back(k == 0 || k == n - 1 ? 0.0 : 5.0 * (k < n / 2 ? static_cast<double>(k) / (n / 2) : 1.0));
-    c.grade.push_back(0.0);
+    v.push_back(k == 0 || k == n - 1 ? 0.0 : 5.0 * (k < n / 2 ? static_cast<double>(k) / (n / 2) : 1.0));
   }
-  HEVSIZE_CHECK(ValidateCycle(c).ok());
-  return c;
+  return testing::FlatCycle(v, "ws");
 }
 
 TEST(DpWorkspaceTest, GridOfThePaperBattery) {
