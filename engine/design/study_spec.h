@@ -1,11 +1,17 @@
 // Copyright 2026 The hevsize Authors.
 //
 // StudySpec: what a user asks of a sizing study (model spec section 9; the
-// paper's section 4 and Figure 3). Plain data with documented defaults, one
-// validation function whose messages name the field and the bound, and an
-// exact JSON round trip (the document a user writes and the server stores).
+// paper's section 4 and Figure 3). Plain data with documented defaults and one
+// validation function whose messages name the field and the bound.
 //
-// JSON form (every key optional; unknown keys are errors):
+// The document a user writes is NOT the JSON below: it is the proto3 JSON of
+// hevsize.v1.StudySpec (api/proto_json.h, converted by api/convert.h), the one
+// schema of both tools and the API. The engine-form JSON below is kept only to
+// read what schema 1 of the server's store wrote (the migration to schema 2
+// converts those rows; server/study_record.cc); nothing writes it any more
+// except its own round-trip tests.
+//
+// Legacy JSON form (every key optional; unknown keys are errors):
 //   {
 //     "name": "my-study",
 //     "cycles": [{"cycle": "builtin", "weight": 1}],
