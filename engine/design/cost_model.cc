@@ -1,0 +1,142 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/design/cost_model.h"
+
+#include <cmath>
+#include <string>
+#include <string_view>
+
+#include "engine/common/check.h"
+#include "engine/common/format.h"
+
+namespace hevsize::engine {
+namespace {
+
+// OK when v is finite and lo <= v <= hi (lo < v when `lo_open`); otherwise
+// "<field> = <v> must be in <range>", `range` being the interval as the header
+// documents it, e.g. "(0, 100000]".
+Status CheckRange(std::string_view field, double v, double lo, bool lo_open, double hi,
+                  std::string_view range) {
+  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
+  if (ok) return OkStatus();
+  return InvalidArgumentError(std::string(field) + " = " + ShortestDouble(v) + " must be in " +
+                              std::string(range));
+}
+
+}  // namespace
+
+Status ValidateCostParameters(const CostParameters& p) {
+  struct Field {
+    const char* name;
+    double value;
+    double lo;
+    bool lo_open;
+    double hi;
+    const char* range;
+  };
+  // In declaration order; life_years (an int) is checked in its place.
+  const Field before_life[] = {
+      {"battery_usd_per_kwh", p.battery_usd_per_kwh, 0.0, false, 10000.0, "[0, 10000]"},
+      {"motor_usd_per_kw", p.motor_usd_per_kw, 0.0, false, 1000.0, "[0, 1000]"},
+      {"motor_base_usd", p.motor_base_usd, 0.0, false, 1e6, "[0, 1000000]"},
+      {"engine_usd_per_kw", p.engine_usd_per_kw, 0.0, false, 1000.0, "[0, 1000]"},
+      {"engine_base_usd", p.engine_base_usd, 0.0, false, 1e6, "[0, 1000000]"},
+      {"retail_markup", p.retail_markup, 1.0, false, 3.0, "[1, 3]"},
+      {"first_year_distance_km", p.first_year_distance_km, 0.0, false, 1e6, "[0, 1000000]"},
+      {"distance_factor_per_year", p.distance_factor_per_year, 0.0, true, 2.0, "(0, 2]"},
+  };
+  const Field after_life[] = {
+      {"discount_rate_per_year", p.discount_rate_per_year, 0.0, false, 1.0, "[0, 1]"},
+      {"diesel_usd_per_l", p.diesel_usd_per_l, 0.0, false, 100.0, "[0, 100]"},
+  };
+  auto check = [](const Field& f) {
+    return CheckRange(std::string("CostParameters.") + f.name, f.value, f.lo, f.lo_open, f.hi, f.range);
+  };
+  for (const Field& f : before_life) HEVSIZE_RETURN_IF_ERROR(check(f));
+  if (p.life_years < 1 || p.life_years > 50) {
+    return InvalidArgumentError("CostParameters.life_years = " + std::to_string(p.life_years) +
+                                " must be in [1, 50]");
+  }
+  for (const Field& f : after_life) HEVSIZE_RETURN_IF_ERROR(check(f));
+  return OkStatus();
+}
+
+CostDrivers CostDriversFromFigures(const ComponentFigures& figures) {
+  CostDrivers d;
+  d.pack_energy_kwh = figures.pack_energy_kwh;
+  d.motor_power_kw = figures.motor_max_power_kw;
+  d.engine_power_kw = figures.engine_max_power_kw;
+  return d;
+}
+
+CostDrivers CostDriversOf(const ModelParameters& model, const DesignVariables& design) {
+  // The expressions of Battery::energy_kwh, Motor::max_power_w and
+  // WillansEngine::max_power_w, in the same order (bit-identical).
+  const double modules = model.battery.modules * design.bat_num;
+  const double capacity_ah = model.battery.module_capacity_ah * design.bat_ah;
+  const double nominal_voltage_v = modules * model.battery.module_nominal_voltage_v;
+  CostDrivers d;
+  d.pack_energy_kwh = nominal_voltage_v * capacity_ah / 1000.0;
+  d.motor_power_kw = model.motor.max_power_w * design.motorp / 1000.0;
+  d.engine_power_kw = model.engine.rated_power_w * design.vdscale / 1000.0;
+  return d;
+}
+
+ComponentCost ComputeComponentCost(const CostParameters& p, const CostDrivers& sizes) {
+  ComponentCost c;
+  c.battery_usd = p.battery_usd_per_kwh * sizes.pack_energy_kwh;
+  c.motor_usd = p.motor_usd_per_kw * sizes.motor_power_kw + p.motor_base_usd;
+  c.engine_usd = p.engine_usd_per_kw * sizes.engine_power_kw + p.engine_base_usd;
+  c.retail_usd = p.retail_markup * (c.battery_usd + c.motor_usd + c.engine_usd);
+  return c;
+}
+
+ComponentCost ComputeComponentCost(const CostParameters& p, const ComponentFigures& figures) {
+  return ComputeComponentCost(p, CostDriversFromFigures(figures));
+}
+
+ComponentCost ComputeComponentCost(const CostParameters& p, const ModelParameters& model,
+                                   const DesignVariables& design) {
+  return ComputeComponentCost(p, CostDriversOf(model, design));
+}
+
+double DiscountedLifetimeDistanceKm(const CostParameters& p) {
+  double distance_km = p.first_year_distance_km;  // D_y
+  double discount = 1.0;                          // (1 + r)^y
+  double sum_km = 0.0;
+  for (int y = 0; y < p.life_years; ++y) {
+    sum_km += distance_km / discount;
+    distance_km *= p.distance_factor_per_year;
+    discount *= 1.0 + p.discount_rate_per_year;
+  }
+  return sum_km;
+}
+
+double LifetimeFuelCostUsd(const CostParameters& p, double l_per_100km) {
+  HEVSIZE_CHECK(std::isfinite(l_per_100km) && l_per_100km >= 0.0)
+      << "l_per_100km = " << l_per_100km << " must be finite and >= 0";
+  return DiscountedLifetimeDistanceKm(p) * (l_per_100km / 100.0) * p.diesel_usd_per_l;
+}
+
+double TcoUsd(const CostParameters& p, const ComponentCost& cost, double l_per_100km) {
+  return cost.retail_usd + LifetimeFuelCostUsd(p, l_per_100km);
+}
+
+std::array<double, kNumDesignVariables> RetailCostGradient(const CostParameters& p,
+                                                           const ModelParameters& model,
+                                                           const DesignVariables& design) {
+  // E_1: nominal energy of the baseline pack [kWh] (bat_num = bat_ah = 1).
+  const double e1_kwh =
+      model.battery.modules * model.battery.module_nominal_voltage_v * model.battery.module_capacity_ah / 1000.0;
+  DesignVariables g;  // By name, so that the order is DesignVariableInfos()'s.
+  g.mot_tor = 0.0;
+  g.mot_spd = 0.0;
+  g.motorp = p.retail_markup * p.motor_usd_per_kw * model.motor.max_power_w / 1000.0;
+  g.vdscale = p.retail_markup * p.engine_usd_per_kw * model.engine.rated_power_w / 1000.0;
+  g.sscale = 0.0;
+  g.bat_num = p.retail_markup * p.battery_usd_per_kwh * e1_kwh * design.bat_ah;
+  g.bat_ah = p.retail_markup * p.battery_usd_per_kwh * e1_kwh * design.bat_num;
+  g.i0 = 0.0;
+  return g.ToArray();
+}
+
+}  // namespace hevsize::engine

@@ -1,0 +1,154 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Component cost, lifetime fuel cost and total cost of ownership of a design:
+// model spec section 11 (US dollars of 2022, NREL T3CO FY22 assumptions).
+//
+//   battery  = 440 $/kWh * E_pack                 E_pack = nominal pack energy [kWh]
+//   motor    = 23 $/kW * Mp + 500 $               Mp = motorp * 94 kW (motor + power electronics)
+//   engine   = 50 $/kW * P_e,max + 6 250 $        P_e,max = 155 kW * Vdscale (rated, as for DOH)
+//   retail   = 1.2 * (battery + motor + engine)
+//
+//   fuel cost = sum_{y=0}^{L-1} D_y * (L/100 km)/100 * price / (1 + r)^y,
+//               D_y = 59 400 km * 0.923^y,  L = 10 yr,  r = 3 %/yr,  price = 0.83 $/L
+//   TCO       = retail + fuel cost          (maintenance equal for all designs, left out)
+//
+// With E_pack = 25*bat_num * 12.5 V * 60 Ah*bat_ah = 18.75 kWh * bat_num*bat_ah the
+// baseline costs 8 250 $ (battery), 2 662 $ (motor), 14 000 $ (engine) and
+// 29 894.40 $ retail. Mp is the motor's power scale (spec: "23 $/kW of Mp"),
+// not the peak power min(Mp, Mt*Ms) used for DOH; the two agree at the
+// baseline. Retail cost is linear in motorp and Vdscale and bilinear in
+// bat_num*bat_ah; mot_tor, mot_spd, Sscale and i_0 do not change it.
+//
+// GROUNDWORK for issue 9: nothing in the DP, the study, the model
+// fingerprint, the reports or the API uses this file yet.
+//
+// Usage:
+//   const CostParameters cp;  // the spec's defaults
+//   HEVSIZE_RETURN_IF_ERROR(ValidateCostParameters(cp));
+//   const ComponentCost c = ComputeComponentCost(cp, powertrain.Figures());
+//   const double tco = TcoUsd(cp, c, /*l_per_100km=*/18.999);
+//   const auto grad = RetailCostGradient(cp, PaperModel(), design);  // d retail / d x
+//
+// Pure functions of plain data; thread-safe.
+#ifndef HEVSIZE_ENGINE_DESIGN_COST_MODEL_H_
+#define HEVSIZE_ENGINE_DESIGN_COST_MODEL_H_
+
+#include <array>
+
+#include "engine/common/status.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
+
+namespace hevsize::engine {
+
+// Prices, mileage, life and discount rate of model spec section 11, each a
+// study input (once issue 9 wires it) with the spec's default. Plain data;
+// validate with ValidateCostParameters. The upper bounds only catch unit
+// mistakes; they lie far outside any real value.
+struct CostParameters {
+  // HEV pack cost per kWh of nominal pack energy [$/kWh]. T3CO
+  // ess_cost_dol_per_kwh. Range [0, 10 000].
+  double battery_usd_per_kwh = 440.0;
+  // Motor plus power electronics per kW of Mp [$/kW]. T3CO
+  // pe_mc_cost_dol_per_kw. Range [0, 1000].
+  double motor_usd_per_kw = 23.0;
+  // Fixed part of the motor cost [$]. T3CO pe_mc_base_cost_dol. Range [0, 1e6].
+  double motor_base_usd = 500.0;
+  // Engine cost per kW of rated power P_e,max [$/kW]. T3CO
+  // fc_ice_cost_dol_per_kw. Range [0, 1000].
+  double engine_usd_per_kw = 50.0;
+  // Fixed part of the engine cost [$]. T3CO fc_ice_base_cost_dol. Range [0, 1e6].
+  double engine_base_usd = 6250.0;
+  // Retail price over the sum of the parts [-]. T3CO markup_pct (20 %).
+  // Range [1, 3].
+  double retail_markup = 1.2;
+  // Distance driven in the first year, D_0 [km]. T3CO vmt, Class 7.
+  // Range [0, 1 000 000].
+  double first_year_distance_km = 59400.0;
+  // D_y+1 / D_y [-] (-7.7 %/yr). T3CO vmt. Range (0, 2].
+  double distance_factor_per_year = 0.923;
+  // Vehicle life L [years]: years y = 0 ... L-1 are summed. Range [1, 50].
+  int life_years = 10;
+  // Discount rate r [1/yr] (0.03 = 3 %/yr). T3CO discount_rate_pct_per_yr.
+  // Range [0, 1].
+  double discount_rate_per_year = 0.03;
+  // Diesel price [$/L]. T3CO FuelPrices.csv, 2025. Range [0, 100].
+  double diesel_usd_per_l = 0.83;
+};
+
+// OK when every field is finite and inside the range its comment gives;
+// otherwise INVALID_ARGUMENT naming the first offending field and the bound,
+// e.g. "CostParameters.retail_markup = 0.5 must be in [1, 3]".
+Status ValidateCostParameters(const CostParameters& p);
+
+// The component sizes that cost depends on.
+struct CostDrivers {
+  double pack_energy_kwh = 0;  // nominal pack energy (ComponentFigures::pack_energy_kwh)
+  double motor_power_kw = 0;   // Mp (ComponentFigures::motor_max_power_kw)
+  double engine_power_kw = 0;  // P_e,max (ComponentFigures::engine_max_power_kw)
+};
+
+// The sizes of a design as Powertrain::Figures() reports them.
+CostDrivers CostDriversFromFigures(const ComponentFigures& figures);
+
+// The same sizes computed from the model and the design without building a
+// Powertrain, by the same expressions as Battery, Motor and WillansEngine, so
+// the result is bit-identical to CostDriversFromFigures(Powertrain::Create(
+// model, design)->Figures()):
+//   pack_energy_kwh = (modules*bat_num) * module_nominal_voltage_v * (module_capacity_ah*bat_ah) / 1000
+//   motor_power_kw  = max_power_w*motorp / 1000
+//   engine_power_kw = rated_power_w*vdscale / 1000
+// Preconditions (not re-checked): `model` and `design` are valid.
+CostDrivers CostDriversOf(const ModelParameters& model, const DesignVariables& design);
+
+// Part costs before markup and the retail cost after it [$].
+struct ComponentCost {
+  double battery_usd = 0;  // battery_usd_per_kwh * pack_energy_kwh
+  double motor_usd = 0;    // motor_usd_per_kw * motor_power_kw + motor_base_usd
+  double engine_usd = 0;   // engine_usd_per_kw * engine_power_kw + engine_base_usd
+  double retail_usd = 0;   // retail_markup * (battery_usd + motor_usd + engine_usd)
+};
+
+// Preconditions (not re-checked): `p` passes ValidateCostParameters; the sizes
+// are finite and >= 0.
+ComponentCost ComputeComponentCost(const CostParameters& p, const CostDrivers& sizes);
+// ComputeComponentCost(p, CostDriversFromFigures(figures)).
+ComponentCost ComputeComponentCost(const CostParameters& p, const ComponentFigures& figures);
+// ComputeComponentCost(p, CostDriversOf(model, design)).
+ComponentCost ComputeComponentCost(const CostParameters& p, const ModelParameters& model,
+                                   const DesignVariables& design);
+
+// sum_{y=0}^{L-1} D_0 * factor^y / (1 + r)^y [km]: the discounted lifetime
+// distance (380 859.78 km with the defaults), so that
+// LifetimeFuelCostUsd = this * (l_per_100km / 100) * diesel_usd_per_l.
+double DiscountedLifetimeDistanceKm(const CostParameters& p);
+
+// The spec's discounted lifetime fuel cost [$] of a design that uses
+// `l_per_100km` [L/100 km]; HEVSIZE_CHECKs that it is finite and >= 0 (an
+// infeasible design has no fuel figure: do not ask for its cost). Linear in
+// l_per_100km. 60 058.43 $ at 18.999 L/100 km with the defaults.
+double LifetimeFuelCostUsd(const CostParameters& p, double l_per_100km);
+
+// TCO = cost.retail_usd + LifetimeFuelCostUsd(p, l_per_100km) [$].
+double TcoUsd(const CostParameters& p, const ComponentCost& cost, double l_per_100km);
+
+// The exact gradient of ComputeComponentCost(p, model, design).retail_usd
+// with respect to the 8 scaled design variables, in the order of
+// DesignVariableInfos() (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num,
+// bat_ah, i0) [$ per unit of the variable]:
+//   d/d motorp  = markup * motor_usd_per_kw * max_power_w/1000
+//   d/d vdscale = markup * engine_usd_per_kw * rated_power_w/1000
+//   d/d bat_num = markup * battery_usd_per_kwh * E_1 * bat_ah
+//   d/d bat_ah  = markup * battery_usd_per_kwh * E_1 * bat_num
+//   others 0,   E_1 = modules * module_nominal_voltage_v * module_capacity_ah / 1000
+//              (18.75 kWh, the baseline pack)
+// With the defaults: 2 594.4 $, 9 300 $, 9 900 $ * bat_ah, 9 900 $ * bat_num.
+// Same preconditions as ComputeComponentCost.
+std::array<double, kNumDesignVariables> RetailCostGradient(const CostParameters& p,
+                                                           const ModelParameters& model,
+                                                           const DesignVariables& design);
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_DESIGN_COST_MODEL_H_
