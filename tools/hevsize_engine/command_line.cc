@@ -62,6 +62,7 @@ struct Parsed {
   double displacement_l = 0;
   CLI::Option* displacement_opt = nullptr;
   EvaluateArgs evaluate;
+  TraceArgs trace;
   ConvergenceArgs convergence;
   LineScanArgs line_scan;
   StudyArgs study;
@@ -129,6 +130,16 @@ std::unique_ptr<Parsed> MakeApp() {
   eval->add_option("--trajectory", p->evaluate.trajectory, "write the DP trajectory as CSV to this file");
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
   p->commands.push_back({eval, [q = p.get()] { return RunEvaluate(q->evaluate); }});
+
+  // trace
+  CLI::App* trace = app.add_subcommand(
+      "trace", "achievable trace (full power until back on the schedule): distance shortfall, largest speed "
+               "deficit, seconds at full power, within 1 % or not");
+  AddDesignAndCycle(trace, &p->trace.design, &p->trace.cycle);
+  trace->add_option("--trajectory", p->trace.trajectory,
+                    "write time_s,scheduled_speed_mps,achieved_speed_mps as CSV to this file");
+  trace->add_flag("--json", p->trace.json, "one JSON document on stdout");
+  p->commands.push_back({trace, [q = p.get()] { return RunTrace(q->trace); }});
 
   // convergence
   CLI::App* conv = app.add_subcommand("convergence", "DP fuel for a sequence of refined grids");

@@ -91,6 +91,19 @@ struct EvaluateArgs {
 };
 int RunEvaluate(const EvaluateArgs& a);
 
+// trace: the achievable trace (model spec section 12) of one design on one
+// cycle: distance shortfall, largest speed deficit, seconds at full power and
+// whether the shortfall is within kTraceShortfallMaxPercent (1 %); exit 0
+// whether within or not. --trajectory writes time_s,scheduled_speed_mps,
+// achieved_speed_mps.
+struct TraceArgs {
+  std::string design = "baseline";
+  std::string cycle = "builtin";
+  std::string trajectory;  // empty: none
+  bool json = false;
+};
+int RunTrace(const TraceArgs& a);
+
 struct ConvergenceArgs {
   DpArgs dp;
   std::string design = "baseline";
