@@ -122,7 +122,8 @@ struct AchievableTrace {
 // The achieved trace of `pt` on `cycle`. Precondition: ValidateCycle(cycle)
 // is OK (sizes that differ or fewer than 2 samples are a bug, HEVSIZE_CHECK).
 // Cost: one MaxTractiveForce per stage followed exactly, ~30-60 per stage at
-// full power (well under a millisecond for a 1800 s cycle).
+// full power (measured: under 5 ms for epa_ph2_65mph_grade, 690 stages all at
+// full power, file reading included; ~1 ms for the other shipped cycles).
 AchievableTrace ComputeAchievableTrace(const Powertrain& pt, const DriveCycle& cycle);
 
 // v_reach of one stage: the largest speed in [0, target_m_s] reached in one
