@@ -84,7 +84,12 @@ std::string EvaluationKey(const std::string& fingerprint, const engine::DesignVa
 std::string PerformanceRecordKey(const std::string& fingerprint, const engine::PerformanceBounds& b,
                                  const engine::DesignVariables& design) {
   std::string text = "perf " + fingerprint;
-  engine::VisitFields(b, [&](std::string_view, double v, const engine::FieldCheck&) { text.append(" ").append(Bits(v)); });
+  // The six bounds of section 7, without trace_shortfall_max_percent: the
+  // model fingerprint covers that one for the profiles that use it (it is a
+  // dp_input field there), and paper-2012's keys stay byte-identical.
+  engine::VisitFields(
+      b, [&](std::string_view, double v, const engine::FieldCheck&) { text.append(" ").append(Bits(v)); },
+      /*with_trace_bound=*/false);
   for (double v : design.ToArray()) text.append(" ").append(Bits(v));
   return Sha256Hex(text);
 }

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "engine/dp/dp_solver.h"
+#include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/powertrain.h"
 
 namespace hevsize::engine {
@@ -35,8 +36,19 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
   double weight_sum = 0;
   for (const WeightedCycle& c : cycles) weight_sum += c.weight;
   out.status = DpOutcome::Status::kOptimal;
+  const bool exact_following = IsPaper2012(params);
   for (const WeightedCycle& c : cycles) {
-    const DpResult r = solver.Solve(*pt, c.cycle);
+    AchievableTrace trace;
+    if (!exact_following) {
+      trace = ComputeAchievableTrace(*pt, c.cycle);
+      if (trace.cannot_move) {
+        out.status = DpOutcome::Status::kInfeasible;
+        out.message = c.cycle.name + ": " + trace.cannot_move->message;
+        out.cycles.clear();
+        break;
+      }
+    }
+    const DpResult r = exact_following ? solver.Solve(*pt, c.cycle) : solver.Solve(*pt, AchievedCycle(c.cycle, trace));
     if (r.termination != DpTermination::kOptimal) {
       out.status = r.termination == DpTermination::kInfeasible ? DpOutcome::Status::kInfeasible
                                                                : DpOutcome::Status::kFailed;
@@ -44,7 +56,8 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
       out.cycles.clear();
       break;
     }
-    out.cycles.push_back({c.cycle.name, r.fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc});
+    out.cycles.push_back({c.cycle.name, r.fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc,
+                          trace.distance_shortfall_percent, trace.max_speed_deficit_kmh, trace.full_power_s});
     out.objective += c.weight / weight_sum * r.l_per_100km;
     out.fuel_g += c.weight / weight_sum * r.fuel_g;
   }

@@ -33,10 +33,15 @@ struct WeightedCycle {
 struct CycleFuel {
   std::string cycle;
   double fuel_g = 0;
-  double l_per_100km = 0;
-  double distance_km = 0;
+  double l_per_100km = 0;   // per the distance driven (the achieved one, see below)
+  double distance_km = 0;   // the distance driven: the achieved trace's under hevsize-2026
   int shifts = 0;
   double final_soc = 0;
+  // The achievable trace the DP ran on (model spec section 12), profiles
+  // other than paper-2012 only (zero under paper-2012: exact following).
+  double distance_shortfall_percent = 0;  // [%]
+  double max_speed_deficit_kmh = 0;       // [km/h]
+  double full_power_s = 0;                // [s]
 };
 
 // The DP outcome of one design over the study's cycles.
@@ -64,6 +69,13 @@ BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<Wei
                                   const DpOptions& dp_options, int threads);
 
 // The DP outcome of one design (used by MakeLocalEvaluator and the server).
+// Profiles: under paper-2012 the DP runs on each cycle as given; under the
+// other profiles on its achievable trace (AchievedCycle of
+// ComputeAchievableTrace, model spec section 12), so fuel per distance uses
+// the achieved distance; a design that cannot move the truck on a cycle is
+// kInfeasible with "<cycle>: stage k (t = ..., grade ...): the truck cannot
+// move: ...". The shortfall bound is not checked here (the performance
+// constraints do that before the DP).
 DpOutcome EvaluateDesignDp(const ModelParameters& params, const std::vector<WeightedCycle>& cycles,
                            const DpOptions& dp_options, const DesignVariables& design);
 

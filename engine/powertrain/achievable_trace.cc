@@ -101,4 +101,9 @@ DriveCycle AchievedCycle(const DriveCycle& cycle, const AchievableTrace& trace) 
   return out;
 }
 
+DriveCycle DpCycle(const Powertrain& pt, const DriveCycle& cycle) {
+  if (IsPaper2012(pt.params())) return cycle;
+  return AchievedCycle(cycle, ComputeAchievableTrace(pt, cycle));
+}
+
 }  // namespace hevsize::engine

@@ -62,9 +62,11 @@
 // Not covered here (left to CheckCycle): a braking stage in which every gear
 // over-speeds the motor; it costs the trace nothing.
 //
-// Status: groundwork for issue 9. Neither the DP nor the performance
-// constraints use the achievable trace yet; CheckCycle's "cycle" constraint
-// still demands exact following.
+// Use by profile (model_parameters.h): under paper-2012 nothing uses the
+// trace (exact following; `hevsize-engine trace` shows it for information).
+// Under the other profiles EvaluatePerformance's "cycle" constraint is the
+// shortfall against bounds.trace_shortfall_max_percent and the DP
+// (EvaluateDesignDp, the tool's DP commands) runs on AchievedCycle / DpCycle.
 //
 // Thread safety: pure functions of their arguments; may be called
 // concurrently. The results are values.
@@ -132,6 +134,11 @@ AchievableTrace ComputeAchievableTrace(const Powertrain& pt, const DriveCycle& c
 // time_step_s > 0.
 double ReachableSpeed(const Powertrain& pt, double speed_m_s, double target_m_s, double grade,
                       double time_step_s);
+
+// The cycle the DP of `pt` drives: `cycle` itself (a copy) under paper-2012,
+// AchievedCycle(cycle, ComputeAchievableTrace(pt, cycle)) under the other
+// profiles. Same preconditions as ComputeAchievableTrace.
+DriveCycle DpCycle(const Powertrain& pt, const DriveCycle& cycle);
 
 // `cycle` with its speeds replaced by the achieved ones (name "<name>-achieved",
 // same source, times and grades): what the DP will run on.

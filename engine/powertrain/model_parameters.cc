@@ -106,6 +106,11 @@ Status CheckScalar(std::string_view name, double v, const FieldCheck& c) {
       }
       return OkStatus();
     }
+    case FieldRange::kPercent:
+      if (!std::isfinite(v) || v < 0 || v > 100) {
+        return InvalidArgumentError(field + " = " + Num(v) + " must be in [0, 100]");
+      }
+      return OkStatus();
     case FieldRange::kWithin:
       if (!(v >= *c.other && v <= *c.other_high)) {
         return InvalidArgumentError(field + " = " + Num(v) + " must be in [" + c.other_name + ", " +
@@ -170,10 +175,33 @@ struct Validator {
 
 }  // namespace
 
+StatusOr<ModelParameters> ModelForProfile(std::string_view name) {
+  if (name == kPaper2012Profile) return PaperModel();
+  if (name == kHevsize2026Profile) {
+    ModelParameters p = PaperModel();
+    p.profile = kHevsize2026Profile;
+    return p;
+  }
+  return InvalidArgumentError("profile '" + std::string(name) + "' is unknown; known profiles: " +
+                              kPaper2012Profile + ", " + kHevsize2026Profile);
+}
+
 Status ValidateModelParameters(const ModelParameters& p) {
+  if (p.profile != kPaper2012Profile && p.profile != kHevsize2026Profile) {
+    return InvalidArgumentError("profile = '" + p.profile + "' is unknown; known profiles: " + kPaper2012Profile +
+                                ", " + kHevsize2026Profile);
+  }
   Validator validator;
   VisitFields(p, validator);
-  return validator.status;
+  if (!validator.status.ok() || IsPaper2012(p)) return validator.status;
+  HEVSIZE_RETURN_IF_ERROR(ValidateMassParameters(p.mass));
+  HEVSIZE_RETURN_IF_ERROR(ValidatePayloadKg(p.vehicle.payload_kg));
+  if (p.mass.base_vehicle_mass_kg != p.vehicle.curb_mass_kg) {
+    return InvalidArgumentError("mass.base_vehicle_mass_kg = " + Num(p.mass.base_vehicle_mass_kg) +
+                                " must equal vehicle.curb_mass_kg = " + Num(p.vehicle.curb_mass_kg) +
+                                " (profile " + p.profile + ")");
+  }
+  return OkStatus();
 }
 
 }  // namespace hevsize::engine

@@ -6,6 +6,27 @@
 // follows Zou, Li, Hu (2012), sections 2 and 3. Every value below carries its
 // source in the comment.
 //
+// Model profiles (ModelParameters::profile; ModelForProfile() builds them):
+//   paper-2012    (kPaper2012Profile, THE DEFAULT, PaperModel()): sections 1-9;
+//                 M = vehicle.curb_mass_kg + vehicle.payload_kg whatever the
+//                 design, and the cycle must be followed exactly (the "cycle"
+//                 constraint is the largest force deficit, <= 0).
+//   hevsize-2026  (kHevsize2026Profile): sections 1-12. The design's mass
+//                 M(x) = mass.base_vehicle_mass_kg + vehicle.payload_kg + dM(x)
+//                 (section 10, component_mass.h) is eq. 2.9's M and M_r
+//                 everywhere (cycle loads, the DP, every performance
+//                 constraint: Powertrain::Create puts it into the design's
+//                 vehicle); the truck follows the achievable trace of section
+//                 12 (achievable_trace.h): the "cycle" constraint is the
+//                 distance shortfall <= bounds.trace_shortfall_max_percent, the
+//                 DP runs on the achieved trace and fuel per distance uses the
+//                 achieved distance. The new inputs are `mass` (MassParameters)
+//                 and bounds.trace_shortfall_max_percent; the payload is
+//                 vehicle.payload_kg in both profiles (range [0, 20 000] kg
+//                 under hevsize-2026, ValidatePayloadKg).
+// The default stays paper-2012 in this version: the server, the API and the
+// README's figures still assume it (issue 9 will make hevsize-2026 the default).
+//
 // Units: SI (m, s, kg, N, N*m, rad/s, W, J, Pa, A, V, C) unless a name carries
 // a suffix (_rpm, _kw, _ah, _l, ...).
 //
@@ -26,6 +47,7 @@
 #include <vector>
 
 #include "engine/common/status.h"
+#include "engine/powertrain/component_mass.h"
 
 namespace hevsize::engine {
 
@@ -141,10 +163,18 @@ struct PerformanceBounds {
   double accel_target_m_s = 50 * kMphToMps;
   double grade_speed_m_s = 6 * kMphToMps;    // Gradeability is evaluated at 6 mph.
   double grade_min = 0.20;                   // tan(alpha) >= 20 %.
+  // Largest distance shortfall of the achievable trace [%] (model spec
+  // section 12), range [0, 100], default 1 %; 0 demands exact following.
+  // Used by profiles other than paper-2012 only (paper-2012 demands exact
+  // following by the force-deficit constraint, whatever this value).
+  double trace_shortfall_max_percent = 1.0;
 };
 
+inline constexpr char kPaper2012Profile[] = "paper-2012";
+inline constexpr char kHevsize2026Profile[] = "hevsize-2026";
+
 struct ModelParameters {
-  std::string profile = "paper-2012";
+  std::string profile = kPaper2012Profile;  // kPaper2012Profile or kHevsize2026Profile
   int version = 1;
   double time_step_s = 1.0;  // Ts; must equal the drive cycle's step.
   VehicleParameters vehicle;
@@ -153,7 +183,14 @@ struct ModelParameters {
   MotorParameters motor;
   BatteryParameters battery;
   PerformanceBounds bounds;
+  // Component mass model (section 10); used by profiles other than
+  // paper-2012 only. mass.base_vehicle_mass_kg must equal
+  // vehicle.curb_mass_kg under them (ValidateModelParameters).
+  MassParameters mass;
 };
+
+// Whether `p` is the paper-2012 profile (fixed mass, exact cycle following).
+inline bool IsPaper2012(const ModelParameters& p) { return p.profile == kPaper2012Profile; }
 
 // ------------------------------------------------------------ field visitor
 
@@ -172,6 +209,7 @@ enum class FieldRange {
   kPositiveAbove,       // kPositive, and > `other`
   kUnitWindowUpper,     // the upper end of a window: 0 <= other < value <= 1
   kWithin,              // in [other, other_high]
+  kPercent,             // finite and in [0, 100]
 };
 
 struct FieldCheck {
@@ -271,15 +309,43 @@ void VisitFields(Self& p, V&& v) {
   v("module_nominal_voltage_v", p.module_nominal_voltage_v, FieldCheck{FieldRange::kPositive});
 }
 
+// The bounds' fields; trace_shortfall_max_percent is visited only when
+// `with_trace_bound` (the ModelParameters overload passes false for
+// paper-2012, which does not use it, so that the paper-2012 field list, the
+// fingerprint text and the performance key stay byte-identical to those
+// before the profiles; the server's PerformanceRecordKey passes false, the
+// model fingerprint of the other profiles covers the field). Unlike the other
+// bounds it is marked dp_input: it decides which designs get a DP, so it sits
+// in the model fingerprint, not in the performance key.
 template <class Self, class V>
   requires std::is_same_v<std::remove_const_t<Self>, PerformanceBounds>
-void VisitFields(Self& p, V&& v) {
+void VisitFields(Self& p, V&& v, bool with_trace_bound = true) {
   v("doh_max", p.doh_max, FieldCheck{.range = FieldRange::kFraction, .dp_input = false});
   v("top_speed_min_m_s", p.top_speed_min_m_s, FieldCheck{.range = FieldRange::kNonNegative, .dp_input = false});
   v("accel_time_max_s", p.accel_time_max_s, FieldCheck{.range = FieldRange::kPositive, .dp_input = false});
   v("accel_target_m_s", p.accel_target_m_s, FieldCheck{.range = FieldRange::kPositive, .dp_input = false});
   v("grade_speed_m_s", p.grade_speed_m_s, FieldCheck{.range = FieldRange::kPositive, .dp_input = false});
   v("grade_min", p.grade_min, FieldCheck{.range = FieldRange::kFinite, .dp_input = false});
+  if (with_trace_bound) {
+    v("trace_shortfall_max_percent", p.trace_shortfall_max_percent, FieldCheck{FieldRange::kPercent});
+  }
+}
+
+// The mass model's fields (component_mass.h). The visitor's ranges are the
+// sign rules (kPositive / kNonNegative); ValidateModelParameters also runs
+// ValidateMassParameters, which checks the spec's upper limits.
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, MassParameters>
+void VisitFields(Self& p, V&& v) {
+  v("base_vehicle_mass_kg", p.base_vehicle_mass_kg, FieldCheck{FieldRange::kPositive});
+  v("battery_module_mass_kg", p.battery_module_mass_kg, FieldCheck{FieldRange::kNonNegative});
+  v("baseline_battery_modules", p.baseline_battery_modules, FieldCheck{FieldRange::kPositive});
+  v("motor_mass_kg_per_nm", p.motor_mass_kg_per_nm, FieldCheck{FieldRange::kNonNegative});
+  v("baseline_motor_torque_nm", p.baseline_motor_torque_nm, FieldCheck{FieldRange::kPositive});
+  v("inverter_mass_kg_per_kw", p.inverter_mass_kg_per_kw, FieldCheck{FieldRange::kNonNegative});
+  v("baseline_motor_power_kw", p.baseline_motor_power_kw, FieldCheck{FieldRange::kPositive});
+  v("engine_mass_kg_per_kw", p.engine_mass_kg_per_kw, FieldCheck{FieldRange::kNonNegative});
+  v("baseline_engine_power_kw", p.baseline_engine_power_kw, FieldCheck{FieldRange::kPositive});
 }
 
 namespace model_parameters_internal {
@@ -300,7 +366,15 @@ struct Prefixed {
 
 // Every field of the model, sections' fields as "section.field", in
 // declaration order: profile, version, time_step_s, vehicle.*, driveline.*,
-// engine.*, motor.*, battery.*, bounds.*.
+// engine.*, motor.*, battery.*, bounds.*, mass.*.
+//
+// Profiles: for paper-2012 the list stops at bounds.grade_min (53 fields, no
+// bounds.trace_shortfall_max_percent, no mass.*): that profile does not use
+// them, and its field list, validation and model fingerprint text (the
+// server's, driven by this visitor) stay byte-identical to those recorded
+// before the profiles existed (the golden tests pin them). Every other
+// profile visits all 63 fields, so its fingerprint covers the mass model and
+// the trace bound, and it differs from paper-2012's at least by `profile`.
 template <class Self, class V>
   requires std::is_same_v<std::remove_const_t<Self>, ModelParameters>
 void VisitFields(Self& p, V&& v) {
@@ -313,15 +387,27 @@ void VisitFields(Self& p, V&& v) {
   VisitFields(p.engine, Prefixed<V>{"engine.", v});
   VisitFields(p.motor, Prefixed<V>{"motor.", v});
   VisitFields(p.battery, Prefixed<V>{"battery.", v});
-  VisitFields(p.bounds, Prefixed<V>{"bounds.", v});
+  const bool paper = p.profile == kPaper2012Profile;
+  VisitFields(p.bounds, Prefixed<V>{"bounds.", v}, /*with_trace_bound=*/!paper);
+  if (!paper) VisitFields(p.mass, Prefixed<V>{"mass.", v});
 }
 
-// The reference profile of the model spec (the defaults above).
+// The reference profile of the model spec (the defaults above): paper-2012.
 inline ModelParameters PaperModel() { return ModelParameters{}; }
 
-// Checks every field's FieldCheck in VisitFields order and returns the first
-// violation; the message names the field, e.g.
-// "engine.idle_speed_rad_s = -1 must be finite and > 0".
+// The model of a named profile with its defaults: "paper-2012" (PaperModel())
+// or "hevsize-2026" (PaperModel() with profile hevsize-2026: the same numbers
+// plus the mass model and the 1 % trace bound). Any other name is
+// INVALID_ARGUMENT "profile 'x' is unknown; known profiles: paper-2012,
+// hevsize-2026". Thread-safe.
+StatusOr<ModelParameters> ModelForProfile(std::string_view name);
+
+// Checks that the profile is known, then every field's FieldCheck in
+// VisitFields order, and returns the first violation; the message names the
+// field, e.g. "engine.idle_speed_rad_s = -1 must be finite and > 0". Profiles
+// other than paper-2012 also need ValidateMassParameters(mass),
+// ValidatePayloadKg(vehicle.payload_kg) and mass.base_vehicle_mass_kg ==
+// vehicle.curb_mass_kg.
 Status ValidateModelParameters(const ModelParameters& p);
 
 }  // namespace hevsize::engine

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "engine/common/format.h"
+#include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/driveline.h"
 #include "engine/powertrain/vehicle.h"
 
@@ -141,6 +142,8 @@ PerformanceReport EvaluatePerformance(const Powertrain& pt, const DriveCycle* cy
   PerformanceReport r;
   const PerformanceBounds& b = pt.params().bounds;
   r.figures = pt.Figures();
+  r.vehicle_mass_kg = pt.vehicle_mass_kg();
+  r.component_mass = pt.component_mass();
   r.doh = r.figures.doh;
   r.top_speed_m_s = TopSpeed(pt);
   r.accel_time_s = AccelerationTime(pt, b.accel_target_m_s);
@@ -152,12 +155,32 @@ PerformanceReport EvaluatePerformance(const Powertrain& pt, const DriveCycle* cy
                            Sense::kLower));
   r.checks.push_back(Check("accel_0_50mph_s", "s", r.accel_time_s, b.accel_time_max_s, Sense::kUpper));
   r.checks.push_back(Check("grade_6mph_percent", "%", 100 * r.grade, 100 * b.grade_min, Sense::kLower));
-  if (cycle != nullptr) {
+  std::string cycle_reason;  // the violation's detail
+  if (cycle != nullptr && IsPaper2012(pt.params())) {
     r.cycle_checked = true;
     r.cycle = CheckCycle(pt, *cycle);
     ConstraintCheck c = Check("cycle", "kN", r.cycle.max_force_deficit_n / 1000, 0.0, Sense::kUpper);
     c.ok = r.cycle.ok;
     r.checks.push_back(c);
+    cycle_reason = r.cycle.reason;
+  } else if (cycle != nullptr) {
+    r.cycle_checked = true;
+    r.trace = ComputeAchievableTrace(pt, *cycle);
+    r.cycle = CheckCycle(pt, AchievedCycle(*cycle, *r.trace));
+    const AchievableTrace& t = *r.trace;
+    ConstraintCheck c =
+        Check("cycle", "%", t.distance_shortfall_percent, b.trace_shortfall_max_percent, Sense::kUpper);
+    c.ok = t.WithinShortfall(b.trace_shortfall_max_percent) && r.cycle.ok;
+    r.checks.push_back(c);
+    if (t.cannot_move) {
+      cycle_reason = t.cannot_move->message;
+    } else if (!(t.distance_shortfall_percent <= b.trace_shortfall_max_percent)) {
+      cycle_reason = "distance shortfall of the achievable trace " + FixedDouble(t.distance_shortfall_percent, 3) +
+                     " % exceeds trace_shortfall_max_percent " + ShortestDouble(b.trace_shortfall_max_percent) +
+                     " %; largest speed deficit " + FixedDouble(t.max_speed_deficit_kmh, 1) + " km/h";
+    } else if (!r.cycle.ok) {
+      cycle_reason = "achieved trace: " + r.cycle.reason;
+    }
   }
   r.feasible = true;
   for (const ConstraintCheck& c : r.checks) {
@@ -165,7 +188,7 @@ PerformanceReport EvaluatePerformance(const Powertrain& pt, const DriveCycle* cy
     r.feasible = false;
     r.violations.push_back(c.name + " = " + ShortestDouble(c.value) + " violates " +
                            (c.sense == Sense::kUpper ? "<= " : ">= ") + ShortestDouble(c.bound) +
-                           (c.name == "cycle" ? " (" + r.cycle.reason + ")" : ""));
+                           (c.name == "cycle" ? " (" + cycle_reason + ")" : ""));
   }
   return r;
 }

@@ -12,9 +12,21 @@
 //                       idle speed, no shift time; midpoint rule, dv = 0.01 m/s)
 //   grade_6mph_percent  largest 100*tan(alpha) with F_tr,max(6 mph) >=
 //                       M*g*(c_r*cos(alpha) + sin(alpha)) + 0.5*rho*C_d*A*v^2, >= 20 %
-//   cycle               the drive cycle can be followed: for every traction stage
-//                       some gear delivers the wheel torque; value = the largest
-//                       force deficit F_asked - F_available over the stages [kN], <= 0
+//   cycle               paper-2012: the drive cycle can be followed: for every
+//                       traction stage some gear delivers the wheel torque; value =
+//                       the largest force deficit F_asked - F_available over the
+//                       stages [kN], <= 0.
+//                       Other profiles (section 12): value = the distance shortfall
+//                       of the achievable trace [%] <= bounds.trace_shortfall_max_percent
+//                       (default 1); violated also (whatever the shortfall) when the
+//                       truck cannot move at some stage (the violation names it) or
+//                       when the achieved trace itself fails the check above (a
+//                       braking stage over-speeding the motor in every gear).
+//                       `cycle` (CycleFollowability) is then the check of the
+//                       achieved trace, `trace` the trace's figures.
+//
+// Mass: every figure uses pt.params().vehicle, i.e. the design's mass M(x)
+// and M_r(x) under profiles other than paper-2012 (powertrain.h, "Mass").
 //
 // Top speed: the first speed, scanning up from rest in 0.05 m/s steps and
 // refining the crossing by bisection to 1e-9 m/s, at which no gear's
@@ -24,10 +36,13 @@
 #ifndef HEVSIZE_ENGINE_POWERTRAIN_PERFORMANCE_H_
 #define HEVSIZE_ENGINE_POWERTRAIN_PERFORMANCE_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "engine/cycle/drive_cycle.h"
+#include "engine/powertrain/achievable_trace.h"
+#include "engine/powertrain/component_mass.h"
 #include "engine/powertrain/powertrain.h"
 
 namespace hevsize::engine {
@@ -67,12 +82,17 @@ struct CycleFollowability {
 
 struct PerformanceReport {
   ComponentFigures figures;
+  double vehicle_mass_kg = 0;   // M of the design [kg] (Powertrain::vehicle_mass_kg)
+  ComponentMass component_mass;  // its change against the baseline [kg] (zero under paper-2012)
   double doh = 0;
   double top_speed_m_s = 0;
   double accel_time_s = 0;      // +inf when the target speed is not reached
   double grade = 0;             // tan(alpha) at the grade speed
   CycleFollowability cycle;
   bool cycle_checked = false;
+  // The achievable trace on the cycle: set when the cycle was checked under a
+  // profile other than paper-2012 (section 12).
+  std::optional<AchievableTrace> trace;
   // doh, top_speed_mph, accel_0_50mph_s, grade_6mph_percent, and cycle when checked.
   std::vector<ConstraintCheck> checks;
   bool feasible = false;        // all checks ok

@@ -18,7 +18,12 @@ Powertrain::Powertrain(const ModelParameters& params, const DesignVariables& des
       design_(design),
       engine_(params.engine, design.vdscale, design.sscale),
       motor_(params.motor, design.mot_tor, design.mot_spd, design.motorp),
-      battery_(params.battery, design.bat_num, design.bat_ah) {}
+      battery_(params.battery, design.bat_num, design.bat_ah) {
+  if (!IsPaper2012(params)) {
+    component_mass_ = ComputeComponentMass(params.mass, design);
+    params_.vehicle.curb_mass_kg = params.mass.base_vehicle_mass_kg + component_mass_.delta_kg();
+  }
+}
 
 double Powertrain::Ratio(int gear) const { return TotalRatio(params_.driveline, gear, design_.i0); }
 

@@ -15,12 +15,20 @@
 //   ASSIGN_OR_RETURN(Powertrain pt, Powertrain::Create(PaperModel(), BaselineDesign()));
 //   GearCapability cap = pt.Capability(/*gear=*/3, /*wheel_speed=*/10.0, /*soc=*/0.6);
 //
+// Mass (model spec section 10). Under paper-2012 params().vehicle is the
+// model's (M = curb + payload for every design). Under the other profiles
+// Create() replaces params().vehicle.curb_mass_kg by the design's curb mass
+// mass.base_vehicle_mass_kg + dM(x), so eq. 2.9 (vehicle.h), the performance
+// constraints, the achievable trace and the DP, which all read
+// params().vehicle, use M(x) = that + payload and M_r(x) = M(x) + J_r/r_w^2.
+//
 // Immutable after Create(); thread-safe. Copies are cheap enough to pass around
 // (a few small tables).
 #ifndef HEVSIZE_ENGINE_POWERTRAIN_POWERTRAIN_H_
 #define HEVSIZE_ENGINE_POWERTRAIN_POWERTRAIN_H_
 
 #include "engine/powertrain/battery.h"
+#include "engine/powertrain/component_mass.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/motor.h"
@@ -64,7 +72,15 @@ class Powertrain {
   // Validates both arguments (INVALID_ARGUMENT naming the field or variable).
   static StatusOr<Powertrain> Create(const ModelParameters& params, const DesignVariables& design);
 
+  // The model of this design (see "Mass" above: the vehicle carries the
+  // design's mass under profiles other than paper-2012).
   const ModelParameters& params() const { return params_; }
+  // The change of each component's mass against the baseline [kg] as applied
+  // to M: ComputeComponentMass(params.mass, design) under profiles other than
+  // paper-2012, all zero under paper-2012 (its mass is fixed).
+  const ComponentMass& component_mass() const { return component_mass_; }
+  // M [kg]: params().vehicle.mass_kg() (curb + payload, + dM(x) when used).
+  double vehicle_mass_kg() const { return params_.vehicle.mass_kg(); }
   const DesignVariables& design() const { return design_; }
   const WillansEngine& engine() const { return engine_; }
   const Motor& motor() const { return motor_; }
@@ -89,6 +105,7 @@ class Powertrain {
 
   ModelParameters params_;
   DesignVariables design_;
+  ComponentMass component_mass_;
   WillansEngine engine_;
   Motor motor_;
   Battery battery_;

@@ -61,10 +61,40 @@ namespace {
 Json FiniteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(); }
 }  // namespace
 
+Json TraceToJson(const engine::AchievableTrace& t) {
+  Json j = Json::Object();
+  j.Set("distance_shortfall_percent", t.distance_shortfall_percent);
+  j.Set("max_speed_deficit_kmh", t.max_speed_deficit_kmh);
+  j.Set("full_power_s", t.full_power_s);
+  j.Set("scheduled_distance_km", t.scheduled_distance_m / 1000);
+  j.Set("achieved_distance_km", t.achieved_distance_m / 1000);
+  j.Set("exact", t.exact());
+  if (t.cannot_move) {
+    Json c = Json::Object();
+    c.Set("stage", t.cannot_move->stage);
+    c.Set("time_s", t.cannot_move->time_s);
+    c.Set("grade", t.cannot_move->grade);
+    c.Set("max_force_n", t.cannot_move->max_force_n);
+    c.Set("resistance_n", t.cannot_move->resistance_n);
+    c.Set("message", t.cannot_move->message);
+    j.Set("cannot_move", std::move(c));
+  } else {
+    j.Set("cannot_move", nullptr);
+  }
+  return j;
+}
+
 Json PerformanceToJson(const engine::DesignVariables& d, const engine::PerformanceReport& r) {
   Json j = Json::Object();
   j.Set("design", DesignToJson(d));
   j.Set("figures", FiguresToJson(r.figures));
+  j.Set("vehicle_mass_kg", r.vehicle_mass_kg);
+  Json mass = Json::Object();
+  mass.Set("battery", r.component_mass.battery_kg);
+  mass.Set("motor", r.component_mass.motor_kg);
+  mass.Set("inverter", r.component_mass.inverter_kg);
+  mass.Set("engine", r.component_mass.engine_kg);
+  j.Set("component_mass_kg", std::move(mass));
   Json constraints = Json::Object();
   for (const ConstraintCheck& c : r.checks) {
     Json cj = Json::Object();
@@ -93,6 +123,7 @@ Json PerformanceToJson(const engine::DesignVariables& d, const engine::Performan
     }
     j.Set("cycle_check", std::move(cc));
   }
+  if (r.trace) j.Set("trace", TraceToJson(*r.trace));
   j.Set("feasible", r.feasible);
   Json v = Json::Array();
   for (const std::string& s : r.violations) v.push_back(s);

@@ -27,8 +27,15 @@ Json DesignToJson(const engine::DesignVariables& d);
 Json CycleStatsToJson(const engine::DriveCycle& c, const engine::CycleStats& s);
 // {"engine_max_power_kw", ...}
 Json FiguresToJson(const engine::ComponentFigures& f);
-// {"design", "figures", "constraints": {"doh": {"value","bound","ok","sense","unit","margin"}, ...},
-//  "cycle_check", "feasible", "violations"}
+// {"distance_shortfall_percent", "max_speed_deficit_kmh", "full_power_s",
+//  "scheduled_distance_km", "achieved_distance_km", "exact",
+//  "cannot_move": null | {"stage", "time_s", "grade", "max_force_n", "resistance_n", "message"}}
+Json TraceToJson(const engine::AchievableTrace& t);
+// {"design", "figures", "vehicle_mass_kg", "component_mass_kg": {"battery",
+//  "motor", "inverter", "engine"} (the change against the baseline [kg], all 0
+//  under paper-2012), "constraints": {"doh": {"value","bound","ok","sense","unit","margin"}, ...},
+//  "cycle_check", "trace" (TraceToJson; profiles other than paper-2012, when a
+//  cycle was checked), "feasible", "violations"}
 Json PerformanceToJson(const engine::DesignVariables& d, const engine::PerformanceReport& r);
 
 // Human-readable tables. `columns` are side by side.

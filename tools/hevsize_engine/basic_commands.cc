@@ -39,8 +39,21 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
   return cycle;
 }
 
+StatusOr<engine::ModelParameters> ReadModel(const ModelArgs& m) {
+  StatusOr<engine::ModelParameters> params = engine::ModelForProfile(m.profile);
+  if (!params.ok()) return InvalidArgumentError("--profile: " + params.status().message());
+  if (Status s = engine::ValidatePayloadKg(m.payload_kg); !s.ok()) {
+    return InvalidArgumentError("--payload-kg: " + s.message());
+  }
+  params->vehicle.payload_kg = m.payload_kg;
+  HEVSIZE_RETURN_IF_ERROR(engine::ValidateModelParameters(*params));
+  return params;
+}
+
 int RunPerformance(const PerformanceArgs& a) {
-  const engine::ModelParameters params = engine::PaperModel();
+  auto model = ReadModel(a.model);
+  if (!model.ok()) return Fail(model.status());
+  const engine::ModelParameters& params = *model;
   auto cycle = LoadCycle(a.cycle, params);
   if (!cycle.ok()) return Fail(cycle.status());
 

@@ -45,6 +45,18 @@ void AddDpFlags(CLI::App* sub, DpArgs* dp) {
       ->capture_default_str();
 }
 
+// --profile and --payload-kg, shared by every command that evaluates a design.
+void AddModelFlags(CLI::App* sub, ModelArgs* m) {
+  sub->add_option("--profile", m->profile,
+                  "model profile: paper-2012 (fixed 16000 kg + payload, exact cycle following) or hevsize-2026 "
+                  "(component mass, achievable trace within 1 %)")
+      ->check(OneOf({"paper-2012", "hevsize-2026"}))
+      ->capture_default_str();
+  sub->add_option("--payload-kg", m->payload_kg, "payload added to the vehicle mass [kg], range [0, 20000]")
+      ->check(FiniteRange(0, 20000))
+      ->capture_default_str();
+}
+
 void AddDesignAndCycle(CLI::App* sub, std::string* design, std::string* cycle) {
   sub->add_option("--design", *design,
                   "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys mot_tor, mot_spd, motorp, "
@@ -92,6 +104,7 @@ std::unique_ptr<Parsed> MakeApp() {
                    "mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0); default baseline");
   perf->add_option("--cycle", p->performance.cycle, "drive cycle: builtin or a CSV file time_s,speed_mps[,grade]")
       ->capture_default_str();
+  AddModelFlags(perf, &p->performance.model);
   perf->add_flag("--json", p->performance.json, "one JSON document on stdout");
   p->commands.push_back({perf, [q = p.get()] { return RunPerformance(q->performance); }});
 
@@ -126,6 +139,7 @@ std::unique_ptr<Parsed> MakeApp() {
   CLI::App* eval = app.add_subcommand(
       "evaluate", "performance check, then the DP: fuel (g, L/100 km, mpg), shifts, final SOC, wall time");
   AddDesignAndCycle(eval, &p->evaluate.design, &p->evaluate.cycle);
+  AddModelFlags(eval, &p->evaluate.model);
   AddDpFlags(eval, &p->evaluate.dp);
   eval->add_option("--trajectory", p->evaluate.trajectory, "write the DP trajectory as CSV to this file");
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
@@ -134,8 +148,9 @@ std::unique_ptr<Parsed> MakeApp() {
   // trace
   CLI::App* trace = app.add_subcommand(
       "trace", "achievable trace (full power until back on the schedule): distance shortfall, largest speed "
-               "deficit, seconds at full power, within 1 % or not");
+               "deficit, seconds at full power, within the 1 % bound or not");
   AddDesignAndCycle(trace, &p->trace.design, &p->trace.cycle);
+  AddModelFlags(trace, &p->trace.model);
   trace->add_option("--trajectory", p->trace.trajectory,
                     "write time_s,scheduled_speed_mps,achieved_speed_mps as CSV to this file");
   trace->add_flag("--json", p->trace.json, "one JSON document on stdout");
@@ -144,6 +159,7 @@ std::unique_ptr<Parsed> MakeApp() {
   // convergence
   CLI::App* conv = app.add_subcommand("convergence", "DP fuel for a sequence of refined grids");
   AddDesignAndCycle(conv, &p->convergence.design, &p->convergence.cycle);
+  AddModelFlags(conv, &p->convergence.model);
   AddDpFlags(conv, &p->convergence.dp);
   conv->add_option("--soc-steps", p->convergence.soc_steps, "comma-separated SOC steps, each in (0, 0.1]")
       ->capture_default_str();
@@ -156,6 +172,7 @@ std::unique_ptr<Parsed> MakeApp() {
   CLI::App* scan = app.add_subcommand(
       "line-scan", "DP fuel along a line in one normalized variable: the grid noise behind fd_step");
   AddDesignAndCycle(scan, &p->line_scan.design, &p->line_scan.cycle);
+  AddModelFlags(scan, &p->line_scan.model);
   AddDpFlags(scan, &p->line_scan.dp);
   std::vector<std::string> names;
   for (const engine::DesignVariableInfo& info : engine::DesignVariableInfos()) names.push_back(info.name);
@@ -191,6 +208,7 @@ std::unique_ptr<Parsed> MakeApp() {
   p->iterations_opt = study->add_option("--max-iterations", p->max_iterations,
                                         "optimizer iterations, range [1, 10000]; default: the spec's (30)")
                           ->check(IntRange(1, 10000));
+  AddModelFlags(study, &p->study.model);
   p->study.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
       ->check(IntRange(1, 256))

@@ -43,6 +43,16 @@ int Fail(const Status& s);
 // The cycle's step must equal the model's Ts.
 StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::ModelParameters& params);
 
+// --profile and --payload-kg: the model of every command that evaluates a
+// design (performance, evaluate, trace, convergence, line-scan, study).
+struct ModelArgs {
+  std::string profile = "paper-2012";  // paper-2012 | hevsize-2026 (engine::ModelForProfile)
+  double payload_kg = 0;               // [0, 20000] kg, added to M in both profiles
+};
+// ModelForProfile(profile) with vehicle.payload_kg = payload_kg, validated
+// (the errors name --profile / --payload-kg).
+StatusOr<engine::ModelParameters> ReadModel(const ModelArgs& m);
+
 // --soc-step, --controls, --beta, --threads, --boundary (DpOptions' fields,
 // defaults and ranges).
 struct DpArgs {
@@ -50,17 +60,20 @@ struct DpArgs {
   std::string boundary = "level-set";  // "level-set" | "naive"
 };
 
-// What the DP commands start from: the design, the cycle, the DP options and
-// the design's powertrain under the paper model.
+// What the DP commands start from: the model, the design, the cycle, the DP
+// options and the design's powertrain under the model.
 struct DpSetup {
+  engine::ModelParameters params;
   engine::DpOptions options;
   engine::DriveCycle cycle;
   engine::DesignVariables design;
   std::optional<engine::Powertrain> powertrain;  // always set by ReadDpSetup
 };
-StatusOr<DpSetup> ReadDpSetup(const DpArgs& dp, const std::string& design, const std::string& cycle);
+StatusOr<DpSetup> ReadDpSetup(const ModelArgs& model, const DpArgs& dp, const std::string& design,
+                              const std::string& cycle);
 
 struct PerformanceArgs {
+  ModelArgs model;
   std::vector<std::string> designs;  // --design, repeatable; none: "baseline"
   std::string cycle = "builtin";
   bool json = false;
@@ -83,6 +96,7 @@ struct FitEngineArgs {
 int RunFitEngine(const FitEngineArgs& a);
 
 struct EvaluateArgs {
+  ModelArgs model;
   DpArgs dp;
   std::string design = "baseline";
   std::string cycle = "builtin";
@@ -93,10 +107,11 @@ int RunEvaluate(const EvaluateArgs& a);
 
 // trace: the achievable trace (model spec section 12) of one design on one
 // cycle: distance shortfall, largest speed deficit, seconds at full power and
-// whether the shortfall is within kTraceShortfallMaxPercent (1 %); exit 0
+// whether the shortfall is within the model's bounds.trace_shortfall_max_percent (1 %); exit 0
 // whether within or not. --trajectory writes time_s,scheduled_speed_mps,
 // achieved_speed_mps.
 struct TraceArgs {
+  ModelArgs model;
   std::string design = "baseline";
   std::string cycle = "builtin";
   std::string trajectory;  // empty: none
@@ -105,6 +120,7 @@ struct TraceArgs {
 int RunTrace(const TraceArgs& a);
 
 struct ConvergenceArgs {
+  ModelArgs model;
   DpArgs dp;
   std::string design = "baseline";
   std::string cycle = "builtin";
@@ -115,6 +131,7 @@ struct ConvergenceArgs {
 int RunConvergence(const ConvergenceArgs& a);
 
 struct LineScanArgs {
+  ModelArgs model;
   DpArgs dp;
   std::string design = "baseline";
   std::string cycle = "builtin";
@@ -133,6 +150,7 @@ int RunLineScan(const LineScanArgs& a);
 StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source);
 
 struct StudyArgs {
+  ModelArgs model;
   std::string spec;    // a StudySpec file (proto3 JSON); empty: the defaults
   std::string cycle;   // empty: the spec's cycles
   // Where a spec's cycle names resolve, as the server's --cycles-dir: a name

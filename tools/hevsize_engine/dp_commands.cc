@@ -11,6 +11,7 @@
 
 #include "engine/common/format.h"
 #include "engine/dp/dp_solver.h"
+#include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
 #include "engine/report/reports.h"
@@ -38,17 +39,19 @@ Status ReadDpFlags(const DpArgs& f, engine::DpOptions* o) {
 
 }  // namespace
 
-StatusOr<DpSetup> ReadDpSetup(const DpArgs& dp, const std::string& design, const std::string& cycle) {
+StatusOr<DpSetup> ReadDpSetup(const ModelArgs& model, const DpArgs& dp, const std::string& design,
+                              const std::string& cycle) {
   DpSetup s;
+  HEVSIZE_ASSIGN_OR_RETURN(s.params, ReadModel(model));
   HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(dp, &s.options));
-  HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(cycle, engine::PaperModel()));
+  HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(cycle, s.params));
   HEVSIZE_ASSIGN_OR_RETURN(s.design, engine::ParseDesignArgument(design));
-  HEVSIZE_ASSIGN_OR_RETURN(s.powertrain, engine::Powertrain::Create(engine::PaperModel(), s.design));
+  HEVSIZE_ASSIGN_OR_RETURN(s.powertrain, engine::Powertrain::Create(s.params, s.design));
   return s;
 }
 
 int RunEvaluate(const EvaluateArgs& a) {
-  auto setup = ReadDpSetup(a.dp, a.design, a.cycle);
+  auto setup = ReadDpSetup(a.model, a.dp, a.design, a.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& options = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
@@ -60,7 +63,8 @@ int RunEvaluate(const EvaluateArgs& a) {
   const bool run_dp = perf.feasible;
   if (run_dp) {
     engine::DpSolver solver(options);
-    dp = solver.Solve(*pt, *cycle);
+    // hevsize-2026: the DP drives the achievable trace (model spec section 12).
+    dp = perf.trace ? solver.Solve(*pt, engine::AchievedCycle(*cycle, *perf.trace)) : solver.Solve(*pt, *cycle);
     if (!a.trajectory.empty() && dp.termination == engine::DpTermination::kOptimal) {
       const std::string& path = a.trajectory;
       std::ofstream out(path);
@@ -88,6 +92,12 @@ int RunEvaluate(const EvaluateArgs& a) {
     std::cout << "DP not run: the design violates its performance constraints\n";
     return kExitOk;
   }
+  if (perf.trace) {
+    std::cout << "Achievable trace (" << setup->params.profile << "): distance shortfall "
+              << FixedDouble(perf.trace->distance_shortfall_percent, 3) << " %, max speed deficit "
+              << FixedDouble(perf.trace->max_speed_deficit_kmh, 2) << " km/h, " << ShortestDouble(perf.trace->full_power_s)
+              << " s at full power; the DP drives it\n";
+  }
   std::cout << "DP on " << cycle->name << " (" << dp.stages << " stages, " << dp.soc_nodes << " SOC nodes, "
             << dp.torque_controls << " torque controls, " << dp.threads << " thread(s))\n"
             << "  termination   " << engine::DpTerminationName(dp.termination) << ": " << dp.message << "\n";
@@ -103,7 +113,7 @@ int RunEvaluate(const EvaluateArgs& a) {
 }
 
 int RunConvergence(const ConvergenceArgs& a) {
-  auto setup = ReadDpSetup(a.dp, a.design, a.cycle);
+  auto setup = ReadDpSetup(a.model, a.dp, a.design, a.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& base = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
@@ -132,6 +142,7 @@ int RunConvergence(const ConvergenceArgs& a) {
                            "control-counts");
   if (!counts.ok()) return Fail(counts.status());
 
+  const engine::DriveCycle dp_cycle = engine::DpCycle(*pt, *cycle);  // the achieved trace under hevsize-2026
   Json rows = Json::Array();
   if (!a.json) {
     std::cout << "DP grid convergence on " << cycle->name << ", design " << engine::FormatDesign(*design) << ", "
@@ -145,7 +156,7 @@ int RunConvergence(const ConvergenceArgs& a) {
       o.torque_controls = static_cast<int>(c);
       if (Status s = engine::ValidateDpOptions(o); !s.ok()) return Fail(s);
       engine::DpSolver solver(o);
-      const engine::DpResult r = solver.Solve(*pt, *cycle);
+      const engine::DpResult r = solver.Solve(*pt, dp_cycle);
       Json row = DpResultToJson(r);
       rows.push_back(row);
       if (!a.json) {
@@ -175,12 +186,12 @@ int RunConvergence(const ConvergenceArgs& a) {
 // Fuel along a line in one normalized variable: the DP's grid noise, from
 // which the study's finite-difference step is chosen (README).
 int RunLineScan(const LineScanArgs& scan) {
-  auto setup = ReadDpSetup(scan.dp, scan.design, scan.cycle);
+  auto setup = ReadDpSetup(scan.model, scan.dp, scan.design, scan.cycle);
   if (!setup.ok()) return Fail(setup.status());
   const engine::DpOptions& options = setup->options;
   const engine::DriveCycle* cycle = &setup->cycle;
   const engine::DesignVariables* design = &setup->design;
-  const engine::ModelParameters params = engine::PaperModel();
+  const engine::ModelParameters& params = setup->params;
   const std::string& var = scan.variable;
   const int index = engine::DesignVariableIndex(var);
   if (index < 0) return Fail(InvalidArgumentError("--variable: unknown variable '" + var + "'"));
@@ -199,7 +210,7 @@ int RunLineScan(const LineScanArgs& scan) {
     const engine::DesignVariables d = engine::DesignVariables::FromArray(values);
     auto pt = engine::Powertrain::Create(params, d);
     if (!pt.ok()) return Fail(pt.status());
-    const engine::DpResult r = solver.Solve(*pt, *cycle);
+    const engine::DpResult r = solver.Solve(*pt, engine::DpCycle(*pt, *cycle));
     if (r.termination != engine::DpTermination::kOptimal) continue;
     u.push_back(du);
     f.push_back(r.l_per_100km);

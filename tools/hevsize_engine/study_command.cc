@@ -135,7 +135,9 @@ int RunStudyCommand(const StudyArgs& a) {
   const int* threads = &a.threads;
   if (Status s = engine::ValidateStudySpec(spec); !s.ok()) return Fail(s);
 
-  const engine::ModelParameters params = engine::PaperModel();
+  auto model = ReadModel(a.model);
+  if (!model.ok()) return Fail(model.status());
+  const engine::ModelParameters& params = *model;
   std::vector<engine::DriveCycle> cycles;
   std::vector<engine::WeightedCycle> weighted;
   for (const engine::StudyCycleSpec& c : spec.cycles) {

@@ -29,7 +29,9 @@ std::string TraceCsv(const engine::DriveCycle& cycle, const engine::AchievableTr
 }  // namespace
 
 int RunTrace(const TraceArgs& a) {
-  const engine::ModelParameters params = engine::PaperModel();
+  auto model = ReadModel(a.model);
+  if (!model.ok()) return Fail(model.status());
+  const engine::ModelParameters& params = *model;
   auto cycle = LoadCycle(a.cycle, params);
   if (!cycle.ok()) return Fail(cycle.status());
   auto design = engine::ParseDesignArgument(a.design);
@@ -38,7 +40,7 @@ int RunTrace(const TraceArgs& a) {
   if (!pt.ok()) return Fail(pt.status());
 
   const engine::AchievableTrace t = engine::ComputeAchievableTrace(*pt, *cycle);
-  const double bound = engine::kTraceShortfallMaxPercent;
+  const double bound = params.bounds.trace_shortfall_max_percent;
   const bool within = t.WithinShortfall(bound);
   if (!a.trajectory.empty()) {
     std::ofstream out(a.trajectory);
