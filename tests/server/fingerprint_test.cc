@@ -522,5 +522,61 @@ TEST(ModelFingerprintTest, EveryDpOptionThatChangesResultsMovesTheFingerprint) {
   }
 }
 
+
+// ------------------------------------------------------------------ profiles
+
+engine::ModelParameters Hevsize2026() {
+  StatusOr<engine::ModelParameters> p = engine::ModelForProfile("hevsize-2026");
+  HEVSIZE_CHECK(p.ok()) << p.status().ToString();
+  return *p;
+}
+
+TEST(ModelFingerprintProfileTest, Paper2012TextIsTheGoldenOne) {
+  // ModelForProfile("paper-2012") is PaperModel(): the golden text, byte for byte.
+  const std::vector<engine::WeightedCycle> cycles = {{engine::BuiltinUrbanDeliveryCycle(), 1.0}};
+  EXPECT_EQ(ModelFingerprintText(*engine::ModelForProfile("paper-2012"), cycles, engine::DpOptions{}),
+            kBuiltinFingerprintText);
+  // The fields paper-2012 does not use stay out of its text.
+  engine::ModelParameters p = engine::PaperModel();
+  p.mass.battery_module_mass_kg = 20;
+  p.bounds.trace_shortfall_max_percent = 5;
+  EXPECT_EQ(ModelFingerprintText(p, cycles, engine::DpOptions{}), kBuiltinFingerprintText);
+  EXPECT_EQ(PerformanceRecordKey(ModelFingerprint(p, cycles, engine::DpOptions{}), p.bounds,
+                                 engine::BaselineDesign()),
+            kBuiltinBaselinePerformanceKey);
+}
+
+TEST(ModelFingerprintProfileTest, Hevsize2026DiffersAndCoversItsInputs) {
+  const engine::ModelParameters base = Hevsize2026();
+  const std::string text = ModelFingerprintText(base, Cycles(), engine::DpOptions{});
+  EXPECT_NE(text.find("profile=hevsize-2026\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("bounds.trace_shortfall_max_percent=1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("mass.base_vehicle_mass_kg=16000\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("mass.battery_module_mass_kg=13.4\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("mass.baseline_engine_power_kw=155\n"), std::string::npos) << text;
+  const std::string fp = Fp(base, Cycles(), engine::DpOptions{});
+  EXPECT_NE(fp, BaseFp());
+  std::set<std::string> seen = {BaseFp(), fp};
+  auto expect_new = [&](const engine::ModelParameters& p, const char* what) {
+    const std::string f = Fp(p, Cycles(), engine::DpOptions{});
+    EXPECT_TRUE(seen.insert(f).second) << what;
+  };
+  engine::ModelParameters p = base;
+  p.vehicle.payload_kg = 5000;
+  expect_new(p, "payload 5000");
+  p.vehicle.payload_kg = 5001;
+  expect_new(p, "payload 5001");
+  p = base;
+  p.bounds.trace_shortfall_max_percent = 0.5;
+  expect_new(p, "trace_shortfall_max_percent");
+  p = base;
+  p.mass.motor_mass_kg_per_nm = 0.2;
+  expect_new(p, "mass.motor_mass_kg_per_nm");
+  // And paper-2012 with a payload differs from both.
+  engine::ModelParameters q = engine::PaperModel();
+  q.vehicle.payload_kg = 5000;
+  expect_new(q, "paper-2012 payload 5000");
+}
+
 }  // namespace
 }  // namespace hevsize::server

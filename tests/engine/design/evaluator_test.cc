@@ -29,6 +29,8 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/powertrain.h"
+#include "engine/powertrain/achievable_trace.h"
+#include "engine/powertrain/performance.h"
 #include "tests/test_support.h"
 
 namespace hevsize::engine {
@@ -268,6 +270,89 @@ TEST(EvaluatorNamesTest, DpOutcomeStatusName) {
   EXPECT_STREQ(DpOutcomeStatusName(DpOutcome::Status::kInfeasible), "INFEASIBLE");
   EXPECT_STREQ(DpOutcomeStatusName(DpOutcome::Status::kFailed), "FAILED");
   EXPECT_STREQ(DpOutcomeStatusName(static_cast<DpOutcome::Status>(42)), "FAILED");
+}
+
+
+// ------------------------------------------------------------------ profiles
+
+ModelParameters Hevsize2026() {
+  StatusOr<ModelParameters> p = ModelForProfile("hevsize-2026");
+  HEVSIZE_CHECK(p.ok()) << p.status().ToString();
+  return *p;
+}
+
+// UDDSHDV asks 278 kW at t = 95 s, more than the baseline's ~234 kW: paper-2012
+// refuses the baseline (exact following), hevsize-2026 drives its achievable
+// trace (0.037 % short) and the DP runs on it. Fuel measured at this commit
+// (`hevsize-engine evaluate --profile hevsize-2026 --cycle uddshdv.csv`).
+TEST(EvaluatorProfileTest, Hevsize2026DrivesTheBaselineOnUddshdv) {
+  HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/uddshdv.csv");
+  StatusOr<DriveCycle> cycle = ReadCycleCsv(path);
+  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  // paper-2012: infeasible before the DP.
+  const Powertrain paper = *Powertrain::Create(PaperModel(), BaselineDesign());
+  EXPECT_FALSE(EvaluatePerformance(paper, &*cycle).feasible);
+  // hevsize-2026: feasible, within 1 %.
+  const ModelParameters p = Hevsize2026();
+  const Powertrain pt = *Powertrain::Create(p, BaselineDesign());
+  const PerformanceReport perf = EvaluatePerformance(pt, &*cycle);
+  EXPECT_TRUE(perf.feasible);
+  ASSERT_TRUE(perf.trace.has_value());
+  EXPECT_NEAR(perf.trace->distance_shortfall_percent, 0.0366, 0.0001);
+  EXPECT_NEAR(perf.trace->max_speed_deficit_kmh, 2.12, 0.005);
+  EXPECT_EQ(perf.trace->full_power_s, 16.0);
+
+  const DpOutcome out = EvaluateDesignDp(p, {{*cycle, 1.0}}, DpOptions{}, BaselineDesign());
+  ASSERT_EQ(out.status, DpOutcome::Status::kOptimal) << out.message;
+  ASSERT_EQ(out.cycles.size(), 1u);
+  const CycleFuel& c = out.cycles[0];
+  EXPECT_NEAR(c.fuel_g, 1710.3448220820092, 1e-6);
+  // Fuel per the achieved distance: 1710.3448 g / 832 g/L / 8.931837 km * 100.
+  EXPECT_NEAR(c.distance_km, perf.trace->achieved_distance_m / 1000, 1e-9);
+  EXPECT_NEAR(c.distance_km, 8.931836814133499, 1e-9);
+  EXPECT_NEAR(c.l_per_100km, c.fuel_g / 1000 / 0.832 / c.distance_km * 100, 1e-9);
+  EXPECT_NEAR(c.l_per_100km, 23.015455319373636, 1e-6);
+  EXPECT_EQ(c.distance_shortfall_percent, perf.trace->distance_shortfall_percent);
+  EXPECT_EQ(c.max_speed_deficit_kmh, perf.trace->max_speed_deficit_kmh);
+  EXPECT_EQ(c.full_power_s, 16.0);
+  // The same as the DP solved on the achieved cycle by hand.
+  DpSolver solver(DpOptions{});
+  const DpResult r = solver.Solve(pt, AchievedCycle(*cycle, *perf.trace));
+  EXPECT_EQ(r.fuel_g, c.fuel_g);
+}
+
+TEST(EvaluatorProfileTest, Paper2012OutcomeCarriesNoTrace) {
+  const std::vector<WeightedCycle> cycles = {{BuiltinSlice(0, 120, "builtin-0-120"), 1.0}};
+  const DpOutcome paper = EvaluateDesignDp(PaperModel(), cycles, DpOptions{}, BaselineDesign());
+  ASSERT_EQ(paper.status, DpOutcome::Status::kOptimal) << paper.message;
+  EXPECT_EQ(paper.cycles[0].distance_shortfall_percent, 0.0);
+  EXPECT_EQ(paper.cycles[0].full_power_s, 0.0);
+  // The baseline follows this slice exactly, and dM = 0: hevsize-2026 gives the same fuel bit for bit.
+  const DpOutcome next = EvaluateDesignDp(Hevsize2026(), cycles, DpOptions{}, BaselineDesign());
+  ASSERT_EQ(next.status, DpOutcome::Status::kOptimal) << next.message;
+  EXPECT_EQ(next.fuel_g, paper.fuel_g);
+  // A heavier pack burns more under hevsize-2026, not under paper-2012... at
+  // least it is not the same number.
+  DesignVariables heavy = BaselineDesign();
+  heavy.bat_num = 2;
+  const DpOutcome a = EvaluateDesignDp(PaperModel(), cycles, DpOptions{}, heavy);
+  const DpOutcome b = EvaluateDesignDp(Hevsize2026(), cycles, DpOptions{}, heavy);
+  ASSERT_EQ(a.status, DpOutcome::Status::kOptimal);
+  ASSERT_EQ(b.status, DpOutcome::Status::kOptimal);
+  EXPECT_GT(b.fuel_g, a.fuel_g);
+}
+
+TEST(EvaluatorProfileTest, Hevsize2026CannotMoveIsInfeasibleNamingTheStage) {
+  DriveCycle wall = hevsize::testing::FlatCycle({0, 0, 0, 0.5, 1, 1.5, 2, 2}, "wall");
+  for (double& g : wall.grade) g = 0.3;
+  DesignVariables weak = BaselineDesign();
+  weak.i0 = 2;
+  weak.vdscale = 0.7;
+  weak.mot_tor = 0.3;
+  const DpOutcome out = EvaluateDesignDp(Hevsize2026(), {{wall, 1.0}}, DpOptions{}, weak);
+  EXPECT_EQ(out.status, DpOutcome::Status::kInfeasible);
+  EXPECT_THAT(out.message, HasSubstr("wall: stage 2 (t = 2 s, grade 30.0 %): the truck cannot move"));
+  EXPECT_TRUE(out.cycles.empty());
 }
 
 }  // namespace

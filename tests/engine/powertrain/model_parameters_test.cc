@@ -402,9 +402,10 @@ TEST(VisitFieldsTest, FieldCountGuard) {
   static_assert(AggregateFieldCount<EngineParameters>() == 15);
   static_assert(AggregateFieldCount<MotorParameters>() == 4);
   static_assert(AggregateFieldCount<BatteryParameters>() == 12);
-  static_assert(AggregateFieldCount<PerformanceBounds>() == 6);
-  // profile, version, time_step_s and the six sections.
-  static_assert(AggregateFieldCount<ModelParameters>() == 9);
+  static_assert(AggregateFieldCount<PerformanceBounds>() == 7);
+  static_assert(AggregateFieldCount<MassParameters>() == 9);
+  // profile, version, time_step_s and the seven sections.
+  static_assert(AggregateFieldCount<ModelParameters>() == 10);
   // The visitor yields every field of every section.
   EXPECT_EQ(VisitedFieldCount<VehicleParameters>(), AggregateFieldCount<VehicleParameters>());
   EXPECT_EQ(VisitedFieldCount<DrivelineParameters>(), AggregateFieldCount<DrivelineParameters>());
@@ -412,10 +413,107 @@ TEST(VisitFieldsTest, FieldCountGuard) {
   EXPECT_EQ(VisitedFieldCount<MotorParameters>(), AggregateFieldCount<MotorParameters>());
   EXPECT_EQ(VisitedFieldCount<BatteryParameters>(), AggregateFieldCount<BatteryParameters>());
   EXPECT_EQ(VisitedFieldCount<PerformanceBounds>(), AggregateFieldCount<PerformanceBounds>());
+  EXPECT_EQ(VisitedFieldCount<MassParameters>(), AggregateFieldCount<MassParameters>());
+  // paper-2012 (the default) leaves out the fields it does not use:
+  // bounds.trace_shortfall_max_percent and mass.* (its field list stays the
+  // 53 of before the profiles).
   EXPECT_EQ(VisitedFieldCount<ModelParameters>(),
             3 + VisitedFieldCount<VehicleParameters>() + VisitedFieldCount<DrivelineParameters>() +
                 VisitedFieldCount<EngineParameters>() + VisitedFieldCount<MotorParameters>() +
-                VisitedFieldCount<BatteryParameters>() + VisitedFieldCount<PerformanceBounds>());
+                VisitedFieldCount<BatteryParameters>() + VisitedFieldCount<PerformanceBounds>() - 1);
+  // Every other profile visits every field.
+  ModelParameters p = PaperModel();
+  p.profile = kHevsize2026Profile;
+  int n = 0;
+  VisitFields(p, [&](std::string_view, const auto&, const FieldCheck&) { ++n; });
+  EXPECT_EQ(n, 3 + VisitedFieldCount<VehicleParameters>() + VisitedFieldCount<DrivelineParameters>() +
+                   VisitedFieldCount<EngineParameters>() + VisitedFieldCount<MotorParameters>() +
+                   VisitedFieldCount<BatteryParameters>() + VisitedFieldCount<PerformanceBounds>() +
+                   VisitedFieldCount<MassParameters>());
+  EXPECT_EQ(n, 63);
+}
+
+// ------------------------------------------------------------------ profiles
+
+TEST(ModelForProfileTest, Paper2012IsThePaperModel) {
+  StatusOr<ModelParameters> p = ModelForProfile("paper-2012");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->profile, "paper-2012");
+  EXPECT_TRUE(IsPaper2012(*p));
+  EXPECT_TRUE(IsPaper2012(PaperModel()));  // the default profile
+  EXPECT_THAT(ValidateModelParameters(*p), ::hevsize::testing::IsOk());
+}
+
+TEST(ModelForProfileTest, Hevsize2026HasTheSpecDefaults) {
+  StatusOr<ModelParameters> p = ModelForProfile("hevsize-2026");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->profile, "hevsize-2026");
+  EXPECT_FALSE(IsPaper2012(*p));
+  EXPECT_EQ(p->vehicle.curb_mass_kg, 16000.0);
+  EXPECT_EQ(p->vehicle.payload_kg, 0.0);
+  EXPECT_EQ(p->mass.base_vehicle_mass_kg, 16000.0);
+  EXPECT_EQ(p->mass.battery_module_mass_kg, 13.4);
+  EXPECT_EQ(p->bounds.trace_shortfall_max_percent, 1.0);
+  EXPECT_THAT(ValidateModelParameters(*p), ::hevsize::testing::IsOk());
+}
+
+TEST(ModelForProfileTest, UnknownProfileIsANamedError) {
+  EXPECT_THAT(ModelForProfile("paper-2013"),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "profile 'paper-2013' is unknown; known profiles: paper-2012, hevsize-2026"));
+  EXPECT_THAT(ModelForProfile(""), StatusIs(StatusCode::kInvalidArgument, HasSubstr("profile '' is unknown")));
+  ModelParameters p = PaperModel();
+  p.profile = "other";
+  EXPECT_THAT(ValidateModelParameters(p),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "profile = 'other' is unknown; known profiles: paper-2012, hevsize-2026"));
+}
+
+TEST(ModelForProfileTest, Hevsize2026ValidatesTheNewInputs) {
+  ModelParameters p = *ModelForProfile("hevsize-2026");
+  p.vehicle.payload_kg = 20001;
+  EXPECT_THAT(ValidateModelParameters(p),
+              StatusIs(StatusCode::kInvalidArgument, "payload_kg = 20001 must be in [0, 20000]"));
+  p = *ModelForProfile("hevsize-2026");
+  p.bounds.trace_shortfall_max_percent = 101;
+  EXPECT_THAT(ValidateModelParameters(p),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "bounds.trace_shortfall_max_percent = 101 must be in [0, 100]"));
+  p = *ModelForProfile("hevsize-2026");
+  p.mass.motor_mass_kg_per_nm = -1;
+  EXPECT_THAT(ValidateModelParameters(p),
+              StatusIs(StatusCode::kInvalidArgument, "mass.motor_mass_kg_per_nm = -1 must be finite and >= 0"));
+  p = *ModelForProfile("hevsize-2026");
+  p.mass.engine_mass_kg_per_kw = 51;  // the visitor's sign rule passes, the spec's [0, 50] does not
+  EXPECT_THAT(ValidateModelParameters(p), StatusIs(StatusCode::kInvalidArgument,
+                                                   "MassParameters.engine_mass_kg_per_kw = 51 must be in [0, 50]"));
+  p = *ModelForProfile("hevsize-2026");
+  p.vehicle.curb_mass_kg = 15000;
+  EXPECT_THAT(ValidateModelParameters(p),
+              StatusIs(StatusCode::kInvalidArgument,
+                       "mass.base_vehicle_mass_kg = 16000 must equal vehicle.curb_mass_kg = 15000 (profile "
+                       "hevsize-2026)"));
+  // paper-2012 does not use them: the same values pass there.
+  ModelParameters q = PaperModel();
+  q.bounds.trace_shortfall_max_percent = 101;
+  q.mass.motor_mass_kg_per_nm = -1;
+  q.vehicle.payload_kg = 25000;
+  EXPECT_THAT(ValidateModelParameters(q), ::hevsize::testing::IsOk());
+}
+
+TEST(VisitFieldsTest, Hevsize2026AppendsTheTraceBoundAndTheMassModel) {
+  ModelParameters p = *ModelForProfile("hevsize-2026");
+  std::vector<std::string> names;
+  VisitFields(p, [&](std::string_view name, const auto&, const FieldCheck&) { names.emplace_back(name); });
+  ASSERT_EQ(names.size(), 63u);
+  EXPECT_EQ(names[52], "bounds.grade_min");
+  EXPECT_EQ(names[53], "bounds.trace_shortfall_max_percent");
+  EXPECT_EQ(names[54], "mass.base_vehicle_mass_kg");
+  EXPECT_EQ(names[62], "mass.baseline_engine_power_kw");
+  // The trace bound and the mass model are DP inputs (in the fingerprint).
+  VisitFields(p, [](std::string_view name, const auto&, const FieldCheck& c) {
+    if (name == "bounds.trace_shortfall_max_percent" || name.rfind("mass.", 0) == 0) EXPECT_TRUE(c.dp_input) << name;
+  });
 }
 
 TEST(VisitFieldsTest, NamesAreDottedUniqueAndInDeclarationOrder) {

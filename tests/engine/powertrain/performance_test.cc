@@ -17,6 +17,7 @@
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/powertrain.h"
 #include "engine/powertrain/vehicle.h"
+#include "engine/powertrain/achievable_trace.h"
 #include "tests/test_support.h"
 
 namespace hevsize::engine {
@@ -455,6 +456,135 @@ TEST(EvaluatePerformanceTest, SmallEngineViolatesDoh) {
   EXPECT_NEAR(FindCheck(r, "grade_6mph_percent")->value, 49.7513, 1e-3);
   ASSERT_EQ(r.violations.size(), 1u);
   EXPECT_EQ(r.violations[0], "doh = 0.4641975308641975 violates <= 0.4");
+}
+
+
+// ------------------------------------------------------------------ profiles
+
+ModelParameters Profile(const char* name) {
+  StatusOr<ModelParameters> p = ModelForProfile(name);
+  HEVSIZE_CHECK(p.ok()) << p.status().ToString();
+  return *p;
+}
+
+PerformanceReport Report(const ModelParameters& p, const DesignVariables& d, const DriveCycle* cycle) {
+  StatusOr<Powertrain> pt = Powertrain::Create(p, d);
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return EvaluatePerformance(*pt, cycle);
+}
+
+// The baseline's constraint values recorded before the profiles existed
+// (/work/briefs/golden_study.json, the default study's baseline on the
+// built-in cycle): paper-2012 must reproduce them bit for bit, and ignore
+// the mass model and the trace bound it does not use.
+TEST(PerformanceProfileTest, Paper2012ReportIsBitIdentical) {
+  const DriveCycle cycle = BuiltinUrbanDeliveryCycle();
+  ModelParameters ignored = Profile("paper-2012");
+  ignored.mass.battery_module_mass_kg = 100;
+  ignored.mass.engine_mass_kg_per_kw = 50;
+  ignored.bounds.trace_shortfall_max_percent = 0;
+  for (const ModelParameters& p : {PaperModel(), Profile("paper-2012"), ignored}) {
+    const PerformanceReport r = Report(p, BaselineDesign(), &cycle);
+    ASSERT_EQ(r.checks.size(), 5u);
+    EXPECT_EQ(r.checks[0].value, 0.37751004016064255);
+    EXPECT_EQ(r.checks[1].value, 58.94353215762056);
+    EXPECT_EQ(r.checks[2].value, 20.36501478695808);
+    EXPECT_EQ(r.checks[3].value, 65.84996771437099);
+    EXPECT_EQ(r.checks[4].name, "cycle");
+    EXPECT_EQ(r.checks[4].unit, "kN");
+    EXPECT_EQ(r.checks[4].value, -4.514025501985494);
+    EXPECT_TRUE(r.feasible);
+    EXPECT_FALSE(r.trace.has_value());
+    EXPECT_EQ(r.vehicle_mass_kg, 16000.0);
+    EXPECT_EQ(r.component_mass.delta_kg(), 0.0);
+  }
+  // A heavy design too: same numbers under PaperModel() and an ignored mass model.
+  const DesignVariables heavy = Design("bat_num=3,bat_ah=3");
+  const PerformanceReport a = Report(PaperModel(), heavy, &cycle);
+  const PerformanceReport b = Report(ignored, heavy, &cycle);
+  ASSERT_EQ(a.checks.size(), b.checks.size());
+  for (size_t i = 0; i < a.checks.size(); ++i) EXPECT_EQ(a.checks[i].value, b.checks[i].value) << a.checks[i].name;
+  EXPECT_EQ(a.checks[2].value, 20.36501478695808);  // paper-2012: the pack weighs nothing
+}
+
+TEST(PerformanceProfileTest, Hevsize2026AtTheBaselineDesignHasThePaperFigures) {
+  // dM = 0 at the baseline, so every constraint but the cycle one is the same.
+  const PerformanceReport a = Report(PaperModel(), BaselineDesign(), nullptr);
+  const PerformanceReport b = Report(Profile("hevsize-2026"), BaselineDesign(), nullptr);
+  ASSERT_EQ(a.checks.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(a.checks[i].value, b.checks[i].value) << a.checks[i].name;
+}
+
+TEST(PerformanceProfileTest, AddedMassBreaksTheAccelerationBoundUnderHevsize2026Only) {
+  // dM = 335*(3*3 - 1) + 93.6*(0.3 - 1) + 14.946*(0.5 - 1) + 558*(0.7 - 1)
+  //    = 2680 - 65.52 - 7.473 - 167.4 = 2439.607 kg
+  const DesignVariables d = Design("vdscale=0.7,mot_tor=0.3,motorp=0.5,bat_num=3,bat_ah=3");
+  const PerformanceReport paper = Report(PaperModel(), d, nullptr);
+  const PerformanceReport heavy = Report(Profile("hevsize-2026"), d, nullptr);
+  EXPECT_NEAR(heavy.vehicle_mass_kg, 18439.607, 1e-9);
+  EXPECT_NEAR(heavy.component_mass.battery_kg, 2680.0, 1e-9);
+  EXPECT_NEAR(heavy.component_mass.motor_kg, -65.52, 1e-9);
+  EXPECT_NEAR(heavy.component_mass.inverter_kg, -7.473, 1e-9);
+  EXPECT_NEAR(heavy.component_mass.engine_kg, -167.4, 1e-9);
+  // paper-2012: 39.94 s <= 45 s; hevsize-2026: 47.54 s > 45 s (measured).
+  // Sanity of the scale: t ~ M_r / (F - F_road), so the time grows by more
+  // than M_r's ratio (18559.607 / 16120 = 1.151) as rolling resistance grows too.
+  EXPECT_TRUE(paper.checks[2].ok) << paper.checks[2].value;
+  EXPECT_NEAR(paper.accel_time_s, 39.94, 0.01);
+  EXPECT_FALSE(heavy.checks[2].ok) << heavy.checks[2].value;
+  EXPECT_NEAR(heavy.accel_time_s, 47.54, 0.01);
+  EXPECT_GT(heavy.accel_time_s / paper.accel_time_s, 18559.607 / 16120.0);
+  EXPECT_FALSE(heavy.feasible);
+  ASSERT_EQ(heavy.violations.size(), 1u);
+  EXPECT_THAT(heavy.violations[0], HasSubstr("accel_0_50mph_s = 47.5"));
+  // Gradeability falls with the mass too (same force, more weight).
+  EXPECT_LT(heavy.grade, paper.grade);
+}
+
+TEST(PerformanceProfileTest, Hevsize2026CycleConstraintIsTheTraceShortfall) {
+  // A flat cycle asking more than the baseline's ~234 kW: 0 -> 20 m/s in 10 s
+  // at 2 m/s^2 needs M_r*a*v = 16120*2*19 = 612 kW near the end.
+  std::vector<double> v(31, 20.0);
+  for (int k = 0; k <= 10; ++k) v[k] = 2.0 * k;
+  const DriveCycle cycle = hevsize::testing::FlatCycle(v, "hard-launch");
+  const PerformanceReport paper = Report(PaperModel(), BaselineDesign(), &cycle);
+  EXPECT_FALSE(paper.checks[4].ok);
+  EXPECT_EQ(paper.checks[4].unit, "kN");
+  ModelParameters p = Profile("hevsize-2026");
+  p.bounds.trace_shortfall_max_percent = 100;
+  const PerformanceReport loose = Report(p, BaselineDesign(), &cycle);
+  ASSERT_TRUE(loose.trace.has_value());
+  const ConstraintCheck& c = loose.checks[4];
+  EXPECT_EQ(c.name, "cycle");
+  EXPECT_EQ(c.unit, "%");
+  EXPECT_EQ(c.value, loose.trace->distance_shortfall_percent);
+  EXPECT_GT(c.value, 1.0);  // it falls behind by more than 1 % of 510 m
+  EXPECT_TRUE(c.ok);
+  EXPECT_TRUE(loose.cycle.ok);  // the achieved trace passes the exact check
+  EXPECT_TRUE(loose.feasible);
+  p.bounds.trace_shortfall_max_percent = 1;
+  const PerformanceReport tight = Report(p, BaselineDesign(), &cycle);
+  EXPECT_FALSE(tight.checks[4].ok);
+  EXPECT_EQ(tight.checks[4].bound, 1.0);
+  ASSERT_FALSE(tight.violations.empty());
+  EXPECT_THAT(tight.violations.back(), HasSubstr("exceeds trace_shortfall_max_percent 1 %"));
+}
+
+TEST(PerformanceProfileTest, Hevsize2026DesignThatCannotMoveIsInfeasibleNamingTheStage) {
+  // The weak design of achievable_trace_test (i0 = 2, vdscale 0.7, mot_tor
+  // 0.3: 22.6 kN at launch) on a 30 % grade, the steepest a cycle may have:
+  // the resistance M*g*(c_r*cos(alpha) + sin(alpha)) is 46.3 kN at 16 000 kg
+  // (dM = 93.6*(0.3 - 1) + 558*(0.7 - 1) = -232.92 kg makes it 45.6 kN).
+  DriveCycle cycle = hevsize::testing::FlatCycle({0, 0, 0, 0.5, 1, 1.5, 2, 2}, "wall");
+  for (double& g : cycle.grade) g = 0.3;
+  const PerformanceReport r = Report(Profile("hevsize-2026"), Design("i0=2,vdscale=0.7,mot_tor=0.3"), &cycle);
+  EXPECT_NEAR(r.vehicle_mass_kg, 16000 - 232.92, 1e-9);
+  ASSERT_TRUE(r.trace.has_value());
+  ASSERT_TRUE(r.trace->cannot_move.has_value());
+  EXPECT_FALSE(r.checks[4].ok);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_THAT(r.violations.back(), HasSubstr("stage 2 (t = 2 s, grade 30.0 %): the truck cannot move"));
+  EXPECT_THAT(r.violations.back(), HasSubstr("resistance 45.6 kN"));
 }
 
 }  // namespace

@@ -11,6 +11,8 @@
 
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/vehicle.h"
+#include <string>
 #include "tests/test_support.h"
 
 namespace hevsize::engine {
@@ -232,6 +234,60 @@ TEST(PowertrainCapabilityTest, BaselineBatteryDoesNotBindAtTheCornerSpeed) {
   EXPECT_NEAR(pt.BatteryMotorTorqueMax(94000.0 / 600.0, 0.6), 168000.0 * 0.9 * 600.0 / 94000.0, 1e-9);
   const double wheel = (94000.0 / 600.0) / pt.Ratio(5);
   EXPECT_NEAR(pt.Capability(5, wheel, 0.6).max_motor_torque_nm, 600.0, 1e-9);
+}
+
+
+// ------------------------------------------------------------ profiles: mass
+
+Powertrain MakeIn(const char* profile, const std::string& overrides, double payload_kg = 0) {
+  StatusOr<ModelParameters> p = ModelForProfile(profile);
+  HEVSIZE_CHECK(p.ok()) << p.status().ToString();
+  p->vehicle.payload_kg = payload_kg;
+  StatusOr<DesignVariables> d = ParseDesignOverrides(overrides);
+  HEVSIZE_CHECK(d.ok()) << d.status().ToString();
+  StatusOr<Powertrain> pt = Powertrain::Create(*p, *d);
+  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
+  return *std::move(pt);
+}
+
+TEST(PowertrainMassTest, Paper2012KeepsTheMassFixed) {
+  const Powertrain pt = MakeIn("paper-2012", "bat_num=2,mot_tor=1.5", /*payload_kg=*/1000);
+  EXPECT_EQ(pt.vehicle_mass_kg(), 17000.0);  // 16 000 + payload, whatever the design
+  EXPECT_EQ(pt.params().vehicle.curb_mass_kg, 16000.0);
+  EXPECT_EQ(pt.component_mass().delta_kg(), 0.0);
+}
+
+TEST(PowertrainMassTest, Hevsize2026PutsTheDesignsMassIntoTheVehicle) {
+  // bat_num = 2: dM = 13.4 kg * 25 * (2*1 - 1) = 335 kg.
+  const Powertrain pt = MakeIn("hevsize-2026", "bat_num=2", /*payload_kg=*/1000);
+  EXPECT_NEAR(pt.component_mass().battery_kg, 335.0, 1e-9);
+  EXPECT_EQ(pt.component_mass().motor_kg, 0.0);
+  EXPECT_NEAR(pt.params().vehicle.curb_mass_kg, 16335.0, 1e-9);
+  EXPECT_NEAR(pt.vehicle_mass_kg(), 17335.0, 1e-9);  // + payload
+  // M_r = M + J_r / r_w^2 = 17335 + 30 / 0.25 = 17455.
+  EXPECT_NEAR(pt.params().vehicle.effective_mass_kg(), 17455.0, 1e-9);
+  // The baseline design adds nothing: M = 16 000 kg exactly.
+  EXPECT_EQ(MakeIn("hevsize-2026", "").vehicle_mass_kg(), 16000.0);
+}
+
+TEST(PowertrainMassTest, HeavierDesignRaisesTheRoadLoadByItsMassTerms) {
+  const Powertrain heavy = MakeIn("hevsize-2026", "bat_num=2");
+  const Powertrain paper = MakeIn("paper-2012", "bat_num=2");
+  // eq. 2.9 at v = 10 m/s, a = 0.5 m/s^2, flat:
+  //   F = M_r*a + M*g*c_r + 0.5*rho*C_d*A*v^2
+  //     = 16455*0.5 + 16335*9.81*0.008 + 0.5*1.2*0.7*8*100
+  //     = 8227.5 + 1281.9708 + 336 = 9845.4708 N
+  EXPECT_NEAR(RoadLoadForce(heavy.params().vehicle, 10.0, 0.5, 0.0), 9845.4708, 1e-8);
+  // and the difference to paper-2012 is dM*(a + g*c_r) = 335*(0.5 + 0.07848) = 193.7908 N.
+  EXPECT_NEAR(RoadLoadForce(heavy.params().vehicle, 10.0, 0.5, 0.0) -
+                  RoadLoadForce(paper.params().vehicle, 10.0, 0.5, 0.0),
+              193.7908, 1e-8);
+  // On a 2 % grade at standstill-free speed: dM*g*(c_r*cos(a) + sin(a)), a = atan(0.02):
+  // cos = 1/sqrt(1.0004), sin = 0.02/sqrt(1.0004); 335*9.81*(0.028/sqrt(1.0004)) = 91.99839...
+  const double expected = 335 * 9.81 * (0.008 + 0.02) / std::sqrt(1.0004);
+  EXPECT_NEAR(SteadyResistanceForce(heavy.params().vehicle, 10.0, 0.02) -
+                  SteadyResistanceForce(paper.params().vehicle, 10.0, 0.02),
+              expected, 1e-8);
 }
 
 }  // namespace

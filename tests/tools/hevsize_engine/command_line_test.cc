@@ -56,6 +56,15 @@ TEST(HelpTextTest, OtherCommands) {
   EXPECT_THAT(HelpText("cycle-stats"), HasSubstr("FILE"));
 }
 
+TEST(HelpTextTest, ModelFlagsOnEveryCommandThatEvaluates) {
+  for (const char* command : {"performance", "evaluate", "trace", "convergence", "line-scan", "study"}) {
+    SCOPED_TRACE(command);
+    const std::string h = HelpText(command);
+    EXPECT_THAT(h, HasSubstr("--profile TEXT:{paper-2012, hevsize-2026}=paper-2012"));
+    EXPECT_THAT(h, HasSubstr("--payload-kg FLOAT:[0, 20000]=0"));
+  }
+}
+
 TEST(RunCommandLineTest, HelpAndVersionExitZero) {
   ::testing::internal::CaptureStdout();
   EXPECT_EQ(RunCommandLine({"--version"}), 0);

@@ -101,6 +101,42 @@ TEST(HevsizeEngineTest, PerformanceJsonForTheBaseline) {
   EXPECT_NEAR(f["pack_energy_kwh"].number(), 18.75, 1e-12);
 }
 
+TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
+  // paper-2012: 16 000 kg + payload, no component mass.
+  const Json paper = RunJson("performance --design bat_num=2 --payload-kg 1000 --json");
+  EXPECT_EQ(paper["vehicle_mass_kg"].number(), 17000.0);
+  EXPECT_EQ(paper["component_mass_kg"]["battery"].number(), 0.0);
+  EXPECT_FALSE(paper.Contains("trace"));
+  // hevsize-2026: + 13.4*25*(2 - 1) = 335 kg of battery.
+  const Json next = RunJson("performance --profile hevsize-2026 --design bat_num=2 --payload-kg 1000 --json");
+  EXPECT_NEAR(next["vehicle_mass_kg"].number(), 17335.0, 1e-9);
+  EXPECT_NEAR(next["component_mass_kg"]["battery"].number(), 335.0, 1e-9);
+  EXPECT_EQ(next["component_mass_kg"]["motor"].number(), 0.0);
+  EXPECT_EQ(next["component_mass_kg"]["inverter"].number(), 0.0);
+  EXPECT_EQ(next["component_mass_kg"]["engine"].number(), 0.0);
+  EXPECT_EQ(next["constraints"]["cycle"]["unit"].string(), "%");
+  EXPECT_EQ(next["trace"]["distance_shortfall_percent"].number(), 0.0);  // the built-in cycle is followed
+}
+
+TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {
+  HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/uddshdv.csv");
+  const Json paper = RunJson("evaluate --cycle " + path + " --json");
+  EXPECT_FALSE(paper["feasible"].boolean());
+  const Json j = RunJson("evaluate --profile hevsize-2026 --cycle " + path + " --json");
+  EXPECT_TRUE(j["feasible"].boolean());
+  EXPECT_NEAR(j["trace"]["distance_shortfall_percent"].number(), 0.0366, 0.0001);
+  EXPECT_NEAR(j["trace"]["max_speed_deficit_kmh"].number(), 2.12, 0.005);
+  EXPECT_EQ(j["trace"]["full_power_s"].number(), 16.0);
+  EXPECT_NEAR(j["fuel_g"].number(), 1710.3448220820092, 1e-6);
+  EXPECT_NEAR(j["distance_km"].number(), j["trace"]["achieved_distance_km"].number(), 1e-12);
+}
+
+TEST(HevsizeEngineTest, BadProfileOrPayloadIsBadInput) {
+  ExpectBadInput("performance --profile paper-2013", "--profile");
+  ExpectBadInput("evaluate --payload-kg 20001", "--payload-kg");
+  ExpectBadInput("study --payload-kg -1", "--payload-kg");
+}
+
 TEST(HevsizeEngineTest, PaperOptimumIsFeasible) {
   const Json j = RunJson("performance --design paper-optimum --json");
   ASSERT_TRUE(j.is_object());
