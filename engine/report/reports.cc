@@ -173,6 +173,7 @@ std::string PerformanceTable(const std::vector<std::string>& labels,
   row("pack voltage, nominal [V]", each([&](size_t i) { return Cell(reports[i].figures.pack_nominal_voltage_v, 1); }));
   row("pack capacity [Ah]", each([&](size_t i) { return Cell(reports[i].figures.pack_capacity_ah, 1); }));
   row("pack energy [kWh]", each([&](size_t i) { return Cell(reports[i].figures.pack_energy_kwh, 2); }));
+  row("vehicle mass [kg]", each([&](size_t i) { return Cell(reports[i].vehicle_mass_kg, 1); }));
   o << "Constraints (value / bound)\n";
   for (size_t c = 0; c < reports.front().checks.size(); ++c) {
     const ConstraintCheck& first = reports.front().checks[c];

@@ -75,6 +75,7 @@ int RunPerformance(const PerformanceArgs& a) {
     if (reports.size() == 1) {
       Json j = PerformanceToJson(designs[0], reports[0]);
       j.Set("cycle", cycle->name);
+      j.Set("profile", params.profile);
       std::cout << j.Pretty() << "\n";
     } else {
       Json all = Json::Array();
@@ -82,6 +83,7 @@ int RunPerformance(const PerformanceArgs& a) {
         Json j = PerformanceToJson(designs[i], reports[i]);
         j.Set("label", labels[i]);
         j.Set("cycle", cycle->name);
+        j.Set("profile", params.profile);
         all.push_back(std::move(j));
       }
       Json out = Json::Object();

@@ -76,6 +76,7 @@ int RunEvaluate(const EvaluateArgs& a) {
   if (a.json) {
     Json j = PerformanceToJson(*design, perf);
     j.Set("cycle", cycle->name);
+    j.Set("profile", setup->params.profile);
     if (run_dp) {
       const Json dp_json = DpResultToJson(dp);
       for (const auto& [k, v] : dp_json.items()) j.Set(k, v);

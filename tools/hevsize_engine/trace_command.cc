@@ -52,6 +52,7 @@ int RunTrace(const TraceArgs& a) {
     Json j = Json::Object();
     j.Set("design", report::DesignToJson(*design));
     j.Set("cycle", cycle->name);
+    j.Set("profile", params.profile);
     j.Set("scheduled_distance_m", t.scheduled_distance_m);
     j.Set("achieved_distance_m", t.achieved_distance_m);
     j.Set("distance_shortfall_percent", t.distance_shortfall_percent);

@@ -12,6 +12,7 @@
 
 #include "engine/common/json.h"
 #include "engine/cycle/builtin_cycle.h"
+#include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
@@ -264,6 +265,48 @@ TEST(StudyEvaluationsCsvTest, HeaderAndQuotedViolations) {
   EXPECT_EQ(csv.substr(header.size()),
             std::string("0,") + engine::StudyPhaseName(engine::StudyPhase::kDoe) +
                 ",0,0,0,1,1,1,1,1,1,1,4.769,0,0,0,0,,,0.5,-1,-1,-1,-1,\"doh 'too' high\"\n");
+}
+
+
+// ------------------------------------------------------------ mass, trace
+
+TEST(PerformanceToJsonTest, CarriesTheMassAndTheTrace) {
+  engine::PerformanceReport r;
+  r.vehicle_mass_kg = 16335;
+  r.component_mass.battery_kg = 335;
+  r.component_mass.motor_kg = -9.36;
+  r.component_mass.inverter_kg = 1.4946;
+  r.component_mass.engine_kg = 55.8;
+  Json j = PerformanceToJson(engine::BaselineDesign(), r);
+  EXPECT_EQ(j["vehicle_mass_kg"].number(), 16335.0);
+  EXPECT_EQ(j["component_mass_kg"]["battery"].number(), 335.0);
+  EXPECT_EQ(j["component_mass_kg"]["motor"].number(), -9.36);
+  EXPECT_EQ(j["component_mass_kg"]["inverter"].number(), 1.4946);
+  EXPECT_EQ(j["component_mass_kg"]["engine"].number(), 55.8);
+  EXPECT_FALSE(j.Contains("trace"));  // paper-2012: no trace
+  engine::AchievableTrace t;
+  t.scheduled_distance_m = 1000;
+  t.achieved_distance_m = 990;
+  t.distance_shortfall_percent = 1.0;
+  t.max_speed_deficit_kmh = 7.2;
+  t.full_power_stages = 4;
+  t.full_power_s = 4;
+  r.trace = t;
+  j = PerformanceToJson(engine::BaselineDesign(), r);
+  const Json& tj = j["trace"];
+  EXPECT_EQ(tj["distance_shortfall_percent"].number(), 1.0);
+  EXPECT_EQ(tj["max_speed_deficit_kmh"].number(), 7.2);
+  EXPECT_EQ(tj["full_power_s"].number(), 4.0);
+  EXPECT_EQ(tj["scheduled_distance_km"].number(), 1.0);
+  EXPECT_EQ(tj["achieved_distance_km"].number(), 0.99);
+  EXPECT_FALSE(tj["exact"].boolean());
+  EXPECT_TRUE(tj["cannot_move"].is_null());
+}
+
+TEST(PerformanceTableTest, ShowsTheVehicleMass) {
+  engine::PerformanceReport r = engine::EvaluatePerformance(Make(engine::BaselineDesign()), nullptr);
+  EXPECT_THAT(PerformanceTable({"baseline"}, {engine::BaselineDesign()}, {r}), HasSubstr("vehicle mass [kg]"));
+  EXPECT_THAT(PerformanceTable({"baseline"}, {engine::BaselineDesign()}, {r}), HasSubstr("16000.0"));
 }
 
 }  // namespace
