@@ -14,9 +14,13 @@
 // mot_spd, Sscale and i_0 change no mass (spec: estimate). At the baseline
 // design every term is 0 and M = 16 000 kg + payload.
 //
-// GROUNDWORK for issue 9: nothing in the DP, the performance constraints, the
-// study, the model fingerprint or the API uses this file yet; they still run
-// with the fixed mass of ModelParameters::vehicle (paper-2012).
+// Use: under the profile hevsize-2026 (model_parameters.h) Powertrain::Create
+// puts base_vehicle_mass_kg + dM(x) into the design's vehicle, so the DP, the
+// performance constraints and the achievable trace use M(x); the parameters
+// are ModelParameters::mass (validated and fingerprinted for that profile).
+// The default profile paper-2012 keeps the fixed mass of
+// ModelParameters::vehicle and does not use this file. The API does not use
+// it yet.
 //
 // Usage:
 //   const MassParameters mp;                       // the spec's defaults
