@@ -81,9 +81,16 @@ ConstraintEvaluation CheckTruck(const ModelParameters& params, const std::vector
 
 class StudyRunner {
  public:
-  StudyRunner(const StudySpec& spec, const ConstraintEvaluator& constraints, const BatchEvaluator& evaluator,
-              const StudyProgress& progress, const CancellationToken* cancel)
-      : spec_(spec), constraints_(constraints), evaluator_(evaluator), progress_(progress), cancel_(cancel) {
+  StudyRunner(const StudySpec& spec, const ConstraintEvaluator& constraints, const StudyCostModel& cost_model,
+              const BatchEvaluator& evaluator, const StudyProgress& progress, const CancellationToken* cancel)
+      : spec_(spec),
+        constraints_(constraints),
+        cost_model_(cost_model),
+        evaluator_(evaluator),
+        progress_(progress),
+        cancel_(cancel),
+        tco_(spec.objective == StudyObjective::kTco),
+        scale_(tco_ ? FuelCostPerLPer100Km(spec.cost) : 1.0) {
     const auto& infos = DesignVariableInfos();
     for (int i = 0; i < kNumDesignVariables; ++i) {
       if (spec.variables[i].free) {
@@ -124,11 +131,12 @@ class StudyRunner {
   std::vector<int> EvaluateBatch(const std::vector<Request>& requests);
 
   double PenalizedObjective(const EvaluationRecord& r) const {
-    if (r.feasible) return r.objective;
+    if (r.feasible) return r.minimized;
     double violation = 0;
     for (double c : r.constraints) violation += std::max(c, 0.0);
     if (r.performance_ok) violation = std::max(violation, 1.0);  // DP infeasible
-    return reference_objective_ + spec_.penalty * violation;
+    // scale_ = 1 (fuel): penalty * 1.0 is exact, the fuel study is unchanged.
+    return reference_objective_ + spec_.penalty * scale_ * violation;
   }
 
   void Emit(StudyEvent::Type type, const EvaluationRecord* rec = nullptr, std::string message = "") {
@@ -155,6 +163,10 @@ class StudyRunner {
     s.feasible = r.feasible;
     s.objective = r.objective;
     s.fuel_g = r.dp.fuel_g;
+    s.cost = r.cost;
+    s.fuel_cost_usd = r.fuel_cost_usd;
+    s.tco_usd = r.tco_usd;
+    s.minimized = r.minimized;
     s.checks = r.checks;
     s.dp = r.dp;
     s.violations = r.violations;
@@ -171,9 +183,12 @@ class StudyRunner {
 
   const StudySpec& spec_;
   const ConstraintEvaluator& constraints_;
+  const StudyCostModel& cost_model_;
   const BatchEvaluator& evaluator_;
   const StudyProgress& progress_;
   const CancellationToken* cancel_;
+  const bool tco_;      // objective tco
+  const double scale_;  // NLopt sees minimized / scale_ (1 for fuel)
   std::vector<int> free_;
   StudyResult result_;
   std::map<DesignKey, int> memo_;
@@ -217,6 +232,7 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
     rec.line_search = req.line_search;
     rec.gradient_point = req.gradient_point;
     rec.design = req.design;
+    rec.cost = cost_model_.cost(req.design);
     ConstraintEvaluation pe = CheckPerformance(req.design);
     rec.performance_ok = pe.ok;
     rec.constraints = pe.scaled;
@@ -246,6 +262,12 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
       if (rec.dp.status == DpOutcome::Status::kOptimal) {
         rec.feasible = true;
         rec.objective = rec.dp.objective;
+        // (An injected test evaluator may return a negative "L/100 km": no cost then.)
+        if (std::isfinite(rec.objective) && rec.objective >= 0) {
+          rec.fuel_cost_usd = LifetimeFuelCostUsd(spec_.cost, rec.objective);
+          rec.tco_usd = TcoUsd(spec_.cost, rec.cost, rec.objective);
+        }
+        rec.minimized = tco_ ? rec.tco_usd : rec.objective;
       } else if (rec.dp.status == DpOutcome::Status::kInfeasible) {
         ++result_.counts.dp_infeasible;
         rec.violations = "DP: " + rec.dp.message;
@@ -262,7 +284,7 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
     EvaluationRecord& rec = result_.evaluations[idx];
     if (requests[q].phase != StudyPhase::kBaseline && !searched_[idx]) {
       searched_[idx] = true;
-      if (rec.feasible && (best_index_ < 0 || rec.objective < result_.evaluations[best_index_].objective)) {
+      if (rec.feasible && (best_index_ < 0 || rec.minimized < result_.evaluations[best_index_].minimized)) {
         best_index_ = idx;
       }
     }
@@ -299,14 +321,14 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
   if (!line_search) {
     if (iteration_ >= spec_.max_iterations) {
       stop_iterations_ = true;
-      return reference_objective_;  // the stop predicate ends the run next
+      return reference_objective_ / scale_;  // the stop predicate ends the run next
     }
     ++iteration_;
   }
   const int dp_left = spec_.max_evaluations - result_.counts.dp_runs;
   if (dp_left < (grad == nullptr ? 1 : gradient_batch_)) {
     stop_budget_ = true;
-    return reference_objective_;  // the stop predicate ends the run next
+    return reference_objective_ / scale_;  // the stop predicate ends the run next
   }
   std::vector<Request> reqs;
   reqs.push_back({DesignAt(u), phase_, iteration_, line_search, false});
@@ -319,20 +341,32 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
   const EvaluationRecord& center = result_.evaluations[idx[0]];
   const double f0 = PenalizedObjective(center);
   if (grad != nullptr) {
+    // tco: differentiate the fuel part (penalized objective - retail) by
+    // finite differences and add the exact retail gradient.
+    auto fd_value = [this](const EvaluationRecord& r) {
+      return tco_ ? PenalizedObjective(r) - r.cost.retail_usd : PenalizedObjective(r);
+    };
     std::vector<FiniteDifferenceSample> sides;
     sides.reserve(stencil.points.size());
     for (size_t i = 1; i < idx.size(); ++i) {
       const EvaluationRecord& r = result_.evaluations[idx[i]];
-      sides.push_back({PenalizedObjective(r), r.feasible});
+      sides.push_back({fd_value(r), r.feasible});
     }
-    const std::vector<double> g = FiniteDifferenceGradient(stencil, u, {f0, center.feasible}, sides);
+    std::vector<double> g = FiniteDifferenceGradient(stencil, u, {fd_value(center), center.feasible}, sides);
+    if (tco_) {
+      const auto rg = cost_model_.retail_gradient(center.design);
+      for (size_t f = 0; f < free_.size(); ++f) {
+        const StudyVariable& v = spec_.variables[free_[f]];
+        g[f] = (g[f] + rg[free_[f]] * (v.upper - v.lower)) / scale_;
+      }
+    }
     std::copy(g.begin(), g.end(), grad->begin());
   }
   if (!line_search) {
     IterationRecord it;
     it.iteration = iteration_;
     it.objective = f0;
-    it.best_objective = result_.evaluations[best_index_].objective;
+    it.best_objective = result_.evaluations[best_index_].minimized;
     it.max_violation = 0;
     for (double c : center.constraints) it.max_violation = std::max(it.max_violation, c);
     it.design = center.design;
@@ -340,10 +374,10 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
     result_.iterations.push_back(it);
     Emit(StudyEvent::Type::kIteration);
   }
-  if (result_.evaluations[best_index_].objective < reference_objective_) {
-    reference_objective_ = result_.evaluations[best_index_].objective;
+  if (result_.evaluations[best_index_].minimized < reference_objective_) {
+    reference_objective_ = result_.evaluations[best_index_].minimized;
   }
-  return f0;
+  return f0 / scale_;
 }
 
 void StudyRunner::OptimizerConstraints(const std::vector<double>& u, std::vector<double>* values,
@@ -375,7 +409,7 @@ void StudyRunner::RunOptimizer() {
     const StudyVariable& v = spec_.variables[free_[f]];
     x0[f] = (start.ToArray()[free_[f]] - v.lower) / (v.upper - v.lower);
   }
-  reference_objective_ = result_.evaluations[best_index_].objective;
+  reference_objective_ = result_.evaluations[best_index_].minimized;
 
   // BOBYQA gets no constraints: PenalizedObjective folds them in.
   const NloptSettings s = OptimizerSettings(spec_, std::move(x0));
@@ -421,7 +455,7 @@ void StudyRunner::FitSurface() {
       const StudyVariable& v = spec_.variables[free_[f]];
       z(k, f) = 2 * (x[free_[f]] - v.lower) / (v.upper - v.lower) - 1;
     }
-    y(k) = r.objective;
+    y(k) = r.minimized;
   }
   auto fit = FitResponseSurface(z, y, result_.free_variables);
   if (fit.ok()) {
@@ -482,9 +516,9 @@ StudyResult StudyRunner::Run() {
   if (result_.termination == StudyTermination::kCancelled) result_.message = "cancelled; the best design so far is reported";
 
   result_.optimum = Summarize(best_index_);
-  if (result_.optimum.available && result_.baseline.feasible && result_.baseline.objective > 0) {
+  if (result_.optimum.available && result_.baseline.feasible && result_.baseline.minimized > 0) {
     result_.improvement_percent =
-        100 * (result_.baseline.objective - result_.optimum.objective) / result_.baseline.objective;
+        100 * (result_.baseline.minimized - result_.optimum.minimized) / result_.baseline.minimized;
   }
   FitSurface();
   result_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -504,16 +538,38 @@ StudyResult RunStudy(const StudySpec& spec, const ModelParameters& params, const
   HEVSIZE_CHECK(cycles.size() == spec.cycles.size()) << cycles.size() << " cycles for " << spec.cycles.size();
   ModelParameters p = params;
   p.bounds = spec.performance_bounds();
-  return RunStudyWith(spec, MakePerformanceConstraints(p, cycles), evaluator, progress, cancel);
+  return RunStudyWith(spec, MakePerformanceConstraints(p, cycles), MakeStudyCostModel(spec.cost, params), evaluator,
+                      progress, cancel);
 }
 
 StudyResult RunStudyWith(const StudySpec& spec, const ConstraintEvaluator& constraints,
                          const BatchEvaluator& evaluator, const StudyProgress& progress,
                          const CancellationToken* cancel) {
+  return RunStudyWith(spec, constraints, MakeStudyCostModel(spec.cost, PaperModel()), evaluator, progress, cancel);
+}
+
+StudyResult RunStudyWith(const StudySpec& spec, const ConstraintEvaluator& constraints,
+                         const StudyCostModel& cost_model, const BatchEvaluator& evaluator,
+                         const StudyProgress& progress, const CancellationToken* cancel) {
   const Status s = ValidateStudySpec(spec);
   HEVSIZE_CHECK(s.ok()) << s.ToString();
-  StudyRunner runner(spec, constraints, evaluator, progress, cancel);
+  HEVSIZE_CHECK(cost_model.cost && cost_model.retail_gradient) << "StudyCostModel with an empty function";
+  StudyRunner runner(spec, constraints, cost_model, evaluator, progress, cancel);
   return runner.Run();
+}
+
+StudyCostModel MakeStudyCostModel(const CostParameters& p, const ModelParameters& model) {
+  auto shared = std::make_shared<const std::pair<CostParameters, ModelParameters>>(p, model);
+  StudyCostModel m;
+  m.cost = [shared](const DesignVariables& d) { return ComputeComponentCost(shared->first, shared->second, d); };
+  m.retail_gradient = [shared](const DesignVariables& d) {
+    return RetailCostGradient(shared->first, shared->second, d);
+  };
+  return m;
+}
+
+double FuelCostPerLPer100Km(const CostParameters& p) {
+  return DiscountedLifetimeDistanceKm(p) / 100 * p.diesel_usd_per_l;
 }
 
 }  // namespace hevsize::engine

@@ -16,6 +16,16 @@
 // recorded with its reasons and never reaches the evaluator. The result counts
 // the DP runs this saved.
 //
+// Objective (StudySpec::objective, issue 9): kFuel minimizes the weighted
+// L/100 km (bit for bit the fuel-only study). kTco minimizes
+// TCO(x) = retail(x) + k * L/100km(x), k = d fuel cost / d L/100 km
+// (DiscountedLifetimeDistanceKm / 100 * diesel price, 3 161 $ with the
+// defaults). NLopt sees TCO / k (fuel-equivalent L/100 km, so penalty and
+// tolerances keep their scale); its gradient is the finite-difference
+// gradient of the fuel part (penalized objective minus retail) plus the exact
+// RetailCostGradient in normalized variables. Every record carries its
+// component cost, and its lifetime fuel cost and TCO when feasible.
+//
 // Optimizer details (all in normalized variables u in [0, 1]^d, x = lo + u*(hi - lo)):
 //  * constraints c(u) <= 0, each scaled by its bound:
 //      (doh - doh_max)/doh_max, (v_min - v_top)/v_min, (t_accel - t_max)/t_max
@@ -54,6 +64,7 @@
 
 #include "engine/common/cancellation.h"
 #include "engine/cycle/drive_cycle.h"
+#include "engine/design/cost_model.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/response_surface.h"
 #include "engine/design/study_spec.h"
@@ -86,6 +97,22 @@ using ConstraintEvaluator = std::function<ConstraintEvaluation(const DesignVaria
 // bounds, on every cycle (followability of the worst cycle).
 ConstraintEvaluator MakePerformanceConstraints(const ModelParameters& params, std::vector<DriveCycle> cycles);
 
+// The component cost of a design and the exact gradient of its retail cost
+// with respect to the 8 scaled design variables (DesignVariableInfos order)
+// [$ per unit]. Pure functions of the design; tests inject analytic ones.
+struct StudyCostModel {
+  std::function<ComponentCost(const DesignVariables&)> cost;
+  std::function<std::array<double, kNumDesignVariables>(const DesignVariables&)> retail_gradient;
+};
+// ComputeComponentCost(p, model, d) and RetailCostGradient(p, model, d).
+// Preconditions: `p` passes ValidateCostParameters, `model` is valid.
+StudyCostModel MakeStudyCostModel(const CostParameters& p, const ModelParameters& model);
+
+// d lifetime fuel cost / d L/100 km [$ per L/100 km]:
+// DiscountedLifetimeDistanceKm(p) / 100 * p.diesel_usd_per_l (3 161.14 $ with
+// the defaults). LifetimeFuelCostUsd(p, l) = this * l up to rounding.
+double FuelCostPerLPer100Km(const CostParameters& p);
+
 struct EvaluationRecord {
   int index = 0;                 // position in StudyResult::evaluations
   StudyPhase phase = StudyPhase::kDoe;
@@ -101,12 +128,18 @@ struct EvaluationRecord {
   DpOutcome dp;
   bool feasible = false;                 // performance_ok && dp optimal
   double objective = 0;                  // weighted L/100 km when feasible
+  ComponentCost cost;                    // component and retail cost [$] (every record)
+  double fuel_cost_usd = 0;              // discounted lifetime fuel cost [$] when feasible
+  double tco_usd = 0;                    // cost.retail_usd + fuel_cost_usd [$] when feasible
+  double minimized = 0;                  // the study's objective when feasible: objective
+                                         // (fuel) or tco_usd (tco)
 };
 
 struct IterationRecord {
   int iteration = 0;
-  double objective = 0;          // at the optimizer's point of this step (penalized if infeasible)
-  double best_objective = 0;     // best feasible so far
+  double objective = 0;          // the minimized figure at the optimizer's point of this step
+                                 // (penalized if infeasible): L/100 km (fuel) or $ (tco)
+  double best_objective = 0;     // best feasible minimized figure so far
   double max_violation = 0;      // of the step's point (scaled)
   DesignVariables design;
   int evaluations = 0;           // records so far
@@ -118,6 +151,10 @@ struct DesignSummary {
   bool feasible = false;
   double objective = 0;          // weighted L/100 km
   double fuel_g = 0;             // weighted fuel [g]
+  ComponentCost cost;            // component and retail cost [$]
+  double fuel_cost_usd = 0;      // lifetime fuel cost [$] when feasible
+  double tco_usd = 0;            // TCO [$] when feasible
+  double minimized = 0;          // L/100 km (fuel) or TCO [$] (tco) when feasible
   std::vector<ConstraintCheck> checks;
   DpOutcome dp;
   std::string violations;
@@ -141,7 +178,7 @@ struct StudyEvent {
   int iteration = 0;
   int evaluations_done = 0;
   int evaluations_planned = 0;   // an upper bound during the optimizer
-  double best_objective = 0;     // 0 until a feasible point exists
+  double best_objective = 0;     // L/100 km of the best design; 0 until a feasible point exists
   bool has_best = false;
   const EvaluationRecord* evaluation = nullptr;  // kEvaluation
   std::string message;
@@ -154,8 +191,8 @@ struct StudyResult {
   std::vector<std::string> free_variables;
   DesignSummary baseline;
   DesignSummary best_doe;
-  DesignSummary optimum;            // the best feasible design evaluated
-  double improvement_percent = 0;   // 100*(baseline - optimum)/baseline objective
+  DesignSummary optimum;            // the best feasible design evaluated (least `minimized`)
+  double improvement_percent = 0;   // 100*(baseline - optimum)/baseline, of `minimized`
   std::vector<EvaluationRecord> evaluations;
   std::vector<IterationRecord> iterations;
   StudyCounts counts;
@@ -171,10 +208,15 @@ StudyResult RunStudy(const StudySpec& spec, const ModelParameters& params, const
                      const BatchEvaluator& evaluator, const StudyProgress& progress = nullptr,
                      const CancellationToken* cancel = nullptr);
 
-// The same driver with any constraint evaluator (analytic test problems).
+// The same driver with any constraint evaluator (analytic test problems);
+// the cost model is MakeStudyCostModel(spec.cost, PaperModel()).
 StudyResult RunStudyWith(const StudySpec& spec, const ConstraintEvaluator& constraints,
                          const BatchEvaluator& evaluator, const StudyProgress& progress = nullptr,
                          const CancellationToken* cancel = nullptr);
+// ... and with any cost model.
+StudyResult RunStudyWith(const StudySpec& spec, const ConstraintEvaluator& constraints,
+                         const StudyCostModel& cost_model, const BatchEvaluator& evaluator,
+                         const StudyProgress& progress = nullptr, const CancellationToken* cancel = nullptr);
 
 }  // namespace hevsize::engine
 

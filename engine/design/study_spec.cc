@@ -217,6 +217,14 @@ const char* StudyOptimizerName(StudyOptimizer o) {
   return "unknown";
 }
 
+const char* StudyObjectiveName(StudyObjective o) {
+  switch (o) {
+    case StudyObjective::kFuel: return "fuel";
+    case StudyObjective::kTco: return "tco";
+  }
+  return "unknown";
+}
+
 std::array<StudyVariable, kNumDesignVariables> StudySpec::DefaultVariables() {
   std::array<StudyVariable, kNumDesignVariables> v;
   const auto& infos = DesignVariableInfos();
@@ -255,7 +263,18 @@ bool operator==(const StudySpec& a, const StudySpec& b) {
          a.central_differences == b.central_differences && a.penalty == b.penalty &&
          a.dp.soc_step == b.dp.soc_step && a.dp.torque_controls == b.dp.torque_controls &&
          a.dp.shift_penalty_g == b.dp.shift_penalty_g && a.dp.threads == b.dp.threads &&
-         a.dp.boundary == b.dp.boundary;
+         a.dp.boundary == b.dp.boundary && a.objective == b.objective &&
+         a.cost.battery_usd_per_kwh == b.cost.battery_usd_per_kwh &&
+         a.cost.motor_usd_per_kw == b.cost.motor_usd_per_kw &&
+         a.cost.motor_base_usd == b.cost.motor_base_usd &&
+         a.cost.engine_usd_per_kw == b.cost.engine_usd_per_kw &&
+         a.cost.engine_base_usd == b.cost.engine_base_usd &&
+         a.cost.retail_markup == b.cost.retail_markup &&
+         a.cost.first_year_distance_km == b.cost.first_year_distance_km &&
+         a.cost.distance_factor_per_year == b.cost.distance_factor_per_year &&
+         a.cost.life_years == b.cost.life_years &&
+         a.cost.discount_rate_per_year == b.cost.discount_rate_per_year &&
+         a.cost.diesel_usd_per_l == b.cost.diesel_usd_per_l;
 }
 
 Status ValidateStudySpec(const StudySpec& s) {
@@ -325,6 +344,16 @@ Status ValidateStudySpec(const StudySpec& s) {
       CheckRange("optimizer.fd_step", s.fd_step, 0, true, 0.25, false, "(0, 0.25]"));
   HEVSIZE_RETURN_IF_ERROR(
       CheckRange("optimizer.penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]"));
+
+  // Objective and cost (issue 9).
+  if (s.objective != StudyObjective::kFuel && s.objective != StudyObjective::kTco) {
+    return Invalid("objective", std::to_string(static_cast<int>(s.objective)),
+                   "is not a StudyObjective value (fuel, tco)");
+  }
+  {
+    const Status st = ValidateCostParameters(s.cost);
+    if (!st.ok()) return InvalidArgumentError("StudySpec.cost: " + st.message());
+  }
 
   // DP.
   {

@@ -36,6 +36,7 @@
 
 #include "engine/common/json.h"
 #include "engine/common/status.h"
+#include "engine/design/cost_model.h"
 #include "engine/design/latin_hypercube.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
@@ -50,6 +51,13 @@ enum class StudyOptimizer {
   kNone,    // DOE only
 };
 const char* StudyOptimizerName(StudyOptimizer o);  // "slsqp", "cobyla", "bobyqa", "none"
+
+// What a study minimizes (issue 9).
+enum class StudyObjective {
+  kFuel,  // the weighted L/100 km of the DP (the paper's; default)
+  kTco,   // TcoUsd(retail cost, weighted L/100 km) [$] (model spec section 11)
+};
+const char* StudyObjectiveName(StudyObjective o);  // "fuel", "tco"
 
 struct StudyCycleSpec {
   // "builtin" (the built-in urban-delivery cycle) or a cycle reference the
@@ -94,6 +102,16 @@ struct StudySpec {
   double fd_step = 0.05;
   bool central_differences = true;    // else forward differences
   double penalty = 10;                // [0, 1e6] L/100 km per unit normalized violation
+
+  // The minimized figure. kFuel reproduces the fuel-only study bit for bit.
+  // kTco minimizes retail + lifetime fuel cost; the optimizer sees it in
+  // fuel-equivalent units (TCO / (d fuel cost / d L/100 km)), so `penalty`,
+  // `ftol` and the SLSQP scaling keep their meaning (engine/design/study.h).
+  StudyObjective objective = StudyObjective::kFuel;
+  // Prices, mileage, life and discount rate (model spec section 11; the
+  // spec's defaults). Used for the cost figures of every evaluation and for
+  // the kTco objective. Validated by ValidateStudySpec.
+  CostParameters cost;
 
   DpOptions dp;
 
