@@ -1,0 +1,490 @@
+// Copyright 2026 The hevsize Authors.
+#include "engine/design/pareto.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+
+#include "engine/common/format.h"
+#include "engine/design/nlopt_driver.h"
+#include "engine/design/study_gradient.h"
+
+namespace hevsize::engine {
+
+namespace {
+
+constexpr double kConstraintJacobianStep = 1e-4;  // as the study's
+constexpr double kCheapestMargin = 1e-6;          // SLSQP asked for c + margin <= 0
+constexpr double kCostSlack = 1e-9;               // retail <= eps (1 + slack) counts as within
+constexpr const char* kConstraintNames[kNumStudyConstraints] = {"doh", "top_speed_mph", "accel_0_50mph_s",
+                                                                 "grade_6mph_percent", "cycle"};
+
+using DesignKey = std::array<std::uint64_t, kNumDesignVariables>;
+
+DesignKey KeyOf(const DesignVariables& d) {
+  DesignKey k;
+  const auto v = d.ToArray();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    const double x = v[i] == 0 ? 0.0 : v[i];  // -0 -> 0
+    std::memcpy(&k[i], &x, sizeof(double));
+  }
+  return k;
+}
+
+struct Rec {
+  DesignVariables design;
+  bool performance_ok = false;
+  std::array<double, kNumStudyConstraints> scaled{};
+  bool feasible = false;
+  double l_per_100km = 0;
+  double fuel_g = 0;
+  ComponentCost cost;
+};
+
+class ParetoRunner {
+ public:
+  ParetoRunner(const StudySpec& spec, const ParetoOptions& options, const ConstraintEvaluator& constraints,
+               const StudyCostModel& cost_model, const BatchEvaluator& evaluator, const StudyProgress& progress,
+               const CancellationToken* cancel)
+      : spec_(spec),
+        options_(options),
+        constraints_(constraints),
+        cost_model_(cost_model),
+        evaluator_(evaluator),
+        progress_(progress),
+        cancel_(cancel) {
+    for (int i = 0; i < kNumDesignVariables; ++i) {
+      if (spec.variables[i].free) free_.push_back(i);
+    }
+  }
+
+  ParetoResult Run();
+
+ private:
+  bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
+
+  DesignVariables DesignAt(const std::vector<double>& u) const {
+    std::array<double, kNumDesignVariables> x;
+    for (int i = 0; i < kNumDesignVariables; ++i) x[i] = spec_.variables[i].value;
+    for (size_t f = 0; f < free_.size(); ++f) {
+      const StudyVariable& v = spec_.variables[free_[f]];
+      const double uu = std::clamp(u[f], 0.0, 1.0);
+      x[free_[f]] = uu >= 1 ? v.upper : v.lower + uu * (v.upper - v.lower);
+    }
+    return DesignVariables::FromArray(x);
+  }
+  std::vector<double> UOf(const DesignVariables& d) const {
+    const auto x = d.ToArray();
+    std::vector<double> u(free_.size());
+    for (size_t f = 0; f < free_.size(); ++f) {
+      const StudyVariable& v = spec_.variables[free_[f]];
+      u[f] = std::clamp((x[free_[f]] - v.lower) / (v.upper - v.lower), 0.0, 1.0);
+    }
+    return u;
+  }
+  // d retail / d u [$].
+  std::vector<double> RetailGradientU(const DesignVariables& d) const {
+    const auto g = cost_model_.retail_gradient(d);
+    std::vector<double> out(free_.size());
+    for (size_t f = 0; f < free_.size(); ++f) {
+      const StudyVariable& v = spec_.variables[free_[f]];
+      out[f] = g[free_[f]] * (v.upper - v.lower);
+    }
+    return out;
+  }
+
+  void Seed(const StudyResult& study);
+  std::vector<int> EvaluateBatch(const std::vector<DesignVariables>& designs);
+  // The best feasible record with retail <= eps (1 + slack); -1 if none.
+  int BestWithin(double eps) const;
+  DesignVariables Cheapest(const DesignVariables& start);
+  void RunEpsilon(double eps, const DesignVariables& start, ParetoPoint* point);
+  ParetoPoint PointOf(int rec, double eps, bool cost_bound) const;
+
+  const StudySpec& spec_;
+  const ParetoOptions& options_;
+  const ConstraintEvaluator& constraints_;
+  const StudyCostModel& cost_model_;
+  const BatchEvaluator& evaluator_;
+  const StudyProgress& progress_;
+  const CancellationToken* cancel_;
+  std::vector<int> free_;
+  std::vector<Rec> recs_;
+  std::map<DesignKey, int> memo_;
+  ParetoCounts counts_;
+  double reference_fallback_ = 0;  // the fuel optimum's L/100 km
+};
+
+void ParetoRunner::Seed(const StudyResult& study) {
+  for (const EvaluationRecord& e : study.evaluations) {
+    Rec r;
+    r.design = e.design;
+    r.performance_ok = e.performance_ok;
+    r.scaled = e.constraints;
+    r.feasible = e.feasible;
+    r.l_per_100km = e.objective;
+    r.fuel_g = e.dp.fuel_g;
+    r.cost = e.cost;
+    memo_.emplace(KeyOf(e.design), static_cast<int>(recs_.size()));
+    recs_.push_back(r);
+  }
+  counts_.evaluated = study.counts.evaluated;
+  counts_.dp_runs = study.counts.dp_runs;
+  counts_.cache_hits = study.counts.cache_hits;
+  counts_.repeated = study.counts.repeated;
+  counts_.performance_infeasible = study.counts.performance_infeasible;
+}
+
+std::vector<int> ParetoRunner::EvaluateBatch(const std::vector<DesignVariables>& designs) {
+  std::vector<int> idx(designs.size(), -1);
+  std::vector<DesignVariables> to_run;
+  std::vector<int> run_recs;
+  for (size_t q = 0; q < designs.size(); ++q) {
+    const DesignKey key = KeyOf(designs[q]);
+    if (auto it = memo_.find(key); it != memo_.end()) {
+      idx[q] = it->second;
+      ++counts_.repeated;
+      continue;
+    }
+    Rec r;
+    r.design = designs[q];
+    const ConstraintEvaluation pe = constraints_(designs[q]);
+    r.performance_ok = pe.ok;
+    r.scaled = pe.scaled;
+    r.cost = cost_model_.cost(designs[q]);
+    const int i = static_cast<int>(recs_.size());
+    if (r.performance_ok) {
+      to_run.push_back(designs[q]);
+      run_recs.push_back(i);
+    } else {
+      ++counts_.performance_infeasible;
+    }
+    memo_.emplace(key, i);
+    recs_.push_back(r);
+    ++counts_.evaluated;
+    idx[q] = i;
+  }
+  if (!to_run.empty()) {
+    const std::vector<DpOutcome> out = evaluator_(to_run);
+    HEVSIZE_CHECK(out.size() == to_run.size()) << "evaluator returned " << out.size() << " for " << to_run.size();
+    counts_.dp_runs += static_cast<int>(to_run.size());
+    for (size_t k = 0; k < out.size(); ++k) {
+      Rec& r = recs_[run_recs[k]];
+      if (out[k].cache_hit) ++counts_.cache_hits;
+      if (out[k].status == DpOutcome::Status::kOptimal) {
+        r.feasible = true;
+        r.l_per_100km = out[k].objective;
+        r.fuel_g = out[k].fuel_g;
+      }
+    }
+  }
+  return idx;
+}
+
+int ParetoRunner::BestWithin(double eps) const {
+  int best = -1;
+  const double limit = eps * (1 + kCostSlack);
+  for (int i = 0; i < static_cast<int>(recs_.size()); ++i) {
+    const Rec& r = recs_[i];
+    if (!r.feasible || !(r.cost.retail_usd <= limit)) continue;
+    if (best < 0 || r.l_per_100km < recs_[best].l_per_100km ||
+        (r.l_per_100km == recs_[best].l_per_100km && r.cost.retail_usd < recs_[best].cost.retail_usd)) {
+      best = i;
+    }
+  }
+  return best;
+}
+
+DesignVariables ParetoRunner::Cheapest(const DesignVariables& start) {
+  const int d = static_cast<int>(free_.size());
+  const std::vector<double> u0 = UOf(start);
+  const double scale = std::max(cost_model_.cost(start).retail_usd, 1.0);
+  NloptSettings s;
+  s.algorithm = NloptAlgorithm::kSlsqp;
+  s.lower.assign(d, 0.0);
+  s.upper.assign(d, 1.0);
+  s.x0 = u0;
+  s.xtol_abs = 1e-7;
+  s.ftol_rel = 1e-12;
+  s.max_evaluations = 500;
+  const NloptRunResult run = RunNlopt(
+      s, kNumStudyConstraints,
+      [&](const std::vector<double>& u, std::vector<double>* grad) {
+        const DesignVariables x = DesignAt(u);
+        if (grad != nullptr) {
+          const std::vector<double> g = RetailGradientU(x);
+          for (int f = 0; f < d; ++f) (*grad)[f] = g[f] / scale;
+        }
+        return cost_model_.cost(x).retail_usd / scale;
+      },
+      [&](const std::vector<double>& u, std::vector<double>* values, std::vector<double>* jacobian) {
+        const auto c = constraints_(DesignAt(u)).scaled;
+        for (int j = 0; j < kNumStudyConstraints; ++j) (*values)[j] = c[j] + kCheapestMargin;
+        if (jacobian == nullptr) return;
+        ConstraintJacobian(u, kConstraintJacobianStep, kNumStudyConstraints,
+                           [&](const std::vector<double>& at, double* out) {
+                             const auto cc = constraints_(DesignAt(at)).scaled;
+                             std::copy(cc.begin(), cc.end(), out);
+                           },
+                           jacobian);
+      },
+      [this] { return Cancelled(); });
+  DesignVariables x = DesignAt(run.x.size() == u0.size() ? run.x : u0);
+  if (constraints_(x).ok) return x;
+  // SLSQP's point violates a constraint by round-off: bisect on the segment
+  // from the (feasible) start towards it for the last feasible point.
+  const std::vector<double> u1 = run.x.size() == u0.size() ? run.x : u0;
+  double lo = 0, hi = 1;  // lo feasible (the start), hi not
+  for (int it = 0; it < 50; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    std::vector<double> um(d);
+    for (int f = 0; f < d; ++f) um[f] = u0[f] + mid * (u1[f] - u0[f]);
+    if (constraints_(DesignAt(um)).ok) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  std::vector<double> ul(d);
+  for (int f = 0; f < d; ++f) ul[f] = u0[f] + lo * (u1[f] - u0[f]);
+  return DesignAt(ul);
+}
+
+void ParetoRunner::RunEpsilon(double eps, const DesignVariables& start, ParetoPoint* point) {
+  const int d = static_cast<int>(free_.size());
+  const size_t before = recs_.size();
+  const int start_rec = EvaluateBatch({start})[0];
+  // The penalty's reference: the start's fuel when feasible, else the fuel optimum's.
+  const double reference = recs_[start_rec].feasible ? recs_[start_rec].l_per_100km : reference_fallback_;
+  int iterations = 0;
+  bool stop = false;
+  auto penalized = [&](const Rec& r) {
+    if (r.feasible) return r.l_per_100km;
+    double violation = 0;
+    for (double c : r.scaled) violation += std::max(c, 0.0);
+    if (r.performance_ok) violation = std::max(violation, 1.0);  // DP infeasible
+    return reference + spec_.penalty * violation;
+  };
+  NloptSettings s;
+  s.algorithm = NloptAlgorithm::kSlsqp;
+  s.lower.assign(d, 0.0);
+  s.upper.assign(d, 1.0);
+  s.x0 = UOf(start);
+  s.xtol_abs = spec_.xtol;
+  s.ftol_rel = spec_.ftol;
+  s.max_evaluations = 20 * options_.max_iterations_per_point + 100;
+  const NloptRunResult run = RunNlopt(
+      s, kNumStudyConstraints + 1,
+      [&](const std::vector<double>& u, std::vector<double>* grad) {
+        if (grad != nullptr) {
+          if (iterations >= options_.max_iterations_per_point) {
+            stop = true;
+            return reference;
+          }
+          ++iterations;
+        }
+        std::vector<DesignVariables> batch = {DesignAt(u)};
+        FiniteDifferenceStencil stencil;
+        if (grad != nullptr) {
+          stencil = MakeFiniteDifferenceStencil(u, spec_.fd_step, spec_.central_differences);
+          for (const std::vector<double>& p : stencil.points) batch.push_back(DesignAt(p));
+        }
+        const std::vector<int> idx = EvaluateBatch(batch);
+        const Rec& center = recs_[idx[0]];
+        const double f0 = penalized(center);
+        if (grad != nullptr) {
+          std::vector<FiniteDifferenceSample> sides;
+          for (size_t i = 1; i < idx.size(); ++i) sides.push_back({penalized(recs_[idx[i]]), recs_[idx[i]].feasible});
+          const std::vector<double> g = FiniteDifferenceGradient(stencil, u, {f0, center.feasible}, sides);
+          std::copy(g.begin(), g.end(), grad->begin());
+        }
+        return f0;
+      },
+      [&](const std::vector<double>& u, std::vector<double>* values, std::vector<double>* jacobian) {
+        const DesignVariables x = DesignAt(u);
+        const auto c = constraints_(x).scaled;
+        std::copy(c.begin(), c.end(), values->begin());
+        (*values)[kNumStudyConstraints] = (cost_model_.cost(x).retail_usd - eps) / eps;
+        if (jacobian == nullptr) return;
+        std::vector<double> jac(static_cast<size_t>(kNumStudyConstraints) * d);
+        ConstraintJacobian(u, kConstraintJacobianStep, kNumStudyConstraints,
+                           [&](const std::vector<double>& at, double* out) {
+                             const auto cc = constraints_(DesignAt(at)).scaled;
+                             std::copy(cc.begin(), cc.end(), out);
+                           },
+                           &jac);
+        std::copy(jac.begin(), jac.end(), jacobian->begin());
+        const std::vector<double> g = RetailGradientU(x);
+        for (int f = 0; f < d; ++f) (*jacobian)[static_cast<size_t>(kNumStudyConstraints) * d + f] = g[f] / eps;
+      },
+      [&] { return Cancelled() || stop; });
+  point->run_message = std::string("NLopt ") + NloptOutcomeName(run.outcome) +
+                       (stop ? " (iteration limit)" : "") + ", " + std::to_string(iterations) + " iterations";
+  if (!Cancelled() && run.x.size() == static_cast<size_t>(d)) EvaluateBatch({DesignAt(run.x)});
+  point->run_evaluations = static_cast<int>(recs_.size() - before);
+}
+
+ParetoPoint ParetoRunner::PointOf(int rec, double eps, bool cost_bound) const {
+  ParetoPoint p;
+  p.epsilon_usd = eps;
+  if (rec < 0) return p;
+  const Rec& r = recs_[rec];
+  p.design = r.design;
+  p.feasible = r.feasible;
+  p.l_per_100km = r.l_per_100km;
+  p.fuel_g = r.fuel_g;
+  p.cost = r.cost;
+  p.retail_cost_usd = r.cost.retail_usd;
+  if (r.feasible && std::isfinite(r.l_per_100km) && r.l_per_100km >= 0) {
+    p.fuel_cost_usd = LifetimeFuelCostUsd(spec_.cost, r.l_per_100km);
+    p.tco_usd = TcoUsd(spec_.cost, r.cost, r.l_per_100km);
+  }
+  const double tol = options_.binding_tolerance;
+  if (cost_bound && (r.cost.retail_usd - eps) / eps > -tol) p.binding.push_back("retail_cost <= eps");
+  for (int j = 0; j < kNumStudyConstraints; ++j) {
+    if (r.scaled[j] > -tol) p.binding.push_back(kConstraintNames[j]);
+  }
+  const std::vector<double> u = UOf(r.design);
+  for (size_t f = 0; f < free_.size(); ++f) {
+    const std::string name = DesignVariableInfos()[free_[f]].name;
+    if (u[f] <= 1e-6) p.binding.push_back(name + " = lower");
+    if (u[f] >= 1 - 1e-6) p.binding.push_back(name + " = upper");
+  }
+  return p;
+}
+
+ParetoResult ParetoRunner::Run() {
+  const auto t0 = std::chrono::steady_clock::now();
+  ParetoResult result;
+  StudySpec fuel_spec = spec_;
+  fuel_spec.objective = StudyObjective::kFuel;
+  result.study = RunStudyWith(fuel_spec, constraints_, cost_model_, evaluator_, progress_, cancel_);
+  Seed(result.study);
+  auto finish = [&] {
+    result.counts = counts_;
+    result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::move(result);
+  };
+  if (Cancelled()) {
+    result.message = "cancelled";
+    return finish();
+  }
+  if (!result.study.optimum.available) {
+    result.message = "the fuel study found no feasible design: " + result.study.message;
+    return finish();
+  }
+  const DesignVariables fuel_opt = result.study.optimum.design;
+  const int fuel_rec = memo_.at(KeyOf(fuel_opt));
+  reference_fallback_ = recs_[fuel_rec].l_per_100km;
+  const double c_max = recs_[fuel_rec].cost.retail_usd;
+  result.fuel_optimum = PointOf(fuel_rec, c_max, false);
+
+  // The cheapest feasible design (cheap constraints only), then its DP.
+  const DesignVariables cheap = Cheapest(fuel_opt);
+  const int cheap_rec = EvaluateBatch({cheap})[0];
+  const double c_min = std::min(recs_[cheap_rec].cost.retail_usd, c_max);
+  result.cheapest = PointOf(cheap_rec, c_min, false);
+
+  // The sweep, cheapest first, each run warm-started from its neighbour.
+  const int n = options_.points;
+  DesignVariables start = cheap;
+  for (int k = 0; k < n && !Cancelled(); ++k) {
+    const double eps = k == n - 1 ? c_max : c_min + k * (c_max - c_min) / (n - 1);
+    ParetoPoint p;
+    if (k < n - 1 && c_max > c_min) RunEpsilon(eps, start, &p);
+    const int best = k == n - 1 ? fuel_rec : BestWithin(eps);
+    ParetoPoint q = PointOf(best, eps, k < n - 1);
+    q.run_message = k == n - 1 ? "the fuel optimum (study)" : p.run_message;
+    q.run_evaluations = p.run_evaluations;
+    if (best >= 0) start = recs_[best].design;
+    if (!q.feasible) ++counts_.points_infeasible;
+    result.sweep.push_back(std::move(q));
+  }
+  if (Cancelled()) {
+    result.message = "cancelled";
+    return finish();
+  }
+
+  std::vector<double> cost, fuel;
+  for (const ParetoPoint& p : result.sweep) {
+    cost.push_back(p.feasible ? p.retail_cost_usd : NAN);
+    fuel.push_back(p.feasible ? p.l_per_100km : NAN);
+  }
+  for (int i : NonDominated(cost, fuel)) result.front.push_back(result.sweep[i]);
+  counts_.points_dominated =
+      static_cast<int>(result.sweep.size() - result.front.size()) - counts_.points_infeasible;
+  for (int i = 0; i < static_cast<int>(result.front.size()); ++i) {
+    if (result.tco_index < 0 || result.front[i].tco_usd < result.front[result.tco_index].tco_usd) {
+      result.tco_index = i;
+    }
+  }
+  if (result.tco_index >= 0) result.front[result.tco_index].tco_optimal = true;
+  result.ok = true;
+  result.message = std::to_string(result.front.size()) + " non-dominated points of " +
+                   std::to_string(result.sweep.size()) + ", retail cost " + FixedDouble(c_min, 0) + " ... " +
+                   FixedDouble(c_max, 0) + " $";
+  return finish();
+}
+
+}  // namespace
+
+Status ValidateParetoOptions(const ParetoOptions& o) {
+  if (o.points < 2 || o.points > 100) {
+    return InvalidArgumentError("ParetoOptions.points = " + std::to_string(o.points) + " must be in [2, 100]");
+  }
+  if (o.max_iterations_per_point < 1 || o.max_iterations_per_point > 10000) {
+    return InvalidArgumentError("ParetoOptions.max_iterations_per_point = " +
+                                std::to_string(o.max_iterations_per_point) + " must be in [1, 10000]");
+  }
+  if (!std::isfinite(o.binding_tolerance) || !(o.binding_tolerance > 0) || o.binding_tolerance > 1) {
+    return InvalidArgumentError("ParetoOptions.binding_tolerance = " + ShortestDouble(o.binding_tolerance) +
+                                " must be in (0, 1]");
+  }
+  return OkStatus();
+}
+
+std::vector<int> NonDominated(const std::vector<double>& cost, const std::vector<double>& fuel) {
+  HEVSIZE_CHECK(cost.size() == fuel.size()) << cost.size() << " costs for " << fuel.size() << " fuels";
+  std::vector<int> order;
+  for (int i = 0; i < static_cast<int>(cost.size()); ++i) {
+    if (std::isfinite(cost[i]) && std::isfinite(fuel[i])) order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (cost[a] != cost[b]) return cost[a] < cost[b];
+    return fuel[a] < fuel[b];
+  });
+  // Sorted by cost: a point is kept iff its fuel is strictly below every
+  // kept point's (all of which cost no more).
+  std::vector<int> kept;
+  for (int i : order) {
+    if (kept.empty() || fuel[i] < fuel[kept.back()]) kept.push_back(i);
+  }
+  return kept;
+}
+
+ParetoResult RunPareto(const StudySpec& spec, const ParetoOptions& options, const ModelParameters& params,
+                       const std::vector<DriveCycle>& cycles, const BatchEvaluator& evaluator,
+                       const StudyProgress& progress, const CancellationToken* cancel) {
+  HEVSIZE_CHECK(cycles.size() == spec.cycles.size()) << cycles.size() << " cycles for " << spec.cycles.size();
+  ModelParameters p = params;
+  p.bounds = spec.performance_bounds();
+  return RunParetoWith(spec, options, MakePerformanceConstraints(p, cycles), MakeStudyCostModel(spec.cost, params),
+                       evaluator, progress, cancel);
+}
+
+ParetoResult RunParetoWith(const StudySpec& spec, const ParetoOptions& options, const ConstraintEvaluator& constraints,
+                           const StudyCostModel& cost_model, const BatchEvaluator& evaluator,
+                           const StudyProgress& progress, const CancellationToken* cancel) {
+  const Status s = ValidateStudySpec(spec);
+  HEVSIZE_CHECK(s.ok()) << s.ToString();
+  const Status o = ValidateParetoOptions(options);
+  HEVSIZE_CHECK(o.ok()) << o.ToString();
+  HEVSIZE_CHECK(cost_model.cost && cost_model.retail_gradient) << "StudyCostModel with an empty function";
+  ParetoRunner runner(spec, options, constraints, cost_model, evaluator, progress, cancel);
+  return runner.Run();
+}
+
+}  // namespace hevsize::engine

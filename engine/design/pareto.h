@@ -1,0 +1,129 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The fuel-cost Pareto front of a sizing study by the epsilon-constraint
+// method (issue 9, item 5; model spec sections 9 and 11):
+//
+//   1. the fuel optimum: the ordinary study (RunStudyWith, objective fuel:
+//      baseline, optimal Latin hypercube, SLSQP); its retail cost is C_max;
+//   2. the cheapest feasible design: minimize the analytic retail cost subject
+//      to the cheap performance constraints (no DP; SLSQP through the NLopt
+//      seam with the exact RetailCostGradient and the constraints' central-
+//      difference Jacobian), started from the fuel optimum; its cost is C_min
+//      (its fuel is then computed by one DP run);
+//   3. for eps_k = C_min + k (C_max - C_min) / (N - 1), k = 0 ... N-2 in
+//      increasing order: minimize fuel subject to the performance constraints
+//      and (retail - eps_k) / eps_k <= 0 (exact gradient), SLSQP with the
+//      study's finite-difference gradient of the DP fuel, warm-started from
+//      the point of eps_{k-1} (the cheapest design for k = 0). The point of
+//      eps_k is the feasible design of least fuel among EVERY design
+//      evaluated so far (the study's included) whose retail cost is
+//      <= eps_k (1 + 1e-9); the point of eps_{N-1} = C_max is the fuel optimum;
+//   4. points with no feasible design, and points dominated by another (no
+//      more fuel and no more cost, one strictly less) or equal to an earlier
+//      one, are dropped; the front is sorted by cost, and the point of least
+//      TCO (TcoUsd with the spec's CostParameters) is marked.
+//
+// All DP evaluations go through ONE BatchEvaluator and one memo (seeded with
+// the study's records), so a design asked twice is computed once, and a
+// caching evaluator answers repeats across runs (counted as cache hits).
+//
+// Determinism: the same spec, options, model and cycles give a bit-identical
+// front for any evaluator that is a pure function of the design.
+//
+// Thread safety: RunPareto runs on the calling thread (the evaluator may use
+// more).
+#ifndef HEVSIZE_ENGINE_DESIGN_PARETO_H_
+#define HEVSIZE_ENGINE_DESIGN_PARETO_H_
+
+#include <string>
+#include <vector>
+
+#include "engine/common/cancellation.h"
+#include "engine/common/status.h"
+#include "engine/cycle/drive_cycle.h"
+#include "engine/design/cost_model.h"
+#include "engine/design/evaluator.h"
+#include "engine/design/study.h"
+#include "engine/design/study_spec.h"
+
+namespace hevsize::engine {
+
+struct ParetoOptions {
+  // Epsilon values of the sweep, both ends included. Range [2, 100]; default 10.
+  int points = 10;
+  // SLSQP iterations (objective calls with a gradient) of each epsilon run.
+  // Range [1, 10000]; default 15.
+  int max_iterations_per_point = 15;
+  // A constraint whose scaled value is > -binding_tolerance at a point is
+  // reported as binding there (scaled as in study.h; the cost constraint as
+  // (retail - eps)/eps). Range (0, 1]; default 1e-3.
+  double binding_tolerance = 1e-3;
+};
+
+// OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
+// "ParetoOptions.points = 1 must be in [2, 100]".
+Status ValidateParetoOptions(const ParetoOptions& o);
+
+struct ParetoPoint {
+  double epsilon_usd = 0;          // the cost bound of this point's run [$]
+  DesignVariables design;
+  bool feasible = false;           // a feasible design was found (always true on the front)
+  double l_per_100km = 0;          // weighted L/100 km
+  double fuel_g = 0;               // weighted fuel [g]
+  ComponentCost cost;              // cost.retail_usd is the front's cost axis [$]
+  double retail_cost_usd = 0;      // = cost.retail_usd
+  double fuel_cost_usd = 0;        // discounted lifetime fuel cost [$]
+  double tco_usd = 0;              // retail_cost_usd + fuel_cost_usd [$]
+  bool tco_optimal = false;        // the least TCO of the front
+  // Binding at the design: "retail_cost <= eps", the study constraints (doh,
+  // top_speed_mph, accel_0_50mph_s, grade_6mph_percent, cycle) and the free
+  // variables at a bound ("bat_ah = upper").
+  std::vector<std::string> binding;
+  std::string run_message;         // the SLSQP outcome of this point's run
+  int run_evaluations = 0;         // new records of this point's run
+};
+
+struct ParetoCounts {
+  int evaluated = 0;          // distinct designs looked at (study + Pareto runs)
+  int dp_runs = 0;            // designs sent to the evaluator
+  int cache_hits = 0;         // evaluator answers marked cache_hit
+  int repeated = 0;           // designs asked again, answered from the memo (the study's own included)
+  int performance_infeasible = 0;
+  int points_infeasible = 0;  // sweep points without a feasible design
+  int points_dominated = 0;   // sweep points dropped as dominated or duplicate
+};
+
+struct ParetoResult {
+  bool ok = false;                  // false: no feasible fuel optimum (see message)
+  std::string message;
+  StudyResult study;                // the fuel-optimum study (step 1)
+  ParetoPoint cheapest;             // step 2 (its epsilon_usd is its cost)
+  ParetoPoint fuel_optimum;         // the study's optimum
+  std::vector<ParetoPoint> sweep;   // every epsilon point, in sweep order
+  std::vector<ParetoPoint> front;   // non-dominated feasible points, by increasing cost
+  int tco_index = -1;               // index in `front` of the TCO-optimal point
+  ParetoCounts counts;              // study and Pareto runs together
+  double wall_s = 0;
+};
+
+// `spec` must be valid (ValidateStudySpec) and `options` valid (a bug
+// otherwise); spec.objective is ignored (the sweep minimizes fuel). `cycles`
+// are the resolved cycles of spec.cycles.
+ParetoResult RunPareto(const StudySpec& spec, const ParetoOptions& options, const ModelParameters& params,
+                       const std::vector<DriveCycle>& cycles, const BatchEvaluator& evaluator,
+                       const StudyProgress& progress = nullptr, const CancellationToken* cancel = nullptr);
+
+// The same with any constraint evaluator and cost model (analytic tests).
+ParetoResult RunParetoWith(const StudySpec& spec, const ParetoOptions& options, const ConstraintEvaluator& constraints,
+                           const StudyCostModel& cost_model, const BatchEvaluator& evaluator,
+                           const StudyProgress& progress = nullptr, const CancellationToken* cancel = nullptr);
+
+// Indices of the non-dominated points of (cost, fuel) pairs, by increasing
+// cost (ties: increasing fuel, then index). A point is dropped when another
+// has cost <= and fuel <= with one strictly less, or is equal to an earlier
+// kept point. Non-finite pairs are dropped.
+std::vector<int> NonDominated(const std::vector<double>& cost, const std::vector<double>& fuel);
+
+}  // namespace hevsize::engine
+
+#endif  // HEVSIZE_ENGINE_DESIGN_PARETO_H_
