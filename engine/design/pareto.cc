@@ -399,6 +399,7 @@ ParetoResult ParetoRunner::Run() {
     ParetoPoint q = PointOf(best, eps, k < n - 1);
     q.run_message = k == n - 1 ? "the fuel optimum (study)" : p.run_message;
     q.run_evaluations = p.run_evaluations;
+    q.start = start;
     if (best >= 0) start = recs_[best].design;
     if (!q.feasible) ++counts_.points_infeasible;
     result.sweep.push_back(std::move(q));

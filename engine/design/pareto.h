@@ -79,6 +79,7 @@ struct ParetoPoint {
   // top_speed_mph, accel_0_50mph_s, grade_6mph_percent, cycle) and the free
   // variables at a bound ("bat_ah = upper").
   std::vector<std::string> binding;
+  DesignVariables start;           // where this point's run started (the previous point; the cheapest for the first)
   std::string run_message;         // the SLSQP outcome of this point's run
   int run_evaluations = 0;         // new records of this point's run
 };

@@ -192,6 +192,13 @@ std::string Table3(const engine::StudyResult& r) {
   o << line;
   std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", "fuel [L/100 km]", lpk(r.baseline), lpk(r.optimum));
   o << line;
+  auto retail = [](const engine::DesignSummary& s) { return s.available ? s.cost.retail_usd : NAN; };
+  auto tco = [](const engine::DesignSummary& s) { return s.feasible ? s.tco_usd : NAN; };
+  std::snprintf(line, sizeof(line), "  %-28s %14.0f %14.0f\n", "retail cost [$]", retail(r.baseline),
+                retail(r.optimum));
+  o << line;
+  std::snprintf(line, sizeof(line), "  %-28s %14.0f %14.0f\n", "TCO [$]", tco(r.baseline), tco(r.optimum));
+  o << line;
   for (size_t c = 0; c < r.baseline.checks.size(); ++c) {
     const engine::ConstraintCheck& cb = r.baseline.checks[c];
     const std::string name = cb.name + " (margin)";

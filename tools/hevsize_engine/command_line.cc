@@ -66,6 +66,9 @@ struct Parsed {
   ConvergenceArgs convergence;
   LineScanArgs line_scan;
   StudyArgs study;
+  ParetoArgs pareto;
+  std::string objective;
+  CLI::Option* objective_opt = nullptr;
   int doe = 0;
   std::uint64_t seed = 0;
   std::string optimizer;
@@ -191,6 +194,10 @@ std::unique_ptr<Parsed> MakeApp() {
   p->iterations_opt = study->add_option("--max-iterations", p->max_iterations,
                                         "optimizer iterations, range [1, 10000]; default: the spec's (30)")
                           ->check(IntRange(1, 10000));
+  p->objective_opt = study->add_option("--objective", p->objective,
+                                       "fuel (weighted L/100 km) or tco (retail cost + discounted lifetime fuel "
+                                       "cost, model spec section 11); default: the spec's (fuel)")
+                         ->check(OneOf({"fuel", "tco"}));
   p->study.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
       ->check(IntRange(1, 256))
@@ -203,8 +210,34 @@ std::unique_ptr<Parsed> MakeApp() {
                            if (q->seed_opt->count() > 0) q->study.seed = q->seed;
                            if (q->optimizer_opt->count() > 0) q->study.optimizer = q->optimizer;
                            if (q->iterations_opt->count() > 0) q->study.max_iterations = q->max_iterations;
+                           if (q->objective_opt->count() > 0) q->study.objective = q->objective;
                            return RunStudyCommand(q->study);
                          }});
+
+  // pareto
+  CLI::App* pareto = app.add_subcommand(
+      "pareto", "the fuel-cost Pareto front by the epsilon-constraint method: the fuel study, the cheapest "
+                "feasible design, then fuel minimized under an even sweep of retail-cost bounds");
+  pareto->add_option("--spec", p->pareto.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for study; default: the "
+                                               "built-in defaults");
+  pareto->add_option("--cycle", p->pareto.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
+  pareto->add_option("--cycles-dir", p->pareto.cycles_dir, "resolve the spec's cycle names as DIR/NAME.csv, as for study");
+  pareto->add_option("--points", p->pareto.points, "epsilon values of the sweep, both ends included, range [2, 100]")
+      ->check(IntRange(2, 100))
+      ->capture_default_str();
+  pareto->add_option("--max-iterations", p->pareto.max_iterations_per_point,
+                     "SLSQP iterations of each epsilon run, range [1, 10000]")
+      ->check(IntRange(1, 10000))
+      ->capture_default_str();
+  p->pareto.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  pareto->add_option("--threads", p->pareto.threads, "parallel evaluations, range [1, 256]; default: the cores")
+      ->check(IntRange(1, 256))
+      ->capture_default_str();
+  pareto->add_flag("--json", p->pareto.json,
+                   "one JSON document on stdout: {\"front\": [{\"design\", \"l_per_100km\", \"retail_cost_usd\", "
+                   "\"tco_usd\", \"feasible\", ...}], ...}");
+  pareto->add_flag("--quiet", p->pareto.quiet, "no progress on stderr");
+  p->commands.push_back({pareto, [q = p.get()] { return RunParetoCommand(q->pareto); }});
 
   for (auto& [sub, run] : p->commands) sub->allow_extras();
   return p;

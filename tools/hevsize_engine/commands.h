@@ -25,6 +25,7 @@
 
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
+#include "engine/design/evaluator.h"
 #include "engine/design/study_spec.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
@@ -144,12 +145,38 @@ struct StudyArgs {
   std::optional<std::uint64_t> seed;     // [0, 2^53]
   std::optional<std::string> optimizer;  // slsqp | cobyla | bobyqa | none
   std::optional<int> max_iterations;     // [1, 10000]
+  std::optional<std::string> objective;  // fuel | tco
   int threads = 1;                       // [1, 256]; the command line defaults it to the cores
   std::string out;                       // empty: no directory
   bool json = false;
   bool quiet = false;
 };
 int RunStudyCommand(const StudyArgs& a);
+
+// A study spec and its cycles, loaded as `study` does: --spec (or the
+// defaults), --cycle replacing the spec's cycles, names under --cycles-dir;
+// the paper-2012 model. Errors name the flag or the file.
+struct StudySetup {
+  engine::StudySpec spec;
+  engine::ModelParameters params;
+  std::vector<engine::DriveCycle> cycles;
+  std::vector<engine::WeightedCycle> weighted;
+};
+StatusOr<StudySetup> LoadStudySetup(const std::string& spec_file, const std::string& cycle,
+                                    const std::string& cycles_dir);
+
+// hevsize-engine pareto: the fuel-cost Pareto front (engine/design/pareto.h).
+struct ParetoArgs {
+  std::string spec;                  // as StudyArgs
+  std::string cycle;
+  std::string cycles_dir;
+  int points = 10;                   // ParetoOptions::points, [2, 100]
+  int max_iterations_per_point = 15; // [1, 10000]
+  int threads = 1;                   // [1, 256]; the command line defaults it to the cores
+  bool json = false;                 // {"front": [...], ...} on stdout
+  bool quiet = false;
+};
+int RunParetoCommand(const ParetoArgs& a);
 
 // The file a spec's cycle name stands for: "builtin" stays; with a non-empty
 // `cycles_dir`, a stored-cycle name ([a-z0-9_-]{1,64}) is cycles_dir/NAME.csv

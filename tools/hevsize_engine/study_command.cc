@@ -105,16 +105,35 @@ std::string ResolveCycleName(const std::string& name, const std::string& cycles_
   return cycles_dir + "/" + name + ".csv";
 }
 
-int RunStudyCommand(const StudyArgs& a) {
-  engine::StudySpec spec;
-  if (!a.spec.empty()) {
-    auto text = ReadFile(a.spec);
-    if (!text.ok()) return Fail(text.status());
-    auto parsed = ReadStudySpecFile(*text, a.spec);
-    if (!parsed.ok()) return Fail(parsed.status());
-    spec = *parsed;
+StatusOr<StudySetup> LoadStudySetup(const std::string& spec_file, const std::string& cycle,
+                                    const std::string& cycles_dir) {
+  StudySetup setup;
+  engine::StudySpec& spec = setup.spec;
+  if (!spec_file.empty()) {
+    HEVSIZE_ASSIGN_OR_RETURN(std::string text, ReadFile(spec_file));
+    HEVSIZE_ASSIGN_OR_RETURN(spec, ReadStudySpecFile(text, spec_file));
   }
-  if (!a.cycle.empty()) spec.cycles = {engine::StudyCycleSpec{a.cycle, 1.0}};
+  if (!cycle.empty()) spec.cycles = {engine::StudyCycleSpec{cycle, 1.0}};
+  setup.params = engine::PaperModel();
+  for (const engine::StudyCycleSpec& c : spec.cycles) {
+    auto loaded = LoadCycle(ResolveCycleName(c.cycle, cycles_dir), setup.params);
+    if (!loaded.ok()) {
+      if (cycles_dir.empty() && api::ValidateCycleName(c.cycle, "name").ok() && c.cycle != "builtin") {
+        return InvalidArgumentError(loaded.status().message() + " (to read stored-cycle names as NAME.csv " +
+                                    "from a directory, pass --cycles-dir DIR, as for hevsize-server)");
+      }
+      return loaded.status();
+    }
+    setup.cycles.push_back(*loaded);
+    setup.weighted.push_back({*loaded, c.weight});
+  }
+  return setup;
+}
+
+int RunStudyCommand(const StudyArgs& a) {
+  auto setup = LoadStudySetup(a.spec, a.cycle, a.cycles_dir);
+  if (!setup.ok()) return Fail(setup.status());
+  engine::StudySpec& spec = setup->spec;
   if (a.doe) spec.doe_size = *a.doe;
   if (a.seed) spec.seed = *a.seed;
   if (a.max_iterations) spec.max_iterations = *a.max_iterations;
@@ -132,24 +151,20 @@ int RunStudyCommand(const StudyArgs& a) {
       return Fail(InvalidArgumentError("--optimizer: '" + o + "' is not one of slsqp, cobyla, bobyqa, none"));
     }
   }
+  if (a.objective) {
+    if (*a.objective == "fuel") {
+      spec.objective = engine::StudyObjective::kFuel;
+    } else if (*a.objective == "tco") {
+      spec.objective = engine::StudyObjective::kTco;
+    } else {
+      return Fail(InvalidArgumentError("--objective: '" + *a.objective + "' is not one of fuel, tco"));
+    }
+  }
   const int* threads = &a.threads;
   if (Status s = engine::ValidateStudySpec(spec); !s.ok()) return Fail(s);
-
-  const engine::ModelParameters params = engine::PaperModel();
-  std::vector<engine::DriveCycle> cycles;
-  std::vector<engine::WeightedCycle> weighted;
-  for (const engine::StudyCycleSpec& c : spec.cycles) {
-    auto cycle = LoadCycle(ResolveCycleName(c.cycle, a.cycles_dir), params);
-    if (!cycle.ok()) {
-      if (a.cycles_dir.empty() && api::ValidateCycleName(c.cycle, "name").ok() && c.cycle != "builtin") {
-        return Fail(InvalidArgumentError(cycle.status().message() + " (to read stored-cycle names as NAME.csv " +
-                                         "from a directory, pass --cycles-dir DIR, as for hevsize-server)"));
-      }
-      return Fail(cycle.status());
-    }
-    cycles.push_back(*cycle);
-    weighted.push_back({*cycle, c.weight});
-  }
+  const engine::ModelParameters& params = setup->params;
+  const std::vector<engine::DriveCycle>& cycles = setup->cycles;
+  const std::vector<engine::WeightedCycle>& weighted = setup->weighted;
   const engine::BatchEvaluator evaluator = engine::MakeLocalEvaluator(params, weighted, spec.dp, *threads);
   ProgressBar bar(!a.quiet && ::isatty(2));
   const engine::StudyResult r =
@@ -161,8 +176,8 @@ int RunStudyCommand(const StudyArgs& a) {
     std::cout << api::MessageToJsonText(api::StudyResultToProto(spec, r));
     return kExitOk;
   }
-  std::cout << "Study '" << spec.name << "': " << engine::StudyTerminationName(r.termination) << " (" << r.message
-            << ")\n"
+  std::cout << "Study '" << spec.name << "' (objective " << engine::StudyObjectiveName(spec.objective)
+            << "): " << engine::StudyTerminationName(r.termination) << " (" << r.message << ")\n"
             << "  evaluations " << r.counts.evaluated << ", DP runs " << r.counts.dp_runs << ", DP runs saved by "
             << "feasibility first " << r.counts.dp_runs_saved << ", DP-infeasible " << r.counts.dp_infeasible
             << ", optimizer steps " << r.iterations.size() << ", wall " << FixedDouble(r.wall_s, 1) << " s\n\n"
