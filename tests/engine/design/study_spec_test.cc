@@ -826,5 +826,29 @@ TEST(StudySpecJsonTest, NonFiniteValuesAreWrittenAsNull) {
   ExpectJsonError(j.Dump(), {"expected a number, got null"});
 }
 
+TEST(StudySpecTest, ObjectiveAndCostParametersAreValidated) {
+  StudySpec s;
+  EXPECT_EQ(s.objective, StudyObjective::kFuel);
+  EXPECT_STREQ(StudyObjectiveName(StudyObjective::kFuel), "fuel");
+  EXPECT_STREQ(StudyObjectiveName(StudyObjective::kTco), "tco");
+  EXPECT_EQ(s.cost.battery_usd_per_kwh, 440.0);  // model spec section 11
+  s.objective = StudyObjective::kTco;
+  EXPECT_TRUE(ValidateStudySpec(s).ok());
+  s.objective = static_cast<StudyObjective>(7);
+  EXPECT_THAT(ValidateStudySpec(s).message(), HasSubstr("StudySpec.objective = 7"));
+  s.objective = StudyObjective::kFuel;
+  s.cost.retail_markup = 0.5;
+  EXPECT_THAT(ValidateStudySpec(s).message(),
+              HasSubstr("StudySpec.cost: CostParameters.retail_markup = 0.5 must be in [1, 3]"));
+  // operator== sees the new fields.
+  StudySpec a, b;
+  EXPECT_TRUE(a == b);
+  b.cost.diesel_usd_per_l = 1.0;
+  EXPECT_FALSE(a == b);
+  b = a;
+  b.objective = StudyObjective::kTco;
+  EXPECT_FALSE(a == b);
+}
+
 }  // namespace
 }  // namespace hevsize::engine

@@ -1278,5 +1278,101 @@ TEST(StudyAnalysisTest, DoePointEqualToTheBaselineCountsForTheDoe) {
   EXPECT_EQ(r.evaluations[0].phase, StudyPhase::kBaseline);
 }
 
+// ---------------------------------------------------------------------------
+// Cost and the tco objective (issue 9)
+
+// Free a = bat_num, b = bat_ah over [0.5, 3]; fuel f = 1/a + 4/b L/100 km
+// (fake evaluator), an injected retail cost C = k (a + b) $ with
+// k = FuelCostPerLPer100Km(defaults), so TCO = C + k f (up to the rounding of
+// LifetimeFuelCostUsd) = k (a + b + 1/a + 4/b): least at a = 1, b = 2
+// (d/da: 1 - 1/a^2 = 0, d/db: 1 - 4/b^2 = 0), TCO = 6 k, fuel 3. The fuel
+// objective alone goes to the corner (3, 3), fuel 5/3.
+struct TcoProblem {
+  StudySpec spec;
+  double k = FuelCostPerLPer100Km(CostParameters{});
+  ConstraintEvaluator constraints = [](const DesignVariables&) {
+    ConstraintEvaluation e;
+    e.ok = true;
+    e.scaled = {-1.0, -1.0, -1.0, -1.0, -1.0};
+    return e;
+  };
+  StudyCostModel cost;
+  BatchEvaluator evaluator = [](const std::vector<DesignVariables>& designs) {
+    std::vector<DpOutcome> out;
+    for (const DesignVariables& d : designs) {
+      DpOutcome o;
+      o.status = DpOutcome::Status::kOptimal;
+      o.objective = 1 / d.bat_num + 4 / d.bat_ah;
+      o.fuel_g = 100 * o.objective;
+      out.push_back(o);
+    }
+    return out;
+  };
+  TcoProblem() {
+    spec = SpecWithFree({5, 6});
+    const double kk = k;
+    cost.cost = [kk](const DesignVariables& d) {
+      ComponentCost c;
+      c.battery_usd = kk * (d.bat_num + d.bat_ah);
+      c.retail_usd = c.battery_usd;
+      return c;
+    };
+    cost.retail_gradient = [kk](const DesignVariables&) {
+      std::array<double, kNumDesignVariables> g{};
+      g[5] = kk;
+      g[6] = kk;
+      return g;
+    };
+  }
+};
+
+TEST(StudyCostTest, FuelCostPerLPer100KmIsTheSlopeOfLifetimeFuelCost) {
+  const CostParameters p;
+  // 380 859.78 km / 100 * 0.83 $/L (cost_model.h).
+  EXPECT_NEAR(FuelCostPerLPer100Km(p), 3161.1362, 1e-3);
+  EXPECT_NEAR(LifetimeFuelCostUsd(p, 18.999), FuelCostPerLPer100Km(p) * 18.999, 1e-8);
+}
+
+TEST(StudyCostTest, MakeStudyCostModelIsTheSpecsCostModel) {
+  const StudyCostModel m = MakeStudyCostModel(CostParameters{}, PaperModel());
+  EXPECT_NEAR(m.cost(BaselineDesign()).retail_usd, 29894.4, 1e-6);  // model spec section 11
+  const auto g = m.retail_gradient(BaselineDesign());
+  EXPECT_NEAR(g[2], 2594.4, 1e-9);  // motorp
+  EXPECT_NEAR(g[5], 9900, 1e-9);    // bat_num at bat_ah = 1
+}
+
+TEST(StudyCostTest, FuelStudyRecordsCarryCostFuelCostAndTco) {
+  TcoProblem p;
+  const StudyResult r = RunStudyWith(p.spec, p.constraints, p.cost, p.evaluator);
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_NEAR(r.optimum.design.bat_num, 3.0, 1e-6);
+  EXPECT_NEAR(r.optimum.design.bat_ah, 3.0, 1e-6);
+  EXPECT_EQ(r.optimum.minimized, r.optimum.objective);
+  for (const EvaluationRecord& e : r.evaluations) {
+    EXPECT_EQ(e.cost.retail_usd, p.k * (e.design.bat_num + e.design.bat_ah));
+    ASSERT_TRUE(e.feasible);
+    EXPECT_EQ(e.fuel_cost_usd, LifetimeFuelCostUsd(p.spec.cost, e.objective));
+    EXPECT_EQ(e.tco_usd, e.cost.retail_usd + e.fuel_cost_usd);
+    EXPECT_EQ(e.minimized, e.objective);
+  }
+  EXPECT_EQ(r.optimum.tco_usd, r.optimum.cost.retail_usd + r.optimum.fuel_cost_usd);
+}
+
+TEST(StudyCostTest, TcoObjectiveFindsTheAnalyticOptimum) {
+  TcoProblem p;
+  p.spec.objective = StudyObjective::kTco;
+  const StudyResult r = RunStudyWith(p.spec, p.constraints, p.cost, p.evaluator);
+  ASSERT_TRUE(r.optimum.available) << r.message;
+  EXPECT_NEAR(r.optimum.design.bat_num, 1.0, 1e-4);
+  EXPECT_NEAR(r.optimum.design.bat_ah, 2.0, 1e-4);
+  EXPECT_NEAR(r.optimum.objective, 3.0, 1e-6);             // L/100 km
+  EXPECT_NEAR(r.optimum.tco_usd, 6 * p.k, 1e-6 * 6 * p.k);  // $
+  EXPECT_EQ(r.optimum.minimized, r.optimum.tco_usd);
+  // The best DOE point is the least TCO of the DOE, not the least fuel.
+  for (const EvaluationRecord& e : r.evaluations) {
+    if (e.phase == StudyPhase::kDoe) EXPECT_GE(e.tco_usd, r.best_doe.tco_usd);
+  }
+}
+
 }  // namespace
 }  // namespace hevsize::engine
