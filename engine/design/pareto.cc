@@ -395,7 +395,11 @@ ParetoResult ParetoRunner::Run() {
     const double eps = k == n - 1 ? c_max : c_min + k * (c_max - c_min) / (n - 1);
     ParetoPoint p;
     if (k < n - 1 && c_max > c_min) RunEpsilon(eps, start, &p);
-    const int best = k == n - 1 ? fuel_rec : BestWithin(eps);
+    // The last point (eps = C_max) is the least fuel of everything evaluated
+    // within the fuel optimum's cost: the study's optimum unless a sweep run
+    // found a design of less fuel (then this point duplicates that one and is
+    // dropped).
+    const int best = BestWithin(eps);
     ParetoPoint q = PointOf(best, eps, k < n - 1);
     q.run_message = k == n - 1 ? "the fuel optimum (study)" : p.run_message;
     q.run_evaluations = p.run_evaluations;

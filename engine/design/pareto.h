@@ -17,7 +17,10 @@
 //      the point of eps_{k-1} (the cheapest design for k = 0). The point of
 //      eps_k is the feasible design of least fuel among EVERY design
 //      evaluated so far (the study's included) whose retail cost is
-//      <= eps_k (1 + 1e-9); the point of eps_{N-1} = C_max is the fuel optimum;
+//      <= eps_k (1 + 1e-9); eps_{N-1} = C_max gets no run of its own (the
+//      study's optimum, or a design of less fuel that a sweep run found; the
+//      DP objective is noisy at its grid scale, so a constrained run can end
+//      below the study's optimum);
 //   4. points with no feasible design, and points dominated by another (no
 //      more fuel and no more cost, one strictly less) or equal to an earlier
 //      one, are dropped; the front is sorted by cost, and the point of least
@@ -99,7 +102,7 @@ struct ParetoResult {
   std::string message;
   StudyResult study;                // the fuel-optimum study (step 1)
   ParetoPoint cheapest;             // step 2 (its epsilon_usd is its cost)
-  ParetoPoint fuel_optimum;         // the study's optimum
+  ParetoPoint fuel_optimum;         // the study's optimum (its cost is C_max)
   std::vector<ParetoPoint> sweep;   // every epsilon point, in sweep order
   std::vector<ParetoPoint> front;   // non-dominated feasible points, by increasing cost
   int tco_index = -1;               // index in `front` of the TCO-optimal point
