@@ -91,6 +91,7 @@ class StudyRunner {
         cancel_(cancel),
         tco_(spec.objective == StudyObjective::kTco),
         scale_(tco_ ? FuelCostPerLPer100Km(spec.cost) : 1.0) {
+    result_.objective = spec.objective;
     const auto& infos = DesignVariableInfos();
     for (int i = 0; i < kNumDesignVariables; ++i) {
       if (spec.variables[i].free) {

@@ -188,6 +188,7 @@ using StudyProgress = std::function<void(const StudyEvent&)>;
 struct StudyResult {
   StudyTermination termination = StudyTermination::kOptimizerFailed;
   std::string message;
+  StudyObjective objective = StudyObjective::kFuel;  // the spec's: what `minimized` is
   std::vector<std::string> free_variables;
   DesignSummary baseline;
   DesignSummary best_doe;

@@ -206,7 +206,8 @@ std::string Table3(const engine::StudyResult& r) {
     std::snprintf(line, sizeof(line), "  %-28s %14.3f %14.3f\n", name.c_str(), cb.margin(), po);
     o << line;
   }
-  std::snprintf(line, sizeof(line), "  improvement: %.2f %% less fuel than the baseline\n", r.improvement_percent);
+  std::snprintf(line, sizeof(line), "  improvement: %.2f %% %s than the baseline\n", r.improvement_percent,
+                r.objective == engine::StudyObjective::kTco ? "lower TCO" : "less fuel");
   o << line;
   return o.str();
 }
