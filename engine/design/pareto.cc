@@ -393,6 +393,15 @@ ParetoResult ParetoRunner::Run() {
   DesignVariables start = cheap;
   for (int k = 0; k < n && !Cancelled(); ++k) {
     const double eps = k == n - 1 ? c_max : c_min + k * (c_max - c_min) / (n - 1);
+    if (progress_) {
+      StudyEvent e;
+      e.type = StudyEvent::Type::kPhase;
+      e.phase = StudyPhase::kOptimizer;
+      e.evaluations_done = counts_.evaluated;
+      e.message = "pareto point " + std::to_string(k + 1) + "/" + std::to_string(n) + ", retail cost <= " +
+                  FixedDouble(eps, 0) + " $";
+      progress_(e);
+    }
     ParetoPoint p;
     if (k < n - 1 && c_max > c_min) RunEpsilon(eps, start, &p);
     // The last point (eps = C_max) is the least fuel of everything evaluated

@@ -113,7 +113,8 @@ struct ParetoResult {
 // `spec` must be valid (ValidateStudySpec) and `options` valid (a bug
 // otherwise); spec.objective is ignored (the sweep minimizes fuel). `cycles`
 // are the resolved cycles of spec.cycles. `progress` gets the fuel study's
-// events only (the sweep reports nothing until it returns); `cancel` stops
+// events, then one kPhase event (phase kOptimizer, message "pareto point
+// k/N, retail cost <= eps $") before each sweep point; `cancel` stops
 // the study or the sweep at its next callback (message "cancelled", ok false).
 ParetoResult RunPareto(const StudySpec& spec, const ParetoOptions& options, const ModelParameters& params,
                        const std::vector<DriveCycle>& cycles, const BatchEvaluator& evaluator,

@@ -112,7 +112,7 @@ int RunParetoCommand(const ParetoArgs& a) {
   const bool progress = !a.quiet && ::isatty(2);
   const engine::ParetoResult r = engine::RunPareto(
       setup->spec, options, setup->params, setup->cycles, evaluator, [&](const engine::StudyEvent& e) {
-        if (progress && e.type == engine::StudyEvent::Type::kPhase) std::cerr << "fuel study: " << e.message << "\n";
+        if (progress && e.type == engine::StudyEvent::Type::kPhase) std::cerr << e.message << "\n";
       });
   if (a.json) {
     std::cout << ParetoToJson(r).Pretty() << "\n";

@@ -226,6 +226,33 @@ TEST(ParetoTest, FewerPointsKeepTheEnds) {
   EXPECT_NEAR(r.front[2].l_per_100km, 5.0 / 3, 1e-6);     // the fuel optimum
 }
 
+TEST(ParetoTest, ProgressHasOnePhaseEventPerSweepPoint) {
+  Fake fake;
+  const BatchEvaluator ev = fake.AsEvaluator();
+  ParetoOptions o;
+  o.points = 4;
+  int points = 0, study_finished = 0;
+  const ParetoResult r =
+      RunParetoWith(TwoVariableSpec(), o, Constraints(), Cost(), ev, [&](const StudyEvent& e) {
+        if (e.type == StudyEvent::Type::kFinished) ++study_finished;
+        if (e.type == StudyEvent::Type::kPhase && e.message.rfind("pareto point ", 0) == 0) ++points;
+      });
+  ASSERT_TRUE(r.ok);
+  EXPECT_EQ(points, 4);
+  EXPECT_EQ(study_finished, 1);
+}
+
+TEST(ParetoTest, CancelledBeforeTheStartReturnsNotOk) {
+  Fake fake;
+  const BatchEvaluator ev = fake.AsEvaluator();
+  CancellationToken token;
+  token.Cancel();
+  const ParetoResult r = RunParetoWith(TwoVariableSpec(), {}, Constraints(), Cost(), ev, nullptr, &token);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.message, "cancelled");
+  EXPECT_TRUE(r.front.empty());
+}
+
 TEST(NonDominatedTest, DropsDominatedDuplicateAndNonFinite) {
   //            0    1    2    3    4    5    6
   const std::vector<double> cost = {3, 1, 2, 2, 4, 2, NAN};
