@@ -224,6 +224,13 @@ std::string Table3(const engine::StudyResult& r) {
   o << line;
   std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", "fuel [L/100 km]", lpk(r.baseline), lpk(r.optimum));
   o << line;
+  auto retail = [](const engine::DesignSummary& s) { return s.available ? s.cost.retail_usd : NAN; };
+  auto tco = [](const engine::DesignSummary& s) { return s.feasible ? s.tco_usd : NAN; };
+  std::snprintf(line, sizeof(line), "  %-28s %14.0f %14.0f\n", "retail cost [$]", retail(r.baseline),
+                retail(r.optimum));
+  o << line;
+  std::snprintf(line, sizeof(line), "  %-28s %14.0f %14.0f\n", "TCO [$]", tco(r.baseline), tco(r.optimum));
+  o << line;
   for (size_t c = 0; c < r.baseline.checks.size(); ++c) {
     const engine::ConstraintCheck& cb = r.baseline.checks[c];
     const std::string name = cb.name + " (margin)";
@@ -231,7 +238,8 @@ std::string Table3(const engine::StudyResult& r) {
     std::snprintf(line, sizeof(line), "  %-28s %14.3f %14.3f\n", name.c_str(), cb.margin(), po);
     o << line;
   }
-  std::snprintf(line, sizeof(line), "  improvement: %.2f %% less fuel than the baseline\n", r.improvement_percent);
+  std::snprintf(line, sizeof(line), "  improvement: %.2f %% %s than the baseline\n", r.improvement_percent,
+                r.objective == engine::StudyObjective::kTco ? "lower TCO" : "less fuel");
   o << line;
   return o.str();
 }
