@@ -273,6 +273,28 @@ hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o) {
   return hevsize::v1::OPTIMIZER_UNSPECIFIED;
 }
 
+StatusOr<engine::ModelParameters> ModelFromProto(const hevsize::v1::ModelSelection& p, const std::string& field) {
+  const std::string profile = p.profile().empty() ? std::string(engine::kPaper2012Profile) : p.profile();
+  StatusOr<engine::ModelParameters> params = engine::ModelForProfile(profile);
+  if (!params.ok()) return InvalidArgumentError(field + ".profile: " + params.status().message());
+  HEVSIZE_RETURN_IF_ERROR(Finite(p.payload_kg(), field + ".payload_kg"));
+  if (const Status s = engine::ValidatePayloadKg(p.payload_kg()); !s.ok()) {
+    return InvalidArgumentError(field + ": " + s.message());
+  }
+  params->vehicle.payload_kg = p.payload_kg();
+  if (const Status s = engine::ValidateModelParameters(*params); !s.ok()) {
+    return InvalidArgumentError(field + ": " + s.message());
+  }
+  return params;
+}
+
+hevsize::v1::ModelSelection ModelToProto(const engine::ModelParameters& params) {
+  hevsize::v1::ModelSelection p;
+  p.set_profile(params.profile);
+  p.set_payload_kg(params.vehicle.payload_kg);
+  return p;
+}
+
 hevsize::v1::StudyTermination TerminationToProto(engine::StudyTermination t) {
   using engine::StudyTermination;
   switch (t) {

@@ -21,6 +21,8 @@
 #include "engine/design/study.h"
 #include "engine/design/study_spec.h"
 #include "engine/dp/dp_options.h"
+#include "engine/powertrain/component_mass.h"
+#include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/design_variables.h"
 #include "hevsize/v1/sizing_service.pb.h"
 
@@ -49,6 +51,11 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s);
 
 hevsize::v1::StudyPhase PhaseToProto(engine::StudyPhase p);
 hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o);
+
+// The model a request selects: ModelForProfile(profile or "paper-2012") with
+// the payload, validated; INVALID_ARGUMENT naming `field` ("spec.model.profile").
+StatusOr<engine::ModelParameters> ModelFromProto(const hevsize::v1::ModelSelection& p, const std::string& field);
+hevsize::v1::ModelSelection ModelToProto(const engine::ModelParameters& params);
 
 hevsize::v1::StudyTermination TerminationToProto(engine::StudyTermination t);
 

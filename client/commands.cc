@@ -112,6 +112,11 @@ void AddEvaluationFlags(App& a, CLI::App* sub) {
       ->check(IntRange(2, 1001));
   sub->add_option("--beta", a.beta, "DP shift penalty [g per gear change], range [0, 1000]; default: the server's")
       ->check(FiniteRange(0, 1000));
+  sub->add_option("--profile", cl.profile, "model profile: paper-2012 or hevsize-2026; default: paper-2012")
+      ->check(cli::OneOf({"paper-2012", "hevsize-2026"}));
+  sub->add_option("--payload-kg", cl.payload_kg, "payload [kg], range [0, 20000]")
+      ->check(FiniteRange(0, 20000))
+      ->capture_default_str();
 }
 
 std::unique_ptr<App> MakeApp(CommandLine* cl) {
@@ -513,6 +518,13 @@ class Session {
 
   void PrintJson(const google::protobuf::Message& m) { out_ << api::MessageToJsonText(m); }
 
+  v1::ModelSelection ModelFlags() const {
+    v1::ModelSelection m;
+    m.set_profile(inv_.profile);
+    m.set_payload_kg(inv_.payload_kg);
+    return m;
+  }
+
   v1::DpSettings DpFlags() const {
     v1::DpSettings dp;
     dp.set_soc_step(inv_.soc_step.value_or(0));
@@ -658,6 +670,7 @@ class Session {
     if (!cycles.ok()) return BadInput(cycles.status());
     for (const v1::CycleRef& c : *cycles) *request.add_cycles() = c;
     *request.mutable_dp() = DpFlags();
+    *request.mutable_model() = ModelFlags();
     const bool trajectory = inv_.trajectory.has_value();
     const std::string trajectory_path = inv_.trajectory.value_or("");
     request.set_include_trajectory(trajectory);
@@ -715,6 +728,7 @@ class Session {
       for (size_t i = begin; i < end; ++i) *request.add_designs() = (*designs)[i];
       for (const v1::CycleRef& c : *cycles) *request.add_cycles() = c;
       *request.mutable_dp() = dp;
+      *request.mutable_model() = ModelFlags();
       v1::LookupDesignsResponse page;
       if (grpc::Status s = Call(&v1::SizingService::StubInterface::LookupDesigns, request, &page); !s.ok()) {
         return Fail(s);

@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
   server::StudyManager manager(store->get(), &cache, cycles->get(), params,
                                server::StudyManagerOptions{concurrent, queue_size});
   hevsize::v1::ServerInfo info = server::BaseServerInfo(
-      params, manager.ContextFor({engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint);
+      params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint);
   info.set_workers(workers);
   info.set_concurrent_studies(concurrent);
   info.set_queue_size(queue_size);

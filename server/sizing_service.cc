@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "engine/dp/dp_solver.h"
+#include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
 #include "api/convert.h"
@@ -36,6 +37,8 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
   p->set_request_id(s.request_id);
   HEVSIZE_ASSIGN_OR_RETURN(const engine::StudySpec spec, StoredSpec(s));
   *p->mutable_spec() = api::StudySpecToProto(spec);
+  HEVSIZE_ASSIGN_OR_RETURN(const engine::ModelParameters model, StoredModel(s));
+  *p->mutable_spec()->mutable_model() = api::ModelToProto(model);
   p->set_state(static_cast<hevsize::v1::StudyState>(s.state));
   FillProgress(s, p->mutable_progress());
   if (s.has_best && !s.best_key.empty()) {  // one indexed read: GetStudy stays O(1)
@@ -62,13 +65,14 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
   return OkStatus();
 }
 
-// The evaluation context of a request's `cycles` and `dp` fields.
-StatusOr<EvaluationContext> RequestContext(const StudyManager& manager,
+// The evaluation context of a request's `model`, `cycles` and `dp` fields.
+StatusOr<EvaluationContext> RequestContext(const StudyManager& manager, const hevsize::v1::ModelSelection& model,
                                            const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& cycles,
                                            const hevsize::v1::DpSettings& dp) {
+  HEVSIZE_ASSIGN_OR_RETURN(engine::ModelParameters m, api::ModelFromProto(model, "model"));
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<engine::StudyCycleSpec> c, api::CyclesFromProto(cycles, "cycles"));
   HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions d, api::DpOptionsFromProto(dp, "dp"));
-  return manager.ContextFor(c, d);
+  return manager.ContextFor(m, c, d);
 }
 
 void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation* p) {
@@ -90,7 +94,9 @@ grpc::Status SizingServiceImpl::SubmitStudy(grpc::ServerContext*, const hevsize:
   if (req->request_id().size() > 128) return Invalid("request_id is longer than 128 characters");
   auto spec = api::StudySpecFromProto(req->spec());
   if (!spec.ok()) return ToGrpc(spec.status());
-  auto study = manager_->Submit(req->request_id(), *spec);
+  auto model = api::ModelFromProto(req->spec().model(), "spec.model");
+  if (!model.ok()) return ToGrpc(model.status());
+  auto study = manager_->Submit(req->request_id(), *spec, *model);
   if (!study.ok()) return ToGrpc(study.status());
   return ToGrpc(StudyToProto(store_, *study, false, resp));
 }
@@ -159,12 +165,12 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
                                                hevsize::v1::DesignEvaluation* resp) {
   auto design = api::DesignFromProto(req->design(), "design");
   if (!design.ok()) return ToGrpc(design.status());
-  auto ctx = RequestContext(*manager_, req->cycles(), req->dp());
+  auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
   if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
 
   // Feasibility first, on every cycle.
-  auto pt = engine::Powertrain::Create(params_, *design);
+  auto pt = engine::Powertrain::Create(ctx->params, *design);
   if (!pt.ok()) return ToGrpc(pt.status());
   std::vector<engine::ConstraintCheck> checks;
   std::string violations;
@@ -196,7 +202,8 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
   for (const engine::CycleFuel& c : o.cycles) *resp->add_cycles() = api::CycleFuelToProto(c);
   if (req->include_trajectory() && o.status == engine::DpOutcome::Status::kOptimal) {
     engine::DpSolver solver(ctx->dp);
-    const engine::DpResult r = solver.Solve(*pt, ctx->cycles[0].cycle);
+    // The DP's own cycle: the achieved trace under profiles with one.
+    const engine::DpResult r = solver.Solve(*pt, engine::DpCycle(*pt, ctx->cycles[0].cycle));
     const engine::DpTrajectory& t = r.trajectory;
     for (int k = 0; k < t.size(); ++k) {
       hevsize::v1::TrajectoryPoint* p = resp->add_trajectory();
@@ -247,7 +254,7 @@ grpc::Status SizingServiceImpl::LookupDesigns(grpc::ServerContext*, const hevsiz
     if (!d.ok()) return ToGrpc(d.status());
     designs.push_back(*d);
   }
-  auto ctx = RequestContext(*manager_, req->cycles(), req->dp());
+  auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
   auto found = cache_->Lookup(*ctx, designs);
   if (!found.ok()) return ToGrpc(found.status());

@@ -72,11 +72,13 @@ void StudyManager::Shutdown() {
   runners_.clear();
 }
 
-StatusOr<EvaluationContext> StudyManager::ContextFor(const std::vector<engine::StudyCycleSpec>& cycles,
+StatusOr<EvaluationContext> StudyManager::ContextFor(const engine::ModelParameters& model,
+                                                     const std::vector<engine::StudyCycleSpec>& cycles,
                                                      const engine::DpOptions& dp) const {
   // A cycle name never changes contents (uploads cannot replace one), so the
   // context (and its fingerprint, a hash over every sample) is memoized.
-  std::string memo_key = ShortestDouble(dp.soc_step) + "/" + std::to_string(dp.torque_controls) + "/" +
+  std::string memo_key = model.profile + "/" + ShortestDouble(model.vehicle.payload_kg) + "/" +
+                         ShortestDouble(dp.soc_step) + "/" + std::to_string(dp.torque_controls) + "/" +
                          ShortestDouble(dp.shift_penalty_g) + "/" + engine::DpBoundaryMethodName(dp.boundary);
   for (const engine::StudyCycleSpec& c : cycles) memo_key += "|" + c.cycle + "*" + ShortestDouble(c.weight);
   {
@@ -89,20 +91,21 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const std::vector<engine::S
     if (!cycle.ok()) return InvalidArgumentError(cycle.status().message());
     weighted.push_back({std::move(*cycle), c.weight});
   }
-  auto context = std::make_shared<const EvaluationContext>(MakeEvaluationContext(params_, std::move(weighted), dp));
+  auto context = std::make_shared<const EvaluationContext>(MakeEvaluationContext(model, std::move(weighted), dp));
   MutexLock lock(&contexts_mu_);
   if (contexts_.size() > 256) contexts_.clear();  // bounded
   contexts_[memo_key] = context;
   return *context;
 }
 
-StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const engine::StudySpec& spec) {
+StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const engine::StudySpec& spec,
+                                           const engine::ModelParameters& model) {
   if (shutting_down()) return Status(StatusCode::kUnavailable, "the server is shutting down");
   if (!request_id.empty()) {
     HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(request_id));
     if (existing) return *existing;
   }
-  HEVSIZE_RETURN_IF_ERROR(ContextFor(spec.cycles, spec.dp).status());  // unknown cycles fail now
+  HEVSIZE_RETURN_IF_ERROR(ContextFor(model, spec.cycles, spec.dp).status());  // unknown cycles fail now
   {
     MutexLock lock(&mu_);
     if (static_cast<int>(queue_.size()) >= options_.queue_capacity) {
@@ -114,7 +117,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   StoredStudy s;
   s.id = NewStudyId();
   s.request_id = request_id;
-  s.spec = SerializeSpec(spec);
+  s.spec = SerializeSpec(spec, model);
   s.state = hevsize::v1::STUDY_STATE_QUEUED;
   s.planned = 1 + spec.effective_doe_size();
   s.created_ms = NowUnixMs();
@@ -230,7 +233,9 @@ void StudyManager::RunOne(const std::string& id) {
   if (IsFinished((*row)->state)) return;
   auto spec = StoredSpec(**row);
   if (!spec.ok()) return MarkFailed(**row, spec.status().message());
-  auto ctx = ContextFor(spec->cycles, spec->dp);
+  auto model = StoredModel(**row);
+  if (!model.ok()) return MarkFailed(**row, model.status().message());
+  auto ctx = ContextFor(*model, spec->cycles, spec->dp);
   if (!ctx.ok()) return MarkFailed(**row, ctx.status().message());
   if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) {
     return MarkFailed(**row, "cannot store the model: " + s.message());
@@ -257,7 +262,7 @@ void StudyManager::RunOne(const std::string& id) {
     return cache_->Evaluate(*ctx, designs);
   };
   const engine::StudyProgress progress = [&](const engine::StudyEvent& e) { recorder.OnEngineEvent(e); };
-  const engine::StudyResult result = engine::RunStudy(*spec, params_, cycles, evaluator, progress, token.get());
+  const engine::StudyResult result = engine::RunStudy(*spec, *model, cycles, evaluator, progress, token.get());
 
   {
     MutexLock lock(&mu_);

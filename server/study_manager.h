@@ -62,7 +62,9 @@ class StudyManager {
   // Queues a validated spec. With a non-empty request_id already stored,
   // returns that study (idempotent). RESOURCE_EXHAUSTED when the queue is
   // full, UNAVAILABLE when shutting down, INVALID_ARGUMENT for unknown cycles.
-  StatusOr<StoredStudy> Submit(const std::string& request_id, const engine::StudySpec& spec);
+  // `model` (api::ModelFromProto) is stored with the spec and evaluates it.
+  StatusOr<StoredStudy> Submit(const std::string& request_id, const engine::StudySpec& spec,
+                               const engine::ModelParameters& model);
   // NOT_FOUND, or the study after cancellation (a queued study is cancelled
   // at once, a running one within one evaluation batch; a finished one is
   // returned unchanged).
@@ -73,8 +75,12 @@ class StudyManager {
   void WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms);
   bool shutting_down() const;
 
-  // The evaluation context of a spec (cycles resolved), for EvaluateDesign.
-  StatusOr<EvaluationContext> ContextFor(const std::vector<engine::StudyCycleSpec>& cycles,
+  // The evaluation context of a model, cycles and DP options (cycles
+  // resolved), for studies, EvaluateDesign and LookupDesigns. Memoized by
+  // profile, payload, DP options and cycles (the other model parameters are
+  // the profile's).
+  StatusOr<EvaluationContext> ContextFor(const engine::ModelParameters& model,
+                                         const std::vector<engine::StudyCycleSpec>& cycles,
                                          const engine::DpOptions& dp) const;
 
  private:

@@ -26,13 +26,25 @@ StatusOr<engine::StudySpec> StoredSpec(const StoredStudy& s) {
   return spec;
 }
 
-std::string SerializeSpec(const engine::StudySpec& spec) {
+StatusOr<engine::ModelParameters> StoredModel(const StoredStudy& s) {
+  hevsize::v1::StudySpec p;
+  if (!s.spec.empty() && !p.ParseFromString(s.spec)) {
+    return InternalError("study " + s.id + ": the stored spec does not parse");
+  }
+  auto model = api::ModelFromProto(p.model(), "spec.model");
+  if (!model.ok()) return InternalError("study " + s.id + ": the stored model is invalid: " + model.status().message());
+  return model;
+}
+
+std::string SerializeSpec(const engine::StudySpec& spec, const engine::ModelParameters& model) {
   std::string out;
   // Deterministic bytes: the same spec is stored identically.
   google::protobuf::io::StringOutputStream stream(&out);
   google::protobuf::io::CodedOutputStream coded(&stream);
   coded.SetSerializationDeterministic(true);
-  api::StudySpecToProto(spec).SerializeToCodedStream(&coded);
+  hevsize::v1::StudySpec p = api::StudySpecToProto(spec);
+  *p.mutable_model() = api::ModelToProto(model);
+  p.SerializeToCodedStream(&coded);
   coded.Trim();
   return out;
 }

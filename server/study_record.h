@@ -34,8 +34,13 @@ namespace hevsize::server {
 // schema v1, the engine-form JSON. INTERNAL when neither parses (a damaged
 // row; the message names the study).
 StatusOr<engine::StudySpec> StoredSpec(const StoredStudy& s);
-// The serialized spec proto for a new row (every default filled in).
-std::string SerializeSpec(const engine::StudySpec& spec);
+// The model the stored spec selects (StudySpec.model; paper-2012 for rows
+// without one and for schema-1 rows). INTERNAL when it no longer validates.
+StatusOr<engine::ModelParameters> StoredModel(const StoredStudy& s);
+// The serialized spec proto for a new row (every default filled in), with the
+// model selection of `model`.
+std::string SerializeSpec(const engine::StudySpec& spec,
+                          const engine::ModelParameters& model = engine::PaperModel());
 // A schema-1 spec (engine-form JSON) as SerializeSpec bytes
 // (LegacyRowUpgrade::spec); the JSON's error when it does not parse.
 StatusOr<std::string> UpgradeLegacySpecJson(const std::string& json);

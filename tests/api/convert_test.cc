@@ -834,6 +834,37 @@ TEST(StudyResultToProtoTest, NoOptimumLeavesItUnsetAndTable3WithoutOptimumColumn
   for (const hevsize::v1::Table3Row& row : p.table3()) EXPECT_FALSE(row.has_optimum()) << row.name();
 }
 
+TEST(ModelFromProtoTest, EmptyIsPaper2012AndProfilesAndPayloadAreTaken) {
+  const auto paper = ModelFromProto(hevsize::v1::ModelSelection(), "model");
+  ASSERT_TRUE(paper.ok()) << paper.status().ToString();
+  EXPECT_EQ(paper->profile, "paper-2012");
+  EXPECT_EQ(paper->vehicle.payload_kg, 0);
+  hevsize::v1::ModelSelection p;
+  p.set_profile("hevsize-2026");
+  p.set_payload_kg(5000);
+  const auto h = ModelFromProto(p, "model");
+  ASSERT_TRUE(h.ok()) << h.status().ToString();
+  EXPECT_EQ(h->profile, "hevsize-2026");
+  EXPECT_EQ(h->vehicle.payload_kg, 5000);
+  const hevsize::v1::ModelSelection back = ModelToProto(*h);
+  EXPECT_EQ(back.profile(), "hevsize-2026");
+  EXPECT_EQ(back.payload_kg(), 5000);
+}
+
+TEST(ModelFromProtoTest, BadSelectionsAreNamed) {
+  hevsize::v1::ModelSelection p;
+  p.set_profile("paper-2013");
+  const auto a = ModelFromProto(p, "spec.model");
+  ASSERT_FALSE(a.ok());
+  EXPECT_THAT(a.status().message(), HasSubstr("spec.model.profile"));
+  EXPECT_THAT(a.status().message(), HasSubstr("paper-2012, hevsize-2026"));
+  p.Clear();
+  p.set_payload_kg(-1);
+  EXPECT_FALSE(ModelFromProto(p, "model").ok());
+  p.set_payload_kg(kNaN);
+  ExpectInvalid(ModelFromProto(p, "model"), "model.payload_kg = nan is not a finite number");
+}
+
 TEST(EnumToProtoTest, TerminationToProtoForEveryValue) {
   using engine::StudyTermination;
   const std::vector<std::pair<StudyTermination, hevsize::v1::StudyTermination>> cases = {

@@ -143,6 +143,68 @@ TEST_F(ServerTest, GetServerInfoReportsVersionModelAndLimits) {
   EXPECT_EQ(info.max_cycle_csv_bytes(), 4 * 1024 * 1024);
 }
 
+// The model a request selects (ModelSelection): the baseline's component
+// mass change is 0, so on a cycle it follows exactly hevsize-2026 gives the
+// same fuel as paper-2012 but under another fingerprint (another key); a
+// 3 x 3 pack adds 13.4 * 25 * (9 - 1) = 2 680 kg under hevsize-2026 only, so
+// it burns more there.
+TEST_F(ServerTest, EvaluateDesignUsesTheSelectedModelProfile) {
+  auto evaluate = [&](const v1::DesignVariables& d, const std::string& profile, double payload, grpc::Status* s) {
+    v1::EvaluateDesignRequest req;
+    *req.mutable_design() = d;
+    req.add_cycles()->set_name("short");
+    req.mutable_model()->set_profile(profile);
+    req.mutable_model()->set_payload_kg(payload);
+    v1::DesignEvaluation resp;
+    *s = server_->stub()->EvaluateDesign(Deadline(60).get(), req, &resp);
+    return resp;
+  };
+  grpc::Status s;
+  const v1::DesignEvaluation paper = evaluate(BaselineDesignProto(), "", 0, &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  const v1::DesignEvaluation h26 = evaluate(BaselineDesignProto(), "hevsize-2026", 0, &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  ASSERT_EQ(h26.status(), v1::EVALUATION_STATUS_OPTIMAL) << h26.message();
+  EXPECT_EQ(h26.fuel_g(), paper.fuel_g()) << "dM = 0 and exact following: the same DP";
+  EXPECT_NE(h26.key(), paper.key()) << "the profile is part of the fingerprint";
+  v1::DesignVariables big = BaselineDesignProto();
+  big.set_bat_num(3);
+  big.set_bat_ah(3);
+  const v1::DesignEvaluation big_paper = evaluate(big, "paper-2012", 0, &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  const v1::DesignEvaluation big_h26 = evaluate(big, "hevsize-2026", 0, &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  ASSERT_EQ(big_paper.status(), v1::EVALUATION_STATUS_OPTIMAL) << big_paper.message();
+  ASSERT_EQ(big_h26.status(), v1::EVALUATION_STATUS_OPTIMAL) << big_h26.message();
+  EXPECT_GT(big_h26.fuel_g(), big_paper.fuel_g()) << "+2 680 kg";
+  // A payload is a model input too.
+  const v1::DesignEvaluation loaded = evaluate(BaselineDesignProto(), "paper-2012", 5000, &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_NE(loaded.key(), paper.key());
+  EXPECT_GT(loaded.fuel_g(), paper.fuel_g());
+  // Bad selections are named.
+  evaluate(BaselineDesignProto(), "hevsize-1999", 0, &s);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT, HasSubstr("model.profile")));
+  evaluate(BaselineDesignProto(), "", 30000, &s);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT, HasSubstr("payload_kg")));
+}
+
+TEST_F(ServerTest, AStudyRecordsItsModelSelection) {
+  v1::StudySpec spec = SmallSpec();
+  spec.mutable_model()->set_profile("hevsize-2026");
+  const v1::Study a = Submit(spec, "model-a");
+  EXPECT_EQ(a.spec().model().profile(), "hevsize-2026");
+  const v1::Study fa = WaitFinished(a.id());
+  EXPECT_EQ(fa.state(), v1::STUDY_STATE_SUCCEEDED) << fa.message();
+  EXPECT_EQ(fa.spec().model().profile(), "hevsize-2026");
+  v1::SubmitStudyRequest bad;
+  *bad.mutable_spec() = SmallSpec();
+  bad.mutable_spec()->mutable_model()->set_profile("nope");
+  v1::Study out;
+  EXPECT_THAT(server_->stub()->SubmitStudy(Deadline().get(), bad, &out),
+              StatusIs(grpc::StatusCode::INVALID_ARGUMENT, HasSubstr("spec.model.profile")));
+}
+
 TEST_F(ServerTest, ListCyclesHasBuiltinAndUploaded) {
   v1::ListCyclesResponse resp;
   ASSERT_TRUE(server_->stub()->ListCycles(Deadline().get(), v1::ListCyclesRequest(), &resp).ok());

@@ -71,6 +71,24 @@ TEST(UpgradeLegacySpecJsonTest, ASchemaOneSpecBecomesTheSameSpecAsProtoBytes) {
   EXPECT_FALSE(UpgradeLegacySpecJson(R"({"doe": {"size": -3}})").ok()) << "an invalid value stays legacy";
 }
 
+TEST(StoredModelTest, TheSerializedSpecCarriesTheModelAndOldRowsArePaper2012) {
+  auto h = engine::ModelForProfile(engine::kHevsize2026Profile);
+  ASSERT_TRUE(h.ok());
+  h->vehicle.payload_kg = 1200;
+  StoredStudy row;
+  row.id = "st-m";
+  row.spec = SerializeSpec(engine::StudySpec{}, *h);
+  const auto m = StoredModel(row);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  EXPECT_EQ(m->profile, "hevsize-2026");
+  EXPECT_EQ(m->vehicle.payload_kg, 1200);
+  StoredStudy legacy;
+  legacy.legacy_spec_json = "{}";
+  const auto p = StoredModel(legacy);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->profile, "paper-2012");
+}
+
 TEST(SerializeSpecTest, IsDeterministic) {
   engine::StudySpec spec;
   spec.cycles = {{"cwtvc", 2}, {"builtin", 1}};
