@@ -22,17 +22,8 @@ constexpr double kCostSlack = 1e-9;               // retail <= eps (1 + slack) c
 constexpr const char* kConstraintNames[kNumStudyConstraints] = {"doh", "top_speed_mph", "accel_0_50mph_s",
                                                                  "grade_6mph_percent", "cycle"};
 
-using DesignKey = std::array<std::uint64_t, kNumDesignVariables>;
-
-DesignKey KeyOf(const DesignVariables& d) {
-  DesignKey k;
-  const auto v = d.ToArray();
-  for (int i = 0; i < kNumDesignVariables; ++i) {
-    const double x = v[i] == 0 ? 0.0 : v[i];  // -0 -> 0
-    std::memcpy(&k[i], &x, sizeof(double));
-  }
-  return k;
-}
+using DesignKey = DesignBits;
+DesignKey KeyOf(const DesignVariables& d) { return BitsOf(d); }
 
 struct Rec {
   DesignVariables design;

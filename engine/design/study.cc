@@ -33,17 +33,8 @@ namespace {
 constexpr double kConstraintJacobianStep = 1e-4;  // normalized; the checks are smooth and cheap
 constexpr double kCycleDeficitScaleN = 10000.0;
 
-using DesignKey = std::array<std::uint64_t, kNumDesignVariables>;
-
-DesignKey KeyOf(const DesignVariables& d) {
-  DesignKey k;
-  const auto v = d.ToArray();
-  for (int i = 0; i < kNumDesignVariables; ++i) {
-    const double x = v[i] == 0 ? 0.0 : v[i];  // -0 -> 0
-    std::memcpy(&k[i], &x, sizeof(double));
-  }
-  return k;
-}
+using DesignKey = DesignBits;
+DesignKey KeyOf(const DesignVariables& d) { return BitsOf(d); }
 
 // The scaled cycle constraint of one cycle's report (<= 0 holds). paper-2012
 // (no trace): the largest force deficit / 10 kN, as always. Other profiles

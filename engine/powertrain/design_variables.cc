@@ -131,4 +131,14 @@ std::string FormatDesign(const DesignVariables& d) {
   return out;
 }
 
+DesignBits BitsOf(const DesignVariables& d) {
+  DesignBits k;
+  const auto v = d.ToArray();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    const double x = v[i] == 0 ? 0.0 : v[i];  // -0 -> 0
+    std::memcpy(&k[i], &x, sizeof(double));
+  }
+  return k;
+}
+
 }  // namespace hevsize::engine

@@ -17,6 +17,7 @@
 #define HEVSIZE_ENGINE_POWERTRAIN_DESIGN_VARIABLES_H_
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -42,6 +43,12 @@ struct DesignVariables {
 
   friend bool operator==(const DesignVariables&, const DesignVariables&) = default;
 };
+
+// The exact bits of the 8 values in canonical order, -0 read as 0: a key under
+// which two designs are the same exactly when their values are (the studies'
+// memos, the Pareto sweep's record). Designs are validated: no NaN.
+using DesignBits = std::array<std::uint64_t, kNumDesignVariables>;
+DesignBits BitsOf(const DesignVariables& d);
 
 struct DesignVariableInfo {
   const char* name;         // "mot_tor"

@@ -61,6 +61,17 @@ namespace {
 Json FiniteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(); }
 }  // namespace
 
+Json CannotMoveToJson(const engine::TraceCannotMove& m) {
+  Json c = Json::Object();
+  c.Set("stage", m.stage);
+  c.Set("time_s", m.time_s);
+  c.Set("grade", m.grade);
+  c.Set("max_force_n", m.max_force_n);
+  c.Set("resistance_n", m.resistance_n);
+  c.Set("message", m.message);
+  return c;
+}
+
 Json TraceToJson(const engine::AchievableTrace& t) {
   Json j = Json::Object();
   j.Set("distance_shortfall_percent", t.distance_shortfall_percent);
@@ -70,14 +81,7 @@ Json TraceToJson(const engine::AchievableTrace& t) {
   j.Set("achieved_distance_km", t.achieved_distance_m / 1000);
   j.Set("exact", t.exact());
   if (t.cannot_move) {
-    Json c = Json::Object();
-    c.Set("stage", t.cannot_move->stage);
-    c.Set("time_s", t.cannot_move->time_s);
-    c.Set("grade", t.cannot_move->grade);
-    c.Set("max_force_n", t.cannot_move->max_force_n);
-    c.Set("resistance_n", t.cannot_move->resistance_n);
-    c.Set("message", t.cannot_move->message);
-    j.Set("cannot_move", std::move(c));
+    j.Set("cannot_move", CannotMoveToJson(*t.cannot_move));
   } else {
     j.Set("cannot_move", nullptr);
   }

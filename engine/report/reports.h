@@ -31,6 +31,8 @@ Json FiguresToJson(const engine::ComponentFigures& f);
 //  "scheduled_distance_km", "achieved_distance_km", "exact",
 //  "cannot_move": null | {"stage", "time_s", "grade", "max_force_n", "resistance_n", "message"}}
 Json TraceToJson(const engine::AchievableTrace& t);
+// {"stage", "time_s", "grade", "max_force_n", "resistance_n", "message"}.
+Json CannotMoveToJson(const engine::TraceCannotMove& c);
 // {"design", "figures", "vehicle_mass_kg", "component_mass_kg": {"battery",
 //  "motor", "inverter", "engine"} (the change against the baseline [kg], all 0
 //  under paper-2012), "constraints": {"doh": {"value","bound","ok","sense","unit","margin"}, ...},

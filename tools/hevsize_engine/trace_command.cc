@@ -63,14 +63,7 @@ int RunTrace(const TraceArgs& a) {
     j.Set("shortfall_max_percent", bound);
     j.Set("within_shortfall", within);
     if (t.cannot_move) {
-      Json c = Json::Object();
-      c.Set("stage", t.cannot_move->stage);
-      c.Set("time_s", t.cannot_move->time_s);
-      c.Set("grade", t.cannot_move->grade);
-      c.Set("max_force_n", t.cannot_move->max_force_n);
-      c.Set("resistance_n", t.cannot_move->resistance_n);
-      c.Set("message", t.cannot_move->message);
-      j.Set("cannot_move", std::move(c));
+      j.Set("cannot_move", report::CannotMoveToJson(*t.cannot_move));
     } else {
       j.Set("cannot_move", nullptr);
     }
