@@ -6,58 +6,32 @@
 #include <string_view>
 
 #include "engine/common/check.h"
-#include "engine/common/format.h"
+#include "engine/common/range_check.h"
 
 namespace hevsize::engine {
-namespace {
-
-// OK when v is finite and lo <= v <= hi (lo < v when `lo_open`); otherwise
-// "<field> = <v> must be in <range>", `range` being the interval as the header
-// documents it, e.g. "(0, 100000]".
-Status CheckRange(std::string_view field, double v, double lo, bool lo_open, double hi,
-                  std::string_view range) {
-  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
-  if (ok) return OkStatus();
-  return InvalidArgumentError(std::string(field) + " = " + ShortestDouble(v) + " must be in " +
-                              std::string(range));
-}
-
-}  // namespace
-
 Status ValidateCostParameters(const CostParameters& p) {
-  struct Field {
-    const char* name;
-    double value;
-    double lo;
-    bool lo_open;
-    double hi;
-    const char* range;
-  };
   // In declaration order; life_years (an int) is checked in its place.
-  const Field before_life[] = {
-      {"battery_usd_per_kwh", p.battery_usd_per_kwh, 0.0, false, 10000.0, "[0, 10000]"},
-      {"motor_usd_per_kw", p.motor_usd_per_kw, 0.0, false, 1000.0, "[0, 1000]"},
-      {"motor_base_usd", p.motor_base_usd, 0.0, false, 1e6, "[0, 1000000]"},
-      {"engine_usd_per_kw", p.engine_usd_per_kw, 0.0, false, 1000.0, "[0, 1000]"},
-      {"engine_base_usd", p.engine_base_usd, 0.0, false, 1e6, "[0, 1000000]"},
-      {"retail_markup", p.retail_markup, 1.0, false, 3.0, "[1, 3]"},
-      {"first_year_distance_km", p.first_year_distance_km, 0.0, false, 1e6, "[0, 1000000]"},
-      {"distance_factor_per_year", p.distance_factor_per_year, 0.0, true, 2.0, "(0, 2]"},
-  };
-  const Field after_life[] = {
-      {"discount_rate_per_year", p.discount_rate_per_year, 0.0, false, 1.0, "[0, 1]"},
-      {"diesel_usd_per_l", p.diesel_usd_per_l, 0.0, false, 100.0, "[0, 100]"},
-  };
-  auto check = [](const Field& f) {
-    return CheckRange(std::string("CostParameters.") + f.name, f.value, f.lo, f.lo_open, f.hi, f.range);
-  };
-  for (const Field& f : before_life) HEVSIZE_RETURN_IF_ERROR(check(f));
+  HEVSIZE_RETURN_IF_ERROR(CheckRanges(
+      "CostParameters.",
+      {
+          {"battery_usd_per_kwh", p.battery_usd_per_kwh, 0.0, false, 10000.0, "[0, 10000]"},
+          {"motor_usd_per_kw", p.motor_usd_per_kw, 0.0, false, 1000.0, "[0, 1000]"},
+          {"motor_base_usd", p.motor_base_usd, 0.0, false, 1e6, "[0, 1000000]"},
+          {"engine_usd_per_kw", p.engine_usd_per_kw, 0.0, false, 1000.0, "[0, 1000]"},
+          {"engine_base_usd", p.engine_base_usd, 0.0, false, 1e6, "[0, 1000000]"},
+          {"retail_markup", p.retail_markup, 1.0, false, 3.0, "[1, 3]"},
+          {"first_year_distance_km", p.first_year_distance_km, 0.0, false, 1e6, "[0, 1000000]"},
+          {"distance_factor_per_year", p.distance_factor_per_year, 0.0, true, 2.0, "(0, 2]"},
+      }));
   if (p.life_years < 1 || p.life_years > 50) {
     return InvalidArgumentError("CostParameters.life_years = " + std::to_string(p.life_years) +
                                 " must be in [1, 50]");
   }
-  for (const Field& f : after_life) HEVSIZE_RETURN_IF_ERROR(check(f));
-  return OkStatus();
+  return CheckRanges("CostParameters.",
+                     {
+                         {"discount_rate_per_year", p.discount_rate_per_year, 0.0, false, 1.0, "[0, 1]"},
+                         {"diesel_usd_per_l", p.diesel_usd_per_l, 0.0, false, 100.0, "[0, 100]"},
+                     });
 }
 
 CostDrivers CostDriversFromFigures(const ComponentFigures& figures) {

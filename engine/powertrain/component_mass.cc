@@ -6,49 +6,23 @@
 #include <string_view>
 
 #include "engine/common/check.h"
-#include "engine/common/format.h"
+#include "engine/common/range_check.h"
 
 namespace hevsize::engine {
-namespace {
-
-// OK when v is finite and lo <= v <= hi (lo < v when `lo_open`); otherwise
-// "<field> = <v> must be in <range>", `range` being the interval as the header
-// documents it, e.g. "(0, 100000]".
-Status CheckRange(std::string_view field, double v, double lo, bool lo_open, double hi,
-                  std::string_view range) {
-  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
-  if (ok) return OkStatus();
-  return InvalidArgumentError(std::string(field) + " = " + ShortestDouble(v) + " must be in " +
-                              std::string(range));
-}
-
-}  // namespace
-
 Status ValidateMassParameters(const MassParameters& p) {
-  struct Field {
-    const char* name;
-    double value;
-    double lo;
-    bool lo_open;
-    double hi;
-    const char* range;
-  };
-  const Field fields[] = {
-      {"base_vehicle_mass_kg", p.base_vehicle_mass_kg, 0.0, true, 100000.0, "(0, 100000]"},
-      {"battery_module_mass_kg", p.battery_module_mass_kg, 0.0, false, 1000.0, "[0, 1000]"},
-      {"baseline_battery_modules", p.baseline_battery_modules, 0.0, true, 1000.0, "(0, 1000]"},
-      {"motor_mass_kg_per_nm", p.motor_mass_kg_per_nm, 0.0, false, 10.0, "[0, 10]"},
-      {"baseline_motor_torque_nm", p.baseline_motor_torque_nm, 0.0, true, 100000.0, "(0, 100000]"},
-      {"inverter_mass_kg_per_kw", p.inverter_mass_kg_per_kw, 0.0, false, 10.0, "[0, 10]"},
-      {"baseline_motor_power_kw", p.baseline_motor_power_kw, 0.0, true, 10000.0, "(0, 10000]"},
-      {"engine_mass_kg_per_kw", p.engine_mass_kg_per_kw, 0.0, false, 50.0, "[0, 50]"},
-      {"baseline_engine_power_kw", p.baseline_engine_power_kw, 0.0, true, 10000.0, "(0, 10000]"},
-  };
-  for (const Field& f : fields) {
-    HEVSIZE_RETURN_IF_ERROR(CheckRange(std::string("MassParameters.") + f.name, f.value, f.lo,
-                                       f.lo_open, f.hi, f.range));
-  }
-  return OkStatus();
+  return CheckRanges(
+      "MassParameters.",
+      {
+          {"base_vehicle_mass_kg", p.base_vehicle_mass_kg, 0.0, true, 100000.0, "(0, 100000]"},
+          {"battery_module_mass_kg", p.battery_module_mass_kg, 0.0, false, 1000.0, "[0, 1000]"},
+          {"baseline_battery_modules", p.baseline_battery_modules, 0.0, true, 1000.0, "(0, 1000]"},
+          {"motor_mass_kg_per_nm", p.motor_mass_kg_per_nm, 0.0, false, 10.0, "[0, 10]"},
+          {"baseline_motor_torque_nm", p.baseline_motor_torque_nm, 0.0, true, 100000.0, "(0, 100000]"},
+          {"inverter_mass_kg_per_kw", p.inverter_mass_kg_per_kw, 0.0, false, 10.0, "[0, 10]"},
+          {"baseline_motor_power_kw", p.baseline_motor_power_kw, 0.0, true, 10000.0, "(0, 10000]"},
+          {"engine_mass_kg_per_kw", p.engine_mass_kg_per_kw, 0.0, false, 50.0, "[0, 50]"},
+          {"baseline_engine_power_kw", p.baseline_engine_power_kw, 0.0, true, 10000.0, "(0, 10000]"},
+      });
 }
 
 Status ValidatePayloadKg(double payload_kg) {
