@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "engine/common/format.h"
+#include "engine/design/free_variables.h"
 #include "engine/design/nlopt_driver.h"
 #include "engine/design/study_gradient.h"
 
@@ -46,45 +47,19 @@ class ParetoRunner {
         cost_model_(cost_model),
         evaluator_(evaluator),
         progress_(progress),
-        cancel_(cancel) {
-    for (int i = 0; i < kNumDesignVariables; ++i) {
-      if (spec.variables[i].free) free_.push_back(i);
-    }
-  }
+        cancel_(cancel),
+        vars_(spec) {}
 
   ParetoResult Run();
 
  private:
   bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
 
-  DesignVariables DesignAt(const std::vector<double>& u) const {
-    std::array<double, kNumDesignVariables> x;
-    for (int i = 0; i < kNumDesignVariables; ++i) x[i] = spec_.variables[i].value;
-    for (size_t f = 0; f < free_.size(); ++f) {
-      const StudyVariable& v = spec_.variables[free_[f]];
-      const double uu = std::clamp(u[f], 0.0, 1.0);
-      x[free_[f]] = uu >= 1 ? v.upper : v.lower + uu * (v.upper - v.lower);
-    }
-    return DesignVariables::FromArray(x);
-  }
-  std::vector<double> UOf(const DesignVariables& d) const {
-    const auto x = d.ToArray();
-    std::vector<double> u(free_.size());
-    for (size_t f = 0; f < free_.size(); ++f) {
-      const StudyVariable& v = spec_.variables[free_[f]];
-      u[f] = std::clamp((x[free_[f]] - v.lower) / (v.upper - v.lower), 0.0, 1.0);
-    }
-    return u;
-  }
+  DesignVariables DesignAt(const std::vector<double>& u) const { return vars_.DesignAt(u); }
+  std::vector<double> UOf(const DesignVariables& d) const { return vars_.UOf(d); }
   // d retail / d u [$].
   std::vector<double> RetailGradientU(const DesignVariables& d) const {
-    const auto g = cost_model_.retail_gradient(d);
-    std::vector<double> out(free_.size());
-    for (size_t f = 0; f < free_.size(); ++f) {
-      const StudyVariable& v = spec_.variables[free_[f]];
-      out[f] = g[free_[f]] * (v.upper - v.lower);
-    }
-    return out;
+    return vars_.GradientInU(cost_model_.retail_gradient(d));
   }
 
   void Seed(const StudyResult& study);
@@ -102,7 +77,7 @@ class ParetoRunner {
   const BatchEvaluator& evaluator_;
   const StudyProgress& progress_;
   const CancellationToken* cancel_;
-  std::vector<int> free_;
+  const FreeVariables vars_;
   std::vector<Rec> recs_;
   std::map<DesignKey, int> memo_;
   ParetoCounts counts_;
@@ -190,7 +165,7 @@ int ParetoRunner::BestWithin(double eps) const {
 }
 
 DesignVariables ParetoRunner::Cheapest(const DesignVariables& start) {
-  const int d = static_cast<int>(free_.size());
+  const int d = vars_.size();
   const std::vector<double> u0 = UOf(start);
   const double scale = std::max(cost_model_.cost(start).retail_usd, 1.0);
   NloptSettings s;
@@ -245,7 +220,7 @@ DesignVariables ParetoRunner::Cheapest(const DesignVariables& start) {
 }
 
 void ParetoRunner::RunEpsilon(double eps, const DesignVariables& start, ParetoPoint* point) {
-  const int d = static_cast<int>(free_.size());
+  const int d = vars_.size();
   const size_t before = recs_.size();
   const int start_rec = EvaluateBatch({start})[0];
   // The penalty's reference: the start's fuel when feasible, else the fuel optimum's.
@@ -339,8 +314,8 @@ ParetoPoint ParetoRunner::PointOf(int rec, double eps, bool cost_bound) const {
     if (r.scaled[j] > -tol) p.binding.push_back(kConstraintNames[j]);
   }
   const std::vector<double> u = UOf(r.design);
-  for (size_t f = 0; f < free_.size(); ++f) {
-    const std::string name = DesignVariableInfos()[free_[f]].name;
+  for (size_t f = 0; f < vars_.indices().size(); ++f) {
+    const std::string name = DesignVariableInfos()[vars_.indices()[f]].name;
     if (u[f] <= 1e-6) p.binding.push_back(name + " = lower");
     if (u[f] >= 1 - 1e-6) p.binding.push_back(name + " = upper");
   }

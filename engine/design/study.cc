@@ -11,6 +11,7 @@
 
 #include "engine/common/format.h"
 #include "engine/design/latin_hypercube.h"
+#include "engine/design/free_variables.h"
 #include "engine/design/nlopt_driver.h"
 #include "engine/design/study_gradient.h"
 #include "engine/design/study_termination.h"
@@ -97,30 +98,17 @@ class StudyRunner {
         progress_(progress),
         cancel_(cancel),
         tco_(spec.objective == StudyObjective::kTco),
-        scale_(tco_ ? FuelCostPerLPer100Km(spec.cost) : 1.0) {
+        scale_(tco_ ? FuelCostPerLPer100Km(spec.cost) : 1.0),
+        vars_(spec),
+        free_(vars_.indices()) {
     result_.objective = spec.objective;
-    const auto& infos = DesignVariableInfos();
-    for (int i = 0; i < kNumDesignVariables; ++i) {
-      if (spec.variables[i].free) {
-        free_.push_back(i);
-        result_.free_variables.push_back(infos[i].name);
-      }
-    }
+    for (int i : free_) result_.free_variables.push_back(DesignVariableInfos()[i].name);
   }
 
   StudyResult Run();
 
  private:
-  DesignVariables DesignAt(const std::vector<double>& u) const {
-    std::array<double, kNumDesignVariables> x;
-    for (int i = 0; i < kNumDesignVariables; ++i) x[i] = spec_.variables[i].value;
-    for (size_t f = 0; f < free_.size(); ++f) {
-      const StudyVariable& v = spec_.variables[free_[f]];
-      const double uu = std::clamp(u[f], 0.0, 1.0);
-      x[free_[f]] = uu >= 1 ? v.upper : v.lower + uu * (v.upper - v.lower);
-    }
-    return DesignVariables::FromArray(x);
-  }
+  DesignVariables DesignAt(const std::vector<double>& u) const { return vars_.DesignAt(u); }
 
   ConstraintEvaluation CheckPerformance(const DesignVariables& d) const { return constraints_(d); }
   std::array<double, kNumStudyConstraints> ScaledConstraints(const DesignVariables& d) const {
@@ -197,7 +185,8 @@ class StudyRunner {
   const CancellationToken* cancel_;
   const bool tco_;      // objective tco
   const double scale_;  // NLopt sees minimized / scale_ (1 for fuel)
-  std::vector<int> free_;
+  const FreeVariables vars_;
+  const std::vector<int>& free_;  // vars_.indices()
   StudyResult result_;
   std::map<DesignKey, int> memo_;
   StudyPhase phase_ = StudyPhase::kBaseline;
@@ -362,11 +351,8 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
     }
     std::vector<double> g = FiniteDifferenceGradient(stencil, u, {fd_value(center), center.feasible}, sides);
     if (tco_) {
-      const auto rg = cost_model_.retail_gradient(center.design);
-      for (size_t f = 0; f < free_.size(); ++f) {
-        const StudyVariable& v = spec_.variables[free_[f]];
-        g[f] = (g[f] + rg[free_[f]] * (v.upper - v.lower)) / scale_;
-      }
+      const std::vector<double> rg = vars_.GradientInU(cost_model_.retail_gradient(center.design));
+      for (size_t f = 0; f < free_.size(); ++f) g[f] = (g[f] + rg[f]) / scale_;
     }
     std::copy(g.begin(), g.end(), grad->begin());
   }
