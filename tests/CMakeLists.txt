@@ -1,6 +1,24 @@
 # One test executable per *_test.cc file, mirroring the source tree.
 include(GoogleTest)
 
+# hevsize_add_gtests(PREFIX GLOB_DIR [EXCLUDE file...] LIBS lib...): one test
+# executable <PREFIX>_<name> per GLOB_DIR/*_test.cc, linked with LIBS and
+# gtest_main/gmock, registered with gtest_discover_tests.
+function(hevsize_add_gtests prefix dir)
+  cmake_parse_arguments(ARG "" "" "EXCLUDE;LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cc)
+  foreach(excluded ${ARG_EXCLUDE})
+    list(REMOVE_ITEM sources ${excluded})
+  endforeach()
+  foreach(test_src ${sources})
+    get_filename_component(name ${test_src} NAME_WE)
+    set(target ${prefix}_${name})
+    add_executable(${target} ${test_src})
+    target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock)
+    gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
 file(GLOB_RECURSE HEVSIZE_ENGINE_TESTS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/tools/*_test.cc)
@@ -87,35 +105,15 @@ foreach(test_src ${HEVSIZE_SERVER_TESTS})
 endforeach()
 
 # ---- api: the proto <-> engine seam and proto3 JSON (no server) ----
-file(GLOB HEVSIZE_API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*_test.cc)
-foreach(test_src ${HEVSIZE_API_TESTS})
-  get_filename_component(name ${test_src} NAME_WE)
-  set(target api_${name})
-  add_executable(${target} ${test_src})
-  target_link_libraries(${target} PRIVATE hevsize_api hevsize_test_support GTest::gtest_main GTest::gmock)
-  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
-endforeach()
+hevsize_add_gtests(api ${CMAKE_CURRENT_SOURCE_DIR}/api LIBS hevsize_api hevsize_test_support)
 
 # ---- server/sql: unit tests of the store's SQL layer (no server needed) ----
-file(GLOB HEVSIZE_SQL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/sql/*_test.cc)
-foreach(test_src ${HEVSIZE_SQL_TESTS})
-  get_filename_component(name ${test_src} NAME_WE)
-  set(target server_sql_${name})
-  add_executable(${target} ${test_src})
-  target_link_libraries(${target} PRIVATE hevsize_store hevsize_test_support GTest::gtest_main GTest::gmock)
-  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
-endforeach()
+hevsize_add_gtests(server_sql ${CMAKE_CURRENT_SOURCE_DIR}/server/sql LIBS hevsize_store hevsize_test_support)
 
 # ---- client: unit tests of the command helpers (no network) ----
-file(GLOB HEVSIZE_CLIENT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/client/*_test.cc)
-list(REMOVE_ITEM HEVSIZE_CLIENT_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/client/hevsize_test.cc)
-foreach(test_src ${HEVSIZE_CLIENT_TESTS})
-  get_filename_component(name ${test_src} NAME_WE)
-  set(target client_${name})
-  add_executable(${target} ${test_src})
-  target_link_libraries(${target} PRIVATE hevsize_client_lib hevsize_test_support GTest::gtest_main GTest::gmock)
-  gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60)
-endforeach()
+hevsize_add_gtests(client ${CMAKE_CURRENT_SOURCE_DIR}/client
+                   EXCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/client/hevsize_test.cc
+                   LIBS hevsize_client_lib hevsize_test_support)
 
 # The hevsize binary end to end against a real hevsize-server.
 add_executable(client_hevsize_test ${CMAKE_CURRENT_SOURCE_DIR}/client/hevsize_test.cc)
