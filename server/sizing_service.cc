@@ -35,10 +35,9 @@ grpc::Status Invalid(const std::string& m) { return grpc::Status(grpc::StatusCod
 Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsize::v1::Study* p) {
   p->set_id(s.id);
   p->set_request_id(s.request_id);
-  HEVSIZE_ASSIGN_OR_RETURN(const engine::StudySpec spec, StoredSpec(s));
-  *p->mutable_spec() = api::StudySpecToProto(spec);
-  HEVSIZE_ASSIGN_OR_RETURN(const engine::ModelParameters model, StoredModel(s));
-  *p->mutable_spec()->mutable_model() = api::ModelToProto(model);
+  HEVSIZE_ASSIGN_OR_RETURN(const StoredStudySpec stored, ReadStoredSpec(s));
+  *p->mutable_spec() = api::StudySpecToProto(stored.spec);
+  *p->mutable_spec()->mutable_model() = api::ModelToProto(stored.model);
   p->set_state(static_cast<hevsize::v1::StudyState>(s.state));
   FillProgress(s, p->mutable_progress());
   if (s.has_best && !s.best_key.empty()) {  // one indexed read: GetStudy stays O(1)

@@ -231,11 +231,11 @@ void StudyManager::RunOne(const std::string& id) {
     return;
   }
   if (IsFinished((*row)->state)) return;
-  auto spec = StoredSpec(**row);
-  if (!spec.ok()) return MarkFailed(**row, spec.status().message());
-  auto model = StoredModel(**row);
-  if (!model.ok()) return MarkFailed(**row, model.status().message());
-  auto ctx = ContextFor(*model, spec->cycles, spec->dp);
+  auto stored = ReadStoredSpec(**row);
+  if (!stored.ok()) return MarkFailed(**row, stored.status().message());
+  const engine::StudySpec& spec = stored->spec;
+  const engine::ModelParameters& model = stored->model;
+  auto ctx = ContextFor(model, spec.cycles, spec.dp);
   if (!ctx.ok()) return MarkFailed(**row, ctx.status().message());
   if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) {
     return MarkFailed(**row, "cannot store the model: " + s.message());
@@ -251,7 +251,7 @@ void StudyManager::RunOne(const std::string& id) {
     running_[id] = token;
     last_sequence_[id] = (*row)->last_sequence;
   }
-  StudyRecorder recorder(store_, **row, &*ctx, spec->performance_bounds(),
+  StudyRecorder recorder(store_, **row, &*ctx, spec.performance_bounds(),
                          [this, &id](std::int64_t sequence) { NotifySequence(id, sequence); });
   recorder.Start();
   log::Logger("studies").Info("study started", {{"study", id},
@@ -262,7 +262,7 @@ void StudyManager::RunOne(const std::string& id) {
     return cache_->Evaluate(*ctx, designs);
   };
   const engine::StudyProgress progress = [&](const engine::StudyEvent& e) { recorder.OnEngineEvent(e); };
-  const engine::StudyResult result = engine::RunStudy(*spec, *model, cycles, evaluator, progress, token.get());
+  const engine::StudyResult result = engine::RunStudy(spec, model, cycles, evaluator, progress, token.get());
 
   {
     MutexLock lock(&mu_);
@@ -270,7 +270,7 @@ void StudyManager::RunOne(const std::string& id) {
     const bool user_cancelled = cancel_requested_.count(id) > 0;
     if (stopping_ && !user_cancelled) return;  // leave RUNNING: replayed at the next start
   }
-  recorder.Finish(*spec, result);
+  recorder.Finish(spec, result);
   const StoredStudy& st = recorder.row();
   if (!recorder.persist_error().ok()) {
     log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", recorder.persist_error().ToString()}});

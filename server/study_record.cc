@@ -12,28 +12,28 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 namespace hevsize::server {
-StatusOr<engine::StudySpec> StoredSpec(const StoredStudy& s) {
-  if (!s.spec.empty()) {
-    hevsize::v1::StudySpec p;
-    if (!p.ParseFromString(s.spec)) return InternalError("study " + s.id + ": the stored spec does not parse");
-    auto spec = api::StudySpecFromProto(p);
-    if (!spec.ok()) return InternalError("study " + s.id + ": the stored spec is invalid: " + spec.status().message());
-    return spec;
-  }
-  // Schema v1 rows keep the engine-form JSON (engine/design/study_spec.h).
-  auto spec = engine::ParseStudySpec(s.legacy_spec_json, "stored spec");
-  if (!spec.ok()) return InternalError("study " + s.id + ": the stored spec does not parse: " + spec.status().message());
-  return spec;
-}
-
-StatusOr<engine::ModelParameters> StoredModel(const StoredStudy& s) {
-  hevsize::v1::StudySpec p;
+StatusOr<StoredStudySpec> ReadStoredSpec(const StoredStudy& s) {
+  hevsize::v1::StudySpec p;  // stays empty for a schema-1 row: model paper-2012
   if (!s.spec.empty() && !p.ParseFromString(s.spec)) {
     return InternalError("study " + s.id + ": the stored spec does not parse");
   }
+  StoredStudySpec out;
+  if (!s.spec.empty()) {
+    auto spec = api::StudySpecFromProto(p);
+    if (!spec.ok()) return InternalError("study " + s.id + ": the stored spec is invalid: " + spec.status().message());
+    out.spec = *std::move(spec);
+  } else {
+    // Schema v1 rows keep the engine-form JSON (engine/design/study_spec.h).
+    auto spec = engine::ParseStudySpec(s.legacy_spec_json, "stored spec");
+    if (!spec.ok()) {
+      return InternalError("study " + s.id + ": the stored spec does not parse: " + spec.status().message());
+    }
+    out.spec = *std::move(spec);
+  }
   auto model = api::ModelFromProto(p.model(), "spec.model");
   if (!model.ok()) return InternalError("study " + s.id + ": the stored model is invalid: " + model.status().message());
-  return model;
+  out.model = *std::move(model);
+  return out;
 }
 
 std::string SerializeSpec(const engine::StudySpec& spec, const engine::ModelParameters& model) {

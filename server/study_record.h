@@ -30,13 +30,17 @@
 
 namespace hevsize::server {
 
-// The stored spec: the serialized proto (schema v2) or, for a row stored by
-// schema v1, the engine-form JSON. INTERNAL when neither parses (a damaged
-// row; the message names the study).
-StatusOr<engine::StudySpec> StoredSpec(const StoredStudy& s);
-// The model the stored spec selects (StudySpec.model; paper-2012 for rows
-// without one and for schema-1 rows). INTERNAL when it no longer validates.
-StatusOr<engine::ModelParameters> StoredModel(const StoredStudy& s);
+// The stored spec, read with one parse of its bytes: the serialized proto
+// (schema v2) or, for a row stored by schema v1, the engine-form JSON; and the
+// model it selects (StudySpec.model; paper-2012 for schema-1 rows). INTERNAL
+// when it does not parse or no longer validates (a damaged row; the message
+// names the study).
+struct StoredStudySpec {
+  engine::StudySpec spec;
+  engine::ModelParameters model;
+};
+StatusOr<StoredStudySpec> ReadStoredSpec(const StoredStudy& s);
+
 // The serialized spec proto for a new row (every default filled in), with the
 // model selection of `model`.
 std::string SerializeSpec(const engine::StudySpec& spec,

@@ -22,7 +22,7 @@ using ::hevsize::testing::StatusIs;
 
 using ::testing::HasSubstr;
 
-TEST(StoredSpecTest, ReadsTheSerializedProtoOfSchemaTwo) {
+TEST(ReadStoredSpecTest, ReadsTheSerializedProtoOfSchemaTwo) {
   engine::StudySpec spec;
   spec.name = "v2";
   spec.doe_size = 9;
@@ -30,32 +30,33 @@ TEST(StoredSpecTest, ReadsTheSerializedProtoOfSchemaTwo) {
   StoredStudy row;
   row.id = "st-1";
   row.spec = SerializeSpec(spec);
-  const auto back = StoredSpec(row);
+  const auto back = ReadStoredSpec(row);
   ASSERT_TRUE(back.ok()) << back.status().ToString();
-  EXPECT_TRUE(*back == spec);
+  EXPECT_TRUE(back->spec == spec);
+  EXPECT_EQ(back->model.profile, "paper-2012") << "SerializeSpec's default model";
 }
 
-TEST(StoredSpecTest, ReadsTheEngineJsonOfSchemaOneRows) {
+TEST(ReadStoredSpecTest, ReadsTheEngineJsonOfSchemaOneRows) {
   StoredStudy row;
   row.id = "st-old";
   row.legacy_spec_json = R"({"name": "v1", "doe": {"size": 12}})";
-  const auto back = StoredSpec(row);
+  const auto back = ReadStoredSpec(row);
   ASSERT_TRUE(back.ok()) << back.status().ToString();
-  EXPECT_EQ(back->name, "v1");
-  EXPECT_EQ(back->doe_size, 12);
+  EXPECT_EQ(back->spec.name, "v1");
+  EXPECT_EQ(back->spec.doe_size, 12);
 }
 
-TEST(StoredSpecTest, ADamagedRowIsInternalNamingTheStudy) {
+TEST(ReadStoredSpecTest, ADamagedRowIsInternalNamingTheStudy) {
   StoredStudy row;
   row.id = "st-bad";
   row.spec = std::string("\xff\xff\xff", 3);
-  const auto a = StoredSpec(row);
+  const auto a = ReadStoredSpec(row);
   ASSERT_FALSE(a.ok());
   EXPECT_THAT(a.status(), StatusIs(StatusCode::kInternal));
   EXPECT_THAT(a.status().message(), HasSubstr("st-bad"));
   row.spec.clear();
   row.legacy_spec_json = "{";
-  EXPECT_THAT(StoredSpec(row).status(), StatusIs(StatusCode::kInternal));
+  EXPECT_THAT(ReadStoredSpec(row).status(), StatusIs(StatusCode::kInternal));
 }
 
 TEST(UpgradeLegacySpecJsonTest, ASchemaOneSpecBecomesTheSameSpecAsProtoBytes) {
@@ -63,30 +64,30 @@ TEST(UpgradeLegacySpecJsonTest, ASchemaOneSpecBecomesTheSameSpecAsProtoBytes) {
   ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
   StoredStudy row;
   row.spec = *bytes;
-  const auto spec = StoredSpec(row);
+  const auto spec = ReadStoredSpec(row);
   ASSERT_TRUE(spec.ok()) << spec.status().ToString();
-  EXPECT_EQ(spec->name, "v1");
-  EXPECT_EQ(spec->doe_size, 12);
+  EXPECT_EQ(spec->spec.name, "v1");
+  EXPECT_EQ(spec->spec.doe_size, 12);
   EXPECT_FALSE(UpgradeLegacySpecJson("{").ok());
   EXPECT_FALSE(UpgradeLegacySpecJson(R"({"doe": {"size": -3}})").ok()) << "an invalid value stays legacy";
 }
 
-TEST(StoredModelTest, TheSerializedSpecCarriesTheModelAndOldRowsArePaper2012) {
+TEST(ReadStoredSpecModelTest, TheSerializedSpecCarriesTheModelAndOldRowsArePaper2012) {
   auto h = engine::ModelForProfile(engine::kHevsize2026Profile);
   ASSERT_TRUE(h.ok());
   h->vehicle.payload_kg = 1200;
   StoredStudy row;
   row.id = "st-m";
   row.spec = SerializeSpec(engine::StudySpec{}, *h);
-  const auto m = StoredModel(row);
+  const auto m = ReadStoredSpec(row);
   ASSERT_TRUE(m.ok()) << m.status().ToString();
-  EXPECT_EQ(m->profile, "hevsize-2026");
-  EXPECT_EQ(m->vehicle.payload_kg, 1200);
+  EXPECT_EQ(m->model.profile, "hevsize-2026");
+  EXPECT_EQ(m->model.vehicle.payload_kg, 1200);
   StoredStudy legacy;
   legacy.legacy_spec_json = "{}";
-  const auto p = StoredModel(legacy);
+  const auto p = ReadStoredSpec(legacy);
   ASSERT_TRUE(p.ok()) << p.status().ToString();
-  EXPECT_EQ(p->profile, "paper-2012");
+  EXPECT_EQ(p->model.profile, "paper-2012");
 }
 
 TEST(SerializeSpecTest, IsDeterministic) {
