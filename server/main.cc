@@ -153,15 +153,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   server::EvaluationCache cache(store->get(), workers);
-  server::StudyManager manager(store->get(), &cache, cycles->get(), params,
-                               server::StudyManagerOptions{concurrent, queue_size});
+  server::StudyManager manager(store->get(), &cache, cycles->get(), server::StudyManagerOptions{concurrent, queue_size});
   hevsize::v1::ServerInfo info = server::BaseServerInfo(
       params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint);
   info.set_workers(workers);
   info.set_concurrent_studies(concurrent);
   info.set_queue_size(queue_size);
   info.set_max_message_bytes(16 * 1024 * 1024);
-  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, params, std::move(info));
+  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, std::move(info));
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

@@ -20,10 +20,10 @@ namespace hevsize::server {
 class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
  public:
   // `info` is what GetServerInfo returns (BaseServerInfo plus the server's
-  // flags).
+  // flags). Each request's model comes from its ModelSelection.
   SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles, StudyManager* manager,
-                    const engine::ModelParameters& params, hevsize::v1::ServerInfo info = {})
-      : store_(store), cache_(cache), cycles_(cycles), manager_(manager), params_(params), info_(std::move(info)) {}
+                    hevsize::v1::ServerInfo info = {})
+      : store_(store), cache_(cache), cycles_(cycles), manager_(manager), info_(std::move(info)) {}
 
   grpc::Status SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest*, hevsize::v1::Study*) override;
   grpc::Status GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest*, hevsize::v1::Study*) override;
@@ -49,7 +49,6 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   EvaluationCache* cache_;
   CycleRegistry* cycles_;
   StudyManager* manager_;
-  const engine::ModelParameters params_;
   const hevsize::v1::ServerInfo info_;
 };
 

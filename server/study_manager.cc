@@ -28,8 +28,8 @@ std::string NewStudyId() {
 }  // namespace
 
 StudyManager::StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles,
-                           const engine::ModelParameters& params, const StudyManagerOptions& options)
-    : store_(store), cache_(cache), cycles_(cycles), params_(params), options_(options) {}
+                           const StudyManagerOptions& options)
+    : store_(store), cache_(cache), cycles_(cycles), options_(options) {}
 
 StudyManager::~StudyManager() { Shutdown(); }
 

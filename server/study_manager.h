@@ -51,8 +51,8 @@ struct StudyManagerOptions {
 
 class StudyManager {
  public:
-  StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles, const engine::ModelParameters& params,
-               const StudyManagerOptions& options);
+  // Each study's model comes from its spec (StudySpec.model).
+  StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles, const StudyManagerOptions& options);
   ~StudyManager();  // Shutdown()
 
   // Re-queues unfinished studies and starts the runners.
@@ -94,7 +94,6 @@ class StudyManager {
   Store* store_;
   EvaluationCache* cache_;
   const CycleRegistry* cycles_;
-  const engine::ModelParameters params_;
   const StudyManagerOptions options_;
 
   mutable Mutex mu_;
