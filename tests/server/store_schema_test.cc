@@ -6,7 +6,6 @@
 // file writes nothing.
 #include "server/store_schema.h"
 
-#include <stdlib.h>
 
 #include <filesystem>
 #include <fstream>
@@ -33,9 +32,8 @@ bool Contains(const std::string& haystack, const std::string& needle) {
 class StoreSchemaTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char pattern[] = "/tmp/hevsize-store-schema-test-XXXXXX";
-    ASSERT_NE(::mkdtemp(pattern), nullptr);
-    dir_ = pattern;
+    dir_ = ::hevsize::testing::MakeTempDir();
+    ASSERT_FALSE(dir_.empty()) << "mkdtemp failed";
     path_ = dir_ + "/store.db";
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }

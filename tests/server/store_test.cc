@@ -219,9 +219,8 @@ const std::string kAwkwardText = "it's \"quoted\"; DROP TABLE studies; -- Grüß
 class StoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char pattern[] = "/tmp/hevsize-store-test-XXXXXX";
-    ASSERT_NE(::mkdtemp(pattern), nullptr);
-    dir_ = pattern;
+    dir_ = ::hevsize::testing::MakeTempDir();
+    ASSERT_FALSE(dir_.empty()) << "mkdtemp failed";
     path_ = dir_ + "/store.db";
   }
   void TearDown() override {

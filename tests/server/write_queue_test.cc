@@ -6,7 +6,6 @@
 // writer, and a stopped queue refuses writes.
 #include "server/write_queue.h"
 
-#include <stdlib.h>
 
 #include <atomic>
 #include <filesystem>
@@ -29,9 +28,8 @@ using ::hevsize::testing::StatusIs;
 class WriteQueueTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char pattern[] = "/tmp/hevsize-write-queue-test-XXXXXX";
-    ASSERT_NE(::mkdtemp(pattern), nullptr);
-    dir_ = pattern;
+    dir_ = ::hevsize::testing::MakeTempDir();
+    ASSERT_FALSE(dir_.empty()) << "mkdtemp failed";
     auto c = sql::Connection::Open(dir_ + "/db.sqlite", {sql::OpenMode::kReadWriteCreate});
     ASSERT_TRUE(c.ok()) << c.status().ToString();
     c_ = std::move(c).value();

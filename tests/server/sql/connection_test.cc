@@ -6,7 +6,6 @@
 // are written as their documented numbers, https://sqlite.org/rescode.html).
 #include "server/sql/connection.h"
 
-#include <stdlib.h>
 
 #include <filesystem>
 #include <fstream>
@@ -30,9 +29,8 @@ bool Contains(const std::string& haystack, const std::string& needle) {
 class ConnectionTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char pattern[] = "/tmp/hevsize-sql-connection-test-XXXXXX";
-    ASSERT_NE(::mkdtemp(pattern), nullptr);
-    dir_ = pattern;
+    dir_ = ::hevsize::testing::MakeTempDir();
+    ASSERT_FALSE(dir_.empty()) << "mkdtemp failed";
     path_ = dir_ + "/db.sqlite";
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }

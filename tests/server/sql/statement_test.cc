@@ -6,7 +6,6 @@
 // reset, constraint failures are classified. No sqlite3.h.
 #include "server/sql/statement.h"
 
-#include <stdlib.h>
 
 #include <bit>
 #include <cmath>
@@ -31,9 +30,8 @@ std::uint64_t Bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 class StatementTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char pattern[] = "/tmp/hevsize-sql-statement-test-XXXXXX";
-    ASSERT_NE(::mkdtemp(pattern), nullptr);
-    dir_ = pattern;
+    dir_ = ::hevsize::testing::MakeTempDir();
+    ASSERT_FALSE(dir_.empty()) << "mkdtemp failed";
     auto c = Connection::Open(dir_ + "/db.sqlite", {OpenMode::kReadWriteCreate});
     ASSERT_TRUE(c.ok()) << c.status().ToString();
     c_ = std::move(c).value();
