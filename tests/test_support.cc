@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -51,6 +52,27 @@ std::string MakeTempDir() {
   char tmpl[] = "/tmp/hevsize_test_XXXXXX";
   const char* dir = mkdtemp(tmpl);
   return dir != nullptr ? dir : std::string();
+}
+
+Json RunEngineJson(const std::string& args, int expected_exit) {
+  std::string out;
+  const int rc = RunCommand(EngineBinary() + " " + args, &out);
+  EXPECT_EQ(rc, expected_exit) << args << "\n" << out;
+  StatusOr<Json> j = ParseJson(out, "stdout");
+  EXPECT_TRUE(j.ok()) << args << ": " << j.status().ToString() << "\n" << out;
+  return j.ok() ? *j : Json();
+}
+
+void ExpectEngineBadInput(const std::string& args, const std::string& problem) {
+  std::string err;
+  // RunCommand appends "2>&1"; the subshell keeps stdout at /dev/null and sends stderr to us.
+  const int rc = RunCommand("(" + EngineBinary() + " " + args + " >/dev/null)", &err, /*merge_stderr=*/true);
+  EXPECT_EQ(rc, 2) << args << "\n" << err;
+  ASSERT_FALSE(err.empty()) << args;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << "\n" << err;
+  EXPECT_EQ(err.back(), '\n') << args << "\n" << err;
+  EXPECT_THAT(err, ::testing::StartsWith("hevsize-engine: ")) << args;
+  EXPECT_THAT(err, ::testing::HasSubstr(problem)) << args;
 }
 
 engine::Powertrain BaselinePowertrain() {

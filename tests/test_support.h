@@ -13,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "engine/common/json.h"
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/powertrain/powertrain.h"
@@ -35,6 +36,14 @@ int RunCommand(const std::string& command, std::string* output, bool merge_stder
 
 // A fresh temporary directory, removed by the caller if it wishes.
 std::string MakeTempDir();
+
+// Runs `hevsize-engine <args>`, expects exit `expected_exit`, and parses its
+// stdout as JSON (a null Json, with a test failure, when it does not parse).
+Json RunEngineJson(const std::string& args, int expected_exit = 0);
+
+// Runs `hevsize-engine <args>` with stdout discarded; expects exit 2 and
+// exactly one line on stderr, "hevsize-engine: ..." containing `problem`.
+void ExpectEngineBadInput(const std::string& args, const std::string& problem);
 
 // The baseline truck of the paper's model (CHECKs that it builds).
 engine::Powertrain BaselinePowertrain();

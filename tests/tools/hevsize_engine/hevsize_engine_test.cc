@@ -17,45 +17,11 @@ namespace {
 
 using ::hevsize::testing::EngineBinary;
 using ::hevsize::testing::MakeTempDir;
+using ::hevsize::testing::ExpectEngineBadInput;
 using ::hevsize::testing::RunCommand;
+using ::hevsize::testing::RunEngineJson;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
-
-// Runs `hevsize-engine <args>` and parses stdout as JSON.
-Json RunJson(const std::string& args, int expected_exit = 0) {
-  std::string out;
-  const int rc = RunCommand(EngineBinary() + " " + args, &out);
-  EXPECT_EQ(rc, expected_exit) << args << "\n" << out;
-  StatusOr<Json> j = ParseJson(out, "stdout");
-  EXPECT_TRUE(j.ok()) << args << ": " << j.status().ToString() << "\n" << out;
-  return j.ok() ? *j : Json();
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  size_t start = 0;
-  while (start < text.size()) {
-    size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    lines.push_back(text.substr(start, end - start));
-    start = end + 1;
-  }
-  return lines;
-}
-
-// Runs with stdout discarded and stderr captured; expects exit 2 and exactly
-// one line on stderr containing `problem`.
-void ExpectBadInput(const std::string& args, const std::string& problem) {
-  std::string err;
-  // RunCommand appends "2>&1"; the subshell keeps stdout at /dev/null and sends stderr to us.
-  const int rc = RunCommand("(" + EngineBinary() + " " + args + " >/dev/null)", &err, /*merge_stderr=*/true);
-  EXPECT_EQ(rc, 2) << args << "\n" << err;
-  const std::vector<std::string> lines = Lines(err);
-  ASSERT_EQ(lines.size(), 1u) << args << "\n" << err;
-  EXPECT_THAT(err, StartsWith("hevsize-engine: ")) << args;
-  EXPECT_THAT(lines[0], HasSubstr(problem)) << args;
-  EXPECT_EQ(err.back(), '\n');
-}
 
 std::string WriteFile(const std::string& name, const std::string& text) {
   const std::string path = MakeTempDir() + "/" + name;
@@ -67,7 +33,7 @@ std::string WriteFile(const std::string& name, const std::string& text) {
 // ------------------------------------------------------------ performance
 
 TEST(HevsizeEngineTest, PerformanceJsonForTheBaseline) {
-  const Json j = RunJson("performance --json");
+  const Json j = RunEngineJson("performance --json");
   ASSERT_TRUE(j.is_object());
   for (const char* key : {"design", "figures", "constraints", "cycle_check", "feasible", "violations", "cycle"}) {
     EXPECT_TRUE(j.Contains(key)) << key;
@@ -103,12 +69,12 @@ TEST(HevsizeEngineTest, PerformanceJsonForTheBaseline) {
 
 TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
   // paper-2012: 16 000 kg + payload, no component mass.
-  const Json paper = RunJson("performance --design bat_num=2 --payload-kg 1000 --json");
+  const Json paper = RunEngineJson("performance --design bat_num=2 --payload-kg 1000 --json");
   EXPECT_EQ(paper["vehicle_mass_kg"].number(), 17000.0);
   EXPECT_EQ(paper["component_mass_kg"]["battery"].number(), 0.0);
   EXPECT_FALSE(paper.Contains("trace"));
   // hevsize-2026: + 13.4*25*(2 - 1) = 335 kg of battery.
-  const Json next = RunJson("performance --profile hevsize-2026 --design bat_num=2 --payload-kg 1000 --json");
+  const Json next = RunEngineJson("performance --profile hevsize-2026 --design bat_num=2 --payload-kg 1000 --json");
   EXPECT_NEAR(next["vehicle_mass_kg"].number(), 17335.0, 1e-9);
   EXPECT_NEAR(next["component_mass_kg"]["battery"].number(), 335.0, 1e-9);
   EXPECT_EQ(next["component_mass_kg"]["motor"].number(), 0.0);
@@ -120,9 +86,9 @@ TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
 
 TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {
   HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/uddshdv.csv");
-  const Json paper = RunJson("evaluate --cycle " + path + " --json");
+  const Json paper = RunEngineJson("evaluate --cycle " + path + " --json");
   EXPECT_FALSE(paper["feasible"].boolean());
-  const Json j = RunJson("evaluate --profile hevsize-2026 --cycle " + path + " --json");
+  const Json j = RunEngineJson("evaluate --profile hevsize-2026 --cycle " + path + " --json");
   EXPECT_TRUE(j["feasible"].boolean());
   EXPECT_NEAR(j["trace"]["distance_shortfall_percent"].number(), 0.0366, 0.0001);
   EXPECT_NEAR(j["trace"]["max_speed_deficit_kmh"].number(), 2.12, 0.005);
@@ -132,13 +98,13 @@ TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {
 }
 
 TEST(HevsizeEngineTest, BadProfileOrPayloadIsBadInput) {
-  ExpectBadInput("performance --profile paper-2013", "--profile");
-  ExpectBadInput("evaluate --payload-kg 20001", "--payload-kg");
-  ExpectBadInput("study --payload-kg -1", "--payload-kg");
+  ExpectEngineBadInput("performance --profile paper-2013", "--profile");
+  ExpectEngineBadInput("evaluate --payload-kg 20001", "--payload-kg");
+  ExpectEngineBadInput("study --payload-kg -1", "--payload-kg");
 }
 
 TEST(HevsizeEngineTest, PaperOptimumIsFeasible) {
-  const Json j = RunJson("performance --design paper-optimum --json");
+  const Json j = RunEngineJson("performance --design paper-optimum --json");
   ASSERT_TRUE(j.is_object());
   ASSERT_TRUE(j.Contains("feasible"));
   EXPECT_TRUE(j["feasible"].boolean());
@@ -151,14 +117,14 @@ TEST(HevsizeEngineTest, PaperOptimumIsFeasible) {
 
 TEST(HevsizeEngineTest, PaperOptimumIsFeasibleOnCwtvc) {
   HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/cwtvc.csv");
-  const Json j = RunJson("performance --design paper-optimum --cycle " + path + " --json");
+  const Json j = RunEngineJson("performance --design paper-optimum --cycle " + path + " --json");
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j["cycle"].string(), "cwtvc");
   EXPECT_TRUE(j["feasible"].boolean());
 }
 
 TEST(HevsizeEngineTest, OverridesAndSeveralDesigns) {
-  const Json j = RunJson("performance --design baseline --design 'i0=8' --design paper-optimum --json");
+  const Json j = RunEngineJson("performance --design baseline --design 'i0=8' --design paper-optimum --json");
   ASSERT_TRUE(j.is_object());
   ASSERT_TRUE(j.Contains("reports"));
   const Json& r = j["reports"];
@@ -187,45 +153,45 @@ TEST(HevsizeEngineTest, PerformanceTableText) {
 // ------------------------------------------------------------- bad inputs
 
 TEST(HevsizeEngineTest, UnknownDesignKey) {
-  ExpectBadInput("performance --design foo=1", "unknown variable 'foo'");
+  ExpectEngineBadInput("performance --design foo=1", "unknown variable 'foo'");
 }
 
 TEST(HevsizeEngineTest, OutOfBoundsDesignValue) {
-  ExpectBadInput("performance --design bat_ah=4", "bat_ah = 4 is outside its bounds [0.5, 3]");
-  ExpectBadInput("performance --design i0=nan", "i0");
+  ExpectEngineBadInput("performance --design bat_ah=4", "bat_ah = 4 is outside its bounds [0.5, 3]");
+  ExpectEngineBadInput("performance --design i0=nan", "i0");
 }
 
 TEST(HevsizeEngineTest, MalformedCycleFile) {
   const std::string path = WriteFile("bad_cycle.csv", "time_s,speed_mps\n0,0\n1,-1\n");
   // Line 3 has the negative speed.
-  ExpectBadInput("performance --cycle " + path, path + ":3:");
+  ExpectEngineBadInput("performance --cycle " + path, path + ":3:");
   const std::string text = WriteFile("text_cycle.csv", "time_s,speed_mps\n0,0\n1,fast\n");
-  ExpectBadInput("performance --cycle " + text, text + ":3:");
+  ExpectEngineBadInput("performance --cycle " + text, text + ":3:");
 }
 
 TEST(HevsizeEngineTest, CycleWithTheWrongTimeStep) {
   const std::string path = WriteFile("two_s.csv", "time_s,speed_mps\n0,0\n2,1\n4,2\n");
-  ExpectBadInput("performance --cycle " + path, "time step 2 s differs from the model's Ts = 1 s");
+  ExpectEngineBadInput("performance --cycle " + path, "time step 2 s differs from the model's Ts = 1 s");
 }
 
 TEST(HevsizeEngineTest, MissingCycleFile) {
   const std::string path = MakeTempDir() + "/absent.csv";
-  ExpectBadInput("performance --cycle " + path, path);
-  ExpectBadInput("cycle-stats " + path, path);
+  ExpectEngineBadInput("performance --cycle " + path, path);
+  ExpectEngineBadInput("cycle-stats " + path, path);
 }
 
 TEST(HevsizeEngineTest, UnknownFlag) {
-  ExpectBadInput("performance --bogus", "unknown flag --bogus");
-  ExpectBadInput("cycle-stats builtin --design baseline", "unknown flag --design");
+  ExpectEngineBadInput("performance --bogus", "unknown flag --bogus");
+  ExpectEngineBadInput("cycle-stats builtin --design baseline", "unknown flag --design");
 }
 
 TEST(HevsizeEngineTest, UnknownCommand) {
-  ExpectBadInput("frobnicate", "unknown command 'frobnicate'");
+  ExpectEngineBadInput("frobnicate", "unknown command 'frobnicate'");
 }
 
 TEST(HevsizeEngineTest, UnexpectedPositionalArgument) {
-  ExpectBadInput("performance extra", "unexpected argument 'extra'");
-  ExpectBadInput("cycle-stats", "expected one FILE");
+  ExpectEngineBadInput("performance extra", "unexpected argument 'extra'");
+  ExpectEngineBadInput("cycle-stats", "expected one FILE");
 }
 
 TEST(HevsizeEngineTest, NoCommandIsBadInput) {
@@ -249,14 +215,14 @@ TEST(HevsizeEngineTest, VersionAndPerCommandHelp) {
 }
 
 TEST(HevsizeEngineTest, OutOfRangeFlag) {
-  ExpectBadInput("line-scan --points 3", "--points: 3 is outside [5, 100001]");
-  ExpectBadInput("evaluate --design baseline --design paper-optimum", "--design");
+  ExpectEngineBadInput("line-scan --points 3", "--points: 3 is outside [5, 100001]");
+  ExpectEngineBadInput("evaluate --design baseline --design paper-optimum", "--design");
 }
 
 // ------------------------------------------------------------ cycle-stats
 
 TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {
-  const Json j = RunJson("cycle-stats builtin --json");
+  const Json j = RunEngineJson("cycle-stats builtin --json");
   ASSERT_TRUE(j.is_object());
   for (const char* key : {"name", "source", "samples", "time_step_s", "duration_s", "distance_km", "mean_speed_kmh",
                           "max_speed_kmh", "idle_percent", "max_accel_mps2", "max_decel_mps2"}) {
@@ -279,7 +245,7 @@ TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {
 TEST(HevsizeEngineTest, CycleStatsOfAFile) {
   // Speeds 0, 2, 4, 0 m/s: distance = 1 + 3 + 2 = 6 m over 3 s
   const std::string path = WriteFile("small.csv", "time_s,speed_mps\n0,0\n1,2\n2,4\n3,0\n");
-  const Json j = RunJson("cycle-stats " + path + " --json");
+  const Json j = RunEngineJson("cycle-stats " + path + " --json");
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j["name"].string(), "small");
   EXPECT_EQ(j["samples"].number(), 4);
@@ -291,21 +257,21 @@ TEST(HevsizeEngineTest, CycleStatsOfAFile) {
 
 TEST(HevsizeEngineTest, FitEngineNeedsDisplacement) {
   const std::string path = WriteFile("map.csv", "h\n600,0,500\n");
-  ExpectBadInput("fit-engine " + path, "--displacement-l is required");
-  ExpectBadInput("fit-engine " + path + " --displacement-l abc", "--displacement-l: 'abc' is not a finite number");
-  ExpectBadInput("fit-engine", "expected one MAP.csv");
+  ExpectEngineBadInput("fit-engine " + path, "--displacement-l is required");
+  ExpectEngineBadInput("fit-engine " + path + " --displacement-l abc", "--displacement-l: 'abc' is not a finite number");
+  ExpectEngineBadInput("fit-engine", "expected one MAP.csv");
 }
 
 TEST(HevsizeEngineTest, FitEngineBadMapNamesFileAndLine) {
   const std::string path = WriteFile("bad_map.csv", "h\n600,0,500\n600,100,-1\n");
-  ExpectBadInput("fit-engine " + path + " --displacement-l 7", path + ":3: fuel rate -1 g/h must be >= 0");
+  ExpectEngineBadInput("fit-engine " + path + " --displacement-l 7", path + ":3: fuel rate -1 g/h must be >= 0");
   const std::string absent = MakeTempDir() + "/nomap.csv";
-  ExpectBadInput("fit-engine " + absent + " --displacement-l 7", absent);
+  ExpectEngineBadInput("fit-engine " + absent + " --displacement-l 7", absent);
 }
 
 TEST(HevsizeEngineTest, FitEngineVectoMapJson) {
   HEVSIZE_REQUIRE_SHARED_FILE(path, "engine/vecto_generic_6.9L_175kW_fuelmap.csv");
-  const Json j = RunJson("fit-engine " + path + " --displacement-l 6.871 --json");
+  const Json j = RunEngineJson("fit-engine " + path + " --displacement-l 6.871 --json");
   ASSERT_TRUE(j.is_object());
   ASSERT_TRUE(j.Contains("coefficients"));
   const Json& c = j["coefficients"];
@@ -328,7 +294,7 @@ TEST(HevsizeEngineTest, FitEngineVectoMapJson) {
 TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
   const std::string spec =
       WriteFile("spec.json", R"({"name":"small","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12})");
-  const Json j = RunJson("study --spec " + spec + " --json --quiet --threads 1");
+  const Json j = RunEngineJson("study --spec " + spec + " --json --quiet --threads 1");
   ASSERT_TRUE(j.is_object());
   // A hevsize.v1.StudyResult: lowerCamelCase names, enums by name.
   EXPECT_THAT(j["termination"].string(), StartsWith("STUDY_TERMINATION_"));
@@ -341,8 +307,8 @@ TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
 
 TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
   const std::string spec = WriteFile("old.json", R"({"doe":{"size":8}})");
-  ExpectBadInput("study --spec " + spec + " --quiet", "doe");
-  ExpectBadInput("study --spec " + spec + " --quiet", spec);
+  ExpectEngineBadInput("study --spec " + spec + " --quiet", "doe");
+  ExpectEngineBadInput("study --spec " + spec + " --quiet", spec);
 }
 
 }  // namespace

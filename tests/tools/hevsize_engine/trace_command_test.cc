@@ -24,7 +24,9 @@ namespace {
 using ::hevsize::testing::BaselinePowertrain;
 using ::hevsize::testing::EngineBinary;
 using ::hevsize::testing::MakeTempDir;
+using ::hevsize::testing::ExpectEngineBadInput;
 using ::hevsize::testing::RunCommand;
+using ::hevsize::testing::RunEngineJson;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
@@ -44,23 +46,6 @@ std::string HardCycleCsv() {
   return csv;
 }
 
-Json RunJson(const std::string& args) {
-  std::string out;
-  EXPECT_EQ(RunCommand(EngineBinary() + " " + args, &out), 0) << args << "\n" << out;
-  StatusOr<Json> j = ParseJson(out, "stdout");
-  EXPECT_TRUE(j.ok()) << args << ": " << j.status().ToString() << "\n" << out;
-  return j.ok() ? *j : Json();
-}
-
-void ExpectBadInput(const std::string& args, const std::string& problem) {
-  std::string err;
-  const int rc = RunCommand("(" + EngineBinary() + " " + args + " >/dev/null)", &err, /*merge_stderr=*/true);
-  EXPECT_EQ(rc, 2) << args << "\n" << err;
-  EXPECT_THAT(err, StartsWith("hevsize-engine: ")) << args;
-  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << "\n" << err;
-  EXPECT_THAT(err, HasSubstr(problem)) << args;
-}
-
 TEST(TraceCommandTest, HelpListsTheFlagsWithDefaults) {
   EXPECT_THAT(tool::HelpText(""), HasSubstr("trace"));
   const std::string h = tool::HelpText("trace");
@@ -75,7 +60,7 @@ TEST(TraceCommandTest, HelpListsTheFlagsWithDefaults) {
 TEST(TraceCommandTest, JsonEqualsTheEngineAndTheTrajectoryIsWritten) {
   const std::string cycle_path = WriteFile("hard.csv", HardCycleCsv());
   const std::string out_path = MakeTempDir() + "/trace.csv";
-  const Json j = RunJson("trace --cycle " + cycle_path + " --json --trajectory " + out_path);
+  const Json j = RunEngineJson("trace --cycle " + cycle_path + " --json --trajectory " + out_path);
   ASSERT_TRUE(j.is_object());
 
   StatusOr<engine::DriveCycle> cycle = engine::ReadCycleCsv(cycle_path);
@@ -138,7 +123,7 @@ TEST(TraceCommandTest, CannotMoveIsReportedNotAnError) {
   // stage named.
   const std::string path =
       WriteFile("steep.csv", "time_s,speed_mps,grade\n0,0,0.3\n1,0,0.3\n2,0,0.3\n3,0.5,0.3\n4,1,0.3\n");
-  const Json j = RunJson("trace --design i0=2,vdscale=0.7,mot_tor=0.3 --json --cycle " + path);
+  const Json j = RunEngineJson("trace --design i0=2,vdscale=0.7,mot_tor=0.3 --json --cycle " + path);
   ASSERT_TRUE(j.Contains("cannot_move"));
   ASSERT_TRUE(j["cannot_move"].is_object());
   EXPECT_EQ(j["cannot_move"]["stage"].number(), 2.0);
@@ -148,7 +133,7 @@ TEST(TraceCommandTest, CannotMoveIsReportedNotAnError) {
 
 TEST(TraceCommandTest, ShippedUddshdvIsWithinOnePercent) {
   HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/uddshdv.csv");
-  const Json j = RunJson("trace --json --cycle " + path);
+  const Json j = RunEngineJson("trace --json --cycle " + path);
   // Measured (README table): 0.0366 %, 2.12 km/h, 16 s.
   EXPECT_NEAR(j["distance_shortfall_percent"].number(), 0.0365729, 1e-6);
   EXPECT_NEAR(j["max_speed_deficit_kmh"].number(), 2.11751, 1e-4);
@@ -157,16 +142,16 @@ TEST(TraceCommandTest, ShippedUddshdvIsWithinOnePercent) {
 }
 
 TEST(TraceCommandTest, BadInputExitsTwo) {
-  ExpectBadInput("trace --design foo=1", "unknown variable 'foo'");
-  ExpectBadInput("trace --design bat_ah=4", "bat_ah = 4 is outside its bounds [0.5, 3]");
+  ExpectEngineBadInput("trace --design foo=1", "unknown variable 'foo'");
+  ExpectEngineBadInput("trace --design bat_ah=4", "bat_ah = 4 is outside its bounds [0.5, 3]");
   const std::string absent = MakeTempDir() + "/absent.csv";
-  ExpectBadInput("trace --cycle " + absent, absent);
+  ExpectEngineBadInput("trace --cycle " + absent, absent);
   const std::string bad = WriteFile("bad.csv", "time_s,speed_mps\n0,0\n1,-1\n");
-  ExpectBadInput("trace --cycle " + bad, bad + ":3:");
-  ExpectBadInput("trace --trajectory " + MakeTempDir() + "/no/such/dir/t.csv", "--trajectory: cannot write");
-  ExpectBadInput("trace --bogus", "unknown flag --bogus");
-  ExpectBadInput("trace extra", "unexpected argument 'extra'");
-  ExpectBadInput("trace --design", "--design");
+  ExpectEngineBadInput("trace --cycle " + bad, bad + ":3:");
+  ExpectEngineBadInput("trace --trajectory " + MakeTempDir() + "/no/such/dir/t.csv", "--trajectory: cannot write");
+  ExpectEngineBadInput("trace --bogus", "unknown flag --bogus");
+  ExpectEngineBadInput("trace extra", "unexpected argument 'extra'");
+  ExpectEngineBadInput("trace --design", "--design");
 }
 
 }  // namespace
