@@ -851,7 +851,15 @@ std::unique_ptr<Stub> OwnStub(const std::string& address, int index) {
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);  // a connection of its own
   args.SetInt("hevsize.test.client", index);
-  return v1::SizingService::NewStub(grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+  auto channel = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  // Connect before the start line: sixteen first connects racing one
+  // another under ThreadSanitizer once failed one connect attempt
+  // ("failed to connect to all addresses"), and an RPC issued without
+  // wait_for_ready fails on the first transient connect error. The test
+  // is about the server's concurrency, not connect retries.
+  EXPECT_TRUE(channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(30)))
+      << "client " << index << " could not connect to " << address;
+  return v1::SizingService::NewStub(channel);
 }
 
 TEST(Concurrency, SixteenClientsSharingDesignsComputeEachOnce) {
