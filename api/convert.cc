@@ -7,6 +7,7 @@
 
 #include "engine/common/check.h"
 #include "engine/common/format.h"
+#include "engine/powertrain/powertrain.h"
 
 namespace hevsize::api {
 
@@ -203,6 +204,33 @@ StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) 
       return InvalidArgumentError("spec.differences = " + std::to_string(p.differences()) +
                                   " is not a FiniteDifferences value");
   }
+  switch (p.objective()) {
+    case hevsize::v1::STUDY_OBJECTIVE_UNSPECIFIED:
+    case hevsize::v1::STUDY_OBJECTIVE_FUEL: s.objective = engine::StudyObjective::kFuel; break;
+    case hevsize::v1::STUDY_OBJECTIVE_TCO: s.objective = engine::StudyObjective::kTco; break;
+    default:
+      return InvalidArgumentError("spec.objective = " + std::to_string(p.objective()) +
+                                  " is not a StudyObjective value");
+  }
+  switch (p.kind()) {
+    case hevsize::v1::STUDY_KIND_UNSPECIFIED:
+    case hevsize::v1::STUDY_KIND_SIZING: s.kind = engine::StudyKind::kSizing; break;
+    case hevsize::v1::STUDY_KIND_PARETO: s.kind = engine::StudyKind::kPareto; break;
+    default:
+      return InvalidArgumentError("spec.kind = " + std::to_string(p.kind()) + " is not a StudyKind value");
+  }
+  HEVSIZE_ASSIGN_OR_RETURN(s.cost, CostFromProto(p.cost(), "spec.cost"));
+  if (p.pareto().has_points()) s.pareto.points = p.pareto().points();
+  if (p.pareto().has_max_iterations_per_point()) {
+    s.pareto.max_iterations_per_point = p.pareto().max_iterations_per_point();
+  }
+  if (p.pareto().has_binding_tolerance()) {
+    HEVSIZE_RETURN_IF_ERROR(Finite(p.pareto().binding_tolerance(), "spec.pareto.binding_tolerance"));
+    s.pareto.binding_tolerance = p.pareto().binding_tolerance();
+  }
+  if (const Status ps = engine::ValidateParetoOptions(s.pareto); !ps.ok()) {
+    return InvalidArgumentError("spec.pareto: " + ps.message());
+  }
   if (p.lhs().has_iterations()) s.lhs.iterations = p.lhs().iterations();
   if (p.lhs().has_phi_p()) s.lhs.phi_p = p.lhs().phi_p();
   HEVSIZE_ASSIGN_OR_RETURN(s.dp, DpOptionsFromProto(p.dp(), "spec.dp"));
@@ -250,7 +278,95 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s) {
   p.set_penalty(s.penalty);
   p.mutable_lhs()->set_iterations(s.lhs.iterations);
   p.mutable_lhs()->set_phi_p(s.lhs.phi_p);
+  p.set_objective(s.objective == engine::StudyObjective::kTco ? hevsize::v1::STUDY_OBJECTIVE_TCO
+                                                             : hevsize::v1::STUDY_OBJECTIVE_FUEL);
+  *p.mutable_cost() = CostToProto(s.cost);
+  p.set_kind(s.kind == engine::StudyKind::kPareto ? hevsize::v1::STUDY_KIND_PARETO : hevsize::v1::STUDY_KIND_SIZING);
+  p.mutable_pareto()->set_points(s.pareto.points);
+  p.mutable_pareto()->set_max_iterations_per_point(s.pareto.max_iterations_per_point);
+  p.mutable_pareto()->set_binding_tolerance(s.pareto.binding_tolerance);
   return p;
+}
+
+StatusOr<engine::CostParameters> CostFromProto(const hevsize::v1::CostSettings& p, const std::string& field) {
+  engine::CostParameters c;
+  for (const auto& [has, value, name, target] : {
+           std::tuple{p.has_battery_usd_per_kwh(), p.battery_usd_per_kwh(), "battery_usd_per_kwh", &c.battery_usd_per_kwh},
+           {p.has_motor_usd_per_kw(), p.motor_usd_per_kw(), "motor_usd_per_kw", &c.motor_usd_per_kw},
+           {p.has_motor_base_usd(), p.motor_base_usd(), "motor_base_usd", &c.motor_base_usd},
+           {p.has_engine_usd_per_kw(), p.engine_usd_per_kw(), "engine_usd_per_kw", &c.engine_usd_per_kw},
+           {p.has_engine_base_usd(), p.engine_base_usd(), "engine_base_usd", &c.engine_base_usd},
+           {p.has_retail_markup(), p.retail_markup(), "retail_markup", &c.retail_markup},
+           {p.has_first_year_distance_km(), p.first_year_distance_km(), "first_year_distance_km",
+            &c.first_year_distance_km},
+           {p.has_distance_factor_per_year(), p.distance_factor_per_year(), "distance_factor_per_year",
+            &c.distance_factor_per_year},
+           {p.has_discount_rate_per_year(), p.discount_rate_per_year(), "discount_rate_per_year",
+            &c.discount_rate_per_year},
+           {p.has_diesel_usd_per_l(), p.diesel_usd_per_l(), "diesel_usd_per_l", &c.diesel_usd_per_l}}) {
+    if (!has) continue;
+    HEVSIZE_RETURN_IF_ERROR(Finite(value, field + "." + name));
+    *target = value;
+  }
+  if (p.has_life_years()) c.life_years = p.life_years();
+  if (const Status s = engine::ValidateCostParameters(c); !s.ok()) return InvalidArgumentError(field + ": " + s.message());
+  return c;
+}
+
+hevsize::v1::CostSettings CostToProto(const engine::CostParameters& c) {
+  hevsize::v1::CostSettings p;
+  p.set_battery_usd_per_kwh(c.battery_usd_per_kwh);
+  p.set_motor_usd_per_kw(c.motor_usd_per_kw);
+  p.set_motor_base_usd(c.motor_base_usd);
+  p.set_engine_usd_per_kw(c.engine_usd_per_kw);
+  p.set_engine_base_usd(c.engine_base_usd);
+  p.set_retail_markup(c.retail_markup);
+  p.set_first_year_distance_km(c.first_year_distance_km);
+  p.set_distance_factor_per_year(c.distance_factor_per_year);
+  p.set_life_years(c.life_years);
+  p.set_discount_rate_per_year(c.discount_rate_per_year);
+  p.set_diesel_usd_per_l(c.diesel_usd_per_l);
+  return p;
+}
+
+hevsize::v1::ComponentCost ComponentCostToProto(const engine::ComponentCost& c) {
+  hevsize::v1::ComponentCost p;
+  p.set_battery_usd(c.battery_usd);
+  p.set_motor_usd(c.motor_usd);
+  p.set_engine_usd(c.engine_usd);
+  p.set_retail_usd(c.retail_usd);
+  return p;
+}
+
+namespace {
+
+void SetMass(const engine::ModelParameters& model, const engine::DesignVariables& design,
+             hevsize::v1::DesignEvaluation* out) {
+  // Powertrain::Create validates what DesignFromProto and ModelFromProto
+  // already checked; it cannot fail for their results.
+  StatusOr<engine::Powertrain> pt = engine::Powertrain::Create(model, design);
+  HEVSIZE_CHECK(pt.ok()) << "the powertrain of a validated design failed: " << pt.status().message();
+  out->set_vehicle_mass_kg(pt->vehicle_mass_kg());
+  const engine::ComponentMass& m = pt->component_mass();
+  hevsize::v1::ComponentMass* pm = out->mutable_component_mass();
+  pm->set_battery_kg(m.battery_kg);
+  pm->set_motor_kg(m.motor_kg);
+  pm->set_inverter_kg(m.inverter_kg);
+  pm->set_engine_kg(m.engine_kg);
+}
+
+}  // namespace
+
+void SetMassAndCost(const engine::ModelParameters& model, const engine::CostParameters& cost,
+                    const engine::DesignVariables& design, bool feasible, double l_per_100km,
+                    hevsize::v1::DesignEvaluation* out) {
+  SetMass(model, design, out);
+  const engine::ComponentCost c = engine::ComputeComponentCost(cost, model, design);
+  *out->mutable_cost() = ComponentCostToProto(c);
+  if (feasible && std::isfinite(l_per_100km) && l_per_100km >= 0) {
+    out->set_fuel_cost_usd(engine::LifetimeFuelCostUsd(cost, l_per_100km));
+    out->set_tco_usd(engine::TcoUsd(cost, c, l_per_100km));
+  }
 }
 
 hevsize::v1::StudyPhase PhaseToProto(engine::StudyPhase p) {
@@ -318,6 +434,9 @@ hevsize::v1::CycleResult CycleFuelToProto(const engine::CycleFuel& c) {
   p.set_distance_km(c.distance_km);
   p.set_shifts(c.shifts);
   p.set_final_soc(c.final_soc);
+  p.set_distance_shortfall_percent(c.distance_shortfall_percent);
+  p.set_max_speed_deficit_kmh(c.max_speed_deficit_kmh);
+  p.set_full_power_s(c.full_power_s);
   return p;
 }
 
@@ -329,6 +448,9 @@ engine::CycleFuel CycleFuelFromProto(const hevsize::v1::CycleResult& p) {
   c.distance_km = p.distance_km();
   c.shifts = p.shifts();
   c.final_soc = p.final_soc();
+  c.distance_shortfall_percent = p.distance_shortfall_percent();
+  c.max_speed_deficit_kmh = p.max_speed_deficit_kmh();
+  c.full_power_s = p.full_power_s();
   return c;
 }
 
@@ -342,7 +464,8 @@ hevsize::v1::EvaluationStatus EvaluationStatusToProto(bool performance_ok, const
   return hevsize::v1::EVALUATION_STATUS_FAILED;
 }
 
-hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& s) {
+hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& s,
+                                                   const engine::ModelParameters& model) {
   hevsize::v1::DesignEvaluation p;
   *p.mutable_design() = DesignToProto(s.design);
   // A summary whose constraints fail never reached the DP.
@@ -358,6 +481,12 @@ hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& 
   for (const engine::CycleFuel& c : s.dp.cycles) *p.add_cycles() = CycleFuelToProto(c);
   p.set_cache_hit(s.dp.cache_hit);
   p.set_compute_s(s.dp.compute_s);
+  SetMass(model, s.design, &p);
+  *p.mutable_cost() = ComponentCostToProto(s.cost);
+  if (s.feasible) {
+    p.set_fuel_cost_usd(s.fuel_cost_usd);
+    p.set_tco_usd(s.tco_usd);
+  }
   return p;
 }
 
@@ -462,15 +591,16 @@ std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudyResult& r) {
   return rows;
 }
 
-hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const engine::StudyResult& r) {
+hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const engine::StudyResult& r,
+                                            const engine::ModelParameters& model) {
   (void)spec;  // the spec travels in Study.spec; kept for symmetry with the engine's renderers
   hevsize::v1::StudyResult p;
   p.set_termination(TerminationToProto(r.termination));
   p.set_message(r.message);
   for (const std::string& v : r.free_variables) p.add_free_variables(v);
-  *p.mutable_baseline() = DesignSummaryToProto(r.baseline);
-  if (r.best_doe.available) *p.mutable_best_doe() = DesignSummaryToProto(r.best_doe);
-  if (r.optimum.available) *p.mutable_optimum() = DesignSummaryToProto(r.optimum);
+  *p.mutable_baseline() = DesignSummaryToProto(r.baseline, model);
+  if (r.best_doe.available) *p.mutable_best_doe() = DesignSummaryToProto(r.best_doe, model);
+  if (r.optimum.available) *p.mutable_optimum() = DesignSummaryToProto(r.optimum, model);
   p.set_improvement_percent(r.improvement_percent);
   for (hevsize::v1::Table3Row& row : Table3Rows(r)) *p.add_table3() = std::move(row);
   for (const engine::EvaluationRecord& e : r.evaluations) *p.add_evaluations() = StudyPointToProto(e);
@@ -487,6 +617,60 @@ hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const
   c->set_dp_runs_saved(r.counts.dp_runs_saved);
   c->set_repeated(r.counts.repeated);
   p.set_wall_s(r.wall_s);
+  return p;
+}
+
+namespace {
+
+hevsize::v1::ParetoPoint ParetoPointToProto(const engine::ParetoPoint& q) {
+  hevsize::v1::ParetoPoint p;
+  p.set_epsilon_usd(q.epsilon_usd);
+  *p.mutable_design() = DesignToProto(q.design);
+  p.set_feasible(q.feasible);
+  if (q.feasible) {
+    p.set_l_per_100km(q.l_per_100km);
+    p.set_fuel_g(q.fuel_g);
+    p.set_fuel_cost_usd(q.fuel_cost_usd);
+    p.set_tco_usd(q.tco_usd);
+  }
+  *p.mutable_cost() = ComponentCostToProto(q.cost);
+  p.set_retail_cost_usd(q.retail_cost_usd);
+  p.set_tco_optimal(q.tco_optimal);
+  for (const std::string& b : q.binding) p.add_binding(b);
+  *p.mutable_start() = DesignToProto(q.start);
+  p.set_run_message(q.run_message);
+  p.set_run_evaluations(q.run_evaluations);
+  return p;
+}
+
+}  // namespace
+
+hevsize::v1::ParetoFront ParetoFrontToProto(const engine::ParetoResult& r) {
+  hevsize::v1::ParetoFront p;
+  p.set_ok(r.ok);
+  p.set_message(r.message);
+  for (const engine::ParetoPoint& q : r.front) *p.add_front() = ParetoPointToProto(q);
+  p.set_tco_index(r.tco_index);
+  *p.mutable_fuel_optimum() = ParetoPointToProto(r.fuel_optimum);
+  *p.mutable_cheapest() = ParetoPointToProto(r.cheapest);
+  for (const engine::ParetoPoint& q : r.sweep) *p.add_sweep() = ParetoPointToProto(q);
+  hevsize::v1::ParetoCounts* c = p.mutable_counts();
+  c->set_evaluated(r.counts.evaluated);
+  c->set_dp_runs(r.counts.dp_runs);
+  c->set_cache_hits(r.counts.cache_hits);
+  c->set_repeated(r.counts.repeated);
+  c->set_performance_infeasible(r.counts.performance_infeasible);
+  c->set_points_infeasible(r.counts.points_infeasible);
+  c->set_points_dominated(r.counts.points_dominated);
+  p.set_wall_s(r.wall_s);
+  return p;
+}
+
+hevsize::v1::StudyResult ParetoStudyResultToProto(const engine::StudySpec& spec, const engine::ParetoResult& r,
+                                                  const engine::ModelParameters& model) {
+  hevsize::v1::StudyResult p = StudyResultToProto(spec, r.study, model);
+  *p.mutable_pareto() = ParetoFrontToProto(r);
+  if (r.message == "cancelled") p.set_termination(hevsize::v1::STUDY_TERMINATION_CANCELLED);
   return p;
 }
 

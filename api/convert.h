@@ -16,7 +16,9 @@
 #include <vector>
 
 #include "engine/common/status.h"
+#include "engine/design/cost_model.h"
 #include "engine/design/evaluator.h"
+#include "engine/design/pareto.h"
 #include "engine/design/response_surface.h"
 #include "engine/design/study.h"
 #include "engine/design/study_spec.h"
@@ -68,8 +70,27 @@ engine::CycleFuel CycleFuelFromProto(const hevsize::v1::CycleResult& c);
 hevsize::v1::EvaluationStatus EvaluationStatusToProto(bool performance_ok, const engine::DpOutcome& dp);
 
 // A study's baseline / best DOE point / optimum as a DesignEvaluation (no key:
-// the study result does not depend on the cache).
-hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& s);
+// the study result does not depend on the cache), with its mass under
+// `model` and the summary's cost figures.
+hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& s,
+                                                   const engine::ModelParameters& model);
+
+// Mass and cost of `design` (model spec sections 10, 11) into `out`:
+// vehicle_mass_kg and component_mass under `model`, cost with `cost`, and,
+// when `feasible` with a finite l_per_100km >= 0, fuel_cost_usd and tco_usd.
+// `design` must be valid (DesignFromProto) and `model` and `cost` validated.
+void SetMassAndCost(const engine::ModelParameters& model, const engine::CostParameters& cost,
+                    const engine::DesignVariables& design, bool feasible, double l_per_100km,
+                    hevsize::v1::DesignEvaluation* out);
+
+// CostSettings: unset fields keep the spec's defaults; the result is
+// validated (INVALID_ARGUMENT naming `field`.name and the bound).
+StatusOr<engine::CostParameters> CostFromProto(const hevsize::v1::CostSettings& p, const std::string& field);
+hevsize::v1::CostSettings CostToProto(const engine::CostParameters& c);
+hevsize::v1::ComponentCost ComponentCostToProto(const engine::ComponentCost& c);
+
+// A Pareto study's front (StudyResult.pareto).
+hevsize::v1::ParetoFront ParetoFrontToProto(const engine::ParetoResult& r);
 
 hevsize::v1::ResponseSurface ResponseSurfaceToProto(const engine::ResponseSurface& rs);
 
@@ -79,7 +100,12 @@ std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudyResult& r);
 
 // The whole typed result of a study (Study.result; `hevsize-engine study
 // --json`). Deterministic: the same result gives the same bytes.
-hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const engine::StudyResult& r);
+// `model` gives the summaries' masses.
+hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const engine::StudyResult& r,
+                                            const engine::ModelParameters& model);
+// A kPareto study: its fuel study's result with `pareto` set to the front.
+hevsize::v1::StudyResult ParetoStudyResultToProto(const engine::StudySpec& spec, const engine::ParetoResult& r,
+                                                  const engine::ModelParameters& model);
 
 // Constraint checks (engine) to wire values.
 void ChecksToProto(const std::vector<engine::ConstraintCheck>& checks,

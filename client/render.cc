@@ -180,6 +180,28 @@ std::string ComparisonTable(const v1::Study& study) {
   return out;
 }
 
+std::string ParetoFrontText(const v1::ParetoFront& f) {
+  std::string out = "Pareto front (fuel vs retail component cost): " + OneLine(f.message()) + "\n";
+  if (f.front_size() == 0) return out;
+  out += "  " + PadLeft("#", 3) + PadLeft("retail $", 10) + PadLeft("L/100 km", 10) + PadLeft("TCO $", 10) +
+         "  design (mot_tor mot_spd motorp vdscale sscale bat_num bat_ah i0); binding\n";
+  for (int i = 0; i < f.front_size(); ++i) {
+    const v1::ParetoPoint& p = f.front(i);
+    std::string binding;
+    for (int b = 0; b < p.binding_size(); ++b) binding += (b ? ", " : "") + OneLine(p.binding(b));
+    out += "  " + PadLeft(std::to_string(i), 3) + PadLeft(FixedDouble(p.retail_cost_usd(), 0), 10) +
+           PadLeft(FixedDouble(p.l_per_100km(), 4), 10) + PadLeft(FixedDouble(p.tco_usd(), 0), 10) + "  " +
+           CompactDesign(p.design()) + (binding.empty() ? "" : "; " + binding) +
+           (p.tco_optimal() ? "  <- TCO optimum" : "") + "\n";
+  }
+  const v1::ParetoCounts& c = f.counts();
+  out += "  evaluations " + std::to_string(c.evaluated()) + ", DP runs " + std::to_string(c.dp_runs()) + " (" +
+         std::to_string(c.cache_hits()) + " cache hits), reused " + std::to_string(c.repeated()) + ", points dropped " +
+         std::to_string(c.points_dominated()) + " dominated + " + std::to_string(c.points_infeasible()) +
+         " infeasible, wall " + FixedDouble(f.wall_s(), 1) + " s\n";
+  return out;
+}
+
 std::string StudyStatusText(const v1::Study& study) {
   const v1::StudyProgress& p = study.progress();
   auto line = [](const std::string& label, const std::string& value) { return PadRight(label, 13) + value + "\n"; };
@@ -215,6 +237,7 @@ std::string StudyStatusText(const v1::Study& study) {
   if (IsFinished(study.state()) && study.has_baseline() && study.has_optimum()) {
     out += "\n" + ComparisonTable(study);
   }
+  if (study.result().has_pareto()) out += "\n" + ParetoFrontText(study.result().pareto());
   return out;
 }
 
@@ -227,6 +250,28 @@ std::string EvaluationText(const v1::DesignEvaluation& e) {
     out += line("fuel", FixedDouble(e.l_per_100km(), 3) + " L/100 km, " + FixedDouble(e.fuel_g(), 1) + " g");
   }
   if (!e.message().empty()) out += line("message", OneLine(e.message()));
+  if (e.vehicle_mass_kg() > 0) {
+    const v1::ComponentMass& m = e.component_mass();
+    out += line("mass", FixedDouble(e.vehicle_mass_kg(), 1) + " kg (change: battery " + FixedDouble(m.battery_kg(), 1) +
+                            ", motor " + FixedDouble(m.motor_kg(), 1) + ", inverter " + FixedDouble(m.inverter_kg(), 1) +
+                            ", engine " + FixedDouble(m.engine_kg(), 1) + " kg)");
+  }
+  if (e.has_cost()) {
+    const v1::ComponentCost& c = e.cost();
+    std::string cost = FixedDouble(c.retail_usd(), 0) + " $ retail (battery " + FixedDouble(c.battery_usd(), 0) +
+                       ", motor " + FixedDouble(c.motor_usd(), 0) + ", engine " + FixedDouble(c.engine_usd(), 0) + " $)";
+    if (e.tco_usd() > 0) {
+      cost += "; fuel " + FixedDouble(e.fuel_cost_usd(), 0) + " $, TCO " + FixedDouble(e.tco_usd(), 0) + " $";
+    }
+    out += line("cost", cost);
+  }
+  for (const v1::CycleResult& c : e.cycles()) {
+    if (c.full_power_s() > 0) {
+      out += line("trace", c.cycle() + ": shortfall " + FixedDouble(c.distance_shortfall_percent(), 3) +
+                               " %, max deficit " + FixedDouble(c.max_speed_deficit_kmh(), 2) + " km/h, " +
+                               FixedDouble(c.full_power_s(), 0) + " s at full power");
+    }
+  }
   if (e.constraints_size() > 0) {
     out += "constraints  (value / bound)\n";
     for (const v1::ConstraintValue& c : e.constraints()) {

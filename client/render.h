@@ -53,6 +53,9 @@ std::string StudyStatusText(const hevsize::v1::Study& study);
 // The Table 3 comparison: the 8 variables, fuel [g], fuel [L/100 km] of the
 // baseline and the optimum, and the improvement in percent. Ends with '\n'.
 std::string ComparisonTable(const hevsize::v1::Study& study);
+// A Pareto study's front: one line per point by increasing retail cost (the
+// TCO optimum marked), then the counts. Ends with '\n'.
+std::string ParetoFrontText(const hevsize::v1::ParetoFront& front);
 
 // Multi-line text of one evaluation (evaluate, lookup): status, L/100 km and
 // fuel g (when OPTIMAL), message, constraints (value / bound, ok), cache hit,

@@ -8,6 +8,7 @@
 
 #include "engine/common/format.h"
 #include "engine/common/log.h"
+#include "engine/design/pareto.h"
 #include "engine/design/study.h"
 #include "api/convert.h"
 #include "server/study_record.h"
@@ -262,7 +263,14 @@ void StudyManager::RunOne(const std::string& id) {
     return cache_->Evaluate(*ctx, designs);
   };
   const engine::StudyProgress progress = [&](const engine::StudyEvent& e) { recorder.OnEngineEvent(e); };
-  const engine::StudyResult result = engine::RunStudy(spec, model, cycles, evaluator, progress, token.get());
+  std::optional<engine::StudyResult> sizing;
+  std::optional<engine::ParetoResult> pareto;
+  if (spec.kind == engine::StudyKind::kPareto) {
+    pareto = engine::RunPareto(spec, spec.pareto, model, cycles, evaluator, progress, token.get());
+  } else {
+    sizing = engine::RunStudy(spec, model, cycles, evaluator, progress, token.get());
+  }
+  const engine::StudyResult& result = sizing ? *sizing : pareto->study;
 
   {
     MutexLock lock(&mu_);
@@ -270,7 +278,11 @@ void StudyManager::RunOne(const std::string& id) {
     const bool user_cancelled = cancel_requested_.count(id) > 0;
     if (stopping_ && !user_cancelled) return;  // leave RUNNING: replayed at the next start
   }
-  recorder.Finish(spec, result);
+  if (sizing) {
+    recorder.Finish(spec, *sizing);
+  } else {
+    recorder.Finish(spec, *pareto);
+  }
   const StoredStudy& st = recorder.row();
   if (!recorder.persist_error().ok()) {
     log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", recorder.persist_error().ToString()}});

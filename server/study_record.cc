@@ -212,15 +212,26 @@ void StudyRecorder::OnEngineEvent(const engine::StudyEvent& e) {
 }
 
 void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::StudyResult& result) {
-  st_.state = FinalState(result.termination);
-  const hevsize::v1::StudyTermination termination = api::TerminationToProto(result.termination);
+  FinishWith(result.termination, result.message, api::StudyResultToProto(spec, result, ctx_->params));
+}
+
+void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::ParetoResult& result) {
+  const bool cancelled = result.study.termination == engine::StudyTermination::kCancelled || result.message == "cancelled";
+  const engine::StudyTermination t = cancelled ? engine::StudyTermination::kCancelled : result.study.termination;
+  FinishWith(t, "pareto: " + result.message + "; fuel study: " + result.study.message,
+             api::ParetoStudyResultToProto(spec, result, ctx_->params));
+}
+
+void StudyRecorder::FinishWith(engine::StudyTermination t, const std::string& message,
+                               const hevsize::v1::StudyResult& result) {
+  st_.state = FinalState(t);
+  const hevsize::v1::StudyTermination termination = api::TerminationToProto(t);
   st_.termination = TerminationName(termination);
-  st_.message = persist_error_.ok() ? result.message
-                                    : result.message + "; storing progress failed: " + persist_error_.message();
-  st_.result = api::StudyResultToProto(spec, result).SerializeAsString();
+  st_.message = persist_error_.ok() ? message : message + "; storing progress failed: " + persist_error_.message();
+  st_.result = result.SerializeAsString();
   st_.finished_ms = NowUnixMs();
-  hevsize::v1::StudyEvent finished = FinishedEvent(st_, engine::StudyTerminationName(result.termination) +
-                                                            std::string(": ") + st_.message);
+  hevsize::v1::StudyEvent finished =
+      FinishedEvent(st_, engine::StudyTerminationName(t) + std::string(": ") + st_.message);
   Persist(finished, nullptr);
   if (sequence_ <= stored_sequence_) {  // every event was already stored: write the final state
     st_.last_sequence = stored_sequence_;

@@ -22,6 +22,7 @@
 #include <string>
 
 #include "engine/common/status.h"
+#include "engine/design/pareto.h"
 #include "engine/design/study.h"
 #include "engine/design/study_spec.h"
 #include "hevsize/v1/sizing_service.pb.h"
@@ -80,6 +81,9 @@ class StudyRecorder {
   void OnEngineEvent(const engine::StudyEvent& e);
   // Writes the final state, termination, message and the typed result.
   void Finish(const engine::StudySpec& spec, const engine::StudyResult& result);
+  // The same for a kPareto study: the fuel study's termination (CANCELLED
+  // when the sweep was cancelled) and the result with its front.
+  void Finish(const engine::StudySpec& spec, const engine::ParetoResult& result);
 
   const StoredStudy& row() const { return st_; }
   // The first store error of this run (OK when none).
@@ -87,6 +91,8 @@ class StudyRecorder {
 
  private:
   void Persist(hevsize::v1::StudyEvent& event, const engine::EvaluationRecord* record);
+  void FinishWith(engine::StudyTermination termination, const std::string& message,
+                  const hevsize::v1::StudyResult& result);
   double Elapsed() const;
   void CountEvaluation(const engine::StudyEvent& e, const engine::EvaluationRecord& r);
 

@@ -364,6 +364,12 @@ ParetoResult ParetoRunner::Run() {
       e.type = StudyEvent::Type::kPhase;
       e.phase = StudyPhase::kOptimizer;
       e.evaluations_done = counts_.evaluated;
+      // An upper bound of what is left: each remaining run's iterations,
+      // each with a gradient (2 per free variable, central) and a point.
+      const int per_iteration = 1 + (spec_.central_differences ? 2 : 1) * static_cast<int>(vars_.indices().size());
+      e.evaluations_planned = counts_.evaluated + (n - 1 - k) * options_.max_iterations_per_point * per_iteration;
+      e.has_best = true;
+      e.best_objective = reference_fallback_;  // the fuel study's optimum [L/100 km]
       e.message = "pareto point " + std::to_string(k + 1) + "/" + std::to_string(n) + ", retail cost <= " +
                   FixedDouble(eps, 0) + " $";
       progress_(e);
@@ -410,21 +416,6 @@ ParetoResult ParetoRunner::Run() {
 }
 
 }  // namespace
-
-Status ValidateParetoOptions(const ParetoOptions& o) {
-  if (o.points < 2 || o.points > 100) {
-    return InvalidArgumentError("ParetoOptions.points = " + std::to_string(o.points) + " must be in [2, 100]");
-  }
-  if (o.max_iterations_per_point < 1 || o.max_iterations_per_point > 10000) {
-    return InvalidArgumentError("ParetoOptions.max_iterations_per_point = " +
-                                std::to_string(o.max_iterations_per_point) + " must be in [1, 10000]");
-  }
-  if (!std::isfinite(o.binding_tolerance) || !(o.binding_tolerance > 0) || o.binding_tolerance > 1) {
-    return InvalidArgumentError("ParetoOptions.binding_tolerance = " + ShortestDouble(o.binding_tolerance) +
-                                " must be in (0, 1]");
-  }
-  return OkStatus();
-}
 
 std::vector<int> NonDominated(const std::vector<double>& cost, const std::vector<double>& fuel) {
   HEVSIZE_CHECK(cost.size() == fuel.size()) << cost.size() << " costs for " << fuel.size() << " fuels";

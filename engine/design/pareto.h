@@ -51,21 +51,8 @@
 
 namespace hevsize::engine {
 
-struct ParetoOptions {
-  // Epsilon values of the sweep, both ends included. Range [2, 100]; default 10.
-  int points = 10;
-  // SLSQP iterations (objective calls with a gradient) of each epsilon run.
-  // Range [1, 10000]; default 15.
-  int max_iterations_per_point = 15;
-  // A constraint whose scaled value is > -binding_tolerance at a point is
-  // reported as binding there (scaled as in study.h; the cost constraint as
-  // (retail - eps)/eps). Range (0, 1]; default 1e-3.
-  double binding_tolerance = 1e-3;
-};
-
-// OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
-// "ParetoOptions.points = 1 must be in [2, 100]".
-Status ValidateParetoOptions(const ParetoOptions& o);
+// ParetoOptions and ValidateParetoOptions: engine/design/study_spec.h (a
+// study spec of kind kPareto carries them).
 
 struct ParetoPoint {
   double epsilon_usd = 0;          // the cost bound of this point's run [$]

@@ -225,6 +225,29 @@ const char* StudyObjectiveName(StudyObjective o) {
   return "unknown";
 }
 
+const char* StudyKindName(StudyKind k) {
+  switch (k) {
+    case StudyKind::kSizing: return "sizing";
+    case StudyKind::kPareto: return "pareto";
+  }
+  return "unknown";
+}
+
+Status ValidateParetoOptions(const ParetoOptions& o) {
+  if (o.points < 2 || o.points > 100) {
+    return InvalidArgumentError("ParetoOptions.points = " + std::to_string(o.points) + " must be in [2, 100]");
+  }
+  if (o.max_iterations_per_point < 1 || o.max_iterations_per_point > 10000) {
+    return InvalidArgumentError("ParetoOptions.max_iterations_per_point = " +
+                                std::to_string(o.max_iterations_per_point) + " must be in [1, 10000]");
+  }
+  if (!std::isfinite(o.binding_tolerance) || !(o.binding_tolerance > 0) || o.binding_tolerance > 1) {
+    return InvalidArgumentError("ParetoOptions.binding_tolerance = " + ShortestDouble(o.binding_tolerance) +
+                                " must be in (0, 1]");
+  }
+  return OkStatus();
+}
+
 std::array<StudyVariable, kNumDesignVariables> StudySpec::DefaultVariables() {
   std::array<StudyVariable, kNumDesignVariables> v;
   const auto& infos = DesignVariableInfos();
@@ -263,7 +286,8 @@ bool operator==(const StudySpec& a, const StudySpec& b) {
          a.central_differences == b.central_differences && a.penalty == b.penalty &&
          a.dp.soc_step == b.dp.soc_step && a.dp.torque_controls == b.dp.torque_controls &&
          a.dp.shift_penalty_g == b.dp.shift_penalty_g && a.dp.threads == b.dp.threads &&
-         a.dp.boundary == b.dp.boundary && a.objective == b.objective &&
+         a.dp.boundary == b.dp.boundary && a.objective == b.objective && a.kind == b.kind &&
+         a.pareto == b.pareto &&
          a.cost.battery_usd_per_kwh == b.cost.battery_usd_per_kwh &&
          a.cost.motor_usd_per_kw == b.cost.motor_usd_per_kw &&
          a.cost.motor_base_usd == b.cost.motor_base_usd &&
@@ -353,6 +377,14 @@ Status ValidateStudySpec(const StudySpec& s) {
   {
     const Status st = ValidateCostParameters(s.cost);
     if (!st.ok()) return InvalidArgumentError("StudySpec.cost: " + st.message());
+  }
+
+  if (s.kind != StudyKind::kSizing && s.kind != StudyKind::kPareto) {
+    return Invalid("kind", std::to_string(static_cast<int>(s.kind)), "is not a StudyKind value (sizing, pareto)");
+  }
+  {
+    const Status st = ValidateParetoOptions(s.pareto);
+    if (!st.ok()) return InvalidArgumentError("StudySpec.pareto: " + st.message());
   }
 
   // DP.

@@ -59,6 +59,31 @@ enum class StudyObjective {
 };
 const char* StudyObjectiveName(StudyObjective o);  // "fuel", "tco"
 
+// What a study computes (issue 9).
+enum class StudyKind {
+  kSizing,  // one optimum: baseline, optimal Latin hypercube, optimizer (default)
+  kPareto,  // the fuel study, then the fuel vs retail cost front (engine/design/pareto.h)
+};
+const char* StudyKindName(StudyKind k);  // "sizing", "pareto"
+
+// The epsilon-constraint sweep of a kPareto study (engine/design/pareto.h).
+struct ParetoOptions {
+  // Epsilon values of the sweep, both ends included. Range [2, 100]; default 10.
+  int points = 10;
+  // SLSQP iterations (objective calls with a gradient) of each epsilon run.
+  // Range [1, 10000]; default 15.
+  int max_iterations_per_point = 15;
+  // A constraint whose scaled value is > -binding_tolerance at a point is
+  // reported as binding there (scaled as in study.h; the cost constraint as
+  // (retail - eps)/eps). Range (0, 1]; default 1e-3.
+  double binding_tolerance = 1e-3;
+  friend bool operator==(const ParetoOptions&, const ParetoOptions&) = default;
+};
+
+// OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
+// "ParetoOptions.points = 1 must be in [2, 100]".
+Status ValidateParetoOptions(const ParetoOptions& o);
+
 struct StudyCycleSpec {
   // "builtin" (the built-in urban-delivery cycle) or a cycle reference the
   // caller resolves: a CSV path offline, a stored cycle name on the server.
@@ -112,6 +137,11 @@ struct StudySpec {
   // spec's defaults). Used for the cost figures of every evaluation and for
   // the kTco objective. Validated by ValidateStudySpec.
   CostParameters cost;
+
+  // kSizing (default) or kPareto; `pareto` is used by kPareto only (and
+  // validated always). RunStudy ignores both; RunPareto runs a kPareto spec.
+  StudyKind kind = StudyKind::kSizing;
+  ParetoOptions pareto;
 
   DpOptions dp;
 

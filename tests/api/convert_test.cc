@@ -789,7 +789,7 @@ engine::StudyResult HandResult() {
 
 TEST(StudyResultToProtoTest, CarriesEveryPartOfTheResult) {
   const engine::StudyResult r = HandResult();
-  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec(), r);
+  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec(), r, engine::PaperModel());
   EXPECT_EQ(p.termination(), hevsize::v1::STUDY_TERMINATION_CONVERGED);
   EXPECT_EQ(p.message(), "xtol reached");
   ASSERT_EQ(p.free_variables_size(), 2);
@@ -828,7 +828,7 @@ TEST(StudyResultToProtoTest, NoOptimumLeavesItUnsetAndTable3WithoutOptimumColumn
   engine::StudyResult r = HandResult();
   r.termination = engine::StudyTermination::kNoFeasiblePoint;
   r.optimum = engine::DesignSummary();
-  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec(), r);
+  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec(), r, engine::PaperModel());
   EXPECT_EQ(p.termination(), hevsize::v1::STUDY_TERMINATION_NO_FEASIBLE_POINT);
   EXPECT_FALSE(p.has_optimum());
   for (const hevsize::v1::Table3Row& row : p.table3()) EXPECT_FALSE(row.has_optimum()) << row.name();
@@ -994,4 +994,158 @@ TEST(StudySpecFromProtoTest, SeedZeroSurvivesTheRoundTrip) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->seed, 0u);
 }
+
+// --- issue 9: objective, cost, kind, Pareto, mass and cost ---------------------
+
+TEST(CostFromProtoTest, UnsetFieldsKeepTheSpecDefaultsAndSetOnesAreTaken) {
+  const auto d = CostFromProto(hevsize::v1::CostSettings(), "spec.cost");
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ(d->battery_usd_per_kwh, 440.0);
+  EXPECT_EQ(d->life_years, 10);
+  EXPECT_EQ(d->diesel_usd_per_l, 0.83);
+  hevsize::v1::CostSettings p;
+  p.set_battery_usd_per_kwh(0);  // explicit 0 is a price, not "unset"
+  p.set_life_years(15);
+  p.set_diesel_usd_per_l(1.25);
+  const auto c = CostFromProto(p, "spec.cost");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->battery_usd_per_kwh, 0.0);
+  EXPECT_EQ(c->life_years, 15);
+  EXPECT_EQ(c->diesel_usd_per_l, 1.25);
+  EXPECT_EQ(c->motor_usd_per_kw, 23.0);
+  // Round trip: every field set explicitly.
+  const auto back = CostFromProto(CostToProto(*c), "x");
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->life_years, 15);
+  EXPECT_EQ(back->battery_usd_per_kwh, 0.0);
+}
+
+TEST(CostFromProtoTest, BadValuesNameTheField) {
+  hevsize::v1::CostSettings p;
+  p.set_retail_markup(std::nan(""));
+  EXPECT_THAT(CostFromProto(p, "spec.cost"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.cost.retail_markup = nan")));
+  hevsize::v1::CostSettings q;
+  q.set_life_years(0);
+  EXPECT_THAT(CostFromProto(q, "spec.cost"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.cost: ")));
+  hevsize::v1::StudySpec s;
+  s.mutable_cost()->set_discount_rate_per_year(2);
+  EXPECT_THAT(StudySpecFromProto(s), StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.cost")));
+}
+
+TEST(StudySpecFromProtoTest, ObjectiveKindAndParetoSettingsRoundTrip) {
+  hevsize::v1::StudySpec p;
+  EXPECT_EQ(StudySpecFromProto(p)->kind, engine::StudyKind::kSizing);
+  EXPECT_EQ(StudySpecFromProto(p)->objective, engine::StudyObjective::kFuel);
+  EXPECT_EQ(StudySpecFromProto(p)->pareto.points, 10);
+  p.set_objective(hevsize::v1::STUDY_OBJECTIVE_TCO);
+  p.set_kind(hevsize::v1::STUDY_KIND_PARETO);
+  p.mutable_pareto()->set_points(4);
+  p.mutable_pareto()->set_max_iterations_per_point(3);
+  p.mutable_cost()->set_diesel_usd_per_l(1.5);
+  const auto s = StudySpecFromProto(p);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->objective, engine::StudyObjective::kTco);
+  EXPECT_EQ(s->kind, engine::StudyKind::kPareto);
+  EXPECT_EQ(s->pareto.points, 4);
+  EXPECT_EQ(s->pareto.max_iterations_per_point, 3);
+  EXPECT_EQ(s->pareto.binding_tolerance, 1e-3);
+  EXPECT_EQ(s->cost.diesel_usd_per_l, 1.5);
+  const auto back = StudySpecFromProto(StudySpecToProto(*s));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(*back == *s);
+}
+
+TEST(StudySpecFromProtoTest, BadKindObjectiveAndParetoNameTheField) {
+  hevsize::v1::StudySpec p;
+  p.set_kind(static_cast<hevsize::v1::StudyKind>(7));
+  EXPECT_THAT(StudySpecFromProto(p), StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.kind = 7")));
+  hevsize::v1::StudySpec q;
+  q.set_objective(static_cast<hevsize::v1::StudyObjective>(9));
+  EXPECT_THAT(StudySpecFromProto(q), StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.objective = 9")));
+  hevsize::v1::StudySpec r;
+  r.mutable_pareto()->set_points(1);
+  EXPECT_THAT(StudySpecFromProto(r),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.pareto: ParetoOptions.points = 1")));
+  hevsize::v1::StudySpec t;
+  t.mutable_pareto()->set_binding_tolerance(std::numeric_limits<double>::infinity());
+  EXPECT_THAT(StudySpecFromProto(t),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.pareto.binding_tolerance = inf")));
+}
+
+TEST(SetMassAndCostTest, BaselineAndABiggerPackByHand) {
+  // Baseline, paper-2012: M = 16 000 kg, no change; cost (model spec 11):
+  // battery 440 * 18.75 = 8 250 $, motor 23 * 94 + 500 = 2 662 $, engine
+  // 50 * 155 + 6 250 = 14 000 $, retail 1.2 * 24 912 = 29 894.4 $.
+  hevsize::v1::DesignEvaluation e;
+  SetMassAndCost(engine::PaperModel(), engine::CostParameters(), engine::DesignVariables(), /*feasible=*/true,
+                 /*l_per_100km=*/20, &e);
+  EXPECT_EQ(e.vehicle_mass_kg(), 16000);
+  EXPECT_EQ(e.component_mass().battery_kg(), 0);
+  EXPECT_NEAR(e.cost().battery_usd(), 8250, 1e-9);
+  EXPECT_NEAR(e.cost().motor_usd(), 2662, 1e-9);
+  EXPECT_NEAR(e.cost().engine_usd(), 14000, 1e-9);
+  EXPECT_NEAR(e.cost().retail_usd(), 29894.4, 1e-9);
+  EXPECT_NEAR(e.fuel_cost_usd(), engine::LifetimeFuelCostUsd(engine::CostParameters(), 20), 1e-9);
+  EXPECT_NEAR(e.tco_usd(), 29894.4 + e.fuel_cost_usd(), 1e-9);
+  // hevsize-2026, bat_num 2: the pack doubles; dM's battery term is
+  // battery_module_mass_kg * 25 modules * (2 - 1) (component_mass.h).
+  engine::DesignVariables d;
+  d.bat_num = 2;
+  hevsize::v1::DesignEvaluation f;
+  SetMassAndCost(*engine::ModelForProfile("hevsize-2026"), engine::CostParameters(), d, /*feasible=*/false, 0, &f);
+  const engine::ComponentMass m = engine::ComputeComponentMass(engine::MassParameters(), d);
+  EXPECT_GT(m.battery_kg, 0);
+  EXPECT_EQ(f.component_mass().battery_kg(), m.battery_kg);
+  EXPECT_EQ(f.vehicle_mass_kg(), 16000 + m.delta_kg());
+  EXPECT_NEAR(f.cost().battery_usd(), 16500, 1e-9);
+  EXPECT_EQ(f.tco_usd(), 0) << "no TCO without a feasible fuel figure";
+}
+
+TEST(ParetoFrontToProtoTest, CarriesThePointsCountsAndTheTcoMark) {
+  engine::ParetoResult r;
+  r.ok = true;
+  r.message = "2 non-dominated points of 3";
+  engine::ParetoPoint a, b;
+  a.feasible = b.feasible = true;
+  a.l_per_100km = 19;
+  a.retail_cost_usd = a.cost.retail_usd = 20000;
+  a.tco_usd = 100000;
+  b.l_per_100km = 18;
+  b.retail_cost_usd = b.cost.retail_usd = 30000;
+  b.tco_usd = 95000;
+  b.tco_optimal = true;
+  b.binding = {"retail_cost <= eps", "doh"};
+  r.front = {a, b};
+  r.sweep = {a, b, b};
+  r.tco_index = 1;
+  r.counts.evaluated = 50;
+  r.counts.points_dominated = 1;
+  const hevsize::v1::ParetoFront p = ParetoFrontToProto(r);
+  ASSERT_EQ(p.front_size(), 2);
+  EXPECT_EQ(p.front(0).l_per_100km(), 19);
+  EXPECT_EQ(p.front(1).retail_cost_usd(), 30000);
+  EXPECT_TRUE(p.front(1).tco_optimal());
+  ASSERT_EQ(p.front(1).binding_size(), 2);
+  EXPECT_EQ(p.front(1).binding(1), "doh");
+  EXPECT_EQ(p.tco_index(), 1);
+  EXPECT_EQ(p.sweep_size(), 3);
+  EXPECT_EQ(p.counts().evaluated(), 50);
+  EXPECT_EQ(p.counts().points_dominated(), 1);
+  EXPECT_TRUE(p.ok());
+}
+
+TEST(CycleFuelToProtoTest, CarriesTheTraceFigures) {
+  engine::CycleFuel c;
+  c.cycle = "uddshdv";
+  c.distance_shortfall_percent = 0.037;
+  c.max_speed_deficit_kmh = 2.12;
+  c.full_power_s = 16;
+  const engine::CycleFuel back = CycleFuelFromProto(CycleFuelToProto(c));
+  EXPECT_EQ(back.distance_shortfall_percent, 0.037);
+  EXPECT_EQ(back.max_speed_deficit_kmh, 2.12);
+  EXPECT_EQ(back.full_power_s, 16);
+}
+
 }  // namespace hevsize::api

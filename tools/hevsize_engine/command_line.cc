@@ -241,13 +241,13 @@ std::unique_ptr<Parsed> MakeApp() {
   pareto->add_option("--cycle", p->pareto.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
   AddModelFlags(pareto, &p->pareto.model);
   pareto->add_option("--cycles-dir", p->pareto.cycles_dir, "resolve the spec's cycle names as DIR/NAME.csv, as for study");
-  pareto->add_option("--points", p->pareto.points, "epsilon values of the sweep, both ends included, range [2, 100]")
-      ->check(IntRange(2, 100))
-      ->capture_default_str();
+  pareto->add_option("--points", p->pareto.points, "epsilon values of the sweep, both ends included, range [2, 100]; "
+                                               "default: the spec's pareto.points (10)")
+      ->check(IntRange(2, 100));
   pareto->add_option("--max-iterations", p->pareto.max_iterations_per_point,
-                     "SLSQP iterations of each epsilon run, range [1, 10000]")
-      ->check(IntRange(1, 10000))
-      ->capture_default_str();
+                     "SLSQP iterations of each epsilon run, range [1, 10000]; default: the spec's "
+                     "pareto.maxIterationsPerPoint (15)")
+      ->check(IntRange(1, 10000));
   p->pareto.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   pareto->add_option("--threads", p->pareto.threads, "parallel evaluations, range [1, 256]; default: the cores")
       ->check(IntRange(1, 256))

@@ -26,6 +26,7 @@
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
+#include "engine/design/pareto.h"
 #include "engine/design/study_spec.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
@@ -190,13 +191,16 @@ struct ParetoArgs {
   std::string spec;                  // as StudyArgs
   std::string cycle;
   std::string cycles_dir;
-  int points = 10;                   // ParetoOptions::points, [2, 100]
-  int max_iterations_per_point = 15; // [1, 10000]
+  // Override the spec's `pareto` settings (default 10 points, 15 iterations).
+  std::optional<int> points;                    // ParetoOptions::points, [2, 100]
+  std::optional<int> max_iterations_per_point;  // [1, 10000]
   int threads = 1;                   // [1, 256]; the command line defaults it to the cores
   bool json = false;                 // {"front": [...], ...} on stdout
   bool quiet = false;
 };
 int RunParetoCommand(const ParetoArgs& a);
+// The front as a text table (one line per point, the TCO optimum marked).
+std::string ParetoFrontTable(const engine::ParetoResult& r);
 
 // The file a spec's cycle name stands for: "builtin" stays; with a non-empty
 // `cycles_dir`, a stored-cycle name ([a-z0-9_-]{1,64}) is cycles_dir/NAME.csv

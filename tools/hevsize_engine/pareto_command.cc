@@ -77,7 +77,9 @@ Json ParetoToJson(const engine::ParetoResult& r) {
   return j;
 }
 
-std::string FrontTable(const engine::ParetoResult& r) {
+}  // namespace
+
+std::string ParetoFrontTable(const engine::ParetoResult& r) {
   std::string out;
   char line[512];
   std::snprintf(line, sizeof(line), "  %3s %10s %10s %10s %10s  %-46s %s\n", "#", "retail $", "L/100 km", "TCO $",
@@ -97,16 +99,14 @@ std::string FrontTable(const engine::ParetoResult& r) {
   return out;
 }
 
-}  // namespace
-
 int RunParetoCommand(const ParetoArgs& a) {
   auto setup = LoadStudySetup(a.spec, a.cycle, a.cycles_dir, a.model);
   if (!setup.ok()) return Fail(setup.status());
+  setup->spec.kind = engine::StudyKind::kPareto;
+  if (a.points) setup->spec.pareto.points = *a.points;
+  if (a.max_iterations_per_point) setup->spec.pareto.max_iterations_per_point = *a.max_iterations_per_point;
   if (Status s = engine::ValidateStudySpec(setup->spec); !s.ok()) return Fail(s);
-  engine::ParetoOptions options;
-  options.points = a.points;
-  options.max_iterations_per_point = a.max_iterations_per_point;
-  if (Status s = engine::ValidateParetoOptions(options); !s.ok()) return Fail(s);
+  const engine::ParetoOptions& options = setup->spec.pareto;
   const engine::BatchEvaluator evaluator =
       engine::MakeLocalEvaluator(setup->params, setup->weighted, setup->spec.dp, a.threads);
   const bool progress = !a.quiet && ::isatty(2);
@@ -133,7 +133,7 @@ int RunParetoCommand(const ParetoArgs& a) {
             << "  cheapest feasible: retail " << FixedDouble(r.cheapest.retail_cost_usd, 0) << " $"
             << (r.cheapest.feasible ? ", " + FixedDouble(r.cheapest.l_per_100km, 4) + " L/100 km" : ", DP-infeasible")
             << "\n\n"
-            << FrontTable(r);
+            << ParetoFrontTable(r);
   return kExitOk;
 }
 

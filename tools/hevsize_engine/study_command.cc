@@ -61,7 +61,8 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
 };
 
-Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const engine::StudyResult& r) {
+Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const engine::StudyResult& r,
+                   const engine::ModelParameters& params) {
   ::mkdir(dir.c_str(), 0755);
   struct stat st;
   if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
@@ -71,7 +72,7 @@ Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const 
   if (!csv) return InvalidArgumentError("--out: cannot write " + dir + "/evaluations.csv");
   csv << StudyEvaluationsCsv(r);
   std::ofstream js(dir + "/result.json");
-  js << api::MessageToJsonText(api::StudyResultToProto(spec, r));
+  js << api::MessageToJsonText(api::StudyResultToProto(spec, r, params));
   if (!csv || !js) return InvalidArgumentError("--out: write to " + dir + " failed");
   return OkStatus();
 }
@@ -167,13 +168,28 @@ int RunStudyCommand(const StudyArgs& a) {
   const std::vector<engine::WeightedCycle>& weighted = setup->weighted;
   const engine::BatchEvaluator evaluator = engine::MakeLocalEvaluator(params, weighted, spec.dp, *threads);
   ProgressBar bar(!a.quiet && ::isatty(2));
+  if (spec.kind == engine::StudyKind::kPareto) {
+    // The same run as `hevsize-engine pareto` and a PARETO study on the
+    // server; --json prints the typed StudyResult with `pareto` set.
+    const engine::ParetoResult pr = engine::RunPareto(spec, spec.pareto, params, cycles, evaluator,
+                                                      [&](const engine::StudyEvent& e) { bar.Update(e); });
+    if (a.json) {
+      std::cout << api::MessageToJsonText(api::ParetoStudyResultToProto(spec, pr, params));
+      return kExitOk;
+    }
+    std::cout << "Pareto study '" << spec.name << "': " << pr.message << " (fuel study "
+              << engine::StudyTerminationName(pr.study.termination) << "), evaluations " << pr.counts.evaluated
+              << ", DP runs " << pr.counts.dp_runs << ", wall " << FixedDouble(pr.wall_s, 1) << " s\n\n"
+              << ParetoFrontTable(pr);
+    return kExitOk;
+  }
   const engine::StudyResult r =
       engine::RunStudy(spec, params, cycles, evaluator, [&](const engine::StudyEvent& e) { bar.Update(e); });
   if (!a.out.empty()) {
-    if (Status s = WriteOutDir(a.out, spec, r); !s.ok()) return Fail(s);
+    if (Status s = WriteOutDir(a.out, spec, r, params); !s.ok()) return Fail(s);
   }
   if (a.json) {
-    std::cout << api::MessageToJsonText(api::StudyResultToProto(spec, r));
+    std::cout << api::MessageToJsonText(api::StudyResultToProto(spec, r, params));
     return kExitOk;
   }
   std::cout << "Study '" << spec.name << "' (objective " << engine::StudyObjectiveName(spec.objective)
