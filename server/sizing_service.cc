@@ -166,6 +166,8 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
   if (!design.ok()) return ToGrpc(design.status());
   auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
+  auto cost = api::CostFromProto(req->cost(), "cost");
+  if (!cost.ok()) return ToGrpc(cost.status());
   if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
 
   // Feasibility first, on every cycle.
@@ -186,6 +188,7 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
     resp->set_status(hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
     resp->set_message(violations);
     resp->set_violations(violations);
+    api::SetMassAndCost(ctx->params, *cost, *design, /*feasible=*/false, 0, resp);
     return grpc::Status::OK;
   }
   std::vector<std::string> keys;
@@ -199,6 +202,7 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
   resp->set_cache_hit(o.cache_hit);
   resp->set_compute_s(o.compute_s);
   for (const engine::CycleFuel& c : o.cycles) *resp->add_cycles() = api::CycleFuelToProto(c);
+  api::SetMassAndCost(ctx->params, *cost, *design, o.status == engine::DpOutcome::Status::kOptimal, o.objective, resp);
   if (req->include_trajectory() && o.status == engine::DpOutcome::Status::kOptimal) {
     engine::DpSolver solver(ctx->dp);
     // The DP's own cycle: the achieved trace under profiles with one.

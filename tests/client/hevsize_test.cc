@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "engine/common/format.h"
 #include "engine/common/json.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
@@ -88,6 +89,76 @@ TEST_F(HevsizeClientTest, StatusJsonSpecIsAcceptedBySubmit) {
   StatusOr<Json> same = ParseJson(out, "submit --json");
   ASSERT_TRUE(same.ok()) << out;
   EXPECT_EQ((*same)["id"].string(), id);
+}
+
+// Issue 9: a PARETO study through the server, watched to the end by the
+// client, has the front of the offline tool on the same spec, bit for bit
+// (both print doubles shortest-round-trip, so equal text is equal bits).
+TEST_F(HevsizeClientTest, ParetoStudyThroughTheServerEqualsTheOfflineFront) {
+  // Small: two free variables, a coarse DP grid, four epsilon points.
+  const std::string spec = WriteFile(dir_, "pareto.json", R"({
+    "name": "pareto-small", "kind": "STUDY_KIND_PARETO", "cycles": [{"name": "builtin"}],
+    "variables": [{"name": "mot_tor", "fixed": true}, {"name": "mot_spd", "fixed": true},
+                  {"name": "vdscale", "fixed": true}, {"name": "sscale", "fixed": true},
+                  {"name": "bat_num", "fixed": true}, {"name": "i0", "fixed": true}],
+    "doeSize": 4, "maxIterations": 4, "dp": {"socStep": 0.01},
+    "pareto": {"points": 4, "maxIterationsPerPoint": 3}})");
+  std::string out;
+  ASSERT_EQ(Client("submit " + spec + " --watch", &out), 0) << out;
+  const std::string id = FirstLine(out);
+  EXPECT_THAT(out, HasSubstr("Pareto front")) << "the watch ends with the front";
+  EXPECT_THAT(out, HasSubstr("<- TCO optimum"));
+  ASSERT_EQ(Client("status " + id + " --json", &out), 0) << out;
+  StatusOr<Json> status = ParseJson(out, "status --json");
+  ASSERT_TRUE(status.ok()) << status.status().ToString() << "\n" << out;
+  EXPECT_EQ((*status)["state"].string(), "STUDY_STATE_SUCCEEDED") << out;
+  const Json& pareto = (*status)["result"]["pareto"];
+  ASSERT_TRUE(pareto["ok"].boolean()) << out;
+  const Json& served = pareto["front"];
+
+  const Json offline = testing::RunEngineJson("pareto --spec " + spec + " --threads 2 --json --quiet");
+  const Json& front = offline["front"];
+  ASSERT_GE(front.size(), 2u) << offline.Pretty();
+  ASSERT_EQ(served.size(), front.size()) << pareto.Pretty() << "\n" << offline.Pretty();
+  static const char* kVariables[] = {"mot_tor", "mot_spd", "motorp", "vdscale", "sscale", "bat_num", "bat_ah", "i0"};
+  static const char* kJsonNames[] = {"motTor", "motSpd", "motorp", "vdscale", "sscale", "batNum", "batAh", "i0"};
+  int tco_marks = 0;
+  for (size_t i = 0; i < front.size(); ++i) {
+    const Json& a = served[i];
+    const Json& b = front[i];
+    SCOPED_TRACE("front point " + std::to_string(i));
+    for (int v = 0; v < 8; ++v) {
+      // proto3 JSON leaves a field out when it is 0; no design variable is 0.
+      EXPECT_EQ(a["design"][kJsonNames[v]].number(), b["design"][kVariables[v]].number()) << kVariables[v];
+    }
+    EXPECT_EQ(a["lPer100km"].number(), b["l_per_100km"].number());
+    EXPECT_EQ(a["retailCostUsd"].number(), b["retail_cost_usd"].number());
+    EXPECT_EQ(a["tcoUsd"].number(), b["tco_usd"].number());
+    EXPECT_EQ(a["fuelG"].number(), b["fuel_g"].number());
+    EXPECT_TRUE(a["feasible"].boolean());
+    EXPECT_TRUE(b["feasible"].boolean());
+    const bool marked = a.Contains("tcoOptimal") && a["tcoOptimal"].boolean();
+    EXPECT_EQ(marked, b["tco_optimal"].boolean());
+    tco_marks += marked;
+    if (i > 0) {  // non-dominated, by increasing cost
+      EXPECT_GT(a["retailCostUsd"].number(), served[i - 1]["retailCostUsd"].number());
+      EXPECT_LT(a["lPer100km"].number(), served[i - 1]["lPer100km"].number());
+    }
+  }
+  EXPECT_EQ(tco_marks, 1);
+  // The sweep's designs were stored: evaluating one is a cache hit.
+  const Json& d = served[0]["design"];
+  std::string design = "--design ";
+  for (int v = 0; v < 8; ++v) {
+    design += std::string(kVariables[v]) + "=" + ShortestDouble(d[kJsonNames[v]].number()) + ",";
+  }
+  design.pop_back();
+  ASSERT_EQ(Client("evaluate " + design + " --soc-step 0.01 --json", &out), 0) << out;
+  StatusOr<Json> e = ParseJson(out, "evaluate --json");
+  ASSERT_TRUE(e.ok()) << out;
+  EXPECT_TRUE((*e)["cacheHit"].boolean()) << out;
+  EXPECT_EQ((*e)["lPer100km"].number(), served[0]["lPer100km"].number());
+  EXPECT_EQ((*e)["cost"]["retailUsd"].number(), served[0]["retailCostUsd"].number());
 }
 
 TEST_F(HevsizeClientTest, OldSpecFormatIsANamedError) {
