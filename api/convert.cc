@@ -390,7 +390,7 @@ hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o) {
 }
 
 StatusOr<engine::ModelParameters> ModelFromProto(const hevsize::v1::ModelSelection& p, const std::string& field) {
-  const std::string profile = p.profile().empty() ? std::string(engine::kPaper2012Profile) : p.profile();
+  const std::string profile = p.profile().empty() ? std::string(engine::kDefaultProfile) : p.profile();
   StatusOr<engine::ModelParameters> params = engine::ModelForProfile(profile);
   if (!params.ok()) return InvalidArgumentError(field + ".profile: " + params.status().message());
   HEVSIZE_RETURN_IF_ERROR(Finite(p.payload_kg(), field + ".payload_kg"));

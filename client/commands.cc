@@ -112,7 +112,7 @@ void AddEvaluationFlags(App& a, CLI::App* sub) {
       ->check(IntRange(2, 1001));
   sub->add_option("--beta", a.beta, "DP shift penalty [g per gear change], range [0, 1000]; default: the server's")
       ->check(FiniteRange(0, 1000));
-  sub->add_option("--profile", cl.profile, "model profile: paper-2012 or hevsize-2026; default: paper-2012")
+  sub->add_option("--profile", cl.profile, "model profile: paper-2012 or hevsize-2026; default: the server's (hevsize-2026)")
       ->check(cli::OneOf({"paper-2012", "hevsize-2026"}));
   sub->add_option("--payload-kg", cl.payload_kg, "payload [kg], range [0, 20000]")
       ->check(FiniteRange(0, 20000))

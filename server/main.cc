@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
     kLog.Error("cannot open the database: " + store.status().ToString(), {{"db", db}});
     return 1;
   }
-  const engine::ModelParameters params = engine::PaperModel();
+  const engine::ModelParameters params = engine::DefaultModel();
   auto cycles = server::CycleRegistry::Create(store->get(), cycles_dir, params.time_step_s);
   if (!cycles.ok()) {
     kLog.Error("cannot load cycles: " + cycles.status().ToString());

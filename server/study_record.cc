@@ -30,6 +30,9 @@ StatusOr<StoredStudySpec> ReadStoredSpec(const StoredStudy& s) {
     }
     out.spec = *std::move(spec);
   }
+  // A schema-1 row predates the profiles: it ran paper-2012 (an empty
+  // ModelSelection now means the default profile, hevsize-2026).
+  if (s.spec.empty()) p.mutable_model()->set_profile(engine::kPaper2012Profile);
   auto model = api::ModelFromProto(p.model(), "spec.model");
   if (!model.ok()) return InternalError("study " + s.id + ": the stored model is invalid: " + model.status().message());
   out.model = *std::move(model);

@@ -175,6 +175,12 @@ struct Validator {
 
 }  // namespace
 
+ModelParameters DefaultModel() {
+  StatusOr<ModelParameters> p = ModelForProfile(kDefaultProfile);
+  HEVSIZE_CHECK(p.ok()) << "the default profile does not build: " << p.status().message();
+  return *std::move(p);
+}
+
 StatusOr<ModelParameters> ModelForProfile(std::string_view name) {
   if (name == kPaper2012Profile) return PaperModel();
   if (name == kHevsize2026Profile) {

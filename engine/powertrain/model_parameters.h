@@ -7,11 +7,12 @@
 // source in the comment.
 //
 // Model profiles (ModelParameters::profile; ModelForProfile() builds them):
-//   paper-2012    (kPaper2012Profile, THE DEFAULT, PaperModel()): sections 1-9;
+//   paper-2012    (kPaper2012Profile, PaperModel()): sections 1-9;
 //                 M = vehicle.curb_mass_kg + vehicle.payload_kg whatever the
 //                 design, and the cycle must be followed exactly (the "cycle"
 //                 constraint is the largest force deficit, <= 0).
-//   hevsize-2026  (kHevsize2026Profile): sections 1-12. The design's mass
+//   hevsize-2026  (kHevsize2026Profile, THE DEFAULT of the tools and the API:
+//                 kDefaultProfile, DefaultModel()): sections 1-12. The design's mass
 //                 M(x) = mass.base_vehicle_mass_kg + vehicle.payload_kg + dM(x)
 //                 (section 10, component_mass.h) is eq. 2.9's M and M_r
 //                 everywhere (cycle loads, the DP, every performance
@@ -24,8 +25,11 @@
 //                 and bounds.trace_shortfall_max_percent; the payload is
 //                 vehicle.payload_kg in both profiles (range [0, 20 000] kg
 //                 under hevsize-2026, ValidatePayloadKg).
-// The default stays paper-2012 in this version: the server, the API and the
-// README's figures still assume it (issue 9 will make hevsize-2026 the default).
+// The struct's own defaults (ModelParameters{}, PaperModel()) are the
+// paper-2012 profile, the reference the golden tests pin; what a user gets
+// without naming a profile (hevsize-engine without --profile, an empty
+// hevsize.v1.ModelSelection, hevsize-server's GetServerInfo) is
+// kDefaultProfile, hevsize-2026 (issue 9).
 //
 // Units: SI (m, s, kg, N, N*m, rad/s, W, J, Pa, A, V, C) unless a name carries
 // a suffix (_rpm, _kw, _ah, _l, ...).
@@ -172,6 +176,8 @@ struct PerformanceBounds {
 
 inline constexpr char kPaper2012Profile[] = "paper-2012";
 inline constexpr char kHevsize2026Profile[] = "hevsize-2026";
+// The profile of every tool and request that names none.
+inline constexpr char kDefaultProfile[] = "hevsize-2026";
 
 struct ModelParameters {
   std::string profile = kPaper2012Profile;  // kPaper2012Profile or kHevsize2026Profile
@@ -401,6 +407,9 @@ inline ModelParameters PaperModel() { return ModelParameters{}; }
 // INVALID_ARGUMENT "profile 'x' is unknown; known profiles: paper-2012,
 // hevsize-2026". Thread-safe.
 StatusOr<ModelParameters> ModelForProfile(std::string_view name);
+
+// ModelForProfile(kDefaultProfile) (which cannot fail). Thread-safe.
+ModelParameters DefaultModel();
 
 // Checks that the profile is known, then every field's FieldCheck in
 // VisitFields order, and returns the first violation; the message names the
