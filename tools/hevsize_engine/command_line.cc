@@ -51,9 +51,11 @@ void AddModelFlags(CLI::App* sub, ModelArgs* m) {
                   "model profile: paper-2012 (fixed 16000 kg + payload, exact cycle following) or hevsize-2026 "
                   "(component mass, achievable trace within 1 %)")
       ->check(OneOf({"paper-2012", "hevsize-2026"}))
+      ->each([m](const std::string&) { m->given = true; })
       ->capture_default_str();
   sub->add_option("--payload-kg", m->payload_kg, "payload added to the vehicle mass [kg], range [0, 20000]")
       ->check(FiniteRange(0, 20000))
+      ->each([m](const std::string&) { m->given = true; })
       ->capture_default_str();
 }
 

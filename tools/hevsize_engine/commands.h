@@ -49,6 +49,8 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
 struct ModelArgs {
   std::string profile = "paper-2012";  // paper-2012 | hevsize-2026 (engine::ModelForProfile)
   double payload_kg = 0;               // [0, 20000] kg, added to M in both profiles
+  bool given = false;                  // either flag is on the command line (study, pareto: it
+                                       // replaces the spec's `model`)
 };
 // ModelForProfile(profile) with vehicle.payload_kg = payload_kg, validated
 // (the errors name --profile / --payload-kg).
@@ -148,7 +150,11 @@ int RunLineScan(const LineScanArgs& a);
 // naming it), values checked by api::StudySpecFromProto; errors start with
 // `source`. Unlike the service, cycles[i].name may be a CSV path ("builtin"
 // or a file, as --cycle); weight 0 means 1. No cycles: the built-in one.
-StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source);
+// When `model` is not null it receives the spec's `model` (ModelSelection, read
+// by api::ModelFromProto as the server reads it; errors name `source: model`)
+// when the spec sets that field, else nullopt.
+StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source,
+                                              std::optional<engine::ModelParameters>* model = nullptr);
 
 struct StudyArgs {
   ModelArgs model;
@@ -173,8 +179,10 @@ int RunStudyCommand(const StudyArgs& a);
 
 // A study spec and its cycles, loaded as `study` does: --spec (or the
 // defaults), --cycle replacing the spec's cycles, names under --cycles-dir;
-// the model of --profile / --payload-kg (ReadModel). Errors name the flag or
-// the file.
+// the model: --profile / --payload-kg (ReadModel) when either is given
+// (model.given; it replaces the spec's whole model, as --doe or --seed replace
+// the spec's values), else the spec's `model` when it sets one (as on the
+// server), else paper-2012. Errors name the flag or the file.
 struct StudySetup {
   engine::StudySpec spec;
   engine::ModelParameters params;

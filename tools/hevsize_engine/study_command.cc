@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "api/convert.h"
@@ -78,9 +79,17 @@ Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const 
 
 }  // namespace
 
-StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source) {
+StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string_view source,
+                                              std::optional<engine::ModelParameters>* model) {
   HEVSIZE_ASSIGN_OR_RETURN(hevsize::v1::StudySpec p, api::StudySpecFromJsonText(text, source));
   const std::string src(source);
+  if (model != nullptr) {
+    model->reset();
+    if (p.has_model()) {
+      HEVSIZE_ASSIGN_OR_RETURN(engine::ModelParameters params, api::ModelFromProto(p.model(), src + ": model"));
+      *model = std::move(params);
+    }
+  }
   // The offline tool's cycles are files: CycleRef.name is "builtin" or a CSV
   // path (LoadCycle), which the service's name rule would refuse.
   std::vector<engine::StudyCycleSpec> cycles;
@@ -109,12 +118,17 @@ StatusOr<StudySetup> LoadStudySetup(const std::string& spec_file, const std::str
                                     const std::string& cycles_dir, const ModelArgs& model) {
   StudySetup setup;
   engine::StudySpec& spec = setup.spec;
+  std::optional<engine::ModelParameters> spec_model;
   if (!spec_file.empty()) {
     HEVSIZE_ASSIGN_OR_RETURN(std::string text, ReadFile(spec_file));
-    HEVSIZE_ASSIGN_OR_RETURN(spec, ReadStudySpecFile(text, spec_file));
+    HEVSIZE_ASSIGN_OR_RETURN(spec, ReadStudySpecFile(text, spec_file, &spec_model));
   }
   if (!cycle.empty()) spec.cycles = {engine::StudyCycleSpec{cycle, 1.0}};
-  HEVSIZE_ASSIGN_OR_RETURN(setup.params, ReadModel(model));
+  if (spec_model.has_value() && !model.given) {
+    setup.params = *std::move(spec_model);
+  } else {
+    HEVSIZE_ASSIGN_OR_RETURN(setup.params, ReadModel(model));
+  }
   for (const engine::StudyCycleSpec& c : spec.cycles) {
     auto loaded = LoadCycle(ResolveCycleName(c.cycle, cycles_dir), setup.params);
     if (!loaded.ok()) {

@@ -305,6 +305,24 @@ TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
   EXPECT_EQ(j["baseline"]["lPer100km"].number(), 17.456718530358444);
 }
 
+TEST(HevsizeEngineTest, StudySpecModelIsUsedUnlessAModelFlagIsGiven) {
+  // Regression: the offline study ignored the spec's `model` (it always ran
+  // the --profile default, paper-2012). The cycle constraint's unit tells the
+  // profiles apart: % (trace shortfall) under hevsize-2026, kN under paper-2012.
+  const std::string spec = WriteFile(
+      "model.json", R"({"cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":9,"model":{"profile":"hevsize-2026"}})");
+  auto cycle_unit = [](const Json& j) {
+    for (const Json& c : j["baseline"]["constraints"].array()) {
+      if (c["name"].string() == "cycle") return c["unit"].string();
+    }
+    return std::string("none");
+  };
+  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --json --quiet --threads 1")), "%");
+  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --profile paper-2012 --json --quiet --threads 1")),
+            "kN");
+  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --payload-kg 0 --json --quiet --threads 1")), "kN");
+}
+
 TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
   const std::string spec = WriteFile("old.json", R"({"doe":{"size":8}})");
   ExpectEngineBadInput("study --spec " + spec + " --quiet", "doe");

@@ -1,11 +1,15 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Unit tests of the study command's spec file (ReadStudySpecFile).
+// Unit tests of the study command's spec file (ReadStudySpecFile) and of
+// LoadStudySetup's model: the flags when given, else the spec's `model`.
+#include <fstream>
+#include <optional>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
 #include "tools/hevsize_engine/commands.h"
 
 namespace hevsize::tool {
@@ -62,6 +66,54 @@ TEST(ReadStudySpecFileTest, ErrorsNameTheFileAndTheField) {
   auto doe = ReadStudySpecFile(R"({"doeSize":1})", "spec.json");
   ASSERT_FALSE(doe.ok());
   EXPECT_THAT(doe.status().message(), StartsWith("spec.json: "));
+}
+
+TEST(ReadStudySpecFileTest, ReadsTheSpecsModel) {
+  std::optional<engine::ModelParameters> model;
+  auto s = ReadStudySpecFile(R"({"model":{"profile":"hevsize-2026","payloadKg":1500}})", "spec.json", &model);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_TRUE(model.has_value());
+  EXPECT_EQ(model->profile, "hevsize-2026");
+  EXPECT_EQ(model->vehicle.payload_kg, 1500.0);
+  // No `model`: nothing (the caller's default applies).
+  ASSERT_TRUE(ReadStudySpecFile(R"({"name":"t"})", "spec.json", &model).ok());
+  EXPECT_FALSE(model.has_value());
+  // An empty `model` is paper-2012, as on the server.
+  ASSERT_TRUE(ReadStudySpecFile(R"({"model":{}})", "spec.json", &model).ok());
+  ASSERT_TRUE(model.has_value());
+  EXPECT_EQ(model->profile, "paper-2012");
+  auto bad = ReadStudySpecFile(R"({"model":{"profile":"paper-2013"}})", "spec.json", &model);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(), StartsWith("spec.json: model.profile: profile 'paper-2013' is unknown"));
+  auto payload = ReadStudySpecFile(R"({"model":{"payloadKg":-1}})", "spec.json", &model);
+  ASSERT_FALSE(payload.ok());
+  EXPECT_THAT(payload.status().message(), StartsWith("spec.json: model"));
+}
+
+std::string WriteSpec(const std::string& text) {
+  const std::string path = testing::MakeTempDir() + "/spec.json";
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(LoadStudySetupTest, TheSpecsModelUnlessAFlagIsGiven) {
+  const std::string spec = WriteSpec(R"({"model":{"profile":"hevsize-2026","payloadKg":500}})");
+  ModelArgs flags;  // defaults, not given
+  auto a = LoadStudySetup(spec, "", "", flags);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_EQ(a->params.profile, "hevsize-2026");
+  EXPECT_EQ(a->params.vehicle.payload_kg, 500.0);
+  // --profile given: it replaces the spec's whole model (payload too).
+  flags.profile = "paper-2012";
+  flags.given = true;
+  auto b = LoadStudySetup(spec, "", "", flags);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(b->params.profile, "paper-2012");
+  EXPECT_EQ(b->params.vehicle.payload_kg, 0.0);
+  // A spec without `model`: the flags (here their defaults).
+  auto c = LoadStudySetup(WriteSpec(R"({"name":"t"})"), "", "", ModelArgs{});
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->params.profile, "paper-2012");
 }
 
 }  // namespace
