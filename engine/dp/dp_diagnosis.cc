@@ -4,13 +4,20 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/common/check.h"
 #include "engine/common/format.h"
 
 namespace hevsize::engine {
 
+bool DpStartIsFeasibleInGear(const DpWorkspace& ws, bool level_set, double soc0, int gear) {
+  HEVSIZE_CHECK(gear >= 1 && gear <= ws.gears()) << "gear " << gear;
+  const size_t at = static_cast<size_t>(gear - 1) * ws.nodes();
+  const double start_level = DpInterpolate(ws.level(0) + at, ws.grid(), soc0);
+  return level_set ? start_level <= 0 : DpInterpolate(ws.value(0) + at, ws.grid(), soc0) < kDpFeasibleCostLimit;
+}
+
 bool DpStartIsFeasible(const DpWorkspace& ws, bool level_set, double soc0) {
-  const double start_level = DpInterpolate(ws.level(0), ws.grid(), soc0);
-  return level_set ? start_level <= 0 : DpInterpolate(ws.value(0), ws.grid(), soc0) < kDpFeasibleCostLimit;
+  return DpStartIsFeasibleInGear(ws, level_set, soc0, kDpInitialGear);
 }
 
 bool DpFeasibleSocBand(const DpWorkspace& ws, bool level_set, int k, double* low, double* high) {
@@ -60,9 +67,38 @@ DpInfeasibility DiagnoseDpInfeasibility(const DpWorkspace& ws, bool level_set, d
     DpFeasibleSocBand(ws, level_set, 0, &low, &high);
     out.soc_low = low;
     out.soc_high = high;
-    out.message = "the terminal constraint SOC_N >= " + ShortestDouble(soc0) + " cannot be met from SOC_0 = " +
-                  ShortestDouble(soc0) + " in gear 1; feasible initial SOC band [" + FixedDouble(low, 3) + ", " +
-                  FixedDouble(high, 3) + "]";
+    // The initial gear is fixed (model spec section 3). When SOC_0 itself is
+    // feasible in another gear, that rule, not the terminal constraint, is
+    // what fails: typically a cycle that starts moving, whose stage 0 gears 1
+    // and 2 (the only ones reachable from gear 1) cannot drive.
+    std::string other_gears;
+    int n_other = 0;
+    for (int g = 1; g <= ws.gears(); ++g) {
+      if (g == kDpInitialGear || !DpStartIsFeasibleInGear(ws, level_set, soc0, g)) continue;
+      other_gears += (n_other++ > 0 ? ", " : "") + std::to_string(g);
+    }
+    if (n_other == 0) {
+      out.message = "the terminal constraint SOC_N >= " + ShortestDouble(soc0) + " cannot be met from SOC_0 = " +
+                    ShortestDouble(soc0) + " in gear 1; feasible initial SOC band [" + FixedDouble(low, 3) + ", " +
+                    FixedDouble(high, 3) + "]";
+    } else {
+      const StageControls& c = ws.controls();
+      const int reachable = std::min(kDpInitialGear + 1, ws.gears());  // gears 1 .. reachable drive stage 0
+      bool stage0_blocked = true;
+      for (int g = kDpInitialGear; g <= reachable; ++g) {
+        stage0_blocked = stage0_blocked && c.gear(0, g - 1).num_controls == 0;
+      }
+      const std::string initial = std::to_string(kDpInitialGear);
+      const std::string gears_text =
+          "gear " + initial + (reachable > kDpInitialGear ? " or " + std::to_string(reachable) : "");
+      out.message = "no feasible start from SOC_0 = " + ShortestDouble(soc0) + " in gear " + initial +
+                    ", the DP's initial gear (model spec section 3): " +
+                    (stage0_blocked ? "stage 0 (t = " + ShortestDouble(cycle.time_s[0]) + " s, v = " +
+                                          FixedDouble(c.mean_speed_mps(0) * 3.6, 1) + " km/h) has no control in " +
+                                          gears_text
+                                    : "no shift sequence from gear " + initial + " reaches a feasible end") +
+                    "; SOC_0 would be feasible with initial gear" + (n_other > 1 ? "s " : " ") + other_gears;
+    }
   }
   return out;
 }

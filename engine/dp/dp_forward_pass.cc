@@ -110,7 +110,7 @@ bool RunDpForwardPass(const Powertrain& pt, const DriveCycle& cycle, const DpOpt
   reserve(tr.battery_power_w); reserve(tr.battery_current_a); reserve(tr.fuel_rate_g_s);
   tr.soc.reserve(n_stages + 1);
   double soc = soc0;
-  int gear = 0;  // 0-based
+  int gear = kDpInitialGear - 1;  // 0-based; fixed by the model spec (dp_grid.h)
   tr.soc.push_back(soc);
   for (int k = 0; k < n_stages; ++k) {
     const double voc = battery.OpenCircuitVoltage(soc);

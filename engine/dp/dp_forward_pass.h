@@ -1,7 +1,8 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The DP's forward pass (engine/dp/dp_solver.h; model spec section 8): from
-// (SOC_0, gear 1), at each stage k the best of the gears h in {g-1, g, g+1}
+// (SOC_0, gear 1) -- the initial gear is 1 for every cycle, also one that
+// starts moving (model spec section 3; kDpInitialGear, dp_grid.h) -- at each stage k the best of the gears h in {g-1, g, g+1}
 // re-optimized at the actual SOC (no snapping to nodes) with the interpolated
 // cost-to-go J_k+1 and level L_k+1 of the backward pass, cost + beta*|h - g|,
 // by the level-set preference (DpBetter). It records the trajectory (speeds,

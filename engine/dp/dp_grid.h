@@ -28,6 +28,10 @@ inline constexpr double kDpFeasibleCostLimit = 1e20;
 inline constexpr double kDpHardInfeasibleLevel = 1.0;
 // A SOC this far outside [soc_min, soc_max] still counts as inside.
 inline constexpr double kDpSocTolerance = 1e-12;
+// The gear before stage 0, 1-based: model spec section 3 fixes the initial
+// gear at 1 (gear_0 = 1; stage 0 is driven in gear_1 = gear_0 + shift_0, so in
+// gear 1 or 2), for every cycle, including one that starts moving.
+inline constexpr int kDpInitialGear = 1;
 
 // The fixed data of the SOC grid and battery for one solve.
 struct DpGrid {

@@ -19,6 +19,15 @@
 // the interpolated cost-to-go (no snapping to nodes) and records the
 // trajectory; the reported fuel is that trajectory's fuel.
 //
+// Initial gear: 1, for every cycle (model spec section 3: "The initial gear is
+// 1"; kDpInitialGear, dp_grid.h), so stage 0 is driven in gear 1 or 2. A cycle
+// that starts moving fast enough that both over-speed (e.g.
+// epa_ph2_55mph_grade at 88.5 km/h, where only gear 9 turns below the
+// baseline motor's 2400 rpm) is kInfeasible by that rule, with a message that
+// names it ("no feasible start from SOC_0 = 0.6 in gear 1, the DP's initial
+// gear (model spec section 3): stage 0 (...) has no control in gear 1 or 2;
+// SOC_0 would be feasible with initial gears 8, 9"; dp_diagnosis.h).
+//
 // Usage:
 //   DpSolver solver(DpOptions{});               // options must be valid
 //   DpResult r = solver.Solve(powertrain, cycle);

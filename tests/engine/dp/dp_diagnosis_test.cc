@@ -3,13 +3,17 @@
 // Start feasibility and the infeasibility diagnosis of the DP
 // (engine/dp/dp_diagnosis.h) on hand-written value and level tables: the
 // feasible band of a layer, the last stage without a feasible node and its
-// message, an empty band after it, and the terminal-constraint case.
+// message, an empty band after it, the terminal-constraint case, and the
+// initial-gear case (SOC_0 feasible only in gears other than the fixed gear 1,
+// on a cycle at rest and on one that starts at 25 m/s).
 #include "engine/dp/dp_diagnosis.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "engine/cycle/drive_cycle.h"
@@ -62,6 +66,10 @@ TEST_F(DpDiagnosisTest, StartFeasibility) {
   // Only gear 1 counts: a feasible gear 2 does not help.
   for (int i = 0; i < 5; ++i) SetNode(0, 1, i, 0.0, -1.0);
   EXPECT_FALSE(DpStartIsFeasible(ws_, true, 0.6));
+  EXPECT_FALSE(DpStartIsFeasibleInGear(ws_, true, 0.6, 1));
+  EXPECT_TRUE(DpStartIsFeasibleInGear(ws_, true, 0.6, 2));
+  EXPECT_TRUE(DpStartIsFeasibleInGear(ws_, false, 0.6, 2));
+  EXPECT_FALSE(DpStartIsFeasibleInGear(ws_, true, 0.6, 3));
   // Level set: L interpolated at SOC_0; naive: J below the feasible limit.
   SetNode(0, 0, 2, 0.0, -1e-3);  // node 2 is SOC 0.6
   EXPECT_TRUE(DpStartIsFeasible(ws_, true, 0.6));
@@ -124,6 +132,62 @@ TEST_F(DpDiagnosisTest, EveryStageFeasibleSomewhereNamesTheTerminalConstraint) {
   EXPECT_EQ(d.message,
             "the terminal constraint SOC_N >= 0.6 cannot be met from SOC_0 = 0.6 in gear 1; "
             "feasible initial SOC band [0.700, 0.800]");
+}
+
+TEST_F(DpDiagnosisTest, FeasibleOnlyInOtherGearsNamesTheInitialGear) {
+  // Layer 0: gear 1 infeasible everywhere, SOC 0.6 feasible in gears 3 and 9
+  // (node 2) and gear 5 feasible at 0.8 only (not at 0.6).
+  SetLayer(0, kDpUnreachableCost, 1.0);
+  SetNode(0, 2, 2, 1.0, -0.1);
+  SetNode(0, 8, 2, 1.0, -0.1);
+  SetNode(0, 4, 4, 1.0, -0.1);
+  ASSERT_FALSE(DpStartIsFeasible(ws_, true, 0.6));
+  const DpInfeasibility d = DiagnoseDpInfeasibility(ws_, true, 0.6, cycle_);
+  EXPECT_EQ(d.stage, -1);
+  EXPECT_NEAR(d.soc_low, 0.6, 1e-15);
+  EXPECT_EQ(d.soc_high, 0.8);
+  // Stage 0 (0 -> 2 m/s, 1 m/s mean) has controls in gear 1 (omega_in =
+  // 1/0.5*12.11*4.769 = 115.5 rad/s < Ms = 251.3 rad/s), so the message
+  // blames the shift sequence, not stage 0.
+  ASSERT_GT(ws_.controls().gear(0, 0).num_controls, 0);
+  EXPECT_EQ(d.message,
+            "no feasible start from SOC_0 = 0.6 in gear 1, the DP's initial gear (model spec section 3): "
+            "no shift sequence from gear 1 reaches a feasible end; SOC_0 would be feasible with initial gears 3, 9");
+  // Naive: the same by J alone.
+  const DpInfeasibility n = DiagnoseDpInfeasibility(ws_, false, 0.6, cycle_);
+  EXPECT_THAT(n.message, ::testing::EndsWith("SOC_0 would be feasible with initial gears 3, 9"));
+}
+
+TEST(DpDiagnosisMovingStartTest, StageZeroWithoutGearOneOrTwoIsNamed) {
+  // 25 m/s from t = 0: omega_wheel = 50 rad/s, gear 1 turns at
+  // 50*12.11*4.769 = 2888 rad/s and gear 2 at 50*8.08*4.769 = 1927 rad/s,
+  // both above the motor's 2400 rpm = 251.3 rad/s: no control in either.
+  const Powertrain pt = Baseline();
+  const DriveCycle cycle = testing::FlatCycle(std::vector<double>(31, 25.0), "cruise");
+  DpOptions o;
+  o.soc_step = 0.1;
+  DpWorkspace ws;
+  ws.Prepare(pt, cycle, o);
+  ws.controls().BuildStages(pt, cycle, 0, ws.stages());
+  ASSERT_EQ(ws.controls().gear(0, 0).num_controls, 0);
+  ASSERT_EQ(ws.controls().gear(0, 1).num_controls, 0);
+  for (int k = 0; k <= ws.stages(); ++k) {
+    std::fill(ws.value(k), ws.value(k) + ws.layer(), kDpUnreachableCost);
+    std::fill(ws.level(k), ws.level(k) + ws.layer(), 1.0);
+    for (int i = 0; i < ws.nodes(); ++i) {  // gear 9 feasible everywhere
+      ws.value(k)[8 * ws.nodes() + i] = 0.0;
+      ws.level(k)[8 * ws.nodes() + i] = -1.0;
+    }
+  }
+  ASSERT_FALSE(DpStartIsFeasible(ws, true, 0.6));
+  const DpInfeasibility d = DiagnoseDpInfeasibility(ws, true, 0.6, cycle);
+  EXPECT_EQ(d.stage, -1);
+  EXPECT_EQ(d.soc_low, 0.4);
+  EXPECT_EQ(d.soc_high, 0.8);
+  EXPECT_EQ(d.message,
+            "no feasible start from SOC_0 = 0.6 in gear 1, the DP's initial gear (model spec section 3): "
+            "stage 0 (t = 0 s, v = 90.0 km/h) has no control in gear 1 or 2; "
+            "SOC_0 would be feasible with initial gear 9");
 }
 
 }  // namespace

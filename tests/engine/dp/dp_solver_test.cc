@@ -1126,6 +1126,46 @@ TEST(DpSolverInfeasibleTest, DemandNoGearCanMeetIsInfeasible) {
   EXPECT_EQ(r.trajectory.size(), 0);
 }
 
+// ------------------------------------------------------------ initial gear
+
+// The initial gear is 1 for every cycle (model spec section 3: "The initial
+// gear is 1"), so stage 0 is driven in gear 1 or 2. From rest that is what
+// a driver does; a cycle that starts at 25 m/s cannot be driven from it: gear 1
+// turns at 25/0.5*12.11*4.769 = 2888 rad/s, gear 2 at 1927 rad/s, both above
+// the motor's 2400 rpm = 251.3 rad/s (only gear 9, at 238.5 rad/s, is below,
+// reachable at stage 0 from an initial gear 8 or 9), so the DP is infeasible
+// by the spec's rule, and the message says so.
+TEST(DpSolverInitialGearTest, ACycleStartingAt25MpsIsInfeasibleByTheInitialGearRule) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DpResult r = Solve(pt, MakeCycle(std::vector<double>(31, 25.0)));
+  EXPECT_EQ(r.termination, DpTermination::kInfeasible);
+  EXPECT_EQ(r.infeasible_stage, -1);
+  EXPECT_EQ(r.message,
+            "no feasible start from SOC_0 = 0.6 in gear 1, the DP's initial gear (model spec section 3): "
+            "stage 0 (t = 0 s, v = 90.0 km/h) has no control in gear 1 or 2; "
+            "SOC_0 would be feasible with initial gears 8, 9");
+  // The band of initial SOC over every gear contains SOC_0 (gear 9 can do it).
+  EXPECT_LE(r.feasible_soc_low, 0.6);
+  EXPECT_GE(r.feasible_soc_high, 0.6);
+  EXPECT_EQ(r.trajectory.size(), 0);
+}
+
+TEST(DpSolverInitialGearTest, TheSameCruiseReachedFromRestStartsInGearOne) {
+  // 0 -> 25 m/s at 0.25 m/s^2 (100 s; at most ~190 kW at the wheel), then
+  // 30 s at 25 m/s: feasible, and the trajectory leaves gear 1 at stage 0 by
+  // at most one upshift and ends the cruise in gear 9.
+  std::vector<double> v;
+  for (int k = 0; k <= 100; ++k) v.push_back(0.25 * k);
+  for (int k = 0; k < 30; ++k) v.push_back(25.0);
+  const Powertrain pt = Make(BaselineDesign());
+  const DpResult r = Solve(pt, MakeCycle(v));
+  ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+  const DpTrajectory& tr = r.trajectory;
+  EXPECT_EQ(tr.gear[0] - tr.shift[0], 1);
+  EXPECT_LE(tr.gear[0], 2);
+  EXPECT_EQ(tr.gear.back(), 9);
+}
+
 // ------------------------------------------------------------ cancellation
 
 TEST(DpSolverCancellationTest, CancelledTokenStopsTheSolve) {
