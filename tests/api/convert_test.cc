@@ -834,11 +834,16 @@ TEST(StudyResultToProtoTest, NoOptimumLeavesItUnsetAndTable3WithoutOptimumColumn
   for (const hevsize::v1::Table3Row& row : p.table3()) EXPECT_FALSE(row.has_optimum()) << row.name();
 }
 
-TEST(ModelFromProtoTest, EmptyIsPaper2012AndProfilesAndPayloadAreTaken) {
-  const auto paper = ModelFromProto(hevsize::v1::ModelSelection(), "model");
+TEST(ModelFromProtoTest, EmptyIsTheDefaultProfileAndProfilesAndPayloadAreTaken) {
+  const auto empty = ModelFromProto(hevsize::v1::ModelSelection(), "model");
+  ASSERT_TRUE(empty.ok()) << empty.status().ToString();
+  EXPECT_EQ(empty->profile, "hevsize-2026");
+  EXPECT_EQ(empty->vehicle.payload_kg, 0);
+  hevsize::v1::ModelSelection named;
+  named.set_profile("paper-2012");
+  const auto paper = ModelFromProto(named, "model");
   ASSERT_TRUE(paper.ok()) << paper.status().ToString();
   EXPECT_EQ(paper->profile, "paper-2012");
-  EXPECT_EQ(paper->vehicle.payload_kg, 0);
   hevsize::v1::ModelSelection p;
   p.set_profile("hevsize-2026");
   p.set_payload_kg(5000);

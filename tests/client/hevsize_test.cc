@@ -173,7 +173,7 @@ TEST_F(HevsizeClientTest, InfoShowsTheServersVersionAndModel) {
   std::string out;
   ASSERT_EQ(Client("info", &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("version               0.1.0"));
-  EXPECT_THAT(out, HasSubstr("paper-2012"));
+  EXPECT_THAT(out, HasSubstr("hevsize-2026"));
   ASSERT_EQ(Client("info --json", &out), 0) << out;
   StatusOr<Json> info = ParseJson(out, "info --json");
   ASSERT_TRUE(info.ok()) << out;

@@ -129,7 +129,7 @@ TEST_F(ServerTest, GetServerInfoReportsVersionModelAndLimits) {
   v1::ServerInfo info;
   ASSERT_TRUE(server_->stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info).ok());
   EXPECT_EQ(info.version(), hevsize::kVersion);
-  EXPECT_EQ(info.model_profile(), "paper-2012");
+  EXPECT_EQ(info.model_profile(), "hevsize-2026") << "the default profile (issue 9)";
   EXPECT_EQ(info.model_fingerprint().size(), 64u) << "SHA-256 hex";
   EXPECT_FALSE(info.grpc_version().empty());
   EXPECT_FALSE(info.protobuf_version().empty());
@@ -160,10 +160,13 @@ TEST_F(ServerTest, EvaluateDesignUsesTheSelectedModelProfile) {
     return resp;
   };
   grpc::Status s;
-  const v1::DesignEvaluation paper = evaluate(BaselineDesignProto(), "", 0, &s);
+  const v1::DesignEvaluation paper = evaluate(BaselineDesignProto(), "paper-2012", 0, &s);
   ASSERT_TRUE(s.ok()) << s.error_message();
   const v1::DesignEvaluation h26 = evaluate(BaselineDesignProto(), "hevsize-2026", 0, &s);
   ASSERT_TRUE(s.ok()) << s.error_message();
+  const v1::DesignEvaluation unnamed = evaluate(BaselineDesignProto(), "", 0, &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(unnamed.key(), h26.key()) << "an empty ModelSelection is the default profile, hevsize-2026";
   ASSERT_EQ(h26.status(), v1::EVALUATION_STATUS_OPTIMAL) << h26.message();
   EXPECT_EQ(h26.fuel_g(), paper.fuel_g()) << "dM = 0 and exact following: the same DP";
   EXPECT_NE(h26.key(), paper.key()) << "the profile is part of the fingerprint";

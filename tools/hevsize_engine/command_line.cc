@@ -49,7 +49,7 @@ void AddDpFlags(CLI::App* sub, DpArgs* dp) {
 void AddModelFlags(CLI::App* sub, ModelArgs* m) {
   sub->add_option("--profile", m->profile,
                   "model profile: paper-2012 (fixed 16000 kg + payload, exact cycle following) or hevsize-2026 "
-                  "(component mass, achievable trace within 1 %)")
+                  "(component mass, achievable trace within 1 %; the default, unless a study spec names its model)")
       ->check(OneOf({"paper-2012", "hevsize-2026"}))
       ->each([m](const std::string&) { m->given = true; })
       ->capture_default_str();

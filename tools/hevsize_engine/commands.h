@@ -48,7 +48,7 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
 // --profile and --payload-kg: the model of every command that evaluates a
 // design (performance, evaluate, trace, convergence, line-scan, study).
 struct ModelArgs {
-  std::string profile = "paper-2012";  // paper-2012 | hevsize-2026 (engine::ModelForProfile)
+  std::string profile = engine::kDefaultProfile;  // paper-2012 | hevsize-2026 (engine::ModelForProfile)
   double payload_kg = 0;               // [0, 20000] kg, added to M in both profiles
   bool given = false;                  // either flag is on the command line (study, pareto: it
                                        // replaces the spec's `model`)
@@ -183,7 +183,7 @@ int RunStudyCommand(const StudyArgs& a);
 // the model: --profile / --payload-kg (ReadModel) when either is given
 // (model.given; it replaces the spec's whole model, as --doe or --seed replace
 // the spec's values), else the spec's `model` when it sets one (as on the
-// server), else paper-2012. Errors name the flag or the file.
+// server), else the default profile (hevsize-2026). Errors name the flag or the file.
 struct StudySetup {
   engine::StudySpec spec;
   engine::ModelParameters params;

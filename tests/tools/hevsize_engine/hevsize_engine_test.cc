@@ -69,12 +69,14 @@ TEST(HevsizeEngineTest, PerformanceJsonForTheBaseline) {
 
 TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
   // paper-2012: 16 000 kg + payload, no component mass.
-  const Json paper = RunEngineJson("performance --design bat_num=2 --payload-kg 1000 --json");
+  const Json paper = RunEngineJson("performance --profile paper-2012 --design bat_num=2 --payload-kg 1000 --json");
   EXPECT_EQ(paper["vehicle_mass_kg"].number(), 17000.0);
   EXPECT_EQ(paper["component_mass_kg"]["battery"].number(), 0.0);
   EXPECT_FALSE(paper.Contains("trace"));
   // hevsize-2026: + 13.4*25*(2 - 1) = 335 kg of battery.
   const Json next = RunEngineJson("performance --profile hevsize-2026 --design bat_num=2 --payload-kg 1000 --json");
+  // No --profile: the default, hevsize-2026.
+  EXPECT_EQ(RunEngineJson("performance --design bat_num=2 --payload-kg 1000 --json").Dump(), next.Dump());
   EXPECT_NEAR(next["vehicle_mass_kg"].number(), 17335.0, 1e-9);
   EXPECT_NEAR(next["component_mass_kg"]["battery"].number(), 335.0, 1e-9);
   EXPECT_EQ(next["component_mass_kg"]["motor"].number(), 0.0);
@@ -86,9 +88,9 @@ TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
 
 TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {
   HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/uddshdv.csv");
-  const Json paper = RunEngineJson("evaluate --cycle " + path + " --json");
+  const Json paper = RunEngineJson("evaluate --profile paper-2012 --cycle " + path + " --json");
   EXPECT_FALSE(paper["feasible"].boolean());
-  const Json j = RunEngineJson("evaluate --profile hevsize-2026 --cycle " + path + " --json");
+  const Json j = RunEngineJson("evaluate --cycle " + path + " --json");  // the default, hevsize-2026
   EXPECT_TRUE(j["feasible"].boolean());
   EXPECT_NEAR(j["trace"]["distance_shortfall_percent"].number(), 0.0366, 0.0001);
   EXPECT_NEAR(j["trace"]["max_speed_deficit_kmh"].number(), 2.12, 0.005);
@@ -307,20 +309,21 @@ TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
 
 TEST(HevsizeEngineTest, StudySpecModelIsUsedUnlessAModelFlagIsGiven) {
   // Regression: the offline study ignored the spec's `model` (it always ran
-  // the --profile default, paper-2012). The cycle constraint's unit tells the
-  // profiles apart: % (trace shortfall) under hevsize-2026, kN under paper-2012.
+  // the --profile default). The cycle constraint's unit tells the profiles
+  // apart: % (trace shortfall) under hevsize-2026, kN under paper-2012.
   const std::string spec = WriteFile(
-      "model.json", R"({"cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":9,"model":{"profile":"hevsize-2026"}})");
+      "model.json", R"({"cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":9,"model":{"profile":"paper-2012"}})");
   auto cycle_unit = [](const Json& j) {
     for (const Json& c : j["baseline"]["constraints"].array()) {
       if (c["name"].string() == "cycle") return c["unit"].string();
     }
     return std::string("none");
   };
-  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --json --quiet --threads 1")), "%");
-  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --profile paper-2012 --json --quiet --threads 1")),
-            "kN");
-  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --payload-kg 0 --json --quiet --threads 1")), "kN");
+  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --json --quiet --threads 1")), "kN");
+  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --profile hevsize-2026 --json --quiet --threads 1")),
+            "%");
+  // --payload-kg alone replaces the spec's whole model: the default profile.
+  EXPECT_EQ(cycle_unit(RunEngineJson("study --spec " + spec + " --payload-kg 0 --json --quiet --threads 1")), "%");
 }
 
 TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
