@@ -19,8 +19,10 @@
 // baseline. Retail cost is linear in motorp and Vdscale and bilinear in
 // bat_num*bat_ah; mot_tor, mot_spd, Sscale and i_0 do not change it.
 //
-// GROUNDWORK for issue 9: nothing in the DP, the study, the model
-// fingerprint, the reports or the API uses this file yet.
+// Used by the study (cost of every record, the kTco objective), the Pareto
+// study (engine/design/pareto.h) and the API (api/convert.h SetMassAndCost,
+// StudySpec.cost). Cost is not part of the model fingerprint: it prices DP
+// results and never changes them.
 //
 // Usage:
 //   const CostParameters cp;  // the spec's defaults
@@ -43,7 +45,7 @@
 namespace hevsize::engine {
 
 // Prices, mileage, life and discount rate of model spec section 11, each a
-// study input (once issue 9 wires it) with the spec's default. Plain data;
+// study input (StudySpec.cost, hevsize.v1.CostSettings) with the spec's default. Plain data;
 // validate with ValidateCostParameters. The upper bounds only catch unit
 // mistakes; they lie far outside any real value.
 struct CostParameters {

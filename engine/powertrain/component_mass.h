@@ -18,9 +18,9 @@
 // puts base_vehicle_mass_kg + dM(x) into the design's vehicle, so the DP, the
 // performance constraints and the achievable trace use M(x); the parameters
 // are ModelParameters::mass (validated and fingerprinted for that profile).
-// The default profile paper-2012 keeps the fixed mass of
-// ModelParameters::vehicle and does not use this file. The API does not use
-// it yet.
+// The profile paper-2012 keeps the fixed mass of ModelParameters::vehicle
+// and does not use this file. The API reports it (DesignEvaluation
+// .vehicle_mass_kg, .component_mass; api/convert.h SetMassAndCost).
 //
 // Usage:
 //   const MassParameters mp;                       // the spec's defaults
