@@ -266,11 +266,15 @@ std::string EvaluationText(const v1::DesignEvaluation& e) {
     out += line("cost", cost);
   }
   for (const v1::CycleResult& c : e.cycles()) {
+    std::string text = OneLine(c.cycle()) + ": " + FixedDouble(c.fuel_g(), 1) + " g, " +
+                       FixedDouble(c.l_per_100km(), 3) + " L/100 km over " + FixedDouble(c.distance_km(), 3) +
+                       " km, " + std::to_string(c.shifts()) + " shifts";
     if (c.full_power_s() > 0) {
-      out += line("trace", c.cycle() + ": shortfall " + FixedDouble(c.distance_shortfall_percent(), 3) +
-                               " %, max deficit " + FixedDouble(c.max_speed_deficit_kmh(), 2) + " km/h, " +
-                               FixedDouble(c.full_power_s(), 0) + " s at full power");
+      text += "; trace shortfall " + FixedDouble(c.distance_shortfall_percent(), 3) + " %, max deficit " +
+              FixedDouble(c.max_speed_deficit_kmh(), 2) + " km/h, " + FixedDouble(c.full_power_s(), 0) +
+              " s at full power";
     }
+    out += line("cycle", text);
   }
   if (e.constraints_size() > 0) {
     out += "constraints  (value / bound)\n";

@@ -223,6 +223,71 @@ TEST(EvaluationText, ConstraintsAndUnreachable) {
   EXPECT_THAT(text, HasSubstr("cache hit    yes\n"));
 }
 
+TEST(EvaluationText, MassCostAndPerCycleLines) {
+  v1::DesignEvaluation e = HandMadeResponse().evaluations(0);
+  e.clear_cycles();
+  e.set_vehicle_mass_kg(16335);
+  e.mutable_component_mass()->set_battery_kg(335);
+  e.mutable_cost()->set_battery_usd(16500);
+  e.mutable_cost()->set_motor_usd(2662);
+  e.mutable_cost()->set_engine_usd(14000);
+  e.mutable_cost()->set_retail_usd(39794.4);  // 1.2 x 33 162
+  e.set_fuel_cost_usd(60000);
+  e.set_tco_usd(99794.4);
+  v1::CycleResult* c = e.add_cycles();
+  c->set_cycle("uddshdv");
+  c->set_fuel_g(1710.34);
+  c->set_l_per_100km(23.0154);
+  c->set_distance_km(8.9);
+  c->set_shifts(120);
+  c->set_distance_shortfall_percent(0.0366);
+  c->set_max_speed_deficit_kmh(2.12);
+  c->set_full_power_s(16);
+  v1::CycleResult* d = e.add_cycles();
+  d->set_cycle("cwtvc");
+  d->set_fuel_g(3242.04);
+  d->set_l_per_100km(18.999);
+  d->set_distance_km(20.5);
+  d->set_shifts(80);
+  const std::string text = EvaluationText(e);
+  EXPECT_THAT(text, HasSubstr("mass         16335.0 kg (change: battery 335.0, motor 0.0, inverter 0.0, engine 0.0 kg)\n"));
+  EXPECT_THAT(text, HasSubstr("cost         39794 $ retail (battery 16500, motor 2662, engine 14000 $); fuel 60000 $, "
+                              "TCO 99794 $\n"));
+  EXPECT_THAT(text, HasSubstr("cycle        uddshdv: 1710.3 g, 23.015 L/100 km over 8.900 km, 120 shifts; trace "
+                              "shortfall 0.037 %, max deficit 2.12 km/h, 16 s at full power\n"));
+  EXPECT_THAT(text, HasSubstr("cycle        cwtvc: 3242.0 g, 18.999 L/100 km over 20.500 km, 80 shifts\n"))
+      << "no trace part when the cycle is followed exactly";
+}
+
+TEST(ParetoFrontText, OneLinePerPointAndTheTcoMark) {
+  v1::ParetoFront f;
+  f.set_ok(true);
+  f.set_message("2 non-dominated points of 3");
+  v1::ParetoPoint* a = f.add_front();
+  a->set_retail_cost_usd(20651);
+  a->set_l_per_100km(20.4727);
+  a->set_tco_usd(85368);
+  a->add_binding("retail_cost <= eps");
+  a->add_binding("bat_ah = lower");
+  v1::ParetoPoint* b = f.add_front();
+  b->set_retail_cost_usd(24606);
+  b->set_l_per_100km(18.9408);
+  b->set_tco_usd(84480);
+  b->set_tco_optimal(true);
+  f.mutable_counts()->set_evaluated(57);
+  f.mutable_counts()->set_dp_runs(53);
+  f.mutable_counts()->set_cache_hits(4);
+  f.set_wall_s(2.04);
+  const std::string text = ParetoFrontText(f);
+  EXPECT_THAT(text, HasSubstr("Pareto front (fuel vs retail component cost): 2 non-dominated points of 3\n"));
+  EXPECT_THAT(text, HasSubstr("    0     20651   20.4727     85368  "));
+  EXPECT_THAT(text, HasSubstr("; retail_cost <= eps, bat_ah = lower\n"));
+  EXPECT_THAT(text, HasSubstr("    1     24606   18.9408     84480  "));
+  EXPECT_THAT(text, HasSubstr("<- TCO optimum\n"));
+  EXPECT_THAT(text, HasSubstr("evaluations 57, DP runs 53 (4 cache hits)"));
+  EXPECT_THAT(text, HasSubstr("wall 2.0 s\n"));
+}
+
 TEST(StateNames, StripPrefixes) {
   EXPECT_EQ(StateName(v1::STUDY_STATE_CANCELLED), "CANCELLED");
   EXPECT_EQ(PhaseName(v1::STUDY_PHASE_FINAL_CHECK), "FINAL_CHECK");
