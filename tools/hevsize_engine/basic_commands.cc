@@ -8,6 +8,7 @@
 #include <cmath>
 #include "engine/common/format.h"
 #include "engine/cycle/builtin_cycle.h"
+#include "engine/design/cost_model.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
 #include "engine/powertrain/willans_fit.h"
@@ -37,6 +38,22 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
                                 " s; resample the cycle to " + ShortestDouble(params.time_step_s) + " s");
   }
   return cycle;
+}
+
+void SetCostJson(const engine::ModelParameters& params, const engine::DesignVariables& design, double l_per_100km,
+                 Json* j) {
+  const engine::CostParameters prices;  // the spec's defaults
+  const engine::ComponentCost c = engine::ComputeComponentCost(prices, params, design);
+  Json cost = Json::Object();
+  cost.Set("battery", c.battery_usd);
+  cost.Set("motor", c.motor_usd);
+  cost.Set("engine", c.engine_usd);
+  cost.Set("retail", c.retail_usd);
+  j->Set("cost_usd", std::move(cost));
+  if (std::isfinite(l_per_100km) && l_per_100km >= 0) {
+    j->Set("fuel_cost_usd", engine::LifetimeFuelCostUsd(prices, l_per_100km));
+    j->Set("tco_usd", engine::TcoUsd(prices, c, l_per_100km));
+  }
 }
 
 StatusOr<engine::ModelParameters> ReadModel(const ModelArgs& m) {
@@ -74,6 +91,7 @@ int RunPerformance(const PerformanceArgs& a) {
   if (a.json) {
     if (reports.size() == 1) {
       Json j = PerformanceToJson(designs[0], reports[0]);
+      SetCostJson(params, designs[0], NAN, &j);
       j.Set("cycle", cycle->name);
       j.Set("profile", params.profile);
       std::cout << j.Pretty() << "\n";
@@ -81,6 +99,7 @@ int RunPerformance(const PerformanceArgs& a) {
       Json all = Json::Array();
       for (size_t i = 0; i < reports.size(); ++i) {
         Json j = PerformanceToJson(designs[i], reports[i]);
+        SetCostJson(params, designs[i], NAN, &j);
         j.Set("label", labels[i]);
         j.Set("cycle", cycle->name);
         j.Set("profile", params.profile);

@@ -53,6 +53,12 @@ struct ModelArgs {
   bool given = false;                  // either flag is on the command line (study, pareto: it
                                        // replaces the spec's `model`)
 };
+// Sets "cost_usd": {"battery", "motor", "engine", "retail"} (model spec
+// section 11 at the spec's default prices) on `j`, and, when `l_per_100km` is
+// finite and >= 0, "fuel_cost_usd" and "tco_usd".
+void SetCostJson(const engine::ModelParameters& params, const engine::DesignVariables& design, double l_per_100km,
+                 Json* j);
+
 // ModelForProfile(profile) with vehicle.payload_kg = payload_kg, validated
 // (the errors name --profile / --payload-kg).
 StatusOr<engine::ModelParameters> ReadModel(const ModelArgs& m);

@@ -84,7 +84,9 @@ int RunEvaluate(const EvaluateArgs& a) {
       j.Set("termination", "INFEASIBLE");
       j.Set("message", "performance constraints violated; DP not run");
     }
-    j.Set("feasible", run_dp && dp.termination == engine::DpTermination::kOptimal);
+    const bool feasible = run_dp && dp.termination == engine::DpTermination::kOptimal;
+    j.Set("feasible", feasible);
+    SetCostJson(setup->params, *design, feasible ? j["l_per_100km"].number() : NAN, &j);
     std::cout << j.Pretty() << "\n";
     return kExitOk;
   }

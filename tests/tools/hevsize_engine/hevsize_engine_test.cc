@@ -86,6 +86,27 @@ TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
   EXPECT_EQ(next["trace"]["distance_shortfall_percent"].number(), 0.0);  // the built-in cycle is followed
 }
 
+TEST(HevsizeEngineTest, PerformanceAndEvaluateJsonReportTheCost) {
+  // Model spec section 11 at the default prices, baseline: battery 440 $/kWh
+  // x 18.75 kWh = 8 250 $, motor 23 x 94 + 500 = 2 662 $, engine 50 x 155 +
+  // 6 250 = 14 000 $, retail 1.2 x 24 912 = 29 894.4 $.
+  const Json p = RunEngineJson("performance --json");
+  EXPECT_NEAR(p["cost_usd"]["battery"].number(), 8250, 1e-9);
+  EXPECT_NEAR(p["cost_usd"]["motor"].number(), 2662, 1e-9);
+  EXPECT_NEAR(p["cost_usd"]["engine"].number(), 14000, 1e-9);
+  EXPECT_NEAR(p["cost_usd"]["retail"].number(), 29894.4, 1e-9);
+  EXPECT_FALSE(p.Contains("tco_usd")) << "no fuel figure, no TCO";
+  // bat_num 2 doubles the pack: +8 250 $ of battery, +9 900 $ retail.
+  const Json q = RunEngineJson("performance --design bat_num=2 --json");
+  EXPECT_NEAR(q["cost_usd"]["retail"].number(), 29894.4 + 9900, 1e-9);
+  // evaluate: fuel cost = 380 859.8 km (discounted lifetime distance, README)
+  // x L/100 km / 100 x 0.83 $/L; TCO = retail + fuel cost.
+  const Json e = RunEngineJson("evaluate --json");
+  const double lpk = e["l_per_100km"].number();
+  EXPECT_NEAR(e["fuel_cost_usd"].number(), 380859.8 * lpk / 100 * 0.83, 1.0);
+  EXPECT_NEAR(e["tco_usd"].number(), 29894.4 + e["fuel_cost_usd"].number(), 1e-6);
+}
+
 TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {
   HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/uddshdv.csv");
   const Json paper = RunEngineJson("evaluate --profile paper-2012 --cycle " + path + " --json");
