@@ -64,3 +64,6 @@ if(HEVSIZE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests/bench)
 endif()
+# The Python client's stubs (target hevsize_python) and tests; after
+# enable_testing() so that its CTest tests register.
+add_subdirectory(client/python)

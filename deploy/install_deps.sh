@@ -11,6 +11,10 @@ PACKAGES=(
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang ccache
+  # The Python client (client/python/, package hevsize) and its tests, on Debian's
+  # /usr/bin/python3: gRPC and protobuf 3.21 (the generated stubs' runtime),
+  # pandas (Evaluations.to_pandas) and matplotlib (the plot_* helpers).
+  python3 python3-grpcio python3-protobuf python3-pandas python3-matplotlib
 )
 
 missing=()

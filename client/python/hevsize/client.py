@@ -1,0 +1,379 @@
+"""A thin client of hevsize.v1.SizingService.
+
+Client(target="127.0.0.1:50051", timeout=30.0) opens an insecure channel (the
+server listens on loopback by default). Every unary call has a deadline of
+`timeout` seconds per try and is retried on UNAVAILABLE and DEADLINE_EXCEEDED
+(3 tries, 0.5 s and 1 s apart), like the C++ client: every RPC of the service
+is safe to retry (SubmitStudy carries a request id). WatchStudy has no
+deadline. A failed call raises RpcError (code, details).
+
+Inputs that are messages take either the generated class or its proto3 JSON
+form as a dict (json_format.ParseDict; lowerCamelCase or proto field names,
+enums by name; an unknown field raises ValueError naming it). Replies are the
+generated classes (hevsize.v1.sizing_service_pb2).
+
+Thread safety: a Client may be shared by threads (gRPC channels and stubs
+are); an Evaluations object and a watch() iterator are for one thread.
+"""
+
+import math
+import time
+import uuid
+
+from google.protobuf import json_format
+import grpc
+
+try:
+    from hevsize.v1 import design_pb2, sizing_service_pb2 as pb, sizing_service_pb2_grpc as pb_grpc
+except ImportError as e:  # pragma: no cover - a build/PYTHONPATH problem
+    raise ImportError(
+        "hevsize: the generated stubs hevsize.v1.*_pb2 are not importable (%s); build the CMake target "
+        "hevsize_python and put build/client/python and client/python on PYTHONPATH" % e
+    ) from e
+
+# The 8 design variables, in proto order (design.proto; model spec section 7).
+DESIGN_VARIABLES = ("mot_tor", "mot_spd", "motorp", "vdscale", "sscale", "bat_num", "bat_ah", "i0")
+# The baseline truck (every scale 1, final drive 4.769); evaluate() fills
+# variables a design dict leaves out from it.
+BASELINE_DESIGN = {"mot_tor": 1.0, "mot_spd": 1.0, "motorp": 1.0, "vdscale": 1.0, "sscale": 1.0,
+                   "bat_num": 1.0, "bat_ah": 1.0, "i0": 4.769}
+
+# Columns of Evaluations.to_pandas(), in order: BASE_COLUMNS always, then
+# MASS_COLUMNS and COST_COLUMNS when any listed evaluation carries them
+# (EvaluateDesign answers do; ListEvaluations rows of today's server do not).
+BASE_COLUMNS = ("key", "status") + DESIGN_VARIABLES + ("l_per_100km", "fuel_g", "cache_hit", "compute_s",
+                                                         "violations")
+MASS_COLUMNS = ("vehicle_mass_kg", "battery_kg", "motor_kg", "inverter_kg", "engine_kg")
+COST_COLUMNS = ("battery_usd", "motor_usd", "engine_usd", "retail_usd", "fuel_cost_usd", "tco_usd")
+EVALUATION_COLUMNS = BASE_COLUMNS + MASS_COLUMNS + COST_COLUMNS
+
+_UNARY_TRIES = 3
+_RETRY_DELAYS_S = (0.5, 1.0)
+_RETRYABLE = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.DEADLINE_EXCEEDED)
+# Codes after which a watch reconnects (with its last sequence number).
+_WATCH_RECONNECTABLE = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED, grpc.StatusCode.ABORTED,
+                        grpc.StatusCode.RESOURCE_EXHAUSTED, grpc.StatusCode.DEADLINE_EXCEEDED)
+_FINISHED_STATES = (pb.STUDY_STATE_SUCCEEDED, pb.STUDY_STATE_FAILED, pb.STUDY_STATE_CANCELLED)
+_MAX_RECEIVE_BYTES = 64 << 20  # replies up to 64 MiB (trajectories, pages)
+_MAX_PAGE_SIZE = 1000          # ListEvaluationsRequest.page_size
+
+
+class RpcError(Exception):
+    """A call the server answered with an error (or that could not reach it).
+
+    code: grpc.StatusCode; details: the server's message (names the field and
+    the bound for INVALID_ARGUMENT). str(): "CODE: details".
+    """
+
+    def __init__(self, code, details):
+        self.code = code
+        self.details = details or ""
+        super().__init__("%s: %s" % (code.name, self.details) if self.details else code.name)
+
+
+def _message(value, cls, what):
+    """`value` (a `cls`, a proto3 JSON dict or JSON text) as a new `cls`."""
+    if isinstance(value, cls):
+        out = cls()
+        out.CopyFrom(value)
+        return out
+    try:
+        if isinstance(value, dict):
+            return json_format.ParseDict(value, cls())
+        if isinstance(value, (str, bytes)):
+            return json_format.Parse(value, cls())
+    except json_format.ParseError as e:
+        raise ValueError("%s: %s" % (what, e)) from e
+    raise TypeError("%s: expected a dict or %s, got %s" % (what, cls.DESCRIPTOR.full_name, type(value).__name__))
+
+
+def _design(value):
+    """A DesignVariables from a message or a dict over the baseline."""
+    if isinstance(value, design_pb2.DesignVariables):
+        return _message(value, design_pb2.DesignVariables, "design")
+    if isinstance(value, dict):
+        merged = dict(BASELINE_DESIGN)
+        merged.update(value)
+        return _message(merged, design_pb2.DesignVariables, "design")
+    raise TypeError("design: expected a dict or hevsize.v1.DesignVariables, got %s" % type(value).__name__)
+
+
+def _cycles(value):
+    """CycleRefs from None (the server's default), a name, or a list of names/dicts/CycleRefs."""
+    if value is None:
+        return []
+    if isinstance(value, (str, dict, pb.CycleRef)):
+        value = [value]
+    out = []
+    for i, c in enumerate(value):
+        out.append(pb.CycleRef(name=c) if isinstance(c, str) else _message(c, pb.CycleRef, "cycles[%d]" % i))
+    return out
+
+
+def _model(value):
+    if isinstance(value, str):
+        return pb.ModelSelection(profile=value)
+    return _message(value, pb.ModelSelection, "model")
+
+
+class Client:
+    """A connection to one hevsize server."""
+
+    def __init__(self, target="127.0.0.1:50051", timeout=30.0):
+        """target: "HOST:PORT" (gRPC target syntax); timeout: seconds per unary try (> 0)."""
+        if not (isinstance(timeout, (int, float)) and timeout > 0 and math.isfinite(timeout)):
+            raise ValueError("timeout = %r must be a finite number of seconds > 0" % (timeout,))
+        self.target = target
+        self.timeout = float(timeout)
+        self._channel = grpc.insecure_channel(target, options=[
+            ("grpc.max_receive_message_length", _MAX_RECEIVE_BYTES),
+            # Detect a dead connection under a long, quiet watch stream; servers
+            # refuse pings more often than every 5 min by default.
+            ("grpc.keepalive_time_ms", 6 * 60 * 1000),
+            ("grpc.keepalive_timeout_ms", 20 * 1000),
+            ("grpc.http2.max_pings_without_data", 0),
+        ])
+        self._stub = pb_grpc.SizingServiceStub(self._channel)
+
+    def close(self):
+        self._channel.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _call(self, method, request):
+        for attempt in range(1, _UNARY_TRIES + 1):
+            try:
+                return getattr(self._stub, method)(request, timeout=self.timeout)
+            except grpc.RpcError as e:
+                if e.code() not in _RETRYABLE or attempt == _UNARY_TRIES:
+                    raise RpcError(e.code(), e.details()) from None
+                time.sleep(_RETRY_DELAYS_S[attempt - 1])
+        raise AssertionError("unreachable")
+
+    # ---- studies ----
+
+    def submit(self, spec, request_id=None):
+        """Queues a study; returns its Study (state QUEUED or later).
+
+        spec: a StudySpec or its proto3 JSON dict, e.g.
+          {"name": "py", "cycles": [{"name": "builtin"}], "doeSize": 8}.
+        request_id: makes the call idempotent (<= 128 chars); None: a fresh
+        random id, reused by this call's retries.
+        """
+        request = pb.SubmitStudyRequest(request_id=request_id if request_id is not None else str(uuid.uuid4()))
+        request.spec.CopyFrom(_message(spec, pb.StudySpec, "spec"))
+        return self._call("SubmitStudy", request)
+
+    def get(self, study_id):
+        """The Study with its progress; a finished one carries `result` (StudyResult)."""
+        return self._call("GetStudy", pb.GetStudyRequest(id=study_id))
+
+    def cancel(self, study_id):
+        """Cancels a queued or running study (idempotent); returns it."""
+        return self._call("CancelStudy", pb.CancelStudyRequest(id=study_id))
+
+    def studies(self, state=None):
+        """Every Study, newest first (without result), paging through ListStudies.
+
+        state: None (all), a StudyState value or its name ("STUDY_STATE_RUNNING").
+        """
+        if isinstance(state, str):
+            state = pb.StudyState.Value(state)
+        out, token = [], ""
+        while True:
+            r = self._call("ListStudies", pb.ListStudiesRequest(page_size=_MAX_PAGE_SIZE, page_token=token,
+                                                                 state=state or 0))
+            out.extend(r.studies)
+            token = r.next_page_token
+            if not token:
+                return out
+
+    def watch(self, study_id, after_sequence=0, give_up_s=60.0):
+        """An iterator of the study's StudyEvents with sequence > after_sequence.
+
+        Ends after the TYPE_FINISHED event (event.state is the final state),
+        or at once when after_sequence is a finished study's last sequence.
+        Resumable: pass the last sequence seen to continue. A dropped stream
+        (UNAVAILABLE, CANCELLED, ABORTED, RESOURCE_EXHAUSTED, DEADLINE_EXCEEDED,
+        or an end without TYPE_FINISHED) is reopened from the last sequence
+        with exponential backoff (0.2 s doubling to 5 s); no event is
+        yielded twice. Raises RpcError on another code (e.g. NOT_FOUND) or
+        after give_up_s seconds without a new event.
+        """
+        last = int(after_sequence)
+        backoff, last_progress = 0.2, time.monotonic()
+        while True:
+            call = self._stub.WatchStudy(pb.WatchStudyRequest(id=study_id, after_sequence=last))
+            code, details = grpc.StatusCode.UNAVAILABLE, "the event stream ended before the study finished"
+            try:
+                for event in call:
+                    if event.sequence <= last:
+                        continue
+                    last = event.sequence
+                    backoff, last_progress = 0.2, time.monotonic()
+                    yield event
+                    if event.type == pb.StudyEvent.TYPE_FINISHED:
+                        return
+                ended_ok = True
+            except grpc.RpcError as e:
+                code, details, ended_ok = e.code(), e.details(), False
+            finally:
+                call.cancel()  # nothing follows TYPE_FINISHED; also when the caller stops early
+            if ended_ok:
+                # The stream closed without TYPE_FINISHED: resumed after the last
+                # event of a finished study (done), or dropped (reconnect).
+                try:
+                    study = self.get(study_id)
+                except RpcError as e:
+                    if e.code not in _WATCH_RECONNECTABLE:
+                        raise
+                else:
+                    if study.state in _FINISHED_STATES and study.progress.last_sequence <= last:
+                        return
+            if code not in _WATCH_RECONNECTABLE:
+                raise RpcError(code, details)
+            quiet = time.monotonic() - last_progress
+            if quiet >= give_up_s:
+                raise RpcError(code, "%s (no new event for %.0f s)" % (details, quiet))
+            time.sleep(min(backoff, give_up_s - quiet))
+            backoff = min(backoff * 2, 5.0)
+
+    def wait(self, study_id):
+        """Watches the study to its end; returns the finished Study (with result)."""
+        for _ in self.watch(study_id):
+            pass
+        return self.get(study_id)
+
+    # ---- designs ----
+
+    def evaluate(self, design, cycles=None, dp=None, model=None, include_trajectory=False, cost=None):
+        """One design's DesignEvaluation: the server's cached result or a fresh DP run.
+
+        design: DesignVariables or a dict over BASELINE_DESIGN ({"motorp": 1.2});
+        cycles: None (builtin), a name, or a list of names / {"name", "weight"};
+        dp: DpSettings or dict ({"socStep": 0.01}); model: ModelSelection, dict
+        or a profile name ("paper-2012"); cost: CostSettings or dict;
+        include_trajectory: the per-stage trajectory of the first cycle
+        (speed, gear, SOC, engine and motor torque, fuel rate).
+        A fresh DP run can take longer than the default timeout.
+        """
+        request = pb.EvaluateDesignRequest(include_trajectory=bool(include_trajectory))
+        request.design.CopyFrom(_design(design))
+        request.cycles.extend(_cycles(cycles))
+        if dp is not None:
+            request.dp.CopyFrom(_message(dp, pb.DpSettings, "dp"))
+        if model is not None:
+            request.model.CopyFrom(_model(model))
+        if cost is not None:
+            request.cost.CopyFrom(_message(cost, pb.CostSettings, "cost"))
+        return self._call("EvaluateDesign", request)
+
+    def evaluations(self, study_id=None, feasible_only=False, order_by_fuel=False, page_size=_MAX_PAGE_SIZE):
+        """The stored evaluations of a study (None: all), as an Evaluations listing.
+
+        In evaluation order, or by ascending L/100 km with order_by_fuel;
+        feasible_only keeps the OPTIMAL ones. Pages are fetched on first use.
+        """
+        request = pb.ListEvaluationsRequest(study_id=study_id or "", page_size=page_size,
+                                            feasible_only=bool(feasible_only), order_by_fuel=bool(order_by_fuel))
+        return Evaluations(self, request)
+
+    def info(self):
+        """GetServerInfo: version, model profile and fingerprint, limits."""
+        return self._call("GetServerInfo", pb.GetServerInfoRequest())
+
+
+class Evaluations:
+    """A ListEvaluations listing: every page, fetched once on first use.
+
+    Iterable (DesignEvaluation messages), len(), indexable; to_pandas() is a
+    DataFrame with one row per evaluation and the columns EVALUATION_COLUMNS.
+    """
+
+    def __init__(self, client, request):
+        self._client = client
+        self._request = request
+        self._items = None
+
+    def _fetch(self):
+        if self._items is None:
+            items, request = [], pb.ListEvaluationsRequest()
+            request.CopyFrom(self._request)
+            while True:
+                r = self._client._call("ListEvaluations", request)
+                items.extend(r.evaluations)
+                if not r.next_page_token:
+                    break
+                request.page_token = r.next_page_token
+            self._items = items
+        return self._items
+
+    def __iter__(self):
+        return iter(self._fetch())
+
+    def __len__(self):
+        return len(self._fetch())
+
+    def __getitem__(self, i):
+        return self._fetch()[i]
+
+    def to_list(self):
+        return list(self._fetch())
+
+    def to_pandas(self):
+        """One row per evaluation, in listing order. Columns:
+
+          key          the cache key (hex)
+          status       EvaluationStatus name (EVALUATION_STATUS_OPTIMAL, ..._PERFORMANCE_INFEASIBLE,
+                       ..._DP_INFEASIBLE, ..._FAILED)
+          mot_tor .. i0  the 8 design variables (scales; i0 the final-drive ratio)
+          l_per_100km  weighted fuel [L/100 km]; NaN unless OPTIMAL
+          fuel_g       weighted fuel [g]; NaN unless OPTIMAL
+          cache_hit    answered from the store (bool); compute_s  DP time [s]
+          violations   "; "-joined failed constraints ("" when none)
+        and, when any listed evaluation carries them (DesignEvaluation's
+        vehicle_mass_kg / component_mass and cost; NaN in rows without them):
+          vehicle_mass_kg, battery_kg, motor_kg, inverter_kg, engine_kg   mass M [kg], dM by component [kg]
+          battery_usd, motor_usd, engine_usd, retail_usd, fuel_cost_usd, tco_usd
+                       component, retail, lifetime fuel cost and TCO [$]; the last two NaN unless OPTIMAL
+        """
+        import pandas as pd
+
+        items = self._fetch()
+        columns = list(BASE_COLUMNS)
+        if any(_has_mass(e) for e in items):
+            columns += MASS_COLUMNS
+        if any(e.HasField("cost") for e in items):
+            columns += COST_COLUMNS
+        rows = [evaluation_row(e) for e in items]
+        return pd.DataFrame.from_records(rows, columns=columns)
+
+
+def evaluation_row(e):
+    """A DesignEvaluation as a dict over EVALUATION_COLUMNS; the mass and cost
+    columns are NaN when the message does not carry them."""
+    optimal = e.status == pb.EVALUATION_STATUS_OPTIMAL
+    nan = float("nan")
+    row = {"key": e.key, "status": pb.EvaluationStatus.Name(e.status)}
+    for v in DESIGN_VARIABLES:
+        row[v] = getattr(e.design, v)
+    row.update(l_per_100km=e.l_per_100km if optimal else nan, fuel_g=e.fuel_g if optimal else nan,
+               cache_hit=e.cache_hit, compute_s=e.compute_s, violations=e.violations)
+    mass = _has_mass(e)
+    row["vehicle_mass_kg"] = e.vehicle_mass_kg if mass else nan
+    for f in MASS_COLUMNS[1:]:
+        row[f] = getattr(e.component_mass, f) if mass else nan
+    cost = e.HasField("cost")
+    for f in ("battery_usd", "motor_usd", "engine_usd", "retail_usd"):
+        row[f] = getattr(e.cost, f) if cost else nan
+    row["fuel_cost_usd"] = e.fuel_cost_usd if optimal and cost else nan
+    row["tco_usd"] = e.tco_usd if optimal and cost else nan
+    return row
+
+
+def _has_mass(e):
+    return e.HasField("component_mass") or e.vehicle_mass_kg != 0

@@ -1,0 +1,153 @@
+"""hevsize.client against the real hevsize-server: a study submitted and
+watched to the end, resumed watches, the evaluations as a DataFrame (one row
+per evaluation, the documented columns), EvaluateDesign, and the errors."""
+
+import math
+import os
+import sys
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import server_fixture  # noqa: E402
+
+server_fixture.skip_unless_packages()
+
+import hevsize  # noqa: E402
+from hevsize.client import BASE_COLUMNS, COST_COLUMNS, MASS_COLUMNS  # noqa: E402
+from hevsize.v1 import sizing_service_pb2 as pb  # noqa: E402
+
+# The brief's small study: all 8 variables free, 4 DOE points, SOC step 0.01
+# (about 1 s). It evaluates the baseline and the 4 DOE points: 5 designs.
+SPEC = {"name": "py", "cycles": [{"name": "builtin"}], "doeSize": 4, "maxEvaluations": 8, "dp": {"socStep": 0.01}}
+DESIGNS = 1 + 4
+
+
+class ClientTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.server = server_fixture.Server()
+        cls.client = hevsize.Client(cls.server.target, timeout=60)
+        cls.submitted = cls.client.submit(SPEC, request_id="py-client-test")
+        cls.events = list(cls.client.watch(cls.submitted.id))
+        cls.study = cls.client.get(cls.submitted.id)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        cls.server.stop()
+
+    def test_submit_returns_the_study_with_its_spec_and_is_idempotent_by_request_id(self):
+        self.assertTrue(self.submitted.id)
+        self.assertEqual(self.submitted.request_id, "py-client-test")
+        self.assertEqual(self.submitted.spec.doe_size, 4)
+        self.assertEqual(self.submitted.spec.dp.soc_step, 0.01)
+        again = self.client.submit(pb.StudySpec(name="other"), request_id="py-client-test")
+        self.assertEqual(again.id, self.submitted.id)
+
+    def test_watch_yields_every_event_once_and_ends_with_the_finished_one(self):
+        sequences = [e.sequence for e in self.events]
+        self.assertEqual(sequences, list(range(1, len(sequences) + 1)))  # 1, 2, ... no gaps, no repeats
+        last = self.events[-1]
+        self.assertEqual(last.type, pb.StudyEvent.TYPE_FINISHED)
+        self.assertEqual(last.state, pb.STUDY_STATE_SUCCEEDED)
+        self.assertEqual(self.study.state, pb.STUDY_STATE_SUCCEEDED)
+        self.assertEqual(self.study.progress.last_sequence, last.sequence)
+        evaluations = [e for e in self.events if e.type == pb.StudyEvent.TYPE_EVALUATION]
+        self.assertEqual(len(evaluations), DESIGNS)
+        self.assertEqual(self.study.progress.done, DESIGNS)
+
+    def test_watch_resumes_after_a_sequence(self):
+        k = len(self.events) - 3
+        tail = list(self.client.watch(self.submitted.id, after_sequence=k))
+        self.assertEqual([e.sequence for e in tail], [k + 1, k + 2, k + 3])
+        self.assertEqual(tail[-1].type, pb.StudyEvent.TYPE_FINISHED)
+        # After the last event of a finished study: nothing, at once.
+        self.assertEqual(list(self.client.watch(self.submitted.id, after_sequence=len(self.events))), [])
+
+    def test_wait_returns_the_finished_study_with_its_result(self):
+        study = self.client.wait(self.submitted.id)
+        self.assertTrue(study.HasField("result"))
+        self.assertEqual(study.result.counts.evaluated, DESIGNS)
+
+    def test_dataframe_has_one_row_per_evaluation_and_the_documented_columns(self):
+        df = self.client.evaluations(self.submitted.id).to_pandas()
+        self.assertEqual(len(df), DESIGNS)
+        self.assertTrue(df["key"].is_unique)
+        columns = list(df.columns)
+        self.assertEqual(columns[:len(BASE_COLUMNS)], list(BASE_COLUMNS))
+        rest = columns[len(BASE_COLUMNS):]
+        self.assertIn(rest, ([], list(MASS_COLUMNS), list(COST_COLUMNS), list(MASS_COLUMNS + COST_COLUMNS)))
+        self.assertEqual(len(BASE_COLUMNS), 2 + 8 + 5)
+        # Evaluation order: the baseline first, with the study's baseline figures.
+        first = df.iloc[0]
+        for name, value in hevsize.BASELINE_DESIGN.items():
+            self.assertEqual(first[name], value, name)
+        self.assertEqual(first["status"], "EVALUATION_STATUS_OPTIMAL")
+        self.assertEqual(first["l_per_100km"], self.study.baseline.l_per_100km)
+        self.assertEqual(first["fuel_g"], self.study.baseline.fuel_g)
+        # The DOE designs are the study's points (the result lists them in order).
+        keys_by_design = {tuple(getattr(p.design, v) for v in hevsize.DESIGN_VARIABLES) for p in
+                          self.study.result.evaluations}
+        for _, row in df.iterrows():
+            self.assertIn(tuple(row[v] for v in hevsize.DESIGN_VARIABLES), keys_by_design)
+        # Infeasible rows: no fuel figures (NaN), a reason.
+        optimal = df["status"] == "EVALUATION_STATUS_OPTIMAL"
+        self.assertTrue(df.loc[optimal, "l_per_100km"].gt(0).all())
+        self.assertTrue(df.loc[~optimal, "l_per_100km"].isna().all())
+        self.assertTrue((df.loc[df["status"] == "EVALUATION_STATUS_PERFORMANCE_INFEASIBLE", "violations"] != "").all())
+        self.assertEqual(df["cache_hit"].dtype, bool)
+        # feasible_only keeps the OPTIMAL rows; order_by_fuel sorts them ascending.
+        feasible = self.client.evaluations(self.submitted.id, feasible_only=True, order_by_fuel=True).to_pandas()
+        self.assertEqual(len(feasible), int(optimal.sum()))
+        self.assertEqual(list(feasible["l_per_100km"]), sorted(df.loc[optimal, "l_per_100km"]))
+
+    def test_evaluations_page_through_every_stored_row(self):
+        listing = self.client.evaluations(self.submitted.id, page_size=2)  # 3 pages of 2, 2, 1
+        self.assertEqual([e.key for e in listing], list(self.client.evaluations(self.submitted.id).to_pandas()["key"]))
+        everything = {e.key for e in self.client.evaluations()}
+        self.assertTrue({e.key for e in listing} <= everything)
+
+    def test_evaluate_fills_the_design_from_the_baseline_and_answers_from_the_cache(self):
+        e = self.client.evaluate({}, dp={"socStep": 0.01}, include_trajectory=True)
+        self.assertTrue(e.cache_hit)  # the study evaluated the baseline with the same grid
+        self.assertEqual(e.l_per_100km, self.study.baseline.l_per_100km)
+        self.assertEqual(e.design.i0, 4.769)
+        self.assertGreater(len(e.trajectory), 100)
+        self.assertGreater(e.vehicle_mass_kg, 16000 - 1000)
+        self.assertGreater(e.cost.retail_usd, 0)
+        self.assertEqual([c.cycle for c in e.cycles], ["builtin"])
+        same = self.client.evaluate(hevsize.BASELINE_DESIGN, cycles="builtin", dp=pb.DpSettings(soc_step=0.01),
+                                    model="hevsize-2026")
+        self.assertEqual(same.key, e.key)
+
+    def test_errors_name_the_field(self):
+        with self.assertRaisesRegex(ValueError, "doeSizee"):
+            self.client.submit({"doeSizee": 3})
+        with self.assertRaises(hevsize.RpcError) as cm:
+            self.client.submit({"doeSize": 1})
+        self.assertEqual(cm.exception.code.name, "INVALID_ARGUMENT")
+        self.assertIn("doe.size = 1", str(cm.exception))
+        with self.assertRaises(hevsize.RpcError) as cm:
+            self.client.get("no-such-study")
+        self.assertEqual(cm.exception.code.name, "NOT_FOUND")
+        with self.assertRaises(hevsize.RpcError) as cm:
+            next(iter(self.client.watch("no-such-study")))
+        self.assertEqual(cm.exception.code.name, "NOT_FOUND")
+        with self.assertRaisesRegex(ValueError, "design"):
+            self.client.evaluate({"motorpp": 1})
+        with self.assertRaisesRegex(ValueError, "timeout"):
+            hevsize.Client(self.server.target, timeout=0)
+        with self.assertRaisesRegex(hevsize.RpcError, "bat_ah"):
+            self.client.evaluate({"bat_ah": math.nan})
+
+    def test_studies_lists_the_study(self):
+        self.assertIn(self.submitted.id, [s.id for s in self.client.studies()])
+        self.assertIn(self.submitted.id, [s.id for s in self.client.studies("STUDY_STATE_SUCCEEDED")])
+        self.assertNotIn(self.submitted.id, [s.id for s in self.client.studies("STUDY_STATE_RUNNING")])
+
+    def test_info_reports_the_default_profile(self):
+        self.assertEqual(self.client.info().model_profile, "hevsize-2026")
+
+
+if __name__ == "__main__":
+    unittest.main()
