@@ -63,7 +63,14 @@ add_custom_target(hevsize_python ALL DEPENDS ${_hevsize_py_stubs} ${_hevsize_py_
 
 # `cmake --install build --component python [--prefix P]`: the package with
 # its stubs, into P/${HEVSIZE_PYTHON_INSTALL_DIR}.
-set(HEVSIZE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE PATH
+# Default: lib/python3.X/dist-packages of HEVSIZE_PYTHON3, which Debian's
+# python3 searches under /usr/local (--prefix /usr/local).
+set(_hevsize_python_version 3)
+if(HEVSIZE_PYTHON3)
+  execute_process(COMMAND ${HEVSIZE_PYTHON3} -c "import sys; print('%d.%d' % sys.version_info[:2])"
+                  OUTPUT_VARIABLE _hevsize_python_version OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+set(HEVSIZE_PYTHON_INSTALL_DIR "lib/python${_hevsize_python_version}/dist-packages" CACHE PATH
     "Where `cmake --install --component python` puts the package hevsize (relative to the prefix)")
 install(DIRECTORY ${HEVSIZE_PYTHON_SOURCE_DIR}/hevsize DESTINATION ${HEVSIZE_PYTHON_INSTALL_DIR}
         COMPONENT python EXCLUDE_FROM_ALL FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)

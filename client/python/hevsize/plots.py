@@ -48,8 +48,12 @@ def _trajectory(evaluation, figure):
     if not isinstance(evaluation, pb.DesignEvaluation):
         raise TypeError("%s: expected a hevsize.v1.DesignEvaluation, got %s" % (figure, type(evaluation).__name__))
     if len(evaluation.trajectory) == 0:
-        raise ValueError("%s: the evaluation has no trajectory (Client.evaluate(..., include_trajectory=True); "
-                         "status %s)" % (figure, pb.EvaluationStatus.Name(evaluation.status)))
+        if evaluation.status != pb.EVALUATION_STATUS_OPTIMAL:
+            raise ValueError("%s: the evaluation is %s (%s): only a feasible design has a trajectory"
+                             % (figure, pb.EvaluationStatus.Name(evaluation.status),
+                                evaluation.violations or evaluation.message))
+        raise ValueError("%s: the evaluation has no trajectory (Client.evaluate(..., include_trajectory=True))"
+                         % figure)
     return evaluation.trajectory
 
 
@@ -109,7 +113,7 @@ def plot_effects_pareto(study, path, title=None):
     ax.set_xlabel("share of the standardized effects [%]")
     ax.set_xlim(0, 100)
     ax.grid(axis="x", alpha=0.3)
-    ax.legend(loc="lower right")
+    ax.legend(loc="center right")
     model = pb.ResponseSurface.Model.Name(rs.model).replace("MODEL_", "").lower()
     ax.set_title(title or "Pareto of standardized effects (%s, R\u00b2 = %.3f)" % (model, rs.r_squared))
     return _save(fig, path)

@@ -14,7 +14,7 @@ server_fixture.skip_unless_packages()
 
 import hevsize  # noqa: E402
 from hevsize.client import BASE_COLUMNS, COST_COLUMNS, MASS_COLUMNS  # noqa: E402
-from hevsize.v1 import sizing_service_pb2 as pb  # noqa: E402
+from hevsize.v1 import design_pb2, sizing_service_pb2 as pb  # noqa: E402
 
 # The brief's small study: all 8 variables free, 4 DOE points, SOC step 0.01
 # (about 1 s). It evaluates the baseline and the 4 DOE points: 5 designs.
@@ -137,8 +137,12 @@ class ClientTest(unittest.TestCase):
             self.client.evaluate({"motorpp": 1})
         with self.assertRaisesRegex(ValueError, "timeout"):
             hevsize.Client(self.server.target, timeout=0)
-        with self.assertRaisesRegex(hevsize.RpcError, "bat_ah"):
+        with self.assertRaisesRegex(ValueError, "bat_ah"):  # proto3 JSON has no bare NaN
             self.client.evaluate({"bat_ah": math.nan})
+        nan_design = design_pb2.DesignVariables(**hevsize.BASELINE_DESIGN)
+        nan_design.bat_ah = math.nan
+        with self.assertRaisesRegex(hevsize.RpcError, r"INVALID_ARGUMENT: design\.bat_ah = nan"):
+            self.client.evaluate(nan_design)
 
     def test_studies_lists_the_study(self):
         self.assertIn(self.submitted.id, [s.id for s in self.client.studies()])
