@@ -34,48 +34,62 @@ def skip_unless_packages():
 
 
 class Server:
-    """hevsize-server --listen 127.0.0.1:0 --port-file F --db TMP/db.sqlite; stop() sends SIGTERM."""
+    """hevsize-server --listen 127.0.0.1:0 --port-file F --db TMP/db.sqlite.
+
+    restart() stops it (SIGTERM) and starts it again on the same port and
+    database; stop() stops it and removes the directory.
+    """
 
     def __init__(self, workers=2):
-        binary = os.environ.get("HEVSIZE_SERVER_BIN", "")
-        if not os.access(binary, os.X_OK):
+        self.binary = os.environ.get("HEVSIZE_SERVER_BIN", "")
+        if not os.access(self.binary, os.X_OK):
             raise RuntimeError("HEVSIZE_SERVER_BIN = %r is not an executable (build the target hevsize-server)"
-                               % binary)
+                               % self.binary)
+        self.workers = workers
         self.dir = tempfile.mkdtemp(prefix="hevsize-py-")
-        port_file = os.path.join(self.dir, "port")
         self.log_path = os.path.join(self.dir, "server.log")
-        self._log = open(self.log_path, "wb")
+        self._log = open(self.log_path, "ab")
+        self.process = None
+        self.target = "127.0.0.1:" + self._start("127.0.0.1:0")
+
+    def _start(self, listen):
+        port_file = os.path.join(self.dir, "port")
+        if os.path.exists(port_file):
+            os.remove(port_file)
         self.process = subprocess.Popen(
-            [binary, "--listen", "127.0.0.1:0", "--port-file", port_file, "--db", os.path.join(self.dir, "db.sqlite"),
-             "--workers", str(workers), "--log-level", "warning"],
+            [self.binary, "--listen", listen, "--port-file", port_file, "--db", os.path.join(self.dir, "db.sqlite"),
+             "--workers", str(self.workers), "--log-level", "warning"],
             stdout=self._log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + 20
-        port = ""
-        while time.monotonic() < deadline:
+        while time.monotonic() < deadline and self.process.poll() is None:
             if os.path.exists(port_file):
                 with open(port_file) as f:
                     port = f.read().strip()
                 if port:
-                    break
-            if self.process.poll() is not None:
-                break
+                    return port
             time.sleep(0.05)
-        if not port:
-            self.stop()
-            raise RuntimeError("hevsize-server did not write its port; log:\n" + self.log())
-        self.target = "127.0.0.1:" + port
+        self.stop()
+        raise RuntimeError("hevsize-server did not write its port; log:\n" + self.log())
 
     def log(self):
         with open(self.log_path, errors="replace") as f:
             return f.read()
 
-    def stop(self):
-        if self.process.poll() is None:
+    def _terminate(self):
+        if self.process is not None and self.process.poll() is None:
             self.process.send_signal(signal.SIGTERM)
             try:
                 self.process.wait(timeout=15)
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait()
-        self._log.close()
+
+    def restart(self):
+        self._terminate()
+        self._start(self.target)
+
+    def stop(self):
+        self._terminate()
+        if not self._log.closed:
+            self._log.close()
         shutil.rmtree(self.dir, ignore_errors=True)

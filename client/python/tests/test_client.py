@@ -153,5 +153,33 @@ class ClientTest(unittest.TestCase):
         self.assertEqual(self.client.info().model_profile, "hevsize-2026")
 
 
+class WatchAcrossARestartTest(unittest.TestCase):
+    """The server stops (SIGTERM) during a study and starts again on the same
+    port and database: the watch reconnects with its last sequence and sees
+    every event once, to the end (the restarted server replays the study)."""
+
+    def test_watch_survives_a_server_restart(self):
+        server = server_fixture.Server()
+        try:
+            client = hevsize.Client(server.target, timeout=60)
+            # All 8 variables free, 40 DOE points: a few seconds of DP runs.
+            spec = {"name": "py-restart", "doeSize": 40, "maxEvaluations": 60, "dp": {"socStep": 0.01}}
+            study = client.submit(spec)
+            sequences, restarted = [], False
+            for event in client.watch(study.id, give_up_s=30):
+                sequences.append(event.sequence)
+                if not restarted and event.type == pb.StudyEvent.TYPE_EVALUATION and event.progress.done >= 5:
+                    server.restart()
+                    restarted = True
+            self.assertTrue(restarted, "the study finished before 5 evaluations")
+            self.assertEqual(sequences, list(range(1, len(sequences) + 1)))
+            final = client.get(study.id)
+            self.assertEqual(final.state, pb.STUDY_STATE_SUCCEEDED)
+            self.assertEqual(final.progress.last_sequence, sequences[-1])
+            client.close()
+        finally:
+            server.stop()
+
+
 if __name__ == "__main__":
     unittest.main()
