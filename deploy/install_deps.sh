@@ -9,6 +9,7 @@ PACKAGES=(
   libsqlite3-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libssl-dev libabsl-dev
   libcli11-dev
+  prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang ccache
 )

@@ -12,11 +12,16 @@ target_link_libraries(hevsize_store
   PUBLIC hevsize_engine SQLite::SQLite3 Threads::Threads absl::core_headers
   PRIVATE OpenSSL::Crypto absl::strings)
 
+# Metrics (server/metrics.cc) are Debian's prometheus-cpp: the core library
+# and its pull (HTTP /metrics) endpoint. Only metrics.cc includes its headers.
+find_package(prometheus-cpp CONFIG REQUIRED)
 add_library(hevsize_server_lib STATIC
-  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc sizing_service.cc)
+  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc sizing_service.cc
+  metrics.cc health_probe.cc)
 target_compile_definitions(hevsize_server_lib PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(hevsize_server_lib PUBLIC
-  hevsize_store hevsize_api hevsize_proto gRPC::grpc++)
+  hevsize_store hevsize_api hevsize_proto gRPC::grpc++
+  PRIVATE prometheus-cpp::core prometheus-cpp::pull)
 
 add_executable(hevsize-server main.cc rpc_logging.cc)
 # Reflection only in the server binary: the tests compile their own client

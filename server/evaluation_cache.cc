@@ -102,7 +102,8 @@ void EvaluationCache::LogComputation(const std::string& key) {
   ::fsync(fileno(compute_log_));
 }
 
-EvaluationCache::EvaluationCache(Store* store, int worker_threads) : store_(store) {
+EvaluationCache::EvaluationCache(Store* store, int worker_threads, ServerMetrics* metrics)
+    : store_(store), metrics_(metrics) {
   if (const char* path = std::getenv("HEVSIZE_COMPUTE_LOG"); path != nullptr && *path) {
     compute_log_ = std::fopen(path, "a");
   }
@@ -169,6 +170,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
         out[i].cache_hit = true;
         done[i] = true;
         ++hits_;
+        if (metrics_ != nullptr) metrics_->RecordEvaluation(false, out[i].status, 0);
       }
     }
   } else {
@@ -195,6 +197,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
       out[i].cache_hit = true;
       done[i] = true;
       ++hits_;
+      if (metrics_ != nullptr) metrics_->RecordEvaluation(false, out[i].status, 0);
       continue;
     }
     auto promise = std::make_shared<std::promise<engine::DpOutcome>>();
@@ -205,6 +208,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
     Submit([this, &context, promise, key, design] {
       engine::DpOutcome o = engine::EvaluateDesignDp(context.params, context.cycles, context.dp, design);
       ++computed_;
+      if (metrics_ != nullptr) metrics_->RecordEvaluation(true, o.status, o.compute_s);
       const Status s = store_->PutEvaluation(OutcomeToStored(key, context.fingerprint, design, o));
       if (s.ok()) {
         LogComputation(key);  // only finished, stored evaluations
@@ -223,9 +227,15 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
     out[i] = futures[i].get();
     // A joined computation was paid for by someone else: a cache hit here.
     out[i].cache_hit = joined[i];
+    if (metrics_ != nullptr && joined[i]) metrics_->RecordEvaluation(false, out[i].status, 0);
   }
   if (keys_out != nullptr) *keys_out = std::move(keys);
   return out;
+}
+
+std::int64_t EvaluationCache::InFlight() {
+  MutexLock lock(&flight_mu_);
+  return static_cast<std::int64_t>(in_flight_.size());
 }
 
 StatusOr<std::vector<std::optional<StoredEvaluation>>> EvaluationCache::Lookup(

@@ -27,6 +27,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "engine/design/evaluator.h"
+#include "server/metrics.h"
 #include "server/mutex.h"
 #include "server/store.h"
 
@@ -53,7 +54,8 @@ StatusOr<std::string> UpgradeLegacyDetailJson(const std::string& json);
 
 class EvaluationCache {
  public:
-  EvaluationCache(Store* store, int worker_threads);
+  // `metrics` (not owned; may be null) counts every design answered.
+  EvaluationCache(Store* store, int worker_threads, ServerMetrics* metrics = nullptr);
   ~EvaluationCache();  // finishes queued work, joins the workers
 
   // Outcomes in order; cache hits are marked cache_hit. Blocks until every
@@ -73,6 +75,8 @@ class EvaluationCache {
   std::int64_t computed() const { return computed_.load(); }
   std::int64_t hits() const { return hits_.load(); }
   std::int64_t joined() const { return joined_.load(); }  // single-flight waits
+  // DP computations queued or running.
+  std::int64_t InFlight() ABSL_LOCKS_EXCLUDED(flight_mu_);
 
  private:
   void Submit(std::function<void()> task) ABSL_LOCKS_EXCLUDED(queue_mu_);
@@ -80,6 +84,7 @@ class EvaluationCache {
   void LogComputation(const std::string& key) ABSL_LOCKS_EXCLUDED(log_mu_);
 
   Store* store_;
+  ServerMetrics* const metrics_;  // may be null
   std::atomic<std::int64_t> computed_{0}, hits_{0}, joined_{0};
   Mutex models_mu_;
   std::set<std::string> models_ ABSL_GUARDED_BY(models_mu_);

@@ -6,6 +6,9 @@
 //                  [--concurrent-studies N] [--queue-size N] [--cycles-dir DIR]
 //                  [--port-file FILE] [--log-format logfmt|json]
 //                  [--log-level debug|info|warning|error]
+//                  [--metrics-listen HOST:PORT]
+//   hevsize-server --probe HOST:PORT   health check (grpc.health.v1): exit 0
+//                                      when SERVING, else 1 (server/health_probe.h)
 //   hevsize-server -h|--help      every flag with its default and range; exit 0
 //   hevsize-server --version      "hevsize-server <version>"; exit 0
 //
@@ -44,6 +47,8 @@
 #include "server/cycle_registry.h"
 #include "tools/cli/validators.h"
 #include "server/evaluation_cache.h"
+#include "server/health_probe.h"
+#include "server/metrics.h"
 #include "server/rpc_logging.h"
 #include "server/sizing_service.h"
 #include "server/store.h"
@@ -88,6 +93,8 @@ int main(int argc, char** argv) {
   std::string port_file;
   std::string log_format = "logfmt";
   std::string log_level = "info";
+  std::string metrics_listen;
+  std::string probe;
 
   CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
                "hevsize-server");
@@ -114,6 +121,13 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "Least severe level logged")
       ->capture_default_str()
       ->check(cli::OneOf({"debug", "info", "warning", "error"}));
+  app.add_option("--metrics-listen", metrics_listen,
+                 "HOST:PORT serving Prometheus metrics at /metrics (e.g. 127.0.0.1:9464; port 0: any free "
+                 "port, logged); default: no metrics port")
+      ->capture_default_str();
+  app.add_option("--probe", probe,
+                 "Only check the health (grpc.health.v1, plaintext) of the server at HOST:PORT: print its "
+                 "status, exit 0 when SERVING, else 1");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -125,6 +139,11 @@ int main(int argc, char** argv) {
   }
   log::SetFormat(*log::ParseFormat(log_format));
   log::SetMinLevel(*log::ParseLevel(log_level));
+  if (!probe.empty()) {
+    auto status = server::ProbeHealth(probe, "", 5.0);
+    std::cout << (status.ok() ? *status : status.status().ToString()) << "\n";
+    return status.ok() && *status == "SERVING" ? 0 : 1;
+  }
 
   // Block the shutdown signals in every thread; one thread waits for them.
   sigset_t signals;
@@ -139,7 +158,9 @@ int main(int argc, char** argv) {
   }
   // A schema-1 database is migrated with its specs and evaluation details
   // converted to protos (their JSON is kept), so that reads parse no JSON.
+  server::ServerMetrics metrics;  // outlives the store, the cache and the gRPC server
   server::StoreOptions store_options;
+  store_options.on_commit = [&metrics](double s, std::size_t n, bool ok) { metrics.RecordCommit(s, n, ok); };
   store_options.legacy_upgrade = {server::UpgradeLegacySpecJson, server::UpgradeLegacyDetailJson};
   auto store = server::Store::Open(db, store_options);
   if (!store.ok()) {
@@ -152,7 +173,7 @@ int main(int argc, char** argv) {
     kLog.Error("cannot load cycles: " + cycles.status().ToString());
     return 1;
   }
-  server::EvaluationCache cache(store->get(), workers);
+  server::EvaluationCache cache(store->get(), workers, &metrics);
   server::StudyManager manager(store->get(), &cache, cycles->get(), server::StudyManagerOptions{concurrent, queue_size});
   hevsize::v1::ServerInfo info = server::BaseServerInfo(
       params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint);
@@ -170,7 +191,7 @@ int main(int argc, char** argv) {
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(16 * 1024 * 1024);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
-  interceptors.push_back(server::MakeRpcLoggingInterceptorFactory());  // one log line per RPC
+  interceptors.push_back(server::MakeRpcLoggingInterceptorFactory(&metrics));  // one log line (and count) per RPC
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> grpc_server = builder.BuildAndStart();
   if (!grpc_server || port == 0) {
@@ -183,6 +204,18 @@ int main(int argc, char** argv) {
                           {"workers", workers},
                           {"concurrent_studies", concurrent},
                           {"queue_size", queue_size}});
+  if (!metrics_listen.empty()) {
+    server::Store* const st = store->get();
+    metrics.SetSources({[&manager] { return manager.QueueDepth(); }, [&cache] { return cache.InFlight(); },
+                        [st] { return st->CountStudiesByState(); }, db});
+    if (Status s = metrics.Listen(metrics_listen); !s.ok()) {
+      kLog.Error(s.ToString());
+      grpc_server->Shutdown();
+      return 1;
+    }
+    const std::string metrics_host = metrics_listen.substr(0, metrics_listen.rfind(':'));
+    kLog.Info("metrics listening", {{"address", metrics_host + ":" + std::to_string(metrics.port())}});
+  }
   if (!port_file.empty()) {
     const std::string tmp = port_file + ".tmp";
     std::ofstream(tmp) << port << "\n";
@@ -190,6 +223,7 @@ int main(int argc, char** argv) {
   }
   if (Status s = manager.Start(); !s.ok()) {
     kLog.Error("cannot start the study manager: " + s.ToString());
+    metrics.Stop();
     grpc_server->Shutdown();
     return 1;
   }
@@ -202,6 +236,7 @@ int main(int argc, char** argv) {
   manager.Shutdown();  // running batches finish; their studies stay RUNNING for replay
   grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
   grpc_server->Wait();
+  metrics.Stop();  // no scrape reads the manager, cache or store from here on
   kLog.Info("stopped", {{"computed", cache.computed()}, {"cache_hits", cache.hits()}});
   return 0;
 }

@@ -12,6 +12,7 @@
 
 #include "engine/common/log.h"
 #include "engine/common/status.h"
+#include "server/metrics.h"
 
 namespace hevsize::server {
 namespace {
@@ -23,13 +24,19 @@ using grpc::experimental::InterceptionHookPoints;
 
 class RpcLoggingInterceptor : public grpc::experimental::Interceptor {
  public:
-  explicit RpcLoggingInterceptor(grpc::experimental::ServerRpcInfo* info)
-      : info_(info), method_(info->method() != nullptr ? info->method() : ""), start_(Clock::now()) {}
+  RpcLoggingInterceptor(grpc::experimental::ServerRpcInfo* info, ServerMetrics* metrics)
+      : info_(info),
+        metrics_(metrics),
+        method_(info->method() != nullptr ? info->method() : ""),
+        start_(Clock::now()) {
+    if (metrics_ != nullptr) metrics_->RpcStarted(method_);
+  }
 
   ~RpcLoggingInterceptor() override {
     if (!logged_.exchange(true)) {
       Log(grpc::Status(grpc::StatusCode::CANCELLED, "the call ended without a status (the client went away)"));
     }
+    if (metrics_ != nullptr) metrics_->RpcEnded(method_);
   }
 
   void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
@@ -63,6 +70,7 @@ class RpcLoggingInterceptor : public grpc::experimental::Interceptor {
 
   void Log(const grpc::Status& status) {
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
+    if (metrics_ != nullptr) metrics_->RecordRpc(method_, static_cast<int>(status.error_code()), ms / 1000.0);
     const char* code = StatusCodeName(static_cast<StatusCode>(status.error_code()));
     const std::string& id = RequestId();
     if (status.ok()) {
@@ -82,6 +90,7 @@ class RpcLoggingInterceptor : public grpc::experimental::Interceptor {
   }
 
   grpc::experimental::ServerRpcInfo* info_;
+  ServerMetrics* const metrics_;  // may be null
   const std::string method_;
   const Clock::time_point start_;
   std::string request_id_;
@@ -104,11 +113,12 @@ std::string RequestIdFor(std::string_view client_value) {
 
 grpc::experimental::Interceptor* RpcLoggingInterceptorFactory::CreateServerInterceptor(
     grpc::experimental::ServerRpcInfo* info) {
-  return new RpcLoggingInterceptor(info);
+  return new RpcLoggingInterceptor(info, metrics_);
 }
 
-std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRpcLoggingInterceptorFactory() {
-  return std::make_unique<RpcLoggingInterceptorFactory>();
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRpcLoggingInterceptorFactory(
+    ServerMetrics* metrics) {
+  return std::make_unique<RpcLoggingInterceptorFactory>(metrics);
 }
 
 }  // namespace hevsize::server

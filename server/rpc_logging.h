@@ -16,6 +16,10 @@
 // code=CANCELLED. Health checks (grpc.health.v1.Health) that succeed are
 // logged at debug only, so that a prober does not flood the log.
 //
+// With a ServerMetrics (server/metrics.h), the same interceptor counts each
+// RPC there (hevsize_rpcs_total, hevsize_rpc_duration_seconds, in flight and
+// open watch streams) at the moment it logs it.
+//
 // Thread safety: the factory is shared by all calls (it is stateless); each
 // interceptor belongs to one call.
 #ifndef HEVSIZE_SERVER_RPC_LOGGING_H_
@@ -30,6 +34,8 @@
 
 namespace hevsize::server {
 
+class ServerMetrics;
+
 inline constexpr char kRequestIdMetadataKey[] = "x-request-id";
 inline constexpr std::size_t kMaxRequestIdBytes = 128;
 
@@ -39,11 +45,17 @@ std::string RequestIdFor(std::string_view client_value);
 
 class RpcLoggingInterceptorFactory : public grpc::experimental::ServerInterceptorFactoryInterface {
  public:
+  // `metrics` (not owned; may be null) must outlive the server.
+  explicit RpcLoggingInterceptorFactory(ServerMetrics* metrics = nullptr) : metrics_(metrics) {}
   grpc::experimental::Interceptor* CreateServerInterceptor(grpc::experimental::ServerRpcInfo* info) override;
+
+ private:
+  ServerMetrics* const metrics_;
 };
 
 // For ServerBuilder::experimental().SetInterceptorCreators().
-std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRpcLoggingInterceptorFactory();
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRpcLoggingInterceptorFactory(
+    ServerMetrics* metrics = nullptr);
 
 }  // namespace hevsize::server
 

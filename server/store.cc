@@ -512,7 +512,7 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Stor
     MutexLock lock(&impl->pool_mu);
     for (const auto& reader : impl->readers) impl->free_readers.push_back(reader.get());
   }
-  impl->writes = std::make_unique<WriteQueue>(impl->writer_connection.get(), options.max_batch);
+  impl->writes = std::make_unique<WriteQueue>(impl->writer_connection.get(), options.max_batch, options.on_commit);
   return std::unique_ptr<Store>(new Store(std::move(impl)));
 }
 
@@ -762,6 +762,16 @@ StatusOr<std::int64_t> Store::CountEvaluations() {
     if (query.Step()) n = query.ColumnInt64(0);
     HEVSIZE_RETURN_IF_ERROR(query.status());
     return n;
+  });
+}
+
+StatusOr<std::map<int, std::int64_t>> Store::CountStudiesByState() {
+  return impl_->Read("Store::CountStudiesByState", [&](Connection& c) -> StatusOr<std::map<int, std::int64_t>> {
+    Statement query(c, "SELECT state, count(*) FROM studies GROUP BY state");
+    std::map<int, std::int64_t> counts;
+    while (query.Step()) counts[static_cast<int>(query.ColumnInt64(0))] = query.ColumnInt64(1);
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return counts;
   });
 }
 

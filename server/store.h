@@ -44,7 +44,9 @@
 #define HEVSIZE_SERVER_STORE_H_
 
 #include <cstdint>
+#include <cstddef>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -142,6 +144,9 @@ struct StoreOptions {
   int max_batch = 256;           // writes per transaction, [1, 100000]
   int busy_timeout_ms = 5000;
   LegacyRowUpgrade legacy_upgrade;  // default: none (legacy rows stay JSON)
+  // Called on the writer thread after each write batch (WriteQueue::
+  // CommitObserver: seconds, writes, committed); default: none. Metrics.
+  std::function<void(double seconds, std::size_t writes, bool committed)> on_commit;
 };
 
 class Store {
@@ -182,6 +187,9 @@ class Store {
   StatusOr<std::optional<StoredCycle>> GetCycle(const std::string& name);
   StatusOr<std::vector<StoredCycle>> ListCycles();
   StatusOr<std::int64_t> CountEvaluations();
+  // hevsize.v1.StudyState number -> stored studies in that state (states
+  // with no study are absent).
+  StatusOr<std::map<int, std::int64_t>> CountStudiesByState();
   // PRAGMA integrity_check == "ok".
   StatusOr<bool> IntegrityCheck();
 

@@ -39,6 +39,11 @@ bool StudyManager::shutting_down() const {
   return stopping_;
 }
 
+std::int64_t StudyManager::QueueDepth() const {
+  MutexLock lock(&mu_);
+  return static_cast<std::int64_t>(queue_.size());
+}
+
 Status StudyManager::Start() {
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredStudy> unfinished, store_->ListUnfinishedStudies());
   {

@@ -74,6 +74,8 @@ class StudyManager {
   // is finished, `timeout_ms` passes, or the manager shuts down.
   void WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms);
   bool shutting_down() const;
+  // Studies waiting for a runner (metrics).
+  std::int64_t QueueDepth() const ABSL_LOCKS_EXCLUDED(mu_);
 
   // The evaluation context of a model, cycles and DP options (cycles
   // resolved), for studies, EvaluateDesign and LookupDesigns. Memoized by

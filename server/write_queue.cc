@@ -2,6 +2,7 @@
 #include "server/write_queue.h"
 
 #include <algorithm>
+#include <chrono>
 #include <string>
 #include <utility>
 
@@ -11,8 +12,8 @@
 
 namespace hevsize::server {
 
-WriteQueue::WriteQueue(sql::Connection* connection, int max_batch)
-    : connection_(connection), max_batch_(static_cast<std::size_t>(max_batch)) {
+WriteQueue::WriteQueue(sql::Connection* connection, int max_batch, CommitObserver observer)
+    : connection_(connection), max_batch_(static_cast<std::size_t>(max_batch)), observer_(std::move(observer)) {
   HEVSIZE_CHECK(connection != nullptr);
   HEVSIZE_CHECK(max_batch >= 1) << "max_batch = " << max_batch;
   thread_ = std::thread([this] { Loop(); });
@@ -67,6 +68,7 @@ void WriteQueue::Loop() {
 // then every caller gets its status.
 void WriteQueue::RunBatch(std::vector<std::unique_ptr<PendingWrite>>& batch) {
   sql::Connection& c = *connection_;
+  const auto start = std::chrono::steady_clock::now();
   std::vector<Status> results(batch.size());
   Status batch_status;
   std::size_t culprit = batch.size();  // the write whose failure ended the transaction
@@ -117,6 +119,10 @@ void WriteQueue::RunBatch(std::vector<std::unique_ptr<PendingWrite>>& batch) {
                                                               batch_status.message()));
       }
     }
+  }
+  if (observer_) {
+    observer_(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), batch.size(),
+              batch_status.ok());
   }
   for (std::size_t i = 0; i < batch.size(); ++i) {
     // The promise moves out first, so that the PendingWrite is never touched

@@ -38,10 +38,14 @@ class WriteQueue {
   // Runs inside the batch's transaction on the writer thread. It may refer to
   // the caller's arguments: the caller waits until it has run.
   using Body = std::function<Status(sql::Connection&)>;
+  // Called on the writer thread after each batch: its wall time from BEGIN
+  // to the end of COMMIT (or ROLLBACK) [s], its number of writes, and whether
+  // it committed. Must not call Write.
+  using CommitObserver = std::function<void(double seconds, std::size_t writes, bool committed)>;
 
   // Starts the writer thread on `connection` (not owned; it must outlive
-  // Stop). max_batch in [1, 100000].
-  WriteQueue(sql::Connection* connection, int max_batch);
+  // Stop). max_batch in [1, 100000]. `observer` may be empty.
+  WriteQueue(sql::Connection* connection, int max_batch, CommitObserver observer = {});
   ~WriteQueue();  // Stop()
   WriteQueue(const WriteQueue&) = delete;
   WriteQueue& operator=(const WriteQueue&) = delete;
@@ -68,6 +72,7 @@ class WriteQueue {
 
   sql::Connection* const connection_;  // used only by the writer thread
   const std::size_t max_batch_;
+  const CommitObserver observer_;  // called by the writer thread only
 
   Mutex mu_;
   CondVar cv_;  // signalled on push and on stop
