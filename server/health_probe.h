@@ -22,9 +22,9 @@ namespace hevsize::server {
 
 // The serving status that `address` reports for `service` ("" = the whole
 // server): "SERVING", "NOT_SERVING", "UNKNOWN" or "SERVICE_UNKNOWN".
-// UNAVAILABLE / DEADLINE_EXCEEDED (naming the address) when it does not
-// answer within timeout_s (> 0) seconds; INTERNAL when the reply does not
-// parse.
+// Errors name the address: the call's own status (UNAVAILABLE when nothing
+// answers, DEADLINE_EXCEEDED after timeout_s (> 0) seconds, NOT_FOUND for a
+// service the server does not know), INTERNAL when the reply does not parse.
 StatusOr<std::string> ProbeHealth(const std::string& address, const std::string& service, double timeout_s);
 
 // The serving status numbers of grpc.health.v1.HealthCheckResponse as names

@@ -301,6 +301,22 @@ TEST_F(StoreTest, ReopeningManyTimesKeepsEveryWrite) {
   EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u);
 }
 
+TEST_F(StoreTest, StudiesAreCountedByStateAndEveryBatchIsObserved) {
+  std::atomic<int> batches{0};
+  StoreOptions options;
+  options.on_commit = [&batches](double, std::size_t, bool) { ++batches; };
+  auto store = OpenOrDie(options);
+  ASSERT_NE(store, nullptr);
+  EXPECT_TRUE(ValueOrDie(store->CountStudiesByState()).empty());
+  const int before = batches.load();
+  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("q1", 1, /*state=*/1)));
+  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("q2", 2, /*state=*/1)));
+  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("done", 3, /*state=*/3)));
+  EXPECT_EQ(batches.load() - before, 3);  // one caller at a time: one batch each
+  const std::map<int, std::int64_t> counts = ValueOrDie(store->CountStudiesByState());
+  EXPECT_EQ(counts, (std::map<int, std::int64_t>{{1, 2}, {3, 1}}));
+}
+
 TEST_F(StoreTest, RejectsBadOptionsAndPaths) {
   StoreOptions options;
   options.read_connections = 0;

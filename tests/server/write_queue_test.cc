@@ -103,6 +103,26 @@ TEST_F(WriteQueueTest, AWriteThatEndsTheTransactionFailsAndTheWriterGoesOn) {
   EXPECT_TRUE(c_->autocommit());
 }
 
+TEST_F(WriteQueueTest, TheObserverSeesEachBatchItsWritesAndWhetherItCommitted) {
+  struct Seen {
+    double seconds;
+    std::size_t writes;
+    bool committed;
+  };
+  std::vector<Seen> seen;  // written by the writer thread, read after Stop
+  WriteQueue queue(c_.get(), 100, [&seen](double s, std::size_t n, bool ok) { seen.push_back({s, n, ok}); });
+  ASSERT_TRUE(queue.Write("one", Insert(1)).ok());  // one write: a batch of 1
+  EXPECT_FALSE(queue.Write("rogue", [](sql::Connection& c) { return c.Execute("COMMIT"); }).ok());
+  queue.Stop();
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen[0].writes, 1u);
+  EXPECT_TRUE(seen[0].committed);
+  EXPECT_GE(seen[0].seconds, 0.0);
+  EXPECT_LT(seen[0].seconds, 10.0);
+  EXPECT_EQ(seen[1].writes, 1u);
+  EXPECT_FALSE(seen[1].committed);  // the write ended the transaction: the batch failed
+}
+
 TEST_F(WriteQueueTest, AStoppedQueueRefusesWrites) {
   WriteQueue queue(c_.get(), 1);
   ASSERT_TRUE(queue.Write("before", Insert(1)).ok());
