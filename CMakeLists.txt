@@ -54,6 +54,7 @@ add_subdirectory(tools/cli)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(tools/hevsize_engine)
+include(cmake/packaging.cmake)  # install() rules and the CPack .deb
 
 if(HEVSIZE_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,109 @@
+# One replica (the database is one SQLite file with one writer) with a
+# persistent volume for it. Native gRPC probes (grpc.health.v1, plaintext):
+# the server reports SERVING once its study manager has started.
+apiVersion: apps/v1
+kind: StatefulSet
+metadata:
+  name: hevsize
+spec:
+  replicas: 1
+  serviceName: hevsize-headless
+  selector:
+    matchLabels:
+      app.kubernetes.io/name: hevsize
+  updateStrategy:
+    type: RollingUpdate
+  template:
+    metadata:
+      labels:
+        app.kubernetes.io/name: hevsize
+    spec:
+      # SIGTERM: running batches finish, unfinished studies are replayed at
+      # the next start.
+      terminationGracePeriodSeconds: 30
+      automountServiceAccountToken: false
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 10001
+        runAsGroup: 10001
+        fsGroup: 10001
+        seccompProfile:
+          type: RuntimeDefault
+      containers:
+        - name: hevsize
+          image: hevsize:0.1.0
+          imagePullPolicy: IfNotPresent
+          args:
+            - --listen=0.0.0.0:50051
+            - --db=/var/lib/hevsize/hevsize.db
+            - --metrics-listen=0.0.0.0:9464
+            - --log-format=json
+            # TLS and tokens (optional): create the Secret (secret.example.yaml)
+            # and uncomment the flags whose files it holds.
+            # - --tls-cert=/etc/hevsize/credentials/tls.crt
+            # - --tls-key=/etc/hevsize/credentials/tls.key
+            # - --tls-client-ca=/etc/hevsize/credentials/ca.crt
+            # - --tokens=/etc/hevsize/credentials/tokens
+          ports:
+            - name: grpc
+              containerPort: 50051
+              protocol: TCP
+            - name: metrics
+              containerPort: 9464
+              protocol: TCP
+          # Kubernetes' gRPC probes speak plaintext: with TLS on the gRPC
+          # port, replace the three `grpc:` actions by `tcpSocket: {port: grpc}`.
+          startupProbe:
+            grpc:
+              port: 50051
+            periodSeconds: 2
+            failureThreshold: 60
+          readinessProbe:
+            grpc:
+              port: 50051
+            periodSeconds: 10
+            timeoutSeconds: 5
+            failureThreshold: 3
+          livenessProbe:
+            grpc:
+              port: 50051
+            periodSeconds: 20
+            timeoutSeconds: 5
+            failureThreshold: 3
+          resources:
+            requests:
+              cpu: "1"
+              memory: 512Mi
+            limits:
+              memory: 4Gi
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities:
+              drop: ["ALL"]
+          volumeMounts:
+            - name: data
+              mountPath: /var/lib/hevsize
+            - name: credentials
+              mountPath: /etc/hevsize/credentials
+              readOnly: true
+            - name: tmp
+              mountPath: /tmp
+      volumes:
+        - name: credentials
+          secret:
+            secretName: hevsize-credentials
+            optional: true
+            defaultMode: 0400
+        - name: tmp
+          emptyDir:
+            medium: Memory
+            sizeLimit: 64Mi
+  volumeClaimTemplates:
+    - metadata:
+        name: data
+      spec:
+        accessModes: ["ReadWriteOnce"]
+        resources:
+          requests:
+            storage: 5Gi

@@ -1,0 +1,119 @@
+// Validates deploy/kubernetes/*.yaml against the Kubernetes API schemas of the
+// npm package kubernetes-models (JSON Schema, checked with ajv), and the
+// hevsize-specific structure of the manifests and of deploy/docker-compose.yml:
+//
+//   npm install --no-save --no-package-lock --prefix /tmp/k8s-validate kubernetes-models@5.1.0 yaml@2.9.1
+//   NODE_MODULES=/tmp/k8s-validate/node_modules node deploy/validate_manifests.mjs
+//
+// Exit 0 and "N passed, 0 failed" when every check passes; exit 1 naming each
+// failure otherwise.
+import { readFileSync, existsSync, readdirSync } from "node:fs";
+import { dirname, join, resolve } from "node:path";
+import { fileURLToPath, pathToFileURL } from "node:url";
+
+const here = dirname(fileURLToPath(import.meta.url));
+const modules = process.env.NODE_MODULES;
+if (!modules) {
+  console.error("validate_manifests: set NODE_MODULES to a node_modules holding kubernetes-models and yaml");
+  process.exit(2);
+}
+const load = (p) => import(pathToFileURL(join(modules, p)).href);
+const YAML = await load("yaml/dist/index.js");
+
+let passed = 0;
+let failed = 0;
+function check(ok, what) {
+  if (ok) {
+    ++passed;
+  } else {
+    ++failed;
+    console.log(`FAIL: ${what}`);
+  }
+}
+
+const k8sDir = join(here, "kubernetes");
+const docs = [];
+for (const f of readdirSync(k8sDir).filter((f) => f.endsWith(".yaml")).sort()) {
+  for (const d of YAML.parseAllDocuments(readFileSync(join(k8sDir, f), "utf8"))) {
+    check(d.errors.length === 0, `${f}: YAML parses (${d.errors.map((e) => e.message).join("; ")})`);
+    const obj = d.toJS();
+    if (obj) docs.push({ file: f, obj });
+  }
+}
+
+// 1. Schema: every API object against its kubernetes-models class.
+for (const { file, obj } of docs) {
+  if (obj.kind === "Kustomization") {
+    for (const r of obj.resources ?? []) check(existsSync(join(k8sDir, r)), `${file}: resource ${r} exists`);
+    continue;
+  }
+  let Model;
+  try {
+    Model = (await load(`kubernetes-models/${obj.apiVersion}/${obj.kind}.js`))[obj.kind];
+  } catch (e) {
+    check(false, `${file}: ${obj.apiVersion} ${obj.kind} is a known Kubernetes kind`);
+    continue;
+  }
+  try {
+    new Model(obj).validate();
+    check(true, "");
+  } catch (e) {
+    check(false, `${file}: ${obj.kind} ${obj.metadata?.name}: ${e.message}`);
+  }
+}
+
+// 2. Structure that the schema cannot know.
+const find = (kind, name) => docs.find((d) => d.obj.kind === kind && (!name || d.obj.metadata?.name === name))?.obj;
+const sts = find("StatefulSet", "hevsize");
+check(sts, "a StatefulSet hevsize");
+if (sts) {
+  const pod = sts.spec.template;
+  const c = pod.spec.containers[0];
+  check(sts.spec.replicas === 1, "StatefulSet: one replica (one SQLite writer)");
+  check(find("Service", sts.spec.serviceName)?.spec?.clusterIP === "None", "StatefulSet: serviceName is a headless Service");
+  const grpcPort = c.ports.find((p) => p.name === "grpc")?.containerPort;
+  check(grpcPort === 50051, "container: port grpc 50051");
+  check(c.ports.find((p) => p.name === "metrics")?.containerPort === 9464, "container: port metrics 9464");
+  for (const probe of ["startupProbe", "readinessProbe", "livenessProbe"]) {
+    check(c[probe]?.grpc?.port === grpcPort, `container: ${probe} is a native gRPC probe on ${grpcPort}`);
+  }
+  const args = c.args.join(" ");
+  check(args.includes("--listen=0.0.0.0:50051"), "args: --listen on the gRPC port");
+  check(args.includes("--db=/var/lib/hevsize/hevsize.db"), "args: --db on the data volume");
+  check(args.includes("--metrics-listen=0.0.0.0:9464"), "args: --metrics-listen on the metrics port");
+  const mounts = Object.fromEntries(c.volumeMounts.map((m) => [m.name, m]));
+  check(sts.spec.volumeClaimTemplates?.[0]?.metadata?.name === "data" && mounts.data?.mountPath === "/var/lib/hevsize",
+        "the volume claim data is mounted at /var/lib/hevsize");
+  const cred = pod.spec.volumes.find((v) => v.name === "credentials");
+  check(cred?.secret?.secretName === "hevsize-credentials" && cred.secret.optional === true && mounts.credentials?.readOnly,
+        "the Secret hevsize-credentials is mounted read-only and optional");
+  check(pod.spec.securityContext?.runAsNonRoot === true && c.securityContext?.readOnlyRootFilesystem === true &&
+        c.securityContext?.allowPrivilegeEscalation === false, "non-root, read-only root, no privilege escalation");
+  for (const svc of docs.filter((d) => d.obj.kind === "Service").map((d) => d.obj)) {
+    const sel = svc.spec.selector ?? {};
+    check(Object.entries(sel).every(([k, v]) => pod.metadata.labels[k] === v), `Service ${svc.metadata.name} selects the pod`);
+    for (const p of svc.spec.ports) {
+      check(c.ports.some((cp) => cp.name === p.targetPort), `Service ${svc.metadata.name}: targetPort ${p.targetPort} exists`);
+    }
+  }
+}
+const secret = find("Secret", "hevsize-credentials");
+check(secret && ["tokens", "tls.crt", "tls.key", "ca.crt"].every((k) => k in (secret.stringData ?? {})),
+      "secret.example.yaml: keys tokens, tls.crt, tls.key, ca.crt");
+
+// 3. docker-compose.yml.
+const composeFile = join(here, "docker-compose.yml");
+const compose = YAML.parse(readFileSync(composeFile, "utf8"));
+const svc = compose?.services?.hevsize;
+check(svc, "docker-compose.yml: a service hevsize");
+if (svc) {
+  check(svc.build?.dockerfile === "deploy/Dockerfile" && existsSync(resolve(here, svc.build.context, svc.build.dockerfile)),
+        "docker-compose.yml: builds deploy/Dockerfile from the repository root");
+  check(svc.healthcheck?.test?.join(" ").includes("--probe 127.0.0.1:50051"), "docker-compose.yml: health check via --probe");
+  check(svc.ports.every((p) => String(p).startsWith("127.0.0.1:")), "docker-compose.yml: ports published on loopback only");
+  check(svc.volumes.some((v) => v.endsWith(":/var/lib/hevsize")) && "hevsize-data" in (compose.volumes ?? {}),
+        "docker-compose.yml: a named volume for /var/lib/hevsize");
+}
+
+console.log(`validate_manifests: ${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
