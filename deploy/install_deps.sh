@@ -21,6 +21,19 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# The schema checker of the Kubernetes manifests (CTest deploy_validate_manifests,
+# deploy/validate_manifests.mjs): npm's kubernetes-models and yaml, into
+# $HEVSIZE_K8S_VALIDATE_PREFIX (default /tmp/k8s-validate), when npm exists and
+# they are absent. Not fatal: without them that test is skipped.
+K8S_PREFIX="${HEVSIZE_K8S_VALIDATE_PREFIX:-/tmp/k8s-validate}"
+if command -v npm >/dev/null 2>&1 && [ ! -d "$K8S_PREFIX/node_modules/kubernetes-models" ]; then
+  echo "deploy/install_deps.sh: installing kubernetes-models and yaml (npm) into $K8S_PREFIX"
+  mkdir -p "$K8S_PREFIX"
+  (cd "$K8S_PREFIX" && npm install --no-save --no-package-lock --no-audit --no-fund --loglevel=error \
+      kubernetes-models@5.1.0 yaml@2.9.1 >/dev/null) ||
+    echo "deploy/install_deps.sh: npm install failed; the manifest schema test will be skipped" >&2
+fi
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "deploy/install_deps.sh: all ${#PACKAGES[@]} packages present"
   exit 0

@@ -122,6 +122,25 @@ target_compile_definitions(client_hevsize_test PRIVATE HEVSIZE_CLIENT_BIN="$<TAR
 add_dependencies(client_hevsize_test hevsize hevsize-server)
 gtest_discover_tests(client_hevsize_test TEST_PREFIX "client_hevsize_test." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# ---- install rules, the .deb and the deployment files ----
+# cpack into a temporary directory (~5 s once the binaries are built; cpack
+# builds `all` first when they are not).
+find_program(HEVSIZE_DPKG_DEB dpkg-deb)
+if(HEVSIZE_DPKG_DEB)
+  add_test(NAME packaging_deb
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake/packaging_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_VERSION})
+  set_tests_properties(packaging_deb PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
+# The Kubernetes manifests against the API schemas of the npm package
+# kubernetes-models (deploy/validate_manifests.mjs); skipped when node or that
+# package (HEVSIZE_K8S_NODE_MODULES) is absent.
+set(HEVSIZE_K8S_NODE_MODULES "/tmp/k8s-validate/node_modules" CACHE PATH
+    "node_modules holding kubernetes-models and yaml (npm install --prefix /tmp/k8s-validate ...)")
+add_test(NAME deploy_validate_manifests
+  COMMAND bash -c "command -v node >/dev/null && test -d \"$1/kubernetes-models\" || { echo 'node or kubernetes-models absent: skipped'; exit 77; }; NODE_MODULES=\"$1\" exec node \"$2\""
+          validate ${HEVSIZE_K8S_NODE_MODULES} ${PROJECT_SOURCE_DIR}/deploy/validate_manifests.mjs)
+set_tests_properties(deploy_validate_manifests PROPERTIES SKIP_RETURN_CODE 77)
+
 # ---- server latency benchmark (a command that prints its figures; not in CTest) ----
 if(HEVSIZE_BUILD_BENCHMARKS)
   add_executable(server_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/server_benchmark.cc)
