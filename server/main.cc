@@ -124,7 +124,10 @@ int main(int argc, char** argv) {
   app.add_option("--metrics-listen", metrics_listen,
                  "HOST:PORT serving Prometheus metrics at /metrics (e.g. 127.0.0.1:9464; port 0: any free "
                  "port, logged); default: no metrics port")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](const std::string& v) { return server::CheckMetricsAddress(v).ok() ? "" : "not HOST:PORT: " + v; },
+          "HOST:PORT"));
   app.add_option("--probe", probe,
                  "Only check the health (grpc.health.v1, plaintext) of the server at HOST:PORT: print its "
                  "status, exit 0 when SERVING, else 1");

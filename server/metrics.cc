@@ -260,12 +260,18 @@ std::string ServerMetrics::Text() {
   return out.str();
 }
 
-Status ServerMetrics::Listen(const std::string& address) {
+Status CheckMetricsAddress(const std::string& address) {
   const std::size_t colon = address.rfind(':');
-  if (colon == std::string::npos || colon == 0 || colon + 1 == address.size() ||
-      address.find_first_not_of("0123456789", colon + 1) != std::string::npos) {
+  if (colon == std::string::npos || colon == 0 || colon + 1 == address.size() || address.size() - colon > 6 ||
+      address.find_first_not_of("0123456789", colon + 1) != std::string::npos ||
+      std::stoi(address.substr(colon + 1)) > 65535) {
     return InvalidArgumentError("--metrics-listen '" + address + "' is not HOST:PORT");
   }
+  return OkStatus();
+}
+
+Status ServerMetrics::Listen(const std::string& address) {
+  HEVSIZE_RETURN_IF_ERROR(CheckMetricsAddress(address));
   try {
     auto exposer = std::make_unique<prometheus::Exposer>(address, /*num_threads=*/2);
     exposer->RegisterCollectable(impl_->scrape);

@@ -62,6 +62,10 @@ struct MetricsSources {
   std::string database_path;  // empty: no hevsize_database_size_bytes
 };
 
+// OK when `address` is HOST:PORT (PORT all digits); else INVALID_ARGUMENT
+// naming --metrics-listen.
+Status CheckMetricsAddress(const std::string& address);
+
 class ServerMetrics {
  public:
   ServerMetrics();

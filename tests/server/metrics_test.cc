@@ -170,6 +170,9 @@ TEST(ServerMetricsTest, ListenRejectsAnAddressWithoutAPortAndServesOnAFreePort) 
   ServerMetrics m;
   EXPECT_THAT(m.Listen("127.0.0.1"), StatusIs(StatusCode::kInvalidArgument, HasSubstr("--metrics-listen")));
   EXPECT_THAT(m.Listen("127.0.0.1:x"), StatusIs(StatusCode::kInvalidArgument, HasSubstr("HOST:PORT")));
+  EXPECT_THAT(m.Listen("127.0.0.1:65536"), StatusIs(StatusCode::kInvalidArgument));
+  EXPECT_THAT(m.Listen(":9464"), StatusIs(StatusCode::kInvalidArgument));
+  EXPECT_TRUE(server::CheckMetricsAddress("[::1]:9464").ok());
   ASSERT_TRUE(m.Listen("127.0.0.1:0").ok());
   ASSERT_GT(m.port(), 0);
   m.RecordRpc("/a/B", 0, 0.001);
@@ -317,6 +320,13 @@ TEST_F(ServerMetricsEndpointTest, AnOpenWatchStreamIsCountedUntilItCloses) {
   cancel.set_id(study.id());
   v1::Study cancelled;
   EXPECT_TRUE(server_->stub()->CancelStudy(Deadline().get(), cancel, &cancelled).ok());
+}
+
+TEST(ServerMetricsEndpointOffTest, ABadAddressExitsTwoNamingTheFlag) {
+  ServerProcess server(MakeTempDir(), {"--metrics-listen", "localhost"});
+  EXPECT_FALSE(server.Start());
+  EXPECT_EQ(server.WaitExit(10000), 2);
+  EXPECT_THAT(server.log(), HasSubstr("--metrics-listen"));
 }
 
 TEST(ServerMetricsEndpointOffTest, WithoutTheFlagNoMetricsPortIsOpened) {
