@@ -94,7 +94,7 @@ spec:
           secret:
             secretName: hevsize-credentials
             optional: true
-            defaultMode: 0400
+            defaultMode: 0440  # owner root, group fsGroup 10001: readable by the server only
         - name: tmp
           emptyDir:
             medium: Memory
