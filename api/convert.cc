@@ -5,6 +5,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "api/display.h"
 #include "engine/common/check.h"
 #include "engine/common/format.h"
 #include "engine/powertrain/powertrain.h"
@@ -95,11 +96,11 @@ StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p,
 
 Status ValidateCycleName(const std::string& name, const std::string& field) {
   if (name.empty() || name.size() > 64) {
-    return InvalidArgumentError(field + " = '" + name + "' must have 1 to 64 characters");
+    return InvalidArgumentError(field + " = '" + DisplayString(name) + "' must have 1 to 64 characters");
   }
   for (char c : name) {
     if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-')) {
-      return InvalidArgumentError(field + " = '" + name + "' may only contain a-z, 0-9, '_' and '-'");
+      return InvalidArgumentError(field + " = '" + DisplayString(name) + "' may only contain a-z, 0-9, '_' and '-'");
     }
   }
   return OkStatus();
@@ -120,6 +121,15 @@ StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
     if (p[i].weight() < 0) return InvalidArgumentError(f + ".weight = " + Num(p[i].weight()) + " must be >= 0");
     out.push_back({p[i].name(), p[i].weight() == 0 ? 1.0 : p[i].weight()});
   }
+  // The weights are normalized by their sum (w_i / sum): a sum that
+  // overflows (two weights of 1e308) would make every weight 0 and the
+  // objective 0 L/100 km, so the sum is checked in floating point here.
+  double sum = 0;
+  for (const engine::StudyCycleSpec& c : out) sum += c.weight;
+  if (!std::isfinite(sum)) {
+    return InvalidArgumentError(field + ": the weights sum to " + Num(sum) +
+                                " (overflow); the weights are normalized by their sum, so their sum must be finite");
+  }
   return out;
 }
 
@@ -127,6 +137,10 @@ StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) 
   engine::StudySpec s;
   s.name = p.name().empty() ? "study" : p.name();
   if (s.name.size() > 200) return InvalidArgumentError("spec.name is longer than 200 characters");
+  if (!IsPrintableText(s.name)) {
+    return InvalidArgumentError("spec.name = '" + DisplayString(s.name) +
+                                "' must be printable text (UTF-8 without control characters, newlines or NUL)");
+  }
   HEVSIZE_ASSIGN_OR_RETURN(s.cycles, CyclesFromProto(p.cycles(), "spec.cycles"));
   std::array<bool, kNumDesignVariables> seen{};
   for (int i = 0; i < p.variables_size(); ++i) {
@@ -134,11 +148,11 @@ StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) 
     const std::string f = "spec.variables[" + std::to_string(i) + "]";
     const int index = engine::DesignVariableIndex(v.name());
     if (index < 0) {
-      return InvalidArgumentError(f + ".name = '" + v.name() +
+      return InvalidArgumentError(f + ".name = '" + DisplayString(v.name()) +
                                   "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, "
                                   "bat_ah, i0)");
     }
-    if (seen[index]) return InvalidArgumentError(f + ".name = '" + v.name() + "' is given twice");
+    if (seen[index]) return InvalidArgumentError(f + ".name = '" + DisplayString(v.name()) + "' is given twice");
     seen[index] = true;
     const engine::DesignVariableInfo& info = DesignVariableInfos()[index];
     engine::StudyVariable& sv = s.variables[index];
@@ -392,7 +406,13 @@ hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o) {
 StatusOr<engine::ModelParameters> ModelFromProto(const hevsize::v1::ModelSelection& p, const std::string& field) {
   const std::string profile = p.profile().empty() ? std::string(engine::kDefaultProfile) : p.profile();
   StatusOr<engine::ModelParameters> params = engine::ModelForProfile(profile);
-  if (!params.ok()) return InvalidArgumentError(field + ".profile: " + params.status().message());
+  if (!params.ok()) {
+    // The engine's message echoes the name: a hostile one is cut and escaped.
+    if (profile.size() > kMaxEchoBytes || !IsPrintableText(profile)) {
+      return InvalidArgumentError(field + ".profile = '" + DisplayString(profile) + "' is unknown");
+    }
+    return InvalidArgumentError(field + ".profile: " + params.status().message());
+  }
   HEVSIZE_RETURN_IF_ERROR(Finite(p.payload_kg(), field + ".payload_kg"));
   if (const Status s = engine::ValidatePayloadKg(p.payload_kg()); !s.ok()) {
     return InvalidArgumentError(field + ": " + s.message());

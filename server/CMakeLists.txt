@@ -13,7 +13,8 @@ target_link_libraries(hevsize_store
   PRIVATE OpenSSL::Crypto absl::strings)
 
 add_library(hevsize_server_lib STATIC
-  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc sizing_service.cc)
+  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc request_pricing.cc
+  sizing_service.cc)
 target_compile_definitions(hevsize_server_lib PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(hevsize_server_lib PUBLIC
   hevsize_store hevsize_api hevsize_proto gRPC::grpc++)

@@ -4,6 +4,7 @@
 //
 //   hevsize-server [--listen 127.0.0.1:50051] [--db PATH] [--workers N]
 //                  [--concurrent-studies N] [--queue-size N] [--cycles-dir DIR]
+//                  [--max-dp-memory-mb MB] [--max-cycle-samples N]
 //                  [--port-file FILE] [--log-format logfmt|json]
 //                  [--log-level debug|info|warning|error]
 //   hevsize-server -h|--help      every flag with its default and range; exit 0
@@ -88,6 +89,7 @@ int main(int argc, char** argv) {
   std::string port_file;
   std::string log_format = "logfmt";
   std::string log_level = "info";
+  server::RequestLimits limits;
 
   CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
                "hevsize-server");
@@ -104,6 +106,14 @@ int main(int argc, char** argv) {
   app.add_option("--queue-size", queue_size, "Studies that may wait in the queue; more are RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(cli::IntRange(1, 100000));
+  app.add_option("--max-dp-memory-mb", limits.max_dp_memory_mb,
+                 "Working memory of one DP solve at most [MiB]; a request estimated beyond it is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(1, 1048576));
+  app.add_option("--max-cycle-samples", limits.max_cycle_samples,
+                 "Samples of one cycle at most; a longer cycle is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(2, 100000000));
   app.add_option("--cycles-dir", cycles_dir, "Directory whose *.csv cycles are shipped under their file names")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "Write the bound port to this file (atomically) once listening")
@@ -155,12 +165,13 @@ int main(int argc, char** argv) {
   server::EvaluationCache cache(store->get(), workers);
   server::StudyManager manager(store->get(), &cache, cycles->get(), server::StudyManagerOptions{concurrent, queue_size});
   hevsize::v1::ServerInfo info = server::BaseServerInfo(
-      params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint);
+      params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint,
+      limits);
   info.set_workers(workers);
   info.set_concurrent_studies(concurrent);
   info.set_queue_size(queue_size);
   info.set_max_message_bytes(16 * 1024 * 1024);
-  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, std::move(info));
+  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, std::move(info), limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -182,7 +193,9 @@ int main(int argc, char** argv) {
                           {"db", db},
                           {"workers", workers},
                           {"concurrent_studies", concurrent},
-                          {"queue_size", queue_size}});
+                          {"queue_size", queue_size},
+                          {"max_dp_memory_mb", limits.max_dp_memory_mb},
+                          {"max_cycle_samples", limits.max_cycle_samples}});
   if (!port_file.empty()) {
     const std::string tmp = port_file + ".tmp";
     std::ofstream(tmp) << port << "\n";

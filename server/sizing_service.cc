@@ -3,13 +3,19 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <exception>
+#include <stdexcept>
 
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
 #include "api/convert.h"
+#include "api/display.h"
+#include "engine/common/log.h"
 #include "engine/common/version.h"
 #include "server/study_record.h"
 #include "server/fingerprint.h"
@@ -30,6 +36,22 @@ namespace {
   } while (false)
 
 grpc::Status Invalid(const std::string& m) { return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, m); }
+
+constexpr log::Logger kLog("rpc");
+
+// An id field: non-empty and at most kMaxIdBytes (a longer one is not echoed).
+grpc::Status CheckId(const std::string& id, const char* field) {
+  if (id.empty()) return Invalid(std::string(field) + " is empty");
+  if (id.size() > kMaxIdBytes) {
+    return Invalid(std::string(field) + " has " + std::to_string(id.size()) + " bytes; at most " +
+                   std::to_string(kMaxIdBytes));
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status StudyNotFound(const std::string& id) {
+  return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + api::DisplayString(id) + "' does not exist");
+}
 
 
 Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsize::v1::Study* p) {
@@ -86,30 +108,111 @@ void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation*
   for (const engine::CycleFuel& c : StoredToOutcome(e).cycles) *p->add_cycles() = api::CycleFuelToProto(c);
 }
 
+// True for a message that names store internals: an operation name
+// ("Store::InsertStudy: ...", "WriteQueue ...") or a SQLite result code.
+bool IsStoreMessage(const std::string& m) {
+  return m.find("[sqlite code") != std::string::npos || m.find("Store::") != std::string::npos ||
+         m.find("sqlite") != std::string::npos || m.find("SQLite") != std::string::npos;
+}
+
+const char* StoreSentence(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "the server's storage is full; nothing was stored (retry after an operator frees space)";
+    case grpc::StatusCode::UNAVAILABLE: return "the server's store is busy or failed; retry later";
+    case grpc::StatusCode::DATA_LOSS: return "the server's stored data is damaged";
+    case grpc::StatusCode::FAILED_PRECONDITION: return "the server's store cannot be written";
+    case grpc::StatusCode::ALREADY_EXISTS: return "the record already exists";
+    case grpc::StatusCode::NOT_FOUND: return "the record does not exist";
+    default: return "internal storage error";
+  }
+}
+
 }  // namespace
 
-grpc::Status SizingServiceImpl::SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest* req,
+grpc::Status ClientMessage(const char* method, const grpc::Status& status) {
+  if (status.ok()) return status;
+  const std::string& m = status.error_message();
+  if (IsStoreMessage(m)) {
+    kLog.Error("store error (the client got a plain message)",
+               {{"method", method}, {"code", StatusCodeName(static_cast<StatusCode>(status.error_code()))}, {"error", m}});
+    return grpc::Status(status.error_code(), std::string(StoreSentence(status.error_code())) +
+                                                 " (details in the server log)");
+  }
+  if (m.size() <= api::kMaxMessageBytes && api::IsPrintableText(m)) return status;
+  return grpc::Status(status.error_code(), api::DisplayString(m, api::kMaxMessageBytes));
+}
+
+SizingServiceImpl::SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles,
+                                     StudyManager* manager, hevsize::v1::ServerInfo info, RequestLimits limits)
+    : store_(store),
+      cache_(cache),
+      cycles_(cycles),
+      manager_(manager),
+      info_(std::move(info)),
+      limits_(limits),
+      throw_in_([] {
+        const char* v = std::getenv("HEVSIZE_TEST_THROW_IN");
+        return std::string(v != nullptr ? v : "");
+      }()) {}
+
+template <class Handler>
+grpc::Status SizingServiceImpl::Guard(const char* method, Handler&& handler) {
+  try {
+    if (!throw_in_.empty() && throw_in_ == method) {
+      throw std::runtime_error("HEVSIZE_TEST_THROW_IN: a test asked " + throw_in_ + " to throw");
+    }
+    return ClientMessage(method, handler());
+  } catch (const std::exception& e) {
+    kLog.Error("an exception escaped a handler; answered INTERNAL", {{"method", method}, {"exception", e.what()}});
+  } catch (...) {
+    kLog.Error("an exception escaped a handler; answered INTERNAL", {{"method", method}, {"exception", "(not a std::exception)"}});
+  }
+  return grpc::Status(grpc::StatusCode::INTERNAL,
+                      std::string("internal error in ") + method + "; the server logged it and keeps serving");
+}
+
+#define HEVSIZE_GUARDED(Method, Request, Response)                                              \
+  grpc::Status SizingServiceImpl::Method(grpc::ServerContext* c, const Request* q, Response* r) { \
+    return Guard(#Method, [&] { return Do##Method(c, q, r); });                                  \
+  }
+HEVSIZE_GUARDED(SubmitStudy, hevsize::v1::SubmitStudyRequest, hevsize::v1::Study)
+HEVSIZE_GUARDED(GetStudy, hevsize::v1::GetStudyRequest, hevsize::v1::Study)
+HEVSIZE_GUARDED(ListStudies, hevsize::v1::ListStudiesRequest, hevsize::v1::ListStudiesResponse)
+HEVSIZE_GUARDED(CancelStudy, hevsize::v1::CancelStudyRequest, hevsize::v1::Study)
+HEVSIZE_GUARDED(WatchStudy, hevsize::v1::WatchStudyRequest, grpc::ServerWriter<hevsize::v1::StudyEvent>)
+HEVSIZE_GUARDED(EvaluateDesign, hevsize::v1::EvaluateDesignRequest, hevsize::v1::DesignEvaluation)
+HEVSIZE_GUARDED(ListEvaluations, hevsize::v1::ListEvaluationsRequest, hevsize::v1::ListEvaluationsResponse)
+HEVSIZE_GUARDED(LookupDesigns, hevsize::v1::LookupDesignsRequest, hevsize::v1::LookupDesignsResponse)
+HEVSIZE_GUARDED(PutCycle, hevsize::v1::PutCycleRequest, hevsize::v1::Cycle)
+#undef HEVSIZE_GUARDED
+
+grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest* req,
                                             hevsize::v1::Study* resp) {
   if (req->request_id().size() > 128) return Invalid("request_id is longer than 128 characters");
   auto spec = api::StudySpecFromProto(req->spec());
   if (!spec.ok()) return ToGrpc(spec.status());
   auto model = api::ModelFromProto(req->spec().model(), "spec.model");
   if (!model.ok()) return ToGrpc(model.status());
+  // Priced before it is queued: a study whose DP cannot run is refused now.
+  auto ctx = manager_->ContextFor(*model, spec->cycles, spec->dp);
+  if (!ctx.ok()) return ToGrpc(ctx.status());
+  HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));
   auto study = manager_->Submit(req->request_id(), *spec, *model);
   if (!study.ok()) return ToGrpc(study.status());
   return ToGrpc(StudyToProto(store_, *study, false, resp));
 }
 
-grpc::Status SizingServiceImpl::GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest* req,
+grpc::Status SizingServiceImpl::DoGetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest* req,
                                          hevsize::v1::Study* resp) {
-  if (req->id().empty()) return Invalid("id is empty");
+  if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
   auto row = store_->GetStudy(req->id());
   if (!row.ok()) return ToGrpc(row.status());
-  if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->id() + "' does not exist");
+  if (!*row) return StudyNotFound(req->id());
   return ToGrpc(StudyToProto(store_, **row, true, resp));
 }
 
-grpc::Status SizingServiceImpl::ListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest* req,
+grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest* req,
                                             hevsize::v1::ListStudiesResponse* resp) {
   if (req->page_size() < 0 || req->page_size() > kMaxPageSize) {
     return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, " +
@@ -123,23 +226,23 @@ grpc::Status SizingServiceImpl::ListStudies(grpc::ServerContext*, const hevsize:
   return grpc::Status::OK;
 }
 
-grpc::Status SizingServiceImpl::CancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest* req,
+grpc::Status SizingServiceImpl::DoCancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest* req,
                                             hevsize::v1::Study* resp) {
-  if (req->id().empty()) return Invalid("id is empty");
+  if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
   auto s = manager_->Cancel(req->id());
   if (!s.ok()) return ToGrpc(s.status());
   return ToGrpc(StudyToProto(store_, *s, false, resp));
 }
 
-grpc::Status SizingServiceImpl::WatchStudy(grpc::ServerContext* ctx, const hevsize::v1::WatchStudyRequest* req,
+grpc::Status SizingServiceImpl::DoWatchStudy(grpc::ServerContext* ctx, const hevsize::v1::WatchStudyRequest* req,
                                            grpc::ServerWriter<hevsize::v1::StudyEvent>* writer) {
-  if (req->id().empty()) return Invalid("id is empty");
+  if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
   if (req->after_sequence() < 0) return Invalid("after_sequence = " + std::to_string(req->after_sequence()) + " must be >= 0");
   std::int64_t after = req->after_sequence();
   while (!ctx->IsCancelled()) {
     auto row = store_->GetStudy(req->id());
     if (!row.ok()) return ToGrpc(row.status());
-    if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->id() + "' does not exist");
+    if (!*row) return StudyNotFound(req->id());
     const bool finished = IsFinished((*row)->state);
     auto events = store_->ListEvents(req->id(), after, 500);
     if (!events.ok()) return ToGrpc(events.status());
@@ -160,12 +263,13 @@ grpc::Status SizingServiceImpl::WatchStudy(grpc::ServerContext* ctx, const hevsi
   return grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch");
 }
 
-grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest* req,
+grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest* req,
                                                hevsize::v1::DesignEvaluation* resp) {
   auto design = api::DesignFromProto(req->design(), "design");
   if (!design.ok()) return ToGrpc(design.status());
   auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
+  HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));  // before anything is allocated
   auto cost = api::CostFromProto(req->cost(), "cost");
   if (!cost.ok()) return ToGrpc(cost.status());
   if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
@@ -226,16 +330,17 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
   return grpc::Status::OK;
 }
 
-grpc::Status SizingServiceImpl::ListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest* req,
+grpc::Status SizingServiceImpl::DoListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest* req,
                                                 hevsize::v1::ListEvaluationsResponse* resp) {
   if (req->page_size() < 0 || req->page_size() > kMaxPageSize) {
     return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, " +
                    std::to_string(kMaxPageSize) + "]");
   }
   if (!req->study_id().empty()) {
+    if (grpc::Status s = CheckId(req->study_id(), "study_id"); !s.ok()) return s;
     auto row = store_->GetStudy(req->study_id());
     if (!row.ok()) return ToGrpc(row.status());
-    if (!*row) return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + req->study_id() + "' does not exist");
+    if (!*row) return StudyNotFound(req->study_id());
   }
   auto page = store_->ListEvaluations(req->study_id(), req->feasible_only(), req->order_by_fuel(),
                                       req->page_size() == 0 ? 100 : req->page_size(), req->page_token());
@@ -245,7 +350,7 @@ grpc::Status SizingServiceImpl::ListEvaluations(grpc::ServerContext*, const hevs
   return grpc::Status::OK;
 }
 
-grpc::Status SizingServiceImpl::LookupDesigns(grpc::ServerContext*, const hevsize::v1::LookupDesignsRequest* req,
+grpc::Status SizingServiceImpl::DoLookupDesigns(grpc::ServerContext*, const hevsize::v1::LookupDesignsRequest* req,
                                               hevsize::v1::LookupDesignsResponse* resp) {
   if (req->designs_size() > kMaxDesignsPerLookup) {
     return Invalid("designs has " + std::to_string(req->designs_size()) + " entries; at most " +
@@ -277,6 +382,7 @@ grpc::Status SizingServiceImpl::LookupDesigns(grpc::ServerContext*, const hevsiz
 
 grpc::Status SizingServiceImpl::ListCycles(grpc::ServerContext*, const hevsize::v1::ListCyclesRequest*,
                                            hevsize::v1::ListCyclesResponse* resp) {
+  return Guard("ListCycles", [&] {
   for (const CycleInfo& c : cycles_->List()) {
     hevsize::v1::Cycle* p = resp->add_cycles();
     p->set_name(c.name);
@@ -289,10 +395,17 @@ grpc::Status SizingServiceImpl::ListCycles(grpc::ServerContext*, const hevsize::
     p->set_content_hash(c.content_hash);
   }
   return grpc::Status::OK;
+  });
 }
 
-grpc::Status SizingServiceImpl::PutCycle(grpc::ServerContext*, const hevsize::v1::PutCycleRequest* req,
+grpc::Status SizingServiceImpl::DoPutCycle(grpc::ServerContext*, const hevsize::v1::PutCycleRequest* req,
                                          hevsize::v1::Cycle* resp) {
+  // A CSV of more lines than the sample limit (header included) is refused
+  // before it is parsed.
+  if (const size_t lines = static_cast<size_t>(std::count(req->csv().begin(), req->csv().end(), '\n'));
+      lines > static_cast<size_t>(limits_.max_cycle_samples) + 1) {
+    HEVSIZE_GRPC_RETURN_IF_ERROR(CheckCycleSamples(api::DisplayString(req->name()), static_cast<double>(lines - 1), limits_));
+  }
   auto info = cycles_->Put(req->name(), req->csv());
   if (!info.ok()) return ToGrpc(info.status());
   resp->set_name(info->name);
@@ -308,11 +421,14 @@ grpc::Status SizingServiceImpl::PutCycle(grpc::ServerContext*, const hevsize::v1
 
 grpc::Status SizingServiceImpl::GetServerInfo(grpc::ServerContext*, const hevsize::v1::GetServerInfoRequest*,
                                               hevsize::v1::ServerInfo* resp) {
-  *resp = info_;
-  return grpc::Status::OK;
+  return Guard("GetServerInfo", [&] {
+    *resp = info_;
+    return grpc::Status::OK;
+  });
 }
 
-hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint) {
+hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint,
+                                       const RequestLimits& limits) {
   hevsize::v1::ServerInfo info;
   info.set_version(kVersion);
   info.set_model_profile(params.profile);
@@ -332,6 +448,8 @@ hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, co
   info.set_max_designs_per_lookup(kMaxDesignsPerLookup);
   info.set_max_page_size(kMaxPageSize);
   info.set_max_cycle_csv_bytes(kMaxCycleCsvBytes);
+  info.set_max_dp_memory_mb(limits.max_dp_memory_mb);
+  info.set_max_cycle_samples(limits.max_cycle_samples);
   return info;
 }
 

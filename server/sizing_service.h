@@ -12,6 +12,7 @@
 #include "hevsize/v1/sizing_service.grpc.pb.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
+#include "server/request_pricing.h"
 #include "server/store.h"
 #include "server/study_manager.h"
 
@@ -21,9 +22,24 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
  public:
   // `info` is what GetServerInfo returns (BaseServerInfo plus the server's
   // flags). Each request's model comes from its ModelSelection.
+  //
+  // `limits` price every request that runs a DP (EvaluateDesign,
+  // SubmitStudy) before it runs (server/request_pricing.h).
+  //
+  // The seam: every handler runs inside one try/catch; an exception that
+  // escapes one (std::bad_alloc, ...) is answered INTERNAL ("internal error
+  // in EvaluateDesign; the server logged it") with an error log line naming
+  // the method and the exception, and the server keeps serving. Every
+  // non-OK message leaves through ClientMessage(): store errors (internal
+  // operation names, SQLite codes) are logged in full and answered with a
+  // plain sentence of the same code; any other message is escaped and cut to
+  // api::kMaxMessageBytes.
+  //
+  // Test seam: when $HEVSIZE_TEST_THROW_IN names a method ("EvaluateDesign"),
+  // that handler throws std::runtime_error before doing anything (tests prove
+  // the seam with it); unset in production.
   SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles, StudyManager* manager,
-                    hevsize::v1::ServerInfo info = {})
-      : store_(store), cache_(cache), cycles_(cycles), manager_(manager), info_(std::move(info)) {}
+                    hevsize::v1::ServerInfo info = {}, RequestLimits limits = {});
 
   grpc::Status SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest*, hevsize::v1::Study*) override;
   grpc::Status GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest*, hevsize::v1::Study*) override;
@@ -45,22 +61,57 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
                              hevsize::v1::ServerInfo*) override;
 
  private:
+  // The handlers proper; the overrides above call them through Guard().
+  grpc::Status DoSubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest*, hevsize::v1::Study*);
+  grpc::Status DoGetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest*, hevsize::v1::Study*);
+  grpc::Status DoListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest*,
+                             hevsize::v1::ListStudiesResponse*);
+  grpc::Status DoCancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest*, hevsize::v1::Study*);
+  grpc::Status DoWatchStudy(grpc::ServerContext*, const hevsize::v1::WatchStudyRequest*,
+                            grpc::ServerWriter<hevsize::v1::StudyEvent>*);
+  grpc::Status DoEvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest*,
+                                hevsize::v1::DesignEvaluation*);
+  grpc::Status DoListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest*,
+                                 hevsize::v1::ListEvaluationsResponse*);
+  grpc::Status DoLookupDesigns(grpc::ServerContext*, const hevsize::v1::LookupDesignsRequest*,
+                               hevsize::v1::LookupDesignsResponse*);
+  grpc::Status DoPutCycle(grpc::ServerContext*, const hevsize::v1::PutCycleRequest*, hevsize::v1::Cycle*);
+
+  // Runs `handler` inside the seam's try/catch and passes its status
+  // through ClientMessage().
+  template <class Handler>
+  grpc::Status Guard(const char* method, Handler&& handler);
+
   Store* store_;
   EvaluationCache* cache_;
   CycleRegistry* cycles_;
   StudyManager* manager_;
   const hevsize::v1::ServerInfo info_;
+  const RequestLimits limits_;
+  const std::string throw_in_;  // $HEVSIZE_TEST_THROW_IN
 };
+
+// The client-visible form of a handler's status (`method` names the RPC in
+// the log): store errors -- messages with an internal operation name
+// ("Store::InsertStudy: ...") or a SQLite code ("[sqlite code 13]") -- are
+// logged in full and answered with a plain sentence of the same code (disk
+// full: RESOURCE_EXHAUSTED "the server's storage is full ..."); every other
+// message is escaped and cut to api::kMaxMessageBytes (api/display.h).
+grpc::Status ClientMessage(const char* method, const grpc::Status& status);
 
 // Request limits the service enforces (also reported by GetServerInfo).
 inline constexpr int kMaxDesignsPerLookup = 10000;
 inline constexpr int kMaxPageSize = 1000;
 inline constexpr long long kMaxCycleCsvBytes = 4LL * 1024 * 1024;
+// Study ids, study request ids: longer ones are refused without being echoed.
+inline constexpr std::size_t kMaxIdBytes = 128;
 
 // The fixed part of GetServerInfo: version, model profile, version and
 // `fingerprint` (of the default model, built-in cycle and DP settings),
 // build type, compiler, gRPC and protobuf versions, the limits above.
-hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint);
+// `limits` fills max_dp_memory_mb and max_cycle_samples.
+hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint,
+                                       const RequestLimits& limits = {});
 
 // hevsize::Status -> grpc::Status (same code numbers).
 grpc::Status ToGrpc(const Status& s);

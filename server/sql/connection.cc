@@ -35,7 +35,7 @@ StatusCode StatusCodeForSqlite(int rc) {
   switch (rc & 0xff) {
     case SQLITE_CORRUPT:
     case SQLITE_NOTADB: return StatusCode::kDataLoss;
-    case SQLITE_FULL:
+    case SQLITE_FULL: return StatusCode::kResourceExhausted;  // disk full: not retryable until space is freed
     case SQLITE_IOERR:
     case SQLITE_BUSY:
     case SQLITE_LOCKED:

@@ -52,7 +52,7 @@ TEST(StatusCodeForSqliteTest, OneMeaningPerCode) {
   EXPECT_EQ(StatusCodeForSqlite(1299), StatusCode::kInternal);       // SQLITE_CONSTRAINT_NOTNULL: a bug
   EXPECT_EQ(StatusCodeForSqlite(11), StatusCode::kDataLoss);         // SQLITE_CORRUPT
   EXPECT_EQ(StatusCodeForSqlite(26), StatusCode::kDataLoss);         // SQLITE_NOTADB
-  EXPECT_EQ(StatusCodeForSqlite(13), StatusCode::kUnavailable);      // SQLITE_FULL
+  EXPECT_EQ(StatusCodeForSqlite(13), StatusCode::kResourceExhausted);  // SQLITE_FULL: disk full, not UNAVAILABLE
   EXPECT_EQ(StatusCodeForSqlite(10), StatusCode::kUnavailable);      // SQLITE_IOERR
   EXPECT_EQ(StatusCodeForSqlite(1546), StatusCode::kUnavailable);    // SQLITE_IOERR_FSYNC
   EXPECT_EQ(StatusCodeForSqlite(5), StatusCode::kUnavailable);       // SQLITE_BUSY
