@@ -317,7 +317,10 @@ TEST(CyclesFromProtoTest, BadNamesAreRejectedNamingTheElement) {
                 "cycles[0].name = '../etc' may only contain a-z, 0-9, '_' and '-'");
   const std::string long_name(65, 'a');
   ExpectInvalid(CyclesFromProto(Refs({{long_name, 1}}), "cycles"),
-                "cycles[0].name = '" + long_name + "' must have 1 to 64 characters");
+                "cycles[0].name = '" + std::string(64, 'a') + "...(+1 bytes)' must have 1 to 64 characters");
+  // A hostile name is echoed cut to 64 bytes and escaped (issue 11).
+  ExpectInvalid(CyclesFromProto(Refs({{std::string("a\nb\0c", 5), 1}}), "cycles"),
+                "cycles[0].name = 'a\\nb\\x00c' may only contain a-z, 0-9, '_' and '-'");
   ExpectInvalid(CyclesFromProto(Refs({{"", 1}}), "cycles"), "cycles[0].name = '' must have 1 to 64 characters");
   // 64 characters is fine.
   EXPECT_TRUE(CyclesFromProto(Refs({{std::string(64, 'z'), 1}}), "cycles").ok());
@@ -328,6 +331,40 @@ TEST(CyclesFromProtoTest, BadWeightsAreRejectedNamingTheElement) {
   ExpectInvalid(CyclesFromProto(Refs({{"a", -0.5}}), "spec.cycles"), "spec.cycles[0].weight = -0.5 must be >= 0");
   ExpectInvalid(CyclesFromProto(Refs({{"a", kNaN}}), "cycles"), "cycles[0].weight = nan is not a finite number");
   ExpectInvalid(CyclesFromProto(Refs({{"a", kInf}}), "cycles"), "cycles[0].weight = inf is not a finite number");
+}
+
+// Finding (issue 11): two weights of 1e308 summed to inf and every normalized
+// weight w/sum became 0 (0.0 L/100 km, OPTIMAL). The sum is checked:
+// 1e308 + 1e308 = inf is refused; 8.9e307 * 2 = 1.78e308 < DBL_MAX passes.
+TEST(CyclesFromProtoTest, Weights1e308SumOverflowIsRefused) {
+  ExpectInvalid(CyclesFromProto(Refs({{"a", 1e308}, {"b", 1e308}}), "spec.cycles"),
+                "spec.cycles: the weights sum to inf (overflow); the weights are normalized by their sum, so their "
+                "sum must be finite");
+  EXPECT_TRUE(CyclesFromProto(Refs({{"a", 8.9e307}, {"b", 8.9e307}}), "cycles").ok());
+  EXPECT_TRUE(CyclesFromProto(Refs({{"a", 1e308}}), "cycles").ok()) << "one huge weight normalizes to 1";
+}
+
+TEST(StudySpecFromProtoTest, StudyNamesMustBePrintableText) {
+  for (const std::string name : {std::string("a\0b", 3), std::string("two\nlines"), std::string("\x1b[2J"),
+                                 std::string("bad \xff utf-8")}) {
+    hevsize::v1::StudySpec p;
+    p.set_name(name);
+    const auto s = StudySpecFromProto(p);
+    EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument)) << name;
+    EXPECT_THAT(s.status().message(), ::testing::HasSubstr("spec.name = '")) << name;
+    EXPECT_THAT(s.status().message(), ::testing::HasSubstr("must be printable text")) << name;
+  }
+  hevsize::v1::StudySpec p;
+  p.set_name("Größe — 2026");
+  EXPECT_TRUE(StudySpecFromProto(p).ok());
+}
+
+TEST(ModelFromProtoTest, AHostileProfileNameIsCutAndEscaped) {
+  hevsize::v1::ModelSelection m;
+  m.set_profile(std::string(10000, 'p') + "\n");
+  const auto r = ModelFromProto(m, "model");
+  EXPECT_THAT(r.status(), StatusIs(StatusCode::kInvalidArgument));
+  EXPECT_EQ(r.status().message(), "model.profile = '" + std::string(64, 'p') + "...(+9937 bytes)' is unknown");
 }
 
 TEST(CyclesFromProtoTest, AtMostSixteenCycles) {
@@ -977,7 +1014,7 @@ TEST(ValidateCycleNameTest, AcceptsTheAlphabetAndLengthsOneTo64) {
 TEST(ValidateCycleNameTest, RejectsOtherCharactersAndLengths) {
   ExpectInvalid(ValidateCycleName("", "name"), "name = '' must have 1 to 64 characters");
   ExpectInvalid(ValidateCycleName(std::string(65, 'x'), "cycle.name"),
-                "cycle.name = '" + std::string(65, 'x') + "' must have 1 to 64 characters");
+                "cycle.name = '" + std::string(64, 'x') + "...(+1 bytes)' must have 1 to 64 characters");  // echo cut (issue 11)
   for (const std::string& bad : {std::string("Cwtvc"), std::string("a b"), std::string("a.csv"),
                                  std::string("a/b"), std::string("tab\t"), std::string("caf\xc3\xa9"),
                                  std::string("a\0b", 3)}) {

@@ -141,6 +141,8 @@ TEST_F(ServerTest, GetServerInfoReportsVersionModelAndLimits) {
   EXPECT_EQ(info.max_designs_per_lookup(), 10000);
   EXPECT_EQ(info.max_page_size(), 1000);
   EXPECT_EQ(info.max_cycle_csv_bytes(), 4 * 1024 * 1024);
+  EXPECT_EQ(info.max_dp_memory_mb(), 1024) << "--max-dp-memory-mb default";
+  EXPECT_EQ(info.max_cycle_samples(), 100000) << "--max-cycle-samples default";
 }
 
 // The model a request selects (ModelSelection): the baseline's component
@@ -493,6 +495,167 @@ TEST_F(ServerTest, WatchResumesWithoutGapsOrDuplicates) {
   EXPECT_TRUE(reader->Finish().ok());
   EXPECT_TRUE(finished);
   for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], static_cast<std::int64_t>(i + 1)) << i;
+}
+
+// ---- issue 11: no request may crash the server or be answered wrongly ----
+
+// Finding: soc_step = 1e-6 (inside (0, 0.1]) threw std::bad_alloc and killed
+// the server. Priced now: n = round(0.4/1e-6) + 1 = 400 001 nodes on "short"
+// (101 samples, 9 gears): J and L alone are 2 * 101 * 9 * 400001 * 8 B =
+// 5.82e9 B = 5549 MiB > 1024 MiB, so RESOURCE_EXHAUSTED naming both figures,
+// and the server keeps serving.
+TEST_F(ServerTest, SocStep1e6IsResourceExhaustedNotBadAlloc) {
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = BaselineDesignProto();
+  req.add_cycles()->set_name("short");
+  req.mutable_dp()->set_soc_step(1e-6);
+  v1::DesignEvaluation resp;
+  const grpc::Status s = server_->stub()->EvaluateDesign(Deadline(60).get(), req, &resp);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_THAT(s.error_message(), HasSubstr("400001 SOC nodes"));
+  EXPECT_THAT(s.error_message(), HasSubstr("the limit is --max-dp-memory-mb = 1024"));
+  EXPECT_THAT(s.error_message(), HasSubstr("cycle 'short'"));
+  // The same spec as a study is refused at submission, not queued.
+  v1::SubmitStudyRequest submit;
+  *submit.mutable_spec() = SmallSpec();
+  submit.mutable_spec()->mutable_dp()->set_soc_step(1e-6);
+  v1::Study study;
+  EXPECT_THAT(server_->stub()->SubmitStudy(Deadline().get(), submit, &study),
+              StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  grpc::Status ok;
+  Evaluate(BaselineDesignProto(), &ok);
+  EXPECT_TRUE(ok.ok()) << "still serving: " << ok.error_message();
+}
+
+// Finding: soc_step = 5e-324 or 1e-300 was answered OPTIMAL at 19.98 L/100 km
+// (the node count overflowed int, the grid collapsed to 2 nodes). Priced in
+// floating point: 0.4/5e-324 = inf nodes, 0.4/1e-300 = 4e299 nodes: refused.
+TEST_F(ServerTest, SocStep5e324NodeCountOverflowIsRefused) {
+  for (const double step : {5e-324, 1e-300}) {
+    v1::EvaluateDesignRequest req;
+    *req.mutable_design() = BaselineDesignProto();
+    req.add_cycles()->set_name("short");
+    req.mutable_dp()->set_soc_step(step);
+    v1::DesignEvaluation resp;
+    const grpc::Status s = server_->stub()->EvaluateDesign(Deadline().get(), req, &resp);
+    EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED)) << step;
+    EXPECT_THAT(s.error_message(), HasSubstr(step == 5e-324 ? "inf SOC nodes" : "4e+299 SOC nodes")) << step;
+    EXPECT_EQ(resp.status(), v1::EVALUATION_STATUS_UNSPECIFIED) << "no result at all";
+  }
+}
+
+// Finding: two cycles weighted 1e308 each were answered OPTIMAL with 0.0
+// L/100 km (1e308 + 1e308 = inf, every w/sum = 0). INVALID_ARGUMENT now.
+TEST_F(ServerTest, Weights1e308SumOverflowIsInvalidArgument) {
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = BaselineDesignProto();
+  for (int i = 0; i < 2; ++i) {
+    v1::CycleRef* c = req.add_cycles();
+    c->set_name(i == 0 ? "short" : "builtin");
+    c->set_weight(1e308);
+  }
+  v1::DesignEvaluation resp;
+  const grpc::Status s = server_->stub()->EvaluateDesign(Deadline().get(), req, &resp);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_THAT(s.error_message(), HasSubstr("cycles: the weights sum to inf"));
+  v1::SubmitStudyRequest submit;
+  *submit.mutable_spec() = SmallSpec();
+  *submit.mutable_spec()->mutable_cycles() = req.cycles();
+  v1::Study study;
+  const grpc::Status t = server_->stub()->SubmitStudy(Deadline().get(), submit, &study);
+  EXPECT_THAT(t, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_THAT(t.error_message(), HasSubstr("spec.cycles: the weights sum to inf"));
+}
+
+// The seam: an exception escaping a handler (here thrown by the test seam
+// $HEVSIZE_TEST_THROW_IN) is INTERNAL with a log line naming the method and
+// the exception; the server keeps serving every other call.
+TEST(ServerSeam, AnEscapedExceptionIsInternalWithALogLine) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1"}, {"HEVSIZE_TEST_THROW_IN=EvaluateDesign"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = BaselineDesignProto();
+  v1::DesignEvaluation resp;
+  for (int i = 0; i < 3; ++i) {
+    const grpc::Status s = server.stub()->EvaluateDesign(Deadline().get(), req, &resp);
+    EXPECT_THAT(s, StatusIs(grpc::StatusCode::INTERNAL));
+    EXPECT_THAT(s.error_message(), HasSubstr("internal error in EvaluateDesign"));
+  }
+  v1::ServerInfo info;
+  EXPECT_TRUE(server.stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info).ok());
+  EXPECT_THAT(server.log(), HasSubstr("an exception escaped a handler; answered INTERNAL"));
+  EXPECT_THAT(server.log(), HasSubstr("method=EvaluateDesign"));
+  EXPECT_EQ(server.Stop(), 0) << "the process survived: " << server.log();
+}
+
+// --max-cycle-samples: "short" has 101 samples; with a limit of 100 an upload
+// of it is refused before parsing and a request on the built-in cycle (which
+// is longer) is refused too, naming the count and the limit.
+TEST(ServerLimits, MaxCycleSamplesRefusesLongCycles) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1", "--max-cycle-samples", "100", "--max-dp-memory-mb", "64"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  v1::ServerInfo info;
+  ASSERT_TRUE(server.stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info).ok());
+  EXPECT_EQ(info.max_cycle_samples(), 100);
+  EXPECT_EQ(info.max_dp_memory_mb(), 64);
+  v1::PutCycleRequest put;
+  put.set_name("short");
+  put.set_csv(ShortCycleCsv());
+  v1::Cycle cycle;
+  const grpc::Status s = server.stub()->PutCycle(Deadline().get(), put, &cycle);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_THAT(s.error_message(), HasSubstr("cycle 'short' has 101 samples; the limit is --max-cycle-samples = 100"));
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = BaselineDesignProto();
+  v1::DesignEvaluation resp;
+  const grpc::Status e = server.stub()->EvaluateDesign(Deadline().get(), req, &resp);
+  EXPECT_THAT(e, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_THAT(e.error_message(), HasSubstr("the limit is --max-cycle-samples = 100"));
+}
+
+// Finding: a 10 kB id came back in NOT_FOUND (beyond default clients'
+// metadata limits). Ids over 128 bytes are refused without echo; a shorter
+// hostile id is echoed cut to 64 bytes and escaped.
+TEST_F(ServerTest, TenKilobyteIdIsNotEchoed) {
+  v1::GetStudyRequest req;
+  req.set_id(std::string(10240, 'x'));
+  v1::Study study;
+  grpc::Status s = server_->stub()->GetStudy(Deadline().get(), req, &study);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_EQ(s.error_message(), "id has 10240 bytes; at most 128");
+  req.set_id(std::string("a\nb\x1b[2J", 7) + std::string(100, 'y'));
+  s = server_->stub()->GetStudy(Deadline().get(), req, &study);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::NOT_FOUND));
+  EXPECT_THAT(s.error_message(), HasSubstr("study 'a\\nb\\x1b[2Jyyy"));
+  EXPECT_THAT(s.error_message(), HasSubstr("...(+43 bytes)"));  // 107 bytes, 64 shown
+  EXPECT_LT(s.error_message().size(), 120u);
+  v1::ListEvaluationsRequest list;
+  list.set_study_id(std::string(10240, 'x'));
+  v1::ListEvaluationsResponse page;
+  EXPECT_THAT(server_->stub()->ListEvaluations(Deadline().get(), list, &page),
+              StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
+}
+
+// Finding: study names accepted NUL and newlines (and `hevsize list` printed
+// them raw). Names must be printable text now.
+TEST_F(ServerTest, StudyNameWithNulOrNewlineIsRefused) {
+  for (const std::string name : {std::string("a\0b", 3), std::string("line1\nline2"), std::string("\x1b[31mred")}) {
+    v1::SubmitStudyRequest submit;
+    *submit.mutable_spec() = SmallSpec();
+    submit.mutable_spec()->set_name(name);
+    v1::Study study;
+    const grpc::Status s = server_->stub()->SubmitStudy(Deadline().get(), submit, &study);
+    EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT)) << name;
+    EXPECT_THAT(s.error_message(), HasSubstr("spec.name")) << name;
+    EXPECT_TRUE(s.error_message().find('\n') == std::string::npos && s.error_message().find('\0') == std::string::npos);
+  }
+  v1::SubmitStudyRequest ok;
+  *ok.mutable_spec() = SmallSpec();
+  ok.mutable_spec()->set_name("Größe 1 — ok");
+  v1::Study study;
+  EXPECT_TRUE(server_->stub()->SubmitStudy(Deadline().get(), ok, &study).ok()) << "UTF-8 text is fine";
 }
 
 TEST_F(ServerTest, SigtermShutsDownCleanly) {
