@@ -3,15 +3,18 @@
 
 #include <thread>
 
+#include "api/display.h"
+
 namespace hevsize::client {
 
 namespace {
 
+// A server's message, on one line, escaped and cut (api/display.h).
 std::string OneLineText(std::string s) {
   for (char& c : s) {
     if (c == '\n' || c == '\r') c = ' ';
   }
-  return s;
+  return api::DisplayString(s, 4096);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "api/display.h"
 #include "engine/common/format.h"
 #include "engine/common/status.h"
 #include "engine/powertrain/design_variables.h"
@@ -44,7 +45,8 @@ std::array<double, engine::kNumDesignVariables> DesignArray(const v1::DesignVari
   return {d.mot_tor(), d.mot_spd(), d.motorp(), d.vdscale(), d.sscale(), d.bat_num(), d.bat_ah(), d.i0()};
 }
 
-std::string CsvField(const std::string& s) {
+std::string CsvField(const std::string& untrusted) {
+  const std::string s = api::DisplayString(untrusted, kMaxShownBytes);  // no control bytes
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string out = "\"";
   for (char c : s) {
@@ -85,8 +87,10 @@ std::string OneLine(std::string s) {
   for (char& c : s) {
     if (c == '\n' || c == '\r') c = ' ';
   }
-  return s;
+  return api::DisplayString(s, kMaxShownBytes);
 }
+
+std::string Untrusted(const std::string& s) { return api::DisplayString(s, kMaxShownNameBytes); }
 
 std::string FormatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--";
@@ -206,7 +210,7 @@ std::string StudyStatusText(const v1::Study& study) {
   const v1::StudyProgress& p = study.progress();
   auto line = [](const std::string& label, const std::string& value) { return PadRight(label, 13) + value + "\n"; };
   std::string out;
-  out += line("study", study.id() + (study.spec().name().empty() ? "" : "  (" + study.spec().name() + ")"));
+  out += line("study", Untrusted(study.id()) + (study.spec().name().empty() ? "" : "  (" + Untrusted(study.spec().name()) + ")"));
   out += line("state", StateName(study.state()));
   if (study.state() != v1::STUDY_STATE_QUEUED) {
     std::string phase = PhaseName(p.phase());
@@ -275,7 +279,7 @@ std::string EvaluationText(const v1::DesignEvaluation& e) {
   if (e.constraints_size() > 0) {
     out += "constraints  (value / bound)\n";
     for (const v1::ConstraintValue& c : e.constraints()) {
-      const std::string name = c.name() + " [" + (c.unit().empty() ? "-" : c.unit()) + "]";
+      const std::string name = Untrusted(c.name()) + " [" + (c.unit().empty() ? "-" : Untrusted(c.unit())) + "]";
       out += "  " + PadRight(name, 26) + PadRight(ConstraintNumber(c.value()) + " / " + Sig4(c.bound()), 22) +
              (c.ok() ? "ok" : "VIOLATED") + "\n";
     }
@@ -353,12 +357,12 @@ std::string ServerInfoText(const v1::ServerInfo& i) {
 
 std::string CyclesTable(const v1::ListCyclesResponse& r) {
   size_t name_width = 4;
-  for (const v1::Cycle& c : r.cycles()) name_width = std::max(name_width, c.name().size());
+  for (const v1::Cycle& c : r.cycles()) name_width = std::max(name_width, Untrusted(c.name()).size());
   std::string out = PadRight("NAME", name_width) + "  " + PadRight("SOURCE", 9) + PadLeft("SAMPLES", 8) +
                     PadLeft("DURATION", 10) + PadLeft("DIST km", 9) + PadLeft("MAX km/h", 10) +
                     PadLeft("MEAN km/h", 11) + "\n";
   for (const v1::Cycle& c : r.cycles()) {
-    out += PadRight(c.name(), name_width) + "  " + PadRight(c.source(), 9) + PadLeft(std::to_string(c.samples()), 8) +
+    out += PadRight(Untrusted(c.name()), name_width) + "  " + PadRight(Untrusted(c.source()), 9) + PadLeft(std::to_string(c.samples()), 8) +
            PadLeft(FormatDuration(c.duration_s()), 10) + PadLeft(FixedDouble(c.distance_km(), 3), 9) +
            PadLeft(FixedDouble(c.max_speed_kmh(), 1), 10) + PadLeft(FixedDouble(c.mean_speed_kmh(), 2), 11) + "\n";
   }
@@ -367,17 +371,17 @@ std::string CyclesTable(const v1::ListCyclesResponse& r) {
 
 std::string StudiesTable(const std::vector<v1::Study>& studies) {
   size_t id_width = 2;
-  for (const v1::Study& s : studies) id_width = std::max(id_width, s.id().size());
+  for (const v1::Study& s : studies) id_width = std::max(id_width, Untrusted(s.id()).size());
   std::string out = PadRight("ID", id_width) + "  " + PadRight("STATE", 10) + PadRight("PHASE", 12) +
                     PadLeft("DONE/PLANNED", 12) + PadLeft("BEST L/100km", 14) + "  " + PadRight("CREATED", 18) +
                     "NAME\n";
   for (const v1::Study& s : studies) {
     const v1::StudyProgress& p = s.progress();
     const std::string phase = s.state() == v1::STUDY_STATE_QUEUED ? "-" : PhaseName(p.phase());
-    out += PadRight(s.id(), id_width) + "  " + PadRight(StateName(s.state()), 10) + PadRight(phase, 12) +
+    out += PadRight(Untrusted(s.id()), id_width) + "  " + PadRight(StateName(s.state()), 10) + PadRight(phase, 12) +
            PadLeft(std::to_string(p.done()) + "/" + std::to_string(p.planned()), 12) +
            PadLeft(p.has_best() ? FixedDouble(p.best_l_per_100km(), 3) : "--", 14) + "  " +
-           PadRight(FormatUnixTime(s.created_unix_s()), 18) + s.spec().name() + "\n";
+           PadRight(FormatUnixTime(s.created_unix_s()), 18) + Untrusted(s.spec().name()) + "\n";
   }
   return out;
 }

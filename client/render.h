@@ -16,10 +16,17 @@
 namespace hevsize::client {
 
 // Text helpers shared with the commands: `s` left- / right-aligned in `width`
-// columns (never cut); `s` with every line break replaced by a space.
+// columns (never cut); `s` with every line break replaced by a space and
+// then escaped and cut to kMaxShownBytes (api::DisplayString: a control
+// byte or an ESC sequence from a server never reaches the terminal).
 std::string PadRight(std::string s, size_t width);
 std::string PadLeft(std::string s, size_t width);
+inline constexpr size_t kMaxShownBytes = 4096;
 std::string OneLine(std::string s);
+// An untrusted id or name from a reply (study id, study name, cycle name,
+// constraint name): escaped and cut to kMaxShownNameBytes.
+inline constexpr size_t kMaxShownNameBytes = 200;
+std::string Untrusted(const std::string& s);
 
 // SUCCEEDED, FAILED or CANCELLED.
 bool IsFinished(hevsize::v1::StudyState s);

@@ -253,3 +253,41 @@ TEST(ServerInfoText, OneLabelledLineEach) {
 
 }  // namespace
 }  // namespace hevsize::client
+
+// ---- issue 11: the client prints untrusted strings escaped ----
+namespace hevsize::client {
+namespace {
+
+// Finding: study names with NUL and newlines were printed raw by `hevsize
+// list` (a stored row from before the server refused them, or a hostile
+// server). Escaped now: one row per study, no control byte on the terminal.
+TEST(StudiesTable, HostileNamesAndIdsArePrintedEscaped) {
+  std::vector<v1::Study> studies(1);
+  studies[0].set_id("st-1\x1b[2J");
+  studies[0].mutable_spec()->set_name(std::string("evil\nst-2  FAKE ROW\0x", 21));
+  const std::string out = StudiesTable(studies);
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 2) << out;  // header + one row
+  EXPECT_THAT(out, HasSubstr("st-1\\x1b[2J"));
+  EXPECT_THAT(out, HasSubstr("evil\\nst-2  FAKE ROW\\x00x"));
+  EXPECT_EQ(out.find('\x1b'), std::string::npos);
+  EXPECT_EQ(out.find('\0'), std::string::npos);
+}
+
+TEST(StudyStatusText, HostileMessageIsOneEscapedLine) {
+  v1::Study study;
+  study.set_id("st-1");
+  study.mutable_spec()->set_name("a\tb");
+  study.set_message("line1\nline2\x07\x1b]0;title\x07");
+  const std::string out = StudyStatusText(study);
+  EXPECT_THAT(out, HasSubstr("(a\\tb)"));
+  EXPECT_THAT(out, HasSubstr("line1 line2\\x07\\x1b]0;title\\x07"));
+  EXPECT_EQ(out.find('\x1b'), std::string::npos);
+  EXPECT_EQ(out.find('\x07'), std::string::npos);
+}
+
+TEST(OneLine, IsCutToTheShownLimit) {
+  EXPECT_EQ(OneLine(std::string(5000, 'm')), std::string(kMaxShownBytes, 'm') + "...(+904 bytes)");
+}
+
+}  // namespace
+}  // namespace hevsize::client
