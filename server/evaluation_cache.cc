@@ -8,6 +8,8 @@
 #include <cstdlib>
 
 #include "api/convert.h"
+#include "engine/powertrain/achievable_trace.h"
+#include "engine/powertrain/powertrain.h"
 #include "engine/common/json.h"
 #include "engine/common/log.h"
 #include "hevsize/v1/sizing_service.pb.h"
@@ -150,9 +152,44 @@ Status EvaluationCache::EnsureModel(const EvaluationContext& context) {
   return OkStatus();
 }
 
+template <class T>
+bool EvaluationCache::Await(std::map<std::string, std::shared_ptr<Flight<T>>>* map, const std::string& key,
+                            const std::shared_ptr<Flight<T>>& flight, const CancelledFn& cancelled) {
+  if (!cancelled) {
+    flight->result.wait();
+    return true;
+  }
+  while (flight->result.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready) {
+    if (!cancelled()) continue;
+    MutexLock lock(&flight_mu_);
+    if (--flight->waiters == 0) {
+      // No one waits any more: stop the DP and forget the flight, so that a
+      // later caller starts afresh instead of joining a cancelled solve.
+      flight->token->Cancel();
+      if (auto it = map->find(key); it != map->end() && it->second == flight) map->erase(it);
+    }
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+constexpr char kCancelledMessage[] = "cancelled: the request's deadline passed or its client cancelled";
+
+engine::DpOutcome FailedOutcome(std::string message) {
+  engine::DpOutcome o;
+  o.status = engine::DpOutcome::Status::kFailed;
+  o.message = std::move(message);
+  return o;
+}
+
+}  // namespace
+
 std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext& context,
                                                          const std::vector<engine::DesignVariables>& designs,
-                                                         std::vector<std::string>* keys_out) {
+                                                         std::vector<std::string>* keys_out,
+                                                         const CancelledFn& cancelled) {
   if (const Status s = EnsureModel(context); !s.ok()) {
     log::Logger("cache").Error("storing the model fingerprint failed", {{"error", s.ToString()}});
   }
@@ -174,14 +211,18 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
   } else {
     log::Logger("cache").Warning("cache read failed (computing instead)", {{"error", stored.status().ToString()}});
   }
+  // The tasks own a copy of the context: a caller that gives up returns
+  // while its computation may still be running.
+  std::shared_ptr<const EvaluationContext> shared_context;
   // Single flight: join a computation in progress, or start one.
-  std::vector<std::shared_future<engine::DpOutcome>> futures(n);
+  std::vector<std::shared_ptr<Flight<engine::DpOutcome>>> flights(n);
   std::vector<bool> joined(n, false);
   for (size_t i = 0; i < n; ++i) {
     if (done[i]) continue;
     MutexLock lock(&flight_mu_);
     if (auto it = in_flight_.find(keys[i]); it != in_flight_.end()) {
-      futures[i] = it->second;
+      flights[i] = it->second;
+      ++flights[i]->waiters;
       joined[i] = true;
       ++joined_;
       continue;
@@ -197,35 +238,111 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
       ++hits_;
       continue;
     }
+    if (!shared_context) shared_context = std::make_shared<const EvaluationContext>(context);
+    auto flight = std::make_shared<Flight<engine::DpOutcome>>();
     auto promise = std::make_shared<std::promise<engine::DpOutcome>>();
-    futures[i] = promise->get_future().share();
-    in_flight_[keys[i]] = futures[i];
+    flight->result = promise->get_future().share();
+    flights[i] = flight;
+    in_flight_[keys[i]] = flight;
     const std::string key = keys[i];
     const engine::DesignVariables design = designs[i];
-    Submit([this, &context, promise, key, design] {
-      engine::DpOutcome o = engine::EvaluateDesignDp(context.params, context.cycles, context.dp, design);
-      ++computed_;
-      const Status s = store_->PutEvaluation(OutcomeToStored(key, context.fingerprint, design, o));
-      if (s.ok()) {
-        LogComputation(key);  // only finished, stored evaluations
+    Submit([this, ctx = shared_context, promise, flight, key, design] {
+      engine::DpOutcome o;
+      bool computed = false;
+      if (flight->token->cancelled()) {
+        o = FailedOutcome(kCancelledMessage);
       } else {
-        log::Logger("cache").Error("storing an evaluation failed", {{"key", key}, {"error", s.ToString()}});
+        try {
+          o = engine::EvaluateDesignDp(ctx->params, ctx->cycles, ctx->dp, design, flight->token.get());
+          computed = !(flight->token->cancelled() && o.status == engine::DpOutcome::Status::kFailed);
+          if (!computed) o.message = kCancelledMessage;
+        } catch (const std::exception& e) {  // never terminate a worker (issue 11)
+          log::Logger("cache").Error("an evaluation threw; not stored", {{"key", key}, {"exception", e.what()}});
+          o = FailedOutcome("internal error while evaluating (the server logged it)");
+        }
+      }
+      if (computed) {
+        ++computed_;
+        const Status s = store_->PutEvaluation(OutcomeToStored(key, ctx->fingerprint, design, o));
+        if (s.ok()) {
+          LogComputation(key);  // only finished, stored evaluations
+        } else {
+          log::Logger("cache").Error("storing an evaluation failed", {{"key", key}, {"error", s.ToString()}});
+        }
+      } else if (flight->token->cancelled()) {
+        log::Logger("cache").Info("evaluation cancelled: no caller waits for it (not stored)", {{"key", key}});
       }
       {
         MutexLock lock(&flight_mu_);
-        in_flight_.erase(key);
+        if (auto it = in_flight_.find(key); it != in_flight_.end() && it->second == flight) in_flight_.erase(it);
       }
       promise->set_value(std::move(o));
     });
   }
   for (size_t i = 0; i < n; ++i) {
     if (done[i]) continue;
-    out[i] = futures[i].get();
+    if (!Await(&in_flight_, keys[i], flights[i], cancelled)) {
+      out[i] = FailedOutcome(kCancelledMessage);
+      // Give up on the rest too (each Await returns at once now).
+      continue;
+    }
+    out[i] = flights[i]->result.get();
     // A joined computation was paid for by someone else: a cache hit here.
     out[i].cache_hit = joined[i];
   }
   if (keys_out != nullptr) *keys_out = std::move(keys);
   return out;
+}
+
+StatusOr<std::shared_ptr<const engine::DpResult>> EvaluationCache::SolveTrajectory(
+    const EvaluationContext& context, const engine::DesignVariables& design, const CancelledFn& cancelled) {
+  using Result = std::shared_ptr<const engine::DpResult>;
+  const std::string key = EvaluationKey(context.fingerprint, design);
+  std::shared_ptr<Flight<Result>> flight;
+  {
+    MutexLock lock(&flight_mu_);
+    if (auto it = trajectories_in_flight_.find(key); it != trajectories_in_flight_.end()) {
+      flight = it->second;
+      ++flight->waiters;
+      ++joined_;
+    } else {
+      flight = std::make_shared<Flight<Result>>();
+      auto promise = std::make_shared<std::promise<Result>>();
+      flight->result = promise->get_future().share();
+      trajectories_in_flight_[key] = flight;
+      Submit([this, ctx = std::make_shared<const EvaluationContext>(context), design, key, flight, promise] {
+        Result r;
+        if (!flight->token->cancelled()) {
+          try {
+            auto pt = engine::Powertrain::Create(ctx->params, design);
+            if (pt.ok()) {
+              engine::DpSolver solver(ctx->dp);
+              // The DP's own cycle: the achieved trace under profiles with one.
+              r = std::make_shared<const engine::DpResult>(
+                  solver.Solve(*pt, engine::DpCycle(*pt, ctx->cycles[0].cycle), flight->token.get()));
+            }
+          } catch (const std::exception& e) {
+            log::Logger("cache").Error("a trajectory solve threw", {{"key", key}, {"exception", e.what()}});
+          }
+        }
+        {
+          MutexLock lock(&flight_mu_);
+          if (auto it = trajectories_in_flight_.find(key); it != trajectories_in_flight_.end() && it->second == flight) {
+            trajectories_in_flight_.erase(it);
+          }
+        }
+        promise->set_value(std::move(r));
+      });
+    }
+  }
+  if (!Await(&trajectories_in_flight_, key, flight, cancelled)) return CancelledError(kCancelledMessage);
+  Result r = flight->result.get();
+  if (r == nullptr) {
+    if (flight->token->cancelled()) return CancelledError(kCancelledMessage);
+    return InternalError("the trajectory solve failed (the server logged it)");
+  }
+  if (r->termination == engine::DpTermination::kCancelled) return CancelledError(kCancelledMessage);
+  return r;
 }
 
 StatusOr<std::vector<std::optional<StoredEvaluation>>> EvaluationCache::Lookup(

@@ -20,13 +20,16 @@
 #include <functional>
 #include <future>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
+#include "engine/common/cancellation.h"
 #include "engine/design/evaluator.h"
+#include "engine/dp/dp_solver.h"
 #include "server/mutex.h"
 #include "server/store.h"
 
@@ -56,11 +59,33 @@ class EvaluationCache {
   EvaluationCache(Store* store, int worker_threads);
   ~EvaluationCache();  // finishes queued work, joins the workers
 
+  // Polled by a waiting caller about every 20 ms; true: the caller gives up
+  // (its deadline passed or its client cancelled). Empty: never.
+  using CancelledFn = std::function<bool()>;
+
   // Outcomes in order; cache hits are marked cache_hit. Blocks until every
   // design is answered. `keys` (optional) receives the evaluation keys.
+  //
+  // Cancellation: when `cancelled` fires, the call stops waiting and answers
+  // the designs it has no result for with kFailed "cancelled: ..."; a
+  // computation that no caller waits for any more is cancelled (its DP
+  // stops within one stage, engine/common/cancellation.h) and is not stored.
+  // A computation that another caller still waits for runs on.
   std::vector<engine::DpOutcome> Evaluate(const EvaluationContext& context,
                                           const std::vector<engine::DesignVariables>& designs,
-                                          std::vector<std::string>* keys = nullptr);
+                                          std::vector<std::string>* keys = nullptr,
+                                          const CancelledFn& cancelled = {});
+
+  // The DP result (with its trajectory) of `design` on the context's first
+  // cycle (its DP cycle: the achieved trace under profiles with one), solved
+  // on the worker pool -- never on the caller's thread, so --workers bounds
+  // it -- with single flight (concurrent callers of the same key share one
+  // solve). CANCELLED when `cancelled` fires first (the solve is cancelled
+  // when no caller waits for it any more); the design must be valid.
+  StatusOr<std::shared_ptr<const engine::DpResult>> SolveTrajectory(const EvaluationContext& context,
+                                                                    const engine::DesignVariables& design,
+                                                                    const CancelledFn& cancelled = {})
+      ABSL_LOCKS_EXCLUDED(flight_mu_);
 
   // Stores the context's model fingerprint (once per process and
   // fingerprint); evaluation rows reference it.
@@ -88,8 +113,26 @@ class EvaluationCache {
   // is written under log_mu_.
   std::FILE* compute_log_ ABSL_PT_GUARDED_BY(log_mu_) = nullptr;
 
+  // One computation in flight: its result, its token, and how many callers
+  // still wait for it (the last one to give up cancels it).
+  template <class T>
+  struct Flight {
+    std::shared_future<T> result;
+    std::shared_ptr<CancellationToken> token = std::make_shared<CancellationToken>();
+    int waiters = 1;
+  };
+  // Waits for `flight` (an entry of `map` under `key`) until it is ready or
+  // `cancelled` fires; false when the caller gave up (then the flight is
+  // cancelled and forgotten if no one else waits for it).
+  template <class T>
+  bool Await(std::map<std::string, std::shared_ptr<Flight<T>>>* map, const std::string& key,
+             const std::shared_ptr<Flight<T>>& flight, const CancelledFn& cancelled)
+      ABSL_LOCKS_EXCLUDED(flight_mu_);
+
   Mutex flight_mu_;
-  std::map<std::string, std::shared_future<engine::DpOutcome>> in_flight_ ABSL_GUARDED_BY(flight_mu_);
+  std::map<std::string, std::shared_ptr<Flight<engine::DpOutcome>>> in_flight_ ABSL_GUARDED_BY(flight_mu_);
+  std::map<std::string, std::shared_ptr<Flight<std::shared_ptr<const engine::DpResult>>>> trajectories_in_flight_
+      ABSL_GUARDED_BY(flight_mu_);
 
   Mutex queue_mu_;
   CondVar queue_cv_;  // signalled on push and on stop

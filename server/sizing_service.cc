@@ -263,7 +263,23 @@ grpc::Status SizingServiceImpl::DoWatchStudy(grpc::ServerContext* ctx, const hev
   return grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch");
 }
 
-grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest* req,
+namespace {
+
+// The request's deadline passed or its client cancelled.
+bool RequestGone(grpc::ServerContext* c) {
+  return c != nullptr && (c->IsCancelled() || c->deadline() < std::chrono::system_clock::now());
+}
+
+grpc::Status GoneStatus(grpc::ServerContext* c) {
+  if (c != nullptr && c->deadline() < std::chrono::system_clock::now()) {
+    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed; the evaluation was cancelled");
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled; the evaluation was cancelled");
+}
+
+}  // namespace
+
+grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, const hevsize::v1::EvaluateDesignRequest* req,
                                                hevsize::v1::DesignEvaluation* resp) {
   auto design = api::DesignFromProto(req->design(), "design");
   if (!design.ok()) return ToGrpc(design.status());
@@ -296,7 +312,11 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext*, const hev
     return grpc::Status::OK;
   }
   std::vector<std::string> keys;
-  const engine::DpOutcome o = cache_->Evaluate(*ctx, {*design}, &keys)[0];
+  // The request's deadline or cancellation cancels its DP (when no other
+  // request waits for the same key).
+  const EvaluationCache::CancelledFn gone = [call] { return RequestGone(call); };
+  const engine::DpOutcome o = cache_->Evaluate(*ctx, {*design}, &keys, gone)[0];
+  if (o.status != engine::DpOutcome::Status::kOptimal && RequestGone(call)) return GoneStatus(call);
   const StoredEvaluation row = OutcomeToStored(keys[0], ctx->fingerprint, *design, o);
   resp->set_key(row.key);
   resp->set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));
@@ -308,10 +328,10 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext*, const hev
   for (const engine::CycleFuel& c : o.cycles) *resp->add_cycles() = api::CycleFuelToProto(c);
   api::SetMassAndCost(ctx->params, *cost, *design, o.status == engine::DpOutcome::Status::kOptimal, o.objective, resp);
   if (req->include_trajectory() && o.status == engine::DpOutcome::Status::kOptimal) {
-    engine::DpSolver solver(ctx->dp);
-    // The DP's own cycle: the achieved trace under profiles with one.
-    const engine::DpResult r = solver.Solve(*pt, engine::DpCycle(*pt, ctx->cycles[0].cycle));
-    const engine::DpTrajectory& t = r.trajectory;
+    // Solved on the worker pool with single flight (never on this thread).
+    auto r = cache_->SolveTrajectory(*ctx, *design, gone);
+    if (!r.ok()) return r.status().code() == StatusCode::kCancelled ? GoneStatus(call) : ToGrpc(r.status());
+    const engine::DpTrajectory& t = (*r)->trajectory;
     for (int k = 0; k < t.size(); ++k) {
       hevsize::v1::TrajectoryPoint* p = resp->add_trajectory();
       p->set_time_s(t.time_s[k]);

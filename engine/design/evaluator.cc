@@ -24,7 +24,7 @@ const char* DpOutcomeStatusName(DpOutcome::Status s) {
 namespace {
 
 DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycle>& cycles, DpSolver& solver,
-                   const DesignVariables& design) {
+                   const DesignVariables& design, const CancellationToken* cancel = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
   DpOutcome out;
   auto pt = Powertrain::Create(params, design);
@@ -48,7 +48,8 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
         break;
       }
     }
-    const DpResult r = exact_following ? solver.Solve(*pt, c.cycle) : solver.Solve(*pt, AchievedCycle(c.cycle, trace));
+    const DpResult r = exact_following ? solver.Solve(*pt, c.cycle, cancel)
+                                       : solver.Solve(*pt, AchievedCycle(c.cycle, trace), cancel);
     if (r.termination != DpTermination::kOptimal) {
       out.status = r.termination == DpTermination::kInfeasible ? DpOutcome::Status::kInfeasible
                                                                : DpOutcome::Status::kFailed;
@@ -72,9 +73,10 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
 }  // namespace
 
 DpOutcome EvaluateDesignDp(const ModelParameters& params, const std::vector<WeightedCycle>& cycles,
-                           const DpOptions& dp_options, const DesignVariables& design) {
+                           const DpOptions& dp_options, const DesignVariables& design,
+                           const CancellationToken* cancel) {
   DpSolver solver(dp_options);
-  return Evaluate(params, cycles, solver, design);
+  return Evaluate(params, cycles, solver, design, cancel);
 }
 
 BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<WeightedCycle> cycles,

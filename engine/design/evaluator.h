@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/common/cancellation.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
@@ -76,8 +77,11 @@ BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<Wei
 // kInfeasible with "<cycle>: stage k (t = ..., grade ...): the truck cannot
 // move: ...". The shortfall bound is not checked here (the performance
 // constraints do that before the DP).
+// `cancel` (optional) is polled once per DP stage; a cancelled evaluation is
+// kFailed with "<cycle>: cancelled during the backward pass".
 DpOutcome EvaluateDesignDp(const ModelParameters& params, const std::vector<WeightedCycle>& cycles,
-                           const DpOptions& dp_options, const DesignVariables& design);
+                           const DpOptions& dp_options, const DesignVariables& design,
+                           const CancellationToken* cancel = nullptr);
 
 }  // namespace hevsize::engine
 

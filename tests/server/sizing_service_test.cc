@@ -658,6 +658,93 @@ TEST_F(ServerTest, StudyNameWithNulOrNewlineIsRefused) {
   EXPECT_TRUE(server_->stub()->SubmitStudy(Deadline().get(), ok, &study).ok()) << "UTF-8 text is fine";
 }
 
+// A slow but priced-in request: the built-in cycle (1827 samples) at
+// soc_step 0.0005 (801 nodes) and 101 torque controls: 1826 * 9 * 801 * 102
+// = 1.34e9 state-control evaluations (~15 s on one core), 250 MB.
+v1::EvaluateDesignRequest SlowRequest() {
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = BaselineDesignProto();
+  req.mutable_dp()->set_soc_step(0.0005);
+  req.mutable_dp()->set_torque_controls(101);
+  return req;
+}
+
+// Polls the server's log for `text` (<= 30 s).
+bool WaitForLog(const ServerProcess& server, const std::string& text) {
+  for (int i = 0; i < 600; ++i) {
+    if (server.log().find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+// Finding: a request ran past its deadline and kept computing. Its deadline
+// now cancels its DP (polled once per stage): DEADLINE_EXCEEDED, the
+// worker logs the cancelled evaluation, nothing is stored, and the single
+// worker is free for the next request.
+TEST(ServerDeadline, ADeadlineCancelsItsDp) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  const v1::EvaluateDesignRequest req = SlowRequest();
+  v1::DesignEvaluation resp;
+  EXPECT_THAT(server.stub()->EvaluateDesign(Deadline(1).get(), req, &resp),
+              StatusIs(grpc::StatusCode::DEADLINE_EXCEEDED));
+  EXPECT_TRUE(WaitForLog(server, "evaluation cancelled: no caller waits for it (not stored)")) << server.log();
+  v1::LookupDesignsRequest lookup;
+  *lookup.add_designs() = req.design();
+  *lookup.mutable_dp() = req.dp();
+  v1::LookupDesignsResponse found;
+  ASSERT_TRUE(server.stub()->LookupDesigns(Deadline().get(), lookup, &found).ok());
+  EXPECT_FALSE(found.found(0)) << "a cancelled evaluation is not stored";
+  v1::EvaluateDesignRequest quick;
+  *quick.mutable_design() = BaselineDesignProto();
+  EXPECT_TRUE(server.stub()->EvaluateDesign(Deadline(60).get(), quick, &resp).ok());
+  EXPECT_EQ(resp.status(), v1::EVALUATION_STATUS_OPTIMAL);
+}
+
+// Finding: include_trajectory re-solved the DP on the gRPC thread even on a
+// cache hit, outside --workers. It is solved on the worker pool now: with
+// --workers 1 busy, a trajectory of a cached design waits for the worker
+// (here past its 1.5 s deadline); a client's cancellation cancels the busy
+// DP, after which the trajectory comes at once.
+TEST(ServerDeadline, TrajectoriesRunOnTheWorkerPoolAndCancellationFreesIt) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  v1::PutCycleRequest put;
+  put.set_name("short");
+  put.set_csv(ShortCycleCsv());
+  v1::Cycle cycle;
+  ASSERT_TRUE(server.stub()->PutCycle(Deadline().get(), put, &cycle).ok());
+  v1::EvaluateDesignRequest traj;
+  *traj.mutable_design() = BaselineDesignProto();
+  traj.add_cycles()->set_name("short");
+  v1::DesignEvaluation resp;
+  ASSERT_TRUE(server.stub()->EvaluateDesign(Deadline(60).get(), traj, &resp).ok());  // cached now
+  traj.set_include_trajectory(true);
+
+  grpc::ClientContext slow_ctx;
+  slow_ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  grpc::Status slow_status;
+  std::thread slow([&] {
+    v1::DesignEvaluation r;
+    slow_status = server.stub()->EvaluateDesign(&slow_ctx, SlowRequest(), &r);
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the slow DP holds the one worker
+  EXPECT_THAT(server.stub()->EvaluateDesign(Deadline(1.5).get(), traj, &resp),
+              StatusIs(grpc::StatusCode::DEADLINE_EXCEEDED))
+      << "the trajectory waited for the worker pool";
+  slow_ctx.TryCancel();
+  slow.join();
+  EXPECT_THAT(slow_status, StatusIs(grpc::StatusCode::CANCELLED));
+  EXPECT_TRUE(WaitForLog(server, "evaluation cancelled: no caller waits for it (not stored)")) << server.log();
+  resp.Clear();
+  ASSERT_TRUE(server.stub()->EvaluateDesign(Deadline(60).get(), traj, &resp).ok());
+  EXPECT_TRUE(resp.cache_hit());
+  EXPECT_EQ(resp.trajectory_size(), 100);
+}
+
 TEST_F(ServerTest, SigtermShutsDownCleanly) {
   EXPECT_EQ(server_->Stop(), 0) << server_->log();
   EXPECT_THAT(server_->log(), HasSubstr("msg=\"stopped\""));
