@@ -189,7 +189,8 @@ engine::DpOutcome FailedOutcome(std::string message) {
 std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext& context,
                                                          const std::vector<engine::DesignVariables>& designs,
                                                          std::vector<std::string>* keys_out,
-                                                         const CancelledFn& cancelled) {
+                                                         const CancelledFn& cancelled,
+                                                         std::vector<Status>* store_errors) {
   if (const Status s = EnsureModel(context); !s.ok()) {
     log::Logger("cache").Error("storing the model fingerprint failed", {{"error", s.ToString()}});
   }
@@ -268,6 +269,7 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
           LogComputation(key);  // only finished, stored evaluations
         } else {
           log::Logger("cache").Error("storing an evaluation failed", {{"key", key}, {"error", s.ToString()}});
+          flight->store_status = s;
         }
       } else if (flight->token->cancelled()) {
         log::Logger("cache").Info("evaluation cancelled: no caller waits for it (not stored)", {{"key", key}});
@@ -289,7 +291,12 @@ std::vector<engine::DpOutcome> EvaluationCache::Evaluate(const EvaluationContext
     out[i] = flights[i]->result.get();
     // A joined computation was paid for by someone else: a cache hit here.
     out[i].cache_hit = joined[i];
+    if (store_errors != nullptr && !flights[i]->store_status.ok()) {
+      store_errors->resize(n);
+      (*store_errors)[i] = flights[i]->store_status;
+    }
   }
+  if (store_errors != nullptr) store_errors->resize(n);
   if (keys_out != nullptr) *keys_out = std::move(keys);
   return out;
 }

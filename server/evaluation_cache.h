@@ -71,10 +71,15 @@ class EvaluationCache {
   // computation that no caller waits for any more is cancelled (its DP
   // stops within one stage, engine/common/cancellation.h) and is not stored.
   // A computation that another caller still waits for runs on.
+  //
+  // `store_errors` (optional) receives, per design, the status of storing a
+  // result computed for this call (OK for hits and stored results): a
+  // result that could not be stored is still correct, but is not cached.
   std::vector<engine::DpOutcome> Evaluate(const EvaluationContext& context,
                                           const std::vector<engine::DesignVariables>& designs,
                                           std::vector<std::string>* keys = nullptr,
-                                          const CancelledFn& cancelled = {});
+                                          const CancelledFn& cancelled = {},
+                                          std::vector<Status>* store_errors = nullptr);
 
   // The DP result (with its trajectory) of `design` on the context's first
   // cycle (its DP cycle: the achieved trace under profiles with one), solved
@@ -120,6 +125,7 @@ class EvaluationCache {
     std::shared_future<T> result;
     std::shared_ptr<CancellationToken> token = std::make_shared<CancellationToken>();
     int waiters = 1;
+    Status store_status;  // written by the task before `result` is ready
   };
   // Waits for `flight` (an entry of `map` under `key`) until it is ready or
   // `cancelled` fires; false when the caller gave up (then the flight is

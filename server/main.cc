@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cerrno>
@@ -208,8 +209,28 @@ int main(int argc, char** argv) {
   }
   grpc_server->GetHealthCheckService()->SetServingStatus(true);
 
+  // The database file is watched (issue 11): deleted or replaced while open
+  // (another inode or device at the path), the server goes NOT_SERVING with
+  // a loud log line, and the store refuses every write from then on.
+  std::atomic<bool> stop_watch{false};
+  std::thread db_watch([&] {
+    while (!stop_watch.load()) {
+      for (int i = 0; i < 10 && !stop_watch.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (stop_watch.load()) break;
+      if (Status s = (*store)->CheckFileIdentity(); !s.ok()) {
+        kLog.Error("DATABASE FILE LOST: " + s.message() +
+                       "; health is NOT_SERVING and writes are refused; restart the server on a good file",
+                   {{"db", db}});
+        grpc_server->GetHealthCheckService()->SetServingStatus(false);
+        break;
+      }
+    }
+  });
+
   int sig = 0;
   sigwait(&signals, &sig);
+  stop_watch.store(true);
+  db_watch.join();
   kLog.Info("shutting down", {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}});
   grpc_server->GetHealthCheckService()->SetServingStatus(false);
   manager.Shutdown();  // running batches finish; their studies stay RUNNING for replay

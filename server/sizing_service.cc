@@ -209,7 +209,10 @@ grpc::Status SizingServiceImpl::DoGetStudy(grpc::ServerContext*, const hevsize::
   auto row = store_->GetStudy(req->id());
   if (!row.ok()) return ToGrpc(row.status());
   if (!*row) return StudyNotFound(req->id());
-  return ToGrpc(StudyToProto(store_, **row, true, resp));
+  HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, **row, true, resp));
+  // A storage fault the store itself cannot record (disk full, file lost).
+  if (auto problem = manager_->StorageProblem(req->id())) resp->set_message(*problem);
+  return grpc::Status::OK;
 }
 
 grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest* req,
@@ -315,8 +318,15 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
   // The request's deadline or cancellation cancels its DP (when no other
   // request waits for the same key).
   const EvaluationCache::CancelledFn gone = [call] { return RequestGone(call); };
-  const engine::DpOutcome o = cache_->Evaluate(*ctx, {*design}, &keys, gone)[0];
+  std::vector<Status> store_errors;
+  const engine::DpOutcome o = cache_->Evaluate(*ctx, {*design}, &keys, gone, &store_errors)[0];
   if (o.status != engine::DpOutcome::Status::kOptimal && RequestGone(call)) return GoneStatus(call);
+  if (!store_errors[0].ok()) {
+    // The result is right but not cached: say so (plain words; the store's
+    // message is in the log).
+    resp->set_storage_error(std::string(StoreSentence(static_cast<grpc::StatusCode>(store_errors[0].code()))) +
+                            " (" + StatusCodeName(store_errors[0].code()) + "): this evaluation was not stored");
+  }
   const StoredEvaluation row = OutcomeToStored(keys[0], ctx->fingerprint, *design, o);
   resp->set_key(row.key);
   resp->set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));

@@ -357,8 +357,15 @@ Status CheckWritable(const std::string& path, bool exists) {
 struct Store::Impl {
   Impl(std::string p, const StoreOptions& o) : path(std::move(p)), options(o) {}
 
-  // Queues `body` on the writer thread and waits for its batch.
-  Status Write(const char* operation, WriteQueue::Body body) { return writes->Write(operation, std::move(body)); }
+  // Queues `body` on the writer thread and waits for its batch; refused
+  // once the file is lost (CheckFileIdentity).
+  Status Write(const char* operation, WriteQueue::Body body) ABSL_LOCKS_EXCLUDED(lost_mu) {
+    {
+      MutexLock lock(&lost_mu);
+      if (!lost.ok()) return Status(lost.code(), absl::StrCat(operation, ": ", lost.message()));
+    }
+    return writes->Write(operation, std::move(body));
+  }
   // Runs `body` on a pooled read-only connection.
   template <typename F>
   auto Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>()));
@@ -374,6 +381,12 @@ struct Store::Impl {
   // writer thread while it runs, and by Close after it stops.
   std::unique_ptr<Connection> writer_connection;
   std::unique_ptr<WriteQueue> writes;
+
+  // The file's identity when opened (CheckFileIdentity); fixed after Open.
+  dev_t device = 0;
+  ino_t inode = 0;
+  Mutex lost_mu;
+  Status lost ABSL_GUARDED_BY(lost_mu);  // sticky: the file was deleted or replaced
 
   std::vector<std::unique_ptr<Connection>> readers;  // owns the pool; fixed after Open
   Mutex pool_mu;
@@ -467,6 +480,27 @@ Store::~Store() { impl_->Close(); }
 
 const std::string& Store::path() const { return impl_->path; }
 
+Status Store::CheckFileIdentity() {
+  {
+    MutexLock lock(&impl_->lost_mu);
+    if (!impl_->lost.ok()) return impl_->lost;
+  }
+  struct stat now;
+  std::string problem;
+  if (::stat(impl_->path.c_str(), &now) != 0) {
+    problem = absl::StrCat("the database file ", impl_->path, " was deleted while open (", std::strerror(errno), ")");
+  } else if (now.st_dev != impl_->device || now.st_ino != impl_->inode) {
+    problem = absl::StrCat("the database file ", impl_->path, " was replaced while open (device:inode ",
+                           impl_->device, ":", impl_->inode, " -> ", now.st_dev, ":", now.st_ino, ")");
+  }
+  if (problem.empty()) return OkStatus();
+  MutexLock lock(&impl_->lost_mu);
+  if (impl_->lost.ok()) {
+    impl_->lost = FailedPreconditionError(problem + "; writes are refused until the server restarts on a good file");
+  }
+  return impl_->lost;
+}
+
 StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const StoreOptions& options) {
   if (options.read_connections < 1 || options.read_connections > 64) {
     return InvalidArgumentError(
@@ -503,6 +537,10 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Stor
 
   auto impl = std::make_unique<Impl>(path, options);
   HEVSIZE_RETURN_IF_ERROR(AtPath(path, impl->OpenWriter(exists)));
+  if (struct stat opened; ::stat(path.c_str(), &opened) == 0) {
+    impl->device = opened.st_dev;
+    impl->inode = opened.st_ino;
+  }
   for (int i = 0; i < options.read_connections; ++i) {
     auto reader = Connection::Open(path, {sql::OpenMode::kReadOnly, false, options.busy_timeout_ms});
     if (!reader.ok()) return AtPath(path, reader.status());

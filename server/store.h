@@ -160,6 +160,14 @@ class Store {
 
   const std::string& path() const;
 
+  // OK while path() is still the file this store opened (same device and
+  // inode). Otherwise FAILED_PRECONDITION "the database file ... was deleted
+  // while open" / "... was replaced while open (device:inode a:b -> c:d)",
+  // and from then on every write fails with that status (sticky): nothing is
+  // written into a file that no longer has the path. The server polls it
+  // (server/main.cc). Reads keep working on the opened file.
+  Status CheckFileIdentity();
+
   // ---- reads ----
   StatusOr<std::optional<StoredEvaluation>> GetEvaluation(const std::string& key);
   // One entry per key, same order; nullopt where absent.

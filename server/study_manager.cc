@@ -179,6 +179,12 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   return s;
 }
 
+std::optional<std::string> StudyManager::StorageProblem(const std::string& id) const {
+  MutexLock lock(&mu_);
+  if (auto it = storage_problems_.find(id); it != storage_problems_.end()) return it->second;
+  return std::nullopt;
+}
+
 void StudyManager::WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   MutexLock lock(&mu_);
@@ -252,8 +258,42 @@ void StudyManager::RunOne(const std::string& id) {
     running_[id] = token;
     last_sequence_[id] = (*row)->last_sequence;
   }
+  // A write of the study's progress that fails pauses the study (the
+  // engine's thread waits in the progress callback) and retries, or gives
+  // up on a store that cannot be written at all.
+  const auto on_store_error = [this, &id, &token](const Status& s) -> bool {
+    const log::Logger log("studies");
+    if (s.ok()) {
+      {
+        MutexLock lock(&mu_);
+        storage_problems_.erase(id);
+      }
+      log.Warning("study resumed: its progress is stored again", {{"study", id}});
+      return false;
+    }
+    const bool transient = s.code() == StatusCode::kResourceExhausted || s.code() == StatusCode::kUnavailable;
+    const std::string reason = s.code() == StatusCode::kResourceExhausted ? "the server's storage is full"
+                               : transient                                 ? "the server's store is unavailable"
+                                                                           : "the server's store cannot be written";
+    MutexLock lock(&mu_);
+    const bool first = storage_problems_.count(id) == 0;
+    if (!transient || stopping_ || token->cancelled()) {
+      storage_problems_[id] = "failing: " + reason + " (" + StatusCodeName(s.code()) +
+                              "); the study's progress is not stored";
+      log.Error("study failing: storing its progress failed", {{"study", id}, {"error", s.ToString()}});
+      return false;
+    }
+    storage_problems_[id] = "paused: " + reason + " (" + StatusCodeName(s.code()) +
+                            "); the study resumes when its progress can be stored";
+    if (first) {
+      log.Error("study paused: storing its progress failed; retrying every second",
+                {{"study", id}, {"error", s.ToString()}});
+    }
+    events_cv_.WaitWithTimeout(&mu_, std::chrono::milliseconds(1000));  // Shutdown() wakes it
+    return !stopping_ && !token->cancelled();
+  };
   StudyRecorder recorder(store_, **row, &*ctx, spec.performance_bounds(),
-                         [this, &id](std::int64_t sequence) { NotifySequence(id, sequence); });
+                         [this, &id](std::int64_t sequence) { NotifySequence(id, sequence); }, on_store_error);
   recorder.Start();
   log::Logger("studies").Info("study started", {{"study", id},
                                                {"resumed", (*row)->last_sequence > 0},
@@ -286,6 +326,8 @@ void StudyManager::RunOne(const std::string& id) {
   const StoredStudy& st = recorder.row();
   if (!recorder.persist_error().ok()) {
     log::Logger("studies").Error("storing the study failed", {{"study", id}, {"error", recorder.persist_error().ToString()}});
+    MutexLock lock(&mu_);
+    storage_problems_[id] = "FAILED (not stored): " + st.message;
   }
   log::Logger("studies").Info(
       "study finished",

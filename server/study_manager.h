@@ -27,6 +27,7 @@
 #include <deque>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -75,6 +76,16 @@ class StudyManager {
   void WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms);
   bool shutting_down() const;
 
+  // Storage faults surfaced (issue 11): a running study whose progress cannot
+  // be written pauses (RESOURCE_EXHAUSTED: disk full; UNAVAILABLE: store
+  // busy or I/O error), retrying every second, and resumes when the write
+  // succeeds; one that cannot be written at all (FAILED_PRECONDITION: the
+  // file is read-only, deleted or replaced) gives up and ends FAILED in
+  // memory. Either way the study's problem is kept here, in a plain
+  // sentence ("paused: the server's storage is full; ..."), for GetStudy to
+  // show while the store cannot; nullopt when it has none.
+  std::optional<std::string> StorageProblem(const std::string& id) const ABSL_LOCKS_EXCLUDED(mu_);
+
   // The evaluation context of a model, cycles and DP options (cycles
   // resolved), for studies, EvaluateDesign and LookupDesigns. Memoized by
   // profile, payload, DP options and cycles (the other model parameters are
@@ -103,6 +114,7 @@ class StudyManager {
   std::map<std::string, std::shared_ptr<CancellationToken>> running_ ABSL_GUARDED_BY(mu_);
   std::set<std::string> cancel_requested_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::int64_t> last_sequence_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, std::string> storage_problems_ ABSL_GUARDED_BY(mu_);
   bool started_ ABSL_GUARDED_BY(mu_) = false;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> runners_;  // Start() and Shutdown() only (one caller)

@@ -142,22 +142,38 @@ hevsize::v1::DesignEvaluation RecordToProto(const engine::EvaluationRecord& r, c
 }
 
 StudyRecorder::StudyRecorder(Store* store, StoredStudy row, const EvaluationContext* ctx,
-                             engine::PerformanceBounds bounds, std::function<void(std::int64_t)> on_sequence)
+                             engine::PerformanceBounds bounds, std::function<void(std::int64_t)> on_sequence,
+                             std::function<bool(const Status&)> on_store_error)
     : store_(store),
       st_(std::move(row)),
       ctx_(ctx),
       bounds_(bounds),
       on_sequence_(std::move(on_sequence)),
+      on_store_error_(std::move(on_store_error)),
       stored_sequence_(st_.last_sequence),
       prior_elapsed_(st_.elapsed_s),
       t0_(std::chrono::steady_clock::now()) {}
 
+void StudyRecorder::StoreWrite(const std::function<Status()>& write) {
+  bool failed_before = false;
+  while (true) {
+    const Status s = write();
+    if (s.ok()) {
+      if (failed_before && on_store_error_) on_store_error_(s);  // resumed
+      return;
+    }
+    failed_before = true;
+    if (!on_store_error_ || !on_store_error_(s)) {
+      if (persist_error_.ok()) persist_error_ = s;
+      return;
+    }
+  }
+}
+
 void StudyRecorder::Start() {
   st_.state = hevsize::v1::STUDY_STATE_RUNNING;
   st_.cache_hits = st_.computed = st_.infeasible = st_.failed = 0;
-  if (const Status s = store_->UpdateStudy(st_, StoredEvent{0, ""}); !s.ok() && persist_error_.ok()) {
-    persist_error_ = s;
-  }
+  StoreWrite([&] { return store_->UpdateStudy(st_, StoredEvent{0, ""}); });
 }
 
 double StudyRecorder::Elapsed() const {
@@ -173,10 +189,11 @@ void StudyRecorder::Persist(hevsize::v1::StudyEvent& event, const engine::Evalua
   FillProgress(st_, event.mutable_progress());
   if (best_design_) *event.mutable_progress()->mutable_best_design() = api::DesignToProto(*best_design_);
   const StoredEvent stored{sequence_, event.SerializeAsString()};
-  const Status s = rec != nullptr ? store_->RecordStudyEvaluation(RecordRow(*rec, *ctx_, bounds_), rec->index,
-                                                                  rec->dp.cache_hit, st_, stored)
-                                  : store_->UpdateStudy(st_, stored);
-  if (!s.ok() && persist_error_.ok()) persist_error_ = s;
+  StoreWrite([&] {
+    return rec != nullptr ? store_->RecordStudyEvaluation(RecordRow(*rec, *ctx_, bounds_), rec->index,
+                                                          rec->dp.cache_hit, st_, stored)
+                          : store_->UpdateStudy(st_, stored);
+  });
   on_sequence_(sequence_);
 }
 
@@ -230,7 +247,14 @@ void StudyRecorder::FinishWith(engine::StudyTermination t, const std::string& me
   st_.state = FinalState(t);
   const hevsize::v1::StudyTermination termination = api::TerminationToProto(t);
   st_.termination = TerminationName(termination);
-  st_.message = persist_error_.ok() ? message : message + "; storing progress failed: " + persist_error_.message();
+  st_.message = message;
+  if (!persist_error_.ok()) {
+    // Progress that could not be stored fails the study, with a plain reason
+    // (the store's own message, with its internals, is in the server log).
+    st_.state = hevsize::v1::STUDY_STATE_FAILED;
+    st_.message = std::string("storing the study's progress failed (") + StatusCodeName(persist_error_.code()) +
+                  "; details in the server log); " + message;
+  }
   st_.result = result.SerializeAsString();
   st_.finished_ms = NowUnixMs();
   hevsize::v1::StudyEvent finished =
@@ -238,9 +262,7 @@ void StudyRecorder::FinishWith(engine::StudyTermination t, const std::string& me
   Persist(finished, nullptr);
   if (sequence_ <= stored_sequence_) {  // every event was already stored: write the final state
     st_.last_sequence = stored_sequence_;
-    if (const Status s = store_->UpdateStudy(st_, StoredEvent{0, ""}); !s.ok() && persist_error_.ok()) {
-      persist_error_ = s;
-    }
+    StoreWrite([&] { return store_->UpdateStudy(st_, StoredEvent{0, ""}); });
   }
 }
 

@@ -72,14 +72,25 @@ class StudyRecorder {
  public:
   // `row` is the study as stored; `on_sequence` is told each stored event's
   // sequence (the manager wakes watchers with it). `ctx` must outlive this.
+  //
+  // `on_store_error` (optional; issue 11) is called when a write of the
+  // study's progress fails, with the error: true means "wait and retry" (it
+  // waits itself: the study pauses inside the engine's progress callback),
+  // false gives up on that write (the first such error is persist_error()).
+  // After a write succeeds that had failed, it is called once with OK (the
+  // study resumed).
   StudyRecorder(Store* store, StoredStudy row, const EvaluationContext* ctx, engine::PerformanceBounds bounds,
-                std::function<void(std::int64_t)> on_sequence);
+                std::function<void(std::int64_t)> on_sequence,
+                std::function<bool(const Status&)> on_store_error = {});
 
   // Marks the row RUNNING (counters of this run restart at 0).
   void Start();
   // The engine's progress callback.
   void OnEngineEvent(const engine::StudyEvent& e);
-  // Writes the final state, termination, message and the typed result.
+  // Writes the final state, termination, message and the typed result. A
+  // run whose progress could not be stored (persist_error()) ends FAILED with
+  // "storing the study's progress failed (<CODE>; details in the server
+  // log)" before the engine's message.
   void Finish(const engine::StudySpec& spec, const engine::StudyResult& result);
   // The same for a kPareto study: the fuel study's termination (CANCELLED
   // when the sweep was cancelled) and the result with its front.
@@ -91,6 +102,9 @@ class StudyRecorder {
 
  private:
   void Persist(hevsize::v1::StudyEvent& event, const engine::EvaluationRecord* record);
+  // Runs one store write with on_store_error_'s retries; records the first
+  // final failure in persist_error_.
+  void StoreWrite(const std::function<Status()>& write);
   void FinishWith(engine::StudyTermination termination, const std::string& message,
                   const hevsize::v1::StudyResult& result);
   double Elapsed() const;
@@ -101,6 +115,7 @@ class StudyRecorder {
   const EvaluationContext* ctx_;
   const engine::PerformanceBounds bounds_;
   std::function<void(std::int64_t)> on_sequence_;
+  std::function<bool(const Status&)> on_store_error_;
   const std::int64_t stored_sequence_;
   const double prior_elapsed_;
   std::int64_t sequence_ = 0;
