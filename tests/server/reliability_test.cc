@@ -17,7 +17,10 @@
 //      computed once, no "database is locked";
 //   4. a full queue answers RESOURCE_EXHAUSTED;
 //   5. SIGTERM during a study: exit 0, and the study resumes on restart;
-//   6. a watch stream resumed across a server crash: every event once, in order.
+//   6. a watch stream resumed across a server crash: every event once, in order;
+//   7. storage faults mid-study (issue 11): a full disk (a 16 MiB tmpfs) pauses
+//      the study visibly and it resumes when space returns; the database file
+//      deleted or replaced: NOT_SERVING, a loud log line, the study FAILED.
 //
 // Every loop is bounded in count and time; all traffic goes to 127.0.0.1.
 // Measured numbers are printed as "[measure] ..." lines.
@@ -25,6 +28,7 @@
 #include <fcntl.h>
 #include <grp.h>
 #include <signal.h>
+#include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -49,6 +53,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "server/store.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
@@ -1156,6 +1161,178 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
             << " done_at_kill=" << done_at_kill << " first_stream_end=" << first_end.error_code()
             << " total=" << seen.size() << "\n";
   EXPECT_EQ(server.Stop(), 0);
+}
+
+// ---------------------------------------------------------------------------
+// 7. Storage faults mid-study (issue 11)
+// ---------------------------------------------------------------------------
+
+// SmallSpec at a finer grid (201 SOC nodes, 51 torque controls: ~0.1 s per
+// DP run on "short"), so that a fault lands mid-study.
+v1::StudySpec SlowSmallSpec() {
+  v1::StudySpec spec = SmallSpec();
+  spec.mutable_dp()->set_soc_step(0.002);
+  spec.mutable_dp()->set_torque_controls(51);
+  return spec;
+}
+
+// Polls until `pred` holds (<= timeout_s).
+bool WaitUntil(const std::function<bool()>& pred, double timeout_s) {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+  while (Clock::now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return pred();
+}
+
+bool StudyMessageHas(Stub* stub, const std::string& id, const std::string& text) {
+  auto s = GetStudy(stub, id);
+  return s && s->message().find(text) != std::string::npos;
+}
+
+// A tmpfs mounted on `dir` for the life of the object (root only).
+struct Tmpfs {
+  std::string dir;
+  bool mounted = false;
+  Tmpfs(const std::string& d, const char* size) : dir(d) {
+    ::mkdir(dir.c_str(), 0755);
+    mounted = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, (std::string("size=") + size).c_str()) == 0;
+  }
+  ~Tmpfs() {
+    if (mounted) ::umount2(dir.c_str(), MNT_DETACH);
+  }
+};
+
+// Fills the file system of `path` until a write fails (ENOSPC); the bytes written.
+std::int64_t FillDisk(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) return -1;
+  const std::string chunk(64 * 1024, 'f');
+  std::int64_t total = 0;
+  while (true) {
+    const ssize_t n = ::write(fd, chunk.data(), chunk.size());
+    if (n <= 0) break;
+    total += n;
+  }
+  ::close(fd);
+  return total;
+}
+
+// Finding: with the disk full the study stayed "RUNNING, DOE, 1 of 41" for
+// good, no client was told, fresh evaluations were silently not stored,
+// SubmitStudy said UNAVAILABLE, and the server did not recover. Now: the
+// study pauses (GetStudy says so), SubmitStudy is RESOURCE_EXHAUSTED in
+// plain words, EvaluateDesign says its result was not stored, and when space
+// returns the study resumes and succeeds with every event once, integrity ok.
+TEST(StorageFaults, DiskFullMidStudyPausesVisiblyAndResumes) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const std::string dir = MakeTempDir();
+  Tmpfs disk(dir + "/small-disk", "16m");
+  if (!disk.mounted) GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
+  const std::string filler = disk.dir + "/filler";
+  {
+    ServerProcess server(dir, {"--workers", "1"});
+    server.set_db_path(disk.dir + "/db.sqlite");
+    ASSERT_TRUE(server.Start()) << server.log();
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+    v1::Study study;
+    ASSERT_THAT(SubmitStudy(server.stub(), SlowSmallSpec(), "disk-full", &study), IsOk());
+    ASSERT_TRUE(WaitUntil([&] {
+      auto s = GetStudy(server.stub(), study.id());
+      return s && s->progress().done() >= 2;
+    }, 60));
+    const std::int64_t filled = FillDisk(filler);
+    ASSERT_GT(filled, 0);
+    EXPECT_TRUE(WaitUntil([&] { return StudyMessageHas(server.stub(), study.id(), "paused: the server's storage is full"); }, 30))
+        << server.log();
+    auto paused = GetStudy(server.stub(), study.id());
+    ASSERT_TRUE(paused);
+    EXPECT_EQ(paused->state(), v1::STUDY_STATE_RUNNING);
+    EXPECT_LT(paused->progress().done(), paused->progress().planned());
+    // SubmitStudy: RESOURCE_EXHAUSTED (not UNAVAILABLE), no store internals.
+    v1::Study other;
+    const grpc::Status full = SubmitStudy(server.stub(), SmallSpec(), "while-full", &other);
+    EXPECT_THAT(full, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED, HasSubstr("storage is full")));
+    EXPECT_THAT(full.error_message(), Not(HasSubstr("sqlite")));
+    EXPECT_THAT(full.error_message(), Not(HasSubstr("Store::")));
+    // A fresh evaluation: right figures, and it says it was not stored.
+    v1::EvaluateDesignRequest eval;
+    *eval.mutable_design() = BaselineDesignProto();
+    eval.mutable_design()->set_i0(4.0);
+    eval.add_cycles()->set_name("short");
+    v1::DesignEvaluation resp;
+    ASSERT_THAT(server.stub()->EvaluateDesign(Deadline(60).get(), eval, &resp), IsOk());
+    EXPECT_EQ(resp.status(), v1::EVALUATION_STATUS_OPTIMAL);
+    EXPECT_THAT(resp.storage_error(), HasSubstr("this evaluation was not stored"));
+    // Space returns: the study resumes and finishes.
+    ASSERT_EQ(::unlink(filler.c_str()), 0);
+    const v1::Study f = WaitFinished(server.stub(), study.id(), 120);
+    EXPECT_EQ(f.state(), v1::STUDY_STATE_SUCCEEDED) << f.message();
+    // Nothing lost: every evaluation of the study, those before, during and
+    // after the pause, is stored and linked.
+    EXPECT_EQ(static_cast<int>(ListStudyEvaluations(server.stub(), study.id()).size()), f.progress().done());
+    EXPECT_THAT(f.message(), Not(HasSubstr("storing")));
+    EXPECT_THAT(server.log(), HasSubstr("study paused: storing its progress failed"));
+    EXPECT_THAT(server.log(), HasSubstr("study resumed: its progress is stored again"));
+    // Every event once, in order.
+    grpc::ClientContext ctx;
+    v1::WatchStudyRequest watch;
+    watch.set_id(study.id());
+    auto reader = server.stub()->WatchStudy(&ctx, watch);
+    v1::StudyEvent e;
+    std::int64_t expected = 1;
+    while (reader->Read(&e)) EXPECT_EQ(e.sequence(), expected++);
+    EXPECT_THAT(reader->Finish(), IsOk());
+    std::cout << "[measure] disk full mid-study: filled " << filled << " bytes at done=" << paused->progress().done()
+              << "; resumed and finished with " << (expected - 1) << " events\n";
+    EXPECT_EQ(server.Stop(), 0);
+  }
+  ExpectIntegrityOk(disk.dir + "/db.sqlite");
+}
+
+// Finding: the database file deleted while running went unnoticed (the
+// study went on, everything was gone at restart). Deleted or replaced by
+// another file, the server now logs it loudly, goes NOT_SERVING, refuses
+// writes in plain words, and the study ends FAILED (shown by GetStudy).
+TEST(StorageFaults, DatabaseDeletedOrReplacedMidStudyGoesNotServing) {
+  for (const std::string mode : {"deleted", "replaced"}) {
+    SCOPED_TRACE(mode);
+    const std::string dir = MakeTempDir();
+    ServerProcess server(dir, {"--workers", "1"});
+    ASSERT_TRUE(server.Start()) << server.log();
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+    v1::Study study;
+    ASSERT_THAT(SubmitStudy(server.stub(), SlowSmallSpec(), "lost-" + mode, &study), IsOk());
+    ASSERT_TRUE(WaitUntil([&] {
+      auto s = GetStudy(server.stub(), study.id());
+      return s && s->progress().done() >= 1;
+    }, 60));
+    const std::string db = server.db_path();
+    if (mode == "deleted") {
+      ASSERT_EQ(::unlink(db.c_str()), 0);
+    } else {
+      WriteFile(db + ".new", ReadFile(db));
+      ASSERT_EQ(::rename((db + ".new").c_str(), db.c_str()), 0);
+    }
+    EXPECT_TRUE(WaitUntil([&] { return server.log().find("DATABASE FILE LOST") != std::string::npos; }, 10))
+        << server.log();
+    EXPECT_THAT(server.log(), HasSubstr("was " + mode + " while open"));
+    auto health = grpc::health::v1::Health::NewStub(server.channel());
+    grpc::health::v1::HealthCheckRequest hreq;
+    grpc::health::v1::HealthCheckResponse hresp;
+    ASSERT_THAT(health->Check(Deadline().get(), hreq, &hresp), IsOk());
+    EXPECT_EQ(hresp.status(), grpc::health::v1::HealthCheckResponse::NOT_SERVING);
+    v1::Study other;
+    const grpc::Status refused = SubmitStudy(server.stub(), SmallSpec(), "after-loss", &other);
+    EXPECT_THAT(refused, StatusIs(grpc::StatusCode::FAILED_PRECONDITION, HasSubstr("cannot be written")));
+    EXPECT_THAT(refused.error_message(), Not(HasSubstr("Store::")));
+    EXPECT_TRUE(WaitUntil([&] {
+      return StudyMessageHas(server.stub(), study.id(), "FAILED (not stored)") ||
+             StudyMessageHas(server.stub(), study.id(), "failing: the server's store cannot be written");
+    }, 60)) << server.log();
+    EXPECT_EQ(server.Stop(), 0);
+  }
 }
 
 }  // namespace

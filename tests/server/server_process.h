@@ -40,7 +40,10 @@ class ServerProcess {
   bool running() const { return pid_ > 0; }
   int port() const { return port_; }
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-  std::string db_path() const { return dir_ + "/db.sqlite"; }
+  std::string db_path() const { return db_path_.empty() ? dir_ + "/db.sqlite" : db_path_; }
+  // Another database path (before Start), e.g. on a small tmpfs; the log
+  // and the port file stay in `dir`.
+  void set_db_path(std::string path) { db_path_ = std::move(path); }
   std::string log() const;
   std::shared_ptr<grpc::Channel> channel() const { return channel_; }
   hevsize::v1::SizingService::Stub* stub() const { return stub_.get(); }
@@ -52,6 +55,7 @@ class ServerProcess {
   std::string dir_;
   std::vector<std::string> extra_args_;
   std::vector<std::string> env_;
+  std::string db_path_;
   pid_t pid_ = -1;
   int port_ = 0;
   int exit_code_ = -1;
