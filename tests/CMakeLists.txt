@@ -128,3 +128,20 @@ if(HEVSIZE_BUILD_BENCHMARKS)
   target_link_libraries(server_benchmark PRIVATE hevsize_server_test_support hevsize_server_lib)
   add_dependencies(server_benchmark hevsize-server)
 endif()
+
+# ---- fuzz: the conversion seam and the cycle parser (issue 11) ----
+# The seeded random-message driver runs in CTest for a fixed budget (at most
+# 200 000 inputs or 20 s). With clang, -DHEVSIZE_LIBFUZZER=ON also builds the
+# libFuzzer target fuzz_convert_libfuzzer (not run by CTest).
+add_executable(fuzz_convert ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/convert_fuzz.cc)
+target_link_libraries(fuzz_convert PRIVATE hevsize_api)
+add_test(NAME fuzz_convert_seeded COMMAND fuzz_convert --seed 20261215 --runs 200000 --max-seconds 20)
+set_tests_properties(fuzz_convert_seeded PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "without a crash")
+option(HEVSIZE_LIBFUZZER "Build the libFuzzer target fuzz_convert_libfuzzer (clang only)" OFF)
+if(HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(fuzz_convert_libfuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/convert_fuzz.cc)
+  target_compile_definitions(fuzz_convert_libfuzzer PRIVATE HEVSIZE_LIBFUZZER)
+  target_compile_options(fuzz_convert_libfuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_options(fuzz_convert_libfuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(fuzz_convert_libfuzzer PRIVATE hevsize_api)
+endif()
