@@ -245,7 +245,10 @@ void StudyManager::RunOne(const std::string& id) {
   auto ctx = ContextFor(model, spec.cycles, spec.dp);
   if (!ctx.ok()) return MarkFailed(**row, ctx.status().message());
   if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) {
-    return MarkFailed(**row, "cannot store the model: " + s.message());
+    // The store's message (internal names, SQLite codes) goes to the log only.
+    log::Logger("studies").Error("storing the study's model failed", {{"study", id}, {"error", s.ToString()}});
+    return MarkFailed(**row, std::string("cannot store the model (") + StatusCodeName(s.code()) +
+                                 "; details in the server log)");
   }
   std::vector<engine::DriveCycle> cycles;
   for (const engine::WeightedCycle& c : ctx->cycles) cycles.push_back(c.cycle);
