@@ -224,7 +224,11 @@ grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsiz
   if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
   auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token());
   if (!page.ok()) return ToGrpc(page.status());
-  for (const StoredStudy& s : page->first) HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, false, resp->add_studies()));
+  for (const StoredStudy& s : page->first) {
+    hevsize::v1::Study* study = resp->add_studies();
+    HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, false, study));
+    if (auto problem = manager_->StorageProblem(s.id)) study->set_message(*problem);
+  }
   resp->set_next_page_token(page->second);
   return grpc::Status::OK;
 }
