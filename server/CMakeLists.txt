@@ -16,8 +16,8 @@ target_link_libraries(hevsize_store
 # and its pull (HTTP /metrics) endpoint. Only metrics.cc includes its headers.
 find_package(prometheus-cpp CONFIG REQUIRED)
 add_library(hevsize_server_lib STATIC
-  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc sizing_service.cc
-  metrics.cc health_probe.cc)
+  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc request_pricing.cc
+  sizing_service.cc metrics.cc health_probe.cc)
 target_compile_definitions(hevsize_server_lib PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(hevsize_server_lib PUBLIC
   hevsize_store hevsize_api hevsize_proto gRPC::grpc++

@@ -4,6 +4,7 @@
 //
 //   hevsize-server [--listen 127.0.0.1:50051] [--db PATH] [--workers N]
 //                  [--concurrent-studies N] [--queue-size N] [--cycles-dir DIR]
+//                  [--max-dp-memory-mb MB] [--max-cycle-samples N]
 //                  [--port-file FILE] [--log-format logfmt|json]
 //                  [--log-level debug|info|warning|error]
 //                  [--metrics-listen HOST:PORT]
@@ -22,6 +23,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cerrno>
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   std::string metrics_listen;
   std::string probe;
+  server::RequestLimits limits;
 
   CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
                "hevsize-server");
@@ -111,6 +114,14 @@ int main(int argc, char** argv) {
   app.add_option("--queue-size", queue_size, "Studies that may wait in the queue; more are RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(cli::IntRange(1, 100000));
+  app.add_option("--max-dp-memory-mb", limits.max_dp_memory_mb,
+                 "Working memory of one DP solve at most [MiB]; a request estimated beyond it is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(1, 1048576));
+  app.add_option("--max-cycle-samples", limits.max_cycle_samples,
+                 "Samples of one cycle at most; a longer cycle is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(2, 100000000));
   app.add_option("--cycles-dir", cycles_dir, "Directory whose *.csv cycles are shipped under their file names")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "Write the bound port to this file (atomically) once listening")
@@ -179,12 +190,13 @@ int main(int argc, char** argv) {
   server::EvaluationCache cache(store->get(), workers, &metrics);
   server::StudyManager manager(store->get(), &cache, cycles->get(), server::StudyManagerOptions{concurrent, queue_size});
   hevsize::v1::ServerInfo info = server::BaseServerInfo(
-      params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint);
+      params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint,
+      limits);
   info.set_workers(workers);
   info.set_concurrent_studies(concurrent);
   info.set_queue_size(queue_size);
   info.set_max_message_bytes(16 * 1024 * 1024);
-  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, std::move(info));
+  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, std::move(info), limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -206,7 +218,9 @@ int main(int argc, char** argv) {
                           {"db", db},
                           {"workers", workers},
                           {"concurrent_studies", concurrent},
-                          {"queue_size", queue_size}});
+                          {"queue_size", queue_size},
+                          {"max_dp_memory_mb", limits.max_dp_memory_mb},
+                          {"max_cycle_samples", limits.max_cycle_samples}});
   if (!metrics_listen.empty()) {
     server::Store* const st = store->get();
     metrics.SetSources({[&manager] { return manager.QueueDepth(); }, [&cache] { return cache.InFlight(); },
@@ -232,8 +246,28 @@ int main(int argc, char** argv) {
   }
   grpc_server->GetHealthCheckService()->SetServingStatus(true);
 
+  // The database file is watched (issue 11): deleted or replaced while open
+  // (another inode or device at the path), the server goes NOT_SERVING with
+  // a loud log line, and the store refuses every write from then on.
+  std::atomic<bool> stop_watch{false};
+  std::thread db_watch([&] {
+    while (!stop_watch.load()) {
+      for (int i = 0; i < 10 && !stop_watch.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (stop_watch.load()) break;
+      if (Status s = (*store)->CheckFileIdentity(); !s.ok()) {
+        kLog.Error("DATABASE FILE LOST: " + s.message() +
+                       "; health is NOT_SERVING and writes are refused; restart the server on a good file",
+                   {{"db", db}});
+        grpc_server->GetHealthCheckService()->SetServingStatus(false);
+        break;
+      }
+    }
+  });
+
   int sig = 0;
   sigwait(&signals, &sig);
+  stop_watch.store(true);
+  db_watch.join();
   kLog.Info("shutting down", {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}});
   grpc_server->GetHealthCheckService()->SetServingStatus(false);
   manager.Shutdown();  // running batches finish; their studies stay RUNNING for replay
