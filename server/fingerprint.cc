@@ -57,6 +57,9 @@ std::string ModelFingerprintText(const engine::ModelParameters& p, const std::ve
   engine::VisitFields(dp, [&](std::string_view name, const auto& field, const engine::DpOptionRange& range) {
     if (range.affects_result) Put(o, "dp." + std::string(name), field);
   });
+  // The DP algorithm's version (engine/dp/dp_options.h): a DP that gives
+  // other results for the same options must not reuse cached rows.
+  o << "dp.algorithm=" << engine::kDpAlgorithmVersion << '\n';
   for (const engine::WeightedCycle& c : cycles) {
     o << "cycle=" << c.cycle.name << " weight=" << ShortestDouble(c.weight) << " step=" << ShortestDouble(c.cycle.time_step_s)
       << " samples=" << c.cycle.speed_mps.size() << " content=";

@@ -57,13 +57,20 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
       break;
     }
     out.cycles.push_back({c.cycle.name, r.fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc,
-                          trace.distance_shortfall_percent, trace.max_speed_deficit_kmh, trace.full_power_s});
+                          trace.distance_shortfall_percent, trace.max_speed_deficit_kmh, trace.full_power_s,
+                          r.grid_error_estimate_g});
     out.objective += c.weight / weight_sum * r.l_per_100km;
     out.fuel_g += c.weight / weight_sum * r.fuel_g;
+    out.grid_error_estimate_g += c.weight / weight_sum * r.grid_error_estimate_g;
+    if (r.fuel_g > 0) {
+      out.objective_error_estimate += c.weight / weight_sum * r.l_per_100km * r.grid_error_estimate_g / r.fuel_g;
+    }
   }
   if (out.status != DpOutcome::Status::kOptimal) {
     out.objective = 0;
     out.fuel_g = 0;
+    out.grid_error_estimate_g = 0;
+    out.objective_error_estimate = 0;
   }
   out.compute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

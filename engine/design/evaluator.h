@@ -42,6 +42,9 @@ struct CycleFuel {
   double distance_shortfall_percent = 0;  // [%]
   double max_speed_deficit_kmh = 0;       // [km/h]
   double full_power_s = 0;                // [s]
+  // DpResult::grid_error_estimate_g of this cycle's solve [g] (>= 0; the
+  // full estimate only with DpOptions::error_estimate).
+  double grid_error_estimate_g = 0;
 };
 
 // The DP outcome of one design over the study's cycles.
@@ -51,6 +54,11 @@ struct DpOutcome {
   std::string message;         // why, when not kOptimal
   double objective = 0;        // weighted mean of L/100 km over the cycles (kOptimal)
   double fuel_g = 0;           // weighted mean of the cycles' fuel [g]
+  // Weighted mean of the cycles' grid_error_estimate_g [g] (kOptimal), and
+  // the same in the objective's unit, L/100 km (the study compares it with
+  // its finite-difference signal).
+  double grid_error_estimate_g = 0;
+  double objective_error_estimate = 0;
   std::vector<CycleFuel> cycles;
   bool cache_hit = false;      // answered without computing (server cache)
   double compute_s = 0;        // wall time spent computing it

@@ -199,6 +199,16 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
           lk[g * n_nodes + i] = level_set ? min_level : best_level;
         }
       }
+      // ---- Boundary extension (issue 10; DpExtendCostAcrossBoundary in
+      // dp_grid.h): once every thread has its shift minimum of layer k, each
+      // extends the cost of its own infeasible nodes next to the feasible
+      // set (it reads only feasible nodes, which it never writes); the
+      // barrier below orders it before layer k-1 reads layer k.
+      if (level_set) {
+        barrier.Wait();
+        for (int g = 0; g < n_gears; ++g) DpExtendCostAcrossBoundary(jk + g * n_nodes, lk + g * n_nodes, n_nodes, i0, i1);
+      }
+      // ---- end of the boundary extension.
       if (t == 0) {
         const bool stop = cancel != nullptr && cancel->cancelled();
         stop_slot[k % 2].store(stop, std::memory_order_relaxed);

@@ -71,6 +71,34 @@ inline bool DpBetter(double cost, double level, double best_cost, double best_le
   return level < best_level || (level == best_level && cost < best_cost);
 }
 
+// The boundary extension of the level-set cost-to-go (issue 10; README,
+// "DP boundary bias"). A node of one gear's row that is infeasible (L > 0)
+// with a finite cost keeps the cost of its least-infeasible continuation,
+// which is about the cost J(b) at the feasible boundary b: the row is flat
+// across b, while the true cost rises steeply towards b from the feasible
+// side (the only way to reach b's end is maximum charging). Interpolating a
+// feasible candidate in the boundary cell [i, i+1] (L_i > 0 >= L_i+1) between
+// that flat value and J_i+1 then underestimates its cost by up to one cell
+// times the slope (~9 g on the baseline pack at the default grid), and the
+// DP drifts towards the boundary and pays for it later. This replaces the
+// infeasible neighbour i of a feasible node i+1 (and symmetrically i-1 of
+// i, L_i-1 <= 0 < L_i... mirrored) by the linear extrapolation of the two feasible
+// nodes beyond it, 2 J_i+1 - J_i+2, when that is larger than its own cost:
+// a second-order (convexity) error instead of a first-order one.
+// Only nodes in [i0, i1) are written; only feasible nodes are read besides
+// them, so threads may run it on disjoint blocks of one row concurrently.
+// Rows with fewer than two feasible nodes next to the boundary are left as
+// they are; unreachable nodes (cost > kDpFeasibleCostLimit) too.
+inline void DpExtendCostAcrossBoundary(double* j, const double* l, int nodes, int i0, int i1) {
+  for (int i = i0; i < i1; ++i) {
+    if (!(l[i] > 0) || !(j[i] < kDpFeasibleCostLimit)) continue;
+    double ext = -kDpInf;
+    if (i + 2 < nodes && l[i + 1] <= 0 && l[i + 2] <= 0) ext = 2 * j[i + 1] - j[i + 2];
+    if (i >= 2 && l[i - 1] <= 0 && l[i - 2] <= 0) ext = std::max(ext, 2 * j[i - 1] - j[i - 2]);
+    if (ext > j[i]) j[i] = ext;
+  }
+}
+
 }  // namespace hevsize::engine
 
 #endif  // HEVSIZE_ENGINE_DP_DP_GRID_H_

@@ -32,6 +32,7 @@ struct Validator {
     if (!status.ok()) return;
     if ((r.lo_open ? !(v > r.lo) : v < r.lo) || v > r.hi) status = Bad(field, std::to_string(v), Constraint(field, r));
   }
+  void operator()(std::string_view, bool, const DpOptionRange&) {}
   void operator()(std::string_view field, DpBoundaryMethod m, const DpOptionRange&) {
     if (!status.ok()) return;
     if (m != DpBoundaryMethod::kLevelSet && m != DpBoundaryMethod::kNaive) {

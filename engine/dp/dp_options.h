@@ -51,7 +51,20 @@ struct DpOptions {
   int threads = 1;
 
   DpBoundaryMethod boundary = DpBoundaryMethod::kLevelSet;
+
+  // Whether Solve() also estimates the grid error of the fuel
+  // (DpResult::grid_error_estimate_g) by a second solve on a grid of twice
+  // soc_step (half the nodes: about +50 % time). The fuel itself is
+  // bit-identical either way. Off by default (benchmarks, studies); on in
+  // `hevsize-engine evaluate` (its --error-estimate flag). Range: false/true.
+  bool error_estimate = false;
 };
+
+// The version of the DP algorithm: bumped when the same options give a
+// different result (the server's model fingerprint includes it, so cached
+// rows of an older DP are not reused). 2: the boundary extension of issue 10
+// (DpExtendCostAcrossBoundary, dp_grid.h).
+inline constexpr int kDpAlgorithmVersion = 2;
 
 // The valid range of one DpOptions field, lo (<, or <=) value <= hi, as
 // ValidateDpOptions checks it.
@@ -64,7 +77,7 @@ struct DpOptionRange {
 
 // Calls v(name, field, range) for every field of `o` in declaration order:
 // name converts to std::string_view ("soc_step", ...), field is a reference
-// (double, int or DpBoundaryMethod; const when `o` is). The boundary's range
+// (double, int, DpBoundaryMethod or bool; const when `o` is). The boundary's range
 // is "one of the enumerators" (lo/hi unused). ValidateDpOptions and the
 // server's model fingerprint run over it; tests/engine/dp/dp_options_test.cc
 // guards the field count.
@@ -76,6 +89,7 @@ void VisitFields(Self& o, V&& v) {
   v("shift_penalty_g", o.shift_penalty_g, DpOptionRange{.lo = 0, .hi = 1000});
   v("threads", o.threads, DpOptionRange{.lo = 1, .hi = 256, .affects_result = false});
   v("boundary", o.boundary, DpOptionRange{});
+  v("error_estimate", o.error_estimate, DpOptionRange{.lo = 0, .hi = 1});
 }
 
 // OK, or INVALID_ARGUMENT naming the field and its constraint, e.g.

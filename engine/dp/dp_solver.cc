@@ -101,6 +101,8 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
     return r;
   }
   r.objective_g = r.fuel_g + o.shift_penalty_g * r.shifts;
+  // The a-posteriori part of the grid error estimate (dp_solver.h).
+  r.grid_error_estimate_g = std::abs(DpInterpolate(ws.value(0), ws.grid(), soc0) - r.objective_g);
   const double density = pt.params().engine.fuel_density_kg_l;
   r.l_per_100km = LitresPer100Km(r.fuel_g, r.distance_km, density);
   r.mpg = MilesPerGallon(r.fuel_g, r.distance_km, density);
@@ -108,7 +110,20 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
   r.message = "optimal on the grid";
   const auto t3 = std::chrono::steady_clock::now();
   r.forward_s = Seconds(t2, t3);
-  r.wall_s = Seconds(t0, t3);
+  if (o.error_estimate && 2 * o.soc_step <= 0.1) {
+    if (coarse_ == nullptr) {
+      DpOptions c = o;
+      c.soc_step = 2 * o.soc_step;
+      c.error_estimate = false;
+      coarse_ = std::make_unique<DpSolver>(c);
+    }
+    DpResult coarse = coarse_->Solve(pt, cycle, cancel);
+    if (coarse.termination == DpTermination::kOptimal) {
+      r.coarse_fuel_g = coarse.fuel_g;
+      r.grid_error_estimate_g += std::abs(coarse.fuel_g - r.fuel_g);
+    }
+  }
+  r.wall_s = Seconds(t0, std::chrono::steady_clock::now());
   return r;
 }
 

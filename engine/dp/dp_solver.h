@@ -105,6 +105,23 @@ struct DpResult {
   double mpg = 0;           // US miles per US gallon
   DpTrajectory trajectory;
 
+  // Estimated grid error of fuel_g [g] (>= 0; meaningful when kOptimal).
+  // With DpOptions::error_estimate, a second solve on a grid of twice the
+  // step gives fuel_2h, and
+  //   grid_error_estimate_g = |fuel_2h - fuel_g| + |J_0(SOC_0) - objective_g|
+  // The first term is Richardson's rule for a first-order method (the SOC
+  // convergence is first order: err(h) ~ c*h, so err(h) ~ fuel(2h) - fuel(h));
+  // the second, free, is the a-posteriori gap between the backward pass's
+  // cost-to-go at the start and the forward trajectory's cost, which catches
+  // grids where the two solves agree by chance. Without the option only the
+  // second term (a lower bound of little value: README, "Grid error
+  // estimate"). It brackets |fuel(h) - fuel(fine)| in the fraction of
+  // design-cycle pairs that README states (tools/dp_accuracy.py measures it).
+  // Only the second term when the coarse solve is not optimal or when
+  // 2*soc_step > 0.1.
+  double grid_error_estimate_g = 0;
+  double coarse_fuel_g = 0;  // fuel_2h (0 without the option)
+
   // Diagnostics of kInfeasible: the stage at which no SOC leads on to a
   // feasible end (-1 when every stage has some), and the feasible SOC band
   // that had to be reached right after it (NaN when empty).
@@ -148,7 +165,8 @@ class DpSolver {
 
  private:
   DpOptions options_;
-  std::unique_ptr<DpWorkspace> ws_;  // never null
+  std::unique_ptr<DpWorkspace> ws_;      // never null
+  std::unique_ptr<DpSolver> coarse_;     // the 2*soc_step solver of the error estimate, made on first use
 };
 
 // Validates options and cycle step, then solves. INVALID_ARGUMENT for bad

@@ -278,6 +278,7 @@ Json DpResultToJson(const engine::DpResult& r) {
     j.Set("final_soc", r.final_soc);
     j.Set("l_per_100km", r.l_per_100km);
     j.Set("mpg", r.mpg);
+    j.Set("grid_error_estimate_g", r.grid_error_estimate_g);
   } else if (r.infeasible_stage >= 0) {
     j.Set("infeasible_stage", r.infeasible_stage);
   }

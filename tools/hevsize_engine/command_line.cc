@@ -148,6 +148,8 @@ std::unique_ptr<Parsed> MakeApp() {
   AddDpFlags(eval, &p->evaluate.dp);
   eval->add_option("--trajectory", p->evaluate.trajectory, "write the DP trajectory as CSV to this file");
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
+  eval->add_flag("--error-estimate,!--no-error-estimate", p->evaluate.error_estimate,
+                 "estimate the fuel's grid error by a second solve at twice --soc-step (default on; about +50 % time)");
   p->commands.push_back({eval, [q = p.get()] { return RunEvaluate(q->evaluate); }});
 
   // trace

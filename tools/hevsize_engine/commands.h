@@ -106,6 +106,7 @@ struct EvaluateArgs {
   std::string cycle = "builtin";
   std::string trajectory;  // empty: none
   bool json = false;
+  bool error_estimate = true;  // DpOptions::error_estimate (--error-estimate / --no-error-estimate)
 };
 int RunEvaluate(const EvaluateArgs& a);
 

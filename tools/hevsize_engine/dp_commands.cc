@@ -53,7 +53,8 @@ StatusOr<DpSetup> ReadDpSetup(const ModelArgs& model, const DpArgs& dp, const st
 int RunEvaluate(const EvaluateArgs& a) {
   auto setup = ReadDpSetup(a.model, a.dp, a.design, a.cycle);
   if (!setup.ok()) return Fail(setup.status());
-  const engine::DpOptions& options = setup->options;
+  engine::DpOptions options = setup->options;
+  options.error_estimate = a.error_estimate;
   const engine::DriveCycle* cycle = &setup->cycle;
   const engine::DesignVariables* design = &setup->design;
   const std::optional<engine::Powertrain>& pt = setup->powertrain;
@@ -106,7 +107,11 @@ int RunEvaluate(const EvaluateArgs& a) {
     std::cout << "  fuel          " << FixedDouble(dp.fuel_g, 1) << " g, " << FixedDouble(dp.l_per_100km, 2)
               << " L/100 km, " << FixedDouble(dp.mpg, 2) << " mpg\n"
               << "  shifts        " << dp.shifts << " (objective " << FixedDouble(dp.objective_g, 1) << " g)\n"
-              << "  final SOC     " << FixedDouble(dp.final_soc, 4) << "\n";
+              << "  final SOC     " << FixedDouble(dp.final_soc, 4) << "\n"
+              << "  grid error    +-" << FixedDouble(dp.grid_error_estimate_g, 2) << " g estimated"
+              << (options.error_estimate ? " (fuel at 2x soc_step " + FixedDouble(dp.coarse_fuel_g, 1) + " g)"
+                                         : " (backward/forward gap only: --error-estimate for the full estimate)")
+              << "\n";
   }
   std::cout << "  wall time     " << FixedDouble(dp.wall_s, 3) << " s (" << FixedDouble(dp.evaluations / 1e6, 1)
             << " M state-control evaluations, " << FixedDouble(dp.memory_bytes / 1048576.0, 1) << " MB)\n";

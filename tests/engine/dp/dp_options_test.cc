@@ -138,12 +138,13 @@ constexpr int AggregateFieldCount() {
 }
 
 TEST(DpOptionsVisitFieldsTest, FieldCountGuardAndOrder) {
-  static_assert(AggregateFieldCount<DpOptions>() == 5);  // hand-counted
+  static_assert(AggregateFieldCount<DpOptions>() == 6);  // hand-counted
   const DpOptions o;
   std::vector<std::string> names;
   VisitFields(o, [&](std::string_view name, const auto&, const DpOptionRange&) { names.emplace_back(name); });
   EXPECT_EQ(static_cast<int>(names.size()), AggregateFieldCount<DpOptions>());
-  EXPECT_EQ(names, (std::vector<std::string>{"soc_step", "torque_controls", "shift_penalty_g", "threads", "boundary"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"soc_step", "torque_controls", "shift_penalty_g", "threads", "boundary",
+                                              "error_estimate"}));
 }
 
 TEST(DpOptionsVisitFieldsTest, OnlyThreadsLeavesResultsAlone) {

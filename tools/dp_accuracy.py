@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+# Copyright 2026 The hevsize Authors.
+"""DP grid accuracy and the grid error estimate over designs x cycles (issue 10).
+
+For every design and cycle: `hevsize-engine convergence --json` at the default
+grid (0.0025) and a fine reference grid (default 0.0003125), and
+`hevsize-engine evaluate --json` at the default grid for its
+grid_error_estimate_g. Prints a table: default fuel, reference fuel, error
+(default - reference) in g and %, the estimate, and whether the estimate
+brackets the true error (|true| <= estimate). The summary line gives the
+largest |error| in % and the bracketing rate.
+
+Usage: tools/dp_accuracy.py [--engine BIN] [--fine STEP] [--profile P]
+                            [--designs a;b;..] [--cycles-dir DIR]
+Cycles: every CSV of --cycles-dir (default ../shared/cycles) but the two EPA
+grade cycles (not drivable by the baseline under hevsize-2026), builtin, and
+the synthetic cycles of tools/synthetic_cycles.py (generated into a temp dir).
+"""
+import argparse
+import glob
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DEFAULT_DESIGNS = "baseline;bat_ah=0.5;bat_num=0.5;bat_ah=0.5,bat_num=0.5;paper-optimum"
+
+
+def run_json(args):
+    out = subprocess.run(args, check=True, stdout=subprocess.PIPE, text=True).stdout
+    return json.loads(out)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--engine", default=os.path.join(HERE, "..", "build", "tools", "hevsize_engine", "hevsize-engine"))
+    ap.add_argument("--fine", default="0.0003125")
+    ap.add_argument("--profile", default="hevsize-2026")
+    ap.add_argument("--designs", default=DEFAULT_DESIGNS)
+    ap.add_argument("--cycles-dir", default=os.path.join(HERE, "..", "..", "shared", "cycles"))
+    a = ap.parse_args()
+
+    tmp = tempfile.mkdtemp(prefix="hevsize-acc-")
+    subprocess.run([sys.executable, os.path.join(HERE, "synthetic_cycles.py"), tmp], check=True,
+                   stdout=subprocess.DEVNULL)
+    cycles = ["builtin"]
+    cycles += [c for c in sorted(glob.glob(os.path.join(a.cycles_dir, "*.csv"))) if "epa_ph2" not in c]
+    cycles += sorted(glob.glob(os.path.join(tmp, "*.csv")))
+
+    print("| design | cycle | fuel 0.0025 [g] | fuel %s [g] | error [g] | error [%%] | estimate [g] | brackets |" % a.fine)
+    print("|---|---|---|---|---|---|---|---|")
+    worst, pairs, bracketed = 0.0, 0, 0
+    for design in a.designs.split(";"):
+        for cycle in cycles:
+            name = os.path.splitext(os.path.basename(cycle))[0]
+            common = ["--design", design, "--cycle", cycle, "--profile", a.profile]
+            conv = run_json([a.engine, "convergence", *common, "--soc-steps", "0.0025," + a.fine, "--json"])
+            runs = conv["runs"]
+            if not all(r["feasible"] for r in runs):
+                print("| %s | %s | infeasible | | | | | |" % (design, name))
+                continue
+            ev = run_json([a.engine, "evaluate", *common, "--json"])
+            est = ev.get("dp", ev).get("grid_error_estimate_g", float("nan"))
+            f0, f1 = runs[0]["fuel_g"], runs[1]["fuel_g"]
+            err = f0 - f1
+            rel = 100 * err / f1
+            ok = abs(err) <= est
+            pairs += 1
+            bracketed += ok
+            worst = max(worst, abs(rel))
+            print("| %s | %s | %.2f | %.2f | %+.2f | %+.3f | %.2f | %s |" %
+                  (design, name, f0, f1, err, rel, est, "yes" if ok else "no"))
+    print()
+    print("pairs %d, largest |error| %.3f %%, estimate brackets the error in %d (%.0f %%)" %
+          (pairs, worst, bracketed, 100.0 * bracketed / max(pairs, 1)))
+
+
+if __name__ == "__main__":
+    main()
