@@ -7,6 +7,8 @@
 #include <thread>
 #include <vector>
 
+#include "engine/dp/dp_forward_pass.h"
+
 namespace hevsize::engine {
 namespace {
 
@@ -94,6 +96,47 @@ void BestControlBlock(const double* fuel, const double* power, int num_controls,
       l_out[i] = kLevelSet ? kDpHardInfeasibleLevel : 1.0;
     }
   }
+}
+
+// The boundary extension's bisection (issue 10; DpExtendCostAcrossBoundary,
+// dp_grid.h): SOC s of layer k, gear g is feasible when some gear h in
+// {g-1, g, g+1} has a control whose interpolated level L_k+1 is <= 0 (the
+// rule of the backward pass, evaluated by the scalar DpBestControl at s).
+// Between a feasible node at `from` and an unreachable one at `to`, returns
+// t in [0, 1) such that s = from + t*(to - from) was found feasible (after
+// kBisections halvings; 0 when none was): the feasible part of the cell.
+constexpr int kBisections = 8;
+
+bool FeasibleAt(const Powertrain& pt, const StageControls& controls, int k, int g, int n_gears, const double* j_next,
+                const double* l_next, const DpGrid& grid, double soc) {
+  const Battery& battery = pt.battery();
+  const double voc = battery.OpenCircuitVoltage(soc);
+  const double r_dis = battery.Resistance(soc, 1.0), r_chg = battery.Resistance(soc, -1.0);
+  for (int h = std::max(0, g - 1); h <= std::min(n_gears - 1, g + 1); ++h) {
+    const StageGear& sg = controls.gear(k, h);
+    if (sg.num_controls == 0) continue;
+    int chosen;
+    double current;
+    const DpCandidate c = DpBestControl(true, controls.fuel_g(k, h), controls.battery_power_w(k, h), sg.num_controls,
+                                        j_next + h * grid.nodes, l_next + h * grid.nodes, grid, soc, voc, r_dis, r_chg,
+                                        &chosen, &current);
+    if (chosen >= 0 && c.level <= 0) return true;
+  }
+  return false;
+}
+
+double FeasibleCellFraction(const Powertrain& pt, const StageControls& controls, int k, int g, int n_gears,
+                            const double* j_next, const double* l_next, const DpGrid& grid, double from, double to) {
+  double lo = 0, hi = 1;
+  for (int it = 0; it < kBisections; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (FeasibleAt(pt, controls, k, g, n_gears, j_next, l_next, grid, from + mid * (to - from))) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
 }
 
 // Block [t*n/T, (t+1)*n/T) of n items for thread t of T.
@@ -206,7 +249,12 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
       // barrier below orders it before layer k-1 reads layer k.
       if (level_set) {
         barrier.Wait();
-        for (int g = 0; g < n_gears; ++g) DpExtendCostAcrossBoundary(jk + g * n_nodes, lk + g * n_nodes, n_nodes, i0, i1);
+        for (int g = 0; g < n_gears; ++g) {
+          auto fraction = [&](int i, int n) {
+            return FeasibleCellFraction(pt, controls, k, g, n_gears, j_next, l_next, grid, node_soc[n], node_soc[i]);
+          };
+          DpExtendCostAcrossBoundary(jk + g * n_nodes, lk + g * n_nodes, n_nodes, i0, i1, fraction);
+        }
       }
       // ---- end of the boundary extension.
       if (t == 0) {

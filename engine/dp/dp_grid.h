@@ -89,13 +89,40 @@ inline bool DpBetter(double cost, double level, double best_cost, double best_le
 // them, so threads may run it on disjoint blocks of one row concurrently.
 // Rows with fewer than two feasible nodes next to the boundary are left as
 // they are; unreachable nodes (cost > kDpFeasibleCostLimit) too.
-inline void DpExtendCostAcrossBoundary(double* j, const double* l, int nodes, int i0, int i1) {
+// The level given to an unreachable node next to a feasible node n: this many
+// times |L_n|, so that the interpolated level of the cell between them is <= 0
+// only within 1e-6 of n's end (the hard boundary's place in the cell is unknown;
+// the cell counts as infeasible, as the cost's 1e30 blend did before).
+inline constexpr double kDpHardWallFactor = 1e6;
+
+// A node whose value can be extrapolated from: feasible with a finite cost.
+inline bool DpUsableNode(const double* j, const double* l, int i) { return l[i] <= 0 && j[i] < kDpFeasibleCostLimit; }
+
+template <class FeasibleFraction>
+void DpExtendCostAcrossBoundary(double* j, double* l, int nodes, int i0, int i1, FeasibleFraction&& fraction) {
   for (int i = i0; i < i1; ++i) {
-    if (!(l[i] > 0) || !(j[i] < kDpFeasibleCostLimit)) continue;
+    if (!(l[i] > 0)) continue;
     double ext = -kDpInf;
-    if (i + 2 < nodes && l[i + 1] <= 0 && l[i + 2] <= 0) ext = 2 * j[i + 1] - j[i + 2];
-    if (i >= 2 && l[i - 1] <= 0 && l[i - 2] <= 0) ext = std::max(ext, 2 * j[i - 1] - j[i - 2]);
-    if (ext > j[i]) j[i] = ext;
+    int n = -1;  // the usable neighbour
+    if (i + 2 < nodes && DpUsableNode(j, l, i + 1) && DpUsableNode(j, l, i + 2)) {
+      ext = 2 * j[i + 1] - j[i + 2];
+      n = i + 1;
+    }
+    if (i >= 2 && DpUsableNode(j, l, i - 1) && DpUsableNode(j, l, i - 2)) {
+      const double e = 2 * j[i - 1] - j[i - 2];
+      if (n < 0 || e > ext) n = i - 1;
+      ext = std::max(ext, e);
+    }
+    if (n < 0) continue;
+    if (j[i] < kDpFeasibleCostLimit) {  // soft: least-infeasible continuation
+      if (ext > j[i]) j[i] = ext;
+      continue;
+    }
+    // Unreachable: a finite cost, and the level that puts the interpolated
+    // boundary where the feasible part of the cell ends.
+    const double t = fraction(i, n);  // feasible part of the cell, from n towards i, in [0, 1)
+    j[i] = std::max(ext, 0.0);  // a cost-to-go is never negative
+    l[i] = t > 0 && l[n] < 0 ? std::max(-l[n] * (1 - t) / t, 1e-12) : kDpHardInfeasibleLevel + kDpHardWallFactor * -l[n];
   }
 }
 
