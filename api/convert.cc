@@ -437,6 +437,7 @@ hevsize::v1::CycleResult CycleFuelToProto(const engine::CycleFuel& c) {
   p.set_distance_shortfall_percent(c.distance_shortfall_percent);
   p.set_max_speed_deficit_kmh(c.max_speed_deficit_kmh);
   p.set_full_power_s(c.full_power_s);
+  p.set_grid_error_estimate_g(c.grid_error_estimate_g);
   return p;
 }
 
@@ -451,6 +452,7 @@ engine::CycleFuel CycleFuelFromProto(const hevsize::v1::CycleResult& p) {
   c.distance_shortfall_percent = p.distance_shortfall_percent();
   c.max_speed_deficit_kmh = p.max_speed_deficit_kmh();
   c.full_power_s = p.full_power_s();
+  c.grid_error_estimate_g = p.grid_error_estimate_g();
   return c;
 }
 
@@ -476,6 +478,7 @@ hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& 
   if (s.feasible) {
     p.set_l_per_100km(s.objective);
     p.set_fuel_g(s.fuel_g);
+    p.set_grid_error_estimate_g(s.dp.grid_error_estimate_g);
   }
   ChecksToProto(s.checks, p.mutable_constraints());
   for (const engine::CycleFuel& c : s.dp.cycles) *p.add_cycles() = CycleFuelToProto(c);

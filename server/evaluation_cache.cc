@@ -36,6 +36,8 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
   s.fuel_g = o.fuel_g;
   hevsize::v1::EvaluationDetail detail;
   for (const engine::CycleFuel& c : o.cycles) *detail.add_cycles() = api::CycleFuelToProto(c);
+  detail.set_grid_error_estimate_g(o.grid_error_estimate_g);
+  detail.set_objective_error_estimate(o.objective_error_estimate);
   s.detail = detail.SerializeAsString();
   s.compute_s = o.compute_s;
   s.created_ms = NowUnixMs();
@@ -87,6 +89,9 @@ engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
     if (detail.ParseFromString(s.detail)) {
       for (const hevsize::v1::CycleResult& c : detail.cycles()) o.cycles.push_back(api::CycleFuelFromProto(c));
     }
+    // The outcome's estimates, so that a cache hit returns them too.
+    o.grid_error_estimate_g = detail.grid_error_estimate_g();
+    o.objective_error_estimate = detail.objective_error_estimate();
     return o;
   }
   // A schema-1 row the migration could not convert holds its detail as JSON.

@@ -67,10 +67,11 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
 // The evaluation context of a request's `model`, `cycles` and `dp` fields.
 StatusOr<EvaluationContext> RequestContext(const StudyManager& manager, const hevsize::v1::ModelSelection& model,
                                            const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& cycles,
-                                           const hevsize::v1::DpSettings& dp) {
+                                           const hevsize::v1::DpSettings& dp, bool error_estimate = false) {
   HEVSIZE_ASSIGN_OR_RETURN(engine::ModelParameters m, api::ModelFromProto(model, "model"));
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<engine::StudyCycleSpec> c, api::CyclesFromProto(cycles, "cycles"));
   HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions d, api::DpOptionsFromProto(dp, "dp"));
+  d.error_estimate = error_estimate;
   return manager.ContextFor(m, c, d);
 }
 
@@ -164,7 +165,9 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
                                                hevsize::v1::DesignEvaluation* resp) {
   auto design = api::DesignFromProto(req->design(), "design");
   if (!design.ok()) return ToGrpc(design.status());
-  auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp());
+  // EvaluateDesign runs the DP with its grid error estimate (issue 10; a
+  // second solve at twice the SOC step); studies run without it.
+  auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp(), /*error_estimate=*/true);
   if (!ctx.ok()) return ToGrpc(ctx.status());
   auto cost = api::CostFromProto(req->cost(), "cost");
   if (!cost.ok()) return ToGrpc(cost.status());
@@ -199,6 +202,7 @@ grpc::Status SizingServiceImpl::EvaluateDesign(grpc::ServerContext*, const hevsi
   resp->set_message(o.message);
   resp->set_l_per_100km(o.objective);
   resp->set_fuel_g(o.fuel_g);
+  resp->set_grid_error_estimate_g(o.grid_error_estimate_g);
   resp->set_cache_hit(o.cache_hit);
   resp->set_compute_s(o.compute_s);
   for (const engine::CycleFuel& c : o.cycles) *resp->add_cycles() = api::CycleFuelToProto(c);

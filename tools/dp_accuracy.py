@@ -25,7 +25,7 @@ import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_DESIGNS = "baseline;bat_ah=0.5;bat_num=0.5;bat_ah=0.5,bat_num=0.5;paper-optimum"
+DEFAULT_DESIGNS = "baseline;bat_ah=0.5;bat_ah=0.5,bat_num=0.5;paper-optimum;vdscale=1.15;i0=4.2"
 
 
 def run_json(args):
@@ -49,9 +49,11 @@ def main():
     cycles += [c for c in sorted(glob.glob(os.path.join(a.cycles_dir, "*.csv"))) if "epa_ph2" not in c]
     cycles += sorted(glob.glob(os.path.join(tmp, "*.csv")))
 
-    print("| design | cycle | fuel 0.0025 [g] | fuel %s [g] | error [g] | error [%%] | estimate [g] | brackets |" % a.fine)
-    print("|---|---|---|---|---|---|---|---|")
+    print("| design | cycle | fuel 0.0025 [g] | fuel 0.005 [g] | fuel %s [g] | error [g] | error [%%] | "
+          "estimate [g] | brackets |" % a.fine)
+    print("|---|---|---|---|---|---|---|---|---|")
     worst, pairs, bracketed = 0.0, 0, 0
+    parts = []  # (|true error|, |fuel(2h) - fuel(h)|, gap) per pair
     for design in a.designs.split(";"):
         for cycle in cycles:
             name = os.path.splitext(os.path.basename(cycle))[0]
@@ -59,10 +61,14 @@ def main():
             conv = run_json([a.engine, "convergence", *common, "--soc-steps", "0.0025," + a.fine, "--json"])
             runs = conv["runs"]
             if not all(r["feasible"] for r in runs):
-                print("| %s | %s | infeasible | | | | | |" % (design, name))
+                print("| %s | %s | infeasible | | | | | | |" % (design, name))
                 continue
             ev = run_json([a.engine, "evaluate", *common, "--json"])
-            est = ev.get("dp", ev).get("grid_error_estimate_g", float("nan"))
+            if not ev.get("feasible"):
+                print("| %s | %s | %s | | | | | | |" % (design, name, ev.get("message", "infeasible")))
+                continue
+            est = ev["grid_error_estimate_g"]
+            f2h = ev.get("coarse_fuel_g", float("nan"))
             f0, f1 = runs[0]["fuel_g"], runs[1]["fuel_g"]
             err = f0 - f1
             rel = 100 * err / f1
@@ -70,11 +76,20 @@ def main():
             pairs += 1
             bracketed += ok
             worst = max(worst, abs(rel))
-            print("| %s | %s | %.2f | %.2f | %+.2f | %+.3f | %.2f | %s |" %
-                  (design, name, f0, f1, err, rel, est, "yes" if ok else "no"))
+            parts.append((abs(err), abs(f2h - f0), est - abs(f2h - f0)))
+            print("| %s | %s | %.2f | %.2f | %.2f | %+.2f | %+.3f | %.2f | %s |" %
+                  (design, name, f0, f2h, f1, err, rel, est, "yes" if ok else "no"))
     print()
     print("pairs %d, largest |error| %.3f %%, estimate brackets the error in %d (%.0f %%)" %
           (pairs, worst, bracketed, 100.0 * bracketed / max(pairs, 1)))
+    # Other weightings of the same two terms, for the record (README).
+    for fs in (1.0, 1.25, 2.0, 3.0):
+        n = sum(1 for e, r, g in parts if e <= fs * r + g)
+        m = sum(1 for e, r, g in parts if e <= fs * r)
+        print("  Fs = %.2f: Fs*|f(2h)-f(h)| + gap brackets %d (%.0f %%); Fs*|f(2h)-f(h)| alone %d (%.0f %%)" %
+              (fs, n, 100.0 * n / max(len(parts), 1), m, 100.0 * m / max(len(parts), 1)))
+    gap_only = sum(1 for e, r, g in parts if e <= g)
+    print("  gap alone brackets %d (%.0f %%)" % (gap_only, 100.0 * gap_only / max(len(parts), 1)))
 
 
 if __name__ == "__main__":

@@ -54,14 +54,14 @@ struct DpOutcome {
   std::string message;         // why, when not kOptimal
   double objective = 0;        // weighted mean of L/100 km over the cycles (kOptimal)
   double fuel_g = 0;           // weighted mean of the cycles' fuel [g]
+  std::vector<CycleFuel> cycles;
+  bool cache_hit = false;      // answered without computing (server cache)
+  double compute_s = 0;        // wall time spent computing it
   // Weighted mean of the cycles' grid_error_estimate_g [g] (kOptimal), and
   // the same in the objective's unit, L/100 km (the study compares it with
   // its finite-difference signal).
   double grid_error_estimate_g = 0;
   double objective_error_estimate = 0;
-  std::vector<CycleFuel> cycles;
-  bool cache_hit = false;      // answered without computing (server cache)
-  double compute_s = 0;        // wall time spent computing it
 };
 const char* DpOutcomeStatusName(DpOutcome::Status s);  // "OPTIMAL", "INFEASIBLE", "FAILED"
 

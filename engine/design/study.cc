@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -150,6 +151,40 @@ class StudyRunner {
     progress_(e);
   }
 
+  // Issue 10: the DP's grid error estimate against the finite-difference
+  // signal. For each free variable whose two stencil points (plus and minus,
+  // or plus and the centre for forward differences) are feasible, the signal
+  // is |f(x+h) - f(x-h)|/2 in L/100 km and the noise the larger of the two
+  // points' DpOutcome::objective_error_estimate; a variable whose noise
+  // exceeds its signal gets a warning in result.warnings and the iteration's
+  // event message. Zero estimates (an evaluator without them) never warn.
+  void WarnIfGridErrorExceedsSignal(const FiniteDifferenceStencil& stencil, const EvaluationRecord& center,
+                                    const std::vector<int>& idx) {
+    std::string names;
+    double worst_noise = 0, worst_signal = 0;
+    for (size_t f = 0; f < free_.size(); ++f) {
+      const EvaluationRecord& rp = result_.evaluations[idx[1 + (stencil.central ? 2 * f : f)]];
+      const EvaluationRecord& rm = stencil.central ? result_.evaluations[idx[2 + 2 * f]] : center;
+      if (!rp.feasible || !rm.feasible) continue;
+      const double signal = std::abs(rp.objective - rm.objective) / 2;
+      const double noise = std::max(rp.dp.objective_error_estimate, rm.dp.objective_error_estimate);
+      if (!(noise > signal)) continue;
+      names += (names.empty() ? "" : ", ") + result_.free_variables[f];
+      if (noise - signal > worst_noise - worst_signal) {
+        worst_noise = noise;
+        worst_signal = signal;
+      }
+    }
+    if (names.empty()) return;
+    char figures[160];
+    std::snprintf(figures, sizeof figures, " (largest: estimate %.4g L/100 km vs signal %.4g L/100 km)", worst_noise,
+                  worst_signal);
+    pending_warning_ = "iteration " + std::to_string(iteration_) +
+                       ": the DP's grid error estimate exceeds the finite-difference signal |f(x+h)-f(x-h)|/2 of " +
+                       names + figures + "; the gradient is grid noise there (refine dp.soc_step or raise fd_step)";
+    result_.warnings.push_back(pending_warning_);
+  }
+
   DesignSummary Summarize(int index) const {
     DesignSummary s;
     if (index < 0) return s;
@@ -187,6 +222,7 @@ class StudyRunner {
   const double scale_;  // NLopt sees minimized / scale_ (1 for fuel)
   const FreeVariables vars_;
   const std::vector<int>& free_;  // vars_.indices()
+  std::string pending_warning_;   // the grid-noise warning of the current gradient, for its iteration event
   StudyResult result_;
   std::map<DesignKey, int> memo_;
   StudyPhase phase_ = StudyPhase::kBaseline;
@@ -350,6 +386,7 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
       sides.push_back({fd_value(r), r.feasible});
     }
     std::vector<double> g = FiniteDifferenceGradient(stencil, u, {fd_value(center), center.feasible}, sides);
+    WarnIfGridErrorExceedsSignal(stencil, center, idx);
     if (tco_) {
       const std::vector<double> rg = vars_.GradientInU(cost_model_.retail_gradient(center.design));
       for (size_t f = 0; f < free_.size(); ++f) g[f] = (g[f] + rg[f]) / scale_;
@@ -366,7 +403,8 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
     it.design = center.design;
     it.evaluations = static_cast<int>(result_.evaluations.size());
     result_.iterations.push_back(it);
-    Emit(StudyEvent::Type::kIteration);
+    Emit(StudyEvent::Type::kIteration, nullptr, std::move(pending_warning_));
+    pending_warning_.clear();
   }
   if (result_.evaluations[best_index_].minimized < reference_objective_) {
     reference_objective_ = result_.evaluations[best_index_].minimized;

@@ -200,6 +200,10 @@ struct StudyResult {
   double wall_s = 0;
   std::optional<ResponseSurface> surface;  // over the feasible points
   std::string surface_message;             // why there is none
+  // Warnings of the run, e.g. a gradient whose finite differences are below
+  // the DP's grid error estimate (issue 10; also the message of that
+  // iteration's kIteration event).
+  std::vector<std::string> warnings;
 };
 
 // `cycles` are the resolved cycles of spec.cycles, in order (same size).

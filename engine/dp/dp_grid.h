@@ -71,35 +71,41 @@ inline bool DpBetter(double cost, double level, double best_cost, double best_le
   return level < best_level || (level == best_level && cost < best_cost);
 }
 
-// The boundary extension of the level-set cost-to-go (issue 10; README,
-// "DP boundary bias"). A node of one gear's row that is infeasible (L > 0)
-// with a finite cost keeps the cost of its least-infeasible continuation,
-// which is about the cost J(b) at the feasible boundary b: the row is flat
-// across b, while the true cost rises steeply towards b from the feasible
-// side (the only way to reach b's end is maximum charging). Interpolating a
-// feasible candidate in the boundary cell [i, i+1] (L_i > 0 >= L_i+1) between
-// that flat value and J_i+1 then underestimates its cost by up to one cell
-// times the slope (~9 g on the baseline pack at the default grid), and the
-// DP drifts towards the boundary and pays for it later. This replaces the
-// infeasible neighbour i of a feasible node i+1 (and symmetrically i-1 of
-// i, L_i-1 <= 0 < L_i... mirrored) by the linear extrapolation of the two feasible
-// nodes beyond it, 2 J_i+1 - J_i+2, when that is larger than its own cost:
-// a second-order (convexity) error instead of a first-order one.
-// Only nodes in [i0, i1) are written; only feasible nodes are read besides
-// them, so threads may run it on disjoint blocks of one row concurrently.
-// Rows with fewer than two feasible nodes next to the boundary are left as
-// they are; unreachable nodes (cost > kDpFeasibleCostLimit) too.
-// The level given to an unreachable node next to a feasible node n: this many
-// times |L_n|, so that the interpolated level of the cell between them is <= 0
-// only within 1e-6 of n's end (the hard boundary's place in the cell is unknown;
-// the cell counts as infeasible, as the cost's 1e30 blend did before).
+// The level given to an unreachable node next to a feasible node n when no
+// feasible point of the cell between them was found: so large that the
+// interpolated level of the cell is <= 0 only next to n.
 inline constexpr double kDpHardWallFactor = 1e6;
 
 // A node whose value can be extrapolated from: feasible with a finite cost.
 inline bool DpUsableNode(const double* j, const double* l, int i) { return l[i] <= 0 && j[i] < kDpFeasibleCostLimit; }
 
+// The boundary extension of the level-set cost-to-go (issue 10; README,
+// "DP boundary bias"), applied to each gear's row of every layer after the
+// shift step. Interpolation in a boundary cell (a node i with L_i > 0 next to
+// a feasible node n = i+-1) mixed J_n with a value that is not the cost of
+// the row's continuation across the boundary:
+//  * soft nodes (L_i > 0, finite J_i: the cost of the least-infeasible
+//    continuation) are flat across the boundary, where the true cost rises
+//    steeply towards it (only maximum charging reaches the end from there),
+//    so a feasible candidate in the cell was underestimated by up to one cell
+//    times that slope (~9 g on the baseline pack at the default grid);
+//  * unreachable nodes (no valid control: J_i = 1e30, L_i = 1) blended 1e30
+//    into every candidate of the cell, so the feasible part of the cell was
+//    lost (as with the naive method) and the 1e30 blend propagated as absurd
+//    "feasible" costs (small packs at their current limits: +1.4 % on UDDS).
+// The node i gets the linear extrapolation ext = 2 J_n - J_n' of the two
+// usable nodes n, n' beyond it (the steeper side when both exist): a soft
+// node max(J_i, ext); an unreachable one max(ext, 0) and the level
+//   L_i = |L_n| (1 - t)/t
+// that puts the interpolated boundary at t, the feasible part of the cell
+// from n towards i that `feasible_fraction(i, n)` returns (a bisection in the
+// backward pass; t = 0: none, a wall of kDpHardWallFactor |L_n|).
+// Only nodes in [i0, i1) are written, and they are not usable; only usable
+// nodes are read besides them, so threads may run it on disjoint blocks of
+// one row concurrently. Naive boundary: not used.
 template <class FeasibleFraction>
-void DpExtendCostAcrossBoundary(double* j, double* l, int nodes, int i0, int i1, FeasibleFraction&& fraction) {
+void DpExtendCostAcrossBoundary(double* j, double* l, int nodes, int i0, int i1,
+                                FeasibleFraction&& feasible_fraction) {
   for (int i = i0; i < i1; ++i) {
     if (!(l[i] > 0)) continue;
     double ext = -kDpInf;
@@ -120,7 +126,7 @@ void DpExtendCostAcrossBoundary(double* j, double* l, int nodes, int i0, int i1,
     }
     // Unreachable: a finite cost, and the level that puts the interpolated
     // boundary where the feasible part of the cell ends.
-    const double t = fraction(i, n);  // feasible part of the cell, from n towards i, in [0, 1)
+    const double t = feasible_fraction(i, n);  // feasible part of the cell, from n towards i, in [0, 1)
     j[i] = std::max(ext, 0.0);  // a cost-to-go is never negative
     l[i] = t > 0 && l[n] < 0 ? std::max(-l[n] * (1 - t) / t, 1e-12) : kDpHardInfeasibleLevel + kDpHardWallFactor * -l[n];
   }

@@ -4,8 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
-#include <cstdio>
-#include <cstdlib>
 
 #include "engine/common/format.h"
 #include "engine/cycle/drive_cycle.h"
@@ -87,10 +85,6 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
     return r;
   }
 
-  if (const char* dk = getenv("DPDUMP")) {
-    int k, g; sscanf(dk, "%d,%d", &k, &g);
-    for (int i = 0; i < ws.nodes(); ++i) fprintf(stderr, "DUMP %.8f %.6f %.6e\n", ws.node_soc()[i], ws.value(k)[g * ws.nodes() + i], ws.level(k)[g * ws.nodes() + i]);
-  }
   if (!DpStartIsFeasible(ws, level_set, soc0)) {
     const DpInfeasibility why = DiagnoseDpInfeasibility(ws, level_set, soc0, cycle);
     r.termination = DpTermination::kInfeasible;

@@ -279,6 +279,7 @@ Json DpResultToJson(const engine::DpResult& r) {
     j.Set("l_per_100km", r.l_per_100km);
     j.Set("mpg", r.mpg);
     j.Set("grid_error_estimate_g", r.grid_error_estimate_g);
+    if (r.coarse_fuel_g > 0) j.Set("coarse_fuel_g", r.coarse_fuel_g);
   } else if (r.infeasible_stage >= 0) {
     j.Set("infeasible_stage", r.infeasible_stage);
   }

@@ -1153,4 +1153,13 @@ TEST(CycleFuelToProtoTest, CarriesTheTraceFigures) {
   EXPECT_EQ(back.full_power_s, 16);
 }
 
+TEST(CycleFuelToProtoTest, CarriesTheGridErrorEstimate) {
+  engine::CycleFuel c;
+  c.cycle = "short";
+  c.grid_error_estimate_g = 6.252412443792082;
+  const hevsize::v1::CycleResult p = CycleFuelToProto(c);
+  EXPECT_EQ(p.grid_error_estimate_g(), 6.252412443792082);
+  EXPECT_EQ(CycleFuelFromProto(p).grid_error_estimate_g, 6.252412443792082);
+}
+
 }  // namespace hevsize::api

@@ -312,6 +312,9 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
     o.cycles.push_back({"short", 1000.0 / 3.0, 28.123456789012345, 0.185, 7, 0.6000000000000001});
     o.cycles.push_back({"cwtvc", 5e-324, 1e300, 20.51, 0, 0.4});
     o.cache_hit = true;  // not stored
+    o.cycles[0].grid_error_estimate_g = 2.5;
+    o.grid_error_estimate_g = 1.75;
+    o.objective_error_estimate = 0.0125;
 
     const StoredEvaluation s = OutcomeToStored(key, fingerprint, d, o);
     EXPECT_EQ(s.key, key);
@@ -331,7 +334,11 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
     EXPECT_EQ(Bits(back.fuel_g), Bits(o.fuel_g));
     EXPECT_EQ(Bits(back.compute_s), Bits(o.compute_s));
     EXPECT_FALSE(back.cache_hit);
+    // The grid error estimates come back from the detail proto (issue 10).
+    EXPECT_EQ(back.grid_error_estimate_g, 1.75);
+    EXPECT_EQ(back.objective_error_estimate, 0.0125);
     ASSERT_EQ(back.cycles.size(), 2u);
+    EXPECT_EQ(back.cycles[0].grid_error_estimate_g, 2.5);
     for (size_t i = 0; i < 2; ++i) {
       SCOPED_TRACE(i);
       EXPECT_EQ(back.cycles[i].cycle, o.cycles[i].cycle);

@@ -229,6 +229,21 @@ TEST(ModelFingerprintTest, ChangesWithTheDpOptionsThatChangeResults) {
     dp.boundary = engine::DpBoundaryMethod::kNaive;
     expect_new(dp, "boundary");
   }
+  {
+    engine::DpOptions dp;
+    dp.error_estimate = true;  // the stored rows carry the estimate
+    expect_new(dp, "error_estimate");
+  }
+}
+
+TEST(ModelFingerprintTest, NamesTheDpAlgorithmVersion) {
+  // A DP that gives other results for the same options bumps
+  // kDpAlgorithmVersion (engine/dp/dp_options.h): 2 since issue 10's
+  // boundary extension, so rows of the older DP are not reused.
+  const std::string text = ModelFingerprintText(engine::PaperModel(), Cycles(), engine::DpOptions{});
+  EXPECT_NE(text.find("\ndp.algorithm=" + std::to_string(engine::kDpAlgorithmVersion) + "\n"), std::string::npos)
+      << text;
+  EXPECT_EQ(engine::kDpAlgorithmVersion, 2);
 }
 
 TEST(ModelFingerprintTest, DoesNotChangeWithDpThreads) {
@@ -347,15 +362,17 @@ TEST(PerformanceRecordKeyTest, DiffersFromTheEvaluationKeyAndChangesWithBounds) 
 // ------------------------------------------------------------------ goldens
 
 // The fingerprints and keys of the default model (PaperModel()), the default
-// DP options (DpOptions{}) and one cycle of weight 1, recorded before the
-// fingerprint text was driven by VisitFields (issue 8), from the hand-listed
-// ModelFingerprintText at commit ba1bf56 (a throw-away test printed
-// ModelFingerprint, EvaluationKey and PerformanceRecordKey). Stored cache
-// rows are keyed by these: a change here orphans every stored evaluation.
-constexpr char kBuiltinFingerprint[] = "cb73a1de6f2be0086cbd4bcf53a952ff07a31cf497125dbfb7e8e8ba05644807";
-constexpr char kCwtvcFingerprint[] = "70297a4071ec7c20802deae531e72e65c38d02756f17cc1d861a767210ba53f4";
-constexpr char kBuiltinBaselineEvaluationKey[] = "7833ea346f6c90cbd83537eda6b2453661877c6ffcd5f0bcc8ec62d6f364a8de";
-constexpr char kBuiltinBaselinePerformanceKey[] = "65a6904ff2a91f3c46a430c7f2601352109959a03ab2e8704159eddee2fd5393";
+// DP options (DpOptions{}) and one cycle of weight 1, recorded after issue
+// 10 added dp.error_estimate and dp.algorithm=2 (the boundary extension
+// changed the DP's results, so rows of the older DP must not be reused).
+// Before (issue 8, commit ba1bf56): builtin cb73a1de..., C-WTVC 70297a40...,
+// baseline evaluation key 7833ea34..., performance key 65a6904f....
+// Stored cache rows are keyed by these: a change here orphans every stored
+// evaluation.
+constexpr char kBuiltinFingerprint[] = "6a5e933d4992442d66106632ce4d8e2acf0648e219d6d01baf85ad7499ba15d4";
+constexpr char kCwtvcFingerprint[] = "a18e0c9c8939489821543470b593952489fd622f76bcd271e34f0dc27ba60a79";
+constexpr char kBuiltinBaselineEvaluationKey[] = "d56facd0d6fad9a46a0fce817f80045c1264d7a974f889b4f2b2b82488015e42";
+constexpr char kBuiltinBaselinePerformanceKey[] = "7e5f5bf242e3c2a06b8cff769eb108cce5fada181257650ecdb659d554607197";
 
 // The text behind kBuiltinFingerprint, recorded the same way.
 constexpr char kBuiltinFingerprintText[] = R"(hevsize-model-fingerprint 1
@@ -410,6 +427,8 @@ dp.soc_step=0.0025
 dp.torque_controls=11
 dp.shift_penalty_g=0.5
 dp.boundary=level-set
+dp.error_estimate=0
+dp.algorithm=2
 cycle=builtin-urban-delivery weight=1 step=1 samples=1827 content=390141a9c938d58e11278a87c1d0c786dceb0f058d9666ca33a34620cd518166
 )";
 
@@ -439,6 +458,7 @@ void Perturb(int& v) { ++v; }
 void Perturb(std::string& v) { v += "x"; }
 void Perturb(std::vector<double>& v) { Perturb(v.back()); }
 void Perturb(engine::LinearTable& t) { Perturb(t.y.front()); }
+void Perturb(bool& b) { b = !b; }
 void Perturb(engine::DpBoundaryMethod& m) {
   m = m == engine::DpBoundaryMethod::kLevelSet ? engine::DpBoundaryMethod::kNaive : engine::DpBoundaryMethod::kLevelSet;
 }
@@ -500,7 +520,7 @@ TEST(ModelFingerprintTest, EveryModelFieldMovesTheFingerprintOrThePerformanceKey
 
 TEST(ModelFingerprintTest, EveryDpOptionThatChangesResultsMovesTheFingerprint) {
   const int n = CountFields(engine::DpOptions{});
-  ASSERT_EQ(n, 5);  // dp_options_test guards this against the struct
+  ASSERT_EQ(n, 6);  // dp_options_test guards this against the struct
   std::set<std::string> seen = {BaseFp()};
   for (int i = 0; i < n; ++i) {
     engine::DpOptions dp;

@@ -5,6 +5,8 @@
 // preference. Hand-computed values.
 #include "engine/dp/dp_grid.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 namespace hevsize::engine {
@@ -74,6 +76,77 @@ TEST(DpGridTest, LevelSetPreference) {
   // Ties are not better.
   EXPECT_FALSE(DpBetter(1, -1, 1, -1));
   EXPECT_FALSE(DpBetter(1, 1, 1, 1));
+}
+
+// ------------------------------------------------- boundary extension
+
+// Hand-computed: nodes 0, 1 infeasible (soft, flat J = 30), 2..4 feasible
+// with J = 20, 14, 10. Node 1 (next to feasible 2, 3) gets
+// max(30, 2*20 - 14 = 26) = 30 (kept); with J_1 = 25 it becomes 26. Node 0
+// has no usable neighbour pair and is left alone.
+TEST(DpBoundaryExtensionTest, SoftNodeGetsTheExtrapolationWhenLarger) {
+  auto never = [](int, int) -> double { ADD_FAILURE() << "soft nodes need no bisection"; return 0; };
+  double j[5] = {30, 30, 20, 14, 10};
+  double l[5] = {0.004, 0.0015, -0.001, -0.0035, -0.006};
+  DpExtendCostAcrossBoundary(j, l, 5, 0, 5, never);
+  EXPECT_EQ(j[1], 30);
+  j[1] = 25;
+  DpExtendCostAcrossBoundary(j, l, 5, 0, 5, never);
+  EXPECT_EQ(j[1], 26);
+  EXPECT_EQ(j[0], 30);
+  EXPECT_EQ(l[1], 0.0015);  // levels of soft nodes are never touched
+  for (int i = 2; i < 5; ++i) EXPECT_LE(l[i], 0);
+}
+
+// Unreachable node 1 next to feasible 2 (L_2 = -0.2), 3: J_1 = 2*20 - 14 =
+// 26, and with the feasible part t = 0.25 of the cell from node 2, L_1 =
+// 0.2*(1 - 0.25)/0.25 = 0.6, so that the interpolated level crosses 0 at a
+// quarter of the cell from node 2: L(w) = 0.6 + w*(-0.2 - 0.6) = 0 at w = 0.75.
+TEST(DpBoundaryExtensionTest, UnreachableNodeGetsAFiniteCostAndTheBisectedBoundary) {
+  double j[4] = {kDpUnreachableCost, kDpUnreachableCost, 20, 14};
+  double l[4] = {kDpHardInfeasibleLevel, kDpHardInfeasibleLevel, -0.2, -0.2};
+  int calls = 0;
+  auto quarter = [&](int i, int n) {
+    ++calls;
+    EXPECT_EQ(i, 1);
+    EXPECT_EQ(n, 2);
+    return 0.25;
+  };
+  DpExtendCostAcrossBoundary(j, l, 4, 0, 4, quarter);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(j[1], 26);
+  EXPECT_NEAR(l[1], 0.6, 1e-15);
+  EXPECT_EQ(j[0], kDpUnreachableCost);  // not next to the feasible set
+  const double table_l[4] = {l[0], l[1], l[2], l[3]};
+  const DpGrid g{.nodes = 4, .soc_min = 0.4, .soc_max = 0.7, .step = 0.1, .inv_step = 10};
+  EXPECT_NEAR(DpInterpolate(table_l, g, 0.5 + 0.075), 0.0, 1e-12);
+  EXPECT_LT(DpInterpolate(j, g, 0.58), kDpFeasibleCostLimit);  // no 1e30 blend in the cell
+  // No feasible point found: a wall, the cell counts as infeasible.
+  double j2[4] = {kDpUnreachableCost, kDpUnreachableCost, 20, 14};
+  double l2[4] = {kDpHardInfeasibleLevel, kDpHardInfeasibleLevel, -0.2, -0.2};
+  DpExtendCostAcrossBoundary(j2, l2, 4, 0, 4, [](int, int) { return 0.0; });
+  EXPECT_EQ(l2[1], kDpHardInfeasibleLevel + kDpHardWallFactor * 0.2);
+  EXPECT_GT(DpInterpolate(l2, g, 0.5 + 0.0999), 0);
+}
+
+// The written range is [i0, i1): a block split gives the same row.
+TEST(DpBoundaryExtensionTest, BlocksGiveTheSameRowAsOnePass) {
+  const double j0[6] = {kDpUnreachableCost, 40, 31, 20, 14, 10};
+  const double l0[6] = {kDpHardInfeasibleLevel, 0.003, 0.0005, -0.002, -0.0045, -0.007};
+  auto half = [](int, int) { return 0.5; };
+  double ja[6], la[6], jb[6], lb[6];
+  std::copy(j0, j0 + 6, ja);
+  std::copy(l0, l0 + 6, la);
+  std::copy(j0, j0 + 6, jb);
+  std::copy(l0, l0 + 6, lb);
+  DpExtendCostAcrossBoundary(ja, la, 6, 0, 6, half);
+  DpExtendCostAcrossBoundary(jb, lb, 6, 3, 6, half);
+  DpExtendCostAcrossBoundary(jb, lb, 6, 0, 3, half);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(ja[i], jb[i]) << i;
+    EXPECT_EQ(la[i], lb[i]) << i;
+  }
+  EXPECT_EQ(ja[2], 31);  // max(31, 2*20 - 14 = 26)
 }
 
 }  // namespace

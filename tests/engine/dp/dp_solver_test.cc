@@ -1343,13 +1343,97 @@ TEST(DpSolverCancellationRaceTest, CancelFromAnotherThreadMidSolveNeverDeadlocks
   EXPECT_GT(shared->cancelled.load(), 0);
 }
 
+// ------------------------------------------------------- boundary bias
+
+// A short urban cycle (630 s, a stop every ~45-60 s, peaks 30-50 km/h): the
+// cycle on which the default grid lost about one SOC cell before the
+// boundary extension (issue 10; tools/dp_accuracy.py, README "DP boundary
+// bias"). Baseline: 609.06 g at 0.0025 against 604.31 g at 0.0003125
+// (+0.79 %) before, 606.86 g (+0.42 %) after. The rest is the interpolation's
+// smoothing of the terminal kink (README), not a boundary loss: the bound
+// asserted here is 0.5 %, the issue's 0.25 % is NOT met on this cycle.
+DriveCycle ShortUrban() {
+  const double peaks_kmh[5] = {30, 40, 50, 35, 45};
+  std::vector<double> v(5, 0.0);
+  for (int trip = 0; v.size() < 600; ++trip) {
+    const double peak = peaks_kmh[trip % 5] / 3.6;
+    double s = 0;
+    while (s < peak) v.push_back(s = std::min(peak, s + 0.75));
+    v.insert(v.end(), 20, peak);
+    while (s > 0) v.push_back(s = std::max(0.0, s - 0.95));
+    v.insert(v.end(), 10, 0.0);
+  }
+  return MakeCycle(v);
+}
+
+TEST(DpSolverBoundaryBiasTest, ShortUrbanDefaultGridIsWithinHalfAPercentOfTheFineGrid) {
+  const DriveCycle cycle = ShortUrban();
+  for (const DesignVariables& d : {BaselineDesign(), PaperOptimumDesign()}) {
+    const Powertrain pt = Make(d);
+    DpOptions fine;
+    fine.soc_step = 0.0003125;
+    const DpResult r = Solve(pt, cycle);
+    const DpResult ref = Solve(pt, cycle, fine);
+    ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+    ASSERT_EQ(ref.termination, DpTermination::kOptimal) << ref.message;
+    std::printf("[bias] default %.2f g, fine %.2f g (%+.3f %%)\n", r.fuel_g, ref.fuel_g,
+                100 * (r.fuel_g - ref.fuel_g) / ref.fuel_g);
+    EXPECT_LE(std::abs(r.fuel_g - ref.fuel_g), 0.005 * ref.fuel_g);
+  }
+}
+
+// --------------------------------------------------- grid error estimate
+
+// DpResult::grid_error_estimate_g, by its definition (dp_solver.h): without
+// the option the backward/forward gap alone; with it, that gap plus
+// |fuel(2h) - fuel(h)|, fuel(2h) being a separate solve at twice the step.
+// The fuel itself is bit-identical either way.
+TEST(DpSolverErrorEstimateTest, IsTheGapPlusTheRichardsonTerm) {
+  const DriveCycle cycle = ShortUrban();
+  const Powertrain pt = Make(BaselineDesign());
+  DpOptions on;
+  on.error_estimate = true;
+  DpOptions coarse;
+  coarse.soc_step = 2 * DpOptions{}.soc_step;
+  const DpResult plain = Solve(pt, cycle);
+  const DpResult with = Solve(pt, cycle, on);
+  const DpResult twice = Solve(pt, cycle, coarse);
+  ASSERT_EQ(with.termination, DpTermination::kOptimal) << with.message;
+  EXPECT_EQ(with.fuel_g, plain.fuel_g);
+  EXPECT_EQ(with.trajectory.soc, plain.trajectory.soc);
+  EXPECT_GE(plain.grid_error_estimate_g, 0);
+  EXPECT_EQ(plain.coarse_fuel_g, 0);
+  EXPECT_EQ(with.coarse_fuel_g, twice.fuel_g);
+  EXPECT_DOUBLE_EQ(with.grid_error_estimate_g,
+                   plain.grid_error_estimate_g + std::abs(twice.fuel_g - plain.fuel_g));
+  // A second solve with the same solver reuses its coarse solver: same figures.
+  DpSolver solver(on);
+  const DpResult a = solver.Solve(pt, cycle);
+  const DpResult b = solver.Solve(pt, cycle);
+  EXPECT_EQ(a.grid_error_estimate_g, b.grid_error_estimate_g);
+  EXPECT_EQ(a.grid_error_estimate_g, with.grid_error_estimate_g);
+  // Brackets the true error on this cycle (the fine grid as the truth).
+  DpOptions fine;
+  fine.soc_step = 0.0003125;
+  EXPECT_LE(std::abs(plain.fuel_g - Solve(pt, cycle, fine).fuel_g), with.grid_error_estimate_g);
+}
+
+TEST(DpSolverErrorEstimateTest, NoSecondSolveAboveTheLargestStep) {
+  DpOptions o;
+  o.soc_step = 0.06;  // 2*0.06 > 0.1: the gap alone
+  o.error_estimate = true;
+  const DpResult r = Solve(Make(BaselineDesign()), ShortUrban(), o);
+  if (r.termination == DpTermination::kOptimal) EXPECT_EQ(r.coarse_fuel_g, 0);
+}
+
 // ------------------------------------------------------------------ goldens
 
-// Bit-exact fuel of the default grid (DpOptions{}), recorded before the split
-// of DpSolver::Solve into the workspace, backward-pass, diagnosis and
-// forward-pass units (issue 8) from the unsplit solver at commit ba1bf56:
-//   build/engine/hevsize-engine evaluate --design baseline|paper-optimum
-//       --cycle builtin|../shared/cycles/cwtvc.csv --json     ("fuel_g", %.17g and %a)
+// Bit-exact fuel of the default grid (DpOptions{}), recorded after the
+// boundary extension of issue 10 (kDpAlgorithmVersion 2; dp_grid.h):
+//   build/tools/hevsize_engine/hevsize-engine evaluate --profile paper-2012
+//       --design baseline|paper-optimum --cycle builtin|../shared/cycles/cwtvc.csv --json ("fuel_g")
+// Before it (issue 8, commit ba1bf56): 2155.7954643570824, 2209.2101744983911,
+// 3242.0440638004461, 3237.5780737194709 g.
 // Any change to these numbers is a change of the DP's result, not a refactor.
 struct FuelGolden {
   const char* label;
@@ -1359,10 +1443,10 @@ struct FuelGolden {
 };
 
 const FuelGolden kFuelGoldens[] = {
-    {"baseline, builtin", BaselineDesign(), false, 0x1.0d797471aad9bp+11},           // 2155.7954643570824
-    {"paper optimum, builtin", PaperOptimumDesign(), false, 0x1.1426b9bfdea16p+11},  // 2209.2101744983911
-    {"baseline, C-WTVC", BaselineDesign(), true, 0x1.954168f87cbb5p+11},             // 3242.0440638004461
-    {"paper optimum, C-WTVC", PaperOptimumDesign(), true, 0x1.94b27f9474f9cp+11},    // 3237.5780737194709
+    {"baseline, builtin", BaselineDesign(), false, 0x1.0d58739c14cfbp+11},           // 2154.764112511298
+    {"paper optimum, builtin", PaperOptimumDesign(), false, 0x1.14228d00a0697p+11},  // 2209.079712212853
+    {"baseline, C-WTVC", BaselineDesign(), true, 0x1.9505c0d46c16dp+11},             // 3240.179788790809
+    {"paper optimum, C-WTVC", PaperOptimumDesign(), true, 0x1.94a035e64aef4p+11},    // 3237.0065795386854
 };
 
 TEST(DpSolverGoldenTest, FuelIsBitIdenticalToTheRecordedGoldens) {

@@ -303,8 +303,10 @@ TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
   ASSERT_TRUE(j.Contains("baseline"));
   EXPECT_EQ(j["baseline"]["status"].string(), "EVALUATION_STATUS_OPTIMAL");
   // The baseline's DP fuel on the built-in cycle (README, Table 3): bit-identical.
-  EXPECT_EQ(j["baseline"]["fuelG"].number(), 2155.7954643570824);
-  EXPECT_EQ(j["baseline"]["lPer100km"].number(), 17.456718530358444);
+  // Issue 10's boundary extension moved it from 2155.7954643570824 g
+  // (17.456718530358444 L/100 km).
+  EXPECT_EQ(j["baseline"]["fuelG"].number(), 2154.764112511298);
+  EXPECT_EQ(j["baseline"]["lPer100km"].number(), 17.44836707996563);
 }
 
 TEST(HevsizeEngineTest, StudySpecModelIsUsedUnlessAModelFlagIsGiven) {
