@@ -163,6 +163,7 @@ struct Fake {
   std::function<DpOutcome::Status(const U&)> status;  // default: optimal
   std::function<bool(const U&)> cache_hit;
   std::function<void(int batch_index)> on_batch;
+  double objective_error = 0;  // DpOutcome::objective_error_estimate of every optimal answer
 
   std::vector<DpOutcome> Evaluate(const std::vector<DesignVariables>& designs) {
     batches.push_back(designs);
@@ -176,6 +177,7 @@ struct Fake {
         o.objective = problem.f(u);
         o.fuel_g = 100 * o.objective;
         o.cycles.push_back({"fake", o.fuel_g, o.objective, 1.0, 0, 0.6});
+        o.objective_error_estimate = objective_error;
       } else {
         o.message = o.status == DpOutcome::Status::kInfeasible ? "fake: SOC window" : "fake: crashed";
       }
@@ -292,6 +294,27 @@ void PrintSummary(const char* what, const StudyResult& r, const U& u) {
 
 // ---------------------------------------------------------------------------
 // Optimum of analytic problems
+
+// Issue 10: a gradient whose central differences |f(x+h) - f(x-h)|/2 are
+// below the evaluator's grid error estimate is flagged. On the quadratic the
+// signal of motorp is 10*|(u+h-0.8)^2 - (u-h-0.8)^2|/2 = 20 h |u - 0.8|
+// <= 20*1e-6*0.8 = 1.6e-5 (the test spec's h = 1e-6), so an estimate of 1
+// exceeds it everywhere in [0, 1]; 0 (no estimate) never warns.
+TEST(StudyGridNoiseTest, WarnsWhenTheErrorEstimateExceedsTheFiniteDifferenceSignal) {
+  Fake quiet{ConstrainedQuadratic()};
+  EXPECT_TRUE(RunFake(quiet).warnings.empty());
+  Fake noisy{ConstrainedQuadratic()};
+  noisy.objective_error = 1.0;
+  std::vector<std::string> event_messages;
+  const StudyResult r = RunFake(noisy, [&](const StudyEvent& e) {
+    if (e.type == StudyEvent::Type::kIteration && !e.message.empty()) event_messages.push_back(e.message);
+  });
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_THAT(r.warnings[0], ::testing::HasSubstr("grid error estimate exceeds the finite-difference signal"));
+  EXPECT_THAT(r.warnings[0], ::testing::HasSubstr("motorp"));
+  EXPECT_EQ(event_messages.size(), r.warnings.size());
+  EXPECT_EQ(event_messages[0], r.warnings[0]);
+}
 
 TEST(StudyOptimumTest, SlsqpFindsTheConstrainedQuadraticOptimum) {
   Fake fake{ConstrainedQuadratic()};

@@ -2,6 +2,7 @@
 //
 // End-to-end tests of the hevsize-engine binary: run it, parse its output.
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -95,7 +96,9 @@ TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {
   EXPECT_NEAR(j["trace"]["distance_shortfall_percent"].number(), 0.0366, 0.0001);
   EXPECT_NEAR(j["trace"]["max_speed_deficit_kmh"].number(), 2.12, 0.005);
   EXPECT_EQ(j["trace"]["full_power_s"].number(), 16.0);
-  EXPECT_NEAR(j["fuel_g"].number(), 1710.3448220820092, 1e-6);
+  EXPECT_NEAR(j["fuel_g"].number(), 1708.7749111203862, 1e-6);  // 1710.3448220820092 before issue 10
+  // evaluate runs the second solve: the estimate is at least the Richardson term.
+  EXPECT_GE(j["grid_error_estimate_g"].number(), std::abs(j["coarse_fuel_g"].number() - j["fuel_g"].number()));
   EXPECT_NEAR(j["distance_km"].number(), j["trace"]["achieved_distance_km"].number(), 1e-12);
 }
 
