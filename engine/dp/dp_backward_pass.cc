@@ -244,16 +244,23 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
       }
       // ---- Boundary extension (issue 10; DpExtendCostAcrossBoundary in
       // dp_grid.h): once every thread has its shift minimum of layer k, each
-      // extends the cost of its own infeasible nodes next to the feasible
-      // set (it reads only feasible nodes, which it never writes); the
-      // barrier below orders it before layer k-1 reads layer k.
+      // computes the extension of its own nodes into its q/lq (free after
+      // the shift) from the complete layer; after a second barrier it copies
+      // them back, and the stage's barrier below orders that before layer
+      // k-1 reads layer k.
       if (level_set) {
         barrier.Wait();
         for (int g = 0; g < n_gears; ++g) {
           auto fraction = [&](int i, int n) {
             return FeasibleCellFraction(pt, controls, k, g, n_gears, j_next, l_next, grid, node_soc[n], node_soc[i]);
           };
-          DpExtendCostAcrossBoundary(jk + g * n_nodes, lk + g * n_nodes, n_nodes, i0, i1, fraction);
+          DpExtendCostAcrossBoundary(jk + g * n_nodes, lk + g * n_nodes, n_nodes, i0, i1, fraction, q + g * n_nodes,
+                                     lq + g * n_nodes);
+        }
+        barrier.Wait();
+        for (int g = 0; g < n_gears; ++g) {
+          std::copy(q + g * n_nodes + i0, q + g * n_nodes + i1, jk + g * n_nodes + i0);
+          std::copy(lq + g * n_nodes + i0, lq + g * n_nodes + i1, lk + g * n_nodes + i0);
         }
       }
       // ---- end of the boundary extension.

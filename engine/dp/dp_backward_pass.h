@@ -10,7 +10,11 @@
 // with SOC' the battery step of eq. 2.6 and J_k+1, L_k+1 interpolated at
 // SOC'. The level-set rule (DpBoundaryMethod): a candidate with interpolated
 // L <= 0 of least cost, else the one of least L; the node's L is the least L
-// of all its candidates.
+// of all its candidates. Level set only, each layer's rows then get the
+// boundary extension (DpExtendCostAcrossBoundary, dp_grid.h; issue 10): the
+// infeasible node next to the feasible set gets an extrapolated cost (and,
+// when unreachable, the level that places the boundary where a bisection of
+// the cell with DpBestControl finds it), instead of a flat or 1e30 value.
 //
 // Threads: options.threads (at most one per node) share each stage by SOC
 // blocks and build the stage tables (StageControls) for their share of the

@@ -100,13 +100,16 @@ inline bool DpUsableNode(const double* j, const double* l, int i) { return l[i] 
 // that puts the interpolated boundary at t, the feasible part of the cell
 // from n towards i that `feasible_fraction(i, n)` returns (a bisection in the
 // backward pass; t = 0: none, a wall of kDpHardWallFactor |L_n|).
-// Only nodes in [i0, i1) are written, and they are not usable; only usable
-// nodes are read besides them, so threads may run it on disjoint blocks of
-// one row concurrently. Naive boundary: not used.
+// Reads the row (j, l) and writes the extended row's nodes [i0, i1) to
+// (j_out, l_out) (the same values where nothing changes), so that threads can
+// run it on disjoint blocks of one row concurrently and copy back after a
+// barrier. Naive boundary: not used.
 template <class FeasibleFraction>
-void DpExtendCostAcrossBoundary(double* j, double* l, int nodes, int i0, int i1,
-                                FeasibleFraction&& feasible_fraction) {
+void DpExtendCostAcrossBoundary(const double* j, const double* l, int nodes, int i0, int i1,
+                                FeasibleFraction&& feasible_fraction, double* j_out, double* l_out) {
   for (int i = i0; i < i1; ++i) {
+    j_out[i] = j[i];
+    l_out[i] = l[i];
     if (!(l[i] > 0)) continue;
     double ext = -kDpInf;
     int n = -1;  // the usable neighbour
@@ -121,14 +124,15 @@ void DpExtendCostAcrossBoundary(double* j, double* l, int nodes, int i0, int i1,
     }
     if (n < 0) continue;
     if (j[i] < kDpFeasibleCostLimit) {  // soft: least-infeasible continuation
-      if (ext > j[i]) j[i] = ext;
+      if (ext > j[i]) j_out[i] = ext;
       continue;
     }
     // Unreachable: a finite cost, and the level that puts the interpolated
     // boundary where the feasible part of the cell ends.
     const double t = feasible_fraction(i, n);  // feasible part of the cell, from n towards i, in [0, 1)
-    j[i] = std::max(ext, 0.0);  // a cost-to-go is never negative
-    l[i] = t > 0 && l[n] < 0 ? std::max(-l[n] * (1 - t) / t, 1e-12) : kDpHardInfeasibleLevel + kDpHardWallFactor * -l[n];
+    j_out[i] = std::max(ext, 0.0);             // a cost-to-go is never negative
+    l_out[i] = t > 0 && l[n] < 0 ? std::max(-l[n] * (1 - t) / t, 1e-12)
+                                 : kDpHardInfeasibleLevel + kDpHardWallFactor * -l[n];
   }
 }
 

@@ -6,6 +6,7 @@
 #include "engine/dp/dp_grid.h"
 
 #include <algorithm>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -80,6 +81,15 @@ TEST(DpGridTest, LevelSetPreference) {
 
 // ------------------------------------------------- boundary extension
 
+// In place, for the tests: the extension of the whole row [i0, i1).
+template <class F>
+void Extend(double* j, double* l, int nodes, int i0, int i1, F&& f) {
+  std::vector<double> jo(j, j + nodes), lo(l, l + nodes);
+  DpExtendCostAcrossBoundary(j, l, nodes, i0, i1, f, jo.data(), lo.data());
+  std::copy(jo.begin() + i0, jo.begin() + i1, j + i0);
+  std::copy(lo.begin() + i0, lo.begin() + i1, l + i0);
+}
+
 // Hand-computed: nodes 0, 1 infeasible (soft, flat J = 30), 2..4 feasible
 // with J = 20, 14, 10. Node 1 (next to feasible 2, 3) gets
 // max(30, 2*20 - 14 = 26) = 30 (kept); with J_1 = 25 it becomes 26. Node 0
@@ -88,10 +98,10 @@ TEST(DpBoundaryExtensionTest, SoftNodeGetsTheExtrapolationWhenLarger) {
   auto never = [](int, int) -> double { ADD_FAILURE() << "soft nodes need no bisection"; return 0; };
   double j[5] = {30, 30, 20, 14, 10};
   double l[5] = {0.004, 0.0015, -0.001, -0.0035, -0.006};
-  DpExtendCostAcrossBoundary(j, l, 5, 0, 5, never);
+  Extend(j, l, 5, 0, 5, never);
   EXPECT_EQ(j[1], 30);
   j[1] = 25;
-  DpExtendCostAcrossBoundary(j, l, 5, 0, 5, never);
+  Extend(j, l, 5, 0, 5, never);
   EXPECT_EQ(j[1], 26);
   EXPECT_EQ(j[0], 30);
   EXPECT_EQ(l[1], 0.0015);  // levels of soft nodes are never touched
@@ -112,7 +122,7 @@ TEST(DpBoundaryExtensionTest, UnreachableNodeGetsAFiniteCostAndTheBisectedBounda
     EXPECT_EQ(n, 2);
     return 0.25;
   };
-  DpExtendCostAcrossBoundary(j, l, 4, 0, 4, quarter);
+  Extend(j, l, 4, 0, 4, quarter);
   EXPECT_EQ(calls, 1);
   EXPECT_EQ(j[1], 26);
   EXPECT_NEAR(l[1], 0.6, 1e-15);
@@ -124,29 +134,27 @@ TEST(DpBoundaryExtensionTest, UnreachableNodeGetsAFiniteCostAndTheBisectedBounda
   // No feasible point found: a wall, the cell counts as infeasible.
   double j2[4] = {kDpUnreachableCost, kDpUnreachableCost, 20, 14};
   double l2[4] = {kDpHardInfeasibleLevel, kDpHardInfeasibleLevel, -0.2, -0.2};
-  DpExtendCostAcrossBoundary(j2, l2, 4, 0, 4, [](int, int) { return 0.0; });
+  Extend(j2, l2, 4, 0, 4, [](int, int) { return 0.0; });
   EXPECT_EQ(l2[1], kDpHardInfeasibleLevel + kDpHardWallFactor * 0.2);
   EXPECT_GT(DpInterpolate(l2, g, 0.5 + 0.0999), 0);
 }
 
-// The written range is [i0, i1): a block split gives the same row.
+// The input row is only read and [i0, i1) of the output written: blocks of
+// a split give the same row as one pass.
 TEST(DpBoundaryExtensionTest, BlocksGiveTheSameRowAsOnePass) {
   const double j0[6] = {kDpUnreachableCost, 40, 31, 20, 14, 10};
   const double l0[6] = {kDpHardInfeasibleLevel, 0.003, 0.0005, -0.002, -0.0045, -0.007};
   auto half = [](int, int) { return 0.5; };
   double ja[6], la[6], jb[6], lb[6];
-  std::copy(j0, j0 + 6, ja);
-  std::copy(l0, l0 + 6, la);
-  std::copy(j0, j0 + 6, jb);
-  std::copy(l0, l0 + 6, lb);
-  DpExtendCostAcrossBoundary(ja, la, 6, 0, 6, half);
-  DpExtendCostAcrossBoundary(jb, lb, 6, 3, 6, half);
-  DpExtendCostAcrossBoundary(jb, lb, 6, 0, 3, half);
+  DpExtendCostAcrossBoundary(j0, l0, 6, 0, 6, half, ja, la);
+  DpExtendCostAcrossBoundary(j0, l0, 6, 3, 6, half, jb, lb);
+  DpExtendCostAcrossBoundary(j0, l0, 6, 0, 3, half, jb, lb);
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(ja[i], jb[i]) << i;
     EXPECT_EQ(la[i], lb[i]) << i;
   }
   EXPECT_EQ(ja[2], 31);  // max(31, 2*20 - 14 = 26)
+  EXPECT_EQ(ja[1], 40);  // its neighbours 2, 3 are not both usable
 }
 
 }  // namespace
