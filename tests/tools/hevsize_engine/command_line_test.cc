@@ -38,6 +38,7 @@ TEST(HelpTextTest, DpFlagsWithDefaultsAndRanges) {
   EXPECT_THAT(HelpText("line-scan"), HasSubstr("--points INT:[5, 100001]=41"));
   EXPECT_THAT(HelpText("line-scan"), HasSubstr("--step FLOAT:(0, 0.1]=0.0005"));
   EXPECT_THAT(HelpText("evaluate"), HasSubstr("--trajectory"));
+  EXPECT_THAT(HelpText("evaluate"), HasSubstr("--error-estimate"));  // issue 10, with --no-error-estimate
   EXPECT_THAT(HelpText("convergence"), HasSubstr("--soc-steps TEXT=0.02,0.01,0.005,0.0025,0.00125"));
 }
 
