@@ -120,14 +120,28 @@ TEST(Sha256Test, HexIsLowercaseAnd64Long) {
 // the default DP options, computed the way the server does (CycleRegistry
 // names the built-in cycle "builtin"; MakeEvaluationContext), pinned to the
 // values that the hand-written SHA-256 of schema-v1 servers produced.
+// Issue 10 added "dp.error_estimate=0" and "dp.algorithm=2" to the text on
+// purpose (the DP's results changed, so rows of the older DP must not be
+// reused): today's keys are new, and the text without those two lines still
+// hashes to the v1 servers' values.
 TEST(Sha256Test, StoredCacheKeysStayValid) {
   engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
   builtin.name = "builtin";
   const EvaluationContext context =
       MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
   const std::string key = EvaluationKey(context.fingerprint, engine::BaselineDesign());
-  EXPECT_EQ(context.fingerprint, "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627");
-  EXPECT_EQ(key, "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898");
+  EXPECT_EQ(context.fingerprint, "03521888f0e6107f1250bc39ee6cd388322a93237263aca1d2a06f49f3c97b5b");
+  EXPECT_EQ(key, "928fb4fd29b9412e3e842565477e91489e5dde34dc7e7ec7b7d0bdd6136d1508");
+  std::string v1_text = ModelFingerprintText(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
+  for (const std::string line : {"dp.error_estimate=0\n", "dp.algorithm=2\n"}) {
+    const size_t at = v1_text.find(line);
+    ASSERT_NE(at, std::string::npos) << line;
+    v1_text.erase(at, line.size());
+  }
+  const std::string v1_fingerprint = Sha256Hex(v1_text);
+  EXPECT_EQ(v1_fingerprint, "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627");
+  EXPECT_EQ(EvaluationKey(v1_fingerprint, engine::BaselineDesign()),
+            "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898");
 }
 
 }  // namespace

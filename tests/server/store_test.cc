@@ -1334,10 +1334,12 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u);
 }
 
-// The cache keys of a file written by a version-1 server still answer: the
-// row of the paper's baseline design on the built-in cycle, stored under the
-// key that the hand-written SHA-256 computed (pinned in sha256_test.cc), is
-// found by today's key computation through the server's evaluation cache.
+// The cache keys of a file written by a version-1 server: the row of the
+// paper's baseline design on the built-in cycle, stored under the key that the
+// hand-written SHA-256 computed (pinned in sha256_test.cc), is found by
+// today's key computation under its model's fingerprint. Today's fingerprint
+// of that model is another one since issue 10 (dp.algorithm=2: the DP's
+// results changed), so the older DP's row is not reused for today's DP.
 TEST_F(StoreTest, CacheKeysOfAVersionOneFileStayValid) {
   constexpr char kFingerprintV1[] = "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627";
   constexpr char kKeyV1[] = "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898";
@@ -1353,11 +1355,16 @@ TEST_F(StoreTest, CacheKeysOfAVersionOneFileStayValid) {
   engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
   builtin.name = "builtin";  // as CycleRegistry names it
   const EvaluationContext context = MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
-  EXPECT_EQ(context.fingerprint, kFingerprintV1);
+  EXPECT_NE(context.fingerprint, kFingerprintV1);
   EvaluationCache cache(store.get(), 1);
-  auto found = ValueOrDie(cache.Lookup(context, {engine::BaselineDesign()}));
+  auto today = ValueOrDie(cache.Lookup(context, {engine::BaselineDesign()}));
+  ASSERT_EQ(today.size(), 1u);
+  EXPECT_FALSE(today[0].has_value()) << "a row of the older DP is reused by today's";
+  EvaluationContext v1 = context;
+  v1.fingerprint = kFingerprintV1;
+  auto found = ValueOrDie(cache.Lookup(v1, {engine::BaselineDesign()}));
   ASSERT_EQ(found.size(), 1u);
-  ASSERT_TRUE(found[0].has_value()) << "the v1 row is not found under today's key";
+  ASSERT_TRUE(found[0].has_value()) << "the v1 row is not found under its model's key";
   EXPECT_EQ(found[0]->key, kKeyV1);
   EXPECT_EQ(Bits(found[0]->objective), Bits(30.25));
   EXPECT_EQ(cache.computed(), 0);
