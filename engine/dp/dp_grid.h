@@ -71,6 +71,71 @@ inline bool DpBetter(double cost, double level, double best_cost, double best_le
   return level < best_level || (level == best_level && cost < best_cost);
 }
 
+// The level given to an unreachable node next to a feasible node n when no
+// feasible point of the cell between them was found: so large that the
+// interpolated level of the cell is <= 0 only next to n.
+inline constexpr double kDpHardWallFactor = 1e6;
+
+// A node whose value can be extrapolated from: feasible with a finite cost.
+inline bool DpUsableNode(const double* j, const double* l, int i) { return l[i] <= 0 && j[i] < kDpFeasibleCostLimit; }
+
+// The boundary extension of the level-set cost-to-go (issue 10; README,
+// "DP boundary bias"), applied to each gear's row of every layer after the
+// shift step. Interpolation in a boundary cell (a node i with L_i > 0 next to
+// a feasible node n = i+-1) mixed J_n with a value that is not the cost of
+// the row's continuation across the boundary:
+//  * soft nodes (L_i > 0, finite J_i: the cost of the least-infeasible
+//    continuation) are flat across the boundary, where the true cost rises
+//    steeply towards it (only maximum charging reaches the end from there),
+//    so a feasible candidate in the cell was underestimated by up to one cell
+//    times that slope (~9 g on the baseline pack at the default grid);
+//  * unreachable nodes (no valid control: J_i = 1e30, L_i = 1) blended 1e30
+//    into every candidate of the cell, so the feasible part of the cell was
+//    lost (as with the naive method) and the 1e30 blend propagated as absurd
+//    "feasible" costs (small packs at their current limits: +1.4 % on UDDS).
+// The node i gets the linear extrapolation ext = 2 J_n - J_n' of the two
+// usable nodes n, n' beyond it (the steeper side when both exist): a soft
+// node max(J_i, ext); an unreachable one max(ext, 0) and the level
+//   L_i = |L_n| (1 - t)/t
+// that puts the interpolated boundary at t, the feasible part of the cell
+// from n towards i that `feasible_fraction(i, n)` returns (a bisection in the
+// backward pass; t = 0: none, a wall of kDpHardWallFactor |L_n|).
+// Reads the row (j, l) and writes the extended row's nodes [i0, i1) to
+// (j_out, l_out) (the same values where nothing changes), so that threads can
+// run it on disjoint blocks of one row concurrently and copy back after a
+// barrier. Naive boundary: not used.
+template <class FeasibleFraction>
+void DpExtendCostAcrossBoundary(const double* j, const double* l, int nodes, int i0, int i1,
+                                FeasibleFraction&& feasible_fraction, double* j_out, double* l_out) {
+  for (int i = i0; i < i1; ++i) {
+    j_out[i] = j[i];
+    l_out[i] = l[i];
+    if (!(l[i] > 0)) continue;
+    double ext = -kDpInf;
+    int n = -1;  // the usable neighbour
+    if (i + 2 < nodes && DpUsableNode(j, l, i + 1) && DpUsableNode(j, l, i + 2)) {
+      ext = 2 * j[i + 1] - j[i + 2];
+      n = i + 1;
+    }
+    if (i >= 2 && DpUsableNode(j, l, i - 1) && DpUsableNode(j, l, i - 2)) {
+      const double e = 2 * j[i - 1] - j[i - 2];
+      if (n < 0 || e > ext) n = i - 1;
+      ext = std::max(ext, e);
+    }
+    if (n < 0) continue;
+    if (j[i] < kDpFeasibleCostLimit) {  // soft: least-infeasible continuation
+      if (ext > j[i]) j_out[i] = ext;
+      continue;
+    }
+    // Unreachable: a finite cost, and the level that puts the interpolated
+    // boundary where the feasible part of the cell ends.
+    const double t = feasible_fraction(i, n);  // feasible part of the cell, from n towards i, in [0, 1)
+    j_out[i] = std::max(ext, 0.0);             // a cost-to-go is never negative
+    l_out[i] = t > 0 && l[n] < 0 ? std::max(-l[n] * (1 - t) / t, 1e-12)
+                                 : kDpHardInfeasibleLevel + kDpHardWallFactor * -l[n];
+  }
+}
+
 }  // namespace hevsize::engine
 
 #endif  // HEVSIZE_ENGINE_DP_DP_GRID_H_
