@@ -8,7 +8,8 @@ add_library(hevsize_client_lib STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/invocation.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/render.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/watch.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/commands.cc)
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/credentials.cc)
 target_link_libraries(hevsize_client_lib PUBLIC hevsize_proto hevsize_api hevsize_report gRPC::grpc++ hevsize_cli_validators)
 
 add_executable(hevsize ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)

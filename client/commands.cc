@@ -19,6 +19,7 @@
 #include <random>
 #include <sstream>
 
+#include "client/credentials.h"
 #include "client/render.h"
 #include "tools/cli/validators.h"
 #include "client/watch.h"
@@ -90,6 +91,8 @@ struct App {
   std::string request_id, state, designs_file, trajectory, name;
   std::vector<std::pair<CLI::App*, Positional>> commands;
   CLI::Option* server_opt = nullptr;
+  CLI::Option* token_file_opt = nullptr;
+  std::string token_file;
 };
 
 constexpr char kExitCodesText[] =
@@ -138,6 +141,15 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
                  "and DEADLINE_EXCEEDED")
       ->check(FiniteRange(0, 86400, /*open_low=*/true))
       ->capture_default_str();
+  app.add_option("--tls-ca", cl->tls_ca,
+                 "PEM CA bundle that signed the server's certificate: connect with TLS (the certificate must name "
+                 "the --server host); default: plaintext");
+  app.add_option("--tls-cert", cl->tls_cert, "PEM client certificate for a server that requires one (mutual TLS; "
+                                             "with --tls-key and --tls-ca)");
+  app.add_option("--tls-key", cl->tls_key, "PEM private key of --tls-cert");
+  a->token_file_opt = app.add_option("--token-file", a->token_file,
+                                     "file whose first line is the bearer token sent as 'authorization: Bearer "
+                                     "TOKEN'; default: $HEVSIZE_TOKEN; a token is never taken from the command line");
 
   auto add = [&](const char* name, const char* description, Positional p) {
     CLI::App* sub = app.add_subcommand(name, description);
@@ -165,6 +177,7 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
       ->check(IntRange(1, 1000));
   list->add_flag("--all", cl->all, "follow every page");
   list->add_option("--page-token", cl->page_token, "continue from this page token");
+  list->add_option("--owner", cl->owner, "only studies submitted by this token NAME (servers with --tokens)");
   add("watch",
       "a live progress line on stderr until the study finishes, then its status; a lost stream is resumed from the "
       "last event seen (backoff 0.2 s to 5 s; gives up after 60 s without a new event); no deadline",
@@ -211,7 +224,8 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
 
 bool IsGlobalFlag(const std::string& name) {
   return name == "--server" || name == "--json" || name == "--timeout" || name == "--help" || name == "-h" ||
-         name == "--version";
+         name == "--version" || name == "--tls-ca" || name == "--tls-cert" || name == "--tls-key" ||
+         name == "--token-file";
 }
 
 }  // namespace
@@ -228,7 +242,9 @@ StatusOr<CommandLine> ParseCommandLine(const std::vector<std::string>& args, con
     if (!IsGlobalFlag(name)) {
       return InvalidArgumentError("unknown flag " + name + " before the command (command flags follow it)");
     }
-    if ((name == "--server" || name == "--timeout") && name == t) ++i;  // its value
+    const bool takes_value = name == "--server" || name == "--timeout" || name == "--tls-ca" || name == "--tls-cert" ||
+                             name == "--tls-key" || name == "--token-file";
+    if (takes_value && name == t) ++i;  // its value
   }
   std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them in reverse
   try {
@@ -299,6 +315,7 @@ StatusOr<CommandLine> ParseCommandLine(const std::vector<std::string>& args, con
   if (given("--designs-file")) cl.designs_file = a->designs_file;
   if (given("--trajectory")) cl.trajectory = a->trajectory;
   if (given("--name")) cl.name = a->name;
+  if (a->token_file_opt->count() > 0) cl.token_file = a->token_file;
   if (a->server_opt->count() == 0 && env_server != nullptr && env_server[0] != '\0') cl.server = env_server;
   if (cl.server.empty()) return InvalidArgumentError("--server is empty");
   return cl;
@@ -587,6 +604,7 @@ class Session {
     }
     request.set_page_size(inv_.page_size);
     request.set_page_token(inv_.page_token);
+    request.set_owner(inv_.owner);
     const bool all = inv_.all;
     v1::ListStudiesResponse combined;
     while (true) {
@@ -865,7 +883,17 @@ int Main(int argc, char** argv) {
     std::cout << cl->text;
     return kExitOk;
   }
-  const std::unique_ptr<v1::SizingService::Stub> stub = v1::SizingService::NewStub(MakeChannel(cl->server));
+  auto token = ReadToken(cl->token_file, std::getenv(kTokenEnvironmentVariable));
+  if (!token.ok()) {
+    std::cerr << "hevsize: " << OneLine(token.status().message()) << "\n";
+    return kExitBadInput;
+  }
+  auto channel = MakeSecureChannel(cl->server, ChannelSecurity{cl->tls_ca, cl->tls_cert, cl->tls_key, *token});
+  if (!channel.ok()) {
+    std::cerr << "hevsize: " << OneLine(channel.status().message()) << "\n";
+    return kExitBadInput;
+  }
+  const std::unique_ptr<v1::SizingService::Stub> stub = v1::SizingService::NewStub(*channel);
   return RunCommand(*cl, *stub, std::cout, std::cerr, ::isatty(STDERR_FILENO) == 1);
 }
 

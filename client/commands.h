@@ -6,7 +6,11 @@
 // mechanics in invocation.h, the renderings in render.h, the watch loop in
 // watch.h.
 //
-//   hevsize [--server host:port] [--json] [--timeout S] COMMAND ...
+//   hevsize [--server host:port] [--json] [--timeout S]
+//           [--tls-ca FILE [--tls-cert FILE --tls-key FILE]] [--token-file FILE] COMMAND ...
+//
+// TLS and the bearer token (HEVSIZE_TOKEN or --token-file, never argv):
+// credentials.h.
 //
 // Global flags may also follow the command. `hevsize --help` lists the
 // commands, `hevsize COMMAND --help` a command's flags with their defaults and
@@ -47,6 +51,10 @@ struct CommandLine {
   std::string server = kDefaultServer;
   bool json = false;
   double timeout_s = kDefaultTimeoutS;  // per try of a unary call, (0, 86400]
+  std::string tls_ca;                   // credentials.h
+  std::string tls_cert;
+  std::string tls_key;
+  std::optional<std::string> token_file;
   // --help / -h / `help` / --version: print `text` on stdout and exit 0.
   bool help = false;
   std::string text;
@@ -58,6 +66,7 @@ struct CommandLine {
   int page_size = 0;                         // list, [1, 1000]; 0: the server's
   bool all = false;                          // list
   std::string page_token;                    // list
+  std::string owner;                         // list: only this token NAME's studies
   std::string design = "baseline";           // evaluate
   std::vector<std::string> designs;          // lookup (repeatable)
   std::optional<std::string> designs_file;   // lookup

@@ -70,6 +70,10 @@ double MonotonicSeconds() {
 
 
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server) {
+  return grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), DefaultChannelArguments());
+}
+
+grpc::ChannelArguments DefaultChannelArguments() {
   grpc::ChannelArguments channel_args;
   channel_args.SetMaxReceiveMessageSize(kMaxReceiveBytes);
   // Detect a dead connection under a long, quiet watch stream. Servers refuse
@@ -77,7 +81,7 @@ std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server) {
   channel_args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 6 * 60 * 1000);
   channel_args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20 * 1000);
   channel_args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
-  return grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), channel_args);
+  return channel_args;
 }
 
 }  // namespace hevsize::client

@@ -71,6 +71,8 @@ double MonotonicSeconds();
 // often than every 5 min) so that a dead connection under a quiet watch
 // stream is noticed.
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server);
+// The channel arguments of MakeChannel (for other credentials: credentials.h).
+grpc::ChannelArguments DefaultChannelArguments();
 
 // Unary calls with the deadline per try and the retries.
 class UnaryCaller {

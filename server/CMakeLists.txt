@@ -13,10 +13,14 @@ target_link_libraries(hevsize_store
   PRIVATE OpenSSL::Crypto absl::strings)
 
 add_library(hevsize_server_lib STATIC
-  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc sizing_service.cc)
+  fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc sizing_service.cc
+  auth.cc tls.cc)
 target_compile_definitions(hevsize_server_lib PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+# auth.cc and tls.cc: tokens (CRYPTO_memcmp) and certificate checks (PEM,
+# X509) through OpenSSL; gRPC core's C security API for the token check on
+# plaintext ports.
 target_link_libraries(hevsize_server_lib PUBLIC
-  hevsize_store hevsize_api hevsize_proto gRPC::grpc++)
+  hevsize_store hevsize_api hevsize_proto gRPC::grpc++ gRPC::grpc OpenSSL::Crypto)
 
 add_executable(hevsize-server main.cc rpc_logging.cc)
 # Reflection only in the server binary: the tests compile their own client

@@ -6,6 +6,8 @@
 //                  [--concurrent-studies N] [--queue-size N] [--cycles-dir DIR]
 //                  [--port-file FILE] [--log-format logfmt|json]
 //                  [--log-level debug|info|warning|error]
+//                  [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE]
+//                   [--tls-reload-s N]] [--tokens FILE]
 //   hevsize-server -h|--help      every flag with its default and range; exit 0
 //   hevsize-server --version      "hevsize-server <version>"; exit 0
 //
@@ -15,6 +17,13 @@
 // shuts down gracefully: stop accepting studies, let the running evaluation
 // batches finish (their studies stay RUNNING and are replayed at the next
 // start), stop the gRPC server, close the database cleanly.
+//
+// Security (README "Security"; server/tls.h, server/auth.h): --tls-cert and
+// --tls-key serve TLS (reloaded when the files change), --tls-client-ca
+// requires client certificates (mutual TLS), --tokens requires a bearer
+// token with a role on every call but health checks. Without them the port
+// is plaintext and open to anyone who reaches it; a non-loopback --listen
+// without TLS or tokens logs a warning at start.
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -43,11 +52,13 @@
 #include "engine/powertrain/model_parameters.h"
 #include "server/cycle_registry.h"
 #include "tools/cli/validators.h"
+#include "server/auth.h"
 #include "server/evaluation_cache.h"
 #include "server/rpc_logging.h"
 #include "server/sizing_service.h"
 #include "server/store.h"
 #include "server/study_manager.h"
+#include "server/tls.h"
 
 namespace {
 
@@ -88,6 +99,8 @@ int main(int argc, char** argv) {
   std::string port_file;
   std::string log_format = "logfmt";
   std::string log_level = "info";
+  hevsize::server::TlsServerFiles tls;
+  std::string tokens_file;
 
   CLI::App app("hevsize-server: the long-running sizing service (gRPC, hevsize.v1.SizingService).",
                "hevsize-server");
@@ -114,6 +127,20 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "Least severe level logged")
       ->capture_default_str()
       ->check(cli::OneOf({"debug", "info", "warning", "error"}));
+  app.add_option("--tls-cert", tls.cert,
+                 "PEM certificate chain: serve TLS (with --tls-key); re-read every --tls-reload-s seconds and used "
+                 "for new connections when it changed; default: plaintext");
+  app.add_option("--tls-key", tls.key, "PEM private key of --tls-cert (unencrypted; re-read like it)");
+  app.add_option("--tls-client-ca", tls.client_ca,
+                 "PEM CA bundle: require a client certificate signed by it (mutual TLS); default: none requested");
+  app.add_option("--tls-reload-s", tls.reload_s, "Seconds between checks of the TLS files for changes")
+      ->capture_default_str()
+      ->check(cli::IntRange(1, 86400));
+  app.add_option("--tokens", tokens_file,
+                 "Token file, one 'NAME ROLE SHA256HEX' a line (ROLE reader|submitter|admin; the SHA-256 of each "
+                 "token, not the token; '#' comments): every call but health checks needs 'authorization: Bearer "
+                 "TOKEN' (UNAUTHENTICATED, PERMISSION_DENIED); studies record their token NAME as owner. "
+                 "Default: none, every call allowed");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -125,6 +152,19 @@ int main(int argc, char** argv) {
   }
   log::SetFormat(*log::ParseFormat(log_format));
   log::SetMinLevel(*log::ParseLevel(log_level));
+  if (Status s = server::ValidateTlsServerFiles(tls); !s.ok()) {
+    std::cerr << "hevsize-server: " << s.message() << "\n";
+    return 2;
+  }
+  std::shared_ptr<const server::TokenTable> tokens;
+  if (!tokens_file.empty()) {
+    auto loaded = server::TokenTable::Load(tokens_file);  // its errors never name the path
+    if (!loaded.ok()) {
+      std::cerr << "hevsize-server: " << loaded.status().message() << "\n";
+      return 2;
+    }
+    tokens = std::make_shared<const server::TokenTable>(std::move(*loaded));
+  }
 
   // Block the shutdown signals in every thread; one thread waits for them.
   sigset_t signals;
@@ -166,7 +206,14 @@ int main(int argc, char** argv) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  if (!tls.cert.empty()) {
+    credentials = server::MakeTlsServerCredentials(tls);
+    if (tokens) server::AddTokenCheck(*credentials, tokens);
+  } else {
+    credentials = tokens ? server::InsecureServerCredentialsWithTokens(tokens) : grpc::InsecureServerCredentials();
+  }
+  builder.AddListeningPort(listen, credentials, &port);
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(16 * 1024 * 1024);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
@@ -182,7 +229,14 @@ int main(int argc, char** argv) {
                           {"db", db},
                           {"workers", workers},
                           {"concurrent_studies", concurrent},
-                          {"queue_size", queue_size}});
+                          {"queue_size", queue_size},
+                          {"tls", tls.cert.empty() ? "off" : tls.client_ca.empty() ? "on" : "mutual"},
+                          {"tokens", tokens ? static_cast<int>(tokens->entries().size()) : 0}});
+  if (!server::IsLoopbackHost(host) && tls.cert.empty() && !tokens) {
+    kLog.Warning("listening on a non-loopback address without TLS or tokens: anyone who reaches the port may "
+                 "read, submit and cancel studies in plaintext (see --tls-cert, --tokens)",
+                 {{"address", host + ":" + std::to_string(port)}});
+  }
   if (!port_file.empty()) {
     const std::string tmp = port_file + ".tmp";
     std::ofstream(tmp) << port << "\n";

@@ -11,6 +11,7 @@
 #include "engine/powertrain/powertrain.h"
 #include "api/convert.h"
 #include "engine/common/version.h"
+#include "server/auth.h"
 #include "server/study_record.h"
 #include "server/fingerprint.h"
 
@@ -48,6 +49,7 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
   p->set_message(s.message);
   p->set_created_unix_s(s.created_ms / 1000.0);
   p->set_finished_unix_s(s.finished_ms / 1000.0);
+  p->set_owner(s.owner);
   if (!s.result.empty()) {
     hevsize::v1::StudyResult result;
     if (!result.ParseFromString(s.result)) return InternalError("study " + s.id + ": the stored result does not parse");
@@ -88,14 +90,14 @@ void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation*
 
 }  // namespace
 
-grpc::Status SizingServiceImpl::SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest* req,
+grpc::Status SizingServiceImpl::SubmitStudy(grpc::ServerContext* context, const hevsize::v1::SubmitStudyRequest* req,
                                             hevsize::v1::Study* resp) {
   if (req->request_id().size() > 128) return Invalid("request_id is longer than 128 characters");
   auto spec = api::StudySpecFromProto(req->spec());
   if (!spec.ok()) return ToGrpc(spec.status());
   auto model = api::ModelFromProto(req->spec().model(), "spec.model");
   if (!model.ok()) return ToGrpc(model.status());
-  auto study = manager_->Submit(req->request_id(), *spec, *model);
+  auto study = manager_->Submit(req->request_id(), *spec, *model, OwnerFor(*context));
   if (!study.ok()) return ToGrpc(study.status());
   return ToGrpc(StudyToProto(store_, *study, false, resp));
 }
@@ -116,16 +118,18 @@ grpc::Status SizingServiceImpl::ListStudies(grpc::ServerContext*, const hevsize:
                    std::to_string(kMaxPageSize) + "]");
   }
   if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
-  auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token());
+  auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token(),
+                                  req->owner());
   if (!page.ok()) return ToGrpc(page.status());
   for (const StoredStudy& s : page->first) HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, false, resp->add_studies()));
   resp->set_next_page_token(page->second);
   return grpc::Status::OK;
 }
 
-grpc::Status SizingServiceImpl::CancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest* req,
+grpc::Status SizingServiceImpl::CancelStudy(grpc::ServerContext* context, const hevsize::v1::CancelStudyRequest* req,
                                             hevsize::v1::Study* resp) {
   if (req->id().empty()) return Invalid("id is empty");
+  if (const grpc::Status may = CheckMayCancelStudy(store_, *context, req->id()); !may.ok()) return may;
   auto s = manager_->Cancel(req->id());
   if (!s.ok()) return ToGrpc(s.status());
   return ToGrpc(StudyToProto(store_, *s, false, resp));

@@ -99,7 +99,7 @@ constexpr const char* kStudyColumnNames[] = {
     "id",        "request_id", "spec",     "state",          "phase",     "iteration",     "planned",
     "done",      "cache_hits", "computed", "infeasible",     "failed",    "has_best",      "best_key",
     "best_objective", "elapsed_s", "last_sequence", "termination", "message", "result", "created_ms",
-    "finished_ms", "spec_proto", "result_proto"};
+    "finished_ms", "spec_proto", "result_proto", "owner"};
 constexpr int kStudyColumnCount = static_cast<int>(std::size(kStudyColumnNames));
 
 // "a.x, a.y, ..." for a table alias ("" for none).
@@ -164,7 +164,7 @@ StoredEvaluation ReadEvaluation(const Statement& s, int first = 0) {
   return e;
 }
 
-// Binds a study to ?1..?24 in kStudyColumnNames order (the legacy spec and
+// Binds a study to ?1..?25 in kStudyColumnNames order (the legacy spec and
 // result columns get ''). An empty request_id is stored as NULL, so that
 // UNIQUE(request_id) admits any number of studies without one.
 void BindStudy(Statement& s, const StoredStudy& st) {
@@ -196,6 +196,7 @@ void BindStudy(Statement& s, const StoredStudy& st) {
   s.BindInt64(22, st.finished_ms);
   s.BindBlob(23, st.spec);
   s.BindBlob(24, st.result);
+  s.BindText(25, st.owner);
 }
 
 StoredStudy ReadStudy(const Statement& s, int first = 0) {
@@ -224,6 +225,7 @@ StoredStudy ReadStudy(const Statement& s, int first = 0) {
   st.finished_ms = s.ColumnInt64(first + 21);
   st.spec = s.ColumnBlob(first + 22);  // NULL (a v1 row) reads as ""
   st.result = s.ColumnBlob(first + 23);
+  st.owner = s.ColumnText(first + 24);
   return st;
 }
 
@@ -570,7 +572,8 @@ StatusOr<std::optional<StoredStudy>> Store::FindStudyByRequestId(const std::stri
 }
 
 StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(int state, int page_size,
-                                                                              const std::string& page_token) {
+                                                                              const std::string& page_token,
+                                                                              const std::string& owner) {
   using Result = std::pair<std::vector<StoredStudy>, std::string>;
   HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(page_size, 50));
   std::optional<PageToken> after;
@@ -578,14 +581,16 @@ StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(in
     HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(page_token, kStudiesToken));
   }
   // Newest first; (created_ms, id) < token is a keyset seek on
-  // studies_by_state or studies_by_created.
+  // studies_by_state, studies_by_owner or studies_by_created.
   std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE 1";
   if (state != 0) sql += " AND state = ?1";
+  if (!owner.empty()) sql += " AND owner = ?5";
   if (after) sql += " AND (created_ms, id) < (?2, ?3)";
   sql += " ORDER BY created_ms DESC, id DESC LIMIT ?4";
   return impl_->Read("Store::ListStudies", [&](Connection& c) -> StatusOr<Result> {
     Statement query(c, sql);
     if (state != 0) query.BindInt(1, state);
+    if (!owner.empty()) query.BindText(5, owner);
     if (after) {
       query.BindInt64(2, after->a);
       query.BindText(3, after->text);

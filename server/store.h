@@ -21,7 +21,7 @@
 //           planned, done, cache_hits, computed, infeasible, failed,
 //           has_best, best_key, best_objective, elapsed_s, last_sequence,
 //           termination, message, result, created_ms, finished_ms,
-//           spec_proto, result_proto)
+//           spec_proto, result_proto, owner)
 //   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
 //   events(study_id FK, sequence, payload, PK(study_id, sequence))
 //   cycles(name PK, source, csv, content_hash, created_ms)
@@ -36,7 +36,9 @@
 // store never parses these bytes (it includes no protobuf header). A row
 // written by version 1 has NULL there (read as empty bytes) and keeps its
 // JSON text, exposed read-only as legacy_*_json; rows written since store ''
-// in the text columns.
+// in the text columns. 3: studies.owner (TEXT NOT NULL DEFAULT '', the token
+// NAME that submitted the study) and the index studies_by_owner(owner,
+// created_ms, id); rows of earlier versions get ''.
 //
 // Thread safety: every method is safe for concurrent use without external
 // synchronization.
@@ -55,7 +57,7 @@
 
 namespace hevsize::server {
 
-inline constexpr int kStoreSchemaVersion = 2;
+inline constexpr int kStoreSchemaVersion = 3;
 
 struct StoredEvaluation {
   std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)
@@ -109,6 +111,9 @@ struct StoredStudy {
   std::string legacy_result_json;
   std::int64_t created_ms = 0;
   std::int64_t finished_ms = 0;
+  // The token NAME that submitted the study (schema 3); '' without tokens
+  // and for older rows. Written by InsertStudy only.
+  std::string owner;
 };
 
 struct StoredEvent {
@@ -166,10 +171,12 @@ class Store {
   StatusOr<std::vector<std::optional<StoredEvaluation>>> GetEvaluations(const std::vector<std::string>& keys);
   StatusOr<std::optional<StoredStudy>> GetStudy(const std::string& id);
   StatusOr<std::optional<StoredStudy>> FindStudyByRequestId(const std::string& request_id);
-  // Newest first (created_ms desc, id desc); state 0 = all. The token is
-  // opaque; empty at the end.
+  // Newest first (created_ms desc, id desc); state 0 = all; a non-empty
+  // `owner` keeps only that owner's studies. The token is opaque; empty at
+  // the end.
   StatusOr<std::pair<std::vector<StoredStudy>, std::string>> ListStudies(int state, int page_size,
-                                                                         const std::string& page_token);
+                                                                         const std::string& page_token,
+                                                                         const std::string& owner = "");
   // A study's evaluations in ordinal order (or by objective), or all stored
   // evaluations (study_id empty) by creation order (or by objective).
   StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> ListEvaluations(

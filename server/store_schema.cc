@@ -113,7 +113,15 @@ ALTER TABLE studies ADD COLUMN result_proto BLOB;
 ALTER TABLE evaluations ADD COLUMN detail_proto BLOB;
 )sql";
 
-constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2};
+// Version 3: a study records the NAME of the token that submitted it
+// (hevsize-server --tokens); '' for studies of earlier versions and of a
+// server without tokens. ListStudies filtered by owner seeks studies_by_owner.
+constexpr const char kSchemaV3[] = R"sql(
+ALTER TABLE studies ADD COLUMN owner TEXT NOT NULL DEFAULT '';
+CREATE INDEX studies_by_owner ON studies(owner, created_ms, id);
+)sql";
+
+constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2, kSchemaV3};
 static_assert(std::size(kMigrations) == kStoreSchemaVersion, "one migration step per schema version");
 
 bool FileExists(const std::string& path) {

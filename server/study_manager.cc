@@ -100,7 +100,7 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const engine::ModelParamete
 }
 
 StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const engine::StudySpec& spec,
-                                           const engine::ModelParameters& model) {
+                                           const engine::ModelParameters& model, const std::string& owner) {
   if (shutting_down()) return Status(StatusCode::kUnavailable, "the server is shutting down");
   if (!request_id.empty()) {
     HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(request_id));
@@ -118,6 +118,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   StoredStudy s;
   s.id = NewStudyId();
   s.request_id = request_id;
+  s.owner = owner;
   s.spec = SerializeSpec(spec, model);
   s.state = hevsize::v1::STUDY_STATE_QUEUED;
   s.planned = 1 + spec.effective_doe_size();
@@ -134,7 +135,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   }
   queue_cv_.Signal();
   log::Logger("studies").Info("study submitted", {{"study", s.id}, {"name", spec.name}, {"request_id", request_id},
-                                                 {"planned", s.planned}});
+                                                 {"planned", s.planned}, {"owner", owner}});
   return s;
 }
 

@@ -63,8 +63,10 @@ class StudyManager {
   // returns that study (idempotent). RESOURCE_EXHAUSTED when the queue is
   // full, UNAVAILABLE when shutting down, INVALID_ARGUMENT for unknown cycles.
   // `model` (api::ModelFromProto) is stored with the spec and evaluates it.
+  // `owner`: the submitting token's NAME ("" without tokens), stored with the
+  // study (a request_id retry returns the first call's study and owner).
   StatusOr<StoredStudy> Submit(const std::string& request_id, const engine::StudySpec& spec,
-                               const engine::ModelParameters& model);
+                               const engine::ModelParameters& model, const std::string& owner = "");
   // NOT_FOUND, or the study after cancellation (a queued study is cancelled
   // at once, a running one within one evaluation batch; a finished one is
   // returned unchanged).

@@ -64,31 +64,33 @@ TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
   ASSERT_NE(c, nullptr);
   ASSERT_TRUE(MigrateSchema(*c).ok());
   EXPECT_EQ(UserVersion(*c), kStoreSchemaVersion);
-  EXPECT_EQ(UserVersion(*c), 2);
+  EXPECT_EQ(UserVersion(*c), 3);
   const auto studies = Columns(*c, "studies");
   EXPECT_TRUE(studies.count("spec") && studies.count("spec_proto") && studies.count("result_proto"));
-  EXPECT_EQ(studies.size(), 24u);
+  EXPECT_TRUE(studies.count("owner"));
+  EXPECT_EQ(studies.size(), 25u);
   const auto evaluations = Columns(*c, "evaluations");
   EXPECT_TRUE(evaluations.count("detail") && evaluations.count("detail_proto"));
   EXPECT_EQ(evaluations.size(), 18u);
   EXPECT_TRUE(c->autocommit()) << "the transaction is closed";
   ASSERT_TRUE(MigrateSchema(*c).ok()) << "a current file needs nothing";
-  EXPECT_EQ(UserVersion(*c), 2);
+  EXPECT_EQ(UserVersion(*c), 3);
 }
 
 TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
   EXPECT_TRUE(Contains(std::string(MigrationSql(0)), "CREATE TABLE studies("));
   EXPECT_TRUE(Contains(std::string(MigrationSql(1)), "ALTER TABLE studies ADD COLUMN spec_proto BLOB;"));
   EXPECT_TRUE(Contains(std::string(MigrationSql(1)), "ALTER TABLE evaluations ADD COLUMN detail_proto BLOB;"));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(2)), "ALTER TABLE studies ADD COLUMN owner TEXT NOT NULL DEFAULT '';"));
 }
 
 TEST_F(StoreSchemaTest, ANewerVersionIsRefusedUnchanged) {
   auto c = Open();
-  ASSERT_TRUE(c->Execute("PRAGMA user_version = 3").ok());
+  ASSERT_TRUE(c->Execute("PRAGMA user_version = 4").ok());
   const Status s = MigrateSchema(*c);
   EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
-  EXPECT_EQ(s.message(), "schema version 3, newer than this server's 2; upgrade the server");
-  EXPECT_EQ(UserVersion(*c), 3);
+  EXPECT_EQ(s.message(), "schema version 4, newer than this server's 3; upgrade the server");
+  EXPECT_EQ(UserVersion(*c), 4);
   EXPECT_TRUE(c->autocommit());
 }
 
@@ -122,7 +124,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   const auto before = std::filesystem::last_write_time(path_);
   auto version = InspectSchemaVersion(path_, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 2);
+  EXPECT_EQ(*version, 3);
   EXPECT_FALSE(std::filesystem::exists(path_ + "-wal"));
   EXPECT_FALSE(std::filesystem::exists(path_ + "-shm"));
   EXPECT_EQ(std::filesystem::last_write_time(path_), before);
@@ -131,7 +133,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   std::filesystem::copy_file(path_, odd);
   version = InspectSchemaVersion(odd, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 2);
+  EXPECT_EQ(*version, 3);
 }
 
 TEST_F(StoreSchemaTest, InspectionOfAForeignFileIsDataLoss) {

@@ -211,6 +211,7 @@ void ExpectSameStudy(const StoredStudy& a, const StoredStudy& b) {
   EXPECT_EQ(a.legacy_result_json, b.legacy_result_json);
   EXPECT_EQ(a.created_ms, b.created_ms);
   EXPECT_EQ(a.finished_ms, b.finished_ms);
+  EXPECT_EQ(a.owner, b.owner);
 }
 
 // Quotes, SQL metacharacters and multi-byte UTF-8 (no NUL: TEXT columns).
@@ -271,7 +272,7 @@ TEST_F(StoreTest, CreatesWalDatabaseAtSchemaVersionTwoAndKeepsDataAcrossReopen) 
   EXPECT_EQ(header.substr(0, 16), std::string("SQLite format 3\0", 16));
   EXPECT_EQ(header[18], 2) << "file format write version 2 = WAL";
   EXPECT_EQ(header[19], 2) << "file format read version 2 = WAL";
-  EXPECT_EQ(HeaderU32(header, 60), 2u) << "user_version";
+  EXPECT_EQ(HeaderU32(header, 60), 3u) << "user_version";
   EXPECT_EQ(HeaderU32(header, 60), static_cast<std::uint32_t>(kStoreSchemaVersion));
 
   auto store = OpenOrDie();
@@ -298,7 +299,7 @@ TEST_F(StoreTest, ReopeningManyTimesKeepsEveryWrite) {
   }
   auto store = OpenOrDie();
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 5);
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u);
 }
 
 TEST_F(StoreTest, RejectsBadOptionsAndPaths) {
@@ -1322,7 +1323,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(study->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
     EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u) << "user_version after the migration";
 
   // Reopening a migrated file runs no migration again and keeps everything.
   auto store = OpenOrDie();
@@ -1331,7 +1332,82 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   auto listed = ValueOrDie(store->ListStudies(0, 10, ""));
   EXPECT_EQ(listed.first.size(), 2u);
   EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 2u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u);
+}
+
+// The step that took a file from version 1 to 2, frozen here (see
+// kSchemaV1Sql), and a row that a version-2 server wrote: spec and result as
+// proto bytes (with NULs), '' in the legacy text columns.
+constexpr char kSchemaV2StepSql[] = R"sql(
+ALTER TABLE studies ADD COLUMN spec_proto BLOB;
+ALTER TABLE studies ADD COLUMN result_proto BLOB;
+ALTER TABLE evaluations ADD COLUMN detail_proto BLOB;
+PRAGMA user_version = 2;
+INSERT INTO studies VALUES(
+  'study-v2', NULL, '', 1, 0, 0, 7, 0, 0, 0, 0, 0, 0, '', 0.0, 0.5, 0,
+  '', 'queued', '', 1700000001000, 0, x'0a0073', x'');
+)sql";
+
+TEST_F(StoreTest, VersionTwoFileMigratesToThreeKeepingEveryRowWithoutOwners) {
+  HEVSIZE_ASSERT_OK(ExecuteSqlScript(path_, std::string(kSchemaV1Sql) + kV1Rows + kSchemaV2StepSql));
+  ASSERT_EQ(HeaderU32(ReadBytes(path_), 60), 2u) << "the fixture is a version 2 file";
+  {
+    auto store = OpenOrDie();
+    ASSERT_NE(store, nullptr);
+    auto v1 = ValueOrDie(store->GetStudy("study-v1"));
+    ASSERT_TRUE(v1.has_value());
+    EXPECT_EQ(v1->request_id, "req-v1");
+    EXPECT_EQ(v1->state, 3);
+    EXPECT_EQ(v1->done, 40);
+    EXPECT_EQ(v1->last_sequence, 2);
+    EXPECT_EQ(v1->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
+    EXPECT_EQ(v1->owner, "") << "rows of earlier versions have no owner";
+    auto v2 = ValueOrDie(store->GetStudy("study-v2"));
+    ASSERT_TRUE(v2.has_value());
+    EXPECT_EQ(v2->spec, std::string("\x0a\x00\x73", 3));
+    EXPECT_EQ(v2->planned, 7);
+    EXPECT_EQ(v2->message, "queued");
+    EXPECT_EQ(v2->created_ms, 1700000001000);
+    EXPECT_EQ(v2->owner, "");
+    EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 1);
+    EXPECT_EQ(ValueOrDie(store->ListEvents("study-v1", 0, 10)).size(), 2u);
+    EXPECT_TRUE(ValueOrDie(store->GetCycle("hill")).has_value());
+    EXPECT_EQ(ValueOrDie(store->ListStudies(0, 10, "")).first.size(), 2u);
+    EXPECT_TRUE(ValueOrDie(store->ListStudies(0, 10, "", "alice")).first.empty());
+
+    // A study written now keeps its owner; the owner filter finds it.
+    StoredStudy mine = MakeStudy("study-v3", 1700000002000);
+    mine.owner = "alice";
+    HEVSIZE_ASSERT_OK(store->InsertStudy(mine));
+    HEVSIZE_ASSERT_OK(store->UpdateStudy(Progress("study-v3", 1, 1), StoredEvent{1, "e"}));
+    auto page = ValueOrDie(store->ListStudies(0, 10, "", "alice"));
+    ASSERT_EQ(page.first.size(), 1u);
+    EXPECT_EQ(page.first[0].id, "study-v3");
+    EXPECT_EQ(page.first[0].owner, "alice") << "progress updates leave the owner alone";
+    EXPECT_EQ(ValueOrDie(store->ListStudies(2, 10, "", "alice")).first.size(), 1u) << "state (RUNNING) and owner";
+    EXPECT_TRUE(ValueOrDie(store->ListStudies(1, 10, "", "alice")).first.empty());
+    EXPECT_EQ(ValueOrDie(store->ListStudies(0, 10, "")).first.size(), 3u);
+    EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
+  }
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u) << "user_version after the migration";
+}
+
+TEST_F(StoreTest, OwnerFilterPagesThroughOneOwnersStudies) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  for (int i = 0; i < 7; ++i) {
+    StoredStudy s = MakeStudy(absl::StrCat("s", i), 1000 + i);
+    s.owner = i % 2 == 0 ? "alice" : "bob";  // alice: s0 s2 s4 s6
+    HEVSIZE_ASSERT_OK(store->InsertStudy(s));
+  }
+  std::vector<std::string> ids;
+  std::string token;
+  do {
+    auto page = ValueOrDie(store->ListStudies(0, 3, token, "alice"));
+    for (const StoredStudy& s : page.first) ids.push_back(s.id);
+    token = page.second;
+  } while (!token.empty());
+  EXPECT_EQ(ids, (std::vector<std::string>{"s6", "s4", "s2", "s0"}));
 }
 
 // The cache keys of a file written by a version-1 server still answer: the
@@ -1363,14 +1439,14 @@ TEST_F(StoreTest, CacheKeysOfAVersionOneFileStayValid) {
   EXPECT_EQ(cache.computed(), 0);
 }
 
-TEST_F(StoreTest, VersionThreeFileIsRefusedNamingBothVersions) {
+TEST_F(StoreTest, VersionFourFileIsRefusedNamingBothVersions) {
   { auto store = OpenWithModel(); }
-  PatchUserVersion(path_, 3);
+  PatchUserVersion(path_, 4);
   const std::string before = ReadBytes(path_);
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "schema version 3")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 2")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "schema version 4")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 3")) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before) << "the file is left untouched";
 }
 
@@ -1422,7 +1498,7 @@ TEST_F(StoreTest, NewerSchemaIsFailedPreconditionAndTheFileIsUntouched) {
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "schema version 7")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 2")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 3")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), path_)) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before);
   EXPECT_TRUE(SameTime(MTime(path_), mtime));
