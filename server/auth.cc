@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <utility>
 
@@ -199,16 +200,38 @@ AuthDecision AuthorizeCall(const TokenTable& tokens, std::string_view method,
   return d;
 }
 
+namespace {
+
+std::mutex installed_mu;
+std::shared_ptr<const TokenTable>& InstalledTable() {
+  static std::shared_ptr<const TokenTable>* table = new std::shared_ptr<const TokenTable>();
+  return *table;
+}
+
+std::shared_ptr<const TokenTable> Installed() {
+  std::lock_guard<std::mutex> lock(installed_mu);
+  return InstalledTable();
+}
+
+}  // namespace
+
+void InstallTokenTable(std::shared_ptr<const TokenTable> tokens) {
+  std::lock_guard<std::mutex> lock(installed_mu);
+  InstalledTable() = std::move(tokens);
+}
+
 std::optional<Caller> CallerOf(const grpc::ServerContextBase& context) {
-  const std::shared_ptr<const grpc::AuthContext> auth = context.auth_context();
-  if (auth == nullptr) return std::nullopt;
-  const std::vector<grpc::string_ref> names = auth->FindPropertyValues(kTokenNameProperty);
-  const std::vector<grpc::string_ref> roles = auth->FindPropertyValues(kTokenRoleProperty);
-  if (names.empty() || roles.empty()) return std::nullopt;
-  Caller c;
-  c.name.assign(names[0].data(), names[0].size());
-  c.role = ParseRole(std::string_view(roles[0].data(), roles[0].size())).value_or(Role::kReader);
-  return c;
+  const std::shared_ptr<const TokenTable> tokens = Installed();
+  if (tokens == nullptr) return std::nullopt;
+  std::vector<std::string_view> authorization;
+  for (const auto& [key, value] : context.client_metadata()) {
+    if (std::string_view(key.data(), key.size()) == "authorization") authorization.emplace_back(value.data(), value.size());
+  }
+  // Any method of the reader class: the processor has already checked the
+  // call's own method; this only resolves who the caller is.
+  const AuthDecision d = AuthorizeCall(*tokens, "/hevsize.v1.SizingService/GetStudy", authorization);
+  if (d.code != grpc::StatusCode::OK || d.entry == nullptr) return std::nullopt;
+  return Caller{d.entry->name, d.entry->role};
 }
 
 std::string OwnerFor(const grpc::ServerContextBase& context) {
@@ -246,8 +269,8 @@ void LogRefusal(std::string_view method, const AuthDecision& d) {
 
 }  // namespace
 
-grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grpc::AuthContext* context,
-                                         OutputMetadata* consumed_auth_metadata, OutputMetadata*) {
+grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grpc::AuthContext*, OutputMetadata*,
+                                         OutputMetadata*) {
   std::string_view method;
   std::vector<std::string_view> authorization;
   for (const auto& [key, value] : auth_metadata) {
@@ -260,16 +283,7 @@ grpc::Status TokenAuthProcessor::Process(const InputMetadata& auth_metadata, grp
     LogRefusal(method, d);
     return grpc::Status(d.code, d.message);
   }
-  for (const auto& [key, value] : auth_metadata) {
-    if (std::string_view(key.data(), key.size()) == "authorization") {
-      consumed_auth_metadata->emplace(std::string(key.data(), key.size()), std::string(value.data(), value.size()));
-    }
-  }
-  if (d.entry != nullptr) {
-    context->AddProperty(kTokenNameProperty, d.entry->name);
-    context->AddProperty(kTokenRoleProperty, std::string(RoleName(d.entry->role)));
-  }
-  return grpc::Status::OK;
+  return grpc::Status::OK;  // the metadata stays: CallerOf reads it
 }
 
 namespace {
@@ -284,19 +298,15 @@ std::string_view SliceView(const grpc_slice& s) {
   return std::string_view(reinterpret_cast<const char*>(GRPC_SLICE_START_PTR(s)), GRPC_SLICE_LENGTH(s));
 }
 
-void CoreProcess(void* state, grpc_auth_context* context, const grpc_metadata* md, size_t num_md,
+void CoreProcess(void* state, grpc_auth_context*, const grpc_metadata* md, size_t num_md,
                  grpc_process_auth_metadata_done_cb cb, void* user_data) {
   const auto* st = static_cast<const CoreProcessorState*>(state);
   std::string_view method;
   std::vector<std::string_view> authorization;
-  std::vector<grpc_metadata> consumed;
   for (size_t i = 0; i < num_md; ++i) {
     const std::string_view k = SliceView(md[i].key);
     if (k == ":path") method = SliceView(md[i].value);
-    if (k == "authorization") {
-      authorization.push_back(SliceView(md[i].value));
-      consumed.push_back(md[i]);
-    }
+    if (k == "authorization") authorization.push_back(SliceView(md[i].value));
   }
   const AuthDecision d = AuthorizeCall(*st->tokens, method, authorization);
   if (d.code != grpc::StatusCode::OK) {
@@ -304,11 +314,7 @@ void CoreProcess(void* state, grpc_auth_context* context, const grpc_metadata* m
     cb(user_data, nullptr, 0, nullptr, 0, static_cast<grpc_status_code>(d.code), d.message.c_str());
     return;
   }
-  if (d.entry != nullptr) {
-    grpc_auth_context_add_cstring_property(context, kTokenNameProperty, d.entry->name.c_str());
-    grpc_auth_context_add_cstring_property(context, kTokenRoleProperty, std::string(RoleName(d.entry->role)).c_str());
-  }
-  cb(user_data, consumed.data(), consumed.size(), nullptr, 0, GRPC_STATUS_OK, nullptr);
+  cb(user_data, nullptr, 0, nullptr, 0, GRPC_STATUS_OK, nullptr);  // the metadata stays: CallerOf reads it
 }
 
 void CoreDestroy(void* state) { delete static_cast<CoreProcessorState*>(state); }

@@ -31,10 +31,12 @@
 //
 // The check runs in gRPC's server auth filter (an AuthMetadataProcessor)
 // before the call reaches the service; a refused call never runs a handler.
-// An accepted call's `authorization` metadata is consumed (handlers and
-// interceptors never see the token); the caller's NAME and ROLE are added to
-// its AuthContext (CallerOf reads them). No token, hash or path appears in
-// any message or log line.
+// The service learns the caller of an accepted call from the same metadata
+// (CallerOf hashes the token again against the table installed by
+// InstallTokenTable): gRPC 1.51's processor sees the connection's
+// AuthContext, shared by every call on it, so a property set there would
+// name the connection's first caller, not this call's. No token, hash or
+// path appears in any message or log line.
 //
 // Thread safety: a TokenTable is immutable after Parse and safe to share;
 // the processors and credentials are safe for concurrent calls.
@@ -108,17 +110,18 @@ struct AuthDecision {
 AuthDecision AuthorizeCall(const TokenTable& tokens, std::string_view method,
                            const std::vector<std::string_view>& authorization);
 
-// AuthContext property names set on accepted calls.
-inline constexpr char kTokenNameProperty[] = "hevsize.token_name";
-inline constexpr char kTokenRoleProperty[] = "hevsize.token_role";
+// The table CallerOf resolves tokens with: the server's --tokens, set once
+// before the server starts (nullptr: no tokens, the default). Thread-safe.
+void InstallTokenTable(std::shared_ptr<const TokenTable> tokens);
 
 struct Caller {
   std::string name;
   Role role = Role::kReader;
 };
 
-// The caller of a call accepted under --tokens; nullopt when the server runs
-// without tokens (no property set).
+// The caller of a call accepted under --tokens (its authorization metadata
+// resolved with the installed table); nullopt when no table is installed or
+// the call carries no known token (open methods).
 std::optional<Caller> CallerOf(const grpc::ServerContextBase& context);
 
 // The owner recorded for a study that `context`'s caller submits: its token

@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     tokens = std::make_shared<const server::TokenTable>(std::move(*loaded));
+    server::InstallTokenTable(tokens);  // the service's CallerOf
   }
 
   // Block the shutdown signals in every thread; one thread waits for them.

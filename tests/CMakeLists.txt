@@ -71,6 +71,7 @@ foreach(case_and_pattern
 endforeach()
 
 # ---- server: integration tests over the real hevsize-server ----
+find_package(OpenSSL REQUIRED)  # test certificates (server/test_certificates.cc)
 set(HEVSIZE_TEST_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/proto)
 file(MAKE_DIRECTORY ${HEVSIZE_TEST_PROTO_OUT})
 # Client stubs of the standard health and reflection protocols (Debian ships
@@ -89,9 +90,11 @@ foreach(stem grpc/health/v1/health grpc/reflection/v1alpha/reflection)
   list(APPEND HEVSIZE_TEST_PROTO_SRCS ${HEVSIZE_TEST_PROTO_OUT}/${stem}.pb.cc ${HEVSIZE_TEST_PROTO_OUT}/${stem}.grpc.pb.cc)
 endforeach()
 add_library(hevsize_server_test_support STATIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/server/server_process.cc ${HEVSIZE_TEST_PROTO_SRCS})
+  ${CMAKE_CURRENT_SOURCE_DIR}/server/server_process.cc ${CMAKE_CURRENT_SOURCE_DIR}/server/test_certificates.cc
+  ${HEVSIZE_TEST_PROTO_SRCS})
 target_include_directories(hevsize_server_test_support PUBLIC ${HEVSIZE_TEST_PROTO_OUT})
-target_link_libraries(hevsize_server_test_support PUBLIC hevsize_proto hevsize_test_support gRPC::grpc++)
+target_link_libraries(hevsize_server_test_support PUBLIC hevsize_proto hevsize_test_support gRPC::grpc++
+                      OpenSSL::Crypto)
 target_compile_definitions(hevsize_server_test_support PUBLIC HEVSIZE_SERVER_BIN="$<TARGET_FILE:hevsize-server>")
 
 file(GLOB HEVSIZE_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)

@@ -76,7 +76,7 @@ bool ServerProcess::Start() {
     }
     std::ifstream in(port_file);
     if (in >> port_ && port_ > 0) {
-      channel_ = grpc::CreateChannel(address(), grpc::InsecureChannelCredentials());
+      channel_ = grpc::CreateChannel(address(), credentials_);
       if (channel_->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(10))) {
         stub_ = hevsize::v1::SizingService::NewStub(channel_);
         return true;
@@ -126,8 +126,7 @@ void ServerProcess::Kill() {
 }
 
 std::unique_ptr<hevsize::v1::SizingService::Stub> ServerProcess::NewStub() const {
-  return hevsize::v1::SizingService::NewStub(
-      grpc::CreateChannel(address(), grpc::InsecureChannelCredentials()));
+  return hevsize::v1::SizingService::NewStub(grpc::CreateChannel(address(), credentials_));
 }
 
 std::string ShortCycleCsv() {

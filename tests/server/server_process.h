@@ -27,6 +27,12 @@ class ServerProcess {
                          std::vector<std::string> env = {});
   ~ServerProcess();  // SIGTERM and wait, if still running
 
+  // The credentials of channel() and NewStub() (default: plaintext), for a
+  // server started with --tls-cert; set before Start().
+  void set_channel_credentials(std::shared_ptr<grpc::ChannelCredentials> credentials) {
+    credentials_ = std::move(credentials);
+  }
+
   // Starts and waits (up to 20 s) until the port file appears and the
   // server answers. False if it exited (see exit_code() and log()).
   bool Start();
@@ -52,6 +58,7 @@ class ServerProcess {
   std::string dir_;
   std::vector<std::string> extra_args_;
   std::vector<std::string> env_;
+  std::shared_ptr<grpc::ChannelCredentials> credentials_ = grpc::InsecureChannelCredentials();
   pid_t pid_ = -1;
   int port_ = 0;
   int exit_code_ = -1;
