@@ -11,6 +11,7 @@
 #include "engine/common/format.h"
 #include "engine/common/json.h"
 #include "tests/server/server_process.h"
+#include "tests/server/test_certificates.h"
 #include "tests/test_support.h"
 
 namespace hevsize {
@@ -186,6 +187,51 @@ TEST_F(HevsizeClientTest, VersionAndHelpNeedNoServer) {
   EXPECT_EQ(out, "hevsize 0.1.0\n");
   EXPECT_EQ(RunCommand(std::string(HEVSIZE_CLIENT_BIN) + " submit --help", &out), 0);
   EXPECT_THAT(out, HasSubstr("Usage: hevsize submit"));
+}
+
+// TLS and tokens end to end: the server with --tls-cert/--tls-key and
+// --tokens, the client with --tls-ca and the token from HEVSIZE_TOKEN or
+// --token-file (tokens "hello" and "world", whose SHA-256 the file holds).
+TEST(HevsizeSecureClientTest, TlsAndTokensFromTheEnvironmentOrAFile) {
+  const std::string dir = MakeTempDir();
+  testing::TestCa ca("client test CA");
+  const testing::PemPair pair = ca.Issue("server", /*server=*/true);
+  const std::string cert = WriteFile(dir, "server.pem", pair.cert);
+  const std::string key = WriteFile(dir, "server.key", pair.key);
+  const std::string ca_file = WriteFile(dir, "ca.pem", ca.cert_pem());
+  const std::string tokens = WriteFile(
+      dir, "tokens",
+      "alice submitter 2cf24dba5fb0a30e26e83b2ac5b9e29e1b161e5c1fa7425e73043362938b9824\n"
+      "viewer reader 486ea46224d1bb4fb680f34f7c9ad96a8f24ec88be73ea8e5a6c65260e9cb8a7\n");
+  ServerProcess server(dir, {"--tls-cert", cert, "--tls-key", key, "--tokens", tokens});
+  grpc::SslCredentialsOptions tls;
+  tls.pem_root_certs = ca.cert_pem();
+  server.set_channel_credentials(grpc::SslCredentials(tls));
+  ASSERT_TRUE(server.Start()) << server.log();
+  const std::string client = std::string("env -u HEVSIZE_TOKEN ") + HEVSIZE_CLIENT_BIN + " --server " +
+                             server.address() + " --tls-ca " + ca_file + " ";
+  std::string out;
+  EXPECT_EQ(RunCommand(client + "info", &out, true), 4) << out;
+  EXPECT_THAT(out, HasSubstr("hevsize: UNAUTHENTICATED: missing bearer token")) << out;
+  EXPECT_EQ(RunCommand("HEVSIZE_TOKEN=world " + client + "info", &out, true), 0) << out;
+  EXPECT_THAT(out, HasSubstr("hevsize-2026"));
+  const std::string token_file = WriteFile(dir, "alice.token", "hello\n");
+  EXPECT_EQ(RunCommand(client + "--token-file " + token_file + " cycles", &out, true), 0) << out;
+  EXPECT_EQ(RunCommand("HEVSIZE_TOKEN=wrong-token " + client + "info", &out, true), 4) << out;
+  EXPECT_THAT(out, HasSubstr("hevsize: UNAUTHENTICATED: unknown bearer token")) << out;
+  EXPECT_THAT(out, ::testing::Not(HasSubstr("wrong-token"))) << "the token is never echoed";
+  EXPECT_EQ(RunCommand("HEVSIZE_TOKEN=world " + client + "list --owner alice", &out, true), 0) << out;
+  // Plaintext to the TLS port cannot connect (exit 5 after the retries).
+  EXPECT_EQ(RunCommand("HEVSIZE_TOKEN=world " + std::string(HEVSIZE_CLIENT_BIN) + " --timeout 2 --server " +
+                           server.address() + " info",
+                       &out, true),
+            5)
+      << out;
+  // Local input errors exit 2.
+  EXPECT_EQ(RunCommand(client + "--token-file " + dir + "/missing info", &out, true), 2) << out;
+  EXPECT_THAT(out, HasSubstr("hevsize: --token-file: cannot read the file")) << out;
+  EXPECT_EQ(RunCommand(client + "--tls-cert " + cert + " info", &out, true), 2) << out;
+  EXPECT_THAT(out, HasSubstr("hevsize: --tls-cert needs --tls-key")) << out;
 }
 
 }  // namespace

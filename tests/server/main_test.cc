@@ -30,7 +30,8 @@ TEST(ServerFlags, HelpListsEveryFlagWithItsDefaultAndRange) {
     std::string out;
     EXPECT_EQ(RunServer(help, &out), 0) << out;
     for (const char* flag : {"--listen", "--db", "--workers", "--concurrent-studies", "--queue-size", "--cycles-dir",
-                             "--port-file", "--log-format", "--log-level", "--version", "--help"}) {
+                             "--port-file", "--log-format", "--log-level", "--version", "--help", "--tls-cert",
+                             "--tls-key", "--tls-client-ca", "--tls-reload-s", "--tokens"}) {
       EXPECT_THAT(out, HasSubstr(flag)) << out;
     }
     EXPECT_THAT(out, HasSubstr("--listen TEXT=127.0.0.1:50051")) << out;
@@ -40,6 +41,7 @@ TEST(ServerFlags, HelpListsEveryFlagWithItsDefaultAndRange) {
     EXPECT_THAT(out, HasSubstr("--log-format TEXT:{logfmt, json}=logfmt")) << out;
     EXPECT_THAT(out, HasSubstr("--log-level TEXT:{debug, info, warning, error}=info")) << out;
     EXPECT_THAT(out, HasSubstr("hevsize.db")) << out;  // the --db default
+    EXPECT_THAT(out, HasSubstr("--tls-reload-s INT:[1, 86400]=60")) << out;
   }
 }
 

@@ -165,6 +165,24 @@ TEST_F(TlsFiles, AReplacedCertificateIsServedToNewConnections) {
       << "the old certificate is no longer served";
 }
 
+// A non-loopback --listen without TLS or tokens warns at start; with either
+// it does not. (The server listens for 2 s on every interface, then gets
+// SIGTERM; nothing connects.)
+TEST_F(TlsFiles, ANonLoopbackAddressWithoutTlsOrTokensLogsAWarning) {
+  auto run = [&](const std::string& extra) {
+    std::string out;
+    const std::string command = "timeout -s TERM 2 '" + testing::ServerProcess::Binary() +
+                                "' --listen 0.0.0.0:0 --db " + dir_ + "/warn.db " + extra + " 2>&1";
+    testing::RunCommand(command, &out);
+    return out;
+  };
+  const std::string plain = run("");
+  EXPECT_THAT(plain, HasSubstr("listening on a non-loopback address without TLS or tokens")) << plain;
+  const std::string with_tls = run("--tls-cert " + cert_ + " --tls-key " + key_);
+  EXPECT_THAT(with_tls, HasSubstr("address=0.0.0.0:")) << with_tls;
+  EXPECT_THAT(with_tls, ::testing::Not(HasSubstr("without TLS or tokens"))) << with_tls;
+}
+
 TEST_F(TlsFiles, BadTlsFilesAreAStartupError) {
   testing::ServerProcess server(dir_, {"--tls-cert", cert_});
   EXPECT_FALSE(server.Start());
