@@ -208,15 +208,16 @@ TEST(HevsizeSecureClientTest, TlsAndTokensFromTheEnvironmentOrAFile) {
   tls.pem_root_certs = ca.cert_pem();
   server.set_channel_credentials(grpc::SslCredentials(tls));
   ASSERT_TRUE(server.Start()) << server.log();
-  const std::string client = std::string("env -u HEVSIZE_TOKEN ") + HEVSIZE_CLIENT_BIN + " --server " +
-                             server.address() + " --tls-ca " + ca_file + " ";
+  const std::string client =
+      std::string(HEVSIZE_CLIENT_BIN) + " --server " + server.address() + " --tls-ca " + ca_file + " ";
   std::string out;
-  EXPECT_EQ(RunCommand(client + "info", &out, true), 4) << out;
+  EXPECT_EQ(RunCommand("env -u HEVSIZE_TOKEN " + client + "info", &out, true), 4) << out;
   EXPECT_THAT(out, HasSubstr("hevsize: UNAUTHENTICATED: missing bearer token")) << out;
   EXPECT_EQ(RunCommand("HEVSIZE_TOKEN=world " + client + "info", &out, true), 0) << out;
   EXPECT_THAT(out, HasSubstr("hevsize-2026"));
   const std::string token_file = WriteFile(dir, "alice.token", "hello\n");
-  EXPECT_EQ(RunCommand(client + "--token-file " + token_file + " cycles", &out, true), 0) << out;
+  EXPECT_EQ(RunCommand("env -u HEVSIZE_TOKEN " + client + "--token-file " + token_file + " cycles", &out, true), 0)
+      << out;
   EXPECT_EQ(RunCommand("HEVSIZE_TOKEN=wrong-token " + client + "info", &out, true), 4) << out;
   EXPECT_THAT(out, HasSubstr("hevsize: UNAUTHENTICATED: unknown bearer token")) << out;
   EXPECT_THAT(out, ::testing::Not(HasSubstr("wrong-token"))) << "the token is never echoed";
