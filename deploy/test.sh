@@ -33,7 +33,7 @@ fi
 
 if [ "${HEVSIZE_SKIP_TSAN:-0}" != 1 ]; then
   TSAN_DIR="${TSAN_DIR:-$ROOT/build-tsan}"
-  TSAN_TESTS=(server_store_test server_sizing_service_test server_reliability_test)
+  TSAN_TESTS=(server_store_test server_sizing_service_test server_reliability_test server_auth_test server_tls_test)
   cmake -S "$ROOT" -B "$TSAN_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEVSIZE_TSAN=ON \
     -DHEVSIZE_BUILD_BENCHMARKS=OFF >/dev/null
   cmake --build "$TSAN_DIR" -j "$(nproc)" --target hevsize-server "${TSAN_TESTS[@]}"
@@ -41,5 +41,5 @@ if [ "${HEVSIZE_SKIP_TSAN:-0}" != 1 ]; then
   # makes them (and so the test) fail.
   TSAN_OPTIONS="suppressions=$ROOT/tests/tsan.supp halt_on_error=1 exitcode=66" \
     ctest --test-dir "$TSAN_DIR" --output-on-failure -j 1 \
-      -R "^(server_store_test|server_sizing_service_test|server_reliability_test\.Concurrency)\."
+      -R "^(server_store_test|server_sizing_service_test|server_reliability_test\.Concurrency|server_auth_test|server_tls_test)\."
 fi
