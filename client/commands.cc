@@ -132,7 +132,7 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
   app.allow_extras();
   a->server_opt = app.add_option("--server", cl->server,
                                  "HOST:PORT of the server; default $HEVSIZE_SERVER, else 127.0.0.1:50051; "
-                                 "plaintext (insecure) channel");
+                                 "plaintext (insecure) channel unless --tls-ca");
   app.add_flag("--json", cl->json,
                "one JSON document on stdout: the reply message in proto3 JSON (lowerCamelCase names, fields at "
                "their defaults left out, enums by name, 64-bit integers as strings)");
