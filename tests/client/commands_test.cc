@@ -44,6 +44,25 @@ TEST(ParseCommandLine, GlobalFlagsBeforeOrAfterTheCommand) {
   EXPECT_DOUBLE_EQ(b->timeout_s, 2.5);
 }
 
+TEST(ParseCommandLine, TlsAndTokenFileFlagsAreGlobalAndTheOwnerFilterIsList) {
+  auto a = ParseCommandLine({"--tls-ca", "ca.pem", "--token-file", "t.txt", "--tls-cert", "c.pem", "--tls-key",
+                             "k.pem", "list", "--owner", "alice"},
+                            nullptr);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_EQ(a->tls_ca, "ca.pem");
+  EXPECT_EQ(a->tls_cert, "c.pem");
+  EXPECT_EQ(a->tls_key, "k.pem");
+  EXPECT_EQ(a->token_file, std::optional<std::string>("t.txt"));
+  EXPECT_EQ(a->owner, "alice");
+  auto b = ParseCommandLine({"info", "--tls-ca=ca.pem"}, nullptr);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(b->tls_ca, "ca.pem");
+  EXPECT_EQ(b->token_file, std::nullopt);
+  EXPECT_THAT(ParseCommandLine({"info", "--token", "secret"}, nullptr),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("unknown flag --token")))
+      << "no flag takes the token itself";
+}
+
 TEST(ParseCommandLine, ServerFromEnvironmentThenDefault) {
   auto env = ParseCommandLine({"cycles"}, "env:7");
   ASSERT_TRUE(env.ok());
