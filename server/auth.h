@@ -11,8 +11,9 @@
 //              as the same owner) only with the same ROLE.
 //   ROLE       reader | submitter | admin
 //   SHA256HEX  64 hex digits: the SHA-256 of the token (never the token).
-//              The token itself is 16 to 4096 printable ASCII characters
-//              without spaces, e.g. `openssl rand -hex 32`; its hash:
+//              The token itself: printable ASCII without spaces, at most
+//              4096 characters (the client's limit); make it random and
+//              long, e.g. `openssl rand -hex 32`; its hash:
 //              `printf %s "$TOKEN" | sha256sum`.
 // A bad line is a start-up error naming its line number (never the file's
 // path or contents).
