@@ -17,10 +17,13 @@ target_link_libraries(hevsize_store
 find_package(prometheus-cpp CONFIG REQUIRED)
 add_library(hevsize_server_lib STATIC
   fingerprint.cc cycle_registry.cc evaluation_cache.cc study_record.cc study_manager.cc request_pricing.cc
-  sizing_service.cc metrics.cc health_probe.cc)
+  sizing_service.cc metrics.cc health_probe.cc auth.cc tls.cc)
 target_compile_definitions(hevsize_server_lib PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+# auth.cc and tls.cc: tokens (CRYPTO_memcmp) and certificate checks (PEM,
+# X509) through OpenSSL; gRPC core's C security API for the token check on
+# plaintext ports.
 target_link_libraries(hevsize_server_lib PUBLIC
-  hevsize_store hevsize_api hevsize_proto gRPC::grpc++
+  hevsize_store hevsize_api hevsize_proto gRPC::grpc++ gRPC::grpc OpenSSL::Crypto
   PRIVATE prometheus-cpp::core prometheus-cpp::pull)
 
 add_executable(hevsize-server main.cc rpc_logging.cc)

@@ -17,6 +17,7 @@
 #include "api/display.h"
 #include "engine/common/log.h"
 #include "engine/common/version.h"
+#include "server/auth.h"
 #include "server/study_record.h"
 #include "server/fingerprint.h"
 
@@ -70,6 +71,7 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
   p->set_message(s.message);
   p->set_created_unix_s(s.created_ms / 1000.0);
   p->set_finished_unix_s(s.finished_ms / 1000.0);
+  p->set_owner(s.owner);
   if (!s.result.empty()) {
     hevsize::v1::StudyResult result;
     if (!result.ParseFromString(s.result)) return InternalError("study " + s.id + ": the stored result does not parse");
@@ -188,7 +190,7 @@ HEVSIZE_GUARDED(LookupDesigns, hevsize::v1::LookupDesignsRequest, hevsize::v1::L
 HEVSIZE_GUARDED(PutCycle, hevsize::v1::PutCycleRequest, hevsize::v1::Cycle)
 #undef HEVSIZE_GUARDED
 
-grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest* req,
+grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext* context, const hevsize::v1::SubmitStudyRequest* req,
                                             hevsize::v1::Study* resp) {
   if (req->request_id().size() > 128) return Invalid("request_id is longer than 128 characters");
   auto spec = api::StudySpecFromProto(req->spec());
@@ -199,7 +201,7 @@ grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext*, const hevsiz
   auto ctx = manager_->ContextFor(*model, spec->cycles, spec->dp);
   if (!ctx.ok()) return ToGrpc(ctx.status());
   HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));
-  auto study = manager_->Submit(req->request_id(), *spec, *model);
+  auto study = manager_->Submit(req->request_id(), *spec, *model, OwnerFor(*context));
   if (!study.ok()) return ToGrpc(study.status());
   return ToGrpc(StudyToProto(store_, *study, false, resp));
 }
@@ -223,7 +225,8 @@ grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsiz
                    std::to_string(kMaxPageSize) + "]");
   }
   if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
-  auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token());
+  auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token(),
+                                  req->owner());
   if (!page.ok()) return ToGrpc(page.status());
   for (const StoredStudy& s : page->first) {
     hevsize::v1::Study* study = resp->add_studies();
@@ -234,9 +237,10 @@ grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsiz
   return grpc::Status::OK;
 }
 
-grpc::Status SizingServiceImpl::DoCancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest* req,
+grpc::Status SizingServiceImpl::DoCancelStudy(grpc::ServerContext* context, const hevsize::v1::CancelStudyRequest* req,
                                             hevsize::v1::Study* resp) {
   if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
+  if (const grpc::Status may = CheckMayCancelStudy(store_, *context, req->id()); !may.ok()) return may;
   auto s = manager_->Cancel(req->id());
   if (!s.ok()) return ToGrpc(s.status());
   return ToGrpc(StudyToProto(store_, *s, false, resp));
