@@ -43,7 +43,7 @@ struct DpBackwardPassResult {
 DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
                                        DpWorkspace& ws, const CancellationToken* cancel);
 
-// The backward kernel: the best control of one gear for every node i in
+// The backward kernel (DpActiveKernel()): the best control of one gear for every node i in
 // [i0, i1) at once (controls in the outer loop, nodes in the inner one,
 // branch-free), by exactly the rule and in the order of DpBestControl
 // (dp_forward_pass.h), so that both give identical node values.
@@ -53,9 +53,31 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
 //   scratch        4 x grid.nodes doubles of working memory
 // Unreachable nodes get kDpUnreachableCost and kDpHardInfeasibleLevel (level
 // set) or 1 (naive).
+// The implementations of the backward kernel. kScalar is portable (the
+// reference); kAvx2 (x86-64 CPUs with AVX2, chosen at run time) runs 4 nodes
+// per instruction. Both give bit-identical results on every CPU: the AVX2
+// kernel performs per node and control the scalar kernel's IEEE operations in
+// the same order and is compiled without FMA (no contraction), so results and
+// cache keys do not depend on the machine's ISA.
+enum class DpKernel { kScalar, kAvx2 };
+const char* DpKernelName(DpKernel kernel);  // "scalar", "avx2"
+// True when `kernel` can run on this CPU (kScalar always).
+bool DpKernelAvailable(DpKernel kernel);
+// The kernel that RunDpBackwardPass and DpBestControlBlock use: kAvx2 when
+// available, unless the environment variable HEVSIZE_DP_KERNEL=scalar (read
+// once per process) selects the portable one. Thread-safe.
+DpKernel DpActiveKernel();
+
 void DpBestControlBlock(bool level_set, const double* fuel, const double* power, int num_controls,
                         const double* j_next, const double* l_next, const DpGrid& grid, const DpNodeArrays& nodes,
                         int i0, int i1, double* q_out, double* l_out, double* scratch);
+// DpBestControlBlock with a given kernel, which must be available (a bug
+// otherwise). The AVX2 kernel does not use `scratch` and falls back to the
+// scalar one for blocks of fewer than 4 nodes.
+void DpBestControlBlockWith(DpKernel kernel, bool level_set, const double* fuel, const double* power,
+                            int num_controls, const double* j_next, const double* l_next, const DpGrid& grid,
+                            const DpNodeArrays& nodes, int i0, int i1, double* q_out, double* l_out,
+                            double* scratch);
 
 }  // namespace hevsize::engine
 
