@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -195,14 +196,16 @@ __attribute__((target("avx2"))) void BestControlBlockAvx2(const double* fuel, co
           const __m256d disc =
               _mm256_sub_pd(_mm256_loadu_pd(na.voc2 + i), _mm256_mul_pd(_mm256_loadu_pd(r4_table + i), v_p));
           const __m256d disc_ok = _mm256_cmp_pd(disc, v_zero, _CMP_GE_OQ);
+          const __m256d voc = _mm256_loadu_pd(na.voc + i);
           __m256d current, next;
-          if (p != 0) {
+          if (p != 0 || _mm256_movemask_pd(_mm256_cmp_pd(voc, v_zero, _CMP_GT_OQ)) != 0xF) {
             const __m256d root = _mm256_sqrt_pd(_mm256_and_pd(disc, disc_ok));  // disc >= 0 ? disc : +0
-            current = _mm256_div_pd(v_two_p, _mm256_add_pd(_mm256_loadu_pd(na.voc + i), root));
+            current = _mm256_div_pd(v_two_p, _mm256_add_pd(voc, root));
             next = _mm256_sub_pd(soc, _mm256_mul_pd(current, v_spa));
           } else {
-            // P = +-0: the current is 2P/(V_oc + sqrt(V_oc^2)) = +-0 (V_oc > 0)
-            // and SOC - (+-0)*Ts/C_b = SOC, bit for bit, without the divider.
+            // P = +-0 and V_oc > 0: the current 2P/(V_oc + sqrt(disc)) is +-0
+            // (only compared with the limits) and SOC - (+-0)*Ts/C_b = SOC,
+            // bit for bit, without the square root and the division.
             current = v_zero;
             next = soc;
           }
@@ -462,6 +465,8 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
   std::atomic<bool> stop_slot[2] = {false, false};
   std::atomic<bool> cancelled{false};
   SpinBarrier barrier(n_threads);
+  const auto start = std::chrono::steady_clock::now();
+  auto setup_end = start;
   auto work = [&](int t) {
     const int i0 = BlockStart(n_nodes, t, n_threads);
     const int i1 = BlockStart(n_nodes, t + 1, n_threads);
@@ -483,6 +488,7 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
       }
     }
     barrier.Wait();
+    if (t == 0) setup_end = std::chrono::steady_clock::now();
     for (int k = n_stages - 1; k >= 0; --k) {
       const double* j_next = ws.value(k + 1);
       const double* l_next = ws.level(k + 1);
@@ -529,6 +535,7 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
   }
   result.evaluations = evaluations * n_nodes;
   result.cancelled = cancelled.load();
+  result.setup_s = std::chrono::duration<double>(setup_end - start).count();
   return result;
 }
 

@@ -36,6 +36,7 @@ namespace hevsize::engine {
 struct DpBackwardPassResult {
   bool cancelled = false;        // the token fired; layers below the stop are not filled
   std::int64_t evaluations = 0;  // state-control evaluations: sum of controls over stages and gears, x nodes
+  double setup_s = 0;            // wall time of the stage tables and the terminal layer (all threads)
 };
 
 // Fills the stage tables and layers N .. 0 of `ws`, which Prepare() sized for

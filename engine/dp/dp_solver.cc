@@ -75,7 +75,8 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
   const auto t1 = std::chrono::steady_clock::now();
   const DpBackwardPassResult backward = RunDpBackwardPass(pt, cycle, o, ws, cancel);
   const auto t2 = std::chrono::steady_clock::now();
-  r.backward_s = Seconds(t1, t2);
+  r.setup_s = Seconds(t0, t1) + backward.setup_s;  // workspace, stage tables, terminal layer
+  r.backward_s = Seconds(t1, t2) - backward.setup_s;
   r.evaluations = backward.evaluations;
   r.distance_km = ComputeCycleStats(cycle).distance_m / 1000.0;
   if (backward.cancelled) {

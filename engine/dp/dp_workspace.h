@@ -36,24 +36,29 @@
 
 namespace hevsize::engine {
 
-// A double array that grows but is never shrunk or zero-filled.
+// A double array that grows but is never shrunk or zero-filled. Large
+// arrays (>= 2 MiB) are aligned to 2 MiB and, on Linux, advised for
+// transparent huge pages (madvise MADV_HUGEPAGE): the value and level tables
+// of a C-WTVC solve (45 MB) then take ~20 page faults on first touch instead
+// of ~11000, which is most of a fresh process's setup.
 class DpBuffer {
  public:
   // Capacity >= n afterwards; reallocates (contents lost) only when n grows.
-  void Resize(size_t n) {
-    if (n > capacity_) {
-      data_.reset(new double[n]);
-      capacity_ = n;
-    }
-  }
+  void Resize(size_t n);
   double* data() { return data_.get(); }
   const double* data() const { return data_.get(); }
-  double& operator[](size_t i) { return data_[i]; }
-  double operator[](size_t i) const { return data_[i]; }
+  double& operator[](size_t i) { return data_.get()[i]; }
+  double operator[](size_t i) const { return data_.get()[i]; }
   size_t capacity() const { return capacity_; }
 
  private:
-  std::unique_ptr<double[]> data_;
+  struct Free {
+    Free() : alignment(alignof(double)) {}
+    explicit Free(size_t a) : alignment(a) {}
+    size_t alignment;
+    void operator()(double* p) const;
+  };
+  std::unique_ptr<double[], Free> data_;
   size_t capacity_ = 0;
 };
 

@@ -11,8 +11,7 @@ namespace hevsize::engine {
 
 size_t StageControls::memory_bytes() const {
   return gears_.capacity() * sizeof(StageGear) +
-         (motor_torque_.capacity() + fuel_g_.capacity() + power_w_.capacity() + wheel_torque_.capacity() +
-          wheel_speed_.capacity() + mean_speed_.capacity()) *
+         (3 * control_capacity_ + wheel_torque_.capacity() + wheel_speed_.capacity() + mean_speed_.capacity()) *
              sizeof(double);
 }
 
@@ -29,9 +28,12 @@ void StageControls::Resize(const Powertrain& pt, const DriveCycle& cycle, int to
   slots_ = SlotsPerGear(torque_controls);
   const size_t cells = static_cast<size_t>(num_stages_) * num_gears_;
   gears_.assign(cells, StageGear{});
-  motor_torque_.assign(cells * slots_, 0.0);
-  fuel_g_.assign(cells * slots_, 0.0);
-  power_w_.assign(cells * slots_, 0.0);
+  if (cells * slots_ > control_capacity_) {
+    control_capacity_ = cells * slots_;
+    motor_torque_.reset(new double[control_capacity_]);  // default-initialized: not zeroed
+    fuel_g_.reset(new double[control_capacity_]);
+    power_w_.reset(new double[control_capacity_]);
+  }
   wheel_torque_.assign(num_stages_, 0.0);
   wheel_speed_.assign(num_stages_, 0.0);
   mean_speed_.assign(num_stages_, 0.0);
@@ -54,11 +56,14 @@ void StageControls::BuildStages(const Powertrain& pt, const DriveCycle& cycle, i
     for (int g = 0; g < num_gears_; ++g) {
       StageGear& sg = gears_[Index(k, g)];
       sg = StageGear{};
-      double* tm = &motor_torque_[Index(k, g) * slots_];
-      double* fuel = &fuel_g_[Index(k, g) * slots_];
-      double* power = &power_w_[Index(k, g) * slots_];
-      if (v <= 0) {  // standstill: engine off, no torque
+      double* tm = motor_torque_.get() + Index(k, g) * slots_;
+      double* fuel = fuel_g_.get() + Index(k, g) * slots_;
+      double* power = power_w_.get() + Index(k, g) * slots_;
+      if (v <= 0) {  // standstill: engine off, no torque, no fuel, no battery power
         sg.num_controls = 1;
+        tm[0] = 0.0;
+        fuel[0] = 0.0;
+        power[0] = 0.0;
         continue;
       }
       const double ratio = pt.Ratio(g + 1);

@@ -29,6 +29,7 @@
 #ifndef HEVSIZE_ENGINE_DP_STAGE_CONTROLS_H_
 #define HEVSIZE_ENGINE_DP_STAGE_CONTROLS_H_
 
+#include <memory>
 #include <vector>
 
 #include "engine/cycle/drive_cycle.h"
@@ -64,9 +65,9 @@ class StageControls {
 
   const StageGear& gear(int stage, int g) const { return gears_[Index(stage, g)]; }
   // Control c of gear g (0-based gear index) at `stage`, c < num_controls.
-  const double* motor_torque(int stage, int g) const { return &motor_torque_[Index(stage, g) * slots_]; }
-  const double* fuel_g(int stage, int g) const { return &fuel_g_[Index(stage, g) * slots_]; }
-  const double* battery_power_w(int stage, int g) const { return &power_w_[Index(stage, g) * slots_]; }
+  const double* motor_torque(int stage, int g) const { return motor_torque_.get() + Index(stage, g) * slots_; }
+  const double* fuel_g(int stage, int g) const { return fuel_g_.get() + Index(stage, g) * slots_; }
+  const double* battery_power_w(int stage, int g) const { return power_w_.get() + Index(stage, g) * slots_; }
 
   // Wheel demand of the stage (eq. 2.9).
   double wheel_torque_nm(int stage) const { return wheel_torque_[stage]; }
@@ -83,9 +84,14 @@ class StageControls {
   int slots_ = 0;
   int torque_controls_ = 0;
   std::vector<StageGear> gears_;
-  std::vector<double> motor_torque_;
-  std::vector<double> fuel_g_;
-  std::vector<double> power_w_;
+  // Per (stage, gear) slots_ controls, of which num_controls are written by
+  // BuildStages (the rest is never read). Uninitialized, so that Resize()
+  // does not zero-fill (and fault in) ~5 MB serially before the threads
+  // build their stages; grown only, like the workspace's tables.
+  size_t control_capacity_ = 0;
+  std::unique_ptr<double[]> motor_torque_;
+  std::unique_ptr<double[]> fuel_g_;
+  std::unique_ptr<double[]> power_w_;
   std::vector<double> wheel_torque_;
   std::vector<double> wheel_speed_;
   std::vector<double> mean_speed_;

@@ -8,3 +8,6 @@ foreach(src ${HEVSIZE_BENCHMARKS})
   target_link_libraries(${name} PRIVATE hevsize_engine benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE HEVSIZE_SHARED_DIR="${HEVSIZE_SHARED_DIR}")
 endforeach()
+# dp_solver_benchmark also times `hevsize-engine evaluate` as a whole process.
+target_compile_definitions(dp_solver_benchmark PRIVATE HEVSIZE_ENGINE_BIN="$<TARGET_FILE:hevsize-engine>")
+add_dependencies(dp_solver_benchmark hevsize-engine)

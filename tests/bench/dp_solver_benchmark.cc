@@ -4,16 +4,35 @@
 // with a message when absent). Run:
 //   build/tests/bench/dp_solver_benchmark --benchmark_counters_tabular=true
 // Counters: stages, soc_nodes, controls (per gear), evals_per_s (state-control
-// evaluations of the backward pass per second), fuel_g, workspace_mb and
-// peak_rss_mb (the process's VmHWM).
+// evaluations of the backward pass per second), fuel_g, workspace_mb,
+// peak_rss_mb (the process's VmHWM), and the split of one solve in ms:
+// setup_ms (workspace, stage tables, terminal layer), backward_ms, forward_ms.
+// The kernel is the CPU's best (DpActiveKernel(): avx2 where available);
+// HEVSIZE_DP_KERNEL=scalar runs the portable one.
+//
+// BM_EvaluateProcess runs `hevsize-engine evaluate --threads N --cycle
+// cwtvc.csv` as a whole process per iteration (the way a user and the server
+// see one evaluation: process start, cycle, performance check and achievable
+// trace, DP, output); BM_ProcessStart runs `hevsize-engine --version` (the
+// cost of starting the binary). child_cpu_ms: the child's CPU time (user +
+// system, all threads), which a busy machine does not inflate as it does the
+// wall time.
 #include <benchmark/benchmark.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>  // environ
 
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_backward_pass.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/powertrain.h"
 
@@ -46,13 +65,18 @@ void Run(benchmark::State& state, const DesignVariables& design, DpOptions optio
   const Powertrain pt = Powertrain::Create(PaperModel(), design).value();
   DpSolver solver(options);
   DpResult r;
+  double setup_s = 0, backward_s = 0, forward_s = 0;
   for (auto _ : state) {
     r = solver.Solve(pt, *cycle);
     // The const overload: benchmark 1.7's non-const DoNotOptimize ("+m,r")
     // miscompiles with a double member under GCC -O3 (it zeroed r.fuel_g).
     const double fuel = r.fuel_g;
     benchmark::DoNotOptimize(fuel);
+    setup_s += r.setup_s;
+    backward_s += r.backward_s;
+    forward_s += r.forward_s;
   }
+  const double n = static_cast<double>(state.iterations());
   state.counters["stages"] = r.stages;
   state.counters["soc_nodes"] = r.soc_nodes;
   state.counters["controls"] = r.torque_controls;
@@ -62,6 +86,10 @@ void Run(benchmark::State& state, const DesignVariables& design, DpOptions optio
   state.counters["fuel_g"] = benchmark::Counter(r.fuel_g);
   state.counters["workspace_mb"] = r.memory_bytes / 1048576.0;
   state.counters["peak_rss_mb"] = PeakRssMb();
+  state.counters["setup_ms"] = 1e3 * setup_s / n;
+  state.counters["backward_ms"] = 1e3 * backward_s / n;
+  state.counters["forward_ms"] = 1e3 * forward_s / n;
+  state.SetLabel(DpKernelName(DpActiveKernel()));
 }
 
 // One baseline evaluation at the default grid, 1 and 2 threads.
@@ -102,6 +130,65 @@ void BM_DpConvergencePaperOptimum(benchmark::State& state) {
   Run(state, PaperOptimumDesign(), o);
 }
 BENCHMARK(BM_DpConvergencePaperOptimum)->Apply(ConvergenceArgs)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Runs `argv` as a child process with stdout and stderr to /dev/null and
+// waits for it; false when it cannot start or exits non-zero. Adds the
+// child's CPU time (user + system, all its threads) to *cpu_s.
+bool RunProcess(const std::vector<std::string>& args, double* cpu_s) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return false;
+  int status = 0;
+  rusage usage{};
+  if (wait4(pid, &status, 0, &usage) != pid) return false;
+  *cpu_s += usage.ru_utime.tv_sec + 1e-6 * usage.ru_utime.tv_usec + usage.ru_stime.tv_sec +
+            1e-6 * usage.ru_stime.tv_usec;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// One baseline C-WTVC evaluation as a whole hevsize-engine process.
+void BM_EvaluateProcess(benchmark::State& state) {
+  if (Cwtvc() == nullptr) {
+    state.SkipWithError("shared/cycles/cwtvc.csv not found; skipped");
+    return;
+  }
+  const std::vector<std::string> args = {HEVSIZE_ENGINE_BIN, "evaluate", "--threads",
+                                         std::to_string(state.range(0)), "--cycle",
+                                         std::string(HEVSIZE_SHARED_DIR) + "/cycles/cwtvc.csv"};
+  double cpu_s = 0;
+  for (auto _ : state) {
+    if (!RunProcess(args, &cpu_s)) {
+      state.SkipWithError("hevsize-engine evaluate failed");
+      return;
+    }
+  }
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  state.counters["child_cpu_ms"] = 1e3 * cpu_s / static_cast<double>(state.iterations());
+  state.SetLabel(DpKernelName(DpActiveKernel()));
+}
+BENCHMARK(BM_EvaluateProcess)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Starting the binary: `hevsize-engine --version`.
+void BM_ProcessStart(benchmark::State& state) {
+  const std::vector<std::string> args = {HEVSIZE_ENGINE_BIN, "--version"};
+  double cpu_s = 0;
+  for (auto _ : state) {
+    if (!RunProcess(args, &cpu_s)) {
+      state.SkipWithError("hevsize-engine --version failed");
+      return;
+    }
+  }
+  state.counters["child_cpu_ms"] = 1e3 * cpu_s / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ProcessStart)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace hevsize::engine
