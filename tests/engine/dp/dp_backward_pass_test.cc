@@ -2,11 +2,14 @@
 //
 // The DP's backward pass (engine/dp/dp_backward_pass.h): the terminal layer,
 // a standstill stage by hand, the block kernel against the scalar one of the
-// forward pass at every node, bit-identical tables for any thread count, the
+// forward pass at every node, the AVX2 kernel against the portable block
+// kernel bit for bit, bit-identical tables for any thread count, the
 // evaluation count and cancellation.
 #include "engine/dp/dp_backward_pass.h"
 
 #include <algorithm>
+#include <cstring>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -131,6 +134,88 @@ TEST(DpBackwardPassTest, BlockKernelMatchesTheScalarKernelAtEveryNode) {
     }
     EXPECT_GT(compared, 1000);
   }
+}
+
+TEST(DpBackwardPassTest, KernelSelection) {
+  EXPECT_STREQ(DpKernelName(DpKernel::kScalar), "scalar");
+  EXPECT_STREQ(DpKernelName(DpKernel::kAvx2), "avx2");
+  EXPECT_TRUE(DpKernelAvailable(DpKernel::kScalar));
+  EXPECT_TRUE(DpKernelAvailable(DpActiveKernel()));
+}
+
+// Bitwise equality (tells -0 from +0, unlike ==).
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+TEST(DpBackwardPassTest, Avx2KernelMatchesThePortableKernelBitForBit) {
+  if (!DpKernelAvailable(DpKernel::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  // The default grid (161 nodes), the coarse one (41), and a small battery
+  // (bat_ah 0.5: many candidates beyond the current limits or the window);
+  // the layers of a real backward pass, then the same layers with
+  // unreachable cells, hard levels and signed zeros mixed in; blocks of every
+  // alignment, including ones shorter than a vector (the AVX2 kernel falls
+  // back) and ones that end inside a vector.
+  DesignVariables small = BaselineDesign();
+  small.bat_ah = 0.5;
+  struct Case {
+    const char* label;
+    Powertrain pt;
+    double soc_step;
+  };
+  const Case cases[] = {{"baseline, default grid", Baseline(), 0.0025},
+                        {"baseline, coarse grid", Baseline(), 0.01},
+                        {"bat_ah 0.5, default grid", Powertrain::Create(PaperModel(), small).value(), 0.0025}};
+  const DriveCycle cycle = Trip();
+  int compared = 0;
+  for (const Case& cs : cases) {
+    for (DpBoundaryMethod m : {DpBoundaryMethod::kLevelSet, DpBoundaryMethod::kNaive}) {
+      SCOPED_TRACE(std::string(cs.label) + ", " + DpBoundaryMethodName(m));
+      const bool level_set = m == DpBoundaryMethod::kLevelSet;
+      DpOptions o = Coarse(m);
+      o.soc_step = cs.soc_step;
+      o.torque_controls = 11;
+      DpWorkspace ws;
+      ws.Prepare(cs.pt, cycle, o);
+      RunDpBackwardPass(cs.pt, cycle, o, ws, nullptr);
+      const DpNodeArrays na = ws.node_arrays();
+      const int n = ws.nodes();
+      std::vector<double> scratch(4 * n);
+      for (int variant = 0; variant < 2; ++variant) {
+        for (int k = 0; k < ws.stages(); ++k) {
+          for (int g = 0; g < ws.gears(); ++g) {
+            const StageGear& sg = ws.controls().gear(k, g);
+            if (sg.num_controls == 0) continue;
+            std::vector<double> jn(ws.value(k + 1) + g * n, ws.value(k + 1) + (g + 1) * n);
+            std::vector<double> ln(ws.level(k + 1) + g * n, ws.level(k + 1) + (g + 1) * n);
+            if (variant == 1) {
+              for (int i = 0; i < n; ++i) {
+                if (i % 7 == 3) jn[i] = kDpUnreachableCost;
+                if (i % 5 == 1) ln[i] = kDpHardInfeasibleLevel;
+                if (i % 11 == 4) ln[i] = -0.0;
+                if (i % 13 == 6) ln[i] = 0.0;
+              }
+            }
+            const std::pair<int, int> blocks[] = {{0, n}, {1, n}, {3, n - 2}, {0, 4}, {5, 9}, {2, 5}, {n - 6, n}};
+            for (const auto& [i0, i1] : blocks) {
+              std::vector<double> q_ref(n, 7.0), l_ref(n, 7.0), q(n, 7.0), l(n, 7.0);
+              DpBestControlBlockWith(DpKernel::kScalar, level_set, ws.controls().fuel_g(k, g),
+                                     ws.controls().battery_power_w(k, g), sg.num_controls, jn.data(), ln.data(),
+                                     ws.grid(), na, i0, i1, q_ref.data(), l_ref.data(), scratch.data());
+              DpBestControlBlockWith(DpKernel::kAvx2, level_set, ws.controls().fuel_g(k, g),
+                                     ws.controls().battery_power_w(k, g), sg.num_controls, jn.data(), ln.data(),
+                                     ws.grid(), na, i0, i1, q.data(), l.data(), scratch.data());
+              // Equal inside the block, untouched (7) outside it.
+              ASSERT_TRUE(SameBits(q, q_ref)) << "stage " << k << " gear " << g << " block " << i0 << ".." << i1;
+              ASSERT_TRUE(SameBits(l, l_ref)) << "stage " << k << " gear " << g << " block " << i0 << ".." << i1;
+              ++compared;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 5000);
 }
 
 TEST(DpBackwardPassTest, TablesAreBitIdenticalForAnyThreadCount) {
