@@ -466,6 +466,7 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
   std::atomic<bool> cancelled{false};
   SpinBarrier barrier(n_threads);
   const auto start = std::chrono::steady_clock::now();
+  const bool fresh = ws.tables_fresh();
   auto setup_end = start;
   auto work = [&](int t) {
     const int i0 = BlockStart(n_nodes, t, n_threads);
@@ -473,6 +474,12 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
     double* q = ws.q(t);
     double* lq = ws.lq(t);
     double* sc = ws.scratch(t);
+    // Map fresh value/level pages in parallel (each thread its share), all
+    // before anyone writes a table value.
+    if (fresh) {
+      ws.TouchTables(t, n_threads);
+      barrier.Wait();
+    }
     // Stage tables for this thread's share of the stages.
     controls.BuildStages(pt, cycle, BlockStart(n_stages, t, n_threads), BlockStart(n_stages, t + 1, n_threads));
     // Terminal layer: J_N = 0; L_N = SOC_0 - SOC (level set) or +-1 (naive).
@@ -528,6 +535,7 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
     work(0);
     for (std::thread& th : pool) th.join();
   }
+  ws.ClearTablesFresh();
   DpBackwardPassResult result;
   std::int64_t evaluations = 0;
   for (int k = 0; k < n_stages; ++k) {

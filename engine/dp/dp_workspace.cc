@@ -56,8 +56,10 @@ void DpWorkspace::Prepare(const Powertrain& pt, const DriveCycle& cycle, const D
   gears_ = pt.num_gears();
   const int n_nodes = grid_.nodes;
   controls_.Resize(pt, cycle, options.torque_controls);
-  value_.Resize((stages_ + 1) * layer());
-  level_.Resize((stages_ + 1) * layer());
+  const size_t cells = (stages_ + 1) * layer();
+  tables_fresh_ = tables_fresh_ || cells > value_.capacity() || cells > level_.capacity();
+  value_.Resize(cells);
+  level_.Resize(cells);
   soc_.resize(n_nodes);
   voc_.resize(n_nodes);
   r_dis_.resize(n_nodes);
@@ -86,8 +88,20 @@ void DpWorkspace::Prepare(const Powertrain& pt, const DriveCycle& cycle, const D
   }
 }
 
+void DpWorkspace::TouchTables(int t, int threads) {
+  constexpr size_t kStride = 4096 / sizeof(double);
+  const size_t cells = (stages_ + 1) * layer();
+  const size_t pages = (cells + kStride - 1) / kStride;
+  const size_t first = pages * t / threads, last = pages * (t + 1) / threads;
+  for (size_t p = first; p < last; ++p) {
+    value_[p * kStride] = 0.0;
+    level_[p * kStride] = 0.0;
+  }
+}
+
 void DpWorkspace::Reserve(int stages, int gears, int nodes) {
   const size_t cells = static_cast<size_t>(stages + 1) * gears * nodes;
+  tables_fresh_ = tables_fresh_ || cells > value_.capacity() || cells > level_.capacity();
   value_.Resize(cells);
   level_.Resize(cells);
 }

@@ -111,6 +111,16 @@ class DpWorkspace {
   double* lq(int t) { return lq_[t].data(); }
   double* scratch(int t) { return scratch_[t].data(); }
 
+  // True after a Prepare() that (re)allocated the value and level tables:
+  // their pages are not mapped yet (a fresh process, a larger problem).
+  bool tables_fresh() const { return tables_fresh_; }
+  // Writes one double per 4 KiB of share t of `threads` of the value and level
+  // tables (the values are overwritten later), so that the threads map the
+  // pages, and the OS zeroes them, in parallel and up front instead of
+  // serially on the backward pass's first writes. Thread-safe for distinct t.
+  void TouchTables(int t, int threads);
+  void ClearTablesFresh() { tables_fresh_ = false; }
+
   // Working memory of the solve: the stage tables, J and L (capacities), the
   // four node arrays the kernel reads besides SOC, and the per-thread q/lq.
   size_t memory_bytes() const;
@@ -120,6 +130,7 @@ class DpWorkspace {
   int stages_ = 0;
   int gears_ = 0;
   int threads_ = 1;
+  bool tables_fresh_ = false;
   StageControls controls_;
   DpBuffer value_;                               // J: (N+1) x gears x nodes
   DpBuffer level_;                               // L: same
