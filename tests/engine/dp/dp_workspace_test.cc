@@ -1,10 +1,12 @@
 // Copyright 2026 The hevsize Authors.
 //
 // DpWorkspace (engine/dp/dp_workspace.h): the grid of the paper battery, the
-// sizes and node arrays after Prepare(), the working-memory figure, and reuse
-// without reallocation when the dimensions fit.
+// sizes and node arrays after Prepare(), the working-memory figure, reuse
+// without reallocation when the dimensions fit, fresh tables and their
+// parallel first touch, and DpBuffer's growth and alignment.
 #include "engine/dp/dp_workspace.h"
 
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -116,6 +118,39 @@ TEST(DpWorkspaceTest, ReusesItsTablesWhenTheDimensionsFit) {
   ws.Prepare(pt, Cycle(81), o);  // larger: grows
   EXPECT_EQ(ws.stages(), 80);
   EXPECT_GT(ws.memory_bytes(), bytes);
+}
+
+TEST(DpWorkspaceTest, TablesAreFreshUntilTouchedAndAfterGrowing) {
+  const Powertrain pt = Baseline();
+  DpOptions o;
+  o.soc_step = 0.1;  // 5 nodes
+  DpWorkspace ws;
+  EXPECT_FALSE(ws.tables_fresh());
+  ws.Prepare(pt, Cycle(41), o);
+  EXPECT_TRUE(ws.tables_fresh());
+  // Two shares cover every 4 KiB page of both tables: 41 x 9 x 5 doubles
+  // = 14760 bytes, pages at cells 0, 512, 1024, 1536; TouchTables writes 0.
+  ws.value(0)[512] = 1.0;
+  ws.level(0)[1536] = 1.0;
+  ws.TouchTables(0, 2);
+  ws.TouchTables(1, 2);
+  EXPECT_EQ(ws.value(0)[512], 0.0);
+  EXPECT_EQ(ws.level(0)[1536], 0.0);
+  ws.ClearTablesFresh();
+  ws.Prepare(pt, Cycle(21), o);  // fits: the pages are mapped already
+  EXPECT_FALSE(ws.tables_fresh());
+  ws.Prepare(pt, Cycle(81), o);  // grows: new pages
+  EXPECT_TRUE(ws.tables_fresh());
+}
+
+TEST(DpBufferTest, LargeBuffersAreAlignedToHugePages) {
+  DpBuffer small, large;
+  small.Resize(100);
+  large.Resize((size_t{3} << 20) / sizeof(double));  // 3 MiB
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(small.data()) % 64, 0u);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(large.data()) % (size_t{2} << 20), 0u);
+  large[large.capacity() - 1] = 2.5;  // the whole capacity is usable
+  EXPECT_EQ(large[large.capacity() - 1], 2.5);
 }
 
 TEST(DpBufferTest, GrowsButNeverShrinks) {
