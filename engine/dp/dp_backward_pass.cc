@@ -195,21 +195,24 @@ __attribute__((target("avx2"))) void BestControlBlockAvx2(const double* fuel, co
           const __m256d soc = _mm256_loadu_pd(na.soc + i);
           const __m256d disc =
               _mm256_sub_pd(_mm256_loadu_pd(na.voc2 + i), _mm256_mul_pd(_mm256_loadu_pd(r4_table + i), v_p));
-          const __m256d disc_ok = _mm256_cmp_pd(disc, v_zero, _CMP_GE_OQ);
           const __m256d voc = _mm256_loadu_pd(na.voc + i);
           __m256d current, next;
           if (p != 0 || _mm256_movemask_pd(_mm256_cmp_pd(voc, v_zero, _CMP_GT_OQ)) != 0xF) {
-            const __m256d root = _mm256_sqrt_pd(_mm256_and_pd(disc, disc_ok));  // disc >= 0 ? disc : +0
-            current = _mm256_div_pd(v_two_p, _mm256_add_pd(voc, root));
+            // sqrt(disc) rather than the scalar kernel's sqrt(disc >= 0 ? disc
+            // : 0): equal where disc >= 0; where disc < 0 the current is NaN,
+            // fails current <= I_max as the scalar kernel's disc >= 0 fails,
+            // and the invalid candidate's values are never used.
+            current = _mm256_div_pd(v_two_p, _mm256_add_pd(voc, _mm256_sqrt_pd(disc)));
             next = _mm256_sub_pd(soc, _mm256_mul_pd(current, v_spa));
           } else {
-            // P = +-0 and V_oc > 0: the current 2P/(V_oc + sqrt(disc)) is +-0
-            // (only compared with the limits) and SOC - (+-0)*Ts/C_b = SOC,
-            // bit for bit, without the square root and the division.
+            // P = +-0 and V_oc > 0: disc = V_oc^2 >= 0, the current
+            // 2P/(V_oc + sqrt(disc)) is +-0 (only compared with the limits)
+            // and SOC - (+-0)*Ts/C_b = SOC, bit for bit, without the square
+            // root and the division.
             current = v_zero;
             next = soc;
           }
-          __m256d valid = _mm256_and_pd(disc_ok, _mm256_cmp_pd(current, v_cmax, _CMP_LE_OQ));
+          __m256d valid = _mm256_cmp_pd(current, v_cmax, _CMP_LE_OQ);
           valid = _mm256_and_pd(valid, _mm256_cmp_pd(current, v_cmin, _CMP_GE_OQ));
           valid = _mm256_and_pd(valid, _mm256_cmp_pd(next, v_lo, _CMP_GE_OQ));
           valid = _mm256_and_pd(valid, _mm256_cmp_pd(next, v_hi, _CMP_LE_OQ));
@@ -259,11 +262,13 @@ __attribute__((target("avx2"))) void BestControlBlockAvx2(const double* fuel, co
             // so the fallback cost follows (level, cost) < (least level so
             // far, fallback cost); an invalid candidate can only set it
             // before the first valid one, which then replaces it.
-            const __m256d better =
-                _mm256_or_pd(_mm256_cmp_pd(level, min_level, _CMP_LT_OQ),
-                             _mm256_and_pd(_mm256_cmp_pd(level, min_level, _CMP_EQ_OQ),
-                                           _mm256_cmp_pd(cost, st_fb_cost[v], _CMP_LT_OQ)));
-            st_fb_cost[v] = _mm256_blendv_pd(st_fb_cost[v], cost, better);
+            // As selects: level < least ? cost : level == least ? (cost <
+            // fb ? cost : fb) : fb, with costs finite and >= 0, is
+            // min(level <= least ? cost : inf, level < least ? inf : fb).
+            const __m256d lower = _mm256_cmp_pd(level, min_level, _CMP_LT_OQ);
+            const __m256d candidate =
+                _mm256_add_pd(cost, _mm256_andnot_pd(_mm256_cmp_pd(level, min_level, _CMP_LE_OQ), v_inf));
+            st_fb_cost[v] = _mm256_min_pd(candidate, _mm256_add_pd(st_fb_cost[v], _mm256_and_pd(lower, v_inf)));
           }
           st_min[v] = _mm256_min_pd(level, min_level);  // level < min ? level : min
         }
