@@ -20,13 +20,8 @@
 namespace hevsize::engine {
 namespace {
 
-// A generation barrier for the threads of one solve: each stage is ~10 us of
-// work per thread, far too short for a condition variable's wake-up latency,
-// so a waiter spins first; after kSpins polls it sleeps on the generation
-// (std::atomic::wait, a futex on Linux) instead of yielding, so that when the
-// OS runs two of the solve's threads on one core (a busy machine) the waiter
-// gives the core to the thread it waits for rather than burning its time
-// slice. The last arriver wakes sleepers only when there are any.
+// A sense-reversing spin barrier for the threads of one solve: each stage is
+// ~0.1 ms of work, far too short for a condition variable's wake-up latency.
 class SpinBarrier {
  public:
   explicit SpinBarrier(int n) : n_(n) {}
@@ -34,24 +29,19 @@ class SpinBarrier {
     const int gen = generation_.load(std::memory_order_acquire);
     if (count_.fetch_add(1, std::memory_order_acq_rel) + 1 == n_) {
       count_.store(0, std::memory_order_relaxed);
-      generation_.fetch_add(1, std::memory_order_acq_rel);
-      if (sleepers_.load(std::memory_order_acquire) > 0) generation_.notify_all();
+      generation_.fetch_add(1, std::memory_order_release);
       return;
     }
-    for (int spins = 0; spins < kSpins; ++spins) {
-      if (generation_.load(std::memory_order_acquire) != gen) return;
+    int spins = 0;
+    while (generation_.load(std::memory_order_acquire) == gen) {
+      if (++spins > 4096) std::this_thread::yield();
     }
-    sleepers_.fetch_add(1, std::memory_order_acq_rel);
-    while (generation_.load(std::memory_order_acquire) == gen) generation_.wait(gen, std::memory_order_acquire);
-    sleepers_.fetch_sub(1, std::memory_order_acq_rel);
   }
 
  private:
-  static constexpr int kSpins = 2000;  // a few microseconds of polling
   const int n_;
   std::atomic<int> count_{0};
   std::atomic<int> generation_{0};
-  std::atomic<int> sleepers_{0};
 };
 
 // DpBestControlBlock for one boundary method. Scratch: best/fallback arrays

@@ -14,7 +14,7 @@
 //
 // Threads: options.threads (at most one per node) share each stage by SOC
 // blocks and build the stage tables (StageControls) for their share of the
-// stages first; a barrier (spin, then sleep) separates the stages. Every node value is
+// stages first; a spin barrier separates the stages. Every node value is
 // computed by one thread in a fixed order, so the tables are bit-identical for
 // any thread count. The cancellation token is polled once per stage.
 //
