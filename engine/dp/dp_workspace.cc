@@ -2,8 +2,37 @@
 #include "engine/dp/dp_workspace.h"
 
 #include <algorithm>
+#include <new>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 
 namespace hevsize::engine {
+
+namespace {
+constexpr size_t kHugePage = size_t{2} << 20;  // 2 MiB
+}  // namespace
+
+void DpBuffer::Free::operator()(double* p) const { ::operator delete[](p, std::align_val_t{alignment}); }
+
+void DpBuffer::Resize(size_t n) {
+  if (n <= capacity_) return;
+  data_.reset();
+  capacity_ = 0;
+  size_t bytes = std::max<size_t>(n, 1) * sizeof(double);
+  const size_t alignment = bytes >= kHugePage ? kHugePage : 64;
+  bytes = (bytes + alignment - 1) / alignment * alignment;
+  // Uninitialized (operator new, not value-initialized): each pass writes
+  // every cell it reads, and the first touch happens in the pass's threads.
+  double* p = static_cast<double*>(::operator new[](bytes, std::align_val_t{alignment}));
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (alignment == kHugePage) madvise(p, bytes, MADV_HUGEPAGE);  // advisory: failure is harmless
+#endif
+  data_ = std::unique_ptr<double[], Free>(p, Free{alignment});
+  capacity_ = n;
+}
 
 DpGrid DpWorkspace::MakeGrid(const Powertrain& pt, const DpOptions& options) {
   const BatteryParameters& bp = pt.params().battery;
@@ -27,8 +56,10 @@ void DpWorkspace::Prepare(const Powertrain& pt, const DriveCycle& cycle, const D
   gears_ = pt.num_gears();
   const int n_nodes = grid_.nodes;
   controls_.Resize(pt, cycle, options.torque_controls);
-  value_.Resize((stages_ + 1) * layer());
-  level_.Resize((stages_ + 1) * layer());
+  const size_t cells = (stages_ + 1) * layer();
+  tables_fresh_ = tables_fresh_ || cells > value_.capacity() || cells > level_.capacity();
+  value_.Resize(cells);
+  level_.Resize(cells);
   soc_.resize(n_nodes);
   voc_.resize(n_nodes);
   r_dis_.resize(n_nodes);
@@ -57,8 +88,20 @@ void DpWorkspace::Prepare(const Powertrain& pt, const DriveCycle& cycle, const D
   }
 }
 
+void DpWorkspace::TouchTables(int t, int threads) {
+  constexpr size_t kStride = 4096 / sizeof(double);
+  const size_t cells = (stages_ + 1) * layer();
+  const size_t pages = (cells + kStride - 1) / kStride;
+  const size_t first = pages * t / threads, last = pages * (t + 1) / threads;
+  for (size_t p = first; p < last; ++p) {
+    value_[p * kStride] = 0.0;
+    level_[p * kStride] = 0.0;
+  }
+}
+
 void DpWorkspace::Reserve(int stages, int gears, int nodes) {
   const size_t cells = static_cast<size_t>(stages + 1) * gears * nodes;
+  tables_fresh_ = tables_fresh_ || cells > value_.capacity() || cells > level_.capacity();
   value_.Resize(cells);
   level_.Resize(cells);
 }

@@ -36,24 +36,29 @@
 
 namespace hevsize::engine {
 
-// A double array that grows but is never shrunk or zero-filled.
+// A double array that grows but is never shrunk or zero-filled. Large
+// arrays (>= 2 MiB) are aligned to 2 MiB and, on Linux, advised for
+// transparent huge pages (madvise MADV_HUGEPAGE): the value and level tables
+// of a C-WTVC solve (45 MB) then take ~20 page faults on first touch instead
+// of ~11000, which is most of a fresh process's setup.
 class DpBuffer {
  public:
   // Capacity >= n afterwards; reallocates (contents lost) only when n grows.
-  void Resize(size_t n) {
-    if (n > capacity_) {
-      data_.reset(new double[n]);
-      capacity_ = n;
-    }
-  }
+  void Resize(size_t n);
   double* data() { return data_.get(); }
   const double* data() const { return data_.get(); }
-  double& operator[](size_t i) { return data_[i]; }
-  double operator[](size_t i) const { return data_[i]; }
+  double& operator[](size_t i) { return data_.get()[i]; }
+  double operator[](size_t i) const { return data_.get()[i]; }
   size_t capacity() const { return capacity_; }
 
  private:
-  std::unique_ptr<double[]> data_;
+  struct Free {
+    Free() : alignment(alignof(double)) {}
+    explicit Free(size_t a) : alignment(a) {}
+    size_t alignment;
+    void operator()(double* p) const;
+  };
+  std::unique_ptr<double[], Free> data_;
   size_t capacity_ = 0;
 };
 
@@ -106,6 +111,16 @@ class DpWorkspace {
   double* lq(int t) { return lq_[t].data(); }
   double* scratch(int t) { return scratch_[t].data(); }
 
+  // True after a Prepare() that (re)allocated the value and level tables:
+  // their pages are not mapped yet (a fresh process, a larger problem).
+  bool tables_fresh() const { return tables_fresh_; }
+  // Writes one double per 4 KiB of share t of `threads` of the value and level
+  // tables (the values are overwritten later), so that the threads map the
+  // pages, and the OS zeroes them, in parallel and up front instead of
+  // serially on the backward pass's first writes. Thread-safe for distinct t.
+  void TouchTables(int t, int threads);
+  void ClearTablesFresh() { tables_fresh_ = false; }
+
   // Working memory of the solve: the stage tables, J and L (capacities), the
   // four node arrays the kernel reads besides SOC, and the per-thread q/lq.
   size_t memory_bytes() const;
@@ -115,6 +130,7 @@ class DpWorkspace {
   int stages_ = 0;
   int gears_ = 0;
   int threads_ = 1;
+  bool tables_fresh_ = false;
   StageControls controls_;
   DpBuffer value_;                               // J: (N+1) x gears x nodes
   DpBuffer level_;                               // L: same

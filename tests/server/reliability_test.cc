@@ -1171,8 +1171,9 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
 // DP run on "short"), so that a fault lands mid-study.
 v1::StudySpec SlowSmallSpec() {
   v1::StudySpec spec = SmallSpec();
-  spec.mutable_dp()->set_soc_step(0.002);
-  spec.mutable_dp()->set_torque_controls(51);
+  // Slow enough to act mid-study after issue 10's ~3x faster DP.
+  spec.mutable_dp()->set_soc_step(0.001);
+  spec.mutable_dp()->set_torque_controls(151);
   return spec;
 }
 

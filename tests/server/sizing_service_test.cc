@@ -664,8 +664,10 @@ TEST_F(ServerTest, StudyNameWithNulOrNewlineIsRefused) {
 v1::EvaluateDesignRequest SlowRequest() {
   v1::EvaluateDesignRequest req;
   *req.mutable_design() = BaselineDesignProto();
+  // Several seconds of DP even with the AVX2 kernel (issue 10 made the DP
+  // ~3x faster): 801 SOC nodes x 401 controls on the built-in cycle.
   req.mutable_dp()->set_soc_step(0.0005);
-  req.mutable_dp()->set_torque_controls(101);
+  req.mutable_dp()->set_torque_controls(401);
   return req;
 }
 
