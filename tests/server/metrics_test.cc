@@ -198,11 +198,7 @@ class ServerMetricsEndpointTest : public ::testing::Test {
     ASSERT_TRUE(server_->Start()) << server_->log();
     port_ = MetricsPort(server_->log());
     ASSERT_GT(port_, 0) << server_->log();
-    v1::PutCycleRequest req;
-    req.set_name("short");
-    req.set_csv(ShortCycleCsv());
-    v1::Cycle resp;
-    ASSERT_TRUE(server_->stub()->PutCycle(Deadline().get(), req, &resp).ok());
+    ASSERT_TRUE(PutShortCycle(server_->stub()).ok());
   }
   void TearDown() override {
     if (server_) server_->Stop();

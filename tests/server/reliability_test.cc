@@ -203,14 +203,6 @@ int RunServerOnce(const std::vector<std::string>& args, const std::string& log, 
 
 using Stub = v1::SizingService::Stub;
 
-grpc::Status PutShortCycle(Stub* stub) {
-  v1::PutCycleRequest req;
-  req.set_name("short");
-  req.set_csv(ShortCycleCsv());
-  v1::Cycle resp;
-  return stub->PutCycle(Deadline().get(), req, &resp);
-}
-
 grpc::Status SubmitStudy(Stub* stub, const v1::StudySpec& spec, const std::string& request_id, v1::Study* study) {
   v1::SubmitStudyRequest req;
   *req.mutable_spec() = spec;

@@ -129,6 +129,14 @@ std::unique_ptr<hevsize::v1::SizingService::Stub> ServerProcess::NewStub() const
   return hevsize::v1::SizingService::NewStub(grpc::CreateChannel(address(), credentials_));
 }
 
+grpc::Status PutShortCycle(hevsize::v1::SizingService::Stub* stub) {
+  hevsize::v1::PutCycleRequest req;
+  req.set_name("short");
+  req.set_csv(ShortCycleCsv());
+  hevsize::v1::Cycle resp;
+  return stub->PutCycle(Deadline().get(), req, &resp);
+}
+
 std::string ShortCycleCsv() {
   std::ostringstream o;
   o << "time_s,speed_mps\n";

@@ -74,6 +74,8 @@ class ServerProcess {
 // A 101 s cycle: launch to 40 km/h, cruise, stop (a DP run takes ~10 ms);
 // the tests upload it as "short".
 std::string ShortCycleCsv();
+// Uploads ShortCycleCsv() as "short" (PutCycle, 30 s deadline).
+grpc::Status PutShortCycle(hevsize::v1::SizingService::Stub* stub);
 // The baseline design (all scales 1, i0 = 4.769).
 hevsize::v1::DesignVariables BaselineDesignProto();
 // Two free variables (motorp, i0) on the "short" cycle, DOE 6, 3 optimizer

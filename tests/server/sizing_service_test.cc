@@ -35,11 +35,7 @@ class ServerTest : public ::testing::Test {
     dir_ = MakeTempDir();
     server_ = std::make_unique<ServerProcess>(dir_, std::vector<std::string>{"--workers", "2"});
     ASSERT_TRUE(server_->Start()) << server_->log();
-    v1::PutCycleRequest req;
-    req.set_name("short");
-    req.set_csv(ShortCycleCsv());
-    v1::Cycle resp;
-    ASSERT_TRUE(server_->stub()->PutCycle(Deadline().get(), req, &resp).ok());
+    ASSERT_TRUE(PutShortCycle(server_->stub()).ok());
   }
   void TearDown() override {
     if (server_) server_->Stop();
