@@ -1,8 +1,11 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/sql/connection.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
@@ -20,6 +23,18 @@ std::string Abbreviate(std::string_view sql, std::size_t max_chars = 72) {
   std::string out = absl::StrJoin(absl::StrSplit(absl::string_view(sql.data(), sql.size()), absl::ByAnyChar(" \n\t"), absl::SkipEmpty()), " ");
   if (out.size() > max_chars) out = absl::StrCat(out.substr(0, max_chars), "...");
   return out;
+}
+
+// True when `path` (an existing file) cannot be opened for writing because
+// its file system is read-only (EROFS).
+bool IsOnReadOnlyFileSystem(const char* path) {
+  if (path == nullptr || *path == '\0') return false;
+  const int fd = ::open(path, O_WRONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::close(fd);
+    return false;
+  }
+  return errno == EROFS;
 }
 
 }  // namespace
@@ -85,7 +100,17 @@ Status Connection::Error(int rc, std::string_view sql) const {
   if (std::strcmp(specific, generic) != 0) absl::StrAppend(&message, " (", generic, ")");
   absl::StrAppend(&message, " [sqlite code ", rc, "]");
   if (!sql.empty()) absl::StrAppend(&message, " in `", Abbreviate(sql), "`");
-  return Status(StatusCodeForSqlite(rc), std::move(message));
+  StatusCode code = StatusCodeForSqlite(rc);
+  // An I/O error on a file system that went read-only under the open file
+  // (the kernel's remount after a disk error) will not pass on a retry: it is
+  // FAILED_PRECONDITION ("cannot be written"), not UNAVAILABLE. SQLite does
+  // not keep the errno of the failed write (sqlite3_system_errno is 0), so
+  // the file is opened for writing once more to tell.
+  if ((rc & 0xff) == SQLITE_IOERR && IsOnReadOnlyFileSystem(sqlite3_db_filename(db_, "main"))) {
+    code = StatusCode::kFailedPrecondition;
+    absl::StrAppend(&message, " (", std::strerror(EROFS), ")");
+  }
+  return Status(code, std::move(message));
 }
 
 Status Connection::Execute(std::string_view sql) {

@@ -20,7 +20,9 @@
 //   6. a watch stream resumed across a server crash: every event once, in order;
 //   7. storage faults mid-study (issue 11): a full disk (a 16 MiB tmpfs) pauses
 //      the study visibly and it resumes when space returns; the database file
-//      deleted or replaced: NOT_SERVING, a loud log line, the study FAILED.
+//      deleted or replaced: NOT_SERVING, a loud log line, the study FAILED;
+//      the store made read-only (ext4 forced read-only): the study FAILED,
+//      SubmitStudy refused in plain words, nothing committed lost.
 //
 // Every loop is bounded in count and time; all traffic goes to 127.0.0.1.
 // Measured numbers are printed as "[measure] ..." lines.
@@ -1334,6 +1336,138 @@ TEST(StorageFaults, DatabaseDeletedOrReplacedMidStudyGoesNotServing) {
     }, 60)) << server.log();
     EXPECT_EQ(server.Stop(), 0);
   }
+}
+
+// Output of a shell command (trailing newline cut); empty on failure.
+std::string Run(const std::string& command) {
+  std::string out;
+  if (FILE* f = ::popen((command + " 2>/dev/null").c_str(), "r")) {
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, f) != nullptr) out += buf;
+    if (::pclose(f) != 0) out.clear();
+  }
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
+}
+
+// A small ext4 file system on a loop device, mounted on `dir` with
+// errors=remount-ro (root, losetup and mkfs.ext4 needed). A tmpfs cannot be
+// made read-only under a running server: mount(MS_REMOUNT | MS_RDONLY)
+// answers EBUSY while any file on it is open for writing (measured: with or
+// without MS_BIND), and SQLite keeps db, -wal and -shm open. What does make
+// a store read-only under a running server is the kernel's forced remount
+// after a file-system error; trigger_fs_error raises one on purpose.
+struct Ext4Disk {
+  std::string dir, image, loop;
+  bool mounted = false;
+  std::string error;
+  Ext4Disk(const std::string& d, const std::string& img) : dir(d), image(img) {
+    ::mkdir(dir.c_str(), 0755);
+    if (::truncate(image.c_str(), 0) != 0) WriteFile(image, "");
+    if (::truncate(image.c_str(), 32 << 20) != 0) { error = "truncate"; return; }
+    if (::system(("mkfs.ext4 -q -F " + image + " >/dev/null 2>&1").c_str()) != 0) { error = "mkfs.ext4"; return; }
+    loop = Run("losetup -f --show " + image);
+    if (loop.empty()) { error = "losetup -f"; return; }
+    mounted = Mount();
+    if (!mounted) error = std::string("mount ext4: ") + std::strerror(errno);
+  }
+  bool Mount() { return ::mount(loop.c_str(), dir.c_str(), "ext4", 0, "errors=remount-ro") == 0; }
+  // The kernel's forced read-only remount; true once writes fail with EROFS.
+  bool ForceReadOnly() {
+    const std::string name = loop.substr(loop.rfind('/') + 1);
+    WriteFile("/sys/fs/ext4/" + name + "/trigger_fs_error", "hevsize reliability test\n");
+    return WaitUntil([&] {
+      const int fd = ::open((dir + "/probe").c_str(), O_WRONLY | O_CREAT, 0644);
+      if (fd >= 0) ::close(fd);
+      return fd < 0 && errno == EROFS;
+    }, 5);
+  }
+  // Read-write again (after the server stopped): unmount and mount anew
+  // (an aborted ext4 journal refuses MS_REMOUNT back to read-write).
+  bool Remount() { return ::umount(dir.c_str()) == 0 && Mount(); }
+  ~Ext4Disk() {
+    if (mounted) ::umount2(dir.c_str(), MNT_DETACH);
+    if (!loop.empty()) ::system(("losetup -d " + loop + " >/dev/null 2>&1").c_str());
+    ::unlink(image.c_str());
+  }
+};
+
+// Issue 11: the store made read-only mid-study (the file system remounted
+// read-only by the kernel, as after a disk error). The study ends FAILED
+// with the reason in GetStudy (its progress cannot be stored: the server does
+// not wait for a store that will not come back), SubmitStudy is refused in
+// plain words (FAILED_PRECONDITION, no store internals), and once the file
+// system is read-write again every row committed before the fault is there
+// and integrity_check is ok.
+TEST(StorageFaults, StoreMadeReadOnlyMidStudyIsSurfaced) {
+  if (::geteuid() != 0) GTEST_SKIP() << "a loop-mounted ext4 needs root";
+  const std::string dir = MakeTempDir();
+  Ext4Disk disk(dir + "/ro-disk", dir + "/ro-disk.img");
+  if (!disk.mounted) GTEST_SKIP() << "cannot mount an ext4 image here (" << disk.error << ")";
+  const std::string db = disk.dir + "/db.sqlite";
+  const auto t0 = Clock::now();
+  std::string study_id;
+  std::set<std::string> keys_before;
+  int done_before = 0;
+  {
+    ServerProcess server(dir, {"--workers", "1"});
+    server.set_db_path(db);
+    ASSERT_TRUE(server.Start()) << server.log();
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+    v1::Study study;
+    ASSERT_THAT(SubmitStudy(server.stub(), SlowSmallSpec(), "read-only", &study), IsOk());
+    study_id = study.id();
+    ASSERT_TRUE(WaitUntil([&] {
+      auto s = GetStudy(server.stub(), study.id());
+      return s && s->progress().done() >= 1;
+    }, 60));
+    // What is committed now must survive.
+    auto before = GetStudy(server.stub(), study.id());
+    ASSERT_TRUE(before);
+    done_before = before->progress().done();
+    for (const v1::DesignEvaluation& e : ListStudyEvaluations(server.stub(), study.id())) keys_before.insert(e.key());
+    ASSERT_TRUE(disk.ForceReadOnly()) << "the ext4 image did not go read-only";
+    // The study ends FAILED in the server; its row cannot record that (the
+    // store is read-only), so GetStudy says it in the message.
+    const auto ended = [&](const v1::Study& s) {
+      return s.state() == v1::STUDY_STATE_FAILED || s.message().find("FAILED (not stored)") != std::string::npos;
+    };
+    EXPECT_TRUE(WaitUntil([&] {
+      auto s = GetStudy(server.stub(), study.id());
+      return s && ended(*s);
+    }, 15)) << server.log();
+    auto failed = GetStudy(server.stub(), study.id());
+    ASSERT_TRUE(failed);
+    EXPECT_TRUE(ended(*failed)) << failed->message();
+    EXPECT_THAT(failed->message(), HasSubstr("FAILED_PRECONDITION"));
+    EXPECT_THAT(failed->message(), Not(HasSubstr("paused")));
+    EXPECT_THAT(failed->message(), Not(HasSubstr("sqlite")));
+    EXPECT_THAT(failed->message(), Not(HasSubstr("Store::")));
+    v1::Study other;
+    const grpc::Status refused = SubmitStudy(server.stub(), SmallSpec(), "while-read-only", &other);
+    EXPECT_THAT(refused, StatusIs(grpc::StatusCode::FAILED_PRECONDITION, HasSubstr("cannot be written")));
+    EXPECT_THAT(refused.error_message(), Not(HasSubstr("sqlite")));
+    EXPECT_THAT(refused.error_message(), Not(HasSubstr("Store::")));
+    EXPECT_THAT(server.log(), HasSubstr("study failing: storing its progress failed"));
+    std::cout << "[measure] read-only mid-study: done_before=" << done_before << " failed_at_done="
+              << failed->progress().done() << " message=\"" << failed->message() << "\" seconds=" << SecondsSince(t0)
+              << "\n";
+    EXPECT_EQ(server.Stop(), 0) << server.log();
+  }
+  ASSERT_TRUE(disk.Remount()) << std::strerror(errno);
+  ExpectIntegrityOk(db);
+  auto store = hevsize::server::Store::Open(db);
+  ASSERT_THAT(store, IsOk());
+  auto row = (*store)->GetStudy(study_id);
+  ASSERT_THAT(row, IsOk());
+  ASSERT_TRUE(row->has_value()) << "the study row was lost";
+  EXPECT_GE((*row)->done, done_before);
+  auto evaluations = (*store)->ListEvaluations(study_id, false, false, 1000, "");
+  ASSERT_THAT(evaluations, IsOk());
+  std::set<std::string> keys_after;
+  for (const auto& e : evaluations->first) keys_after.insert(e.key);
+  for (const std::string& k : keys_before) EXPECT_TRUE(keys_after.count(k)) << "committed evaluation lost: " << k;
+  EXPECT_GE(static_cast<int>(keys_after.size()), done_before);
 }
 
 }  // namespace
