@@ -1,6 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/sizing_service.h"
 
+#include <grpcpp/alarm.h>
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
@@ -183,7 +184,6 @@ HEVSIZE_GUARDED(SubmitStudy, hevsize::v1::SubmitStudyRequest, hevsize::v1::Study
 HEVSIZE_GUARDED(GetStudy, hevsize::v1::GetStudyRequest, hevsize::v1::Study)
 HEVSIZE_GUARDED(ListStudies, hevsize::v1::ListStudiesRequest, hevsize::v1::ListStudiesResponse)
 HEVSIZE_GUARDED(CancelStudy, hevsize::v1::CancelStudyRequest, hevsize::v1::Study)
-HEVSIZE_GUARDED(WatchStudy, hevsize::v1::WatchStudyRequest, grpc::ServerWriter<hevsize::v1::StudyEvent>)
 HEVSIZE_GUARDED(EvaluateDesign, hevsize::v1::EvaluateDesignRequest, hevsize::v1::DesignEvaluation)
 HEVSIZE_GUARDED(ListEvaluations, hevsize::v1::ListEvaluationsRequest, hevsize::v1::ListEvaluationsResponse)
 HEVSIZE_GUARDED(LookupDesigns, hevsize::v1::LookupDesignsRequest, hevsize::v1::LookupDesignsResponse)
@@ -246,33 +246,172 @@ grpc::Status SizingServiceImpl::DoCancelStudy(grpc::ServerContext* context, cons
   return ToGrpc(StudyToProto(store_, *s, false, resp));
 }
 
-grpc::Status SizingServiceImpl::DoWatchStudy(grpc::ServerContext* ctx, const hevsize::v1::WatchStudyRequest* req,
-                                           grpc::ServerWriter<hevsize::v1::StudyEvent>* writer) {
-  if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
-  if (req->after_sequence() < 0) return Invalid("after_sequence = " + std::to_string(req->after_sequence()) + " must be >= 0");
-  std::int64_t after = req->after_sequence();
-  while (!ctx->IsCancelled()) {
-    auto row = store_->GetStudy(req->id());
-    if (!row.ok()) return ToGrpc(row.status());
-    if (!*row) return StudyNotFound(req->id());
-    const bool finished = IsFinished((*row)->state);
-    auto events = store_->ListEvents(req->id(), after, 500);
-    if (!events.ok()) return ToGrpc(events.status());
-    for (const StoredEvent& e : *events) {
-      hevsize::v1::StudyEvent event;
-      if (!event.ParseFromString(e.payload)) {
-        return grpc::Status(grpc::StatusCode::DATA_LOSS, "event " + std::to_string(e.sequence) + " is damaged");
-      }
-      if (!writer->Write(event)) return grpc::Status::OK;  // the client went away
-      after = e.sequence;
+namespace {
+
+// One WatchStudy stream (callback API). It is driven by three kinds of
+// callbacks -- OnWriteDone (gRPC), its alarm (a poll timer that the study's
+// new-sequence notification cuts short) and OnCancel -- and at any moment at
+// most one of "a write in flight", "the alarm armed" or "Pump() running" holds,
+// so Pump() never runs twice at once. No thread waits: between events the
+// stream is only a subscription and an armed alarm.
+class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEvent> {
+ public:
+  // Safety net only: every stored event notifies the subscription.
+  static constexpr std::chrono::milliseconds kPoll{5000};
+  static constexpr int kEventsPerRead = 500;
+
+  WatchReactor(Store* store, StudyManager* manager, const hevsize::v1::WatchStudyRequest& req, bool throw_in)
+      : store_(store), manager_(manager), id_(req.id()), after_(req.after_sequence()) {
+    grpc::Status s = CheckId(req.id(), "id");
+    if (s.ok() && req.after_sequence() < 0) {
+      s = Invalid("after_sequence = " + std::to_string(req.after_sequence()) + " must be >= 0");
     }
-    if (events->empty()) {
-      if (finished && after >= (*row)->last_sequence) return grpc::Status::OK;
-      if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
-      manager_->WaitForEvents(req->id(), after, 500);
+    if (s.ok() && throw_in) {
+      kLog.Error("an exception escaped a handler; answered INTERNAL",
+                 {{"method", "WatchStudy"}, {"exception", "HEVSIZE_TEST_THROW_IN: a test asked WatchStudy to throw"}});
+      s = grpc::Status(grpc::StatusCode::INTERNAL,
+                       "internal error in WatchStudy; the server logged it and keeps serving");
+    }
+    if (!s.ok()) {
+      FinishOnce(s);
+      return;
+    }
+    subscription_ = manager_->Subscribe(id_, [this](std::int64_t sequence) { OnSequence(sequence); });
+    Pump();
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {  // the client went away
+      FinishOnce(grpc::Status::OK);
+      return;
+    }
+    after_ = pending_[next_].sequence;
+    ++next_;
+    WriteNext();
+  }
+
+  void OnCancel() override {
+    bool cancel_alarm = false;
+    {
+      MutexLock lock(&mu_);
+      cancelled_ = true;
+      cancel_alarm = armed_;
+    }
+    if (cancel_alarm) alarm_.Cancel();  // OnAlarm finishes the call
+  }
+
+  void OnDone() override {
+    if (subscription_ != 0) manager_->Unsubscribe(subscription_);  // no OnSequence after this
+    delete this;
+  }
+
+ private:
+  // From the manager, under its lock: wake the stream if it waits.
+  void OnSequence(std::int64_t /*sequence: -1 at shutdown*/) {
+    bool cancel_alarm = false;
+    {
+      MutexLock lock(&mu_);
+      woken_ = true;
+      cancel_alarm = armed_;
+    }
+    if (cancel_alarm) alarm_.Cancel();
+  }
+
+  void OnAlarm() {
+    {
+      MutexLock lock(&mu_);
+      armed_ = false;
+    }
+    Pump();
+  }
+
+  // Reads the study and the events after after_; writes them, finishes, or
+  // arms the alarm.
+  void Pump() {
+    try {
+      PumpOrThrow();
+    } catch (const std::exception& e) {
+      kLog.Error("an exception escaped a handler; answered INTERNAL", {{"method", "WatchStudy"}, {"exception", e.what()}});
+      FinishOnce(grpc::Status(grpc::StatusCode::INTERNAL,
+                              "internal error in WatchStudy; the server logged it and keeps serving"));
     }
   }
-  return grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch");
+
+  void PumpOrThrow() {
+    while (true) {
+      {
+        MutexLock lock(&mu_);
+        if (cancelled_) break;
+        woken_ = false;
+      }
+      auto row = store_->GetStudy(id_);
+      if (!row.ok()) return FinishOnce(ToGrpc(row.status()));
+      if (!*row) return FinishOnce(StudyNotFound(id_));
+      const bool finished = IsFinished((*row)->state);
+      auto events = store_->ListEvents(id_, after_, kEventsPerRead);
+      if (!events.ok()) return FinishOnce(ToGrpc(events.status()));
+      if (!events->empty()) {
+        pending_ = std::move(*events);
+        next_ = 0;
+        return WriteNext();
+      }
+      if (finished && after_ >= (*row)->last_sequence) return FinishOnce(grpc::Status::OK);
+      if (manager_->shutting_down()) {
+        return FinishOnce(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+      }
+      MutexLock lock(&mu_);
+      if (woken_ || cancelled_) continue;  // a notification came while reading
+      armed_ = true;
+      // The alarm's function runs on gRPC's executor, never inside Set().
+      alarm_.Set(std::chrono::system_clock::now() + kPoll, [this](bool) { OnAlarm(); });
+      return;
+    }
+    FinishOnce(grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch"));
+  }
+
+  void WriteNext() {
+    if (next_ >= pending_.size()) return Pump();
+    {
+      MutexLock lock(&mu_);
+      if (cancelled_) {
+        return FinishOnce(grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch"));
+      }
+    }
+    if (!event_.ParseFromString(pending_[next_].payload)) {
+      return FinishOnce(grpc::Status(grpc::StatusCode::DATA_LOSS,
+                                     "event " + std::to_string(pending_[next_].sequence) + " is damaged"));
+    }
+    StartWrite(&event_);
+  }
+
+  void FinishOnce(const grpc::Status& s) {
+    if (finished_) return;
+    finished_ = true;
+    Finish(ClientMessage("WatchStudy", s));
+  }
+
+  Store* const store_;
+  StudyManager* const manager_;
+  const std::string id_;
+  std::int64_t after_;
+  std::int64_t subscription_ = 0;
+  std::vector<StoredEvent> pending_;  // read, not yet all written
+  std::size_t next_ = 0;
+  hevsize::v1::StudyEvent event_;     // the write in flight
+  bool finished_ = false;             // Finish() called (by the one active path)
+  grpc::Alarm alarm_;
+
+  Mutex mu_;
+  bool armed_ ABSL_GUARDED_BY(mu_) = false;
+  bool woken_ ABSL_GUARDED_BY(mu_) = false;
+  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+}  // namespace
+
+grpc::ServerWriteReactor<hevsize::v1::StudyEvent>* SizingServiceImpl::WatchStudy(
+    grpc::CallbackServerContext*, const hevsize::v1::WatchStudyRequest* req) {
+  return new WatchReactor(store_, manager_, *req, !throw_in_.empty() && throw_in_ == "WatchStudy");
 }
 
 namespace {

@@ -1,9 +1,12 @@
 // Copyright 2026 The hevsize Authors.
 //
-// The gRPC service hevsize.v1.SizingService (synchronous API: each call runs
-// on a gRPC server thread; long work runs on the study runners and the
-// evaluation pool, never inside a handler except EvaluateDesign, which waits
-// for its one design). Status codes follow the table in the proto file.
+// The gRPC service hevsize.v1.SizingService. The unary methods use the
+// synchronous API (each call runs on a gRPC server thread; long work runs on
+// the study runners and the evaluation pool, never inside a handler except
+// EvaluateDesign, which waits for its one design). WatchStudy uses the
+// callback API: an open stream holds no thread while it waits for events (it
+// subscribes to StudyManager::Subscribe and writes from gRPC's callback
+// threads). Status codes follow the table in the proto file.
 //
 // Thread-safe.
 #ifndef HEVSIZE_SERVER_SIZING_SERVICE_H_
@@ -18,7 +21,8 @@
 
 namespace hevsize::server {
 
-class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
+class SizingServiceImpl final
+    : public hevsize::v1::SizingService::WithCallbackMethod_WatchStudy<hevsize::v1::SizingService::Service> {
  public:
   // `info` is what GetServerInfo returns (BaseServerInfo plus the server's
   // flags). Each request's model comes from its ModelSelection.
@@ -46,8 +50,12 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   grpc::Status ListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest*,
                            hevsize::v1::ListStudiesResponse*) override;
   grpc::Status CancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest*, hevsize::v1::Study*) override;
-  grpc::Status WatchStudy(grpc::ServerContext*, const hevsize::v1::WatchStudyRequest*,
-                          grpc::ServerWriter<hevsize::v1::StudyEvent>*) override;
+  // Callback API: sends the stored events after `after_sequence`, then each
+  // new one as it is stored; finishes OK when the study is finished and every
+  // event was sent (or the client went away), CANCELLED when the client
+  // cancels, UNAVAILABLE when the server shuts down.
+  grpc::ServerWriteReactor<hevsize::v1::StudyEvent>* WatchStudy(grpc::CallbackServerContext*,
+                                                                const hevsize::v1::WatchStudyRequest*) override;
   grpc::Status EvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest*,
                               hevsize::v1::DesignEvaluation*) override;
   grpc::Status ListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest*,
@@ -67,8 +75,6 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   grpc::Status DoListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest*,
                              hevsize::v1::ListStudiesResponse*);
   grpc::Status DoCancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest*, hevsize::v1::Study*);
-  grpc::Status DoWatchStudy(grpc::ServerContext*, const hevsize::v1::WatchStudyRequest*,
-                            grpc::ServerWriter<hevsize::v1::StudyEvent>*);
   grpc::Status DoEvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest*,
                                 hevsize::v1::DesignEvaluation*);
   grpc::Status DoListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest*,

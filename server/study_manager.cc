@@ -71,6 +71,9 @@ void StudyManager::Shutdown() {
     if (stopping_) return;
     stopping_ = true;
     for (auto& [id, token] : running_) token->Cancel();
+    for (auto& [id, subs] : subscribers_) {
+      for (auto& [sub, cb] : subs) cb(-1);
+    }
   }
   queue_cv_.SignalAll();
   events_cv_.SignalAll();
@@ -179,6 +182,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   {
     MutexLock lock(&mu_);
     last_sequence_[id] = s.last_sequence;
+    CallSubscribers(id, s.last_sequence);
   }
   events_cv_.SignalAll();
   log::Logger("studies").Info("study cancelled", {{"study", id}, {"was", "queued"}});
@@ -233,8 +237,40 @@ void StudyManager::NotifySequence(const std::string& id, std::int64_t sequence) 
   {
     MutexLock lock(&mu_);
     last_sequence_[id] = sequence;
+    CallSubscribers(id, sequence);
   }
   events_cv_.SignalAll();
+}
+
+void StudyManager::CallSubscribers(const std::string& id, std::int64_t sequence) {
+  if (auto it = subscribers_.find(id); it != subscribers_.end()) {
+    for (auto& [sub, cb] : it->second) cb(sequence);
+  }
+}
+
+std::int64_t StudyManager::Subscribe(const std::string& id, SequenceCallback on_sequence) {
+  MutexLock lock(&mu_);
+  const std::int64_t sub = next_subscription_++;
+  if (stopping_) on_sequence(-1);
+  subscribers_[id].emplace(sub, std::move(on_sequence));
+  subscription_study_.emplace(sub, id);
+  return sub;
+}
+
+void StudyManager::Unsubscribe(std::int64_t subscription) {
+  MutexLock lock(&mu_);
+  const auto it = subscription_study_.find(subscription);
+  if (it == subscription_study_.end()) return;
+  if (auto subs = subscribers_.find(it->second); subs != subscribers_.end()) {
+    subs->second.erase(subscription);
+    if (subs->second.empty()) subscribers_.erase(subs);
+  }
+  subscription_study_.erase(it);
+}
+
+std::size_t StudyManager::SubscriptionCount() const {
+  MutexLock lock(&mu_);
+  return subscription_study_.size();
 }
 
 void StudyManager::RunOne(const std::string& id) {

@@ -24,7 +24,9 @@
 #ifndef HEVSIZE_SERVER_STUDY_MANAGER_H_
 #define HEVSIZE_SERVER_STUDY_MANAGER_H_
 
+#include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -76,6 +78,20 @@ class StudyManager {
   // Blocks until the study has an event with sequence > `after`, the study
   // is finished, `timeout_ms` passes, or the manager shuts down.
   void WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms);
+
+  // Non-blocking watch (the callback WatchStudy): `on_sequence` is called
+  // with the study's newest stored event sequence each time one is stored
+  // (or the study is cancelled before it started), and once with -1 when the
+  // manager shuts down (at once when it already has). It is called with the
+  // manager's lock held, from the thread that stored the event: it must be
+  // quick and must not call back into the manager. Returns the subscription
+  // id for Unsubscribe(); after Unsubscribe returns, the callback is not
+  // running and is never called again.
+  using SequenceCallback = std::function<void(std::int64_t sequence)>;
+  std::int64_t Subscribe(const std::string& id, SequenceCallback on_sequence) ABSL_LOCKS_EXCLUDED(mu_);
+  void Unsubscribe(std::int64_t subscription) ABSL_LOCKS_EXCLUDED(mu_);
+  // Open subscriptions (tests).
+  std::size_t SubscriptionCount() const ABSL_LOCKS_EXCLUDED(mu_);
   bool shutting_down() const;
   // Studies waiting for a runner (metrics).
   std::int64_t QueueDepth() const ABSL_LOCKS_EXCLUDED(mu_);
@@ -105,6 +121,8 @@ class StudyManager {
   void MarkFailed(StoredStudy st, const std::string& message);
   // Publishes a study's newest stored event sequence and wakes watchers.
   void NotifySequence(const std::string& id, std::int64_t sequence);
+  // Calls the study's subscribers with `sequence`.
+  void CallSubscribers(const std::string& id, std::int64_t sequence) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   Store* store_;
   EvaluationCache* cache_;
@@ -119,6 +137,10 @@ class StudyManager {
   std::set<std::string> cancel_requested_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::int64_t> last_sequence_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::string> storage_problems_ ABSL_GUARDED_BY(mu_);
+  // Subscribe(): study id -> subscription id -> callback.
+  std::map<std::string, std::map<std::int64_t, SequenceCallback>> subscribers_ ABSL_GUARDED_BY(mu_);
+  std::map<std::int64_t, std::string> subscription_study_ ABSL_GUARDED_BY(mu_);
+  std::int64_t next_subscription_ ABSL_GUARDED_BY(mu_) = 1;
   bool started_ ABSL_GUARDED_BY(mu_) = false;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> runners_;  // Start() and Shutdown() only (one caller)
