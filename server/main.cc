@@ -109,6 +109,9 @@ int main(int argc, char** argv) {
   std::string metrics_listen;
   std::string probe;
   server::RequestLimits limits;
+  server::ServiceLimits service_limits;
+  int max_queued_per_owner = 64;
+  int max_message_bytes = 16 * 1024 * 1024;
   hevsize::server::TlsServerFiles tls;
   std::string tokens_file;
 
@@ -135,6 +138,24 @@ int main(int argc, char** argv) {
                  "Samples of one cycle at most; a longer cycle is RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(cli::IntRange(2, 100000000));
+  app.add_option("--max-watch-streams", service_limits.max_watch_streams,
+                 "WatchStudy streams open at once in total; one more is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(1, 10000000));
+  app.add_option("--max-watch-streams-per-caller", service_limits.max_watch_streams_per_caller,
+                 "WatchStudy streams open at once per caller (its token NAME under --tokens, else its peer "
+                 "address without the port); one more is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(1, 10000000));
+  app.add_option("--max-queued-studies-per-owner", max_queued_per_owner,
+                 "Studies one owner (token NAME; without --tokens all callers together) may have queued; one "
+                 "more is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(1, 100000));
+  app.add_option("--max-message-bytes", max_message_bytes,
+                 "Largest request message the server receives [bytes]; a larger one is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(cli::IntRange(1024, 1073741824));
   app.add_option("--cycles-dir", cycles_dir, "Directory whose *.csv cycles are shipped under their file names")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "Write the bound port to this file (atomically) once listening")
@@ -229,15 +250,19 @@ int main(int argc, char** argv) {
     return 1;
   }
   server::EvaluationCache cache(store->get(), workers, &metrics);
-  server::StudyManager manager(store->get(), &cache, cycles->get(), server::StudyManagerOptions{concurrent, queue_size});
+  server::StudyManager manager(store->get(), &cache, cycles->get(), server::StudyManagerOptions{concurrent, queue_size, max_queued_per_owner});
   hevsize::v1::ServerInfo info = server::BaseServerInfo(
       params, manager.ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{}).value().fingerprint,
       limits);
   info.set_workers(workers);
   info.set_concurrent_studies(concurrent);
   info.set_queue_size(queue_size);
-  info.set_max_message_bytes(16 * 1024 * 1024);
-  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, std::move(info), limits);
+  info.set_max_message_bytes(max_message_bytes);
+  info.set_max_watch_streams(service_limits.max_watch_streams);
+  info.set_max_watch_streams_per_caller(service_limits.max_watch_streams_per_caller);
+  info.set_max_queued_studies_per_owner(max_queued_per_owner);
+  server::SizingServiceImpl service(store->get(), &cache, cycles->get(), &manager, std::move(info), limits,
+                                    service_limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -252,7 +277,7 @@ int main(int argc, char** argv) {
   }
   builder.AddListeningPort(listen, credentials, &port);
   builder.RegisterService(&service);
-  builder.SetMaxReceiveMessageSize(16 * 1024 * 1024);
+  builder.SetMaxReceiveMessageSize(max_message_bytes);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(server::MakeRpcLoggingInterceptorFactory(&metrics));  // one log line (and count) per RPC
   builder.experimental().SetInterceptorCreators(std::move(interceptors));

@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <functional>
+#include <optional>
 #include <stdexcept>
 
 #include "engine/dp/dp_solver.h"
@@ -148,7 +150,8 @@ grpc::Status ClientMessage(const char* method, const grpc::Status& status) {
 }
 
 SizingServiceImpl::SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles,
-                                     StudyManager* manager, hevsize::v1::ServerInfo info, RequestLimits limits)
+                                     StudyManager* manager, hevsize::v1::ServerInfo info, RequestLimits limits,
+                                     ServiceLimits service_limits)
     : store_(store),
       cache_(cache),
       cycles_(cycles),
@@ -158,7 +161,43 @@ SizingServiceImpl::SizingServiceImpl(Store* store, EvaluationCache* cache, Cycle
       throw_in_([] {
         const char* v = std::getenv("HEVSIZE_TEST_THROW_IN");
         return std::string(v != nullptr ? v : "");
-      }()) {}
+      }()),
+      service_limits_(service_limits) {}
+
+int SizingServiceImpl::OpenWatchStreams() const {
+  MutexLock lock(&watch_mu_);
+  return open_watches_;
+}
+
+grpc::Status SizingServiceImpl::AcquireWatch(const std::string& caller) {
+  MutexLock lock(&watch_mu_);
+  if (open_watches_ >= service_limits_.max_watch_streams) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "the server has " + std::to_string(open_watches_) +
+                            " open WatchStudy streams, the limit --max-watch-streams = " +
+                            std::to_string(service_limits_.max_watch_streams) + "; retry later");
+  }
+  int& mine = watches_by_caller_[caller];
+  if (mine >= service_limits_.max_watch_streams_per_caller) {
+    if (mine == 0) watches_by_caller_.erase(caller);
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "this caller has " + std::to_string(mine) +
+                            " open WatchStudy streams, the limit --max-watch-streams-per-caller = " +
+                            std::to_string(service_limits_.max_watch_streams_per_caller) +
+                            "; close one first");
+  }
+  ++mine;
+  ++open_watches_;
+  return grpc::Status::OK;
+}
+
+void SizingServiceImpl::ReleaseWatch(const std::string& caller) {
+  MutexLock lock(&watch_mu_);
+  --open_watches_;
+  if (auto it = watches_by_caller_.find(caller); it != watches_by_caller_.end() && --it->second <= 0) {
+    watches_by_caller_.erase(it);
+  }
+}
 
 template <class Handler>
 grpc::Status SizingServiceImpl::Guard(const char* method, Handler&& handler) {
@@ -260,7 +299,10 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
   static constexpr std::chrono::milliseconds kPoll{5000};
   static constexpr int kEventsPerRead = 500;
 
-  WatchReactor(Store* store, StudyManager* manager, const hevsize::v1::WatchStudyRequest& req, bool throw_in)
+  // `admit`: the watch-limit check (OK takes a slot that `release` gives
+  // back when the call is done).
+  WatchReactor(Store* store, StudyManager* manager, const hevsize::v1::WatchStudyRequest& req, bool throw_in,
+               const std::function<grpc::Status()>& admit, std::function<void()> release)
       : store_(store), manager_(manager), id_(req.id()), after_(req.after_sequence()) {
     grpc::Status s = CheckId(req.id(), "id");
     if (s.ok() && req.after_sequence() < 0) {
@@ -271,6 +313,10 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
                  {{"method", "WatchStudy"}, {"exception", "HEVSIZE_TEST_THROW_IN: a test asked WatchStudy to throw"}});
       s = grpc::Status(grpc::StatusCode::INTERNAL,
                        "internal error in WatchStudy; the server logged it and keeps serving");
+    }
+    if (s.ok()) {
+      s = admit();
+      if (s.ok()) release_ = std::move(release);
     }
     if (!s.ok()) {
       FinishOnce(s);
@@ -302,6 +348,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
 
   void OnDone() override {
     if (subscription_ != 0) manager_->Unsubscribe(subscription_);  // no OnSequence after this
+    if (release_) release_();
     delete this;
   }
 
@@ -395,6 +442,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
   const std::string id_;
   std::int64_t after_;
   std::int64_t subscription_ = 0;
+  std::function<void()> release_;     // set when a watch slot was taken
   std::vector<StoredEvent> pending_;  // read, not yet all written
   std::size_t next_ = 0;
   hevsize::v1::StudyEvent event_;     // the write in flight
@@ -407,11 +455,25 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
   bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
 };
 
+// The caller a watch limit counts against: the token NAME under --tokens,
+// else the peer's address without its port ("ipv4:127.0.0.1").
+std::string WatchCaller(const grpc::ServerContextBase& context) {
+  if (const std::optional<Caller> c = CallerOf(context)) return "token:" + c->name;
+  std::string peer = context.peer();
+  if (const std::size_t colon = peer.rfind(':'); colon != std::string::npos && colon > peer.find(':')) {
+    peer.resize(colon);
+  }
+  return "peer:" + peer;
+}
+
 }  // namespace
 
 grpc::ServerWriteReactor<hevsize::v1::StudyEvent>* SizingServiceImpl::WatchStudy(
-    grpc::CallbackServerContext*, const hevsize::v1::WatchStudyRequest* req) {
-  return new WatchReactor(store_, manager_, *req, !throw_in_.empty() && throw_in_ == "WatchStudy");
+    grpc::CallbackServerContext* context, const hevsize::v1::WatchStudyRequest* req) {
+  const std::string caller = WatchCaller(*context);
+  return new WatchReactor(
+      store_, manager_, *req, !throw_in_.empty() && throw_in_ == "WatchStudy",
+      [this, &caller] { return AcquireWatch(caller); }, [this, caller] { ReleaseWatch(caller); });
 }
 
 namespace {

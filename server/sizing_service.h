@@ -12,6 +12,9 @@
 #ifndef HEVSIZE_SERVER_SIZING_SERVICE_H_
 #define HEVSIZE_SERVER_SIZING_SERVICE_H_
 
+#include <map>
+#include <string>
+
 #include "hevsize/v1/sizing_service.grpc.pb.h"
 #include "server/cycle_registry.h"
 #include "server/evaluation_cache.h"
@@ -20,6 +23,15 @@
 #include "server/study_manager.h"
 
 namespace hevsize::server {
+
+// Stream limits of the service (server flags; GetServerInfo reports them).
+struct ServiceLimits {
+  // --max-watch-streams: WatchStudy streams open at once in total, [1, 10^7]; default 10000.
+  int max_watch_streams = 10000;
+  // --max-watch-streams-per-caller: ... per caller, [1, 10^7]; default 1000. The caller is
+  // the token NAME under --tokens, else the peer's address without its port.
+  int max_watch_streams_per_caller = 1000;
+};
 
 class SizingServiceImpl final
     : public hevsize::v1::SizingService::WithCallbackMethod_WatchStudy<hevsize::v1::SizingService::Service> {
@@ -43,7 +55,12 @@ class SizingServiceImpl final
   // that handler throws std::runtime_error before doing anything (tests prove
   // the seam with it); unset in production.
   SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles, StudyManager* manager,
-                    hevsize::v1::ServerInfo info = {}, RequestLimits limits = {});
+                    hevsize::v1::ServerInfo info = {}, RequestLimits limits = {},
+                    ServiceLimits service_limits = {});
+
+  // A WatchStudy beyond a ServiceLimits bound is RESOURCE_EXHAUSTED naming
+  // the flag. Open streams now (tests).
+  int OpenWatchStreams() const ABSL_LOCKS_EXCLUDED(watch_mu_);
 
   grpc::Status SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest*, hevsize::v1::Study*) override;
   grpc::Status GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest*, hevsize::v1::Study*) override;
@@ -88,6 +105,11 @@ class SizingServiceImpl final
   template <class Handler>
   grpc::Status Guard(const char* method, Handler&& handler);
 
+  // Takes a watch slot for `caller` (OK), or RESOURCE_EXHAUSTED naming the
+  // limit; ReleaseWatch gives it back.
+  grpc::Status AcquireWatch(const std::string& caller) ABSL_LOCKS_EXCLUDED(watch_mu_);
+  void ReleaseWatch(const std::string& caller) ABSL_LOCKS_EXCLUDED(watch_mu_);
+
   Store* store_;
   EvaluationCache* cache_;
   CycleRegistry* cycles_;
@@ -95,6 +117,11 @@ class SizingServiceImpl final
   const hevsize::v1::ServerInfo info_;
   const RequestLimits limits_;
   const std::string throw_in_;  // $HEVSIZE_TEST_THROW_IN
+  const ServiceLimits service_limits_;
+
+  mutable Mutex watch_mu_;
+  int open_watches_ ABSL_GUARDED_BY(watch_mu_) = 0;
+  std::map<std::string, int> watches_by_caller_ ABSL_GUARDED_BY(watch_mu_);
 };
 
 // The client-visible form of a handler's status (`method` names the RPC in
@@ -115,7 +142,8 @@ inline constexpr std::size_t kMaxIdBytes = 128;
 // The fixed part of GetServerInfo: version, model profile, version and
 // `fingerprint` (of the default model, built-in cycle and DP settings),
 // build type, compiler, gRPC and protobuf versions, the limits above.
-// `limits` fills max_dp_memory_mb and max_cycle_samples.
+// `limits` fills max_dp_memory_mb and max_cycle_samples (main adds the
+// flags' other fields).
 hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint,
                                        const RequestLimits& limits = {});
 

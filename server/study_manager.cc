@@ -53,7 +53,7 @@ Status StudyManager::Start() {
     // Running ones first (they were ahead), then the queued, each oldest first.
     for (int pass = 0; pass < 2; ++pass) {
       for (const StoredStudy& s : unfinished) {
-        if ((pass == 0) == (s.state == hevsize::v1::STUDY_STATE_RUNNING)) queue_.push_back(s.id);
+        if ((pass == 0) == (s.state == hevsize::v1::STUDY_STATE_RUNNING)) Enqueue(s.id, s.owner);
       }
     }
   }
@@ -122,6 +122,13 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
                                                         std::to_string(options_.queue_capacity) +
                                                         " queued); retry later");
     }
+    if (auto it = queued_by_owner_.find(owner);
+        it != queued_by_owner_.end() && it->second >= options_.max_queued_per_owner) {
+      return Status(StatusCode::kResourceExhausted,
+                    "this owner has " + std::to_string(it->second) +
+                        " studies queued, the limit --max-queued-studies-per-owner = " +
+                        std::to_string(options_.max_queued_per_owner) + "; retry when one has started");
+    }
   }
   StoredStudy s;
   s.id = NewStudyId();
@@ -139,7 +146,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   HEVSIZE_RETURN_IF_ERROR(inserted);
   {
     MutexLock lock(&mu_);
-    queue_.push_back(s.id);
+    Enqueue(s.id, owner);
   }
   queue_cv_.Signal();
   log::Logger("studies").Info("study submitted", {{"study", s.id}, {"name", spec.name}, {"request_id", request_id},
@@ -165,6 +172,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     for (auto q = queue_.begin(); q != queue_.end(); ++q) {
       if (*q == id) {
         queue_.erase(q);
+        Dequeued(id);
         break;
       }
     }
@@ -216,6 +224,7 @@ void StudyManager::RunnerLoop() {
       if (stopping_) return;
       id = queue_.front();
       queue_.pop_front();
+      Dequeued(id);
     }
     RunOne(id);
   }
@@ -240,6 +249,21 @@ void StudyManager::NotifySequence(const std::string& id, std::int64_t sequence) 
     CallSubscribers(id, sequence);
   }
   events_cv_.SignalAll();
+}
+
+void StudyManager::Enqueue(const std::string& id, const std::string& owner) {
+  queue_.push_back(id);
+  queued_owner_[id] = owner;
+  ++queued_by_owner_[owner];
+}
+
+void StudyManager::Dequeued(const std::string& id) {
+  const auto it = queued_owner_.find(id);
+  if (it == queued_owner_.end()) return;
+  if (auto n = queued_by_owner_.find(it->second); n != queued_by_owner_.end() && --n->second <= 0) {
+    queued_by_owner_.erase(n);
+  }
+  queued_owner_.erase(it);
 }
 
 void StudyManager::CallSubscribers(const std::string& id, std::int64_t sequence) {

@@ -50,6 +50,10 @@ namespace hevsize::server {
 struct StudyManagerOptions {
   int max_concurrent = 1;   // studies running at once, [1, 64]
   int queue_capacity = 64;  // queued studies, [1, 100000]
+  // Queued studies of one owner (--max-queued-studies-per-owner), [1, 100000];
+  // the owner is the token NAME, "" without tokens (then all queued studies
+  // count together).
+  int max_queued_per_owner = 64;
 };
 
 class StudyManager {
@@ -64,7 +68,7 @@ class StudyManager {
 
   // Queues a validated spec. With a non-empty request_id already stored,
   // returns that study (idempotent). RESOURCE_EXHAUSTED when the queue is
-  // full, UNAVAILABLE when shutting down, INVALID_ARGUMENT for unknown cycles.
+  // full or `owner` has max_queued_per_owner studies queued, UNAVAILABLE when shutting down, INVALID_ARGUMENT for unknown cycles.
   // `model` (api::ModelFromProto) is stored with the spec and evaluates it.
   // `owner`: the submitting token's NAME ("" without tokens), stored with the
   // study (a request_id retry returns the first call's study and owner).
@@ -121,6 +125,9 @@ class StudyManager {
   void MarkFailed(StoredStudy st, const std::string& message);
   // Publishes a study's newest stored event sequence and wakes watchers.
   void NotifySequence(const std::string& id, std::int64_t sequence);
+  // Queue bookkeeping of the per-owner limit.
+  void Enqueue(const std::string& id, const std::string& owner) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void Dequeued(const std::string& id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Calls the study's subscribers with `sequence`.
   void CallSubscribers(const std::string& id, std::int64_t sequence) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
@@ -133,6 +140,8 @@ class StudyManager {
   CondVar queue_cv_;   // runners wait for queue_ or stopping_
   CondVar events_cv_;  // watchers wait for last_sequence_ or stopping_
   std::deque<std::string> queue_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, std::string> queued_owner_ ABSL_GUARDED_BY(mu_);  // queued study id -> owner
+  std::map<std::string, int> queued_by_owner_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<CancellationToken>> running_ ABSL_GUARDED_BY(mu_);
   std::set<std::string> cancel_requested_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::int64_t> last_sequence_ ABSL_GUARDED_BY(mu_);

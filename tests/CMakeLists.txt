@@ -149,6 +149,10 @@ if(HEVSIZE_BUILD_BENCHMARKS)
   add_executable(server_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/server_benchmark.cc)
   target_link_libraries(server_benchmark PRIVATE hevsize_server_test_support hevsize_server_lib)
   add_dependencies(server_benchmark hevsize-server)
+  # 1000 open WatchStudy streams + 16 evaluating clients: GetStudy / health latency, server threads.
+  add_executable(watch_load_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/watch_load_benchmark.cc)
+  target_link_libraries(watch_load_benchmark PRIVATE hevsize_server_test_support)
+  add_dependencies(watch_load_benchmark hevsize-server)
 endif()
 
 # ---- fuzz: the conversion seam and the cycle parser (issue 11) ----

@@ -611,6 +611,136 @@ TEST(ServerLimits, MaxCycleSamplesRefusesLongCycles) {
   EXPECT_THAT(e.error_message(), HasSubstr("the limit is --max-cycle-samples = 100"));
 }
 
+// A study that runs for ~20 s (DOE 2000 on "short", one worker; the caller
+// uploaded "short"): its watches stay open while a test runs.
+v1::Study SubmitLongStudy(v1::SizingService::Stub* stub) {
+  v1::SubmitStudyRequest req;
+  *req.mutable_spec() = SmallSpec();
+  req.mutable_spec()->set_doe_size(2000);
+  v1::Study study;
+  EXPECT_THAT(stub->SubmitStudy(Deadline().get(), req, &study), IsOk());
+  return study;
+}
+
+// A WatchStudy stream on `id` that has read its first event (open), or that
+// the server ended at once (`status` set).
+struct OpenWatch {
+  std::unique_ptr<grpc::ClientContext> ctx = Deadline(60);
+  std::unique_ptr<grpc::ClientReader<v1::StudyEvent>> reader;
+  bool open = false;
+  grpc::Status status;
+  OpenWatch(v1::SizingService::Stub* stub, const std::string& id) {
+    v1::WatchStudyRequest req;
+    req.set_id(id);
+    reader = stub->WatchStudy(ctx.get(), req);
+    v1::StudyEvent e;
+    open = reader->Read(&e);
+    if (!open) status = reader->Finish();
+  }
+  ~OpenWatch() {
+    if (open) {
+      ctx->TryCancel();
+      (void)reader->Finish();
+    }
+  }
+};
+
+// --max-watch-streams / --max-watch-streams-per-caller: the stream beyond a
+// limit is RESOURCE_EXHAUSTED naming it; closing a stream frees its slot.
+// All streams here come from 127.0.0.1: one caller.
+TEST(ServerLimits, WatchStreamLimitsRefuseTheStreamBeyondThem) {
+  for (const bool per_caller : {false, true}) {
+    SCOPED_TRACE(per_caller ? "per caller" : "in total");
+    const std::string dir = MakeTempDir();
+    ServerProcess server(dir, {"--workers", "1", "--max-watch-streams", per_caller ? "10" : "2",
+                               "--max-watch-streams-per-caller", per_caller ? "2" : "10"});
+    ASSERT_TRUE(server.Start()) << server.log();
+    v1::ServerInfo info;
+    ASSERT_THAT(server.stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info), IsOk());
+    EXPECT_EQ(info.max_watch_streams(), per_caller ? 10 : 2);
+    EXPECT_EQ(info.max_watch_streams_per_caller(), per_caller ? 2 : 10);
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+    const v1::Study study = SubmitLongStudy(server.stub());
+    auto a = std::make_unique<OpenWatch>(server.stub(), study.id());
+    OpenWatch b(server.stub(), study.id());
+    ASSERT_TRUE(a->open) << a->status.error_message();
+    ASSERT_TRUE(b.open) << b.status.error_message();
+    OpenWatch c(server.stub(), study.id());
+    ASSERT_FALSE(c.open);
+    EXPECT_THAT(c.status, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+    EXPECT_THAT(c.status.error_message(),
+                HasSubstr(per_caller ? "the limit --max-watch-streams-per-caller = 2" : "the limit --max-watch-streams = 2"));
+    // Closing one frees its slot (once the server has torn the call down).
+    a.reset();
+    bool reopened = false;
+    for (int i = 0; i < 50 && !reopened; ++i) {
+      OpenWatch d(server.stub(), study.id());
+      reopened = d.open;
+      if (!reopened) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_TRUE(reopened);
+  }
+}
+
+// --max-queued-studies-per-owner: without tokens every study's owner is "",
+// so the limit bounds all queued studies; a running one does not count, and
+// cancelling a queued one frees its place.
+TEST(ServerLimits, QueuedStudiesPerOwnerAreBounded) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1", "--concurrent-studies", "1", "--queue-size", "10",
+                             "--max-queued-studies-per-owner", "2"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  v1::ServerInfo info;
+  ASSERT_THAT(server.stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info), IsOk());
+  EXPECT_EQ(info.max_queued_studies_per_owner(), 2);
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+  const v1::Study running = SubmitLongStudy(server.stub());
+  for (int i = 0; i < 100; ++i) {  // wait until a runner took it
+    v1::GetStudyRequest get;
+    get.set_id(running.id());
+    v1::Study s;
+    ASSERT_THAT(server.stub()->GetStudy(Deadline().get(), get, &s), IsOk());
+    if (s.state() == v1::STUDY_STATE_RUNNING) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const v1::Study q1 = SubmitLongStudy(server.stub());
+  const v1::Study q2 = SubmitLongStudy(server.stub());
+  v1::SubmitStudyRequest req;
+  *req.mutable_spec() = SmallSpec();
+  v1::Study third;
+  const grpc::Status refused = server.stub()->SubmitStudy(Deadline().get(), req, &third);
+  EXPECT_THAT(refused, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_THAT(refused.error_message(),
+              HasSubstr("this owner has 2 studies queued, the limit --max-queued-studies-per-owner = 2"));
+  v1::CancelStudyRequest cancel;
+  cancel.set_id(q1.id());
+  v1::Study cancelled;
+  ASSERT_THAT(server.stub()->CancelStudy(Deadline().get(), cancel, &cancelled), IsOk());
+  EXPECT_THAT(server.stub()->SubmitStudy(Deadline().get(), req, &third), IsOk());
+}
+
+// --max-message-bytes: gRPC's receive limit (RESOURCE_EXHAUSTED), reported
+// in ServerInfo.
+TEST(ServerLimits, MaxMessageBytesRefusesALargerRequest) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1", "--max-message-bytes", "4096"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  v1::ServerInfo info;
+  ASSERT_THAT(server.stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info), IsOk());
+  EXPECT_EQ(info.max_message_bytes(), 4096);
+  v1::PutCycleRequest put;
+  put.set_name("big");
+  put.set_csv(std::string(8192, '#'));
+  v1::Cycle cycle;
+  const grpc::Status s = server.stub()->PutCycle(Deadline().get(), put, &cycle);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_THAT(s.error_message(), HasSubstr("4096"));
+  // A request under the limit is served.
+  put.set_name("short");
+  put.set_csv(ShortCycleCsv());
+  EXPECT_THAT(server.stub()->PutCycle(Deadline().get(), put, &cycle), IsOk());
+}
+
 // Finding: a 10 kB id came back in NOT_FOUND (beyond default clients'
 // metadata limits). Ids over 128 bytes are refused without echo; a shorter
 // hostile id is echoed cut to 64 bytes and escaped.
