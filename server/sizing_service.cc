@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <deque>
 #include <exception>
 #include <functional>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
@@ -162,7 +164,10 @@ SizingServiceImpl::SizingServiceImpl(Store* store, EvaluationCache* cache, Cycle
         const char* v = std::getenv("HEVSIZE_TEST_THROW_IN");
         return std::string(v != nullptr ? v : "");
       }()),
-      service_limits_(service_limits) {}
+      service_limits_(service_limits),
+      watch_pool_(std::make_unique<WatchPumpPool>()) {}
+
+SizingServiceImpl::~SizingServiceImpl() = default;
 
 int SizingServiceImpl::OpenWatchStreams() const {
   MutexLock lock(&watch_mu_);
@@ -285,13 +290,59 @@ grpc::Status SizingServiceImpl::DoCancelStudy(grpc::ServerContext* context, cons
   return ToGrpc(StudyToProto(store_, *s, false, resp));
 }
 
+// The thread that runs the watch streams' store reads (WatchReactor::Pump),
+// so that gRPC's callback threads, which also serve the health service, only
+// ever do cheap completions. One thread for every stream: the reads queue
+// here instead of competing with GetStudy for the store; each read takes up
+// to kEventsPerRead events, so a busy study's watchers batch themselves.
+class WatchPumpPool {
+ public:
+  WatchPumpPool() : thread_([this] { Loop(); }) {}
+  ~WatchPumpPool() {  // runs what is queued, then stops
+    {
+      MutexLock lock(&mu_);
+      stopping_ = true;
+    }
+    cv_.SignalAll();
+    thread_.join();
+  }
+  void Post(std::function<void()> task) {
+    {
+      MutexLock lock(&mu_);
+      tasks_.push_back(std::move(task));
+    }
+    cv_.Signal();
+  }
+
+ private:
+  void Loop() {
+    while (true) {
+      std::function<void()> task;
+      {
+        MutexLock lock(&mu_);
+        while (!stopping_ && tasks_.empty()) cv_.Wait(&mu_);
+        if (tasks_.empty()) return;
+        task = std::move(tasks_.front());
+        tasks_.pop_front();
+      }
+      task();
+    }
+  }
+
+  Mutex mu_;
+  CondVar cv_;
+  std::deque<std::function<void()>> tasks_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  std::thread thread_;
+};
+
 namespace {
 
 // One WatchStudy stream (callback API). It is driven by three kinds of
 // callbacks -- OnWriteDone (gRPC), its alarm (a poll timer that the study's
 // new-sequence notification cuts short) and OnCancel -- and at any moment at
-// most one of "a write in flight", "the alarm armed" or "Pump() running" holds,
-// so Pump() never runs twice at once. No thread waits: between events the
+// most one of "a write in flight", "the alarm armed" or "Pump() queued on the
+// watch thread or running" holds, so Pump() never runs twice at once. No thread waits: between events the
 // stream is only a subscription and an armed alarm.
 class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEvent> {
  public:
@@ -301,9 +352,9 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
 
   // `admit`: the watch-limit check (OK takes a slot that `release` gives
   // back when the call is done).
-  WatchReactor(Store* store, StudyManager* manager, const hevsize::v1::WatchStudyRequest& req, bool throw_in,
-               const std::function<grpc::Status()>& admit, std::function<void()> release)
-      : store_(store), manager_(manager), id_(req.id()), after_(req.after_sequence()) {
+  WatchReactor(Store* store, StudyManager* manager, WatchPumpPool* pool, const hevsize::v1::WatchStudyRequest& req,
+               bool throw_in, const std::function<grpc::Status()>& admit, std::function<void()> release)
+      : store_(store), manager_(manager), pool_(pool), id_(req.id()), after_(req.after_sequence()) {
     grpc::Status s = CheckId(req.id(), "id");
     if (s.ok() && req.after_sequence() < 0) {
       s = Invalid("after_sequence = " + std::to_string(req.after_sequence()) + " must be >= 0");
@@ -323,7 +374,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
       return;
     }
     subscription_ = manager_->Subscribe(id_, [this](std::int64_t sequence) { OnSequence(sequence); });
-    Pump();
+    SchedulePump();
   }
 
   void OnWriteDone(bool ok) override {
@@ -369,7 +420,11 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
       MutexLock lock(&mu_);
       armed_ = false;
     }
-    Pump();
+    SchedulePump();
+  }
+
+  void SchedulePump() {
+    pool_->Post([this] { Pump(); });
   }
 
   // Reads the study and the events after after_; writes them, finishes, or
@@ -391,6 +446,8 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
         if (cancelled_) break;
         woken_ = false;
       }
+      // The row first: finished, and no event after after_ read after it,
+      // ends the stream.
       auto row = store_->GetStudy(id_);
       if (!row.ok()) return FinishOnce(ToGrpc(row.status()));
       if (!*row) return FinishOnce(StudyNotFound(id_));
@@ -417,7 +474,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
   }
 
   void WriteNext() {
-    if (next_ >= pending_.size()) return Pump();
+    if (next_ >= pending_.size()) return SchedulePump();
     {
       MutexLock lock(&mu_);
       if (cancelled_) {
@@ -428,6 +485,8 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
       return FinishOnce(grpc::Status(grpc::StatusCode::DATA_LOSS,
                                      "event " + std::to_string(pending_[next_].sequence) + " is damaged"));
     }
+    // (No buffer hint: a hinted write can stay held back until a later one,
+    // and a resumed watch then saw nothing; WatchAcrossRestart caught it.)
     StartWrite(&event_);
   }
 
@@ -439,6 +498,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
 
   Store* const store_;
   StudyManager* const manager_;
+  WatchPumpPool* const pool_;
   const std::string id_;
   std::int64_t after_;
   std::int64_t subscription_ = 0;
@@ -472,7 +532,7 @@ grpc::ServerWriteReactor<hevsize::v1::StudyEvent>* SizingServiceImpl::WatchStudy
     grpc::CallbackServerContext* context, const hevsize::v1::WatchStudyRequest* req) {
   const std::string caller = WatchCaller(*context);
   return new WatchReactor(
-      store_, manager_, *req, !throw_in_.empty() && throw_in_ == "WatchStudy",
+      store_, manager_, watch_pool_.get(), *req, !throw_in_.empty() && throw_in_ == "WatchStudy",
       [this, &caller] { return AcquireWatch(caller); }, [this, caller] { ReleaseWatch(caller); });
 }
 

@@ -5,14 +5,15 @@
 // the study runners and the evaluation pool, never inside a handler except
 // EvaluateDesign, which waits for its one design). WatchStudy uses the
 // callback API: an open stream holds no thread while it waits for events (it
-// subscribes to StudyManager::Subscribe and writes from gRPC's callback
-// threads). Status codes follow the table in the proto file.
+// subscribes to StudyManager::Subscribe; its store reads run on one shared
+// watch thread, its writes complete on gRPC's callback threads). Status codes follow the table in the proto file.
 //
 // Thread-safe.
 #ifndef HEVSIZE_SERVER_SIZING_SERVICE_H_
 #define HEVSIZE_SERVER_SIZING_SERVICE_H_
 
 #include <map>
+#include <memory>
 #include <string>
 
 #include "hevsize/v1/sizing_service.grpc.pb.h"
@@ -32,6 +33,8 @@ struct ServiceLimits {
   // the token NAME under --tokens, else the peer's address without its port.
   int max_watch_streams_per_caller = 1000;
 };
+
+class WatchPumpPool;  // sizing_service.cc
 
 class SizingServiceImpl final
     : public hevsize::v1::SizingService::WithCallbackMethod_WatchStudy<hevsize::v1::SizingService::Service> {
@@ -57,6 +60,7 @@ class SizingServiceImpl final
   SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles, StudyManager* manager,
                     hevsize::v1::ServerInfo info = {}, RequestLimits limits = {},
                     ServiceLimits service_limits = {});
+  ~SizingServiceImpl() override;  // after the gRPC server shut down
 
   // A WatchStudy beyond a ServiceLimits bound is RESOURCE_EXHAUSTED naming
   // the flag. Open streams now (tests).
@@ -122,6 +126,7 @@ class SizingServiceImpl final
   mutable Mutex watch_mu_;
   int open_watches_ ABSL_GUARDED_BY(watch_mu_) = 0;
   std::map<std::string, int> watches_by_caller_ ABSL_GUARDED_BY(watch_mu_);
+  std::unique_ptr<WatchPumpPool> watch_pool_;  // the watch streams' store reads
 };
 
 // The client-visible form of a handler's status (`method` names the RPC in

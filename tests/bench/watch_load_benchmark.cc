@@ -9,7 +9,8 @@
 // time, and prints p50/p99/max of each and the server's thread count
 // (/proc/PID/status Threads). Not a timed test; run by hand:
 //   build/tests/watch_load_benchmark [--watches 1000] [--evaluators 16]
-//                                    [--calls 300] [--channels 8]
+//                                    [--calls 300] [--channels 8] [--doe 20000]
+//                                    [--builtin-study 1]
 // A command that prints figures (README, "Server": the figures, before and
 // after WatchStudy moved to the callback API).
 #include <dirent.h>
@@ -145,12 +146,13 @@ int Run(int argc, char** argv) {
     std::fprintf(stderr, "PutCycle: %s\n", s.error_message().c_str());
     return 1;
   }
-  // A study that outlasts the measurement: a large DOE on the built-in
-  // cycle (its state is printed at the end: RUNNING).
+  // A study that outlasts the measurement and streams many events: a large
+  // DOE on "short" (~10 ms a design; --builtin-study: on the built-in cycle,
+  // one event every few seconds). Its state is printed at the end: RUNNING.
   v1::SubmitStudyRequest submit;
   *submit.mutable_spec() = testing::SmallSpec();
-  submit.mutable_spec()->mutable_cycles(0)->set_name("builtin");
-  submit.mutable_spec()->set_doe_size(Flag(argc, argv, "--doe", 2000));
+  if (Flag(argc, argv, "--builtin-study", 0) != 0) submit.mutable_spec()->mutable_cycles(0)->set_name("builtin");
+  submit.mutable_spec()->set_doe_size(Flag(argc, argv, "--doe", 20000));
   submit.mutable_spec()->set_max_iterations(50);
   v1::Study study;
   if (grpc::Status s = server.stub()->SubmitStudy(testing::Deadline(30).get(), submit, &study); !s.ok()) {
