@@ -384,7 +384,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
     }
     after_ = pending_[next_].sequence;
     ++next_;
-    WriteNext();
+    pool_->Post([this] { WriteNext(); });  // the parse and the next write on the watch thread
   }
 
   void OnCancel() override {
