@@ -682,6 +682,33 @@ TEST(ServerLimits, WatchStreamLimitsRefuseTheStreamBeyondThem) {
   }
 }
 
+// A watch open when the server shuts down (SIGTERM) ends UNAVAILABLE, at
+// once (the stream is woken by the shutdown, not by its 5 s poll).
+TEST(ServerWatch, AnOpenWatchEndsUnavailableAtShutdown) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+  const v1::Study study = SubmitLongStudy(server.stub());
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  v1::WatchStudyRequest req;
+  req.set_id(study.id());
+  auto reader = server.stub()->WatchStudy(&ctx, req);
+  v1::StudyEvent e;
+  ASSERT_TRUE(reader->Read(&e));
+  std::thread stopper([&] { server.Stop(); });
+  const auto t0 = std::chrono::steady_clock::now();
+  while (reader->Read(&e)) {
+  }
+  const grpc::Status end = reader->Finish();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stopper.join();
+  EXPECT_THAT(end, StatusIs(grpc::StatusCode::UNAVAILABLE));
+  EXPECT_THAT(end.error_message(), HasSubstr("shutting down"));
+  EXPECT_LT(s, 4.0);
+}
+
 // --max-queued-studies-per-owner: without tokens every study's owner is "",
 // so the limit bounds all queued studies; a running one does not count, and
 // cancelling a queued one frees its place.
