@@ -1,13 +1,20 @@
 // Copyright 2026 The hevsize Authors.
 //
-// The gRPC service hevsize.v1.SizingService (synchronous API: each call runs
-// on a gRPC server thread; long work runs on the study runners and the
-// evaluation pool, never inside a handler except EvaluateDesign, which waits
-// for its one design). Status codes follow the table in the proto file.
+// The gRPC service hevsize.v1.SizingService. The unary methods use the
+// synchronous API (each call runs on a gRPC server thread; long work runs on
+// the study runners and the evaluation pool, never inside a handler except
+// EvaluateDesign, which waits for its one design). WatchStudy uses the
+// callback API: an open stream holds no thread while it waits for events (it
+// subscribes to StudyManager::Subscribe; its store reads run on one shared
+// watch thread, its writes complete on gRPC's callback threads). Status codes follow the table in the proto file.
 //
 // Thread-safe.
 #ifndef HEVSIZE_SERVER_SIZING_SERVICE_H_
 #define HEVSIZE_SERVER_SIZING_SERVICE_H_
+
+#include <map>
+#include <memory>
+#include <string>
 
 #include "hevsize/v1/sizing_service.grpc.pb.h"
 #include "server/cycle_registry.h"
@@ -18,7 +25,19 @@
 
 namespace hevsize::server {
 
-class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
+// Stream limits of the service (server flags; GetServerInfo reports them).
+struct ServiceLimits {
+  // --max-watch-streams: WatchStudy streams open at once in total, [1, 10^7]; default 10000.
+  int max_watch_streams = 10000;
+  // --max-watch-streams-per-caller: ... per caller, [1, 10^7]; default 1000. The caller is
+  // the token NAME under --tokens, else the peer's address without its port.
+  int max_watch_streams_per_caller = 1000;
+};
+
+class WatchPumpPool;  // sizing_service.cc
+
+class SizingServiceImpl final
+    : public hevsize::v1::SizingService::WithCallbackMethod_WatchStudy<hevsize::v1::SizingService::Service> {
  public:
   // `info` is what GetServerInfo returns (BaseServerInfo plus the server's
   // flags). Each request's model comes from its ModelSelection.
@@ -39,15 +58,25 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   // that handler throws std::runtime_error before doing anything (tests prove
   // the seam with it); unset in production.
   SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles, StudyManager* manager,
-                    hevsize::v1::ServerInfo info = {}, RequestLimits limits = {});
+                    hevsize::v1::ServerInfo info = {}, RequestLimits limits = {},
+                    ServiceLimits service_limits = {});
+  ~SizingServiceImpl() override;  // after the gRPC server shut down
+
+  // A WatchStudy beyond a ServiceLimits bound is RESOURCE_EXHAUSTED naming
+  // the flag. Open streams now (tests).
+  int OpenWatchStreams() const ABSL_LOCKS_EXCLUDED(watch_mu_);
 
   grpc::Status SubmitStudy(grpc::ServerContext*, const hevsize::v1::SubmitStudyRequest*, hevsize::v1::Study*) override;
   grpc::Status GetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest*, hevsize::v1::Study*) override;
   grpc::Status ListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest*,
                            hevsize::v1::ListStudiesResponse*) override;
   grpc::Status CancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest*, hevsize::v1::Study*) override;
-  grpc::Status WatchStudy(grpc::ServerContext*, const hevsize::v1::WatchStudyRequest*,
-                          grpc::ServerWriter<hevsize::v1::StudyEvent>*) override;
+  // Callback API: sends the stored events after `after_sequence`, then each
+  // new one as it is stored; finishes OK when the study is finished and every
+  // event was sent (or the client went away), CANCELLED when the client
+  // cancels, UNAVAILABLE when the server shuts down.
+  grpc::ServerWriteReactor<hevsize::v1::StudyEvent>* WatchStudy(grpc::CallbackServerContext*,
+                                                                const hevsize::v1::WatchStudyRequest*) override;
   grpc::Status EvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest*,
                               hevsize::v1::DesignEvaluation*) override;
   grpc::Status ListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest*,
@@ -67,8 +96,6 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   grpc::Status DoListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest*,
                              hevsize::v1::ListStudiesResponse*);
   grpc::Status DoCancelStudy(grpc::ServerContext*, const hevsize::v1::CancelStudyRequest*, hevsize::v1::Study*);
-  grpc::Status DoWatchStudy(grpc::ServerContext*, const hevsize::v1::WatchStudyRequest*,
-                            grpc::ServerWriter<hevsize::v1::StudyEvent>*);
   grpc::Status DoEvaluateDesign(grpc::ServerContext*, const hevsize::v1::EvaluateDesignRequest*,
                                 hevsize::v1::DesignEvaluation*);
   grpc::Status DoListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest*,
@@ -82,6 +109,11 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   template <class Handler>
   grpc::Status Guard(const char* method, Handler&& handler);
 
+  // Takes a watch slot for `caller` (OK), or RESOURCE_EXHAUSTED naming the
+  // limit; ReleaseWatch gives it back.
+  grpc::Status AcquireWatch(const std::string& caller) ABSL_LOCKS_EXCLUDED(watch_mu_);
+  void ReleaseWatch(const std::string& caller) ABSL_LOCKS_EXCLUDED(watch_mu_);
+
   Store* store_;
   EvaluationCache* cache_;
   CycleRegistry* cycles_;
@@ -89,6 +121,12 @@ class SizingServiceImpl final : public hevsize::v1::SizingService::Service {
   const hevsize::v1::ServerInfo info_;
   const RequestLimits limits_;
   const std::string throw_in_;  // $HEVSIZE_TEST_THROW_IN
+  const ServiceLimits service_limits_;
+
+  mutable Mutex watch_mu_;
+  int open_watches_ ABSL_GUARDED_BY(watch_mu_) = 0;
+  std::map<std::string, int> watches_by_caller_ ABSL_GUARDED_BY(watch_mu_);
+  std::unique_ptr<WatchPumpPool> watch_pool_;  // the watch streams' store reads
 };
 
 // The client-visible form of a handler's status (`method` names the RPC in
@@ -109,7 +147,8 @@ inline constexpr std::size_t kMaxIdBytes = 128;
 // The fixed part of GetServerInfo: version, model profile, version and
 // `fingerprint` (of the default model, built-in cycle and DP settings),
 // build type, compiler, gRPC and protobuf versions, the limits above.
-// `limits` fills max_dp_memory_mb and max_cycle_samples.
+// `limits` fills max_dp_memory_mb and max_cycle_samples (main adds the
+// flags' other fields).
 hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint,
                                        const RequestLimits& limits = {});
 

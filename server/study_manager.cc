@@ -53,7 +53,7 @@ Status StudyManager::Start() {
     // Running ones first (they were ahead), then the queued, each oldest first.
     for (int pass = 0; pass < 2; ++pass) {
       for (const StoredStudy& s : unfinished) {
-        if ((pass == 0) == (s.state == hevsize::v1::STUDY_STATE_RUNNING)) queue_.push_back(s.id);
+        if ((pass == 0) == (s.state == hevsize::v1::STUDY_STATE_RUNNING)) Enqueue(s.id, s.owner);
       }
     }
   }
@@ -71,6 +71,9 @@ void StudyManager::Shutdown() {
     if (stopping_) return;
     stopping_ = true;
     for (auto& [id, token] : running_) token->Cancel();
+    for (auto& [id, subs] : subscribers_) {
+      for (auto& [sub, cb] : subs) cb(-1);
+    }
   }
   queue_cv_.SignalAll();
   events_cv_.SignalAll();
@@ -119,6 +122,13 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
                                                         std::to_string(options_.queue_capacity) +
                                                         " queued); retry later");
     }
+    if (auto it = queued_by_owner_.find(owner);
+        it != queued_by_owner_.end() && it->second >= options_.max_queued_per_owner) {
+      return Status(StatusCode::kResourceExhausted,
+                    "this owner has " + std::to_string(it->second) +
+                        " studies queued, the limit --max-queued-studies-per-owner = " +
+                        std::to_string(options_.max_queued_per_owner) + "; retry when one has started");
+    }
   }
   StoredStudy s;
   s.id = NewStudyId();
@@ -136,7 +146,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   HEVSIZE_RETURN_IF_ERROR(inserted);
   {
     MutexLock lock(&mu_);
-    queue_.push_back(s.id);
+    Enqueue(s.id, owner);
   }
   queue_cv_.Signal();
   log::Logger("studies").Info("study submitted", {{"study", s.id}, {"name", spec.name}, {"request_id", request_id},
@@ -162,6 +172,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
     for (auto q = queue_.begin(); q != queue_.end(); ++q) {
       if (*q == id) {
         queue_.erase(q);
+        Dequeued(id);
         break;
       }
     }
@@ -179,6 +190,7 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   {
     MutexLock lock(&mu_);
     last_sequence_[id] = s.last_sequence;
+    CallSubscribers(id, s.last_sequence);
   }
   events_cv_.SignalAll();
   log::Logger("studies").Info("study cancelled", {{"study", id}, {"was", "queued"}});
@@ -212,6 +224,7 @@ void StudyManager::RunnerLoop() {
       if (stopping_) return;
       id = queue_.front();
       queue_.pop_front();
+      Dequeued(id);
     }
     RunOne(id);
   }
@@ -233,8 +246,55 @@ void StudyManager::NotifySequence(const std::string& id, std::int64_t sequence) 
   {
     MutexLock lock(&mu_);
     last_sequence_[id] = sequence;
+    CallSubscribers(id, sequence);
   }
   events_cv_.SignalAll();
+}
+
+void StudyManager::Enqueue(const std::string& id, const std::string& owner) {
+  queue_.push_back(id);
+  queued_owner_[id] = owner;
+  ++queued_by_owner_[owner];
+}
+
+void StudyManager::Dequeued(const std::string& id) {
+  const auto it = queued_owner_.find(id);
+  if (it == queued_owner_.end()) return;
+  if (auto n = queued_by_owner_.find(it->second); n != queued_by_owner_.end() && --n->second <= 0) {
+    queued_by_owner_.erase(n);
+  }
+  queued_owner_.erase(it);
+}
+
+void StudyManager::CallSubscribers(const std::string& id, std::int64_t sequence) {
+  if (auto it = subscribers_.find(id); it != subscribers_.end()) {
+    for (auto& [sub, cb] : it->second) cb(sequence);
+  }
+}
+
+std::int64_t StudyManager::Subscribe(const std::string& id, SequenceCallback on_sequence) {
+  MutexLock lock(&mu_);
+  const std::int64_t sub = next_subscription_++;
+  if (stopping_) on_sequence(-1);
+  subscribers_[id].emplace(sub, std::move(on_sequence));
+  subscription_study_.emplace(sub, id);
+  return sub;
+}
+
+void StudyManager::Unsubscribe(std::int64_t subscription) {
+  MutexLock lock(&mu_);
+  const auto it = subscription_study_.find(subscription);
+  if (it == subscription_study_.end()) return;
+  if (auto subs = subscribers_.find(it->second); subs != subscribers_.end()) {
+    subs->second.erase(subscription);
+    if (subs->second.empty()) subscribers_.erase(subs);
+  }
+  subscription_study_.erase(it);
+}
+
+std::size_t StudyManager::SubscriptionCount() const {
+  MutexLock lock(&mu_);
+  return subscription_study_.size();
 }
 
 void StudyManager::RunOne(const std::string& id) {
