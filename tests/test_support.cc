@@ -5,6 +5,7 @@
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 
+#include <fstream>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -52,6 +53,19 @@ std::string MakeTempDir() {
   char tmpl[] = "/tmp/hevsize_test_XXXXXX";
   const char* dir = mkdtemp(tmpl);
   return dir != nullptr ? dir : std::string();
+}
+
+std::string WriteFile(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  if (!out) ADD_FAILURE() << "cannot write " << path;
+  return path;
+}
+
+std::string WriteTempFile(const std::string& name, const std::string& text) {
+  return WriteFile(MakeTempDir(), name, text);
 }
 
 Json RunEngineJson(const std::string& args, int expected_exit) {

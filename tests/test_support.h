@@ -37,6 +37,12 @@ int RunCommand(const std::string& command, std::string* output, bool merge_stder
 // A fresh temporary directory, removed by the caller if it wishes.
 std::string MakeTempDir();
 
+// Writes `text` to `dir`/`name` and returns the path (ADD_FAILUREs when the
+// file cannot be written).
+std::string WriteFile(const std::string& dir, const std::string& name, const std::string& text);
+// WriteFile(MakeTempDir(), name, text): a file of its own directory.
+std::string WriteTempFile(const std::string& name, const std::string& text);
+
 // Runs `hevsize-engine <args>`, expects exit `expected_exit`, and parses its
 // stdout as JSON (a null Json, with a test failure, when it does not parse).
 Json RunEngineJson(const std::string& args, int expected_exit = 0);

@@ -18,16 +18,11 @@ namespace hevsize {
 namespace {
 
 using ::hevsize::testing::MakeTempDir;
+using ::hevsize::testing::WriteFile;
 using ::hevsize::testing::RunCommand;
 using ::hevsize::testing::ServerProcess;
 using ::testing::HasSubstr;
 
-std::string WriteFile(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
-  std::ofstream out(path);
-  out << text;
-  return path;
-}
 
 class HevsizeClientTest : public ::testing::Test {
  protected:

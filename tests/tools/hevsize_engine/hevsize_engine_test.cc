@@ -18,18 +18,13 @@ namespace {
 
 using ::hevsize::testing::EngineBinary;
 using ::hevsize::testing::MakeTempDir;
+using ::hevsize::testing::WriteTempFile;
 using ::hevsize::testing::ExpectEngineBadInput;
 using ::hevsize::testing::RunCommand;
 using ::hevsize::testing::RunEngineJson;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = MakeTempDir() + "/" + name;
-  std::ofstream out(path);
-  out << text;
-  return path;
-}
 
 // ------------------------------------------------------------ performance
 
@@ -188,15 +183,15 @@ TEST(HevsizeEngineTest, OutOfBoundsDesignValue) {
 }
 
 TEST(HevsizeEngineTest, MalformedCycleFile) {
-  const std::string path = WriteFile("bad_cycle.csv", "time_s,speed_mps\n0,0\n1,-1\n");
+  const std::string path = WriteTempFile("bad_cycle.csv", "time_s,speed_mps\n0,0\n1,-1\n");
   // Line 3 has the negative speed.
   ExpectEngineBadInput("performance --cycle " + path, path + ":3:");
-  const std::string text = WriteFile("text_cycle.csv", "time_s,speed_mps\n0,0\n1,fast\n");
+  const std::string text = WriteTempFile("text_cycle.csv", "time_s,speed_mps\n0,0\n1,fast\n");
   ExpectEngineBadInput("performance --cycle " + text, text + ":3:");
 }
 
 TEST(HevsizeEngineTest, CycleWithTheWrongTimeStep) {
-  const std::string path = WriteFile("two_s.csv", "time_s,speed_mps\n0,0\n2,1\n4,2\n");
+  const std::string path = WriteTempFile("two_s.csv", "time_s,speed_mps\n0,0\n2,1\n4,2\n");
   ExpectEngineBadInput("performance --cycle " + path, "time step 2 s differs from the model's Ts = 1 s");
 }
 
@@ -270,7 +265,7 @@ TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {
 
 TEST(HevsizeEngineTest, CycleStatsOfAFile) {
   // Speeds 0, 2, 4, 0 m/s: distance = 1 + 3 + 2 = 6 m over 3 s
-  const std::string path = WriteFile("small.csv", "time_s,speed_mps\n0,0\n1,2\n2,4\n3,0\n");
+  const std::string path = WriteTempFile("small.csv", "time_s,speed_mps\n0,0\n1,2\n2,4\n3,0\n");
   const Json j = RunEngineJson("cycle-stats " + path + " --json");
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j["name"].string(), "small");
@@ -282,14 +277,14 @@ TEST(HevsizeEngineTest, CycleStatsOfAFile) {
 // -------------------------------------------------------------- fit-engine
 
 TEST(HevsizeEngineTest, FitEngineNeedsDisplacement) {
-  const std::string path = WriteFile("map.csv", "h\n600,0,500\n");
+  const std::string path = WriteTempFile("map.csv", "h\n600,0,500\n");
   ExpectEngineBadInput("fit-engine " + path, "--displacement-l is required");
   ExpectEngineBadInput("fit-engine " + path + " --displacement-l abc", "--displacement-l: 'abc' is not a finite number");
   ExpectEngineBadInput("fit-engine", "expected one MAP.csv");
 }
 
 TEST(HevsizeEngineTest, FitEngineBadMapNamesFileAndLine) {
-  const std::string path = WriteFile("bad_map.csv", "h\n600,0,500\n600,100,-1\n");
+  const std::string path = WriteTempFile("bad_map.csv", "h\n600,0,500\n600,100,-1\n");
   ExpectEngineBadInput("fit-engine " + path + " --displacement-l 7", path + ":3: fuel rate -1 g/h must be >= 0");
   const std::string absent = MakeTempDir() + "/nomap.csv";
   ExpectEngineBadInput("fit-engine " + absent + " --displacement-l 7", absent);
@@ -319,7 +314,7 @@ TEST(HevsizeEngineTest, FitEngineVectoMapJson) {
 
 TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
   const std::string spec =
-      WriteFile("spec.json", R"({"name":"small","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12})");
+      WriteTempFile("spec.json", R"({"name":"small","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12})");
   const Json j = RunEngineJson("study --spec " + spec + " --json --quiet --threads 1");
   ASSERT_TRUE(j.is_object());
   // A hevsize.v1.StudyResult: lowerCamelCase names, enums by name.
@@ -337,7 +332,7 @@ TEST(HevsizeEngineTest, StudySpecModelIsUsedUnlessAModelFlagIsGiven) {
   // Regression: the offline study ignored the spec's `model` (it always ran
   // the --profile default). The cycle constraint's unit tells the profiles
   // apart: % (trace shortfall) under hevsize-2026, kN under paper-2012.
-  const std::string spec = WriteFile(
+  const std::string spec = WriteTempFile(
       "model.json", R"({"cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":9,"model":{"profile":"paper-2012"}})");
   auto cycle_unit = [](const Json& j) {
     for (const Json& c : j["baseline"]["constraints"].array()) {
@@ -353,7 +348,7 @@ TEST(HevsizeEngineTest, StudySpecModelIsUsedUnlessAModelFlagIsGiven) {
 }
 
 TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
-  const std::string spec = WriteFile("old.json", R"({"doe":{"size":8}})");
+  const std::string spec = WriteTempFile("old.json", R"({"doe":{"size":8}})");
   ExpectEngineBadInput("study --spec " + spec + " --quiet", "doe");
   ExpectEngineBadInput("study --spec " + spec + " --quiet", spec);
 }

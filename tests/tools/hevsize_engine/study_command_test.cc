@@ -90,11 +90,7 @@ TEST(ReadStudySpecFileTest, ReadsTheSpecsModel) {
   EXPECT_THAT(payload.status().message(), StartsWith("spec.json: model"));
 }
 
-std::string WriteSpec(const std::string& text) {
-  const std::string path = testing::MakeTempDir() + "/spec.json";
-  std::ofstream(path) << text;
-  return path;
-}
+std::string WriteSpec(const std::string& text) { return testing::WriteTempFile("spec.json", text); }
 
 TEST(LoadStudySetupTest, TheSpecsModelUnlessAFlagIsGiven) {
   const std::string spec = WriteSpec(R"({"model":{"profile":"hevsize-2026","payloadKg":500}})");

@@ -24,18 +24,13 @@ namespace {
 using ::hevsize::testing::BaselinePowertrain;
 using ::hevsize::testing::EngineBinary;
 using ::hevsize::testing::MakeTempDir;
+using ::hevsize::testing::WriteTempFile;
 using ::hevsize::testing::ExpectEngineBadInput;
 using ::hevsize::testing::RunCommand;
 using ::hevsize::testing::RunEngineJson;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = MakeTempDir() + "/" + name;
-  std::ofstream out(path);
-  out << text;
-  return path;
-}
 
 // The hand-made cycle of achievable_trace_test's lag test: 10 m/s, then
 // +3 m/s per second to 19 m/s, then 19 m/s; 46 samples.
@@ -58,7 +53,7 @@ TEST(TraceCommandTest, HelpListsTheFlagsWithDefaults) {
 }
 
 TEST(TraceCommandTest, JsonEqualsTheEngineAndTheTrajectoryIsWritten) {
-  const std::string cycle_path = WriteFile("hard.csv", HardCycleCsv());
+  const std::string cycle_path = WriteTempFile("hard.csv", HardCycleCsv());
   const std::string out_path = MakeTempDir() + "/trace.csv";
   const Json j = RunEngineJson("trace --cycle " + cycle_path + " --json --trajectory " + out_path);
   ASSERT_TRUE(j.is_object());
@@ -111,7 +106,7 @@ TEST(TraceCommandTest, TextNamesTheThreeFiguresAndTheVerdict) {
   EXPECT_THAT(out, HasSubstr("full power           0 s (0 stages)"));
   EXPECT_THAT(out, HasSubstr("cannot move          no"));
 
-  const std::string hard = WriteFile("hard.csv", HardCycleCsv());
+  const std::string hard = WriteTempFile("hard.csv", HardCycleCsv());
   ASSERT_EQ(RunCommand(EngineBinary() + " trace --cycle " + hard, &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("(NOT within 1 %)"));
   EXPECT_THAT(out, HasSubstr("at t = 5 s"));
@@ -122,7 +117,7 @@ TEST(TraceCommandTest, CannotMoveIsReportedNotAnError) {
   // The weak design of achievable_trace_test on a 30 % grade: exit 0, the
   // stage named.
   const std::string path =
-      WriteFile("steep.csv", "time_s,speed_mps,grade\n0,0,0.3\n1,0,0.3\n2,0,0.3\n3,0.5,0.3\n4,1,0.3\n");
+      WriteTempFile("steep.csv", "time_s,speed_mps,grade\n0,0,0.3\n1,0,0.3\n2,0,0.3\n3,0.5,0.3\n4,1,0.3\n");
   const Json j = RunEngineJson("trace --design i0=2,vdscale=0.7,mot_tor=0.3 --json --cycle " + path);
   ASSERT_TRUE(j.Contains("cannot_move"));
   ASSERT_TRUE(j["cannot_move"].is_object());
@@ -146,7 +141,7 @@ TEST(TraceCommandTest, BadInputExitsTwo) {
   ExpectEngineBadInput("trace --design bat_ah=4", "bat_ah = 4 is outside its bounds [0.5, 3]");
   const std::string absent = MakeTempDir() + "/absent.csv";
   ExpectEngineBadInput("trace --cycle " + absent, absent);
-  const std::string bad = WriteFile("bad.csv", "time_s,speed_mps\n0,0\n1,-1\n");
+  const std::string bad = WriteTempFile("bad.csv", "time_s,speed_mps\n0,0\n1,-1\n");
   ExpectEngineBadInput("trace --cycle " + bad, bad + ":3:");
   ExpectEngineBadInput("trace --trajectory " + MakeTempDir() + "/no/such/dir/t.csv", "--trajectory: cannot write");
   ExpectEngineBadInput("trace --bogus", "unknown flag --bogus");
