@@ -693,7 +693,7 @@ hevsize::v1::StudyResult ParetoStudyResultToProto(const engine::StudySpec& spec,
                                                   const engine::ModelParameters& model) {
   hevsize::v1::StudyResult p = StudyResultToProto(spec, r.study, model);
   *p.mutable_pareto() = ParetoFrontToProto(r);
-  if (r.message == "cancelled") p.set_termination(hevsize::v1::STUDY_TERMINATION_CANCELLED);
+  if (r.cancelled) p.set_termination(hevsize::v1::STUDY_TERMINATION_CANCELLED);
   return p;
 }
 

@@ -236,7 +236,7 @@ void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::StudyRes
 }
 
 void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::ParetoResult& result) {
-  const bool cancelled = result.study.termination == engine::StudyTermination::kCancelled || result.message == "cancelled";
+  const bool cancelled = result.cancelled;
   const engine::StudyTermination t = cancelled ? engine::StudyTermination::kCancelled : result.study.termination;
   FinishWith(t, "pareto: " + result.message + "; fuel study: " + result.study.message,
              api::ParetoStudyResultToProto(spec, result, ctx_->params));

@@ -335,6 +335,7 @@ ParetoResult ParetoRunner::Run() {
     return std::move(result);
   };
   if (Cancelled()) {
+    result.cancelled = true;
     result.message = "cancelled";
     return finish();
   }
@@ -390,6 +391,7 @@ ParetoResult ParetoRunner::Run() {
     result.sweep.push_back(std::move(q));
   }
   if (Cancelled()) {
+    result.cancelled = true;
     result.message = "cancelled";
     return finish();
   }

@@ -86,6 +86,9 @@ struct ParetoCounts {
 
 struct ParetoResult {
   bool ok = false;                  // false: no feasible fuel optimum (see message)
+  // The fuel study or the sweep was cancelled (message "cancelled"; the
+  // result holds what was done).
+  bool cancelled = false;
   std::string message;
   StudyResult study;                // the fuel-optimum study (step 1)
   ParetoPoint cheapest;             // step 2 (its epsilon_usd is its cost)
