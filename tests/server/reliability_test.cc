@@ -1022,7 +1022,11 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   ASSERT_TRUE(ref.ok);
   const std::string dir = MakeTempDir();
   const std::string compute_log = dir + "/computed.log";
-  ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
+  // One worker and the portable DP kernel (bit-identical results, ~6x
+  // slower than two workers with AVX2): with issue 10's faster DP the whole
+  // small study took 0.13 s, so the SIGTERM often came after it finished.
+  ServerProcess server(dir, {"--workers", "1"},
+                       {"HEVSIZE_COMPUTE_LOG=" + compute_log, "HEVSIZE_DP_KERNEL=scalar"});
   ASSERT_TRUE(server.Start()) << server.log();
   ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
   v1::Study study;
