@@ -13,6 +13,8 @@ design).
 
 Usage: tools/dp_accuracy.py [--engine BIN] [--fine STEP] [--profile P]
                             [--designs a;b;..] [--cycles-dir DIR]
+Designs: the six the cubic cost-to-go was chosen on, then four held-out ones
+(TUNED_DESIGNS, HELD_OUT_DESIGNS below); the summary counts both sets apart.
 Cycles: every CSV of --cycles-dir (default ../shared/cycles) but the two EPA
 grade cycles (not drivable by the baseline under hevsize-2026), builtin, and
 the synthetic cycles of tools/synthetic_cycles.py (generated into a temp dir).
@@ -26,7 +28,14 @@ import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_DESIGNS = "baseline;bat_ah=0.5;bat_ah=0.5,bat_num=0.5;paper-optimum;vdscale=1.15;i0=4.2"
+# The six designs the cubic cost-to-go was chosen on (algorithm 3), then four
+# held-out ones added on 2026-12-22 that played no part in that choice: the
+# default study's optimum (README, "The default study"), a larger pack
+# (bat_ah 1.3; bat_num and bat_ah 1.3) and a smaller motor (motorp 0.8).
+TUNED_DESIGNS = "baseline;bat_ah=0.5;bat_ah=0.5,bat_num=0.5;paper-optimum;vdscale=1.15;i0=4.2"
+HELD_OUT_DESIGNS = ("mot_tor=0.811,mot_spd=1.236,motorp=1.213,vdscale=1.127,sscale=1.2,bat_num=0.973,bat_ah=0.937,"
+                    "i0=3.534;bat_ah=1.3;bat_num=1.3,bat_ah=1.3;motorp=0.8")
+DEFAULT_DESIGNS = TUNED_DESIGNS + ";" + HELD_OUT_DESIGNS
 
 
 def run_json(args):
@@ -90,6 +99,10 @@ def main():
     print("within 0.25 %%: %d of %d pairs; by design: %s" %
           (sum(w[0] for w in within.values()), sum(w[1] for w in within.values()),
            ", ".join("%s %d/%d" % (d, w[0], w[1]) for d, w in within.items())))
+    for label, names in (("tuned", TUNED_DESIGNS), ("held-out", HELD_OUT_DESIGNS)):
+        ws = [within[d] for d in names.split(";") if d in within]
+        if ws:
+            print("  %s designs: %d of %d pairs within 0.25 %%" % (label, sum(w[0] for w in ws), sum(w[1] for w in ws)))
     # Other weightings of the same two terms, for the record (README).
     for fs in (1.0, 1.25, 2.0, 3.0):
         n = sum(1 for e, r, g in parts if e <= fs * r + g)
