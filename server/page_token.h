@@ -32,9 +32,12 @@ struct PageToken {
 
 inline constexpr char kStudiesToken = 'S';           // a = created_ms, text = id
 inline constexpr char kStudyByOrdinalToken = 'O';    // a = ordinal
-inline constexpr char kStudyByObjectiveToken = 'Q';  // a = objective bits, b = ordinal, text = key
+// The two rank kinds are 'R' and 'W' since store schema 4 (OPTIMAL rows by
+// objective, then the rest): a token of the old order ('Q', 'V') is refused
+// as malformed instead of resuming a listing in another order.
+inline constexpr char kStudyByObjectiveToken = 'R';  // a = rank bits (objective, +inf if not OPTIMAL), b = ordinal, text = key
 inline constexpr char kAllByCreationToken = 'C';     // a = created_ms, text = key
-inline constexpr char kAllByObjectiveToken = 'V';    // a = objective bits, text = key
+inline constexpr char kAllByObjectiveToken = 'W';    // a = rank bits, text = key
 
 std::string EncodePageToken(const PageToken& token);
 

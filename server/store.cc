@@ -42,6 +42,7 @@
 #include <filesystem>
 #include <iostream>
 #include <iterator>
+#include <limits>
 #include <string_view>
 #include <utility>
 
@@ -687,11 +688,23 @@ StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(in
   });
 }
 
+namespace {
+// The fuel ranking of ListEvaluations (order_by_objective): OPTIMAL rows by
+// objective, then every other row (+infinity; 9e999 is SQLite's spelling)
+// by key: kEvaluationRankSql (store_schema.h), here with the table alias.
+constexpr const char kAliasedRankSql[] = "(CASE WHEN e.status = 1 THEN e.objective ELSE 9e999 END)";
+constexpr int kOptimalStatus = 1;  // hevsize.v1.EVALUATION_STATUS_OPTIMAL
+
+double EvaluationRank(const StoredEvaluation& e) {
+  return e.status == kOptimalStatus ? e.objective : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
 StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvaluations(
     const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
     const std::string& page_token) {
   using Result = std::pair<std::vector<StoredEvaluation>, std::string>;
-  constexpr int kOptimal = 1;  // hevsize.v1.EVALUATION_STATUS_OPTIMAL
+  constexpr int kOptimal = kOptimalStatus;
   HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(page_size, 100));
   const bool of_study = !study_id.empty();
   const char kind = of_study ? (order_by_objective ? kStudyByObjectiveToken : kStudyByOrdinalToken)
@@ -709,9 +722,9 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
           ", l.ordinal FROM study_evaluations AS l JOIN evaluations AS e ON e.key = l.key WHERE l.study_id = ?1";
     if (feasible_only) sql += absl::StrCat(" AND e.status = ", kOptimal);
     if (order_by_objective) {
-      if (after) sql += " AND (e.objective, e.key, l.ordinal) > (?2, ?3, ?4)";
+      if (after) absl::StrAppend(&sql, " AND (", kAliasedRankSql, ", e.key, l.ordinal) > (?2, ?3, ?4)");
       // A study may reach the same design at two ordinals: the ordinal breaks the tie.
-      sql += " ORDER BY e.objective, e.key, l.ordinal";
+      absl::StrAppend(&sql, " ORDER BY ", kAliasedRankSql, ", e.key, l.ordinal");
     } else {
       if (after) sql += " AND l.ordinal > ?2";
       sql += " ORDER BY l.ordinal";
@@ -720,8 +733,8 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
     sql = "SELECT " + EvaluationColumns() + ", 0 FROM evaluations WHERE 1";
     if (feasible_only) sql += absl::StrCat(" AND status = ", kOptimal);
     if (order_by_objective) {
-      if (after) sql += " AND (objective, key) > (?2, ?3)";
-      sql += " ORDER BY objective, key";
+      if (after) absl::StrAppend(&sql, " AND (", kEvaluationRankSql, ", key) > (?2, ?3)");
+      absl::StrAppend(&sql, " ORDER BY ", kEvaluationRankSql, ", key");
     } else {
       if (after) sql += " AND (created_ms, key) > (?2, ?3)";
       sql += " ORDER BY created_ms, key";
@@ -767,11 +780,11 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
         const StoredEvaluation& last = out.first.back();
         switch (kind) {
           case kStudyByObjectiveToken:
-            out.second = EncodePageToken({kind, DoubleBits(last.objective), last_ordinal, last.key});
+            out.second = EncodePageToken({kind, DoubleBits(EvaluationRank(last)), last_ordinal, last.key});
             break;
           case kStudyByOrdinalToken: out.second = EncodePageToken({kind, last_ordinal, 0, ""}); break;
           case kAllByObjectiveToken:
-            out.second = EncodePageToken({kind, DoubleBits(last.objective), 0, last.key});
+            out.second = EncodePageToken({kind, DoubleBits(EvaluationRank(last)), 0, last.key});
             break;
           default: out.second = EncodePageToken({kind, last.created_ms, 0, last.key}); break;
         }

@@ -59,7 +59,7 @@
 
 namespace hevsize::server {
 
-inline constexpr int kStoreSchemaVersion = 3;
+inline constexpr int kStoreSchemaVersion = 4;
 
 struct StoredEvaluation {
   std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)

@@ -19,8 +19,8 @@ namespace {
 // a released step is never edited; a schema change appends a step and bumps
 // kStoreSchemaVersion.
 //
-// Indexes: every list is a keyset scan of one index (evaluations by objective
-// or by creation; studies by creation, optionally within a state); a study's
+// Indexes: every list is a keyset scan of one index (evaluations by rank,
+// version 4, or by creation; studies by creation, optionally within a state); a study's
 // evaluations and events are prefixes of their primary keys. There is no
 // index on study_evaluations(key): evaluation rows are never deleted, so the
 // foreign key never has to find the links of an evaluation.
@@ -121,7 +121,17 @@ ALTER TABLE studies ADD COLUMN owner TEXT NOT NULL DEFAULT '';
 CREATE INDEX studies_by_owner ON studies(owner, created_ms, id);
 )sql";
 
-constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2, kSchemaV3};
+// Version 4: ListEvaluations by fuel ranks OPTIMAL rows by objective and puts
+// every other row (objective 0: no fuel figure) after them, in key order
+// (before, those zeros sorted first). The index is on that rank expression
+// (kEvaluationRankSql in store.cc, spelled identically so that the planner
+// uses it); the plain objective index had no other reader.
+constexpr const char kSchemaV4[] = R"sql(
+CREATE INDEX evaluations_by_rank ON evaluations((CASE WHEN status = 1 THEN objective ELSE 9e999 END), key);
+DROP INDEX evaluations_by_objective;
+)sql";
+
+constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2, kSchemaV3, kSchemaV4};
 static_assert(std::size(kMigrations) == kStoreSchemaVersion, "one migration step per schema version");
 
 bool FileExists(const std::string& path) {

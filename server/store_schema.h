@@ -18,6 +18,12 @@
 
 namespace hevsize::server {
 
+// The fuel rank of an evaluations row, as ListEvaluations orders by it
+// (order_by_fuel): the objective of an OPTIMAL row (status 1), +infinity
+// (9e999) for any other. Schema 4's index evaluations_by_rank is on
+// (this, key); a query must spell it exactly so for SQLite to use the index.
+inline constexpr char kEvaluationRankSql[] = "(CASE WHEN status = 1 THEN objective ELSE 9e999 END)";
+
 // The SQL script that takes a database from user_version `from_version` to
 // from_version + 1, for from_version in [0, kStoreSchemaVersion).
 std::string_view MigrationSql(int from_version);

@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -64,7 +65,7 @@ TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
   ASSERT_NE(c, nullptr);
   ASSERT_TRUE(MigrateSchema(*c).ok());
   EXPECT_EQ(UserVersion(*c), kStoreSchemaVersion);
-  EXPECT_EQ(UserVersion(*c), 3);
+  EXPECT_EQ(UserVersion(*c), 4);
   const auto studies = Columns(*c, "studies");
   EXPECT_TRUE(studies.count("spec") && studies.count("spec_proto") && studies.count("result_proto"));
   EXPECT_TRUE(studies.count("owner"));
@@ -74,7 +75,7 @@ TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
   EXPECT_EQ(evaluations.size(), 18u);
   EXPECT_TRUE(c->autocommit()) << "the transaction is closed";
   ASSERT_TRUE(MigrateSchema(*c).ok()) << "a current file needs nothing";
-  EXPECT_EQ(UserVersion(*c), 3);
+  EXPECT_EQ(UserVersion(*c), 4);
 }
 
 TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
@@ -82,15 +83,50 @@ TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
   EXPECT_TRUE(Contains(std::string(MigrationSql(1)), "ALTER TABLE studies ADD COLUMN spec_proto BLOB;"));
   EXPECT_TRUE(Contains(std::string(MigrationSql(1)), "ALTER TABLE evaluations ADD COLUMN detail_proto BLOB;"));
   EXPECT_TRUE(Contains(std::string(MigrationSql(2)), "ALTER TABLE studies ADD COLUMN owner TEXT NOT NULL DEFAULT '';"));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(3)), std::string("CREATE INDEX evaluations_by_rank ON evaluations(") +
+                                                         kEvaluationRankSql + ", key);"));
+}
+
+// The fuel ranking (ListEvaluations with order_by_fuel) is a keyset scan of
+// schema 4's index, in order, with no sort of its own: the query spells the
+// rank as the index does. On a schema-3 file with rows, the step builds it.
+TEST_F(StoreSchemaTest, TheFuelRankingReadsItsIndexWithoutSorting) {
+  auto c = Open();
+  std::string script;
+  for (int v = 0; v < 3; ++v) script += std::string(MigrationSql(v));
+  ASSERT_TRUE(c->ExecuteScript(script + "PRAGMA user_version = 3;").ok());
+  ASSERT_TRUE(c->Execute("INSERT INTO models VALUES ('f', 'm', 0)").ok());
+  for (int i = 0; i < 5; ++i) {
+    // Rows 0 and 3 are DP_INFEASIBLE (status 3, objective 0).
+    const std::string status = i % 3 == 0 ? "3" : "1", objective = i % 3 == 0 ? "0" : std::to_string(30 - i);
+    ASSERT_TRUE(c->Execute("INSERT INTO evaluations VALUES ('k" + std::to_string(i) + "', 'f', 1, 1, 1, 1, 1, 1, 1, 3, " +
+                           status + ", '', " + objective + ", 0, '', 0, 0, NULL)")
+                    .ok());
+  }
+  ASSERT_TRUE(MigrateSchema(*c).ok());
+  const std::string order = std::string(" ORDER BY ") + kEvaluationRankSql + ", key LIMIT 10";
+  std::string plan;
+  {
+    sql::Statement q(*c, std::string("EXPLAIN QUERY PLAN SELECT key FROM evaluations WHERE 1 AND (") +
+                             kEvaluationRankSql + ", key) > (28.5, '')" + order);
+    while (q.Step()) plan += q.ColumnText(3) + "\n";
+  }
+  EXPECT_TRUE(Contains(plan, "INDEX evaluations_by_rank")) << plan;
+  EXPECT_FALSE(Contains(plan, "TEMP B-TREE")) << plan;
+  std::vector<std::string> keys;
+  sql::Statement q(*c, "SELECT key FROM evaluations" + order);
+  while (q.Step()) keys.push_back(q.ColumnText(0));
+  // Objectives 26 (k4), 28 (k2), 29 (k1); then k0 and k3 by key.
+  EXPECT_EQ(keys, (std::vector<std::string>{"k4", "k2", "k1", "k0", "k3"}));
 }
 
 TEST_F(StoreSchemaTest, ANewerVersionIsRefusedUnchanged) {
   auto c = Open();
-  ASSERT_TRUE(c->Execute("PRAGMA user_version = 4").ok());
+  ASSERT_TRUE(c->Execute("PRAGMA user_version = 5").ok());
   const Status s = MigrateSchema(*c);
   EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
-  EXPECT_EQ(s.message(), "schema version 4, newer than this server's 3; upgrade the server");
-  EXPECT_EQ(UserVersion(*c), 4);
+  EXPECT_EQ(s.message(), "schema version 5, newer than this server's 4; upgrade the server");
+  EXPECT_EQ(UserVersion(*c), 5);
   EXPECT_TRUE(c->autocommit());
 }
 
@@ -124,7 +160,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   const auto before = std::filesystem::last_write_time(path_);
   auto version = InspectSchemaVersion(path_, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 3);
+  EXPECT_EQ(*version, 4);
   EXPECT_FALSE(std::filesystem::exists(path_ + "-wal"));
   EXPECT_FALSE(std::filesystem::exists(path_ + "-shm"));
   EXPECT_EQ(std::filesystem::last_write_time(path_), before);
@@ -133,7 +169,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   std::filesystem::copy_file(path_, odd);
   version = InspectSchemaVersion(odd, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 3);
+  EXPECT_EQ(*version, 4);
 }
 
 TEST_F(StoreSchemaTest, InspectionOfAForeignFileIsDataLoss) {

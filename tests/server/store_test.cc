@@ -272,7 +272,7 @@ TEST_F(StoreTest, CreatesWalDatabaseAtSchemaVersionTwoAndKeepsDataAcrossReopen) 
   EXPECT_EQ(header.substr(0, 16), std::string("SQLite format 3\0", 16));
   EXPECT_EQ(header[18], 2) << "file format write version 2 = WAL";
   EXPECT_EQ(header[19], 2) << "file format read version 2 = WAL";
-  EXPECT_EQ(HeaderU32(header, 60), 3u) << "user_version";
+  EXPECT_EQ(HeaderU32(header, 60), 4u) << "user_version";
   EXPECT_EQ(HeaderU32(header, 60), static_cast<std::uint32_t>(kStoreSchemaVersion));
 
   auto store = OpenOrDie();
@@ -299,7 +299,7 @@ TEST_F(StoreTest, ReopeningManyTimesKeepsEveryWrite) {
   }
   auto store = OpenOrDie();
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 5);
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u);
 }
 
 // The dashboard's read-only store (Store::OpenReadOnly) beside the writer:
@@ -358,7 +358,7 @@ TEST_F(StoreTest, ReadOnlyStoreRefusesAnotherSchemaVersion) {
   }
   EXPECT_THAT(Store::OpenReadOnly(path_),
               StatusIs(StatusCode::kFailedPrecondition,
-                       path_ + " has schema version 2, not this server's 3; a read-only store does not migrate "
+                       path_ + " has schema version 2, not this server's 4; a read-only store does not migrate "
                                "(open it read-write first)"));
 }
 
@@ -853,12 +853,24 @@ TEST_F(StorePagingTest, AllEvaluationsByCreationInPagesOf1000) {
   EXPECT_TRUE(ValueOrDie(store_->IntegrityCheck()));
 }
 
+// The fuel ranking: OPTIMAL rows by objective, every other row (objective 0
+// in MakeEvaluation: no fuel figure) after them by key.
+double Rank(const StoredEvaluation& e) { return e.status == 1 ? e.objective : std::numeric_limits<double>::infinity(); }
+
 TEST_F(StorePagingTest, AllEvaluationsByObjectiveAndFeasibleOnly) {
   std::vector<StoredEvaluation> expected = all_;
   std::sort(expected.begin(), expected.end(), [](const auto& a, const auto& b) {
-    return std::make_pair(a.objective, a.key) < std::make_pair(b.objective, b.key);
+    return std::make_pair(Rank(a), a.key) < std::make_pair(Rank(b), b.key);
   });
-  EXPECT_EQ(Keys(Collect("", false, true, 333)), Keys(expected));
+  const auto ranked = Collect("", false, true, 333);
+  EXPECT_EQ(Keys(ranked), Keys(expected));
+  // Hand-checked: 834 of the 2500 rows (i % 3 == 0) are DP_INFEASIBLE with
+  // objective 0; they come last, the best OPTIMAL row (objective 30.0) first.
+  ASSERT_EQ(ranked.size(), static_cast<std::size_t>(kCount));
+  EXPECT_EQ(ranked.front().status, 1);
+  EXPECT_EQ(ranked.front().objective, 30.0);
+  EXPECT_EQ(ranked[kCount - 834 - 1].status, 1);
+  for (std::size_t i = kCount - 834; i < ranked.size(); ++i) ASSERT_EQ(ranked[i].status, 3) << i;
 
   std::vector<StoredEvaluation> feasible;
   for (const auto& e : expected) {
@@ -880,9 +892,9 @@ TEST_F(StorePagingTest, StudyEvaluationsByOrdinalAndByObjective) {
 
   std::vector<StoredEvaluation> expected = all_;
   std::stable_sort(expected.begin(), expected.end(), [](const auto& a, const auto& b) {
-    return std::make_pair(a.objective, a.key) < std::make_pair(b.objective, b.key);
+    return std::make_pair(Rank(a), a.key) < std::make_pair(Rank(b), b.key);
   });
-  EXPECT_EQ(Keys(Collect("big", false, true, 77)), Keys(expected));
+  EXPECT_EQ(Keys(Collect("big", false, true, 77)), Keys(expected)) << "OPTIMAL by objective, then the rest";
 
   std::vector<StoredEvaluation> feasible;
   for (const auto& e : all_) {
@@ -1399,7 +1411,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(study->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
     EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u) << "user_version after the migration";
 
   // Reopening a migrated file runs no migration again and keeps everything.
   auto store = OpenOrDie();
@@ -1408,7 +1420,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   auto listed = ValueOrDie(store->ListStudies(0, 10, ""));
   EXPECT_EQ(listed.first.size(), 2u);
   EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u);
 }
 
 // The step that took a file from version 1 to 2, frozen here (see
@@ -1465,7 +1477,7 @@ TEST_F(StoreTest, VersionTwoFileMigratesToThreeKeepingEveryRowWithoutOwners) {
     EXPECT_EQ(ValueOrDie(store->ListStudies(0, 10, "")).first.size(), 3u);
     EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 3u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u) << "user_version after the migration";
 }
 
 TEST_F(StoreTest, OwnerFilterPagesThroughOneOwnersStudies) {
@@ -1522,14 +1534,14 @@ TEST_F(StoreTest, CacheKeysOfAVersionOneFileStayValid) {
   EXPECT_EQ(cache.computed(), 0);
 }
 
-TEST_F(StoreTest, VersionFourFileIsRefusedNamingBothVersions) {
+TEST_F(StoreTest, VersionFiveFileIsRefusedNamingBothVersions) {
   { auto store = OpenWithModel(); }
-  PatchUserVersion(path_, 4);
+  PatchUserVersion(path_, 5);
   const std::string before = ReadBytes(path_);
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "schema version 4")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 3")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "schema version 5")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 4")) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before) << "the file is left untouched";
 }
 
@@ -1581,7 +1593,7 @@ TEST_F(StoreTest, NewerSchemaIsFailedPreconditionAndTheFileIsUntouched) {
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "schema version 7")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 3")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 4")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), path_)) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before);
   EXPECT_TRUE(SameTime(MTime(path_), mtime));
