@@ -397,8 +397,14 @@ std::string LookupText(const std::vector<v1::DesignVariables>& designs, const v1
   for (int i = 0; i < r.found_size(); ++i) {
     const v1::DesignEvaluation& e = r.evaluations(i);
     std::string line = PadLeft(std::to_string(i + 1), 4) + "  " + CompactDesign(designs[static_cast<size_t>(i)]);
+    // Mass and retail price (the server sets them for every design), and the
+    // TCO of a design with a fuel figure.
+    std::string mass_cost;
+    if (e.vehicle_mass_kg() > 0) mass_cost += "  " + FixedDouble(e.vehicle_mass_kg(), 0) + " kg";
+    if (e.has_cost()) mass_cost += "  retail " + FixedDouble(e.cost().retail_usd(), 0) + " $";
+    if (e.tco_usd() > 0) mass_cost += "  TCO " + FixedDouble(e.tco_usd(), 0) + " $";
     if (!r.found(i)) {
-      line += "  not found";
+      line += "  not found" + mass_cost;
     } else {
       ++found;
       line += "  found  " + EvaluationStatusName(e.status());
@@ -407,6 +413,7 @@ std::string LookupText(const std::vector<v1::DesignVariables>& designs, const v1
       } else if (!e.message().empty()) {
         line += "  " + OneLine(e.message());
       }
+      line += mass_cost;
       if (!e.key().empty()) line += "  key " + e.key();
     }
     out += line + "\n";

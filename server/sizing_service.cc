@@ -18,6 +18,7 @@
 
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
+#include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/performance.h"
 #include "engine/powertrain/powertrain.h"
 #include "api/convert.h"
@@ -154,6 +155,17 @@ void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation*
   p->set_compute_s(e.compute_s);
   if (e.status == hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE) p->set_violations(e.message);
   for (const engine::CycleFuel& c : StoredToOutcome(e).cycles) *p->add_cycles() = api::CycleFuelToProto(c);
+}
+
+// EvaluationToProto, and the mass and cost of the row's design under `model`
+// with `cost` (as EvaluateDesign gives them), the lifetime fuel cost and TCO
+// for an OPTIMAL row. A stored design outside today's bounds (a hand-edited
+// database) keeps them unset instead of stopping the server.
+void EvaluationWithCostToProto(const StoredEvaluation& e, const engine::ModelParameters& model,
+                               const engine::CostParameters& cost, hevsize::v1::DesignEvaluation* p) {
+  EvaluationToProto(e, p);
+  if (!engine::ValidateDesign(e.design).ok()) return;
+  api::SetMassAndCost(model, cost, e.design, e.status == hevsize::v1::EVALUATION_STATUS_OPTIMAL, e.objective, p);
 }
 
 // True for a message that names store internals: an operation name
@@ -703,16 +715,28 @@ grpc::Status SizingServiceImpl::DoListEvaluations(grpc::ServerContext*, const he
     return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, " +
                    std::to_string(kMaxPageSize) + "]");
   }
+  // A study's rows carry the mass and cost of their designs under the study's
+  // model and CostSettings; the listing of all rows (of any model) does not.
+  std::optional<StoredStudySpec> study;
   if (!req->study_id().empty()) {
     if (grpc::Status s = CheckId(req->study_id(), "study_id"); !s.ok()) return s;
     auto row = store_->GetStudy(req->study_id());
     if (!row.ok()) return ToGrpc(row.status());
     if (!*row) return StudyNotFound(req->study_id());
+    auto spec = ReadStoredSpec(**row);
+    if (!spec.ok()) return ToGrpc(spec.status());
+    study = *std::move(spec);
   }
   auto page = store_->ListEvaluations(req->study_id(), req->feasible_only(), req->order_by_fuel(),
                                       req->page_size() == 0 ? 100 : req->page_size(), req->page_token());
   if (!page.ok()) return ToGrpc(page.status());
-  for (const StoredEvaluation& e : page->first) EvaluationToProto(e, resp->add_evaluations());
+  for (const StoredEvaluation& e : page->first) {
+    if (study) {
+      EvaluationWithCostToProto(e, study->model, study->spec.cost, resp->add_evaluations());
+    } else {
+      EvaluationToProto(e, resp->add_evaluations());
+    }
+  }
   resp->set_next_page_token(page->second);
   return grpc::Status::OK;
 }
@@ -731,6 +755,8 @@ grpc::Status SizingServiceImpl::DoLookupDesigns(grpc::ServerContext*, const hevs
   }
   auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp());
   if (!ctx.ok()) return ToGrpc(ctx.status());
+  auto cost = api::CostFromProto(req->cost(), "cost");
+  if (!cost.ok()) return ToGrpc(cost.status());
   auto found = cache_->Lookup(*ctx, designs);
   if (!found.ok()) return ToGrpc(found.status());
   // Rows EvaluateDesign stored (with the grid error estimate: another key)
@@ -754,11 +780,13 @@ grpc::Status SizingServiceImpl::DoLookupDesigns(grpc::ServerContext*, const hevs
   for (size_t i = 0; i < designs.size(); ++i) {
     hevsize::v1::DesignEvaluation* e = resp->add_evaluations();
     if ((*found)[i]) {
-      EvaluationToProto(*(*found)[i], e);
+      EvaluationWithCostToProto(*(*found)[i], ctx->params, *cost, e);
       e->set_cache_hit(true);
     } else {
+      // Not evaluated yet: the mass and component cost are known all the same.
       e->set_key(EvaluationKey(ctx->fingerprint, designs[i]));
       *e->mutable_design() = api::DesignToProto(designs[i]);
+      api::SetMassAndCost(ctx->params, *cost, designs[i], /*feasible=*/false, 0, e);
     }
     resp->add_found((*found)[i].has_value());
   }

@@ -168,6 +168,40 @@ TEST(TrajectoryCsv, HeaderAndOneRow) {
 // ---------------------------------------------------------------------------
 // Text and JSON
 
+// LookupText: one line per design with its status, fuel, mass, retail price
+// and TCO (the last only with a fuel figure), and the count found.
+TEST(LookupText, FoundAndMissingDesignsWithMassAndCost) {
+  v1::DesignVariables d;
+  d.set_mot_tor(1);
+  d.set_mot_spd(1);
+  d.set_motorp(1);
+  d.set_vdscale(1);
+  d.set_sscale(1);
+  d.set_bat_num(1);
+  d.set_bat_ah(1);
+  d.set_i0(3.3);
+  v1::LookupDesignsResponse r;
+  v1::DesignEvaluation* a = r.add_evaluations();
+  *a->mutable_design() = d;
+  a->set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  a->set_l_per_100km(17.4594);
+  a->set_fuel_g(2156.12);
+  a->set_vehicle_mass_kg(16000);
+  a->mutable_cost()->set_retail_usd(21450.4);
+  a->set_tco_usd(143210.6);
+  a->set_key("k1");
+  r.add_found(true);
+  v1::DesignEvaluation* b = r.add_evaluations();
+  *b->mutable_design() = d;
+  b->set_vehicle_mass_kg(18680);
+  b->mutable_cost()->set_retail_usd(40000);
+  r.add_found(false);
+  const std::string text = LookupText({d, d}, r);
+  EXPECT_THAT(text, HasSubstr("  found  OPTIMAL  17.459 L/100 km  2156.1 g  16000 kg  retail 21450 $  TCO 143211 $  key k1\n"));
+  EXPECT_THAT(text, HasSubstr("  not found  18680 kg  retail 40000 $\n"));
+  EXPECT_THAT(text, HasSubstr("found 1 of 2\n"));
+}
+
 TEST(StudyStatusText, RunningAndFinishedWithTable3) {
   v1::Study s;
   s.set_id("st-1");

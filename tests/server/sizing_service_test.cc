@@ -331,6 +331,85 @@ TEST_F(ServerTest, LookupDesignsNeverComputes) {
   EXPECT_EQ(resp.evaluations(0).status(), v1::EVALUATION_STATUS_OPTIMAL);
 }
 
+// Stored rows carry the mass and cost of their designs: LookupDesigns under
+// the request's model and CostSettings (also for a design not found), and
+// ListEvaluations of a study under the study's; the listing of all rows (of
+// any model) leaves them unset. Hand-computed: under hevsize-2026 the
+// baseline weighs 16 000 kg (dM = 0) and a 3 x 3 pack 16 000 + 13.4 * 25 *
+// (9 - 1) = 18 680 kg; doubling battery_usd_per_kwh doubles battery_usd and
+// leaves motor_usd alone.
+TEST_F(ServerTest, StoredRowsCarryMassAndCostUnderTheirModel) {
+  v1::DesignVariables big = BaselineDesignProto();
+  big.set_bat_num(3);
+  big.set_bat_ah(3);
+  v1::DesignVariables other = BaselineDesignProto();
+  other.set_i0(4.0);
+  v1::EvaluateDesignRequest ereq;
+  *ereq.mutable_design() = big;
+  ereq.add_cycles()->set_name("short");
+  v1::DesignEvaluation evaluated;
+  ASSERT_TRUE(server_->stub()->EvaluateDesign(Deadline(60).get(), ereq, &evaluated).ok());
+  ASSERT_EQ(evaluated.status(), v1::EVALUATION_STATUS_OPTIMAL) << evaluated.message();
+
+  v1::LookupDesignsRequest req;
+  *req.add_designs() = big;
+  *req.add_designs() = other;
+  req.add_cycles()->set_name("short");
+  v1::LookupDesignsResponse resp;
+  ASSERT_TRUE(server_->stub()->LookupDesigns(Deadline().get(), req, &resp).ok());
+  ASSERT_EQ(resp.found_size(), 2);
+  ASSERT_TRUE(resp.found(0));
+  EXPECT_FALSE(resp.found(1));
+  const v1::DesignEvaluation& found = resp.evaluations(0);
+  EXPECT_NEAR(found.vehicle_mass_kg(), 18680.0, 1e-9);
+  EXPECT_EQ(found.vehicle_mass_kg(), evaluated.vehicle_mass_kg());
+  EXPECT_EQ(found.component_mass().battery_kg(), evaluated.component_mass().battery_kg());
+  EXPECT_EQ(found.cost().retail_usd(), evaluated.cost().retail_usd());
+  EXPECT_GT(found.tco_usd(), found.cost().retail_usd());
+  EXPECT_EQ(found.tco_usd(), evaluated.tco_usd()) << "same fuel, same default prices";
+  const v1::DesignEvaluation& missing = resp.evaluations(1);
+  EXPECT_NEAR(missing.vehicle_mass_kg(), 16000.0, 1e-9) << "i0 changes no part's mass";
+  EXPECT_GT(missing.cost().retail_usd(), 0);
+  EXPECT_EQ(missing.tco_usd(), 0) << "no fuel figure: no TCO";
+
+  req.mutable_cost()->set_battery_usd_per_kwh(880);
+  v1::LookupDesignsResponse dear;
+  ASSERT_TRUE(server_->stub()->LookupDesigns(Deadline().get(), req, &dear).ok());
+  EXPECT_NEAR(dear.evaluations(0).cost().battery_usd(), 2 * found.cost().battery_usd(), 1e-9 * found.cost().battery_usd());
+  EXPECT_EQ(dear.evaluations(0).cost().motor_usd(), found.cost().motor_usd());
+  req.mutable_cost()->set_battery_usd_per_kwh(-1);
+  EXPECT_THAT(server_->stub()->LookupDesigns(Deadline().get(), req, &dear),
+              StatusIs(grpc::StatusCode::INVALID_ARGUMENT, HasSubstr("battery_usd_per_kwh = -1 must be in [0, 10000]")));
+
+  // A study's rows (hevsize-2026, motorp and i0 free): M = 16 000 + dM.
+  const v1::Study a = Submit(SmallSpec());
+  ASSERT_EQ(WaitFinished(a.id()).state(), v1::STUDY_STATE_SUCCEEDED);
+  v1::ListEvaluationsRequest lreq;
+  lreq.set_study_id(a.id());
+  lreq.set_page_size(1000);
+  v1::ListEvaluationsResponse rows;
+  ASSERT_TRUE(server_->stub()->ListEvaluations(Deadline().get(), lreq, &rows).ok());
+  ASSERT_GT(rows.evaluations_size(), 2);
+  std::set<double> masses;
+  for (const v1::DesignEvaluation& e : rows.evaluations()) {
+    const v1::ComponentMass& m = e.component_mass();
+    EXPECT_NEAR(e.vehicle_mass_kg(), 16000 + m.battery_kg() + m.motor_kg() + m.inverter_kg() + m.engine_kg(), 1e-9);
+    EXPECT_GT(e.cost().retail_usd(), 0);
+    if (e.status() == v1::EVALUATION_STATUS_OPTIMAL) EXPECT_GT(e.tco_usd(), e.cost().retail_usd());
+    masses.insert(e.vehicle_mass_kg());
+  }
+  EXPECT_NEAR(rows.evaluations(0).vehicle_mass_kg(), 16000.0, 1e-9) << "the first row is the baseline";
+  EXPECT_GT(masses.size(), 1u) << "motorp moves the inverter's mass";
+
+  lreq.clear_study_id();
+  ASSERT_TRUE(server_->stub()->ListEvaluations(Deadline().get(), lreq, &rows).ok());
+  ASSERT_GT(rows.evaluations_size(), 0);
+  for (const v1::DesignEvaluation& e : rows.evaluations()) {
+    EXPECT_EQ(e.vehicle_mass_kg(), 0) << "all rows: their models are not known here";
+    EXPECT_FALSE(e.has_cost());
+  }
+}
+
 TEST_F(ServerTest, StudyRunsToTheEndAndTheSecondIdenticalStudyComputesNothing) {
   const v1::Study a = Submit(SmallSpec(), "req-a");
   EXPECT_EQ(a.state(), v1::STUDY_STATE_QUEUED);
