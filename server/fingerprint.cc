@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/common/format.h"
+#include "engine/dp/dp_solver.h"
 #include "server/sha256.h"
 
 namespace hevsize::server {
@@ -60,6 +61,13 @@ std::string ModelFingerprintText(const engine::ModelParameters& p, const std::ve
   // The DP algorithm's version (engine/dp/dp_options.h): a DP that gives
   // other results for the same options must not reuse cached rows.
   o << "dp.algorithm=" << engine::kDpAlgorithmVersion << '\n';
+  // A cycle that starts moving starts in the best gear at SOC_0 since
+  // 2026-12-22 (engine/dp/dp_diagnosis.h, DpInitialGear), where gear 1 made
+  // it infeasible before: its rows of the old rule must not be reused. Only
+  // such cycles name the rule, so every other key stays what it was.
+  bool moving_start = false;
+  for (const engine::WeightedCycle& c : cycles) moving_start = moving_start || engine::DpStartsMoving(c.cycle);
+  if (moving_start) o << "dp.moving_start=best_initial_gear\n";
   for (const engine::WeightedCycle& c : cycles) {
     o << "cycle=" << c.cycle.name << " weight=" << ShortestDouble(c.weight) << " step=" << ShortestDouble(c.cycle.time_step_s)
       << " samples=" << c.cycle.speed_mps.size() << " content=";

@@ -15,9 +15,11 @@ Usage: tools/dp_accuracy.py [--engine BIN] [--fine STEP] [--profile P]
                             [--designs a;b;..] [--cycles-dir DIR]
 Designs: the six the cubic cost-to-go was chosen on, then four held-out ones
 (TUNED_DESIGNS, HELD_OUT_DESIGNS below); the summary counts both sets apart.
-Cycles: every CSV of --cycles-dir (default ../shared/cycles) but the two EPA
-grade cycles (not drivable by the baseline under hevsize-2026), builtin, and
+Cycles: every CSV of --cycles-dir (default ../shared/cycles), builtin, and
 the synthetic cycles of tools/synthetic_cycles.py (generated into a temp dir).
+A pair whose design fails its performance constraints on the cycle (e.g. the
+65 mph grade cruise, whose achievable trace falls short by more than 1 %) is
+listed as such and not counted.
 """
 import argparse
 import glob
@@ -56,7 +58,7 @@ def main():
     subprocess.run([sys.executable, os.path.join(HERE, "synthetic_cycles.py"), tmp], check=True,
                    stdout=subprocess.DEVNULL)
     cycles = ["builtin"]
-    cycles += [c for c in sorted(glob.glob(os.path.join(a.cycles_dir, "*.csv"))) if "epa_ph2" not in c]
+    cycles += sorted(glob.glob(os.path.join(a.cycles_dir, "*.csv")))
     cycles += sorted(glob.glob(os.path.join(tmp, "*.csv")))
 
     print("| design | cycle | fuel 0.0025 [g] | fuel 0.005 [g] | fuel %s [g] | error [g] | error [%%] | "

@@ -6,6 +6,7 @@
 
 #include "engine/common/check.h"
 #include "engine/common/format.h"
+#include "engine/dp/dp_solver.h"
 
 namespace hevsize::engine {
 
@@ -18,6 +19,25 @@ bool DpStartIsFeasibleInGear(const DpWorkspace& ws, bool level_set, double soc0,
 
 bool DpStartIsFeasible(const DpWorkspace& ws, bool level_set, double soc0) {
   return DpStartIsFeasibleInGear(ws, level_set, soc0, kDpInitialGear);
+}
+
+int DpInitialGear(const DpWorkspace& ws, bool level_set, double soc0, const DriveCycle& cycle) {
+  if (!DpStartsMoving(cycle)) return kDpInitialGear;
+  int best = kDpInitialGear;
+  double best_cost = kDpInf, best_level = kDpInf;
+  for (int g = 1; g <= ws.gears(); ++g) {
+    const size_t at = static_cast<size_t>(g - 1) * ws.nodes();
+    const double* j = ws.value(0) + at;
+    const double* l = ws.level(0) + at;
+    const double cost = level_set ? DpInterpolateCubic(j, l, ws.grid(), soc0) : DpInterpolate(j, ws.grid(), soc0);
+    const double level = level_set ? DpInterpolate(l, ws.grid(), soc0) : (cost < kDpFeasibleCostLimit ? -1.0 : 1.0);
+    if (g == 1 || DpBetter(cost, level, best_cost, best_level)) {
+      best = g;
+      best_cost = cost;
+      best_level = level;
+    }
+  }
+  return best;
 }
 
 bool DpFeasibleSocBand(const DpWorkspace& ws, bool level_set, int k, double* low, double* high) {
@@ -77,10 +97,11 @@ DpInfeasibility DiagnoseDpInfeasibility(const DpWorkspace& ws, bool level_set, d
       if (g == kDpInitialGear || !DpStartIsFeasibleInGear(ws, level_set, soc0, g)) continue;
       other_gears += (n_other++ > 0 ? ", " : "") + std::to_string(g);
     }
-    if (n_other == 0) {
+    if (n_other == 0 || DpStartsMoving(cycle)) {
+      // A cycle that starts moving has tried every initial gear already.
       out.message = "the terminal constraint SOC_N >= " + ShortestDouble(soc0) + " cannot be met from SOC_0 = " +
-                    ShortestDouble(soc0) + " in gear 1; feasible initial SOC band [" + FixedDouble(low, 3) + ", " +
-                    FixedDouble(high, 3) + "]";
+                    ShortestDouble(soc0) + (DpStartsMoving(cycle) ? " in any initial gear" : " in gear 1") +
+                    "; feasible initial SOC band [" + FixedDouble(low, 3) + ", " + FixedDouble(high, 3) + "]";
     } else {
       const StageControls& c = ws.controls();
       const int reachable = std::min(kDpInitialGear + 1, ws.gears());  // gears 1 .. reachable drive stage 0

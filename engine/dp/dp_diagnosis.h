@@ -4,11 +4,10 @@
 // (engine/dp/dp_solver.h, DpResult's infeasible_stage and feasible SOC band):
 // after the backward pass, a node is feasible when its level L <= 0 (level
 // set) or its cost J < kDpFeasibleCostLimit (naive). The start is
-// (SOC_0, gear 1), interpolated: the initial gear is 1 for every cycle
-// (model spec section 3, kDpInitialGear in dp_grid.h), also for one that
-// starts moving, where gears 1 and 2 (all that stage 0 can reach from gear 1)
-// may over-speed; such a cycle is then infeasible by the spec's rule. When the
-// start is infeasible, the diagnosis names
+// (SOC_0, gear 1), interpolated, for a cycle that starts at standstill (the
+// initial gear is 1: model spec section 3, kDpInitialGear in dp_grid.h), and
+// (SOC_0, the best gear) for one that starts moving (DpInitialGear below).
+// When the start is infeasible, the diagnosis names
 //  * the last stage k from which no SOC node of any gear leads on to a
 //    feasible end, with the feasible SOC band of layer k+1 (the SOC the truck
 //    had to reach right after it; NaN when layer k+1 is empty too), or
@@ -52,6 +51,17 @@ struct DpInfeasibility {
 
 // The diagnosis of an infeasible start; `cycle` is the solved cycle.
 DpInfeasibility DiagnoseDpInfeasibility(const DpWorkspace& ws, bool level_set, double soc0, const DriveCycle& cycle);
+
+// The gear before stage 0 (1-based) from which the forward pass starts:
+// kDpInitialGear (1, model spec section 3) for a cycle that starts at
+// standstill; for one that starts moving (DpStartsMoving), the gear of layer
+// 0 that is best at soc0 by DpBetter (interpolated level, then cost: as the
+// passes interpolate them), the lowest on a tie. The spec's rule names gear 1
+// for every cycle, which cannot drive a cycle that starts at cruise speed
+// (gears 1 and 2 over-speed from ~30 km/h); hevsize's choice for that case
+// is the one a driver makes, the gear the truck is already in (README, "The
+// initial gear of a cycle that starts moving").
+int DpInitialGear(const DpWorkspace& ws, bool level_set, double soc0, const DriveCycle& cycle);
 
 }  // namespace hevsize::engine
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "engine/common/check.h"
 #include "engine/common/format.h"
 
 namespace hevsize::engine {
@@ -95,7 +96,8 @@ DpCandidate DpBestControl(bool level_set, const double* fuel, const double* powe
 }
 
 bool RunDpForwardPass(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
-                      const DpWorkspace& ws, DpResult* r) {
+                      const DpWorkspace& ws, int initial_gear, DpResult* r) {
+  HEVSIZE_CHECK(initial_gear >= 1 && initial_gear <= ws.gears()) << "initial gear " << initial_gear;
   const bool level_set = options.boundary == DpBoundaryMethod::kLevelSet;
   const Battery& battery = pt.battery();
   const DpGrid& grid = ws.grid();
@@ -113,7 +115,7 @@ bool RunDpForwardPass(const Powertrain& pt, const DriveCycle& cycle, const DpOpt
   reserve(tr.battery_power_w); reserve(tr.battery_current_a); reserve(tr.fuel_rate_g_s);
   tr.soc.reserve(n_stages + 1);
   double soc = soc0;
-  int gear = kDpInitialGear - 1;  // 0-based; fixed by the model spec (dp_grid.h)
+  int gear = initial_gear - 1;  // 0-based
   tr.soc.push_back(soc);
   for (int k = 0; k < n_stages; ++k) {
     const double voc = battery.OpenCircuitVoltage(soc);

@@ -1,8 +1,10 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The DP's forward pass (engine/dp/dp_solver.h; model spec section 8): from
-// (SOC_0, gear 1) -- the initial gear is 1 for every cycle, also one that
-// starts moving (model spec section 3; kDpInitialGear, dp_grid.h) -- at each stage k the best of the gears h in {g-1, g, g+1}
+// (SOC_0, initial gear) -- gear 1 for a cycle that starts at standstill
+// (model spec section 3; kDpInitialGear, dp_grid.h), the best gear at SOC_0
+// for one that starts moving (DpInitialGear, dp_diagnosis.h) -- at each stage
+// k the best of the gears h in {g-1, g, g+1}
 // re-optimized at the actual SOC (no snapping to nodes) with the interpolated
 // cost-to-go J_k+1 and level L_k+1 of the backward pass, cost + beta*|h - g|,
 // by the level-set preference (DpBetter). It records the trajectory (speeds,
@@ -45,13 +47,14 @@ DpCandidate DpBestControl(bool level_set, const double* fuel, const double* powe
                           double r_dis, double r_chg, int* chosen, double* chosen_current);
 
 // The forward pass over the tables that the backward pass left in `ws`
-// (prepared for `pt`, `cycle`, `options`). Adds to `r`: the trajectory,
+// (prepared for `pt`, `cycle`, `options`), from `initial_gear` (1-based, in
+// [1, gears]; the gear before stage 0). Adds to `r`: the trajectory,
 // fuel_g, shifts and final_soc, and returns true; or, when a check fails,
 // sets termination = kInfeasible, infeasible_stage and message and returns
 // false (a failed terminal check also sets final_soc and clears the
 // trajectory).
 bool RunDpForwardPass(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
-                      const DpWorkspace& ws, DpResult* r);
+                      const DpWorkspace& ws, int initial_gear, DpResult* r);
 
 }  // namespace hevsize::engine
 

@@ -28,9 +28,12 @@ inline constexpr double kDpFeasibleCostLimit = 1e20;
 inline constexpr double kDpHardInfeasibleLevel = 1.0;
 // A SOC this far outside [soc_min, soc_max] still counts as inside.
 inline constexpr double kDpSocTolerance = 1e-12;
-// The gear before stage 0, 1-based: model spec section 3 fixes the initial
-// gear at 1 (gear_0 = 1; stage 0 is driven in gear_1 = gear_0 + shift_0, so in
-// gear 1 or 2), for every cycle, including one that starts moving.
+// The gear before stage 0, 1-based, of a cycle that starts at standstill:
+// model spec section 3 fixes the initial gear at 1 (gear_0 = 1; stage 0 is
+// driven in gear_1 = gear_0 + shift_0, so in gear 1 or 2). A cycle that starts
+// moving (speed_mps[0] > 0, e.g. the EPA Phase 2 cruises at 88.5 km/h, where
+// gears 1 and 2 over-speed) starts in the best gear at SOC_0 instead
+// (DpInitialGear, dp_diagnosis.h): a case the spec's rule does not cover.
 inline constexpr int kDpInitialGear = 1;
 
 // The fixed data of the SOC grid and battery for one solve.

@@ -16,6 +16,9 @@
 #include "engine/dp/dp_workspace.h"
 
 namespace hevsize::engine {
+
+bool DpStartsMoving(const DriveCycle& cycle) { return !cycle.speed_mps.empty() && cycle.speed_mps[0] > 0; }
+
 namespace {
 
 double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
@@ -135,7 +138,10 @@ DpResult DpSolver::SolveOnce(const DpOptions& o, const Powertrain& pt, const Dri
     return r;
   }
 
-  if (!DpStartIsFeasible(ws, level_set, soc0)) {
+  // Gear 1 from standstill (model spec section 3); a cycle that starts
+  // moving starts in the best gear at SOC_0 (dp_diagnosis.h).
+  const int initial_gear = DpInitialGear(ws, level_set, soc0, cycle);
+  if (!DpStartIsFeasibleInGear(ws, level_set, soc0, initial_gear)) {
     const DpInfeasibility why = DiagnoseDpInfeasibility(ws, level_set, soc0, cycle);
     r.termination = DpTermination::kInfeasible;
     r.infeasible_stage = why.stage;
@@ -146,16 +152,18 @@ DpResult DpSolver::SolveOnce(const DpOptions& o, const Powertrain& pt, const Dri
     return r;
   }
 
-  if (!RunDpForwardPass(pt, cycle, o, ws, &r)) {
+  r.initial_gear = initial_gear;
+  if (!RunDpForwardPass(pt, cycle, o, ws, initial_gear, &r)) {
     r.wall_s = Seconds(t0, std::chrono::steady_clock::now());
     return r;
   }
   r.objective_g = r.fuel_g + o.shift_penalty_g * r.shifts;
   // The a-posteriori part of the grid error estimate (dp_solver.h), with the
   // cost-to-go interpolated as the passes do.
+  const size_t start_row = static_cast<size_t>(initial_gear - 1) * ws.nodes();
   r.grid_error_estimate_g =
-      std::abs((level_set ? DpInterpolateCubic(ws.value(0), ws.level(0), ws.grid(), soc0)
-                          : DpInterpolate(ws.value(0), ws.grid(), soc0)) -
+      std::abs((level_set ? DpInterpolateCubic(ws.value(0) + start_row, ws.level(0) + start_row, ws.grid(), soc0)
+                          : DpInterpolate(ws.value(0) + start_row, ws.grid(), soc0)) -
                r.objective_g);
   const double density = pt.params().engine.fuel_density_kg_l;
   r.l_per_100km = LitresPer100Km(r.fuel_g, r.distance_km, density);

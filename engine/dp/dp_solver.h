@@ -19,18 +19,19 @@
 // the feasible set and linearly next to its boundary (DpInterpolateCubic,
 // dp_grid.h: repeated linear interpolation diffuses J on short cycles whose
 // SOC swings are a cell or two; README, "The remaining short-cycle bias").
-// The forward pass starts at (SOC_0, gear 1), re-optimizes at the actual SOC
+// The forward pass starts at (SOC_0, initial gear), re-optimizes at the actual SOC
 // with the interpolated cost-to-go (no snapping to nodes) and records the
 // trajectory; the reported fuel is that trajectory's fuel.
 //
-// Initial gear: 1, for every cycle (model spec section 3: "The initial gear is
-// 1"; kDpInitialGear, dp_grid.h), so stage 0 is driven in gear 1 or 2. A cycle
-// that starts moving fast enough that both over-speed (e.g.
-// epa_ph2_55mph_grade at 88.5 km/h, where only gear 9 turns below the
-// baseline motor's 2400 rpm) is kInfeasible by that rule, with a message that
-// names it ("no feasible start from SOC_0 = 0.6 in gear 1, the DP's initial
-// gear (model spec section 3): stage 0 (...) has no control in gear 1 or 2;
-// SOC_0 would be feasible with initial gears 8, 9"; dp_diagnosis.h).
+// Initial gear: 1 for a cycle that starts at standstill (model spec section
+// 3: "The initial gear is 1"; kDpInitialGear, dp_grid.h), so stage 0 is driven
+// in gear 1 or 2. A cycle that starts moving (e.g. epa_ph2_55mph_grade at
+// 88.5 km/h, where only gear 9 turns below the baseline motor's 2400 rpm)
+// starts in the gear of layer 0 that is best at SOC_0 (DpInitialGear,
+// dp_diagnosis.h; DpResult::initial_gear): the spec's rule would make every
+// design infeasible there, a case it does not cover (README, "The initial
+// gear of a cycle that starts moving"). When no start is feasible, the message
+// names why (dp_diagnosis.h).
 //
 // Usage:
 //   DpSolver solver(DpOptions{});               // options must be valid
@@ -109,6 +110,10 @@ struct DpResult {
   int shifts = 0;           // sum of |shift_k|
   double objective_g = 0;   // fuel_g + beta*shifts (the DP's cost)
   double final_soc = 0;
+  // The gear before stage 0 (1-based): 1 for a cycle that starts at
+  // standstill, the best at SOC_0 for one that starts moving (dp_diagnosis.h,
+  // DpInitialGear); set once the start is feasible, else 0.
+  int initial_gear = 0;
   double distance_km = 0;   // of the cycle (trapezoidal)
   double l_per_100km = 0;
   double mpg = 0;           // US miles per US gallon
@@ -153,6 +158,10 @@ struct DpResult {
   double wall_s = 0;
   std::size_t memory_bytes = 0;  // working memory of the solve
 };
+
+// True when `cycle` starts moving (speed_mps[0] > 0): its initial gear is the
+// best at SOC_0 instead of gear 1 (see "Initial gear" above).
+bool DpStartsMoving(const DriveCycle& cycle);
 
 class DpSolver {
  public:

@@ -274,6 +274,7 @@ Json DpResultToJson(const engine::DpResult& r) {
   if (r.termination == engine::DpTermination::kOptimal) {
     j.Set("fuel_g", r.fuel_g);
     j.Set("shifts", r.shifts);
+    j.Set("initial_gear", r.initial_gear);
     j.Set("objective_g", r.objective_g);
     j.Set("final_soc", r.final_soc);
     j.Set("l_per_100km", r.l_per_100km);

@@ -247,6 +247,20 @@ TEST(ModelFingerprintTest, NamesTheDpAlgorithmVersion) {
   EXPECT_EQ(engine::kDpAlgorithmVersion, 3);
 }
 
+// A cycle that starts moving starts in the best gear at SOC_0 since
+// 2026-12-22 (it was infeasible by the spec's gear 1 before): its fingerprint
+// names that rule, so its old rows are not reused; a cycle from standstill
+// (ShortCycle: v(0) = 0) does not, so every other key stays what it was.
+TEST(ModelFingerprintTest, NamesTheMovingStartRuleOnlyForACycleThatStartsMoving) {
+  const std::string still = ModelFingerprintText(engine::PaperModel(), Cycles(), engine::DpOptions{});
+  EXPECT_EQ(still.find("dp.moving_start"), std::string::npos) << still;
+  engine::DriveCycle moving = ShortCycle();
+  moving.speed_mps[0] = 1.0;
+  const std::string text =
+      ModelFingerprintText(engine::PaperModel(), {{ShortCycle(), 0.5}, {moving, 0.5}}, engine::DpOptions{});
+  EXPECT_NE(text.find("\ndp.moving_start=best_initial_gear\n"), std::string::npos) << text;
+}
+
 TEST(ModelFingerprintTest, DoesNotChangeWithDpThreads) {
   for (int threads : {2, 8, 256}) {
     engine::DpOptions dp;

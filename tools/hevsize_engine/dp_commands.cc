@@ -109,6 +109,9 @@ int RunEvaluate(const EvaluateArgs& a) {
     std::cout << "  fuel          " << FixedDouble(dp.fuel_g, 1) << " g, " << FixedDouble(dp.l_per_100km, 2)
               << " L/100 km, " << FixedDouble(dp.mpg, 2) << " mpg\n"
               << "  shifts        " << dp.shifts << " (objective " << FixedDouble(dp.objective_g, 1) << " g)\n"
+              << (engine::DpStartsMoving(*cycle) ? "  initial gear  " + std::to_string(dp.initial_gear) +
+                                                       " (the cycle starts moving: the best gear at SOC_0)\n"
+                                                 : std::string())
               << "  final SOC     " << FixedDouble(dp.final_soc, 4) << "\n"
               << "  grid error    +-" << FixedDouble(dp.grid_error_estimate_g, 2) << " g estimated"
               << (options.error_estimate ? " (fuel at 2x soc_step " + FixedDouble(dp.coarse_fuel_g, 1) + " g)"

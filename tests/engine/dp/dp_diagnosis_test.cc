@@ -7,6 +7,7 @@
 // initial-gear case (SOC_0 feasible only in gears other than the fixed gear 1,
 // on a cycle at rest and on one that starts at 25 m/s).
 #include "engine/dp/dp_diagnosis.h"
+#include "engine/dp/dp_solver.h"
 
 #include <algorithm>
 #include <cmath>
@@ -158,36 +159,69 @@ TEST_F(DpDiagnosisTest, FeasibleOnlyInOtherGearsNamesTheInitialGear) {
   EXPECT_THAT(n.message, ::testing::EndsWith("SOC_0 would be feasible with initial gears 3, 9"));
 }
 
-TEST(DpDiagnosisMovingStartTest, StageZeroWithoutGearOneOrTwoIsNamed) {
-  // 25 m/s from t = 0: omega_wheel = 50 rad/s, gear 1 turns at
-  // 50*12.11*4.769 = 2888 rad/s and gear 2 at 50*8.08*4.769 = 1927 rad/s,
-  // both above the motor's 2400 rpm = 251.3 rad/s: no control in either.
-  const Powertrain pt = Baseline();
-  const DriveCycle cycle = testing::FlatCycle(std::vector<double>(31, 25.0), "cruise");
-  DpOptions o;
-  o.soc_step = 0.1;
-  DpWorkspace ws;
-  ws.Prepare(pt, cycle, o);
-  ws.controls().BuildStages(pt, cycle, 0, ws.stages());
-  ASSERT_EQ(ws.controls().gear(0, 0).num_controls, 0);
-  ASSERT_EQ(ws.controls().gear(0, 1).num_controls, 0);
-  for (int k = 0; k <= ws.stages(); ++k) {
-    std::fill(ws.value(k), ws.value(k) + ws.layer(), kDpUnreachableCost);
-    std::fill(ws.level(k), ws.level(k) + ws.layer(), 1.0);
-    for (int i = 0; i < ws.nodes(); ++i) {  // gear 9 feasible everywhere
-      ws.value(k)[8 * ws.nodes() + i] = 0.0;
-      ws.level(k)[8 * ws.nodes() + i] = -1.0;
+// A cycle that starts moving starts in the best gear at SOC_0 (DpInitialGear;
+// model spec section 3's gear 1 cannot drive it). 25 m/s from t = 0:
+// omega_wheel = 50 rad/s, gear 1 turns at 50*12.11*4.769 = 2888 rad/s and
+// gear 2 at 50*8.08*4.769 = 1927 rad/s, both above the motor's 2400 rpm =
+// 251.3 rad/s: no control in either.
+class DpDiagnosisMovingStartTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    DpOptions o;
+    o.soc_step = 0.1;  // nodes 0.4, 0.5, 0.6, 0.7, 0.8
+    ws_.Prepare(pt_, cycle_, o);
+    ws_.controls().BuildStages(pt_, cycle_, 0, ws_.stages());
+    for (int k = 0; k <= ws_.stages(); ++k) {
+      std::fill(ws_.value(k), ws_.value(k) + ws_.layer(), kDpUnreachableCost);
+      std::fill(ws_.level(k), ws_.level(k) + ws_.layer(), 1.0);
     }
   }
-  ASSERT_FALSE(DpStartIsFeasible(ws, true, 0.6));
-  const DpInfeasibility d = DiagnoseDpInfeasibility(ws, true, 0.6, cycle);
+  // Layer 0, gear g (1-based): every node feasible with cost j.
+  void FeasibleGear(int g, double j) {
+    for (int i = 0; i < ws_.nodes(); ++i) {
+      ws_.value(0)[(g - 1) * ws_.nodes() + i] = j;
+      ws_.level(0)[(g - 1) * ws_.nodes() + i] = -1.0;
+    }
+  }
+  const Powertrain pt_ = Baseline();
+  const DriveCycle cycle_ = testing::FlatCycle(std::vector<double>(31, 25.0), "cruise");
+  DpWorkspace ws_;
+};
+
+TEST_F(DpDiagnosisMovingStartTest, TheInitialGearIsTheBestAtSoc0) {
+  ASSERT_TRUE(DpStartsMoving(cycle_));
+  ASSERT_EQ(ws_.controls().gear(0, 0).num_controls, 0);
+  ASSERT_EQ(ws_.controls().gear(0, 1).num_controls, 0);
+  FeasibleGear(9, 3.0);
+  EXPECT_EQ(DpInitialGear(ws_, true, 0.6, cycle_), 9);
+  EXPECT_EQ(DpInitialGear(ws_, false, 0.6, cycle_), 9);
+  EXPECT_TRUE(DpStartIsFeasibleInGear(ws_, true, 0.6, 9));
+  FeasibleGear(8, 5.0);
+  EXPECT_EQ(DpInitialGear(ws_, true, 0.6, cycle_), 9) << "the cheaper of the feasible gears";
+  FeasibleGear(8, 3.0);
+  EXPECT_EQ(DpInitialGear(ws_, true, 0.6, cycle_), 8) << "a tie: the lower gear";
+  // From standstill the rule is the spec's, whatever layer 0 holds.
+  const DriveCycle from_rest = testing::FlatCycle({0.0, 1.0, 2.0}, "launch");
+  EXPECT_FALSE(DpStartsMoving(from_rest));
+  EXPECT_EQ(DpInitialGear(ws_, true, 0.6, from_rest), kDpInitialGear);
+}
+
+TEST_F(DpDiagnosisMovingStartTest, NoFeasibleGearAtSoc0NamesTheTerminalConstraintForAnyGear) {
+  // Gear 9 feasible at SOC 0.8 only: SOC_0 = 0.6 (level 1.0 interpolated)
+  // is feasible in no gear; every stage has a feasible node.
+  for (int k = 0; k <= ws_.stages(); ++k) {
+    ws_.value(k)[8 * ws_.nodes() + 4] = 0.0;
+    ws_.level(k)[8 * ws_.nodes() + 4] = -1.0;
+  }
+  const int g = DpInitialGear(ws_, true, 0.6, cycle_);
+  EXPECT_FALSE(DpStartIsFeasibleInGear(ws_, true, 0.6, g));
+  const DpInfeasibility d = DiagnoseDpInfeasibility(ws_, true, 0.6, cycle_);
   EXPECT_EQ(d.stage, -1);
-  EXPECT_EQ(d.soc_low, 0.4);
+  EXPECT_EQ(d.soc_low, 0.8);
   EXPECT_EQ(d.soc_high, 0.8);
   EXPECT_EQ(d.message,
-            "no feasible start from SOC_0 = 0.6 in gear 1, the DP's initial gear (model spec section 3): "
-            "stage 0 (t = 0 s, v = 90.0 km/h) has no control in gear 1 or 2; "
-            "SOC_0 would be feasible with initial gear 9");
+            "the terminal constraint SOC_N >= 0.6 cannot be met from SOC_0 = 0.6 in any initial gear; "
+            "feasible initial SOC band [0.800, 0.800]");
 }
 
 }  // namespace

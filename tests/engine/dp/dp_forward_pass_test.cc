@@ -111,7 +111,7 @@ TEST(DpForwardPassTest, MatchesTheSolverAndKeepsItsBooks) {
   ws.Prepare(pt, cycle, o);
   RunDpBackwardPass(pt, cycle, o, ws, nullptr);
   DpResult r;
-  ASSERT_TRUE(RunDpForwardPass(pt, cycle, o, ws, &r)) << r.message;
+  ASSERT_TRUE(RunDpForwardPass(pt, cycle, o, ws, kDpInitialGear, &r)) << r.message;
   const DpTrajectory& tr = r.trajectory;
   const int n = ws.stages();
   ASSERT_EQ(tr.size(), n);
@@ -151,7 +151,7 @@ TEST(DpForwardPassTest, InfeasibleTablesStopAtTheFirstStage) {
   std::fill(ws.value(0), ws.value(0) + cells, 0.0);
   std::fill(ws.level(0), ws.level(0) + cells, 0.5);  // every node infeasible
   DpResult r;
-  EXPECT_FALSE(RunDpForwardPass(pt, cycle, o, ws, &r));
+  EXPECT_FALSE(RunDpForwardPass(pt, cycle, o, ws, kDpInitialGear, &r));
   EXPECT_EQ(r.termination, DpTermination::kInfeasible);
   EXPECT_EQ(r.infeasible_stage, 0);
   EXPECT_EQ(r.message,
@@ -172,7 +172,7 @@ TEST(DpForwardPassTest, AFinalSocBelowTheStartFailsTheTerminalCheck) {
   std::fill(ws.value(0), ws.value(0) + cells, 0.0);
   std::fill(ws.level(0), ws.level(0) + cells, -1.0);
   DpResult r;
-  EXPECT_FALSE(RunDpForwardPass(pt, cycle, o, ws, &r));
+  EXPECT_FALSE(RunDpForwardPass(pt, cycle, o, ws, kDpInitialGear, &r));
   EXPECT_EQ(r.termination, DpTermination::kInfeasible);
   EXPECT_EQ(r.infeasible_stage, ws.stages() - 1);
   EXPECT_LT(r.final_soc, 0.6 - 1e-9);

@@ -1128,26 +1128,30 @@ TEST(DpSolverInfeasibleTest, DemandNoGearCanMeetIsInfeasible) {
 
 // ------------------------------------------------------------ initial gear
 
-// The initial gear is 1 for every cycle (model spec section 3: "The initial
-// gear is 1"), so stage 0 is driven in gear 1 or 2. From rest that is what
-// a driver does; a cycle that starts at 25 m/s cannot be driven from it: gear 1
-// turns at 25/0.5*12.11*4.769 = 2888 rad/s, gear 2 at 1927 rad/s, both above
-// the motor's 2400 rpm = 251.3 rad/s (only gear 9, at 238.5 rad/s, is below,
-// reachable at stage 0 from an initial gear 8 or 9), so the DP is infeasible
-// by the spec's rule, and the message says so.
-TEST(DpSolverInitialGearTest, ACycleStartingAt25MpsIsInfeasibleByTheInitialGearRule) {
+// From rest the initial gear is 1 (model spec section 3: "The initial gear
+// is 1"), so stage 0 is driven in gear 1 or 2. A cycle that starts at 25 m/s
+// cannot be driven from it: gear 1 turns at 25/0.5*12.11*4.769 = 2888 rad/s,
+// gear 2 at 1927 rad/s, both above the motor's 2400 rpm = 251.3 rad/s; only
+// gear 9, at 50*1.00*4.769 = 238.5 rad/s, is below. Such a cycle starts in the
+// best gear at SOC_0 (DpInitialGear, dp_diagnosis.h): gear 9, from which the
+// cruise needs no shift (from gear 8 it would pay beta = 0.5 g for one).
+TEST(DpSolverInitialGearTest, ACycleStartingAt25MpsStartsInGearNine) {
   const Powertrain pt = Make(BaselineDesign());
   const DpResult r = Solve(pt, MakeCycle(std::vector<double>(31, 25.0)));
-  EXPECT_EQ(r.termination, DpTermination::kInfeasible);
-  EXPECT_EQ(r.infeasible_stage, -1);
-  EXPECT_EQ(r.message,
-            "no feasible start from SOC_0 = 0.6 in gear 1, the DP's initial gear (model spec section 3): "
-            "stage 0 (t = 0 s, v = 90.0 km/h) has no control in gear 1 or 2; "
-            "SOC_0 would be feasible with initial gears 8, 9");
-  // The band of initial SOC over every gear contains SOC_0 (gear 9 can do it).
-  EXPECT_LE(r.feasible_soc_low, 0.6);
-  EXPECT_GE(r.feasible_soc_high, 0.6);
-  EXPECT_EQ(r.trajectory.size(), 0);
+  ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+  EXPECT_EQ(r.initial_gear, 9);
+  EXPECT_EQ(r.shifts, 0);
+  ASSERT_EQ(r.trajectory.size(), 30);
+  for (int k = 0; k < r.trajectory.size(); ++k) EXPECT_EQ(r.trajectory.gear[k], 9) << k;
+  EXPECT_EQ(r.objective_g, r.fuel_g);
+  EXPECT_GE(r.final_soc, 0.6 - 1e-9);
+  // 40 m/s (144 km/h): even gear 9 turns at 80*4.769 = 381.5 rad/s > 251.3:
+  // no gear drives any stage, and the diagnosis names the last (stage 29).
+  const DpResult fast = Solve(pt, MakeCycle(std::vector<double>(31, 40.0)));
+  EXPECT_EQ(fast.termination, DpTermination::kInfeasible);
+  EXPECT_EQ(fast.infeasible_stage, 29) << fast.message;
+  EXPECT_THAT(fast.message, ::testing::StartsWith("no control is feasible at stage 29 (t = 29 s, v = 144.0 km/h)"));
+  EXPECT_EQ(fast.initial_gear, 0);
 }
 
 TEST(DpSolverInitialGearTest, TheSameCruiseReachedFromRestStartsInGearOne) {
@@ -1162,6 +1166,7 @@ TEST(DpSolverInitialGearTest, TheSameCruiseReachedFromRestStartsInGearOne) {
   ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
   const DpTrajectory& tr = r.trajectory;
   EXPECT_EQ(tr.gear[0] - tr.shift[0], 1);
+  EXPECT_EQ(r.initial_gear, 1);
   EXPECT_LE(tr.gear[0], 2);
   EXPECT_EQ(tr.gear.back(), 9);
 }
