@@ -87,10 +87,11 @@ DpInfeasibility DiagnoseDpInfeasibility(const DpWorkspace& ws, bool level_set, d
     DpFeasibleSocBand(ws, level_set, 0, &low, &high);
     out.soc_low = low;
     out.soc_high = high;
-    // The initial gear is fixed (model spec section 3). When SOC_0 itself is
-    // feasible in another gear, that rule, not the terminal constraint, is
-    // what fails: typically a cycle that starts moving, whose stage 0 gears 1
-    // and 2 (the only ones reachable from gear 1) cannot drive.
+    // From standstill the initial gear is fixed at 1 (model spec section 3).
+    // When SOC_0 itself is feasible in another gear, that rule, not the
+    // terminal constraint, is what fails (no shift sequence from gear 1
+    // reaches a feasible end). A cycle that starts moving has tried every
+    // initial gear (DpInitialGear): its terminal constraint is what fails.
     std::string other_gears;
     int n_other = 0;
     for (int g = 1; g <= ws.gears(); ++g) {
