@@ -4,6 +4,7 @@
 #include "client/render.h"
 
 #include "client/commands.h"
+#include "api/convert.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -171,15 +172,7 @@ TEST(TrajectoryCsv, HeaderAndOneRow) {
 // LookupText: one line per design with its status, fuel, mass, retail price
 // and TCO (the last only with a fuel figure), and the count found.
 TEST(LookupText, FoundAndMissingDesignsWithMassAndCost) {
-  v1::DesignVariables d;
-  d.set_mot_tor(1);
-  d.set_mot_spd(1);
-  d.set_motorp(1);
-  d.set_vdscale(1);
-  d.set_sscale(1);
-  d.set_bat_num(1);
-  d.set_bat_ah(1);
-  d.set_i0(3.3);
+  const v1::DesignVariables d = api::DesignToProto(engine::DesignVariables{});  // the baseline
   v1::LookupDesignsResponse r;
   v1::DesignEvaluation* a = r.add_evaluations();
   *a->mutable_design() = d;
