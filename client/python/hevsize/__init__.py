@@ -26,6 +26,7 @@ from hevsize.client import (  # noqa: E402
     EVALUATION_COLUMNS,
     Client,
     Evaluations,
+    Lookup,
     RpcError,
 )
 from hevsize.plots import (  # noqa: E402

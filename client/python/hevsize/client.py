@@ -40,7 +40,8 @@ BASELINE_DESIGN = {"mot_tor": 1.0, "mot_spd": 1.0, "motorp": 1.0, "vdscale": 1.0
 
 # Columns of Evaluations.to_pandas(), in order: BASE_COLUMNS always, then
 # MASS_COLUMNS and COST_COLUMNS when any listed evaluation carries them
-# (EvaluateDesign answers do; ListEvaluations rows of today's server do not).
+# (EvaluateDesign and LookupDesigns answers and a study's ListEvaluations rows
+# do; the listing of all stored rows, of any model, does not).
 BASE_COLUMNS = ("key", "status") + DESIGN_VARIABLES + ("l_per_100km", "fuel_g", "cache_hit", "compute_s",
                                                          "violations")
 MASS_COLUMNS = ("vehicle_mass_kg", "battery_kg", "motor_kg", "inverter_kg", "engine_kg")
@@ -56,6 +57,7 @@ _WATCH_RECONNECTABLE = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED, 
 _FINISHED_STATES = (pb.STUDY_STATE_SUCCEEDED, pb.STUDY_STATE_FAILED, pb.STUDY_STATE_CANCELLED)
 _MAX_RECEIVE_BYTES = 64 << 20  # replies up to 64 MiB (trajectories, pages)
 _MAX_PAGE_SIZE = 1000          # ListEvaluationsRequest.page_size
+_LOOKUP_BATCH = 1000           # designs per LookupDesignsRequest (the server allows 10000)
 
 
 class RpcError(Exception):
@@ -282,6 +284,33 @@ class Client:
                                             feasible_only=bool(feasible_only), order_by_fuel=bool(order_by_fuel))
         return Evaluations(self, request)
 
+    def lookup(self, designs, cycles=None, dp=None, model=None, cost=None):
+        """LookupDesigns: the stored evaluation of each design, never a DP run.
+
+        designs: a list of DesignVariables or dicts over BASELINE_DESIGN;
+        cycles, dp, model, cost as for evaluate() (the key is that of the
+        cycles, grid and model; the mass and cost follow model and cost).
+        Returns a Lookup: .found (one bool per design), .evaluations (one
+        DesignEvaluation per design, in order: a found one with its figures, a
+        missing one with its key, design, mass and cost) and to_pandas().
+        """
+        designs = [_design(d) for d in designs]
+        found, evaluations = [], []
+        for begin in range(0, len(designs), _LOOKUP_BATCH):
+            request = pb.LookupDesignsRequest()
+            request.designs.extend(designs[begin:begin + _LOOKUP_BATCH])
+            request.cycles.extend(_cycles(cycles))
+            if dp is not None:
+                request.dp.CopyFrom(_message(dp, pb.DpSettings, "dp"))
+            if model is not None:
+                request.model.CopyFrom(_model(model))
+            if cost is not None:
+                request.cost.CopyFrom(_message(cost, pb.CostSettings, "cost"))
+            r = self._call("LookupDesigns", request)
+            found.extend(r.found)
+            evaluations.extend(r.evaluations)
+        return Lookup(found, evaluations)
+
     def info(self):
         """GetServerInfo: version, model profile and fingerprint, limits."""
         return self._call("GetServerInfo", pb.GetServerInfoRequest())
@@ -350,6 +379,33 @@ class Evaluations:
         if any(e.HasField("cost") for e in items):
             columns += COST_COLUMNS
         rows = [evaluation_row(e) for e in items]
+        return pd.DataFrame.from_records(rows, columns=columns)
+
+
+class Lookup:
+    """A LookupDesigns answer: found[i] and evaluations[i] for designs[i].
+
+    to_pandas() is a DataFrame with one row per design, the columns
+    BASE_COLUMNS, then "found", then MASS_COLUMNS and COST_COLUMNS (the
+    server sets them for every design; a missing design has NaN fuel and TCO).
+    """
+
+    def __init__(self, found, evaluations):
+        self.found = list(found)
+        self.evaluations = list(evaluations)
+
+    def __len__(self):
+        return len(self.evaluations)
+
+    def to_pandas(self):
+        import pandas as pd
+
+        rows = []
+        for f, e in zip(self.found, self.evaluations):
+            row = evaluation_row(e)
+            row["found"] = bool(f)
+            rows.append(row)
+        columns = list(BASE_COLUMNS) + ["found"] + list(MASS_COLUMNS) + list(COST_COLUMNS)
         return pd.DataFrame.from_records(rows, columns=columns)
 
 

@@ -76,7 +76,8 @@ class ClientTest(unittest.TestCase):
         columns = list(df.columns)
         self.assertEqual(columns[:len(BASE_COLUMNS)], list(BASE_COLUMNS))
         rest = columns[len(BASE_COLUMNS):]
-        self.assertIn(rest, ([], list(MASS_COLUMNS), list(COST_COLUMNS), list(MASS_COLUMNS + COST_COLUMNS)))
+        # A study's rows carry their mass and cost (the study's model and prices).
+        self.assertEqual(rest, list(MASS_COLUMNS + COST_COLUMNS))
         self.assertEqual(len(BASE_COLUMNS), 2 + 8 + 5)
         # Evaluation order: the baseline first, with the study's baseline figures.
         first = df.iloc[0]
@@ -122,6 +123,28 @@ class ClientTest(unittest.TestCase):
                                     model="hevsize-2026")
         self.assertEqual(same.key, e.key)
         self.assertTrue(same.cache_hit)
+
+    def test_lookup_finds_the_studys_rows_and_prices_every_design(self):
+        # The study evaluated the baseline (builtin, SOC step 0.01); i0 = 4.0
+        # was not evaluated. Hand-computed: i0 changes no part's mass, so both
+        # weigh the baseline's 16 000 kg under hevsize-2026.
+        found = self.client.lookup([{}, {"i0": 4.0}], cycles="builtin", dp={"socStep": 0.01})
+        self.assertEqual(found.found, [True, False])
+        df = found.to_pandas()
+        self.assertEqual(list(df.columns), list(BASE_COLUMNS) + ["found"] + list(MASS_COLUMNS + COST_COLUMNS))
+        self.assertEqual(list(df["found"]), [True, False])
+        self.assertEqual(df.iloc[0]["l_per_100km"], self.study.baseline.l_per_100km)
+        self.assertEqual(list(df["vehicle_mass_kg"]), [16000.0, 16000.0])
+        self.assertGreater(df.iloc[0]["tco_usd"], df.iloc[0]["retail_usd"])
+        self.assertTrue(math.isnan(df.iloc[1]["tco_usd"]))
+        self.assertGreater(df.iloc[1]["retail_usd"], 0)
+        # Dearer batteries: the battery cost doubles, nothing else moves.
+        dear = self.client.lookup([{}], cycles="builtin", dp={"socStep": 0.01}, cost={"batteryUsdPerKwh": 880})
+        self.assertAlmostEqual(dear.evaluations[0].cost.battery_usd, 2 * df.iloc[0]["battery_usd"], delta=1e-6)
+        self.assertEqual(dear.evaluations[0].cost.motor_usd, df.iloc[0]["motor_usd"])
+        with self.assertRaises(hevsize.RpcError) as bad:
+            self.client.lookup([{}], cost={"batteryUsdPerKwh": -1})
+        self.assertIn("battery_usd_per_kwh", bad.exception.details)
 
     def test_errors_name_the_field(self):
         with self.assertRaisesRegex(ValueError, "doeSizee"):
