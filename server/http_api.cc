@@ -224,13 +224,10 @@ grpc::Status DashboardApi::GetStudy(const std::string& id, const QueryParams& pa
   grpc::ServerContext context;
   hevsize::v1::GetStudyRequest req;
   req.set_id(id);
+  req.set_view(view == "summary" ? hevsize::v1::STUDY_VIEW_SUMMARY : hevsize::v1::STUDY_VIEW_FULL);
   hevsize::v1::Study resp;
   grpc::Status s = service_->GetStudy(&context, &req, &resp);
   if (!s.ok()) return s;
-  if (view == "summary" && resp.has_result()) {
-    resp.mutable_result()->clear_evaluations();
-    resp.mutable_result()->clear_iterations();
-  }
   *json = api::MessageToJsonText(resp);
   return s;
 }

@@ -96,7 +96,42 @@ bool ParseResultSummary(const std::string& bytes, hevsize::v1::Study* p) {
   }
 }
 
-Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsize::v1::Study* p) {
+// What StudyToProto puts of a finished study's result into the Study:
+// baseline, optimum and improvement only (ListStudies, SubmitStudy,
+// CancelStudy), the result without its per-evaluation lists (GetStudy with
+// STUDY_VIEW_SUMMARY), or the whole result.
+enum class ResultView { kSummaryOnly, kWithoutLists, kFull };
+
+// A serialized StudyResult without its fields evaluations (9) and
+// iterations (10): the other fields' bytes are kept as they are and parsed,
+// the two lists are skipped unparsed. False when the bytes are not a valid
+// message.
+bool ParseResultWithoutLists(const std::string& bytes, hevsize::v1::StudyResult* out) {
+  using WireFormatLite = google::protobuf::internal::WireFormatLite;
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                            static_cast<int>(bytes.size()));
+  in.SetTotalBytesLimit(static_cast<int>(std::min<std::size_t>(bytes.size() + 1, INT32_MAX)));
+  std::string kept;
+  while (true) {
+    const int start = in.CurrentPosition();
+    const std::uint32_t tag = in.ReadTag();
+    if (tag == 0) {
+      if (!in.ExpectAtEnd()) return false;
+      break;
+    }
+    if (!WireFormatLite::SkipField(&in, tag)) return false;
+    const int field = static_cast<int>(WireFormatLite::GetTagFieldNumber(tag));
+    if (field == hevsize::v1::StudyResult::kEvaluationsFieldNumber ||
+        field == hevsize::v1::StudyResult::kIterationsFieldNumber) {
+      continue;
+    }
+    kept.append(bytes, static_cast<std::size_t>(start), static_cast<std::size_t>(in.CurrentPosition() - start));
+  }
+  return out->ParseFromString(kept);
+}
+
+Status StudyToProto(Store* store, const StoredStudy& s, ResultView with, hevsize::v1::Study* p) {
+  const bool with_result = with != ResultView::kSummaryOnly;
   p->set_id(s.id);
   p->set_request_id(s.request_id);
   HEVSIZE_ASSIGN_OR_RETURN(const StoredStudySpec stored, ReadStoredSpec(s));
@@ -120,7 +155,9 @@ Status StudyToProto(Store* store, const StoredStudy& s, bool with_result, hevsiz
     if (!ParseResultSummary(s.result, p)) return InternalError("study " + s.id + ": the stored result does not parse");
   } else if (!s.result.empty()) {
     hevsize::v1::StudyResult result;
-    if (!result.ParseFromString(s.result)) return InternalError("study " + s.id + ": the stored result does not parse");
+    const bool parsed =
+        with == ResultView::kWithoutLists ? ParseResultWithoutLists(s.result, &result) : result.ParseFromString(s.result);
+    if (!parsed) return InternalError("study " + s.id + ": the stored result does not parse");
     if (result.has_baseline()) *p->mutable_baseline() = result.baseline();
     if (result.has_optimum()) *p->mutable_optimum() = result.optimum();
     p->set_improvement_percent(result.improvement_percent());
@@ -299,16 +336,21 @@ grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext* context, cons
   HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));
   auto study = manager_->Submit(req->request_id(), *spec, *model, OwnerFor(*context));
   if (!study.ok()) return ToGrpc(study.status());
-  return ToGrpc(StudyToProto(store_, *study, false, resp));
+  return ToGrpc(StudyToProto(store_, *study, ResultView::kSummaryOnly, resp));
 }
 
 grpc::Status SizingServiceImpl::DoGetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest* req,
                                          hevsize::v1::Study* resp) {
   if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
+  if (!hevsize::v1::StudyView_IsValid(req->view())) {
+    return Invalid("view = " + std::to_string(req->view()) + " is not a StudyView value");
+  }
   auto row = store_->GetStudy(req->id());
   if (!row.ok()) return ToGrpc(row.status());
   if (!*row) return StudyNotFound(req->id());
-  HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, **row, true, resp));
+  const ResultView view =
+      req->view() == hevsize::v1::STUDY_VIEW_SUMMARY ? ResultView::kWithoutLists : ResultView::kFull;
+  HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, **row, view, resp));
   // A storage fault the store itself cannot record (disk full, file lost).
   if (auto problem = manager_->StorageProblem(req->id())) resp->set_message(*problem);
   return grpc::Status::OK;
@@ -326,7 +368,7 @@ grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsiz
   if (!page.ok()) return ToGrpc(page.status());
   for (const StoredStudy& s : page->first) {
     hevsize::v1::Study* study = resp->add_studies();
-    HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, false, study));
+    HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, ResultView::kSummaryOnly, study));
     if (auto problem = manager_->StorageProblem(s.id)) study->set_message(*problem);
   }
   resp->set_next_page_token(page->second);
@@ -339,7 +381,7 @@ grpc::Status SizingServiceImpl::DoCancelStudy(grpc::ServerContext* context, cons
   if (const grpc::Status may = CheckMayCancelStudy(store_, *context, req->id()); !may.ok()) return may;
   auto s = manager_->Cancel(req->id());
   if (!s.ok()) return ToGrpc(s.status());
-  return ToGrpc(StudyToProto(store_, *s, false, resp));
+  return ToGrpc(StudyToProto(store_, *s, ResultView::kSummaryOnly, resp));
 }
 
 // The thread that runs the watch streams' store reads (WatchReactor::Pump),

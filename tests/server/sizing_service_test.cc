@@ -410,6 +410,33 @@ TEST_F(ServerTest, StoredRowsCarryMassAndCostUnderTheirModel) {
   }
 }
 
+// GetStudy with STUDY_VIEW_SUMMARY: the finished study's result without its
+// per-evaluation lists (evaluations, iterations), every other field as in the
+// full view, bit for bit; an unknown view is INVALID_ARGUMENT naming it.
+TEST_F(ServerTest, GetStudySummaryViewLeavesOutThePointLists) {
+  const v1::Study a = Submit(SmallSpec());
+  ASSERT_EQ(WaitFinished(a.id()).state(), v1::STUDY_STATE_SUCCEEDED);
+  v1::GetStudyRequest req;
+  req.set_id(a.id());
+  v1::Study full, summary;
+  ASSERT_TRUE(server_->stub()->GetStudy(Deadline().get(), req, &full).ok());
+  req.set_view(v1::STUDY_VIEW_SUMMARY);
+  ASSERT_TRUE(server_->stub()->GetStudy(Deadline().get(), req, &summary).ok());
+  ASSERT_GT(full.result().evaluations_size(), 0);
+  ASSERT_GT(full.result().iterations_size(), 0);
+  ASSERT_GT(full.result().table3_size(), 0);
+  EXPECT_EQ(summary.result().evaluations_size(), 0);
+  EXPECT_EQ(summary.result().iterations_size(), 0);
+  EXPECT_EQ(summary.result().table3_size(), full.result().table3_size());
+  v1::Study expected = full;
+  expected.mutable_result()->clear_evaluations();
+  expected.mutable_result()->clear_iterations();
+  EXPECT_EQ(summary.SerializeAsString(), expected.SerializeAsString()) << "every other field as in the full view";
+  req.set_view(static_cast<v1::StudyView>(7));
+  EXPECT_THAT(server_->stub()->GetStudy(Deadline().get(), req, &summary),
+              StatusIs(grpc::StatusCode::INVALID_ARGUMENT, HasSubstr("view = 7")));
+}
+
 TEST_F(ServerTest, StudyRunsToTheEndAndTheSecondIdenticalStudyComputesNothing) {
   const v1::Study a = Submit(SmallSpec(), "req-a");
   EXPECT_EQ(a.state(), v1::STUDY_STATE_QUEUED);

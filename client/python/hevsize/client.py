@@ -170,9 +170,17 @@ class Client:
         request.spec.CopyFrom(_message(spec, pb.StudySpec, "spec"))
         return self._call("SubmitStudy", request)
 
-    def get(self, study_id):
-        """The Study with its progress; a finished one carries `result` (StudyResult)."""
-        return self._call("GetStudy", pb.GetStudyRequest(id=study_id))
+    def get(self, study_id, view="full"):
+        """The Study with its progress; a finished one carries `result` (StudyResult).
+
+        view: "full" (the whole result) or "summary" (the result without its
+        per-evaluation lists `evaluations` and `iterations`: the same cost at
+        any study size).
+        """
+        views = {"full": pb.STUDY_VIEW_FULL, "summary": pb.STUDY_VIEW_SUMMARY}
+        if view not in views:
+            raise ValueError("view = %r is not 'full' or 'summary'" % (view,))
+        return self._call("GetStudy", pb.GetStudyRequest(id=study_id, view=views[view]))
 
     def cancel(self, study_id):
         """Cancels a queued or running study (idempotent); returns it."""

@@ -124,6 +124,14 @@ class ClientTest(unittest.TestCase):
         self.assertEqual(same.key, e.key)
         self.assertTrue(same.cache_hit)
 
+    def test_get_summary_leaves_out_the_point_lists(self):
+        summary = self.client.get(self.submitted.id, view="summary")
+        self.assertEqual(len(summary.result.evaluations), 0)
+        self.assertEqual(len(self.study.result.evaluations), DESIGNS)
+        self.assertEqual(summary.result.optimum, self.study.result.optimum)
+        with self.assertRaises(ValueError):
+            self.client.get(self.submitted.id, view="brief")
+
     def test_lookup_finds_the_studys_rows_and_prices_every_design(self):
         # The study evaluated the baseline (builtin, SOC step 0.01); i0 = 4.0
         # was not evaluated. Hand-computed: i0 changes no part's mass, so both
