@@ -118,6 +118,17 @@ def _model(value):
     return _message(value, pb.ModelSelection, "model")
 
 
+def _set_context(request, cycles, dp, model, cost):
+    """The cycles, DP grid, model and prices of an EvaluateDesign or LookupDesigns request."""
+    request.cycles.extend(_cycles(cycles))
+    if dp is not None:
+        request.dp.CopyFrom(_message(dp, pb.DpSettings, "dp"))
+    if model is not None:
+        request.model.CopyFrom(_model(model))
+    if cost is not None:
+        request.cost.CopyFrom(_message(cost, pb.CostSettings, "cost"))
+
+
 class Client:
     """A connection to one hevsize server."""
 
@@ -273,13 +284,7 @@ class Client:
         """
         request = pb.EvaluateDesignRequest(include_trajectory=bool(include_trajectory))
         request.design.CopyFrom(_design(design))
-        request.cycles.extend(_cycles(cycles))
-        if dp is not None:
-            request.dp.CopyFrom(_message(dp, pb.DpSettings, "dp"))
-        if model is not None:
-            request.model.CopyFrom(_model(model))
-        if cost is not None:
-            request.cost.CopyFrom(_message(cost, pb.CostSettings, "cost"))
+        _set_context(request, cycles, dp, model, cost)
         return self._call("EvaluateDesign", request)
 
     def evaluations(self, study_id=None, feasible_only=False, order_by_fuel=False, page_size=_MAX_PAGE_SIZE):
@@ -307,13 +312,7 @@ class Client:
         for begin in range(0, len(designs), _LOOKUP_BATCH):
             request = pb.LookupDesignsRequest()
             request.designs.extend(designs[begin:begin + _LOOKUP_BATCH])
-            request.cycles.extend(_cycles(cycles))
-            if dp is not None:
-                request.dp.CopyFrom(_message(dp, pb.DpSettings, "dp"))
-            if model is not None:
-                request.model.CopyFrom(_model(model))
-            if cost is not None:
-                request.cost.CopyFrom(_message(cost, pb.CostSettings, "cost"))
+            _set_context(request, cycles, dp, model, cost)
             r = self._call("LookupDesigns", request)
             found.extend(r.found)
             evaluations.extend(r.evaluations)
