@@ -49,6 +49,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
 #include "engine/common/check.h"
 #include "server/mutex.h"
 #include "server/page_token.h"
@@ -691,8 +692,13 @@ StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(in
 namespace {
 // The fuel ranking of ListEvaluations (order_by_objective): OPTIMAL rows by
 // objective, then every other row (+infinity; 9e999 is SQLite's spelling)
-// by key: kEvaluationRankSql (store_schema.h), here with the table alias.
-constexpr const char kAliasedRankSql[] = "(CASE WHEN e.status = 1 THEN e.objective ELSE 9e999 END)";
+// by key: kEvaluationRankSql (store_schema.h); AliasedRankSql() is the same
+// expression over the table alias e of the study listing's join.
+const std::string& AliasedRankSql() {
+  static const std::string sql =
+      absl::StrReplaceAll(kEvaluationRankSql, {{"status", "e.status"}, {"objective", "e.objective"}});
+  return sql;
+}
 constexpr int kOptimalStatus = 1;  // hevsize.v1.EVALUATION_STATUS_OPTIMAL
 
 double EvaluationRank(const StoredEvaluation& e) {
@@ -704,7 +710,6 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
     const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
     const std::string& page_token) {
   using Result = std::pair<std::vector<StoredEvaluation>, std::string>;
-  constexpr int kOptimal = kOptimalStatus;
   HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(page_size, 100));
   const bool of_study = !study_id.empty();
   const char kind = of_study ? (order_by_objective ? kStudyByObjectiveToken : kStudyByOrdinalToken)
@@ -720,18 +725,18 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
   if (of_study) {
     sql = "SELECT " + kAliased +
           ", l.ordinal FROM study_evaluations AS l JOIN evaluations AS e ON e.key = l.key WHERE l.study_id = ?1";
-    if (feasible_only) sql += absl::StrCat(" AND e.status = ", kOptimal);
+    if (feasible_only) sql += absl::StrCat(" AND e.status = ", kOptimalStatus);
     if (order_by_objective) {
-      if (after) absl::StrAppend(&sql, " AND (", kAliasedRankSql, ", e.key, l.ordinal) > (?2, ?3, ?4)");
+      if (after) absl::StrAppend(&sql, " AND (", AliasedRankSql(), ", e.key, l.ordinal) > (?2, ?3, ?4)");
       // A study may reach the same design at two ordinals: the ordinal breaks the tie.
-      absl::StrAppend(&sql, " ORDER BY ", kAliasedRankSql, ", e.key, l.ordinal");
+      absl::StrAppend(&sql, " ORDER BY ", AliasedRankSql(), ", e.key, l.ordinal");
     } else {
       if (after) sql += " AND l.ordinal > ?2";
       sql += " ORDER BY l.ordinal";
     }
   } else {
     sql = "SELECT " + EvaluationColumns() + ", 0 FROM evaluations WHERE 1";
-    if (feasible_only) sql += absl::StrCat(" AND status = ", kOptimal);
+    if (feasible_only) sql += absl::StrCat(" AND status = ", kOptimalStatus);
     if (order_by_objective) {
       if (after) absl::StrAppend(&sql, " AND (", kEvaluationRankSql, ", key) > (?2, ?3)");
       absl::StrAppend(&sql, " ORDER BY ", kEvaluationRankSql, ", key");
