@@ -92,16 +92,16 @@ DpInfeasibility DiagnoseDpInfeasibility(const DpWorkspace& ws, bool level_set, d
     // terminal constraint, is what fails (no shift sequence from gear 1
     // reaches a feasible end). A cycle that starts moving has tried every
     // initial gear (DpInitialGear): its terminal constraint is what fails.
+    const bool moving = DpStartsMoving(cycle);
     std::string other_gears;
     int n_other = 0;
-    for (int g = 1; g <= ws.gears(); ++g) {
+    for (int g = 1; g <= ws.gears() && !moving; ++g) {
       if (g == kDpInitialGear || !DpStartIsFeasibleInGear(ws, level_set, soc0, g)) continue;
       other_gears += (n_other++ > 0 ? ", " : "") + std::to_string(g);
     }
-    if (n_other == 0 || DpStartsMoving(cycle)) {
-      // A cycle that starts moving has tried every initial gear already.
+    if (n_other == 0) {
       out.message = "the terminal constraint SOC_N >= " + ShortestDouble(soc0) + " cannot be met from SOC_0 = " +
-                    ShortestDouble(soc0) + (DpStartsMoving(cycle) ? " in any initial gear" : " in gear 1") +
+                    ShortestDouble(soc0) + (moving ? " in any initial gear" : " in gear 1") +
                     "; feasible initial SOC band [" + FixedDouble(low, 3) + ", " + FixedDouble(high, 3) + "]";
     } else {
       const StageControls& c = ws.controls();
