@@ -196,7 +196,6 @@ void Marker(SvgWriter* svg, double x, double y, const char* kind) {
   }
 }
 
-// engine::ResponseSurface of its proto (the seam converts only the other way).
 // The study's response surface (empty when it has none).
 engine::ResponseSurface SurfaceOf(const StudyView& view) {
   return view.has_response_surface ? api::ResponseSurfaceFromProto(view.response_surface) : engine::ResponseSurface{};
