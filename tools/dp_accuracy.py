@@ -51,6 +51,8 @@ def main():
     ap.add_argument("--fine", default="0.0003125")
     ap.add_argument("--profile", default="hevsize-2026")
     ap.add_argument("--designs", default=DEFAULT_DESIGNS)
+    ap.add_argument("--min-span-cells", type=int, default=10,
+                    help="DpOptions::min_span_cells of the default column (0: the fixed grid)")
     ap.add_argument("--cycles-dir", default=os.path.join(HERE, "..", "..", "shared", "cycles"))
     a = ap.parse_args()
 
@@ -61,9 +63,9 @@ def main():
     cycles += sorted(glob.glob(os.path.join(a.cycles_dir, "*.csv")))
     cycles += sorted(glob.glob(os.path.join(tmp, "*.csv")))
 
-    print("| design | cycle | fuel 0.0025 [g] | fuel 0.005 [g] | fuel %s [g] | error [g] | error [%%] | "
-          "estimate [g] | brackets |" % a.fine)
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| design | cycle | fixed grid 0.0025 [g] | default [g] | its step | fuel at 2x its step [g] | "
+          "fuel %s [g] | error [g] | error [%%] | estimate [g] | brackets |" % a.fine)
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     worst, pairs, bracketed = 0.0, 0, 0
     within = {}  # design -> [pairs within 0.25 %, pairs]
     parts = []  # (|true error|, |fuel(2h) - fuel(h)|, gap) per pair
@@ -76,13 +78,14 @@ def main():
             if not all(r["feasible"] for r in runs):
                 print("| %s | %s | infeasible | | | | | | |" % (design, name))
                 continue
-            ev = run_json([a.engine, "evaluate", *common, "--json"])
+            ev = run_json([a.engine, "evaluate", *common, "--min-span-cells", str(a.min_span_cells), "--json"])
             if not ev.get("feasible"):
-                print("| %s | %s | %s | | | | | | |" % (design, name, ev.get("message", "infeasible")))
+                print("| %s | %s | %s | | | | | | | | |" % (design, name, ev.get("message", "infeasible")))
                 continue
             est = ev["grid_error_estimate_g"]
             f2h = ev.get("coarse_fuel_g", float("nan"))
-            f0, f1 = runs[0]["fuel_g"], runs[1]["fuel_g"]
+            fixed, f0, f1 = runs[0]["fuel_g"], ev["fuel_g"], runs[1]["fuel_g"]
+            step = "%.3g%s" % (ev["grid"]["soc_step"], " (span)" if ev.get("span_refined") else "")
             err = f0 - f1
             rel = 100 * err / f1
             ok = abs(err) <= est
@@ -93,8 +96,8 @@ def main():
             w[0] += abs(rel) <= 0.25
             w[1] += 1
             parts.append((abs(err), abs(f2h - f0), est - abs(f2h - f0)))
-            print("| %s | %s | %.2f | %.2f | %.2f | %+.2f | %+.3f | %.2f | %s |" %
-                  (design, name, f0, f2h, f1, err, rel, est, "yes" if ok else "no"))
+            print("| %s | %s | %.2f | %.2f | %s | %.2f | %.2f | %+.2f | %+.3f | %.2f | %s |" %
+                  (design, name, fixed, f0, step, f2h, f1, err, rel, est, "yes" if ok else "no"))
     print()
     print("pairs %d, largest |error| %.3f %%, estimate brackets the error in %d (%.0f %%)" %
           (pairs, worst, bracketed, 100.0 * bracketed / max(pairs, 1)))

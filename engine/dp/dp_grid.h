@@ -45,6 +45,16 @@ struct DpGrid {
   double soc_per_amp = 0;                  // Ts / C_b [1/A]
 };
 
+// A SOC window of the grid inside the battery's [soc_min, soc_max]: the span
+// refinement's (DpOptions::min_span_cells, DpSolver::Solve). Empty (low >=
+// high, the default): the battery's window. Outside the window the DP treats
+// SOC as it treats SOC outside the battery's limits (infeasible).
+struct DpSocWindow {
+  double low = 0;
+  double high = 0;
+  bool empty() const { return !(low < high); }
+};
+
 // Nodes of a grid of spacing about `soc_step` over [soc_min, soc_max]:
 // round((soc_max - soc_min)/soc_step) + 1, at least 2.
 inline int DpNodeCount(double soc_step, double soc_min, double soc_max) {

@@ -58,6 +58,23 @@ struct DpOptions {
   // concurrently, dp_solver.h). The fuel itself is bit-identical either way. Off by default (benchmarks, studies); on in
   // `hevsize-engine evaluate` (its --error-estimate flag). Range: false/true.
   bool error_estimate = false;
+
+  // The span refinement (issue 10; README, "Short SOC spans: the span
+  // refinement"). When the optimal trajectory at soc_step moves the SOC over
+  // fewer than min_span_cells cells (max_k SOC_k - min_k SOC_k <
+  // min_span_cells * soc_step: a trip whose SOC swings are a cell or two,
+  // where the cost-to-go's interpolation error is a large share of the fuel),
+  // Solve() solves again on a finer grid in a window around that trajectory:
+  // step = clamp(span / (2 min_span_cells), soc_step / 32, soc_step / 2),
+  // window = [min - m, max + m] within [soc_min, soc_max], m = span +
+  // 2 soc_step, with SOC_0 on a node. A window edge that the refined
+  // trajectory comes within soc_step of (and that is not the battery's limit)
+  // doubles m (at most twice); if it is still touched, or the refined solve is
+  // not optimal, the result is the solve at soc_step. The refined grid is
+  // narrower than the battery's, so it costs about as much as the first
+  // solve. 0 turns the refinement off (the fixed grid of soc_step, as
+  // `hevsize-engine convergence` uses). Range [0, 1000]. Default 10.
+  int min_span_cells = 10;
 };
 
 // The version of the DP algorithm: bumped when the same options give a
@@ -91,6 +108,7 @@ void VisitFields(Self& o, V&& v) {
   v("threads", o.threads, DpOptionRange{.lo = 1, .hi = 256, .affects_result = false});
   v("boundary", o.boundary, DpOptionRange{});
   v("error_estimate", o.error_estimate, DpOptionRange{.lo = 0, .hi = 1});
+  v("min_span_cells", o.min_span_cells, DpOptionRange{.lo = 0, .hi = 1000});
 }
 
 // OK, or INVALID_ARGUMENT naming the field and its constraint, e.g.

@@ -1,11 +1,13 @@
 // Copyright 2026 The hevsize Authors.
 #include "engine/dp/dp_solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include "engine/common/format.h"
 #include "engine/cycle/drive_cycle.h"
@@ -98,14 +100,81 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
     r.coarse_fuel_g = coarse.fuel_g;
     r.grid_error_estimate_g += std::abs(coarse.fuel_g - r.fuel_g);
   }
+  if (options_.min_span_cells > 0 && r.termination == DpTermination::kOptimal) {
+    r = RefineSpan(std::move(r), pt, cycle, cancel);
+  }
   r.wall_s = Seconds(t0, std::chrono::steady_clock::now());
+  return r;
+}
+
+DpResult DpSolver::RefineSpan(DpResult r, const Powertrain& pt, const DriveCycle& cycle,
+                              const CancellationToken* cancel) {
+  const std::vector<double>& soc = r.trajectory.soc;
+  const auto [lowest, highest] = std::minmax_element(soc.begin(), soc.end());
+  const double span = *highest - *lowest;
+  const double h = r.soc_step;
+  const int cells = options_.min_span_cells;
+  if (span >= cells * h) return r;
+  // The refined step: the span over 2 * min_span_cells cells, at least 2x and
+  // at most 32x finer than soc_step (a span of ~0, e.g. an idling cycle,
+  // still gets a bounded grid).
+  const double step = std::clamp(span / (2.0 * cells), h / 32, h / 2);
+  const BatteryParameters& bp = pt.params().battery;
+  const double soc0 = bp.soc_initial;
+  // Nodes below / above SOC_0 (even, so that the error estimate's grid at
+  // twice the step has SOC_0 on a node too), within the battery's window.
+  const auto nodes_to = [&](double distance, double room) {
+    const int fit = static_cast<int>(std::floor(room / step + 1e-9)) / 2 * 2;
+    const int want = static_cast<int>(std::ceil(distance / step / 2)) * 2;
+    return std::max(2, std::min(want, fit));
+  };
+  double margin = span + 2 * h;
+  for (int attempt = 0; attempt < 3; ++attempt, margin *= 2) {
+    const int below = nodes_to(soc0 - (*lowest - margin), soc0 - bp.soc_min);
+    const int above = nodes_to(*highest + margin - soc0, bp.soc_max - soc0);
+    const DpSocWindow window{soc0 - below * step, soc0 + above * step};
+    DpOptions o = options_;
+    o.soc_step = step;
+    o.error_estimate = false;
+    o.min_span_cells = 0;
+    DpResult f = SolveOnce(o, pt, cycle, cancel, /*keep_stage_tables=*/true, nullptr, nullptr, window);
+    if (f.termination == DpTermination::kCancelled) return f;
+    if (f.termination != DpTermination::kOptimal) return r;
+    // The window must not have bound the trajectory: an edge (other than the
+    // battery's limit) within one cell of soc_step of it widens the window.
+    const auto [f_low, f_high] = std::minmax_element(f.trajectory.soc.begin(), f.trajectory.soc.end());
+    const bool low_bound = window.low > bp.soc_min + step && *f_low < window.low + h;
+    const bool high_bound = window.high < bp.soc_max - step && *f_high > window.high - h;
+    if (low_bound || high_bound) continue;
+    if (options_.error_estimate && 2 * step <= 0.1) {
+      DpOptions c = o;
+      c.soc_step = 2 * step;
+      const DpResult coarse = SolveOnce(c, pt, cycle, cancel, /*keep_stage_tables=*/true, nullptr, nullptr, window);
+      if (coarse.termination == DpTermination::kCancelled) return coarse;
+      f.estimate_s = coarse.wall_s;
+      if (coarse.termination == DpTermination::kOptimal) {
+        f.coarse_fuel_g = coarse.fuel_g;
+        f.grid_error_estimate_g += std::abs(coarse.fuel_g - f.fuel_g);
+      }
+    }
+    f.span_refined = true;
+    f.unrefined_fuel_g = r.fuel_g;
+    f.evaluations += r.evaluations;
+    f.setup_s += r.setup_s;
+    f.backward_s += r.backward_s;
+    f.forward_s += r.forward_s;
+    f.estimate_s += r.estimate_s;
+    f.threads = r.threads;
+    f.memory_bytes = std::max(f.memory_bytes, r.memory_bytes);
+    return f;
+  }
   return r;
 }
 
 DpResult DpSolver::SolveOnce(const DpOptions& o, const Powertrain& pt, const DriveCycle& cycle,
                              const CancellationToken* cancel, bool keep_stage_tables,
                              const std::function<void()>* before_joining,
-                             const StageControls* shared_stage_tables) {
+                             const StageControls* shared_stage_tables, const DpSocWindow& window) {
   const auto t0 = std::chrono::steady_clock::now();
   HEVSIZE_CHECK(std::abs(cycle.time_step_s - pt.params().time_step_s) <= 1e-9 * pt.params().time_step_s)
       << "cycle step " << cycle.time_step_s << " != model Ts";
@@ -119,9 +188,11 @@ DpResult DpSolver::SolveOnce(const DpOptions& o, const Powertrain& pt, const Dri
   r.gears = pt.num_gears();
   r.torque_controls = o.torque_controls;
   r.threads = o.threads;
-  ws.Prepare(pt, cycle, o, keep_stage_tables, shared_stage_tables);
+  ws.Prepare(pt, cycle, o, keep_stage_tables, shared_stage_tables, window);
   r.soc_nodes = ws.nodes();
   r.soc_step = ws.grid().step;
+  r.soc_window_low = ws.grid().soc_min;
+  r.soc_window_high = ws.grid().soc_max;
   r.memory_bytes = ws.memory_bytes();
 
   const auto t1 = std::chrono::steady_clock::now();

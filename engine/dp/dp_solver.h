@@ -23,6 +23,12 @@
 // with the interpolated cost-to-go (no snapping to nodes) and records the
 // trajectory; the reported fuel is that trajectory's fuel.
 //
+// Short SOC spans: when the optimal trajectory moves the SOC over fewer than
+// DpOptions::min_span_cells cells, Solve() solves again on a finer grid in a
+// window around it (RefineSpan; README, "Short SOC spans: the span
+// refinement"): a stop-and-go trip whose SOC swings are a cell or two is then
+// resolved like a cycle that sweeps twenty.
+//
 // Initial gear: 1 for a cycle that starts at standstill (model spec section
 // 3: "The initial gear is 1"; kDpInitialGear, dp_grid.h), so stage 0 is driven
 // in gear 1 or 2. A cycle that starts moving (e.g. epa_ph2_55mph_grade at
@@ -66,6 +72,7 @@
 
 #include "engine/common/cancellation.h"
 #include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_grid.h"
 #include "engine/dp/dp_options.h"
 #include "engine/dp/stage_controls.h"
 #include "engine/powertrain/powertrain.h"
@@ -136,6 +143,18 @@ struct DpResult {
   double grid_error_estimate_g = 0;
   double coarse_fuel_g = 0;  // fuel_2h (0 without the option)
 
+  // The SOC window of the grid: the battery's [soc_min, soc_max], or the
+  // span refinement's (DpOptions::min_span_cells).
+  double soc_window_low = 0;
+  double soc_window_high = 0;
+  // True when this is the span refinement's solve (DpOptions::min_span_cells):
+  // the figures above and soc_step / soc_nodes are then the refined grid's,
+  // the error estimate's second solve ran at twice the refined step in the
+  // same window, and unrefined_fuel_g is the fuel of the first solve at
+  // options.soc_step (0 when not refined).
+  bool span_refined = false;
+  double unrefined_fuel_g = 0;
+
   // Diagnostics of kInfeasible: the stage at which no SOC leads on to a
   // feasible end (-1 when every stage has some), and the feasible SOC band
   // that had to be reached right after it (NaN when empty).
@@ -151,6 +170,8 @@ struct DpResult {
   int torque_controls = 0;
   int threads = 1;
   std::int64_t evaluations = 0;  // state-control evaluations of the backward pass
+  // evaluations, setup_s, backward_s and forward_s sum over the solves that
+  // made the result (with the span refinement: the first and the refined).
   double setup_s = 0;       // workspace, stage tables, terminal layer (the fresh pages of a new workspace)
   double backward_s = 0;
   double forward_s = 0;
@@ -191,7 +212,12 @@ class DpSolver {
   DpResult SolveOnce(const DpOptions& o, const Powertrain& pt, const DriveCycle& cycle,
                      const CancellationToken* cancel, bool keep_stage_tables,
                      const std::function<void()>* before_joining,
-                     const StageControls* shared_stage_tables = nullptr);
+                     const StageControls* shared_stage_tables = nullptr, const DpSocWindow& window = {});
+  // The span refinement of the optimal result `r` at options_.soc_step
+  // (DpOptions::min_span_cells): `r` itself when its SOC span covers enough
+  // cells, or when the refined solve is not usable; else the refined result
+  // (with its own error estimate when options_.error_estimate).
+  DpResult RefineSpan(DpResult r, const Powertrain& pt, const DriveCycle& cycle, const CancellationToken* cancel);
 
   DpOptions options_;
   std::unique_ptr<DpWorkspace> ws_;      // never null

@@ -8,14 +8,16 @@
 
 namespace hevsize::engine {
 
-DpGrid DpWorkspace::MakeGrid(const Powertrain& pt, const DpOptions& options) {
+DpGrid DpWorkspace::MakeGrid(const Powertrain& pt, const DpOptions& options, const DpSocWindow& window) {
   const BatteryParameters& bp = pt.params().battery;
   const Battery& battery = pt.battery();
   DpGrid grid;
-  grid.nodes = DpNodeCount(options.soc_step, bp.soc_min, bp.soc_max);
-  grid.soc_min = bp.soc_min;
-  grid.soc_max = bp.soc_max;
-  grid.step = (bp.soc_max - bp.soc_min) / (grid.nodes - 1);
+  grid.soc_min = window.empty() ? bp.soc_min : window.low;
+  grid.soc_max = window.empty() ? bp.soc_max : window.high;
+  HEVSIZE_CHECK(grid.soc_min >= bp.soc_min - kDpSocTolerance && grid.soc_max <= bp.soc_max + kDpSocTolerance)
+      << "SOC window [" << grid.soc_min << ", " << grid.soc_max << "] outside the battery's";
+  grid.nodes = DpNodeCount(options.soc_step, grid.soc_min, grid.soc_max);
+  grid.step = (grid.soc_max - grid.soc_min) / (grid.nodes - 1);
   grid.inv_step = 1.0 / grid.step;
   grid.current_max = battery.max_discharge_current_a();
   grid.current_min = -battery.max_charge_current_a();
@@ -24,9 +26,10 @@ DpGrid DpWorkspace::MakeGrid(const Powertrain& pt, const DpOptions& options) {
 }
 
 void DpWorkspace::Prepare(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
-                          bool keep_stage_tables, const StageControls* shared_stage_tables) {
+                          bool keep_stage_tables, const StageControls* shared_stage_tables,
+                          const DpSocWindow& window) {
   const Battery& battery = pt.battery();
-  grid_ = MakeGrid(pt, options);
+  grid_ = MakeGrid(pt, options, window);
   stages_ = cycle.num_stages();
   gears_ = pt.num_gears();
   const int n_nodes = grid_.nodes;

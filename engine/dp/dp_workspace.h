@@ -55,7 +55,9 @@ class DpWorkspace {
  public:
   // The grid of `pt`'s battery window at options.soc_step (DpNodeCount nodes),
   // with its current limits and Ts/C_b.
-  static DpGrid MakeGrid(const Powertrain& pt, const DpOptions& options);
+  // With a non-empty `window`, the grid of that window (inside the battery's)
+  // instead, at options.soc_step.
+  static DpGrid MakeGrid(const Powertrain& pt, const DpOptions& options, const DpSocWindow& window = {});
 
   // Sizes everything for `pt` on `cycle` with `options` (valid), computes the
   // grid and fills the node arrays; resizes the stage tables (not filled).
@@ -70,8 +72,10 @@ class DpWorkspace {
   // from there (not owned; they must outlive this workspace's passes and
   // stay unchanged): the 2-thread error estimate's coarse solve reads the
   // main solve's (DpSolver::Solve). Excludes keep_stage_tables.
+  // window: the SOC window of the grid (MakeGrid; empty: the battery's).
   void Prepare(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
-               bool keep_stage_tables = false, const StageControls* shared_stage_tables = nullptr);
+               bool keep_stage_tables = false, const StageControls* shared_stage_tables = nullptr,
+               const DpSocWindow& window = {});
   // True when the stage tables are built for the prepared problem (the
   // backward pass then does not build them again).
   bool stage_tables_ready() const { return shared_controls_ != nullptr || stage_tables_ready_; }

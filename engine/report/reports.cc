@@ -291,7 +291,11 @@ Json DpResultToJson(const engine::DpResult& r) {
   grid.Set("soc_nodes", r.soc_nodes);
   grid.Set("soc_step", r.soc_step);
   grid.Set("torque_controls", r.torque_controls);
+  grid.Set("soc_window_low", r.soc_window_low);
+  grid.Set("soc_window_high", r.soc_window_high);
   j.Set("grid", std::move(grid));
+  j.Set("span_refined", r.span_refined);
+  if (r.span_refined) j.Set("unrefined_fuel_g", r.unrefined_fuel_g);
   j.Set("evaluations", static_cast<double>(r.evaluations));
   j.Set("threads", r.threads);
   j.Set("wall_s", r.wall_s);

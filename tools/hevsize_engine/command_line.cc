@@ -45,6 +45,15 @@ void AddDpFlags(CLI::App* sub, DpArgs* dp) {
       ->capture_default_str();
 }
 
+// --min-span-cells: evaluate and line-scan (convergence solves fixed grids).
+void AddSpanFlag(CLI::App* sub, DpArgs* dp) {
+  sub->add_option("--min-span-cells", dp->options.min_span_cells,
+                  "re-solve on a finer grid around the trajectory when its SOC span covers fewer cells; "
+                  "0: the fixed grid; range [0, 1000]")
+      ->check(IntRange(0, 1000))
+      ->capture_default_str();
+}
+
 // --profile and --payload-kg, shared by every command that evaluates a design.
 void AddModelFlags(CLI::App* sub, ModelArgs* m) {
   sub->add_option("--profile", m->profile,
@@ -146,6 +155,7 @@ std::unique_ptr<Parsed> MakeApp() {
   AddDesignAndCycle(eval, &p->evaluate.design, &p->evaluate.cycle);
   AddModelFlags(eval, &p->evaluate.model);
   AddDpFlags(eval, &p->evaluate.dp);
+  AddSpanFlag(eval, &p->evaluate.dp);
   eval->add_option("--trajectory", p->evaluate.trajectory, "write the DP trajectory as CSV to this file");
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
   eval->add_flag("--error-estimate,!--no-error-estimate", p->evaluate.error_estimate,
@@ -181,6 +191,7 @@ std::unique_ptr<Parsed> MakeApp() {
   AddDesignAndCycle(scan, &p->line_scan.design, &p->line_scan.cycle);
   AddModelFlags(scan, &p->line_scan.model);
   AddDpFlags(scan, &p->line_scan.dp);
+  AddSpanFlag(scan, &p->line_scan.dp);
   std::vector<std::string> names;
   for (const engine::DesignVariableInfo& info : engine::DesignVariableInfos()) names.push_back(info.name);
   scan->add_option("--variable", p->line_scan.variable, "the design variable scanned")

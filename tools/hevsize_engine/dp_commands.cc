@@ -112,9 +112,16 @@ int RunEvaluate(const EvaluateArgs& a) {
               << (engine::DpStartsMoving(*cycle) ? "  initial gear  " + std::to_string(dp.initial_gear) +
                                                        " (the cycle starts moving: the best gear at SOC_0)\n"
                                                  : std::string())
+              << (dp.span_refined ? "  span refined  the SOC span at soc_step " + ShortestDouble(options.soc_step) +
+                                        " (" + FixedDouble(dp.unrefined_fuel_g, 1) +
+                                        " g) covers fewer than " + std::to_string(options.min_span_cells) +
+                                        " cells: re-solved at " + ShortestDouble(dp.soc_step) + " in [" +
+                                        FixedDouble(dp.soc_window_low, 4) + ", " + FixedDouble(dp.soc_window_high, 4) +
+                                        "]\n"
+                                  : std::string())
               << "  final SOC     " << FixedDouble(dp.final_soc, 4) << "\n"
               << "  grid error    +-" << FixedDouble(dp.grid_error_estimate_g, 2) << " g estimated"
-              << (options.error_estimate ? " (fuel at 2x soc_step " + FixedDouble(dp.coarse_fuel_g, 1) + " g)"
+              << (options.error_estimate ? " (fuel at 2x the step " + FixedDouble(dp.coarse_fuel_g, 1) + " g)"
                                          : " (backward/forward gap only: --error-estimate for the full estimate)")
               << "\n";
   }
@@ -164,6 +171,7 @@ int RunConvergence(const ConvergenceArgs& a) {
     for (double step : *steps) {
       engine::DpOptions o = base;
       o.soc_step = step;
+      o.min_span_cells = 0;  // the fixed grid of each step: a convergence table, not the span refinement
       o.torque_controls = static_cast<int>(c);
       if (Status s = engine::ValidateDpOptions(o); !s.ok()) return Fail(s);
       engine::DpSolver solver(o);
