@@ -81,6 +81,7 @@ StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p,
     HEVSIZE_RETURN_IF_ERROR(Finite(p.shift_penalty_g(), field + ".shift_penalty_g"));
     o.shift_penalty_g = p.shift_penalty_g();
   }
+  if (p.has_min_span_cells()) o.min_span_cells = p.min_span_cells();
   switch (p.boundary()) {
     case hevsize::v1::DP_BOUNDARY_UNSPECIFIED:
     case hevsize::v1::DP_BOUNDARY_LEVEL_SET: o.boundary = engine::DpBoundaryMethod::kLevelSet; break;
@@ -282,6 +283,7 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s) {
   p.mutable_dp()->set_soc_step(s.dp.soc_step);
   p.mutable_dp()->set_torque_controls(s.dp.torque_controls);
   p.mutable_dp()->set_shift_penalty_g(s.dp.shift_penalty_g);
+  p.mutable_dp()->set_min_span_cells(s.dp.min_span_cells);
   p.mutable_dp()->set_boundary(s.dp.boundary == engine::DpBoundaryMethod::kNaive ? hevsize::v1::DP_BOUNDARY_NAIVE
                                                                                  : hevsize::v1::DP_BOUNDARY_LEVEL_SET);
   p.set_xtol(s.xtol);

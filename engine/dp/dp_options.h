@@ -67,12 +67,13 @@ struct DpOptions {
   // Solve() solves again on a finer grid in a window around that trajectory:
   // step = clamp(span / (2 min_span_cells), soc_step / 32, soc_step / 2),
   // window = [min - m, max + m] within [soc_min, soc_max], m = span +
-  // 2 soc_step, with SOC_0 on a node. A window edge that the refined
+  // 2 soc_step, with SOC_0 on a node; the refined grid never has more nodes
+  // than the first (a wider window coarsens the step), so memory and time
+  // per stage stay the first solve's. A window edge that the refined
   // trajectory comes within soc_step of (and that is not the battery's limit)
   // doubles m (at most twice); if it is still touched, or the refined solve is
-  // not optimal, the result is the solve at soc_step. The refined grid is
-  // narrower than the battery's, so it costs about as much as the first
-  // solve. 0 turns the refinement off (the fixed grid of soc_step, as
+  // not optimal, or the first grid has fewer than 21 nodes, the result is the
+  // solve at soc_step. 0 turns the refinement off (the fixed grid of soc_step, as
   // `hevsize-engine convergence` uses). Range [0, 1000]. Default 10.
   int min_span_cells = 10;
 };

@@ -114,24 +114,33 @@ DpResult DpSolver::RefineSpan(DpResult r, const Powertrain& pt, const DriveCycle
   const double span = *highest - *lowest;
   const double h = r.soc_step;
   const int cells = options_.min_span_cells;
-  if (span >= cells * h) return r;
+  // A grid of fewer than 21 nodes (soc_step > 0.02) is left alone: too few
+  // nodes to narrow.
+  if (span >= cells * h || r.soc_nodes < 21) return r;
   // The refined step: the span over 2 * min_span_cells cells, at least 2x and
   // at most 32x finer than soc_step (a span of ~0, e.g. an idling cycle,
   // still gets a bounded grid).
-  const double step = std::clamp(span / (2.0 * cells), h / 32, h / 2);
+  const double fine_step = std::clamp(span / (2.0 * cells), h / 32, h / 2);
   const BatteryParameters& bp = pt.params().battery;
   const double soc0 = bp.soc_initial;
-  // Nodes below / above SOC_0 (even, so that the error estimate's grid at
-  // twice the step has SOC_0 on a node too), within the battery's window.
-  const auto nodes_to = [&](double distance, double room) {
-    const int fit = static_cast<int>(std::floor(room / step + 1e-9)) / 2 * 2;
-    const int want = static_cast<int>(std::ceil(distance / step / 2)) * 2;
-    return std::max(2, std::min(want, fit));
-  };
   double margin = span + 2 * h;
   for (int attempt = 0; attempt < 3; ++attempt, margin *= 2) {
-    const int below = nodes_to(soc0 - (*lowest - margin), soc0 - bp.soc_min);
-    const int above = nodes_to(*highest + margin - soc0, bp.soc_max - soc0);
+    // The window's reach below and above SOC_0, within the battery's.
+    const double down = std::min(soc0 - (*lowest - margin), soc0 - bp.soc_min);
+    const double up = std::min(*highest + margin - soc0, bp.soc_max - soc0);
+    // No more nodes than the first grid (the workspace, the memory a server
+    // priced and the time stay the first solve's): a wide window coarsens
+    // the step instead (4 nodes of slack for the rounding below).
+    const double step = std::max(fine_step, (down + up) / (r.soc_nodes - 5));
+    // Nodes below / above SOC_0 (even, so that the error estimate's grid at
+    // twice the step has SOC_0 on a node too).
+    const auto nodes_to = [&](double distance, double room) {
+      const int fit = static_cast<int>(std::floor(room / step + 1e-9)) / 2 * 2;
+      const int want = static_cast<int>(std::ceil(distance / step / 2)) * 2;
+      return std::max(2, std::min(want, fit));
+    };
+    const int below = nodes_to(down, soc0 - bp.soc_min);
+    const int above = nodes_to(up, bp.soc_max - soc0);
     const DpSocWindow window{soc0 - below * step, soc0 + above * step};
     DpOptions o = options_;
     o.soc_step = step;

@@ -380,17 +380,20 @@ TEST(PerformanceRecordKeyTest, DiffersFromTheEvaluationKeyAndChangesWithBounds) 
 // DP options (DpOptions{}) and one cycle of weight 1, recorded after issue
 // 10 added dp.error_estimate and dp.algorithm=2 (the boundary extension
 // changed the DP's results, so rows of the older DP must not be reused), and
-// again after its cubic cost-to-go (dp.algorithm=3).
+// again after its cubic cost-to-go (dp.algorithm=3), and after the span
+// refinement (dp.min_span_cells=10, which changes the results of short-span
+// cycles). Before (min_span_cells): builtin c5b3f5c4..., C-WTVC 68c87386...,
+// baseline evaluation key 20856d35..., performance key 9e06baa1....
 // Before (algorithm 2): builtin 6a5e933d..., C-WTVC a18e0c9c..., baseline
 // evaluation key d56facd0..., performance key 7e5f5bf2....
 // Before that (issue 8, commit ba1bf56): builtin cb73a1de..., C-WTVC 70297a40...,
 // baseline evaluation key 7833ea34..., performance key 65a6904f....
 // Stored cache rows are keyed by these: a change here orphans every stored
 // evaluation.
-constexpr char kBuiltinFingerprint[] = "c5b3f5c44e42ce8aba6ecdb733fd014ca8c42a9d6b6ebcfc3e8cd036eaa8b4df";
-constexpr char kCwtvcFingerprint[] = "68c873860706cc5b0cad50912a402ed03dea8b4b91f9ef8acf0c843886b99738";
-constexpr char kBuiltinBaselineEvaluationKey[] = "20856d356e4d3da314d36272b0af635efd4d4377452cc473836db187c47a337e";
-constexpr char kBuiltinBaselinePerformanceKey[] = "9e06baa195ce3540def0fac6eca0295771b393e118ee56ce2b1bbb4d64a510d6";
+constexpr char kBuiltinFingerprint[] = "86ab004aaf283a26e6f50d2e4d95b3d5ee42155618a52160b8c80ab700ebc195";
+constexpr char kCwtvcFingerprint[] = "aa7cf3259d72e39978cee45fafb10e226feba05ca3532d5992efe037b86f69fc";
+constexpr char kBuiltinBaselineEvaluationKey[] = "4bc9beb4dc9a0e1f9d31dd70efe1b2d1bb12e2510258d5ecd0f0e14be34814c5";
+constexpr char kBuiltinBaselinePerformanceKey[] = "58c9c50ed5555db0c5342c3595073aacb5a05e0c608616826554cdda0e16a156";
 
 // The text behind kBuiltinFingerprint, recorded the same way.
 constexpr char kBuiltinFingerprintText[] = R"(hevsize-model-fingerprint 1
@@ -446,6 +449,7 @@ dp.torque_controls=11
 dp.shift_penalty_g=0.5
 dp.boundary=level-set
 dp.error_estimate=0
+dp.min_span_cells=10
 dp.algorithm=3
 cycle=builtin-urban-delivery weight=1 step=1 samples=1827 content=390141a9c938d58e11278a87c1d0c786dceb0f058d9666ca33a34620cd518166
 )";
@@ -538,7 +542,7 @@ TEST(ModelFingerprintTest, EveryModelFieldMovesTheFingerprintOrThePerformanceKey
 
 TEST(ModelFingerprintTest, EveryDpOptionThatChangesResultsMovesTheFingerprint) {
   const int n = CountFields(engine::DpOptions{});
-  ASSERT_EQ(n, 6);  // dp_options_test guards this against the struct
+  ASSERT_EQ(n, 7);  // dp_options_test guards this against the struct
   std::set<std::string> seen = {BaseFp()};
   for (int i = 0; i < n; ++i) {
     engine::DpOptions dp;

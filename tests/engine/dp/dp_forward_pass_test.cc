@@ -41,6 +41,7 @@ DpOptions Coarse() {
   DpOptions o;
   o.soc_step = 0.01;
   o.torque_controls = 5;
+  o.min_span_cells = 0;  // the passes of one grid, as the solver without its span refinement
   return o;
 }
 

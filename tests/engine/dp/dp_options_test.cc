@@ -40,6 +40,7 @@ TEST(DpOptionsTest, DefaultsAreDocumentedAndValid) {
   EXPECT_EQ(o.shift_penalty_g, 0.5);
   EXPECT_EQ(o.threads, 1);
   EXPECT_EQ(o.boundary, DpBoundaryMethod::kLevelSet);
+  EXPECT_EQ(o.min_span_cells, 10);  // the span refinement on
   EXPECT_TRUE(ValidateDpOptions(o).ok()) << ValidateDpOptions(o).ToString();
 }
 
@@ -138,13 +139,13 @@ constexpr int AggregateFieldCount() {
 }
 
 TEST(DpOptionsVisitFieldsTest, FieldCountGuardAndOrder) {
-  static_assert(AggregateFieldCount<DpOptions>() == 6);  // hand-counted
+  static_assert(AggregateFieldCount<DpOptions>() == 7);  // hand-counted
   const DpOptions o;
   std::vector<std::string> names;
   VisitFields(o, [&](std::string_view name, const auto&, const DpOptionRange&) { names.emplace_back(name); });
   EXPECT_EQ(static_cast<int>(names.size()), AggregateFieldCount<DpOptions>());
   EXPECT_EQ(names, (std::vector<std::string>{"soc_step", "torque_controls", "shift_penalty_g", "threads", "boundary",
-                                              "error_estimate"}));
+                                              "error_estimate", "min_span_cells"}));
 }
 
 TEST(DpOptionsVisitFieldsTest, OnlyThreadsLeavesResultsAlone) {
@@ -156,7 +157,7 @@ TEST(DpOptionsVisitFieldsTest, OnlyThreadsLeavesResultsAlone) {
 
 TEST(DpOptionsVisitFieldsTest, EveryNumericRangeIsEnforcedAtAndBeyondItsEnds) {
   int checked = 0;
-  for (int index = 0; index < 4; ++index) {
+  for (int index : {0, 1, 2, 3, 6}) {  // the numeric fields (not boundary, error_estimate)
     for (int end = 0; end < 2; ++end) {
       for (bool beyond : {false, true}) {
         DpOptions o;
@@ -187,7 +188,7 @@ TEST(DpOptionsVisitFieldsTest, EveryNumericRangeIsEnforcedAtAndBeyondItsEnds) {
       }
     }
   }
-  EXPECT_EQ(checked, 16);
+  EXPECT_EQ(checked, 20);
 }
 
 TEST(DpOptionsVisitFieldsTest, MessagesNameTheRange) {

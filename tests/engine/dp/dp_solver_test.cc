@@ -1399,11 +1399,13 @@ TEST(DpSolverBoundaryBiasTest, ShortUrbanDefaultGridIsWithinHalfAPercentOfTheFin
 TEST(DpSolverErrorEstimateTest, IsTheGapPlusTheRichardsonTerm) {
   const DriveCycle cycle = ShortUrban();
   const Powertrain pt = Make(BaselineDesign());
-  DpOptions on;
+  DpOptions fixed;  // one grid: the estimate's definition, without the span refinement
+  fixed.min_span_cells = 0;
+  DpOptions on = fixed;
   on.error_estimate = true;
-  DpOptions coarse;
+  DpOptions coarse = fixed;
   coarse.soc_step = 2 * DpOptions{}.soc_step;
-  const DpResult plain = Solve(pt, cycle);
+  const DpResult plain = Solve(pt, cycle, fixed);
   const DpResult with = Solve(pt, cycle, on);
   const DpResult twice = Solve(pt, cycle, coarse);
   ASSERT_EQ(with.termination, DpTermination::kOptimal) << with.message;
@@ -1421,7 +1423,7 @@ TEST(DpSolverErrorEstimateTest, IsTheGapPlusTheRichardsonTerm) {
   EXPECT_EQ(a.grid_error_estimate_g, b.grid_error_estimate_g);
   EXPECT_EQ(a.grid_error_estimate_g, with.grid_error_estimate_g);
   // Brackets the true error on this cycle (the fine grid as the truth).
-  DpOptions fine;
+  DpOptions fine = fixed;
   fine.soc_step = 0.0003125;
   EXPECT_LE(std::abs(plain.fuel_g - Solve(pt, cycle, fine).fuel_g), with.grid_error_estimate_g);
 }
@@ -1459,9 +1461,138 @@ TEST(DpSolverErrorEstimateTest, NoSecondSolveAboveTheLargestStep) {
   DpOptions o;
   o.soc_step = 0.06;  // 2*0.06 > 0.1: the gap alone
   o.error_estimate = true;
+  o.min_span_cells = 0;  // (a refined grid would have a second solve)
   const DpResult r = Solve(Make(BaselineDesign()), ShortUrban(), o);
   if (r.termination == DpTermination::kOptimal) {
     EXPECT_EQ(r.coarse_fuel_g, 0);
+  }
+}
+
+// ----------------------------------------------------------- span refinement
+
+// A stop-and-go trip (600 s): 40 s idles between creeps to 12 km/h (0.5 m/s^2
+// up, 8 s at speed, 0.8 m/s^2 down). The baseline moves its SOC over a few
+// cells of the default grid only.
+DriveCycle StopAndGo() {
+  std::vector<double> v(40, 0.0);
+  while (v.size() < 600) {
+    double s = 0;
+    while (s < 12 / 3.6) v.push_back(s = std::min(12 / 3.6, s + 0.5));
+    v.insert(v.end(), 8, s);
+    while (s > 0) v.push_back(s = std::max(0.0, s - 0.8));
+    v.insert(v.end(), 40, 0.0);
+  }
+  return MakeCycle(v);
+}
+
+double SocSpan(const DpResult& r) {
+  const auto [lo, hi] = std::minmax_element(r.trajectory.soc.begin(), r.trajectory.soc.end());
+  return *hi - *lo;
+}
+
+DpOptions FixedGrid() {
+  DpOptions o;
+  o.min_span_cells = 0;
+  return o;
+}
+
+// DpOptions::min_span_cells: the first solve at 0.0025 spans fewer than 10
+// cells, so the result is a second solve at step clamp(span/20, h/32, h/2)
+// in a window of span + 2h around the first trajectory, SOC_0 on a node.
+TEST(DpSpanRefinementTest, AShortSpanIsSolvedAgainOnAFinerGridAroundIt) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = StopAndGo();
+  const DpResult first = Solve(pt, cycle, FixedGrid());
+  ASSERT_EQ(first.termination, DpTermination::kOptimal) << first.message;
+  const double h = first.soc_step, span = SocSpan(first);
+  ASSERT_EQ(h, 0.0025);
+  ASSERT_LT(span, 10 * h) << "the test cycle no longer has a short SOC span";
+  EXPECT_FALSE(first.span_refined);
+
+  const DpResult r = Solve(pt, cycle);  // the defaults refine
+  ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+  EXPECT_TRUE(r.span_refined);
+  EXPECT_EQ(r.unrefined_fuel_g, first.fuel_g);
+  EXPECT_NEAR(r.soc_step, std::clamp(span / 20, h / 32, h / 2), 1e-15);
+  const auto [lo, hi] = std::minmax_element(first.trajectory.soc.begin(), first.trajectory.soc.end());
+  EXPECT_LE(r.soc_window_low, *lo - span - 2 * h + 1e-12);
+  EXPECT_GE(r.soc_window_high, *hi + span + 2 * h - 1e-12);
+  EXPECT_GE(r.soc_window_low, 0.4);
+  EXPECT_LE(r.soc_window_high, 0.8);
+  const double below = (0.6 - r.soc_window_low) / r.soc_step;  // SOC_0 on a node, an even one
+  EXPECT_NEAR(below, 2 * std::round(below / 2), 1e-6);
+  EXPECT_EQ(r.soc_nodes, std::lround((r.soc_window_high - r.soc_window_low) / r.soc_step) + 1);
+  for (double soc : r.trajectory.soc) {
+    EXPECT_GE(soc, r.soc_window_low + h);  // the window did not bind
+    EXPECT_LE(soc, r.soc_window_high - h);
+  }
+  EXPECT_GE(r.evaluations, first.evaluations);  // both solves are counted
+  EXPECT_LT(r.soc_nodes, first.soc_nodes);      // a narrow window: cheaper than the first solve
+
+  // The window changes nothing but the cost: the battery's whole window at
+  // the refined step gives the same fuel (to 0.05 %), and both are closer
+  // to a fine grid than the first solve.
+  DpOptions full = FixedGrid();
+  full.soc_step = r.soc_step;
+  const DpResult whole = Solve(pt, cycle, full);
+  DpOptions fine = FixedGrid();
+  fine.soc_step = 0.0003125;
+  const DpResult ref = Solve(pt, cycle, fine);
+  ASSERT_EQ(whole.termination, DpTermination::kOptimal) << whole.message;
+  ASSERT_EQ(ref.termination, DpTermination::kOptimal) << ref.message;
+  std::printf("[span] first %.3f g (span %.5f), refined %.3f g at %.6g, whole window %.3f g, fine %.3f g\n",
+              first.fuel_g, span, r.fuel_g, r.soc_step, whole.fuel_g, ref.fuel_g);
+  EXPECT_NEAR(r.fuel_g, whole.fuel_g, 5e-4 * whole.fuel_g);
+  EXPECT_LT(std::abs(r.fuel_g - ref.fuel_g), std::abs(first.fuel_g - ref.fuel_g));
+}
+
+// A trajectory that spans min_span_cells cells or more, or min_span_cells =
+// 0, keeps the one solve at soc_step, bit for bit.
+TEST(DpSpanRefinementTest, AWideSpanOrZeroCellsKeepsTheFixedGrid) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle wide = BuiltinUrbanDeliveryCycle();
+  const DpResult fixed = Solve(pt, wide, FixedGrid());
+  ASSERT_EQ(fixed.termination, DpTermination::kOptimal) << fixed.message;
+  ASSERT_GE(SocSpan(fixed), 10 * fixed.soc_step);
+  const DpResult r = Solve(pt, wide);
+  EXPECT_FALSE(r.span_refined);
+  EXPECT_EQ(r.fuel_g, fixed.fuel_g);
+  EXPECT_EQ(r.trajectory.soc, fixed.trajectory.soc);
+  EXPECT_EQ(r.unrefined_fuel_g, 0);
+  EXPECT_EQ(r.soc_window_low, 0.4);
+  EXPECT_EQ(r.soc_window_high, 0.8);
+
+  const DpResult off = Solve(pt, StopAndGo(), FixedGrid());
+  EXPECT_FALSE(off.span_refined);
+  EXPECT_EQ(off.soc_nodes, 161);
+}
+
+// The refined result and its error estimate (a second solve at twice the
+// refined step in the same window) are the same bits for 1, 2 and 3 threads.
+TEST(DpSpanRefinementTest, SameBitsForAnyThreadCountWithTheEstimate) {
+  const Powertrain pt = Make(BaselineDesign());
+  const DriveCycle cycle = StopAndGo();
+  DpOptions o;
+  o.error_estimate = true;
+  const DpResult one = Solve(pt, cycle, o);
+  ASSERT_EQ(one.termination, DpTermination::kOptimal) << one.message;
+  ASSERT_TRUE(one.span_refined);
+  EXPECT_GT(one.coarse_fuel_g, 0);
+  EXPECT_GE(one.grid_error_estimate_g, std::abs(one.coarse_fuel_g - one.fuel_g));
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    o.threads = threads;
+    DpSolver solver(o);
+    for (int repeat = 0; repeat < 2; ++repeat) {
+      const DpResult r = solver.Solve(pt, cycle);
+      ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
+      EXPECT_TRUE(r.span_refined);
+      EXPECT_EQ(r.fuel_g, one.fuel_g);
+      EXPECT_EQ(r.soc_step, one.soc_step);
+      EXPECT_EQ(r.coarse_fuel_g, one.coarse_fuel_g);
+      EXPECT_EQ(r.grid_error_estimate_g, one.grid_error_estimate_g);
+      EXPECT_EQ(r.trajectory.soc, one.trajectory.soc);
+    }
   }
 }
 
