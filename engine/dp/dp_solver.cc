@@ -62,9 +62,7 @@ double MilesPerGallon(double fuel_g, double distance_km, double density_kg_l) {
 DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const CancellationToken* cancel) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool estimate = options_.error_estimate && 2 * options_.soc_step <= 0.1;
-  DpOptions c = options_;  // the error estimate's solve at twice the step
-  c.soc_step = 2 * options_.soc_step;
-  c.error_estimate = false;
+  DpOptions c = CoarseOptions();  // the error estimate's solve at twice the step
   DpResult r, coarse;
   if (estimate && options_.threads == 2) {
     // Two threads: the second solves the coarse grid on its own (its own
@@ -73,7 +71,6 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
     // depend on the SOC grid), then joins this solve's backward pass for the
     // remaining stages (RunDpBackwardPass's late joiner): no barrier while
     // they work apart, and the same bits as one after the other.
-    c.threads = 1;
     if (coarse_ == nullptr) coarse_ = std::make_unique<DpSolver>(c);
     const std::function<void()> solve_coarse = [&] {
       const auto t1 = std::chrono::steady_clock::now();
@@ -105,6 +102,15 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
   }
   r.wall_s = Seconds(t0, std::chrono::steady_clock::now());
   return r;
+}
+
+DpOptions DpSolver::CoarseOptions() const {
+  DpOptions c = options_;
+  c.soc_step = 2 * options_.soc_step;
+  c.error_estimate = false;
+  c.min_span_cells = 0;
+  if (options_.threads == 2) c.threads = 1;  // the 2-thread estimate's own solver runs on one
+  return c;
 }
 
 DpResult DpSolver::RefineSpan(DpResult r, const Powertrain& pt, const DriveCycle& cycle,

@@ -219,6 +219,10 @@ class DpSolver {
   // (with its own error estimate when options_.error_estimate).
   DpResult RefineSpan(DpResult r, const Powertrain& pt, const DriveCycle& cycle, const CancellationToken* cancel);
 
+  // The error estimate's solve: twice the step, no estimate, no span
+  // refinement; one thread when options_.threads = 2 (its own solver).
+  DpOptions CoarseOptions() const;
+
   DpOptions options_;
   std::unique_ptr<DpWorkspace> ws_;      // never null
   std::unique_ptr<DpSolver> coarse_;     // 2 threads: the coarse solve's own solver (1 thread), made on first use
