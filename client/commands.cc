@@ -89,7 +89,7 @@ struct App {
   CLI::App app{"hevsize: the command-line client of the hevsize sizing service.", "hevsize"};
   CommandLine* cl = nullptr;
   double soc_step = 0, beta = 0;
-  int controls = 0;
+  int controls = 0, min_span_cells = 0;
   std::string request_id, state, designs_file, trajectory, name;
   std::vector<std::pair<CLI::App*, Positional>> commands;
   CLI::Option* server_opt = nullptr;
@@ -117,6 +117,10 @@ void AddEvaluationFlags(App& a, CLI::App* sub) {
       ->check(IntRange(2, 1001));
   sub->add_option("--beta", a.beta, "DP shift penalty [g per gear change], range [0, 1000]; default: the server's")
       ->check(FiniteRange(0, 1000));
+  sub->add_option("--min-span-cells", a.min_span_cells,
+                  "DP span refinement: re-solve on a finer grid when the trajectory's SOC span covers fewer cells; "
+                  "0: the fixed grid; range [0, 1000]; default: the server's (10)")
+      ->check(IntRange(0, 1000));
   sub->add_option("--profile", cl.profile, "model profile: paper-2012 or hevsize-2026; default: the server's (hevsize-2026)")
       ->check(cli::OneOf({"paper-2012", "hevsize-2026"}));
   sub->add_option("--payload-kg", cl.payload_kg, "payload [kg], range [0, 20000]")
@@ -344,6 +348,7 @@ StatusOr<CommandLine> ParseCommandLine(const std::vector<std::string>& args, con
   if (given("--soc-step")) cl.soc_step = a->soc_step;
   if (given("--controls")) cl.controls = a->controls;
   if (given("--beta")) cl.beta = a->beta;
+  if (given("--min-span-cells")) cl.min_span_cells = a->min_span_cells;
   if (given("--request-id")) cl.request_id = a->request_id;
   if (given("--state")) cl.state = a->state;
   if (given("--designs-file")) cl.designs_file = a->designs_file;
@@ -582,6 +587,7 @@ class Session {
     dp.set_soc_step(inv_.soc_step.value_or(0));
     dp.set_torque_controls(inv_.controls.value_or(0));
     if (inv_.beta) dp.set_shift_penalty_g(*inv_.beta);
+    if (inv_.min_span_cells) dp.set_min_span_cells(*inv_.min_span_cells);
     return dp;
   }
 

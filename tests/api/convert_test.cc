@@ -213,6 +213,28 @@ TEST(DpOptionsFromProtoTest, ZeroFieldsAreTheDefaults) {
   EXPECT_EQ(o->shift_penalty_g, 0.5);
   EXPECT_EQ(o->threads, 1);
   EXPECT_EQ(o->boundary, engine::DpBoundaryMethod::kLevelSet);
+  EXPECT_EQ(o->min_span_cells, 10);  // unset: the span refinement on
+}
+
+// min_span_cells is optional: an explicit 0 is the fixed grid, not the
+// default; out of range it is named; a study spec carries it both ways.
+TEST(DpOptionsFromProtoTest, MinSpanCellsZeroIsTheFixedGridAndRoundTrips) {
+  hevsize::v1::DpSettings p;
+  p.set_min_span_cells(0);
+  const auto o = DpOptionsFromProto(p, "dp");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->min_span_cells, 0);
+  p.set_min_span_cells(1001);
+  ExpectInvalid(DpOptionsFromProto(p, "spec.dp"),
+                "spec.dp: DpOptions::min_span_cells = 1001 violates 0 <= min_span_cells <= 1000");
+  engine::StudySpec spec;
+  spec.dp.min_span_cells = 3;
+  const hevsize::v1::StudySpec proto = StudySpecToProto(spec);
+  ASSERT_TRUE(proto.dp().has_min_span_cells());
+  EXPECT_EQ(proto.dp().min_span_cells(), 3);
+  const auto back = StudySpecFromProto(proto);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->dp.min_span_cells, 3);
 }
 
 TEST(DpOptionsFromProtoTest, SetValuesAreTaken) {

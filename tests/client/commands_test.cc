@@ -88,6 +88,10 @@ TEST(ParseCommandLine, CommandFlagsAndRepeats) {
   EXPECT_EQ(e->soc_step, 0.005);
   EXPECT_FALSE(e->controls.has_value());  // unset: the server's default
   EXPECT_FALSE(e->beta.has_value());
+  EXPECT_FALSE(e->min_span_cells.has_value());  // unset: the server's default (10)
+  auto fixed = ParseCommandLine({"evaluate", "--min-span-cells", "0"}, nullptr);
+  ASSERT_TRUE(fixed.ok()) << fixed.status().ToString();
+  EXPECT_EQ(fixed->min_span_cells, 0);  // given: the fixed grid, sent as DpSettings.min_span_cells = 0
 
   auto s = ParseCommandLine({"submit", "spec.json", "--watch", "--request-id", "r1"}, nullptr);
   ASSERT_TRUE(s.ok()) << s.status().ToString();
@@ -202,6 +206,7 @@ TEST(ParseCommandLine, ErrorsNameTheProblem) {
   expect_error({"evaluate", "--soc-step", "0.2"}, "--soc-step: 0.2 is outside (0, 0.1]");
   expect_error({"evaluate", "--controls", "1"}, "--controls: 1 is outside [2, 1001]");
   expect_error({"lookup", "--beta", "-1"}, "--beta");
+  expect_error({"evaluate", "--min-span-cells", "1001"}, "--min-span-cells: 1001 is outside [0, 1000]");
   expect_error({"list", "--page-size", "0"}, "--page-size: 0 is outside [1, 1000]");
   expect_error({"report", "s1"}, "--out is required");
   expect_error({"report", "--out", "d"}, "report: missing ID");
