@@ -119,7 +119,7 @@ void AddEvaluationFlags(App& a, CLI::App* sub) {
       ->check(FiniteRange(0, 1000));
   sub->add_option("--min-span-cells", a.min_span_cells,
                   "DP span refinement: re-solve on a finer grid when the trajectory's SOC span covers fewer cells; "
-                  "0: the fixed grid; range [0, 1000]; default: the server's (10)")
+                  "0: the fixed grid; range [0, 1000]; default: the server's (16)")
       ->check(IntRange(0, 1000));
   sub->add_option("--profile", cl.profile, "model profile: paper-2012 or hevsize-2026; default: the server's (hevsize-2026)")
       ->check(cli::OneOf({"paper-2012", "hevsize-2026"}));

@@ -3,7 +3,9 @@
 """DP grid accuracy and the grid error estimate over designs x cycles (issue 10).
 
 For every design and cycle: `hevsize-engine convergence --json` at the default
-grid (0.0025) and a fine reference grid (default 0.0003125), and
+grid (0.0025) and a fine reference grid (default 0.0003125; 0.000078125 for
+cycles of at most 1000 samples, the short synthetic ones and hhddt_transient,
+where it is cheap and 0.0003125 is not converged), and
 `hevsize-engine evaluate --json` at the default grid for its
 grid_error_estimate_g. Prints a table: default fuel, reference fuel, error
 (default - reference) in g and %, the estimate, and whether the estimate
@@ -49,9 +51,13 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--engine", default=os.path.join(HERE, "..", "build", "tools", "hevsize_engine", "hevsize-engine"))
     ap.add_argument("--fine", default="0.0003125")
+    ap.add_argument("--fine-short", default="0.000078125",
+                    help="the reference of cycles of at most --short-samples samples (cheap there; on "
+                         "stop_and_go the grids 0.0003125 .. 0.000078125 still differ by up to 0.3 %%)")
+    ap.add_argument("--short-samples", type=int, default=1000)
     ap.add_argument("--profile", default="hevsize-2026")
     ap.add_argument("--designs", default=DEFAULT_DESIGNS)
-    ap.add_argument("--min-span-cells", type=int, default=10,
+    ap.add_argument("--min-span-cells", type=int, default=16,
                     help="DpOptions::min_span_cells of the default column (0: the fixed grid)")
     ap.add_argument("--cycles-dir", default=os.path.join(HERE, "..", "..", "shared", "cycles"))
     a = ap.parse_args()
@@ -64,7 +70,7 @@ def main():
     cycles += sorted(glob.glob(os.path.join(tmp, "*.csv")))
 
     print("| design | cycle | fixed grid 0.0025 [g] | default [g] | its step | fuel at 2x its step [g] | "
-          "fuel %s [g] | error [g] | error [%%] | estimate [g] | brackets |" % a.fine)
+          "reference [g] | error [g] | error [%%] | estimate [g] | brackets |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     worst, pairs, bracketed = 0.0, 0, 0
     within = {}  # design -> [pairs within 0.25 %, pairs]
@@ -73,7 +79,10 @@ def main():
         for cycle in cycles:
             name = os.path.splitext(os.path.basename(cycle))[0]
             common = ["--design", design, "--cycle", cycle, "--profile", a.profile]
-            conv = run_json([a.engine, "convergence", *common, "--soc-steps", "0.0025," + a.fine, "--json"])
+            with open(cycle) if cycle != "builtin" else open(os.devnull) as f:
+                samples = sum(1 for _ in f) - 1 if cycle != "builtin" else 1 << 30
+            fine = a.fine_short if samples <= a.short_samples else a.fine
+            conv = run_json([a.engine, "convergence", *common, "--soc-steps", "0.0025," + fine, "--json"])
             runs = conv["runs"]
             if not all(r["feasible"] for r in runs):
                 print("| %s | %s | infeasible | | | | | | |" % (design, name))

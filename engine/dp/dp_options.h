@@ -74,8 +74,10 @@ struct DpOptions {
   // doubles m (at most twice); if it is still touched, or the refined solve is
   // not optimal, or the first grid has fewer than 21 nodes, the result is the
   // solve at soc_step. 0 turns the refinement off (the fixed grid of soc_step, as
-  // `hevsize-engine convergence` uses). Range [0, 1000]. Default 10.
-  int min_span_cells = 10;
+  // `hevsize-engine convergence` uses). Range [0, 1000]. Default 16 (README,
+  // "Short SOC spans": 6, 10 and 16 measured; more cells, more accuracy, more
+  // refined solves).
+  int min_span_cells = 16;
 };
 
 // The version of the DP algorithm: bumped when the same options give a

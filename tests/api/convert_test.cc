@@ -213,7 +213,7 @@ TEST(DpOptionsFromProtoTest, ZeroFieldsAreTheDefaults) {
   EXPECT_EQ(o->shift_penalty_g, 0.5);
   EXPECT_EQ(o->threads, 1);
   EXPECT_EQ(o->boundary, engine::DpBoundaryMethod::kLevelSet);
-  EXPECT_EQ(o->min_span_cells, 10);  // unset: the span refinement on
+  EXPECT_EQ(o->min_span_cells, 16);  // unset: the span refinement on
 }
 
 // min_span_cells is optional: an explicit 0 is the fixed grid, not the

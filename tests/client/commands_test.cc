@@ -88,7 +88,7 @@ TEST(ParseCommandLine, CommandFlagsAndRepeats) {
   EXPECT_EQ(e->soc_step, 0.005);
   EXPECT_FALSE(e->controls.has_value());  // unset: the server's default
   EXPECT_FALSE(e->beta.has_value());
-  EXPECT_FALSE(e->min_span_cells.has_value());  // unset: the server's default (10)
+  EXPECT_FALSE(e->min_span_cells.has_value());  // unset: the server's default (16)
   auto fixed = ParseCommandLine({"evaluate", "--min-span-cells", "0"}, nullptr);
   ASSERT_TRUE(fixed.ok()) << fixed.status().ToString();
   EXPECT_EQ(fixed->min_span_cells, 0);  // given: the fixed grid, sent as DpSettings.min_span_cells = 0

@@ -381,7 +381,7 @@ TEST(PerformanceRecordKeyTest, DiffersFromTheEvaluationKeyAndChangesWithBounds) 
 // 10 added dp.error_estimate and dp.algorithm=2 (the boundary extension
 // changed the DP's results, so rows of the older DP must not be reused), and
 // again after its cubic cost-to-go (dp.algorithm=3), and after the span
-// refinement (dp.min_span_cells=10, which changes the results of short-span
+// refinement (dp.min_span_cells=16, which changes the results of short-span
 // cycles). Before (min_span_cells): builtin c5b3f5c4..., C-WTVC 68c87386...,
 // baseline evaluation key 20856d35..., performance key 9e06baa1....
 // Before (algorithm 2): builtin 6a5e933d..., C-WTVC a18e0c9c..., baseline
@@ -390,10 +390,10 @@ TEST(PerformanceRecordKeyTest, DiffersFromTheEvaluationKeyAndChangesWithBounds) 
 // baseline evaluation key 7833ea34..., performance key 65a6904f....
 // Stored cache rows are keyed by these: a change here orphans every stored
 // evaluation.
-constexpr char kBuiltinFingerprint[] = "86ab004aaf283a26e6f50d2e4d95b3d5ee42155618a52160b8c80ab700ebc195";
-constexpr char kCwtvcFingerprint[] = "aa7cf3259d72e39978cee45fafb10e226feba05ca3532d5992efe037b86f69fc";
-constexpr char kBuiltinBaselineEvaluationKey[] = "4bc9beb4dc9a0e1f9d31dd70efe1b2d1bb12e2510258d5ecd0f0e14be34814c5";
-constexpr char kBuiltinBaselinePerformanceKey[] = "58c9c50ed5555db0c5342c3595073aacb5a05e0c608616826554cdda0e16a156";
+constexpr char kBuiltinFingerprint[] = "c23f8109e96d06cb5b4a2df5b1fb4f2613be3bfabd0b680f7dd84bc2c0c67a9e";
+constexpr char kCwtvcFingerprint[] = "49f08d566647d54a39eedb99a0e1fdcfc6908b4adf7438c3effb464955e4a0ca";
+constexpr char kBuiltinBaselineEvaluationKey[] = "ce2231b7952d5a0a85d1654b64f429e7fcdd77b010126368dad6ab0fe83e3153";
+constexpr char kBuiltinBaselinePerformanceKey[] = "df70c2d3eddaad05bb4634c5b85522664ebdcdf4bf8b18966775d3e98f44fb0b";
 
 // The text behind kBuiltinFingerprint, recorded the same way.
 constexpr char kBuiltinFingerprintText[] = R"(hevsize-model-fingerprint 1
@@ -449,7 +449,7 @@ dp.torque_controls=11
 dp.shift_penalty_g=0.5
 dp.boundary=level-set
 dp.error_estimate=0
-dp.min_span_cells=10
+dp.min_span_cells=16
 dp.algorithm=3
 cycle=builtin-urban-delivery weight=1 step=1 samples=1827 content=390141a9c938d58e11278a87c1d0c786dceb0f058d9666ca33a34620cd518166
 )";

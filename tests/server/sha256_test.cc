@@ -125,17 +125,17 @@ TEST(Sha256Test, HexIsLowercaseAnd64Long) {
 // of the older DP must not be reused): today's keys are new (algorithm 2:
 // 03521888... and 928fb4fd...), and the text without those two lines still
 // hashes to the v1 servers' values. The span refinement added
-// "dp.min_span_cells=10" the same way (before it: e44594b1... and 9c0e8967...).
+// "dp.min_span_cells=16" the same way (before it: e44594b1... and 9c0e8967...).
 TEST(Sha256Test, StoredCacheKeysStayValid) {
   engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
   builtin.name = "builtin";
   const EvaluationContext context =
       MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
   const std::string key = EvaluationKey(context.fingerprint, engine::BaselineDesign());
-  EXPECT_EQ(context.fingerprint, "5d1fe668d539f4b9398392f86dd2db2aafb35484d56a567ff679760140970032");
-  EXPECT_EQ(key, "69c3bf8acba906fda0cb9aa9aacffcd32a5e04e92f5267b6a9c0f45e763128d4");
+  EXPECT_EQ(context.fingerprint, "6e6f251dd8b86c6f0928f60874994e47b14baeadf8c16d61f622727fa8f1e314");
+  EXPECT_EQ(key, "aa484b20ec7ff26379a09dd3e844eb4be6da538f370ef00ed4e5d7b8077490e8");
   std::string v1_text = ModelFingerprintText(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
-  for (const std::string line : {"dp.error_estimate=0\n", "dp.min_span_cells=10\n", "dp.algorithm=3\n"}) {
+  for (const std::string line : {"dp.error_estimate=0\n", "dp.min_span_cells=16\n", "dp.algorithm=3\n"}) {
     const size_t at = v1_text.find(line);
     ASSERT_NE(at, std::string::npos) << line;
     v1_text.erase(at, line.size());

@@ -40,7 +40,7 @@ TEST(DpOptionsTest, DefaultsAreDocumentedAndValid) {
   EXPECT_EQ(o.shift_penalty_g, 0.5);
   EXPECT_EQ(o.threads, 1);
   EXPECT_EQ(o.boundary, DpBoundaryMethod::kLevelSet);
-  EXPECT_EQ(o.min_span_cells, 10);  // the span refinement on
+  EXPECT_EQ(o.min_span_cells, 16);  // the span refinement on
   EXPECT_TRUE(ValidateDpOptions(o).ok()) << ValidateDpOptions(o).ToString();
 }
 

@@ -1496,8 +1496,8 @@ DpOptions FixedGrid() {
   return o;
 }
 
-// DpOptions::min_span_cells: the first solve at 0.0025 spans fewer than 10
-// cells, so the result is a second solve at step clamp(span/20, h/32, h/2)
+// DpOptions::min_span_cells: the first solve at 0.0025 spans fewer than 16
+// cells, so the result is a second solve at step clamp(span/32, h/32, h/2)
 // in a window of span + 2h around the first trajectory, SOC_0 on a node.
 TEST(DpSpanRefinementTest, AShortSpanIsSolvedAgainOnAFinerGridAroundIt) {
   const Powertrain pt = Make(BaselineDesign());
@@ -1506,14 +1506,14 @@ TEST(DpSpanRefinementTest, AShortSpanIsSolvedAgainOnAFinerGridAroundIt) {
   ASSERT_EQ(first.termination, DpTermination::kOptimal) << first.message;
   const double h = first.soc_step, span = SocSpan(first);
   ASSERT_EQ(h, 0.0025);
-  ASSERT_LT(span, 10 * h) << "the test cycle no longer has a short SOC span";
+  ASSERT_LT(span, 16 * h) << "the test cycle no longer has a short SOC span";
   EXPECT_FALSE(first.span_refined);
 
   const DpResult r = Solve(pt, cycle);  // the defaults refine
   ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
   EXPECT_TRUE(r.span_refined);
   EXPECT_EQ(r.unrefined_fuel_g, first.fuel_g);
-  EXPECT_NEAR(r.soc_step, std::clamp(span / 20, h / 32, h / 2), 1e-15);
+  EXPECT_NEAR(r.soc_step, std::clamp(span / 32, h / 32, h / 2), 1e-15);
   const auto [lo, hi] = std::minmax_element(first.trajectory.soc.begin(), first.trajectory.soc.end());
   EXPECT_LE(r.soc_window_low, *lo - span - 2 * h + 1e-12);
   EXPECT_GE(r.soc_window_high, *hi + span + 2 * h - 1e-12);
@@ -1530,20 +1530,18 @@ TEST(DpSpanRefinementTest, AShortSpanIsSolvedAgainOnAFinerGridAroundIt) {
   EXPECT_LT(r.soc_nodes, first.soc_nodes);      // a narrow window: cheaper than the first solve
 
   // The window changes nothing but the cost: the battery's whole window at
-  // the refined step gives the same fuel (to 0.05 %), and both are closer
-  // to a fine grid than the first solve.
+  // the refined step gives the same fuel (to 0.05 %) with more nodes. (On
+  // this cycle the fixed grids themselves scatter by ~0.8 % between 0.0003125
+  // and 0.000039: 55.03 / 55.44 / 55.09 / 54.65 / 54.77 g, so no accuracy
+  // against a fine grid is asserted here; tools/dp_accuracy.py measures it.)
   DpOptions full = FixedGrid();
   full.soc_step = r.soc_step;
   const DpResult whole = Solve(pt, cycle, full);
-  DpOptions fine = FixedGrid();
-  fine.soc_step = 0.0003125;
-  const DpResult ref = Solve(pt, cycle, fine);
   ASSERT_EQ(whole.termination, DpTermination::kOptimal) << whole.message;
-  ASSERT_EQ(ref.termination, DpTermination::kOptimal) << ref.message;
-  std::printf("[span] first %.3f g (span %.5f), refined %.3f g at %.6g, whole window %.3f g, fine %.3f g\n",
-              first.fuel_g, span, r.fuel_g, r.soc_step, whole.fuel_g, ref.fuel_g);
+  std::printf("[span] first %.3f g (span %.5f), refined %.3f g at %.6g (%d nodes), whole window %.3f g (%d nodes)\n",
+              first.fuel_g, span, r.fuel_g, r.soc_step, r.soc_nodes, whole.fuel_g, whole.soc_nodes);
   EXPECT_NEAR(r.fuel_g, whole.fuel_g, 5e-4 * whole.fuel_g);
-  EXPECT_LT(std::abs(r.fuel_g - ref.fuel_g), std::abs(first.fuel_g - ref.fuel_g));
+  EXPECT_GT(whole.soc_nodes, 10 * r.soc_nodes);
 }
 
 // A trajectory that spans min_span_cells cells or more, or min_span_cells =
@@ -1553,7 +1551,7 @@ TEST(DpSpanRefinementTest, AWideSpanOrZeroCellsKeepsTheFixedGrid) {
   const DriveCycle wide = BuiltinUrbanDeliveryCycle();
   const DpResult fixed = Solve(pt, wide, FixedGrid());
   ASSERT_EQ(fixed.termination, DpTermination::kOptimal) << fixed.message;
-  ASSERT_GE(SocSpan(fixed), 10 * fixed.soc_step);
+  ASSERT_GE(SocSpan(fixed), 16 * fixed.soc_step);
   const DpResult r = Solve(pt, wide);
   EXPECT_FALSE(r.span_refined);
   EXPECT_EQ(r.fuel_g, fixed.fuel_g);
