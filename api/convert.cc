@@ -460,6 +460,7 @@ hevsize::v1::CycleResult CycleFuelToProto(const engine::CycleFuel& c) {
   p.set_max_speed_deficit_kmh(c.max_speed_deficit_kmh);
   p.set_full_power_s(c.full_power_s);
   p.set_grid_error_estimate_g(c.grid_error_estimate_g);
+  p.set_soc_step(c.soc_step);
   return p;
 }
 
@@ -475,6 +476,7 @@ engine::CycleFuel CycleFuelFromProto(const hevsize::v1::CycleResult& p) {
   c.max_speed_deficit_kmh = p.max_speed_deficit_kmh();
   c.full_power_s = p.full_power_s();
   c.grid_error_estimate_g = p.grid_error_estimate_g();
+  c.soc_step = p.soc_step();
   return c;
 }
 

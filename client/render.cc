@@ -274,6 +274,9 @@ std::string EvaluationText(const v1::DesignEvaluation& e) {
     std::string text = OneLine(c.cycle()) + ": " + FixedDouble(c.fuel_g(), 1) + " g, " +
                        FixedDouble(c.l_per_100km(), 3) + " L/100 km over " + FixedDouble(c.distance_km(), 3) +
                        " km, " + std::to_string(c.shifts()) + " shifts";
+    // The grid's SOC step (finer than the request's when the span refinement
+    // re-solved the cycle; 0, left out, in rows stored before it).
+    if (c.soc_step() > 0) text += ", SOC step " + ShortestDouble(c.soc_step());
     if (c.full_power_s() > 0) {
       text += "; trace shortfall " + FixedDouble(c.distance_shortfall_percent(), 3) + " %, max deficit " +
               FixedDouble(c.max_speed_deficit_kmh(), 2) + " km/h, " + FixedDouble(c.full_power_s(), 0) +

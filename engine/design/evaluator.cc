@@ -59,7 +59,7 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
     }
     out.cycles.push_back({c.cycle.name, r.fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc,
                           trace.distance_shortfall_percent, trace.max_speed_deficit_kmh, trace.full_power_s,
-                          r.grid_error_estimate_g});
+                          r.grid_error_estimate_g, r.soc_step});
     out.objective += c.weight / weight_sum * r.l_per_100km;
     out.fuel_g += c.weight / weight_sum * r.fuel_g;
     out.grid_error_estimate_g += c.weight / weight_sum * r.grid_error_estimate_g;

@@ -46,6 +46,10 @@ struct CycleFuel {
   // DpResult::grid_error_estimate_g of this cycle's solve [g] (>= 0; the
   // full estimate only with DpOptions::error_estimate).
   double grid_error_estimate_g = 0;
+  // DpResult::soc_step: the SOC step of the grid the fuel came from, finer
+  // than DpOptions::soc_step when the span refinement re-solved this cycle
+  // (DpOptions::min_span_cells).
+  double soc_step = 0;
 };
 
 // The DP outcome of one design over the study's cycles.

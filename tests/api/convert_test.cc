@@ -1258,4 +1258,13 @@ TEST(CycleFuelToProtoTest, CarriesTheGridErrorEstimate) {
   EXPECT_EQ(CycleFuelFromProto(p).grid_error_estimate_g, 6.252412443792082);
 }
 
+TEST(CycleFuelToProtoTest, CarriesTheGridStep) {
+  engine::CycleFuel c;
+  c.cycle = "stop_and_go";
+  c.soc_step = 0.000155;  // a span-refined grid
+  const hevsize::v1::CycleResult p = CycleFuelToProto(c);
+  EXPECT_EQ(p.soc_step(), 0.000155);
+  EXPECT_EQ(CycleFuelFromProto(p).soc_step, 0.000155);
+}
+
 }  // namespace hevsize::api

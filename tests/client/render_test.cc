@@ -270,6 +270,7 @@ TEST(EvaluationText, MassCostAndPerCycleLines) {
   c->set_distance_shortfall_percent(0.0366);
   c->set_max_speed_deficit_kmh(2.12);
   c->set_full_power_s(16);
+  c->set_soc_step(0.000155);  // span-refined
   v1::CycleResult* d = e.add_cycles();
   d->set_cycle("cwtvc");
   d->set_fuel_g(3242.04);
@@ -280,10 +281,10 @@ TEST(EvaluationText, MassCostAndPerCycleLines) {
   EXPECT_THAT(text, HasSubstr("mass         16335.0 kg (change: battery 335.0, motor 0.0, inverter 0.0, engine 0.0 kg)\n"));
   EXPECT_THAT(text, HasSubstr("cost         39794 $ retail (battery 16500, motor 2662, engine 14000 $); fuel 60000 $, "
                               "TCO 99794 $\n"));
-  EXPECT_THAT(text, HasSubstr("cycle        uddshdv: 1710.3 g, 23.015 L/100 km over 8.900 km, 120 shifts; trace "
-                              "shortfall 0.037 %, max deficit 2.12 km/h, 16 s at full power\n"));
+  EXPECT_THAT(text, HasSubstr("cycle        uddshdv: 1710.3 g, 23.015 L/100 km over 8.900 km, 120 shifts, SOC step "
+                              "0.000155; trace shortfall 0.037 %, max deficit 2.12 km/h, 16 s at full power\n"));
   EXPECT_THAT(text, HasSubstr("cycle        cwtvc: 3242.0 g, 18.999 L/100 km over 20.500 km, 80 shifts\n"))
-      << "no trace part when the cycle is followed exactly";
+      << "no trace part when the cycle is followed exactly, no step in a row stored without one";
 }
 
 TEST(ParetoFrontText, OneLinePerPointAndTheTcoMark) {
