@@ -21,15 +21,20 @@ bool DpStartIsFeasible(const DpWorkspace& ws, bool level_set, double soc0) {
   return DpStartIsFeasibleInGear(ws, level_set, soc0, kDpInitialGear);
 }
 
+double DpStartCost(const DpWorkspace& ws, bool level_set, double soc0, int gear) {
+  HEVSIZE_CHECK(gear >= 1 && gear <= ws.gears()) << "gear " << gear;
+  const size_t at = static_cast<size_t>(gear - 1) * ws.nodes();
+  const double* j = ws.value(0) + at;
+  return level_set ? DpInterpolateCubic(j, ws.level(0) + at, ws.grid(), soc0) : DpInterpolate(j, ws.grid(), soc0);
+}
+
 int DpInitialGear(const DpWorkspace& ws, bool level_set, double soc0, const DriveCycle& cycle) {
   if (!DpStartsMoving(cycle)) return kDpInitialGear;
   int best = kDpInitialGear;
   double best_cost = kDpInf, best_level = kDpInf;
   for (int g = 1; g <= ws.gears(); ++g) {
-    const size_t at = static_cast<size_t>(g - 1) * ws.nodes();
-    const double* j = ws.value(0) + at;
-    const double* l = ws.level(0) + at;
-    const double cost = level_set ? DpInterpolateCubic(j, l, ws.grid(), soc0) : DpInterpolate(j, ws.grid(), soc0);
+    const double cost = DpStartCost(ws, level_set, soc0, g);
+    const double* l = ws.level(0) + static_cast<size_t>(g - 1) * ws.nodes();
     const double level = level_set ? DpInterpolate(l, ws.grid(), soc0) : (cost < kDpFeasibleCostLimit ? -1.0 : 1.0);
     if (g == 1 || DpBetter(cost, level, best_cost, best_level)) {
       best = g;

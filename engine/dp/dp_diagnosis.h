@@ -38,6 +38,12 @@ bool DpStartIsFeasible(const DpWorkspace& ws, bool level_set, double soc0);
 // otherwise) of layer 0, interpolated; DpStartIsFeasible is gear 1.
 bool DpStartIsFeasibleInGear(const DpWorkspace& ws, bool level_set, double soc0, int gear);
 
+// The cost-to-go J_0 at soc0 in `gear` (1-based, in [1, ws.gears()]) of
+// layer 0, interpolated as the passes do (the cubic under the level set,
+// linear otherwise): what DpInitialGear compares and the solver's
+// backward/forward gap starts from.
+double DpStartCost(const DpWorkspace& ws, bool level_set, double soc0, int gear);
+
 // The feasible SOC band [low, high] over every gear of layer k in [0, N];
 // false (and low = inf, high = -inf) when layer k has no feasible node.
 bool DpFeasibleSocBand(const DpWorkspace& ws, bool level_set, int k, double* low, double* high);

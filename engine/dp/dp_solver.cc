@@ -27,6 +27,15 @@ double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
   return std::chrono::duration<double>(b - a).count();
 }
 
+// The Richardson term of the grid error estimate (DpResult::
+// grid_error_estimate_g): the coarse solve's fuel and |fuel_2h - fuel_h|,
+// when that solve is optimal (else the gap alone stays).
+void AddCoarseSolve(const DpResult& coarse, DpResult* r) {
+  if (coarse.termination != DpTermination::kOptimal) return;
+  r->coarse_fuel_g = coarse.fuel_g;
+  r->grid_error_estimate_g += std::abs(coarse.fuel_g - r->fuel_g);
+}
+
 }  // namespace
 
 DpSolver::DpSolver(const DpOptions& options) : options_(options), ws_(std::make_unique<DpWorkspace>()) {
@@ -93,10 +102,7 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
       r.estimate_s = Seconds(t1, std::chrono::steady_clock::now());
     }
   }
-  if (estimate && r.termination == DpTermination::kOptimal && coarse.termination == DpTermination::kOptimal) {
-    r.coarse_fuel_g = coarse.fuel_g;
-    r.grid_error_estimate_g += std::abs(coarse.fuel_g - r.fuel_g);
-  }
+  if (estimate && r.termination == DpTermination::kOptimal) AddCoarseSolve(coarse, &r);
   if (options_.min_span_cells > 0 && r.termination == DpTermination::kOptimal) {
     r = RefineSpan(std::move(r), pt, cycle, cancel);
   }
@@ -167,10 +173,7 @@ DpResult DpSolver::RefineSpan(DpResult r, const Powertrain& pt, const DriveCycle
       const DpResult coarse = SolveOnce(c, pt, cycle, cancel, /*keep_stage_tables=*/true, nullptr, nullptr, window);
       if (coarse.termination == DpTermination::kCancelled) return coarse;
       f.estimate_s = coarse.wall_s;
-      if (coarse.termination == DpTermination::kOptimal) {
-        f.coarse_fuel_g = coarse.fuel_g;
-        f.grid_error_estimate_g += std::abs(coarse.fuel_g - f.fuel_g);
-      }
+      AddCoarseSolve(coarse, &f);
     }
     f.span_refined = true;
     f.unrefined_fuel_g = r.fuel_g;
@@ -246,11 +249,7 @@ DpResult DpSolver::SolveOnce(const DpOptions& o, const Powertrain& pt, const Dri
   r.objective_g = r.fuel_g + o.shift_penalty_g * r.shifts;
   // The a-posteriori part of the grid error estimate (dp_solver.h), with the
   // cost-to-go interpolated as the passes do.
-  const size_t start_row = static_cast<size_t>(initial_gear - 1) * ws.nodes();
-  r.grid_error_estimate_g =
-      std::abs((level_set ? DpInterpolateCubic(ws.value(0) + start_row, ws.level(0) + start_row, ws.grid(), soc0)
-                          : DpInterpolate(ws.value(0) + start_row, ws.grid(), soc0)) -
-               r.objective_g);
+  r.grid_error_estimate_g = std::abs(DpStartCost(ws, level_set, soc0, initial_gear) - r.objective_g);
   const double density = pt.params().engine.fuel_density_kg_l;
   r.l_per_100km = LitresPer100Km(r.fuel_g, r.distance_km, density);
   r.mpg = MilesPerGallon(r.fuel_g, r.distance_km, density);
