@@ -45,6 +45,14 @@ std::string Bits(double v) {
 
 }  // namespace
 
+std::string DpOptionsFingerprintText(const engine::DpOptions& dp) {
+  std::ostringstream o;
+  engine::VisitFields(dp, [&](std::string_view name, const auto& field, const engine::DpOptionRange& range) {
+    if (range.affects_result) Put(o, "dp." + std::string(name), field);
+  });
+  return o.str();
+}
+
 std::string ModelFingerprintText(const engine::ModelParameters& p, const std::vector<engine::WeightedCycle>& cycles,
                                  const engine::DpOptions& dp) {
   std::ostringstream o;
@@ -54,10 +62,7 @@ std::string ModelFingerprintText(const engine::ModelParameters& p, const std::ve
   engine::VisitFields(p, [&](std::string_view name, const auto& field, const engine::FieldCheck& check) {
     if (check.dp_input) Put(o, name, field);
   });
-  // The DP options that change results (not threads), as "dp.<field>".
-  engine::VisitFields(dp, [&](std::string_view name, const auto& field, const engine::DpOptionRange& range) {
-    if (range.affects_result) Put(o, "dp." + std::string(name), field);
-  });
+  o << DpOptionsFingerprintText(dp);
   // The DP algorithm's version (engine/dp/dp_options.h): a DP that gives
   // other results for the same options must not reuse cached rows.
   o << "dp.algorithm=" << engine::kDpAlgorithmVersion << '\n';

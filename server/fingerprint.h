@@ -27,6 +27,11 @@ namespace hevsize::server {
 // is unchanged byte for byte (tests/server/fingerprint_test.cc goldens).
 std::string ModelFingerprintText(const engine::ModelParameters& params,
                                  const std::vector<engine::WeightedCycle>& cycles, const engine::DpOptions& dp);
+// The DP options' lines of ModelFingerprintText: "dp.<field>=<value>\n" for
+// every field that changes results (not threads), in VisitFields order. The
+// study manager's context memo key uses it too, so that both name the same
+// options.
+std::string DpOptionsFingerprintText(const engine::DpOptions& dp);
 // SHA-256 hex of ModelFingerprintText. DpOptions::threads is not part of it
 // (results do not depend on it); performance bounds are not either (the DP
 // result does not depend on them).

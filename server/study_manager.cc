@@ -5,8 +5,6 @@
 #include <limits>
 #include <optional>
 #include <random>
-#include <string_view>
-#include <type_traits>
 
 #include "engine/common/format.h"
 #include "engine/common/log.h"
@@ -90,20 +88,10 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const engine::ModelParamete
   // context (and its fingerprint, a hash over every sample) is memoized.
   // Every DP option that changes results is in the key (error_estimate
   // too: EvaluateDesign's context must not be a study's without it).
-  // The DP options come from VisitFields, so a new option cannot be left out.
-  std::string memo_key = model.profile + "/" + ShortestDouble(model.vehicle.payload_kg);
-  engine::VisitFields(dp, [&](std::string_view name, const auto& field, const engine::DpOptionRange& range) {
-    if (!range.affects_result) return;
-    memo_key += "/" + std::string(name) + "=";
-    using T = std::decay_t<decltype(field)>;
-    if constexpr (std::is_same_v<T, double>) {
-      memo_key += ShortestDouble(field);
-    } else if constexpr (std::is_same_v<T, engine::DpBoundaryMethod>) {
-      memo_key += engine::DpBoundaryMethodName(field);
-    } else {
-      memo_key += std::to_string(field);
-    }
-  });
+  // The DP options as the fingerprint names them (VisitFields), so a new
+  // option cannot be left out.
+  std::string memo_key =
+      model.profile + "/" + ShortestDouble(model.vehicle.payload_kg) + "/" + DpOptionsFingerprintText(dp);
   for (const engine::StudyCycleSpec& c : cycles) memo_key += "|" + c.cycle + "*" + ShortestDouble(c.weight);
   {
     MutexLock lock(&contexts_mu_);

@@ -540,6 +540,18 @@ TEST(ModelFingerprintTest, EveryModelFieldMovesTheFingerprintOrThePerformanceKey
   EXPECT_EQ(dp_inputs, 47);
 }
 
+// The DP lines are one piece (the study manager's memo key uses it too):
+// every option but threads, in VisitFields order, as the text has them.
+TEST(ModelFingerprintTest, DpOptionsTextIsTheFingerprintsDpLines) {
+  engine::DpOptions dp;
+  dp.threads = 7;
+  const std::string lines = DpOptionsFingerprintText(dp);
+  EXPECT_EQ(lines,
+            "dp.soc_step=0.0025\ndp.torque_controls=11\ndp.shift_penalty_g=0.5\ndp.boundary=level-set\n"
+            "dp.error_estimate=0\ndp.min_span_cells=16\n");
+  EXPECT_NE(ModelFingerprintText(engine::PaperModel(), Cycles(), dp).find(lines), std::string::npos);
+}
+
 TEST(ModelFingerprintTest, EveryDpOptionThatChangesResultsMovesTheFingerprint) {
   const int n = CountFields(engine::DpOptions{});
   ASSERT_EQ(n, 7);  // dp_options_test guards this against the struct
