@@ -681,66 +681,95 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
   // Two threads: start the second one off the first one's CPU (LeaveCpu,
   // dp_threads.h; with more threads the futex barrier spreads them).
   const int first_cpu = n_threads == 2 ? CurrentCpu() : -1;
-  auto work = [&](int t) {
-    if (t == 1) LeaveCpu(first_cpu);
-    // The setup is shared by all threads, also with a late joiner (its
-    // share of the fresh pages and stage tables first, then *before_joining).
-    const int setup_threads = n_threads;
-    const int i0 = BlockStart(n_nodes, t, setup_threads), i1 = BlockStart(n_nodes, t + 1, setup_threads);
-    // Map fresh value/level pages in parallel (each thread its share), all
-    // before anyone writes a table value.
-    if (fresh) {
-      ws.TouchTables(t, setup_threads);
-      if (setup_threads > 1) barrier.Wait();
-    }
-    // Stage tables for this thread's share of the stages.
-    if (build_stages) {
-      ws.controls().BuildStages(pt, cycle, BlockStart(n_stages, t, setup_threads),
-                                BlockStart(n_stages, t + 1, setup_threads));
-    }
-    // Terminal layer: J_N = 0; L_N = SOC_0 - SOC (level set) or +-1 (naive);
-    // its cubic cells are linear (J_N is constant).
+  // The terminal layer's nodes [i0, i1): J_N = 0; L_N = SOC_0 - SOC (level
+  // set) or +-1 (naive); its cubic cells are linear (J_N is constant).
+  auto terminal_layer = [&](int i0, int i1) {
     if (level_set) {
       double* ab = ws.cubic(n_stages);
       for (int g = 0; g < n_gears; ++g) std::fill(ab + 2 * (g * n_nodes + i0), ab + 2 * (g * n_nodes + i1), 0.0);
     }
-    {
-      double* jn = ws.value(n_stages);
-      double* ln = ws.level(n_stages);
-      for (int g = 0; g < n_gears; ++g) {
-        for (int i = i0; i < i1; ++i) {
-          const bool ok = node_soc[i] >= soc0 - kDpSocTolerance;
-          jn[g * n_nodes + i] = level_set || ok ? 0.0 : kDpUnreachableCost;
-          ln[g * n_nodes + i] = level_set ? soc0 - node_soc[i] : (ok ? -1.0 : 1.0);
+    double* jn = ws.value(n_stages);
+    double* ln = ws.level(n_stages);
+    for (int g = 0; g < n_gears; ++g) {
+      for (int i = i0; i < i1; ++i) {
+        const bool ok = node_soc[i] >= soc0 - kDpSocTolerance;
+        jn[g * n_nodes + i] = level_set || ok ? 0.0 : kDpUnreachableCost;
+        ln[g * n_nodes + i] = level_set ? soc0 - node_soc[i] : (ok ? -1.0 : 1.0);
+      }
+    }
+  };
+  // Late joiner: thread 1 does the setup ahead of thread 0, which starts the
+  // stages as soon as the top ones are ready (the setup is off thread 0's
+  // path, the solve's critical path: the shared stages after the join scale
+  // poorly on machines with slow cross-CPU latency, "DP threads" in the
+  // README). Chunk by chunk from the top down, thread 1 maps the fresh
+  // value/level pages of the chunk's layers (DpWorkspace::PopulateTables: no
+  // value written), builds its stages' tables and publishes the lowest stage
+  // ready (ready_from: release; thread 0 waits for stage k's with acquire), so
+  // that thread 0 neither builds tables nor takes a page fault, nor waits for
+  // one that thread 1 takes at the same time.
+  constexpr int kLateChunk = 32;
+  std::atomic<int> ready_from{n_stages + 1};
+  auto late_setup = [&] {
+    for (int hi = n_stages + 1; hi > 0;) {  // layers [lo, hi)
+      const int lo = std::max(0, hi - kLateChunk);
+      if (fresh) ws.PopulateTables(lo, hi);
+      if (build_stages) ws.controls().BuildStages(pt, cycle, lo, std::min(hi, n_stages));
+      ready_from.store(lo, std::memory_order_release);
+      hi = lo;
+    }
+  };
+  auto wait_ready = [&](int k) {
+    for (int spins = 0; k < ready_from.load(std::memory_order_acquire);) {
+      if (++spins > 4096) std::this_thread::yield();  // thread 1 readies stages ~20x faster than they run
+    }
+  };
+  auto work = [&](int t) {
+    if (t == 1) LeaveCpu(first_cpu);
+    if (late) {
+      if (t == 1) {
+        late_setup();
+        (*before_joining)();
+        arrived.store(true, std::memory_order_release);
+        int from, spins = 0;
+        while ((from = join_stage.load(std::memory_order_acquire)) == -1) {
+          if (++spins > 4096) std::this_thread::yield();  // thread 0 is at most one stage away
         }
-      }
-    }
-    if (setup_threads > 1) barrier.Wait();
-    if (t == 0) setup_end = std::chrono::steady_clock::now();
-    if (!late) {
-      stages(t, n_threads, n_stages - 1, 0);
-      return;
-    }
-    if (t == 1) {
-      (*before_joining)();
-      arrived.store(true, std::memory_order_release);
-      int from, spins = 0;
-      while ((from = join_stage.load(std::memory_order_acquire)) == -1) {
-        if (++spins > 4096) std::this_thread::yield();  // thread 0 is at most one stage away
-      }
-      if (from >= 0) stages(1, 2, from, 0);
-      return;
-    }
-    // Thread 0 of a late joiner: alone until thread 1 arrives.
-    for (int k = n_stages - 1; k >= 0; --k) {
-      if (arrived.load(std::memory_order_acquire)) {
-        join_stage.store(k, std::memory_order_release);  // layer k+1 is complete
-        stages(0, 2, k, 0);
+        if (from >= 0) stages(1, 2, from, 0);
         return;
       }
-      if (stages(0, 1, k, k)) break;
+      // Thread 0: the terminal layer, then the stages alone until thread 1
+      // arrives.
+      wait_ready(n_stages - 1);
+      terminal_layer(0, n_nodes);
+      setup_end = std::chrono::steady_clock::now();
+      for (int k = n_stages - 1; k >= 0; --k) {
+        wait_ready(k);
+        if (arrived.load(std::memory_order_acquire)) {
+          join_stage.store(k, std::memory_order_release);  // layer k+1 is complete
+          stages(0, 2, k, 0);
+          return;
+        }
+        if (stages(0, 1, k, k)) break;
+      }
+      join_stage.store(-2, std::memory_order_release);  // finished (or stopped) alone
+      return;
     }
-    join_stage.store(-2, std::memory_order_release);  // finished (or stopped) alone
+    // Every thread shares the setup: its share of the fresh pages, mapped in
+    // parallel before anyone writes a table value, of the stage tables and of
+    // the terminal layer.
+    const int i0 = BlockStart(n_nodes, t, n_threads), i1 = BlockStart(n_nodes, t + 1, n_threads);
+    if (fresh) {
+      ws.TouchTables(t, n_threads);
+      if (n_threads > 1) barrier.Wait();
+    }
+    if (build_stages) {
+      ws.controls().BuildStages(pt, cycle, BlockStart(n_stages, t, n_threads), BlockStart(n_stages, t + 1, n_threads));
+    }
+    terminal_layer(i0, i1);
+    if (n_threads > 1) barrier.Wait();
+    if (t == 0) setup_end = std::chrono::steady_clock::now();
+    stages(t, n_threads, n_stages - 1, 0);
   };
   {
     std::vector<std::thread> pool;

@@ -42,7 +42,10 @@ namespace hevsize::engine {
 struct DpBackwardPassResult {
   bool cancelled = false;        // the token fired; layers below the stop are not filled
   std::int64_t evaluations = 0;  // state-control evaluations: sum of controls over stages and gears, x nodes
-  double setup_s = 0;            // wall time of the stage tables and the terminal layer (all threads)
+  // Wall time before thread 0's first stage: fresh pages, stage tables and
+  // terminal layer (all threads); with a late joiner, thread 0's wait for the
+  // top chunk and the terminal layer (the rest of the setup is thread 1's).
+  double setup_s = 0;
   // With a late joiner: the stage from which both threads shared the nodes
   // (-2: thread 0 finished alone); else the stage count.
   int joined_at_stage = 0;
@@ -52,8 +55,9 @@ struct DpBackwardPassResult {
 // `pt`, `cycle` and `options`. `cancel` may be null.
 //
 // before_joining (optional; only with ws.threads() == 2): a late joiner.
-// Both threads share the setup (fresh pages, stage tables, terminal layer);
-// then thread 1 runs *before_joining (the error estimate's coarse solve,
+// Thread 1 does the setup (fresh pages, stage tables) chunk by chunk ahead of
+// thread 0, which starts the stages as soon as the top ones are ready; then
+// thread 1 runs *before_joining (the error estimate's coarse solve,
 // DpSolver::Solve), while thread 0 alone does the stages; from
 // the first stage that thread 0 starts after thread 1 is back, both share
 // each stage as usual (one barrier per stage); before that none is needed.

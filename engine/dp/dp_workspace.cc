@@ -2,6 +2,12 @@
 #include "engine/dp/dp_workspace.h"
 
 #include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "engine/common/check.h"
 
@@ -87,6 +93,23 @@ void DpWorkspace::TouchTables(int t, int threads) {
     value_[p * kStride] = 0.0;
     level_[p * kStride] = 0.0;
   }
+}
+
+void DpWorkspace::PopulateTables(int first, int last) {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+  constexpr std::uintptr_t kPage = 4096;
+  for (const DpBuffer* b : {&value_, &level_}) {
+    if (b->capacity() * sizeof(double) < (std::size_t{2} << 20) || last <= first) continue;
+    // Rounded out to whole pages: inside the buffer, which is 2 MiB-aligned
+    // and a multiple of 2 MiB long (DpBuffer::Resize).
+    const auto begin = reinterpret_cast<std::uintptr_t>(b->data() + first * layer()) / kPage * kPage;
+    const auto end = (reinterpret_cast<std::uintptr_t>(b->data() + last * layer()) + kPage - 1) / kPage * kPage;
+    madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);  // advisory: failure is harmless
+  }
+#else
+  (void)first;
+  (void)last;
+#endif
 }
 
 void DpWorkspace::Reserve(int stages, int gears, int nodes) {

@@ -138,6 +138,13 @@ class DpWorkspace {
   // pages, and the OS zeroes them, in parallel and up front instead of
   // serially on the backward pass's first writes. Thread-safe for distinct t.
   void TouchTables(int t, int threads);
+  // Maps the fresh pages of layers [first, last) of the value and level
+  // tables without writing them (Linux >= 5.14: madvise MADV_POPULATE_WRITE;
+  // elsewhere, or on failure, nothing: the pass's first writes map them), so
+  // that another thread may write those layers at the same time: the late
+  // joiner's setup (RunDpBackwardPass). Only for tables of 2 MiB or more
+  // (DpBuffer aligns those to 2 MiB); thread-safe.
+  void PopulateTables(int first, int last);
   void ClearTablesFresh() { tables_fresh_ = false; }
 
   // Working memory of the solve: the stage tables, J and L (capacities), the

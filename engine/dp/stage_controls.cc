@@ -3,17 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 
 #include "engine/powertrain/driveline.h"
 #include "engine/powertrain/vehicle.h"
 
 namespace hevsize::engine {
 
-size_t StageControls::memory_bytes() const {
-  return gears_.capacity() * sizeof(StageGear) +
-         (3 * control_capacity_ + wheel_torque_.capacity() + wheel_speed_.capacity() + mean_speed_.capacity()) *
-             sizeof(double);
-}
+size_t StageControls::memory_bytes() const { return tables_.capacity() * sizeof(double); }
 
 void StageControls::Build(const Powertrain& pt, const DriveCycle& cycle, int torque_controls) {
   Resize(pt, cycle, torque_controls);
@@ -27,17 +24,19 @@ void StageControls::Resize(const Powertrain& pt, const DriveCycle& cycle, int to
   num_gears_ = pt.num_gears();
   slots_ = SlotsPerGear(torque_controls);
   const size_t cells = static_cast<size_t>(num_stages_) * num_gears_;
-  gears_.assign(cells, StageGear{});
-  if (cells * slots_ > control_capacity_) {
-    control_capacity_ = cells * slots_;
-    tables_.Resize(3 * control_capacity_);  // uninitialized: BuildStages writes what is read
-    motor_torque_ = tables_.data();
-    fuel_g_ = motor_torque_ + control_capacity_;
-    power_w_ = fuel_g_ + control_capacity_;
-  }
-  wheel_torque_.assign(num_stages_, 0.0);
-  wheel_speed_.assign(num_stages_, 0.0);
-  mean_speed_.assign(num_stages_, 0.0);
+  const size_t controls = cells * slots_;
+  static_assert(sizeof(StageGear) % sizeof(double) == 0 && alignof(StageGear) <= alignof(double));
+  constexpr size_t kGearDoubles = sizeof(StageGear) / sizeof(double);
+  tables_.Resize(3 * controls + kGearDoubles * cells + 3 * static_cast<size_t>(num_stages_));  // grows only
+  double* p = tables_.data();
+  motor_torque_ = p;
+  fuel_g_ = p + controls;
+  power_w_ = p + 2 * controls;
+  // Storage for StageGear objects, which BuildStages creates (placement new).
+  gears_ = reinterpret_cast<StageGear*>(p + 3 * controls);
+  wheel_torque_ = p + 3 * controls + kGearDoubles * cells;
+  wheel_speed_ = wheel_torque_ + num_stages_;
+  mean_speed_ = wheel_speed_ + num_stages_;
 }
 
 void StageControls::BuildStages(const Powertrain& pt, const DriveCycle& cycle, int first, int last) {
@@ -55,8 +54,7 @@ void StageControls::BuildStages(const Powertrain& pt, const DriveCycle& cycle, i
     wheel_speed_[k] = d.speed_rad_s;
     mean_speed_[k] = v;
     for (int g = 0; g < num_gears_; ++g) {
-      StageGear& sg = gears_[Index(k, g)];
-      sg = StageGear{};
+      StageGear& sg = *new (&gears_[Index(k, g)]) StageGear{};
       double* tm = motor_torque_ + Index(k, g) * slots_;
       double* fuel = fuel_g_ + Index(k, g) * slots_;
       double* power = power_w_ + Index(k, g) * slots_;

@@ -85,21 +85,22 @@ class StageControls {
   int num_gears_ = 0;
   int slots_ = 0;
   int torque_controls_ = 0;
-  std::vector<StageGear> gears_;
-  // Per (stage, gear) slots_ controls, of which num_controls are written by
-  // BuildStages (the rest is never read). Uninitialized, so that Resize()
-  // does not zero-fill (and fault in) ~5 MB serially before the threads
-  // build their stages; grown only, like the workspace's tables.
-  size_t control_capacity_ = 0;
-  // motor torque, fuel and battery power, control_capacity_ each, in one
-  // buffer (huge pages when large: fewer first-touch faults in a fresh process).
+  // Everything per stage in one buffer, uninitialized (BuildStages writes
+  // every value that is read, and creates each StageGear), so that Resize()
+  // neither zero-fills nor faults in ~5 MB serially before the threads build
+  // their stages (0.5 MB of StageGear alone took ~1.3 ms of 4 KiB faults on a
+  // VM); in huge pages when large. Grown only, like the workspace's tables:
+  //   motor torque, fuel, battery power   stages x gears x slots_ doubles each
+  //   gears_                              stages x gears StageGear
+  //   wheel torque, speed, mean speed     stages doubles each
   DpBuffer tables_;
   double* motor_torque_ = nullptr;
   double* fuel_g_ = nullptr;
   double* power_w_ = nullptr;
-  std::vector<double> wheel_torque_;
-  std::vector<double> wheel_speed_;
-  std::vector<double> mean_speed_;
+  StageGear* gears_ = nullptr;
+  double* wheel_torque_ = nullptr;
+  double* wheel_speed_ = nullptr;
+  double* mean_speed_ = nullptr;
 };
 
 }  // namespace hevsize::engine

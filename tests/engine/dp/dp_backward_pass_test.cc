@@ -315,6 +315,50 @@ TEST(DpBackwardPassTest, LateJoinerGivesTheSameTables) {
   }
 }
 
+// The late joiner's setup (thread 1 maps the fresh pages and builds the
+// stage tables chunk by chunk from the top, 32 layers at a time, while thread
+// 0 runs the stages): on 300 stages at the default grid (161 nodes: 3.5 MB
+// per table, so the pages are populated, and 10 chunks) the tables equal the
+// one-thread pass's bit for bit, whether thread 1 joins at once or after a
+// backward pass of its own.
+TEST(DpBackwardPassTest, LateJoinerSetupOnALongCycleGivesTheSameTables) {
+  const Powertrain pt = Baseline();
+  std::vector<double> v;
+  for (int rep = 0; rep < 10; ++rep) {
+    for (int k = 0; k < 30; ++k) v.push_back(k == 0 ? 0.0 : std::min(8.0, 1.0 * k) - (k > 24 ? 1.6 * (k - 24) : 0));
+  }
+  v.push_back(0.0);
+  const DriveCycle cycle = MakeCycle(v);
+  DpOptions o;  // the default grid and controls
+  DpWorkspace one;
+  one.Prepare(pt, cycle, o);
+  ASSERT_EQ(one.stages(), 300);
+  ASSERT_EQ(one.nodes(), 161);
+  RunDpBackwardPass(pt, cycle, o, one, nullptr);
+  const size_t cells = (one.stages() + 1) * one.layer();
+  DpOptions two = o;
+  two.threads = 2;
+  DpWorkspace other;
+  other.Prepare(pt, cycle, o);
+  const std::function<void()> nothing = [] {};
+  const std::function<void()> a_pass = [&] { RunDpBackwardPass(pt, cycle, o, other, nullptr); };
+  for (const std::function<void()>* before : {&nothing, &a_pass}) {
+    DpWorkspace ws;
+    ws.Prepare(pt, cycle, two);
+    ASSERT_TRUE(ws.tables_fresh());
+    ASSERT_FALSE(ws.stage_tables_ready());
+    const DpBackwardPassResult r = RunDpBackwardPass(pt, cycle, two, ws, nullptr, before);
+    EXPECT_FALSE(r.cancelled);
+    EXPECT_TRUE(std::equal(ws.value(0), ws.value(0) + cells, one.value(0)));
+    EXPECT_TRUE(std::equal(ws.level(0), ws.level(0) + cells, one.level(0)));
+    for (int k = 0; k < ws.stages(); k += 37) {
+      for (int g = 0; g < ws.gears(); ++g) {
+        ASSERT_EQ(ws.controls().gear(k, g).num_controls, one.controls().gear(k, g).num_controls) << k << " " << g;
+      }
+    }
+  }
+}
+
 TEST(DpBackwardPassTest, EvaluationsCountControlsTimesNodes) {
   const Powertrain pt = Baseline();
   const DriveCycle cycle = Trip();

@@ -11,6 +11,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include <gtest/gtest.h>
 
 #include "engine/cycle/drive_cycle.h"
@@ -190,6 +194,61 @@ TEST(DpWorkspaceTest, TablesAreFreshUntilTouchedAndAfterGrowing) {
   ws.Prepare(pt, Cycle(81), o);  // grows: new pages
   EXPECT_TRUE(ws.tables_fresh());
 }
+
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+// Resident 4 KiB pages of [p, p + bytes) (p page-aligned), by mincore().
+size_t ResidentPages(const void* p, size_t bytes) {
+  const size_t pages = (bytes + 4095) / 4096;
+  std::vector<unsigned char> in(pages);
+  EXPECT_EQ(mincore(const_cast<void*>(p), pages * 4096, in.data()), 0);
+  return static_cast<size_t>(std::count_if(in.begin(), in.end(), [](unsigned char c) { return (c & 1) != 0; }));
+}
+
+// PopulateTables maps the pages of the layers it is given without changing a
+// value: 400 stages x 9 gears x 161 nodes = 4.6 MB per table (2 MiB-aligned,
+// so populated). The tables' pages are dropped first (MADV_DONTNEED), so that
+// the test sees the mapping happen.
+TEST(DpWorkspaceTest, PopulateTablesMapsThePagesAndKeepsTheValues) {
+  {
+    void* probe = mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    ASSERT_NE(probe, MAP_FAILED);
+    const bool supported = madvise(probe, 4096, MADV_POPULATE_WRITE) == 0;
+    munmap(probe, 4096);
+    if (!supported) GTEST_SKIP() << "this kernel has no MADV_POPULATE_WRITE (Linux < 5.14)";
+  }
+  const Powertrain pt = Baseline();
+  DpOptions o;  // 161 nodes
+  DpWorkspace ws;
+  ws.Prepare(pt, Cycle(401), o);
+  ASSERT_EQ(ws.stages(), 400);
+  const size_t layer_bytes = ws.layer() * sizeof(double);
+  const size_t bytes = 401 * layer_bytes;  // layers 0 .. 400
+  ASSERT_GE(bytes, size_t{2} << 20);
+  for (double* t : {ws.value(0), ws.level(0)}) {
+    ASSERT_EQ(reinterpret_cast<std::uintptr_t>(t) % (size_t{2} << 20), 0u);
+    ASSERT_EQ(madvise(t, bytes / 4096 * 4096, MADV_DONTNEED), 0);
+    EXPECT_EQ(ResidentPages(t, bytes / 4096 * 4096), 0u);
+  }
+  ws.value(10)[7] = 3.25;
+  ws.level(10)[7] = -1.5;
+  // Layers [100, 200) only: from the page holding layer 100's first cell to
+  // the one holding layer 199's last.
+  ws.PopulateTables(100, 200);
+  for (const double* t : {ws.value(0), ws.level(0)}) {
+    const auto* first = reinterpret_cast<const unsigned char*>(t) + 100 * layer_bytes / 4096 * 4096;
+    const size_t span = (200 * layer_bytes + 4095) / 4096 * 4096 - 100 * layer_bytes / 4096 * 4096;
+    EXPECT_EQ(ResidentPages(first, span), span / 4096);
+    // Layer 380 is outside: still not mapped (a 2 MiB huge page holds 180.9
+    // layers, so the populated range's reach layers 0 .. 361 at most).
+    EXPECT_EQ(ResidentPages(reinterpret_cast<const unsigned char*>(t) + (380 * layer_bytes + 4095) / 4096 * 4096, 4096),
+              0u);
+  }
+  ws.PopulateTables(0, ws.stages() + 1);
+  EXPECT_EQ(ws.value(10)[7], 3.25);
+  EXPECT_EQ(ws.level(10)[7], -1.5);
+  for (const double* t : {ws.value(0), ws.level(0)}) EXPECT_EQ(ResidentPages(t, bytes / 4096 * 4096), bytes / 4096);
+}
+#endif
 
 }  // namespace
 }  // namespace hevsize::engine
