@@ -574,7 +574,7 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
   const double beta = options.shift_penalty_g;
   const StageControls& controls = std::as_const(ws).controls();  // built below unless ready
   const DpKernel kernel = DpActiveKernel();
-  // Late joiner (dp_backward_pass.h): after the shared setup, thread 1 runs
+  // Late joiner (dp_backward_pass.h): after its setup (late_setup), thread 1 runs
   // *before_joining while thread 0 alone does the stages; thread 0 looks at
   // `arrived` before each stage and, once thread 1 is there, publishes the
   // stage from which both share the nodes (join_stage; -2: finished or

@@ -75,8 +75,8 @@ DpResult DpSolver::Solve(const Powertrain& pt, const DriveCycle& cycle, const Ca
   DpResult r, coarse;
   if (estimate && options_.threads == 2) {
     // Two threads: the second solves the coarse grid on its own (its own
-    // workspace; the stage tables are this solve's, which both threads have
-    // built in the shared setup before *before_joining runs: they do not
+    // workspace; the stage tables are this solve's, which the second thread
+    // has built in its setup before *before_joining runs: they do not
     // depend on the SOC grid), then joins this solve's backward pass for the
     // remaining stages (RunDpBackwardPass's late joiner): no barrier while
     // they work apart, and the same bits as one after the other.
