@@ -57,6 +57,9 @@ class StageControls {
 
   // Build() in two steps, so that threads can share the work: Resize() once,
   // then BuildStages() on disjoint stage ranges [first, last) concurrently.
+  // Resize() leaves the storage uninitialized: a stage's accessors may be
+  // used only after BuildStages() has covered it (a reader on another thread
+  // needs a happens-before edge to that call, e.g. a release/acquire flag).
   void Resize(const Powertrain& pt, const DriveCycle& cycle, int torque_controls);
   void BuildStages(const Powertrain& pt, const DriveCycle& cycle, int first, int last);
 
