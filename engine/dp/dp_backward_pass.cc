@@ -719,11 +719,8 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
       hi = lo;
     }
   };
-  auto wait_ready = [&](int k) {
-    for (int spins = 0; k < ready_from.load(std::memory_order_acquire);) {
-      if (++spins > 4096) std::this_thread::yield();  // thread 1 readies stages ~20x faster than they run
-    }
-  };
+  // Thread 1 readies stages ~20x faster than they run.
+  auto wait_ready = [&](int k) { SpinUntil([&] { return k >= ready_from.load(std::memory_order_acquire); }); };
   auto work = [&](int t) {
     if (t == 1) LeaveCpu(first_cpu);
     if (late) {
@@ -731,10 +728,8 @@ DpBackwardPassResult RunDpBackwardPass(const Powertrain& pt, const DriveCycle& c
         late_setup();
         (*before_joining)();
         arrived.store(true, std::memory_order_release);
-        int from, spins = 0;
-        while ((from = join_stage.load(std::memory_order_acquire)) == -1) {
-          if (++spins > 4096) std::this_thread::yield();  // thread 0 is at most one stage away
-        }
+        int from;  // thread 0 is at most one stage away
+        SpinUntil([&] { return (from = join_stage.load(std::memory_order_acquire)) != -1; });
         if (from >= 0) stages(1, 2, from, 0);
         return;
       }

@@ -7,6 +7,7 @@
 #define HEVSIZE_ENGINE_DP_DP_THREADS_H_
 
 #include <atomic>
+#include <thread>
 
 namespace hevsize::engine {
 
@@ -77,6 +78,17 @@ class SpinBarrier {
   alignas(64) std::atomic<int> sleepers_{0};
   std::atomic<long> sleeps_{0};
 };
+
+// Waits until done() is true: spins, and after 4 096 checks yields between
+// them (for waits that end within about a stage when each thread has a CPU,
+// and that must not starve the awaited thread when they share one). done()
+// does its own loads, acquire where the wait publishes data.
+template <class Done>
+void SpinUntil(Done&& done) {
+  for (int spins = 0; !done();) {
+    if (++spins > 4096) std::this_thread::yield();
+  }
+}
 
 // The CPU the calling thread runs on; -1 where unknown (not Linux).
 int CurrentCpu();
