@@ -79,8 +79,10 @@ def main():
         for cycle in cycles:
             name = os.path.splitext(os.path.basename(cycle))[0]
             common = ["--design", design, "--cycle", cycle, "--profile", a.profile]
-            with open(cycle) if cycle != "builtin" else open(os.devnull) as f:
-                samples = sum(1 for _ in f) - 1 if cycle != "builtin" else 1 << 30
+            samples = 1 << 30  # the built-in cycle: the default reference
+            if cycle != "builtin":
+                with open(cycle) as f:
+                    samples = sum(1 for _ in f) - 1  # rows below the header
             fine = a.fine_short if samples <= a.short_samples else a.fine
             conv = run_json([a.engine, "convergence", *common, "--soc-steps", "0.0025," + fine, "--json"])
             runs = conv["runs"]
