@@ -12,6 +12,7 @@ PACKAGES=(
   prometheus-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang ccache
+  mkdocs  # the documentation site: mkdocs build --strict (tests/docs/check_docs.sh)
   # The Python client (client/python/, package hevsize) and its tests, on Debian's
   # /usr/bin/python3: gRPC and protobuf 3.21 (the generated stubs' runtime),
   # pandas (Evaluations.to_pandas) and matplotlib (the plot_* helpers).
