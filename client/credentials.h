@@ -55,7 +55,7 @@ StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(const
 // to every call; the channel arguments of MakeChannel (invocation.h).
 StatusOr<std::shared_ptr<grpc::Channel>> MakeSecureChannel(const std::string& server, const ChannelSecurity& security);
 // The same with the caller's channel arguments (the coordinator's evaluator
-// channel: its service config; server/remote_evaluator.h).
+// channel: its service config; server/evaluation/remote_evaluator.h).
 StatusOr<std::shared_ptr<grpc::Channel>> MakeSecureChannel(const std::string& server, const ChannelSecurity& security,
                                                            const grpc::ChannelArguments& arguments);
 

@@ -20,7 +20,7 @@ PACKAGES=(
   # shared library).
   libcpp-httplib-dev
 )
-# The dashboard's browser test (tests/server/dashboard_browser_test.py):
+# The dashboard's browser test (tests/server/http/dashboard_browser_test.py):
 # headless Chromium driven by Selenium; HEVSIZE_SKIP_BROWSER_DEPS=1 leaves
 # them out (the container build, which runs no test).
 if [ "${HEVSIZE_SKIP_BROWSER_DEPS:-0}" != 1 ]; then

@@ -23,8 +23,8 @@ if [ "${HEVSIZE_SKIP_CLANG:-0}" != 1 ]; then
     CC=clang CXX=clang++ cmake -S "$ROOT" -B "$CLANG_DIR" -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_CXX_FLAGS="-Wthread-safety -Werror=thread-safety" \
       -DHEVSIZE_BUILD_TESTS=OFF -DHEVSIZE_BUILD_BENCHMARKS=OFF >/dev/null
-    cmake --build "$CLANG_DIR" -j "$(nproc)" --target hevsize_store hevsize_server_lib hevsize_dashboard
-    echo "deploy/test.sh: clang -Wthread-safety build of hevsize_store, hevsize_server_lib and hevsize_dashboard passed"
+    cmake --build "$CLANG_DIR" -j "$(nproc)" --target hevsize_store hevsize_evaluation hevsize_study hevsize_rpc hevsize_http
+    echo "deploy/test.sh: clang -Wthread-safety build of the server libraries passed"
   else
     echo "deploy/test.sh: skipping the clang -Wthread-safety stage: clang/clang++ is not installed" \
       "(apt-get install clang to run it)"

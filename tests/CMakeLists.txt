@@ -45,7 +45,7 @@ foreach(test_src ${HEVSIZE_ENGINE_TESTS})
 endforeach()
 
 # Include boundaries: no gRPC/protobuf/SQLite in the engine; nlopt.hpp only in
-# the NLopt seam; sqlite3.h only in the store's SQL layer (server/sql/).
+# the NLopt seam; sqlite3.h only in the store's SQL layer (server/store/sql/).
 add_test(NAME include_boundaries
   COMMAND ${CMAKE_COMMAND} -DROOT_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_include_boundaries.cmake)
@@ -55,10 +55,13 @@ foreach(case_and_pattern
     "engine_includes_grpc|engine/dp/bad_solver.h.*the engine must not include gRPC"
     "client_includes_server|client/bad_command.cc.*client/ and tools/ must not include server code"
     "client_links_server|client/CMakeLists.txt.*the client must not link server libraries"
-    "second_sqlite_user|server/study_manager.cc.*may include sqlite3.h"
-    "second_httplib_user|server/http_api.cc.*only server/http_server.cc may include httplib.h"
+    "second_sqlite_user|server/study/study_manager.cc.*may include sqlite3.h"
+    "second_httplib_user|server/http/http_api.cc.*only server/http/http_server.cc may include httplib.h"
     "figures_includes_server|figures/bad_figure.cc.*figures/ must not include server/"
-    "server_includes_client_commands|server/bad_service.cc.*client/commands.h.*may include from client/ only client/credentials.h"
+    "server_includes_client_commands|server/rpc/bad_service.cc.*client/commands.h.*may include from client/ only client/credentials.h"
+    "server_layering|server/store/bad_store.cc.*server/rpc/sizing_service.h.*server/store/ may include only from"
+    "server_reaches_sql|server/rpc/bad_query.cc.*server/store/sql/statement.h.*the store's internals"
+    "server_flat_file|server/loose.cc.*every server source lives in a subsystem folder"
     "clean|include boundaries hold \\(1 files\\)")
   string(REPLACE "|" ";" parts "${case_and_pattern}")
   list(GET parts 0 case)
@@ -101,31 +104,54 @@ target_link_libraries(hevsize_server_test_support PUBLIC hevsize_proto hevsize_t
 target_compile_definitions(hevsize_server_test_support PUBLIC HEVSIZE_SERVER_BIN="$<TARGET_FILE:hevsize-server>")
 
 # The dashboard tests' HTTP client (cpp-httplib).
-add_library(hevsize_http_test_client STATIC ${CMAKE_CURRENT_SOURCE_DIR}/server/http_client.cc)
+add_library(hevsize_http_test_client STATIC ${CMAKE_CURRENT_SOURCE_DIR}/server/http/http_client.cc)
 target_link_libraries(hevsize_http_test_client PUBLIC GTest::gtest PRIVATE PkgConfig::CPPHTTPLIB)
 
-file(GLOB HEVSIZE_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+# One test executable per server source file, in the folder of its subsystem
+# (tests/server/<subsystem>/<file>_test.cc, target server_<file>_test; the SQL
+# layer's tests/server/store/sql/<file>_test.cc are server_sql_<file>_test),
+# each linked against its subsystem's library only; tests/server/*_test.cc are
+# the integration tests against the real binary.
+set(HEVSIZE_SERVER_TEST_LIBS
+  common hevsize_server_common  store hevsize_store  observability hevsize_observability
+  security hevsize_security  evaluation hevsize_evaluation  study hevsize_study  rpc hevsize_rpc
+  http hevsize_http  app hevsize_server_app)
+file(GLOB_RECURSE HEVSIZE_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
 foreach(test_src ${HEVSIZE_SERVER_TESTS})
   get_filename_component(name ${test_src} NAME_WE)
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR}/server ${test_src})
+  get_filename_component(subdir ${rel} DIRECTORY)
   set(target server_${name})
+  set(lib hevsize_http)  # the integration tests in tests/server/
+  if(subdir STREQUAL "store/sql")
+    set(target server_sql_${name})
+    set(lib hevsize_store)
+  elseif(subdir)
+    list(FIND HEVSIZE_SERVER_TEST_LIBS ${subdir} i)
+    if(i LESS 0)
+      message(FATAL_ERROR "tests/server/${subdir}/: no subsystem library for this folder")
+    endif()
+    math(EXPR i "${i} + 1")
+    list(GET HEVSIZE_SERVER_TEST_LIBS ${i} lib)
+  endif()
   add_executable(${target} ${test_src})
-  target_link_libraries(${target} PRIVATE hevsize_server_test_support hevsize_server_lib GTest::gtest_main GTest::gmock)
-  if(name MATCHES "^http_")  # the dashboard's tests: its library and an HTTP client
-    target_link_libraries(${target} PRIVATE hevsize_dashboard hevsize_http_test_client)
+  target_link_libraries(${target} PRIVATE hevsize_server_test_support ${lib} GTest::gtest_main GTest::gmock)
+  if(subdir STREQUAL "http")  # the dashboard's tests: an HTTP client
+    target_link_libraries(${target} PRIVATE hevsize_http_test_client)
   endif()
   add_dependencies(${target} hevsize-server)
   gtest_discover_tests(${target} TEST_PREFIX "${target}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
 # The dashboard in headless Chromium (Selenium) against the real server
-# during the default study, with a restart (tests/server/dashboard_browser_test.py);
+# during the default study, with a restart (tests/server/http/dashboard_browser_test.py);
 # skipped (77) when chromium, chromedriver or python3-selenium are absent.
 if(EXISTS /usr/bin/python3)
   add_test(NAME server_dashboard_browser
     COMMAND ${CMAKE_COMMAND} -E env
             "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/client/python"
             "HEVSIZE_SERVER_BIN=$<TARGET_FILE:hevsize-server>" PYTHONDONTWRITEBYTECODE=1
-            /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/dashboard_browser_test.py -v)
+            /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/http/dashboard_browser_test.py -v)
   set_tests_properties(server_dashboard_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 
@@ -135,8 +161,6 @@ hevsize_add_gtests(api ${CMAKE_CURRENT_SOURCE_DIR}/api LIBS hevsize_api hevsize_
 # ---- figures: the SVG figures and the report page (no server) ----
 hevsize_add_gtests(figures ${CMAKE_CURRENT_SOURCE_DIR}/figures LIBS hevsize_figures hevsize_test_support)
 
-# ---- server/sql: unit tests of the store's SQL layer (no server needed) ----
-hevsize_add_gtests(server_sql ${CMAKE_CURRENT_SOURCE_DIR}/server/sql LIBS hevsize_store hevsize_test_support)
 
 # ---- client: unit tests of the command helpers (no network) ----
 hevsize_add_gtests(client ${CMAKE_CURRENT_SOURCE_DIR}/client
@@ -172,7 +196,7 @@ set_tests_properties(deploy_validate_manifests PROPERTIES SKIP_RETURN_CODE 77)
 # ---- server latency benchmark (a command that prints its figures; not in CTest) ----
 if(HEVSIZE_BUILD_BENCHMARKS)
   add_executable(server_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/server_benchmark.cc)
-  target_link_libraries(server_benchmark PRIVATE hevsize_server_test_support hevsize_server_lib)
+  target_link_libraries(server_benchmark PRIVATE hevsize_server_test_support hevsize_rpc)
   add_dependencies(server_benchmark hevsize-server)
   # 1000 open WatchStudy streams + 16 evaluating clients: GetStudy / health latency, server threads.
   add_executable(watch_load_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/watch_load_benchmark.cc)
@@ -180,13 +204,13 @@ if(HEVSIZE_BUILD_BENCHMARKS)
   add_dependencies(watch_load_benchmark hevsize-server)
   # The dashboard with 100 000 stored evaluations: page requests, headless Chromium, live delay.
   add_executable(dashboard_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/dashboard_benchmark.cc)
-  target_link_libraries(dashboard_benchmark PRIVATE hevsize_server_test_support hevsize_server_lib
+  target_link_libraries(dashboard_benchmark PRIVATE hevsize_server_test_support hevsize_rpc
                         hevsize_http_test_client)
   add_dependencies(dashboard_benchmark hevsize-server)
   # Study wall time alone vs a coordinator with 1, 2, 4 evaluator processes
   # (pinned), and the per-remote-evaluation overhead (README "Scale-out").
   add_executable(scale_out_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale_out_benchmark.cc)
-  target_link_libraries(scale_out_benchmark PRIVATE hevsize_server_test_support hevsize_server_lib)
+  target_link_libraries(scale_out_benchmark PRIVATE hevsize_server_test_support hevsize_rpc)
   add_dependencies(scale_out_benchmark hevsize-server)
 endif()
 

@@ -22,24 +22,64 @@
 #  7. figures/ includes nothing from server/, client/ or tools/, no SQLite
 #     and no gRPC header (it draws messages; the server and the client both
 #     use it), and engine/ and api/ include nothing from figures/;
-#  8. only the dashboard's HTTP binding (server/http_server.cc) includes
+#  8. only the dashboard's HTTP binding (server/http/http_server.cc) includes
 #     cpp-httplib's httplib.h (HTTPLIB_ALLOWED below).
 #  9. server/ includes from client/ only the channel credentials
 #     (client/credentials.h, library hevsize_client_channel: the coordinator
 #     dials its evaluators as the client dials a server; README "Scale-out"),
 #     never the client's commands, rendering or watch.
+# 10. server/ is one folder per subsystem library (server/CMakeLists.txt), and
+#     a subsystem includes only from itself and from those below it:
+#       common        -
+#       store         common
+#       observability common
+#       security      common
+#       evaluation    common store observability
+#       study         common store observability evaluation
+#       rpc           common store observability security evaluation study
+#       http          common store observability security evaluation study rpc
+#       app           every subsystem
+#     No source lives directly in server/, and the store's SQL layer
+#     (server/store/sql/) is the store's internals: only server/store/
+#     includes it.
 # tests/ is exempt: tests may reach into any layer.
+cmake_policy(SET CMP0007 NEW)
 if(NOT ROOT_DIR)
   message(FATAL_ERROR "check_include_boundaries: pass -DROOT_DIR=<source tree>")
 endif()
 
 set(NLOPT_ALLOWED "engine/design/nlopt_driver.cc")
 # The SQL layer's two .cc files; their headers only forward-declare the handles.
-set(SQLITE_ALLOWED_REGEX "^server/sql/(connection|statement)\\.cc$")
+set(SQLITE_ALLOWED_REGEX "^server/store/sql/(connection|statement)\\.cc$")
 
 # The dashboard's one cpp-httplib user; the API, the event feed and the
 # figures know no HTTP library.
-set(HTTPLIB_ALLOWED "server/http_server.cc")
+set(HTTPLIB_ALLOWED "server/http/http_server.cc")
+
+# Rule 10: each subsystem and the subsystems it may include from.
+set(SERVER_LAYERS
+  "common:"
+  "store:common"
+  "observability:common"
+  "security:common"
+  "evaluation:common,store,observability"
+  "study:common,store,observability,evaluation"
+  "rpc:common,store,observability,security,evaluation,study"
+  "http:common,store,observability,security,evaluation,study,rpc"
+  "app:common,store,observability,security,evaluation,study,rpc,http")
+set(server_subsystems "")
+foreach(entry ${SERVER_LAYERS})
+  string(REPLACE ":" ";" parts "${entry}")
+  list(GET parts 0 name)
+  list(APPEND server_subsystems ${name})
+  list(LENGTH parts np)
+  set(allowed_${name} ${name})
+  if(np GREATER 1)
+    list(GET parts 1 below)
+    string(REPLACE "," ";" below "${below}")
+    list(APPEND allowed_${name} ${below})
+  endif()
+endforeach()
 
 set(violations "")
 macro(violate file line rule)
@@ -86,6 +126,29 @@ foreach(f ${sources})
     if(f MATCHES "^server/" AND inc MATCHES "^[<\"]client/" AND NOT inc MATCHES "^[<\"]client/credentials\\.h[>\"]$")
       violate(${f} ${inc} "server/ may include from client/ only client/credentials.h")
     endif()
+    if(f MATCHES "^server/")
+      if(NOT f MATCHES "^server/([a-z_]+)/")
+        violate(${f} ${inc} "every server source lives in a subsystem folder server/<subsystem>/")
+      else()
+        set(from ${CMAKE_MATCH_1})
+        list(FIND server_subsystems ${from} known)
+        if(known LESS 0)
+          violate(${f} ${inc} "server/${from}/ is not a subsystem of rule 10 (${server_subsystems})")
+        elseif(inc MATCHES "^[<\"]server/([a-z_]+)/")
+          set(to ${CMAKE_MATCH_1})
+          list(FIND allowed_${from} ${to} ok)
+          if(ok LESS 0)
+            list(JOIN allowed_${from} "," allowed_text)
+            violate(${f} ${inc} "server/${from}/ may include only from server/{${allowed_text}}/ (layering of server/)")
+          endif()
+        elseif(inc MATCHES "^[<\"]server/[^/]+[>\"]$")
+          violate(${f} ${inc} "server headers live in subsystem folders server/<subsystem>/")
+        endif()
+        if(inc MATCHES "^[<\"]server/store/sql/" AND NOT from STREQUAL "store")
+          violate(${f} ${inc} "server/store/sql/ is the store's internals: only server/store/ may include it")
+        endif()
+      endif()
+    endif()
     if(inc MATCHES "[<\"/]nlopt\\.hpp?[>\"]")
       list(APPEND nlopt_users ${f})
       if(NOT f STREQUAL NLOPT_ALLOWED)
@@ -104,7 +167,7 @@ endforeach()
 if(EXISTS ${ROOT_DIR}/client/CMakeLists.txt)
   file(STRINGS ${ROOT_DIR}/client/CMakeLists.txt client_cmake REGEX "target_link_libraries")
   foreach(line ${client_cmake})
-    if(line MATCHES "hevsize_server|hevsize_store")
+    if(line MATCHES "hevsize_server|hevsize_store|hevsize_observability|hevsize_security|hevsize_evaluation|hevsize_study|hevsize_rpc|hevsize_http")
       violate("client/CMakeLists.txt" "${line}" "the client must not link server libraries")
     endif()
   endforeach()

@@ -8,7 +8,7 @@
 // hevsize.v1.StudySpec (api/proto_json.h, converted by api/convert.h), the one
 // schema of both tools and the API. The engine-form JSON below is kept only to
 // read what schema 1 of the server's store wrote (the migration to schema 2
-// converts those rows; server/study_record.cc); nothing writes it any more
+// converts those rows; server/study/study_record.cc); nothing writes it any more
 // except its own round-trip tests.
 //
 // Legacy JSON form (every key optional; unknown keys are errors):

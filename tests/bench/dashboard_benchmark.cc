@@ -13,7 +13,7 @@
 //      its evaluation row, study link and TYPE_EVALUATION event, then its
 //      StudyResult with the N points and the first study's surface.
 //   3. Restarts the server and times every request the page makes for that
-//      study (the same list as server/dashboard/dashboard.js on open): the
+//      study (the same list as server/http/dashboard/dashboard.js on open): the
 //      client's time and the server's (Server-Timing), cold (the first
 //      request builds the study's view) and warm, and the whole page's
 //      requests 6 at a time (a browser's connections per host) on a
@@ -43,10 +43,10 @@
 
 #include "api/convert.h"
 #include "api/proto_json.h"
-#include "server/fingerprint.h"
-#include "server/store.h"
-#include "server/study_record.h"
-#include "tests/server/http_client.h"
+#include "server/evaluation/fingerprint.h"
+#include "server/store/store.h"
+#include "server/study/study_record.h"
+#include "tests/server/http/http_client.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
 

@@ -37,8 +37,8 @@
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
 #include "hevsize/v1/evaluator.grpc.pb.h"
-#include "server/evaluation_cache.h"
-#include "server/fingerprint.h"
+#include "server/evaluation/evaluation_cache.h"
+#include "server/evaluation/fingerprint.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
 

@@ -20,9 +20,9 @@
 
 #include "engine/cycle/builtin_cycle.h"
 #include "api/convert.h"
-#include "server/fingerprint.h"
-#include "server/store.h"
-#include "server/study_record.h"
+#include "server/evaluation/fingerprint.h"
+#include "server/store/store.h"
+#include "server/study/study_record.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
 

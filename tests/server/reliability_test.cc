@@ -56,7 +56,7 @@
 #include <gtest/gtest.h>
 
 #include "grpc/health/v1/health.grpc.pb.h"
-#include "server/store.h"
+#include "server/store/store.h"
 #include "tests/server/server_process.h"
 #include "tests/test_support.h"
 

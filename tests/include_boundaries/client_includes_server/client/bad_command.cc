@@ -1,2 +1,2 @@
 // A deliberate wrong include: the client must not see server code.
-#include "server/store.h"
+#include "server/store/store.h"

@@ -1,2 +1,2 @@
 // A figure that reaches into the server: include_boundaries must reject it.
-#include "server/store.h"
+#include "server/store/store.h"

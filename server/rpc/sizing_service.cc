@@ -1,0 +1,927 @@
+// Copyright 2026 The hevsize Authors.
+#include "server/rpc/sizing_service.h"
+
+#include <grpcpp/alarm.h>
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/wire_format_lite.h>
+#include <grpcpp/grpcpp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "engine/dp/dp_solver.h"
+#include "engine/powertrain/achievable_trace.h"
+#include "engine/powertrain/design_variables.h"
+#include "engine/powertrain/performance.h"
+#include "engine/powertrain/powertrain.h"
+#include "api/convert.h"
+#include "api/display.h"
+#include "engine/common/log.h"
+#include "engine/common/version.h"
+#include "server/security/auth.h"
+#include "server/study/study_record.h"
+#include "server/evaluation/fingerprint.h"
+
+namespace hevsize::server {
+
+grpc::Status ToGrpc(const Status& s) {
+  if (s.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(static_cast<int>(s.code())), s.message());
+}
+
+namespace {
+
+#define HEVSIZE_GRPC_RETURN_IF_ERROR(expr)         \
+  do {                                             \
+    const ::hevsize::Status hevsize_s_ = (expr);   \
+    if (!hevsize_s_.ok()) return ToGrpc(hevsize_s_); \
+  } while (false)
+
+grpc::Status Invalid(const std::string& m) { return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, m); }
+
+constexpr log::Logger kLog("rpc");
+
+// An id field: non-empty and at most kMaxIdBytes (a longer one is not echoed).
+grpc::Status CheckId(const std::string& id, const char* field) {
+  if (id.empty()) return Invalid(std::string(field) + " is empty");
+  if (id.size() > kMaxIdBytes) {
+    return Invalid(std::string(field) + " has " + std::to_string(id.size()) + " bytes; at most " +
+                   std::to_string(kMaxIdBytes));
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status StudyNotFound(const std::string& id) {
+  return grpc::Status(grpc::StatusCode::NOT_FOUND, "study '" + api::DisplayString(id) + "' does not exist");
+}
+
+
+// Study.baseline, optimum and improvement_percent from a serialized
+// StudyResult, reading only its fields 4, 6 and 7 (the others are skipped
+// unparsed). False when the bytes are not a valid message.
+bool ParseResultSummary(const std::string& bytes, hevsize::v1::Study* p) {
+  using WireFormatLite = google::protobuf::internal::WireFormatLite;
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                            static_cast<int>(bytes.size()));
+  in.SetTotalBytesLimit(static_cast<int>(std::min<std::size_t>(bytes.size() + 1, INT32_MAX)));
+  while (true) {
+    const std::uint32_t tag = in.ReadTag();
+    if (tag == 0) return in.ExpectAtEnd();  // the end, or a malformed tag
+    const int field = static_cast<int>(WireFormatLite::GetTagFieldNumber(tag));
+    const auto wire = WireFormatLite::GetTagWireType(tag);
+    if ((field == hevsize::v1::StudyResult::kBaselineFieldNumber ||
+         field == hevsize::v1::StudyResult::kOptimumFieldNumber) &&
+        wire == WireFormatLite::WIRETYPE_LENGTH_DELIMITED) {
+      std::uint32_t length = 0;
+      std::string sub;
+      if (!in.ReadVarint32(&length) || !in.ReadString(&sub, static_cast<int>(length))) return false;
+      hevsize::v1::DesignEvaluation* e =
+          field == hevsize::v1::StudyResult::kBaselineFieldNumber ? p->mutable_baseline() : p->mutable_optimum();
+      if (!e->MergeFromString(sub)) return false;  // a repeated singular field merges, as ParseFromString does
+    } else if (field == hevsize::v1::StudyResult::kImprovementPercentFieldNumber &&
+               wire == WireFormatLite::WIRETYPE_FIXED64) {
+      std::uint64_t bits = 0;
+      if (!in.ReadLittleEndian64(&bits)) return false;
+      p->set_improvement_percent(WireFormatLite::DecodeDouble(bits));
+    } else if (!WireFormatLite::SkipField(&in, tag)) {
+      return false;
+    }
+  }
+}
+
+// What StudyToProto puts of a finished study's result into the Study:
+// baseline, optimum and improvement only (ListStudies, SubmitStudy,
+// CancelStudy), the result without its per-evaluation lists (GetStudy with
+// STUDY_VIEW_SUMMARY), or the whole result.
+enum class ResultView { kSummaryOnly, kWithoutLists, kFull };
+
+// A serialized StudyResult without its fields evaluations (9) and
+// iterations (10): the other fields' bytes are kept as they are and parsed,
+// the two lists are skipped unparsed. False when the bytes are not a valid
+// message.
+bool ParseResultWithoutLists(const std::string& bytes, hevsize::v1::StudyResult* out) {
+  using WireFormatLite = google::protobuf::internal::WireFormatLite;
+  google::protobuf::io::CodedInputStream in(reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                            static_cast<int>(bytes.size()));
+  in.SetTotalBytesLimit(static_cast<int>(std::min<std::size_t>(bytes.size() + 1, INT32_MAX)));
+  std::string kept;
+  while (true) {
+    const int start = in.CurrentPosition();
+    const std::uint32_t tag = in.ReadTag();
+    if (tag == 0) {
+      if (!in.ExpectAtEnd()) return false;
+      break;
+    }
+    if (!WireFormatLite::SkipField(&in, tag)) return false;
+    const int field = static_cast<int>(WireFormatLite::GetTagFieldNumber(tag));
+    if (field == hevsize::v1::StudyResult::kEvaluationsFieldNumber ||
+        field == hevsize::v1::StudyResult::kIterationsFieldNumber) {
+      continue;
+    }
+    kept.append(bytes, static_cast<std::size_t>(start), static_cast<std::size_t>(in.CurrentPosition() - start));
+  }
+  return out->ParseFromString(kept);
+}
+
+Status StudyToProto(Store* store, const StoredStudy& s, ResultView with, hevsize::v1::Study* p) {
+  const bool with_result = with != ResultView::kSummaryOnly;
+  p->set_id(s.id);
+  p->set_request_id(s.request_id);
+  HEVSIZE_ASSIGN_OR_RETURN(const StoredStudySpec stored, ReadStoredSpec(s));
+  *p->mutable_spec() = api::StudySpecToProto(stored.spec);
+  *p->mutable_spec()->mutable_model() = api::ModelToProto(stored.model);
+  p->set_state(static_cast<hevsize::v1::StudyState>(s.state));
+  FillProgress(s, p->mutable_progress());
+  if (s.has_best && !s.best_key.empty()) {  // one indexed read: GetStudy stays O(1)
+    auto best = store->GetEvaluation(s.best_key);
+    if (best.ok() && *best) *p->mutable_progress()->mutable_best_design() = api::DesignToProto((*best)->design);
+  }
+  p->set_termination(StoredTermination(s.termination));
+  p->set_message(s.message);
+  p->set_created_unix_s(s.created_ms / 1000.0);
+  p->set_finished_unix_s(s.finished_ms / 1000.0);
+  p->set_owner(s.owner);
+  if (!s.result.empty() && !with_result) {
+    // The summary only (ListStudies, SubmitStudy, CancelStudy): baseline,
+    // optimum and improvement, without parsing the per-evaluation lists,
+    // which grow with the study (100 000 points: 15 MB).
+    if (!ParseResultSummary(s.result, p)) return InternalError("study " + s.id + ": the stored result does not parse");
+  } else if (!s.result.empty()) {
+    hevsize::v1::StudyResult result;
+    const bool parsed =
+        with == ResultView::kWithoutLists ? ParseResultWithoutLists(s.result, &result) : result.ParseFromString(s.result);
+    if (!parsed) return InternalError("study " + s.id + ": the stored result does not parse");
+    if (result.has_baseline()) *p->mutable_baseline() = result.baseline();
+    if (result.has_optimum()) *p->mutable_optimum() = result.optimum();
+    p->set_improvement_percent(result.improvement_percent());
+    *p->mutable_result() = std::move(result);
+  } else if (!s.legacy_result_json.empty()) {
+    // Finished under schema v1, whose result was engine JSON: it stays in the
+    // database untouched but is not served as a typed result.
+    p->set_message(s.message + " (finished under store schema v1: the typed result is not available; "
+                               "resubmitting the same spec rebuilds it from the cache without a DP run)");
+  }
+  return OkStatus();
+}
+
+// The evaluation context of a request's `model`, `cycles` and `dp` fields.
+StatusOr<EvaluationContext> RequestContext(const StudyManager& manager, const hevsize::v1::ModelSelection& model,
+                                           const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& cycles,
+                                           const hevsize::v1::DpSettings& dp, bool error_estimate = false) {
+  HEVSIZE_ASSIGN_OR_RETURN(engine::ModelParameters m, api::ModelFromProto(model, "model"));
+  HEVSIZE_ASSIGN_OR_RETURN(std::vector<engine::StudyCycleSpec> c, api::CyclesFromProto(cycles, "cycles"));
+  HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions d, api::DpOptionsFromProto(dp, "dp"));
+  d.error_estimate = error_estimate;
+  return manager.ContextFor(m, c, d);
+}
+
+void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation* p) {
+  p->set_key(e.key);
+  *p->mutable_design() = api::DesignToProto(e.design);
+  p->set_status(static_cast<hevsize::v1::EvaluationStatus>(e.status));
+  p->set_message(e.message);
+  p->set_l_per_100km(e.objective);
+  p->set_fuel_g(e.fuel_g);
+  p->set_compute_s(e.compute_s);
+  if (e.status == hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE) p->set_violations(e.message);
+  for (const engine::CycleFuel& c : StoredToOutcome(e).cycles) *p->add_cycles() = api::CycleFuelToProto(c);
+}
+
+// EvaluationToProto, and the mass and cost of the row's design under `model`
+// with `cost` (as EvaluateDesign gives them), the lifetime fuel cost and TCO
+// for an OPTIMAL row. A stored design outside today's bounds (a hand-edited
+// database) keeps them unset instead of stopping the server.
+void EvaluationWithCostToProto(const StoredEvaluation& e, const engine::ModelParameters& model,
+                               const engine::CostParameters& cost, hevsize::v1::DesignEvaluation* p) {
+  EvaluationToProto(e, p);
+  if (!engine::ValidateDesign(e.design).ok()) return;
+  api::SetMassAndCost(model, cost, e.design, e.status == hevsize::v1::EVALUATION_STATUS_OPTIMAL, e.objective, p);
+}
+
+// True for a message that names store internals: an operation name
+// ("Store::InsertStudy: ...", "WriteQueue ...") or a SQLite result code.
+bool IsStoreMessage(const std::string& m) {
+  return m.find("[sqlite code") != std::string::npos || m.find("Store::") != std::string::npos ||
+         m.find("sqlite") != std::string::npos || m.find("SQLite") != std::string::npos;
+}
+
+const char* StoreSentence(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return "the server's storage is full; nothing was stored (retry after an operator frees space)";
+    case grpc::StatusCode::UNAVAILABLE: return "the server's store is busy or failed; retry later";
+    case grpc::StatusCode::DATA_LOSS: return "the server's stored data is damaged";
+    case grpc::StatusCode::FAILED_PRECONDITION: return "the server's store cannot be written";
+    case grpc::StatusCode::ALREADY_EXISTS: return "the record already exists";
+    case grpc::StatusCode::NOT_FOUND: return "the record does not exist";
+    default: return "internal storage error";
+  }
+}
+
+// CheckMayCancel (server/security/auth.h) for the stored study `study_id`: OK
+// when tokens are off, the caller is an admin, or the study does not exist
+// (the service then answers NOT_FOUND); a store error as its code.
+grpc::Status CheckMayCancelStudy(const TokenTable* tokens, Store* store, const grpc::ServerContextBase& context,
+                                 const std::string& study_id) {
+  const std::optional<Caller> c = CallerOf(tokens, context);
+  if (!c || c->role == Role::kAdmin) return grpc::Status::OK;
+  auto row = store->GetStudy(study_id);
+  if (!row.ok()) {
+    return grpc::Status(static_cast<grpc::StatusCode>(static_cast<int>(row.status().code())), row.status().message());
+  }
+  if (!*row) return grpc::Status::OK;
+  return CheckMayCancel(tokens, context, study_id, (*row)->owner);
+}
+
+}  // namespace
+
+grpc::Status ClientMessage(const char* method, const grpc::Status& status) {
+  if (status.ok()) return status;
+  const std::string& m = status.error_message();
+  if (IsStoreMessage(m)) {
+    kLog.Error("store error (the client got a plain message)",
+               {{"method", method}, {"code", StatusCodeName(static_cast<StatusCode>(status.error_code()))}, {"error", m}});
+    return grpc::Status(status.error_code(), std::string(StoreSentence(status.error_code())) +
+                                                 " (details in the server log)");
+  }
+  if (m.size() <= api::kMaxMessageBytes && api::IsPrintableText(m)) return status;
+  return grpc::Status(status.error_code(), api::DisplayString(m, api::kMaxMessageBytes));
+}
+
+SizingServiceImpl::SizingServiceImpl(Store* store, EvaluationCache* cache, CycleRegistry* cycles,
+                                     StudyManager* manager, hevsize::v1::ServerInfo info, RequestLimits limits,
+                                     ServiceLimits service_limits, std::shared_ptr<const TokenTable> tokens)
+    : store_(store),
+      cache_(cache),
+      cycles_(cycles),
+      manager_(manager),
+      info_(std::move(info)),
+      limits_(limits),
+      throw_in_([] {
+        const char* v = std::getenv("HEVSIZE_TEST_THROW_IN");
+        return std::string(v != nullptr ? v : "");
+      }()),
+      service_limits_(service_limits),
+      tokens_(std::move(tokens)),
+      watch_pool_(std::make_unique<WatchPumpPool>()) {}
+
+SizingServiceImpl::~SizingServiceImpl() = default;
+
+int SizingServiceImpl::OpenWatchStreams() const {
+  MutexLock lock(&watch_mu_);
+  return open_watches_;
+}
+
+grpc::Status SizingServiceImpl::AcquireWatch(const std::string& caller) {
+  MutexLock lock(&watch_mu_);
+  if (open_watches_ >= service_limits_.max_watch_streams) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "the server has " + std::to_string(open_watches_) +
+                            " open WatchStudy streams, the limit --max-watch-streams = " +
+                            std::to_string(service_limits_.max_watch_streams) + "; retry later");
+  }
+  int& mine = watches_by_caller_[caller];
+  if (mine >= service_limits_.max_watch_streams_per_caller) {
+    if (mine == 0) watches_by_caller_.erase(caller);
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "this caller has " + std::to_string(mine) +
+                            " open WatchStudy streams, the limit --max-watch-streams-per-caller = " +
+                            std::to_string(service_limits_.max_watch_streams_per_caller) +
+                            "; close one first");
+  }
+  ++mine;
+  ++open_watches_;
+  return grpc::Status::OK;
+}
+
+void SizingServiceImpl::ReleaseWatch(const std::string& caller) {
+  MutexLock lock(&watch_mu_);
+  --open_watches_;
+  if (auto it = watches_by_caller_.find(caller); it != watches_by_caller_.end() && --it->second <= 0) {
+    watches_by_caller_.erase(it);
+  }
+}
+
+template <class Handler>
+grpc::Status SizingServiceImpl::Guard(const char* method, Handler&& handler) {
+  try {
+    if (!throw_in_.empty() && throw_in_ == method) {
+      throw std::runtime_error("HEVSIZE_TEST_THROW_IN: a test asked " + throw_in_ + " to throw");
+    }
+    return ClientMessage(method, handler());
+  } catch (const std::exception& e) {
+    kLog.Error("an exception escaped a handler; answered INTERNAL", {{"method", method}, {"exception", e.what()}});
+  } catch (...) {
+    kLog.Error("an exception escaped a handler; answered INTERNAL", {{"method", method}, {"exception", "(not a std::exception)"}});
+  }
+  return grpc::Status(grpc::StatusCode::INTERNAL,
+                      std::string("internal error in ") + method + "; the server logged it and keeps serving");
+}
+
+#define HEVSIZE_GUARDED(Method, Request, Response)                                              \
+  grpc::Status SizingServiceImpl::Method(grpc::ServerContext* c, const Request* q, Response* r) { \
+    return Guard(#Method, [&] { return Do##Method(c, q, r); });                                  \
+  }
+HEVSIZE_GUARDED(SubmitStudy, hevsize::v1::SubmitStudyRequest, hevsize::v1::Study)
+HEVSIZE_GUARDED(GetStudy, hevsize::v1::GetStudyRequest, hevsize::v1::Study)
+HEVSIZE_GUARDED(ListStudies, hevsize::v1::ListStudiesRequest, hevsize::v1::ListStudiesResponse)
+HEVSIZE_GUARDED(CancelStudy, hevsize::v1::CancelStudyRequest, hevsize::v1::Study)
+HEVSIZE_GUARDED(EvaluateDesign, hevsize::v1::EvaluateDesignRequest, hevsize::v1::DesignEvaluation)
+HEVSIZE_GUARDED(ListEvaluations, hevsize::v1::ListEvaluationsRequest, hevsize::v1::ListEvaluationsResponse)
+HEVSIZE_GUARDED(LookupDesigns, hevsize::v1::LookupDesignsRequest, hevsize::v1::LookupDesignsResponse)
+HEVSIZE_GUARDED(PutCycle, hevsize::v1::PutCycleRequest, hevsize::v1::Cycle)
+#undef HEVSIZE_GUARDED
+
+grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext* context, const hevsize::v1::SubmitStudyRequest* req,
+                                            hevsize::v1::Study* resp) {
+  if (req->request_id().size() > 128) return Invalid("request_id is longer than 128 characters");
+  auto spec = api::StudySpecFromProto(req->spec());
+  if (!spec.ok()) return ToGrpc(spec.status());
+  auto model = api::ModelFromProto(req->spec().model(), "spec.model");
+  if (!model.ok()) return ToGrpc(model.status());
+  // Priced before it is queued: a study whose DP cannot run is refused now.
+  auto ctx = manager_->ContextFor(*model, spec->cycles, spec->dp);
+  if (!ctx.ok()) return ToGrpc(ctx.status());
+  HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));
+  auto study = manager_->Submit(req->request_id(), *spec, *model, OwnerFor(tokens_.get(), *context));
+  if (!study.ok()) return ToGrpc(study.status());
+  return ToGrpc(StudyToProto(store_, *study, ResultView::kSummaryOnly, resp));
+}
+
+grpc::Status SizingServiceImpl::DoGetStudy(grpc::ServerContext*, const hevsize::v1::GetStudyRequest* req,
+                                         hevsize::v1::Study* resp) {
+  if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
+  if (!hevsize::v1::StudyView_IsValid(req->view())) {
+    return Invalid("view = " + std::to_string(req->view()) + " is not a StudyView value");
+  }
+  auto row = store_->GetStudy(req->id());
+  if (!row.ok()) return ToGrpc(row.status());
+  if (!*row) return StudyNotFound(req->id());
+  const ResultView view =
+      req->view() == hevsize::v1::STUDY_VIEW_SUMMARY ? ResultView::kWithoutLists : ResultView::kFull;
+  HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, **row, view, resp));
+  // A storage fault the store itself cannot record (disk full, file lost).
+  if (auto problem = manager_->StorageProblem(req->id())) resp->set_message(*problem);
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsize::v1::ListStudiesRequest* req,
+                                            hevsize::v1::ListStudiesResponse* resp) {
+  if (req->page_size() < 0 || req->page_size() > kMaxPageSize) {
+    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, " +
+                   std::to_string(kMaxPageSize) + "]");
+  }
+  if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
+  auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token(),
+                                  req->owner());
+  if (!page.ok()) return ToGrpc(page.status());
+  for (const StoredStudy& s : page->first) {
+    hevsize::v1::Study* study = resp->add_studies();
+    HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, ResultView::kSummaryOnly, study));
+    if (auto problem = manager_->StorageProblem(s.id)) study->set_message(*problem);
+  }
+  resp->set_next_page_token(page->second);
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::DoCancelStudy(grpc::ServerContext* context, const hevsize::v1::CancelStudyRequest* req,
+                                            hevsize::v1::Study* resp) {
+  if (grpc::Status s = CheckId(req->id(), "id"); !s.ok()) return s;
+  if (const grpc::Status may = CheckMayCancelStudy(tokens_.get(), store_, *context, req->id()); !may.ok()) return may;
+  auto s = manager_->Cancel(req->id());
+  if (!s.ok()) return ToGrpc(s.status());
+  return ToGrpc(StudyToProto(store_, *s, ResultView::kSummaryOnly, resp));
+}
+
+// The thread that runs the watch streams' store reads (WatchReactor::Pump),
+// so that gRPC's callback threads, which also serve the health service, only
+// ever do cheap completions. One thread for every stream: the reads queue
+// here instead of competing with GetStudy for the store; each read takes up
+// to kEventsPerRead events, so a busy study's watchers batch themselves.
+class WatchPumpPool {
+ public:
+  WatchPumpPool() : thread_([this] { Loop(); }) {}
+  ~WatchPumpPool() {  // runs what is queued, then stops
+    {
+      MutexLock lock(&mu_);
+      stopping_ = true;
+    }
+    cv_.SignalAll();
+    thread_.join();
+  }
+  void Post(std::function<void()> task) {
+    {
+      MutexLock lock(&mu_);
+      tasks_.push_back(std::move(task));
+    }
+    cv_.Signal();
+  }
+
+ private:
+  void Loop() {
+    while (true) {
+      std::function<void()> task;
+      {
+        MutexLock lock(&mu_);
+        while (!stopping_ && tasks_.empty()) cv_.Wait(&mu_);
+        if (tasks_.empty()) return;
+        task = std::move(tasks_.front());
+        tasks_.pop_front();
+      }
+      task();
+    }
+  }
+
+  Mutex mu_;
+  CondVar cv_;
+  std::deque<std::function<void()>> tasks_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  std::thread thread_;
+};
+
+namespace {
+
+// One WatchStudy stream (callback API). It is driven by three kinds of
+// callbacks -- OnWriteDone (gRPC), its alarm (a poll timer that the study's
+// new-sequence notification cuts short) and OnCancel -- and at any moment at
+// most one of "a write in flight", "the alarm armed" or "Pump() queued on the
+// watch thread or running" holds, so Pump() never runs twice at once. No thread waits: between events the
+// stream is only a subscription and an armed alarm.
+class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEvent> {
+ public:
+  // Safety net only: every stored event notifies the subscription.
+  static constexpr std::chrono::milliseconds kPoll{5000};
+  static constexpr int kEventsPerRead = 500;
+
+  // `admit`: the watch-limit check (OK takes a slot that `release` gives
+  // back when the call is done).
+  WatchReactor(Store* store, StudyManager* manager, WatchPumpPool* pool, const hevsize::v1::WatchStudyRequest& req,
+               bool throw_in, const std::function<grpc::Status()>& admit, std::function<void()> release)
+      : store_(store), manager_(manager), pool_(pool), id_(req.id()), after_(req.after_sequence()) {
+    grpc::Status s = CheckId(req.id(), "id");
+    if (s.ok() && req.after_sequence() < 0) {
+      s = Invalid("after_sequence = " + std::to_string(req.after_sequence()) + " must be >= 0");
+    }
+    if (s.ok() && throw_in) {
+      kLog.Error("an exception escaped a handler; answered INTERNAL",
+                 {{"method", "WatchStudy"}, {"exception", "HEVSIZE_TEST_THROW_IN: a test asked WatchStudy to throw"}});
+      s = grpc::Status(grpc::StatusCode::INTERNAL,
+                       "internal error in WatchStudy; the server logged it and keeps serving");
+    }
+    if (s.ok()) {
+      s = admit();
+      if (s.ok()) release_ = std::move(release);
+    }
+    if (!s.ok()) {
+      FinishOnce(s);
+      return;
+    }
+    subscription_ = manager_->Subscribe(id_, [this](std::int64_t sequence) { OnSequence(sequence); });
+    SchedulePump();
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {  // the client went away
+      FinishOnce(grpc::Status::OK);
+      return;
+    }
+    after_ = pending_[next_].sequence;
+    ++next_;
+    pool_->Post([this] { WriteNext(); });  // the parse and the next write on the watch thread
+  }
+
+  void OnCancel() override {
+    bool cancel_alarm = false;
+    {
+      MutexLock lock(&mu_);
+      cancelled_ = true;
+      cancel_alarm = armed_;
+    }
+    if (cancel_alarm) alarm_.Cancel();  // OnAlarm finishes the call
+  }
+
+  void OnDone() override {
+    if (subscription_ != 0) manager_->Unsubscribe(subscription_);  // no OnSequence after this
+    if (release_) release_();
+    delete this;
+  }
+
+ private:
+  // From the manager, under its lock: wake the stream if it waits.
+  void OnSequence(std::int64_t /*sequence: -1 at shutdown*/) {
+    bool cancel_alarm = false;
+    {
+      MutexLock lock(&mu_);
+      woken_ = true;
+      cancel_alarm = armed_;
+    }
+    if (cancel_alarm) alarm_.Cancel();
+  }
+
+  void OnAlarm() {
+    {
+      MutexLock lock(&mu_);
+      armed_ = false;
+    }
+    SchedulePump();
+  }
+
+  void SchedulePump() {
+    pool_->Post([this] { Pump(); });
+  }
+
+  // Reads the study and the events after after_; writes them, finishes, or
+  // arms the alarm.
+  void Pump() {
+    try {
+      PumpOrThrow();
+    } catch (const std::exception& e) {
+      kLog.Error("an exception escaped a handler; answered INTERNAL", {{"method", "WatchStudy"}, {"exception", e.what()}});
+      FinishOnce(grpc::Status(grpc::StatusCode::INTERNAL,
+                              "internal error in WatchStudy; the server logged it and keeps serving"));
+    }
+  }
+
+  void PumpOrThrow() {
+    while (true) {
+      {
+        MutexLock lock(&mu_);
+        if (cancelled_) break;
+        woken_ = false;
+      }
+      // The row first: finished, and no event after after_ read after it,
+      // ends the stream.
+      auto row = store_->GetStudy(id_);
+      if (!row.ok()) return FinishOnce(ToGrpc(row.status()));
+      if (!*row) return FinishOnce(StudyNotFound(id_));
+      const bool finished = IsFinished((*row)->state);
+      auto events = store_->ListEvents(id_, after_, kEventsPerRead);
+      if (!events.ok()) return FinishOnce(ToGrpc(events.status()));
+      if (!events->empty()) {
+        pending_ = std::move(*events);
+        next_ = 0;
+        return WriteNext();
+      }
+      if (finished && after_ >= (*row)->last_sequence) return FinishOnce(grpc::Status::OK);
+      if (manager_->shutting_down()) {
+        return FinishOnce(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+      }
+      MutexLock lock(&mu_);
+      if (woken_ || cancelled_) continue;  // a notification came while reading
+      armed_ = true;
+      // The alarm's function runs on gRPC's executor, never inside Set().
+      alarm_.Set(std::chrono::system_clock::now() + kPoll, [this](bool) { OnAlarm(); });
+      return;
+    }
+    FinishOnce(grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch"));
+  }
+
+  void WriteNext() {
+    if (next_ >= pending_.size()) return SchedulePump();
+    {
+      MutexLock lock(&mu_);
+      if (cancelled_) {
+        return FinishOnce(grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the watch"));
+      }
+    }
+    if (!event_.ParseFromString(pending_[next_].payload)) {
+      return FinishOnce(grpc::Status(grpc::StatusCode::DATA_LOSS,
+                                     "event " + std::to_string(pending_[next_].sequence) + " is damaged"));
+    }
+    // (No buffer hint: a hinted write can stay held back until a later one,
+    // and a resumed watch then saw nothing; WatchAcrossRestart caught it.)
+    StartWrite(&event_);
+  }
+
+  void FinishOnce(const grpc::Status& s) {
+    if (finished_) return;
+    finished_ = true;
+    Finish(ClientMessage("WatchStudy", s));
+  }
+
+  Store* const store_;
+  StudyManager* const manager_;
+  WatchPumpPool* const pool_;
+  const std::string id_;
+  std::int64_t after_;
+  std::int64_t subscription_ = 0;
+  std::function<void()> release_;     // set when a watch slot was taken
+  std::vector<StoredEvent> pending_;  // read, not yet all written
+  std::size_t next_ = 0;
+  hevsize::v1::StudyEvent event_;     // the write in flight
+  bool finished_ = false;             // Finish() called (by the one active path)
+  grpc::Alarm alarm_;
+
+  Mutex mu_;
+  bool armed_ ABSL_GUARDED_BY(mu_) = false;
+  bool woken_ ABSL_GUARDED_BY(mu_) = false;
+  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+// The caller a watch limit counts against: the token NAME under --tokens,
+// else the peer's address without its port ("ipv4:127.0.0.1").
+std::string WatchCaller(const TokenTable* tokens, const grpc::ServerContextBase& context) {
+  if (const std::optional<Caller> c = CallerOf(tokens, context)) return "token:" + c->name;
+  std::string peer = context.peer();
+  if (const std::size_t colon = peer.rfind(':'); colon != std::string::npos && colon > peer.find(':')) {
+    peer.resize(colon);
+  }
+  return "peer:" + peer;
+}
+
+}  // namespace
+
+grpc::ServerWriteReactor<hevsize::v1::StudyEvent>* SizingServiceImpl::WatchStudy(
+    grpc::CallbackServerContext* context, const hevsize::v1::WatchStudyRequest* req) {
+  const std::string caller = WatchCaller(tokens_.get(), *context);
+  return new WatchReactor(
+      store_, manager_, watch_pool_.get(), *req, !throw_in_.empty() && throw_in_ == "WatchStudy",
+      [this, &caller] { return AcquireWatch(caller); }, [this, caller] { ReleaseWatch(caller); });
+}
+
+namespace {
+
+// The request's deadline passed or its client cancelled.
+bool RequestGone(grpc::ServerContext* c) {
+  return c != nullptr && (c->IsCancelled() || c->deadline() < std::chrono::system_clock::now());
+}
+
+grpc::Status GoneStatus(grpc::ServerContext* c) {
+  if (c != nullptr && c->deadline() < std::chrono::system_clock::now()) {
+    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed; the evaluation was cancelled");
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled; the evaluation was cancelled");
+}
+
+}  // namespace
+
+grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, const hevsize::v1::EvaluateDesignRequest* req,
+                                               hevsize::v1::DesignEvaluation* resp) {
+  auto design = api::DesignFromProto(req->design(), "design");
+  if (!design.ok()) return ToGrpc(design.status());
+  // EvaluateDesign runs the DP with its grid error estimate (issue 10; a
+  // second solve at twice the SOC step); studies run without it.
+  auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp(), /*error_estimate=*/true);
+  if (!ctx.ok()) return ToGrpc(ctx.status());
+  HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));  // before anything is allocated
+  auto cost = api::CostFromProto(req->cost(), "cost");
+  if (!cost.ok()) return ToGrpc(cost.status());
+  if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");
+
+  // Feasibility first, on every cycle.
+  auto pt = engine::Powertrain::Create(ctx->params, *design);
+  if (!pt.ok()) return ToGrpc(pt.status());
+  std::vector<engine::ConstraintCheck> checks;
+  std::string violations;
+  bool performance_ok = true;
+  for (const engine::WeightedCycle& c : ctx->cycles) {
+    const engine::PerformanceReport r = engine::EvaluatePerformance(*pt, &c.cycle);
+    if (checks.empty()) checks = r.checks;
+    performance_ok = performance_ok && r.feasible;
+    for (const std::string& v : r.violations) violations += (violations.empty() ? "" : "; ") + v;
+  }
+  api::ChecksToProto(checks, resp->mutable_constraints());
+  *resp->mutable_design() = api::DesignToProto(*design);
+  if (!performance_ok) {
+    resp->set_status(hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+    resp->set_message(violations);
+    resp->set_violations(violations);
+    api::SetMassAndCost(ctx->params, *cost, *design, /*feasible=*/false, 0, resp);
+    return grpc::Status::OK;
+  }
+  std::vector<std::string> keys;
+  // The request's deadline or cancellation cancels its DP (when no other
+  // request waits for the same key).
+  const EvaluationCache::CancelledFn gone = [call] { return RequestGone(call); };
+  std::vector<Status> store_errors;
+  // A design stored by a study (which runs without the estimate: another
+  // key) is answered from its row, so that EvaluateDesign never computes a
+  // stored design again; its grid_error_estimate_g is then the
+  // backward/forward gap alone (proto DesignEvaluation). A row with the
+  // estimate is preferred.
+  engine::DpOutcome o;
+  std::optional<StoredEvaluation> prior;
+  if (auto plain = RequestContext(*manager_, req->model(), req->cycles(), req->dp(), /*error_estimate=*/false);
+      plain.ok()) {
+    // One read of both rows: with the estimate (preferred), and a study's.
+    if (auto rows = store_->GetEvaluations(
+            {EvaluationKey(ctx->fingerprint, *design), EvaluationKey(plain->fingerprint, *design)});
+        rows.ok()) {
+      prior = (*rows)[0] ? (*rows)[0] : (*rows)[1];
+    }
+  }
+  if (prior) {
+    o = StoredToOutcome(*prior);
+    o.cache_hit = true;
+    cache_->CountHit(o);
+    keys = {prior->key};
+    store_errors.resize(1);
+  } else {
+    o = cache_->Evaluate(*ctx, {*design}, &keys, gone, &store_errors)[0];
+  }
+  if (o.status != engine::DpOutcome::Status::kOptimal && RequestGone(call)) return GoneStatus(call);
+  if (!store_errors[0].ok()) {
+    // The result is right but not cached: say so (plain words; the store's
+    // message is in the log).
+    resp->set_storage_error(std::string(StoreSentence(static_cast<grpc::StatusCode>(store_errors[0].code()))) +
+                            " (" + StatusCodeName(store_errors[0].code()) + "): this evaluation was not stored");
+  }
+  const StoredEvaluation row = OutcomeToStored(keys[0], ctx->fingerprint, *design, o);
+  resp->set_key(row.key);
+  resp->set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));
+  resp->set_message(o.message);
+  resp->set_l_per_100km(o.objective);
+  resp->set_fuel_g(o.fuel_g);
+  resp->set_grid_error_estimate_g(o.grid_error_estimate_g);
+  resp->set_cache_hit(o.cache_hit);
+  resp->set_compute_s(o.compute_s);
+  for (const engine::CycleFuel& c : o.cycles) *resp->add_cycles() = api::CycleFuelToProto(c);
+  api::SetMassAndCost(ctx->params, *cost, *design, o.status == engine::DpOutcome::Status::kOptimal, o.objective, resp);
+  if (req->include_trajectory() && o.status == engine::DpOutcome::Status::kOptimal) {
+    // Solved on the worker pool with single flight (never on this thread).
+    auto r = cache_->SolveTrajectory(*ctx, *design, gone);
+    if (!r.ok()) return r.status().code() == StatusCode::kCancelled ? GoneStatus(call) : ToGrpc(r.status());
+    const engine::DpTrajectory& t = (*r)->trajectory;
+    for (int k = 0; k < t.size(); ++k) {
+      hevsize::v1::TrajectoryPoint* p = resp->add_trajectory();
+      p->set_time_s(t.time_s[k]);
+      p->set_speed_mps(t.speed_mps[k]);
+      p->set_gear(t.gear[k]);
+      p->set_soc(t.soc[k]);
+      p->set_engine_speed_rad_s(t.engine_speed_rad_s[k]);
+      p->set_engine_torque_nm(t.engine_torque_nm[k]);
+      p->set_motor_torque_nm(t.motor_torque_nm[k]);
+      p->set_brake_torque_nm(t.brake_torque_nm[k]);
+      p->set_battery_power_w(t.battery_power_w[k]);
+      p->set_battery_current_a(t.battery_current_a[k]);
+      p->set_fuel_rate_g_s(t.fuel_rate_g_s[k]);
+    }
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::DoListEvaluations(grpc::ServerContext*, const hevsize::v1::ListEvaluationsRequest* req,
+                                                hevsize::v1::ListEvaluationsResponse* resp) {
+  if (req->page_size() < 0 || req->page_size() > kMaxPageSize) {
+    return Invalid("page_size = " + std::to_string(req->page_size()) + " is outside [0, " +
+                   std::to_string(kMaxPageSize) + "]");
+  }
+  // A study's rows carry the mass and cost of their designs under the study's
+  // model and CostSettings; the listing of all rows (of any model) does not.
+  std::optional<StoredStudySpec> study;
+  if (!req->study_id().empty()) {
+    if (grpc::Status s = CheckId(req->study_id(), "study_id"); !s.ok()) return s;
+    auto row = store_->GetStudy(req->study_id());
+    if (!row.ok()) return ToGrpc(row.status());
+    if (!*row) return StudyNotFound(req->study_id());
+    auto spec = ReadStoredSpec(**row);
+    if (!spec.ok()) return ToGrpc(spec.status());
+    study = *std::move(spec);
+  }
+  auto page = store_->ListEvaluations(req->study_id(), req->feasible_only(), req->order_by_fuel(),
+                                      req->page_size() == 0 ? 100 : req->page_size(), req->page_token());
+  if (!page.ok()) return ToGrpc(page.status());
+  for (const StoredEvaluation& e : page->first) {
+    if (study) {
+      EvaluationWithCostToProto(e, study->model, study->spec.cost, resp->add_evaluations());
+    } else {
+      EvaluationToProto(e, resp->add_evaluations());
+    }
+  }
+  resp->set_next_page_token(page->second);
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::DoLookupDesigns(grpc::ServerContext*, const hevsize::v1::LookupDesignsRequest* req,
+                                              hevsize::v1::LookupDesignsResponse* resp) {
+  if (req->designs_size() > kMaxDesignsPerLookup) {
+    return Invalid("designs has " + std::to_string(req->designs_size()) + " entries; at most " +
+                   std::to_string(kMaxDesignsPerLookup));
+  }
+  std::vector<engine::DesignVariables> designs;
+  for (int i = 0; i < req->designs_size(); ++i) {
+    auto d = api::DesignFromProto(req->designs(i), "designs[" + std::to_string(i) + "]");
+    if (!d.ok()) return ToGrpc(d.status());
+    designs.push_back(*d);
+  }
+  auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp());
+  if (!ctx.ok()) return ToGrpc(ctx.status());
+  auto cost = api::CostFromProto(req->cost(), "cost");
+  if (!cost.ok()) return ToGrpc(cost.status());
+  auto found = cache_->Lookup(*ctx, designs);
+  if (!found.ok()) return ToGrpc(found.status());
+  // Rows EvaluateDesign stored (with the grid error estimate: another key)
+  // count as found too.
+  if (auto with = RequestContext(*manager_, req->model(), req->cycles(), req->dp(), /*error_estimate=*/true);
+      with.ok()) {
+    std::vector<size_t> missing;
+    std::vector<engine::DesignVariables> again;
+    for (size_t i = 0; i < designs.size(); ++i) {
+      if (!(*found)[i]) {
+        missing.push_back(i);
+        again.push_back(designs[i]);
+      }
+    }
+    if (!again.empty()) {
+      if (auto more = cache_->Lookup(*with, again); more.ok()) {
+        for (size_t j = 0; j < missing.size(); ++j) (*found)[missing[j]] = (*more)[j];
+      }
+    }
+  }
+  for (size_t i = 0; i < designs.size(); ++i) {
+    hevsize::v1::DesignEvaluation* e = resp->add_evaluations();
+    if ((*found)[i]) {
+      EvaluationWithCostToProto(*(*found)[i], ctx->params, *cost, e);
+      e->set_cache_hit(true);
+    } else {
+      // Not evaluated yet: the mass and component cost are known all the same.
+      e->set_key(EvaluationKey(ctx->fingerprint, designs[i]));
+      *e->mutable_design() = api::DesignToProto(designs[i]);
+      api::SetMassAndCost(ctx->params, *cost, designs[i], /*feasible=*/false, 0, e);
+    }
+    resp->add_found((*found)[i].has_value());
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::ListCycles(grpc::ServerContext*, const hevsize::v1::ListCyclesRequest*,
+                                           hevsize::v1::ListCyclesResponse* resp) {
+  return Guard("ListCycles", [&] {
+  for (const CycleInfo& c : cycles_->List()) {
+    hevsize::v1::Cycle* p = resp->add_cycles();
+    p->set_name(c.name);
+    p->set_source(c.source);
+    p->set_samples(c.stats.num_samples);
+    p->set_duration_s(c.stats.duration_s);
+    p->set_distance_km(c.stats.distance_m / 1000);
+    p->set_max_speed_kmh(c.stats.max_speed_mps * 3.6);
+    p->set_mean_speed_kmh(c.stats.mean_speed_mps * 3.6);
+    p->set_content_hash(c.content_hash);
+  }
+  return grpc::Status::OK;
+  });
+}
+
+grpc::Status SizingServiceImpl::DoPutCycle(grpc::ServerContext*, const hevsize::v1::PutCycleRequest* req,
+                                         hevsize::v1::Cycle* resp) {
+  // A CSV of more lines than the sample limit (header included) is refused
+  // before it is parsed.
+  if (const size_t lines = static_cast<size_t>(std::count(req->csv().begin(), req->csv().end(), '\n'));
+      lines > static_cast<size_t>(limits_.max_cycle_samples) + 1) {
+    HEVSIZE_GRPC_RETURN_IF_ERROR(CheckCycleSamples(api::DisplayString(req->name()), static_cast<double>(lines - 1), limits_));
+  }
+  auto info = cycles_->Put(req->name(), req->csv());
+  if (!info.ok()) return ToGrpc(info.status());
+  resp->set_name(info->name);
+  resp->set_source(info->source);
+  resp->set_samples(info->stats.num_samples);
+  resp->set_duration_s(info->stats.duration_s);
+  resp->set_distance_km(info->stats.distance_m / 1000);
+  resp->set_max_speed_kmh(info->stats.max_speed_mps * 3.6);
+  resp->set_mean_speed_kmh(info->stats.mean_speed_mps * 3.6);
+  resp->set_content_hash(info->content_hash);
+  return grpc::Status::OK;
+}
+
+grpc::Status SizingServiceImpl::GetServerInfo(grpc::ServerContext*, const hevsize::v1::GetServerInfoRequest*,
+                                              hevsize::v1::ServerInfo* resp) {
+  return Guard("GetServerInfo", [&] {
+    *resp = info_;
+    return grpc::Status::OK;
+  });
+}
+
+hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, const std::string& fingerprint,
+                                       const RequestLimits& limits) {
+  hevsize::v1::ServerInfo info;
+  info.set_version(kVersion);
+  info.set_model_profile(params.profile);
+  info.set_model_version(std::to_string(params.version));
+  info.set_model_fingerprint(fingerprint);
+#ifdef HEVSIZE_BUILD_TYPE
+  info.set_build_type(HEVSIZE_BUILD_TYPE);
+#endif
+#if defined(__clang__)
+  info.set_compiler("clang " __clang_version__);
+#elif defined(__GNUC__)
+  info.set_compiler("gcc " __VERSION__);
+#endif
+  info.set_grpc_version(grpc::Version());
+  info.set_protobuf_version(google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION));
+  info.set_max_cycles_per_request(api::kMaxCyclesPerRequest);
+  info.set_max_designs_per_lookup(kMaxDesignsPerLookup);
+  info.set_max_page_size(kMaxPageSize);
+  info.set_max_cycle_csv_bytes(kMaxCycleCsvBytes);
+  info.set_max_dp_memory_mb(limits.max_dp_memory_mb);
+  info.set_max_cycle_samples(limits.max_cycle_samples);
+  return info;
+}
+
+}  // namespace hevsize::server

@@ -1,0 +1,997 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The SQLite store (contract in store.h): the row codecs, the queries and
+// the reader pool. The seams live beside it: the SQL layer (server/store/sql/, the
+// only code that sees sqlite3.h), the schema and its migrations
+// (store_schema.h), page tokens (page_token.h) and the writer thread with its
+// batches (write_queue.h).
+//
+// Doubles. The columns holding doubles are declared ANY in STRICT tables. A
+// REAL column would not do: SQLite stores an integral REAL value as an integer
+// (datatype3.html, "REAL values stored as integers"), so -0.0 would come back
+// as +0.0. An ANY column keeps the 8-byte IEEE value as given, so every double
+// round-trips bit-exactly, including -0.0, subnormals and +-Inf. SQLite cannot
+// store NaN (sqlite3_bind_double turns it into NULL), so a NaN is rejected up
+// front with INVALID_ARGUMENT naming the field.
+//
+// Bytes. Specs, results and evaluation details are bound as blobs with their
+// explicit length and read back with their byte count, so NUL bytes survive.
+//
+// created_ms. A created_ms of 0 in a write means "now": it is stored as the
+// current wall-clock time in milliseconds (the cycle registry passes 0).
+//
+// Writes. A write validates its arguments in the caller's thread and hands
+// its body to the WriteQueue, which runs it in a batch transaction on the
+// writer thread. Foreign keys are enforced: an evaluation needs its model row
+// (PutModel) first.
+//
+// Reads. Each read borrows one of `read_connections` read-only connections
+// (waiting when all are busy) and wraps multi-statement reads in BEGIN ...
+// COMMIT for one snapshot. Page sizes: 0 means 50 (ListStudies) or 100
+// (ListEvaluations), else [1, 1000]; ListEvents takes limit in [1, 10000].
+#include "server/store/store.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <iterator>
+#include <limits>
+#include <string_view>
+#include <utility>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
+#include "engine/common/check.h"
+#include "server/common/mutex.h"
+#include "server/store/page_token.h"
+#include "server/store/sql/connection.h"
+#include "server/store/sql/statement.h"
+#include "server/store/store_schema.h"
+#include "server/store/write_queue.h"
+#include "engine/common/log.h"
+
+namespace hevsize::server {
+namespace {
+
+using sql::Connection;
+using sql::ScopedOperation;
+using sql::Statement;
+
+Status AlreadyExistsError(std::string m) { return Status(StatusCode::kAlreadyExists, std::move(m)); }
+
+// Prefixes a Status's message with "<path>: " (every error of Open names the file).
+Status AtPath(const std::string& path, const Status& s) {
+  if (s.ok()) return s;
+  return Status(s.code(), absl::StrCat(path, ": ", s.message()));
+}
+
+std::int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// ---------------------------------------------------------------------------
+// Row codecs
+// ---------------------------------------------------------------------------
+
+constexpr const char* kEvaluationColumnNames[] = {
+    "key",    "fingerprint", "mot_tor",   "mot_spd", "motorp",    "vdscale",   "sscale",  "bat_num", "bat_ah",
+    "i0",     "status",      "message",   "objective", "fuel_g",  "detail",    "compute_s", "created_ms",
+    "detail_proto"};
+constexpr int kEvaluationColumnCount = static_cast<int>(std::size(kEvaluationColumnNames));
+// Columns 2..9 are the design variables, named and ordered as the engine's
+// canonical list (checked once, at the first use of the columns).
+bool DesignColumnsMatchTheEngine() {
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    if (std::string_view(kEvaluationColumnNames[2 + i]) != engine::DesignVariableInfos()[i].name) return false;
+  }
+  return true;
+}
+
+constexpr const char* kStudyColumnNames[] = {
+    "id",        "request_id", "spec",     "state",          "phase",     "iteration",     "planned",
+    "done",      "cache_hits", "computed", "infeasible",     "failed",    "has_best",      "best_key",
+    "best_objective", "elapsed_s", "last_sequence", "termination", "message", "result", "created_ms",
+    "finished_ms", "spec_proto", "result_proto", "owner"};
+constexpr int kStudyColumnCount = static_cast<int>(std::size(kStudyColumnNames));
+
+// "a.x, a.y, ..." for a table alias ("" for none).
+template <std::size_t N>
+std::string ColumnList(const char* const (&names)[N], std::string_view alias) {
+  const std::string prefix = alias.empty() ? "" : absl::StrCat(absl::string_view(alias.data(), alias.size()), ".");
+  return absl::StrJoin(std::begin(names), std::end(names), ", ",
+                       [&](std::string* out, const char* name) { absl::StrAppend(out, prefix, name); });
+}
+
+// "?1, ?2, ..., ?n".
+std::string Placeholders(int n) {
+  std::vector<std::string> out;
+  for (int i = 1; i <= n; ++i) out.push_back(absl::StrCat("?", i));
+  return absl::StrJoin(out, ", ");
+}
+
+const std::string& EvaluationColumns() {
+  static const bool design_columns_ok = DesignColumnsMatchTheEngine();
+  HEVSIZE_CHECK(design_columns_ok) << "evaluations' design columns differ from DesignVariableInfos()";
+  static const std::string columns = ColumnList(kEvaluationColumnNames, "");
+  return columns;
+}
+const std::string& StudyColumns() {
+  static const std::string columns = ColumnList(kStudyColumnNames, "");
+  return columns;
+}
+
+// Binds an evaluation to ?1..?18 in kEvaluationColumnNames order (the legacy
+// detail column gets '').
+void BindEvaluation(Statement& s, const StoredEvaluation& e) {
+  s.BindText(1, e.key);
+  s.BindText(2, e.fingerprint);
+  const auto design = e.design.ToArray();  // ?3..?10, canonical order
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) s.BindDouble(3 + i, design[i]);
+  s.BindInt(11, e.status);
+  s.BindText(12, e.message);
+  s.BindDouble(13, e.objective);
+  s.BindDouble(14, e.fuel_g);
+  s.BindText(15, "");
+  s.BindDouble(16, e.compute_s);
+  s.BindInt64(17, e.created_ms != 0 ? e.created_ms : NowMs());
+  s.BindBlob(18, e.detail);
+}
+
+// Reads the columns kEvaluationColumnNames starting at `first`.
+StoredEvaluation ReadEvaluation(const Statement& s, int first = 0) {
+  StoredEvaluation e;
+  e.key = s.ColumnText(first + 0);
+  e.fingerprint = s.ColumnText(first + 1);
+  std::array<double, engine::kNumDesignVariables> design{};
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) design[i] = s.ColumnDouble(first + 2 + i);
+  e.design = engine::DesignVariables::FromArray(design);
+  e.status = s.ColumnInt(first + 10);
+  e.message = s.ColumnText(first + 11);
+  e.objective = s.ColumnDouble(first + 12);
+  e.fuel_g = s.ColumnDouble(first + 13);
+  e.legacy_detail_json = s.ColumnText(first + 14);
+  e.compute_s = s.ColumnDouble(first + 15);
+  e.created_ms = s.ColumnInt64(first + 16);
+  e.detail = s.ColumnBlob(first + 17);  // NULL (a v1 row) reads as ""
+  return e;
+}
+
+// Binds a study to ?1..?25 in kStudyColumnNames order (the legacy spec and
+// result columns get ''). An empty request_id is stored as NULL, so that
+// UNIQUE(request_id) admits any number of studies without one.
+void BindStudy(Statement& s, const StoredStudy& st) {
+  s.BindText(1, st.id);
+  if (st.request_id.empty()) {
+    s.BindNull(2);
+  } else {
+    s.BindText(2, st.request_id);
+  }
+  s.BindText(3, "");
+  s.BindInt(4, st.state);
+  s.BindInt(5, st.phase);
+  s.BindInt(6, st.iteration);
+  s.BindInt(7, st.planned);
+  s.BindInt(8, st.done);
+  s.BindInt(9, st.cache_hits);
+  s.BindInt(10, st.computed);
+  s.BindInt(11, st.infeasible);
+  s.BindInt(12, st.failed);
+  s.BindBool(13, st.has_best);
+  s.BindText(14, st.best_key);
+  s.BindDouble(15, st.best_objective);
+  s.BindDouble(16, st.elapsed_s);
+  s.BindInt64(17, st.last_sequence);
+  s.BindText(18, st.termination);
+  s.BindText(19, st.message);
+  s.BindText(20, "");
+  s.BindInt64(21, st.created_ms != 0 ? st.created_ms : NowMs());
+  s.BindInt64(22, st.finished_ms);
+  s.BindBlob(23, st.spec);
+  s.BindBlob(24, st.result);
+  s.BindText(25, st.owner);
+}
+
+StoredStudy ReadStudy(const Statement& s, int first = 0) {
+  StoredStudy st;
+  st.id = s.ColumnText(first + 0);
+  st.request_id = s.ColumnText(first + 1);  // NULL reads as ""
+  st.legacy_spec_json = s.ColumnText(first + 2);
+  st.state = s.ColumnInt(first + 3);
+  st.phase = s.ColumnInt(first + 4);
+  st.iteration = s.ColumnInt(first + 5);
+  st.planned = s.ColumnInt(first + 6);
+  st.done = s.ColumnInt(first + 7);
+  st.cache_hits = s.ColumnInt(first + 8);
+  st.computed = s.ColumnInt(first + 9);
+  st.infeasible = s.ColumnInt(first + 10);
+  st.failed = s.ColumnInt(first + 11);
+  st.has_best = s.ColumnBool(first + 12);
+  st.best_key = s.ColumnText(first + 13);
+  st.best_objective = s.ColumnDouble(first + 14);
+  st.elapsed_s = s.ColumnDouble(first + 15);
+  st.last_sequence = s.ColumnInt64(first + 16);
+  st.termination = s.ColumnText(first + 17);
+  st.message = s.ColumnText(first + 18);
+  st.legacy_result_json = s.ColumnText(first + 19);
+  st.created_ms = s.ColumnInt64(first + 20);
+  st.finished_ms = s.ColumnInt64(first + 21);
+  st.spec = s.ColumnBlob(first + 22);  // NULL (a v1 row) reads as ""
+  st.result = s.ColumnBlob(first + 23);
+  st.owner = s.ColumnText(first + 24);
+  return st;
+}
+
+constexpr const char kCycleColumns[] = "name, source, csv, content_hash, created_ms";
+
+StoredCycle ReadCycle(const Statement& s) {
+  StoredCycle c;
+  c.name = s.ColumnText(0);
+  c.source = s.ColumnText(1);
+  c.csv = s.ColumnText(2);
+  c.content_hash = s.ColumnText(3);
+  c.created_ms = s.ColumnInt64(4);
+  return c;
+}
+
+// ---- validation of writes (in the caller's thread, before queueing) ----
+
+Status CheckNotNaN(double v, const std::string& field) {
+  if (std::isnan(v)) return InvalidArgumentError(field + " is NaN, which the store cannot hold");
+  return OkStatus();
+}
+
+Status ValidateEvaluation(const StoredEvaluation& e) {
+  if (e.key.empty()) return InvalidArgumentError("evaluation.key is empty");
+  if (e.fingerprint.empty()) return InvalidArgumentError("evaluation.fingerprint is empty");
+  const auto design = e.design.ToArray();
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
+    HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(
+        design[i], absl::StrCat("evaluation ", e.key, ": design.", engine::DesignVariableInfos()[i].name)));
+  }
+  const std::pair<const char*, double> fields[] = {
+      {"objective", e.objective}, {"fuel_g", e.fuel_g}, {"compute_s", e.compute_s}};
+  for (const auto& [name, value] : fields) {
+    HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(value, "evaluation " + e.key + ": " + name));
+  }
+  return OkStatus();
+}
+
+Status ValidateStudy(const StoredStudy& s, const char* what) {
+  if (s.id.empty()) return InvalidArgumentError(std::string(what) + ".id is empty");
+  HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(s.best_objective, std::string(what) + ".best_objective"));
+  HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(s.elapsed_s, std::string(what) + ".elapsed_s"));
+  return OkStatus();
+}
+
+// ---- statements shared by several writes ----
+
+// Stores `e` unless its key exists (the stored row wins).
+Status InsertEvaluationIfAbsent(Connection& c, const StoredEvaluation& e) {
+  static const std::string sql = "INSERT OR IGNORE INTO evaluations(" + EvaluationColumns() + ") VALUES(" +
+                                 Placeholders(kEvaluationColumnCount) + ")";
+  Statement insert(c, sql);
+  BindEvaluation(insert, e);
+  Status s = insert.Run();
+  if (insert.error_kind() == sql::ErrorKind::kForeignKey) {
+    return NotFoundError(absl::StrCat(c.operation(), ": model fingerprint '", e.fingerprint, "' of evaluation ", e.key,
+                                      " is not stored (call PutModel first)"));
+  }
+  return s;
+}
+
+// Writes the progress columns (every column except id, request_id, the spec
+// columns, created_ms and the legacy result text); NOT_FOUND when the study
+// does not exist.
+Status UpdateProgress(Connection& c, const StoredStudy& p) {
+  Statement update(c,
+                   "UPDATE studies SET state = ?2, phase = ?3, iteration = ?4, planned = ?5, done = ?6, "
+                   "cache_hits = ?7, computed = ?8, infeasible = ?9, failed = ?10, has_best = ?11, best_key = ?12, "
+                   "best_objective = ?13, elapsed_s = ?14, last_sequence = ?15, termination = ?16, message = ?17, "
+                   "result_proto = ?18, finished_ms = ?19 WHERE id = ?1");
+  update.BindText(1, p.id);
+  update.BindInt(2, p.state);
+  update.BindInt(3, p.phase);
+  update.BindInt(4, p.iteration);
+  update.BindInt(5, p.planned);
+  update.BindInt(6, p.done);
+  update.BindInt(7, p.cache_hits);
+  update.BindInt(8, p.computed);
+  update.BindInt(9, p.infeasible);
+  update.BindInt(10, p.failed);
+  update.BindBool(11, p.has_best);
+  update.BindText(12, p.best_key);
+  update.BindDouble(13, p.best_objective);
+  update.BindDouble(14, p.elapsed_s);
+  update.BindInt64(15, p.last_sequence);
+  update.BindText(16, p.termination);
+  update.BindText(17, p.message);
+  update.BindBlob(18, p.result);
+  update.BindInt64(19, p.finished_ms);
+  HEVSIZE_RETURN_IF_ERROR(update.Run());
+  if (update.changes() == 0) return NotFoundError(std::string(c.operation()) + ": study '" + p.id + "' not found");
+  return OkStatus();
+}
+
+Status InsertEventIfAbsent(Connection& c, const std::string& study_id, std::int64_t sequence,
+                           const std::string& payload) {
+  Statement insert(c, "INSERT OR IGNORE INTO events(study_id, sequence, payload) VALUES(?1, ?2, ?3)");
+  insert.BindText(1, study_id);
+  insert.BindInt64(2, sequence);
+  insert.BindBlob(3, payload);
+  return insert.Run();
+}
+
+// ---- files ----
+
+// FAILED_PRECONDITION "<path> is read-only ..." unless this process may write
+// the file (when it exists) and its directory (WAL mode creates <path>-wal and
+// <path>-shm beside it).
+Status CheckWritable(const std::string& path, bool exists) {
+  if (exists && ::access(path.c_str(), W_OK) != 0) {
+    return FailedPreconditionError(path + " is read-only (" + std::strerror(errno) + ")");
+  }
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  if (::access(dir.c_str(), W_OK) != 0) {
+    const int error = errno;
+    if (error == ENOENT) return NotFoundError(path + ": directory '" + dir + "' does not exist");
+    return FailedPreconditionError(path + " is read-only: its directory '" + dir + "' is not writable (" +
+                                   std::strerror(error) + "), and WAL mode creates " + path + "-wal and " + path +
+                                   "-shm there");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Store::Impl: the writer connection and its queue, the reader pool
+// ---------------------------------------------------------------------------
+
+struct Store::Impl {
+  Impl(std::string p, const StoreOptions& o) : path(std::move(p)), options(o) {}
+
+  // Queues `body` on the writer thread and waits for its batch; refused
+  // once the file is lost (CheckFileIdentity).
+  Status Write(const char* operation, WriteQueue::Body body) ABSL_LOCKS_EXCLUDED(lost_mu) {
+    {
+      MutexLock lock(&lost_mu);
+      if (!lost.ok()) return Status(lost.code(), absl::StrCat(operation, ": ", lost.message()));
+    }
+    if (writes == nullptr) return FailedPreconditionError(absl::StrCat(operation, ": this store was opened read-only"));
+    return writes->Write(operation, std::move(body));
+  }
+  // Runs `body` on a pooled read-only connection.
+  template <typename F>
+  auto Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>()));
+
+  // Opens the read-write connection, configures it, checks and migrates.
+  Status OpenWriter(bool existed);
+  // Opens the options.read_connections read-only connections of the pool.
+  Status OpenReaders();
+  void Close();
+
+  const std::string path;
+  const StoreOptions options;
+
+  // The writer connection: used by Open before `writes` starts, by the
+  // writer thread while it runs, and by Close after it stops.
+  std::unique_ptr<Connection> writer_connection;
+  std::unique_ptr<WriteQueue> writes;
+
+  // The file's identity when opened (CheckFileIdentity); fixed after Open.
+  dev_t device = 0;
+  ino_t inode = 0;
+  Mutex lost_mu;
+  Status lost ABSL_GUARDED_BY(lost_mu);  // sticky: the file was deleted or replaced
+
+  std::vector<std::unique_ptr<Connection>> readers;  // owns the pool; fixed after Open
+  Mutex pool_mu;
+  CondVar pool_cv;  // signalled when a reader is returned
+  std::vector<Connection*> free_readers ABSL_GUARDED_BY(pool_mu);  // readers not in use
+};
+
+template <typename F>
+auto Store::Impl::Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>())) {
+  Connection* c = nullptr;
+  {
+    MutexLock lock(&pool_mu);
+    while (free_readers.empty()) pool_cv.Wait(&pool_mu);
+    c = free_readers.back();
+    free_readers.pop_back();
+  }
+  auto result = [&] {
+    ScopedOperation op(*c, operation);
+    return body(*c);
+  }();
+  // A body that returned early from inside BEGIN ... COMMIT leaves its read
+  // transaction open; end it so that the connection holds no old snapshot
+  // (which would also keep checkpoints from finishing).
+  if (!c->autocommit()) (void)c->Execute("ROLLBACK");
+  {
+    MutexLock lock(&pool_mu);
+    free_readers.push_back(c);
+  }
+  pool_cv.Signal();
+  return result;
+}
+
+Status Store::Impl::OpenWriter(bool existed) {
+  HEVSIZE_ASSIGN_OR_RETURN(writer_connection,
+                           Connection::Open(path, {sql::OpenMode::kReadWriteCreate, false, options.busy_timeout_ms}));
+  Connection& c = *writer_connection;
+  ScopedOperation op(c, "Open");
+  {
+    Statement journal(c, "PRAGMA journal_mode = WAL");
+    std::string mode;
+    if (journal.Step()) mode = journal.ColumnText(0);
+    HEVSIZE_RETURN_IF_ERROR(journal.status());
+    if (mode != "wal") {
+      return FailedPreconditionError("journal_mode = WAL is not available (SQLite answered '" + mode +
+                                     "'); the store needs a local file system");
+    }
+  }
+  HEVSIZE_RETURN_IF_ERROR(c.Execute("PRAGMA synchronous = FULL"));
+  HEVSIZE_RETURN_IF_ERROR(c.Execute("PRAGMA foreign_keys = ON"));
+  HEVSIZE_RETURN_IF_ERROR(c.Execute("PRAGMA journal_size_limit = 67108864"));  // 64 MiB kept after a checkpoint
+  if (existed) {
+    Statement check(c, "PRAGMA quick_check(5)");
+    std::vector<std::string> problems;
+    while (check.Step()) {
+      std::string row = check.ColumnText(0);
+      if (row != "ok") problems.push_back(std::move(row));
+    }
+    if (!check.ok()) return Status(StatusCode::kDataLoss, "quick_check failed: " + check.status().message());
+    if (!problems.empty()) return DataLossError("quick_check failed: " + absl::StrJoin(problems, "; "));
+  }
+  return MigrateSchema(c, options.legacy_upgrade);  // forward-only, in one transaction
+}
+
+Status Store::Impl::OpenReaders() {
+  for (int i = 0; i < options.read_connections; ++i) {
+    auto reader = Connection::Open(path, {sql::OpenMode::kReadOnly, false, options.busy_timeout_ms});
+    if (!reader.ok()) return AtPath(path, reader.status());
+    readers.push_back(std::move(reader).value());
+  }
+  MutexLock lock(&pool_mu);
+  for (const auto& reader : readers) free_readers.push_back(reader.get());
+  return OkStatus();
+}
+
+void Store::Impl::Close() {
+  if (writes != nullptr) writes->Stop();  // drains the queue first
+  writes.reset();
+  {
+    MutexLock lock(&pool_mu);
+    free_readers.clear();
+  }
+  readers.clear();
+  if (writer_connection != nullptr) {
+    {
+      ScopedOperation op(*writer_connection, "Close");
+      // Readers are closed: the checkpoint copies the whole WAL back and
+      // truncates it, and the last close removes -wal and -shm.
+      const Status s = writer_connection->Execute("PRAGMA wal_checkpoint(TRUNCATE)");
+      if (!s.ok()) log::Logger("store").Warning("checkpoint at close failed", {{"db", path}, {"error", s.ToString()}});
+    }  // before the connection goes
+    writer_connection.reset();
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Store
+// ---------------------------------------------------------------------------
+
+Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Store::~Store() { impl_->Close(); }
+
+const std::string& Store::path() const { return impl_->path; }
+
+Status Store::CheckFileIdentity() {
+  {
+    MutexLock lock(&impl_->lost_mu);
+    if (!impl_->lost.ok()) return impl_->lost;
+  }
+  struct stat now;
+  std::string problem;
+  if (::stat(impl_->path.c_str(), &now) != 0) {
+    problem = absl::StrCat("the database file ", impl_->path, " was deleted while open (", std::strerror(errno), ")");
+  } else if (now.st_dev != impl_->device || now.st_ino != impl_->inode) {
+    problem = absl::StrCat("the database file ", impl_->path, " was replaced while open (device:inode ",
+                           impl_->device, ":", impl_->inode, " -> ", now.st_dev, ":", now.st_ino, ")");
+  }
+  if (problem.empty()) return OkStatus();
+  MutexLock lock(&impl_->lost_mu);
+  if (impl_->lost.ok()) {
+    impl_->lost = FailedPreconditionError(problem + "; writes are refused until the server restarts on a good file");
+  }
+  return impl_->lost;
+}
+
+StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const StoreOptions& options) {
+  if (options.read_connections < 1 || options.read_connections > 64) {
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::read_connections = ", options.read_connections, " is outside [1, 64]"));
+  }
+  if (options.max_batch < 1 || options.max_batch > 100000) {
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::max_batch = ", options.max_batch, " is outside [1, 100000]"));
+  }
+  if (options.busy_timeout_ms < 0) {
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::busy_timeout_ms = ", options.busy_timeout_ms, " is negative"));
+  }
+  if (path.empty() || path == ":memory:" || path.starts_with("file:")) {
+    return InvalidArgumentError("store path '" + path +
+                                "' is not supported: give a file path (the readers need a file; use a temporary "
+                                "file instead of :memory:)");
+  }
+
+  struct stat st;
+  const bool exists = ::stat(path.c_str(), &st) == 0;
+  if (exists) {
+    if (!S_ISREG(st.st_mode)) return FailedPreconditionError(path + " is not a regular file");
+    HEVSIZE_ASSIGN_OR_RETURN(const int version, InspectSchemaVersion(path, options.busy_timeout_ms));
+    if (version > kStoreSchemaVersion) {
+      return FailedPreconditionError(absl::StrCat(path, " has schema version ", version,
+                                                  ", newer than this server's ", kStoreSchemaVersion,
+                                                  "; upgrade the server"));
+    }
+  } else if (errno != ENOENT) {
+    return FailedPreconditionError(path + " cannot be examined (" + std::strerror(errno) + ")");
+  }
+  HEVSIZE_RETURN_IF_ERROR(CheckWritable(path, exists));
+
+  auto impl = std::make_unique<Impl>(path, options);
+  HEVSIZE_RETURN_IF_ERROR(AtPath(path, impl->OpenWriter(exists)));
+  if (struct stat opened; ::stat(path.c_str(), &opened) == 0) {
+    impl->device = opened.st_dev;
+    impl->inode = opened.st_ino;
+  }
+  HEVSIZE_RETURN_IF_ERROR(impl->OpenReaders());
+  impl->writes = std::make_unique<WriteQueue>(impl->writer_connection.get(), options.max_batch, options.on_commit);
+  return std::unique_ptr<Store>(new Store(std::move(impl)));
+}
+
+StatusOr<std::unique_ptr<Store>> Store::OpenReadOnly(const std::string& path, const StoreOptions& options) {
+  if (options.read_connections < 1 || options.read_connections > 64) {
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::read_connections = ", options.read_connections, " is outside [1, 64]"));
+  }
+  if (options.busy_timeout_ms < 0) {
+    return InvalidArgumentError(
+        absl::StrCat("StoreOptions::busy_timeout_ms = ", options.busy_timeout_ms, " is negative"));
+  }
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return NotFoundError(path + ": no database file to open read-only");
+  if (!S_ISREG(st.st_mode)) return FailedPreconditionError(path + " is not a regular file");
+  HEVSIZE_ASSIGN_OR_RETURN(const int version, InspectSchemaVersion(path, options.busy_timeout_ms));
+  if (version != kStoreSchemaVersion) {
+    return FailedPreconditionError(absl::StrCat(path, " has schema version ", version, ", not this server's ",
+                                                kStoreSchemaVersion,
+                                                "; a read-only store does not migrate (open it read-write first)"));
+  }
+  auto impl = std::make_unique<Impl>(path, options);
+  impl->device = st.st_dev;
+  impl->inode = st.st_ino;
+  HEVSIZE_RETURN_IF_ERROR(impl->OpenReaders());
+  return std::unique_ptr<Store>(new Store(std::move(impl)));
+}
+
+// ---- reads ----
+
+StatusOr<std::optional<StoredEvaluation>> Store::GetEvaluation(const std::string& key) {
+  return impl_->Read("Store::GetEvaluation", [&](Connection& c) -> StatusOr<std::optional<StoredEvaluation>> {
+    static const std::string sql = "SELECT " + EvaluationColumns() + " FROM evaluations WHERE key = ?1";
+    Statement query(c, sql);
+    query.BindText(1, key);
+    if (query.Step()) return std::optional<StoredEvaluation>(ReadEvaluation(query));
+    if (!query.ok()) return query.status();
+    return std::optional<StoredEvaluation>();
+  });
+}
+
+StatusOr<std::vector<std::optional<StoredEvaluation>>> Store::GetEvaluations(const std::vector<std::string>& keys) {
+  using Result = std::vector<std::optional<StoredEvaluation>>;
+  return impl_->Read("Store::GetEvaluations", [&](Connection& c) -> StatusOr<Result> {
+    static const std::string sql = "SELECT " + EvaluationColumns() + " FROM evaluations WHERE key = ?1";
+    Result out(keys.size());
+    HEVSIZE_RETURN_IF_ERROR(c.Execute("BEGIN"));  // one snapshot for every key
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      Statement query(c, sql);
+      query.BindText(1, keys[i]);
+      if (query.Step()) out[i] = ReadEvaluation(query);
+      HEVSIZE_RETURN_IF_ERROR(query.status());
+    }
+    HEVSIZE_RETURN_IF_ERROR(c.Execute("COMMIT"));
+    return out;
+  });
+}
+
+StatusOr<std::optional<StoredStudy>> Store::GetStudy(const std::string& id) {
+  return impl_->Read("Store::GetStudy", [&](Connection& c) -> StatusOr<std::optional<StoredStudy>> {
+    static const std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE id = ?1";
+    Statement query(c, sql);
+    query.BindText(1, id);
+    if (query.Step()) return std::optional<StoredStudy>(ReadStudy(query));
+    if (!query.ok()) return query.status();
+    return std::optional<StoredStudy>();
+  });
+}
+
+StatusOr<std::optional<Store::StudyState>> Store::GetStudyState(const std::string& id) {
+  return impl_->Read("Store::GetStudyState", [&](Connection& c) -> StatusOr<std::optional<StudyState>> {
+    Statement query(c, "SELECT state, last_sequence FROM studies WHERE id = ?1");
+    query.BindText(1, id);
+    if (query.Step()) return std::optional<StudyState>(StudyState{query.ColumnInt(0), query.ColumnInt64(1)});
+    if (!query.ok()) return query.status();
+    return std::optional<StudyState>();
+  });
+}
+
+StatusOr<std::optional<StoredStudy>> Store::FindStudyByRequestId(const std::string& request_id) {
+  if (request_id.empty()) return std::optional<StoredStudy>();  // studies without one store NULL
+  return impl_->Read("Store::FindStudyByRequestId", [&](Connection& c) -> StatusOr<std::optional<StoredStudy>> {
+    static const std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE request_id = ?1";
+    Statement query(c, sql);
+    query.BindText(1, request_id);
+    if (query.Step()) return std::optional<StoredStudy>(ReadStudy(query));
+    if (!query.ok()) return query.status();
+    return std::optional<StoredStudy>();
+  });
+}
+
+StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(int state, int page_size,
+                                                                              const std::string& page_token,
+                                                                              const std::string& owner) {
+  using Result = std::pair<std::vector<StoredStudy>, std::string>;
+  HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(page_size, 50));
+  std::optional<PageToken> after;
+  if (!page_token.empty()) {
+    HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(page_token, kStudiesToken));
+  }
+  // Newest first; (created_ms, id) < token is a keyset seek on
+  // studies_by_state, studies_by_owner or studies_by_created.
+  std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE 1";
+  if (state != 0) sql += " AND state = ?1";
+  if (!owner.empty()) sql += " AND owner = ?5";
+  if (after) sql += " AND (created_ms, id) < (?2, ?3)";
+  sql += " ORDER BY created_ms DESC, id DESC LIMIT ?4";
+  return impl_->Read("Store::ListStudies", [&](Connection& c) -> StatusOr<Result> {
+    Statement query(c, sql);
+    if (state != 0) query.BindInt(1, state);
+    if (!owner.empty()) query.BindText(5, owner);
+    if (after) {
+      query.BindInt64(2, after->a);
+      query.BindText(3, after->text);
+    }
+    query.BindInt(4, size + 1);  // one more row tells whether another page follows
+    Result out;
+    while (query.Step()) out.first.push_back(ReadStudy(query));
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    if (static_cast<int>(out.first.size()) > size) {
+      out.first.pop_back();
+      const StoredStudy& last = out.first.back();
+      out.second = EncodePageToken({kStudiesToken, last.created_ms, 0, last.id});
+    }
+    return out;
+  });
+}
+
+namespace {
+// The fuel ranking of ListEvaluations (order_by_objective): OPTIMAL rows by
+// objective, then every other row (+infinity; 9e999 is SQLite's spelling)
+// by key: kEvaluationRankSql (store_schema.h); AliasedRankSql() is the same
+// expression over the table alias e of the study listing's join.
+const std::string& AliasedRankSql() {
+  static const std::string sql =
+      absl::StrReplaceAll(kEvaluationRankSql, {{"status", "e.status"}, {"objective", "e.objective"}});
+  return sql;
+}
+constexpr int kOptimalStatus = 1;  // hevsize.v1.EVALUATION_STATUS_OPTIMAL
+
+double EvaluationRank(const StoredEvaluation& e) {
+  return e.status == kOptimalStatus ? e.objective : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
+StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvaluations(
+    const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
+    const std::string& page_token) {
+  using Result = std::pair<std::vector<StoredEvaluation>, std::string>;
+  HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(page_size, 100));
+  const bool of_study = !study_id.empty();
+  const char kind = of_study ? (order_by_objective ? kStudyByObjectiveToken : kStudyByOrdinalToken)
+                             : (order_by_objective ? kAllByObjectiveToken : kAllByCreationToken);
+  std::optional<PageToken> after;
+  if (!page_token.empty()) {
+    HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(page_token, kind));
+  }
+
+  // Parameters: ?1 study id, ?2..?4 the token's position, ?5 the limit.
+  static const std::string kAliased = ColumnList(kEvaluationColumnNames, "e");
+  std::string sql;
+  if (of_study) {
+    sql = "SELECT " + kAliased +
+          ", l.ordinal FROM study_evaluations AS l JOIN evaluations AS e ON e.key = l.key WHERE l.study_id = ?1";
+    if (feasible_only) sql += absl::StrCat(" AND e.status = ", kOptimalStatus);
+    if (order_by_objective) {
+      if (after) absl::StrAppend(&sql, " AND (", AliasedRankSql(), ", e.key, l.ordinal) > (?2, ?3, ?4)");
+      // A study may reach the same design at two ordinals: the ordinal breaks the tie.
+      absl::StrAppend(&sql, " ORDER BY ", AliasedRankSql(), ", e.key, l.ordinal");
+    } else {
+      if (after) sql += " AND l.ordinal > ?2";
+      sql += " ORDER BY l.ordinal";
+    }
+  } else {
+    sql = "SELECT " + EvaluationColumns() + ", 0 FROM evaluations WHERE 1";
+    if (feasible_only) sql += absl::StrCat(" AND status = ", kOptimalStatus);
+    if (order_by_objective) {
+      if (after) absl::StrAppend(&sql, " AND (", kEvaluationRankSql, ", key) > (?2, ?3)");
+      absl::StrAppend(&sql, " ORDER BY ", kEvaluationRankSql, ", key");
+    } else {
+      if (after) sql += " AND (created_ms, key) > (?2, ?3)";
+      sql += " ORDER BY created_ms, key";
+    }
+  }
+  sql += " LIMIT ?5";
+
+  return impl_->Read("Store::ListEvaluations", [&](Connection& c) -> StatusOr<Result> {
+    HEVSIZE_RETURN_IF_ERROR(c.Execute("BEGIN"));  // the existence check and the page see one snapshot
+    if (of_study) {
+      Statement exists(c, "SELECT 1 FROM studies WHERE id = ?1");
+      exists.BindText(1, study_id);
+      const bool found = exists.Step();
+      HEVSIZE_RETURN_IF_ERROR(exists.status());
+      if (!found) return NotFoundError("study '" + study_id + "' not found");
+    }
+    Result out;
+    {
+    Statement query(c, sql);
+    if (of_study) query.BindText(1, study_id);
+    if (after) {
+      switch (kind) {
+        case kStudyByObjectiveToken:
+          query.BindDouble(2, BitsDouble(after->a));
+          query.BindText(3, after->text);
+          query.BindInt64(4, after->b);
+          break;
+        case kStudyByOrdinalToken: query.BindInt64(2, after->a); break;
+        case kAllByObjectiveToken:
+          query.BindDouble(2, BitsDouble(after->a));
+          query.BindText(3, after->text);
+          break;
+        default:
+          query.BindInt64(2, after->a);
+          query.BindText(3, after->text);
+          break;
+      }
+    }
+    query.BindInt(5, size + 1);
+    std::int64_t last_ordinal = 0;
+    while (query.Step()) {
+      if (static_cast<int>(out.first.size()) == size) {  // the extra row: another page follows
+        const StoredEvaluation& last = out.first.back();
+        switch (kind) {
+          case kStudyByObjectiveToken:
+            out.second = EncodePageToken({kind, DoubleBits(EvaluationRank(last)), last_ordinal, last.key});
+            break;
+          case kStudyByOrdinalToken: out.second = EncodePageToken({kind, last_ordinal, 0, ""}); break;
+          case kAllByObjectiveToken:
+            out.second = EncodePageToken({kind, DoubleBits(EvaluationRank(last)), 0, last.key});
+            break;
+          default: out.second = EncodePageToken({kind, last.created_ms, 0, last.key}); break;
+        }
+        break;
+      }
+      out.first.push_back(ReadEvaluation(query));
+      last_ordinal = query.ColumnInt64(kEvaluationColumnCount);
+    }
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    }  // the query is reset before COMMIT
+    HEVSIZE_RETURN_IF_ERROR(c.Execute("COMMIT"));
+    return out;
+  });
+}
+
+StatusOr<std::vector<StoredEvent>> Store::ListEvents(const std::string& study_id, std::int64_t after, int limit) {
+  constexpr int kMaxEvents = 10000;
+  if (limit < 1 || limit > kMaxEvents) {
+    return InvalidArgumentError(absl::StrCat("limit = ", limit, " is outside [1, ", kMaxEvents, "]"));
+  }
+  return impl_->Read("Store::ListEvents", [&](Connection& c) -> StatusOr<std::vector<StoredEvent>> {
+    Statement query(c,
+                    "SELECT sequence, payload FROM events WHERE study_id = ?1 AND sequence > ?2 "
+                    "ORDER BY sequence LIMIT ?3");
+    query.BindText(1, study_id);
+    query.BindInt64(2, after);
+    query.BindInt(3, limit);
+    std::vector<StoredEvent> out;
+    while (query.Step()) out.push_back(StoredEvent{query.ColumnInt64(0), query.ColumnBlob(1)});
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return out;
+  });
+}
+
+StatusOr<std::vector<StoredStudy>> Store::ListUnfinishedStudies() {
+  return impl_->Read("Store::ListUnfinishedStudies", [&](Connection& c) -> StatusOr<std::vector<StoredStudy>> {
+    // STUDY_STATE_QUEUED = 1, STUDY_STATE_RUNNING = 2.
+    static const std::string sql =
+        "SELECT " + StudyColumns() + " FROM studies WHERE state IN (1, 2) ORDER BY created_ms, id";
+    Statement query(c, sql);
+    std::vector<StoredStudy> out;
+    while (query.Step()) out.push_back(ReadStudy(query));
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return out;
+  });
+}
+
+StatusOr<std::optional<StoredCycle>> Store::GetCycle(const std::string& name) {
+  return impl_->Read("Store::GetCycle", [&](Connection& c) -> StatusOr<std::optional<StoredCycle>> {
+    Statement query(c, std::string("SELECT ") + kCycleColumns + " FROM cycles WHERE name = ?1");
+    query.BindText(1, name);
+    if (query.Step()) return std::optional<StoredCycle>(ReadCycle(query));
+    if (!query.ok()) return query.status();
+    return std::optional<StoredCycle>();
+  });
+}
+
+StatusOr<std::vector<StoredCycle>> Store::ListCycles() {
+  return impl_->Read("Store::ListCycles", [&](Connection& c) -> StatusOr<std::vector<StoredCycle>> {
+    Statement query(c, std::string("SELECT ") + kCycleColumns + " FROM cycles ORDER BY name");
+    std::vector<StoredCycle> out;
+    while (query.Step()) out.push_back(ReadCycle(query));
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return out;
+  });
+}
+
+StatusOr<std::int64_t> Store::CountEvaluations() {
+  return impl_->Read("Store::CountEvaluations", [&](Connection& c) -> StatusOr<std::int64_t> {
+    Statement query(c, "SELECT count(*) FROM evaluations");
+    std::int64_t n = 0;
+    if (query.Step()) n = query.ColumnInt64(0);
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return n;
+  });
+}
+
+StatusOr<std::map<int, std::int64_t>> Store::CountStudiesByState() {
+  return impl_->Read("Store::CountStudiesByState", [&](Connection& c) -> StatusOr<std::map<int, std::int64_t>> {
+    Statement query(c, "SELECT state, count(*) FROM studies GROUP BY state");
+    std::map<int, std::int64_t> counts;
+    while (query.Step()) counts[static_cast<int>(query.ColumnInt64(0))] = query.ColumnInt64(1);
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return counts;
+  });
+}
+
+StatusOr<bool> Store::IntegrityCheck() {
+  return impl_->Read("Store::IntegrityCheck", [&](Connection& c) -> StatusOr<bool> {
+    Statement query(c, "PRAGMA integrity_check");
+    bool ok = true;
+    while (query.Step()) {
+      if (query.ColumnText(0) != "ok") ok = false;
+    }
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return ok;
+  });
+}
+
+// ---- writes ----
+
+Status Store::PutModel(const std::string& fingerprint, const std::string& description) {
+  if (fingerprint.empty()) return InvalidArgumentError("fingerprint is empty");
+  return impl_->Write("Store::PutModel", [&](Connection& c) -> Status {
+    Statement insert(c, "INSERT OR IGNORE INTO models(fingerprint, description, created_ms) VALUES(?1, ?2, ?3)");
+    insert.BindText(1, fingerprint);
+    insert.BindText(2, description);
+    insert.BindInt64(3, NowMs());
+    return insert.Run();
+  });
+}
+
+Status Store::InsertStudy(const StoredStudy& study) {
+  HEVSIZE_RETURN_IF_ERROR(ValidateStudy(study, "study"));
+  return impl_->Write("Store::InsertStudy", [&](Connection& c) -> Status {
+    if (!study.request_id.empty()) {
+      Statement taken(c, "SELECT id FROM studies WHERE request_id = ?1");
+      taken.BindText(1, study.request_id);
+      if (taken.Step()) {
+        return AlreadyExistsError("request_id '" + study.request_id + "' is taken by study '" + taken.ColumnText(0) +
+                                  "'");
+      }
+      HEVSIZE_RETURN_IF_ERROR(taken.status());
+    }
+    {
+      Statement exists(c, "SELECT 1 FROM studies WHERE id = ?1");
+      exists.BindText(1, study.id);
+      if (exists.Step()) return AlreadyExistsError("study '" + study.id + "' already exists");
+      HEVSIZE_RETURN_IF_ERROR(exists.status());
+    }
+    static const std::string sql =
+        "INSERT INTO studies(" + StudyColumns() + ") VALUES(" + Placeholders(kStudyColumnCount) + ")";
+    Statement insert(c, sql);
+    BindStudy(insert, study);
+    return insert.Run();
+  });
+}
+
+Status Store::RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordinal, bool cache_hit,
+                                    const StoredStudy& progress, const StoredEvent& event) {
+  HEVSIZE_RETURN_IF_ERROR(ValidateEvaluation(evaluation));
+  HEVSIZE_RETURN_IF_ERROR(ValidateStudy(progress, "progress"));
+  if (progress.last_sequence < 1) {
+    return InvalidArgumentError(absl::StrCat("progress.last_sequence = ", progress.last_sequence,
+                                             " must be >= 1 (it is the sequence of the event)"));
+  }
+  if (event.sequence != 0 && event.sequence != progress.last_sequence) {
+    return InvalidArgumentError(absl::StrCat("event.sequence = ", event.sequence,
+                                             " differs from progress.last_sequence = ", progress.last_sequence));
+  }
+  return impl_->Write("Store::RecordStudyEvaluation", [&](Connection& c) -> Status {
+    HEVSIZE_RETURN_IF_ERROR(UpdateProgress(c, progress));  // NOT_FOUND first, before anything is written
+    HEVSIZE_RETURN_IF_ERROR(InsertEvaluationIfAbsent(c, evaluation));
+    {
+      Statement link(c,
+                     "INSERT OR IGNORE INTO study_evaluations(study_id, ordinal, key, cache_hit) "
+                     "VALUES(?1, ?2, ?3, ?4)");
+      link.BindText(1, progress.id);
+      link.BindInt(2, ordinal);
+      link.BindText(3, evaluation.key);
+      link.BindBool(4, cache_hit);
+      HEVSIZE_RETURN_IF_ERROR(link.Run());
+    }
+    return InsertEventIfAbsent(c, progress.id, progress.last_sequence, event.payload);
+  });
+}
+
+Status Store::UpdateStudy(const StoredStudy& progress, const StoredEvent& event) {
+  HEVSIZE_RETURN_IF_ERROR(ValidateStudy(progress, "progress"));
+  return impl_->Write("Store::UpdateStudy", [&](Connection& c) -> Status {
+    HEVSIZE_RETURN_IF_ERROR(UpdateProgress(c, progress));
+    if (event.sequence <= 0) return OkStatus();
+    return InsertEventIfAbsent(c, progress.id, event.sequence, event.payload);
+  });
+}
+
+Status Store::PutEvaluation(const StoredEvaluation& evaluation) {
+  HEVSIZE_RETURN_IF_ERROR(ValidateEvaluation(evaluation));
+  return impl_->Write("Store::PutEvaluation",
+                      [&](Connection& c) -> Status { return InsertEvaluationIfAbsent(c, evaluation); });
+}
+
+Status Store::PutCycle(const StoredCycle& cycle) {
+  if (cycle.name.empty()) return InvalidArgumentError("cycle.name is empty");
+  return impl_->Write("Store::PutCycle", [&](Connection& c) -> Status {
+    {
+      Statement existing(c, "SELECT content_hash FROM cycles WHERE name = ?1");
+      existing.BindText(1, cycle.name);
+      if (existing.Step()) {
+        if (existing.ColumnText(0) == cycle.content_hash) return OkStatus();
+        return AlreadyExistsError("cycle '" + cycle.name + "' exists with different contents");
+      }
+      HEVSIZE_RETURN_IF_ERROR(existing.status());
+    }
+    Statement insert(c, std::string("INSERT INTO cycles(") + kCycleColumns + ") VALUES(?1, ?2, ?3, ?4, ?5)");
+    insert.BindText(1, cycle.name);
+    insert.BindText(2, cycle.source);
+    insert.BindText(3, cycle.csv);
+    insert.BindText(4, cycle.content_hash);
+    insert.BindInt64(5, cycle.created_ms != 0 ? cycle.created_ms : NowMs());
+    return insert.Run();
+  });
+}
+
+}  // namespace hevsize::server

@@ -1,0 +1,261 @@
+// Copyright 2026 The hevsize Authors.
+//
+// The durable store of the sizing server: SQLite in WAL mode with
+// synchronous=FULL and foreign keys, the schema version in PRAGMA
+// user_version with forward-only migrations (store_schema.h). It includes
+// no SQLite header: only the SQL layer (server/store/sql/) does.
+//
+// Concurrency: one writer thread owns the only read-write connection and
+// commits queued writes in batches (BEGIN IMMEDIATE ... COMMIT); a write call
+// blocks until its batch is durable and returns that batch's status. Reads
+// use a small pool of read-only connections and never wait for the writer
+// (WAL). No "database is locked" reaches a caller: busy_timeout covers the
+// rare checkpoint contention.
+//
+// Tables
+//   models(fingerprint PK, description, created_ms)
+//   evaluations(key PK, fingerprint FK, 8 variables, status, message,
+//               objective, fuel_g, detail, compute_s, created_ms,
+//               detail_proto)
+//   studies(id PK, request_id UNIQUE, spec, state, phase, iteration,
+//           planned, done, cache_hits, computed, infeasible, failed,
+//           has_best, best_key, best_objective, elapsed_s, last_sequence,
+//           termination, message, result, created_ms, finished_ms,
+//           spec_proto, result_proto, owner)
+//   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
+//   events(study_id FK, sequence, payload, PK(study_id, sequence))
+//   cycles(name PK, source, csv, content_hash, created_ms)
+// A study's progress columns are updated in the same transaction as each of
+// its evaluations and events, so reading a study is O(1) at any size;
+// deleting a study never deletes shared evaluation rows.
+//
+// Schema versions. 1: specs, results and evaluation details as JSON text
+// (columns spec, result, detail). 2: they are serialized protobuf messages in
+// the nullable BLOB columns spec_proto, result_proto and detail_proto, added
+// by ALTER TABLE, so a v1 file migrates in place and keeps every row. The
+// store never parses these bytes (it includes no protobuf header). A row
+// written by version 1 has NULL there (read as empty bytes) and keeps its
+// JSON text, exposed read-only as legacy_*_json; rows written since store ''
+// in the text columns. 3: studies.owner (TEXT NOT NULL DEFAULT '', the token
+// NAME that submitted the study) and the index studies_by_owner(owner,
+// created_ms, id); rows of earlier versions get ''.
+//
+// Thread safety: every method is safe for concurrent use without external
+// synchronization.
+#ifndef HEVSIZE_SERVER_STORE_STORE_H_
+#define HEVSIZE_SERVER_STORE_STORE_H_
+
+#include <cstdint>
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/powertrain/design_variables.h"
+
+namespace hevsize::server {
+
+inline constexpr int kStoreSchemaVersion = 4;
+
+struct StoredEvaluation {
+  std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)
+  std::string fingerprint;  // 64 hex chars
+  engine::DesignVariables design;
+  int status = 0;           // hevsize.v1.EvaluationStatus number
+  std::string message;
+  double objective = 0;     // weighted L/100 km
+  double fuel_g = 0;
+  // Serialized proto bytes (detail_proto; may contain NUL): per-cycle
+  // figures and constraint values. Empty for rows written by schema v1.
+  std::string detail;
+  // Rows written by schema v1 only: the old `detail` TEXT column (JSON).
+  // Read-only: writes ignore it and store ''.
+  std::string legacy_detail_json;
+  double compute_s = 0;
+  std::int64_t created_ms = 0;
+};
+
+// The study row. Progress fields mirror hevsize.v1.StudyProgress.
+struct StoredStudy {
+  std::string id;
+  std::string request_id;   // may be empty
+  // Serialized hevsize.v1.StudySpec (spec_proto; may contain NUL). Empty for
+  // rows written by schema v1.
+  std::string spec;
+  // Rows written by schema v1 only: the old `spec` TEXT column (engine JSON).
+  // Read-only: writes ignore it and store ''.
+  std::string legacy_spec_json;
+  int state = 0;            // hevsize.v1.StudyState number
+  int phase = 0;            // hevsize.v1.StudyPhase number
+  int iteration = 0;
+  int planned = 0;
+  int done = 0;
+  int cache_hits = 0;
+  int computed = 0;
+  int infeasible = 0;
+  int failed = 0;
+  bool has_best = false;
+  std::string best_key;
+  double best_objective = 0;
+  double elapsed_s = 0;
+  std::int64_t last_sequence = 0;
+  std::string termination;  // a hevsize.v1.StudyTermination name ("CONVERGED" in v1 rows)
+  std::string message;
+  // Serialized hevsize.v1.StudyResult (result_proto; may contain NUL). Empty
+  // until the study finishes, and for rows written by schema v1.
+  std::string result;
+  // Rows written by schema v1 only: the old `result` TEXT column (JSON).
+  // Read-only: writes ignore it (and store '' for new rows).
+  std::string legacy_result_json;
+  std::int64_t created_ms = 0;
+  std::int64_t finished_ms = 0;
+  // The token NAME that submitted the study (schema 3); '' without tokens
+  // and for older rows. Written by InsertStudy only.
+  std::string owner;
+};
+
+struct StoredEvent {
+  std::int64_t sequence = 0;
+  std::string payload;      // serialized hevsize.v1.StudyEvent
+};
+
+struct StoredCycle {
+  std::string name;
+  std::string source;       // "uploaded"
+  std::string csv;
+  std::string content_hash;
+  std::int64_t created_ms = 0;
+};
+
+// Converters of the JSON that schema-1 rows hold into the bytes schema 2
+// stores, supplied by the server (the store knows no protobuf). The migration
+// from schema 1 to 2 applies them once, inside its transaction, to every row
+// whose proto column is still NULL; a row whose converter fails (or with no
+// converter) is read from its legacy JSON (legacy_*_json) as before. The JSON
+// itself is never changed or deleted.
+struct LegacyRowUpgrade {
+  // studies.spec (engine-form StudySpec JSON) -> serialized hevsize.v1.StudySpec
+  std::function<StatusOr<std::string>(const std::string& spec_json)> spec;
+  // evaluations.detail (JSON) -> serialized hevsize.v1.EvaluationDetail
+  std::function<StatusOr<std::string>(const std::string& detail_json)> detail;
+};
+
+struct StoreOptions {
+  int read_connections = 4;      // [1, 64]
+  int max_batch = 256;           // writes per transaction, [1, 100000]
+  int busy_timeout_ms = 5000;
+  LegacyRowUpgrade legacy_upgrade;  // default: none (legacy rows stay JSON)
+  // Called on the writer thread after each write batch (WriteQueue::
+  // CommitObserver: seconds, writes, committed); default: none. Metrics.
+  std::function<void(double seconds, std::size_t writes, bool committed)> on_commit;
+};
+
+class Store {
+ public:
+  // Opens (creating the file and schema if absent) and migrates forward.
+  // Errors, the file left untouched: a newer schema version than
+  // kStoreSchemaVersion (FAILED_PRECONDITION naming both versions), a file
+  // that is not an SQLite database (DATA_LOSS naming the path), a read-only
+  // file or directory (FAILED_PRECONDITION "... is read-only"), a failed
+  // integrity check on open (DATA_LOSS). ":memory:" is not supported (readers
+  // need the file); use a temporary file.
+  static StatusOr<std::unique_ptr<Store>> Open(const std::string& path, const StoreOptions& options = {});
+  // A read-only store on a database that another Store (the server's, in
+  // this process or another) writes: `options.read_connections` read-only
+  // connections and no writer thread; it never migrates, checks or
+  // checkpoints the file. The dashboard (server/http/http_server.h) reads
+  // through one so that its reads never queue behind the gRPC service's
+  // (they share no connection) and never block the writer (WAL). Every
+  // write method returns FAILED_PRECONDITION "<operation>: this store was
+  // opened read-only". Errors: a missing file (NOT_FOUND naming the path),
+  // a schema version other than kStoreSchemaVersion (FAILED_PRECONDITION
+  // naming both: open the read-write Store first, it migrates), a file that
+  // is not an SQLite database (DATA_LOSS). options.on_commit,
+  // legacy_upgrade and max_batch are not used.
+  static StatusOr<std::unique_ptr<Store>> OpenReadOnly(const std::string& path, const StoreOptions& options = {});
+  ~Store();  // drains pending writes, stops the writer, closes every connection
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  const std::string& path() const;
+
+  // OK while path() is still the file this store opened (same device and
+  // inode). Otherwise FAILED_PRECONDITION "the database file ... was deleted
+  // while open" / "... was replaced while open (device:inode a:b -> c:d)",
+  // and from then on every write fails with that status (sticky): nothing is
+  // written into a file that no longer has the path. The server polls it
+  // (server/app/coordinator.h). Reads keep working on the opened file.
+  Status CheckFileIdentity();
+
+  // ---- reads ----
+  StatusOr<std::optional<StoredEvaluation>> GetEvaluation(const std::string& key);
+  // One entry per key, same order; nullopt where absent.
+  StatusOr<std::vector<std::optional<StoredEvaluation>>> GetEvaluations(const std::vector<std::string>& keys);
+  StatusOr<std::optional<StoredStudy>> GetStudy(const std::string& id);
+  // A study's state and last event sequence only (no spec or result bytes:
+  // a finished study's result can be megabytes), for callers that poll.
+  struct StudyState {
+    int state = 0;  // hevsize.v1.StudyState number
+    std::int64_t last_sequence = 0;
+  };
+  StatusOr<std::optional<StudyState>> GetStudyState(const std::string& id);
+  StatusOr<std::optional<StoredStudy>> FindStudyByRequestId(const std::string& request_id);
+  // Newest first (created_ms desc, id desc); state 0 = all; a non-empty
+  // `owner` keeps only that owner's studies. The token is opaque; empty at
+  // the end.
+  StatusOr<std::pair<std::vector<StoredStudy>, std::string>> ListStudies(int state, int page_size,
+                                                                         const std::string& page_token,
+                                                                         const std::string& owner = "");
+  // A study's evaluations in ordinal order (or by objective), or all stored
+  // evaluations (study_id empty) by creation order (or by objective).
+  StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> ListEvaluations(
+      const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
+      const std::string& page_token);
+  // Events with sequence > after, ascending, at most `limit`.
+  StatusOr<std::vector<StoredEvent>> ListEvents(const std::string& study_id, std::int64_t after, int limit);
+  // Studies in state QUEUED or RUNNING, oldest first (for restart replay).
+  StatusOr<std::vector<StoredStudy>> ListUnfinishedStudies();
+  StatusOr<std::optional<StoredCycle>> GetCycle(const std::string& name);
+  StatusOr<std::vector<StoredCycle>> ListCycles();
+  StatusOr<std::int64_t> CountEvaluations();
+  // hevsize.v1.StudyState number -> stored studies in that state (states
+  // with no study are absent).
+  StatusOr<std::map<int, std::int64_t>> CountStudiesByState();
+  // PRAGMA integrity_check == "ok".
+  StatusOr<bool> IntegrityCheck();
+
+  // ---- writes (batched by the writer thread) ----
+  Status PutModel(const std::string& fingerprint, const std::string& description);
+  // Inserts the study; ALREADY_EXISTS when its request_id is taken.
+  Status InsertStudy(const StoredStudy& study);
+  // Stores the evaluation unless its key exists (the stored row wins: a
+  // finished evaluation is never overwritten), links it to the study at
+  // `ordinal` (ignored if that link exists), updates the study's progress
+  // columns from `progress` (every field except id, request_id, spec,
+  // created_ms and the legacy_* fields; `result` included) and appends
+  // `event` at progress.last_sequence (ignored if that sequence exists): all
+  // in one transaction.
+  Status RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordinal, bool cache_hit,
+                               const StoredStudy& progress, const StoredEvent& event);
+  // Updates the progress/state columns (as above) and appends `event` when
+  // its sequence > 0.
+  Status UpdateStudy(const StoredStudy& progress, const StoredEvent& event);
+  // Stores an evaluation outside any study (unless the key exists).
+  Status PutEvaluation(const StoredEvaluation& evaluation);
+  // ALREADY_EXISTS when the name holds a different content hash; OK when
+  // identical.
+  Status PutCycle(const StoredCycle& cycle);
+
+ private:
+  struct Impl;
+  explicit Store(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hevsize::server
+
+#endif  // HEVSIZE_SERVER_STORE_STORE_H_

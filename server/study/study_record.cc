@@ -1,0 +1,269 @@
+// Copyright 2026 The hevsize Authors.
+#include "server/study/study_record.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "api/convert.h"
+#include "server/common/clock.h"
+#include "server/evaluation/fingerprint.h"
+
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
+namespace hevsize::server {
+StatusOr<StoredStudySpec> ReadStoredSpec(const StoredStudy& s) {
+  hevsize::v1::StudySpec p;  // stays empty for a schema-1 row: model paper-2012
+  if (!s.spec.empty() && !p.ParseFromString(s.spec)) {
+    return InternalError("study " + s.id + ": the stored spec does not parse");
+  }
+  StoredStudySpec out;
+  if (!s.spec.empty()) {
+    auto spec = api::StudySpecFromProto(p);
+    if (!spec.ok()) return InternalError("study " + s.id + ": the stored spec is invalid: " + spec.status().message());
+    out.spec = *std::move(spec);
+  } else {
+    // Schema v1 rows keep the engine-form JSON (engine/design/study_spec.h).
+    auto spec = engine::ParseStudySpec(s.legacy_spec_json, "stored spec");
+    if (!spec.ok()) {
+      return InternalError("study " + s.id + ": the stored spec does not parse: " + spec.status().message());
+    }
+    out.spec = *std::move(spec);
+  }
+  // A schema-1 row predates the profiles: it ran paper-2012 (an empty
+  // ModelSelection now means the default profile, hevsize-2026).
+  if (s.spec.empty()) p.mutable_model()->set_profile(engine::kPaper2012Profile);
+  auto model = api::ModelFromProto(p.model(), "spec.model");
+  if (!model.ok()) return InternalError("study " + s.id + ": the stored model is invalid: " + model.status().message());
+  out.model = *std::move(model);
+  return out;
+}
+
+std::string SerializeSpec(const engine::StudySpec& spec, const engine::ModelParameters& model) {
+  std::string out;
+  // Deterministic bytes: the same spec is stored identically.
+  google::protobuf::io::StringOutputStream stream(&out);
+  google::protobuf::io::CodedOutputStream coded(&stream);
+  coded.SetSerializationDeterministic(true);
+  hevsize::v1::StudySpec p = api::StudySpecToProto(spec);
+  *p.mutable_model() = api::ModelToProto(model);
+  p.SerializeToCodedStream(&coded);
+  coded.Trim();
+  return out;
+}
+
+StatusOr<std::string> UpgradeLegacySpecJson(const std::string& json) {
+  HEVSIZE_ASSIGN_OR_RETURN(const engine::StudySpec spec, engine::ParseStudySpec(json, "stored spec"));
+  return SerializeSpec(spec);
+}
+
+hevsize::v1::StudyTermination StoredTermination(const std::string& name) {
+  hevsize::v1::StudyTermination t = hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
+  if (name.empty()) return t;
+  if (hevsize::v1::StudyTermination_Parse(name, &t)) return t;
+  if (hevsize::v1::StudyTermination_Parse("STUDY_TERMINATION_" + name, &t)) return t;  // v1 rows
+  return hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
+}
+
+std::string TerminationName(hevsize::v1::StudyTermination t) {
+  return t == hevsize::v1::STUDY_TERMINATION_UNSPECIFIED ? std::string() : hevsize::v1::StudyTermination_Name(t);
+}
+
+bool IsFinished(int state) {
+  return state == hevsize::v1::STUDY_STATE_SUCCEEDED || state == hevsize::v1::STUDY_STATE_FAILED ||
+         state == hevsize::v1::STUDY_STATE_CANCELLED;
+}
+
+hevsize::v1::StudyState FinalState(engine::StudyTermination t) {
+  switch (t) {
+    case engine::StudyTermination::kCancelled: return hevsize::v1::STUDY_STATE_CANCELLED;
+    case engine::StudyTermination::kOptimizerFailed:
+    case engine::StudyTermination::kNoFeasiblePoint: return hevsize::v1::STUDY_STATE_FAILED;
+    default: return hevsize::v1::STUDY_STATE_SUCCEEDED;
+  }
+}
+
+void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
+  p->set_phase(static_cast<hevsize::v1::StudyPhase>(s.phase));
+  p->set_iteration(s.iteration);
+  p->set_planned(s.planned);
+  p->set_done(s.done);
+  p->set_cache_hits(s.cache_hits);
+  p->set_computed(s.computed);
+  p->set_infeasible(s.infeasible);
+  p->set_failed(s.failed);
+  p->set_has_best(s.has_best);
+  p->set_best_l_per_100km(s.best_objective);
+  p->set_elapsed_s(s.elapsed_s);
+  p->set_remaining_s(s.done > 0 && s.planned > s.done ? s.elapsed_s * (s.planned - s.done) / s.done : 0.0);
+  p->set_last_sequence(s.last_sequence);
+}
+
+hevsize::v1::StudyEvent FinishedEvent(const StoredStudy& s, const std::string& message) {
+  hevsize::v1::StudyEvent event;
+  event.set_sequence(s.last_sequence);
+  event.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);
+  event.set_state(static_cast<hevsize::v1::StudyState>(s.state));
+  event.set_message(message);
+  FillProgress(s, event.mutable_progress());
+  return event;
+}
+
+StoredEvaluation RecordRow(const engine::EvaluationRecord& rec, const EvaluationContext& ctx,
+                           const engine::PerformanceBounds& bounds) {
+  if (rec.dp_run) {
+    return OutcomeToStored(EvaluationKey(ctx.fingerprint, rec.design), ctx.fingerprint, rec.design, rec.dp);
+  }
+  StoredEvaluation s;
+  s.key = PerformanceRecordKey(ctx.fingerprint, bounds, rec.design);
+  s.fingerprint = ctx.fingerprint;
+  s.design = rec.design;
+  s.status = hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE;
+  s.message = rec.violations;
+  s.detail = hevsize::v1::EvaluationDetail().SerializeAsString();
+  s.created_ms = NowUnixMs();
+  return s;
+}
+
+hevsize::v1::DesignEvaluation RecordToProto(const engine::EvaluationRecord& r, const StoredEvaluation& row) {
+  hevsize::v1::DesignEvaluation de;
+  de.set_key(row.key);
+  *de.mutable_design() = api::DesignToProto(r.design);
+  de.set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));
+  de.set_message(r.feasible ? "" : r.violations);
+  de.set_violations(r.violations);
+  de.set_l_per_100km(r.objective);
+  de.set_fuel_g(r.dp.fuel_g);
+  de.set_cache_hit(r.dp.cache_hit);
+  de.set_compute_s(r.dp.compute_s);
+  api::ChecksToProto(r.checks, de.mutable_constraints());
+  for (const engine::CycleFuel& c : r.dp.cycles) *de.add_cycles() = api::CycleFuelToProto(c);
+  return de;
+}
+
+StudyRecorder::StudyRecorder(Store* store, StoredStudy row, const EvaluationContext* ctx,
+                             engine::PerformanceBounds bounds, std::function<void(std::int64_t)> on_sequence,
+                             std::function<bool(const Status&)> on_store_error)
+    : store_(store),
+      st_(std::move(row)),
+      ctx_(ctx),
+      bounds_(bounds),
+      on_sequence_(std::move(on_sequence)),
+      on_store_error_(std::move(on_store_error)),
+      stored_sequence_(st_.last_sequence),
+      prior_elapsed_(st_.elapsed_s),
+      t0_(std::chrono::steady_clock::now()) {}
+
+void StudyRecorder::StoreWrite(const std::function<Status()>& write) {
+  bool failed_before = false;
+  while (true) {
+    const Status s = write();
+    if (s.ok()) {
+      if (failed_before && on_store_error_) on_store_error_(s);  // resumed
+      return;
+    }
+    failed_before = true;
+    if (!on_store_error_ || !on_store_error_(s)) {
+      if (persist_error_.ok()) persist_error_ = s;
+      return;
+    }
+  }
+}
+
+void StudyRecorder::Start() {
+  st_.state = hevsize::v1::STUDY_STATE_RUNNING;
+  st_.cache_hits = st_.computed = st_.infeasible = st_.failed = 0;
+  StoreWrite([&] { return store_->UpdateStudy(st_, StoredEvent{0, ""}); });
+}
+
+double StudyRecorder::Elapsed() const {
+  return std::max(prior_elapsed_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+}
+
+void StudyRecorder::Persist(hevsize::v1::StudyEvent& event, const engine::EvaluationRecord* rec) {
+  ++sequence_;
+  if (sequence_ <= stored_sequence_) return;  // already stored before a restart
+  st_.last_sequence = sequence_;
+  st_.elapsed_s = Elapsed();
+  event.set_sequence(sequence_);
+  FillProgress(st_, event.mutable_progress());
+  if (best_design_) *event.mutable_progress()->mutable_best_design() = api::DesignToProto(*best_design_);
+  const StoredEvent stored{sequence_, event.SerializeAsString()};
+  StoreWrite([&] {
+    return rec != nullptr ? store_->RecordStudyEvaluation(RecordRow(*rec, *ctx_, bounds_), rec->index,
+                                                          rec->dp.cache_hit, st_, stored)
+                          : store_->UpdateStudy(st_, stored);
+  });
+  on_sequence_(sequence_);
+}
+
+void StudyRecorder::CountEvaluation(const engine::StudyEvent& e, const engine::EvaluationRecord& r) {
+  if (r.dp.cache_hit) ++st_.cache_hits;
+  if (r.dp_run && !r.dp.cache_hit) ++st_.computed;
+  if (!r.performance_ok || (r.dp_run && r.dp.status == engine::DpOutcome::Status::kInfeasible)) ++st_.infeasible;
+  if (r.dp_run && r.dp.status == engine::DpOutcome::Status::kFailed) ++st_.failed;
+  if (r.feasible && e.has_best && r.objective == e.best_objective) {
+    st_.best_key = EvaluationKey(ctx_->fingerprint, r.design);
+    best_design_ = r.design;
+  }
+}
+
+void StudyRecorder::OnEngineEvent(const engine::StudyEvent& e) {
+  st_.phase = api::PhaseToProto(e.phase);
+  st_.iteration = e.iteration;
+  st_.planned = e.evaluations_planned;
+  st_.done = e.evaluations_done;
+  st_.has_best = e.has_best;
+  st_.best_objective = e.best_objective;
+  if (e.type == engine::StudyEvent::Type::kFinished) return;  // written with the final state by Finish()
+  hevsize::v1::StudyEvent event;
+  event.set_message(e.message);
+  if (e.type == engine::StudyEvent::Type::kEvaluation) {
+    const engine::EvaluationRecord& r = *e.evaluation;
+    CountEvaluation(e, r);
+    event.set_type(hevsize::v1::StudyEvent::TYPE_EVALUATION);
+    *event.mutable_evaluation() = RecordToProto(r, RecordRow(r, *ctx_, bounds_));
+    Persist(event, &r);
+    return;
+  }
+  event.set_type(e.type == engine::StudyEvent::Type::kPhase ? hevsize::v1::StudyEvent::TYPE_PHASE
+                                                            : hevsize::v1::StudyEvent::TYPE_ITERATION);
+  Persist(event, nullptr);
+}
+
+void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::StudyResult& result) {
+  FinishWith(result.termination, result.message, api::StudyResultToProto(spec, result, ctx_->params));
+}
+
+void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::ParetoResult& result) {
+  const bool cancelled = result.cancelled;
+  const engine::StudyTermination t = cancelled ? engine::StudyTermination::kCancelled : result.study.termination;
+  FinishWith(t, "pareto: " + result.message + "; fuel study: " + result.study.message,
+             api::ParetoStudyResultToProto(spec, result, ctx_->params));
+}
+
+void StudyRecorder::FinishWith(engine::StudyTermination t, const std::string& message,
+                               const hevsize::v1::StudyResult& result) {
+  st_.state = FinalState(t);
+  const hevsize::v1::StudyTermination termination = api::TerminationToProto(t);
+  st_.termination = TerminationName(termination);
+  st_.message = message;
+  if (!persist_error_.ok()) {
+    // Progress that could not be stored fails the study, with a plain reason
+    // (the store's own message, with its internals, is in the server log).
+    st_.state = hevsize::v1::STUDY_STATE_FAILED;
+    st_.message = std::string("storing the study's progress failed (") + StatusCodeName(persist_error_.code()) +
+                  "; details in the server log); " + message;
+  }
+  st_.result = result.SerializeAsString();
+  st_.finished_ms = NowUnixMs();
+  hevsize::v1::StudyEvent finished =
+      FinishedEvent(st_, engine::StudyTerminationName(t) + std::string(": ") + st_.message);
+  Persist(finished, nullptr);
+  if (sequence_ <= stored_sequence_) {  // every event was already stored: write the final state
+    st_.last_sequence = stored_sequence_;
+    StoreWrite([&] { return store_->UpdateStudy(st_, StoredEvent{0, ""}); });
+  }
+}
+
+}  // namespace hevsize::server

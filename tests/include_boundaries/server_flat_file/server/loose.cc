@@ -1,0 +1,2 @@
+// Breaks rule 10: a server source outside every subsystem folder.
+#include "server/common/clock.h"

@@ -1,0 +1,183 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Unit tests of the store's schema and migrations (server/store/store_schema.h) on
+// real files: a new file gets every step, a newer or foreign file is refused
+// unchanged, a failing step rolls everything back, and the inspection of a
+// file writes nothing.
+#include "server/store/store_schema.h"
+
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "server/store/sql/connection.h"
+#include "server/store/sql/statement.h"
+#include "server/store/store.h"
+#include "tests/test_support.h"
+
+namespace hevsize::server {
+namespace {
+
+using ::hevsize::testing::StatusIs;
+
+bool Contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+class StoreSchemaTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = ::hevsize::testing::MakeTempDir();
+    ASSERT_FALSE(dir_.empty()) << "mkdtemp failed";
+    path_ = dir_ + "/store.db";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::unique_ptr<sql::Connection> Open() {
+    auto c = sql::Connection::Open(path_, {sql::OpenMode::kReadWriteCreate});
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    return c.ok() ? std::move(c).value() : nullptr;
+  }
+  static int UserVersion(sql::Connection& c) {
+    sql::Statement pragma(c, "PRAGMA user_version");
+    return pragma.Step() ? pragma.ColumnInt(0) : -1;
+  }
+  static std::set<std::string> Columns(sql::Connection& c, const std::string& table) {
+    sql::Statement info(c, "SELECT name FROM pragma_table_info(?1)");
+    info.BindText(1, table);
+    std::set<std::string> out;
+    while (info.Step()) out.insert(info.ColumnText(0));
+    return out;
+  }
+
+  std::string dir_;
+  std::string path_;
+};
+
+TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
+  auto c = Open();
+  ASSERT_NE(c, nullptr);
+  ASSERT_TRUE(MigrateSchema(*c).ok());
+  EXPECT_EQ(UserVersion(*c), kStoreSchemaVersion);
+  EXPECT_EQ(UserVersion(*c), 4);
+  const auto studies = Columns(*c, "studies");
+  EXPECT_TRUE(studies.count("spec") && studies.count("spec_proto") && studies.count("result_proto"));
+  EXPECT_TRUE(studies.count("owner"));
+  EXPECT_EQ(studies.size(), 25u);
+  const auto evaluations = Columns(*c, "evaluations");
+  EXPECT_TRUE(evaluations.count("detail") && evaluations.count("detail_proto"));
+  EXPECT_EQ(evaluations.size(), 18u);
+  EXPECT_TRUE(c->autocommit()) << "the transaction is closed";
+  ASSERT_TRUE(MigrateSchema(*c).ok()) << "a current file needs nothing";
+  EXPECT_EQ(UserVersion(*c), 4);
+}
+
+TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
+  EXPECT_TRUE(Contains(std::string(MigrationSql(0)), "CREATE TABLE studies("));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(1)), "ALTER TABLE studies ADD COLUMN spec_proto BLOB;"));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(1)), "ALTER TABLE evaluations ADD COLUMN detail_proto BLOB;"));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(2)), "ALTER TABLE studies ADD COLUMN owner TEXT NOT NULL DEFAULT '';"));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(3)), std::string("CREATE INDEX evaluations_by_rank ON evaluations(") +
+                                                         kEvaluationRankSql + ", key);"));
+}
+
+// The fuel ranking (ListEvaluations with order_by_fuel) is a keyset scan of
+// schema 4's index, in order, with no sort of its own: the query spells the
+// rank as the index does. On a schema-3 file with rows, the step builds it.
+TEST_F(StoreSchemaTest, TheFuelRankingReadsItsIndexWithoutSorting) {
+  auto c = Open();
+  std::string script;
+  for (int v = 0; v < 3; ++v) script += std::string(MigrationSql(v));
+  ASSERT_TRUE(c->ExecuteScript(script + "PRAGMA user_version = 3;").ok());
+  ASSERT_TRUE(c->Execute("INSERT INTO models VALUES ('f', 'm', 0)").ok());
+  for (int i = 0; i < 5; ++i) {
+    // Rows 0 and 3 are DP_INFEASIBLE (status 3, objective 0).
+    const std::string status = i % 3 == 0 ? "3" : "1", objective = i % 3 == 0 ? "0" : std::to_string(30 - i);
+    ASSERT_TRUE(c->Execute("INSERT INTO evaluations VALUES ('k" + std::to_string(i) + "', 'f', 1, 1, 1, 1, 1, 1, 1, 3, " +
+                           status + ", '', " + objective + ", 0, '', 0, 0, NULL)")
+                    .ok());
+  }
+  ASSERT_TRUE(MigrateSchema(*c).ok());
+  const std::string order = std::string(" ORDER BY ") + kEvaluationRankSql + ", key LIMIT 10";
+  std::string plan;
+  {
+    sql::Statement q(*c, std::string("EXPLAIN QUERY PLAN SELECT key FROM evaluations WHERE 1 AND (") +
+                             kEvaluationRankSql + ", key) > (28.5, '')" + order);
+    while (q.Step()) plan += q.ColumnText(3) + "\n";
+  }
+  EXPECT_TRUE(Contains(plan, "INDEX evaluations_by_rank")) << plan;
+  EXPECT_FALSE(Contains(plan, "TEMP B-TREE")) << plan;
+  std::vector<std::string> keys;
+  sql::Statement q(*c, "SELECT key FROM evaluations" + order);
+  while (q.Step()) keys.push_back(q.ColumnText(0));
+  // Objectives 26 (k4), 28 (k2), 29 (k1); then k0 and k3 by key.
+  EXPECT_EQ(keys, (std::vector<std::string>{"k4", "k2", "k1", "k0", "k3"}));
+}
+
+TEST_F(StoreSchemaTest, ANewerVersionIsRefusedUnchanged) {
+  auto c = Open();
+  ASSERT_TRUE(c->Execute("PRAGMA user_version = 5").ok());
+  const Status s = MigrateSchema(*c);
+  EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
+  EXPECT_EQ(s.message(), "schema version 5, newer than this server's 4; upgrade the server");
+  EXPECT_EQ(UserVersion(*c), 5);
+  EXPECT_TRUE(c->autocommit());
+}
+
+TEST_F(StoreSchemaTest, TablesWithoutAVersionAreNotAStore) {
+  auto c = Open();
+  ASSERT_TRUE(c->Execute("CREATE TABLE foreign_table(x)").ok());
+  const Status s = MigrateSchema(*c);
+  EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
+  EXPECT_EQ(s.message(), "holds 1 schema objects but user_version 0: not a hevsize store");
+}
+
+TEST_F(StoreSchemaTest, AFailingStepRollsEverythingBack) {
+  auto c = Open();
+  // A version-1 file that (wrongly) already has a v2 column: step 1 fails.
+  ASSERT_TRUE(c->ExecuteScript(std::string(MigrationSql(0)) + "ALTER TABLE studies ADD COLUMN result_proto BLOB;" +
+                               "PRAGMA user_version = 1;")
+                  .ok());
+  const Status s = MigrateSchema(*c);
+  EXPECT_FALSE(s.ok());
+  EXPECT_TRUE(Contains(s.message(), "migration from schema version 1 failed")) << s.ToString();
+  EXPECT_TRUE(Contains(s.message(), "duplicate column name: result_proto")) << s.ToString();
+  EXPECT_EQ(UserVersion(*c), 1);
+  EXPECT_EQ(Columns(*c, "studies").count("spec_proto"), 0u) << "the step's first ALTER was rolled back";
+}
+
+TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
+  {
+    auto c = Open();
+    ASSERT_TRUE(MigrateSchema(*c).ok());
+  }
+  const auto before = std::filesystem::last_write_time(path_);
+  auto version = InspectSchemaVersion(path_, 1000);
+  ASSERT_TRUE(version.ok()) << version.status().ToString();
+  EXPECT_EQ(*version, 4);
+  EXPECT_FALSE(std::filesystem::exists(path_ + "-wal"));
+  EXPECT_FALSE(std::filesystem::exists(path_ + "-shm"));
+  EXPECT_EQ(std::filesystem::last_write_time(path_), before);
+
+  const std::string odd = dir_ + "/odd name %?#.db";  // percent-encoded in the URI
+  std::filesystem::copy_file(path_, odd);
+  version = InspectSchemaVersion(odd, 1000);
+  ASSERT_TRUE(version.ok()) << version.status().ToString();
+  EXPECT_EQ(*version, 4);
+}
+
+TEST_F(StoreSchemaTest, InspectionOfAForeignFileIsDataLoss) {
+  std::ofstream(path_) << std::string(4096, 'x');
+  auto version = InspectSchemaVersion(path_, 1000);
+  EXPECT_THAT(version.status(), StatusIs(StatusCode::kDataLoss));
+  EXPECT_EQ(version.status().message(), path_ + " is not an SQLite database (file is not a database)");
+}
+
+}  // namespace
+}  // namespace hevsize::server
