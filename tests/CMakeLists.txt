@@ -116,6 +116,10 @@ set(HEVSIZE_SERVER_TEST_LIBS
   common hevsize_server_common  store hevsize_store  observability hevsize_observability
   security hevsize_security  evaluation hevsize_evaluation  study hevsize_study  rpc hevsize_rpc
   http hevsize_http  app hevsize_server_app)
+# Tests that also reach a subsystem above their own, and why:
+#   store_test: a schema-1 file's evaluations are found by today's cache
+#   (EvaluationCache over the migrated store).
+set(HEVSIZE_SERVER_TEST_EXTRA_LIBS_store_test hevsize_evaluation)
 file(GLOB_RECURSE HEVSIZE_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
 foreach(test_src ${HEVSIZE_SERVER_TESTS})
   get_filename_component(name ${test_src} NAME_WE)
@@ -135,7 +139,8 @@ foreach(test_src ${HEVSIZE_SERVER_TESTS})
     list(GET HEVSIZE_SERVER_TEST_LIBS ${i} lib)
   endif()
   add_executable(${target} ${test_src})
-  target_link_libraries(${target} PRIVATE hevsize_server_test_support ${lib} GTest::gtest_main GTest::gmock)
+  target_link_libraries(${target} PRIVATE hevsize_server_test_support ${lib} ${HEVSIZE_SERVER_TEST_EXTRA_LIBS_${name}}
+                        GTest::gtest_main GTest::gmock)
   if(subdir STREQUAL "http")  # the dashboard's tests: an HTTP client
     target_link_libraries(${target} PRIVATE hevsize_http_test_client)
   endif()

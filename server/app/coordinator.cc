@@ -30,7 +30,7 @@ Status MakeParentDirs(const std::string& path) {
     const std::string dir = path.substr(0, pos);
     if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
       return Status(StatusCode::kFailedPrecondition,
-                    "cannot create the database directory " + dir + ": " + std::strerror(errno));
+                    "cannot create the directory " + dir + " of the database " + path + ": " + std::strerror(errno));
     }
   }
   return OkStatus();

@@ -41,6 +41,9 @@ StatusOr<std::unique_ptr<grpc::Server>> StartGrpcServer(const std::string& liste
   builder.AddListeningPort(listen, ServerCredentials(tls, tokens), port);
   builder.RegisterService(service);
   builder.SetMaxReceiveMessageSize(max_message_bytes);
+  // A port another process already listens on is an error, not a second
+  // listener sharing it (gRPC sets SO_REUSEPORT by default).
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   if (configure) configure(builder);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(MakeRpcLoggingInterceptorFactory(metrics));

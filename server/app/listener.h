@@ -29,7 +29,8 @@ const char* TlsMode(const TlsServerFiles& tls);
 // credentials (TLS when tls.cert is set; the token check when `tokens` is
 // set), the message size bound and the RPC logging interceptor; `configure`
 // adds a role's own builder settings. `*port` receives the bound port.
-// UNAVAILABLE "cannot listen on ADDRESS" when the port cannot be bound.
+// UNAVAILABLE "cannot listen on ADDRESS" when the port cannot be bound, also
+// when another process listens on it (no SO_REUSEPORT).
 StatusOr<std::unique_ptr<grpc::Server>> StartGrpcServer(
     const std::string& listen, const TlsServerFiles& tls, const std::shared_ptr<const TokenTable>& tokens,
     grpc::Service* service, int max_message_bytes, ServerMetrics* metrics, int* port,

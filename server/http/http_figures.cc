@@ -50,7 +50,7 @@ void Svg(std::string svg, HttpReply* out) {
 }  // namespace
 
 struct DashboardFigures::Entry {
-  std::mutex mu;  // held while the view is brought up to date
+  Mutex mu;  // held while the view is brought up to date (Update); guards the fields below
   std::shared_ptr<const figures::StudyView> view;  // immutable once published
   bool from_result = false;        // built from a finished study's result: never changes
   std::int64_t row_sequence = -1;  // studies.last_sequence when built
@@ -81,7 +81,7 @@ grpc::Status DashboardFigures::View(const std::string& id, std::shared_ptr<const
     }
     entry = it->second;
   }
-  std::lock_guard<std::mutex> lock(entry->mu);
+  MutexLock lock(&entry->mu);
   if (!entry->from_result) {
     if (grpc::Status s = Update(id, entry.get()); !s.ok()) return s;
   }

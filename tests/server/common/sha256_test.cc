@@ -9,13 +9,6 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/cycle/builtin_cycle.h"
-#include "engine/design/evaluator.h"
-#include "engine/dp/dp_options.h"
-#include "engine/powertrain/design_variables.h"
-#include "engine/powertrain/model_parameters.h"
-#include "server/evaluation/evaluation_cache.h"
-#include "server/evaluation/fingerprint.h"
 
 namespace hevsize::server {
 namespace {
@@ -113,37 +106,6 @@ TEST(Sha256Test, HexIsLowercaseAnd64Long) {
   const std::string hex = Sha256Hex("hevsize");
   ASSERT_EQ(hex.size(), 64u);
   for (char c : hex) EXPECT_TRUE((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f')) << hex;
-}
-
-// Cache keys in stored databases stay valid: the model fingerprint and the
-// evaluation key of the paper's baseline design on the built-in cycle under
-// the default DP options, computed the way the server does (CycleRegistry
-// names the built-in cycle "builtin"; MakeEvaluationContext), pinned to the
-// values that the hand-written SHA-256 of schema-v1 servers produced.
-// Issue 10 added "dp.error_estimate=0" and "dp.algorithm=2" (now 3: the
-// cubic cost-to-go) to the text on purpose (the DP's results changed, so rows
-// of the older DP must not be reused): today's keys are new (algorithm 2:
-// 03521888... and 928fb4fd...), and the text without those two lines still
-// hashes to the v1 servers' values. The span refinement added
-// "dp.min_span_cells=16" the same way (before it: e44594b1... and 9c0e8967...).
-TEST(Sha256Test, StoredCacheKeysStayValid) {
-  engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
-  builtin.name = "builtin";
-  const EvaluationContext context =
-      MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
-  const std::string key = EvaluationKey(context.fingerprint, engine::BaselineDesign());
-  EXPECT_EQ(context.fingerprint, "6e6f251dd8b86c6f0928f60874994e47b14baeadf8c16d61f622727fa8f1e314");
-  EXPECT_EQ(key, "aa484b20ec7ff26379a09dd3e844eb4be6da538f370ef00ed4e5d7b8077490e8");
-  std::string v1_text = ModelFingerprintText(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
-  for (const std::string line : {"dp.error_estimate=0\n", "dp.min_span_cells=16\n", "dp.algorithm=3\n"}) {
-    const size_t at = v1_text.find(line);
-    ASSERT_NE(at, std::string::npos) << line;
-    v1_text.erase(at, line.size());
-  }
-  const std::string v1_fingerprint = Sha256Hex(v1_text);
-  EXPECT_EQ(v1_fingerprint, "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627");
-  EXPECT_EQ(EvaluationKey(v1_fingerprint, engine::BaselineDesign()),
-            "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898");
 }
 
 }  // namespace

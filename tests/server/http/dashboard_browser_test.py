@@ -20,7 +20,7 @@ import time
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "client", "python", "tests"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "client", "python", "tests"))
 import server_fixture  # noqa: E402
 
 server_fixture.skip_unless_packages()
