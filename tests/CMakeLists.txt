@@ -46,6 +46,20 @@ endforeach()
 
 # Include boundaries: no gRPC/protobuf/SQLite in the engine; nlopt.hpp only in
 # the NLopt seam; sqlite3.h only in the store's SQL layer (server/store/sql/).
+# The documentation: every docs/*.md page a source names exists, and the
+# MkDocs site builds with --strict (a broken link or anchor fails).
+add_test(NAME docs_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# ... and it fails on trees broken on purpose (tests/docs/fixtures/).
+add_test(NAME docs_check_rejects_a_missing_page
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.sh ${CMAKE_CURRENT_SOURCE_DIR}/docs/fixtures/broken_reference)
+set_tests_properties(docs_check_rejects_a_missing_page PROPERTIES
+  PASS_REGULAR_EXPRESSION "engine/bad.h:1: docs/design/missing.md does not exist")
+add_test(NAME docs_check_rejects_a_broken_link
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.sh ${CMAKE_CURRENT_SOURCE_DIR}/docs/fixtures/broken_link)
+set_tests_properties(docs_check_rejects_a_broken_link PROPERTIES
+  SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "mkdocs build --strict failed")
+
 add_test(NAME include_boundaries
   COMMAND ${CMAKE_COMMAND} -DROOT_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_include_boundaries.cmake)

@@ -2,7 +2,7 @@
 //
 // hevsize-server: the long-running sizing service. The flags are in
 // server/app/server_config.h, the roles in server/app/coordinator.h and
-// server/app/evaluator.h; docs/reference/server.md is their reference.
+// server/app/evaluator.h; docs/reference/hevsize-server.md is their reference.
 #include <algorithm>
 #include <iostream>
 #include <string>

@@ -27,7 +27,7 @@
 //   hevsize-server --version      "hevsize-server <version>"; exit 0
 //
 // A bad flag or value exits 2 with one line naming the flag (the reference
-// of every flag: docs/reference/server.md).
+// of every flag: docs/reference/hevsize-server.md).
 //
 // Thread safety: the functions are reentrant; a ServerConfig is plain data.
 #ifndef HEVSIZE_SERVER_APP_SERVER_CONFIG_H_

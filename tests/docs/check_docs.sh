@@ -11,6 +11,8 @@
 # source and config files of engine/ api/ server/ client/ figures/ tools/
 # proto/ deploy/ tests/ cmake/ and CMakeLists.txt. A docs/ inside a longer
 # path (../shared/docs/..., mydocs/...) is not a reference to this site.
+# tests/docs/fixtures/ holds the trees that the check's own tests break on
+# purpose: it is not searched.
 #
 # Exit 0: all good (one summary line); 1: a reference or a link is broken
 # (each named, file:line); 2: bad usage; 77: mkdocs is not installed (CTest:
@@ -32,8 +34,8 @@ done
 files=()
 if [ ${#dirs[@]} -gt 0 ]; then
   while IFS= read -r f; do files+=("$f"); done < <(
-    find "${dirs[@]}" -type f \( -name '*.h' -o -name '*.cc' -o -name '*.proto' -o -name '*.py' -o -name '*.js' \
-      -o -name '*.sh' -o -name '*.cmake' -o -name '*.txt' -o -name '*.yaml' -o -name '*.yml' -o -name '*.mjs' \) |
+    find "${dirs[@]}" -path tests/docs/fixtures -prune -o -type f \( -name '*.h' -o -name '*.cc' -o -name '*.proto' -o -name '*.py' -o -name '*.js' \
+      -o -name '*.sh' -o -name '*.cmake' -o -name '*.txt' -o -name '*.yaml' -o -name '*.yml' -o -name '*.mjs' \) -print |
       LC_ALL=C sort)
 fi
 if [ -f CMakeLists.txt ]; then files+=(CMakeLists.txt); fi
