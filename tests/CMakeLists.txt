@@ -54,7 +54,7 @@ set_tests_properties(docs_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME docs_check_rejects_a_missing_page
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.sh ${CMAKE_CURRENT_SOURCE_DIR}/docs/fixtures/broken_reference)
 set_tests_properties(docs_check_rejects_a_missing_page PROPERTIES
-  PASS_REGULAR_EXPRESSION "engine/bad.h:1: docs/design/missing.md does not exist")
+  PASS_REGULAR_EXPRESSION "engine/bad.h:1: docs/design/missing[.]md does not exist")
 add_test(NAME docs_check_rejects_a_broken_link
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.sh ${CMAKE_CURRENT_SOURCE_DIR}/docs/fixtures/broken_link)
 set_tests_properties(docs_check_rejects_a_broken_link PROPERTIES
