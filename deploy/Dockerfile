@@ -11,7 +11,7 @@
 #
 # Or deploy/docker-compose.yml. The container listens on 0.0.0.0 inside its
 # network namespace; publish the ports on 127.0.0.1 (as above) unless TLS and
-# tokens are configured (see README "Deploying").
+# tokens are configured (see docs/operations/deploy.md).
 
 # ---- build ----
 FROM debian:12 AS build

@@ -21,7 +21,7 @@ services:
       - --db=/var/lib/hevsize/hevsize.db
       - --metrics-listen=0.0.0.0:9464
       - --log-format=json
-      # Scale-out (README "Scale-out"): the cache misses go to the two
+      # Scale-out (docs/design/scale-out.md): the cache misses go to the two
       # evaluators below (round_robin over every address of their shared
       # network alias, health-checked; computed here when neither answers).
       - --evaluators=dns:///evaluators:50052

@@ -107,7 +107,7 @@ for (const svc of docs.filter((d) => d.obj.kind === "Service").map((d) => d.obj)
           `Service ${svc.metadata.name}: targetPort ${p.targetPort} exists`);
   }
 }
-// The evaluators (README "Scale-out"): a Deployment behind a headless
+// The evaluators (docs/design/scale-out.md): a Deployment behind a headless
 // Service, scaled by a HorizontalPodAutoscaler.
 const ev = find("Deployment", "hevsize-evaluator");
 check(ev, "a Deployment hevsize-evaluator");

@@ -227,13 +227,13 @@ if(HEVSIZE_BUILD_BENCHMARKS)
                         hevsize_http_test_client)
   add_dependencies(dashboard_benchmark hevsize-server)
   # Study wall time alone vs a coordinator with 1, 2, 4 evaluator processes
-  # (pinned), and the per-remote-evaluation overhead (README "Scale-out").
+  # (pinned), and the per-remote-evaluation overhead (docs/design/scale-out.md).
   add_executable(scale_out_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale_out_benchmark.cc)
   target_link_libraries(scale_out_benchmark PRIVATE hevsize_server_test_support hevsize_rpc)
   add_dependencies(scale_out_benchmark hevsize-server)
 endif()
 
-# ---- fuzz: the conversion seam and the cycle parser (issue 11) ----
+# ---- fuzz: the conversion seam and the cycle parser ----
 # The seeded random-message driver runs in CTest for a fixed budget (at most
 # 200 000 inputs or 20 s). With clang, -DHEVSIZE_LIBFUZZER=ON also builds the
 # libFuzzer target fuzz_convert_libfuzzer (not run by CTest).

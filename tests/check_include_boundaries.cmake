@@ -26,7 +26,7 @@
 #     cpp-httplib's httplib.h (HTTPLIB_ALLOWED below).
 #  9. server/ includes from client/ only the channel credentials
 #     (client/credentials.h, library hevsize_client_channel: the coordinator
-#     dials its evaluators as the client dials a server; README "Scale-out"),
+#     dials its evaluators as the client dials a server; docs/design/scale-out.md),
 #     never the client's commands, rendering or watch.
 # 10. server/ is one folder per subsystem library (server/CMakeLists.txt), and
 #     a subsystem includes only from itself and from those below it:

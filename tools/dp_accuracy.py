@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # Copyright 2026 The hevsize Authors.
-"""DP grid accuracy and the grid error estimate over designs x cycles (issue 10).
+"""DP grid accuracy and the grid error estimate over designs x cycles (docs/benchmarks/grid-error-estimate.md).
 
 For every design and cycle: `hevsize-engine convergence --json` at the default
 grid (0.0025) and a fine reference grid (default 0.0003125; 0.000078125 for
@@ -34,7 +34,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 # The six designs the cubic cost-to-go was chosen on (algorithm 3), then four
 # held-out ones added on 2026-12-22 that played no part in that choice: the
-# default study's optimum (README, "The default study"), a larger pack
+# default study's optimum (docs/design/study.md#the-default-study-today), a larger pack
 # (bat_ah 1.3; bat_num and bat_ah 1.3) and a smaller motor (motorp 0.8).
 TUNED_DESIGNS = "baseline;bat_ah=0.5;bat_ah=0.5,bat_num=0.5;paper-optimum;vdscale=1.15;i0=4.2"
 HELD_OUT_DESIGNS = ("mot_tor=0.811,mot_spd=1.236,motorp=1.213,vdscale=1.127,sscale=1.2,bat_num=0.973,bat_ah=0.937,"
@@ -119,7 +119,7 @@ def main():
         ws = [within[d] for d in names.split(";") if d in within]
         if ws:
             print("  %s designs: %d of %d pairs within 0.25 %%" % (label, sum(w[0] for w in ws), sum(w[1] for w in ws)))
-    # Other weightings of the same two terms, for the record (README).
+    # Other weightings of the same two terms, for the record (docs/benchmarks/grid-error-estimate.md).
     for fs in (1.0, 1.25, 2.0, 3.0):
         n = sum(1 for e, r, g in parts if e <= fs * r + g)
         m = sum(1 for e, r, g in parts if e <= fs * r)

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # Copyright 2026 The hevsize Authors.
-"""Synthetic drive cycles for the DP accuracy measurement (issue 10).
+"""Synthetic drive cycles for the DP accuracy measurement (docs/benchmarks/held-out-designs.md).
 
 Writes CSV files time_s,speed_mps[,grade] at Ts = 1 s into OUT_DIR
 (default /tmp/hevsize-cycles):

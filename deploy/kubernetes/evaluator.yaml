@@ -1,5 +1,5 @@
-# Stateless DP evaluator replicas (hevsize-server --role evaluator; README
-# "Scale-out"): the coordinator (the StatefulSet hevsize) sends its cache
+# Stateless DP evaluator replicas (hevsize-server --role evaluator;
+# docs/design/scale-out.md): the coordinator (the StatefulSet hevsize) sends its cache
 # misses to them over one gRPC channel with round_robin load balancing and
 # client-side health checks, resolving the headless Service below
 # (--evaluators=dns:///hevsize-evaluators.<namespace>.svc.cluster.local:50052:

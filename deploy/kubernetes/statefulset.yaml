@@ -38,7 +38,7 @@ spec:
             - --db=/var/lib/hevsize/hevsize.db
             - --metrics-listen=0.0.0.0:9464
             - --log-format=json
-            # Scale-out (README "Scale-out"): cache misses go to the evaluator
+            # Scale-out (docs/design/scale-out.md): cache misses go to the evaluator
             # replicas of evaluator.yaml (round_robin over the headless
             # Service's pods, health-checked; local fallback when none answers).
             # Remove these two lines to evaluate on this pod only.

@@ -4,7 +4,7 @@
 //
 // The codes are numerically identical to gRPC's (and Abseil's), so that the
 // server can map them one to one. hevsize distinguishes three kinds of failure
-// (see docs in README.md, "Errors"):
+// (docs/reference/errors.md):
 //   * a bug stops the program (HEVSIZE_CHECK, engine/common/check.h);
 //   * bad input (a request field, a flag, a file) returns a non-OK Status whose
 //     message names the field, the line or the bound;

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The fuel-cost Pareto front of a sizing study by the epsilon-constraint
-// method (issue 9, item 5; model spec sections 9 and 11):
+// method (model spec sections 9 and 11; docs/how-to/pareto-front.md):
 //
 //   1. the fuel optimum: the ordinary study (RunStudyWith, objective fuel:
 //      baseline, optimal Latin hypercube, SLSQP); its retail cost is C_max;

@@ -16,7 +16,7 @@
 // recorded with its reasons and never reaches the evaluator. The result counts
 // the DP runs this saved.
 //
-// Objective (StudySpec::objective, issue 9): kFuel minimizes the weighted
+// Objective (StudySpec::objective): kFuel minimizes the weighted
 // L/100 km (bit for bit the fuel-only study). kTco minimizes
 // TCO(x) = retail(x) + k * L/100km(x), k = d fuel cost / d L/100 km
 // (DiscountedLifetimeDistanceKm / 100 * diesel price, 3 161 $ with the
@@ -201,8 +201,8 @@ struct StudyResult {
   std::optional<ResponseSurface> surface;  // over the feasible points
   std::string surface_message;             // why there is none
   // Warnings of the run, e.g. a gradient whose finite differences are below
-  // the DP's grid error estimate (issue 10; also the message of that
-  // iteration's kIteration event).
+  // the DP's grid error estimate (also the message of that iteration's
+  // kIteration event; docs/design/study.md#finite-difference-step).
   std::vector<std::string> warnings;
 };
 

@@ -11,7 +11,7 @@
 // SOC'. The level-set rule (DpBoundaryMethod): a candidate with interpolated
 // L <= 0 of least cost, else the one of least L; the node's L is the least L
 // of all its candidates. Level set only, each layer's rows then get the
-// boundary extension (DpExtendCostAcrossBoundary, dp_grid.h; issue 10): the
+// boundary extension (DpExtendCostAcrossBoundary, dp_grid.h): the
 // infeasible node next to the feasible set gets an extrapolated cost (and,
 // when unreachable, the level that places the boundary where a bisection of
 // the cell with DpBestControl finds it), instead of a flat or 1e30 value.

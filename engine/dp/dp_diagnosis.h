@@ -65,8 +65,8 @@ DpInfeasibility DiagnoseDpInfeasibility(const DpWorkspace& ws, bool level_set, d
 // passes interpolate them), the lowest on a tie. The spec's rule names gear 1
 // for every cycle, which cannot drive a cycle that starts at cruise speed
 // (gears 1 and 2 over-speed from ~30 km/h); hevsize's choice for that case
-// is the one a driver makes, the gear the truck is already in (README, "The
-// initial gear of a cycle that starts moving").
+// is the one a driver makes, the gear the truck is already in
+// (docs/design/dp.md#initial-gear).
 int DpInitialGear(const DpWorkspace& ws, bool level_set, double soc0, const DriveCycle& cycle);
 
 }  // namespace hevsize::engine

@@ -74,8 +74,8 @@ inline double DpInterpolate(const double* table, const DpGrid& g, double soc) {
   return table[j] + w * (table[j + 1] - table[j]);
 }
 
-// ---- The cubic cost-to-go (issue 10, algorithm version 3; README, "DP
-// boundary bias"). Linear interpolation of J at the next SOC, repeated over
+// ---- The cubic cost-to-go (DP algorithm version 3; docs/design/dp.md#how-it-is-solved,
+// measured in docs/benchmarks/numerical-diffusion.md). Linear interpolation of J at the next SOC, repeated over
 // the stages, acts like a diffusion (a semi-Lagrangian advection with linear
 // interpolation): each stage's sub-cell SOC steps blur the cost-to-go by
 // about w(1-w)h^2 J''/2, and on short cycles whose SOC swings are a cell or
@@ -175,8 +175,8 @@ inline constexpr double kDpHardWallFactor = 1e6;
 // A node whose value can be extrapolated from: feasible with a finite cost.
 inline bool DpUsableNode(const double* j, const double* l, int i) { return l[i] <= 0 && j[i] < kDpFeasibleCostLimit; }
 
-// The boundary extension of the level-set cost-to-go (issue 10; README,
-// "DP boundary bias"), applied to each gear's row of every layer after the
+// The boundary extension of the level-set cost-to-go (docs/design/dp.md#how-it-is-solved;
+// measured in docs/benchmarks/dp-boundary-bias.md), applied to each gear's row of every layer after the
 // shift step. Interpolation in a boundary cell (a node i with L_i > 0 next to
 // a feasible node n = i+-1) mixed J_n with a value that is not the cost of
 // the row's continuation across the boundary:

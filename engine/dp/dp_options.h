@@ -4,8 +4,9 @@
 // data with documented defaults; ValidateDpOptions() is the one check; the
 // fields are enumerated once, by VisitFields(). The
 // defaults are the grid at which the fuel on C-WTVC is within 0.5 % of the
-// grid-converged value for the baseline and the paper's optimum (README,
-// "DP convergence"; `hevsize-engine convergence` reproduces the table).
+// grid-converged value for the baseline and the paper's optimum
+// (docs/benchmarks/dp-convergence.md; `hevsize-engine convergence` reproduces
+// the table).
 #ifndef HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
 #define HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
 
@@ -27,7 +28,7 @@ enum class DpBoundaryMethod {
   kLevelSet,
   // Infinite cost at infeasible nodes, interpolated as is: the classic
   // treatment that loses about one grid cell of feasible SOC per stage near
-  // the boundary. Kept to measure that bias (README, "DP boundary").
+  // the boundary. Kept to measure that bias (docs/benchmarks/dp-boundary-bias.md).
   kNaive,
 };
 
@@ -59,8 +60,7 @@ struct DpOptions {
   // `hevsize-engine evaluate` (its --error-estimate flag). Range: false/true.
   bool error_estimate = false;
 
-  // The span refinement (issue 10; README, "Short SOC spans: the span
-  // refinement"). When the optimal trajectory at soc_step moves the SOC over
+  // The span refinement (docs/design/dp.md#span-refinement). When the optimal trajectory at soc_step moves the SOC over
   // fewer than min_span_cells cells (max_k SOC_k - min_k SOC_k <
   // min_span_cells * soc_step: a trip whose SOC swings are a cell or two,
   // where the cost-to-go's interpolation error is a large share of the fuel),
@@ -74,17 +74,17 @@ struct DpOptions {
   // doubles m (at most twice); if it is still touched, or the refined solve is
   // not optimal, or the first grid has fewer than 21 nodes, the result is the
   // solve at soc_step. 0 turns the refinement off (the fixed grid of soc_step, as
-  // `hevsize-engine convergence` uses). Range [0, 1000]. Default 16 (README,
-  // "Short SOC spans": 6, 10 and 16 measured; more cells, more accuracy, more
+  // `hevsize-engine convergence` uses). Range [0, 1000]. Default 16
+  // (docs/benchmarks/span-refinement.md: 6, 10 and 16 measured; more cells, more accuracy, more
   // refined solves).
   int min_span_cells = 16;
 };
 
 // The version of the DP algorithm: bumped when the same options give a
 // different result (the server's model fingerprint includes it, so cached
-// rows of an older DP are not reused). 2: the boundary extension of issue 10
+// rows of an older DP are not reused). 2: the boundary extension
 // (DpExtendCostAcrossBoundary, dp_grid.h). 3: the monotone cubic cost-to-go
-// of issue 10 (DpInterpolateCubic, dp_grid.h).
+// (DpInterpolateCubic, dp_grid.h).
 inline constexpr int kDpAlgorithmVersion = 3;
 
 // The valid range of one DpOptions field, lo (<, or <=) value <= hi, as

@@ -18,15 +18,14 @@
 // cost-to-go is interpolated with a monotone cubic Hermite polynomial inside
 // the feasible set and linearly next to its boundary (DpInterpolateCubic,
 // dp_grid.h: repeated linear interpolation diffuses J on short cycles whose
-// SOC swings are a cell or two; README, "The remaining short-cycle bias").
+// SOC swings are a cell or two; docs/design/dp.md#how-it-is-solved).
 // The forward pass starts at (SOC_0, initial gear), re-optimizes at the actual SOC
 // with the interpolated cost-to-go (no snapping to nodes) and records the
 // trajectory; the reported fuel is that trajectory's fuel.
 //
 // Short SOC spans: when the optimal trajectory moves the SOC over fewer than
 // DpOptions::min_span_cells cells, Solve() solves again on a finer grid in a
-// window around it (RefineSpan; README, "Short SOC spans: the span
-// refinement"): a stop-and-go trip whose SOC swings are a cell or two is then
+// window around it (RefineSpan; docs/design/dp.md#span-refinement): a stop-and-go trip whose SOC swings are a cell or two is then
 // resolved like a cycle that sweeps twenty.
 //
 // Initial gear: 1 for a cycle that starts at standstill (model spec section
@@ -35,8 +34,8 @@
 // 88.5 km/h, where only gear 9 turns below the baseline motor's 2400 rpm)
 // starts in the gear of layer 0 that is best at SOC_0 (DpInitialGear,
 // dp_diagnosis.h; DpResult::initial_gear): the spec's rule would make every
-// design infeasible there, a case it does not cover (README, "The initial
-// gear of a cycle that starts moving"). When no start is feasible, the message
+// design infeasible there, a case it does not cover
+// (docs/design/dp.md#initial-gear). When no start is feasible, the message
 // names why (dp_diagnosis.h).
 //
 // Usage:
@@ -135,9 +134,10 @@ struct DpResult {
   // the second, free, is the a-posteriori gap between the backward pass's
   // cost-to-go at the start and the forward trajectory's cost, which catches
   // grids where the two solves agree by chance. Without the option only the
-  // second term (a lower bound of little value: README, "Grid error
-  // estimate"). It brackets |fuel(h) - fuel(fine)| in the fraction of
-  // design-cycle pairs that README states (tools/dp_accuracy.py measures it).
+  // second term (a lower bound of little value: docs/design/dp.md#grid-error-estimate).
+  // It brackets |fuel(h) - fuel(fine)| in the fraction of design-cycle pairs
+  // that docs/benchmarks/grid-error-estimate.md states (tools/dp_accuracy.py
+  // measures it).
   // Only the second term when the coarse solve is not optimal or when
   // 2*soc_step > 0.1.
   double grid_error_estimate_g = 0;

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The fixed parameters of the truck model: everything that is not one of the 8
-// design variables. The default profile `paper-2012` is the reference model of
+// design variables. The profile `paper-2012` is the reference model of
 // docs/model-spec.md (../shared/docs/model-spec.md), sections 2 to 6, which
 // follows Zou, Li, Hu (2012), sections 2 and 3. Every value below carries its
 // source in the comment.
@@ -29,7 +29,7 @@
 // paper-2012 profile, the reference the golden tests pin; what a user gets
 // without naming a profile (hevsize-engine without --profile, an empty
 // hevsize.v1.ModelSelection, hevsize-server's GetServerInfo) is
-// kDefaultProfile, hevsize-2026 (issue 9).
+// kDefaultProfile, hevsize-2026 (docs/reference/model-profiles.md).
 //
 // Units: SI (m, s, kg, N, N*m, rad/s, W, J, Pa, A, V, C) unless a name carries
 // a suffix (_rpm, _kw, _ah, _l, ...).

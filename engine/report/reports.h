@@ -2,8 +2,8 @@
 //
 // JSON, CSV and text renderings of engine results (library hevsize_report,
 // pure C++ over hevsize_engine), shared by hevsize-engine, the client and the
-// server's stored details. The JSON keys are a documented interface (README,
-// "JSON keys"): scripts rely on them, so renaming one is a breaking change.
+// server's stored details. The JSON keys are a documented interface
+// (docs/reference/hevsize-engine.md#json-keys): scripts rely on them, so renaming one is a breaking change.
 //
 // Every function is pure (no I/O) and reentrant.
 #ifndef HEVSIZE_ENGINE_REPORT_REPORTS_H_

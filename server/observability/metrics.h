@@ -23,7 +23,7 @@
 //   hevsize_store_commit_batch_size                    histogram: writes in one committed batch
 //   hevsize_store_commit_failures_total                counter: write batches rolled back
 //   hevsize_database_size_bytes{file}                  gauge: file = db (the SQLite file) | wal (its -wal)
-// Scale-out (README "Scale-out"), on a coordinator (--evaluators):
+// Scale-out (docs/design/scale-out.md), on a coordinator (--evaluators):
 //   hevsize_remote_evaluations_total{outcome}          counter: cache misses sent to the evaluators;
 //       outcome = remote (an evaluator computed it) | fallback (no evaluator answered: computed
 //       locally) | refused (an evaluator of another model fingerprint answered; not used)

@@ -159,7 +159,7 @@ Access RequiredAccess(std::string_view method) {
       return Access::kSubmitter;
     }
   }
-  // The evaluator role's one method computes (README "Scale-out").
+  // The evaluator role's one method computes (docs/design/scale-out.md).
   if (method == "/hevsize.v1.EvaluatorService/EvaluateBatch") return Access::kSubmitter;
   return Access::kAnyRole;
 }

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Bearer tokens and roles of hevsize-server (--tokens FILE; README
-// "Security").
+// Bearer tokens and roles of hevsize-server (--tokens FILE;
+// docs/operations/security.md).
 //
 // The token file: one token a line, `NAME ROLE SHA256HEX` separated by
 // spaces or tabs; `#` starts a comment (to the end of the line); blank lines

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
 // TLS for hevsize-server (--tls-cert, --tls-key, --tls-client-ca,
-// --tls-reload-s; README "Security").
+// --tls-reload-s; docs/operations/security.md).
 //
 // The server's certificate chain and key (PEM) are served through gRPC's
 // FileWatcherCertificateProvider, which re-reads the files every

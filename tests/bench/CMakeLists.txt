@@ -1,4 +1,4 @@
-# Google Benchmark targets (tests/bench/*_benchmark.cc). Not part of CTest: run them by hand (README, "Figures").
+# Google Benchmark targets (tests/bench/*_benchmark.cc). Not part of CTest: run them by hand (docs/benchmarks/index.md).
 file(GLOB HEVSIZE_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cc)
 # server_benchmark.cc and watch_load_benchmark.cc need the integration-test harness: tests/CMakeLists.txt builds it.
 list(REMOVE_ITEM HEVSIZE_BENCHMARKS ${CMAKE_CURRENT_SOURCE_DIR}/server_benchmark.cc

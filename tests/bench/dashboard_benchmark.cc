@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Benchmark of the dashboard (issue 14; README "Dashboard"): a study of
+// Benchmark of the dashboard (docs/benchmarks/dashboard.md): a study of
 // 100 000 stored evaluations, written directly through the store API, and
 // the real hevsize-server --http-listen on loopback.
 //

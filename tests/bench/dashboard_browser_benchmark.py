@@ -5,7 +5,7 @@ each request the page made (Server-Timing, through the Performance API).
 
     python3 tests/bench/dashboard_browser_benchmark.py http://127.0.0.1:PORT STUDY_ID [LOADS]
 
-Run by build/tests/dashboard_benchmark --browser THIS_FILE (README "Dashboard").
+Run by build/tests/dashboard_benchmark --browser THIS_FILE (docs/benchmarks/dashboard.md).
 """
 
 import shutil

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
 // Rendering the study figures of hevsize_figures with 100 000 evaluations
-// (issue 14): a synthetic finished study (seeded SplitMix64: 8 variables
+// (docs/benchmarks/figures-rendering.md): a synthetic finished study (seeded SplitMix64: 8 variables
 // uniform in their bounds, 1 in 7 designs infeasible, a quadratic objective
 // plus noise, a full quadratic response surface over the 8 variables, 30 SQP
 // iterations), rendered with the default FigureOptions (max_points 2000).

@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Scale-out benchmark (README "Scale-out"): the wall time of one sizing study
+// Scale-out benchmark (docs/benchmarks/scaling.md): the wall time of one sizing study
 // on the real binaries -- the server alone, and a coordinator with 1, 2, 4
 // evaluator processes (hevsize-server --role evaluator --workers 1) -- plus
 // the cost of one remote evaluation (serialization + loopback gRPC) and the

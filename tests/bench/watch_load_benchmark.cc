@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Load benchmark of the sizing server (issue 12): the real hevsize-server on
+// Load benchmark of the sizing server (docs/benchmarks/watch-load.md): the real hevsize-server on
 // loopback, one long study running, N concurrent open WatchStudy streams on
 // it (spread over a few channels; the client side uses the callback API, so
 // the benchmark itself holds no thread per stream), and E clients calling
@@ -11,7 +11,7 @@
 //   build/tests/watch_load_benchmark [--watches 1000] [--evaluators 16]
 //                                    [--calls 300] [--channels 8] [--doe 20000]
 //                                    [--builtin-study 1]
-// A command that prints figures (README, "Server": the figures, before and
+// A command that prints figures (docs/benchmarks/watch-load.md: the figures, before and
 // after WatchStudy moved to the callback API).
 #include <dirent.h>
 

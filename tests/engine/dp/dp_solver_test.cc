@@ -1355,11 +1355,12 @@ TEST(DpSolverCancellationRaceTest, CancelFromAnotherThreadMidSolveNeverDeadlocks
 
 // A short urban cycle (630 s, a stop every ~45-60 s, peaks 30-50 km/h): the
 // cycle on which the default grid lost about one SOC cell before the
-// boundary extension (issue 10; tools/dp_accuracy.py, README "DP boundary
-// bias"). Baseline: 609.06 g at 0.0025 against 604.31 g at 0.0003125
+// boundary extension (tools/dp_accuracy.py;
+// docs/benchmarks/dp-boundary-bias.md). Baseline: 609.06 g at 0.0025 against 604.31 g at 0.0003125
 // (+0.79 %) before, 606.86 g (+0.42 %) after. The rest is the interpolation's
-// smoothing of the terminal kink (README), not a boundary loss: the bound
-// asserted here is 0.5 %, the issue's 0.25 % is NOT met on this cycle.
+// smoothing of the terminal kink (docs/benchmarks/numerical-diffusion.md), not a
+// boundary loss: the bound asserted here is 0.5 %; the 0.25 % target is NOT met
+// on this cycle.
 DriveCycle ShortUrban() {
   const double peaks_kmh[5] = {30, 40, 50, 35, 45};
   std::vector<double> v(5, 0.0);
