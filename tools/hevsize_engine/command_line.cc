@@ -100,19 +100,9 @@ struct Parsed {
   std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
 };
 
-std::unique_ptr<Parsed> MakeApp() {
-  auto p = std::make_unique<Parsed>();
-  p->app = std::make_unique<CLI::App>("hevsize-engine: the offline tool of hevsize (no server). Sizing of a heavy "
-                                      "parallel hybrid truck: performance checks, the DP of one design, a sizing "
-                                      "study.\nExit codes: 0 success, 2 bad input (a one-line message on stderr).",
-                                      "hevsize-engine");
-  CLI::App& app = *p->app;
-  app.set_version_flag("--version", std::string("hevsize-engine ") + kVersion);
-  app.require_subcommand(0, 1);
-  app.allow_extras();
-
-  // performance
-  CLI::App* perf = app.add_subcommand("performance", "performance constraints and feasibility of one or more designs");
+// performance: the constraints and feasibility of one or more designs.
+void AddPerformanceCommand(CLI::App* app, Parsed* p) {
+  CLI::App* perf = app->add_subcommand("performance", "performance constraints and feasibility of one or more designs");
   perf->add_option("--design", p->performance.designs,
                    "SPEC (repeatable, side by side): baseline, paper-optimum or k=v,... over the baseline (keys "
                    "mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0); default baseline");
@@ -120,16 +110,20 @@ std::unique_ptr<Parsed> MakeApp() {
       ->capture_default_str();
   AddModelFlags(perf, &p->performance.model);
   perf->add_flag("--json", p->performance.json, "one JSON document on stdout");
-  p->commands.push_back({perf, [q = p.get()] { return RunPerformance(q->performance); }});
+  p->commands.push_back({perf, [q = p] { return RunPerformance(q->performance); }});
+}
 
-  // cycle-stats
-  CLI::App* stats = app.add_subcommand("cycle-stats", "statistics of a drive cycle (CSV time_s,speed_mps[,grade])");
+// cycle-stats: the statistics of drive cycles.
+void AddCycleStatsCommand(CLI::App* app, Parsed* p) {
+  CLI::App* stats = app->add_subcommand("cycle-stats", "statistics of a drive cycle (CSV time_s,speed_mps[,grade])");
   stats->add_option("FILE", p->cycle_stats.files, "the cycle CSV, or builtin");
   stats->add_flag("--json", p->cycle_stats.json, "one JSON document on stdout");
-  p->commands.push_back({stats, [q = p.get()] { return RunCycleStats(q->cycle_stats); }});
+  p->commands.push_back({stats, [q = p] { return RunCycleStats(q->cycle_stats); }});
+}
 
-  // fit-engine
-  CLI::App* fit = app.add_subcommand(
+// fit-engine: the Willans coefficients of a fuel map.
+void AddFitEngineCommand(CLI::App* app, Parsed* p) {
+  CLI::App* fit = app->add_subcommand(
       "fit-engine", "least-squares Willans coefficients of a fuel map (speed rpm, torque N*m, fuel g/h)");
   fit->add_option("MAP", p->fit_engine.files, "the fuel map CSV");
   p->displacement_opt =
@@ -144,13 +138,15 @@ std::unique_ptr<Parsed> MakeApp() {
       ->check(FiniteRange(0, kInf, /*open_low=*/true))
       ->capture_default_str();
   fit->add_flag("--json", p->fit_engine.json, "one JSON document on stdout");
-  p->commands.push_back({fit, [q = p.get()] {
+  p->commands.push_back({fit, [q = p] {
                            if (q->displacement_opt->count() > 0) q->fit_engine.displacement_l = q->displacement_l;
                            return RunFitEngine(q->fit_engine);
                          }});
+}
 
-  // evaluate
-  CLI::App* eval = app.add_subcommand(
+// evaluate: the performance check, then the DP of one design.
+void AddEvaluateCommand(CLI::App* app, Parsed* p) {
+  CLI::App* eval = app->add_subcommand(
       "evaluate", "performance check, then the DP: fuel (g, L/100 km, mpg), shifts, final SOC, wall time");
   AddDesignAndCycle(eval, &p->evaluate.design, &p->evaluate.cycle);
   AddModelFlags(eval, &p->evaluate.model);
@@ -160,10 +156,12 @@ std::unique_ptr<Parsed> MakeApp() {
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
   eval->add_flag("--error-estimate,!--no-error-estimate", p->evaluate.error_estimate,
                  "estimate the fuel's grid error by a second solve at twice --soc-step (default on; about +50 % time)");
-  p->commands.push_back({eval, [q = p.get()] { return RunEvaluate(q->evaluate); }});
+  p->commands.push_back({eval, [q = p] { return RunEvaluate(q->evaluate); }});
+}
 
-  // trace
-  CLI::App* trace = app.add_subcommand(
+// trace: the achievable trace of one design.
+void AddTraceCommand(CLI::App* app, Parsed* p) {
+  CLI::App* trace = app->add_subcommand(
       "trace", "achievable trace (full power until back on the schedule): distance shortfall, largest speed "
                "deficit, seconds at full power, within the 1 % bound or not");
   AddDesignAndCycle(trace, &p->trace.design, &p->trace.cycle);
@@ -171,10 +169,12 @@ std::unique_ptr<Parsed> MakeApp() {
   trace->add_option("--trajectory", p->trace.trajectory,
                     "write time_s,scheduled_speed_mps,achieved_speed_mps as CSV to this file");
   trace->add_flag("--json", p->trace.json, "one JSON document on stdout");
-  p->commands.push_back({trace, [q = p.get()] { return RunTrace(q->trace); }});
+  p->commands.push_back({trace, [q = p] { return RunTrace(q->trace); }});
+}
 
-  // convergence
-  CLI::App* conv = app.add_subcommand("convergence", "DP fuel for a sequence of refined grids");
+// convergence: the DP fuel on a sequence of refined grids.
+void AddConvergenceCommand(CLI::App* app, Parsed* p) {
+  CLI::App* conv = app->add_subcommand("convergence", "DP fuel for a sequence of refined grids");
   AddDesignAndCycle(conv, &p->convergence.design, &p->convergence.cycle);
   AddModelFlags(conv, &p->convergence.model);
   AddDpFlags(conv, &p->convergence.dp);
@@ -183,10 +183,12 @@ std::unique_ptr<Parsed> MakeApp() {
   conv->add_option("--control-counts", p->convergence.control_counts,
                    "comma-separated torque-control counts, each in [2, 1001]; default: --controls");
   conv->add_flag("--json", p->convergence.json, "one JSON document on stdout");
-  p->commands.push_back({conv, [q = p.get()] { return RunConvergence(q->convergence); }});
+  p->commands.push_back({conv, [q = p] { return RunConvergence(q->convergence); }});
+}
 
-  // line-scan
-  CLI::App* scan = app.add_subcommand(
+// line-scan: the DP fuel along a line in one design variable.
+void AddLineScanCommand(CLI::App* app, Parsed* p) {
+  CLI::App* scan = app->add_subcommand(
       "line-scan", "DP fuel along a line in one normalized variable: the grid noise behind fd_step");
   AddDesignAndCycle(scan, &p->line_scan.design, &p->line_scan.cycle);
   AddModelFlags(scan, &p->line_scan.model);
@@ -204,10 +206,12 @@ std::unique_ptr<Parsed> MakeApp() {
       ->check(FiniteRange(0, 0.1, /*open_low=*/true))
       ->capture_default_str();
   scan->add_flag("--json", p->line_scan.json, "one JSON document on stdout");
-  p->commands.push_back({scan, [q = p.get()] { return RunLineScan(q->line_scan); }});
+  p->commands.push_back({scan, [q = p] { return RunLineScan(q->line_scan); }});
+}
 
-  // study
-  CLI::App* study = app.add_subcommand(
+// study: a sizing study (DOE, then the optimizer).
+void AddStudyCommand(CLI::App* app, Parsed* p) {
+  CLI::App* study = app->add_subcommand(
       "study", "a sizing study: optimal Latin hypercube, then SQP; Table 3 and the effect Pareto");
   study->add_option("--spec", p->study.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for hevsize submit (cycles[].name: builtin, a name under "
                     "--cycles-dir, or a CSV path); default: the built-in defaults");
@@ -238,7 +242,7 @@ std::unique_ptr<Parsed> MakeApp() {
   study->add_option("--out", p->study.out, "write evaluations.csv and result.json (the StudyResult in proto3 JSON) into this directory");
   study->add_flag("--json", p->study.json, "the result as one JSON document on stdout: a hevsize.v1.StudyResult in proto3 JSON");
   study->add_flag("--quiet", p->study.quiet, "no progress bar on stderr");
-  p->commands.push_back({study, [q = p.get()] {
+  p->commands.push_back({study, [q = p] {
                            if (q->doe_opt->count() > 0) q->study.doe = q->doe;
                            if (q->seed_opt->count() > 0) q->study.seed = q->seed;
                            if (q->optimizer_opt->count() > 0) q->study.optimizer = q->optimizer;
@@ -246,9 +250,11 @@ std::unique_ptr<Parsed> MakeApp() {
                            if (q->objective_opt->count() > 0) q->study.objective = q->objective;
                            return RunStudyCommand(q->study);
                          }});
+}
 
-  // pareto
-  CLI::App* pareto = app.add_subcommand(
+// pareto: the fuel-cost Pareto front.
+void AddParetoCommand(CLI::App* app, Parsed* p) {
+  CLI::App* pareto = app->add_subcommand(
       "pareto", "the fuel-cost Pareto front by the epsilon-constraint method: the fuel study, the cheapest "
                 "feasible design, then fuel minimized under an even sweep of retail-cost bounds");
   pareto->add_option("--spec", p->pareto.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for study; default: the "
@@ -271,8 +277,29 @@ std::unique_ptr<Parsed> MakeApp() {
                    "one JSON document on stdout: {\"front\": [{\"design\", \"l_per_100km\", \"retail_cost_usd\", "
                    "\"tco_usd\", \"feasible\", ...}], ...}");
   pareto->add_flag("--quiet", p->pareto.quiet, "no progress on stderr");
-  p->commands.push_back({pareto, [q = p.get()] { return RunParetoCommand(q->pareto); }});
+  p->commands.push_back({pareto, [q = p] { return RunParetoCommand(q->pareto); }});
+}
 
+std::unique_ptr<Parsed> MakeApp() {
+  auto p = std::make_unique<Parsed>();
+  p->app = std::make_unique<CLI::App>("hevsize-engine: the offline tool of hevsize (no server). Sizing of a heavy "
+                                      "parallel hybrid truck: performance checks, the DP of one design, a sizing "
+                                      "study.\nExit codes: 0 success, 2 bad input (a one-line message on stderr).",
+                                      "hevsize-engine");
+  CLI::App& app = *p->app;
+  app.set_version_flag("--version", std::string("hevsize-engine ") + kVersion);
+  app.require_subcommand(0, 1);
+  app.allow_extras();
+
+  AddPerformanceCommand(&app, p.get());
+  AddCycleStatsCommand(&app, p.get());
+  AddFitEngineCommand(&app, p.get());
+  AddEvaluateCommand(&app, p.get());
+  AddTraceCommand(&app, p.get());
+  AddConvergenceCommand(&app, p.get());
+  AddLineScanCommand(&app, p.get());
+  AddStudyCommand(&app, p.get());
+  AddParetoCommand(&app, p.get());
   for (auto& [sub, run] : p->commands) sub->allow_extras();
   return p;
 }
