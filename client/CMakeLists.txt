@@ -1,6 +1,7 @@
 # The command-line client `hevsize`: invocation (channel, deadlines, retries),
 # render (replies as text, CSV, JSON), watch (the reconnecting stream) and
-# commands (CLI11 command line, inputs, the commands) and report (the files of
+# commands (CLI11 command line, inputs, the commands; the study and the
+# evaluation commands in commands_study.cc and commands_evaluations.cc) and report (the files of
 # `hevsize report`, drawn by hevsize_figures) as a library unit-tested
 # in tests/client, and main. It links no server code: the proto<->engine seam
 # (api/, hevsize_api) is shared with the server.
@@ -18,6 +19,8 @@ add_library(hevsize_client_lib STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/render.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/watch.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/commands.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands_study.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands_evaluations.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/report.cc)
 target_link_libraries(hevsize_client_lib PUBLIC hevsize_client_channel hevsize_proto hevsize_api hevsize_report hevsize_figures gRPC::grpc++ hevsize_cli_validators)
 

@@ -4,57 +4,33 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
-#include <algorithm>
-#include <array>
 #include <cctype>
 #include <cerrno>
-#include <charconv>
-#include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <random>
 #include <sstream>
 
-#include "client/credentials.h"
-#include "client/report.h"
-#include "client/render.h"
-#include "tools/cli/validators.h"
-#include "client/watch.h"
-#include "engine/common/format.h"
-#include "engine/common/json.h"
-#include "engine/common/version.h"
-#include "engine/powertrain/design_variables.h"
 #include "api/convert.h"
 #include "api/proto_json.h"
+#include "client/credentials.h"
+#include "client/render.h"
+#include "client/session.h"
+#include "engine/common/format.h"
+#include "engine/common/version.h"
+#include "engine/powertrain/design_variables.h"
+#include "tools/cli/validators.h"
 
 namespace hevsize::client {
 
 namespace v1 = hevsize::v1;
 
-namespace {
-
-constexpr int kMaxRequestIdChars = 128;           // SubmitStudyRequest.request_id
-constexpr size_t kMaxCycleCsvBytes = 4u << 20;    // PutCycleRequest.csv
-constexpr size_t kMaxDesignsFileBytes = 64u << 20;
-constexpr int kLookupBatch = 1000;                // LookupDesignsRequest allows 10000
-constexpr int kListPageSize = 1000;               // ListEvaluationsRequest maximum
-
 std::string Lower(std::string_view s) {
   std::string out(s);
   for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return out;
-}
-
-std::string Trim(std::string_view s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
 }
 
 StatusOr<std::string> ReadFile(const std::string& path, size_t max_bytes, const std::string& what) {
@@ -71,6 +47,10 @@ StatusOr<std::string> ReadFile(const std::string& path, size_t max_bytes, const 
   if (in.bad()) return InvalidArgumentError(what + ": error reading '" + path + "'");
   return text;
 }
+
+namespace {
+
+constexpr size_t kMaxCycleCsvBytes = 4u << 20;  // PutCycleRequest.csv
 
 // ---------------------------------------------------------------------------
 // The command line (CLI11).
@@ -368,74 +348,8 @@ std::string HelpText(const std::string& command) {
 }
 
 // ---------------------------------------------------------------------------
-// Inputs
-
-StatusOr<v1::DesignVariables> ParseDesign(std::string_view text) {
-  HEVSIZE_ASSIGN_OR_RETURN(const engine::DesignVariables d, engine::ParseDesignArgument(text));
-  return api::DesignToProto(d);
-}
-
-StatusOr<std::vector<v1::DesignVariables>> ParseDesignList(const std::vector<std::string>& design_flags,
-                                                           std::string_view file_text, std::string_view file_name) {
-  std::vector<v1::DesignVariables> out;
-  for (const std::string& t : design_flags) {
-    auto d = ParseDesign(t);
-    if (!d.ok()) return InvalidArgumentError("--design '" + t + "': " + d.status().message());
-    out.push_back(*d);
-  }
-  size_t line_no = 0;
-  size_t pos = 0;
-  while (pos < file_text.size()) {
-    size_t end = file_text.find('\n', pos);
-    if (end == std::string_view::npos) end = file_text.size();
-    ++line_no;
-    const std::string line = Trim(file_text.substr(pos, end - pos));
-    pos = end + 1;
-    if (line.empty() || line[0] == '#') continue;
-    auto d = ParseDesign(line);
-    if (!d.ok()) {
-      return InvalidArgumentError(std::string(file_name) + ":" + std::to_string(line_no) + ": " + d.status().message());
-    }
-    out.push_back(*d);
-  }
-  if (out.empty()) return InvalidArgumentError("no design given (--design SPEC or --designs-file FILE)");
-  return out;
-}
-
-StatusOr<std::vector<v1::CycleRef>> ParseCycleFlags(const std::vector<std::string>& values) {
-  std::vector<v1::CycleRef> out;
-  for (const std::string& v : values) {
-    std::string name = v;
-    double weight = 1;
-    if (const size_t colon = v.rfind(':'); colon != std::string::npos) {
-      name = v.substr(0, colon);
-      const std::string w = v.substr(colon + 1);
-      const auto r = std::from_chars(w.data(), w.data() + w.size(), weight);
-      if (w.empty() || r.ec != std::errc() || r.ptr != w.data() + w.size() || !std::isfinite(weight) ||
-          !(weight > 0)) {
-        return InvalidArgumentError("--cycle '" + v + "': the weight '" + w + "' is not a positive number");
-      }
-    }
-    const Status s = api::ValidateCycleName(name, "--cycle");
-    if (!s.ok()) return s;
-    v1::CycleRef ref;
-    ref.set_name(name);
-    ref.set_weight(weight);
-    out.push_back(ref);
-  }
-  return out;
-}
-
-StatusOr<v1::StudyState> ParseStudyState(std::string_view text) {
-  const std::string t = Lower(text);
-  if (t == "queued") return v1::STUDY_STATE_QUEUED;
-  if (t == "running") return v1::STUDY_STATE_RUNNING;
-  if (t == "succeeded") return v1::STUDY_STATE_SUCCEEDED;
-  if (t == "failed") return v1::STUDY_STATE_FAILED;
-  if (t == "cancelled") return v1::STUDY_STATE_CANCELLED;
-  return InvalidArgumentError("--state = '" + std::string(text) +
-                              "' is not one of queued, running, succeeded, failed, cancelled");
-}
+// Inputs (the study's in commands_study.cc, the evaluations' in
+// commands_evaluations.cc)
 
 std::string DeriveCycleName(std::string_view path) {
   const size_t slash = path.find_last_of('/');
@@ -449,553 +363,77 @@ std::string DeriveCycleName(std::string_view path) {
   return name.empty() ? "cycle" : name;
 }
 
-std::string GenerateRequestId() {
-  std::array<unsigned char, 16> bytes{};
-  bool ok = false;
-  if (std::FILE* f = std::fopen("/dev/urandom", "rb"); f != nullptr) {
-    ok = std::fread(bytes.data(), 1, bytes.size(), f) == bytes.size();
-    std::fclose(f);
-  }
-  if (!ok) {
-    std::random_device rd;
-    for (unsigned char& b : bytes) b = static_cast<unsigned char>(rd());
-  }
-  bytes[6] = static_cast<unsigned char>((bytes[6] & 0x0f) | 0x40);  // version 4
-  bytes[8] = static_cast<unsigned char>((bytes[8] & 0x3f) | 0x80);  // RFC 4122 variant
-  static const char kHex[] = "0123456789abcdef";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); ++i) {
-    if (i == 4 || i == 6 || i == 8 || i == 10) out += '-';
-    out += kHex[bytes[i] >> 4];
-    out += kHex[bytes[i] & 0xf];
-  }
-  return out;
-}
-
-Status CheckSpecForService(const v1::StudySpec& spec, std::string_view source) {
-  const std::string src(source);
-  for (int i = 0; i < spec.cycles_size(); ++i) {
-    const std::string& c = spec.cycles(i).name();
-    if (!api::ValidateCycleName(c, "cycle").ok()) {
-      return InvalidArgumentError(src + ": cycles[" + std::to_string(i) + "].name = '" + c +
-                                  "' is not a stored cycle name ([a-z0-9_-]{1,64}); upload the file first "
-                                  "(hevsize upload-cycle " +
-                                  c + ") and refer to it as \"" + DeriveCycleName(c) + "\"");
-    }
-  }
-  return OkStatus();
-}
-
-StatusOr<v1::StudySpec> ReadSpecForService(std::string_view text, std::string_view source) {
-  HEVSIZE_ASSIGN_OR_RETURN(v1::StudySpec spec, api::StudySpecFromJsonText(text, source));
-  HEVSIZE_RETURN_IF_ERROR(CheckSpecForService(spec, source));
-  const StatusOr<engine::StudySpec> checked = api::StudySpecFromProto(spec);
-  if (!checked.ok()) {
-    const std::string& m = checked.status().message();
-    const std::string src(source);
-    return InvalidArgumentError(m.rfind(src, 0) == 0 ? m : src + ": " + m);
-  }
-  return spec;
-}
-
-StatusOr<SubmitDocument> ReadSubmitDocument(std::string_view text, std::string_view source) {
-  SubmitDocument doc;
-  // A document with a top-level "spec" is a Study (or a SubmitStudyRequest,
-  // whose fields are a subset of the Study's); anything else is a spec.
-  const StatusOr<Json> json = ParseJson(text, source);
-  const bool wrapped = json.ok() && json->is_object() && json->Find("spec") != nullptr;
-  if (!wrapped) {
-    HEVSIZE_ASSIGN_OR_RETURN(doc.spec, ReadSpecForService(text, source));
-    return doc;
-  }
-  v1::Study study;
-  HEVSIZE_RETURN_IF_ERROR(api::MessageFromJsonText(text, source, &study));
-  const std::string spec_source = std::string(source) + ": spec";
-  HEVSIZE_ASSIGN_OR_RETURN(doc.spec, ReadSpecForService(api::MessageToJsonText(study.spec()), spec_source));
-  doc.request_id = study.request_id();
-  return doc;
-}
-
 // ---------------------------------------------------------------------------
-// Running
+// Running (the study commands in commands_study.cc, the evaluation commands
+// in commands_evaluations.cc)
 
-namespace {
+int Session::Run() {
+  const std::string& c = inv_.command;
+  if (c == "submit") return Submit();
+  if (c == "status") return StatusCommand();
+  if (c == "list") return List();
+  if (c == "watch") return Watch(Arg(0));
+  if (c == "cancel") return Cancel();
+  if (c == "evaluate") return Evaluate();
+  if (c == "lookup") return Lookup();
+  if (c == "export") return Export();
+  if (c == "report") return Report();
+  if (c == "cycles") return Cycles();
+  if (c == "info") return Info();
+  if (c == "upload-cycle") return UploadCycle();
+  return BadInput(InvalidArgumentError("unknown command '" + c + "'"));
+}
 
-class Session {
- public:
-  Session(const CommandLine& inv, v1::SizingService::StubInterface& stub, std::ostream& out, std::ostream& err,
-          bool err_is_tty)
-      : inv_(inv), caller_(stub, inv.timeout_s), out_(out), err_(err), tty_(err_is_tty) {}
+int Session::BadInput(const Status& s) {
+  err_ << "hevsize: " << OneLine(s.message()) << "\n";
+  return kExitBadInput;
+}
 
-  int Run() {
-    const std::string& c = inv_.command;
-    if (c == "submit") return Submit();
-    if (c == "status") return StatusCommand();
-    if (c == "list") return List();
-    if (c == "watch") return Watch(Arg(0));
-    if (c == "cancel") return Cancel();
-    if (c == "evaluate") return Evaluate();
-    if (c == "lookup") return Lookup();
-    if (c == "export") return Export();
-    if (c == "report") return Report();
-    if (c == "cycles") return Cycles();
-    if (c == "info") return Info();
-    if (c == "upload-cycle") return UploadCycle();
-    return BadInput(InvalidArgumentError("unknown command '" + c + "'"));
+int Session::Fail(const grpc::Status& s) {
+  err_ << FormatRpcError(s);
+  if (IsRetryableCode(s.error_code())) {
+    const int tries = caller_.tries();
+    err_ << " [server " << inv_.server << ", " << tries << (tries == 1 ? " try" : " tries");
+    if (s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+      err_ << " of " << ShortestDouble(inv_.timeout_s) << " s each; a fresh DP run may need a longer --timeout";
+    }
+    err_ << "]";
   }
+  err_ << "\n";
+  return ExitCodeForStatus(s.error_code());
+}
 
- private:
-  const std::string& Arg(size_t i) const { return inv_.args[i]; }
+void Session::PrintJson(const google::protobuf::Message& m) { out_ << api::MessageToJsonText(m); }
 
-  int BadInput(const Status& s) {
-    err_ << "hevsize: " << OneLine(s.message()) << "\n";
-    return kExitBadInput;
+int Session::Cycles() {
+  return CallAndPrint(&v1::SizingService::StubInterface::ListCycles, v1::ListCyclesRequest(), &CyclesTable);
+}
+
+int Session::Info() {
+  return CallAndPrint(&v1::SizingService::StubInterface::GetServerInfo, v1::GetServerInfoRequest(),
+                      &ServerInfoText);
+}
+
+int Session::UploadCycle() {
+  const std::string& path = Arg(0);
+  auto csv = ReadFile(path, kMaxCycleCsvBytes, "upload-cycle");
+  if (!csv.ok()) return BadInput(csv.status());
+  v1::PutCycleRequest request;
+  request.set_name(inv_.name ? *inv_.name : DeriveCycleName(path));
+  if (Status s = api::ValidateCycleName(request.name(), "--name"); !s.ok()) return BadInput(s);
+  request.set_csv(std::move(*csv));
+  v1::Cycle cycle;
+  if (grpc::Status s = Call(&v1::SizingService::StubInterface::PutCycle, request, &cycle); !s.ok()) return Fail(s);
+  if (inv_.json) {
+    PrintJson(cycle);
+  } else {
+    out_ << "cycle " << cycle.name() << " (" << cycle.source() << "): " << cycle.samples() << " samples, "
+         << FormatDuration(cycle.duration_s()) << ", " << FixedDouble(cycle.distance_km(), 3) << " km, max "
+         << FixedDouble(cycle.max_speed_kmh(), 1) << " km/h, mean " << FixedDouble(cycle.mean_speed_kmh(), 2)
+         << " km/h, hash " << cycle.content_hash() << "\n";
   }
-
-  int Fail(const grpc::Status& s) {
-    err_ << FormatRpcError(s);
-    if (IsRetryableCode(s.error_code())) {
-      const int tries = caller_.tries();
-      err_ << " [server " << inv_.server << ", " << tries << (tries == 1 ? " try" : " tries");
-      if (s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
-        err_ << " of " << ShortestDouble(inv_.timeout_s) << " s each; a fresh DP run may need a longer --timeout";
-      }
-      err_ << "]";
-    }
-    err_ << "\n";
-    return ExitCodeForStatus(s.error_code());
-  }
-
-  template <typename Request, typename Response>
-  grpc::Status Call(grpc::Status (v1::SizingService::StubInterface::*method)(grpc::ClientContext*, const Request&,
-                                                                             Response*),
-                    const Request& request, Response* response) {
-    return caller_.Call(method, request, response);
-  }
-
-  void PrintJson(const google::protobuf::Message& m) { out_ << api::MessageToJsonText(m); }
-
-  v1::ModelSelection ModelFlags() const {
-    v1::ModelSelection m;
-    m.set_profile(inv_.profile);
-    m.set_payload_kg(inv_.payload_kg);
-    return m;
-  }
-
-  v1::DpSettings DpFlags() const {
-    v1::DpSettings dp;
-    dp.set_soc_step(inv_.soc_step.value_or(0));
-    dp.set_torque_controls(inv_.controls.value_or(0));
-    if (inv_.beta) dp.set_shift_penalty_g(*inv_.beta);
-    if (inv_.min_span_cells) dp.set_min_span_cells(*inv_.min_span_cells);
-    return dp;
-  }
-
-  int Submit() {
-    const std::string& path = Arg(0);
-    auto text = ReadFile(path, kMaxDesignsFileBytes, "submit");
-    if (!text.ok()) return BadInput(text.status());
-    auto doc = ReadSubmitDocument(*text, path);
-    if (!doc.ok()) return BadInput(doc.status());
-
-    v1::SubmitStudyRequest request;
-    request.set_request_id(inv_.request_id             ? *inv_.request_id
-                           : !doc->request_id.empty() ? doc->request_id
-                                                      : GenerateRequestId());
-    if (request.request_id().empty() || request.request_id().size() > kMaxRequestIdChars) {
-      return BadInput(InvalidArgumentError("--request-id must have 1 to " + std::to_string(kMaxRequestIdChars) +
-                                           " characters"));
-    }
-    *request.mutable_spec() = std::move(doc->spec);
-    v1::Study study;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::SubmitStudy, request, &study); !s.ok()) {
-      return Fail(s);
-    }
-    if (inv_.watch) {
-      if (!inv_.json) out_ << study.id() << "\n" << std::flush;
-      return Watch(study.id());
-    }
-    if (inv_.json) {
-      PrintJson(study);
-    } else {
-      out_ << study.id() << "\n";
-    }
-    return kExitOk;
-  }
-
-  int StatusCommand() {
-    v1::GetStudyRequest request;
-    request.set_id(Arg(0));
-    v1::Study study;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::GetStudy, request, &study); !s.ok()) return Fail(s);
-    if (inv_.json) {
-      PrintJson(study);
-    } else {
-      out_ << StudyStatusText(study);
-    }
-    return kExitOk;
-  }
-
-  int List() {
-    v1::ListStudiesRequest request;
-    if (inv_.state) {
-      auto state = ParseStudyState(*inv_.state);
-      if (!state.ok()) return BadInput(state.status());
-      request.set_state(*state);
-    }
-    request.set_page_size(inv_.page_size);
-    request.set_page_token(inv_.page_token);
-    request.set_owner(inv_.owner);
-    const bool all = inv_.all;
-    v1::ListStudiesResponse combined;
-    while (true) {
-      v1::ListStudiesResponse page;
-      if (grpc::Status s = Call(&v1::SizingService::StubInterface::ListStudies, request, &page); !s.ok()) {
-        return Fail(s);
-      }
-      for (v1::Study& st : *page.mutable_studies()) *combined.add_studies() = std::move(st);
-      combined.set_next_page_token(page.next_page_token());
-      if (!all || page.next_page_token().empty()) break;
-      if (page.next_page_token() == request.page_token()) {
-        return Fail(grpc::Status(grpc::StatusCode::INTERNAL, "the server returned the same page token twice"));
-      }
-      request.set_page_token(page.next_page_token());
-    }
-    if (inv_.json) {
-      PrintJson(combined);
-      return kExitOk;
-    }
-    out_ << StudiesTable({combined.studies().begin(), combined.studies().end()});
-    if (!combined.next_page_token().empty()) {
-      err_ << "hevsize: more studies: --all, or --page-token " << combined.next_page_token() << "\n";
-    }
-    return kExitOk;
-  }
-
-  int Watch(const std::string& id) {
-    ProgressPrinter printer(err_, tty_);
-    const WatchAttempt attempt = StreamAttempt(caller_.stub(), id);
-    const WatchReconnectNotice notice = [&](const grpc::Status& why, int64_t after, double wait_s) {
-      printer.Note(FormatRpcError(why) + "; reconnecting after event " + std::to_string(after) + " in " +
-                   FixedDouble(wait_s, 1) + " s");
-    };
-    const WatchOutcome o = RunWatchLoop(
-        attempt, WatchPolicy{}, [&](const v1::StudyEvent& ev) { printer.Event(ev); }, MonotonicSeconds, SleepSeconds,
-        notice);
-    printer.EndLine();
-    if (!o.finished) {
-      if (o.gave_up) {
-        err_ << FormatRpcError(o.error) << " [server " << inv_.server << "; no new event for "
-             << FixedDouble(WatchPolicy{}.give_up_s, 0) << " s, giving up]\n";
-        return kExitUnreachable;
-      }
-      caller_.set_tries(o.attempts);
-      return Fail(o.error);
-    }
-    v1::GetStudyRequest request;
-    request.set_id(id);
-    v1::Study study;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::GetStudy, request, &study); !s.ok()) return Fail(s);
-    if (inv_.json) {
-      PrintJson(study);
-    } else {
-      out_ << StudyStatusText(study);
-    }
-    const v1::StudyState final_state = IsFinished(study.state()) ? study.state() : o.state;
-    return final_state == v1::STUDY_STATE_SUCCEEDED ? kExitOk : kExitStudyFailed;
-  }
-
-  int Cancel() {
-    v1::CancelStudyRequest request;
-    request.set_id(Arg(0));
-    v1::Study study;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::CancelStudy, request, &study); !s.ok()) {
-      return Fail(s);
-    }
-    if (inv_.json) {
-      PrintJson(study);
-    } else {
-      out_ << study.id() << " " << StateName(study.state()) << "\n";
-    }
-    return kExitOk;
-  }
-
-  int Evaluate() {
-    v1::EvaluateDesignRequest request;
-    auto design = ParseDesign(inv_.design);
-    if (!design.ok()) return BadInput(design.status());  // "design: bat_ah = 9 is outside ..."
-    *request.mutable_design() = *design;
-    auto cycles = ParseCycleFlags(inv_.cycles);
-    if (!cycles.ok()) return BadInput(cycles.status());
-    for (const v1::CycleRef& c : *cycles) *request.add_cycles() = c;
-    *request.mutable_dp() = DpFlags();
-    *request.mutable_model() = ModelFlags();
-    const bool trajectory = inv_.trajectory.has_value();
-    const std::string trajectory_path = inv_.trajectory.value_or("");
-    request.set_include_trajectory(trajectory);
-    // Open the output before the (possibly long) DP run, so that a bad path fails first.
-    std::ofstream trajectory_out;
-    if (trajectory) {
-      trajectory_out.open(trajectory_path, std::ios::binary | std::ios::trunc);
-      if (!trajectory_out) {
-        return BadInput(InvalidArgumentError("--trajectory: cannot write '" + trajectory_path +
-                                             "': " + std::strerror(errno)));
-      }
-    }
-    v1::DesignEvaluation e;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::EvaluateDesign, request, &e); !s.ok()) {
-      return Fail(s);
-    }
-    const int points = e.trajectory_size();
-    if (trajectory) {
-      trajectory_out << TrajectoryCsv(e);
-      trajectory_out.close();
-      if (!trajectory_out) return BadInput(InvalidArgumentError("--trajectory: write to '" + trajectory_path + "' failed"));
-      e.clear_trajectory();  // in the file, not in the printed result
-    }
-    if (inv_.json) {
-      PrintJson(e);
-    } else {
-      out_ << EvaluationText(e);
-      if (trajectory) out_ << PadRight("trajectory", 13) << points << " points -> " << trajectory_path << "\n";
-    }
-    if (trajectory && points == 0) {
-      err_ << "hevsize: warning: no trajectory (status " << EvaluationStatusName(e.status()) << "); "
-           << trajectory_path << " holds only the header\n";
-    }
-    return kExitOk;
-  }
-
-  int Lookup() {
-    std::string file_text;
-    const std::string file_name = inv_.designs_file.value_or("");
-    if (inv_.designs_file) {
-      auto text = ReadFile(file_name, kMaxDesignsFileBytes, "--designs-file");
-      if (!text.ok()) return BadInput(text.status());
-      file_text = std::move(*text);
-    }
-    auto designs = ParseDesignList(inv_.designs, file_text, file_name);
-    if (!designs.ok()) return BadInput(designs.status());
-    auto cycles = ParseCycleFlags(inv_.cycles);
-    if (!cycles.ok()) return BadInput(cycles.status());
-    const v1::DpSettings dp = DpFlags();
-
-    v1::LookupDesignsResponse combined;
-    for (size_t begin = 0; begin < designs->size(); begin += kLookupBatch) {
-      const size_t end = std::min(designs->size(), begin + kLookupBatch);
-      v1::LookupDesignsRequest request;
-      for (size_t i = begin; i < end; ++i) *request.add_designs() = (*designs)[i];
-      for (const v1::CycleRef& c : *cycles) *request.add_cycles() = c;
-      *request.mutable_dp() = dp;
-      *request.mutable_model() = ModelFlags();
-      v1::LookupDesignsResponse page;
-      if (grpc::Status s = Call(&v1::SizingService::StubInterface::LookupDesigns, request, &page); !s.ok()) {
-        return Fail(s);
-      }
-      const int n = static_cast<int>(end - begin);
-      if (page.evaluations_size() != n || page.found_size() != n) {
-        return Fail(grpc::Status(grpc::StatusCode::INTERNAL,
-                                 "LookupDesigns answered " + std::to_string(page.evaluations_size()) +
-                                     " evaluations and " + std::to_string(page.found_size()) + " flags for " +
-                                     std::to_string(n) + " designs"));
-      }
-      for (v1::DesignEvaluation& e : *page.mutable_evaluations()) *combined.add_evaluations() = std::move(e);
-      for (bool f : page.found()) combined.add_found(f);
-    }
-    if (inv_.json) {
-      PrintJson(combined);
-      return kExitOk;
-    }
-    out_ << LookupText(*designs, combined);
-    return kExitOk;
-  }
-
-  // Every stored evaluation of `study_id`, following the pages.
-  grpc::Status ListAllEvaluations(const std::string& study_id,
-                                  google::protobuf::RepeatedPtrField<v1::DesignEvaluation>* all) {
-    v1::ListEvaluationsRequest request;
-    request.set_study_id(study_id);
-    request.set_page_size(kListPageSize);
-    while (true) {
-      v1::ListEvaluationsResponse page;
-      if (grpc::Status s = Call(&v1::SizingService::StubInterface::ListEvaluations, request, &page); !s.ok()) {
-        return s;
-      }
-      for (v1::DesignEvaluation& e : *page.mutable_evaluations()) *all->Add() = std::move(e);
-      if (page.next_page_token().empty()) return grpc::Status::OK;
-      if (page.next_page_token() == request.page_token()) {
-        return grpc::Status(grpc::StatusCode::INTERNAL, "the server returned the same page token twice");
-      }
-      request.set_page_token(page.next_page_token());
-    }
-  }
-
-  // `hevsize report ID --out DIR` (report.h): the directory is checked first,
-  // then GetStudy, the stored rows when the result holds no evaluations, the
-  // baseline's and the optimum's trajectories, and the files are written.
-  int Report() {
-    const std::string& id = Arg(0);
-    const std::string& dir = inv_.report_dir;
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) return BadInput(InvalidArgumentError("--out: cannot create directory '" + dir + "': " + ec.message()));
-    const std::string probe = dir + "/.hevsize-report-probe";
-    {
-      std::ofstream f(probe, std::ios::binary | std::ios::trunc);
-      if (!f) {
-        return BadInput(InvalidArgumentError("--out: cannot write in '" + dir + "': " + std::strerror(errno)));
-      }
-    }
-    std::filesystem::remove(probe, ec);
-
-    v1::GetStudyRequest get;
-    get.set_id(id);
-    v1::Study study;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::GetStudy, get, &study); !s.ok()) return Fail(s);
-    if (Status s = CheckReportable(study); !s.ok()) {
-      return Fail(grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, s.message()));
-    }
-    std::vector<v1::DesignEvaluation> rows;
-    if (study.result().evaluations_size() == 0) {
-      google::protobuf::RepeatedPtrField<v1::DesignEvaluation> all;
-      if (grpc::Status s = ListAllEvaluations(id, &all); !s.ok()) return Fail(s);
-      rows.assign(all.begin(), all.end());
-    }
-    std::vector<ReportDesign> designs;
-    if (!inv_.no_trajectories) {
-      const v1::StudyResult& r = study.result();
-      std::vector<std::pair<std::string, v1::DesignVariables>> wanted;
-      if (r.has_baseline()) wanted.push_back({"baseline", r.baseline().design()});
-      if (r.has_optimum()) wanted.push_back({"optimum", r.optimum().design()});
-      for (const auto& [name, design] : wanted) {
-        v1::EvaluateDesignRequest request;
-        *request.mutable_design() = design;
-        if (study.spec().cycles_size() > 0) *request.add_cycles() = study.spec().cycles(0);
-        *request.mutable_dp() = study.spec().dp();
-        *request.mutable_model() = study.spec().model();
-        *request.mutable_cost() = study.spec().cost();
-        request.set_include_trajectory(true);
-        ReportDesign d;
-        d.name = name;
-        if (grpc::Status s = Call(&v1::SizingService::StubInterface::EvaluateDesign, request, &d.evaluation); !s.ok()) {
-          const int code = Fail(s);
-          err_ << "hevsize: report: the " << name << "'s trajectory needs EvaluateDesign (a submitter token); "
-               << "--no-trajectories leaves the design figures out\n";
-          return code;
-        }
-        designs.push_back(std::move(d));
-      }
-    }
-    std::vector<std::string> notes;
-    auto files = BuildReport(study, rows, designs, inv_.report, &notes);
-    if (!files.ok()) return BadInput(files.status());
-    for (const ReportFile& f : *files) {
-      const std::string path = dir + "/" + f.name;
-      std::ofstream out(path, std::ios::binary | std::ios::trunc);
-      if (!out) return BadInput(InvalidArgumentError("--out: cannot write '" + path + "': " + std::strerror(errno)));
-      out << f.content;
-      out.close();
-      if (!out) return BadInput(InvalidArgumentError("--out: write to '" + path + "' failed"));
-    }
-    for (const std::string& n : notes) err_ << "hevsize: report: not drawn: " << n << "\n";
-    if (inv_.json) {
-      Json j = Json::Object();
-      j["study"] = id;
-      j["out"] = dir;
-      Json names = Json::Array();
-      for (const ReportFile& f : *files) names.push_back(f.name);
-      j["files"] = names;
-      Json skipped = Json::Array();
-      for (const std::string& n : notes) skipped.push_back(n);
-      j["notDrawn"] = skipped;
-      out_ << j.Dump() << "\n";
-    } else {
-      for (const ReportFile& f : *files) out_ << dir << "/" << f.name << "\n";
-    }
-    err_ << "hevsize: wrote " << files->size() << " files to " << dir << "\n";
-    return kExitOk;
-  }
-
-  int Export() {
-    const bool csv = inv_.csv;
-    if (csv == inv_.json) return BadInput(InvalidArgumentError("export: give exactly one of --csv and --json"));
-    v1::ListEvaluationsResponse combined;  // every page; no next_page_token
-    google::protobuf::RepeatedPtrField<v1::DesignEvaluation>& all = *combined.mutable_evaluations();
-    if (grpc::Status s = ListAllEvaluations(Arg(0), &all); !s.ok()) return Fail(s);
-    std::string text;
-    if (csv) {
-      text = EvaluationsToCsv(all);
-    } else {
-      text = api::MessageToJsonText(combined);
-    }
-    const std::string& path = inv_.out;
-    if (path == "-") {
-      out_ << text;
-      return kExitOk;
-    }
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    if (!f) return BadInput(InvalidArgumentError("--out: cannot write '" + path + "': " + std::strerror(errno)));
-    f << text;
-    f.close();
-    if (!f) return BadInput(InvalidArgumentError("--out: write to '" + path + "' failed"));
-    err_ << "hevsize: wrote " << all.size() << " evaluations to " << path << "\n";
-    return kExitOk;
-  }
-
-  // A unary call whose reply is printed as proto3 JSON (--json) or by
-  // `render` as text.
-  template <typename Request, typename Response>
-  int CallAndPrint(grpc::Status (v1::SizingService::StubInterface::*method)(grpc::ClientContext*, const Request&,
-                                                                           Response*),
-                   const Request& request, std::string (*render)(const Response&)) {
-    Response response;
-    if (grpc::Status s = Call(method, request, &response); !s.ok()) return Fail(s);
-    if (inv_.json) {
-      PrintJson(response);
-    } else {
-      out_ << render(response);
-    }
-    return kExitOk;
-  }
-
-  int Cycles() {
-    return CallAndPrint(&v1::SizingService::StubInterface::ListCycles, v1::ListCyclesRequest(), &CyclesTable);
-  }
-
-  int Info() {
-    return CallAndPrint(&v1::SizingService::StubInterface::GetServerInfo, v1::GetServerInfoRequest(),
-                        &ServerInfoText);
-  }
-
-  int UploadCycle() {
-    const std::string& path = Arg(0);
-    auto csv = ReadFile(path, kMaxCycleCsvBytes, "upload-cycle");
-    if (!csv.ok()) return BadInput(csv.status());
-    v1::PutCycleRequest request;
-    request.set_name(inv_.name ? *inv_.name : DeriveCycleName(path));
-    if (Status s = api::ValidateCycleName(request.name(), "--name"); !s.ok()) return BadInput(s);
-    request.set_csv(std::move(*csv));
-    v1::Cycle cycle;
-    if (grpc::Status s = Call(&v1::SizingService::StubInterface::PutCycle, request, &cycle); !s.ok()) return Fail(s);
-    if (inv_.json) {
-      PrintJson(cycle);
-    } else {
-      out_ << "cycle " << cycle.name() << " (" << cycle.source() << "): " << cycle.samples() << " samples, "
-           << FormatDuration(cycle.duration_s()) << ", " << FixedDouble(cycle.distance_km(), 3) << " km, max "
-           << FixedDouble(cycle.max_speed_kmh(), 1) << " km/h, mean " << FixedDouble(cycle.mean_speed_kmh(), 2)
-           << " km/h, hash " << cycle.content_hash() << "\n";
-    }
-    return kExitOk;
-  }
-
-  const CommandLine& inv_;
-  UnaryCaller caller_;
-  std::ostream& out_;
-  std::ostream& err_;
-  const bool tty_;
-};
-
-}  // namespace
+  return kExitOk;
+}
 
 int RunCommand(const CommandLine& cl, v1::SizingService::StubInterface& stub, std::ostream& out, std::ostream& err,
                bool err_is_tty) {

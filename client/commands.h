@@ -2,9 +2,10 @@
 //
 // hevsize: the command-line client of the sizing service (hevsize.v1.SizingService,
 // proto/hevsize/v1/sizing_service.proto). main.cc only calls Main(); the
-// command line (CLI11), the local inputs and the commands live here; the RPC
-// mechanics in invocation.h, the renderings in render.h, the watch loop in
-// watch.h.
+// command line (CLI11), the local inputs and the commands live here (defined
+// in commands.cc, and by command family in commands_study.cc and
+// commands_evaluations.cc: session.h); the RPC mechanics in invocation.h,
+// the renderings in render.h, the watch loop in watch.h.
 //
 //   hevsize [--server host:port] [--json] [--timeout S]
 //           [--tls-ca FILE [--tls-cert FILE --tls-key FILE]] [--token-file FILE] COMMAND ...
