@@ -35,7 +35,7 @@ struct ServiceLimits {
   int max_watch_streams_per_caller = 1000;
 };
 
-class WatchPumpPool;  // sizing_service.cc
+class WatchPumpPool;  // watch_reactor.h
 
 class SizingServiceImpl final
     : public hevsize::v1::SizingService::WithCallbackMethod_WatchStudy<hevsize::v1::SizingService::Service> {
