@@ -56,10 +56,11 @@ target_link_libraries(hevsize_evaluation
 add_library(hevsize_study STATIC study/study_record.cc study/study_manager.cc)
 target_link_libraries(hevsize_study PUBLIC hevsize_evaluation)
 
-# rpc/: the public gRPC service, its WatchStudy reactor, the statuses its
-# handlers share and the RPC logging interceptor.
+# rpc/: the public gRPC service, its WatchStudy reactor, the readers of the
+# stored results, the statuses its handlers share and the RPC logging
+# interceptor.
 add_library(hevsize_rpc STATIC
-  rpc/sizing_service.cc rpc/watch_reactor.cc rpc/rpc_status.cc rpc/rpc_logging.cc)
+  rpc/sizing_service.cc rpc/watch_reactor.cc rpc/stored_results.cc rpc/rpc_status.cc rpc/rpc_logging.cc)
 target_compile_definitions(hevsize_rpc PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(hevsize_rpc PUBLIC hevsize_study hevsize_security)
 
