@@ -126,7 +126,8 @@ TEST(StoredResults, BytesThatAreNotAMessageAreRefused) {
       std::string("\x39\x00\x00", 3),           // improvement (7, fixed64) cut short
       std::string("\x4a\xff\xff\xff\xff\x0f", 6),  // evaluations (9): a length past the end
       std::string("\x0e", 1),                   // field 1, wire type 6
-      std::string("\x07", 1),                   // field 0
+      std::string("\x07", 1),                   // field 0, wire type 7
+      std::string("\x02\x00", 2),               // field 0, an empty length-delimited value
       std::string("\x0c", 1),                   // an end group without its start
       Group(9, 8),                              // a group ended by another field's end tag
       std::string("\x0b\x08\x01", 3),           // a group that never ends
