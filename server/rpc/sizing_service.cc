@@ -596,7 +596,11 @@ hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, co
   info.set_compiler("gcc " __VERSION__);
 #endif
   info.set_grpc_version(grpc::Version());
-  info.set_protobuf_version(google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION));
+  // GOOGLE_PROTOBUF_VERSION is major * 10^6 + minor * 10^3 + patch ("3.21.12"; the
+  // formatting of protobuf's internal VersionString).
+  constexpr int kProtobuf = GOOGLE_PROTOBUF_VERSION;
+  info.set_protobuf_version(std::to_string(kProtobuf / 1000000) + "." + std::to_string(kProtobuf / 1000 % 1000) +
+                            "." + std::to_string(kProtobuf % 1000));
   info.set_max_cycles_per_request(api::kMaxCyclesPerRequest);
   info.set_max_designs_per_lookup(kMaxDesignsPerLookup);
   info.set_max_page_size(kMaxPageSize);
