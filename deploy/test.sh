@@ -33,8 +33,8 @@ fi
 
 if [ "${HEVSIZE_SKIP_TSAN:-0}" != 1 ]; then
   TSAN_DIR="${TSAN_DIR:-$ROOT/build-tsan}"
-  TSAN_TESTS=(server_store_test server_sizing_service_test server_reliability_test server_auth_test server_tls_test
-              server_evaluator_service_test server_remote_evaluator_test
+  TSAN_TESTS=(server_store_test server_sizing_service_test server_watch_reactor_test server_reliability_test
+              server_auth_test server_tls_test server_evaluator_service_test server_remote_evaluator_test
               engine_dp_dp_threads_test engine_dp_dp_backward_pass_test engine_dp_dp_solver_test)
   cmake -S "$ROOT" -B "$TSAN_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEVSIZE_TSAN=ON \
     -DHEVSIZE_BUILD_BENCHMARKS=OFF >/dev/null
@@ -43,5 +43,5 @@ if [ "${HEVSIZE_SKIP_TSAN:-0}" != 1 ]; then
   # makes them (and so the test) fail.
   TSAN_OPTIONS="suppressions=$ROOT/tests/tsan.supp halt_on_error=1 exitcode=66" \
     ctest --test-dir "$TSAN_DIR" --output-on-failure -j 1 \
-      -R "^(server_store_test|server_sizing_service_test|server_reliability_test\.Concurrency|server_auth_test|server_tls_test|server_evaluator_service_test|server_remote_evaluator_test|engine_dp_dp_threads_test|engine_dp_dp_backward_pass_test\.DpBackwardPassTest\.(TablesAreBitIdenticalForAnyThreadCount|LateJoinerGivesTheSameTables|LateJoinerSetupOnALongCycleGivesTheSameTables)|engine_dp_dp_solver_test\.(DpSolverThreadsTest|DpSolverCancellationRaceTest|DpSolverErrorEstimateTest\.SameBitsForAnyThreadCount))"
+      -R "^(server_store_test|server_sizing_service_test|server_watch_reactor_test|server_reliability_test\.Concurrency|server_auth_test|server_tls_test|server_evaluator_service_test|server_remote_evaluator_test|engine_dp_dp_threads_test|engine_dp_dp_backward_pass_test\.DpBackwardPassTest\.(TablesAreBitIdenticalForAnyThreadCount|LateJoinerGivesTheSameTables|LateJoinerSetupOnALongCycleGivesTheSameTables)|engine_dp_dp_solver_test\.(DpSolverThreadsTest|DpSolverCancellationRaceTest|DpSolverErrorEstimateTest\.SameBitsForAnyThreadCount))"
 fi
