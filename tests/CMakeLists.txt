@@ -116,10 +116,8 @@ set(HEVSIZE_SERVER_TEST_LIBS
   common hevsize_server_common  store hevsize_store  observability hevsize_observability
   security hevsize_security  evaluation hevsize_evaluation  study hevsize_study  rpc hevsize_rpc
   http hevsize_http  app hevsize_server_app)
-# Tests that also reach a subsystem above their own, and why:
-#   store_test: a schema-1 file's evaluations are found by today's cache
-#   (EvaluationCache over the migrated store).
-set(HEVSIZE_SERVER_TEST_EXTRA_LIBS_store_test hevsize_evaluation)
+# Tests that also reach a subsystem above their own set
+# HEVSIZE_SERVER_TEST_EXTRA_LIBS_<name>, with the reason (none today).
 file(GLOB_RECURSE HEVSIZE_SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
 foreach(test_src ${HEVSIZE_SERVER_TESTS})
   get_filename_component(name ${test_src} NAME_WE)

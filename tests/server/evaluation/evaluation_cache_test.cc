@@ -26,13 +26,17 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
+#include "engine/cycle/builtin_cycle.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "server/evaluation/fingerprint.h"
+#include "server/store/sql/connection.h"
 #include "server/store/store.h"
+#include "server/store/store_schema.h"
 #include "tests/test_support.h"
 
 namespace hevsize::server {
@@ -409,6 +413,58 @@ TEST_F(EvaluationCacheTest, StoredRowRoundTripsThroughTheStore) {
   EXPECT_EQ(out[0].status, engine::DpOutcome::Status::kInfeasible);
   EXPECT_EQ(out[0].message, o.message);
   EXPECT_EQ(out[0].compute_s, 0.5);
+}
+
+// The cache keys of a file written by a version-1 server: the row of the
+// paper's baseline design on the built-in cycle, stored under the key that the
+// hand-written SHA-256 computed (pinned in sha256_test.cc), is found by
+// today's key computation under its model's fingerprint. Today's fingerprint
+// of that model is another one since issue 10 (dp.algorithm=2: the DP's
+// results changed), so the older DP's row is not reused for today's DP.
+TEST(VersionOneCacheKeysTest, StayValid) {
+  constexpr char kFingerprintV1[] = "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627";
+  constexpr char kKeyV1[] = "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898";
+  const std::string dir = hevsize::testing::MakeTempDir();
+  ASSERT_FALSE(dir.empty());
+  const std::string path = dir + "/v1.db";
+  {
+    // The file as a version-1 server wrote it: schema step 1 (never edited)
+    // and one row.
+    auto c = sql::Connection::Open(path, {sql::OpenMode::kReadWriteCreate});
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    const Status written = (*c)->ExecuteScript(absl::StrCat(
+        "PRAGMA journal_mode = WAL;", std::string(MigrationSql(0)), "PRAGMA user_version = 1;",
+        "INSERT INTO models VALUES('", kFingerprintV1, "', 'paper model', 1700000000000);",
+        "INSERT INTO evaluations VALUES('", kKeyV1, "', '", kFingerprintV1,
+        "', 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 4.769, 1, '', 30.25, 2000.5, '{}', 1.5, 1700000000001);"));
+    ASSERT_TRUE(written.ok()) << written.ToString();
+  }
+  auto store = Store::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+
+  engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
+  builtin.name = "builtin";  // as CycleRegistry names it
+  const EvaluationContext context = MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
+  EXPECT_NE(context.fingerprint, kFingerprintV1);
+  {
+    EvaluationCache cache(store->get(), 1);
+    auto today = cache.Lookup(context, {engine::BaselineDesign()});
+    ASSERT_TRUE(today.ok()) << today.status().ToString();
+    ASSERT_EQ(today->size(), 1u);
+    EXPECT_FALSE((*today)[0].has_value()) << "a row of the older DP is reused by today's";
+    EvaluationContext v1 = context;
+    v1.fingerprint = kFingerprintV1;
+    auto found = cache.Lookup(v1, {engine::BaselineDesign()});
+    ASSERT_TRUE(found.ok()) << found.status().ToString();
+    ASSERT_EQ(found->size(), 1u);
+    ASSERT_TRUE((*found)[0].has_value()) << "the v1 row is not found under its model's key";
+    EXPECT_EQ((*found)[0]->key, kKeyV1);
+    EXPECT_EQ(Bits((*found)[0]->objective), Bits(30.25));
+    EXPECT_EQ(cache.computed(), 0);
+  }
+  store->reset();
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 TEST_F(EvaluationCacheTest, ComputeLogHasExactlyOneLinePerComputedKey) {

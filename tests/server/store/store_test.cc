@@ -42,11 +42,7 @@
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
-#include "engine/cycle/builtin_cycle.h"
-#include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
-#include "engine/powertrain/model_parameters.h"
-#include "server/evaluation/evaluation_cache.h"
 #include "server/common/sha256.h"
 #include "server/store/sql/connection.h"
 #include "tests/test_support.h"
@@ -1496,42 +1492,6 @@ TEST_F(StoreTest, OwnerFilterPagesThroughOneOwnersStudies) {
     token = page.second;
   } while (!token.empty());
   EXPECT_EQ(ids, (std::vector<std::string>{"s6", "s4", "s2", "s0"}));
-}
-
-// The cache keys of a file written by a version-1 server: the row of the
-// paper's baseline design on the built-in cycle, stored under the key that the
-// hand-written SHA-256 computed (pinned in sha256_test.cc), is found by
-// today's key computation under its model's fingerprint. Today's fingerprint
-// of that model is another one since issue 10 (dp.algorithm=2: the DP's
-// results changed), so the older DP's row is not reused for today's DP.
-TEST_F(StoreTest, CacheKeysOfAVersionOneFileStayValid) {
-  constexpr char kFingerprintV1[] = "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627";
-  constexpr char kKeyV1[] = "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898";
-  const std::string rows = absl::StrCat(
-      "PRAGMA user_version = 1;",
-      "INSERT INTO models VALUES('", kFingerprintV1, "', 'paper model', 1700000000000);",
-      "INSERT INTO evaluations VALUES('", kKeyV1, "', '", kFingerprintV1,
-      "', 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 4.769, 1, '', 30.25, 2000.5, '{}', 1.5, 1700000000001);");
-  HEVSIZE_ASSERT_OK(ExecuteSqlScript(path_, std::string(kSchemaV1Sql) + rows));
-  auto store = OpenOrDie();
-  ASSERT_NE(store, nullptr);
-
-  engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
-  builtin.name = "builtin";  // as CycleRegistry names it
-  const EvaluationContext context = MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
-  EXPECT_NE(context.fingerprint, kFingerprintV1);
-  EvaluationCache cache(store.get(), 1);
-  auto today = ValueOrDie(cache.Lookup(context, {engine::BaselineDesign()}));
-  ASSERT_EQ(today.size(), 1u);
-  EXPECT_FALSE(today[0].has_value()) << "a row of the older DP is reused by today's";
-  EvaluationContext v1 = context;
-  v1.fingerprint = kFingerprintV1;
-  auto found = ValueOrDie(cache.Lookup(v1, {engine::BaselineDesign()}));
-  ASSERT_EQ(found.size(), 1u);
-  ASSERT_TRUE(found[0].has_value()) << "the v1 row is not found under its model's key";
-  EXPECT_EQ(found[0]->key, kKeyV1);
-  EXPECT_EQ(Bits(found[0]->objective), Bits(30.25));
-  EXPECT_EQ(cache.computed(), 0);
 }
 
 TEST_F(StoreTest, VersionFiveFileIsRefusedNamingBothVersions) {
