@@ -1,10 +1,10 @@
 // Copyright 2026 The hevsize Authors.
 //
-// The SQLite store (contract in store.h): the row codecs, the queries and
-// the reader pool. The seams live beside it: the SQL layer (server/store/sql/, the
-// only code that sees sqlite3.h), the schema and its migrations
-// (store_schema.h), page tokens (page_token.h) and the writer thread with its
-// batches (write_queue.h).
+// The SQLite store (contract in store.h): the queries and the reader pool.
+// The seams live beside it: the SQL layer (server/store/sql/, the only code
+// that sees sqlite3.h), the row codec generated from the field tables
+// (store_rows.h), the schema and its migrations (store_schema.h), page tokens
+// (page_token.h) and the writer thread with its batches (write_queue.h).
 //
 // Doubles. The columns holding doubles are declared ANY in STRICT tables. A
 // REAL column would not do: SQLite stores an integral REAL value as an integer
@@ -18,7 +18,8 @@
 // explicit length and read back with their byte count, so NUL bytes survive.
 //
 // created_ms. A created_ms of 0 in a write means "now": it is stored as the
-// current wall-clock time in milliseconds (the cycle registry passes 0).
+// current wall-clock time in milliseconds (the cycle registry passes 0;
+// ColumnCodec::kNowIfZero).
 //
 // Writes. A write validates its arguments in the caller's thread and hands
 // its body to the WriteQueue, which runs it in a batch transaction on the
@@ -34,27 +35,23 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <array>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <iostream>
-#include <iterator>
 #include <limits>
-#include <string_view>
 #include <utility>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
-#include "engine/common/check.h"
+#include "server/common/clock.h"
 #include "server/common/mutex.h"
 #include "server/store/page_token.h"
 #include "server/store/sql/connection.h"
 #include "server/store/sql/statement.h"
+#include "server/store/store_rows.h"
 #include "server/store/store_schema.h"
 #include "server/store/write_queue.h"
 #include "engine/common/log.h"
@@ -74,173 +71,18 @@ Status AtPath(const std::string& path, const Status& s) {
   return Status(s.code(), absl::StrCat(path, ": ", s.message()));
 }
 
-std::int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-// ---------------------------------------------------------------------------
-// Row codecs
-// ---------------------------------------------------------------------------
-
-constexpr const char* kEvaluationColumnNames[] = {
-    "key",    "fingerprint", "mot_tor",   "mot_spd", "motorp",    "vdscale",   "sscale",  "bat_num", "bat_ah",
-    "i0",     "status",      "message",   "objective", "fuel_g",  "detail",    "compute_s", "created_ms",
-    "detail_proto"};
-constexpr int kEvaluationColumnCount = static_cast<int>(std::size(kEvaluationColumnNames));
-// Columns 2..9 are the design variables, named and ordered as the engine's
-// canonical list (checked once, at the first use of the columns).
-bool DesignColumnsMatchTheEngine() {
-  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
-    if (std::string_view(kEvaluationColumnNames[2 + i]) != engine::DesignVariableInfos()[i].name) return false;
-  }
-  return true;
-}
-
-constexpr const char* kStudyColumnNames[] = {
-    "id",        "request_id", "spec",     "state",          "phase",     "iteration",     "planned",
-    "done",      "cache_hits", "computed", "infeasible",     "failed",    "has_best",      "best_key",
-    "best_objective", "elapsed_s", "last_sequence", "termination", "message", "result", "created_ms",
-    "finished_ms", "spec_proto", "result_proto", "owner"};
-constexpr int kStudyColumnCount = static_cast<int>(std::size(kStudyColumnNames));
-
-// "a.x, a.y, ..." for a table alias ("" for none).
-template <std::size_t N>
-std::string ColumnList(const char* const (&names)[N], std::string_view alias) {
-  const std::string prefix = alias.empty() ? "" : absl::StrCat(absl::string_view(alias.data(), alias.size()), ".");
-  return absl::StrJoin(std::begin(names), std::end(names), ", ",
-                       [&](std::string* out, const char* name) { absl::StrAppend(out, prefix, name); });
-}
-
-// "?1, ?2, ..., ?n".
-std::string Placeholders(int n) {
-  std::vector<std::string> out;
-  for (int i = 1; i <= n; ++i) out.push_back(absl::StrCat("?", i));
-  return absl::StrJoin(out, ", ");
-}
-
+// The column lists of the field tables (store_rows.h), built once.
 const std::string& EvaluationColumns() {
-  static const bool design_columns_ok = DesignColumnsMatchTheEngine();
-  HEVSIZE_CHECK(design_columns_ok) << "evaluations' design columns differ from DesignVariableInfos()";
-  static const std::string columns = ColumnList(kEvaluationColumnNames, "");
+  static const std::string columns = ColumnList<StoredEvaluation>();
   return columns;
 }
 const std::string& StudyColumns() {
-  static const std::string columns = ColumnList(kStudyColumnNames, "");
+  static const std::string columns = ColumnList<StoredStudy>();
   return columns;
 }
-
-// Binds an evaluation to ?1..?18 in kEvaluationColumnNames order (the legacy
-// detail column gets '').
-void BindEvaluation(Statement& s, const StoredEvaluation& e) {
-  s.BindText(1, e.key);
-  s.BindText(2, e.fingerprint);
-  const auto design = e.design.ToArray();  // ?3..?10, canonical order
-  for (int i = 0; i < engine::kNumDesignVariables; ++i) s.BindDouble(3 + i, design[i]);
-  s.BindInt(11, e.status);
-  s.BindText(12, e.message);
-  s.BindDouble(13, e.objective);
-  s.BindDouble(14, e.fuel_g);
-  s.BindText(15, "");
-  s.BindDouble(16, e.compute_s);
-  s.BindInt64(17, e.created_ms != 0 ? e.created_ms : NowMs());
-  s.BindBlob(18, e.detail);
-}
-
-// Reads the columns kEvaluationColumnNames starting at `first`.
-StoredEvaluation ReadEvaluation(const Statement& s, int first = 0) {
-  StoredEvaluation e;
-  e.key = s.ColumnText(first + 0);
-  e.fingerprint = s.ColumnText(first + 1);
-  std::array<double, engine::kNumDesignVariables> design{};
-  for (int i = 0; i < engine::kNumDesignVariables; ++i) design[i] = s.ColumnDouble(first + 2 + i);
-  e.design = engine::DesignVariables::FromArray(design);
-  e.status = s.ColumnInt(first + 10);
-  e.message = s.ColumnText(first + 11);
-  e.objective = s.ColumnDouble(first + 12);
-  e.fuel_g = s.ColumnDouble(first + 13);
-  e.legacy_detail_json = s.ColumnText(first + 14);
-  e.compute_s = s.ColumnDouble(first + 15);
-  e.created_ms = s.ColumnInt64(first + 16);
-  e.detail = s.ColumnBlob(first + 17);  // NULL (a v1 row) reads as ""
-  return e;
-}
-
-// Binds a study to ?1..?25 in kStudyColumnNames order (the legacy spec and
-// result columns get ''). An empty request_id is stored as NULL, so that
-// UNIQUE(request_id) admits any number of studies without one.
-void BindStudy(Statement& s, const StoredStudy& st) {
-  s.BindText(1, st.id);
-  if (st.request_id.empty()) {
-    s.BindNull(2);
-  } else {
-    s.BindText(2, st.request_id);
-  }
-  s.BindText(3, "");
-  s.BindInt(4, st.state);
-  s.BindInt(5, st.phase);
-  s.BindInt(6, st.iteration);
-  s.BindInt(7, st.planned);
-  s.BindInt(8, st.done);
-  s.BindInt(9, st.cache_hits);
-  s.BindInt(10, st.computed);
-  s.BindInt(11, st.infeasible);
-  s.BindInt(12, st.failed);
-  s.BindBool(13, st.has_best);
-  s.BindText(14, st.best_key);
-  s.BindDouble(15, st.best_objective);
-  s.BindDouble(16, st.elapsed_s);
-  s.BindInt64(17, st.last_sequence);
-  s.BindText(18, st.termination);
-  s.BindText(19, st.message);
-  s.BindText(20, "");
-  s.BindInt64(21, st.created_ms != 0 ? st.created_ms : NowMs());
-  s.BindInt64(22, st.finished_ms);
-  s.BindBlob(23, st.spec);
-  s.BindBlob(24, st.result);
-  s.BindText(25, st.owner);
-}
-
-StoredStudy ReadStudy(const Statement& s, int first = 0) {
-  StoredStudy st;
-  st.id = s.ColumnText(first + 0);
-  st.request_id = s.ColumnText(first + 1);  // NULL reads as ""
-  st.legacy_spec_json = s.ColumnText(first + 2);
-  st.state = s.ColumnInt(first + 3);
-  st.phase = s.ColumnInt(first + 4);
-  st.iteration = s.ColumnInt(first + 5);
-  st.planned = s.ColumnInt(first + 6);
-  st.done = s.ColumnInt(first + 7);
-  st.cache_hits = s.ColumnInt(first + 8);
-  st.computed = s.ColumnInt(first + 9);
-  st.infeasible = s.ColumnInt(first + 10);
-  st.failed = s.ColumnInt(first + 11);
-  st.has_best = s.ColumnBool(first + 12);
-  st.best_key = s.ColumnText(first + 13);
-  st.best_objective = s.ColumnDouble(first + 14);
-  st.elapsed_s = s.ColumnDouble(first + 15);
-  st.last_sequence = s.ColumnInt64(first + 16);
-  st.termination = s.ColumnText(first + 17);
-  st.message = s.ColumnText(first + 18);
-  st.legacy_result_json = s.ColumnText(first + 19);
-  st.created_ms = s.ColumnInt64(first + 20);
-  st.finished_ms = s.ColumnInt64(first + 21);
-  st.spec = s.ColumnBlob(first + 22);  // NULL (a v1 row) reads as ""
-  st.result = s.ColumnBlob(first + 23);
-  st.owner = s.ColumnText(first + 24);
-  return st;
-}
-
-constexpr const char kCycleColumns[] = "name, source, csv, content_hash, created_ms";
-
-StoredCycle ReadCycle(const Statement& s) {
-  StoredCycle c;
-  c.name = s.ColumnText(0);
-  c.source = s.ColumnText(1);
-  c.csv = s.ColumnText(2);
-  c.content_hash = s.ColumnText(3);
-  c.created_ms = s.ColumnInt64(4);
-  return c;
+const std::string& CycleColumns() {
+  static const std::string columns = ColumnList<StoredCycle>();
+  return columns;
 }
 
 // ---- validation of writes (in the caller's thread, before queueing) ----
@@ -278,9 +120,9 @@ Status ValidateStudy(const StoredStudy& s, const char* what) {
 // Stores `e` unless its key exists (the stored row wins).
 Status InsertEvaluationIfAbsent(Connection& c, const StoredEvaluation& e) {
   static const std::string sql = "INSERT OR IGNORE INTO evaluations(" + EvaluationColumns() + ") VALUES(" +
-                                 Placeholders(kEvaluationColumnCount) + ")";
+                                 Placeholders(ColumnCount<StoredEvaluation>()) + ")";
   Statement insert(c, sql);
-  BindEvaluation(insert, e);
+  BindRow(insert, e, NowUnixMs());
   Status s = insert.Run();
   if (insert.error_kind() == sql::ErrorKind::kForeignKey) {
     return NotFoundError(absl::StrCat(c.operation(), ": model fingerprint '", e.fingerprint, "' of evaluation ", e.key,
@@ -289,34 +131,11 @@ Status InsertEvaluationIfAbsent(Connection& c, const StoredEvaluation& e) {
   return s;
 }
 
-// Writes the progress columns (every column except id, request_id, the spec
-// columns, created_ms and the legacy result text); NOT_FOUND when the study
-// does not exist.
+// Writes the progress columns (ColumnSpec::progress); NOT_FOUND when the
+// study does not exist.
 Status UpdateProgress(Connection& c, const StoredStudy& p) {
-  Statement update(c,
-                   "UPDATE studies SET state = ?2, phase = ?3, iteration = ?4, planned = ?5, done = ?6, "
-                   "cache_hits = ?7, computed = ?8, infeasible = ?9, failed = ?10, has_best = ?11, best_key = ?12, "
-                   "best_objective = ?13, elapsed_s = ?14, last_sequence = ?15, termination = ?16, message = ?17, "
-                   "result_proto = ?18, finished_ms = ?19 WHERE id = ?1");
-  update.BindText(1, p.id);
-  update.BindInt(2, p.state);
-  update.BindInt(3, p.phase);
-  update.BindInt(4, p.iteration);
-  update.BindInt(5, p.planned);
-  update.BindInt(6, p.done);
-  update.BindInt(7, p.cache_hits);
-  update.BindInt(8, p.computed);
-  update.BindInt(9, p.infeasible);
-  update.BindInt(10, p.failed);
-  update.BindBool(11, p.has_best);
-  update.BindText(12, p.best_key);
-  update.BindDouble(13, p.best_objective);
-  update.BindDouble(14, p.elapsed_s);
-  update.BindInt64(15, p.last_sequence);
-  update.BindText(16, p.termination);
-  update.BindText(17, p.message);
-  update.BindBlob(18, p.result);
-  update.BindInt64(19, p.finished_ms);
+  Statement update(c, ProgressUpdateSql());
+  BindProgress(update, p);
   HEVSIZE_RETURN_IF_ERROR(update.Run());
   if (update.changes() == 0) return NotFoundError(std::string(c.operation()) + ": study '" + p.id + "' not found");
   return OkStatus();
@@ -596,7 +415,7 @@ StatusOr<std::optional<StoredEvaluation>> Store::GetEvaluation(const std::string
     static const std::string sql = "SELECT " + EvaluationColumns() + " FROM evaluations WHERE key = ?1";
     Statement query(c, sql);
     query.BindText(1, key);
-    if (query.Step()) return std::optional<StoredEvaluation>(ReadEvaluation(query));
+    if (query.Step()) return std::optional<StoredEvaluation>(ReadRow<StoredEvaluation>(query));
     if (!query.ok()) return query.status();
     return std::optional<StoredEvaluation>();
   });
@@ -611,7 +430,7 @@ StatusOr<std::vector<std::optional<StoredEvaluation>>> Store::GetEvaluations(con
     for (std::size_t i = 0; i < keys.size(); ++i) {
       Statement query(c, sql);
       query.BindText(1, keys[i]);
-      if (query.Step()) out[i] = ReadEvaluation(query);
+      if (query.Step()) out[i] = ReadRow<StoredEvaluation>(query);
       HEVSIZE_RETURN_IF_ERROR(query.status());
     }
     HEVSIZE_RETURN_IF_ERROR(c.Execute("COMMIT"));
@@ -624,7 +443,7 @@ StatusOr<std::optional<StoredStudy>> Store::GetStudy(const std::string& id) {
     static const std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE id = ?1";
     Statement query(c, sql);
     query.BindText(1, id);
-    if (query.Step()) return std::optional<StoredStudy>(ReadStudy(query));
+    if (query.Step()) return std::optional<StoredStudy>(ReadRow<StoredStudy>(query));
     if (!query.ok()) return query.status();
     return std::optional<StoredStudy>();
   });
@@ -646,7 +465,7 @@ StatusOr<std::optional<StoredStudy>> Store::FindStudyByRequestId(const std::stri
     static const std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE request_id = ?1";
     Statement query(c, sql);
     query.BindText(1, request_id);
-    if (query.Step()) return std::optional<StoredStudy>(ReadStudy(query));
+    if (query.Step()) return std::optional<StoredStudy>(ReadRow<StoredStudy>(query));
     if (!query.ok()) return query.status();
     return std::optional<StoredStudy>();
   });
@@ -678,7 +497,7 @@ StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(in
     }
     query.BindInt(4, size + 1);  // one more row tells whether another page follows
     Result out;
-    while (query.Step()) out.first.push_back(ReadStudy(query));
+    while (query.Step()) out.first.push_back(ReadRow<StoredStudy>(query));
     HEVSIZE_RETURN_IF_ERROR(query.status());
     if (static_cast<int>(out.first.size()) > size) {
       out.first.pop_back();
@@ -720,7 +539,8 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
   }
 
   // Parameters: ?1 study id, ?2..?4 the token's position, ?5 the limit.
-  static const std::string kAliased = ColumnList(kEvaluationColumnNames, "e");
+  static const std::string kAliased = ColumnList<StoredEvaluation>("e");
+  static const int kOrdinalColumn = ColumnCount<StoredEvaluation>();  // after the row's columns
   std::string sql;
   if (of_study) {
     sql = "SELECT " + kAliased +
@@ -795,8 +615,8 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
         }
         break;
       }
-      out.first.push_back(ReadEvaluation(query));
-      last_ordinal = query.ColumnInt64(kEvaluationColumnCount);
+      out.first.push_back(ReadRow<StoredEvaluation>(query));
+      last_ordinal = query.ColumnInt64(kOrdinalColumn);
     }
     HEVSIZE_RETURN_IF_ERROR(query.status());
     }  // the query is reset before COMMIT
@@ -831,7 +651,7 @@ StatusOr<std::vector<StoredStudy>> Store::ListUnfinishedStudies() {
         "SELECT " + StudyColumns() + " FROM studies WHERE state IN (1, 2) ORDER BY created_ms, id";
     Statement query(c, sql);
     std::vector<StoredStudy> out;
-    while (query.Step()) out.push_back(ReadStudy(query));
+    while (query.Step()) out.push_back(ReadRow<StoredStudy>(query));
     HEVSIZE_RETURN_IF_ERROR(query.status());
     return out;
   });
@@ -839,9 +659,9 @@ StatusOr<std::vector<StoredStudy>> Store::ListUnfinishedStudies() {
 
 StatusOr<std::optional<StoredCycle>> Store::GetCycle(const std::string& name) {
   return impl_->Read("Store::GetCycle", [&](Connection& c) -> StatusOr<std::optional<StoredCycle>> {
-    Statement query(c, std::string("SELECT ") + kCycleColumns + " FROM cycles WHERE name = ?1");
+    Statement query(c, "SELECT " + CycleColumns() + " FROM cycles WHERE name = ?1");
     query.BindText(1, name);
-    if (query.Step()) return std::optional<StoredCycle>(ReadCycle(query));
+    if (query.Step()) return std::optional<StoredCycle>(ReadRow<StoredCycle>(query));
     if (!query.ok()) return query.status();
     return std::optional<StoredCycle>();
   });
@@ -849,9 +669,9 @@ StatusOr<std::optional<StoredCycle>> Store::GetCycle(const std::string& name) {
 
 StatusOr<std::vector<StoredCycle>> Store::ListCycles() {
   return impl_->Read("Store::ListCycles", [&](Connection& c) -> StatusOr<std::vector<StoredCycle>> {
-    Statement query(c, std::string("SELECT ") + kCycleColumns + " FROM cycles ORDER BY name");
+    Statement query(c, "SELECT " + CycleColumns() + " FROM cycles ORDER BY name");
     std::vector<StoredCycle> out;
-    while (query.Step()) out.push_back(ReadCycle(query));
+    while (query.Step()) out.push_back(ReadRow<StoredCycle>(query));
     HEVSIZE_RETURN_IF_ERROR(query.status());
     return out;
   });
@@ -897,7 +717,7 @@ Status Store::PutModel(const std::string& fingerprint, const std::string& descri
     Statement insert(c, "INSERT OR IGNORE INTO models(fingerprint, description, created_ms) VALUES(?1, ?2, ?3)");
     insert.BindText(1, fingerprint);
     insert.BindText(2, description);
-    insert.BindInt64(3, NowMs());
+    insert.BindInt64(3, NowUnixMs());
     return insert.Run();
   });
 }
@@ -921,9 +741,9 @@ Status Store::InsertStudy(const StoredStudy& study) {
       HEVSIZE_RETURN_IF_ERROR(exists.status());
     }
     static const std::string sql =
-        "INSERT INTO studies(" + StudyColumns() + ") VALUES(" + Placeholders(kStudyColumnCount) + ")";
+        "INSERT INTO studies(" + StudyColumns() + ") VALUES(" + Placeholders(ColumnCount<StoredStudy>()) + ")";
     Statement insert(c, sql);
-    BindStudy(insert, study);
+    BindRow(insert, study, NowUnixMs());
     return insert.Run();
   });
 }
@@ -984,12 +804,10 @@ Status Store::PutCycle(const StoredCycle& cycle) {
       }
       HEVSIZE_RETURN_IF_ERROR(existing.status());
     }
-    Statement insert(c, std::string("INSERT INTO cycles(") + kCycleColumns + ") VALUES(?1, ?2, ?3, ?4, ?5)");
-    insert.BindText(1, cycle.name);
-    insert.BindText(2, cycle.source);
-    insert.BindText(3, cycle.csv);
-    insert.BindText(4, cycle.content_hash);
-    insert.BindInt64(5, cycle.created_ms != 0 ? cycle.created_ms : NowMs());
+    static const std::string sql =
+        "INSERT INTO cycles(" + CycleColumns() + ") VALUES(" + Placeholders(ColumnCount<StoredCycle>()) + ")";
+    Statement insert(c, sql);
+    BindRow(insert, cycle, NowUnixMs());
     return insert.Run();
   });
 }

@@ -61,10 +61,11 @@ namespace hevsize::server {
 
 inline constexpr int kStoreSchemaVersion = 4;
 
+// The evaluations row; its columns: VisitColumns (store_rows.h).
 struct StoredEvaluation {
   std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)
   std::string fingerprint;  // 64 hex chars
-  engine::DesignVariables design;
+  engine::DesignVariables design;  // one column per variable, named as DesignVariableInfos()
   int status = 0;           // hevsize.v1.EvaluationStatus number
   std::string message;
   double objective = 0;     // weighted L/100 km
@@ -76,13 +77,14 @@ struct StoredEvaluation {
   // Read-only: writes ignore it and store ''.
   std::string legacy_detail_json;
   double compute_s = 0;
-  std::int64_t created_ms = 0;
+  std::int64_t created_ms = 0;  // 0 in a write: now
 };
 
-// The study row. Progress fields mirror hevsize.v1.StudyProgress.
+// The studies row; its columns: VisitColumns (store_rows.h). Progress
+// fields mirror hevsize.v1.StudyProgress.
 struct StoredStudy {
   std::string id;
-  std::string request_id;   // may be empty
+  std::string request_id;   // may be empty (stored as NULL)
   // Serialized hevsize.v1.StudySpec (spec_proto; may contain NUL). Empty for
   // rows written by schema v1.
   std::string spec;
@@ -111,7 +113,7 @@ struct StoredStudy {
   // Rows written by schema v1 only: the old `result` TEXT column (JSON).
   // Read-only: writes ignore it (and store '' for new rows).
   std::string legacy_result_json;
-  std::int64_t created_ms = 0;
+  std::int64_t created_ms = 0;  // 0 in InsertStudy: now
   std::int64_t finished_ms = 0;
   // The token NAME that submitted the study (schema 3); '' without tokens
   // and for older rows. Written by InsertStudy only.
@@ -123,12 +125,13 @@ struct StoredEvent {
   std::string payload;      // serialized hevsize.v1.StudyEvent
 };
 
+// The cycles row; its columns: VisitColumns (store_rows.h).
 struct StoredCycle {
   std::string name;
   std::string source;       // "uploaded"
   std::string csv;
   std::string content_hash;
-  std::int64_t created_ms = 0;
+  std::int64_t created_ms = 0;  // 0 in PutCycle: now
 };
 
 // Converters of the JSON that schema-1 rows hold into the bytes schema 2
@@ -235,10 +238,11 @@ class Store {
   // Stores the evaluation unless its key exists (the stored row wins: a
   // finished evaluation is never overwritten), links it to the study at
   // `ordinal` (ignored if that link exists), updates the study's progress
-  // columns from `progress` (every field except id, request_id, spec,
-  // created_ms and the legacy_* fields; `result` included) and appends
-  // `event` at progress.last_sequence (ignored if that sequence exists): all
-  // in one transaction.
+  // columns from `progress` (the fields marked progress in the field table,
+  // store_rows.h: every field except id, request_id, spec, created_ms, owner
+  // and the legacy_* fields; `result` included; NOT_FOUND when no study has
+  // progress.id) and appends `event` at progress.last_sequence (ignored if
+  // that sequence exists): all in one transaction.
   Status RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordinal, bool cache_hit,
                                const StoredStudy& progress, const StoredEvent& event);
   // Updates the progress/state columns (as above) and appends `event` when
