@@ -379,8 +379,10 @@ grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsiz
                    std::to_string(kMaxPageSize) + "]");
   }
   if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
-  auto page = store_->ListStudies(req->state(), req->page_size() == 0 ? 50 : req->page_size(), req->page_token(),
-                                  req->owner());
+  auto page = store_->ListStudies({.state = req->state(),
+                                   .owner = req->owner(),
+                                   .page_size = req->page_size() == 0 ? 50 : req->page_size(),
+                                   .page_token = req->page_token()});
   if (!page.ok()) return ToGrpc(page.status());
   for (const StoredStudy& s : page->first) {
     hevsize::v1::Study* study = resp->add_studies();
@@ -785,8 +787,11 @@ grpc::Status SizingServiceImpl::DoListEvaluations(grpc::ServerContext*, const he
     if (!spec.ok()) return ToGrpc(spec.status());
     study = *std::move(spec);
   }
-  auto page = store_->ListEvaluations(req->study_id(), req->feasible_only(), req->order_by_fuel(),
-                                      req->page_size() == 0 ? 100 : req->page_size(), req->page_token());
+  auto page = store_->ListEvaluations({.study_id = req->study_id(),
+                                       .feasible_only = req->feasible_only(),
+                                       .order_by_fuel = req->order_by_fuel(),
+                                       .page_size = req->page_size() == 0 ? 100 : req->page_size(),
+                                       .page_token = req->page_token()});
   if (!page.ok()) return ToGrpc(page.status());
   for (const StoredEvaluation& e : page->first) {
     if (study) {

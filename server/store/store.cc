@@ -471,25 +471,25 @@ StatusOr<std::optional<StoredStudy>> Store::FindStudyByRequestId(const std::stri
   });
 }
 
-StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(int state, int page_size,
-                                                                              const std::string& page_token,
-                                                                              const std::string& owner) {
+StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(const StudyListing& listing) {
   using Result = std::pair<std::vector<StoredStudy>, std::string>;
-  HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(page_size, 50));
+  HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(listing.page_size, 50));
   std::optional<PageToken> after;
-  if (!page_token.empty()) {
-    HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(page_token, kStudiesToken));
+  if (!listing.page_token.empty()) {
+    HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(listing.page_token, kStudiesToken));
   }
+  const bool of_state = listing.state != 0;
+  const std::string& owner = listing.owner;
   // Newest first; (created_ms, id) < token is a keyset seek on
   // studies_by_state, studies_by_owner or studies_by_created.
   std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE 1";
-  if (state != 0) sql += " AND state = ?1";
+  if (of_state) sql += " AND state = ?1";
   if (!owner.empty()) sql += " AND owner = ?5";
   if (after) sql += " AND (created_ms, id) < (?2, ?3)";
   sql += " ORDER BY created_ms DESC, id DESC LIMIT ?4";
   return impl_->Read("Store::ListStudies", [&](Connection& c) -> StatusOr<Result> {
     Statement query(c, sql);
-    if (state != 0) query.BindInt(1, state);
+    if (of_state) query.BindInt(1, listing.state);
     if (!owner.empty()) query.BindText(5, owner);
     if (after) {
       query.BindInt64(2, after->a);
@@ -509,7 +509,7 @@ StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(in
 }
 
 namespace {
-// The fuel ranking of ListEvaluations (order_by_objective): OPTIMAL rows by
+// The fuel ranking of ListEvaluations (order_by_fuel): OPTIMAL rows by
 // objective, then every other row (+infinity; 9e999 is SQLite's spelling)
 // by key: kEvaluationRankSql (store_schema.h); AliasedRankSql() is the same
 // expression over the table alias e of the study listing's join.
@@ -526,16 +526,18 @@ double EvaluationRank(const StoredEvaluation& e) {
 }  // namespace
 
 StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvaluations(
-    const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
-    const std::string& page_token) {
+    const EvaluationListing& listing) {
   using Result = std::pair<std::vector<StoredEvaluation>, std::string>;
-  HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(page_size, 100));
+  HEVSIZE_ASSIGN_OR_RETURN(const int size, ResolvePageSize(listing.page_size, 100));
+  const std::string& study_id = listing.study_id;
+  const bool feasible_only = listing.feasible_only;
+  const bool by_fuel = listing.order_by_fuel;
   const bool of_study = !study_id.empty();
-  const char kind = of_study ? (order_by_objective ? kStudyByObjectiveToken : kStudyByOrdinalToken)
-                             : (order_by_objective ? kAllByObjectiveToken : kAllByCreationToken);
+  const char kind = of_study ? (by_fuel ? kStudyByObjectiveToken : kStudyByOrdinalToken)
+                             : (by_fuel ? kAllByObjectiveToken : kAllByCreationToken);
   std::optional<PageToken> after;
-  if (!page_token.empty()) {
-    HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(page_token, kind));
+  if (!listing.page_token.empty()) {
+    HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(listing.page_token, kind));
   }
 
   // Parameters: ?1 study id, ?2..?4 the token's position, ?5 the limit.
@@ -546,7 +548,7 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
     sql = "SELECT " + kAliased +
           ", l.ordinal FROM study_evaluations AS l JOIN evaluations AS e ON e.key = l.key WHERE l.study_id = ?1";
     if (feasible_only) sql += absl::StrCat(" AND e.status = ", kOptimalStatus);
-    if (order_by_objective) {
+    if (by_fuel) {
       if (after) absl::StrAppend(&sql, " AND (", AliasedRankSql(), ", e.key, l.ordinal) > (?2, ?3, ?4)");
       // A study may reach the same design at two ordinals: the ordinal breaks the tie.
       absl::StrAppend(&sql, " ORDER BY ", AliasedRankSql(), ", e.key, l.ordinal");
@@ -557,7 +559,7 @@ StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> Store::ListEvalu
   } else {
     sql = "SELECT " + EvaluationColumns() + ", 0 FROM evaluations WHERE 1";
     if (feasible_only) sql += absl::StrCat(" AND status = ", kOptimalStatus);
-    if (order_by_objective) {
+    if (by_fuel) {
       if (after) absl::StrAppend(&sql, " AND (", kEvaluationRankSql, ", key) > (?2, ?3)");
       absl::StrAppend(&sql, " ORDER BY ", kEvaluationRankSql, ", key");
     } else {

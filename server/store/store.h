@@ -134,6 +134,34 @@ struct StoredCycle {
   std::int64_t created_ms = 0;  // 0 in PutCycle: now
 };
 
+// What ListEvaluations lists, in which order, and which page of it. Every
+// member has an initializer, so that a designated initializer may leave any
+// out ({.study_id = id, .order_by_fuel = true}) without a
+// -Wmissing-field-initializers warning.
+struct EvaluationListing {
+  // The evaluations of this study, in ordinal order; empty: every stored
+  // evaluation, in creation order (created_ms, then key). NOT_FOUND for a
+  // study that does not exist.
+  std::string study_id{};
+  // Only OPTIMAL rows.
+  bool feasible_only = false;
+  // By fuel rank instead (kEvaluationRankSql, store_schema.h): OPTIMAL rows
+  // by objective, then every other row; ties by key, then (a study that
+  // reached one design twice) by ordinal.
+  bool order_by_fuel = false;
+  int page_size = 0;         // 0: 100; else [1, 1000]
+  std::string page_token{};  // '': the first page; else the token of the page before (same study and order)
+};
+
+// What ListStudies lists (newest first) and which page of it (initializers:
+// as EvaluationListing).
+struct StudyListing {
+  int state = 0;             // hevsize.v1.StudyState number; 0: every state
+  std::string owner{};       // '': every owner's studies
+  int page_size = 0;         // 0: 50; else [1, 1000]
+  std::string page_token{};  // '': the first page; else the token of the page before
+};
+
 // Converters of the JSON that schema-1 rows hold into the bytes schema 2
 // stores, supplied by the server (the store knows no protobuf). The migration
 // from schema 1 to 2 applies them once, inside its transaction, to every row
@@ -207,17 +235,15 @@ class Store {
   };
   StatusOr<std::optional<StudyState>> GetStudyState(const std::string& id);
   StatusOr<std::optional<StoredStudy>> FindStudyByRequestId(const std::string& request_id);
-  // Newest first (created_ms desc, id desc); state 0 = all; a non-empty
-  // `owner` keeps only that owner's studies. The token is opaque; empty at
-  // the end.
-  StatusOr<std::pair<std::vector<StoredStudy>, std::string>> ListStudies(int state, int page_size,
-                                                                         const std::string& page_token,
-                                                                         const std::string& owner = "");
-  // A study's evaluations in ordinal order (or by objective), or all stored
-  // evaluations (study_id empty) by creation order (or by objective).
+  // A page of studies, newest first (created_ms desc, id desc), and the
+  // token of the next page (opaque; empty after the last page).
+  // INVALID_ARGUMENT for a page size or token out of range.
+  StatusOr<std::pair<std::vector<StoredStudy>, std::string>> ListStudies(const StudyListing& listing = {});
+  // A page of evaluations (see EvaluationListing) and the token of the next
+  // page (opaque; empty after the last page). INVALID_ARGUMENT for a page
+  // size out of range or a token of another listing.
   StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> ListEvaluations(
-      const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
-      const std::string& page_token);
+      const EvaluationListing& listing = {});
   // Events with sequence > after, ascending, at most `limit`.
   StatusOr<std::vector<StoredEvent>> ListEvents(const std::string& study_id, std::int64_t after, int limit);
   // Studies in state QUEUED or RUNNING, oldest first (for restart replay).

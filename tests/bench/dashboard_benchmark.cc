@@ -101,7 +101,7 @@ double WriteBigStudy(const std::string& db, const v1::Study& real, const std::st
   server::Store& store = **opened;
   auto row = store.GetStudy(real.id());
   if (!row.ok() || !*row) Die("the default study's row is missing");
-  auto some = store.ListEvaluations(real.id(), false, false, 1, "");
+  auto some = store.ListEvaluations({.study_id = real.id(), .page_size = 1});
   if (!some.ok() || some->first.empty()) Die("the default study has no evaluation row");
   const std::string fingerprint = some->first[0].fingerprint;
 

@@ -1412,7 +1412,7 @@ TEST(StorageFaults, StoreMadeReadOnlyMidStudyIsSurfaced) {
   ASSERT_THAT(row, IsOk());
   ASSERT_TRUE(row->has_value()) << "the study row was lost";
   EXPECT_GE((*row)->done, done_before);
-  auto evaluations = (*store)->ListEvaluations(study_id, false, false, 1000, "");
+  auto evaluations = (*store)->ListEvaluations({.study_id = study_id, .page_size = 1000});
   ASSERT_THAT(evaluations, IsOk());
   std::set<std::string> keys_after;
   for (const auto& e : evaluations->first) keys_after.insert(e.key);

@@ -144,7 +144,7 @@ std::vector<std::string> StoredRows(const std::string& db) {
   if (!store.ok()) return rows;
   std::string token;
   do {
-    auto page = (*store)->ListEvaluations("", false, false, 1000, token);
+    auto page = (*store)->ListEvaluations({.page_size = 1000, .page_token = token});
     EXPECT_TRUE(page.ok()) << page.status().ToString();
     if (!page.ok()) break;
     for (const server::StoredEvaluation& e : page->first) {

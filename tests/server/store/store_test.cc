@@ -649,7 +649,7 @@ TEST_F(StoreTest, OneFailingWriteInABatchRollsBackOnlyItself) {
     }
   }
   EXPECT_EQ(shared_ok, 1);
-  auto page = ValueOrDie(store->ListStudies(0, 100, ""));
+  auto page = ValueOrDie(store->ListStudies({.page_size = 100}));
   EXPECT_EQ(page.first.size(), static_cast<std::size_t>(kThreads / 2 + 1));
 }
 
@@ -711,7 +711,7 @@ TEST_F(StoreTest, RecordStudyEvaluationIsAtomicAndIdempotent) {
   StoredEvaluation replay = e;
   replay.objective = 1.0;
   HEVSIZE_ASSERT_OK(store->RecordStudyEvaluation(replay, 0, true, Progress("s", 1, 1), StoredEvent{1, "other"}));
-  auto page = ValueOrDie(store->ListEvaluations("s", false, false, 100, ""));
+  auto page = ValueOrDie(store->ListEvaluations({.study_id = "s", .page_size = 100}));
   ASSERT_EQ(page.first.size(), 1u);
   ExpectSameEvaluation(page.first[0], e);
   EXPECT_EQ(page.second, "");
@@ -729,7 +729,7 @@ TEST_F(StoreTest, RecordStudyEvaluationIsAtomicAndIdempotent) {
 
   // A second ordinal with the same design links the shared row again.
   HEVSIZE_ASSERT_OK(store->RecordStudyEvaluation(e, 1, true, Progress("s", 2, 2), StoredEvent{2, "ev2"}));
-  page = ValueOrDie(store->ListEvaluations("s", false, false, 100, ""));
+  page = ValueOrDie(store->ListEvaluations({.study_id = "s", .page_size = 100}));
   EXPECT_EQ(page.first.size(), 2u);
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 1);
   EXPECT_EQ(ValueOrDie(store->GetStudy("s"))->done, 2);
@@ -756,7 +756,7 @@ TEST_F(StoreTest, RecordStudyEvaluationWritesNothingWhenAnyPartFails) {
   EXPECT_EQ(study->state, 1);
   EXPECT_EQ(study->last_sequence, 0);
   EXPECT_TRUE(ValueOrDie(store->ListEvents("s", 0, 10)).empty());
-  EXPECT_TRUE(ValueOrDie(store->ListEvaluations("s", false, false, 10, "")).first.empty());
+  EXPECT_TRUE(ValueOrDie(store->ListEvaluations({.study_id = "s", .page_size = 10})).first.empty());
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 0);
 
   // Bad arguments never reach the database.
@@ -806,12 +806,16 @@ class StorePagingTest : public StoreTest {
   }
 
   // Pages through a listing, checking page sizes and tokens.
-  std::vector<StoredEvaluation> Collect(const std::string& study, bool feasible, bool by_objective, int page_size,
+  std::vector<StoredEvaluation> Collect(const std::string& study, bool feasible, bool by_fuel, int page_size,
                                         std::vector<std::size_t>* sizes = nullptr) {
     std::vector<StoredEvaluation> out;
     std::string token;
     for (int page = 0; page < 10000; ++page) {
-      auto got = store_->ListEvaluations(study, feasible, by_objective, page_size, token);
+      auto got = store_->ListEvaluations({.study_id = study,
+                                          .feasible_only = feasible,
+                                          .order_by_fuel = by_fuel,
+                                          .page_size = page_size,
+                                          .page_token = token});
       EXPECT_TRUE(got.ok()) << got.status().ToString();
       if (!got.ok()) break;
       if (sizes != nullptr) sizes->push_back(got->first.size());
@@ -899,7 +903,7 @@ TEST_F(StorePagingTest, StudyEvaluationsByOrdinalAndByObjective) {
   EXPECT_EQ(Keys(Collect("big", true, false, 1000)), Keys(feasible));
 
   EXPECT_TRUE(Collect("empty", false, false, 10).empty());
-  auto missing = store_->ListEvaluations("missing", false, false, 10, "");
+  auto missing = store_->ListEvaluations({.study_id = "missing", .page_size = 10});
   EXPECT_THAT(missing.status(), StatusIs(StatusCode::kNotFound));
 
   // The study's progress was updated in the same transactions.
@@ -912,22 +916,23 @@ TEST_F(StorePagingTest, StudyEvaluationsByOrdinalAndByObjective) {
 }
 
 TEST_F(StorePagingTest, PageSizeBoundsAndDefaults) {
-  auto page = ValueOrDie(store_->ListEvaluations("", false, false, 0, ""));
+  auto page = ValueOrDie(store_->ListEvaluations({.page_size = 0}));
   EXPECT_EQ(page.first.size(), 100u) << "0 means the default page of 100";
   EXPECT_FALSE(page.second.empty());
   for (int bad : {-1, 1001, 1 << 30}) {
-    auto s = store_->ListEvaluations("", false, false, bad, "");
+    auto s = store_->ListEvaluations({.page_size = bad});
     EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument));
     EXPECT_TRUE(Contains(s.status().message(), "page_size")) << s.status().ToString();
-    EXPECT_THAT(store_->ListStudies(0, bad, "").status(), StatusIs(StatusCode::kInvalidArgument));
+    EXPECT_THAT(store_->ListStudies({.page_size = bad}).status(), StatusIs(StatusCode::kInvalidArgument));
   }
-  EXPECT_EQ(ValueOrDie(store_->ListEvaluations("", false, false, 1, "")).first.size(), 1u);
-  EXPECT_EQ(ValueOrDie(store_->ListEvaluations("", false, false, 1000, "")).first.size(), 1000u);
+  EXPECT_EQ(ValueOrDie(store_->ListEvaluations({.page_size = 1})).first.size(), 1u);
+  EXPECT_EQ(ValueOrDie(store_->ListEvaluations({.page_size = 1000})).first.size(), 1000u);
 }
 
 TEST_F(StorePagingTest, MalformedTokensAreInvalidArgument) {
-  const std::string evaluations_token = ValueOrDie(store_->ListEvaluations("", false, false, 10, "")).second;
-  const std::string objective_token = ValueOrDie(store_->ListEvaluations("", false, true, 10, "")).second;
+  const std::string evaluations_token = ValueOrDie(store_->ListEvaluations({.page_size = 10})).second;
+  const std::string objective_token =
+      ValueOrDie(store_->ListEvaluations({.order_by_fuel = true, .page_size = 10})).second;
   ASSERT_FALSE(evaluations_token.empty());
   const std::vector<std::string> bad = {
       "zz",
@@ -941,17 +946,22 @@ TEST_F(StorePagingTest, MalformedTokensAreInvalidArgument) {
       evaluations_token.substr(2),        // shifted
   };
   for (const std::string& token : bad) {
-    auto s = store_->ListEvaluations("", false, false, 10, token);
+    auto s = store_->ListEvaluations({.page_size = 10, .page_token = token});
     EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument)) << "token " << token;
     EXPECT_EQ(s.status().message(), "page_token is malformed");
   }
   // A token of one listing is refused by another.
-  EXPECT_EQ(store_->ListEvaluations("", false, true, 10, evaluations_token).status().code(),
+  EXPECT_EQ(store_->ListEvaluations({.order_by_fuel = true, .page_size = 10, .page_token = evaluations_token})
+                .status()
+                .code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(store_->ListEvaluations("big", false, false, 10, objective_token).status().code(),
-            StatusCode::kInvalidArgument);
-  EXPECT_THAT(store_->ListStudies(0, 10, evaluations_token).status(), StatusIs(StatusCode::kInvalidArgument));
-  EXPECT_EQ(store_->ListStudies(0, 10, "nothex").status().message(), "page_token is malformed");
+  EXPECT_EQ(
+      store_->ListEvaluations({.study_id = "big", .page_size = 10, .page_token = objective_token}).status().code(),
+      StatusCode::kInvalidArgument);
+  EXPECT_THAT(store_->ListStudies({.page_size = 10, .page_token = evaluations_token}).status(),
+              StatusIs(StatusCode::kInvalidArgument));
+  EXPECT_EQ(store_->ListStudies({.page_size = 10, .page_token = "nothex"}).status().message(),
+            "page_token is malformed");
 }
 
 TEST_F(StoreTest, StudiesNewestFirstByStateWithKeysetTokens) {
@@ -967,7 +977,7 @@ TEST_F(StoreTest, StudiesNewestFirstByStateWithKeysetTokens) {
     std::vector<std::string> ids;
     std::string token;
     do {
-      auto page = store->ListStudies(state, page_size, token);
+      auto page = store->ListStudies({.state = state, .page_size = page_size, .page_token = token});
       EXPECT_TRUE(page.ok()) << page.status().ToString();
       if (!page.ok()) break;
       EXPECT_LE(page->first.size(), static_cast<std::size_t>(page_size));
@@ -993,7 +1003,7 @@ TEST_F(StoreTest, StudiesNewestFirstByStateWithKeysetTokens) {
   EXPECT_EQ(collect(2, 2), expected(2));
   EXPECT_EQ(collect(5, 3), expected(5));
   EXPECT_TRUE(collect(9, 3).empty());
-  auto first = ValueOrDie(store->ListStudies(0, 0, ""));
+  auto first = ValueOrDie(store->ListStudies({.page_size = 0}));
   EXPECT_EQ(first.first.size(), 37u) << "default page of 50";
   EXPECT_EQ(first.second, "");
   ExpectSameStudy(first.first[0], studies[36]);
@@ -1100,7 +1110,7 @@ TEST_F(StoreTest, SixteenThreadsOfMixedWritesAndReads) {
             break;
           }
           default: {
-            auto got = store->ListEvaluations(study, false, true, 20, "");
+            auto got = store->ListEvaluations({.study_id = study, .order_by_fuel = true, .page_size = 20});
             if (!got.ok()) fail("ListEvaluations", got.status());
             break;
           }
@@ -1125,7 +1135,7 @@ TEST_F(StoreTest, SixteenThreadsOfMixedWritesAndReads) {
     std::vector<StoredEvaluation> linked;
     std::string token;
     do {
-      auto page = ValueOrDie(store->ListEvaluations(study, false, false, 1000, token));
+      auto page = ValueOrDie(store->ListEvaluations({.study_id = study, .page_size = 1000, .page_token = token}));
       linked.insert(linked.end(), page.first.begin(), page.first.end());
       token = page.second;
     } while (!token.empty());
@@ -1369,7 +1379,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(Bits(evaluation->fuel_g), Bits(1234.5));
     EXPECT_EQ(evaluation->created_ms, 1700000000100);
 
-    auto linked = ValueOrDie(store->ListEvaluations("study-v1", false, false, 10, ""));
+    auto linked = ValueOrDie(store->ListEvaluations({.study_id = "study-v1", .page_size = 10}));
     ASSERT_EQ(linked.first.size(), 1u);
     EXPECT_EQ(linked.first[0].key, key);
     auto events = ValueOrDie(store->ListEvents("study-v1", 0, 10));
@@ -1413,7 +1423,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   auto store = OpenOrDie();
   ASSERT_NE(store, nullptr);
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 2);
-  auto listed = ValueOrDie(store->ListStudies(0, 10, ""));
+  auto listed = ValueOrDie(store->ListStudies({.page_size = 10}));
   EXPECT_EQ(listed.first.size(), 2u);
   EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u);
@@ -1456,21 +1466,22 @@ TEST_F(StoreTest, VersionTwoFileMigratesToThreeKeepingEveryRowWithoutOwners) {
     EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 1);
     EXPECT_EQ(ValueOrDie(store->ListEvents("study-v1", 0, 10)).size(), 2u);
     EXPECT_TRUE(ValueOrDie(store->GetCycle("hill")).has_value());
-    EXPECT_EQ(ValueOrDie(store->ListStudies(0, 10, "")).first.size(), 2u);
-    EXPECT_TRUE(ValueOrDie(store->ListStudies(0, 10, "", "alice")).first.empty());
+    EXPECT_EQ(ValueOrDie(store->ListStudies({.page_size = 10})).first.size(), 2u);
+    EXPECT_TRUE(ValueOrDie(store->ListStudies({.owner = "alice", .page_size = 10})).first.empty());
 
     // A study written now keeps its owner; the owner filter finds it.
     StoredStudy mine = MakeStudy("study-v3", 1700000002000);
     mine.owner = "alice";
     HEVSIZE_ASSERT_OK(store->InsertStudy(mine));
     HEVSIZE_ASSERT_OK(store->UpdateStudy(Progress("study-v3", 1, 1), StoredEvent{1, "e"}));
-    auto page = ValueOrDie(store->ListStudies(0, 10, "", "alice"));
+    auto page = ValueOrDie(store->ListStudies({.owner = "alice", .page_size = 10}));
     ASSERT_EQ(page.first.size(), 1u);
     EXPECT_EQ(page.first[0].id, "study-v3");
     EXPECT_EQ(page.first[0].owner, "alice") << "progress updates leave the owner alone";
-    EXPECT_EQ(ValueOrDie(store->ListStudies(2, 10, "", "alice")).first.size(), 1u) << "state (RUNNING) and owner";
-    EXPECT_TRUE(ValueOrDie(store->ListStudies(1, 10, "", "alice")).first.empty());
-    EXPECT_EQ(ValueOrDie(store->ListStudies(0, 10, "")).first.size(), 3u);
+    EXPECT_EQ(ValueOrDie(store->ListStudies({.state = 2, .owner = "alice", .page_size = 10})).first.size(), 1u)
+        << "state (RUNNING) and owner";
+    EXPECT_TRUE(ValueOrDie(store->ListStudies({.state = 1, .owner = "alice", .page_size = 10})).first.empty());
+    EXPECT_EQ(ValueOrDie(store->ListStudies({.page_size = 10})).first.size(), 3u);
     EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   }
   EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u) << "user_version after the migration";
@@ -1487,7 +1498,7 @@ TEST_F(StoreTest, OwnerFilterPagesThroughOneOwnersStudies) {
   std::vector<std::string> ids;
   std::string token;
   do {
-    auto page = ValueOrDie(store->ListStudies(0, 3, token, "alice"));
+    auto page = ValueOrDie(store->ListStudies({.owner = "alice", .page_size = 3, .page_token = token}));
     for (const StoredStudy& s : page.first) ids.push_back(s.id);
     token = page.second;
   } while (!token.empty());
