@@ -26,13 +26,32 @@ EvaluationContext MakeEvaluationContext(const engine::ModelParameters& params,
   return c;
 }
 
+// StoredEvaluationStatus is hevsize.v1.EvaluationStatus, enumerator by
+// enumerator.
+static_assert(static_cast<int>(StoredEvaluationStatus::kUnspecified) == hevsize::v1::EVALUATION_STATUS_UNSPECIFIED);
+static_assert(static_cast<int>(StoredEvaluationStatus::kOptimal) == hevsize::v1::EVALUATION_STATUS_OPTIMAL);
+static_assert(static_cast<int>(StoredEvaluationStatus::kPerformanceInfeasible) ==
+              hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+static_assert(static_cast<int>(StoredEvaluationStatus::kDpInfeasible) == hevsize::v1::EVALUATION_STATUS_DP_INFEASIBLE);
+static_assert(static_cast<int>(StoredEvaluationStatus::kFailed) == hevsize::v1::EVALUATION_STATUS_FAILED);
+static_assert(hevsize::v1::EvaluationStatus_MAX == hevsize::v1::EVALUATION_STATUS_FAILED,
+              "a new hevsize.v1.EvaluationStatus needs its StoredEvaluationStatus (server/store/store.h)");
+
+hevsize::v1::EvaluationStatus ToProto(StoredEvaluationStatus status) {
+  return static_cast<hevsize::v1::EvaluationStatus>(status);
+}
+
+StoredEvaluationStatus FromProto(hevsize::v1::EvaluationStatus status) {
+  return static_cast<StoredEvaluationStatus>(status);
+}
+
 StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fingerprint,
                                  const engine::DesignVariables& design, const engine::DpOutcome& o) {
   StoredEvaluation s;
   s.key = key;
   s.fingerprint = fingerprint;
   s.design = design;
-  s.status = api::EvaluationStatusToProto(/*performance_ok=*/true, o);
+  s.status = FromProto(api::EvaluationStatusToProto(/*performance_ok=*/true, o));
   s.message = o.message;
   s.objective = o.objective;
   s.fuel_g = o.fuel_g;
@@ -79,9 +98,9 @@ StatusOr<std::string> UpgradeLegacyDetailJson(const std::string& json) {
 
 engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
   engine::DpOutcome o;
-  o.status = s.status == hevsize::v1::EVALUATION_STATUS_OPTIMAL        ? engine::DpOutcome::Status::kOptimal
-             : s.status == hevsize::v1::EVALUATION_STATUS_DP_INFEASIBLE ? engine::DpOutcome::Status::kInfeasible
-                                                                        : engine::DpOutcome::Status::kFailed;
+  o.status = s.status == StoredEvaluationStatus::kOptimal        ? engine::DpOutcome::Status::kOptimal
+             : s.status == StoredEvaluationStatus::kDpInfeasible ? engine::DpOutcome::Status::kInfeasible
+                                                                  : engine::DpOutcome::Status::kFailed;
   o.message = s.message;
   o.objective = s.objective;
   o.fuel_g = s.fuel_g;

@@ -39,6 +39,7 @@
 #include "engine/common/cancellation.h"
 #include "engine/design/evaluator.h"
 #include "engine/dp/dp_solver.h"
+#include "hevsize/v1/sizing_service.pb.h"
 #include "server/observability/metrics.h"
 #include "server/common/mutex.h"
 #include "server/store/store.h"
@@ -55,7 +56,11 @@ struct EvaluationContext {
 EvaluationContext MakeEvaluationContext(const engine::ModelParameters& params,
                                         std::vector<engine::WeightedCycle> cycles, const engine::DpOptions& dp);
 
-// Engine outcome <-> stored row (status numbers of hevsize.v1.EvaluationStatus).
+// The stored status <-> the wire's (the same numbers; any number converts).
+hevsize::v1::EvaluationStatus ToProto(StoredEvaluationStatus status);
+StoredEvaluationStatus FromProto(hevsize::v1::EvaluationStatus status);
+
+// Engine outcome <-> stored row.
 StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fingerprint,
                                  const engine::DesignVariables& design, const engine::DpOutcome& outcome);
 engine::DpOutcome StoredToOutcome(const StoredEvaluation& stored);

@@ -2,6 +2,7 @@
 #include "server/http/http_figures.h"
 
 #include <algorithm>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -54,7 +55,7 @@ struct DashboardFigures::Entry {
   std::shared_ptr<const figures::StudyView> view;  // immutable once published
   bool from_result = false;        // built from a finished study's result: never changes
   std::int64_t row_sequence = -1;  // studies.last_sequence when built
-  int row_state = -1;
+  std::optional<StoredStudyState> row_state;  // studies.state when built
 };
 
 DashboardFigures::DashboardFigures(SizingServiceImpl* service, Store* store, DashboardFiguresOptions options)
@@ -131,7 +132,7 @@ grpc::Status DashboardFigures::Update(const std::string& id, Entry* e) {
     }
     if (static_cast<int>(events->size()) < kEventsPerRead) break;
   }
-  next->state = static_cast<hevsize::v1::StudyState>(r.state);
+  next->state = ToProto(r.state);
   e->view = std::move(next);
   e->row_sequence = r.last_sequence;
   e->row_state = r.state;

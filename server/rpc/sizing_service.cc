@@ -137,13 +137,13 @@ Status StudyToProto(Store* store, const StoredStudy& s, ResultView with, hevsize
   HEVSIZE_ASSIGN_OR_RETURN(const StoredStudySpec stored, ReadStoredSpec(s));
   *p->mutable_spec() = api::StudySpecToProto(stored.spec);
   *p->mutable_spec()->mutable_model() = api::ModelToProto(stored.model);
-  p->set_state(static_cast<hevsize::v1::StudyState>(s.state));
+  p->set_state(ToProto(s.state));
   FillProgress(s, p->mutable_progress());
   if (s.has_best && !s.best_key.empty()) {  // one indexed read: GetStudy stays O(1)
     auto best = store->GetEvaluation(s.best_key);
     if (best.ok() && *best) *p->mutable_progress()->mutable_best_design() = api::DesignToProto((*best)->design);
   }
-  p->set_termination(StoredTermination(s.termination));
+  p->set_termination(ToProto(s.termination));
   p->set_message(s.message);
   p->set_created_unix_s(s.created_ms / 1000.0);
   p->set_finished_unix_s(s.finished_ms / 1000.0);
@@ -185,12 +185,12 @@ StatusOr<EvaluationContext> RequestContext(const StudyManager& manager, const he
 void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation* p) {
   p->set_key(e.key);
   *p->mutable_design() = api::DesignToProto(e.design);
-  p->set_status(static_cast<hevsize::v1::EvaluationStatus>(e.status));
+  p->set_status(ToProto(e.status));
   p->set_message(e.message);
   p->set_l_per_100km(e.objective);
   p->set_fuel_g(e.fuel_g);
   p->set_compute_s(e.compute_s);
-  if (e.status == hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE) p->set_violations(e.message);
+  if (e.status == StoredEvaluationStatus::kPerformanceInfeasible) p->set_violations(e.message);
   for (const engine::CycleFuel& c : StoredToOutcome(e).cycles) *p->add_cycles() = api::CycleFuelToProto(c);
 }
 
@@ -202,7 +202,7 @@ void EvaluationWithCostToProto(const StoredEvaluation& e, const engine::ModelPar
                                const engine::CostParameters& cost, hevsize::v1::DesignEvaluation* p) {
   EvaluationToProto(e, p);
   if (!engine::ValidateDesign(e.design).ok()) return;
-  api::SetMassAndCost(model, cost, e.design, e.status == hevsize::v1::EVALUATION_STATUS_OPTIMAL, e.objective, p);
+  api::SetMassAndCost(model, cost, e.design, e.status == StoredEvaluationStatus::kOptimal, e.objective, p);
 }
 
 // True for a message that names store internals: an operation name
@@ -379,7 +379,7 @@ grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsiz
                    std::to_string(kMaxPageSize) + "]");
   }
   if (!hevsize::v1::StudyState_IsValid(req->state())) return Invalid("state is not a StudyState value");
-  auto page = store_->ListStudies({.state = req->state(),
+  auto page = store_->ListStudies({.state = FromProto(req->state()),
                                    .owner = req->owner(),
                                    .page_size = req->page_size() == 0 ? 50 : req->page_size(),
                                    .page_token = req->page_token()});
@@ -737,7 +737,7 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
   }
   const StoredEvaluation row = OutcomeToStored(keys[0], ctx->fingerprint, *design, o);
   resp->set_key(row.key);
-  resp->set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));
+  resp->set_status(ToProto(row.status));
   resp->set_message(o.message);
   resp->set_l_per_100km(o.objective);
   resp->set_fuel_g(o.fuel_g);

@@ -453,7 +453,10 @@ StatusOr<std::optional<Store::StudyState>> Store::GetStudyState(const std::strin
   return impl_->Read("Store::GetStudyState", [&](Connection& c) -> StatusOr<std::optional<StudyState>> {
     Statement query(c, "SELECT state, last_sequence FROM studies WHERE id = ?1");
     query.BindText(1, id);
-    if (query.Step()) return std::optional<StudyState>(StudyState{query.ColumnInt(0), query.ColumnInt64(1)});
+    if (query.Step()) {
+      return std::optional<StudyState>(
+          StudyState{static_cast<StoredStudyState>(query.ColumnInt(0)), query.ColumnInt64(1)});
+    }
     if (!query.ok()) return query.status();
     return std::optional<StudyState>();
   });
@@ -478,7 +481,7 @@ StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(co
   if (!listing.page_token.empty()) {
     HEVSIZE_ASSIGN_OR_RETURN(after, DecodePageToken(listing.page_token, kStudiesToken));
   }
-  const bool of_state = listing.state != 0;
+  const bool of_state = listing.state != StoredStudyState::kUnspecified;
   const std::string& owner = listing.owner;
   // Newest first; (created_ms, id) < token is a keyset seek on
   // studies_by_state, studies_by_owner or studies_by_created.
@@ -489,7 +492,7 @@ StatusOr<std::pair<std::vector<StoredStudy>, std::string>> Store::ListStudies(co
   sql += " ORDER BY created_ms DESC, id DESC LIMIT ?4";
   return impl_->Read("Store::ListStudies", [&](Connection& c) -> StatusOr<Result> {
     Statement query(c, sql);
-    if (of_state) query.BindInt(1, listing.state);
+    if (of_state) query.BindInt(1, static_cast<int>(listing.state));
     if (!owner.empty()) query.BindText(5, owner);
     if (after) {
       query.BindInt64(2, after->a);
@@ -518,10 +521,11 @@ const std::string& AliasedRankSql() {
       absl::StrReplaceAll(kEvaluationRankSql, {{"status", "e.status"}, {"objective", "e.objective"}});
   return sql;
 }
-constexpr int kOptimalStatus = 1;  // hevsize.v1.EVALUATION_STATUS_OPTIMAL
+constexpr int kOptimalStatus = static_cast<int>(StoredEvaluationStatus::kOptimal);
+static_assert(kOptimalStatus == 1, "kEvaluationRankSql and the index evaluations_by_rank spell OPTIMAL as 1");
 
 double EvaluationRank(const StoredEvaluation& e) {
-  return e.status == kOptimalStatus ? e.objective : std::numeric_limits<double>::infinity();
+  return e.status == StoredEvaluationStatus::kOptimal ? e.objective : std::numeric_limits<double>::infinity();
 }
 }  // namespace
 
@@ -648,9 +652,10 @@ StatusOr<std::vector<StoredEvent>> Store::ListEvents(const std::string& study_id
 
 StatusOr<std::vector<StoredStudy>> Store::ListUnfinishedStudies() {
   return impl_->Read("Store::ListUnfinishedStudies", [&](Connection& c) -> StatusOr<std::vector<StoredStudy>> {
-    // STUDY_STATE_QUEUED = 1, STUDY_STATE_RUNNING = 2.
     static const std::string sql =
-        "SELECT " + StudyColumns() + " FROM studies WHERE state IN (1, 2) ORDER BY created_ms, id";
+        absl::StrCat("SELECT ", StudyColumns(), " FROM studies WHERE state IN (",
+                     static_cast<int>(StoredStudyState::kQueued), ", ", static_cast<int>(StoredStudyState::kRunning),
+                     ") ORDER BY created_ms, id");
     Statement query(c, sql);
     std::vector<StoredStudy> out;
     while (query.Step()) out.push_back(ReadRow<StoredStudy>(query));

@@ -52,6 +52,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "engine/common/status.h"
@@ -61,12 +63,66 @@ namespace hevsize::server {
 
 inline constexpr int kStoreSchemaVersion = 4;
 
+// The codes that the rows hold. Their values are those of the hevsize.v1
+// enums of the same names (StudyState, StudyPhase, StudyTermination,
+// EvaluationStatus), which the store cannot include; the seams that convert
+// (server/evaluation/evaluation_cache.h, server/study/study_record.h) check
+// that every enumerator agrees. A row read back keeps any stored number,
+// named or not.
+enum class StoredStudyState : int {
+  kUnspecified = 0,
+  kQueued = 1,
+  kRunning = 2,
+  kSucceeded = 3,
+  kFailed = 4,
+  kCancelled = 5,
+};
+enum class StoredStudyPhase : int {
+  kUnspecified = 0,
+  kBaseline = 1,
+  kDoe = 2,
+  kOptimizer = 3,
+  kFinalCheck = 4,
+};
+enum class StoredTermination : int {
+  kUnspecified = 0,  // not finished, or failed before the optimizer
+  kConverged = 1,
+  kStalled = 2,
+  kIterationLimit = 3,
+  kEvaluationLimit = 4,
+  kDoeOnly = 5,
+  kNoFeasiblePoint = 6,
+  kCancelled = 7,
+  kOptimizerFailed = 8,
+};
+enum class StoredEvaluationStatus : int {
+  kUnspecified = 0,
+  kOptimal = 1,
+  kPerformanceInfeasible = 2,
+  kDpInfeasible = 3,
+  kFailed = 4,
+};
+
+// The enumerator names of the hevsize.v1 enums ("STUDY_STATE_RUNNING",
+// "STUDY_TERMINATION_CONVERGED", "EVALUATION_STATUS_OPTIMAL", ...; each
+// kUnspecified is "..._UNSPECIFIED"); "" for a number that no enumerator has.
+// The Parse functions take exactly these names; nullopt for any other text.
+// (Defined with the row codec, store_rows.cc.)
+std::string_view StoredStudyStateName(StoredStudyState state);
+std::string_view StoredStudyPhaseName(StoredStudyPhase phase);
+std::string_view StoredTerminationName(StoredTermination termination);
+std::string_view StoredEvaluationStatusName(StoredEvaluationStatus status);
+std::optional<StoredStudyState> ParseStoredStudyState(std::string_view name);
+std::optional<StoredStudyPhase> ParseStoredStudyPhase(std::string_view name);
+std::optional<StoredTermination> ParseStoredTermination(std::string_view name);
+std::optional<StoredEvaluationStatus> ParseStoredEvaluationStatus(std::string_view name);
+
 // The evaluations row; its columns: VisitColumns (store_rows.h).
 struct StoredEvaluation {
   std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)
   std::string fingerprint;  // 64 hex chars
   engine::DesignVariables design;  // one column per variable, named as DesignVariableInfos()
-  int status = 0;           // hevsize.v1.EvaluationStatus number
+  StoredEvaluationStatus status = StoredEvaluationStatus::kUnspecified;
   std::string message;
   double objective = 0;     // weighted L/100 km
   double fuel_g = 0;
@@ -91,8 +147,8 @@ struct StoredStudy {
   // Rows written by schema v1 only: the old `spec` TEXT column (engine JSON).
   // Read-only: writes ignore it and store ''.
   std::string legacy_spec_json;
-  int state = 0;            // hevsize.v1.StudyState number
-  int phase = 0;            // hevsize.v1.StudyPhase number
+  StoredStudyState state = StoredStudyState::kUnspecified;
+  StoredStudyPhase phase = StoredStudyPhase::kUnspecified;
   int iteration = 0;
   int planned = 0;
   int done = 0;
@@ -105,7 +161,12 @@ struct StoredStudy {
   double best_objective = 0;
   double elapsed_s = 0;
   std::int64_t last_sequence = 0;
-  std::string termination;  // a hevsize.v1.StudyTermination name ("CONVERGED" in v1 rows)
+  // Stored as its name ('' for kUnspecified). v1 rows hold the engine's
+  // short names ("CONVERGED"), which read as the same enumerator; "FAILED",
+  // which v1 wrote for a study that never ran, and any other text read as
+  // kUnspecified. (Only unfinished studies are ever written again, and their
+  // termination is '' in every version.)
+  StoredTermination termination = StoredTermination::kUnspecified;
   std::string message;
   // Serialized hevsize.v1.StudyResult (result_proto; may contain NUL). Empty
   // until the study finishes, and for rows written by schema v1.
@@ -156,7 +217,7 @@ struct EvaluationListing {
 // What ListStudies lists (newest first) and which page of it (initializers:
 // as EvaluationListing).
 struct StudyListing {
-  int state = 0;             // hevsize.v1.StudyState number; 0: every state
+  StoredStudyState state = StoredStudyState::kUnspecified;  // kUnspecified: every state
   std::string owner{};       // '': every owner's studies
   int page_size = 0;         // 0: 50; else [1, 1000]
   std::string page_token{};  // '': the first page; else the token of the page before
@@ -230,7 +291,7 @@ class Store {
   // A study's state and last event sequence only (no spec or result bytes:
   // a finished study's result can be megabytes), for callers that poll.
   struct StudyState {
-    int state = 0;  // hevsize.v1.StudyState number
+    StoredStudyState state = StoredStudyState::kUnspecified;
     std::int64_t last_sequence = 0;
   };
   StatusOr<std::optional<StudyState>> GetStudyState(const std::string& id);
@@ -251,8 +312,9 @@ class Store {
   StatusOr<std::optional<StoredCycle>> GetCycle(const std::string& name);
   StatusOr<std::vector<StoredCycle>> ListCycles();
   StatusOr<std::int64_t> CountEvaluations();
-  // hevsize.v1.StudyState number -> stored studies in that state (states
-  // with no study are absent).
+  // StoredStudyState value (= hevsize.v1.StudyState number) -> stored
+  // studies in that state (states with no study are absent). Numbers, for
+  // the metrics, which know no store type.
   StatusOr<std::map<int, std::int64_t>> CountStudiesByState();
   // PRAGMA integrity_check == "ok".
   StatusOr<bool> IntegrityCheck();

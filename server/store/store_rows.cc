@@ -1,6 +1,9 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/store/store_rows.h"
 
+#include <cstddef>
+#include <iterator>
+#include <optional>
 #include <string>
 
 #include "server/store/sql/statement.h"
@@ -9,6 +12,50 @@ namespace hevsize::server {
 namespace {
 
 using sql::Statement;
+
+// ---- the names of the enums (index = number: every enum is 0..n-1) ----
+
+constexpr std::string_view kStudyStateNames[] = {
+    "STUDY_STATE_UNSPECIFIED", "STUDY_STATE_QUEUED", "STUDY_STATE_RUNNING",
+    "STUDY_STATE_SUCCEEDED",   "STUDY_STATE_FAILED", "STUDY_STATE_CANCELLED",
+};
+static_assert(std::size(kStudyStateNames) == static_cast<std::size_t>(StoredStudyState::kCancelled) + 1);
+
+constexpr std::string_view kStudyPhaseNames[] = {
+    "STUDY_PHASE_UNSPECIFIED", "STUDY_PHASE_BASELINE",    "STUDY_PHASE_DOE",
+    "STUDY_PHASE_OPTIMIZER",   "STUDY_PHASE_FINAL_CHECK",
+};
+static_assert(std::size(kStudyPhaseNames) == static_cast<std::size_t>(StoredStudyPhase::kFinalCheck) + 1);
+
+constexpr std::string_view kTerminationNames[] = {
+    "STUDY_TERMINATION_UNSPECIFIED",      "STUDY_TERMINATION_CONVERGED",
+    "STUDY_TERMINATION_STALLED",          "STUDY_TERMINATION_ITERATION_LIMIT",
+    "STUDY_TERMINATION_EVALUATION_LIMIT", "STUDY_TERMINATION_DOE_ONLY",
+    "STUDY_TERMINATION_NO_FEASIBLE_POINT", "STUDY_TERMINATION_CANCELLED",
+    "STUDY_TERMINATION_OPTIMIZER_FAILED",
+};
+static_assert(std::size(kTerminationNames) == static_cast<std::size_t>(StoredTermination::kOptimizerFailed) + 1);
+
+constexpr std::string_view kEvaluationStatusNames[] = {
+    "EVALUATION_STATUS_UNSPECIFIED",   "EVALUATION_STATUS_OPTIMAL",
+    "EVALUATION_STATUS_PERFORMANCE_INFEASIBLE", "EVALUATION_STATUS_DP_INFEASIBLE",
+    "EVALUATION_STATUS_FAILED",
+};
+static_assert(std::size(kEvaluationStatusNames) == static_cast<std::size_t>(StoredEvaluationStatus::kFailed) + 1);
+
+template <class E, std::size_t N>
+std::string_view NameOf(E value, const std::string_view (&names)[N]) {
+  const int i = static_cast<int>(value);
+  return i >= 0 && static_cast<std::size_t>(i) < N ? names[i] : std::string_view();
+}
+
+template <class E, std::size_t N>
+std::optional<E> Parse(std::string_view name, const std::string_view (&names)[N]) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (names[i] == name) return static_cast<E>(i);
+  }
+  return std::nullopt;
+}
 
 // ---- one column's value, by member type and codec ----
 
@@ -27,6 +74,10 @@ void BindValue(Statement& s, int index, const T& value, ColumnCodec codec, std::
         break;
       default: s.BindText(index, value); break;
     }
+  } else if constexpr (std::is_same_v<T, StoredTermination>) {
+    s.BindText(index, TerminationText(value));
+  } else if constexpr (std::is_enum_v<T>) {
+    s.BindInt(index, static_cast<int>(value));
   } else if constexpr (std::is_same_v<T, bool>) {
     s.BindBool(index, value);
   } else if constexpr (std::is_same_v<T, int>) {
@@ -43,6 +94,10 @@ template <class T>
 void ReadValue(const Statement& s, int column, ColumnCodec codec, T& out) {
   if constexpr (std::is_same_v<T, std::string>) {
     out = codec == ColumnCodec::kBytes ? s.ColumnBlob(column) : s.ColumnText(column);  // NULL reads as ""
+  } else if constexpr (std::is_same_v<T, StoredTermination>) {
+    out = TerminationFromText(s.ColumnText(column));
+  } else if constexpr (std::is_enum_v<T>) {
+    out = static_cast<T>(s.ColumnInt(column));
   } else if constexpr (std::is_same_v<T, bool>) {
     out = s.ColumnBool(column);
   } else if constexpr (std::is_same_v<T, int>) {
@@ -56,6 +111,39 @@ void ReadValue(const Statement& s, int column, ColumnCodec codec, T& out) {
 }
 
 }  // namespace
+
+std::string_view StoredStudyStateName(StoredStudyState state) { return NameOf(state, kStudyStateNames); }
+std::string_view StoredStudyPhaseName(StoredStudyPhase phase) { return NameOf(phase, kStudyPhaseNames); }
+std::string_view StoredTerminationName(StoredTermination termination) {
+  return NameOf(termination, kTerminationNames);
+}
+std::string_view StoredEvaluationStatusName(StoredEvaluationStatus status) {
+  return NameOf(status, kEvaluationStatusNames);
+}
+std::optional<StoredStudyState> ParseStoredStudyState(std::string_view name) {
+  return Parse<StoredStudyState>(name, kStudyStateNames);
+}
+std::optional<StoredStudyPhase> ParseStoredStudyPhase(std::string_view name) {
+  return Parse<StoredStudyPhase>(name, kStudyPhaseNames);
+}
+std::optional<StoredTermination> ParseStoredTermination(std::string_view name) {
+  return Parse<StoredTermination>(name, kTerminationNames);
+}
+std::optional<StoredEvaluationStatus> ParseStoredEvaluationStatus(std::string_view name) {
+  return Parse<StoredEvaluationStatus>(name, kEvaluationStatusNames);
+}
+
+std::string_view TerminationText(StoredTermination termination) {
+  return termination == StoredTermination::kUnspecified ? std::string_view() : StoredTerminationName(termination);
+}
+
+StoredTermination TerminationFromText(std::string_view text) {
+  if (text.empty()) return StoredTermination::kUnspecified;
+  if (const auto t = ParseStoredTermination(text)) return *t;
+  constexpr std::string_view kPrefix = "STUDY_TERMINATION_";
+  if (const auto t = ParseStoredTermination(std::string(kPrefix) + std::string(text))) return *t;  // v1 rows
+  return StoredTermination::kUnspecified;
+}
 
 std::string Placeholders(int n) {
   std::string out;

@@ -26,8 +26,10 @@
 namespace hevsize::server {
 
 // How a column's value is written and read, beyond what its member's type
-// says. By type (kValue): int, bool and std::int64_t are INTEGER, double ANY
-// (bit-exact; see store.cc), std::string TEXT.
+// says. By type (kValue): int, bool and the enums of store.h but
+// StoredTermination are INTEGER (their numbers), std::int64_t INTEGER, double
+// ANY (bit-exact; see store.cc), std::string TEXT, StoredTermination TEXT
+// (TerminationText).
 enum class ColumnCodec {
   kValue,
   kBytes,        // std::string as a BLOB of its bytes (NULs survive); NULL (a v1 row) reads as ""
@@ -162,6 +164,13 @@ Row ReadRow(const sql::Statement& s, int first = 0);
 const std::string& ProgressUpdateSql();
 // Binds the key and the progress columns of `progress` for ProgressUpdateSql().
 void BindProgress(sql::Statement& s, const StoredStudy& progress);
+
+// studies.termination: '' for kUnspecified, else StoredTerminationName.
+std::string_view TerminationText(StoredTermination termination);
+// The stored text as the enumerator: the names TerminationText writes and
+// the engine's short names that schema-1 rows hold ("CONVERGED"); '' and
+// any other text are kUnspecified.
+StoredTermination TerminationFromText(std::string_view text);
 
 }  // namespace hevsize::server
 

@@ -53,13 +53,13 @@ Status StudyManager::Start() {
     // Running ones first (they were ahead), then the queued, each oldest first.
     for (int pass = 0; pass < 2; ++pass) {
       for (const StoredStudy& s : unfinished) {
-        if ((pass == 0) == (s.state == hevsize::v1::STUDY_STATE_RUNNING)) Enqueue(s.id, s.owner);
+        if ((pass == 0) == (s.state == StoredStudyState::kRunning)) Enqueue(s.id, s.owner);
       }
     }
   }
   if (!unfinished.empty()) {
     log::Logger("studies").Info("replaying unfinished studies", {{"count", unfinished.size()}});
-    for (const StoredStudy& s : unfinished) log::Logger("studies").Info("study replayed after restart", {{"study", s.id}, {"state", hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(s.state))}, {"evaluations", s.done}});
+    for (const StoredStudy& s : unfinished) log::Logger("studies").Info("study replayed after restart", {{"study", s.id}, {"state", std::string(StoredStudyStateName(s.state))}, {"evaluations", s.done}});
   }
   for (int i = 0; i < options_.max_concurrent; ++i) runners_.emplace_back([this] { RunnerLoop(); });
   return OkStatus();
@@ -138,7 +138,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   s.request_id = request_id;
   s.owner = owner;
   s.spec = SerializeSpec(spec, model);
-  s.state = hevsize::v1::STUDY_STATE_QUEUED;
+  s.state = StoredStudyState::kQueued;
   s.planned = 1 + spec.effective_doe_size();
   s.created_ms = NowUnixMs();
   const Status inserted = store_->InsertStudy(s);
@@ -183,8 +183,8 @@ StatusOr<StoredStudy> StudyManager::Cancel(const std::string& id) {
   HEVSIZE_ASSIGN_OR_RETURN(row, store_->GetStudy(id));  // a runner may have finished it meanwhile
   if (IsFinished(row->state)) return *row;
   StoredStudy s = *row;
-  s.state = hevsize::v1::STUDY_STATE_CANCELLED;
-  s.termination = TerminationName(hevsize::v1::STUDY_TERMINATION_CANCELLED);
+  s.state = StoredStudyState::kCancelled;
+  s.termination = StoredTermination::kCancelled;
   s.message = "cancelled before it started";
   s.finished_ms = NowUnixMs();
   s.last_sequence += 1;
@@ -234,8 +234,8 @@ void StudyManager::RunnerLoop() {
 }
 
 void StudyManager::MarkFailed(StoredStudy st, const std::string& message) {
-  st.state = hevsize::v1::STUDY_STATE_FAILED;
-  st.termination.clear();  // it never reached the optimizer
+  st.state = StoredStudyState::kFailed;
+  st.termination = StoredTermination::kUnspecified;  // it never reached the optimizer
   st.message = message;
   st.finished_ms = NowUnixMs();
   st.last_sequence += 1;
@@ -404,7 +404,7 @@ void StudyManager::RunOne(const std::string& id) {
   log::Logger("studies").Info(
       "study finished",
       {{"study", id},
-       {"state", hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(st.state))},
+       {"state", std::string(StoredStudyStateName(st.state))},
        {"termination", engine::StudyTerminationName(result.termination)},
        {"best_l_per_100km", st.has_best ? st.best_objective : std::numeric_limits<double>::quiet_NaN()},
        {"evaluations", st.done},

@@ -57,34 +57,64 @@ StatusOr<std::string> UpgradeLegacySpecJson(const std::string& json) {
   return SerializeSpec(spec);
 }
 
-hevsize::v1::StudyTermination StoredTermination(const std::string& name) {
-  hevsize::v1::StudyTermination t = hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
-  if (name.empty()) return t;
-  if (hevsize::v1::StudyTermination_Parse(name, &t)) return t;
-  if (hevsize::v1::StudyTermination_Parse("STUDY_TERMINATION_" + name, &t)) return t;  // v1 rows
-  return hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
+// The stored enums are the wire's, enumerator by enumerator.
+static_assert(static_cast<int>(StoredStudyState::kUnspecified) == hevsize::v1::STUDY_STATE_UNSPECIFIED);
+static_assert(static_cast<int>(StoredStudyState::kQueued) == hevsize::v1::STUDY_STATE_QUEUED);
+static_assert(static_cast<int>(StoredStudyState::kRunning) == hevsize::v1::STUDY_STATE_RUNNING);
+static_assert(static_cast<int>(StoredStudyState::kSucceeded) == hevsize::v1::STUDY_STATE_SUCCEEDED);
+static_assert(static_cast<int>(StoredStudyState::kFailed) == hevsize::v1::STUDY_STATE_FAILED);
+static_assert(static_cast<int>(StoredStudyState::kCancelled) == hevsize::v1::STUDY_STATE_CANCELLED);
+static_assert(hevsize::v1::StudyState_MAX == hevsize::v1::STUDY_STATE_CANCELLED,
+              "a new hevsize.v1.StudyState needs its StoredStudyState (server/store/store.h)");
+static_assert(static_cast<int>(StoredStudyPhase::kUnspecified) == hevsize::v1::STUDY_PHASE_UNSPECIFIED);
+static_assert(static_cast<int>(StoredStudyPhase::kBaseline) == hevsize::v1::STUDY_PHASE_BASELINE);
+static_assert(static_cast<int>(StoredStudyPhase::kDoe) == hevsize::v1::STUDY_PHASE_DOE);
+static_assert(static_cast<int>(StoredStudyPhase::kOptimizer) == hevsize::v1::STUDY_PHASE_OPTIMIZER);
+static_assert(static_cast<int>(StoredStudyPhase::kFinalCheck) == hevsize::v1::STUDY_PHASE_FINAL_CHECK);
+static_assert(hevsize::v1::StudyPhase_MAX == hevsize::v1::STUDY_PHASE_FINAL_CHECK,
+              "a new hevsize.v1.StudyPhase needs its StoredStudyPhase (server/store/store.h)");
+static_assert(static_cast<int>(StoredTermination::kUnspecified) == hevsize::v1::STUDY_TERMINATION_UNSPECIFIED);
+static_assert(static_cast<int>(StoredTermination::kConverged) == hevsize::v1::STUDY_TERMINATION_CONVERGED);
+static_assert(static_cast<int>(StoredTermination::kStalled) == hevsize::v1::STUDY_TERMINATION_STALLED);
+static_assert(static_cast<int>(StoredTermination::kIterationLimit) == hevsize::v1::STUDY_TERMINATION_ITERATION_LIMIT);
+static_assert(static_cast<int>(StoredTermination::kEvaluationLimit) ==
+              hevsize::v1::STUDY_TERMINATION_EVALUATION_LIMIT);
+static_assert(static_cast<int>(StoredTermination::kDoeOnly) == hevsize::v1::STUDY_TERMINATION_DOE_ONLY);
+static_assert(static_cast<int>(StoredTermination::kNoFeasiblePoint) ==
+              hevsize::v1::STUDY_TERMINATION_NO_FEASIBLE_POINT);
+static_assert(static_cast<int>(StoredTermination::kCancelled) == hevsize::v1::STUDY_TERMINATION_CANCELLED);
+static_assert(static_cast<int>(StoredTermination::kOptimizerFailed) ==
+              hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED);
+static_assert(hevsize::v1::StudyTermination_MAX == hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED,
+              "a new hevsize.v1.StudyTermination needs its StoredTermination (server/store/store.h)");
+
+hevsize::v1::StudyState ToProto(StoredStudyState state) { return static_cast<hevsize::v1::StudyState>(state); }
+hevsize::v1::StudyPhase ToProto(StoredStudyPhase phase) { return static_cast<hevsize::v1::StudyPhase>(phase); }
+hevsize::v1::StudyTermination ToProto(StoredTermination termination) {
+  return static_cast<hevsize::v1::StudyTermination>(termination);
+}
+StoredStudyState FromProto(hevsize::v1::StudyState state) { return static_cast<StoredStudyState>(state); }
+StoredStudyPhase FromProto(hevsize::v1::StudyPhase phase) { return static_cast<StoredStudyPhase>(phase); }
+StoredTermination FromProto(hevsize::v1::StudyTermination termination) {
+  return static_cast<StoredTermination>(termination);
 }
 
-std::string TerminationName(hevsize::v1::StudyTermination t) {
-  return t == hevsize::v1::STUDY_TERMINATION_UNSPECIFIED ? std::string() : hevsize::v1::StudyTermination_Name(t);
+bool IsFinished(StoredStudyState state) {
+  return state == StoredStudyState::kSucceeded || state == StoredStudyState::kFailed ||
+         state == StoredStudyState::kCancelled;
 }
 
-bool IsFinished(int state) {
-  return state == hevsize::v1::STUDY_STATE_SUCCEEDED || state == hevsize::v1::STUDY_STATE_FAILED ||
-         state == hevsize::v1::STUDY_STATE_CANCELLED;
-}
-
-hevsize::v1::StudyState FinalState(engine::StudyTermination t) {
+StoredStudyState FinalState(engine::StudyTermination t) {
   switch (t) {
-    case engine::StudyTermination::kCancelled: return hevsize::v1::STUDY_STATE_CANCELLED;
+    case engine::StudyTermination::kCancelled: return StoredStudyState::kCancelled;
     case engine::StudyTermination::kOptimizerFailed:
-    case engine::StudyTermination::kNoFeasiblePoint: return hevsize::v1::STUDY_STATE_FAILED;
-    default: return hevsize::v1::STUDY_STATE_SUCCEEDED;
+    case engine::StudyTermination::kNoFeasiblePoint: return StoredStudyState::kFailed;
+    default: return StoredStudyState::kSucceeded;
   }
 }
 
 void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
-  p->set_phase(static_cast<hevsize::v1::StudyPhase>(s.phase));
+  p->set_phase(ToProto(s.phase));
   p->set_iteration(s.iteration);
   p->set_planned(s.planned);
   p->set_done(s.done);
@@ -103,7 +133,7 @@ hevsize::v1::StudyEvent FinishedEvent(const StoredStudy& s, const std::string& m
   hevsize::v1::StudyEvent event;
   event.set_sequence(s.last_sequence);
   event.set_type(hevsize::v1::StudyEvent::TYPE_FINISHED);
-  event.set_state(static_cast<hevsize::v1::StudyState>(s.state));
+  event.set_state(ToProto(s.state));
   event.set_message(message);
   FillProgress(s, event.mutable_progress());
   return event;
@@ -118,7 +148,7 @@ StoredEvaluation RecordRow(const engine::EvaluationRecord& rec, const Evaluation
   s.key = PerformanceRecordKey(ctx.fingerprint, bounds, rec.design);
   s.fingerprint = ctx.fingerprint;
   s.design = rec.design;
-  s.status = hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE;
+  s.status = StoredEvaluationStatus::kPerformanceInfeasible;
   s.message = rec.violations;
   s.detail = hevsize::v1::EvaluationDetail().SerializeAsString();
   s.created_ms = NowUnixMs();
@@ -129,7 +159,7 @@ hevsize::v1::DesignEvaluation RecordToProto(const engine::EvaluationRecord& r, c
   hevsize::v1::DesignEvaluation de;
   de.set_key(row.key);
   *de.mutable_design() = api::DesignToProto(r.design);
-  de.set_status(static_cast<hevsize::v1::EvaluationStatus>(row.status));
+  de.set_status(ToProto(row.status));
   de.set_message(r.feasible ? "" : r.violations);
   de.set_violations(r.violations);
   de.set_l_per_100km(r.objective);
@@ -171,7 +201,7 @@ void StudyRecorder::StoreWrite(const std::function<Status()>& write) {
 }
 
 void StudyRecorder::Start() {
-  st_.state = hevsize::v1::STUDY_STATE_RUNNING;
+  st_.state = StoredStudyState::kRunning;
   st_.cache_hits = st_.computed = st_.infeasible = st_.failed = 0;
   StoreWrite([&] { return store_->UpdateStudy(st_, StoredEvent{0, ""}); });
 }
@@ -209,7 +239,7 @@ void StudyRecorder::CountEvaluation(const engine::StudyEvent& e, const engine::E
 }
 
 void StudyRecorder::OnEngineEvent(const engine::StudyEvent& e) {
-  st_.phase = api::PhaseToProto(e.phase);
+  st_.phase = FromProto(api::PhaseToProto(e.phase));
   st_.iteration = e.iteration;
   st_.planned = e.evaluations_planned;
   st_.done = e.evaluations_done;
@@ -245,13 +275,12 @@ void StudyRecorder::Finish(const engine::StudySpec& spec, const engine::ParetoRe
 void StudyRecorder::FinishWith(engine::StudyTermination t, const std::string& message,
                                const hevsize::v1::StudyResult& result) {
   st_.state = FinalState(t);
-  const hevsize::v1::StudyTermination termination = api::TerminationToProto(t);
-  st_.termination = TerminationName(termination);
+  st_.termination = FromProto(api::TerminationToProto(t));
   st_.message = message;
   if (!persist_error_.ok()) {
     // Progress that could not be stored fails the study, with a plain reason
     // (the store's own message, with its internals, is in the server log).
-    st_.state = hevsize::v1::STUDY_STATE_FAILED;
+    st_.state = StoredStudyState::kFailed;
     st_.message = std::string("storing the study's progress failed (") + StatusCodeName(persist_error_.code()) +
                   "; details in the server log); " + message;
   }

@@ -50,17 +50,22 @@ std::string SerializeSpec(const engine::StudySpec& spec,
 // (LegacyRowUpgrade::spec); the JSON's error when it does not parse.
 StatusOr<std::string> UpgradeLegacySpecJson(const std::string& json);
 
-// The stored termination name as the enum: proto names
-// ("STUDY_TERMINATION_CONVERGED") and the v1 short names ("CONVERGED"); an
-// empty or unknown name is UNSPECIFIED.
-hevsize::v1::StudyTermination StoredTermination(const std::string& name);
-std::string TerminationName(hevsize::v1::StudyTermination t);
+// A stored study's state, phase and termination as the wire's enums and
+// back (the same numbers; any number converts). The stored termination's
+// text, with the short names of schema-1 rows, is the store's (store.h).
+hevsize::v1::StudyState ToProto(StoredStudyState state);
+hevsize::v1::StudyPhase ToProto(StoredStudyPhase phase);
+hevsize::v1::StudyTermination ToProto(StoredTermination termination);
+StoredStudyState FromProto(hevsize::v1::StudyState state);
+StoredStudyPhase FromProto(hevsize::v1::StudyPhase phase);
+StoredTermination FromProto(hevsize::v1::StudyTermination termination);
 
-bool IsFinished(int state);
+// SUCCEEDED, FAILED or CANCELLED.
+bool IsFinished(StoredStudyState state);
 
 // The state a finished run leaves: CANCELLED, FAILED (the optimizer failed or
 // no DOE point is feasible) or SUCCEEDED.
-hevsize::v1::StudyState FinalState(engine::StudyTermination t);
+StoredStudyState FinalState(engine::StudyTermination t);
 
 // The wire progress summary of a stored study row (O(1): no other read).
 void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p);

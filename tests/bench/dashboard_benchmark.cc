@@ -113,7 +113,7 @@ double WriteBigStudy(const std::string& db, const v1::Study& real, const std::st
   server::StoredStudy base = **row;
   base.id = id;
   base.request_id = "";
-  base.state = v1::STUDY_STATE_RUNNING;
+  base.state = server::StoredStudyState::kRunning;
   base.result.clear();
   base.created_ms = NowMs();
   base.finished_ms = 0;
@@ -162,7 +162,7 @@ double WriteBigStudy(const std::string& db, const v1::Study& real, const std::st
         e.key = server::EvaluationKey(fingerprint, *design);
         e.fingerprint = fingerprint;
         e.design = *design;
-        e.status = p.status();
+        e.status = server::FromProto(p.status());
         e.message = p.violations();
         e.objective = p.l_per_100km();
         e.fuel_g = p.fuel_g();
@@ -203,7 +203,7 @@ double WriteBigStudy(const std::string& db, const v1::Study& real, const std::st
   done.id = id;
   done.request_id = "";
   done.created_ms = base.created_ms;
-  done.state = v1::STUDY_STATE_SUCCEEDED;
+  done.state = server::StoredStudyState::kSucceeded;
   done.done = n;
   done.planned = n;
   done.last_sequence = n + 1;

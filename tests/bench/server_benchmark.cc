@@ -59,7 +59,7 @@ bool Fill(const std::string& db, int n, const std::string& fingerprint) {
   server::StoredStudy study;
   study.id = "st-bench";
   study.spec = server::SerializeSpec(engine::StudySpec{});
-  study.state = hevsize::v1::STUDY_STATE_SUCCEEDED;
+  study.state = server::StoredStudyState::kSucceeded;
   study.created_ms = 1;
   if (!(*store)->InsertStudy(study).ok()) return false;
   std::atomic<int> next{0};
@@ -72,7 +72,7 @@ bool Fill(const std::string& db, int n, const std::string& fingerprint) {
         e.design = DesignNumber(i);
         e.fingerprint = fingerprint;
         e.key = server::EvaluationKey(fingerprint, e.design);
-        e.status = 1;
+        e.status = server::StoredEvaluationStatus::kOptimal;
         e.objective = 17 + i * 1e-6;
         e.fuel_g = 2000;
         e.detail = "{}";

@@ -1020,7 +1020,8 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   EXPECT_THAT(server.log(), HasSubstr("msg=\"stopped\""));
 
   // Stopped, not cancelled: the row stays RUNNING for the next start.
-  int stored_state = 0, stored_done = 0;
+  auto stored_state = hevsize::server::StoredStudyState::kUnspecified;
+  int stored_done = 0;
   {
     auto store = hevsize::server::Store::Open(server.db_path());
     ASSERT_THAT(store, IsOk());
@@ -1029,7 +1030,8 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
     stored_state = (*row)->state;
     stored_done = (*row)->done;
   }
-  EXPECT_EQ(stored_state, v1::STUDY_STATE_RUNNING) << "SIGTERM must leave the study RUNNING for replay";
+  EXPECT_EQ(stored_state, hevsize::server::StoredStudyState::kRunning)
+      << "SIGTERM must leave the study RUNNING for replay";
 
   ASSERT_TRUE(server.Start()) << server.log();
   std::vector<int> states;

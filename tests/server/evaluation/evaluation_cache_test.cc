@@ -268,7 +268,7 @@ TEST_F(EvaluationCacheTest, LookupReturnsNulloptForUnknownAndTheRowForKnown) {
   EXPECT_EQ(row.key, EvaluationKey(ctx.fingerprint, known));
   EXPECT_EQ(row.fingerprint, ctx.fingerprint);
   EXPECT_EQ(row.design, known);
-  EXPECT_EQ(row.status, 1);  // EVALUATION_STATUS_OPTIMAL
+  EXPECT_EQ(row.status, StoredEvaluationStatus::kOptimal);
   EXPECT_EQ(Bits(row.objective), Bits(computed.objective));
   EXPECT_EQ(Bits(row.fuel_g), Bits(computed.fuel_g));
   EXPECT_GT(row.created_ms, 0);
@@ -305,7 +305,7 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
 
   struct Case {
     engine::DpOutcome::Status status;
-    int stored;
+    int stored;  // the number the row holds (hevsize.v1.EvaluationStatus)
   };
   for (const Case& c : {Case{engine::DpOutcome::Status::kOptimal, 1}, Case{engine::DpOutcome::Status::kInfeasible, 3},
                         Case{engine::DpOutcome::Status::kFailed, 4}}) {
@@ -327,7 +327,7 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
     EXPECT_EQ(s.key, key);
     EXPECT_EQ(s.fingerprint, fingerprint);
     EXPECT_EQ(s.design, d);
-    EXPECT_EQ(s.status, c.stored);
+    EXPECT_EQ(static_cast<int>(s.status), c.stored);
     EXPECT_EQ(s.message, o.message);
     EXPECT_EQ(Bits(s.objective), Bits(o.objective));
     EXPECT_EQ(Bits(s.fuel_g), Bits(o.fuel_g));
@@ -358,9 +358,22 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
   }
 }
 
+TEST(StoredStatusSeamTest, EveryStatusIsTheWiresOfTheSameNumber) {
+  EXPECT_EQ(ToProto(StoredEvaluationStatus::kOptimal), hevsize::v1::EVALUATION_STATUS_OPTIMAL);
+  EXPECT_EQ(ToProto(StoredEvaluationStatus::kPerformanceInfeasible),
+            hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  EXPECT_EQ(FromProto(hevsize::v1::EVALUATION_STATUS_DP_INFEASIBLE), StoredEvaluationStatus::kDpInfeasible);
+  EXPECT_EQ(FromProto(hevsize::v1::EVALUATION_STATUS_FAILED), StoredEvaluationStatus::kFailed);
+  for (int i = hevsize::v1::EvaluationStatus_MIN; i <= hevsize::v1::EvaluationStatus_MAX; ++i) {
+    const auto wire = static_cast<hevsize::v1::EvaluationStatus>(i);
+    EXPECT_EQ(StoredEvaluationStatusName(FromProto(wire)), hevsize::v1::EvaluationStatus_Name(wire)) << i;
+    EXPECT_EQ(ToProto(FromProto(wire)), wire);
+  }
+}
+
 TEST(OutcomeConversionTest, UnknownStoredStatusIsFailedAndBadDetailHasNoCycles) {
   StoredEvaluation s;
-  s.status = 2;  // PERFORMANCE_INFEASIBLE never comes from the DP
+  s.status = StoredEvaluationStatus::kPerformanceInfeasible;  // never comes from the DP
   s.detail = "not json";
   s.objective = 3;
   const engine::DpOutcome o = StoredToOutcome(s);
@@ -374,12 +387,12 @@ TEST(OutcomeConversionTest, ASchemaOneDetailReadsTheSameAsItsUpgradedBytes) {
       R"({"cycles":[{"cycle":"cwtvc","fuel_g":3242.5,"l_per_100km":19,"distance_km":20.5,"shifts":37,)"
       R"("final_soc":0.6}]})";
   StoredEvaluation legacy;
-  legacy.status = 1;
+  legacy.status = StoredEvaluationStatus::kOptimal;
   legacy.legacy_detail_json = json;
   const auto bytes = UpgradeLegacyDetailJson(json);
   ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
   StoredEvaluation upgraded;
-  upgraded.status = 1;
+  upgraded.status = StoredEvaluationStatus::kOptimal;
   upgraded.detail = *bytes;
   const engine::DpOutcome a = StoredToOutcome(legacy), b = StoredToOutcome(upgraded);
   ASSERT_EQ(a.cycles.size(), 1u);

@@ -148,7 +148,8 @@ std::vector<std::string> StoredRows(const std::string& db) {
     EXPECT_TRUE(page.ok()) << page.status().ToString();
     if (!page.ok()) break;
     for (const server::StoredEvaluation& e : page->first) {
-      std::string row = e.key + "|" + e.fingerprint + "|" + std::to_string(e.status) + "|" + e.message + "|";
+      std::string row =
+          e.key + "|" + e.fingerprint + "|" + std::to_string(static_cast<int>(e.status)) + "|" + e.message + "|";
       auto bits = [](double v) {
         std::uint64_t b;
         std::memcpy(&b, &v, sizeof b);

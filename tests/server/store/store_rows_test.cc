@@ -4,8 +4,8 @@
 // tables against the columns that the migrations create (PRAGMA table_info of
 // a fresh file) and against their structs' members, the generated SQL
 // spelled out by hand, the values a row is stored as (read back with plain
-// SQL, typeof() included). Real files in a temporary directory; SQL through
-// the store's SQL layer.
+// SQL, typeof() included), and the names of the stored enums. Real files in
+// a temporary directory; SQL through the store's SQL layer.
 #include "server/store/store_rows.h"
 
 #include <array>
@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <string>
@@ -74,6 +75,8 @@ std::vector<TableColumn> FieldTableColumns() {
     std::string type;
     if constexpr (std::is_same_v<T, std::string>) {
       type = spec.codec == ColumnCodec::kBytes ? "BLOB" : "TEXT";
+    } else if constexpr (std::is_same_v<T, StoredTermination>) {
+      type = "TEXT";
     } else if constexpr (std::is_same_v<T, double>) {
       type = "ANY";
     } else {
@@ -245,8 +248,8 @@ StoredStudy AStudy() {
   s.id = "st-1";
   s.spec = std::string("\x0a\x00\x01", 3);
   s.legacy_spec_json = "{\"ignored\": true}";  // read-only: '' is written
-  s.state = 2;  // STUDY_STATE_RUNNING
-  s.phase = 3;  // STUDY_PHASE_OPTIMIZER
+  s.state = StoredStudyState::kRunning;
+  s.phase = StoredStudyPhase::kOptimizer;
   s.iteration = 4;
   s.planned = 50;
   s.done = 21;
@@ -259,7 +262,7 @@ StoredStudy AStudy() {
   s.best_objective = -0.0;
   s.elapsed_s = 12.5;
   s.last_sequence = 30;
-  s.termination = "STUDY_TERMINATION_EVALUATION_LIMIT";
+  s.termination = StoredTermination::kEvaluationLimit;
   s.message = "m";
   s.result = std::string("\x00r", 2);
   s.legacy_result_json = "{\"ignored\": 2}";
@@ -307,13 +310,13 @@ TEST_F(StoreRowsTest, AStudyIsStoredAsNumbersNamesAndBytes) {
     EXPECT_EQ(back.request_id, "");
     EXPECT_EQ(back.spec, s.spec);
     EXPECT_EQ(back.legacy_spec_json, "");
-    EXPECT_EQ(back.state, 2);
-    EXPECT_EQ(back.phase, 3);
+    EXPECT_EQ(back.state, StoredStudyState::kRunning);
+    EXPECT_EQ(back.phase, StoredStudyPhase::kOptimizer);
     EXPECT_EQ(back.done, 21);
     EXPECT_EQ(back.failed, 1);
     EXPECT_TRUE(back.has_best);
     EXPECT_TRUE(std::signbit(back.best_objective)) << "-0.0 bit-exactly";
-    EXPECT_EQ(back.termination, "STUDY_TERMINATION_EVALUATION_LIMIT");
+    EXPECT_EQ(back.termination, StoredTermination::kEvaluationLimit);
     EXPECT_EQ(back.result, s.result);
     EXPECT_EQ(back.created_ms, 1700000000123);
     EXPECT_EQ(back.finished_ms, 77);
@@ -326,8 +329,8 @@ TEST_F(StoreRowsTest, AStudyIsStoredAsNumbersNamesAndBytes) {
   p.spec = "not written";
   p.owner = "not written";
   p.created_ms = 5;
-  p.state = 3;  // STUDY_STATE_SUCCEEDED
-  p.termination = "";
+  p.state = StoredStudyState::kSucceeded;
+  p.termination = StoredTermination::kUnspecified;
   p.done = 50;
   p.result = "R";
   p.finished_ms = 99;
@@ -346,7 +349,7 @@ TEST_F(StoreRowsTest, AStudyIsStoredAsNumbersNamesAndBytes) {
   EXPECT_EQ(q.ColumnText(2), "alice");
   EXPECT_EQ(q.ColumnInt64(3), 1700000000123);
   EXPECT_EQ(q.ColumnInt(4), 3) << "STUDY_STATE_SUCCEEDED";
-  EXPECT_EQ(q.ColumnText(5), "");
+  EXPECT_EQ(q.ColumnText(5), "") << "kUnspecified is ''";
   EXPECT_EQ(q.ColumnInt(6), 50);
   EXPECT_EQ(q.ColumnBlob(7), "R");
   EXPECT_EQ(q.ColumnInt64(8), 99);
@@ -359,7 +362,7 @@ TEST_F(StoreRowsTest, AnEvaluationAndACycleRoundTrip) {
   e.key = "k";
   e.fingerprint = "fp";
   e.design = engine::DesignVariables::FromArray({0.5, 1.5, 0.75, 1.25, 1.125, 2.5, 0.625, 3.25});
-  e.status = 3;  // EVALUATION_STATUS_DP_INFEASIBLE
+  e.status = StoredEvaluationStatus::kDpInfeasible;
   e.message = "no path";
   e.objective = std::numeric_limits<double>::infinity();
   e.fuel_g = 1e-300;
@@ -391,7 +394,7 @@ TEST_F(StoreRowsTest, AnEvaluationAndACycleRoundTrip) {
     const StoredEvaluation back = ReadRow<StoredEvaluation>(q);
     EXPECT_EQ(back.key, "k");
     EXPECT_EQ(back.design, e.design);
-    EXPECT_EQ(back.status, 3);
+    EXPECT_EQ(back.status, StoredEvaluationStatus::kDpInfeasible);
     EXPECT_EQ(back.objective, std::numeric_limits<double>::infinity());
     EXPECT_EQ(back.fuel_g, 1e-300);
     EXPECT_EQ(back.detail, e.detail);
@@ -425,12 +428,57 @@ TEST_F(StoreRowsTest, AnyStoredNumberReadsBackAsThatNumber) {
   sql::Statement q(*db_, "SELECT " + ColumnList<StoredStudy>() + " FROM studies");
   ASSERT_TRUE(q.Step());
   const StoredStudy back = ReadRow<StoredStudy>(q);
-  EXPECT_EQ(back.state, 9);
-  EXPECT_EQ(back.phase, 7);
-  EXPECT_EQ(back.termination, "converged");
+  EXPECT_EQ(static_cast<int>(back.state), 9);
+  EXPECT_EQ(static_cast<int>(back.phase), 7);
+  EXPECT_EQ(back.termination, StoredTermination::kUnspecified) << "no name in lower case";
   EXPECT_EQ(back.request_id, "") << "NULL reads as ''";
   EXPECT_EQ(back.spec, "") << "NULL spec_proto reads as empty bytes";
   EXPECT_EQ(back.owner, "") << "the column's default";
+}
+
+// ---- the names of the stored enums ----
+
+TEST(StoredEnumNamesTest, NamesAreTheWiresEnumeratorNames) {
+  EXPECT_EQ(StoredStudyStateName(StoredStudyState::kUnspecified), "STUDY_STATE_UNSPECIFIED");
+  EXPECT_EQ(StoredStudyStateName(StoredStudyState::kQueued), "STUDY_STATE_QUEUED");
+  EXPECT_EQ(StoredStudyStateName(StoredStudyState::kCancelled), "STUDY_STATE_CANCELLED");
+  EXPECT_EQ(StoredStudyStateName(static_cast<StoredStudyState>(6)), "");
+  EXPECT_EQ(StoredStudyStateName(static_cast<StoredStudyState>(-1)), "");
+  EXPECT_EQ(StoredStudyPhaseName(StoredStudyPhase::kFinalCheck), "STUDY_PHASE_FINAL_CHECK");
+  EXPECT_EQ(StoredStudyPhaseName(StoredStudyPhase::kDoe), "STUDY_PHASE_DOE");
+  EXPECT_EQ(StoredTerminationName(StoredTermination::kNoFeasiblePoint), "STUDY_TERMINATION_NO_FEASIBLE_POINT");
+  EXPECT_EQ(StoredTerminationName(StoredTermination::kOptimizerFailed), "STUDY_TERMINATION_OPTIMIZER_FAILED");
+  EXPECT_EQ(StoredTerminationName(static_cast<StoredTermination>(9)), "");
+  EXPECT_EQ(StoredEvaluationStatusName(StoredEvaluationStatus::kPerformanceInfeasible),
+            "EVALUATION_STATUS_PERFORMANCE_INFEASIBLE");
+  EXPECT_EQ(StoredEvaluationStatusName(StoredEvaluationStatus::kFailed), "EVALUATION_STATUS_FAILED");
+}
+
+TEST(StoredEnumNamesTest, ParseTakesExactlyTheNames) {
+  EXPECT_EQ(ParseStoredStudyState("STUDY_STATE_RUNNING"), StoredStudyState::kRunning);
+  EXPECT_EQ(ParseStoredStudyState("STUDY_STATE_UNSPECIFIED"), StoredStudyState::kUnspecified);
+  EXPECT_EQ(ParseStoredStudyState("RUNNING"), std::nullopt);
+  EXPECT_EQ(ParseStoredStudyState(""), std::nullopt);
+  EXPECT_EQ(ParseStoredStudyPhase("STUDY_PHASE_BASELINE"), StoredStudyPhase::kBaseline);
+  EXPECT_EQ(ParseStoredStudyPhase("study_phase_baseline"), std::nullopt);
+  EXPECT_EQ(ParseStoredTermination("STUDY_TERMINATION_DOE_ONLY"), StoredTermination::kDoeOnly);
+  EXPECT_EQ(ParseStoredTermination("DOE_ONLY"), std::nullopt) << "the short names are the codec's";
+  EXPECT_EQ(ParseStoredEvaluationStatus("EVALUATION_STATUS_OPTIMAL"), StoredEvaluationStatus::kOptimal);
+  EXPECT_EQ(ParseStoredEvaluationStatus("EVALUATION_STATUS_OPTIMAL "), std::nullopt);
+}
+
+TEST(TerminationTextTest, WritesTheNameAndReadsTheShortNamesOfSchemaOne) {
+  EXPECT_EQ(TerminationText(StoredTermination::kStalled), "STUDY_TERMINATION_STALLED");
+  EXPECT_EQ(TerminationText(StoredTermination::kCancelled), "STUDY_TERMINATION_CANCELLED");
+  EXPECT_EQ(TerminationText(StoredTermination::kUnspecified), "");
+  EXPECT_EQ(TerminationFromText("STUDY_TERMINATION_CONVERGED"), StoredTermination::kConverged);
+  EXPECT_EQ(TerminationFromText("CONVERGED"), StoredTermination::kConverged);
+  EXPECT_EQ(TerminationFromText("EVALUATION_LIMIT"), StoredTermination::kEvaluationLimit);
+  EXPECT_EQ(TerminationFromText("STUDY_TERMINATION_UNSPECIFIED"), StoredTermination::kUnspecified);
+  EXPECT_EQ(TerminationFromText(""), StoredTermination::kUnspecified);
+  EXPECT_EQ(TerminationFromText("FAILED"), StoredTermination::kUnspecified)
+      << "v1 wrote FAILED for a study that never ran";
+  EXPECT_EQ(TerminationFromText("converged"), StoredTermination::kUnspecified);
 }
 
 }  // namespace

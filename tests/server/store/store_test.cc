@@ -141,9 +141,9 @@ StoredEvaluation MakeEvaluation(int i, const std::string& tag = "eval") {
   e.design.bat_num = 1.26;
   e.design.bat_ah = 0.5;
   e.design.i0 = 3.3;
-  e.status = (i % 3 == 0) ? 3 : 1;  // DP_INFEASIBLE or OPTIMAL
-  e.message = e.status == 1 ? "" : "no feasible control";
-  e.objective = e.status == 1 ? 30.0 + 0.5 * (i % 97) : 0.0;  // ties on purpose
+  e.status = (i % 3 == 0) ? StoredEvaluationStatus::kDpInfeasible : StoredEvaluationStatus::kOptimal;
+  e.message = e.status == StoredEvaluationStatus::kOptimal ? "" : "no feasible control";
+  e.objective = e.status == StoredEvaluationStatus::kOptimal ? 30.0 + 0.5 * (i % 97) : 0.0;  // ties on purpose
   e.fuel_g = 1234.5 + i;
   // Proto bytes: binary, with NUL bytes inside.
   e.detail = std::string("\x0a\x05" "cwtvc" "\x10\x00\xff", 10) + std::to_string(i);
@@ -152,7 +152,8 @@ StoredEvaluation MakeEvaluation(int i, const std::string& tag = "eval") {
   return e;
 }
 
-StoredStudy MakeStudy(const std::string& id, std::int64_t created_ms, int state = 1) {
+StoredStudy MakeStudy(const std::string& id, std::int64_t created_ms,
+                      StoredStudyState state = StoredStudyState::kQueued) {
   StoredStudy s;
   s.id = id;
   s.spec = std::string("\x08\x01\x00\x12\x00spec\xfe", 10);  // proto bytes with NULs
@@ -334,13 +335,13 @@ TEST_F(StoreTest, StudyStateReadsOnlyTheStateAndTheLastSequence) {
   EXPECT_FALSE(ValueOrDie(store->GetStudyState("absent")).has_value());
   StoredStudy study = MakeStudy("study-s", 1);
   HEVSIZE_ASSERT_OK(store->InsertStudy(study));
-  study.state = 3;  // SUCCEEDED
+  study.state = StoredStudyState::kSucceeded;
   study.last_sequence = 42;
   study.result = std::string(1 << 20, 'r');  // a large result the state read leaves alone
   HEVSIZE_ASSERT_OK(store->UpdateStudy(study, StoredEvent{}));
   const auto got = ValueOrDie(store->GetStudyState("study-s"));
   ASSERT_TRUE(got.has_value());
-  EXPECT_EQ(got->state, 3);
+  EXPECT_EQ(got->state, StoredStudyState::kSucceeded);
   EXPECT_EQ(got->last_sequence, 42);
 }
 
@@ -366,12 +367,12 @@ TEST_F(StoreTest, StudiesAreCountedByStateAndEveryBatchIsObserved) {
   ASSERT_NE(store, nullptr);
   EXPECT_TRUE(ValueOrDie(store->CountStudiesByState()).empty());
   const int before = batches.load();
-  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("q1", 1, /*state=*/1)));
-  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("q2", 2, /*state=*/1)));
-  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("done", 3, /*state=*/3)));
+  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("q1", 1, StoredStudyState::kQueued)));
+  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("q2", 2, StoredStudyState::kQueued)));
+  HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("done", 3, StoredStudyState::kSucceeded)));
   EXPECT_EQ(batches.load() - before, 3);  // one caller at a time: one batch each
   const std::map<int, std::int64_t> counts = ValueOrDie(store->CountStudiesByState());
-  EXPECT_EQ(counts, (std::map<int, std::int64_t>{{1, 2}, {3, 1}}));
+  EXPECT_EQ(counts, (std::map<int, std::int64_t>{{1, 2}, {3, 1}}));  // QUEUED 2, SUCCEEDED 1
 }
 
 TEST_F(StoreTest, RejectsBadOptionsAndPaths) {
@@ -416,7 +417,7 @@ TEST_F(StoreTest, EvaluationRoundTripsEveryFieldBitExactly) {
   e.objective = std::numeric_limits<double>::infinity();
   e.fuel_g = -std::numeric_limits<double>::infinity();
   e.compute_s = -0.0;
-  e.status = 4;
+  e.status = StoredEvaluationStatus::kFailed;
   e.message = kAwkwardText;
   e.detail = std::string(1, '\0') + kAwkwardText + std::string(100000, 'x') + std::string(3, '\0');
   e.created_ms = std::numeric_limits<std::int64_t>::max();
@@ -498,8 +499,8 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   study.id = "st-" + kAwkwardText;
   study.request_id = "req-" + kAwkwardText;
   study.spec = "{\"doe\":{\"points\":40},\"note\":\"" + kAwkwardText + "\"}";
-  study.state = 2;
-  study.phase = 3;
+  study.state = StoredStudyState::kRunning;
+  study.phase = StoredStudyPhase::kOptimizer;
   study.iteration = 17;
   study.planned = 80;
   study.done = 41;
@@ -512,7 +513,7 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   study.best_objective = -0.0;
   study.elapsed_s = 1234.5678901234567;
   study.last_sequence = 9000000000;
-  study.termination = "running";
+  study.termination = StoredTermination::kUnspecified;
   study.message = kAwkwardText;
   study.result = "";
   study.created_ms = 1700000000001;
@@ -538,8 +539,8 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   progress.request_id = "ignored";
   progress.spec = "ignored";
   progress.created_ms = 1;
-  progress.state = 3;
-  progress.phase = 4;
+  progress.state = StoredStudyState::kSucceeded;
+  progress.phase = StoredStudyPhase::kFinalCheck;
   progress.iteration = 20;
   progress.done = 80;
   progress.cache_hits = 6;
@@ -551,7 +552,7 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   progress.best_objective = 31.25;
   progress.elapsed_s = 2000;
   progress.last_sequence = 9000000001;
-  progress.termination = "converged";
+  progress.termination = StoredTermination::kConverged;
   progress.message = "done";
   progress.result = std::string("\x09\x00\x00\x00\x00\x00@?@\x00", 10);  // serialized bytes with NULs
   progress.finished_ms = 1700000009999;
@@ -691,7 +692,7 @@ TEST_F(StoreTest, PutCycleIsIdempotentForSameContentsAndRefusesOthers) {
 // ---------------------------------------------------------------------------
 
 StoredStudy Progress(const std::string& id, int done, std::int64_t sequence) {
-  StoredStudy p = MakeStudy(id, 1, 2);
+  StoredStudy p = MakeStudy(id, 1, StoredStudyState::kRunning);
   p.done = done;
   p.computed = done;
   p.last_sequence = sequence;
@@ -722,7 +723,7 @@ TEST_F(StoreTest, RecordStudyEvaluationIsAtomicAndIdempotent) {
   auto study = ValueOrDie(store->GetStudy("s"));
   ASSERT_TRUE(study.has_value());
   EXPECT_EQ(study->done, 1);
-  EXPECT_EQ(study->state, 2);
+  EXPECT_EQ(study->state, StoredStudyState::kRunning);
   EXPECT_EQ(study->spec, MakeStudy("s", 10).spec) << "spec is not a progress column";
   EXPECT_EQ(study->result, Progress("s", 1, 1).result) << "result is a progress column";
   EXPECT_EQ(study->created_ms, 10);
@@ -753,7 +754,7 @@ TEST_F(StoreTest, RecordStudyEvaluationWritesNothingWhenAnyPartFails) {
   EXPECT_THAT(s, StatusIs(StatusCode::kNotFound)) << s.ToString();
   auto study = ValueOrDie(store->GetStudy("s"));
   EXPECT_EQ(study->done, 0);
-  EXPECT_EQ(study->state, 1);
+  EXPECT_EQ(study->state, StoredStudyState::kQueued);
   EXPECT_EQ(study->last_sequence, 0);
   EXPECT_TRUE(ValueOrDie(store->ListEvents("s", 0, 10)).empty());
   EXPECT_TRUE(ValueOrDie(store->ListEvaluations({.study_id = "s", .page_size = 10})).first.empty());
@@ -855,7 +856,9 @@ TEST_F(StorePagingTest, AllEvaluationsByCreationInPagesOf1000) {
 
 // The fuel ranking: OPTIMAL rows by objective, every other row (objective 0
 // in MakeEvaluation: no fuel figure) after them by key.
-double Rank(const StoredEvaluation& e) { return e.status == 1 ? e.objective : std::numeric_limits<double>::infinity(); }
+double Rank(const StoredEvaluation& e) {
+  return e.status == StoredEvaluationStatus::kOptimal ? e.objective : std::numeric_limits<double>::infinity();
+}
 
 TEST_F(StorePagingTest, AllEvaluationsByObjectiveAndFeasibleOnly) {
   std::vector<StoredEvaluation> expected = all_;
@@ -867,19 +870,21 @@ TEST_F(StorePagingTest, AllEvaluationsByObjectiveAndFeasibleOnly) {
   // Hand-checked: 834 of the 2500 rows (i % 3 == 0) are DP_INFEASIBLE with
   // objective 0; they come last, the best OPTIMAL row (objective 30.0) first.
   ASSERT_EQ(ranked.size(), static_cast<std::size_t>(kCount));
-  EXPECT_EQ(ranked.front().status, 1);
+  EXPECT_EQ(ranked.front().status, StoredEvaluationStatus::kOptimal);
   EXPECT_EQ(ranked.front().objective, 30.0);
-  EXPECT_EQ(ranked[kCount - 834 - 1].status, 1);
-  for (std::size_t i = kCount - 834; i < ranked.size(); ++i) ASSERT_EQ(ranked[i].status, 3) << i;
+  EXPECT_EQ(ranked[kCount - 834 - 1].status, StoredEvaluationStatus::kOptimal);
+  for (std::size_t i = kCount - 834; i < ranked.size(); ++i) {
+    ASSERT_EQ(ranked[i].status, StoredEvaluationStatus::kDpInfeasible) << i;
+  }
 
   std::vector<StoredEvaluation> feasible;
   for (const auto& e : expected) {
-    if (e.status == 1) feasible.push_back(e);
+    if (e.status == StoredEvaluationStatus::kOptimal) feasible.push_back(e);
   }
   ASSERT_EQ(feasible.size(), static_cast<std::size_t>(kCount - (kCount + 2) / 3));
   const auto got = Collect("", true, true, 250);
   EXPECT_EQ(Keys(got), Keys(feasible));
-  for (const auto& e : got) EXPECT_EQ(e.status, 1);
+  for (const auto& e : got) EXPECT_EQ(e.status, StoredEvaluationStatus::kOptimal);
   std::vector<StoredEvaluation> feasible_by_creation = Collect("", true, false, 1000);
   EXPECT_EQ(feasible_by_creation.size(), feasible.size());
 }
@@ -898,7 +903,7 @@ TEST_F(StorePagingTest, StudyEvaluationsByOrdinalAndByObjective) {
 
   std::vector<StoredEvaluation> feasible;
   for (const auto& e : all_) {
-    if (e.status == 1) feasible.push_back(e);
+    if (e.status == StoredEvaluationStatus::kOptimal) feasible.push_back(e);
   }
   EXPECT_EQ(Keys(Collect("big", true, false, 1000)), Keys(feasible));
 
@@ -970,10 +975,11 @@ TEST_F(StoreTest, StudiesNewestFirstByStateWithKeysetTokens) {
   for (int i = 0; i < 37; ++i) {
     char id[16];
     std::snprintf(id, sizeof id, "study-%02d", i);
-    studies.push_back(MakeStudy(id, 1000 + i / 3, 1 + i % 5));  // created_ms ties in threes
+    // created_ms ties in threes; states QUEUED (1) to CANCELLED (5) in turn
+    studies.push_back(MakeStudy(id, 1000 + i / 3, static_cast<StoredStudyState>(1 + i % 5)));
     HEVSIZE_ASSERT_OK(store->InsertStudy(studies.back()));
   }
-  auto collect = [&](int state, int page_size) {
+  auto collect = [&](StoredStudyState state, int page_size) {
     std::vector<std::string> ids;
     std::string token;
     do {
@@ -986,10 +992,10 @@ TEST_F(StoreTest, StudiesNewestFirstByStateWithKeysetTokens) {
     } while (!token.empty());
     return ids;
   };
-  auto expected = [&](int state) {
+  auto expected = [&](StoredStudyState state) {
     std::vector<StoredStudy> v;
     for (const auto& s : studies) {
-      if (state == 0 || s.state == state) v.push_back(s);
+      if (state == StoredStudyState::kUnspecified || s.state == state) v.push_back(s);
     }
     std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
       return std::tie(a.created_ms, a.id) > std::tie(b.created_ms, b.id);
@@ -998,11 +1004,11 @@ TEST_F(StoreTest, StudiesNewestFirstByStateWithKeysetTokens) {
     for (const auto& s : v) ids.push_back(s.id);
     return ids;
   };
-  EXPECT_EQ(collect(0, 5), expected(0));
-  EXPECT_EQ(collect(0, 1000), expected(0));
-  EXPECT_EQ(collect(2, 2), expected(2));
-  EXPECT_EQ(collect(5, 3), expected(5));
-  EXPECT_TRUE(collect(9, 3).empty());
+  EXPECT_EQ(collect(StoredStudyState::kUnspecified, 5), expected(StoredStudyState::kUnspecified));
+  EXPECT_EQ(collect(StoredStudyState::kUnspecified, 1000), expected(StoredStudyState::kUnspecified));
+  EXPECT_EQ(collect(StoredStudyState::kRunning, 2), expected(StoredStudyState::kRunning));
+  EXPECT_EQ(collect(StoredStudyState::kCancelled, 3), expected(StoredStudyState::kCancelled));
+  EXPECT_TRUE(collect(static_cast<StoredStudyState>(9), 3).empty()) << "a number no enumerator has";
   auto first = ValueOrDie(store->ListStudies({.page_size = 0}));
   EXPECT_EQ(first.first.size(), 37u) << "default page of 50";
   EXPECT_EQ(first.second, "");
@@ -1011,12 +1017,14 @@ TEST_F(StoreTest, StudiesNewestFirstByStateWithKeysetTokens) {
   auto unfinished = ValueOrDie(store->ListUnfinishedStudies());
   std::vector<std::string> ids;
   for (const auto& s : unfinished) {
-    EXPECT_TRUE(s.state == 1 || s.state == 2);
+    EXPECT_TRUE(s.state == StoredStudyState::kQueued || s.state == StoredStudyState::kRunning);
     ids.push_back(s.id);
   }
   std::vector<std::string> want;
   for (const auto& s : studies) {
-    if (s.state == 1 || s.state == 2) want.push_back(s.id);  // inserted oldest first
+    if (s.state == StoredStudyState::kQueued || s.state == StoredStudyState::kRunning) {
+      want.push_back(s.id);  // inserted oldest first
+    }
   }
   EXPECT_EQ(ids, want);
 }
@@ -1059,7 +1067,8 @@ TEST_F(StoreTest, SixteenThreadsOfMixedWritesAndReads) {
   constexpr int kOps = 200;
   constexpr int kSharedKeys = 50;
   for (int t = 0; t < kThreads; ++t) {
-    HEVSIZE_ASSERT_OK(store->InsertStudy(MakeStudy("study-" + std::to_string(t), 100 + t, 2)));
+    HEVSIZE_ASSERT_OK(
+        store->InsertStudy(MakeStudy("study-" + std::to_string(t), 100 + t, StoredStudyState::kRunning)));
   }
   std::atomic<int> failures{0};
   std::vector<int> records(kThreads, 0);
@@ -1272,8 +1281,9 @@ CREATE TABLE cycles(
 )sql";
 
 // Rows as version 1 wrote them: JSON text in spec, result and detail (a
-// finished study with its result JSON), doubles that are exact in binary,
-// NULL-free TEXT, event payloads as blobs.
+// finished study with its result JSON and the engine's short termination
+// name), doubles that are exact in binary, NULL-free TEXT, event payloads as
+// blobs.
 constexpr char kV1Rows[] = R"sql(
 PRAGMA user_version = 1;
 INSERT INTO models VALUES('f00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeedf00dfeed', 'truck v1', 1700000000000);
@@ -1286,7 +1296,7 @@ INSERT INTO studies VALUES(
   'study-v1', 'req-v1', '{"cycles":[{"cycle":"builtin"}],"doe":{"size":40}}',
   3, 4, 12, 40, 40, 3, 37, 2, 0, 1,
   'b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78', 31.5, 12.75, 2,
-  'converged', '', '{"optimum":{"objective":31.5}}', 1700000000050, 1700000000900);
+  'CONVERGED', '', '{"optimum":{"objective":31.5}}', 1700000000050, 1700000000900);
 INSERT INTO study_evaluations VALUES('study-v1', 0,
   'b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78', 0);
 INSERT INTO events VALUES('study-v1', 1, x'0801'), ('study-v1', 2, x'080200ff');
@@ -1349,8 +1359,8 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
     EXPECT_EQ(study->result, "");
     EXPECT_EQ(study->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
-    EXPECT_EQ(study->state, 3);
-    EXPECT_EQ(study->phase, 4);
+    EXPECT_EQ(study->state, StoredStudyState::kSucceeded);
+    EXPECT_EQ(study->phase, StoredStudyPhase::kFinalCheck);
     EXPECT_EQ(study->iteration, 12);
     EXPECT_EQ(study->planned, 40);
     EXPECT_EQ(study->done, 40);
@@ -1363,7 +1373,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(Bits(study->best_objective), Bits(31.5));
     EXPECT_EQ(Bits(study->elapsed_s), Bits(12.75));
     EXPECT_EQ(study->last_sequence, 2);
-    EXPECT_EQ(study->termination, "converged");
+    EXPECT_EQ(study->termination, StoredTermination::kConverged) << "v1's short name 'CONVERGED'";
     EXPECT_EQ(study->created_ms, 1700000000050);
     EXPECT_EQ(study->finished_ms, 1700000000900);
     ASSERT_TRUE(ValueOrDie(store->FindStudyByRequestId("req-v1")).has_value());
@@ -1374,7 +1384,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(evaluation->legacy_detail_json, "{\"cycles\":[{\"name\":\"cwtvc\",\"fuel_g\":1234.5}]}");
     EXPECT_EQ(Bits(evaluation->design.mot_tor), Bits(0.375));
     EXPECT_EQ(Bits(evaluation->design.i0), Bits(3.25));
-    EXPECT_EQ(evaluation->status, 1);
+    EXPECT_EQ(evaluation->status, StoredEvaluationStatus::kOptimal);
     EXPECT_EQ(Bits(evaluation->objective), Bits(31.5));
     EXPECT_EQ(Bits(evaluation->fuel_g), Bits(1234.5));
     EXPECT_EQ(evaluation->created_ms, 1700000000100);
@@ -1451,7 +1461,7 @@ TEST_F(StoreTest, VersionTwoFileMigratesToThreeKeepingEveryRowWithoutOwners) {
     auto v1 = ValueOrDie(store->GetStudy("study-v1"));
     ASSERT_TRUE(v1.has_value());
     EXPECT_EQ(v1->request_id, "req-v1");
-    EXPECT_EQ(v1->state, 3);
+    EXPECT_EQ(v1->state, StoredStudyState::kSucceeded);
     EXPECT_EQ(v1->done, 40);
     EXPECT_EQ(v1->last_sequence, 2);
     EXPECT_EQ(v1->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
@@ -1478,9 +1488,14 @@ TEST_F(StoreTest, VersionTwoFileMigratesToThreeKeepingEveryRowWithoutOwners) {
     ASSERT_EQ(page.first.size(), 1u);
     EXPECT_EQ(page.first[0].id, "study-v3");
     EXPECT_EQ(page.first[0].owner, "alice") << "progress updates leave the owner alone";
-    EXPECT_EQ(ValueOrDie(store->ListStudies({.state = 2, .owner = "alice", .page_size = 10})).first.size(), 1u)
+    EXPECT_EQ(
+        ValueOrDie(store->ListStudies({.state = StoredStudyState::kRunning, .owner = "alice", .page_size = 10}))
+            .first.size(),
+        1u)
         << "state (RUNNING) and owner";
-    EXPECT_TRUE(ValueOrDie(store->ListStudies({.state = 1, .owner = "alice", .page_size = 10})).first.empty());
+    EXPECT_TRUE(
+        ValueOrDie(store->ListStudies({.state = StoredStudyState::kQueued, .owner = "alice", .page_size = 10}))
+            .first.empty());
     EXPECT_EQ(ValueOrDie(store->ListStudies({.page_size = 10})).first.size(), 3u);
     EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   }

@@ -1,8 +1,8 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Unit tests of server/study/study_record.h: the stored forms of a study's spec and
-// termination (both schema versions), the final state of a run, and the
-// events it writes. No network; a real store in a temporary file for the
+// Unit tests of server/study/study_record.h: the stored forms of a study's spec
+// (both schema versions), the stored enums at the wire seam, the final state
+// of a run, and the events it writes. No network; a real store in a temporary file for the
 // recorder.
 #include "server/study/study_record.h"
 
@@ -97,35 +97,54 @@ TEST(SerializeSpecTest, IsDeterministic) {
   EXPECT_FALSE(SerializeSpec(spec).empty());
 }
 
-TEST(StoredTerminationTest, ReadsProtoNamesAndTheShortNamesOfSchemaOne) {
-  EXPECT_EQ(StoredTermination("STUDY_TERMINATION_CONVERGED"), hevsize::v1::STUDY_TERMINATION_CONVERGED);
-  EXPECT_EQ(StoredTermination("CONVERGED"), hevsize::v1::STUDY_TERMINATION_CONVERGED);
-  EXPECT_EQ(StoredTermination("EVALUATION_LIMIT"), hevsize::v1::STUDY_TERMINATION_EVALUATION_LIMIT);
-  EXPECT_EQ(StoredTermination(""), hevsize::v1::STUDY_TERMINATION_UNSPECIFIED);
-  EXPECT_EQ(StoredTermination("FAILED"), hevsize::v1::STUDY_TERMINATION_UNSPECIFIED) << "v1 wrote FAILED for a study "
-                                                                                         "that never ran";
-  EXPECT_EQ(TerminationName(hevsize::v1::STUDY_TERMINATION_STALLED), "STUDY_TERMINATION_STALLED");
-  EXPECT_EQ(TerminationName(hevsize::v1::STUDY_TERMINATION_UNSPECIFIED), "");
+// The seam: each stored enumerator is the wire's of the same name and
+// number, both ways; a number no enumerator has stays that number.
+TEST(StoredEnumSeamTest, EveryEnumeratorIsTheWiresOfTheSameNumber) {
+  EXPECT_EQ(ToProto(StoredStudyState::kQueued), hevsize::v1::STUDY_STATE_QUEUED);
+  EXPECT_EQ(ToProto(StoredStudyState::kCancelled), hevsize::v1::STUDY_STATE_CANCELLED);
+  EXPECT_EQ(FromProto(hevsize::v1::STUDY_STATE_RUNNING), StoredStudyState::kRunning);
+  EXPECT_EQ(FromProto(hevsize::v1::STUDY_STATE_UNSPECIFIED), StoredStudyState::kUnspecified);
+  EXPECT_EQ(ToProto(StoredStudyPhase::kDoe), hevsize::v1::STUDY_PHASE_DOE);
+  EXPECT_EQ(FromProto(hevsize::v1::STUDY_PHASE_FINAL_CHECK), StoredStudyPhase::kFinalCheck);
+  EXPECT_EQ(ToProto(StoredTermination::kStalled), hevsize::v1::STUDY_TERMINATION_STALLED);
+  EXPECT_EQ(FromProto(hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED), StoredTermination::kOptimizerFailed);
+  for (int i = hevsize::v1::StudyState_MIN; i <= hevsize::v1::StudyState_MAX; ++i) {
+    const auto wire = static_cast<hevsize::v1::StudyState>(i);
+    EXPECT_EQ(StoredStudyStateName(FromProto(wire)), hevsize::v1::StudyState_Name(wire)) << i;
+    EXPECT_EQ(ToProto(FromProto(wire)), wire);
+  }
+  for (int i = hevsize::v1::StudyPhase_MIN; i <= hevsize::v1::StudyPhase_MAX; ++i) {
+    const auto wire = static_cast<hevsize::v1::StudyPhase>(i);
+    EXPECT_EQ(StoredStudyPhaseName(FromProto(wire)), hevsize::v1::StudyPhase_Name(wire)) << i;
+    EXPECT_EQ(ToProto(FromProto(wire)), wire);
+  }
+  for (int i = hevsize::v1::StudyTermination_MIN; i <= hevsize::v1::StudyTermination_MAX; ++i) {
+    const auto wire = static_cast<hevsize::v1::StudyTermination>(i);
+    EXPECT_EQ(StoredTerminationName(FromProto(wire)), hevsize::v1::StudyTermination_Name(wire)) << i;
+    EXPECT_EQ(ToProto(FromProto(wire)), wire);
+  }
+  EXPECT_EQ(static_cast<int>(ToProto(static_cast<StoredStudyState>(9))), 9);
 }
 
 TEST(FinalStateTest, CancelledFailedOrSucceeded) {
   using engine::StudyTermination;
-  EXPECT_EQ(FinalState(StudyTermination::kCancelled), hevsize::v1::STUDY_STATE_CANCELLED);
-  EXPECT_EQ(FinalState(StudyTermination::kOptimizerFailed), hevsize::v1::STUDY_STATE_FAILED);
-  EXPECT_EQ(FinalState(StudyTermination::kNoFeasiblePoint), hevsize::v1::STUDY_STATE_FAILED);
+  EXPECT_EQ(FinalState(StudyTermination::kCancelled), StoredStudyState::kCancelled);
+  EXPECT_EQ(FinalState(StudyTermination::kOptimizerFailed), StoredStudyState::kFailed);
+  EXPECT_EQ(FinalState(StudyTermination::kNoFeasiblePoint), StoredStudyState::kFailed);
   for (StudyTermination t : {StudyTermination::kConverged, StudyTermination::kStalled,
                              StudyTermination::kIterationLimit, StudyTermination::kEvaluationLimit,
                              StudyTermination::kDoeOnly}) {
-    EXPECT_EQ(FinalState(t), hevsize::v1::STUDY_STATE_SUCCEEDED) << engine::StudyTerminationName(t);
+    EXPECT_EQ(FinalState(t), StoredStudyState::kSucceeded) << engine::StudyTerminationName(t);
   }
 }
 
 TEST(IsFinishedTest, OnlyTheThreeFinalStates) {
-  EXPECT_FALSE(IsFinished(hevsize::v1::STUDY_STATE_QUEUED));
-  EXPECT_FALSE(IsFinished(hevsize::v1::STUDY_STATE_RUNNING));
-  EXPECT_TRUE(IsFinished(hevsize::v1::STUDY_STATE_SUCCEEDED));
-  EXPECT_TRUE(IsFinished(hevsize::v1::STUDY_STATE_FAILED));
-  EXPECT_TRUE(IsFinished(hevsize::v1::STUDY_STATE_CANCELLED));
+  EXPECT_FALSE(IsFinished(StoredStudyState::kUnspecified));
+  EXPECT_FALSE(IsFinished(StoredStudyState::kQueued));
+  EXPECT_FALSE(IsFinished(StoredStudyState::kRunning));
+  EXPECT_TRUE(IsFinished(StoredStudyState::kSucceeded));
+  EXPECT_TRUE(IsFinished(StoredStudyState::kFailed));
+  EXPECT_TRUE(IsFinished(StoredStudyState::kCancelled));
 }
 
 TEST(FillProgressTest, RemainingTimeIsProportionalToTheEvaluationsLeft) {
@@ -145,7 +164,7 @@ TEST(FillProgressTest, RemainingTimeIsProportionalToTheEvaluationsLeft) {
 
 TEST(FinishedEventTest, CarriesStateSequenceAndMessage) {
   StoredStudy s;
-  s.state = hevsize::v1::STUDY_STATE_CANCELLED;
+  s.state = StoredStudyState::kCancelled;
   s.last_sequence = 7;
   const hevsize::v1::StudyEvent e = FinishedEvent(s, "cancelled before it started");
   EXPECT_EQ(e.type(), hevsize::v1::StudyEvent::TYPE_FINISHED);
@@ -160,7 +179,7 @@ TEST(RecordToProtoTest, APerformanceInfeasibleRecordKeepsItsViolations) {
   r.violations = "doh = 0.45 > 0.4";
   StoredEvaluation row;
   row.key = "k";
-  row.status = hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE;
+  row.status = StoredEvaluationStatus::kPerformanceInfeasible;
   const hevsize::v1::DesignEvaluation e = RecordToProto(r, row);
   EXPECT_EQ(e.key(), "k");
   EXPECT_EQ(e.status(), hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
@@ -178,7 +197,7 @@ TEST(RecordToProtoTest, AFeasibleRecordCarriesItsCycles) {
   r.dp.fuel_g = 2000;
   r.dp.cycles = {{"builtin", 2000, 17.5, 14.8, 40, 0.6}};
   StoredEvaluation row;
-  row.status = hevsize::v1::EVALUATION_STATUS_OPTIMAL;
+  row.status = StoredEvaluationStatus::kOptimal;
   const hevsize::v1::DesignEvaluation e = RecordToProto(r, row);
   EXPECT_EQ(e.l_per_100km(), 17.5);
   EXPECT_EQ(e.message(), "");
