@@ -12,19 +12,27 @@
 // (WAL). No "database is locked" reaches a caller: busy_timeout covers the
 // rare checkpoint contention.
 //
-// Tables
+// Tables (the SQL: the migrations in store_schema.cc)
 //   models(fingerprint PK, description, created_ms)
-//   evaluations(key PK, fingerprint FK, 8 variables, status, message,
-//               objective, fuel_g, detail, compute_s, created_ms,
-//               detail_proto)
-//   studies(id PK, request_id UNIQUE, spec, state, phase, iteration,
-//           planned, done, cache_hits, computed, infeasible, failed,
-//           has_best, best_key, best_objective, elapsed_s, last_sequence,
-//           termination, message, result, created_ms, finished_ms,
-//           spec_proto, result_proto, owner)
+//   evaluations(key PK, fingerprint FK, ...)     one StoredEvaluation
+//   studies(id PK, request_id UNIQUE, ...)       one StoredStudy
 //   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
 //   events(study_id FK, sequence, payload, PK(study_id, sequence))
-//   cycles(name PK, source, csv, content_hash, created_ms)
+//   cycles(name PK, ...)                         one StoredCycle
+// The columns of the three row tables, their names, order and codec, are
+// listed once, by the field tables VisitColumns (store_rows.h): the column
+// lists of SELECT and INSERT, the binding and reading of a row and the
+// progress UPDATE are generated from them, and a test holds them equal to
+// the columns that the migrations create. States, phases, terminations and
+// statuses are the Stored* enums below: INTEGER columns hold their values,
+// studies.termination their names (StoredTerminationName; '' for
+// kUnspecified).
+// Indexes (schema 4): evaluations_by_rank(kEvaluationRankSql, key; the
+// expression is in store_schema.h) and evaluations_by_created(created_ms,
+// key); studies_by_created(created_ms, id), studies_by_state(state,
+// created_ms, id) and studies_by_owner(owner, created_ms, id). Every list is
+// a keyset scan of one of them; a study's evaluations and events are
+// prefixes of their primary keys.
 // A study's progress columns are updated in the same transaction as each of
 // its evaluations and events, so reading a study is O(1) at any size;
 // deleting a study never deletes shared evaluation rows.
@@ -38,7 +46,12 @@
 // JSON text, exposed read-only as legacy_*_json; rows written since store ''
 // in the text columns. 3: studies.owner (TEXT NOT NULL DEFAULT '', the token
 // NAME that submitted the study) and the index studies_by_owner(owner,
-// created_ms, id); rows of earlier versions get ''.
+// created_ms, id); rows of earlier versions get ''. 4: the index
+// evaluations_by_rank on (kEvaluationRankSql, key), the fuel rank that
+// ListEvaluations orders by (order_by_fuel): an OPTIMAL row's objective, any
+// other row after every OPTIMAL one, in key order (before, their objective 0
+// sorted them first); it replaces evaluations_by_objective. No column
+// changed, so a v3 file migrates by building the index.
 //
 // Thread safety: every method is safe for concurrent use without external
 // synchronization.
