@@ -12,19 +12,27 @@
 // (WAL). No "database is locked" reaches a caller: busy_timeout covers the
 // rare checkpoint contention.
 //
-// Tables
+// Tables (the SQL: the migrations in store_schema.cc)
 //   models(fingerprint PK, description, created_ms)
-//   evaluations(key PK, fingerprint FK, 8 variables, status, message,
-//               objective, fuel_g, detail, compute_s, created_ms,
-//               detail_proto)
-//   studies(id PK, request_id UNIQUE, spec, state, phase, iteration,
-//           planned, done, cache_hits, computed, infeasible, failed,
-//           has_best, best_key, best_objective, elapsed_s, last_sequence,
-//           termination, message, result, created_ms, finished_ms,
-//           spec_proto, result_proto, owner)
+//   evaluations(key PK, fingerprint FK, ...)     one StoredEvaluation
+//   studies(id PK, request_id UNIQUE, ...)       one StoredStudy
 //   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
 //   events(study_id FK, sequence, payload, PK(study_id, sequence))
-//   cycles(name PK, source, csv, content_hash, created_ms)
+//   cycles(name PK, ...)                         one StoredCycle
+// The columns of the three row tables, their names, order and codec, are
+// listed once, by the field tables VisitColumns (store_rows.h): the column
+// lists of SELECT and INSERT, the binding and reading of a row and the
+// progress UPDATE are generated from them, and a test holds them equal to
+// the columns that the migrations create. States, phases, terminations and
+// statuses are the Stored* enums below: INTEGER columns hold their values,
+// studies.termination their names (StoredTerminationName; '' for
+// kUnspecified).
+// Indexes (schema 4): evaluations_by_rank(kEvaluationRankSql, key; the
+// expression is in store_schema.h) and evaluations_by_created(created_ms,
+// key); studies_by_created(created_ms, id), studies_by_state(state,
+// created_ms, id) and studies_by_owner(owner, created_ms, id). Every list is
+// a keyset scan of one of them; a study's evaluations and events are
+// prefixes of their primary keys.
 // A study's progress columns are updated in the same transaction as each of
 // its evaluations and events, so reading a study is O(1) at any size;
 // deleting a study never deletes shared evaluation rows.
@@ -38,7 +46,12 @@
 // JSON text, exposed read-only as legacy_*_json; rows written since store ''
 // in the text columns. 3: studies.owner (TEXT NOT NULL DEFAULT '', the token
 // NAME that submitted the study) and the index studies_by_owner(owner,
-// created_ms, id); rows of earlier versions get ''.
+// created_ms, id); rows of earlier versions get ''. 4: the index
+// evaluations_by_rank on (kEvaluationRankSql, key), the fuel rank that
+// ListEvaluations orders by (order_by_fuel): an OPTIMAL row's objective, any
+// other row after every OPTIMAL one, in key order (before, their objective 0
+// sorted them first); it replaces evaluations_by_objective. No column
+// changed, so a v3 file migrates by building the index.
 //
 // Thread safety: every method is safe for concurrent use without external
 // synchronization.
@@ -52,6 +65,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "engine/common/status.h"
@@ -61,11 +76,66 @@ namespace hevsize::server {
 
 inline constexpr int kStoreSchemaVersion = 4;
 
+// The codes that the rows hold. Their values are those of the hevsize.v1
+// enums of the same names (StudyState, StudyPhase, StudyTermination,
+// EvaluationStatus), which the store cannot include; the seams that convert
+// (server/evaluation/evaluation_cache.h, server/study/study_record.h) check
+// that every enumerator agrees. A row read back keeps any stored number,
+// named or not.
+enum class StoredStudyState : int {
+  kUnspecified = 0,
+  kQueued = 1,
+  kRunning = 2,
+  kSucceeded = 3,
+  kFailed = 4,
+  kCancelled = 5,
+};
+enum class StoredStudyPhase : int {
+  kUnspecified = 0,
+  kBaseline = 1,
+  kDoe = 2,
+  kOptimizer = 3,
+  kFinalCheck = 4,
+};
+enum class StoredTermination : int {
+  kUnspecified = 0,  // not finished, or failed before the optimizer
+  kConverged = 1,
+  kStalled = 2,
+  kIterationLimit = 3,
+  kEvaluationLimit = 4,
+  kDoeOnly = 5,
+  kNoFeasiblePoint = 6,
+  kCancelled = 7,
+  kOptimizerFailed = 8,
+};
+enum class StoredEvaluationStatus : int {
+  kUnspecified = 0,
+  kOptimal = 1,
+  kPerformanceInfeasible = 2,
+  kDpInfeasible = 3,
+  kFailed = 4,
+};
+
+// The enumerator names of the hevsize.v1 enums ("STUDY_STATE_RUNNING",
+// "STUDY_TERMINATION_CONVERGED", "EVALUATION_STATUS_OPTIMAL", ...; each
+// kUnspecified is "..._UNSPECIFIED"); "" for a number that no enumerator has.
+// The Parse functions take exactly these names; nullopt for any other text.
+// (Defined with the row codec, store_rows.cc.)
+std::string_view StoredStudyStateName(StoredStudyState state);
+std::string_view StoredStudyPhaseName(StoredStudyPhase phase);
+std::string_view StoredTerminationName(StoredTermination termination);
+std::string_view StoredEvaluationStatusName(StoredEvaluationStatus status);
+std::optional<StoredStudyState> ParseStoredStudyState(std::string_view name);
+std::optional<StoredStudyPhase> ParseStoredStudyPhase(std::string_view name);
+std::optional<StoredTermination> ParseStoredTermination(std::string_view name);
+std::optional<StoredEvaluationStatus> ParseStoredEvaluationStatus(std::string_view name);
+
+// The evaluations row; its columns: VisitColumns (store_rows.h).
 struct StoredEvaluation {
   std::string key;          // 64 hex chars (SHA-256 of fingerprint and variable bits)
   std::string fingerprint;  // 64 hex chars
-  engine::DesignVariables design;
-  int status = 0;           // hevsize.v1.EvaluationStatus number
+  engine::DesignVariables design;  // one column per variable, named as DesignVariableInfos()
+  StoredEvaluationStatus status = StoredEvaluationStatus::kUnspecified;
   std::string message;
   double objective = 0;     // weighted L/100 km
   double fuel_g = 0;
@@ -76,21 +146,22 @@ struct StoredEvaluation {
   // Read-only: writes ignore it and store ''.
   std::string legacy_detail_json;
   double compute_s = 0;
-  std::int64_t created_ms = 0;
+  std::int64_t created_ms = 0;  // 0 in a write: now
 };
 
-// The study row. Progress fields mirror hevsize.v1.StudyProgress.
+// The studies row; its columns: VisitColumns (store_rows.h). Progress
+// fields mirror hevsize.v1.StudyProgress.
 struct StoredStudy {
   std::string id;
-  std::string request_id;   // may be empty
+  std::string request_id;   // may be empty (stored as NULL)
   // Serialized hevsize.v1.StudySpec (spec_proto; may contain NUL). Empty for
   // rows written by schema v1.
   std::string spec;
   // Rows written by schema v1 only: the old `spec` TEXT column (engine JSON).
   // Read-only: writes ignore it and store ''.
   std::string legacy_spec_json;
-  int state = 0;            // hevsize.v1.StudyState number
-  int phase = 0;            // hevsize.v1.StudyPhase number
+  StoredStudyState state = StoredStudyState::kUnspecified;
+  StoredStudyPhase phase = StoredStudyPhase::kUnspecified;
   int iteration = 0;
   int planned = 0;
   int done = 0;
@@ -103,7 +174,12 @@ struct StoredStudy {
   double best_objective = 0;
   double elapsed_s = 0;
   std::int64_t last_sequence = 0;
-  std::string termination;  // a hevsize.v1.StudyTermination name ("CONVERGED" in v1 rows)
+  // Stored as its name ('' for kUnspecified). v1 rows hold the engine's
+  // short names ("CONVERGED"), which read as the same enumerator; "FAILED",
+  // which v1 wrote for a study that never ran, and any other text read as
+  // kUnspecified. (Only unfinished studies are ever written again, and their
+  // termination is '' in every version.)
+  StoredTermination termination = StoredTermination::kUnspecified;
   std::string message;
   // Serialized hevsize.v1.StudyResult (result_proto; may contain NUL). Empty
   // until the study finishes, and for rows written by schema v1.
@@ -111,7 +187,7 @@ struct StoredStudy {
   // Rows written by schema v1 only: the old `result` TEXT column (JSON).
   // Read-only: writes ignore it (and store '' for new rows).
   std::string legacy_result_json;
-  std::int64_t created_ms = 0;
+  std::int64_t created_ms = 0;  // 0 in InsertStudy: now
   std::int64_t finished_ms = 0;
   // The token NAME that submitted the study (schema 3); '' without tokens
   // and for older rows. Written by InsertStudy only.
@@ -123,12 +199,41 @@ struct StoredEvent {
   std::string payload;      // serialized hevsize.v1.StudyEvent
 };
 
+// The cycles row; its columns: VisitColumns (store_rows.h).
 struct StoredCycle {
   std::string name;
   std::string source;       // "uploaded"
   std::string csv;
   std::string content_hash;
-  std::int64_t created_ms = 0;
+  std::int64_t created_ms = 0;  // 0 in PutCycle: now
+};
+
+// What ListEvaluations lists, in which order, and which page of it. Every
+// member has an initializer, so that a designated initializer may leave any
+// out ({.study_id = id, .order_by_fuel = true}) without a
+// -Wmissing-field-initializers warning.
+struct EvaluationListing {
+  // The evaluations of this study, in ordinal order; empty: every stored
+  // evaluation, in creation order (created_ms, then key). NOT_FOUND for a
+  // study that does not exist.
+  std::string study_id{};
+  // Only OPTIMAL rows.
+  bool feasible_only = false;
+  // By fuel rank instead (kEvaluationRankSql, store_schema.h): OPTIMAL rows
+  // by objective, then every other row; ties by key, then (a study that
+  // reached one design twice) by ordinal.
+  bool order_by_fuel = false;
+  int page_size = 0;         // 0: 100; else [1, 1000]
+  std::string page_token{};  // '': the first page; else the token of the page before (same study and order)
+};
+
+// What ListStudies lists (newest first) and which page of it (initializers:
+// as EvaluationListing).
+struct StudyListing {
+  StoredStudyState state = StoredStudyState::kUnspecified;  // kUnspecified: every state
+  std::string owner{};       // '': every owner's studies
+  int page_size = 0;         // 0: 50; else [1, 1000]
+  std::string page_token{};  // '': the first page; else the token of the page before
 };
 
 // Converters of the JSON that schema-1 rows hold into the bytes schema 2
@@ -199,22 +304,20 @@ class Store {
   // A study's state and last event sequence only (no spec or result bytes:
   // a finished study's result can be megabytes), for callers that poll.
   struct StudyState {
-    int state = 0;  // hevsize.v1.StudyState number
+    StoredStudyState state = StoredStudyState::kUnspecified;
     std::int64_t last_sequence = 0;
   };
   StatusOr<std::optional<StudyState>> GetStudyState(const std::string& id);
   StatusOr<std::optional<StoredStudy>> FindStudyByRequestId(const std::string& request_id);
-  // Newest first (created_ms desc, id desc); state 0 = all; a non-empty
-  // `owner` keeps only that owner's studies. The token is opaque; empty at
-  // the end.
-  StatusOr<std::pair<std::vector<StoredStudy>, std::string>> ListStudies(int state, int page_size,
-                                                                         const std::string& page_token,
-                                                                         const std::string& owner = "");
-  // A study's evaluations in ordinal order (or by objective), or all stored
-  // evaluations (study_id empty) by creation order (or by objective).
+  // A page of studies, newest first (created_ms desc, id desc), and the
+  // token of the next page (opaque; empty after the last page).
+  // INVALID_ARGUMENT for a page size or token out of range.
+  StatusOr<std::pair<std::vector<StoredStudy>, std::string>> ListStudies(const StudyListing& listing = {});
+  // A page of evaluations (see EvaluationListing) and the token of the next
+  // page (opaque; empty after the last page). INVALID_ARGUMENT for a page
+  // size out of range or a token of another listing.
   StatusOr<std::pair<std::vector<StoredEvaluation>, std::string>> ListEvaluations(
-      const std::string& study_id, bool feasible_only, bool order_by_objective, int page_size,
-      const std::string& page_token);
+      const EvaluationListing& listing = {});
   // Events with sequence > after, ascending, at most `limit`.
   StatusOr<std::vector<StoredEvent>> ListEvents(const std::string& study_id, std::int64_t after, int limit);
   // Studies in state QUEUED or RUNNING, oldest first (for restart replay).
@@ -222,8 +325,9 @@ class Store {
   StatusOr<std::optional<StoredCycle>> GetCycle(const std::string& name);
   StatusOr<std::vector<StoredCycle>> ListCycles();
   StatusOr<std::int64_t> CountEvaluations();
-  // hevsize.v1.StudyState number -> stored studies in that state (states
-  // with no study are absent).
+  // StoredStudyState value (= hevsize.v1.StudyState number) -> stored
+  // studies in that state (states with no study are absent). Numbers, for
+  // the metrics, which know no store type.
   StatusOr<std::map<int, std::int64_t>> CountStudiesByState();
   // PRAGMA integrity_check == "ok".
   StatusOr<bool> IntegrityCheck();
@@ -235,10 +339,11 @@ class Store {
   // Stores the evaluation unless its key exists (the stored row wins: a
   // finished evaluation is never overwritten), links it to the study at
   // `ordinal` (ignored if that link exists), updates the study's progress
-  // columns from `progress` (every field except id, request_id, spec,
-  // created_ms and the legacy_* fields; `result` included) and appends
-  // `event` at progress.last_sequence (ignored if that sequence exists): all
-  // in one transaction.
+  // columns from `progress` (the fields marked progress in the field table,
+  // store_rows.h: every field except id, request_id, spec, created_ms, owner
+  // and the legacy_* fields; `result` included; NOT_FOUND when no study has
+  // progress.id) and appends `event` at progress.last_sequence (ignored if
+  // that sequence exists): all in one transaction.
   Status RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordinal, bool cache_hit,
                                const StoredStudy& progress, const StoredEvent& event);
   // Updates the progress/state columns (as above) and appends `event` when

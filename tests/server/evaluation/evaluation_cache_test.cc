@@ -26,13 +26,17 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
+#include "engine/cycle/builtin_cycle.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
 #include "server/evaluation/fingerprint.h"
+#include "server/store/sql/connection.h"
 #include "server/store/store.h"
+#include "server/store/store_schema.h"
 #include "tests/test_support.h"
 
 namespace hevsize::server {
@@ -264,7 +268,7 @@ TEST_F(EvaluationCacheTest, LookupReturnsNulloptForUnknownAndTheRowForKnown) {
   EXPECT_EQ(row.key, EvaluationKey(ctx.fingerprint, known));
   EXPECT_EQ(row.fingerprint, ctx.fingerprint);
   EXPECT_EQ(row.design, known);
-  EXPECT_EQ(row.status, 1);  // EVALUATION_STATUS_OPTIMAL
+  EXPECT_EQ(row.status, StoredEvaluationStatus::kOptimal);
   EXPECT_EQ(Bits(row.objective), Bits(computed.objective));
   EXPECT_EQ(Bits(row.fuel_g), Bits(computed.fuel_g));
   EXPECT_GT(row.created_ms, 0);
@@ -301,7 +305,7 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
 
   struct Case {
     engine::DpOutcome::Status status;
-    int stored;
+    int stored;  // the number the row holds (hevsize.v1.EvaluationStatus)
   };
   for (const Case& c : {Case{engine::DpOutcome::Status::kOptimal, 1}, Case{engine::DpOutcome::Status::kInfeasible, 3},
                         Case{engine::DpOutcome::Status::kFailed, 4}}) {
@@ -323,7 +327,7 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
     EXPECT_EQ(s.key, key);
     EXPECT_EQ(s.fingerprint, fingerprint);
     EXPECT_EQ(s.design, d);
-    EXPECT_EQ(s.status, c.stored);
+    EXPECT_EQ(static_cast<int>(s.status), c.stored);
     EXPECT_EQ(s.message, o.message);
     EXPECT_EQ(Bits(s.objective), Bits(o.objective));
     EXPECT_EQ(Bits(s.fuel_g), Bits(o.fuel_g));
@@ -354,9 +358,22 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
   }
 }
 
+TEST(StoredStatusSeamTest, EveryStatusIsTheWiresOfTheSameNumber) {
+  EXPECT_EQ(ToProto(StoredEvaluationStatus::kOptimal), hevsize::v1::EVALUATION_STATUS_OPTIMAL);
+  EXPECT_EQ(ToProto(StoredEvaluationStatus::kPerformanceInfeasible),
+            hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  EXPECT_EQ(FromProto(hevsize::v1::EVALUATION_STATUS_DP_INFEASIBLE), StoredEvaluationStatus::kDpInfeasible);
+  EXPECT_EQ(FromProto(hevsize::v1::EVALUATION_STATUS_FAILED), StoredEvaluationStatus::kFailed);
+  for (int i = hevsize::v1::EvaluationStatus_MIN; i <= hevsize::v1::EvaluationStatus_MAX; ++i) {
+    const auto wire = static_cast<hevsize::v1::EvaluationStatus>(i);
+    EXPECT_EQ(StoredEvaluationStatusName(FromProto(wire)), hevsize::v1::EvaluationStatus_Name(wire)) << i;
+    EXPECT_EQ(ToProto(FromProto(wire)), wire);
+  }
+}
+
 TEST(OutcomeConversionTest, UnknownStoredStatusIsFailedAndBadDetailHasNoCycles) {
   StoredEvaluation s;
-  s.status = 2;  // PERFORMANCE_INFEASIBLE never comes from the DP
+  s.status = StoredEvaluationStatus::kPerformanceInfeasible;  // never comes from the DP
   s.detail = "not json";
   s.objective = 3;
   const engine::DpOutcome o = StoredToOutcome(s);
@@ -370,12 +387,12 @@ TEST(OutcomeConversionTest, ASchemaOneDetailReadsTheSameAsItsUpgradedBytes) {
       R"({"cycles":[{"cycle":"cwtvc","fuel_g":3242.5,"l_per_100km":19,"distance_km":20.5,"shifts":37,)"
       R"("final_soc":0.6}]})";
   StoredEvaluation legacy;
-  legacy.status = 1;
+  legacy.status = StoredEvaluationStatus::kOptimal;
   legacy.legacy_detail_json = json;
   const auto bytes = UpgradeLegacyDetailJson(json);
   ASSERT_TRUE(bytes.ok()) << bytes.status().ToString();
   StoredEvaluation upgraded;
-  upgraded.status = 1;
+  upgraded.status = StoredEvaluationStatus::kOptimal;
   upgraded.detail = *bytes;
   const engine::DpOutcome a = StoredToOutcome(legacy), b = StoredToOutcome(upgraded);
   ASSERT_EQ(a.cycles.size(), 1u);
@@ -409,6 +426,58 @@ TEST_F(EvaluationCacheTest, StoredRowRoundTripsThroughTheStore) {
   EXPECT_EQ(out[0].status, engine::DpOutcome::Status::kInfeasible);
   EXPECT_EQ(out[0].message, o.message);
   EXPECT_EQ(out[0].compute_s, 0.5);
+}
+
+// The cache keys of a file written by a version-1 server: the row of the
+// paper's baseline design on the built-in cycle, stored under the key that the
+// hand-written SHA-256 computed (pinned in sha256_test.cc), is found by
+// today's key computation under its model's fingerprint. Today's fingerprint
+// of that model is another one since issue 10 (dp.algorithm=2: the DP's
+// results changed), so the older DP's row is not reused for today's DP.
+TEST(VersionOneCacheKeysTest, StayValid) {
+  constexpr char kFingerprintV1[] = "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627";
+  constexpr char kKeyV1[] = "2da31330520e479f99dbfd08e0413b5121ba0891d407189151d1fa22a3fe2898";
+  const std::string dir = hevsize::testing::MakeTempDir();
+  ASSERT_FALSE(dir.empty());
+  const std::string path = dir + "/v1.db";
+  {
+    // The file as a version-1 server wrote it: schema step 1 (never edited)
+    // and one row.
+    auto c = sql::Connection::Open(path, {sql::OpenMode::kReadWriteCreate});
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    const Status written = (*c)->ExecuteScript(absl::StrCat(
+        "PRAGMA journal_mode = WAL;", std::string(MigrationSql(0)), "PRAGMA user_version = 1;",
+        "INSERT INTO models VALUES('", kFingerprintV1, "', 'paper model', 1700000000000);",
+        "INSERT INTO evaluations VALUES('", kKeyV1, "', '", kFingerprintV1,
+        "', 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 4.769, 1, '', 30.25, 2000.5, '{}', 1.5, 1700000000001);"));
+    ASSERT_TRUE(written.ok()) << written.ToString();
+  }
+  auto store = Store::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+
+  engine::DriveCycle builtin = engine::BuiltinUrbanDeliveryCycle();
+  builtin.name = "builtin";  // as CycleRegistry names it
+  const EvaluationContext context = MakeEvaluationContext(engine::PaperModel(), {{builtin, 1.0}}, engine::DpOptions{});
+  EXPECT_NE(context.fingerprint, kFingerprintV1);
+  {
+    EvaluationCache cache(store->get(), 1);
+    auto today = cache.Lookup(context, {engine::BaselineDesign()});
+    ASSERT_TRUE(today.ok()) << today.status().ToString();
+    ASSERT_EQ(today->size(), 1u);
+    EXPECT_FALSE((*today)[0].has_value()) << "a row of the older DP is reused by today's";
+    EvaluationContext v1 = context;
+    v1.fingerprint = kFingerprintV1;
+    auto found = cache.Lookup(v1, {engine::BaselineDesign()});
+    ASSERT_TRUE(found.ok()) << found.status().ToString();
+    ASSERT_EQ(found->size(), 1u);
+    ASSERT_TRUE((*found)[0].has_value()) << "the v1 row is not found under its model's key";
+    EXPECT_EQ((*found)[0]->key, kKeyV1);
+    EXPECT_EQ(Bits((*found)[0]->objective), Bits(30.25));
+    EXPECT_EQ(cache.computed(), 0);
+  }
+  store->reset();
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 TEST_F(EvaluationCacheTest, ComputeLogHasExactlyOneLinePerComputedKey) {
