@@ -46,11 +46,27 @@ const google::protobuf::FieldDescriptor* DesignField(int i) {
 
 }  // namespace
 
-StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVariables& p, const std::string& field) {
-  const google::protobuf::Reflection* r = p.GetReflection();
+double DesignValue(const hevsize::v1::DesignVariables& p, int index) {
+  HEVSIZE_CHECK(index >= 0 && index < kNumDesignVariables) << "no design variable " << index;
+  return p.GetReflection()->GetDouble(p, DesignField(index));
+}
+
+std::array<double, kNumDesignVariables> DesignArrayFromProto(const hevsize::v1::DesignVariables& p) {
   std::array<double, kNumDesignVariables> v{};
+  for (int i = 0; i < kNumDesignVariables; ++i) v[i] = DesignValue(p, i);
+  return v;
+}
+
+hevsize::v1::DesignVariables DesignArrayToProto(const std::array<double, kNumDesignVariables>& v) {
+  hevsize::v1::DesignVariables p;
+  const google::protobuf::Reflection* r = p.GetReflection();
+  for (int i = 0; i < kNumDesignVariables; ++i) r->SetDouble(&p, DesignField(i), v[i]);
+  return p;
+}
+
+StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVariables& p, const std::string& field) {
+  const std::array<double, kNumDesignVariables> v = DesignArrayFromProto(p);
   for (int i = 0; i < kNumDesignVariables; ++i) {
-    v[i] = r->GetDouble(p, DesignField(i));
     const std::string f = field + "." + DesignVariableInfos()[i].name;
     HEVSIZE_RETURN_IF_ERROR(Finite(v[i], f));
     if (v[i] < DesignVariableInfos()[i].lower || v[i] > DesignVariableInfos()[i].upper) {
@@ -62,15 +78,12 @@ StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVaria
   return engine::DesignVariables::FromArray(v);
 }
 
-hevsize::v1::DesignVariables DesignToProto(const engine::DesignVariables& d) {
-  hevsize::v1::DesignVariables p;
-  const google::protobuf::Reflection* r = p.GetReflection();
-  const auto v = d.ToArray();
-  for (int i = 0; i < kNumDesignVariables; ++i) r->SetDouble(&p, DesignField(i), v[i]);
-  return p;
-}
+hevsize::v1::DesignVariables DesignToProto(const engine::DesignVariables& d) { return DesignArrayToProto(d.ToArray()); }
 
-StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p, const std::string& field) {
+namespace {
+
+// DpSettings over the engine defaults, finite and enum checks only.
+StatusOr<engine::DpOptions> DpOptionsFromProtoUnvalidated(const hevsize::v1::DpSettings& p, const std::string& field) {
   engine::DpOptions o;
   if (p.soc_step() != 0) {
     HEVSIZE_RETURN_IF_ERROR(Finite(p.soc_step(), field + ".soc_step"));
@@ -90,6 +103,39 @@ StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p,
       return InvalidArgumentError(field + ".boundary = " + std::to_string(p.boundary()) +
                                   " is not a DpBoundary value");
   }
+  return o;
+}
+
+// CostSettings over the spec's defaults, finite checks only.
+StatusOr<engine::CostParameters> CostFromProtoUnvalidated(const hevsize::v1::CostSettings& p,
+                                                          const std::string& field) {
+  engine::CostParameters c;
+  for (const auto& [has, value, name, target] : {
+           std::tuple{p.has_battery_usd_per_kwh(), p.battery_usd_per_kwh(), "battery_usd_per_kwh", &c.battery_usd_per_kwh},
+           {p.has_motor_usd_per_kw(), p.motor_usd_per_kw(), "motor_usd_per_kw", &c.motor_usd_per_kw},
+           {p.has_motor_base_usd(), p.motor_base_usd(), "motor_base_usd", &c.motor_base_usd},
+           {p.has_engine_usd_per_kw(), p.engine_usd_per_kw(), "engine_usd_per_kw", &c.engine_usd_per_kw},
+           {p.has_engine_base_usd(), p.engine_base_usd(), "engine_base_usd", &c.engine_base_usd},
+           {p.has_retail_markup(), p.retail_markup(), "retail_markup", &c.retail_markup},
+           {p.has_first_year_distance_km(), p.first_year_distance_km(), "first_year_distance_km",
+            &c.first_year_distance_km},
+           {p.has_distance_factor_per_year(), p.distance_factor_per_year(), "distance_factor_per_year",
+            &c.distance_factor_per_year},
+           {p.has_discount_rate_per_year(), p.discount_rate_per_year(), "discount_rate_per_year",
+            &c.discount_rate_per_year},
+           {p.has_diesel_usd_per_l(), p.diesel_usd_per_l(), "diesel_usd_per_l", &c.diesel_usd_per_l}}) {
+    if (!has) continue;
+    HEVSIZE_RETURN_IF_ERROR(Finite(value, field + "." + name));
+    *target = value;
+  }
+  if (p.has_life_years()) c.life_years = p.life_years();
+  return c;
+}
+
+}  // namespace
+
+StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p, const std::string& field) {
+  HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions o, DpOptionsFromProtoUnvalidated(p, field));
   const Status s = engine::ValidateDpOptions(o);
   if (!s.ok()) return InvalidArgumentError(field + ": " + s.message());
   return o;
@@ -107,6 +153,12 @@ Status ValidateCycleName(const std::string& name, const std::string& field) {
   return OkStatus();
 }
 
+StatusOr<double> CycleWeightFromProto(double weight, const std::string& field) {
+  HEVSIZE_RETURN_IF_ERROR(Finite(weight, field));
+  if (weight < 0) return InvalidArgumentError(field + " = " + Num(weight) + " must be >= 0 (0 means 1)");
+  return weight == 0 ? 1.0 : weight;
+}
+
 StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
     const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& p, const std::string& field) {
   std::vector<engine::StudyCycleSpec> out;
@@ -118,9 +170,8 @@ StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
   for (int i = 0; i < p.size(); ++i) {
     const std::string f = field + "[" + std::to_string(i) + "]";
     HEVSIZE_RETURN_IF_ERROR(ValidateCycleName(p[i].name(), f + ".name"));
-    HEVSIZE_RETURN_IF_ERROR(Finite(p[i].weight(), f + ".weight"));
-    if (p[i].weight() < 0) return InvalidArgumentError(f + ".weight = " + Num(p[i].weight()) + " must be >= 0");
-    out.push_back({p[i].name(), p[i].weight() == 0 ? 1.0 : p[i].weight()});
+    HEVSIZE_ASSIGN_OR_RETURN(const double weight, CycleWeightFromProto(p[i].weight(), f + ".weight"));
+    out.push_back({p[i].name(), weight});
   }
   // The weights are normalized by their sum (w_i / sum): a sum that
   // overflows (two weights of 1e308) would make every weight 0 and the
@@ -134,6 +185,116 @@ StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
   return out;
 }
 
+StatusOr<std::array<engine::StudyVariable, kNumDesignVariables>> VariablesFromProto(
+    const google::protobuf::RepeatedPtrField<hevsize::v1::VariableSpec>& p, const std::string& field) {
+  std::array<engine::StudyVariable, kNumDesignVariables> out = engine::StudySpec::DefaultVariables();
+  std::array<bool, kNumDesignVariables> seen{};
+  for (int i = 0; i < p.size(); ++i) {
+    const hevsize::v1::VariableSpec& v = p[i];
+    const std::string name_field = field + "[" + std::to_string(i) + "].name";
+    const int index = engine::DesignVariableIndex(v.name());
+    if (index < 0) {
+      return InvalidArgumentError(name_field + " = '" + DisplayString(v.name()) +
+                                  "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, "
+                                  "bat_ah, i0)");
+    }
+    if (seen[index]) return InvalidArgumentError(name_field + " = '" + DisplayString(v.name()) + "' is given twice");
+    seen[index] = true;
+    const engine::DesignVariableInfo& info = DesignVariableInfos()[index];
+    // Named as ValidateStudySpec names it: by the variable's name.
+    const std::string f = field + "." + info.name;
+    for (const auto& [value, name] : {std::pair{v.lower(), "lower"}, {v.upper(), "upper"}, {v.value(), "value"}}) {
+      HEVSIZE_RETURN_IF_ERROR(Finite(value, f + "." + name));
+    }
+    engine::StudyVariable& sv = out[index];
+    sv.free = !v.fixed();
+    if (sv.free) {
+      if (v.lower() != 0) sv.lower = v.lower();
+      if (v.upper() != 0) sv.upper = v.upper();
+    } else if (v.value() != 0) {
+      sv.value = v.value();
+    }
+  }
+  return out;
+}
+
+void VariablesToProto(const std::array<engine::StudyVariable, kNumDesignVariables>& v,
+                      google::protobuf::RepeatedPtrField<hevsize::v1::VariableSpec>* out) {
+  out->Clear();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    hevsize::v1::VariableSpec* p = out->Add();
+    p->set_name(DesignVariableInfos()[i].name);
+    p->set_fixed(!v[i].free);
+    p->set_lower(v[i].lower);
+    p->set_upper(v[i].upper);
+    p->set_value(v[i].value);
+  }
+}
+
+namespace {
+
+// The optimizer, its options and the objective (enums and finite numbers).
+Status OptimizerFromProto(const hevsize::v1::StudySpec& p, engine::StudySpec* s) {
+  switch (p.optimizer()) {
+    case hevsize::v1::OPTIMIZER_UNSPECIFIED:
+    case hevsize::v1::OPTIMIZER_SLSQP: s->optimizer = engine::StudyOptimizer::kSlsqp; break;
+    case hevsize::v1::OPTIMIZER_COBYLA: s->optimizer = engine::StudyOptimizer::kCobyla; break;
+    case hevsize::v1::OPTIMIZER_BOBYQA: s->optimizer = engine::StudyOptimizer::kBobyqa; break;
+    case hevsize::v1::OPTIMIZER_NONE: s->optimizer = engine::StudyOptimizer::kNone; break;
+    default:
+      return InvalidArgumentError("spec.optimizer = " + std::to_string(p.optimizer()) + " is not an Optimizer value");
+  }
+  if (p.max_iterations() != 0) s->max_iterations = p.max_iterations();
+  if (p.max_evaluations() != 0) s->max_evaluations = p.max_evaluations();
+  for (const auto& [has, value, name, target] :
+       {std::tuple{p.has_xtol(), p.xtol(), "spec.xtol", &s->xtol}, {p.has_ftol(), p.ftol(), "spec.ftol", &s->ftol},
+        {p.has_fd_step(), p.fd_step(), "spec.fd_step", &s->fd_step},
+        {p.has_penalty(), p.penalty(), "spec.penalty", &s->penalty}}) {
+    if (!has) continue;
+    HEVSIZE_RETURN_IF_ERROR(Finite(value, name));
+    *target = value;
+  }
+  switch (p.differences()) {
+    case hevsize::v1::FINITE_DIFFERENCES_UNSPECIFIED:
+    case hevsize::v1::FINITE_DIFFERENCES_CENTRAL: s->central_differences = true; break;
+    case hevsize::v1::FINITE_DIFFERENCES_FORWARD: s->central_differences = false; break;
+    default:
+      return InvalidArgumentError("spec.differences = " + std::to_string(p.differences()) +
+                                  " is not a FiniteDifferences value");
+  }
+  switch (p.objective()) {
+    case hevsize::v1::STUDY_OBJECTIVE_UNSPECIFIED:
+    case hevsize::v1::STUDY_OBJECTIVE_FUEL: s->objective = engine::StudyObjective::kFuel; break;
+    case hevsize::v1::STUDY_OBJECTIVE_TCO: s->objective = engine::StudyObjective::kTco; break;
+    default:
+      return InvalidArgumentError("spec.objective = " + std::to_string(p.objective()) +
+                                  " is not a StudyObjective value");
+  }
+  return OkStatus();
+}
+
+// The kind and its Pareto sweep.
+Status KindFromProto(const hevsize::v1::StudySpec& p, engine::StudySpec* s) {
+  switch (p.kind()) {
+    case hevsize::v1::STUDY_KIND_UNSPECIFIED:
+    case hevsize::v1::STUDY_KIND_SIZING: s->kind = engine::StudyKind::kSizing; break;
+    case hevsize::v1::STUDY_KIND_PARETO: s->kind = engine::StudyKind::kPareto; break;
+    default:
+      return InvalidArgumentError("spec.kind = " + std::to_string(p.kind()) + " is not a StudyKind value");
+  }
+  if (p.pareto().has_points()) s->pareto.points = p.pareto().points();
+  if (p.pareto().has_max_iterations_per_point()) {
+    s->pareto.max_iterations_per_point = p.pareto().max_iterations_per_point();
+  }
+  if (p.pareto().has_binding_tolerance()) {
+    HEVSIZE_RETURN_IF_ERROR(Finite(p.pareto().binding_tolerance(), "spec.pareto.binding_tolerance"));
+    s->pareto.binding_tolerance = p.pareto().binding_tolerance();
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
 StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) {
   engine::StudySpec s;
   s.name = p.name().empty() ? "study" : p.name();
@@ -143,44 +304,7 @@ StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) 
                                 "' must be printable text (UTF-8 without control characters, newlines or NUL)");
   }
   HEVSIZE_ASSIGN_OR_RETURN(s.cycles, CyclesFromProto(p.cycles(), "spec.cycles"));
-  std::array<bool, kNumDesignVariables> seen{};
-  for (int i = 0; i < p.variables_size(); ++i) {
-    const hevsize::v1::VariableSpec& v = p.variables(i);
-    const std::string f = "spec.variables[" + std::to_string(i) + "]";
-    const int index = engine::DesignVariableIndex(v.name());
-    if (index < 0) {
-      return InvalidArgumentError(f + ".name = '" + DisplayString(v.name()) +
-                                  "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, "
-                                  "bat_ah, i0)");
-    }
-    if (seen[index]) return InvalidArgumentError(f + ".name = '" + DisplayString(v.name()) + "' is given twice");
-    seen[index] = true;
-    const engine::DesignVariableInfo& info = DesignVariableInfos()[index];
-    engine::StudyVariable& sv = s.variables[index];
-    for (const auto& [value, name] : {std::pair{v.lower(), "lower"}, {v.upper(), "upper"}, {v.value(), "value"}}) {
-      HEVSIZE_RETURN_IF_ERROR(Finite(value, f + "." + name));
-    }
-    sv.free = !v.fixed();
-    if (sv.free) {
-      sv.lower = v.lower() != 0 ? v.lower() : info.lower;
-      sv.upper = v.upper() != 0 ? v.upper() : info.upper;
-      if (sv.lower < info.lower) {
-        return InvalidArgumentError(f + ".lower = " + Num(sv.lower) + " is below the model bound " + Num(info.lower));
-      }
-      if (sv.upper > info.upper) {
-        return InvalidArgumentError(f + ".upper = " + Num(sv.upper) + " is above the model bound " + Num(info.upper));
-      }
-      if (!(sv.lower < sv.upper)) {
-        return InvalidArgumentError(f + ": lower = " + Num(sv.lower) + " must be below upper = " + Num(sv.upper));
-      }
-    } else {
-      sv.value = v.value() != 0 ? v.value() : info.baseline;
-      if (sv.value < info.lower || sv.value > info.upper) {
-        return InvalidArgumentError(f + ".value = " + Num(sv.value) + " is outside the model bounds [" +
-                                    Num(info.lower) + ", " + Num(info.upper) + "]");
-      }
-    }
-  }
+  HEVSIZE_ASSIGN_OR_RETURN(s.variables, VariablesFromProto(p.variables(), "spec.variables"));
   if (p.has_doh_max()) s.doh_max = p.doh_max();
   if (p.has_top_speed_min_mph()) s.top_speed_min_mph = p.top_speed_min_mph();
   if (p.has_accel_time_max_s()) s.accel_time_max_s = p.accel_time_max_s();
@@ -192,65 +316,15 @@ StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p) 
   }
   s.doe_size = p.doe_size();
   if (p.has_seed()) s.seed = p.seed();
-  switch (p.optimizer()) {
-    case hevsize::v1::OPTIMIZER_UNSPECIFIED:
-    case hevsize::v1::OPTIMIZER_SLSQP: s.optimizer = engine::StudyOptimizer::kSlsqp; break;
-    case hevsize::v1::OPTIMIZER_COBYLA: s.optimizer = engine::StudyOptimizer::kCobyla; break;
-    case hevsize::v1::OPTIMIZER_BOBYQA: s.optimizer = engine::StudyOptimizer::kBobyqa; break;
-    case hevsize::v1::OPTIMIZER_NONE: s.optimizer = engine::StudyOptimizer::kNone; break;
-    default:
-      return InvalidArgumentError("spec.optimizer = " + std::to_string(p.optimizer()) + " is not an Optimizer value");
-  }
-  if (p.max_iterations() != 0) s.max_iterations = p.max_iterations();
-  if (p.max_evaluations() != 0) s.max_evaluations = p.max_evaluations();
-  for (const auto& [has, value, name, target] :
-       {std::tuple{p.has_xtol(), p.xtol(), "spec.xtol", &s.xtol}, {p.has_ftol(), p.ftol(), "spec.ftol", &s.ftol},
-        {p.has_fd_step(), p.fd_step(), "spec.fd_step", &s.fd_step},
-        {p.has_penalty(), p.penalty(), "spec.penalty", &s.penalty}}) {
-    if (!has) continue;
-    HEVSIZE_RETURN_IF_ERROR(Finite(value, name));
-    *target = value;
-  }
-  switch (p.differences()) {
-    case hevsize::v1::FINITE_DIFFERENCES_UNSPECIFIED:
-    case hevsize::v1::FINITE_DIFFERENCES_CENTRAL: s.central_differences = true; break;
-    case hevsize::v1::FINITE_DIFFERENCES_FORWARD: s.central_differences = false; break;
-    default:
-      return InvalidArgumentError("spec.differences = " + std::to_string(p.differences()) +
-                                  " is not a FiniteDifferences value");
-  }
-  switch (p.objective()) {
-    case hevsize::v1::STUDY_OBJECTIVE_UNSPECIFIED:
-    case hevsize::v1::STUDY_OBJECTIVE_FUEL: s.objective = engine::StudyObjective::kFuel; break;
-    case hevsize::v1::STUDY_OBJECTIVE_TCO: s.objective = engine::StudyObjective::kTco; break;
-    default:
-      return InvalidArgumentError("spec.objective = " + std::to_string(p.objective()) +
-                                  " is not a StudyObjective value");
-  }
-  switch (p.kind()) {
-    case hevsize::v1::STUDY_KIND_UNSPECIFIED:
-    case hevsize::v1::STUDY_KIND_SIZING: s.kind = engine::StudyKind::kSizing; break;
-    case hevsize::v1::STUDY_KIND_PARETO: s.kind = engine::StudyKind::kPareto; break;
-    default:
-      return InvalidArgumentError("spec.kind = " + std::to_string(p.kind()) + " is not a StudyKind value");
-  }
-  HEVSIZE_ASSIGN_OR_RETURN(s.cost, CostFromProto(p.cost(), "spec.cost"));
-  if (p.pareto().has_points()) s.pareto.points = p.pareto().points();
-  if (p.pareto().has_max_iterations_per_point()) {
-    s.pareto.max_iterations_per_point = p.pareto().max_iterations_per_point();
-  }
-  if (p.pareto().has_binding_tolerance()) {
-    HEVSIZE_RETURN_IF_ERROR(Finite(p.pareto().binding_tolerance(), "spec.pareto.binding_tolerance"));
-    s.pareto.binding_tolerance = p.pareto().binding_tolerance();
-  }
-  if (const Status ps = engine::ValidateParetoOptions(s.pareto); !ps.ok()) {
-    return InvalidArgumentError("spec.pareto: " + ps.message());
-  }
   if (p.lhs().has_iterations()) s.lhs.iterations = p.lhs().iterations();
   if (p.lhs().has_phi_p()) s.lhs.phi_p = p.lhs().phi_p();
-  HEVSIZE_ASSIGN_OR_RETURN(s.dp, DpOptionsFromProto(p.dp(), "spec.dp"));
-  const Status v = engine::ValidateStudySpec(s);
-  if (!v.ok()) return InvalidArgumentError("spec: " + v.message());
+  HEVSIZE_RETURN_IF_ERROR(OptimizerFromProto(p, &s));
+  HEVSIZE_ASSIGN_OR_RETURN(s.cost, CostFromProtoUnvalidated(p.cost(), "spec.cost"));
+  HEVSIZE_RETURN_IF_ERROR(KindFromProto(p, &s));
+  HEVSIZE_ASSIGN_OR_RETURN(s.dp, DpOptionsFromProtoUnvalidated(p.dp(), "spec.dp"));
+  // The ranges and the rules across fields: the engine's one validation, whose
+  // messages name the same proto paths.
+  HEVSIZE_RETURN_IF_ERROR(engine::ValidateStudySpec(s));
   return s;
 }
 
@@ -262,15 +336,7 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s) {
     r->set_name(c.cycle);
     r->set_weight(c.weight);
   }
-  for (int i = 0; i < kNumDesignVariables; ++i) {
-    const engine::StudyVariable& v = s.variables[i];
-    hevsize::v1::VariableSpec* vp = p.add_variables();
-    vp->set_name(DesignVariableInfos()[i].name);
-    vp->set_fixed(!v.free);
-    vp->set_lower(v.lower);
-    vp->set_upper(v.upper);
-    vp->set_value(v.value);
-  }
+  VariablesToProto(s.variables, p.mutable_variables());
   p.set_doh_max(s.doh_max);
   p.set_top_speed_min_mph(s.top_speed_min_mph);
   p.set_accel_time_max_s(s.accel_time_max_s);
@@ -305,26 +371,7 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s) {
 }
 
 StatusOr<engine::CostParameters> CostFromProto(const hevsize::v1::CostSettings& p, const std::string& field) {
-  engine::CostParameters c;
-  for (const auto& [has, value, name, target] : {
-           std::tuple{p.has_battery_usd_per_kwh(), p.battery_usd_per_kwh(), "battery_usd_per_kwh", &c.battery_usd_per_kwh},
-           {p.has_motor_usd_per_kw(), p.motor_usd_per_kw(), "motor_usd_per_kw", &c.motor_usd_per_kw},
-           {p.has_motor_base_usd(), p.motor_base_usd(), "motor_base_usd", &c.motor_base_usd},
-           {p.has_engine_usd_per_kw(), p.engine_usd_per_kw(), "engine_usd_per_kw", &c.engine_usd_per_kw},
-           {p.has_engine_base_usd(), p.engine_base_usd(), "engine_base_usd", &c.engine_base_usd},
-           {p.has_retail_markup(), p.retail_markup(), "retail_markup", &c.retail_markup},
-           {p.has_first_year_distance_km(), p.first_year_distance_km(), "first_year_distance_km",
-            &c.first_year_distance_km},
-           {p.has_distance_factor_per_year(), p.distance_factor_per_year(), "distance_factor_per_year",
-            &c.distance_factor_per_year},
-           {p.has_discount_rate_per_year(), p.discount_rate_per_year(), "discount_rate_per_year",
-            &c.discount_rate_per_year},
-           {p.has_diesel_usd_per_l(), p.diesel_usd_per_l(), "diesel_usd_per_l", &c.diesel_usd_per_l}}) {
-    if (!has) continue;
-    HEVSIZE_RETURN_IF_ERROR(Finite(value, field + "." + name));
-    *target = value;
-  }
-  if (p.has_life_years()) c.life_years = p.life_years();
+  HEVSIZE_ASSIGN_OR_RETURN(engine::CostParameters c, CostFromProtoUnvalidated(p, field));
   if (const Status s = engine::ValidateCostParameters(c); !s.ok()) return InvalidArgumentError(field + ": " + s.message());
   return c;
 }

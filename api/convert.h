@@ -2,16 +2,20 @@
 //
 // The one seam between the wire types (hevsize.v1 protos) and the engine's
 // structs, shared by the server, the client and hevsize-engine (library
-// hevsize_api; it links no server code). Everything that comes in is validated here: a request that fails
-// gets INVALID_ARGUMENT whose message names the field path and the bound
-// ("spec.variables[2].lower = 0.2 is below the model bound 0.5",
-// "design.bat_ah = nan is not a finite number"), so that NaN, Inf,
-// out-of-bounds and unknown values never reach the engine.
+// hevsize_api; it links no server code). Everything that comes in is validated before it reaches the
+// engine: a request that fails gets INVALID_ARGUMENT whose message names the
+// field path and the bound ("spec.variables.bat_ah.lower = 0.2 is below the
+// model bound 0.5", "design.bat_ah = nan is not a finite number"), so that
+// NaN, Inf, out-of-bounds and unknown values never reach it. A StudySpec is
+// only converted here (enums, names, finite numbers: what only the wire can
+// get wrong); its ranges and rules are engine::ValidateStudySpec's, whose
+// messages name the same proto paths.
 //
 // Pure functions; thread-safe.
 #ifndef HEVSIZE_API_CONVERT_H_
 #define HEVSIZE_API_CONVERT_H_
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -33,21 +37,48 @@ namespace hevsize::api {
 // Cycles of one request or study at most.
 inline constexpr int kMaxCyclesPerRequest = 16;
 
+// The design variable `index` of a DesignVariables message, in the canonical
+// order of engine::DesignVariableInfos() (whose names are the message's
+// field names), all 8 of them, and back. No validation.
+double DesignValue(const hevsize::v1::DesignVariables& p, int index);
+std::array<double, engine::kNumDesignVariables> DesignArrayFromProto(const hevsize::v1::DesignVariables& p);
+hevsize::v1::DesignVariables DesignArrayToProto(const std::array<double, engine::kNumDesignVariables>& v);
+
 // Design variables: every value finite and inside the model bounds. `field`
 // prefixes the messages ("design", "designs[3]").
 StatusOr<engine::DesignVariables> DesignFromProto(const hevsize::v1::DesignVariables& p, const std::string& field);
 hevsize::v1::DesignVariables DesignToProto(const engine::DesignVariables& d);
 
+// StudySpec.variables as the engine's 8 variables in canonical order: each
+// VariableSpec by its name, the unlisted ones free over the model bounds; an
+// unset (zero) lower or upper is the model bound, an unset value the
+// baseline. INVALID_ARGUMENT for an unknown or repeated name
+// ("spec.variables[2].name = 'battery' is not a design variable (...)") or a
+// non-finite number, used or not ("spec.variables.bat_ah.lower = nan is not
+// a finite number"); the bounds are engine::ValidateStudySpec's.
+StatusOr<std::array<engine::StudyVariable, engine::kNumDesignVariables>> VariablesFromProto(
+    const google::protobuf::RepeatedPtrField<hevsize::v1::VariableSpec>& p, const std::string& field);
+// The 8 variables as StudySpec.variables, canonical order, every field set.
+void VariablesToProto(const std::array<engine::StudyVariable, engine::kNumDesignVariables>& v,
+                      google::protobuf::RepeatedPtrField<hevsize::v1::VariableSpec>* out);
+
 // DP settings over the engine defaults (zero = default).
 StatusOr<engine::DpOptions> DpOptionsFromProto(const hevsize::v1::DpSettings& p, const std::string& field);
 
-// Cycle references: names only ([a-z0-9_-]{1,64} or "builtin"), weights
-// finite and >= 0 (0 = 1); an empty list is the built-in cycle.
+// A CycleRef's weight: finite and >= 0, 0 meaning 1 (INVALID_ARGUMENT naming
+// `field`, "spec.cycles[1].weight = -1 must be >= 0 (0 means 1)").
+StatusOr<double> CycleWeightFromProto(double weight, const std::string& field);
+
+// Cycle references: names only ([a-z0-9_-]{1,64} or "builtin"), weights as
+// CycleWeightFromProto; an empty list is the built-in cycle.
 StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
     const google::protobuf::RepeatedPtrField<hevsize::v1::CycleRef>& p, const std::string& field);
 
-// The whole spec, validated by engine::ValidateStudySpec too (its message is
-// prefixed with "spec: ").
+// The whole spec: converted here (the enums, the variables' names, the
+// cycles as CyclesFromProto, every number finite; messages "spec.optimizer =
+// 99 is not an Optimizer value"), then validated by engine::ValidateStudySpec,
+// whose messages name the same proto paths ("spec.doe_size = 1 must be 0 (5 x
+// free variables) or in [2, 100000]").
 StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p);
 hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s);
 

@@ -9,10 +9,10 @@
 #include "engine/common/range_check.h"
 
 namespace hevsize::engine {
-Status ValidateCostParameters(const CostParameters& p) {
+Status ValidateCostParameters(const CostParameters& p, std::string_view field_prefix) {
   // In declaration order; life_years (an int) is checked in its place.
   HEVSIZE_RETURN_IF_ERROR(CheckRanges(
-      "CostParameters.",
+      field_prefix,
       {
           {"battery_usd_per_kwh", p.battery_usd_per_kwh, 0.0, false, 10000.0, "[0, 10000]"},
           {"motor_usd_per_kw", p.motor_usd_per_kw, 0.0, false, 1000.0, "[0, 1000]"},
@@ -24,10 +24,10 @@ Status ValidateCostParameters(const CostParameters& p) {
           {"distance_factor_per_year", p.distance_factor_per_year, 0.0, true, 2.0, "(0, 2]"},
       }));
   if (p.life_years < 1 || p.life_years > 50) {
-    return InvalidArgumentError("CostParameters.life_years = " + std::to_string(p.life_years) +
+    return InvalidArgumentError(std::string(field_prefix) + "life_years = " + std::to_string(p.life_years) +
                                 " must be in [1, 50]");
   }
-  return CheckRanges("CostParameters.",
+  return CheckRanges(field_prefix,
                      {
                          {"discount_rate_per_year", p.discount_rate_per_year, 0.0, false, 1.0, "[0, 1]"},
                          {"diesel_usd_per_l", p.diesel_usd_per_l, 0.0, false, 100.0, "[0, 100]"},

@@ -36,6 +36,7 @@
 #define HEVSIZE_ENGINE_DESIGN_COST_MODEL_H_
 
 #include <array>
+#include <string_view>
 
 #include "engine/common/status.h"
 #include "engine/powertrain/design_variables.h"
@@ -81,8 +82,9 @@ struct CostParameters {
 
 // OK when every field is finite and inside the range its comment gives;
 // otherwise INVALID_ARGUMENT naming the first offending field and the bound,
-// e.g. "CostParameters.retail_markup = 0.5 must be in [1, 3]".
-Status ValidateCostParameters(const CostParameters& p);
+// e.g. "CostParameters.retail_markup = 0.5 must be in [1, 3]". `field_prefix`
+// names the fields instead of "CostParameters." (ValidateStudySpec: "spec.cost.").
+Status ValidateCostParameters(const CostParameters& p, std::string_view field_prefix = "CostParameters.");
 
 // The component sizes that cost depends on.
 struct CostDrivers {

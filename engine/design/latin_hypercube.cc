@@ -141,9 +141,9 @@ class PhiPSearch {
 
 }  // namespace
 
-Status ValidateLhsOptions(const LhsOptions& o) {
-  auto bad = [](const char* field, int value, const std::string& constraint) {
-    return InvalidArgumentError(std::string("LhsOptions::") + field + " = " + std::to_string(value) +
+Status ValidateLhsOptions(const LhsOptions& o, std::string_view field_prefix) {
+  auto bad = [field_prefix](const char* field, int value, const std::string& constraint) {
+    return InvalidArgumentError(std::string(field_prefix) + field + " = " + std::to_string(value) +
                                 " violates " + constraint);
   };
   if (o.iterations < 0 || o.iterations > kMaxIterations) {

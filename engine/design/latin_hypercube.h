@@ -74,6 +74,7 @@
 #define HEVSIZE_ENGINE_DESIGN_LATIN_HYPERCUBE_H_
 
 #include <cstdint>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -96,7 +97,9 @@ struct LhsOptions {
 
 // OK, or INVALID_ARGUMENT naming the field and its constraint, e.g.
 // "LhsOptions::iterations = -1 violates 0 <= iterations <= 10000000".
-Status ValidateLhsOptions(const LhsOptions& options);
+// `field_prefix` names the fields instead of "LhsOptions::" (ValidateStudySpec:
+// "spec.lhs.").
+Status ValidateLhsOptions(const LhsOptions& options, std::string_view field_prefix = "LhsOptions::");
 
 // n points in [0,1]^d (rows) at the centres of the n strata of every axis:
 // x_ij = (perm_j(i) + 0.5) / n, with perm_0, perm_1, ... drawn in that order

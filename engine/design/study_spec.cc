@@ -43,12 +43,15 @@ bool VariableNamesMatch() {
 const char* DifferencesName(bool central) { return central ? "central" : "forward"; }
 
 // ---------------------------------------------------------------------------
-// Validation
+// Validation. Every message names the field by its path in hevsize.v1.StudySpec
+// (proto/hevsize/v1/sizing_service.proto), rooted at "spec"; a design variable
+// by its name (VariableSpec.name).
 // ---------------------------------------------------------------------------
 
-// "StudySpec.<field> = <value> <problem>".
+// "spec.<field> = <value> <problem>".
 Status Invalid(std::string_view field, const std::string& value, std::string_view problem) {
-  std::string m = "StudySpec.";
+  std::string m(kStudySpecPath);
+  m += '.';
   m += field;
   m += " = ";
   m += value;
@@ -56,6 +59,14 @@ Status Invalid(std::string_view field, const std::string& value, std::string_vie
   m += problem;
   return InvalidArgumentError(std::move(m));
 }
+
+// "spec.<field> <problem>": a message without a value.
+Status InvalidField(std::string_view field, std::string_view problem) {
+  return InvalidArgumentError(std::string(kStudySpecPath) + "." + std::string(field) + " " + std::string(problem));
+}
+
+// "spec.<field>.": the prefix of a nested message's fields.
+std::string Prefix(std::string_view field) { return std::string(kStudySpecPath) + "." + std::string(field) + "."; }
 
 Status NonFinite(std::string_view field, double v) {
   return Invalid(field, ShortestDouble(v), "must be finite");
@@ -83,7 +94,7 @@ Status ValidateVariable(const DesignVariableInfo& info, const StudyVariable& v) 
   const std::string lower = base + ".lower";
   const std::string upper = base + ".upper";
   const std::string value = base + ".value";
-  // Every number must be finite, used or not: the spec is stored as JSON.
+  // Every number must be finite, used or not: the spec is stored.
   if (!std::isfinite(v.lower)) return NonFinite(lower, v.lower);
   if (!std::isfinite(v.upper)) return NonFinite(upper, v.upper);
   if (!std::isfinite(v.value)) return NonFinite(value, v.value);
@@ -102,7 +113,7 @@ Status ValidateVariable(const DesignVariableInfo& info, const StudyVariable& v) 
     if (v.upper < info.lower) return below(upper, v.upper);
     if (!(v.lower < v.upper)) {
       return Invalid(lower, ShortestDouble(v.lower),
-                     "must be < " + base + ".upper = " + ShortestDouble(v.upper) +
+                     "must be < " + Prefix(base) + "upper = " + ShortestDouble(v.upper) +
                          " for a free variable");
     }
   } else {
@@ -110,6 +121,76 @@ Status ValidateVariable(const DesignVariableInfo& info, const StudyVariable& v) 
     if (v.value > info.upper) return above(value, v.value);
   }
   return OkStatus();
+}
+
+Status ValidateCycles(const std::vector<StudyCycleSpec>& cycles) {
+  if (cycles.empty()) return InvalidField("cycles", "is empty (at least one cycle is required)");
+  for (size_t i = 0; i < cycles.size(); ++i) {
+    const std::string path = JsonElementPath("cycles", i);
+    if (cycles[i].cycle.empty()) return InvalidField(path + ".name", "is empty");
+    const double w = cycles[i].weight;
+    if (!std::isfinite(w) || !(w > 0)) {
+      return Invalid(path + ".weight", ShortestDouble(w), "must be finite and > 0");
+    }
+  }
+  return OkStatus();
+}
+
+Status ValidateVariables(const StudySpec& s) {
+  const auto& infos = DesignVariableInfos();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    HEVSIZE_RETURN_IF_ERROR(ValidateVariable(infos[i], s.variables[i]));
+  }
+  if (s.num_free() == 0) return InvalidField("variables", "has no free variable (at least one must be free)");
+  return OkStatus();
+}
+
+// The constraint bounds of paper eq. 3.4.
+Status ValidateConstraintBounds(const StudySpec& s) {
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("doh_max", s.doh_max, 0, true, 1, false, "(0, 1]"));
+  HEVSIZE_RETURN_IF_ERROR(
+      CheckRange("top_speed_min_mph", s.top_speed_min_mph, 0, false, 200, false, "[0, 200]"));
+  HEVSIZE_RETURN_IF_ERROR(
+      CheckRange("accel_time_max_s", s.accel_time_max_s, 0, true, 1000, false, "(0, 1000]"));
+  return CheckRange("grade_min_percent", s.grade_min_percent, -100, false, 1000, false, "[-100, 1000]");
+}
+
+// The design of experiments: its size, the seed and the Latin hypercube's search.
+Status ValidateDoe(const StudySpec& s) {
+  if (s.doe_size != 0 && (s.doe_size < 2 || s.doe_size > 100000)) {
+    return Invalid("doe_size", std::to_string(s.doe_size), "must be 0 (5 x free variables) or in [2, 100000]");
+  }
+  if (s.seed > kMaxSeed) {
+    return Invalid("seed", std::to_string(s.seed),
+                   "is above 2^53 = 9007199254740992 (seeds must be exact in JSON)");
+  }
+  return ValidateLhsOptions(s.lhs, Prefix("lhs"));
+}
+
+Status ValidateOptimizer(const StudySpec& s) {
+  if (s.optimizer != StudyOptimizer::kSlsqp && s.optimizer != StudyOptimizer::kCobyla &&
+      s.optimizer != StudyOptimizer::kBobyqa && s.optimizer != StudyOptimizer::kNone) {
+    return Invalid("optimizer", std::to_string(static_cast<int>(s.optimizer)), "is not a StudyOptimizer value");
+  }
+  HEVSIZE_RETURN_IF_ERROR(CheckIntRange("max_iterations", s.max_iterations, 1, 10000));
+  HEVSIZE_RETURN_IF_ERROR(CheckIntRange("max_evaluations", s.max_evaluations, 1, 1000000));
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("xtol", s.xtol, 0, true, 1, false, "(0, 1]"));
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("ftol", s.ftol, 0, false, 1, false, "[0, 1]"));
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("fd_step", s.fd_step, 0, true, 0.25, false, "(0, 0.25]"));
+  return CheckRange("penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]");
+}
+
+// The objective and its cost (issue 9), the kind and its Pareto sweep.
+Status ValidateObjectiveAndKind(const StudySpec& s) {
+  if (s.objective != StudyObjective::kFuel && s.objective != StudyObjective::kTco) {
+    return Invalid("objective", std::to_string(static_cast<int>(s.objective)),
+                   "is not a StudyObjective value (fuel, tco)");
+  }
+  HEVSIZE_RETURN_IF_ERROR(ValidateCostParameters(s.cost, Prefix("cost")));
+  if (s.kind != StudyKind::kSizing && s.kind != StudyKind::kPareto) {
+    return Invalid("kind", std::to_string(static_cast<int>(s.kind)), "is not a StudyKind value (sizing, pareto)");
+  }
+  return ValidateParetoOptions(s.pareto, Prefix("pareto"));
 }
 
 // ---------------------------------------------------------------------------
@@ -233,16 +314,17 @@ const char* StudyKindName(StudyKind k) {
   return "unknown";
 }
 
-Status ValidateParetoOptions(const ParetoOptions& o) {
+Status ValidateParetoOptions(const ParetoOptions& o, std::string_view field_prefix) {
+  const std::string prefix(field_prefix);
   if (o.points < 2 || o.points > 100) {
-    return InvalidArgumentError("ParetoOptions.points = " + std::to_string(o.points) + " must be in [2, 100]");
+    return InvalidArgumentError(prefix + "points = " + std::to_string(o.points) + " must be in [2, 100]");
   }
   if (o.max_iterations_per_point < 1 || o.max_iterations_per_point > 10000) {
-    return InvalidArgumentError("ParetoOptions.max_iterations_per_point = " +
-                                std::to_string(o.max_iterations_per_point) + " must be in [1, 10000]");
+    return InvalidArgumentError(prefix + "max_iterations_per_point = " + std::to_string(o.max_iterations_per_point) +
+                                " must be in [1, 10000]");
   }
   if (!std::isfinite(o.binding_tolerance) || !(o.binding_tolerance > 0) || o.binding_tolerance > 1) {
-    return InvalidArgumentError("ParetoOptions.binding_tolerance = " + ShortestDouble(o.binding_tolerance) +
+    return InvalidArgumentError(prefix + "binding_tolerance = " + ShortestDouble(o.binding_tolerance) +
                                 " must be in (0, 1]");
   }
   return OkStatus();
@@ -302,97 +384,13 @@ bool operator==(const StudySpec& a, const StudySpec& b) {
 }
 
 Status ValidateStudySpec(const StudySpec& s) {
-  // Cycles.
-  if (s.cycles.empty()) {
-    return InvalidArgumentError("StudySpec.cycles is empty (at least one cycle is required)");
-  }
-  for (size_t i = 0; i < s.cycles.size(); ++i) {
-    const std::string path = JsonElementPath("cycles", i);
-    if (s.cycles[i].cycle.empty()) {
-      return InvalidArgumentError("StudySpec." + path + ".cycle is empty");
-    }
-    const double w = s.cycles[i].weight;
-    if (!std::isfinite(w) || !(w > 0)) {
-      return Invalid(path + ".weight", ShortestDouble(w), "must be finite and > 0");
-    }
-  }
-
-  // Variables.
-  const auto& infos = DesignVariableInfos();
-  for (int i = 0; i < kNumDesignVariables; ++i) {
-    HEVSIZE_RETURN_IF_ERROR(ValidateVariable(infos[i], s.variables[i]));
-  }
-  if (s.num_free() == 0) {
-    return InvalidArgumentError(
-        "StudySpec.variables has no free variable (at least one must be free)");
-  }
-
-  // Constraint bounds.
-  HEVSIZE_RETURN_IF_ERROR(
-      CheckRange("constraints.doh_max", s.doh_max, 0, true, 1, false, "(0, 1]"));
-  HEVSIZE_RETURN_IF_ERROR(
-      CheckRange("constraints.top_speed_min_mph", s.top_speed_min_mph, 0, false, 200, false,
-                 "[0, 200]"));
-  HEVSIZE_RETURN_IF_ERROR(
-      CheckRange("constraints.accel_0_50mph_max_s", s.accel_time_max_s, 0, true, 1000, false,
-                 "(0, 1000]"));
-  HEVSIZE_RETURN_IF_ERROR(CheckRange("constraints.grade_6mph_min_percent", s.grade_min_percent,
-                                     -100, false, 1000, false, "[-100, 1000]"));
-
-  // Design of experiments.
-  if (s.doe_size != 0 && (s.doe_size < 2 || s.doe_size > 100000)) {
-    return Invalid("doe.size", std::to_string(s.doe_size),
-                   "must be 0 (5 x free variables) or in [2, 100000]");
-  }
-  if (s.seed > kMaxSeed) {
-    return Invalid("doe.seed", std::to_string(s.seed),
-                   "is above 2^53 = 9007199254740992 (seeds must be exact in JSON)");
-  }
-  {
-    const Status st = ValidateLhsOptions(s.lhs);
-    if (!st.ok()) return InvalidArgumentError("StudySpec.doe: " + st.message());
-  }
-
-  // Optimizer.
-  if (s.optimizer != StudyOptimizer::kSlsqp && s.optimizer != StudyOptimizer::kCobyla &&
-      s.optimizer != StudyOptimizer::kBobyqa && s.optimizer != StudyOptimizer::kNone) {
-    return Invalid("optimizer.method", std::to_string(static_cast<int>(s.optimizer)),
-                   "is not a StudyOptimizer value");
-  }
-  HEVSIZE_RETURN_IF_ERROR(CheckIntRange("optimizer.max_iterations", s.max_iterations, 1, 10000));
-  HEVSIZE_RETURN_IF_ERROR(
-      CheckIntRange("optimizer.max_evaluations", s.max_evaluations, 1, 1000000));
-  HEVSIZE_RETURN_IF_ERROR(CheckRange("optimizer.xtol", s.xtol, 0, true, 1, false, "(0, 1]"));
-  HEVSIZE_RETURN_IF_ERROR(CheckRange("optimizer.ftol", s.ftol, 0, false, 1, false, "[0, 1]"));
-  HEVSIZE_RETURN_IF_ERROR(
-      CheckRange("optimizer.fd_step", s.fd_step, 0, true, 0.25, false, "(0, 0.25]"));
-  HEVSIZE_RETURN_IF_ERROR(
-      CheckRange("optimizer.penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]"));
-
-  // Objective and cost (issue 9).
-  if (s.objective != StudyObjective::kFuel && s.objective != StudyObjective::kTco) {
-    return Invalid("objective", std::to_string(static_cast<int>(s.objective)),
-                   "is not a StudyObjective value (fuel, tco)");
-  }
-  {
-    const Status st = ValidateCostParameters(s.cost);
-    if (!st.ok()) return InvalidArgumentError("StudySpec.cost: " + st.message());
-  }
-
-  if (s.kind != StudyKind::kSizing && s.kind != StudyKind::kPareto) {
-    return Invalid("kind", std::to_string(static_cast<int>(s.kind)), "is not a StudyKind value (sizing, pareto)");
-  }
-  {
-    const Status st = ValidateParetoOptions(s.pareto);
-    if (!st.ok()) return InvalidArgumentError("StudySpec.pareto: " + st.message());
-  }
-
-  // DP.
-  {
-    const Status st = ValidateDpOptions(s.dp);
-    if (!st.ok()) return InvalidArgumentError("StudySpec.dp: " + st.message());
-  }
-  return OkStatus();
+  HEVSIZE_RETURN_IF_ERROR(ValidateCycles(s.cycles));
+  HEVSIZE_RETURN_IF_ERROR(ValidateVariables(s));
+  HEVSIZE_RETURN_IF_ERROR(ValidateConstraintBounds(s));
+  HEVSIZE_RETURN_IF_ERROR(ValidateDoe(s));
+  HEVSIZE_RETURN_IF_ERROR(ValidateOptimizer(s));
+  HEVSIZE_RETURN_IF_ERROR(ValidateObjectiveAndKind(s));
+  return ValidateDpOptions(s.dp, Prefix("dp"));
 }
 
 Json StudySpecToJson(const StudySpec& s) {

@@ -32,6 +32,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/common/json.h"
@@ -81,8 +82,9 @@ struct ParetoOptions {
 };
 
 // OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
-// "ParetoOptions.points = 1 must be in [2, 100]".
-Status ValidateParetoOptions(const ParetoOptions& o);
+// "ParetoOptions.points = 1 must be in [2, 100]". `field_prefix` names the
+// fields instead of "ParetoOptions." (ValidateStudySpec: "spec.pareto.").
+Status ValidateParetoOptions(const ParetoOptions& o, std::string_view field_prefix = "ParetoOptions.");
 
 struct StudyCycleSpec {
   // "builtin" (the built-in urban-delivery cycle) or a cycle reference the
@@ -154,8 +156,23 @@ struct StudySpec {
 
 bool operator==(const StudySpec& a, const StudySpec& b);
 
-// OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
-// "StudySpec.variables.bat_ah.lower = 0.2 is below the model bound 0.5".
+// The root of the field paths in ValidateStudySpec's messages.
+inline constexpr std::string_view kStudySpecPath = "spec";
+
+// The one validation of a study spec, whatever it came from (the API, a file
+// of hevsize-engine, a stored row): OK, or INVALID_ARGUMENT naming the field
+// and the bound. The field is named by its path in hevsize.v1.StudySpec
+// (proto/hevsize/v1/sizing_service.proto), rooted at "spec"; a design
+// variable by its VariableSpec.name; a nested message's field by its path in
+// that message. The engine names the proto's fields as plain strings:
+//   "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]"
+//   "spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5"
+//   "spec.cycles[1].weight = 0 must be finite and > 0"
+//   "spec.dp.soc_step = 0.5 violates 0 < soc_step <= 0.1"
+//   "spec.cost.life_years = 0 must be in [1, 50]"
+// StudyCycleSpec::cycle is CycleRef.name, StudyVariable::free is the negation
+// of VariableSpec.fixed; the DP's threads and error_estimate, which the
+// proto does not carry, are named spec.dp.threads and spec.dp.error_estimate.
 Status ValidateStudySpec(const StudySpec& spec);
 
 Json StudySpecToJson(const StudySpec& spec);

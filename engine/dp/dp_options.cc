@@ -12,12 +12,14 @@ namespace hevsize::engine {
 namespace {
 
 // The visitor of ValidateDpOptions: the first violation wins. Messages:
-// "DpOptions::<field> = <value> violates <lo> <(=) <field> <= <hi>".
+// "<prefix><field> = <value> violates <lo> <(=) <field> <= <hi>", the prefix
+// "DpOptions::" by default.
 struct Validator {
+  std::string_view prefix;
   Status status;
 
-  static Status Bad(std::string_view field, const std::string& value, const std::string& constraint) {
-    return InvalidArgumentError("DpOptions::" + std::string(field) + " = " + value + " violates " + constraint);
+  Status Bad(std::string_view field, const std::string& value, const std::string& constraint) const {
+    return InvalidArgumentError(std::string(prefix) + std::string(field) + " = " + value + " violates " + constraint);
   }
   static std::string Constraint(std::string_view field, const DpOptionRange& r) {
     return ShortestDouble(r.lo) + (r.lo_open ? " < " : " <= ") + std::string(field) + " <= " + ShortestDouble(r.hi);
@@ -43,8 +45,8 @@ struct Validator {
 
 }  // namespace
 
-Status ValidateDpOptions(const DpOptions& o) {
-  Validator validator;
+Status ValidateDpOptions(const DpOptions& o, std::string_view field_prefix) {
+  Validator validator{field_prefix, OkStatus()};
   VisitFields(o, validator);
   return validator.status;
 }

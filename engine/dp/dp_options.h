@@ -9,6 +9,7 @@
 #ifndef HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
 #define HEVSIZE_ENGINE_DP_DP_OPTIONS_H_
 
+#include <string_view>
 #include <type_traits>
 
 #include "engine/common/status.h"
@@ -115,8 +116,9 @@ void VisitFields(Self& o, V&& v) {
 }
 
 // OK, or INVALID_ARGUMENT naming the field and its constraint, e.g.
-// "DpOptions::soc_step = 0 violates 0 < soc_step <= 0.1".
-Status ValidateDpOptions(const DpOptions& options);
+// "DpOptions::soc_step = 0 violates 0 < soc_step <= 0.1". `field_prefix`
+// names the fields instead of "DpOptions::" (ValidateStudySpec: "spec.dp.").
+Status ValidateDpOptions(const DpOptions& options, std::string_view field_prefix = "DpOptions::");
 
 const char* DpBoundaryMethodName(DpBoundaryMethod m);  // "level-set", "naive"
 

@@ -8,6 +8,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -201,6 +202,32 @@ TEST(DesignToProtoTest, CopiesWithoutValidatingAndKeepsTheSignOfZero) {
   EXPECT_EQ(p.i0(), 100);
 }
 
+TEST(DesignValueTest, ReadsEachFieldByTheCanonicalIndex) {
+  // Distinct values set through the generated setters (SetVariable's switch,
+  // written by hand), read back by index.
+  hevsize::v1::DesignVariables p;
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) SetVariable(&p, i, 10.0 + i);
+  EXPECT_EQ(p.mot_tor(), 10.0);
+  EXPECT_EQ(p.i0(), 17.0);
+  for (int i = 0; i < engine::kNumDesignVariables; ++i) EXPECT_EQ(DesignValue(p, i), 10.0 + i) << kVariables[i].name;
+  const std::array<double, 8> v = DesignArrayFromProto(p);
+  EXPECT_EQ(v, (std::array<double, 8>{10, 11, 12, 13, 14, 15, 16, 17}));
+  EXPECT_EQ(DesignValue(BaselineProto(), 7), 4.769);
+  EXPECT_EQ(DesignValue(hevsize::v1::DesignVariables{}, 6), 0.0);
+}
+
+TEST(DesignValueTest, ArrayToProtoSetsEachFieldByIndex) {
+  const hevsize::v1::DesignVariables p = DesignArrayToProto({0.5, 1.5, 0.75, 1.25, 1.1, 2.5, -0.0, 3.3});
+  EXPECT_EQ(p.mot_tor(), 0.5);
+  EXPECT_EQ(p.mot_spd(), 1.5);
+  EXPECT_EQ(p.motorp(), 0.75);
+  EXPECT_EQ(p.vdscale(), 1.25);
+  EXPECT_EQ(p.sscale(), 1.1);
+  EXPECT_EQ(p.bat_num(), 2.5);
+  EXPECT_EQ(Bits(p.bat_ah()), Bits(-0.0));  // no validation, the sign kept
+  EXPECT_EQ(p.i0(), 3.3);
+}
+
 // ---------------------------------------------------------------------------
 // DP settings
 // ---------------------------------------------------------------------------
@@ -349,10 +376,20 @@ TEST(CyclesFromProtoTest, BadNamesAreRejectedNamingTheElement) {
 }
 
 TEST(CyclesFromProtoTest, BadWeightsAreRejectedNamingTheElement) {
-  ExpectInvalid(CyclesFromProto(Refs({{"a", 1}, {"b", -1}}), "cycles"), "cycles[1].weight = -1 must be >= 0");
-  ExpectInvalid(CyclesFromProto(Refs({{"a", -0.5}}), "spec.cycles"), "spec.cycles[0].weight = -0.5 must be >= 0");
+  ExpectInvalid(CyclesFromProto(Refs({{"a", 1}, {"b", -1}}), "cycles"), "cycles[1].weight = -1 must be >= 0 (0 means 1)");
+  ExpectInvalid(CyclesFromProto(Refs({{"a", -0.5}}), "spec.cycles"), "spec.cycles[0].weight = -0.5 must be >= 0 (0 means 1)");
   ExpectInvalid(CyclesFromProto(Refs({{"a", kNaN}}), "cycles"), "cycles[0].weight = nan is not a finite number");
   ExpectInvalid(CyclesFromProto(Refs({{"a", kInf}}), "cycles"), "cycles[0].weight = inf is not a finite number");
+}
+
+TEST(CycleWeightFromProtoTest, ZeroMeansOneAndNegativeOrNonFiniteIsNamed) {
+  EXPECT_EQ(*CycleWeightFromProto(0, "w"), 1.0);
+  EXPECT_EQ(*CycleWeightFromProto(-0.0, "w"), 1.0);
+  EXPECT_EQ(*CycleWeightFromProto(2.5, "w"), 2.5);
+  EXPECT_EQ(*CycleWeightFromProto(1e-300, "w"), 1e-300);
+  ExpectInvalid(CycleWeightFromProto(-1e-300, "spec.cycles[1].weight"),
+                "spec.cycles[1].weight = -1e-300 must be >= 0 (0 means 1)");
+  ExpectInvalid(CycleWeightFromProto(-kInf, "w"), "w = -inf is not a finite number");
 }
 
 // Finding (issue 11): two weights of 1e308 summed to inf and every normalized
@@ -499,6 +536,63 @@ TEST(StudySpecFromProtoTest, AFixedVariableWithValueZeroIsTheBaseline) {
   EXPECT_EQ(s->num_free(), 5);
 }
 
+TEST(VariablesFromProtoTest, ListedVariablesOverTheDefaults) {
+  hevsize::v1::StudySpec p;
+  hevsize::v1::VariableSpec* i0 = AddVariable(&p, "i0");
+  i0->set_fixed(true);
+  i0->set_value(3.3);
+  i0->set_lower(7);  // unused for a fixed variable: the model bounds stay
+  AddVariable(&p, "sscale")->set_fixed(true);  // value unset: the baseline 1
+  hevsize::v1::VariableSpec* bat_ah = AddVariable(&p, "bat_ah");
+  bat_ah->set_upper(2.5);  // lower unset: the model's 0.5
+  bat_ah->set_value(9);    // unused for a free variable
+  const auto v = VariablesFromProto(p.variables(), "spec.variables");
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ((*v)[7], (engine::StudyVariable{false, 2, 8, 3.3}));
+  EXPECT_EQ((*v)[4], (engine::StudyVariable{false, 0.9, 1.2, 1}));
+  EXPECT_EQ((*v)[6], (engine::StudyVariable{true, 0.5, 2.5, 1}));
+  EXPECT_EQ((*v)[0], (engine::StudyVariable{true, 0.3, 2, 1}));  // unlisted
+  // No validation of the bounds here (engine::ValidateStudySpec's).
+  AddVariable(&p, "motorp")->set_lower(99);
+  const auto w = VariablesFromProto(p.variables(), "spec.variables");
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  EXPECT_EQ((*w)[2].lower, 99);
+}
+
+TEST(VariablesFromProtoTest, NamesAndFiniteNumbersAreChecked) {
+  hevsize::v1::StudySpec p;
+  AddVariable(&p, "i0");
+  AddVariable(&p, "motor");
+  ExpectInvalid(VariablesFromProto(p.variables(), "v"),
+                "v[1].name = 'motor' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, "
+                "bat_ah, i0)");
+  p.mutable_variables(1)->set_name("i0");
+  ExpectInvalid(VariablesFromProto(p.variables(), "v"), "v[1].name = 'i0' is given twice");
+  p.mutable_variables(1)->set_name("mot_spd");
+  p.mutable_variables(1)->set_fixed(true);
+  p.mutable_variables(1)->set_upper(kNaN);
+  ExpectInvalid(VariablesFromProto(p.variables(), "v"), "v.mot_spd.upper = nan is not a finite number");
+}
+
+TEST(VariablesToProtoTest, AllEightInCanonicalOrderAndBack) {
+  std::array<engine::StudyVariable, 8> v = engine::StudySpec::DefaultVariables();
+  v[3] = {false, 0.7, 1.5, 1.05};
+  v[5] = {true, 0.75, 2.25, 1};
+  google::protobuf::RepeatedPtrField<hevsize::v1::VariableSpec> out;
+  out.Add()->set_name("stale");  // replaced
+  VariablesToProto(v, &out);
+  ASSERT_EQ(out.size(), 8);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(out[i].name(), kVariables[i].name);
+  EXPECT_TRUE(out[3].fixed());
+  EXPECT_EQ(out[3].value(), 1.05);
+  EXPECT_FALSE(out[5].fixed());
+  EXPECT_EQ(out[5].lower(), 0.75);
+  EXPECT_EQ(out[5].upper(), 2.25);
+  const auto back = VariablesFromProto(out, "spec.variables");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(*back, v);
+}
+
 TEST(StudySpecFromProtoTest, AFreeVariableWithZeroBoundsTakesTheModelBounds) {
   hevsize::v1::StudySpec p;
   AddVariable(&p, "bat_ah");  // lower = upper = 0
@@ -522,24 +616,24 @@ TEST(StudySpecFromProtoTest, BoundsOutsideTheModelAreNamedWithTheBound) {
     hevsize::v1::StudySpec p;
     AddVariable(&p, "i0")->set_fixed(true);
     AddVariable(&p, "bat_ah")->set_lower(0.2);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[1].lower = 0.2 is below the model bound 0.5");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5");
   }
   {
     hevsize::v1::StudySpec p;
     AddVariable(&p, "bat_ah")->set_lower(-1);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].lower = -1 is below the model bound 0.5");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables.bat_ah.lower = -1 is below the model bound 0.5");
   }
   {
     hevsize::v1::StudySpec p;
     AddVariable(&p, "bat_num")->set_upper(3.5);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].upper = 3.5 is above the model bound 3");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables.bat_num.upper = 3.5 is above the model bound 3");
   }
   {
     hevsize::v1::StudySpec p;
     hevsize::v1::VariableSpec* v = AddVariable(&p, "bat_ah");
     v->set_fixed(true);
     v->set_value(5);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].value = 5 is outside the model bounds [0.5, 3]");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables.bat_ah.value = 5 is above the model bound 3");
   }
 }
 
@@ -549,14 +643,16 @@ TEST(StudySpecFromProtoTest, LowerMustBeBelowUpper) {
     hevsize::v1::VariableSpec* v = AddVariable(&p, "bat_ah");
     v->set_lower(2);
     v->set_upper(1);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0]: lower = 2 must be below upper = 1");
+    ExpectInvalid(StudySpecFromProto(p), 
+                  "spec.variables.bat_ah.lower = 2 must be < spec.variables.bat_ah.upper = 1 for a free variable");
   }
   {
     hevsize::v1::StudySpec p;
     hevsize::v1::VariableSpec* v = AddVariable(&p, "i0");
     v->set_lower(4);
     v->set_upper(4);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0]: lower = 4 must be below upper = 4");
+    ExpectInvalid(StudySpecFromProto(p), 
+                  "spec.variables.i0.lower = 4 must be < spec.variables.i0.upper = 4 for a free variable");
   }
 }
 
@@ -587,19 +683,19 @@ TEST(StudySpecFromProtoTest, NonFiniteVariableNumbersAreNamed) {
   {
     hevsize::v1::StudySpec p;
     AddVariable(&p, "bat_ah")->set_lower(kNaN);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].lower = nan is not a finite number");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables.bat_ah.lower = nan is not a finite number");
   }
   {
     hevsize::v1::StudySpec p;
     AddVariable(&p, "bat_ah")->set_upper(kInf);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[0].upper = inf is not a finite number");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables.bat_ah.upper = inf is not a finite number");
   }
   {
     // Checked even when unused (a free variable's value).
     hevsize::v1::StudySpec p;
     AddVariable(&p, "mot_tor");
     AddVariable(&p, "bat_ah")->set_value(-kInf);
-    ExpectInvalid(StudySpecFromProto(p), "spec.variables[1].value = -inf is not a finite number");
+    ExpectInvalid(StudySpecFromProto(p), "spec.variables.bat_ah.value = -inf is not a finite number");
   }
 }
 
@@ -634,24 +730,24 @@ TEST(StudySpecFromProtoTest, NonFiniteConstraintBoundsAreNamed) {
   }
 }
 
-TEST(StudySpecFromProtoTest, EngineValidationIsPrefixedWithSpec) {
+TEST(StudySpecFromProtoTest, EngineValidationNamesTheProtoPaths) {
   {
     // Every variable fixed: each one valid, the combination is not.
     hevsize::v1::StudySpec p;
     for (const VariableCase& c : kVariables) AddVariable(&p, c.name)->set_fixed(true);
     ExpectInvalid(StudySpecFromProto(p),
-                  "spec: StudySpec.variables has no free variable (at least one must be free)");
+                  "spec.variables has no free variable (at least one must be free)");
   }
   {
     hevsize::v1::StudySpec p;
     p.set_doh_max(1.5);
-    ExpectInvalid(StudySpecFromProto(p), "spec: StudySpec.constraints.doh_max = 1.5 must be in (0, 1]");
+    ExpectInvalid(StudySpecFromProto(p), "spec.doh_max = 1.5 must be in (0, 1]");
   }
   {
     hevsize::v1::StudySpec p;
     p.set_doe_size(1);
     ExpectInvalid(StudySpecFromProto(p),
-                  "spec: StudySpec.doe.size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+                  "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
   }
   {
     hevsize::v1::StudySpec p;
@@ -659,13 +755,157 @@ TEST(StudySpecFromProtoTest, EngineValidationIsPrefixedWithSpec) {
     const auto s = StudySpecFromProto(p);
     ASSERT_FALSE(s.ok());
     EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument));
-    EXPECT_THAT(s.status().message(), ::testing::StartsWith("spec: StudySpec.doe.seed = 9007199254740993"));
+    EXPECT_THAT(s.status().message(), ::testing::StartsWith("spec.seed = 9007199254740993"));
   }
   {
     hevsize::v1::StudySpec p;
     p.set_max_iterations(-3);
-    ExpectInvalid(StudySpecFromProto(p), "spec: StudySpec.optimizer.max_iterations = -3 must be in [1, 10000]");
+    ExpectInvalid(StudySpecFromProto(p), "spec.max_iterations = -3 must be in [1, 10000]");
   }
+}
+
+// Whether `path` ("spec.variables.bat_ah.lower", "spec.cycles[1].weight")
+// names a field of hevsize.v1.StudySpec: each segment a field of the message
+// before it, [i] only on a repeated field, and spec.variables.NAME by a
+// design variable's name.
+bool IsStudySpecPath(const std::string& path) {
+  const std::string root = "spec";
+  if (path.compare(0, root.size(), root) != 0) return false;
+  const google::protobuf::Descriptor* d = hevsize::v1::StudySpec::descriptor();
+  std::string rest = path.substr(root.size());
+  bool variable_name_next = false;
+  while (!rest.empty()) {
+    if (rest[0] != '.') return false;
+    rest.erase(0, 1);
+    const size_t end = rest.find('.');
+    std::string segment = rest.substr(0, end);
+    rest = end == std::string::npos ? "" : rest.substr(end);
+    if (variable_name_next) {
+      if (engine::DesignVariableIndex(segment) < 0) return false;
+      variable_name_next = false;
+      continue;
+    }
+    bool indexed = false;
+    if (const size_t bracket = segment.find('['); bracket != std::string::npos) {
+      if (segment.back() != ']') return false;
+      indexed = true;
+      segment.resize(bracket);
+    }
+    if (d == nullptr) return false;
+    const google::protobuf::FieldDescriptor* f = d->FindFieldByName(segment);
+    if (f == nullptr || (indexed && !f->is_repeated())) return false;
+    variable_name_next = f->is_repeated() && !indexed && f->message_type() == hevsize::v1::VariableSpec::descriptor();
+    d = f->message_type();
+  }
+  return true;
+}
+
+TEST(StudySpecPathTest, TheResolverRefusesWhatTheProtoDoesNotHave) {
+  EXPECT_TRUE(IsStudySpecPath("spec.doe_size"));
+  EXPECT_TRUE(IsStudySpecPath("spec.variables.bat_ah.lower"));
+  EXPECT_TRUE(IsStudySpecPath("spec.variables[2].name"));
+  EXPECT_TRUE(IsStudySpecPath("spec.cycles[1].weight"));
+  EXPECT_TRUE(IsStudySpecPath("spec.dp.soc_step"));
+  EXPECT_FALSE(IsStudySpecPath("spec.doe.size"));
+  EXPECT_FALSE(IsStudySpecPath("StudySpec.doe_size"));
+  EXPECT_FALSE(IsStudySpecPath("spec.constraints.doh_max"));
+  EXPECT_FALSE(IsStudySpecPath("spec.variables.battery.lower"));
+  EXPECT_FALSE(IsStudySpecPath("spec.variables.bat_ah.low"));
+  EXPECT_FALSE(IsStudySpecPath("spec.doe_size[0]"));
+  EXPECT_FALSE(IsStudySpecPath("spec.dp.threads"));  // a server setting, not a request field
+  EXPECT_FALSE(IsStudySpecPath("spec.doe_size.x"));
+}
+
+// Every range and rule of engine::ValidateStudySpec that a proto spec can
+// break: the message starts with the field's proto path, which the
+// descriptor resolves, then " = " and the value.
+TEST(StudySpecFromProtoTest, EveryValidationMessageNamesAProtoPath) {
+  struct Case {
+    std::string path;
+    std::function<void(hevsize::v1::StudySpec*)> set;
+  };
+  const std::vector<Case> cases = {
+      {"spec.cycles[1].weight", [](auto* p) { p->add_cycles()->set_name("builtin");
+                                              p->add_cycles()->set_name("cwtvc");
+                                              p->mutable_cycles(1)->set_weight(-1); }},
+      {"spec.cycles[0].name", [](auto* p) { p->add_cycles()->set_name("A"); }},
+      {"spec.variables[0].name", [](auto* p) { p->add_variables()->set_name("a"); }},
+      {"spec.variables.bat_ah.lower", [](auto* p) { AddVariable(p, "bat_ah")->set_lower(0.2); }},
+      {"spec.variables.bat_ah.upper", [](auto* p) { AddVariable(p, "bat_ah")->set_upper(4); }},
+      {"spec.variables.i0.value", [](auto* p) { AddVariable(p, "i0")->set_fixed(true);
+                                                p->mutable_variables(0)->set_value(1); }},
+      {"spec.variables.motorp.lower", [](auto* p) { AddVariable(p, "motorp")->set_lower(1.2);
+                                                    p->mutable_variables(0)->set_upper(1.1); }},
+      {"spec.doh_max", [](auto* p) { p->set_doh_max(0); }},
+      {"spec.top_speed_min_mph", [](auto* p) { p->set_top_speed_min_mph(201); }},
+      {"spec.accel_time_max_s", [](auto* p) { p->set_accel_time_max_s(-1); }},
+      {"spec.grade_min_percent", [](auto* p) { p->set_grade_min_percent(-101); }},
+      {"spec.doe_size", [](auto* p) { p->set_doe_size(100001); }},
+      {"spec.seed", [](auto* p) { p->set_seed(~std::uint64_t{0}); }},
+      {"spec.lhs.iterations", [](auto* p) { p->mutable_lhs()->set_iterations(-1); }},
+      {"spec.lhs.phi_p", [](auto* p) { p->mutable_lhs()->set_phi_p(201); }},
+      {"spec.optimizer", [](auto* p) { p->set_optimizer(static_cast<hevsize::v1::Optimizer>(5)); }},
+      {"spec.max_iterations", [](auto* p) { p->set_max_iterations(10001); }},
+      {"spec.max_evaluations", [](auto* p) { p->set_max_evaluations(-1); }},
+      {"spec.xtol", [](auto* p) { p->set_xtol(1.5); }},
+      {"spec.ftol", [](auto* p) { p->set_ftol(-1); }},
+      {"spec.fd_step", [](auto* p) { p->set_fd_step(0.3); }},
+      {"spec.penalty", [](auto* p) { p->set_penalty(-1); }},
+      {"spec.dp.soc_step", [](auto* p) { p->mutable_dp()->set_soc_step(-0.01); }},
+      {"spec.dp.torque_controls", [](auto* p) { p->mutable_dp()->set_torque_controls(1); }},
+      {"spec.dp.shift_penalty_g", [](auto* p) { p->mutable_dp()->set_shift_penalty_g(1001); }},
+      {"spec.dp.min_span_cells", [](auto* p) { p->mutable_dp()->set_min_span_cells(-1); }},
+      {"spec.cost.battery_usd_per_kwh", [](auto* p) { p->mutable_cost()->set_battery_usd_per_kwh(-1); }},
+      {"spec.cost.motor_usd_per_kw", [](auto* p) { p->mutable_cost()->set_motor_usd_per_kw(1001); }},
+      {"spec.cost.motor_base_usd", [](auto* p) { p->mutable_cost()->set_motor_base_usd(-1); }},
+      {"spec.cost.engine_usd_per_kw", [](auto* p) { p->mutable_cost()->set_engine_usd_per_kw(-1); }},
+      {"spec.cost.engine_base_usd", [](auto* p) { p->mutable_cost()->set_engine_base_usd(2e6); }},
+      {"spec.cost.retail_markup", [](auto* p) { p->mutable_cost()->set_retail_markup(0.9); }},
+      {"spec.cost.first_year_distance_km", [](auto* p) { p->mutable_cost()->set_first_year_distance_km(-1); }},
+      {"spec.cost.distance_factor_per_year", [](auto* p) { p->mutable_cost()->set_distance_factor_per_year(0); }},
+      {"spec.cost.life_years", [](auto* p) { p->mutable_cost()->set_life_years(51); }},
+      {"spec.cost.discount_rate_per_year", [](auto* p) { p->mutable_cost()->set_discount_rate_per_year(1.5); }},
+      {"spec.cost.diesel_usd_per_l", [](auto* p) { p->mutable_cost()->set_diesel_usd_per_l(-1); }},
+      {"spec.pareto.points", [](auto* p) { p->mutable_pareto()->set_points(101); }},
+      {"spec.pareto.max_iterations_per_point", [](auto* p) { p->mutable_pareto()->set_max_iterations_per_point(0); }},
+      {"spec.pareto.binding_tolerance", [](auto* p) { p->mutable_pareto()->set_binding_tolerance(2); }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.path);
+    hevsize::v1::StudySpec p;
+    c.set(&p);
+    const auto s = StudySpecFromProto(p);
+    ASSERT_FALSE(s.ok());
+    EXPECT_THAT(s.status(), StatusIs(StatusCode::kInvalidArgument));
+    const std::string& m = s.status().message();
+    EXPECT_EQ(m.substr(0, c.path.size() + 3), c.path + " = ") << m;
+    EXPECT_TRUE(IsStudySpecPath(c.path));
+  }
+  // The one rule across variables names the repeated field.
+  hevsize::v1::StudySpec p;
+  for (const VariableCase& c : kVariables) AddVariable(&p, c.name)->set_fixed(true);
+  const auto s = StudySpecFromProto(p);
+  ASSERT_FALSE(s.ok());
+  EXPECT_TRUE(IsStudySpecPath(s.status().message().substr(0, s.status().message().find(' '))));
+}
+
+// The paths promised in proto/hevsize/v1/sizing_service.proto, exactly.
+TEST(StudySpecFromProtoTest, ThePromisedPathsExactly) {
+  hevsize::v1::StudySpec a;
+  a.set_doe_size(1);
+  ExpectInvalid(StudySpecFromProto(a), "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+  hevsize::v1::StudySpec b;
+  AddVariable(&b, "i0")->set_fixed(true);
+  AddVariable(&b, "bat_ah")->set_lower(0.2);
+  ExpectInvalid(StudySpecFromProto(b), "spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5");
+  hevsize::v1::StudySpec c;
+  c.add_cycles()->set_name("builtin");
+  hevsize::v1::CycleRef* second = c.add_cycles();
+  second->set_name("cwtvc");
+  second->set_weight(-2);
+  ExpectInvalid(StudySpecFromProto(c), "spec.cycles[1].weight = -2 must be >= 0 (0 means 1)");
+  second->set_weight(kNaN);
+  ExpectInvalid(StudySpecFromProto(c), "spec.cycles[1].weight = nan is not a finite number");
 }
 
 TEST(StudySpecFromProtoTest, NestedErrorsCarryTheirPath) {
@@ -678,7 +918,7 @@ TEST(StudySpecFromProtoTest, NestedErrorsCarryTheirPath) {
   {
     hevsize::v1::StudySpec p;
     p.mutable_dp()->set_soc_step(0.5);
-    ExpectInvalid(StudySpecFromProto(p), "spec.dp: DpOptions::soc_step = 0.5 violates 0 < soc_step <= 0.1");
+    ExpectInvalid(StudySpecFromProto(p), "spec.dp.soc_step = 0.5 violates 0 < soc_step <= 0.1");
   }
   {
     hevsize::v1::StudySpec p;
@@ -1168,7 +1408,7 @@ TEST(StudySpecFromProtoTest, BadKindObjectiveAndParetoNameTheField) {
   hevsize::v1::StudySpec r;
   r.mutable_pareto()->set_points(1);
   EXPECT_THAT(StudySpecFromProto(r),
-              StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.pareto: ParetoOptions.points = 1")));
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("spec.pareto.points = 1 must be in [2, 100]")));
   hevsize::v1::StudySpec t;
   t.mutable_pareto()->set_binding_tolerance(std::numeric_limits<double>::infinity());
   EXPECT_THAT(StudySpecFromProto(t),

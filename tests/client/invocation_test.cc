@@ -61,8 +61,8 @@ TEST(GrpcCodeName, CanonicalNames) {
 
 TEST(FormatRpcError, OneLineWithCodeAndMessage) {
   EXPECT_EQ(FormatRpcError(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                                        "spec.variables[0].lower = 0.2 is below the model bound 0.3")),
-            "hevsize: INVALID_ARGUMENT: spec.variables[0].lower = 0.2 is below the model bound 0.3");
+                                        "spec.variables.mot_tor.lower = 0.2 is below the model bound 0.3")),
+            "hevsize: INVALID_ARGUMENT: spec.variables.mot_tor.lower = 0.2 is below the model bound 0.3");
   EXPECT_EQ(FormatRpcError(grpc::Status(grpc::StatusCode::NOT_FOUND, "")), "hevsize: NOT_FOUND");
   EXPECT_EQ(FormatRpcError(grpc::Status(grpc::StatusCode::INTERNAL, "a\nb\r\nc")), "hevsize: INTERNAL: a b  c");
 }

@@ -96,12 +96,11 @@ StatusOr<engine::StudySpec> ReadStudySpecFile(std::string_view text, std::string
   std::vector<engine::StudyCycleSpec> cycles;
   for (int i = 0; i < p.cycles_size(); ++i) {
     const hevsize::v1::CycleRef& c = p.cycles(i);
-    const std::string f = src + ": cycles[" + std::to_string(i) + "]";
-    if (c.name().empty()) return InvalidArgumentError(f + ".name is empty (builtin or a CSV file)");
-    if (!std::isfinite(c.weight()) || c.weight() < 0) {
-      return InvalidArgumentError(f + ".weight = " + ShortestDouble(c.weight()) + " must be >= 0 (0 means 1)");
-    }
-    cycles.push_back({c.name(), c.weight() == 0 ? 1.0 : c.weight()});
+    const std::string f = "spec.cycles[" + std::to_string(i) + "]";
+    if (c.name().empty()) return InvalidArgumentError(src + ": " + f + ".name is empty (builtin or a CSV file)");
+    StatusOr<double> weight = api::CycleWeightFromProto(c.weight(), f + ".weight");
+    if (!weight.ok()) return InvalidArgumentError(src + ": " + weight.status().message());
+    cycles.push_back({c.name(), *weight});
   }
   p.clear_cycles();
   StatusOr<engine::StudySpec> spec = api::StudySpecFromProto(p);

@@ -160,7 +160,7 @@ class ClientTest(unittest.TestCase):
         with self.assertRaises(hevsize.RpcError) as cm:
             self.client.submit({"doeSize": 1})
         self.assertEqual(cm.exception.code.name, "INVALID_ARGUMENT")
-        self.assertIn("doe.size = 1", str(cm.exception))
+        self.assertIn("spec.doe_size = 1 must be 0", str(cm.exception))
         with self.assertRaises(hevsize.RpcError) as cm:
             self.client.get("no-such-study")
         self.assertEqual(cm.exception.code.name, "NOT_FOUND")

@@ -287,6 +287,18 @@ TEST(ValidateCostParametersTest, NamesTheFieldAndTheBound) {
   }
 }
 
+TEST(ValidateCostParametersTest, AFieldPrefixNamesTheFields) {
+  CostParameters p;
+  p.life_years = 51;
+  EXPECT_EQ(ValidateCostParameters(p, "spec.cost.").message(), "spec.cost.life_years = 51 must be in [1, 50]");
+  p = CostParameters{};
+  p.motor_base_usd = -1;
+  EXPECT_EQ(ValidateCostParameters(p, "spec.cost.").message(), "spec.cost.motor_base_usd = -1 must be in [0, 1000000]");
+  p = CostParameters{};
+  p.diesel_usd_per_l = 100.5;  // after life_years, in the second group of fields
+  EXPECT_EQ(ValidateCostParameters(p, "c.").message(), "c.diesel_usd_per_l = 100.5 must be in [0, 100]");
+}
+
 TEST(LifetimeFuelCostDeathTest, ChecksTheFuelFigure) {
   EXPECT_DEATH(LifetimeFuelCostUsd(CostParameters{}, -1.0), "l_per_100km");
   EXPECT_DEATH(LifetimeFuelCostUsd(CostParameters{}, std::numeric_limits<double>::infinity()), "l_per_100km");

@@ -212,6 +212,15 @@ TEST(LhsOptionsTest, Messages) {
   EXPECT_THAT(ValidateLhsOptions(o).message(), HasSubstr("LhsOptions::phi_p = 201"));
 }
 
+TEST(LhsOptionsTest, AFieldPrefixNamesTheFields) {
+  LhsOptions o;
+  o.phi_p = 0;
+  EXPECT_EQ(ValidateLhsOptions(o, "spec.lhs.").message(), "spec.lhs.phi_p = 0 violates 1 <= phi_p <= 200");
+  o = LhsOptions();
+  o.iterations = -2;
+  EXPECT_EQ(ValidateLhsOptions(o, "x::").message(), "x::iterations = -2 violates 0 <= iterations <= 10000000");
+}
+
 TEST(LatinHypercubeDeathTest, BadSizesAreBugs) {
   EXPECT_DEATH(RandomLatinHypercube(0, 2, 1), "RandomLatinHypercube");
   EXPECT_DEATH(OptimalLatinHypercube(3, 0, 1), "OptimalLatinHypercube");

@@ -284,14 +284,14 @@ TEST(StudySpecTest, EqualityComparesEveryField) {
 TEST(StudySpecValidateTest, Cycles) {
   StudySpec s;
   s.cycles.clear();
-  ExpectInvalid(s, {"StudySpec.cycles is empty"});
+  ExpectInvalid(s, {"spec.cycles is empty"});
 
   s.cycles = {{"builtin", 1}, {"b.csv", 0}};
-  ExpectInvalid(s, {"StudySpec.cycles[1].weight = 0 must be finite and > 0"});
+  ExpectInvalid(s, {"spec.cycles[1].weight = 0 must be finite and > 0"});
   for (double bad : {-1.0, -0.0, kNaN, kInf, -kInf}) {
     SCOPED_TRACE(bad);
     s.cycles[1].weight = bad;
-    ExpectInvalid(s, {"StudySpec.cycles[1].weight = ", "must be finite and > 0"});
+    ExpectInvalid(s, {"spec.cycles[1].weight = ", "must be finite and > 0"});
   }
   s.cycles[1].weight = 1e-300;
   ExpectValid(s);
@@ -299,34 +299,34 @@ TEST(StudySpecValidateTest, Cycles) {
   ExpectValid(s);
 
   s.cycles[0].cycle = "";
-  ExpectInvalid(s, {"StudySpec.cycles[0].cycle is empty"});
+  ExpectInvalid(s, {"spec.cycles[0].name is empty"});
 }
 
 TEST(StudySpecValidateTest, FreeVariableBounds) {
   const int a = Var("bat_ah");
   StudySpec s;
   s.variables[a].lower = 0.2;
-  EXPECT_EQ(InvalidMessage(s), "StudySpec.variables.bat_ah.lower = 0.2 is below the model bound 0.5");
+  EXPECT_EQ(InvalidMessage(s), "spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5");
 
   s = StudySpec{};
   s.variables[a].upper = 3.5;
-  EXPECT_EQ(InvalidMessage(s), "StudySpec.variables.bat_ah.upper = 3.5 is above the model bound 3");
+  EXPECT_EQ(InvalidMessage(s), "spec.variables.bat_ah.upper = 3.5 is above the model bound 3");
 
   s = StudySpec{};
   s.variables[a].lower = 3.25;
   s.variables[a].upper = 3;
-  ExpectInvalid(s, {"StudySpec.variables.bat_ah.lower = 3.25", "above the model bound 3"});
+  ExpectInvalid(s, {"spec.variables.bat_ah.lower = 3.25", "above the model bound 3"});
 
   s = StudySpec{};
   s.variables[a].upper = 0.25;
-  ExpectInvalid(s, {"StudySpec.variables.bat_ah.upper = 0.25", "below the model bound 0.5"});
+  ExpectInvalid(s, {"spec.variables.bat_ah.upper = 0.25", "below the model bound 0.5"});
 
   s = StudySpec{};
   s.variables[a].lower = 1;
   s.variables[a].upper = 1;
-  ExpectInvalid(s, {"StudySpec.variables.bat_ah.lower = 1 must be < ", "upper = 1"});
+  ExpectInvalid(s, {"spec.variables.bat_ah.lower = 1 must be < ", "upper = 1"});
   s.variables[a].lower = 2;
-  ExpectInvalid(s, {"StudySpec.variables.bat_ah.lower = 2 must be < ", "upper = 1"});
+  ExpectInvalid(s, {"spec.variables.bat_ah.lower = 2 must be < ", "upper = 1"});
 
   // The model bounds themselves and a sliver-wide range are fine.
   s.variables[a].lower = 0.5;
@@ -338,7 +338,7 @@ TEST(StudySpecValidateTest, FreeVariableBounds) {
   // Another variable, named in the message.
   s = StudySpec{};
   s.variables[Var("i0")].upper = 8.5;
-  ExpectInvalid(s, {"StudySpec.variables.i0.upper = 8.5 is above the model bound 8"});
+  ExpectInvalid(s, {"spec.variables.i0.upper = 8.5 is above the model bound 8"});
 }
 
 TEST(StudySpecValidateTest, FixedVariableValue) {
@@ -346,9 +346,9 @@ TEST(StudySpecValidateTest, FixedVariableValue) {
   StudySpec s;
   s.variables[v].free = false;
   s.variables[v].value = 1.25;
-  ExpectInvalid(s, {"StudySpec.variables.sscale.value = 1.25 is above the model bound 1.2"});
+  ExpectInvalid(s, {"spec.variables.sscale.value = 1.25 is above the model bound 1.2"});
   s.variables[v].value = 0.8;
-  ExpectInvalid(s, {"StudySpec.variables.sscale.value = 0.8 is below the model bound 0.9"});
+  ExpectInvalid(s, {"spec.variables.sscale.value = 0.8 is below the model bound 0.9"});
   s.variables[v].value = 1.2;
   ExpectValid(s);
   s.variables[v].value = 0.9;
@@ -374,7 +374,7 @@ TEST(StudySpecValidateTest, VariablesMustBeFinite) {
         (std::string(field) == "lower" ? var.lower
          : std::string(field) == "upper" ? var.upper
                                          : var.value) = bad;
-        ExpectInvalid(s, {"StudySpec.variables.motorp." + std::string(field) + " = ",
+        ExpectInvalid(s, {"spec.variables.motorp." + std::string(field) + " = ",
                           "must be finite"});
       }
     }
@@ -384,7 +384,7 @@ TEST(StudySpecValidateTest, VariablesMustBeFinite) {
 TEST(StudySpecValidateTest, AtLeastOneFreeVariable) {
   StudySpec s;
   for (StudyVariable& v : s.variables) v.free = false;
-  ExpectInvalid(s, {"StudySpec.variables", "no free variable"});
+  ExpectInvalid(s, {"spec.variables", "no free variable"});
   s.variables[Var("i0")].free = true;
   ExpectValid(s);
   EXPECT_EQ(s.effective_doe_size(), 5);
@@ -399,12 +399,12 @@ TEST(StudySpecValidateTest, ConstraintBounds) {
     const char* bound;
   };
   const std::vector<Case> cases = {
-      {&StudySpec::doh_max, "constraints.doh_max", {1e-300, 0.4, 1}, {0, -0.1, 1.0000001}, "(0, 1]"},
-      {&StudySpec::top_speed_min_mph, "constraints.top_speed_min_mph", {0, 50, 200},
+      {&StudySpec::doh_max, "doh_max", {1e-300, 0.4, 1}, {0, -0.1, 1.0000001}, "(0, 1]"},
+      {&StudySpec::top_speed_min_mph, "top_speed_min_mph", {0, 50, 200},
        {-1e-9, 200.5}, "[0, 200]"},
-      {&StudySpec::accel_time_max_s, "constraints.accel_0_50mph_max_s", {1e-9, 45, 1000},
+      {&StudySpec::accel_time_max_s, "accel_time_max_s", {1e-9, 45, 1000},
        {0, -1, 1000.001}, "(0, 1000]"},
-      {&StudySpec::grade_min_percent, "constraints.grade_6mph_min_percent", {-100, 0, 20, 1000},
+      {&StudySpec::grade_min_percent, "grade_min_percent", {-100, 0, 20, 1000},
        {-100.5, 1000.5}, "[-100, 1000]"},
   };
   for (const Case& c : cases) {
@@ -417,17 +417,17 @@ TEST(StudySpecValidateTest, ConstraintBounds) {
     for (double b : c.bad) {
       StudySpec s;
       s.*c.field = b;
-      ExpectInvalid(s, {std::string("StudySpec.") + c.path + " = ", c.bound});
+      ExpectInvalid(s, {std::string("spec.") + c.path + " = ", c.bound});
     }
     for (double b : {kNaN, kInf, -kInf}) {
       StudySpec s;
       s.*c.field = b;
-      ExpectInvalid(s, {std::string("StudySpec.") + c.path + " = ", "must be finite"});
+      ExpectInvalid(s, {std::string("spec.") + c.path + " = ", "must be finite"});
     }
   }
   StudySpec s;
   s.doh_max = 0;
-  EXPECT_EQ(InvalidMessage(s), "StudySpec.constraints.doh_max = 0 must be in (0, 1]");
+  EXPECT_EQ(InvalidMessage(s), "spec.doh_max = 0 must be in (0, 1]");
 }
 
 TEST(StudySpecValidateTest, DoeSize) {
@@ -440,7 +440,7 @@ TEST(StudySpecValidateTest, DoeSize) {
     SCOPED_TRACE(bad);
     StudySpec s;
     s.doe_size = bad;
-    ExpectInvalid(s, {"StudySpec.doe.size = " + std::to_string(bad), "0", "[2, 100000]"});
+    ExpectInvalid(s, {"spec.doe_size = " + std::to_string(bad), "0", "[2, 100000]"});
   }
 }
 
@@ -451,18 +451,18 @@ TEST(StudySpecValidateTest, Seed) {
   s.seed = kTwoPow53;
   ExpectValid(s);
   s.seed = kTwoPow53 + 1;
-  ExpectInvalid(s, {"StudySpec.doe.seed = 9007199254740993", "2^53"});
+  ExpectInvalid(s, {"spec.seed = 9007199254740993", "2^53"});
   s.seed = std::numeric_limits<std::uint64_t>::max();
-  ExpectInvalid(s, {"StudySpec.doe.seed = 18446744073709551615", "2^53"});
+  ExpectInvalid(s, {"spec.seed = 18446744073709551615", "2^53"});
 }
 
 TEST(StudySpecValidateTest, LhsOptionsArePrefixed) {
   StudySpec s;
   s.lhs.iterations = -1;
-  ExpectInvalid(s, {"StudySpec.doe: ", "iterations"});
+  EXPECT_EQ(InvalidMessage(s), "spec.lhs.iterations = -1 violates 0 <= iterations <= 10000000");
   s = StudySpec{};
   s.lhs.phi_p = 0;
-  ExpectInvalid(s, {"StudySpec.doe: ", "phi_p"});
+  EXPECT_EQ(InvalidMessage(s), "spec.lhs.phi_p = 0 violates 1 <= phi_p <= 200");
 }
 
 TEST(StudySpecValidateTest, Optimizer) {
@@ -474,7 +474,7 @@ TEST(StudySpecValidateTest, Optimizer) {
   }
   StudySpec s;
   s.optimizer = static_cast<StudyOptimizer>(7);
-  ExpectInvalid(s, {"StudySpec.optimizer.method = 7"});
+  ExpectInvalid(s, {"spec.optimizer = 7", "is not a StudyOptimizer value"});
 }
 
 TEST(StudySpecValidateTest, OptimizerIntegers) {
@@ -486,9 +486,9 @@ TEST(StudySpecValidateTest, OptimizerIntegers) {
     const char* bound;
   };
   const std::vector<Case> cases = {
-      {&StudySpec::max_iterations, "optimizer.max_iterations", {1, 10000}, {0, -1, 10001},
+      {&StudySpec::max_iterations, "max_iterations", {1, 10000}, {0, -1, 10001},
        "[1, 10000]"},
-      {&StudySpec::max_evaluations, "optimizer.max_evaluations", {1, 1000000}, {0, -5, 1000001},
+      {&StudySpec::max_evaluations, "max_evaluations", {1, 1000000}, {0, -5, 1000001},
        "[1, 1000000]"},
   };
   for (const Case& c : cases) {
@@ -501,7 +501,7 @@ TEST(StudySpecValidateTest, OptimizerIntegers) {
     for (int b : c.bad) {
       StudySpec s;
       s.*c.field = b;
-      ExpectInvalid(s, {std::string("StudySpec.") + c.path + " = " + std::to_string(b), c.bound});
+      ExpectInvalid(s, {std::string("spec.") + c.path + " = " + std::to_string(b), c.bound});
     }
   }
 }
@@ -515,11 +515,11 @@ TEST(StudySpecValidateTest, OptimizerTolerancesAndPenalty) {
     const char* bound;
   };
   const std::vector<Case> cases = {
-      {&StudySpec::xtol, "optimizer.xtol", {5e-324, 1e-3, 1}, {0, -1e-3, 1.5}, "(0, 1]"},
-      {&StudySpec::ftol, "optimizer.ftol", {0, 1e-5, 1}, {-1e-9, 1.1}, "[0, 1]"},
-      {&StudySpec::fd_step, "optimizer.fd_step", {1e-9, 0.02, 0.25}, {0, -0.02, 0.2500001},
+      {&StudySpec::xtol, "xtol", {5e-324, 1e-3, 1}, {0, -1e-3, 1.5}, "(0, 1]"},
+      {&StudySpec::ftol, "ftol", {0, 1e-5, 1}, {-1e-9, 1.1}, "[0, 1]"},
+      {&StudySpec::fd_step, "fd_step", {1e-9, 0.02, 0.25}, {0, -0.02, 0.2500001},
        "(0, 0.25]"},
-      {&StudySpec::penalty, "optimizer.penalty", {0, 10, 1e6}, {-1, 1000000.1}, "[0, 1e6]"},
+      {&StudySpec::penalty, "penalty", {0, 10, 1e6}, {-1, 1000000.1}, "[0, 1e6]"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.path);
@@ -531,12 +531,12 @@ TEST(StudySpecValidateTest, OptimizerTolerancesAndPenalty) {
     for (double b : c.bad) {
       StudySpec s;
       s.*c.field = b;
-      ExpectInvalid(s, {std::string("StudySpec.") + c.path + " = ", c.bound});
+      ExpectInvalid(s, {std::string("spec.") + c.path + " = ", c.bound});
     }
     for (double b : {kNaN, kInf, -kInf}) {
       StudySpec s;
       s.*c.field = b;
-      ExpectInvalid(s, {std::string("StudySpec.") + c.path + " = ", "must be finite"});
+      ExpectInvalid(s, {std::string("spec.") + c.path + " = ", "must be finite"});
     }
   }
 }
@@ -544,16 +544,71 @@ TEST(StudySpecValidateTest, OptimizerTolerancesAndPenalty) {
 TEST(StudySpecValidateTest, DpOptionsArePrefixed) {
   StudySpec s;
   s.dp.soc_step = 0;
-  ExpectInvalid(s, {"StudySpec.dp: DpOptions::soc_step = 0"});
+  EXPECT_EQ(InvalidMessage(s), "spec.dp.soc_step = 0 violates 0 < soc_step <= 0.1");
+  s = StudySpec{};
+  s.dp.torque_controls = 1002;
+  EXPECT_EQ(InvalidMessage(s), "spec.dp.torque_controls = 1002 violates 2 <= torque_controls <= 1001");
+  s = StudySpec{};
+  s.dp.min_span_cells = -1;
+  EXPECT_EQ(InvalidMessage(s), "spec.dp.min_span_cells = -1 violates 0 <= min_span_cells <= 1000");
+  // Not a proto field (a server setting there), named in the same style.
   s = StudySpec{};
   s.dp.threads = 0;
-  ExpectInvalid(s, {"StudySpec.dp: DpOptions::threads = 0"});
+  EXPECT_EQ(InvalidMessage(s), "spec.dp.threads = 0 violates 1 <= threads <= 256");
   s = StudySpec{};
   s.dp.shift_penalty_g = kNaN;
-  ExpectInvalid(s, {"StudySpec.dp: DpOptions::shift_penalty_g"});
+  ExpectInvalid(s, {"spec.dp.shift_penalty_g = nan violates"});
 }
 
 TEST(StudySpecValidateTest, CustomSpecIsValid) { ExpectValid(CustomSpec()); }
+
+// The messages name hevsize.v1.StudySpec's fields by their proto paths
+// (tests/api/convert_test.cc resolves each against the descriptor).
+TEST(StudySpecValidateTest, MessagesNameTheProtoFieldPaths) {
+  StudySpec s;
+  s.doe_size = 1;
+  EXPECT_EQ(InvalidMessage(s), "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+  s = StudySpec{};
+  s.cycles = {{"builtin", 1}, {"b.csv", -2}};
+  EXPECT_EQ(InvalidMessage(s), "spec.cycles[1].weight = -2 must be finite and > 0");
+  s = StudySpec{};
+  s.variables[Var("bat_ah")].lower = 3;
+  s.variables[Var("bat_ah")].upper = 2;
+  EXPECT_EQ(InvalidMessage(s),
+            "spec.variables.bat_ah.lower = 3 must be < spec.variables.bat_ah.upper = 2 for a free variable");
+  s = StudySpec{};
+  s.accel_time_max_s = 0;
+  EXPECT_EQ(InvalidMessage(s), "spec.accel_time_max_s = 0 must be in (0, 1000]");
+  s = StudySpec{};
+  s.grade_min_percent = 1001;
+  EXPECT_EQ(InvalidMessage(s), "spec.grade_min_percent = 1001 must be in [-100, 1000]");
+  s = StudySpec{};
+  s.max_evaluations = 0;
+  EXPECT_EQ(InvalidMessage(s), "spec.max_evaluations = 0 must be in [1, 1000000]");
+  s = StudySpec{};
+  s.cost.life_years = 0;
+  EXPECT_EQ(InvalidMessage(s), "spec.cost.life_years = 0 must be in [1, 50]");
+  s = StudySpec{};
+  s.cost.diesel_usd_per_l = 101;
+  EXPECT_EQ(InvalidMessage(s), "spec.cost.diesel_usd_per_l = 101 must be in [0, 100]");
+  s = StudySpec{};
+  s.pareto.points = 1;
+  EXPECT_EQ(InvalidMessage(s), "spec.pareto.points = 1 must be in [2, 100]");
+  s = StudySpec{};
+  s.pareto.binding_tolerance = 0;
+  EXPECT_EQ(InvalidMessage(s), "spec.pareto.binding_tolerance = 0 must be in (0, 1]");
+  s = StudySpec{};
+  s.kind = static_cast<StudyKind>(5);
+  EXPECT_EQ(InvalidMessage(s), "spec.kind = 5 is not a StudyKind value (sizing, pareto)");
+}
+
+TEST(StudySpecValidateTest, ParetoOptionsKeepTheirOwnNamesAlone) {
+  ParetoOptions o;
+  o.max_iterations_per_point = 0;
+  EXPECT_EQ(ValidateParetoOptions(o).message(), "ParetoOptions.max_iterations_per_point = 0 must be in [1, 10000]");
+  EXPECT_EQ(ValidateParetoOptions(o, "x.").message(), "x.max_iterations_per_point = 0 must be in [1, 10000]");
+  EXPECT_THAT(ValidateParetoOptions(ParetoOptions{}, "x."), IsOk());
+}
 
 // ---------------------------------------------------------------------------
 // JSON
@@ -691,7 +746,7 @@ TEST(StudySpecJsonTest, CyclesReplaceTheDefaultListAndElementsHaveDefaults) {
   EXPECT_EQ(s.cycles[0], (StudyCycleSpec{"builtin", 1}));
   EXPECT_EQ(s.cycles[1], (StudyCycleSpec{"c.csv", 1}));
   EXPECT_EQ(s.cycles[2], (StudyCycleSpec{"builtin", 2.5}));
-  ExpectJsonError(R"({"cycles": []})", {"StudySpec.cycles is empty"});
+  ExpectJsonError(R"({"cycles": []})", {"spec.cycles is empty"});
 }
 
 TEST(StudySpecJsonTest, HeaderExampleParses) {
@@ -797,16 +852,16 @@ TEST(StudySpecJsonTest, SeedRange) {
 
 TEST(StudySpecJsonTest, ValuesAreValidated) {
   ExpectJsonError(R"({"variables": {"bat_ah": {"lower": 0.2}}})",
-                  {"StudySpec.variables.bat_ah.lower = 0.2 is below the model bound 0.5"});
+                  {"spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5"});
   ExpectJsonError(R"({"variables": {"sscale": {"free": false, "value": 2}}})",
-                  {"StudySpec.variables.sscale.value = 2 is above the model bound 1.2"});
+                  {"spec.variables.sscale.value = 2 is above the model bound 1.2"});
   ExpectJsonError(R"({"cycles": [{"weight": 0}]})",
-                  {"StudySpec.cycles[0].weight = 0 must be finite and > 0"});
-  ExpectJsonError(R"({"cycles": [{"cycle": ""}]})", {"StudySpec.cycles[0].cycle is empty"});
-  ExpectJsonError(R"({"doe": {"size": 1}})", {"StudySpec.doe.size = 1"});
-  ExpectJsonError(R"({"doe": {"lhs_iterations": -1}})", {"StudySpec.doe: ", "iterations"});
-  ExpectJsonError(R"({"optimizer": {"xtol": 0}})", {"StudySpec.optimizer.xtol = 0", "(0, 1]"});
-  ExpectJsonError(R"({"dp": {"threads": 0}})", {"StudySpec.dp: DpOptions::threads = 0"});
+                  {"spec.cycles[0].weight = 0 must be finite and > 0"});
+  ExpectJsonError(R"({"cycles": [{"cycle": ""}]})", {"spec.cycles[0].name is empty"});
+  ExpectJsonError(R"({"doe": {"size": 1}})", {"spec.doe_size = 1"});
+  ExpectJsonError(R"({"doe": {"lhs_iterations": -1}})", {"spec.lhs.iterations = -1"});
+  ExpectJsonError(R"({"optimizer": {"xtol": 0}})", {"spec.xtol = 0", "(0, 1]"});
+  ExpectJsonError(R"({"dp": {"threads": 0}})", {"spec.dp.threads = 0"});
 }
 
 TEST(StudySpecJsonTest, ParseErrorsNameTheSource) {
@@ -835,11 +890,11 @@ TEST(StudySpecTest, ObjectiveAndCostParametersAreValidated) {
   s.objective = StudyObjective::kTco;
   EXPECT_TRUE(ValidateStudySpec(s).ok());
   s.objective = static_cast<StudyObjective>(7);
-  EXPECT_THAT(ValidateStudySpec(s).message(), HasSubstr("StudySpec.objective = 7"));
+  EXPECT_THAT(ValidateStudySpec(s).message(), HasSubstr("spec.objective = 7"));
   s.objective = StudyObjective::kFuel;
   s.cost.retail_markup = 0.5;
   EXPECT_THAT(ValidateStudySpec(s).message(),
-              HasSubstr("StudySpec.cost: CostParameters.retail_markup = 0.5 must be in [1, 3]"));
+              ::testing::Eq("spec.cost.retail_markup = 0.5 must be in [1, 3]"));
   // operator== sees the new fields.
   StudySpec a, b;
   EXPECT_TRUE(a == b);

@@ -207,5 +207,17 @@ TEST(DpOptionsVisitFieldsTest, MessagesNameTheRange) {
   EXPECT_EQ(ValidateDpOptions(o).message(), "DpOptions::boundary = 2 violates a DpBoundaryMethod value");
 }
 
+TEST(DpOptionsVisitFieldsTest, AFieldPrefixNamesTheFields) {
+  DpOptions o;
+  o.soc_step = 0.2;
+  EXPECT_EQ(ValidateDpOptions(o, "spec.dp.").message(), "spec.dp.soc_step = 0.2 violates 0 < soc_step <= 0.1");
+  o = DpOptions{};
+  o.min_span_cells = 1001;
+  EXPECT_EQ(ValidateDpOptions(o, "dp.").message(), "dp.min_span_cells = 1001 violates 0 <= min_span_cells <= 1000");
+  o = DpOptions{};
+  o.boundary = static_cast<DpBoundaryMethod>(3);
+  EXPECT_EQ(ValidateDpOptions(o, "spec.dp.").message(), "spec.dp.boundary = 3 violates a DpBoundaryMethod value");
+}
+
 }  // namespace
 }  // namespace hevsize::engine

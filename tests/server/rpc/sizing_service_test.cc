@@ -499,7 +499,7 @@ TEST_F(ServerTest, SubmitRejectsBadSpecsNamingTheField) {
   v1::Study study;
   grpc::Status s = server_->stub()->SubmitStudy(Deadline().get(), req, &study);
   EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
-  EXPECT_THAT(s.error_message(), HasSubstr("spec.variables[6].lower = 0.2 is below the model bound 0.5"));
+  EXPECT_THAT(s.error_message(), HasSubstr("spec.variables.motorp.lower = 0.2 is below the model bound 0.5"));
   spec = SmallSpec();
   spec.mutable_variables(0)->set_name("turbo");
   *req.mutable_spec() = spec;

@@ -356,5 +356,22 @@ TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
   ExpectEngineBadInput("study --spec " + spec + " --quiet", spec);
 }
 
+// A bad value names the file and the field by its proto path, as the server
+// does (engine::ValidateStudySpec).
+TEST(HevsizeEngineTest, StudySpecBadValuesNameTheProtoPath) {
+  const std::string doe = WriteTempFile("doe.json", R"({"doeSize":1})");
+  ExpectEngineBadInput("study --spec " + doe + " --quiet",
+                       doe + ": spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+  const std::string lower = WriteTempFile("lower.json", R"({"variables":[{"name":"bat_ah","lower":0.2}]})");
+  ExpectEngineBadInput("study --spec " + lower + " --quiet",
+                       lower + ": spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5");
+  const std::string weight =
+      WriteTempFile("weight.json", R"({"cycles":[{"name":"builtin"},{"name":"builtin","weight":-2}]})");
+  ExpectEngineBadInput("study --spec " + weight + " --quiet",
+                       weight + ": spec.cycles[1].weight = -2 must be >= 0 (0 means 1)");
+  // A flag applied over the spec is validated the same way.
+  ExpectEngineBadInput("study --doe 1 --quiet", "spec.doe_size = 1 must be 0");
+}
+
 }  // namespace
 }  // namespace hevsize

@@ -59,13 +59,27 @@ TEST(ReadStudySpecFileTest, ErrorsNameTheFileAndTheField) {
   EXPECT_THAT(unknown.status().message(), HasSubstr("doe"));
   auto weight = ReadStudySpecFile(R"({"cycles":[{"name":"builtin","weight":-1}]})", "spec.json");
   ASSERT_FALSE(weight.ok());
-  EXPECT_THAT(weight.status().message(), StartsWith("spec.json: cycles[0].weight = -1"));
+  EXPECT_EQ(weight.status().message(), "spec.json: spec.cycles[0].weight = -1 must be >= 0 (0 means 1)");
   auto empty = ReadStudySpecFile(R"({"cycles":[{"weight":1}]})", "spec.json");
   ASSERT_FALSE(empty.ok());
-  EXPECT_THAT(empty.status().message(), HasSubstr("cycles[0].name is empty"));
+  EXPECT_EQ(empty.status().message(), "spec.json: spec.cycles[0].name is empty (builtin or a CSV file)");
   auto doe = ReadStudySpecFile(R"({"doeSize":1})", "spec.json");
   ASSERT_FALSE(doe.ok());
-  EXPECT_THAT(doe.status().message(), StartsWith("spec.json: "));
+  EXPECT_EQ(doe.status().message(), "spec.json: spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+}
+
+// The same proto paths as the server's (api::StudySpecFromProto,
+// engine::ValidateStudySpec), after the file's name.
+TEST(ReadStudySpecFileTest, ErrorsNameTheProtoPaths) {
+  auto lower = ReadStudySpecFile(R"({"variables":[{"name":"bat_ah","lower":0.2}]})", "s.json");
+  ASSERT_FALSE(lower.ok());
+  EXPECT_EQ(lower.status().message(), "s.json: spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5");
+  auto weight = ReadStudySpecFile(R"({"cycles":[{"name":"builtin"},{"name":"c.csv","weight":-3}]})", "s.json");
+  ASSERT_FALSE(weight.ok());
+  EXPECT_EQ(weight.status().message(), "s.json: spec.cycles[1].weight = -3 must be >= 0 (0 means 1)");
+  auto soc = ReadStudySpecFile(R"({"dp":{"socStep":0.5}})", "s.json");
+  ASSERT_FALSE(soc.ok());
+  EXPECT_EQ(soc.status().message(), "s.json: spec.dp.soc_step = 0.5 violates 0 < soc_step <= 0.1");
 }
 
 TEST(ReadStudySpecFileTest, ReadsTheSpecsModel) {
