@@ -53,7 +53,7 @@ target_link_libraries(hevsize_evaluation
   PUBLIC hevsize_store hevsize_observability hevsize_api hevsize_proto hevsize_client_channel gRPC::grpc++)
 
 # study/: the study records and the study manager (the outer loop's driver).
-add_library(hevsize_study STATIC study/study_record.cc study/study_manager.cc)
+add_library(hevsize_study STATIC study/study_record.cc study/legacy_spec_json.cc study/study_manager.cc)
 target_link_libraries(hevsize_study PUBLIC hevsize_evaluation)
 
 # rpc/: the public gRPC service and the RPC logging interceptor.

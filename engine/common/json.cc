@@ -834,6 +834,10 @@ StatusOr<const Json*> GetObject(const Json& obj, std::string_view key, std::stri
 
 Status CheckKnownKeys(const Json& obj, std::initializer_list<std::string_view> allowed,
                       std::string_view path) {
+  return CheckKnownKeys(obj, std::span<const std::string_view>(allowed.begin(), allowed.size()), path);
+}
+
+Status CheckKnownKeys(const Json& obj, std::span<const std::string_view> allowed, std::string_view path) {
   if (!obj.is_object()) {
     return InvalidArgumentError(Where(path) + ": expected an object, got " +
                                 JsonTypeName(obj.type()));

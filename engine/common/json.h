@@ -60,6 +60,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <string>
+#include <span>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -192,6 +193,8 @@ StatusOr<const Json*> GetObject(const Json& obj, std::string_view key, std::stri
 // or "study.doe: expected an object, got array".
 Status CheckKnownKeys(const Json& obj, std::initializer_list<std::string_view> allowed,
                       std::string_view path);
+// The same with the allowed keys in a container (a list kept elsewhere).
+Status CheckKnownKeys(const Json& obj, std::span<const std::string_view> allowed, std::string_view path);
 
 // "<path>.<key>", or "<key>" when `path` is empty: the name of a field in
 // messages.

@@ -4,28 +4,11 @@
 // paper's section 4 and Figure 3). Plain data with documented defaults and one
 // validation function whose messages name the field and the bound.
 //
-// The document a user writes is NOT the JSON below: it is the proto3 JSON of
-// hevsize.v1.StudySpec (api/proto_json.h, converted by api/convert.h), the one
-// schema of both tools and the API. The engine-form JSON below is kept only to
-// read what schema 1 of the server's store wrote (the migration to schema 2
-// converts those rows; server/study/study_record.cc); nothing writes it any more
-// except its own round-trip tests.
-//
-// Legacy JSON form (every key optional; unknown keys are errors):
-//   {
-//     "name": "my-study",
-//     "cycles": [{"cycle": "builtin", "weight": 1}],
-//     "variables": {"bat_ah": {"free": true, "lower": 0.5, "upper": 3, "value": 1},
-//                   "sscale": {"free": false, "value": 1}, ...},
-//     "constraints": {"doh_max": 0.4, "top_speed_min_mph": 50,
-//                     "accel_0_50mph_max_s": 45, "grade_6mph_min_percent": 20},
-//     "doe": {"size": 0, "seed": 1, "lhs_iterations": 2000, "phi_p": 50},
-//     "optimizer": {"method": "slsqp", "max_iterations": 30, "max_evaluations": 400,
-//                   "xtol": 0.001, "ftol": 1e-05, "fd_step": 0.05,
-//                   "differences": "central", "penalty": 10},
-//     "dp": {"soc_step": 0.0025, "torque_controls": 11, "shift_penalty_g": 0.5,
-//            "threads": 1, "boundary": "level-set"}
-//   }
+// The document a user writes is the proto3 JSON of hevsize.v1.StudySpec
+// (api/proto_json.h, converted by api/convert.h), the one schema of both
+// tools and the API; ValidateStudySpec names its fields by their proto paths.
+// (The engine-form JSON that schema 1 of the server's store wrote is read only
+// by that store's migration: server/study/legacy_spec_json.h.)
 #ifndef HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_
 #define HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_
 
@@ -35,7 +18,6 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/common/json.h"
 #include "engine/common/status.h"
 #include "engine/design/cost_model.h"
 #include "engine/design/latin_hypercube.h"
@@ -44,6 +26,10 @@
 #include "engine/powertrain/model_parameters.h"
 
 namespace hevsize::engine {
+
+// 2^53: the largest seed that JSON (IEEE doubles) carries exactly, together
+// with every smaller one; StudySpec::seed's upper bound.
+inline constexpr std::uint64_t kMaxStudySeed = std::uint64_t{1} << 53;
 
 enum class StudyOptimizer {
   kSlsqp,   // NLopt LD_SLSQP with finite-difference gradients (default)
@@ -116,7 +102,7 @@ struct StudySpec {
   double grade_min_percent = 20;      // [-100, 1000]; at 6 mph
 
   int doe_size = 0;                   // 0: 5 x free variables; else [2, 100000]
-  std::uint64_t seed = 1;             // [0, 2^53] (exact in JSON)
+  std::uint64_t seed = 1;             // [0, kMaxStudySeed] (exact in JSON)
   LhsOptions lhs;
 
   StudyOptimizer optimizer = StudyOptimizer::kSlsqp;
@@ -175,11 +161,6 @@ inline constexpr std::string_view kStudySpecPath = "spec";
 // proto does not carry, are named spec.dp.threads and spec.dp.error_estimate.
 Status ValidateStudySpec(const StudySpec& spec);
 
-Json StudySpecToJson(const StudySpec& spec);
-// Missing keys keep their defaults; unknown keys, wrong types and invalid
-// values are INVALID_ARGUMENT naming the path. The result is validated.
-StatusOr<StudySpec> StudySpecFromJson(const Json& json);
-StatusOr<StudySpec> ParseStudySpec(std::string_view text, std::string_view source);
 
 }  // namespace hevsize::engine
 

@@ -7,6 +7,7 @@
 #include "api/convert.h"
 #include "server/common/clock.h"
 #include "server/evaluation/fingerprint.h"
+#include "server/study/legacy_spec_json.h"
 
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
@@ -23,8 +24,8 @@ StatusOr<StoredStudySpec> ReadStoredSpec(const StoredStudy& s) {
     if (!spec.ok()) return InternalError("study " + s.id + ": the stored spec is invalid: " + spec.status().message());
     out.spec = *std::move(spec);
   } else {
-    // Schema v1 rows keep the engine-form JSON (engine/design/study_spec.h).
-    auto spec = engine::ParseStudySpec(s.legacy_spec_json, "stored spec");
+    // Schema v1 rows keep the engine-form JSON (legacy_spec_json.h).
+    auto spec = ParseLegacySpecJson(s.legacy_spec_json, "stored spec");
     if (!spec.ok()) {
       return InternalError("study " + s.id + ": the stored spec does not parse: " + spec.status().message());
     }
@@ -53,7 +54,7 @@ std::string SerializeSpec(const engine::StudySpec& spec, const engine::ModelPara
 }
 
 StatusOr<std::string> UpgradeLegacySpecJson(const std::string& json) {
-  HEVSIZE_ASSIGN_OR_RETURN(const engine::StudySpec spec, engine::ParseStudySpec(json, "stored spec"));
+  HEVSIZE_ASSIGN_OR_RETURN(const engine::StudySpec spec, ParseLegacySpecJson(json, "stored spec"));
   return SerializeSpec(spec);
 }
 

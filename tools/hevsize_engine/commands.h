@@ -23,6 +23,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/common/json.h"
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"

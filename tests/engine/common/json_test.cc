@@ -1,6 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 #include "engine/common/json.h"
 
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -622,6 +623,16 @@ TEST(CheckKnownKeysTest, NamesTheUnknownKeyAndPath) {
   EXPECT_EQ(CheckKnownKeys(j, {}, "x").message(), "x.size: unknown key (allowed: none)");
   EXPECT_EQ(CheckKnownKeys(Json::Array(), {"a"}, "study").message(),
             "study: expected an object, got array");
+}
+
+TEST(CheckKnownKeysTest, TheAllowedKeysMayComeFromAContainer) {
+  const std::array<std::string_view, 2> allowed = {"bat_ah", "i0"};
+  EXPECT_THAT(CheckKnownKeys(MustParse(R"({"i0": 4})"), allowed, "v"), IsOk());
+  EXPECT_EQ(CheckKnownKeys(MustParse(R"({"i0": 4, "i1": 5})"), allowed, "v").message(),
+            "v.i1: unknown key (allowed: bat_ah, i0)");
+  const std::vector<std::string_view> none;
+  EXPECT_EQ(CheckKnownKeys(MustParse(R"({"a": 1})"), none, "x").message(), "x.a: unknown key (allowed: none)");
+  EXPECT_EQ(CheckKnownKeys(Json(1.0), allowed, "v").message(), "v: expected an object, got number");
 }
 
 }  // namespace
