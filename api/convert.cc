@@ -194,9 +194,8 @@ StatusOr<std::array<engine::StudyVariable, kNumDesignVariables>> VariablesFromPr
     const std::string name_field = field + "[" + std::to_string(i) + "].name";
     const int index = engine::DesignVariableIndex(v.name());
     if (index < 0) {
-      return InvalidArgumentError(name_field + " = '" + DisplayString(v.name()) +
-                                  "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, "
-                                  "bat_ah, i0)");
+      return InvalidArgumentError(name_field + " = '" + DisplayString(v.name()) + "' is not a design variable (" +
+                                  engine::DesignVariableNames() + ")");
     }
     if (seen[index]) return InvalidArgumentError(name_field + " = '" + DisplayString(v.name()) + "' is given twice");
     seen[index] = true;

@@ -193,8 +193,8 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
   CLI::App* evaluate = add("evaluate", "one design on the server: the cached result or a fresh DP run", {0, 0, ""});
   evaluate
       ->add_option("--design", cl->design,
-                   "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys mot_tor, mot_spd, motorp, "
-                   "vdscale, sscale, bat_num, bat_ah, i0)")
+                   "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys " + engine::DesignVariableNames() +
+                       ")")
       ->capture_default_str();
   AddEvaluationFlags(*a, evaluate);
   evaluate->add_option("--trajectory", a->trajectory,

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "api/convert.h"
 #include "api/display.h"
 #include "engine/common/format.h"
 #include "engine/common/status.h"
@@ -39,10 +40,6 @@ std::string StripPrefix(const std::string& name, std::string_view prefix, int va
   if (name.empty()) return std::to_string(value);
   if (name.compare(0, prefix.size(), prefix) == 0) return name.substr(prefix.size());
   return name;
-}
-
-std::array<double, engine::kNumDesignVariables> DesignArray(const v1::DesignVariables& d) {
-  return {d.mot_tor(), d.mot_spd(), d.motorp(), d.vdscale(), d.sscale(), d.bat_num(), d.bat_ah(), d.i0()};
 }
 
 std::string CsvField(const std::string& untrusted) {
@@ -152,7 +149,7 @@ std::string FormatProgressLine(const v1::StudyProgress& p, v1::StudyState state)
 }
 
 std::string CompactDesign(const v1::DesignVariables& d) {
-  const auto v = DesignArray(d);
+  const auto v = api::DesignArrayFromProto(d);
   std::string out;
   for (int i = 0; i < engine::kNumDesignVariables; ++i) {
     if (i > 0) out += ',';
@@ -173,8 +170,8 @@ std::string ComparisonTable(const v1::Study& study) {
   };
   std::string out = "Table 3 (baseline vs optimum)\n";
   out += row("", "baseline", "optimum");
-  const auto bv = DesignArray(b.design());
-  const auto ov = DesignArray(o.design());
+  const auto bv = api::DesignArrayFromProto(b.design());
+  const auto ov = api::DesignArrayFromProto(o.design());
   for (size_t i = 0; i < bv.size(); ++i) {
     out += row(engine::DesignVariableInfos()[i].name, FixedDouble(bv[i], 3), FixedDouble(ov[i], 3));
   }
@@ -189,7 +186,7 @@ std::string ParetoFrontText(const v1::ParetoFront& f) {
   std::string out = "Pareto front (fuel vs retail component cost): " + OneLine(f.message()) + "\n";
   if (f.front_size() == 0) return out;
   out += "  " + PadLeft("#", 3) + PadLeft("retail $", 10) + PadLeft("L/100 km", 10) + PadLeft("TCO $", 10) +
-         "  design (mot_tor mot_spd motorp vdscale sscale bat_num bat_ah i0); binding\n";
+         "  design (" + engine::DesignVariableNames(" ") + "); binding\n";
   for (int i = 0; i < f.front_size(); ++i) {
     const v1::ParetoPoint& p = f.front(i);
     std::string binding;
@@ -313,7 +310,7 @@ std::string EvaluationCsvRow(const v1::DesignEvaluation& e) {
     row += f;
   };
   field(EvaluationStatusName(e.status()));
-  for (double v : DesignArray(e.design())) field(ShortestDouble(v));
+  for (double v : api::DesignArrayFromProto(e.design())) field(ShortestDouble(v));
   const bool optimal = e.status() == v1::EVALUATION_STATUS_OPTIMAL;
   field(optimal ? ShortestDouble(e.l_per_100km()) : "");
   field(optimal ? ShortestDouble(e.fuel_g()) : "");

@@ -52,20 +52,13 @@ Frame PlotFrame(const FigureOptions& o, bool right_axis, double left = 64) {
 // A variable's index in canonical order, or -1.
 int VariableIndex(const std::string& name) { return engine::DesignVariableIndex(name); }
 
-double VariableValue(const v1::DesignVariables& d, int index) {
-  switch (index) {
-    case 0: return d.mot_tor();
-    case 1: return d.mot_spd();
-    case 2: return d.motorp();
-    case 3: return d.vdscale();
-    case 4: return d.sscale();
-    case 5: return d.bat_num();
-    case 6: return d.bat_ah();
-    case 7: return d.i0();
-    default: HEVSIZE_CHECK(false);
-  }
-  return 0;
+// INVALID_ARGUMENT: the `role` argument ("x variable") names no design variable.
+Status UnknownVariable(const char* role, const std::string& name) {
+  return InvalidArgumentError(std::string(role) + " '" + name + "' is not a design variable (" +
+                              engine::DesignVariableNames() + ")");
 }
+
+double VariableValue(const v1::DesignVariables& d, int index) { return api::DesignValue(d, index); }
 
 // A variable's range in the study: the spec's [lower, upper] when free,
 // [value, value] when fixed, else the model bounds.
@@ -73,21 +66,14 @@ struct VariableRange {
   double lower = 0, upper = 0;
   bool fixed = false;
 };
+// The spec's variables as the study reads them (api::VariablesFromProto); a
+// spec that does not convert (a damaged row) draws over the model bounds.
 VariableRange RangeOf(const v1::StudySpec& spec, int index) {
-  const engine::DesignVariableInfo& info = engine::DesignVariableInfos()[index];
-  VariableRange r{info.lower, info.upper, false};
-  for (const v1::VariableSpec& v : spec.variables()) {
-    if (v.name() != info.name) continue;
-    if (v.fixed()) {
-      const double value = v.value() != 0 ? v.value() : info.baseline;
-      return {value, value, true};
-    }
-    if (v.lower() != 0 || v.upper() != 0) {
-      r.lower = v.lower();
-      r.upper = v.upper();
-    }
-  }
-  return r;
+  const auto variables = api::VariablesFromProto(spec.variables(), "spec.variables");
+  const engine::StudyVariable v =
+      variables.ok() ? (*variables)[index] : engine::StudySpec::DefaultVariables()[index];
+  if (!v.free) return {v.value, v.value, true};
+  return {v.lower, v.upper, false};
 }
 
 // min/max of the feasible objectives over all points (kInf/-kInf when none).
@@ -415,8 +401,8 @@ StatusOr<std::string> ScatterFigure(const StudyView& view, const std::string& x_
                                     const FigureOptions& o) {
   HEVSIZE_RETURN_IF_ERROR(ValidateFigureOptions(o));
   const int xi = VariableIndex(x_var), yi = VariableIndex(y_var);
-  if (xi < 0) return InvalidArgumentError("x variable '" + x_var + "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0)");
-  if (yi < 0) return InvalidArgumentError("y variable '" + y_var + "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0)");
+  if (xi < 0) return UnknownVariable("x variable", x_var);
+  if (yi < 0) return UnknownVariable("y variable", y_var);
   const std::vector<v1::StudyPoint>& pts = view.evaluations;
   const int n = static_cast<int>(pts.size());
   SvgWriter svg(o.width_px, o.height_px, "scatter", "Designs evaluated: " + x_var + " x " + y_var);
@@ -548,7 +534,7 @@ std::string ParallelCoordinatesFigure(const StudyView& view, const FigureOptions
 StatusOr<std::string> SliceFigure(const StudyView& view, const std::string& var, const FigureOptions& o) {
   HEVSIZE_RETURN_IF_ERROR(ValidateFigureOptions(o));
   const int xi = VariableIndex(var);
-  if (xi < 0) return InvalidArgumentError("slice variable '" + var + "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0)");
+  if (xi < 0) return UnknownVariable("slice variable", var);
   const std::vector<v1::StudyPoint>& pts = view.evaluations;
   const int n = static_cast<int>(pts.size());
   SvgWriter svg(o.width_px, o.height_px, "slice", "Objective against " + var);
@@ -735,8 +721,8 @@ StatusOr<std::string> ResponseContourFigure(const StudyView& view, const std::st
                                             const FigureOptions& o) {
   HEVSIZE_RETURN_IF_ERROR(ValidateFigureOptions(o));
   const int xi = VariableIndex(x_var), yi = VariableIndex(y_var);
-  if (xi < 0) return InvalidArgumentError("x variable '" + x_var + "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0)");
-  if (yi < 0) return InvalidArgumentError("y variable '" + y_var + "' is not a design variable (mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0)");
+  if (xi < 0) return UnknownVariable("x variable", x_var);
+  if (yi < 0) return UnknownVariable("y variable", y_var);
   if (xi == yi) return InvalidArgumentError("x and y variable are both '" + x_var + "'; choose two different variables");
   SvgWriter svg(o.width_px, o.height_px, "contour", "Response surface of fuel over " + x_var + " x " + y_var);
   svg.RootAttribute("data-x", x_var);

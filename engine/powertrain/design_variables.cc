@@ -39,6 +39,15 @@ int DesignVariableIndex(std::string_view name) {
   return -1;
 }
 
+std::string DesignVariableNames(std::string_view separator) {
+  std::string out;
+  for (const DesignVariableInfo& info : DesignVariableInfos()) {
+    if (!out.empty()) out += separator;
+    out += info.name;
+  }
+  return out;
+}
+
 DesignVariables PaperOptimumDesign() {
   DesignVariables d;
   d.bat_ah = 0.5;
@@ -86,7 +95,7 @@ StatusOr<DesignVariables> ParseDesignOverrides(std::string_view text, const Desi
   auto values = base.ToArray();
   std::array<bool, kNumDesignVariables> seen{};
   std::string_view rest = text;
-  const std::string known = "mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0";
+  const std::string known = DesignVariableNames();
   while (!Trim(rest).empty()) {
     const size_t comma = rest.find(',');
     const std::string_view token = Trim(rest.substr(0, comma));

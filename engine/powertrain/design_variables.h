@@ -65,6 +65,11 @@ const std::array<DesignVariableInfo, kNumDesignVariables>& DesignVariableInfos()
 // Index of a variable by name, or -1.
 int DesignVariableIndex(std::string_view name);
 
+// The 8 names in canonical order joined by `separator`: "mot_tor, mot_spd,
+// motorp, vdscale, sscale, bat_num, bat_ah, i0" (the list of every message
+// and help text that names them all).
+std::string DesignVariableNames(std::string_view separator = ", ");
+
 // The baseline truck (all scales 1, i0 = 4.769).
 inline DesignVariables BaselineDesign() { return DesignVariables{}; }
 

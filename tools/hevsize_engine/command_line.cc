@@ -70,8 +70,8 @@ void AddModelFlags(CLI::App* sub, ModelArgs* m) {
 
 void AddDesignAndCycle(CLI::App* sub, std::string* design, std::string* cycle) {
   sub->add_option("--design", *design,
-                  "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys mot_tor, mot_spd, motorp, "
-                  "vdscale, sscale, bat_num, bat_ah, i0; each within its bounds)")
+                  "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys " + engine::DesignVariableNames() +
+                      "; each within its bounds)")
       ->capture_default_str();
   sub->add_option("--cycle", *cycle, "drive cycle: builtin or a CSV file time_s,speed_mps[,grade] at Ts = 1 s")
       ->capture_default_str();
@@ -100,6 +100,77 @@ struct Parsed {
   std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
 };
 
+// The study command and its flags.
+void AddStudyCommand(CLI::App& app, Parsed* p) {
+  CLI::App* study = app.add_subcommand(
+      "study", "a sizing study: optimal Latin hypercube, then SQP; Table 3 and the effect Pareto");
+  study->add_option("--spec", p->study.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for hevsize submit (cycles[].name: builtin, a name under "
+                    "--cycles-dir, or a CSV path); default: the built-in defaults");
+  study->add_option("--cycle", p->study.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
+  study->add_option("--cycles-dir", p->study.cycles_dir,
+                    "resolve the spec's cycle names (other than builtin) as DIR/NAME.csv, as hevsize-server "
+                    "--cycles-dir does; default: none (names are file paths)");
+  p->doe_opt = study->add_option("--doe", p->doe, "DOE size, range [0, 100000] (0: 5 x free variables); "
+                                                  "default: the spec's (0)")
+                   ->check(IntRange(0, 100000));
+  p->seed_opt = study->add_option("--seed", p->seed, "LHS seed, range [0, 2^53]; default: the spec's (1)")
+                    ->check(IntRange(0, 9007199254740992LL));
+  p->optimizer_opt = study->add_option("--optimizer", p->optimizer, "slsqp, cobyla, bobyqa or none; default: "
+                                                                    "the spec's (slsqp)")
+                         ->check(OneOf({"slsqp", "cobyla", "bobyqa", "none"}));
+  p->iterations_opt = study->add_option("--max-iterations", p->max_iterations,
+                                        "optimizer iterations, range [1, 10000]; default: the spec's (30)")
+                          ->check(IntRange(1, 10000));
+  AddModelFlags(study, &p->study.model);
+  p->objective_opt = study->add_option("--objective", p->objective,
+                                       "fuel (weighted L/100 km) or tco (retail cost + discounted lifetime fuel "
+                                       "cost, model spec section 11); default: the spec's (fuel)")
+                         ->check(OneOf({"fuel", "tco"}));
+  p->study.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
+      ->check(IntRange(1, 256))
+      ->capture_default_str();
+  study->add_option("--out", p->study.out, "write evaluations.csv and result.json (the StudyResult in proto3 JSON) into this directory");
+  study->add_flag("--json", p->study.json, "the result as one JSON document on stdout: a hevsize.v1.StudyResult in proto3 JSON");
+  study->add_flag("--quiet", p->study.quiet, "no progress bar on stderr");
+  p->commands.push_back({study, [q = p] {
+                           if (q->doe_opt->count() > 0) q->study.doe = q->doe;
+                           if (q->seed_opt->count() > 0) q->study.seed = q->seed;
+                           if (q->optimizer_opt->count() > 0) q->study.optimizer = q->optimizer;
+                           if (q->iterations_opt->count() > 0) q->study.max_iterations = q->max_iterations;
+                           if (q->objective_opt->count() > 0) q->study.objective = q->objective;
+                           return RunStudyCommand(q->study);
+                         }});
+}
+
+// The pareto command and its flags.
+void AddParetoCommand(CLI::App& app, Parsed* p) {
+  CLI::App* pareto = app.add_subcommand(
+      "pareto", "the fuel-cost Pareto front by the epsilon-constraint method: the fuel study, the cheapest "
+                "feasible design, then fuel minimized under an even sweep of retail-cost bounds");
+  pareto->add_option("--spec", p->pareto.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for study; default: the "
+                                               "built-in defaults");
+  pareto->add_option("--cycle", p->pareto.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
+  AddModelFlags(pareto, &p->pareto.model);
+  pareto->add_option("--cycles-dir", p->pareto.cycles_dir, "resolve the spec's cycle names as DIR/NAME.csv, as for study");
+  pareto->add_option("--points", p->pareto.points, "epsilon values of the sweep, both ends included, range [2, 100]; "
+                                               "default: the spec's pareto.points (10)")
+      ->check(IntRange(2, 100));
+  pareto->add_option("--max-iterations", p->pareto.max_iterations_per_point,
+                     "SLSQP iterations of each epsilon run, range [1, 10000]; default: the spec's "
+                     "pareto.maxIterationsPerPoint (15)")
+      ->check(IntRange(1, 10000));
+  p->pareto.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  pareto->add_option("--threads", p->pareto.threads, "parallel evaluations, range [1, 256]; default: the cores")
+      ->check(IntRange(1, 256))
+      ->capture_default_str();
+  pareto->add_flag("--json", p->pareto.json,
+                   "one JSON document on stdout: {\"front\": [{\"design\", \"l_per_100km\", \"retail_cost_usd\", "
+                   "\"tco_usd\", \"feasible\", ...}], ...}");
+  pareto->add_flag("--quiet", p->pareto.quiet, "no progress on stderr");
+  p->commands.push_back({pareto, [q = p] { return RunParetoCommand(q->pareto); }});
+}
+
 std::unique_ptr<Parsed> MakeApp() {
   auto p = std::make_unique<Parsed>();
   p->app = std::make_unique<CLI::App>("hevsize-engine: the offline tool of hevsize (no server). Sizing of a heavy "
@@ -114,8 +185,8 @@ std::unique_ptr<Parsed> MakeApp() {
   // performance
   CLI::App* perf = app.add_subcommand("performance", "performance constraints and feasibility of one or more designs");
   perf->add_option("--design", p->performance.designs,
-                   "SPEC (repeatable, side by side): baseline, paper-optimum or k=v,... over the baseline (keys "
-                   "mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0); default baseline");
+                   "SPEC (repeatable, side by side): baseline, paper-optimum or k=v,... over the baseline (keys " +
+                       engine::DesignVariableNames() + "); default baseline");
   perf->add_option("--cycle", p->performance.cycle, "drive cycle: builtin or a CSV file time_s,speed_mps[,grade]")
       ->capture_default_str();
   AddModelFlags(perf, &p->performance.model);
@@ -206,72 +277,8 @@ std::unique_ptr<Parsed> MakeApp() {
   scan->add_flag("--json", p->line_scan.json, "one JSON document on stdout");
   p->commands.push_back({scan, [q = p.get()] { return RunLineScan(q->line_scan); }});
 
-  // study
-  CLI::App* study = app.add_subcommand(
-      "study", "a sizing study: optimal Latin hypercube, then SQP; Table 3 and the effect Pareto");
-  study->add_option("--spec", p->study.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for hevsize submit (cycles[].name: builtin, a name under "
-                    "--cycles-dir, or a CSV path); default: the built-in defaults");
-  study->add_option("--cycle", p->study.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
-  study->add_option("--cycles-dir", p->study.cycles_dir,
-                    "resolve the spec's cycle names (other than builtin) as DIR/NAME.csv, as hevsize-server "
-                    "--cycles-dir does; default: none (names are file paths)");
-  p->doe_opt = study->add_option("--doe", p->doe, "DOE size, range [0, 100000] (0: 5 x free variables); "
-                                                  "default: the spec's (0)")
-                   ->check(IntRange(0, 100000));
-  p->seed_opt = study->add_option("--seed", p->seed, "LHS seed, range [0, 2^53]; default: the spec's (1)")
-                    ->check(IntRange(0, 9007199254740992LL));
-  p->optimizer_opt = study->add_option("--optimizer", p->optimizer, "slsqp, cobyla, bobyqa or none; default: "
-                                                                    "the spec's (slsqp)")
-                         ->check(OneOf({"slsqp", "cobyla", "bobyqa", "none"}));
-  p->iterations_opt = study->add_option("--max-iterations", p->max_iterations,
-                                        "optimizer iterations, range [1, 10000]; default: the spec's (30)")
-                          ->check(IntRange(1, 10000));
-  AddModelFlags(study, &p->study.model);
-  p->objective_opt = study->add_option("--objective", p->objective,
-                                       "fuel (weighted L/100 km) or tco (retail cost + discounted lifetime fuel "
-                                       "cost, model spec section 11); default: the spec's (fuel)")
-                         ->check(OneOf({"fuel", "tco"}));
-  p->study.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
-      ->check(IntRange(1, 256))
-      ->capture_default_str();
-  study->add_option("--out", p->study.out, "write evaluations.csv and result.json (the StudyResult in proto3 JSON) into this directory");
-  study->add_flag("--json", p->study.json, "the result as one JSON document on stdout: a hevsize.v1.StudyResult in proto3 JSON");
-  study->add_flag("--quiet", p->study.quiet, "no progress bar on stderr");
-  p->commands.push_back({study, [q = p.get()] {
-                           if (q->doe_opt->count() > 0) q->study.doe = q->doe;
-                           if (q->seed_opt->count() > 0) q->study.seed = q->seed;
-                           if (q->optimizer_opt->count() > 0) q->study.optimizer = q->optimizer;
-                           if (q->iterations_opt->count() > 0) q->study.max_iterations = q->max_iterations;
-                           if (q->objective_opt->count() > 0) q->study.objective = q->objective;
-                           return RunStudyCommand(q->study);
-                         }});
-
-  // pareto
-  CLI::App* pareto = app.add_subcommand(
-      "pareto", "the fuel-cost Pareto front by the epsilon-constraint method: the fuel study, the cheapest "
-                "feasible design, then fuel minimized under an even sweep of retail-cost bounds");
-  pareto->add_option("--spec", p->pareto.spec, "a hevsize.v1.StudySpec in proto3 JSON, as for study; default: the "
-                                               "built-in defaults");
-  pareto->add_option("--cycle", p->pareto.cycle, "one cycle (builtin or a CSV file) instead of the spec's");
-  AddModelFlags(pareto, &p->pareto.model);
-  pareto->add_option("--cycles-dir", p->pareto.cycles_dir, "resolve the spec's cycle names as DIR/NAME.csv, as for study");
-  pareto->add_option("--points", p->pareto.points, "epsilon values of the sweep, both ends included, range [2, 100]; "
-                                               "default: the spec's pareto.points (10)")
-      ->check(IntRange(2, 100));
-  pareto->add_option("--max-iterations", p->pareto.max_iterations_per_point,
-                     "SLSQP iterations of each epsilon run, range [1, 10000]; default: the spec's "
-                     "pareto.maxIterationsPerPoint (15)")
-      ->check(IntRange(1, 10000));
-  p->pareto.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  pareto->add_option("--threads", p->pareto.threads, "parallel evaluations, range [1, 256]; default: the cores")
-      ->check(IntRange(1, 256))
-      ->capture_default_str();
-  pareto->add_flag("--json", p->pareto.json,
-                   "one JSON document on stdout: {\"front\": [{\"design\", \"l_per_100km\", \"retail_cost_usd\", "
-                   "\"tco_usd\", \"feasible\", ...}], ...}");
-  pareto->add_flag("--quiet", p->pareto.quiet, "no progress on stderr");
-  p->commands.push_back({pareto, [q = p.get()] { return RunParetoCommand(q->pareto); }});
+  AddStudyCommand(app, p.get());
+  AddParetoCommand(app, p.get());
 
   for (auto& [sub, run] : p->commands) sub->allow_extras();
   return p;

@@ -17,6 +17,7 @@
 #include "engine/common/json.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/pareto.h"
+#include "engine/powertrain/design_variables.h"
 #include "engine/report/reports.h"
 #include "tools/hevsize_engine/commands.h"
 
@@ -83,7 +84,7 @@ std::string ParetoFrontTable(const engine::ParetoResult& r) {
   std::string out;
   char line[512];
   std::snprintf(line, sizeof(line), "  %3s %10s %10s %10s %10s  %-46s %s\n", "#", "retail $", "L/100 km", "TCO $",
-                "eps $", "design (mot_tor mot_spd motorp vdscale sscale bat_num bat_ah i0)", "binding");
+                "eps $", ("design (" + engine::DesignVariableNames(" ") + ")").c_str(), "binding");
   out += line;
   for (size_t i = 0; i < r.front.size(); ++i) {
     const engine::ParetoPoint& p = r.front[i];

@@ -54,6 +54,12 @@ TEST(DesignVariableInfosTest, MatchesTheSpecSection7Table) {
   EXPECT_EQ(DesignVariableIndex("I0"), -1);  // case matters
 }
 
+TEST(DesignVariableNamesTest, TheCanonicalOrderJoined) {
+  EXPECT_EQ(DesignVariableNames(), "mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0");
+  EXPECT_EQ(DesignVariableNames(" "), "mot_tor mot_spd motorp vdscale sscale bat_num bat_ah i0");
+  EXPECT_EQ(DesignVariableNames(""), "mot_tormot_spdmotorpvdscalesscalebat_numbat_ahi0");
+}
+
 TEST(DesignVariablesTest, BaselineEqualsTheInfoBaselines) {
   const auto values = BaselineDesign().ToArray();
   // Baseline: all scales 1, i0 = 4.769 (spec section 7).
