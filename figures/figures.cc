@@ -10,6 +10,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Core>
 
@@ -19,6 +20,7 @@
 #include "engine/design/response_surface.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/powertrain.h"
 #include "figures/contour.h"
 #include "figures/svg.h"
 
@@ -781,18 +783,20 @@ StatusOr<std::string> DohContourFigure(const StudyView& view, const FigureOption
   const engine::ModelParameters& params = model.value();
   SvgWriter svg(o.width_px, o.height_px, "contour-doh", "Response surface of fuel over i0 x DOH (Fig. 7)");
   const Frame f = PlotFrame(o, false);
-  constexpr int kMotorp = 2, kI0 = 7;
+  const int kMotorp = VariableIndex("motorp"), kI0 = VariableIndex("i0");
   const VariableRange ri = RangeOf(view.spec, kI0), rm = RangeOf(view.spec, kMotorp);
   if (ri.fixed) return InvalidArgumentError("i0 is fixed in this study; the i0 x DOH contour needs it free");
   if (rm.fixed) return InvalidArgumentError("motorp is fixed in this study; the i0 x DOH contour varies DOH through it");
   v1::DesignVariables best;
   const bool has_best = BestDesign(view, &best);
   if (!has_best) best = api::DesignToProto(engine::BaselineDesign());
-  const double pe = params.engine.rated_power_w * best.vdscale();
-  const double mt_ms = params.motor.max_torque_nm * best.mot_tor() * params.motor.max_speed_rad_s * best.mot_spd();
+  // The engine's DOH (engine/powertrain/powertrain.h) of the optimum with
+  // motorp varied.
+  const engine::DesignVariables at = engine::DesignVariables::FromArray(api::DesignArrayFromProto(best));
   auto doh_of = [&](double motorp) {
-    const double pm = std::min(params.motor.max_power_w * motorp, mt_ms);
-    return pm / (pm + pe);
+    engine::DesignVariables d = at;
+    d.motorp = motorp;
+    return engine::DegreeOfHybridization(params, d);
   };
   double d_lo = doh_of(rm.lower), d_hi = doh_of(rm.upper);
   if (d_hi <= d_lo) d_hi = d_lo + 1e-3;
@@ -811,16 +815,13 @@ StatusOr<std::string> DohContourFigure(const StudyView& view, const FigureOption
     std::vector<double> values(static_cast<std::size_t>(g) * g);
     for (int j = 0; j < g; ++j) {
       const double doh = d_lo + (d_hi - d_lo) * j / (g - 1);
-      // P_m = DOH P_e / (1 - DOH); motorp = P_m / Mp_bas; blank where the
-      // torque x speed limit caps the motor power below Mp.
-      const double pm = doh * pe / (1 - doh);
-      const double motorp = pm / params.motor.max_power_w;
-      const bool capped = pm > mt_ms * (1 + 1e-12);
+      // Blank where the torque x speed limit caps the motor power below Mp.
+      const std::optional<double> motorp = engine::MotorpForDegreeOfHybridization(params, at, doh);
       for (int i = 0; i < g; ++i) {
         double v = std::numeric_limits<double>::quiet_NaN();
-        if (!capped && motorp >= rm.lower - 1e-12 && motorp <= rm.upper + 1e-12) {
+        if (motorp && *motorp >= rm.lower - 1e-12 && *motorp <= rm.upper + 1e-12) {
           z(a) = -1 + 2.0 * i / (g - 1);
-          z(b) = std::clamp(2 * (motorp - rm.lower) / (rm.upper - rm.lower) - 1, -1.0, 1.0);
+          z(b) = std::clamp(2 * (*motorp - rm.lower) / (rm.upper - rm.lower) - 1, -1.0, 1.0);
           v = Predict(rs, z);
         }
         values[static_cast<std::size_t>(j) * g + i] = v;

@@ -215,7 +215,9 @@ StatusOr<std::string> ResponseContourFigure(const StudyView& view, const std::st
 // "contour-doh": the paper's Figure 7, fuel over the final drive i0 (x) and
 // the degree of hybridization DOH (y). DOH is not a design variable: it is
 // x_h = P_m/(P_e + P_m) with P_m = min(94 kW motorp, Mt Ms) and
-// P_e = 155 kW vdscale (model spec section 7). The figure varies DOH through
+// P_e = 155 kW vdscale (model spec section 7; the engine's
+// DegreeOfHybridization and its inverse in motorp, MotorpForDegreeOfHybridization,
+// engine/powertrain/powertrain.h). The figure varies DOH through
 // motorp at the optimum's vdscale, mot_tor and mot_spd (P_m = DOH P_e/(1 -
 // DOH), motorp = P_m / 94 kW), so the y range is the DOH that motorp's
 // bounds allow there; points where min(Mp, Mt Ms) caps the motor power (the

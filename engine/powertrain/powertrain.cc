@@ -37,7 +37,7 @@ ComponentFigures Powertrain::Figures() const {
   f.motor_max_power_kw = motor_.max_power_w() / 1000.0;
   f.motor_peak_power_kw = motor_.peak_power_w() / 1000.0;
   f.total_power_kw = f.engine_max_power_kw + f.motor_peak_power_kw;
-  f.doh = f.motor_peak_power_kw / f.total_power_kw;
+  f.doh = DegreeOfHybridization(motor_.peak_power_w(), engine_.max_power_w());
   f.battery_modules = battery_.modules();
   f.pack_nominal_voltage_v = battery_.nominal_voltage_v();
   f.pack_ocv_at_soc0_v = battery_.OpenCircuitVoltage(params_.battery.soc_initial);
@@ -53,6 +53,44 @@ double Powertrain::BatteryMotorTorqueMax(double omega_rad_s, double soc) const {
 
 double Powertrain::BatteryMotorTorqueMin(double omega_rad_s, double soc) const {
   return motor_.TorqueForElectricalPower(battery_.MaxChargePower(soc), omega_rad_s);
+}
+
+double DegreeOfHybridization(double motor_peak_power_w, double engine_max_power_w) {
+  const double motor_kw = motor_peak_power_w / 1000.0;
+  const double engine_kw = engine_max_power_w / 1000.0;
+  return motor_kw / (engine_kw + motor_kw);
+}
+
+namespace {
+
+// The expressions of Motor (Mt, Ms, Mp, peak_power_w) and
+// WillansEngine::max_power_w, in the same order (bit-identical), without
+// their checks: a figure of a damaged stored design gets NaN, not an abort.
+struct DohPowers {
+  double torque_speed_w;  // Mt*Ms
+  double mp_w;            // Mp
+  double engine_w;        // P_e,max
+  double motor_peak_w() const { return std::min(mp_w, torque_speed_w); }
+};
+DohPowers PowersOf(const ModelParameters& params, const DesignVariables& design) {
+  const double mt = params.motor.max_torque_nm * design.mot_tor;
+  const double ms = params.motor.max_speed_rad_s * design.mot_spd;
+  return {mt * ms, params.motor.max_power_w * design.motorp, params.engine.rated_power_w * design.vdscale};
+}
+
+}  // namespace
+
+double DegreeOfHybridization(const ModelParameters& params, const DesignVariables& design) {
+  const DohPowers p = PowersOf(params, design);
+  return DegreeOfHybridization(p.motor_peak_w(), p.engine_w);
+}
+
+std::optional<double> MotorpForDegreeOfHybridization(const ModelParameters& params, const DesignVariables& design,
+                                                     double doh) {
+  const DohPowers p = PowersOf(params, design);
+  const double motor_power_w = doh * p.engine_w / (1 - doh);
+  if (motor_power_w > p.torque_speed_w * (1 + 1e-12)) return std::nullopt;
+  return motor_power_w / params.motor.max_power_w;
 }
 
 GearCapability Powertrain::Capability(int gear, double wheel_speed_rad_s, double soc) const {

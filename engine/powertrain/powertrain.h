@@ -27,6 +27,8 @@
 #ifndef HEVSIZE_ENGINE_POWERTRAIN_POWERTRAIN_H_
 #define HEVSIZE_ENGINE_POWERTRAIN_POWERTRAIN_H_
 
+#include <optional>
+
 #include "engine/powertrain/battery.h"
 #include "engine/powertrain/component_mass.h"
 #include "engine/powertrain/design_variables.h"
@@ -110,6 +112,23 @@ class Powertrain {
   Motor motor_;
   Battery battery_;
 };
+
+// The degree of hybridization x_h = P_m,max / (P_e,max + P_m,max) (eq. 3.2)
+// of the motor's peak power P_m,max = min(Mp, Mt*Ms) and the engine's maximum
+// power P_e,max [W]; ComponentFigures::doh, bit for bit (the sum is formed in
+// kW, as the figures are).
+double DegreeOfHybridization(double motor_peak_power_w, double engine_max_power_w);
+// x_h of `design` under `params` without building its powertrain:
+// Powertrain::Create(params, design)->Figures().doh, bit for bit, for a valid
+// design; any other gives a number (NaN for NaN), never an abort.
+double DegreeOfHybridization(const ModelParameters& params, const DesignVariables& design);
+// The motorp at which the DOH of `design` (its other variables as they are)
+// is `doh` in [0, 1): P_m = doh P_e,max / (1 - doh), motorp = P_m / Mp_bas;
+// nullopt when P_m exceeds Mt*Ms by more than a relative 1e-12 (the torque x
+// speed limit caps P_m,max below P_m: no motorp reaches that DOH). The result
+// is not checked against motorp's bounds; `design` is not validated.
+std::optional<double> MotorpForDegreeOfHybridization(const ModelParameters& params, const DesignVariables& design,
+                                                     double doh);
 
 }  // namespace hevsize::engine
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <utility>
 
 #include <gmock/gmock.h>
@@ -116,6 +117,54 @@ TEST(PowertrainFiguresTest, TorqueLimitedMotorPeakPower) {
   EXPECT_NEAR(f.motor_peak_power_kw, 40.7150407905, 1e-9);
   EXPECT_NEAR(f.doh, 40.7150407905 / 195.7150407905, 1e-10);
   EXPECT_NEAR(f.motor_max_speed_rpm, 2160.0, 1e-9);
+}
+
+// ------------------------------------------------------ DOH (eq. 3.2), both ways
+
+TEST(DegreeOfHybridizationTest, OfThePowersAndOfADesignIsTheFiguresDoh) {
+  // 94 kW / (155 kW + 94 kW) = 94/249.
+  EXPECT_DOUBLE_EQ(DegreeOfHybridization(94000, 155000), 94.0 / 249.0);
+  EXPECT_EQ(DegreeOfHybridization(0, 155000), 0.0);
+  DesignVariables torque_limited;
+  torque_limited.mot_tor = 0.3;
+  torque_limited.mot_spd = 0.9;
+  for (const DesignVariables& d : {BaselineDesign(), PaperOptimumDesign(), torque_limited}) {
+    EXPECT_EQ(DegreeOfHybridization(PaperModel(), d), Make(d).Figures().doh) << FormatDesign(d);
+  }
+  // The torque-limited motor: P_m,max = Mt*Ms = 40.715 kW (above), not Mp.
+  EXPECT_NEAR(DegreeOfHybridization(PaperModel(), torque_limited), 40.7150407905 / 195.7150407905, 1e-10);
+}
+
+TEST(DegreeOfHybridizationTest, TheMotorpOfADoh) {
+  // Baseline engine, 155 kW: DOH 0.3 needs P_m = 0.3 * 155 / 0.7 = 66.4286 kW,
+  // motorp = 66.4286 / 94 = 0.706687 (Mt*Ms = 150.8 kW does not bind).
+  const std::optional<double> m = MotorpForDegreeOfHybridization(PaperModel(), BaselineDesign(), 0.3);
+  ASSERT_TRUE(m.has_value());
+  EXPECT_NEAR(*m, 0.3 * 155.0 / 0.7 / 94.0, 1e-12);
+  DesignVariables d = BaselineDesign();
+  d.motorp = *m;
+  EXPECT_NEAR(DegreeOfHybridization(PaperModel(), d), 0.3, 1e-15);
+  EXPECT_EQ(MotorpForDegreeOfHybridization(PaperModel(), BaselineDesign(), 0), 0.0);
+  // vdscale 1.2: P_e = 186 kW; DOH 0.25 -> P_m = 62 kW -> motorp = 62/94.
+  d = BaselineDesign();
+  d.vdscale = 1.2;
+  EXPECT_NEAR(*MotorpForDegreeOfHybridization(PaperModel(), d, 0.25), 62.0 / 94.0, 1e-12);
+}
+
+TEST(DegreeOfHybridizationTest, NoMotorpWhereTheTorqueTimesSpeedLimitCaps) {
+  // Mt*Ms = 40.715 kW: DOH 0.2 needs 0.2 * 155 / 0.8 = 38.75 kW (reached,
+  // motorp 0.41223, below its bound: not checked), DOH 0.3 needs 66.43 kW (not).
+  DesignVariables d;
+  d.mot_tor = 0.3;
+  d.mot_spd = 0.9;
+  const std::optional<double> low = MotorpForDegreeOfHybridization(PaperModel(), d, 0.2);
+  ASSERT_TRUE(low.has_value());
+  EXPECT_NEAR(*low, 38.75 / 94.0, 1e-12);
+  EXPECT_FALSE(MotorpForDegreeOfHybridization(PaperModel(), d, 0.3).has_value());
+  // At the cap itself (DOH of P_m = Mt*Ms) it is reached, within round-off.
+  const double cap_doh = DegreeOfHybridization(PaperModel(), d);
+  EXPECT_TRUE(MotorpForDegreeOfHybridization(PaperModel(), d, cap_doh).has_value());
+  EXPECT_FALSE(MotorpForDegreeOfHybridization(PaperModel(), d, cap_doh + 1e-9).has_value());
 }
 
 TEST(PowertrainTest, Ratio) {
