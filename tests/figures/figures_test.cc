@@ -1,8 +1,9 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The study figures (figures/figures.cc): axis mapping, downsampling counts,
-// contours of an analytic surface, infeasible classes, deterministic bytes
-// and XML well-formedness.
+// infeasible classes, the spec's variable ranges, deterministic bytes and XML
+// well-formedness (of every figure, the response-surface ones of
+// surface_figures_test.cc too).
 #include "figures/figures.h"
 
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/figures/study_views.h"
 #include "tests/test_support.h"
 
 namespace hevsize::figures {
@@ -21,96 +23,11 @@ using ::hevsize::testing::CountSubstring;
 using ::hevsize::testing::StatusIs;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-v1::DesignVariables Design(double motorp, double vdscale, double i0) {
-  v1::DesignVariables d;
-  d.set_mot_tor(1);
-  d.set_mot_spd(1);
-  d.set_motorp(motorp);
-  d.set_vdscale(vdscale);
-  d.set_sscale(1);
-  d.set_bat_num(1);
-  d.set_bat_ah(1);
-  d.set_i0(i0);
-  return d;
-}
-
-v1::StudyPoint Point(int index, bool feasible, double l, double motorp, double vdscale, v1::StudyPhase phase) {
-  v1::StudyPoint p;
-  p.set_index(index);
-  p.set_phase(phase);
-  p.set_feasible(feasible);
-  p.set_performance_ok(feasible);
-  if (feasible) p.set_l_per_100km(l);
-  *p.mutable_design() = Design(motorp, vdscale, 4);
-  return p;
-}
-
-// motorp free over [0.5, 1.5], vdscale over [0.7, 1.5], i0 over [2, 8], the rest fixed at 1.
-v1::StudySpec Spec() {
-  v1::StudySpec s;
-  s.set_name("test");
-  for (const char* name : {"mot_tor", "mot_spd", "sscale", "bat_num", "bat_ah"}) {
-    v1::VariableSpec* v = s.add_variables();
-    v->set_name(name);
-    v->set_fixed(true);
-    v->set_value(1);
-  }
-  auto add_free = [&](const char* name, double lo, double hi) {
-    v1::VariableSpec* v = s.add_variables();
-    v->set_name(name);
-    v->set_lower(lo);
-    v->set_upper(hi);
-  };
-  add_free("motorp", 0.5, 1.5);
-  add_free("vdscale", 0.7, 1.5);
-  add_free("i0", 2, 8);
-  return s;
-}
-
-// Five evaluations: objectives 20, 19, 18.5, (infeasible), 17.
-StudyView FiveView() {
-  StudyView v;
-  v.spec = Spec();
-  v.evaluations = {Point(0, true, 20, 1, 1, v1::STUDY_PHASE_DOE), Point(1, true, 19, 0.6, 0.8, v1::STUDY_PHASE_DOE),
-                   Point(2, true, 18.5, 1.2, 1.3, v1::STUDY_PHASE_DOE), Point(3, false, 0, 1.5, 0.7, v1::STUDY_PHASE_DOE),
-                   Point(4, true, 17, 1.4, 1.1, v1::STUDY_PHASE_OPTIMIZER)};
-  return v;
-}
-
-// The response surface y = 10 + z_motorp + 2 z_vdscale + 0.5 z_i0 (a plane).
-void AddPlaneSurface(StudyView* v) {
-  v->has_response_surface = true;
-  v->finished = true;
-  v1::ResponseSurface& rs = v->response_surface;
-  rs.set_model(v1::ResponseSurface::MODEL_LINEAR);
-  for (const char* n : {"motorp", "vdscale", "i0"}) rs.add_variable_names(n);
-  auto term = [&](const char* name, int i, double b) {
-    v1::ResponseTerm* t = rs.add_terms();
-    t->set_name(name);
-    t->set_i(i);
-    t->set_j(-1);
-    t->set_coefficient(b);
-  };
-  term("1", -1, 10);
-  term("motorp", 0, 1);
-  term("vdscale", 1, 2);
-  term("i0", 2, 0.5);
-  auto pareto = [&](const char* name, int i, double b, double pct) {
-    v1::ResponseTerm* t = rs.add_pareto();
-    t->set_name(name);
-    t->set_i(i);
-    t->set_j(-1);
-    t->set_coefficient(b);
-    t->set_effect_percent(pct);
-  };
-  // |b| sum 3.5: 2/3.5 = 57.14 %, 1/3.5 = 28.57 %, 0.5/3.5 = 14.29 %.
-  pareto("vdscale", 1, 2, 100 * 2 / 3.5);
-  pareto("motorp", 0, 1, 100 * 1 / 3.5);
-  pareto("i0", 2, -0.5, 100 * 0.5 / 3.5);
-  rs.set_r_squared(1);
-  rs.set_points(30);
-}
+using test_views::AddPlaneSurface;
+using test_views::Design;
+using test_views::FiveView;
+using test_views::Point;
+using test_views::Spec;
 
 TEST(FigureOptionsTest, ValidationNamesTheField) {
   FigureOptions o;
@@ -219,6 +136,33 @@ TEST(ParallelCoordinatesFigureTest, OnePolylinePerEvaluation) {
   EXPECT_THAT(s, HasSubstr(">L/100 km</text>"));
 }
 
+// The two tick labels of the parallel-coordinates axis `name` (its ends).
+std::pair<std::string, std::string> AxisEnds(const std::string& svg, const std::string& name) {
+  const std::regex ends(">" + name + R"(</text>\n<text class="tick"[^>]*>([^<]*)</text>\n<text class="tick"[^>]*>([^<]*)</text>)");
+  std::smatch m;
+  if (!std::regex_search(svg, m, ends)) return {};
+  return {m[1], m[2]};
+}
+
+// An unset bound is the model's, as the study reads the spec
+// (api::VariablesFromProto): motorp with only upper = 1.2 spans [0.5, 1.2].
+TEST(ParallelCoordinatesFigureTest, AnUnsetBoundIsTheModelBound) {
+  StudyView v = FiveView();
+  EXPECT_EQ(AxisEnds(ParallelCoordinatesFigure(v), "motorp"), std::make_pair(std::string("0.50"), std::string("1.50")));
+  EXPECT_EQ(AxisEnds(ParallelCoordinatesFigure(v), "vdscale"), std::make_pair(std::string("0.70"), std::string("1.50")));
+  for (v1::VariableSpec& var : *v.spec.mutable_variables()) {
+    if (var.name() != "motorp") continue;
+    var.set_lower(0);
+    var.set_upper(1.2);
+  }
+  EXPECT_EQ(AxisEnds(ParallelCoordinatesFigure(v), "motorp"), std::make_pair(std::string("0.50"), std::string("1.20")));
+  // A spec that does not convert (a repeated name) draws over the model
+  // bounds: vdscale 0.7 .. 1.5, i0 2 .. 8 as before, motorp 0.5 .. 1.5.
+  v.spec.add_variables()->set_name("motorp");
+  EXPECT_EQ(AxisEnds(ParallelCoordinatesFigure(v), "motorp"), std::make_pair(std::string("0.50"), std::string("1.50")));
+  EXPECT_EQ(AxisEnds(ParallelCoordinatesFigure(v), "i0"), std::make_pair(std::string("2.0"), std::string("8.0")));
+}
+
 TEST(SliceFigureTest, FeasibleAgainstTheVariable) {
   const std::string s = SliceFigure(FiveView(), "vdscale").value();
   EXPECT_EQ(CountSubstring(s, "class=\"pt\""), 4);
@@ -252,90 +196,6 @@ TEST(IterationsFigureTest, CompleteAndRunningViews) {
   EXPECT_THAT(s, Not(HasSubstr("data-series=\"objective\"")));
   EXPECT_THAT(s, HasSubstr("data-points=\"3\""));
   EXPECT_THAT(s, HasSubstr("running: best so far only"));
-}
-
-TEST(EffectsParetoFigureTest, BarsByEffectWithOther) {
-  StudyView v = FiveView();
-  AddPlaneSurface(&v);
-  std::string s = EffectsParetoFigure(v);
-  EXPECT_EQ(CountSubstring(s, "<rect class=\"bar\""), 3);
-  // Frame left 120, width 640 - 140 = 500: 57.14 % is 285.71 px.
-  EXPECT_THAT(s, HasSubstr("width=\"285.71\""));
-  EXPECT_THAT(s, HasSubstr("data-term=\"vdscale\""));
-  s = EffectsParetoFigure(v, 2);
-  EXPECT_THAT(s, HasSubstr("data-term=\"other (1 terms)\""));
-  EXPECT_THAT(s, HasSubstr("data-points=\"3\" data-total=\"3\""));
-  EXPECT_THAT(EffectsParetoFigure(FiveView()), HasSubstr("the response surface is fitted when the study finishes"));
-}
-
-// The pixel coordinates of the first contour path of `svg` whose
-// data-level is `level` (as written), as (x, y) pairs.
-std::vector<std::pair<double, double>> ContourPoints(const std::string& svg, const std::string& level) {
-  std::vector<std::pair<double, double>> out;
-  const std::string tag = "data-level=\"" + level + "\"";
-  const std::size_t at = svg.find(tag);
-  if (at == std::string::npos) return out;
-  const std::size_t start = svg.rfind("<path", at);
-  const std::string path = svg.substr(start, at - start);
-  const std::regex num(R"([ML](-?[0-9.]+) (-?[0-9.]+))");
-  for (auto it = std::sregex_iterator(path.begin(), path.end(), num); it != std::sregex_iterator(); ++it) {
-    out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
-  }
-  return out;
-}
-
-TEST(ResponseContourFigureTest, IsoLinesOfAPlane) {
-  StudyView v = FiveView();
-  AddPlaneSurface(&v);
-  v.has_optimum = true;
-  *v.optimum.mutable_design() = Design(1, 1.1, 5);  // z_i0 = 2 (5 - 2)/6 - 1 = 0
-  FigureOptions o;
-  o.grid = 21;
-  o.contour_levels = 4;
-  const std::string s = ResponseContourFigure(v, "motorp", "vdscale", o).value();
-  // y = 10 + z_m + 2 z_v (+ 0.5 * 0) over [-1, 1]^2: 7..13; levels at
-  // 7 + (k + 0.5) * 6/4 = 7.75, 9.25, 10.75, 12.25.
-  EXPECT_THAT(s, HasSubstr("data-points=\"4\""));
-  const auto pts = ContourPoints(s, "9.25");
-  ASSERT_FALSE(pts.empty());
-  // Frame: left 64, width 556, top 40, height 312. z_m = 2 (px - 64)/556 - 1,
-  // z_v = 2 (352 - py)/312 - 1; on the line z_m + 2 z_v = -0.75 (to the
-  // 0.01 px rounding of the coordinates).
-  for (const auto& [px, py] : pts) {
-    const double zm = 2 * (px - 64) / 556 - 1, zv = 2 * (352 - py) / 312 - 1;
-    EXPECT_NEAR(zm + 2 * zv, -0.75, 2e-4) << px << " " << py;
-  }
-  EXPECT_EQ(CountSubstring(s, "class=\"marker optimum\""), 1);
-  EXPECT_GT(CountSubstring(s, "<rect class=\"cell\""), 0);
-  EXPECT_EQ(CountSubstring(s, "class=\"pt infeasible\""), 1);
-}
-
-TEST(ResponseContourFigureTest, ArgumentsAreChecked) {
-  StudyView v = FiveView();
-  AddPlaneSurface(&v);
-  EXPECT_THAT(ResponseContourFigure(v, "motorp", "motorp"), StatusIs(StatusCode::kInvalidArgument, HasSubstr("both 'motorp'")));
-  EXPECT_THAT(ResponseContourFigure(v, "bat_ah", "motorp"), StatusIs(StatusCode::kInvalidArgument, HasSubstr("'bat_ah' is fixed")));
-  // Without a surface: a valid figure that says why it is empty.
-  const std::string s = ResponseContourFigure(FiveView(), "motorp", "vdscale").value();
-  EXPECT_THAT(s, HasSubstr("data-points=\"0\""));
-  EXPECT_THAT(s, HasSubstr("fitted when the study finishes"));
-}
-
-TEST(DohContourFigureTest, DohThroughMotorPower) {
-  StudyView v = FiveView();
-  AddPlaneSurface(&v);
-  v.has_optimum = true;
-  *v.optimum.mutable_design() = Design(1, 1, 5);
-  const std::string s = DohContourFigure(v).value();
-  EXPECT_THAT(s, HasSubstr("data-figure=\"contour-doh\""));
-  EXPECT_GT(CountSubstring(s, "class=\"contour\""), 0);
-  // At vdscale 1 (P_e = 155 kW, Mt Ms = 600 N m * 251.33 rad/s = 150.8 kW):
-  // motorp 0.5 -> 47 kW, DOH 47/202 = 0.2327; motorp 1.5 -> 141 kW < 150.8 kW,
-  // DOH 141/296 = 0.4764: the y axis spans [0.2327, 0.4764], ticks 0.25 .. 0.45.
-  EXPECT_THAT(s, HasSubstr(">0.25</text>"));
-  EXPECT_THAT(s, HasSubstr(">0.45</text>"));
-  EXPECT_THAT(s, Not(HasSubstr(">0.50</text>")));
-  EXPECT_EQ(CountSubstring(s, "class=\"marker optimum\""), 1);
 }
 
 TEST(ParetoFrontFigureTest, FrontSweepAndTcoOptimum) {
