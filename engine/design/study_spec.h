@@ -157,10 +157,9 @@ inline constexpr std::string_view kStudySpecPath = "spec";
 //   "spec.dp.soc_step = 0.5 violates 0 < soc_step <= 0.1"
 //   "spec.cost.life_years = 0 must be in [1, 50]"
 // StudyCycleSpec::cycle is CycleRef.name, StudyVariable::free is the negation
-// of VariableSpec.fixed; the DP's threads and error_estimate, which the
-// proto does not carry, are named spec.dp.threads and spec.dp.error_estimate.
+// of VariableSpec.fixed; the DP's thread count, which the proto does not
+// carry (a server setting), is named spec.dp.threads.
 Status ValidateStudySpec(const StudySpec& spec);
-
 
 }  // namespace hevsize::engine
 
