@@ -4,37 +4,20 @@
 // paper's section 4 and Figure 3). Plain data with documented defaults and one
 // validation function whose messages name the field and the bound.
 //
-// The document a user writes is NOT the JSON below: it is the proto3 JSON of
-// hevsize.v1.StudySpec (api/proto_json.h, converted by api/convert.h), the one
-// schema of both tools and the API. The engine-form JSON below is kept only to
-// read what schema 1 of the server's store wrote (the migration to schema 2
-// converts those rows; server/study/study_record.cc); nothing writes it any more
-// except its own round-trip tests.
-//
-// Legacy JSON form (every key optional; unknown keys are errors):
-//   {
-//     "name": "my-study",
-//     "cycles": [{"cycle": "builtin", "weight": 1}],
-//     "variables": {"bat_ah": {"free": true, "lower": 0.5, "upper": 3, "value": 1},
-//                   "sscale": {"free": false, "value": 1}, ...},
-//     "constraints": {"doh_max": 0.4, "top_speed_min_mph": 50,
-//                     "accel_0_50mph_max_s": 45, "grade_6mph_min_percent": 20},
-//     "doe": {"size": 0, "seed": 1, "lhs_iterations": 2000, "phi_p": 50},
-//     "optimizer": {"method": "slsqp", "max_iterations": 30, "max_evaluations": 400,
-//                   "xtol": 0.001, "ftol": 1e-05, "fd_step": 0.05,
-//                   "differences": "central", "penalty": 10},
-//     "dp": {"soc_step": 0.0025, "torque_controls": 11, "shift_penalty_g": 0.5,
-//            "threads": 1, "boundary": "level-set"}
-//   }
+// The document a user writes is the proto3 JSON of hevsize.v1.StudySpec
+// (api/proto_json.h, converted by api/convert.h), the one schema of both
+// tools and the API; ValidateStudySpec names its fields by their proto paths.
+// (The engine-form JSON that schema 1 of the server's store wrote is read only
+// by that store's migration: server/study/legacy_spec_json.h.)
 #ifndef HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_
 #define HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_
 
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
-#include "engine/common/json.h"
 #include "engine/common/status.h"
 #include "engine/design/cost_model.h"
 #include "engine/design/latin_hypercube.h"
@@ -43,6 +26,10 @@
 #include "engine/powertrain/model_parameters.h"
 
 namespace hevsize::engine {
+
+// 2^53: the largest seed that JSON (IEEE doubles) carries exactly, together
+// with every smaller one; StudySpec::seed's upper bound.
+inline constexpr std::uint64_t kMaxStudySeed = std::uint64_t{1} << 53;
 
 enum class StudyOptimizer {
   kSlsqp,   // NLopt LD_SLSQP with finite-difference gradients (default)
@@ -81,8 +68,9 @@ struct ParetoOptions {
 };
 
 // OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
-// "ParetoOptions.points = 1 must be in [2, 100]".
-Status ValidateParetoOptions(const ParetoOptions& o);
+// "ParetoOptions.points = 1 must be in [2, 100]". `field_prefix` names the
+// fields instead of "ParetoOptions." (ValidateStudySpec: "spec.pareto.").
+Status ValidateParetoOptions(const ParetoOptions& o, std::string_view field_prefix = "ParetoOptions.");
 
 struct StudyCycleSpec {
   // "builtin" (the built-in urban-delivery cycle) or a cycle reference the
@@ -114,7 +102,7 @@ struct StudySpec {
   double grade_min_percent = 20;      // [-100, 1000]; at 6 mph
 
   int doe_size = 0;                   // 0: 5 x free variables; else [2, 100000]
-  std::uint64_t seed = 1;             // [0, 2^53] (exact in JSON)
+  std::uint64_t seed = 1;             // [0, kMaxStudySeed] (exact in JSON)
   LhsOptions lhs;
 
   StudyOptimizer optimizer = StudyOptimizer::kSlsqp;
@@ -154,15 +142,24 @@ struct StudySpec {
 
 bool operator==(const StudySpec& a, const StudySpec& b);
 
-// OK, or INVALID_ARGUMENT naming the field and the bound, e.g.
-// "StudySpec.variables.bat_ah.lower = 0.2 is below the model bound 0.5".
-Status ValidateStudySpec(const StudySpec& spec);
+// The root of the field paths in ValidateStudySpec's messages.
+inline constexpr std::string_view kStudySpecPath = "spec";
 
-Json StudySpecToJson(const StudySpec& spec);
-// Missing keys keep their defaults; unknown keys, wrong types and invalid
-// values are INVALID_ARGUMENT naming the path. The result is validated.
-StatusOr<StudySpec> StudySpecFromJson(const Json& json);
-StatusOr<StudySpec> ParseStudySpec(std::string_view text, std::string_view source);
+// The one validation of a study spec, whatever it came from (the API, a file
+// of hevsize-engine, a stored row): OK, or INVALID_ARGUMENT naming the field
+// and the bound. The field is named by its path in hevsize.v1.StudySpec
+// (proto/hevsize/v1/sizing_service.proto), rooted at "spec"; a design
+// variable by its VariableSpec.name; a nested message's field by its path in
+// that message. The engine names the proto's fields as plain strings:
+//   "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]"
+//   "spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5"
+//   "spec.cycles[1].weight = 0 must be finite and > 0"
+//   "spec.dp.soc_step = 0.5 violates 0 < soc_step <= 0.1"
+//   "spec.cost.life_years = 0 must be in [1, 50]"
+// StudyCycleSpec::cycle is CycleRef.name, StudyVariable::free is the negation
+// of VariableSpec.fixed; the DP's thread count, which the proto does not
+// carry (a server setting), is named spec.dp.threads.
+Status ValidateStudySpec(const StudySpec& spec);
 
 }  // namespace hevsize::engine
 

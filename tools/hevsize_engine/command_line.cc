@@ -70,8 +70,8 @@ void AddModelFlags(CLI::App* sub, ModelArgs* m) {
 
 void AddDesignAndCycle(CLI::App* sub, std::string* design, std::string* cycle) {
   sub->add_option("--design", *design,
-                  "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys mot_tor, mot_spd, motorp, "
-                  "vdscale, sscale, bat_num, bat_ah, i0; each within its bounds)")
+                  "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys " + engine::DesignVariableNames() +
+                      "; each within its bounds)")
       ->capture_default_str();
   sub->add_option("--cycle", *cycle, "drive cycle: builtin or a CSV file time_s,speed_mps[,grade] at Ts = 1 s")
       ->capture_default_str();
@@ -104,8 +104,8 @@ struct Parsed {
 void AddPerformanceCommand(CLI::App* app, Parsed* p) {
   CLI::App* perf = app->add_subcommand("performance", "performance constraints and feasibility of one or more designs");
   perf->add_option("--design", p->performance.designs,
-                   "SPEC (repeatable, side by side): baseline, paper-optimum or k=v,... over the baseline (keys "
-                   "mot_tor, mot_spd, motorp, vdscale, sscale, bat_num, bat_ah, i0); default baseline");
+                   "SPEC (repeatable, side by side): baseline, paper-optimum or k=v,... over the baseline (keys " +
+                       engine::DesignVariableNames() + "); default baseline");
   perf->add_option("--cycle", p->performance.cycle, "drive cycle: builtin or a CSV file time_s,speed_mps[,grade]")
       ->capture_default_str();
   AddModelFlags(perf, &p->performance.model);
