@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Untrusted strings made safe to show (issue 11, item 4): an id, a name or a
+// Untrusted strings made safe to show: an id, a name or a
 // message that came from a client or from the store is echoed in an error
 // message, printed by the client or written to a terminal only through
 // DisplayString, which

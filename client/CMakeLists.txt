@@ -9,7 +9,7 @@
 # The channel (invocation: channel arguments, deadlines, retries) and its
 # credentials (TLS, the bearer token) as a library of their own: the server's
 # coordinator dials its evaluators with the same credentials
-# (server/evaluation/remote_evaluator.cc, README "Scale-out").
+# (server/evaluation/remote_evaluator.cc, docs/design/scale-out.md).
 add_library(hevsize_client_channel STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/invocation.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/credentials.cc)

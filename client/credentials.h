@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// How the client authenticates to hevsize-server (README "Security"):
+// How the client authenticates to hevsize-server (docs/operations/security.md):
 //
 //   * TLS: --tls-ca FILE (PEM CA bundle that signed the server's
 //     certificate; the certificate must name the --server host) turns the

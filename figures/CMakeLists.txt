@@ -1,4 +1,4 @@
-# hevsize_figures: the paper's figures and the study views as SVG (issue 14),
+# hevsize_figures: the paper's figures and the study views as SVG,
 # used by the server's dashboard and by `hevsize report`. Pure C++ on the
 # proto messages and the engine model; links no gRPC service, SQLite or
 # server code (tests/check_include_boundaries.cmake).

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
 // hevsize_figures: the paper's figures and optuna-dashboard-like study views
-// as self-contained SVG (issue 14), drawn by the server's dashboard and by
+// as self-contained SVG, drawn by the server's dashboard and by
 // `hevsize report`. Pure C++: inputs are hevsize.v1 proto messages (and the
 // engine model where physics is needed: the fuel map of a design's scaled
 // engine); no gRPC, SQLite or server code.

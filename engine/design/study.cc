@@ -151,7 +151,7 @@ class StudyRunner {
     progress_(e);
   }
 
-  // Issue 10: the DP's grid error estimate against the finite-difference
+  // The DP's grid error estimate against the finite-difference
   // signal. For each free variable whose two stencil points (plus and minus,
   // or plus and the centre for forward differences) are feasible, the signal
   // is |f(x+h) - f(x-h)|/2 in L/100 km and the noise the larger of the two

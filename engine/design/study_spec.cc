@@ -154,7 +154,7 @@ Status ValidateOptimizer(const StudySpec& s) {
   return CheckRange("penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]");
 }
 
-// The objective and its cost (issue 9), the kind and its Pareto sweep.
+// The objective and its cost, the kind and its Pareto sweep.
 Status ValidateObjectiveAndKind(const StudySpec& s) {
   if (s.objective != StudyObjective::kFuel && s.objective != StudyObjective::kTco) {
     return Invalid("objective", std::to_string(static_cast<int>(s.objective)),

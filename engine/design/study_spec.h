@@ -39,14 +39,14 @@ enum class StudyOptimizer {
 };
 const char* StudyOptimizerName(StudyOptimizer o);  // "slsqp", "cobyla", "bobyqa", "none"
 
-// What a study minimizes (issue 9).
+// What a study minimizes.
 enum class StudyObjective {
   kFuel,  // the weighted L/100 km of the DP (the paper's; default)
   kTco,   // TcoUsd(retail cost, weighted L/100 km) [$] (model spec section 11)
 };
 const char* StudyObjectiveName(StudyObjective o);  // "fuel", "tco"
 
-// What a study computes (issue 9).
+// What a study computes.
 enum class StudyKind {
   kSizing,  // one optimum: baseline, optimal Latin hypercube, optimizer (default)
   kPareto,  // the fuel study, then the fuel vs retail cost front (engine/design/pareto.h)
@@ -111,7 +111,7 @@ struct StudySpec {
   double xtol = 1e-3;                 // on the normalized variables, (0, 1]
   double ftol = 1e-5;                 // relative, [0, 1]
   // Finite-difference step on the normalized variables, (0, 0.25]. Chosen
-  // from the measured DP grid noise (README, "Finite-difference step").
+  // from the measured DP grid noise (docs/design/study.md#finite-difference-step).
   double fd_step = 0.05;
   bool central_differences = true;    // else forward differences
   double penalty = 10;                // [0, 1e6] L/100 km per unit normalized violation

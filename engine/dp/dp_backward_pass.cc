@@ -95,7 +95,7 @@ void BestControlBlock(const double* fuel, const double* power, int num_controls,
   }
 }
 
-// The boundary extension's bisection (issue 10; DpExtendCostAcrossBoundary,
+// The boundary extension's bisection (DpExtendCostAcrossBoundary,
 // dp_grid.h): SOC s of layer k, gear g is feasible when some gear h in
 // {g-1, g, g+1} has a control whose interpolated level L_k+1 is <= 0 (the
 // rule of the backward pass, evaluated by the scalar DpBestControl at s).
@@ -709,8 +709,8 @@ void BackwardPass::BestControls(int k, int t, int g0, int g1) {
 }
 
 // Level set, after BestControls: the shift step (3-way minimum over
-// neighbouring gears), the boundary extension (issue 10;
-// DpExtendCostAcrossBoundary in dp_grid.h) and the cubic cells of layer k
+// neighbouring gears), the boundary extension
+// (DpExtendCostAcrossBoundary in dp_grid.h) and the cubic cells of layer k
 // (DpCubicRow), on thread t's nodes and ghosts: shift minimum at [g0, g1),
 // extension at [x0, x1), then layer k's own nodes [i0, i1) and their cells.
 void BackwardPass::ExtendAcrossBoundary(int k, int t, int i0, int i1, int g0, int g1) {
@@ -778,8 +778,7 @@ void BackwardPass::TerminalLayer(int i0, int i1) {
 // Late joiner: thread 1 does the setup ahead of thread 0, which starts the
 // stages as soon as the top ones are ready (the setup is off thread 0's
 // path, the solve's critical path: the shared stages after the join scale
-// poorly on machines with slow cross-CPU latency, "DP threads" in the
-// README). Chunk by chunk from the top down, thread 1 maps the fresh
+// poorly on machines with slow cross-CPU latency, docs/design/dp.md#threads). Chunk by chunk from the top down, thread 1 maps the fresh
 // value/level pages of the chunk's layers (DpWorkspace::PopulateTables: no
 // value written), builds its stages' tables and publishes the lowest stage
 // ready (ready_from_: release; thread 0 waits for stage k's with acquire), so

@@ -264,7 +264,7 @@ void EvaluationCache::ComputeMiss(std::shared_ptr<Miss> miss) {
                                    flight->token.get());
       computed = !(flight->token->cancelled() && o.status == engine::DpOutcome::Status::kFailed);
       if (!computed) o.message = kCancelledMessage;
-    } catch (const std::exception& e) {  // never terminate a worker (issue 11)
+    } catch (const std::exception& e) {  // never terminate a worker
       log::Logger("cache").Error("an evaluation threw; not stored", {{"key", miss->key}, {"exception", e.what()}});
       o = FailedOutcome("internal error while evaluating (the server logged it)");
     }

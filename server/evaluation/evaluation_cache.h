@@ -6,7 +6,7 @@
 // that need the same key at the same time compute it once; the others wait
 // for that computation.
 //
-// Scale-out (README "Scale-out"): with a RemoteExecutor (the coordinator's
+// Scale-out (docs/design/scale-out.md): with a RemoteExecutor (the coordinator's
 // --evaluators, server/evaluation/remote_evaluator.h) a miss is computed by an
 // evaluator replica instead of this process's workers, on up to
 // RemoteExecutor::concurrency() threads of its own; the single flight, the

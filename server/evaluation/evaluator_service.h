@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// The evaluator role (hevsize-server --role evaluator; README "Scale-out"):
+// The evaluator role (hevsize-server --role evaluator; docs/design/scale-out.md):
 // EvaluatorService.EvaluateBatch of proto/hevsize/v1/evaluator.proto. A
 // stateless replica: no database, no cycle registry, no studies; each
 // request brings its model, DP options and cycles.

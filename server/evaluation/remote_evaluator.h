@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The coordinator's side of scale-out (hevsize-server --evaluators TARGET;
-// README "Scale-out"): a RemoteExecutor that sends each cache miss to the
+// docs/design/scale-out.md): a RemoteExecutor that sends each cache miss to the
 // evaluator replicas (hevsize-server --role evaluator, EvaluatorService in
 // proto/hevsize/v1/evaluator.proto) on ONE gRPC channel whose service config
 // asks for

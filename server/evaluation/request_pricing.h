@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Every request priced before it runs (issue 11, item 1): from the cycle
+// Every request priced before it runs: from the cycle
 // length, the SOC nodes, the torque controls and the gears, the DP's working
 // memory and work are estimated in floating point (so that no derived
 // quantity overflows an integer: soc_step = 5e-324 gives an infinite node
@@ -15,7 +15,7 @@
 //   other   per thread 2 G n + 4 n doubles, 7 n node doubles, and the
 //           trajectory's 14 (N+1) doubles
 //   work    N G n (controls + 1) state-control evaluations, timed at
-//           kDpEvaluationsPerSecond (a conservative figure of README "DP speed")
+//           kDpEvaluationsPerSecond (a conservative figure of docs/benchmarks/dp-speed.md)
 // It is within a few percent of DpResult::memory_bytes for the default grid.
 //
 // Thread safety: pure functions.

@@ -147,7 +147,7 @@ HttpReply DashboardApi::Get(const std::string& path, const QueryParams& params, 
   }
   std::string json;
   grpc::Status s = grpc::Status(grpc::StatusCode::NOT_FOUND, "no endpoint at '" + api::DisplayString(path, 128) +
-                                                                  "' (see README \"Dashboard\" for the endpoints)");
+                                                                  "' (see docs/reference/http-api.md for the endpoints)");
   if (parts.size() == 1 && parts[0] == "info") {
     s = CheckKnownParams(params, "");
     if (s.ok()) {

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
-// The dashboard's JSON API (hevsize-server --http-listen; README
-// "Dashboard"): read-only GET endpoints that answer with exactly the proto3
+// The dashboard's JSON API (hevsize-server --http-listen;
+// docs/reference/http-api.md): read-only GET endpoints that answer with exactly the proto3
 // JSON (api/proto_json.h) of the gRPC messages, computed by the gRPC
 // service's own handlers (SizingServiceImpl's methods, called in process):
 //

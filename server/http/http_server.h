@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
 // The dashboard's HTTP server (hevsize-server --http-listen HOST:PORT; off
-// by default; README "Dashboard"): cpp-httplib (Debian libcpp-httplib-dev
+// by default; docs/how-to/dashboard.md): cpp-httplib (Debian libcpp-httplib-dev
 // 0.11) in the server process, serving
 //
 //   GET /                 the page (server/http/dashboard/: HTML, CSS and JS

@@ -350,7 +350,7 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
                                                hevsize::v1::DesignEvaluation* resp) {
   auto design = api::DesignFromProto(req->design(), "design");
   if (!design.ok()) return ToGrpc(design.status());
-  // EvaluateDesign runs the DP with its grid error estimate (issue 10; a
+  // EvaluateDesign runs the DP with its grid error estimate (a
   // second solve at twice the SOC step); studies run without it.
   auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp(), /*error_estimate=*/true);
   if (!ctx.ok()) return ToGrpc(ctx.status());

@@ -100,7 +100,7 @@ class StudyManager {
   // Studies waiting for a runner (metrics).
   std::int64_t QueueDepth() const ABSL_LOCKS_EXCLUDED(mu_);
 
-  // Storage faults surfaced (issue 11): a running study whose progress cannot
+  // Storage faults surfaced: a running study whose progress cannot
   // be written pauses (RESOURCE_EXHAUSTED: disk full; UNAVAILABLE: store
   // busy or I/O error), retrying every second, and resumes when the write
   // succeeds; one that cannot be written at all (FAILED_PRECONDITION: the

@@ -78,7 +78,7 @@ class StudyRecorder {
   // `row` is the study as stored; `on_sequence` is told each stored event's
   // sequence (the manager wakes watchers with it). `ctx` must outlive this.
   //
-  // `on_store_error` (optional; issue 11) is called when a write of the
+  // `on_store_error` (optional) is called when a write of the
   // study's progress fails, with the error: true means "wait and retry" (it
   // waits itself: the study pauses inside the engine's progress callback),
   // false gives up on that write (the first such error is persist_error()).

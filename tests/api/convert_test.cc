@@ -367,7 +367,7 @@ TEST(CyclesFromProtoTest, BadNamesAreRejectedNamingTheElement) {
   const std::string long_name(65, 'a');
   ExpectInvalid(CyclesFromProto(Refs({{long_name, 1}}), "cycles"),
                 "cycles[0].name = '" + std::string(64, 'a') + "...(+1 bytes)' must have 1 to 64 characters");
-  // A hostile name is echoed cut to 64 bytes and escaped (issue 11).
+  // A hostile name is echoed cut to 64 bytes and escaped.
   ExpectInvalid(CyclesFromProto(Refs({{std::string("a\nb\0c", 5), 1}}), "cycles"),
                 "cycles[0].name = 'a\\nb\\x00c' may only contain a-z, 0-9, '_' and '-'");
   ExpectInvalid(CyclesFromProto(Refs({{"", 1}}), "cycles"), "cycles[0].name = '' must have 1 to 64 characters");
@@ -392,7 +392,7 @@ TEST(CycleWeightFromProtoTest, ZeroMeansOneAndNegativeOrNonFiniteIsNamed) {
   ExpectInvalid(CycleWeightFromProto(-kInf, "w"), "w = -inf is not a finite number");
 }
 
-// Finding (issue 11): two weights of 1e308 summed to inf and every normalized
+// Finding: two weights of 1e308 summed to inf and every normalized
 // weight w/sum became 0 (0.0 L/100 km, OPTIMAL). The sum is checked:
 // 1e308 + 1e308 = inf is refused; 8.9e307 * 2 = 1.78e308 < DBL_MAX passes.
 TEST(CyclesFromProtoTest, Weights1e308SumOverflowIsRefused) {
@@ -954,7 +954,7 @@ engine::StudySpec CustomSpec(engine::StudyOptimizer optimizer) {
   s.dp.torque_controls = 21;
   s.dp.shift_penalty_g = 0;  // an explicit zero must survive
   s.dp.boundary = engine::DpBoundaryMethod::kNaive;
-  // Every optimizer option away from its default (issue 8: none may be
+  // Every optimizer option away from its default (none may be
   // silently dropped on the wire).
   s.xtol = 2.5e-3;
   s.ftol = 0;  // an explicit zero must survive
@@ -1313,7 +1313,7 @@ TEST(ValidateCycleNameTest, AcceptsTheAlphabetAndLengthsOneTo64) {
 TEST(ValidateCycleNameTest, RejectsOtherCharactersAndLengths) {
   ExpectInvalid(ValidateCycleName("", "name"), "name = '' must have 1 to 64 characters");
   ExpectInvalid(ValidateCycleName(std::string(65, 'x'), "cycle.name"),
-                "cycle.name = '" + std::string(64, 'x') + "...(+1 bytes)' must have 1 to 64 characters");  // echo cut (issue 11)
+                "cycle.name = '" + std::string(64, 'x') + "...(+1 bytes)' must have 1 to 64 characters");  // echo cut
   for (const std::string& bad : {std::string("Cwtvc"), std::string("a b"), std::string("a.csv"),
                                  std::string("a/b"), std::string("tab\t"), std::string("caf\xc3\xa9"),
                                  std::string("a\0b", 3)}) {
@@ -1336,7 +1336,7 @@ TEST(StudySpecFromProtoTest, SeedZeroSurvivesTheRoundTrip) {
   EXPECT_EQ(back->seed, 0u);
 }
 
-// --- issue 9: objective, cost, kind, Pareto, mass and cost ---------------------
+// --- Objective, cost, kind, Pareto, mass and cost ---------------------
 
 TEST(CostFromProtoTest, UnsetFieldsKeepTheSpecDefaultsAndSetOnesAreTaken) {
   const auto d = CostFromProto(hevsize::v1::CostSettings(), "spec.cost");

@@ -88,7 +88,7 @@ TEST_F(HevsizeClientTest, StatusJsonSpecIsAcceptedBySubmit) {
   EXPECT_EQ((*same)["id"].string(), id);
 }
 
-// Issue 9: a PARETO study through the server, watched to the end by the
+// A PARETO study through the server, watched to the end by the
 // client, has the front of the offline tool on the same spec, bit for bit
 // (both print doubles shortest-round-trip, so equal text is equal bits).
 TEST_F(HevsizeClientTest, ParetoStudyThroughTheServerEqualsTheOfflineFront) {
@@ -144,7 +144,7 @@ TEST_F(HevsizeClientTest, ParetoStudyThroughTheServerEqualsTheOfflineFront) {
   }
   EXPECT_EQ(tco_marks, 1);
   // Evaluating a sweep design runs its DP again with the grid error
-  // estimate (EvaluateDesign's own key, issue 10): the same fuel and cost,
+  // estimate (EvaluateDesign's own key): the same fuel and cost,
   // and a repeat of that evaluation is a cache hit.
   const Json& d = served[0]["design"];
   std::string design = "--design ";
@@ -159,7 +159,7 @@ TEST_F(HevsizeClientTest, ParetoStudyThroughTheServerEqualsTheOfflineFront) {
   EXPECT_EQ((*e)["lPer100km"].number(), served[0]["lPer100km"].number());
   EXPECT_EQ((*e)["cost"]["retailUsd"].number(), served[0]["retailCostUsd"].number());
 
-  // Issue 14: its report has the front: one point per front design, the
+  // Its report has the front: one point per front design, the
   // least-TCO design marked.
   ASSERT_EQ(Client("report " + id + " --out " + dir_ + "/pareto-report --no-trajectories", &out, true), 0) << out;
   std::ifstream f(dir_ + "/pareto-report/pareto-front.svg");
@@ -242,7 +242,7 @@ TEST(HevsizeSecureClientTest, TlsAndTokensFromTheEnvironmentOrAFile) {
 }
 
 
-// Issue 14: `hevsize report` of a small study on a real server writes one
+// `hevsize report` of a small study on a real server writes one
 // self-contained index.html and one well-formed SVG per figure, the same bytes
 // twice; unknown, unfinished and unwritable are named errors.
 TEST_F(HevsizeClientTest, ReportWritesTheFiguresOfAFinishedStudy) {

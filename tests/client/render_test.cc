@@ -347,7 +347,7 @@ TEST(ServerInfoText, OneLabelledLineEach) {
 }  // namespace
 }  // namespace hevsize::client
 
-// ---- issue 11: the client prints untrusted strings escaped ----
+// ---- The client prints untrusted strings escaped ----
 namespace hevsize::client {
 namespace {
 

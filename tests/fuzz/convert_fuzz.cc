@@ -1,6 +1,6 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Fuzz target (issue 11, item 5) over the conversion seam (api/convert.h,
+// Fuzz target over the conversion seam (api/convert.h,
 // api/proto_json.h, api/display.h) and the cycle parser
 // (engine::ParseCycleCsv): no input may crash, throw, or come out "valid"
 // with a value the engine must never see. The first byte of an input picks

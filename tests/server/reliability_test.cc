@@ -18,7 +18,7 @@
 //   4. a full queue answers RESOURCE_EXHAUSTED;
 //   5. SIGTERM during a study: exit 0, and the study resumes on restart;
 //   6. a watch stream resumed across a server crash: every event once, in order;
-//   7. storage faults mid-study (issue 11): a full disk (a 16 MiB tmpfs) pauses
+//   7. storage faults mid-study: a full disk (a 16 MiB tmpfs) pauses
 //      the study visibly and it resumes when space returns; the database file
 //      deleted or replaced: NOT_SERVING, a loud log line, the study FAILED;
 //      the store made read-only (ext4 forced read-only): the study FAILED,
@@ -987,7 +987,7 @@ TEST(GracefulShutdown, SigtermDuringAStudyExitsZeroAndTheStudyResumes) {
   const std::string dir = MakeTempDir();
   const std::string compute_log = dir + "/computed.log";
   // One worker and the portable DP kernel (bit-identical results, ~6x
-  // slower than two workers with AVX2): with issue 10's faster DP the whole
+  // slower than two workers with AVX2): with the faster DP the whole
   // small study took 0.13 s, so the SIGTERM often came after it finished.
   ServerProcess server(dir, {"--workers", "1"},
                        {"HEVSIZE_COMPUTE_LOG=" + compute_log, "HEVSIZE_DP_KERNEL=scalar"});
@@ -1128,14 +1128,14 @@ TEST(WatchAcrossRestart, ResumedStreamHasEveryEventOnceInOrder) {
 }
 
 // ---------------------------------------------------------------------------
-// 7. Storage faults mid-study (issue 11)
+// 7. Storage faults mid-study
 // ---------------------------------------------------------------------------
 
 // SmallSpec at a finer grid (201 SOC nodes, 51 torque controls: ~0.1 s per
 // DP run on "short"), so that a fault lands mid-study.
 v1::StudySpec SlowSmallSpec() {
   v1::StudySpec spec = SmallSpec();
-  // Slow enough to act mid-study after issue 10's ~3x faster DP.
+  // Slow enough to act mid-study after the ~3x faster DP.
   spec.mutable_dp()->set_soc_step(0.001);
   spec.mutable_dp()->set_torque_controls(151);
   return spec;
@@ -1344,7 +1344,7 @@ struct Ext4Disk {
   }
 };
 
-// Issue 11: the store made read-only mid-study (the file system remounted
+// The store made read-only mid-study (the file system remounted
 // read-only by the kernel, as after a disk error). The study ends FAILED
 // with the reason in GetStudy (its progress cannot be stored: the server does
 // not wait for a store that will not come back), SubmitStudy is refused in

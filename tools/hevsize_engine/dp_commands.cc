@@ -203,7 +203,7 @@ int RunConvergence(const ConvergenceArgs& a) {
 }
 
 // Fuel along a line in one normalized variable: the DP's grid noise, from
-// which the study's finite-difference step is chosen (README).
+// which the study's finite-difference step is chosen (docs/design/study.md#finite-difference-step).
 int RunLineScan(const LineScanArgs& scan) {
   auto setup = ReadDpSetup(scan.model, scan.dp, scan.design, scan.cycle);
   if (!setup.ok()) return Fail(setup.status());

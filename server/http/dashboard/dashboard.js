@@ -1,4 +1,4 @@
-// hevsize dashboard (served by hevsize-server --http-listen; README "Dashboard").
+// hevsize dashboard (served by hevsize-server --http-listen; docs/how-to/dashboard.md).
 // Plain JS, no library, nothing loaded from elsewhere. The charts are SVG
 // drawn by the server (hevsize_figures) and inserted into the page; live
 // updates come from the study's server-sent events, read with fetch

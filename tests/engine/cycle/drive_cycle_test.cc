@@ -346,7 +346,7 @@ TEST(RealCyclesTest, EveryFileMatchesThePublishedTable) {
   EXPECT_EQ(seen.size(), PublishedTable().size()) << "a published cycle file is missing";
 }
 
-// README: grade range -0.0499 … +0.0493 (55 mph file), -0.0500 … +0.0496
+// ../shared/cycles/README.md: grade range -0.0499 … +0.0493 (55 mph file), -0.0500 … +0.0496
 // (65 mph file), to 1e-4.
 TEST(RealCyclesTest, GradeFilesHaveThePublishedGradeRange) {
   HEVSIZE_REQUIRE_SHARED_FILE(path55, "cycles/epa_ph2_55mph_grade.csv");

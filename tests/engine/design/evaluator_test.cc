@@ -306,7 +306,7 @@ TEST(EvaluatorProfileTest, Hevsize2026DrivesTheBaselineOnUddshdv) {
   ASSERT_EQ(out.status, DpOutcome::Status::kOptimal) << out.message;
   ASSERT_EQ(out.cycles.size(), 1u);
   const CycleFuel& c = out.cycles[0];
-  // Issue 10's cubic cost-to-go (DP algorithm 3): 1708.7749111203862 g
+  // The cubic cost-to-go (DP algorithm 3): 1708.7749111203862 g
   // before (algorithm 2, the boundary extension), 1710.3448220820092 g
   // before that.
   EXPECT_NEAR(c.fuel_g, 1706.497362777334, 1e-6);

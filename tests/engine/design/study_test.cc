@@ -295,7 +295,7 @@ void PrintSummary(const char* what, const StudyResult& r, const U& u) {
 // ---------------------------------------------------------------------------
 // Optimum of analytic problems
 
-// Issue 10: a gradient whose central differences |f(x+h) - f(x-h)|/2 are
+// A gradient whose central differences |f(x+h) - f(x-h)|/2 are
 // below the evaluator's grid error estimate is flagged. On the quadratic the
 // signal of motorp is 10*|(u+h-0.8)^2 - (u-h-0.8)^2|/2 = 20 h |u - 0.8|
 // <= 20*1e-6*0.8 = 1.6e-5 (the test spec's h = 1e-6), so an estimate of 1
@@ -1304,7 +1304,7 @@ TEST(StudyAnalysisTest, DoePointEqualToTheBaselineCountsForTheDoe) {
 }
 
 // ---------------------------------------------------------------------------
-// Cost and the tco objective (issue 9)
+// Cost and the tco objective
 
 // Free a = bat_num, b = bat_ah over [0.5, 3]; fuel f = 1/a + 4/b L/100 km
 // (fake evaluator), an injected retail cost C = k (a + b) $ with

@@ -1598,12 +1598,12 @@ TEST(DpSpanRefinementTest, SameBitsForAnyThreadCountWithTheEstimate) {
 // ------------------------------------------------------------------ goldens
 
 // Bit-exact fuel of the default grid (DpOptions{}), recorded after the
-// monotone cubic cost-to-go of issue 10 (kDpAlgorithmVersion 3; dp_grid.h):
+// monotone cubic cost-to-go (kDpAlgorithmVersion 3; dp_grid.h):
 //   build/tools/hevsize_engine/hevsize-engine evaluate --profile paper-2012
 //       --design baseline|paper-optimum --cycle builtin|../shared/cycles/cwtvc.csv --json ("fuel_g")
 // Before it (algorithm 2, the boundary extension alone): 2154.764112511298,
 // 2209.079712212853, 3240.179788790809, 3237.0065795386854 g; before that
-// (issue 8, commit ba1bf56): 2155.7954643570824, 2209.2101744983911,
+// (commit ba1bf56): 2155.7954643570824, 2209.2101744983911,
 // 3242.0440638004461, 3237.5780737194709 g.
 // Any change to these numbers is a change of the DP's result, not a refactor.
 struct FuelGolden {

@@ -267,8 +267,8 @@ TEST(AchievableTraceTest, StallsWhenAGradeStopsIt) {
 
 // ------------------------------------------------------------ shipped cycles
 
-// The baseline on every shipped cycle (measured 2026-12-15; also the README
-// table). Each cycle's first cycle-check failure is its most demanding
+// The baseline on every shipped cycle (measured 2026-12-15; also the table of
+// docs/reference/model-profiles.md). Each cycle's first cycle-check failure is its most demanding
 // second, e.g. UDDSHDV at t = 95 s asks 278.0 kW at the wheel against 234.2 kW.
 struct Shipped {
   const char* file;

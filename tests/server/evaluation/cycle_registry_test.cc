@@ -181,7 +181,7 @@ TEST_F(CycleRegistryTest, PutValidatesTheName) {
   for (const std::string& bad : {std::string("Mixed"), std::string("with space"), std::string(""),
                                  std::string(65, 'a')}) {
     const auto s = r->Put(bad, Csv({0, 1, 0}));
-    // The echo is cut to 64 bytes (issue 11): 65 'a' show as 64 and "...(+1 bytes)".
+    // The echo is cut to 64 bytes: 65 'a' show as 64 and "...(+1 bytes)".
     const std::string shown = bad.size() > 64 ? bad.substr(0, 64) + "...(+1 bytes)" : bad;
     ASSERT_THAT(s, StatusIs(StatusCode::kInvalidArgument, HasSubstr("name = '" + shown + "'"))) << bad;
   }

@@ -341,7 +341,7 @@ TEST(OutcomeConversionTest, RoundTripForEveryStatus) {
     EXPECT_EQ(Bits(back.fuel_g), Bits(o.fuel_g));
     EXPECT_EQ(Bits(back.compute_s), Bits(o.compute_s));
     EXPECT_FALSE(back.cache_hit);
-    // The grid error estimates come back from the detail proto (issue 10).
+    // The grid error estimates come back from the detail proto.
     EXPECT_EQ(back.grid_error_estimate_g, 1.75);
     EXPECT_EQ(back.objective_error_estimate, 0.0125);
     ASSERT_EQ(back.cycles.size(), 2u);
@@ -432,7 +432,7 @@ TEST_F(EvaluationCacheTest, StoredRowRoundTripsThroughTheStore) {
 // paper's baseline design on the built-in cycle, stored under the key that the
 // hand-written SHA-256 computed (pinned in sha256_test.cc), is found by
 // today's key computation under its model's fingerprint. Today's fingerprint
-// of that model is another one since issue 10 (dp.algorithm=2: the DP's
+// of that model is another one since the boundary extension (dp.algorithm=2: the DP's
 // results changed), so the older DP's row is not reused for today's DP.
 TEST(VersionOneCacheKeysTest, StayValid) {
   constexpr char kFingerprintV1[] = "13d873c93810657345fd554d5dfd3ce622a8add36c15a59a4d63ba968dbd4627";

@@ -240,7 +240,7 @@ TEST(ModelFingerprintTest, ChangesWithTheDpOptionsThatChangeResults) {
 
 TEST(ModelFingerprintTest, NamesTheDpAlgorithmVersion) {
   // A DP that gives other results for the same options bumps
-  // kDpAlgorithmVersion (engine/dp/dp_options.h): 2 since issue 10's
+  // kDpAlgorithmVersion (engine/dp/dp_options.h): 2 since the
   // boundary extension, 3 since its cubic cost-to-go, so rows of an older DP
   // are not reused.
   const std::string text = ModelFingerprintText(engine::PaperModel(), Cycles(), engine::DpOptions{});
@@ -388,7 +388,7 @@ TEST(PerformanceRecordKeyTest, DiffersFromTheEvaluationKeyAndChangesWithBounds) 
 // baseline evaluation key 20856d35..., performance key 9e06baa1....
 // Before (algorithm 2): builtin 6a5e933d..., C-WTVC a18e0c9c..., baseline
 // evaluation key d56facd0..., performance key 7e5f5bf2....
-// Before that (issue 8, commit ba1bf56): builtin cb73a1de..., C-WTVC 70297a40...,
+// Before that (commit ba1bf56): builtin cb73a1de..., C-WTVC 70297a40...,
 // baseline evaluation key 7833ea34..., performance key 65a6904f....
 // Stored cache rows are keyed by these: a change here orphans every stored
 // evaluation.

@@ -1,7 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Scale-out end to end (server/evaluation/remote_evaluator.cc, the coordinator; README
-// "Scale-out"): a coordinator (hevsize-server --evaluators
+// Scale-out end to end (server/evaluation/remote_evaluator.cc, the coordinator;
+// docs/design/scale-out.md): a coordinator (hevsize-server --evaluators
 // ipv4:127.0.0.1:A,127.0.0.1:B) and two evaluator processes (--role
 // evaluator) on free loopback ports, against a single-process server as the
 // reference:

@@ -10,7 +10,7 @@ chromedriver or python3-selenium (or the Python client's packages) are
 absent; deploy/install_deps.sh installs them.
 
 HEVSIZE_DASHBOARD_SCREENSHOTS=DIR also writes DIR/dashboard-running.png and
-DIR/dashboard-finished.png (the README's screenshots).
+DIR/dashboard-finished.png (the screenshots of docs/how-to/dashboard.md).
 """
 
 import os

@@ -181,7 +181,7 @@ TEST(RpcLogging, JsonFormatLinesParseAndCarryTheStudyLifecycle) {
       if ((*j)["method"].string() == kGetStudy && (*j)["code"].string() == "NOT_FOUND") {
         ++failed_get;
         EXPECT_EQ((*j)["level"].string(), "warning");
-        // The echoed id is escaped by the server (api/display.h, issue 11)
+        // The echoed id is escaped by the server (api/display.h)
         // before the log line escapes the message once more for JSON.
         EXPECT_EQ((*j)["error"].string(), "study 'absent\\nid' does not exist");
       }

@@ -125,7 +125,7 @@ TEST_F(ServerTest, GetServerInfoReportsVersionModelAndLimits) {
   v1::ServerInfo info;
   ASSERT_TRUE(server_->stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info).ok());
   EXPECT_EQ(info.version(), hevsize::kVersion);
-  EXPECT_EQ(info.model_profile(), "hevsize-2026") << "the default profile (issue 9)";
+  EXPECT_EQ(info.model_profile(), "hevsize-2026") << "the default profile";
   EXPECT_EQ(info.model_fingerprint().size(), 64u) << "SHA-256 hex";
   EXPECT_FALSE(info.grpc_version().empty());
   EXPECT_FALSE(info.protobuf_version().empty());
@@ -604,7 +604,7 @@ TEST_F(ServerTest, WatchResumesWithoutGapsOrDuplicates) {
   for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], static_cast<std::int64_t>(i + 1)) << i;
 }
 
-// ---- issue 11: no request may crash the server or be answered wrongly ----
+// ---- No request may crash the server or be answered wrongly ----
 
 // Finding: soc_step = 1e-6 (inside (0, 0.1]) threw std::bad_alloc and killed
 // the server. Priced now: n = round(0.4/1e-6) + 1 = 400 001 nodes on "short"
@@ -928,8 +928,8 @@ TEST_F(ServerTest, StudyNameWithNulOrNewlineIsRefused) {
 v1::EvaluateDesignRequest SlowRequest() {
   v1::EvaluateDesignRequest req;
   *req.mutable_design() = BaselineDesignProto();
-  // Several seconds of DP even with the AVX2 kernel (issue 10 made the DP
-  // ~3x faster): 801 SOC nodes x 401 controls on the built-in cycle.
+  // Several seconds of DP even with the AVX2 kernel (the cubic cost-to-go made
+  // the DP ~3x faster): 801 SOC nodes x 401 controls on the built-in cycle.
   req.mutable_dp()->set_soc_step(0.0005);
   req.mutable_dp()->set_torque_controls(401);
   return req;

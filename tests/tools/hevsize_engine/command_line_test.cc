@@ -38,7 +38,7 @@ TEST(HelpTextTest, DpFlagsWithDefaultsAndRanges) {
   EXPECT_THAT(HelpText("line-scan"), HasSubstr("--points INT:[5, 100001]=41"));
   EXPECT_THAT(HelpText("line-scan"), HasSubstr("--step FLOAT:(0, 0.1]=0.0005"));
   EXPECT_THAT(HelpText("evaluate"), HasSubstr("--trajectory"));
-  EXPECT_THAT(HelpText("evaluate"), HasSubstr("--error-estimate"));  // issue 10, with --no-error-estimate
+  EXPECT_THAT(HelpText("evaluate"), HasSubstr("--error-estimate"));  // with --no-error-estimate
   EXPECT_THAT(HelpText("convergence"), HasSubstr("--soc-steps TEXT=0.02,0.01,0.005,0.0025,0.00125"));
 }
 
@@ -61,7 +61,7 @@ TEST(HelpTextTest, ModelFlagsOnEveryCommandThatEvaluates) {
   for (const char* command : {"performance", "evaluate", "trace", "convergence", "line-scan", "study"}) {
     SCOPED_TRACE(command);
     const std::string h = HelpText(command);
-    EXPECT_THAT(h, HasSubstr("--profile TEXT:{paper-2012, hevsize-2026}=hevsize-2026"));  // the default profile (issue 9)
+    EXPECT_THAT(h, HasSubstr("--profile TEXT:{paper-2012, hevsize-2026}=hevsize-2026"));  // the default profile
     EXPECT_THAT(h, HasSubstr("--payload-kg FLOAT:[0, 20000]=0"));
   }
 }

@@ -95,7 +95,7 @@ TEST(HevsizeEngineTest, PerformanceAndEvaluateJsonReportTheCost) {
   // bat_num 2 doubles the pack: +8 250 $ of battery, +9 900 $ retail.
   const Json q = RunEngineJson("performance --design bat_num=2 --json");
   EXPECT_NEAR(q["cost_usd"]["retail"].number(), 29894.4 + 9900, 1e-9);
-  // evaluate: fuel cost = 380 859.8 km (discounted lifetime distance, README)
+  // evaluate: fuel cost = 380 859.8 km (discounted lifetime distance, docs/design/model.md#component-mass-and-cost)
   // x L/100 km / 100 x 0.83 $/L; TCO = retail + fuel cost.
   const Json e = RunEngineJson("evaluate --json");
   const double lpk = e["l_per_100km"].number();
@@ -112,7 +112,7 @@ TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {
   EXPECT_NEAR(j["trace"]["distance_shortfall_percent"].number(), 0.0366, 0.0001);
   EXPECT_NEAR(j["trace"]["max_speed_deficit_kmh"].number(), 2.12, 0.005);
   EXPECT_EQ(j["trace"]["full_power_s"].number(), 16.0);
-  // 1708.7749111203862 g before issue 10's cubic cost-to-go (DP algorithm 3),
+  // 1708.7749111203862 g before the cubic cost-to-go (DP algorithm 3),
   // 1710.3448220820092 g before its boundary extension (algorithm 2).
   EXPECT_NEAR(j["fuel_g"].number(), 1706.497362777334, 1e-6);
   // evaluate runs the second solve: the estimate is at least the Richardson term.
@@ -323,8 +323,8 @@ TEST(HevsizeEngineTest, StudySpecIsProto3JsonAndTheResultToo) {
   EXPECT_THAT(j["termination"].string(), StartsWith("STUDY_TERMINATION_"));
   ASSERT_TRUE(j.Contains("baseline"));
   EXPECT_EQ(j["baseline"]["status"].string(), "EVALUATION_STATUS_OPTIMAL");
-  // The baseline's DP fuel on the built-in cycle (README, Table 3): bit-identical.
-  // Issue 10's cubic cost-to-go (DP algorithm 3) moved it from
+  // The baseline's DP fuel on the built-in cycle (docs/design/model.md#performance-constraints): bit-identical.
+  // The cubic cost-to-go (DP algorithm 3) moved it from
   // 2154.764112511298 g (17.44836707996563 L/100 km), its boundary extension
   // before from 2155.7954643570824 g (17.456718530358444 L/100 km).
   EXPECT_EQ(j["baseline"]["fuelG"].number(), 2156.1216281963716);

@@ -129,7 +129,7 @@ TEST(TraceCommandTest, CannotMoveIsReportedNotAnError) {
 TEST(TraceCommandTest, ShippedUddshdvIsWithinOnePercent) {
   HEVSIZE_REQUIRE_SHARED_FILE(path, "cycles/uddshdv.csv");
   const Json j = RunEngineJson("trace --json --cycle " + path);
-  // Measured (README table): 0.0366 %, 2.12 km/h, 16 s.
+  // Measured (docs/design/model.md#achievable-trace): 0.0366 %, 2.12 km/h, 16 s.
   EXPECT_NEAR(j["distance_shortfall_percent"].number(), 0.0365729, 1e-6);
   EXPECT_NEAR(j["max_speed_deficit_kmh"].number(), 2.11751, 1e-4);
   EXPECT_EQ(j["full_power_s"].number(), 16.0);
