@@ -17,6 +17,7 @@
 #include "engine/common/json.h"
 #include "engine/common/status.h"
 #include "engine/cycle/drive_cycle.h"
+#include "engine/design/study_spec.h"
 #include "engine/powertrain/powertrain.h"
 
 namespace hevsize::testing {
@@ -61,6 +62,10 @@ Json RunEngineJson(const std::string& args, int expected_exit = 0);
 void ExpectEngineBadInput(const std::string& args, const std::string& problem);
 
 // The baseline truck of the paper's model (CHECKs that it builds).
+// A study spec with every field away from its default and awkward doubles
+// (subnormals, -0.0, values one ulp inside a bound), for round trips.
+engine::StudySpec CustomStudySpec();
+
 engine::Powertrain BaselinePowertrain();
 
 // A flat cycle of `speed_mps` samples at Ts = 1 s, named `name` (CHECKs that

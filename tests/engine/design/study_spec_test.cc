@@ -52,42 +52,6 @@ void ExpectValid(const StudySpec& s) {
   EXPECT_THAT(st, IsOk());
 }
 
-// A spec with every field away from its default and awkward doubles.
-StudySpec CustomSpec() {
-  StudySpec s;
-  s.name = "custom \"quoted\"\n\tname / \xc3\xbc";
-  s.cycles = {{"builtin", 0.1 + 0.2}, {"/data/cycles/c-wtvc.csv", 1e-300}};
-  // Fixed: lower/upper are not checked against the model bounds, only finite.
-  s.variables[Var("mot_tor")] = {false, 0.1 + 0.2, 123.456, 1.63};
-  s.variables[Var("sscale")] = {false, -0.0, 0, 1.2};  // value at the model upper bound
-  s.variables[Var("motorp")] = {false, 0.5, 1.5, 0.883};
-  // Free, a sliver-wide range and odd bounds.
-  s.variables[Var("bat_ah")] = {true, 0.5, std::nextafter(0.5, 1.0), 1e-300};
-  s.variables[Var("i0")] = {true, 2.0000000000000004, 7.999999999999999, 4.769};
-  s.variables[Var("bat_num")] = {true, 0.5 + 1.0 / 3, 1 + 2.0 / 3, -5};
-  s.doh_max = 0.1 + 0.2;
-  s.top_speed_min_mph = -0.0;
-  s.accel_time_max_s = 1000;
-  s.grade_min_percent = -100;
-  s.doe_size = 100000;
-  s.seed = kTwoPow53;
-  s.lhs.iterations = 0;
-  s.lhs.phi_p = 200;
-  s.optimizer = StudyOptimizer::kBobyqa;
-  s.max_iterations = 10000;
-  s.max_evaluations = 1000000;
-  s.xtol = 1e-300;
-  s.ftol = 5e-324;  // the smallest subnormal
-  s.fd_step = 0.25;
-  s.central_differences = false;
-  s.penalty = 999999.9999999999;
-  s.dp.soc_step = 0.1 / 3;
-  s.dp.torque_controls = 1001;
-  s.dp.shift_penalty_g = 1000;
-  s.dp.threads = 256;
-  s.dp.boundary = DpBoundaryMethod::kNaive;
-  return s;
-}
 
 // ---------------------------------------------------------------------------
 // Defaults and derived quantities
@@ -509,7 +473,7 @@ TEST(StudySpecValidateTest, DpOptionsArePrefixed) {
   ExpectInvalid(s, {"spec.dp.shift_penalty_g = nan violates"});
 }
 
-TEST(StudySpecValidateTest, CustomSpecIsValid) { ExpectValid(CustomSpec()); }
+TEST(StudySpecValidateTest, CustomSpecIsValid) { ExpectValid(hevsize::testing::CustomStudySpec()); }
 
 // The messages name hevsize.v1.StudySpec's fields by their proto paths
 // (tests/api/convert_test.cc resolves each against the descriptor).

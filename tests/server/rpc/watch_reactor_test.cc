@@ -168,7 +168,7 @@ class WatchReactorTest : public ::testing::Test {
     StoredStudy study;
     study.id = id;
     study.spec = SerializeSpec(engine::StudySpec{});
-    study.state = v1::STUDY_STATE_RUNNING;
+    study.state = StoredStudyState::kRunning;
     study.created_ms = 1;
     ASSERT_TRUE(store_->InsertStudy(study).ok());
     for (int k = 1; k <= n; ++k) {
@@ -176,7 +176,7 @@ class WatchReactorTest : public ::testing::Test {
       event.set_sequence(k);
       event.set_type(k == n ? v1::StudyEvent::TYPE_FINISHED : v1::StudyEvent::TYPE_PHASE);
       study.last_sequence = k;
-      if (k == n) study.state = v1::STUDY_STATE_SUCCEEDED;
+      if (k == n) study.state = StoredStudyState::kSucceeded;
       ASSERT_TRUE(store_->UpdateStudy(study, StoredEvent{k, event.SerializeAsString()}).ok());
     }
   }

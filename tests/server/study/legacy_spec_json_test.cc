@@ -96,42 +96,6 @@ StudySpec RoundTrip(const StudySpec& s) {
   return back.ok() ? *back : StudySpec{};
 }
 
-// A spec with every field away from its default and awkward doubles.
-StudySpec CustomSpec() {
-  StudySpec s;
-  s.name = "custom \"quoted\"\n\tname / \xc3\xbc";
-  s.cycles = {{"builtin", 0.1 + 0.2}, {"/data/cycles/c-wtvc.csv", 1e-300}};
-  // Fixed: lower/upper are not checked against the model bounds, only finite.
-  s.variables[Var("mot_tor")] = {false, 0.1 + 0.2, 123.456, 1.63};
-  s.variables[Var("sscale")] = {false, -0.0, 0, 1.2};  // value at the model upper bound
-  s.variables[Var("motorp")] = {false, 0.5, 1.5, 0.883};
-  // Free, a sliver-wide range and odd bounds.
-  s.variables[Var("bat_ah")] = {true, 0.5, std::nextafter(0.5, 1.0), 1e-300};
-  s.variables[Var("i0")] = {true, 2.0000000000000004, 7.999999999999999, 4.769};
-  s.variables[Var("bat_num")] = {true, 0.5 + 1.0 / 3, 1 + 2.0 / 3, -5};
-  s.doh_max = 0.1 + 0.2;
-  s.top_speed_min_mph = -0.0;
-  s.accel_time_max_s = 1000;
-  s.grade_min_percent = -100;
-  s.doe_size = 100000;
-  s.seed = kTwoPow53;
-  s.lhs.iterations = 0;
-  s.lhs.phi_p = 200;
-  s.optimizer = StudyOptimizer::kBobyqa;
-  s.max_iterations = 10000;
-  s.max_evaluations = 1000000;
-  s.xtol = 1e-300;
-  s.ftol = 5e-324;  // the smallest subnormal
-  s.fd_step = 0.25;
-  s.central_differences = false;
-  s.penalty = 999999.9999999999;
-  s.dp.soc_step = 0.1 / 3;
-  s.dp.torque_controls = 1001;
-  s.dp.shift_penalty_g = 1000;
-  s.dp.threads = 256;
-  s.dp.boundary = DpBoundaryMethod::kNaive;
-  return s;
-}
 
 // ---------------------------------------------------------------------------
 // JSON
@@ -151,7 +115,7 @@ TEST(LegacySpecJsonTest, RoundTripOfCustomSpecIsBitExact) {
     for (bool central : {true, false}) {
       for (DpBoundaryMethod b : {DpBoundaryMethod::kLevelSet, DpBoundaryMethod::kNaive}) {
         SCOPED_TRACE(StudyOptimizerName(o));
-        StudySpec s = CustomSpec();
+        StudySpec s = hevsize::testing::CustomStudySpec();
         s.optimizer = o;
         s.central_differences = central;
         s.dp.boundary = b;
@@ -165,14 +129,14 @@ TEST(LegacySpecJsonTest, RoundTripOfCustomSpecIsBitExact) {
     }
   }
   // Signed zeros survive, which == alone would not show.
-  const StudySpec back = RoundTrip(CustomSpec());
+  const StudySpec back = RoundTrip(hevsize::testing::CustomStudySpec());
   EXPECT_TRUE(std::signbit(back.top_speed_min_mph));
   EXPECT_TRUE(std::signbit(back.variables[Var("sscale")].lower));
   EXPECT_FALSE(std::signbit(back.variables[Var("sscale")].upper));
   EXPECT_EQ(back.seed, kTwoPow53);
   EXPECT_EQ(back.ftol, 5e-324);
   EXPECT_EQ(back.cycles[0].weight, 0.1 + 0.2);
-  EXPECT_EQ(back.name, CustomSpec().name);
+  EXPECT_EQ(back.name, hevsize::testing::CustomStudySpec().name);
 }
 
 TEST(LegacySpecJsonTest, RoundTripOfManySeeds) {
