@@ -35,7 +35,7 @@
 // a suffix (_rpm, _kw, _ah, _l, ...).
 //
 // This is plain data. A profile is identified by `profile` and `version`; the
-// store (server issue) fingerprints the whole struct, so any change to a value
+// server fingerprints the whole struct, so any change to a value
 // must bump `version`.
 //
 // Fields are enumerated once, by VisitFields() below: the validation, the

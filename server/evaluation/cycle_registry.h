@@ -39,7 +39,7 @@ class CycleRegistry {
   // NOT_FOUND naming the cycle.
   StatusOr<engine::DriveCycle> Get(const std::string& name) const ABSL_LOCKS_EXCLUDED(mu_);
   std::vector<CycleInfo> List() const ABSL_LOCKS_EXCLUDED(mu_);
-  // Validates (file rules of the foundation issue, and the model's Ts),
+  // Validates (the cycle file rules of engine/cycle/drive_cycle.h, and the model's Ts),
   // persists, registers. ALREADY_EXISTS for a built-in/shipped name or a
   // different upload under the same name.
   StatusOr<CycleInfo> Put(const std::string& name, const std::string& csv) ABSL_LOCKS_EXCLUDED(mu_);

@@ -379,8 +379,8 @@ TEST(PerformanceRecordKeyTest, DiffersFromTheEvaluationKeyAndChangesWithBounds) 
 // ------------------------------------------------------------------ goldens
 
 // The fingerprints and keys of the default model (PaperModel()), the default
-// DP options (DpOptions{}) and one cycle of weight 1, recorded after issue
-// 10 added dp.error_estimate and dp.algorithm=2 (the boundary extension
+// DP options (DpOptions{}) and one cycle of weight 1, recorded after the
+// error estimate and the boundary extension added dp.error_estimate and dp.algorithm=2 (the boundary extension
 // changed the DP's results, so rows of the older DP must not be reused), and
 // again after its cubic cost-to-go (dp.algorithm=3), and after the span
 // refinement (dp.min_span_cells=16, which changes the results of short-span
