@@ -22,15 +22,15 @@ namespace {
 constexpr log::Logger kLog("server");
 
 // How often the database file's identity is checked.
-constexpr auto kDatabaseWatchPeriod = std::chrono::seconds(1);
+constexpr std::chrono::milliseconds kDatabaseWatchPeriod(1000);
 
 // mkdir -p of the directory holding `path`.
 Status MakeParentDirs(const std::string& path) {
   for (size_t pos = path.find('/', 1); pos != std::string::npos; pos = path.find('/', pos + 1)) {
     const std::string dir = path.substr(0, pos);
     if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
-      return Status(StatusCode::kFailedPrecondition,
-                    "cannot create the directory " + dir + " of the database " + path + ": " + std::strerror(errno));
+      return FailedPreconditionError("cannot create the directory " + dir + " of the database " + path + ": " +
+                                     std::strerror(errno));
     }
   }
   return OkStatus();
@@ -151,16 +151,18 @@ Status Coordinator::StartDashboard(const hevsize::v1::ServerInfo& info) {
 // database file makes the server go NOT_SERVING with a loud log line; the
 // store refuses every write from then on.
 void Coordinator::WatchDatabaseFile() {
-  MutexLock lock(&watch_mu_);
-  while (!stop_watch_) {
-    watch_cv_.WaitWithTimeout(&watch_mu_, std::chrono::duration_cast<std::chrono::milliseconds>(kDatabaseWatchPeriod));
-    if (stop_watch_) break;
+  for (;;) {
+    {
+      MutexLock lock(&watch_mu_);  // not held over the file check: Shutdown never waits for it
+      if (!stop_watch_) watch_cv_.WaitWithTimeout(&watch_mu_, kDatabaseWatchPeriod);
+      if (stop_watch_) return;
+    }
     if (Status s = store_->CheckFileIdentity(); !s.ok()) {
       kLog.Error("DATABASE FILE LOST: " + s.message() +
                      "; health is NOT_SERVING and writes are refused; restart the server on a good file",
                  {{"db", config_.db}});
       grpc_server_->GetHealthCheckService()->SetServingStatus(false);
-      break;
+      return;
     }
   }
 }

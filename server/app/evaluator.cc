@@ -25,12 +25,10 @@ constexpr auto kEvaluatorDrain = std::chrono::seconds(2);
 
 }  // namespace
 
-Evaluator::Evaluator(const ServerConfig& config) : config_(config) {}
-
 Evaluator::~Evaluator() { Shutdown(); }
 
 StatusOr<std::unique_ptr<Evaluator>> Evaluator::Start(const ServerConfig& config) {
-  std::unique_ptr<Evaluator> e(new Evaluator(config));
+  std::unique_ptr<Evaluator> e(new Evaluator());
   char hostname[256] = {};
   ::gethostname(hostname, sizeof hostname - 1);
   EvaluatorOptions options;

@@ -47,9 +47,8 @@ class Evaluator {
   void Shutdown();
 
  private:
-  Evaluator(const ServerConfig& config);
+  Evaluator() = default;
 
-  ServerConfig config_;
   ServerMetrics metrics_;
   std::unique_ptr<EvaluatorServiceImpl> service_;
   std::unique_ptr<grpc::Server> grpc_server_;

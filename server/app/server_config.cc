@@ -242,7 +242,7 @@ CommandLine ParseServerCommandLine(const std::vector<std::string>& args, int har
     // --help and --version print to stdout and exit 0; every parse error
     // (its message names the flag) exits 2.
     std::ostringstream o, err;
-    out.exit_code = app->exit(e, o, err);
+    app->exit(e, o, err);  // the --help or --version text into `o`
     if (e.get_exit_code() == 0) {
       out.exit_code = 0;
       out.text = o.str();
