@@ -462,12 +462,15 @@ StatusOr<std::optional<Store::StudyState>> Store::GetStudyState(const std::strin
   });
 }
 
-StatusOr<std::optional<StoredStudy>> Store::FindStudyByRequestId(const std::string& request_id) {
+StatusOr<std::optional<StoredStudy>> Store::FindStudyByRequestId(const std::string& owner,
+                                                                 const std::string& request_id) {
   if (request_id.empty()) return std::optional<StoredStudy>();  // studies without one store NULL
   return impl_->Read("Store::FindStudyByRequestId", [&](Connection& c) -> StatusOr<std::optional<StoredStudy>> {
-    static const std::string sql = "SELECT " + StudyColumns() + " FROM studies WHERE request_id = ?1";
+    static const std::string sql =
+        "SELECT " + StudyColumns() + " FROM studies WHERE owner = ?1 AND request_id = ?2";  // studies_by_request
     Statement query(c, sql);
-    query.BindText(1, request_id);
+    query.BindText(1, owner);
+    query.BindText(2, request_id);
     if (query.Step()) return std::optional<StoredStudy>(ReadRow<StoredStudy>(query));
     if (!query.ok()) return query.status();
     return std::optional<StoredStudy>();
@@ -733,8 +736,9 @@ Status Store::InsertStudy(const StoredStudy& study) {
   HEVSIZE_RETURN_IF_ERROR(ValidateStudy(study, "study"));
   return impl_->Write("Store::InsertStudy", [&](Connection& c) -> Status {
     if (!study.request_id.empty()) {
-      Statement taken(c, "SELECT id FROM studies WHERE request_id = ?1");
-      taken.BindText(1, study.request_id);
+      Statement taken(c, "SELECT id FROM studies WHERE owner = ?1 AND request_id = ?2");
+      taken.BindText(1, study.owner);
+      taken.BindText(2, study.request_id);
       if (taken.Step()) {
         return AlreadyExistsError("request_id '" + study.request_id + "' is taken by study '" + taken.ColumnText(0) +
                                   "'");

@@ -15,7 +15,7 @@
 // Tables (the SQL: the migrations in store_schema.cc)
 //   models(fingerprint PK, description, created_ms)
 //   evaluations(key PK, fingerprint FK, ...)     one StoredEvaluation
-//   studies(id PK, request_id UNIQUE, ...)       one StoredStudy
+//   studies(id PK, request_id, ..., owner)       one StoredStudy; (owner, request_id) unique
 //   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
 //   events(study_id FK, sequence, payload, PK(study_id, sequence))
 //   cycles(name PK, ...)                         one StoredCycle
@@ -27,12 +27,14 @@
 // statuses are the Stored* enums below: INTEGER columns hold their values,
 // studies.termination their names (StoredTerminationName; '' for
 // kUnspecified).
-// Indexes (schema 4): evaluations_by_rank(kEvaluationRankSql, key; the
+// Indexes (schema 5): evaluations_by_rank(kEvaluationRankSql, key; the
 // expression is in store_schema.h) and evaluations_by_created(created_ms,
 // key); studies_by_created(created_ms, id), studies_by_state(state,
 // created_ms, id) and studies_by_owner(owner, created_ms, id). Every list is
 // a keyset scan of one of them; a study's evaluations and events are
-// prefixes of their primary keys.
+// prefixes of their primary keys. studies_by_request(owner, request_id) is
+// UNIQUE: the idempotency key of SubmitStudy (NULL request ids, stored for
+// '', never collide).
 // A study's progress columns are updated in the same transaction as each of
 // its evaluations and events, so reading a study is O(1) at any size;
 // deleting a study never deletes shared evaluation rows.
@@ -51,7 +53,12 @@
 // ListEvaluations orders by (order_by_fuel): an OPTIMAL row's objective, any
 // other row after every OPTIMAL one, in key order (before, their objective 0
 // sorted them first); it replaces evaluations_by_objective. No column
-// changed, so a v3 file migrates by building the index.
+// changed, so a v3 file migrates by building the index. 5: a request id is
+// unique per owner: the UNIQUE constraint of studies.request_id becomes the
+// unique index studies_by_request(owner, request_id). SQLite cannot drop a
+// column constraint, so the studies table is rebuilt (copied, the old one
+// dropped with foreign keys off, renamed) keeping every row, column and
+// index.
 //
 // Thread safety: every method is safe for concurrent use without external
 // synchronization.
@@ -74,7 +81,7 @@
 
 namespace hevsize::server {
 
-inline constexpr int kStoreSchemaVersion = 4;
+inline constexpr int kStoreSchemaVersion = 5;
 
 // The codes that the rows hold. Their values are those of the hevsize.v1
 // enums of the same names (StudyState, StudyPhase, StudyTermination,
@@ -308,7 +315,11 @@ class Store {
     std::int64_t last_sequence = 0;
   };
   StatusOr<std::optional<StudyState>> GetStudyState(const std::string& id);
-  StatusOr<std::optional<StoredStudy>> FindStudyByRequestId(const std::string& request_id);
+  // The study that `owner` (StoredStudy::owner) submitted with `request_id`;
+  // nullopt when there is none or request_id is empty. A request id is
+  // unique per owner only: another owner's study with the same id is never
+  // found.
+  StatusOr<std::optional<StoredStudy>> FindStudyByRequestId(const std::string& owner, const std::string& request_id);
   // A page of studies, newest first (created_ms desc, id desc), and the
   // token of the next page (opaque; empty after the last page).
   // INVALID_ARGUMENT for a page size or token out of range.
@@ -334,7 +345,9 @@ class Store {
 
   // ---- writes (batched by the writer thread) ----
   Status PutModel(const std::string& fingerprint, const std::string& description);
-  // Inserts the study; ALREADY_EXISTS when its request_id is taken.
+  // Inserts the study; ALREADY_EXISTS when its id is taken or its owner has
+  // a study with its (non-empty) request_id ("request_id '<r>' is taken by
+  // study '<id>'").
   Status InsertStudy(const StoredStudy& study);
   // Stores the evaluation unless its key exists (the stored row wins: a
   // finished evaluation is never overwritten), links it to the study at

@@ -131,7 +131,54 @@ CREATE INDEX evaluations_by_rank ON evaluations((CASE WHEN status = 1 THEN objec
 DROP INDEX evaluations_by_objective;
 )sql";
 
-constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2, kSchemaV3, kSchemaV4};
+// Version 5: a request id is unique per owner, not across the store: the
+// UNIQUE of studies.request_id (an inline constraint, which SQLite cannot
+// drop) gives way to the index studies_by_request(owner, request_id), so the
+// table is rebuilt: the documented copy, drop and rename, with the columns in
+// their order (store_rows.h) and the indexes of version 3. Foreign keys are
+// off around it (MigrateSchema), so dropping the old table deletes no event
+// or link; every existing pair is unique because every request id was.
+// Empty request ids are NULL, so studies without one never collide.
+constexpr const char kSchemaV5[] = R"sql(
+CREATE TABLE studies_v5(
+  id TEXT PRIMARY KEY NOT NULL,
+  request_id TEXT,
+  spec TEXT NOT NULL,
+  state INTEGER NOT NULL,
+  phase INTEGER NOT NULL,
+  iteration INTEGER NOT NULL,
+  planned INTEGER NOT NULL,
+  done INTEGER NOT NULL,
+  cache_hits INTEGER NOT NULL,
+  computed INTEGER NOT NULL,
+  infeasible INTEGER NOT NULL,
+  failed INTEGER NOT NULL,
+  has_best INTEGER NOT NULL,
+  best_key TEXT NOT NULL,
+  best_objective ANY NOT NULL,
+  elapsed_s ANY NOT NULL,
+  last_sequence INTEGER NOT NULL,
+  termination TEXT NOT NULL,
+  message TEXT NOT NULL,
+  result TEXT NOT NULL,
+  created_ms INTEGER NOT NULL,
+  finished_ms INTEGER NOT NULL,
+  spec_proto BLOB,
+  result_proto BLOB,
+  owner TEXT NOT NULL DEFAULT ''
+) STRICT;
+INSERT INTO studies_v5 SELECT id, request_id, spec, state, phase, iteration, planned, done, cache_hits, computed,
+  infeasible, failed, has_best, best_key, best_objective, elapsed_s, last_sequence, termination, message, result,
+  created_ms, finished_ms, spec_proto, result_proto, owner FROM studies;
+DROP TABLE studies;
+ALTER TABLE studies_v5 RENAME TO studies;
+CREATE INDEX studies_by_created ON studies(created_ms, id);
+CREATE INDEX studies_by_state ON studies(state, created_ms, id);
+CREATE INDEX studies_by_owner ON studies(owner, created_ms, id);
+CREATE UNIQUE INDEX studies_by_request ON studies(owner, request_id);
+)sql";
+
+constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2, kSchemaV3, kSchemaV4, kSchemaV5};
 static_assert(std::size(kMigrations) == kStoreSchemaVersion, "one migration step per schema version");
 
 bool FileExists(const std::string& path) {
@@ -230,9 +277,9 @@ Status UpgradeLegacyRows(sql::Connection& c, const char* table, const char* key_
   return OkStatus();
 }
 
-}  // namespace
-
-Status MigrateSchema(sql::Connection& c, const LegacyRowUpgrade& upgrade) {
+// MigrateSchema's transaction; `check_foreign_keys`: run foreign_key_check
+// before the commit (the connection had them on, MigrateSchema turned them off).
+Status MigrateInOneTransaction(sql::Connection& c, const LegacyRowUpgrade& upgrade, bool check_foreign_keys) {
   HEVSIZE_RETURN_IF_ERROR(c.Execute("BEGIN IMMEDIATE"));
   int version = 0;
   {
@@ -274,12 +321,51 @@ Status MigrateSchema(sql::Connection& c, const LegacyRowUpgrade& upgrade) {
       }
     }
   }
+  if (version != kStoreSchemaVersion && check_foreign_keys) {
+    sql::Statement check(c, "PRAGMA foreign_key_check");
+    if (check.Step()) {
+      const std::string problem = absl::StrCat("row ", check.ColumnInt64(1), " of ", check.ColumnText(0),
+                                               " references a missing row of ", check.ColumnText(2));
+      (void)c.Execute("ROLLBACK");
+      return FailedPreconditionError(
+          absl::StrCat("migration to schema version ", kStoreSchemaVersion, " failed the foreign key check: ", problem,
+                       "; nothing was changed (restore the backup, docs/operations/backup-and-recovery.md)"));
+    }
+    if (!check.ok()) {
+      const Status s = check.status();
+      (void)c.Execute("ROLLBACK");
+      return s;
+    }
+  }
   if (version != kStoreSchemaVersion) {
     HEVSIZE_RETURN_IF_ERROR(c.Execute(absl::StrCat("PRAGMA user_version = ", kStoreSchemaVersion)));
   }
   const Status commit = c.Execute("COMMIT");
   if (!commit.ok() && !c.autocommit()) (void)c.Execute("ROLLBACK");
   return commit;
+}
+
+}  // namespace
+
+Status MigrateSchema(sql::Connection& c, const LegacyRowUpgrade& upgrade) {
+  // A step that rebuilds a table (version 5) drops the old one, which with
+  // foreign keys on would delete the rows that reference it (ON DELETE
+  // CASCADE). PRAGMA foreign_keys does nothing inside a transaction, so they
+  // are turned off around it, checked before the commit and turned back on:
+  // SQLite's procedure for schema changes ALTER TABLE cannot make.
+  bool foreign_keys = false;
+  {
+    sql::Statement pragma(c, "PRAGMA foreign_keys");
+    if (pragma.Step()) foreign_keys = pragma.ColumnInt(0) != 0;
+    HEVSIZE_RETURN_IF_ERROR(pragma.status());
+  }
+  if (foreign_keys) HEVSIZE_RETURN_IF_ERROR(c.Execute("PRAGMA foreign_keys = OFF"));
+  Status s = MigrateInOneTransaction(c, upgrade, foreign_keys);
+  if (foreign_keys) {
+    const Status on = c.Execute("PRAGMA foreign_keys = ON");
+    if (s.ok()) s = on;
+  }
+  return s;
 }
 
 }  // namespace hevsize::server

@@ -43,7 +43,11 @@ StatusOr<int> InspectSchemaVersion(const std::string& path, int busy_timeout_ms)
 // server") or for a database with tables but user_version 0 ("not a hevsize
 // store"); a failing step names its version and rolls everything back.
 // Migrating from schema 1 also applies `upgrade` to the schema-1 rows (see
-// LegacyRowUpgrade in store.h), in the same transaction.
+// LegacyRowUpgrade in store.h), in the same transaction. Foreign keys are
+// off during the migration (a rebuilt table's old copy is dropped without
+// cascading) and back to the connection's setting after it; with them on, a
+// migration whose result fails PRAGMA foreign_key_check is rolled back
+// (FAILED_PRECONDITION naming the row).
 Status MigrateSchema(sql::Connection& connection, const LegacyRowUpgrade& upgrade = {});
 
 }  // namespace hevsize::server

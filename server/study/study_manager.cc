@@ -26,6 +26,20 @@ std::string NewStudyId() {
   return buf;
 }
 
+// The answer to a submission whose (owner, request_id) is taken by
+// `existing`: that study when `spec_bytes` (SerializeSpec of the new spec)
+// is its spec, ALREADY_EXISTS naming it otherwise. The stored spec is
+// compared as this server serializes it (read and serialized again), so a
+// study stored by an earlier version, whose bytes lack a field added since,
+// still matches the same spec with that field's default.
+StatusOr<StoredStudy> SameRequest(const StoredStudy& existing, const std::string& spec_bytes) {
+  if (existing.spec == spec_bytes) return existing;
+  const StatusOr<StoredStudySpec> stored = ReadStoredSpec(existing);
+  if (stored.ok() && SerializeSpec(stored->spec, stored->model) == spec_bytes) return existing;
+  return Status(StatusCode::kAlreadyExists, "request_id '" + existing.request_id + "' was used for study '" +
+                                                existing.id + "' with a different spec; use a new request id");
+}
+
 }  // namespace
 
 StudyManager::StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles,
@@ -113,9 +127,10 @@ StatusOr<EvaluationContext> StudyManager::ContextFor(const engine::ModelParamete
 StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const engine::StudySpec& spec,
                                            const engine::ModelParameters& model, const std::string& owner) {
   if (shutting_down()) return Status(StatusCode::kUnavailable, "the server is shutting down");
+  const std::string spec_bytes = SerializeSpec(spec, model);
   if (!request_id.empty()) {
-    HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(request_id));
-    if (existing) return *existing;
+    HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(owner, request_id));
+    if (existing) return SameRequest(*existing, spec_bytes);
   }
   HEVSIZE_RETURN_IF_ERROR(ContextFor(model, spec.cycles, spec.dp).status());  // unknown cycles fail now
   {
@@ -137,14 +152,14 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
   s.id = NewStudyId();
   s.request_id = request_id;
   s.owner = owner;
-  s.spec = SerializeSpec(spec, model);
+  s.spec = spec_bytes;
   s.state = StoredStudyState::kQueued;
   s.planned = 1 + spec.effective_doe_size();
   s.created_ms = NowUnixMs();
   const Status inserted = store_->InsertStudy(s);
-  if (inserted.code() == StatusCode::kAlreadyExists && !request_id.empty()) {
-    HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(request_id));
-    if (existing) return *existing;
+  if (inserted.code() == StatusCode::kAlreadyExists && !request_id.empty()) {  // a concurrent retry won
+    HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(owner, request_id));
+    if (existing) return SameRequest(*existing, spec_bytes);
   }
   HEVSIZE_RETURN_IF_ERROR(inserted);
   {

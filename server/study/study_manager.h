@@ -66,12 +66,19 @@ class StudyManager {
   Status Start();
   void Shutdown();
 
-  // Queues a validated spec. With a non-empty request_id already stored,
-  // returns that study (idempotent). RESOURCE_EXHAUSTED when the queue is
-  // full or `owner` has max_queued_per_owner studies queued, UNAVAILABLE when shutting down, INVALID_ARGUMENT for unknown cycles.
+  // Queues a validated spec. A non-empty request_id is an idempotency key
+  // scoped to `owner`: when `owner` already submitted a study with it, the
+  // same spec (compared as stored: SerializeSpec, every default filled in)
+  // returns that study without queueing anything, and a different spec is
+  // ALREADY_EXISTS ("request_id 'r' was used for study '<id>' with a
+  // different spec; use a new request id"). Another owner's request ids are
+  // never seen: the same id from another owner is a new study of its own.
+  // RESOURCE_EXHAUSTED when the queue is full or `owner` has
+  // max_queued_per_owner studies queued, UNAVAILABLE when shutting down,
+  // INVALID_ARGUMENT for unknown cycles.
   // `model` (api::ModelFromProto) is stored with the spec and evaluates it.
   // `owner`: the submitting token's NAME ("" without tokens), stored with the
-  // study (a request_id retry returns the first call's study and owner).
+  // study.
   StatusOr<StoredStudy> Submit(const std::string& request_id, const engine::StudySpec& spec,
                                const engine::ModelParameters& model, const std::string& owner = "");
   // NOT_FOUND, or the study after cancellation (a queued study is cancelled

@@ -65,7 +65,7 @@ TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
   ASSERT_NE(c, nullptr);
   ASSERT_TRUE(MigrateSchema(*c).ok());
   EXPECT_EQ(UserVersion(*c), kStoreSchemaVersion);
-  EXPECT_EQ(UserVersion(*c), 4);
+  EXPECT_EQ(UserVersion(*c), 5);
   const auto studies = Columns(*c, "studies");
   EXPECT_TRUE(studies.count("spec") && studies.count("spec_proto") && studies.count("result_proto"));
   EXPECT_TRUE(studies.count("owner"));
@@ -75,7 +75,7 @@ TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
   EXPECT_EQ(evaluations.size(), 18u);
   EXPECT_TRUE(c->autocommit()) << "the transaction is closed";
   ASSERT_TRUE(MigrateSchema(*c).ok()) << "a current file needs nothing";
-  EXPECT_EQ(UserVersion(*c), 4);
+  EXPECT_EQ(UserVersion(*c), 5);
 }
 
 TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
@@ -122,11 +122,11 @@ TEST_F(StoreSchemaTest, TheFuelRankingReadsItsIndexWithoutSorting) {
 
 TEST_F(StoreSchemaTest, ANewerVersionIsRefusedUnchanged) {
   auto c = Open();
-  ASSERT_TRUE(c->Execute("PRAGMA user_version = 5").ok());
+  ASSERT_TRUE(c->Execute("PRAGMA user_version = 6").ok());
   const Status s = MigrateSchema(*c);
   EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
-  EXPECT_EQ(s.message(), "schema version 5, newer than this server's 4; upgrade the server");
-  EXPECT_EQ(UserVersion(*c), 5);
+  EXPECT_EQ(s.message(), "schema version 6, newer than this server's 5; upgrade the server");
+  EXPECT_EQ(UserVersion(*c), 6);
   EXPECT_TRUE(c->autocommit());
 }
 
@@ -160,7 +160,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   const auto before = std::filesystem::last_write_time(path_);
   auto version = InspectSchemaVersion(path_, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 4);
+  EXPECT_EQ(*version, 5);
   EXPECT_FALSE(std::filesystem::exists(path_ + "-wal"));
   EXPECT_FALSE(std::filesystem::exists(path_ + "-shm"));
   EXPECT_EQ(std::filesystem::last_write_time(path_), before);
@@ -169,7 +169,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   std::filesystem::copy_file(path_, odd);
   version = InspectSchemaVersion(odd, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 4);
+  EXPECT_EQ(*version, 5);
 }
 
 TEST_F(StoreSchemaTest, InspectionOfAForeignFileIsDataLoss) {

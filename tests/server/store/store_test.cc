@@ -45,6 +45,7 @@
 #include "engine/powertrain/design_variables.h"
 #include "server/common/sha256.h"
 #include "server/store/sql/connection.h"
+#include "server/store/sql/statement.h"
 #include "tests/test_support.h"
 
 namespace hevsize::server {
@@ -269,7 +270,7 @@ TEST_F(StoreTest, CreatesWalDatabaseAtSchemaVersionTwoAndKeepsDataAcrossReopen) 
   EXPECT_EQ(header.substr(0, 16), std::string("SQLite format 3\0", 16));
   EXPECT_EQ(header[18], 2) << "file format write version 2 = WAL";
   EXPECT_EQ(header[19], 2) << "file format read version 2 = WAL";
-  EXPECT_EQ(HeaderU32(header, 60), 4u) << "user_version";
+  EXPECT_EQ(HeaderU32(header, 60), 5u) << "user_version";
   EXPECT_EQ(HeaderU32(header, 60), static_cast<std::uint32_t>(kStoreSchemaVersion));
 
   auto store = OpenOrDie();
@@ -296,7 +297,7 @@ TEST_F(StoreTest, ReopeningManyTimesKeepsEveryWrite) {
   }
   auto store = OpenOrDie();
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 5);
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u);
 }
 
 // The dashboard's read-only store (Store::OpenReadOnly) beside the writer:
@@ -355,7 +356,7 @@ TEST_F(StoreTest, ReadOnlyStoreRefusesAnotherSchemaVersion) {
   }
   EXPECT_THAT(Store::OpenReadOnly(path_),
               StatusIs(StatusCode::kFailedPrecondition,
-                       path_ + " has schema version 2, not this server's 4; a read-only store does not migrate "
+                       path_ + " has schema version 2, not this server's 5; a read-only store does not migrate "
                                "(open it read-write first)"));
 }
 
@@ -527,10 +528,10 @@ TEST_F(StoreTest, StudyRoundTripsEveryFieldAndUpdateKeepsIdentity) {
   ASSERT_TRUE(got.has_value());
   ExpectSameStudy(*got, study);
   EXPECT_TRUE(std::signbit(got->best_objective));
-  auto by_request = ValueOrDie(store->FindStudyByRequestId(study.request_id));
+  auto by_request = ValueOrDie(store->FindStudyByRequestId("", study.request_id));
   ASSERT_TRUE(by_request.has_value());
   ExpectSameStudy(*by_request, study);
-  EXPECT_FALSE(ValueOrDie(store->FindStudyByRequestId("other")).has_value());
+  EXPECT_FALSE(ValueOrDie(store->FindStudyByRequestId("", "other")).has_value());
   EXPECT_FALSE(ValueOrDie(store->GetStudy("other")).has_value());
 
   // UpdateStudy writes every progress column but never id, request_id, spec
@@ -595,7 +596,7 @@ TEST_F(StoreTest, EventPayloadsAreBinarySafe) {
   EXPECT_EQ(events[1].payload, "");
 }
 
-TEST_F(StoreTest, RequestIdIsUniqueAndStudyIdIsUnique) {
+TEST_F(StoreTest, RequestIdIsUniquePerOwnerAndStudyIdIsUnique) {
   auto store = OpenWithModel();
   StoredStudy a = MakeStudy("a", 1);
   a.request_id = "r1";
@@ -614,11 +615,42 @@ TEST_F(StoreTest, RequestIdIsUniqueAndStudyIdIsUnique) {
   // Studies without a request id do not collide.
   HEVSIZE_EXPECT_OK(store->InsertStudy(MakeStudy("c", 4)));
   HEVSIZE_EXPECT_OK(store->InsertStudy(MakeStudy("d", 5)));
-  EXPECT_FALSE(ValueOrDie(store->FindStudyByRequestId("")).has_value());
-  auto found = ValueOrDie(store->FindStudyByRequestId("r1"));
+  EXPECT_FALSE(ValueOrDie(store->FindStudyByRequestId("", "")).has_value());
+  auto found = ValueOrDie(store->FindStudyByRequestId("", "r1"));
   ASSERT_TRUE(found.has_value());
   EXPECT_EQ(found->id, "a");
   EXPECT_EQ(ValueOrDie(store->GetStudy("c"))->request_id, "");
+}
+
+// The key is (owner, request_id): alice's r1, bob's r1 and the tokenless
+// owner ''s r1 are three studies; each owner finds only its own, and a
+// second r1 of alice is ALREADY_EXISTS naming alice's study only.
+TEST_F(StoreTest, RequestIdsOfDifferentOwnersAreIndependent) {
+  auto store = OpenWithModel();
+  StoredStudy none = MakeStudy("st-none", 1);
+  none.request_id = "r1";
+  StoredStudy alice = MakeStudy("st-alice", 2);
+  alice.request_id = "r1";
+  alice.owner = "alice";
+  StoredStudy bob = MakeStudy("st-bob", 3);
+  bob.request_id = "r1";
+  bob.owner = "bob";
+  HEVSIZE_ASSERT_OK(store->InsertStudy(none));
+  HEVSIZE_ASSERT_OK(store->InsertStudy(alice));
+  HEVSIZE_ASSERT_OK(store->InsertStudy(bob));
+  EXPECT_EQ(ValueOrDie(store->FindStudyByRequestId("", "r1"))->id, "st-none");
+  EXPECT_EQ(ValueOrDie(store->FindStudyByRequestId("alice", "r1"))->id, "st-alice");
+  EXPECT_EQ(ValueOrDie(store->FindStudyByRequestId("bob", "r1"))->id, "st-bob");
+  EXPECT_FALSE(ValueOrDie(store->FindStudyByRequestId("carol", "r1")).has_value());
+  EXPECT_FALSE(ValueOrDie(store->FindStudyByRequestId("alice", "r2")).has_value());
+
+  StoredStudy again = MakeStudy("st-alice-2", 4);
+  again.request_id = "r1";
+  again.owner = "alice";
+  const Status s = store->InsertStudy(again);
+  EXPECT_THAT(s, StatusIs(StatusCode::kAlreadyExists, "request_id 'r1' is taken by study 'st-alice'"));
+  EXPECT_FALSE(ValueOrDie(store->GetStudy("st-alice-2")).has_value());
+  EXPECT_EQ(ValueOrDie(store->ListStudies({.page_size = 10})).first.size(), 3u);
 }
 
 // Writes that land in one batch are isolated: the failing ones (duplicate
@@ -1376,7 +1408,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(study->termination, StoredTermination::kConverged) << "v1's short name 'CONVERGED'";
     EXPECT_EQ(study->created_ms, 1700000000050);
     EXPECT_EQ(study->finished_ms, 1700000000900);
-    ASSERT_TRUE(ValueOrDie(store->FindStudyByRequestId("req-v1")).has_value());
+    ASSERT_TRUE(ValueOrDie(store->FindStudyByRequestId("", "req-v1")).has_value());
 
     auto evaluation = ValueOrDie(store->GetEvaluation(key));
     ASSERT_TRUE(evaluation.has_value());
@@ -1427,7 +1459,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(study->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
     EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u) << "user_version after the migration";
 
   // Reopening a migrated file runs no migration again and keeps everything.
   auto store = OpenOrDie();
@@ -1436,7 +1468,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   auto listed = ValueOrDie(store->ListStudies({.page_size = 10}));
   EXPECT_EQ(listed.first.size(), 2u);
   EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u);
 }
 
 // The step that took a file from version 1 to 2, frozen here (see
@@ -1499,7 +1531,104 @@ TEST_F(StoreTest, VersionTwoFileMigratesToThreeKeepingEveryRowWithoutOwners) {
     EXPECT_EQ(ValueOrDie(store->ListStudies({.page_size = 10})).first.size(), 3u);
     EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 4u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u) << "user_version after the migration";
+}
+
+// The steps that took a file from version 2 to 4, frozen here (see
+// kSchemaV1Sql), and rows that a version-4 server wrote: alice's RUNNING
+// study with request id rq-1, an event and an evaluation link.
+constexpr char kSchemaV3AndV4StepsSql[] = R"sql(
+ALTER TABLE studies ADD COLUMN owner TEXT NOT NULL DEFAULT '';
+CREATE INDEX studies_by_owner ON studies(owner, created_ms, id);
+CREATE INDEX evaluations_by_rank ON evaluations((CASE WHEN status = 1 THEN objective ELSE 9e999 END), key);
+DROP INDEX evaluations_by_objective;
+PRAGMA user_version = 4;
+INSERT INTO studies VALUES(
+  'study-alice', 'rq-1', '', 2, 1, 0, 9, 1, 1, 0, 0, 0, 0, '', 0.0, 0.25, 1,
+  '', '', '', 1700000002000, 0, x'0a0161', x'', 'alice');
+INSERT INTO study_evaluations VALUES('study-alice', 0,
+  'b5d4045c3f466fa91fe2cc6abe79232a1a57cdf104f7a26e716e0a1e2789df78', 1);
+INSERT INTO events VALUES('study-alice', 1, x'0803');
+)sql";
+
+// Schema 5 rebuilds the studies table (its request_id UNIQUE becomes the
+// index studies_by_request on (owner, request_id)): every study, event and
+// link stays (dropping the old table cascades nothing), the unfinished
+// studies are still listed for replay, and afterwards bob may use alice's
+// request id while alice may not use hers twice.
+TEST_F(StoreTest, VersionFourFileMigratesToFiveScopingRequestIdsToOwners) {
+  HEVSIZE_ASSERT_OK(ExecuteSqlScript(
+      path_, std::string(kSchemaV1Sql) + kV1Rows + kSchemaV2StepSql + kSchemaV3AndV4StepsSql));
+  ASSERT_EQ(HeaderU32(ReadBytes(path_), 60), 4u) << "the fixture is a version 4 file";
+  {
+    auto store = OpenOrDie();
+    ASSERT_NE(store, nullptr);
+    EXPECT_EQ(ValueOrDie(store->ListStudies({.page_size = 10})).first.size(), 3u);
+    auto v1 = ValueOrDie(store->GetStudy("study-v1"));
+    ASSERT_TRUE(v1.has_value());
+    EXPECT_EQ(v1->request_id, "req-v1");
+    EXPECT_EQ(v1->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
+    EXPECT_EQ(v1->last_sequence, 2);
+    auto alice = ValueOrDie(store->GetStudy("study-alice"));
+    ASSERT_TRUE(alice.has_value());
+    EXPECT_EQ(alice->owner, "alice");
+    EXPECT_EQ(alice->request_id, "rq-1");
+    EXPECT_EQ(alice->spec, std::string("\x0a\x01\x61", 3));
+    EXPECT_EQ(alice->state, StoredStudyState::kRunning);
+    EXPECT_EQ(alice->planned, 9);
+    EXPECT_EQ(alice->created_ms, 1700000002000);
+    EXPECT_EQ(ValueOrDie(store->GetStudy("study-v2"))->request_id, "") << "NULL stays NULL";
+    // No cascade: study-v1's 2 events and link, study-alice's 1 and 1.
+    EXPECT_EQ(ValueOrDie(store->ListEvents("study-v1", 0, 10)).size(), 2u);
+    EXPECT_EQ(ValueOrDie(store->ListEvents("study-alice", 0, 10)).size(), 1u);
+    EXPECT_EQ(ValueOrDie(store->ListEvaluations({.study_id = "study-v1", .page_size = 10})).first.size(), 1u);
+    EXPECT_EQ(ValueOrDie(store->ListEvaluations({.study_id = "study-alice", .page_size = 10})).first.size(), 1u);
+    // Replay at start-up: study-v2 (QUEUED) and study-alice (RUNNING), oldest first.
+    const auto unfinished = ValueOrDie(store->ListUnfinishedStudies());
+    ASSERT_EQ(unfinished.size(), 2u);
+    EXPECT_EQ(unfinished[0].id, "study-v2");
+    EXPECT_EQ(unfinished[1].id, "study-alice");
+    EXPECT_EQ(ValueOrDie(store->FindStudyByRequestId("", "req-v1"))->id, "study-v1");
+    EXPECT_EQ(ValueOrDie(store->FindStudyByRequestId("alice", "rq-1"))->id, "study-alice");
+    EXPECT_FALSE(ValueOrDie(store->FindStudyByRequestId("bob", "rq-1")).has_value());
+
+    StoredStudy bob = MakeStudy("study-bob", 1700000003000);
+    bob.owner = "bob";
+    bob.request_id = "rq-1";
+    HEVSIZE_EXPECT_OK(store->InsertStudy(bob));
+    StoredStudy alice_again = MakeStudy("study-alice-2", 1700000004000);
+    alice_again.owner = "alice";
+    alice_again.request_id = "rq-1";
+    EXPECT_THAT(store->InsertStudy(alice_again),
+                StatusIs(StatusCode::kAlreadyExists, "request_id 'rq-1' is taken by study 'study-alice'"));
+    // Progress still reaches the rebuilt table (its foreign keys too).
+    HEVSIZE_EXPECT_OK(store->UpdateStudy(Progress("study-bob", 1, 1), StoredEvent{1, "e"}));
+    EXPECT_EQ(ValueOrDie(store->ListEvents("study-bob", 0, 10)).size(), 1u);
+    EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
+  }
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u) << "user_version after the migration";
+
+  // The rebuilt table: no UNIQUE column; its four indexes; no dangling key.
+  auto c = sql::Connection::Open(path_, {sql::OpenMode::kReadOnly});
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  {
+    sql::Statement table(**c, "SELECT sql FROM sqlite_schema WHERE type = 'table' AND name = 'studies'");
+    ASSERT_TRUE(table.Step()) << table.status().ToString();
+    EXPECT_FALSE(Contains(table.ColumnText(0), "UNIQUE")) << table.ColumnText(0);
+  }
+  std::map<std::string, std::string> indexes;
+  {
+    sql::Statement q(**c, "SELECT name, sql FROM sqlite_schema WHERE type = 'index' AND tbl_name = 'studies' AND "
+                          "sql IS NOT NULL");
+    while (q.Step()) indexes[q.ColumnText(0)] = q.ColumnText(1);
+  }
+  EXPECT_EQ(indexes.size(), 4u);
+  EXPECT_EQ(indexes["studies_by_request"], "CREATE UNIQUE INDEX studies_by_request ON studies(owner, request_id)");
+  EXPECT_TRUE(indexes.count("studies_by_created") && indexes.count("studies_by_state") &&
+              indexes.count("studies_by_owner"));
+  sql::Statement check(**c, "PRAGMA foreign_key_check");
+  EXPECT_FALSE(check.Step()) << "a row of " << check.ColumnText(0) << " references a missing row";
+  EXPECT_TRUE(check.ok()) << check.status().ToString();
 }
 
 TEST_F(StoreTest, OwnerFilterPagesThroughOneOwnersStudies) {
@@ -1520,14 +1649,14 @@ TEST_F(StoreTest, OwnerFilterPagesThroughOneOwnersStudies) {
   EXPECT_EQ(ids, (std::vector<std::string>{"s6", "s4", "s2", "s0"}));
 }
 
-TEST_F(StoreTest, VersionFiveFileIsRefusedNamingBothVersions) {
+TEST_F(StoreTest, VersionSixFileIsRefusedNamingBothVersions) {
   { auto store = OpenWithModel(); }
-  PatchUserVersion(path_, 5);
+  PatchUserVersion(path_, 6);
   const std::string before = ReadBytes(path_);
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "schema version 5")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 4")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "schema version 6")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 5")) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before) << "the file is left untouched";
 }
 
@@ -1579,7 +1708,7 @@ TEST_F(StoreTest, NewerSchemaIsFailedPreconditionAndTheFileIsUntouched) {
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), "schema version 7")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 4")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 5")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), path_)) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before);
   EXPECT_TRUE(SameTime(MTime(path_), mtime));
