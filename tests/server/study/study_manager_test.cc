@@ -1,0 +1,171 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Unit tests of StudyManager::Submit's request ids (server/study/study_manager.h):
+// an idempotency key scoped to its owner and its spec. The manager is never
+// started, so every submitted study stays QUEUED and nothing is computed:
+// the tests read the store and the queue depth only.
+#include "server/study/study_manager.h"
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "api/convert.h"
+#include "engine/design/study_spec.h"
+#include "engine/powertrain/model_parameters.h"
+#include "server/evaluation/cycle_registry.h"
+#include "server/evaluation/evaluation_cache.h"
+#include "server/store/store.h"
+#include "server/study/study_record.h"
+#include "tests/test_support.h"
+
+namespace hevsize::server {
+namespace {
+
+using ::hevsize::testing::StatusIs;
+
+class StudyManagerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = ::hevsize::testing::MakeTempDir();
+    ASSERT_FALSE(dir_.empty()) << "mkdtemp failed";
+    auto store = Store::Open(dir_ + "/db.sqlite");
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    store_ = std::move(store).value();
+    cache_ = std::make_unique<EvaluationCache>(store_.get(), 1);
+    auto cycles = CycleRegistry::Create(store_.get(), "", engine::DefaultModel().time_step_s);
+    ASSERT_TRUE(cycles.ok()) << cycles.status().ToString();
+    cycles_ = std::move(cycles).value();
+    manager_ = std::make_unique<StudyManager>(store_.get(), cache_.get(), cycles_.get(), StudyManagerOptions{});
+  }
+  void TearDown() override {
+    manager_.reset();
+    cycles_.reset();
+    cache_.reset();
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  // The default spec (the built-in cycle) with `seed`.
+  static engine::StudySpec Spec(std::uint64_t seed = 1) {
+    engine::StudySpec spec;
+    spec.seed = seed;
+    return spec;
+  }
+
+  std::size_t StoredStudies() {
+    auto page = store_->ListStudies({.page_size = 100});
+    EXPECT_TRUE(page.ok()) << page.status().ToString();
+    return page.ok() ? page->first.size() : 0;
+  }
+
+  std::string dir_;
+  std::unique_ptr<Store> store_;
+  std::unique_ptr<EvaluationCache> cache_;
+  std::unique_ptr<CycleRegistry> cycles_;
+  std::unique_ptr<StudyManager> manager_;
+};
+
+TEST_F(StudyManagerTest, SameOwnerIdAndSpecReturnsTheFirstStudy) {
+  const engine::ModelParameters model = engine::DefaultModel();
+  auto first = manager_->Submit("rq-1", Spec(), model, "alice");
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  auto retry = manager_->Submit("rq-1", Spec(), model, "alice");
+  ASSERT_TRUE(retry.ok()) << retry.status().ToString();
+  EXPECT_EQ(retry->id, first->id);
+  EXPECT_EQ(retry->owner, "alice");
+  EXPECT_EQ(retry->request_id, "rq-1");
+  EXPECT_EQ(StoredStudies(), 1u);
+  EXPECT_EQ(manager_->QueueDepth(), 1) << "the retry queued nothing";
+}
+
+TEST_F(StudyManagerTest, SameOwnerAndIdWithADifferentSpecIsAlreadyExistsNamingTheFirstStudy) {
+  const engine::ModelParameters model = engine::DefaultModel();
+  auto first = manager_->Submit("rq-1", Spec(1), model, "alice");
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  const std::string expected = "request_id 'rq-1' was used for study '" + first->id +
+                               "' with a different spec; use a new request id";
+  // Another seed: another spec.
+  EXPECT_THAT(manager_->Submit("rq-1", Spec(2), model, "alice").status(),
+              StatusIs(StatusCode::kAlreadyExists, expected));
+  // The same spec under another model (payload 5000 kg instead of the
+  // default's): the model is part of the stored spec.
+  engine::ModelParameters heavier = model;
+  heavier.vehicle.payload_kg = 5000;
+  ASSERT_NE(heavier.vehicle.payload_kg, model.vehicle.payload_kg);
+  EXPECT_THAT(manager_->Submit("rq-1", Spec(1), heavier, "alice").status(),
+              StatusIs(StatusCode::kAlreadyExists, expected));
+  EXPECT_EQ(StoredStudies(), 1u);
+  EXPECT_EQ(manager_->QueueDepth(), 1);
+}
+
+TEST_F(StudyManagerTest, AnotherOwnersRequestIdIsAnIndependentStudy) {
+  const engine::ModelParameters model = engine::DefaultModel();
+  auto alice = manager_->Submit("rq-1", Spec(1), model, "alice");
+  ASSERT_TRUE(alice.ok()) << alice.status().ToString();
+  // bob's rq-1, with alice's spec and with another: bob's own studies.
+  auto bob = manager_->Submit("rq-1", Spec(1), model, "bob");
+  ASSERT_TRUE(bob.ok()) << bob.status().ToString();
+  EXPECT_NE(bob->id, alice->id);
+  EXPECT_EQ(bob->owner, "bob");
+  auto bob_retry = manager_->Submit("rq-1", Spec(1), model, "bob");
+  ASSERT_TRUE(bob_retry.ok()) << bob_retry.status().ToString();
+  EXPECT_EQ(bob_retry->id, bob->id);
+  // Without tokens the owner is "": a third key space.
+  auto nobody = manager_->Submit("rq-1", Spec(3), model, "");
+  ASSERT_TRUE(nobody.ok()) << nobody.status().ToString();
+  EXPECT_NE(nobody->id, alice->id);
+  EXPECT_NE(nobody->id, bob->id);
+  // bob's conflicting spec names bob's study, never alice's.
+  const Status conflict = manager_->Submit("rq-1", Spec(2), model, "bob").status();
+  EXPECT_THAT(conflict, StatusIs(StatusCode::kAlreadyExists, ::testing::HasSubstr("'" + bob->id + "'")));
+  EXPECT_THAT(conflict.message(), ::testing::Not(::testing::HasSubstr(alice->id)));
+  EXPECT_EQ(StoredStudies(), 3u);
+  EXPECT_EQ(manager_->QueueDepth(), 3);
+}
+
+TEST_F(StudyManagerTest, SubmissionsWithoutARequestIdAreNeverMerged) {
+  const engine::ModelParameters model = engine::DefaultModel();
+  auto a = manager_->Submit("", Spec(), model, "alice");
+  auto b = manager_->Submit("", Spec(), model, "alice");
+  ASSERT_TRUE(a.ok() && b.ok()) << a.status().ToString() << " " << b.status().ToString();
+  EXPECT_NE(a->id, b->id);
+  EXPECT_EQ(StoredStudies(), 2u);
+}
+
+// A study stored by an earlier server: its spec bytes lack max_iterations
+// (0 on the wire, which reads as the default 30), so they differ from this
+// server's bytes of the same spec, yet it is the same spec.
+TEST_F(StudyManagerTest, TheStoredSpecIsComparedAsThisServerReadsIt) {
+  const engine::ModelParameters model = engine::DefaultModel();
+  hevsize::v1::StudySpec old = api::StudySpecToProto(Spec());
+  *old.mutable_model() = api::ModelToProto(model);
+  ASSERT_EQ(old.max_iterations(), 30) << "the default the old bytes leave out";
+  old.clear_max_iterations();
+  StoredStudy row;
+  row.id = "st-old";
+  row.request_id = "rq-old";
+  row.owner = "alice";
+  row.spec = old.SerializeAsString();
+  row.state = StoredStudyState::kSucceeded;
+  row.created_ms = 1;
+  ASSERT_TRUE(store_->InsertStudy(row).ok());
+  ASSERT_NE(row.spec, SerializeSpec(Spec(), model)) << "the bytes differ";
+
+  auto retry = manager_->Submit("rq-old", Spec(), model, "alice");
+  ASSERT_TRUE(retry.ok()) << retry.status().ToString();
+  EXPECT_EQ(retry->id, "st-old");
+  engine::StudySpec fewer = Spec();
+  fewer.max_iterations = 29;
+  EXPECT_THAT(manager_->Submit("rq-old", fewer, model, "alice").status(),
+              StatusIs(StatusCode::kAlreadyExists, "request_id 'rq-old' was used for study 'st-old' with a "
+                                                   "different spec; use a new request id"));
+  EXPECT_EQ(StoredStudies(), 1u);
+  EXPECT_EQ(manager_->QueueDepth(), 0);
+}
+
+}  // namespace
+}  // namespace hevsize::server
