@@ -168,6 +168,25 @@ TEST_F(HevsizeClientTest, ParetoStudyThroughTheServerEqualsTheOfflineFront) {
   EXPECT_EQ(testing::CountSubstring(svg, "class=\"marker optimum\""), 1);
 }
 
+// `submit A --request-id rq-1` then `submit B --request-id rq-1`: B is not
+// silently answered with A's study; the second submit fails naming A's study,
+// and A again is A's study.
+TEST_F(HevsizeClientTest, ARequestIdReusedForAnotherSpecIsAnErrorNamingTheFirstStudy) {
+  const std::string a =
+      WriteFile(dir_, "a.json", R"({"name":"a","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12})");
+  const std::string b = WriteFile(
+      dir_, "b.json", R"({"name":"a","cycles":[{"name":"builtin"}],"doeSize":8,"maxEvaluations":12,"seed":"2"})");
+  std::string out;
+  ASSERT_EQ(Client("submit " + a + " --request-id rq-1", &out), 0) << out;
+  const std::string id = FirstLine(out);
+  ASSERT_FALSE(id.empty());
+  EXPECT_NE(Client("submit " + b + " --request-id rq-1", &out, /*merge=*/true), 0) << out;
+  EXPECT_THAT(out, HasSubstr("request_id 'rq-1' was used for study '" + id +
+                             "' with a different spec; use a new request id"));
+  ASSERT_EQ(Client("submit " + a + " --request-id rq-1", &out), 0) << out;
+  EXPECT_EQ(FirstLine(out), id);
+}
+
 TEST_F(HevsizeClientTest, OldSpecFormatIsANamedError) {
   const std::string old = WriteFile(dir_, "old.json", R"({"name":"x","doe":{"size":8}})");
   std::string err;

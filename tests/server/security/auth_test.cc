@@ -182,11 +182,14 @@ class TokenServerTest : public ::testing::Test {
     return ctx;
   }
 
-  grpc::Status Submit(const std::string& token, v1::Study* study) {
+  grpc::Status Submit(const std::string& token, v1::Study* study, const std::string& request_id = "",
+                      std::uint64_t seed = 1) {
     v1::SubmitStudyRequest req;
     *req.mutable_spec() = testing::SmallSpec();
     req.mutable_spec()->set_doe_size(40);  // long enough to be cancelled while queued or running
     req.mutable_spec()->set_max_iterations(30);
+    req.mutable_spec()->set_seed(seed);
+    req.set_request_id(request_id);
     return server_->stub()->SubmitStudy(As(token).get(), req, study);
   }
 
@@ -297,6 +300,42 @@ TEST_F(TokenServerTest, StudiesRecordTheirOwnerWhoAloneOrAnAdminMayCancel) {
   EXPECT_EQ(cancelled.owner(), "bob");
   EXPECT_TRUE(Cancel(admin_, a1.id(), &cancelled).ok());
   EXPECT_THAT(Cancel(bob_, "no-such-study", &cancelled), StatusIs(grpc::StatusCode::NOT_FOUND));
+}
+
+// A request id is an idempotency key of its owner (the token NAME) and its
+// spec: bob's rq-1 is a study of bob's that he may cancel, never alice's
+// (whose id he is not told); alice's retry of rq-1 is her study; rq-1 with
+// another spec (seed 2) is ALREADY_EXISTS naming her first study.
+TEST_F(TokenServerTest, RequestIdsAreScopedToTheirOwnerAndSpec) {
+  v1::Study alice, bob, retry, other;
+  ASSERT_TRUE(Submit(alice_, &alice, "rq-1").ok());
+  EXPECT_EQ(alice.owner(), "alice");
+  ASSERT_TRUE(Submit(bob_, &bob, "rq-1").ok());
+  EXPECT_NE(bob.id(), alice.id());
+  EXPECT_EQ(bob.owner(), "bob");
+  EXPECT_EQ(bob.request_id(), "rq-1");
+  EXPECT_THAT(bob.DebugString(), Not(HasSubstr(alice.id())));
+
+  ASSERT_TRUE(Submit(alice_, &retry, "rq-1").ok());
+  EXPECT_EQ(retry.id(), alice.id()) << "an idempotent retry";
+  ASSERT_TRUE(Submit(bob_, &retry, "rq-1").ok());
+  EXPECT_EQ(retry.id(), bob.id());
+
+  EXPECT_THAT(Submit(alice_, &other, "rq-1", 2),
+              StatusIs(grpc::StatusCode::ALREADY_EXISTS, "request_id 'rq-1' was used for study '" + alice.id() +
+                                                             "' with a different spec; use a new request id"));
+  const grpc::Status bobs = Submit(bob_, &other, "rq-1", 2);
+  EXPECT_THAT(bobs, StatusIs(grpc::StatusCode::ALREADY_EXISTS, HasSubstr("'" + bob.id() + "'")));
+  EXPECT_THAT(bobs.error_message(), Not(HasSubstr(alice.id())));
+
+  v1::ListStudiesResponse page;
+  ASSERT_TRUE(server_->stub()->ListStudies(As(reader_).get(), {}, &page).ok());
+  EXPECT_EQ(page.studies_size(), 2) << "two studies: alice's and bob's";
+
+  v1::Study cancelled;
+  EXPECT_TRUE(Cancel(bob_, bob.id(), &cancelled).ok()) << "bob cancels his own rq-1";
+  EXPECT_EQ(cancelled.owner(), "bob");
+  EXPECT_TRUE(Cancel(alice_, alice.id(), &cancelled).ok());
 }
 
 TEST(TokenServerStart, ABadTokenFileIsAStartupErrorNamingTheLineNotThePath) {
