@@ -180,7 +180,7 @@ TEST_F(HevsizeClientTest, ARequestIdReusedForAnotherSpecIsAnErrorNamingTheFirstS
   ASSERT_EQ(Client("submit " + a + " --request-id rq-1", &out), 0) << out;
   const std::string id = FirstLine(out);
   ASSERT_FALSE(id.empty());
-  EXPECT_NE(Client("submit " + b + " --request-id rq-1", &out, /*merge=*/true), 0) << out;
+  EXPECT_EQ(Client("submit " + b + " --request-id rq-1", &out, /*merge=*/true), 4) << out;  // kExitServerError
   EXPECT_THAT(out, HasSubstr("request_id 'rq-1' was used for study '" + id +
                              "' with a different spec; use a new request id"));
   ASSERT_EQ(Client("submit " + a + " --request-id rq-1", &out), 0) << out;

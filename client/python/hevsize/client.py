@@ -175,7 +175,9 @@ class Client:
         spec: a StudySpec or its proto3 JSON dict, e.g.
           {"name": "py", "cycles": [{"name": "builtin"}], "doeSize": 8}.
         request_id: makes the call idempotent (<= 128 chars); None: a fresh
-        random id, reused by this call's retries.
+        random id, reused by this call's retries. It is an idempotency key
+        of the caller's token and the spec: the same id with another spec
+        raises RpcError ALREADY_EXISTS naming the first study.
         """
         request = pb.SubmitStudyRequest(request_id=request_id if request_id is not None else str(uuid.uuid4()))
         request.spec.CopyFrom(_message(spec, pb.StudySpec, "spec"))

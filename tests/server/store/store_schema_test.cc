@@ -85,6 +85,53 @@ TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
   EXPECT_TRUE(Contains(std::string(MigrationSql(2)), "ALTER TABLE studies ADD COLUMN owner TEXT NOT NULL DEFAULT '';"));
   EXPECT_TRUE(Contains(std::string(MigrationSql(3)), std::string("CREATE INDEX evaluations_by_rank ON evaluations(") +
                                                          kEvaluationRankSql + ", key);"));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(4)),
+                       "CREATE UNIQUE INDEX studies_by_request ON studies(owner, request_id);"));
+}
+
+// Foreign keys are off during the migration (schema 5 drops the old studies
+// table) and the connection's setting afterwards: on stays on, off stays off.
+TEST_F(StoreSchemaTest, TheMigrationLeavesTheForeignKeySettingAsItFoundIt) {
+  auto c = Open();
+  ASSERT_NE(c, nullptr);
+  auto foreign_keys = [&] {
+    sql::Statement pragma(*c, "PRAGMA foreign_keys");
+    return pragma.Step() ? pragma.ColumnInt(0) : -1;
+  };
+  ASSERT_TRUE(c->Execute("PRAGMA foreign_keys = ON").ok());
+  ASSERT_TRUE(MigrateSchema(*c).ok());
+  EXPECT_EQ(foreign_keys(), 1);
+  EXPECT_EQ(UserVersion(*c), 5);
+
+  auto other = sql::Connection::Open(dir_ + "/other.db", {sql::OpenMode::kReadWriteCreate});
+  ASSERT_TRUE(other.ok()) << other.status().ToString();
+  c = std::move(other).value();
+  ASSERT_TRUE(c->Execute("PRAGMA foreign_keys = OFF").ok());
+  ASSERT_TRUE(MigrateSchema(*c).ok());
+  EXPECT_EQ(foreign_keys(), 0);
+}
+
+// A version-4 file holding an event of a study that does not exist (written
+// with foreign keys off): the migration with them on refuses to commit, names
+// the row and leaves the file at version 4 with the old table.
+TEST_F(StoreSchemaTest, AMigrationThatFailsTheForeignKeyCheckChangesNothing) {
+  auto c = Open();
+  ASSERT_NE(c, nullptr);
+  std::string script;
+  for (int v = 0; v < 4; ++v) script += std::string(MigrationSql(v));
+  ASSERT_TRUE(c->ExecuteScript(script + "PRAGMA user_version = 4;" +
+                               "INSERT INTO events VALUES('st-gone', 1, x'00');")
+                  .ok());
+  ASSERT_TRUE(c->Execute("PRAGMA foreign_keys = ON").ok());
+  const Status s = MigrateSchema(*c);
+  EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
+  EXPECT_TRUE(Contains(s.message(), "migration to schema version 5 failed the foreign key check: row ")) << s.message();
+  EXPECT_TRUE(Contains(s.message(), " of events references a missing row of studies; nothing was changed")) << s.message();
+  EXPECT_EQ(UserVersion(*c), 4);
+  sql::Statement index(*c, "SELECT count(*) FROM sqlite_schema WHERE name = 'studies_by_request'");
+  ASSERT_TRUE(index.Step());
+  EXPECT_EQ(index.ColumnInt(0), 0) << "the step was rolled back";
+  EXPECT_TRUE(c->autocommit());
 }
 
 // The fuel ranking (ListEvaluations with order_by_fuel) is a keyset scan of
