@@ -11,6 +11,7 @@
 #include "engine/design/pareto.h"
 #include "engine/design/study.h"
 #include "api/convert.h"
+#include "api/display.h"
 #include "server/study/study_record.h"
 #include "server/common/clock.h"
 #include "server/evaluation/fingerprint.h"
@@ -36,8 +37,9 @@ StatusOr<StoredStudy> SameRequest(const StoredStudy& existing, const std::string
   if (existing.spec == spec_bytes) return existing;
   const StatusOr<StoredStudySpec> stored = ReadStoredSpec(existing);
   if (stored.ok() && SerializeSpec(stored->spec, stored->model) == spec_bytes) return existing;
-  return Status(StatusCode::kAlreadyExists, "request_id '" + existing.request_id + "' was used for study '" +
-                                                existing.id + "' with a different spec; use a new request id");
+  return Status(StatusCode::kAlreadyExists, "request_id '" + api::DisplayString(existing.request_id) +
+                                                "' was used for study '" + existing.id +
+                                                "' with a different spec; use a new request id");
 }
 
 }  // namespace

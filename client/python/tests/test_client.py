@@ -41,8 +41,14 @@ class ClientTest(unittest.TestCase):
         self.assertEqual(self.submitted.request_id, "py-client-test")
         self.assertEqual(self.submitted.spec.doe_size, 4)
         self.assertEqual(self.submitted.spec.dp.soc_step, 0.01)
-        again = self.client.submit(pb.StudySpec(name="other"), request_id="py-client-test")
+        again = self.client.submit(SPEC, request_id="py-client-test")
         self.assertEqual(again.id, self.submitted.id)
+        # The same request id with another spec names the first study.
+        with self.assertRaises(hevsize.RpcError) as cm:
+            self.client.submit(pb.StudySpec(name="other"), request_id="py-client-test")
+        self.assertEqual(cm.exception.code.name, "ALREADY_EXISTS")
+        self.assertEqual(cm.exception.details, "request_id 'py-client-test' was used for study '%s' with a "
+                         "different spec; use a new request id" % self.submitted.id)
 
     def test_watch_yields_every_event_once_and_ends_with_the_finished_one(self):
         sequences = [e.sequence for e in self.events]
