@@ -38,6 +38,7 @@ nav:
       - Study spec: reference/study-spec.md
       - Drive-cycle CSV: reference/drive-cycle-csv.md
       - Design variables: reference/design-variables.md
+      - Evaluations and trajectory tables: reference/tables.md
       - Model profiles: reference/model-profiles.md
       - Model specification: model-spec.md
       - gRPC API: reference/grpc-api.md

@@ -584,6 +584,8 @@ hevsize::v1::ResponseSurface::Model ModelToProto(engine::ResponseSurface::Model 
   return hevsize::v1::ResponseSurface::MODEL_UNSPECIFIED;
 }
 
+}  // namespace
+
 hevsize::v1::StudyPoint StudyPointToProto(const engine::EvaluationRecord& e) {
   hevsize::v1::StudyPoint p;
   p.set_index(e.index);
@@ -605,6 +607,8 @@ hevsize::v1::StudyPoint StudyPointToProto(const engine::EvaluationRecord& e) {
   p.set_cache_hit(e.dp.cache_hit);
   return p;
 }
+
+namespace {
 
 hevsize::v1::OptimizerIteration IterationToProto(const engine::IterationRecord& it) {
   hevsize::v1::OptimizerIteration p;

@@ -144,6 +144,10 @@ hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const
 hevsize::v1::StudyResult ParetoStudyResultToProto(const engine::StudySpec& spec, const engine::ParetoResult& r,
                                                   const engine::ModelParameters& model);
 
+// One evaluation record of a study as StudyResult.evaluations lists it (a
+// non-finite scaled constraint as 1e300).
+hevsize::v1::StudyPoint StudyPointToProto(const engine::EvaluationRecord& e);
+
 // Constraint checks (engine) to wire values.
 void ChecksToProto(const std::vector<engine::ConstraintCheck>& checks,
                    google::protobuf::RepeatedPtrField<hevsize::v1::ConstraintValue>* out);

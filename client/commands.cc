@@ -178,9 +178,8 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
       ->capture_default_str();
   AddEvaluationFlags(*a, evaluate);
   evaluate->add_option("--trajectory", a->trajectory,
-                       "write the DP trajectory on the first cycle as CSV (time_s,speed_mps,gear,soc,"
-                       "engine_speed_rad_s,engine_torque_nm,motor_torque_nm,brake_torque_nm,battery_power_w,"
-                       "battery_current_a,fuel_rate_g_s)");
+                       "write the DP trajectory on the first cycle as CSV (the trajectory table: stage,time_s,"
+                       "speed_mps,gear,shift,soc,...,fuel_rate_g_s, as hevsize-engine evaluate --trajectory)");
   CLI::App* lookup =
       add("lookup",
           "which designs the cache already holds (never computes); cycles and DP settings must be those of the "
@@ -190,11 +189,12 @@ std::unique_ptr<App> MakeApp(CommandLine* cl) {
   lookup->add_option("--designs-file", a->designs_file, "one SPEC a line, '#' comments");
   AddEvaluationFlags(*a, lookup);
   CLI::App* exp = add("export",
-                      "every evaluation of a study, in evaluation order, as CSV (fuel empty unless OPTIMAL) or with "
+                      "every evaluation of a study, in evaluation order, as CSV (the evaluations table of "
+                      "docs/reference/tables.md; fuel empty unless OPTIMAL) or with "
                       "--json as one ListEvaluationsResponse in proto3 JSON (every page in one); to stdout or FILE "
                       "(written once every page has arrived)",
                       {1, 1, "ID"});
-  exp->add_flag("--csv", cl->csv, "CSV: key,status,mot_tor,...,i0,l_per_100km,fuel_g,cache_hit,compute_s,message");
+  exp->add_flag("--csv", cl->csv, "CSV: mot_tor,...,i0,status,objective,l_per_100km,fuel_g,mass,cost,tco_usd,...,key,cache_hit");
   exp->add_option("--out", cl->out, "the output file; - is stdout")->capture_default_str();
   CLI::App* report = add("report",
                          "the figures of a finished study as DIR/index.html (one self-contained page: inline SVG "

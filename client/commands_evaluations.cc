@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "api/convert.h"
+#include "api/evaluation_table.h"
 #include "api/proto_json.h"
 #include "client/commands.h"
 #include "client/render.h"
@@ -147,7 +148,7 @@ int Session::Evaluate() {
   }
   const int points = e.trajectory_size();
   if (trajectory) {
-    trajectory_out << TrajectoryCsv(e);
+    trajectory_out << api::TrajectoryTableCsv(e.trajectory());
     trajectory_out.close();
     if (!trajectory_out) return BadInput(InvalidArgumentError("--trajectory: write to '" + trajectory_path + "' failed"));
     e.clear_trajectory();  // in the file, not in the printed result
@@ -322,7 +323,13 @@ int Session::Export() {
   if (grpc::Status s = ListAllEvaluations(Arg(0), &all); !s.ok()) return Fail(s);
   std::string text;
   if (csv) {
-    text = EvaluationsToCsv(all);
+    // The study gives the objective and each row's point (phase, iteration,
+    // scaled constraints): the one evaluations table (docs/reference/tables.md).
+    v1::GetStudyRequest get;
+    get.set_id(Arg(0));
+    v1::Study study;
+    if (grpc::Status s = Call(&v1::SizingService::StubInterface::GetStudy, get, &study); !s.ok()) return Fail(s);
+    text = api::EvaluationTableCsv(all, &study);
   } else {
     text = api::MessageToJsonText(combined);
   }

@@ -42,18 +42,6 @@ std::string StripPrefix(const std::string& name, std::string_view prefix, int va
   return name;
 }
 
-std::string CsvField(const std::string& untrusted) {
-  const std::string s = api::DisplayString(untrusted, kMaxShownBytes);  // no control bytes
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  out += '"';
-  return out;
-}
-
 
 // A constraint value: 4 significant digits; the converter sends 1e300 for an
 // unreachable one (e.g. a 0-50 mph time when 50 mph is never reached).
@@ -292,52 +280,6 @@ std::string EvaluationText(const v1::DesignEvaluation& e) {
   out += line("cache hit", e.cache_hit() ? "yes" : "no");
   out += line("compute", FixedDouble(e.compute_s(), 3) + " s");
   if (!e.key().empty()) out += line("key", e.key());
-  return out;
-}
-
-std::string EvaluationsCsvHeader() {
-  std::string h = "key,status";
-  for (const engine::DesignVariableInfo& info : engine::DesignVariableInfos()) h += std::string(",") + info.name;
-  h += ",l_per_100km,fuel_g,cache_hit,compute_s,message\n";
-  return h;
-}
-
-std::string EvaluationCsvRow(const v1::DesignEvaluation& e) {
-  // Appends only: GCC 12 warns falsely (-Wrestrict) on "," + std::string&&.
-  std::string row = CsvField(e.key());
-  auto field = [&row](const std::string& f) {
-    row += ',';
-    row += f;
-  };
-  field(EvaluationStatusName(e.status()));
-  for (double v : api::DesignArrayFromProto(e.design())) field(ShortestDouble(v));
-  const bool optimal = e.status() == v1::EVALUATION_STATUS_OPTIMAL;
-  field(optimal ? ShortestDouble(e.l_per_100km()) : "");
-  field(optimal ? ShortestDouble(e.fuel_g()) : "");
-  field(e.cache_hit() ? "true" : "false");
-  field(ShortestDouble(e.compute_s()));
-  field(CsvField(e.message()));
-  row += '\n';
-  return row;
-}
-
-std::string EvaluationsToCsv(const google::protobuf::RepeatedPtrField<v1::DesignEvaluation>& evaluations) {
-  std::string out = EvaluationsCsvHeader();
-  for (const v1::DesignEvaluation& e : evaluations) out += EvaluationCsvRow(e);
-  return out;
-}
-
-std::string TrajectoryCsv(const v1::DesignEvaluation& e) {
-  std::string out =
-      "time_s,speed_mps,gear,soc,engine_speed_rad_s,engine_torque_nm,motor_torque_nm,brake_torque_nm,"
-      "battery_power_w,battery_current_a,fuel_rate_g_s\n";
-  for (const v1::TrajectoryPoint& t : e.trajectory()) {
-    out += ShortestDouble(t.time_s()) + "," + ShortestDouble(t.speed_mps()) + "," + std::to_string(t.gear()) + "," +
-           ShortestDouble(t.soc()) + "," + ShortestDouble(t.engine_speed_rad_s()) + "," +
-           ShortestDouble(t.engine_torque_nm()) + "," + ShortestDouble(t.motor_torque_nm()) + "," +
-           ShortestDouble(t.brake_torque_nm()) + "," + ShortestDouble(t.battery_power_w()) + "," +
-           ShortestDouble(t.battery_current_a()) + "," + ShortestDouble(t.fuel_rate_g_s()) + "\n";
-  }
   return out;
 }
 

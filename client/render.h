@@ -73,23 +73,6 @@ std::string ParetoFrontText(const hevsize::v1::ParetoFront& front);
 // compute time, key. Ends with '\n'.
 std::string EvaluationText(const hevsize::v1::DesignEvaluation& e);
 
-// The CSV of `export`: the header
-//   key,status,mot_tor,mot_spd,motorp,vdscale,sscale,bat_num,bat_ah,i0,
-//   l_per_100km,fuel_g,cache_hit,compute_s,message
-// and one row per evaluation. Numbers are exact (shortest round-trip form);
-// l_per_100km and fuel_g are empty unless the status is OPTIMAL (the proto
-// leaves them 0); cache_hit is true/false; fields are quoted per RFC 4180
-// when they hold a comma, a quote or a line break. Lines end with '\n'.
-std::string EvaluationsCsvHeader();
-std::string EvaluationCsvRow(const hevsize::v1::DesignEvaluation& e);
-std::string EvaluationsToCsv(const google::protobuf::RepeatedPtrField<hevsize::v1::DesignEvaluation>& evaluations);
-
-// The trajectory CSV of `evaluate --trajectory`: the header
-//   time_s,speed_mps,gear,soc,engine_speed_rad_s,engine_torque_nm,
-//   motor_torque_nm,brake_torque_nm,battery_power_w,battery_current_a,fuel_rate_g_s
-// and one row per point, exact numbers.
-std::string TrajectoryCsv(const hevsize::v1::DesignEvaluation& e);
-
 // The table of `cycles`: name, source, samples, duration, distance,
 // max/mean speed.
 std::string CyclesTable(const hevsize::v1::ListCyclesResponse& r);

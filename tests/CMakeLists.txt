@@ -174,6 +174,18 @@ endif()
 
 # ---- api: the proto <-> engine seam and proto3 JSON (no server) ----
 hevsize_add_gtests(api ${CMAKE_CURRENT_SOURCE_DIR}/api LIBS hevsize_api hevsize_test_support)
+# The one evaluations table and trajectory table as the four sources write
+# them (engine CSV, hevsize export, the dashboard's endpoint, to_pandas()):
+# Python, with the client's stubs (client/python/CMakeLists.txt).
+if(HEVSIZE_PYTHON3 AND HEVSIZE_GRPC_PYTHON_PLUGIN)
+  add_test(NAME api_evaluation_table_sources
+    COMMAND ${CMAKE_COMMAND} -E env
+            "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/client/python"
+            "HEVSIZE_SERVER_BIN=$<TARGET_FILE:hevsize-server>" "HEVSIZE_CLIENT_BIN=$<TARGET_FILE:hevsize>"
+            "HEVSIZE_ENGINE_BIN=$<TARGET_FILE:hevsize-engine>" PYTHONDONTWRITEBYTECODE=1
+            ${HEVSIZE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/api/evaluation_table_sources_test.py -v)
+  set_tests_properties(api_evaluation_table_sources PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
 
 # ---- figures: the SVG figures and the report page (no server) ----
 hevsize_add_gtests(figures ${CMAKE_CURRENT_SOURCE_DIR}/figures LIBS hevsize_figures hevsize_test_support)

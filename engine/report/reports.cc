@@ -307,41 +307,4 @@ Json DpResultToJson(const engine::DpResult& r) {
   return j;
 }
 
-std::string TrajectoryCsv(const engine::DpTrajectory& t) {
-  std::ostringstream out;
-  out << "stage,time_s,speed_mps,gear,shift,soc,input_speed_rad_s,input_torque_nm,engine_speed_rad_s,"
-         "engine_torque_nm,motor_torque_nm,brake_torque_nm,battery_power_w,battery_current_a,fuel_rate_g_s\n";
-  for (int k = 0; k < t.size(); ++k) {
-    out << k << ',' << ShortestDouble(t.time_s[k]) << ',' << ShortestDouble(t.speed_mps[k]) << ',' << t.gear[k]
-        << ',' << t.shift[k] << ',' << ShortestDouble(t.soc[k]) << ',' << ShortestDouble(t.input_speed_rad_s[k])
-        << ',' << ShortestDouble(t.input_torque_nm[k]) << ',' << ShortestDouble(t.engine_speed_rad_s[k]) << ','
-        << ShortestDouble(t.engine_torque_nm[k]) << ',' << ShortestDouble(t.motor_torque_nm[k]) << ','
-        << ShortestDouble(t.brake_torque_nm[k]) << ',' << ShortestDouble(t.battery_power_w[k]) << ','
-        << ShortestDouble(t.battery_current_a[k]) << ',' << ShortestDouble(t.fuel_rate_g_s[k]) << '\n';
-  }
-  return out.str();
-}
-
-std::string StudyEvaluationsCsv(const engine::StudyResult& r) {
-  std::ostringstream csv;
-  csv << "index,phase,iteration,line_search,gradient_point";
-  for (const auto& info : engine::DesignVariableInfos()) csv << ',' << info.name;
-  csv << ",performance_ok,dp_run,feasible,cache_hit,l_per_100km,fuel_g,c_doh,c_top_speed,c_accel,c_grade,c_cycle,"
-         "violations\n";
-  for (const engine::EvaluationRecord& e : r.evaluations) {
-    csv << e.index << ',' << engine::StudyPhaseName(e.phase) << ',' << e.iteration << ',' << e.line_search << ','
-        << e.gradient_point;
-    for (double v : e.design.ToArray()) csv << ',' << ShortestDouble(v);
-    csv << ',' << e.performance_ok << ',' << e.dp_run << ',' << e.feasible << ',' << e.dp.cache_hit << ','
-        << (e.feasible ? ShortestDouble(e.objective) : "") << ',' << (e.feasible ? ShortestDouble(e.dp.fuel_g) : "");
-    for (double c : e.constraints) csv << ',' << ShortestDouble(c);
-    std::string v = e.violations;
-    for (char& ch : v) {
-      if (ch == '"') ch = '\'';
-    }
-    csv << ",\"" << v << "\"\n";
-  }
-  return csv.str();
-}
-
 }  // namespace hevsize::report

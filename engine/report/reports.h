@@ -57,21 +57,6 @@ std::string ParetoTable(const engine::StudyResult& r, int rows);
 // backward_s, forward_s, memory_mb.
 Json DpResultToJson(const engine::DpResult& r);
 
-// The per-stage trajectory as CSV: the header
-//   stage,time_s,speed_mps,gear,shift,soc,input_speed_rad_s,input_torque_nm,
-//   engine_speed_rad_s,engine_torque_nm,motor_torque_nm,brake_torque_nm,
-//   battery_power_w,battery_current_a,fuel_rate_g_s
-// and one row per stage, numbers in shortest round-trip form, '\n' line ends.
-std::string TrajectoryCsv(const engine::DpTrajectory& t);
-
-// Every evaluation of a study as CSV (`study --out DIR`/evaluations.csv): the
-// header index,phase,iteration,line_search,gradient_point,<the 8 variables>,
-// performance_ok,dp_run,feasible,cache_hit,l_per_100km,fuel_g,c_doh,
-// c_top_speed,c_accel,c_grade,c_cycle,violations and one row per evaluation;
-// l_per_100km and fuel_g are empty unless feasible; violations is quoted
-// (its double quotes become single quotes).
-std::string StudyEvaluationsCsv(const engine::StudyResult& r);
-
 }  // namespace hevsize::report
 
 #endif  // HEVSIZE_ENGINE_REPORT_REPORTS_H_

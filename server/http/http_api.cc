@@ -8,6 +8,7 @@
 
 #include "api/convert.h"
 #include "api/display.h"
+#include "api/evaluation_table.h"
 #include "api/proto_json.h"
 #include "engine/common/json.h"
 #include "figures/figures.h"
@@ -163,6 +164,11 @@ HttpReply DashboardApi::Get(const std::string& path, const QueryParams& params, 
     s = GetStudy(parts[1], params, &json);
   } else if (parts.size() == 3 && parts[0] == "studies" && parts[2] == "evaluations") {
     s = ListEvaluations(parts[1], params, &json);
+  } else if (parts.size() == 3 && parts[0] == "studies" && parts[2] == "evaluations.csv") {
+    HttpReply r;
+    s = EvaluationTable(parts[1], params, &r.body);
+    r.content_type = "text/csv; charset=utf-8";
+    if (s.ok()) return r;
   } else if (parts.size() == 4 && parts[0] == "studies" && parts[2] == "figures") {
     HttpReply r;
     s = figures_->StudyFigure(parts[1], parts[3], params, &r);
@@ -233,6 +239,14 @@ grpc::Status DashboardApi::GetStudy(const std::string& id, const QueryParams& pa
 }
 
 grpc::Status DashboardApi::ListEvaluations(const std::string& id, const QueryParams& params, std::string* json) {
+  hevsize::v1::ListEvaluationsResponse resp;
+  grpc::Status s = ListEvaluationsPage(id, params, &resp);
+  if (s.ok()) *json = api::MessageToJsonText(resp);
+  return s;
+}
+
+grpc::Status DashboardApi::ListEvaluationsPage(const std::string& id, const QueryParams& params,
+                                               hevsize::v1::ListEvaluationsResponse* resp) {
   if (grpc::Status s = CheckKnownParams(params, "page_size,page_token,feasible_only,order_by_fuel"); !s.ok()) return s;
   hevsize::v1::ListEvaluationsRequest req;
   req.set_study_id(id);
@@ -246,10 +260,19 @@ grpc::Status DashboardApi::ListEvaluations(const std::string& id, const QueryPar
   req.set_order_by_fuel(order_by_fuel);
   if (auto it = params.find("page_token"); it != params.end()) req.set_page_token(it->second);
   grpc::ServerContext context;
-  hevsize::v1::ListEvaluationsResponse resp;
-  grpc::Status s = service_->ListEvaluations(&context, &req, &resp);
-  if (s.ok()) *json = api::MessageToJsonText(resp);
-  return s;
+  return service_->ListEvaluations(&context, &req, resp);
+}
+
+grpc::Status DashboardApi::EvaluationTable(const std::string& id, const QueryParams& params, std::string* csv) {
+  hevsize::v1::ListEvaluationsResponse page;
+  if (grpc::Status s = ListEvaluationsPage(id, params, &page); !s.ok()) return s;
+  grpc::ServerContext context;
+  hevsize::v1::GetStudyRequest req;
+  req.set_id(id);
+  hevsize::v1::Study study;
+  if (grpc::Status s = service_->GetStudy(&context, &req, &study); !s.ok()) return s;
+  *csv = api::EvaluationTableCsv(page.evaluations(), &study);
+  return grpc::Status::OK;
 }
 
 grpc::Status DashboardApi::ResolveDesign(const std::string& id, const std::string& which,

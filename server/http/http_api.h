@@ -14,6 +14,10 @@
 //       the study: the page reads those through the figures)
 //   GET /api/v1/studies/{id}/evaluations    ListEvaluationsResponse (ListEvaluations, study_id = id)
 //       ?page_size=N&page_token=T&feasible_only=true|false&order_by_fuel=true|false
+//   GET /api/v1/studies/{id}/evaluations.csv   the same page as the evaluations
+//       table (text/csv; api/evaluation_table.h, docs/reference/tables.md):
+//       the study's objective and each row's point (phase, iteration, scaled
+//       constraints) from GetStudy; the dashboard's evaluation table
 //   GET /api/v1/studies/{id}/designs/{which}   DesignEvaluation with its trajectory
 //       which = baseline | optimum | KEY (64 hex digits of a stored evaluation)
 //       (EvaluateDesign with include_trajectory on the study's model, first
@@ -114,6 +118,10 @@ class DashboardApi {
   grpc::Status ListStudies(const QueryParams& params, std::string* json);
   grpc::Status GetStudy(const std::string& id, const QueryParams& params, std::string* json);
   grpc::Status ListEvaluations(const std::string& id, const QueryParams& params, std::string* json);
+  grpc::Status ListEvaluationsPage(const std::string& id, const QueryParams& params,
+                                   hevsize::v1::ListEvaluationsResponse* resp);
+  // The page of ListEvaluations as the evaluations table (CSV).
+  grpc::Status EvaluationTable(const std::string& id, const QueryParams& params, std::string* csv);
   // The study's spec, and the evaluation with its trajectory of design
   // `which` (see the file comment) and a label for its figures.
   grpc::Status ResolveDesign(const std::string& id, const std::string& which, hevsize::v1::StudySpec* spec,

@@ -18,6 +18,7 @@
 #include "engine/powertrain/powertrain.h"
 #include "api/convert.h"
 #include "api/display.h"
+#include "api/evaluation_table.h"
 #include "engine/common/log.h"
 #include "engine/common/version.h"
 #include "server/rpc/rpc_status.h"
@@ -111,7 +112,9 @@ void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation*
   p->set_fuel_g(e.fuel_g);
   p->set_compute_s(e.compute_s);
   if (e.status == StoredEvaluationStatus::kPerformanceInfeasible) p->set_violations(e.message);
-  for (const engine::CycleFuel& c : StoredToOutcome(e).cycles) *p->add_cycles() = api::CycleFuelToProto(c);
+  const engine::DpOutcome outcome = StoredToOutcome(e);
+  if (e.status == StoredEvaluationStatus::kOptimal) p->set_grid_error_estimate_g(outcome.grid_error_estimate_g);
+  for (const engine::CycleFuel& c : outcome.cycles) *p->add_cycles() = api::CycleFuelToProto(c);
 }
 
 // EvaluationToProto, and the mass and cost of the row's design under `model`
@@ -432,21 +435,7 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
     // Solved on the worker pool with single flight (never on this thread).
     auto r = cache_->SolveTrajectory(*ctx, *design, gone);
     if (!r.ok()) return r.status().code() == StatusCode::kCancelled ? GoneStatus(call) : ToGrpc(r.status());
-    const engine::DpTrajectory& t = (*r)->trajectory;
-    for (int k = 0; k < t.size(); ++k) {
-      hevsize::v1::TrajectoryPoint* p = resp->add_trajectory();
-      p->set_time_s(t.time_s[k]);
-      p->set_speed_mps(t.speed_mps[k]);
-      p->set_gear(t.gear[k]);
-      p->set_soc(t.soc[k]);
-      p->set_engine_speed_rad_s(t.engine_speed_rad_s[k]);
-      p->set_engine_torque_nm(t.engine_torque_nm[k]);
-      p->set_motor_torque_nm(t.motor_torque_nm[k]);
-      p->set_brake_torque_nm(t.brake_torque_nm[k]);
-      p->set_battery_power_w(t.battery_power_w[k]);
-      p->set_battery_current_a(t.battery_current_a[k]);
-      p->set_fuel_rate_g_s(t.fuel_rate_g_s[k]);
-    }
+    api::TrajectoryToProto((*r)->trajectory, resp->mutable_trajectory());
   }
   return grpc::Status::OK;
 }

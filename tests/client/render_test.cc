@@ -120,52 +120,6 @@ v1::ListEvaluationsResponse HandMadeResponse() {
   return r;
 }
 
-TEST(EvaluationsToCsv, HeaderAndRows) {
-  const std::string csv = EvaluationsToCsv(HandMadeResponse().evaluations());
-  EXPECT_EQ(csv,
-            "key,status,mot_tor,mot_spd,motorp,vdscale,sscale,bat_num,bat_ah,i0,l_per_100km,fuel_g,cache_hit,"
-            "compute_s,message\n"
-            "ab12,OPTIMAL,1.63,1,0.883,1.05,1,1.26,0.5,3.3,28.934,3571.25,true,0.1,\n"
-            "cd34,PERFORMANCE_INFEASIBLE,0.3,0.9,0.5,0.7,0.9,0.5,0.5,2,,,false,0.002,"
-            "\"top_speed_mph = 41.2 < 50, \"\"slow\"\"\"\n");
-}
-
-TEST(EvaluationsToCsv, EmptyIsTheHeaderOnly) {
-  EXPECT_EQ(EvaluationsToCsv({}), EvaluationsCsvHeader());
-  const std::string header = EvaluationsCsvHeader();
-  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 14);
-}
-
-TEST(EvaluationsToCsv, NumbersAreExact) {
-  v1::DesignEvaluation e;
-  e.set_status(v1::EVALUATION_STATUS_OPTIMAL);
-  e.mutable_design()->set_mot_tor(0.1 + 0.2);  // 0.30000000000000004
-  e.set_l_per_100km(1.0 / 3.0);
-  const std::string row = EvaluationCsvRow(e);
-  EXPECT_THAT(row, HasSubstr(",0.30000000000000004,"));
-  EXPECT_THAT(row, HasSubstr(",0.3333333333333333,"));
-}
-
-TEST(TrajectoryCsv, HeaderAndOneRow) {
-  v1::DesignEvaluation e;
-  v1::TrajectoryPoint* t = e.add_trajectory();
-  t->set_time_s(1);
-  t->set_speed_mps(2.5);
-  t->set_gear(3);
-  t->set_soc(0.6);
-  t->set_engine_speed_rad_s(100);
-  t->set_engine_torque_nm(200);
-  t->set_motor_torque_nm(-50);
-  t->set_brake_torque_nm(0);
-  t->set_battery_power_w(-1000);
-  t->set_battery_current_a(-3.5);
-  t->set_fuel_rate_g_s(1.25);
-  EXPECT_EQ(TrajectoryCsv(e),
-            "time_s,speed_mps,gear,soc,engine_speed_rad_s,engine_torque_nm,motor_torque_nm,brake_torque_nm,"
-            "battery_power_w,battery_current_a,fuel_rate_g_s\n"
-            "1,2.5,3,0.6,100,200,-50,0,-1000,-3.5,1.25\n");
-}
-
 // ---------------------------------------------------------------------------
 // Text and JSON
 

@@ -152,7 +152,7 @@ void AddEvaluateCommand(CLI::App* app, Parsed* p) {
   AddModelFlags(eval, &p->evaluate.model);
   AddDpFlags(eval, &p->evaluate.dp);
   AddSpanFlag(eval, &p->evaluate.dp);
-  eval->add_option("--trajectory", p->evaluate.trajectory, "write the DP trajectory as CSV to this file");
+  eval->add_option("--trajectory", p->evaluate.trajectory, "write the DP trajectory as CSV to this file (the trajectory table, as hevsize evaluate --trajectory)");
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
   eval->add_flag("--error-estimate,!--no-error-estimate", p->evaluate.error_estimate,
                  "estimate the fuel's grid error by a second solve at twice --soc-step (default on; about +50 % time)");

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "api/evaluation_table.h"
 #include "engine/common/format.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
@@ -70,7 +71,9 @@ int RunEvaluate(const EvaluateArgs& a) {
       const std::string& path = a.trajectory;
       std::ofstream out(path);
       if (!out) return Fail(InvalidArgumentError("--trajectory: cannot write '" + path + "'"));
-      out << TrajectoryCsv(dp.trajectory);
+      google::protobuf::RepeatedPtrField<hevsize::v1::TrajectoryPoint> points;
+      api::TrajectoryToProto(dp.trajectory, &points);
+      out << api::TrajectoryTableCsv(points);
       if (!out) return Fail(InvalidArgumentError("--trajectory: write to '" + path + "' failed"));
     }
   }

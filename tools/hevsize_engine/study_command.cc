@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "api/convert.h"
+#include "api/evaluation_table.h"
 #include "api/proto_json.h"
 #include "engine/common/format.h"
 #include "engine/design/evaluator.h"
@@ -71,7 +72,7 @@ Status WriteOutDir(const std::string& dir, const engine::StudySpec& spec, const 
   }
   std::ofstream csv(dir + "/evaluations.csv");
   if (!csv) return InvalidArgumentError("--out: cannot write " + dir + "/evaluations.csv");
-  csv << StudyEvaluationsCsv(r);
+  csv << api::StudyEvaluationTableCsv(spec, r, params);
   std::ofstream js(dir + "/result.json");
   js << api::MessageToJsonText(api::StudyResultToProto(spec, r, params));
   if (!csv || !js) return InvalidArgumentError("--out: write to " + dir + " failed");

@@ -28,6 +28,8 @@ from hevsize.client import (  # noqa: E402
     Evaluations,
     Lookup,
     RpcError,
+    TRAJECTORY_COLUMNS,
+    trajectory_to_pandas,
 )
 from hevsize.plots import (  # noqa: E402
     plot_cost_front,
@@ -45,6 +47,8 @@ __all__ = [
     "Client",
     "Evaluations",
     "RpcError",
+    "TRAJECTORY_COLUMNS",
+    "trajectory_to_pandas",
     "plot_cost_front",
     "plot_drive_cycle",
     "plot_effects_pareto",

@@ -38,15 +38,20 @@ DESIGN_VARIABLES = ("mot_tor", "mot_spd", "motorp", "vdscale", "sscale", "bat_nu
 BASELINE_DESIGN = {"mot_tor": 1.0, "mot_spd": 1.0, "motorp": 1.0, "vdscale": 1.0, "sscale": 1.0,
                    "bat_num": 1.0, "bat_ah": 1.0, "i0": 4.769}
 
-# Columns of Evaluations.to_pandas(), in order: BASE_COLUMNS always, then
-# MASS_COLUMNS and COST_COLUMNS when any listed evaluation carries them
-# (EvaluateDesign and LookupDesigns answers and a study's ListEvaluations rows
-# do; the listing of all stored rows, of any model, does not).
-BASE_COLUMNS = ("key", "status") + DESIGN_VARIABLES + ("l_per_100km", "fuel_g", "cache_hit", "compute_s",
-                                                         "violations")
+# The one evaluations table (docs/reference/tables.md): the columns of
+# Evaluations.to_pandas(), in order. It mirrors api::EvaluationColumns()
+# (api/evaluation_table.h), which `hevsize export --csv`, `hevsize-engine
+# study --out` and the dashboard write; a CTest compares them.
 MASS_COLUMNS = ("vehicle_mass_kg", "battery_kg", "motor_kg", "inverter_kg", "engine_kg")
-COST_COLUMNS = ("battery_usd", "motor_usd", "engine_usd", "retail_usd", "fuel_cost_usd", "tco_usd")
-EVALUATION_COLUMNS = BASE_COLUMNS + MASS_COLUMNS + COST_COLUMNS
+COST_COLUMNS = ("battery_usd", "motor_usd", "engine_usd", "retail_usd", "tco_usd", "fuel_cost_usd")
+CONSTRAINT_COLUMNS = ("c_doh", "c_top_speed", "c_accel", "c_grade", "c_cycle")
+EVALUATION_COLUMNS = (DESIGN_VARIABLES + ("status", "objective", "l_per_100km", "fuel_g") + MASS_COLUMNS +
+                      COST_COLUMNS + CONSTRAINT_COLUMNS + ("violations", "phase", "iteration", "grid_error_g", "key",
+                                                            "cache_hit"))
+# The one trajectory table (api::TrajectoryColumns()): trajectory_to_pandas().
+TRAJECTORY_COLUMNS = ("stage", "time_s", "speed_mps", "gear", "shift", "soc", "input_speed_rad_s", "input_torque_nm",
+                      "engine_speed_rad_s", "engine_torque_nm", "motor_torque_nm", "brake_torque_nm",
+                      "battery_power_w", "battery_current_a", "fuel_rate_g_s")
 
 _UNARY_TRIES = 3
 _RETRY_DELAYS_S = (0.5, 1.0)
@@ -361,40 +366,33 @@ class Evaluations:
         return list(self._fetch())
 
     def to_pandas(self):
-        """One row per evaluation, in listing order. Columns:
-
-          key          the cache key (hex)
-          status       EvaluationStatus name (EVALUATION_STATUS_OPTIMAL, ..._PERFORMANCE_INFEASIBLE,
-                       ..._DP_INFEASIBLE, ..._FAILED)
-          mot_tor .. i0  the 8 design variables (scales; i0 the final-drive ratio)
-          l_per_100km  weighted fuel [L/100 km]; NaN unless OPTIMAL
-          fuel_g       weighted fuel [g]; NaN unless OPTIMAL
-          cache_hit    answered from the store (bool); compute_s  DP time [s]
-          violations   "; "-joined failed constraints ("" when none)
-        and, when any listed evaluation carries them (DesignEvaluation's
-        vehicle_mass_kg / component_mass and cost; NaN in rows without them):
-          vehicle_mass_kg, battery_kg, motor_kg, inverter_kg, engine_kg   mass M [kg], dM by component [kg]
-          battery_usd, motor_usd, engine_usd, retail_usd, fuel_cost_usd, tco_usd
-                       component, retail, lifetime fuel cost and TCO [$]; the last two NaN unless OPTIMAL
+        """One row per evaluation, in listing order, the columns EVALUATION_COLUMNS
+        (docs/reference/tables.md): the 8 design variables, status, objective,
+        l_per_100km, fuel_g, mass, cost, TCO, the scaled constraints,
+        violations, phase, iteration, grid_error_g, key, cache_hit. A missing
+        number is NaN, a missing text "" (as the CSV tables' empty cells). A
+        study's listing fetches the study (GetStudy) for its objective and
+        each row's point: phase, iteration, scaled constraints.
         """
         import pandas as pd
 
         items = self._fetch()
-        columns = list(BASE_COLUMNS)
-        if any(_has_mass(e) for e in items):
-            columns += MASS_COLUMNS
-        if any(e.HasField("cost") for e in items):
-            columns += COST_COLUMNS
-        rows = [evaluation_row(e) for e in items]
-        return pd.DataFrame.from_records(rows, columns=columns)
+        points, objective = {}, pb.STUDY_OBJECTIVE_UNSPECIFIED
+        if self._request.study_id:
+            study = self._client.get(self._request.study_id)
+            objective = study.spec.objective
+            for p in study.result.evaluations:
+                points.setdefault(_design_key(p.design), p)
+        rows = [evaluation_row(e, points.get(_design_key(e.design)), objective) for e in items]
+        return pd.DataFrame.from_records(rows, columns=list(EVALUATION_COLUMNS))
 
 
 class Lookup:
     """A LookupDesigns answer: found[i] and evaluations[i] for designs[i].
 
     to_pandas() is a DataFrame with one row per design, the columns
-    BASE_COLUMNS, then "found", then MASS_COLUMNS and COST_COLUMNS (the
-    server sets them for every design; a missing design has NaN fuel and TCO).
+    EVALUATION_COLUMNS, then "found" (the server sets the mass and cost for
+    every design; a missing design has NaN fuel and TCO).
     """
 
     def __init__(self, found, evaluations):
@@ -412,31 +410,63 @@ class Lookup:
             row = evaluation_row(e)
             row["found"] = bool(f)
             rows.append(row)
-        columns = list(BASE_COLUMNS) + ["found"] + list(MASS_COLUMNS) + list(COST_COLUMNS)
+        columns = list(EVALUATION_COLUMNS) + ["found"]
         return pd.DataFrame.from_records(rows, columns=columns)
 
 
-def evaluation_row(e):
-    """A DesignEvaluation as a dict over EVALUATION_COLUMNS; the mass and cost
-    columns are NaN when the message does not carry them."""
+def _design_key(d):
+    return tuple(getattr(d, v) for v in DESIGN_VARIABLES)
+
+
+def _number(v):
+    return math.inf if v >= 1e299 else -math.inf if v <= -1e299 else v
+
+
+def evaluation_row(e, point=None, objective=pb.STUDY_OBJECTIVE_UNSPECIFIED):
+    """A DesignEvaluation as a dict over EVALUATION_COLUMNS, as
+    api::EvaluationTableCells: `point` (a StudyPoint) gives phase, iteration,
+    the scaled constraints, violations and cache_hit; `objective` (the study's
+    StudyObjective) picks the objective column (tco_usd for TCO, else
+    l_per_100km). NaN / "" where the message carries no value."""
     optimal = e.status == pb.EVALUATION_STATUS_OPTIMAL
+    cost = e.HasField("cost")
+    mass = e.HasField("component_mass") or e.vehicle_mass_kg != 0
     nan = float("nan")
-    row = {"key": e.key, "status": pb.EvaluationStatus.Name(e.status)}
-    for v in DESIGN_VARIABLES:
-        row[v] = getattr(e.design, v)
-    row.update(l_per_100km=e.l_per_100km if optimal else nan, fuel_g=e.fuel_g if optimal else nan,
-               cache_hit=e.cache_hit, compute_s=e.compute_s, violations=e.violations)
-    mass = _has_mass(e)
+    row = {v: getattr(e.design, v) for v in DESIGN_VARIABLES}
+    row["status"] = pb.EvaluationStatus.Name(e.status)
+    if objective == pb.STUDY_OBJECTIVE_TCO:
+        row["objective"] = e.tco_usd if optimal and cost else nan
+    else:
+        row["objective"] = e.l_per_100km if optimal else nan
+    row.update(l_per_100km=e.l_per_100km if optimal else nan, fuel_g=e.fuel_g if optimal else nan)
     row["vehicle_mass_kg"] = e.vehicle_mass_kg if mass else nan
     for f in MASS_COLUMNS[1:]:
         row[f] = getattr(e.component_mass, f) if mass else nan
-    cost = e.HasField("cost")
     for f in ("battery_usd", "motor_usd", "engine_usd", "retail_usd"):
         row[f] = getattr(e.cost, f) if cost else nan
-    row["fuel_cost_usd"] = e.fuel_cost_usd if optimal and cost else nan
     row["tco_usd"] = e.tco_usd if optimal and cost else nan
+    row["fuel_cost_usd"] = e.fuel_cost_usd if optimal and cost else nan
+    for i, f in enumerate(CONSTRAINT_COLUMNS):
+        row[f] = _number(point.scaled_constraints[i]) if point is not None and i < len(point.scaled_constraints) else nan
+    row["violations"] = point.violations if point is not None else e.violations
+    row["phase"] = pb.StudyPhase.Name(point.phase) if point is not None else ""
+    row["iteration"] = point.iteration if point is not None else nan
+    row["grid_error_g"] = e.grid_error_estimate_g if optimal else nan
+    row["key"] = e.key
+    row["cache_hit"] = point.cache_hit if point is not None else e.cache_hit
     return row
 
 
-def _has_mass(e):
-    return e.HasField("component_mass") or e.vehicle_mass_kg != 0
+def trajectory_to_pandas(evaluation):
+    """The trajectory of a DesignEvaluation (evaluate(include_trajectory=True))
+    as a DataFrame with the columns TRAJECTORY_COLUMNS, one row per stage (the
+    table `hevsize evaluate --trajectory` writes)."""
+    import pandas as pd
+
+    rows = []
+    for k, t in enumerate(evaluation.trajectory):
+        row = {"stage": k}
+        for f in TRAJECTORY_COLUMNS[1:]:
+            row[f] = getattr(t, f)
+        rows.append(row)
+    return pd.DataFrame.from_records(rows, columns=list(TRAJECTORY_COLUMNS))

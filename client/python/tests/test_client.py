@@ -13,7 +13,7 @@ import server_fixture  # noqa: E402
 server_fixture.skip_unless_packages()
 
 import hevsize  # noqa: E402
-from hevsize.client import BASE_COLUMNS, COST_COLUMNS, MASS_COLUMNS  # noqa: E402
+from hevsize.client import EVALUATION_COLUMNS, TRAJECTORY_COLUMNS  # noqa: E402
 from hevsize.v1 import design_pb2, sizing_service_pb2 as pb  # noqa: E402
 
 # The brief's small study: all 8 variables free, 4 DOE points, SOC step 0.01
@@ -73,12 +73,12 @@ class ClientTest(unittest.TestCase):
         df = self.client.evaluations(self.submitted.id).to_pandas()
         self.assertEqual(len(df), DESIGNS)
         self.assertTrue(df["key"].is_unique)
-        columns = list(df.columns)
-        self.assertEqual(columns[:len(BASE_COLUMNS)], list(BASE_COLUMNS))
-        rest = columns[len(BASE_COLUMNS):]
-        # A study's rows carry their mass and cost (the study's model and prices).
-        self.assertEqual(rest, list(MASS_COLUMNS + COST_COLUMNS))
-        self.assertEqual(len(BASE_COLUMNS), 2 + 8 + 5)
+        self.assertEqual(list(df.columns), list(EVALUATION_COLUMNS))
+        # A study's rows carry their mass and cost (the study's model and
+        # prices) and their points' phase: the baseline's first.
+        self.assertFalse(df["vehicle_mass_kg"].isna().any())
+        self.assertFalse(df["retail_usd"].isna().any())
+        self.assertEqual(df.iloc[0]["phase"], "STUDY_PHASE_BASELINE")
         # Evaluation order: the baseline first, with the study's baseline figures.
         first = df.iloc[0]
         for name, value in hevsize.BASELINE_DESIGN.items():
@@ -116,6 +116,9 @@ class ClientTest(unittest.TestCase):
         self.assertEqual(e.l_per_100km, self.study.baseline.l_per_100km)
         self.assertEqual(e.design.i0, 4.769)
         self.assertGreater(len(e.trajectory), 100)
+        stages = hevsize.trajectory_to_pandas(e)
+        self.assertEqual(list(stages.columns), list(TRAJECTORY_COLUMNS))
+        self.assertEqual(list(stages["stage"][:3]), [0, 1, 2])
         self.assertGreater(e.vehicle_mass_kg, 16000 - 1000)
         self.assertGreater(e.cost.retail_usd, 0)
         self.assertEqual([c.cycle for c in e.cycles], ["builtin"])
@@ -139,7 +142,7 @@ class ClientTest(unittest.TestCase):
         found = self.client.lookup([{}, {"i0": 4.0}], cycles="builtin", dp={"socStep": 0.01})
         self.assertEqual(found.found, [True, False])
         df = found.to_pandas()
-        self.assertEqual(list(df.columns), list(BASE_COLUMNS) + ["found"] + list(MASS_COLUMNS + COST_COLUMNS))
+        self.assertEqual(list(df.columns), list(EVALUATION_COLUMNS) + ["found"])
         self.assertEqual(list(df["found"]), [True, False])
         self.assertEqual(df.iloc[0]["l_per_100km"], self.study.baseline.l_per_100km)
         self.assertEqual(list(df["vehicle_mass_kg"]), [16000.0, 16000.0])

@@ -240,6 +240,58 @@
     }
   }
 
+  // The evaluations table as the server writes it (GET .../evaluations.csv,
+  // the columns of docs/reference/tables.md): its header is the table's,
+  // never a column list of this page. An empty cell is "no value".
+  const EVALUATION_ROWS = 200;
+  function parseCsv(text) {
+    const rows = [];
+    let row = [], cell = "", quoted = false;
+    for (let i = 0; i < text.length; ++i) {
+      const c = text[i];
+      if (quoted) {
+        if (c === '"' && text[i + 1] === '"') { cell += '"'; ++i; }
+        else if (c === '"') quoted = false;
+        else cell += c;
+      } else if (c === '"') quoted = true;
+      else if (c === ",") { row.push(cell); cell = ""; }
+      else if (c === "\n") { row.push(cell); rows.push(row); row = []; cell = ""; }
+      else cell += c;
+    }
+    if (cell !== "" || row.length) { row.push(cell); rows.push(row); }
+    return rows;
+  }
+  async function drawEvaluations() {
+    const generation = state.generation;
+    const table = $("#evaluation-table");
+    try {
+      const csv = await getText("/api/v1/studies/" + enc(state.studyId) + "/evaluations.csv?page_size=" +
+                                EVALUATION_ROWS);
+      if (generation !== state.generation) return;
+      const rows = parseCsv(csv);
+      const head = document.createElement("tr");
+      (rows[0] || []).forEach((name) => {
+        const th = document.createElement("th");
+        th.textContent = name;
+        head.appendChild(th);
+      });
+      $("thead", table).replaceChildren(head);
+      const body = rows.slice(1).map((cells) => {
+        const tr = document.createElement("tr");
+        cells.forEach((v) => {
+          const td = document.createElement("td");
+          td.textContent = v;
+          tr.appendChild(td);
+        });
+        return tr;
+      });
+      $("tbody", table).replaceChildren(...body);
+      table.dataset.columns = (rows[0] || []).join(",");
+    } catch (e) {
+      if (generation === state.generation) $("tbody", table).textContent = "evaluations: " + e.message;
+    }
+  }
+
   function drawDesignStatus() {
     const label = state.designWhich === "point" ? "point " + state.pointIndex : state.designWhich;
     $("#design-status").textContent = "solving the DP trajectory of the " + label + "…";
@@ -265,7 +317,7 @@
   function drawAll() {
     const generation = state.generation;
     const all = STUDY_FIGURES.map((n) => drawFigure(n));
-    all.push(drawTable3(), drawFigure("design"), drawFigure("engine-map"));
+    all.push(drawTable3(), drawEvaluations(), drawFigure("design"), drawFigure("engine-map"));
     drawDesignStatus();
     Promise.all(all).then(() => {
       if (generation !== state.generation) return;

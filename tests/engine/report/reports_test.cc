@@ -223,51 +223,6 @@ TEST(DpResultToJsonTest, InfeasibleHasNoFuelButItsStage) {
   EXPECT_EQ(j["infeasible_stage"].number(), 12);
 }
 
-TEST(TrajectoryCsvTest, HeaderAndExactRows) {
-  engine::DpTrajectory t;
-  t.time_s = {0, 1};
-  t.speed_mps = {0.1, 2.5};
-  t.gear = {1, 2};
-  t.shift = {0, 1};
-  t.soc = {0.6, 0.59};
-  t.input_speed_rad_s = {1, 2};
-  t.input_torque_nm = {3, 4};
-  t.engine_speed_rad_s = {0, 100};
-  t.engine_torque_nm = {0, 250};
-  t.motor_torque_nm = {-5, 6};
-  t.brake_torque_nm = {0, -1};
-  t.battery_power_w = {1000, -2000};
-  t.battery_current_a = {3.2, -6.4};
-  t.fuel_rate_g_s = {0, 1.25};
-  const std::string csv = TrajectoryCsv(t);
-  EXPECT_EQ(csv,
-            "stage,time_s,speed_mps,gear,shift,soc,input_speed_rad_s,input_torque_nm,engine_speed_rad_s,"
-            "engine_torque_nm,motor_torque_nm,brake_torque_nm,battery_power_w,battery_current_a,fuel_rate_g_s\n"
-            "0,0,0.1,1,0,0.6,1,3,0,0,-5,0,1000,3.2,0\n"
-            "1,1,2.5,2,1,0.59,2,4,100,250,6,-1,-2000,-6.4,1.25\n");
-}
-
-TEST(StudyEvaluationsCsvTest, HeaderAndQuotedViolations) {
-  engine::StudyResult r;
-  engine::EvaluationRecord e;
-  e.index = 0;
-  e.phase = engine::StudyPhase::kDoe;
-  e.violations = "doh \"too\" high";
-  e.constraints = {0.5, -1, -1, -1, -1};
-  r.evaluations.push_back(e);
-  const std::string csv = StudyEvaluationsCsv(r);
-  const std::string header =
-      "index,phase,iteration,line_search,gradient_point,mot_tor,mot_spd,motorp,vdscale,sscale,bat_num,bat_ah,i0,"
-      "performance_ok,dp_run,feasible,cache_hit,l_per_100km,fuel_g,c_doh,c_top_speed,c_accel,c_grade,c_cycle,"
-      "violations\n";
-  ASSERT_EQ(csv.substr(0, header.size()), header);
-  // Infeasible: l_per_100km and fuel_g empty; quotes in violations become '.
-  EXPECT_EQ(csv.substr(header.size()),
-            std::string("0,") + engine::StudyPhaseName(engine::StudyPhase::kDoe) +
-                ",0,0,0,1,1,1,1,1,1,1,4.769,0,0,0,0,,,0.5,-1,-1,-1,-1,\"doh 'too' high\"\n");
-}
-
-
 // ------------------------------------------------------------ mass, trace
 
 TEST(PerformanceToJsonTest, CarriesTheMassAndTheTrace) {
