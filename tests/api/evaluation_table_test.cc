@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "api/convert.h"
 #include "engine/powertrain/model_parameters.h"
 
 namespace hevsize::api {
