@@ -424,6 +424,8 @@ int Session::UploadCycle() {
   request.set_csv(std::move(*csv));
   v1::Cycle cycle;
   if (grpc::Status s = Call(&v1::SizingService::StubInterface::PutCycle, request, &cycle); !s.ok()) return Fail(s);
+  // Accepted, but implausible (docs/reference/drive-cycle-csv.md#warnings).
+  for (const std::string& w : cycle.warnings()) err_ << "hevsize: warning: cycle " << cycle.name() << ": " << w << "\n";
   if (inv_.json) {
     PrintJson(cycle);
   } else {

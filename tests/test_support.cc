@@ -127,7 +127,7 @@ engine::DriveCycle FlatCycle(const std::vector<double>& speed_mps, const std::st
     c.speed_mps.push_back(speed_mps[k]);
     c.grade.push_back(0.0);
   }
-  HEVSIZE_CHECK(engine::ValidateCycle(c).ok()) << engine::ValidateCycle(c).ToString();
+  HEVSIZE_CHECK(engine::ValidateCycleSamples(c).ok()) << engine::ValidateCycleSamples(c).ToString();
   return c;
 }
 

@@ -68,8 +68,8 @@ engine::StudySpec CustomStudySpec();
 
 engine::Powertrain BaselinePowertrain();
 
-// A flat cycle of `speed_mps` samples at Ts = 1 s, named `name` (CHECKs that
-// it is valid).
+// A flat cycle of `speed_mps` samples at Ts = 1 s, named `name` (CHECKs the
+// sample rules, engine::ValidateCycleSamples: it may be a few metres long).
 engine::DriveCycle FlatCycle(const std::vector<double>& speed_mps, const std::string& name = "test");
 
 // ---------------------------------------------------------------------------

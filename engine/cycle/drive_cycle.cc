@@ -35,23 +35,42 @@ std::string Derived(double v) {
   return buf;
 }
 
+// Which validity rules of drive_cycle.h to apply.
+enum class Rules { kSamples, kAll };
+
+std::string Kmh(double mps) { return Derived(mps * 3.6) + " km/h"; }
+
 // The validity rules of drive_cycle.h for sample k, given samples 0 … k of the
 // three columns (the uniform step is t_1 - t_0). Returns the problem, or
 // nothing when sample k is fine. Shared by ParseCycleCsv, which calls it as
-// each row arrives, and ValidateCycle.
+// each row arrives, ValidateCycle and ValidateCycleSamples.
 std::optional<std::string> SampleProblem(const std::vector<double>& t, const std::vector<double>& v,
-                                         const std::vector<double>& g, size_t k) {
+                                         const std::vector<double>& g, size_t k, Rules rules) {
+  const bool all = rules == Rules::kAll;
   if (!std::isfinite(t[k])) return "time_s = " + ShortestDouble(t[k]) + " is not finite (NaN/Inf)";
   if (!std::isfinite(v[k])) {
     return "speed_mps = " + ShortestDouble(v[k]) + " is not finite (NaN/Inf)";
   }
   if (!std::isfinite(g[k])) return "grade = " + ShortestDouble(g[k]) + " is not finite (NaN/Inf)";
   if (v[k] < 0.0) return "negative speed " + ShortestDouble(v[k]) + " m/s";
+  if (all && v[k] > kCycleMaxSpeed) {
+    return "speed " + ShortestDouble(v[k]) + " m/s (" + Kmh(v[k]) + ") is above 150 km/h (" +
+           Derived(kCycleMaxSpeed) +
+           " m/s), faster than any truck: is the file in km/h? divide the speed column by 3.6 "
+           "(from mph: multiply by 0.44704)";
+  }
   if (std::abs(g[k]) > kCycleMaxAbsGrade) {
     return "absurd grade " + ShortestDouble(g[k]) + " (|grade| must be <= " +
            ShortestDouble(kCycleMaxAbsGrade) + ")";
   }
-  if (k == 0) return std::nullopt;
+  if (k == 0) {
+    if (all && t[0] != 0.0) {
+      return "time starts at " + ShortestDouble(t[0]) +
+             " s; shift it so the first sample is at t = 0 (subtract " + ShortestDouble(t[0]) +
+             " s from every time)";
+    }
+    return std::nullopt;
+  }
 
   const double dt = t[k] - t[k - 1];
   if (!(dt > 0.0)) {
@@ -65,10 +84,25 @@ std::optional<std::string> SampleProblem(const std::vector<double>& t, const std
   }
   const double accel = (v[k] - v[k - 1]) / dt;
   if (std::abs(accel) > kCycleMaxAbsAcceleration) {
-    return "absurd acceleration " + Derived(accel) + " m/s^2 (|dv/dt| must be <= " +
-           ShortestDouble(kCycleMaxAbsAcceleration) + ")";
+    std::string problem = "absurd acceleration " + Derived(accel) + " m/s^2 (|dv/dt| must be <= " +
+                          ShortestDouble(kCycleMaxAbsAcceleration) + ")";
+    if (std::abs(accel) / 3.6 <= kCycleMaxAbsAcceleration) {
+      problem += ": is the file in km/h? divide the speed column by 3.6";
+    }
+    return problem;
   }
   return std::nullopt;
+}
+
+// The distance rule of drive_cycle.h, on the whole cycle (samples valid).
+std::optional<std::string> DistanceProblem(const DriveCycle& cycle) {
+  const CycleStats stats = ComputeCycleStats(cycle);
+  if (stats.distance_m >= kCycleMinDistance) return std::nullopt;
+  return "distance " + Derived(stats.distance_m) + " m over " + Derived(stats.duration_s) + " s (" +
+         std::to_string(stats.num_samples) + " samples, " + Derived(stats.idle_fraction * 100) +
+         " % idle) is below the " + ShortestDouble(kCycleMinDistance) +
+         " m minimum: fuel per distance is undefined for a cycle that barely moves; use a cycle "
+         "that drives (or check the speed column)";
 }
 
 std::optional<std::string> CountProblem(size_t num_samples) {
@@ -187,7 +221,8 @@ StatusOr<DriveCycle> ParseCycleCsv(std::string_view text, std::string_view sourc
     cycle.speed_mps.push_back(values[1]);
     cycle.grade.push_back(values[2]);
     if (const std::optional<std::string> problem =
-            SampleProblem(cycle.time_s, cycle.speed_mps, cycle.grade, cycle.time_s.size() - 1)) {
+            SampleProblem(cycle.time_s, cycle.speed_mps, cycle.grade, cycle.time_s.size() - 1,
+                          Rules::kAll)) {
       return LineError(source_name, line_number, *problem);
     }
   }
@@ -196,6 +231,9 @@ StatusOr<DriveCycle> ParseCycleCsv(std::string_view text, std::string_view sourc
     return LineError(source_name, lines.size(), *problem);
   }
   cycle.time_step_s = cycle.time_s[1] - cycle.time_s[0];
+  if (const std::optional<std::string> problem = DistanceProblem(cycle)) {
+    return InvalidArgumentError(std::string(source_name) + ": " + *problem);
+  }
   return cycle;
 }
 
@@ -212,7 +250,9 @@ StatusOr<DriveCycle> ReadCycleCsv(const std::string& path) {
   return ParseCycleCsv(text.str(), path);
 }
 
-Status ValidateCycle(const DriveCycle& cycle) {
+namespace {
+
+Status CheckCycle(const DriveCycle& cycle, Rules rules) {
   const std::string prefix = (cycle.name.empty() ? std::string("cycle") : cycle.name) + ": ";
   const size_t n = cycle.time_s.size();
   if (cycle.speed_mps.size() != n || cycle.grade.size() != n) {
@@ -225,7 +265,7 @@ Status ValidateCycle(const DriveCycle& cycle) {
   }
   for (size_t k = 0; k < n; ++k) {
     if (const std::optional<std::string> problem =
-            SampleProblem(cycle.time_s, cycle.speed_mps, cycle.grade, k)) {
+            SampleProblem(cycle.time_s, cycle.speed_mps, cycle.grade, k, rules)) {
       return InvalidArgumentError(prefix + "sample " + std::to_string(k) + ": " + *problem);
     }
   }
@@ -234,7 +274,42 @@ Status ValidateCycle(const DriveCycle& cycle) {
     return InvalidArgumentError(prefix + "time_step_s = " + ShortestDouble(cycle.time_step_s) +
                                 " differs from the step t_1 - t_0 = " + Derived(step) + " s");
   }
+  if (rules == Rules::kAll) {
+    if (const std::optional<std::string> problem = DistanceProblem(cycle)) {
+      return InvalidArgumentError(prefix + *problem);
+    }
+  }
   return OkStatus();
+}
+
+}  // namespace
+
+Status ValidateCycle(const DriveCycle& cycle) { return CheckCycle(cycle, Rules::kAll); }
+
+Status ValidateCycleSamples(const DriveCycle& cycle) { return CheckCycle(cycle, Rules::kSamples); }
+
+std::vector<std::string> CycleWarnings(const DriveCycle& cycle) {
+  const CycleStats stats = ComputeCycleStats(cycle);
+  std::vector<std::string> warnings;
+  if (stats.idle_fraction > kCycleWarnIdleFraction) {
+    warnings.push_back("idle share " + Derived(stats.idle_fraction * 100) + " % is above " +
+                       ShortestDouble(kCycleWarnIdleFraction * 100) +
+                       " %: the results are mostly those of standing still; trim the idle or "
+                       "check the speed column");
+  }
+  const double accel = std::max(stats.max_accel_mps2, -stats.max_decel_mps2);
+  if (accel > kCycleWarnAbsAcceleration) {
+    warnings.push_back("acceleration of " + Derived(accel) + " m/s^2 is above " +
+                       ShortestDouble(kCycleWarnAbsAcceleration) +
+                       " m/s^2, more than a heavy truck does: is the file in km/h? then divide "
+                       "the speed column by 3.6");
+  }
+  if (stats.max_speed_mps > kCycleWarnMaxSpeed) {
+    warnings.push_back("max speed " + Kmh(stats.max_speed_mps) +
+                       " is above 120 km/h, faster than heavy trucks drive: check the speed "
+                       "column's unit (m/s)");
+  }
+  return warnings;
 }
 
 CycleStats ComputeCycleStats(const DriveCycle& cycle) {

@@ -264,7 +264,10 @@ DpResult DpSolver::SolveOnce(const DpOptions& o, const Powertrain& pt, const Dri
 StatusOr<DpResult> SolveDp(const Powertrain& pt, const DriveCycle& cycle, const DpOptions& options,
                            const CancellationToken* cancel) {
   HEVSIZE_RETURN_IF_ERROR(ValidateDpOptions(options));
-  HEVSIZE_RETURN_IF_ERROR(ValidateCycle(cycle));
+  // The sample rules only: the plausibility rules are for user input
+  // (docs/reference/drive-cycle-csv.md#validity-rules), checked where a cycle
+  // enters; the DP computes on any cycle it can.
+  HEVSIZE_RETURN_IF_ERROR(ValidateCycleSamples(cycle));
   if (std::abs(cycle.time_step_s - pt.params().time_step_s) > 1e-9 * pt.params().time_step_s) {
     return InvalidArgumentError(cycle.name + ": time step " + ShortestDouble(cycle.time_step_s) +
                                 " s differs from the model's Ts = " + ShortestDouble(pt.params().time_step_s) + " s");

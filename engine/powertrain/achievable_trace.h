@@ -121,7 +121,7 @@ struct AchievableTrace {
   }
 };
 
-// The achieved trace of `pt` on `cycle`. Precondition: ValidateCycle(cycle)
+// The achieved trace of `pt` on `cycle`. Precondition: ValidateCycleSamples(cycle)
 // is OK (sizes that differ or fewer than 2 samples are a bug, HEVSIZE_CHECK).
 // Cost: one MaxTractiveForce per stage followed exactly, ~30-60 per stage at
 // full power (measured: under 5 ms for epa_ph2_65mph_grade, 690 stages all at

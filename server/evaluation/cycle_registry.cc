@@ -35,7 +35,10 @@ StatusOr<CycleInfo> CycleRegistry::Add(const std::string& name, const std::strin
                                 " s differs from the model's Ts = " + ShortestDouble(time_step_s_) + " s");
   }
   cycle.name = name;
-  CycleInfo info{name, source, engine::ComputeCycleStats(cycle), hash};
+  CycleInfo info{name, source, engine::ComputeCycleStats(cycle), hash, engine::CycleWarnings(cycle)};
+  for (const std::string& w : info.warnings) {
+    log::Logger("cycles").Warning("implausible cycle", {{"cycle", name}, {"warning", w}});
+  }
   MutexLock lock(&mu_);
   // First come, first kept: built-in, then shipped, then uploaded; a later
   // source never replaces a name (an upload cannot shadow a shipped cycle).
@@ -84,7 +87,13 @@ StatusOr<std::unique_ptr<CycleRegistry>> CycleRegistry::Create(Store* store, con
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredCycle> uploaded, store->ListCycles());
   for (const StoredCycle& c : uploaded) {
     auto cycle = engine::ParseCycleCsv(c.csv, c.name);
-    if (!cycle.ok()) return DataLossError("stored cycle '" + c.name + "' no longer parses: " + cycle.status().message());
+    if (!cycle.ok()) {
+      // Accepted by an older version whose rules were looser (an idle cycle,
+      // a km/h file): kept in the store, not served.
+      log::Logger("cycles").Warning("skipping an uploaded cycle the cycle rules now refuse",
+                                    {{"cycle", c.name}, {"error", cycle.status().message()}});
+      continue;
+    }
     auto added = r->Add(c.name, "uploaded", std::move(*cycle), c.content_hash);
     if (added.status().code() == StatusCode::kAlreadyExists) {
       log::Logger("cycles").Warning("ignoring an uploaded cycle",

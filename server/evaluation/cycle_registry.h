@@ -26,13 +26,17 @@ struct CycleInfo {
   std::string source;  // "builtin", "shipped", "uploaded"
   engine::CycleStats stats;
   std::string content_hash;
+  // engine::CycleWarnings of the cycle (soft plausibility checks); empty for
+  // every shipped cycle and the built-in one.
+  std::vector<std::string> warnings;
 };
 
 class CycleRegistry {
  public:
   // Loads the built-in cycle, every *.csv of `shipped_dir` (may be empty;
   // a bad file is skipped with a warning on stderr) and the uploaded cycles
-  // of `store`.
+  // of `store` (one that the cycle rules now refuse, stored by an older
+  // version, is skipped with a warning naming the rule).
   static StatusOr<std::unique_ptr<CycleRegistry>> Create(Store* store, const std::string& shipped_dir,
                                                          double model_time_step_s);
 
@@ -40,7 +44,9 @@ class CycleRegistry {
   StatusOr<engine::DriveCycle> Get(const std::string& name) const ABSL_LOCKS_EXCLUDED(mu_);
   std::vector<CycleInfo> List() const ABSL_LOCKS_EXCLUDED(mu_);
   // Validates (the cycle file rules of engine/cycle/drive_cycle.h, and the model's Ts),
-  // persists, registers. ALREADY_EXISTS for a built-in/shipped name or a
+  // persists, registers. INVALID_ARGUMENT naming the rule and the fix (e.g.
+  // "idle: distance 0 m ... is below the 100 m minimum ..."). The returned
+  // info carries the cycle's warnings. ALREADY_EXISTS for a built-in/shipped name or a
   // different upload under the same name.
   StatusOr<CycleInfo> Put(const std::string& name, const std::string& csv) ABSL_LOCKS_EXCLUDED(mu_);
 

@@ -538,20 +538,27 @@ grpc::Status SizingServiceImpl::DoLookupDesigns(grpc::ServerContext*, const hevs
   return grpc::Status::OK;
 }
 
+namespace {
+
+// The Cycle message of ListCycles and PutCycle, warnings included.
+void CycleToProto(const CycleInfo& c, hevsize::v1::Cycle* p) {
+  p->set_name(c.name);
+  p->set_source(c.source);
+  p->set_samples(c.stats.num_samples);
+  p->set_duration_s(c.stats.duration_s);
+  p->set_distance_km(c.stats.distance_m / 1000);
+  p->set_max_speed_kmh(c.stats.max_speed_mps * 3.6);
+  p->set_mean_speed_kmh(c.stats.mean_speed_mps * 3.6);
+  p->set_content_hash(c.content_hash);
+  for (const std::string& w : c.warnings) p->add_warnings(w);
+}
+
+}  // namespace
+
 grpc::Status SizingServiceImpl::ListCycles(grpc::ServerContext*, const hevsize::v1::ListCyclesRequest*,
                                            hevsize::v1::ListCyclesResponse* resp) {
   return Guard("ListCycles", [&] {
-  for (const CycleInfo& c : cycles_->List()) {
-    hevsize::v1::Cycle* p = resp->add_cycles();
-    p->set_name(c.name);
-    p->set_source(c.source);
-    p->set_samples(c.stats.num_samples);
-    p->set_duration_s(c.stats.duration_s);
-    p->set_distance_km(c.stats.distance_m / 1000);
-    p->set_max_speed_kmh(c.stats.max_speed_mps * 3.6);
-    p->set_mean_speed_kmh(c.stats.mean_speed_mps * 3.6);
-    p->set_content_hash(c.content_hash);
-  }
+  for (const CycleInfo& c : cycles_->List()) CycleToProto(c, resp->add_cycles());
   return grpc::Status::OK;
   });
 }
@@ -566,14 +573,7 @@ grpc::Status SizingServiceImpl::DoPutCycle(grpc::ServerContext*, const hevsize::
   }
   auto info = cycles_->Put(req->name(), req->csv());
   if (!info.ok()) return ToGrpc(info.status());
-  resp->set_name(info->name);
-  resp->set_source(info->source);
-  resp->set_samples(info->stats.num_samples);
-  resp->set_duration_s(info->stats.duration_s);
-  resp->set_distance_km(info->stats.distance_m / 1000);
-  resp->set_max_speed_kmh(info->stats.max_speed_mps * 3.6);
-  resp->set_mean_speed_kmh(info->stats.mean_speed_mps * 3.6);
-  resp->set_content_hash(info->content_hash);
+  CycleToProto(*info, resp);
   return grpc::Status::OK;
 }
 

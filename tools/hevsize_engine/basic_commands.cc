@@ -37,6 +37,10 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
                                 " s differs from the model's Ts = " + ShortestDouble(params.time_step_s) +
                                 " s; resample the cycle to " + ShortestDouble(params.time_step_s) + " s");
   }
+  // Plausibility warnings do not stop the command (docs/reference/drive-cycle-csv.md#warnings).
+  for (const std::string& w : engine::CycleWarnings(cycle)) {
+    std::cerr << "hevsize-engine: warning: " << cycle.source << ": " << w << "\n";
+  }
   return cycle;
 }
 

@@ -43,7 +43,9 @@ inline constexpr int kExitBadInput = 2;
 int Fail(const Status& s);
 
 // "builtin" (or empty) gives the built-in cycle; anything else is a CSV path.
-// The cycle's step must equal the model's Ts.
+// The cycle's step must equal the model's Ts. A cycle file is refused by the
+// validity rules of engine/cycle/drive_cycle.h; its warnings (CycleWarnings)
+// are printed on stderr as "hevsize-engine: warning: <path>: <warning>".
 StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::ModelParameters& params);
 
 // --profile and --payload-kg: the model of every command that evaluates a
