@@ -6,6 +6,8 @@
 // field. Pure functions, no network.
 #include "api/evaluator_convert.h"
 
+#include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -60,8 +62,15 @@ std::vector<std::string> FieldLines(const T& t) {
 }
 
 std::vector<engine::WeightedCycle> TwoCycles() {
-  engine::DriveCycle flat = FlatCycle({0, 1.5, 3.25, 0.1 + 0.2, 0}, "flat");  // 0.30000000000000004 survives
-  flat.grade = {0, 0.01, -0.02, 1e-17, 0};
+  // 0.30000000000000004 survives; then 25 s at 5 m/s, so that the cycle is
+  // longer than the 100 m minimum (4.5 + 2.5 + 24 * 5 + 2.5 = 129.5 m).
+  std::vector<double> v = {0, 1.5, 3.25, 0.1 + 0.2, 0};
+  v.resize(30, 5.0);
+  v.push_back(0);
+  engine::DriveCycle flat = FlatCycle(v, "flat");
+  flat.grade.assign(v.size(), 0.0);
+  const double grades[] = {0, 0.01, -0.02, 1e-17, 0};
+  std::copy(std::begin(grades), std::end(grades), flat.grade.begin());
   return {{engine::BuiltinUrbanDeliveryCycle(), 2.0}, {flat, 0.5}};
 }
 

@@ -263,7 +263,7 @@ void Mutate(std::string& s, Rng& r) {
 // A valid cycle (1 Hz, a random walk of speed, |a| <= 1 m/s^2) with at most one bad value.
 std::string MostlyValidCsv(Rng& r) {
   std::string csv = "time_s,speed_mps\n";
-  const int rows = 2 + static_cast<int>(r() % 60);
+  const int rows = 2 + static_cast<int>(r() % 200);  // long enough, often, for the 100 m minimum
   const int bad = r() % 2 ? static_cast<int>(r() % rows) : -1;
   double walk = 0;
   for (int i = 0; i < rows; ++i) {

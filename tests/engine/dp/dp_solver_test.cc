@@ -133,7 +133,7 @@ DriveCycle MakeCycle(std::vector<double> speed, std::vector<double> grade = {}, 
   if (grade.empty()) grade.assign(speed.size(), 0.0);
   c.speed_mps = std::move(speed);
   c.grade = std::move(grade);
-  const Status s = ValidateCycle(c);
+  const Status s = ValidateCycleSamples(c);  // a few metres are enough for the solver
   HEVSIZE_CHECK(s.ok()) << s.ToString();
   return c;
 }
@@ -151,7 +151,7 @@ DriveCycle SliceEndingStopped(const DriveCycle& c, int min_last) {
   s.time_s.assign(c.time_s.begin(), c.time_s.begin() + last + 1);
   s.speed_mps.assign(c.speed_mps.begin(), c.speed_mps.begin() + last + 1);
   s.grade.assign(c.grade.begin(), c.grade.begin() + last + 1);
-  HEVSIZE_CHECK(ValidateCycle(s).ok());
+  HEVSIZE_CHECK(ValidateCycleSamples(s).ok());
   return s;
 }
 

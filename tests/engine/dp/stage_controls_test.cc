@@ -36,7 +36,7 @@ DriveCycle MakeCycle(std::vector<double> speed, std::vector<double> grade = {}) 
   if (grade.empty()) grade.assign(speed.size(), 0.0);
   c.speed_mps = std::move(speed);
   c.grade = std::move(grade);
-  const Status s = ValidateCycle(c);
+  const Status s = ValidateCycleSamples(c);  // a few metres are enough for the solver
   HEVSIZE_CHECK(s.ok()) << s.ToString();
   return c;
 }

@@ -40,7 +40,7 @@ Powertrain Make(const std::string& overrides) {
 DriveCycle GradedCycle(const std::vector<double>& speed_mps, double grade) {
   DriveCycle c = FlatCycle(speed_mps, "graded");
   std::fill(c.grade.begin(), c.grade.end(), grade);
-  HEVSIZE_CHECK(ValidateCycle(c).ok()) << ValidateCycle(c).ToString();
+  HEVSIZE_CHECK(ValidateCycleSamples(c).ok()) << ValidateCycleSamples(c).ToString();
   return c;
 }
 

@@ -227,7 +227,8 @@ TEST_F(ServerTest, PutCycleErrors) {
   req.set_name("short");
   req.set_csv(ShortCycleCsv());
   EXPECT_TRUE(server_->stub()->PutCycle(Deadline().get(), req, &resp).ok()) << "same contents: idempotent";
-  req.set_csv("time_s,speed_mps\n0,0\n1,1\n");
+  // Other contents (valid: 10 s at 12 m/s, 120 m).
+  req.set_csv("time_s,speed_mps\n0,12\n1,12\n2,12\n3,12\n4,12\n5,12\n6,12\n7,12\n8,12\n9,12\n10,12\n");
   grpc::Status s = server_->stub()->PutCycle(Deadline().get(), req, &resp);
   EXPECT_THAT(s, StatusIs(grpc::StatusCode::ALREADY_EXISTS));
   req.set_name("builtin");

@@ -193,7 +193,7 @@ TEST(HevsizeEngineTest, MalformedCycleFile) {
 }
 
 TEST(HevsizeEngineTest, CycleWithTheWrongTimeStep) {
-  const std::string path = WriteTempFile("two_s.csv", "time_s,speed_mps\n0,0\n2,1\n4,2\n");
+  const std::string path = WriteTempFile("two_s.csv", "time_s,speed_mps\n0,10\n2,10\n4,10\n6,10\n8,10\n10,10\n12,10\n");
   ExpectEngineBadInput("performance --cycle " + path, "time step 2 s differs from the model's Ts = 1 s");
 }
 
@@ -266,13 +266,15 @@ TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {
 }
 
 TEST(HevsizeEngineTest, CycleStatsOfAFile) {
-  // Speeds 0, 2, 4, 0 m/s: distance = 1 + 3 + 2 = 6 m over 3 s
-  const std::string path = WriteTempFile("small.csv", "time_s,speed_mps\n0,0\n1,2\n2,4\n3,0\n");
+  // Speeds 0, 5, 10, 15, 20, 20, 20, 16, 12, 8, 4, 0 m/s: distance = 2.5 + 7.5 + 12.5 + 17.5 +
+  // 20 + 20 + 18 + 14 + 10 + 6 + 2 = 130 m over 11 s; the steepest drop is -4 m/s^2.
+  const std::string path =
+      WriteTempFile("small.csv", "time_s,speed_mps\n0,0\n1,5\n2,10\n3,15\n4,20\n5,20\n6,20\n7,16\n8,12\n9,8\n10,4\n11,0\n");
   const Json j = RunEngineJson("cycle-stats " + path + " --json");
   ASSERT_TRUE(j.is_object());
   EXPECT_EQ(j["name"].string(), "small");
-  EXPECT_EQ(j["samples"].number(), 4);
-  EXPECT_NEAR(j["distance_km"].number(), 0.006, 1e-15);
+  EXPECT_EQ(j["samples"].number(), 12);
+  EXPECT_NEAR(j["distance_km"].number(), 0.130, 1e-15);
   EXPECT_NEAR(j["max_decel_mps2"].number(), -4.0, 1e-12);
 }
 

@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "engine/common/format.h"
 #include "engine/common/json.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/powertrain/achievable_trace.h"
@@ -115,9 +116,13 @@ TEST(TraceCommandTest, TextNamesTheThreeFiguresAndTheVerdict) {
 
 TEST(TraceCommandTest, CannotMoveIsReportedNotAnError) {
   // The weak design of achievable_trace_test on a 30 % grade: exit 0, the
-  // stage named.
-  const std::string path =
-      WriteTempFile("steep.csv", "time_s,speed_mps,grade\n0,0,0.3\n1,0,0.3\n2,0,0.3\n3,0.5,0.3\n4,1,0.3\n");
+  // stage named. The schedule: 3 s at rest, 0.5 m/s^2 to 10 m/s (t = 22 s),
+  // 10 s at 10 m/s: 100 + 100 = 200 m, above the 100 m minimum.
+  std::string csv = "time_s,speed_mps,grade\n";
+  for (int k = 0; k <= 32; ++k) {
+    csv += std::to_string(k) + "," + ShortestDouble(std::min(10.0, std::max(0.0, 0.5 * (k - 2)))) + ",0.3\n";
+  }
+  const std::string path = WriteTempFile("steep.csv", csv);
   const Json j = RunEngineJson("trace --design i0=2,vdscale=0.7,mot_tor=0.3 --json --cycle " + path);
   ASSERT_TRUE(j.Contains("cannot_move"));
   ASSERT_TRUE(j["cannot_move"].is_object());
