@@ -54,7 +54,8 @@ namespace hevsize::engine {
 // "builtin".
 inline constexpr char kBuiltinCycleName[] = "builtin-urban-delivery";
 
-// The built-in default cycle described above. Always valid (ValidateCycle OK).
+// The built-in default cycle described above. Always valid (ValidateCycle OK)
+// and without warnings (CycleWarnings empty).
 DriveCycle BuiltinUrbanDeliveryCycle();
 
 }  // namespace hevsize::engine

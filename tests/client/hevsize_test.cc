@@ -168,6 +168,42 @@ TEST_F(HevsizeClientTest, ParetoStudyThroughTheServerEqualsTheOfflineFront) {
   EXPECT_EQ(testing::CountSubstring(svg, "class=\"marker optimum\""), 1);
 }
 
+// The plausibility rules at upload, end to end (client -> server -> registry):
+// an idle cycle (601 samples at 0 m/s, 0 m) and a file in km/h (a ramp of
+// 1 "m/s" per second to 60, i.e. 0 … 216 km/h written as m/s; the first
+// speed above 150 km/h = 41.67 m/s is 42 at t = 42 s, line 44) are refused,
+// exit 4 with the rule and the fix; a valid cycle that is 96 % idle is
+// uploaded, exit 0, with its warning on stderr.
+TEST_F(HevsizeClientTest, UploadCycleRefusesAnIdleCycleAndAKmhFileByName) {
+  std::string idle = "time_s,speed_mps\n", kmh = "time_s,speed_mps\n", parked = "time_s,speed_mps\n";
+  for (int t = 0; t <= 600; ++t) idle += std::to_string(t) + ",0\n";
+  for (int t = 0; t <= 60; ++t) kmh += std::to_string(t) + "," + std::to_string(t) + "\n";
+  for (int t = 0; t < 1000; ++t) parked += std::to_string(t) + (t < 960 ? ",0\n" : ",5\n");
+  std::string out;
+  EXPECT_EQ(Client("upload-cycle " + WriteFile(dir_, "idle.csv", idle), &out, /*merge=*/true), 4) << out;
+  EXPECT_EQ(out,
+            "hevsize: INVALID_ARGUMENT: idle: distance 0 m over 600 s (601 samples, 100 % idle) is below the 100 m "
+            "minimum: fuel per distance is undefined for a cycle that barely moves; use a cycle that drives (or "
+            "check the speed column)\n");
+  EXPECT_EQ(Client("upload-cycle " + WriteFile(dir_, "kmh.csv", kmh), &out, /*merge=*/true), 4) << out;
+  EXPECT_EQ(out,
+            "hevsize: INVALID_ARGUMENT: kmh:44: speed 42 m/s (151.2 km/h) is above 150 km/h (41.6667 m/s), faster "
+            "than any truck: is the file in km/h? divide the speed column by 3.6 (from mph: multiply by 0.44704)\n");
+  ASSERT_EQ(Client("cycles", &out), 0) << out;
+  EXPECT_THAT(out, Not(HasSubstr("idle")));
+  EXPECT_THAT(out, Not(HasSubstr("kmh")));
+
+  std::string err;
+  ASSERT_EQ(Client("upload-cycle " + WriteFile(dir_, "parked.csv", parked) + " 2>&1 >/dev/null", &err), 0) << err;
+  EXPECT_THAT(err, HasSubstr("hevsize: warning: cycle parked: idle share 96 % is above 95 %"));
+  EXPECT_THAT(err, HasSubstr("hevsize: warning: cycle parked: acceleration of 5 m/s^2 is above 3 m/s^2"));
+  ASSERT_EQ(Client("upload-cycle --json " + dir_ + "/parked.csv", &out), 0) << out;
+  StatusOr<Json> j = ParseJson(out, "upload-cycle --json");
+  ASSERT_TRUE(j.ok()) << out;
+  ASSERT_TRUE(j->Contains("warnings")) << out;
+  EXPECT_EQ((*j)["warnings"].size(), 2u) << out;
+}
+
 TEST_F(HevsizeClientTest, OldSpecFormatIsANamedError) {
   const std::string old = WriteFile(dir_, "old.json", R"({"name":"x","doe":{"size":8}})");
   std::string err;

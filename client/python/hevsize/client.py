@@ -322,6 +322,23 @@ class Client:
         """GetServerInfo: version, model profile and fingerprint, limits."""
         return self._call("GetServerInfo", pb.GetServerInfoRequest())
 
+    def cycles(self):
+        """ListCycles: the built-in, shipped and uploaded cycles (hevsize.v1.Cycle, with warnings)."""
+        return list(self._call("ListCycles", pb.ListCyclesRequest()).cycles)
+
+    def put_cycle(self, name, csv):
+        """PutCycle: uploads CSV text (time_s,speed_mps[,grade]) as cycle `name`.
+
+        Returns the hevsize.v1.Cycle; its `warnings` list the soft plausibility
+        checks it fails (e.g. "idle share 97.5 % is above 95 %: ..."). A cycle
+        the rules refuse (an idle cycle, a file in km/h, time not starting at
+        0) raises RpcError INVALID_ARGUMENT naming the rule and the fix
+        (docs/reference/drive-cycle-csv.md).
+        """
+        if isinstance(csv, bytes):
+            csv = csv.decode("utf-8")
+        return self._call("PutCycle", pb.PutCycleRequest(name=name, csv=csv))
+
 
 class Evaluations:
     """A ListEvaluations listing: every page, fetched once on first use.

@@ -178,6 +178,36 @@ class ClientTest(unittest.TestCase):
         with self.assertRaisesRegex(hevsize.RpcError, r"INVALID_ARGUMENT: design\.bat_ah = nan"):
             self.client.evaluate(nan_design)
 
+    def test_put_cycle_refuses_an_idle_cycle_and_a_kmh_file_naming_the_rule(self):
+        # 601 samples at 0 m/s: 0 m. A ramp of 1 "m/s" per second to 60 (km/h
+        # written as m/s): the first speed above 150 km/h = 41.67 m/s is 42, line 44.
+        idle = "time_s,speed_mps\n" + "".join("%d,0\n" % t for t in range(601))
+        kmh = "time_s,speed_mps\n" + "".join("%d,%d\n" % (t, t) for t in range(61))
+        with self.assertRaises(hevsize.RpcError) as cm:
+            self.client.put_cycle("idle", idle)
+        self.assertEqual(cm.exception.code.name, "INVALID_ARGUMENT")
+        self.assertIn("idle: distance 0 m over 600 s (601 samples, 100 % idle) is below the 100 m minimum",
+                      cm.exception.details)
+        with self.assertRaises(hevsize.RpcError) as cm:
+            self.client.put_cycle("kmh", kmh)
+        self.assertEqual(cm.exception.code.name, "INVALID_ARGUMENT")
+        self.assertIn("kmh:44: speed 42 m/s (151.2 km/h) is above 150 km/h", cm.exception.details)
+        self.assertIn("is the file in km/h? divide the speed column by 3.6", cm.exception.details)
+        names = [c.name for c in self.client.cycles()]
+        self.assertNotIn("idle", names)
+        self.assertNotIn("kmh", names)
+
+    def test_put_cycle_returns_the_warnings(self):
+        # 960 s at rest, then 40 s at 5 m/s: 96 % idle, a 5 m/s^2 step, 197.5 m.
+        parked = "time_s,speed_mps\n" + "".join("%d,%d\n" % (t, 0 if t < 960 else 5) for t in range(1000))
+        cycle = self.client.put_cycle("py_parked", parked)
+        self.assertEqual(cycle.samples, 1000)
+        self.assertEqual(len(cycle.warnings), 2)
+        self.assertIn("idle share 96 % is above 95 %", cycle.warnings[0])
+        listed = {c.name: c for c in self.client.cycles()}
+        self.assertEqual(list(listed["py_parked"].warnings), list(cycle.warnings))
+        self.assertEqual(list(listed["builtin"].warnings), [])
+
     def test_studies_lists_the_study(self):
         self.assertIn(self.submitted.id, [s.id for s in self.client.studies()])
         self.assertIn(self.submitted.id, [s.id for s in self.client.studies("STUDY_STATE_SUCCEEDED")])

@@ -39,6 +39,7 @@ TEST(BuiltinCycleTest, IsAValidOneSecondCycleWithZeroGrade) {
   EXPECT_EQ(cycle.name, kBuiltinCycleName);
   EXPECT_EQ(cycle.source, "builtin");
   EXPECT_THAT(ValidateCycle(cycle), IsOk());
+  EXPECT_EQ(CycleWarnings(cycle), std::vector<std::string>{});  // a plausible cycle, no warning
   EXPECT_EQ(cycle.time_step_s, 1.0);
   for (size_t k = 0; k < cycle.time_s.size(); ++k) {
     ASSERT_EQ(cycle.time_s[k], static_cast<double>(k));  // Integer times from 0.
