@@ -144,7 +144,10 @@ TEST_F(CycleRegistryTest, ShippedCsvsAreRegisteredAndABadOneIsSkipped) {
   EXPECT_DOUBLE_EQ(m.at("alpha").stats.duration_s, 10.0);
   EXPECT_DOUBLE_EQ(m.at("alpha").stats.distance_m, 105.0);  // kTrip
   EXPECT_DOUBLE_EQ(m.at("alpha").stats.max_speed_mps, 15.0);
-  EXPECT_TRUE(m.at("alpha").warnings.empty());
+  // kTrip's 5 m/s^2 launch is above the 3 m/s^2 warning: kept, with the warning.
+  ASSERT_EQ(m.at("alpha").warnings.size(), 1u);
+  EXPECT_THAT(m.at("alpha").warnings[0], HasSubstr("acceleration of 5 m/s^2 is above 3 m/s^2"));
+  EXPECT_TRUE(m.at("builtin").warnings.empty());
   EXPECT_NE(m.at("alpha").content_hash, m.at("beta_2").content_hash);
 
   auto beta = r->Get("beta_2");
