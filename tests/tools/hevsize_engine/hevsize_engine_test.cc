@@ -265,6 +265,22 @@ TEST(HevsizeEngineTest, CycleStatsBuiltinJson) {
   EXPECT_NEAR(j["max_decel_mps2"].number(), -0.75, 1e-9);
 }
 
+// The plausibility rules in the offline tool: 601 samples at 0 m/s (0 m) and
+// a km/h ramp (1 "m/s" per second to 60; 42 m/s at t = 42 s, line 44) exit 2
+// naming the rule and the fix.
+TEST(HevsizeEngineTest, AnIdleCycleAndAKmhFileAreRefusedByName) {
+  std::string idle = "time_s,speed_mps\n", kmh = "time_s,speed_mps\n";
+  for (int t = 0; t <= 600; ++t) idle += std::to_string(t) + ",0\n";
+  for (int t = 0; t <= 60; ++t) kmh += std::to_string(t) + "," + std::to_string(t) + "\n";
+  const std::string idle_path = WriteTempFile("idle.csv", idle);
+  ExpectEngineBadInput("evaluate --cycle " + idle_path,
+                       idle_path + ": distance 0 m over 600 s (601 samples, 100 % idle) is below the 100 m minimum");
+  const std::string kmh_path = WriteTempFile("kmh.csv", kmh);
+  ExpectEngineBadInput("cycle-stats " + kmh_path,
+                       kmh_path + ":44: speed 42 m/s (151.2 km/h) is above 150 km/h (41.6667 m/s), faster than any "
+                                  "truck: is the file in km/h? divide the speed column by 3.6");
+}
+
 TEST(HevsizeEngineTest, CycleStatsOfAFile) {
   // Speeds 0, 5, 10, 15, 20, 20, 20, 16, 12, 8, 4, 0 m/s: distance = 2.5 + 7.5 + 12.5 + 17.5 +
   // 20 + 20 + 18 + 14 + 10 + 6 + 2 = 130 m over 11 s; the steepest drop is -4 m/s^2.
