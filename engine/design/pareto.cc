@@ -33,6 +33,7 @@ struct Rec {
   bool feasible = false;
   double l_per_100km = 0;
   double fuel_g = 0;
+  double objective_error_estimate = 0;  // [L/100 km]
   ComponentCost cost;
 };
 
@@ -67,7 +68,8 @@ class ParetoRunner {
   // The best feasible record with retail <= eps (1 + slack); -1 if none.
   int BestWithin(double eps) const;
   DesignVariables Cheapest(const DesignVariables& start);
-  void RunEpsilon(double eps, const DesignVariables& start, ParetoPoint* point);
+  // Returns the start's record.
+  int RunEpsilon(double eps, const DesignVariables& start, ParetoPoint* point);
   ParetoPoint PointOf(int rec, double eps, bool cost_bound) const;
 
   const StudySpec& spec_;
@@ -93,6 +95,7 @@ void ParetoRunner::Seed(const StudyResult& study) {
     r.feasible = e.feasible;
     r.l_per_100km = e.objective;
     r.fuel_g = e.dp.fuel_g;
+    r.objective_error_estimate = e.dp.objective_error_estimate;
     r.cost = e.cost;
     memo_.emplace(KeyOf(e.design), static_cast<int>(recs_.size()));
     recs_.push_back(r);
@@ -144,6 +147,7 @@ std::vector<int> ParetoRunner::EvaluateBatch(const std::vector<DesignVariables>&
         r.feasible = true;
         r.l_per_100km = out[k].objective;
         r.fuel_g = out[k].fuel_g;
+        r.objective_error_estimate = out[k].objective_error_estimate;
       }
     }
   }
@@ -219,7 +223,7 @@ DesignVariables ParetoRunner::Cheapest(const DesignVariables& start) {
   return DesignAt(ul);
 }
 
-void ParetoRunner::RunEpsilon(double eps, const DesignVariables& start, ParetoPoint* point) {
+int ParetoRunner::RunEpsilon(double eps, const DesignVariables& start, ParetoPoint* point) {
   const int d = vars_.size();
   const size_t before = recs_.size();
   const int start_rec = EvaluateBatch({start})[0];
@@ -291,6 +295,7 @@ void ParetoRunner::RunEpsilon(double eps, const DesignVariables& start, ParetoPo
                        (stop ? " (iteration limit)" : "") + ", " + std::to_string(iterations) + " iterations";
   if (!Cancelled() && run.x.size() == static_cast<size_t>(d)) EvaluateBatch({DesignAt(run.x)});
   point->run_evaluations = static_cast<int>(recs_.size() - before);
+  return start_rec;
 }
 
 ParetoPoint ParetoRunner::PointOf(int rec, double eps, bool cost_bound) const {
@@ -302,6 +307,7 @@ ParetoPoint ParetoRunner::PointOf(int rec, double eps, bool cost_bound) const {
   p.feasible = r.feasible;
   p.l_per_100km = r.l_per_100km;
   p.fuel_g = r.fuel_g;
+  p.objective_error_estimate = r.objective_error_estimate;
   p.cost = r.cost;
   p.retail_cost_usd = r.cost.retail_usd;
   if (r.feasible && std::isfinite(r.l_per_100km) && r.l_per_100km >= 0) {
@@ -376,7 +382,8 @@ ParetoResult ParetoRunner::Run() {
       progress_(e);
     }
     ParetoPoint p;
-    if (k < n - 1 && c_max > c_min) RunEpsilon(eps, start, &p);
+    int start_rec = -1;
+    if (k < n - 1 && c_max > c_min) start_rec = RunEpsilon(eps, start, &p);
     // The last point (eps = C_max) is the least fuel of everything evaluated
     // within the fuel optimum's cost: the study's optimum unless a sweep run
     // found a design of less fuel (then this point duplicates that one and is
@@ -386,8 +393,25 @@ ParetoResult ParetoRunner::Run() {
     q.run_message = k == n - 1 ? "the fuel optimum (study)" : p.run_message;
     q.run_evaluations = p.run_evaluations;
     q.start = start;
+    if (!q.feasible) {
+      q.run_outcome = ParetoRunOutcome::kInfeasible;
+      q.outcome_detail = "no feasible design with retail cost <= " + FixedDouble(eps, 0) + " $";
+    } else if (start_rec >= 0 && recs_[start_rec].feasible) {
+      const Rec& from = recs_[start_rec];
+      const Rec& to = recs_[best];
+      const double resolution = std::max(
+          kParetoFuelResolutionL100km, std::max(from.objective_error_estimate, to.objective_error_estimate));
+      if (!(to.l_per_100km < from.l_per_100km - resolution)) {
+        q.run_outcome = ParetoRunOutcome::kStalled;
+        q.outcome_detail = (best == start_rec ? "ended at its start (" + FixedDouble(from.l_per_100km, 4) + " L/100 km)"
+                                              : "fuel " + FixedDouble(from.l_per_100km, 4) + " -> " +
+                                                    FixedDouble(to.l_per_100km, 4) +
+                                                    " L/100 km from its start, not more than the resolution " +
+                                                    ShortestDouble(resolution)) +
+                           "; " + p.run_message;
+      }
+    }
     if (best >= 0) start = recs_[best].design;
-    if (!q.feasible) ++counts_.points_infeasible;
     result.sweep.push_back(std::move(q));
   }
   if (Cancelled()) {
@@ -396,28 +420,144 @@ ParetoResult ParetoRunner::Run() {
     return finish();
   }
 
-  std::vector<double> cost, fuel;
-  for (const ParetoPoint& p : result.sweep) {
-    cost.push_back(p.feasible ? p.retail_cost_usd : NAN);
-    fuel.push_back(p.feasible ? p.l_per_100km : NAN);
-  }
-  for (int i : NonDominated(cost, fuel)) result.front.push_back(result.sweep[i]);
-  counts_.points_dominated =
-      static_cast<int>(result.sweep.size() - result.front.size()) - counts_.points_infeasible;
-  for (int i = 0; i < static_cast<int>(result.front.size()); ++i) {
-    if (result.tco_index < 0 || result.front[i].tco_usd < result.front[result.tco_index].tco_usd) {
-      result.tco_index = i;
-    }
-  }
-  if (result.tco_index >= 0) result.front[result.tco_index].tco_optimal = true;
+  result.counts = counts_;
+  AssembleParetoFront(&result);
+  counts_ = result.counts;
   result.ok = true;
   result.message = std::to_string(result.front.size()) + " non-dominated points of " +
                    std::to_string(result.sweep.size()) + ", retail cost " + FixedDouble(c_min, 0) + " ... " +
                    FixedDouble(c_max, 0) + " $";
+  if (counts_.points_merged > 0) result.message += ", " + std::to_string(counts_.points_merged) + " merged";
+  if (!result.gaps.empty()) {
+    result.message += ", " + std::to_string(result.gaps.size()) + (result.gaps.size() == 1 ? " gap" : " gaps") +
+                      " (stalled or infeasible epsilon runs)";
+  }
   return finish();
 }
 
+std::string EpsRange(double lo, double hi) {
+  return lo == hi ? FixedDouble(lo, 0) + " $" : FixedDouble(lo, 0) + " ... " + FixedDouble(hi, 0) + " $";
+}
+
+std::string GapReason(const ParetoGap& g) {
+  std::string out;
+  if (g.stalled > 0) out += std::to_string(g.stalled) + (g.stalled == 1 ? " epsilon run stalled" : " epsilon runs stalled");
+  if (g.infeasible > 0) {
+    out += (out.empty() ? "" : ", ") + std::to_string(g.infeasible) +
+           (g.infeasible == 1 ? " epsilon bound without" : " epsilon bounds without") + " a feasible design";
+  }
+  return out + " (eps " + EpsRange(g.epsilon_from_usd, g.epsilon_to_usd) + ")";
+}
+
 }  // namespace
+
+const char* ParetoRunOutcomeName(ParetoRunOutcome o) {
+  switch (o) {
+    case ParetoRunOutcome::kOk: return "ok";
+    case ParetoRunOutcome::kStalled: return "stalled";
+    case ParetoRunOutcome::kInfeasible: return "infeasible";
+    case ParetoRunOutcome::kMerged: return "merged";
+    case ParetoRunOutcome::kDominated: return "dominated";
+  }
+  return "?";
+}
+
+bool ParetoWithinResolution(const ParetoPoint& a, const ParetoPoint& b) {
+  if (!a.feasible || !b.feasible) return false;
+  const double cost_resolution =
+      std::max(kParetoCostResolutionUsd,
+               kParetoCostResolutionRelative * std::max(std::fabs(a.retail_cost_usd), std::fabs(b.retail_cost_usd)));
+  const double fuel_resolution = std::max(kParetoFuelResolutionL100km,
+                                          std::max(a.objective_error_estimate, b.objective_error_estimate));
+  return std::fabs(a.retail_cost_usd - b.retail_cost_usd) <= cost_resolution &&
+         std::fabs(a.l_per_100km - b.l_per_100km) <= fuel_resolution;
+}
+
+void AssembleParetoFront(ParetoResult* result) {
+  std::vector<ParetoPoint>& sweep = result->sweep;
+  const int n = static_cast<int>(sweep.size());
+  std::vector<double> cost, fuel;
+  for (const ParetoPoint& p : sweep) {
+    cost.push_back(p.feasible ? p.retail_cost_usd : NAN);
+    fuel.push_back(p.feasible ? p.l_per_100km : NAN);
+  }
+  // NonDominated is by increasing cost and strictly decreasing fuel, so a
+  // point within the resolution of the last kept one has less fuel: it
+  // replaces it.
+  const std::vector<int> non_dominated = NonDominated(cost, fuel);
+  std::vector<int> kept, merged_into(n, -1);
+  for (int i : non_dominated) {
+    if (!kept.empty() && ParetoWithinResolution(sweep[kept.back()], sweep[i])) {
+      merged_into[kept.back()] = i;
+      kept.back() = i;
+    } else {
+      kept.push_back(i);
+    }
+  }
+  std::vector<bool> on_front(n, false);
+  for (int i : kept) on_front[i] = true;
+  ParetoCounts& c = result->counts;
+  c.points_infeasible = c.points_dominated = c.points_merged = c.points_stalled = 0;
+  for (int i = 0; i < n; ++i) {
+    ParetoPoint& p = sweep[i];
+    int into = merged_into[i];
+    while (into >= 0 && merged_into[into] >= 0) into = merged_into[into];
+    if (into >= 0) ++c.points_merged;
+    if (p.feasible && into < 0 && !on_front[i]) ++c.points_dominated;
+    if (p.run_outcome == ParetoRunOutcome::kInfeasible) ++c.points_infeasible;
+    if (p.run_outcome == ParetoRunOutcome::kStalled) ++c.points_stalled;
+    if (p.run_outcome != ParetoRunOutcome::kOk) continue;
+    if (into >= 0) {
+      const ParetoPoint& q = sweep[into];
+      p.run_outcome = ParetoRunOutcome::kMerged;
+      p.outcome_detail = "merged into the point of eps " + FixedDouble(q.epsilon_usd, 0) + " $ (" +
+                         FixedDouble(std::fabs(q.retail_cost_usd - p.retail_cost_usd), 2) + " $ and " +
+                         FixedDouble(std::fabs(q.l_per_100km - p.l_per_100km), 4) + " L/100 km apart)";
+    } else if (!on_front[i]) {
+      p.run_outcome = ParetoRunOutcome::kDominated;
+      for (int j : kept) {
+        if (sweep[j].retail_cost_usd <= p.retail_cost_usd && sweep[j].l_per_100km <= p.l_per_100km) {
+          p.outcome_detail = "dominated by or equal to the point of eps " + FixedDouble(sweep[j].epsilon_usd, 0) + " $";
+          break;
+        }
+      }
+    }
+  }
+  result->front.clear();
+  for (int i : kept) result->front.push_back(sweep[i]);
+
+  // Gaps: the stalled and infeasible bounds, grouped by the front interval
+  // they fall in (the last front point at or below the bound).
+  result->gaps.clear();
+  const int m = static_cast<int>(result->front.size());
+  int gap_lo = -2;
+  for (const ParetoPoint& p : sweep) {
+    if (p.run_outcome != ParetoRunOutcome::kStalled && p.run_outcome != ParetoRunOutcome::kInfeasible) continue;
+    const double limit = p.epsilon_usd * (1 + kCostSlack);
+    int lo = -1;
+    while (lo + 1 < m && result->front[lo + 1].retail_cost_usd <= limit) ++lo;
+    if (result->gaps.empty() || lo != gap_lo) {
+      ParetoGap g;
+      g.epsilon_from_usd = p.epsilon_usd;
+      g.from_usd = lo >= 0 ? result->front[lo].retail_cost_usd : p.epsilon_usd;
+      result->gaps.push_back(g);
+      gap_lo = lo;
+    }
+    ParetoGap& g = result->gaps.back();
+    g.epsilon_to_usd = p.epsilon_usd;
+    g.to_usd = lo + 1 < m ? result->front[lo + 1].retail_cost_usd : p.epsilon_usd;
+    (p.run_outcome == ParetoRunOutcome::kStalled ? g.stalled : g.infeasible) += 1;
+  }
+  for (ParetoGap& g : result->gaps) g.reason = GapReason(g);
+
+  result->tco_index = -1;
+  for (int i = 0; i < m; ++i) {
+    if (result->tco_index < 0 || result->front[i].tco_usd < result->front[result->tco_index].tco_usd) {
+      result->tco_index = i;
+    }
+  }
+  if (result->tco_index >= 0) result->front[result->tco_index].tco_optimal = true;
+}
 
 std::vector<int> NonDominated(const std::vector<double>& cost, const std::vector<double>& fuel) {
   HEVSIZE_CHECK(cost.size() == fuel.size()) << cost.size() << " costs for " << fuel.size() << " fuels";

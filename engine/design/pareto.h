@@ -23,8 +23,12 @@
 //      below the study's optimum);
 //   4. points with no feasible design, and points dominated by another (no
 //      more fuel and no more cost, one strictly less) or equal to an earlier
-//      one, are dropped; the front is sorted by cost, and the point of least
-//      TCO (TcoUsd with the spec's CostParameters) is marked.
+//      one, are dropped; the front is sorted by cost; front points closer
+//      than the front's resolution in both objectives (ParetoResolution) are
+//      merged into the one of less fuel; the epsilon bounds whose run
+//      stalled or found no feasible design are listed as gaps of the front
+//      (ParetoGap); the point of least TCO (TcoUsd with the spec's
+//      CostParameters) is marked (docs/how-to/pareto-front.md#merged-points-and-gaps).
 //
 // All DP evaluations go through ONE BatchEvaluator and one memo (seeded with
 // the study's records), so a design asked twice is computed once, and a
@@ -54,6 +58,31 @@ namespace hevsize::engine {
 // ParetoOptions and ValidateParetoOptions: engine/design/study_spec.h (a
 // study spec of kind kPareto carries them).
 
+// The front's resolution: two front points are one design for the user when
+// both |retail_a - retail_b| <= max(kParetoCostResolutionUsd,
+// kParetoCostResolutionRelative * max(retail_a, retail_b)) and
+// |fuel_a - fuel_b| <= max(kParetoFuelResolutionL100km, the larger of their
+// DP grid error estimates in L/100 km (ParetoPoint::objective_error_estimate,
+// 0 unless DpOptions::error_estimate)). A run "improves" on its start only by
+// more than the same fuel resolution.
+inline constexpr double kParetoCostResolutionUsd = 1.0;          // [$]
+inline constexpr double kParetoCostResolutionRelative = 1e-4;    // 0.01 % of the retail cost
+inline constexpr double kParetoFuelResolutionL100km = 1e-3;      // [L/100 km]
+
+// What became of a sweep point, the first that applies:
+//   kInfeasible  no feasible design within the point's bound;
+//   kStalled     its epsilon run did not improve on its start by more than the
+//                fuel resolution (SLSQP stalled, ended at its start, found no
+//                feasible improvement or ran out of iterations);
+//   kMerged      on the front, merged into a point of less fuel within the
+//                resolution (ParetoWithinResolution);
+//   kDominated   dropped as dominated or equal to another point;
+//   kOk          a point of the front.
+// The two ends (cheapest, fuel_optimum) and the last sweep point (eps = C_max,
+// no run of its own) are never kStalled.
+enum class ParetoRunOutcome { kOk, kStalled, kInfeasible, kMerged, kDominated };
+const char* ParetoRunOutcomeName(ParetoRunOutcome o);  // "ok", "stalled", "infeasible", "merged", "dominated"
+
 struct ParetoPoint {
   double epsilon_usd = 0;          // the cost bound of this point's run [$]
   DesignVariables design;
@@ -72,6 +101,28 @@ struct ParetoPoint {
   DesignVariables start;           // where this point's run started (the previous point; the cheapest for the first)
   std::string run_message;         // the SLSQP outcome of this point's run
   int run_evaluations = 0;         // new records of this point's run
+  double objective_error_estimate = 0;  // the DP's grid error estimate of l_per_100km [L/100 km] (>= 0)
+  ParetoRunOutcome run_outcome = ParetoRunOutcome::kOk;
+  // Why, when not kOk: "fuel 20.1234 -> 20.1230 L/100 km from its start, not
+  // more than the resolution 0.001", "merged into the point of retail
+  // 26689 $ (0.09 $, 0.0001 L/100 km apart)", ...
+  std::string outcome_detail;
+};
+
+// A stretch of the front's cost axis that the sweep did not explore: the
+// epsilon bounds in it stalled or found no feasible design, so the front
+// between the two front points around them is unknown (a better design may
+// exist there). from_usd: the retail cost of the last front point at or below
+// the bounds (the lowest bound when none); to_usd: the next front point's
+// (the highest bound when none).
+struct ParetoGap {
+  double from_usd = 0;              // [$]
+  double to_usd = 0;                // [$]
+  double epsilon_from_usd = 0;      // the lowest stalled or infeasible bound in it [$]
+  double epsilon_to_usd = 0;        // the highest [$]
+  int stalled = 0;                  // bounds whose run stalled
+  int infeasible = 0;               // bounds without a feasible design
+  std::string reason;               // e.g. "2 epsilon runs stalled (eps 27048 ... 28100 $)"
 };
 
 struct ParetoCounts {
@@ -82,6 +133,8 @@ struct ParetoCounts {
   int performance_infeasible = 0;
   int points_infeasible = 0;  // sweep points without a feasible design
   int points_dominated = 0;   // sweep points dropped as dominated or duplicate
+  int points_merged = 0;      // front points merged into a neighbour within the resolution
+  int points_stalled = 0;     // sweep points whose epsilon run stalled (on the front or not)
 };
 
 struct ParetoResult {
@@ -95,6 +148,7 @@ struct ParetoResult {
   ParetoPoint fuel_optimum;         // the study's optimum (its cost is C_max)
   std::vector<ParetoPoint> sweep;   // every epsilon point, in sweep order
   std::vector<ParetoPoint> front;   // non-dominated feasible points, by increasing cost
+  std::vector<ParetoGap> gaps;      // unexplored stretches of the front, by increasing cost
   int tco_index = -1;               // index in `front` of the TCO-optimal point
   ParetoCounts counts;              // study and Pareto runs together
   double wall_s = 0;
@@ -120,6 +174,17 @@ ParetoResult RunParetoWith(const StudySpec& spec, const ParetoOptions& options, 
 // has cost <= and fuel <= with one strictly less, or is equal to an earlier
 // kept point. Non-finite pairs are dropped.
 std::vector<int> NonDominated(const std::vector<double>& cost, const std::vector<double>& fuel);
+
+// Whether two feasible points are within the front's resolution in both
+// retail cost and fuel (kParetoCostResolutionUsd, ... above).
+bool ParetoWithinResolution(const ParetoPoint& a, const ParetoPoint& b);
+
+// Step 4 of RunPareto on result->sweep (whose run_outcome is kOk, kStalled or
+// kInfeasible): sets front (NonDominated, then near-duplicates merged into the
+// point of less fuel; ties: the cheaper), the sweep's kMerged and kDominated
+// outcomes, gaps, tco_index and counts.points_{infeasible, dominated, merged,
+// stalled}. Public for tests.
+void AssembleParetoFront(ParetoResult* result);
 
 }  // namespace hevsize::engine
 

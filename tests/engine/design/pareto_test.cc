@@ -17,8 +17,9 @@
 // (Lagrange: 1/a^2 = 4/b^2). 10 points: E = 1.5, 2, ..., 6.
 #include "engine/design/pareto.h"
 
-#include <cmath>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <set>
 #include <vector>
@@ -89,6 +90,7 @@ StudyCostModel Cost() {
 struct Fake {
   std::vector<std::vector<DesignVariables>> batches;
   bool mark_cache_hits = false;
+  double (*fuel)(const DesignVariables&) = Fuel;
   BatchEvaluator AsEvaluator() {
     return [this](const std::vector<DesignVariables>& designs) {
       batches.push_back(designs);
@@ -96,7 +98,7 @@ struct Fake {
       for (const DesignVariables& d : designs) {
         DpOutcome o;
         o.status = DpOutcome::Status::kOptimal;
-        o.objective = Fuel(d);
+        o.objective = fuel(d);
         o.fuel_g = 100 * o.objective;
         o.cache_hit = mark_cache_hits;
         out.push_back(o);
@@ -143,6 +145,12 @@ TEST(ParetoTest, AnalyticTwoVariableFront) {
   ASSERT_EQ(r.front.size(), 10u);  // f strictly decreasing in eps: nothing dominated
   EXPECT_EQ(r.counts.points_dominated, 0);
   EXPECT_EQ(r.counts.points_infeasible, 0);
+  // Every run gains far more than 0.001 L/100 km (9/E falls by >= 0.2 per
+  // step): none stalled, nothing merged, no gap.
+  EXPECT_EQ(r.counts.points_merged, 0);
+  EXPECT_EQ(r.counts.points_stalled, 0);
+  EXPECT_TRUE(r.gaps.empty());
+  for (const ParetoPoint& p : r.sweep) EXPECT_EQ(p.run_outcome, ParetoRunOutcome::kOk) << p.outcome_detail;
   for (size_t k = 0; k < r.front.size(); ++k) {
     const ParetoPoint& p = r.front[k];
     const double eps = r.cheapest.retail_cost_usd + k * (6000 - r.cheapest.retail_cost_usd) / 9;
@@ -251,6 +259,145 @@ TEST(ParetoTest, CancelledBeforeTheStartReturnsNotOk) {
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.message, "cancelled");
   EXPECT_TRUE(r.front.empty());
+}
+
+// A plateau: below a + b = 4.2 no design has less than 3 "L/100 km"
+// (fuel = max(f, 3) there). The front reaches f = 3 at E = 3 (a = 1, b = 2,
+// 9/E = 3). The runs of E = 3.5 and 4 (eps_k = 1500 + 500 k, k = 4, 5) allow
+// only a + b <= 4 < 4.2, where nothing is below 3: they cannot gain and
+// stall at their start, the E = 3 point. E = 4.5 lets the run leave the
+// plateau (a + b up to 4.5 > 4.2) and reach the analytic front again,
+// f = 9/4.5 = 2 at 4500 $. So the one gap runs from the E = 3 point (3000 $)
+// to the E = 4.5 point (4500 $) and names the bounds 3500 ... 4000 $.
+double PlateauFuel(const DesignVariables& d) {
+  const double f = Fuel(d);
+  return d.bat_num + d.bat_ah < 4.2 ? std::max(f, 3.0) : f;
+}
+
+TEST(ParetoTest, StalledRunsLeaveAGapNamingTheirEpsilonRange) {
+  Fake fake;
+  fake.fuel = PlateauFuel;
+  const ParetoResult r = RunFake(fake);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(r.sweep.size(), 10u);
+  for (int k : {4, 5}) {
+    EXPECT_EQ(r.sweep[k].run_outcome, ParetoRunOutcome::kStalled) << k;
+    EXPECT_THAT(r.sweep[k].outcome_detail, HasSubstr("ended at its start (3.0000 L/100 km)")) << k;
+    EXPECT_NEAR(r.sweep[k].retail_cost_usd, 3000, 1e-2) << k;  // still the E = 3 design
+  }
+  for (int k : {0, 1, 2, 3, 6, 7, 8, 9}) EXPECT_EQ(r.sweep[k].run_outcome, ParetoRunOutcome::kOk) << k;
+  EXPECT_EQ(r.counts.points_stalled, 2);
+  EXPECT_EQ(r.counts.points_dominated, 2);  // both equal to the E = 3 point
+  EXPECT_EQ(r.counts.points_merged, 0);
+  ASSERT_EQ(r.front.size(), 8u);
+  ASSERT_EQ(r.gaps.size(), 1u);
+  const ParetoGap& g = r.gaps[0];
+  EXPECT_NEAR(g.from_usd, 3000, 1e-2);
+  EXPECT_NEAR(g.to_usd, 4500, 1e-2);
+  EXPECT_NEAR(g.epsilon_from_usd, 3500, 1e-2);
+  EXPECT_NEAR(g.epsilon_to_usd, 4000, 1e-2);
+  EXPECT_EQ(g.stalled, 2);
+  EXPECT_EQ(g.infeasible, 0);
+  EXPECT_EQ(g.reason, "2 epsilon runs stalled (eps 3500 ... 4000 $)");
+  EXPECT_THAT(r.message, HasSubstr(", 1 gap (stalled or infeasible epsilon runs)"));
+  EXPECT_NEAR(r.front[4].l_per_100km, 2.0, 2e-3);  // the E = 4.5 point, past the gap
+}
+
+ParetoPoint Point(double eps, double retail, double fuel, double tco,
+                  ParetoRunOutcome outcome = ParetoRunOutcome::kOk) {
+  ParetoPoint p;
+  p.epsilon_usd = eps;
+  p.feasible = true;
+  p.retail_cost_usd = retail;
+  p.cost.retail_usd = retail;
+  p.l_per_100km = fuel;
+  p.tco_usd = tco;
+  p.run_outcome = outcome;
+  return p;
+}
+
+TEST(ParetoWithinResolutionTest, BothObjectivesWithinTheirResolution) {
+  // At 26 688 $ the cost resolution is max(1, 1e-4 * 26688.73) = 2.67 $; the
+  // fuel resolution is max(0.001, the points' grid error estimates).
+  const ParetoPoint a = Point(26688.64, 26688.64, 21.0, 0);
+  EXPECT_TRUE(ParetoWithinResolution(a, Point(27000, 26688.73, 20.9996, 0)));   // 0.09 $, 0.0004 L/100 km
+  EXPECT_TRUE(ParetoWithinResolution(a, Point(27000, 26691.20, 20.9996, 0)));   // 2.56 $
+  EXPECT_FALSE(ParetoWithinResolution(a, Point(27000, 26691.40, 20.9996, 0)));  // 2.76 $ > 2.67 $
+  EXPECT_FALSE(ParetoWithinResolution(a, Point(27000, 26688.73, 20.9980, 0)));  // 0.002 L/100 km
+  ParetoPoint coarse = Point(27000, 26688.73, 20.9980, 0);
+  coarse.objective_error_estimate = 0.005;  // the DP's own error is larger
+  EXPECT_TRUE(ParetoWithinResolution(a, coarse));
+  // Below 10 000 $ the 1 $ floor: 0.9 $ apart is within, 1.1 $ not.
+  EXPECT_TRUE(ParetoWithinResolution(Point(500, 500, 5, 0), Point(501, 500.9, 5, 0)));
+  EXPECT_FALSE(ParetoWithinResolution(Point(500, 500, 5, 0), Point(501, 501.1, 5, 0)));
+  ParetoPoint infeasible = a;
+  infeasible.feasible = false;
+  EXPECT_FALSE(ParetoWithinResolution(a, infeasible));
+}
+
+TEST(AssembleParetoFrontTest, MergesTheNearDuplicatePairAndListsTheStalledGap) {
+  // The users' sweep: the 26 688.64 $ and 26 688.73 $ points (0.09 $ and
+  // 0.0004 L/100 km apart) are one design at the front's resolution; keep
+  // the one of less fuel (26 688.73 $). The runs of 28 500 $ and 29 000 $
+  // stalled on it (equal to it: dropped as duplicates, outcome stalled), so
+  // the front between 26 688.73 $ and the 30 000 $ point is unexplored.
+  ParetoResult r;
+  r.sweep = {Point(20000, 20000, 22.0, 85000),
+             Point(26688.64, 26688.64, 21.0, 84500),
+             Point(27000, 26688.73, 20.9996, 84000),
+             Point(28500, 26688.73, 20.9996, 84000, ParetoRunOutcome::kStalled),
+             Point(29000, 26688.73, 20.9996, 84000, ParetoRunOutcome::kStalled),
+             Point(30000, 30000, 20.5, 86000)};
+  AssembleParetoFront(&r);
+  ASSERT_EQ(r.front.size(), 3u);
+  EXPECT_EQ(r.front[0].retail_cost_usd, 20000);
+  EXPECT_EQ(r.front[1].retail_cost_usd, 26688.73);
+  EXPECT_EQ(r.front[2].retail_cost_usd, 30000);
+  EXPECT_EQ(r.sweep[1].run_outcome, ParetoRunOutcome::kMerged);
+  EXPECT_EQ(r.sweep[1].outcome_detail, "merged into the point of eps 27000 $ (0.09 $ and 0.0004 L/100 km apart)");
+  EXPECT_EQ(r.sweep[0].run_outcome, ParetoRunOutcome::kOk);
+  EXPECT_EQ(r.sweep[2].run_outcome, ParetoRunOutcome::kOk);
+  EXPECT_EQ(r.sweep[3].run_outcome, ParetoRunOutcome::kStalled);
+  EXPECT_EQ(r.sweep[5].run_outcome, ParetoRunOutcome::kOk);
+  EXPECT_EQ(r.counts.points_merged, 1);
+  EXPECT_EQ(r.counts.points_dominated, 2);
+  EXPECT_EQ(r.counts.points_stalled, 2);
+  EXPECT_EQ(r.counts.points_infeasible, 0);
+  ASSERT_EQ(r.gaps.size(), 1u);
+  EXPECT_EQ(r.gaps[0].from_usd, 26688.73);
+  EXPECT_EQ(r.gaps[0].to_usd, 30000);
+  EXPECT_EQ(r.gaps[0].epsilon_from_usd, 28500);
+  EXPECT_EQ(r.gaps[0].epsilon_to_usd, 29000);
+  EXPECT_EQ(r.gaps[0].reason, "2 epsilon runs stalled (eps 28500 ... 29000 $)");
+  // TCO: 85 000, 84 000, 86 000 on the front: the second.
+  EXPECT_EQ(r.tco_index, 1);
+  EXPECT_TRUE(r.front[1].tco_optimal);
+}
+
+TEST(AssembleParetoFrontTest, InfeasibleBoundsBelowTheFrontAndAMixedGap) {
+  // 1 000 $: no feasible design (below the first front point, 2 000 $): a gap
+  // from the bound itself to 2 000 $. 3 500 $ infeasible and 4 000 $ stalled
+  // both fall between the 3 000 $ and 5 000 $ points: one gap of both.
+  ParetoResult r;
+  ParetoPoint none = Point(1000, 0, 0, 0, ParetoRunOutcome::kInfeasible);
+  none.feasible = false;
+  ParetoPoint none2 = none;
+  none2.epsilon_usd = 3500;
+  r.sweep = {none, Point(2000, 2000, 6, 0), Point(3000, 3000, 5, 0), none2,
+             Point(4000, 3000, 5, 0, ParetoRunOutcome::kStalled), Point(5000, 5000, 4, 0)};
+  AssembleParetoFront(&r);
+  ASSERT_EQ(r.front.size(), 3u);
+  EXPECT_EQ(r.counts.points_infeasible, 2);
+  EXPECT_EQ(r.counts.points_dominated, 1);
+  ASSERT_EQ(r.gaps.size(), 2u);
+  EXPECT_EQ(r.gaps[0].from_usd, 1000);
+  EXPECT_EQ(r.gaps[0].to_usd, 2000);
+  EXPECT_EQ(r.gaps[0].reason, "1 epsilon bound without a feasible design (eps 1000 $)");
+  EXPECT_EQ(r.gaps[1].from_usd, 3000);
+  EXPECT_EQ(r.gaps[1].to_usd, 5000);
+  EXPECT_EQ(r.gaps[1].stalled, 1);
+  EXPECT_EQ(r.gaps[1].infeasible, 1);
+  EXPECT_EQ(r.gaps[1].reason, "1 epsilon run stalled, 1 epsilon bound without a feasible design (eps 3500 ... 4000 $)");
 }
 
 TEST(NonDominatedTest, DropsDominatedDuplicateAndNonFinite) {
