@@ -722,6 +722,17 @@ hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const
 
 namespace {
 
+hevsize::v1::ParetoRunOutcome ParetoRunOutcomeToProto(engine::ParetoRunOutcome o) {
+  switch (o) {
+    case engine::ParetoRunOutcome::kOk: return hevsize::v1::PARETO_RUN_OUTCOME_OK;
+    case engine::ParetoRunOutcome::kStalled: return hevsize::v1::PARETO_RUN_OUTCOME_STALLED;
+    case engine::ParetoRunOutcome::kInfeasible: return hevsize::v1::PARETO_RUN_OUTCOME_INFEASIBLE;
+    case engine::ParetoRunOutcome::kMerged: return hevsize::v1::PARETO_RUN_OUTCOME_MERGED;
+    case engine::ParetoRunOutcome::kDominated: return hevsize::v1::PARETO_RUN_OUTCOME_DOMINATED;
+  }
+  return hevsize::v1::PARETO_RUN_OUTCOME_UNSPECIFIED;
+}
+
 hevsize::v1::ParetoPoint ParetoPointToProto(const engine::ParetoPoint& q) {
   hevsize::v1::ParetoPoint p;
   p.set_epsilon_usd(q.epsilon_usd);
@@ -740,6 +751,9 @@ hevsize::v1::ParetoPoint ParetoPointToProto(const engine::ParetoPoint& q) {
   *p.mutable_start() = DesignToProto(q.start);
   p.set_run_message(q.run_message);
   p.set_run_evaluations(q.run_evaluations);
+  p.set_objective_error_estimate(q.objective_error_estimate);
+  p.set_run_outcome(ParetoRunOutcomeToProto(q.run_outcome));
+  p.set_outcome_detail(q.outcome_detail);
   return p;
 }
 
@@ -762,7 +776,19 @@ hevsize::v1::ParetoFront ParetoFrontToProto(const engine::ParetoResult& r) {
   c->set_performance_infeasible(r.counts.performance_infeasible);
   c->set_points_infeasible(r.counts.points_infeasible);
   c->set_points_dominated(r.counts.points_dominated);
+  c->set_points_merged(r.counts.points_merged);
+  c->set_points_stalled(r.counts.points_stalled);
   p.set_wall_s(r.wall_s);
+  for (const engine::ParetoGap& g : r.gaps) {
+    hevsize::v1::ParetoGap* q = p.add_gaps();
+    q->set_from_usd(g.from_usd);
+    q->set_to_usd(g.to_usd);
+    q->set_epsilon_from_usd(g.epsilon_from_usd);
+    q->set_epsilon_to_usd(g.epsilon_to_usd);
+    q->set_stalled(g.stalled);
+    q->set_infeasible(g.infeasible);
+    q->set_reason(g.reason);
+  }
   return p;
 }
 

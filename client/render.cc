@@ -194,13 +194,20 @@ std::string ParetoFrontText(const v1::ParetoFront& f) {
     out += "  " + PadLeft(std::to_string(i), 3) + PadLeft(FixedDouble(p.retail_cost_usd(), 0), 10) +
            PadLeft(FixedDouble(p.l_per_100km(), 4), 10) + PadLeft(FixedDouble(p.tco_usd(), 0), 10) + "  " +
            CompactDesign(p.design()) + (binding.empty() ? "" : "; " + binding) +
+           (p.run_outcome() == v1::PARETO_RUN_OUTCOME_STALLED ? "  (its run stalled)" : "") +
            (p.tco_optimal() ? "  <- TCO optimum" : "") + "\n";
+  }
+  // docs/how-to/pareto-front.md#merged-points-and-gaps
+  for (const v1::ParetoGap& g : f.gaps()) {
+    out += "  gap " + FixedDouble(g.from_usd(), 0) + " ... " + FixedDouble(g.to_usd(), 0) + " $: " + OneLine(g.reason()) +
+           "; the front is not explored there\n";
   }
   const v1::ParetoCounts& c = f.counts();
   out += "  evaluations " + std::to_string(c.evaluated()) + ", DP runs " + std::to_string(c.dp_runs()) + " (" +
          std::to_string(c.cache_hits()) + " cache hits), reused " + std::to_string(c.repeated()) + ", points dropped " +
-         std::to_string(c.points_dominated()) + " dominated + " + std::to_string(c.points_infeasible()) +
-         " infeasible, wall " + FixedDouble(f.wall_s(), 1) + " s\n";
+         std::to_string(c.points_dominated()) + " dominated + " + std::to_string(c.points_merged()) + " merged + " +
+         std::to_string(c.points_infeasible()) + " infeasible, " + std::to_string(c.points_stalled()) +
+         " runs stalled, wall " + FixedDouble(f.wall_s(), 1) + " s\n";
   return out;
 }
 

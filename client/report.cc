@@ -189,9 +189,21 @@ StatusOr<std::vector<ReportFile>> BuildReport(const v1::Study& study, const std:
         figures::EngineMapFigure(name, d->evaluation.design(), study.spec().model(), d->evaluation.trajectory(), fo));
   }
   if (view.kind == v1::STUDY_KIND_PARETO) {
-    add("pareto-front", "Fuel-cost Pareto front", "Retail component cost against fuel: the non-dominated designs of "
-        "the epsilon-constraint sweep, the least-TCO design circled.",
-        figures::ParetoFrontFigure(view, fo));
+    std::string caption = "Retail component cost against fuel: the non-dominated designs of the epsilon-constraint "
+                          "sweep, the least-TCO design circled.";
+    if (view.has_pareto) {
+      const v1::ParetoCounts& c = view.pareto.counts();
+      if (c.points_merged() > 0) {
+        caption += " " + std::to_string(c.points_merged()) + " near-duplicate point" +
+                   (c.points_merged() == 1 ? "" : "s") + " merged into a neighbour of less fuel.";
+      }
+      // docs/how-to/pareto-front.md#merged-points-and-gaps
+      for (const v1::ParetoGap& g : view.pareto.gaps()) {
+        caption += " Not explored (shaded): " + FixedDouble(g.from_usd(), 0) + " ... " + FixedDouble(g.to_usd(), 0) +
+                   " $, " + g.reason() + ".";
+      }
+    }
+    add("pareto-front", "Fuel-cost Pareto front", caption, figures::ParetoFrontFigure(view, fo));
   }
   page.sections.push_back({"table3", "Table 3", "The baseline beside the optimum: the paper's Table 3.",
                            figures::Table3Html(view)});

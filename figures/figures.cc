@@ -506,6 +506,9 @@ std::string IterationsFigure(const StudyView& view, const FigureOptions& o) {
   return svg.Finish();
 }
 
+constexpr const char* kGapStyle = R"(fill="#d62728" fill-opacity="0.10")";
+constexpr const char* kStalledStyle = R"(fill="none" stroke="#d62728" stroke-width="1.2")";
+
 std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& o) {
   HEVSIZE_CHECK(ValidateFigureOptions(o).ok());
   SvgWriter svg(o.width_px, o.height_px, "pareto-front", "Fuel against retail cost: the Pareto front");
@@ -524,6 +527,13 @@ std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& o) {
     for (const auto& p : pf.sweep()) extend(p);
   }
   const bool any = xlo <= xhi;
+  if (any) {
+    for (const auto& g : pf.gaps()) {
+      if (!std::isfinite(g.from_usd()) || !std::isfinite(g.to_usd())) continue;
+      xlo = std::min(xlo, g.from_usd());
+      xhi = std::max(xhi, g.to_usd());
+    }
+  }
   if (!any) {
     xlo = 0, xhi = 1, ylo = 0, yhi = 1;
   }
@@ -534,11 +544,29 @@ std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& o) {
   svg.Axes(f, x, y, "retail component cost [$]", "objective [L/100 km]");
   int drawn = 0;
   const int total = view.has_pareto ? pf.front_size() + pf.sweep_size() : 0;
+  bool any_stalled = false;
+  if (view.has_pareto && any && pf.gaps_size() > 0) {
+    // The cost stretches no epsilon run explored (docs/how-to/pareto-front.md#merged-points-and-gaps).
+    svg.OpenGroup("series", " data-series=\"gaps\"");
+    for (const auto& g : pf.gaps()) {
+      if (!std::isfinite(g.from_usd()) || !std::isfinite(g.to_usd())) continue;
+      const double x0 = x(g.from_usd()), x1 = x(std::max(g.to_usd(), g.from_usd()));
+      svg.Rect(x0, f.top, std::max(x1 - x0, 2.0), f.height, kGapStyle, "gap",
+               " data-from=\"" + ShortestDouble(g.from_usd()) + "\" data-to=\"" + ShortestDouble(g.to_usd()) + "\"");
+      svg.Text(0.5 * (x0 + x1), f.top + 12, g.stalled() > 0 ? "not explored (stalled)" : "not explored (infeasible)",
+               "middle", 9);
+    }
+    svg.CloseGroup();
+  }
   if (view.has_pareto) {
     svg.OpenGroup("series", " data-series=\"sweep\"");
     for (const auto& p : pf.sweep()) {
       if (!p.feasible()) continue;
-      svg.Circle(x(p.retail_cost_usd()), y(p.l_per_100km()), 4, R"(fill="none" stroke="#999999" stroke-width="1")", "pt sweep");
+      const bool stalled = p.run_outcome() == v1::PARETO_RUN_OUTCOME_STALLED;
+      any_stalled = any_stalled || stalled;
+      svg.Circle(x(p.retail_cost_usd()), y(p.l_per_100km()), 4,
+                 stalled ? kStalledStyle : R"(fill="none" stroke="#999999" stroke-width="1")",
+                 stalled ? "pt sweep stalled" : "pt sweep");
       ++drawn;
     }
     svg.CloseGroup();
@@ -563,8 +591,11 @@ std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& o) {
                                                                            : "not a Pareto study (STUDY_KIND_PARETO)")
                                     : "no front: " + pf.message());
   } else {
-    svg.Legend(f, {{std::string("fill=\"") + kFeasibleColor + "\"", "front", false},
-                   {R"(fill="none" stroke="#999999")", "sweep point", false}});
+    std::vector<SvgWriter::LegendEntry> legend = {{std::string("fill=\"") + kFeasibleColor + "\"", "front", false},
+                                                  {R"(fill="none" stroke="#999999")", "sweep point", false}};
+    if (any_stalled) legend.push_back({kStalledStyle, "stalled run", false});
+    if (pf.gaps_size() > 0) legend.push_back({kGapStyle, "not explored", false});
+    svg.Legend(f, legend);
   }
   svg.SetCounts(drawn, total);
   return svg.Finish();

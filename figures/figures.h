@@ -227,8 +227,11 @@ StatusOr<std::string> DohContourFigure(const StudyView& view, const FigureOption
 
 // "pareto-front": the fuel-cost front of a STUDY_KIND_PARETO study: retail
 // cost [$] (x) against L/100 km (y), front points joined (series "front"),
-// dominated or infeasible sweep points as rings ("sweep"), the TCO optimum
-// marked (class "marker optimum"). Without a front: the message of the front.
+// dominated or infeasible sweep points as rings ("sweep"; class "pt sweep
+// stalled" in red for a run that stalled), the front's gaps (ParetoFront.gaps,
+// cost stretches no run explored) as shaded bands (series "gaps", class
+// "gap"), the TCO optimum marked (class "marker optimum"). Without a front:
+// the message of the front.
 std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& options = {});
 
 // Table 3 as an HTML <table class="table3"> (one <tr class="row"

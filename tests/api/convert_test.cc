@@ -1477,6 +1477,45 @@ TEST(ParetoFrontToProtoTest, CarriesThePointsCountsAndTheTcoMark) {
   EXPECT_TRUE(p.ok());
 }
 
+TEST(ParetoFrontToProtoTest, CarriesOutcomesMergedCountAndGaps) {
+  engine::ParetoResult r;
+  engine::ParetoPoint a, b;
+  a.feasible = b.feasible = true;
+  a.run_outcome = engine::ParetoRunOutcome::kMerged;
+  a.outcome_detail = "merged into the point of eps 27000 $ (0.09 $ and 0.0004 L/100 km apart)";
+  a.objective_error_estimate = 0.0125;
+  b.run_outcome = engine::ParetoRunOutcome::kStalled;
+  r.sweep = {a, b};
+  r.front = {b};
+  r.counts.points_merged = 1;
+  r.counts.points_stalled = 1;
+  engine::ParetoGap g;
+  g.from_usd = 26688.73;
+  g.to_usd = 30000;
+  g.epsilon_from_usd = 28500;
+  g.epsilon_to_usd = 29000;
+  g.stalled = 2;
+  g.infeasible = 1;
+  g.reason = "2 epsilon runs stalled, 1 epsilon bound without a feasible design (eps 28500 ... 29000 $)";
+  r.gaps = {g};
+  const hevsize::v1::ParetoFront p = ParetoFrontToProto(r);
+  EXPECT_EQ(p.sweep(0).run_outcome(), hevsize::v1::PARETO_RUN_OUTCOME_MERGED);
+  EXPECT_EQ(p.sweep(0).outcome_detail(), a.outcome_detail);
+  EXPECT_EQ(p.sweep(0).objective_error_estimate(), 0.0125);
+  EXPECT_EQ(p.sweep(1).run_outcome(), hevsize::v1::PARETO_RUN_OUTCOME_STALLED);
+  EXPECT_EQ(p.front(0).run_outcome(), hevsize::v1::PARETO_RUN_OUTCOME_STALLED);
+  EXPECT_EQ(p.counts().points_merged(), 1);
+  EXPECT_EQ(p.counts().points_stalled(), 1);
+  ASSERT_EQ(p.gaps_size(), 1);
+  EXPECT_EQ(p.gaps(0).from_usd(), 26688.73);
+  EXPECT_EQ(p.gaps(0).to_usd(), 30000);
+  EXPECT_EQ(p.gaps(0).epsilon_from_usd(), 28500);
+  EXPECT_EQ(p.gaps(0).epsilon_to_usd(), 29000);
+  EXPECT_EQ(p.gaps(0).stalled(), 2);
+  EXPECT_EQ(p.gaps(0).infeasible(), 1);
+  EXPECT_EQ(p.gaps(0).reason(), g.reason);
+}
+
 TEST(CycleFuelToProtoTest, CarriesTheTraceFigures) {
   engine::CycleFuel c;
   c.cycle = "uddshdv";

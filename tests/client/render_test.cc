@@ -314,6 +314,28 @@ TEST(ParetoFrontText, OneLinePerPointAndTheTcoMark) {
   EXPECT_THAT(text, HasSubstr("<- TCO optimum\n"));
   EXPECT_THAT(text, HasSubstr("evaluations 57, DP runs 53 (4 cache hits)"));
   EXPECT_THAT(text, HasSubstr("wall 2.0 s\n"));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("gap ")));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("stalled)")));
+}
+
+TEST(ParetoFrontText, ListsGapsStalledPointsAndMergedCount) {
+  v1::ParetoFront f;
+  v1::ParetoPoint* a = f.add_front();
+  a->set_retail_cost_usd(26688.73);
+  a->set_l_per_100km(20.9996);
+  a->set_run_outcome(v1::PARETO_RUN_OUTCOME_STALLED);
+  v1::ParetoGap* g = f.add_gaps();
+  g->set_from_usd(26688.73);
+  g->set_to_usd(30000);
+  g->set_reason("2 epsilon runs stalled (eps 28500 ... 29000 $)");
+  f.mutable_counts()->set_points_dominated(2);
+  f.mutable_counts()->set_points_merged(1);
+  f.mutable_counts()->set_points_stalled(2);
+  const std::string text = ParetoFrontText(f);
+  EXPECT_THAT(text, HasSubstr("  (its run stalled)\n"));
+  EXPECT_THAT(text, HasSubstr("  gap 26689 ... 30000 $: 2 epsilon runs stalled (eps 28500 ... 29000 $); the front is "
+                              "not explored there\n"));
+  EXPECT_THAT(text, HasSubstr("points dropped 2 dominated + 1 merged + 0 infeasible, 2 runs stalled, wall"));
 }
 
 TEST(StateNames, StripPrefixes) {

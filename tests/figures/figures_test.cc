@@ -221,6 +221,36 @@ TEST(ParetoFrontFigureTest, FrontSweepAndTcoOptimum) {
   EXPECT_EQ(CountSubstring(s, "class=\"marker optimum\""), 1);
   EXPECT_THAT(s, HasSubstr("least TCO 89800 $"));
   EXPECT_THAT(ParetoFrontFigure(FiveView()), HasSubstr("not a Pareto study"));
+  EXPECT_THAT(s, Not(HasSubstr("class=\"gap\"")));
+  EXPECT_THAT(s, Not(HasSubstr("not explored")));
+}
+
+TEST(ParetoFrontFigureTest, GapsShadedAndStalledSweepPointsMarked) {
+  StudyView v;
+  v.kind = v1::STUDY_KIND_PARETO;
+  v.has_pareto = true;
+  for (int k = 0; k < 2; ++k) {
+    v1::ParetoPoint* p = v.pareto.add_front();
+    p->set_feasible(true);
+    p->set_retail_cost_usd(26688.73 + 3311.27 * k);  // 26 688.73 $, 30 000 $
+    p->set_l_per_100km(21 - 0.5 * k);
+  }
+  v1::ParetoPoint* sw = v.pareto.add_sweep();
+  sw->set_feasible(true);
+  sw->set_retail_cost_usd(26688.73);
+  sw->set_l_per_100km(21);
+  sw->set_run_outcome(v1::PARETO_RUN_OUTCOME_STALLED);
+  v1::ParetoGap* g = v.pareto.add_gaps();
+  g->set_from_usd(26688.73);
+  g->set_to_usd(30000);
+  g->set_stalled(1);
+  v.pareto.set_tco_index(-1);
+  const std::string s = ParetoFrontFigure(v);
+  EXPECT_EQ(CountSubstring(s, "class=\"gap\""), 1);
+  EXPECT_THAT(s, HasSubstr("data-from=\"26688.73\" data-to=\"30000\""));
+  EXPECT_THAT(s, HasSubstr("not explored (stalled)"));
+  EXPECT_EQ(CountSubstring(s, "class=\"pt sweep stalled\""), 1);
+  EXPECT_THAT(s, HasSubstr(">stalled run<"));
 }
 
 TEST(Table3HtmlTest, RowsWithChangeAndEscaping) {

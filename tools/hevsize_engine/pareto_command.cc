@@ -47,6 +47,9 @@ Json PointToJson(const engine::ParetoPoint& p) {
   j.Set("binding", binding);
   j.Set("run", p.run_message);
   j.Set("run_evaluations", p.run_evaluations);
+  j.Set("objective_error_estimate", p.objective_error_estimate);
+  j.Set("run_outcome", engine::ParetoRunOutcomeName(p.run_outcome));
+  j.Set("outcome_detail", p.outcome_detail);
   return j;
 }
 
@@ -71,8 +74,23 @@ Json ParetoToJson(const engine::ParetoResult& r) {
   c.Set("performance_infeasible", r.counts.performance_infeasible);
   c.Set("points_infeasible", r.counts.points_infeasible);
   c.Set("points_dominated", r.counts.points_dominated);
+  c.Set("points_merged", r.counts.points_merged);
+  c.Set("points_stalled", r.counts.points_stalled);
   c.Set("study_evaluated", r.study.counts.evaluated);
   j.Set("counts", c);
+  Json gaps = Json::Array();
+  for (const engine::ParetoGap& g : r.gaps) {
+    Json q = Json::Object();
+    q.Set("from_usd", g.from_usd);
+    q.Set("to_usd", g.to_usd);
+    q.Set("epsilon_from_usd", g.epsilon_from_usd);
+    q.Set("epsilon_to_usd", g.epsilon_to_usd);
+    q.Set("stalled", g.stalled);
+    q.Set("infeasible", g.infeasible);
+    q.Set("reason", g.reason);
+    gaps.push_back(q);
+  }
+  j.Set("gaps", gaps);
   j.Set("study_termination", engine::StudyTerminationName(r.study.termination));
   j.Set("wall_s", r.wall_s);
   return j;
@@ -92,10 +110,17 @@ std::string ParetoFrontTable(const engine::ParetoResult& r) {
     std::string binding;
     for (size_t b = 0; b < p.binding.size(); ++b) binding += (b ? ", " : "") + p.binding[b];
     std::snprintf(line, sizeof(line),
-                  "  %3zu %10.0f %10.4f %10.0f %10.0f  %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %s%s\n", i,
+                  "  %3zu %10.0f %10.4f %10.0f %10.0f  %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %s%s%s\n", i,
                   p.retail_cost_usd, p.l_per_100km, p.tco_usd, p.epsilon_usd, x[0], x[1], x[2], x[3], x[4], x[5],
-                  x[6], x[7], binding.c_str(), p.tco_optimal ? "  <- TCO optimum" : "");
+                  x[6], x[7], binding.c_str(),
+                  p.run_outcome == engine::ParetoRunOutcome::kStalled ? "  (its run stalled)" : "",
+                  p.tco_optimal ? "  <- TCO optimum" : "");
     out += line;
+  }
+  // docs/how-to/pareto-front.md#merged-points-and-gaps
+  for (const engine::ParetoGap& g : r.gaps) {
+    out += "  gap " + FixedDouble(g.from_usd, 0) + " ... " + FixedDouble(g.to_usd, 0) + " $: " + g.reason +
+           "; the front is not explored there\n";
   }
   return out;
 }
@@ -125,7 +150,8 @@ int RunParetoCommand(const ParetoArgs& a) {
             << r.study.counts.evaluated << " evaluations\n"
             << "  all: evaluations " << r.counts.evaluated << ", DP runs " << r.counts.dp_runs << ", reused "
             << r.counts.repeated << " (memo) + " << r.counts.cache_hits << " (evaluator cache), points dropped "
-            << r.counts.points_dominated << " dominated + " << r.counts.points_infeasible << " infeasible, wall "
+            << r.counts.points_dominated << " dominated + " << r.counts.points_merged << " merged + "
+            << r.counts.points_infeasible << " infeasible, " << r.counts.points_stalled << " runs stalled, wall "
             << FixedDouble(r.wall_s, 1) << " s\n";
   if (!r.ok) return kExitOk;
   std::cout << "  fuel optimum: " << FixedDouble(r.fuel_optimum.l_per_100km, 4) << " L/100 km, retail "
