@@ -399,8 +399,7 @@ ParetoResult ParetoRunner::Run() {
     } else if (start_rec >= 0 && recs_[start_rec].feasible) {
       const Rec& from = recs_[start_rec];
       const Rec& to = recs_[best];
-      const double resolution = std::max(
-          kParetoFuelResolutionL100km, std::max(from.objective_error_estimate, to.objective_error_estimate));
+      const double resolution = kParetoFuelResolutionL100km;
       if (!(to.l_per_100km < from.l_per_100km - resolution)) {
         q.run_outcome = ParetoRunOutcome::kStalled;
         q.outcome_detail = (best == start_rec ? "ended at its start (" + FixedDouble(from.l_per_100km, 4) + " L/100 km)"

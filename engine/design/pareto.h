@@ -62,18 +62,21 @@ namespace hevsize::engine {
 // both |retail_a - retail_b| <= max(kParetoCostResolutionUsd,
 // kParetoCostResolutionRelative * max(retail_a, retail_b)) and
 // |fuel_a - fuel_b| <= max(kParetoFuelResolutionL100km, the larger of their
-// DP grid error estimates in L/100 km (ParetoPoint::objective_error_estimate,
-// 0 unless DpOptions::error_estimate)). A run "improves" on its start only by
-// more than the same fuel resolution.
+// DP grid error estimates in L/100 km (ParetoPoint::objective_error_estimate;
+// the Richardson term only with DpOptions::error_estimate)). An epsilon run
+// "improves" on its start only when it lowers the fuel by more than
+// kParetoFuelResolutionL100km (the floor alone: the grid estimates, often
+// several times the true error, would call real progress a stall).
 inline constexpr double kParetoCostResolutionUsd = 1.0;          // [$]
 inline constexpr double kParetoCostResolutionRelative = 1e-4;    // 0.01 % of the retail cost
 inline constexpr double kParetoFuelResolutionL100km = 1e-3;      // [L/100 km]
 
 // What became of a sweep point, the first that applies:
 //   kInfeasible  no feasible design within the point's bound;
-//   kStalled     its epsilon run did not improve on its start by more than the
-//                fuel resolution (SLSQP stalled, ended at its start, found no
-//                feasible improvement or ran out of iterations);
+//   kStalled     its epsilon run did not lower the fuel of its (feasible) start
+//                by more than kParetoFuelResolutionL100km (SLSQP stalled,
+//                ended at its start, found no feasible improvement or ran out
+//                of iterations);
 //   kMerged      on the front, merged into a point of less fuel within the
 //                resolution (ParetoWithinResolution);
 //   kDominated   dropped as dominated or equal to another point;

@@ -151,6 +151,32 @@ TEST(BuildReportTest, EveryFigureAsAFileAndInline) {
   }
 }
 
+TEST(BuildReportTest, ParetoFrontWithItsMergedCountAndGapsListed) {
+  v1::Study s = FinishedStudy();
+  s.mutable_spec()->set_kind(v1::STUDY_KIND_PARETO);
+  v1::ParetoFront& f = *s.mutable_result()->mutable_pareto();
+  f.set_ok(true);
+  for (int k = 0; k < 2; ++k) {
+    v1::ParetoPoint* p = f.add_front();
+    p->set_feasible(true);
+    p->set_retail_cost_usd(26688.73 + 3311.27 * k);  // 26 688.73 $, 30 000 $
+    p->set_l_per_100km(21 - 0.5 * k);
+  }
+  f.mutable_counts()->set_points_merged(1);
+  v1::ParetoGap* g = f.add_gaps();
+  g->set_from_usd(26688.73);
+  g->set_to_usd(30000);
+  g->set_stalled(2);
+  g->set_reason("2 epsilon runs stalled (eps 28500 ... 29000 $)");
+  std::vector<std::string> notes;
+  const auto files = BuildReport(s, {}, {}, ReportOptions(), &notes);
+  ASSERT_TRUE(files.ok()) << files.status().ToString();
+  const std::string& index = (*files)[0].content;
+  EXPECT_THAT(index, HasSubstr("1 near-duplicate point merged into a neighbour of less fuel."));
+  EXPECT_THAT(index, HasSubstr("Not explored (shaded): 26689 ... 30000 $, 2 epsilon runs stalled (eps 28500 ... 29000 $)."));
+  EXPECT_THAT(index, HasSubstr("class=\"gap\""));
+}
+
 TEST(BuildReportTest, WithoutTrajectoriesTheDesignFiguresAreNamedAsMissing) {
   std::vector<std::string> notes;
   const auto files = BuildReport(FinishedStudy(), {}, {}, ReportOptions(), &notes);

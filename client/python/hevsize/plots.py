@@ -221,7 +221,8 @@ def plot_gear_shifts(evaluation, path, title=None):
 def plot_cost_front(study, path, title=None):
     """The fuel [L/100 km] vs retail cost [$] front of a STUDY_KIND_PARETO study
     (StudyResult.pareto.front), its TCO optimum starred, with the sweep's
-    other points (dominated) as grey circles."""
+    other points (dominated) as grey circles and the front's gaps
+    (StudyResult.pareto.gaps: stalled or infeasible epsilon runs) shaded."""
     result = _result(study, "plot_cost_front")
     front = result.pareto
     if not result.HasField("pareto") or len(front.front) == 0:
@@ -236,6 +237,9 @@ def plot_cost_front(study, path, title=None):
                    edgecolors="0.6", s=30, label="sweep (dominated)")
     ax.plot([p.retail_cost_usd for p in front.front], [p.l_per_100km for p in front.front], "o-", color="tab:blue",
             ms=5, label="front")
+    for k, g in enumerate(front.gaps):  # cost stretches no epsilon run explored (stalled or infeasible)
+        ax.axvspan(g.from_usd, g.to_usd, color="tab:red", alpha=0.1, lw=0,
+                   label="not explored (stalled / infeasible runs)" if k == 0 else None)
     tco = [p for p in front.front if p.tco_optimal]
     if tco:
         ax.plot([tco[0].retail_cost_usd], [tco[0].l_per_100km], "r*", ms=15,

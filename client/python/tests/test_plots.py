@@ -92,6 +92,16 @@ class PlotsTest(unittest.TestCase):
     def test_plot_cost_front(self):
         self.assertDrawnPng(hevsize.plot_cost_front(self.study, os.path.join(self.out, "front.png")), "front.png")
 
+    def test_plot_cost_front_shades_the_gaps(self):
+        r = pb.StudyResult()
+        for cost, fuel in ((26688.73, 21.0), (30000.0, 20.5)):
+            r.pareto.front.add(feasible=True, retail_cost_usd=cost, l_per_100km=fuel)
+        r.pareto.gaps.add(from_usd=26688.73, to_usd=30000.0, stalled=2,
+                          reason="2 epsilon runs stalled (eps 28500 ... 29000 $)")
+        path = hevsize.plot_cost_front(r, os.path.join(self.out, "front-gap.svg"))
+        with open(path) as f:
+            self.assertIn("not explored (stalled / infeasible runs)", f.read())
+
     def test_the_extension_chooses_the_format(self):
         path = hevsize.plot_drive_cycle(self.baseline, os.path.join(self.out, "fig4.svg"))
         with open(path) as f:
