@@ -440,7 +440,9 @@ std::string EpsRange(double lo, double hi) {
 
 std::string GapReason(const ParetoGap& g) {
   std::string out;
-  if (g.stalled > 0) out += std::to_string(g.stalled) + (g.stalled == 1 ? " epsilon run stalled" : " epsilon runs stalled");
+  if (g.stalled > 0) {
+    out += std::to_string(g.stalled) + (g.stalled == 1 ? " epsilon run stalled" : " epsilon runs stalled");
+  }
   if (g.infeasible > 0) {
     out += (out.empty() ? "" : ", ") + std::to_string(g.infeasible) +
            (g.infeasible == 1 ? " epsilon bound without" : " epsilon bounds without") + " a feasible design";

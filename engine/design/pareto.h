@@ -24,7 +24,7 @@
 //   4. points with no feasible design, and points dominated by another (no
 //      more fuel and no more cost, one strictly less) or equal to an earlier
 //      one, are dropped; the front is sorted by cost; front points closer
-//      than the front's resolution in both objectives (ParetoResolution) are
+//      than the front's resolution in both objectives (ParetoWithinResolution) are
 //      merged into the one of less fuel; the epsilon bounds whose run
 //      stalled or found no feasible design are listed as gaps of the front
 //      (ParetoGap); the point of least TCO (TcoUsd with the spec's
@@ -107,8 +107,8 @@ struct ParetoPoint {
   double objective_error_estimate = 0;  // the DP's grid error estimate of l_per_100km [L/100 km] (>= 0)
   ParetoRunOutcome run_outcome = ParetoRunOutcome::kOk;
   // Why, when not kOk: "fuel 20.1234 -> 20.1230 L/100 km from its start, not
-  // more than the resolution 0.001", "merged into the point of retail
-  // 26689 $ (0.09 $, 0.0001 L/100 km apart)", ...
+  // more than the resolution 0.001; NLopt ...", "merged into the point of eps
+  // 27000 $ (0.09 $ and 0.0004 L/100 km apart)", ...
   std::string outcome_detail;
 };
 
@@ -184,7 +184,7 @@ bool ParetoWithinResolution(const ParetoPoint& a, const ParetoPoint& b);
 
 // Step 4 of RunPareto on result->sweep (whose run_outcome is kOk, kStalled or
 // kInfeasible): sets front (NonDominated, then near-duplicates merged into the
-// point of less fuel; ties: the cheaper), the sweep's kMerged and kDominated
+// point of less fuel, always the dearer one there), the sweep's kMerged and kDominated
 // outcomes, gaps, tco_index and counts.points_{infeasible, dominated, merged,
 // stalled}. Public for tests.
 void AssembleParetoFront(ParetoResult* result);

@@ -69,6 +69,25 @@ TEST(ParetoCommandTest, JsonFrontOfASmallStudyIsSortedNonDominatedAndDeterminist
   }
   EXPECT_EQ(tco_marks, 1);
   EXPECT_GT(doc["counts"]["dp_runs"].number(), 0);
+  // Every sweep point names its outcome; the counts of the dropped ones add
+  // up to the sweep less the front; every stalled or infeasible point lies in
+  // one of the listed gaps.
+  const Json& sweep = doc["sweep"];
+  ASSERT_EQ(sweep.size(), 3u) << out;
+  int stalled_or_infeasible = 0;
+  for (size_t i = 0; i < sweep.size(); ++i) {
+    const std::string o = sweep[i]["run_outcome"].string();
+    EXPECT_TRUE(o == "ok" || o == "stalled" || o == "infeasible" || o == "merged" || o == "dominated") << o;
+    stalled_or_infeasible += o == "stalled" || o == "infeasible";
+  }
+  const Json& c = doc["counts"];
+  EXPECT_EQ(c["points_dominated"].number() + c["points_merged"].number() + c["points_infeasible"].number(),
+            static_cast<double>(sweep.size() - front.size()));
+  int in_gaps = 0;
+  for (size_t g = 0; g < doc["gaps"].size(); ++g) {
+    in_gaps += static_cast<int>(doc["gaps"][g]["stalled"].number() + doc["gaps"][g]["infeasible"].number());
+  }
+  EXPECT_EQ(in_gaps, stalled_or_infeasible);
   // Same spec, same front, bit for bit (the JSON numbers round-trip).
   const std::string again = RunEngine(args);
   StatusOr<Json> j2 = ParseJson(again, "stdout");
