@@ -2,4 +2,4 @@
 # proto3 JSON text form. Used by the server, the client and hevsize-engine;
 # links no server code.
 add_library(hevsize_api STATIC convert.cc display.cc proto_json.cc evaluator_convert.cc)
-target_link_libraries(hevsize_api PUBLIC hevsize_engine hevsize_proto)
+target_link_libraries(hevsize_api PUBLIC hevsize_engine hevsize_report hevsize_proto)

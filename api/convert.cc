@@ -617,16 +617,6 @@ hevsize::v1::OptimizerIteration IterationToProto(const engine::IterationRecord& 
   return p;
 }
 
-hevsize::v1::Table3Row Row(std::string name, std::string unit, double baseline, bool has_optimum, double optimum) {
-  hevsize::v1::Table3Row r;
-  r.set_name(std::move(name));
-  r.set_unit(std::move(unit));
-  r.set_baseline(std::isfinite(baseline) ? baseline : 0);
-  r.set_has_optimum(has_optimum && std::isfinite(optimum));
-  if (r.has_optimum()) r.set_optimum(optimum);
-  return r;
-}
-
 }  // namespace
 
 hevsize::v1::ResponseSurface ResponseSurfaceToProto(const engine::ResponseSurface& rs) {
@@ -669,31 +659,87 @@ engine::ResponseSurface ResponseSurfaceFromProto(const hevsize::v1::ResponseSurf
   return rs;
 }
 
-std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudyResult& r) {
+std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudySpec& spec, const engine::ModelParameters& model,
+                                               const engine::StudyResult& r) {
   std::vector<hevsize::v1::Table3Row> rows;
-  const bool has_opt = r.optimum.available;
-  const auto b = r.baseline.design.ToArray(), o = r.optimum.design.ToArray();
-  for (int i = 0; i < kNumDesignVariables; ++i) {
-    rows.push_back(Row(DesignVariableInfos()[i].name, "-", b[i], has_opt, o[i]));
-  }
-  // Fuel rows only for feasible designs (an infeasible baseline has no fuel).
-  const bool base_fuel = r.baseline.feasible, opt_fuel = has_opt && r.optimum.feasible;
-  hevsize::v1::Table3Row fuel = Row("fuel_g", "g", base_fuel ? r.baseline.fuel_g : 0, opt_fuel, r.optimum.fuel_g);
-  hevsize::v1::Table3Row lpk =
-      Row("l_per_100km", "L/100 km", base_fuel ? r.baseline.objective : 0, opt_fuel, r.optimum.objective);
-  rows.push_back(fuel);
-  rows.push_back(lpk);
-  for (size_t c = 0; c < r.baseline.checks.size(); ++c) {
-    const engine::ConstraintCheck& cb = r.baseline.checks[c];
-    const bool has = has_opt && c < r.optimum.checks.size();
-    rows.push_back(Row(cb.name + " (margin)", cb.unit, cb.margin(), has, has ? r.optimum.checks[c].margin() : 0));
+  for (const report::Table3Line& l : report::Table3Lines(spec, model, r)) {
+    hevsize::v1::Table3Row p;
+    p.set_name(l.name);
+    p.set_unit(l.unit);
+    p.set_group(l.group);
+    p.set_label(l.label);
+    p.set_decimals(l.decimals);
+    // NaN-free on the wire: an unreachable speed (accel +inf) is stored as 1e300.
+    auto finite = [](double v) { return std::isfinite(v) ? v : std::copysign(1e300, v); };
+    p.set_baseline_missing(!l.baseline.has_value());
+    if (l.baseline) p.set_baseline(finite(*l.baseline));
+    p.set_has_optimum(l.optimum.has_value());
+    if (l.optimum) p.set_optimum(finite(*l.optimum));
+    p.set_baseline_marker(l.baseline_marker);
+    p.set_optimum_marker(l.optimum_marker);
+    p.set_has_scale(l.baseline_scale.has_value() || l.optimum_scale.has_value());
+    if (l.baseline_scale) p.set_baseline_scale(*l.baseline_scale);
+    if (l.optimum_scale) p.set_optimum_scale(*l.optimum_scale);
+    p.set_bound(l.bound);
+    rows.push_back(std::move(p));
   }
   return rows;
 }
 
+report::Table3Line Table3LineFromProto(const hevsize::v1::Table3Row& row) {
+  report::Table3Line l;
+  l.group = row.group();
+  l.name = row.name();
+  l.label = row.label().empty() ? row.name() : row.label();
+  l.unit = row.unit();
+  l.decimals = row.decimals() > 0 || !row.group().empty() ? row.decimals() : 4;  // rows stored before `decimals`
+  auto value = [](double v) { return std::fabs(v) >= 1e300 ? std::copysign(INFINITY, v) : v; };
+  if (!row.baseline_missing()) l.baseline = value(row.baseline());
+  if (row.has_optimum()) l.optimum = value(row.optimum());
+  l.baseline_marker = row.baseline_marker();
+  l.optimum_marker = row.optimum_marker();
+  if (row.has_scale()) {
+    l.baseline_scale = row.baseline_scale();
+    if (row.has_optimum()) l.optimum_scale = row.optimum_scale();
+  }
+  l.bound = row.bound();
+  return l;
+}
+
+report::ObjectiveFigures ObjectiveFiguresFromProto(const hevsize::v1::DesignEvaluation& e) {
+  return report::ObjectiveFigures{e.status() == hevsize::v1::EVALUATION_STATUS_OPTIMAL, e.l_per_100km(), e.tco_usd()};
+}
+
+std::string InfeasibleNoteFromProto(bool has, const hevsize::v1::DesignEvaluation& e) {
+  return report::InfeasibleNote(has, e.status() == hevsize::v1::EVALUATION_STATUS_OPTIMAL, e.violations(),
+                                e.message());
+}
+
+Table3Heading Table3HeadingFromProto(hevsize::v1::StudyObjective objective, bool has_baseline,
+                                     const hevsize::v1::DesignEvaluation& baseline, bool has_optimum,
+                                     const hevsize::v1::DesignEvaluation& optimum) {
+  const engine::StudyObjective o = ObjectiveFromProto(objective);
+  Table3Heading h;
+  h.title = std::string("Table 3 (baseline vs optimum); objective ") + report::ObjectiveLabel(o) + " [" +
+            report::ObjectiveUnit(o) + "]";
+  report::ObjectiveFigures b = ObjectiveFiguresFromProto(baseline), p = ObjectiveFiguresFromProto(optimum);
+  b.feasible = b.feasible && has_baseline;
+  p.feasible = p.feasible && has_optimum;
+  h.change = report::ChangeText(b, p);
+  for (const auto& [name, has, e] : {std::tuple{"baseline", has_baseline, &baseline},
+                                     std::tuple{"optimum", has_optimum, &optimum}}) {
+    const std::string note = InfeasibleNoteFromProto(has, *e);
+    if (!note.empty()) h.notes.push_back(std::string(name) + " " + note);
+  }
+  return h;
+}
+
+engine::StudyObjective ObjectiveFromProto(hevsize::v1::StudyObjective o) {
+  return o == hevsize::v1::STUDY_OBJECTIVE_TCO ? engine::StudyObjective::kTco : engine::StudyObjective::kFuel;
+}
+
 hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const engine::StudyResult& r,
                                             const engine::ModelParameters& model) {
-  (void)spec;  // the spec travels in Study.spec; kept for symmetry with the engine's renderers
   hevsize::v1::StudyResult p;
   p.set_termination(TerminationToProto(r.termination));
   p.set_message(r.message);
@@ -702,7 +748,7 @@ hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const
   if (r.best_doe.available) *p.mutable_best_doe() = DesignSummaryToProto(r.best_doe, model);
   if (r.optimum.available) *p.mutable_optimum() = DesignSummaryToProto(r.optimum, model);
   p.set_improvement_percent(r.improvement_percent);
-  for (hevsize::v1::Table3Row& row : Table3Rows(r)) *p.add_table3() = std::move(row);
+  for (hevsize::v1::Table3Row& row : Table3Rows(spec, model, r)) *p.add_table3() = std::move(row);
   for (const engine::EvaluationRecord& e : r.evaluations) *p.add_evaluations() = StudyPointToProto(e);
   for (const engine::IterationRecord& it : r.iterations) *p.add_iterations() = IterationToProto(it);
   if (r.surface) *p.mutable_response_surface() = ResponseSurfaceToProto(*r.surface);

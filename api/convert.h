@@ -30,6 +30,7 @@
 #include "engine/powertrain/component_mass.h"
 #include "engine/powertrain/model_parameters.h"
 #include "engine/powertrain/design_variables.h"
+#include "engine/report/table3.h"
 #include "hevsize/v1/sizing_service.pb.h"
 
 namespace hevsize::api {
@@ -131,9 +132,32 @@ hevsize::v1::ResponseSurface ResponseSurfaceToProto(const engine::ResponseSurfac
 // No validation: the caller checks the term indices before use.
 engine::ResponseSurface ResponseSurfaceFromProto(const hevsize::v1::ResponseSurface& p);
 
-// The paper's Table 3 rows: the 8 variables, fuel [g] and [L/100 km], and
-// each constraint's margin, baseline beside optimum.
-std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudyResult& r);
+// The paper's Table 3 rows in physical units (report::Table3Lines of `r`, a
+// result of `spec` under `model`), and a wire row back as a line to render
+// (a missing baseline or optimum is none).
+std::vector<hevsize::v1::Table3Row> Table3Rows(const engine::StudySpec& spec, const engine::ModelParameters& model,
+                                               const engine::StudyResult& r);
+report::Table3Line Table3LineFromProto(const hevsize::v1::Table3Row& row);
+
+// A study summary's fuel and TCO for report::ChangeText: feasible iff
+// status OPTIMAL; an unset design reads as infeasible.
+report::ObjectiveFigures ObjectiveFiguresFromProto(const hevsize::v1::DesignEvaluation& e);
+// report::InfeasibleNote of a study summary's design (`has`: it is set).
+std::string InfeasibleNoteFromProto(bool has, const hevsize::v1::DesignEvaluation& e);
+// The title, change line and notes of a finished study's Table 3 for
+// report::Table3Text (CLI, report, dashboard): "Table 3 (baseline vs
+// optimum); objective TCO [$]", "fuel ... L/100 km (+2.86 %), TCO ... $
+// (-9.70 %)", and "baseline infeasible: ..." / "optimum unavailable".
+struct Table3Heading {
+  std::string title;
+  std::string change;
+  std::vector<std::string> notes;
+};
+Table3Heading Table3HeadingFromProto(hevsize::v1::StudyObjective objective, bool has_baseline,
+                                     const hevsize::v1::DesignEvaluation& baseline, bool has_optimum,
+                                     const hevsize::v1::DesignEvaluation& optimum);
+// The engine's objective of a wire value (UNSPECIFIED: fuel).
+engine::StudyObjective ObjectiveFromProto(hevsize::v1::StudyObjective o);
 
 // The whole typed result of a study (Study.result; `hevsize-engine study
 // --json`). Deterministic: the same result gives the same bytes.

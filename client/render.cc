@@ -13,6 +13,7 @@
 #include "engine/common/format.h"
 #include "engine/common/status.h"
 #include "engine/powertrain/design_variables.h"
+#include "engine/report/table3.h"
 
 namespace hevsize::client {
 
@@ -120,6 +121,19 @@ std::string PhaseLabel(const v1::StudyProgress& p) {
 
 }  // namespace
 
+namespace {
+
+// "fuel 17.938 L/100 km" or "TCO 86 780 $": the study's objective at its best design.
+std::string BestObjectiveText(const v1::StudyProgress& p) {
+  const engine::StudyObjective o = api::ObjectiveFromProto(p.objective());
+  // A server without best_objective (objective_unit unset) reports the fuel only.
+  const double best = p.objective_unit().empty() ? p.best_l_per_100km() : p.best_objective();
+  if (o == engine::StudyObjective::kTco && best <= 0) return "TCO -- $";
+  return std::string(report::ObjectiveLabel(o)) + " " + report::FormatObjective(o, best);
+}
+
+}  // namespace
+
 bool IsFinished(v1::StudyState s) {
   return s == v1::STUDY_STATE_SUCCEEDED || s == v1::STUDY_STATE_FAILED || s == v1::STUDY_STATE_CANCELLED;
 }
@@ -139,7 +153,7 @@ std::string FormatProgressLine(const v1::StudyProgress& p, v1::StudyState state)
   std::string line = PadRight(label, 12) + "[" + std::string(static_cast<size_t>(filled), '#') +
                      std::string(static_cast<size_t>(kBarWidth - filled), '-') + "] " +
                      PadLeft(std::to_string(done), 4) + "/" + PadRight(std::to_string(planned), 4);
-  line += p.has_best() ? "  best " + FixedDouble(p.best_l_per_100km(), 3) + " L/100km" : "  best --";
+  line += "  best " + (p.has_best() ? BestObjectiveText(p) : "--");
   if (IsFinished(state)) {
     line += "  in " + FormatDuration(p.elapsed_s());
   } else {
@@ -159,27 +173,19 @@ std::string CompactDesign(const v1::DesignVariables& d) {
 }
 
 std::string ComparisonTable(const v1::Study& study) {
-  const v1::DesignEvaluation& b = study.baseline();
-  const v1::DesignEvaluation& o = study.optimum();
-  auto row = [](const std::string& label, const std::string& x, const std::string& y) {
-    return "  " + PadRight(label, 18) + PadLeft(x, 12) + PadLeft(y, 12) + "\n";
-  };
-  auto fuel = [](const v1::DesignEvaluation& e, bool litres) {
-    if (e.status() != v1::EVALUATION_STATUS_OPTIMAL) return EvaluationStatusName(e.status());
-    return litres ? FixedDouble(e.l_per_100km(), 3) : FixedDouble(e.fuel_g(), 1);
-  };
-  std::string out = "Table 3 (baseline vs optimum)\n";
-  out += row("", "baseline", "optimum");
-  const auto bv = api::DesignArrayFromProto(b.design());
-  const auto ov = api::DesignArrayFromProto(o.design());
-  for (size_t i = 0; i < bv.size(); ++i) {
-    out += row(engine::DesignVariableInfos()[i].name, FixedDouble(bv[i], 3), FixedDouble(ov[i], 3));
+  api::Table3Heading h = api::Table3HeadingFromProto(study.spec().objective(), study.has_baseline(), study.baseline(),
+                                                     study.has_optimum(), study.optimum());
+  for (std::string& n : h.notes) n = OneLine(n);  // the server's violations and messages
+  std::vector<report::Table3Line> lines;
+  for (const v1::Table3Row& row : study.result().table3()) {
+    report::Table3Line l = api::Table3LineFromProto(row);
+    for (std::string* text : {&l.label, &l.unit, &l.bound, &l.baseline_marker, &l.optimum_marker}) {
+      *text = Untrusted(*text);
+    }
+    lines.push_back(std::move(l));
   }
-  out += row("fuel [g]", fuel(b, false), fuel(o, false));
-  out += row("fuel [L/100 km]", fuel(b, true), fuel(o, true));
-  const bool both = b.status() == v1::EVALUATION_STATUS_OPTIMAL && o.status() == v1::EVALUATION_STATUS_OPTIMAL;
-  out += row("improvement [%]", "", both ? FixedDouble(study.improvement_percent(), 2) : "--");
-  return out;
+  if (lines.empty()) return h.title + "\n  " + h.change + "\n";  // a summary view: no rows
+  return report::Table3Text(lines, h.title + "\n  " + h.change, h.notes);
 }
 
 std::string ParetoFrontText(const v1::ParetoFront& f) {
@@ -222,7 +228,9 @@ std::string StudyStatusText(const v1::Study& study) {
                                  " computed, " + std::to_string(p.infeasible()) + " infeasible, " +
                                  std::to_string(p.failed()) + " failed)");
   if (p.has_best()) {
-    out += line("best", FixedDouble(p.best_l_per_100km(), 3) + " L/100 km  " + CompactDesign(p.best_design()));
+    std::string best = BestObjectiveText(p);
+    if (p.objective() == v1::STUDY_OBJECTIVE_TCO) best += ", fuel " + FixedDouble(p.best_l_per_100km(), 3) + " L/100 km";
+    out += line("best", best + "  " + CompactDesign(p.best_design()));
   } else {
     out += line("best", "-- (no feasible design yet)");
   }
@@ -236,7 +244,7 @@ std::string StudyStatusText(const v1::Study& study) {
     out += line("termination", v1::StudyTermination_Name(study.termination()).substr(sizeof("STUDY_TERMINATION_") - 1));
   }
   if (!study.message().empty()) out += line("message", OneLine(study.message()));
-  if (IsFinished(study.state()) && study.has_baseline() && study.has_optimum()) {
+  if (IsFinished(study.state()) && (study.has_baseline() || study.result().table3_size() > 0)) {
     out += "\n" + ComparisonTable(study);
   }
   if (study.result().has_pareto()) out += "\n" + ParetoFrontText(study.result().pareto());
@@ -378,14 +386,14 @@ std::string StudiesTable(const std::vector<v1::Study>& studies) {
   size_t id_width = 2;
   for (const v1::Study& s : studies) id_width = std::max(id_width, Untrusted(s.id()).size());
   std::string out = PadRight("ID", id_width) + "  " + PadRight("STATE", 10) + PadRight("PHASE", 12) +
-                    PadLeft("DONE/PLANNED", 12) + PadLeft("BEST L/100km", 14) + "  " + PadRight("CREATED", 18) +
+                    PadLeft("DONE/PLANNED", 12) + PadLeft("BEST (OBJECTIVE)", 24) + "  " + PadRight("CREATED", 18) +
                     "NAME\n";
   for (const v1::Study& s : studies) {
     const v1::StudyProgress& p = s.progress();
     const std::string phase = s.state() == v1::STUDY_STATE_QUEUED ? "-" : PhaseName(p.phase());
     out += PadRight(Untrusted(s.id()), id_width) + "  " + PadRight(StateName(s.state()), 10) + PadRight(phase, 12) +
            PadLeft(std::to_string(p.done()) + "/" + std::to_string(p.planned()), 12) +
-           PadLeft(p.has_best() ? FixedDouble(p.best_l_per_100km(), 3) : "--", 14) + "  " +
+           PadLeft(p.has_best() ? BestObjectiveText(p) : "--", 24) + "  " +
            PadRight(FormatUnixTime(s.created_unix_s()), 18) + Untrusted(s.spec().name()) + "\n";
   }
   return out;

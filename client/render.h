@@ -46,8 +46,8 @@ std::string PhaseName(hevsize::v1::StudyPhase p);
 std::string EvaluationStatusName(hevsize::v1::EvaluationStatus s);
 
 // The one-line progress of a study, at most 80 columns, e.g.
-//   "DOE         [########--------]  20/40  best 31.52 L/100km  ETA 3m12s"
-//   "optimizer 3 [############----] 130/600  best 28.93 L/100km  ETA 12m05s"
+//   "DOE         [########--------]  20/40  best fuel 31.520 L/100 km  ETA 3m12s"
+//   "optimizer 3 [############----] 130/600  best TCO 86 780 $  ETA 12m05s"
 // A queued study shows "queued"; a finished one its state and elapsed time.
 std::string FormatProgressLine(const hevsize::v1::StudyProgress& p, hevsize::v1::StudyState state);
 
@@ -61,8 +61,10 @@ std::string CompactDesign(const hevsize::v1::DesignVariables& d);
 // optimum, the Table 3 comparison (ComparisonTable). Ends with '\n'.
 std::string StudyStatusText(const hevsize::v1::Study& study);
 
-// The Table 3 comparison: the 8 variables, fuel [g], fuel [L/100 km] of the
-// baseline and the optimum, and the improvement in percent. Ends with '\n'.
+// The Table 3 comparison: its title naming the objective and unit, the fuel
+// and TCO changes, and the rows of study.result().table3 in physical units
+// (report::Table3Text; none in a summary view), then why the baseline or
+// optimum is infeasible. Ends with '\n'.
 std::string ComparisonTable(const hevsize::v1::Study& study);
 // A Pareto study's front: one line per point by increasing retail cost (the
 // TCO optimum marked), then the counts. Ends with '\n'.

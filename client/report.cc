@@ -1,11 +1,13 @@
 // Copyright 2026 The hevsize Authors.
 #include "client/report.h"
 
+#include "api/convert.h"
 #include "client/render.h"
 #include "engine/common/format.h"
 #include "engine/common/version.h"
 #include "engine/cycle/builtin_cycle.h"
 #include "engine/powertrain/design_variables.h"
+#include "engine/report/table3.h"
 #include "figures/figures.h"
 #include "figures/report_page.h"
 
@@ -108,10 +110,14 @@ StatusOr<std::vector<ReportFile>> BuildReport(const v1::Study& study, const std:
                 {"cycles", cycles},
                 {"evaluations", std::to_string(view.evaluations.size()) +
                                     (from_rows ? " (stored rows: the result holds none)" : "")}};
-  if (view.has_baseline && view.has_optimum) {
-    page.facts.push_back({"fuel", FixedDouble(view.baseline.l_per_100km(), 3) + " -> " +
-                                      FixedDouble(view.optimum.l_per_100km(), 3) + " L/100 km (" +
-                                      FixedDouble(-view.improvement_percent, 2) + " %)"});
+  const engine::StudyObjective objective = api::ObjectiveFromProto(study.spec().objective());
+  page.facts.push_back({"objective", std::string(report::ObjectiveLabel(objective)) + " [" +
+                                         report::ObjectiveUnit(objective) + "]"});
+  if (view.has_baseline || view.has_optimum) {
+    const api::Table3Heading h = api::Table3HeadingFromProto(study.spec().objective(), view.has_baseline,
+                                                             view.baseline, view.has_optimum, view.optimum);
+    page.facts.push_back({"change", h.change});
+    for (const std::string& note : h.notes) page.facts.push_back({"note", note});
   }
   if (r.wall_s() > 0) page.facts.push_back({"study wall time", FixedDouble(r.wall_s(), 1) + " s (as stored)"});
 

@@ -11,11 +11,13 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 
 #include "api/convert.h"
 #include "engine/common/check.h"
 #include "engine/common/format.h"
 #include "engine/powertrain/design_variables.h"
+#include "engine/report/table3.h"
 #include "figures/figure_parts.h"
 #include "figures/svg.h"
 
@@ -38,6 +40,7 @@ using internal::VariableValue;
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kFeasibleColor = "#1f77b4";
 constexpr const char* kBestColor = "#ff7f0e";
 
@@ -46,21 +49,75 @@ Status RangeError(const std::string& field, double v, double lo, double hi) {
                               ShortestDouble(lo) + ", " + ShortestDouble(hi) + "]");
 }
 
-// min/max of the feasible objectives over all points (kInf/-kInf when none).
-void ObjectiveRange(const std::vector<v1::StudyPoint>& points, double* lo, double* hi) {
+// Each point's fuel [L/100 km], NaN when infeasible.
+std::vector<double> FuelValues(const std::vector<v1::StudyPoint>& points) {
+  std::vector<double> v(points.size(), kNaN);
+  for (size_t k = 0; k < points.size(); ++k) {
+    if (points[k].feasible()) v[k] = points[k].l_per_100km();
+  }
+  return v;
+}
+
+// What a study's objective axis shows: the points' values of the objective
+// the study minimizes (NaN when infeasible) and the axis label.
+struct ObjectiveAxis {
+  std::vector<double> values;
+  std::string label;   // "objective: TCO [$]"
+  std::string unit;    // "$"
+};
+
+// The objective of each point: its fuel (a fuel study), or its TCO [$] from
+// its design and fuel under the spec's model and cost (api::SetMassAndCost,
+// as the study computes it) in a TCO study. A spec whose model or cost does
+// not convert falls back to the fuel, labelled as such.
+ObjectiveAxis ObjectiveValues(const StudyView& view) {
+  const engine::StudyObjective objective = api::ObjectiveFromProto(view.spec.objective());
+  ObjectiveAxis a;
+  a.values = FuelValues(view.evaluations);
+  auto label = [&a](engine::StudyObjective o) {
+    a.unit = report::ObjectiveUnit(o);
+    a.label = std::string("objective: ") + report::ObjectiveLabel(o) + " [" + a.unit + "]";
+  };
+  label(engine::StudyObjective::kFuel);
+  if (objective != engine::StudyObjective::kTco) return a;
+  auto model = api::ModelFromProto(view.spec.model(), "spec.model");
+  auto cost = api::CostFromProto(view.spec.cost(), "spec.cost");
+  if (!model.ok() || !cost.ok()) return a;
+  for (size_t k = 0; k < a.values.size(); ++k) {
+    if (std::isnan(a.values[k])) continue;
+    auto design = api::DesignFromProto(view.evaluations[k].design(), "design");
+    if (!design.ok()) {
+      a.values[k] = kNaN;
+      continue;
+    }
+    v1::DesignEvaluation e;
+    api::SetMassAndCost(*model, *cost, *design, true, a.values[k], &e);
+    a.values[k] = e.tco_usd();
+  }
+  label(engine::StudyObjective::kTco);
+  return a;
+}
+
+// min/max of the finite values (kInf/-kInf when none).
+void ValueRange(const std::vector<double>& values, double* lo, double* hi) {
   *lo = kInf;
   *hi = -kInf;
-  for (const v1::StudyPoint& p : points) {
-    if (!p.feasible() || !std::isfinite(p.l_per_100km())) continue;
-    *lo = std::min(*lo, p.l_per_100km());
-    *hi = std::max(*hi, p.l_per_100km());
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    *lo = std::min(*lo, v);
+    *hi = std::max(*hi, v);
   }
 }
 
-// The objective axis' domain: ObjectiveRange padded by `pad` of its width,
-// [0, 1] padded when no point is feasible. Returns whether one is.
-bool ObjectiveDomain(const std::vector<v1::StudyPoint>& points, double pad, double* lo, double* hi) {
-  ObjectiveRange(points, lo, hi);
+// min/max of the feasible fuel over all points (kInf/-kInf when none).
+void ObjectiveRange(const std::vector<v1::StudyPoint>& points, double* lo, double* hi) {
+  ValueRange(FuelValues(points), lo, hi);
+}
+
+// The objective axis' domain: the range of `values` padded by `pad` of its
+// width, [0, 1] padded when none is finite. Returns whether one is.
+bool ObjectiveDomain(const std::vector<double>& values, double pad, double* lo, double* hi) {
+  ValueRange(values, lo, hi);
   const bool any = *lo <= *hi;
   if (!any) {
     *lo = 0;
@@ -98,7 +155,8 @@ double ColorT(double v, double lo, double hi) { return hi > lo ? (v - lo) / (hi 
 // The shown points against their objective: feasible dots (series
 // "feasible") at (px(k), y(objective)), infeasible rings (series
 // "infeasible") at (px(k), top_y). Returns the number drawn.
-int DrawObjectivePoints(SvgWriter* svg, const std::vector<v1::StudyPoint>& pts, const std::vector<int>& shown,
+int DrawObjectivePoints(SvgWriter* svg, const std::vector<v1::StudyPoint>& pts, const std::vector<double>& values,
+                        const std::vector<int>& shown,
                         const std::function<double(int)>& px, const LinearScale& y, double top_y) {
   int drawn = 0;
   // The style is the group's (inherited), so that a point costs ~60 bytes.
@@ -110,7 +168,7 @@ int DrawObjectivePoints(SvgWriter* svg, const std::vector<v1::StudyPoint>& pts, 
       if (pts[k].feasible() != feasible) continue;
       const std::string index = " data-index=\"" + std::to_string(k) + "\"";
       if (feasible) {
-        svg->Circle(px(k), y(pts[k].l_per_100km()), 2.6, "", "pt", index);
+        svg->Circle(px(k), y(values[k]), 2.6, "", "pt", index);
       } else {
         svg->Circle(px(k), top_y, 2.6, "", "pt infeasible", index);
       }
@@ -212,32 +270,34 @@ std::string HistoryFigure(const StudyView& view, const FigureOptions& o) {
   const int n = static_cast<int>(pts.size());
   SvgWriter svg(o.width_px, o.height_px, "history", "Objective by evaluation");
   const Frame f = PlotFrame(o, false);
+  const ObjectiveAxis axis = ObjectiveValues(view);
+  const std::vector<double>& v = axis.values;
   double lo, hi;
-  const bool any = ObjectiveDomain(pts, 0.06, &lo, &hi);
+  const bool any = ObjectiveDomain(v, 0.06, &lo, &hi);
   const LinearScale x(0, std::max(1, n - 1), f.left, f.right());
   const LinearScale y(lo, hi, f.bottom(), f.top);
-  svg.Axes(f, x, y, "evaluation [-]", "objective [L/100 km]");
+  svg.Axes(f, x, y, "evaluation [-]", axis.label);
   const std::vector<int> shown = SamplePoints(pts, o.max_points);
   int drawn = 0;
-  drawn += DrawObjectivePoints(&svg, pts, shown, [&](int k) { return x(k); }, y, f.top + 5);
+  drawn += DrawObjectivePoints(&svg, pts, v, shown, [&](int k) { return x(k); }, y, f.top + 5);
   // The best so far as a step line over every point (not only the shown),
-  // as the study counts it (StudyProgress.best_l_per_100km): over the
+  // as the study counts it (StudyProgress.best_objective): over the
   // searched designs, so not the baseline, which is the reference.
   svg.OpenGroup("series", " data-series=\"best\"");
   std::string d;
   double best = kInf;
   for (int k = 0; k < n; ++k) {
     if (pts[k].phase() == v1::STUDY_PHASE_BASELINE) continue;
-    if (!pts[k].feasible() || !(pts[k].l_per_100km() < best)) continue;
+    if (!pts[k].feasible() || !(v[k] < best)) continue;
     if (best < kInf) {
       d += 'H';
       d += Num(x(k));
       d += 'V';
-      d += Num(y(pts[k].l_per_100km()));
+      d += Num(y(v[k]));
     } else {
-      PathTo(&d, 'M', x(k), y(pts[k].l_per_100km()));
+      PathTo(&d, 'M', x(k), y(v[k]));
     }
-    best = pts[k].l_per_100km();
+    best = v[k];
   }
   if (!d.empty()) {
     d += 'H';
@@ -399,14 +459,15 @@ StatusOr<std::string> SliceFigure(const StudyView& view, const std::string& var,
   const Frame f = PlotFrame(o, false);
   VariableRange rx = RangeOf(view.spec, xi);
   PadDomain(&rx.lower, &rx.upper, 0.04);
+  const ObjectiveAxis axis = ObjectiveValues(view);
   double lo, hi;
-  const bool any = ObjectiveDomain(pts, 0.08, &lo, &hi);
+  const bool any = ObjectiveDomain(axis.values, 0.08, &lo, &hi);
   const LinearScale x(rx.lower, rx.upper, f.left, f.right());
   const LinearScale y(lo, hi, f.bottom(), f.top);
-  svg.Axes(f, x, y, VariableLabel(xi), "objective [L/100 km]");
+  svg.Axes(f, x, y, VariableLabel(xi), axis.label);
   const std::vector<int> shown = SamplePoints(pts, o.max_points);
   int drawn = 0;
-  drawn += DrawObjectivePoints(&svg, pts, shown, [&](int k) { return x(VariableValue(pts[k].design(), xi)); }, y,
+  drawn += DrawObjectivePoints(&svg, pts, axis.values, shown, [&](int k) { return x(VariableValue(pts[k].design(), xi)); }, y,
                                f.top + 5);
   if (!any) svg.Message(f, n == 0 ? "no evaluation yet" : "no feasible evaluation yet");
   if (static_cast<int>(shown.size()) < n) svg.Caption(ShownCaption(static_cast<int>(shown.size()), n));
@@ -455,7 +516,9 @@ std::string IterationsFigure(const StudyView& view, const FigureOptions& o) {
   PadDomain(&lo, &hi, 0.06);
   const LinearScale x(std::min(first, last), last, f.left, f.right());
   const LinearScale y(lo, hi, f.bottom(), f.top);
-  svg.Axes(f, x, y, "iteration [-]", "objective [L/100 km]");
+  const engine::StudyObjective objective = api::ObjectiveFromProto(view.spec.objective());
+  svg.Axes(f, x, y, "iteration [-]",
+           std::string("objective: ") + report::ObjectiveLabel(objective) + " [" + report::ObjectiveUnit(objective) + "]");
   const LinearScale yv(0, vmax > 0 ? vmax * 1.1 : 1, f.bottom(), f.top);
   if (complete) svg.RightAxis(f, yv, "max violation [-] (scaled)");
   int drawn = 0;
@@ -486,7 +549,6 @@ std::string IterationsFigure(const StudyView& view, const FigureOptions& o) {
     }
     svg.CloseGroup();
   };
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (complete) {
     series("objective", kFeasibleColor, [&](const v1::OptimizerIteration& it) { return it.objective() > 0 ? it.objective() : kNaN; }, y, false);
   }
@@ -501,7 +563,9 @@ std::string IterationsFigure(const StudyView& view, const FigureOptions& o) {
   if (complete) legend.push_back({"stroke=\"#d62728\" stroke-width=\"2\" stroke-dasharray=\"4 3\"", "max violation", true});
   svg.Legend(f, legend);
   if (!complete && n > 0) svg.Caption("running: best so far only");
-  if (clipped) svg.Caption("objectives above " + FixedDouble(cap, 2) + " L/100 km (penalized steps) on the top edge");
+  if (clipped) {
+    svg.Caption("objectives above " + report::FormatObjective(objective, cap) + " (penalized steps) on the top edge");
+  }
   svg.SetCounts(drawn, n);
   return svg.Finish();
 }
@@ -599,23 +663,47 @@ StatusOr<std::string> StudyFigure(const StudyView& view, const std::string& name
 }
 
 std::string Table3Html(const StudyView& view) {
-  std::string h = "<table class=\"table3\">\n<thead><tr><th>quantity</th><th>unit</th><th>baseline</th><th>optimum</th>"
-                  "<th>change [%]</th></tr></thead>\n<tbody>\n";
+  const api::Table3Heading heading = api::Table3HeadingFromProto(view.spec.objective(), view.has_baseline, view.baseline,
+                                                                 view.has_optimum, view.optimum);
+  std::string h = "<table class=\"table3\">\n<caption>" + XmlEscape(heading.title);
+  if (!view.table3.empty()) h += "<br/>" + XmlEscape(heading.change);
+  h += "</caption>\n<thead><tr><th>quantity</th><th>unit</th><th>baseline</th><th>optimum</th>"
+       "<th>change [%]</th><th>bound</th><th>scale</th></tr></thead>\n<tbody>\n";
   if (view.table3.empty()) {
-    h += "<tr class=\"empty\"><td colspan=\"5\">no result yet</td></tr>\n";
+    h += "<tr class=\"empty\"><td colspan=\"7\">no result yet</td></tr>\n";
   }
-  for (const v1::Table3Row& r : view.table3) {
-    h += "<tr class=\"row\"" + Attr("data-name", r.name()) + "><td>" + XmlEscape(r.name()) + "</td><td>" +
-         XmlEscape(r.unit()) + "</td><td>" + FixedDouble(r.baseline(), 4) + "</td><td>";
-    if (r.has_optimum()) {
-      h += FixedDouble(r.optimum(), 4) + "</td><td>";
-      h += r.baseline() != 0 ? FixedDouble(100 * (r.optimum() - r.baseline()) / std::fabs(r.baseline()), 2) : "-";
-    } else {
-      h += "-</td><td>-";
+  auto cell = [](const report::Table3Line& l, const std::optional<double>& v, const std::string& marker) {
+    std::string c = v ? report::Table3Value(l, *v) : "";
+    if (!marker.empty()) {
+      c += std::string(c.empty() ? "" : " ") + "<span class=\"marker\"" + Attr("data-marker", marker) + ">" +
+           XmlEscape(marker) + "</span>";
     }
-    h += "</td></tr>\n";
+    return c;
+  };
+  std::string group;
+  for (const v1::Table3Row& row : view.table3) {
+    const report::Table3Line l = api::Table3LineFromProto(row);
+    if (l.group != group && !l.group.empty()) {
+      group = l.group;
+      h += "<tr class=\"group\"><th colspan=\"7\">" + XmlEscape(group) + "</th></tr>\n";
+    }
+    std::string change = "-";
+    if (l.baseline && l.optimum && *l.baseline != 0 && std::isfinite(*l.baseline) && std::isfinite(*l.optimum)) {
+      change = FixedDouble(100 * (*l.optimum - *l.baseline) / std::fabs(*l.baseline), 2);
+    }
+    std::string scale;
+    if (l.baseline_scale || l.optimum_scale) {
+      scale = (l.baseline_scale ? ShortestDouble(*l.baseline_scale) : "-") + " &#8594; " +
+              (l.optimum_scale ? ShortestDouble(*l.optimum_scale) : "-");
+    }
+    h += "<tr class=\"row\"" + Attr("data-name", l.name) + (l.group.empty() ? "" : Attr("data-group", l.group)) + "><td>" +
+         XmlEscape(l.label) + "</td><td>" + XmlEscape(l.unit) + "</td><td>" +
+         cell(l, l.baseline, l.baseline_marker) + "</td><td>" +
+         (l.optimum || !l.optimum_marker.empty() ? cell(l, l.optimum, l.optimum_marker) : "-") +
+         "</td><td>" + change + "</td><td>" + XmlEscape(l.bound) + "</td><td>" + scale + "</td></tr>\n";
   }
   h += "</tbody>\n</table>\n";
+  for (const std::string& n : heading.notes) h += "<p class=\"table3-note\">" + XmlEscape(n) + "</p>\n";
   return h;
 }
 

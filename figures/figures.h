@@ -101,7 +101,7 @@ struct StudyView {
   // event's progress; scaled_constraints is empty there.
   std::vector<hevsize::v1::StudyPoint> evaluations;
   // Optimizer iterations. From events: one per TYPE_ITERATION event with
-  // iteration, best_objective (progress.best_l_per_100km, 0 without a best)
+  // iteration, best_objective (progress.best_objective, 0 without a best)
   // and evaluations (progress.done); objective and max_violation are not in
   // the events, so `iterations_complete` is false and the figure draws the
   // best only.
@@ -231,10 +231,16 @@ StatusOr<std::string> DohContourFigure(const StudyView& view, const FigureOption
 // marked (class "marker optimum"). Without a front: the message of the front.
 std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& options = {});
 
-// Table 3 as an HTML <table class="table3"> (one <tr class="row"
-// data-name="NAME"> per row: name, unit, baseline, optimum, change in %),
-// numbers with 4 significant decimals (FixedDouble), text escaped. An empty
-// table3 gives a table with one row saying "no result yet".
+// Table 3 as an HTML <table class="table3">: a caption naming the objective
+// and its unit with the fuel and TCO changes (api::Table3HeadingFromProto),
+// a <tr class="group"> before each group, one <tr class="row"
+// data-name="NAME" data-group="GROUP"> per row of view.table3 (label, unit,
+// baseline, optimum, change in %, bound, scale baseline -> optimum), a
+// marker as <span class="marker" data-marker="active"> after its value, a
+// missing value as its marker alone ("infeasible"); then why the baseline or
+// optimum is infeasible as <p class="table3-note">. Values with the row's
+// decimals (report::Table3Value), text escaped. An empty table3 gives a
+// table with one row saying "no result yet".
 std::string Table3Html(const StudyView& view);
 
 // ---------------------------------------------------------------------------

@@ -103,7 +103,9 @@ void AppendEvent(const v1::StudyEvent& event, StudyView* view) {
       v1::OptimizerIteration it;
       it.set_iteration(event.progress().iteration());
       if (event.progress().has_best()) {
-        it.set_best_objective(event.progress().best_l_per_100km());
+        // A server without best_objective (objective_unit unset) sends the fuel only.
+        const v1::StudyProgress& pr = event.progress();
+        it.set_best_objective(pr.objective_unit().empty() ? pr.best_l_per_100km() : pr.best_objective());
         *it.mutable_design() = event.progress().best_design();
       }
       it.set_evaluations(event.progress().done());

@@ -147,6 +147,21 @@ std::string Cell(double v, int decimals) {
 
 }  // namespace
 
+EvaluationFeasibility Feasibility(const engine::PerformanceReport& performance, const engine::DpResult* dp) {
+  EvaluationFeasibility f;
+  f.violations = performance.violations;
+  if (!performance.feasible) return f;
+  if (dp == nullptr) {
+    f.violations.push_back("dp: not run");
+    return f;
+  }
+  f.feasible = dp->termination == engine::DpTermination::kOptimal;
+  if (!f.feasible) {
+    f.violations.push_back(std::string("dp: ") + engine::DpTerminationName(dp->termination) + ": " + dp->message);
+  }
+  return f;
+}
+
 std::string PerformanceTable(const std::vector<std::string>& labels,
                              const std::vector<engine::DesignVariables>& designs,
                              const std::vector<engine::PerformanceReport>& reports) {
@@ -189,7 +204,7 @@ std::string PerformanceTable(const std::vector<std::string>& labels,
           return Cell(k.value, k.name == "doh" ? 4 : 2) + (k.ok ? "  ok" : "  FAIL");
         }));
   }
-  row("feasible", each([&](size_t i) { return std::string(reports[i].feasible ? "yes" : "NO"); }));
+  row("performance ok", each([&](size_t i) { return std::string(reports[i].feasible ? "yes" : "NO"); }));
   for (size_t i = 0; i < reports.size(); ++i) {
     for (const std::string& v : reports[i].violations) o << "  " << labels[i] << ": " << v << "\n";
   }
@@ -207,44 +222,6 @@ std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStat
     << "idle         " << FixedDouble(100 * s.idle_fraction, 1) << " % of samples\n"
     << "max accel    " << FixedDouble(s.max_accel_mps2, 3) << " m/s^2\n"
     << "max decel    " << FixedDouble(s.max_decel_mps2, 3) << " m/s^2\n";
-  return o.str();
-}
-
-std::string Table3(const engine::StudyResult& r) {
-  std::ostringstream o;
-  char line[256];
-  o << "Baseline vs optimum (the paper's Table 3)\n";
-  std::snprintf(line, sizeof(line), "  %-28s %14s %14s\n", "", "baseline", "optimum");
-  o << line;
-  const auto b = r.baseline.design.ToArray(), p = r.optimum.design.ToArray();
-  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
-    std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", engine::DesignVariableInfos()[i].name, b[i],
-                  r.optimum.available ? p[i] : NAN);
-    o << line;
-  }
-  auto fuel = [](const engine::DesignSummary& s) { return s.feasible ? s.fuel_g : NAN; };
-  auto lpk = [](const engine::DesignSummary& s) { return s.feasible ? s.objective : NAN; };
-  std::snprintf(line, sizeof(line), "  %-28s %14.1f %14.1f\n", "fuel [g]", fuel(r.baseline), fuel(r.optimum));
-  o << line;
-  std::snprintf(line, sizeof(line), "  %-28s %14.4f %14.4f\n", "fuel [L/100 km]", lpk(r.baseline), lpk(r.optimum));
-  o << line;
-  auto retail = [](const engine::DesignSummary& s) { return s.available ? s.cost.retail_usd : NAN; };
-  auto tco = [](const engine::DesignSummary& s) { return s.feasible ? s.tco_usd : NAN; };
-  std::snprintf(line, sizeof(line), "  %-28s %14.0f %14.0f\n", "retail cost [$]", retail(r.baseline),
-                retail(r.optimum));
-  o << line;
-  std::snprintf(line, sizeof(line), "  %-28s %14.0f %14.0f\n", "TCO [$]", tco(r.baseline), tco(r.optimum));
-  o << line;
-  for (size_t c = 0; c < r.baseline.checks.size(); ++c) {
-    const engine::ConstraintCheck& cb = r.baseline.checks[c];
-    const std::string name = cb.name + " (margin)";
-    const double po = r.optimum.available && c < r.optimum.checks.size() ? r.optimum.checks[c].margin() : NAN;
-    std::snprintf(line, sizeof(line), "  %-28s %14.3f %14.3f\n", name.c_str(), cb.margin(), po);
-    o << line;
-  }
-  std::snprintf(line, sizeof(line), "  improvement: %.2f %% %s than the baseline\n", r.improvement_percent,
-                r.objective == engine::StudyObjective::kTco ? "lower TCO" : "less fuel");
-  o << line;
   return o.str();
 }
 

@@ -40,14 +40,26 @@ Json CannotMoveToJson(const engine::TraceCannotMove& c);
 //  cycle was checked), "feasible", "violations"}
 Json PerformanceToJson(const engine::DesignVariables& d, const engine::PerformanceReport& r);
 
-// Human-readable tables. `columns` are side by side.
+// The one feasibility fact of an evaluation (hevsize-engine evaluate: its
+// text and JSON say the same): feasible iff the performance constraints hold
+// and the DP (`dp`, null when it was not run) terminated OPTIMAL. The
+// violations are the performance report's, or "dp: <termination>: <message>"
+// when the DP could not drive the cycle.
+struct EvaluationFeasibility {
+  bool feasible = false;
+  std::vector<std::string> violations;
+};
+EvaluationFeasibility Feasibility(const engine::PerformanceReport& performance, const engine::DpResult* dp);
+
+// Human-readable tables. `columns` are side by side; the last row,
+// "performance ok", is whether the performance constraints hold (a design
+// is feasible only if the DP also drives the cycle: Feasibility).
 std::string PerformanceTable(const std::vector<std::string>& labels,
                              const std::vector<engine::DesignVariables>& designs,
                              const std::vector<engine::PerformanceReport>& reports);
 std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStats& s);
 
-// The paper's Table 3 analogue and the Pareto of effects, as text.
-std::string Table3(const engine::StudyResult& r);
+// The Pareto of effects, as text (Table 3: engine/report/table3.h).
 std::string ParetoTable(const engine::StudyResult& r, int rows);
 
 // The DP result: termination, message, feasible, fuel_g, shifts,

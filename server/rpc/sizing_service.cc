@@ -59,10 +59,15 @@ Status StudyToProto(Store* store, const StoredStudy& s, ResultView with, hevsize
   *p->mutable_spec()->mutable_model() = api::ModelToProto(stored.model);
   p->set_state(ToProto(s.state));
   FillProgress(s, p->mutable_progress());
+  std::optional<engine::DesignVariables> best_design;
   if (s.has_best && !s.best_key.empty()) {  // one indexed read: GetStudy stays O(1)
     auto best = store->GetEvaluation(s.best_key);
-    if (best.ok() && *best) *p->mutable_progress()->mutable_best_design() = api::DesignToProto((*best)->design);
+    if (best.ok() && *best) {
+      best_design = (*best)->design;
+      *p->mutable_progress()->mutable_best_design() = api::DesignToProto(*best_design);
+    }
   }
+  FillObjective(stored.spec, stored.model, best_design, p->mutable_progress());
   p->set_termination(ToProto(s.termination));
   p->set_message(s.message);
   p->set_created_unix_s(s.created_ms / 1000.0);

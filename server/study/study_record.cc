@@ -125,9 +125,23 @@ void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
   p->set_failed(s.failed);
   p->set_has_best(s.has_best);
   p->set_best_l_per_100km(s.best_objective);
+  p->set_best_objective(s.best_objective);
   p->set_elapsed_s(s.elapsed_s);
   p->set_remaining_s(s.done > 0 && s.planned > s.done ? s.elapsed_s * (s.planned - s.done) / s.done : 0.0);
   p->set_last_sequence(s.last_sequence);
+}
+
+void FillObjective(const engine::StudySpec& spec, const engine::ModelParameters& model,
+                   const std::optional<engine::DesignVariables>& best, hevsize::v1::StudyProgress* p) {
+  const bool tco = spec.objective == engine::StudyObjective::kTco;
+  p->set_objective(tco ? hevsize::v1::STUDY_OBJECTIVE_TCO : hevsize::v1::STUDY_OBJECTIVE_FUEL);
+  p->set_objective_unit(report::ObjectiveUnit(spec.objective));
+  if (!tco || !p->has_best()) return;
+  p->set_best_objective(0);
+  if (!best) return;
+  hevsize::v1::DesignEvaluation e;
+  api::SetMassAndCost(model, spec.cost, *best, true, p->best_l_per_100km(), &e);
+  p->set_best_objective(e.tco_usd());
 }
 
 hevsize::v1::StudyEvent FinishedEvent(const StoredStudy& s, const std::string& message) {
@@ -137,6 +151,7 @@ hevsize::v1::StudyEvent FinishedEvent(const StoredStudy& s, const std::string& m
   event.set_state(ToProto(s.state));
   event.set_message(message);
   FillProgress(s, event.mutable_progress());
+  if (auto spec = ReadStoredSpec(s); spec.ok()) FillObjective(spec->spec, spec->model, std::nullopt, event.mutable_progress());
   return event;
 }
 
@@ -183,7 +198,9 @@ StudyRecorder::StudyRecorder(Store* store, StoredStudy row, const EvaluationCont
       on_store_error_(std::move(on_store_error)),
       stored_sequence_(st_.last_sequence),
       prior_elapsed_(st_.elapsed_s),
-      t0_(std::chrono::steady_clock::now()) {}
+      t0_(std::chrono::steady_clock::now()) {
+  if (auto spec = ReadStoredSpec(st_); spec.ok()) spec_ = *std::move(spec);
+}
 
 void StudyRecorder::StoreWrite(const std::function<Status()>& write) {
   bool failed_before = false;
@@ -219,6 +236,7 @@ void StudyRecorder::Persist(hevsize::v1::StudyEvent& event, const engine::Evalua
   event.set_sequence(sequence_);
   FillProgress(st_, event.mutable_progress());
   if (best_design_) *event.mutable_progress()->mutable_best_design() = api::DesignToProto(*best_design_);
+  if (spec_) FillObjective(spec_->spec, spec_->model, best_design_, event.mutable_progress());
   const StoredEvent stored{sequence_, event.SerializeAsString()};
   StoreWrite([&] {
     return rec != nullptr ? store_->RecordStudyEvaluation(RecordRow(*rec, *ctx_, bounds_), rec->index,

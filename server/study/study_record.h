@@ -68,7 +68,16 @@ bool IsFinished(StoredStudyState state);
 StoredStudyState FinalState(engine::StudyTermination t);
 
 // The wire progress summary of a stored study row (O(1): no other read).
+// best_objective is best_l_per_100km (right for a fuel study) until
+// FillObjective sets it.
 void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p);
+
+// The study's objective and unit into `p`, and best_objective when
+// p->has_best(): best_l_per_100km (fuel) or, with `best` known, the best
+// design's TCO [$] under spec.cost and `model` (tco; 0 when `best` is not
+// known).
+void FillObjective(const engine::StudySpec& spec, const engine::ModelParameters& model,
+                   const std::optional<engine::DesignVariables>& best, hevsize::v1::StudyProgress* p);
 
 // The TYPE_FINISHED event of `s` (sequence s.last_sequence).
 hevsize::v1::StudyEvent FinishedEvent(const StoredStudy& s, const std::string& message);
@@ -126,6 +135,7 @@ class StudyRecorder {
   std::int64_t sequence_ = 0;
   Status persist_error_;
   std::optional<engine::DesignVariables> best_design_;
+  std::optional<StoredStudySpec> spec_;  // the row's spec, when it reads (FillObjective)
   std::chrono::steady_clock::time_point t0_;
 };
 

@@ -50,7 +50,7 @@ TEST(FormatProgressLine, DoeWithBest) {
   p.set_has_best(true);
   p.set_best_l_per_100km(31.5234);
   EXPECT_EQ(FormatProgressLine(p, v1::STUDY_STATE_RUNNING),
-            "DOE         [########--------]   20/40    best 31.523 L/100km  ETA 3m12s");
+            "DOE         [########--------]   20/40    best fuel 31.523 L/100 km  ETA 3m12s");
 }
 
 TEST(FormatProgressLine, OptimizerWithoutBestAndNothingDone) {
@@ -66,7 +66,7 @@ TEST(FormatProgressLine, QueuedFinishedAndOverfull) {
   p.set_has_best(true);
   p.set_best_l_per_100km(28.9);
   EXPECT_EQ(FormatProgressLine(p, v1::STUDY_STATE_SUCCEEDED),
-            "SUCCEEDED   [################]  130/130   best 28.900 L/100km  in 1m02s");
+            "SUCCEEDED   [################]  130/130   best fuel 28.900 L/100 km  in 1m02s");
   // The optimizer's plan is an upper bound; more done than planned fills the bar.
   const std::string over = FormatProgressLine(Progress(v1::STUDY_PHASE_OPTIMIZER, 12, 700, 600), v1::STUDY_STATE_RUNNING);
   EXPECT_THAT(over, HasSubstr("[################]  700/600"));
@@ -223,14 +223,83 @@ TEST(StudyStatusText, RunningAndFinishedWithTable3) {
   o->set_fuel_g(3600);
   o->set_l_per_100km(29.25);
   s.set_improvement_percent(10);
+  // The rows come from result.table3 (api::Table3Rows); a hand-made one here.
+  v1::Table3Row* row = s.mutable_result()->add_table3();
+  row->set_group("variable");
+  row->set_name("final_drive_ratio");
+  row->set_label("final drive ratio (i0)");
+  row->set_unit("-");
+  row->set_decimals(3);
+  row->set_baseline(4.769);
+  row->set_has_optimum(true);
+  row->set_optimum(3.3);
+  row->set_optimum_marker("lower bound");
   text = StudyStatusText(s);
   EXPECT_THAT(text, HasSubstr("termination  CONVERGED\n"));
   EXPECT_THAT(text, ::testing::Not(HasSubstr("ETA")));
-  EXPECT_THAT(text, HasSubstr("Table 3"));
-  EXPECT_THAT(text, HasSubstr("  i0                       4.769       3.300\n"));
-  EXPECT_THAT(text, HasSubstr("  fuel [g]                4000.0      3600.0\n"));
-  EXPECT_THAT(text, HasSubstr("  fuel [L/100 km]         32.500      29.250\n"));
-  EXPECT_THAT(text, HasSubstr("  improvement [%]                      10.00\n"));
+  EXPECT_THAT(text, HasSubstr("Table 3 (baseline vs optimum); objective fuel [L/100 km]\n"));
+  // (29.25 - 32.5) / 32.5 = -10 %.
+  EXPECT_THAT(text, HasSubstr("  fuel 32.500 -> 29.250 L/100 km (-10.00 %)\n"));
+  EXPECT_THAT(text, ::testing::ContainsRegex("final drive ratio \\(i0\\) +- +4.769 +3.300 \\[lower bound\\] +-30.80 %"));
+}
+
+TEST(StudyStatusText, TcoStudyWithInfeasibleBaseline) {
+  v1::Study s;
+  s.set_id("st-2");
+  s.set_state(v1::STUDY_STATE_SUCCEEDED);
+  s.mutable_spec()->set_objective(v1::STUDY_OBJECTIVE_TCO);
+  v1::StudyProgress* p = s.mutable_progress();
+  p->set_has_best(true);
+  p->set_best_l_per_100km(17.938);
+  p->set_best_objective(86780.4);
+  p->set_objective(v1::STUDY_OBJECTIVE_TCO);
+  p->set_objective_unit("$");
+  v1::DesignEvaluation* b = s.mutable_baseline();
+  b->set_status(v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  b->set_violations("accel_0_50mph_s = 50 violates <= 45");
+  v1::DesignEvaluation* o = s.mutable_optimum();
+  o->set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  o->set_l_per_100km(17.938);
+  o->set_tco_usd(86780.4);
+  v1::Table3Row* row = s.mutable_result()->add_table3();
+  row->set_group("fuel");
+  row->set_name("l_per_100km");
+  row->set_label("fuel");
+  row->set_unit("L/100 km");
+  row->set_decimals(3);
+  row->set_baseline_missing(true);
+  row->set_baseline_marker("infeasible");
+  row->set_has_optimum(true);
+  row->set_optimum(17.938);
+  const std::string text = StudyStatusText(s);
+  EXPECT_THAT(text, HasSubstr("best         TCO 86 780 $, fuel 17.938 L/100 km"));
+  EXPECT_THAT(text, HasSubstr("objective TCO [$]"));
+  EXPECT_THAT(text, HasSubstr("fuel infeasible -> 17.938 L/100 km, TCO infeasible -> 86 780 $\n"));
+  EXPECT_THAT(text, ::testing::ContainsRegex("fuel +L/100 km +\\[infeasible\\] +17.938\n"));
+  EXPECT_THAT(text, HasSubstr("baseline infeasible: accel_0_50mph_s = 50 violates <= 45\n"));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("0.000 ->")));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("%)")));
+}
+
+TEST(StudiesTable, NamesTheObjectiveAndItsUnit) {
+  std::vector<v1::Study> studies(2);
+  studies[0].set_id("st-tco");
+  studies[0].mutable_progress()->set_has_best(true);
+  studies[0].mutable_progress()->set_best_l_per_100km(17.938);
+  studies[0].mutable_progress()->set_best_objective(86780);
+  studies[0].mutable_progress()->set_objective(v1::STUDY_OBJECTIVE_TCO);
+  studies[0].mutable_progress()->set_objective_unit("$");
+  studies[1].set_id("st-fuel");
+  studies[1].mutable_progress()->set_has_best(true);
+  studies[1].mutable_progress()->set_best_l_per_100km(17.44);
+  studies[1].mutable_progress()->set_best_objective(17.44);
+  studies[1].mutable_progress()->set_objective(v1::STUDY_OBJECTIVE_FUEL);
+  studies[1].mutable_progress()->set_objective_unit("L/100 km");
+  const std::string out = StudiesTable(studies);
+  EXPECT_THAT(out, HasSubstr("BEST (OBJECTIVE)"));
+  EXPECT_THAT(out, HasSubstr("TCO 86 780 $"));
+  EXPECT_THAT(out, HasSubstr("fuel 17.440 L/100 km"));
+  EXPECT_THAT(FormatProgressLine(studies[0].progress(), v1::STUDY_STATE_RUNNING), HasSubstr("best TCO 86 780 $"));
 }
 
 TEST(EvaluationText, ConstraintsAndUnreachable) {

@@ -71,8 +71,10 @@ v1::Study FinishedStudy() {
   term(rs.add_pareto(), "motorp", 0, -0.4, 80);
   term(rs.add_pareto(), "vdscale", 1, 0.1, 20);
   *r.mutable_baseline()->mutable_design() = Baseline();
+  r.mutable_baseline()->set_status(v1::EVALUATION_STATUS_OPTIMAL);
   r.mutable_baseline()->set_l_per_100km(18);
   *r.mutable_optimum()->mutable_design() = r.evaluations(2).design();
+  r.mutable_optimum()->set_status(v1::EVALUATION_STATUS_OPTIMAL);
   r.mutable_optimum()->set_l_per_100km(17);
   r.set_improvement_percent(5.5556);
   v1::Table3Row* row = r.add_table3();
@@ -133,7 +135,9 @@ TEST(BuildReportTest, EveryFigureAsAFileAndInline) {
     EXPECT_NE(index.find((*files)[k].content), std::string::npos) << (*files)[k].name << " is inline";
   }
   EXPECT_THAT(index, HasSubstr("<tr><td>created</td><td>2025-12-22 02:54Z</td></tr>"));
-  EXPECT_THAT(index, HasSubstr("<tr><td>fuel</td><td>18.000 -&gt; 17.000 L/100 km (-5.56 %)</td></tr>"));
+  EXPECT_THAT(index, HasSubstr("<tr><td>objective</td><td>fuel [L/100 km]</td></tr>"));
+  // (17 - 18) / 18 = -5.56 %; no TCO in the summaries (0): the fuel only.
+  EXPECT_THAT(index, HasSubstr("<tr><td>change</td><td>fuel 18.000 -&gt; 17.000 L/100 km (-5.56 %)</td></tr>"));
   EXPECT_THAT(index, HasSubstr("<tr><td>termination</td><td>CONVERGED</td></tr>"));
   EXPECT_THAT(index, HasSubstr("data-name=\"l_per_100km\""));
   EXPECT_THAT(index, Not(HasSubstr("<script")));
@@ -149,6 +153,31 @@ TEST(BuildReportTest, EveryFigureAsAFileAndInline) {
   if (xml != "python3 is absent") {
     EXPECT_EQ(xml, "");
   }
+}
+
+TEST(BuildReportTest, TcoStudyWithAnInfeasibleBaselineNamesTcoAndDollars) {
+  v1::Study s = FinishedStudy();
+  s.mutable_spec()->set_objective(v1::STUDY_OBJECTIVE_TCO);
+  v1::StudyResult& r = *s.mutable_result();
+  r.mutable_baseline()->set_status(v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
+  r.mutable_baseline()->set_violations("accel_0_50mph_s = 50 violates <= 45");
+  r.mutable_optimum()->set_tco_usd(86780);
+  v1::Table3Row& row = *r.mutable_table3(0);
+  row.set_group("fuel");
+  row.set_baseline(0);
+  row.set_baseline_missing(true);
+  row.set_baseline_marker("infeasible");
+  std::vector<std::string> notes;
+  const auto files = BuildReport(s, {}, {}, ReportOptions(), &notes);
+  ASSERT_TRUE(files.ok()) << files.status().ToString();
+  const std::string& index = (*files)[0].content;
+  EXPECT_THAT(index, HasSubstr("<tr><td>objective</td><td>TCO [$]</td></tr>"));
+  EXPECT_THAT(index, HasSubstr("fuel infeasible -&gt; 17.000 L/100 km, TCO infeasible -&gt; 86 780 $"));
+  EXPECT_THAT(index, HasSubstr("baseline infeasible: accel_0_50mph_s = 50 violates &lt;= 45"));
+  // Table 3: the missing baseline is its marker, not 0 and no percent change.
+  EXPECT_THAT(index, HasSubstr("<span class=\"marker\" data-marker=\"infeasible\">infeasible</span>"));
+  EXPECT_THAT(index, ::testing::Not(HasSubstr("<td>0.000</td>")));
+  EXPECT_THAT(index, HasSubstr("objective: TCO [$]"));  // the history chart's axis
 }
 
 TEST(BuildReportTest, WithoutTrajectoriesTheDesignFiguresAreNamedAsMissing) {

@@ -237,12 +237,45 @@ TEST(Table3HtmlTest, RowsWithChangeAndEscaping) {
   r.set_has_optimum(false);
   v.table3.push_back(r);
   const std::string h = Table3Html(v);
+  // A row stored before labels and decimals: its name, 4 decimals.
   // 100 (17.085 - 17.448)/17.448 = -2.0805 %.
   EXPECT_THAT(h, HasSubstr("<tr class=\"row\" data-name=\"l_per_100km\"><td>l_per_100km</td><td>L/100 km</td>"
-                           "<td>17.4480</td><td>17.0850</td><td>-2.08</td></tr>"));
+                           "<td>17.4480</td><td>17.0850</td><td>-2.08</td><td></td><td></td></tr>"));
   EXPECT_THAT(h, HasSubstr("<td>doh &lt;margin&gt;</td>"));
-  EXPECT_THAT(h, HasSubstr("<td>-</td><td>-</td></tr>"));
+  EXPECT_THAT(h, HasSubstr("<td>-</td><td>-</td><td></td><td></td></tr>"));
+  EXPECT_THAT(h, HasSubstr("<caption>Table 3 (baseline vs optimum); objective fuel [L/100 km]"));
   EXPECT_THAT(Table3Html(StudyView{}), HasSubstr("no result yet"));
+}
+
+TEST(Table3HtmlTest, InfeasibleBaselineMarkersGroupsAndScale) {
+  StudyView v;
+  v.spec.set_objective(v1::STUDY_OBJECTIVE_TCO);
+  v.has_baseline = true;
+  v.baseline.set_status(v1::EVALUATION_STATUS_DP_INFEASIBLE);
+  v.baseline.set_message("the DP cannot drive stage 12");
+  v.has_optimum = true;
+  v.optimum.set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  v.optimum.set_l_per_100km(17.938);
+  v.optimum.set_tco_usd(86780);
+  v1::Table3Row t;
+  t.set_group("variable"), t.set_name("motor_max_torque_nm"), t.set_label("motor max torque (mot_tor)");
+  t.set_unit("N m"), t.set_decimals(0), t.set_baseline(600), t.set_has_optimum(true), t.set_optimum(1200);
+  t.set_optimum_marker("upper bound"), t.set_has_scale(true), t.set_baseline_scale(1), t.set_optimum_scale(2);
+  t.set_bound("[0.3, 2]");
+  v.table3.push_back(t);
+  v1::Table3Row f;
+  f.set_group("cost"), f.set_name("tco_usd"), f.set_label("TCO"), f.set_unit("$");
+  f.set_baseline_missing(true), f.set_baseline_marker("infeasible"), f.set_has_optimum(true), f.set_optimum(86780);
+  v.table3.push_back(f);
+  const std::string h = Table3Html(v);
+  EXPECT_THAT(h, HasSubstr("objective TCO [$]<br/>fuel infeasible -&gt; 17.938 L/100 km, TCO infeasible -&gt; 86 780 $"));
+  EXPECT_THAT(h, HasSubstr("<tr class=\"group\"><th colspan=\"7\">variable</th></tr>"));
+  // (1200 - 600) / 600 = +100 %.
+  EXPECT_THAT(h, HasSubstr("<td>600</td><td>1200 <span class=\"marker\" data-marker=\"upper bound\">upper bound</span>"
+                           "</td><td>100.00</td><td>[0.3, 2]</td><td>1 &#8594; 2</td>"));
+  EXPECT_THAT(h, HasSubstr("<td><span class=\"marker\" data-marker=\"infeasible\">infeasible</span></td>"
+                           "<td>86 780</td><td>-</td>"));
+  EXPECT_THAT(h, HasSubstr("<p class=\"table3-note\">baseline infeasible: the DP cannot drive stage 12</p>"));
 }
 
 TEST(StudyFigureTest, DispatchesByName) {

@@ -85,15 +85,26 @@ int RunEvaluate(const EvaluateArgs& a) {
       j.Set("termination", "INFEASIBLE");
       j.Set("message", "performance constraints violated; DP not run");
     }
-    const bool feasible = run_dp && dp.termination == engine::DpTermination::kOptimal;
+    const EvaluationFeasibility fact = Feasibility(perf, run_dp ? &dp : nullptr);
+    const bool feasible = fact.feasible;
+    j.Set("performance_ok", perf.feasible);
     j.Set("feasible", feasible);
+    Json violations = Json::Array();
+    for (const std::string& v : fact.violations) violations.push_back(v);
+    j.Set("violations", std::move(violations));
     SetCostJson(setup->params, *design, feasible ? j["l_per_100km"].number() : NAN, &j);
     std::cout << j.Pretty() << "\n";
     return kExitOk;
   }
   std::cout << PerformanceTable({"design"}, {*design}, {perf});
+  const EvaluationFeasibility fact = Feasibility(perf, run_dp ? &dp : nullptr);
+  auto feasible_line = [&fact] {
+    std::string line = std::string("feasible        ") + (fact.feasible ? "yes" : "NO");
+    if (!fact.violations.empty()) line += ": " + fact.violations.back();
+    return line + "\n";
+  };
   if (!run_dp) {
-    std::cout << "DP not run: the design violates its performance constraints\n";
+    std::cout << "DP not run: the design violates its performance constraints\n" << feasible_line();
     return kExitOk;
   }
   if (perf.trace) {
@@ -126,7 +137,8 @@ int RunEvaluate(const EvaluateArgs& a) {
               << "\n";
   }
   std::cout << "  wall time     " << FixedDouble(dp.wall_s, 3) << " s (" << FixedDouble(dp.evaluations / 1e6, 1)
-            << " M state-control evaluations, " << FixedDouble(dp.memory_bytes / 1048576.0, 1) << " MB)\n";
+            << " M state-control evaluations, " << FixedDouble(dp.memory_bytes / 1048576.0, 1) << " MB)\n"
+            << feasible_line();
   return kExitOk;
 }
 

@@ -20,6 +20,7 @@
 #include "engine/design/evaluator.h"
 #include "engine/design/study.h"
 #include "engine/report/reports.h"
+#include "engine/report/table3.h"
 #include "tools/hevsize_engine/commands.h"
 
 namespace hevsize::tool {
@@ -210,7 +211,7 @@ int RunStudyCommand(const StudyArgs& a) {
             << "  evaluations " << r.counts.evaluated << ", DP runs " << r.counts.dp_runs << ", DP runs saved by "
             << "feasibility first " << r.counts.dp_runs_saved << ", DP-infeasible " << r.counts.dp_infeasible
             << ", optimizer steps " << r.iterations.size() << ", wall " << FixedDouble(r.wall_s, 1) << " s\n\n"
-            << Table3(r) << "\n"
+            << report::StudyTable3(spec, params, r) << "\n"
             << ParetoTable(r, 15);
   return kExitOk;
 }

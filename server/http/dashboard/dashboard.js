@@ -118,6 +118,17 @@
 
   // ---- the study list ----
 
+  // The study's objective at its best design: "TCO 86780 $" or "fuel 17.938
+  // L/100 km" (StudyProgress.best_objective and objective_unit; a server
+  // without them reports the fuel only).
+  function bestText(p) {
+    if (!p.hasBest) return null;
+    if (p.objective === "STUDY_OBJECTIVE_TCO") {
+      return p.bestObjective > 0 ? "TCO " + fmt(p.bestObjective, 0) + " $" : "TCO – $";
+    }
+    return "fuel " + fmt(p.objectiveUnit ? p.bestObjective : p.bestLPer100km, 3) + " L/100 km";
+  }
+
   async function loadStudies() {
     try {
       const r = await getJson("/api/v1/studies?page_size=100");
@@ -131,7 +142,7 @@
         const pct = isFinished(s.state) ? 100 : p.planned > 0 ? Math.min(100, (100 * (p.done || 0)) / p.planned) : 0;
         const cells = [
           (s.spec && s.spec.name ? s.spec.name + " " : "") + "(" + s.id + ")",
-          null, s.owner || "–", null, p.hasBest ? fmt(p.bestLPer100km, 3) : "–",
+          null, s.owner || "–", null, bestText(p) || "–",
           s.createdUnixS ? new Date(s.createdUnixS * 1000).toLocaleString() : "–",
         ];
         cells.forEach((c, i) => {
@@ -185,7 +196,9 @@
     $("#progress-eta").textContent = isFinished(study.state)
       ? shortState(study.state).toLowerCase() + " after " + duration(p.elapsedS)
       : "elapsed " + duration(p.elapsedS) + " · ETA " + duration(p.remainingS);
-    $("#progress-best").textContent = p.hasBest ? "best " + fmt(p.bestLPer100km, 3) + " L/100 km" : "no feasible design yet";
+    $("#progress-best").textContent = p.hasBest
+      ? "best " + bestText(p) + (p.objective === "STUDY_OBJECTIVE_TCO" ? " (fuel " + fmt(p.bestLPer100km, 3) + " L/100 km)" : "")
+      : "no feasible design yet";
   }
 
   function figureUrl(name, fig) {
