@@ -153,7 +153,10 @@ std::string FormatProgressLine(const v1::StudyProgress& p, v1::StudyState state)
   std::string line = PadRight(label, 12) + "[" + std::string(static_cast<size_t>(filled), '#') +
                      std::string(static_cast<size_t>(kBarWidth - filled), '-') + "] " +
                      PadLeft(std::to_string(done), 4) + "/" + PadRight(std::to_string(planned), 4);
-  line += "  best " + (p.has_best() ? BestObjectiveText(p) : "--");
+  // At most 80 columns: a fuel study's best without its label ("best 28.930 L/100 km").
+  std::string best = p.has_best() ? BestObjectiveText(p) : "--";
+  if (best.rfind("fuel ", 0) == 0) best.erase(0, 5);
+  line += "  best " + best;
   if (IsFinished(state)) {
     line += "  in " + FormatDuration(p.elapsed_s());
   } else {

@@ -46,7 +46,7 @@ std::string PhaseName(hevsize::v1::StudyPhase p);
 std::string EvaluationStatusName(hevsize::v1::EvaluationStatus s);
 
 // The one-line progress of a study, at most 80 columns, e.g.
-//   "DOE         [########--------]  20/40  best fuel 31.520 L/100 km  ETA 3m12s"
+//   "DOE         [########--------]  20/40  best 31.520 L/100 km  ETA 3m12s"
 //   "optimizer 3 [############----] 130/600  best TCO 86 780 $  ETA 12m05s"
 // A queued study shows "queued"; a finished one its state and elapsed time.
 std::string FormatProgressLine(const hevsize::v1::StudyProgress& p, hevsize::v1::StudyState state);

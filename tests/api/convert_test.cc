@@ -1112,15 +1112,43 @@ TEST(StudyResultToProtoTest, CarriesEveryPartOfTheResult) {
   EXPECT_FALSE(p.has_response_surface());
   EXPECT_EQ(p.response_surface_message(), "too few points");
   EXPECT_EQ(p.counts().performance_infeasible(), 1);
-  // Table 3: 8 variables, fuel [g], L/100 km, one constraint margin.
-  ASSERT_EQ(p.table3_size(), 8 + 2 + 1);
-  EXPECT_EQ(p.table3(7).name(), "i0");
+  // Table 3 (report::Table3Lines): 8 variables in physical units, 5
+  // component figures, one constraint's value, fuel [g] and L/100 km, 3 costs.
+  ASSERT_EQ(p.table3_size(), 8 + 5 + 1 + 2 + 3);
+  EXPECT_EQ(p.table3(7).name(), "final_drive_ratio");
+  EXPECT_EQ(p.table3(7).group(), "variable");
   EXPECT_EQ(p.table3(7).optimum(), 4.0);
-  EXPECT_EQ(p.table3(8).name(), "fuel_g");
-  EXPECT_EQ(p.table3(8).baseline(), 2500);
-  EXPECT_EQ(p.table3(8).optimum(), 2250);
-  EXPECT_EQ(p.table3(10).name(), "doh (margin)");
-  EXPECT_NEAR(p.table3(10).baseline(), 0.1, 1e-15);  // 0.4 - 0.3
+  EXPECT_TRUE(p.table3(7).has_scale());
+  EXPECT_EQ(p.table3(7).optimum_scale(), 4.0);
+  EXPECT_EQ(p.table3(13).name(), "doh");
+  EXPECT_NEAR(p.table3(13).baseline(), 0.3, 1e-15);  // the value beside its bound, not the margin
+  EXPECT_EQ(p.table3(13).bound(), "<= 0.4");
+  EXPECT_EQ(p.table3(14).name(), "fuel_g");
+  EXPECT_EQ(p.table3(14).baseline(), 2500);
+  EXPECT_EQ(p.table3(14).optimum(), 2250);
+  EXPECT_FALSE(p.table3(14).baseline_missing());
+  EXPECT_EQ(p.table3(18).name(), "tco_usd");
+  EXPECT_EQ(p.table3(18).unit(), "$");
+}
+
+TEST(StudyResultToProtoTest, Table3OfAnInfeasibleBaselineSaysSo) {
+  engine::StudyResult r;
+  r.baseline.available = true;
+  r.baseline.design = engine::BaselineDesign();
+  r.baseline.feasible = false;
+  r.baseline.violations = "accel_0_50mph_s = 50 violates <= 45";
+  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec{}, r, engine::PaperModel());
+  int fuel_rows = 0;
+  for (const hevsize::v1::Table3Row& row : p.table3()) {
+    if (row.group() == "fuel" || row.name() == "tco_usd") {
+      ++fuel_rows;
+      EXPECT_TRUE(row.baseline_missing()) << row.name();
+      EXPECT_EQ(row.baseline_marker(), "infeasible") << row.name();
+      EXPECT_EQ(row.optimum_marker(), "unavailable") << row.name();
+    }
+    EXPECT_FALSE(row.has_optimum()) << row.name();
+  }
+  EXPECT_EQ(fuel_rows, 3);  // fuel_g, l_per_100km, tco_usd
 }
 
 TEST(ResponseSurfaceFromProtoTest, RoundTripKeepsEveryFieldBitForBit) {

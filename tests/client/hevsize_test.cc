@@ -286,7 +286,7 @@ TEST_F(HevsizeClientTest, ReportWritesTheFiguresOfAFinishedStudy) {
   EXPECT_EQ(testing::CountSubstring(index, "http"), testing::CountSubstring(index, "http://www.w3.org/2000/svg"));
   EXPECT_THAT(index, Not(HasSubstr("<script")));
   EXPECT_THAT(index, HasSubstr("<table class=\"table3\">"));
-  EXPECT_THAT(index, HasSubstr("<tr class=\"row\" data-name=\"l_per_100km\">"));
+  EXPECT_THAT(index, HasSubstr("<tr class=\"row\" data-name=\"l_per_100km\" data-group=\"fuel\">"));
   EXPECT_THAT(index, HasSubstr(id));
   // The history draws every evaluation of the result (below max_points).
   const std::string history = read(report + "/history.svg");

@@ -50,7 +50,7 @@ TEST(FormatProgressLine, DoeWithBest) {
   p.set_has_best(true);
   p.set_best_l_per_100km(31.5234);
   EXPECT_EQ(FormatProgressLine(p, v1::STUDY_STATE_RUNNING),
-            "DOE         [########--------]   20/40    best fuel 31.523 L/100 km  ETA 3m12s");
+            "DOE         [########--------]   20/40    best 31.523 L/100 km  ETA 3m12s");
 }
 
 TEST(FormatProgressLine, OptimizerWithoutBestAndNothingDone) {
@@ -66,7 +66,7 @@ TEST(FormatProgressLine, QueuedFinishedAndOverfull) {
   p.set_has_best(true);
   p.set_best_l_per_100km(28.9);
   EXPECT_EQ(FormatProgressLine(p, v1::STUDY_STATE_SUCCEEDED),
-            "SUCCEEDED   [################]  130/130   best fuel 28.900 L/100 km  in 1m02s");
+            "SUCCEEDED   [################]  130/130   best 28.900 L/100 km  in 1m02s");
   // The optimizer's plan is an upper bound; more done than planned fills the bar.
   const std::string over = FormatProgressLine(Progress(v1::STUDY_PHASE_OPTIMIZER, 12, 700, 600), v1::STUDY_STATE_RUNNING);
   EXPECT_THAT(over, HasSubstr("[################]  700/600"));
@@ -77,6 +77,10 @@ TEST(FormatProgressLine, FitsEightyColumns) {
   p.set_has_best(true);
   p.set_best_l_per_100km(123.456);
   p.set_remaining_s(100 * 3600);
+  EXPECT_LE(FormatProgressLine(p, v1::STUDY_STATE_RUNNING).size(), 80u);
+  p.set_objective(v1::STUDY_OBJECTIVE_TCO);
+  p.set_objective_unit("$");
+  p.set_best_objective(12345678);
   EXPECT_LE(FormatProgressLine(p, v1::STUDY_STATE_RUNNING).size(), 80u);
 }
 

@@ -190,7 +190,7 @@ TEST(IterationsFigureTest, CompleteAndRunningViews) {
   s = IterationsFigure(v);
   EXPECT_EQ(CountSubstring(s, "class=\"pt clipped\""), 1);
   // The axis stops at 1.25 x the largest best 17.9 = 22.375.
-  EXPECT_THAT(s, HasSubstr("objectives above 22.38 L/100 km (penalized steps) on the top edge"));
+  EXPECT_THAT(s, HasSubstr("objectives above 22.375 L/100 km (penalized steps) on the top edge"));
   v.iterations_complete = false;
   s = IterationsFigure(v);
   EXPECT_THAT(s, Not(HasSubstr("data-series=\"objective\"")));

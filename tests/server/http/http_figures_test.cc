@@ -92,7 +92,7 @@ TEST_F(DashboardFiguresTest, EveryStudyFigureOfAFinishedStudyIsSvgWithItsData) {
   ASSERT_EQ(table.status, 200);
   EXPECT_EQ(table.header("Content-Type"), "text/html; charset=utf-8");
   EXPECT_THAT(table.body, HasSubstr("<table class=\"table3\""));
-  EXPECT_THAT(table.body, HasSubstr("data-name=\"i0\""));
+  EXPECT_THAT(table.body, HasSubstr("data-name=\"final_drive_ratio\""));
 }
 
 TEST_F(DashboardFiguresTest, DesignFiguresOfBaselineOptimumAndAClickedPoint) {

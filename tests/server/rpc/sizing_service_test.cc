@@ -452,10 +452,15 @@ TEST_F(ServerTest, StudyRunsToTheEndAndTheSecondIdenticalStudyComputesNothing) {
   EXPECT_EQ(fa.result().optimum().l_per_100km(), fa.optimum().l_per_100km());
   EXPECT_EQ(fa.result().evaluations_size(), fa.progress().done());
   EXPECT_EQ(fa.result().counts().evaluated(), fa.progress().done());
-  EXPECT_EQ(fa.result().table3_size(), 8 + 2 + 5) << "8 variables, 2 fuel rows, 5 constraint margins";
-  EXPECT_EQ(fa.result().table3(0).name(), "mot_tor");
-  EXPECT_EQ(fa.result().table3(8).name(), "fuel_g");
-  EXPECT_EQ(fa.result().table3(8).baseline(), fa.baseline().fuel_g());
+  EXPECT_EQ(fa.result().table3_size(), 8 + 5 + 5 + 2 + 3)
+      << "8 variables, 5 component figures, 5 constraints, 2 fuel rows, 3 costs";
+  EXPECT_EQ(fa.result().table3(0).name(), "motor_max_torque_nm");
+  EXPECT_EQ(fa.result().table3(18).name(), "fuel_g");
+  EXPECT_EQ(fa.result().table3(18).baseline(), fa.baseline().fuel_g());
+  // A fuel study's progress names its objective; best_objective is the fuel.
+  EXPECT_EQ(fa.progress().objective(), v1::STUDY_OBJECTIVE_FUEL);
+  EXPECT_EQ(fa.progress().objective_unit(), "L/100 km");
+  EXPECT_EQ(fa.progress().best_objective(), fa.progress().best_l_per_100km());
   // ListStudies leaves the result out.
   v1::ListStudiesRequest list_req;
   v1::ListStudiesResponse list;
