@@ -245,10 +245,13 @@ Status OptimizerFromProto(const hevsize::v1::StudySpec& p, engine::StudySpec* s)
   }
   if (p.max_iterations() != 0) s->max_iterations = p.max_iterations();
   if (p.max_evaluations() != 0) s->max_evaluations = p.max_evaluations();
+  if (p.has_starts()) s->starts = p.starts();
   for (const auto& [has, value, name, target] :
        {std::tuple{p.has_xtol(), p.xtol(), "spec.xtol", &s->xtol}, {p.has_ftol(), p.ftol(), "spec.ftol", &s->ftol},
         {p.has_fd_step(), p.fd_step(), "spec.fd_step", &s->fd_step},
-        {p.has_penalty(), p.penalty(), "spec.penalty", &s->penalty}}) {
+        {p.has_penalty(), p.penalty(), "spec.penalty", &s->penalty},
+        {p.has_near_optimal_percent(), p.near_optimal_percent(), "spec.near_optimal_percent",
+         &s->near_optimal_percent}}) {
     if (!has) continue;
     HEVSIZE_RETURN_IF_ERROR(Finite(value, name));
     *target = value;
@@ -357,6 +360,8 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s) {
   p.set_differences(s.central_differences ? hevsize::v1::FINITE_DIFFERENCES_CENTRAL
                                           : hevsize::v1::FINITE_DIFFERENCES_FORWARD);
   p.set_penalty(s.penalty);
+  p.set_starts(s.starts);
+  p.set_near_optimal_percent(s.near_optimal_percent);
   p.mutable_lhs()->set_iterations(s.lhs.iterations);
   p.mutable_lhs()->set_phi_p(s.lhs.phi_p);
   p.set_objective(s.objective == engine::StudyObjective::kTco ? hevsize::v1::STUDY_OBJECTIVE_TCO
@@ -490,6 +495,7 @@ hevsize::v1::StudyTermination TerminationToProto(engine::StudyTermination t) {
     case StudyTermination::kNoFeasiblePoint: return hevsize::v1::STUDY_TERMINATION_NO_FEASIBLE_POINT;
     case StudyTermination::kCancelled: return hevsize::v1::STUDY_TERMINATION_CANCELLED;
     case StudyTermination::kOptimizerFailed: return hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED;
+    case StudyTermination::kNoImprovement: return hevsize::v1::STUDY_TERMINATION_NO_IMPROVEMENT;
   }
   return hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
 }
@@ -603,6 +609,7 @@ hevsize::v1::StudyPoint StudyPointToProto(const engine::EvaluationRecord& e) {
     p.set_fuel_g(e.dp.fuel_g);
   }
   p.set_cache_hit(e.dp.cache_hit);
+  p.set_start(e.start);
   return p;
 }
 
@@ -614,6 +621,52 @@ hevsize::v1::OptimizerIteration IterationToProto(const engine::IterationRecord& 
   p.set_max_violation(std::isfinite(it.max_violation) ? it.max_violation : 1e300);
   *p.mutable_design() = DesignToProto(it.design);
   p.set_evaluations(it.evaluations);
+  p.set_start(it.start);
+  return p;
+}
+
+hevsize::v1::StudyStart StartToProto(const engine::StudyStart& st, const engine::ModelParameters& model) {
+  hevsize::v1::StudyStart p;
+  p.set_start(st.start);
+  p.set_start_evaluation(st.start_record);
+  *p.mutable_start_design() = DesignToProto(st.start_design);
+  *p.mutable_end() = DesignSummaryToProto(st.end, model);
+  p.set_end_evaluation(st.end_record);
+  p.set_termination(TerminationToProto(st.termination));
+  p.set_message(st.message);
+  p.set_iterations(st.iterations);
+  p.set_evaluations(st.evaluations);
+  p.set_best(st.best);
+  return p;
+}
+
+hevsize::v1::NearOptimalSet NearOptimalToProto(const engine::NearOptimalSet& n, engine::StudyObjective objective,
+                                               const engine::ModelParameters& model) {
+  hevsize::v1::NearOptimalSet p;
+  p.set_available(n.available);
+  p.set_delta_percent(n.delta_percent);
+  p.set_unit(objective == engine::StudyObjective::kTco ? "$" : "L/100 km");
+  if (!n.available) return p;
+  p.set_grid_error(n.grid_error);
+  p.set_tolerance(n.tolerance);
+  p.set_threshold(n.threshold);
+  for (int m : n.members) p.add_members(m);
+  for (const engine::NearOptimalVariable& v : n.variables) {
+    hevsize::v1::NearOptimalVariable* q = p.add_variables();
+    q->set_name(v.name);
+    q->set_lower(v.lower);
+    q->set_upper(v.upper);
+    q->set_bound_lower(v.bound_lower);
+    q->set_bound_upper(v.bound_upper);
+    q->set_optimum(v.optimum);
+    q->set_recommended(v.recommended);
+    q->set_sensitivity_known(v.sensitivity_known);
+    q->set_sensitivity(v.sensitivity);
+    q->set_zero_sensitivity(v.zero_sensitivity);
+    q->set_below_grid_error(v.below_grid_error);
+  }
+  p.set_recommended_evaluation(n.recommended_record);
+  *p.mutable_recommended() = DesignSummaryToProto(n.recommended, model);
   return p;
 }
 
@@ -717,6 +770,9 @@ hevsize::v1::StudyResult StudyResultToProto(const engine::StudySpec& spec, const
   c->set_dp_runs_saved(r.counts.dp_runs_saved);
   c->set_repeated(r.counts.repeated);
   p.set_wall_s(r.wall_s);
+  for (const engine::StudyStart& st : r.starts) *p.add_starts() = StartToProto(st, model);
+  *p.mutable_near_optimal() = NearOptimalToProto(r.near_optimal, r.objective, model);
+  for (const std::string& w : r.warnings) p.add_warnings(w);
   return p;
 }
 

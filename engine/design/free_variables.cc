@@ -32,6 +32,19 @@ std::vector<double> FreeVariables::UOf(const DesignVariables& d) const {
   return u;
 }
 
+bool FreeVariables::Contains(const DesignVariables& d) const {
+  const auto x = d.ToArray();
+  for (int i = 0; i < kNumDesignVariables; ++i) {
+    const StudyVariable& v = variables_[i];
+    if (std::find(indices_.begin(), indices_.end(), i) != indices_.end()) {
+      if (!(x[i] >= v.lower && x[i] <= v.upper)) return false;
+    } else if (x[i] != v.value) {
+      return false;
+    }
+  }
+  return true;
+}
+
 std::vector<double> FreeVariables::GradientInU(const std::array<double, kNumDesignVariables>& grad_x) const {
   std::vector<double> g(indices_.size());
   for (size_t f = 0; f < indices_.size(); ++f) {

@@ -32,6 +32,9 @@ class FreeVariables {
   DesignVariables DesignAt(const std::vector<double>& u) const;
   // The coordinates of `d`, clamped to [0, 1].
   std::vector<double> UOf(const DesignVariables& d) const;
+  // Whether `d` lies in the study's space: every free variable inside its
+  // bounds, every fixed one at its value (exactly).
+  bool Contains(const DesignVariables& d) const;
   // The gradient in u of a function whose gradient in x is `grad_x`
   // (chain rule: grad_x[i] (upper_i - lower_i)).
   std::vector<double> GradientInU(const std::array<double, kNumDesignVariables>& grad_x) const;

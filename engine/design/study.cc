@@ -7,8 +7,11 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <condition_variable>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "engine/common/format.h"
 #include "engine/design/latin_hypercube.h"
@@ -34,6 +37,11 @@ namespace {
 
 constexpr double kConstraintJacobianStep = 1e-4;  // normalized; the checks are smooth and cheap
 constexpr double kCycleDeficitScaleN = 10000.0;
+// Two starts of the multi-start are at least this RMS distance apart in the
+// normalized variables (sqrt(sum (u_f - v_f)^2 / d)); a tenth of the box.
+constexpr double kStartSeparation = 0.1;
+// Two figures this close (relative) are the same figure: zero sensitivity.
+constexpr double kZeroSensitivityRelative = 1e-9;
 
 using DesignKey = DesignBits;
 DesignKey KeyOf(const DesignVariables& d) { return BitsOf(d); }
@@ -122,18 +130,49 @@ class StudyRunner {
     int iteration;
     bool line_search;
     bool gradient_point;
+    int start = 0;  // 1-based optimizer start, 0 outside the optimizer
+  };
+
+  // One optimizer start. Its NLopt run executes on a thread of its own, but
+  // never concurrently with the coordinator or another start: the threads
+  // take turns (turn_), so the study stays a deterministic sequential program
+  // and the evaluator, the progress callback and the records are only touched
+  // by one thread at a time. Each round, every start that has not finished
+  // runs until it asks for a batch (Submit) or ends; the coordinator (the
+  // calling thread) then evaluates all the starts' batches as one evaluator
+  // batch and commits the starts' iteration records and warnings in start
+  // order.
+  struct StartRun {
+    int start = 1;             // 1-based
+    int start_record = -1;
+    std::vector<double> x0;
+    int iteration = 0;
+    bool stop_budget = false;
+    bool stop_iterations = false;
+    double reference = 0;      // f_ref of the penalty: the best feasible figure known to it
+    std::string pending_warning;
+    std::vector<IterationRecord> new_iterations;   // committed by the coordinator
+    std::vector<std::string> new_messages;         // the iterations' event messages
+    std::vector<std::string> new_warnings;
+    std::vector<Request> requests;                 // this round's batch
+    std::vector<int> answer;
+    bool done = false;
+    NloptRunResult run;
+    StudyTermination termination = StudyTermination::kOptimizerFailed;
+    std::string message;
   };
   // Evaluates a batch (performance first, then one evaluator call for the
   // feasible new ones); returns the record index of each request.
   std::vector<int> EvaluateBatch(const std::vector<Request>& requests);
 
-  double PenalizedObjective(const EvaluationRecord& r) const {
+  // f_ref (`reference`): the best feasible figure the asking start knows.
+  double PenalizedObjective(const EvaluationRecord& r, double reference) const {
     if (r.feasible) return r.minimized;
     double violation = 0;
     for (double c : r.constraints) violation += std::max(c, 0.0);
     if (r.performance_ok) violation = std::max(violation, 1.0);  // DP infeasible
     // scale_ = 1 (fuel): penalty * 1.0 is exact, the fuel study is unchanged.
-    return reference_objective_ + spec_.penalty * scale_ * violation;
+    return reference + spec_.penalty * scale_ * violation;
   }
 
   void Emit(StudyEvent::Type type, const EvaluationRecord* rec = nullptr, std::string message = "") {
@@ -158,8 +197,8 @@ class StudyRunner {
   // points' DpOutcome::objective_error_estimate; a variable whose noise
   // exceeds its signal gets a warning in result.warnings and the iteration's
   // event message. Zero estimates (an evaluator without them) never warn.
-  void WarnIfGridErrorExceedsSignal(const FiniteDifferenceStencil& stencil, const EvaluationRecord& center,
-                                    const std::vector<int>& idx) {
+  void WarnIfGridErrorExceedsSignal(StartRun& run, const FiniteDifferenceStencil& stencil,
+                                    const EvaluationRecord& center, const std::vector<int>& idx) {
     std::string names;
     double worst_noise = 0, worst_signal = 0;
     for (size_t f = 0; f < free_.size(); ++f) {
@@ -179,10 +218,11 @@ class StudyRunner {
     char figures[160];
     std::snprintf(figures, sizeof figures, " (largest: estimate %.4g L/100 km vs signal %.4g L/100 km)", worst_noise,
                   worst_signal);
-    pending_warning_ = "iteration " + std::to_string(iteration_) +
-                       ": the DP's grid error estimate exceeds the finite-difference signal |f(x+h)-f(x-h)|/2 of " +
-                       names + figures + "; the gradient is grid noise there (refine dp.soc_step or raise fd_step)";
-    result_.warnings.push_back(pending_warning_);
+    run.pending_warning = (spec_.starts > 1 ? "start " + std::to_string(run.start) + ", " : std::string()) +
+                          "iteration " + std::to_string(run.iteration) +
+                          ": the DP's grid error estimate exceeds the finite-difference signal |f(x+h)-f(x-h)|/2 of " +
+                          names + figures + "; the gradient is grid noise there (refine dp.soc_step or raise fd_step)";
+    run.new_warnings.push_back(run.pending_warning);
   }
 
   DesignSummary Summarize(int index) const {
@@ -206,10 +246,19 @@ class StudyRunner {
 
   bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
   // The optimizer's callbacks (NloptObjective, NloptConstraints).
-  double OptimizerObjective(const std::vector<double>& u, std::vector<double>* grad);
+  double OptimizerObjective(StartRun& run, const std::vector<double>& u, std::vector<double>* grad);
   void OptimizerConstraints(const std::vector<double>& u, std::vector<double>* values,
                             std::vector<double>* jacobian) const;
+  std::vector<double> UOfRecord(int index) const { return vars_.UOf(result_.evaluations[index].design); }
+  std::vector<int> ChooseStarts() const;
   void RunOptimizer();
+  void RunStart(StartRun& run);
+  // A start's batch: hands the turn back to the coordinator and waits for the answer.
+  std::vector<int> Submit(StartRun& run, std::vector<Request> requests);
+  void WaitTurn(int slot);
+  void GiveTurn(int slot);
+  void CommitStart(StartRun& run);
+  void DescribeNearOptimalSet();
   void FitSurface();
 
   const StudySpec& spec_;
@@ -222,19 +271,23 @@ class StudyRunner {
   const double scale_;  // NLopt sees minimized / scale_ (1 for fuel)
   const FreeVariables vars_;
   const std::vector<int>& free_;  // vars_.indices()
-  std::string pending_warning_;   // the grid-noise warning of the current gradient, for its iteration event
   StudyResult result_;
   std::map<DesignKey, int> memo_;
   StudyPhase phase_ = StudyPhase::kBaseline;
   int iteration_ = 0;
   int planned_ = 0;
   int best_index_ = -1;
-  double reference_objective_ = 0;
+  bool baseline_candidate_ = false;  // the baseline lies in the study's space
   int gradient_batch_ = 0;        // evaluations of one gradient: centre and stencil
   bool gradient_based_ = false;   // SLSQP
-  bool stop_budget_ = false;
-  bool stop_iterations_ = false;
   bool doe_truncated_ = false;
+  // The starts' turns: -1 the coordinator, else the index in runs_ of the
+  // start that may run.
+  std::mutex turn_mu_;
+  std::condition_variable turn_cv_;
+  int turn_ = -1;
+  std::vector<StartRun> runs_;
+  int round_reserved_ = 0;        // DP runs asked for by earlier starts of this round
   // Records asked for by the search (DOE, optimizer, final check): a DOE
   // point equal to the baseline design counts for the DOE too.
   std::vector<bool> searched_;
@@ -264,6 +317,7 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
     rec.iteration = req.iteration;
     rec.line_search = req.line_search;
     rec.gradient_point = req.gradient_point;
+    rec.start = req.start;
     rec.design = req.design;
     rec.cost = cost_model_.cost(req.design);
     ConstraintEvaluation pe = CheckPerformance(req.design);
@@ -315,11 +369,13 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
   for (size_t q = 0; q < requests.size(); ++q) {
     const int idx = indices[q];
     EvaluationRecord& rec = result_.evaluations[idx];
-    if (requests[q].phase != StudyPhase::kBaseline && !searched_[idx]) {
-      searched_[idx] = true;
-      if (rec.feasible && (best_index_ < 0 || rec.minimized < result_.evaluations[best_index_].minimized)) {
-        best_index_ = idx;
-      }
+    // Every design asked for is a candidate for the answer, the baseline too
+    // when it lies in the study's space (a tie keeps the earlier record).
+    const bool baseline = requests[q].phase == StudyPhase::kBaseline;
+    if (!baseline) searched_[idx] = true;
+    if ((!baseline || baseline_candidate_) && rec.feasible &&
+        (best_index_ < 0 || rec.minimized < result_.evaluations[best_index_].minimized)) {
+      best_index_ = idx;
     }
     if (memo_.count(KeyOf(rec.design))) continue;
     memo_[KeyOf(rec.design)] = idx;
@@ -347,37 +403,43 @@ NloptSettings OptimizerSettings(const StudySpec& spec, std::vector<double> x0) {
   return s;
 }
 
-double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector<double>* grad) {
+double StudyRunner::OptimizerObjective(StartRun& run, const std::vector<double>& u, std::vector<double>* grad) {
   // SLSQP asks for the gradient at each new iterate and only the value in
   // its line search; a derivative-free method's every call is a step.
   const bool line_search = gradient_based_ && grad == nullptr;
   if (!line_search) {
-    if (iteration_ >= spec_.max_iterations) {
-      stop_iterations_ = true;
-      return reference_objective_ / scale_;  // the stop predicate ends the run next
+    if (run.iteration >= spec_.max_iterations) {
+      run.stop_iterations = true;
+      return run.reference / scale_;  // the stop predicate ends the run next
     }
-    ++iteration_;
+    ++run.iteration;
   }
-  const int dp_left = spec_.max_evaluations - result_.counts.dp_runs;
-  if (dp_left < (grad == nullptr ? 1 : gradient_batch_)) {
-    stop_budget_ = true;
-    return reference_objective_ / scale_;  // the stop predicate ends the run next
+  // The budget counts what the earlier starts of this round asked for.
+  const int dp_left = spec_.max_evaluations - result_.counts.dp_runs - round_reserved_;
+  const int asked = grad == nullptr ? 1 : gradient_batch_;
+  if (dp_left < asked) {
+    run.stop_budget = true;
+    return run.reference / scale_;  // the stop predicate ends the run next
   }
+  round_reserved_ += asked;
   std::vector<Request> reqs;
-  reqs.push_back({DesignAt(u), phase_, iteration_, line_search, false});
+  reqs.push_back({DesignAt(u), StudyPhase::kOptimizer, run.iteration, line_search, false, run.start});
   FiniteDifferenceStencil stencil;
   if (grad != nullptr) {
     stencil = MakeFiniteDifferenceStencil(u, spec_.fd_step, spec_.central_differences);
-    for (const std::vector<double>& p : stencil.points) reqs.push_back({DesignAt(p), phase_, iteration_, false, true});
+    for (const std::vector<double>& p : stencil.points) {
+      reqs.push_back({DesignAt(p), StudyPhase::kOptimizer, run.iteration, false, true, run.start});
+    }
   }
-  const std::vector<int> idx = EvaluateBatch(reqs);
+  const std::vector<int> idx = Submit(run, std::move(reqs));
   const EvaluationRecord& center = result_.evaluations[idx[0]];
-  const double f0 = PenalizedObjective(center);
+  const double f0 = PenalizedObjective(center, run.reference);
   if (grad != nullptr) {
     // tco: differentiate the fuel part (penalized objective - retail) by
     // finite differences and add the exact retail gradient.
-    auto fd_value = [this](const EvaluationRecord& r) {
-      return tco_ ? PenalizedObjective(r) - r.cost.retail_usd : PenalizedObjective(r);
+    auto fd_value = [this, &run](const EvaluationRecord& r) {
+      const double f = PenalizedObjective(r, run.reference);
+      return tco_ ? f - r.cost.retail_usd : f;
     };
     std::vector<FiniteDifferenceSample> sides;
     sides.reserve(stencil.points.size());
@@ -386,7 +448,7 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
       sides.push_back({fd_value(r), r.feasible});
     }
     std::vector<double> g = FiniteDifferenceGradient(stencil, u, {fd_value(center), center.feasible}, sides);
-    WarnIfGridErrorExceedsSignal(stencil, center, idx);
+    WarnIfGridErrorExceedsSignal(run, stencil, center, idx);
     if (tco_) {
       const std::vector<double> rg = vars_.GradientInU(cost_model_.retail_gradient(center.design));
       for (size_t f = 0; f < free_.size(); ++f) g[f] = (g[f] + rg[f]) / scale_;
@@ -395,21 +457,52 @@ double StudyRunner::OptimizerObjective(const std::vector<double>& u, std::vector
   }
   if (!line_search) {
     IterationRecord it;
-    it.iteration = iteration_;
+    it.iteration = run.iteration;
+    it.start = run.start;
     it.objective = f0;
     it.best_objective = result_.evaluations[best_index_].minimized;
     it.max_violation = 0;
     for (double c : center.constraints) it.max_violation = std::max(it.max_violation, c);
     it.design = center.design;
     it.evaluations = static_cast<int>(result_.evaluations.size());
-    result_.iterations.push_back(it);
-    Emit(StudyEvent::Type::kIteration, nullptr, std::move(pending_warning_));
-    pending_warning_.clear();
+    run.new_iterations.push_back(it);
+    run.new_messages.push_back(std::move(run.pending_warning));
+    run.pending_warning.clear();
   }
-  if (result_.evaluations[best_index_].minimized < reference_objective_) {
-    reference_objective_ = result_.evaluations[best_index_].minimized;
-  }
+  run.reference = std::min(run.reference, result_.evaluations[best_index_].minimized);
   return f0 / scale_;
+}
+
+void StudyRunner::WaitTurn(int slot) {
+  std::unique_lock<std::mutex> lock(turn_mu_);
+  turn_cv_.wait(lock, [&] { return turn_ == slot; });
+}
+
+void StudyRunner::GiveTurn(int slot) {
+  {
+    std::lock_guard<std::mutex> lock(turn_mu_);
+    turn_ = slot;
+  }
+  turn_cv_.notify_all();
+}
+
+std::vector<int> StudyRunner::Submit(StartRun& run, std::vector<Request> requests) {
+  run.requests = std::move(requests);
+  GiveTurn(-1);
+  WaitTurn(run.start - 1);
+  return std::move(run.answer);
+}
+
+void StudyRunner::CommitStart(StartRun& run) {
+  for (size_t i = 0; i < run.new_iterations.size(); ++i) {
+    result_.iterations.push_back(run.new_iterations[i]);
+    iteration_ = run.new_iterations[i].iteration;
+    Emit(StudyEvent::Type::kIteration, nullptr, std::move(run.new_messages[i]));
+  }
+  run.new_iterations.clear();
+  run.new_messages.clear();
+  for (std::string& w : run.new_warnings) result_.warnings.push_back(std::move(w));
+  run.new_warnings.clear();
 }
 
 void StudyRunner::OptimizerConstraints(const std::vector<double>& u, std::vector<double>* values,
@@ -425,51 +518,248 @@ void StudyRunner::OptimizerConstraints(const std::vector<double>& u, std::vector
                      jacobian);
 }
 
+std::vector<int> StudyRunner::ChooseStarts() const {
+  // Candidates: the feasible designs asked for so far (the DOE points, and
+  // the baseline when it lies in the space), by increasing objective.
+  std::vector<int> candidates;
+  for (const EvaluationRecord& r : result_.evaluations) {
+    const bool baseline = r.phase == StudyPhase::kBaseline && !searched_[r.index];
+    if (r.feasible && (!baseline || baseline_candidate_)) candidates.push_back(r.index);
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), [this](int a, int b) {
+    return result_.evaluations[a].minimized < result_.evaluations[b].minimized;
+  });
+  const double d = static_cast<double>(free_.size());
+  std::vector<int> chosen;
+  std::vector<std::vector<double>> at;
+  for (int c : candidates) {
+    if (static_cast<int>(chosen.size()) >= spec_.starts) break;
+    const std::vector<double> u = UOfRecord(c);
+    bool far = true;
+    for (const std::vector<double>& v : at) {
+      double sq = 0;
+      for (size_t f = 0; f < u.size(); ++f) sq += (u[f] - v[f]) * (u[f] - v[f]);
+      far = far && std::sqrt(sq / d) >= kStartSeparation;
+    }
+    if (!far) continue;
+    chosen.push_back(c);
+    at.push_back(u);
+  }
+  return chosen;
+}
+
+void StudyRunner::RunStart(StartRun& run) {
+  WaitTurn(run.start - 1);
+  const NloptSettings s = OptimizerSettings(spec_, run.x0);
+  // BOBYQA gets no constraints: PenalizedObjective folds them in.
+  const int m = s.algorithm == NloptAlgorithm::kBobyqa ? 0 : kNumStudyConstraints;
+  run.run = RunNlopt(
+      s, m,
+      [this, &run](const std::vector<double>& u, std::vector<double>* grad) {
+        return OptimizerObjective(run, u, grad);
+      },
+      [this](const std::vector<double>& u, std::vector<double>* values, std::vector<double>* jacobian) {
+        OptimizerConstraints(u, values, jacobian);
+      },
+      [this, &run] { return Cancelled() || run.stop_budget || run.stop_iterations; });
+  run.termination = StudyTerminationFromNlopt(run.run.outcome, Cancelled(), run.stop_iterations);
+  run.message = run.run.message;
+  if (run.termination != StudyTermination::kCancelled) {
+    // Re-check NLopt's final point against every constraint before claiming it.
+    const DesignVariables final_design = DesignAt(run.run.x);
+    if (!memo_.count(KeyOf(final_design)) &&
+        result_.counts.dp_runs + round_reserved_ >= spec_.max_evaluations) {
+      run.message += "; the optimizer's final point was not re-checked (evaluation budget spent)";
+    } else {
+      ++round_reserved_;
+      const int fi = Submit(run, {{final_design, StudyPhase::kFinalCheck, run.iteration, false, false, run.start}})[0];
+      const EvaluationRecord& fr = result_.evaluations[fi];
+      run.message += fr.feasible ? "; the optimizer's final point satisfies every constraint"
+                                 : "; the optimizer's final point violates: " + fr.violations;
+    }
+  }
+  run.done = true;
+  GiveTurn(-1);
+}
+
 void StudyRunner::RunOptimizer() {
   const int d = static_cast<int>(free_.size());
   phase_ = StudyPhase::kOptimizer;
   gradient_batch_ = spec_.central_differences ? 2 * d + 1 : d + 1;
   gradient_based_ = spec_.optimizer == StudyOptimizer::kSlsqp;
+
+  // Starts: the best feasible designs so far that are far apart; the first
+  // is the best of all.
+  const std::vector<int> chosen = ChooseStarts();
+  runs_.resize(chosen.size());
+  for (size_t k = 0; k < chosen.size(); ++k) {
+    StartRun& run = runs_[k];
+    run.start = static_cast<int>(k) + 1;
+    run.start_record = chosen[k];
+    run.x0 = UOfRecord(chosen[k]);
+    run.reference = result_.evaluations[best_index_].minimized;
+  }
+  const int starts = static_cast<int>(runs_.size());
   planned_ = static_cast<int>(result_.evaluations.size()) +
-             spec_.max_iterations * (gradient_based_ ? gradient_batch_ : 1) + 1;
-  Emit(StudyEvent::Type::kPhase, nullptr, std::string("optimizer ") + StudyOptimizerName(spec_.optimizer));
-
-  // Start: the best feasible DOE point, in normalized coordinates.
-  const DesignVariables start = result_.evaluations[best_index_].design;
-  std::vector<double> x0(d);
-  for (int f = 0; f < d; ++f) {
-    const StudyVariable& v = spec_.variables[free_[f]];
-    x0[f] = (start.ToArray()[free_[f]] - v.lower) / (v.upper - v.lower);
+             starts * (spec_.max_iterations * (gradient_based_ ? gradient_batch_ : 1) + 1);
+  Emit(StudyEvent::Type::kPhase, nullptr,
+       std::string("optimizer ") + StudyOptimizerName(spec_.optimizer) + " from " + std::to_string(starts) +
+           (starts == 1 ? " start" : " starts"));
+  if (starts < spec_.starts) {
+    result_.warnings.push_back("multi-start: " + std::to_string(starts) + " of the " + std::to_string(spec_.starts) +
+                               " starts asked for: no more feasible designs at an RMS distance of at least " +
+                               ShortestDouble(kStartSeparation) + " (normalized) from the others");
   }
-  reference_objective_ = result_.evaluations[best_index_].minimized;
 
-  // BOBYQA gets no constraints: PenalizedObjective folds them in.
-  const NloptSettings s = OptimizerSettings(spec_, std::move(x0));
-  const int m = s.algorithm == NloptAlgorithm::kBobyqa ? 0 : kNumStudyConstraints;
-  const NloptRunResult run = RunNlopt(
-      s, m, [this](const std::vector<double>& u, std::vector<double>* grad) { return OptimizerObjective(u, grad); },
-      [this](const std::vector<double>& u, std::vector<double>* values, std::vector<double>* jacobian) {
-        OptimizerConstraints(u, values, jacobian);
-      },
-      [this] { return Cancelled() || stop_budget_ || stop_iterations_; });
-  result_.termination = StudyTerminationFromNlopt(run.outcome, Cancelled(), stop_iterations_);
-  result_.message = run.message;
-  if (result_.termination == StudyTermination::kCancelled) return;
-
-  // Re-check NLopt's final point against every constraint before claiming it.
-  phase_ = StudyPhase::kFinalCheck;
-  Emit(StudyEvent::Type::kPhase, nullptr, "final check");
-  const DesignVariables final_design = DesignAt(run.x);
-  if (!memo_.count(KeyOf(final_design)) && result_.counts.dp_runs >= spec_.max_evaluations) {
-    result_.message += "; the optimizer's final point was not re-checked (evaluation budget spent); "
-                       "the best feasible design evaluated is reported";
-    return;
+  // Rounds: every unfinished start runs to its next batch, then one
+  // evaluator batch answers them all.
+  std::vector<std::thread> threads;
+  threads.reserve(runs_.size());
+  for (StartRun& run : runs_) threads.emplace_back([this, &run] { RunStart(run); });
+  while (true) {
+    round_reserved_ = 0;
+    std::vector<Request> merged;
+    std::vector<std::pair<int, size_t>> owners;  // (run, count) in merged order
+    for (StartRun& run : runs_) {
+      if (run.done) continue;
+      GiveTurn(run.start - 1);
+      WaitTurn(-1);
+      CommitStart(run);
+      if (run.done) continue;
+      owners.emplace_back(run.start - 1, run.requests.size());
+      for (Request& q : run.requests) merged.push_back(std::move(q));
+      run.requests.clear();
+    }
+    if (owners.empty()) break;
+    iteration_ = 0;
+    for (const auto& [k, n] : owners) iteration_ = std::max(iteration_, runs_[k].iteration);
+    const std::vector<int> idx = EvaluateBatch(merged);
+    size_t at = 0;
+    for (const auto& [k, n] : owners) {
+      runs_[k].answer.assign(idx.begin() + at, idx.begin() + at + n);
+      at += n;
+    }
   }
-  const int fi = EvaluateBatch({{final_design, phase_, iteration_, false, false}})[0];
-  const EvaluationRecord& fr = result_.evaluations[fi];
-  result_.message += fr.feasible ? "; the optimizer's final point satisfies every constraint"
-                                 : "; the optimizer's final point violates: " + fr.violations +
-                                       " (the best feasible design evaluated is reported)";
+  for (std::thread& t : threads) t.join();
+
+  // The starts' ends: each run's best feasible design (its start point when
+  // no step beat it).
+  for (StartRun& run : runs_) {
+    StudyStart st;
+    st.start = run.start;
+    st.start_record = run.start_record;
+    st.start_design = result_.evaluations[run.start_record].design;
+    int end = run.start_record;
+    for (const EvaluationRecord& r : result_.evaluations) {
+      if (r.start == run.start && r.feasible && r.minimized < result_.evaluations[end].minimized) end = r.index;
+    }
+    st.end_record = end;
+    st.end = Summarize(end);
+    st.termination = run.termination;
+    st.message = run.message;
+    st.iterations = run.iteration;
+    for (const EvaluationRecord& r : result_.evaluations) st.evaluations += r.start == run.start;
+    result_.starts.push_back(std::move(st));
+  }
+  // The study ends as the start whose end is the answer (the first such).
+  int owner = 0;
+  for (size_t k = 0; k < result_.starts.size(); ++k) {
+    if (result_.starts[k].end_record == best_index_) {
+      owner = static_cast<int>(k);
+      break;
+    }
+  }
+  bool cancelled = false;
+  for (const StartRun& run : runs_) cancelled = cancelled || run.termination == StudyTermination::kCancelled;
+  if (!result_.starts.empty()) result_.starts[owner].best = result_.starts[owner].end_record == best_index_;
+  result_.termination = cancelled ? StudyTermination::kCancelled : runs_[owner].termination;
+  result_.message = (starts > 1 ? "start " + std::to_string(owner + 1) + " of " + std::to_string(starts) + ": "
+                                : std::string()) +
+                    runs_[owner].message;
+  if (!cancelled) {
+    phase_ = StudyPhase::kFinalCheck;
+    Emit(StudyEvent::Type::kPhase, nullptr, "final check");
+  }
+}
+
+void StudyRunner::DescribeNearOptimalSet() {
+  NearOptimalSet& set = result_.near_optimal;
+  set.delta_percent = spec_.near_optimal_percent;
+  if (best_index_ < 0) return;
+  const int centre_index = best_index_;
+  const std::vector<double> u0 = UOfRecord(centre_index);
+  // The sensitivity stencil at the answer (mostly in the memo already: the
+  // answer of an SLSQP run is the centre of one of its gradients).
+  FiniteDifferenceStencil stencil;
+  std::vector<int> idx;
+  // Within the budget (at most 2d DP runs, mostly memo hits); not for a DOE
+  // only study, whose sensitivities stay unknown.
+  const int points = 2 * static_cast<int>(free_.size());
+  if (!Cancelled() && spec_.optimizer != StudyOptimizer::kNone && !doe_truncated_ &&
+      result_.counts.dp_runs + points <= spec_.max_evaluations) {
+    stencil = MakeFiniteDifferenceStencil(u0, spec_.fd_step, /*central=*/true);
+    std::vector<Request> reqs;
+    for (const std::vector<double>& p : stencil.points) {
+      reqs.push_back({DesignAt(p), StudyPhase::kFinalCheck, iteration_, false, false});
+    }
+    idx = EvaluateBatch(reqs);
+    if (best_index_ != centre_index) {
+      result_.warnings.push_back("a point of the sensitivity stencil beat the optimizer's best; it is the answer, "
+                                 "and the sensitivities are those at the previous best");
+    }
+  }
+  const EvaluationRecord& centre = result_.evaluations[centre_index];
+  const EvaluationRecord& b = result_.evaluations[best_index_];
+  set.available = true;
+  set.grid_error = b.dp.objective_error_estimate * scale_;
+  set.tolerance = std::max(set.grid_error, spec_.near_optimal_percent / 100 * std::abs(b.minimized));
+  set.threshold = b.minimized + set.tolerance;
+  for (const EvaluationRecord& r : result_.evaluations) {
+    const bool baseline = r.phase == StudyPhase::kBaseline && !searched_[r.index];
+    if (r.feasible && (!baseline || baseline_candidate_) && r.minimized <= set.threshold) set.members.push_back(r.index);
+  }
+  std::stable_sort(set.members.begin(), set.members.end(), [this](int x, int y) {
+    return result_.evaluations[x].minimized < result_.evaluations[y].minimized;
+  });
+  set.recommended_record = best_index_;
+  for (int m : set.members) {
+    const EvaluationRecord& r = result_.evaluations[m];
+    const EvaluationRecord& c = result_.evaluations[set.recommended_record];
+    if (r.cost.retail_usd < c.cost.retail_usd) set.recommended_record = m;
+  }
+  set.recommended = Summarize(set.recommended_record);
+  const auto xb = b.design.ToArray();
+  const auto xr = result_.evaluations[set.recommended_record].design.ToArray();
+  for (size_t f = 0; f < free_.size(); ++f) {
+    const int i = free_[f];
+    NearOptimalVariable v;
+    v.name = result_.free_variables[f];
+    v.bound_lower = spec_.variables[i].lower;
+    v.bound_upper = spec_.variables[i].upper;
+    v.optimum = xb[i];
+    v.recommended = xr[i];
+    v.lower = v.upper = xb[i];
+    for (int m : set.members) {
+      const double x = result_.evaluations[m].design.ToArray()[i];
+      v.lower = std::min(v.lower, x);
+      v.upper = std::max(v.upper, x);
+    }
+    if (!idx.empty()) {
+      // The largest change of the figure over one step h to either side (a
+      // side clipped at a bound is the centre itself and tells nothing).
+      for (int side = 0; side < 2; ++side) {
+        const EvaluationRecord& rs = result_.evaluations[idx[2 * f + side]];
+        const double us = side == 0 ? stencil.up[f] : stencil.down[f];
+        if (!rs.feasible || us == u0[f]) continue;
+        v.sensitivity_known = true;
+        v.sensitivity = std::max(v.sensitivity, std::abs(rs.minimized - centre.minimized));
+      }
+      v.zero_sensitivity =
+          v.sensitivity_known && v.sensitivity <= kZeroSensitivityRelative * std::abs(centre.minimized);
+      v.below_grid_error = v.sensitivity_known && !v.zero_sensitivity && v.sensitivity < set.grid_error;
+    }
+    set.variables.push_back(std::move(v));
+  }
 }
 
 void StudyRunner::FitSurface() {
@@ -503,7 +793,8 @@ StudyResult StudyRunner::Run() {
   const int n = spec_.effective_doe_size();
   planned_ = 1 + n;
 
-  // Baseline.
+  // Baseline: a candidate for the answer when it lies in the study's space.
+  baseline_candidate_ = vars_.Contains(BaselineDesign());
   phase_ = StudyPhase::kBaseline;
   Emit(StudyEvent::Type::kPhase, nullptr, "baseline");
   const int base = EvaluateBatch({{BaselineDesign(), phase_, 0, false, false}})[0];
@@ -525,15 +816,22 @@ StudyResult StudyRunner::Run() {
     }
     EvaluateBatch(reqs);
   }
-  result_.best_doe = Summarize(best_index_);
+  int best_doe = -1;
+  for (const EvaluationRecord& r : result_.evaluations) {
+    if (searched_[r.index] && r.feasible && (best_doe < 0 || r.minimized < result_.evaluations[best_doe].minimized)) {
+      best_doe = r.index;
+    }
+  }
+  result_.best_doe = Summarize(best_doe);
 
   if (Cancelled()) {
     result_.termination = StudyTermination::kCancelled;
     result_.message = "cancelled";
   } else if (best_index_ < 0) {
     result_.termination = StudyTermination::kNoFeasiblePoint;
-    result_.message = "none of the " + std::to_string(n) +
-                      " DOE points satisfies the constraints; widen the variable bounds or relax a constraint";
+    result_.message = "none of the " + std::to_string(n) + " DOE points" +
+                      (baseline_candidate_ ? " nor the baseline" : "") +
+                      " satisfies the constraints; widen the variable bounds or relax a constraint";
   } else if (doe_truncated_) {
     result_.termination = StudyTermination::kEvaluationLimit;
     result_.message = "max_evaluations = " + std::to_string(spec_.max_evaluations) +
@@ -547,6 +845,13 @@ StudyResult StudyRunner::Run() {
   if (result_.termination == StudyTermination::kCancelled && result_.message.empty()) result_.message = "cancelled";
   if (result_.termination == StudyTermination::kCancelled) result_.message = "cancelled; the best design so far is reported";
 
+  if (result_.termination != StudyTermination::kNoFeasiblePoint) DescribeNearOptimalSet();
+  if (baseline_candidate_ && best_index_ == base && result_.termination != StudyTermination::kCancelled) {
+    result_.message = "no design evaluated beats the baseline; the baseline is the answer (" +
+                      std::string(StudyTerminationName(result_.termination)) +
+                      (result_.message.empty() ? "" : ": " + result_.message) + ")";
+    result_.termination = StudyTermination::kNoImprovement;
+  }
   result_.optimum = Summarize(best_index_);
   if (result_.optimum.available && result_.baseline.feasible && result_.baseline.minimized > 0) {
     result_.improvement_percent =

@@ -46,13 +46,46 @@
 //    constraint; the reported optimum is the best feasible design evaluated
 //    (never worse than the best DOE point).
 //
+// The answer is never worse than what the truck has: the baseline is a
+// candidate for the optimum (when it lies in the study's space: every free
+// variable inside its bounds, every fixed one at its value), and a study in
+// which no design evaluated beats it ends kNoImprovement with the baseline as
+// its optimum (the message keeps the optimizer's own outcome).
+//
+// Multi-start (StudySpec::starts, default 4; docs/design/study.md#multi-start):
+// the starts are the best feasible designs among the DOE points and the
+// baseline, taken in order of the objective and skipping any within an RMS
+// distance of 0.1 (normalized variables) of one already taken; fewer when
+// there are not enough (a warning says so). Each start runs its own NLopt
+// run, all of them in lock step: each round every unfinished start asks for
+// its next batch (a gradient stencil, a line-search point, its final check)
+// and one evaluator call answers all of them, so a remote or parallel
+// evaluator sees batches K times larger. Each NLopt run lives on a thread of
+// its own, but the threads take turns: one runs at a time, the evaluator and
+// the progress callback are only called on the calling thread, and the
+// result stays deterministic. The budget (max_evaluations) is shared;
+// max_iterations bounds each start. StudyResult::starts lists every start's
+// end point; the study ends as the start whose end is the optimum.
+//
+// The near-optimal set (StudyResult::near_optimal): every feasible design
+// evaluated whose minimized figure is within max(grid error of the optimum,
+// StudySpec::near_optimal_percent % of it) of the optimum; each free
+// variable's range over it; its sensitivity at the optimum from a central
+// stencil of step fd_step (phase final-check; up to 2d DP runs within
+// max_evaluations, mostly answered by the study's memo; not for a DOE-only
+// study or when the budget is spent: unknown then), flagged zero (the objective does not
+// depend on it: its value is arbitrary) or below the grid error; and the
+// recommended design, the member with the least retail cost.
+//
 // Determinism: the same spec, model and cycles give a bit-identical
 // evaluation sequence and optimum for any evaluator that is a pure function
 // of the design (thread counts do not matter). This is what lets the server
 // restart a study and have its cache answer every finished point.
 //
 // Thread safety: RunStudy runs on the calling thread (the evaluator may use
-// more); the progress callback is called on that thread.
+// more); the evaluator and the progress callback are called on that thread.
+// The constraint evaluator and the cost model are also called from the
+// starts' threads, one thread at a time (never concurrently).
 #ifndef HEVSIZE_ENGINE_DESIGN_STUDY_H_
 #define HEVSIZE_ENGINE_DESIGN_STUDY_H_
 
@@ -133,6 +166,8 @@ struct EvaluationRecord {
   double tco_usd = 0;                    // cost.retail_usd + fuel_cost_usd [$] when feasible
   double minimized = 0;                  // the study's objective when feasible: objective
                                          // (fuel) or tco_usd (tco)
+  int start = 0;                         // the optimizer start (1-based) that asked for it;
+                                         // 0: the baseline, the DOE or the near-optimal analysis
 };
 
 struct IterationRecord {
@@ -143,6 +178,7 @@ struct IterationRecord {
   double max_violation = 0;      // of the step's point (scaled)
   DesignVariables design;
   int evaluations = 0;           // records so far
+  int start = 1;                 // the optimizer start (1-based) of this step
 };
 
 struct DesignSummary {
@@ -158,6 +194,53 @@ struct DesignSummary {
   std::vector<ConstraintCheck> checks;
   DpOutcome dp;
   std::string violations;
+};
+
+// One optimizer start of the multi-start (StudySpec::starts).
+struct StudyStart {
+  int start = 1;                 // 1-based
+  int start_record = -1;         // the record it started from (the baseline's or a DOE point's)
+  DesignVariables start_design;
+  DesignSummary end;             // the best feasible design of its run (its start point when no
+                                 // step beat it)
+  int end_record = -1;
+  StudyTermination termination = StudyTermination::kOptimizerFailed;  // of its NLopt run
+  std::string message;           // NLopt's, and the final check's verdict
+  int iterations = 0;            // its optimizer steps
+  int evaluations = 0;           // new designs its run asked for
+  bool best = false;             // the study's answer is this start's end point
+};
+
+// A free variable over the near-optimal set.
+struct NearOptimalVariable {
+  std::string name;
+  double lower = 0, upper = 0;              // its range over the set (scaled, as the design)
+  double bound_lower = 0, bound_upper = 0;  // the study's bounds
+  double optimum = 0, recommended = 0;      // its value in the answer and in the recommended design
+  // Sensitivity of the minimized figure at the answer: the largest change
+  // max(|f(x+h) - f(x)|, |f(x-h) - f(x)|) over one step h = fd_step of the
+  // normalized variable (the feasible sides only; a side clipped at a bound
+  // is the answer itself and is left out), in the objective's unit.
+  bool sensitivity_known = false;           // false: both sides infeasible, or not evaluated
+  double sensitivity = 0;
+  // The objective does not depend on it there: both sides give the same figure
+  // (within 1e-9 relative). Its value in the answer is arbitrary.
+  bool zero_sensitivity = false;
+  // Its effect is below the answer's grid error estimate: the DP does not pin it down.
+  bool below_grid_error = false;
+};
+
+// The designs as good as the answer within what the model can tell apart.
+struct NearOptimalSet {
+  bool available = false;        // false: no feasible design
+  double delta_percent = 0;      // StudySpec::near_optimal_percent
+  double grid_error = 0;         // the answer's grid error estimate, in the objective's unit
+  double tolerance = 0;          // max(grid_error, delta_percent % of |best|)
+  double threshold = 0;          // best + tolerance: members have minimized <= threshold
+  std::vector<int> members;      // record indices (searched feasible designs), by increasing minimized
+  std::vector<NearOptimalVariable> variables;  // the free variables, in free-variable order
+  int recommended_record = -1;   // the member with the least retail cost (ties: least minimized)
+  DesignSummary recommended;
 };
 
 struct StudyCounts {
@@ -204,6 +287,9 @@ struct StudyResult {
   // the DP's grid error estimate (also the message of that iteration's
   // kIteration event; docs/design/study.md#finite-difference-step).
   std::vector<std::string> warnings;
+  // Every optimizer start's run and end point (multi-start), in start order.
+  std::vector<StudyStart> starts;
+  NearOptimalSet near_optimal;
 };
 
 // `cycles` are the resolved cycles of spec.cycles, in order (same size).

@@ -151,7 +151,9 @@ Status ValidateOptimizer(const StudySpec& s) {
   HEVSIZE_RETURN_IF_ERROR(CheckRange("xtol", s.xtol, 0, true, 1, false, "(0, 1]"));
   HEVSIZE_RETURN_IF_ERROR(CheckRange("ftol", s.ftol, 0, false, 1, false, "[0, 1]"));
   HEVSIZE_RETURN_IF_ERROR(CheckRange("fd_step", s.fd_step, 0, true, 0.25, false, "(0, 0.25]"));
-  return CheckRange("penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]");
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("penalty", s.penalty, 0, false, 1e6, false, "[0, 1e6]"));
+  HEVSIZE_RETURN_IF_ERROR(CheckIntRange("starts", s.starts, 1, 16));
+  return CheckRange("near_optimal_percent", s.near_optimal_percent, 0, false, 100, false, "[0, 100]");
 }
 
 // The objective and its cost, the kind and its Pareto sweep.
@@ -247,6 +249,7 @@ bool operator==(const StudySpec& a, const StudySpec& b) {
          a.max_iterations == b.max_iterations && a.max_evaluations == b.max_evaluations &&
          a.xtol == b.xtol && a.ftol == b.ftol && a.fd_step == b.fd_step &&
          a.central_differences == b.central_differences && a.penalty == b.penalty &&
+         a.starts == b.starts && a.near_optimal_percent == b.near_optimal_percent &&
          a.dp.soc_step == b.dp.soc_step && a.dp.torque_controls == b.dp.torque_controls &&
          a.dp.shift_penalty_g == b.dp.shift_penalty_g && a.dp.threads == b.dp.threads &&
          a.dp.boundary == b.dp.boundary && a.objective == b.objective && a.kind == b.kind &&

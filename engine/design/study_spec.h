@@ -107,7 +107,9 @@ struct StudySpec {
 
   StudyOptimizer optimizer = StudyOptimizer::kSlsqp;
   int max_iterations = 30;            // optimizer iterations, [1, 10000]
-  int max_evaluations = 600;          // DP-evaluated designs in total incl. DOE, [1, 1000000]
+  // DP-evaluated designs in total (the DOE, every start and the near-optimal
+  // analysis), [1, 1000000].
+  int max_evaluations = 2000;
   double xtol = 1e-3;                 // on the normalized variables, (0, 1]
   double ftol = 1e-5;                 // relative, [0, 1]
   // Finite-difference step on the normalized variables, (0, 0.25]. Chosen
@@ -115,6 +117,15 @@ struct StudySpec {
   double fd_step = 0.05;
   bool central_differences = true;    // else forward differences
   double penalty = 10;                // [0, 1e6] L/100 km per unit normalized violation
+  // Multi-start: the optimizer runs from this many starts, the best feasible
+  // DOE points (and the baseline) that are far apart, each to its own end
+  // (engine/design/study.h; docs/design/study.md#multi-start). Range [1, 16];
+  // default 4. 1 is the single run from the best DOE point.
+  int starts = 4;
+  // The near-optimal set: every feasible design evaluated within
+  // max(grid error, near_optimal_percent % of the best) of the best
+  // (engine/design/study.h). Range [0, 100] %; default 0.25.
+  double near_optimal_percent = 0.25;
 
   // The minimized figure. kFuel reproduces the fuel-only study bit for bit.
   // kTco minimizes retail + lifetime fuel cost; the optimizer sees it in

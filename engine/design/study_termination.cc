@@ -13,6 +13,7 @@ const char* StudyTerminationName(StudyTermination t) {
     case StudyTermination::kNoFeasiblePoint: return "NO_FEASIBLE_POINT";
     case StudyTermination::kCancelled: return "CANCELLED";
     case StudyTermination::kOptimizerFailed: return "OPTIMIZER_FAILED";
+    case StudyTermination::kNoImprovement: return "NO_IMPROVEMENT";
   }
   return "UNKNOWN";
 }

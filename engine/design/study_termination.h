@@ -9,6 +9,9 @@
 //                                                            kIterationLimit when the iteration count
 //                                                            stopped it, else kEvaluationLimit (the DP budget)
 //   INVALID_ARGS, OUT_OF_MEMORY, FAILURE                  -> kOptimizerFailed
+// and, whatever the optimizer did, kNoImprovement when the best feasible
+// design evaluated is the baseline itself (RunStudy sets it; the message keeps
+// the optimizer's own outcome).
 //
 // Thread safety: pure functions.
 #ifndef HEVSIZE_ENGINE_DESIGN_STUDY_TERMINATION_H_
@@ -27,6 +30,7 @@ enum class StudyTermination {
   kNoFeasiblePoint,  // no DOE point satisfies the constraints; nothing to start from
   kCancelled,        // the token fired; the best design so far is reported
   kOptimizerFailed,  // NLopt failed (message says why); the best design so far is reported
+  kNoImprovement,    // no design evaluated beats the (feasible) baseline: the baseline is the answer
 };
 const char* StudyTerminationName(StudyTermination t);  // "CONVERGED", ...
 

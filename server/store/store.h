@@ -107,6 +107,7 @@ enum class StoredTermination : int {
   kNoFeasiblePoint = 6,
   kCancelled = 7,
   kOptimizerFailed = 8,
+  kNoImprovement = 9,
 };
 enum class StoredEvaluationStatus : int {
   kUnspecified = 0,

@@ -32,9 +32,9 @@ constexpr std::string_view kTerminationNames[] = {
     "STUDY_TERMINATION_STALLED",          "STUDY_TERMINATION_ITERATION_LIMIT",
     "STUDY_TERMINATION_EVALUATION_LIMIT", "STUDY_TERMINATION_DOE_ONLY",
     "STUDY_TERMINATION_NO_FEASIBLE_POINT", "STUDY_TERMINATION_CANCELLED",
-    "STUDY_TERMINATION_OPTIMIZER_FAILED",
+    "STUDY_TERMINATION_OPTIMIZER_FAILED", "STUDY_TERMINATION_NO_IMPROVEMENT",
 };
-static_assert(std::size(kTerminationNames) == static_cast<std::size_t>(StoredTermination::kOptimizerFailed) + 1);
+static_assert(std::size(kTerminationNames) == static_cast<std::size_t>(StoredTermination::kNoImprovement) + 1);
 
 constexpr std::string_view kEvaluationStatusNames[] = {
     "EVALUATION_STATUS_UNSPECIFIED",   "EVALUATION_STATUS_OPTIMAL",

@@ -86,7 +86,8 @@ static_assert(static_cast<int>(StoredTermination::kNoFeasiblePoint) ==
 static_assert(static_cast<int>(StoredTermination::kCancelled) == hevsize::v1::STUDY_TERMINATION_CANCELLED);
 static_assert(static_cast<int>(StoredTermination::kOptimizerFailed) ==
               hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED);
-static_assert(hevsize::v1::StudyTermination_MAX == hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED,
+static_assert(static_cast<int>(StoredTermination::kNoImprovement) == hevsize::v1::STUDY_TERMINATION_NO_IMPROVEMENT);
+static_assert(hevsize::v1::StudyTermination_MAX == hevsize::v1::STUDY_TERMINATION_NO_IMPROVEMENT,
               "a new hevsize.v1.StudyTermination needs its StoredTermination (server/store/store.h)");
 
 hevsize::v1::StudyState ToProto(StoredStudyState state) { return static_cast<hevsize::v1::StudyState>(state); }

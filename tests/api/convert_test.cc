@@ -465,7 +465,7 @@ TEST(StudySpecFromProtoTest, AnEmptySpecIsTheEngineDefault) {
   EXPECT_EQ(s->seed, 1u);  // unset: the engine default 1
   EXPECT_EQ(s->optimizer, engine::StudyOptimizer::kSlsqp);
   EXPECT_EQ(s->max_iterations, 30);
-  EXPECT_EQ(s->max_evaluations, 600);
+  EXPECT_EQ(s->max_evaluations, 2000);
   for (int i = 0; i < engine::kNumDesignVariables; ++i) {
     EXPECT_TRUE(s->variables[i].free) << kVariables[i].name;
     EXPECT_EQ(s->variables[i].lower, kVariables[i].lower) << kVariables[i].name;

@@ -76,7 +76,7 @@ TEST(StudySpecTest, DefaultsAreDocumentedAndValid) {
   EXPECT_EQ(s.lhs.phi_p, 50);
   EXPECT_EQ(s.optimizer, StudyOptimizer::kSlsqp);
   EXPECT_EQ(s.max_iterations, 30);
-  EXPECT_EQ(s.max_evaluations, 600);
+  EXPECT_EQ(s.max_evaluations, 2000);
   EXPECT_EQ(s.xtol, 1e-3);
   EXPECT_EQ(s.ftol, 1e-5);
   EXPECT_EQ(s.fd_step, 0.05);

@@ -91,6 +91,16 @@ StudySpec SpecWithFree(const std::vector<int>& free) {
   s.xtol = 1e-9;
   s.ftol = 1e-12;
   s.fd_step = 1e-6;
+  s.starts = 1;  // one run from the best DOE point; the multi-start tests ask for more
+  return s;
+}
+
+// The spec with the baseline out of its space (vdscale, fixed, at 1.1
+// instead of its baseline 1): the baseline is then neither a start nor a
+// candidate for the answer, and the optimizer starts from the best DOE point.
+StudySpec WithoutBaseline(StudySpec s) {
+  constexpr int kVdscale = 3;
+  s.variables[kVdscale].value = 1.1;
   return s;
 }
 
@@ -262,13 +272,14 @@ std::array<double, 3> DiskRosenbrockReference() {
 // ---------------------------------------------------------------------------
 // Shared checks
 
-// The optimizer's reported optimum: the best feasible non-baseline record.
-void ExpectOptimumIsBestFeasibleRecord(const StudyResult& r) {
+// The reported optimum: the best feasible record, the baseline included
+// unless the spec leaves it out of its space (WithoutBaseline).
+void ExpectOptimumIsBestFeasibleRecord(const StudyResult& r, bool baseline_candidate = true) {
   ASSERT_TRUE(r.optimum.available);
   EXPECT_TRUE(r.optimum.feasible);
   int best = -1;
   for (const EvaluationRecord& e : r.evaluations) {
-    if (!e.feasible || e.phase == StudyPhase::kBaseline) continue;
+    if (!e.feasible || (!baseline_candidate && e.phase == StudyPhase::kBaseline)) continue;
     if (best < 0 || e.objective < r.evaluations[best].objective) best = e.index;
   }
   ASSERT_GE(best, 0);
@@ -334,10 +345,14 @@ TEST(StudyOptimumTest, SlsqpFindsTheConstrainedQuadraticOptimum) {
   EXPECT_LE(r.optimum.objective, kQuadraticMin + 1e-4);
   EXPECT_LT(r.optimum.objective, r.best_doe.objective);
   ASSERT_GE(r.iterations.size(), 1u);
-  // SQP starts from the best DOE point (its normalized coordinates map back
-  // to the same design, so the first center is answered from the memo).
-  EXPECT_TRUE(BitwiseEqual(r.iterations[0].design, r.best_doe.design));
-  EXPECT_EQ(r.iterations[0].objective, r.best_doe.objective);
+  // SQP starts from the best of the DOE points and the baseline (its
+  // normalized coordinates map back to the same design, so the first center
+  // is answered from the memo).
+  ASSERT_EQ(r.starts.size(), 1u);
+  const EvaluationRecord& start = r.evaluations[r.starts[0].start_record];
+  EXPECT_TRUE(BitwiseEqual(r.iterations[0].design, start.design));
+  EXPECT_EQ(r.iterations[0].objective, start.objective);
+  EXPECT_LE(start.objective, r.best_doe.objective);
   // The fixed variables kept their values.
   const auto x = r.optimum.design.ToArray();
   for (int i = 0; i < kNumDesignVariables; ++i) {
@@ -356,14 +371,14 @@ TEST(StudyOptimumTest, SlsqpFindsTheConstrainedQuadraticOptimum) {
 TEST(StudyOptimumTest, UnconstrainedOptimumInfeasibleEndsOnTheBoundary) {
   // min |u - (0.9, 0.9)|^2 s.t. u0 + u1 <= 1: (0.5, 0.5), f = 0.32.
   Problem p;
-  p.spec = SpecWithFree({kMotorp, kI0});
+  p.spec = WithoutBaseline(SpecWithFree({kMotorp, kI0}));  // SLSQP from the best DOE point
   p.f = [](const U& u) { return (u[0] - 0.9) * (u[0] - 0.9) + (u[1] - 0.9) * (u[1] - 0.9); };
   p.c = [](const U& u) { return u[0] + u[1] - 1.0; };
   Fake fake{p};
   const StudyResult r = RunFake(fake);
   const U u = UOf(p.spec, r.optimum.design);
   PrintSummary("boundary", r, u);
-  ExpectOptimumIsBestFeasibleRecord(r);
+  ExpectOptimumIsBestFeasibleRecord(r, /*baseline_candidate=*/false);
   EXPECT_NEAR(u[0], 0.5, 1e-3);
   EXPECT_NEAR(u[1], 0.5, 1e-3);
   // On the boundary (within 1e-5) and feasible.
@@ -586,6 +601,9 @@ TEST(StudyOptimumTest, CobylaAndBobyqaReachTheConstrainedQuadraticOptimum) {
   for (StudyOptimizer o : {StudyOptimizer::kCobyla, StudyOptimizer::kBobyqa}) {
     SCOPED_TRACE(StudyOptimizerName(o));
     Problem p = ConstrainedQuadratic();
+    // From the best DOE point: BOBYQA's penalty converges to 3e-2 in u only
+    // from the baseline's start (0.515, 0.485; objective 31.274).
+    p.spec = WithoutBaseline(p.spec);
     p.spec.optimizer = o;
     p.spec.max_iterations = 300;
     p.spec.fd_step = 0.05;  // the derivative-free methods' initial trust radius is max(fd_step, 0.05)
@@ -594,7 +612,7 @@ TEST(StudyOptimumTest, CobylaAndBobyqaReachTheConstrainedQuadraticOptimum) {
     const StudyResult r = RunFake(fake);
     const U u = UOf(p.spec, r.optimum.design);
     PrintSummary(StudyOptimizerName(o), r, u);
-    ExpectOptimumIsBestFeasibleRecord(r);
+    ExpectOptimumIsBestFeasibleRecord(r, /*baseline_candidate=*/false);
     // Derivative-free: COBYLA's linear models and BOBYQA's penalty (the
     // constraint folded into the objective with a kink at the boundary)
     // converge more loosely: 1e-2 in u, 1e-3 in the objective (the objective
@@ -616,6 +634,7 @@ TEST(StudyOptimumTest, CobylaAndBobyqaReachTheConstrainedQuadraticOptimum) {
 
 TEST(StudyOptimumTest, OptimizerNoneIsDoeOnly) {
   Problem p = ConstrainedQuadratic();
+  p.spec = WithoutBaseline(p.spec);
   p.spec.optimizer = StudyOptimizer::kNone;
   Fake fake{p};
   const StudyResult r = RunFake(fake);
@@ -630,9 +649,25 @@ TEST(StudyOptimumTest, OptimizerNoneIsDoeOnly) {
   ASSERT_TRUE(r.optimum.available);
   EXPECT_TRUE(BitwiseEqual(r.optimum.design, r.best_doe.design));
   EXPECT_EQ(r.optimum.objective, r.best_doe.objective);
-  ExpectOptimumIsBestFeasibleRecord(r);
+  ExpectOptimumIsBestFeasibleRecord(r, /*baseline_candidate=*/false);
   // Baseline + one DOE batch.
   EXPECT_EQ(fake.batches.size(), 2u);
+}
+
+TEST(StudyOptimumTest, DoeOnlyWithABetterBaselineIsNoImprovement) {
+  // ConstrainedQuadratic's baseline u = (0.5, 0.4615) has 30 + 10 (0.09 +
+  // 0.0570) = 31.47, better than the best of the 12 DOE points (32.06): a
+  // DOE-only study ends NO_IMPROVEMENT with the baseline, naming DOE_ONLY.
+  Problem p = ConstrainedQuadratic();
+  p.spec.optimizer = StudyOptimizer::kNone;
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  EXPECT_EQ(r.termination, StudyTermination::kNoImprovement);
+  EXPECT_THAT(r.message, HasSubstr("DOE_ONLY"));
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_TRUE(BitwiseEqual(r.optimum.design, BaselineDesign()));
+  EXPECT_NEAR(r.optimum.objective, 31.47, 0.01);
+  EXPECT_GT(r.best_doe.objective, r.optimum.objective);
 }
 
 TEST(StudyOptimumTest, NoFeasibleDoePoint) {
@@ -898,7 +933,10 @@ TEST(StudyBatchingTest, DoeIsOneBatchAndEachGradientIsOneBatch) {
     // search, final check).
     std::set<size_t> step_batches;
     for (const Step& s : steps) step_batches.insert(s.batches_before - 1);
-    for (size_t b = 2; b < fake.batches.size(); ++b) {
+    // The last batch is the near-optimal analysis's stencil (at most 2d
+    // designs, those the memo does not answer).
+    EXPECT_LE(fake.batches.back().size(), static_cast<size_t>(2 * d));
+    for (size_t b = 2; b + 1 < fake.batches.size(); ++b) {
       if (!step_batches.count(b)) {
         EXPECT_EQ(fake.batches[b].size(), 1u) << "batch " << b;
       }
@@ -1089,7 +1127,203 @@ TEST(StudyCancellationTest, CancelledBeforeTheStart) {
   const StudyResult r = RunFake(fake, nullptr, &token);
   EXPECT_EQ(r.termination, StudyTermination::kCancelled);
   EXPECT_LE(fake.batches.size(), 1u);  // at most the baseline
-  EXPECT_FALSE(r.optimum.available);  // nothing but the baseline, which never counts
+  // Nothing but the baseline: it is the best design so far.
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_TRUE(BitwiseEqual(r.optimum.design, BaselineDesign()));
+}
+
+// ---------------------------------------------------------------------------
+// Multi-start and the near-optimal set
+
+double RmsDistance(const U& a, const U& b) {
+  double sq = 0;
+  for (size_t f = 0; f < a.size(); ++f) sq += (a[f] - b[f]) * (a[f] - b[f]);
+  return std::sqrt(sq / static_cast<double>(a.size()));
+}
+
+// Two wells over (motorp, i0): A at (0.2, 0.25) with minimum 10, B at
+// (0.8, 0.75) with minimum 9.5; no binding constraint.
+Problem TwoWells() {
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.f = [](const U& u) {
+    const double a = (u[0] - 0.2) * (u[0] - 0.2) + (u[1] - 0.25) * (u[1] - 0.25);
+    const double b = (u[0] - 0.8) * (u[0] - 0.8) + (u[1] - 0.75) * (u[1] - 0.75);
+    return std::min(10 + 20 * a, 9.5 + 20 * b);
+  };
+  p.c = [](const U& u) { return u[0] + u[1] - 10; };  // always holds
+  return p;
+}
+
+TEST(StudyMultiStartTest, FourStartsEndInTheirOwnWellsAndTheAnswerIsTheDeepest) {
+  Problem p = TwoWells();
+  p.spec.starts = 4;
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  ASSERT_GE(r.starts.size(), 2u);
+  ASSERT_LE(r.starts.size(), 4u);
+  // The starts are feasible designs of the DOE (or the baseline), by
+  // increasing objective, pairwise at least 0.1 apart (RMS, normalized).
+  for (size_t k = 0; k < r.starts.size(); ++k) {
+    const StudyStart& st = r.starts[k];
+    EXPECT_EQ(st.start, static_cast<int>(k) + 1);
+    const EvaluationRecord& from = r.evaluations[st.start_record];
+    EXPECT_TRUE(from.feasible);
+    EXPECT_TRUE(from.phase == StudyPhase::kDoe || from.phase == StudyPhase::kBaseline);
+    if (k > 0) EXPECT_GE(from.minimized, r.evaluations[r.starts[k - 1].start_record].minimized);
+    for (size_t j = 0; j < k; ++j) {
+      EXPECT_GE(RmsDistance(UOf(p.spec, from.design), UOf(p.spec, r.starts[j].start_design)), 0.1);
+    }
+    // Its end is its best feasible record, no worse than where it started.
+    ASSERT_TRUE(st.end.available);
+    EXPECT_LE(st.end.minimized, from.minimized);
+    const EvaluationRecord& end = r.evaluations[st.end_record];
+    EXPECT_TRUE(end.start == st.start || st.end_record == st.start_record);
+    EXPECT_GT(st.iterations, 0);
+    EXPECT_GT(st.evaluations, 0);
+    std::printf("[multi-start] start %d from %s (%.6f) -> %s (%.6f), %s, %d steps\n", st.start,
+                Str(UOf(p.spec, from.design)).c_str(), from.minimized, Str(UOf(p.spec, end.design)).c_str(),
+                st.end.minimized, StudyTerminationName(st.termination), st.iterations);
+  }
+  // The answer is the deepest well's minimum (9.5 at (0.8, 0.75)), and the
+  // one start that reached it is marked; the study ends as that start did.
+  EXPECT_NEAR(r.optimum.objective, 9.5, 1e-6);
+  const U u = UOf(p.spec, r.optimum.design);
+  EXPECT_NEAR(u[0], 0.8, 1e-3);
+  EXPECT_NEAR(u[1], 0.75, 1e-3);
+  int best = 0;
+  for (const StudyStart& st : r.starts) {
+    if (!st.best) continue;
+    ++best;
+    EXPECT_TRUE(BitwiseEqual(st.end.design, r.optimum.design));
+    EXPECT_EQ(r.termination, st.termination);
+  }
+  EXPECT_EQ(best, 1);
+  // Iterations and optimizer records name their start.
+  for (const IterationRecord& it : r.iterations) {
+    EXPECT_GE(it.start, 1);
+    EXPECT_LE(it.start, static_cast<int>(r.starts.size()));
+  }
+  for (const EvaluationRecord& e : r.evaluations) {
+    if (e.phase == StudyPhase::kOptimizer) EXPECT_GE(e.start, 1);
+    if (e.phase == StudyPhase::kDoe || e.phase == StudyPhase::kBaseline) EXPECT_EQ(e.start, 0);
+  }
+  // The starts' gradients travel in one evaluator batch: the first optimizer
+  // batch holds the stencils of every start (2d = 4 points each, their
+  // centres answered from the memo).
+  ASSERT_GE(fake.batches.size(), 3u);
+  EXPECT_EQ(fake.batches[2].size(), 4 * r.starts.size());
+}
+
+TEST(StudyMultiStartTest, MoreStartsAreNeverWorseAndTheFirstStartRunsAsASingleRun) {
+  // Without a binding constraint no penalty reference enters, so the first
+  // start's run is the single run's, step for step: the multi-start optimum
+  // is at most the single start's.
+  Problem p = TwoWells();
+  Fake one{p};
+  const StudyResult r1 = RunFake(one);
+  p.spec.starts = 4;
+  Fake four{p};
+  const StudyResult r4 = RunFake(four);
+  ASSERT_EQ(r1.starts.size(), 1u);
+  ASSERT_GE(r4.starts.size(), 2u);
+  // From the best DOE point, (0.208, 0.208), the single run ends in the
+  // shallower well A (10); the other starts find B (9.5).
+  EXPECT_NEAR(r1.optimum.minimized, 10.0, 1e-6);
+  EXPECT_NEAR(r4.optimum.minimized, 9.5, 1e-6);
+  EXPECT_LE(r4.optimum.minimized, r1.optimum.minimized);
+  EXPECT_TRUE(BitwiseEqual(r4.starts[0].end.design, r1.starts[0].end.design));
+  EXPECT_EQ(r4.starts[0].iterations, r1.starts[0].iterations);
+}
+
+TEST(StudyMultiStartTest, MultiStartIsDeterministic) {
+  Problem p = TwoWells();
+  p.spec.starts = 4;
+  Fake a{p}, b{p};
+  const StudyResult ra = RunFake(a), rb = RunFake(b);
+  ExpectSameSequence(ra, rb);
+  ASSERT_EQ(ra.starts.size(), rb.starts.size());
+  for (size_t k = 0; k < ra.starts.size(); ++k) EXPECT_EQ(ra.starts[k].end_record, rb.starts[k].end_record);
+}
+
+TEST(StudyMultiStartTest, FewerFarApartCandidatesThanStartsIsAWarning) {
+  // 2 DOE points (and the baseline) cannot give 16 starts.
+  Problem p = TwoWells();
+  p.spec.doe_size = 2;
+  p.spec.starts = 16;
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  EXPECT_LE(r.starts.size(), 3u);
+  EXPECT_THAT(r.warnings, ::testing::Contains(HasSubstr("of the 16 starts asked for")));
+}
+
+TEST(StudyNearOptimalTest, RangesZeroSensitivityAndTheCheapestMember) {
+  // f = 30 + 10 (u0 - 0.5)^2 over (motorp, i0): i0 has no effect. With no
+  // grid error the band is 0.25 % of 30 = 0.075, so the members are the
+  // feasible designs with |u0 - 0.5| <= sqrt(0.0075) = 0.0866 (motorp within
+  // 0.0866 of 1.0: [0.913, 1.087]) and any i0.
+  Problem p;
+  p.spec = SpecWithFree({kMotorp, kI0});
+  p.spec.fd_step = 0.05;
+  p.spec.doe_size = 40;
+  p.f = [](const U& u) { return 30 + 10 * (u[0] - 0.5) * (u[0] - 0.5); };
+  p.c = [](const U& u) { return u[0] + u[1] - 10; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  const NearOptimalSet& n = r.near_optimal;
+  ASSERT_TRUE(n.available);
+  EXPECT_EQ(n.delta_percent, 0.25);
+  EXPECT_EQ(n.grid_error, 0.0);
+  EXPECT_NEAR(n.tolerance, 0.0025 * r.optimum.minimized, 1e-12);
+  EXPECT_NEAR(n.threshold, r.optimum.minimized + n.tolerance, 1e-12);
+  // Exactly the feasible records within the band, by increasing objective.
+  std::vector<int> expected;
+  for (const EvaluationRecord& e : r.evaluations) {
+    if (e.feasible && e.minimized <= n.threshold) expected.push_back(e.index);
+  }
+  std::vector<int> members = n.members;
+  std::sort(members.begin(), members.end());
+  EXPECT_EQ(members, expected);
+  for (size_t k = 1; k < n.members.size(); ++k) {
+    EXPECT_LE(r.evaluations[n.members[k - 1]].minimized, r.evaluations[n.members[k]].minimized);
+  }
+  ASSERT_EQ(n.variables.size(), 2u);
+  const NearOptimalVariable &motorp = n.variables[0], &i0 = n.variables[1];
+  EXPECT_EQ(motorp.name, "motorp");
+  EXPECT_EQ(i0.name, "i0");
+  // motorp within [0.913, 1.087] on the set; i0 spread over much of [2, 8].
+  EXPECT_GE(motorp.lower, 1.0 - 0.0867);
+  EXPECT_LE(motorp.upper, 1.0 + 0.0867);
+  EXPECT_GT(i0.upper - i0.lower, 3.0);
+  EXPECT_EQ(i0.bound_lower, 2.0);
+  EXPECT_EQ(i0.bound_upper, 8.0);
+  // Sensitivities at the optimum: one step h = 0.05 of motorp changes f by
+  // 10 (0.05 + |u0 - 0.5|)^2 >= 0.025; i0 changes nothing.
+  EXPECT_TRUE(motorp.sensitivity_known);
+  EXPECT_GE(motorp.sensitivity, 0.025 - 1e-9);
+  EXPECT_FALSE(motorp.zero_sensitivity);
+  EXPECT_TRUE(i0.sensitivity_known);
+  EXPECT_EQ(i0.sensitivity, 0.0);
+  EXPECT_TRUE(i0.zero_sensitivity);
+  // The recommended design is the member with the least retail cost.
+  double cheapest = std::numeric_limits<double>::infinity();
+  for (int m : n.members) cheapest = std::min(cheapest, r.evaluations[m].cost.retail_usd);
+  ASSERT_GE(n.recommended_record, 0);
+  EXPECT_EQ(r.evaluations[n.recommended_record].cost.retail_usd, cheapest);
+  EXPECT_TRUE(n.recommended.available);
+  EXPECT_EQ(n.recommended.cost.retail_usd, cheapest);
+  EXPECT_EQ(motorp.recommended, r.evaluations[n.recommended_record].design.ToArray()[kMotorp]);
+}
+
+TEST(StudyNearOptimalTest, TheBandIsTheGridErrorWhenThatIsLarger) {
+  // A grid error estimate of 0.5 L/100 km is more than 0.25 % of ~30.
+  Problem p = ConstrainedQuadratic();
+  Fake fake{p};
+  fake.objective_error = 0.5;
+  const StudyResult r = RunFake(fake);
+  ASSERT_TRUE(r.near_optimal.available);
+  EXPECT_EQ(r.near_optimal.grid_error, 0.5);
+  EXPECT_EQ(r.near_optimal.tolerance, 0.5);
 }
 
 // ---------------------------------------------------------------------------
@@ -1240,9 +1474,10 @@ TEST(StudyAnalysisTest, SurfaceNeedsEnoughFeasiblePoints) {
   EXPECT_THAT(r.surface_message, Not(IsEmpty()));
 }
 
-TEST(StudyAnalysisTest, BaselineIsRecordedButNeverTheOptimum) {
-  // The baseline is the best design of all (objective 1), yet the optimum is
-  // the best non-baseline design.
+TEST(StudyAnalysisTest, BaselineBetterThanEverythingEndsNoImprovementWithTheBaseline) {
+  // The baseline is the best design of all (objective 1 against >= 30
+  // elsewhere): no design beats it, so the study ends NO_IMPROVEMENT with the
+  // baseline as its optimum and 0 % improvement, and says so.
   Problem p = ConstrainedQuadratic();
   const U ub = UOf(p.spec, BaselineDesign());
   const auto f = p.f;
@@ -1256,22 +1491,40 @@ TEST(StudyAnalysisTest, BaselineIsRecordedButNeverTheOptimum) {
   EXPECT_TRUE(BitwiseEqual(b.design, BaselineDesign()));
   EXPECT_TRUE(b.feasible);
   EXPECT_EQ(b.objective, 1.0);
-  for (size_t i = 1; i < r.evaluations.size(); ++i) EXPECT_NE(r.evaluations[i].phase, StudyPhase::kBaseline);
-  ASSERT_TRUE(r.baseline.available);
-  EXPECT_TRUE(BitwiseEqual(r.baseline.design, BaselineDesign()));
-  EXPECT_EQ(r.baseline.objective, 1.0);
+  EXPECT_EQ(r.termination, StudyTermination::kNoImprovement) << StudyTerminationName(r.termination);
+  EXPECT_THAT(r.message, HasSubstr("no design evaluated beats the baseline")) << r.message;
   ASSERT_TRUE(r.optimum.available);
-  EXPECT_FALSE(BitwiseEqual(r.optimum.design, BaselineDesign()));
-  EXPECT_GT(r.optimum.objective, 1.0);
+  EXPECT_TRUE(BitwiseEqual(r.optimum.design, BaselineDesign()));
+  EXPECT_EQ(r.optimum.objective, 1.0);
+  EXPECT_EQ(r.improvement_percent, 0.0);
+  // The DOE's best is still a DOE point, and the single start is the baseline.
   EXPECT_FALSE(BitwiseEqual(r.best_doe.design, BaselineDesign()));
+  ASSERT_EQ(r.starts.size(), 1u);
+  EXPECT_EQ(r.starts[0].start_record, 0);
+  EXPECT_TRUE(r.starts[0].best);
   ExpectOptimumIsBestFeasibleRecord(r);
-  EXPECT_NEAR(r.improvement_percent, 100 * (1.0 - r.optimum.objective) / 1.0, 1e-12);
-  EXPECT_LT(r.improvement_percent, 0);
-  // The surface excludes the baseline.
+  // The optimizer started from the baseline, so it is a point of the search
+  // and of the surface like every other feasible record.
   ASSERT_TRUE(r.surface.has_value());
   int feasible = 0;
-  for (const EvaluationRecord& e : r.evaluations) feasible += e.feasible && e.phase != StudyPhase::kBaseline;
+  for (const EvaluationRecord& e : r.evaluations) feasible += e.feasible;
   EXPECT_EQ(r.surface->points, feasible);
+}
+
+TEST(StudyAnalysisTest, BaselineOutsideTheSpaceIsNeverTheAnswer) {
+  // The same problem with motorp's bounds [0.5, 0.9], which leave the
+  // baseline (motorp 1) out: it is recorded, but neither a start nor the
+  // answer; the optimum is a design of the space.
+  Problem p = ConstrainedQuadratic();
+  p.spec.variables[kMotorp].upper = 0.9;
+  p.c = [](const U& u) { return u[0] + u[1] - 1.2; };
+  Fake fake{p};
+  const StudyResult r = RunFake(fake);
+  ASSERT_TRUE(r.baseline.available);
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_FALSE(BitwiseEqual(r.optimum.design, BaselineDesign()));
+  EXPECT_NE(r.termination, StudyTermination::kNoImprovement);
+  for (const StudyStart& st : r.starts) EXPECT_NE(st.start_record, 0);
 }
 
 // Regression (fixed): a DOE point that is the baseline design is answered from the memo by
