@@ -851,6 +851,8 @@ TEST(StudySpecFromProtoTest, EveryValidationMessageNamesAProtoPath) {
       {"spec.ftol", [](auto* p) { p->set_ftol(-1); }},
       {"spec.fd_step", [](auto* p) { p->set_fd_step(0.3); }},
       {"spec.penalty", [](auto* p) { p->set_penalty(-1); }},
+      {"spec.starts", [](auto* p) { p->set_starts(17); }},
+      {"spec.near_optimal_percent", [](auto* p) { p->set_near_optimal_percent(-1); }},
       {"spec.dp.soc_step", [](auto* p) { p->mutable_dp()->set_soc_step(-0.01); }},
       {"spec.dp.torque_controls", [](auto* p) { p->mutable_dp()->set_torque_controls(1); }},
       {"spec.dp.shift_penalty_g", [](auto* p) { p->mutable_dp()->set_shift_penalty_g(1001); }},
@@ -963,6 +965,8 @@ engine::StudySpec CustomSpec(engine::StudyOptimizer optimizer) {
   s.penalty = 0;
   s.lhs.iterations = 0;  // the random LHS unchanged
   s.lhs.phi_p = 7;
+  s.starts = 3;
+  s.near_optimal_percent = 0.5;
   return s;
 }
 
@@ -1123,6 +1127,76 @@ TEST(StudyResultToProtoTest, CarriesEveryPartOfTheResult) {
   EXPECT_NEAR(p.table3(10).baseline(), 0.1, 1e-15);  // 0.4 - 0.3
 }
 
+TEST(StudyResultToProtoTest, CarriesStartsTheNearOptimalSetAndWarnings) {
+  engine::StudyResult r = HandResult();
+  r.objective = engine::StudyObjective::kTco;
+  r.warnings = {"iteration 1: grid noise"};
+  engine::StudyStart st;
+  st.start = 2;
+  st.start_record = 1;
+  st.start_design = r.baseline.design;
+  st.end = r.optimum;
+  st.end_record = 0;
+  st.termination = engine::StudyTermination::kStalled;
+  st.message = "NLopt ROUNDOFF_LIMITED";
+  st.iterations = 7;
+  st.evaluations = 90;
+  st.best = true;
+  r.starts = {st};
+  engine::NearOptimalSet& n = r.near_optimal;
+  n.available = true;
+  n.delta_percent = 0.25;
+  n.grid_error = 120;
+  n.tolerance = 215;
+  n.threshold = 86215;
+  n.members = {0, 1};
+  engine::NearOptimalVariable v;
+  v.name = "mot_spd";
+  v.lower = 1.2;
+  v.upper = 2.0;
+  v.bound_lower = 0.9;
+  v.bound_upper = 2.0;
+  v.optimum = 1.3;
+  v.recommended = 1.25;
+  v.sensitivity_known = true;
+  v.zero_sensitivity = true;
+  n.variables = {v};
+  n.recommended_record = 1;
+  n.recommended = r.optimum;
+  const hevsize::v1::StudyResult p = StudyResultToProto(engine::StudySpec(), r, engine::PaperModel());
+  ASSERT_EQ(p.warnings_size(), 1);
+  EXPECT_EQ(p.warnings(0), "iteration 1: grid noise");
+  ASSERT_EQ(p.starts_size(), 1);
+  EXPECT_EQ(p.starts(0).start(), 2);
+  EXPECT_EQ(p.starts(0).start_evaluation(), 1);
+  EXPECT_EQ(p.starts(0).end_evaluation(), 0);
+  EXPECT_EQ(p.starts(0).end().l_per_100km(), 18);
+  EXPECT_EQ(p.starts(0).termination(), hevsize::v1::STUDY_TERMINATION_STALLED);
+  EXPECT_EQ(p.starts(0).message(), "NLopt ROUNDOFF_LIMITED");
+  EXPECT_EQ(p.starts(0).iterations(), 7);
+  EXPECT_EQ(p.starts(0).evaluations(), 90);
+  EXPECT_TRUE(p.starts(0).best());
+  const hevsize::v1::NearOptimalSet& q = p.near_optimal();
+  EXPECT_TRUE(q.available());
+  EXPECT_EQ(q.unit(), "$");
+  EXPECT_EQ(q.delta_percent(), 0.25);
+  EXPECT_EQ(q.grid_error(), 120);
+  EXPECT_EQ(q.tolerance(), 215);
+  EXPECT_EQ(q.threshold(), 86215);
+  ASSERT_EQ(q.members_size(), 2);
+  EXPECT_EQ(q.members(1), 1);
+  ASSERT_EQ(q.variables_size(), 1);
+  EXPECT_EQ(q.variables(0).name(), "mot_spd");
+  EXPECT_EQ(q.variables(0).lower(), 1.2);
+  EXPECT_EQ(q.variables(0).upper(), 2.0);
+  EXPECT_EQ(q.variables(0).bound_lower(), 0.9);
+  EXPECT_EQ(q.variables(0).recommended(), 1.25);
+  EXPECT_TRUE(q.variables(0).zero_sensitivity());
+  EXPECT_FALSE(q.variables(0).below_grid_error());
+  EXPECT_EQ(q.recommended_evaluation(), 1);
+  EXPECT_EQ(q.recommended().l_per_100km(), 18);
+}
+
 TEST(ResponseSurfaceFromProtoTest, RoundTripKeepsEveryFieldBitForBit) {
   // A linear surface over two variables: 1 + 2 terms, fit figures by hand.
   engine::ResponseSurface rs;
@@ -1216,7 +1290,8 @@ TEST(EnumToProtoTest, TerminationToProtoForEveryValue) {
       {StudyTermination::kDoeOnly, hevsize::v1::STUDY_TERMINATION_DOE_ONLY},
       {StudyTermination::kNoFeasiblePoint, hevsize::v1::STUDY_TERMINATION_NO_FEASIBLE_POINT},
       {StudyTermination::kCancelled, hevsize::v1::STUDY_TERMINATION_CANCELLED},
-      {StudyTermination::kOptimizerFailed, hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED}};
+      {StudyTermination::kOptimizerFailed, hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED},
+      {StudyTermination::kNoImprovement, hevsize::v1::STUDY_TERMINATION_NO_IMPROVEMENT}};
   for (const auto& [engine_value, wire] : cases) {
     EXPECT_EQ(TerminationToProto(engine_value), wire) << engine::StudyTerminationName(engine_value);
     // The engine's short name is the proto name without its prefix.

@@ -82,6 +82,8 @@ TEST(StudySpecTest, DefaultsAreDocumentedAndValid) {
   EXPECT_EQ(s.fd_step, 0.05);
   EXPECT_TRUE(s.central_differences);
   EXPECT_EQ(s.penalty, 10);
+  EXPECT_EQ(s.starts, 4);
+  EXPECT_EQ(s.near_optimal_percent, 0.25);
   EXPECT_EQ(s.dp.soc_step, DpOptions{}.soc_step);
   EXPECT_EQ(s.dp.boundary, DpBoundaryMethod::kLevelSet);
 }
@@ -176,6 +178,8 @@ TEST(StudySpecTest, EqualityComparesEveryField) {
       [](StudySpec& s) { s.fd_step = 0.1; },
       [](StudySpec& s) { s.central_differences = false; },
       [](StudySpec& s) { s.penalty = 1; },
+      [](StudySpec& s) { s.starts = 2; },
+      [](StudySpec& s) { s.near_optimal_percent = 1; },
       [](StudySpec& s) { s.dp.soc_step = 0.01; },
       [](StudySpec& s) { s.dp.torque_controls = 3; },
       [](StudySpec& s) { s.dp.shift_penalty_g = 1; },
@@ -403,6 +407,7 @@ TEST(StudySpecValidateTest, OptimizerIntegers) {
        "[1, 10000]"},
       {&StudySpec::max_evaluations, "max_evaluations", {1, 1000000}, {0, -5, 1000001},
        "[1, 1000000]"},
+      {&StudySpec::starts, "starts", {1, 4, 16}, {0, -1, 17}, "[1, 16]"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.path);
@@ -433,6 +438,7 @@ TEST(StudySpecValidateTest, OptimizerTolerancesAndPenalty) {
       {&StudySpec::fd_step, "fd_step", {1e-9, 0.02, 0.25}, {0, -0.02, 0.2500001},
        "(0, 0.25]"},
       {&StudySpec::penalty, "penalty", {0, 10, 1e6}, {-1, 1000000.1}, "[0, 1e6]"},
+      {&StudySpec::near_optimal_percent, "near_optimal_percent", {0, 0.25, 100}, {-0.1, 100.5}, "[0, 100]"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.path);

@@ -52,6 +52,7 @@ TEST(StudyTerminationTest, Names) {
   EXPECT_STREQ(StudyTerminationName(StudyTermination::kNoFeasiblePoint), "NO_FEASIBLE_POINT");
   EXPECT_STREQ(StudyTerminationName(StudyTermination::kCancelled), "CANCELLED");
   EXPECT_STREQ(StudyTerminationName(StudyTermination::kOptimizerFailed), "OPTIMIZER_FAILED");
+  EXPECT_STREQ(StudyTerminationName(StudyTermination::kNoImprovement), "NO_IMPROVEMENT");
 }
 
 }  // namespace

@@ -108,6 +108,7 @@ TEST(StoredEnumSeamTest, EveryEnumeratorIsTheWiresOfTheSameNumber) {
   EXPECT_EQ(FromProto(hevsize::v1::STUDY_PHASE_FINAL_CHECK), StoredStudyPhase::kFinalCheck);
   EXPECT_EQ(ToProto(StoredTermination::kStalled), hevsize::v1::STUDY_TERMINATION_STALLED);
   EXPECT_EQ(FromProto(hevsize::v1::STUDY_TERMINATION_OPTIMIZER_FAILED), StoredTermination::kOptimizerFailed);
+  EXPECT_EQ(FromProto(hevsize::v1::STUDY_TERMINATION_NO_IMPROVEMENT), StoredTermination::kNoImprovement);
   for (int i = hevsize::v1::StudyState_MIN; i <= hevsize::v1::StudyState_MAX; ++i) {
     const auto wire = static_cast<hevsize::v1::StudyState>(i);
     EXPECT_EQ(StoredStudyStateName(FromProto(wire)), hevsize::v1::StudyState_Name(wire)) << i;
@@ -130,6 +131,7 @@ TEST(FinalStateTest, CancelledFailedOrSucceeded) {
   using engine::StudyTermination;
   EXPECT_EQ(FinalState(StudyTermination::kCancelled), StoredStudyState::kCancelled);
   EXPECT_EQ(FinalState(StudyTermination::kOptimizerFailed), StoredStudyState::kFailed);
+  EXPECT_EQ(FinalState(StudyTermination::kNoImprovement), StoredStudyState::kSucceeded);
   EXPECT_EQ(FinalState(StudyTermination::kNoFeasiblePoint), StoredStudyState::kFailed);
   for (StudyTermination t : {StudyTermination::kConverged, StudyTermination::kStalled,
                              StudyTermination::kIterationLimit, StudyTermination::kEvaluationLimit,
