@@ -195,6 +195,18 @@ StatusOr<std::vector<ReportFile>> BuildReport(const v1::Study& study, const std:
   }
   page.sections.push_back({"table3", "Table 3", "The baseline beside the optimum: the paper's Table 3.",
                            figures::Table3Html(view)});
+  add("near-optimal", "The near-optimal set",
+      "Every feasible design within the model's resolution of the optimum: each variable's range over the set "
+      "within its bounds, the optimum (ring) and the recommended, cheapest member (diamond); orange: the "
+      "objective does not depend on the variable there.",
+      figures::NearOptimalFigure(view, fo));
+  page.sections.push_back({"near-optimal-table", "What the answer does not pin down",
+                           "The near-optimal set in numbers: a variable with a wide range, no effect or an effect "
+                           "below the grid error is not determined by this study.",
+                           figures::NearOptimalTableHtml(view)});
+  page.sections.push_back({"starts", "Multi-start", "Each optimizer start: where it began and where it ended.",
+                           figures::StartsTableHtml(view)});
+  page.sections.push_back({"warnings", "Warnings", "What the run found doubtful.", figures::WarningsHtml(view)});
   page.footer = std::string("hevsize ") + kVersion + " report; every figure is also a file NAME.svg beside this page.";
   files.insert(files.begin(), {"index.html", figures::ReportHtml(page)});
   return files;

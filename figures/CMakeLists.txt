@@ -9,5 +9,6 @@ add_library(hevsize_figures STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/figures.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/surface_figures.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/design_figures.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/near_optimal_figures.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/report_page.cc)
 target_link_libraries(hevsize_figures PUBLIC hevsize_api hevsize_proto hevsize_engine)

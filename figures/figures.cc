@@ -572,7 +572,8 @@ std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& o) {
 
 const std::vector<std::string>& StudyFigureNames() {
   static const std::vector<std::string>* names = new std::vector<std::string>{
-      "history", "scatter", "parallel", "slice", "iterations", "effects", "contour", "contour-doh", "pareto-front"};
+      "history", "scatter", "parallel", "slice", "iterations", "effects", "contour", "contour-doh", "pareto-front",
+      "near-optimal"};
   return *names;
 }
 
@@ -593,6 +594,7 @@ StatusOr<std::string> StudyFigure(const StudyView& view, const std::string& name
   if (name == "contour") return ResponseContourFigure(view, args.x, args.y, o);
   if (name == "contour-doh") return DohContourFigure(view, o);
   if (name == "pareto-front") return ParetoFrontFigure(view, o);
+  if (name == "near-optimal") return NearOptimalFigure(view, o);
   std::string known;
   for (const std::string& n : StudyFigureNames()) known += (known.empty() ? "" : ", ") + n;
   return NotFoundError("figure '" + XmlEscape(name.substr(0, 64)) + "' is unknown; known figures: " + known);

@@ -121,6 +121,12 @@ struct StudyView {
   hevsize::v1::ParetoFront pareto;
 
   std::int64_t last_sequence = 0;  // of the events applied (StudyViewFromEvents / AppendEvent)
+  // Finished studies only: how it ended, the multi-start's starts, the
+  // near-optimal set and the run's warnings (StudyResult).
+  hevsize::v1::StudyTermination termination = hevsize::v1::STUDY_TERMINATION_UNSPECIFIED;
+  std::vector<hevsize::v1::StudyStart> starts;
+  hevsize::v1::NearOptimalSet near_optimal;
+  std::vector<std::string> warnings;
 };
 
 // A finished study (GetStudy with result) or any study without a result
@@ -236,6 +242,30 @@ std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& option
 // numbers with 4 significant decimals (FixedDouble), text escaped. An empty
 // table3 gives a table with one row saying "no result yet".
 std::string Table3Html(const StudyView& view);
+
+// ---------------------------------------------------------------------------
+// The robustness of the answer (figures/near_optimal_figures.cc)
+
+// "near-optimal": one row per free variable, each over its study bounds
+// (normalized to a common axis, the bounds' values as labels): the grey
+// track of the bounds, the set's range (`<rect class="bar">`, blue; orange
+// when its sensitivity is zero, grey-blue when below the grid error), the
+// optimum (`marker optimum`) and the recommended design (a green diamond,
+// class "marker recommended"). data-points = the variables drawn.
+std::string NearOptimalFigure(const StudyView& view, const FigureOptions& options = {});
+// The near-optimal set as an HTML <table class="near-optimal">: per free
+// variable its bounds, its range over the set, its value in the optimum and
+// in the recommended design, its sensitivity and flag ("no effect: its value
+// is arbitrary", "below the grid error"); a caption with the band (members,
+// tolerance and threshold in the objective's unit). "no near-optimal set"
+// when the study has none.
+std::string NearOptimalTableHtml(const StudyView& view);
+// The multi-start as an HTML <table class="starts">: each start's start and
+// end objective, termination, steps, new designs, the answer's start marked.
+std::string StartsTableHtml(const StudyView& view);
+// The run's warnings as an HTML <ul class="warnings"> (identical messages
+// once, with a count); "no warnings" when there are none.
+std::string WarningsHtml(const StudyView& view);
 
 // ---------------------------------------------------------------------------
 // One study figure by name (for URLs such as /figures/NAME.svg)

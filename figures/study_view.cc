@@ -65,6 +65,10 @@ StudyView StudyViewFromStudy(const v1::Study& study) {
     view.has_pareto = true;
     view.pareto = r.pareto();
   }
+  view.termination = r.termination();
+  view.starts.assign(r.starts().begin(), r.starts().end());
+  view.near_optimal = r.near_optimal();
+  view.warnings.assign(r.warnings().begin(), r.warnings().end());
   return view;
 }
 

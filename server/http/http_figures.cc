@@ -143,7 +143,7 @@ grpc::Status DashboardFigures::StudyFigure(const std::string& id, const std::str
                                            HttpReply* out) {
   static const char* const kNames =
       "history.svg, iterations.svg, scatter.svg, parallel.svg, slice.svg, effects.svg, contour.svg, "
-      "contour-doh.svg, pareto-front.svg, table3.html";
+      "contour-doh.svg, pareto-front.svg, near-optimal.svg, table3.html, robustness.html";
   std::string known;
   if (file == "scatter.svg" || file == "contour.svg") {
     known = "x,y,width,height,max_points";
@@ -151,10 +151,10 @@ grpc::Status DashboardFigures::StudyFigure(const std::string& id, const std::str
     known = "var,width,height,max_points";
   } else if (file == "effects.svg") {
     known = "max_terms,width,height,max_points";
-  } else if (file == "table3.html") {
+  } else if (file == "table3.html" || file == "robustness.html") {
     known = "";
   } else if (file == "history.svg" || file == "iterations.svg" || file == "parallel.svg" ||
-             file == "contour-doh.svg" || file == "pareto-front.svg") {
+             file == "contour-doh.svg" || file == "pareto-front.svg" || file == "near-optimal.svg") {
     known = "width,height,max_points";
   } else {
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
@@ -172,6 +172,14 @@ grpc::Status DashboardFigures::StudyFigure(const std::string& id, const std::str
     out->status = 200;
     out->content_type = "text/html; charset=utf-8";
     out->body = figures::Table3Html(*view);
+    return grpc::Status::OK;
+  }
+  if (file == "robustness.html") {
+    out->status = 200;
+    out->content_type = "text/html; charset=utf-8";
+    out->body = "<h4>The near-optimal set</h4>\n" + figures::NearOptimalTableHtml(*view) +
+                "<h4>Multi-start</h4>\n" + figures::StartsTableHtml(*view) + "<h4>Warnings</h4>\n" +
+                figures::WarningsHtml(*view);
     return grpc::Status::OK;
   }
   figures::StudyFigureArgs args;

@@ -11,6 +11,8 @@
 //       ?max_points=N (data elements drawn at most, [10, 10^6], default 2000;
 //       beyond it the figure is downsampled and says "N of M shown")
 //   GET /api/v1/studies/{id}/figures/table3.html    text/html (a <table> fragment)
+//   GET /api/v1/studies/{id}/figures/robustness.html  text/html: the near-optimal set,
+//                                                   the multi-start and the warnings
 //   GET /api/v1/studies/{id}/designs/{which}/figures/NAME.svg
 //       design | engine-map | cycle  (the design's DP trajectory)
 //

@@ -24,7 +24,7 @@
 (function () {
   const VARIABLES = ["mot_tor", "mot_spd", "motorp", "vdscale", "sscale", "bat_num", "bat_ah", "i0"];
   const STUDY_FIGURES = ["history", "iterations", "scatter", "parallel", "effects", "contour", "contour-doh",
-                         "pareto-front"];
+                         "pareto-front", "near-optimal"];
   const LIVE_FIGURES = new Set(["history", "iterations", "scatter", "parallel"]);
   const REFRESH_MS = 1000;  // live figures are redrawn at most once a second
   // Data elements per chart at most: a 100 000-evaluation study's charts stay
@@ -238,6 +238,12 @@
     } catch (e) {
       $("#table3").textContent = "Table 3: " + e.message;
     }
+    try {
+      const html = await getText("/api/v1/studies/" + enc(state.studyId) + "/figures/robustness.html");
+      if (generation === state.generation) $("#robustness").innerHTML = html;
+    } catch (e) {
+      $("#robustness").textContent = "robustness: " + e.message;
+    }
   }
 
   function drawDesignStatus() {
@@ -408,6 +414,7 @@
                           progressDone: 0, finished: false, figureLoads: {}, errors: [], firstDrawnMs: 0 });
     $$("figure.chart .svg").forEach((d) => { d.textContent = ""; });
     $("#table3").textContent = "";
+    $("#robustness").textContent = "";
     $("#studies").hidden = false;
     $("#study").hidden = false;
     $$("#study-list tbody tr").forEach((tr) => tr.classList.toggle("selected", tr.dataset.id === id));
