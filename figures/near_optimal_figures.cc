@@ -17,8 +17,6 @@
 namespace hevsize::figures {
 
 namespace v1 = ::hevsize::v1;
-using engine::FixedDouble;
-using engine::ShortestDouble;
 using internal::Attr;
 
 namespace {

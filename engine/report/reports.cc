@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 #include "engine/common/format.h"
@@ -305,6 +306,59 @@ Json DpResultToJson(const engine::DpResult& r) {
   j.Set("estimate_s", r.estimate_s);
   j.Set("memory_mb", r.memory_bytes / 1048576.0);
   return j;
+}
+
+std::string RobustnessText(const engine::StudyResult& r) {
+  const bool tco = r.objective == engine::StudyObjective::kTco;
+  const char* unit = tco ? "$" : "L/100 km";
+  auto figure = [tco](double v) { return tco ? FixedDouble(v, 0) : FixedDouble(v, 4); };
+  std::string out;
+  if (!r.starts.empty()) {
+    out += "Multi-start (" + std::to_string(r.starts.size()) + (r.starts.size() == 1 ? " start" : " starts") +
+           ", objective in " + unit + ")\n";
+    for (const engine::StudyStart& st : r.starts) {
+      const engine::EvaluationRecord& from = r.evaluations[st.start_record];
+      out += "  start " + std::to_string(st.start) + ": " + figure(from.minimized) + " (" +
+             engine::StudyPhaseName(from.phase) + " point " + std::to_string(st.start_record) + ") -> " +
+             figure(st.end.minimized) + ", " + engine::StudyTerminationName(st.termination) + ", " +
+             std::to_string(st.iterations) + " steps, " + std::to_string(st.evaluations) + " new designs" +
+             (st.best ? "  <- the optimum" : "") + "\n";
+    }
+    out += "\n";
+  }
+  const engine::NearOptimalSet& n = r.near_optimal;
+  if (n.available) {
+    out += "Near-optimal set: " + std::to_string(n.members.size()) + " feasible designs within " +
+           figure(n.tolerance) + " " + unit + " of the optimum (max of the grid error " + figure(n.grid_error) +
+           " and " + FixedDouble(n.delta_percent, 2) + " %)\n";
+    out += "  variable        bounds            range over the set     optimum  recommended  sensitivity\n";
+    for (const engine::NearOptimalVariable& v : n.variables) {
+      char line[256];
+      std::snprintf(line, sizeof line, "  %-10s %7.3f - %-7.3f   %7.3f - %-7.3f   %9.4f  %11.4f  ", v.name.c_str(),
+                    v.bound_lower, v.bound_upper, v.lower, v.upper, v.optimum, v.recommended);
+      out += line;
+      out += !v.sensitivity_known  ? "unknown"
+             : v.zero_sensitivity  ? "0 (no effect: its value is arbitrary)"
+             : v.below_grid_error  ? figure(v.sensitivity) + " (below the grid error)"
+                                   : figure(v.sensitivity);
+      out += "\n";
+    }
+    out += "  recommended (the cheapest of the set): retail " + FixedDouble(n.recommended.cost.retail_usd, 0) +
+           " $, " + FixedDouble(n.recommended.objective, 4) + " L/100 km" +
+           (n.recommended.tco_usd > 0 ? ", TCO " + FixedDouble(n.recommended.tco_usd, 0) + " $" : "") + "\n\n";
+  }
+  if (!r.warnings.empty()) {
+    std::vector<std::string> order;
+    std::map<std::string, int> count;
+    for (const std::string& w : r.warnings) {
+      if (count[w]++ == 0) order.push_back(w);
+    }
+    out += "Warnings (" + std::to_string(r.warnings.size()) + ")\n";
+    for (const std::string& w : order) {
+      out += "  - " + w + (count[w] > 1 ? " (" + std::to_string(count[w]) + " times)" : "") + "\n";
+    }
+  }
+  return out;
 }
 
 std::string TrajectoryCsv(const engine::DpTrajectory& t) {

@@ -49,6 +49,11 @@ std::string CycleStatsTable(const engine::DriveCycle& c, const engine::CycleStat
 // The paper's Table 3 analogue and the Pareto of effects, as text.
 std::string Table3(const engine::StudyResult& r);
 std::string ParetoTable(const engine::StudyResult& r, int rows);
+// The answer's robustness as text: every start of the multi-start (start
+// and end objective, termination, steps), the near-optimal set (its band,
+// each free variable's range, sensitivity and flag, the recommended
+// design) and the run's warnings (identical ones once, counted).
+std::string RobustnessText(const engine::StudyResult& r);
 
 // The DP result: termination, message, feasible, fuel_g, shifts,
 // objective_g, final_soc, l_per_100km, mpg (those six only when OPTIMAL),

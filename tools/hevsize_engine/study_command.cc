@@ -211,6 +211,7 @@ int RunStudyCommand(const StudyArgs& a) {
             << "feasibility first " << r.counts.dp_runs_saved << ", DP-infeasible " << r.counts.dp_infeasible
             << ", optimizer steps " << r.iterations.size() << ", wall " << FixedDouble(r.wall_s, 1) << " s\n\n"
             << Table3(r) << "\n"
+            << RobustnessText(r) << "\n"
             << ParetoTable(r, 15);
   return kExitOk;
 }

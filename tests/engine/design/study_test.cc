@@ -1257,6 +1257,40 @@ TEST(StudyMultiStartTest, FewerFarApartCandidatesThanStartsIsAWarning) {
   EXPECT_THAT(r.warnings, ::testing::Contains(HasSubstr("of the 16 starts asked for")));
 }
 
+TEST(StudyMultiStartTest, SmallStudyOnTwoRealCyclesAnswersTheBaselineOrBetter) {
+  // A small study on real routes (UDDSHDV and the HHDDT transient mode, 669 s,
+  // profile hevsize-2026, doeSize 8, maxIterations 3, seed 1, one start):
+  // before the baseline was a candidate such a study answered a design worse
+  // than the baseline (20.060 against 19.799 L/100 km). The answer is now the
+  // baseline or better, and a study that finds nothing better ends
+  // NO_IMPROVEMENT with the baseline.
+  HEVSIZE_REQUIRE_SHARED_FILE(udds, "cycles/uddshdv.csv");
+  HEVSIZE_REQUIRE_SHARED_FILE(hhddt, "cycles/hhddt_transient.csv");
+  const auto a = ReadCycleCsv(udds), b = ReadCycleCsv(hhddt);
+  ASSERT_TRUE(a.ok() && b.ok());
+  StudySpec spec;
+  spec.cycles = {{"uddshdv", 1.0}, {"hhddt_transient", 1.0}};
+  spec.doe_size = 8;
+  spec.max_iterations = 3;
+  spec.seed = 1;
+  spec.starts = 1;
+  const ModelParameters params = DefaultModel();
+  const BatchEvaluator ev = MakeLocalEvaluator(params, {{*a, 1.0}, {*b, 1.0}}, spec.dp, 2);
+  const StudyResult r = RunStudy(spec, params, {*a, *b}, ev);
+  std::printf("[small study] %s (%s): baseline %.4f, best DOE %.4f, optimum %.4f L/100 km\n",
+              StudyTerminationName(r.termination), r.message.c_str(), r.baseline.objective, r.best_doe.objective,
+              r.optimum.objective);
+  ASSERT_TRUE(r.baseline.feasible);
+  ASSERT_TRUE(r.optimum.available);
+  EXPECT_LE(r.optimum.minimized, r.baseline.minimized);
+  EXPECT_GE(r.improvement_percent, 0.0);
+  if (BitwiseEqual(r.optimum.design, BaselineDesign())) {
+    EXPECT_EQ(r.termination, StudyTermination::kNoImprovement);
+  } else {
+    EXPECT_NE(r.termination, StudyTermination::kNoImprovement);
+  }
+}
+
 TEST(StudyNearOptimalTest, RangesZeroSensitivityAndTheCheapestMember) {
   // f = 30 + 10 (u0 - 0.5)^2 over (motorp, i0): i0 has no effect. With no
   // grid error the band is 0.25 % of 30 = 0.075, so the members are the
