@@ -213,6 +213,7 @@ int RunStudyCommand(const StudyArgs& a) {
             << "feasibility first " << r.counts.dp_runs_saved << ", DP-infeasible " << r.counts.dp_infeasible
             << ", optimizer steps " << r.iterations.size() << ", wall " << FixedDouble(r.wall_s, 1) << " s\n\n"
             << report::StudyTable3(spec, params, r) << "\n"
+            << RobustnessText(r) << "\n"
             << ParetoTable(r, 15);
   return kExitOk;
 }
