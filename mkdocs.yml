@@ -77,6 +77,7 @@ nav:
       - "DP threads: barrier": benchmarks/dp-threads-barrier.md
       - "DP threads: setup": benchmarks/dp-threads-setup.md
       - The default study: benchmarks/default-study.md
+      - Multi-start and the near-optimal set: benchmarks/multi-start.md
       - C-WTVC study (paper-2012): benchmarks/cwtvc-study.md
       - Cost, TCO and Pareto studies: benchmarks/cost-and-pareto.md
       - Multi-cycle study: benchmarks/multi-cycle-study.md

@@ -330,9 +330,16 @@ std::string RobustnessText(const engine::StudyResult& r) {
     for (const std::string& w : r.warnings) {
       if (count[w]++ == 0) order.push_back(w);
     }
+    // The first few; all of them are in the JSON, the report and the dashboard.
+    constexpr size_t kShown = 6;
     out += "Warnings (" + std::to_string(r.warnings.size()) + ")\n";
-    for (const std::string& w : order) {
+    for (size_t k = 0; k < order.size() && k < kShown; ++k) {
+      const std::string& w = order[k];
       out += "  - " + w + (count[w] > 1 ? " (" + std::to_string(count[w]) + " times)" : "") + "\n";
+    }
+    if (order.size() > kShown) {
+      out += "  ... and " + std::to_string(order.size() - kShown) +
+             " more (all of them: --json, the report, the dashboard)\n";
     }
   }
   return out;

@@ -64,7 +64,8 @@ std::string ParetoTable(const engine::StudyResult& r, int rows);
 // The answer's robustness as text: every start of the multi-start (start
 // and end objective, termination, steps), the near-optimal set (its band,
 // each free variable's range, sensitivity and flag, the recommended
-// design) and the run's warnings (identical ones once, counted).
+// design) and the run's warnings (identical ones once, counted; the first 6,
+// then how many more).
 std::string RobustnessText(const engine::StudyResult& r);
 
 // The DP result: termination, message, feasible, fuel_g, shifts,

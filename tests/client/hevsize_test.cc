@@ -324,7 +324,7 @@ TEST_F(HevsizeClientTest, ReportWritesTheFiguresOfAFinishedStudy) {
   const std::vector<std::string> svgs = {"cycle", "history", "scatter", "parallel", "slice-motorp", "slice-vdscale",
                                          "slice-i0", "iterations", "effects", "contour", "contour-doh",
                                          "design-baseline", "engine-map-baseline", "design-optimum",
-                                         "engine-map-optimum"};
+                                         "engine-map-optimum", "near-optimal"};
   std::vector<std::string> paths;
   for (const std::string& name : svgs) {
     paths.push_back(report + "/" + name + ".svg");

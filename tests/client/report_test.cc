@@ -125,7 +125,8 @@ TEST(BuildReportTest, EveryFigureAsAFileAndInline) {
                                                     "parallel.svg", "slice-motorp.svg", "slice-vdscale.svg",
                                                     "iterations.svg", "effects.svg", "contour.svg",
                                                     "design-baseline.svg", "engine-map-baseline.svg",
-                                                    "design-optimum.svg", "engine-map-optimum.svg"));
+                                                    "design-optimum.svg", "engine-map-optimum.svg",
+                                                    "near-optimal.svg"));
   // i0 is fixed: Fig. 7 (i0 x DOH) is left out, with its reason on the page.
   EXPECT_THAT(notes, ::testing::ElementsAre(
                          "contour-doh: i0 is fixed in this study; the i0 x DOH contour needs it free"));
@@ -211,8 +212,8 @@ TEST(BuildReportTest, WithoutTrajectoriesTheDesignFiguresAreNamedAsMissing) {
   const auto files = BuildReport(FinishedStudy(), {}, {}, ReportOptions(), &notes);
   ASSERT_TRUE(files.ok());
   // index, cycle (built-in), history, scatter, parallel, 2 slices, iterations,
-  // effects, contour (contour-doh is left out: i0 is fixed).
-  EXPECT_EQ(files->size(), 10u);
+  // effects, contour (contour-doh is left out: i0 is fixed), near-optimal.
+  EXPECT_EQ(files->size(), 11u);
   EXPECT_THAT(notes, ::testing::Contains("design-optimum: the optimum's trajectory was not fetched"));
   EXPECT_THAT(notes, ::testing::Contains("engine-map-baseline: the baseline's trajectory was not fetched"));
 }

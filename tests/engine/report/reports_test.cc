@@ -12,6 +12,7 @@
 
 #include "engine/common/json.h"
 #include "engine/cycle/builtin_cycle.h"
+#include "engine/design/study.h"
 #include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/performance.h"
@@ -23,6 +24,7 @@ namespace {
 using ::testing::ElementsAre;
 using ::testing::ElementsAreArray;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 engine::Powertrain Make(const engine::DesignVariables& d) {
   StatusOr<engine::Powertrain> pt = engine::Powertrain::Create(engine::PaperModel(), d);
@@ -263,6 +265,79 @@ TEST(PerformanceTableTest, ShowsTheVehicleMass) {
   EXPECT_THAT(PerformanceTable({"baseline"}, {engine::BaselineDesign()}, {r}), HasSubstr("vehicle mass [kg]"));
   EXPECT_THAT(PerformanceTable({"baseline"}, {engine::BaselineDesign()}, {r}), HasSubstr("16000.0"));
 }
+
+// A hand-made result: two starts, a near-optimal set with a zero-effect
+// variable, and 8 distinct warnings (one twice).
+engine::StudyResult RobustResult() {
+  engine::StudyResult r;
+  r.objective = engine::StudyObjective::kFuel;
+  r.evaluations.resize(3);
+  r.evaluations[0].phase = engine::StudyPhase::kBaseline;
+  r.evaluations[0].minimized = 17.4594;
+  r.evaluations[1].phase = engine::StudyPhase::kDoe;
+  r.evaluations[1].minimized = 17.5142;
+  r.evaluations[2].phase = engine::StudyPhase::kOptimizer;
+  r.evaluations[2].minimized = 17.0384;
+  for (int k = 0; k < 2; ++k) {
+    engine::StudyStart st;
+    st.start = k + 1;
+    st.start_record = k;
+    st.end.minimized = k == 0 ? 17.1893 : 17.0384;
+    st.end_record = k == 0 ? 0 : 2;
+    st.termination = engine::StudyTermination::kConverged;
+    st.iterations = k == 0 ? 8 : 21;
+    st.evaluations = k == 0 ? 141 : 352;
+    st.best = k == 1;
+    r.starts.push_back(st);
+  }
+  engine::NearOptimalSet& n = r.near_optimal;
+  n.available = true;
+  n.delta_percent = 0.25;
+  n.grid_error = 0.0117;
+  n.tolerance = 0.0426;
+  n.members = {2, 0};
+  engine::NearOptimalVariable v;
+  v.name = "mot_spd";
+  v.bound_lower = 0.9;
+  v.bound_upper = 2.0;
+  v.lower = 1.209;
+  v.upper = 2.0;
+  v.optimum = 1.2959;
+  v.recommended = 1.2959;
+  v.sensitivity_known = true;
+  v.zero_sensitivity = true;
+  n.variables.push_back(v);
+  v.name = "i0";
+  v.zero_sensitivity = false;
+  v.sensitivity = 0.0586;
+  n.variables.push_back(v);
+  n.recommended.cost.retail_usd = 33348;
+  n.recommended.objective = 17.0638;
+  for (int k = 0; k < 8; ++k) r.warnings.push_back("warning " + std::to_string(k));
+  r.warnings.push_back("warning 0");
+  return r;
+}
+
+TEST(RobustnessTextTest, StartsTheNearOptimalSetAndTheFirstWarnings) {
+  const std::string t = RobustnessText(RobustResult());
+  EXPECT_THAT(t, HasSubstr("Multi-start (2 starts, objective in L/100 km)\n"));
+  EXPECT_THAT(t, HasSubstr("  start 1: 17.4594 (baseline point 0) -> 17.1893, CONVERGED, 8 steps, 141 new designs\n"));
+  EXPECT_THAT(t, HasSubstr("  start 2: 17.5142 (doe point 1) -> 17.0384, CONVERGED, 21 steps, 352 new designs  <- the "
+                           "optimum\n"));
+  EXPECT_THAT(t, HasSubstr("Near-optimal set: 2 feasible designs within 0.0426 L/100 km of the optimum (max of the "
+                           "grid error 0.0117 and 0.25 %)\n"));
+  EXPECT_THAT(t, HasSubstr("mot_spd")) << t;
+  EXPECT_THAT(t, HasSubstr("0 (no effect: its value is arbitrary)\n"));
+  EXPECT_THAT(t, HasSubstr("0.0586\n"));
+  EXPECT_THAT(t, HasSubstr("  recommended (the cheapest of the set): retail 33348 $, 17.0638 L/100 km\n"));
+  // 9 warnings, 8 distinct: "warning 0" once with its count, the first 6
+  // distinct shown, then how many more.
+  EXPECT_THAT(t, HasSubstr("Warnings (9)\n  - warning 0 (2 times)\n  - warning 1\n"));
+  EXPECT_THAT(t, HasSubstr("  - warning 5\n  ... and 2 more (all of them: --json, the report, the dashboard)\n"));
+  EXPECT_THAT(t, Not(HasSubstr("warning 6")));
+}
+
+TEST(RobustnessTextTest, NothingToSayIsEmpty) { EXPECT_EQ(RobustnessText(engine::StudyResult()), ""); }
 
 }  // namespace
 }  // namespace hevsize::report

@@ -449,7 +449,7 @@ TEST(StoredEnumNamesTest, NamesAreTheWiresEnumeratorNames) {
   EXPECT_EQ(StoredTerminationName(StoredTermination::kNoFeasiblePoint), "STUDY_TERMINATION_NO_FEASIBLE_POINT");
   EXPECT_EQ(StoredTerminationName(StoredTermination::kOptimizerFailed), "STUDY_TERMINATION_OPTIMIZER_FAILED");
   EXPECT_EQ(StoredTerminationName(StoredTermination::kNoImprovement), "STUDY_TERMINATION_NO_IMPROVEMENT");
-  EXPECT_EQ(StoredTerminationName(static_cast<StoredTermination>(9)), "");
+  EXPECT_EQ(StoredTerminationName(static_cast<StoredTermination>(10)), "");
   EXPECT_EQ(StoredEvaluationStatusName(StoredEvaluationStatus::kPerformanceInfeasible),
             "EVALUATION_STATUS_PERFORMANCE_INFEASIBLE");
   EXPECT_EQ(StoredEvaluationStatusName(StoredEvaluationStatus::kFailed), "EVALUATION_STATUS_FAILED");

@@ -168,7 +168,7 @@ TEST(LegacySpecJsonTest, LayoutOfDefaults) {
             R"("grade_6mph_min_percent":20})");
   EXPECT_EQ(j["doe"].Dump(), R"({"size":0,"seed":1,"lhs_iterations":2000,"phi_p":50})");
   EXPECT_EQ(j["optimizer"].Dump(),
-            R"({"method":"slsqp","max_iterations":30,"max_evaluations":600,"xtol":0.001,)"
+            R"({"method":"slsqp","max_iterations":30,"max_evaluations":2000,"xtol":0.001,)"
             R"("ftol":1e-05,"fd_step":)" + ShortestDouble(StudySpec{}.fd_step) +
                 R"(,"differences":"central","penalty":10})");
   EXPECT_EQ(j["dp"].Dump(),
@@ -187,7 +187,7 @@ TEST(LegacySpecJsonTest, PrettyTextOfDefaultsHasTheDocumentedKeys) {
         R"("accel_0_50mph_max_s": 45)", R"("grade_6mph_min_percent": 20)", R"("doe": {)",
         R"("size": 0)", R"("seed": 1)", R"("lhs_iterations": 2000)", R"("phi_p": 50)",
         R"("optimizer": {)", R"("method": "slsqp")", R"("max_iterations": 30)",
-        R"("max_evaluations": 600)", R"("xtol": 0.001)", R"("ftol": 1e-05)",
+        R"("max_evaluations": 2000)", R"("xtol": 0.001)", R"("ftol": 1e-05)",
         R"("differences": "central")", R"("penalty": 10)", R"("dp": {)", R"("soc_step": 0.0025)",
         R"("torque_controls": 11)", R"("shift_penalty_g": 0.5)", R"("threads": 1)",
         R"("boundary": "level-set")"}) {
