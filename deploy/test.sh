@@ -36,7 +36,8 @@ if [ "${HEVSIZE_SKIP_TSAN:-0}" != 1 ]; then
   TSAN_TESTS=(server_store_test server_sizing_service_test server_watch_reactor_test server_reliability_test
               server_auth_test server_tls_test server_evaluator_service_test server_remote_evaluator_test
               server_coordinator_test server_evaluator_test
-              engine_dp_dp_threads_test engine_dp_dp_backward_pass_test engine_dp_dp_solver_test)
+              engine_dp_dp_threads_test engine_dp_dp_backward_pass_test engine_dp_dp_solver_test
+              engine_design_study_test)
   cmake -S "$ROOT" -B "$TSAN_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEVSIZE_TSAN=ON \
     -DHEVSIZE_BUILD_BENCHMARKS=OFF >/dev/null
   cmake --build "$TSAN_DIR" -j "$(nproc)" --target hevsize-server "${TSAN_TESTS[@]}"
@@ -44,5 +45,5 @@ if [ "${HEVSIZE_SKIP_TSAN:-0}" != 1 ]; then
   # makes them (and so the test) fail.
   TSAN_OPTIONS="suppressions=$ROOT/tests/tsan.supp halt_on_error=1 exitcode=66" \
     ctest --test-dir "$TSAN_DIR" --output-on-failure -j 1 \
-      -R "^(server_store_test|server_sizing_service_test|server_watch_reactor_test|server_reliability_test\.Concurrency|server_auth_test|server_tls_test|server_evaluator_service_test|server_remote_evaluator_test|server_coordinator_test|server_evaluator_test|engine_dp_dp_threads_test|engine_dp_dp_backward_pass_test\.DpBackwardPassTest\.(TablesAreBitIdenticalForAnyThreadCount|LateJoinerGivesTheSameTables|LateJoinerSetupOnALongCycleGivesTheSameTables)|engine_dp_dp_solver_test\.(DpSolverThreadsTest|DpSolverCancellationRaceTest|DpSolverErrorEstimateTest\.SameBitsForAnyThreadCount))"
+      -R "^(server_store_test|server_sizing_service_test|server_watch_reactor_test|server_reliability_test\.Concurrency|server_auth_test|server_tls_test|server_evaluator_service_test|server_remote_evaluator_test|server_coordinator_test|server_evaluator_test|engine_dp_dp_threads_test|engine_dp_dp_backward_pass_test\.DpBackwardPassTest\.(TablesAreBitIdenticalForAnyThreadCount|LateJoinerGivesTheSameTables|LateJoinerSetupOnALongCycleGivesTheSameTables)|engine_dp_dp_solver_test\.(DpSolverThreadsTest|DpSolverCancellationRaceTest|DpSolverErrorEstimateTest\.SameBitsForAnyThreadCount)|engine_design_study_test\.StudyMultiStartTest\.(FourStarts|MoreStarts|MultiStartIsDeterministic|FewerFarApart))"
 fi
