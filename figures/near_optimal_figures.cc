@@ -141,14 +141,19 @@ std::string StartsTableHtml(const StudyView& view) {
                   "]</th><th>end [" + XmlEscape(unit) +
                   "]</th><th>termination</th><th>steps</th><th>new designs</th><th></th></tr></thead>\n<tbody>\n";
   for (const v1::StudyStart& st : view.starts) {
+    // The start's objective: the baseline's from its evaluation, a DOE
+    // point's from the point (which carries fuel only, no TCO).
     double from = 0;
     bool has_from = false;
     if (st.start_evaluation() >= 0 && st.start_evaluation() < static_cast<int>(view.evaluations.size())) {
       const v1::StudyPoint& p = view.evaluations[st.start_evaluation()];
-      has_from = p.feasible();
-      from = unit == "$" ? 0 : p.l_per_100km();
-      if (p.phase() == v1::STUDY_PHASE_BASELINE && view.has_baseline) from = Minimized(view.baseline, unit);
-      if (unit == "$" && p.phase() != v1::STUDY_PHASE_BASELINE) has_from = false;  // points carry no TCO
+      if (p.phase() == v1::STUDY_PHASE_BASELINE && view.has_baseline) {
+        has_from = p.feasible();
+        from = Minimized(view.baseline, unit);
+      } else if (unit != "$") {
+        has_from = p.feasible();
+        from = p.l_per_100km();
+      }
     }
     std::string termination = v1::StudyTermination_Name(st.termination());
     const std::string prefix = "STUDY_TERMINATION_";

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <condition_variable>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -19,7 +19,6 @@
 #include "engine/design/nlopt_driver.h"
 #include "engine/design/study_gradient.h"
 #include "engine/design/study_termination.h"
-#include "engine/powertrain/powertrain.h"
 
 namespace hevsize::engine {
 
@@ -36,7 +35,6 @@ const char* StudyPhaseName(StudyPhase p) {
 namespace {
 
 constexpr double kConstraintJacobianStep = 1e-4;  // normalized; the checks are smooth and cheap
-constexpr double kCycleDeficitScaleN = 10000.0;
 // Two starts of the multi-start are at least this RMS distance apart in the
 // normalized variables (sqrt(sum (u_f - v_f)^2 / d)); a tenth of the box.
 constexpr double kStartSeparation = 0.1;
@@ -45,56 +43,6 @@ constexpr double kZeroSensitivityRelative = 1e-9;
 
 using DesignKey = DesignBits;
 DesignKey KeyOf(const DesignVariables& d) { return BitsOf(d); }
-
-// The scaled cycle constraint of one cycle's report (<= 0 holds). paper-2012
-// (no trace): the largest force deficit / 10 kN, as always. Other profiles
-// (model spec section 12): the achievable trace's distance shortfall over its
-// bound, relative to the bound (at least 0.1 %): (shortfall - bound) /
-// max(bound, 0.1); 1 when the truck cannot move at some stage; and the
-// achieved trace's own force deficit when that is positive (a braking stage
-// that over-speeds the motor in every gear), whichever is worse.
-double ScaledCycleConstraint(const PerformanceReport& r, const PerformanceBounds& b) {
-  const double force = r.cycle.max_force_deficit_n / kCycleDeficitScaleN;
-  if (!r.trace) return force;
-  if (r.trace->cannot_move) return std::max(1.0, force);
-  const double shortfall = (r.trace->distance_shortfall_percent - b.trace_shortfall_max_percent) /
-                           std::max(b.trace_shortfall_max_percent, 0.1);
-  return force > 0 ? std::max(shortfall, force) : shortfall;
-}
-
-ConstraintEvaluation CheckTruck(const ModelParameters& params, const std::vector<DriveCycle>& cycles,
-                                const DesignVariables& d) {
-  ConstraintEvaluation e;
-  auto pt = Powertrain::Create(params, d);
-  HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();  // the spec keeps designs inside the model bounds
-  const PerformanceBounds& b = params.bounds;
-  std::vector<PerformanceReport> reports;
-  reports.reserve(cycles.size());
-  for (const DriveCycle& c : cycles) reports.push_back(EvaluatePerformance(*pt, &c));
-  // The worst cycle's followability stands for all.
-  size_t worst = 0;
-  for (size_t i = 1; i < reports.size(); ++i) {
-    if (ScaledCycleConstraint(reports[i], b) > ScaledCycleConstraint(reports[worst], b)) worst = i;
-  }
-  const PerformanceReport& r = reports[worst];
-  e.checks = r.checks;
-  e.ok = true;
-  for (const PerformanceReport& rep : reports) e.ok = e.ok && rep.feasible;
-  std::vector<std::string> v;
-  for (const PerformanceReport& rep : reports) {
-    for (const std::string& s : rep.violations) {
-      if (std::find(v.begin(), v.end(), s) == v.end()) v.push_back(s);
-    }
-  }
-  for (size_t i = 0; i < v.size(); ++i) e.violations += (i ? "; " : "") + v[i];
-  const double accel = std::isfinite(r.accel_time_s) ? r.accel_time_s : 3 * b.accel_time_max_s;
-  e.scaled[0] = (r.doh - b.doh_max) / b.doh_max;
-  e.scaled[1] = (b.top_speed_min_m_s - r.top_speed_m_s) / std::max(b.top_speed_min_m_s, 1.0);
-  e.scaled[2] = (std::min(accel, 3 * b.accel_time_max_s) - b.accel_time_max_s) / b.accel_time_max_s;
-  e.scaled[3] = (b.grade_min - r.grade) / std::max(std::abs(b.grade_min), 0.01);
-  e.scaled[4] = ScaledCycleConstraint(r, b);
-  return e;
-}
 
 class StudyRunner {
  public:
@@ -245,6 +193,13 @@ class StudyRunner {
   }
 
   bool Cancelled() const { return cancel_ != nullptr && cancel_->cancelled(); }
+  // A feasible record that may be the answer: any but the baseline's, and
+  // the baseline's when it lies in the study's space (a DOE point equal to
+  // the baseline design is answered by the baseline's record, and then the
+  // baseline lies in the space).
+  bool IsCandidate(const EvaluationRecord& r) const {
+    return r.feasible && (r.phase != StudyPhase::kBaseline || baseline_candidate_);
+  }
   // The optimizer's callbacks (NloptObjective, NloptConstraints).
   double OptimizerObjective(StartRun& run, const std::vector<double>& u, std::vector<double>* grad);
   void OptimizerConstraints(const std::vector<double>& u, std::vector<double>* values,
@@ -371,10 +326,8 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
     EvaluationRecord& rec = result_.evaluations[idx];
     // Every design asked for is a candidate for the answer, the baseline too
     // when it lies in the study's space (a tie keeps the earlier record).
-    const bool baseline = requests[q].phase == StudyPhase::kBaseline;
-    if (!baseline) searched_[idx] = true;
-    if ((!baseline || baseline_candidate_) && rec.feasible &&
-        (best_index_ < 0 || rec.minimized < result_.evaluations[best_index_].minimized)) {
+    if (requests[q].phase != StudyPhase::kBaseline) searched_[idx] = true;
+    if (IsCandidate(rec) && (best_index_ < 0 || rec.minimized < result_.evaluations[best_index_].minimized)) {
       best_index_ = idx;
     }
     if (memo_.count(KeyOf(rec.design))) continue;
@@ -523,8 +476,7 @@ std::vector<int> StudyRunner::ChooseStarts() const {
   // the baseline when it lies in the space), by increasing objective.
   std::vector<int> candidates;
   for (const EvaluationRecord& r : result_.evaluations) {
-    const bool baseline = r.phase == StudyPhase::kBaseline && !searched_[r.index];
-    if (r.feasible && (!baseline || baseline_candidate_)) candidates.push_back(r.index);
+    if (IsCandidate(r)) candidates.push_back(r.index);
   }
   std::stable_sort(candidates.begin(), candidates.end(), [this](int a, int b) {
     return result_.evaluations[a].minimized < result_.evaluations[b].minimized;
@@ -651,14 +603,15 @@ void StudyRunner::RunOptimizer() {
     st.start_design = result_.evaluations[run.start_record].design;
     int end = run.start_record;
     for (const EvaluationRecord& r : result_.evaluations) {
-      if (r.start == run.start && r.feasible && r.minimized < result_.evaluations[end].minimized) end = r.index;
+      if (r.start != run.start) continue;
+      ++st.evaluations;
+      if (r.feasible && r.minimized < result_.evaluations[end].minimized) end = r.index;
     }
     st.end_record = end;
     st.end = Summarize(end);
     st.termination = run.termination;
     st.message = run.message;
     st.iterations = run.iteration;
-    for (const EvaluationRecord& r : result_.evaluations) st.evaluations += r.start == run.start;
     result_.starts.push_back(std::move(st));
   }
   // The study ends as the start whose end is the answer (the first such).
@@ -715,8 +668,7 @@ void StudyRunner::DescribeNearOptimalSet() {
   set.tolerance = std::max(set.grid_error, spec_.near_optimal_percent / 100 * std::abs(b.minimized));
   set.threshold = b.minimized + set.tolerance;
   for (const EvaluationRecord& r : result_.evaluations) {
-    const bool baseline = r.phase == StudyPhase::kBaseline && !searched_[r.index];
-    if (r.feasible && (!baseline || baseline_candidate_) && r.minimized <= set.threshold) set.members.push_back(r.index);
+    if (IsCandidate(r) && r.minimized <= set.threshold) set.members.push_back(r.index);
   }
   std::stable_sort(set.members.begin(), set.members.end(), [this](int x, int y) {
     return result_.evaluations[x].minimized < result_.evaluations[y].minimized;
@@ -868,11 +820,6 @@ StudyResult StudyRunner::Run() {
 
 }  // namespace
 
-ConstraintEvaluator MakePerformanceConstraints(const ModelParameters& params, std::vector<DriveCycle> cycles) {
-  auto shared = std::make_shared<const std::pair<ModelParameters, std::vector<DriveCycle>>>(params, std::move(cycles));
-  return [shared](const DesignVariables& d) { return CheckTruck(shared->first, shared->second, d); };
-}
-
 StudyResult RunStudy(const StudySpec& spec, const ModelParameters& params, const std::vector<DriveCycle>& cycles,
                      const BatchEvaluator& evaluator, const StudyProgress& progress, const CancellationToken* cancel) {
   HEVSIZE_CHECK(cycles.size() == spec.cycles.size()) << cycles.size() << " cycles for " << spec.cycles.size();
@@ -896,20 +843,6 @@ StudyResult RunStudyWith(const StudySpec& spec, const ConstraintEvaluator& const
   HEVSIZE_CHECK(cost_model.cost && cost_model.retail_gradient) << "StudyCostModel with an empty function";
   StudyRunner runner(spec, constraints, cost_model, evaluator, progress, cancel);
   return runner.Run();
-}
-
-StudyCostModel MakeStudyCostModel(const CostParameters& p, const ModelParameters& model) {
-  auto shared = std::make_shared<const std::pair<CostParameters, ModelParameters>>(p, model);
-  StudyCostModel m;
-  m.cost = [shared](const DesignVariables& d) { return ComputeComponentCost(shared->first, shared->second, d); };
-  m.retail_gradient = [shared](const DesignVariables& d) {
-    return RetailCostGradient(shared->first, shared->second, d);
-  };
-  return m;
-}
-
-double FuelCostPerLPer100Km(const CostParameters& p) {
-  return DiscountedLifetimeDistanceKm(p) / 100 * p.diesel_usd_per_l;
 }
 
 }  // namespace hevsize::engine
