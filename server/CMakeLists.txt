@@ -91,7 +91,7 @@ target_link_libraries(hevsize_http PUBLIC hevsize_rpc hevsize_figures PRIVATE Pk
 # compile their own client stubs of grpc.reflection.v1alpha, whose
 # descriptors would clash with the plugin library's in one process.
 add_library(hevsize_server_app STATIC
-  app/server_config.cc app/listener.cc app/evaluator.cc app/coordinator.cc app/run.cc)
+  app/server_config.cc app/listener.cc app/evaluator.cc app/coordinator.cc app/run.cc app/admin.cc)
 target_link_libraries(hevsize_server_app PUBLIC hevsize_http PRIVATE hevsize_cli_validators)
 add_executable(hevsize-server app/main.cc)
 target_link_libraries(hevsize-server PRIVATE hevsize_server_app gRPC::grpc++_reflection)

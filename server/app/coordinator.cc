@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -55,6 +56,7 @@ StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(const ServerConfig& co
   ServerMetrics* metrics = &c->metrics_;
   store_options.on_commit = [metrics](double s, std::size_t n, bool ok) { metrics->RecordCommit(s, n, ok); };
   store_options.legacy_upgrade = {UpgradeLegacySpecJson, UpgradeLegacyDetailJson};
+  store_options.exclusive = true;  // one server per file; `hevsize-server admin` refuses it while held
   auto store = Store::Open(db, store_options);
   if (!store.ok()) return Context("cannot open the database " + db + ": ", store.status());
   c->store_ = std::move(*store);
@@ -68,9 +70,19 @@ StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(const ServerConfig& co
     c->remote_ = std::move(*remote);
   }
   c->cache_ = std::make_unique<EvaluationCache>(c->store_.get(), config.workers, metrics, c->remote_.get());
-  c->manager_ = std::make_unique<StudyManager>(
-      c->store_.get(), c->cache_.get(), c->cycles_.get(),
-      StudyManagerOptions{config.concurrent_studies, config.queue_size, config.max_queued_studies_per_owner});
+  StudyManagerOptions manager_options{.max_concurrent = config.concurrent_studies,
+                                      .queue_capacity = config.queue_size,
+                                      .max_queued_per_owner = config.max_queued_studies_per_owner,
+                                      .max_study_restarts = config.max_study_restarts};
+  // Test seam: abort after N DP runs of a study (the crash-loop tests,
+  // docs/design/reliability.md).
+  if (const char* n = std::getenv("HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS"); n != nullptr && *n) {
+    manager_options.abort_after_evaluations = std::atoi(n);
+    kLog.Warning("HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS is set: the server aborts after that many DP runs of a "
+                 "study (a test seam)",
+                 {{"evaluations", manager_options.abort_after_evaluations}});
+  }
+  c->manager_ = std::make_unique<StudyManager>(c->store_.get(), c->cache_.get(), c->cycles_.get(), manager_options);
   auto context = c->manager_->ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{});
   if (!context.ok()) return Context("cannot build the default study context: ", context.status());
   hevsize::v1::ServerInfo info = BaseServerInfo(params, context->fingerprint, config.limits);
@@ -149,7 +161,8 @@ Status Coordinator::StartDashboard(const hevsize::v1::ServerInfo& info) {
 
 // Deleted or replaced while open (another inode or device at the path), the
 // database file makes the server go NOT_SERVING with a loud log line; the
-// store refuses every write from then on.
+// store refuses every write from then on, and the running and queued
+// studies end FAILED in memory (StudyManager::StoreLost).
 void Coordinator::WatchDatabaseFile() {
   for (;;) {
     {
@@ -162,6 +175,7 @@ void Coordinator::WatchDatabaseFile() {
                      "; health is NOT_SERVING and writes are refused; restart the server on a good file",
                  {{"db", config_.db}});
       grpc_server_->GetHealthCheckService()->SetServingStatus(false);
+      manager_->StoreLost(s);  // its studies end FAILED (in memory) and stop computing
       return;
     }
   }

@@ -11,10 +11,14 @@
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 
+#include "server/app/admin.h"
 #include "server/app/run.h"
 #include "server/app/server_config.h"
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "admin") {  // offline, no service (server/app/admin.h)
+    return hevsize::server::RunAdmin(std::vector<std::string>(argv + 2, argv + argc), std::cout, std::cerr);
+  }
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const hevsize::server::CommandLine cl =
       hevsize::server::ParseServerCommandLine(std::vector<std::string>(argv + 1, argv + argc), cores);

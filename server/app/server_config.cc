@@ -58,6 +58,11 @@ std::unique_ptr<CLI::App> MakeServerApp(ServerConfig* c, std::string* role) {
                  "more is RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(hevsize::cli::IntRange(1, 100000));
+  app->add_option("--max-study-restarts", c->max_study_restarts,
+                 "Starts of a study's run that the server did not survive (it crashed, aborted or was killed) "
+                 "after which start-up marks the study FAILED instead of replaying it")
+      ->capture_default_str()
+      ->check(hevsize::cli::IntRange(1, 1000));
   app->add_option("--max-message-bytes", c->max_message_bytes,
                  "Largest request message the server receives [bytes]; a larger one is RESOURCE_EXHAUSTED")
       ->capture_default_str()
@@ -151,7 +156,7 @@ std::unique_ptr<CLI::App> MakeServerApp(ServerConfig* c, std::string* role) {
 
 // The flags of the other role that a role refuses, and why.
 constexpr const char* kServerOnlyFlags[] = {
-    "--db", "--evaluators", "--cycles-dir", "--concurrent-studies", "--queue-size", "--evaluator-concurrency",
+    "--db", "--max-study-restarts", "--evaluators", "--cycles-dir", "--concurrent-studies", "--queue-size", "--evaluator-concurrency",
     "--evaluator-deadline-s", "--evaluator-tls-ca", "--evaluator-tls-cert", "--evaluator-tls-key",
     "--evaluator-token-file", "--http-listen", "--http-port-file", "--http-max-event-streams", "--http-threads",
     "--http-heartbeat-ms"};

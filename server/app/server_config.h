@@ -21,6 +21,9 @@
 //   hevsize-server --role evaluator [--listen HOST:PORT] [--workers N]
 //                  [--max-connection-age-s S] [--metrics-listen HOST:PORT]
 //                  [--tls-* ...] [--tokens FILE] [--port-file FILE] [--log-*]
+//   hevsize-server admin --db PATH list|fail ID [--reason TEXT]|cancel ID
+//                                      offline: the database of a stopped
+//                                      server (server/app/admin.h)
 //   hevsize-server --probe HOST:PORT   health check (grpc.health.v1): exit 0
 //                                      when SERVING, else 1
 //   hevsize-server -h|--help      every flag with its default and range; exit 0
@@ -62,6 +65,7 @@ struct ServerConfig {
   int concurrent_studies = 1;                   // --concurrent-studies [1, 64]
   int queue_size = 64;                          // --queue-size [1, 100000]
   int max_queued_studies_per_owner = 64;        // --max-queued-studies-per-owner [1, 100000]
+  int max_study_restarts = 2;                   // --max-study-restarts [1, 1000]
   int max_message_bytes = 16 * 1024 * 1024;     // --max-message-bytes [1024, 2^30]
   std::string cycles_dir;                       // --cycles-dir: *.csv shipped under their names
   std::string port_file;                        // --port-file: the bound port, written atomically

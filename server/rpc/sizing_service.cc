@@ -292,6 +292,8 @@ grpc::Status SizingServiceImpl::DoGetStudy(grpc::ServerContext*, const hevsize::
   auto row = store_->GetStudy(req->id());
   if (!row.ok()) return ToGrpc(row.status());
   if (!*row) return StudyNotFound(req->id());
+  // A study that ended FAILED while its store was gone: its end is in memory.
+  if (auto end = manager_->UnstoredEndOf(req->id())) **row = std::move(end->row);
   const ResultView view =
       req->view() == hevsize::v1::STUDY_VIEW_SUMMARY ? ResultView::kWithoutLists : ResultView::kFull;
   HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, **row, view, resp));
@@ -314,7 +316,8 @@ grpc::Status SizingServiceImpl::DoListStudies(grpc::ServerContext*, const hevsiz
   if (!page.ok()) return ToGrpc(page.status());
   for (const StoredStudy& s : page->first) {
     hevsize::v1::Study* study = resp->add_studies();
-    HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, s, ResultView::kSummaryOnly, study));
+    const std::optional<StudyManager::UnstoredEnd> end = manager_->UnstoredEndOf(s.id);  // as in GetStudy
+    HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, end ? end->row : s, ResultView::kSummaryOnly, study));
     if (auto problem = manager_->StorageProblem(s.id)) study->set_message(*problem);
   }
   resp->set_next_page_token(page->second);

@@ -144,6 +144,13 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
         return WriteNext();
       }
       if (finished && after_ >= (*row)->last_sequence) return FinishOnce(grpc::Status::OK);
+      // Ended FAILED while its store was gone: the final event is in memory.
+      if (auto end = manager_->UnstoredEndOf(id_); end && !finished) {
+        if (after_ >= end->finished.sequence) return FinishOnce(grpc::Status::OK);
+        pending_ = {std::move(end->finished)};
+        next_ = 0;
+        return WriteNext();
+      }
       if (manager_->shutting_down()) {
         return FinishOnce(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
       }

@@ -32,6 +32,8 @@
 // (ListEvaluations), else [1, 1000]; ListEvents takes limit in [1, 10000].
 #include "server/store/store.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -171,6 +173,34 @@ Status CheckWritable(const std::string& path, bool exists) {
   return OkStatus();
 }
 
+// The advisory lock of StoreOptions::exclusive: an fd of the database file
+// holding flock(LOCK_EX). It must be closed only after every SQLite
+// connection of the file (closing any descriptor of a file drops the
+// process's POSIX locks on it, which SQLite's are), so Impl declares it first
+// and it goes last.
+struct FileLock {
+  int fd = -1;
+  FileLock() = default;
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+  ~FileLock() {
+    if (fd >= 0) ::close(fd);
+  }
+  // FAILED_PRECONDITION naming the path when another holder has it.
+  Status Acquire(const std::string& path) {
+    fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) return FailedPreconditionError(path + " cannot be opened to lock it (" + std::strerror(errno) + ")");
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return OkStatus();
+    const int error = errno;
+    if (error == EWOULDBLOCK) {
+      return FailedPreconditionError(path +
+                                     " is in use by another process (a running hevsize-server?): stop it first, "
+                                     "or work on a copy (docs/operations/backup-and-recovery.md)");
+    }
+    return FailedPreconditionError(path + " cannot be locked (" + std::strerror(error) + ")");
+  }
+};
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -200,6 +230,8 @@ struct Store::Impl {
   Status OpenReaders();
   void Close();
 
+  // Declared first, destroyed last: after every connection (FileLock).
+  FileLock lock;
   const std::string path;
   const StoreOptions options;
 
@@ -373,6 +405,7 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Stor
   HEVSIZE_RETURN_IF_ERROR(CheckWritable(path, exists));
 
   auto impl = std::make_unique<Impl>(path, options);
+  if (options.exclusive) HEVSIZE_RETURN_IF_ERROR(impl->lock.Acquire(path));
   HEVSIZE_RETURN_IF_ERROR(AtPath(path, impl->OpenWriter(exists)));
   if (struct stat opened; ::stat(path.c_str(), &opened) == 0) {
     impl->device = opened.st_dev;
@@ -667,6 +700,22 @@ StatusOr<std::vector<StoredStudy>> Store::ListUnfinishedStudies() {
   });
 }
 
+StatusOr<std::vector<StoredRunStart>> Store::ListRunStarts(const std::string& study_id) {
+  return impl_->Read("Store::ListRunStarts", [&](Connection& c) -> StatusOr<std::vector<StoredRunStart>> {
+    Statement query(c,
+                    "SELECT start, started_ms, pid, version, ended_ms FROM study_runs WHERE study_id = ?1 "
+                    "ORDER BY start");
+    query.BindText(1, study_id);
+    std::vector<StoredRunStart> out;
+    while (query.Step()) {
+      out.push_back({query.ColumnInt(0), query.ColumnInt64(1), query.ColumnInt64(2), query.ColumnText(3),
+                     query.ColumnInt64(4)});
+    }
+    HEVSIZE_RETURN_IF_ERROR(query.status());
+    return out;
+  });
+}
+
 StatusOr<std::optional<StoredCycle>> Store::GetCycle(const std::string& name) {
   return impl_->Read("Store::GetCycle", [&](Connection& c) -> StatusOr<std::optional<StoredCycle>> {
     Statement query(c, "SELECT " + CycleColumns() + " FROM cycles WHERE name = ?1");
@@ -794,6 +843,49 @@ Status Store::UpdateStudy(const StoredStudy& progress, const StoredEvent& event)
     HEVSIZE_RETURN_IF_ERROR(UpdateProgress(c, progress));
     if (event.sequence <= 0) return OkStatus();
     return InsertEventIfAbsent(c, progress.id, event.sequence, event.payload);
+  });
+}
+
+StatusOr<int> Store::RecordRunStart(const std::string& study_id, std::int64_t pid, const std::string& version) {
+  int start = 0;
+  HEVSIZE_RETURN_IF_ERROR(impl_->Write("Store::RecordRunStart", [&](Connection& c) -> Status {
+    {
+      Statement exists(c, "SELECT 1 FROM studies WHERE id = ?1");
+      exists.BindText(1, study_id);
+      const bool found = exists.Step();
+      HEVSIZE_RETURN_IF_ERROR(exists.status());
+      if (!found) return NotFoundError(std::string(c.operation()) + ": study '" + study_id + "' not found");
+    }
+    {
+      Statement last(c, "SELECT coalesce(max(start), 0) FROM study_runs WHERE study_id = ?1");
+      last.BindText(1, study_id);
+      if (last.Step()) start = last.ColumnInt(0) + 1;
+      HEVSIZE_RETURN_IF_ERROR(last.status());
+    }
+    Statement insert(c,
+                     "INSERT INTO study_runs(study_id, start, started_ms, pid, version, ended_ms) "
+                     "VALUES(?1, ?2, ?3, ?4, ?5, 0)");
+    insert.BindText(1, study_id);
+    insert.BindInt(2, start);
+    insert.BindInt64(3, NowUnixMs());
+    insert.BindInt64(4, pid);
+    insert.BindText(5, version);
+    return insert.Run();
+  }));
+  return start;
+}
+
+Status Store::RecordRunEnd(const std::string& study_id, int start) {
+  return impl_->Write("Store::RecordRunEnd", [&](Connection& c) -> Status {
+    Statement update(c, "UPDATE study_runs SET ended_ms = ?3 WHERE study_id = ?1 AND start = ?2");
+    update.BindText(1, study_id);
+    update.BindInt(2, start);
+    update.BindInt64(3, NowUnixMs());
+    HEVSIZE_RETURN_IF_ERROR(update.Run());
+    if (update.changes() == 0) {
+      return NotFoundError(absl::StrCat(c.operation(), ": study '", study_id, "' has no run start ", start));
+    }
+    return OkStatus();
   });
 }
 

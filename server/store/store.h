@@ -19,6 +19,8 @@
 //   study_evaluations(study_id FK, ordinal, key FK, cache_hit, PK(study_id, ordinal))
 //   events(study_id FK, sequence, payload, PK(study_id, sequence))
 //   cycles(name PK, ...)                         one StoredCycle
+//   study_runs(study_id FK, start, started_ms, pid, version, ended_ms,
+//              PK(study_id, start))              one StoredRunStart (schema 6)
 // The columns of the three row tables, their names, order and codec, are
 // listed once, by the field tables VisitColumns (store_rows.h): the column
 // lists of SELECT and INSERT, the binding and reading of a row and the
@@ -58,7 +60,9 @@
 // unique index studies_by_request(owner, request_id). SQLite cannot drop a
 // column constraint, so the studies table is rebuilt (copied, the old one
 // dropped with foreign keys off, renamed) keeping every row, column and
-// index.
+// index. 6: the table study_runs, one row per start of a study's run
+// (RecordRunStart, RecordRunEnd); a new table, so a v5 file migrates by
+// creating it and every study keeps its row (with no run starts).
 //
 // Thread safety: every method is safe for concurrent use without external
 // synchronization.
@@ -81,7 +85,7 @@
 
 namespace hevsize::server {
 
-inline constexpr int kStoreSchemaVersion = 5;
+inline constexpr int kStoreSchemaVersion = 6;
 
 // The codes that the rows hold. Their values are those of the hevsize.v1
 // enums of the same names (StudyState, StudyPhase, StudyTermination,
@@ -207,6 +211,17 @@ struct StoredEvent {
   std::string payload;      // serialized hevsize.v1.StudyEvent
 };
 
+// One start of a study's run (study_runs, schema 6).
+struct StoredRunStart {
+  int start = 0;                // 1, 2, ... per study
+  std::int64_t started_ms = 0;  // Unix ms
+  std::int64_t pid = 0;         // the server process that started it
+  std::string version;          // that server's version (hevsize::kVersion)
+  // When a graceful shutdown interrupted the run (RecordRunEnd); 0: the run
+  // never ended: it is running, or its server died.
+  std::int64_t ended_ms = 0;
+};
+
 // The cycles row; its columns: VisitColumns (store_rows.h).
 struct StoredCycle {
   std::string name;
@@ -265,6 +280,13 @@ struct StoreOptions {
   // Called on the writer thread after each write batch (WriteQueue::
   // CommitObserver: seconds, writes, committed); default: none. Metrics.
   std::function<void(double seconds, std::size_t writes, bool committed)> on_commit;
+  // Hold an advisory lock (flock LOCK_EX) on the database file while open,
+  // so that a second exclusive Store on it, in this process or another,
+  // fails at once with FAILED_PRECONDITION "<path> is in use by another
+  // process (a running hevsize-server?) ...". The server and the offline
+  // `hevsize-server admin` set it (docs/operations/backup-and-recovery.md);
+  // the kernel releases it when the process dies. Default: off.
+  bool exclusive = false;
 };
 
 class Store {
@@ -334,6 +356,9 @@ class Store {
   StatusOr<std::vector<StoredEvent>> ListEvents(const std::string& study_id, std::int64_t after, int limit);
   // Studies in state QUEUED or RUNNING, oldest first (for restart replay).
   StatusOr<std::vector<StoredStudy>> ListUnfinishedStudies();
+  // The starts of a study's run, oldest first (empty for a study that never
+  // ran, a missing study, and studies of schema versions before 6).
+  StatusOr<std::vector<StoredRunStart>> ListRunStarts(const std::string& study_id);
   StatusOr<std::optional<StoredCycle>> GetCycle(const std::string& name);
   StatusOr<std::vector<StoredCycle>> ListCycles();
   StatusOr<std::int64_t> CountEvaluations();
@@ -363,6 +388,14 @@ class Store {
   // Updates the progress/state columns (as above) and appends `event` when
   // its sequence > 0.
   Status UpdateStudy(const StoredStudy& progress, const StoredEvent& event);
+  // Records one more start of the study's run (start = the number of its
+  // earlier starts + 1, started_ms = now, `pid`, `version`) and returns that
+  // number; durable when it returns (the write is committed). NOT_FOUND when
+  // no study has `study_id`.
+  StatusOr<int> RecordRunStart(const std::string& study_id, std::int64_t pid, const std::string& version);
+  // Marks that start ended (ended_ms = now): a graceful shutdown interrupted
+  // it. NOT_FOUND when the study has no such start.
+  Status RecordRunEnd(const std::string& study_id, int start);
   // Stores an evaluation outside any study (unless the key exists).
   Status PutEvaluation(const StoredEvaluation& evaluation);
   // ALREADY_EXISTS when the name holds a different content hash; OK when

@@ -178,7 +178,25 @@ CREATE INDEX studies_by_owner ON studies(owner, created_ms, id);
 CREATE UNIQUE INDEX studies_by_request ON studies(owner, request_id);
 )sql";
 
-constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2, kSchemaV3, kSchemaV4, kSchemaV5};
+// Version 6: each start of a study's run, recorded (durably) before the run
+// computes anything, with the time, the server's pid and version; ended_ms
+// is set when a graceful shutdown interrupts the run (0: it never ended, the
+// server died). Start-up fails, instead of replaying, a study whose run
+// started --max-study-restarts times without ending (docs/design/reliability.md).
+// A new table: studies of earlier versions have no run starts.
+constexpr const char kSchemaV6[] = R"sql(
+CREATE TABLE study_runs(
+  study_id TEXT NOT NULL REFERENCES studies(id) ON DELETE CASCADE,
+  start INTEGER NOT NULL,
+  started_ms INTEGER NOT NULL,
+  pid INTEGER NOT NULL,
+  version TEXT NOT NULL,
+  ended_ms INTEGER NOT NULL DEFAULT 0,
+  PRIMARY KEY(study_id, start)
+) STRICT, WITHOUT ROWID;
+)sql";
+
+constexpr const char* kMigrations[] = {kSchemaV1, kSchemaV2, kSchemaV3, kSchemaV4, kSchemaV5, kSchemaV6};
 static_assert(std::size(kMigrations) == kStoreSchemaVersion, "one migration step per schema version");
 
 bool FileExists(const std::string& path) {

@@ -1,13 +1,18 @@
 // Copyright 2026 The hevsize Authors.
 #include "server/study/study_manager.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <random>
 
 #include "engine/common/format.h"
 #include "engine/common/log.h"
+#include "engine/common/version.h"
 #include "engine/design/pareto.h"
 #include "engine/design/study.h"
 #include "api/convert.h"
@@ -42,7 +47,22 @@ StatusOr<StoredStudy> SameRequest(const StoredStudy& existing, const std::string
                                                 "' with a different spec; use a new request id");
 }
 
+Status CheckRange(const char* field, int value, int lo, int hi) {
+  if (value >= lo && value <= hi) return OkStatus();
+  return InvalidArgumentError("StudyManagerOptions::" + std::string(field) + " = " + std::to_string(value) +
+                              " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 }  // namespace
+
+Status ValidateStudyManagerOptions(const StudyManagerOptions& o) {
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("max_concurrent", o.max_concurrent, 1, 64));
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("queue_capacity", o.queue_capacity, 1, 100000));
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("max_queued_per_owner", o.max_queued_per_owner, 1, 100000));
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("max_study_restarts", o.max_study_restarts, 1, 1000));
+  HEVSIZE_RETURN_IF_ERROR(CheckRange("storage_give_up_s", o.storage_give_up_s, 1, 86400));
+  return CheckRange("abort_after_evaluations", o.abort_after_evaluations, 0, std::numeric_limits<int>::max());
+}
 
 StudyManager::StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles,
                            const StudyManagerOptions& options)
@@ -61,7 +81,33 @@ std::int64_t StudyManager::QueueDepth() const {
 }
 
 Status StudyManager::Start() {
-  HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredStudy> unfinished, store_->ListUnfinishedStudies());
+  HEVSIZE_RETURN_IF_ERROR(ValidateStudyManagerOptions(options_));
+  HEVSIZE_ASSIGN_OR_RETURN(std::vector<StoredStudy> listed, store_->ListUnfinishedStudies());
+  // A run that started max_study_restarts times and never ended took the
+  // server down each time: it is failed, not replayed (docs/design/reliability.md).
+  std::vector<StoredStudy> unfinished;
+  for (StoredStudy& s : listed) {
+    HEVSIZE_ASSIGN_OR_RETURN(const std::vector<StoredRunStart> starts, store_->ListRunStarts(s.id));
+    int died = 0;
+    std::int64_t last_ms = 0;
+    for (const StoredRunStart& r : starts) {
+      if (r.ended_ms != 0) continue;
+      ++died;
+      last_ms = std::max(last_ms, r.started_ms);
+    }
+    if (died < options_.max_study_restarts) {
+      unfinished.push_back(std::move(s));
+      continue;
+    }
+    const std::string message =
+        "the server stopped " + std::to_string(died) + " times while running this study (last at " +
+        UtcTimeText(last_ms) + "); it was not replayed (--max-study-restarts " +
+        std::to_string(options_.max_study_restarts) +
+        "); see docs/operations/backup-and-recovery.md#a-study-that-crashes-the-server";
+    log::Logger("studies").Error("study not replayed: the server stopped while running it, every time",
+                                 {{"study", s.id}, {"run_starts", died}, {"last_start", UtcTimeText(last_ms)}});
+    MarkFailed(std::move(s), message);
+  }
   {
     MutexLock lock(&mu_);
     if (started_) return FailedPreconditionError("StudyManager already started");
@@ -223,6 +269,74 @@ std::optional<std::string> StudyManager::StorageProblem(const std::string& id) c
   return std::nullopt;
 }
 
+std::optional<StudyManager::UnstoredEnd> StudyManager::UnstoredEndOf(const std::string& id) const {
+  MutexLock lock(&mu_);
+  if (auto it = unstored_ends_.find(id); it != unstored_ends_.end()) return it->second;
+  return std::nullopt;
+}
+
+void StudyManager::StoreLost(const Status& problem) {
+  std::vector<std::string> ids;
+  {
+    MutexLock lock(&mu_);
+    for (const auto& [id, token] : running_) ids.push_back(id);
+    ids.insert(ids.end(), queue_.begin(), queue_.end());
+  }
+  for (const std::string& id : ids) FailUnstored(id, problem);
+}
+
+bool StudyManager::FailUnstored(const std::string& id, const Status& s) {
+  {
+    MutexLock lock(&mu_);
+    if (unstored_ends_.count(id)) return false;
+  }
+  // Reads keep working on a deleted or replaced file (the store reads the
+  // file it opened); the row is the study as last stored.
+  StoredStudy row;
+  row.id = id;
+  if (auto read = store_->GetStudy(id); read.ok() && read->has_value()) row = **read;
+  // A lost file's own sentence is plain; a write's error names store
+  // internals, which go to the log only.
+  const std::string reason =
+      s.message().starts_with("the database file ")
+          ? s.message().substr(0, s.message().find("; writes are refused"))
+      : s.code() == StatusCode::kResourceExhausted ? "the server's storage stayed full"
+      : s.code() == StatusCode::kUnavailable       ? "the server's store stayed unavailable"
+                                                    : "the server's store cannot be written";
+  const std::string message = "FAILED (not stored): " + reason + " (" + StatusCodeName(s.code()) +
+                              "); the study was stopped; see "
+                              "docs/operations/backup-and-recovery.md#a-study-that-ended-with-its-store";
+  row.state = StoredStudyState::kFailed;
+  row.termination = StoredTermination::kUnspecified;
+  row.message = message;
+  row.finished_ms = NowUnixMs();
+  {
+    MutexLock lock(&mu_);
+    if (unstored_ends_.count(id)) return false;
+    if (auto it = last_sequence_.find(id); it != last_sequence_.end()) {
+      row.last_sequence = std::max(row.last_sequence, it->second);
+    }
+    row.last_sequence += 1;
+    const hevsize::v1::StudyEvent event = FinishedEvent(row, message);
+    unstored_ends_[id] = UnstoredEnd{row, StoredEvent{row.last_sequence, event.SerializeAsString()}};
+    storage_problems_[id] = message;
+    if (auto it = running_.find(id); it != running_.end()) it->second->Cancel();
+    for (auto q = queue_.begin(); q != queue_.end(); ++q) {
+      if (*q == id) {
+        queue_.erase(q);
+        Dequeued(id);
+        break;
+      }
+    }
+    last_sequence_[id] = row.last_sequence;
+    CallSubscribers(id, row.last_sequence);
+  }
+  events_cv_.SignalAll();
+  log::Logger("studies").Error("study failing: storing its progress failed; it was stopped and ends FAILED (not stored)",
+                               {{"study", id}, {"error", s.ToString()}});
+  return true;
+}
+
 void StudyManager::WaitForEvents(const std::string& id, std::int64_t after, int timeout_ms) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   MutexLock lock(&mu_);
@@ -324,6 +438,17 @@ void StudyManager::RunOne(const std::string& id) {
     return;
   }
   if (IsFinished((*row)->state)) return;
+  {
+    MutexLock lock(&mu_);
+    if (stopping_ || cancel_requested_.count(id) || unstored_ends_.count(id)) return;
+  }
+  // Recorded (committed) before anything is computed: a run that takes the
+  // server down is counted even when it dies at its first evaluation.
+  const StatusOr<int> run_start = store_->RecordRunStart(id, ::getpid(), kVersion);
+  if (!run_start.ok()) {
+    FailUnstored(id, run_start.status());
+    return;
+  }
   auto stored = ReadStoredSpec(**row);
   if (!stored.ok()) return MarkFailed(**row, stored.status().message());
   const engine::StudySpec& spec = stored->spec;
@@ -349,10 +474,14 @@ void StudyManager::RunOne(const std::string& id) {
   }
   // A write of the study's progress that fails pauses the study (the
   // engine's thread waits in the progress callback) and retries, or gives
-  // up on a store that cannot be written at all.
-  const auto on_store_error = [this, &id, &token](const Status& s) -> bool {
+  // up: at once on a store that cannot be written at all, after
+  // storage_give_up_s on one that stays full or unavailable. Giving up ends
+  // the study FAILED in memory and stops it (FailUnstored).
+  std::optional<std::chrono::steady_clock::time_point> failing_since;
+  const auto on_store_error = [this, &id, &token, &failing_since](const Status& s) -> bool {
     const log::Logger log("studies");
     if (s.ok()) {
+      failing_since.reset();
       {
         MutexLock lock(&mu_);
         storage_problems_.erase(id);
@@ -361,17 +490,17 @@ void StudyManager::RunOne(const std::string& id) {
       return false;
     }
     const bool transient = s.code() == StatusCode::kResourceExhausted || s.code() == StatusCode::kUnavailable;
-    const std::string reason = s.code() == StatusCode::kResourceExhausted ? "the server's storage is full"
-                               : transient                                 ? "the server's store is unavailable"
-                                                                           : "the server's store cannot be written";
-    MutexLock lock(&mu_);
-    const bool first = storage_problems_.count(id) == 0;
-    if (!transient || stopping_ || token->cancelled()) {
-      storage_problems_[id] = "failing: " + reason + " (" + StatusCodeName(s.code()) +
-                              "); the study's progress is not stored";
-      log.Error("study failing: storing its progress failed", {{"study", id}, {"error", s.ToString()}});
+    const auto now = std::chrono::steady_clock::now();
+    if (!failing_since) failing_since = now;
+    if (!transient || now - *failing_since >= std::chrono::seconds(options_.storage_give_up_s)) {
+      FailUnstored(id, s);  // logs once; later failures of this run are quiet
       return false;
     }
+    MutexLock lock(&mu_);
+    if (stopping_ || token->cancelled()) return false;
+    const bool first = storage_problems_.count(id) == 0;
+    const std::string reason =
+        s.code() == StatusCode::kResourceExhausted ? "the server's storage is full" : "the server's store is unavailable";
     storage_problems_[id] = "paused: " + reason + " (" + StatusCodeName(s.code()) +
                             "); the study resumes when its progress can be stored";
     if (first) {
@@ -388,10 +517,25 @@ void StudyManager::RunOne(const std::string& id) {
                                                {"resumed", (*row)->last_sequence > 0},
                                                {"evaluations", (*row)->done},
                                                {"planned", (*row)->planned}});
-  const engine::BatchEvaluator evaluator = [&](const std::vector<engine::DesignVariables>& designs) {
-    return cache_->Evaluate(*ctx, designs);
+  // A study that ended FAILED in memory stops its DP runs within one stage;
+  // a user's cancel lets the batch finish (its results are stored).
+  const auto unstored = [this, &id] {
+    MutexLock lock(&mu_);
+    return unstored_ends_.count(id) > 0;
   };
-  const engine::StudyProgress progress = [&](const engine::StudyEvent& e) { recorder.OnEngineEvent(e); };
+  const engine::BatchEvaluator evaluator = [&](const std::vector<engine::DesignVariables>& designs) {
+    return cache_->Evaluate(*ctx, designs, nullptr, unstored);
+  };
+  int dp_runs = 0;  // of this run, for the test seam
+  const engine::StudyProgress progress = [&](const engine::StudyEvent& e) {
+    recorder.OnEngineEvent(e);
+    if (options_.abort_after_evaluations > 0 && e.type == engine::StudyEvent::Type::kEvaluation &&
+        e.evaluation->dp_run && ++dp_runs >= options_.abort_after_evaluations) {
+      log::Logger("studies").Error("HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS: aborting the server (a test seam)",
+                                   {{"study", id}, {"dp_runs", dp_runs}});
+      std::abort();
+    }
+  };
   std::optional<engine::StudyResult> sizing;
   std::optional<engine::ParetoResult> pareto;
   if (spec.kind == engine::StudyKind::kPareto) {
@@ -401,11 +545,22 @@ void StudyManager::RunOne(const std::string& id) {
   }
   const engine::StudyResult& result = sizing ? *sizing : pareto->study;
 
+  bool interrupted = false;
   {
     MutexLock lock(&mu_);
     running_.erase(id);
+    if (unstored_ends_.count(id)) {
+      log::Logger("studies").Info("study stopped", {{"study", id}, {"state", "STUDY_STATE_FAILED"}, {"stored", false}});
+      return;  // its end is in memory only; the store cannot take it
+    }
     const bool user_cancelled = cancel_requested_.count(id) > 0;
-    if (stopping_ && !user_cancelled) return;  // leave RUNNING: replayed at the next start
+    interrupted = stopping_ && !user_cancelled;
+  }
+  if (interrupted) {  // leave RUNNING: replayed at the next start; this start ended, the server did not die
+    if (const Status s = store_->RecordRunEnd(id, *run_start); !s.ok()) {
+      log::Logger("studies").Error("recording the end of the study's run failed", {{"study", id}, {"error", s.ToString()}});
+    }
+    return;
   }
   if (sizing) {
     recorder.Finish(spec, *sizing);

@@ -16,9 +16,17 @@
 // events are the ones already stored: they are not written again, so no
 // event is duplicated and no finished evaluation is computed twice.
 //
+// Run starts: each run of a study records its start in the store (durably,
+// before it computes anything: Store::RecordRunStart) and a graceful stop
+// records its end. At Start(), a study whose run started
+// `max_study_restarts` times without ending (the server died each time:
+// a crash, an abort, SIGKILL, the OOM killer) is not replayed: it is marked
+// FAILED with the reason, so that a study that crashes the server cannot
+// keep it from coming back (docs/design/reliability.md).
+//
 // Shutdown(): stops accepting, cancels the running studies' tokens without
 // marking them cancelled (they stay RUNNING in the store and are replayed by
-// the next start), and joins the runners.
+// the next start; their run starts are marked ended), and joins the runners.
 //
 // Thread-safe.
 #ifndef HEVSIZE_SERVER_STUDY_STUDY_MANAGER_H_
@@ -54,7 +62,22 @@ struct StudyManagerOptions {
   // the owner is the token NAME, "" without tokens (then all queued studies
   // count together).
   int max_queued_per_owner = 64;
+  // Starts of a study's run that did not end (the server died) after which
+  // Start() marks it FAILED instead of replaying it (--max-study-restarts),
+  // [1, 1000].
+  int max_study_restarts = 2;
+  // Seconds a running study waits for a store that answers RESOURCE_EXHAUSTED
+  // (disk full) or UNAVAILABLE before it gives up and ends FAILED in memory,
+  // [1, 86400].
+  int storage_give_up_s = 300;
+  // Test seam (HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS, read by the server at
+  // start-up, server/app/coordinator.cc): > 0 aborts the process (std::abort)
+  // after that many evaluations of one run of a study; 0: never.
+  int abort_after_evaluations = 0;
 };
+
+// INVALID_ARGUMENT naming the field and its range, or OK.
+Status ValidateStudyManagerOptions(const StudyManagerOptions& options);
 
 class StudyManager {
  public:
@@ -62,7 +85,9 @@ class StudyManager {
   StudyManager(Store* store, EvaluationCache* cache, const CycleRegistry* cycles, const StudyManagerOptions& options);
   ~StudyManager();  // Shutdown()
 
-  // Re-queues unfinished studies and starts the runners.
+  // Fails the unfinished studies whose run started max_study_restarts times
+  // without ending, re-queues the others and starts the runners. The options'
+  // error (ValidateStudyManagerOptions) when they are out of range.
   Status Start();
   void Shutdown();
 
@@ -117,6 +142,25 @@ class StudyManager {
   // show while the store cannot; nullopt when it has none.
   std::optional<std::string> StorageProblem(const std::string& id) const ABSL_LOCKS_EXCLUDED(mu_);
 
+  // A running study whose store is gone (StoreLost, or a write that fails
+  // for good: FAILED_PRECONDITION, or disk full / I/O errors for
+  // storage_give_up_s) ends FAILED in memory: its run is cancelled, the
+  // manager keeps its final row (state FAILED, the reason in message) and
+  // its TYPE_FINISHED event, which the store could not take. GetStudy,
+  // ListStudies and WatchStudy show them (UnstoredEnd); one log line per
+  // study. nullopt for any other study. On disk the study stays RUNNING with
+  // a run start that never ended: the next start of a server on that file
+  // replays it, or fails it once it has max_study_restarts such starts.
+  struct UnstoredEnd {
+    StoredStudy row;       // as stored when it failed, with state, message, finished_ms and last_sequence
+    StoredEvent finished;  // the TYPE_FINISHED event (sequence row.last_sequence)
+  };
+  std::optional<UnstoredEnd> UnstoredEndOf(const std::string& id) const ABSL_LOCKS_EXCLUDED(mu_);
+  // The database file is lost (deleted, replaced: Store::CheckFileIdentity):
+  // every running and queued study ends FAILED in memory with `problem` in
+  // its reason, at once.
+  void StoreLost(const Status& problem) ABSL_LOCKS_EXCLUDED(mu_);
+
   // The evaluation context of a model, cycles and DP options (cycles
   // resolved), for studies, EvaluateDesign and LookupDesigns. Memoized by
   // profile, payload, DP options and cycles (the other model parameters are
@@ -130,6 +174,10 @@ class StudyManager {
   void RunOne(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
   // Records a study that cannot run (its spec or cycles are unusable) as FAILED.
   void MarkFailed(StoredStudy st, const std::string& message);
+  // Ends a study FAILED in memory (UnstoredEnd) because of the store error
+  // `s`: cancels its run, keeps its final row and event, wakes its
+  // watchers, logs once. False when it had already ended so.
+  bool FailUnstored(const std::string& id, const Status& s) ABSL_LOCKS_EXCLUDED(mu_);
   // Publishes a study's newest stored event sequence and wakes watchers.
   void NotifySequence(const std::string& id, std::int64_t sequence);
   // Queue bookkeeping of the per-owner limit.
@@ -153,6 +201,7 @@ class StudyManager {
   std::set<std::string> cancel_requested_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::int64_t> last_sequence_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::string> storage_problems_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, UnstoredEnd> unstored_ends_ ABSL_GUARDED_BY(mu_);
   // Subscribe(): study id -> subscription id -> callback.
   std::map<std::string, std::map<std::int64_t, SequenceCallback>> subscribers_ ABSL_GUARDED_BY(mu_);
   std::map<std::int64_t, std::string> subscription_study_ ABSL_GUARDED_BY(mu_);

@@ -648,7 +648,7 @@ TEST(DamagedStorage, NewerSchemaVersionIsRefused) {
   std::string bytes = ReadFile(db);
   ASSERT_GE(bytes.size(), 100u);
   ASSERT_EQ(bytes.substr(0, 16), std::string("SQLite format 3\0", 16));
-  ASSERT_EQ(bytes.substr(60, 4), std::string("\0\0\0\5", 4)) << "user_version 5 (kStoreSchemaVersion)";
+  ASSERT_EQ(bytes.substr(60, 4), std::string("\0\0\0\6", 4)) << "user_version 6 (kStoreSchemaVersion)";
   bytes[60] = 0;
   bytes[61] = 0;
   bytes[62] = 0;

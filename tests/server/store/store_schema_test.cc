@@ -65,7 +65,7 @@ TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
   ASSERT_NE(c, nullptr);
   ASSERT_TRUE(MigrateSchema(*c).ok());
   EXPECT_EQ(UserVersion(*c), kStoreSchemaVersion);
-  EXPECT_EQ(UserVersion(*c), 5);
+  EXPECT_EQ(UserVersion(*c), 6);
   const auto studies = Columns(*c, "studies");
   EXPECT_TRUE(studies.count("spec") && studies.count("spec_proto") && studies.count("result_proto"));
   EXPECT_TRUE(studies.count("owner"));
@@ -75,7 +75,7 @@ TEST_F(StoreSchemaTest, ANewFileGetsEveryStep) {
   EXPECT_EQ(evaluations.size(), 18u);
   EXPECT_TRUE(c->autocommit()) << "the transaction is closed";
   ASSERT_TRUE(MigrateSchema(*c).ok()) << "a current file needs nothing";
-  EXPECT_EQ(UserVersion(*c), 5);
+  EXPECT_EQ(UserVersion(*c), 6);
 }
 
 TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
@@ -87,6 +87,55 @@ TEST_F(StoreSchemaTest, StepsAreForwardOnlyScripts) {
                                                          kEvaluationRankSql + ", key);"));
   EXPECT_TRUE(Contains(std::string(MigrationSql(4)),
                        "CREATE UNIQUE INDEX studies_by_request ON studies(owner, request_id);"));
+  EXPECT_TRUE(Contains(std::string(MigrationSql(5)), "CREATE TABLE study_runs("));
+}
+
+// A version-5 file with a running study and its events (as a server of
+// schema 5 left it) migrates to 6 in place: the study keeps its row and its
+// events, the new table study_runs exists and holds no start for it, and a
+// start recorded afterwards is start 1.
+TEST_F(StoreSchemaTest, AVersion5FileGainsTheRunStartsTableAndKeepsEveryStudy) {
+  {
+    auto c = Open();
+    ASSERT_NE(c, nullptr);
+    std::string script;
+    for (int v = 0; v < 5; ++v) script += std::string(MigrationSql(v));
+    ASSERT_TRUE(c->ExecuteScript(
+                     script + "PRAGMA user_version = 5;" +
+                     "INSERT INTO studies(id, request_id, spec, state, phase, iteration, planned, done, cache_hits, "
+                     "computed, infeasible, failed, has_best, best_key, best_objective, elapsed_s, last_sequence, "
+                     "termination, message, result, created_ms, finished_ms, spec_proto, result_proto, owner) "
+                     "VALUES('st-old', NULL, '', 2, 2, 0, 31, 4, 0, 4, 0, 0, 0, '', 0, 1.5, 4, '', '', '', 1000, 0, "
+                     "x'0a00', NULL, 'alice');" +
+                     "INSERT INTO events VALUES('st-old', 1, x'01'), ('st-old', 4, x'04');")
+                    .ok());
+    EXPECT_EQ(Columns(*c, "study_runs").size(), 0u) << "no such table before the step";
+  }
+  auto store = Store::Open(path_);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  auto row = (*store)->GetStudy("st-old");
+  ASSERT_TRUE(row.ok() && row->has_value()) << row.status().ToString();
+  EXPECT_EQ((*row)->state, StoredStudyState::kRunning);
+  EXPECT_EQ((*row)->done, 4);
+  EXPECT_EQ((*row)->owner, "alice");
+  auto events = (*store)->ListEvents("st-old", 0, 10);
+  ASSERT_TRUE(events.ok());
+  EXPECT_EQ(events->size(), 2u);
+  auto unfinished = (*store)->ListUnfinishedStudies();
+  ASSERT_TRUE(unfinished.ok());
+  EXPECT_EQ(unfinished->size(), 1u);
+  auto starts = (*store)->ListRunStarts("st-old");
+  ASSERT_TRUE(starts.ok()) << starts.status().ToString();
+  EXPECT_TRUE(starts->empty()) << "a study of schema 5 has no recorded start";
+  auto first = (*store)->RecordRunStart("st-old", 4242, "0.1.0");
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_EQ(*first, 1);
+  store->reset();
+  auto c = Open();
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(UserVersion(*c), 6);
+  EXPECT_EQ(Columns(*c, "study_runs"),
+            (std::set<std::string>{"study_id", "start", "started_ms", "pid", "version", "ended_ms"}));
 }
 
 // Foreign keys are off during the migration (schema 5 drops the old studies
@@ -101,7 +150,7 @@ TEST_F(StoreSchemaTest, TheMigrationLeavesTheForeignKeySettingAsItFoundIt) {
   ASSERT_TRUE(c->Execute("PRAGMA foreign_keys = ON").ok());
   ASSERT_TRUE(MigrateSchema(*c).ok());
   EXPECT_EQ(foreign_keys(), 1);
-  EXPECT_EQ(UserVersion(*c), 5);
+  EXPECT_EQ(UserVersion(*c), 6);
 
   auto other = sql::Connection::Open(dir_ + "/other.db", {sql::OpenMode::kReadWriteCreate});
   ASSERT_TRUE(other.ok()) << other.status().ToString();
@@ -125,7 +174,7 @@ TEST_F(StoreSchemaTest, AMigrationThatFailsTheForeignKeyCheckChangesNothing) {
   ASSERT_TRUE(c->Execute("PRAGMA foreign_keys = ON").ok());
   const Status s = MigrateSchema(*c);
   EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
-  EXPECT_TRUE(Contains(s.message(), "migration to schema version 5 failed the foreign key check: row ")) << s.message();
+  EXPECT_TRUE(Contains(s.message(), "migration to schema version 6 failed the foreign key check: row ")) << s.message();
   EXPECT_TRUE(Contains(s.message(), " of events references a missing row of studies; nothing was changed")) << s.message();
   EXPECT_EQ(UserVersion(*c), 4);
   sql::Statement index(*c, "SELECT count(*) FROM sqlite_schema WHERE name = 'studies_by_request'");
@@ -169,11 +218,11 @@ TEST_F(StoreSchemaTest, TheFuelRankingReadsItsIndexWithoutSorting) {
 
 TEST_F(StoreSchemaTest, ANewerVersionIsRefusedUnchanged) {
   auto c = Open();
-  ASSERT_TRUE(c->Execute("PRAGMA user_version = 6").ok());
+  ASSERT_TRUE(c->Execute("PRAGMA user_version = 7").ok());
   const Status s = MigrateSchema(*c);
   EXPECT_THAT(s, StatusIs(StatusCode::kFailedPrecondition));
-  EXPECT_EQ(s.message(), "schema version 6, newer than this server's 5; upgrade the server");
-  EXPECT_EQ(UserVersion(*c), 6);
+  EXPECT_EQ(s.message(), "schema version 7, newer than this server's 6; upgrade the server");
+  EXPECT_EQ(UserVersion(*c), 7);
   EXPECT_TRUE(c->autocommit());
 }
 
@@ -207,7 +256,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   const auto before = std::filesystem::last_write_time(path_);
   auto version = InspectSchemaVersion(path_, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 5);
+  EXPECT_EQ(*version, 6);
   EXPECT_FALSE(std::filesystem::exists(path_ + "-wal"));
   EXPECT_FALSE(std::filesystem::exists(path_ + "-shm"));
   EXPECT_EQ(std::filesystem::last_write_time(path_), before);
@@ -216,7 +265,7 @@ TEST_F(StoreSchemaTest, InspectionReadsTheVersionAndWritesNothing) {
   std::filesystem::copy_file(path_, odd);
   version = InspectSchemaVersion(odd, 1000);
   ASSERT_TRUE(version.ok()) << version.status().ToString();
-  EXPECT_EQ(*version, 5);
+  EXPECT_EQ(*version, 6);
 }
 
 TEST_F(StoreSchemaTest, InspectionOfAForeignFileIsDataLoss) {
