@@ -1290,6 +1290,199 @@ TEST(StorageFaults, DatabaseDeletedOrReplacedMidStudyGoesNotServing) {
   }
 }
 
+// Lines of `log` that contain every one of `parts`.
+int CountLines(const std::string& log, const std::vector<std::string>& parts) {
+  std::istringstream in(log);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    bool all = true;
+    for (const std::string& p : parts) all = all && line.find(p) != std::string::npos;
+    n += all ? 1 : 0;
+  }
+  return n;
+}
+
+// A study whose run ends at once, FAILED, when the database file is deleted
+// under it: GetStudy, ListStudies and a WatchStudy opened before show FAILED
+// with the reason within a few seconds (the watch ends with the TYPE_FINISHED
+// event), its DP runs stop, and the log has one line for the study, not one
+// per evaluation.
+TEST(StorageFaults, StudyEndsFailedWithinSecondsOfItsDatabaseBeingDeleted) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+  v1::Study study;
+  ASSERT_THAT(SubmitStudy(server.stub(), SlowSmallSpec(), "lost-ends", &study), IsOk());
+  ASSERT_TRUE(WaitUntil([&] {
+    auto s = GetStudy(server.stub(), study.id());
+    return s && s->progress().done() >= 1;
+  }, 60));
+  grpc::ClientContext watch_context;
+  watch_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  v1::WatchStudyRequest wreq;
+  wreq.set_id(study.id());
+  auto watch = server.stub()->WatchStudy(&watch_context, wreq);
+  const auto t0 = Clock::now();
+  ASSERT_EQ(::unlink(server.db_path().c_str()), 0);
+  std::optional<v1::Study> failed;
+  EXPECT_TRUE(WaitUntil([&] {
+    failed = GetStudy(server.stub(), study.id());
+    return failed && failed->state() == v1::STUDY_STATE_FAILED;
+  }, 10)) << server.log();
+  const double seconds = SecondsSince(t0);
+  ASSERT_TRUE(failed);
+  EXPECT_EQ(failed->state(), v1::STUDY_STATE_FAILED);
+  EXPECT_THAT(failed->message(), HasSubstr("FAILED (not stored): the database file "));
+  EXPECT_THAT(failed->message(), HasSubstr("was deleted while open"));
+  EXPECT_THAT(failed->message(), HasSubstr("docs/operations/backup-and-recovery.md"));
+  EXPECT_THAT(failed->message(), Not(HasSubstr("Store::")));
+  v1::ListStudiesRequest lreq;
+  v1::ListStudiesResponse lresp;
+  ASSERT_THAT(server.stub()->ListStudies(Deadline().get(), lreq, &lresp), IsOk());
+  ASSERT_EQ(lresp.studies_size(), 1);
+  EXPECT_EQ(lresp.studies(0).state(), v1::STUDY_STATE_FAILED);
+  // The watcher sees the end: the last event is TYPE_FINISHED, then OK.
+  v1::StudyEvent event, last;
+  while (watch->Read(&event)) last = event;
+  EXPECT_THAT(watch->Finish(), IsOk());
+  EXPECT_EQ(last.type(), v1::StudyEvent::TYPE_FINISHED);
+  EXPECT_EQ(last.state(), v1::STUDY_STATE_FAILED);
+  // It stopped computing: its progress no longer moves.
+  const int done = failed->progress().done();
+  const std::string log_at_end = server.log();
+  const int errors_at_end = CountLines(log_at_end, {"level=error"});
+  EXPECT_FALSE(WaitUntil([&] { return CountLines(server.log(), {"level=error"}) > errors_at_end; }, 3))
+      << "still logging errors after the study ended:\n" << server.log();
+  EXPECT_EQ(CountLines(server.log(), {"study failing", study.id()}), 1) << server.log();
+  EXPECT_LE(CountLines(server.log(), {"level=error"}), 6) << server.log();
+  std::cout << "[measure] database deleted mid-study: FAILED after " << seconds << " s at done=" << done
+            << "; error lines=" << CountLines(server.log(), {"level=error"}) << "\n";
+  EXPECT_EQ(server.Stop(), 0) << server.log();
+}
+
+// A study whose run aborts the server (HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS,
+// as a std::bad_alloc would) is replayed at each restart and aborts it
+// again; after --max-study-restarts (default 2) such starts the next start
+// marks it FAILED with the reason instead of replaying it, and the server
+// serves (GetStudy, EvaluateDesign), the hook still set.
+TEST(CrashLoop, AStudyThatAbortsTheServerIsFailedAfterTwoStartsAndTheServerServes) {
+  const std::string dir = MakeTempDir();
+  const std::vector<std::string> hook = {"HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS=3"};
+  std::string id;
+  {
+    ServerProcess server(dir, {"--workers", "1"}, hook);
+    ASSERT_TRUE(server.Start()) << server.log();
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+    v1::Study study;
+    ASSERT_THAT(SubmitStudy(server.stub(), SmallSpec(), "crash-loop", &study), IsOk());
+    id = study.id();
+    EXPECT_EQ(server.WaitExit(60000), 128 + SIGABRT) << server.log();
+    EXPECT_THAT(server.log(), HasSubstr("HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS: aborting"));
+  }
+  {
+    // The replay aborts again (maybe before Start sees the port: a fast replay).
+    ServerProcess server(dir, {"--workers", "1"}, hook);
+    (void)server.Start();
+    EXPECT_EQ(server.WaitExit(60000), 128 + SIGABRT) << server.log();
+    EXPECT_THAT(server.log(), HasSubstr("study replayed after restart"));
+  }
+  ServerProcess server(dir, {"--workers", "1"}, hook);
+  ASSERT_TRUE(server.Start()) << server.log();
+  // The port answers before the study manager has started (health turns
+  // SERVING after it): poll.
+  std::optional<v1::Study> s;
+  EXPECT_TRUE(WaitUntil([&] {
+    s = GetStudy(server.stub(), id);
+    return s && s->state() == v1::STUDY_STATE_FAILED;
+  }, 10));
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->state(), v1::STUDY_STATE_FAILED) << server.log();
+  EXPECT_THAT(s->message(), HasSubstr("the server stopped 2 times while running this study (last at 20"));
+  EXPECT_THAT(s->message(), HasSubstr("it was not replayed"));
+  EXPECT_THAT(s->message(), HasSubstr("docs/operations/backup-and-recovery.md#a-study-that-crashes-the-server"));
+  EXPECT_EQ(CountLines(server.log(), {"study not replayed", id}), 1) << server.log();
+  v1::EvaluateDesignRequest eval;
+  *eval.mutable_design() = BaselineDesignProto();
+  eval.add_cycles()->set_name("short");
+  v1::DesignEvaluation resp;
+  ASSERT_THAT(server.stub()->EvaluateDesign(Deadline(60).get(), eval, &resp), IsOk());
+  EXPECT_EQ(resp.status(), v1::EVALUATION_STATUS_OPTIMAL);
+  EXPECT_EQ(server.Stop(), 0) << server.log();
+}
+
+// `hevsize-server admin` on a copy of a database that a server left with a
+// RUNNING study (SIGKILL): list shows it, fail changes it, a server started
+// afterwards does not replay it; while that server runs, admin refuses the
+// file (exit 1) and names the reason.
+TEST(Admin, FailOnACopyOfTheDatabaseKeepsTheNextServerFromReplayingTheStudy) {
+  const std::string dir = MakeTempDir();
+  std::string id;
+  {
+    ServerProcess server(dir, {"--workers", "1"});
+    ASSERT_TRUE(server.Start()) << server.log();
+    ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+    v1::Study study;
+    ASSERT_THAT(SubmitStudy(server.stub(), SlowSmallSpec(), "admin", &study), IsOk());
+    id = study.id();
+    ASSERT_TRUE(WaitUntil([&] {
+      auto s = GetStudy(server.stub(), id);
+      return s && s->progress().done() >= 1;
+    }, 60));
+    server.Kill();
+  }
+  const std::string copy_dir = MakeTempDir();
+  const std::string copy = copy_dir + "/db.sqlite";
+  for (const std::string suffix : {"", "-wal"}) {
+    if (Exists(dir + "/db.sqlite" + suffix)) WriteFile(copy + suffix, ReadFile(dir + "/db.sqlite" + suffix));
+  }
+  const std::string bin = ServerProcess::Binary();
+  const auto admin = [&](const std::string& args, int* code) {
+    std::string out;
+    if (FILE* f = ::popen((bin + " admin " + args + " 2>&1").c_str(), "r")) {
+      char buf[512];
+      while (std::fgets(buf, sizeof buf, f) != nullptr) out += buf;
+      const int status = ::pclose(f);
+      *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    return out;
+  };
+  int code = -1;
+  std::string out = admin("--db " + copy + " list", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_THAT(out, HasSubstr("ID\tSTATE\tOWNER\tRUN_STARTS\tUNENDED\tCREATED\tMESSAGE\n"));
+  EXPECT_THAT(out, HasSubstr(id + "\tRUNNING\t-\t1\t1\t20")) << "one start, which the server did not survive";
+  out = admin("--db " + copy + " fail " + id + " --reason 'crashes the server'", &code);
+  EXPECT_EQ(code, 0) << out;
+  out = admin("--db " + copy + " list", &code);
+  EXPECT_THAT(out, HasSubstr(id + "\tFAILED\t-\t1\t1\t20"));
+  EXPECT_THAT(out, HasSubstr("crashes the server"));
+  out = admin("--db " + copy + " cancel " + id, &code);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_THAT(out, HasSubstr("is already FAILED; only QUEUED or RUNNING studies can be failed or cancelled"));
+  out = admin("--db " + copy + " fail st-nosuch", &code);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_THAT(out, HasSubstr("study 'st-nosuch' does not exist"));
+  out = admin("--db " + copy + " fail", &code);
+  EXPECT_EQ(code, 2) << out;
+  EXPECT_THAT(out, HasSubstr("ID is required"));
+  out = admin("list", &code);
+  EXPECT_EQ(code, 2) << out;
+  EXPECT_THAT(out, HasSubstr("--db is required"));
+
+  ServerProcess server(copy_dir, {"--workers", "1"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  EXPECT_THAT(server.log(), Not(HasSubstr("study replayed after restart")));
+  auto s = GetStudy(server.stub(), id);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->state(), v1::STUDY_STATE_FAILED);
+  EXPECT_EQ(s->message(), "crashes the server");
+  out = admin("--db " + copy + " list", &code);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_THAT(out, HasSubstr("is in use by another process (a running hevsize-server?)"));
+  EXPECT_EQ(server.Stop(), 0) << server.log();
+}
+
 // Output of a shell command (trailing newline cut); empty on failure.
 std::string Run(const std::string& command) {
   std::string out;

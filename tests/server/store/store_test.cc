@@ -270,7 +270,7 @@ TEST_F(StoreTest, CreatesWalDatabaseAtSchemaVersionTwoAndKeepsDataAcrossReopen) 
   EXPECT_EQ(header.substr(0, 16), std::string("SQLite format 3\0", 16));
   EXPECT_EQ(header[18], 2) << "file format write version 2 = WAL";
   EXPECT_EQ(header[19], 2) << "file format read version 2 = WAL";
-  EXPECT_EQ(HeaderU32(header, 60), 5u) << "user_version";
+  EXPECT_EQ(HeaderU32(header, 60), 6u) << "user_version";
   EXPECT_EQ(HeaderU32(header, 60), static_cast<std::uint32_t>(kStoreSchemaVersion));
 
   auto store = OpenOrDie();
@@ -297,7 +297,63 @@ TEST_F(StoreTest, ReopeningManyTimesKeepsEveryWrite) {
   }
   auto store = OpenOrDie();
   EXPECT_EQ(ValueOrDie(store->CountEvaluations()), 5);
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 6u);
+}
+
+// Run starts (schema 6): numbered 1, 2, ... per study, durable when the
+// call returns (read back after a reopen), the end recorded on its start
+// only; a missing study or start is NOT_FOUND.
+TEST_F(StoreTest, RunStartsAreNumberedPerStudyAndKeepTheirEnd) {
+  {
+    auto store = OpenOrDie();
+    ASSERT_NE(store, nullptr);
+    StoredStudy st;
+    st.id = "st-a";
+    st.state = StoredStudyState::kRunning;
+    HEVSIZE_ASSERT_OK(store->InsertStudy(st));
+    auto first = store->RecordRunStart("st-a", 100, "0.1.0");
+    auto second = store->RecordRunStart("st-a", 200, "0.2.0");
+    ASSERT_TRUE(first.ok() && second.ok());
+    EXPECT_EQ(*first, 1);
+    EXPECT_EQ(*second, 2);
+    HEVSIZE_EXPECT_OK(store->RecordRunEnd("st-a", 1));
+    EXPECT_THAT(store->RecordRunEnd("st-a", 3), StatusIs(StatusCode::kNotFound, "Store::RecordRunEnd: study 'st-a' has no run start 3"));
+    EXPECT_THAT(store->RecordRunStart("st-none", 1, "0.1.0").status(),
+                StatusIs(StatusCode::kNotFound, "Store::RecordRunStart: study 'st-none' not found"));
+  }
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  auto starts = store->ListRunStarts("st-a");
+  ASSERT_TRUE(starts.ok()) << starts.status().ToString();
+  ASSERT_EQ(starts->size(), 2u);
+  EXPECT_EQ((*starts)[0].start, 1);
+  EXPECT_EQ((*starts)[0].pid, 100);
+  EXPECT_EQ((*starts)[0].version, "0.1.0");
+  EXPECT_GT((*starts)[0].ended_ms, 0) << "ended by RecordRunEnd";
+  EXPECT_GE((*starts)[0].ended_ms, (*starts)[0].started_ms);
+  EXPECT_EQ((*starts)[1].start, 2);
+  EXPECT_EQ((*starts)[1].pid, 200);
+  EXPECT_EQ((*starts)[1].ended_ms, 0) << "never ended";
+  auto none = store->ListRunStarts("st-none");
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+}
+
+// StoreOptions::exclusive: a second exclusive store on the file is refused
+// while the first is open, whatever process holds it; a plain one is not;
+// the lock goes with the first store.
+TEST_F(StoreTest, AnExclusiveStoreRefusesASecondExclusiveOneUntilItCloses) {
+  StoreOptions exclusive;
+  exclusive.exclusive = true;
+  auto first = OpenOrDie(exclusive);
+  ASSERT_NE(first, nullptr);
+  EXPECT_THAT(Store::Open(path_, exclusive).status(),
+              StatusIs(StatusCode::kFailedPrecondition,
+                       path_ + " is in use by another process (a running hevsize-server?): stop it first, or work on a "
+                               "copy (docs/operations/backup-and-recovery.md)"));
+  first.reset();
+  auto again = OpenOrDie(exclusive);
+  EXPECT_NE(again, nullptr);
 }
 
 // The dashboard's read-only store (Store::OpenReadOnly) beside the writer:
@@ -356,7 +412,7 @@ TEST_F(StoreTest, ReadOnlyStoreRefusesAnotherSchemaVersion) {
   }
   EXPECT_THAT(Store::OpenReadOnly(path_),
               StatusIs(StatusCode::kFailedPrecondition,
-                       path_ + " has schema version 2, not this server's 5; a read-only store does not migrate "
+                       path_ + " has schema version 2, not this server's 6; a read-only store does not migrate "
                                "(open it read-write first)"));
 }
 
@@ -1459,7 +1515,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
     EXPECT_EQ(study->legacy_result_json, "{\"optimum\":{\"objective\":31.5}}");
     EXPECT_EQ(study->legacy_spec_json, "{\"cycles\":[{\"cycle\":\"builtin\"}],\"doe\":{\"size\":40}}");
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 6u) << "user_version after the migration";
 
   // Reopening a migrated file runs no migration again and keeps everything.
   auto store = OpenOrDie();
@@ -1468,7 +1524,7 @@ TEST_F(StoreTest, VersionOneFileMigratesToTwoKeepingEveryRow) {
   auto listed = ValueOrDie(store->ListStudies({.page_size = 10}));
   EXPECT_EQ(listed.first.size(), 2u);
   EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u);
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 6u);
 }
 
 // The step that took a file from version 1 to 2, frozen here (see
@@ -1531,7 +1587,7 @@ TEST_F(StoreTest, VersionTwoFileMigratesToThreeKeepingEveryRowWithoutOwners) {
     EXPECT_EQ(ValueOrDie(store->ListStudies({.page_size = 10})).first.size(), 3u);
     EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 6u) << "user_version after the migration";
 }
 
 // The steps that took a file from version 2 to 4, frozen here (see
@@ -1606,7 +1662,7 @@ TEST_F(StoreTest, VersionFourFileMigratesToFiveScopingRequestIdsToOwners) {
     EXPECT_EQ(ValueOrDie(store->ListEvents("study-bob", 0, 10)).size(), 1u);
     EXPECT_TRUE(ValueOrDie(store->IntegrityCheck()));
   }
-  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 5u) << "user_version after the migration";
+  EXPECT_EQ(HeaderU32(ReadBytes(path_), 60), 6u) << "user_version after the migration";
 
   // The rebuilt table: no UNIQUE column; its four indexes; no dangling key.
   auto c = sql::Connection::Open(path_, {sql::OpenMode::kReadOnly});
@@ -1649,14 +1705,14 @@ TEST_F(StoreTest, OwnerFilterPagesThroughOneOwnersStudies) {
   EXPECT_EQ(ids, (std::vector<std::string>{"s6", "s4", "s2", "s0"}));
 }
 
-TEST_F(StoreTest, VersionSixFileIsRefusedNamingBothVersions) {
+TEST_F(StoreTest, VersionSevenFileIsRefusedNamingBothVersions) {
   { auto store = OpenWithModel(); }
-  PatchUserVersion(path_, 6);
+  PatchUserVersion(path_, 7);
   const std::string before = ReadBytes(path_);
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "schema version 6")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 5")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "schema version 7")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 6")) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before) << "the file is left untouched";
 }
 
@@ -1701,14 +1757,14 @@ TEST_F(StoreTest, RandomBytesAreDataLossAndTheFileIsUntouched) {
 
 TEST_F(StoreTest, NewerSchemaIsFailedPreconditionAndTheFileIsUntouched) {
   { auto store = OpenWithModel(); }
-  PatchUserVersion(path_, 7);
+  PatchUserVersion(path_, 8);
   const std::string before = ReadBytes(path_);
   const auto mtime = MTime(path_);
   sleep(0);  // mtime has nanoseconds; any write would change it
   auto s = Store::Open(path_);
   EXPECT_THAT(s.status(), StatusIs(StatusCode::kFailedPrecondition)) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "schema version 7")) << s.status().ToString();
-  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 5")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "schema version 8")) << s.status().ToString();
+  EXPECT_TRUE(Contains(s.status().message(), "newer than this server's 6")) << s.status().ToString();
   EXPECT_TRUE(Contains(s.status().message(), path_)) << s.status().ToString();
   EXPECT_EQ(ReadBytes(path_), before);
   EXPECT_TRUE(SameTime(MTime(path_), mtime));

@@ -6,7 +6,9 @@
 // the tests read the store and the queue depth only.
 #include "server/study/study_manager.h"
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <memory>
 #include <string>
 
@@ -68,6 +70,57 @@ class StudyManagerTest : public ::testing::Test {
   std::unique_ptr<CycleRegistry> cycles_;
   std::unique_ptr<StudyManager> manager_;
 };
+
+// The replay rule at Start(): a RUNNING study with two run starts that never
+// ended (the server died twice; max_study_restarts = 2) is FAILED with the
+// reason and its TYPE_FINISHED event, not replayed; one with a start that a
+// graceful stop ended and one that did not end is replayed (1 < 2).
+TEST_F(StudyManagerTest, AStudyTheServerDidNotSurviveTwiceIsFailedAtStart) {
+  // st-stopped names a cycle that does not exist: its replay records its
+  // start, then fails at once (no DP run in this test).
+  engine::StudySpec unknown_cycle = Spec();
+  unknown_cycle.cycles = {engine::StudyCycleSpec{.cycle = "no-such-cycle"}};
+  for (const char* id : {"st-crashes", "st-stopped"}) {
+    StoredStudy st;
+    st.id = id;
+    st.spec = SerializeSpec(std::string(id) == "st-stopped" ? unknown_cycle : Spec());
+    st.state = StoredStudyState::kRunning;
+    ASSERT_TRUE(store_->InsertStudy(st).ok());
+    ASSERT_TRUE(store_->RecordRunStart(id, 1, "0.1.0").ok());
+    ASSERT_TRUE(store_->RecordRunStart(id, 2, "0.1.0").ok());
+  }
+  ASSERT_TRUE(store_->RecordRunEnd("st-stopped", 1).ok());
+  EXPECT_THAT(ValidateStudyManagerOptions({.max_study_restarts = 0}),
+              StatusIs(StatusCode::kInvalidArgument, "StudyManagerOptions::max_study_restarts = 0 is outside [1, 1000]"));
+  ASSERT_TRUE(manager_->Start().ok());
+  auto crashed = store_->GetStudy("st-crashes");
+  ASSERT_TRUE(crashed.ok() && crashed->has_value());
+  EXPECT_EQ((*crashed)->state, StoredStudyState::kFailed);
+  EXPECT_TRUE((*crashed)->message.starts_with("the server stopped 2 times while running this study (last at 20"))
+      << (*crashed)->message;
+  EXPECT_TRUE((*crashed)->message.ends_with(
+      "); it was not replayed (--max-study-restarts 2); see "
+      "docs/operations/backup-and-recovery.md#a-study-that-crashes-the-server"))
+      << (*crashed)->message;
+  auto events = store_->ListEvents("st-crashes", 0, 10);
+  ASSERT_TRUE(events.ok());
+  ASSERT_EQ(events->size(), 1u);
+  hevsize::v1::StudyEvent finished;
+  ASSERT_TRUE(finished.ParseFromString((*events)[0].payload));
+  EXPECT_EQ(finished.type(), hevsize::v1::StudyEvent::TYPE_FINISHED);
+  auto starts = store_->ListRunStarts("st-crashes");
+  ASSERT_TRUE(starts.ok());
+  EXPECT_EQ(starts->size(), 2u) << "a failed study is not started again";
+  // The other one was replayed: a third start was recorded for its run.
+  EXPECT_TRUE([&] {
+    for (int i = 0; i < 200; ++i) {
+      auto s = store_->ListRunStarts("st-stopped");
+      if (s.ok() && s->size() == 3u) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }()) << "st-stopped was not replayed";
+}
 
 TEST_F(StudyManagerTest, SameOwnerIdAndSpecReturnsTheFirstStudy) {
   const engine::ModelParameters model = engine::DefaultModel();
