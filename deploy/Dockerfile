@@ -41,15 +41,21 @@ RUN apt-get update -qq \
 USER 10001:10001
 WORKDIR /var/lib/hevsize
 VOLUME ["/var/lib/hevsize"]
-# 50051: gRPC (hevsize.v1.SizingService, grpc.health.v1); 9464: Prometheus /metrics.
-EXPOSE 50051 9464
+# 50051: gRPC (hevsize.v1.SizingService, grpc.health.v1); 9464: Prometheus /metrics;
+# 8080: the dashboard (--http-listen).
+EXPOSE 50051 9464 8080
 # grpc.health.v1.Health/Check through the server's own probe (plaintext).
 HEALTHCHECK --interval=15s --timeout=5s --start-period=30s --retries=3 \
   CMD ["hevsize-server", "--probe", "127.0.0.1:50051"]
 STOPSIGNAL SIGTERM
 ENTRYPOINT ["hevsize-server"]
-# TLS and tokens (optional): mount the files (e.g. at /run/secrets/) and add
-#   --tls-cert /run/secrets/tls.crt --tls-key /run/secrets/tls.key [--tls-client-ca /run/secrets/ca.crt]
-#   --tokens /run/secrets/tokens
+# Tokens are on: mount the directory deploy/make_credentials.sh makes at
+# /run/secrets (read-only), e.g.
+#   docker run -v "$PWD/deploy/secrets:/run/secrets:ro" -v hevsize-data:/var/lib/hevsize \
+#     -v "$PWD/deploy/cycles:/etc/hevsize/cycles:ro" -p 127.0.0.1:50051:50051 -p 127.0.0.1:8080:8080 hevsize:0.1.0
+# TLS (optional): add --tls-cert /run/secrets/tls.crt --tls-key /run/secrets/tls.key
+# [--tls-client-ca /run/secrets/ca.crt]. Route CSVs in /etc/hevsize/cycles are
+# served under their file names (--cycles-dir; an absent directory is logged).
 CMD ["--listen", "0.0.0.0:50051", "--db", "/var/lib/hevsize/hevsize.db", \
-     "--metrics-listen", "0.0.0.0:9464", "--log-format", "json"]
+     "--metrics-listen", "0.0.0.0:9464", "--http-listen", "0.0.0.0:8080", \
+     "--cycles-dir", "/etc/hevsize/cycles", "--tokens", "/run/secrets/tokens", "--log-format", "json"]

@@ -1,12 +1,18 @@
 # hevsize-server with Docker Compose (the image of deploy/Dockerfile).
 #
+#   bash deploy/make_credentials.sh deploy/secrets          # tokens (once; not committed)
 #   docker compose -f deploy/docker-compose.yml up -d --build
 #   docker compose -f deploy/docker-compose.yml ps          # health: healthy once SERVING
-#   hevsize --server 127.0.0.1:50051 info                   # the client on the host
+#   hevsize --server 127.0.0.1:50051 --token-file deploy/secrets/admin.token info
+#   open http://127.0.0.1:8080/                             # the dashboard (sign in with admin.token)
 #   curl -s 127.0.0.1:9464/metrics                          # Prometheus text
 #
-# Both ports are published on the host's loopback only. To expose them, turn
-# on TLS and tokens first (the secrets below) and change the host address.
+# Tokens are on: every call but the health check needs one (the coordinator
+# and the evaluators share deploy/secrets/tokens; the coordinator calls the
+# evaluators with evaluator.token). The ports are published on the host's
+# loopback only; to expose them, add TLS (the commented secrets below) and
+# change the host address. Route CSVs in deploy/cycles/ are served under their
+# file names (--cycles-dir).
 name: hevsize
 
 services:
@@ -20,22 +26,27 @@ services:
       - --listen=0.0.0.0:50051
       - --db=/var/lib/hevsize/hevsize.db
       - --metrics-listen=0.0.0.0:9464
+      - --http-listen=0.0.0.0:8080
+      - --cycles-dir=/etc/hevsize/cycles
       - --log-format=json
+      - --tokens=/run/secrets/tokens
       # Scale-out (docs/design/scale-out.md): the cache misses go to the two
       # evaluators below (round_robin over every address of their shared
       # network alias, health-checked; computed here when neither answers).
       - --evaluators=dns:///evaluators:50052
       - --evaluator-concurrency=4
-      # TLS and tokens (optional; uncomment with the secrets below):
+      - --evaluator-token-file=/run/secrets/evaluator.token
+      # TLS (optional; uncomment with the secrets below):
       # - --tls-cert=/run/secrets/tls.crt
       # - --tls-key=/run/secrets/tls.key
       # - --tls-client-ca=/run/secrets/ca.crt
-      # - --tokens=/run/secrets/tokens
     ports:
       - "127.0.0.1:50051:50051"
       - "127.0.0.1:9464:9464"
+      - "127.0.0.1:8080:8080"
     volumes:
       - hevsize-data:/var/lib/hevsize
+      - ./cycles:/etc/hevsize/cycles:ro
     read_only: true
     tmpfs:
       - /tmp
@@ -54,11 +65,12 @@ services:
     depends_on:
       - evaluator-1
       - evaluator-2
-    # secrets:
-    #   - tls.crt
-    #   - tls.key
-    #   - ca.crt
-    #   - tokens
+    secrets:
+      - tokens
+      - evaluator.token
+      # - tls.crt
+      # - tls.key
+      # - ca.crt
 
   # Stateless DP evaluators (hevsize-server --role evaluator): no database,
   # no published port (only the coordinator reaches them, on the compose
@@ -74,6 +86,9 @@ services:
       - --workers=2
       - --max-connection-age-s=60
       - --log-format=json
+      - --tokens=/run/secrets/tokens
+    secrets:
+      - tokens
     read_only: true
     cap_drop:
       - ALL
@@ -96,12 +111,14 @@ services:
 volumes:
   hevsize-data:
 
-# secrets:
-#   tls.crt:
-#     file: ./secrets/tls.crt
-#   tls.key:
-#     file: ./secrets/tls.key
-#   ca.crt:
-#     file: ./secrets/ca.crt
-#   tokens:
-#     file: ./secrets/tokens
+secrets:
+  tokens:
+    file: ./secrets/tokens
+  evaluator.token:
+    file: ./secrets/evaluator.token
+#  tls.crt:
+#    file: ./secrets/tls.crt
+#  tls.key:
+#    file: ./secrets/tls.key
+#  ca.crt:
+#    file: ./secrets/ca.crt

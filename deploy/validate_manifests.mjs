@@ -85,8 +85,19 @@ if (sts) {
   check(sts.spec.volumeClaimTemplates?.[0]?.metadata?.name === "data" && mounts.data?.mountPath === "/var/lib/hevsize",
         "the volume claim data is mounted at /var/lib/hevsize");
   const cred = pod.spec.volumes.find((v) => v.name === "credentials");
-  check(cred?.secret?.secretName === "hevsize-credentials" && cred.secret.optional === true && mounts.credentials?.readOnly,
-        "the Secret hevsize-credentials is mounted read-only and optional");
+  check(cred?.secret?.secretName === "hevsize-credentials" && cred.secret.optional === false && mounts.credentials?.readOnly,
+        "the Secret hevsize-credentials is mounted read-only and required (tokens on)");
+  check(args.includes("--tokens=/etc/hevsize/credentials/tokens"), "args: --tokens from the Secret (tokens on)");
+  check(args.includes("--evaluator-token-file=/etc/hevsize/credentials/evaluator.token"),
+        "args: --evaluator-token-file from the Secret (the evaluators require tokens)");
+  check(args.includes("--http-listen=0.0.0.0:8080") && c.ports.find((p) => p.name === "http")?.containerPort === 8080,
+        "args: --http-listen on the container's http port 8080 (the dashboard)");
+  const cycles = pod.spec.volumes.find((v) => v.name === "cycles");
+  check(args.includes("--cycles-dir=/etc/hevsize/cycles") && mounts.cycles?.mountPath === "/etc/hevsize/cycles" &&
+        cycles?.configMap?.name === "hevsize-cycles" && cycles.configMap.optional === true,
+        "args: --cycles-dir on the optional ConfigMap hevsize-cycles");
+  check(find("Service", "hevsize")?.spec?.ports?.some((p) => p.port === 8080 && p.targetPort === "http"),
+        "Service hevsize: port 8080 to the dashboard");
   check(pod.spec.securityContext?.runAsNonRoot === true && c.securityContext?.readOnlyRootFilesystem === true &&
         c.securityContext?.allowPrivilegeEscalation === false, "non-root, read-only root, no privilege escalation");
   check(args.includes("--evaluators=dns:///hevsize-evaluators.$(POD_NAMESPACE).svc.cluster.local:50052") &&
@@ -124,6 +135,9 @@ if (ev) {
         "evaluator: --workers equals its CPU request (the HPA's utilization base)");
   check(c.readinessProbe?.grpc?.port === 50052 && c.readinessProbe.grpc.service === "hevsize.v1.EvaluatorService",
         "evaluator: readiness is the gRPC health of hevsize.v1.EvaluatorService");
+  check(args.includes("--tokens=/etc/hevsize/credentials/tokens") &&
+        pod.spec.volumes?.find((v) => v.name === "credentials")?.secret?.optional === false,
+        "evaluator: --tokens from the required Secret (it listens beyond loopback)");
   check(!pod.spec.volumes?.some((v) => v.persistentVolumeClaim) && !ev.spec.volumeClaimTemplates,
         "evaluator: stateless (no persistent volume)");
   check(pod.spec.securityContext?.runAsNonRoot === true && c.securityContext?.readOnlyRootFilesystem === true &&
@@ -139,8 +153,8 @@ if (ev) {
         hpa.spec.metrics?.some((m) => m.resource?.name === "cpu"), "HorizontalPodAutoscaler: replica range and a CPU target");
 }
 const secret = find("Secret", "hevsize-credentials");
-check(secret && ["tokens", "tls.crt", "tls.key", "ca.crt"].every((k) => k in (secret.stringData ?? {})),
-      "secret.example.yaml: keys tokens, tls.crt, tls.key, ca.crt");
+check(secret && ["tokens", "evaluator.token", "tls.crt", "tls.key", "ca.crt"].every((k) => k in (secret.stringData ?? {})),
+      "secret.example.yaml: keys tokens, evaluator.token, tls.crt, tls.key, ca.crt");
 
 // 3. docker-compose.yml.
 const composeFile = join(here, "docker-compose.yml");
@@ -154,6 +168,14 @@ if (svc) {
   check(svc.ports.every((p) => String(p).startsWith("127.0.0.1:")), "docker-compose.yml: ports published on loopback only");
   check(svc.volumes.some((v) => v.endsWith(":/var/lib/hevsize")) && "hevsize-data" in (compose.volumes ?? {}),
         "docker-compose.yml: a named volume for /var/lib/hevsize");
+  const cmd = svc.command ?? [];
+  check(cmd.includes("--tokens=/run/secrets/tokens") && cmd.includes("--evaluator-token-file=/run/secrets/evaluator.token") &&
+        ["tokens", "evaluator.token"].every((k) => (svc.secrets ?? []).includes(k) && compose.secrets?.[k]?.file),
+        "docker-compose.yml: tokens on (--tokens, --evaluator-token-file from file secrets)");
+  check(cmd.includes("--http-listen=0.0.0.0:8080") && svc.ports.includes("127.0.0.1:8080:8080"),
+        "docker-compose.yml: the dashboard on 8080, published on loopback");
+  check(cmd.includes("--cycles-dir=/etc/hevsize/cycles") && svc.volumes.some((v) => v.endsWith(":/etc/hevsize/cycles:ro")),
+        "docker-compose.yml: --cycles-dir on a read-only mount");
 }
 
 // The compose file's evaluators: two, and the coordinator sends to both.
@@ -170,6 +192,8 @@ if (svc && evaluators.length === 2) {
           `docker-compose.yml: ${name} has no database and no volume`);
     check(e.healthcheck?.test?.join(" ").includes("--probe 127.0.0.1:50052"), `docker-compose.yml: ${name} health check`);
     check(!e.ports, `docker-compose.yml: ${name} publishes no port (internal)`);
+    check((e.command ?? []).includes("--tokens=/run/secrets/tokens") && (e.secrets ?? []).includes("tokens"),
+          `docker-compose.yml: ${name} requires tokens`);
   }
 }
 

@@ -31,7 +31,8 @@ target_link_libraries(hevsize_store
 
 # observability/: metrics (Debian's prometheus-cpp, core and pull; only
 # metrics.cc includes its headers) and the health probe client.
-add_library(hevsize_observability STATIC observability/metrics.cc observability/health_probe.cc)
+add_library(hevsize_observability STATIC observability/metrics.cc observability/process_metrics.cc
+            observability/health_probe.cc)
 target_link_libraries(hevsize_observability
   PUBLIC hevsize_server_common gRPC::grpc++
   PRIVATE prometheus-cpp::core prometheus-cpp::pull)

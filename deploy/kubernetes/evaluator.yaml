@@ -76,12 +76,13 @@ spec:
             - --max-connection-age-s=60
             - --metrics-listen=0.0.0.0:9464
             - --log-format=json
-            # TLS and tokens (optional; as in statefulset.yaml): the
-            # coordinator then needs --evaluator-tls-ca and
-            # --evaluator-token-file (a submitter token).
+            # Tokens are on (the Secret hevsize-credentials, as in
+            # statefulset.yaml): the coordinator calls with its submitter
+            # token (--evaluator-token-file evaluator.token).
+            - --tokens=/etc/hevsize/credentials/tokens
+            # TLS (optional): the coordinator then needs --evaluator-tls-ca.
             # - --tls-cert=/etc/hevsize/credentials/tls.crt
             # - --tls-key=/etc/hevsize/credentials/tls.key
-            # - --tokens=/etc/hevsize/credentials/tokens
           ports:
             - name: grpc
               containerPort: 50052
@@ -124,7 +125,7 @@ spec:
         - name: credentials
           secret:
             secretName: hevsize-credentials
-            optional: true
+            optional: false  # tokens are on: the pod waits for the Secret
             defaultMode: 0440
 ---
 # More replicas while studies keep them busy: CPU utilization of the

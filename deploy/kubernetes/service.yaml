@@ -1,5 +1,5 @@
 # The governing (headless) Service of the StatefulSet, and the Service that
-# clients (gRPC 50051) and Prometheus (9464) reach.
+# clients (gRPC 50051), Prometheus (9464) and browsers (the dashboard, 8080) reach.
 apiVersion: v1
 kind: Service
 metadata:
@@ -35,5 +35,10 @@ spec:
     - name: metrics
       port: 9464
       targetPort: metrics
+      protocol: TCP
+      appProtocol: http
+    - name: http  # the dashboard and its JSON API (--http-listen)
+      port: 8080
+      targetPort: http
       protocol: TCP
       appProtocol: http

@@ -37,19 +37,24 @@ spec:
             - --listen=0.0.0.0:50051
             - --db=/var/lib/hevsize/hevsize.db
             - --metrics-listen=0.0.0.0:9464
+            - --http-listen=0.0.0.0:8080  # the dashboard (port http of service.yaml)
+            - --cycles-dir=/etc/hevsize/cycles  # the ConfigMap hevsize-cycles, when it exists
             - --log-format=json
+            # Tokens are on: the Secret hevsize-credentials must exist
+            # (secret.example.yaml; deploy/make_credentials.sh makes the files).
+            - --tokens=/etc/hevsize/credentials/tokens
             # Scale-out (docs/design/scale-out.md): cache misses go to the evaluator
             # replicas of evaluator.yaml (round_robin over the headless
             # Service's pods, health-checked; local fallback when none answers).
             # Remove these two lines to evaluate on this pod only.
             - --evaluators=dns:///hevsize-evaluators.$(POD_NAMESPACE).svc.cluster.local:50052
             - --evaluator-concurrency=32  # the evaluators' --workers in total at maxReplicas
-            # TLS and tokens (optional): create the Secret (secret.example.yaml)
-            # and uncomment the flags whose files it holds.
+            - --evaluator-token-file=/etc/hevsize/credentials/evaluator.token
+            # TLS (optional): add the files to the Secret (secret.example.yaml)
+            # and uncomment the flags.
             # - --tls-cert=/etc/hevsize/credentials/tls.crt
             # - --tls-key=/etc/hevsize/credentials/tls.key
             # - --tls-client-ca=/etc/hevsize/credentials/ca.crt
-            # - --tokens=/etc/hevsize/credentials/tokens
           env:
             - name: POD_NAMESPACE  # for --evaluators
               valueFrom:
@@ -61,6 +66,9 @@ spec:
               protocol: TCP
             - name: metrics
               containerPort: 9464
+              protocol: TCP
+            - name: http
+              containerPort: 8080
               protocol: TCP
           # Kubernetes' gRPC probes speak plaintext: with TLS on the gRPC
           # port, replace the three `grpc:` actions by `tcpSocket: {port: grpc}`.
@@ -98,14 +106,24 @@ spec:
             - name: credentials
               mountPath: /etc/hevsize/credentials
               readOnly: true
+            - name: cycles
+              mountPath: /etc/hevsize/cycles
+              readOnly: true
             - name: tmp
               mountPath: /tmp
       volumes:
         - name: credentials
           secret:
             secretName: hevsize-credentials
-            optional: true
+            optional: false  # tokens are on: the pod waits for the Secret
             defaultMode: 0440  # owner root, group fsGroup 10001: readable by the server only
+        # Route CSVs served under their file names (--cycles-dir):
+        #   kubectl create configmap hevsize-cycles --from-file=route-a.csv --from-file=route-b.csv
+        # (a ConfigMap holds at most 1 MiB). Absent: only the built-in and uploaded cycles.
+        - name: cycles
+          configMap:
+            name: hevsize-cycles
+            optional: true
         - name: tmp
           emptyDir:
             medium: Memory

@@ -4,23 +4,27 @@
 #include <sys/stat.h>
 
 #include <exception>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
 #include <vector>
 
+#include <prometheus/client_metric.h>
 #include <prometheus/collectable.h>
 #include <prometheus/counter.h>
 #include <prometheus/exposer.h>
 #include <prometheus/family.h>
 #include <prometheus/gauge.h>
 #include <prometheus/histogram.h>
+#include <prometheus/metric_family.h>
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
 
 #include "absl/base/thread_annotations.h"
 #include "engine/common/version.h"
 #include "server/common/mutex.h"
+#include "server/observability/process_metrics.h"
 
 namespace hevsize::server {
 namespace {
@@ -69,6 +73,40 @@ double FileBytes(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 ? static_cast<double>(st.st_size) : 0.0;
 }
 
+prometheus::MetricFamily OneValue(const char* name, const char* help, prometheus::MetricType type, double value) {
+  prometheus::ClientMetric m;
+  if (type == prometheus::MetricType::Counter) {
+    m.counter.value = value;
+  } else {
+    m.gauge.value = value;
+  }
+  return prometheus::MetricFamily{name, help, type, {m}};
+}
+
+// The process_* families (server/observability/process_metrics.h), left
+// out where /proc cannot be read.
+void AppendProcessFamilies(std::vector<prometheus::MetricFamily>* out) {
+  const std::optional<ProcessSample> s = ReadProcessSample();
+  if (!s) return;
+  using prometheus::MetricType;
+  out->push_back(OneValue("process_cpu_seconds_total", "Total user and system CPU time spent in seconds",
+                          MetricType::Counter, s->cpu_seconds));
+  out->push_back(OneValue("process_resident_memory_bytes", "Resident memory size in bytes", MetricType::Gauge,
+                          s->resident_bytes));
+  out->push_back(OneValue("process_virtual_memory_bytes", "Virtual memory size in bytes", MetricType::Gauge,
+                          s->virtual_bytes));
+  out->push_back(OneValue("process_start_time_seconds", "Start time of the process since the Unix epoch in seconds",
+                          MetricType::Gauge, s->start_time_seconds));
+  out->push_back(OneValue("process_threads", "Threads of the process", MetricType::Gauge, s->threads));
+  if (s->open_fds) {
+    out->push_back(OneValue("process_open_fds", "Number of open file descriptors", MetricType::Gauge, *s->open_fds));
+  }
+  if (s->max_fds) {
+    out->push_back(
+        OneValue("process_max_fds", "Maximum number of open file descriptors", MetricType::Gauge, *s->max_fds));
+  }
+}
+
 }  // namespace
 
 struct ServerMetrics::Impl {
@@ -78,7 +116,9 @@ struct ServerMetrics::Impl {
     explicit Scrape(Impl* impl) : impl_(impl) {}
     std::vector<prometheus::MetricFamily> Collect() const override {
       impl_->Refresh();
-      return impl_->registry->Collect();
+      std::vector<prometheus::MetricFamily> families = impl_->registry->Collect();
+      AppendProcessFamilies(&families);
+      return families;
     }
 
    private:

@@ -23,6 +23,11 @@
 //   hevsize_store_commit_batch_size                    histogram: writes in one committed batch
 //   hevsize_store_commit_failures_total                counter: write batches rolled back
 //   hevsize_database_size_bytes{file}                  gauge: file = db (the SQLite file) | wal (its -wal)
+// The process's own (server/observability/process_metrics.h, the names of the
+// Prometheus client libraries; both roles): process_cpu_seconds_total,
+// process_resident_memory_bytes, process_virtual_memory_bytes,
+// process_open_fds, process_max_fds, process_start_time_seconds,
+// process_threads.
 // Scale-out (docs/design/scale-out.md), on a coordinator (--evaluators):
 //   hevsize_remote_evaluations_total{outcome}          counter: cache misses sent to the evaluators;
 //       outcome = remote (an evaluator computed it) | fallback (no evaluator answered: computed

@@ -115,6 +115,11 @@ TEST(ServerMetricsTest, CommitsAndTheScrapeTimeGaugesAreExposed) {
   EXPECT_THAT(t, HasSubstr(R"(hevsize_studies{state="QUEUED"} 0)"));
   EXPECT_EQ(MetricSample(t, R"(hevsize_database_size_bytes{file="db"})"), 1000);
   EXPECT_THAT(t, HasSubstr(R"(hevsize_database_size_bytes{file="wal"} 0)"));
+  // The process's own figures (process_metrics_test checks their values).
+  EXPECT_THAT(t, HasSubstr("# TYPE process_cpu_seconds_total counter"));
+  EXPECT_GT(MetricSample(t, "process_resident_memory_bytes"), 0);
+  EXPECT_GT(MetricSample(t, "process_open_fds"), 2);
+  EXPECT_GT(MetricSample(t, "process_start_time_seconds"), 1.7e9);  // after November 2023
 }
 
 TEST(ServerMetricsTest, ListenRejectsAnAddressWithoutAPortAndServesOnAFreePort) {
