@@ -167,9 +167,23 @@ void StudyEventFeed::Stream::Run(const std::function<bool(std::string_view)>& wr
       if (!write(batch)) return;
       continue;
     }
-    if (IsFinished((*row)->state) && after_ >= (*row)->last_sequence) {
+    int end_state = (*row)->state;
+    bool ended = IsFinished(end_state) && after_ >= (*row)->last_sequence;
+    // Ended FAILED while its store was gone (StudyManager::UnstoredEndOf):
+    // the final event and state are in memory only, as WatchStudy sends them.
+    if (!IsFinished(end_state)) {
+      if (auto end = feed_->manager_->UnstoredEndOf(id_)) {
+        if (after_ < end->finished.sequence) {
+          if (EventText(end->finished, &text).ok() && !write(text)) return;
+          after_ = end->finished.sequence;
+        }
+        end_state = end->row.state;
+        ended = true;
+      }
+    }
+    if (ended) {
       write("event: end\ndata: {\"state\": \"" +
-            hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>((*row)->state)) +
+            hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(end_state)) +
             "\", \"lastSequence\": \"" + std::to_string(after_) + "\"}\n\n");
       return;
     }

@@ -7,6 +7,9 @@
 // shared watch limits.
 #include "server/http/http_events.h"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <string>
 #include <thread>
 
@@ -221,6 +224,36 @@ TEST_F(DashboardEventsTest, StreamsAreBoundedByTheirLimitAndTheWatchLimits) {
   // open stream ends with the connection.
   server_->Kill();
   holder.join();
+}
+
+// A study that ends FAILED because its database file was deleted ends in
+// memory only (StudyManager::UnstoredEndOf): its stream still gets the
+// final TYPE_FINISHED event and an end of state FAILED, as WatchStudy does.
+TEST_F(DashboardEventsTest, AStudyEndedByItsDatabasesLossEndsItsStreamFailed) {
+  Start({"--workers", "1"});
+  const std::string id = Submit(LongSpec());
+  std::atomic<bool> opened{false};
+  SseResult live;
+  std::thread reader([&] {
+    live = ReadSse(server_->http_port(), "/api/v1/studies/" + id + "/events", {}, [&](const SseResult& r) {
+      if (!r.events.empty()) opened = true;  // the stream is open and has sent its first event
+      return false;
+    });
+  });
+  for (int i = 0; i < 600 && !opened.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(opened.load());
+  ASSERT_EQ(::unlink(server_->db_path().c_str()), 0);
+  reader.join();  // ends by itself: no cancel, no kill
+  ASSERT_EQ(live.status, 200) << live.error_body;
+  ASSERT_TRUE(live.ended);
+  EXPECT_EQ(live.events.back().event, "end");
+  EXPECT_THAT(live.events.back().data, HasSubstr("\"state\": \"STUDY_STATE_FAILED\""));
+  const std::vector<v1::StudyEvent> sse = Parse(live);
+  ASSERT_FALSE(sse.empty());
+  EXPECT_EQ(sse.back().type(), v1::StudyEvent::TYPE_FINISHED);
+  EXPECT_EQ(sse.back().state(), v1::STUDY_STATE_FAILED);
+  EXPECT_THAT(sse.back().message(), HasSubstr("was deleted while open"));
+  server_->Kill();
 }
 
 }  // namespace
