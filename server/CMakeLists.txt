@@ -83,7 +83,7 @@ add_custom_command(
   DEPENDS ${_hevsize_dashboard_paths} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
   COMMENT "Embedding the dashboard page (server/http/dashboard/)")
 add_library(hevsize_http STATIC
-  http/http_api.cc http/http_events.cc http/http_figures.cc http/http_server.cc ${HEVSIZE_DASHBOARD_ASSETS_CC})
+  http/http_api.cc http/http_events.cc http/http_figures.cc http/http_gate.cc http/http_server.cc ${HEVSIZE_DASHBOARD_ASSETS_CC})
 target_link_libraries(hevsize_http PUBLIC hevsize_rpc hevsize_figures PRIVATE PkgConfig::CPPHTTPLIB)
 
 # app/: the composition root: the server's flags, the coordinator and

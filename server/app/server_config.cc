@@ -96,6 +96,25 @@ std::unique_ptr<CLI::App> MakeServerApp(ServerConfig* c, std::string* role) {
   app->add_option("--http-threads", c->http.threads, "Dashboard threads for requests other than event streams")
       ->capture_default_str()
       ->check(hevsize::cli::IntRange(2, 256));
+  app->add_option("--http-header-timeout-s", c->http.limits.header_timeout_s,
+                 "A dashboard connection must complete its request line and headers this long after it is "
+                 "accepted (or after its previous response) [s]; then 408 and closed")
+      ->capture_default_str()
+      ->check(hevsize::cli::IntRange(1, 3600));
+  app->add_option("--http-idle-timeout-s", c->http.limits.idle_timeout_s,
+                 "A keep-alive dashboard connection without a new request is closed after this long [s]")
+      ->capture_default_str()
+      ->check(hevsize::cli::IntRange(1, 3600));
+  app->add_option("--http-max-connections", c->http.limits.max_connections,
+                 "Dashboard connections open at once; beyond it the oldest one still sending its headers is "
+                 "evicted, or the new one answered 503 when none is")
+      ->capture_default_str()
+      ->check(hevsize::cli::IntRange(2, 65536));
+  app->add_option("--http-max-unauthenticated", c->http.limits.max_unauthenticated,
+                 "Dashboard connections still sending their headers that have not yet sent a complete, authorized "
+                 "request; beyond it the oldest such connection is evicted (503); at most --http-max-connections")
+      ->capture_default_str()
+      ->check(hevsize::cli::IntRange(1, 65536));
   app->add_option("--http-heartbeat-ms", c->http_events.heartbeat_ms,
                  "An event stream sends a heartbeat comment after this long without an event [ms]")
       ->capture_default_str()
@@ -154,7 +173,8 @@ constexpr const char* kServerOnlyFlags[] = {
     "--db", "--evaluators", "--cycles-dir", "--concurrent-studies", "--queue-size", "--evaluator-concurrency",
     "--evaluator-deadline-s", "--evaluator-tls-ca", "--evaluator-tls-cert", "--evaluator-tls-key",
     "--evaluator-token-file", "--http-listen", "--http-port-file", "--http-max-event-streams", "--http-threads",
-    "--http-heartbeat-ms"};
+    "--http-heartbeat-ms", "--http-header-timeout-s", "--http-idle-timeout-s", "--http-max-connections",
+    "--http-max-unauthenticated"};
 constexpr const char* kEvaluatorLinkFlags[] = {"--evaluator-tls-ca", "--evaluator-tls-cert", "--evaluator-tls-key",
                                                "--evaluator-token-file"};
 
@@ -205,6 +225,7 @@ std::string DefaultDbPath() {
 Status ValidateServerConfig(ServerConfig* c) {
   if (Status s = RoleFlagsError(*c); !s.ok()) return s;
   if (Status s = ValidateTlsServerFiles(c->tls); !s.ok()) return s;
+  if (Status s = CheckHttpLimits(c->http.limits); !s.ok()) return s;
   c->tokens = nullptr;
   if (!c->tokens_file.empty()) {
     auto loaded = TokenTable::Load(c->tokens_file);  // its errors never name the path

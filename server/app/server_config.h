@@ -11,7 +11,10 @@
 //                  [--metrics-listen HOST:PORT]
 //                  [--http-listen HOST:PORT [--http-port-file FILE]
 //                   [--http-max-event-streams N] [--http-threads N]
-//                   [--http-heartbeat-ms MS]]   the dashboard (server/http/http_server.h)
+//                   [--http-heartbeat-ms MS] [--http-header-timeout-s S]
+//                   [--http-idle-timeout-s S] [--http-max-connections N]
+//                   [--http-max-unauthenticated N]]
+//                                  the dashboard (server/http/http_server.h)
 //                  [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE]
 //                   [--tls-reload-s N]] [--tokens FILE]
 //                  [--evaluators TARGET [--evaluator-concurrency N]
@@ -73,7 +76,7 @@ struct ServerConfig {
   ServiceLimits service_limits;                 // --max-watch-streams[-per-caller]
   TlsServerFiles tls;                           // --tls-cert, --tls-key, --tls-client-ca, --tls-reload-s
   std::string tokens_file;                      // --tokens; empty: every call allowed
-  HttpServerOptions http;                       // --http-listen, --http-threads
+  HttpServerOptions http;                       // --http-listen, --http-threads, the listener's limits
   EventFeedOptions http_events;                 // --http-max-event-streams, --http-heartbeat-ms
   std::string http_port_file;                   // --http-port-file
   int max_connection_age_s = 300;               // --max-connection-age-s [1, 86400] (evaluator role)
@@ -96,7 +99,9 @@ std::string DefaultDbPath();
 
 // Checks what the flags' own ranges cannot: the role's flags (a database flag
 // under --role evaluator, --max-connection-age-s under the server role, an
-// --evaluator-* flag without --evaluators), the TLS files, and loads the
+// --evaluator-* flag without --evaluators), the TLS files, the dashboard's
+// limits (CheckHttpLimits: --http-max-unauthenticated at most
+// --http-max-connections), and loads the
 // token files into `config->tokens` and `config->remote.security.token`.
 // INVALID_ARGUMENT (or the file's error) whose message starts with the flag.
 Status ValidateServerConfig(ServerConfig* config);

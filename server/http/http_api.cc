@@ -51,13 +51,31 @@ constexpr char kMethodPrefix[] = "/hevsize.v1.SizingService/";
 
 }  // namespace
 
-HttpReply ErrorReply(const grpc::Status& status) {
+namespace {
+
+HttpReply JsonError(int http_status, const std::string& name, const std::string& message) {
   HttpReply r;
-  r.status = HttpStatusFor(status.error_code());
+  r.status = http_status;
   r.body = "{\n  \"error\": {\n    \"code\": " + std::to_string(r.status) + ",\n    \"status\": " +
-           JsonQuote(GrpcCodeName(status.error_code())) + ",\n    \"message\": " +
-           JsonQuote(api::DisplayString(status.error_message(), api::kMaxMessageBytes)) + "\n  }\n}\n";
+           JsonQuote(name) + ",\n    \"message\": " +
+           JsonQuote(api::DisplayString(message, api::kMaxMessageBytes)) + "\n  }\n}\n";
   return r;
+}
+
+}  // namespace
+
+HttpReply ErrorReply(const grpc::Status& status) {
+  return JsonError(HttpStatusFor(status.error_code()), GrpcCodeName(status.error_code()), status.error_message());
+}
+
+HttpReply HttpErrorReply(int http_status, const std::string& message) {
+  const char* name = http_status == 405   ? "METHOD_NOT_ALLOWED"
+                     : http_status == 408 ? "REQUEST_TIMEOUT"
+                     : http_status == 413 ? "PAYLOAD_TOO_LARGE"
+                     : http_status == 414 ? "URI_TOO_LONG"
+                     : http_status == 431 ? "REQUEST_HEADER_FIELDS_TOO_LARGE"
+                                          : "BAD_REQUEST";
+  return JsonError(http_status, name, message);
 }
 
 grpc::Status CheckKnownParams(const QueryParams& params, const std::string& known) {

@@ -84,6 +84,13 @@ struct HttpReply {
 // The JSON error reply of a non-OK status (see the file comment).
 HttpReply ErrorReply(const grpc::Status& status);
 
+// The JSON error reply of an HTTP status that no gRPC code maps to, which the
+// listener answers itself (docs/reference/http-api.md#errors): "code" is
+// `http_status` and "status" its reason in capitals, 405 METHOD_NOT_ALLOWED,
+// 408 REQUEST_TIMEOUT, 413 PAYLOAD_TOO_LARGE, 414 URI_TOO_LONG,
+// 431 REQUEST_HEADER_FIELDS_TOO_LARGE (any other: BAD_REQUEST).
+HttpReply HttpErrorReply(int http_status, const std::string& message);
+
 // Query parameters, each name once (a repeated name is INVALID_ARGUMENT in
 // the binding).
 using QueryParams = std::map<std::string, std::string>;

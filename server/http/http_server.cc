@@ -3,9 +3,13 @@
 
 #include <httplib.h>
 
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <utility>
 
 #include "api/display.h"
@@ -74,6 +78,8 @@ struct HttpServer::Impl {
   HttpServerOptions options;
   int pool_threads = 0;
   httplib::Server server;
+  std::unique_ptr<HttpGate> gate;
+  std::string socket_dir;  // the private directory of the internal socket
   std::thread thread;
   bool stopped = false;
 };
@@ -94,14 +100,13 @@ Status HttpServer::Start() {
   httplib::Server& svr = impl->server;
   const int threads = impl->pool_threads;
   svr.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
-  // SO_REUSEADDR (a restart binds again at once) but not cpp-httplib's
-  // default SO_REUSEPORT, with which a second server would share the port.
-  svr.set_socket_options([](socket_t sock) {
-    int yes = 1;
-    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof(yes));
-  });
-  svr.set_payload_max_length(impl->options.max_request_bytes);
-  svr.set_keep_alive_max_count(100);
+  // The internal socket: the gate connects once per request, so its
+  // listen backlog is raised from cpp-httplib's 5 once bound.
+  socket_t listener = INVALID_SOCKET;
+  svr.set_address_family(AF_UNIX);
+  svr.set_socket_options([&listener](socket_t sock) { listener = sock; });
+  svr.set_payload_max_length(impl->options.limits.max_body_bytes);
+  svr.set_keep_alive_max_count(1);
   svr.set_read_timeout(10, 0);
   svr.set_write_timeout(10, 0);
 
@@ -112,7 +117,7 @@ Status HttpServer::Start() {
     if (grpc::Status s = impl->api->Authorize(req.get_header_value("Authorization"), &caller); !s.ok()) {
       return Reply(ErrorReply(s), res);
     }
-    if (caller.empty()) caller = "peer:ipv4:" + req.remote_addr;  // as WatchStudy names a peer
+    if (caller.empty()) caller = "peer:" + req.get_header_value("X-Hevsize-Peer");  // as WatchStudy names a peer
     QueryParams params;
     grpc::Status s = Params(req, &params);
     if (s.ok()) s = CheckKnownParams(params, "after");
@@ -162,18 +167,19 @@ Status HttpServer::Start() {
     res.set_content(std::string(asset->body), std::string(asset->content_type).c_str());
   });
 
+  // cpp-httplib's own answers (an unknown route 404, a malformed request
+  // 400, its size limits 413/414) with a JSON body whose code is the status.
   svr.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
-    const grpc::StatusCode code =
-        res.status == 404 ? grpc::StatusCode::NOT_FOUND
-        : res.status == 405 ? grpc::StatusCode::UNIMPLEMENTED
-        : res.status == 413 || res.status == 414 ? grpc::StatusCode::RESOURCE_EXHAUSTED
-                             : grpc::StatusCode::INVALID_ARGUMENT;
     const int status = res.status;
-    std::string message = status == 404 ? "no endpoint at '" + api::DisplayString(req.path, 128) + "'"
-                                        : "the dashboard only answers GET requests of at most its size limit (HTTP " +
-                                              std::to_string(status) + ")";
-    HttpReply r = ErrorReply(grpc::Status(code, message));
+    const HttpReply r =
+        status == 404 ? ErrorReply(grpc::Status(grpc::StatusCode::NOT_FOUND,
+                                                "no endpoint at '" + api::DisplayString(req.path, 128) + "'"))
+        : status == 400
+            ? ErrorReply(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                      "the dashboard only answers well-formed GET requests (HTTP 400)"))
+            : HttpErrorReply(status, "the dashboard only answers GET requests within its size limits (HTTP " +
+                                         std::to_string(status) + ")");
     res.set_content(r.body, r.content_type.c_str());
     res.status = status;
   });
@@ -196,10 +202,26 @@ Status HttpServer::Start() {
   std::string host = listen.substr(0, colon);
   if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
   const int want = std::atoi(listen.c_str() + colon + 1);
-  const int port = want == 0 ? svr.bind_to_any_port(host) : (svr.bind_to_port(host, want) ? want : -1);
-  if (port <= 0) return Status(StatusCode::kUnavailable, "--http-listen " + listen + ": cannot bind (address in use or not local?)");
-  port_ = port;
+
+  char dir[] = "/tmp/hevsize-http-XXXXXX";  // mode 0700: no other user reaches the server past the gate
+  if (::mkdtemp(dir) == nullptr) {
+    return Status(StatusCode::kUnavailable, "--http-listen " + listen + ": cannot create a private directory in /tmp");
+  }
+  impl->socket_dir = dir;
+  const std::string path = impl->socket_dir + "/http.sock";
+  // (the port is ignored for AF_UNIX, but 0 would ask cpp-httplib for the bound TCP port)
+  if (!svr.bind_to_port(path, 80) || listener == INVALID_SOCKET) {
+    return Status(StatusCode::kUnavailable, "--http-listen " + listen + ": cannot bind the internal socket " + path);
+  }
+  ::listen(listener, SOMAXCONN);
+  svr.set_socket_options([](socket_t) {});  // `listener` is gone after Start
   impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
+  DashboardApi* const api = impl->api;
+  impl->gate = std::make_unique<HttpGate>(impl->options.limits, [api](const std::string& authorization) {
+    return api->Authorize(authorization).ok();
+  });
+  HEVSIZE_RETURN_IF_ERROR(impl->gate->Start(host, want, path));
+  port_ = impl->gate->port();
   return OkStatus();
 }
 
@@ -207,8 +229,13 @@ void HttpServer::Stop() {
   if (!impl_ || impl_->stopped) return;
   impl_->stopped = true;
   impl_->feed->Shutdown();  // open streams return from Run, their threads come free
+  if (impl_->gate) impl_->gate->Stop();
   impl_->server.stop();
   if (impl_->thread.joinable()) impl_->thread.join();
+  if (!impl_->socket_dir.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove_all(impl_->socket_dir, ignored);
+  }
 }
 
 }  // namespace hevsize::server

@@ -11,9 +11,15 @@
 //   GET /api/v1/studies/{id}/events   server-sent events (server/http/http_events.h);
 //                         resumes after the Last-Event-ID header or ?after=N
 //
-// Threads: cpp-httplib runs each connection on a thread of its pool (a
-// keep-alive connection keeps its thread until it closes or idles for 5 s;
-// an event stream keeps its thread while it is open). The pool has
+// Connections: the public socket belongs to the gate (server/http/http_gate.h:
+// one epoll thread, the header timeout, the caps and the size limits of
+// HttpLimits), which hands each complete request to cpp-httplib on an AF_UNIX
+// socket in a private directory (mode 0700, removed by Stop), one request
+// per internal connection (docs/design/dashboard.md#the-gate). The handlers
+// name a client by the gate's X-Hevsize-Peer header.
+//
+// Threads: cpp-httplib runs each request on a thread of its pool (an event
+// stream keeps its thread while it is open). The pool has
 // HttpServerOptions::threads threads plus one per allowed event stream, so
 // that open streams never starve ordinary requests. None of them is a gRPC
 // thread, and the API reads through its own read-only store connections
@@ -31,6 +37,7 @@
 
 #include "engine/common/status.h"
 #include "server/http/http_api.h"
+#include "server/http/http_gate.h"
 #include "server/http/http_events.h"
 
 namespace hevsize::server {
@@ -40,8 +47,9 @@ struct HttpServerOptions {
   std::string listen;
   // Threads for requests other than event streams, [2, 256]; default 8.
   int threads = 8;
-  // Largest request line and headers the server reads [bytes]; default 64 KiB.
-  std::size_t max_request_bytes = 64 * 1024;
+  // The listener's timeouts, caps and size limits (--http-header-timeout-s,
+  // --http-idle-timeout-s, --http-max-connections, --http-max-unauthenticated).
+  HttpLimits limits;
 };
 
 // OK for "HOST:PORT" with a port in [0, 65535]; INVALID_ARGUMENT naming the
