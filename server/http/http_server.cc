@@ -215,13 +215,16 @@ Status HttpServer::Start() {
   }
   ::listen(listener, SOMAXCONN);
   svr.set_socket_options([](socket_t) {});  // `listener` is gone after Start
-  impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
   DashboardApi* const api = impl->api;
   impl->gate = std::make_unique<HttpGate>(impl->options.limits, [api](const std::string& authorization) {
     return api->Authorize(authorization).ok();
   });
   HEVSIZE_RETURN_IF_ERROR(impl->gate->Start(host, want, path));
   port_ = impl->gate->port();
+  // cpp-httplib's stop() does nothing before its loop runs: wait for it, so
+  // that a Stop right after Start cannot leave the loop running.
+  impl->thread = std::thread([impl] { impl->server.listen_after_bind(); });
+  for (int ms = 0; !svr.is_running() && ms < 5000; ++ms) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   return OkStatus();
 }
 

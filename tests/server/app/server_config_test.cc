@@ -41,6 +41,10 @@ TEST(ServerConfigTest, NoFlagsGiveTheDocumentedDefaults) {
   EXPECT_EQ(c.db, DefaultDbPath());
   EXPECT_TRUE(c.given.empty());
   EXPECT_EQ(c.tokens, nullptr);
+  EXPECT_EQ(c.http.limits.header_timeout_s, 10);
+  EXPECT_EQ(c.http.limits.idle_timeout_s, 5);
+  EXPECT_EQ(c.http.limits.max_connections, 256);
+  EXPECT_EQ(c.http.limits.max_unauthenticated, 64);
 }
 
 TEST(ServerConfigTest, WorkersDefaultIsAtLeastOne) {
@@ -97,6 +101,10 @@ TEST(ServerConfigTest, BadValuesExitTwoNamingTheFlag) {
       {{"--role", "worker"}, "--role"},
       {{"--metrics-listen", "nohostport"}, "--metrics-listen"},
       {{"--no-such-flag"}, "--no-such-flag"},
+      {{"--http-header-timeout-s", "0"}, "--http-header-timeout-s"},
+      {{"--http-max-connections", "1"}, "--http-max-connections"},
+      // At most --http-max-connections (the check of the two together).
+      {{"--http-max-connections", "50", "--http-max-unauthenticated", "51"}, "--http-max-unauthenticated = 51"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args.front());

@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -58,11 +59,12 @@ void Send(int fd, const std::string& text) {
   }
 }
 
-// What arrives on `fd` until the server closes it or `timeout_s` passes.
-std::string ReadUntilClosed(int fd, double timeout_s) {
+// What arrives on `fd` until `done` (of what arrived) holds, the server
+// closes it, or `timeout_s` passes.
+std::string ReadUntil(int fd, double timeout_s, const std::function<bool(const std::string&)>& done) {
   std::string out;
   const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
-  while (Clock::now() < end) {
+  while (Clock::now() < end && !done(out)) {
     pollfd p{fd, POLLIN, 0};
     if (::poll(&p, 1, 50) <= 0) continue;
     char buf[4096];
@@ -73,24 +75,17 @@ std::string ReadUntilClosed(int fd, double timeout_s) {
   return out;
 }
 
-// Reads one response whose head and Content-Length body have arrived.
+std::string ReadUntilClosed(int fd, double timeout_s) {
+  return ReadUntil(fd, timeout_s, [](const std::string&) { return false; });
+}
+
+// One response whose head and Content-Length body have arrived.
 std::string ReadResponse(int fd) {
-  std::string out;
-  const auto end = Clock::now() + std::chrono::seconds(10);
-  while (Clock::now() < end) {
-    const std::size_t head = out.find("\r\n\r\n");
-    if (head != std::string::npos) {
-      const std::size_t cl = out.find("Content-Length: ");
-      if (cl != std::string::npos && out.size() >= head + 4 + std::stoul(out.substr(cl + 16))) return out;
-    }
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 50) <= 0) continue;
-    char buf[4096];
-    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n <= 0) break;
-    out.append(buf, static_cast<std::size_t>(n));
-  }
-  return out;
+  return ReadUntil(fd, 10, [](const std::string& out) {
+    const std::size_t head = out.find("\r\n\r\n"), cl = out.find("Content-Length: ");
+    return head != std::string::npos && cl != std::string::npos &&
+           out.size() >= head + 4 + std::stoul(out.substr(cl + 16));
+  });
 }
 
 TEST(CheckHttpLimits, NamesTheFlagAndTheRange) {
