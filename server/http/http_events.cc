@@ -167,7 +167,7 @@ void StudyEventFeed::Stream::Run(const std::function<bool(std::string_view)>& wr
       if (!write(batch)) return;
       continue;
     }
-    int end_state = (*row)->state;
+    StoredStudyState end_state = (*row)->state;
     bool ended = IsFinished(end_state) && after_ >= (*row)->last_sequence;
     // Ended FAILED while its store was gone (StudyManager::UnstoredEndOf):
     // the final event and state are in memory only, as WatchStudy sends them.

@@ -410,7 +410,11 @@ TEST(CrashReplay, SigkillAtRandomPointsReplaysToTheIdenticalResult) {
     std::mt19937 rng(seed);
     const std::string dir = MakeTempDir();
     const std::string compute_log = dir + "/computed.log";
-    ServerProcess server(dir, {"--workers", "2"}, {"HEVSIZE_COMPUTE_LOG=" + compute_log});
+    // Each SIGKILL is an unclean stop like a crash: with the default
+    // --max-study-restarts 2 the third start would fail the study
+    // (CrashLoop tests that); here the replay itself is under test.
+    ServerProcess server(dir, {"--workers", "2", "--max-study-restarts", "1000"},
+                         {"HEVSIZE_COMPUTE_LOG=" + compute_log});
     ASSERT_TRUE(server.Start()) << server.log();
     ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
     v1::Study study;
