@@ -60,7 +60,8 @@ target_link_libraries(hevsize_study PUBLIC hevsize_evaluation)
 # stored results, the statuses its handlers share and the RPC logging
 # interceptor.
 add_library(hevsize_rpc STATIC
-  rpc/sizing_service.cc rpc/watch_reactor.cc rpc/stored_results.cc rpc/rpc_status.cc rpc/rpc_logging.cc)
+  rpc/sizing_service.cc rpc/watch_reactor.cc rpc/stored_results.cc rpc/rpc_status.cc rpc/rpc_logging.cc
+  rpc/malformed_request.cc)
 target_compile_definitions(hevsize_rpc PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(hevsize_rpc PUBLIC hevsize_study hevsize_security)
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/common/log.h"
+#include "server/rpc/malformed_request.h"
 #include "server/rpc/rpc_logging.h"
 
 namespace hevsize::server {
@@ -46,6 +47,8 @@ StatusOr<std::unique_ptr<grpc::Server>> StartGrpcServer(const std::string& liste
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   if (configure) configure(builder);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  // First: the logging interceptor then logs the status it rewrites.
+  interceptors.push_back(MakeMalformedRequestInterceptorFactory());
   interceptors.push_back(MakeRpcLoggingInterceptorFactory(metrics));
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
