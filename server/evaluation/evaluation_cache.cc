@@ -273,7 +273,11 @@ void EvaluationCache::ComputeMiss(std::shared_ptr<Miss> miss) {
     ++computed_;
     if (remotely) ++computed_remotely_;
     if (metrics_ != nullptr) metrics_->RecordEvaluation(true, o.status, o.compute_s);
-    const Status s = store_->PutEvaluation(OutcomeToStored(miss->key, miss->ctx->fingerprint, miss->design, o));
+    // The row references its model: a model that could not be stored (a
+    // full disk, say) is the error to report, not the foreign key failure
+    // (NOT_FOUND) that the row's insert would then give.
+    Status s = EnsureModel(*miss->ctx);
+    if (s.ok()) s = store_->PutEvaluation(OutcomeToStored(miss->key, miss->ctx->fingerprint, miss->design, o));
     if (s.ok()) {
       LogComputation(miss->key);  // only finished, stored evaluations
     } else {

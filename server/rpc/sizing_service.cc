@@ -140,7 +140,13 @@ bool IsStoreMessage(const std::string& m) {
          m.find("sqlite") != std::string::npos || m.find("SQLite") != std::string::npos;
 }
 
-const char* StoreSentence(grpc::StatusCode code) {
+// The client's sentence for a store error with `code`; a full disk names
+// its disk (DiskFullSentence of the store's `message`).
+std::string StoreSentence(grpc::StatusCode code, const std::string& message) {
+  if (code == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+    const std::string disk = DiskFullSentence(Status(StatusCode::kResourceExhausted, message));
+    if (!disk.empty()) return "the server's storage is full: " + disk + "; nothing was stored; free space on it, then retry";
+  }
   switch (code) {
     case grpc::StatusCode::RESOURCE_EXHAUSTED:
       return "the server's storage is full; nothing was stored (retry after an operator frees space)";
@@ -176,8 +182,7 @@ grpc::Status ClientMessage(const char* method, const grpc::Status& status) {
   if (IsStoreMessage(m)) {
     kLog.Error("store error (the client got a plain message)",
                {{"method", method}, {"code", StatusCodeName(static_cast<StatusCode>(status.error_code()))}, {"error", m}});
-    return grpc::Status(status.error_code(), std::string(StoreSentence(status.error_code())) +
-                                                 " (details in the server log)");
+    return grpc::Status(status.error_code(), StoreSentence(status.error_code(), m) + " (details in the server log)");
   }
   if (m.size() <= api::kMaxMessageBytes && api::IsPrintableText(m)) return status;
   return grpc::Status(status.error_code(), api::DisplayString(m, api::kMaxMessageBytes));
@@ -422,7 +427,8 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
   if (!store_errors[0].ok()) {
     // The result is right but not cached: say so (plain words; the store's
     // message is in the log).
-    resp->set_storage_error(std::string(StoreSentence(static_cast<grpc::StatusCode>(store_errors[0].code()))) +
+    resp->set_storage_error(StoreSentence(static_cast<grpc::StatusCode>(store_errors[0].code()),
+                                          store_errors[0].message()) +
                             " (" + StatusCodeName(store_errors[0].code()) + "): this evaluation was not stored");
   }
   const StoredEvaluation row = OutcomeToStored(keys[0], ctx->fingerprint, *design, o);

@@ -273,7 +273,11 @@ Status Store::Impl::OpenWriter(bool existed) {
     if (!check.ok()) return Status(StatusCode::kDataLoss, "quick_check failed: " + check.status().message());
     if (!problems.empty()) return DataLossError("quick_check failed: " + absl::StrJoin(problems, "; "));
   }
-  return MigrateSchema(c, options.legacy_upgrade);  // forward-only, in one transaction
+  HEVSIZE_RETURN_IF_ERROR(MigrateSchema(c, options.legacy_upgrade));  // forward-only, in one transaction
+  if (options.max_page_count > 0) {
+    HEVSIZE_RETURN_IF_ERROR(c.Execute(absl::StrCat("PRAGMA max_page_count = ", options.max_page_count)));
+  }
+  return OkStatus();
 }
 
 Status Store::Impl::OpenReaders() {
@@ -346,6 +350,10 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Stor
   if (options.max_batch < 1 || options.max_batch > 100000) {
     return InvalidArgumentError(
         absl::StrCat("StoreOptions::max_batch = ", options.max_batch, " is outside [1, 100000]"));
+  }
+  if (options.max_page_count < 0) {
+    return InvalidArgumentError(absl::StrCat("StoreOptions::max_page_count = ", options.max_page_count,
+                                             " is negative (0: no limit but the disk's)"));
   }
   if (options.busy_timeout_ms < 0) {
     return InvalidArgumentError(
@@ -821,6 +829,16 @@ Status Store::PutCycle(const StoredCycle& cycle) {
     BindRow(insert, cycle, NowUnixMs());
     return insert.Run();
   });
+}
+
+std::string DiskFullSentence(const Status& status) {
+  if (status.code() != StatusCode::kResourceExhausted) return "";
+  const std::string& m = status.message();
+  const std::size_t begin = m.find(sql::kDiskFullPrefix);
+  if (begin == std::string::npos) return "";
+  const std::size_t end = m.find(sql::kDiskFullSuffix, begin);
+  if (end == std::string::npos) return "";
+  return m.substr(begin, end + std::string_view(sql::kDiskFullSuffix).size() - begin);
 }
 
 }  // namespace hevsize::server

@@ -261,11 +261,27 @@ struct StoreOptions {
   int read_connections = 4;      // [1, 64]
   int max_batch = 256;           // writes per transaction, [1, 100000]
   int busy_timeout_ms = 5000;
+  // > 0: the database may grow to at most this many pages (PRAGMA
+  // max_page_count on the writer, set after the schema's migration; a value
+  // below the file's size then is that size); a write beyond it fails as on
+  // a full disk (RESOURCE_EXHAUSTED, see DiskFullSentence). 0 (the default):
+  // SQLite's own limit, i.e. the disk's free space. The tests use it to make
+  // a full disk deterministic.
+  std::int64_t max_page_count = 0;
   LegacyRowUpgrade legacy_upgrade;  // default: none (legacy rows stay JSON)
   // Called on the writer thread after each write batch (WriteQueue::
   // CommitObserver: seconds, writes, committed); default: none. Metrics.
   std::function<void(double seconds, std::size_t writes, bool committed)> on_commit;
 };
+
+// The sentence of a store error that a full disk caused, naming the disk by
+// the database path: "the disk holding /var/lib/hevsize/db.sqlite is full
+// (SQLITE_FULL)"; "" for any other status. Such an error is
+// RESOURCE_EXHAUSTED and its message holds this sentence after the
+// operation's name (server/store/sql/connection.h); the service passes the
+// sentence on to clients (the rest of the message is for the log). See
+// docs/reference/errors.md and docs/operations/troubleshooting.md.
+std::string DiskFullSentence(const Status& status);
 
 class Store {
  public:

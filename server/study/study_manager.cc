@@ -333,7 +333,9 @@ void StudyManager::RunOne(const std::string& id) {
   if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) {
     // The store's message (internal names, SQLite codes) goes to the log only.
     log::Logger("studies").Error("storing the study's model failed", {{"study", id}, {"error", s.ToString()}});
+    const std::string disk = DiskFullSentence(s);
     return MarkFailed(**row, std::string("cannot store the model (") + StatusCodeName(s.code()) +
+                                 (disk.empty() ? "" : ": " + disk + "; free space on it, then resubmit") +
                                  "; details in the server log)");
   }
   std::vector<engine::DriveCycle> cycles;
@@ -361,9 +363,11 @@ void StudyManager::RunOne(const std::string& id) {
       return false;
     }
     const bool transient = s.code() == StatusCode::kResourceExhausted || s.code() == StatusCode::kUnavailable;
-    const std::string reason = s.code() == StatusCode::kResourceExhausted ? "the server's storage is full"
-                               : transient                                 ? "the server's store is unavailable"
-                                                                           : "the server's store cannot be written";
+    const std::string disk = DiskFullSentence(s);
+    const std::string reason = s.code() == StatusCode::kResourceExhausted
+                                   ? "the server's storage is full" + (disk.empty() ? "" : ": " + disk + ", free space on it")
+                               : transient ? "the server's store is unavailable"
+                                           : "the server's store cannot be written";
     MutexLock lock(&mu_);
     const bool first = storage_problems_.count(id) == 0;
     if (!transient || stopping_ || token->cancelled()) {

@@ -1208,9 +1208,22 @@ TEST(StorageFaults, DiskFullMidStudyPausesVisiblyAndResumes) {
     // SubmitStudy: RESOURCE_EXHAUSTED (not UNAVAILABLE), no store internals.
     v1::Study other;
     const grpc::Status full = SubmitStudy(server.stub(), SmallSpec(), "while-full", &other);
-    EXPECT_THAT(full, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED, HasSubstr("storage is full")));
-    EXPECT_THAT(full.error_message(), Not(HasSubstr("sqlite")));
+    const std::string disk_full = "the disk holding " + disk.dir + "/db.sqlite is full (SQLITE_FULL)";
+    EXPECT_THAT(full, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED, HasSubstr("storage is full: " + disk_full)));
+    EXPECT_THAT(full.error_message(), HasSubstr("free space on it, then retry"));
+    EXPECT_THAT(full.error_message(), Not(HasSubstr("[sqlite code")));
     EXPECT_THAT(full.error_message(), Not(HasSubstr("Store::")));
+    // The paused study names the disk too.
+    EXPECT_TRUE(StudyMessageHas(server.stub(), study.id(), disk_full)) << GetStudy(server.stub(), study.id())->message();
+    // PutCycle of a new cycle: the same.
+    {
+      v1::PutCycleRequest put;
+      put.set_name("while-full");
+      put.set_csv(ShortCycleCsv() + "\n");
+      v1::Cycle cycle;
+      const grpc::Status s = server.stub()->PutCycle(Deadline().get(), put, &cycle);
+      EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED, HasSubstr(disk_full)));
+    }
     // A fresh evaluation: right figures, and it says it was not stored.
     v1::EvaluateDesignRequest eval;
     *eval.mutable_design() = BaselineDesignProto();
@@ -1220,6 +1233,16 @@ TEST(StorageFaults, DiskFullMidStudyPausesVisiblyAndResumes) {
     ASSERT_THAT(server.stub()->EvaluateDesign(Deadline(60).get(), eval, &resp), IsOk());
     EXPECT_EQ(resp.status(), v1::EVALUATION_STATUS_OPTIMAL);
     EXPECT_THAT(resp.storage_error(), HasSubstr("this evaluation was not stored"));
+    EXPECT_THAT(resp.storage_error(), HasSubstr(disk_full));
+    // Finding: a model not stored yet (other DP settings) said "the record
+    // does not exist (NOT_FOUND)". Now the full disk, as above.
+    eval.mutable_dp()->set_torque_controls(9);
+    v1::DesignEvaluation fresh;
+    ASSERT_THAT(server.stub()->EvaluateDesign(Deadline(60).get(), eval, &fresh), IsOk());
+    EXPECT_EQ(fresh.status(), v1::EVALUATION_STATUS_OPTIMAL);
+    EXPECT_THAT(fresh.storage_error(), HasSubstr(disk_full));
+    EXPECT_THAT(fresh.storage_error(), HasSubstr("(RESOURCE_EXHAUSTED): this evaluation was not stored"));
+    EXPECT_THAT(fresh.storage_error(), Not(HasSubstr("NOT_FOUND")));
     // Space returns: the study resumes and finishes.
     ASSERT_EQ(::unlink(filler.c_str()), 0);
     const v1::Study f = WaitFinished(server.stub(), study.id(), 120);

@@ -96,7 +96,15 @@ bool Connection::autocommit() const { return sqlite3_get_autocommit(db_) != 0; }
 Status Connection::Error(int rc, std::string_view sql) const {
   const char* specific = sqlite3_errmsg(db_);
   const char* generic = sqlite3_errstr(rc);
-  std::string message = absl::StrCat(operation_, ": ", specific);
+  std::string message = absl::StrCat(operation_, ": ");
+  // A full disk names the file's disk and the fix first: the rest of the
+  // message is for the log (DiskFullSentence in server/store/store.h finds it).
+  if ((rc & 0xff) == SQLITE_FULL) {
+    const char* file = sqlite3_db_filename(db_, "main");
+    absl::StrAppend(&message, kDiskFullPrefix, file != nullptr && *file != '\0' ? file : "the database",
+                    kDiskFullSuffix, "; ");
+  }
+  absl::StrAppend(&message, specific);
   if (std::strcmp(specific, generic) != 0) absl::StrAppend(&message, " (", generic, ")");
   absl::StrAppend(&message, " [sqlite code ", rc, "]");
   if (!sql.empty()) absl::StrAppend(&message, " in `", Abbreviate(sql), "`");

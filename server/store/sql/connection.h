@@ -11,8 +11,10 @@
 //   HEVSIZE_RETURN_IF_ERROR(c->Execute("BEGIN IMMEDIATE"));
 //
 // Errors. One meaning per code (status.h): damaged data is DATA_LOSS; a full
-// disk, an I/O error, lock contention or memory exhaustion is UNAVAILABLE
-// (retry once the condition clears); a file that may not be written is
+// disk (SQLITE_FULL) is RESOURCE_EXHAUSTED, its message starting
+// "<operation>: the disk holding <db path> is full (SQLITE_FULL); ..."; an
+// I/O error, lock contention or memory exhaustion is UNAVAILABLE (retry once
+// the condition clears); a file that may not be written is
 // FAILED_PRECONDITION; a UNIQUE or PRIMARY KEY violation is ALREADY_EXISTS; a
 // foreign key violation is NOT_FOUND; anything else is a bug (INTERNAL).
 // Messages read "<operation>: <sqlite message> [sqlite code N] in `<sql>`".
@@ -48,6 +50,11 @@ struct OpenOptions {
   bool uri = false;
   int busy_timeout_ms = 5000;  // >= 0; how long a statement waits for a lock
 };
+
+// The words around the database path in a full disk's message (see the
+// file comment).
+inline constexpr char kDiskFullPrefix[] = "the disk holding ";
+inline constexpr char kDiskFullSuffix[] = " is full (SQLITE_FULL)";
 
 // The status code for an SQLite (extended) result code; see the file comment.
 StatusCode StatusCodeForSqlite(int extended_result_code);

@@ -118,6 +118,39 @@ TEST(ShortCycleTest, IsAValidCycle) {
   EXPECT_TRUE(s.ok()) << s.ToString();
 }
 
+// Finding: with the disk full, an evaluation of a model not stored yet said
+// "the record does not exist (NOT_FOUND)": the model's row failed
+// (SQLITE_FULL, only logged), then the evaluation's row failed on its
+// foreign key. The store error is now the full disk's. The disk is made full
+// deterministically: max_page_count = 1 keeps the file at its migrated size,
+// and models rows fill the models table until one does not fit, so the
+// context's model (a longer description) cannot be stored while the empty
+// evaluations table would still take a row.
+TEST_F(EvaluationCacheTest, AFullDiskIsReportedAsSuchNotAsAMissingModel) {
+  store_.reset();
+  StoreOptions capped;
+  capped.max_page_count = 1;
+  auto store = Store::Open(dir_ + "/store.db", capped);
+  ASSERT_TRUE(store.ok()) << store.status().ToString();
+  store_ = std::move(store).value();
+  Status filler;
+  for (int i = 0; i < 10000 && filler.ok(); ++i) {
+    filler = store_->PutModel(absl::StrCat("filler-", i, std::string(56, 'f')), "x");
+  }
+  ASSERT_EQ(filler.code(), StatusCode::kResourceExhausted) << filler.ToString();
+
+  const EvaluationContext ctx = ShortContext();
+  EvaluationCache cache(store_.get(), 1);
+  std::vector<Status> store_errors;
+  const std::vector<engine::DpOutcome> out =
+      cache.Evaluate(ctx, {engine::BaselineDesign()}, nullptr, {}, &store_errors);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].status, engine::DpOutcome::Status::kOptimal) << out[0].message;  // computed all the same
+  ASSERT_EQ(store_errors.size(), 1u);
+  EXPECT_EQ(store_errors[0].code(), StatusCode::kResourceExhausted) << store_errors[0].ToString();
+  EXPECT_EQ(DiskFullSentence(store_errors[0]), "the disk holding " + dir_ + "/store.db is full (SQLITE_FULL)");
+}
+
 TEST_F(EvaluationCacheTest, FirstEvaluateComputesSecondAnswersFromTheStore) {
   const EvaluationContext ctx = ShortContext();
   const std::vector<engine::DesignVariables> designs = ThreeDesigns();

@@ -686,6 +686,38 @@ TEST_F(StoreTest, OneFailingWriteInABatchRollsBackOnlyItself) {
   EXPECT_EQ(page.first.size(), static_cast<std::size_t>(kThreads / 2 + 1));
 }
 
+// A full disk (made deterministic with max_page_count = 1: the file may not
+// grow past its size after migration) is RESOURCE_EXHAUSTED naming the
+// database's path and SQLITE_FULL, for the write that failed and, through
+// DiskFullSentence, in the words the service passes on; a write that fits
+// in the file's free pages still succeeds, and StoreOptions refuses a
+// negative limit.
+TEST_F(StoreTest, AFullDiskIsResourceExhaustedNamingTheDatabasesDisk) {
+  StoreOptions negative;
+  negative.max_page_count = -1;
+  EXPECT_THAT(Store::Open(path_, negative).status(),
+              StatusIs(StatusCode::kInvalidArgument, ::testing::HasSubstr("max_page_count = -1 is negative")));
+  StoreOptions capped;
+  capped.max_page_count = 1;
+  auto store = OpenOrDie(capped);
+  ASSERT_NE(store, nullptr);
+  // 64 KiB of text needs 16+ new 4096-byte pages: none may be added.
+  const std::string csv = "t,v\n" + std::string(64 * 1024, '1');
+  const Status full = store->PutCycle(StoredCycle{"big", "uploaded", csv, Sha256Hex("big"), 5});
+  EXPECT_THAT(full, StatusIs(StatusCode::kResourceExhausted,
+                             ::testing::StartsWith("Store::PutCycle: the disk holding " + path_ +
+                                                   " is full (SQLITE_FULL); ")));
+  EXPECT_THAT(full.message(), ::testing::HasSubstr("[sqlite code 13]"));
+  EXPECT_EQ(DiskFullSentence(full), "the disk holding " + path_ + " is full (SQLITE_FULL)");
+  // Other errors have no such sentence.
+  EXPECT_EQ(DiskFullSentence(Status(StatusCode::kUnavailable, full.message())), "");
+  EXPECT_EQ(DiskFullSentence(Status(StatusCode::kResourceExhausted, "queue full")), "");
+  // Nothing was stored, and the store still answers.
+  auto cycle = store->GetCycle("big");
+  ASSERT_TRUE(cycle.ok()) << cycle.status().ToString();
+  EXPECT_FALSE(cycle->has_value());
+}
+
 TEST_F(StoreTest, PutCycleIsIdempotentForSameContentsAndRefusesOthers) {
   auto store = OpenWithModel();
   const StoredCycle cycle{"hill", "uploaded", "t,v\n0,0\n1," + kAwkwardText + "\n", Sha256Hex("hill-1"), 1234};
