@@ -15,7 +15,7 @@ pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 # common/: the clock, the lock annotations (Abseil's, found through gRPC's
 # package config) and SHA-256 (OpenSSL's EVP digest).
-add_library(hevsize_server_common STATIC common/sha256.cc)
+add_library(hevsize_server_common STATIC common/sha256.cc common/memory.cc)
 target_link_libraries(hevsize_server_common
   PUBLIC hevsize_engine Threads::Threads absl::core_headers
   PRIVATE OpenSSL::Crypto absl::strings)

@@ -227,6 +227,11 @@ if(HEVSIZE_BUILD_BENCHMARKS)
   add_executable(server_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/server_benchmark.cc)
   target_link_libraries(server_benchmark PRIVATE hevsize_server_test_support hevsize_rpc)
   add_dependencies(server_benchmark hevsize-server)
+  # The server's RSS idle, after an EvaluateDesign load, with and without the
+  # return of freed memory (docs/benchmarks/memory.md).
+  add_executable(memory_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/memory_benchmark.cc)
+  target_link_libraries(memory_benchmark PRIVATE hevsize_server_test_support)
+  add_dependencies(memory_benchmark hevsize-server)
   # 1000 open WatchStudy streams + 16 evaluating clients: GetStudy / health latency, server threads.
   add_executable(watch_load_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/bench/watch_load_benchmark.cc)
   target_link_libraries(watch_load_benchmark PRIVATE hevsize_server_test_support)
@@ -244,18 +249,36 @@ if(HEVSIZE_BUILD_BENCHMARKS)
 endif()
 
 # ---- fuzz: the conversion seam and the cycle parser ----
-# The seeded random-message driver runs in CTest for a fixed budget (at most
-# 200 000 inputs or 20 s). With clang, -DHEVSIZE_LIBFUZZER=ON also builds the
-# libFuzzer target fuzz_convert_libfuzzer (not run by CTest).
+# The checks (fuzz/fuzz_checks.h) are shared by the seeded random-message
+# driver, which CTest runs for a fixed budget (at most 200 000 inputs or
+# 20 s), and by the coverage-guided libFuzzer targets fuzz_<name>_libfuzzer
+# (clang, -DHEVSIZE_LIBFUZZER=ON), which deploy/test.sh runs over their seed
+# corpora tests/fuzz/corpus/fuzz_<name>/ (docs/design/testing.md).
+add_library(hevsize_fuzz_checks STATIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_checks.cc)
+target_link_libraries(hevsize_fuzz_checks PUBLIC hevsize_api)
 add_executable(fuzz_convert ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/convert_fuzz.cc)
-target_link_libraries(fuzz_convert PRIVATE hevsize_api)
+target_link_libraries(fuzz_convert PRIVATE hevsize_fuzz_checks)
 add_test(NAME fuzz_convert_seeded COMMAND fuzz_convert --seed 20261215 --runs 200000 --max-seconds 20)
 set_tests_properties(fuzz_convert_seeded PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "without a crash")
-option(HEVSIZE_LIBFUZZER "Build the libFuzzer target fuzz_convert_libfuzzer (clang only)" OFF)
-if(HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(fuzz_convert_libfuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/convert_fuzz.cc)
-  target_compile_definitions(fuzz_convert_libfuzzer PRIVATE HEVSIZE_LIBFUZZER)
-  target_compile_options(fuzz_convert_libfuzzer PRIVATE -fsanitize=fuzzer,address)
-  target_link_options(fuzz_convert_libfuzzer PRIVATE -fsanitize=fuzzer,address)
-  target_link_libraries(fuzz_convert_libfuzzer PRIVATE hevsize_api)
-endif()
+# The committed corpus of the proto target is what the generator writes.
+add_test(NAME fuzz_proto_corpus_is_current
+  COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:fuzz_convert>
+          -DCORPUS=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/fuzz_proto_convert
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fuzz_proto_corpus
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/check_proto_corpus.cmake)
+option(HEVSIZE_LIBFUZZER "Build the libFuzzer targets fuzz_*_libfuzzer (clang only)" OFF)
+# hevsize_add_libfuzzer(NAME SOURCE LIBS...): the libFuzzer target
+# fuzz_NAME_libfuzzer (ASan + libFuzzer); its corpus is fuzz/corpus/fuzz_NAME/.
+function(hevsize_add_libfuzzer name source)
+  if(NOT (HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang"))
+    return()
+  endif()
+  set(target fuzz_${name}_libfuzzer)
+  add_executable(${target} ${source})
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(${target} PRIVATE ${ARGN})
+endfunction()
+hevsize_add_libfuzzer(cycle_csv ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/cycle_csv_fuzz.cc hevsize_fuzz_checks)
+hevsize_add_libfuzzer(spec_json ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/spec_json_fuzz.cc hevsize_fuzz_checks)
+hevsize_add_libfuzzer(proto_convert ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/proto_convert_fuzz.cc hevsize_fuzz_checks)

@@ -14,6 +14,7 @@
 #include "engine/common/log.h"
 #include "hevsize/v1/sizing_service.pb.h"
 #include "server/common/clock.h"
+#include "server/common/memory.h"
 #include "server/evaluation/fingerprint.h"
 
 namespace hevsize::server {
@@ -287,10 +288,15 @@ void EvaluationCache::ComputeMiss(std::shared_ptr<Miss> miss) {
   } else if (flight->token->cancelled()) {
     log::Logger("cache").Info("evaluation cancelled: no caller waits for it (not stored)", {{"key", miss->key}});
   }
+  bool idle = false;
   {
     MutexLock lock(&flight_mu_);
     if (auto it = in_flight_.find(miss->key); it != in_flight_.end() && it->second == flight) in_flight_.erase(it);
+    idle = in_flight_.empty();
   }
+  // The last computation in flight: give the DP tables' freed pages back
+  // (server/common/memory.h).
+  if (idle) ReleaseFreedMemory();
   miss->promise->set_value(std::move(o));
 }
 

@@ -12,6 +12,7 @@
 #include "engine/common/cancellation.h"
 #include "engine/common/log.h"
 #include "server/evaluation/fingerprint.h"
+#include "server/common/memory.h"
 #include "server/common/mutex.h"
 #include "server/common/sha256.h"
 
@@ -85,7 +86,10 @@ grpc::Status EvaluatorServiceImpl::EvaluateBatch(grpc::ServerContext* context,
   struct Release {
     std::atomic<std::int64_t>* in_flight;
     int n;
-    ~Release() { in_flight->fetch_sub(n); }
+    // The last batch: give its DP tables' freed pages back (server/common/memory.h).
+    ~Release() {
+      if (in_flight->fetch_sub(n) == n) ReleaseFreedMemory();
+    }
   } release{&in_flight_, n};
 
   StatusOr<api::EvaluationInputs> inputs = api::EvaluationModelFromProto(request->model());

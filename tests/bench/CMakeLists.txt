@@ -1,9 +1,9 @@
 # Google Benchmark targets (tests/bench/*_benchmark.cc). Not part of CTest: run them by hand (docs/benchmarks/index.md).
 file(GLOB HEVSIZE_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cc)
-# server_benchmark.cc and watch_load_benchmark.cc need the integration-test harness: tests/CMakeLists.txt builds it.
+# server_benchmark.cc, watch_load_benchmark.cc, memory_benchmark.cc ... need the integration-test harness: tests/CMakeLists.txt builds it.
 list(REMOVE_ITEM HEVSIZE_BENCHMARKS ${CMAKE_CURRENT_SOURCE_DIR}/server_benchmark.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/watch_load_benchmark.cc ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_benchmark.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/scale_out_benchmark.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/scale_out_benchmark.cc ${CMAKE_CURRENT_SOURCE_DIR}/memory_benchmark.cc)
 foreach(src ${HEVSIZE_BENCHMARKS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

@@ -1,31 +1,23 @@
 // Copyright 2026 The hevsize Authors.
 //
-// Fuzz target over the conversion seam (api/convert.h,
-// api/proto_json.h, api/display.h) and the cycle parser
-// (engine::ParseCycleCsv): no input may crash, throw, or come out "valid"
-// with a value the engine must never see. The first byte of an input picks
-// what the rest is:
-//   0  a serialized EvaluateDesignRequest -> DesignFromProto, DpOptionsFromProto,
-//      CyclesFromProto, ModelFromProto, CostFromProto
-//   1  a serialized SubmitStudyRequest    -> StudySpecFromProto, ModelFromProto
-//   2  cycle CSV text                     -> ParseCycleCsv
-//   3  StudySpec JSON text                -> StudySpecFromJsonText, StudySpecFromProto
-//   any: DisplayString of the bytes is printable text.
-// A broken invariant aborts with a message naming it.
+// The seeded random-message driver of the fuzz checks (tests/fuzz/
+// fuzz_checks.h), any compiler; CTest runs it (fuzz_convert_seeded):
+//   fuzz_convert --seed N --runs N --max-seconds S
+// Each input is one of: a serialized EvaluateDesignRequest, a serialized
+// SubmitStudyRequest, cycle CSV text, StudySpec JSON text, built by
+// reflection (edge values: NaN, +-inf, 1e308, 5e-324, -0, INT_MIN/MAX, long
+// and control-byte strings, unknown enum values, up to 20 repeated
+// elements), random and mutated CSV and JSON, and byte-level mutations of
+// all of them; deterministic for a seed, stops at --runs inputs or
+// --max-seconds, prints the count. The coverage-guided libFuzzer targets
+// (fuzz_*_libfuzzer, clang, -DHEVSIZE_LIBFUZZER=ON) run the same checks.
 //
-// Two drivers share LLVMFuzzerTestOneInput:
-//   - libFuzzer (clang, -DHEVSIZE_LIBFUZZER=ON): fuzz_convert_libfuzzer [corpus] -max_total_time=60
-//   - the seeded random-message driver (any compiler; CTest runs it):
-//       fuzz_convert --seed N --runs N --max-seconds S
-//     It builds random messages by reflection (edge values: NaN, +-inf,
-//     1e308, 5e-324, -0, INT_MIN/MAX, long and control-byte strings, unknown
-//     enum values, up to 20 repeated elements), random and mutated CSV and
-//     JSON, and byte-level mutations of all of them; deterministic for a
-//     seed, stops at --runs inputs or --max-seconds, prints the count.
+//   fuzz_convert --write-proto-corpus DIR
+// writes the serialized requests of the proto target's seed corpus
+// (tests/fuzz/corpus/fuzz_proto_convert/).
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <google/protobuf/reflection.h>
-#include <google/protobuf/stubs/logging.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,126 +26,34 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "api/convert.h"
-#include "api/display.h"
 #include "api/proto_json.h"
-#include "engine/cycle/drive_cycle.h"
-#include "engine/dp/dp_options.h"
 #include "hevsize/v1/sizing_service.pb.h"
+#include "tests/fuzz/fuzz_checks.h"
 
 namespace {
 
 namespace v1 = hevsize::v1;
-using hevsize::api::DisplayString;
-using hevsize::api::IsPrintableText;
 
-// Inputs the seam accepted (the driver prints them: the fuzzing reaches
-// past the first check).
-std::int64_t g_accepted_designs = 0, g_accepted_specs = 0, g_accepted_cycles = 0;
-
-[[noreturn]] void Broken(const char* what) {
-  std::fprintf(stderr, "fuzz_convert: invariant broken: %s\n", what);
-  std::abort();
-}
-#define FUZZ_CHECK(cond) \
-  do {                   \
-    if (!(cond)) Broken(#cond); \
-  } while (false)
-
-void CheckDesign(const v1::DesignVariables& p) {
-  auto d = hevsize::api::DesignFromProto(p, "design");
-  if (!d.ok()) return;
-  ++g_accepted_designs;
-  for (double v : {d->mot_tor, d->mot_spd, d->motorp, d->vdscale, d->sscale, d->bat_num, d->bat_ah, d->i0}) {
-    FUZZ_CHECK(std::isfinite(v));
+// One input: the kind, then its bytes.
+void CheckOne(int kind, std::string_view body) {
+  hevsize::fuzz::CheckDisplay(body);
+  switch (kind) {
+    case 0: hevsize::fuzz::CheckEvaluateDesignRequest(body); break;
+    case 1: hevsize::fuzz::CheckSubmitStudyRequest(body); break;
+    case 2: hevsize::fuzz::CheckCycleCsv(body); break;
+    default: hevsize::fuzz::CheckSpecJson(body); break;
   }
-}
-
-void CheckDp(const v1::DpSettings& p) {
-  auto d = hevsize::api::DpOptionsFromProto(p, "dp");
-  if (d.ok()) FUZZ_CHECK(hevsize::engine::ValidateDpOptions(*d).ok());
-}
-
-void CheckCycles(const google::protobuf::RepeatedPtrField<v1::CycleRef>& p) {
-  auto c = hevsize::api::CyclesFromProto(p, "cycles");
-  if (!c.ok()) return;
-  FUZZ_CHECK(!c->empty() && c->size() <= static_cast<size_t>(hevsize::api::kMaxCyclesPerRequest));
-  double sum = 0;
-  for (const auto& s : *c) {
-    FUZZ_CHECK(std::isfinite(s.weight) && s.weight > 0);
-    sum += s.weight;
-  }
-  FUZZ_CHECK(std::isfinite(sum) && sum > 0);
-}
-
-void CheckSpec(const v1::StudySpec& p) {
-  auto s = hevsize::api::StudySpecFromProto(p);
-  if (s.ok()) {
-    ++g_accepted_specs;
-    FUZZ_CHECK(IsPrintableText(s->name));
-    FUZZ_CHECK(hevsize::engine::ValidateDpOptions(s->dp).ok());
-  }
-  (void)hevsize::api::ModelFromProto(p.model(), "spec.model");
-  CheckCycles(p.cycles());
-}
-
-void CheckMessage(const std::string& m) {
-  // Every message the seam makes is bounded (echoes are cut to 64 bytes).
-  FUZZ_CHECK(m.size() < 64 * 1024);
 }
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
-  const std::string_view all(reinterpret_cast<const char*>(data), size);
-  const std::string shown = DisplayString(all, 256);
-  FUZZ_CHECK(shown.empty() || IsPrintableText(shown));
-  if (size == 0) return 0;
-  const std::string_view rest = all.substr(1);
-  switch (data[0] % 4) {
-    case 0: {
-      v1::EvaluateDesignRequest req;
-      if (!req.ParseFromArray(rest.data(), static_cast<int>(rest.size()))) return 0;
-      CheckDesign(req.design());
-      CheckDp(req.dp());
-      CheckCycles(req.cycles());
-      auto m = hevsize::api::ModelFromProto(req.model(), "model");
-      if (!m.ok()) CheckMessage(m.status().message());
-      (void)hevsize::api::CostFromProto(req.cost(), "cost");
-      break;
-    }
-    case 1: {
-      v1::SubmitStudyRequest req;
-      if (!req.ParseFromArray(rest.data(), static_cast<int>(rest.size()))) return 0;
-      CheckSpec(req.spec());
-      break;
-    }
-    case 2: {
-      auto c = hevsize::engine::ParseCycleCsv(rest, "fuzz.csv");
-      if (c.ok()) {
-        ++g_accepted_cycles;
-        FUZZ_CHECK(c->speed_mps.size() >= 2);
-        FUZZ_CHECK(std::isfinite(c->time_step_s) && c->time_step_s > 0);
-        for (double v : c->speed_mps) FUZZ_CHECK(std::isfinite(v) && v >= 0);
-      }
-      break;
-    }
-    default: {
-      auto spec = hevsize::api::StudySpecFromJsonText(rest, "fuzz.json");
-      if (spec.ok()) CheckSpec(*spec);
-      break;
-    }
-  }
-  return 0;
-}
-
-#ifndef HEVSIZE_LIBFUZZER
 namespace {
 
 using Rng = std::mt19937_64;
@@ -347,9 +247,7 @@ int Run(std::uint64_t seed, std::int64_t runs, double max_seconds) {
       }
     }
     if (r() % 3 == 0) Mutate(body, r);
-    std::string input(1, static_cast<char>(kind));
-    input += body;
-    LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(input.data()), input.size());
+    CheckOne(kind, body);
     ++by_kind[kind];
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -359,16 +257,61 @@ int Run(std::uint64_t seed, std::int64_t runs, double max_seconds) {
               static_cast<unsigned long long>(seed), static_cast<long long>(done), s,
               static_cast<long long>(by_kind[0]), static_cast<long long>(by_kind[1]),
               static_cast<long long>(by_kind[2]), static_cast<long long>(by_kind[3]),
-              static_cast<long long>(g_accepted_designs), static_cast<long long>(g_accepted_specs),
-              static_cast<long long>(g_accepted_cycles));
+              static_cast<long long>(hevsize::fuzz::accepted().designs),
+              static_cast<long long>(hevsize::fuzz::accepted().specs),
+              static_cast<long long>(hevsize::fuzz::accepted().cycles));
+  return 0;
+}
+
+// The seeds of fuzz_proto_convert_libfuzzer: the baseline design on the
+// built-in cycle, with DP settings, a model override and a cost; a study of
+// two free variables; a Pareto study; each a serialized request.
+bool WriteSeed(const std::string& dir, const std::string& name, const google::protobuf::Message& m) {
+  std::ofstream out(dir + "/" + name, std::ios::binary);
+  out << m.SerializeAsString();
+  return static_cast<bool>(out.flush());
+}
+
+int WriteProtoCorpus(const std::string& dir) {
+  v1::EvaluateDesignRequest eval;
+  v1::DesignVariables* d = eval.mutable_design();
+  for (auto set : {&v1::DesignVariables::set_mot_tor, &v1::DesignVariables::set_mot_spd,
+                   &v1::DesignVariables::set_motorp, &v1::DesignVariables::set_vdscale,
+                   &v1::DesignVariables::set_sscale, &v1::DesignVariables::set_bat_num,
+                   &v1::DesignVariables::set_bat_ah}) {
+    (d->*set)(1.0);
+  }
+  d->set_i0(4.769);
+  v1::CycleRef* c = eval.add_cycles();
+  c->set_name("builtin");
+  c->set_weight(1);
+  bool ok = WriteSeed(dir, "evaluate_baseline.pb", eval);
+  eval.mutable_dp()->set_soc_step(0.005);
+  eval.mutable_dp()->set_torque_controls(21);
+  ok = WriteSeed(dir, "evaluate_dp.pb", eval) && ok;
+
+  v1::SubmitStudyRequest study;
+  auto spec = hevsize::api::StudySpecFromJsonText(
+      R"({"name": "two", "cycles": [{"name": "builtin", "weight": 1}]})", "seed");
+  if (!spec.ok()) {
+    std::fprintf(stderr, "fuzz_convert: the seed spec does not parse: %s\n", spec.status().ToString().c_str());
+    return 1;
+  }
+  *study.mutable_spec() = *spec;
+  ok = WriteSeed(dir, "submit_default.pb", study) && ok;
+  if (!ok) {
+    std::fprintf(stderr, "fuzz_convert: cannot write the corpus in %s\n", dir.c_str());
+    return 1;
+  }
+  std::printf("fuzz_convert: wrote 3 seeds in %s\n", dir.c_str());
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Protobuf logs every invalid-UTF-8 string field it meets; not news here.
-  google::protobuf::SetLogHandler([](google::protobuf::LogLevel, const char*, int, const std::string&) {});
+  hevsize::fuzz::QuietProtobuf();
+  if (argc == 3 && std::string(argv[1]) == "--write-proto-corpus") return WriteProtoCorpus(argv[2]);
   std::uint64_t seed = 1;
   std::int64_t runs = 100000;
   double max_seconds = 20;
@@ -381,10 +324,9 @@ int main(int argc, char** argv) {
     } else if (flag == "--max-seconds") {
       max_seconds = std::strtod(argv[i + 1], nullptr);
     } else {
-      std::fprintf(stderr, "usage: fuzz_convert [--seed N] [--runs N] [--max-seconds S]\n");
+      std::fprintf(stderr, "usage: fuzz_convert [--seed N] [--runs N] [--max-seconds S] | --write-proto-corpus DIR\n");
       return 2;
     }
   }
   return Run(seed, runs, max_seconds);
 }
-#endif  // HEVSIZE_LIBFUZZER

@@ -1,0 +1,35 @@
+// Copyright 2026 The hevsize Authors.
+//
+// Giving freed heap memory back to the system. glibc's malloc keeps the
+// pages of freed blocks in its arenas (one per thread that allocated, up to
+// 8 x cores): after a load of DP solves (each a few to hundreds of MB of
+// tables, freed when the solve ends) the server's resident set stayed at
+// 159-379 MB against 23 MB idle. The evaluation paths call
+// ReleaseFreedMemory when they go idle (the last computation in flight has
+// finished: EvaluationCache, and the evaluator role's EvaluateBatch), so that
+// the cost (about a millisecond per 100 MB released; measured in
+// docs/benchmarks/memory.md) is never paid between the solves of a busy
+// server. Memory still in use is untouched.
+//
+// Thread-safe (malloc_trim takes each arena's lock in turn).
+#ifndef HEVSIZE_SERVER_COMMON_MEMORY_H_
+#define HEVSIZE_SERVER_COMMON_MEMORY_H_
+
+#include <cstdint>
+
+namespace hevsize::server {
+
+// Returns the free pages of every malloc arena to the system
+// (malloc_trim(0) with glibc; nothing elsewhere). True when some memory was
+// released. The environment variable HEVSIZE_MALLOC_TRIM=0 (read once)
+// turns it off: the memory benchmark's "before" figures
+// (docs/benchmarks/memory.md).
+bool ReleaseFreedMemory();
+
+// The resident set size of this process in bytes (/proc/self/statm), or -1
+// where it cannot be read.
+std::int64_t ResidentBytes();
+
+}  // namespace hevsize::server
+
+#endif  // HEVSIZE_SERVER_COMMON_MEMORY_H_
