@@ -83,6 +83,7 @@ nav:
       - Multi-cycle study: benchmarks/multi-cycle-study.md
       - Server latency: benchmarks/server-latency.md
       - 1 000 open watches: benchmarks/watch-load.md
+      - Memory after load: benchmarks/memory.md
       - Scale-out scaling: benchmarks/scaling.md
       - Dashboard: benchmarks/dashboard.md
       - Figure rendering: benchmarks/figures-rendering.md

@@ -7,9 +7,9 @@
 // 159-379 MB against 23 MB idle. The evaluation paths call
 // ReleaseFreedMemory when they go idle (the last computation in flight has
 // finished: EvaluationCache, and the evaluator role's EvaluateBatch), so that
-// the cost (about a millisecond per 100 MB released; measured in
-// docs/benchmarks/memory.md) is never paid between the solves of a busy
-// server. Memory still in use is untouched.
+// its cost (a walk over every arena's free lists under the arena's lock) is
+// never paid between the solves of a busy server. Memory still in use is
+// untouched. Figures: docs/benchmarks/memory.md.
 //
 // Thread-safe (malloc_trim takes each arena's lock in turn).
 #ifndef HEVSIZE_SERVER_COMMON_MEMORY_H_
