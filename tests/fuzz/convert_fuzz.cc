@@ -57,6 +57,17 @@ void CheckOne(int kind, std::string_view body) {
 namespace {
 
 using Rng = std::mt19937_64;
+
+// The baseline design: every scale 1, i0 = 4.769.
+void SetBaseline(v1::DesignVariables* d) {
+  for (auto set : {&v1::DesignVariables::set_mot_tor, &v1::DesignVariables::set_mot_spd,
+                   &v1::DesignVariables::set_motorp, &v1::DesignVariables::set_vdscale,
+                   &v1::DesignVariables::set_sscale, &v1::DesignVariables::set_bat_num,
+                   &v1::DesignVariables::set_bat_ah}) {
+    (d->*set)(1.0);
+  }
+  d->set_i0(4.769);
+}
 namespace pb = google::protobuf;
 
 double EdgeDouble(Rng& r) {
@@ -220,13 +231,7 @@ int Run(std::uint64_t seed, std::int64_t runs, double max_seconds) {
         FillRandom(&m, r, 0);
         if (r() % 2) {  // the baseline with at most one edge value: reaches past the bounds check
           v1::DesignVariables* d = m.mutable_design();
-          for (auto set : {&v1::DesignVariables::set_mot_tor, &v1::DesignVariables::set_mot_spd,
-                           &v1::DesignVariables::set_motorp, &v1::DesignVariables::set_vdscale,
-                           &v1::DesignVariables::set_sscale, &v1::DesignVariables::set_bat_num,
-                           &v1::DesignVariables::set_bat_ah}) {
-            (d->*set)(1.0);
-          }
-          d->set_i0(4.769);
+          SetBaseline(d);
           if (r() % 2) SetRandomField(d, d->GetDescriptor()->field(static_cast<int>(r() % 8)), r, 0, false);
         }
         body = m.SerializeAsString();
@@ -274,14 +279,7 @@ bool WriteSeed(const std::string& dir, const std::string& name, const google::pr
 
 int WriteProtoCorpus(const std::string& dir) {
   v1::EvaluateDesignRequest eval;
-  v1::DesignVariables* d = eval.mutable_design();
-  for (auto set : {&v1::DesignVariables::set_mot_tor, &v1::DesignVariables::set_mot_spd,
-                   &v1::DesignVariables::set_motorp, &v1::DesignVariables::set_vdscale,
-                   &v1::DesignVariables::set_sscale, &v1::DesignVariables::set_bat_num,
-                   &v1::DesignVariables::set_bat_ah}) {
-    (d->*set)(1.0);
-  }
-  d->set_i0(4.769);
+  SetBaseline(eval.mutable_design());
   v1::CycleRef* c = eval.add_cycles();
   c->set_name("builtin");
   c->set_weight(1);
