@@ -15,7 +15,7 @@ pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 # common/: the clock, the lock annotations (Abseil's, found through gRPC's
 # package config) and SHA-256 (OpenSSL's EVP digest).
-add_library(hevsize_server_common STATIC common/sha256.cc)
+add_library(hevsize_server_common STATIC common/sha256.cc common/memory.cc)
 target_link_libraries(hevsize_server_common
   PUBLIC hevsize_engine Threads::Threads absl::core_headers
   PRIVATE OpenSSL::Crypto absl::strings)
@@ -61,7 +61,8 @@ target_link_libraries(hevsize_study PUBLIC hevsize_evaluation)
 # stored results, the statuses its handlers share and the RPC logging
 # interceptor.
 add_library(hevsize_rpc STATIC
-  rpc/sizing_service.cc rpc/watch_reactor.cc rpc/stored_results.cc rpc/rpc_status.cc rpc/rpc_logging.cc)
+  rpc/sizing_service.cc rpc/watch_reactor.cc rpc/stored_results.cc rpc/rpc_status.cc rpc/rpc_logging.cc
+  rpc/malformed_request.cc)
 target_compile_definitions(hevsize_rpc PRIVATE HEVSIZE_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(hevsize_rpc PUBLIC hevsize_study hevsize_security)
 

@@ -300,7 +300,8 @@ bool StudyManager::FailUnstored(const std::string& id, const Status& s) {
   const std::string reason =
       s.message().starts_with("the database file ")
           ? s.message().substr(0, s.message().find("; writes are refused"))
-      : s.code() == StatusCode::kResourceExhausted ? "the server's storage stayed full"
+      : s.code() == StatusCode::kResourceExhausted
+          ? "the server's storage stayed full" + (DiskFullSentence(s).empty() ? "" : ": " + DiskFullSentence(s))
       : s.code() == StatusCode::kUnavailable       ? "the server's store stayed unavailable"
                                                     : "the server's store cannot be written";
   const std::string message = "FAILED (not stored): " + reason + " (" + StatusCodeName(s.code()) +
@@ -458,7 +459,9 @@ void StudyManager::RunOne(const std::string& id) {
   if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) {
     // The store's message (internal names, SQLite codes) goes to the log only.
     log::Logger("studies").Error("storing the study's model failed", {{"study", id}, {"error", s.ToString()}});
+    const std::string disk = DiskFullSentence(s);
     return MarkFailed(**row, std::string("cannot store the model (") + StatusCodeName(s.code()) +
+                                 (disk.empty() ? "" : ": " + disk + "; free space on it, then resubmit") +
                                  "; details in the server log)");
   }
   std::vector<engine::DriveCycle> cycles;
@@ -499,8 +502,10 @@ void StudyManager::RunOne(const std::string& id) {
     MutexLock lock(&mu_);
     if (stopping_ || token->cancelled()) return false;
     const bool first = storage_problems_.count(id) == 0;
-    const std::string reason =
-        s.code() == StatusCode::kResourceExhausted ? "the server's storage is full" : "the server's store is unavailable";
+    const std::string disk = DiskFullSentence(s);
+    const std::string reason = s.code() == StatusCode::kResourceExhausted
+                                   ? "the server's storage is full" + (disk.empty() ? "" : ": " + disk + ", free space on it")
+                                   : "the server's store is unavailable";
     storage_problems_[id] = "paused: " + reason + " (" + StatusCodeName(s.code()) +
                             "); the study resumes when its progress can be stored";
     if (first) {
