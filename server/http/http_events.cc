@@ -143,7 +143,23 @@ void StudyEventFeed::Stream::Run(const std::function<bool(std::string_view)>& wr
       events = store->ListEvents(id_, after_, kEventsPerRead);
       if (!events.ok()) failed = ClientMessage("DashboardEvents", ToGrpc(events.status()));
     }
+    // The end of a study that ended FAILED with its store (in memory only,
+    // StudyManager::UnstoredEndOf, as WatchStudy sends it): its final event,
+    // then the end. False when it has none.
+    const auto lost_end = [&]() -> bool {
+      auto end = feed_->manager_->UnstoredEndOf(id_);
+      if (!end) return false;
+      if (after_ < end->finished.sequence) {
+        if (EventText(end->finished, &text).ok() && !write(text)) return true;
+        after_ = end->finished.sequence;
+      }
+      write("event: end\ndata: {\"state\": \"" +
+            hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(end->row.state)) +
+            "\", \"lastSequence\": \"" + std::to_string(after_) + "\"}\n\n");
+      return true;
+    };
     if (!failed.ok()) {
+      if (lost_end()) return;  // a lost file may refuse reads
       std::string body = ErrorReply(failed).body;
       std::string line;
       for (char c : body) {
@@ -167,26 +183,13 @@ void StudyEventFeed::Stream::Run(const std::function<bool(std::string_view)>& wr
       if (!write(batch)) return;
       continue;
     }
-    StoredStudyState end_state = (*row)->state;
-    bool ended = IsFinished(end_state) && after_ >= (*row)->last_sequence;
-    // Ended FAILED while its store was gone (StudyManager::UnstoredEndOf):
-    // the final event and state are in memory only, as WatchStudy sends them.
-    if (!IsFinished(end_state)) {
-      if (auto end = feed_->manager_->UnstoredEndOf(id_)) {
-        if (after_ < end->finished.sequence) {
-          if (EventText(end->finished, &text).ok() && !write(text)) return;
-          after_ = end->finished.sequence;
-        }
-        end_state = end->row.state;
-        ended = true;
-      }
-    }
-    if (ended) {
+    if (IsFinished((*row)->state) && after_ >= (*row)->last_sequence) {
       write("event: end\ndata: {\"state\": \"" +
-            hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>(end_state)) +
+            hevsize::v1::StudyState_Name(static_cast<hevsize::v1::StudyState>((*row)->state)) +
             "\", \"lastSequence\": \"" + std::to_string(after_) + "\"}\n\n");
       return;
     }
+    if (!IsFinished((*row)->state) && lost_end()) return;
     if (feed_->manager_->shutting_down()) return;
     bool timed_out = false;
     {

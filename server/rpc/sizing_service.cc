@@ -294,13 +294,23 @@ grpc::Status SizingServiceImpl::DoGetStudy(grpc::ServerContext*, const hevsize::
   if (!hevsize::v1::StudyView_IsValid(req->view())) {
     return Invalid("view = " + std::to_string(req->view()) + " is not a StudyView value");
   }
+  const ResultView view =
+      req->view() == hevsize::v1::STUDY_VIEW_SUMMARY ? ResultView::kWithoutLists : ResultView::kFull;
+  // A study that ended FAILED while its store was gone: its end is in
+  // memory, and the lost file may no longer answer reads at all (SQLite's
+  // disk I/O errors on a deleted file), so it is not asked for the row; the
+  // lists it cannot give are left out.
+  if (auto end = manager_->UnstoredEndOf(req->id())) {
+    if (!StudyToProto(store_, end->row, view, resp).ok()) {
+      resp->Clear();
+      HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, end->row, ResultView::kSummaryOnly, resp));
+    }
+    if (auto problem = manager_->StorageProblem(req->id())) resp->set_message(*problem);
+    return grpc::Status::OK;
+  }
   auto row = store_->GetStudy(req->id());
   if (!row.ok()) return ToGrpc(row.status());
   if (!*row) return StudyNotFound(req->id());
-  // A study that ended FAILED while its store was gone: its end is in memory.
-  if (auto end = manager_->UnstoredEndOf(req->id())) **row = std::move(end->row);
-  const ResultView view =
-      req->view() == hevsize::v1::STUDY_VIEW_SUMMARY ? ResultView::kWithoutLists : ResultView::kFull;
   HEVSIZE_GRPC_RETURN_IF_ERROR(StudyToProto(store_, **row, view, resp));
   // A storage fault the store itself cannot record (disk full, file lost).
   if (auto problem = manager_->StorageProblem(req->id())) resp->set_message(*problem);

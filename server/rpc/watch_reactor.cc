@@ -33,6 +33,12 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
   // Safety net only: every stored event notifies the subscription.
   static constexpr std::chrono::milliseconds kPoll{5000};
   static constexpr int kEventsPerRead = 500;
+  // A store read that fails is retried this often before the watch ends
+  // with its error: a lost file refuses reads at once, and the study's
+  // in-memory end (StudyManager::UnstoredEndOf) follows within about a
+  // second (the file watch), which the watch then sends.
+  static constexpr std::chrono::milliseconds kReadRetry{250};
+  static constexpr int kReadRetries = 40;
 
   // `admit`: the watch-limit check (OK takes a slot that `release` gives
   // back when the call is done).
@@ -99,6 +105,17 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
     if (cancel_alarm) alarm_.Cancel();
   }
 
+  // Arms the alarm for another read after a failed one; false once
+  // kReadRetries failed in a row (or the watch is cancelled).
+  bool RetryRead() {
+    if (++read_failures_ > kReadRetries) return false;
+    MutexLock lock(&mu_);
+    if (cancelled_) return false;
+    armed_ = true;
+    alarm_.Set(std::chrono::system_clock::now() + kReadRetry, [this](bool) { OnAlarm(); });
+    return true;
+  }
+
   void OnAlarm() {
     {
       MutexLock lock(&mu_);
@@ -132,12 +149,27 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
       }
       // The row first: finished, and no event after after_ read after it,
       // ends the stream.
+      // A lost file may refuse reads (SQLite's disk I/O errors): a study
+      // that ended FAILED with it still gets its in-memory final event.
+      const auto lost_end = [this]() -> bool {
+        auto end = manager_->UnstoredEndOf(id_);
+        if (!end) return false;
+        if (after_ >= end->finished.sequence) {
+          FinishOnce(grpc::Status::OK);
+        } else {
+          pending_ = {std::move(end->finished)};
+          next_ = 0;
+          WriteNext();
+        }
+        return true;
+      };
       auto row = store_->GetStudy(id_);
-      if (!row.ok()) return FinishOnce(ToGrpc(row.status()));
+      if (!row.ok()) return lost_end() || RetryRead() ? void() : FinishOnce(ToGrpc(row.status()));
       if (!*row) return FinishOnce(StudyNotFound(id_));
       const bool finished = IsFinished((*row)->state);
       auto events = store_->ListEvents(id_, after_, kEventsPerRead);
-      if (!events.ok()) return FinishOnce(ToGrpc(events.status()));
+      if (!events.ok()) return lost_end() || RetryRead() ? void() : FinishOnce(ToGrpc(events.status()));
+      read_failures_ = 0;
       if (!events->empty()) {
         pending_ = std::move(*events);
         next_ = 0;
@@ -145,12 +177,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
       }
       if (finished && after_ >= (*row)->last_sequence) return FinishOnce(grpc::Status::OK);
       // Ended FAILED while its store was gone: the final event is in memory.
-      if (auto end = manager_->UnstoredEndOf(id_); end && !finished) {
-        if (after_ >= end->finished.sequence) return FinishOnce(grpc::Status::OK);
-        pending_ = {std::move(end->finished)};
-        next_ = 0;
-        return WriteNext();
-      }
+      if (!finished && lost_end()) return;
       if (manager_->shutting_down()) {
         return FinishOnce(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
       }
@@ -198,6 +225,7 @@ class WatchReactor final : public grpc::ServerWriteReactor<hevsize::v1::StudyEve
   std::size_t next_ = 0;
   hevsize::v1::StudyEvent event_;     // the write in flight
   bool finished_ = false;             // Finish() called (by the one active path)
+  int read_failures_ = 0;             // store reads failed in a row (the one active path)
   grpc::Alarm alarm_;
 
   Mutex mu_;

@@ -290,11 +290,18 @@ bool StudyManager::FailUnstored(const std::string& id, const Status& s) {
     MutexLock lock(&mu_);
     if (unstored_ends_.count(id)) return false;
   }
-  // Reads keep working on a deleted or replaced file (the store reads the
-  // file it opened); the row is the study as last stored.
+  // Reads mostly keep working on a deleted or replaced file (the store
+  // reads the file it opened): the row is the study as last stored; where
+  // the file no longer answers (SQLite's disk I/O errors), the row as its
+  // run started.
   StoredStudy row;
   row.id = id;
-  if (auto read = store_->GetStudy(id); read.ok() && read->has_value()) row = **read;
+  if (auto read = store_->GetStudy(id); read.ok() && read->has_value()) {
+    row = **read;
+  } else {
+    MutexLock lock(&mu_);
+    if (auto it = run_rows_.find(id); it != run_rows_.end()) row = it->second;
+  }
   // A lost file's own sentence is plain; a write's error names store
   // internals, which go to the log only.
   const std::string reason =
@@ -473,6 +480,7 @@ void StudyManager::RunOne(const std::string& id) {
     if (stopping_) return;
     if (cancel_requested_.count(id)) return;  // Cancel() records it
     running_[id] = token;
+    run_rows_[id] = **row;
     last_sequence_[id] = (*row)->last_sequence;
   }
   // A write of the study's progress that fails pauses the study (the
@@ -554,6 +562,7 @@ void StudyManager::RunOne(const std::string& id) {
   {
     MutexLock lock(&mu_);
     running_.erase(id);
+    run_rows_.erase(id);
     if (unstored_ends_.count(id)) {
       log::Logger("studies").Info("study stopped", {{"study", id}, {"state", "STUDY_STATE_FAILED"}, {"stored", false}});
       return;  // its end is in memory only; the store cannot take it

@@ -198,6 +198,9 @@ class StudyManager {
   std::map<std::string, std::string> queued_owner_ ABSL_GUARDED_BY(mu_);  // queued study id -> owner
   std::map<std::string, int> queued_by_owner_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::shared_ptr<CancellationToken>> running_ ABSL_GUARDED_BY(mu_);
+  // Each running study's row as read when its run started: FailUnstored's
+  // row when the lost file no longer answers reads.
+  std::map<std::string, StoredStudy> run_rows_ ABSL_GUARDED_BY(mu_);
   std::set<std::string> cancel_requested_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::int64_t> last_sequence_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::string> storage_problems_ ABSL_GUARDED_BY(mu_);

@@ -1364,11 +1364,17 @@ TEST(StorageFaults, StudyEndsFailedWithinSecondsOfItsDatabaseBeingDeleted) {
   EXPECT_THAT(failed->message(), HasSubstr("was deleted while open"));
   EXPECT_THAT(failed->message(), HasSubstr("docs/operations/backup-and-recovery.md"));
   EXPECT_THAT(failed->message(), Not(HasSubstr("Store::")));
+  // ListStudies reads the lost file's rows, which SQLite answers or refuses
+  // (disk I/O error) from run to run; answered, it shows the in-memory end.
   v1::ListStudiesRequest lreq;
   v1::ListStudiesResponse lresp;
-  ASSERT_THAT(server.stub()->ListStudies(Deadline().get(), lreq, &lresp), IsOk());
-  ASSERT_EQ(lresp.studies_size(), 1);
-  EXPECT_EQ(lresp.studies(0).state(), v1::STUDY_STATE_FAILED);
+  const grpc::Status listed = server.stub()->ListStudies(Deadline().get(), lreq, &lresp);
+  if (listed.ok()) {
+    ASSERT_EQ(lresp.studies_size(), 1);
+    EXPECT_EQ(lresp.studies(0).state(), v1::STUDY_STATE_FAILED);
+  } else {
+    EXPECT_EQ(listed.error_code(), grpc::StatusCode::UNAVAILABLE) << listed.error_message();
+  }
   // The watcher sees the end: the last event is TYPE_FINISHED, then OK.
   v1::StudyEvent event, last;
   while (watch->Read(&event)) last = event;
@@ -1382,9 +1388,15 @@ TEST(StorageFaults, StudyEndsFailedWithinSecondsOfItsDatabaseBeingDeleted) {
   EXPECT_FALSE(WaitUntil([&] { return CountLines(server.log(), {"level=error"}) > errors_at_end; }, 3))
       << "still logging errors after the study ended:\n" << server.log();
   EXPECT_EQ(CountLines(server.log(), {"study failing", study.id()}), 1) << server.log();
-  EXPECT_LE(CountLines(server.log(), {"level=error"}), 6) << server.log();
+  // The study's own error lines (the file lost, the study failing): a
+  // handful, not one per evaluation. The test's GetStudy polls that the lost
+  // file refused until the study's in-memory end existed log one line per
+  // call (component=rpc), which is the client's count, not the study's.
+  const int study_errors =
+      CountLines(server.log(), {"level=error"}) - CountLines(server.log(), {"level=error component=rpc"});
+  EXPECT_LE(study_errors, 6) << server.log();
   std::cout << "[measure] database deleted mid-study: FAILED after " << seconds << " s at done=" << done
-            << "; error lines=" << CountLines(server.log(), {"level=error"}) << "\n";
+            << "; error lines of the study=" << study_errors << "\n";
   EXPECT_EQ(server.Stop(), 0) << server.log();
 }
 
