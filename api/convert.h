@@ -79,7 +79,7 @@ StatusOr<std::vector<engine::StudyCycleSpec>> CyclesFromProto(
 // cycles as CyclesFromProto, every number finite; messages "spec.optimizer =
 // 99 is not an Optimizer value"), then validated by engine::ValidateStudySpec,
 // whose messages name the same proto paths ("spec.doe_size = 1 must be 0 (5 x
-// free variables) or in [2, 100000]").
+// free variables) or in [2, 10000]").
 StatusOr<engine::StudySpec> StudySpecFromProto(const hevsize::v1::StudySpec& p);
 hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s);
 

@@ -155,13 +155,13 @@ engine::StudySpec CustomStudySpec() {
   s.top_speed_min_mph = -0.0;
   s.accel_time_max_s = 1000;
   s.grade_min_percent = -100;
-  s.doe_size = 100000;
+  s.doe_size = 10000;
   s.seed = kTwoPow53;
   s.lhs.iterations = 0;
   s.lhs.phi_p = 200;
   s.optimizer = StudyOptimizer::kBobyqa;
   s.max_iterations = 10000;
-  s.max_evaluations = 1000000;
+  s.max_evaluations = 100000;
   s.xtol = 1e-300;
   s.ftol = 5e-324;  // the smallest subnormal
   s.fd_step = 0.25;

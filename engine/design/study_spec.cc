@@ -131,8 +131,9 @@ Status ValidateConstraintBounds(const StudySpec& s) {
 
 // The design of experiments: its size, the seed and the Latin hypercube's search.
 Status ValidateDoe(const StudySpec& s) {
-  if (s.doe_size != 0 && (s.doe_size < 2 || s.doe_size > 100000)) {
-    return Invalid("doe_size", std::to_string(s.doe_size), "must be 0 (5 x free variables) or in [2, 100000]");
+  if (s.doe_size != 0 && (s.doe_size < 2 || s.doe_size > kMaxDoeSize)) {
+    return Invalid("doe_size", std::to_string(s.doe_size),
+                   "must be 0 (5 x free variables) or in [2, " + std::to_string(kMaxDoeSize) + "]");
   }
   if (s.seed > kMaxStudySeed) {
     return Invalid("seed", std::to_string(s.seed),
@@ -147,7 +148,7 @@ Status ValidateOptimizer(const StudySpec& s) {
     return Invalid("optimizer", std::to_string(static_cast<int>(s.optimizer)), "is not a StudyOptimizer value");
   }
   HEVSIZE_RETURN_IF_ERROR(CheckIntRange("max_iterations", s.max_iterations, 1, 10000));
-  HEVSIZE_RETURN_IF_ERROR(CheckIntRange("max_evaluations", s.max_evaluations, 1, 1000000));
+  HEVSIZE_RETURN_IF_ERROR(CheckIntRange("max_evaluations", s.max_evaluations, 1, kMaxStudyEvaluations));
   HEVSIZE_RETURN_IF_ERROR(CheckRange("xtol", s.xtol, 0, true, 1, false, "(0, 1]"));
   HEVSIZE_RETURN_IF_ERROR(CheckRange("ftol", s.ftol, 0, false, 1, false, "[0, 1]"));
   HEVSIZE_RETURN_IF_ERROR(CheckRange("fd_step", s.fd_step, 0, true, 0.25, false, "(0, 0.25]"));

@@ -31,6 +31,13 @@ namespace hevsize::engine {
 // with every smaller one; StudySpec::seed's upper bound.
 inline constexpr std::uint64_t kMaxStudySeed = std::uint64_t{1} << 53;
 
+// The largest doe_size and max_evaluations: what a server runs on its default
+// limits (--max-study-memory-mb = 2048: the optimal Latin hypercube keeps an
+// n x n distance table, 8 n^2 bytes, 763 MiB at n = 10000; the study's
+// records about 4 kB per evaluation). Measured: docs/benchmarks/study-admission.md.
+inline constexpr int kMaxDoeSize = 10000;
+inline constexpr int kMaxStudyEvaluations = 100000;
+
 enum class StudyOptimizer {
   kSlsqp,   // NLopt LD_SLSQP with finite-difference gradients (default)
   kCobyla,  // NLopt LN_COBYLA, derivative-free, constraints handled
@@ -101,14 +108,14 @@ struct StudySpec {
   double accel_time_max_s = 45;       // (0, 1000]; 0-50 mph
   double grade_min_percent = 20;      // [-100, 1000]; at 6 mph
 
-  int doe_size = 0;                   // 0: 5 x free variables; else [2, 100000]
+  int doe_size = 0;                   // 0: 5 x free variables; else [2, kMaxDoeSize = 10000]
   std::uint64_t seed = 1;             // [0, kMaxStudySeed] (exact in JSON)
   LhsOptions lhs;
 
   StudyOptimizer optimizer = StudyOptimizer::kSlsqp;
   int max_iterations = 30;            // optimizer iterations, [1, 10000]
   // DP-evaluated designs in total (the DOE, every start and the near-optimal
-  // analysis), [1, 1000000].
+  // analysis), [1, kMaxStudyEvaluations = 100000].
   int max_evaluations = 2000;
   double xtol = 1e-3;                 // on the normalized variables, (0, 1]
   double ftol = 1e-5;                 // relative, [0, 1]
@@ -162,7 +169,7 @@ inline constexpr std::string_view kStudySpecPath = "spec";
 // (proto/hevsize/v1/sizing_service.proto), rooted at "spec"; a design
 // variable by its VariableSpec.name; a nested message's field by its path in
 // that message. The engine names the proto's fields as plain strings:
-//   "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]"
+//   "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 10000]"
 //   "spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5"
 //   "spec.cycles[1].weight = 0 must be finite and > 0"
 //   "spec.dp.soc_step = 0.5 violates 0 < soc_step <= 0.1"

@@ -70,7 +70,8 @@ StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(const ServerConfig& co
   c->cache_ = std::make_unique<EvaluationCache>(c->store_.get(), config.workers, metrics, c->remote_.get());
   c->manager_ = std::make_unique<StudyManager>(
       c->store_.get(), c->cache_.get(), c->cycles_.get(),
-      StudyManagerOptions{config.concurrent_studies, config.queue_size, config.max_queued_studies_per_owner});
+      StudyManagerOptions{config.concurrent_studies, config.queue_size, config.max_queued_studies_per_owner,
+                          config.limits});
   auto context = c->manager_->ContextFor(params, {engine::StudyCycleSpec{}}, engine::DpOptions{});
   if (!context.ok()) return Context("cannot build the default study context: ", context.status());
   hevsize::v1::ServerInfo info = BaseServerInfo(params, context->fingerprint, config.limits);
@@ -98,6 +99,8 @@ StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(const ServerConfig& co
                           {"queue_size", config.queue_size},
                           {"max_dp_memory_mb", config.limits.max_dp_memory_mb},
                           {"max_cycle_samples", config.limits.max_cycle_samples},
+                          {"max_study_memory_mb", config.limits.max_study_memory_mb},
+                          {"max_study_evaluations", config.limits.max_study_evaluations},
                           {"tls", TlsMode(config.tls)},
                           {"tokens", config.tokens ? static_cast<int>(config.tokens->entries().size()) : 0}});
   if (!config.metrics_listen.empty()) {

@@ -34,6 +34,7 @@ StatusOr<std::unique_ptr<Evaluator>> Evaluator::Start(const ServerConfig& config
   EvaluatorOptions options;
   options.slots = config.workers;
   options.name = hostname;
+  options.limits = config.limits;
   if (const char* salt = std::getenv("HEVSIZE_TEST_FINGERPRINT_SALT"); salt != nullptr && *salt) {
     options.fingerprint_salt = salt;
     kLog.Warning("HEVSIZE_TEST_FINGERPRINT_SALT is set: this evaluator computes another model fingerprint "
@@ -54,6 +55,8 @@ StatusOr<std::unique_ptr<Evaluator>> Evaluator::Start(const ServerConfig& config
   const std::string address = HostOf(config.listen) + ":" + std::to_string(e->port_);
   kLog.Info("evaluator listening", {{"address", address},
                                     {"slots", config.workers},
+                                    {"max_dp_memory_mb", config.limits.max_dp_memory_mb},
+                                    {"max_cycle_samples", config.limits.max_cycle_samples},
                                     {"max_connection_age_s", config.max_connection_age_s},
                                     {"tls", TlsMode(config.tls)},
                                     {"tokens", config.tokens ? static_cast<int>(config.tokens->entries().size()) : 0}});
@@ -65,8 +68,8 @@ StatusOr<std::unique_ptr<Evaluator>> Evaluator::Start(const ServerConfig& config
     if (Status s = ListenMetrics(&e->metrics_, config.metrics_listen); !s.ok()) return s;
   }
   if (!IsLoopbackHost(HostOf(config.listen)) && config.tls.cert.empty() && !config.tokens) {
-    kLog.Warning("evaluator listening on a non-loopback address without TLS or tokens: anyone who reaches "
-                 "the port may use its cores (see --tls-cert, --tokens)",
+    kLog.Warning("evaluator listening on a non-loopback address without TLS or tokens (--allow-insecure-listen): "
+                 "anyone who reaches the port may use its cores (see --tls-cert, --tokens)",
                  {{"address", address}});
   }
   if (Status s = WritePortFile(config.port_file, e->port_); !s.ok()) return s;

@@ -13,7 +13,9 @@
 
 #include "client/credentials.h"
 #include "engine/common/version.h"
+#include "server/app/listener.h"
 #include "server/observability/metrics.h"
+#include "server/security/tls.h"
 #include "tools/cli/validators.h"
 
 namespace hevsize::server {
@@ -44,6 +46,18 @@ std::unique_ptr<CLI::App> MakeServerApp(ServerConfig* c, std::string* role) {
                  "Samples of one cycle at most; a longer cycle is RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(hevsize::cli::IntRange(2, 100000000));
+  app->add_option("--max-study-memory-mb", c->limits.max_study_memory_mb,
+                 "Estimated memory of one study at most [MiB] (its Latin hypercube, records and response surface); "
+                 "a spec estimated beyond it is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(hevsize::cli::IntRange(16, 1048576));
+  app->add_option("--max-study-evaluations", c->limits.max_study_evaluations,
+                 "DP-evaluated designs one study may plan at most; a spec planning more is RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(hevsize::cli::IntRange(1, 100000000));
+  app->add_flag("--allow-insecure-listen", c->allow_insecure_listen,
+                "Evaluator role: run without --tokens on a non-loopback --listen (anyone who reaches the port may "
+                "use its cores); without it such an evaluator refuses to start");
   app->add_option("--max-watch-streams", c->service_limits.max_watch_streams,
                  "WatchStudy streams open at once in total; one more is RESOURCE_EXHAUSTED")
       ->capture_default_str()
@@ -154,7 +168,7 @@ constexpr const char* kServerOnlyFlags[] = {
     "--db", "--evaluators", "--cycles-dir", "--concurrent-studies", "--queue-size", "--evaluator-concurrency",
     "--evaluator-deadline-s", "--evaluator-tls-ca", "--evaluator-tls-cert", "--evaluator-tls-key",
     "--evaluator-token-file", "--http-listen", "--http-port-file", "--http-max-event-streams", "--http-threads",
-    "--http-heartbeat-ms"};
+    "--http-heartbeat-ms", "--max-study-memory-mb", "--max-study-evaluations"};
 constexpr const char* kEvaluatorLinkFlags[] = {"--evaluator-tls-ca", "--evaluator-tls-cert", "--evaluator-tls-key",
                                                "--evaluator-token-file"};
 
@@ -204,6 +218,14 @@ std::string DefaultDbPath() {
 
 Status ValidateServerConfig(ServerConfig* c) {
   if (Status s = RoleFlagsError(*c); !s.ok()) return s;
+  // An evaluator is a trust boundary: beyond loopback it needs tokens
+  // (docs/operations/security.md#evaluators).
+  if (c->role == ServerRole::kEvaluator && c->tokens_file.empty() && !c->allow_insecure_listen &&
+      !IsLoopbackHost(HostOf(c->listen))) {
+    return InvalidArgumentError("--listen " + c->listen +
+                                ": an evaluator listening beyond loopback needs --tokens FILE (its callers' bearer "
+                                "tokens), or --allow-insecure-listen to run it open to anyone who reaches the port");
+  }
   if (Status s = ValidateTlsServerFiles(c->tls); !s.ok()) return s;
   c->tokens = nullptr;
   if (!c->tokens_file.empty()) {

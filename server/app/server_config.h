@@ -6,6 +6,7 @@
 //   hevsize-server [--listen 127.0.0.1:50051] [--db PATH] [--workers N]
 //                  [--concurrent-studies N] [--queue-size N] [--cycles-dir DIR]
 //                  [--max-dp-memory-mb MB] [--max-cycle-samples N]
+//                  [--max-study-memory-mb MB] [--max-study-evaluations N]
 //                  [--port-file FILE] [--log-format logfmt|json]
 //                  [--log-level debug|info|warning|error]
 //                  [--metrics-listen HOST:PORT]
@@ -20,7 +21,9 @@
 //                   [--evaluator-token-file FILE]]
 //   hevsize-server --role evaluator [--listen HOST:PORT] [--workers N]
 //                  [--max-connection-age-s S] [--metrics-listen HOST:PORT]
-//                  [--tls-* ...] [--tokens FILE] [--port-file FILE] [--log-*]
+//                  [--tls-* ...] [--tokens FILE | --allow-insecure-listen]
+//                  [--max-dp-memory-mb MB] [--max-cycle-samples N]
+//                  [--port-file FILE] [--log-*]
 //   hevsize-server --probe HOST:PORT   health check (grpc.health.v1): exit 0
 //                                      when SERVING, else 1
 //   hevsize-server -h|--help      every flag with its default and range; exit 0
@@ -69,7 +72,7 @@ struct ServerConfig {
   std::string log_level = "info";               // --log-level debug|info|warning|error
   std::string metrics_listen;                   // --metrics-listen HOST:PORT; empty: no /metrics
   std::string probe;                            // --probe HOST:PORT: only check that server's health
-  RequestLimits limits;                         // --max-dp-memory-mb, --max-cycle-samples
+  RequestLimits limits;                         // --max-dp-memory-mb, --max-cycle-samples, --max-study-*
   ServiceLimits service_limits;                 // --max-watch-streams[-per-caller]
   TlsServerFiles tls;                           // --tls-cert, --tls-key, --tls-client-ca, --tls-reload-s
   std::string tokens_file;                      // --tokens; empty: every call allowed
@@ -79,6 +82,10 @@ struct ServerConfig {
   int max_connection_age_s = 300;               // --max-connection-age-s [1, 86400] (evaluator role)
   RemoteEvaluatorOptions remote;                // --evaluators, --evaluator-* (server role)
   std::string evaluator_token_file;             // --evaluator-token-file
+  // --allow-insecure-listen: an evaluator on a non-loopback --listen without
+  // --tokens starts (with a warning) instead of refusing (exit 2). The
+  // server role accepts the flag and only warns either way.
+  bool allow_insecure_listen = false;
 
   // The flags given on the command line (e.g. "--db"), for the checks of
   // flags that belong to one role only. Empty for a config built in code.

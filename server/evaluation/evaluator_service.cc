@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "api/convert.h"
+#include "api/display.h"
 #include "engine/common/cancellation.h"
 #include "engine/common/log.h"
 #include "server/evaluation/fingerprint.h"
@@ -30,6 +31,31 @@ grpc::Status Refuse(ServerMetrics* metrics, const char* reason, grpc::StatusCode
 std::string EvaluatorFingerprint(const api::EvaluationInputs& in, const std::string& salt) {
   if (salt.empty()) return ModelFingerprint(in.params, in.cycles, in.dp);
   return Sha256Hex(ModelFingerprintText(in.params, in.cycles, in.dp) + "test-salt=" + salt + "\n");
+}
+
+StatusOr<AdmittedBatch> AdmitEvaluateBatch(const hevsize::v1::EvaluateBatchRequest& request,
+                                           const RequestLimits& limits, const std::string& salt) {
+  AdmittedBatch b;
+  HEVSIZE_ASSIGN_OR_RETURN(b.inputs, api::EvaluationModelFromProto(request.model()));
+  for (int i = 0; i < request.designs_size(); ++i) {
+    HEVSIZE_ASSIGN_OR_RETURN(engine::DesignVariables d,
+                             api::DesignFromProto(request.designs(i), "designs[" + std::to_string(i) + "]"));
+    b.designs.push_back(d);
+  }
+  // The coordinator's admission, on the same decoded context (dp.threads as
+  // the evaluator runs it: one per design).
+  EvaluationContext context{b.inputs.params, b.inputs.cycles, b.inputs.dp, ""};
+  context.dp.threads = 1;
+  HEVSIZE_RETURN_IF_ERROR(AdmitEvaluation(context, limits));
+  b.fingerprint = EvaluatorFingerprint(b.inputs, salt);
+  b.inputs.dp.threads = 1;
+  if (b.fingerprint != request.model().fingerprint()) {
+    return Status(StatusCode::kFailedPrecondition,
+                  "model.fingerprint '" + api::DisplayString(request.model().fingerprint(), 64) +
+                      "' differs from this evaluator's for the same model, DP options and cycles: it runs another "
+                      "model version (compare GetServerInfo.model_fingerprint of both builds)");
+  }
+  return b;
 }
 
 EvaluatorServiceImpl::EvaluatorServiceImpl(EvaluatorOptions options, ServerMetrics* metrics)
@@ -88,23 +114,21 @@ grpc::Status EvaluatorServiceImpl::EvaluateBatch(grpc::ServerContext* context,
     ~Release() { in_flight->fetch_sub(n); }
   } release{&in_flight_, n};
 
-  StatusOr<api::EvaluationInputs> inputs = api::EvaluationModelFromProto(request->model());
-  if (!inputs.ok()) return Refuse(metrics_, "invalid", grpc::StatusCode::INVALID_ARGUMENT, inputs.status().message());
-  std::vector<engine::DesignVariables> designs;
-  for (int i = 0; i < n; ++i) {
-    auto d = api::DesignFromProto(request->designs(i), "designs[" + std::to_string(i) + "]");
-    if (!d.ok()) return Refuse(metrics_, "invalid", grpc::StatusCode::INVALID_ARGUMENT, d.status().message());
-    designs.push_back(*d);
+  StatusOr<AdmittedBatch> admitted = AdmitEvaluateBatch(*request, options_.limits, options_.fingerprint_salt);
+  if (!admitted.ok()) {
+    const Status& st = admitted.status();
+    const char* reason = st.code() == StatusCode::kFailedPrecondition  ? "fingerprint"
+                         : st.code() == StatusCode::kResourceExhausted ? "limit"
+                                                                       : "invalid";
+    if (st.code() == StatusCode::kFailedPrecondition) {
+      kLog.Warning("refused a request of another model fingerprint",
+                   {{"peer", context->peer()}, {"request", api::DisplayString(request->model().fingerprint(), 64)}});
+    }
+    return Refuse(metrics_, reason, static_cast<grpc::StatusCode>(static_cast<int>(st.code())), st.message());
   }
-  const std::string own = EvaluatorFingerprint(*inputs, options_.fingerprint_salt);
-  if (own != request->model().fingerprint()) {
-    kLog.Warning("refused a request of another model fingerprint",
-                 {{"peer", context->peer()}, {"request", request->model().fingerprint()}, {"own", own}});
-    return Refuse(metrics_, "fingerprint", grpc::StatusCode::FAILED_PRECONDITION,
-                  "model fingerprint " + request->model().fingerprint() + " differs from this evaluator's " + own +
-                      " for the same model, DP options and cycles: it runs another model version");
-  }
-  inputs->dp.threads = 1;
+  const std::string own = admitted->fingerprint;
+  std::vector<engine::DesignVariables> designs = std::move(admitted->designs);
+  api::EvaluationInputs* inputs = &admitted->inputs;
 
   // The designs go to the workers (at most `slots` run at once: the slots
   // were reserved above); results are queued and written from this thread.

@@ -45,8 +45,9 @@
 
 #include "api/evaluator_convert.h"
 #include "hevsize/v1/evaluator.grpc.pb.h"
-#include "server/observability/metrics.h"
 #include "server/common/mutex.h"
+#include "server/evaluation/request_pricing.h"
+#include "server/observability/metrics.h"
 
 namespace hevsize::server {
 
@@ -54,11 +55,33 @@ struct EvaluatorOptions {
   int slots = 1;             // designs computed at once, >= 1
   std::string name;          // reported in every result (the host name)
   std::string fingerprint_salt;  // the test seam above; empty in production
+  // --max-dp-memory-mb, --max-cycle-samples of the evaluator role: the same
+  // admission as the coordinator's (AdmitEvaluation).
+  RequestLimits limits;
 };
 
 // The fingerprint an evaluator computes for decoded inputs: ModelFingerprint,
 // or with a salt the SHA-256 of its text followed by "test-salt=<salt>\n".
 std::string EvaluatorFingerprint(const api::EvaluationInputs& inputs, const std::string& salt);
+
+// What EvaluateBatch computes once admitted.
+struct AdmittedBatch {
+  api::EvaluationInputs inputs;
+  std::vector<engine::DesignVariables> designs;
+  std::string fingerprint;  // the evaluator's own (EvaluatorFingerprint)
+};
+
+// The admission of an EvaluateBatch request, before anything is computed:
+// decoding (api::EvaluationModelFromProto, api::DesignFromProto), the
+// coordinator's own AdmitEvaluation (server/evaluation/request_pricing.h:
+// model, DP options, cycles, weights, samples and DP memory under `limits`),
+// then the fingerprint. INVALID_ARGUMENT or RESOURCE_EXHAUSTED as the
+// coordinator answers the same input; FAILED_PRECONDITION "model.fingerprint
+// '<the caller's, at most 64 characters>' differs from this evaluator's ..."
+// (the evaluator's own fingerprint is never in the message). Pure; the
+// libFuzzer target tests/fuzz/evaluate_batch_fuzz.cc drives it.
+StatusOr<AdmittedBatch> AdmitEvaluateBatch(const hevsize::v1::EvaluateBatchRequest& request,
+                                           const RequestLimits& limits, const std::string& salt);
 
 class EvaluatorServiceImpl final : public hevsize::v1::EvaluatorService::Service {
  public:

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "engine/common/status.h"
+#include "engine/design/study_spec.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/model_parameters.h"
 #include "server/evaluation/evaluation_cache.h"
@@ -38,6 +39,13 @@ struct RequestLimits {
   std::int64_t max_dp_memory_mb = 1024;
   // --max-cycle-samples: samples of one cycle (uploaded or used), [2, 10^8]; default 100000 (27.8 h at 1 Hz).
   std::int64_t max_cycle_samples = 100000;
+  // --max-study-memory-mb: the estimated memory of one study (PriceStudy
+  // below: its Latin hypercube, its records, its response surface fit),
+  // [16, 1048576] MiB; default 2048.
+  std::int64_t max_study_memory_mb = 2048;
+  // --max-study-evaluations: DP-evaluated designs one study may plan at most
+  // (PriceStudy's upper bound), [1, 10^8]; default 100000.
+  std::int64_t max_study_evaluations = 100000;
 };
 
 // State-control evaluations per second assumed by the time estimate (the
@@ -65,6 +73,72 @@ DpPrice PriceDpSolve(const engine::ModelParameters& params, const engine::DpOpti
 // --max-dp-memory-mb = 1024". Every cycle of the context is priced (the
 // solves of one evaluation run one after the other: the largest counts).
 Status PriceEvaluation(const EvaluationContext& context, const RequestLimits& limits);
+
+// The admission of an evaluation, the one check that the coordinator
+// (SizingService SubmitStudy, EvaluateDesign) and the evaluator role
+// (EvaluatorService EvaluateBatch) both run on the decoded context before
+// anything is computed (docs/reference/errors.md):
+//   * INVALID_ARGUMENT: the model (ValidateModelParameters), the DP options
+//     (ValidateDpOptions), every cycle (ValidateCycle: all the rules of
+//     docs/reference/drive-cycle-csv.md#validity-rules, so an all-zero or
+//     idle cycle is refused), its time step equal to the model's Ts, every
+//     weight finite and > 0 and their sum finite ("the weights sum to inf");
+//   * RESOURCE_EXHAUSTED: PriceEvaluation (samples and DP memory).
+// Messages name the cycle by DisplayString (api/display.h), never more than
+// a bounded prefix of what the caller sent.
+Status AdmitEvaluation(const EvaluationContext& context, const RequestLimits& limits);
+
+// The cost of a study spec, estimated before it is stored (floating point:
+// finite or +inf for any spec). engine/design/latin_hypercube.h and study.h:
+//   LHS        n = effective_doe_size, d = free variables:
+//              8 n^2 (the n x n distance table) + 8 min(d (n-1)^2 + 1, 2^20)
+//              (the phi_p table) + 12 n d (the permutations, the points) bytes;
+//              work: n (n-1) d / 2 (the table) + 2 n lhs.iterations (the
+//              exchanges) integer operations, timed at kLhsOperationsPerSecond
+//   evaluations  sizing: min(max_evaluations, 1 + n + starts x (max_iterations
+//              x stencil + 20 max_iterations + 100)) (optimizer none: 1 + n),
+//              stencil = 2 d + 1 (central differences) or d + 1; kPareto adds
+//              pareto.points x (max_iterations_per_point x stencil +
+//              20 max_iterations_per_point + 100)
+//   records    evaluations x kStudyRecordBytes (the study's record lists,
+//              its events and its stored result)
+//   surface    the response surface fit: n x (1 + 2d + d(d-1)/2) doubles, 3 copies
+//   DP time    evaluations x the DP seconds of one design (PriceDpSolve of
+//              every cycle; docs/benchmarks/study-admission.md)
+struct StudyPrice {
+  double doe_points = 0;
+  double lhs_bytes = 0;
+  double lhs_seconds = 0;
+  double evaluations = 0;         // every DP-evaluated design planned
+  double pareto_evaluations = 0;  // of which the Pareto sweep's (kPareto)
+  double record_bytes = 0;
+  double surface_bytes = 0;
+  double memory_bytes = 0;  // lhs + records + surface
+  double dp_seconds = 0;    // evaluations x dp_seconds_per_design (one core)
+};
+
+// Bytes of one evaluation record (EvaluationRecord with its checks and
+// per-cycle outcome, its StudyEvent, its stored row and result entry): a
+// conservative figure (docs/benchmarks/study-admission.md).
+inline constexpr double kStudyRecordBytes = 4096;
+// Integer operations per second of the LHS search (measured 0.5-1 G/s on the
+// development machine: docs/benchmarks/study-admission.md).
+inline constexpr double kLhsOperationsPerSecond = 0.5e9;
+
+// `dp_seconds_per_design`: the DP time of one design (sum over the cycles).
+StudyPrice PriceStudySpec(const engine::StudySpec& spec, double dp_seconds_per_design);
+
+// OK, or RESOURCE_EXHAUSTED naming the spec's field, the estimate, the limit
+// and its flag, e.g. "spec.doe_size = 100000 implies ~74.5 GiB for the Latin
+// hypercube's 100000 x 100000 distance table (about 1e+02 s of work) and
+// ~1.2 GiB for the study's records; the limit is --max-study-memory-mb =
+// 2048 (doe_size <= 15349 on it)" or "spec.max_evaluations = 1000000 implies
+// up to 1000000 DP evaluations (about 35 h of DP work on one core); the
+// limit is --max-study-evaluations = 100000". The DP of the context is priced
+// too (AdmitEvaluation). The same call guards SubmitStudy and a stored study
+// before it runs (StudyManager: a study over today's limits is FAILED with
+// the message).
+Status AdmitStudy(const engine::StudySpec& spec, const EvaluationContext& context, const RequestLimits& limits);
 
 // RESOURCE_EXHAUSTED when `samples` exceeds limits.max_cycle_samples
 // (PutCycle: a CSV of more lines than that is refused before it is parsed).

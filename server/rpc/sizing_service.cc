@@ -274,10 +274,11 @@ grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext* context, cons
   if (!spec.ok()) return ToGrpc(spec.status());
   auto model = api::ModelFromProto(req->spec().model(), "spec.model");
   if (!model.ok()) return ToGrpc(model.status());
-  // Priced before it is queued: a study whose DP cannot run is refused now.
+  // Admitted and priced before anything is stored: a study whose DP, Latin
+  // hypercube or records cannot run on this server is refused now.
   auto ctx = manager_->ContextFor(*model, spec->cycles, spec->dp);
   if (!ctx.ok()) return ToGrpc(ctx.status());
-  HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));
+  HEVSIZE_GRPC_RETURN_IF_ERROR(AdmitStudy(*spec, *ctx, limits_));
   auto study = manager_->Submit(req->request_id(), *spec, *model, OwnerFor(tokens_.get(), *context));
   if (!study.ok()) return ToGrpc(study.status());
   return ToGrpc(StudyToProto(store_, *study, ResultView::kSummaryOnly, resp));
@@ -362,7 +363,7 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
   // second solve at twice the SOC step); studies run without it.
   auto ctx = RequestContext(*manager_, req->model(), req->cycles(), req->dp(), /*error_estimate=*/true);
   if (!ctx.ok()) return ToGrpc(ctx.status());
-  HEVSIZE_GRPC_RETURN_IF_ERROR(PriceEvaluation(*ctx, limits_));  // before anything is allocated
+  HEVSIZE_GRPC_RETURN_IF_ERROR(AdmitEvaluation(*ctx, limits_));  // before anything is allocated
   auto cost = api::CostFromProto(req->cost(), "cost");
   if (!cost.ok()) return ToGrpc(cost.status());
   if (manager_->shutting_down()) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down");

@@ -330,6 +330,9 @@ void StudyManager::RunOne(const std::string& id) {
   const engine::ModelParameters& model = stored->model;
   auto ctx = ContextFor(model, spec.cycles, spec.dp);
   if (!ctx.ok()) return MarkFailed(**row, ctx.status().message());
+  if (const Status s = AdmitStudy(spec, *ctx, options_.limits); !s.ok()) {
+    return MarkFailed(**row, "not run: " + s.message());
+  }
   if (const Status s = cache_->EnsureModel(*ctx); !s.ok()) {
     // The store's message (internal names, SQLite codes) goes to the log only.
     log::Logger("studies").Error("storing the study's model failed", {{"study", id}, {"error", s.ToString()}});

@@ -40,6 +40,7 @@
 #include "engine/design/study_spec.h"
 #include "server/evaluation/cycle_registry.h"
 #include "server/evaluation/evaluation_cache.h"
+#include "server/evaluation/request_pricing.h"
 #include "server/common/mutex.h"
 #include "hevsize/v1/sizing_service.pb.h"
 #include "server/store/store.h"
@@ -54,6 +55,10 @@ struct StudyManagerOptions {
   // the owner is the token NAME, "" without tokens (then all queued studies
   // count together).
   int max_queued_per_owner = 64;
+  // The server's limits: a stored study is priced again before it runs
+  // (AdmitStudy, server/evaluation/request_pricing.h); one over today's
+  // limits (a restart with lower flags) is FAILED with the reason.
+  RequestLimits limits;
 };
 
 class StudyManager {

@@ -747,7 +747,7 @@ TEST(StudySpecFromProtoTest, EngineValidationNamesTheProtoPaths) {
     hevsize::v1::StudySpec p;
     p.set_doe_size(1);
     ExpectInvalid(StudySpecFromProto(p),
-                  "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+                  "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 10000]");
   }
   {
     hevsize::v1::StudySpec p;
@@ -895,7 +895,7 @@ TEST(StudySpecFromProtoTest, EveryValidationMessageNamesAProtoPath) {
 TEST(StudySpecFromProtoTest, ThePromisedPathsExactly) {
   hevsize::v1::StudySpec a;
   a.set_doe_size(1);
-  ExpectInvalid(StudySpecFromProto(a), "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+  ExpectInvalid(StudySpecFromProto(a), "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 10000]");
   hevsize::v1::StudySpec b;
   AddVariable(&b, "i0")->set_fixed(true);
   AddVariable(&b, "bat_ah")->set_lower(0.2);

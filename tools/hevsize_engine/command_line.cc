@@ -12,6 +12,7 @@
 
 #include "engine/common/format.h"
 #include "engine/common/version.h"
+#include "engine/design/study_spec.h"
 #include "engine/powertrain/design_variables.h"
 #include "tools/cli/validators.h"
 #include "tools/hevsize_engine/commands.h"
@@ -219,9 +220,9 @@ void AddStudyCommand(CLI::App* app, Parsed* p) {
   study->add_option("--cycles-dir", p->study.cycles_dir,
                     "resolve the spec's cycle names (other than builtin) as DIR/NAME.csv, as hevsize-server "
                     "--cycles-dir does; default: none (names are file paths)");
-  p->doe_opt = study->add_option("--doe", p->doe, "DOE size, range [0, 100000] (0: 5 x free variables); "
+  p->doe_opt = study->add_option("--doe", p->doe, "DOE size, range [0, 10000] (0: 5 x free variables); "
                                                   "default: the spec's (0)")
-                   ->check(IntRange(0, 100000));
+                   ->check(IntRange(0, engine::kMaxDoeSize));
   p->seed_opt = study->add_option("--seed", p->seed, "LHS seed, range [0, 2^53]; default: the spec's (1)")
                     ->check(IntRange(0, 9007199254740992LL));
   p->optimizer_opt = study->add_option("--optimizer", p->optimizer, "slsqp, cobyla, bobyqa or none; default: "

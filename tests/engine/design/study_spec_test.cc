@@ -348,16 +348,16 @@ TEST(StudySpecValidateTest, ConstraintBounds) {
 }
 
 TEST(StudySpecValidateTest, DoeSize) {
-  for (int good : {0, 2, 40, 100000}) {
+  for (int good : {0, 2, 40, 10000}) {
     StudySpec s;
     s.doe_size = good;
     ExpectValid(s);
   }
-  for (int bad : {1, -1, -40, 100001}) {
+  for (int bad : {1, -1, -40, 10001}) {
     SCOPED_TRACE(bad);
     StudySpec s;
     s.doe_size = bad;
-    ExpectInvalid(s, {"spec.doe_size = " + std::to_string(bad), "0", "[2, 100000]"});
+    ExpectInvalid(s, {"spec.doe_size = " + std::to_string(bad), "0", "[2, 10000]"});
   }
 }
 
@@ -405,8 +405,8 @@ TEST(StudySpecValidateTest, OptimizerIntegers) {
   const std::vector<Case> cases = {
       {&StudySpec::max_iterations, "max_iterations", {1, 10000}, {0, -1, 10001},
        "[1, 10000]"},
-      {&StudySpec::max_evaluations, "max_evaluations", {1, 1000000}, {0, -5, 1000001},
-       "[1, 1000000]"},
+      {&StudySpec::max_evaluations, "max_evaluations", {1, 100000}, {0, -5, 100001},
+       "[1, 100000]"},
       {&StudySpec::starts, "starts", {1, 4, 16}, {0, -1, 17}, "[1, 16]"},
   };
   for (const Case& c : cases) {
@@ -486,7 +486,7 @@ TEST(StudySpecValidateTest, CustomSpecIsValid) { ExpectValid(hevsize::testing::C
 TEST(StudySpecValidateTest, MessagesNameTheProtoFieldPaths) {
   StudySpec s;
   s.doe_size = 1;
-  EXPECT_EQ(InvalidMessage(s), "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+  EXPECT_EQ(InvalidMessage(s), "spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 10000]");
   s = StudySpec{};
   s.cycles = {{"builtin", 1}, {"b.csv", -2}};
   EXPECT_EQ(InvalidMessage(s), "spec.cycles[1].weight = -2 must be finite and > 0");
@@ -503,7 +503,7 @@ TEST(StudySpecValidateTest, MessagesNameTheProtoFieldPaths) {
   EXPECT_EQ(InvalidMessage(s), "spec.grade_min_percent = 1001 must be in [-100, 1000]");
   s = StudySpec{};
   s.max_evaluations = 0;
-  EXPECT_EQ(InvalidMessage(s), "spec.max_evaluations = 0 must be in [1, 1000000]");
+  EXPECT_EQ(InvalidMessage(s), "spec.max_evaluations = 0 must be in [1, 100000]");
   s = StudySpec{};
   s.cost.life_years = 0;
   EXPECT_EQ(InvalidMessage(s), "spec.cost.life_years = 0 must be in [1, 50]");

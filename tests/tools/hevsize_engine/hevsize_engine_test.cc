@@ -379,7 +379,7 @@ TEST(HevsizeEngineTest, StudySpecUnknownFieldIsNamed) {
 TEST(HevsizeEngineTest, StudySpecBadValuesNameTheProtoPath) {
   const std::string doe = WriteTempFile("doe.json", R"({"doeSize":1})");
   ExpectEngineBadInput("study --spec " + doe + " --quiet",
-                       doe + ": spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+                       doe + ": spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 10000]");
   const std::string lower = WriteTempFile("lower.json", R"({"variables":[{"name":"bat_ah","lower":0.2}]})");
   ExpectEngineBadInput("study --spec " + lower + " --quiet",
                        lower + ": spec.variables.bat_ah.lower = 0.2 is below the model bound 0.5");

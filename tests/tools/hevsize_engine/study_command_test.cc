@@ -65,7 +65,7 @@ TEST(ReadStudySpecFileTest, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(empty.status().message(), "spec.json: spec.cycles[0].name is empty (builtin or a CSV file)");
   auto doe = ReadStudySpecFile(R"({"doeSize":1})", "spec.json");
   ASSERT_FALSE(doe.ok());
-  EXPECT_EQ(doe.status().message(), "spec.json: spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 100000]");
+  EXPECT_EQ(doe.status().message(), "spec.json: spec.doe_size = 1 must be 0 (5 x free variables) or in [2, 10000]");
 }
 
 // The same proto paths as the server's (api::StudySpecFromProto,
