@@ -41,6 +41,62 @@ TEST(ServerConfigTest, NoFlagsGiveTheDocumentedDefaults) {
   EXPECT_EQ(c.db, DefaultDbPath());
   EXPECT_TRUE(c.given.empty());
   EXPECT_EQ(c.tokens, nullptr);
+  EXPECT_EQ(c.limits.max_dp_memory_mb, 1024);
+  EXPECT_EQ(c.limits.max_cycle_samples, 100000);
+  EXPECT_EQ(c.limits.max_study_memory_mb, 2048);
+  EXPECT_EQ(c.limits.max_study_evaluations, 100000);
+  EXPECT_FALSE(c.allow_insecure_listen);
+}
+
+TEST(ServerConfigTest, StudyLimitsAreServerFlagsWithRanges) {
+  CommandLine cl = Parse({"--max-study-memory-mb", "512", "--max-study-evaluations", "1000"});
+  ASSERT_EQ(cl.exit_code, -1) << cl.text;
+  EXPECT_EQ(cl.config.limits.max_study_memory_mb, 512);
+  EXPECT_EQ(cl.config.limits.max_study_evaluations, 1000);
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+           {"--max-study-memory-mb", "15"}, {"--max-study-memory-mb", "1048577"},
+           {"--max-study-evaluations", "0"}, {"--max-study-evaluations", "100000001"}}) {
+    cl = Parse(bad);
+    EXPECT_EQ(cl.exit_code, 2) << bad[0] << " " << bad[1];
+    EXPECT_THAT(cl.text, HasSubstr(bad[0]));
+  }
+  cl = Parse({"--role", "evaluator", "--max-study-memory-mb", "512"});
+  EXPECT_EQ(cl.exit_code, 2);
+  EXPECT_THAT(cl.text, HasSubstr("--max-study-memory-mb: not a flag of --role evaluator"));
+  // The DP limits are the evaluator's too.
+  cl = Parse({"--role", "evaluator", "--max-dp-memory-mb", "64", "--max-cycle-samples", "1000"});
+  ASSERT_EQ(cl.exit_code, -1) << cl.text;
+  EXPECT_EQ(cl.config.limits.max_dp_memory_mb, 64);
+  EXPECT_EQ(cl.config.limits.max_cycle_samples, 1000);
+}
+
+// An evaluator is a trust boundary: on a non-loopback --listen it refuses to
+// start (exit 2, one line naming --listen, --tokens and
+// --allow-insecure-listen) unless tokens are on or the risk is explicit.
+TEST(ServerConfigTest, AnEvaluatorBeyondLoopbackNeedsTokensOrAllowInsecureListen) {
+  CommandLine cl = Parse({"--role", "evaluator", "--listen", "0.0.0.0:50052"});
+  EXPECT_EQ(cl.exit_code, 2);
+  EXPECT_EQ(cl.text,
+            "hevsize-server: --listen 0.0.0.0:50052: an evaluator listening beyond loopback needs --tokens FILE "
+            "(its callers' bearer tokens), or --allow-insecure-listen to run it open to anyone who reaches the "
+            "port\n");
+  cl = Parse({"--role", "evaluator", "--listen", "[::]:50052"});
+  EXPECT_EQ(cl.exit_code, 2) << cl.text;
+  cl = Parse({"--role", "evaluator", "--listen", "0.0.0.0:50052", "--allow-insecure-listen"});
+  EXPECT_EQ(cl.exit_code, -1) << cl.text;
+  EXPECT_TRUE(cl.config.allow_insecure_listen);
+  const std::string dir = hevsize::testing::MakeTempDir();
+  const std::string tokens = hevsize::testing::WriteFile(
+      dir, "tokens", "alice submitter 2bb80d537b1da3e38bd30361aa855686bde0eacd7162fef6a25fe97bf527a25b\n");
+  cl = Parse({"--role", "evaluator", "--listen", "0.0.0.0:50052", "--tokens", tokens});
+  EXPECT_EQ(cl.exit_code, -1) << cl.text;
+  for (const char* loopback : {"127.0.0.1:0", "localhost:0", "[::1]:0"}) {
+    cl = Parse({"--role", "evaluator", "--listen", loopback});
+    EXPECT_EQ(cl.exit_code, -1) << loopback << ": " << cl.text;
+  }
+  // The server role keeps its warning at start (server/app/coordinator.cc).
+  cl = Parse({"--listen", "0.0.0.0:50051"});
+  EXPECT_EQ(cl.exit_code, -1) << cl.text;
 }
 
 TEST(ServerConfigTest, WorkersDefaultIsAtLeastOne) {

@@ -9,9 +9,11 @@
 // under kEvaluatorHealthService and counts what it served in its metrics.
 #include "server/evaluation/evaluator_service.h"
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -135,7 +137,9 @@ TEST_F(EvaluatorServiceTest, RefusesAnotherFingerprintABatchBeyondItsSlotsAndMal
   wrong.mutable_model()->set_fingerprint(std::string(64, '0'));
   EXPECT_THAT(Call(stub_.get(), wrong, &results),
               StatusIs(grpc::StatusCode::FAILED_PRECONDITION,
-                       HasSubstr("differs from this evaluator's " + ctx.fingerprint)));
+                       ::testing::AllOf(HasSubstr("model.fingerprint '" + std::string(64, '0') +
+                                                  "' differs from this evaluator's for the same model"),
+                                        ::testing::Not(HasSubstr(ctx.fingerprint)))));
   EXPECT_THAT(Call(stub_.get(), Request(ctx, ThreeDesigns()), &results),
               StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED, "busy: 0 of 2 slots in use, the batch needs 3; retry "
                                                               "(another replica)"));
@@ -164,6 +168,128 @@ TEST_F(EvaluatorServiceTest, AnEvaluatorOfAnotherModelVersionRefusesTheCoordinat
   EXPECT_THAT(Call(stub_.get(), Request(ctx, {engine::BaselineDesign()}), &results),
               StatusIs(grpc::StatusCode::FAILED_PRECONDITION, HasSubstr("it runs another model version")));
   EXPECT_THAT(process_->log(), HasSubstr("HEVSIZE_TEST_FINGERPRINT_SALT is set"));
+}
+
+// A cycle CSV of `samples` samples at 1 Hz, 10 m/s throughout.
+std::string SteadyCycleCsv(int samples) {
+  std::string csv = "time_s,speed_mps\n";
+  for (int k = 0; k < samples; ++k) csv += std::to_string(k) + ",10\n";
+  return csv;
+}
+
+engine::DriveCycle CycleOf(const std::string& csv, const std::string& name) {
+  auto c = engine::ParseCycleCsv(csv, name);
+  HEVSIZE_CHECK(c.ok()) << c.status().ToString();
+  c->name = name;
+  return *c;
+}
+
+// The review's inputs, each refused by the coordinator (SubmitStudy and
+// EvaluateDesign) and by an evaluator (EvaluateBatch) with the same code:
+// both run AdmitEvaluation (server/evaluation/request_pricing.h). The
+// coordinator resolves cycles by name: "long" (174 000 samples) is shipped
+// with --cycles-dir, the all-zero cycle cannot even be uploaded.
+TEST(AdmissionTest, TheCoordinatorAndAnEvaluatorRefuseTheSameInputsWithTheSameCode) {
+  const std::string cycles_dir = MakeTempDir();
+  const std::string long_csv = SteadyCycleCsv(174000);
+  WriteFile(cycles_dir, "long.csv", long_csv);
+  ServerProcess coordinator(MakeTempDir(), {"--workers", "1", "--cycles-dir", cycles_dir});
+  ASSERT_TRUE(coordinator.Start()) << coordinator.log();
+  ASSERT_TRUE(PutShortCycle(coordinator.stub()).ok());
+  ServerProcess evaluator(MakeTempDir(), {"--role", "evaluator", "--workers", "1"});
+  ASSERT_TRUE(evaluator.Start()) << evaluator.log();
+  auto stub = v1::EvaluatorService::NewStub(evaluator.channel());
+
+  const engine::DriveCycle short_cycle = CycleOf(ShortCycleCsv(), "short");
+  const engine::DriveCycle long_cycle = CycleOf(long_csv, "long");
+  engine::DriveCycle zero = short_cycle;
+  zero.name = "zero";
+  std::fill(zero.speed_mps.begin(), zero.speed_mps.end(), 0.0);
+  std::string zero_csv = "time_s,speed_mps\n";
+  for (size_t k = 0; k < zero.time_s.size(); ++k) zero_csv += std::to_string(k) + ",0\n";
+
+  struct Row {
+    std::string what;
+    std::vector<std::pair<std::string, double>> refs;  // the coordinator's cycles by name
+    std::vector<engine::WeightedCycle> cycles;         // the evaluator's samples
+    double soc_step = 0.0025;
+    std::string upload;  // non-empty: the coordinator is given this CSV (PutCycle) instead
+    grpc::StatusCode code;
+    std::string text;  // in both messages
+  };
+  const std::vector<Row> rows = {
+      {"soc_step 5e-324", {{"short", 1}}, {{short_cycle, 1}}, 5e-324, "", grpc::StatusCode::RESOURCE_EXHAUSTED,
+       "inf SOC nodes"},
+      {"weights 1e308", {{"short", 1e308}, {"short", 1e308}}, {{short_cycle, 1e308}, {short_cycle, 1e308}}, 0.0025,
+       "", grpc::StatusCode::INVALID_ARGUMENT, "the weights sum to inf"},
+      {"an all-zero cycle", {}, {{zero, 1}}, 0.0025, zero_csv, grpc::StatusCode::INVALID_ARGUMENT, "distance"},
+      {"174 000 samples", {{"long", 1}}, {{long_cycle, 1}}, 0.0025, "", grpc::StatusCode::RESOURCE_EXHAUSTED,
+       "cycle 'long' has 174000 samples; the limit is --max-cycle-samples = 100000"},
+  };
+  for (const Row& row : rows) {
+    SCOPED_TRACE(row.what);
+    std::vector<grpc::Status> coordinator_said;
+    if (!row.upload.empty()) {
+      v1::PutCycleRequest put;
+      put.set_name("zero");
+      put.set_csv(row.upload);
+      v1::Cycle cycle;
+      coordinator_said.push_back(coordinator.stub()->PutCycle(Deadline().get(), put, &cycle));
+    } else {
+      v1::EvaluateDesignRequest req;
+      *req.mutable_design() = BaselineDesignProto();
+      v1::SubmitStudyRequest submit;
+      *submit.mutable_spec() = SmallSpec();
+      submit.mutable_spec()->clear_cycles();
+      for (const auto& [name, weight] : row.refs) {
+        v1::CycleRef* c = req.add_cycles();
+        c->set_name(name);
+        c->set_weight(weight);
+        *submit.mutable_spec()->add_cycles() = *c;
+      }
+      req.mutable_dp()->set_soc_step(row.soc_step);
+      submit.mutable_spec()->mutable_dp()->set_soc_step(row.soc_step);
+      v1::DesignEvaluation evaluation;
+      coordinator_said.push_back(coordinator.stub()->EvaluateDesign(Deadline().get(), req, &evaluation));
+      v1::Study study;
+      coordinator_said.push_back(coordinator.stub()->SubmitStudy(Deadline().get(), submit, &study));
+    }
+    for (const grpc::Status& s : coordinator_said) {
+      EXPECT_THAT(s, StatusIs(row.code, HasSubstr(row.text))) << "coordinator";
+    }
+    engine::DpOptions dp;
+    dp.soc_step = row.soc_step;
+    const server::EvaluationContext ctx = server::MakeEvaluationContext(engine::DefaultModel(), row.cycles, dp);
+    std::map<int, v1::EvaluateBatchResult> results;
+    EXPECT_THAT(Call(stub.get(), Request(ctx, {engine::BaselineDesign()}), &results),
+                StatusIs(row.code, HasSubstr(row.text)))
+        << "evaluator";
+    EXPECT_TRUE(results.empty());
+  }
+  // A 10 kB fingerprint: refused, and neither it nor the evaluator's own is
+  // echoed (the caller's first 64 characters only).
+  const server::EvaluationContext ctx = server::MakeEvaluationContext(engine::DefaultModel(), {{short_cycle, 1}}, {});
+  auto request = Request(ctx, {engine::BaselineDesign()});
+  request.mutable_model()->set_fingerprint(std::string(10000, 'f'));
+  std::map<int, v1::EvaluateBatchResult> results;
+  const grpc::Status s = Call(stub.get(), request, &results);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_LT(s.error_message().size(), 300u) << s.error_message();
+  EXPECT_THAT(s.error_message(), ::testing::Not(HasSubstr(ctx.fingerprint)));
+  EXPECT_THAT(s.error_message(), ::testing::Not(HasSubstr(std::string(65, 'f'))));
+  EXPECT_THAT(evaluator.log(), ::testing::Not(HasSubstr(std::string(65, 'f'))));
+}
+
+// --max-dp-memory-mb and --max-cycle-samples bound an evaluator as they bound
+// the coordinator. The short cycle has 101 samples.
+TEST(AdmissionTest, AnEvaluatorAppliesItsOwnDpLimits) {
+  ServerProcess evaluator(MakeTempDir(), {"--role", "evaluator", "--workers", "1", "--max-cycle-samples", "100"});
+  ASSERT_TRUE(evaluator.Start()) << evaluator.log();
+  auto stub = v1::EvaluatorService::NewStub(evaluator.channel());
+  std::map<int, v1::EvaluateBatchResult> results;
+  EXPECT_THAT(Call(stub.get(), Request(ShortContext(), {engine::BaselineDesign()}), &results),
+              StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                       "cycle 'short' has 101 samples; the limit is --max-cycle-samples = 100"));
 }
 
 TEST(EvaluatorFingerprintTest, IsTheModelFingerprintWithoutASaltAndAnotherOneWithIt) {

@@ -728,6 +728,50 @@ TEST(ServerLimits, MaxCycleSamplesRefusesLongCycles) {
   EXPECT_THAT(e.error_message(), HasSubstr("the limit is --max-cycle-samples = 100"));
 }
 
+// Finding: {"cycles":[{"name":"delivery"}],"doeSize":100000} was accepted
+// and the server aborted in an 80 GB allocation (the Latin hypercube's
+// n x n distance table), then again at every restart. Every spec is priced
+// before anything is stored (server/evaluation/request_pricing.h AdmitStudy).
+TEST(ServerLimits, EveryStudySpecIsPricedBeforeAnythingIsStored) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1", "--max-study-memory-mb", "16", "--max-study-evaluations", "5000"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_TRUE(PutShortCycle(server.stub()).ok());
+  auto submit = [&](const v1::StudySpec& spec) {
+    v1::SubmitStudyRequest req;
+    *req.mutable_spec() = spec;
+    v1::Study study;
+    return server.stub()->SubmitStudy(Deadline().get(), req, &study);
+  };
+  v1::StudySpec spec = SmallSpec();
+  spec.set_doe_size(100000);
+  grpc::Status s = submit(spec);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_THAT(s.error_message(), HasSubstr("spec.doe_size = 100000 must be 0 (5 x free variables) or in [2, 10000]"));
+  // Valid for the engine, too large for this server: 8 x 10000^2 B = 763 MiB
+  // for the distance table alone, above 16 MiB.
+  spec.set_doe_size(10000);
+  s = submit(spec);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_THAT(s.error_message(), HasSubstr("spec.doe_size = 10000 implies ~772 MiB for the Latin hypercube's "
+                                           "10000 x 10000 distance table"));
+  EXPECT_THAT(s.error_message(), HasSubstr("the limit is --max-study-memory-mb = 16 (doe_size <= "));
+  // 2 free variables, central differences: 1 + 6 + 4 x (10000 x 5 + 200100)
+  // planned, capped by max_evaluations = 100000.
+  spec = SmallSpec();
+  spec.set_max_iterations(10000);
+  spec.set_max_evaluations(100000);
+  s = submit(spec);
+  EXPECT_THAT(s, StatusIs(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_THAT(s.error_message(), HasSubstr("spec.max_evaluations = 100000 (with spec.doe_size = 6, spec.starts = 4, "
+                                           "spec.max_iterations = 10000) implies up to 100000 DP evaluations"));
+  EXPECT_THAT(s.error_message(), HasSubstr("the limit is --max-study-evaluations = 5000"));
+  v1::ListStudiesResponse list;
+  ASSERT_TRUE(server.stub()->ListStudies(Deadline().get(), v1::ListStudiesRequest(), &list).ok());
+  EXPECT_EQ(list.studies_size(), 0) << "nothing stored";
+  EXPECT_TRUE(submit(SmallSpec()).ok()) << "a small study is admitted";
+}
+
 // A study that runs for ~20 s (DOE 2000 on "short", one worker; the caller
 // uploaded "short"): its watches stay open while a test runs.
 v1::Study SubmitLongStudy(v1::SizingService::Stub* stub) {

@@ -3,12 +3,16 @@
 // Unit tests of StudyManager::Submit's request ids (server/study/study_manager.h):
 // an idempotency key scoped to its owner and its spec. The manager is never
 // started, so every submitted study stays QUEUED and nothing is computed:
-// the tests read the store and the queue depth only.
+// the tests read the store and the queue depth only (one test starts it to
+// see a stored study over the limits FAILED before it runs).
 #include "server/study/study_manager.h"
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -165,6 +169,33 @@ TEST_F(StudyManagerTest, TheStoredSpecIsComparedAsThisServerReadsIt) {
                                                    "different spec; use a new request id"));
   EXPECT_EQ(StoredStudies(), 1u);
   EXPECT_EQ(manager_->QueueDepth(), 0);
+}
+
+// A stored study is priced again before it runs (AdmitStudy): one that the
+// server's limits no longer admit (a restart with a lower
+// --max-study-evaluations) is FAILED with the reason instead of run. The
+// default spec plans min(2000, 1 + 40 + 4 x 1210) = 2000 DP evaluations.
+TEST_F(StudyManagerTest, AStoredStudyOverTodaysLimitsFailsWithTheReasonInsteadOfRunning) {
+  auto queued = manager_->Submit("", Spec(), engine::DefaultModel(), "");
+  ASSERT_TRUE(queued.ok()) << queued.status().ToString();
+  manager_.reset();  // the server stops with the study queued
+  StudyManagerOptions options;
+  options.limits.max_study_evaluations = 100;
+  manager_ = std::make_unique<StudyManager>(store_.get(), cache_.get(), cycles_.get(), options);
+  ASSERT_TRUE(manager_->Start().ok());
+  std::optional<StoredStudy> row;
+  for (int i = 0; i < 2000; ++i) {  // polled (at most 20 s), not timed
+    auto r = store_->GetStudy(queued->id);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    row = *r;
+    if (row && row->state == StoredStudyState::kFailed) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(row.has_value());
+  EXPECT_EQ(row->state, StoredStudyState::kFailed);
+  EXPECT_THAT(row->message, ::testing::HasSubstr("not run: spec.max_evaluations = 2000"));
+  EXPECT_THAT(row->message, ::testing::HasSubstr("the limit is --max-study-evaluations = 100"));
+  EXPECT_EQ(cache_->computed(), 0) << "nothing was computed";
 }
 
 }  // namespace
