@@ -259,3 +259,24 @@ if(HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(fuzz_convert_libfuzzer PRIVATE -fsanitize=fuzzer,address)
   target_link_libraries(fuzz_convert_libfuzzer PRIVATE hevsize_api)
 endif()
+
+# ---- fuzz: the evaluator role's admission (EvaluateBatch) ----
+# Input: a serialized EvaluateBatchRequest -> AdmitEvaluateBatch (the
+# coordinator's AdmitEvaluation inside). The seeded driver runs the
+# committed corpus (tests/fuzz/corpus/evaluate_batch, written by
+# `fuzz_evaluate_batch --write-corpus DIR`) and its mutations in CTest (at
+# most 50 000 inputs or 20 s); -DHEVSIZE_LIBFUZZER=ON with clang also builds
+# fuzz_evaluate_batch_libfuzzer (not run by CTest).
+add_executable(fuzz_evaluate_batch ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/evaluate_batch_fuzz.cc)
+target_link_libraries(fuzz_evaluate_batch PRIVATE hevsize_evaluation)
+add_test(NAME fuzz_evaluate_batch_seeded
+         COMMAND fuzz_evaluate_batch --corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/evaluate_batch
+                 --seed 20261225 --runs 50000 --max-seconds 20)
+set_tests_properties(fuzz_evaluate_batch_seeded PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "without a crash")
+if(HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(fuzz_evaluate_batch_libfuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/evaluate_batch_fuzz.cc)
+  target_compile_definitions(fuzz_evaluate_batch_libfuzzer PRIVATE HEVSIZE_LIBFUZZER)
+  target_compile_options(fuzz_evaluate_batch_libfuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_options(fuzz_evaluate_batch_libfuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(fuzz_evaluate_batch_libfuzzer PRIVATE hevsize_evaluation)
+endif()
