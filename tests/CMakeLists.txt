@@ -280,3 +280,9 @@ if(HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(fuzz_evaluate_batch_libfuzzer PRIVATE -fsanitize=fuzzer,address)
   target_link_libraries(fuzz_evaluate_batch_libfuzzer PRIVATE hevsize_evaluation)
 endif()
+if(HEVSIZE_BUILD_BENCHMARKS)
+  # The Latin hypercube's time and peak RSS against the study pricing
+  # (docs/benchmarks/study-admission.md; a command, not in CTest).
+  add_executable(study_admission_measure ${CMAKE_CURRENT_SOURCE_DIR}/bench/study_admission_measure.cc)
+  target_link_libraries(study_admission_measure PRIVATE hevsize_evaluation)
+endif()

@@ -119,23 +119,28 @@ struct StudyPrice {
 
 // Bytes of one evaluation record (EvaluationRecord with its checks and
 // per-cycle outcome, its StudyEvent, its stored row and result entry): a
-// conservative figure (docs/benchmarks/study-admission.md).
+// conservative figure (the EvaluationRecord itself is 384 B, its 5 checks
+// 88 B each plus their strings, each cycle's outcome 112 B;
+// docs/benchmarks/study-admission.md).
 inline constexpr double kStudyRecordBytes = 4096;
-// Integer operations per second of the LHS search (measured 0.5-1 G/s on the
-// development machine: docs/benchmarks/study-admission.md).
-inline constexpr double kLhsOperationsPerSecond = 0.5e9;
+// Operations per second of the LHS search: a conservative figure of the
+// measured 0.07 G/s (n = 10000 and 20000 on the shared 2-core development
+// machine, docs/benchmarks/study-admission.md).
+inline constexpr double kLhsOperationsPerSecond = 0.05e9;
 
 // `dp_seconds_per_design`: the DP time of one design (sum over the cycles).
 StudyPrice PriceStudySpec(const engine::StudySpec& spec, double dp_seconds_per_design);
 
 // OK, or RESOURCE_EXHAUSTED naming the spec's field, the estimate, the limit
-// and its flag, e.g. "spec.doe_size = 100000 implies ~74.5 GiB for the Latin
-// hypercube's 100000 x 100000 distance table (about 1e+02 s of work) and
-// ~1.2 GiB for the study's records; the limit is --max-study-memory-mb =
-// 2048 (doe_size <= 15349 on it)" or "spec.max_evaluations = 1000000 implies
-// up to 1000000 DP evaluations (about 35 h of DP work on one core); the
-// limit is --max-study-evaluations = 100000". The DP of the context is priced
-// too (AdmitEvaluation). The same call guards SubmitStudy and a stored study
+// and its flag, e.g. "spec.doe_size = 10000 implies ~772 MiB for the Latin
+// hypercube's 10000 x 10000 distance table (about 9 s of work) and ~19 MiB
+// for the study's records and response surface; the limit is
+// --max-study-memory-mb = 512 (doe_size <= 7991 on it)" or
+// "spec.max_evaluations = 100000 (with spec.doe_size = 6, spec.starts = 4,
+// spec.max_iterations = 10000) implies up to 100000 DP evaluations (about
+// 58 min of DP work on one core); the limit is --max-study-evaluations =
+// 5000" (the planned evaluations are checked first: they size the records).
+// The DP of the context is priced too (AdmitEvaluation). The same call guards SubmitStudy and a stored study
 // before it runs (StudyManager: a study over today's limits is FAILED with
 // the message).
 Status AdmitStudy(const engine::StudySpec& spec, const EvaluationContext& context, const RequestLimits& limits);

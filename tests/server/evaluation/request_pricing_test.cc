@@ -187,7 +187,7 @@ TEST(AdmitStudyTest, TheLargestValidSpecFitsTheDefaultLimits) {
 // doe 10000 under 512 MiB = 536 870 912 B: LHS 809 348 608 B (772 MiB), the
 // records and surface 8 192 000 + 10 800 000 B (19 MiB). The largest doe_size
 // that fits: 8 n^2 + 1176 n + 16 580 608 <= 536 870 912 -> n = 7991.
-// Work: (10000*9999*8/2 + 2*10000*2000) / 0.5e9 = 0.88 s.
+// Work: (10000*9999*8/2 + 2*10000*2000) / 0.05e9 = 8.8 s.
 TEST(AdmitStudyTest, RefusesADoeBeyondTheMemoryLimitNamingTheFieldTheEstimateAndTheFlag) {
   engine::StudySpec spec;
   spec.doe_size = 10000;
@@ -197,7 +197,7 @@ TEST(AdmitStudyTest, RefusesADoeBeyondTheMemoryLimitNamingTheFieldTheEstimateAnd
   EXPECT_THAT(s, StatusIs(StatusCode::kResourceExhausted));
   EXPECT_EQ(s.message(),
             "spec.doe_size = 10000 implies ~772 MiB for the Latin hypercube's 10000 x 10000 distance table "
-            "(about 1 s of work) and ~19 MiB for the study's records and response surface; the limit is "
+            "(about 9 s of work) and ~19 MiB for the study's records and response surface; the limit is "
             "--max-study-memory-mb = 512 (doe_size <= 7991 on it) (docs/reference/study-spec.md#limits)");
   spec.doe_size = 7991;
   EXPECT_TRUE(AdmitStudy(spec, BuiltinContext(), limits).ok());
