@@ -84,6 +84,7 @@ nav:
       - Server latency: benchmarks/server-latency.md
       - 1 000 open watches: benchmarks/watch-load.md
       - Scale-out scaling: benchmarks/scaling.md
+      - Study admission: benchmarks/study-admission.md
       - Dashboard: benchmarks/dashboard.md
       - Figure rendering: benchmarks/figures-rendering.md
       - Reliability review: benchmarks/reliability.md
