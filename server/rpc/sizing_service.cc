@@ -607,6 +607,8 @@ hevsize::v1::ServerInfo BaseServerInfo(const engine::ModelParameters& params, co
   info.set_max_cycle_csv_bytes(kMaxCycleCsvBytes);
   info.set_max_dp_memory_mb(limits.max_dp_memory_mb);
   info.set_max_cycle_samples(limits.max_cycle_samples);
+  info.set_max_study_memory_mb(limits.max_study_memory_mb);
+  info.set_max_study_evaluations(limits.max_study_evaluations);
   return info;
 }
 

@@ -713,6 +713,8 @@ TEST(ServerLimits, MaxCycleSamplesRefusesLongCycles) {
   ASSERT_TRUE(server.stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info).ok());
   EXPECT_EQ(info.max_cycle_samples(), 100);
   EXPECT_EQ(info.max_dp_memory_mb(), 64);
+  EXPECT_EQ(info.max_study_memory_mb(), 2048);
+  EXPECT_EQ(info.max_study_evaluations(), 100000);
   v1::PutCycleRequest put;
   put.set_name("short");
   put.set_csv(ShortCycleCsv());
