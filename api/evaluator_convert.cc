@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "api/convert.h"
+#include "api/display.h"
 #include "engine/common/format.h"
 #include "engine/cycle/drive_cycle.h"
 
@@ -43,7 +44,7 @@ ModelField FieldToProto(std::string_view name, const T& v) {
 template <class T>
 Status FieldFromProto(const std::string& where, const ModelField& f, T* out) {
   auto wrong = [&](const char* kind) {
-    return InvalidArgumentError(where + ": " + f.name() + " is not " + kind);
+    return InvalidArgumentError(where + ": " + DisplayString(f.name(), 64) + " is not " + kind);
   };
   if constexpr (std::is_same_v<T, double>) {
     if (f.value_case() != ModelField::kNumber) return wrong("a number");
@@ -88,7 +89,7 @@ Status FieldsFromProto(const std::string& where, const google::protobuf::Repeate
   std::map<std::string, const ModelField*> by_name;
   for (const ModelField& f : fields) {
     if (!by_name.emplace(f.name(), &f).second) {
-      return InvalidArgumentError(where + ": " + f.name() + " is given twice");
+      return InvalidArgumentError(where + ": " + DisplayString(f.name(), 64) + " is given twice");
     }
   }
   Status status;
@@ -109,7 +110,9 @@ Status FieldsFromProto(const std::string& where, const google::protobuf::Repeate
     std::map<std::string, bool> visited;
     engine::VisitFields(*target, [&](std::string_view name, auto&, const auto&) { visited[std::string(name)] = true; });
     for (const auto& [name, f] : by_name) {
-      if (!visited.count(name)) return InvalidArgumentError(where + ": '" + name + "' is not a field of this build");
+      if (!visited.count(name)) {
+        return InvalidArgumentError(where + ": '" + DisplayString(name, 64) + "' is not a field of this build");
+      }
     }
   }
   return OkStatus();
@@ -148,7 +151,8 @@ StatusOr<EvaluationInputs> EvaluationModelFromProto(const hevsize::v1::Evaluatio
     if (f.name() == "profile") profile = f.text();
   }
   if (profile.empty()) return InvalidArgumentError("model.params: profile is missing");
-  HEVSIZE_ASSIGN_OR_RETURN(in.params, engine::ModelForProfile(profile));
+  // By a bounded prefix: an unknown name is echoed by the engine's message.
+  HEVSIZE_ASSIGN_OR_RETURN(in.params, engine::ModelForProfile(DisplayString(profile, 64)));
   HEVSIZE_RETURN_IF_ERROR(FieldsFromProto("model.params", p.params(), &in.params));
   if (in.params.profile != profile) return InvalidArgumentError("model.params: profile changed while decoding");
   if (Status s = engine::ValidateModelParameters(in.params); !s.ok()) {
@@ -171,7 +175,10 @@ StatusOr<EvaluationInputs> EvaluationModelFromProto(const hevsize::v1::Evaluatio
     c.cycle.time_s.assign(s.time_s().begin(), s.time_s().end());
     c.cycle.speed_mps.assign(s.speed_mps().begin(), s.speed_mps().end());
     c.cycle.grade.assign(s.grade().begin(), s.grade().end());
+    // Its messages name the cycle: by a bounded prefix of the caller's name.
+    c.cycle.name = DisplayString(s.name(), 64);
     if (Status st = engine::ValidateCycle(c.cycle); !st.ok()) return InvalidArgumentError(where + ": " + st.message());
+    c.cycle.name = s.name();
     in.cycles.push_back(std::move(c));
   }
   in.fingerprint = p.fingerprint();

@@ -81,11 +81,12 @@ Status PriceEvaluation(const EvaluationContext& context, const RequestLimits& li
   const double limit_bytes = static_cast<double>(limits.max_dp_memory_mb) * 1024 * 1024;
   for (const engine::WeightedCycle& c : context.cycles) {
     const double samples = static_cast<double>(c.cycle.speed_mps.size());
-    HEVSIZE_RETURN_IF_ERROR(CheckCycleSamples(c.cycle.name, samples, limits));
+    const std::string name = api::DisplayString(c.cycle.name, 64);
+    HEVSIZE_RETURN_IF_ERROR(CheckCycleSamples(name, samples, limits));
     const DpPrice p = PriceDpSolve(context.params, context.dp, samples);
     if (!(p.memory_bytes <= limit_bytes)) {  // also +inf and NaN
       return Status(StatusCode::kResourceExhausted, 
-          "the DP of cycle '" + c.cycle.name + "' needs an estimated " + Count(p.memory_bytes / (1024 * 1024)) +
+          "the DP of cycle '" + name + "' needs an estimated " + Count(p.memory_bytes / (1024 * 1024)) +
           " MiB (" + Count(p.soc_nodes) + " SOC nodes (soc_step = " + ShortestDouble(context.dp.soc_step) + ") x " +
           Count(p.stages) + " stages x " + std::to_string(p.gears) + " gears x " + std::to_string(p.controls) +
           " controls, about " + Count(std::ceil(p.seconds)) + " s of work); the limit is --max-dp-memory-mb = " +

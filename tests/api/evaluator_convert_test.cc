@@ -197,6 +197,45 @@ TEST(EvaluatorConvertTest, OutOfRangeValuesAndBadCyclesAreRefusedWithTheValidati
   }
 }
 
+// A 10 kB name (a field's, a profile's, a cycle's) is echoed by a bounded
+// prefix only: every message stays under 400 bytes.
+TEST(EvaluatorConvertTest, ALongNameIsEchoedByABoundedPrefixOnly) {
+  const std::string long_name(10000, 'q');
+  std::vector<hevsize::v1::EvaluationModel> models;
+  {
+    auto m = GoodModel();
+    hevsize::v1::ModelField* f = m.add_params();
+    f->set_name(long_name);
+    f->set_number(1);
+    models.push_back(m);
+  }
+  {
+    auto m = GoodModel();
+    *m.add_params() = m.params(3);
+    m.mutable_params(m.params_size() - 1)->set_name(long_name);
+    *m.add_params() = m.params(m.params_size() - 1);  // given twice
+    models.push_back(m);
+  }
+  {
+    auto m = GoodModel();
+    m.mutable_params(0)->set_text(long_name);  // the profile
+    models.push_back(m);
+  }
+  {
+    auto m = GoodModel();
+    m.mutable_cycles(1)->set_name(long_name);
+    m.mutable_cycles(1)->set_speed_mps(2, std::numeric_limits<double>::quiet_NaN());
+    models.push_back(m);
+  }
+  for (size_t i = 0; i < models.size(); ++i) {
+    SCOPED_TRACE(i);
+    auto in = EvaluationModelFromProto(models[i]);
+    EXPECT_THAT(in, StatusIs(StatusCode::kInvalidArgument));
+    EXPECT_LT(in.status().message().size(), 400u) << in.status().message();
+    EXPECT_THAT(in.status().message(), HasSubstr(std::string(20, 'q')));
+  }
+}
+
 TEST(EvaluatorConvertTest, ADpOutcomeComesBackBitIdentical) {
   engine::DpOutcome o;
   o.status = engine::DpOutcome::Status::kOptimal;

@@ -107,10 +107,12 @@ void CheckAdmitted(const v1::EvaluateBatchRequest& request, const server::Admitt
 
 void CheckRefused(const v1::EvaluateBatchRequest& request, const hevsize::Status& s) {
   const std::string& m = s.message();
-  // Bounded: a cycle name or fingerprint is echoed by 64 characters at most
-  // (a model field's name may be longer, it is the caller's own: 64 KiB
-  // bounds every message).
-  FUZZ_CHECK(!m.empty() && m.size() < 64 * 1024);
+  // Bounded: a field or cycle name, a profile or a fingerprint is echoed by
+  // 64 characters at most.
+  if (m.empty() || m.size() >= 2048) {
+    std::fprintf(stderr, "fuzz_evaluate_batch: a %zu-byte message: %.300s\n", m.size(), m.c_str());
+    Broken("a refusal's message is not empty and shorter than 2048 bytes");
+  }
   switch (s.code()) {
     case hevsize::StatusCode::kInvalidArgument: ++g_refused[0]; break;
     case hevsize::StatusCode::kResourceExhausted: ++g_refused[1]; break;
@@ -254,7 +256,7 @@ void EditCycle(v1::CycleSamples* c, Rng& r) {
 
 void EditRequest(v1::EvaluateBatchRequest* q, Rng& r) {
   v1::EvaluationModel* m = q->mutable_model();
-  switch (r() % 10) {
+  switch (r() % 11) {
     case 0: case 1:
       if (m->params_size() > 0) EditField(m->mutable_params(static_cast<int>(r() % m->params_size())), r);
       break;
@@ -293,6 +295,12 @@ void EditRequest(v1::EvaluateBatchRequest* q, Rng& r) {
         }
       } else {
         *q->add_designs() = hevsize::api::DesignToProto(engine::BaselineDesign());
+      }
+      break;
+    case 9:  // a field renamed: unknown, or 10 kB long
+      if (m->params_size() > 0) {
+        m->mutable_params(static_cast<int>(r() % m->params_size()))->set_name(r() % 2 ? std::string(10000, 'p')
+                                                                                       : std::string("engine.e99"));
       }
       break;
     default:  // a field dropped or given twice

@@ -44,7 +44,7 @@ TEST(HelpTextTest, DpFlagsWithDefaultsAndRanges) {
 
 TEST(HelpTextTest, OtherCommands) {
   const std::string study = HelpText("study");
-  for (const char* f : {"--spec", "--cycle", "--doe INT:[0, 100000]", "--seed UINT:[0, 9007199254740992]",
+  for (const char* f : {"--spec", "--cycle", "--doe INT:[0, 10000]", "--seed UINT:[0, 9007199254740992]",
                         "--optimizer TEXT:{slsqp, cobyla, bobyqa, none}", "--max-iterations INT:[1, 10000]",
                         "--threads INT:[1, 256]=", "--out", "--json", "--quiet"}) {
     EXPECT_THAT(study, HasSubstr(f)) << f;
@@ -97,7 +97,7 @@ TEST(RunCommandLineTest, BadFlagsExitTwoNamingTheFlag) {
       {{"evaluate", "--boundary", "x"}, "hevsize-engine: --boundary: 'x' is not one of level-set, naive\n"},
       {{"study", "--seed", "-1"}, "hevsize-engine: --seed: -1 is outside [0, 9007199254740992]\n"},
       {{"study", "--optimizer", "sgd"}, "hevsize-engine: --optimizer: 'sgd' is not one of slsqp, cobyla, bobyqa, none\n"},
-      {{"study", "--doe", "100001"}, "hevsize-engine: --doe: 100001 is outside [0, 100000]\n"},
+      {{"study", "--doe", "10001"}, "hevsize-engine: --doe: 10001 is outside [0, 10000]\n"},
   };
   for (const auto& [args, message] : cases) {
     SCOPED_TRACE(args.empty() ? "(none)" : args.back());
