@@ -50,7 +50,7 @@ StudySpec TwoVariableSpec() {
   s.doe_size = 12;
   s.seed = 3;
   s.max_iterations = 200;
-  s.max_evaluations = 1000000;
+  s.max_evaluations = kMaxStudyEvaluations;
   s.xtol = 1e-9;
   s.ftol = 1e-12;
   s.fd_step = 1e-6;

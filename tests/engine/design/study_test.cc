@@ -87,7 +87,7 @@ StudySpec SpecWithFree(const std::vector<int>& free) {
   s.seed = 3;
   s.optimizer = StudyOptimizer::kSlsqp;
   s.max_iterations = 200;
-  s.max_evaluations = 1000000;
+  s.max_evaluations = kMaxStudyEvaluations;
   s.xtol = 1e-9;
   s.ftol = 1e-12;
   s.fd_step = 1e-6;
