@@ -85,6 +85,7 @@ nav:
       - 1 000 open watches: benchmarks/watch-load.md
       - Memory after load: benchmarks/memory.md
       - Scale-out scaling: benchmarks/scaling.md
+      - Study admission: benchmarks/study-admission.md
       - Dashboard: benchmarks/dashboard.md
       - Figure rendering: benchmarks/figures-rendering.md
       - Reliability review: benchmarks/reliability.md

@@ -282,3 +282,30 @@ endfunction()
 hevsize_add_libfuzzer(cycle_csv ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/cycle_csv_fuzz.cc hevsize_fuzz_checks)
 hevsize_add_libfuzzer(spec_json ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/spec_json_fuzz.cc hevsize_fuzz_checks)
 hevsize_add_libfuzzer(proto_convert ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/proto_convert_fuzz.cc hevsize_fuzz_checks)
+
+# ---- fuzz: the evaluator role's admission (EvaluateBatch) ----
+# Input: a serialized EvaluateBatchRequest -> AdmitEvaluateBatch (the
+# coordinator's AdmitEvaluation inside). The seeded driver runs the
+# committed corpus (tests/fuzz/corpus/fuzz_evaluate_batch, written by
+# `fuzz_evaluate_batch --write-corpus DIR`) and its mutations in CTest (at
+# most 50 000 inputs or 20 s); -DHEVSIZE_LIBFUZZER=ON with clang also builds
+# fuzz_evaluate_batch_libfuzzer, which deploy/test.sh runs like the others.
+add_executable(fuzz_evaluate_batch ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/evaluate_batch_fuzz.cc)
+target_link_libraries(fuzz_evaluate_batch PRIVATE hevsize_evaluation)
+add_test(NAME fuzz_evaluate_batch_seeded
+         COMMAND fuzz_evaluate_batch --corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/fuzz_evaluate_batch
+                 --seed 20261225 --runs 50000 --max-seconds 20)
+set_tests_properties(fuzz_evaluate_batch_seeded PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "without a crash")
+if(HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(fuzz_evaluate_batch_libfuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/evaluate_batch_fuzz.cc)
+  target_compile_definitions(fuzz_evaluate_batch_libfuzzer PRIVATE HEVSIZE_LIBFUZZER)
+  target_compile_options(fuzz_evaluate_batch_libfuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_options(fuzz_evaluate_batch_libfuzzer PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(fuzz_evaluate_batch_libfuzzer PRIVATE hevsize_evaluation)
+endif()
+if(HEVSIZE_BUILD_BENCHMARKS)
+  # The Latin hypercube's time and peak RSS against the study pricing
+  # (docs/benchmarks/study-admission.md; a command, not in CTest).
+  add_executable(study_admission_measure ${CMAKE_CURRENT_SOURCE_DIR}/bench/study_admission_measure.cc)
+  target_link_libraries(study_admission_measure PRIVATE hevsize_evaluation)
+endif()

@@ -73,7 +73,8 @@ StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(const ServerConfig& co
   StudyManagerOptions manager_options{.max_concurrent = config.concurrent_studies,
                                       .queue_capacity = config.queue_size,
                                       .max_queued_per_owner = config.max_queued_studies_per_owner,
-                                      .max_study_restarts = config.max_study_restarts};
+                                      .max_study_restarts = config.max_study_restarts,
+                                      .limits = config.limits};
   // Test seam: abort after N DP runs of a study (the crash-loop tests,
   // docs/design/reliability.md).
   if (const char* n = std::getenv("HEVSIZE_TEST_ABORT_AFTER_EVALUATIONS"); n != nullptr && *n) {
@@ -110,6 +111,8 @@ StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(const ServerConfig& co
                           {"queue_size", config.queue_size},
                           {"max_dp_memory_mb", config.limits.max_dp_memory_mb},
                           {"max_cycle_samples", config.limits.max_cycle_samples},
+                          {"max_study_memory_mb", config.limits.max_study_memory_mb},
+                          {"max_study_evaluations", config.limits.max_study_evaluations},
                           {"tls", TlsMode(config.tls)},
                           {"tokens", config.tokens ? static_cast<int>(config.tokens->entries().size()) : 0}});
   if (!config.metrics_listen.empty()) {

@@ -48,6 +48,7 @@
 #include "engine/design/study_spec.h"
 #include "server/evaluation/cycle_registry.h"
 #include "server/evaluation/evaluation_cache.h"
+#include "server/evaluation/request_pricing.h"
 #include "server/common/mutex.h"
 #include "hevsize/v1/sizing_service.pb.h"
 #include "server/store/store.h"
@@ -74,6 +75,10 @@ struct StudyManagerOptions {
   // start-up, server/app/coordinator.cc): > 0 aborts the process (std::abort)
   // after that many evaluations of one run of a study; 0: never.
   int abort_after_evaluations = 0;
+  // The server's limits: a stored study is priced again before it runs
+  // (AdmitStudy, server/evaluation/request_pricing.h); one over today's
+  // limits (a restart with lower flags) is FAILED with the reason.
+  RequestLimits limits;
 };
 
 // INVALID_ARGUMENT naming the field and its range, or OK.
