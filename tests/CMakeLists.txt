@@ -291,7 +291,7 @@ hevsize_add_libfuzzer(proto_convert ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/proto_conve
 # most 50 000 inputs or 20 s); -DHEVSIZE_LIBFUZZER=ON with clang also builds
 # fuzz_evaluate_batch_libfuzzer, which deploy/test.sh runs like the others.
 add_executable(fuzz_evaluate_batch ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/evaluate_batch_fuzz.cc)
-target_link_libraries(fuzz_evaluate_batch PRIVATE hevsize_evaluation)
+target_link_libraries(fuzz_evaluate_batch PRIVATE hevsize_evaluation hevsize_fuzz_checks)
 add_test(NAME fuzz_evaluate_batch_seeded
          COMMAND fuzz_evaluate_batch --corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/fuzz_evaluate_batch
                  --seed 20261225 --runs 50000 --max-seconds 20)
@@ -301,7 +301,7 @@ if(HEVSIZE_LIBFUZZER AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_definitions(fuzz_evaluate_batch_libfuzzer PRIVATE HEVSIZE_LIBFUZZER)
   target_compile_options(fuzz_evaluate_batch_libfuzzer PRIVATE -fsanitize=fuzzer,address)
   target_link_options(fuzz_evaluate_batch_libfuzzer PRIVATE -fsanitize=fuzzer,address)
-  target_link_libraries(fuzz_evaluate_batch_libfuzzer PRIVATE hevsize_evaluation)
+  target_link_libraries(fuzz_evaluate_batch_libfuzzer PRIVATE hevsize_evaluation hevsize_fuzz_checks)
 endif()
 if(HEVSIZE_BUILD_BENCHMARKS)
   # The Latin hypercube's time and peak RSS against the study pricing

@@ -53,7 +53,8 @@
 #include "hevsize/v1/evaluator.pb.h"
 #include "server/evaluation/evaluation_cache.h"
 #include "server/evaluation/evaluator_service.h"
-#include "server/evaluation/request_pricing.h"
+include "server/evaluation/request_pricing.h"
+#include "tests/fuzz/fuzz_checks.h"
 
 namespace {
 
@@ -72,14 +73,7 @@ server::RequestLimits Limits() {
 
 std::int64_t g_admitted = 0, g_refused[4] = {0, 0, 0, 0};  // invalid, limit, fingerprint, other
 
-[[noreturn]] void Broken(const char* what) {
-  std::fprintf(stderr, "fuzz_evaluate_batch: invariant broken: %s\n", what);
-  std::abort();
-}
-#define FUZZ_CHECK(cond) \
-  do {                   \
-    if (!(cond)) Broken(#cond); \
-  } while (false)
+#define FUZZ_CHECK HEVSIZE_FUZZ_CHECK
 
 void CheckAdmitted(const v1::EvaluateBatchRequest& request, const server::AdmittedBatch& b,
                    const server::RequestLimits& limits) {
@@ -111,7 +105,7 @@ void CheckRefused(const v1::EvaluateBatchRequest& request, const hevsize::Status
   // 64 characters at most.
   if (m.empty() || m.size() >= 2048) {
     std::fprintf(stderr, "fuzz_evaluate_batch: a %zu-byte message: %.300s\n", m.size(), m.c_str());
-    Broken("a refusal's message is not empty and shorter than 2048 bytes");
+    hevsize::fuzz::Broken("a refusal's message is not empty and shorter than 2048 bytes");
   }
   switch (s.code()) {
     case hevsize::StatusCode::kInvalidArgument: ++g_refused[0]; break;
@@ -125,7 +119,7 @@ void CheckRefused(const v1::EvaluateBatchRequest& request, const hevsize::Status
       FUZZ_CHECK(m.find(server::EvaluatorFingerprint(*in, "")) == std::string::npos);
       break;
     }
-    default: ++g_refused[3]; Broken("a refusal other than INVALID_ARGUMENT, RESOURCE_EXHAUSTED, FAILED_PRECONDITION");
+    default: ++g_refused[3]; hevsize::fuzz::Broken("a refusal other than INVALID_ARGUMENT, RESOURCE_EXHAUSTED, FAILED_PRECONDITION");
   }
 }
 
@@ -405,7 +399,7 @@ int WriteCorpus(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  google::protobuf::SetLogHandler([](google::protobuf::LogLevel, const char*, int, const std::string&) {});
+  hevsize::fuzz::QuietProtobuf();
   std::string corpus, write;
   std::uint64_t seed = 1;
   std::int64_t runs = 50000;

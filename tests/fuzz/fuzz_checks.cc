@@ -21,14 +21,7 @@ namespace {
 namespace v1 = hevsize::v1;
 using hevsize::api::IsPrintableText;
 
-[[noreturn]] void Broken(const char* what) {
-  std::fprintf(stderr, "fuzz: invariant broken: %s\n", what);
-  std::abort();
-}
-#define FUZZ_CHECK(cond)        \
-  do {                          \
-    if (!(cond)) Broken(#cond); \
-  } while (false)
+#define FUZZ_CHECK HEVSIZE_FUZZ_CHECK
 
 void CheckDesign(const v1::DesignVariables& p) {
   auto d = hevsize::api::DesignFromProto(p, "design");
@@ -122,6 +115,11 @@ void CheckSubmitStudyRequest(std::string_view bytes) {
   v1::SubmitStudyRequest req;
   if (!req.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) return;
   CheckSpec(req.spec());
+}
+
+void Broken(const char* what) {
+  std::fprintf(stderr, "fuzz: invariant broken: %s\n", what);
+  std::abort();
 }
 
 void QuietProtobuf() {

@@ -37,6 +37,20 @@ void CheckSubmitStudyRequest(std::string_view bytes);
 // Silences protobuf's log of invalid UTF-8 strings (not news here).
 void QuietProtobuf();
 
+// A broken invariant: prints "fuzz: invariant broken: <what>" and aborts
+// (libFuzzer and the seeded drivers keep the input).
+[[noreturn]] void Broken(const char* what);
+
+}  // namespace hevsize::fuzz
+
+// Aborts through Broken, naming the condition, when `cond` is false.
+#define HEVSIZE_FUZZ_CHECK(cond)                          \
+  do {                                                    \
+    if (!(cond)) ::hevsize::fuzz::Broken(#cond);          \
+  } while (false)
+
+namespace hevsize::fuzz {
+
 }  // namespace hevsize::fuzz
 
 #endif  // HEVSIZE_TESTS_FUZZ_FUZZ_CHECKS_H_
