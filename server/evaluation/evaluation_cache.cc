@@ -296,7 +296,7 @@ void EvaluationCache::ComputeMiss(std::shared_ptr<Miss> miss) {
   }
   // The last computation in flight: give the DP tables' freed pages back
   // (server/common/memory.h).
-  if (idle) ReleaseFreedMemory();
+  if (idle) ReleaseFreedMemory("last computation in flight done");
   miss->promise->set_value(std::move(o));
 }
 

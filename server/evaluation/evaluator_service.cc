@@ -88,7 +88,7 @@ grpc::Status EvaluatorServiceImpl::EvaluateBatch(grpc::ServerContext* context,
     int n;
     // The last batch: give its DP tables' freed pages back (server/common/memory.h).
     ~Release() {
-      if (in_flight->fetch_sub(n) == n) ReleaseFreedMemory();
+      if (in_flight->fetch_sub(n) == n) ReleaseFreedMemory("last evaluation batch done");
     }
   } release{&in_flight_, n};
 

@@ -21,6 +21,7 @@
 #include "api/evaluation_table.h"
 #include "engine/common/log.h"
 #include "engine/common/version.h"
+#include "server/common/memory.h"
 #include "server/rpc/rpc_status.h"
 #include "server/rpc/stored_results.h"
 #include "server/rpc/watch_reactor.h"
@@ -235,11 +236,18 @@ grpc::Status SizingServiceImpl::AcquireWatch(const std::string& caller) {
 }
 
 void SizingServiceImpl::ReleaseWatch(const std::string& caller) {
-  MutexLock lock(&watch_mu_);
-  --open_watches_;
-  if (auto it = watches_by_caller_.find(caller); it != watches_by_caller_.end() && --it->second <= 0) {
-    watches_by_caller_.erase(it);
+  bool last = false;
+  {
+    MutexLock lock(&watch_mu_);
+    last = --open_watches_ == 0;
+    if (auto it = watches_by_caller_.find(caller); it != watches_by_caller_.end() && --it->second <= 0) {
+      watches_by_caller_.erase(it);
+    }
   }
+  // The last open stream closed: the freed event and stream buffers of
+  // every watch go back to the system (server/common/memory.h), on the watch
+  // thread, not on gRPC's callback thread that runs this.
+  if (last) watch_pool_->Post([] { ReleaseFreedMemory("last watch stream closed"); });
 }
 
 template <class Handler>

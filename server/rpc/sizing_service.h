@@ -75,7 +75,9 @@ class SizingServiceImpl final
   // so does the dashboard's event stream (server/http/http_events.h), so that
   // both count against the same --max-watch-streams(-per-caller). `caller`:
   // "token:NAME" under --tokens, else "peer:" and the peer address without
-  // its port ("peer:ipv4:127.0.0.1").
+  // its port ("peer:ipv4:127.0.0.1"). The release of the last open slot
+  // returns freed memory to the system on the watch thread
+  // (ReleaseFreedMemory, server/common/memory.h).
   grpc::Status AcquireWatch(const std::string& caller) ABSL_LOCKS_EXCLUDED(watch_mu_);
   void ReleaseWatch(const std::string& caller) ABSL_LOCKS_EXCLUDED(watch_mu_);
 

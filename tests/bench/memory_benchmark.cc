@@ -27,6 +27,7 @@ namespace {
 
 namespace v1 = hevsize::v1;
 using testing::Deadline;
+using testing::RssMb;
 using testing::ServerProcess;
 
 std::string Flag(int argc, char** argv, const char* name, const char* fallback) {
@@ -34,15 +35,6 @@ std::string Flag(int argc, char** argv, const char* name, const char* fallback) 
     if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
   }
   return fallback;
-}
-
-double RssMb(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;
-  }
-  return -1;
 }
 
 // One run; false when the server or a call failed (printed).
@@ -64,7 +56,7 @@ bool RunOnce(bool trim, const std::string& csv, int designs, int clients, int wo
   }
   std::this_thread::sleep_for(std::chrono::seconds(1));
   const double idle = RssMb(server.pid());
-  double peak = idle;
+  testing::RssPeak sampler(server.pid());
   std::vector<std::thread> threads;
   std::vector<int> failures(clients, 0);
   for (int c = 0; c < clients; ++c) {
@@ -79,18 +71,8 @@ bool RunOnce(bool trim, const std::string& csv, int designs, int clients, int wo
       }
     });
   }
-  // Sample the peak while the load runs.
-  std::thread sampler;
-  bool done = false;
-  sampler = std::thread([&] {
-    while (!done) {
-      peak = std::max(peak, RssMb(server.pid()));
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  });
   for (auto& t : threads) t.join();
-  done = true;
-  sampler.join();
+  const double peak = sampler.Stop();
   const double after = RssMb(server.pid());
   std::this_thread::sleep_for(std::chrono::seconds(5));
   const double later = RssMb(server.pid());

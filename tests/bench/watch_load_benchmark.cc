@@ -7,14 +7,17 @@
 // EvaluateDesign in a loop (each a new design on the "short" cycle: a DP run
 // each, ~10 ms). Meanwhile it times GetStudy and grpc.health.v1 Check, one call at a
 // time, and prints p50/p99/max of each and the server's thread count
-// (/proc/PID/status Threads). Not a timed test; run by hand:
+// (/proc/PID/status Threads). Then it ends the load (the evaluating clients
+// stop, the study is cancelled and finishes, every watch closes) and prints
+// the server's resident set (VmRSS) idle before the load, its peak, right
+// after the load and 5 s later: with the malloc trim off
+// (HEVSIZE_MALLOC_TRIM=0 in the server's environment), then on
+// (server/common/memory.h), each on a fresh server. Not a timed test; run by hand:
 //   build/tests/watch_load_benchmark [--watches 1000] [--evaluators 16]
 //                                    [--calls 300] [--channels 8] [--doe 20000]
-//                                    [--builtin-study 1]
-// A command that prints figures (docs/benchmarks/watch-load.md: the figures, before and
-// after WatchStudy moved to the callback API).
-#include <dirent.h>
-
+//                                    [--builtin-study 1] [--malloc-trim both|on|off]
+// A command that prints figures (docs/benchmarks/watch-load.md: the latency figures, before and
+// after WatchStudy moved to the callback API; docs/benchmarks/memory.md: the RSS figures).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -22,7 +25,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -50,31 +52,7 @@ Figures Of(std::vector<double> v) {
   return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back()};
 }
 
-// The pid of the process whose command line mentions `marker` (the server's
-// unique directory), or -1.
-int FindPid(const std::string& marker) {
-  DIR* proc = opendir("/proc");
-  if (proc == nullptr) return -1;
-  int found = -1;
-  while (dirent* e = readdir(proc)) {
-    const int pid = std::atoi(e->d_name);
-    if (pid <= 0) continue;
-    std::ifstream in(std::string("/proc/") + e->d_name + "/cmdline", std::ios::binary);
-    const std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (cmd.find("hevsize-server") != std::string::npos && cmd.find(marker) != std::string::npos) found = pid;
-  }
-  closedir(proc);
-  return found;
-}
-
-int Threads(int pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("Threads:", 0) == 0) return std::atoi(line.c_str() + 8);
-  }
-  return -1;
-}
+int Threads(pid_t pid) { return static_cast<int>(testing::ProcStatus(pid, "Threads")); }
 
 // One open WatchStudy stream (client callback API).
 class Watcher : public grpc::ClientReadReactor<v1::StudyEvent> {
@@ -129,26 +107,33 @@ int Flag(int argc, char** argv, const char* name, int fallback) {
   return fallback;
 }
 
-int Run(int argc, char** argv) {
+// One run with the server's malloc trim on or off (HEVSIZE_MALLOC_TRIM=0);
+// false when the server or a call failed (printed).
+bool RunOnce(int argc, char** argv, bool trim) {
   const int watches = Flag(argc, argv, "--watches", 1000);
   const int evaluators = Flag(argc, argv, "--evaluators", 16);
   const int calls = Flag(argc, argv, "--calls", 300);
   const int channels = std::max(1, Flag(argc, argv, "--channels", 8));
 
-  const std::string dir = testing::MakeTempDir();
-  testing::ServerProcess server(dir);
+  std::vector<std::string> env;
+  if (!trim) env.push_back("HEVSIZE_MALLOC_TRIM=0");
+  testing::ServerProcess server(testing::MakeTempDir(), {"--metrics-listen", "127.0.0.1:0"}, env);
   if (!server.Start()) {
     std::fprintf(stderr, "server did not start:\n%s\n", server.log().c_str());
-    return 1;
+    return false;
   }
-  const int pid = FindPid(dir);
+  const pid_t pid = server.pid();
   if (grpc::Status s = testing::PutShortCycle(server.stub()); !s.ok()) {
     std::fprintf(stderr, "PutCycle: %s\n", s.error_message().c_str());
-    return 1;
+    return false;
   }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const double rss_idle = testing::RssMb(pid);
+  testing::RssPeak rss_peak(pid);
   // A study that outlasts the measurement and streams many events: a large
   // DOE on "short" (~10 ms a design; --builtin-study: on the built-in cycle,
-  // one event every few seconds). Its state is printed at the end: RUNNING.
+  // one event every few seconds). Its state during the calls is printed at
+  // the end (RUNNING); then it is cancelled.
   v1::SubmitStudyRequest submit;
   *submit.mutable_spec() = testing::SmallSpec();
   if (Flag(argc, argv, "--builtin-study", 0) != 0) submit.mutable_spec()->mutable_cycles(0)->set_name("builtin");
@@ -157,7 +142,7 @@ int Run(int argc, char** argv) {
   v1::Study study;
   if (grpc::Status s = server.stub()->SubmitStudy(testing::Deadline(30).get(), submit, &study); !s.ok()) {
     std::fprintf(stderr, "SubmitStudy: %s\n", s.error_message().c_str());
-    return 1;
+    return false;
   }
   const int threads_idle = Threads(pid);
 
@@ -225,12 +210,32 @@ int Run(int argc, char** argv) {
   state_req.set_id(study.id());
   v1::Study state;
   (void)server.stub()->GetStudy(testing::Deadline(30).get(), state_req, &state);
+  // The end of the load: the evaluating clients done, the study cancelled
+  // and finished, every watch closed.
   stop = true;
   for (std::thread& t : eval_threads) t.join();
+  v1::CancelStudyRequest cancel;
+  cancel.set_id(study.id());
+  v1::Study cancelled;
+  if (grpc::Status s = server.stub()->CancelStudy(testing::Deadline(30).get(), cancel, &cancelled); !s.ok()) {
+    std::fprintf(stderr, "CancelStudy: %s (a study that already finished)\n", s.error_message().c_str());
+  }
+  const v1::Study ended = testing::WaitFinished(server.stub(), study.id(), 120);
   for (auto& w : watchers) w->Cancel();
   for (auto& w : watchers) w->Wait();
+  watchers.clear();
+  // ... and closed on the server's side too.
+  const int metrics_port = testing::MetricsPortFromLog(server.log());
+  testing::WaitUntil(
+      [&] { return testing::MetricSample(testing::ScrapeMetrics(metrics_port), "hevsize_watch_streams_open") == 0; },
+      60);
+  const double rss_peak_mb = rss_peak.Stop();
+  const double rss_after = testing::RssMb(pid);
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  const double rss_later = testing::RssMb(pid);
 
   const Figures g = Of(get_ms), h = Of(health_ms);
+  std::printf("watch load, malloc trim %s:\n", trim ? "on" : "off (HEVSIZE_MALLOC_TRIM=0)");
   std::printf("watch load: %d watch streams over %d channels (%d open during the calls), %d evaluating clients, "
               "study %s (%s, %d evaluations done)\n",
               watches, channels, open_during, evaluators, study.id().c_str(),
@@ -241,8 +246,27 @@ int Run(int argc, char** argv) {
   std::printf("server threads: %d before the streams, max %d during the calls; %ld events streamed, "
               "%ld evaluations\n",
               threads_idle, threads_max, events.load(), evaluations.load());
+  std::printf("[measure] watch load memory: trim %s: RSS idle %.0f MB, peak during the load %.0f MB, "
+              "right after %.0f MB (study %s, every watch closed), 5 s later %.0f MB\n",
+              trim ? "on " : "off", rss_idle, rss_peak_mb, rss_after, v1::StudyState_Name(ended.state()).c_str(),
+              rss_later);
+  std::fflush(stdout);
   server.Stop();
-  return 0;
+  return true;
+}
+
+int Run(int argc, char** argv) {
+  std::string trim = "both";
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--malloc-trim") == 0) trim = argv[i + 1];
+  }
+  if (trim != "on" && trim != "off" && trim != "both") {
+    std::fprintf(stderr, "watch_load_benchmark: --malloc-trim %s: expected on, off or both\n", trim.c_str());
+    return 2;
+  }
+  bool ok = trim == "on" || RunOnce(argc, argv, /*trim=*/false);  // off first: the "before"
+  ok = (trim == "off" || RunOnce(argc, argv, /*trim=*/true)) && ok;
+  return ok ? 0 : 1;
 }
 
 }  // namespace

@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -289,6 +291,33 @@ bool WaitUntil(const std::function<bool()>& pred, double timeout_s) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   return pred();
+}
+
+double ProcStatus(pid_t pid, const std::string& field) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  const std::string prefix = field + ":";
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(prefix, 0) == 0) return std::strtod(line.c_str() + prefix.size(), nullptr);
+  }
+  return -1;
+}
+
+double RssMb(pid_t pid) { return ProcStatus(pid, "VmRSS") / 1024.0; }
+
+RssPeak::RssPeak(pid_t pid)
+    : thread_([this, pid] {
+        while (!stop_.load()) {
+          peak_ = std::max(peak_, RssMb(pid));
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        peak_ = std::max(peak_, RssMb(pid));
+      }) {}
+
+double RssPeak::Stop() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  return peak_;
 }
 
 int MetricsPortFromLog(const std::string& log) {

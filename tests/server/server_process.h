@@ -8,9 +8,11 @@
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
@@ -117,6 +119,28 @@ std::vector<hevsize::v1::DesignEvaluation> ListStudyEvaluations(hevsize::v1::Siz
                                                                const std::string& id);
 // Polls until `pred` holds (every 50 ms, <= timeout_s); its last value.
 bool WaitUntil(const std::function<bool()>& pred, double timeout_s);
+
+// The number after "`field`:" in /proc/PID/status (benchmarks: "VmRSS" in
+// kB, "Threads"), or -1 when the process or the line is not there.
+double ProcStatus(pid_t pid, const std::string& field);
+// The resident set of `pid` in MB (VmRSS / 1024), or < 0.
+double RssMb(pid_t pid);
+// The largest RssMb(pid) seen by a thread that samples it every 50 ms from
+// construction until Stop() (the memory benchmarks' "peak during the load").
+class RssPeak {
+ public:
+  explicit RssPeak(pid_t pid);
+  ~RssPeak() { Stop(); }
+  RssPeak(const RssPeak&) = delete;
+  RssPeak& operator=(const RssPeak&) = delete;
+  // Stops the sampling (once; later calls return the same figure).
+  double Stop();
+
+ private:
+  std::atomic<bool> stop_{false};
+  double peak_ = -1;  // written by thread_ until it is joined
+  std::thread thread_;
+};
 
 // ---- Prometheus scrapes of a server's --metrics-listen ----
 // The metrics port that the server logged ("metrics listening

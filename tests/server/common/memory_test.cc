@@ -39,7 +39,7 @@ TEST(ReleaseFreedMemory, ReturnsTheFreedPagesOfAFragmentedHeap) {
     if (i % 64 != 63) blocks[i].reset();
   }
   const std::int64_t freed = ResidentBytes();
-  EXPECT_TRUE(ReleaseFreedMemory());
+  EXPECT_TRUE(ReleaseFreedMemory("test"));
   const std::int64_t trimmed = ResidentBytes();
   // At least 100 of the ~157 MiB come back (pages that share a live block stay).
   EXPECT_GT(freed - trimmed, std::int64_t{100} << 20) << "before " << freed << " B, after " << trimmed << " B";

@@ -799,6 +799,51 @@ TEST(ServerLimits, WatchStreamLimitsRefuseTheStreamBeyondThem) {
   }
 }
 
+// The release of the last open watch slot returns freed memory to the
+// system (ReleaseFreedMemory, server/common/memory.h), once per return to
+// zero open streams: two streams closed one after the other are one return
+// to zero, a third opened and closed later a second one; so the debug log
+// holds the line exactly twice (a trim at every close would log it three
+// times, none at all zero times).
+TEST(ServerWatch, TheLastWatchToCloseReturnsFreedMemory) {
+  const std::string dir = MakeTempDir();
+  ServerProcess server(dir, {"--workers", "1", "--log-level", "debug"});
+  ASSERT_TRUE(server.Start()) << server.log();
+  ASSERT_THAT(PutShortCycle(server.stub()), IsOk());
+  // A study of ~200 DP runs (~2 s): it outlasts the opening of the
+  // streams, and the server's stop waits for its batch. Should it finish
+  // while a stream is open, that stream ends by itself: a close all the same.
+  v1::SubmitStudyRequest submit;
+  *submit.mutable_spec() = SmallSpec();
+  submit.mutable_spec()->set_doe_size(200);
+  v1::Study study;
+  ASSERT_THAT(server.stub()->SubmitStudy(Deadline().get(), submit, &study), IsOk());
+  const auto trims = [&server] {
+    const std::string log = server.log();
+    const std::string line = "reason=\"last watch stream closed\"";
+    int n = 0;
+    for (std::size_t at = log.find(line); at != std::string::npos; at = log.find(line, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(trims(), 0);
+  {
+    auto a = std::make_unique<OpenWatch>(server.stub(), study.id());
+    auto b = std::make_unique<OpenWatch>(server.stub(), study.id());
+    ASSERT_TRUE(a->open) << a->status.error_message();
+    ASSERT_TRUE(b->open) << b->status.error_message();
+    a.reset();
+    b.reset();
+  }
+  EXPECT_TRUE(WaitUntil([&] { return trims() >= 1; }, 30)) << server.log();
+  {
+    OpenWatch c(server.stub(), study.id());
+    ASSERT_TRUE(c.open) << c.status.error_message();
+  }
+  EXPECT_TRUE(WaitUntil([&] { return trims() >= 2; }, 30)) << server.log();
+  server.Stop();  // every release done, every queued trim run
+  EXPECT_EQ(trims(), 2) << server.log();
+}
+
 // A watch open when the server shuts down (SIGTERM) ends UNAVAILABLE, at
 // once (the stream is woken by the shutdown, not by its 5 s poll).
 TEST(ServerWatch, AnOpenWatchEndsUnavailableAtShutdown) {
