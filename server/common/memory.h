@@ -8,7 +8,7 @@
 // idle transitions: the last computation in flight has finished
 // (EvaluationCache, and the evaluator role's EvaluateBatch), and the last
 // open WatchStudy stream has closed (SizingServiceImpl, on the watch thread:
-// 1 000 streams leave ~230 MB of freed event and stream buffers that the
+// 1 000 streams leave ~230-280 MB of freed event and stream buffers that the
 // cache's trim, which comes first, cannot see). Its cost (a walk over every
 // arena's free lists under the arena's lock) is thus never paid between the
 // solves of a busy server. Memory still in use is untouched. Figures:

@@ -226,7 +226,7 @@ bool RunOnce(int argc, char** argv, bool trim) {
   watchers.clear();
   // ... and closed on the server's side too.
   const int metrics_port = testing::MetricsPortFromLog(server.log());
-  testing::WaitUntil(
+  const bool all_closed = testing::WaitUntil(
       [&] { return testing::MetricSample(testing::ScrapeMetrics(metrics_port), "hevsize_watch_streams_open") == 0; },
       60);
   const double rss_peak_mb = rss_peak.Stop();
@@ -247,9 +247,9 @@ bool RunOnce(int argc, char** argv, bool trim) {
               "%ld evaluations\n",
               threads_idle, threads_max, events.load(), evaluations.load());
   std::printf("[measure] watch load memory: trim %s: RSS idle %.0f MB, peak during the load %.0f MB, "
-              "right after %.0f MB (study %s, every watch closed), 5 s later %.0f MB\n",
+              "right after %.0f MB (study %s, %s), 5 s later %.0f MB\n",
               trim ? "on " : "off", rss_idle, rss_peak_mb, rss_after, v1::StudyState_Name(ended.state()).c_str(),
-              rss_later);
+              all_closed ? "every watch closed" : "SOME WATCHES STILL OPEN after 60 s", rss_later);
   std::fflush(stdout);
   server.Stop();
   return true;
