@@ -53,7 +53,7 @@
 #include "hevsize/v1/evaluator.pb.h"
 #include "server/evaluation/evaluation_cache.h"
 #include "server/evaluation/evaluator_service.h"
-include "server/evaluation/request_pricing.h"
+#include "server/evaluation/request_pricing.h"
 #include "tests/fuzz/fuzz_checks.h"
 
 namespace {

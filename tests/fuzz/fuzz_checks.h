@@ -49,8 +49,4 @@ void QuietProtobuf();
     if (!(cond)) ::hevsize::fuzz::Broken(#cond);          \
   } while (false)
 
-namespace hevsize::fuzz {
-
-}  // namespace hevsize::fuzz
-
 #endif  // HEVSIZE_TESTS_FUZZ_FUZZ_CHECKS_H_
