@@ -14,7 +14,7 @@
 // (HEVSIZE_MALLOC_TRIM=0 in the server's environment), then on
 // (server/common/memory.h), each on a fresh server. Not a timed test; run by hand:
 //   build/tests/watch_load_benchmark [--watches 1000] [--evaluators 16]
-//                                    [--calls 300] [--channels 8] [--doe 20000]
+//                                    [--calls 300] [--channels 8] [--doe 10000]
 //                                    [--builtin-study 1] [--malloc-trim both|on|off]
 // A command that prints figures (docs/benchmarks/watch-load.md: the latency figures, before and
 // after WatchStudy moved to the callback API; docs/benchmarks/memory.md: the RSS figures).
@@ -137,7 +137,7 @@ bool RunOnce(int argc, char** argv, bool trim) {
   v1::SubmitStudyRequest submit;
   *submit.mutable_spec() = testing::SmallSpec();
   if (Flag(argc, argv, "--builtin-study", 0) != 0) submit.mutable_spec()->mutable_cycles(0)->set_name("builtin");
-  submit.mutable_spec()->set_doe_size(Flag(argc, argv, "--doe", 20000));
+  submit.mutable_spec()->set_doe_size(Flag(argc, argv, "--doe", 10000));  // at most 10 000 (study pricing)
   submit.mutable_spec()->set_max_iterations(50);
   v1::Study study;
   if (grpc::Status s = server.stub()->SubmitStudy(testing::Deadline(30).get(), submit, &study); !s.ok()) {
