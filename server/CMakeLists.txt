@@ -24,7 +24,7 @@ target_link_libraries(hevsize_server_common
 # store/sql/statement.cc) includes sqlite3.h.
 add_library(hevsize_store STATIC
   store/sql/connection.cc store/sql/statement.cc store/store_schema.cc store/page_token.cc
-  store/write_queue.cc store/store_rows.cc store/store.cc)
+  store/write_queue.cc store/store_rows.cc store/store.cc store/store_writes.cc)
 target_link_libraries(hevsize_store
   PUBLIC hevsize_server_common SQLite::SQLite3
   PRIVATE absl::strings)

@@ -21,9 +21,10 @@
 // current wall-clock time in milliseconds (the cycle registry passes 0;
 // ColumnCodec::kNowIfZero).
 //
-// Writes. A write validates its arguments in the caller's thread and hands
-// its body to the WriteQueue, which runs it in a batch transaction on the
-// writer thread. Foreign keys are enforced: an evaluation needs its model row
+// Writes (store_writes.cc; Store::Impl, shared by both files, is in
+// store_impl.h). A write validates its arguments in the caller's thread and
+// hands its body to the WriteQueue, which runs it in a batch transaction on
+// the writer thread. Foreign keys are enforced: an evaluation needs its model row
 // (PutModel) first.
 //
 // Reads. Each read borrows one of `read_connections` read-only connections
@@ -53,6 +54,7 @@
 #include "server/store/page_token.h"
 #include "server/store/sql/connection.h"
 #include "server/store/sql/statement.h"
+#include "server/store/store_impl.h"
 #include "server/store/store_rows.h"
 #include "server/store/store_schema.h"
 #include "server/store/write_queue.h"
@@ -61,95 +63,17 @@
 namespace hevsize::server {
 namespace {
 
-using sql::Connection;
-using sql::ScopedOperation;
-using sql::Statement;
-
-Status AlreadyExistsError(std::string m) { return Status(StatusCode::kAlreadyExists, std::move(m)); }
+using store_internal::Connection;
+using store_internal::CycleColumns;
+using store_internal::EvaluationColumns;
+using store_internal::ScopedOperation;
+using store_internal::Statement;
+using store_internal::StudyColumns;
 
 // Prefixes a Status's message with "<path>: " (every error of Open names the file).
 Status AtPath(const std::string& path, const Status& s) {
   if (s.ok()) return s;
   return Status(s.code(), absl::StrCat(path, ": ", s.message()));
-}
-
-// The column lists of the field tables (store_rows.h), built once.
-const std::string& EvaluationColumns() {
-  static const std::string columns = ColumnList<StoredEvaluation>();
-  return columns;
-}
-const std::string& StudyColumns() {
-  static const std::string columns = ColumnList<StoredStudy>();
-  return columns;
-}
-const std::string& CycleColumns() {
-  static const std::string columns = ColumnList<StoredCycle>();
-  return columns;
-}
-
-// ---- validation of writes (in the caller's thread, before queueing) ----
-
-Status CheckNotNaN(double v, const std::string& field) {
-  if (std::isnan(v)) return InvalidArgumentError(field + " is NaN, which the store cannot hold");
-  return OkStatus();
-}
-
-Status ValidateEvaluation(const StoredEvaluation& e) {
-  if (e.key.empty()) return InvalidArgumentError("evaluation.key is empty");
-  if (e.fingerprint.empty()) return InvalidArgumentError("evaluation.fingerprint is empty");
-  const auto design = e.design.ToArray();
-  for (int i = 0; i < engine::kNumDesignVariables; ++i) {
-    HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(
-        design[i], absl::StrCat("evaluation ", e.key, ": design.", engine::DesignVariableInfos()[i].name)));
-  }
-  const std::pair<const char*, double> fields[] = {
-      {"objective", e.objective}, {"fuel_g", e.fuel_g}, {"compute_s", e.compute_s}};
-  for (const auto& [name, value] : fields) {
-    HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(value, "evaluation " + e.key + ": " + name));
-  }
-  return OkStatus();
-}
-
-Status ValidateStudy(const StoredStudy& s, const char* what) {
-  if (s.id.empty()) return InvalidArgumentError(std::string(what) + ".id is empty");
-  HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(s.best_objective, std::string(what) + ".best_objective"));
-  HEVSIZE_RETURN_IF_ERROR(CheckNotNaN(s.elapsed_s, std::string(what) + ".elapsed_s"));
-  return OkStatus();
-}
-
-// ---- statements shared by several writes ----
-
-// Stores `e` unless its key exists (the stored row wins).
-Status InsertEvaluationIfAbsent(Connection& c, const StoredEvaluation& e) {
-  static const std::string sql = "INSERT OR IGNORE INTO evaluations(" + EvaluationColumns() + ") VALUES(" +
-                                 Placeholders(ColumnCount<StoredEvaluation>()) + ")";
-  Statement insert(c, sql);
-  BindRow(insert, e, NowUnixMs());
-  Status s = insert.Run();
-  if (insert.error_kind() == sql::ErrorKind::kForeignKey) {
-    return NotFoundError(absl::StrCat(c.operation(), ": model fingerprint '", e.fingerprint, "' of evaluation ", e.key,
-                                      " is not stored (call PutModel first)"));
-  }
-  return s;
-}
-
-// Writes the progress columns (ColumnSpec::progress); NOT_FOUND when the
-// study does not exist.
-Status UpdateProgress(Connection& c, const StoredStudy& p) {
-  Statement update(c, ProgressUpdateSql());
-  BindProgress(update, p);
-  HEVSIZE_RETURN_IF_ERROR(update.Run());
-  if (update.changes() == 0) return NotFoundError(std::string(c.operation()) + ": study '" + p.id + "' not found");
-  return OkStatus();
-}
-
-Status InsertEventIfAbsent(Connection& c, const std::string& study_id, std::int64_t sequence,
-                           const std::string& payload) {
-  Statement insert(c, "INSERT OR IGNORE INTO events(study_id, sequence, payload) VALUES(?1, ?2, ?3)");
-  insert.BindText(1, study_id);
-  insert.BindInt64(2, sequence);
-  insert.BindBlob(3, payload);
-  return insert.Run();
 }
 
 // ---- files ----
@@ -173,109 +97,7 @@ Status CheckWritable(const std::string& path, bool exists) {
   return OkStatus();
 }
 
-// The advisory lock of StoreOptions::exclusive: an fd of the database file
-// holding flock(LOCK_EX). It must be closed only after every SQLite
-// connection of the file (closing any descriptor of a file drops the
-// process's POSIX locks on it, which SQLite's are), so Impl declares it first
-// and it goes last.
-struct FileLock {
-  int fd = -1;
-  FileLock() = default;
-  FileLock(const FileLock&) = delete;
-  FileLock& operator=(const FileLock&) = delete;
-  ~FileLock() {
-    if (fd >= 0) ::close(fd);
-  }
-  // FAILED_PRECONDITION naming the path when another holder has it.
-  Status Acquire(const std::string& path) {
-    fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) return FailedPreconditionError(path + " cannot be opened to lock it (" + std::strerror(errno) + ")");
-    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return OkStatus();
-    const int error = errno;
-    if (error == EWOULDBLOCK) {
-      return FailedPreconditionError(path +
-                                     " is in use by another process (a running hevsize-server?): stop it first, "
-                                     "or work on a copy (docs/operations/backup-and-recovery.md)");
-    }
-    return FailedPreconditionError(path + " cannot be locked (" + std::strerror(error) + ")");
-  }
-};
-
 }  // namespace
-
-// ---------------------------------------------------------------------------
-// Store::Impl: the writer connection and its queue, the reader pool
-// ---------------------------------------------------------------------------
-
-struct Store::Impl {
-  Impl(std::string p, const StoreOptions& o) : path(std::move(p)), options(o) {}
-
-  // Queues `body` on the writer thread and waits for its batch; refused
-  // once the file is lost (CheckFileIdentity).
-  Status Write(const char* operation, WriteQueue::Body body) ABSL_LOCKS_EXCLUDED(lost_mu) {
-    {
-      MutexLock lock(&lost_mu);
-      if (!lost.ok()) return Status(lost.code(), absl::StrCat(operation, ": ", lost.message()));
-    }
-    if (writes == nullptr) return FailedPreconditionError(absl::StrCat(operation, ": this store was opened read-only"));
-    return writes->Write(operation, std::move(body));
-  }
-  // Runs `body` on a pooled read-only connection.
-  template <typename F>
-  auto Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>()));
-
-  // Opens the read-write connection, configures it, checks and migrates.
-  Status OpenWriter(bool existed);
-  // Opens the options.read_connections read-only connections of the pool.
-  Status OpenReaders();
-  void Close();
-
-  // Declared first, destroyed last: after every connection (FileLock).
-  FileLock lock;
-  const std::string path;
-  const StoreOptions options;
-
-  // The writer connection: used by Open before `writes` starts, by the
-  // writer thread while it runs, and by Close after it stops.
-  std::unique_ptr<Connection> writer_connection;
-  std::unique_ptr<WriteQueue> writes;
-
-  // The file's identity when opened (CheckFileIdentity); fixed after Open.
-  dev_t device = 0;
-  ino_t inode = 0;
-  Mutex lost_mu;
-  Status lost ABSL_GUARDED_BY(lost_mu);  // sticky: the file was deleted or replaced
-
-  std::vector<std::unique_ptr<Connection>> readers;  // owns the pool; fixed after Open
-  Mutex pool_mu;
-  CondVar pool_cv;  // signalled when a reader is returned
-  std::vector<Connection*> free_readers ABSL_GUARDED_BY(pool_mu);  // readers not in use
-};
-
-template <typename F>
-auto Store::Impl::Read(const char* operation, F&& body) -> decltype(body(std::declval<Connection&>())) {
-  Connection* c = nullptr;
-  {
-    MutexLock lock(&pool_mu);
-    while (free_readers.empty()) pool_cv.Wait(&pool_mu);
-    c = free_readers.back();
-    free_readers.pop_back();
-  }
-  auto result = [&] {
-    ScopedOperation op(*c, operation);
-    return body(*c);
-  }();
-  // A body that returned early from inside BEGIN ... COMMIT leaves its read
-  // transaction open; end it so that the connection holds no old snapshot
-  // (which would also keep checkpoints from finishing).
-  if (!c->autocommit()) (void)c->Execute("ROLLBACK");
-  {
-    MutexLock lock(&pool_mu);
-    free_readers.push_back(c);
-  }
-  pool_cv.Signal();
-  return result;
-}
 
 Status Store::Impl::OpenWriter(bool existed) {
   HEVSIZE_ASSIGN_OR_RETURN(writer_connection,
@@ -774,163 +596,6 @@ StatusOr<bool> Store::IntegrityCheck() {
     HEVSIZE_RETURN_IF_ERROR(query.status());
     return ok;
   });
-}
-
-// ---- writes ----
-
-Status Store::PutModel(const std::string& fingerprint, const std::string& description) {
-  if (fingerprint.empty()) return InvalidArgumentError("fingerprint is empty");
-  return impl_->Write("Store::PutModel", [&](Connection& c) -> Status {
-    Statement insert(c, "INSERT OR IGNORE INTO models(fingerprint, description, created_ms) VALUES(?1, ?2, ?3)");
-    insert.BindText(1, fingerprint);
-    insert.BindText(2, description);
-    insert.BindInt64(3, NowUnixMs());
-    return insert.Run();
-  });
-}
-
-Status Store::InsertStudy(const StoredStudy& study) {
-  HEVSIZE_RETURN_IF_ERROR(ValidateStudy(study, "study"));
-  return impl_->Write("Store::InsertStudy", [&](Connection& c) -> Status {
-    if (!study.request_id.empty()) {
-      Statement taken(c, "SELECT id FROM studies WHERE owner = ?1 AND request_id = ?2");
-      taken.BindText(1, study.owner);
-      taken.BindText(2, study.request_id);
-      if (taken.Step()) {
-        return AlreadyExistsError("request_id '" + study.request_id + "' is taken by study '" + taken.ColumnText(0) +
-                                  "'");
-      }
-      HEVSIZE_RETURN_IF_ERROR(taken.status());
-    }
-    {
-      Statement exists(c, "SELECT 1 FROM studies WHERE id = ?1");
-      exists.BindText(1, study.id);
-      if (exists.Step()) return AlreadyExistsError("study '" + study.id + "' already exists");
-      HEVSIZE_RETURN_IF_ERROR(exists.status());
-    }
-    static const std::string sql =
-        "INSERT INTO studies(" + StudyColumns() + ") VALUES(" + Placeholders(ColumnCount<StoredStudy>()) + ")";
-    Statement insert(c, sql);
-    BindRow(insert, study, NowUnixMs());
-    return insert.Run();
-  });
-}
-
-Status Store::RecordStudyEvaluation(const StoredEvaluation& evaluation, int ordinal, bool cache_hit,
-                                    const StoredStudy& progress, const StoredEvent& event) {
-  HEVSIZE_RETURN_IF_ERROR(ValidateEvaluation(evaluation));
-  HEVSIZE_RETURN_IF_ERROR(ValidateStudy(progress, "progress"));
-  if (progress.last_sequence < 1) {
-    return InvalidArgumentError(absl::StrCat("progress.last_sequence = ", progress.last_sequence,
-                                             " must be >= 1 (it is the sequence of the event)"));
-  }
-  if (event.sequence != 0 && event.sequence != progress.last_sequence) {
-    return InvalidArgumentError(absl::StrCat("event.sequence = ", event.sequence,
-                                             " differs from progress.last_sequence = ", progress.last_sequence));
-  }
-  return impl_->Write("Store::RecordStudyEvaluation", [&](Connection& c) -> Status {
-    HEVSIZE_RETURN_IF_ERROR(UpdateProgress(c, progress));  // NOT_FOUND first, before anything is written
-    HEVSIZE_RETURN_IF_ERROR(InsertEvaluationIfAbsent(c, evaluation));
-    {
-      Statement link(c,
-                     "INSERT OR IGNORE INTO study_evaluations(study_id, ordinal, key, cache_hit) "
-                     "VALUES(?1, ?2, ?3, ?4)");
-      link.BindText(1, progress.id);
-      link.BindInt(2, ordinal);
-      link.BindText(3, evaluation.key);
-      link.BindBool(4, cache_hit);
-      HEVSIZE_RETURN_IF_ERROR(link.Run());
-    }
-    return InsertEventIfAbsent(c, progress.id, progress.last_sequence, event.payload);
-  });
-}
-
-Status Store::UpdateStudy(const StoredStudy& progress, const StoredEvent& event) {
-  HEVSIZE_RETURN_IF_ERROR(ValidateStudy(progress, "progress"));
-  return impl_->Write("Store::UpdateStudy", [&](Connection& c) -> Status {
-    HEVSIZE_RETURN_IF_ERROR(UpdateProgress(c, progress));
-    if (event.sequence <= 0) return OkStatus();
-    return InsertEventIfAbsent(c, progress.id, event.sequence, event.payload);
-  });
-}
-
-StatusOr<int> Store::RecordRunStart(const std::string& study_id, std::int64_t pid, const std::string& version) {
-  int start = 0;
-  HEVSIZE_RETURN_IF_ERROR(impl_->Write("Store::RecordRunStart", [&](Connection& c) -> Status {
-    {
-      Statement exists(c, "SELECT 1 FROM studies WHERE id = ?1");
-      exists.BindText(1, study_id);
-      const bool found = exists.Step();
-      HEVSIZE_RETURN_IF_ERROR(exists.status());
-      if (!found) return NotFoundError(std::string(c.operation()) + ": study '" + study_id + "' not found");
-    }
-    {
-      Statement last(c, "SELECT coalesce(max(start), 0) FROM study_runs WHERE study_id = ?1");
-      last.BindText(1, study_id);
-      if (last.Step()) start = last.ColumnInt(0) + 1;
-      HEVSIZE_RETURN_IF_ERROR(last.status());
-    }
-    Statement insert(c,
-                     "INSERT INTO study_runs(study_id, start, started_ms, pid, version, ended_ms) "
-                     "VALUES(?1, ?2, ?3, ?4, ?5, 0)");
-    insert.BindText(1, study_id);
-    insert.BindInt(2, start);
-    insert.BindInt64(3, NowUnixMs());
-    insert.BindInt64(4, pid);
-    insert.BindText(5, version);
-    return insert.Run();
-  }));
-  return start;
-}
-
-Status Store::RecordRunEnd(const std::string& study_id, int start) {
-  return impl_->Write("Store::RecordRunEnd", [&](Connection& c) -> Status {
-    Statement update(c, "UPDATE study_runs SET ended_ms = ?3 WHERE study_id = ?1 AND start = ?2");
-    update.BindText(1, study_id);
-    update.BindInt(2, start);
-    update.BindInt64(3, NowUnixMs());
-    HEVSIZE_RETURN_IF_ERROR(update.Run());
-    if (update.changes() == 0) {
-      return NotFoundError(absl::StrCat(c.operation(), ": study '", study_id, "' has no run start ", start));
-    }
-    return OkStatus();
-  });
-}
-
-Status Store::PutEvaluation(const StoredEvaluation& evaluation) {
-  HEVSIZE_RETURN_IF_ERROR(ValidateEvaluation(evaluation));
-  return impl_->Write("Store::PutEvaluation",
-                      [&](Connection& c) -> Status { return InsertEvaluationIfAbsent(c, evaluation); });
-}
-
-Status Store::PutCycle(const StoredCycle& cycle) {
-  if (cycle.name.empty()) return InvalidArgumentError("cycle.name is empty");
-  return impl_->Write("Store::PutCycle", [&](Connection& c) -> Status {
-    {
-      Statement existing(c, "SELECT content_hash FROM cycles WHERE name = ?1");
-      existing.BindText(1, cycle.name);
-      if (existing.Step()) {
-        if (existing.ColumnText(0) == cycle.content_hash) return OkStatus();
-        return AlreadyExistsError("cycle '" + cycle.name + "' exists with different contents");
-      }
-      HEVSIZE_RETURN_IF_ERROR(existing.status());
-    }
-    static const std::string sql =
-        "INSERT INTO cycles(" + CycleColumns() + ") VALUES(" + Placeholders(ColumnCount<StoredCycle>()) + ")";
-    Statement insert(c, sql);
-    BindRow(insert, cycle, NowUnixMs());
-    return insert.Run();
-  });
-}
-
-std::string DiskFullSentence(const Status& status) {
-  if (status.code() != StatusCode::kResourceExhausted) return "";
-  const std::string& m = status.message();
-  const std::size_t begin = m.find(sql::kDiskFullPrefix);
-  if (begin == std::string::npos) return "";
-  const std::size_t end = m.find(sql::kDiskFullSuffix, begin);
-  if (end == std::string::npos) return "";
-  return m.substr(begin, end + std::string_view(sql::kDiskFullSuffix).size() - begin);
 }
 
 }  // namespace hevsize::server
