@@ -310,21 +310,13 @@ int WriteProtoCorpus(const std::string& dir) {
 int main(int argc, char** argv) {
   hevsize::fuzz::QuietProtobuf();
   if (argc == 3 && std::string(argv[1]) == "--write-proto-corpus") return WriteProtoCorpus(argv[2]);
-  std::uint64_t seed = 1;
-  std::int64_t runs = 100000;
-  double max_seconds = 20;
+  hevsize::fuzz::SeededRun run;
+  run.runs = 100000;
   for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i];
-    if (flag == "--seed") {
-      seed = std::strtoull(argv[i + 1], nullptr, 10);
-    } else if (flag == "--runs") {
-      runs = std::strtoll(argv[i + 1], nullptr, 10);
-    } else if (flag == "--max-seconds") {
-      max_seconds = std::strtod(argv[i + 1], nullptr);
-    } else {
+    if (!hevsize::fuzz::TakeSeededFlag(argv[i], argv[i + 1], &run)) {
       std::fprintf(stderr, "usage: fuzz_convert [--seed N] [--runs N] [--max-seconds S] | --write-proto-corpus DIR\n");
       return 2;
     }
   }
-  return Run(seed, runs, max_seconds);
+  return Run(run.seed, run.runs, run.max_seconds);
 }

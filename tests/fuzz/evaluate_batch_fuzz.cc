@@ -401,22 +401,15 @@ int WriteCorpus(const std::string& dir) {
 int main(int argc, char** argv) {
   hevsize::fuzz::QuietProtobuf();
   std::string corpus, write;
-  std::uint64_t seed = 1;
-  std::int64_t runs = 50000;
-  double max_seconds = 20;
+  hevsize::fuzz::SeededRun run;
+  run.runs = 50000;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--corpus") {
       corpus = argv[i + 1];
     } else if (flag == "--write-corpus") {
       write = argv[i + 1];
-    } else if (flag == "--seed") {
-      seed = std::strtoull(argv[i + 1], nullptr, 10);
-    } else if (flag == "--runs") {
-      runs = std::strtoll(argv[i + 1], nullptr, 10);
-    } else if (flag == "--max-seconds") {
-      max_seconds = std::strtod(argv[i + 1], nullptr);
-    } else {
+    } else if (!hevsize::fuzz::TakeSeededFlag(flag, argv[i + 1], &run)) {
       std::fprintf(stderr,
                    "usage: fuzz_evaluate_batch [--corpus DIR] [--seed N] [--runs N] [--max-seconds S] | "
                    "--write-corpus DIR\n");
@@ -424,6 +417,6 @@ int main(int argc, char** argv) {
     }
   }
   if (!write.empty()) return WriteCorpus(write);
-  return Run(corpus, seed, runs, max_seconds);
+  return Run(corpus, run.seed, run.runs, run.max_seconds);
 }
 #endif  // HEVSIZE_LIBFUZZER

@@ -122,6 +122,19 @@ void Broken(const char* what) {
   std::abort();
 }
 
+bool TakeSeededFlag(std::string_view flag, const char* value, SeededRun* run) {
+  if (flag == "--seed") {
+    run->seed = std::strtoull(value, nullptr, 10);
+  } else if (flag == "--runs") {
+    run->runs = std::strtoll(value, nullptr, 10);
+  } else if (flag == "--max-seconds") {
+    run->max_seconds = std::strtod(value, nullptr);
+  } else {
+    return false;
+  }
+  return true;
+}
+
 void QuietProtobuf() {
   google::protobuf::SetLogHandler([](google::protobuf::LogLevel, const char*, int, const std::string&) {});
 }

@@ -34,6 +34,16 @@ void CheckSpecJson(std::string_view json);
 void CheckEvaluateDesignRequest(std::string_view bytes);
 void CheckSubmitStudyRequest(std::string_view bytes);
 
+// The seeded drivers' common flags: --seed N, --runs N, --max-seconds S.
+struct SeededRun {
+  std::uint64_t seed = 1;
+  std::int64_t runs = 0;  // the driver's default
+  double max_seconds = 20;
+};
+// Takes `flag` with its `value` into `run` when it is one of those flags;
+// false for any other flag (the driver's own, or a usage error).
+bool TakeSeededFlag(std::string_view flag, const char* value, SeededRun* run);
+
 // Silences protobuf's log of invalid UTF-8 strings (not news here).
 void QuietProtobuf();
 
