@@ -101,8 +101,8 @@ void AddEvaluationFlags(App& a, CLI::App* sub) {
                   "DP span refinement: re-solve on a finer grid when the trajectory's SOC span covers fewer cells; "
                   "0: the fixed grid; range [0, 1000]; default: the server's (16)")
       ->check(IntRange(0, 1000));
-  sub->add_option("--profile", cl.profile, "model profile: paper-2012 or hevsize-2026; default: the server's (hevsize-2026)")
-      ->check(cli::OneOf({"paper-2012", "hevsize-2026"}));
+  sub->add_option("--profile", cl.profile, "model profile: paper-2012, hevsize-2026 or hevsize-2027; default: the server's (hevsize-2027)")
+      ->check(cli::OneOf({"paper-2012", "hevsize-2026", "hevsize-2027"}));
   sub->add_option("--payload-kg", cl.payload_kg, "payload [kg], range [0, 20000]")
       ->check(FiniteRange(0, 20000))
       ->capture_default_str();

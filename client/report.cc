@@ -106,7 +106,7 @@ StatusOr<std::vector<ReportFile>> BuildReport(const v1::Study& study, const std:
                 {"message", study.message()},
                 {"created", FormatUnixTime(study.created_unix_s())},
                 {"finished", FormatUnixTime(study.finished_unix_s())},
-                {"model profile", study.spec().model().profile().empty() ? "hevsize-2026" : study.spec().model().profile()},
+                {"model profile", study.spec().model().profile().empty() ? engine::kDefaultProfile : study.spec().model().profile()},
                 {"cycles", cycles},
                 {"evaluations", std::to_string(view.evaluations.size()) +
                                     (from_rows ? " (stored rows: the result holds none)" : "")}};

@@ -1,6 +1,7 @@
 // Copyright 2026 The hevsize Authors.
 #include "engine/design/cost_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <string_view>
@@ -91,8 +92,80 @@ double LifetimeFuelCostUsd(const CostParameters& p, double l_per_100km) {
   return DiscountedLifetimeDistanceKm(p) * (l_per_100km / 100.0) * p.diesel_usd_per_l;
 }
 
-double TcoUsd(const CostParameters& p, const ComponentCost& cost, double l_per_100km) {
-  return cost.retail_usd + LifetimeFuelCostUsd(p, l_per_100km);
+double TcoUsd(const CostParameters& p, const ComponentCost& cost, double l_per_100km, double replacement_net_usd) {
+  return cost.retail_usd + LifetimeFuelCostUsd(p, l_per_100km) + replacement_net_usd;
+}
+
+namespace {
+// D_y [km] of year y >= 0, the last year's held beyond the life.
+double YearDistanceKm(const CostParameters& p, int y) {
+  return p.first_year_distance_km * std::pow(p.distance_factor_per_year, std::min(y, p.life_years - 1));
+}
+}  // namespace
+
+double CumulativeDistanceKm(const CostParameters& p, double t_years) {
+  HEVSIZE_CHECK(t_years >= 0 && std::isfinite(t_years)) << "t = " << t_years;
+  double sum = 0;
+  int y = 0;
+  for (; y + 1 <= t_years; ++y) sum += YearDistanceKm(p, y);
+  return sum + (t_years - y) * YearDistanceKm(p, y);
+}
+
+double TimeAtDistanceYears(const CostParameters& p, double distance_km) {
+  HEVSIZE_CHECK(distance_km >= 0 && std::isfinite(distance_km)) << "distance = " << distance_km;
+  HEVSIZE_CHECK(p.first_year_distance_km > 0) << "no distance is driven";
+  double left = distance_km;
+  int y = 0;
+  // Whole years first; from the life on, every year is D_{L-1}.
+  for (; y < p.life_years; ++y) {
+    const double d = YearDistanceKm(p, y);
+    if (left <= d) return y + left / d;
+    left -= d;
+  }
+  const double d = YearDistanceKm(p, y);
+  return y + left / d;
+}
+
+PackReplacement ComputePackReplacement(const CostParameters& p, double pack_price_usd, double life_km) {
+  HEVSIZE_CHECK(life_km > 0 && std::isfinite(life_km) && pack_price_usd >= 0)
+      << "life " << life_km << " km, price " << pack_price_usd << " $";
+  PackReplacement r;
+  r.pack_price_usd = pack_price_usd;
+  r.life_km = life_km;
+  r.life_years = TimeAtDistanceYears(p, life_km);
+  const double life = p.life_years;
+  const double total_km = CumulativeDistanceKm(p, life);
+  const double growth = 1.0 + p.discount_rate_per_year;
+  for (int n = 1; n * life_km < total_km; ++n) {
+    const double t = TimeAtDistanceYears(p, n * life_km);
+    if (!(t < life)) break;
+    r.times_years.push_back(t);
+    r.replacement_cost_usd += pack_price_usd / std::pow(growth, t);
+  }
+  r.replacements = static_cast<int>(r.times_years.size());
+  r.used_fraction_at_end = std::clamp(total_km / life_km - r.replacements, 0.0, 1.0);
+  r.credit_usd = pack_price_usd * (1.0 - r.used_fraction_at_end) / std::pow(growth, life);
+  r.net_usd = r.replacement_cost_usd - r.credit_usd;
+  return r;
+}
+
+TcoBreakdown ComputeTco(const CostParameters& p, const ComponentCost& cost, double l_per_100km,
+                        double battery_life_km) {
+  TcoBreakdown t;
+  t.retail_usd = cost.retail_usd;
+  t.fuel_cost_usd = LifetimeFuelCostUsd(p, l_per_100km);
+  if (battery_life_km > 0 && std::isfinite(battery_life_km)) {
+    t.has_replacement = true;
+    t.replacement = ComputePackReplacement(p, p.retail_markup * cost.battery_usd, battery_life_km);
+  }
+  t.tco_usd = TcoUsd(p, cost, l_per_100km, t.replacement.net_usd);
+  return t;
+}
+
+double PackWearWeightGPerKwh(const CostParameters& p, const ModelParameters& model) {
+  if (!(p.diesel_usd_per_l > 0)) return 0.0;
+  const double usd_per_g = p.diesel_usd_per_l / (1000.0 * model.engine.fuel_density_kg_l);
+  return p.retail_markup * p.battery_usd_per_kwh / usd_per_g;
 }
 
 std::array<double, kNumDesignVariables> RetailCostGradient(const CostParameters& p,

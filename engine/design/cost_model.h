@@ -37,6 +37,7 @@
 
 #include <array>
 #include <string_view>
+#include <vector>
 
 #include "engine/common/status.h"
 #include "engine/powertrain/design_variables.h"
@@ -134,8 +135,70 @@ double DiscountedLifetimeDistanceKm(const CostParameters& p);
 // l_per_100km. 60 058.43 $ at 18.999 L/100 km with the defaults.
 double LifetimeFuelCostUsd(const CostParameters& p, double l_per_100km);
 
-// TCO = cost.retail_usd + LifetimeFuelCostUsd(p, l_per_100km) [$].
-double TcoUsd(const CostParameters& p, const ComponentCost& cost, double l_per_100km);
+// TCO = cost.retail_usd + LifetimeFuelCostUsd(p, l_per_100km) +
+// replacement_net_usd [$]; replacement_net_usd is PackReplacement::net_usd
+// under hevsize-2027 (model spec section 13.2) and 0 under the other profiles.
+double TcoUsd(const CostParameters& p, const ComponentCost& cost, double l_per_100km,
+              double replacement_net_usd = 0.0);
+
+// ---- Pack replacement, model spec section 13.2 (profile hevsize-2027).
+// The mileage schedule D_y = D_0 * factor^y is uniform within each year y,
+// so the cumulative distance S(t) at a fractional time t [years] is
+// sum_{y < floor(t)} D_y + (t - floor(t)) * D_floor(t). Beyond the life L the
+// distance of year L-1 is held (a choice of hevsize: the spec's schedule
+// ends at L; it only matters for a pack that outlives the truck, whose life
+// in years it extends), so every pack life has a finite time.
+
+// S(t) [km] for t >= 0 [years].
+double CumulativeDistanceKm(const CostParameters& p, double t_years);
+// The t [years] at which S(t) = distance_km >= 0 (the inverse of S).
+double TimeAtDistanceYears(const CostParameters& p, double distance_km);
+
+struct PackReplacement {
+  double pack_price_usd = 0;       // P_b: the retail battery price (markup * battery_usd)
+  double life_km = 0;              // D_life: the km one pack lasts
+  double life_years = 0;           // t_1 = TimeAtDistanceYears(D_life): the first pack's life
+  // t_r = TimeAtDistanceYears(r * D_life) for every t_r < L, increasing.
+  std::vector<double> times_years;
+  int replacements = 0;            // times_years.size()
+  double replacement_cost_usd = 0; // sum_r P_b / (1 + r)^t_r
+  double used_fraction_at_end = 0; // f_L: S(L)/D_life - replacements, in [0, 1]
+  double credit_usd = 0;           // P_b * (1 - f_L) / (1 + r)^L
+  double net_usd = 0;              // replacement_cost_usd - credit_usd (what the TCO adds)
+};
+
+// The replacement schedule of a pack of retail price `pack_price_usd` [$]
+// >= 0 that lasts `life_km` [km] > 0 (finite), and its discounted cost. A pack
+// that outlives the truck (life_km > S(L)) has no replacement and a credit of
+// the unused share of the first pack: its net cost is negative, and it tends
+// to 0 as the life tends to S(L) from above, as the TCO needs (continuous in
+// the design). Preconditions: `p` valid.
+PackReplacement ComputePackReplacement(const CostParameters& p, double pack_price_usd, double life_km);
+
+// The TCO of a feasible design and its parts [$]: retail + fuel +
+// replacement.net_usd. The replacement is computed when `battery_life_km`
+// > 0 (a DP outcome with wear, hevsize-2027: DpOutcome::battery_life_km),
+// with the pack price markup * battery_usd; otherwise it is empty (all zero,
+// the TCO of section 11). Preconditions: l_per_100km finite and >= 0.
+struct TcoBreakdown {
+  double retail_usd = 0;
+  double fuel_cost_usd = 0;
+  bool has_replacement = false;
+  PackReplacement replacement;
+  double tco_usd = 0;
+};
+TcoBreakdown ComputeTco(const CostParameters& p, const ComponentCost& cost, double l_per_100km,
+                        double battery_life_km);
+
+// w of section 13.2 per kWh of pack [g of fuel per kWh]: the fuel whose
+// price equals the retail price of one kWh of pack, markup *
+// battery_usd_per_kwh / (diesel_usd_per_l / (1000 * fuel_density_kg_l)).
+// 531 181 g/kWh with the defaults (0.832 kg/L, the model's density, rather
+// than the spec's 0.835: the DP then prices fuel as the TCO's litres do).
+// The TCO study's DP minimizes fuel + w * E_pack * damage
+// (DpOptions::pack_wear_g_per_kwh). 0 when diesel_usd_per_l is 0 (no fuel
+// price: the trade is undefined, the DP keeps the fuel objective).
+double PackWearWeightGPerKwh(const CostParameters& p, const ModelParameters& model);
 
 // The exact gradient of ComputeComponentCost(p, model, design).retail_usd
 // with respect to the 8 scaled design variables, in the order of

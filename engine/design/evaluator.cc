@@ -8,6 +8,7 @@
 
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
+#include "engine/powertrain/battery_wear.h"
 #include "engine/powertrain/powertrain.h"
 
 namespace hevsize::engine {
@@ -19,6 +20,40 @@ const char* DpOutcomeStatusName(DpOutcome::Status s) {
     case DpOutcome::Status::kFailed: return "FAILED";
   }
   return "FAILED";
+}
+
+void SetCycleWear(const Powertrain& pt, const DpResult& r, CycleFuel* out) {
+  out->wear_cost_g = r.wear_cost_g;
+  if (!HasBatteryWear(pt.params())) return;
+  const BatteryWear w = ComputeBatteryWear(pt.params().wear, r.trajectory.battery_current_a,
+                                           pt.battery().capacity_ah(), pt.params().time_step_s);
+  out->has_wear = true;
+  out->battery_damage = w.damage;
+  out->battery_damage_per_100km = out->distance_km > 0 ? 100 * w.damage / out->distance_km : 0.0;
+  out->peak_c_rate = w.peak_c_rate;
+  out->rms_c_rate = w.rms_c_rate;
+  out->battery_throughput_ah = w.throughput_ah;
+  out->equivalent_full_cycles = w.equivalent_full_cycles;
+}
+
+void SetOutcomeWear(const std::vector<WeightedCycle>& cycles, DpOutcome* out) {
+  double weight_sum = 0;
+  for (const WeightedCycle& c : cycles) weight_sum += c.weight;
+  out->has_wear = !out->cycles.empty();
+  for (size_t i = 0; i < out->cycles.size() && i < cycles.size(); ++i) {
+    const CycleFuel& f = out->cycles[i];
+    const double share = cycles[i].weight / weight_sum;
+    out->has_wear = out->has_wear && f.has_wear;
+    out->battery_damage_per_100km += share * f.battery_damage_per_100km;
+    out->peak_c_rate = std::max(out->peak_c_rate, f.peak_c_rate);
+    out->rms_c_rate += share * f.rms_c_rate;
+    out->wear_cost_g += share * f.wear_cost_g;
+  }
+  if (!out->has_wear) {
+    out->battery_damage_per_100km = out->peak_c_rate = out->rms_c_rate = 0;
+    return;
+  }
+  out->battery_life_km = out->battery_damage_per_100km > 0 ? 100 / out->battery_damage_per_100km : 0.0;
 }
 
 namespace {
@@ -60,6 +95,7 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
     out.cycles.push_back({c.cycle.name, r.fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc,
                           trace.distance_shortfall_percent, trace.max_speed_deficit_kmh, trace.full_power_s,
                           r.grid_error_estimate_g, r.soc_step});
+    SetCycleWear(*pt, r, &out.cycles.back());
     out.objective += c.weight / weight_sum * r.l_per_100km;
     out.fuel_g += c.weight / weight_sum * r.fuel_g;
     out.grid_error_estimate_g += c.weight / weight_sum * r.grid_error_estimate_g;
@@ -67,6 +103,7 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
       out.objective_error_estimate += c.weight / weight_sum * r.l_per_100km * r.grid_error_estimate_g / r.fuel_g;
     }
   }
+  if (out.status == DpOutcome::Status::kOptimal) SetOutcomeWear(cycles, &out);
   if (out.status != DpOutcome::Status::kOptimal) {
     out.objective = 0;
     out.fuel_g = 0;

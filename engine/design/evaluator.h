@@ -19,6 +19,7 @@
 
 #include "engine/common/cancellation.h"
 #include "engine/cycle/drive_cycle.h"
+#include "engine/dp/dp_solver.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
@@ -50,6 +51,18 @@ struct CycleFuel {
   // than DpOptions::soc_step when the span refinement re-solved this cycle
   // (DpOptions::min_span_cells).
   double soc_step = 0;
+  // Battery wear of the DP's trajectory (model spec section 13.1,
+  // battery_wear.h), profile hevsize-2027 only (all zero under the others):
+  bool has_wear = false;
+  double battery_damage = 0;             // d of one pass [-]
+  double battery_damage_per_100km = 0;   // 100 * d / distance_km
+  double peak_c_rate = 0;                // [1/h]
+  double rms_c_rate = 0;                 // [1/h]
+  double battery_throughput_ah = 0;      // [Ah] of the pack, one pass
+  double equivalent_full_cycles = 0;     // throughput / (2 C_b), one pass
+  // DpResult::wear_cost_g: the wear the DP priced [g of fuel] (0 unless
+  // DpOptions::pack_wear_g_per_kwh > 0).
+  double wear_cost_g = 0;
 };
 
 // The DP outcome of one design over the study's cycles.
@@ -67,8 +80,24 @@ struct DpOutcome {
   // its finite-difference signal).
   double grid_error_estimate_g = 0;
   double objective_error_estimate = 0;
+  // Battery wear over the cycles (kOptimal, hevsize-2027; zero otherwise):
+  // the weighted mean of the cycles' damage per 100 km, like `objective`, and
+  // the pack life it implies, D_life = 100 / battery_damage_per_100km [km]
+  // (0 when no cycle wears the pack: an infinite life; see has_wear).
+  bool has_wear = false;
+  double battery_damage_per_100km = 0;
+  double battery_life_km = 0;
+  double peak_c_rate = 0;                // the largest over the cycles [1/h]
+  double rms_c_rate = 0;                 // weighted mean over the cycles [1/h]
+  double wear_cost_g = 0;                // weighted mean of the cycles' wear_cost_g
 };
 const char* DpOutcomeStatusName(DpOutcome::Status s);  // "OPTIMAL", "INFEASIBLE", "FAILED"
+
+// Sets the wear fields of `out` from the DP trajectory `r` of `pt` on one
+// cycle of `distance_km` (has_wear only under hevsize-2027).
+void SetCycleWear(const Powertrain& pt, const DpResult& r, CycleFuel* out);
+// Sets the outcome's wear fields from its cycles (weights as `cycles`).
+void SetOutcomeWear(const std::vector<WeightedCycle>& cycles, DpOutcome* out);
 
 // Takes a batch of designs, returns one outcome per design in the same order.
 // May evaluate the batch concurrently. Called from one thread at a time.

@@ -34,6 +34,8 @@ struct Rec {
   double l_per_100km = 0;
   double fuel_g = 0;
   double objective_error_estimate = 0;  // [L/100 km]
+  double battery_life_km = 0;           // DpOutcome's (0: no wear model)
+  double battery_damage_per_100km = 0;
   ComponentCost cost;
 };
 
@@ -96,6 +98,8 @@ void ParetoRunner::Seed(const StudyResult& study) {
     r.l_per_100km = e.objective;
     r.fuel_g = e.dp.fuel_g;
     r.objective_error_estimate = e.dp.objective_error_estimate;
+    r.battery_life_km = e.dp.battery_life_km;
+    r.battery_damage_per_100km = e.dp.battery_damage_per_100km;
     r.cost = e.cost;
     memo_.emplace(KeyOf(e.design), static_cast<int>(recs_.size()));
     recs_.push_back(r);
@@ -148,6 +152,8 @@ std::vector<int> ParetoRunner::EvaluateBatch(const std::vector<DesignVariables>&
         r.l_per_100km = out[k].objective;
         r.fuel_g = out[k].fuel_g;
         r.objective_error_estimate = out[k].objective_error_estimate;
+        r.battery_life_km = out[k].battery_life_km;
+        r.battery_damage_per_100km = out[k].battery_damage_per_100km;
       }
     }
   }
@@ -311,8 +317,13 @@ ParetoPoint ParetoRunner::PointOf(int rec, double eps, bool cost_bound) const {
   p.cost = r.cost;
   p.retail_cost_usd = r.cost.retail_usd;
   if (r.feasible && std::isfinite(r.l_per_100km) && r.l_per_100km >= 0) {
-    p.fuel_cost_usd = LifetimeFuelCostUsd(spec_.cost, r.l_per_100km);
-    p.tco_usd = TcoUsd(spec_.cost, r.cost, r.l_per_100km);
+    const TcoBreakdown tco = ComputeTco(spec_.cost, r.cost, r.l_per_100km, r.battery_life_km);
+    p.fuel_cost_usd = tco.fuel_cost_usd;
+    p.tco_usd = tco.tco_usd;
+    p.battery_life_km = r.battery_life_km;
+    p.battery_damage_per_100km = r.battery_damage_per_100km;
+    p.has_replacement = tco.has_replacement;
+    p.replacement = tco.replacement;
   }
   const double tol = options_.binding_tolerance;
   if (cost_bound && (r.cost.retail_usd - eps) / eps > -tol) p.binding.push_back("retail_cost <= eps");

@@ -95,7 +95,13 @@ struct ParetoPoint {
   ComponentCost cost;              // cost.retail_usd is the front's cost axis [$]
   double retail_cost_usd = 0;      // = cost.retail_usd
   double fuel_cost_usd = 0;        // discounted lifetime fuel cost [$]
-  double tco_usd = 0;              // retail_cost_usd + fuel_cost_usd [$]
+  double tco_usd = 0;              // retail_cost_usd + fuel_cost_usd + replacement.net_usd [$]
+  // The DP outcome's battery wear and the pack replacements it implies
+  // (hevsize-2027; has_replacement false otherwise): pack life, damage.
+  double battery_life_km = 0;
+  double battery_damage_per_100km = 0;
+  bool has_replacement = false;
+  PackReplacement replacement;
   bool tco_optimal = false;        // the least TCO of the front
   // Binding at the design: "retail_cost <= eps", the study constraints (doh,
   // top_speed_mph, accel_0_50mph_s, grade_6mph_percent, cycle) and the free

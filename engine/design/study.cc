@@ -185,6 +185,8 @@ class StudyRunner {
     s.cost = r.cost;
     s.fuel_cost_usd = r.fuel_cost_usd;
     s.tco_usd = r.tco_usd;
+    s.has_replacement = r.has_replacement;
+    s.replacement = r.replacement;
     s.minimized = r.minimized;
     s.checks = r.checks;
     s.dp = r.dp;
@@ -306,8 +308,11 @@ std::vector<int> StudyRunner::EvaluateBatch(const std::vector<Request>& requests
         rec.objective = rec.dp.objective;
         // (An injected test evaluator may return a negative "L/100 km": no cost then.)
         if (std::isfinite(rec.objective) && rec.objective >= 0) {
-          rec.fuel_cost_usd = LifetimeFuelCostUsd(spec_.cost, rec.objective);
-          rec.tco_usd = TcoUsd(spec_.cost, rec.cost, rec.objective);
+          const TcoBreakdown tco = ComputeTco(spec_.cost, rec.cost, rec.objective, rec.dp.battery_life_km);
+          rec.fuel_cost_usd = tco.fuel_cost_usd;
+          rec.tco_usd = tco.tco_usd;
+          rec.has_replacement = tco.has_replacement;
+          rec.replacement = tco.replacement;
         }
         rec.minimized = tco_ ? rec.tco_usd : rec.objective;
       } else if (rec.dp.status == DpOutcome::Status::kInfeasible) {

@@ -163,7 +163,11 @@ struct EvaluationRecord {
   double objective = 0;                  // weighted L/100 km when feasible
   ComponentCost cost;                    // component and retail cost [$] (every record)
   double fuel_cost_usd = 0;              // discounted lifetime fuel cost [$] when feasible
-  double tco_usd = 0;                    // cost.retail_usd + fuel_cost_usd [$] when feasible
+  double tco_usd = 0;                    // cost.retail_usd + fuel_cost_usd + replacement.net_usd [$] when feasible
+  // Pack replacements (model spec 13.2) when feasible under hevsize-2027
+  // (has_replacement: the DP outcome has wear); empty otherwise.
+  bool has_replacement = false;
+  PackReplacement replacement;
   double minimized = 0;                  // the study's objective when feasible: objective
                                          // (fuel) or tco_usd (tco)
   int start = 0;                         // the optimizer start (1-based) that asked for it;
@@ -189,7 +193,9 @@ struct DesignSummary {
   double fuel_g = 0;             // weighted fuel [g]
   ComponentCost cost;            // component and retail cost [$]
   double fuel_cost_usd = 0;      // lifetime fuel cost [$] when feasible
-  double tco_usd = 0;            // TCO [$] when feasible
+  double tco_usd = 0;            // TCO [$] when feasible (replacements included)
+  bool has_replacement = false;  // EvaluationRecord's
+  PackReplacement replacement;
   double minimized = 0;          // L/100 km (fuel) or TCO [$] (tco) when feasible
   std::vector<ConstraintCheck> checks;
   DpOutcome dp;

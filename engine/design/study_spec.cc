@@ -253,7 +253,8 @@ bool operator==(const StudySpec& a, const StudySpec& b) {
          a.starts == b.starts && a.near_optimal_percent == b.near_optimal_percent &&
          a.dp.soc_step == b.dp.soc_step && a.dp.torque_controls == b.dp.torque_controls &&
          a.dp.shift_penalty_g == b.dp.shift_penalty_g && a.dp.threads == b.dp.threads &&
-         a.dp.boundary == b.dp.boundary && a.objective == b.objective && a.kind == b.kind &&
+         a.dp.boundary == b.dp.boundary && a.dp.min_span_cells == b.dp.min_span_cells &&
+         a.dp.pack_wear_g_per_kwh == b.dp.pack_wear_g_per_kwh && a.objective == b.objective && a.kind == b.kind &&
          a.pareto == b.pareto &&
          a.cost.battery_usd_per_kwh == b.cost.battery_usd_per_kwh &&
          a.cost.motor_usd_per_kw == b.cost.motor_usd_per_kw &&
@@ -276,6 +277,24 @@ Status ValidateStudySpec(const StudySpec& s) {
   HEVSIZE_RETURN_IF_ERROR(ValidateOptimizer(s));
   HEVSIZE_RETURN_IF_ERROR(ValidateObjectiveAndKind(s));
   return ValidateDpOptions(s.dp, Prefix("dp"));
+}
+
+DpOptions StudyDpOptions(const StudySpec& spec, const ModelParameters& model) {
+  DpOptions dp = spec.dp;
+  if (spec.objective == StudyObjective::kTco && spec.kind == StudyKind::kSizing && HasBatteryWear(model) &&
+      dp.pack_wear_g_per_kwh == 0) {
+    dp.pack_wear_g_per_kwh = PackWearWeightGPerKwh(spec.cost, model);
+  }
+  return dp;
+}
+
+Status ValidateDpOptionsForModel(const DpOptions& dp, const ModelParameters& model, std::string_view field_prefix) {
+  if (dp.pack_wear_g_per_kwh > 0 && !HasBatteryWear(model)) {
+    return InvalidArgumentError(std::string(field_prefix) + "pack_wear_g_per_kwh = " +
+                                ShortestDouble(dp.pack_wear_g_per_kwh) + " needs a profile with battery wear (" +
+                                kHevsize2027Profile + "); the model is " + model.profile);
+  }
+  return OkStatus();
 }
 
 }  // namespace hevsize::engine

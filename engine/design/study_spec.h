@@ -179,6 +179,20 @@ inline constexpr std::string_view kStudySpecPath = "spec";
 // carry (a server setting), is named spec.dp.threads.
 Status ValidateStudySpec(const StudySpec& spec);
 
+// The DP options of a study's evaluations: spec.dp, plus the wear price of
+// model spec section 13.2 when the study minimizes TCO (objective kTco)
+// under a profile with battery wear (hevsize-2027) and spec.dp names none
+// (pack_wear_g_per_kwh == 0): pack_wear_g_per_kwh =
+// PackWearWeightGPerKwh(spec.cost, model), so its DP minimizes fuel + w*dd.
+// A fuel study, a Pareto study and the other profiles keep spec.dp.
+DpOptions StudyDpOptions(const StudySpec& spec, const ModelParameters& model);
+
+// OK, or INVALID_ARGUMENT "<prefix>pack_wear_g_per_kwh = 5 needs a profile
+// with battery wear (hevsize-2027); the model is hevsize-2026" when the DP
+// is asked to price wear that the model does not have.
+Status ValidateDpOptionsForModel(const DpOptions& dp, const ModelParameters& model,
+                                 std::string_view field_prefix = "dp.");
+
 }  // namespace hevsize::engine
 
 #endif  // HEVSIZE_ENGINE_DESIGN_STUDY_SPEC_H_

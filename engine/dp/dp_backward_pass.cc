@@ -9,12 +9,14 @@
 #include <cstring>
 #include <functional>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "engine/common/check.h"
 #include "engine/dp/dp_forward_pass.h"
 #include "engine/dp/dp_threads.h"
+#include "engine/powertrain/battery_wear.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define HEVSIZE_DP_AVX2 1
@@ -24,10 +26,23 @@
 namespace hevsize::engine {
 namespace {
 
+// Calls kernel(level_set_tag, wear_tag) with std::bool_constant tags for the
+// four instantiations of a kernel template <bool kLevelSet, bool kWear>.
+template <class K>
+void DispatchKernel(bool level_set, bool wear, K&& kernel) {
+  using T = std::true_type;
+  using F = std::false_type;
+  if (level_set) {
+    wear ? kernel(T{}, T{}) : kernel(T{}, F{});
+  } else {
+    wear ? kernel(F{}, T{}) : kernel(F{}, F{});
+  }
+}
+
 // DpBestControlBlock for one boundary method. Scratch: best/fallback arrays
 // of the block (indexed by i). The inner loop has no data-dependent branch
 // (selects only), so it pipelines well.
-template <bool kLevelSet>
+template <bool kLevelSet, bool kWear>
 void BestControlBlock(const double* fuel, const double* power, int num_controls, const double* j_next,
                       const double* l_next, const double* ab_next, const DpGrid& g, const DpNodeArrays& na, int i0,
                       int i1, double* q_out,
@@ -50,6 +65,10 @@ void BestControlBlock(const double* fuel, const double* power, int num_controls,
       // Bitwise & on purpose: no short-circuit branches in the hot loop.
       const bool valid = (disc >= 0) & (current <= g.current_max) & (current >= g.current_min) & (next >= lo) &
                          (next <= hi);
+      // The stage cost: the fuel, plus the wear cost of the current when the
+      // DP prices wear (an invalid candidate's current may be NaN: priced at 0).
+      double fw = f;
+      if constexpr (kWear) fw = f + InterpolateWearCost(g.wear_g, g.wear_last, g.wear_inv_step, valid ? current : 0.0);
       const double at = valid ? next : na.soc[i];
       double x = (at - g.soc_min) * g.inv_step;
       x = x > 0 ? x : 0.0;
@@ -61,10 +80,10 @@ void BestControlBlock(const double* fuel, const double* power, int num_controls,
       if constexpr (kLevelSet) {
         // The cubic cost-to-go (DpInterpolateCubic, dp_grid.h).
         const double om = 1.0 - w;
-        cost = f + ((j_next[j] + w * (j_next[j + 1] - j_next[j])) + (w * om) * (om * ab_next[2 * j] +
-                                                                                  w * ab_next[2 * j + 1]));
+        cost = fw + ((j_next[j] + w * (j_next[j + 1] - j_next[j])) + (w * om) * (om * ab_next[2 * j] +
+                                                                                   w * ab_next[2 * j + 1]));
       } else {
-        cost = f + (j_next[j] + w * (j_next[j + 1] - j_next[j]));
+        cost = fw + (j_next[j] + w * (j_next[j + 1] - j_next[j]));
       }
       double level;
       if constexpr (kLevelSet) {
@@ -171,7 +190,7 @@ __attribute__((target("avx2"))) inline void LoadPairs(const double* table, __m12
   *hi = _mm256_unpackhi_pd(a, b);
 }
 
-template <bool kLevelSet>
+template <bool kLevelSet, bool kWear>
 __attribute__((target("avx2"))) void BestControlBlockAvx2(const double* fuel, const double* power,
                                                           int num_controls, const double* j_next,
                                                           const double* l_next, const double* ab_next,
@@ -194,10 +213,14 @@ __attribute__((target("avx2"))) void BestControlBlockAvx2(const double* fuel, co
   const __m256d v_hard = _mm256_set1_pd(kLevelSet ? kDpHardInfeasibleLevel : 1.0);
   const __m128i v_last = _mm_set1_epi32(g.nodes - 2);
   const __m128i v_int_zero = _mm_setzero_si128();
+  // The wear cost table (kWear): InterpolateWearCost per lane, bit for bit.
+  const __m256d v_sign = _mm256_set1_pd(-0.0);
+  const __m256d v_wear_inv = _mm256_set1_pd(g.wear_inv_step);
+  const __m128i v_wear_last = _mm_set1_epi32(g.wear_last);
 
   // Step 1's results, double-buffered by control parity.
   __m128i js[2][kChunkVectors];
-  __m256d ws[2][kChunkVectors], valids[2][kChunkVectors];
+  __m256d ws[2][kChunkVectors], valids[2][kChunkVectors], wears[2][kChunkVectors];
   __m256d st_best[kChunkVectors], st_fb_cost[kChunkVectors], st_min[kChunkVectors];
   int first[kChunkVectors];
   // Vectors of the block; the last one overlaps its predecessor when the
@@ -258,13 +281,25 @@ __attribute__((target("avx2"))) void BestControlBlockAvx2(const double* fuel, co
           js[slot][v] = j;
           ws[slot][v] = _mm256_min_pd(_mm256_sub_pd(x, _mm256_cvtepi32_pd(j)), v_one);
           valids[slot][v] = valid;
+          if constexpr (kWear) {
+            // |valid ? current : 0| * inv_step; j = min(int(x), last); w = min(x - j, 1).
+            const __m256d amps = _mm256_andnot_pd(v_sign, _mm256_and_pd(valid, current));
+            const __m256d xw = _mm256_mul_pd(amps, v_wear_inv);
+            const __m128i jw = _mm_min_epi32(_mm256_cvttpd_epi32(xw), v_wear_last);
+            const __m256d ww = _mm256_min_pd(_mm256_sub_pd(xw, _mm256_cvtepi32_pd(jw)), v_one);
+            __m256d w0, w1;
+            LoadPairs(g.wear_g, jw, &w0, &w1);
+            wears[slot][v] = _mm256_add_pd(w0, _mm256_mul_pd(ww, _mm256_sub_pd(w1, w0)));
+          }
         }
       }
       if (c > 0) {
         // Step 2 of control c - 1: interpolation and the level-set rule.
         const int slot = (c - 1) & 1;
-        const __m256d f = _mm256_set1_pd(fuel[c - 1]);
+        const __m256d f_stage = _mm256_set1_pd(fuel[c - 1]);
         for (int v = 0; v < nv; ++v) {
+          __m256d f = f_stage;
+          if constexpr (kWear) f = _mm256_add_pd(f_stage, wears[slot][v]);
           const __m128i j = js[slot][v];
           const __m256d w = ws[slot][v], valid = valids[slot][v];
           __m256d j0, j1;
@@ -531,22 +566,21 @@ void DpBestControlBlockWith(DpKernel kernel, bool level_set, const double* fuel,
 #ifdef HEVSIZE_DP_AVX2
   // The AVX2 kernel needs at least one full vector of nodes in the block.
   if (kernel == DpKernel::kAvx2 && i1 - i0 >= 4) {
-    if (level_set) {
-      BestControlBlockAvx2<true>(fuel, power, num_controls, j_next, l_next, ab_next, grid, nodes, i0, i1, q_out, l_out);
-    } else {
-      BestControlBlockAvx2<false>(fuel, power, num_controls, j_next, l_next, ab_next, grid, nodes, i0, i1, q_out, l_out);
-    }
+    auto avx2 = [&](auto level_set_tag, auto wear_tag) {
+      BestControlBlockAvx2<decltype(level_set_tag)::value, decltype(wear_tag)::value>(
+          fuel, power, num_controls, j_next, l_next, ab_next, grid, nodes, i0, i1, q_out, l_out);
+    };
+    DispatchKernel(level_set, grid.wear_g != nullptr, avx2);
     return;
   }
 #endif
   const int n = grid.nodes;
-  if (level_set) {
-    BestControlBlock<true>(fuel, power, num_controls, j_next, l_next, ab_next, grid, nodes, i0, i1, q_out, l_out, scratch,
-                           scratch + n, scratch + 2 * n, scratch + 3 * n);
-  } else {
-    BestControlBlock<false>(fuel, power, num_controls, j_next, l_next, ab_next, grid, nodes, i0, i1, q_out, l_out, scratch,
-                            scratch + n, scratch + 2 * n, scratch + 3 * n);
-  }
+  auto scalar = [&](auto level_set_tag, auto wear_tag) {
+    BestControlBlock<decltype(level_set_tag)::value, decltype(wear_tag)::value>(
+        fuel, power, num_controls, j_next, l_next, ab_next, grid, nodes, i0, i1, q_out, l_out, scratch, scratch + n,
+        scratch + 2 * n, scratch + 3 * n);
+  };
+  DispatchKernel(level_set, grid.wear_g != nullptr, scalar);
 }
 
 void DpCubicRowWith(DpKernel kernel, const double* j, const double* l, int nodes, int c0, int c1, double* ab,

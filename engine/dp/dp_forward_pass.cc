@@ -7,6 +7,7 @@
 
 #include "engine/common/check.h"
 #include "engine/common/format.h"
+#include "engine/powertrain/battery_wear.h"
 
 namespace hevsize::engine {
 namespace {
@@ -36,8 +37,12 @@ inline DpCandidate BestControl(const double* fuel, const double* power, int num_
     if (next < lo || next > hi) continue;
     // Level set: the cubic cost-to-go (DpInterpolateCubic, dp_grid.h), as
     // the backward kernel; naive: linear.
+    // The stage cost: fuel, plus the wear cost when the DP prices wear (the
+    // backward kernels' sum, in their order).
+    const double fw =
+        g.wear_g == nullptr ? fuel[c] : fuel[c] + InterpolateWearCost(g.wear_g, g.wear_last, g.wear_inv_step, current);
     const double cost =
-        fuel[c] + (kLevelSet ? DpInterpolateCubic(j_next, l_next, g, next) : DpInterpolate(j_next, g, next));
+        fw + (kLevelSet ? DpInterpolateCubic(j_next, l_next, g, next) : DpInterpolate(j_next, g, next));
     if constexpr (kLevelSet) {
       const double level = DpInterpolate(l_next, g, next);
       if (level <= 0) {
@@ -181,6 +186,9 @@ bool RunDpForwardPass(const Powertrain& pt, const DriveCycle& cycle, const DpOpt
     tr.battery_current_a.push_back(best_current);
     tr.fuel_rate_g_s.push_back(fuel / ts);
     r->fuel_g += fuel;
+    if (grid.wear_g != nullptr) {
+      r->wear_cost_g += InterpolateWearCost(grid.wear_g, grid.wear_last, grid.wear_inv_step, best_current);
+    }
     r->shifts += std::abs(best_gear - gear);
     soc -= best_current * grid.soc_per_amp;
     tr.soc.push_back(soc);

@@ -43,6 +43,13 @@ struct DpGrid {
   double step = 0, inv_step = 0;           // actual spacing (soc_max - soc_min)/(nodes - 1) and its inverse
   double current_max = 0, current_min = 0; // A (min < 0: charging)
   double soc_per_amp = 0;                  // Ts / C_b [1/A]
+  // The wear cost of section 13.2 (DpOptions::pack_wear_g_per_kwh > 0 under
+  // hevsize-2027; battery_wear.h WearCostTable): the stage cost is then
+  // fuel + InterpolateWearCost(wear_g, wear_last, wear_inv_step, I). Null:
+  // the fuel alone (the paper's objective). Owned by the DpWorkspace.
+  const double* wear_g = nullptr;
+  int wear_last = 0;                       // intervals - 1
+  double wear_inv_step = 0;                // 1/A
 };
 
 // A SOC window of the grid inside the battery's [soc_min, soc_max]: the span

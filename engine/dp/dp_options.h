@@ -79,6 +79,17 @@ struct DpOptions {
   // (docs/benchmarks/span-refinement.md: 6, 10 and 16 measured; more cells, more accuracy, more
   // refined solves).
   int min_span_cells = 16;
+
+  // The wear price of model spec section 13.2 [g of fuel per kWh of pack per
+  // pack life]: with it > 0 (profile hevsize-2027 only) the DP minimizes
+  // sum_k fuel_k + w * dd_k + beta*|shift_k|, w = pack_wear_g_per_kwh * E_pack,
+  // dd_k the stage's battery damage (battery_wear.h). The TCO study sets it to
+  // PackWearWeightGPerKwh (cost_model.h; 531 181 g/kWh with the defaults), so
+  // the controller trades fuel against pack life as a fleet owner pays for
+  // both; 0 (the default) is the paper's fuel objective. Not in the
+  // evaluation key when 0 (keys of the fuel objective are unchanged).
+  // Range [0, 1e8].
+  double pack_wear_g_per_kwh = 0;
 };
 
 // The version of the DP algorithm: bumped when the same options give a
@@ -95,6 +106,7 @@ struct DpOptionRange {
   double hi = 0;
   bool lo_open = false;        // lo < value; else lo <= value
   bool affects_result = true;  // false: results are bit-identical for any value (threads)
+  bool keyed_at_zero = true;   // false: the fingerprint omits the field when it is 0
 };
 
 // Calls v(name, field, range) for every field of `o` in declaration order:
@@ -113,6 +125,7 @@ void VisitFields(Self& o, V&& v) {
   v("boundary", o.boundary, DpOptionRange{});
   v("error_estimate", o.error_estimate, DpOptionRange{.lo = 0, .hi = 1});
   v("min_span_cells", o.min_span_cells, DpOptionRange{.lo = 0, .hi = 1000});
+  v("pack_wear_g_per_kwh", o.pack_wear_g_per_kwh, DpOptionRange{.lo = 0, .hi = 1e8, .keyed_at_zero = false});
 }
 
 // OK, or INVALID_ARGUMENT naming the field and its constraint, e.g.

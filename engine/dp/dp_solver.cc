@@ -246,7 +246,7 @@ DpResult DpSolver::SolveOnce(const DpOptions& o, const Powertrain& pt, const Dri
     r.wall_s = Seconds(t0, std::chrono::steady_clock::now());
     return r;
   }
-  r.objective_g = r.fuel_g + o.shift_penalty_g * r.shifts;
+  r.objective_g = r.fuel_g + o.shift_penalty_g * r.shifts + r.wear_cost_g;
   // The a-posteriori part of the grid error estimate (dp_solver.h), with the
   // cost-to-go interpolated as the passes do.
   r.grid_error_estimate_g = std::abs(DpStartCost(ws, level_set, soc0, initial_gear) - r.objective_g);

@@ -114,7 +114,10 @@ struct DpResult {
   // Forward trajectory figures (meaningful when kOptimal).
   double fuel_g = 0;        // sum of mdot_f*Ts
   int shifts = 0;           // sum of |shift_k|
-  double objective_g = 0;   // fuel_g + beta*shifts (the DP's cost)
+  double objective_g = 0;   // fuel_g + beta*shifts + wear_cost_g (the DP's cost)
+  // sum_k w * dd_k of the trajectory from the DP's wear table [g of fuel]
+  // (DpOptions::pack_wear_g_per_kwh > 0 under hevsize-2027; else 0).
+  double wear_cost_g = 0;
   double final_soc = 0;
   // The gear before stage 0 (1-based): 1 for a cycle that starts at
   // standstill, the best at SOC_0 for one that starts moving (dp_diagnosis.h,

@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
 
 #include "engine/common/check.h"
+#include "engine/powertrain/battery_wear.h"
 
 
 namespace hevsize::engine {
@@ -36,6 +38,17 @@ void DpWorkspace::Prepare(const Powertrain& pt, const DriveCycle& cycle, const D
                           const DpSocWindow& window) {
   const Battery& battery = pt.battery();
   grid_ = MakeGrid(pt, options, window);
+  if (options.pack_wear_g_per_kwh > 0 && HasBatteryWear(pt.params())) {
+    // w = pack_wear_g_per_kwh * E_pack [g per pack life] (model spec 13.2).
+    const double weight_g = options.pack_wear_g_per_kwh * battery.energy_kwh();
+    const double i_max = std::max(battery.max_discharge_current_a(), battery.max_charge_current_a());
+    WearCostTable table =
+        MakeWearCostTable(pt.params().wear, battery.capacity_ah(), pt.params().time_step_s, i_max, weight_g);
+    wear_g_ = std::move(table.cost_g);
+    grid_.wear_g = wear_g_.data();
+    grid_.wear_last = kWearTableIntervals - 1;
+    grid_.wear_inv_step = table.inv_step_per_a;
+  }
   stages_ = cycle.num_stages();
   gears_ = pt.num_gears();
   const int n_nodes = grid_.nodes;

@@ -168,6 +168,7 @@ class DpWorkspace {
   std::vector<std::vector<double>> scratch_;       // per thread: 4 x nodes
   std::vector<std::vector<double>> sj_, sl_, xj_, xl_;  // per thread: gears x nodes
   std::vector<double> ab_[2];                            // shared: gears x 2 nodes, by parity
+  std::vector<double> wear_g_;                           // the wear cost table of grid_ (empty: none)
 };
 
 }  // namespace hevsize::engine

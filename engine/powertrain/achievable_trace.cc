@@ -21,7 +21,7 @@ bool Followable(const Powertrain& pt, double v, double v_next, double grade, dou
   const double mean = 0.5 * (v + v_next);
   const double asked = RoadLoadForce(pt.params().vehicle, mean, (v_next - v) / ts, grade);
   if (asked <= 0) return true;
-  return asked <= MaxTractiveForce(pt, mean, pt.params().battery.soc_initial);
+  return asked <= MaxTractiveForce(pt, mean, pt.params().battery.soc_initial, grade);
 }
 
 }  // namespace
@@ -71,7 +71,7 @@ AchievableTrace ComputeAchievableTrace(const Powertrain& pt, const DriveCycle& c
       c.stage = k;
       c.time_s = cycle.time_s[k];
       c.grade = cycle.grade[k];
-      c.max_force_n = MaxTractiveForce(pt, kCycleIdleSpeed, pt.params().battery.soc_initial);
+      c.max_force_n = MaxTractiveForce(pt, kCycleIdleSpeed, pt.params().battery.soc_initial, c.grade);
       c.resistance_n = SteadyResistanceForce(pt.params().vehicle, kCycleIdleSpeed, cycle.grade[k]);
       c.message = "stage " + std::to_string(k) + " (t = " + ShortestDouble(c.time_s) + " s, grade " +
                   FixedDouble(100 * c.grade, 1) + " %): the truck cannot move: the largest tractive force " +

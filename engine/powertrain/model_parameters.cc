@@ -175,6 +175,10 @@ struct Validator {
 
 }  // namespace
 
+std::string KnownProfiles() {
+  return std::string(kPaper2012Profile) + ", " + kHevsize2026Profile + ", " + kHevsize2027Profile;
+}
+
 ModelParameters DefaultModel() {
   StatusOr<ModelParameters> p = ModelForProfile(kDefaultProfile);
   HEVSIZE_CHECK(p.ok()) << "the default profile does not build: " << p.status().message();
@@ -183,19 +187,17 @@ ModelParameters DefaultModel() {
 
 StatusOr<ModelParameters> ModelForProfile(std::string_view name) {
   if (name == kPaper2012Profile) return PaperModel();
-  if (name == kHevsize2026Profile) {
+  if (name == kHevsize2026Profile || name == kHevsize2027Profile) {
     ModelParameters p = PaperModel();
-    p.profile = kHevsize2026Profile;
+    p.profile = std::string(name);
     return p;
   }
-  return InvalidArgumentError("profile '" + std::string(name) + "' is unknown; known profiles: " +
-                              kPaper2012Profile + ", " + kHevsize2026Profile);
+  return InvalidArgumentError("profile '" + std::string(name) + "' is unknown; known profiles: " + KnownProfiles());
 }
 
 Status ValidateModelParameters(const ModelParameters& p) {
-  if (p.profile != kPaper2012Profile && p.profile != kHevsize2026Profile) {
-    return InvalidArgumentError("profile = '" + p.profile + "' is unknown; known profiles: " + kPaper2012Profile +
-                                ", " + kHevsize2026Profile);
+  if (p.profile != kPaper2012Profile && p.profile != kHevsize2026Profile && p.profile != kHevsize2027Profile) {
+    return InvalidArgumentError("profile = '" + p.profile + "' is unknown; known profiles: " + KnownProfiles());
   }
   Validator validator;
   VisitFields(p, validator);
@@ -206,6 +208,15 @@ Status ValidateModelParameters(const ModelParameters& p) {
     return InvalidArgumentError("mass.base_vehicle_mass_kg = " + Num(p.mass.base_vehicle_mass_kg) +
                                 " must equal vehicle.curb_mass_kg = " + Num(p.vehicle.curb_mass_kg) +
                                 " (profile " + p.profile + ")");
+  }
+  if (!HasBatteryWear(p)) return OkStatus();
+  if (p.wear.end_of_life_loss_percent > 100) {
+    return InvalidArgumentError("wear.end_of_life_loss_percent = " + Num(p.wear.end_of_life_loss_percent) +
+                                " must be in (0, 100]");
+  }
+  if (p.traction.friction_coefficient > 2) {
+    return InvalidArgumentError("traction.friction_coefficient = " + Num(p.traction.friction_coefficient) +
+                                " must be in (0, 2]");
   }
   return OkStatus();
 }

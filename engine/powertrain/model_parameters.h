@@ -11,8 +11,12 @@
 //                 M = vehicle.curb_mass_kg + vehicle.payload_kg whatever the
 //                 design, and the cycle must be followed exactly (the "cycle"
 //                 constraint is the largest force deficit, <= 0).
-//   hevsize-2026  (kHevsize2026Profile, THE DEFAULT of the tools and the API:
-//                 kDefaultProfile, DefaultModel()): sections 1-12. The design's mass
+//   hevsize-2027  (kHevsize2027Profile, THE DEFAULT of the tools and the API:
+//                 kDefaultProfile, DefaultModel()): hevsize-2026 plus section
+//                 13: battery wear per stage (`wear`, battery_wear.h), pack
+//                 replacement in the TCO (cost_model.h) and the traction limit
+//                 (`traction`, performance.h MaxTractiveForce).
+//   hevsize-2026  (kHevsize2026Profile): sections 1-12. The design's mass
 //                 M(x) = mass.base_vehicle_mass_kg + vehicle.payload_kg + dM(x)
 //                 (section 10, component_mass.h) is eq. 2.9's M and M_r
 //                 everywhere (cycle loads, the DP, every performance
@@ -174,13 +178,41 @@ struct PerformanceBounds {
   double trace_shortfall_max_percent = 1.0;
 };
 
+// Battery cycle wear, model spec section 13.1 (Wang et al. 2011,
+// graphite/LiFePO4, J. Power Sources 196:3942), profile hevsize-2027 only.
+// Capacity loss [%] after a cell-normalized throughput A [Ah of a cell of
+// cell_capacity_ah] at a constant C-rate c:
+//   Q_loss(c, A) = B(c) * exp(-(E_a - E_c*c) / (R*T)) * A^z
+// End of life at Q_loss = end_of_life_loss_percent; damage adds up per
+// stage by Miner's rule on throughput (battery_wear.h).
+struct BatteryWearParameters {
+  // B(c) [-]: the paper's pre-exponential factor at c = 0.5, 2, 6, 10 C,
+  // linear in between, held outside (LinearTable).
+  LinearTable severity_factor = {{0.5, 2.0, 6.0, 10.0}, {31630.0, 21681.0, 12934.0, 15512.0}};
+  double activation_energy_j_mol = 31700.0;          // E_a [J/mol]
+  double activation_energy_per_c_rate_j_mol = 370.3;  // E_c [J/mol per C]
+  double gas_constant_j_mol_k = 8.314;               // R
+  double temperature_k = 298.15;                     // T (25 C; no thermal model)
+  double throughput_exponent = 0.55;                 // z, in (0, 1]
+  double end_of_life_loss_percent = 20.0;            // in (0, 100]
+  double cell_capacity_ah = 2.2;                     // the tested cell (A123 ANR26650)
+};
+
+// Traction limit, model spec section 13.3, profile hevsize-2027 only: the
+// tractive force at the wheels is at most mu * phi_d * M * g * cos(alpha).
+struct TractionParameters {
+  double friction_coefficient = 0.8;    // mu, dry asphalt, peak; in (0, 2]
+  double drive_axle_load_share = 0.65;  // phi_d, loaded 4x2 truck; in (0, 1]
+};
+
 inline constexpr char kPaper2012Profile[] = "paper-2012";
 inline constexpr char kHevsize2026Profile[] = "hevsize-2026";
+inline constexpr char kHevsize2027Profile[] = "hevsize-2027";
 // The profile of every tool and request that names none.
-inline constexpr char kDefaultProfile[] = "hevsize-2026";
+inline constexpr char kDefaultProfile[] = "hevsize-2027";
 
 struct ModelParameters {
-  std::string profile = kPaper2012Profile;  // kPaper2012Profile or kHevsize2026Profile
+  std::string profile = kPaper2012Profile;  // kPaper2012Profile, kHevsize2026Profile or kHevsize2027Profile
   int version = 1;
   double time_step_s = 1.0;  // Ts; must equal the drive cycle's step.
   VehicleParameters vehicle;
@@ -193,10 +225,17 @@ struct ModelParameters {
   // paper-2012 only. mass.base_vehicle_mass_kg must equal
   // vehicle.curb_mass_kg under them (ValidateModelParameters).
   MassParameters mass;
+  // Battery wear and the traction limit (section 13); used by hevsize-2027
+  // only (the other profiles neither visit, validate nor fingerprint them).
+  BatteryWearParameters wear;
+  TractionParameters traction;
 };
 
 // Whether `p` is the paper-2012 profile (fixed mass, exact cycle following).
 inline bool IsPaper2012(const ModelParameters& p) { return p.profile == kPaper2012Profile; }
+// Whether `p` has section 13 (battery wear, replacement, traction limit):
+// hevsize-2027.
+inline bool HasBatteryWear(const ModelParameters& p) { return p.profile == kHevsize2027Profile; }
 
 // ------------------------------------------------------------ field visitor
 
@@ -354,6 +393,29 @@ void VisitFields(Self& p, V&& v) {
   v("baseline_engine_power_kw", p.baseline_engine_power_kw, FieldCheck{FieldRange::kPositive});
 }
 
+// Section 13's fields. severity_factor is a table with positive values;
+// the exponent and the end-of-life loss are in (0, 1] and (0, 100]
+// (ValidateModelParameters checks the upper ends).
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, BatteryWearParameters>
+void VisitFields(Self& p, V&& v) {
+  v("severity_factor", p.severity_factor, FieldCheck{FieldRange::kTablePositive});
+  v("activation_energy_j_mol", p.activation_energy_j_mol, FieldCheck{FieldRange::kFinite});
+  v("activation_energy_per_c_rate_j_mol", p.activation_energy_per_c_rate_j_mol, FieldCheck{FieldRange::kFinite});
+  v("gas_constant_j_mol_k", p.gas_constant_j_mol_k, FieldCheck{FieldRange::kPositive});
+  v("temperature_k", p.temperature_k, FieldCheck{FieldRange::kPositive});
+  v("throughput_exponent", p.throughput_exponent, FieldCheck{FieldRange::kFraction});
+  v("end_of_life_loss_percent", p.end_of_life_loss_percent, FieldCheck{FieldRange::kPositive});
+  v("cell_capacity_ah", p.cell_capacity_ah, FieldCheck{FieldRange::kPositive});
+}
+
+template <class Self, class V>
+  requires std::is_same_v<std::remove_const_t<Self>, TractionParameters>
+void VisitFields(Self& p, V&& v) {
+  v("friction_coefficient", p.friction_coefficient, FieldCheck{FieldRange::kPositive});
+  v("drive_axle_load_share", p.drive_axle_load_share, FieldCheck{FieldRange::kFraction});
+}
+
 namespace model_parameters_internal {
 // Forwards v(name, ...) as v(prefix + name, ...).
 template <class V>
@@ -372,15 +434,18 @@ struct Prefixed {
 
 // Every field of the model, sections' fields as "section.field", in
 // declaration order: profile, version, time_step_s, vehicle.*, driveline.*,
-// engine.*, motor.*, battery.*, bounds.*, mass.*.
+// engine.*, motor.*, battery.*, bounds.*, mass.*, wear.*, traction.*.
 //
 // Profiles: for paper-2012 the list stops at bounds.grade_min (53 fields, no
 // bounds.trace_shortfall_max_percent, no mass.*): that profile does not use
 // them, and its field list, validation and model fingerprint text (the
 // server's, driven by this visitor) stay byte-identical to those recorded
 // before the profiles existed (the golden tests pin them). Every other
-// profile visits all 63 fields, so its fingerprint covers the mass model and
-// the trace bound, and it differs from paper-2012's at least by `profile`.
+// profile visits the 63 fields up to mass.*, so its fingerprint covers the
+// mass model and the trace bound, and it differs from paper-2012's at least
+// by `profile`; hevsize-2027 adds wear.* and traction.* (73 fields), which
+// hevsize-2026 does not visit, so its field list and fingerprint text stay
+// those recorded before section 13.
 template <class Self, class V>
   requires std::is_same_v<std::remove_const_t<Self>, ModelParameters>
 void VisitFields(Self& p, V&& v) {
@@ -396,27 +461,36 @@ void VisitFields(Self& p, V&& v) {
   const bool paper = p.profile == kPaper2012Profile;
   VisitFields(p.bounds, Prefixed<V>{"bounds.", v}, /*with_trace_bound=*/!paper);
   if (!paper) VisitFields(p.mass, Prefixed<V>{"mass.", v});
+  if (p.profile == kHevsize2027Profile) {
+    VisitFields(p.wear, Prefixed<V>{"wear.", v});
+    VisitFields(p.traction, Prefixed<V>{"traction.", v});
+  }
 }
 
 // The reference profile of the model spec (the defaults above): paper-2012.
 inline ModelParameters PaperModel() { return ModelParameters{}; }
 
-// The model of a named profile with its defaults: "paper-2012" (PaperModel())
-// or "hevsize-2026" (PaperModel() with profile hevsize-2026: the same numbers
-// plus the mass model and the 1 % trace bound). Any other name is
-// INVALID_ARGUMENT "profile 'x' is unknown; known profiles: paper-2012,
-// hevsize-2026". Thread-safe.
+// The model of a named profile with its defaults: "paper-2012" (PaperModel()),
+// "hevsize-2026" (PaperModel() with profile hevsize-2026: the same numbers
+// plus the mass model and the 1 % trace bound) or "hevsize-2027"
+// (hevsize-2026 plus section 13: wear, replacement, traction). Any other
+// name is INVALID_ARGUMENT "profile 'x' is unknown; known profiles:
+// paper-2012, hevsize-2026, hevsize-2027". Thread-safe.
 StatusOr<ModelParameters> ModelForProfile(std::string_view name);
 
 // ModelForProfile(kDefaultProfile) (which cannot fail). Thread-safe.
 ModelParameters DefaultModel();
+
+// "paper-2012, hevsize-2026, hevsize-2027": the known profiles, for messages.
+std::string KnownProfiles();
 
 // Checks that the profile is known, then every field's FieldCheck in
 // VisitFields order, and returns the first violation; the message names the
 // field, e.g. "engine.idle_speed_rad_s = -1 must be finite and > 0". Profiles
 // other than paper-2012 also need ValidateMassParameters(mass),
 // ValidatePayloadKg(vehicle.payload_kg) and mass.base_vehicle_mass_kg ==
-// vehicle.curb_mass_kg.
+// vehicle.curb_mass_kg; hevsize-2027 also wear.end_of_life_loss_percent <= 100
+// and traction.friction_coefficient <= 2.
 Status ValidateModelParameters(const ModelParameters& p);
 
 }  // namespace hevsize::engine

@@ -33,7 +33,7 @@ ConstraintCheck Check(std::string name, std::string unit, double value, double b
 
 }  // namespace
 
-double MaxTractiveForce(const Powertrain& pt, double speed_m_s, double soc) {
+double MachineTractiveForce(const Powertrain& pt, double speed_m_s, double soc) {
   const VehicleParameters& v = pt.params().vehicle;
   const double wheel_speed = speed_m_s / v.wheel_radius_m;
   double best = 0;
@@ -42,6 +42,17 @@ double MaxTractiveForce(const Powertrain& pt, double speed_m_s, double soc) {
     if (c.feasible) best = std::max(best, c.max_wheel_torque_nm / v.wheel_radius_m);
   }
   return best;
+}
+
+double TractionLimitForce(const Powertrain& pt, double grade) {
+  const ModelParameters& p = pt.params();
+  if (!HasBatteryWear(p)) return std::numeric_limits<double>::infinity();
+  return p.traction.friction_coefficient * p.traction.drive_axle_load_share * p.vehicle.mass_kg() *
+         p.vehicle.gravity_m_s2 / std::sqrt(1 + grade * grade);
+}
+
+double MaxTractiveForce(const Powertrain& pt, double speed_m_s, double soc, double grade) {
+  return std::min(MachineTractiveForce(pt, speed_m_s, soc), TractionLimitForce(pt, grade));
 }
 
 double TopSpeed(const Powertrain& pt) {
@@ -80,11 +91,23 @@ double Gradeability(const Powertrain& pt, double speed_m_s) {
   const VehicleParameters& v = pt.params().vehicle;
   // No [v > 0] factor here: the climb is judged at `speed_m_s`, rolling included.
   const double aero = 0.5 * v.air_density_kg_m3 * v.drag_coefficient * v.frontal_area_m2 * speed_m_s * speed_m_s;
-  const double q = (MaxTractiveForce(pt, speed_m_s, Soc0(pt)) - aero) / (v.mass_kg() * v.gravity_m_s2);
+  const double weight = v.mass_kg() * v.gravity_m_s2;
+  const double q = (MachineTractiveForce(pt, speed_m_s, Soc0(pt)) - aero) / weight;
   // c_r*cos(a) + sin(a) = sqrt(1 + c_r^2) * sin(a + phi), phi = atan(c_r).
   const double amplitude = std::sqrt(1 + v.rolling_resistance * v.rolling_resistance);
   const double phi = std::atan(v.rolling_resistance);
-  const double alpha = std::asin(std::clamp(q / amplitude, -1.0, 1.0)) - phi;
+  double alpha = std::asin(std::clamp(q / amplitude, -1.0, 1.0)) - phi;
+  if (HasBatteryWear(pt.params())) {
+    // Section 13.3: mu*phi_d*cos(a) >= c_r*cos(a) + sin(a) + aero/(M g), i.e.
+    // A*cos(a) - sin(a) = sqrt(1 + A^2) * cos(a + psi) >= aero/(M g) with
+    // A = mu*phi_d - c_r, psi = atan2(1, A). Both sides are monotone in a, so
+    // the gradeability is the smaller of the two angles.
+    const TractionParameters& t = pt.params().traction;
+    const double a = t.friction_coefficient * t.drive_axle_load_share - v.rolling_resistance;
+    const double alpha_traction =
+        std::acos(std::clamp(aero / weight / std::sqrt(1 + a * a), -1.0, 1.0)) - std::atan2(1.0, a);
+    alpha = std::min(alpha, alpha_traction);
+  }
   return std::tan(alpha);
 }
 
@@ -108,6 +131,8 @@ CycleFollowability CheckCycle(const Powertrain& pt, const DriveCycle& cycle) {
       best_torque = any_gear ? std::max(best_torque, c.max_wheel_torque_nm) : c.max_wheel_torque_nm;
       any_gear = true;
     }
+    // The drive axle's limit (section 13.3; infinite under the other profiles).
+    best_torque = std::min(best_torque, TractionLimitForce(pt, cycle.grade[k]) * veh.wheel_radius_m);
     // Braking needs only a gear in which the motor can turn (the friction
     // brake takes what regeneration cannot); traction needs the torque too.
     const bool traction = d.torque_nm > 0;

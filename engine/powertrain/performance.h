@@ -11,7 +11,9 @@
 //                       (best gear at each instant, slipping clutch at idle below
 //                       idle speed, no shift time; midpoint rule, dv = 0.01 m/s)
 //   grade_6mph_percent  largest 100*tan(alpha) with F_tr,max(6 mph) >=
-//                       M*g*(c_r*cos(alpha) + sin(alpha)) + 0.5*rho*C_d*A*v^2, >= 20 %
+//                       M*g*(c_r*cos(alpha) + sin(alpha)) + 0.5*rho*C_d*A*v^2, >= 20 %;
+//                       under hevsize-2027 also mu*phi_d*M*g*cos(alpha) >= the
+//                       same load (section 13.3: about 51 % for any design)
 //   cycle               paper-2012: the drive cycle can be followed: for every
 //                       traction stage some gear delivers the wheel torque; value =
 //                       the largest force deficit F_asked - F_available over the
@@ -100,9 +102,22 @@ struct PerformanceReport {
   std::vector<std::string> violations;
 };
 
-// Largest tractive force [N] over all gears at vehicle speed v [m/s] >= 0,
-// battery at `soc`. 0 when every gear over-speeds the motor.
-double MaxTractiveForce(const Powertrain& pt, double speed_m_s, double soc);
+// Largest tractive force [N] the machines give over all gears at vehicle
+// speed v [m/s] >= 0, battery at `soc`. 0 when every gear over-speeds the
+// motor.
+double MachineTractiveForce(const Powertrain& pt, double speed_m_s, double soc);
+
+// The traction limit of model spec section 13.3 [N]: mu * phi_d * M * g *
+// cos(alpha) on a road of `grade` (rise/run, cos(alpha) = 1/sqrt(1 + grade^2)),
+// M the design's mass; +infinity under profiles without it (all but
+// hevsize-2027). 81.6 kN for the baseline on a flat road.
+double TractionLimitForce(const Powertrain& pt, double grade);
+
+// The tractive force at the wheels [N]: min(MachineTractiveForce,
+// TractionLimitForce(grade)). Every performance figure (top speed, the 0-50
+// mph launch, gradeability) and the achievable trace use it, so under
+// hevsize-2027 none of them asks the drive axle for more than it transmits.
+double MaxTractiveForce(const Powertrain& pt, double speed_m_s, double soc, double grade = 0.0);
 
 double TopSpeed(const Powertrain& pt);
 double AccelerationTime(const Powertrain& pt, double target_speed_m_s);

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "engine/common/format.h"
@@ -48,7 +49,11 @@ std::string Bits(double v) {
 std::string DpOptionsFingerprintText(const engine::DpOptions& dp) {
   std::ostringstream o;
   engine::VisitFields(dp, [&](std::string_view name, const auto& field, const engine::DpOptionRange& range) {
-    if (range.affects_result) Put(o, "dp." + std::string(name), field);
+    if (!range.affects_result) return;
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>) {
+      if (!range.keyed_at_zero && field == 0) return;
+    }
+    Put(o, "dp." + std::string(name), field);
   });
   return o.str();
 }

@@ -58,9 +58,10 @@ void AddSpanFlag(CLI::App* sub, DpArgs* dp) {
 // --profile and --payload-kg, shared by every command that evaluates a design.
 void AddModelFlags(CLI::App* sub, ModelArgs* m) {
   sub->add_option("--profile", m->profile,
-                  "model profile: paper-2012 (fixed 16000 kg + payload, exact cycle following) or hevsize-2026 "
-                  "(component mass, achievable trace within 1 %; the default, unless a study spec names its model)")
-      ->check(OneOf({"paper-2012", "hevsize-2026"}))
+                  "model profile: paper-2012 (fixed 16000 kg + payload, exact cycle following), hevsize-2026 "
+                  "(component mass, achievable trace within 1 %) or hevsize-2027 (hevsize-2026 plus battery wear, "
+                  "pack replacement and the traction limit; the default, unless a study spec names its model)")
+      ->check(OneOf({"paper-2012", "hevsize-2026", "hevsize-2027"}))
       ->each([m](const std::string&) { m->given = true; })
       ->capture_default_str();
   sub->add_option("--payload-kg", m->payload_kg, "payload added to the vehicle mass [kg], range [0, 20000]")
