@@ -193,7 +193,7 @@ TcoBreakdown ComputeTco(const CostParameters& p, const ComponentCost& cost, doub
 // w of section 13.2 per kWh of pack [g of fuel per kWh]: the fuel whose
 // price equals the retail price of one kWh of pack, markup *
 // battery_usd_per_kwh / (diesel_usd_per_l / (1000 * fuel_density_kg_l)).
-// 531 181 g/kWh with the defaults (0.832 kg/L, the model's density, rather
+// 529 272 g/kWh with the defaults (0.832 kg/L, the model's density, rather
 // than the spec's 0.835: the DP then prices fuel as the TCO's litres do).
 // The TCO study's DP minimizes fuel + w * E_pack * damage
 // (DpOptions::pack_wear_g_per_kwh). 0 when diesel_usd_per_l is 0 (no fuel

@@ -84,7 +84,7 @@ struct DpOptions {
   // pack life]: with it > 0 (profile hevsize-2027 only) the DP minimizes
   // sum_k fuel_k + w * dd_k + beta*|shift_k|, w = pack_wear_g_per_kwh * E_pack,
   // dd_k the stage's battery damage (battery_wear.h). The TCO study sets it to
-  // PackWearWeightGPerKwh (cost_model.h; 531 181 g/kWh with the defaults), so
+  // PackWearWeightGPerKwh (cost_model.h; 529 272 g/kWh with the defaults), so
   // the controller trades fuel against pack life as a fleet owner pays for
   // both; 0 (the default) is the paper's fuel objective. Not in the
   // evaluation key when 0 (keys of the fuel objective are unchanged).

@@ -57,8 +57,9 @@ BatteryWear ComputeBatteryWear(const BatteryWearParameters& p, const std::vector
 // candidate. weight_g is the fuel [g] whose price equals one pack (w of
 // the spec); max_current_a the largest |I| the battery allows (the table
 // holds its last value beyond). 1024 intervals over 10 C: the relative
-// interpolation error is below 1e-5 away from the kinks of B(c) and below
-// 1e-3 next to them (tests/engine/powertrain/battery_wear_test.cc).
+// interpolation error is below 1e-4 away from the kinks of B(c) and below
+// 1e-3 next to them (tests/engine/powertrain/battery_wear_test.cc); the
+// reported damage is always the exact formula's.
 struct WearCostTable {
   std::vector<double> cost_g;  // intervals + 1 entries
   double inv_step_per_a = 0;   // 1 / step_a [1/A]

@@ -45,7 +45,7 @@ StatusOr<engine::DriveCycle> LoadCycle(const std::string& spec, const engine::Mo
 }
 
 void SetCostJson(const engine::ModelParameters& params, const engine::DesignVariables& design, double l_per_100km,
-                 Json* j) {
+                 Json* j, double battery_life_km) {
   const engine::CostParameters prices;  // the spec's defaults
   const engine::ComponentCost c = engine::ComputeComponentCost(prices, params, design);
   Json cost = Json::Object();
@@ -55,9 +55,61 @@ void SetCostJson(const engine::ModelParameters& params, const engine::DesignVari
   cost.Set("retail", c.retail_usd);
   j->Set("cost_usd", std::move(cost));
   if (std::isfinite(l_per_100km) && l_per_100km >= 0) {
-    j->Set("fuel_cost_usd", engine::LifetimeFuelCostUsd(prices, l_per_100km));
-    j->Set("tco_usd", engine::TcoUsd(prices, c, l_per_100km));
+    const engine::TcoBreakdown tco = engine::ComputeTco(prices, c, l_per_100km, battery_life_km);
+    j->Set("fuel_cost_usd", tco.fuel_cost_usd);
+    if (tco.has_replacement) j->Set("battery_replacement", ReplacementJson(tco.replacement));
+    j->Set("tco_usd", tco.tco_usd);
   }
+}
+
+Json ReplacementJson(const engine::PackReplacement& r) {
+  Json j = Json::Object();
+  j.Set("pack_price_usd", r.pack_price_usd);
+  j.Set("life_km", r.life_km);
+  j.Set("life_years", r.life_years);
+  j.Set("replacements", r.replacements);
+  Json times = Json::Array();
+  for (double t : r.times_years) times.push_back(t);
+  j.Set("times_years", std::move(times));
+  j.Set("replacement_cost_usd", r.replacement_cost_usd);
+  j.Set("used_fraction_at_end", r.used_fraction_at_end);
+  j.Set("credit_usd", r.credit_usd);
+  j.Set("net_usd", r.net_usd);
+  return j;
+}
+
+Json BatteryWearJson(const engine::CycleFuel& w) {
+  Json j = Json::Object();
+  j.Set("damage", w.battery_damage);
+  j.Set("damage_per_100km", w.battery_damage_per_100km);
+  const double life_km = w.battery_damage_per_100km > 0 ? 100 / w.battery_damage_per_100km : 0.0;
+  j.Set("life_km", life_km);
+  if (life_km > 0) j.Set("life_years", engine::TimeAtDistanceYears(engine::CostParameters{}, life_km));
+  j.Set("peak_c_rate", w.peak_c_rate);
+  j.Set("rms_c_rate", w.rms_c_rate);
+  j.Set("throughput_ah", w.battery_throughput_ah);
+  j.Set("equivalent_full_cycles", w.equivalent_full_cycles);
+  if (life_km > 0) {
+    j.Set("lifetime_equivalent_full_cycles",
+          w.equivalent_full_cycles / w.distance_km *
+              engine::CumulativeDistanceKm(engine::CostParameters{}, engine::CostParameters{}.life_years));
+  }
+  return j;
+}
+
+std::string BatteryWearText(const engine::CycleFuel& w) {
+  const Json j = BatteryWearJson(w);
+  const double life_km = j["life_km"].number();
+  std::string s = "  battery wear  " + FixedDouble(w.battery_damage_per_100km * 1e6, 3) +
+                  " ppm of the pack's life per 100 km; peak " + FixedDouble(w.peak_c_rate, 2) + " C, RMS " +
+                  FixedDouble(w.rms_c_rate, 2) + " C, " + FixedDouble(w.equivalent_full_cycles, 3) +
+                  " equivalent full cycles per pass\n";
+  if (life_km > 0) {
+    s += "  pack life     " + FixedDouble(life_km, 0) + " km, " + FixedDouble(j["life_years"].number(), 2) +
+         " years by the mileage schedule (" + FixedDouble(j["lifetime_equivalent_full_cycles"].number(), 0) +
+         " equivalent full cycles over the truck's life)\n";
+  }
+  return s;
 }
 
 StatusOr<engine::ModelParameters> ReadModel(const ModelArgs& m) {

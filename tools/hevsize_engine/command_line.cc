@@ -44,6 +44,14 @@ void AddDpFlags(CLI::App* sub, DpArgs* dp) {
   sub->add_option("--boundary", dp->boundary, "feasible-SOC boundary method: level-set or naive")
       ->check(OneOf({"level-set", "naive"}))
       ->capture_default_str();
+  sub->add_option("--pack-wear-g-per-kwh", dp->options.pack_wear_g_per_kwh,
+                  "the DP's wear price [g of fuel per kWh of pack per pack life] (model spec 13.2): the DP "
+                  "minimizes fuel + w*damage, w = this * pack kWh; 0: fuel only; hevsize-2027 only; range [0, 1e8]")
+      ->check(FiniteRange(0, 1e8))
+      ->capture_default_str();
+  sub->add_flag("--tco-wear", dp->tco_wear,
+                "the TCO study's wear price: --pack-wear-g-per-kwh from the default prices (529272 g/kWh: "
+                "1.2 * 440 $/kWh at 0.83 $/L); hevsize-2027 only");
 }
 
 // --min-span-cells: evaluate and line-scan (convergence solves fixed grids).

@@ -58,9 +58,20 @@ struct ModelArgs {
 };
 // Sets "cost_usd": {"battery", "motor", "engine", "retail"} (model spec
 // section 11 at the spec's default prices) on `j`, and, when `l_per_100km` is
-// finite and >= 0, "fuel_cost_usd" and "tco_usd".
+// finite and >= 0, "fuel_cost_usd" and "tco_usd", with "battery_replacement"
+// (ReplacementJson) when battery_life_km > 0 (hevsize-2027: model spec 13.2).
 void SetCostJson(const engine::ModelParameters& params, const engine::DesignVariables& design, double l_per_100km,
-                 Json* j);
+                 Json* j, double battery_life_km = 0.0);
+// {"pack_price_usd", "life_km", "life_years", "replacements", "times_years",
+// "replacement_cost_usd", "used_fraction_at_end", "credit_usd", "net_usd"}.
+Json ReplacementJson(const engine::PackReplacement& r);
+// The wear of one cycle (CycleFuel::has_wear): {"damage", "damage_per_100km",
+// "life_km", "life_years" (default mileage schedule), "peak_c_rate",
+// "rms_c_rate", "throughput_ah", "equivalent_full_cycles" (one pass),
+// "lifetime_equivalent_full_cycles" (over the default 10-year life)}; and
+// the same as text lines.
+Json BatteryWearJson(const engine::CycleFuel& w);
+std::string BatteryWearText(const engine::CycleFuel& w);
 
 // ModelForProfile(profile) with vehicle.payload_kg = payload_kg, validated
 // (the errors name --profile / --payload-kg).
@@ -69,8 +80,11 @@ StatusOr<engine::ModelParameters> ReadModel(const ModelArgs& m);
 // --soc-step, --controls, --beta, --threads, --boundary (DpOptions' fields,
 // defaults and ranges).
 struct DpArgs {
-  engine::DpOptions options;           // soc_step, torque_controls, shift_penalty_g, threads
+  engine::DpOptions options;           // soc_step, torque_controls, shift_penalty_g, threads, pack_wear_g_per_kwh
   std::string boundary = "level-set";  // "level-set" | "naive"
+  // --tco-wear: pack_wear_g_per_kwh = PackWearWeightGPerKwh(the default
+  // prices, model) (the TCO study's DP; hevsize-2027 only).
+  bool tco_wear = false;
 };
 
 // What the DP commands start from: the model, the design, the cycle, the DP

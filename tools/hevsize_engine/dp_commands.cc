@@ -11,6 +11,7 @@
 
 #include "api/evaluation_table.h"
 #include "engine/common/format.h"
+#include "engine/design/evaluator.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/performance.h"
@@ -45,6 +46,15 @@ StatusOr<DpSetup> ReadDpSetup(const ModelArgs& model, const DpArgs& dp, const st
   DpSetup s;
   HEVSIZE_ASSIGN_OR_RETURN(s.params, ReadModel(model));
   HEVSIZE_RETURN_IF_ERROR(ReadDpFlags(dp, &s.options));
+  if (dp.tco_wear) {
+    if (s.options.pack_wear_g_per_kwh != 0) {
+      return InvalidArgumentError("--tco-wear and --pack-wear-g-per-kwh exclude each other");
+    }
+    s.options.pack_wear_g_per_kwh = engine::PackWearWeightGPerKwh(engine::CostParameters{}, s.params);
+  }
+  if (Status st = engine::ValidateDpOptionsForModel(s.options, s.params, ""); !st.ok()) {
+    return InvalidArgumentError("--pack-wear-g-per-kwh / --tco-wear: " + st.message() + " (use --profile hevsize-2027)");
+  }
   HEVSIZE_ASSIGN_OR_RETURN(s.cycle, LoadCycle(cycle, s.params));
   HEVSIZE_ASSIGN_OR_RETURN(s.design, engine::ParseDesignArgument(design));
   HEVSIZE_ASSIGN_OR_RETURN(s.powertrain, engine::Powertrain::Create(s.params, s.design));
@@ -95,7 +105,16 @@ int RunEvaluate(const EvaluateArgs& a) {
     Json violations = Json::Array();
     for (const std::string& v : fact.violations) violations.push_back(v);
     j.Set("violations", std::move(violations));
-    SetCostJson(setup->params, *design, feasible ? j["l_per_100km"].number() : NAN, &j);
+    engine::CycleFuel wear;
+    if (feasible) {
+      wear.distance_km = dp.distance_km;
+      engine::SetCycleWear(*pt, dp, &wear);
+      if (wear.has_wear) j.Set("battery_wear", BatteryWearJson(wear));
+      j.Set("wear_cost_g", dp.wear_cost_g);
+      j.Set("pack_wear_g_per_kwh", options.pack_wear_g_per_kwh);
+    }
+    SetCostJson(setup->params, *design, feasible ? j["l_per_100km"].number() : NAN, &j,
+                wear.has_wear && wear.battery_damage_per_100km > 0 ? 100 / wear.battery_damage_per_100km : 0.0);
     std::cout << j.Pretty() << "\n";
     return kExitOk;
   }
@@ -138,6 +157,16 @@ int RunEvaluate(const EvaluateArgs& a) {
               << (options.error_estimate ? " (fuel at 2x the step " + FixedDouble(dp.coarse_fuel_g, 1) + " g)"
                                          : " (backward/forward gap only: --error-estimate for the full estimate)")
               << "\n";
+  }
+  if (dp.termination == engine::DpTermination::kOptimal && engine::HasBatteryWear(setup->params)) {
+    engine::CycleFuel wear;
+    wear.distance_km = dp.distance_km;
+    engine::SetCycleWear(*pt, dp, &wear);
+    std::cout << BatteryWearText(wear)
+              << (options.pack_wear_g_per_kwh > 0
+                      ? "  wear cost     " + FixedDouble(dp.wear_cost_g, 1) + " g of fuel priced in the DP (" +
+                            ShortestDouble(options.pack_wear_g_per_kwh) + " g per pack kWh per life)\n"
+                      : std::string("  wear cost     not priced (the fuel objective; --tco-wear prices it)\n"));
   }
   std::cout << "  wall time     " << FixedDouble(dp.wall_s, 3) << " s (" << FixedDouble(dp.evaluations / 1e6, 1)
             << " M state-control evaluations, " << FixedDouble(dp.memory_bytes / 1048576.0, 1) << " MB)\n"

@@ -133,8 +133,9 @@ int RunParetoCommand(const ParetoArgs& a) {
   if (a.max_iterations_per_point) setup->spec.pareto.max_iterations_per_point = *a.max_iterations_per_point;
   if (Status s = engine::ValidateStudySpec(setup->spec); !s.ok()) return Fail(s);
   const engine::ParetoOptions& options = setup->spec.pareto;
-  const engine::BatchEvaluator evaluator =
-      engine::MakeLocalEvaluator(setup->params, setup->weighted, setup->spec.dp, a.threads);
+  if (Status s = engine::ValidateDpOptionsForModel(setup->spec.dp, setup->params, "spec.dp."); !s.ok()) return Fail(s);
+  const engine::BatchEvaluator evaluator = engine::MakeLocalEvaluator(
+      setup->params, setup->weighted, engine::StudyDpOptions(setup->spec, setup->params), a.threads);
   const bool progress = !a.quiet && ::isatty(2);
   const engine::ParetoResult r = engine::RunPareto(
       setup->spec, options, setup->params, setup->cycles, evaluator, [&](const engine::StudyEvent& e) {

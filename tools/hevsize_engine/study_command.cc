@@ -181,7 +181,10 @@ int RunStudyCommand(const StudyArgs& a) {
   const engine::ModelParameters& params = setup->params;
   const std::vector<engine::DriveCycle>& cycles = setup->cycles;
   const std::vector<engine::WeightedCycle>& weighted = setup->weighted;
-  const engine::BatchEvaluator evaluator = engine::MakeLocalEvaluator(params, weighted, spec.dp, *threads);
+  if (Status s = engine::ValidateDpOptionsForModel(spec.dp, params, "spec.dp."); !s.ok()) return Fail(s);
+  // A TCO study under hevsize-2027 prices battery wear in its DP (model spec 13.2).
+  const engine::BatchEvaluator evaluator =
+      engine::MakeLocalEvaluator(params, weighted, engine::StudyDpOptions(spec, params), *threads);
   ProgressBar bar(!a.quiet && ::isatty(2));
   if (spec.kind == engine::StudyKind::kPareto) {
     // The same run as `hevsize-engine pareto` and a PARETO study on the

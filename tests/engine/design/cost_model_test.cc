@@ -221,6 +221,76 @@ TEST(LifetimeFuelCostTest, HandComputedAt18999LitresPer100Km) {
   EXPECT_EQ(LifetimeFuelCostUsd(p, 0.0), 0.0);
 }
 
+// Model spec section 13.2 for a pack that lasts exactly 3.5 years of the
+// default schedule (D_y of the table above, uniform within each year):
+//   D_life = S(3.5) = 59400 + 54826.2 + 50604.583 + 0.5*46708.030 = 188 184.797 km
+//   t_1 = 3.5;  t_2: S(t_2) = 376 369.595 km; S(8) = 365 070.094 km, so
+//   t_2 = 8 + (376 369.595 - 365 070.094)/31 289.603 = 8.361126 years; t_3 would be
+//   past S(10) = 425 240.0 km: two replacements.
+//   cost   = 9900/1.03^3.5 + 9900/1.03^8.361126 = 8927.07 + 7732.09 = 16 659.160 $
+//   f_L    = 425 240.0/188 184.797 - 2 = 0.259694
+//   credit = 9900 * (1 - 0.259694) / 1.03^10 = 7329.03/1.343916 = 5453.489 $
+//   net    = 11 205.671 $ (what the TCO adds)
+TEST(PackReplacementTest, APackThatLastsThreeAndAHalfYears) {
+  const CostParameters p;
+  EXPECT_NEAR(CumulativeDistanceKm(p, 3.5), 188184.797469900, 1e-6);
+  EXPECT_NEAR(CumulativeDistanceKm(p, 10.0), 425239.997237944, 1e-6);
+  EXPECT_NEAR(TimeAtDistanceYears(p, 188184.797469900), 3.5, 1e-12);
+  const PackReplacement r = ComputePackReplacement(p, 9900.0, 188184.797469900);
+  EXPECT_NEAR(r.life_years, 3.5, 1e-12);
+  ASSERT_EQ(r.replacements, 2);
+  EXPECT_NEAR(r.times_years[0], 3.5, 1e-12);
+  EXPECT_NEAR(r.times_years[1], 8.36112648360, 1e-9);
+  EXPECT_NEAR(r.replacement_cost_usd, 16659.1596340, 1e-6);
+  EXPECT_NEAR(r.used_fraction_at_end, 0.259693678529, 1e-9);
+  EXPECT_NEAR(r.credit_usd, 5453.48854677, 1e-6);
+  EXPECT_NEAR(r.net_usd, 11205.6710873, 1e-6);
+}
+
+TEST(PackReplacementTest, TheNetCostIsContinuousWhereAReplacementAppears) {
+  // A replacement that appears at t_r -> L is offset by its own credit: the
+  // net cost tends to 0 from both sides of D_life = S(L).
+  const CostParameters p;
+  const double total = CumulativeDistanceKm(p, p.life_years);
+  const PackReplacement longer = ComputePackReplacement(p, 9900.0, total * (1 + 1e-9));
+  const PackReplacement shorter = ComputePackReplacement(p, 9900.0, total * (1 - 1e-9));
+  EXPECT_EQ(longer.replacements, 0);
+  EXPECT_EQ(shorter.replacements, 1);
+  EXPECT_NEAR(longer.net_usd, 0.0, 1e-3);
+  EXPECT_NEAR(shorter.net_usd, 0.0, 1e-3);
+  // A pack that outlives the truck by far is credited its unused share:
+  // D_life = 2 S(L): f_L = 0.5, credit = 9900 * 0.5 / 1.03^10 = 3683.26 $.
+  const PackReplacement half = ComputePackReplacement(p, 9900.0, 2 * total);
+  EXPECT_EQ(half.replacements, 0);
+  EXPECT_NEAR(half.net_usd, -9900.0 * 0.5 / std::pow(1.03, 10), 1e-9);
+  // Beyond the life, the last year's distance (D_9 = 28 880.304 km) is held.
+  EXPECT_NEAR(TimeAtDistanceYears(p, total + 59400 * std::pow(0.923, 9)), 11.0, 1e-12);
+}
+
+TEST(PackReplacementTest, TcoAddsTheNetReplacementCost) {
+  // The baseline pack's retail price is 1.2 * 8250 = 9900 $; with a life of
+  // 188 184.797 km the TCO at 18.999 L/100 km is 89 952.827 + 11 205.671 $.
+  const CostParameters p;
+  const ComponentCost c = ComputeComponentCost(p, MustCreate(BaselineDesign()).Figures());
+  const TcoBreakdown t = ComputeTco(p, c, 18.999, 188184.797469900);
+  ASSERT_TRUE(t.has_replacement);
+  EXPECT_NEAR(t.replacement.pack_price_usd, 9900.0, 1e-9);
+  EXPECT_NEAR(t.tco_usd, 89952.826793 + 11205.6710873, 1e-5);
+  EXPECT_NEAR(t.fuel_cost_usd, 60058.426793, 1e-6);
+  // No wear figure (hevsize-2026): the section 11 TCO.
+  const TcoBreakdown none = ComputeTco(p, c, 18.999, 0.0);
+  EXPECT_FALSE(none.has_replacement);
+  EXPECT_NEAR(none.tco_usd, 89952.826793, 1e-6);
+}
+
+TEST(PackWearWeightTest, IsThePackPriceInGramsOfFuel) {
+  // 1.2 * 440 $/kWh / (0.83 $/L / 832 g/L) = 528 / 9.97596e-4 = 529 272.289 g/kWh.
+  EXPECT_NEAR(PackWearWeightGPerKwh(CostParameters{}, DefaultModel()), 529272.2891566, 1e-6);
+  CostParameters free_fuel;
+  free_fuel.diesel_usd_per_l = 0;
+  EXPECT_EQ(PackWearWeightGPerKwh(free_fuel, DefaultModel()), 0.0);
+}
+
 TEST(LifetimeFuelCostTest, SimpleCases) {
   CostParameters p;
   p.life_years = 1;

@@ -161,14 +161,21 @@ TEST(DpBackwardPassTest, Avx2KernelMatchesThePortableKernelBitForBit) {
   // back) and ones that end inside a vector.
   DesignVariables small = BaselineDesign();
   small.bat_ah = 0.5;
+  // The wear cost of model spec 13.2 (hevsize-2027, the TCO study's price)
+  // adds a table interpolation per candidate to both kernels.
   struct Case {
     const char* label;
     Powertrain pt;
     double soc_step;
+    double pack_wear_g_per_kwh = 0;
   };
+  const ModelParameters wear_model = *ModelForProfile(kHevsize2027Profile);
   const Case cases[] = {{"baseline, default grid", Baseline(), 0.0025},
                         {"baseline, coarse grid", Baseline(), 0.01},
-                        {"bat_ah 0.5, default grid", Powertrain::Create(PaperModel(), small).value(), 0.0025}};
+                        {"bat_ah 0.5, default grid", Powertrain::Create(PaperModel(), small).value(), 0.0025},
+                        {"baseline, wear cost", Powertrain::Create(wear_model, BaselineDesign()).value(), 0.0025,
+                         529272.0},
+                        {"bat_ah 0.5, wear cost", Powertrain::Create(wear_model, small).value(), 0.0025, 529272.0}};
   const DriveCycle cycle = Trip();
   int compared = 0;
   for (const Case& cs : cases) {
@@ -178,8 +185,10 @@ TEST(DpBackwardPassTest, Avx2KernelMatchesThePortableKernelBitForBit) {
       DpOptions o = Coarse(m);
       o.soc_step = cs.soc_step;
       o.torque_controls = 11;
+      o.pack_wear_g_per_kwh = cs.pack_wear_g_per_kwh;
       DpWorkspace ws;
       ws.Prepare(cs.pt, cycle, o);
+      ASSERT_EQ(ws.grid().wear_g != nullptr, cs.pack_wear_g_per_kwh > 0);
       RunDpBackwardPass(cs.pt, cycle, o, ws, nullptr);
       const DpNodeArrays na = ws.node_arrays();
       const int n = ws.nodes();

@@ -37,7 +37,9 @@
 #include "engine/cycle/builtin_cycle.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/dp/dp_options.h"
+#include "engine/design/cost_model.h"
 #include "engine/dp/stage_controls.h"
+#include "engine/powertrain/battery_wear.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/driveline.h"
 #include "engine/powertrain/model_parameters.h"
@@ -1640,6 +1642,46 @@ TEST(DpSolverGoldenTest, FuelIsBitIdenticalToTheRecordedGoldens) {
     ASSERT_EQ(r.termination, DpTermination::kOptimal) << r.message;
     EXPECT_EQ(r.fuel_g, g.fuel_g) << std::hexfloat << r.fuel_g << " vs " << g.fuel_g;
   }
+}
+
+// Model spec section 13.2: with the TCO study's wear price the DP minimizes
+// fuel + w * damage (w = 529 272 g/kWh * 18.75 kWh = 9.924e6 g per pack life
+// for the baseline). Against the fuel-only DP on the same cycle it burns at
+// least as much fuel and wears the pack no more, its combined objective is
+// no worse than the fuel-only trajectory's priced the same way, and with
+// the price 0 it is the fuel-only DP bit for bit (hevsize-2026's result).
+TEST(DpSolverWearTest, PricingWearTradesFuelForPackLife) {
+  const ModelParameters model = *ModelForProfile(kHevsize2027Profile);
+  const Powertrain pt = Powertrain::Create(model, BaselineDesign()).value();
+  const Powertrain old = Powertrain::Create(*ModelForProfile(kHevsize2026Profile), BaselineDesign()).value();
+  const DriveCycle cycle = BuiltinUrbanDeliveryCycle();
+  DpOptions fuel_only;
+  DpOptions priced;
+  priced.pack_wear_g_per_kwh = PackWearWeightGPerKwh(CostParameters{}, model);
+  const DpResult a = DpSolver(fuel_only).Solve(pt, cycle);
+  const DpResult b = DpSolver(priced).Solve(pt, cycle);
+  const DpResult c = DpSolver(fuel_only).Solve(old, cycle);
+  ASSERT_EQ(a.termination, DpTermination::kOptimal) << a.message;
+  ASSERT_EQ(b.termination, DpTermination::kOptimal) << b.message;
+  ASSERT_EQ(c.termination, DpTermination::kOptimal) << c.message;
+  EXPECT_EQ(a.fuel_g, c.fuel_g);  // bit for bit: the price 0 is the paper's objective
+  EXPECT_EQ(a.wear_cost_g, 0.0);
+  const double w = priced.pack_wear_g_per_kwh * pt.battery().energy_kwh();
+  EXPECT_NEAR(w, 9.92385542e6, 1.0);
+  const double ts = model.time_step_s, cap = pt.battery().capacity_ah();
+  const double da = ComputeBatteryWear(model.wear, a.trajectory.battery_current_a, cap, ts).damage;
+  const double db = ComputeBatteryWear(model.wear, b.trajectory.battery_current_a, cap, ts).damage;
+  // Fuel: not below the fuel-only DP's beyond the grid's error (on this
+  // short trip the priced DP even finds 0.5 g less, inside the estimate).
+  EXPECT_GE(b.fuel_g, a.fuel_g - (a.grid_error_estimate_g + b.grid_error_estimate_g));
+  EXPECT_LT(db, 0.99 * da);
+  // The DP's table cost of its trajectory is the exact damage priced, to the
+  // table's accuracy (1e-3 relative at worst).
+  EXPECT_NEAR(b.wear_cost_g, w * db, 1e-3 * w * db);
+  EXPECT_NEAR(b.objective_g, b.fuel_g + priced.shift_penalty_g * b.shifts + b.wear_cost_g, 1e-9 * b.objective_g);
+  // Optimality in the combined objective, up to the grid's error.
+  const double combined_a = a.fuel_g + priced.shift_penalty_g * a.shifts + w * da;
+  EXPECT_LE(b.objective_g, combined_a + b.grid_error_estimate_g + a.grid_error_estimate_g);
 }
 
 }  // namespace

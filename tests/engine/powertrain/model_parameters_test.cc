@@ -404,8 +404,10 @@ TEST(VisitFieldsTest, FieldCountGuard) {
   static_assert(AggregateFieldCount<BatteryParameters>() == 12);
   static_assert(AggregateFieldCount<PerformanceBounds>() == 7);
   static_assert(AggregateFieldCount<MassParameters>() == 9);
-  // profile, version, time_step_s and the seven sections.
-  static_assert(AggregateFieldCount<ModelParameters>() == 10);
+  static_assert(AggregateFieldCount<BatteryWearParameters>() == 8);
+  static_assert(AggregateFieldCount<TractionParameters>() == 2);
+  // profile, version, time_step_s and the nine sections.
+  static_assert(AggregateFieldCount<ModelParameters>() == 12);
   // The visitor yields every field of every section.
   EXPECT_EQ(VisitedFieldCount<VehicleParameters>(), AggregateFieldCount<VehicleParameters>());
   EXPECT_EQ(VisitedFieldCount<DrivelineParameters>(), AggregateFieldCount<DrivelineParameters>());
@@ -414,6 +416,8 @@ TEST(VisitFieldsTest, FieldCountGuard) {
   EXPECT_EQ(VisitedFieldCount<BatteryParameters>(), AggregateFieldCount<BatteryParameters>());
   EXPECT_EQ(VisitedFieldCount<PerformanceBounds>(), AggregateFieldCount<PerformanceBounds>());
   EXPECT_EQ(VisitedFieldCount<MassParameters>(), AggregateFieldCount<MassParameters>());
+  EXPECT_EQ(VisitedFieldCount<BatteryWearParameters>(), AggregateFieldCount<BatteryWearParameters>());
+  EXPECT_EQ(VisitedFieldCount<TractionParameters>(), AggregateFieldCount<TractionParameters>());
   // paper-2012 (the default) leaves out the fields it does not use:
   // bounds.trace_shortfall_max_percent and mass.* (its field list stays the
   // 53 of before the profiles).
@@ -421,7 +425,7 @@ TEST(VisitFieldsTest, FieldCountGuard) {
             3 + VisitedFieldCount<VehicleParameters>() + VisitedFieldCount<DrivelineParameters>() +
                 VisitedFieldCount<EngineParameters>() + VisitedFieldCount<MotorParameters>() +
                 VisitedFieldCount<BatteryParameters>() + VisitedFieldCount<PerformanceBounds>() - 1);
-  // Every other profile visits every field.
+  // hevsize-2026 visits every field up to mass.* (63), hevsize-2027 every field.
   ModelParameters p = PaperModel();
   p.profile = kHevsize2026Profile;
   int n = 0;
@@ -431,6 +435,44 @@ TEST(VisitFieldsTest, FieldCountGuard) {
                    VisitedFieldCount<BatteryParameters>() + VisitedFieldCount<PerformanceBounds>() +
                    VisitedFieldCount<MassParameters>());
   EXPECT_EQ(n, 63);
+  p.profile = kHevsize2027Profile;
+  n = 0;
+  VisitFields(p, [&](std::string_view, const auto&, const FieldCheck&) { ++n; });
+  EXPECT_EQ(n, 63 + VisitedFieldCount<BatteryWearParameters>() + VisitedFieldCount<TractionParameters>());
+  EXPECT_EQ(n, 73);
+}
+
+TEST(ModelForProfileTest, Hevsize2027IsTheDefaultWithSection13) {
+  StatusOr<ModelParameters> p = ModelForProfile("hevsize-2027");
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(std::string(kDefaultProfile), "hevsize-2027");
+  EXPECT_EQ(DefaultModel().profile, "hevsize-2027");
+  EXPECT_TRUE(HasBatteryWear(*p));
+  EXPECT_FALSE(HasBatteryWear(*ModelForProfile("hevsize-2026")));
+  EXPECT_FALSE(HasBatteryWear(PaperModel()));
+  // The spec's constants (section 13).
+  EXPECT_EQ(p->wear.severity_factor.y, (std::vector<double>{31630, 21681, 12934, 15512}));
+  EXPECT_EQ(p->wear.activation_energy_j_mol, 31700.0);
+  EXPECT_EQ(p->wear.activation_energy_per_c_rate_j_mol, 370.3);
+  EXPECT_EQ(p->wear.throughput_exponent, 0.55);
+  EXPECT_EQ(p->wear.end_of_life_loss_percent, 20.0);
+  EXPECT_EQ(p->traction.friction_coefficient, 0.8);
+  EXPECT_EQ(p->traction.drive_axle_load_share, 0.65);
+  EXPECT_THAT(ValidateModelParameters(*p), ::hevsize::testing::IsOk());
+  // Its new inputs are validated by name; hevsize-2026 ignores them.
+  ModelParameters q = *p;
+  q.wear.end_of_life_loss_percent = 120;
+  EXPECT_THAT(ValidateModelParameters(q),
+              StatusIs(StatusCode::kInvalidArgument, "wear.end_of_life_loss_percent = 120 must be in (0, 100]"));
+  q = *p;
+  q.traction.drive_axle_load_share = 1.5;
+  EXPECT_THAT(ValidateModelParameters(q),
+              StatusIs(StatusCode::kInvalidArgument, "traction.drive_axle_load_share = 1.5 must be in (0, 1]"));
+  q = *p;
+  q.wear.severity_factor.y[2] = -1;
+  EXPECT_THAT(ValidateModelParameters(q), StatusIs(StatusCode::kInvalidArgument, HasSubstr("wear.severity_factor[2]")));
+  q.profile = kHevsize2026Profile;
+  EXPECT_THAT(ValidateModelParameters(q), ::hevsize::testing::IsOk());
 }
 
 // ------------------------------------------------------------------ profiles
@@ -460,13 +502,13 @@ TEST(ModelForProfileTest, Hevsize2026HasTheSpecDefaults) {
 TEST(ModelForProfileTest, UnknownProfileIsANamedError) {
   EXPECT_THAT(ModelForProfile("paper-2013"),
               StatusIs(StatusCode::kInvalidArgument,
-                       "profile 'paper-2013' is unknown; known profiles: paper-2012, hevsize-2026"));
+                       "profile 'paper-2013' is unknown; known profiles: paper-2012, hevsize-2026, hevsize-2027"));
   EXPECT_THAT(ModelForProfile(""), StatusIs(StatusCode::kInvalidArgument, HasSubstr("profile '' is unknown")));
   ModelParameters p = PaperModel();
   p.profile = "other";
   EXPECT_THAT(ValidateModelParameters(p),
               StatusIs(StatusCode::kInvalidArgument,
-                       "profile = 'other' is unknown; known profiles: paper-2012, hevsize-2026"));
+                       "profile = 'other' is unknown; known profiles: paper-2012, hevsize-2026, hevsize-2027"));
 }
 
 TEST(ModelForProfileTest, Hevsize2026ValidatesTheNewInputs) {

@@ -146,6 +146,35 @@ TEST(GradeabilityTest, BaselineByHandInGearTwo) {
   EXPECT_NEAR(Gradeability(pt, kSixMph), 0.6584997, 1e-6);
 }
 
+// Model spec section 13.3 (hevsize-2027): the drive axle transmits at most
+// mu*phi_d*M*g*cos(alpha) = 0.8*0.65*156 960*cos(alpha) N (81.619 kN flat). At
+// 6 mph: A = 0.52 - 0.008 = 0.512, aero/(M g) = 24.1732/156 960 = 1.54009e-4,
+//   alpha = acos(1.54009e-4/sqrt(1 + 0.512^2)) - atan2(1, 0.512) = 0.4730 rad,
+//   tan(alpha) = 0.511827 -> 51.18 % (the spec's "about 51 %"), below the
+//   machines' 65.85 %.
+TEST(GradeabilityTest, TractionLimitsTheBaselineUnderHevsize2027) {
+  StatusOr<Powertrain> pt = Powertrain::Create(*ModelForProfile("hevsize-2027"), BaselineDesign());
+  ASSERT_TRUE(pt.ok()) << pt.status().ToString();
+  EXPECT_NEAR(TractionLimitForce(*pt, 0.0), 81619.2, 1e-6);
+  EXPECT_NEAR(TractionLimitForce(*pt, 0.3), 81619.2 / std::sqrt(1.09), 1e-6);
+  EXPECT_NEAR(Gradeability(*pt, kSixMph), 0.5118269907, 1e-9);
+  // The machines alone would give 87.4 kN at 6 mph; the axle caps it.
+  EXPECT_NEAR(MachineTractiveForce(*pt, kSixMph, 0.6), 87396.043, 1e-3);
+  EXPECT_NEAR(MaxTractiveForce(*pt, kSixMph, 0.6), 81619.2, 1e-6);
+  // hevsize-2026 has no traction limit: the paper's 65.85 %.
+  StatusOr<Powertrain> old = Powertrain::Create(*ModelForProfile("hevsize-2026"), BaselineDesign());
+  ASSERT_TRUE(old.ok());
+  EXPECT_TRUE(std::isinf(TractionLimitForce(*old, 0.0)));
+  EXPECT_NEAR(Gradeability(*old, kSixMph), 0.6584997, 1e-6);
+  // A weak design stays machine-limited: the same grade as under hevsize-2026
+  // (the same mass model), below the axle's limit.
+  StatusOr<Powertrain> weak = Powertrain::Create(*ModelForProfile("hevsize-2027"), SmallMotor());
+  StatusOr<Powertrain> weak_old = Powertrain::Create(*ModelForProfile("hevsize-2026"), SmallMotor());
+  ASSERT_TRUE(weak.ok() && weak_old.ok());
+  EXPECT_LT(Gradeability(*weak, kSixMph), 0.5);
+  EXPECT_EQ(Gradeability(*weak, kSixMph), Gradeability(*weak_old, kSixMph));
+}
+
 TEST(GradeabilityTest, OtherDesigns) {
   // Paper optimum: best gear 1 (omega_in = 39.963*5.36448 = 214.38 rad/s, 2047.2 rpm):
   //   T_e = 1.05*(740.1 - (47.185/200)*67.3) = 1.05*724.2224 = 760.4334, T_m = 83002/214.38 = 387.1710
