@@ -254,6 +254,7 @@ Json DpResultToJson(const engine::DpResult& r) {
     j.Set("shifts", r.shifts);
     j.Set("initial_gear", r.initial_gear);
     j.Set("objective_g", r.objective_g);
+    j.Set("wear_cost_g", r.wear_cost_g);
     j.Set("final_soc", r.final_soc);
     j.Set("l_per_100km", r.l_per_100km);
     j.Set("mpg", r.mpg);

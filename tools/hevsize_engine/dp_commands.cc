@@ -110,7 +110,6 @@ int RunEvaluate(const EvaluateArgs& a) {
       wear.distance_km = dp.distance_km;
       engine::SetCycleWear(*pt, dp, &wear);
       if (wear.has_wear) j.Set("battery_wear", BatteryWearJson(wear));
-      j.Set("wear_cost_g", dp.wear_cost_g);
       j.Set("pack_wear_g_per_kwh", options.pack_wear_g_per_kwh);
     }
     SetCostJson(setup->params, *design, feasible ? j["l_per_100km"].number() : NAN, &j,
@@ -209,7 +208,8 @@ int RunConvergence(const ConvergenceArgs& a) {
   if (!a.json) {
     std::cout << "DP grid convergence on " << cycle->name << ", design " << engine::FormatDesign(*design) << ", "
               << engine::DpBoundaryMethodName(base.boundary) << " boundary\n"
-              << "  soc_step   nodes  controls   fuel_g      L/100km   final_soc  shifts  wall_s\n";
+              << "  soc_step   nodes  controls   fuel_g      L/100km   final_soc  shifts  wall_s"
+              << (base.pack_wear_g_per_kwh > 0 ? "   wear_g   objective_g (fuel + beta*shifts + wear)" : "") << "\n";
   }
   for (double c : *counts) {
     for (double step : *steps) {
@@ -225,8 +225,14 @@ int RunConvergence(const ConvergenceArgs& a) {
       if (!a.json) {
         char line[200];
         if (r.termination == engine::DpTermination::kOptimal) {
-          std::snprintf(line, sizeof(line), "  %-9.5g %6d %9d %11.2f %10.4f %10.4f %7d %7.3f\n", r.soc_step,
+          std::snprintf(line, sizeof(line), "  %-9.5g %6d %9d %11.2f %10.4f %10.4f %7d %7.3f", r.soc_step,
                         r.soc_nodes, r.torque_controls, r.fuel_g, r.l_per_100km, r.final_soc, r.shifts, r.wall_s);
+          std::string text = line;
+          if (base.pack_wear_g_per_kwh > 0) {
+            std::snprintf(line, sizeof(line), " %9.2f %11.2f", r.wear_cost_g, r.objective_g);
+            text += line;
+          }
+          std::snprintf(line, sizeof(line), "%s\n", text.c_str());
         } else {
           std::snprintf(line, sizeof(line), "  %-9.5g %6d %9d %s\n", r.soc_step, r.soc_nodes, r.torque_controls,
                         engine::DpTerminationName(r.termination));

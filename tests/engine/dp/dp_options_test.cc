@@ -139,13 +139,13 @@ constexpr int AggregateFieldCount() {
 }
 
 TEST(DpOptionsVisitFieldsTest, FieldCountGuardAndOrder) {
-  static_assert(AggregateFieldCount<DpOptions>() == 7);  // hand-counted
+  static_assert(AggregateFieldCount<DpOptions>() == 8);  // hand-counted
   const DpOptions o;
   std::vector<std::string> names;
   VisitFields(o, [&](std::string_view name, const auto&, const DpOptionRange&) { names.emplace_back(name); });
   EXPECT_EQ(static_cast<int>(names.size()), AggregateFieldCount<DpOptions>());
   EXPECT_EQ(names, (std::vector<std::string>{"soc_step", "torque_controls", "shift_penalty_g", "threads", "boundary",
-                                              "error_estimate", "min_span_cells"}));
+                                              "error_estimate", "min_span_cells", "pack_wear_g_per_kwh"}));
 }
 
 TEST(DpOptionsVisitFieldsTest, OnlyThreadsLeavesResultsAlone) {
@@ -157,7 +157,7 @@ TEST(DpOptionsVisitFieldsTest, OnlyThreadsLeavesResultsAlone) {
 
 TEST(DpOptionsVisitFieldsTest, EveryNumericRangeIsEnforcedAtAndBeyondItsEnds) {
   int checked = 0;
-  for (int index : {0, 1, 2, 3, 6}) {  // the numeric fields (not boundary, error_estimate)
+  for (int index : {0, 1, 2, 3, 6, 7}) {  // the numeric fields (not boundary, error_estimate)
     for (int end = 0; end < 2; ++end) {
       for (bool beyond : {false, true}) {
         DpOptions o;
