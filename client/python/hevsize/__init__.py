@@ -10,8 +10,11 @@
 
 The wire types are the generated protobuf classes of proto/hevsize/v1/
 (hevsize.v1.sizing_service_pb2, generated at build time into
-build/client/python/hevsize/v1/); dicts are their proto3 JSON form, the schema
-of the C++ client `hevsize`.
+build/client/python/hevsize/v1/ with hevsize/_version.py); dicts are their
+proto3 JSON form, the schema of the C++ client `hevsize`. hevsize.__version__
+is the release (project(VERSION), as `hevsize --version` prints it).
+Installing: `pip install --no-build-isolation --no-index client/python`
+(docs/tutorial/from-python.md).
 """
 
 import pkgutil as _pkgutil
@@ -31,6 +34,7 @@ from hevsize.client import (  # noqa: E402
     TRAJECTORY_COLUMNS,
     trajectory_to_pandas,
 )
+from hevsize._version import __version__  # noqa: E402  (generated with the stubs: project(VERSION))
 from hevsize.plots import (  # noqa: E402
     plot_cost_front,
     plot_drive_cycle,
@@ -41,6 +45,7 @@ from hevsize.plots import (  # noqa: E402
 )
 
 __all__ = [
+    "__version__",
     "BASELINE_DESIGN",
     "DESIGN_VARIABLES",
     "EVALUATION_COLUMNS",

@@ -16,9 +16,12 @@ Thread safety: a Client may be shared by threads (gRPC channels and stubs
 are); an Evaluations object and a watch() iterator are for one thread.
 """
 
+from __future__ import annotations
+
 import math
 import time
 import uuid
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Union
 
 from google.protobuf import json_format
 import grpc
@@ -53,6 +56,11 @@ TRAJECTORY_COLUMNS = ("stage", "time_s", "speed_mps", "gear", "shift", "soc", "i
                       "engine_speed_rad_s", "engine_torque_nm", "motor_torque_nm", "brake_torque_nm",
                       "battery_power_w", "battery_current_a", "fuel_rate_g_s")
 
+# The accepted forms of the inputs (proto3 JSON dicts or the generated classes).
+DesignLike = Union[Mapping[str, float], "design_pb2.DesignVariables"]
+CyclesLike = Union[None, str, Mapping[str, Any], "pb.CycleRef", Sequence[Union[str, Mapping[str, Any], "pb.CycleRef"]]]
+MessageLike = Union[Mapping[str, Any], str, bytes, Any]
+
 _UNARY_TRIES = 3
 _RETRY_DELAYS_S = (0.5, 1.0)
 _RETRYABLE = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.DEADLINE_EXCEEDED)
@@ -72,7 +80,7 @@ class RpcError(Exception):
     the bound for INVALID_ARGUMENT). str(): "CODE: details".
     """
 
-    def __init__(self, code, details):
+    def __init__(self, code: grpc.StatusCode, details: Optional[str]) -> None:
         self.code = code
         self.details = details or ""
         super().__init__("%s: %s" % (code.name, self.details) if self.details else code.name)
@@ -137,7 +145,7 @@ def _set_context(request, cycles, dp, model, cost):
 class Client:
     """A connection to one hevsize server."""
 
-    def __init__(self, target="127.0.0.1:50051", timeout=30.0):
+    def __init__(self, target: str = "127.0.0.1:50051", timeout: float = 30.0) -> None:
         """target: "HOST:PORT" (gRPC target syntax); timeout: seconds per unary try (> 0)."""
         if not (isinstance(timeout, (int, float)) and timeout > 0 and math.isfinite(timeout)):
             raise ValueError("timeout = %r must be a finite number of seconds > 0" % (timeout,))
@@ -153,13 +161,14 @@ class Client:
         ])
         self._stub = pb_grpc.SizingServiceStub(self._channel)
 
-    def close(self):
+    def close(self) -> None:
+        """Closes the channel (also on leaving a `with Client(...)` block)."""
         self._channel.close()
 
-    def __enter__(self):
+    def __enter__(self) -> "Client":
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: Any) -> None:
         self.close()
 
     def _call(self, method, request):
@@ -174,7 +183,7 @@ class Client:
 
     # ---- studies ----
 
-    def submit(self, spec, request_id=None):
+    def submit(self, spec: MessageLike, request_id: Optional[str] = None) -> pb.Study:
         """Queues a study; returns its Study (state QUEUED or later).
 
         spec: a StudySpec or its proto3 JSON dict, e.g.
@@ -188,7 +197,7 @@ class Client:
         request.spec.CopyFrom(_message(spec, pb.StudySpec, "spec"))
         return self._call("SubmitStudy", request)
 
-    def get(self, study_id, view="full"):
+    def get(self, study_id: str, view: str = "full") -> pb.Study:
         """The Study with its progress; a finished one carries `result` (StudyResult).
 
         view: "full" (the whole result) or "summary" (the result without its
@@ -200,11 +209,11 @@ class Client:
             raise ValueError("view = %r is not 'full' or 'summary'" % (view,))
         return self._call("GetStudy", pb.GetStudyRequest(id=study_id, view=views[view]))
 
-    def cancel(self, study_id):
+    def cancel(self, study_id: str) -> pb.Study:
         """Cancels a queued or running study (idempotent); returns it."""
         return self._call("CancelStudy", pb.CancelStudyRequest(id=study_id))
 
-    def studies(self, state=None):
+    def studies(self, state: Union[None, int, str] = None) -> List[pb.Study]:
         """Every Study, newest first (without result), paging through ListStudies.
 
         state: None (all), a StudyState value or its name ("STUDY_STATE_RUNNING").
@@ -220,7 +229,7 @@ class Client:
             if not token:
                 return out
 
-    def watch(self, study_id, after_sequence=0, give_up_s=60.0):
+    def watch(self, study_id: str, after_sequence: int = 0, give_up_s: float = 60.0) -> Iterator[pb.StudyEvent]:
         """An iterator of the study's StudyEvents with sequence > after_sequence.
 
         Ends after the TYPE_FINISHED event (event.state is the final state),
@@ -270,7 +279,7 @@ class Client:
             time.sleep(min(backoff, give_up_s - quiet))
             backoff = min(backoff * 2, 5.0)
 
-    def wait(self, study_id):
+    def wait(self, study_id: str) -> pb.Study:
         """Watches the study to its end; returns the finished Study (with result)."""
         for _ in self.watch(study_id):
             pass
@@ -278,7 +287,9 @@ class Client:
 
     # ---- designs ----
 
-    def evaluate(self, design, cycles=None, dp=None, model=None, include_trajectory=False, cost=None):
+    def evaluate(self, design: DesignLike, cycles: CyclesLike = None, dp: Optional[MessageLike] = None,
+                 model: Union[None, str, MessageLike] = None, include_trajectory: bool = False,
+                 cost: Optional[MessageLike] = None) -> pb.DesignEvaluation:
         """One design's DesignEvaluation: the server's cached result or a fresh DP run.
 
         design: DesignVariables or a dict over BASELINE_DESIGN ({"motorp": 1.2});
@@ -294,7 +305,8 @@ class Client:
         _set_context(request, cycles, dp, model, cost)
         return self._call("EvaluateDesign", request)
 
-    def evaluations(self, study_id=None, feasible_only=False, order_by_fuel=False, page_size=_MAX_PAGE_SIZE):
+    def evaluations(self, study_id: Optional[str] = None, feasible_only: bool = False, order_by_fuel: bool = False,
+                    page_size: int = _MAX_PAGE_SIZE) -> "Evaluations":
         """The stored evaluations of a study (None: all), as an Evaluations listing.
 
         In evaluation order, or by ascending L/100 km with order_by_fuel;
@@ -304,7 +316,8 @@ class Client:
                                             feasible_only=bool(feasible_only), order_by_fuel=bool(order_by_fuel))
         return Evaluations(self, request)
 
-    def lookup(self, designs, cycles=None, dp=None, model=None, cost=None):
+    def lookup(self, designs: Sequence[DesignLike], cycles: CyclesLike = None, dp: Optional[MessageLike] = None,
+               model: Union[None, str, MessageLike] = None, cost: Optional[MessageLike] = None) -> "Lookup":
         """LookupDesigns: the stored evaluation of each design, never a DP run.
 
         designs: a list of DesignVariables or dicts over BASELINE_DESIGN;
@@ -325,15 +338,15 @@ class Client:
             evaluations.extend(r.evaluations)
         return Lookup(found, evaluations)
 
-    def info(self):
+    def info(self) -> pb.ServerInfo:
         """GetServerInfo: version, model profile and fingerprint, limits."""
         return self._call("GetServerInfo", pb.GetServerInfoRequest())
 
-    def cycles(self):
+    def cycles(self) -> List[pb.Cycle]:
         """ListCycles: the built-in, shipped and uploaded cycles (hevsize.v1.Cycle, with warnings)."""
         return list(self._call("ListCycles", pb.ListCyclesRequest()).cycles)
 
-    def put_cycle(self, name, csv):
+    def put_cycle(self, name: str, csv: Union[str, bytes]) -> pb.Cycle:
         """PutCycle: uploads CSV text (time_s,speed_mps[,grade]) as cycle `name`.
 
         Returns the hevsize.v1.Cycle; its `warnings` list the soft plausibility
@@ -354,7 +367,7 @@ class Evaluations:
     DataFrame with one row per evaluation and the columns EVALUATION_COLUMNS.
     """
 
-    def __init__(self, client, request):
+    def __init__(self, client: Client, request: pb.ListEvaluationsRequest) -> None:
         self._client = client
         self._request = request
         self._items = None
@@ -372,19 +385,20 @@ class Evaluations:
             self._items = items
         return self._items
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[pb.DesignEvaluation]:
         return iter(self._fetch())
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self._fetch())
 
-    def __getitem__(self, i):
+    def __getitem__(self, i: int) -> pb.DesignEvaluation:
         return self._fetch()[i]
 
-    def to_list(self):
+    def to_list(self) -> List[pb.DesignEvaluation]:
+        """Every evaluation of the listing, in its order."""
         return list(self._fetch())
 
-    def to_pandas(self):
+    def to_pandas(self) -> "pandas.DataFrame":
         """One row per evaluation, in listing order, the columns EVALUATION_COLUMNS
         (docs/reference/tables.md): the 8 design variables, status, objective,
         l_per_100km, fuel_g, mass, cost, TCO, the scaled constraints,
@@ -414,14 +428,14 @@ class Lookup:
     every design; a missing design has NaN fuel and TCO).
     """
 
-    def __init__(self, found, evaluations):
+    def __init__(self, found: Sequence[bool], evaluations: Sequence[pb.DesignEvaluation]) -> None:
         self.found = list(found)
         self.evaluations = list(evaluations)
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.evaluations)
 
-    def to_pandas(self):
+    def to_pandas(self) -> "pandas.DataFrame":
         import pandas as pd
 
         rows = []
@@ -441,7 +455,8 @@ def _number(v):
     return math.inf if v >= 1e299 else -math.inf if v <= -1e299 else v
 
 
-def evaluation_row(e, point=None, objective=pb.STUDY_OBJECTIVE_UNSPECIFIED):
+def evaluation_row(e: pb.DesignEvaluation, point: Optional[pb.StudyPoint] = None,
+                   objective: int = pb.STUDY_OBJECTIVE_UNSPECIFIED) -> Dict[str, Any]:
     """A DesignEvaluation as a dict over EVALUATION_COLUMNS, as
     api::EvaluationTableCells: `point` (a StudyPoint) gives phase, iteration,
     the scaled constraints, violations and cache_hit; `objective` (the study's
@@ -476,7 +491,7 @@ def evaluation_row(e, point=None, objective=pb.STUDY_OBJECTIVE_UNSPECIFIED):
     return row
 
 
-def trajectory_to_pandas(evaluation):
+def trajectory_to_pandas(evaluation: pb.DesignEvaluation) -> "pandas.DataFrame":
     """The trajectory of a DesignEvaluation (evaluate(include_trajectory=True))
     as a DataFrame with the columns TRAJECTORY_COLUMNS, one row per stage (the
     table `hevsize evaluate --trajectory` writes)."""

@@ -18,11 +18,17 @@ a str. A reply that lacks the data raises ValueError saying which call gives it.
 Evaluations listing, or a finished Study (its result's evaluated points).
 """
 
+from __future__ import annotations
+
 import math
 import os
+from typing import Optional, Union
 
 from hevsize.client import DESIGN_VARIABLES, evaluation_row
 from hevsize.v1 import sizing_service_pb2 as pb
+
+# A file path (str or os.PathLike) the figure is written to.
+PathLike = Union[str, "os.PathLike[str]"]
 
 _RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 _KMH_PER_MPS = 3.6
@@ -71,7 +77,7 @@ def _result(study, figure):
     raise TypeError("%s: expected a hevsize.v1.Study or StudyResult, got %s" % (figure, type(study).__name__))
 
 
-def plot_drive_cycle(evaluation, path, title=None):
+def plot_drive_cycle(evaluation: pb.DesignEvaluation, path: PathLike, title: Optional[str] = None) -> str:
     """Fig. 4: the drive cycle's speed [km/h] over time [s], from a trajectory."""
     points = _trajectory(evaluation, "plot_drive_cycle")
     fig = _figure(8.0, 3.5)
@@ -86,7 +92,7 @@ def plot_drive_cycle(evaluation, path, title=None):
     return _save(fig, path)
 
 
-def plot_effects_pareto(study, path, title=None):
+def plot_effects_pareto(study: Union[pb.Study, pb.StudyResult], path: PathLike, title: Optional[str] = None) -> str:
     """Fig. 5: the response surface's terms by |coefficient|, their share of the
     sum of |b| [%] as bars (blue: raises L/100 km, red: lowers it) and the
     cumulative share as a line. From StudyResult.response_surface.pareto."""
@@ -139,7 +145,8 @@ def _frame(evaluations, figure):
     return pd.DataFrame.from_records([evaluation_row(e) for e in evaluations])
 
 
-def plot_fuel_map(evaluations, path, x="motorp", y="vdscale", title=None):
+def plot_fuel_map(evaluations, path: PathLike, x: str = "motorp", y: str = "vdscale",
+                  title: Optional[str] = None) -> str:
     """Figs. 6/7: L/100 km over two columns (x, y; default motor power x engine
     size, Fig. 6; x="i0", y="doh" is Fig. 7), one marker per evaluated design
     coloured by fuel, filled contours of a triangulation under them when
@@ -179,7 +186,7 @@ def plot_fuel_map(evaluations, path, x="motorp", y="vdscale", title=None):
     return _save(fig, path)
 
 
-def plot_operating_points(evaluation, path, title=None):
+def plot_operating_points(evaluation: pb.DesignEvaluation, path: PathLike, title: Optional[str] = None) -> str:
     """Figs. 8/9: the engine's operating points, speed [rpm] x torque [N m],
     coloured by fuel rate [g/s]; stages with the engine off (no fuel, no
     torque) are left out."""
@@ -199,7 +206,7 @@ def plot_operating_points(evaluation, path, title=None):
     return _save(fig, path)
 
 
-def plot_gear_shifts(evaluation, path, title=None):
+def plot_gear_shifts(evaluation: pb.DesignEvaluation, path: PathLike, title: Optional[str] = None) -> str:
     """Figs. 10/11: the gear over time (steps) with the speed [km/h] on a second axis."""
     points = _trajectory(evaluation, "plot_gear_shifts")
     t = [p.time_s for p in points]
@@ -218,7 +225,7 @@ def plot_gear_shifts(evaluation, path, title=None):
     return _save(fig, path)
 
 
-def plot_cost_front(study, path, title=None):
+def plot_cost_front(study: Union[pb.Study, pb.StudyResult], path: PathLike, title: Optional[str] = None) -> str:
     """The fuel [L/100 km] vs retail cost [$] front of a STUDY_KIND_PARETO study
     (StudyResult.pareto.front), its TCO optimum starred, with the sweep's
     other points (dominated) as grey circles and the front's gaps
