@@ -69,3 +69,6 @@ endif()
 # The Python client's stubs (target hevsize_python) and tests; after
 # enable_testing() so that its CTest tests register.
 add_subdirectory(client/python)
+# The Octave/MATLAB toolbox's tests (it reuses HEVSIZE_PYTHON3 and the Python
+# tests' server fixture).
+add_subdirectory(client/matlab)

@@ -101,3 +101,26 @@ if(HEVSIZE_BUILD_TESTS AND HEVSIZE_PYTHON3)
     set_tests_properties(${test_name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
   endforeach()
 endif()
+
+# The package as users install it (tests/venv_check.py): `pip wheel` and the
+# wheel installed into a fresh venv whose python runs tests/test_*.py, and
+# the one version (package, project(VERSION), `hevsize --version`); and the
+# walkthrough docs/tutorial/from-python.md run as written (its ```python
+# blocks) after `pip install client/python`.
+if(HEVSIZE_BUILD_TESTS AND HEVSIZE_PYTHON3)
+  set(_hevsize_venv_env
+      "HEVSIZE_PYTHON_GENERATED=${HEVSIZE_PYTHON_STUB_DIR}"
+      "HEVSIZE_SERVER_BIN=$<TARGET_FILE:hevsize-server>"
+      "HEVSIZE_CLI=$<TARGET_FILE:hevsize>"
+      "HEVSIZE_PROJECT_VERSION=${PROJECT_VERSION}"
+      PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg)
+  add_test(NAME client_python_venv_package
+    COMMAND ${CMAKE_COMMAND} -E env ${_hevsize_venv_env}
+            ${HEVSIZE_PYTHON3} ${HEVSIZE_PYTHON_SOURCE_DIR}/tests/venv_check.py tests)
+  add_test(NAME client_python_docs_walkthrough
+    COMMAND ${CMAKE_COMMAND} -E env ${_hevsize_venv_env}
+            ${HEVSIZE_PYTHON3} ${HEVSIZE_PYTHON_SOURCE_DIR}/tests/venv_check.py doc
+            ${PROJECT_SOURCE_DIR}/docs/tutorial/from-python.md)
+  set_tests_properties(client_python_venv_package client_python_docs_walkthrough
+                       PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -39,16 +39,18 @@ class Server:
     restart() stops it (SIGTERM) and starts it again on the same port and
     database; stop() stops it and removes the directory. dashboard=True also
     serves the dashboard (--http-listen 127.0.0.1:0, then the same port at
-    every restart) at http_url.
+    every restart) at http_url. extra_args: more flags of hevsize-server
+    (e.g. ["--tokens", FILE]).
     """
 
-    def __init__(self, workers=2, dashboard=False):
+    def __init__(self, workers=2, dashboard=False, extra_args=()):
         self.binary = os.environ.get("HEVSIZE_SERVER_BIN", "")
         if not os.access(self.binary, os.X_OK):
             raise RuntimeError("HEVSIZE_SERVER_BIN = %r is not an executable (build the target hevsize-server)"
                                % self.binary)
         self.workers = workers
         self.dashboard = dashboard
+        self.extra_args = list(extra_args)
         self.http_port = 0
         self.http_url = ""
         self.dir = tempfile.mkdtemp(prefix="hevsize-py-")
@@ -64,7 +66,7 @@ class Server:
             if os.path.exists(f):
                 os.remove(f)
         args = [self.binary, "--listen", listen, "--port-file", port_file, "--db", os.path.join(self.dir, "db.sqlite"),
-                "--workers", str(self.workers), "--log-level", "warning"]
+                "--workers", str(self.workers), "--log-level", "warning"] + self.extra_args
         if self.dashboard:
             args += ["--http-listen", "127.0.0.1:%d" % self.http_port, "--http-port-file", http_port_file]
         self.process = subprocess.Popen(args, stdout=self._log, stderr=subprocess.STDOUT)
