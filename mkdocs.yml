@@ -25,6 +25,8 @@ nav:
   - Home: index.md
   - Tutorial:
       - Size a truck for your own route: tutorial/your-own-route.md
+      - From Python: tutorial/from-python.md
+      - From MATLAB/Octave: tutorial/from-matlab.md
   - How-to guides:
       - Cost-aware sizing (TCO): how-to/tco-sizing.md
       - The fuel-cost Pareto front: how-to/pareto-front.md

@@ -17,6 +17,11 @@ PACKAGES=(
   # /usr/bin/python3: gRPC and protobuf 3.21 (the generated stubs' runtime),
   # pandas (Evaluations.to_pandas) and matplotlib (the plot_* helpers).
   python3 python3-grpcio python3-protobuf python3-pandas python3-matplotlib
+  # pip install client/python into a venv, offline (docs/tutorial/from-python.md).
+  python3-venv python3-pip python3-setuptools python3-wheel
+  # The Octave/MATLAB toolbox's tests (client/matlab/): octave-cli 7, gnuplot
+  # for its figures.
+  octave gnuplot-nox
   # The dashboard (hevsize-server --http-listen): cpp-httplib 0.11 (header and
   # shared library).
   libcpp-httplib-dev
