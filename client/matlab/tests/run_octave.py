@@ -71,8 +71,8 @@ def main(argv):
             raise SystemExit("FAIL: HEVSIZE_CLI = %r is not an executable (build the target hevsize)"
                              % env.get("HEVSIZE_CLI"))
         # gnuplot is the toolkit octave-cli has; without a display it draws to files.
-        code = ("warning('off', 'Octave:gnuplot-graphics'); addpath('%s'); source('%s');"
-                % (TOOLBOX.replace("'", "''"), script.replace("'", "''")))
+        code = ("warning('off', 'Octave:gnuplot-graphics'); addpath('%s', '%s'); source('%s');"
+                % (TOOLBOX.replace("'", "''"), HERE.replace("'", "''"), script.replace("'", "''")))
         r = subprocess.run([octave, "--norc", "--no-gui", "--no-history", "--eval", code], cwd=work, env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
         print(r.stdout)

@@ -2,32 +2,26 @@
 % client_matlab_test_hevsize_toolbox): $HEVSIZE_SERVER a plain server,
 % $HEVSIZE_TEST_TOKEN_SERVER one with --tokens accepting $HEVSIZE_TEST_TOKEN,
 % $HEVSIZE_CLI the client, the current directory a scratch directory.
-% Each check errors on failure; the last line is PASS.
+% Each check errors on failure (expect_error.m: an error with an id and a
+% message fragment); the last line is PASS.
 
 cli = getenv('HEVSIZE_CLI');
 server = getenv('HEVSIZE_SERVER');
 hevsize_options('reset');
 
-function expect_error(f, id, fragment)
-  try
-    f();
-  catch err
-    assert(strcmp(err.identifier, id), 'expected %s, got %s: %s', id, err.identifier, err.message);
-    assert(~isempty(strfind(err.message, fragment)), 'message "%s" lacks "%s"', err.message, fragment);
-    return;
-  end
-  error('test:noError', 'expected error %s (%s), got none', id, fragment);
-end
-
 % 1. The baseline, bit for bit what `hevsize evaluate --json` prints.
 e = hevsize_evaluate(struct(), 'builtin', 'SocStep', 0.01);
 [status, text] = system(sprintf('''%s'' --json evaluate --soc-step 0.01 2>/dev/null', cli));
 assert(status == 0, 'the CLI failed: %s', text);
-for name = {'fuelG', 'lPer100km', 'tcoUsd'}
-  literal = regexp(text, ['"', name{1}, '": ([-+0-9.eE]+)'], 'tokens', 'once');
+% retailUsd 29894.399999999998 is one that Octave's own jsondecode reads 1 ulp
+% off (29894.400000000001); the toolbox parses every number exactly.
+values = {e.fuelG, e.lPer100km, e.tcoUsd, e.cost.retailUsd, e.cycles(1).finalSoc, e.cycles(1).distanceKm};
+names = {'fuelG', 'lPer100km', 'tcoUsd', 'retailUsd', 'finalSoc', 'distanceKm'};
+for k = 1:numel(names)
+  literal = regexp(text, ['"', names{k}, '": ([-+0-9.eE]+)'], 'tokens', 'once');
   printed = str2double(literal{1});
-  assert(typecast(e.(name{1}), 'uint64') == typecast(printed, 'uint64'), '%s: %.17g vs the CLI''s %s', ...
-         name{1}, e.(name{1}), literal{1});
+  assert(typecast(values{k}, 'uint64') == typecast(printed, 'uint64'), '%s: %.17g vs the CLI''s %s', ...
+         names{k}, values{k}, literal{1});
 end
 assert(strcmp(e.status, 'EVALUATION_STATUS_OPTIMAL'));
 assert(e.design.i0 == 4.769 && e.design.motorp == 1);  % the baseline (4.769: the final drive)
