@@ -4,6 +4,8 @@
 // (engine/design/pareto.h). --json prints
 //   {"front": [{"design": {...}, "l_per_100km", "retail_cost_usd", "tco_usd",
 //               "feasible", "fuel_cost_usd", "epsilon_usd", "tco_optimal",
+//               "battery_life_km", "battery_damage_per_100km", "battery_replacement"
+//               (hevsize-2027),
 //               "binding": [...]}, ...],
 //    "fuel_optimum": {...}, "cheapest": {...}, "sweep": [...],
 //    "tco_index", "counts": {...}, "wall_s", "message"}
@@ -40,6 +42,11 @@ Json PointToJson(const engine::ParetoPoint& p) {
   cost.Set("engine", p.cost.engine_usd);
   cost.Set("retail", p.cost.retail_usd);
   j.Set("cost_usd", cost);
+  if (p.feasible && p.battery_life_km > 0) {
+    j.Set("battery_life_km", p.battery_life_km);
+    j.Set("battery_damage_per_100km", p.battery_damage_per_100km);
+  }
+  if (p.feasible && p.has_replacement) j.Set("battery_replacement", ReplacementJson(p.replacement));
   j.Set("epsilon_usd", p.epsilon_usd);
   j.Set("tco_optimal", p.tco_optimal);
   Json binding = Json::Array();
