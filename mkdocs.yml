@@ -82,6 +82,7 @@ nav:
       - Multi-start and the near-optimal set: benchmarks/multi-start.md
       - C-WTVC study (paper-2012): benchmarks/cwtvc-study.md
       - Cost, TCO and Pareto studies: benchmarks/cost-and-pareto.md
+      - Battery wear and the TCO (hevsize-2027): benchmarks/battery-wear.md
       - Multi-cycle study: benchmarks/multi-cycle-study.md
       - Server latency: benchmarks/server-latency.md
       - 1 000 open watches: benchmarks/watch-load.md

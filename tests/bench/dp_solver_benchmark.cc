@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "engine/cycle/drive_cycle.h"
+#include "engine/design/cost_model.h"
 #include "engine/dp/dp_backward_pass.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/powertrain.h"
@@ -57,13 +58,14 @@ double PeakRssMb() {
   return 0;
 }
 
-void Run(benchmark::State& state, const DesignVariables& design, DpOptions options) {
+void Run(benchmark::State& state, const DesignVariables& design, DpOptions options,
+         const ModelParameters& model = PaperModel()) {
   const DriveCycle* cycle = Cwtvc();
   if (cycle == nullptr) {
     state.SkipWithError("shared/cycles/cwtvc.csv not found; skipped");
     return;
   }
-  const Powertrain pt = Powertrain::Create(PaperModel(), design).value();
+  const Powertrain pt = Powertrain::Create(model, design).value();
   DpSolver solver(options);
   DpResult r;
   double setup_s = 0, backward_s = 0, forward_s = 0, estimate_s = 0;
@@ -112,6 +114,18 @@ void BM_DpBaselineCwtvcWithEstimate(benchmark::State& state) {
   Run(state, BaselineDesign(), o);
 }
 BENCHMARK(BM_DpBaselineCwtvcWithEstimate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The baseline with the TCO study's wear price (model spec 13.2,
+// hevsize-2027): the kernels add a wear-table interpolation per candidate.
+// Against BM_DpBaselineCwtvc it measures what pricing wear costs.
+void BM_DpBaselineCwtvcWearPriced(benchmark::State& state) {
+  const ModelParameters model = *ModelForProfile(kHevsize2027Profile);
+  DpOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  o.pack_wear_g_per_kwh = PackWearWeightGPerKwh(CostParameters{}, model);
+  Run(state, BaselineDesign(), o, model);
+}
+BENCHMARK(BM_DpBaselineCwtvcWearPriced)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_DpPaperOptimumCwtvc(benchmark::State& state) {
   DpOptions o;
