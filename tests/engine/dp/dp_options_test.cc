@@ -188,7 +188,7 @@ TEST(DpOptionsVisitFieldsTest, EveryNumericRangeIsEnforcedAtAndBeyondItsEnds) {
       }
     }
   }
-  EXPECT_EQ(checked, 20);
+  EXPECT_EQ(checked, 24);
 }
 
 TEST(DpOptionsVisitFieldsTest, MessagesNameTheRange) {

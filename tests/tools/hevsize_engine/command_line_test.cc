@@ -61,7 +61,7 @@ TEST(HelpTextTest, ModelFlagsOnEveryCommandThatEvaluates) {
   for (const char* command : {"performance", "evaluate", "trace", "convergence", "line-scan", "study"}) {
     SCOPED_TRACE(command);
     const std::string h = HelpText(command);
-    EXPECT_THAT(h, HasSubstr("--profile TEXT:{paper-2012, hevsize-2026}=hevsize-2026"));  // the default profile
+    EXPECT_THAT(h, HasSubstr("--profile TEXT:{paper-2012, hevsize-2026, hevsize-2027}=hevsize-2027"));  // the default profile
     EXPECT_THAT(h, HasSubstr("--payload-kg FLOAT:[0, 20000]=0"));
   }
 }

@@ -29,7 +29,9 @@ using ::testing::StartsWith;
 // ------------------------------------------------------------ performance
 
 TEST(HevsizeEngineTest, PerformanceJsonForTheBaseline) {
-  const Json j = RunEngineJson("performance --json");
+  // hevsize-2026: the machines' figures (hevsize-2027's traction limit is
+  // checked at the end).
+  const Json j = RunEngineJson("performance --profile hevsize-2026 --json");
   ASSERT_TRUE(j.is_object());
   for (const char* key : {"design", "figures", "constraints", "cycle_check", "feasible", "violations", "cycle"}) {
     EXPECT_TRUE(j.Contains(key)) << key;
@@ -61,6 +63,15 @@ TEST(HevsizeEngineTest, PerformanceJsonForTheBaseline) {
   EXPECT_NEAR(f["pack_ocv_at_soc0_v"].number(), 313.9, 1e-9);
   EXPECT_EQ(f["pack_capacity_ah"].number(), 60.0);
   EXPECT_NEAR(f["pack_energy_kwh"].number(), 18.75, 1e-12);
+  // The default hevsize-2027 caps the tractive force at 0.8*0.65*16 000*9.81
+  // = 81.6 kN (model spec 13.3): the grade at 6 mph is 51.18 %
+  // (performance_test.cc), and the launch, traction-limited while the
+  // machines could push harder, takes longer than 20.36 s.
+  const Json t = RunEngineJson("performance --json");
+  EXPECT_EQ(t["profile"].string(), "hevsize-2027");
+  EXPECT_NEAR(t["constraints"]["grade_6mph_percent"]["value"].number(), 51.18270, 1e-4);
+  EXPECT_GT(t["constraints"]["accel_0_50mph_s"]["value"].number(), 20.37);
+  EXPECT_LT(t["constraints"]["accel_0_50mph_s"]["value"].number(), 21.0);
 }
 
 TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
@@ -71,8 +82,10 @@ TEST(HevsizeEngineTest, PerformanceJsonReportsTheMass) {
   EXPECT_FALSE(paper.Contains("trace"));
   // hevsize-2026: + 13.4*25*(2 - 1) = 335 kg of battery.
   const Json next = RunEngineJson("performance --profile hevsize-2026 --design bat_num=2 --payload-kg 1000 --json");
-  // No --profile: the default, hevsize-2026.
-  EXPECT_EQ(RunEngineJson("performance --design bat_num=2 --payload-kg 1000 --json").Dump(), next.Dump());
+  // No --profile: the default, hevsize-2027, whose masses are hevsize-2026's.
+  const Json now = RunEngineJson("performance --design bat_num=2 --payload-kg 1000 --json");
+  EXPECT_EQ(now["profile"].string(), "hevsize-2027");
+  EXPECT_EQ(now["vehicle_mass_kg"].number(), next["vehicle_mass_kg"].number());
   EXPECT_NEAR(next["vehicle_mass_kg"].number(), 17335.0, 1e-9);
   EXPECT_NEAR(next["component_mass_kg"]["battery"].number(), 335.0, 1e-9);
   EXPECT_EQ(next["component_mass_kg"]["motor"].number(), 0.0);
@@ -100,7 +113,14 @@ TEST(HevsizeEngineTest, PerformanceAndEvaluateJsonReportTheCost) {
   const Json e = RunEngineJson("evaluate --json");
   const double lpk = e["l_per_100km"].number();
   EXPECT_NEAR(e["fuel_cost_usd"].number(), 380859.8 * lpk / 100 * 0.83, 1.0);
-  EXPECT_NEAR(e["tco_usd"].number(), 29894.4 + e["fuel_cost_usd"].number(), 1e-6);
+  // hevsize-2027 adds the pack's replacement (model spec 13.2): the baseline
+  // on the built-in cycle is replaced once, net of the credit at year 10.
+  ASSERT_TRUE(e.Contains("battery_replacement"));
+  EXPECT_NEAR(e["tco_usd"].number(),
+              29894.4 + e["fuel_cost_usd"].number() + e["battery_replacement"]["net_usd"].number(), 1e-6);
+  const Json old = RunEngineJson("evaluate --profile hevsize-2026 --json");
+  EXPECT_FALSE(old.Contains("battery_replacement"));
+  EXPECT_NEAR(old["tco_usd"].number(), 29894.4 + old["fuel_cost_usd"].number(), 1e-6);
 }
 
 TEST(HevsizeEngineTest, EvaluateJsonReportsTheTraceUnderHevsize2026) {

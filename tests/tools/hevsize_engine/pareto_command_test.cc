@@ -61,8 +61,13 @@ TEST(ParetoCommandTest, JsonFrontOfASmallStudyIsSortedNonDominatedAndDeterminist
     EXPECT_LT(p["l_per_100km"].number(), last_fuel);
     last_cost = p["retail_cost_usd"].number();
     last_fuel = p["l_per_100km"].number();
-    // TCO = retail + fuel cost, both reported.
-    EXPECT_NEAR(p["tco_usd"].number(), p["retail_cost_usd"].number() + p["fuel_cost_usd"].number(), 1e-6);
+    // TCO = retail + fuel cost + the pack's net replacement cost (hevsize-2027), all reported.
+    ASSERT_TRUE(p.Contains("battery_replacement"));
+    EXPECT_GT(p["battery_life_km"].number(), 0.0);
+    EXPECT_NEAR(p["tco_usd"].number(),
+                p["retail_cost_usd"].number() + p["fuel_cost_usd"].number() +
+                    p["battery_replacement"]["net_usd"].number(),
+                1e-6);
     tco_marks += p["tco_optimal"].boolean();
     // Only bat_num and bat_ah move.
     EXPECT_EQ(p["design"]["motorp"].number(), 1.0);

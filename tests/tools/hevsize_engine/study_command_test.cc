@@ -92,10 +92,10 @@ TEST(ReadStudySpecFileTest, ReadsTheSpecsModel) {
   // No `model`: nothing (the caller's default applies).
   ASSERT_TRUE(ReadStudySpecFile(R"({"name":"t"})", "spec.json", &model).ok());
   EXPECT_FALSE(model.has_value());
-  // An empty `model` is the default profile, hevsize-2026, as on the server.
+  // An empty `model` is the default profile, hevsize-2027, as on the server.
   ASSERT_TRUE(ReadStudySpecFile(R"({"model":{}})", "spec.json", &model).ok());
   ASSERT_TRUE(model.has_value());
-  EXPECT_EQ(model->profile, "hevsize-2026");
+  EXPECT_EQ(model->profile, "hevsize-2027");
   auto bad = ReadStudySpecFile(R"({"model":{"profile":"paper-2013"}})", "spec.json", &model);
   ASSERT_FALSE(bad.ok());
   EXPECT_THAT(bad.status().message(), StartsWith("spec.json: model.profile: profile 'paper-2013' is unknown"));
@@ -120,10 +120,10 @@ TEST(LoadStudySetupTest, TheSpecsModelUnlessAFlagIsGiven) {
   ASSERT_TRUE(b.ok()) << b.status().ToString();
   EXPECT_EQ(b->params.profile, "paper-2012");
   EXPECT_EQ(b->params.vehicle.payload_kg, 0.0);
-  // A spec without `model`: the flags (here their defaults: hevsize-2026).
+  // A spec without `model`: the flags (here their defaults: hevsize-2027).
   auto c = LoadStudySetup(WriteSpec(R"({"name":"t"})"), "", "", ModelArgs{});
   ASSERT_TRUE(c.ok()) << c.status().ToString();
-  EXPECT_EQ(c->params.profile, "hevsize-2026");
+  EXPECT_EQ(c->params.profile, "hevsize-2027");
 }
 
 }  // namespace
