@@ -95,6 +95,10 @@ StatusOr<engine::DpOptions> DpOptionsFromProtoUnvalidated(const hevsize::v1::DpS
     o.shift_penalty_g = p.shift_penalty_g();
   }
   if (p.has_min_span_cells()) o.min_span_cells = p.min_span_cells();
+  if (p.has_pack_wear_g_per_kwh()) {
+    HEVSIZE_RETURN_IF_ERROR(Finite(p.pack_wear_g_per_kwh(), field + ".pack_wear_g_per_kwh"));
+    o.pack_wear_g_per_kwh = p.pack_wear_g_per_kwh();
+  }
   switch (p.boundary()) {
     case hevsize::v1::DP_BOUNDARY_UNSPECIFIED:
     case hevsize::v1::DP_BOUNDARY_LEVEL_SET: o.boundary = engine::DpBoundaryMethod::kLevelSet; break;
@@ -352,6 +356,7 @@ hevsize::v1::StudySpec StudySpecToProto(const engine::StudySpec& s) {
   p.mutable_dp()->set_torque_controls(s.dp.torque_controls);
   p.mutable_dp()->set_shift_penalty_g(s.dp.shift_penalty_g);
   p.mutable_dp()->set_min_span_cells(s.dp.min_span_cells);
+  p.mutable_dp()->set_pack_wear_g_per_kwh(s.dp.pack_wear_g_per_kwh);
   p.mutable_dp()->set_boundary(s.dp.boundary == engine::DpBoundaryMethod::kNaive ? hevsize::v1::DP_BOUNDARY_NAIVE
                                                                                  : hevsize::v1::DP_BOUNDARY_LEVEL_SET);
   p.set_xtol(s.xtol);
@@ -426,14 +431,72 @@ void SetMass(const engine::ModelParameters& model, const engine::DesignVariables
 
 void SetMassAndCost(const engine::ModelParameters& model, const engine::CostParameters& cost,
                     const engine::DesignVariables& design, bool feasible, double l_per_100km,
-                    hevsize::v1::DesignEvaluation* out) {
+                    double battery_life_km, hevsize::v1::DesignEvaluation* out) {
   SetMass(model, design, out);
   const engine::ComponentCost c = engine::ComputeComponentCost(cost, model, design);
   *out->mutable_cost() = ComponentCostToProto(c);
   if (feasible && std::isfinite(l_per_100km) && l_per_100km >= 0) {
-    out->set_fuel_cost_usd(engine::LifetimeFuelCostUsd(cost, l_per_100km));
-    out->set_tco_usd(engine::TcoUsd(cost, c, l_per_100km));
+    const engine::TcoBreakdown tco =
+        engine::ComputeTco(cost, c, l_per_100km, std::isfinite(battery_life_km) ? battery_life_km : 0);
+    out->set_fuel_cost_usd(tco.fuel_cost_usd);
+    out->set_tco_usd(tco.tco_usd);
+    if (tco.has_replacement) *out->mutable_replacement() = PackReplacementToProto(tco.replacement);
   }
+}
+
+hevsize::v1::PackReplacement PackReplacementToProto(const engine::PackReplacement& r) {
+  hevsize::v1::PackReplacement p;
+  p.set_pack_price_usd(r.pack_price_usd);
+  p.set_life_km(r.life_km);
+  p.set_life_years(r.life_years);
+  p.mutable_times_years()->Add(r.times_years.begin(), r.times_years.end());
+  p.set_replacements(r.replacements);
+  p.set_replacement_cost_usd(r.replacement_cost_usd);
+  p.set_used_fraction_at_end(r.used_fraction_at_end);
+  p.set_credit_usd(r.credit_usd);
+  p.set_net_usd(r.net_usd);
+  return p;
+}
+
+engine::PackReplacement PackReplacementFromProto(const hevsize::v1::PackReplacement& p) {
+  engine::PackReplacement r;
+  r.pack_price_usd = p.pack_price_usd();
+  r.life_km = p.life_km();
+  r.life_years = p.life_years();
+  r.times_years.assign(p.times_years().begin(), p.times_years().end());
+  r.replacements = p.replacements();
+  r.replacement_cost_usd = p.replacement_cost_usd();
+  r.used_fraction_at_end = p.used_fraction_at_end();
+  r.credit_usd = p.credit_usd();
+  r.net_usd = p.net_usd();
+  return r;
+}
+
+void OutcomeWearToProto(const engine::DpOutcome& o, hevsize::v1::OutcomeWear* p) {
+  p->set_battery_damage_per_100km(o.battery_damage_per_100km);
+  p->set_battery_life_km(o.battery_life_km);
+  p->set_peak_c_rate(o.peak_c_rate);
+  p->set_rms_c_rate(o.rms_c_rate);
+  p->set_wear_cost_g(o.wear_cost_g);
+}
+
+double PackLifeFullCycles(const hevsize::v1::DesignEvaluation& e) {
+  double cycles = 0;
+  double damage = 0;
+  for (const hevsize::v1::CycleResult& c : e.cycles()) {
+    cycles += c.equivalent_full_cycles();
+    damage += c.battery_damage();
+  }
+  return damage > 0 ? cycles / damage : 0.0;
+}
+
+void OutcomeWearFromProto(const hevsize::v1::OutcomeWear& p, engine::DpOutcome* o) {
+  o->has_wear = true;
+  o->battery_damage_per_100km = p.battery_damage_per_100km();
+  o->battery_life_km = p.battery_life_km();
+  o->peak_c_rate = p.peak_c_rate();
+  o->rms_c_rate = p.rms_c_rate();
+  o->wear_cost_g = p.wear_cost_g();
 }
 
 hevsize::v1::StudyPhase PhaseToProto(engine::StudyPhase p) {
@@ -513,6 +576,14 @@ hevsize::v1::CycleResult CycleFuelToProto(const engine::CycleFuel& c) {
   p.set_full_power_s(c.full_power_s);
   p.set_grid_error_estimate_g(c.grid_error_estimate_g);
   p.set_soc_step(c.soc_step);
+  p.set_has_wear(c.has_wear);
+  p.set_battery_damage(c.battery_damage);
+  p.set_battery_damage_per_100km(c.battery_damage_per_100km);
+  p.set_peak_c_rate(c.peak_c_rate);
+  p.set_rms_c_rate(c.rms_c_rate);
+  p.set_battery_throughput_ah(c.battery_throughput_ah);
+  p.set_equivalent_full_cycles(c.equivalent_full_cycles);
+  p.set_wear_cost_g(c.wear_cost_g);
   return p;
 }
 
@@ -529,6 +600,14 @@ engine::CycleFuel CycleFuelFromProto(const hevsize::v1::CycleResult& p) {
   c.full_power_s = p.full_power_s();
   c.grid_error_estimate_g = p.grid_error_estimate_g();
   c.soc_step = p.soc_step();
+  c.has_wear = p.has_wear();
+  c.battery_damage = p.battery_damage();
+  c.battery_damage_per_100km = p.battery_damage_per_100km();
+  c.peak_c_rate = p.peak_c_rate();
+  c.rms_c_rate = p.rms_c_rate();
+  c.battery_throughput_ah = p.battery_throughput_ah();
+  c.equivalent_full_cycles = p.equivalent_full_cycles();
+  c.wear_cost_g = p.wear_cost_g();
   return c;
 }
 
@@ -555,6 +634,7 @@ hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& 
     p.set_l_per_100km(s.objective);
     p.set_fuel_g(s.fuel_g);
     p.set_grid_error_estimate_g(s.dp.grid_error_estimate_g);
+    if (s.dp.has_wear) OutcomeWearToProto(s.dp, p.mutable_wear());
   }
   ChecksToProto(s.checks, p.mutable_constraints());
   for (const engine::CycleFuel& c : s.dp.cycles) *p.add_cycles() = CycleFuelToProto(c);
@@ -565,6 +645,7 @@ hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& 
   if (s.feasible) {
     p.set_fuel_cost_usd(s.fuel_cost_usd);
     p.set_tco_usd(s.tco_usd);
+    if (s.has_replacement) *p.mutable_replacement() = PackReplacementToProto(s.replacement);
   }
   return p;
 }
@@ -609,6 +690,7 @@ hevsize::v1::StudyPoint StudyPointToProto(const engine::EvaluationRecord& e) {
   if (e.feasible) {
     p.set_l_per_100km(e.objective);
     p.set_fuel_g(e.dp.fuel_g);
+    p.set_battery_life_km(e.dp.battery_life_km);
   }
   p.set_cache_hit(e.dp.cache_hit);
   p.set_start(e.start);

@@ -87,7 +87,7 @@ hevsize::v1::StudyPhase PhaseToProto(engine::StudyPhase p);
 hevsize::v1::Optimizer OptimizerToProto(engine::StudyOptimizer o);
 
 // The model a request selects: ModelForProfile(profile, or engine::kDefaultProfile,
-// "hevsize-2026", when empty) with
+// "hevsize-2027", when empty) with
 // the payload, validated; INVALID_ARGUMENT naming `field` ("spec.model.profile").
 StatusOr<engine::ModelParameters> ModelFromProto(const hevsize::v1::ModelSelection& p, const std::string& field);
 hevsize::v1::ModelSelection ModelToProto(const engine::ModelParameters& params);
@@ -110,11 +110,30 @@ hevsize::v1::DesignEvaluation DesignSummaryToProto(const engine::DesignSummary& 
 
 // Mass and cost of `design` (model spec sections 10, 11) into `out`:
 // vehicle_mass_kg and component_mass under `model`, cost with `cost`, and,
-// when `feasible` with a finite l_per_100km >= 0, fuel_cost_usd and tco_usd.
-// `design` must be valid (DesignFromProto) and `model` and `cost` validated.
+// when `feasible` with a finite l_per_100km >= 0, fuel_cost_usd and tco_usd
+// (engine::ComputeTco), and with a `battery_life_km` > 0 (the DP outcome's,
+// hevsize-2027; 0: no wear) the pack replacements (model spec section 13.2)
+// in `replacement` and in tco_usd. `design` must be valid (DesignFromProto)
+// and `model` and `cost` validated.
 void SetMassAndCost(const engine::ModelParameters& model, const engine::CostParameters& cost,
                     const engine::DesignVariables& design, bool feasible, double l_per_100km,
-                    hevsize::v1::DesignEvaluation* out);
+                    double battery_life_km, hevsize::v1::DesignEvaluation* out);
+
+// Pack replacements (engine::PackReplacement), both ways.
+hevsize::v1::PackReplacement PackReplacementToProto(const engine::PackReplacement& r);
+engine::PackReplacement PackReplacementFromProto(const hevsize::v1::PackReplacement& p);
+
+// A DP outcome's battery wear (DpOutcome::battery_damage_per_100km ...
+// wear_cost_g) into `p`, and back: FromProto sets o->has_wear (the message's
+// presence is has_wear).
+void OutcomeWearToProto(const engine::DpOutcome& o, hevsize::v1::OutcomeWear* p);
+void OutcomeWearFromProto(const hevsize::v1::OutcomeWear& p, engine::DpOutcome* o);
+
+// The equivalent full cycles of one pack life of `e`: the cycles' full
+// cycles per pass over their damage per pass, sum(equivalent_full_cycles) /
+// sum(battery_damage) (exact for one cycle; for several, each driven once in
+// turn); 0 when no cycle wears the pack.
+double PackLifeFullCycles(const hevsize::v1::DesignEvaluation& e);
 
 // CostSettings: unset fields keep the spec's defaults; the result is
 // validated (INVALID_ARGUMENT naming `field`.name and the bound).

@@ -30,6 +30,9 @@ hevsize::v1::ParetoPoint ParetoPointToProto(const engine::ParetoPoint& q) {
     p.set_fuel_g(q.fuel_g);
     p.set_fuel_cost_usd(q.fuel_cost_usd);
     p.set_tco_usd(q.tco_usd);
+    p.set_battery_life_km(q.battery_life_km);
+    p.set_battery_damage_per_100km(q.battery_damage_per_100km);
+    if (q.has_replacement) *p.mutable_replacement() = PackReplacementToProto(q.replacement);
   }
   *p.mutable_cost() = ComponentCostToProto(q.cost);
   p.set_retail_cost_usd(q.retail_cost_usd);

@@ -66,8 +66,16 @@ std::vector<TableColumn> MakeEvaluationColumns() {
       {"motor_usd", "$", "motor cost"},
       {"engine_usd", "$", "engine cost"},
       {"retail_usd", "$", "retail cost: markup x (battery + motor + engine)"},
-      {"tco_usd", "$", "total cost of ownership: retail + lifetime fuel cost"},
+      {"tco_usd", "$", "total cost of ownership: retail + lifetime fuel cost + pack replacements (net)"},
       {"fuel_cost_usd", "$", "discounted lifetime fuel cost"},
+      {"battery_life_km", "km", "pack life by its cycle wear (hevsize-2027); empty: no wear figure or no wear"},
+      {"battery_life_years", "years", "the pack life by the mileage schedule of the cost settings"},
+      {"battery_damage_per_100km", "-", "share of the pack's life used per 100 km, weighted over the cycles"},
+      {"peak_c_rate", "1/h", "the largest battery C-rate over the cycles"},
+      {"rms_c_rate", "1/h", "RMS battery C-rate, weighted over the cycles"},
+      {"equivalent_full_cycles", "-", "equivalent full cycles over the pack's life (PackLifeFullCycles)"},
+      {"battery_replacements", "-", "pack replacements within the vehicle's life"},
+      {"replacement_net_usd", "$", "their discounted cost less the credit for the last pack's unused share"},
       {"c_doh", "-", "scaled degree-of-hybridization constraint (<= 0 holds)"},
       {"c_top_speed", "-", "scaled top-speed constraint (<= 0 holds)"},
       {"c_accel", "-", "scaled 0-50 mph time constraint (<= 0 holds)"},
@@ -124,6 +132,17 @@ std::vector<std::string> EvaluationTableCells(const v1::DesignEvaluation& e, con
   for (double v : {c.battery_usd(), c.motor_usd(), c.engine_usd(), c.retail_usd()}) cells.push_back(when(has_cost, v));
   cells.push_back(when(optimal && has_cost, e.tco_usd()));
   cells.push_back(when(optimal && has_cost, e.fuel_cost_usd()));
+  const bool wear = optimal && e.has_wear();
+  const bool life = wear && e.wear().battery_life_km() > 0;
+  const bool replaced = wear && e.has_replacement();
+  cells.push_back(when(life, e.wear().battery_life_km()));
+  cells.push_back(when(replaced, e.replacement().life_years()));
+  cells.push_back(when(wear, e.wear().battery_damage_per_100km()));
+  cells.push_back(when(wear, e.wear().peak_c_rate()));
+  cells.push_back(when(wear, e.wear().rms_c_rate()));
+  cells.push_back(when(life, PackLifeFullCycles(e)));
+  cells.push_back(replaced ? std::to_string(e.replacement().replacements()) : std::string());
+  cells.push_back(when(replaced, e.replacement().net_usd()));
   const v1::StudyPoint* p = context.point;
   for (int i = 0; i < engine::kNumStudyConstraints; ++i) {
     cells.push_back(p != nullptr && i < p->scaled_constraints_size() ? Number(p->scaled_constraints(i)) : "");
@@ -169,12 +188,13 @@ v1::DesignEvaluation EvaluationRecordToProto(const engine::EvaluationRecord& r, 
     p.set_l_per_100km(r.objective);
     p.set_fuel_g(r.dp.fuel_g);
     p.set_grid_error_estimate_g(r.dp.grid_error_estimate_g);
+    if (r.dp.has_wear) OutcomeWearToProto(r.dp, p.mutable_wear());
   }
   ChecksToProto(r.checks, p.mutable_constraints());
   for (const engine::CycleFuel& c : r.dp.cycles) *p.add_cycles() = CycleFuelToProto(c);
   p.set_cache_hit(r.dp.cache_hit);
   p.set_compute_s(r.dp.compute_s);
-  SetMassAndCost(model, cost, r.design, r.feasible, r.objective, &p);
+  SetMassAndCost(model, cost, r.design, r.feasible, r.objective, r.dp.battery_life_km, &p);
   return p;
 }
 

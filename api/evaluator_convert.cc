@@ -160,6 +160,7 @@ StatusOr<EvaluationInputs> EvaluationModelFromProto(const hevsize::v1::Evaluatio
   }
   HEVSIZE_RETURN_IF_ERROR(FieldsFromProto("model.dp", p.dp(), &in.dp));
   if (Status s = engine::ValidateDpOptions(in.dp); !s.ok()) return InvalidArgumentError("model.dp: " + s.message());
+  HEVSIZE_RETURN_IF_ERROR(engine::ValidateDpOptionsForModel(in.dp, in.params, "model.dp."));
   if (p.cycles().empty()) return InvalidArgumentError("model.cycles: at least one cycle is needed");
   for (int i = 0; i < p.cycles_size(); ++i) {
     const hevsize::v1::CycleSamples& s = p.cycles(i);
@@ -199,6 +200,7 @@ hevsize::v1::DpOutcomeMessage DpOutcomeToProto(const engine::DpOutcome& o) {
   p.set_compute_s(o.compute_s);
   p.set_grid_error_estimate_g(o.grid_error_estimate_g);
   p.set_objective_error_estimate(o.objective_error_estimate);
+  if (o.has_wear) OutcomeWearToProto(o, p.mutable_wear());
   return p;
 }
 
@@ -217,6 +219,7 @@ StatusOr<engine::DpOutcome> DpOutcomeFromProto(const hevsize::v1::DpOutcomeMessa
   o.compute_s = p.compute_s();
   o.grid_error_estimate_g = p.grid_error_estimate_g();
   o.objective_error_estimate = p.objective_error_estimate();
+  if (p.has_wear()) OutcomeWearFromProto(p.wear(), &o);
   return o;
 }
 

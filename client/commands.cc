@@ -68,7 +68,7 @@ struct Positional {
 struct App {
   CLI::App app{"hevsize: the command-line client of the hevsize sizing service.", "hevsize"};
   CommandLine* cl = nullptr;
-  double soc_step = 0, beta = 0;
+  double soc_step = 0, beta = 0, pack_wear_g_per_kwh = 0;
   int controls = 0, min_span_cells = 0;
   std::string request_id, state, designs_file, trajectory, name;
   std::vector<std::pair<CLI::App*, Positional>> commands;
@@ -101,6 +101,10 @@ void AddEvaluationFlags(App& a, CLI::App* sub) {
                   "DP span refinement: re-solve on a finer grid when the trajectory's SOC span covers fewer cells; "
                   "0: the fixed grid; range [0, 1000]; default: the server's (16)")
       ->check(IntRange(0, 1000));
+  sub->add_option("--pack-wear-g-per-kwh", a.pack_wear_g_per_kwh,
+                  "DP wear price [g of fuel per kWh of pack per pack life]: the DP minimizes fuel + this x pack kWh x "
+                  "battery damage; 0: fuel only; profile hevsize-2027 only; range [0, 1e8]; default 0")
+      ->check(FiniteRange(0, 1e8));
   sub->add_option("--profile", cl.profile, "model profile: paper-2012, hevsize-2026 or hevsize-2027; default: the server's (hevsize-2027)")
       ->check(cli::OneOf({"paper-2012", "hevsize-2026", "hevsize-2027"}));
   sub->add_option("--payload-kg", cl.payload_kg, "payload [kg], range [0, 20000]")
@@ -329,6 +333,7 @@ StatusOr<CommandLine> ParseCommandLine(const std::vector<std::string>& args, con
   if (given("--controls")) cl.controls = a->controls;
   if (given("--beta")) cl.beta = a->beta;
   if (given("--min-span-cells")) cl.min_span_cells = a->min_span_cells;
+  if (given("--pack-wear-g-per-kwh")) cl.pack_wear_g_per_kwh = a->pack_wear_g_per_kwh;
   if (given("--request-id")) cl.request_id = a->request_id;
   if (given("--state")) cl.state = a->state;
   if (given("--designs-file")) cl.designs_file = a->designs_file;

@@ -81,6 +81,7 @@ struct CommandLine {
   std::optional<int> controls;               // evaluate, lookup; [2, 1001]
   std::optional<double> beta;                // evaluate, lookup; [0, 1000] g
   std::optional<int> min_span_cells;         // evaluate, lookup; [0, 1000]; 0: the fixed grid
+  std::optional<double> pack_wear_g_per_kwh; // evaluate, lookup; [0, 1e8] g/kWh; 0: fuel only (hevsize-2027)
   std::string profile;                       // evaluate, lookup; "" = the server's default (paper-2012)
   double payload_kg = 0;                     // evaluate, lookup; [0, 20000] kg
   std::optional<std::string> trajectory;     // evaluate

@@ -117,6 +117,7 @@ v1::DpSettings Session::DpFlags() const {
   dp.set_torque_controls(inv_.controls.value_or(0));
   if (inv_.beta) dp.set_shift_penalty_g(*inv_.beta);
   if (inv_.min_span_cells) dp.set_min_span_cells(*inv_.min_span_cells);
+  if (inv_.pack_wear_g_per_kwh) dp.set_pack_wear_g_per_kwh(*inv_.pack_wear_g_per_kwh);
   return dp;
 }
 

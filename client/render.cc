@@ -183,13 +183,14 @@ std::string ParetoFrontText(const v1::ParetoFront& f) {
   std::string out = "Pareto front (fuel vs retail component cost): " + OneLine(f.message()) + "\n";
   if (f.front_size() == 0) return out;
   out += "  " + PadLeft("#", 3) + PadLeft("retail $", 10) + PadLeft("L/100 km", 10) + PadLeft("TCO $", 10) +
-         "  design (" + engine::DesignVariableNames(" ") + "); binding\n";
+         PadLeft("pack km", 10) + "  design (" + engine::DesignVariableNames(" ") + "); binding\n";
   for (int i = 0; i < f.front_size(); ++i) {
     const v1::ParetoPoint& p = f.front(i);
     std::string binding;
     for (int b = 0; b < p.binding_size(); ++b) binding += (b ? ", " : "") + OneLine(p.binding(b));
     out += "  " + PadLeft(std::to_string(i), 3) + PadLeft(FixedDouble(p.retail_cost_usd(), 0), 10) +
-           PadLeft(FixedDouble(p.l_per_100km(), 4), 10) + PadLeft(FixedDouble(p.tco_usd(), 0), 10) + "  " +
+           PadLeft(FixedDouble(p.l_per_100km(), 4), 10) + PadLeft(FixedDouble(p.tco_usd(), 0), 10) +
+           PadLeft(p.battery_life_km() > 0 ? FixedDouble(p.battery_life_km(), 0) : std::string("--"), 10) + "  " +
            CompactDesign(p.design()) + (binding.empty() ? "" : "; " + binding) +
            (p.run_outcome() == v1::PARETO_RUN_OUTCOME_STALLED ? "  (its run stalled)" : "") +
            (p.tco_optimal() ? "  <- TCO optimum" : "") + "\n";
@@ -244,9 +245,37 @@ std::string StudyStatusText(const v1::Study& study) {
   if (!study.message().empty()) out += line("message", OneLine(study.message()));
   if (IsFinished(study.state()) && (study.has_baseline() || study.result().table3_size() > 0)) {
     out += "\n" + ComparisonTable(study);
+    for (const auto& [name, e] : {std::pair{"baseline", &study.baseline()}, std::pair{"optimum", &study.optimum()}}) {
+      if (const std::string w = WearText(*e); !w.empty()) out += "  " + std::string(name) + " battery: " + w + "\n";
+      if (const std::string r = ReplacementText(*e); !r.empty()) out += "  " + std::string(name) + " replacement: " + r + "\n";
+    }
   }
   if (study.result().has_pareto()) out += "\n" + ParetoFrontText(study.result().pareto());
   return out;
+}
+
+std::string WearText(const v1::DesignEvaluation& e) {
+  if (e.status() != v1::EVALUATION_STATUS_OPTIMAL || !e.has_wear()) return "";
+  const v1::OutcomeWear& w = e.wear();
+  std::string out = w.battery_life_km() > 0 ? "pack life " + FixedDouble(w.battery_life_km(), 0) + " km"
+                                            : std::string("pack life unlimited (no cycle wears the pack)");
+  if (w.battery_life_km() > 0 && e.has_replacement()) {
+    out += " (" + FixedDouble(e.replacement().life_years(), 2) + " years)";
+  }
+  out += ", damage " + Sig4(100 * w.battery_damage_per_100km()) + " %/100 km, peak " + FixedDouble(w.peak_c_rate(), 2) +
+         " C, RMS " + FixedDouble(w.rms_c_rate(), 2) + " C";
+  if (w.battery_life_km() > 0) out += ", " + FixedDouble(api::PackLifeFullCycles(e), 0) + " full cycles per pack";
+  return out;
+}
+
+std::string ReplacementText(const v1::DesignEvaluation& e) {
+  if (e.status() != v1::EVALUATION_STATUS_OPTIMAL || !e.has_replacement()) return "";
+  const v1::PackReplacement& r = e.replacement();
+  std::string times;
+  for (int i = 0; i < r.times_years_size(); ++i) times += (i ? ", " : "") + FixedDouble(r.times_years(i), 2);
+  return std::to_string(r.replacements()) + (r.replacements() == 1 ? " replacement" : " replacements") +
+         (times.empty() ? "" : " (at " + times + " years)") + ": " + FixedDouble(r.replacement_cost_usd(), 0) +
+         " $, credit " + FixedDouble(r.credit_usd(), 0) + " $, net " + FixedDouble(r.net_usd(), 0) + " $";
 }
 
 std::string EvaluationText(const v1::DesignEvaluation& e) {
@@ -269,10 +298,14 @@ std::string EvaluationText(const v1::DesignEvaluation& e) {
     std::string cost = FixedDouble(c.retail_usd(), 0) + " $ retail (battery " + FixedDouble(c.battery_usd(), 0) +
                        ", motor " + FixedDouble(c.motor_usd(), 0) + ", engine " + FixedDouble(c.engine_usd(), 0) + " $)";
     if (e.tco_usd() > 0) {
-      cost += "; fuel " + FixedDouble(e.fuel_cost_usd(), 0) + " $, TCO " + FixedDouble(e.tco_usd(), 0) + " $";
+      cost += "; fuel " + FixedDouble(e.fuel_cost_usd(), 0) + " $";
+      if (e.has_replacement()) cost += ", pack replacements " + FixedDouble(e.replacement().net_usd(), 0) + " $ (net)";
+      cost += ", TCO " + FixedDouble(e.tco_usd(), 0) + " $";
     }
     out += line("cost", cost);
   }
+  if (const std::string w = WearText(e); !w.empty()) out += line("battery", w);
+  if (const std::string r = ReplacementText(e); !r.empty()) out += line("replacement", r);
   for (const v1::CycleResult& c : e.cycles()) {
     std::string text = OneLine(c.cycle()) + ": " + FixedDouble(c.fuel_g(), 1) + " g, " +
                        FixedDouble(c.l_per_100km(), 3) + " L/100 km over " + FixedDouble(c.distance_km(), 3) +
@@ -284,6 +317,11 @@ std::string EvaluationText(const v1::DesignEvaluation& e) {
       text += "; trace shortfall " + FixedDouble(c.distance_shortfall_percent(), 3) + " %, max deficit " +
               FixedDouble(c.max_speed_deficit_kmh(), 2) + " km/h, " + FixedDouble(c.full_power_s(), 0) +
               " s at full power";
+    }
+    if (c.has_wear()) {
+      text += "; wear " + Sig4(100 * c.battery_damage_per_100km()) + " %/100 km, peak " +
+              FixedDouble(c.peak_c_rate(), 2) + " C, RMS " + FixedDouble(c.rms_c_rate(), 2) + " C, " +
+              Sig4(c.equivalent_full_cycles()) + " full cycles";
     }
     out += line("cycle", text);
   }

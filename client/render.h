@@ -75,6 +75,16 @@ std::string ParetoFrontText(const hevsize::v1::ParetoFront& front);
 // compute time, key. Ends with '\n'.
 std::string EvaluationText(const hevsize::v1::DesignEvaluation& e);
 
+// The battery wear of an OPTIMAL evaluation with wear (model spec section
+// 13; hevsize-2027), one line without '\n': "pack life 414117 km (9.62
+// years), damage 0.02415 %/100 km, peak 3.12 C, RMS 0.95 C, 1234 full
+// cycles per pack"; "" when it has none.
+std::string WearText(const hevsize::v1::DesignEvaluation& e);
+// Its pack replacements (model spec section 13.2), one line without '\n':
+// "1 replacement (at 9.62 years): 9900 $, credit 9514 $, net 386 $";
+// "" when the evaluation has none (no wear or no TCO).
+std::string ReplacementText(const hevsize::v1::DesignEvaluation& e);
+
 // The table of `cycles`: name, source, samples, duration, distance,
 // max/mean speed.
 std::string CyclesTable(const hevsize::v1::ListCyclesResponse& r);

@@ -210,9 +210,22 @@ StatusOr<std::vector<ReportFile>> BuildReport(const v1::Study& study, const std:
       }
     }
     add("pareto-front", "Fuel-cost Pareto front", caption, figures::ParetoFrontFigure(view, fo));
+    add("pareto-tco", "TCO along the front",
+        "Each front point's TCO as a stacked bar at its retail cost: retail, discounted lifetime fuel and the net "
+        "pack replacements (model spec section 13.2; a green credit when the pack outlives the truck); black tick: "
+        "the TCO.",
+        figures::ParetoTcoFigure(view, fo));
+    page.sections.push_back({"pareto-front-table", "The front in numbers",
+                             "Per front point: retail, fuel and replacement cost, TCO and the pack life.",
+                             figures::ParetoFrontTableHtml(view)});
   }
   page.sections.push_back({"table3", "Table 3", "The baseline beside the optimum: the paper's Table 3.",
                            figures::Table3Html(view)});
+  page.sections.push_back({"wear", "Battery wear",
+                           "The pack's cycle wear and replacements of the baseline and the optimum (profile "
+                           "hevsize-2027): life in km and in years of the mileage schedule, damage, C-rates, full "
+                           "cycles per pack, and the replacements the TCO pays, net of the last pack's credit.",
+                           figures::WearTableHtml(view)});
   add("near-optimal", "The near-optimal set",
       "Every feasible design within the model's resolution of the optimum: each variable's range over the set "
       "within its bounds, the optimum (ring) and the recommended, cheapest member (diamond); orange: the "

@@ -91,7 +91,7 @@ ObjectiveAxis ObjectiveValues(const StudyView& view) {
       continue;
     }
     v1::DesignEvaluation e;
-    api::SetMassAndCost(*model, *cost, *design, true, a.values[k], &e);
+    api::SetMassAndCost(*model, *cost, *design, true, a.values[k], view.evaluations[k].battery_life_km(), &e);
     a.values[k] = e.tco_usd();
   }
   label(engine::StudyObjective::kTco);
@@ -665,10 +665,81 @@ std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& o) {
   return svg.Finish();
 }
 
+std::string ParetoTcoFigure(const StudyView& view, const FigureOptions& o) {
+  HEVSIZE_CHECK(ValidateFigureOptions(o).ok());
+  SvgWriter svg(o.width_px, o.height_px, "pareto-tco", "TCO along the front: retail, fuel and pack replacements");
+  const Frame f = PlotFrame(o, false, 70);
+  const v1::ParetoFront& pf = view.pareto;
+  const int n = view.has_pareto ? pf.front_size() : 0;
+  double xlo = kInf, xhi = -kInf, yhi = 0, gap = kInf;
+  bool any_replacement = false, any_credit = false;
+  for (int i = 0; i < n; ++i) {
+    const v1::ParetoPoint& p = pf.front(i);
+    xlo = std::min(xlo, p.retail_cost_usd());
+    xhi = std::max(xhi, p.retail_cost_usd());
+    yhi = std::max({yhi, p.retail_cost_usd() + p.fuel_cost_usd(), p.tco_usd()});
+    if (i > 0) gap = std::min(gap, p.retail_cost_usd() - pf.front(i - 1).retail_cost_usd());
+  }
+  if (n == 0) {
+    svg.Message(f, !view.has_pareto ? (view.kind == v1::STUDY_KIND_PARETO ? "the front is computed when the study finishes"
+                                                                           : "not a Pareto study (STUDY_KIND_PARETO)")
+                                    : "no front: " + pf.message());
+    return svg.Finish();
+  }
+  PadDomain(&xlo, &xhi, 0.08);
+  const LinearScale x(xlo, xhi, f.left, f.right());
+  const LinearScale y(0, yhi * 1.06, f.bottom(), f.top);
+  svg.Axes(f, x, y, "retail component cost [$]", "TCO [$]");
+  // Bars 70 % of the closest spacing, 3 to 40 px wide.
+  const double width = std::clamp(std::isfinite(gap) ? 0.7 * (x(xlo + gap) - x(xlo)) : 40.0, 3.0, 40.0);
+  auto segment = [&](double x0, double from, double to, const char* style, const char* cls) {
+    const double top = y(std::max(from, to)), bottom = y(std::min(from, to));
+    svg.Rect(x0, top, width, std::max(bottom - top, 0.5), style, cls);
+  };
+  constexpr const char* kRetail = R"(fill="#9ecae1")";
+  constexpr const char* kFuel = R"(fill="#1f77b4")";
+  constexpr const char* kReplacement = R"(fill="#ff7f0e")";
+  constexpr const char* kCredit = R"(fill="#2ca02c" fill-opacity="0.6")";
+  svg.OpenGroup("series", " data-series=\"tco\"");
+  for (int i = 0; i < n; ++i) {
+    const v1::ParetoPoint& p = pf.front(i);
+    const double x0 = x(p.retail_cost_usd()) - 0.5 * width;
+    const double retail = p.retail_cost_usd(), fuel = retail + p.fuel_cost_usd();
+    svg.OpenGroup("bar", " data-retail=\"" + ShortestDouble(retail) + "\" data-fuel=\"" +
+                             ShortestDouble(p.fuel_cost_usd()) + "\" data-replacement=\"" +
+                             ShortestDouble(p.replacement().net_usd()) + "\" data-tco=\"" + ShortestDouble(p.tco_usd()) +
+                             "\" data-life-km=\"" + ShortestDouble(p.battery_life_km()) + "\"");
+    segment(x0, 0, retail, kRetail, "retail");
+    segment(x0, retail, fuel, kFuel, "fuel");
+    if (p.has_replacement() && p.replacement().net_usd() != 0) {
+      const bool credit = p.replacement().net_usd() < 0;
+      any_replacement = any_replacement || !credit;
+      any_credit = any_credit || credit;
+      segment(x0, fuel, fuel + p.replacement().net_usd(), credit ? kCredit : kReplacement,
+              credit ? "credit" : "replacement");
+    }
+    svg.Line(x0 - 2, y(p.tco_usd()), x0 + width + 2, y(p.tco_usd()), R"(stroke="#000000" stroke-width="1.4")", "tco");
+    svg.CloseGroup();
+  }
+  svg.CloseGroup();
+  if (pf.tco_index() >= 0 && pf.tco_index() < n) {
+    const v1::ParetoPoint& t = pf.front(pf.tco_index());
+    Marker(&svg, x(t.retail_cost_usd()), y(t.tco_usd()) - 8, "optimum");
+    svg.Text(x(t.retail_cost_usd()) + 9, y(t.tco_usd()) - 12, "least TCO " + FixedDouble(t.tco_usd(), 0) + " $", "start",
+             10);
+  }
+  std::vector<SvgWriter::LegendEntry> legend = {{kRetail, "retail", false}, {kFuel, "fuel", false}};
+  if (any_replacement) legend.push_back({kReplacement, "pack replacements", false});
+  if (any_credit) legend.push_back({kCredit, "credit (pack outlives the truck)", false});
+  svg.Legend(f, legend);
+  svg.SetCounts(n, n);
+  return svg.Finish();
+}
+
 const std::vector<std::string>& StudyFigureNames() {
   static const std::vector<std::string>* names = new std::vector<std::string>{
       "history", "scatter", "parallel", "slice", "iterations", "effects", "contour", "contour-doh", "pareto-front",
-      "near-optimal"};
+      "pareto-tco", "near-optimal"};
   return *names;
 }
 
@@ -689,10 +760,81 @@ StatusOr<std::string> StudyFigure(const StudyView& view, const std::string& name
   if (name == "contour") return ResponseContourFigure(view, args.x, args.y, o);
   if (name == "contour-doh") return DohContourFigure(view, o);
   if (name == "pareto-front") return ParetoFrontFigure(view, o);
+  if (name == "pareto-tco") return ParetoTcoFigure(view, o);
   if (name == "near-optimal") return NearOptimalFigure(view, o);
   std::string known;
   for (const std::string& n : StudyFigureNames()) known += (known.empty() ? "" : ", ") + n;
   return NotFoundError("figure '" + XmlEscape(name.substr(0, 64)) + "' is unknown; known figures: " + known);
+}
+
+std::string WearTableHtml(const StudyView& view) {
+  const v1::DesignEvaluation* designs[] = {view.has_baseline ? &view.baseline : nullptr,
+                                           view.has_optimum ? &view.optimum : nullptr};
+  auto wear = [](const v1::DesignEvaluation* e) {
+    return e != nullptr && e->status() == v1::EVALUATION_STATUS_OPTIMAL && e->has_wear();
+  };
+  if (!wear(designs[0]) && !wear(designs[1])) {
+    return "<p class=\"wear empty\">no battery wear figures (profile hevsize-2027 only)</p>\n";
+  }
+  struct Row {
+    const char* name;
+    const char* label;
+    const char* unit;
+    int decimals;
+    int needs;  // 0: wear, 1: a finite pack life, 2: a replacement schedule (a TCO)
+    double (*value)(const v1::DesignEvaluation&);
+  };
+  static const Row kRows[] = {
+      {"battery_life_km", "pack life", "km", 0, 1, [](const v1::DesignEvaluation& e) { return e.wear().battery_life_km(); }},
+      {"battery_life_years", "pack life", "years", 2, 2, [](const v1::DesignEvaluation& e) { return e.replacement().life_years(); }},
+      {"battery_damage_per_100km", "damage per 100 km", "%", 5, 0,
+       [](const v1::DesignEvaluation& e) { return 100 * e.wear().battery_damage_per_100km(); }},
+      {"peak_c_rate", "peak C-rate", "1/h", 2, 0, [](const v1::DesignEvaluation& e) { return e.wear().peak_c_rate(); }},
+      {"rms_c_rate", "RMS C-rate", "1/h", 2, 0, [](const v1::DesignEvaluation& e) { return e.wear().rms_c_rate(); }},
+      {"equivalent_full_cycles", "full cycles per pack", "-", 0, 1,
+       [](const v1::DesignEvaluation& e) { return api::PackLifeFullCycles(e); }},
+      {"battery_replacements", "pack replacements", "-", 0, 2,
+       [](const v1::DesignEvaluation& e) { return static_cast<double>(e.replacement().replacements()); }},
+      {"replacement_cost_usd", "replacement cost (discounted)", "$", 0, 2,
+       [](const v1::DesignEvaluation& e) { return e.replacement().replacement_cost_usd(); }},
+      {"replacement_credit_usd", "credit for the last pack", "$", 0, 2,
+       [](const v1::DesignEvaluation& e) { return e.replacement().credit_usd(); }},
+      {"replacement_net_usd", "replacements, net (in the TCO)", "$", 0, 2,
+       [](const v1::DesignEvaluation& e) { return e.replacement().net_usd(); }},
+  };
+  std::string h = "<table class=\"wear\">\n<thead><tr><th></th><th>unit</th><th>baseline</th><th>optimum</th></tr></thead>\n<tbody>\n";
+  for (const Row& row : kRows) {
+    h += "<tr class=\"row\"" + Attr("data-name", row.name) + "><td>" + XmlEscape(row.label) + "</td><td>" +
+         XmlEscape(row.unit) + "</td>";
+    for (const v1::DesignEvaluation* e : designs) {
+      const bool known = wear(e) && (row.needs == 0 || (row.needs == 1 && e->wear().battery_life_km() > 0) ||
+                                     (row.needs == 2 && e->has_replacement()));
+      h += "<td>" + (known ? XmlEscape(FixedDouble(row.value(*e), row.decimals)) : std::string("-")) + "</td>";
+    }
+    h += "</tr>\n";
+  }
+  h += "</tbody>\n</table>\n";
+  return h;
+}
+
+std::string ParetoFrontTableHtml(const StudyView& view) {
+  if (!view.has_pareto || view.pareto.front_size() == 0) return "<p class=\"pareto-front empty\">no front</p>\n";
+  std::string h = "<table class=\"pareto-front\">\n<thead><tr><th>#</th><th>retail [$]</th><th>L/100 km</th>"
+                  "<th>fuel [$]</th><th>replacements [$]</th><th>TCO [$]</th><th>pack life [km]</th>"
+                  "<th>pack life [years]</th></tr></thead>\n<tbody>\n";
+  for (int i = 0; i < view.pareto.front_size(); ++i) {
+    const v1::ParetoPoint& p = view.pareto.front(i);
+    const bool r = p.has_replacement();
+    h += "<tr class=\"row" + std::string(p.tco_optimal() ? " best" : "") + "\"" + Attr("data-index", std::to_string(i)) +
+         "><td>" + std::to_string(i) + "</td><td>" + FixedDouble(p.retail_cost_usd(), 0) + "</td><td>" +
+         FixedDouble(p.l_per_100km(), 4) + "</td><td>" + FixedDouble(p.fuel_cost_usd(), 0) + "</td><td>" +
+         (r ? FixedDouble(p.replacement().net_usd(), 0) : std::string("-")) + "</td><td>" +
+         FixedDouble(p.tco_usd(), 0) + "</td><td>" +
+         (p.battery_life_km() > 0 ? FixedDouble(p.battery_life_km(), 0) : std::string("-")) + "</td><td>" +
+         (r ? FixedDouble(p.replacement().life_years(), 2) : std::string("-")) + "</td></tr>\n";
+  }
+  h += "</tbody>\n</table>\n";
+  return h;
 }
 
 std::string Table3Html(const StudyView& view) {

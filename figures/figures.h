@@ -240,6 +240,15 @@ StatusOr<std::string> DohContourFigure(const StudyView& view, const FigureOption
 // the message of the front.
 std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& options = {});
 
+// "pareto-tco": the TCO of each front point as a stacked bar at its retail
+// cost [$] (x), from 0 (y, [$]): retail (class "retail"), lifetime fuel cost
+// ("fuel") and the net pack replacements of model spec section 13.2
+// ("replacement", orange; "credit", green, downwards, when the pack outlives
+// the truck), the TCO as a black tick ("tco"); each bar a <g class="bar">
+// with data-retail, data-fuel, data-replacement, data-tco, data-life-km; the
+// TCO optimum marked. Without a front: the message of the front.
+std::string ParetoTcoFigure(const StudyView& view, const FigureOptions& options = {});
+
 // Table 3 as an HTML <table class="table3">: a caption naming the objective
 // and its unit with the fuel and TCO changes (api::Table3HeadingFromProto),
 // a <tr class="group"> before each group, one <tr class="row"
@@ -251,6 +260,19 @@ std::string ParetoFrontFigure(const StudyView& view, const FigureOptions& option
 // decimals (report::Table3Value), text escaped. An empty table3 gives a
 // table with one row saying "no result yet".
 std::string Table3Html(const StudyView& view);
+
+// The battery wear of the baseline and the optimum (model spec section 13,
+// hevsize-2027) as an HTML <table class="wear">: one <tr class="row"
+// data-name="NAME"> per figure (battery_life_km, battery_life_years,
+// battery_damage_per_100km [%], peak_c_rate, rms_c_rate,
+// equivalent_full_cycles, battery_replacements, replacement_cost_usd,
+// replacement_credit_usd, replacement_net_usd), baseline beside optimum, "-"
+// where a design has none. "<p class="wear empty">" when neither has wear.
+std::string WearTableHtml(const StudyView& view);
+// A Pareto study's front as an HTML <table class="pareto-front">: per point
+// its retail cost, L/100 km, fuel cost, net pack replacements, TCO [$] and
+// pack life [km, years], the TCO optimum's row of class "row best".
+std::string ParetoFrontTableHtml(const StudyView& view);
 
 // ---------------------------------------------------------------------------
 // The robustness of the answer (figures/near_optimal_figures.cc)
@@ -288,7 +310,8 @@ struct StudyFigureArgs {
 };
 
 // The names StudyFigure draws: "history", "scatter", "parallel", "slice",
-// "iterations", "effects", "contour", "contour-doh", "pareto-front".
+// "iterations", "effects", "contour", "contour-doh", "pareto-front",
+// "pareto-tco", "near-optimal".
 const std::vector<std::string>& StudyFigureNames();
 
 // The figure `name` of `view`: NOT_FOUND naming it and the known names for

@@ -60,6 +60,7 @@ StoredEvaluation OutcomeToStored(const std::string& key, const std::string& fing
   for (const engine::CycleFuel& c : o.cycles) *detail.add_cycles() = api::CycleFuelToProto(c);
   detail.set_grid_error_estimate_g(o.grid_error_estimate_g);
   detail.set_objective_error_estimate(o.objective_error_estimate);
+  if (o.has_wear) api::OutcomeWearToProto(o, detail.mutable_wear());
   s.detail = detail.SerializeAsString();
   s.compute_s = o.compute_s;
   s.created_ms = NowUnixMs();
@@ -114,6 +115,8 @@ engine::DpOutcome StoredToOutcome(const StoredEvaluation& s) {
     // The outcome's estimates, so that a cache hit returns them too.
     o.grid_error_estimate_g = detail.grid_error_estimate_g();
     o.objective_error_estimate = detail.objective_error_estimate();
+    // The battery wear (hevsize-2027); a row stored before it has none.
+    if (detail.has_wear()) api::OutcomeWearFromProto(detail.wear(), &o);
     return o;
   }
   // A schema-1 row the migration could not convert holds its detail as JSON.

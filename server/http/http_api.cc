@@ -373,6 +373,14 @@ grpc::Status DashboardApi::ResolveDesign(const std::string& id, const std::strin
   *req.mutable_design() = design;
   if (spec->cycles_size() > 0) *req.add_cycles() = spec->cycles(0);
   *req.mutable_dp() = spec->dp();
+  // The DP the study's evaluations ran: a TCO study's prices the pack's wear
+  // (engine::StudyDpOptions).
+  if (auto s = api::StudySpecFromProto(*spec); s.ok()) {
+    if (auto m = api::ModelFromProto(spec->model(), "spec.model"); m.ok()) {
+      const double w = engine::StudyDpOptions(*s, *m).pack_wear_g_per_kwh;
+      if (w > 0) req.mutable_dp()->set_pack_wear_g_per_kwh(w);
+    }
+  }
   *req.mutable_model() = spec->model();
   *req.mutable_cost() = spec->cost();
   req.set_include_trajectory(true);

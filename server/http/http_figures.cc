@@ -143,7 +143,7 @@ grpc::Status DashboardFigures::StudyFigure(const std::string& id, const std::str
                                            HttpReply* out) {
   static const char* const kNames =
       "history.svg, iterations.svg, scatter.svg, parallel.svg, slice.svg, effects.svg, contour.svg, "
-      "contour-doh.svg, pareto-front.svg, near-optimal.svg, table3.html, robustness.html";
+      "contour-doh.svg, pareto-front.svg, pareto-tco.svg, near-optimal.svg, table3.html, robustness.html";
   std::string known;
   if (file == "scatter.svg" || file == "contour.svg") {
     known = "x,y,width,height,max_points";
@@ -154,7 +154,8 @@ grpc::Status DashboardFigures::StudyFigure(const std::string& id, const std::str
   } else if (file == "table3.html" || file == "robustness.html") {
     known = "";
   } else if (file == "history.svg" || file == "iterations.svg" || file == "parallel.svg" ||
-             file == "contour-doh.svg" || file == "pareto-front.svg" || file == "near-optimal.svg") {
+             file == "contour-doh.svg" || file == "pareto-front.svg" || file == "pareto-tco.svg" ||
+             file == "near-optimal.svg") {
     known = "width,height,max_points";
   } else {
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
@@ -171,7 +172,10 @@ grpc::Status DashboardFigures::StudyFigure(const std::string& id, const std::str
   if (file == "table3.html") {
     out->status = 200;
     out->content_type = "text/html; charset=utf-8";
-    out->body = figures::Table3Html(*view);
+    // The pack life and replacements beside the TCO (hevsize-2027), and a
+    // Pareto study's front with them.
+    out->body = figures::Table3Html(*view) + "<h4>Battery wear</h4>\n" + figures::WearTableHtml(*view);
+    if (view->has_pareto) out->body += "<h4>The front</h4>\n" + figures::ParetoFrontTableHtml(*view);
     return grpc::Status::OK;
   }
   if (file == "robustness.html") {

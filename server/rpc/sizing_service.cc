@@ -106,6 +106,7 @@ StatusOr<EvaluationContext> RequestContext(const StudyManager& manager, const he
   HEVSIZE_ASSIGN_OR_RETURN(std::vector<engine::StudyCycleSpec> c, api::CyclesFromProto(cycles, "cycles"));
   HEVSIZE_ASSIGN_OR_RETURN(engine::DpOptions d, api::DpOptionsFromProto(dp, "dp"));
   d.error_estimate = error_estimate;
+  HEVSIZE_RETURN_IF_ERROR(engine::ValidateDpOptionsForModel(d, m, "dp."));
   return manager.ContextFor(m, c, d);
 }
 
@@ -119,7 +120,10 @@ void EvaluationToProto(const StoredEvaluation& e, hevsize::v1::DesignEvaluation*
   p->set_compute_s(e.compute_s);
   if (e.status == StoredEvaluationStatus::kPerformanceInfeasible) p->set_violations(e.message);
   const engine::DpOutcome outcome = StoredToOutcome(e);
-  if (e.status == StoredEvaluationStatus::kOptimal) p->set_grid_error_estimate_g(outcome.grid_error_estimate_g);
+  if (e.status == StoredEvaluationStatus::kOptimal) {
+    p->set_grid_error_estimate_g(outcome.grid_error_estimate_g);
+    if (outcome.has_wear) api::OutcomeWearToProto(outcome, p->mutable_wear());
+  }
   for (const engine::CycleFuel& c : outcome.cycles) *p->add_cycles() = api::CycleFuelToProto(c);
 }
 
@@ -131,7 +135,8 @@ void EvaluationWithCostToProto(const StoredEvaluation& e, const engine::ModelPar
                                const engine::CostParameters& cost, hevsize::v1::DesignEvaluation* p) {
   EvaluationToProto(e, p);
   if (!engine::ValidateDesign(e.design).ok()) return;
-  api::SetMassAndCost(model, cost, e.design, e.status == StoredEvaluationStatus::kOptimal, e.objective, p);
+  api::SetMassAndCost(model, cost, e.design, e.status == StoredEvaluationStatus::kOptimal, e.objective,
+                      p->wear().battery_life_km(), p);
 }
 
 // True for a message that names store internals: an operation name
@@ -289,7 +294,8 @@ grpc::Status SizingServiceImpl::DoSubmitStudy(grpc::ServerContext* context, cons
   if (!model.ok()) return ToGrpc(model.status());
   // Admitted and priced before anything is stored: a study whose DP, Latin
   // hypercube or records cannot run on this server is refused now.
-  auto ctx = manager_->ContextFor(*model, spec->cycles, spec->dp);
+  HEVSIZE_GRPC_RETURN_IF_ERROR(engine::ValidateDpOptionsForModel(spec->dp, *model, "spec.dp."));
+  auto ctx = manager_->ContextFor(*model, spec->cycles, engine::StudyDpOptions(*spec, *model));
   if (!ctx.ok()) return ToGrpc(ctx.status());
   HEVSIZE_GRPC_RETURN_IF_ERROR(AdmitStudy(*spec, *ctx, limits_));
   auto study = manager_->Submit(req->request_id(), *spec, *model, OwnerFor(tokens_.get(), *context));
@@ -412,7 +418,7 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
     resp->set_status(hevsize::v1::EVALUATION_STATUS_PERFORMANCE_INFEASIBLE);
     resp->set_message(violations);
     resp->set_violations(violations);
-    api::SetMassAndCost(ctx->params, *cost, *design, /*feasible=*/false, 0, resp);
+    api::SetMassAndCost(ctx->params, *cost, *design, /*feasible=*/false, 0, 0, resp);
     return grpc::Status::OK;
   }
   std::vector<std::string> keys;
@@ -463,7 +469,9 @@ grpc::Status SizingServiceImpl::DoEvaluateDesign(grpc::ServerContext* call, cons
   resp->set_cache_hit(o.cache_hit);
   resp->set_compute_s(o.compute_s);
   for (const engine::CycleFuel& c : o.cycles) *resp->add_cycles() = api::CycleFuelToProto(c);
-  api::SetMassAndCost(ctx->params, *cost, *design, o.status == engine::DpOutcome::Status::kOptimal, o.objective, resp);
+  const bool optimal = o.status == engine::DpOutcome::Status::kOptimal;
+  if (optimal && o.has_wear) api::OutcomeWearToProto(o, resp->mutable_wear());
+  api::SetMassAndCost(ctx->params, *cost, *design, optimal, o.objective, optimal ? o.battery_life_km : 0, resp);
   if (req->include_trajectory() && o.status == engine::DpOutcome::Status::kOptimal) {
     // Solved on the worker pool with single flight (never on this thread).
     auto r = cache_->SolveTrajectory(*ctx, *design, gone);
@@ -553,7 +561,7 @@ grpc::Status SizingServiceImpl::DoLookupDesigns(grpc::ServerContext*, const hevs
       // Not evaluated yet: the mass and component cost are known all the same.
       e->set_key(EvaluationKey(ctx->fingerprint, designs[i]));
       *e->mutable_design() = api::DesignToProto(designs[i]);
-      api::SetMassAndCost(ctx->params, *cost, designs[i], /*feasible=*/false, 0, e);
+      api::SetMassAndCost(ctx->params, *cost, designs[i], /*feasible=*/false, 0, 0, e);
     }
     resp->add_found((*found)[i].has_value());
   }

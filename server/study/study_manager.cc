@@ -180,7 +180,7 @@ StatusOr<StoredStudy> StudyManager::Submit(const std::string& request_id, const 
     HEVSIZE_ASSIGN_OR_RETURN(std::optional<StoredStudy> existing, store_->FindStudyByRequestId(owner, request_id));
     if (existing) return SameRequest(*existing, spec_bytes);
   }
-  HEVSIZE_RETURN_IF_ERROR(ContextFor(model, spec.cycles, spec.dp).status());  // unknown cycles fail now
+  HEVSIZE_RETURN_IF_ERROR(ContextFor(model, spec.cycles, engine::StudyDpOptions(spec, model)).status());  // unknown cycles fail now
   {
     MutexLock lock(&mu_);
     if (static_cast<int>(queue_.size()) >= options_.queue_capacity) {
@@ -461,7 +461,7 @@ void StudyManager::RunOne(const std::string& id) {
   if (!stored.ok()) return MarkFailed(**row, stored.status().message());
   const engine::StudySpec& spec = stored->spec;
   const engine::ModelParameters& model = stored->model;
-  auto ctx = ContextFor(model, spec.cycles, spec.dp);
+  auto ctx = ContextFor(model, spec.cycles, engine::StudyDpOptions(spec, model));
   if (!ctx.ok()) return MarkFailed(**row, ctx.status().message());
   if (const Status s = AdmitStudy(spec, *ctx, options_.limits); !s.ok()) {
     return MarkFailed(**row, "not run: " + s.message());

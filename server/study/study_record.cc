@@ -133,7 +133,8 @@ void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p) {
 }
 
 void FillObjective(const engine::StudySpec& spec, const engine::ModelParameters& model,
-                   const std::optional<engine::DesignVariables>& best, hevsize::v1::StudyProgress* p) {
+                   const std::optional<engine::DesignVariables>& best, hevsize::v1::StudyProgress* p,
+                   double best_battery_life_km) {
   const bool tco = spec.objective == engine::StudyObjective::kTco;
   p->set_objective(tco ? hevsize::v1::STUDY_OBJECTIVE_TCO : hevsize::v1::STUDY_OBJECTIVE_FUEL);
   p->set_objective_unit(report::ObjectiveUnit(spec.objective));
@@ -141,7 +142,7 @@ void FillObjective(const engine::StudySpec& spec, const engine::ModelParameters&
   p->set_best_objective(0);
   if (!best) return;
   hevsize::v1::DesignEvaluation e;
-  api::SetMassAndCost(model, spec.cost, *best, true, p->best_l_per_100km(), &e);
+  api::SetMassAndCost(model, spec.cost, *best, true, p->best_l_per_100km(), best_battery_life_km, &e);
   p->set_best_objective(e.tco_usd());
 }
 
@@ -185,6 +186,7 @@ hevsize::v1::DesignEvaluation RecordToProto(const engine::EvaluationRecord& r, c
   de.set_compute_s(r.dp.compute_s);
   api::ChecksToProto(r.checks, de.mutable_constraints());
   for (const engine::CycleFuel& c : r.dp.cycles) *de.add_cycles() = api::CycleFuelToProto(c);
+  if (r.feasible && r.dp.has_wear) api::OutcomeWearToProto(r.dp, de.mutable_wear());
   return de;
 }
 
@@ -237,7 +239,7 @@ void StudyRecorder::Persist(hevsize::v1::StudyEvent& event, const engine::Evalua
   event.set_sequence(sequence_);
   FillProgress(st_, event.mutable_progress());
   if (best_design_) *event.mutable_progress()->mutable_best_design() = api::DesignToProto(*best_design_);
-  if (spec_) FillObjective(spec_->spec, spec_->model, best_design_, event.mutable_progress());
+  if (spec_) FillObjective(spec_->spec, spec_->model, best_design_, event.mutable_progress(), best_battery_life_km_);
   const StoredEvent stored{sequence_, event.SerializeAsString()};
   StoreWrite([&] {
     return rec != nullptr ? store_->RecordStudyEvaluation(RecordRow(*rec, *ctx_, bounds_), rec->index,
@@ -255,6 +257,7 @@ void StudyRecorder::CountEvaluation(const engine::StudyEvent& e, const engine::E
   if (r.feasible && e.has_best && r.objective == e.best_objective) {
     st_.best_key = EvaluationKey(ctx_->fingerprint, r.design);
     best_design_ = r.design;
+    best_battery_life_km_ = r.dp.battery_life_km;
   }
 }
 

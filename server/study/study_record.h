@@ -74,10 +74,12 @@ void FillProgress(const StoredStudy& s, hevsize::v1::StudyProgress* p);
 
 // The study's objective and unit into `p`, and best_objective when
 // p->has_best(): best_l_per_100km (fuel) or, with `best` known, the best
-// design's TCO [$] under spec.cost and `model` (tco; 0 when `best` is not
-// known).
+// design's TCO [$] under spec.cost and `model`, its pack replacements
+// included when `best_battery_life_km` > 0 (its DP outcome's
+// battery_life_km) (tco; 0 when `best` is not known).
 void FillObjective(const engine::StudySpec& spec, const engine::ModelParameters& model,
-                   const std::optional<engine::DesignVariables>& best, hevsize::v1::StudyProgress* p);
+                   const std::optional<engine::DesignVariables>& best, hevsize::v1::StudyProgress* p,
+                   double best_battery_life_km = 0);
 
 // The TYPE_FINISHED event of `s` (sequence s.last_sequence).
 hevsize::v1::StudyEvent FinishedEvent(const StoredStudy& s, const std::string& message);
@@ -135,6 +137,7 @@ class StudyRecorder {
   std::int64_t sequence_ = 0;
   Status persist_error_;
   std::optional<engine::DesignVariables> best_design_;
+  double best_battery_life_km_ = 0;  // best_design_'s DP outcome's
   std::optional<StoredStudySpec> spec_;  // the row's spec, when it reads (FillObjective)
   std::chrono::steady_clock::time_point t0_;
 };

@@ -1275,7 +1275,7 @@ TEST(StudyResultToProtoTest, NoOptimumLeavesItUnsetAndTable3WithoutOptimumColumn
 TEST(ModelFromProtoTest, EmptyIsTheDefaultProfileAndProfilesAndPayloadAreTaken) {
   const auto empty = ModelFromProto(hevsize::v1::ModelSelection(), "model");
   ASSERT_TRUE(empty.ok()) << empty.status().ToString();
-  EXPECT_EQ(empty->profile, "hevsize-2026");
+  EXPECT_EQ(empty->profile, "hevsize-2027");
   EXPECT_EQ(empty->vehicle.payload_kg, 0);
   hevsize::v1::ModelSelection named;
   named.set_profile("paper-2012");
@@ -1337,6 +1337,66 @@ TEST(CycleFuelToProtoTest, RoundTripIsExact) {
   EXPECT_EQ(Bits(back.distance_km), Bits(c.distance_km));
   EXPECT_EQ(back.shifts, c.shifts);
   EXPECT_EQ(Bits(back.final_soc), Bits(c.final_soc));
+  EXPECT_FALSE(back.has_wear);
+}
+
+TEST(CycleFuelToProtoTest, TheWearFiguresRoundTripBitForBit) {
+  engine::CycleFuel c;
+  c.cycle = "cwtvc";
+  c.has_wear = true;
+  c.battery_damage = 1.0 / 3e5;
+  c.battery_damage_per_100km = 0.1 / 3;
+  c.peak_c_rate = 8.3000000000000007;
+  c.rms_c_rate = 1.0 / 7;
+  c.battery_throughput_ah = 123.456789;
+  c.equivalent_full_cycles = 0.9876543210987654;
+  c.wear_cost_g = 2.0 / 3;
+  const engine::CycleFuel back = CycleFuelFromProto(CycleFuelToProto(c));
+  EXPECT_TRUE(back.has_wear);
+  for (auto [a, b] : {std::pair{back.battery_damage, c.battery_damage},
+                      {back.battery_damage_per_100km, c.battery_damage_per_100km},
+                      {back.peak_c_rate, c.peak_c_rate},
+                      {back.rms_c_rate, c.rms_c_rate},
+                      {back.battery_throughput_ah, c.battery_throughput_ah},
+                      {back.equivalent_full_cycles, c.equivalent_full_cycles},
+                      {back.wear_cost_g, c.wear_cost_g}}) {
+    EXPECT_EQ(Bits(a), Bits(b));
+  }
+}
+
+TEST(OutcomeWearToProtoTest, RoundTripsAndSetsHasWear) {
+  engine::DpOutcome o;
+  o.has_wear = true;
+  o.battery_damage_per_100km = 100 / 414117.0;
+  o.battery_life_km = 414117.00000000006;
+  o.peak_c_rate = 3.125;
+  o.rms_c_rate = 0.1 + 0.2;
+  o.wear_cost_g = 1e-300;
+  hevsize::v1::OutcomeWear p;
+  OutcomeWearToProto(o, &p);
+  engine::DpOutcome back;
+  EXPECT_FALSE(back.has_wear);
+  OutcomeWearFromProto(p, &back);
+  EXPECT_TRUE(back.has_wear);
+  EXPECT_EQ(Bits(back.battery_damage_per_100km), Bits(o.battery_damage_per_100km));
+  EXPECT_EQ(Bits(back.battery_life_km), Bits(o.battery_life_km));
+  EXPECT_EQ(Bits(back.peak_c_rate), Bits(o.peak_c_rate));
+  EXPECT_EQ(Bits(back.rms_c_rate), Bits(o.rms_c_rate));
+  EXPECT_EQ(Bits(back.wear_cost_g), Bits(o.wear_cost_g));
+}
+
+TEST(PackLifeFullCyclesTest, FullCyclesPerPassOverDamagePerPass) {
+  // Two cycles: 0.5 + 1.5 full cycles per pass, damage 1e-4 + 3e-4 per
+  // pass: 2 / 4e-4 = 5 000 full cycles per pack; no wear: 0.
+  hevsize::v1::DesignEvaluation e;
+  EXPECT_EQ(PackLifeFullCycles(e), 0);
+  hevsize::v1::CycleResult* a = e.add_cycles();
+  a->set_equivalent_full_cycles(0.5);
+  a->set_battery_damage(1e-4);
+  hevsize::v1::CycleResult* b = e.add_cycles();
+  b->set_equivalent_full_cycles(1.5);
+  b->set_battery_damage(3e-4);
+  EXPECT_NEAR(PackLifeFullCycles(e), 5000, 1e-9);
 }
 
 TEST(StudySpecToProtoTest, WritesEveryVariableInCanonicalOrder) {
@@ -1524,7 +1584,7 @@ TEST(SetMassAndCostTest, BaselineAndABiggerPackByHand) {
   // 50 * 155 + 6 250 = 14 000 $, retail 1.2 * 24 912 = 29 894.4 $.
   hevsize::v1::DesignEvaluation e;
   SetMassAndCost(engine::PaperModel(), engine::CostParameters(), engine::DesignVariables(), /*feasible=*/true,
-                 /*l_per_100km=*/20, &e);
+                 /*l_per_100km=*/20, /*battery_life_km=*/0, &e);
   EXPECT_EQ(e.vehicle_mass_kg(), 16000);
   EXPECT_EQ(e.component_mass().battery_kg(), 0);
   EXPECT_NEAR(e.cost().battery_usd(), 8250, 1e-9);
@@ -1533,18 +1593,72 @@ TEST(SetMassAndCostTest, BaselineAndABiggerPackByHand) {
   EXPECT_NEAR(e.cost().retail_usd(), 29894.4, 1e-9);
   EXPECT_NEAR(e.fuel_cost_usd(), engine::LifetimeFuelCostUsd(engine::CostParameters(), 20), 1e-9);
   EXPECT_NEAR(e.tco_usd(), 29894.4 + e.fuel_cost_usd(), 1e-9);
+  EXPECT_FALSE(e.has_replacement()) << "no wear: no replacement";
   // hevsize-2026, bat_num 2: the pack doubles; dM's battery term is
   // battery_module_mass_kg * 25 modules * (2 - 1) (component_mass.h).
   engine::DesignVariables d;
   d.bat_num = 2;
   hevsize::v1::DesignEvaluation f;
-  SetMassAndCost(*engine::ModelForProfile("hevsize-2026"), engine::CostParameters(), d, /*feasible=*/false, 0, &f);
+  SetMassAndCost(*engine::ModelForProfile("hevsize-2026"), engine::CostParameters(), d, /*feasible=*/false, 0, 0, &f);
   const engine::ComponentMass m = engine::ComputeComponentMass(engine::MassParameters(), d);
   EXPECT_GT(m.battery_kg, 0);
   EXPECT_EQ(f.component_mass().battery_kg(), m.battery_kg);
   EXPECT_EQ(f.vehicle_mass_kg(), 16000 + m.delta_kg());
   EXPECT_NEAR(f.cost().battery_usd(), 16500, 1e-9);
   EXPECT_EQ(f.tco_usd(), 0) << "no TCO without a feasible fuel figure";
+}
+
+TEST(SetMassAndCostTest, APackLifeAddsItsReplacementsToTheTcoByHand) {
+  // Baseline, default costs (model spec 13.2): pack price 1.2 * 8 250 =
+  // 9 900 $. The truck drives S(10) = 59 400 (1 - 0.923^10) / 0.077 =
+  // 425 240.0 km. A pack of 300 000 km is used up in year 6: 294 443.3 km
+  // after 6 years, year 6 drives 36 728.2 km, t1 = 6 + 5 556.7 / 36 728.2 =
+  // 6.1513 years; cost 9 900 / 1.03^6.1513 = 8 254.09 $; the second pack has
+  // used f = 425 240.0 / 300 000 - 1 = 0.41747 of its life at 10 years:
+  // credit 9 900 * 0.58253 / 1.03^10 = 4 291.25 $; net 3 962.84 $.
+  hevsize::v1::DesignEvaluation e;
+  SetMassAndCost(*engine::ModelForProfile("hevsize-2027"), engine::CostParameters(), engine::DesignVariables(),
+                 /*feasible=*/true, /*l_per_100km=*/20, /*battery_life_km=*/300000, &e);
+  ASSERT_TRUE(e.has_replacement());
+  const hevsize::v1::PackReplacement& r = e.replacement();
+  EXPECT_NEAR(r.pack_price_usd(), 9900, 1e-9);
+  EXPECT_EQ(r.life_km(), 300000);
+  EXPECT_NEAR(r.life_years(), 6.1513, 1e-4);
+  EXPECT_EQ(r.replacements(), 1);
+  ASSERT_EQ(r.times_years_size(), 1);
+  EXPECT_NEAR(r.times_years(0), 6.1513, 1e-4);
+  EXPECT_NEAR(r.replacement_cost_usd(), 8254.09, 0.01);
+  EXPECT_NEAR(r.credit_usd(), 4291.25, 0.01);
+  EXPECT_NEAR(r.net_usd(), 3962.84, 0.01);
+  EXPECT_NEAR(e.tco_usd(), 29894.4 + e.fuel_cost_usd() + r.net_usd(), 1e-6);
+  // Back to the engine's struct, field for field.
+  const engine::PackReplacement back = PackReplacementFromProto(r);
+  EXPECT_EQ(back.replacements, 1);
+  EXPECT_EQ(back.times_years, std::vector<double>{r.times_years(0)});
+  EXPECT_EQ(back.net_usd, r.net_usd());
+  EXPECT_EQ(back.used_fraction_at_end, r.used_fraction_at_end());
+}
+
+TEST(DpOptionsFromProtoTest, PackWearRoundTripsAndIsRangeChecked) {
+  hevsize::v1::DpSettings p;
+  EXPECT_EQ(DpOptionsFromProto(p, "dp")->pack_wear_g_per_kwh, 0) << "unset: fuel only";
+  p.set_pack_wear_g_per_kwh(531181.5);
+  const auto o = DpOptionsFromProto(p, "dp");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->pack_wear_g_per_kwh, 531181.5);
+  engine::StudySpec spec;
+  spec.dp.pack_wear_g_per_kwh = 7.25;
+  const hevsize::v1::StudySpec proto = StudySpecToProto(spec);
+  ASSERT_TRUE(proto.dp().has_pack_wear_g_per_kwh());
+  EXPECT_EQ(proto.dp().pack_wear_g_per_kwh(), 7.25);
+  const auto back = StudySpecFromProto(proto);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->dp.pack_wear_g_per_kwh, 7.25);
+  p.set_pack_wear_g_per_kwh(std::numeric_limits<double>::quiet_NaN());
+  ExpectInvalid(DpOptionsFromProto(p, "dp"), "dp.pack_wear_g_per_kwh = nan is not a finite number");
+  p.set_pack_wear_g_per_kwh(-1);
+  EXPECT_THAT(DpOptionsFromProto(p, "dp"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("pack_wear_g_per_kwh = -1")));
 }
 
 TEST(ParetoFrontToProtoTest, CarriesThePointsCountsAndTheTcoMark) {

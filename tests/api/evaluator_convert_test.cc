@@ -75,7 +75,7 @@ std::vector<engine::WeightedCycle> TwoCycles() {
 }
 
 TEST(EvaluatorConvertTest, TheModelDpOptionsAndCyclesRoundTripBitForBitUnderBothProfiles) {
-  for (const char* profile : {"paper-2012", "hevsize-2026"}) {
+  for (const char* profile : {"paper-2012", "hevsize-2026", "hevsize-2027"}) {
     SCOPED_TRACE(profile);
     engine::ModelParameters params = *engine::ModelForProfile(profile);
     params.engine.e00 = 0.1 + 0.2;  // a value with no short decimal form
@@ -86,6 +86,7 @@ TEST(EvaluatorConvertTest, TheModelDpOptionsAndCyclesRoundTripBitForBitUnderBoth
     dp.boundary = engine::DpBoundaryMethod::kNaive;
     dp.error_estimate = true;
     dp.threads = 3;
+    if (std::string_view(profile) == "hevsize-2027") dp.pack_wear_g_per_kwh = 531181.25;
     const auto cycles = TwoCycles();
     const hevsize::v1::EvaluationModel wire = EvaluationModelToProto(params, cycles, dp, "f00d");
     // Through the bytes, as on the network.
@@ -179,6 +180,15 @@ TEST(EvaluatorConvertTest, OutOfRangeValuesAndBadCyclesAreRefusedWithTheValidati
     EXPECT_THAT(EvaluationModelFromProto(m), StatusIs(StatusCode::kInvalidArgument, HasSubstr("model.dp: ")));
   }
   {
+    // A wear price under a profile without battery wear.
+    const hevsize::v1::EvaluationModel m = EvaluationModelToProto(
+        *engine::ModelForProfile("hevsize-2026"), TwoCycles(), engine::DpOptions{.pack_wear_g_per_kwh = 5}, "f00d");
+    EXPECT_THAT(EvaluationModelFromProto(m),
+                StatusIs(StatusCode::kInvalidArgument,
+                         "model.dp.pack_wear_g_per_kwh = 5 needs a profile with battery wear (hevsize-2027); the "
+                         "model is hevsize-2026"));
+  }
+  {
     auto m = GoodModel();
     m.mutable_cycles(1)->set_weight(-1);
     EXPECT_THAT(EvaluationModelFromProto(m),
@@ -246,6 +256,15 @@ TEST(EvaluatorConvertTest, ADpOutcomeComesBackBitIdentical) {
   o.objective_error_estimate = 5e-324;  // the smallest subnormal
   o.cycles.push_back({"a", 1.0 / 3, 2.0 / 3, 14.843, 17, 0.6000000000000001, 0.25, 1.5, 12, 3.5});
   o.cycles.push_back({"b", 7, 8, 9, 0, 0.5, 0, 0, 0, 0});
+  o.cycles[0].has_wear = true;
+  o.cycles[0].battery_damage = 1.0 / 3e5;
+  o.cycles[0].equivalent_full_cycles = 0.1 + 0.7;
+  o.has_wear = true;
+  o.battery_damage_per_100km = 100 / 414117.0;
+  o.battery_life_km = 414117.00000000006;
+  o.peak_c_rate = 8.3;
+  o.rms_c_rate = 1.0 / 7;
+  o.wear_cost_g = 2.0 / 3;
   o.cache_hit = true;  // not carried: the receiver decides
   hevsize::v1::DpOutcomeMessage parsed;
   ASSERT_TRUE(parsed.ParseFromString(DpOutcomeToProto(o).SerializeAsString()));
@@ -264,6 +283,16 @@ TEST(EvaluatorConvertTest, ADpOutcomeComesBackBitIdentical) {
   EXPECT_TRUE(SameBits(back->cycles[0].final_soc, 0.6000000000000001));
   EXPECT_EQ(back->cycles[0].shifts, 17);
   EXPECT_TRUE(SameBits(back->cycles[0].grid_error_estimate_g, 3.5));
+  EXPECT_TRUE(back->cycles[0].has_wear);
+  EXPECT_FALSE(back->cycles[1].has_wear);
+  EXPECT_TRUE(SameBits(back->cycles[0].battery_damage, 1.0 / 3e5));
+  EXPECT_TRUE(SameBits(back->cycles[0].equivalent_full_cycles, 0.1 + 0.7));
+  EXPECT_TRUE(back->has_wear);
+  EXPECT_TRUE(SameBits(back->battery_damage_per_100km, o.battery_damage_per_100km));
+  EXPECT_TRUE(SameBits(back->battery_life_km, o.battery_life_km));
+  EXPECT_TRUE(SameBits(back->peak_c_rate, o.peak_c_rate));
+  EXPECT_TRUE(SameBits(back->rms_c_rate, o.rms_c_rate));
+  EXPECT_TRUE(SameBits(back->wear_cost_g, o.wear_cost_g));
 
   engine::DpOutcome infeasible;
   infeasible.status = engine::DpOutcome::Status::kInfeasible;
@@ -272,6 +301,7 @@ TEST(EvaluatorConvertTest, ADpOutcomeComesBackBitIdentical) {
   ASSERT_TRUE(i.ok());
   EXPECT_EQ(i->status, engine::DpOutcome::Status::kInfeasible);
   EXPECT_EQ(i->message, infeasible.message);
+  EXPECT_FALSE(i->has_wear) << "an outcome without wear has none on arrival";
 
   EXPECT_THAT(DpOutcomeFromProto(hevsize::v1::DpOutcomeMessage{}),
               StatusIs(StatusCode::kInvalidArgument, "outcome.status is unspecified"));

@@ -235,7 +235,7 @@ TEST_F(HevsizeClientTest, InfoShowsTheServersVersionAndModel) {
   std::string out;
   ASSERT_EQ(Client("info", &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("version               0.1.0"));
-  EXPECT_THAT(out, HasSubstr("hevsize-2026"));
+  EXPECT_THAT(out, HasSubstr("hevsize-2027"));
   ASSERT_EQ(Client("info --json", &out), 0) << out;
   StatusOr<Json> info = ParseJson(out, "info --json");
   ASSERT_TRUE(info.ok()) << out;
@@ -275,7 +275,7 @@ TEST(HevsizeSecureClientTest, TlsAndTokensFromTheEnvironmentOrAFile) {
   EXPECT_EQ(RunCommand("env -u HEVSIZE_TOKEN " + client + "info", &out, true), 4) << out;
   EXPECT_THAT(out, HasSubstr("hevsize: UNAUTHENTICATED: missing bearer token")) << out;
   EXPECT_EQ(RunCommand("HEVSIZE_TOKEN=world " + client + "info", &out, true), 0) << out;
-  EXPECT_THAT(out, HasSubstr("hevsize-2026"));
+  EXPECT_THAT(out, HasSubstr("hevsize-2027"));
   const std::string token_file = WriteFile(dir, "alice.token", "hello\n");
   EXPECT_EQ(RunCommand("env -u HEVSIZE_TOKEN " + client + "--token-file " + token_file + " cycles", &out, true), 0)
       << out;

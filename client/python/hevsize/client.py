@@ -44,9 +44,11 @@ BASELINE_DESIGN = {"mot_tor": 1.0, "mot_spd": 1.0, "motorp": 1.0, "vdscale": 1.0
 # study --out` and the dashboard write; a CTest compares them.
 MASS_COLUMNS = ("vehicle_mass_kg", "battery_kg", "motor_kg", "inverter_kg", "engine_kg")
 COST_COLUMNS = ("battery_usd", "motor_usd", "engine_usd", "retail_usd", "tco_usd", "fuel_cost_usd")
+WEAR_COLUMNS = ("battery_life_km", "battery_life_years", "battery_damage_per_100km", "peak_c_rate", "rms_c_rate",
+                "equivalent_full_cycles", "battery_replacements", "replacement_net_usd")
 CONSTRAINT_COLUMNS = ("c_doh", "c_top_speed", "c_accel", "c_grade", "c_cycle")
 EVALUATION_COLUMNS = (DESIGN_VARIABLES + ("status", "objective", "l_per_100km", "fuel_g") + MASS_COLUMNS +
-                      COST_COLUMNS + CONSTRAINT_COLUMNS + ("violations", "phase", "iteration", "grid_error_g", "key",
+                      COST_COLUMNS + WEAR_COLUMNS + CONSTRAINT_COLUMNS + ("violations", "phase", "iteration", "grid_error_g", "key",
                                                             "cache_hit"))
 # The one trajectory table (api::TrajectoryColumns()): trajectory_to_pandas().
 TRAJECTORY_COLUMNS = ("stage", "time_s", "speed_mps", "gear", "shift", "soc", "input_speed_rad_s", "input_torque_nm",
@@ -465,6 +467,18 @@ def evaluation_row(e, point=None, objective=pb.STUDY_OBJECTIVE_UNSPECIFIED):
         row[f] = getattr(e.cost, f) if cost else nan
     row["tco_usd"] = e.tco_usd if optimal and cost else nan
     row["fuel_cost_usd"] = e.fuel_cost_usd if optimal and cost else nan
+    wear = optimal and e.HasField("wear")
+    life = wear and e.wear.battery_life_km > 0
+    replaced = wear and e.HasField("replacement")
+    row["battery_life_km"] = e.wear.battery_life_km if life else nan
+    row["battery_life_years"] = e.replacement.life_years if replaced else nan
+    for f in ("battery_damage_per_100km", "peak_c_rate", "rms_c_rate"):
+        row[f] = getattr(e.wear, f) if wear else nan
+    cycles = sum(c.equivalent_full_cycles for c in e.cycles)
+    damage = sum(c.battery_damage for c in e.cycles)
+    row["equivalent_full_cycles"] = cycles / damage if life and damage > 0 else nan
+    row["battery_replacements"] = e.replacement.replacements if replaced else nan
+    row["replacement_net_usd"] = e.replacement.net_usd if replaced else nan
     for i, f in enumerate(CONSTRAINT_COLUMNS):
         row[f] = _number(point.scaled_constraints[i]) if point is not None and i < len(point.scaled_constraints) else nan
     row["violations"] = point.violations if point is not None else e.violations

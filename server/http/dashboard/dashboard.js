@@ -24,7 +24,7 @@
 (function () {
   const VARIABLES = ["mot_tor", "mot_spd", "motorp", "vdscale", "sscale", "bat_num", "bat_ah", "i0"];
   const STUDY_FIGURES = ["history", "iterations", "scatter", "parallel", "effects", "contour", "contour-doh",
-                         "pareto-front", "near-optimal"];
+                         "pareto-front", "pareto-tco", "near-optimal"];
   const LIVE_FIGURES = new Set(["history", "iterations", "scatter", "parallel"]);
   const REFRESH_MS = 1000;  // live figures are redrawn at most once a second
   // Data elements per chart at most: a 100 000-evaluation study's charts stay
@@ -441,7 +441,9 @@
       " · " + shortState(s.state).toLowerCase() + (s.owner ? " · owner " + s.owner : "");
     $("#study-title").dataset.state = s.state;
     $("#study-message").textContent = s.message || "";
-    $('figure[data-figure="pareto-front"]').hidden = !(s.spec && s.spec.kind === "STUDY_KIND_PARETO");
+    const pareto = !!(s.spec && s.spec.kind === "STUDY_KIND_PARETO");
+    $('figure[data-figure="pareto-front"]').hidden = !pareto;
+    $('figure[data-figure="pareto-tco"]').hidden = !pareto;
     showProgress(s, s.progress);
     return s;
   }

@@ -461,6 +461,83 @@ TEST_F(EvaluationCacheTest, StoredRowRoundTripsThroughTheStore) {
   EXPECT_EQ(out[0].compute_s, 0.5);
 }
 
+// The battery wear of model spec section 13 (hevsize-2027) is in the stored
+// row's detail: through the store and back bit for bit, so that a cache hit
+// reports it; a row written before it (a detail without wear) reads back
+// with has_wear false.
+TEST_F(EvaluationCacheTest, TheWearFiguresRoundTripThroughTheStoreAndOldRowsHaveNone) {
+  const EvaluationContext ctx = ShortContext();
+  EvaluationCache cache(store_.get(), 1);
+  ASSERT_TRUE(cache.EnsureModel(ctx).ok());
+  engine::DesignVariables d = engine::PaperOptimumDesign();
+  engine::DpOutcome o;
+  o.status = engine::DpOutcome::Status::kOptimal;
+  o.objective = 19.25;
+  o.fuel_g = 3000.5;
+  o.cycles.push_back({"short", 3000.5, 19.25, 0.185, 7, 0.6});
+  o.cycles[0].has_wear = true;
+  o.cycles[0].battery_damage = 1.0 / 3e6;
+  o.cycles[0].battery_damage_per_100km = 100.0 / 3e6 / 0.185;
+  o.cycles[0].peak_c_rate = 8.3;
+  o.cycles[0].rms_c_rate = 0.1 + 0.2;
+  o.cycles[0].battery_throughput_ah = 12.345678901234567;
+  o.cycles[0].equivalent_full_cycles = 0.0625;
+  o.cycles[0].wear_cost_g = 2.0 / 3;
+  o.has_wear = true;
+  o.battery_damage_per_100km = o.cycles[0].battery_damage_per_100km;
+  o.battery_life_km = 100 / o.battery_damage_per_100km;
+  o.peak_c_rate = 8.3;
+  o.rms_c_rate = 0.1 + 0.2;
+  o.wear_cost_g = 2.0 / 3;
+  const std::string key = EvaluationKey(ctx.fingerprint, d);
+  ASSERT_TRUE(store_->PutEvaluation(OutcomeToStored(key, ctx.fingerprint, d, o)).ok());
+  const auto row = store_->GetEvaluation(key);
+  ASSERT_TRUE(row.ok() && row->has_value());
+  const engine::DpOutcome back = StoredToOutcome(**row);
+  EXPECT_TRUE(back.has_wear);
+  EXPECT_EQ(Bits(back.battery_damage_per_100km), Bits(o.battery_damage_per_100km));
+  EXPECT_EQ(Bits(back.battery_life_km), Bits(o.battery_life_km));
+  EXPECT_EQ(Bits(back.peak_c_rate), Bits(o.peak_c_rate));
+  EXPECT_EQ(Bits(back.rms_c_rate), Bits(o.rms_c_rate));
+  EXPECT_EQ(Bits(back.wear_cost_g), Bits(o.wear_cost_g));
+  ASSERT_EQ(back.cycles.size(), 1u);
+  const engine::CycleFuel& c = back.cycles[0];
+  EXPECT_TRUE(c.has_wear);
+  EXPECT_EQ(Bits(c.battery_damage), Bits(o.cycles[0].battery_damage));
+  EXPECT_EQ(Bits(c.battery_damage_per_100km), Bits(o.cycles[0].battery_damage_per_100km));
+  EXPECT_EQ(Bits(c.peak_c_rate), Bits(o.cycles[0].peak_c_rate));
+  EXPECT_EQ(Bits(c.rms_c_rate), Bits(o.cycles[0].rms_c_rate));
+  EXPECT_EQ(Bits(c.battery_throughput_ah), Bits(o.cycles[0].battery_throughput_ah));
+  EXPECT_EQ(Bits(c.equivalent_full_cycles), Bits(o.cycles[0].equivalent_full_cycles));
+  EXPECT_EQ(Bits(c.wear_cost_g), Bits(o.cycles[0].wear_cost_g));
+  // The cache answers the same figures.
+  const auto hit = cache.Evaluate(ctx, {d});
+  EXPECT_EQ(cache.computed(), 0);
+  EXPECT_TRUE(hit[0].cache_hit);
+  EXPECT_EQ(Bits(hit[0].battery_life_km), Bits(o.battery_life_km));
+
+  // A row of an earlier version: its detail has the cycles and the grid
+  // error estimates only (fields 1-3 of EvaluationDetail).
+  hevsize::v1::EvaluationDetail old_detail;
+  hevsize::v1::CycleResult* old_cycle = old_detail.add_cycles();
+  old_cycle->set_cycle("short");
+  old_cycle->set_fuel_g(3000.5);
+  old_detail.set_grid_error_estimate_g(1.5);
+  d.bat_ah = 1.5;
+  StoredEvaluation old_row = OutcomeToStored(EvaluationKey(ctx.fingerprint, d), ctx.fingerprint, d, engine::DpOutcome{});
+  old_row.status = StoredEvaluationStatus::kOptimal;
+  old_row.detail = old_detail.SerializeAsString();
+  ASSERT_TRUE(store_->PutEvaluation(old_row).ok());
+  const auto old_back = store_->GetEvaluation(old_row.key);
+  ASSERT_TRUE(old_back.ok() && old_back->has_value());
+  const engine::DpOutcome old_outcome = StoredToOutcome(**old_back);
+  EXPECT_FALSE(old_outcome.has_wear);
+  EXPECT_EQ(old_outcome.battery_life_km, 0);
+  ASSERT_EQ(old_outcome.cycles.size(), 1u);
+  EXPECT_FALSE(old_outcome.cycles[0].has_wear);
+  EXPECT_EQ(old_outcome.grid_error_estimate_g, 1.5);
+}
+
 // The cache keys of a file written by a version-1 server: the row of the
 // paper's baseline design on the built-in cycle, stored under the key that the
 // hand-written SHA-256 computed (pinned in sha256_test.cc), is found by

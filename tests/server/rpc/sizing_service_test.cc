@@ -125,7 +125,7 @@ TEST_F(ServerTest, GetServerInfoReportsVersionModelAndLimits) {
   v1::ServerInfo info;
   ASSERT_TRUE(server_->stub()->GetServerInfo(Deadline().get(), v1::GetServerInfoRequest(), &info).ok());
   EXPECT_EQ(info.version(), hevsize::kVersion);
-  EXPECT_EQ(info.model_profile(), "hevsize-2026") << "the default profile";
+  EXPECT_EQ(info.model_profile(), "hevsize-2027") << "the default profile";
   EXPECT_EQ(info.model_fingerprint().size(), 64u) << "SHA-256 hex";
   EXPECT_FALSE(info.grpc_version().empty());
   EXPECT_FALSE(info.protobuf_version().empty());
@@ -164,7 +164,12 @@ TEST_F(ServerTest, EvaluateDesignUsesTheSelectedModelProfile) {
   ASSERT_TRUE(s.ok()) << s.error_message();
   const v1::DesignEvaluation unnamed = evaluate(BaselineDesignProto(), "", 0, &s);
   ASSERT_TRUE(s.ok()) << s.error_message();
-  EXPECT_EQ(unnamed.key(), h26.key()) << "an empty ModelSelection is the default profile, hevsize-2026";
+  const v1::DesignEvaluation h27 = evaluate(BaselineDesignProto(), "hevsize-2027", 0, &s);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(unnamed.key(), h27.key()) << "an empty ModelSelection is the default profile, hevsize-2027";
+  EXPECT_NE(h27.key(), h26.key());
+  EXPECT_FALSE(h26.has_wear()) << "hevsize-2026 has no battery wear";
+  EXPECT_FALSE(h26.has_replacement());
   ASSERT_EQ(h26.status(), v1::EVALUATION_STATUS_OPTIMAL) << h26.message();
   EXPECT_EQ(h26.fuel_g(), paper.fuel_g()) << "dM = 0 and exact following: the same DP";
   EXPECT_NE(h26.key(), paper.key()) << "the profile is part of the fingerprint";
@@ -259,6 +264,59 @@ TEST_F(ServerTest, EvaluateDesignComputesOnceThenAnswersFromTheCache) {
   EXPECT_EQ(second.l_per_100km(), first.l_per_100km());  // the same bits
   EXPECT_EQ(second.fuel_g(), first.fuel_g());
   EXPECT_EQ(second.key(), first.key());
+  // The default profile, hevsize-2027, wears the pack (model spec section
+  // 13): a finite life, its replacements in the TCO, and the cache hit (the
+  // stored row) returns the same figures bit for bit.
+  ASSERT_TRUE(first.has_wear());
+  EXPECT_GT(first.wear().battery_life_km(), 0);
+  EXPECT_GT(first.wear().battery_damage_per_100km(), 0);
+  EXPECT_NEAR(first.wear().battery_life_km() * first.wear().battery_damage_per_100km(), 100, 1e-9)
+      << "life = 100 / damage per 100 km";
+  EXPECT_GE(first.wear().peak_c_rate(), first.wear().rms_c_rate());
+  EXPECT_GT(first.wear().rms_c_rate(), 0);
+  ASSERT_TRUE(first.has_replacement());
+  EXPECT_EQ(first.replacement().life_km(), first.wear().battery_life_km());
+  EXPECT_GT(first.replacement().life_years(), 0);
+  EXPECT_NEAR(first.tco_usd(), first.cost().retail_usd() + first.fuel_cost_usd() + first.replacement().net_usd(), 1e-6);
+  ASSERT_EQ(first.cycles_size(), 1);
+  EXPECT_TRUE(first.cycles(0).has_wear());
+  ASSERT_TRUE(second.has_wear());
+  ASSERT_TRUE(second.has_replacement());
+  EXPECT_EQ(second.wear().SerializeAsString(), first.wear().SerializeAsString()) << "the same bits";
+  EXPECT_EQ(second.replacement().SerializeAsString(), first.replacement().SerializeAsString());
+  EXPECT_EQ(second.cycles(0).SerializeAsString(), first.cycles(0).SerializeAsString());
+  EXPECT_EQ(second.tco_usd(), first.tco_usd());
+}
+
+TEST_F(ServerTest, AWearPriceNeedsAProfileWithBatteryWear) {
+  v1::EvaluateDesignRequest req;
+  *req.mutable_design() = BaselineDesignProto();
+  req.add_cycles()->set_name("short");
+  req.mutable_model()->set_profile("hevsize-2026");
+  req.mutable_dp()->set_pack_wear_g_per_kwh(5);
+  v1::DesignEvaluation resp;
+  EXPECT_THAT(server_->stub()->EvaluateDesign(Deadline(60).get(), req, &resp),
+              StatusIs(grpc::StatusCode::INVALID_ARGUMENT,
+                       "dp.pack_wear_g_per_kwh = 5 needs a profile with battery wear (hevsize-2027); the model is "
+                       "hevsize-2026"));
+  v1::SubmitStudyRequest study;
+  *study.mutable_spec() = SmallSpec();
+  study.mutable_spec()->mutable_model()->set_profile("hevsize-2026");
+  study.mutable_spec()->mutable_dp()->set_pack_wear_g_per_kwh(5);
+  v1::Study out;
+  EXPECT_THAT(server_->stub()->SubmitStudy(Deadline().get(), study, &out),
+              StatusIs(grpc::StatusCode::INVALID_ARGUMENT, HasSubstr("spec.dp.pack_wear_g_per_kwh = 5 needs a profile")));
+  // Under hevsize-2027 the price is taken, and is part of the key.
+  req.mutable_model()->set_profile("hevsize-2027");
+  v1::DesignEvaluation priced;
+  ASSERT_TRUE(server_->stub()->EvaluateDesign(Deadline(60).get(), req, &priced).ok());
+  req.mutable_dp()->clear_pack_wear_g_per_kwh();
+  v1::DesignEvaluation plain;
+  ASSERT_TRUE(server_->stub()->EvaluateDesign(Deadline(60).get(), req, &plain).ok());
+  EXPECT_NE(priced.key(), plain.key());
+  ASSERT_EQ(priced.status(), v1::EVALUATION_STATUS_OPTIMAL) << priced.message();
+  EXPECT_GT(priced.wear().wear_cost_g(), 0) << "the DP priced the wear";
+  EXPECT_EQ(plain.wear().wear_cost_g(), 0);
 }
 
 TEST_F(ServerTest, EvaluateDesignTrajectory) {
