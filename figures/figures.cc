@@ -670,20 +670,31 @@ std::string ParetoTcoFigure(const StudyView& view, const FigureOptions& o) {
   SvgWriter svg(o.width_px, o.height_px, "pareto-tco", "TCO along the front: retail, fuel and pack replacements");
   const Frame f = PlotFrame(o, false, 70);
   const v1::ParetoFront& pf = view.pareto;
-  const int n = view.has_pareto ? pf.front_size() : 0;
+  // The points with finite figures (a damaged row draws without the others).
+  std::vector<int> shown;
+  for (int i = 0; view.has_pareto && i < pf.front_size(); ++i) {
+    const v1::ParetoPoint& p = pf.front(i);
+    if (std::isfinite(p.retail_cost_usd()) && std::isfinite(p.fuel_cost_usd()) && std::isfinite(p.tco_usd()) &&
+        std::isfinite(p.replacement().net_usd())) {
+      shown.push_back(i);
+    }
+  }
+  const int n = static_cast<int>(shown.size());
   double xlo = kInf, xhi = -kInf, yhi = 0, gap = kInf;
   bool any_replacement = false, any_credit = false;
-  for (int i = 0; i < n; ++i) {
-    const v1::ParetoPoint& p = pf.front(i);
+  for (int k = 0; k < n; ++k) {
+    const v1::ParetoPoint& p = pf.front(shown[k]);
     xlo = std::min(xlo, p.retail_cost_usd());
     xhi = std::max(xhi, p.retail_cost_usd());
     yhi = std::max({yhi, p.retail_cost_usd() + p.fuel_cost_usd(), p.tco_usd()});
-    if (i > 0) gap = std::min(gap, p.retail_cost_usd() - pf.front(i - 1).retail_cost_usd());
+    if (k > 0) gap = std::min(gap, p.retail_cost_usd() - pf.front(shown[k - 1]).retail_cost_usd());
   }
   if (n == 0) {
     svg.Message(f, !view.has_pareto ? (view.kind == v1::STUDY_KIND_PARETO ? "the front is computed when the study finishes"
                                                                            : "not a Pareto study (STUDY_KIND_PARETO)")
-                                    : "no front: " + pf.message());
+                                    : pf.front_size() > 0 ? "no front point with finite costs"
+                                                          : "no front: " + pf.message());
+    svg.SetCounts(0, view.has_pareto ? pf.front_size() : 0);
     return svg.Finish();
   }
   PadDomain(&xlo, &xhi, 0.08);
@@ -701,7 +712,7 @@ std::string ParetoTcoFigure(const StudyView& view, const FigureOptions& o) {
   constexpr const char* kReplacement = R"(fill="#ff7f0e")";
   constexpr const char* kCredit = R"(fill="#2ca02c" fill-opacity="0.6")";
   svg.OpenGroup("series", " data-series=\"tco\"");
-  for (int i = 0; i < n; ++i) {
+  for (int i : shown) {
     const v1::ParetoPoint& p = pf.front(i);
     const double x0 = x(p.retail_cost_usd()) - 0.5 * width;
     const double retail = p.retail_cost_usd(), fuel = retail + p.fuel_cost_usd();
@@ -722,7 +733,7 @@ std::string ParetoTcoFigure(const StudyView& view, const FigureOptions& o) {
     svg.CloseGroup();
   }
   svg.CloseGroup();
-  if (pf.tco_index() >= 0 && pf.tco_index() < n) {
+  if (std::find(shown.begin(), shown.end(), pf.tco_index()) != shown.end()) {
     const v1::ParetoPoint& t = pf.front(pf.tco_index());
     Marker(&svg, x(t.retail_cost_usd()), y(t.tco_usd()) - 8, "optimum");
     svg.Text(x(t.retail_cost_usd()) + 9, y(t.tco_usd()) - 12, "least TCO " + FixedDouble(t.tco_usd(), 0) + " $", "start",
@@ -732,7 +743,7 @@ std::string ParetoTcoFigure(const StudyView& view, const FigureOptions& o) {
   if (any_replacement) legend.push_back({kReplacement, "pack replacements", false});
   if (any_credit) legend.push_back({kCredit, "credit (pack outlives the truck)", false});
   svg.Legend(f, legend);
-  svg.SetCounts(n, n);
+  svg.SetCounts(n, pf.front_size());
   return svg.Finish();
 }
 
@@ -825,7 +836,8 @@ std::string ParetoFrontTableHtml(const StudyView& view) {
   for (int i = 0; i < view.pareto.front_size(); ++i) {
     const v1::ParetoPoint& p = view.pareto.front(i);
     const bool r = p.has_replacement();
-    h += "<tr class=\"row" + std::string(p.tco_optimal() ? " best" : "") + "\"" + Attr("data-index", std::to_string(i)) +
+    h += "<tr class=\"row" + std::string(i == view.pareto.tco_index() ? " best" : "") + "\"" +
+         Attr("data-index", std::to_string(i)) +
          "><td>" + std::to_string(i) + "</td><td>" + FixedDouble(p.retail_cost_usd(), 0) + "</td><td>" +
          FixedDouble(p.l_per_100km(), 4) + "</td><td>" + FixedDouble(p.fuel_cost_usd(), 0) + "</td><td>" +
          (r ? FixedDouble(p.replacement().net_usd(), 0) : std::string("-")) + "</td><td>" +

@@ -19,14 +19,15 @@ namespace v1 = hevsize::v1;
 const char kHeader[] =
     "mot_tor,mot_spd,motorp,vdscale,sscale,bat_num,bat_ah,i0,status,objective,l_per_100km,fuel_g,"
     "vehicle_mass_kg,battery_kg,motor_kg,inverter_kg,engine_kg,battery_usd,motor_usd,engine_usd,retail_usd,"
-    "tco_usd,fuel_cost_usd,c_doh,c_top_speed,c_accel,c_grade,c_cycle,violations,phase,iteration,grid_error_g,"
+    "tco_usd,fuel_cost_usd,battery_life_km,battery_life_years,battery_damage_per_100km,peak_c_rate,rms_c_rate,"
+    "equivalent_full_cycles,battery_replacements,replacement_net_usd,c_doh,c_top_speed,c_accel,c_grade,c_cycle,violations,phase,iteration,grid_error_g,"
     "key,cache_hit\n";
 
 TEST(EvaluationTable, HeaderIsTheDocumentedColumnsInOrder) {
   EXPECT_EQ(EvaluationTableHeader(), kHeader);
-  // 8 variables + status, objective, 2 fuel + 5 mass + 6 cost + 5 + 1
-  // constraints + phase, iteration, grid error, key, cache_hit = 34.
-  EXPECT_EQ(EvaluationColumns().size(), 34u);
+  // 8 variables + status, objective, 2 fuel + 5 mass + 6 cost + 8 wear + 5
+  // + 1 constraints + phase, iteration, grid error, key, cache_hit = 42.
+  EXPECT_EQ(EvaluationColumns().size(), 42u);
   for (const TableColumn& c : EvaluationColumns()) {
     EXPECT_STRNE(c.unit, "") << c.name;
     EXPECT_STRNE(c.meaning, "") << c.name;
@@ -67,7 +68,7 @@ v1::DesignEvaluation Optimal() {
 TEST(EvaluationTable, OptimalRowWithoutAStudy) {
   EXPECT_EQ(EvaluationTableRow(Optimal(), {}),
             "1.63,1,0.883,1.05,1,1.26,0.5,3.3,EVALUATION_STATUS_OPTIMAL,28.934,28.934,3571.25,"
-            "16100,60,40,0,0,1000,2000,3000,7200,97200,90000,,,,,,,,,0.5,ab12,true\n");
+            "16100,60,40,0,0,1000,2000,3000,7200,97200,90000,,,,,,,,,,,,,,,,,0.5,ab12,true\n");
 }
 
 TEST(EvaluationTable, TcoStudyPointGivesObjectivePhaseIterationAndConstraints) {
@@ -80,12 +81,12 @@ TEST(EvaluationTable, TcoStudyPointGivesObjectivePhaseIterationAndConstraints) {
   const std::vector<std::string> cells = EvaluationTableCells(Optimal(), context);
   ASSERT_EQ(cells.size(), EvaluationColumns().size());
   EXPECT_EQ(cells[9], "97200");  // objective = tco_usd
-  EXPECT_EQ(cells[23], "-0.5");
-  EXPECT_EQ(cells[25], "inf");   // the wire's 1e300: unreachable
-  EXPECT_EQ(cells[27], "0");
-  EXPECT_EQ(cells[29], "STUDY_PHASE_OPTIMIZER");
-  EXPECT_EQ(cells[30], "3");
-  EXPECT_EQ(cells[33], "false");  // the point's cache_hit
+  EXPECT_EQ(cells[31], "-0.5");
+  EXPECT_EQ(cells[33], "inf");   // the wire's 1e300: unreachable
+  EXPECT_EQ(cells[35], "0");
+  EXPECT_EQ(cells[37], "STUDY_PHASE_OPTIMIZER");
+  EXPECT_EQ(cells[38], "3");
+  EXPECT_EQ(cells[41], "false");  // the point's cache_hit
 }
 
 TEST(EvaluationTable, InfeasibleRowWithoutMassHasEmptyCellsAndQuotedText) {
@@ -97,8 +98,8 @@ TEST(EvaluationTable, InfeasibleRowWithoutMassHasEmptyCellsAndQuotedText) {
   e.set_violations("top_speed_mph = 41.2 < 50, \"slow\"");
   EXPECT_EQ(EvaluationTableRow(e, {}),
             "0.3,0.9,0.5,0.7,0.9,0.5,0.5,2,EVALUATION_STATUS_PERFORMANCE_INFEASIBLE" +
-                // objective, 2 fuel, 5 mass, 6 cost, 5 constraints: 19 empty cells
-                std::string(20, ',') + "\"top_speed_mph = 41.2 < 50, \"\"slow\"\"\",,,,cd34,false\n");
+                // objective, 2 fuel, 5 mass, 6 cost, 8 wear, 5 constraints: 27 empty cells
+                std::string(28, ',') + "\"top_speed_mph = 41.2 < 50, \"\"slow\"\"\",,,,cd34,false\n");
 }
 
 TEST(EvaluationTable, StoredRowsJoinTheFirstStudyPointOfTheirDesign) {
@@ -137,7 +138,7 @@ TEST(EvaluationTable, OfflineStudyRecordsAsRows) {
   // component change; the fuel and TCO cells are empty (not feasible).
   EXPECT_THAT(row, testing::StartsWith("1,1,1,1,1,1,1,4.769,EVALUATION_STATUS_PERFORMANCE_INFEASIBLE,,,,16000,0,0,0,0,"));
   EXPECT_THAT(row, testing::EndsWith(",,0.5,-1,-1,-1,-1,\"doh \"\"too\"\" high\",STUDY_PHASE_DOE,0,,,false\n"));
-  EXPECT_EQ(std::count(row.begin(), row.end(), ','), 33);  // 34 cells; no comma in the violations
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), 41);  // 42 cells; no comma in the violations
 }
 
 TEST(TrajectoryTable, EngineTrajectoryThroughTheWireHasTheHeaderAndExactRows) {

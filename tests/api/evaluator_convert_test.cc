@@ -112,9 +112,11 @@ TEST(EvaluatorConvertTest, TheModelDpOptionsAndCyclesRoundTripBitForBitUnderBoth
 }
 
 TEST(EvaluatorConvertTest, PaperProfileSendsNoMassFields) {
-  // paper-2012 visits 53 fields (model_parameters.h), hevsize-2026 all 63.
+  // paper-2012 visits 53 fields (model_parameters.h), hevsize-2026 63 and
+  // hevsize-2027 (the default) all 73: section 13's wear and traction inputs.
   EXPECT_EQ(EvaluationModelToProto(engine::PaperModel(), TwoCycles(), {}, "").params_size(), 53);
-  EXPECT_EQ(EvaluationModelToProto(engine::DefaultModel(), TwoCycles(), {}, "").params_size(), 63);
+  EXPECT_EQ(EvaluationModelToProto(*engine::ModelForProfile("hevsize-2026"), TwoCycles(), {}, "").params_size(), 63);
+  EXPECT_EQ(EvaluationModelToProto(engine::DefaultModel(), TwoCycles(), {}, "").params_size(), 73);
 }
 
 hevsize::v1::EvaluationModel GoodModel() {

@@ -314,6 +314,51 @@ TEST(EvaluationText, MassCostAndPerCycleLines) {
       << "no trace part when the cycle is followed exactly, no step in a row stored without one";
 }
 
+TEST(EvaluationText, BatteryWearAndReplacementLines) {
+  v1::DesignEvaluation e = HandMadeResponse().evaluations(0);
+  e.set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  e.clear_cycles();
+  e.mutable_cost()->set_retail_usd(29894.4);
+  e.set_fuel_cost_usd(60000);
+  e.set_tco_usd(93857.24);  // 29 894.4 + 60 000 + 3 962.84
+  // A pack of 300 000 km (damage 1/3000 per km: 0.03333 % per 100 km).
+  e.mutable_wear()->set_battery_life_km(300000);
+  e.mutable_wear()->set_battery_damage_per_100km(100.0 / 300000);
+  e.mutable_wear()->set_peak_c_rate(3.125);
+  e.mutable_wear()->set_rms_c_rate(0.875);
+  v1::PackReplacement* r = e.mutable_replacement();
+  r->set_life_km(300000);
+  r->set_life_years(6.1513);
+  r->add_times_years(6.1513);
+  r->set_replacements(1);
+  r->set_replacement_cost_usd(8254.09);
+  r->set_credit_usd(4291.25);
+  r->set_net_usd(3962.84);
+  // One cycle of 20 km: 0.2 full cycles and 20/300 000 of the pack per pass,
+  // so 0.2 / (1/15 000) = 3 000 full cycles per pack.
+  v1::CycleResult* c = e.add_cycles();
+  c->set_cycle("cwtvc");
+  c->set_distance_km(20);
+  c->set_has_wear(true);
+  c->set_battery_damage(20.0 / 300000);
+  c->set_battery_damage_per_100km(100.0 / 300000);
+  c->set_peak_c_rate(3.125);
+  c->set_rms_c_rate(0.875);
+  c->set_equivalent_full_cycles(0.2);
+  const std::string text = EvaluationText(e);
+  EXPECT_THAT(text, HasSubstr("; fuel 60000 $, pack replacements 3963 $ (net), TCO 93857 $\n"));
+  EXPECT_THAT(text, HasSubstr("battery      pack life 300000 km (6.15 years), damage 0.03333 %/100 km, peak 3.12 C, "
+                              "RMS 0.88 C, 3000 full cycles per pack\n"));
+  EXPECT_THAT(text, HasSubstr("replacement  1 replacement (at 6.15 years): 8254 $, credit 4291 $, net 3963 $\n"));
+  EXPECT_THAT(text, HasSubstr("; wear 0.03333 %/100 km, peak 3.12 C, RMS 0.88 C, 0.2 full cycles\n"));
+  // No wear (another profile): no battery lines.
+  e.clear_wear();
+  e.clear_replacement();
+  EXPECT_THAT(EvaluationText(e), ::testing::Not(HasSubstr("battery  ")));
+  EXPECT_EQ(WearText(e), "");
+  EXPECT_EQ(ReplacementText(e), "");
+}
+
 TEST(ParetoFrontText, OneLinePerPointAndTheTcoMark) {
   v1::ParetoFront f;
   f.set_ok(true);
@@ -337,7 +382,8 @@ TEST(ParetoFrontText, OneLinePerPointAndTheTcoMark) {
   EXPECT_THAT(text, HasSubstr("Pareto front (fuel vs retail component cost): 2 non-dominated points of 3\n"));
   EXPECT_THAT(text, HasSubstr("    0     20651   20.4727     85368  "));
   EXPECT_THAT(text, HasSubstr("; retail_cost <= eps, bat_ah = lower\n"));
-  EXPECT_THAT(text, HasSubstr("    1     24606   18.9408     84480  "));
+  EXPECT_THAT(text, HasSubstr("    1     24606   18.9408     84480        --  "))
+      << "no pack life: not hevsize-2027";
   EXPECT_THAT(text, HasSubstr("<- TCO optimum\n"));
   EXPECT_THAT(text, HasSubstr("evaluations 57, DP runs 53 (4 cache hits)"));
   EXPECT_THAT(text, HasSubstr("wall 2.0 s\n"));

@@ -225,6 +225,65 @@ TEST(ParetoFrontFigureTest, FrontSweepAndTcoOptimum) {
   EXPECT_THAT(s, Not(HasSubstr("not explored")));
 }
 
+TEST(ParetoTcoFigureTest, StackedBarsOfRetailFuelAndReplacements) {
+  StudyView v;
+  v.kind = v1::STUDY_KIND_PARETO;
+  v.has_pareto = true;
+  // Point 0 replaces its pack (net +3 962.84 $), point 1 outlives the truck
+  // (a credit, net -500 $), point 2 has no wear (another profile).
+  const double net[] = {3962.84, -500, 0};
+  for (int k = 0; k < 3; ++k) {
+    v1::ParetoPoint* p = v.pareto.add_front();
+    p->set_feasible(true);
+    p->set_retail_cost_usd(30000 + 1000 * k);
+    p->set_fuel_cost_usd(60000 - 2000 * k);
+    p->set_tco_usd(90000 - 1000 * k + net[k]);
+    if (k < 2) {
+      p->set_battery_life_km(k == 0 ? 300000 : 900000);
+      p->mutable_replacement()->set_net_usd(net[k]);
+    }
+  }
+  v.pareto.set_tco_index(1);
+  const std::string s = ParetoTcoFigure(v);
+  EXPECT_EQ(CountSubstring(s, "class=\"bar\""), 3);
+  EXPECT_EQ(CountSubstring(s, "class=\"retail\""), 3);
+  EXPECT_EQ(CountSubstring(s, "class=\"fuel\""), 3);
+  EXPECT_EQ(CountSubstring(s, "class=\"replacement\""), 1);
+  EXPECT_EQ(CountSubstring(s, "class=\"credit\""), 1);
+  EXPECT_EQ(CountSubstring(s, "class=\"tco\""), 3);
+  EXPECT_THAT(s, HasSubstr("data-replacement=\"3962.84\" data-tco=\"93962.84\" data-life-km=\"3e+05\""));
+  EXPECT_THAT(s, HasSubstr("least TCO 88500 $"));  // 90 000 - 1 000 - 500
+  EXPECT_THAT(s, HasSubstr("data-points=\"3\""));
+  EXPECT_THAT(ParetoTcoFigure(FiveView()), HasSubstr("not a Pareto study"));
+  // The front in numbers: the pack life of each point, "-" without one.
+  const std::string table = ParetoFrontTableHtml(v);
+  EXPECT_EQ(CountSubstring(table, "<tr class=\"row"), 3);
+  EXPECT_THAT(table, HasSubstr("<td>3963</td><td>93963</td><td>300000</td>"));
+  EXPECT_THAT(table, HasSubstr("<tr class=\"row best\" data-index=\"1\">"));
+  EXPECT_THAT(table, HasSubstr("<td>-</td><td>88000</td><td>-</td><td>-</td></tr>"));
+}
+
+TEST(WearTableHtmlTest, BaselineBesideOptimumAndDashesWithoutWear) {
+  StudyView v;
+  EXPECT_THAT(WearTableHtml(v), HasSubstr("class=\"wear empty\""));
+  v.has_baseline = v.has_optimum = true;
+  v.baseline.set_status(v1::EVALUATION_STATUS_OPTIMAL);
+  v.baseline.mutable_wear()->set_battery_life_km(414000);
+  v.baseline.mutable_wear()->set_battery_damage_per_100km(100.0 / 414000);
+  v.baseline.mutable_replacement()->set_life_years(9.6);
+  v.baseline.mutable_replacement()->set_replacements(1);
+  v.baseline.mutable_replacement()->set_net_usd(300);
+  v.optimum.set_status(v1::EVALUATION_STATUS_OPTIMAL);  // no wear
+  const std::string h = WearTableHtml(v);
+  EXPECT_EQ(CountSubstring(h, "<tr class=\"row\""), 10);
+  EXPECT_THAT(h, HasSubstr("data-name=\"battery_life_km\"><td>pack life</td><td>km</td><td>414000</td><td>-</td>"));
+  EXPECT_THAT(h, HasSubstr("data-name=\"battery_life_years\"><td>pack life</td><td>years</td><td>9.60</td><td>-</td>"));
+  // 100 / 414 000 of the pack per 100 km = 0.02415 %.
+  EXPECT_THAT(h, HasSubstr("<td>%</td><td>0.02415</td>"));
+  EXPECT_THAT(h, HasSubstr("data-name=\"replacement_net_usd\"><td>replacements, net (in the TCO)</td><td>$</td>"
+                           "<td>300</td><td>-</td>"));
+}
+
 TEST(ParetoFrontFigureTest, GapsShadedAndStalledSweepPointsMarked) {
   StudyView v;
   v.kind = v1::STUDY_KIND_PARETO;

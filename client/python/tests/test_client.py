@@ -129,7 +129,7 @@ class ClientTest(unittest.TestCase):
         self.assertGreater(e.cost.retail_usd, 0)
         self.assertEqual([c.cycle for c in e.cycles], ["builtin"])
         same = self.client.evaluate(hevsize.BASELINE_DESIGN, cycles="builtin", dp=pb.DpSettings(soc_step=0.01),
-                                    model="hevsize-2026")
+                                    model="hevsize-2027")
         self.assertEqual(same.key, e.key)
         self.assertTrue(same.cache_hit)
 
@@ -223,7 +223,7 @@ class ClientTest(unittest.TestCase):
         self.assertNotIn(self.submitted.id, [s.id for s in self.client.studies("STUDY_STATE_RUNNING")])
 
     def test_info_reports_the_default_profile(self):
-        self.assertEqual(self.client.info().model_profile, "hevsize-2026")
+        self.assertEqual(self.client.info().model_profile, "hevsize-2027")
 
 
 class WatchAcrossARestartTest(unittest.TestCase):
