@@ -556,7 +556,7 @@ TEST(ModelFingerprintTest, DpOptionsTextIsTheFingerprintsDpLines) {
 
 TEST(ModelFingerprintTest, EveryDpOptionThatChangesResultsMovesTheFingerprint) {
   const int n = CountFields(engine::DpOptions{});
-  ASSERT_EQ(n, 7);  // dp_options_test guards this against the struct
+  ASSERT_EQ(n, 8);  // dp_options_test guards this against the struct (pack_wear_g_per_kwh the 8th)
   std::set<std::string> seen = {BaseFp()};
   for (int i = 0; i < n; ++i) {
     engine::DpOptions dp;

@@ -406,6 +406,8 @@ TEST_F(ServerTest, StoredRowsCarryMassAndCostUnderTheirModel) {
   v1::EvaluateDesignRequest ereq;
   *ereq.mutable_design() = big;
   ereq.add_cycles()->set_name("short");
+  // The hand-computed figures are hevsize-2026's (no pack replacement).
+  ereq.mutable_model()->set_profile("hevsize-2026");
   v1::DesignEvaluation evaluated;
   ASSERT_TRUE(server_->stub()->EvaluateDesign(Deadline(60).get(), ereq, &evaluated).ok());
   ASSERT_EQ(evaluated.status(), v1::EVALUATION_STATUS_OPTIMAL) << evaluated.message();
@@ -414,6 +416,7 @@ TEST_F(ServerTest, StoredRowsCarryMassAndCostUnderTheirModel) {
   *req.add_designs() = big;
   *req.add_designs() = other;
   req.add_cycles()->set_name("short");
+  req.mutable_model()->set_profile("hevsize-2026");
   v1::LookupDesignsResponse resp;
   ASSERT_TRUE(server_->stub()->LookupDesigns(Deadline().get(), req, &resp).ok());
   ASSERT_EQ(resp.found_size(), 2);
