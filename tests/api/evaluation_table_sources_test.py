@@ -67,7 +67,7 @@ class TablesTest(unittest.TestCase):
         subprocess.run([self.engine, "study", "--spec", spec, "--out", out, "--quiet"], check=True,
                        capture_output=True, timeout=300)
         engine = header(os.path.join(out, "evaluations.csv"))
-        self.assertEqual(len(python), 34)
+        self.assertEqual(len(python), 42)  # 34 + the 8 battery-wear columns (hevsize-2027)
         self.assertEqual(cli, python)
         self.assertEqual(dashboard, python)
         self.assertEqual(engine, python)
