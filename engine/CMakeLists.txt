@@ -5,6 +5,7 @@ file(GLOB HEVSIZE_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/cycle/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/powertrain/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/dp/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/design/*.cc)
 add_library(hevsize_engine STATIC ${HEVSIZE_ENGINE_SOURCES})
 target_link_libraries(hevsize_engine PUBLIC Eigen3::Eigen Threads::Threads)

@@ -96,6 +96,7 @@ struct Parsed {
   CLI::Option* displacement_opt = nullptr;
   EvaluateArgs evaluate;
   TraceArgs trace;
+  ControlArgs control;
   ConvergenceArgs convergence;
   LineScanArgs line_scan;
   StudyArgs study;
@@ -290,6 +291,35 @@ void AddParetoCommand(CLI::App* app, Parsed* p) {
   p->commands.push_back({pareto, [q = p] { return RunParetoCommand(q->pareto); }});
 }
 
+// control: the causal controllers against the DP bound.
+void AddControlCommand(CLI::App* app, Parsed* p) {
+  CLI::App* control = app->add_subcommand(
+      "control", "causal controllers against the DP: DP, ECMS and DP-extracted rule fuel, gaps, final SOC, shifts, "
+                 "engine starts; tuned on --tune-cycle, run unchanged on each --cycle");
+  control->add_option("--design", p->control.design,
+                      "SPEC: baseline, paper-optimum or k=v,... over the baseline (keys " +
+                          engine::DesignVariableNames() + "; each within its bounds)")
+      ->capture_default_str();
+  control->add_option("--cycle", p->control.cycles,
+                      "evaluation cycle (repeatable): builtin or a CSV file time_s,speed_mps[,grade]; default builtin");
+  control->add_option("--tune-cycle", p->control.tune_cycles,
+                      "tuning cycle (repeatable): ECMS's s0 is tuned and the rules extracted here; default: the "
+                      "first --cycle");
+  control->add_option("--controller", p->control.controller, "ecms, rules or all")
+      ->check(OneOf({"ecms", "rules", "all"}))
+      ->capture_default_str();
+  control->add_option("--k-p", p->control.k_p, "ECMS SOC feedback gain k_p [-], range [0, 1000]")
+      ->check(FiniteRange(0, 1000))
+      ->capture_default_str();
+  control->add_option("--soc-gain", p->control.soc_gain,
+                      "the rules' SOC correction of the motor share [per unit SOC], range [0, 1000]")
+      ->check(FiniteRange(0, 1000))
+      ->capture_default_str();
+  AddModelFlags(control, &p->control.model);
+  control->add_flag("--json", p->control.json, "one JSON document on stdout");
+  p->commands.push_back({control, [q = p] { return RunControl(q->control); }});
+}
+
 std::unique_ptr<Parsed> MakeApp() {
   auto p = std::make_unique<Parsed>();
   p->app = std::make_unique<CLI::App>("hevsize-engine: the offline tool of hevsize (no server). Sizing of a heavy "
@@ -306,6 +336,7 @@ std::unique_ptr<Parsed> MakeApp() {
   AddFitEngineCommand(&app, p.get());
   AddEvaluateCommand(&app, p.get());
   AddTraceCommand(&app, p.get());
+  AddControlCommand(&app, p.get());
   AddConvergenceCommand(&app, p.get());
   AddLineScanCommand(&app, p.get());
   AddStudyCommand(&app, p.get());

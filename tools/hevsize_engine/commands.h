@@ -147,6 +147,23 @@ struct TraceArgs {
 };
 int RunTrace(const TraceArgs& a);
 
+// control: the causal controllers (engine/control/control_comparison.h)
+// against the DP for one design: DP, ECMS and rule fuel on each --cycle, their
+// gaps, final SOC, shifts and engine starts, with ECMS's s0 tuned and the rules
+// extracted on the --tune-cycle(s) (default: the first --cycle) and run
+// unchanged on every --cycle.
+struct ControlArgs {
+  ModelArgs model;
+  std::string design = "baseline";
+  std::vector<std::string> cycles;       // --cycle, repeatable; none: builtin
+  std::vector<std::string> tune_cycles;  // --tune-cycle, repeatable; none: the first cycle
+  std::string controller = "all";        // ecms | rules | all
+  double k_p = 4.0;                      // EcmsOptions::k_p
+  double soc_gain = 5.0;                 // RuleExtractionOptions::soc_gain
+  bool json = false;
+};
+int RunControl(const ControlArgs& a);
+
 struct ConvergenceArgs {
   ModelArgs model;
   DpArgs dp;
