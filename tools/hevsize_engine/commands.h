@@ -25,6 +25,8 @@
 
 #include "engine/common/json.h"
 #include "engine/common/status.h"
+#include "engine/control/ecms.h"
+#include "engine/control/rule_extraction.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/pareto.h"
@@ -158,8 +160,8 @@ struct ControlArgs {
   std::vector<std::string> cycles;       // --cycle, repeatable; none: builtin
   std::vector<std::string> tune_cycles;  // --tune-cycle, repeatable; none: the first cycle
   std::string controller = "all";        // ecms | rules | all
-  double k_p = 4.0;                      // EcmsOptions::k_p
-  double soc_gain = 5.0;                 // RuleExtractionOptions::soc_gain
+  double k_p = engine::EcmsOptions{}.k_p;                  // EcmsOptions::k_p
+  double soc_gain = engine::RuleExtractionOptions{}.soc_gain;  // RuleExtractionOptions::soc_gain
   bool json = false;
 };
 int RunControl(const ControlArgs& a);
