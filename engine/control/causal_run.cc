@@ -57,10 +57,30 @@ void CausalRun::SetSoc(double soc) {
   r_chg_ = b.Resistance(soc, -1.0);
 }
 
-bool CausalRun::GearAllowed(int k, int g) const {
+bool CausalRun::Drivable(int k, int g) const {
   if (g < 1 || g > gears()) return false;
   if (gear_ > 0 && std::abs(g - gear_) > 1) return false;
   return controls_.gear(k, g - 1).num_controls > 0;
+}
+
+int CausalRun::DecelerationGearCap(int k) const {
+  const double w = controls_.wheel_speed_rad_s(k);
+  int cap = 1;
+  for (int g = 1; g <= gears(); ++g) {
+    if (pt_.Ratio(g) * w >= pt_.engine().idle_speed_rad_s()) cap = g;
+  }
+  return cap;
+}
+
+bool CausalRun::GearAllowed(int k, int g) const {
+  if (!Drivable(k, g)) return false;
+  if (gear_ == 0 || controls_.wheel_torque_nm(k) > 0) return true;
+  const int cap = std::max(DecelerationGearCap(k), gear_ - 1);
+  if (g <= cap) return true;
+  for (int h = std::max(1, gear_ - 1); h <= cap; ++h) {
+    if (Drivable(k, h)) return false;  // a gear within the cap drives this stage
+  }
+  return true;
 }
 
 ControlStep CausalRun::Try(int k, int g, int c) const {

@@ -118,8 +118,18 @@ class CausalRun {
   // Control c of gear g (1-based) at stage k from the current SOC.
   ControlStep Try(int k, int g, int c) const;
   // Gear g (1-based) may be driven at stage k: within one shift of the
-  // current gear (any gear at stage 0 of a moving start) and with controls.
+  // current gear (any gear at stage 0 of a moving start), with controls, and,
+  // at a stage that does not drive the wheels (T_w <= 0: braking, coasting,
+  // standstill), not above max(DecelerationGearCap(k), current gear - 1)
+  // unless no gear up to that drives the stage: the causal controllers
+  // downshift as the truck slows, one gear per stage, so that it can pull
+  // away again (the DP does so because it sees the launch coming; without
+  // the rule a controller that stays in a high gear while braking finds no
+  // gear within one shift that can launch: docs/design/control.md#downshift-when-slowing).
   bool GearAllowed(int k, int g) const;
+  // The highest gear whose input speed at stage k is at least the engine's
+  // idle speed (1 when none, e.g. at standstill).
+  int DecelerationGearCap(int k) const;
 
   // Drives stage k (the next one) in gear g with control c, which Try found
   // feasible: records the stage and steps the SOC.
@@ -142,6 +152,7 @@ class CausalRun {
   double fuel_g_ = 0, engine_work_j_ = 0;
   int shifts_ = 0;
   void SetSoc(double soc);
+  bool Drivable(int k, int g) const;  // within one shift, with controls
 };
 
 }  // namespace hevsize::engine

@@ -73,6 +73,29 @@ TEST(CausalRunTest, FinishCorrectsTheFuelForTheSocChange) {
   EXPECT_GT(r.wear.damage, 0);
 }
 
+// 10 m/s, braking at 4 m/s^2 to 2 m/s, then stopped. The cap is the highest
+// gear with i_g i_0 omega_wheel >= omega_idle: 1 at standstill; from gear 9
+// on a braking stage whose cap is below 8, only the downshift to 8 is allowed.
+TEST(CausalRunTest, SlowingDownForcesDownshifts) {
+  const Powertrain pt = Baseline2027();
+  const DriveCycle c = testing::FlatCycle({10, 10, 6, 2, 0, 0}, "brake");
+  CausalRun run(pt, c, 11);
+  EXPECT_EQ(run.DecelerationGearCap(4), 1);  // standstill
+  const ControlStep s0 = run.Try(0, 9, 0);
+  ASSERT_TRUE(s0.feasible);
+  run.Drive(0, 9, 0, s0);
+  ASSERT_LE(run.controls().wheel_torque_nm(1), 0);  // braking
+  const double w = run.controls().wheel_speed_rad_s(1);
+  int cap = 1;
+  for (int g = 1; g <= 9; ++g) {
+    if (pt.Ratio(g) * w >= pt.engine().idle_speed_rad_s()) cap = g;
+  }
+  EXPECT_EQ(run.DecelerationGearCap(1), cap);
+  ASSERT_LT(cap, 8);
+  EXPECT_FALSE(run.GearAllowed(1, 9));
+  EXPECT_TRUE(run.GearAllowed(1, 8));
+}
+
 // 0 -> 5 m/s at 5 m/s^2 after a second at standstill: at stage 1 (9 km/h)
 // gear 1 over-speeds the motor and gear 3 is two shifts from gear 1; the
 // message of a stage with no control names it.

@@ -83,7 +83,7 @@ TEST(CompareControllersTest, BadArgumentsAreNamed) {
 }
 
 // The target on the design cycle: ECMS tuned on C-WTVC within 2 %
-// of the DP there (measured 1.42 %), charge-sustaining.
+// of the DP there (measured 1.54 %), charge-sustaining.
 TEST(CompareControllersTest, EcmsIsWithinTwoPercentOfTheDpOnCwtvc) {
   const std::string path = testing::SharedFile("cycles/cwtvc.csv");
   if (path.empty()) GTEST_SKIP() << "../shared/cycles/cwtvc.csv not found";

@@ -78,7 +78,7 @@ TEST(EcmsCostateTest, IsTheDpSlopeConvertedToAnEquivalenceFactor) {
 // With k_p = 0 and s0 the DP's costate, ECMS makes the DP's stage choice to
 // first order with the costate frozen at its stage-0 value; the fuel,
 // corrected for SOC_N - SOC_0 at that price, is within 2 % of the DP's
-// (measured 0.94 %: the costate varies along the cycle, the DP's does not
+// (the costate varies along the cycle, the DP's does not
 // stay at its stage-0 value, and the control set is discrete).
 TEST(EcmsTest, AtTheDpCostateWithoutFeedbackIsWithinTwoPercentOfTheDp) {
   const Powertrain pt = Baseline2027();
