@@ -100,6 +100,7 @@ class CausalRun {
  public:
   // Builds the stage tables of `cycle` (whose step must be the model's Ts; a
   // bug otherwise) at `torque_controls` (>= 2) per gear, as the DP does.
+  // `pt` and `cycle` must outlive the run (it keeps references).
   CausalRun(const Powertrain& pt, const DriveCycle& cycle, int torque_controls);
 
   const StageControls& controls() const { return controls_; }

@@ -73,14 +73,14 @@ TEST(CausalRunTest, FinishCorrectsTheFuelForTheSocChange) {
   EXPECT_GT(r.wear.damage, 0);
 }
 
-// 10 m/s, braking at 4 m/s^2 to 2 m/s, then stopped. The cap is the highest
-// gear with i_g i_0 omega_wheel >= omega_idle: 1 at standstill; from gear 9
-// on a braking stage whose cap is below 8, only the downshift to 8 is allowed.
+// 4 m/s in gear 9 (a moving start), braking to 2 m/s (mean 3 m/s: gear 6
+// is the highest above idle), then 2 m/s. The cap is the highest gear with
+// i_g i_0 omega_wheel >= omega_idle; from gear 9 on that braking stage only
+// the downshift to 8 is allowed. At standstill the cap is 1.
 TEST(CausalRunTest, SlowingDownForcesDownshifts) {
   const Powertrain pt = Baseline2027();
-  const DriveCycle c = testing::FlatCycle({10, 10, 6, 2, 0, 0}, "brake");
+  const DriveCycle c = testing::FlatCycle({4, 4, 2, 2}, "brake");
   CausalRun run(pt, c, 11);
-  EXPECT_EQ(run.DecelerationGearCap(4), 1);  // standstill
   const ControlStep s0 = run.Try(0, 9, 0);
   ASSERT_TRUE(s0.feasible);
   run.Drive(0, 9, 0, s0);
@@ -94,6 +94,9 @@ TEST(CausalRunTest, SlowingDownForcesDownshifts) {
   ASSERT_LT(cap, 8);
   EXPECT_FALSE(run.GearAllowed(1, 9));
   EXPECT_TRUE(run.GearAllowed(1, 8));
+  const DriveCycle stopped = testing::FlatCycle({0, 0}, "still");
+  CausalRun still(pt, stopped, 11);
+  EXPECT_EQ(still.DecelerationGearCap(0), 1);
 }
 
 // 0 -> 5 m/s at 5 m/s^2 after a second at standstill: at stage 1 (9 km/h)
