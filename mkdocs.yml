@@ -59,6 +59,7 @@ nav:
       - Architecture: design/architecture.md
       - The model: design/model.md
       - The DP (inner loop): design/dp.md
+      - Causal controllers: design/control.md
       - The sizing study (outer loop): design/study.md
       - The store: design/store.md
       - Scale-out: design/scale-out.md
@@ -83,6 +84,7 @@ nav:
       - C-WTVC study (paper-2012): benchmarks/cwtvc-study.md
       - Cost, TCO and Pareto studies: benchmarks/cost-and-pareto.md
       - Battery wear and the TCO (hevsize-2027): benchmarks/battery-wear.md
+      - ECMS and rules against the DP: benchmarks/ecms.md
       - Multi-cycle study: benchmarks/multi-cycle-study.md
       - Server latency: benchmarks/server-latency.md
       - 1 000 open watches: benchmarks/watch-load.md

@@ -71,7 +71,7 @@ struct EcmsOptions {
   double s0 = 2.5;
 
   // SOC feedback gain k_p [-] (per unit of SOC). Range [0, 1000]. Default 4:
-  // at SOC = SOC_0 - 0.05 the battery's energy costs 0.2 more (about 8 % of
+  // at SOC = SOC_0 - 0.05 the battery's energy costs 0.2 more (about 9 % of
   // s0 on the baseline), which holds the SOC within about +-0.05 of SOC_0 on
   // the shipped cycles without overriding s0 (docs/design/control.md#ecms).
   double k_p = 4.0;
