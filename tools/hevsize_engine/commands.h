@@ -25,6 +25,8 @@
 
 #include "engine/common/json.h"
 #include "engine/common/status.h"
+#include "engine/control/ecms.h"
+#include "engine/control/rule_extraction.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
 #include "engine/design/pareto.h"
@@ -146,6 +148,23 @@ struct TraceArgs {
   bool json = false;
 };
 int RunTrace(const TraceArgs& a);
+
+// control: the causal controllers (engine/control/control_comparison.h)
+// against the DP for one design: DP, ECMS and rule fuel on each --cycle, their
+// gaps, final SOC, shifts and engine starts, with ECMS's s0 tuned and the rules
+// extracted on the --tune-cycle(s) (default: the first --cycle) and run
+// unchanged on every --cycle.
+struct ControlArgs {
+  ModelArgs model;
+  std::string design = "baseline";
+  std::vector<std::string> cycles;       // --cycle, repeatable; none: builtin
+  std::vector<std::string> tune_cycles;  // --tune-cycle, repeatable; none: the first cycle
+  std::string controller = "all";        // ecms | rules | all
+  double k_p = engine::EcmsOptions{}.k_p;                  // EcmsOptions::k_p
+  double soc_gain = engine::RuleExtractionOptions{}.soc_gain;  // RuleExtractionOptions::soc_gain
+  bool json = false;
+};
+int RunControl(const ControlArgs& a);
 
 struct ConvergenceArgs {
   ModelArgs model;
