@@ -6,6 +6,9 @@
 #include <chrono>
 #include <thread>
 
+#include "engine/control/ecms.h"
+#include "engine/control/rule_controller.h"
+#include "engine/control/rule_extraction.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
 #include "engine/powertrain/battery_wear.h"
@@ -22,10 +25,33 @@ const char* DpOutcomeStatusName(DpOutcome::Status s) {
   return "FAILED";
 }
 
+const char* ControllerKindName(ControllerKind k) {
+  switch (k) {
+    case ControllerKind::kDp: return "dp";
+    case ControllerKind::kEcms: return "ecms";
+    case ControllerKind::kRules: return "rules";
+  }
+  return "dp";
+}
+
+bool ParseControllerKind(std::string_view name, ControllerKind* out) {
+  for (ControllerKind k : {ControllerKind::kDp, ControllerKind::kEcms, ControllerKind::kRules}) {
+    if (name == ControllerKindName(k)) {
+      *out = k;
+      return true;
+    }
+  }
+  return false;
+}
+
 void SetCycleWear(const Powertrain& pt, const DpResult& r, CycleFuel* out) {
   out->wear_cost_g = r.wear_cost_g;
+  SetCycleWear(pt, r.trajectory, out);
+}
+
+void SetCycleWear(const Powertrain& pt, const DpTrajectory& tr, CycleFuel* out) {
   if (!HasBatteryWear(pt.params())) return;
-  const BatteryWear w = ComputeBatteryWear(pt.params().wear, r.trajectory.battery_current_a,
+  const BatteryWear w = ComputeBatteryWear(pt.params().wear, tr.battery_current_a,
                                            pt.battery().capacity_ah(), pt.params().time_step_s);
   out->has_wear = true;
   out->battery_damage = w.damage;
@@ -58,8 +84,60 @@ void SetOutcomeWear(const std::vector<WeightedCycle>& cycles, DpOutcome* out) {
 
 namespace {
 
+// Adds one cycle's figures to the outcome's weighted means (share = its
+// normalized weight).
+void AddCycle(double share, const CycleFuel& f, DpOutcome* out) {
+  out->objective += share * f.l_per_100km;
+  out->fuel_g += share * f.fuel_g;
+  out->grid_error_estimate_g += share * f.grid_error_estimate_g;
+  if (f.fuel_g > 0) out->objective_error_estimate += share * f.l_per_100km * f.grid_error_estimate_g / f.fuel_g;
+}
+
+// A cycle driven by a causal controller (the header comment).
+struct ControllerCycle {
+  DriveCycle trace;         // what the DP (and the controller) drives
+  AchievableTrace achievable;
+  DpResult dp;              // kRules: the DP on `trace`
+};
+
+// The controller's CycleFuel of each cycle into out->cycles, or the outcome
+// kInfeasible with the message.
+void RunController(const Powertrain& pt, const std::vector<WeightedCycle>& cycles, const DpOptions& dp,
+                   ControllerKind controller, const std::vector<ControllerCycle>& runs, DpOutcome* out) {
+  auto infeasible = [&](const std::string& message) {
+    out->status = DpOutcome::Status::kInfeasible;
+    out->message = message;
+    out->cycles.clear();
+  };
+  RuleMaps maps;
+  if (controller == ControllerKind::kRules) {
+    std::vector<RuleSource> sources;
+    for (const ControllerCycle& r : runs) sources.push_back({&r.trace, &r.dp});
+    StatusOr<RuleMaps> m = ExtractRules(pt, sources);
+    if (!m.ok()) return infeasible("rules: " + m.status().message());
+    maps = *std::move(m);
+  }
+  EcmsOptions ecms;
+  ecms.torque_controls = dp.torque_controls;
+  ecms.shift_penalty_g = dp.shift_penalty_g;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const ControllerCycle& run = runs[i];
+    const ControlResult r = controller == ControllerKind::kEcms ? TuneEcms(pt, run.trace, ecms)
+                                                                : RunRules(pt, run.trace, maps, dp.torque_controls);
+    if (r.status != ControlStatus::kOk) {
+      return infeasible(cycles[i].cycle.name + ": " + ControllerKindName(controller) + ": " + r.message);
+    }
+    CycleFuel f{cycles[i].cycle.name, r.corrected_fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc,
+                run.achievable.distance_shortfall_percent, run.achievable.max_speed_deficit_kmh,
+                run.achievable.full_power_s};
+    SetCycleWear(pt, r.trajectory, &f);
+    out->cycles.push_back(f);
+  }
+}
+
 DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycle>& cycles, DpSolver& solver,
-                   const DesignVariables& design, const CancellationToken* cancel = nullptr) {
+                   const DesignVariables& design, ControllerKind controller,
+                   const CancellationToken* cancel = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
   DpOutcome out;
   auto pt = Powertrain::Create(params, design);
@@ -72,6 +150,7 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
   for (const WeightedCycle& c : cycles) weight_sum += c.weight;
   out.status = DpOutcome::Status::kOptimal;
   const bool exact_following = IsPaper2012(params);
+  std::vector<ControllerCycle> runs;
   for (const WeightedCycle& c : cycles) {
     AchievableTrace trace;
     if (!exact_following) {
@@ -83,8 +162,13 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
         break;
       }
     }
-    const DpResult r = exact_following ? solver.Solve(*pt, c.cycle, cancel)
-                                       : solver.Solve(*pt, AchievedCycle(c.cycle, trace), cancel);
+    if (controller != ControllerKind::kDp) {
+      runs.push_back({exact_following ? c.cycle : AchievedCycle(c.cycle, trace), trace, {}});
+      if (controller == ControllerKind::kEcms) continue;
+    }
+    const DpResult r = controller == ControllerKind::kRules ? solver.Solve(*pt, runs.back().trace, cancel)
+                       : exact_following                    ? solver.Solve(*pt, c.cycle, cancel)
+                                                            : solver.Solve(*pt, AchievedCycle(c.cycle, trace), cancel);
     if (r.termination != DpTermination::kOptimal) {
       out.status = r.termination == DpTermination::kInfeasible ? DpOutcome::Status::kInfeasible
                                                                : DpOutcome::Status::kFailed;
@@ -92,23 +176,21 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
       out.cycles.clear();
       break;
     }
+    if (controller == ControllerKind::kRules) {
+      runs.back().dp = r;
+      continue;
+    }
     out.cycles.push_back({c.cycle.name, r.fuel_g, r.l_per_100km, r.distance_km, r.shifts, r.final_soc,
                           trace.distance_shortfall_percent, trace.max_speed_deficit_kmh, trace.full_power_s,
                           r.grid_error_estimate_g, r.soc_step});
     SetCycleWear(*pt, r, &out.cycles.back());
-    out.objective += c.weight / weight_sum * r.l_per_100km;
-    out.fuel_g += c.weight / weight_sum * r.fuel_g;
-    out.grid_error_estimate_g += c.weight / weight_sum * r.grid_error_estimate_g;
-    if (r.fuel_g > 0) {
-      out.objective_error_estimate += c.weight / weight_sum * r.l_per_100km * r.grid_error_estimate_g / r.fuel_g;
-    }
   }
-  if (out.status == DpOutcome::Status::kOptimal) SetOutcomeWear(cycles, &out);
-  if (out.status != DpOutcome::Status::kOptimal) {
-    out.objective = 0;
-    out.fuel_g = 0;
-    out.grid_error_estimate_g = 0;
-    out.objective_error_estimate = 0;
+  if (out.status == DpOutcome::Status::kOptimal && controller != ControllerKind::kDp) {
+    RunController(*pt, cycles, solver.options(), controller, runs, &out);
+  }
+  if (out.status == DpOutcome::Status::kOptimal) {
+    for (size_t i = 0; i < out.cycles.size(); ++i) AddCycle(cycles[i].weight / weight_sum, out.cycles[i], &out);
+    SetOutcomeWear(cycles, &out);
   }
   out.compute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
@@ -118,20 +200,22 @@ DpOutcome Evaluate(const ModelParameters& params, const std::vector<WeightedCycl
 
 DpOutcome EvaluateDesignDp(const ModelParameters& params, const std::vector<WeightedCycle>& cycles,
                            const DpOptions& dp_options, const DesignVariables& design,
-                           const CancellationToken* cancel) {
+                           const CancellationToken* cancel, ControllerKind controller) {
   DpSolver solver(dp_options);
-  return Evaluate(params, cycles, solver, design, cancel);
+  return Evaluate(params, cycles, solver, design, controller, cancel);
 }
 
 BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<WeightedCycle> cycles,
-                                  const DpOptions& dp_options, int threads) {
+                                  const DpOptions& dp_options, int threads, ControllerKind controller) {
   struct State {
     ModelParameters params;
     std::vector<WeightedCycle> cycles;
     DpOptions options;
     int threads;
+    ControllerKind controller;
   };
-  auto state = std::make_shared<State>(State{params, std::move(cycles), dp_options, std::max(1, threads)});
+  auto state =
+      std::make_shared<State>(State{params, std::move(cycles), dp_options, std::max(1, threads), controller});
   return [state](const std::vector<DesignVariables>& designs) {
     std::vector<DpOutcome> out(designs.size());
     if (designs.empty()) return out;
@@ -142,7 +226,7 @@ BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<Wei
     auto work = [&] {
       DpSolver solver(options);
       for (size_t i = next.fetch_add(1); i < designs.size(); i = next.fetch_add(1)) {
-        out[i] = Evaluate(state->params, state->cycles, solver, designs[i]);
+        out[i] = Evaluate(state->params, state->cycles, solver, designs[i], state->controller);
       }
     };
     std::vector<std::thread> pool;

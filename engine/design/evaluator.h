@@ -9,12 +9,28 @@
 //
 // An evaluator must be a pure function of the design (for a given model,
 // cycles and DP options): the study's determinism rests on it.
+//
+// What a design's fuel is (ControllerKind): the DP's bound (the default), or
+// what a causal controller tuned on the study's own cycles burns
+// (engine/control/; docs/design/control.md):
+//   kEcms   each cycle: TuneEcms on the cycle's DP trace (EcmsOptions'
+//           defaults with the DP's torque_controls and shift_penalty_g);
+//           the cycle's fuel is the tuned run's corrected_fuel_g.
+//   kRules  the DP on every cycle, rules extracted from all of those
+//           trajectories together (ExtractRules, RuleExtractionOptions'
+//           defaults), then RunRules on each cycle; its corrected_fuel_g.
+// A controller that is infeasible on a cycle, an ECMS tuning that is not
+// charge-sustaining and a failed extraction make the outcome kInfeasible
+// with "<cycle>: <controller>: <message>". The controllers' CycleFuel has
+// grid_error_estimate_g = 0, soc_step = 0 and wear_cost_g = 0 (no grid
+// noise, no wear price), its wear from the controller's trajectory.
 #ifndef HEVSIZE_ENGINE_DESIGN_EVALUATOR_H_
 #define HEVSIZE_ENGINE_DESIGN_EVALUATOR_H_
 
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/common/cancellation.h"
@@ -25,6 +41,15 @@
 #include "engine/powertrain/model_parameters.h"
 
 namespace hevsize::engine {
+
+enum class ControllerKind {
+  kDp,     // the DP's optimum (default)
+  kEcms,   // adaptive ECMS tuned per cycle (engine/control/ecms.h)
+  kRules,  // the rules extracted from the design's DP (engine/control/rule_controller.h)
+};
+const char* ControllerKindName(ControllerKind k);  // "dp", "ecms", "rules"
+// "dp" | "ecms" | "rules" into *out; false for anything else.
+bool ParseControllerKind(std::string_view name, ControllerKind* out);
 
 // A drive cycle of the study's objective with its weight.
 struct WeightedCycle {
@@ -96,6 +121,9 @@ const char* DpOutcomeStatusName(DpOutcome::Status s);  // "OPTIMAL", "INFEASIBLE
 // Sets the wear fields of `out` from the DP trajectory `r` of `pt` on one
 // cycle of `distance_km` (has_wear only under hevsize-2027).
 void SetCycleWear(const Powertrain& pt, const DpResult& r, CycleFuel* out);
+// The same from any trajectory of `pt` (a causal controller's); wear_cost_g
+// is left as it is.
+void SetCycleWear(const Powertrain& pt, const DpTrajectory& tr, CycleFuel* out);
 // Sets the outcome's wear fields from its cycles (weights as `cycles`).
 void SetOutcomeWear(const std::vector<WeightedCycle>& cycles, DpOutcome* out);
 
@@ -106,9 +134,11 @@ using BatchEvaluator = std::function<std::vector<DpOutcome>(const std::vector<De
 // Runs the DP of every design of a batch on `threads` worker threads (each
 // design on all cycles; one DpSolver per worker, reused). When a batch has
 // fewer designs than threads, the DP itself gets the spare threads (its
-// result does not depend on the thread count).
+// result does not depend on the thread count). `controller` as
+// EvaluateDesignDp.
 BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<WeightedCycle> cycles,
-                                  const DpOptions& dp_options, int threads);
+                                  const DpOptions& dp_options, int threads,
+                                  ControllerKind controller = ControllerKind::kDp);
 
 // The DP outcome of one design (used by MakeLocalEvaluator and the server).
 // Profiles: under paper-2012 the DP runs on each cycle as given; under the
@@ -120,9 +150,12 @@ BatchEvaluator MakeLocalEvaluator(const ModelParameters& params, std::vector<Wei
 // constraints do that before the DP).
 // `cancel` (optional) is polled once per DP stage; a cancelled evaluation is
 // kFailed with "<cycle>: cancelled during the backward pass".
+// `controller` (see the header comment): kDp, the default, is the DP's
+// outcome; kEcms / kRules the causal controller's on the same traces.
 DpOutcome EvaluateDesignDp(const ModelParameters& params, const std::vector<WeightedCycle>& cycles,
                            const DpOptions& dp_options, const DesignVariables& design,
-                           const CancellationToken* cancel = nullptr);
+                           const CancellationToken* cancel = nullptr,
+                           ControllerKind controller = ControllerKind::kDp);
 
 }  // namespace hevsize::engine
 

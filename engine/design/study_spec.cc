@@ -255,7 +255,7 @@ bool operator==(const StudySpec& a, const StudySpec& b) {
          a.dp.shift_penalty_g == b.dp.shift_penalty_g && a.dp.threads == b.dp.threads &&
          a.dp.boundary == b.dp.boundary && a.dp.min_span_cells == b.dp.min_span_cells &&
          a.dp.pack_wear_g_per_kwh == b.dp.pack_wear_g_per_kwh && a.objective == b.objective && a.kind == b.kind &&
-         a.pareto == b.pareto &&
+         a.pareto == b.pareto && a.controller == b.controller &&
          a.cost.battery_usd_per_kwh == b.cost.battery_usd_per_kwh &&
          a.cost.motor_usd_per_kw == b.cost.motor_usd_per_kw &&
          a.cost.motor_base_usd == b.cost.motor_base_usd &&
@@ -276,6 +276,12 @@ Status ValidateStudySpec(const StudySpec& s) {
   HEVSIZE_RETURN_IF_ERROR(ValidateDoe(s));
   HEVSIZE_RETURN_IF_ERROR(ValidateOptimizer(s));
   HEVSIZE_RETURN_IF_ERROR(ValidateObjectiveAndKind(s));
+  if (s.controller != ControllerKind::kDp && s.controller != ControllerKind::kEcms &&
+      s.controller != ControllerKind::kRules) {
+    return InvalidArgumentError(std::string(kStudySpecPath) + ".controller = " +
+                                std::to_string(static_cast<int>(s.controller)) +
+                                " is not one of dp, ecms, rules");
+  }
   return ValidateDpOptions(s.dp, Prefix("dp"));
 }
 

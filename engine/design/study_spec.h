@@ -20,6 +20,7 @@
 
 #include "engine/common/status.h"
 #include "engine/design/cost_model.h"
+#include "engine/design/evaluator.h"
 #include "engine/design/latin_hypercube.h"
 #include "engine/dp/dp_options.h"
 #include "engine/powertrain/design_variables.h"
@@ -150,6 +151,12 @@ struct StudySpec {
   ParetoOptions pareto;
 
   DpOptions dp;
+
+  // What a design's fuel is: the DP's bound (kDp, the default), or what the
+  // causal controller kEcms / kRules tuned on the study's cycles burns, its
+  // corrected fuel (engine/design/evaluator.h; docs/design/control.md). The
+  // offline tool's `study --controller`; the proto does not carry it yet.
+  ControllerKind controller = ControllerKind::kDp;
 
   static std::array<StudyVariable, kNumDesignVariables> DefaultVariables();
   int num_free() const;

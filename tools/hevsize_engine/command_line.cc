@@ -246,6 +246,11 @@ void AddStudyCommand(CLI::App* app, Parsed* p) {
                                        "fuel (weighted L/100 km) or tco (retail cost + discounted lifetime fuel "
                                        "cost, model spec section 11); default: the spec's (fuel)")
                          ->check(OneOf({"fuel", "tco"}));
+  study->add_option("--controller", p->study.controller,
+                    "what a design's fuel is: dp (the DP's bound), ecms (adaptive ECMS tuned on each cycle) or "
+                    "rules (rules extracted from the design's DP), their corrected fuel")
+      ->check(OneOf({"dp", "ecms", "rules"}))
+      ->capture_default_str();
   p->study.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
       ->check(IntRange(1, 256))

@@ -214,6 +214,9 @@ struct StudyArgs {
   std::optional<std::string> optimizer;  // slsqp | cobyla | bobyqa | none
   std::optional<int> max_iterations;     // [1, 10000]
   std::optional<std::string> objective;  // fuel | tco
+  // StudySpec::controller: dp | ecms | rules (the spec JSON, proto3, does not
+  // carry it: this flag is its only source offline).
+  std::string controller = "dp";
   int threads = 1;                       // [1, 256]; the command line defaults it to the cores
   std::string out;                       // empty: no directory
   bool json = false;

@@ -176,6 +176,9 @@ int RunStudyCommand(const StudyArgs& a) {
       return Fail(InvalidArgumentError("--objective: '" + *a.objective + "' is not one of fuel, tco"));
     }
   }
+  if (!engine::ParseControllerKind(a.controller, &spec.controller)) {
+    return Fail(InvalidArgumentError("--controller: '" + a.controller + "' is not one of dp, ecms, rules"));
+  }
   const int* threads = &a.threads;
   if (Status s = engine::ValidateStudySpec(spec); !s.ok()) return Fail(s);
   const engine::ModelParameters& params = setup->params;
@@ -184,7 +187,7 @@ int RunStudyCommand(const StudyArgs& a) {
   if (Status s = engine::ValidateDpOptionsForModel(spec.dp, params, "spec.dp."); !s.ok()) return Fail(s);
   // A TCO study under hevsize-2027 prices battery wear in its DP (model spec 13.2).
   const engine::BatchEvaluator evaluator =
-      engine::MakeLocalEvaluator(params, weighted, engine::StudyDpOptions(spec, params), *threads);
+      engine::MakeLocalEvaluator(params, weighted, engine::StudyDpOptions(spec, params), *threads, spec.controller);
   ProgressBar bar(!a.quiet && ::isatty(2));
   if (spec.kind == engine::StudyKind::kPareto) {
     // The same run as `hevsize-engine pareto` and a PARETO study on the
@@ -211,7 +214,7 @@ int RunStudyCommand(const StudyArgs& a) {
     return kExitOk;
   }
   std::cout << "Study '" << spec.name << "' (objective " << engine::StudyObjectiveName(spec.objective)
-            << "): " << engine::StudyTerminationName(r.termination) << " (" << r.message << ")\n"
+            << ", controller " << engine::ControllerKindName(spec.controller) << "): " << engine::StudyTerminationName(r.termination) << " (" << r.message << ")\n"
             << "  evaluations " << r.counts.evaluated << ", DP runs " << r.counts.dp_runs << ", DP runs saved by "
             << "feasibility first " << r.counts.dp_runs_saved << ", DP-infeasible " << r.counts.dp_infeasible
             << ", optimizer steps " << r.iterations.size() << ", wall " << FixedDouble(r.wall_s, 1) << " s\n\n"

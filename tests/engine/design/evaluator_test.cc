@@ -5,7 +5,10 @@
 // count and equal to EvaluateDesignDp; the objective is the weighted mean of
 // the cycles' L/100 km (weights normalized by their sum), checked by hand
 // from the per-cycle DP results; a design the DP cannot drive is kInfeasible
-// with a message naming the cycle; an invalid design is kFailed.
+// with a message naming the cycle; an invalid design is kFailed. With a
+// causal controller (ControllerKind kEcms / kRules) each cycle's fuel is the
+// controller's corrected fuel, bit for bit what TuneEcms / ExtractRules +
+// RunRules give on the same trace, and the DP path is the default.
 //
 // Cycles are short slices of the built-in cycle (a few hundred 1 s stages
 // each) so that the whole file runs in a few seconds.
@@ -22,6 +25,9 @@
 #include <gtest/gtest.h>
 
 #include "engine/common/check.h"
+#include "engine/control/ecms.h"
+#include "engine/control/rule_controller.h"
+#include "engine/control/rule_extraction.h"
 #include "engine/cycle/builtin_cycle.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/dp/dp_options.h"
@@ -361,6 +367,103 @@ TEST(EvaluatorProfileTest, Hevsize2026CannotMoveIsInfeasibleNamingTheStage) {
   EXPECT_EQ(out.status, DpOutcome::Status::kInfeasible);
   EXPECT_THAT(out.message, HasSubstr("wall: stage 2 (t = 2 s, grade 30.0 %): the truck cannot move"));
   EXPECT_TRUE(out.cycles.empty());
+}
+
+}  // namespace
+}  // namespace hevsize::engine
+
+namespace hevsize::engine {
+namespace {
+
+TEST(EvaluatorControllerTest, ControllerKindNamesRoundTrip) {
+  for (ControllerKind k : {ControllerKind::kDp, ControllerKind::kEcms, ControllerKind::kRules}) {
+    ControllerKind parsed = ControllerKind::kDp;
+    ASSERT_TRUE(ParseControllerKind(ControllerKindName(k), &parsed)) << ControllerKindName(k);
+    EXPECT_EQ(parsed, k);
+  }
+  EXPECT_STREQ(ControllerKindName(ControllerKind::kEcms), "ecms");
+  ControllerKind parsed = ControllerKind::kEcms;
+  EXPECT_FALSE(ParseControllerKind("ECMS", &parsed));
+  EXPECT_EQ(parsed, ControllerKind::kEcms);  // untouched
+}
+
+class EvaluatorControllerRunTest : public ::testing::Test {
+ protected:
+  EvaluatorControllerRunTest()
+      : params_(ModelForProfile("hevsize-2027").value()),
+        cycles_{{BuiltinSlice(0, 300, "builtin-0-300"), 1.0}, {BuiltinSlice(300, 560, "builtin-300-560"), 3.0}} {}
+  ModelParameters params_;
+  std::vector<WeightedCycle> cycles_;
+};
+
+// kDp given explicitly is the default path, bit for bit.
+TEST_F(EvaluatorControllerRunTest, DpIsTheDefault) {
+  const DpOutcome a = EvaluateDesignDp(params_, cycles_, DpOptions{}, BaselineDesign());
+  const DpOutcome b = EvaluateDesignDp(params_, cycles_, DpOptions{}, BaselineDesign(), nullptr, ControllerKind::kDp);
+  ASSERT_EQ(a.status, DpOutcome::Status::kOptimal) << a.message;
+  ExpectSameOutcome(a, b, "dp");
+}
+
+// ECMS: each cycle's fuel is TuneEcms's corrected fuel on DpCycle of the
+// cycle (the same trace), the objective the weighted mean (weights 1 and 3:
+// shares 1/4 and 3/4) of its L/100 km, the wear that of its trajectory.
+TEST_F(EvaluatorControllerRunTest, EcmsFuelIsTheTunedRunsCorrectedFuel) {
+  const DpOutcome o = EvaluateDesignDp(params_, cycles_, DpOptions{}, BaselineDesign(), nullptr, ControllerKind::kEcms);
+  ASSERT_EQ(o.status, DpOutcome::Status::kOptimal) << o.message;
+  ASSERT_EQ(o.cycles.size(), 2u);
+  const Powertrain pt = Powertrain::Create(params_, BaselineDesign()).value();
+  double objective = 0;
+  for (size_t i = 0; i < 2; ++i) {
+    const ControlResult r = TuneEcms(pt, DpCycle(pt, cycles_[i].cycle), EcmsOptions{});
+    ASSERT_EQ(r.status, ControlStatus::kOk) << r.message;
+    EXPECT_EQ(o.cycles[i].fuel_g, r.corrected_fuel_g);
+    EXPECT_EQ(o.cycles[i].l_per_100km, r.l_per_100km);
+    EXPECT_EQ(o.cycles[i].shifts, r.shifts);
+    EXPECT_EQ(o.cycles[i].final_soc, r.final_soc);
+    EXPECT_EQ(o.cycles[i].grid_error_estimate_g, 0.0);
+    ASSERT_TRUE(o.cycles[i].has_wear);
+    EXPECT_EQ(o.cycles[i].battery_throughput_ah, r.wear.throughput_ah);
+    objective += (i == 0 ? 0.25 : 0.75) * r.l_per_100km;
+  }
+  EXPECT_NEAR(o.objective, objective, 1e-12 * objective);
+}
+
+// Rules: extracted from the DP trajectories of both cycles together, then run
+// on each; the fuel is RunRules's corrected fuel.
+TEST_F(EvaluatorControllerRunTest, RulesFuelIsTheExtractedRulesCorrectedFuel) {
+  const DpOutcome o = EvaluateDesignDp(params_, cycles_, DpOptions{}, BaselineDesign(), nullptr, ControllerKind::kRules);
+  ASSERT_EQ(o.status, DpOutcome::Status::kOptimal) << o.message;
+  ASSERT_EQ(o.cycles.size(), 2u);
+  const Powertrain pt = Powertrain::Create(params_, BaselineDesign()).value();
+  std::vector<DriveCycle> traces;
+  for (const WeightedCycle& c : cycles_) traces.push_back(DpCycle(pt, c.cycle));
+  DpSolver solver(DpOptions{});
+  std::vector<DpResult> dps;
+  for (const DriveCycle& t : traces) dps.push_back(solver.Solve(pt, t));
+  const RuleMaps maps = ExtractRules(pt, {{&traces[0], &dps[0]}, {&traces[1], &dps[1]}}).value();
+  for (size_t i = 0; i < 2; ++i) {
+    const ControlResult r = RunRules(pt, traces[i], maps);
+    ASSERT_EQ(r.status, ControlStatus::kOk) << r.message;
+    EXPECT_EQ(o.cycles[i].fuel_g, r.corrected_fuel_g);
+    EXPECT_EQ(o.cycles[i].shifts, r.shifts);
+    // A causal controller burns at least the DP's bound, less a grid cell's
+    // worth of SOC (the DP's SOC_N is on its grid): 1 % of tolerance.
+    EXPECT_GT(r.corrected_fuel_g, 0.99 * dps[i].fuel_g);
+  }
+}
+
+// A design the controller cannot drive is kInfeasible, the message naming the
+// cycle and the controller.
+TEST(EvaluatorControllerInfeasibleTest, InfeasibleControllerIsInfeasibleNamingTheCycle) {
+  DesignVariables d = BaselineDesign();
+  d.mot_spd = 2.0;
+  d.i0 = 8.0;
+  const DpOutcome o =
+      EvaluateDesignDp(PaperModel(), {{ElectricOnlyCruise(), 1.0}}, DpOptions{}, d, nullptr, ControllerKind::kEcms);
+  EXPECT_EQ(o.status, DpOutcome::Status::kInfeasible);
+  EXPECT_THAT(o.message, HasSubstr("cruise-18"));
+  EXPECT_TRUE(o.cycles.empty());
+  EXPECT_EQ(o.objective, 0.0);
 }
 
 }  // namespace

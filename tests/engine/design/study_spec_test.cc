@@ -185,6 +185,7 @@ TEST(StudySpecTest, EqualityComparesEveryField) {
       [](StudySpec& s) { s.dp.shift_penalty_g = 1; },
       [](StudySpec& s) { s.dp.threads = 2; },
       [](StudySpec& s) { s.dp.boundary = DpBoundaryMethod::kNaive; },
+      [](StudySpec& s) { s.controller = ControllerKind::kEcms; },
   };
   for (size_t i = 0; i < mutations.size(); ++i) {
     StudySpec s;
@@ -392,6 +393,18 @@ TEST(StudySpecValidateTest, Optimizer) {
   StudySpec s;
   s.optimizer = static_cast<StudyOptimizer>(7);
   ExpectInvalid(s, {"spec.optimizer = 7", "is not a StudyOptimizer value"});
+}
+
+TEST(StudySpecValidateTest, Controller) {
+  EXPECT_EQ(StudySpec{}.controller, ControllerKind::kDp);
+  for (ControllerKind k : {ControllerKind::kDp, ControllerKind::kEcms, ControllerKind::kRules}) {
+    StudySpec s;
+    s.controller = k;
+    ExpectValid(s);
+  }
+  StudySpec s;
+  s.controller = static_cast<ControllerKind>(5);
+  ExpectInvalid(s, {"spec.controller = 5", "is not one of dp, ecms, rules"});
 }
 
 TEST(StudySpecValidateTest, OptimizerIntegers) {
