@@ -167,6 +167,18 @@ void AddEvaluateCommand(CLI::App* app, Parsed* p) {
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
   eval->add_flag("--error-estimate,!--no-error-estimate", p->evaluate.error_estimate,
                  "estimate the fuel's grid error by a second solve at twice --soc-step (default on; about +50 % time)");
+  eval->add_option("--controller", p->evaluate.controller,
+                   "dp (the DP only), ecms or rules: also run that causal controller, tuned on --tune-cycle, and "
+                   "print its fuel against the DP")
+      ->check(OneOf({"dp", "ecms", "rules"}))
+      ->capture_default_str();
+  eval->add_option("--tune-cycle", p->evaluate.tune_cycles,
+                   "a cycle (builtin or CSV) to tune the controller on, repeatable; default: --cycle");
+  eval->add_option("--export-strategy", p->evaluate.export_strategy,
+                   "write the controller's strategy (strategy.json, scalars.csv, shift_map.csv, split_map.csv) into "
+                   "this directory");
+  eval->add_option("--import-strategy", p->evaluate.import_strategy,
+                   "run the strategy stored in this directory (written by --export-strategy) unchanged: no tuning");
   p->commands.push_back({eval, [q = p] { return RunEvaluate(q->evaluate); }});
 }
 

@@ -132,6 +132,17 @@ struct EvaluateArgs {
   std::string trajectory;  // empty: none
   bool json = false;
   bool error_estimate = true;  // DpOptions::error_estimate (--error-estimate / --no-error-estimate)
+  // --controller ecms | rules: after the DP, the causal controller tuned on
+  // --tune-cycle(s) (default: --cycle) as `control` tunes it, run on --cycle;
+  // its fuel, corrected fuel, final SOC, shifts, engine starts, parameters
+  // and its gap to the DP. --export-strategy DIR writes the strategy
+  // (engine/control/strategy_io.h); --import-strategy DIR runs a stored one
+  // unchanged (no tuning; --controller must then be dp, the default, or the
+  // strategy's own).
+  std::string controller = "dp";
+  std::vector<std::string> tune_cycles;
+  std::string export_strategy;
+  std::string import_strategy;
 };
 int RunEvaluate(const EvaluateArgs& a);
 

@@ -6,11 +6,17 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Dense>
 
 #include "api/evaluation_table.h"
 #include "engine/common/format.h"
+#include "engine/control/control_comparison.h"
+#include "engine/control/strategy_io.h"
 #include "engine/design/evaluator.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
@@ -37,6 +43,110 @@ Status ReadDpFlags(const DpArgs& f, engine::DpOptions* o) {
     return InvalidArgumentError("--boundary: '" + b + "' is not one of level-set, naive");
   }
   return engine::ValidateDpOptions(*o);
+}
+
+// evaluate --controller / --import-strategy: the controller's run on the
+// DP's trace of the cycle, against `dp` (optimal).
+struct ControllerRun {
+  engine::ControlStrategy strategy;
+  engine::ControlResult result;
+  double gap_percent = 0;
+  bool imported = false;
+};
+
+StatusOr<ControllerRun> RunEvaluateController(const EvaluateArgs& a, const DpSetup& setup, const engine::DpResult& dp) {
+  ControllerRun run;
+  const engine::Powertrain& pt = *setup.powertrain;
+  const engine::DriveCycle trace = engine::DpCycle(pt, setup.cycle);
+  if (!a.import_strategy.empty()) {
+    HEVSIZE_ASSIGN_OR_RETURN(run.strategy, engine::ReadControlStrategy(a.import_strategy));
+    if (a.controller != "dp" && a.controller != engine::StrategyControllerName(run.strategy.controller)) {
+      return InvalidArgumentError("--controller " + a.controller + ": the strategy in " + a.import_strategy +
+                                  " is " + engine::StrategyControllerName(run.strategy.controller) +
+                                  " (drop --controller to run it)");
+    }
+    if (!a.tune_cycles.empty()) {
+      return InvalidArgumentError("--tune-cycle: an imported strategy is run unchanged (no tuning); drop --tune-cycle");
+    }
+    if (!(run.strategy.design == setup.design)) {
+      std::cerr << "hevsize-engine: warning: " << a.import_strategy << ": the strategy was tuned for another design\n";
+    }
+    run.imported = true;
+  } else {
+    engine::ControlComparisonOptions o;
+    o.dp = setup.options;
+    o.dp.error_estimate = false;
+    o.run_ecms = a.controller == "ecms";
+    o.run_rules = a.controller == "rules";
+    std::vector<engine::DriveCycle> tune;
+    for (const std::string& c : a.tune_cycles) {
+      HEVSIZE_ASSIGN_OR_RETURN(engine::DriveCycle loaded, LoadCycle(c, setup.params));
+      tune.push_back(std::move(loaded));
+    }
+    if (tune.empty()) tune.push_back(setup.cycle);
+    auto cmp = engine::CompareControllers(pt, tune, {setup.cycle}, o);
+    if (!cmp.ok()) return InvalidArgumentError("--controller " + a.controller + ": " + cmp.status().message());
+    engine::ControlStrategy& s = run.strategy;
+    s.controller = o.run_rules ? engine::StrategyController::kRules : engine::StrategyController::kEcms;
+    s.ecms = o.ecms;
+    s.ecms.s0 = o.run_ecms ? cmp->s0 : s.ecms.s0;
+    s.ecms.torque_controls = o.dp.torque_controls;
+    s.ecms.shift_penalty_g = o.dp.shift_penalty_g;
+    if (o.run_rules) s.rules = cmp->rules;
+    s.tune_cycles = cmp->tune_cycles;
+    s.design = setup.design;
+  }
+  run.result = engine::RunControlStrategy(pt, trace, run.strategy);
+  run.gap_percent = dp.fuel_g > 0 ? 100.0 * (run.result.corrected_fuel_g - dp.fuel_g) / dp.fuel_g : 0.0;
+  if (!a.export_strategy.empty()) {
+    HEVSIZE_RETURN_IF_ERROR(engine::WriteControlStrategy(run.strategy, a.export_strategy));
+  }
+  return run;
+}
+
+Json ControllerRunJson(const ControllerRun& r) {
+  Json j = Json::Object();
+  const engine::ControlResult& c = r.result;
+  j["controller"] = engine::StrategyControllerName(r.strategy.controller);
+  j["imported"] = r.imported;
+  j["status"] = engine::ControlStatusName(c.status);
+  j["message"] = c.message;
+  j["fuel_g"] = c.fuel_g;
+  j["corrected_fuel_g"] = c.corrected_fuel_g;
+  j["l_per_100km"] = c.l_per_100km;
+  j["final_soc"] = c.final_soc;
+  j["shifts"] = c.shifts;
+  j["engine_starts"] = c.engine_starts;
+  j["gap_percent"] = r.gap_percent;
+  j["strategy"] = engine::ControlStrategyToJson(r.strategy);
+  return j;
+}
+
+std::string ControllerRunText(const ControllerRun& r, const engine::DpResult& dp) {
+  const engine::ControlResult& c = r.result;
+  const engine::ControlStrategy& s = r.strategy;
+  std::string params;
+  if (s.controller == engine::StrategyController::kEcms) {
+    params = "s0 " + FixedDouble(s.ecms.s0, 4) + ", k_p " + ShortestDouble(s.ecms.k_p);
+  } else {
+    params = "shift map " + std::to_string(s.rules.shift.speed_kmh.cells) + " x " +
+             std::to_string(s.rules.shift.wheel_torque_nm.cells) + " cells, split map " +
+             std::to_string(s.rules.split.input_power_kw.cells) + " x " + std::to_string(s.rules.split.soc.cells) +
+             ", SOC gain " + ShortestDouble(s.rules.soc_gain) + ", hysteresis " +
+             ShortestDouble(s.rules.shift.hysteresis_kmh) + " km/h";
+  }
+  std::string tuned;
+  for (const std::string& t : s.tune_cycles) tuned += (tuned.empty() ? "" : ", ") + t;
+  std::string out = std::string("Controller ") + engine::StrategyControllerName(s.controller) +
+                    (r.imported ? " (imported, run unchanged; tuned on " : " (tuned on ") + tuned + ")\n" +
+                    "  parameters    " + params + ", " + std::to_string(s.ecms.torque_controls) +
+                    " torque controls\n" + "  status        " + engine::ControlStatusName(c.status) +
+                    (c.message.empty() ? "" : ": " + c.message) + "\n";
+  if (c.status != engine::ControlStatus::kOk) return out;
+  return out + "  fuel          " + FixedDouble(c.fuel_g, 1) + " g, corrected " + FixedDouble(c.corrected_fuel_g, 1) +
+         " g (" + FixedDouble(c.l_per_100km, 2) + " L/100 km)\n" + "  final SOC     " + FixedDouble(c.final_soc, 4) +
+         "\n  shifts        " + std::to_string(c.shifts) + ", engine starts " + std::to_string(c.engine_starts) +
+         "\n  DP bound      " + FixedDouble(dp.fuel_g, 1) + " g, gap " + FixedDouble(r.gap_percent, 2) + " %\n";
 }
 
 }  // namespace
@@ -87,8 +197,18 @@ int RunEvaluate(const EvaluateArgs& a) {
       if (!out) return Fail(InvalidArgumentError("--trajectory: write to '" + path + "' failed"));
     }
   }
+  std::optional<ControllerRun> controller;
+  if ((a.controller != "dp" || !a.import_strategy.empty()) && run_dp &&
+      dp.termination == engine::DpTermination::kOptimal) {
+    auto r = RunEvaluateController(a, *setup, dp);
+    if (!r.ok()) return Fail(r.status());
+    controller = *std::move(r);
+  } else if (!a.export_strategy.empty() && a.import_strategy.empty() && a.controller == "dp") {
+    return Fail(InvalidArgumentError("--export-strategy: name the controller to export (--controller ecms|rules)"));
+  }
   if (a.json) {
     Json j = PerformanceToJson(*design, perf);
+    if (controller) j.Set("controller", ControllerRunJson(*controller));
     j.Set("cycle", cycle->name);
     j.Set("profile", setup->params.profile);
     if (run_dp) {
@@ -170,6 +290,7 @@ int RunEvaluate(const EvaluateArgs& a) {
   std::cout << "  wall time     " << FixedDouble(dp.wall_s, 3) << " s (" << FixedDouble(dp.evaluations / 1e6, 1)
             << " M state-control evaluations, " << FixedDouble(dp.memory_bytes / 1048576.0, 1) << " MB)\n"
             << feasible_line();
+  if (controller) std::cout << ControllerRunText(*controller, dp);
   return kExitOk;
 }
 

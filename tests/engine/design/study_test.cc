@@ -46,6 +46,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/common/cancellation.h"
+#include "engine/control/ecms.h"
 #include "engine/cycle/builtin_cycle.h"
 #include "engine/cycle/drive_cycle.h"
 #include "engine/design/evaluator.h"
@@ -53,6 +54,8 @@
 #include "engine/design/study_spec.h"
 #include "engine/powertrain/design_variables.h"
 #include "engine/powertrain/model_parameters.h"
+#include "engine/powertrain/achievable_trace.h"
+#include "engine/powertrain/powertrain.h"
 #include "tests/test_support.h"
 
 namespace hevsize::engine {
@@ -1016,6 +1019,41 @@ DriveCycle ShortBuiltinCycle() {
   c.grade.resize(last + 1);
   EXPECT_TRUE(ValidateCycle(c).ok());
   return c;
+}
+
+// A study whose evaluator is ECMS (StudySpec::controller kEcms): 2 free
+// variables, DOE 4, 2 SLSQP iterations on the short built-in cycle under the
+// default profile. Its optimum's fuel is the ECMS fuel of that design: TuneEcms
+// on DpCycle of the cycle (the evaluator's trace) re-run here gives the same
+// corrected fuel, bit for bit, and the objective is its L/100 km (one cycle).
+TEST(StudyControllerTest, EcmsStudyOptimumIsTheEcmsFuelOfItsDesign) {
+  const DriveCycle cycle = ShortBuiltinCycle();
+  StudySpec spec = SpecWithFree({kMotorp, kI0});
+  spec.doe_size = 4;
+  spec.max_iterations = 2;
+  spec.starts = 1;
+  spec.controller = ControllerKind::kEcms;
+  ASSERT_TRUE(ValidateStudySpec(spec).ok());
+  const ModelParameters params = DefaultModel();
+  const BatchEvaluator ev = MakeLocalEvaluator(params, {WeightedCycle{cycle, 1.0}}, spec.dp, 2, spec.controller);
+  const StudyResult r = RunStudy(spec, params, {cycle}, ev);
+  ASSERT_TRUE(r.optimum.available) << r.message;
+  ASSERT_TRUE(r.optimum.feasible);
+  const Powertrain pt = Powertrain::Create(params, r.optimum.design).value();
+  EcmsOptions o;
+  o.torque_controls = spec.dp.torque_controls;
+  o.shift_penalty_g = spec.dp.shift_penalty_g;
+  const ControlResult tuned = TuneEcms(pt, DpCycle(pt, cycle), o);
+  ASSERT_EQ(tuned.status, ControlStatus::kOk) << tuned.message;
+  EXPECT_EQ(r.optimum.fuel_g, tuned.corrected_fuel_g);
+  EXPECT_EQ(r.optimum.objective, tuned.l_per_100km);
+  // RunEcms at the tuned s0 is the tuned run itself.
+  EXPECT_EQ(RunEcms(pt, DpCycle(pt, cycle), o, tuned.s0).corrected_fuel_g, tuned.corrected_fuel_g);
+  // And not the DP's fuel: the causal controller burns more than the bound
+  // (by more than 0.1 %, the DP's grid error on this cycle being far smaller).
+  const DpOutcome dp = EvaluateDesignDp(params, {WeightedCycle{cycle, 1.0}}, spec.dp, r.optimum.design);
+  ASSERT_EQ(dp.status, DpOutcome::Status::kOptimal) << dp.message;
+  EXPECT_GT(r.optimum.fuel_g, 1.001 * dp.fuel_g);
 }
 
 TEST(StudyDeterminismTest, RealTruckStudyIsIndependentOfEvaluatorThreads) {
