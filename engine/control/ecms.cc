@@ -174,7 +174,13 @@ ControlResult TuneEcms(const Powertrain& pt, const DriveCycle& cycle, const Ecms
     r.start_s0 = start;
     return r;
   };
-  auto sustained = [&](double e) { return std::abs(e) <= o.soc_tolerance && best.status == ControlStatus::kOk; };
+  // Done when the run just made is within the tolerance and the kept run (the
+  // one returned) is too: a run that stopped infeasible near SOC_0 does not
+  // make an earlier feasible run far from it charge-sustaining.
+  auto sustained = [&](double e) {
+    return std::abs(e) <= o.soc_tolerance && best.status == ControlStatus::kOk &&
+           std::abs(best.final_soc - soc0) <= o.soc_tolerance;
+  };
   double a = start, fa = f(a);
   if (sustained(fa)) return done(best, ControlStatus::kOk, "");
   // Bracket: s moves up when SOC_N < SOC_0 (battery too cheap), down otherwise.

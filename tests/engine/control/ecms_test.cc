@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/cycle/builtin_cycle.h"
+#include "engine/cycle/drive_cycle.h"
 #include "engine/dp/dp_solver.h"
 #include "engine/powertrain/achievable_trace.h"
 #include "tests/test_support.h"
@@ -131,6 +132,29 @@ TEST(EcmsTest, TuningIsChargeSustainingOnTheBuiltinCycle) {
     const ControlResult again = RunEcms(pt, c, o, r.s0);
     EXPECT_EQ(again.fuel_g, r.fuel_g);
   }
+}
+
+// A tuning whose last run stops infeasible near SOC_0 is not done while the
+// run it keeps (the best feasible one) is far from SOC_0: a large pack (the
+// ECMS study's optimum on C-WTVC, 130 kWh) once came back kOk with SOC_N =
+// 0.745. Whatever the outcome, kOk means |SOC_N - SOC_0| <= the tolerance.
+TEST(EcmsTest, OkIsAlwaysChargeSustaining) {
+  const std::string path = testing::SharedFile("cycles/cwtvc.csv");
+  if (path.empty()) GTEST_SKIP() << "../shared/cycles/cwtvc.csv not found";
+  const DriveCycle cwtvc = ReadCycleCsv(path).value();
+  const DesignVariables d = ParseDesignOverrides(
+      "mot_tor=1.0012505282159418,mot_spd=1.57375,motorp=0.6875039576033417,vdscale=1.32998842023062,"
+      "sscale=1.1737507129335625,bat_num=2.9687505401011838,bat_ah=2.3437181340301576,i0=3.875025054770126").value();
+  const Powertrain pt = Powertrain::Create(DefaultModel(), d).value();
+  const ControlResult r = TuneEcms(pt, DpCycle(pt, cwtvc), EcmsOptions{});
+  if (r.status == ControlStatus::kOk) {
+    EXPECT_LE(std::abs(r.delta_soc), 0.005);
+  } else {
+    EXPECT_THAT(r.message, HasSubstr("ECMS tuning"));
+  }
+  // Here no feasible run is within the tolerance: the tuning fails, naming
+  // the closest run (the 0.745 one).
+  EXPECT_NE(r.status, ControlStatus::kOk) << r.message;
 }
 
 TEST(EcmsTest, NotChargeSustainingWhenTheIterationsRunOut) {
