@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/test_support.h"
+#include "tools/hevsize_engine/command_line.h"
 #include "tools/hevsize_engine/commands.h"
 
 namespace hevsize::tool {
@@ -124,6 +125,20 @@ TEST(LoadStudySetupTest, TheSpecsModelUnlessAFlagIsGiven) {
   auto c = LoadStudySetup(WriteSpec(R"({"name":"t"})"), "", "", ModelArgs{});
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_EQ(c->params.profile, "hevsize-2027");
+}
+
+// study --controller: the flag (the spec's proto3 JSON does not carry it),
+// named in the text and refused when unknown.
+TEST(StudyCommandControllerTest, FlagSetsTheEvaluatorsController) {
+  EXPECT_THAT(HelpText("study"), HasSubstr("--controller TEXT:{dp, ecms, rules}=dp"));
+  std::string out;
+  ASSERT_EQ(hevsize::testing::RunCommand(hevsize::testing::EngineBinary() +
+                                             " study --optimizer none --doe 2 --quiet --threads 1 --controller ecms",
+                                         &out),
+            0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("(objective fuel, controller ecms)"));
+  hevsize::testing::ExpectEngineBadInput("study --controller pid", "--controller");
 }
 
 }  // namespace
