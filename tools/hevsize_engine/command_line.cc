@@ -167,6 +167,18 @@ void AddEvaluateCommand(CLI::App* app, Parsed* p) {
   eval->add_flag("--json", p->evaluate.json, "one JSON document on stdout");
   eval->add_flag("--error-estimate,!--no-error-estimate", p->evaluate.error_estimate,
                  "estimate the fuel's grid error by a second solve at twice --soc-step (default on; about +50 % time)");
+  eval->add_option("--controller", p->evaluate.controller,
+                   "dp (the DP only), ecms or rules: also run that causal controller, tuned on --tune-cycle, and "
+                   "print its fuel against the DP")
+      ->check(OneOf({"dp", "ecms", "rules"}))
+      ->capture_default_str();
+  eval->add_option("--tune-cycle", p->evaluate.tune_cycles,
+                   "a cycle (builtin or CSV) to tune the controller on, repeatable; default: --cycle");
+  eval->add_option("--export-strategy", p->evaluate.export_strategy,
+                   "write the controller's strategy (strategy.json, scalars.csv, shift_map.csv, split_map.csv) into "
+                   "this directory");
+  eval->add_option("--import-strategy", p->evaluate.import_strategy,
+                   "run the strategy stored in this directory (written by --export-strategy) unchanged: no tuning");
   p->commands.push_back({eval, [q = p] { return RunEvaluate(q->evaluate); }});
 }
 
@@ -246,6 +258,11 @@ void AddStudyCommand(CLI::App* app, Parsed* p) {
                                        "fuel (weighted L/100 km) or tco (retail cost + discounted lifetime fuel "
                                        "cost, model spec section 11); default: the spec's (fuel)")
                          ->check(OneOf({"fuel", "tco"}));
+  study->add_option("--controller", p->study.controller,
+                    "what a design's fuel is: dp (the DP's bound), ecms (adaptive ECMS tuned on each cycle) or "
+                    "rules (rules extracted from the design's DP), their corrected fuel")
+      ->check(OneOf({"dp", "ecms", "rules"}))
+      ->capture_default_str();
   p->study.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   study->add_option("--threads", p->study.threads, "parallel evaluations, range [1, 256]; default: the cores")
       ->check(IntRange(1, 256))
