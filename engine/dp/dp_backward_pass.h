@@ -113,6 +113,16 @@ void DpBestControlBlockWith(DpKernel kernel, bool level_set, const double* fuel,
 void DpCubicRowWith(DpKernel kernel, const double* j, const double* l, int nodes, int c0, int c1, double* ab,
                     double* scratch);
 
+// The shift step of one stage for nodes [i0, i1) with a given kernel: for
+// gear g, the best by DpBetter of staying (q, lq of g), then g-1, then g+1
+// with cost + beta, and (level set) the least level of the three, into jk
+// and lk (gears x n_nodes each). Bit-identical results for either kernel.
+void DpShiftBlockWith(DpKernel kernel, bool level_set, const double* q, const double* lq, int n_gears, int n_nodes,
+                      double beta, int i0, int i1, double* jk, double* lk);
+
+// The kernels above are implemented in dp_kernels.cc; the pass in
+// dp_backward_pass.cc.
+
 }  // namespace hevsize::engine
 
 #endif  // HEVSIZE_ENGINE_DP_DP_BACKWARD_PASS_H_
