@@ -111,10 +111,29 @@ void ExpectEngineBadInput(const std::string& args, const std::string& problem) {
   EXPECT_THAT(err, ::testing::HasSubstr(problem)) << args;
 }
 
-engine::Powertrain BaselinePowertrain() {
-  StatusOr<engine::Powertrain> pt = engine::Powertrain::Create(engine::PaperModel(), engine::BaselineDesign());
+engine::Powertrain BaselinePowertrain() { return BaselinePowertrain(engine::PaperModel()); }
+
+engine::Powertrain BaselinePowertrain(const engine::ModelParameters& model) {
+  StatusOr<engine::Powertrain> pt = engine::Powertrain::Create(model, engine::BaselineDesign());
   HEVSIZE_CHECK(pt.ok()) << pt.status().ToString();
   return *std::move(pt);
+}
+
+engine::DriveCycle StopAndGoCycle() {
+  std::vector<double> v;
+  for (int k = 0; k <= 20; ++k) v.push_back(0.5 * k);
+  for (int k = 0; k < 30; ++k) v.push_back(10);
+  for (int k = 1; k <= 10; ++k) v.push_back(10 - k);
+  for (int k = 0; k < 4; ++k) v.push_back(0);
+  return FlatCycle(v, "short");
+}
+
+engine::DriveCycle TwoGearCycle() {
+  std::vector<double> v;
+  for (int k = 0; k < 40; ++k) v.push_back(12);
+  for (int k = 1; k <= 20; ++k) v.push_back(12 + 8.0 * k / 20);
+  for (int k = 0; k < 40; ++k) v.push_back(20);
+  return FlatCycle(v, "two-gear");
 }
 
 engine::DriveCycle FlatCycle(const std::vector<double>& speed_mps, const std::string& name) {

@@ -61,12 +61,24 @@ Json RunEngineJson(const std::string& args, int expected_exit = 0);
 // exactly one line on stderr, "hevsize-engine: ..." containing `problem`.
 void ExpectEngineBadInput(const std::string& args, const std::string& problem);
 
-// The baseline truck of the paper's model (CHECKs that it builds).
 // A study spec with every field away from its default and awkward doubles
 // (subnormals, -0.0, values one ulp inside a bound), for round trips.
 engine::StudySpec CustomStudySpec();
 
+// The baseline truck of the paper's model, or of `model` (CHECKs that it
+// builds).
 engine::Powertrain BaselinePowertrain();
+engine::Powertrain BaselinePowertrain(const engine::ModelParameters& model);
+
+// The causal controllers' hand-made cycles (FlatCycle):
+//   StopAndGoCycle: 0 -> 10 m/s in 20 s, 30 s at 10 m/s, 10 s down to 0,
+//                   4 s stopped ("short", 65 samples);
+//   TwoGearCycle:   a moving start at 12 m/s (43.2 km/h) for 40 s, up to
+//                   20 m/s in 20 s, 40 s at 20 m/s ("two-gear"): the DP
+//                   drives the baseline in gear 8, then 9 from stage 51
+//                   (61.2 km/h) on.
+engine::DriveCycle StopAndGoCycle();
+engine::DriveCycle TwoGearCycle();
 
 // A flat cycle of `speed_mps` samples at Ts = 1 s, named `name` (CHECKs the
 // sample rules, engine::ValidateCycleSamples: it may be a few metres long).

@@ -16,8 +16,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-Powertrain Baseline2027() { return Powertrain::Create(DefaultModel(), BaselineDesign()).value(); }
-
 TEST(CountEngineStartsTest, CountsOffToOnTransitions) {
   DpTrajectory tr;
   // off, on, on, off, on, off: two starts.
@@ -31,7 +29,7 @@ TEST(CountEngineStartsTest, CountsOffToOnTransitions) {
 }
 
 TEST(CausalRunTest, StandstillStartIsGearOneAndMovingStartIsAnyGear) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle still = testing::FlatCycle({0, 1, 2}, "still");
   const DriveCycle moving = testing::FlatCycle({10, 10, 10}, "moving");
   CausalRun a(pt, still, 11);
@@ -48,7 +46,7 @@ TEST(CausalRunTest, StandstillStartIsGearOneAndMovingStartIsAnyGear) {
 // figures of Finish(s_c = 2) replayed by hand from the stage table:
 //   corrected = fuel - 2 * (SOC_1 - SOC_0) * V_oc(SOC_0) * C_b / (43.1e6 / 1000).
 TEST(CausalRunTest, FinishCorrectsTheFuelForTheSocChange) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = testing::FlatCycle({10, 10}, "one");
   CausalRun run(pt, c, 11);
   const int g = 9, ctl = 0;
@@ -78,7 +76,7 @@ TEST(CausalRunTest, FinishCorrectsTheFuelForTheSocChange) {
 // i_g i_0 omega_wheel >= omega_idle; from gear 9 on that braking stage only
 // the downshift to 8 is allowed. At standstill the cap is 1.
 TEST(CausalRunTest, SlowingDownForcesDownshifts) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = testing::FlatCycle({4, 4, 2, 2}, "brake");
   CausalRun run(pt, c, 11);
   const ControlStep s0 = run.Try(0, 9, 0);
@@ -103,7 +101,7 @@ TEST(CausalRunTest, SlowingDownForcesDownshifts) {
 // gear 1 over-speeds the motor and gear 3 is two shifts from gear 1; the
 // message of a stage with no control names it.
 TEST(CausalRunTest, InfeasibleStageIsAValueNamingTheStage) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = testing::FlatCycle({0, 0, 5, 5}, "jump");
   CausalRun run(pt, c, 11);
   EXPECT_FALSE(run.GearAllowed(1, 1));

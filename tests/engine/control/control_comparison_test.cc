@@ -23,21 +23,10 @@ namespace {
 using ::hevsize::testing::StatusIs;
 using ::testing::HasSubstr;
 
-Powertrain Baseline2027() { return Powertrain::Create(DefaultModel(), BaselineDesign()).value(); }
-
-DriveCycle ShortCycle() {
-  std::vector<double> v;
-  for (int k = 0; k <= 20; ++k) v.push_back(0.5 * k);
-  for (int k = 0; k < 30; ++k) v.push_back(10);
-  for (int k = 1; k <= 10; ++k) v.push_back(10 - k);
-  for (int k = 0; k < 4; ++k) v.push_back(0);
-  return testing::FlatCycle(v, "short");
-}
-
 TEST(CompareControllersTest, TunedOnOneCycleRunsUnchangedOnAnother) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle builtin = BuiltinUrbanDeliveryCycle();
-  auto r = CompareControllers(pt, {builtin}, {builtin, ShortCycle()});
+  auto r = CompareControllers(pt, {builtin}, {builtin, testing::StopAndGoCycle()});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(r->tuning.size(), 1u);
   EXPECT_THAT(r->tune_cycles, ::testing::ElementsAre(kBuiltinCycleName));
@@ -68,8 +57,8 @@ TEST(CompareControllersTest, TunedOnOneCycleRunsUnchangedOnAnother) {
 }
 
 TEST(CompareControllersTest, BadArgumentsAreNamed) {
-  const Powertrain pt = Baseline2027();
-  const DriveCycle c = ShortCycle();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
+  const DriveCycle c = testing::StopAndGoCycle();
   EXPECT_THAT(CompareControllers(pt, {}, {c}), StatusIs(StatusCode::kInvalidArgument, HasSubstr("at least one")));
   ControlComparisonOptions o;
   o.ecms.k_p = -2;
@@ -88,7 +77,7 @@ TEST(CompareControllersTest, EcmsIsWithinTwoPercentOfTheDpOnCwtvc) {
   const std::string path = testing::SharedFile("cycles/cwtvc.csv");
   if (path.empty()) GTEST_SKIP() << "../shared/cycles/cwtvc.csv not found";
   const DriveCycle cwtvc = ReadCycleCsv(path).value();
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   ControlComparisonOptions o;
   o.run_rules = false;
   auto r = CompareControllers(pt, {cwtvc}, {cwtvc}, o);

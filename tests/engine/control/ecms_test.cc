@@ -24,18 +24,6 @@ namespace {
 using ::hevsize::testing::StatusIs;
 using ::testing::HasSubstr;
 
-Powertrain Baseline2027() { return Powertrain::Create(DefaultModel(), BaselineDesign()).value(); }
-
-// 0 -> 10 m/s in 20 s, 30 s at 10 m/s, 10 s down to 0, 4 s stopped.
-DriveCycle ShortCycle() {
-  std::vector<double> v;
-  for (int k = 0; k <= 20; ++k) v.push_back(0.5 * k);
-  for (int k = 0; k < 30; ++k) v.push_back(10);
-  for (int k = 1; k <= 10; ++k) v.push_back(10 - k);
-  for (int k = 0; k < 4; ++k) v.push_back(0);
-  return testing::FlatCycle(v, "short");
-}
-
 TEST(EcmsOptionsTest, DefaultsAreValidAndEachBoundIsNamed) {
   EXPECT_TRUE(ValidateEcmsOptions(EcmsOptions{}).ok());
   EcmsOptions o;
@@ -63,8 +51,8 @@ TEST(EcmsOptionsTest, DefaultsAreValidAndEachBoundIsNamed) {
 // diesel hybrid's equivalence factor lies between 1/0.45 * 0.7 ~ 1.5 and
 // 1/0.3 ~ 3.5 (engine efficiency 30-45 %, electric round trip ~70 %).
 TEST(EcmsCostateTest, IsTheDpSlopeConvertedToAnEquivalenceFactor) {
-  const Powertrain pt = Baseline2027();
-  const DriveCycle c = DpCycle(pt, ShortCycle());
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
+  const DriveCycle c = DpCycle(pt, testing::StopAndGoCycle());
   const EcmsCostate cs = DpEquivalenceFactor(pt, c, DpOptions{});
   ASSERT_TRUE(cs.ok) << cs.message;
   EXPECT_EQ(cs.initial_gear, 1);
@@ -82,8 +70,8 @@ TEST(EcmsCostateTest, IsTheDpSlopeConvertedToAnEquivalenceFactor) {
 // (the costate varies along the cycle, the DP's does not
 // stay at its stage-0 value, and the control set is discrete).
 TEST(EcmsTest, AtTheDpCostateWithoutFeedbackIsWithinTwoPercentOfTheDp) {
-  const Powertrain pt = Baseline2027();
-  const DriveCycle c = DpCycle(pt, ShortCycle());
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
+  const DriveCycle c = DpCycle(pt, testing::StopAndGoCycle());
   const DpResult dp = DpSolver(DpOptions{}).Solve(pt, c);
   ASSERT_EQ(dp.termination, DpTermination::kOptimal) << dp.message;
   const EcmsCostate cs = DpEquivalenceFactor(pt, c, DpOptions{});
@@ -103,7 +91,7 @@ TEST(EcmsTest, AtTheDpCostateWithoutFeedbackIsWithinTwoPercentOfTheDp) {
 
 // The tuning's premise: a dearer battery (higher s0) ends at a higher SOC.
 TEST(EcmsTest, FinalSocGrowsWithTheEquivalenceFactor) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = DpCycle(pt, BuiltinUrbanDeliveryCycle());
   EcmsOptions o;
   o.k_p = 0;
@@ -116,7 +104,7 @@ TEST(EcmsTest, FinalSocGrowsWithTheEquivalenceFactor) {
 }
 
 TEST(EcmsTest, TuningIsChargeSustainingOnTheBuiltinCycle) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = DpCycle(pt, BuiltinUrbanDeliveryCycle());
   for (double k_p : {4.0, 0.0}) {
     EcmsOptions o;
@@ -158,7 +146,7 @@ TEST(EcmsTest, OkIsAlwaysChargeSustaining) {
 }
 
 TEST(EcmsTest, NotChargeSustainingWhenTheIterationsRunOut) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = DpCycle(pt, BuiltinUrbanDeliveryCycle());
   EcmsOptions o;
   o.k_p = 0;
@@ -173,7 +161,7 @@ TEST(EcmsTest, NotChargeSustainingWhenTheIterationsRunOut) {
 }
 
 TEST(EcmsTest, IsDeterministic) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = DpCycle(pt, BuiltinUrbanDeliveryCycle());
   const ControlResult a = RunEcms(pt, c, EcmsOptions{}, 2.2);
   const ControlResult b = RunEcms(pt, c, EcmsOptions{}, 2.2);
@@ -188,7 +176,7 @@ TEST(EcmsTest, IsDeterministic) {
 // needs gear 4 or higher, but from gear 2 only gears 1..3 are allowed, and
 // they over-speed the motor (gear 3: 283 rad/s).
 TEST(EcmsTest, InfeasibleStageIsAValue) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const ControlResult r = RunEcms(pt, testing::FlatCycle({0, 0, 5, 5}, "jump"), EcmsOptions{}, 2.2);
   EXPECT_EQ(r.status, ControlStatus::kInfeasible);
   EXPECT_EQ(r.infeasible_stage, 2);

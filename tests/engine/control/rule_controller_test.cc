@@ -22,17 +22,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-Powertrain Baseline2027() { return Powertrain::Create(DefaultModel(), BaselineDesign()).value(); }
-
-// As in rule_extraction_test.cc: the DP drives 8, then 9 from 61.2 km/h.
-DriveCycle TwoGearCycle() {
-  std::vector<double> v;
-  for (int k = 0; k < 40; ++k) v.push_back(12);
-  for (int k = 1; k <= 20; ++k) v.push_back(12 + 8.0 * k / 20);
-  for (int k = 0; k < 40; ++k) v.push_back(20);
-  return testing::FlatCycle(v, "two-gear");
-}
-
 RuleMaps MapsOf(const Powertrain& pt, const DriveCycle& c, const RuleExtractionOptions& o = {}) {
   const DpResult dp = DpSolver(DpOptions{}).Solve(pt, c);
   HEVSIZE_CHECK(dp.termination == DpTermination::kOptimal) << dp.message;
@@ -44,8 +33,8 @@ RuleMaps MapsOf(const Powertrain& pt, const DriveCycle& c, const RuleExtractionO
 // speed v has map(v - 2) = 9, i.e. v >= 62 km/h: stage 52 (62.64 km/h).
 // With h = 0 it upshifts where the DP did, stage 51 (61.2 km/h).
 TEST(RuleControllerTest, UpshiftsPastTheBoundaryByTheHysteresis) {
-  const Powertrain pt = Baseline2027();
-  const DriveCycle c = DpCycle(pt, TwoGearCycle());
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
+  const DriveCycle c = DpCycle(pt, testing::TwoGearCycle());
   for (const auto& [h, want] : std::vector<std::pair<double, int>>{{2.0, 52}, {0.0, 51}}) {
     RuleExtractionOptions o;
     o.hysteresis_kmh = h;
@@ -65,7 +54,7 @@ TEST(RuleControllerTest, UpshiftsPastTheBoundaryByTheHysteresis) {
 }
 
 TEST(RuleControllerTest, DrivesTheBuiltinCycleDeterministicallyInTheSocWindow) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = DpCycle(pt, BuiltinUrbanDeliveryCycle());
   const RuleMaps maps = MapsOf(pt, c);
   const ControlResult a = RunRules(pt, c, maps);
@@ -85,7 +74,7 @@ TEST(RuleControllerTest, DrivesTheBuiltinCycleDeterministicallyInTheSocWindow) {
 
 // The SOC correction draws the SOC towards SOC_0: a larger gain ends nearer.
 TEST(RuleControllerTest, SocGainHoldsTheChargeNearer) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = DpCycle(pt, BuiltinUrbanDeliveryCycle());
   RuleMaps maps = MapsOf(pt, c);
   maps.soc_gain = 0;
@@ -99,8 +88,8 @@ TEST(RuleControllerTest, SocGainHoldsTheChargeNearer) {
 
 // As in ecms_test.cc: no gear within one shift of gear 2 drives 18 km/h.
 TEST(RuleControllerTest, InfeasibleStageIsAValue) {
-  const Powertrain pt = Baseline2027();
-  const DriveCycle c = DpCycle(pt, TwoGearCycle());
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
+  const DriveCycle c = DpCycle(pt, testing::TwoGearCycle());
   const RuleMaps maps = MapsOf(pt, c);
   const ControlResult r = RunRules(pt, testing::FlatCycle({0, 0, 5, 5}, "jump"), maps);
   EXPECT_EQ(r.status, ControlStatus::kInfeasible);

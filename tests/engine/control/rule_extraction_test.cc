@@ -20,25 +20,13 @@ namespace {
 using ::hevsize::testing::StatusIs;
 using ::testing::HasSubstr;
 
-Powertrain Baseline2027() { return Powertrain::Create(DefaultModel(), BaselineDesign()).value(); }
-
-// Moving start at 12 m/s (43.2 km/h) for 40 s, up to 20 m/s in 20 s, 40 s
-// at 20 m/s: the DP drives gear 8, then 9 from stage 51 (61.2 km/h) on.
-DriveCycle TwoGearCycle() {
-  std::vector<double> v;
-  for (int k = 0; k < 40; ++k) v.push_back(12);
-  for (int k = 1; k <= 20; ++k) v.push_back(12 + 8.0 * k / 20);
-  for (int k = 0; k < 40; ++k) v.push_back(20);
-  return testing::FlatCycle(v, "two-gear");
-}
-
 // Five stages at mean speeds 36, 43.2, 54, 64.8 and 72 km/h (speeds 10, 10,
 // 14, 16, 20, 20 m/s), in gears 7, 7, 8, 8, 9; T_in 100, 100, 200, 200, 300
 // N*m at 100 rad/s (10, 10, 20, 20, 30 kW), T_m 50, 50, 0, 0, -30 (u = 0.5,
 // 0.5, 0, 0, -0.1), SOC 0.61, 0.61, 0.61, 0.61, 0.65 (cell centres: 0.6 is
 // 9.999... cells above 0.4 in floating point).
 TEST(RuleExtractionTest, HandMadeTrajectoryGivesTheCellsByHand) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   const DriveCycle c = testing::FlatCycle({10, 10, 14, 16, 20, 20}, "hand");
   DpResult dp;
   dp.termination = DpTermination::kOptimal;
@@ -84,8 +72,8 @@ TEST(RuleExtractionTest, HandMadeTrajectoryGivesTheCellsByHand) {
 }
 
 TEST(RuleExtractionTest, ShiftMapOfATwoGearDpRunReproducesItsBoundary) {
-  const Powertrain pt = Baseline2027();
-  const DriveCycle c = DpCycle(pt, TwoGearCycle());
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
+  const DriveCycle c = DpCycle(pt, testing::TwoGearCycle());
   const DpResult dp = DpSolver(DpOptions{}).Solve(pt, c);
   ASSERT_EQ(dp.termination, DpTermination::kOptimal) << dp.message;
   const DpTrajectory& t = dp.trajectory;
@@ -113,7 +101,7 @@ TEST(RuleExtractionTest, ShiftMapOfATwoGearDpRunReproducesItsBoundary) {
 }
 
 TEST(RuleExtractionTest, BadArgumentsAreNamed) {
-  const Powertrain pt = Baseline2027();
+  const Powertrain pt = testing::BaselinePowertrain(DefaultModel());
   EXPECT_THAT(ExtractRules(pt, {}), StatusIs(StatusCode::kInvalidArgument, HasSubstr("no DP trajectory")));
   const DriveCycle c = testing::FlatCycle({10, 10}, "one");
   DpResult dp;  // kInfeasible
